@@ -1,0 +1,244 @@
+//! Cable routing through the X-joints and the variable cable lengths with
+//! pulleys (seed 003 §3.1), the transmission matrix Z (seed 003 Eq. 22) and
+//! the motor angles of inextensible cables (seed 003 Eq. 20).
+//!
+//! A cable's variable length is a sum of one term per joint it crosses, each a
+//! function of that joint's angle only, so Z[i, j] = -d l_j / d alpha_i is the
+//! derivative of one term.
+
+use num_dual::{Dual2_64, DualNum};
+
+use crate::error::{Error, Result};
+use crate::joint::{JointGeometry, D2};
+use crate::robot::{Cable, Robot};
+use crate::spec::CableSpec;
+
+/// Side of a joint.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Side {
+    Left,
+    Right,
+}
+
+/// How a cable crosses one joint (seed 003 Fig. 3 and Eqs. 3-6).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Segment {
+    /// The cable does not reach this joint.
+    None,
+    /// Along the left side, attached to the left tip of the top bar: case (a), Eq. 3.
+    EndLeft,
+    /// Along the right side, attached to the right tip of the top bar: case (b), Eq. 4.
+    EndRight,
+    /// Along the left side, over the pulleys of both bars: case (c), Eq. 5.
+    PassLeft,
+    /// Mirror image of case (c) on the right side: l_r + r alpha.
+    PassRight,
+    /// Strut-routed along a diagonal bar, as for the right-side cables of
+    /// seed 003: case (d), Eq. 6, r (2 psi - alpha).
+    DiagonalRight,
+    /// Mirror image of case (d) for left-side cables: r (alpha - 2 phi).
+    DiagonalLeft,
+}
+
+impl Segment {
+    /// The word used in robot descriptions and tables.
+    pub fn word(self) -> &'static str {
+        match self {
+            Segment::None => "none",
+            Segment::EndLeft | Segment::PassLeft => "left",
+            Segment::EndRight | Segment::PassRight => "right",
+            Segment::DiagonalRight => "diagonal-right",
+            Segment::DiagonalLeft => "diagonal-left",
+        }
+    }
+
+    /// The case letter of seed 003 Fig. 3 ("a'" etc. for mirror images).
+    pub fn case(self) -> &'static str {
+        match self {
+            Segment::None => "-",
+            Segment::EndLeft => "a",
+            Segment::EndRight => "b",
+            Segment::PassLeft => "c",
+            Segment::PassRight => "c'",
+            Segment::DiagonalRight => "d",
+            Segment::DiagonalLeft => "d'",
+        }
+    }
+}
+
+const ROUTE_WORDS: &str = "\"none\", \"left\", \"right\", \"diagonal\", \"diagonal-left\", \"diagonal-right\"";
+
+enum Word {
+    None,
+    Left,
+    Right,
+    Diagonal,
+    DiagonalLeft,
+    DiagonalRight,
+}
+
+/// Compiles the route words of one cable into segments, with validation.
+pub(crate) fn compile_route(field: &str, spec: &CableSpec, n_joints: usize) -> Result<Cable> {
+    if spec.route.len() != n_joints {
+        return Err(Error::invalid(
+            format!("{field}.route"),
+            format!("expected one word per joint ({n_joints}), got {}", spec.route.len()),
+        ));
+    }
+    let mut words = Vec::with_capacity(n_joints);
+    for (i, w) in spec.route.iter().enumerate() {
+        let word = match w.trim().to_ascii_lowercase().as_str() {
+            "none" | "-" => Word::None,
+            "left" => Word::Left,
+            "right" => Word::Right,
+            "diagonal" => Word::Diagonal,
+            "diagonal-left" => Word::DiagonalLeft,
+            "diagonal-right" => Word::DiagonalRight,
+            _ => {
+                return Err(Error::invalid(
+                    format!("{field}.route[{i}]"),
+                    format!("unknown routing word '{w}'; use one of {ROUTE_WORDS}"),
+                ))
+            }
+        };
+        words.push(word);
+    }
+    let last = words.iter().rposition(|w| !matches!(w, Word::None)).ok_or_else(|| {
+        Error::invalid(format!("{field}.route"), "the cable crosses no joint")
+    })?;
+    let attach = match spec.attach_joint {
+        Some(0) => {
+            return Err(Error::invalid(format!("{field}.attach_joint"), "joints are numbered from 1"));
+        }
+        Some(j) if j > n_joints => {
+            return Err(Error::invalid(
+                format!("{field}.attach_joint"),
+                format!("the robot has {n_joints} joints, got {j}"),
+            ));
+        }
+        Some(j) if j - 1 < last => {
+            return Err(Error::invalid(
+                format!("{field}.route[{last}]"),
+                format!("the cable continues past its attachment joint {j} (route goes up to joint {})", last + 1),
+            ));
+        }
+        Some(j) if j - 1 > last => {
+            return Err(Error::invalid(
+                format!("{field}.route[{}]", j - 1),
+                format!("the cable is attached to joint {j} but its route stops at joint {}", last + 1),
+            ));
+        }
+        _ => last,
+    };
+    let side = match words[attach] {
+        Word::Left => Side::Left,
+        Word::Right => Side::Right,
+        _ => {
+            return Err(Error::invalid(
+                format!("{field}.route[{attach}]"),
+                "a cable is attached to a tip of the top bar, so its last joint must be \"left\" or \"right\"",
+            ))
+        }
+    };
+    let mut segments = Vec::with_capacity(n_joints);
+    for (i, w) in words.iter().enumerate() {
+        let seg = match (w, i == attach) {
+            (Word::None, _) => {
+                if i < attach {
+                    return Err(Error::invalid(
+                        format!("{field}.route[{i}]"),
+                        format!("the cable must cross every joint below its attachment joint {}", attach + 1),
+                    ));
+                }
+                Segment::None
+            }
+            (Word::Left, true) => Segment::EndLeft,
+            (Word::Right, true) => Segment::EndRight,
+            (Word::Left, false) => Segment::PassLeft,
+            (Word::Right, false) => Segment::PassRight,
+            (Word::Diagonal, _) => match side {
+                Side::Left => Segment::DiagonalLeft,
+                Side::Right => Segment::DiagonalRight,
+            },
+            (Word::DiagonalLeft, _) => Segment::DiagonalLeft,
+            (Word::DiagonalRight, _) => Segment::DiagonalRight,
+        };
+        segments.push(seg);
+    }
+    Ok(Cable {
+        name: spec.name.clone(),
+        color: spec.color.clone().unwrap_or_else(|| spec.name.clone()),
+        segments,
+        attach,
+        side,
+    })
+}
+
+fn dual(x: D2) -> Dual2_64 {
+    Dual2_64::new(x.v, x.d1, x.d2)
+}
+
+/// Seed 003 Eqs. 3-4: a side of length `side` ending on a pulley of radius r:
+/// sqrt(l^2 - r^2) - r atan(sqrt(l^2 - r^2) / r).
+fn wrapped_side(side: Dual2_64, r: f64) -> Dual2_64 {
+    if r == 0.0 {
+        return side;
+    }
+    let t = (side * side - r * r).sqrt();
+    t - (t / r).atan() * r
+}
+
+/// Variable length of one cable segment with its first and second
+/// derivative with respect to the joint angle.
+pub fn segment_length(seg: Segment, g: &JointGeometry, alpha: f64, r: f64) -> D2 {
+    let lin = |f: D2, slope: f64| D2 { v: f.v + slope * alpha, d1: f.d1 + slope, d2: f.d2 };
+    match seg {
+        Segment::None => D2::default(),
+        // Eq. 3: sqrt(l_l^2 - r^2) + r(-atan(sqrt(l_l^2 - r^2)/r) - alpha/2)
+        Segment::EndLeft => lin(wrapped_side(dual(g.l_left), r).into(), -0.5 * r),
+        // Eq. 4: sqrt(l_r^2 - r^2) + r(alpha/2 - atan(sqrt(l_r^2 - r^2)/r))
+        Segment::EndRight => lin(wrapped_side(dual(g.l_right), r).into(), 0.5 * r),
+        // Eq. 5: l_l - r alpha
+        Segment::PassLeft => lin(g.l_left, -r),
+        Segment::PassRight => lin(g.l_right, r),
+        // Eq. 6: r (2 psi - alpha)
+        Segment::DiagonalRight => {
+            D2 { v: r * (2.0 * g.psi.v - alpha), d1: r * (2.0 * g.psi.d1 - 1.0), d2: 2.0 * r * g.psi.d2 }
+        }
+        Segment::DiagonalLeft => {
+            D2 { v: r * (alpha - 2.0 * g.phi.v), d1: r * (1.0 - 2.0 * g.phi.d1), d2: -2.0 * r * g.phi.d2 }
+        }
+    }
+}
+
+impl Robot {
+    pub(crate) fn joint_geometry(&self, alpha: f64) -> JointGeometry {
+        JointGeometry::new(alpha, self.diagonal_length, self.short_length)
+    }
+
+    /// Variable part of every cable length at `alpha` [m] (seed 003 Eqs. 8-19).
+    pub fn cable_lengths(&self, alpha: &[f64]) -> Result<Vec<f64>> {
+        self.check_alpha(alpha)?;
+        let mut out = vec![0.0; self.n_cables()];
+        for (i, &a) in alpha.iter().enumerate() {
+            let g = self.joint_geometry(a);
+            for (j, c) in self.cables.iter().enumerate() {
+                out[j] += segment_length(c.segments[i], &g, a, self.pulley_radius).v;
+            }
+        }
+        Ok(out)
+    }
+
+    /// Motor angles of inextensible cables, zero at alpha = 0 (seed 003 Eq. 20):
+    /// theta = -(R / r_d) (l_c - l_c0).
+    pub fn motor_angles(&self, alpha: &[f64]) -> Result<Vec<f64>> {
+        let lengths = self.cable_lengths(alpha)?;
+        let k = self.gear_ratio / self.drum_radius;
+        Ok(lengths.iter().zip(&self.lengths_at_zero).map(|(l, l0)| -k * (l - l0)).collect())
+    }
+
+    /// Cable lengths at alpha = 0, the reference of the motor angles.
+    pub fn lengths_at_zero(&self) -> &[f64] {
+        &self.lengths_at_zero
+    }
+}

@@ -1,0 +1,65 @@
+//! Errors of the core. Every error names the field or quantity at fault and
+//! the reason, so that a user can fix the input without reading the code.
+
+/// The error type of the xjoint core.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum Error {
+    /// A robot description could not be read (TOML syntax, wrong type, unknown key).
+    #[error("could not read robot description{}: {message}", origin_suffix(.origin))]
+    Parse { origin: String, message: String },
+
+    /// A robot description was read but one of its values is not acceptable.
+    #[error("invalid robot description: {field}: {reason}")]
+    Invalid { field: String, reason: String },
+
+    /// A run-time input (joint angles, tensions, ...) has the wrong size or value.
+    #[error("bad input: {quantity}: {reason}")]
+    Input { quantity: String, reason: String },
+
+    /// A computation produced a non-finite number or met a singular matrix.
+    #[error("numerical failure: {quantity}: {reason}")]
+    Numerical { quantity: String, reason: String },
+
+    /// No preset of that name is built in.
+    #[error("unknown preset '{name}'; the presets are: {known}")]
+    UnknownPreset { name: String, known: String },
+}
+
+fn origin_suffix(origin: &str) -> String {
+    if origin.is_empty() {
+        String::new()
+    } else {
+        format!(" '{origin}'")
+    }
+}
+
+impl Error {
+    pub(crate) fn invalid(field: impl Into<String>, reason: impl Into<String>) -> Self {
+        Error::Invalid { field: field.into(), reason: reason.into() }
+    }
+
+    pub(crate) fn input(quantity: impl Into<String>, reason: impl Into<String>) -> Self {
+        Error::Input { quantity: quantity.into(), reason: reason.into() }
+    }
+
+    pub(crate) fn numerical(quantity: impl Into<String>, reason: impl Into<String>) -> Self {
+        Error::Numerical { quantity: quantity.into(), reason: reason.into() }
+    }
+}
+
+/// Result type of the xjoint core.
+pub type Result<T> = std::result::Result<T, Error>;
+
+/// Checks that a slice has the expected length and only finite values.
+pub(crate) fn check_vector(quantity: &str, values: &[f64], expected_len: usize) -> Result<()> {
+    if values.len() != expected_len {
+        return Err(Error::input(
+            quantity,
+            format!("expected {expected_len} values, got {}", values.len()),
+        ));
+    }
+    if let Some((i, v)) = values.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+        return Err(Error::input(format!("{quantity}[{i}]"), format!("must be finite, got {v}")));
+    }
+    Ok(())
+}

@@ -1,0 +1,213 @@
+//! Geometry of one X-joint (anti-parallelogram joint) as a function of its angle.
+//!
+//! Frame of a joint: origin at the centre of its base bar, x along the base bar
+//! (from the left tip A to the right tip B), y towards the top bar. The top bar
+//! C-D (C above A on the left side, D above B on the right side) is rotated by
+//! alpha; the diagonal bars are A-D (the "left" diagonal bar, angle phi from the
+//! base bar) and B-C (the "right" diagonal bar, angle psi). Positive alpha bends
+//! the joint towards -x, i.e. to the left (seed 000 Eq. 4).
+//!
+//! The four tips form an isosceles trapezoid whose parallel sides are the left
+//! side A-C and the right side B-D (Ptolemy: L^2 = b^2 + l_l l_r). Both sides
+//! are parallel to u = (-sin(alpha/2), cos(alpha/2)); the top-bar centre lies at
+//! h u with h = sqrt(L^2 - b^2 cos^2(alpha/2)) (seed 000 Eq. 4), and the centres
+//! of the diagonal bars at (l_r / 2) u and (l_l / 2) u.
+//!
+//! Every quantity is returned with its first and second derivative with respect
+//! to alpha, computed exactly with second-order dual numbers (num-dual).
+
+use num_dual::{Dual2_64, DualNum};
+
+/// A scalar function of one joint angle: value, first and second derivative.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct D2 {
+    pub v: f64,
+    pub d1: f64,
+    pub d2: f64,
+}
+
+impl From<Dual2_64> for D2 {
+    fn from(x: Dual2_64) -> Self {
+        D2 { v: x.re, d1: x.v1, d2: x.v2 }
+    }
+}
+
+/// A planar point depending on one joint angle, with its derivatives.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct P2 {
+    pub x: D2,
+    pub y: D2,
+}
+
+/// Geometry of one X-joint at a given angle.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct JointGeometry {
+    /// Distance from the base-bar centre to the top-bar centre (seed 000 Eq. 4).
+    pub h: D2,
+    /// Left side length l_l (seed 003 Eq. 1), the left spring length.
+    pub l_left: D2,
+    /// Right side length l_r (seed 003 Eq. 2), the right spring length.
+    pub l_right: D2,
+    /// Angle of the left diagonal bar A-D from the base bar (seed 001 Fig. 1).
+    pub phi: D2,
+    /// Angle of the right diagonal bar B-C from the base bar (seed 003 Eq. 7).
+    pub psi: D2,
+    /// Top-bar centre in the joint frame.
+    pub top: P2,
+    /// Centre of the left diagonal bar A-D in the joint frame.
+    pub left_diagonal_centre: P2,
+    /// Centre of the right diagonal bar B-C in the joint frame.
+    pub right_diagonal_centre: P2,
+}
+
+/// Side lengths and diagonal angles, generic over the scalar so that dual
+/// numbers give exact derivatives.
+struct Shape<D> {
+    h: D,
+    l_left: D,
+    l_right: D,
+    phi: D,
+    psi: D,
+    sin_half: D,
+    cos_half: D,
+}
+
+fn shape<D: DualNum<Primitive = f64> + Copy>(alpha: D, l: f64, b: f64) -> Shape<D> {
+    let (s, c) = (alpha * 0.5).sin_cos();
+    // seed 003 Eqs. 1-2: l_{l,r} = sqrt(L^2 - b^2 cos^2(alpha/2)) -/+ b sin(alpha/2)
+    let h = (-(c * c) * (b * b) + l * l).sqrt();
+    let l_left = h - s * b;
+    let l_right = h + s * b;
+    // A = (-b/2, 0), D = B + l_r u: D - A = (b - l_r s, l_r c) has length L.
+    let phi = (l_right * c).atan2(-(l_right * s) + b);
+    // B = (b/2, 0), C = A + l_l u: C - B = (-b - l_l s, l_l c).
+    let psi = (l_left * c).atan2(-(l_left * s) - b);
+    Shape { h, l_left, l_right, phi, psi, sin_half: s, cos_half: c }
+}
+
+fn along_u(rho: Dual2_64, s: Dual2_64, c: Dual2_64) -> P2 {
+    P2 { x: (-(rho * s)).into(), y: (rho * c).into() }
+}
+
+impl JointGeometry {
+    /// Evaluates the joint geometry at `alpha` for diagonal length `l` and
+    /// short-bar length `b` (requires l > b > 0, checked at validation).
+    pub fn new(alpha: f64, l: f64, b: f64) -> Self {
+        let a = Dual2_64::from_re(alpha).derivative();
+        let sh = shape(a, l, b);
+        JointGeometry {
+            h: sh.h.into(),
+            l_left: sh.l_left.into(),
+            l_right: sh.l_right.into(),
+            phi: sh.phi.into(),
+            psi: sh.psi.into(),
+            top: along_u(sh.h, sh.sin_half, sh.cos_half),
+            left_diagonal_centre: along_u(sh.l_right * 0.5, sh.sin_half, sh.cos_half),
+            right_diagonal_centre: along_u(sh.l_left * 0.5, sh.sin_half, sh.cos_half),
+        }
+    }
+
+    /// The four bar tips [A, B, C, D] in the joint frame (for drawing).
+    pub fn tips(alpha: f64, l: f64, b: f64) -> [[f64; 2]; 4] {
+        let sh = shape(alpha, l, b);
+        let u = [-sh.sin_half, sh.cos_half];
+        [
+            [-b / 2.0, 0.0],
+            [b / 2.0, 0.0],
+            [-b / 2.0 + sh.l_left * u[0], sh.l_left * u[1]],
+            [b / 2.0 + sh.l_right * u[0], sh.l_right * u[1]],
+        ]
+    }
+}
+
+/// Joint angle from the angle measured by an encoder on a diagonal bar
+/// (seed 001 Eq. 38): on the left diagonal bar (angle phi) or the right one (psi).
+pub fn alpha_from_encoder(angle: f64, on_left_bar: bool, l: f64, b: f64) -> f64 {
+    if on_left_bar {
+        2.0 * (b - l * angle.cos()).atan2(l * angle.sin())
+    } else {
+        2.0 * (-b - l * angle.cos()).atan2(l * angle.sin())
+    }
+}
+
+/// Seed 003 Eq. 7 as printed (with the slip `l` read as L): the angle psi
+/// between the right diagonal bar and the base bar. Used to cross-check the
+/// trapezoid construction above.
+pub fn psi_seed003_eq7(alpha: f64, l: f64, b: f64) -> f64 {
+    let (sa, ca) = alpha.sin_cos();
+    let num = -2.0 * l * sa
+        - ((2.0 * l * sa).powi(2) + (2.0 * l * (ca + 1.0)).powi(2) - (2.0 * b * (ca + 1.0)).powi(2))
+            .sqrt();
+    2.0 * (num / ((2.0 * b - 2.0 * l) * (ca + 1.0))).atan()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const L: f64 = 0.1;
+    const B: f64 = 0.05;
+
+    #[test]
+    fn straight_joint() {
+        let g = JointGeometry::new(0.0, L, B);
+        let h0 = (L * L - B * B).sqrt();
+        assert!((g.h.v - h0).abs() < 1e-15);
+        assert!((g.l_left.v - h0).abs() < 1e-15 && (g.l_right.v - h0).abs() < 1e-15);
+        assert!((g.phi.v - 60f64.to_radians()).abs() < 1e-12);
+        assert!((g.psi.v - 120f64.to_radians()).abs() < 1e-12);
+    }
+
+    #[test]
+    fn ptolemy_and_bar_lengths() {
+        for k in -9..=9 {
+            let a = k as f64 * 0.17;
+            let g = JointGeometry::new(a, L, B);
+            assert!((g.l_left.v * g.l_right.v + B * B - L * L).abs() < 1e-14);
+            let [pa, pb, pc, pd] = JointGeometry::tips(a, L, B);
+            let dist = |p: [f64; 2], q: [f64; 2]| ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2)).sqrt();
+            assert!((dist(pa, pd) - L).abs() < 1e-14, "A-D is a diagonal bar");
+            assert!((dist(pb, pc) - L).abs() < 1e-14, "B-C is a diagonal bar");
+            assert!((dist(pc, pd) - B).abs() < 1e-14, "C-D is the top bar");
+            let top_angle = (pd[1] - pc[1]).atan2(pd[0] - pc[0]);
+            assert!((top_angle - a).abs() < 1e-12, "top bar is rotated by alpha");
+        }
+    }
+
+    #[test]
+    fn psi_matches_seed003_eq7_and_encoder_inverts() {
+        for k in -8..=8 {
+            let a = k as f64 * 0.19;
+            let g = JointGeometry::new(a, L, B);
+            assert!((g.psi.v - psi_seed003_eq7(a, L, B)).abs() < 1e-12);
+            assert!((alpha_from_encoder(g.phi.v, true, L, B) - a).abs() < 1e-12);
+            assert!((alpha_from_encoder(g.psi.v, false, L, B) - a).abs() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn derivatives_match_finite_differences() {
+        let eps = 1e-5;
+        for k in -7..=7 {
+            let a = k as f64 * 0.21 + 0.013;
+            let g = JointGeometry::new(a, L, B);
+            let gp = JointGeometry::new(a + eps, L, B);
+            let gm = JointGeometry::new(a - eps, L, B);
+            let pairs = [
+                (g.h, gp.h, gm.h),
+                (g.l_left, gp.l_left, gm.l_left),
+                (g.l_right, gp.l_right, gm.l_right),
+                (g.phi, gp.phi, gm.phi),
+                (g.psi, gp.psi, gm.psi),
+                (g.top.x, gp.top.x, gm.top.x),
+                (g.top.y, gp.top.y, gm.top.y),
+            ];
+            for (f, fp, fm) in pairs {
+                let d1 = (fp.v - fm.v) / (2.0 * eps);
+                let d2 = (fp.d1 - fm.d1) / (2.0 * eps);
+                assert!((d1 - f.d1).abs() <= 1e-7 * (1.0 + f.d1.abs()));
+                assert!((d2 - f.d2).abs() <= 1e-7 * (1.0 + f.d2.abs()));
+            }
+        }
+    }
+}

@@ -1,0 +1,33 @@
+//! xjoint: model, simulate, control and identify tendon-driven manipulators
+//! built from stacked X-joints (anti-parallelogram tensegrity joints).
+//!
+//! The core is pure Rust and allocation-free on its hot paths: a [`Robot`] is
+//! an immutable, validated model compiled from a TOML description
+//! ([`RobotSpec`]); evaluations write into a reusable [`Workspace`].
+//!
+//! ```
+//! let robot = xjoint::presets::load("3j3c-prototype").unwrap();
+//! let mut ws = robot.workspace();
+//! robot.update(&mut ws, &[0.1, 0.2, -0.3], &[0.0; 3]).unwrap();
+//! assert_eq!(ws.z.shape(), (3, 3));
+//! ```
+//!
+//! Conventions: SI units and radians; base frame x right, y up; positive
+//! alpha bends a joint to the left (-x); Z[i, j] = -d l_j / d alpha_i.
+
+pub mod cables;
+pub mod dynamics;
+pub mod error;
+pub mod joint;
+pub mod kinematics;
+pub mod presets;
+pub mod robot;
+pub mod spec;
+pub mod workspace;
+
+pub use cables::{Segment, Side};
+pub use error::{Error, Result};
+pub use joint::{alpha_from_encoder, JointGeometry, D2};
+pub use robot::{Cable, Elasticity, InertiaModel, Robot};
+pub use spec::RobotSpec;
+pub use workspace::{Outputs, Workspace};

@@ -1,0 +1,407 @@
+//! The validated, immutable robot model compiled from a [`RobotSpec`].
+
+use crate::cables::{Segment, Side};
+use crate::error::{Error, Result};
+use crate::spec::{PerItem, RobotSpec};
+
+/// One cable, compiled: how it crosses each joint.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Cable {
+    pub name: String,
+    pub color: String,
+    /// One segment per joint (seed 003 §3.1 cases a-d and mirrors).
+    pub segments: Vec<Segment>,
+    /// Index (0-based) of the joint whose top bar the cable is attached to.
+    pub attach: usize,
+    /// Side on which the cable is attached.
+    pub side: Side,
+}
+
+/// Elastic cable parameters (seed 003 Eqs. 39 and 54), one value per cable.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Elasticity {
+    pub k: Vec<f64>,
+    pub lambda: Vec<f64>,
+    pub c_a: Vec<f64>,
+}
+
+/// How the rotary inertia of the bars is modelled.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum InertiaModel {
+    /// Uniform slender rod: m l^2 / 12 about the centre.
+    Rod,
+    /// Point mass at the bar centre.
+    Point,
+}
+
+/// A validated robot. Immutable: evaluation writes into a [`crate::Workspace`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct Robot {
+    spec: RobotSpec,
+    pub(crate) n_joints: usize,
+    pub(crate) diagonal_length: f64,
+    pub(crate) short_length: f64,
+    pub(crate) pulley_radius: f64,
+    pub(crate) base_angle: f64,
+    pub(crate) gravity: [f64; 2],
+    pub(crate) short_bar_mass: f64,
+    pub(crate) left_diagonal_mass: Vec<f64>,
+    pub(crate) right_diagonal_mass: Vec<f64>,
+    pub(crate) inertia_model: InertiaModel,
+    pub(crate) ee_offset: f64,
+    pub(crate) ee_mass: f64,
+    pub(crate) ee_inertia: f64,
+    pub(crate) k_left: Vec<f64>,
+    pub(crate) k_right: Vec<f64>,
+    pub(crate) free_length_left: Vec<f64>,
+    pub(crate) free_length_right: Vec<f64>,
+    pub(crate) cables: Vec<Cable>,
+    pub(crate) drum_radius: f64,
+    pub(crate) gear_ratio: f64,
+    pub(crate) motor_inertia: f64,
+    pub(crate) f_min: f64,
+    pub(crate) f_max: Option<f64>,
+    pub(crate) f_v: f64,
+    pub(crate) f_s: Vec<f64>,
+    pub(crate) c_s: f64,
+    pub(crate) elasticity: Option<Elasticity>,
+    /// Cable variable lengths at alpha = 0 (seed 003: theta = 0 there, Eq. 20).
+    pub(crate) lengths_at_zero: Vec<f64>,
+}
+
+fn finite(field: &str, v: f64) -> Result<f64> {
+    if v.is_finite() {
+        Ok(v)
+    } else {
+        Err(Error::invalid(field, format!("must be a finite number, got {v}")))
+    }
+}
+
+fn positive(field: &str, v: f64) -> Result<f64> {
+    finite(field, v)?;
+    if v > 0.0 {
+        Ok(v)
+    } else {
+        Err(Error::invalid(field, format!("must be > 0, got {v}")))
+    }
+}
+
+fn non_negative(field: &str, v: f64) -> Result<f64> {
+    finite(field, v)?;
+    if v >= 0.0 {
+        Ok(v)
+    } else {
+        Err(Error::invalid(field, format!("must be >= 0, got {v}")))
+    }
+}
+
+/// Expands a per-joint (or per-cable) value and checks each entry.
+fn per_item(
+    field: &str,
+    value: &PerItem,
+    n: usize,
+    what: &str,
+    check: fn(&str, f64) -> Result<f64>,
+) -> Result<Vec<f64>> {
+    let values = value.expand(n).ok_or_else(|| {
+        Error::invalid(
+            field,
+            format!("expected one value or {n} values (one per {what}), got {}", value.len_given().unwrap_or(1)),
+        )
+    })?;
+    for (i, v) in values.iter().enumerate() {
+        let name = match value {
+            PerItem::Same(_) => field.to_string(),
+            PerItem::Each(_) => format!("{field}[{i}]"),
+        };
+        check(&name, *v)?;
+    }
+    Ok(values)
+}
+
+impl Robot {
+    /// Reads and validates a robot from TOML text (`origin` names it in messages).
+    pub fn from_toml_str(text: &str, origin: &str) -> Result<Self> {
+        Robot::from_spec(RobotSpec::from_toml_str(text, origin)?)
+    }
+
+    /// Reads and validates a robot from a TOML file.
+    pub fn from_toml_file(path: &std::path::Path) -> Result<Self> {
+        let text = std::fs::read_to_string(path).map_err(|e| Error::Parse {
+            origin: path.display().to_string(),
+            message: e.to_string(),
+        })?;
+        Robot::from_toml_str(&text, &path.display().to_string())
+    }
+
+    /// Validates a description and compiles it into a model.
+    pub fn from_spec(spec: RobotSpec) -> Result<Self> {
+        let n = spec.joints;
+        if n == 0 {
+            return Err(Error::invalid("joints", "a robot needs at least one X-joint"));
+        }
+        if spec.name.trim().is_empty() {
+            return Err(Error::invalid("name", "must not be empty"));
+        }
+        let g = &spec.geometry;
+        let l = positive("geometry.diagonal_length", g.diagonal_length)?;
+        let b = positive("geometry.short_length", g.short_length)?;
+        if l <= b {
+            return Err(Error::invalid(
+                "geometry.diagonal_length",
+                format!("an X-joint needs L > b, got L = {l} and b = {b}"),
+            ));
+        }
+        let r = non_negative("geometry.pulley_radius", g.pulley_radius)?;
+        // The side lengths are shortest at |alpha| = 90 deg (the range the papers
+        // consider); a pulley must stay smaller than the side (seed 003 Eqs. 3-4).
+        let shortest_side = (l * l - b * b / 2.0).sqrt() - b / 2f64.sqrt();
+        if r >= shortest_side {
+            return Err(Error::invalid(
+                "geometry.pulley_radius",
+                format!("must be smaller than the shortest side length {shortest_side:.4} m, got {r}"),
+            ));
+        }
+        let base_angle = match (g.base_angle, g.base_angle_deg) {
+            (Some(_), Some(_)) => {
+                return Err(Error::invalid("geometry.base_angle_deg", "give base_angle or base_angle_deg, not both"))
+            }
+            (Some(a), None) => finite("geometry.base_angle", a)?,
+            (None, Some(a)) => finite("geometry.base_angle_deg", a)?.to_radians(),
+            (None, None) => 0.0,
+        };
+        let gravity = [finite("geometry.gravity[0]", g.gravity[0])?, finite("geometry.gravity[1]", g.gravity[1])?];
+
+        let m = &spec.mass;
+        let short_bar_mass = non_negative("mass.short_bar", m.short_bar)?;
+        let left_diagonal_mass = per_item("mass.left_diagonal_bar", &m.left_diagonal_bar, n, "joint", non_negative)?;
+        let right_diagonal_mass = per_item("mass.right_diagonal_bar", &m.right_diagonal_bar, n, "joint", non_negative)?;
+        let inertia_model = match m.inertia.as_str() {
+            "rod" => InertiaModel::Rod,
+            "point" => InertiaModel::Point,
+            other => {
+                return Err(Error::invalid(
+                    "mass.inertia",
+                    format!("unknown inertia model '{other}'; use \"rod\" or \"point\""),
+                ))
+            }
+        };
+        let ee = &spec.end_effector;
+        let ee_offset = finite("end_effector.offset", ee.offset)?;
+        let ee_mass = non_negative("end_effector.mass", ee.mass)?;
+        let ee_inertia = non_negative("end_effector.inertia", ee.inertia)?;
+
+        let s = &spec.springs;
+        let k_left = per_item("springs.k_left", &s.k_left, n, "joint", non_negative)?;
+        let k_right = per_item("springs.k_right", &s.k_right, n, "joint", non_negative)?;
+        let free = per_item("springs.free_length", &s.free_length, n, "joint", non_negative)?;
+        let free_length_left = match &s.free_length_left {
+            Some(v) => per_item("springs.free_length_left", v, n, "joint", non_negative)?,
+            None => free.clone(),
+        };
+        let free_length_right = match &s.free_length_right {
+            Some(v) => per_item("springs.free_length_right", v, n, "joint", non_negative)?,
+            None => free,
+        };
+
+        if spec.cables.is_empty() {
+            return Err(Error::invalid("cables", "a robot needs at least one cable"));
+        }
+        let mut cables = Vec::with_capacity(spec.cables.len());
+        for (j, c) in spec.cables.iter().enumerate() {
+            let field = format!("cables[{j}] ('{}')", c.name);
+            if c.name.trim().is_empty() {
+                return Err(Error::invalid(format!("cables[{j}].name"), "must not be empty"));
+            }
+            if spec.cables[..j].iter().any(|o| o.name == c.name) {
+                return Err(Error::invalid(format!("{field}.name"), "two cables have this name"));
+            }
+            cables.push(crate::cables::compile_route(&field, c, n)?);
+        }
+        let nc = cables.len();
+        for i in 0..n {
+            let acting = cables.iter().any(|c| match c.segments[i] {
+                Segment::None => false,
+                Segment::DiagonalLeft | Segment::DiagonalRight => r > 0.0,
+                _ => true,
+            });
+            if !acting {
+                return Err(Error::invalid(
+                    format!("cables (joint {})", i + 1),
+                    "no cable acts on this joint: route at least one cable along one of its sides \
+                     (a diagonal routing gives no torque when pulley_radius = 0)",
+                ));
+            }
+        }
+
+        let a = &spec.actuation;
+        let drum_radius = positive("actuation.drum_radius", a.drum_radius)?;
+        let gear_ratio = positive("actuation.gear_ratio", a.gear_ratio)?;
+        let motor_inertia = non_negative("actuation.motor_inertia", a.motor_inertia)?;
+        let f_min = non_negative("actuation.f_min", a.f_min)?;
+        let f_max = match a.f_max {
+            Some(v) => {
+                positive("actuation.f_max", v)?;
+                if v <= f_min {
+                    return Err(Error::invalid("actuation.f_max", format!("must be > f_min = {f_min}, got {v}")));
+                }
+                Some(v)
+            }
+            None => None,
+        };
+
+        let fr = &spec.friction;
+        let f_v = non_negative("friction.f_v", fr.f_v)?;
+        let f_s = match &fr.f_s {
+            Some(v) => per_item("friction.f_s", v, nc, "cable", non_negative)?,
+            None => vec![0.0; nc],
+        };
+        let c_s = positive("friction.c_s", fr.c_s)?;
+
+        let elasticity = match &spec.elasticity {
+            Some(e) => Some(Elasticity {
+                k: per_item("elasticity.k", &e.k, nc, "cable", positive)?,
+                lambda: per_item("elasticity.lambda", &e.lambda, nc, "cable", non_negative)?,
+                c_a: per_item("elasticity.c_a", &e.c_a, nc, "cable", non_negative)?,
+            }),
+            None => None,
+        };
+
+        let mut robot = Robot {
+            n_joints: n,
+            diagonal_length: l,
+            short_length: b,
+            pulley_radius: r,
+            base_angle,
+            gravity,
+            short_bar_mass,
+            left_diagonal_mass,
+            right_diagonal_mass,
+            inertia_model,
+            ee_offset,
+            ee_mass,
+            ee_inertia,
+            k_left,
+            k_right,
+            free_length_left,
+            free_length_right,
+            cables,
+            drum_radius,
+            gear_ratio,
+            motor_inertia,
+            f_min,
+            f_max,
+            f_v,
+            f_s,
+            c_s,
+            elasticity,
+            lengths_at_zero: Vec::new(),
+            spec,
+        };
+        let zero = vec![0.0; n];
+        robot.lengths_at_zero = robot.cable_lengths(&zero)?;
+        Ok(robot)
+    }
+
+    /// The description this robot was built from (for `replace`-style edits).
+    pub fn spec(&self) -> &RobotSpec {
+        &self.spec
+    }
+
+    pub fn name(&self) -> &str {
+        &self.spec.name
+    }
+    pub fn n_joints(&self) -> usize {
+        self.n_joints
+    }
+    pub fn n_cables(&self) -> usize {
+        self.cables.len()
+    }
+    pub fn cables(&self) -> &[Cable] {
+        &self.cables
+    }
+    pub fn diagonal_length(&self) -> f64 {
+        self.diagonal_length
+    }
+    pub fn short_length(&self) -> f64 {
+        self.short_length
+    }
+    pub fn pulley_radius(&self) -> f64 {
+        self.pulley_radius
+    }
+    pub fn base_angle(&self) -> f64 {
+        self.base_angle
+    }
+    pub fn gravity(&self) -> [f64; 2] {
+        self.gravity
+    }
+    pub fn ee_offset(&self) -> f64 {
+        self.ee_offset
+    }
+    pub fn ee_mass(&self) -> f64 {
+        self.ee_mass
+    }
+    pub fn k_left(&self) -> &[f64] {
+        &self.k_left
+    }
+    pub fn k_right(&self) -> &[f64] {
+        &self.k_right
+    }
+    pub fn free_length_left(&self) -> &[f64] {
+        &self.free_length_left
+    }
+    pub fn free_length_right(&self) -> &[f64] {
+        &self.free_length_right
+    }
+    pub fn short_bar_mass(&self) -> f64 {
+        self.short_bar_mass
+    }
+    pub fn left_diagonal_mass(&self) -> &[f64] {
+        &self.left_diagonal_mass
+    }
+    pub fn right_diagonal_mass(&self) -> &[f64] {
+        &self.right_diagonal_mass
+    }
+    pub fn inertia_model(&self) -> InertiaModel {
+        self.inertia_model
+    }
+    pub fn drum_radius(&self) -> f64 {
+        self.drum_radius
+    }
+    pub fn gear_ratio(&self) -> f64 {
+        self.gear_ratio
+    }
+    pub fn motor_inertia(&self) -> f64 {
+        self.motor_inertia
+    }
+    pub fn f_min(&self) -> f64 {
+        self.f_min
+    }
+    pub fn f_max(&self) -> Option<f64> {
+        self.f_max
+    }
+    pub fn f_v(&self) -> f64 {
+        self.f_v
+    }
+    pub fn f_s(&self) -> &[f64] {
+        &self.f_s
+    }
+    pub fn c_s(&self) -> f64 {
+        self.c_s
+    }
+    pub fn elasticity(&self) -> Option<&Elasticity> {
+        self.elasticity.as_ref()
+    }
+
+    /// Total mass of the moving bodies [kg].
+    pub fn moving_mass(&self) -> f64 {
+        self.short_bar_mass * self.n_joints as f64
+            + self.left_diagonal_mass.iter().sum::<f64>()
+            + self.right_diagonal_mass.iter().sum::<f64>()
+            + self.ee_mass
+    }
+
+    pub(crate) fn check_alpha(&self, alpha: &[f64]) -> Result<()> {
+        crate::error::check_vector("alpha", alpha, self.n_joints)
+    }
+}

@@ -1,0 +1,287 @@
+//! The robot description as written in a TOML file (see `robots/*.toml`).
+//!
+//! `RobotSpec` is plain data: it is what a file says, field by field, and it
+//! serialises back to TOML. `Robot::from_spec` validates it and compiles it
+//! into the immutable model. Unknown keys are rejected by serde
+//! (`deny_unknown_fields`), so a misspelt key never goes unnoticed.
+
+use serde::{Deserialize, Serialize};
+
+/// A value given once for every joint (or cable), or one value each.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+#[serde(untagged)]
+pub enum PerItem {
+    Same(f64),
+    Each(Vec<f64>),
+}
+
+impl PerItem {
+    /// Expands to `n` values; `None` if a list of the wrong length was given.
+    pub fn expand(&self, n: usize) -> Option<Vec<f64>> {
+        match self {
+            PerItem::Same(v) => Some(vec![*v; n]),
+            PerItem::Each(v) if v.len() == n => Some(v.clone()),
+            PerItem::Each(_) => None,
+        }
+    }
+
+    pub fn len_given(&self) -> Option<usize> {
+        match self {
+            PerItem::Same(_) => None,
+            PerItem::Each(v) => Some(v.len()),
+        }
+    }
+}
+
+impl<'de> Deserialize<'de> for PerItem {
+    fn deserialize<Dz: serde::Deserializer<'de>>(d: Dz) -> Result<Self, Dz::Error> {
+        struct Visitor;
+        impl<'de> serde::de::Visitor<'de> for Visitor {
+            type Value = PerItem;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("a number, or an array of numbers with one value per item")
+            }
+            fn visit_f64<E>(self, v: f64) -> Result<PerItem, E> {
+                Ok(PerItem::Same(v))
+            }
+            fn visit_i64<E>(self, v: i64) -> Result<PerItem, E> {
+                Ok(PerItem::Same(v as f64))
+            }
+            fn visit_u64<E>(self, v: u64) -> Result<PerItem, E> {
+                Ok(PerItem::Same(v as f64))
+            }
+            fn visit_seq<A: serde::de::SeqAccess<'de>>(self, mut seq: A) -> Result<PerItem, A::Error> {
+                let mut out = Vec::new();
+                while let Some(x) = seq.next_element::<Number>()? {
+                    out.push(x.0);
+                }
+                Ok(PerItem::Each(out))
+            }
+        }
+        d.deserialize_any(Visitor)
+    }
+}
+
+/// A number written either as an integer or as a float in TOML.
+struct Number(f64);
+
+impl<'de> Deserialize<'de> for Number {
+    fn deserialize<Dz: serde::Deserializer<'de>>(d: Dz) -> Result<Self, Dz::Error> {
+        struct Visitor;
+        impl serde::de::Visitor<'_> for Visitor {
+            type Value = Number;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("a number")
+            }
+            fn visit_f64<E>(self, v: f64) -> Result<Number, E> {
+                Ok(Number(v))
+            }
+            fn visit_i64<E>(self, v: i64) -> Result<Number, E> {
+                Ok(Number(v as f64))
+            }
+            fn visit_u64<E>(self, v: u64) -> Result<Number, E> {
+                Ok(Number(v as f64))
+            }
+        }
+        d.deserialize_any(Visitor)
+    }
+}
+
+/// The whole description of a robot.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RobotSpec {
+    /// Short name, e.g. "3j3c-prototype".
+    pub name: String,
+    /// One-line description of the robot.
+    #[serde(default)]
+    pub description: String,
+    /// Where the numbers come from (paper, table, section).
+    #[serde(default)]
+    pub source: String,
+    /// Number of X-joints, from the base (joint 1) to the end effector.
+    pub joints: usize,
+    pub geometry: GeometrySpec,
+    pub mass: MassSpec,
+    #[serde(default)]
+    pub end_effector: EndEffectorSpec,
+    pub springs: SpringSpec,
+    /// The cables, in the order of the tension vector f.
+    pub cables: Vec<CableSpec>,
+    pub actuation: ActuationSpec,
+    #[serde(default)]
+    pub friction: FrictionSpec,
+    /// Elastic cables (seed 003 Eqs. 39, 54); absent means rigid cables.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub elasticity: Option<ElasticitySpec>,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GeometrySpec {
+    /// Diagonal bar length L [m].
+    pub diagonal_length: f64,
+    /// Short (base and top) bar length b [m].
+    pub short_length: f64,
+    /// Radius r of the cable pulleys at the bar tips [m]; 0 for point routing.
+    #[serde(default)]
+    pub pulley_radius: f64,
+    /// Orientation of the base bar [rad], counter-clockwise from the x axis.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub base_angle: Option<f64>,
+    /// Same as `base_angle`, in degrees (give one or the other).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub base_angle_deg: Option<f64>,
+    /// Gravity vector in the base frame [m/s^2]; default (0, -9.81).
+    #[serde(default = "default_gravity")]
+    pub gravity: [f64; 2],
+}
+
+fn default_gravity() -> [f64; 2] {
+    [0.0, -9.81]
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MassSpec {
+    /// Mass of one short bar (the top bar of each joint) [kg].
+    pub short_bar: f64,
+    /// Mass of the left diagonal bar (A-D, angle phi) of each joint [kg].
+    pub left_diagonal_bar: PerItem,
+    /// Mass of the right diagonal bar (B-C, angle psi) of each joint [kg].
+    pub right_diagonal_bar: PerItem,
+    /// How bar inertia is modelled: "rod" (uniform slender bar, m l^2 / 12
+    /// about its centre) or "point" (mass at the bar centre, no rotary inertia).
+    #[serde(default = "default_inertia")]
+    pub inertia: String,
+}
+
+fn default_inertia() -> String {
+    "rod".into()
+}
+
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct EndEffectorSpec {
+    /// Offset h_o of the end-effector point along the normal of the last top bar [m].
+    #[serde(default)]
+    pub offset: f64,
+    /// Point mass at the end-effector point [kg] (e.g. a force sensor).
+    #[serde(default)]
+    pub mass: f64,
+    /// Rotary inertia of the end-effector body about its point [kg m^2].
+    #[serde(default)]
+    pub inertia: f64,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SpringSpec {
+    /// Stiffness of the left spring of each joint [N/m].
+    pub k_left: PerItem,
+    /// Stiffness of the right spring of each joint [N/m].
+    pub k_right: PerItem,
+    /// Free length of the springs [m] (both sides unless overridden below).
+    pub free_length: PerItem,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub free_length_left: Option<PerItem>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub free_length_right: Option<PerItem>,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CableSpec {
+    /// Name of the cable (its colour in the papers' figures, usually).
+    pub name: String,
+    /// Colour used in drawings (any matplotlib colour); defaults to the name.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub color: Option<String>,
+    /// How the cable crosses each joint, from joint 1 to joint n: "none",
+    /// "left", "right", "diagonal" (strut-routed along the diagonal bar of its
+    /// own side), "diagonal-left" or "diagonal-right" (seed 003 §3.1).
+    pub route: Vec<String>,
+    /// Joint (1-based, as in the papers) whose top bar the cable is attached
+    /// to; by default the last joint the cable crosses.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub attach_joint: Option<usize>,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ActuationSpec {
+    /// Drum (winch) radius r_d [m].
+    pub drum_radius: f64,
+    /// Gear ratio R between motor and drum (1 for a direct drive).
+    #[serde(default = "one")]
+    pub gear_ratio: f64,
+    /// Inertia I_a of one motor at the motor shaft [kg m^2] (seed 003 Eq. 24).
+    #[serde(default)]
+    pub motor_inertia: f64,
+    /// Lowest tension the controllers may ask for [N].
+    #[serde(default)]
+    pub f_min: f64,
+    /// Highest tension a motor can give [N]; absent means unbounded.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub f_max: Option<f64>,
+}
+
+fn one() -> f64 {
+    1.0
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FrictionSpec {
+    /// Viscous friction constant of the X-joint pivots f_v [N m s/rad] (seed 001 §2.2).
+    #[serde(default)]
+    pub f_v: f64,
+    /// Dry friction of each geared motor f_s [N] at the cable (seed 003 Eq. 37).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub f_s: Option<PerItem>,
+    /// Slope c_s of the arctangent dry-friction model [s/rad] (seed 003 Eq. 37).
+    #[serde(default = "default_c_s")]
+    pub c_s: f64,
+}
+
+impl Default for FrictionSpec {
+    fn default() -> Self {
+        FrictionSpec { f_v: 0.0, f_s: None, c_s: default_c_s() }
+    }
+}
+
+fn default_c_s() -> f64 {
+    0.5
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ElasticitySpec {
+    /// Cable stiffness k [N/m] (seed 003 Eq. 39).
+    pub k: PerItem,
+    /// Tension dependence lambda of the stiffness [1/m] (seed 003 Eq. 54); 0 for linear cables.
+    #[serde(default = "zero_per_item")]
+    pub lambda: PerItem,
+    /// Cable damping c_a [N s/m] (seed 003 Eq. 39).
+    #[serde(default = "zero_per_item")]
+    pub c_a: PerItem,
+}
+
+fn zero_per_item() -> PerItem {
+    PerItem::Same(0.0)
+}
+
+impl RobotSpec {
+    /// Reads a description from TOML text; `origin` names the file in messages.
+    pub fn from_toml_str(text: &str, origin: &str) -> crate::Result<Self> {
+        toml::from_str(text).map_err(|e| crate::Error::Parse {
+            origin: origin.to_string(),
+            message: e.to_string().trim_end().to_string(),
+        })
+    }
+
+    /// Writes the description as TOML.
+    pub fn to_toml_string(&self) -> String {
+        toml::to_string(self).expect("a RobotSpec always serialises")
+    }
+}

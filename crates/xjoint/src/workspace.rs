@@ -1,0 +1,457 @@
+//! The evaluation workspace: every buffer an evaluation writes, allocated once
+//! per robot (as Pinocchio's Data / MuJoCo's mjData), so that evaluating the
+//! model in a control loop allocates nothing.
+//!
+//! [`Robot::update`] fills, for given alpha and alpha_dot:
+//! - kinematics: the end-effector pose, its Jacobian J (rows x, y, gamma) and
+//!   J_dot * alpha_dot;
+//! - cables: the variable lengths, Z (seed 003 Eq. 22) and Z_dot^T alpha_dot;
+//! - dynamics: M (bars, end effector and reflected motor inertia, seed 003
+//!   Eq. 24), and d = c + g + f_r in M alpha_ddot + d = Z f + J^T f_q
+//!   (seed 001 Eq. 1, seed 000 Eq. 5), with the potential energy.
+//!
+//! Bodies. Each joint i carries three moving bodies: its left and right
+//! diagonal bars and its top bar (the base bar of joint 1 is fixed); the end
+//! effector adds a body at the offset point. For a body with mass m, rotary
+//! inertia I, centre p and angle theta, the equations of motion are
+//! sum_b J_p^T m (J_p alpha_ddot + J_dot_p alpha_dot) + J_theta^T I (...)
+//! (Lagrange for planar rigid bodies), which gives M and the Coriolis vector c
+//! exactly from body Jacobians and velocity-product accelerations.
+
+use nalgebra::{DMatrix, DVector, Vector3};
+
+use crate::cables::segment_length;
+use crate::error::{Error, Result};
+use crate::joint::{JointGeometry, P2};
+use crate::robot::{InertiaModel, Robot};
+
+/// Which end-effector coordinates a Jacobian or a controller uses.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Outputs {
+    rows: [usize; 3],
+    len: usize,
+}
+
+impl Outputs {
+    /// Parses a string of coordinate letters among "x", "y" and "g" (gamma),
+    /// in the order wanted, e.g. "xy", "xyg", "g".
+    pub fn parse(text: &str) -> Result<Self> {
+        let mut rows = [0; 3];
+        let mut len = 0;
+        for ch in text.chars() {
+            let row = match ch {
+                'x' => 0,
+                'y' => 1,
+                'g' => 2,
+                _ => {
+                    return Err(Error::input(
+                        "outputs",
+                        format!("unknown coordinate '{ch}' in \"{text}\"; use letters among \"x\", \"y\", \"g\" (gamma)"),
+                    ))
+                }
+            };
+            if rows[..len].contains(&row) {
+                return Err(Error::input("outputs", format!("coordinate '{ch}' is repeated in \"{text}\"")));
+            }
+            rows[len] = row;
+            len += 1;
+        }
+        if len == 0 {
+            return Err(Error::input("outputs", "give at least one coordinate among \"x\", \"y\", \"g\""));
+        }
+        Ok(Outputs { rows, len })
+    }
+
+    /// Row indices into (x, y, gamma).
+    pub fn rows(&self) -> &[usize] {
+        &self.rows[..self.len]
+    }
+
+    pub fn len(&self) -> usize {
+        self.len
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.len == 0
+    }
+}
+
+/// Reusable buffers and results of one evaluation of a robot.
+#[derive(Clone, Debug)]
+pub struct Workspace {
+    n: usize,
+    nc: usize,
+    /// Joint angles of the last evaluation.
+    pub alpha: Vec<f64>,
+    /// Joint velocities of the last evaluation.
+    pub alpha_dot: Vec<f64>,
+    /// Joint geometry of every joint at the last evaluated alpha.
+    pub joints: Vec<JointGeometry>,
+    frame_origin: Vec<[f64; 2]>,
+    frame_angle: Vec<f64>,
+    frame_omega: Vec<f64>,
+    frame_bias: Vec<[f64; 2]>,
+    /// Jacobian of the frame origins, (n + 1) blocks of n columns.
+    frame_jacobian: Vec<[f64; 2]>,
+    body_jacobian: Vec<[f64; 2]>,
+    /// Inertia matrix M(alpha), motor inertia included (seed 003 Eq. 24).
+    pub mass: DMatrix<f64>,
+    /// d(alpha, alpha_dot) = coriolis + potential_gradient + friction.
+    pub bias: DVector<f64>,
+    /// Coriolis and centrifugal terms, motors included (seed 003 Eq. 26).
+    pub coriolis: DVector<f64>,
+    /// Gradient of the potential energy (gravity and springs).
+    pub potential_gradient: DVector<f64>,
+    /// Viscous joint friction torque f_v (2 phi'^2 + 2 psi'^2) alpha_dot (seed 001 §2.2).
+    pub friction: DVector<f64>,
+    /// Potential energy (gravity and springs) [J].
+    pub potential_energy: f64,
+    /// Variable cable lengths [m].
+    pub lengths: DVector<f64>,
+    /// Transmission matrix Z[i, j] = -d l_j / d alpha_i.
+    pub z: DMatrix<f64>,
+    /// Z_dot^T alpha_dot (the cable-length accelerations' velocity part, negated).
+    pub z_dot_t_alpha_dot: DVector<f64>,
+    /// End-effector pose [x, y, gamma].
+    pub ee: Vector3<f64>,
+    /// End-effector Jacobian, rows x, y, gamma.
+    pub jacobian: DMatrix<f64>,
+    /// J_dot * alpha_dot, rows x, y, gamma.
+    pub jacobian_dot_alpha_dot: Vector3<f64>,
+    factor: DMatrix<f64>,
+    pub(crate) rhs: DVector<f64>,
+}
+
+impl Workspace {
+    pub fn new(robot: &Robot) -> Self {
+        let n = robot.n_joints();
+        let nc = robot.n_cables();
+        Workspace {
+            n,
+            nc,
+            alpha: vec![0.0; n],
+            alpha_dot: vec![0.0; n],
+            joints: vec![JointGeometry::default(); n],
+            frame_origin: vec![[0.0; 2]; n + 1],
+            frame_angle: vec![0.0; n + 1],
+            frame_omega: vec![0.0; n + 1],
+            frame_bias: vec![[0.0; 2]; n + 1],
+            frame_jacobian: vec![[0.0; 2]; (n + 1) * n],
+            body_jacobian: vec![[0.0; 2]; n],
+            mass: DMatrix::zeros(n, n),
+            bias: DVector::zeros(n),
+            coriolis: DVector::zeros(n),
+            potential_gradient: DVector::zeros(n),
+            friction: DVector::zeros(n),
+            potential_energy: 0.0,
+            lengths: DVector::zeros(nc),
+            z: DMatrix::zeros(n, nc),
+            z_dot_t_alpha_dot: DVector::zeros(nc),
+            ee: Vector3::zeros(),
+            jacobian: DMatrix::zeros(3, n),
+            jacobian_dot_alpha_dot: Vector3::zeros(),
+            factor: DMatrix::zeros(n, n),
+            rhs: DVector::zeros(n),
+        }
+    }
+
+    pub fn n_joints(&self) -> usize {
+        self.n
+    }
+
+    pub fn n_cables(&self) -> usize {
+        self.nc
+    }
+
+    /// Origin (top-bar centre) of frame k: k = 0 is the base, k = i the top of joint i.
+    pub fn frame_origin(&self, k: usize) -> [f64; 2] {
+        self.frame_origin[k]
+    }
+
+    /// Absolute angle of frame k.
+    pub fn frame_angle(&self, k: usize) -> f64 {
+        self.frame_angle[k]
+    }
+
+    /// Solves M x = rhs in place using a Cholesky factorisation held in the
+    /// workspace (no allocation). `rhs` is read from and written to `self.rhs`.
+    pub(crate) fn solve_mass_in_place(&mut self) -> Result<()> {
+        self.factor.copy_from(&self.mass);
+        // Take the buffer out so that nalgebra factorises it in place, then put it back.
+        let buffer = std::mem::replace(&mut self.factor, DMatrix::zeros(0, 0));
+        match nalgebra::linalg::Cholesky::new(buffer) {
+            Some(chol) => {
+                chol.solve_mut(&mut self.rhs);
+                self.factor = chol.unpack_dirty();
+                Ok(())
+            }
+            None => {
+                self.factor = DMatrix::zeros(self.n, self.n);
+                Err(Error::numerical("mass matrix", "not positive definite (check the masses)"))
+            }
+        }
+    }
+}
+
+#[inline]
+fn rotate(angle_cos: f64, angle_sin: f64, v: [f64; 2]) -> [f64; 2] {
+    [angle_cos * v[0] - angle_sin * v[1], angle_sin * v[0] + angle_cos * v[1]]
+}
+
+#[inline]
+fn perp(v: [f64; 2]) -> [f64; 2] {
+    [-v[1], v[0]]
+}
+
+/// Position, Jacobian and velocity-product acceleration of a point given in
+/// the frame of joint `k` (its base frame), depending on alpha_k through `q`.
+/// `joint` is `Some(k)` when q depends on alpha_k, `None` for a fixed point.
+struct PointKinematics {
+    p: [f64; 2],
+    bias: [f64; 2],
+}
+
+#[allow(clippy::too_many_arguments)]
+fn point_in_frame(
+    n: usize,
+    frame: usize,
+    origin: [f64; 2],
+    angle: f64,
+    omega: f64,
+    frame_bias: [f64; 2],
+    frame_jac: &[[f64; 2]],
+    q: &P2,
+    joint_rate: Option<f64>,
+    out_jac: &mut [[f64; 2]],
+) -> PointKinematics {
+    let (s, c) = angle.sin_cos();
+    let rq = rotate(c, s, [q.x.v, q.y.v]);
+    let p = [origin[0] + rq[0], origin[1] + rq[1]];
+    let srq = perp(rq);
+    for j in 0..frame {
+        out_jac[j] = [frame_jac[j][0] + srq[0], frame_jac[j][1] + srq[1]];
+    }
+    for col in out_jac.iter_mut().take(n).skip(frame) {
+        *col = [0.0, 0.0];
+    }
+    // acceleration with alpha_ddot = 0: o_ddot - w^2 R q + 2 w a_dot S R q' + a_dot^2 R q''
+    let mut bias = [frame_bias[0] - omega * omega * rq[0], frame_bias[1] - omega * omega * rq[1]];
+    if let Some(rate) = joint_rate {
+        let rq1 = rotate(c, s, [q.x.d1, q.y.d1]);
+        let rq2 = rotate(c, s, [q.x.d2, q.y.d2]);
+        out_jac[frame] = rq1;
+        let srq1 = perp(rq1);
+        bias[0] += 2.0 * omega * rate * srq1[0] + rate * rate * rq2[0];
+        bias[1] += 2.0 * omega * rate * srq1[1] + rate * rate * rq2[1];
+    }
+    PointKinematics { p, bias }
+}
+
+impl Robot {
+    /// A workspace sized for this robot.
+    pub fn workspace(&self) -> Workspace {
+        Workspace::new(self)
+    }
+
+    /// Evaluates kinematics, cables and dynamics at (alpha, alpha_dot) into `ws`.
+    /// Allocates nothing. Fails on a wrong length, a non-finite input or a
+    /// non-finite result.
+    pub fn update(&self, ws: &mut Workspace, alpha: &[f64], alpha_dot: &[f64]) -> Result<()> {
+        let n = self.n_joints;
+        if ws.n != n || ws.nc != self.n_cables() {
+            return Err(Error::input("workspace", "was made for another robot"));
+        }
+        crate::error::check_vector("alpha", alpha, n)?;
+        crate::error::check_vector("alpha_dot", alpha_dot, n)?;
+        ws.alpha.copy_from_slice(alpha);
+        ws.alpha_dot.copy_from_slice(alpha_dot);
+        for (k, &a) in alpha.iter().enumerate() {
+            ws.joints[k] = self.joint_geometry(a);
+        }
+        self.update_frames(ws, alpha_dot);
+        self.update_cables(ws, alpha, alpha_dot);
+        self.update_dynamics(ws, alpha_dot);
+        if !ws.mass.iter().chain(ws.bias.iter()).all(|v| v.is_finite()) {
+            return Err(Error::numerical("dynamics", format!("non-finite M or d at alpha = {alpha:?}")));
+        }
+        Ok(())
+    }
+
+    fn update_frames(&self, ws: &mut Workspace, alpha_dot: &[f64]) {
+        let n = self.n_joints;
+        ws.frame_origin[0] = [0.0, 0.0];
+        ws.frame_angle[0] = self.base_angle;
+        ws.frame_omega[0] = 0.0;
+        ws.frame_bias[0] = [0.0, 0.0];
+        for col in ws.frame_jacobian[..n].iter_mut() {
+            *col = [0.0, 0.0];
+        }
+        for k in 0..n {
+            let (before, after) = ws.frame_jacobian.split_at_mut((k + 1) * n);
+            let pk = point_in_frame(
+                n,
+                k,
+                ws.frame_origin[k],
+                ws.frame_angle[k],
+                ws.frame_omega[k],
+                ws.frame_bias[k],
+                &before[k * n..],
+                &ws.joints[k].top,
+                Some(alpha_dot[k]),
+                &mut after[..n],
+            );
+            ws.frame_origin[k + 1] = pk.p;
+            ws.frame_bias[k + 1] = pk.bias;
+            ws.frame_angle[k + 1] = ws.frame_angle[k] + ws.alpha[k];
+            ws.frame_omega[k + 1] = ws.frame_omega[k] + alpha_dot[k];
+        }
+        // End effector: the offset point h_o along the normal of the last top bar.
+        let tip = P2 {
+            x: crate::joint::D2::default(),
+            y: crate::joint::D2 { v: self.ee_offset, d1: 0.0, d2: 0.0 },
+        };
+        let ee = point_in_frame(
+            n,
+            n,
+            ws.frame_origin[n],
+            ws.frame_angle[n],
+            ws.frame_omega[n],
+            ws.frame_bias[n],
+            &ws.frame_jacobian[n * n..],
+            &tip,
+            None,
+            &mut ws.body_jacobian,
+        );
+        ws.ee = Vector3::new(ee.p[0], ee.p[1], ws.frame_angle[n]);
+        for j in 0..n {
+            ws.jacobian[(0, j)] = ws.body_jacobian[j][0];
+            ws.jacobian[(1, j)] = ws.body_jacobian[j][1];
+            ws.jacobian[(2, j)] = 1.0;
+        }
+        ws.jacobian_dot_alpha_dot = Vector3::new(ee.bias[0], ee.bias[1], 0.0);
+    }
+
+    fn update_cables(&self, ws: &mut Workspace, alpha: &[f64], alpha_dot: &[f64]) {
+        ws.lengths.fill(0.0);
+        ws.z_dot_t_alpha_dot.fill(0.0);
+        for (i, &a) in alpha.iter().enumerate() {
+            for (j, cable) in self.cables.iter().enumerate() {
+                let s = segment_length(cable.segments[i], &ws.joints[i], a, self.pulley_radius);
+                ws.lengths[j] += s.v;
+                ws.z[(i, j)] = -s.d1;
+                // (Z_dot^T alpha_dot)_j = sum_i dZ_ij/dt alpha_dot_i, with dZ_ij/dt = -l_j'' alpha_dot_i
+                ws.z_dot_t_alpha_dot[j] -= s.d2 * alpha_dot[i] * alpha_dot[i];
+            }
+        }
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn add_body(
+        &self,
+        ws: &mut Workspace,
+        joint: usize,
+        mass: f64,
+        inertia: f64,
+        bias_p: [f64; 2],
+        angle_slope: f64,
+        angle_bias: f64,
+        p: [f64; 2],
+    ) {
+        // M += m Jp^T Jp + I Jt^T Jt, c += m Jp^T bias_p + I Jt^T bias_t, over columns 0..=joint
+        let g = self.gravity;
+        let jt = |a: usize| if a < joint { 1.0 } else { angle_slope };
+        for a in 0..=joint {
+            let ja = ws.body_jacobian[a];
+            for c in 0..=a {
+                let jc = ws.body_jacobian[c];
+                let v = mass * (ja[0] * jc[0] + ja[1] * jc[1]) + inertia * jt(a) * jt(c);
+                ws.mass[(a, c)] += v;
+            }
+            ws.coriolis[a] += mass * (ja[0] * bias_p[0] + ja[1] * bias_p[1]) + inertia * jt(a) * angle_bias;
+            ws.potential_gradient[a] -= mass * (ja[0] * g[0] + ja[1] * g[1]);
+        }
+        ws.potential_energy -= mass * (g[0] * p[0] + g[1] * p[1]);
+    }
+
+    fn update_dynamics(&self, ws: &mut Workspace, alpha_dot: &[f64]) {
+        let n = self.n_joints;
+        ws.mass.fill(0.0);
+        ws.coriolis.fill(0.0);
+        ws.potential_gradient.fill(0.0);
+        ws.potential_energy = 0.0;
+        let rod = self.inertia_model == InertiaModel::Rod;
+        let diag_inertia = if rod { self.diagonal_length.powi(2) / 12.0 } else { 0.0 };
+        let short_inertia = if rod { self.short_length.powi(2) / 12.0 } else { 0.0 };
+        for k in 0..n {
+            let geo = ws.joints[k];
+            let rate = alpha_dot[k];
+            // (centre, mass, inertia, angle slope d(beta)/d(alpha_k), angle bias beta'' rate^2)
+            let bodies = [
+                (geo.left_diagonal_centre, self.left_diagonal_mass[k], diag_inertia, geo.phi.d1, geo.phi.d2),
+                (geo.right_diagonal_centre, self.right_diagonal_mass[k], diag_inertia, geo.psi.d1, geo.psi.d2),
+                (geo.top, self.short_bar_mass, short_inertia, 1.0, 0.0),
+            ];
+            for (centre, m, unit_inertia, slope, curvature) in bodies {
+                if m == 0.0 {
+                    continue;
+                }
+                let pk = point_in_frame(
+                    n,
+                    k,
+                    ws.frame_origin[k],
+                    ws.frame_angle[k],
+                    ws.frame_omega[k],
+                    ws.frame_bias[k],
+                    &ws.frame_jacobian[k * n..(k + 1) * n],
+                    &centre,
+                    Some(rate),
+                    &mut ws.body_jacobian,
+                );
+                self.add_body(ws, k, m, m * unit_inertia, pk.bias, slope, curvature * rate * rate, pk.p);
+            }
+            // Springs on both sides (seed 003 §2.1: their lengths are l_l and l_r).
+            let stretch_l = geo.l_left.v - self.free_length_left[k];
+            let stretch_r = geo.l_right.v - self.free_length_right[k];
+            ws.potential_gradient[k] += self.k_left[k] * stretch_l * geo.l_left.d1 + self.k_right[k] * stretch_r * geo.l_right.d1;
+            ws.potential_energy += 0.5 * (self.k_left[k] * stretch_l * stretch_l + self.k_right[k] * stretch_r * stretch_r);
+            // Viscous friction at the four pivots (seed 001 §2.2).
+            ws.friction[k] = self.f_v * (2.0 * geo.phi.d1.powi(2) + 2.0 * geo.psi.d1.powi(2)) * rate;
+        }
+        if self.ee_mass > 0.0 || self.ee_inertia > 0.0 {
+            // The EE Jacobian is already in body_jacobian's place in `jacobian`.
+            for j in 0..n {
+                ws.body_jacobian[j] = [ws.jacobian[(0, j)], ws.jacobian[(1, j)]];
+            }
+            let bias = [ws.jacobian_dot_alpha_dot[0], ws.jacobian_dot_alpha_dot[1]];
+            let p = [ws.ee[0], ws.ee[1]];
+            // The EE body turns with the last top bar: angle slope 1 for every joint.
+            self.add_body(ws, n - 1, self.ee_mass, self.ee_inertia, bias, 1.0, 0.0, p);
+        }
+        // Reflected motor inertia: I_a (R/r_d)^2 Z Z^T and I_a (R/r_d)^2 Z Z_dot^T alpha_dot
+        // (seed 003 Eqs. 24, 26; Lagrange gives Z (Z_dot^T alpha_dot) for the Coriolis part).
+        let motor = self.motor_inertia * (self.gear_ratio / self.drum_radius).powi(2);
+        for a in 0..n {
+            for c in 0..=a {
+                let mut v = 0.0;
+                for j in 0..self.n_cables() {
+                    v += ws.z[(a, j)] * ws.z[(c, j)];
+                }
+                ws.mass[(a, c)] += motor * v;
+            }
+            let mut v = 0.0;
+            for j in 0..self.n_cables() {
+                v += ws.z[(a, j)] * ws.z_dot_t_alpha_dot[j];
+            }
+            ws.coriolis[a] += motor * v;
+        }
+        // Mirror the lower triangle.
+        for a in 0..n {
+            for c in 0..a {
+                ws.mass[(c, a)] = ws.mass[(a, c)];
+            }
+        }
+        for k in 0..n {
+            ws.bias[k] = ws.coriolis[k] + ws.potential_gradient[k] + ws.friction[k];
+        }
+    }
+}
