@@ -1,0 +1,40 @@
+# xjoint: make demo (the main job on the built-in presets), make test (every test).
+PYTHON ?= python3.11
+VENV ?= .venv
+PY := $(VENV)/bin/python
+STAMP := $(VENV)/.installed
+
+.PHONY: help demo test test-rust test-python bench build clean
+
+help:  ## list the targets
+	@grep -E '^[a-z-]+:.*## ' Makefile | sed 's/:.*## /\t/'
+
+$(STAMP): pyproject.toml
+	@command -v $(PYTHON) >/dev/null || { echo "error: $(PYTHON) not found (set PYTHON=...)"; exit 1; }
+	$(PYTHON) -m venv $(VENV)
+	$(PY) -m pip install --quiet --upgrade pip
+	$(PY) -m pip install --quiet "maturin>=1.7,<2" "numpy>=1.26" "matplotlib>=3.8" "pytest>=8" "mypy>=1.10"
+	touch $(STAMP)
+
+build: $(STAMP)  ## build the Rust extension into the virtual environment
+	VIRTUAL_ENV=$(abspath $(VENV)) PATH=$(abspath $(VENV))/bin:$$PATH $(VENV)/bin/maturin develop --release --quiet
+
+demo: build  ## write report/ for every built-in preset
+	$(VENV)/bin/xjoint report -o report
+	@echo "report written: report/index.html"
+
+test-rust:  ## cargo tests of the core
+	cargo test --release -p xjoint
+
+test-python: build  ## pytest (API, CLI, docstrings, type stub)
+	$(PY) -m pytest -q
+	$(PY) -m mypy.stubtest xjoint._native --ignore-missing-stub
+
+test: test-rust test-python  ## every test
+
+bench: build  ## criterion benchmarks of the core and the Python benchmark script
+	cargo bench -p xjoint --bench model
+	$(PY) benchmarks/bench_api.py
+
+clean:
+	rm -rf $(VENV) target report

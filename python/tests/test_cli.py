@@ -1,0 +1,50 @@
+"""The command line and the report."""
+
+import os
+
+import pytest
+
+import xjoint
+from xjoint.cli import main
+
+
+def test_presets_command(capsys):
+    assert main(["presets"]) == 0
+    assert capsys.readouterr().out.split() == xjoint.presets()
+
+
+def test_info_shows_the_routing_table(capsys):
+    assert main(["info", "3x-fully-actuated"]) == 0
+    out = capsys.readouterr().out
+    assert "3 joints, 4 cables" in out
+    assert "diagonal-right (d)" in out and "left (a)" in out and "right (b)" in out and "left (c)" in out
+    assert "k_left" in out and "600.0" in out
+
+
+def test_draw_writes_a_picture(tmp_path):
+    out = tmp_path / "robot.png"
+    assert main(["draw", "3j3c-prototype", "--alpha-deg", "20,10,-30", "-o", str(out)]) == 0
+    assert out.stat().st_size > 10_000
+
+
+def test_bad_arguments_are_reported(capsys, tmp_path):
+    assert main(["draw", "3j3c-prototype", "--alpha-deg", "20,10", "-o", str(tmp_path / "x.png")]) == 2
+    assert "the robot has 3 joints, got 2 angles" in capsys.readouterr().err
+    assert main(["info", "no-such-robot"]) == 2
+    assert "neither a preset" in capsys.readouterr().err
+
+
+def test_info_reads_a_file(tmp_path, capsys):
+    path = tmp_path / "mine.toml"
+    path.write_text(xjoint.preset_toml("2j2c"))
+    assert main(["info", str(path)]) == 0
+    assert "2j2c" in capsys.readouterr().out
+
+
+@pytest.mark.slow
+def test_report_has_every_preset(tmp_path):
+    assert main(["report", "-o", str(tmp_path)]) == 0
+    index = (tmp_path / "index.html").read_text()
+    for name in xjoint.presets():
+        assert f"id='{name}'" in index
+        assert os.path.exists(tmp_path / f"{name}-bent.png")

@@ -1,0 +1,17 @@
+"""xjoint: model, simulate, control and identify tendon-driven manipulators
+built from stacked X-joints (anti-parallelogram tensegrity joints).
+
+>>> import xjoint
+>>> "4j3c-force" in xjoint.presets()
+True
+>>> robot = xjoint.Robot.preset("4j3c-force")
+>>> robot.end_effector([0.0] * 4).round(4).tolist()
+[0.0, 0.4384, 0.0]
+"""
+
+from ._native import XjointError
+from .robot import Cable, Evaluation, Robot, preset_toml, presets
+
+__version__ = "0.1.0"
+
+__all__ = ["Robot", "Cable", "Evaluation", "XjointError", "presets", "preset_toml", "__version__"]

@@ -1,0 +1,123 @@
+"""The ``xjoint`` command line: presets, info, draw, report.
+
+Angles on the command line are in degrees (``--alpha-deg``); everything
+inside is SI and radians.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from typing import Sequence
+
+import numpy as np
+
+from . import XjointError
+from .robot import Robot, presets
+
+
+def load_robot(name_or_path: str) -> Robot:
+    """A preset name or the path of a TOML description."""
+    if name_or_path in presets():
+        return Robot.preset(name_or_path)
+    if name_or_path.endswith(".toml"):
+        return Robot.from_toml(name_or_path)
+    raise XjointError(f"'{name_or_path}' is neither a preset ({', '.join(presets())}) nor a .toml file")
+
+
+def parse_angles_deg(text: str, n: int) -> np.ndarray:
+    """"20,10,-30" -> radians; a single value is used for every joint."""
+    try:
+        values = [float(v) for v in text.replace(" ", "").split(",") if v]
+    except ValueError:
+        raise XjointError(f"--alpha-deg: expected comma-separated numbers, got {text!r}") from None
+    if len(values) == 1:
+        values *= n
+    if len(values) != n:
+        raise XjointError(f"--alpha-deg: the robot has {n} joints, got {len(values)} angles")
+    return np.radians(values)
+
+
+def info_text(robot: Robot) -> str:
+    """A readable summary: joints, springs, masses, routing table."""
+    d = robot.description()
+    g, m, s, act, fr = d["geometry"], d["mass"], d["springs"], d["actuation"], d.get("friction", {})
+    n = robot.n_joints
+
+    def per_joint(v: object) -> list[float]:
+        return list(v) if isinstance(v, list) else [float(v)] * n  # type: ignore[arg-type]
+
+    lines = [
+        f"{robot.name}: {d.get('description', '')}",
+        f"source: {d.get('source', '')}",
+        f"{n} joints, {robot.n_cables} cables; L = {g['diagonal_length']} m, b = {g['short_length']} m, "
+        f"pulley radius {g.get('pulley_radius', 0.0)} m",
+        f"base angle {g.get('base_angle_deg', np.degrees(g.get('base_angle', 0.0)))} deg, gravity {g['gravity']} m/s^2",
+        f"masses: short bar {m['short_bar']} kg, diagonal bars left {m['left_diagonal_bar']} / right "
+        f"{m['right_diagonal_bar']} kg, inertia model '{m.get('inertia', 'rod')}'",
+    ]
+    ee = d.get("end_effector", {})
+    if ee:
+        lines.append(f"end effector: offset {ee.get('offset', 0.0)} m, mass {ee.get('mass', 0.0)} kg")
+    lines.append(
+        f"actuation: drum {act['drum_radius']} m, gear ratio {act.get('gear_ratio', 1.0)}, motor inertia "
+        f"{act.get('motor_inertia', 0.0)} kg m^2, f_min {act.get('f_min', 0.0)} N, f_max {act.get('f_max', 'none')}"
+    )
+    lines.append(f"friction: f_v {fr.get('f_v', 0.0)} N m s/rad, f_s {fr.get('f_s', 'none')} N, c_s {fr.get('c_s', 0.5)}")
+    if "elasticity" in d:
+        e = d["elasticity"]
+        lines.append(f"elastic cables: k {e['k']} N/m, lambda {e.get('lambda', 0)} 1/m, c_a {e.get('c_a', 0)} N s/m")
+    kl, kr = per_joint(s["k_left"]), per_joint(s["k_right"])
+    fl = per_joint(s.get("free_length_left", s["free_length"]))
+    frr = per_joint(s.get("free_length_right", s["free_length"]))
+    cables = robot.cables
+    header = f"{'joint':>5} {'k_left':>8} {'k_right':>8} {'l0_l':>6} {'l0_r':>6}  " + " ".join(f"{c.name:>15}" for c in cables)
+    lines += ["", "springs [N/m, m] and routing (seed 003 Fig. 3 case in brackets):", header]
+    for i in range(n):
+        route = " ".join(f"{c.route[i] + ' (' + c.cases[i] + ')':>15}" for c in cables)
+        lines.append(f"{i + 1:>5} {kl[i]:>8.1f} {kr[i]:>8.1f} {fl[i]:>6.3f} {frr[i]:>6.3f}  {route}")
+    lines.append("attached to joint: " + ", ".join(f"{c.name} {c.attach + 1} ({c.side})" for c in cables))
+    return "\n".join(lines)
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="xjoint", description="Tendon-driven robots built from stacked X-joints.")
+    sub = parser.add_subparsers(dest="command", required=True)
+    sub.add_parser("presets", help="list the built-in robots")
+    p_info = sub.add_parser("info", help="joints, springs, masses and the routing table of a robot")
+    p_info.add_argument("robot", help="preset name or path of a .toml description")
+    p_draw = sub.add_parser("draw", help="draw a robot at given joint angles")
+    p_draw.add_argument("robot")
+    p_draw.add_argument("--alpha-deg", default="0", help="joint angles in degrees, comma separated (default 0)")
+    p_draw.add_argument("-o", "--output", default="robot.png", help="picture file (.png, .svg, .pdf)")
+    p_rep = sub.add_parser("report", help="write the report (drawings of every preset, index page)")
+    p_rep.add_argument("-o", "--output", default="report", help="output folder")
+    args = parser.parse_args(argv)
+    try:
+        if args.command == "presets":
+            for name in presets():
+                print(name)
+        elif args.command == "info":
+            print(info_text(load_robot(args.robot)))
+        elif args.command == "draw":
+            import matplotlib
+
+            matplotlib.use("Agg")
+            from .draw import save_drawing
+
+            robot = load_robot(args.robot)
+            save_drawing(robot, parse_angles_deg(args.alpha_deg, robot.n_joints), args.output)
+            print(f"wrote {args.output}")
+        elif args.command == "report":
+            from .report import write_report
+
+            index = write_report(args.output)
+            print(f"wrote {index}")
+    except (XjointError, OSError) as e:
+        print(f"xjoint: error: {e}", file=sys.stderr)
+        return 2
+    return 0
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

@@ -1,0 +1,337 @@
+"""The :class:`Robot` of the Python API: NumPy in and out, radians, SI units.
+
+Every computation runs in the Rust core (``xjoint._native``); this module only
+converts arrays and names outputs.
+
+>>> import xjoint
+>>> robot = xjoint.Robot.preset("3j3c-prototype")
+>>> robot.n_joints, robot.n_cables
+(3, 3)
+>>> robot.cable_matrix([0.1, 0.2, -0.3]).shape
+(3, 3)
+"""
+
+from __future__ import annotations
+
+import os
+import tomllib
+from dataclasses import dataclass
+from typing import Any, Mapping, Sequence
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from . import _native
+
+Array = NDArray[np.float64]
+
+_OUTPUT_ROWS = {"x": 0, "y": 1, "g": 2}
+
+
+def _rows(outputs: str) -> list[int]:
+    rows = []
+    for ch in outputs:
+        if ch not in _OUTPUT_ROWS:
+            raise ValueError(f"outputs: unknown coordinate {ch!r} in {outputs!r}; use letters among 'x', 'y', 'g' (gamma)")
+        if _OUTPUT_ROWS[ch] in rows:
+            raise ValueError(f"outputs: coordinate {ch!r} is repeated in {outputs!r}")
+        rows.append(_OUTPUT_ROWS[ch])
+    if not rows:
+        raise ValueError("outputs: give at least one coordinate among 'x', 'y', 'g'")
+    return rows
+
+
+def _vec(x: ArrayLike, name: str) -> list[float]:
+    a = np.asarray(x, dtype=float)
+    if a.ndim != 1:
+        raise ValueError(f"{name}: expected a 1-D array, got shape {a.shape}")
+    return a.tolist()
+
+
+@dataclass(frozen=True)
+class Cable:
+    """One cable: its name, drawing colour, side and routing through every joint."""
+
+    name: str
+    color: str
+    side: str
+    attach: int
+    """Index (0-based) of the joint whose top bar the cable is attached to."""
+    cases: tuple[str, ...]
+    """Seed 003 Fig. 3 case per joint: a, b, c, d, their mirrors a', ..., or '-' (not crossed)."""
+    route: tuple[str, ...]
+    """Route word per joint: none, left, right, diagonal-left, diagonal-right."""
+
+
+@dataclass(frozen=True)
+class Evaluation:
+    """Everything one evaluation of the model gives at (alpha, alpha_dot)."""
+
+    mass: Array
+    """Inertia matrix M (bars, end effector and reflected motor inertia)."""
+    bias: Array
+    """d in M alpha_ddot + d = Z f + J^T f_q: Coriolis + potential gradient + friction."""
+    coriolis: Array
+    potential_gradient: Array
+    friction: Array
+    potential_energy: float
+    lengths: Array
+    z: Array
+    z_dot_t_alpha_dot: Array
+    ee: Array
+    jacobian: Array
+    """Rows x, y, gamma."""
+    jacobian_dot_alpha_dot: Array
+
+
+# Keyword of Robot.replace -> (section, key) in the TOML description.
+_REPLACE_KEYS: dict[str, tuple[str, ...]] = {
+    "diagonal_length": ("geometry", "diagonal_length"),
+    "short_length": ("geometry", "short_length"),
+    "pulley_radius": ("geometry", "pulley_radius"),
+    "gravity": ("geometry", "gravity"),
+    "short_bar_mass": ("mass", "short_bar"),
+    "left_diagonal_mass": ("mass", "left_diagonal_bar"),
+    "right_diagonal_mass": ("mass", "right_diagonal_bar"),
+    "inertia": ("mass", "inertia"),
+    "ee_offset": ("end_effector", "offset"),
+    "ee_mass": ("end_effector", "mass"),
+    "ee_inertia": ("end_effector", "inertia"),
+    "k_left": ("springs", "k_left"),
+    "k_right": ("springs", "k_right"),
+    "free_length": ("springs", "free_length"),
+    "free_length_left": ("springs", "free_length_left"),
+    "free_length_right": ("springs", "free_length_right"),
+    "drum_radius": ("actuation", "drum_radius"),
+    "gear_ratio": ("actuation", "gear_ratio"),
+    "motor_inertia": ("actuation", "motor_inertia"),
+    "f_min": ("actuation", "f_min"),
+    "f_max": ("actuation", "f_max"),
+    "f_v": ("friction", "f_v"),
+    "f_s": ("friction", "f_s"),
+    "c_s": ("friction", "c_s"),
+}
+
+
+def _plain(value: Any) -> Any:
+    """Converts a replace() value to plain TOML data (numbers as floats)."""
+    if isinstance(value, np.ndarray):
+        value = value.tolist()
+    if isinstance(value, np.generic):
+        value = value.item()
+    if isinstance(value, (list, tuple)):
+        return [_plain(v) for v in value]
+    if isinstance(value, (int, float)) and not isinstance(value, bool):
+        return float(value)
+    return value
+
+
+def _toml_value(v: Any) -> str:
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, (int, float)):
+        return repr(float(v)) if isinstance(v, float) else str(v)
+    if isinstance(v, str):
+        return '"' + v.replace("\\", "\\\\").replace('"', '\\"') + '"'
+    if isinstance(v, list):
+        return "[" + ", ".join(_toml_value(x) for x in v) + "]"
+    raise TypeError(f"cannot write {v!r} to TOML")
+
+
+def _to_toml(doc: Mapping[str, Any]) -> str:
+    lines: list[str] = []
+    tables: list[tuple[str, Any]] = []
+    for key, value in doc.items():
+        if isinstance(value, dict) or (isinstance(value, list) and value and isinstance(value[0], dict)):
+            tables.append((key, value))
+        else:
+            lines.append(f"{key} = {_toml_value(value)}")
+    for key, value in tables:
+        for table in value if isinstance(value, list) else [value]:
+            lines.append(f"\n[[{key}]]" if isinstance(value, list) else f"\n[{key}]")
+            lines.extend(f"{k} = {_toml_value(v)}" for k, v in table.items() if v is not None)
+    return "\n".join(lines) + "\n"
+
+
+class Robot:
+    """A validated, immutable X-joint robot.
+
+    Build one with :meth:`preset`, :meth:`from_toml` or :meth:`from_toml_string`;
+    :meth:`replace` gives a modified copy. Angles are radians, lengths metres.
+    """
+
+    __slots__ = ("_native",)
+
+    def __init__(self, native: _native.Robot):
+        self._native = native
+
+    # ---- construction -------------------------------------------------
+    @classmethod
+    def preset(cls, name: str) -> Robot:
+        """A built-in robot of the papers (see :func:`xjoint.presets`)."""
+        return cls(_native.Robot.preset(name))
+
+    @classmethod
+    def from_toml(cls, path: str | os.PathLike[str]) -> Robot:
+        """Reads a robot description file (TOML); errors name the field and the reason."""
+        with open(path, encoding="utf-8") as f:
+            text = f.read()
+        return cls(_native.Robot.from_toml(text, str(path)))
+
+    @classmethod
+    def from_toml_string(cls, text: str, origin: str = "<string>") -> Robot:
+        """Reads a robot description from TOML text."""
+        return cls(_native.Robot.from_toml(text, origin))
+
+    def to_toml(self) -> str:
+        """The description of this robot as TOML text."""
+        return self._native.to_toml()
+
+    def description(self) -> dict[str, Any]:
+        """The description as a nested dict (as read from TOML)."""
+        return tomllib.loads(self._native.to_toml())
+
+    def replace(self, **changes: Any) -> Robot:
+        """A modified copy, validated again. Keywords: ``f_v``, ``gravity``,
+        ``pulley_radius``, ``base_angle``, ``k_left``, ``motor_inertia``, ... (see
+        ``Robot.replaceable()``).
+
+        >>> r = Robot.preset("4j3c-force").replace(f_v=0.0, gravity=(0.0, 0.0))
+        >>> r.description()["friction"]["f_v"]
+        0.0
+        """
+        doc = self.description()
+        for key, value in changes.items():
+            if key == "base_angle":
+                doc["geometry"].pop("base_angle_deg", None)
+                doc["geometry"]["base_angle"] = float(value)
+                continue
+            if key not in _REPLACE_KEYS:
+                raise ValueError(f"replace: unknown parameter {key!r}; known: {', '.join(self.replaceable())}")
+            section, field = _REPLACE_KEYS[key]
+            table = doc.setdefault(section, {})
+            if value is None:
+                table.pop(field, None)
+            else:
+                table[field] = _plain(value)
+        return Robot.from_toml_string(_to_toml(doc), f"{self.name} (replaced)")
+
+    @staticmethod
+    def replaceable() -> list[str]:
+        """Parameter names accepted by :meth:`replace`."""
+        return sorted([*_REPLACE_KEYS, "base_angle"])
+
+    # ---- description --------------------------------------------------
+    @property
+    def name(self) -> str:
+        return self._native.name
+
+    @property
+    def n_joints(self) -> int:
+        return self._native.n_joints
+
+    @property
+    def n_cables(self) -> int:
+        return self._native.n_cables
+
+    @property
+    def cables(self) -> list[Cable]:
+        return [Cable(n, c, s, a, tuple(cs), tuple(rt)) for (n, c, s, a, cs, rt) in self._native.cables()]
+
+    def __repr__(self) -> str:
+        return f"Robot({self.name!r}, n_joints={self.n_joints}, n_cables={self.n_cables})"
+
+    # ---- evaluation ---------------------------------------------------
+    def _alpha(self, alpha: ArrayLike) -> list[float]:
+        return _vec(alpha, "alpha")
+
+    def evaluate(self, alpha: ArrayLike, alpha_dot: ArrayLike | None = None) -> Evaluation:
+        """Kinematics, cables and dynamics in one call."""
+        a = self._alpha(alpha)
+        v = [0.0] * len(a) if alpha_dot is None else _vec(alpha_dot, "alpha_dot")
+        raw = self._native.evaluate(a, v)
+        arrays = {k: (val if isinstance(val, float) else np.asarray(val, dtype=float)) for k, val in raw.items()}
+        return Evaluation(**arrays)
+
+    def end_effector(self, alpha: ArrayLike) -> Array:
+        """End-effector pose [x, y, gamma] (m, m, rad), offset h_o included."""
+        return np.asarray(self._native.end_effector(self._alpha(alpha)))
+
+    def jacobian(self, alpha: ArrayLike, outputs: str = "xy") -> Array:
+        """Jacobian of the chosen coordinates ("x", "y", "g" for gamma), rows in that order."""
+        return self.evaluate(alpha).jacobian[_rows(outputs)]
+
+    def jacobian_dot_times(self, alpha: ArrayLike, alpha_dot: ArrayLike, outputs: str = "xy") -> Array:
+        """dJ/dt * alpha_dot for the chosen coordinates."""
+        return self.evaluate(alpha, alpha_dot).jacobian_dot_alpha_dot[_rows(outputs)]
+
+    def cable_lengths(self, alpha: ArrayLike) -> Array:
+        """Variable part of every cable length (m), seed 003 Eqs. 8-19."""
+        return np.asarray(self._native.cable_lengths(self._alpha(alpha)))
+
+    def cable_matrix(self, alpha: ArrayLike) -> Array:
+        """Z[i, j] = -d l_j / d alpha_i, shape (n_joints, n_cables)."""
+        return self.evaluate(alpha).z
+
+    def motor_angles(self, alpha: ArrayLike) -> Array:
+        """Motor angles of inextensible cables, zero at alpha = 0 (seed 003 Eq. 20)."""
+        return np.asarray(self._native.motor_angles(self._alpha(alpha)))
+
+    def mass_matrix(self, alpha: ArrayLike) -> Array:
+        """Inertia matrix M(alpha), reflected motor inertia included (seed 003 Eq. 24)."""
+        return self.evaluate(alpha).mass
+
+    def bias(self, alpha: ArrayLike, alpha_dot: ArrayLike) -> Array:
+        """d(alpha, alpha_dot) in M alpha_ddot + d = Z f + J^T f_q."""
+        return self.evaluate(alpha, alpha_dot).bias
+
+    def potential_energy(self, alpha: ArrayLike) -> float:
+        """Gravity and spring potential energy (J)."""
+        return self._native.potential_energy(self._alpha(alpha))
+
+    def kinetic_energy(self, alpha: ArrayLike, alpha_dot: ArrayLike) -> float:
+        """1/2 alpha_dot^T M alpha_dot, motors included (J)."""
+        return self._native.kinetic_energy(self._alpha(alpha), _vec(alpha_dot, "alpha_dot"))
+
+    def forward_dynamics(
+        self, alpha: ArrayLike, alpha_dot: ArrayLike, tensions: ArrayLike, f_ext: ArrayLike | None = None
+    ) -> Array:
+        """alpha_ddot = M^-1 (Z f + J^T f_q - d); f_ext = [f_x, f_y] or [f_x, f_y, m_z] at the end effector."""
+        fe = None if f_ext is None else _vec(f_ext, "f_ext")
+        return np.asarray(
+            self._native.forward_dynamics(self._alpha(alpha), _vec(alpha_dot, "alpha_dot"), _vec(tensions, "tensions"), fe)
+        )
+
+    def inverse_dynamics(self, alpha: ArrayLike, alpha_dot: ArrayLike, alpha_ddot: ArrayLike) -> Array:
+        """Joint torques M alpha_ddot + d that the cables (and external force) must supply."""
+        return np.asarray(
+            self._native.inverse_dynamics(self._alpha(alpha), _vec(alpha_dot, "alpha_dot"), _vec(alpha_ddot, "alpha_ddot"))
+        )
+
+    def joint_geometry(self, alpha: ArrayLike) -> list[dict[str, Array]]:
+        """Per joint: h, l_left, l_right, phi, psi as arrays [value, d/dalpha, d2/dalpha2]."""
+        return [{k: np.asarray(v) for k, v in g.items()} for g in self._native.joint_geometry(self._alpha(alpha))]
+
+    def joint_points(self, alpha: ArrayLike) -> Array:
+        """World coordinates of the bar tips, shape (n_joints, 4, 2): A, B (base), C, D (top)."""
+        return np.asarray(self._native.joint_points(self._alpha(alpha)))
+
+    def alpha_from_encoder(self, angle: float, *, on_left_bar: bool) -> float:
+        """Joint angle from an encoder on a diagonal bar (seed 001 Eq. 38)."""
+        d = self.description()["geometry"]
+        return _native.alpha_from_encoder(
+            angle, on_left_bar=on_left_bar, diagonal_length=d["diagonal_length"], short_length=d["short_length"]
+        )
+
+
+def presets() -> list[str]:
+    """Names of the built-in robots."""
+    return list(_native.presets())
+
+
+def preset_toml(name: str) -> str:
+    """The TOML description of a built-in robot, with its comments."""
+    return _native.preset_toml(name)
+
+
+__all__: Sequence[str] = ["Robot", "Cable", "Evaluation", "presets", "preset_toml"]
