@@ -172,6 +172,17 @@ class Robot:
         return cls(_native.Robot.preset(name))
 
     @classmethod
+    def chain(cls, n_joints: int, n_cables: int) -> Robot:
+        """A generated chain: one cable on the left of every joint and ``n_cables - 1``
+        right cables, each pulling a metamodule of consecutive joints (bars and
+        motors of the 3J3C prototype, 600 N/m springs), for scaling studies.
+
+        >>> Robot.chain(26, 4)
+        Robot('chain-26j4c', n_joints=26, n_cables=4)
+        """
+        return cls(_native.Robot.chain(n_joints, n_cables))
+
+    @classmethod
     def from_toml(cls, path: str | os.PathLike[str]) -> Robot:
         """Reads a robot description file (TOML); errors name the field and the reason."""
         with open(path, encoding="utf-8") as f:

@@ -40,6 +40,12 @@ impl PyRobot {
         xjoint::presets::load(name).map(|inner| PyRobot { inner }).map_err(to_py)
     }
 
+    /// A generated chain of X-joints (one left cable, n_cables - 1 right cables on metamodules).
+    #[staticmethod]
+    fn chain(n_joints: usize, n_cables: usize) -> PyResult<Self> {
+        xjoint::presets::chain(n_joints, n_cables).map(|inner| PyRobot { inner }).map_err(to_py)
+    }
+
     #[getter]
     fn name(&self) -> String {
         self.inner.name().to_string()

@@ -31,3 +31,45 @@ pub fn text(name: &str) -> Result<&'static str> {
 pub fn load(name: &str) -> Result<Robot> {
     Robot::from_toml_str(text(name)?, &format!("preset {name}"))
 }
+
+/// A generated chain of `n_joints` X-joints and `n_cables` cables, for scaling
+/// studies (a swan neck has 26 vertebrae, seed 003 §1): one cable on the left of
+/// every joint, and `n_cables - 1` right cables, each pulling one metamodule of
+/// consecutive joints and strut-routed through the joints below it. Bars,
+/// pulleys, springs and motors are those of the 3J3C prototype (seed 001 Table I)
+/// with 600 N/m springs on both sides.
+pub fn chain(n_joints: usize, n_cables: usize) -> Result<Robot> {
+    if n_cables < 2 || n_cables > n_joints + 1 {
+        return Err(Error::input(
+            "n_cables",
+            format!("a chain needs 2 <= n_cables <= n_joints + 1, got {n_cables} cables for {n_joints} joints"),
+        ));
+    }
+    let mut spec = crate::spec::RobotSpec::from_toml_str(text("3j3c-prototype")?, "chain")?;
+    spec.name = format!("chain-{n_joints}j{n_cables}c");
+    spec.description = format!("generated chain of {n_joints} X-joints and {n_cables} cables");
+    spec.source = "generated (xjoint::presets::chain)".into();
+    spec.joints = n_joints;
+    spec.mass.left_diagonal_bar = crate::spec::PerItem::Same(0.026);
+    spec.mass.right_diagonal_bar = crate::spec::PerItem::Same(0.026);
+    spec.springs.k_left = crate::spec::PerItem::Same(600.0);
+    spec.springs.k_right = crate::spec::PerItem::Same(600.0);
+    let template = spec.cables[0].clone();
+    spec.cables.clear();
+    spec.cables.push(crate::spec::CableSpec { name: "left".into(), color: Some("tab:blue".into()), route: vec!["left".into(); n_joints], ..template.clone() });
+    let groups = n_cables - 1;
+    let palette = ["tab:red", "tab:green", "tab:orange", "tab:purple", "tab:brown", "tab:pink", "tab:olive", "tab:cyan"];
+    for g in 0..groups {
+        let (start, end) = (g * n_joints / groups, (g + 1) * n_joints / groups);
+        let route = (0..n_joints)
+            .map(|i| if i < start { "diagonal" } else if i < end { "right" } else { "none" }.to_string())
+            .collect();
+        spec.cables.push(crate::spec::CableSpec {
+            name: format!("right{}", g + 1),
+            color: Some(palette[g % palette.len()].into()),
+            route,
+            attach_joint: None,
+        });
+    }
+    Robot::from_spec(spec)
+}

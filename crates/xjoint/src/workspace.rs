@@ -89,6 +89,8 @@ pub struct Workspace {
     pub joints: Vec<JointGeometry>,
     frame_origin: Vec<[f64; 2]>,
     frame_angle: Vec<f64>,
+    /// (cos, sin) of the frame angles, computed once per evaluation.
+    frame_trig: Vec<(f64, f64)>,
     frame_omega: Vec<f64>,
     frame_bias: Vec<[f64; 2]>,
     /// Jacobian of the frame origins, (n + 1) blocks of n columns.
@@ -134,6 +136,7 @@ impl Workspace {
             joints: vec![JointGeometry::default(); n],
             frame_origin: vec![[0.0; 2]; n + 1],
             frame_angle: vec![0.0; n + 1],
+            frame_trig: vec![(1.0, 0.0); n + 1],
             frame_omega: vec![0.0; n + 1],
             frame_bias: vec![[0.0; 2]; n + 1],
             frame_jacobian: vec![[0.0; 2]; (n + 1) * n],
@@ -216,7 +219,7 @@ fn point_in_frame(
     n: usize,
     frame: usize,
     origin: [f64; 2],
-    angle: f64,
+    (c, s): (f64, f64),
     omega: f64,
     frame_bias: [f64; 2],
     frame_jac: &[[f64; 2]],
@@ -224,7 +227,6 @@ fn point_in_frame(
     joint_rate: Option<f64>,
     out_jac: &mut [[f64; 2]],
 ) -> PointKinematics {
-    let (s, c) = angle.sin_cos();
     let rq = rotate(c, s, [q.x.v, q.y.v]);
     let p = [origin[0] + rq[0], origin[1] + rq[1]];
     let srq = perp(rq);
@@ -281,6 +283,8 @@ impl Robot {
         let n = self.n_joints;
         ws.frame_origin[0] = [0.0, 0.0];
         ws.frame_angle[0] = self.base_angle;
+        let (s0, c0) = self.base_angle.sin_cos();
+        ws.frame_trig[0] = (c0, s0);
         ws.frame_omega[0] = 0.0;
         ws.frame_bias[0] = [0.0, 0.0];
         for col in ws.frame_jacobian[..n].iter_mut() {
@@ -292,7 +296,7 @@ impl Robot {
                 n,
                 k,
                 ws.frame_origin[k],
-                ws.frame_angle[k],
+                ws.frame_trig[k],
                 ws.frame_omega[k],
                 ws.frame_bias[k],
                 &before[k * n..],
@@ -303,6 +307,8 @@ impl Robot {
             ws.frame_origin[k + 1] = pk.p;
             ws.frame_bias[k + 1] = pk.bias;
             ws.frame_angle[k + 1] = ws.frame_angle[k] + ws.alpha[k];
+            let (sk, ck) = ws.frame_angle[k + 1].sin_cos();
+            ws.frame_trig[k + 1] = (ck, sk);
             ws.frame_omega[k + 1] = ws.frame_omega[k] + alpha_dot[k];
         }
         // End effector: the offset point h_o along the normal of the last top bar.
@@ -314,7 +320,7 @@ impl Robot {
             n,
             n,
             ws.frame_origin[n],
-            ws.frame_angle[n],
+            ws.frame_trig[n],
             ws.frame_omega[n],
             ws.frame_bias[n],
             &ws.frame_jacobian[n * n..],
@@ -399,7 +405,7 @@ impl Robot {
                     n,
                     k,
                     ws.frame_origin[k],
-                    ws.frame_angle[k],
+                    ws.frame_trig[k],
                     ws.frame_omega[k],
                     ws.frame_bias[k],
                     &ws.frame_jacobian[k * n..(k + 1) * n],
