@@ -58,6 +58,9 @@ pub struct JointGeometry {
     pub left_diagonal_centre: P2,
     /// Centre of the right diagonal bar B-C in the joint frame.
     pub right_diagonal_centre: P2,
+    /// cos(alpha) and sin(alpha), from the half-angle values (to chain frames without trigonometry).
+    pub cos_alpha: f64,
+    pub sin_alpha: f64,
 }
 
 /// Side lengths and diagonal angles, generic over the scalar so that dual
@@ -104,6 +107,8 @@ impl JointGeometry {
             top: along_u(sh.h, sh.sin_half, sh.cos_half),
             left_diagonal_centre: along_u(sh.l_right * 0.5, sh.sin_half, sh.cos_half),
             right_diagonal_centre: along_u(sh.l_left * 0.5, sh.sin_half, sh.cos_half),
+            cos_alpha: sh.cos_half.re * sh.cos_half.re - sh.sin_half.re * sh.sin_half.re,
+            sin_alpha: 2.0 * sh.sin_half.re * sh.cos_half.re,
         }
     }
 

@@ -307,8 +307,10 @@ impl Robot {
             ws.frame_origin[k + 1] = pk.p;
             ws.frame_bias[k + 1] = pk.bias;
             ws.frame_angle[k + 1] = ws.frame_angle[k] + ws.alpha[k];
-            let (sk, ck) = ws.frame_angle[k + 1].sin_cos();
-            ws.frame_trig[k + 1] = (ck, sk);
+            // compose rotations: (theta_k + alpha_k) without calling sin/cos
+            let (ck, sk) = ws.frame_trig[k];
+            let (ca, sa) = (ws.joints[k].cos_alpha, ws.joints[k].sin_alpha);
+            ws.frame_trig[k + 1] = (ck * ca - sk * sa, sk * ca + ck * sa);
             ws.frame_omega[k + 1] = ws.frame_omega[k] + alpha_dot[k];
         }
         // End effector: the offset point h_o along the normal of the last top bar.
