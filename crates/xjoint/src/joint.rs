@@ -69,8 +69,10 @@ struct Shape<D> {
     h: D,
     l_left: D,
     l_right: D,
-    phi: D,
-    psi: D,
+    /// D - A = (x, y), the left diagonal bar: phi = atan2(y, x).
+    left_bar: (D, D),
+    /// C - B = (x, y), the right diagonal bar: psi = atan2(y, x).
+    right_bar: (D, D),
     sin_half: D,
     cos_half: D,
 }
@@ -82,10 +84,18 @@ fn shape<D: DualNum<Primitive = f64> + Copy>(alpha: D, l: f64, b: f64) -> Shape<
     let l_left = h - s * b;
     let l_right = h + s * b;
     // A = (-b/2, 0), D = B + l_r u: D - A = (b - l_r s, l_r c) has length L.
-    let phi = (l_right * c).atan2(-(l_right * s) + b);
+    let left_bar = (-(l_right * s) + b, l_right * c);
     // B = (b/2, 0), C = A + l_l u: C - B = (-b - l_l s, l_l c).
-    let psi = (l_left * c).atan2(-(l_left * s) - b);
-    Shape { h, l_left, l_right, phi, psi, sin_half: s, cos_half: c }
+    let right_bar = (-(l_left * s) - b, l_left * c);
+    Shape { h, l_left, l_right, left_bar, right_bar, sin_half: s, cos_half: c }
+}
+
+/// Angle of a bar of constant length L from its components (x, y) and their
+/// derivatives: theta = atan2(y, x), and since x^2 + y^2 = L^2,
+/// theta' = (x y' - y x') / L^2 and theta'' = (x y'' - y x'') / L^2.
+fn bar_angle((x, y): (Dual2_64, Dual2_64), l: f64) -> D2 {
+    let l2 = l * l;
+    D2 { v: y.re.atan2(x.re), d1: (x.re * y.v1 - y.re * x.v1) / l2, d2: (x.re * y.v2 - y.re * x.v2) / l2 }
 }
 
 fn along_u(rho: Dual2_64, s: Dual2_64, c: Dual2_64) -> P2 {
@@ -102,8 +112,8 @@ impl JointGeometry {
             h: sh.h.into(),
             l_left: sh.l_left.into(),
             l_right: sh.l_right.into(),
-            phi: sh.phi.into(),
-            psi: sh.psi.into(),
+            phi: bar_angle(sh.left_bar, l),
+            psi: bar_angle(sh.right_bar, l),
             top: along_u(sh.h, sh.sin_half, sh.cos_half),
             left_diagonal_centre: along_u(sh.l_right * 0.5, sh.sin_half, sh.cos_half),
             right_diagonal_centre: along_u(sh.l_left * 0.5, sh.sin_half, sh.cos_half),
