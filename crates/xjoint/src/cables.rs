@@ -174,13 +174,17 @@ pub(crate) fn compile_route(field: &str, spec: &CableSpec, n_joints: usize) -> R
     })
 }
 
-fn dual(x: D2) -> Dual2_64 {
-    Dual2_64::new(x.v, x.d1, x.d2)
+/// What a segment length depends on: side lengths and diagonal-bar angles.
+pub(crate) struct SegmentInputs<D> {
+    pub(crate) l_left: D,
+    pub(crate) l_right: D,
+    pub(crate) phi: D,
+    pub(crate) psi: D,
 }
 
 /// Seed 003 Eqs. 3-4: a side of length `side` ending on a pulley of radius r:
 /// sqrt(l^2 - r^2) - r atan(sqrt(l^2 - r^2) / r).
-fn wrapped_side(side: Dual2_64, r: f64) -> Dual2_64 {
+fn wrapped_side<D: DualNum<Primitive = f64> + Copy>(side: D, r: f64) -> D {
     if r == 0.0 {
         return side;
     }
@@ -188,27 +192,41 @@ fn wrapped_side(side: Dual2_64, r: f64) -> Dual2_64 {
     t - (t / r).atan() * r
 }
 
+/// Variable length of one cable segment (seed 003 Eqs. 3-6 and mirrors),
+/// generic over the scalar so that dual numbers give exact derivatives.
+pub(crate) fn segment_length_generic<D: DualNum<Primitive = f64> + Copy>(
+    seg: Segment,
+    s: &SegmentInputs<D>,
+    alpha: D,
+    r: f64,
+) -> D {
+    match seg {
+        Segment::None => D::from(0.0),
+        // Eq. 3: sqrt(l_l^2 - r^2) + r(-atan(sqrt(l_l^2 - r^2)/r) - alpha/2)
+        Segment::EndLeft => wrapped_side(s.l_left, r) - alpha * (0.5 * r),
+        // Eq. 4: sqrt(l_r^2 - r^2) + r(alpha/2 - atan(sqrt(l_r^2 - r^2)/r))
+        Segment::EndRight => wrapped_side(s.l_right, r) + alpha * (0.5 * r),
+        // Eq. 5: l_l - r alpha
+        Segment::PassLeft => s.l_left - alpha * r,
+        Segment::PassRight => s.l_right + alpha * r,
+        // Eq. 6: r (2 psi - alpha)
+        Segment::DiagonalRight => (s.psi * 2.0 - alpha) * r,
+        Segment::DiagonalLeft => (alpha - s.phi * 2.0) * r,
+    }
+}
+
+fn dual(x: D2) -> Dual2_64 {
+    Dual2_64::new(x.v, x.d1, x.d2)
+}
+
 /// Variable length of one cable segment with its first and second
 /// derivative with respect to the joint angle.
 pub fn segment_length(seg: Segment, g: &JointGeometry, alpha: f64, r: f64) -> D2 {
-    let lin = |f: D2, slope: f64| D2 { v: f.v + slope * alpha, d1: f.d1 + slope, d2: f.d2 };
-    match seg {
-        Segment::None => D2::default(),
-        // Eq. 3: sqrt(l_l^2 - r^2) + r(-atan(sqrt(l_l^2 - r^2)/r) - alpha/2)
-        Segment::EndLeft => lin(wrapped_side(dual(g.l_left), r).into(), -0.5 * r),
-        // Eq. 4: sqrt(l_r^2 - r^2) + r(alpha/2 - atan(sqrt(l_r^2 - r^2)/r))
-        Segment::EndRight => lin(wrapped_side(dual(g.l_right), r).into(), 0.5 * r),
-        // Eq. 5: l_l - r alpha
-        Segment::PassLeft => lin(g.l_left, -r),
-        Segment::PassRight => lin(g.l_right, r),
-        // Eq. 6: r (2 psi - alpha)
-        Segment::DiagonalRight => {
-            D2 { v: r * (2.0 * g.psi.v - alpha), d1: r * (2.0 * g.psi.d1 - 1.0), d2: 2.0 * r * g.psi.d2 }
-        }
-        Segment::DiagonalLeft => {
-            D2 { v: r * (alpha - 2.0 * g.phi.v), d1: r * (1.0 - 2.0 * g.phi.d1), d2: -2.0 * r * g.phi.d2 }
-        }
+    if seg == Segment::None {
+        return D2::default();
     }
+    let inputs = SegmentInputs { l_left: dual(g.l_left), l_right: dual(g.l_right), phi: dual(g.phi), psi: dual(g.psi) };
+    segment_length_generic(seg, &inputs, Dual2_64::new(alpha, 1.0, 0.0), r).into()
 }
 
 impl Robot {

@@ -65,19 +65,26 @@ pub struct JointGeometry {
 
 /// Side lengths and diagonal angles, generic over the scalar so that dual
 /// numbers give exact derivatives.
-struct Shape<D> {
-    h: D,
-    l_left: D,
-    l_right: D,
+pub(crate) struct Shape<D> {
+    pub(crate) h: D,
+    pub(crate) l_left: D,
+    pub(crate) l_right: D,
     /// D - A = (x, y), the left diagonal bar: phi = atan2(y, x).
-    left_bar: (D, D),
+    pub(crate) left_bar: (D, D),
     /// C - B = (x, y), the right diagonal bar: psi = atan2(y, x).
-    right_bar: (D, D),
-    sin_half: D,
-    cos_half: D,
+    pub(crate) right_bar: (D, D),
+    pub(crate) sin_half: D,
+    pub(crate) cos_half: D,
 }
 
-fn shape<D: DualNum<Primitive = f64> + Copy>(alpha: D, l: f64, b: f64) -> Shape<D> {
+impl<D: DualNum<Primitive = f64> + Copy> Shape<D> {
+    /// (phi, psi), the angles of the left and right diagonal bars.
+    pub(crate) fn bar_angles(&self) -> (D, D) {
+        (self.left_bar.1.atan2(self.left_bar.0), self.right_bar.1.atan2(self.right_bar.0))
+    }
+}
+
+pub(crate) fn shape<D: DualNum<Primitive = f64> + Copy>(alpha: D, l: f64, b: f64) -> Shape<D> {
     let (s, c) = (alpha * 0.5).sin_cos();
     // seed 003 Eqs. 1-2: l_{l,r} = sqrt(L^2 - b^2 cos^2(alpha/2)) -/+ b sin(alpha/2)
     let h = (-(c * c) * (b * b) + l * l).sqrt();

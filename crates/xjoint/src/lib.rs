@@ -23,6 +23,7 @@ pub mod kinematics;
 pub mod presets;
 pub mod robot;
 pub mod spec;
+pub mod statics;
 pub mod workspace;
 
 pub use cables::{Segment, Side};
@@ -30,4 +31,5 @@ pub use error::{Error, Result};
 pub use joint::{alpha_from_encoder, JointGeometry, D2};
 pub use robot::{Cable, Elasticity, InertiaModel, Robot};
 pub use spec::RobotSpec;
+pub use statics::{Equilibrium, EquilibriumOptions, Metamodules, RestPose, Target};
 pub use workspace::{Outputs, Workspace};
