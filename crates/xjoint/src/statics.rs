@@ -6,7 +6,9 @@
 //! With constant tensions f and a constant end-effector force f_q, the static
 //! residual is a gradient:
 //!
-//!     d(alpha, 0) - Z f - J^T f_q = grad Phi,   Phi = U + sum_j f_j l_j - f_q . q(alpha)
+//! ```text
+//! d(alpha, 0) - Z f - J^T f_q = grad Phi,   Phi = U + sum_j f_j l_j - f_q . q(alpha)
+//! ```
 //!
 //! (Z = -dl/dalpha, J = dq/dalpha), so the stiffness K = d(d - Z f - J^T f_q)/d alpha
 //! is the Hessian of Phi, computed exactly with hyper-dual numbers.
