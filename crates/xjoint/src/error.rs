@@ -20,6 +20,10 @@ pub enum Error {
     #[error("numerical failure: {quantity}: {reason}")]
     Numerical { quantity: String, reason: String },
 
+    /// No tensions satisfy the equations and the bounds.
+    #[error("infeasible tensions: {reason}")]
+    Infeasible { reason: String },
+
     /// No preset of that name is built in.
     #[error("unknown preset '{name}'; the presets are: {known}")]
     UnknownPreset { name: String, known: String },

@@ -24,6 +24,7 @@ pub mod presets;
 pub mod robot;
 pub mod spec;
 pub mod statics;
+pub mod tension;
 pub mod workspace;
 
 pub use cables::{Segment, Side};
@@ -31,5 +32,6 @@ pub use error::{Error, Result};
 pub use joint::{alpha_from_encoder, JointGeometry, D2};
 pub use robot::{Cable, Elasticity, InertiaModel, Robot};
 pub use spec::RobotSpec;
+pub use tension::{projection, Distribution, Projection, QpTda, Tda, UpperBound};
 pub use statics::{Equilibrium, EquilibriumOptions, Metamodules, RestPose, Target};
 pub use workspace::{Outputs, Workspace};

@@ -2,15 +2,22 @@
 //! (a counting global allocator checks it).
 
 use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::cell::Cell;
 
 struct Counting;
 
-static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
+thread_local! {
+    // per thread, since the test harness runs tests in parallel
+    static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
+}
+
+fn allocations() -> usize {
+    ALLOCATIONS.with(|c| c.get())
+}
 
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
+        let _ = ALLOCATIONS.try_with(|c| c.set(c.get() + 1));
         unsafe { System.alloc(layout) }
     }
     unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
@@ -32,12 +39,43 @@ fn update_and_forward_dynamics_do_not_allocate() {
         let tensions = vec![15.0; robot.n_cables()];
         let f_ext = [1.0, -2.0];
         let mut acc = vec![0.0; n];
-        let before = ALLOCATIONS.load(Ordering::SeqCst);
+        let before = allocations();
         for _ in 0..10 {
             robot.update(&mut ws, &alpha, &alpha_dot).unwrap();
             robot.forward_dynamics_in(&mut ws, &tensions, Some(&f_ext), &mut acc).unwrap();
         }
-        let after = ALLOCATIONS.load(Ordering::SeqCst);
+        let after = allocations();
         assert_eq!(after - before, 0, "{name}: allocations in the hot path");
     }
+}
+
+#[test]
+fn closed_form_tension_distribution_does_not_allocate() {
+    let robot = xjoint::presets::load("6j4c").unwrap();
+    let p = robot.projection(&[0.1, 0.2, -0.1, 0.3, 0.2, -0.2]).unwrap();
+    let mut tda = xjoint::Tda::new(4);
+    let gamma = [0.5, -0.2, 0.1];
+    let lower = [10.0; 4];
+    let upper = [500.0; 4];
+    tda.solve(&p.pz, &gamma, &lower, Some(&upper), xjoint::UpperBound::Saturate).unwrap();
+    let before = allocations();
+    for _ in 0..10 {
+        tda.solve(&p.pz, &gamma, &lower, Some(&upper), xjoint::UpperBound::Saturate).unwrap();
+    }
+    assert_eq!(allocations() - before, 0);
+}
+
+#[test]
+fn qp_resolve_allocations_are_counted() {
+    // Clarabel re-solves with updated data; report how many allocations a re-solve makes.
+    let robot = xjoint::presets::load("6j4c").unwrap();
+    let p = robot.projection(&[0.1, 0.2, -0.1, 0.3, 0.2, -0.2]).unwrap();
+    let mut qp = xjoint::QpTda::new(3, 4, true).unwrap();
+    let (gamma, lower, upper) = ([0.5, -0.2, 0.1], [10.0; 4], [500.0; 4]);
+    qp.solve(&p.pz, &gamma, &lower, Some(&upper)).unwrap();
+    let before = allocations();
+    let f = qp.solve(&p.pz, &gamma, &lower, Some(&upper)).unwrap();
+    let count = allocations() - before;
+    println!("QP re-solve: {count} allocations inside Clarabel");
+    assert!(f.len() == 4);
 }

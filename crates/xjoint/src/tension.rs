@@ -1,0 +1,382 @@
+//! Projection onto the dominant left singular vectors of Z (seed 001 §4.1)
+//! and tension distribution (TDA).
+//!
+//! One degree of redundancy (A f = Gamma with A of size (N_c - 1) x N_c, full
+//! row rank): f = A^+ Gamma + lambda n_A in closed form (seed 000 Eq. 11,
+//! seed 001 Eq. 5, seed 003 Eq. 63), lambda the smallest internal tension that
+//! puts every cable at or above its lower bound: one cable ends exactly at its
+//! bound (seed 003 §6.2). More redundancy: the quadratic programme
+//! min ||f||^2 s.t. A f = Gamma, lower <= f <= upper, solved by Clarabel.
+
+use nalgebra::{DMatrix, DVector};
+
+use crate::error::{check_vector, Error, Result};
+use crate::robot::Robot;
+
+/// P, PZ and the null vector of PZ at a configuration.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Projection {
+    /// (N_c - 1) x N_j: the N_c - 1 dominant left singular vectors of Z, as rows.
+    pub p: DMatrix<f64>,
+    /// P Z, (N_c - 1) x N_c.
+    pub pz: DMatrix<f64>,
+    /// Unit null vector of PZ with positive components.
+    pub n_pz: DVector<f64>,
+    /// Singular values of Z, largest first; the last one is zero for a
+    /// degenerate robot (seed 001 §2.3).
+    pub singular_values: DVector<f64>,
+}
+
+/// Computes the projection of a transmission matrix Z (N_j x N_c).
+pub fn projection(z: &DMatrix<f64>) -> Result<Projection> {
+    let (n, nc) = z.shape();
+    if nc < 2 {
+        return Err(Error::input("Z", "a projection needs at least two cables"));
+    }
+    if n < nc - 1 {
+        return Err(Error::input("Z", format!("needs N_j >= N_c - 1, got {n} joints and {nc} cables")));
+    }
+    let svd = z.clone().svd(true, false);
+    let u = svd.u.as_ref().expect("U was requested");
+    // nalgebra does not sort singular values: order them, largest first
+    let mut order: Vec<usize> = (0..svd.singular_values.len()).collect();
+    order.sort_by(|a, b| svd.singular_values[*b].total_cmp(&svd.singular_values[*a]));
+    let p = DMatrix::from_fn(nc - 1, n, |r, c| u[(c, order[r])]);
+    let singular_values = DVector::from_iterator(order.len(), order.iter().map(|&i| svd.singular_values[i]));
+    let pz = &p * z;
+    let mut buffer = DMatrix::zeros(nc - 1, nc - 1);
+    let mut n_pz = DVector::zeros(nc);
+    null_vector(&pz, &mut buffer, &mut n_pz)?;
+    orient_positive(&mut n_pz)?;
+    Ok(Projection { p, pz, n_pz, singular_values })
+}
+
+impl Robot {
+    /// P, PZ, n_PZ and the singular values of Z at `alpha` (seed 001 §4.1).
+    pub fn projection(&self, alpha: &[f64]) -> Result<Projection> {
+        let mut ws = self.workspace();
+        self.update(&mut ws, alpha, &vec![0.0; self.n_joints()])?;
+        projection(&ws.z)
+    }
+}
+
+/// Determinant by Gaussian elimination with partial pivoting, in place
+/// (hand-written so that the null vector needs no allocation).
+fn determinant_in_place(m: &mut DMatrix<f64>) -> f64 {
+    let k = m.nrows();
+    let mut det = 1.0;
+    for col in 0..k {
+        let (pivot, value) = (col..k).map(|r| (r, m[(r, col)].abs())).fold((col, -1.0), |a, b| if b.1 > a.1 { b } else { a });
+        if value == 0.0 {
+            return 0.0;
+        }
+        if pivot != col {
+            m.swap_rows(pivot, col);
+            det = -det;
+        }
+        let d = m[(col, col)];
+        det *= d;
+        for r in col + 1..k {
+            let factor = m[(r, col)] / d;
+            if factor != 0.0 {
+                for c in col..k {
+                    m[(r, c)] -= factor * m[(col, c)];
+                }
+            }
+        }
+    }
+    det
+}
+
+/// Null vector of a k x (k + 1) matrix by cofactors: n_j = (-1)^j det(A without column j).
+fn null_vector(a: &DMatrix<f64>, buffer: &mut DMatrix<f64>, out: &mut DVector<f64>) -> Result<()> {
+    let (k, nc) = a.shape();
+    for j in 0..nc {
+        for r in 0..k {
+            let mut c2 = 0;
+            for c in 0..nc {
+                if c != j {
+                    buffer[(r, c2)] = a[(r, c)];
+                    c2 += 1;
+                }
+            }
+        }
+        let det = determinant_in_place(buffer);
+        out[j] = if j % 2 == 0 { det } else { -det };
+    }
+    let norm = out.norm();
+    if !(norm > 1e-300) || !norm.is_finite() {
+        return Err(Error::numerical("null vector", "the matrix has more than one degree of redundancy (rank < N_c - 1)"));
+    }
+    *out /= norm;
+    Ok(())
+}
+
+/// Gives the null vector the sign that makes it positive; an error if its
+/// components do not all have the same sign (the cables cannot all be
+/// tightened together).
+fn orient_positive(n: &mut DVector<f64>) -> Result<()> {
+    if n.sum() < 0.0 {
+        n.neg_mut();
+    }
+    let tol = 1e-12;
+    if let Some((j, v)) = n.iter().enumerate().find(|(_, v)| **v <= tol) {
+        return Err(Error::Infeasible {
+            reason: format!(
+                "the null vector of the tension map is not positive (component {j} = {v:.3e}, vector {:?}): \
+                 internal tension cannot keep every cable taut",
+                n.as_slice()
+            ),
+        });
+    }
+    Ok(())
+}
+
+/// What to do when a tension would exceed its upper bound.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum UpperBound {
+    /// Return an `Infeasible` error naming the cable and the bounds.
+    Fail,
+    /// Clamp the tension at the bound and flag the cable (seed 003 §6.2).
+    Saturate,
+}
+
+/// A tension distribution.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Distribution {
+    pub tensions: DVector<f64>,
+    /// Internal tension lambda along the null vector (closed form only).
+    pub lambda: f64,
+    /// The cable at its lower bound, if one is.
+    pub min_cable: Option<usize>,
+    /// Cables clamped at their upper bound.
+    pub saturated: Vec<bool>,
+    /// Null vector used (closed form only).
+    pub null_vector: DVector<f64>,
+}
+
+/// Closed-form tension distribution for one degree of redundancy, with
+/// preallocated buffers: `solve` allocates nothing.
+#[derive(Clone, Debug)]
+pub struct Tda {
+    gram: DMatrix<f64>,
+    cofactor: DMatrix<f64>,
+    rhs: DVector<f64>,
+    result: Distribution,
+}
+
+impl Tda {
+    /// For equations A f = Gamma with A of size (n_cables - 1) x n_cables.
+    pub fn new(n_cables: usize) -> Self {
+        let m = n_cables.saturating_sub(1);
+        Tda {
+            gram: DMatrix::zeros(m, m),
+            cofactor: DMatrix::zeros(m, m),
+            rhs: DVector::zeros(m),
+            result: Distribution {
+                tensions: DVector::zeros(n_cables),
+                lambda: 0.0,
+                min_cable: None,
+                saturated: vec![false; n_cables],
+                null_vector: DVector::zeros(n_cables),
+            },
+        }
+    }
+
+    /// Solves A f = Gamma with lower <= f (and f <= upper): f = A^+ Gamma + lambda n_A.
+    pub fn solve(
+        &mut self,
+        a: &DMatrix<f64>,
+        gamma: &[f64],
+        lower: &[f64],
+        upper: Option<&[f64]>,
+        policy: UpperBound,
+    ) -> Result<&Distribution> {
+        let nc = self.result.tensions.len();
+        let m = self.gram.nrows();
+        if a.shape() != (m, nc) {
+            return Err(Error::input("A", format!("expected a {m} x {nc} matrix, got {:?}", a.shape())));
+        }
+        check_vector("Gamma", gamma, m)?;
+        check_vector("lower bounds", lower, nc)?;
+        if let Some(u) = upper {
+            check_vector("upper bounds", u, nc)?;
+        }
+        // f0 = A^T (A A^T)^-1 Gamma, the least-norm solution
+        for i in 0..m {
+            for k in 0..=i {
+                let v = a.row(i).dot(&a.row(k));
+                self.gram[(i, k)] = v;
+                self.gram[(k, i)] = v;
+            }
+        }
+        self.rhs.copy_from_slice(gamma);
+        let buffer = std::mem::replace(&mut self.gram, DMatrix::zeros(0, 0));
+        match nalgebra::linalg::Cholesky::new(buffer) {
+            Some(ch) => {
+                ch.solve_mut(&mut self.rhs);
+                self.gram = ch.unpack_dirty();
+            }
+            None => {
+                self.gram = DMatrix::zeros(m, m);
+                return Err(Error::numerical("tension distribution", "A has not full row rank (singular A A^T)"));
+            }
+        }
+        let r = &mut self.result;
+        r.tensions.gemv_tr(1.0, a, &self.rhs, 0.0);
+        null_vector(a, &mut self.cofactor, &mut r.null_vector)?;
+        orient_positive(&mut r.null_vector)?;
+        // smallest lambda with every cable at or above its bound
+        let (mut lambda, mut min_cable) = (f64::NEG_INFINITY, 0);
+        for j in 0..nc {
+            let l = (lower[j] - r.tensions[j]) / r.null_vector[j];
+            if l > lambda {
+                lambda = l;
+                min_cable = j;
+            }
+        }
+        for j in 0..nc {
+            r.tensions[j] += lambda * r.null_vector[j];
+            r.saturated[j] = false;
+        }
+        r.tensions[min_cable] = lower[min_cable];
+        r.lambda = lambda;
+        r.min_cable = Some(min_cable);
+        if let Some(u) = upper {
+            for j in 0..nc {
+                if r.tensions[j] > u[j] {
+                    match policy {
+                        UpperBound::Saturate => {
+                            r.tensions[j] = u[j];
+                            r.saturated[j] = true;
+                        }
+                        UpperBound::Fail => {
+                            return Err(Error::Infeasible {
+                                reason: format!(
+                                    "cable {j} needs {:.4} N > its upper bound {} N while cable {min_cable} is at its lower bound {} N",
+                                    r.tensions[j], u[j], lower[min_cable]
+                                ),
+                            })
+                        }
+                    }
+                }
+            }
+        }
+        if r.tensions.iter().any(|v| !v.is_finite()) {
+            return Err(Error::numerical("tension distribution", "non-finite tensions"));
+        }
+        Ok(&self.result)
+    }
+}
+
+/// Tension distribution by quadratic programming (any redundancy):
+/// min 1/2 ||f||^2 s.t. A f = Gamma, lower <= f <= upper (Clarabel). The
+/// solver is built once for a sparsity pattern and re-solved with new data.
+pub struct QpTda {
+    m: usize,
+    nc: usize,
+    has_upper: bool,
+    solver: clarabel::solver::DefaultSolver<f64>,
+    a_values: Vec<f64>,
+    b: Vec<f64>,
+    tensions: DVector<f64>,
+}
+
+impl std::fmt::Debug for QpTda {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "QpTda({} equations, {} cables, upper bounds: {})", self.m, self.nc, self.has_upper)
+    }
+}
+
+impl QpTda {
+    /// A solver for `m` equations on `n_cables` tensions, with or without upper bounds.
+    pub fn new(m: usize, n_cables: usize, has_upper: bool) -> Result<Self> {
+        use clarabel::algebra::CscMatrix;
+        use clarabel::solver::{DefaultSettingsBuilder, DefaultSolver, NonnegativeConeT, ZeroConeT};
+        let nc = n_cables;
+        let rows = m + nc + if has_upper { nc } else { 0 };
+        // column j: A[:, j] (dense), then -1 in the lower-bound row, +1 in the upper-bound row
+        let mut colptr = vec![0usize];
+        let mut rowval = Vec::new();
+        for j in 0..nc {
+            rowval.extend(0..m);
+            rowval.push(m + j);
+            if has_upper {
+                rowval.push(m + nc + j);
+            }
+            colptr.push(rowval.len());
+        }
+        let a_values = (0..nc)
+            .flat_map(|_| {
+                let mut col = vec![0.0; m];
+                col.push(-1.0);
+                if has_upper {
+                    col.push(1.0);
+                }
+                col
+            })
+            .collect::<Vec<f64>>();
+        let a = CscMatrix::new(rows, nc, colptr, rowval, a_values.clone());
+        let p = CscMatrix::identity(nc);
+        let q = vec![0.0; nc];
+        let b = vec![0.0; rows];
+        let mut cones = vec![ZeroConeT(m), NonnegativeConeT(nc)];
+        if has_upper {
+            cones.push(NonnegativeConeT(nc));
+        }
+        if m == 0 {
+            cones.remove(0);
+        }
+        let settings = DefaultSettingsBuilder::default()
+            .presolve_enable(false)
+            .input_sparse_dropzeros(false)
+            .verbose(false)
+            .build()
+            .map_err(|e| Error::numerical("QP settings", e.to_string()))?;
+        let solver = DefaultSolver::new(&p, &q, &a, &b, &cones, settings)
+            .map_err(|e| Error::numerical("QP setup", format!("{e:?}")))?;
+        Ok(QpTda { m, nc, has_upper, solver, a_values, b, tensions: DVector::zeros(nc) })
+    }
+
+    /// Solves for new A, Gamma and bounds; returns the tensions.
+    pub fn solve(&mut self, a: &DMatrix<f64>, gamma: &[f64], lower: &[f64], upper: Option<&[f64]>) -> Result<&DVector<f64>> {
+        use clarabel::solver::{IPSolver, SolverStatus};
+        let (m, nc) = (self.m, self.nc);
+        if a.shape() != (m, nc) {
+            return Err(Error::input("A", format!("expected a {m} x {nc} matrix, got {:?}", a.shape())));
+        }
+        check_vector("Gamma", gamma, m)?;
+        check_vector("lower bounds", lower, nc)?;
+        if upper.is_some() != self.has_upper {
+            return Err(Error::input("upper bounds", "given or absent unlike when the solver was built"));
+        }
+        let per_col = m + 1 + usize::from(self.has_upper);
+        for j in 0..nc {
+            for i in 0..m {
+                self.a_values[j * per_col + i] = a[(i, j)];
+            }
+        }
+        self.b[..m].copy_from_slice(gamma);
+        for j in 0..nc {
+            self.b[m + j] = -lower[j];
+        }
+        if let Some(u) = upper {
+            check_vector("upper bounds", u, nc)?;
+            self.b[m + nc..].copy_from_slice(u);
+        }
+        self.solver.update_A(&self.a_values).map_err(|e| Error::numerical("QP update", format!("{e:?}")))?;
+        self.solver.update_b(&self.b).map_err(|e| Error::numerical("QP update", format!("{e:?}")))?;
+        self.solver.solve();
+        match self.solver.solution.status {
+            SolverStatus::Solved | SolverStatus::AlmostSolved => {
+                self.tensions.copy_from_slice(&self.solver.solution.x);
+                Ok(&self.tensions)
+            }
+            status => Err(Error::Infeasible {
+                reason: format!(
+                    "no tensions satisfy A f = Gamma with bounds lower = {lower:?}, upper = {upper:?} (QP status {status:?})"
+                ),
+            }),
+        }
+    }
+}
