@@ -11,7 +11,21 @@ True
 
 from ._native import XjointError
 from .robot import Cable, Evaluation, Robot, preset_toml, presets
+from .statics import Distribution, Equilibrium, Projection, RestPose, distribute_tensions
 
 __version__ = "0.1.0"
 
-__all__ = ["Robot", "Cable", "Evaluation", "XjointError", "presets", "preset_toml", "__version__"]
+__all__ = [
+    "Robot",
+    "Cable",
+    "Evaluation",
+    "Equilibrium",
+    "RestPose",
+    "Projection",
+    "Distribution",
+    "XjointError",
+    "distribute_tensions",
+    "presets",
+    "preset_toml",
+    "__version__",
+]

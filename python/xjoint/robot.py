@@ -22,6 +22,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from . import _native
+from .statics import Equilibrium, Projection, RestPose, equilibrium_from_native, parse_target
 
 Array = NDArray[np.float64]
 
@@ -326,6 +327,77 @@ class Robot:
     def joint_points(self, alpha: ArrayLike) -> Array:
         """World coordinates of the bar tips, shape (n_joints, 4, 2): A, B (base), C, D (top)."""
         return np.asarray(self._native.joint_points(self._alpha(alpha)))
+
+    # ---- statics ------------------------------------------------------
+    def rest_pose(self, start: ArrayLike | None = None) -> Array:
+        """Joint angles [rad] at rest (no tension: springs and gravity only), a stable
+        equilibrium reached from ``start`` (default straight). See :meth:`rest_pose_info`."""
+        return self.rest_pose_info(start).alpha
+
+    def rest_pose_info(self, start: ArrayLike | None = None) -> RestPose:
+        """The rest pose with its residual, iterations and smallest stiffness eigenvalue."""
+        s = None if start is None else self._alpha(start)
+        alpha, residual, iterations, kmin = self._native.rest_pose(s)
+        return RestPose(np.asarray(alpha), residual, iterations, kmin)
+
+    def equilibrium(
+        self,
+        target: Mapping[str, float],
+        *,
+        f_min: float = 10.0,
+        f_ext: ArrayLike | None = None,
+        start: ArrayLike | Equilibrium | None = None,
+        max_iterations: int = 100,
+        tolerance: float = 1e-10,
+    ) -> Equilibrium:
+        """Static equilibrium with minimum tension (seed 001 Eqs. 2, 39; seed 000 Eq. 29).
+
+        ``target`` maps names to values: ``"x"``, ``"y"`` [m], ``"g"`` (gamma) [rad],
+        ``"alpha<i>"`` (joint i, 0-based) [rad], ``"reduced<i>"`` (reduced angle of
+        metamodule i: the angle of its first joint) [rad]; n_cables - 1 of them.
+        One cable is held at ``f_min``, every other tension is >= f_min, and
+        ``f_ext`` = [f_x, f_y] (or with m_z) acts at the end effector.
+        ``start``: joint angles, or a previous :class:`Equilibrium` (warm start,
+        for maps and trajectories). Raises :class:`xjoint.XjointError` when the
+        target cannot be reached with tensions >= f_min.
+        """
+        kwargs: dict[str, object] = {}
+        if isinstance(start, Equilibrium):
+            kwargs = dict(start_alpha=start.alpha.tolist(), start_tensions=start.tensions.tolist(), start_min_cable=start.min_cable)
+        elif start is not None:
+            kwargs = dict(start_alpha=self._alpha(start))
+        raw = self._native.equilibrium(
+            parse_target(target),
+            f_min=float(f_min),
+            f_ext=None if f_ext is None else _vec(f_ext, "f_ext"),
+            max_iterations=max_iterations,
+            tolerance=tolerance,
+            **kwargs,  # type: ignore[arg-type]
+        )
+        return equilibrium_from_native(raw)
+
+    def projection(self, alpha: ArrayLike) -> Projection:
+        """P (the N_c - 1 dominant left singular vectors of Z, as rows), PZ, n_PZ > 0 and
+        the singular values of Z (seed 001 §4.1)."""
+        raw = self._native.projection(self._alpha(alpha))
+        return Projection(
+            np.asarray(raw["p"]), np.asarray(raw["pz"]), np.asarray(raw["n_pz"]), np.asarray(raw["singular_values"])
+        )
+
+    def stiffness(self, alpha: ArrayLike, tensions: ArrayLike, f_ext: ArrayLike | None = None) -> Array:
+        """Exact K = d/dalpha (d(alpha, 0) - Z f - J^T f_q) at constant f and f_q (seed 001 Eq. 12)."""
+        fe = None if f_ext is None else _vec(f_ext, "f_ext")
+        return np.asarray(self._native.stiffness(self._alpha(alpha), _vec(tensions, "tensions"), fe))
+
+    def static_residual(self, alpha: ArrayLike, tensions: ArrayLike, f_ext: ArrayLike | None = None) -> Array:
+        """d(alpha, 0) - Z f - J^T f_q [N m]."""
+        fe = None if f_ext is None else _vec(f_ext, "f_ext")
+        return np.asarray(self._native.static_residual(self._alpha(alpha), _vec(tensions, "tensions"), fe))
+
+    def metamodules(self) -> tuple[list[list[int]], Array]:
+        """Groups of joints sharing the same side-routed cables, and T with alpha = T alpha_R (seed 001 Eq. 3)."""
+        groups, t = self._native.metamodules()
+        return groups, np.asarray(t)
 
     def alpha_from_encoder(self, angle: float, *, on_left_bar: bool) -> float:
         """Joint angle from an encoder on a diagonal bar (seed 001 Eq. 38)."""

@@ -165,6 +165,89 @@ impl PyRobot {
         Ok(pts.iter().map(|p| [p.a, p.b, p.c, p.d]).collect())
     }
 
+    /// Rest pose (no tension): (alpha, residual, iterations, min_stiffness).
+    #[pyo3(signature = (start = None))]
+    fn rest_pose(&self, start: Option<Vec<f64>>) -> PyResult<(Vec<f64>, f64, usize, f64)> {
+        let r = self.inner.rest_pose(start.as_deref()).map_err(to_py)?;
+        Ok((r.alpha, r.residual, r.iterations, r.min_stiffness))
+    }
+
+    /// Equilibrium with minimum tension. `targets`: (kind, index, value) with
+    /// kind in "x", "y", "gamma", "alpha", "reduced".
+    #[pyo3(signature = (targets, *, f_min, f_ext = None, start_alpha = None, start_tensions = None,
+                        start_min_cable = None, max_iterations = 100, tolerance = 1e-10))]
+    #[allow(clippy::too_many_arguments)]
+    fn equilibrium<'py>(
+        &self,
+        py: Python<'py>,
+        targets: Vec<(String, usize, f64)>,
+        f_min: f64,
+        f_ext: Option<Vec<f64>>,
+        start_alpha: Option<Vec<f64>>,
+        start_tensions: Option<Vec<f64>>,
+        start_min_cable: Option<usize>,
+        max_iterations: usize,
+        tolerance: f64,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let mut parsed = Vec::with_capacity(targets.len());
+        for (kind, index, value) in targets {
+            parsed.push(match kind.as_str() {
+                "x" => xjoint::Target::X(value),
+                "y" => xjoint::Target::Y(value),
+                "gamma" => xjoint::Target::Gamma(value),
+                "alpha" => xjoint::Target::Joint(index, value),
+                "reduced" => xjoint::Target::Reduced(index, value),
+                other => return Err(XjointError::new_err(format!("target: unknown kind '{other}'"))),
+            });
+        }
+        let options = xjoint::EquilibriumOptions {
+            f_min,
+            f_ext,
+            start_alpha,
+            start_tensions,
+            start_min_cable,
+            max_iterations,
+            tolerance,
+        };
+        let e = self.inner.equilibrium(&parsed, &options).map_err(to_py)?;
+        let out = PyDict::new(py);
+        out.set_item("alpha", e.alpha)?;
+        out.set_item("tensions", e.tensions)?;
+        out.set_item("min_cable", e.min_cable)?;
+        out.set_item("residual", e.residual)?;
+        out.set_item("iterations", e.iterations)?;
+        Ok(out)
+    }
+
+    /// P, PZ, n_PZ and the singular values of Z at alpha.
+    fn projection<'py>(&self, py: Python<'py>, alpha: Vec<f64>) -> PyResult<Bound<'py, PyDict>> {
+        let p = self.inner.projection(&alpha).map_err(to_py)?;
+        let out = PyDict::new(py);
+        out.set_item("p", matrix_rows(&p.p))?;
+        out.set_item("pz", matrix_rows(&p.pz))?;
+        out.set_item("n_pz", p.n_pz.as_slice().to_vec())?;
+        out.set_item("singular_values", p.singular_values.as_slice().to_vec())?;
+        Ok(out)
+    }
+
+    /// Exact stiffness K = d(d - Z f - J^T f_q)/d alpha.
+    #[pyo3(signature = (alpha, tensions, f_ext = None))]
+    fn stiffness(&self, alpha: Vec<f64>, tensions: Vec<f64>, f_ext: Option<Vec<f64>>) -> PyResult<Vec<Vec<f64>>> {
+        self.inner.stiffness(&alpha, &tensions, f_ext.as_deref()).map(|k| matrix_rows(&k)).map_err(to_py)
+    }
+
+    /// d(alpha, 0) - Z f - J^T f_q.
+    #[pyo3(signature = (alpha, tensions, f_ext = None))]
+    fn static_residual(&self, alpha: Vec<f64>, tensions: Vec<f64>, f_ext: Option<Vec<f64>>) -> PyResult<Vec<f64>> {
+        self.inner.static_residual(&alpha, &tensions, f_ext.as_deref()).map_err(to_py)
+    }
+
+    /// (groups of joint indices, T).
+    fn metamodules(&self) -> (Vec<Vec<usize>>, Vec<Vec<f64>>) {
+        let m = self.inner.metamodules();
+        (m.groups, matrix_rows(&m.t))
+    }
+
     fn __repr__(&self) -> String {
         format!(
             "Robot('{}', n_joints={}, n_cables={})",
@@ -173,6 +256,69 @@ impl PyRobot {
             self.inner.n_cables()
         )
     }
+}
+
+fn to_matrix(rows: &[Vec<f64>], name: &str) -> PyResult<nalgebra::DMatrix<f64>> {
+    let r = rows.len();
+    let c = rows.first().map_or(0, |x| x.len());
+    if r == 0 || c == 0 || rows.iter().any(|x| x.len() != c) {
+        return Err(XjointError::new_err(format!("{name}: expected a non-empty rectangular matrix")));
+    }
+    Ok(nalgebra::DMatrix::from_fn(r, c, |i, j| rows[i][j]))
+}
+
+/// Tension distribution for A f = Gamma with bounds: closed form for one degree
+/// of redundancy ("closed-form"), a QP otherwise ("qp"). Returns a dict.
+#[pyfunction]
+#[pyo3(signature = (a, gamma, lower, upper = None, *, saturate = false, method = "auto"))]
+fn distribute_tensions<'py>(
+    py: Python<'py>,
+    a: Vec<Vec<f64>>,
+    gamma: Vec<f64>,
+    lower: Vec<f64>,
+    upper: Option<Vec<f64>>,
+    saturate: bool,
+    method: &str,
+) -> PyResult<Bound<'py, PyDict>> {
+    let a = to_matrix(&a, "A")?;
+    let (m, nc) = a.shape();
+    let closed = match method {
+        "auto" => m + 1 == nc && a.clone().svd(false, false).singular_values.min() > 1e-12 * a.amax(),
+        "closed-form" => true,
+        "qp" => false,
+        other => return Err(XjointError::new_err(format!("method: unknown '{other}'; use auto, closed-form or qp"))),
+    };
+    let out = PyDict::new(py);
+    if closed {
+        if m + 1 != nc {
+            return Err(XjointError::new_err(format!(
+                "A: the closed form needs N_c - 1 equations for N_c cables, got {m} x {nc}"
+            )));
+        }
+        let policy = if saturate { xjoint::UpperBound::Saturate } else { xjoint::UpperBound::Fail };
+        let mut tda = xjoint::Tda::new(nc);
+        let d = tda.solve(&a, &gamma, &lower, upper.as_deref(), policy).map_err(to_py)?;
+        out.set_item("tensions", d.tensions.as_slice().to_vec())?;
+        out.set_item("lam", d.lambda)?;
+        out.set_item("min_cable", d.min_cable)?;
+        out.set_item("saturated", d.saturated.clone())?;
+        out.set_item("null_vector", d.null_vector.as_slice().to_vec())?;
+        out.set_item("method", "closed-form")?;
+    } else {
+        if saturate {
+            return Err(XjointError::new_err("saturate: only the closed form saturates; the QP enforces the upper bounds"));
+        }
+        let mut qp = xjoint::QpTda::new(m, nc, upper.is_some()).map_err(to_py)?;
+        let f = qp.solve(&a, &gamma, &lower, upper.as_deref()).map_err(to_py)?;
+        let min_cable = (0..nc).min_by(|x, y| (f[*x] - lower[*x]).total_cmp(&(f[*y] - lower[*y])));
+        out.set_item("tensions", f.as_slice().to_vec())?;
+        out.set_item("lam", None::<f64>)?;
+        out.set_item("min_cable", min_cable)?;
+        out.set_item("saturated", vec![false; nc])?;
+        out.set_item("null_vector", Vec::<f64>::new())?;
+        out.set_item("method", "qp")?;
+    }
+    Ok(out)
 }
 
 /// Names of the built-in presets.
@@ -201,5 +347,6 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(presets, m)?)?;
     m.add_function(wrap_pyfunction!(preset_toml, m)?)?;
     m.add_function(wrap_pyfunction!(alpha_from_encoder, m)?)?;
+    m.add_function(wrap_pyfunction!(distribute_tensions, m)?)?;
     Ok(())
 }

@@ -1,0 +1,153 @@
+"""Statics and tension distribution: rest pose, equilibrium with minimum
+tension, projection P / n_PZ, and the tension distribution algorithm.
+
+>>> import xjoint
+>>> robot = xjoint.Robot.preset("6j4c")
+>>> eq = robot.equilibrium({"x": -0.26, "y": 0.36, "g": 0.7853981633974483}, f_min=10.0)
+>>> bool(abs(eq.tensions[eq.min_cable] - 10.0) < 1e-9)
+True
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass
+from typing import Mapping, Sequence
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from . import _native
+
+Array = NDArray[np.float64]
+
+_TARGET = re.compile(r"^(x|y|g|gamma|alpha(\d+)|reduced(\d+))$")
+
+
+def parse_target(target: Mapping[str, float]) -> list[tuple[str, int, float]]:
+    """{"x": .., "y": .., "g": .., "alpha0": .., "reduced1": ..} -> native target triples."""
+    out = []
+    for key, value in target.items():
+        m = _TARGET.match(key)
+        if m is None:
+            raise ValueError(
+                f"target: unknown key {key!r}; use 'x', 'y', 'g' (gamma), 'alpha<i>' (joint i, 0-based) or 'reduced<i>'"
+            )
+        if m.group(2) is not None:
+            out.append(("alpha", int(m.group(2)), float(value)))
+        elif m.group(3) is not None:
+            out.append(("reduced", int(m.group(3)), float(value)))
+        else:
+            out.append(("gamma" if key in ("g", "gamma") else key, 0, float(value)))
+    return out
+
+
+@dataclass(frozen=True)
+class Equilibrium:
+    """A static equilibrium with minimum tension."""
+
+    alpha: Array
+    """Joint angles [rad]."""
+    tensions: Array
+    """Cable tensions [N]."""
+    min_cable: int
+    """Index of the cable held at f_min."""
+    residual: float
+    """Largest torque residual of d(alpha, 0) - Z f - J^T f_q [N m]."""
+    iterations: int
+
+
+@dataclass(frozen=True)
+class RestPose:
+    alpha: Array
+    residual: float
+    iterations: int
+    min_stiffness: float
+    """Smallest eigenvalue of the stiffness at the rest pose (> 0: stable) [N m/rad]."""
+
+
+@dataclass(frozen=True)
+class Projection:
+    """P (dominant left singular vectors of Z, as rows), PZ, n_PZ > 0 and the singular values of Z."""
+
+    P: Array
+    PZ: Array
+    n_pz: Array
+    singular_values: Array
+
+
+@dataclass(frozen=True)
+class Distribution:
+    """Result of :func:`distribute_tensions`."""
+
+    tensions: Array
+    lam: float | None
+    """Internal tension along the null vector (closed form only)."""
+    min_cable: int | None
+    saturated: NDArray[np.bool_]
+    null_vector: Array
+    method: str
+
+
+def _bounds(value: float | ArrayLike, n: int, name: str) -> list[float]:
+    a = np.asarray(value, dtype=float)
+    if a.ndim == 0:
+        return [float(a)] * n
+    if a.shape != (n,):
+        raise ValueError(f"{name}: expected a scalar or {n} values, got shape {a.shape}")
+    return a.tolist()
+
+
+def distribute_tensions(
+    A: ArrayLike,
+    gamma: ArrayLike,
+    *,
+    lower: float | ArrayLike = 10.0,
+    upper: float | ArrayLike | None = None,
+    saturate: bool = False,
+    method: str = "auto",
+) -> Distribution:
+    """Tensions f with A f = gamma, lower <= f (<= upper) of least norm.
+
+    ``A`` is PZ (or Z for a fully actuated robot). With one degree of
+    redundancy the closed form f = A^+ gamma + lam n_A is used (seed 000 Eq. 11):
+    one cable ends exactly at its lower bound. ``lower`` may be a vector, e.g.
+    the friction-aware bound of seed 003 Eq. 65. Above ``upper`` the closed form
+    raises :class:`xjoint.XjointError` naming the cable, or clamps and flags the
+    cable when ``saturate=True``. With more redundancy (or ``method="qp"``) a
+    quadratic programme is solved.
+
+    >>> d = distribute_tensions([[0.03, -0.03, 0.0], [0.03, 0.0, -0.03]], [0.1, -0.2], lower=10.0)
+    >>> float(d.tensions.min())
+    10.0
+    """
+    a = np.asarray(A, dtype=float)
+    if a.ndim != 2:
+        raise ValueError(f"A: expected a 2-D matrix, got shape {a.shape}")
+    nc = a.shape[1]
+    up = None if upper is None else _bounds(upper, nc, "upper")
+    raw = _native.distribute_tensions(
+        a.tolist(), np.asarray(gamma, dtype=float).ravel().tolist(), _bounds(lower, nc, "lower"), up,
+        saturate=saturate, method=method,
+    )
+    return Distribution(
+        tensions=np.asarray(raw["tensions"]),
+        lam=raw["lam"],
+        min_cable=raw["min_cable"],
+        saturated=np.asarray(raw["saturated"], dtype=bool),
+        null_vector=np.asarray(raw["null_vector"]),
+        method=raw["method"],
+    )
+
+
+def equilibrium_from_native(raw: dict) -> Equilibrium:
+    return Equilibrium(
+        alpha=np.asarray(raw["alpha"]),
+        tensions=np.asarray(raw["tensions"]),
+        min_cable=int(raw["min_cable"]),
+        residual=float(raw["residual"]),
+        iterations=int(raw["iterations"]),
+    )
+
+
+__all__: Sequence[str] = ["Equilibrium", "RestPose", "Projection", "Distribution", "distribute_tensions", "parse_target"]
