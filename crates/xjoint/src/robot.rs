@@ -44,6 +44,7 @@ pub struct Robot {
     pub(crate) pulley_radius: f64,
     pub(crate) base_angle: f64,
     pub(crate) gravity: [f64; 2],
+    pub(crate) alpha_limit: f64,
     pub(crate) short_bar_mass: f64,
     pub(crate) left_diagonal_mass: Vec<f64>,
     pub(crate) right_diagonal_mass: Vec<f64>,
@@ -171,6 +172,11 @@ impl Robot {
             (None, None) => 0.0,
         };
         let gravity = [finite("geometry.gravity[0]", g.gravity[0])?, finite("geometry.gravity[1]", g.gravity[1])?];
+        let limit = positive("geometry.joint_limit_deg", g.joint_limit_deg)?;
+        if limit >= 180.0 {
+            return Err(Error::invalid("geometry.joint_limit_deg", format!("must be < 180 deg, got {limit}")));
+        }
+        let alpha_limit = limit.to_radians();
 
         let m = &spec.mass;
         let short_bar_mass = non_negative("mass.short_bar", m.short_bar)?;
@@ -274,6 +280,7 @@ impl Robot {
             pulley_radius: r,
             base_angle,
             gravity,
+            alpha_limit,
             short_bar_mass,
             left_diagonal_mass,
             right_diagonal_mass,
@@ -334,6 +341,10 @@ impl Robot {
     }
     pub fn gravity(&self) -> [f64; 2] {
         self.gravity
+    }
+    /// Joint range: |alpha_i| <= alpha_limit [rad].
+    pub fn alpha_limit(&self) -> f64 {
+        self.alpha_limit
     }
     pub fn ee_offset(&self) -> f64 {
         self.ee_offset

@@ -132,9 +132,16 @@ pub struct GeometrySpec {
     /// Same as `base_angle`, in degrees (give one or the other).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub base_angle_deg: Option<f64>,
+    /// Joint range |alpha| <= joint_limit_deg [deg]; default 90 (seed 001 §2.1).
+    #[serde(default = "default_joint_limit")]
+    pub joint_limit_deg: f64,
     /// Gravity vector in the base frame [m/s^2]; default (0, -9.81).
     #[serde(default = "default_gravity")]
     pub gravity: [f64; 2],
+}
+
+fn default_joint_limit() -> f64 {
+    90.0
 }
 
 fn default_gravity() -> [f64; 2] {

@@ -387,7 +387,8 @@ impl Robot {
                 self.check_alpha(a)?;
                 a.clone()
             }
-            None => self.rest_pose(None).map(|r| r.alpha).unwrap_or_else(|_| vec![0.0; n]),
+            // the least-norm inverse kinematics of the targets from the straight pose
+            None => self.targets_start(&rows),
         };
         let f0 = match &options.start_tensions {
             Some(f) => {
@@ -451,6 +452,75 @@ impl Robot {
         }
     }
 
+    /// A start for the equilibrium solver: joint angles that meet the targets,
+    /// found by Gauss-Newton from the straight pose. When the robot has as many
+    /// metamodules as targets, the angles are kept equal inside each metamodule
+    /// (alpha = T alpha_R): the degenerate-robot solution, which the
+    /// equilibrium approaches as the tensions grow (seed 001 §2.3). Otherwise
+    /// the least-norm steps of the pseudo-inverse are used.
+    fn targets_start(&self, rows: &[(TargetRow, f64)]) -> Vec<f64> {
+        let n = self.n_joints;
+        let mm = self.metamodules();
+        let t = if mm.groups.len() == rows.len() { mm.t } else { DMatrix::identity(n, n) };
+        let k = t.ncols();
+        // several starts (the straight pose is singular for y): keep the solution
+        // with the smallest largest angle
+        let starts: [fn(usize) -> f64; 4] = [|_| 0.0, |_| 0.3, |_| -0.3, |i| if i % 2 == 0 { 0.3 } else { -0.3 }];
+        let mut best: Option<(f64, Vec<f64>)> = None;
+        let mut ws = self.workspace();
+        for start in starts {
+            let reduced = DVector::from_fn(k, |i, _| start(i));
+            if let Some(alpha) = self.solve_targets(&mut ws, rows, &t, reduced) {
+                let size = alpha.iter().fold(0.0f64, |m, a| m.max(a.abs()));
+                if size < self.alpha_limit && best.as_ref().is_none_or(|b| size < b.0) {
+                    best = Some((size, alpha));
+                }
+            }
+        }
+        best.map(|b| b.1).unwrap_or_else(|| vec![0.0; n])
+    }
+
+    /// Gauss-Newton on the targets in the coordinates alpha = T r; None if it does not converge.
+    fn solve_targets(
+        &self,
+        ws: &mut crate::Workspace,
+        rows: &[(TargetRow, f64)],
+        t: &DMatrix<f64>,
+        mut reduced: DVector<f64>,
+    ) -> Option<Vec<f64>> {
+        let n = self.n_joints;
+        let zero = vec![0.0; n];
+        let mut alpha = (t * &reduced).as_slice().to_vec();
+        for _ in 0..100 {
+            self.update(ws, &alpha, &zero).ok()?;
+            let m = rows.len();
+            let mut jac = DMatrix::zeros(m, n);
+            let mut err = DVector::zeros(m);
+            for (k, (row, value)) in rows.iter().enumerate() {
+                match row {
+                    TargetRow::Ee(r) => {
+                        for i in 0..n {
+                            jac[(k, i)] = ws.jacobian[(*r, i)];
+                        }
+                        err[k] = value - ws.ee[*r];
+                    }
+                    TargetRow::Joint(i) => {
+                        jac[(k, *i)] = 1.0;
+                        err[k] = value - alpha[*i];
+                    }
+                }
+            }
+            if err.amax() < 1e-10 {
+                return Some(alpha);
+            }
+            let step = (&jac * t).svd(true, true).solve(&err, 1e-10).ok()?;
+            let scale = (0.2 / step.amax().max(1e-300)).min(1.0);
+            reduced += step * scale;
+            alpha.copy_from_slice((t * &reduced).as_slice());
+        }
+        None
+    }
+
     #[allow(clippy::too_many_arguments, clippy::type_complexity)]
     fn newton_equilibrium(
         &self,
@@ -502,6 +572,12 @@ impl Robot {
             let torque_res = r.rows(0, n).amax();
             let other_res = r.rows(n, nc).amax();
             if torque_res < options.tolerance && other_res < 1e-12 {
+                if let Some((i, a)) = alpha.iter().enumerate().find(|(_, a)| a.abs() > self.alpha_limit) {
+                    return Err((
+                        format!("joint {i} at {:.1} deg, beyond the joint limit {:.1} deg", a.to_degrees(), self.alpha_limit.to_degrees()),
+                        it,
+                    ));
+                }
                 return Ok((alpha, f, torque_res, it));
             }
             // Jacobian [[K, -Z], [J_t, 0], [0, e_cable]]

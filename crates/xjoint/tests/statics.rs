@@ -86,11 +86,16 @@ fn equilibrium_satisfies_its_equations() {
 
 #[test]
 fn degenerate_robots_keep_equal_angles_in_each_metamodule() {
-    let cases: [(&str, Vec<Target>); 3] = [
-        ("2j2c", vec![Target::X(-0.05)]),
-        ("3j3c-degenerate", vec![Target::X(-0.05), Target::Y(0.22)]),
-        ("6j4c-degenerate", vec![Target::X(-0.12), Target::Y(0.45), Target::Gamma(0.6)]),
-    ];
+    // targets reached by a known degenerate pose alpha = T alpha_R
+    let cases: [(&str, Vec<f64>); 3] =
+        [("2j2c", vec![0.4]), ("3j3c-degenerate", vec![0.3, -0.5]), ("6j4c-degenerate", vec![0.3, -0.4, 0.5])];
+    let cases = cases.map(|(name, reduced)| {
+        let robot = presets::load(name).unwrap();
+        let alpha = &robot.metamodules().t * nalgebra::DVector::from_vec(reduced);
+        let ee = robot.end_effector(alpha.as_slice()).unwrap();
+        let all = [Target::X(ee[0]), Target::Y(ee[1]), Target::Gamma(ee[2])];
+        (name, all[..robot.n_cables() - 1].to_vec())
+    });
     for (name, targets) in cases {
         let robot = presets::load(name).unwrap();
         let mm = robot.metamodules();
