@@ -38,6 +38,29 @@ def parse_angles_deg(text: str, n: int) -> np.ndarray:
     return np.radians(values)
 
 
+def _deg_list(alpha: np.ndarray) -> str:
+    return "[" + ", ".join(f"{v:.3f}" for v in np.degrees(alpha)) + "]"
+
+
+def _target_from_args(args: argparse.Namespace) -> dict[str, float]:
+    target: dict[str, float] = {}
+    if args.x is not None:
+        target["x"] = args.x
+    if args.y is not None:
+        target["y"] = args.y
+    if args.gamma_deg is not None:
+        target["g"] = float(np.radians(args.gamma_deg))
+    for option, prefix in ((args.joint_deg, "alpha"), (args.reduced_deg, "reduced")):
+        for item in option:
+            index, sep, value = item.partition("=")
+            if not sep or not index.strip().isdigit():
+                raise XjointError(f"--{prefix.replace('alpha', 'joint')}-deg: expected I=DEG, got {item!r}")
+            target[f"{prefix}{int(index)}"] = float(np.radians(float(value)))
+    if not target:
+        raise XjointError("give a target: --x, --y, --gamma-deg, --joint-deg I=DEG or --reduced-deg I=DEG")
+    return target
+
+
 def info_text(robot: Robot) -> str:
     """A readable summary: joints, springs, masses, routing table."""
     d = robot.description()
@@ -90,6 +113,19 @@ def main(argv: Sequence[str] | None = None) -> int:
     p_draw.add_argument("robot")
     p_draw.add_argument("--alpha-deg", default="0", help="joint angles in degrees, comma separated (default 0)")
     p_draw.add_argument("-o", "--output", default="robot.png", help="picture file (.png, .svg, .pdf)")
+    p_rest = sub.add_parser("rest", help="rest pose (no tension) of a robot")
+    p_rest.add_argument("robot")
+    p_rest.add_argument("--start-deg", default=None, help="start angles in degrees (default straight)")
+    p_eq = sub.add_parser("equilibrium", help="static equilibrium with minimum tension for a target")
+    p_eq.add_argument("robot")
+    p_eq.add_argument("--x", type=float, help="end-effector x [m]")
+    p_eq.add_argument("--y", type=float, help="end-effector y [m]")
+    p_eq.add_argument("--gamma-deg", type=float, help="end-effector orientation [deg]")
+    p_eq.add_argument("--joint-deg", action="append", default=[], metavar="I=DEG", help="joint I (0-based) angle, repeatable")
+    p_eq.add_argument("--reduced-deg", action="append", default=[], metavar="I=DEG", help="reduced angle of metamodule I, repeatable")
+    p_eq.add_argument("--f-min", type=float, default=10.0, help="lowest tension [N] (default 10)")
+    p_eq.add_argument("--f-ext", default=None, help="end-effector force 'fx,fy' [N]")
+    p_eq.add_argument("--plot", default=None, help="draw the pose into this picture file")
     p_rep = sub.add_parser("report", help="write the report (drawings of every preset, index page)")
     p_rep.add_argument("-o", "--output", default="report", help="output folder")
     args = parser.parse_args(argv)
@@ -108,6 +144,29 @@ def main(argv: Sequence[str] | None = None) -> int:
             robot = load_robot(args.robot)
             save_drawing(robot, parse_angles_deg(args.alpha_deg, robot.n_joints), args.output)
             print(f"wrote {args.output}")
+        elif args.command == "rest":
+            robot = load_robot(args.robot)
+            start = None if args.start_deg is None else parse_angles_deg(args.start_deg, robot.n_joints)
+            info = robot.rest_pose_info(start)
+            print(f"rest pose of {robot.name}: alpha = {_deg_list(info.alpha)} deg")
+            print(f"residual {info.residual:.2e} N m, smallest stiffness {info.min_stiffness:.4f} N m/rad, {info.iterations} iterations")
+        elif args.command == "equilibrium":
+            robot = load_robot(args.robot)
+            target = _target_from_args(args)
+            f_ext = None if args.f_ext is None else [float(v) for v in args.f_ext.split(",")]
+            eq = robot.equilibrium(target, f_min=args.f_min, f_ext=f_ext)
+            print(f"equilibrium of {robot.name} for {target}:")
+            print(f"alpha = {_deg_list(eq.alpha)} deg")
+            print("tensions = " + ", ".join(f"{c.name} {t:.3f} N" for c, t in zip(robot.cables, eq.tensions)))
+            print(f"cable at f_min: {robot.cables[eq.min_cable].name}; residual {eq.residual:.2e} N m; {eq.iterations} iterations")
+            if args.plot:
+                import matplotlib
+
+                matplotlib.use("Agg")
+                from .draw import save_drawing
+
+                save_drawing(robot, eq.alpha, args.plot)
+                print(f"wrote {args.plot}")
         elif args.command == "report":
             from .report import write_report
 

@@ -59,7 +59,10 @@ def write_report(folder: str = "report") -> str:
             + f"<p>End effector at the bent pose: x = {ee[0]:.4f} m, y = {ee[1]:.4f} m, "
             f"gamma = {np.degrees(ee[2]):.2f} deg.</p></section>"
         )
-    toc = "".join(f"<li><a href='#{n}'>{n}</a></li>" for n in presets())
+    from .report_statics import statics_section
+
+    statics = statics_section(folder)
+    toc = "".join(f"<li><a href='#{n}'>{n}</a></li>" for n in presets()) + "<li><a href='#statics'>statics</a></li>"
     page = (
         "<!doctype html><html><head><meta charset='utf-8'><title>xjoint report</title>"
         "<style>body{font-family:sans-serif;max-width:1100px;margin:auto}img{height:420px;margin:4px}"
@@ -67,7 +70,7 @@ def write_report(folder: str = "report") -> str:
         "</style></head><body><h1>xjoint report</h1>"
         "<p>The built-in robots of the papers (seeds 000, 001, 003), drawn straight and bent, with their "
         "descriptions as read from <code>robots/*.toml</code>.</p>"
-        f"<h2>Presets</h2><ul>{toc}</ul>{''.join(sections)}</body></html>"
+        f"<h2>Contents</h2><ul>{toc}</ul>{''.join(sections)}{statics}</body></html>"
     )
     index = os.path.join(folder, "index.html")
     with open(index, "w", encoding="utf-8") as f:
