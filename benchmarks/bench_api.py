@@ -31,9 +31,27 @@ def bench(label: str, robot: xjoint.Robot) -> None:
         print(f"{label:>12} {name:<40} {best * 1e6:9.2f} us/call")
 
 
+def bench_statics() -> None:
+    robot = xjoint.Robot.preset("6j4c")
+    target = {"x": -0.26, "y": 0.36, "g": np.pi / 4}
+    eq = robot.equilibrium(target, f_min=10.0)
+    p = robot.projection(eq.alpha)
+    gamma = np.array([0.5, -0.2, 0.1])
+    cases = {
+        "distribute_tensions (closed form)": lambda: xjoint.distribute_tensions(p.PZ, gamma, lower=10.0),
+        "equilibrium, warm start (f_min 11 N)": lambda: robot.equilibrium(target, f_min=11.0, start=eq),
+        "equilibrium, cold": lambda: robot.equilibrium(target, f_min=10.0),
+    }
+    for name, fn in cases.items():
+        number = 200
+        best = min(timeit.repeat(fn, number=number, repeat=3)) / number
+        print(f"{'6j4c':>12} {name:<40} {best * 1e6:9.2f} us/call")
+
+
 def main() -> None:
     bench("4j3c-force", xjoint.Robot.preset("4j3c-force"))
     bench("chain-26j4c", xjoint.Robot.chain(26, 4))
+    bench_statics()
 
 
 if __name__ == "__main__":
