@@ -16,6 +16,7 @@
 //! alpha bends a joint to the left (-x); Z[i, j] = -d l_j / d alpha_i.
 
 pub mod cables;
+pub mod control;
 pub mod dynamics;
 pub mod error;
 pub mod joint;
@@ -28,6 +29,10 @@ pub mod tension;
 pub mod workspace;
 
 pub use cables::{Segment, Side};
+pub use control::{
+    Admittance, ContactSupervisor, Controller, Diagnostics, Gains, JointCtc, JointCtcOptions, Measurement, Phfmc, Reference,
+    TaskController, TaskLaw, TensionLimits,
+};
 pub use error::{Error, Result};
 pub use joint::{alpha_from_encoder, JointGeometry, D2};
 pub use robot::{Cable, Elasticity, InertiaModel, Robot};

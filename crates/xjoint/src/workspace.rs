@@ -121,6 +121,7 @@ pub struct Workspace {
     /// J_dot * alpha_dot, rows x, y, gamma.
     pub jacobian_dot_alpha_dot: Vector3<f64>,
     factor: DMatrix<f64>,
+    chol: Option<nalgebra::linalg::Cholesky<f64, nalgebra::Dyn>>,
     pub(crate) rhs: DVector<f64>,
 }
 
@@ -154,6 +155,7 @@ impl Workspace {
             jacobian: DMatrix::zeros(3, n),
             jacobian_dot_alpha_dot: Vector3::zeros(),
             factor: DMatrix::zeros(n, n),
+            chol: None,
             rhs: DVector::zeros(n),
         }
     }
@@ -176,23 +178,55 @@ impl Workspace {
         self.frame_angle[k]
     }
 
-    /// Solves M x = rhs in place using a Cholesky factorisation held in the
-    /// workspace (no allocation). `rhs` is read from and written to `self.rhs`.
-    pub(crate) fn solve_mass_in_place(&mut self) -> Result<()> {
-        self.factor.copy_from(&self.mass);
-        // Take the buffer out so that nalgebra factorises it in place, then put it back.
-        let buffer = std::mem::replace(&mut self.factor, DMatrix::zeros(0, 0));
+    /// Factorises M (Cholesky) into a buffer held by the workspace; the
+    /// `solve_factored_*` methods then apply M^-1 without allocating.
+    pub fn factor_mass(&mut self) -> Result<()> {
+        let mut buffer = match self.chol.take() {
+            Some(c) => c.unpack_dirty(),
+            None => std::mem::replace(&mut self.factor, DMatrix::zeros(0, 0)),
+        };
+        if buffer.shape() != (self.n, self.n) {
+            buffer = DMatrix::zeros(self.n, self.n); // only after an earlier failure
+        }
+        buffer.copy_from(&self.mass);
         match nalgebra::linalg::Cholesky::new(buffer) {
             Some(chol) => {
-                chol.solve_mut(&mut self.rhs);
-                self.factor = chol.unpack_dirty();
+                self.chol = Some(chol);
                 Ok(())
             }
-            None => {
-                self.factor = DMatrix::zeros(self.n, self.n);
-                Err(Error::numerical("mass matrix", "not positive definite (check the masses)"))
-            }
+            None => Err(Error::numerical("mass matrix", "not positive definite (check the masses)")),
         }
+    }
+
+    /// b <- M^-1 b with the factor of the last `factor_mass`.
+    pub fn solve_factored_vector(&self, b: &mut DVector<f64>) -> Result<()> {
+        match &self.chol {
+            Some(c) => {
+                c.solve_mut(b);
+                Ok(())
+            }
+            None => Err(Error::numerical("mass matrix", "not factorised")),
+        }
+    }
+
+    /// B <- M^-1 B with the factor of the last `factor_mass`.
+    pub fn solve_factored_matrix(&self, b: &mut DMatrix<f64>) -> Result<()> {
+        match &self.chol {
+            Some(c) => {
+                c.solve_mut(b);
+                Ok(())
+            }
+            None => Err(Error::numerical("mass matrix", "not factorised")),
+        }
+    }
+
+    /// Solves M x = rhs in place (`rhs` is `self.rhs`), allocation-free.
+    pub(crate) fn solve_mass_in_place(&mut self) -> Result<()> {
+        self.factor_mass()?;
+        let mut rhs = std::mem::replace(&mut self.rhs, DVector::zeros(0));
+        let res = self.solve_factored_vector(&mut rhs);
+        self.rhs = rhs;
+        res
     }
 }
 
