@@ -11,6 +11,8 @@ True
 
 from ._native import XjointError
 from .robot import Cable, Evaluation, Robot, preset_toml, presets
+from . import trajectory
+from .control import Admittance, ContactSupervisor, Diagnostics, JointCtc, Pctc, Phfmc, TaskCtc
 from .statics import Distribution, Equilibrium, Projection, RestPose, distribute_tensions
 
 __version__ = "0.1.0"
@@ -25,6 +27,14 @@ __all__ = [
     "Distribution",
     "XjointError",
     "distribute_tensions",
+    "TaskCtc",
+    "Pctc",
+    "Phfmc",
+    "Admittance",
+    "ContactSupervisor",
+    "JointCtc",
+    "Diagnostics",
+    "trajectory",
     "presets",
     "preset_toml",
     "__version__",

@@ -321,6 +321,257 @@ fn distribute_tensions<'py>(
     Ok(out)
 }
 
+fn outputs(text: &str) -> PyResult<xjoint::Outputs> {
+    xjoint::Outputs::parse(text).map_err(to_py)
+}
+
+fn gains(omega: Option<f64>, kp: Option<Vec<f64>>, kd: Option<Vec<f64>>, ki: Option<Vec<f64>>, dim: usize) -> PyResult<xjoint::Gains> {
+    let base = xjoint::Gains::from_omega(omega.unwrap_or(10.0), dim);
+    Ok(xjoint::Gains { kp: kp.unwrap_or(base.kp), kd: kd.unwrap_or(base.kd), ki: ki.unwrap_or(base.ki) })
+}
+
+/// A controller of the core (task CTC, PCTC, PHFMC, admittance, supervisor, joint CTC).
+#[pyclass(name = "Controller", module = "xjoint._native")]
+struct PyController {
+    inner: Box<dyn xjoint::Controller + Send + Sync>,
+    dim: usize,
+}
+
+#[pymethods]
+impl PyController {
+    #[new]
+    #[pyo3(signature = (robot, kind, *, outputs = "xy", omega = None, kp = None, kd = None, ki = None, f_min = 10.0,
+                        f_max = None, force_outputs = "x", kp_force = None, ki_force = None, tangential_force = false,
+                        m_d = None, d_d = None, k_d = None, friction_compensation = true, coriolis = false, t_min = 8.5,
+                        contact_threshold = 0.5, wall_normal_sign = 1.0))]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        robot: &PyRobot,
+        kind: &str,
+        outputs: &str,
+        omega: Option<f64>,
+        kp: Option<Vec<f64>>,
+        kd: Option<Vec<f64>>,
+        ki: Option<Vec<f64>>,
+        f_min: f64,
+        f_max: Option<f64>,
+        force_outputs: &str,
+        kp_force: Option<Vec<f64>>,
+        ki_force: Option<Vec<f64>>,
+        tangential_force: bool,
+        m_d: Option<Vec<f64>>,
+        d_d: Option<Vec<f64>>,
+        k_d: Option<Vec<f64>>,
+        friction_compensation: bool,
+        coriolis: bool,
+        t_min: f64,
+        contact_threshold: f64,
+        wall_normal_sign: f64,
+    ) -> PyResult<Self> {
+        let r = &robot.inner;
+        let limits = xjoint::TensionLimits { f_min, f_max };
+        let out = self::outputs(outputs)?;
+        let m = out.len();
+        let phfmc = |out: xjoint::Outputs| -> PyResult<xjoint::Phfmc> {
+            let fo = self::outputs(force_outputs)?;
+            let nf = fo.len();
+            xjoint::Phfmc::new(
+                r,
+                out,
+                fo,
+                gains(omega, kp.clone(), kd.clone(), ki.clone(), m - nf)?,
+                kp_force.clone().unwrap_or(vec![0.1; nf]),
+                ki_force.clone().unwrap_or(vec![10.0; nf]),
+                tangential_force,
+                limits.clone(),
+            )
+            .map_err(to_py)
+        };
+        let inner: Box<dyn xjoint::Controller + Send + Sync> = match kind {
+            "task-ctc" | "pctc" => {
+                let law = if kind == "pctc" { xjoint::TaskLaw::Pctc } else { xjoint::TaskLaw::Ctc };
+                Box::new(xjoint::TaskController::new(r, law, out, gains(omega, kp, kd, ki, m)?, limits).map_err(to_py)?)
+            }
+            "phfmc" => Box::new(phfmc(out)?),
+            "admittance" => Box::new(
+                xjoint::Admittance::new(
+                    r,
+                    out,
+                    gains(omega, kp, kd, ki, m)?,
+                    m_d.unwrap_or(vec![1.0; m]),
+                    d_d.unwrap_or(vec![40.0; m]),
+                    k_d.unwrap_or(vec![100.0; m]),
+                    limits,
+                )
+                .map_err(to_py)?,
+            ),
+            "supervisor" => {
+                let ph = phfmc(out)?;
+                let pctc = xjoint::TaskController::new(r, xjoint::TaskLaw::Pctc, out, gains(omega, kp.clone(), kd.clone(), ki.clone(), m)?, limits)
+                    .map_err(to_py)?;
+                Box::new(xjoint::ContactSupervisor::new(pctc, ph, contact_threshold, wall_normal_sign).map_err(to_py)?)
+            }
+            "joint-ctc" => {
+                let n = r.n_joints();
+                let options = xjoint::JointCtcOptions { friction_compensation, coriolis, t_min };
+                Box::new(xjoint::JointCtc::new(r, gains(omega, kp, kd, ki, n)?, limits, options).map_err(to_py)?)
+            }
+            other => return Err(XjointError::new_err(format!("kind: unknown controller '{other}'"))),
+        };
+        let dim = if kind == "joint-ctc" { r.n_joints() } else { m };
+        Ok(PyController { inner, dim })
+    }
+
+    #[getter]
+    fn dim(&self) -> usize {
+        self.dim
+    }
+
+    #[getter]
+    fn n_state(&self) -> usize {
+        self.inner.n_state()
+    }
+
+    fn state(&self) -> Vec<f64> {
+        self.inner.state().to_vec()
+    }
+
+    fn set_state(&mut self, state: Vec<f64>) -> PyResult<()> {
+        self.inner.set_state(&state).map_err(to_py)
+    }
+
+    fn reset(&mut self) {
+        self.inner.reset()
+    }
+
+    /// One control period; returns the tensions.
+    #[pyo3(signature = (alpha, alpha_dot, q, q_dot, q_ddot, *, force = None, f_ext = None, dt = 1e-3))]
+    #[allow(clippy::too_many_arguments)]
+    fn step(
+        &mut self,
+        alpha: Vec<f64>,
+        alpha_dot: Vec<f64>,
+        q: Vec<f64>,
+        q_dot: Vec<f64>,
+        q_ddot: Vec<f64>,
+        force: Option<Vec<f64>>,
+        f_ext: Option<Vec<f64>>,
+        dt: f64,
+    ) -> PyResult<Vec<f64>> {
+        let m = xjoint::Measurement { alpha: &alpha, alpha_dot: &alpha_dot, f_ext: f_ext.as_deref() };
+        let r = xjoint::Reference { q: &q, q_dot: &q_dot, q_ddot: &q_ddot, force: force.as_deref() };
+        self.inner.step(&m, &r, dt).map(|f| f.to_vec()).map_err(to_py)
+    }
+
+    /// Tensions from the current state (no integration).
+    #[pyo3(signature = (alpha, alpha_dot, q, q_dot, q_ddot, *, force = None, f_ext = None))]
+    #[allow(clippy::too_many_arguments)]
+    fn output(
+        &mut self,
+        alpha: Vec<f64>,
+        alpha_dot: Vec<f64>,
+        q: Vec<f64>,
+        q_dot: Vec<f64>,
+        q_ddot: Vec<f64>,
+        force: Option<Vec<f64>>,
+        f_ext: Option<Vec<f64>>,
+    ) -> PyResult<Vec<f64>> {
+        let m = xjoint::Measurement { alpha: &alpha, alpha_dot: &alpha_dot, f_ext: f_ext.as_deref() };
+        let r = xjoint::Reference { q: &q, q_dot: &q_dot, q_ddot: &q_ddot, force: force.as_deref() };
+        self.inner.output(&m, &r).map(|f| f.to_vec()).map_err(to_py)
+    }
+
+    /// Continuous-time derivative of the state.
+    #[pyo3(signature = (alpha, alpha_dot, q, q_dot, q_ddot, *, force = None, f_ext = None))]
+    #[allow(clippy::too_many_arguments)]
+    fn state_derivative(
+        &mut self,
+        alpha: Vec<f64>,
+        alpha_dot: Vec<f64>,
+        q: Vec<f64>,
+        q_dot: Vec<f64>,
+        q_ddot: Vec<f64>,
+        force: Option<Vec<f64>>,
+        f_ext: Option<Vec<f64>>,
+    ) -> PyResult<Vec<f64>> {
+        let m = xjoint::Measurement { alpha: &alpha, alpha_dot: &alpha_dot, f_ext: f_ext.as_deref() };
+        let r = xjoint::Reference { q: &q, q_dot: &q_dot, q_ddot: &q_ddot, force: force.as_deref() };
+        let mut out = vec![0.0; self.inner.n_state()];
+        self.inner.state_derivative(&m, &r, &mut out).map_err(to_py)?;
+        Ok(out)
+    }
+
+    fn diagnostics<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let d = self.inner.diagnostics();
+        let out = PyDict::new(py);
+        out.set_item("tensions", d.tensions.clone())?;
+        out.set_item("gamma", d.gamma.clone())?;
+        out.set_item("w", d.w.clone())?;
+        out.set_item("lam", d.lambda)?;
+        out.set_item("min_cable", d.min_cable)?;
+        out.set_item("saturated", d.saturated.clone())?;
+        out.set_item("in_contact", d.in_contact)?;
+        Ok(out)
+    }
+}
+
+/// Chained point-to-point motions and pauses.
+#[pyclass(name = "Trajectory", module = "xjoint._native")]
+#[derive(Clone)]
+struct PyTrajectory {
+    inner: xjoint::trajectory::Trajectory,
+}
+
+#[pymethods]
+impl PyTrajectory {
+    #[new]
+    fn new(start: Vec<f64>) -> PyResult<Self> {
+        xjoint::trajectory::Trajectory::new(&start).map(|inner| PyTrajectory { inner }).map_err(to_py)
+    }
+
+    /// Adds a motion ("cycloidal" or "quintic").
+    fn move_to(&mut self, target: Vec<f64>, duration: f64, profile: &str) -> PyResult<()> {
+        let p = match profile {
+            "cycloidal" => xjoint::trajectory::Profile::Cycloidal,
+            "quintic" => xjoint::trajectory::Profile::Quintic,
+            other => return Err(XjointError::new_err(format!("profile: unknown '{other}'; use cycloidal or quintic"))),
+        };
+        self.inner.move_to(&target, duration, p).map(|_| ()).map_err(to_py)
+    }
+
+    fn pause(&mut self, duration: f64) -> PyResult<()> {
+        self.inner.pause(duration).map(|_| ()).map_err(to_py)
+    }
+
+    #[getter]
+    fn duration(&self) -> f64 {
+        self.inner.duration()
+    }
+
+    fn copy(&self) -> Self {
+        self.clone()
+    }
+
+    #[getter]
+    fn dim(&self) -> usize {
+        self.inner.dim()
+    }
+
+    /// (q, q_dot, q_ddot) at every time of `t`, each a list of rows.
+    fn evaluate(&self, t: Vec<f64>) -> (Vec<Vec<f64>>, Vec<Vec<f64>>, Vec<Vec<f64>>) {
+        let n = self.inner.dim();
+        let (mut qs, mut vs, mut accs) = (Vec::with_capacity(t.len()), Vec::with_capacity(t.len()), Vec::with_capacity(t.len()));
+        for ti in t {
+            let (mut q, mut v, mut a) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+            self.inner.eval_into(ti, &mut q, &mut v, &mut a);
+            qs.push(q);
+            vs.push(v);
+            accs.push(a);
+        }
+        (qs, vs, accs)
+    }
+}
+
 /// Names of the built-in presets.
 #[pyfunction]
 fn presets() -> Vec<&'static str> {
@@ -343,6 +594,8 @@ fn alpha_from_encoder(angle: f64, on_left_bar: bool, diagonal_length: f64, short
 #[pymodule]
 fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyRobot>()?;
+    m.add_class::<PyController>()?;
+    m.add_class::<PyTrajectory>()?;
     m.add("XjointError", m.py().get_type::<XjointError>())?;
     m.add_function(wrap_pyfunction!(presets, m)?)?;
     m.add_function(wrap_pyfunction!(preset_toml, m)?)?;

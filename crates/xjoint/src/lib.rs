@@ -26,6 +26,7 @@ pub mod robot;
 pub mod spec;
 pub mod statics;
 pub mod tension;
+pub mod trajectory;
 pub mod workspace;
 
 pub use cables::{Segment, Side};
