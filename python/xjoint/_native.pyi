@@ -62,3 +62,85 @@ def distribute_tensions(
     method: str = "auto",
 ) -> dict[str, Any]: ...
 def alpha_from_encoder(angle: float, *, on_left_bar: bool, diagonal_length: float, short_length: float) -> float: ...
+
+@final
+class Controller:
+    def __new__(
+        cls,
+        robot: Robot,
+        kind: str,
+        *,
+        outputs: str = "xy",
+        omega: float | None = None,
+        kp: list[float] | None = None,
+        kd: list[float] | None = None,
+        ki: list[float] | None = None,
+        f_min: float = 10.0,
+        f_max: float | None = None,
+        force_outputs: str = "x",
+        kp_force: list[float] | None = None,
+        ki_force: list[float] | None = None,
+        tangential_force: bool = False,
+        m_d: list[float] | None = None,
+        d_d: list[float] | None = None,
+        k_d: list[float] | None = None,
+        friction_compensation: bool = True,
+        coriolis: bool = False,
+        t_min: float = 8.5,
+        contact_threshold: float = 0.5,
+        wall_normal_sign: float = 1.0,
+    ) -> Controller: ...
+    @property
+    def dim(self) -> int: ...
+    @property
+    def n_state(self) -> int: ...
+    def state(self) -> list[float]: ...
+    def set_state(self, state: list[float]) -> None: ...
+    def reset(self) -> None: ...
+    def step(
+        self,
+        alpha: list[float],
+        alpha_dot: list[float],
+        q: list[float],
+        q_dot: list[float],
+        q_ddot: list[float],
+        *,
+        force: list[float] | None = None,
+        f_ext: list[float] | None = None,
+        dt: float = 1e-3,
+    ) -> list[float]: ...
+    def output(
+        self,
+        alpha: list[float],
+        alpha_dot: list[float],
+        q: list[float],
+        q_dot: list[float],
+        q_ddot: list[float],
+        *,
+        force: list[float] | None = None,
+        f_ext: list[float] | None = None,
+    ) -> list[float]: ...
+    def state_derivative(
+        self,
+        alpha: list[float],
+        alpha_dot: list[float],
+        q: list[float],
+        q_dot: list[float],
+        q_ddot: list[float],
+        *,
+        force: list[float] | None = None,
+        f_ext: list[float] | None = None,
+    ) -> list[float]: ...
+    def diagnostics(self) -> dict[str, Any]: ...
+
+@final
+class Trajectory:
+    def __new__(cls, start: list[float]) -> Trajectory: ...
+    def move_to(self, target: list[float], duration: float, profile: str) -> None: ...
+    def pause(self, duration: float) -> None: ...
+    @property
+    def duration(self) -> float: ...
+    @property
+    def dim(self) -> int: ...
+    def copy(self) -> Trajectory: ...
+    def evaluate(self, t: list[float]) -> tuple[list[list[float]], list[list[float]], list[list[float]]]: ...

@@ -370,7 +370,8 @@ impl PyController {
     ) -> PyResult<Self> {
         let r = &robot.inner;
         let limits = xjoint::TensionLimits { f_min, f_max };
-        let out = self::outputs(outputs)?;
+        // the joint-space CTC controls the joint angles: it has no task outputs
+        let out = if kind == "joint-ctc" { xjoint::Outputs::parse("x").map_err(to_py)? } else { self::outputs(outputs)? };
         let m = out.len();
         let phfmc = |out: xjoint::Outputs| -> PyResult<xjoint::Phfmc> {
             let fo = self::outputs(force_outputs)?;
