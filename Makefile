@@ -35,6 +35,7 @@ test: test-rust test-python  ## every test
 bench: build  ## criterion benchmarks of the core and the Python benchmark script
 	cargo bench -p xjoint --bench model
 	cargo bench -p xjoint --bench statics
+	cargo bench -p xjoint --bench control
 	$(PY) benchmarks/bench_api.py
 
 clean:

@@ -48,10 +48,36 @@ def bench_statics() -> None:
         print(f"{'6j4c':>12} {name:<40} {best * 1e6:9.2f} us/call")
 
 
+def bench_control() -> None:
+    robot = xjoint.Robot.preset("4j3c-force")
+    alpha = np.array([0.1, 0.2, 0.3, -0.2])
+    alpha_dot = np.array([0.1, -0.1, 0.2, 0.0])
+    q = robot.end_effector(alpha)[:2] + [0.005, 0.0]
+    f_ext = [2.0, 0.1]
+    controllers = {
+        "TaskCtc": xjoint.TaskCtc(robot),
+        "Pctc": xjoint.Pctc(robot),
+        "Phfmc": xjoint.Phfmc(robot, f_desired=3.0),
+        "Admittance": xjoint.Admittance(robot),
+        "ContactSupervisor": xjoint.ContactSupervisor(robot, f_desired=3.0),
+    }
+    for name, ctrl in controllers.items():
+        fn = lambda c=ctrl: c.step(alpha, alpha_dot, q, f_ext=f_ext)  # noqa: E731
+        best = min(timeit.repeat(fn, number=2000, repeat=5)) / 2000
+        print(f"{'4j3c-force':>12} {name + '.step':<40} {best * 1e6:9.2f} us/call")
+    chain = xjoint.Robot.chain(26, 4)
+    a = 0.05 * np.sin(0.7 * np.arange(26))
+    ctrl = xjoint.Pctc(chain, outputs="xyg")
+    ref = chain.end_effector(a) - [0.0, 0.01, 0.0]
+    best = min(timeit.repeat(lambda: ctrl.step(a, np.zeros(26), ref), number=500, repeat=5)) / 500
+    print(f"{'chain-26j4c':>12} {'Pctc.step':<40} {best * 1e6:9.2f} us/call")
+
+
 def main() -> None:
     bench("4j3c-force", xjoint.Robot.preset("4j3c-force"))
     bench("chain-26j4c", xjoint.Robot.chain(26, 4))
     bench_statics()
+    bench_control()
 
 
 if __name__ == "__main__":
