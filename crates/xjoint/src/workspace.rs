@@ -415,6 +415,74 @@ impl Robot {
         ws.potential_energy -= mass * (g[0] * p[0] + g[1] * p[1]);
     }
 
+    /// Adds the three bodies of joint k (in its base frame k) to M, c and the
+    /// potential. The bodies share the columns j < k of their Jacobians,
+    /// Jo_k[j] + S r_b (S the 90 deg rotation, r_b = R q_b), so their sums
+    /// are taken once per joint (a composite body):
+    /// sum_b m_b (Jo[a] + S r_b).(Jo[c] + S r_b) + I_b
+    ///   = m Jo[a].Jo[c] + (Jo[a] + Jo[c]).S c1 + sum_b (m_b |r_b|^2 + I_b),
+    /// with m = sum m_b and c1 = sum m_b r_b; likewise for column k (the
+    /// joint's own column R q_b'), the Coriolis vector and gravity.
+    fn add_joint_bodies(&self, ws: &mut Workspace, k: usize, rate: f64, bodies: &[(P2, f64, f64, f64, f64); 3]) {
+        let n = self.n_joints;
+        let g = self.gravity;
+        let (c, s) = ws.frame_trig[k];
+        let omega = ws.frame_omega[k];
+        let ob = ws.frame_bias[k];
+        let o = ws.frame_origin[k];
+        let (mut mt, mut c1, mut sum_r2, mut v1, mut w, mut e) = (0.0, [0.0; 2], 0.0, [0.0; 2], 0.0, 0.0);
+        let (mut b1, mut sb, mut tb) = ([0.0; 2], 0.0, 0.0);
+        for (q, m, unit_inertia, slope, curvature) in bodies {
+            let (m, inertia) = (*m, *m * *unit_inertia);
+            if m == 0.0 {
+                continue;
+            }
+            let r = rotate(c, s, [q.x.v, q.y.v]);
+            let t = rotate(c, s, [q.x.d1, q.y.d1]);
+            let u = rotate(c, s, [q.x.d2, q.y.d2]);
+            let (sr, st) = (perp(r), perp(t));
+            // acceleration with alpha_ddot = 0: o_ddot - w^2 r + 2 w a_dot S t + a_dot^2 u
+            let bias = [
+                ob[0] - omega * omega * r[0] + 2.0 * omega * rate * st[0] + rate * rate * u[0],
+                ob[1] - omega * omega * r[1] + 2.0 * omega * rate * st[1] + rate * rate * u[1],
+            ];
+            let angle_bias = curvature * rate * rate;
+            mt += m;
+            c1 = [c1[0] + m * r[0], c1[1] + m * r[1]];
+            sum_r2 += m * (r[0] * r[0] + r[1] * r[1]) + inertia;
+            v1 = [v1[0] + m * t[0], v1[1] + m * t[1]];
+            w += m * (sr[0] * t[0] + sr[1] * t[1]) + inertia * slope;
+            e += m * (t[0] * t[0] + t[1] * t[1]) + inertia * slope * slope;
+            b1 = [b1[0] + m * bias[0], b1[1] + m * bias[1]];
+            sb += m * (sr[0] * bias[0] + sr[1] * bias[1]) + inertia * angle_bias;
+            tb += m * (t[0] * bias[0] + t[1] * bias[1]) + inertia * slope * angle_bias;
+            ws.potential_energy -= m * (g[0] * (o[0] + r[0]) + g[1] * (o[1] + r[1]));
+        }
+        if mt == 0.0 {
+            return;
+        }
+        let sc1 = perp(c1);
+        let jo = &ws.frame_jacobian[k * n..(k + 1) * n];
+        // Jo[a] . S c1, once per column
+        for a in 0..k {
+            ws.body_jacobian[a][0] = jo[a][0] * sc1[0] + jo[a][1] * sc1[1];
+        }
+        for a in 0..k {
+            let ja = jo[a];
+            let ja_sc1 = ws.body_jacobian[a][0];
+            for cc in 0..=a {
+                let jc = jo[cc];
+                ws.mass[(a, cc)] += mt * (ja[0] * jc[0] + ja[1] * jc[1]) + ja_sc1 + ws.body_jacobian[cc][0] + sum_r2;
+            }
+            ws.mass[(k, a)] += ja[0] * v1[0] + ja[1] * v1[1] + w;
+            ws.coriolis[a] += ja[0] * b1[0] + ja[1] * b1[1] + sb;
+            ws.potential_gradient[a] -= mt * (ja[0] * g[0] + ja[1] * g[1]) + sc1[0] * g[0] + sc1[1] * g[1];
+        }
+        ws.mass[(k, k)] += e;
+        ws.coriolis[k] += tb;
+        ws.potential_gradient[k] -= v1[0] * g[0] + v1[1] * g[1];
+    }
+
     fn update_dynamics(&self, ws: &mut Workspace, alpha_dot: &[f64]) {
         let n = self.n_joints;
         ws.mass.fill(0.0);
@@ -433,24 +501,7 @@ impl Robot {
                 (geo.right_diagonal_centre, self.right_diagonal_mass[k], diag_inertia, geo.psi.d1, geo.psi.d2),
                 (geo.top, self.short_bar_mass, short_inertia, 1.0, 0.0),
             ];
-            for (centre, m, unit_inertia, slope, curvature) in bodies {
-                if m == 0.0 {
-                    continue;
-                }
-                let pk = point_in_frame(
-                    n,
-                    k,
-                    ws.frame_origin[k],
-                    ws.frame_trig[k],
-                    ws.frame_omega[k],
-                    ws.frame_bias[k],
-                    &ws.frame_jacobian[k * n..(k + 1) * n],
-                    &centre,
-                    Some(rate),
-                    &mut ws.body_jacobian,
-                );
-                self.add_body(ws, k, m, m * unit_inertia, pk.bias, slope, curvature * rate * rate, pk.p);
-            }
+            self.add_joint_bodies(ws, k, rate, &bodies);
             // Springs on both sides (seed 003 §2.1: their lengths are l_l and l_r).
             let stretch_l = geo.l_left.v - self.free_length_left[k];
             let stretch_r = geo.l_right.v - self.free_length_right[k];
