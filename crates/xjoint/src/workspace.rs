@@ -76,6 +76,53 @@ impl Outputs {
     }
 }
 
+/// Sums over a set of bodies used by the composite-body dynamics.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub(crate) struct Aggregate {
+    /// total mass, first moment sum m p, second moment sum (m |p|^2 + I)
+    m: f64,
+    c: [f64; 2],
+    q: f64,
+    /// sum m bias, sum (m (S p).bias + I angular bias)
+    b: [f64; 2],
+    sb: f64,
+    /// own-column terms of a joint's bodies: sum m t, sum (m (S p).t + I beta'),
+    /// sum (m |t|^2 + I beta'^2), sum (m t.bias + I beta' angular bias)
+    v1: [f64; 2],
+    w: f64,
+    e: f64,
+    tb: f64,
+}
+
+impl Aggregate {
+    fn add_body(&mut self, m: f64, inertia: f64, p: [f64; 2], bias: [f64; 2], angle_bias: f64) {
+        let sp = perp(p);
+        self.m += m;
+        self.c = [self.c[0] + m * p[0], self.c[1] + m * p[1]];
+        self.q += m * (p[0] * p[0] + p[1] * p[1]) + inertia;
+        self.b = [self.b[0] + m * bias[0], self.b[1] + m * bias[1]];
+        self.sb += m * (sp[0] * bias[0] + sp[1] * bias[1]) + inertia * angle_bias;
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn add_own_column(&mut self, m: f64, inertia: f64, p: [f64; 2], t: [f64; 2], bias: [f64; 2], slope: f64, angle_bias: f64) {
+        let sp = perp(p);
+        self.v1 = [self.v1[0] + m * t[0], self.v1[1] + m * t[1]];
+        self.w += m * (sp[0] * t[0] + sp[1] * t[1]) + inertia * slope;
+        self.e += m * (t[0] * t[0] + t[1] * t[1]) + inertia * slope * slope;
+        self.tb += m * (t[0] * bias[0] + t[1] * bias[1]) + inertia * slope * angle_bias;
+    }
+
+    /// Adds the bodies of `other` as bodies beyond the next joint down.
+    fn merge(&mut self, other: &Aggregate) {
+        self.m += other.m;
+        self.c = [self.c[0] + other.c[0], self.c[1] + other.c[1]];
+        self.q += other.q;
+        self.b = [self.b[0] + other.b[0], self.b[1] + other.b[1]];
+        self.sb += other.sb;
+    }
+}
+
 /// Reusable buffers and results of one evaluation of a robot.
 #[derive(Clone, Debug)]
 pub struct Workspace {
@@ -96,6 +143,8 @@ pub struct Workspace {
     /// Jacobian of the frame origins, (n + 1) blocks of n columns.
     frame_jacobian: Vec<[f64; 2]>,
     body_jacobian: Vec<[f64; 2]>,
+    aggregates: Vec<Aggregate>,
+    twists: Vec<[f64; 2]>,
     /// Inertia matrix M(alpha), motor inertia included (seed 003 Eq. 24).
     pub mass: DMatrix<f64>,
     /// d(alpha, alpha_dot) = coriolis + potential_gradient + friction.
@@ -142,6 +191,8 @@ impl Workspace {
             frame_bias: vec![[0.0; 2]; n + 1],
             frame_jacobian: vec![[0.0; 2]; (n + 1) * n],
             body_jacobian: vec![[0.0; 2]; n],
+            aggregates: vec![Aggregate::default(); n],
+            twists: vec![[0.0; 2]; n],
             mass: DMatrix::zeros(n, n),
             bias: DVector::zeros(n),
             coriolis: DVector::zeros(n),
@@ -387,104 +438,21 @@ impl Robot {
         }
     }
 
-    #[allow(clippy::too_many_arguments)]
-    fn add_body(
-        &self,
-        ws: &mut Workspace,
-        joint: usize,
-        mass: f64,
-        inertia: f64,
-        bias_p: [f64; 2],
-        angle_slope: f64,
-        angle_bias: f64,
-        p: [f64; 2],
-    ) {
-        // M += m Jp^T Jp + I Jt^T Jt, c += m Jp^T bias_p + I Jt^T bias_t, over columns 0..=joint
-        let g = self.gravity;
-        let jt = |a: usize| if a < joint { 1.0 } else { angle_slope };
-        for a in 0..=joint {
-            let ja = ws.body_jacobian[a];
-            for c in 0..=a {
-                let jc = ws.body_jacobian[c];
-                let v = mass * (ja[0] * jc[0] + ja[1] * jc[1]) + inertia * jt(a) * jt(c);
-                ws.mass[(a, c)] += v;
-            }
-            ws.coriolis[a] += mass * (ja[0] * bias_p[0] + ja[1] * bias_p[1]) + inertia * jt(a) * angle_bias;
-            ws.potential_gradient[a] -= mass * (ja[0] * g[0] + ja[1] * g[1]);
-        }
-        ws.potential_energy -= mass * (g[0] * p[0] + g[1] * p[1]);
-    }
-
-    /// Adds the three bodies of joint k (in its base frame k) to M, c and the
-    /// potential. The bodies share the columns j < k of their Jacobians,
-    /// Jo_k[j] + S r_b (S the 90 deg rotation, r_b = R q_b), so their sums
-    /// are taken once per joint (a composite body):
-    /// sum_b m_b (Jo[a] + S r_b).(Jo[c] + S r_b) + I_b
-    ///   = m Jo[a].Jo[c] + (Jo[a] + Jo[c]).S c1 + sum_b (m_b |r_b|^2 + I_b),
-    /// with m = sum m_b and c1 = sum m_b r_b; likewise for column k (the
-    /// joint's own column R q_b'), the Coriolis vector and gravity.
-    fn add_joint_bodies(&self, ws: &mut Workspace, k: usize, rate: f64, bodies: &[(P2, f64, f64, f64, f64); 3]) {
-        let n = self.n_joints;
-        let g = self.gravity;
-        let (c, s) = ws.frame_trig[k];
-        let omega = ws.frame_omega[k];
-        let ob = ws.frame_bias[k];
-        let o = ws.frame_origin[k];
-        let (mut mt, mut c1, mut sum_r2, mut v1, mut w, mut e) = (0.0, [0.0; 2], 0.0, [0.0; 2], 0.0, 0.0);
-        let (mut b1, mut sb, mut tb) = ([0.0; 2], 0.0, 0.0);
-        for (q, m, unit_inertia, slope, curvature) in bodies {
-            let (m, inertia) = (*m, *m * *unit_inertia);
-            if m == 0.0 {
-                continue;
-            }
-            let r = rotate(c, s, [q.x.v, q.y.v]);
-            let t = rotate(c, s, [q.x.d1, q.y.d1]);
-            let u = rotate(c, s, [q.x.d2, q.y.d2]);
-            let (sr, st) = (perp(r), perp(t));
-            // acceleration with alpha_ddot = 0: o_ddot - w^2 r + 2 w a_dot S t + a_dot^2 u
-            let bias = [
-                ob[0] - omega * omega * r[0] + 2.0 * omega * rate * st[0] + rate * rate * u[0],
-                ob[1] - omega * omega * r[1] + 2.0 * omega * rate * st[1] + rate * rate * u[1],
-            ];
-            let angle_bias = curvature * rate * rate;
-            mt += m;
-            c1 = [c1[0] + m * r[0], c1[1] + m * r[1]];
-            sum_r2 += m * (r[0] * r[0] + r[1] * r[1]) + inertia;
-            v1 = [v1[0] + m * t[0], v1[1] + m * t[1]];
-            w += m * (sr[0] * t[0] + sr[1] * t[1]) + inertia * slope;
-            e += m * (t[0] * t[0] + t[1] * t[1]) + inertia * slope * slope;
-            b1 = [b1[0] + m * bias[0], b1[1] + m * bias[1]];
-            sb += m * (sr[0] * bias[0] + sr[1] * bias[1]) + inertia * angle_bias;
-            tb += m * (t[0] * bias[0] + t[1] * bias[1]) + inertia * slope * angle_bias;
-            ws.potential_energy -= m * (g[0] * (o[0] + r[0]) + g[1] * (o[1] + r[1]));
-        }
-        if mt == 0.0 {
-            return;
-        }
-        let sc1 = perp(c1);
-        let jo = &ws.frame_jacobian[k * n..(k + 1) * n];
-        // Jo[a] . S c1, once per column
-        for a in 0..k {
-            ws.body_jacobian[a][0] = jo[a][0] * sc1[0] + jo[a][1] * sc1[1];
-        }
-        for a in 0..k {
-            let ja = jo[a];
-            let ja_sc1 = ws.body_jacobian[a][0];
-            for cc in 0..=a {
-                let jc = jo[cc];
-                ws.mass[(a, cc)] += mt * (ja[0] * jc[0] + ja[1] * jc[1]) + ja_sc1 + ws.body_jacobian[cc][0] + sum_r2;
-            }
-            ws.mass[(k, a)] += ja[0] * v1[0] + ja[1] * v1[1] + w;
-            ws.coriolis[a] += ja[0] * b1[0] + ja[1] * b1[1] + sb;
-            ws.potential_gradient[a] -= mt * (ja[0] * g[0] + ja[1] * g[1]) + sc1[0] * g[0] + sc1[1] * g[1];
-        }
-        ws.mass[(k, k)] += e;
-        ws.coriolis[k] += tb;
-        ws.potential_gradient[k] -= v1[0] * g[0] + v1[1] * g[1];
-    }
-
+    /// M, c, gravity and spring torques, friction and the potential energy, in
+    /// O(n^2) by composite bodies.
+    ///
+    /// A body beyond joint i (in a joint k > i, or the end effector) moves
+    /// rigidly with the top bar of joint i when alpha_i changes: its Jacobian
+    /// column is V_i + S p (S the 90 deg rotation, p its centre, V_i =
+    /// dO_{i+1}/dalpha_i - S O_{i+1}) and its angular column is 1. So the
+    /// entries of M = sum_b m_b J_b^T J_b + I_b J_theta^T J_theta need, for the
+    /// bodies beyond joint a, only their total mass, first moment sum m p and
+    /// second moment sum (m |p|^2 + I); the bodies of joint a itself add their
+    /// own column t_b = R q_b'. The Coriolis vector (sum_b J_b^T m_b J_dot_b
+    /// alpha_dot) and gravity follow the same pattern.
     fn update_dynamics(&self, ws: &mut Workspace, alpha_dot: &[f64]) {
         let n = self.n_joints;
+        let g = self.gravity;
         ws.mass.fill(0.0);
         ws.coriolis.fill(0.0);
         ws.potential_gradient.fill(0.0);
@@ -495,13 +463,33 @@ impl Robot {
         for k in 0..n {
             let geo = ws.joints[k];
             let rate = alpha_dot[k];
-            // (centre, mass, inertia, angle slope d(beta)/d(alpha_k), angle bias beta'' rate^2)
+            // (centre, mass, inertia, angle slope d(beta)/d(alpha_k), angle curvature beta'')
             let bodies = [
                 (geo.left_diagonal_centre, self.left_diagonal_mass[k], diag_inertia, geo.phi.d1, geo.phi.d2),
                 (geo.right_diagonal_centre, self.right_diagonal_mass[k], diag_inertia, geo.psi.d1, geo.psi.d2),
                 (geo.top, self.short_bar_mass, short_inertia, 1.0, 0.0),
             ];
-            self.add_joint_bodies(ws, k, rate, &bodies);
+            let (c, s) = ws.frame_trig[k];
+            let (omega, ob, o) = (ws.frame_omega[k], ws.frame_bias[k], ws.frame_origin[k]);
+            let mut agg = Aggregate::default();
+            for (q, m, unit_inertia, slope, curvature) in bodies {
+                if m == 0.0 {
+                    continue;
+                }
+                let r = rotate(c, s, [q.x.v, q.y.v]);
+                let t = rotate(c, s, [q.x.d1, q.y.d1]);
+                let u = rotate(c, s, [q.x.d2, q.y.d2]);
+                let st = perp(t);
+                // acceleration with alpha_ddot = 0: o_ddot - w^2 r + 2 w a_dot S t + a_dot^2 u
+                let bias = [
+                    ob[0] - omega * omega * r[0] + 2.0 * omega * rate * st[0] + rate * rate * u[0],
+                    ob[1] - omega * omega * r[1] + 2.0 * omega * rate * st[1] + rate * rate * u[1],
+                ];
+                let p = [o[0] + r[0], o[1] + r[1]];
+                agg.add_body(m, m * unit_inertia, p, bias, curvature * rate * rate);
+                agg.add_own_column(m, m * unit_inertia, p, t, bias, slope, curvature * rate * rate);
+            }
+            ws.aggregates[k] = agg;
             // Springs on both sides (seed 003 §2.1: their lengths are l_l and l_r).
             let stretch_l = geo.l_left.v - self.free_length_left[k];
             let stretch_r = geo.l_right.v - self.free_length_right[k];
@@ -509,17 +497,41 @@ impl Robot {
             ws.potential_energy += 0.5 * (self.k_left[k] * stretch_l * stretch_l + self.k_right[k] * stretch_r * stretch_r);
             // Viscous friction at the four pivots (seed 001 §2.2).
             ws.friction[k] = self.f_v * (2.0 * geo.phi.d1.powi(2) + 2.0 * geo.psi.d1.powi(2)) * rate;
+            // twist of the joint's column for the bodies beyond it: V_k = dO_{k+1}/dalpha_k - S O_{k+1}
+            let d = ws.frame_jacobian[(k + 1) * n + k];
+            let sp = perp(ws.frame_origin[k + 1]);
+            ws.twists[k] = [d[0] - sp[0], d[1] - sp[1]];
         }
+        // The end effector is beyond every joint (it turns with the last top bar).
+        let mut above = Aggregate::default();
         if self.ee_mass > 0.0 || self.ee_inertia > 0.0 {
-            // The EE Jacobian is already in body_jacobian's place in `jacobian`.
-            for j in 0..n {
-                ws.body_jacobian[j] = [ws.jacobian[(0, j)], ws.jacobian[(1, j)]];
-            }
             let bias = [ws.jacobian_dot_alpha_dot[0], ws.jacobian_dot_alpha_dot[1]];
-            let p = [ws.ee[0], ws.ee[1]];
-            // The EE body turns with the last top bar: angle slope 1 for every joint.
-            self.add_body(ws, n - 1, self.ee_mass, self.ee_inertia, bias, 1.0, 0.0, p);
+            above.add_body(self.ee_mass, self.ee_inertia, [ws.ee[0], ws.ee[1]], bias, 0.0);
         }
+        for a in (0..n).rev() {
+            let va = ws.twists[a];
+            let own = ws.aggregates[a];
+            let sc = perp(above.c);
+            let va_sc = va[0] * sc[0] + va[1] * sc[1];
+            for cc in 0..a {
+                let vc = ws.twists[cc];
+                ws.mass[(a, cc)] += above.m * (va[0] * vc[0] + va[1] * vc[1])
+                    + va_sc
+                    + vc[0] * sc[0]
+                    + vc[1] * sc[1]
+                    + above.q
+                    + vc[0] * own.v1[0]
+                    + vc[1] * own.v1[1]
+                    + own.w;
+            }
+            ws.mass[(a, a)] += above.m * (va[0] * va[0] + va[1] * va[1]) + 2.0 * va_sc + above.q + own.e;
+            ws.coriolis[a] += va[0] * above.b[0] + va[1] * above.b[1] + above.sb + own.tb;
+            ws.potential_gradient[a] -=
+                above.m * (va[0] * g[0] + va[1] * g[1]) + sc[0] * g[0] + sc[1] * g[1] + own.v1[0] * g[0] + own.v1[1] * g[1];
+            above.merge(&own);
+        }
+        // potential energy of gravity: -g . sum m p over every body
+        ws.potential_energy -= g[0] * above.c[0] + g[1] * above.c[1];
         // Reflected motor inertia: I_a (R/r_d)^2 Z Z^T and I_a (R/r_d)^2 Z Z_dot^T alpha_dot
         // (seed 003 Eqs. 24, 26; Lagrange gives Z (Z_dot^T alpha_dot) for the Coriolis part).
         let motor = self.motor_inertia * (self.gear_ratio / self.drum_radius).powi(2);
