@@ -24,6 +24,7 @@ pub mod kinematics;
 pub mod presets;
 pub mod robot;
 pub mod spec;
+pub mod stability;
 pub mod statics;
 pub mod tension;
 pub mod trajectory;
