@@ -13,6 +13,7 @@ from ._native import XjointError
 from .robot import Cable, Evaluation, Robot, preset_toml, presets
 from . import trajectory
 from .control import Admittance, ContactSupervisor, Diagnostics, JointCtc, Pctc, Phfmc, TaskCtc
+from .stability import LinearModel, indicators, linearize
 from .statics import Distribution, Equilibrium, Projection, RestPose, distribute_tensions
 
 __version__ = "0.1.0"
@@ -35,6 +36,9 @@ __all__ = [
     "JointCtc",
     "Diagnostics",
     "trajectory",
+    "linearize",
+    "indicators",
+    "LinearModel",
     "presets",
     "preset_toml",
     "__version__",

@@ -62,7 +62,10 @@ def write_report(folder: str = "report") -> str:
     from .report_statics import statics_section
 
     statics = statics_section(folder)
-    toc = "".join(f"<li><a href='#{n}'>{n}</a></li>" for n in presets()) + "<li><a href='#statics'>statics</a></li>"
+    from .report_stability import stability_section
+
+    statics += stability_section(folder)
+    toc = "".join(f"<li><a href='#{n}'>{n}</a></li>" for n in presets()) + "<li><a href='#statics'>statics</a></li><li><a href='#stability'>stability</a></li>"
     page = (
         "<!doctype html><html><head><meta charset='utf-8'><title>xjoint report</title>"
         "<style>body{font-family:sans-serif;max-width:1100px;margin:auto}img{height:420px;margin:4px}"

@@ -1,0 +1,46 @@
+"""Closed-loop linearisation through the Python API."""
+
+import numpy as np
+
+import xjoint
+from xjoint.report_stability import PAPER_2J2C_DEG, sweep_2j2c, unstable_interval
+
+
+def _eq(robot, deg):
+    a = np.radians([deg, deg])
+    return robot.equilibrium({"x": robot.end_effector(a)[0]}, f_min=10.0, start=a)
+
+
+def test_ctc_has_the_designed_poles_and_the_paper_instability():
+    robot = xjoint.Robot.preset("2j2c")
+    model = xjoint.linearize(robot, xjoint.TaskCtc(robot, outputs="x", omega=10.0), _eq(robot, 20.0))
+    assert model.A.shape == (5, 5) and model.stable
+    assert np.sum(np.abs(model.poles + 10.0) < 0.05) == 3
+    assert not xjoint.linearize(robot, xjoint.TaskCtc(robot, outputs="x"), _eq(robot, 60.0)).stable
+    assert xjoint.linearize(robot, xjoint.Pctc(robot, outputs="x"), _eq(robot, 60.0)).stable
+    assert not xjoint.linearize(robot, xjoint.Pctc(robot, outputs="x"), _eq(robot, 74.0)).stable
+
+
+def test_2j2c_intervals_beside_the_paper():
+    s = sweep_2j2c(step_deg=0.5)
+    ctc = unstable_interval(s["alpha_deg"], s["CTC"])
+    pctc = unstable_interval(s["alpha_deg"], s["PCTC"])
+    assert abs(ctc[0] - PAPER_2J2C_DEG["CTC"][0]) <= 1.0 and abs(ctc[1] - PAPER_2J2C_DEG["CTC"][1]) <= 1.0
+    assert 70.0 < pctc[0] < pctc[1] < 78.0
+    # the CTC boundaries are the sign changes of B_q and K_q (seed 001 Fig. 7)
+    a = s["alpha_deg"]
+    for key, bound in (("B_q", ctc[0]), ("K_q", ctc[1])):
+        change = a[np.nonzero(np.diff(np.sign(s[key])))[0]]
+        assert np.min(np.abs(change - bound)) <= 1.0
+
+
+def test_admittance_and_joint_ctc_linearise():
+    robot = xjoint.Robot.preset("4j3c-force")
+    eq = robot.equilibrium({"x": -0.12, "y": 0.33}, f_min=10.0)
+    m = xjoint.linearize(robot, xjoint.Admittance(robot, m_d=1.0, d_d=40.0, k_d=100.0), eq)
+    assert m.A.shape == (14, 14) and np.all(np.isfinite(m.poles))
+    robot = xjoint.Robot.preset("3x-fully-actuated")
+    eq = robot.equilibrium({"alpha0": 0.3, "alpha1": -0.2, "alpha2": 0.4}, f_min=8.5)
+    m = xjoint.linearize(robot, xjoint.JointCtc(robot, omega=11.0, friction_compensation=False), eq)
+    assert m.stable, "the joint CTC of a fully actuated robot is stable"
+    assert np.sum(np.abs(m.poles + 11.0) < 0.1) >= 6

@@ -1,0 +1,94 @@
+"""Stability section of the report (first results): the 2J2C with q = x under
+CTC and PCTC (seed 001 §3.3.1, §4.3.1, Figs. 6-7 and 12-13)."""
+
+from __future__ import annotations
+
+import os
+
+import numpy as np
+
+from .control import Pctc, TaskCtc
+from .robot import Robot
+from .stability import indicators, linearize
+
+#: seed 001 §3.3.1 and §4.3.1: unstable intervals of alpha_l for q = x [deg]
+PAPER_2J2C_DEG = {"CTC": (45.8, 73.4), "PCTC": (71.6, 77.1)}
+
+
+def sweep_2j2c(step_deg: float = 0.1, omega: float = 10.0, robot: Robot | None = None) -> dict[str, np.ndarray]:
+    """Max real part of the closed-loop poles and the indicators along alpha_1 = alpha_2."""
+    robot = robot or Robot.preset("2j2c")
+    angles = np.arange(step_deg, 90.0, step_deg)
+    out: dict[str, list[float]] = {"CTC": [], "PCTC": [], "B_q": [], "K_q": [], "B_q_prime": []}
+    for deg in angles:
+        a = np.radians([deg, deg])
+        x = robot.end_effector(a)[0]
+        # start at the pose itself: beyond dx/dalpha = 0 (73.3 deg) the same x has two poses
+        eq = robot.equilibrium({"x": x}, f_min=10.0, start=a)
+        for name, cls in (("CTC", TaskCtc), ("PCTC", Pctc)):
+            out[name].append(linearize(robot, cls(robot, outputs="x", omega=omega), eq).max_real)
+        ind = indicators(robot, eq.alpha, "x")
+        for k in ("B_q", "K_q", "B_q_prime"):
+            out[k].append(float(ind[k][0, 0]))
+    return {"alpha_deg": angles, **{k: np.array(v) for k, v in out.items()}}
+
+
+def unstable_interval(alpha_deg: np.ndarray, max_real: np.ndarray) -> tuple[float, float] | None:
+    bad = alpha_deg[max_real > 1e-9]
+    return (float(bad[0]), float(bad[-1])) if bad.size else None
+
+
+def stability_section(folder: str) -> str:
+    import matplotlib.pyplot as plt
+
+    s = sweep_2j2c()
+    a = s["alpha_deg"]
+    fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(11, 4))
+    rows = []
+    for name, color in (("CTC", "tab:red"), ("PCTC", "tab:blue")):
+        ax1.plot(a, s[name], color=color, label=f"{name}, xjoint")
+        lo, hi = PAPER_2J2C_DEG[name]
+        ax1.axvspan(lo, hi, color=color, alpha=0.12, label=f"{name} unstable, seed 001")
+        ours = unstable_interval(a, s[name])
+        rows.append(f"<tr><td>{name}</td><td>[{lo}, {hi}]</td><td>"
+                    + (f"[{ours[0]:.1f}, {ours[1]:.1f}]" if ours else "none") + "</td></tr>")
+    ax1.axhline(0.0, color="black", lw=0.8)
+    ax1.set_ylim(-12, 12)
+    ax1.set_xlabel("alpha_1 = alpha_2 [deg]")
+    ax1.set_ylabel("max real part of the poles [1/s]")
+    ax1.set_title("2J2C, q = x, omega = 10 (seed 001 Figs. 6 and 12)", fontsize=9)
+    ax1.legend(fontsize=7)
+    ax1.grid(alpha=0.3)
+    for k, color in (("B_q", "tab:red"), ("K_q", "black"), ("B_q_prime", "tab:blue")):
+        v = s[k]
+        # arctan scaling keeps the signs readable across poles of B_q'
+        ax2.plot(a, 2 / np.pi * np.arctan(v / np.median(np.abs(v))), color=color, label=k.replace("_prime", "'"))
+    ax2.axhline(0.0, color="black", lw=0.8)
+    ax2.set_xlabel("alpha_1 = alpha_2 [deg]")
+    ax2.set_ylabel("(2/pi) atan(indicator / median |indicator|)")
+    ax2.set_title("B_q, K_q, B_q' (seed 001 Figs. 7 and 13)", fontsize=9)
+    ax2.legend(fontsize=7)
+    ax2.grid(alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(os.path.join(folder, "stability-2j2c.png"), dpi=130)
+    fig.savefig(os.path.join(folder, "stability-2j2c.svg"))
+    plt.close(fig)
+    np.savetxt(os.path.join(folder, "stability-2j2c.csv"), np.column_stack([s[k] for k in s]), delimiter=",",
+               header=",".join(s), comments="", fmt="%.9g")
+
+    def zeros(v: np.ndarray) -> str:
+        idx = np.nonzero(np.diff(np.sign(v)))[0]
+        return ", ".join(f"{a[i]:.1f}" for i in idx) or "none"
+
+    return (
+        "<section id='stability'><h2>Stability (first results)</h2>"
+        "<p>Closed loop of the 2J2C (degenerate, no gravity, r = 0) with q = x, omega = 10 (the gains of seed 001 "
+        "Fig. 8; the analysis figures do not state them), f_v = 0.1, f_min = 10 N, linearised from the controllers' "
+        "own code. Unstable intervals of alpha_l [deg]:</p>"
+        f"<table><tr><th>law</th><th>seed 001</th><th>xjoint</th></tr>{''.join(rows)}</table>"
+        f"<p>Sign changes: B_q at {zeros(s['B_q'])} deg, K_q at {zeros(s['K_q'])} deg, B_q' at "
+        f"{zeros(s['B_q_prime'])} deg. The PCTC interval barely moves with f_v in [0.02, 0.5], omega in "
+        "[5, 20] or without motor inertia (see the note of this session).</p>"
+        "<img src='stability-2j2c.png' style='height:330px'>"
+        "<p>Data: <a href='stability-2j2c.csv'>stability-2j2c.csv</a>.</p></section>"
+    )

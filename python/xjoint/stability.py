@@ -1,0 +1,92 @@
+"""Closed-loop stability: linearisation of plant + controller around an
+equilibrium, poles, and the indicators of seed 001 (B_q, K_q, B_q').
+
+The state matrix comes from central differences of the controller's own
+``output`` and ``state_derivative`` (the code that runs in simulation and in a
+real-time loop), with the tension active set held.
+
+>>> import numpy as np, xjoint
+>>> robot = xjoint.Robot.preset("2j2c")
+>>> a = np.radians([60.0, 60.0])
+>>> eq = robot.equilibrium({"x": robot.end_effector(a)[0]}, f_min=10.0, start=a)
+>>> xjoint.linearize(robot, xjoint.TaskCtc(robot, outputs="x"), eq).stable
+False
+>>> xjoint.linearize(robot, xjoint.Pctc(robot, outputs="x"), eq).stable
+True
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from .robot import Robot
+from .statics import Equilibrium
+
+Array = NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class LinearModel:
+    """dx/dt = A x around an equilibrium, x = [alpha, alpha_dot, controller state] (deviations)."""
+
+    A: Array
+    poles: NDArray[np.complex128]
+    state_names: list[str]
+
+    @property
+    def max_real(self) -> float:
+        """Largest real part of the poles."""
+        return float(self.poles.real.max())
+
+    @property
+    def stable(self) -> bool:
+        """All poles strictly in the left half-plane (margin 1e-9 for the differencing noise)."""
+        return self.max_real < -1e-9
+
+
+def linearize(robot: Robot, controller: Any, equilibrium: Equilibrium | ArrayLike, *, reference: Any = None,
+              f_ext: ArrayLike | None = None, eps: float = 1e-6) -> LinearModel:
+    """Linearises the closed loop of ``controller`` (any xjoint controller) on ``robot``
+    around ``equilibrium`` (an :class:`Equilibrium` or joint angles) with zero velocity and
+    zero controller state. The reference defaults to the end-effector coordinates of the
+    equilibrium (or its joint angles for :class:`xjoint.JointCtc`), held constant."""
+    alpha0 = equilibrium.alpha if isinstance(equilibrium, Equilibrium) else np.asarray(equilibrium, dtype=float)
+    nat = controller._native
+    if reference is None:
+        if nat.dim == robot.n_joints and controller.outputs == "":
+            reference = alpha0
+        else:
+            rows = ["xyg".index(c) for c in controller.outputs]
+            reference = robot.end_effector(alpha0)[rows]
+    q, qd, qdd, force = controller._reference(reference)
+    state0 = [0.0] * nat.n_state
+    if type(controller).__name__ == "Admittance":
+        state0 = list(q) + list(qd) + [0.0] * len(q)  # the reference starts at the desired position
+    fe = None if f_ext is None else np.asarray(f_ext, dtype=float).tolist()
+    A = np.asarray(nat.linearize(robot._native, alpha0.tolist(), state0, q, qd, qdd, force=force, f_ext=fe, eps=eps))
+    n = robot.n_joints
+    names = [f"alpha{i}" for i in range(n)] + [f"alpha_dot{i}" for i in range(n)] + [f"z{i}" for i in range(nat.n_state)]
+    return LinearModel(A=A, poles=np.linalg.eigvals(A), state_names=names)
+
+
+def indicators(robot: Robot, alpha: ArrayLike, outputs: str = "x") -> dict[str, Array]:
+    """B_q = J_q M^-1 T (seed 001 Eq. 27), K_q = J_q K^-1 T (Eq. 29) and
+    B_q' = (P M J_q^+)^-1 P T (§4.3.1) at alpha, K at zero tension (degenerate robots)."""
+    a = np.asarray(alpha, dtype=float)
+    _, T = robot.metamodules()
+    J = robot.jacobian(a, outputs)
+    M = robot.mass_matrix(a)
+    K = robot.stiffness(a, np.zeros(robot.n_cables))
+    P = robot.projection(a).P
+    return {
+        "B_q": J @ np.linalg.solve(M, T),
+        "K_q": J @ np.linalg.solve(K, T),
+        "B_q_prime": np.linalg.solve(P @ M @ np.linalg.pinv(J), P @ T),
+    }
+
+
+__all__ = ["LinearModel", "linearize", "indicators"]
