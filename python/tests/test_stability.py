@@ -44,3 +44,17 @@ def test_admittance_and_joint_ctc_linearise():
     m = xjoint.linearize(robot, xjoint.JointCtc(robot, omega=11.0, friction_compensation=False), eq)
     assert m.stable, "the joint CTC of a fully actuated robot is stable"
     assert np.sum(np.abs(m.poles + 11.0) < 0.1) >= 6
+
+
+def test_stability_map_of_the_degenerate_3j3c():
+    robot = xjoint.Robot.preset("3j3c-degenerate")
+    ax = np.linspace(-80, 80, 9)
+    ctc = xjoint.stability_map(robot, lambda r: xjoint.TaskCtc(r, outputs="xy", omega=10.0), [ax, ax])
+    pctc = xjoint.stability_map(robot, lambda r: xjoint.Pctc(r, outputs="xy", omega=10.0), [ax, ax])
+    assert ctc.max_real.shape == (9, 9) and ctc.feasible.all()
+    # seed 001 §3.3.2 and §4.3.2: CTC unstable on a large part, PCTC mostly stable
+    assert ctc.unstable_share > 0.2 and pctc.unstable_share < 0.15
+    # central symmetry of the joint-space map (seed 001 §3.3.2)
+    np.testing.assert_array_equal(ctc.max_real > -1e-9, (ctc.max_real > -1e-9)[::-1, ::-1])
+    # CTC is stable where alpha_I and alpha_II have opposite signs, far from the axes
+    assert ctc.max_real[1, 7] < 0 and ctc.max_real[7, 1] < 0

@@ -13,7 +13,7 @@ from ._native import XjointError
 from .robot import Cable, Evaluation, Robot, preset_toml, presets
 from . import trajectory
 from .control import Admittance, ContactSupervisor, Diagnostics, JointCtc, Pctc, Phfmc, TaskCtc
-from .stability import LinearModel, indicators, linearize
+from .stability import LinearModel, StabilityMap, indicators, linearize, stability_map
 from .statics import Distribution, Equilibrium, Projection, RestPose, distribute_tensions
 
 __version__ = "0.1.0"
@@ -39,6 +39,8 @@ __all__ = [
     "linearize",
     "indicators",
     "LinearModel",
+    "StabilityMap",
+    "stability_map",
     "presets",
     "preset_toml",
     "__version__",

@@ -90,5 +90,67 @@ def stability_section(folder: str) -> str:
         f"{zeros(s['B_q_prime'])} deg. The PCTC interval barely moves with f_v in [0.02, 0.5], omega in "
         "[5, 20] or without motor inertia (see the note of this session).</p>"
         "<img src='stability-2j2c.png' style='height:330px'>"
-        "<p>Data: <a href='stability-2j2c.csv'>stability-2j2c.csv</a>.</p></section>"
+        "<p>Data: <a href='stability-2j2c.csv'>stability-2j2c.csv</a>.</p>"
+        + maps_section(folder)
+        + "</section>"
+    )
+
+
+def _map_figure(folder: str, robot: Robot, maps: dict, name: str) -> str:
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(1, 2 * len(maps), figsize=(5.2 * 2 * len(maps), 4.4))
+    _, T = robot.metamodules()
+    for col, (law, m) in enumerate(maps.items()):
+        a1, a2 = m.axes_deg
+        stable = np.where(m.feasible, (m.max_real < -1e-9).astype(float), np.nan)
+        ax = axes[2 * col]
+        ax.pcolormesh(a1, a2, stable.T, cmap="cividis", vmin=0, vmax=1, shading="nearest")
+        ax.contour(a1, a2, m.det_jc.T, levels=[0.0], colors="red", linewidths=1.2)
+        ax.set_xlabel("alpha_I [deg]")
+        ax.set_ylabel("alpha_II [deg]")
+        ax.set_title(f"{law}: {100 * m.unstable_share:.1f} % unstable (yellow: stable)", fontsize=9)
+        ax = axes[2 * col + 1]
+        g1, g2 = np.meshgrid(np.radians(a1), np.radians(a2), indexing="ij")
+        pts = np.array([robot.end_effector(T @ np.array([u, v]))[:2] for u, v in zip(g1.ravel(), g2.ravel())])
+        ax.scatter(pts[:, 0], pts[:, 1], c=stable.ravel(), cmap="cividis", vmin=0, vmax=1, s=2)
+        ax.set_aspect("equal")
+        ax.set_xlabel("x [m]")
+        ax.set_ylabel("y [m]")
+        ax.set_title(f"{law} in the task space", fontsize=9)
+    fig.tight_layout()
+    fig.savefig(os.path.join(folder, name), dpi=110)
+    plt.close(fig)
+    return name
+
+
+def maps_section(folder: str, points: int = 181) -> str:
+    """Seed 001 Figs. 9a/14a (3J3C degenerate) and the 6J4C unstable shares (Figs. 10, 15)."""
+    from .stability import stability_map
+
+    robot = Robot.preset("3j3c-degenerate")
+    axis = np.linspace(-90.0, 90.0, points)
+    maps = {law: stability_map(robot, lambda r, c=cls: c(r, outputs="xy", omega=10.0), [axis, axis])
+            for law, cls in (("CTC", TaskCtc), ("PCTC", Pctc))}
+    fig = _map_figure(folder, robot, maps, "stability-3j3c-degenerate.png")
+    np.savez_compressed(os.path.join(folder, "stability-3j3c-degenerate.npz"), alpha_deg=axis,
+                        **{f"{k}_max_real": m.max_real for k, m in maps.items()},
+                        **{f"{k}_feasible": m.feasible for k, m in maps.items()}, det_jc=maps["CTC"].det_jc)
+    robot6 = Robot.preset("6j4c-degenerate")
+    axis6 = np.linspace(-90.0, 90.0, 19)
+    maps6 = {law: stability_map(robot6, lambda r, c=cls: c(r, outputs="xyg", omega=10.0), [axis6] * 3,
+                                outputs="xyg")
+             for law, cls in (("CTC", TaskCtc), ("PCTC", Pctc))}
+    rows = "".join(
+        f"<tr><td>{law}</td><td>{100 * maps[law].unstable_share:.1f} %</td><td>{100 * maps6[law].unstable_share:.1f} %</td>"
+        f"<td>{100 * np.mean(~maps6[law].feasible):.1f} %</td></tr>" for law in ("CTC", "PCTC"))
+    return (
+        "<h3>Stability maps of degenerate robots (seed 001 Figs. 9, 14, 10, 15)</h3>"
+        f"<p>3J3C degenerate, q = [x, y], {points} x {points} grid of (alpha_I, alpha_II) in [-90, 90] deg; "
+        "6J4C degenerate, q = [x, y, gamma], 19^3 grid of the reduced angles. omega = 10, f_v = 0.1, f_min = 10 N "
+        "(seed 001 does not state the gains of these maps). Red: det(J_c) = 0. The paper's shares are held out of "
+        "our copy; ours:</p>"
+        "<table><tr><th>law</th><th>3J3C unstable</th><th>6J4C unstable</th><th>6J4C points without a taut "
+        f"equilibrium or controller</th></tr>{rows}</table><img src='{fig}' style='width:100%'>"
+        "<p>Data: <a href='stability-3j3c-degenerate.npz'>stability-3j3c-degenerate.npz</a>.</p>"
     )

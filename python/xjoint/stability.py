@@ -89,4 +89,56 @@ def indicators(robot: Robot, alpha: ArrayLike, outputs: str = "x") -> dict[str, 
     }
 
 
-__all__ = ["LinearModel", "linearize", "indicators"]
+
+
+
+@dataclass(frozen=True)
+class StabilityMap:
+    """Max real part of the closed-loop poles over a grid of reduced angles."""
+
+    axes_deg: list[Array]
+    """Grid values of each reduced angle [deg]."""
+    max_real: Array
+    """Largest real part of the poles at each grid point; NaN where ``feasible`` is False."""
+    feasible: NDArray[np.bool_]
+    """False where no equilibrium with tensions >= f_min exists, or the controller cannot keep
+    every cable taut there (mixed-sign null vector): those points are not stability results."""
+    det_jc: Array
+    """det(J_c), J_c = J_q T (seed 001 §4.3.2), for the singularity curve."""
+
+    @property
+    def unstable_share(self) -> float:
+        """Share of the feasible grid points that are unstable."""
+        ok = self.feasible
+        return float(np.mean(self.max_real[ok] > -1e-9)) if ok.any() else float("nan")
+
+
+def stability_map(robot: Robot, make_controller: Any, axes_deg: list[ArrayLike], *, outputs: str = "xy",
+                  f_min: float = 10.0) -> StabilityMap:
+    """Stability over a grid of reduced angles alpha_R (one axis per metamodule):
+    alpha = T alpha_R for degenerate robots; for others the first joint of each
+    metamodule is fixed and the rest comes from the statics (seed 001 Eq. 39).
+    ``make_controller(robot)`` builds a fresh controller for each point."""
+    axes = [np.asarray(a, dtype=float) for a in axes_deg]
+    groups, T = robot.metamodules()
+    if len(axes) != len(groups):
+        raise ValueError(f"axes_deg: the robot has {len(groups)} metamodules, got {len(axes)} axes")
+    shape = tuple(len(a) for a in axes)
+    max_real = np.full(shape, np.nan)
+    feasible = np.zeros(shape, dtype=bool)
+    det_jc = np.full(shape, np.nan)
+    from . import XjointError
+
+    for index in np.ndindex(*shape):
+        reduced = np.radians([axes[k][i] for k, i in enumerate(index)])
+        start = T @ reduced
+        det_jc[index] = np.linalg.det(robot.jacobian(start, outputs) @ T)
+        try:
+            eq = robot.equilibrium({f"reduced{k}": v for k, v in enumerate(reduced)}, f_min=f_min, start=start)
+            model = linearize(robot, make_controller(robot), eq)
+        except XjointError:
+            continue
+        feasible[index] = True
+        max_real[index] = model.max_real
+    return StabilityMap(axes_deg=axes, max_real=max_real, feasible=feasible, det_jc=det_jc)
+__all__ = ["LinearModel", "StabilityMap", "linearize", "indicators", "stability_map"]
