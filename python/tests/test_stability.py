@@ -51,10 +51,12 @@ def test_stability_map_of_the_degenerate_3j3c():
     ax = np.linspace(-80, 80, 9)
     ctc = xjoint.stability_map(robot, lambda r: xjoint.TaskCtc(r, outputs="xy", omega=10.0), [ax, ax])
     pctc = xjoint.stability_map(robot, lambda r: xjoint.Pctc(r, outputs="xy", omega=10.0), [ax, ax])
-    assert ctc.max_real.shape == (9, 9) and ctc.feasible.all()
+    assert ctc.max_real.shape == (9, 9) and ctc.feasible.mean() > 0.95  # the straight pose is singular
     # seed 001 §3.3.2 and §4.3.2: CTC unstable on a large part, PCTC mostly stable
     assert ctc.unstable_share > 0.2 and pctc.unstable_share < 0.15
     # central symmetry of the joint-space map (seed 001 §3.3.2)
-    np.testing.assert_array_equal(ctc.max_real > -1e-9, (ctc.max_real > -1e-9)[::-1, ::-1])
+    both = ctc.feasible & ctc.feasible[::-1, ::-1]
+    unstable = ctc.max_real > -1e-9
+    np.testing.assert_array_equal(unstable[both], unstable[::-1, ::-1][both])
     # CTC is stable where alpha_I and alpha_II have opposite signs, far from the axes
     assert ctc.max_real[1, 7] < 0 and ctc.max_real[7, 1] < 0
