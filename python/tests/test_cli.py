@@ -43,7 +43,7 @@ def test_info_reads_a_file(tmp_path, capsys):
 
 @pytest.mark.slow
 def test_report_has_every_preset(tmp_path):
-    assert main(["report", "-o", str(tmp_path)]) == 0
+    assert main(["report", "-o", str(tmp_path), "--quick"]) == 0
     index = (tmp_path / "index.html").read_text()
     for name in xjoint.presets():
         assert f"id='{name}'" in index

@@ -128,6 +128,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     p_eq.add_argument("--plot", default=None, help="draw the pose into this picture file")
     p_rep = sub.add_parser("report", help="write the report (drawings of every preset, index page)")
     p_rep.add_argument("-o", "--output", default="report", help="output folder")
+    p_rep.add_argument("--quick", action="store_true", help="coarse stability grids (a faster, rougher report)")
     args = parser.parse_args(argv)
     try:
         if args.command == "presets":
@@ -170,7 +171,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         elif args.command == "report":
             from .report import write_report
 
-            index = write_report(args.output)
+            index = write_report(args.output, quick=args.quick)
             print(f"wrote {index}")
     except (XjointError, OSError) as e:
         print(f"xjoint: error: {e}", file=sys.stderr)

@@ -29,8 +29,9 @@ def _matrix_html(m: np.ndarray) -> str:
     return f"<table class='m'>{rows}</table>"
 
 
-def write_report(folder: str = "report") -> str:
-    """Writes the report into ``folder`` and returns the path of its index page."""
+def write_report(folder: str = "report", *, quick: bool = False) -> str:
+    """Writes the report into ``folder`` and returns the path of its index page.
+    ``quick`` uses coarse stability grids (for tests)."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -64,7 +65,7 @@ def write_report(folder: str = "report") -> str:
     statics = statics_section(folder)
     from .report_stability import stability_section
 
-    statics += stability_section(folder)
+    statics += stability_section(folder, map_points=31 if quick else 181, quick=quick)
     toc = "".join(f"<li><a href='#{n}'>{n}</a></li>" for n in presets()) + "<li><a href='#statics'>statics</a></li><li><a href='#stability'>stability</a></li>"
     page = (
         "<!doctype html><html><head><meta charset='utf-8'><title>xjoint report</title>"

@@ -38,10 +38,10 @@ def unstable_interval(alpha_deg: np.ndarray, max_real: np.ndarray) -> tuple[floa
     return (float(bad[0]), float(bad[-1])) if bad.size else None
 
 
-def stability_section(folder: str) -> str:
+def stability_section(folder: str, map_points: int = 181, quick: bool = False) -> str:
     import matplotlib.pyplot as plt
 
-    s = sweep_2j2c()
+    s = sweep_2j2c(step_deg=0.5 if quick else 0.1)
     a = s["alpha_deg"]
     fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(11, 4))
     rows = []
@@ -91,7 +91,7 @@ def stability_section(folder: str) -> str:
         "[5, 20] or without motor inertia (see the note of this session).</p>"
         "<img src='stability-2j2c.png' style='height:330px'>"
         "<p>Data: <a href='stability-2j2c.csv'>stability-2j2c.csv</a>.</p>"
-        + maps_section(folder)
+        + maps_section(folder, points=map_points, points_6j4c=7 if quick else 19)
         + "</section>"
     )
 
@@ -124,7 +124,7 @@ def _map_figure(folder: str, robot: Robot, maps: dict, name: str) -> str:
     return name
 
 
-def maps_section(folder: str, points: int = 181) -> str:
+def maps_section(folder: str, points: int = 181, points_6j4c: int = 19) -> str:
     """Seed 001 Figs. 9a/14a (3J3C degenerate) and the 6J4C unstable shares (Figs. 10, 15)."""
     from .stability import stability_map
 
@@ -137,7 +137,7 @@ def maps_section(folder: str, points: int = 181) -> str:
                         **{f"{k}_max_real": m.max_real for k, m in maps.items()},
                         **{f"{k}_feasible": m.feasible for k, m in maps.items()}, det_jc=maps["CTC"].det_jc)
     robot6 = Robot.preset("6j4c-degenerate")
-    axis6 = np.linspace(-90.0, 90.0, 19)
+    axis6 = np.linspace(-90.0, 90.0, points_6j4c)
     maps6 = {law: stability_map(robot6, lambda r, c=cls: c(r, outputs="xyg", omega=10.0), [axis6] * 3,
                                 outputs="xyg")
              for law, cls in (("CTC", TaskCtc), ("PCTC", Pctc))}
@@ -147,7 +147,7 @@ def maps_section(folder: str, points: int = 181) -> str:
     return (
         "<h3>Stability maps of degenerate robots (seed 001 Figs. 9, 14, 10, 15)</h3>"
         f"<p>3J3C degenerate, q = [x, y], {points} x {points} grid of (alpha_I, alpha_II) in [-90, 90] deg; "
-        "6J4C degenerate, q = [x, y, gamma], 19^3 grid of the reduced angles. omega = 10, f_v = 0.1, f_min = 10 N "
+        f"6J4C degenerate, q = [x, y, gamma], {points_6j4c}^3 grid of the reduced angles. omega = 10, f_v = 0.1, f_min = 10 N "
         "(seed 001 does not state the gains of these maps). Red: det(J_c) = 0. The paper's shares are held out of "
         "our copy; ours:</p>"
         "<table><tr><th>law</th><th>3J3C unstable</th><th>6J4C unstable</th><th>6J4C points without a taut "
