@@ -13,6 +13,7 @@ from ._native import XjointError
 from .robot import Cable, Evaluation, Robot, preset_toml, presets
 from . import trajectory
 from .control import Admittance, ContactSupervisor, Diagnostics, JointCtc, Pctc, Phfmc, TaskCtc
+from .sim import SimResult, Wall, simulate
 from .stability import LinearModel, StabilityMap, indicators, linearize, stability_map
 from .statics import Distribution, Equilibrium, Projection, RestPose, distribute_tensions
 
@@ -40,6 +41,9 @@ __all__ = [
     "indicators",
     "LinearModel",
     "StabilityMap",
+    "simulate",
+    "SimResult",
+    "Wall",
     "stability_map",
     "presets",
     "preset_toml",

@@ -61,6 +61,19 @@ def distribute_tensions(
     saturate: bool = False,
     method: str = "auto",
 ) -> dict[str, Any]: ...
+def simulate(
+    robot: Robot,
+    controller: Controller,
+    trajectory: Trajectory,
+    alpha0: list[float],
+    *,
+    duration: float,
+    control_period: float = 1e-3,
+    substeps: int = 10,
+    force_reference: list[float] | None = None,
+    wall: tuple[float, float, float, float, float] | None = None,
+    user_force: tuple[float, float] | None = None,
+) -> dict[str, Any]: ...
 def alpha_from_encoder(angle: float, *, on_left_bar: bool, diagonal_length: float, short_length: float) -> float: ...
 
 @final

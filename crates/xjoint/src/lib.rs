@@ -23,6 +23,7 @@ pub mod joint;
 pub mod kinematics;
 pub mod presets;
 pub mod robot;
+pub mod sim;
 pub mod spec;
 pub mod stability;
 pub mod statics;
