@@ -57,3 +57,23 @@ def test_cobot_moves_at_force_over_damping():
     assert run.stopped is None
     v = np.gradient(run.ee[:, 0], run.t)
     assert abs(v[-100:].mean() - 1.0 / 40.0) < 0.05 / 40.0, v[-100:].mean()
+
+
+def test_admittance_and_phfmc_on_the_wall():
+    robot = xjoint.Robot.preset("4j3c-force")
+    eq = robot.equilibrium({"x": -0.20, "y": 0.25}, f_min=10.0)
+    wall = xjoint.Wall(position=-0.22, normal_sign=1.0, stiffness=1e5, damping=200.0)
+    # admittance: desired position 0.03 m behind the wall, K_d = 100 N/m -> 3 N (seed 000 §IV-A)
+    path = trajectory.cycloidal([-0.20, 0.25], [-0.25, 0.25], 2.0)
+    run = xjoint.simulate(robot, xjoint.Admittance(robot, m_d=1.0, d_d=40.0, k_d=100.0, omega=12.0), path,
+                          duration=5.0, alpha0=eq.alpha, wall=wall)
+    assert run.stopped is None
+    assert abs(run.f_ext[-1, 0] - 3.0) < 0.05 * 3.0
+    # contact supervisor: PCTC to the wall, then PHFMC holds 3 N while moving down along it
+    path = trajectory.cycloidal([-0.20, 0.25], [-0.23, 0.25], 1.0).pause(1.0).then([-0.23, 0.15], 3.0).pause(1.0)
+    run = xjoint.simulate(robot, xjoint.ContactSupervisor(robot, f_desired=3.0, omega=12.0), path, duration=6.0,
+                          alpha0=eq.alpha, wall=wall)
+    moving = (run.t > 2.5) & (run.t < 5.0)
+    assert run.in_contact[moving].all()
+    assert np.abs(run.f_ext[moving, 0] - 3.0).max() < 0.1
+    assert abs(run.ee[-1, 1] - 0.15) < 1e-3
