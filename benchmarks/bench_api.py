@@ -73,11 +73,31 @@ def bench_control() -> None:
     print(f"{'chain-26j4c':>12} {'Pctc.step':<40} {best * 1e6:9.2f} us/call")
 
 
+def bench_simulation() -> None:
+    import time
+
+    from xjoint import trajectory
+
+    robot = xjoint.Robot.preset("4j3c-force")
+    eq = robot.equilibrium({"x": -0.20, "y": 0.25}, f_min=10.0)
+    wall = xjoint.Wall(position=-0.22, normal_sign=1.0, stiffness=1e5, damping=200.0)
+    path = trajectory.cycloidal([-0.20, 0.25], [-0.23, 0.25], 1.0)
+    for _ in range(4):
+        path = path.then([-0.23, 0.12], 3.0).pause(1.0).then([-0.23, 0.30], 3.0)
+    t0 = time.perf_counter()
+    run = xjoint.simulate(xjoint.Robot.preset("4j3c-force"), xjoint.ContactSupervisor(robot, f_desired=3.0, omega=12.0),
+                          path, duration=30.0, alpha0=eq.alpha, wall=wall, control_period=1e-3, substeps=10)
+    wall_time = time.perf_counter() - t0
+    print(f"{'4j3c-force':>12} {'PHFMC wall, 30 s (1 kHz / 10 kHz RK4)':<40} {wall_time:9.3f} s "
+          f"= {30.0 / wall_time:.0f}x real time (stopped: {run.stopped})")
+
+
 def main() -> None:
     bench("4j3c-force", xjoint.Robot.preset("4j3c-force"))
     bench("chain-26j4c", xjoint.Robot.chain(26, 4))
     bench_statics()
     bench_control()
+    bench_simulation()
 
 
 if __name__ == "__main__":

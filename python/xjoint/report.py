@@ -66,7 +66,10 @@ def write_report(folder: str = "report", *, quick: bool = False) -> str:
     from .report_stability import stability_section
 
     statics += stability_section(folder, map_points=31 if quick else 181, quick=quick)
-    toc = "".join(f"<li><a href='#{n}'>{n}</a></li>" for n in presets()) + "<li><a href='#statics'>statics</a></li><li><a href='#stability'>stability</a></li>"
+    from .report_sim import sim_section
+
+    statics += sim_section(folder)
+    toc = "".join(f"<li><a href='#{n}'>{n}</a></li>" for n in presets()) + "<li><a href='#statics'>statics</a></li><li><a href='#stability'>stability</a></li><li><a href='#simulation'>simulation</a></li>"
     page = (
         "<!doctype html><html><head><meta charset='utf-8'><title>xjoint report</title>"
         "<style>body{font-family:sans-serif;max-width:1100px;margin:auto}img{height:420px;margin:4px}"
