@@ -220,13 +220,65 @@ fn dual(x: D2) -> Dual2_64 {
 }
 
 /// Variable length of one cable segment with its first and second
-/// derivative with respect to the joint angle.
+/// derivative with respect to the joint angle, in closed form (this runs in
+/// every controller step; `segment_length_generic` gives the same through
+/// dual numbers and the tests compare both).
 pub fn segment_length(seg: Segment, g: &JointGeometry, alpha: f64, r: f64) -> D2 {
+    let lin = |f: D2, slope: f64| D2 { v: f.v + slope * alpha, d1: f.d1 + slope, d2: f.d2 };
+    // Eqs. 3-4: t - r atan(t / r) with t = sqrt(l^2 - r^2); d/dalpha = l' t / l,
+    // d2/dalpha2 = l'' t / l + l'^2 r^2 / (t l^2)
+    let wrapped = |l: D2| -> D2 {
+        if r == 0.0 {
+            return l;
+        }
+        let t = (l.v * l.v - r * r).sqrt();
+        D2 { v: t - r * (t / r).atan(), d1: l.d1 * t / l.v, d2: l.d2 * t / l.v + l.d1 * l.d1 * r * r / (t * l.v * l.v) }
+    };
+    match seg {
+        Segment::None => D2::default(),
+        Segment::EndLeft => lin(wrapped(g.l_left), -0.5 * r),
+        Segment::EndRight => lin(wrapped(g.l_right), 0.5 * r),
+        Segment::PassLeft => lin(g.l_left, -r),
+        Segment::PassRight => lin(g.l_right, r),
+        Segment::DiagonalRight => D2 { v: r * (2.0 * g.psi.v - alpha), d1: r * (2.0 * g.psi.d1 - 1.0), d2: 2.0 * r * g.psi.d2 },
+        Segment::DiagonalLeft => D2 { v: r * (alpha - 2.0 * g.phi.v), d1: r * (1.0 - 2.0 * g.phi.d1), d2: -2.0 * r * g.phi.d2 },
+    }
+}
+
+/// The same through dual numbers (reference for the tests).
+pub fn segment_length_dual(seg: Segment, g: &JointGeometry, alpha: f64, r: f64) -> D2 {
     if seg == Segment::None {
         return D2::default();
     }
     let inputs = SegmentInputs { l_left: dual(g.l_left), l_right: dual(g.l_right), phi: dual(g.phi), psi: dual(g.psi) };
     segment_length_generic(seg, &inputs, Dual2_64::new(alpha, 1.0, 0.0), r).into()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn closed_form_segments_match_dual_numbers() {
+        let segments = [
+            Segment::EndLeft,
+            Segment::EndRight,
+            Segment::PassLeft,
+            Segment::PassRight,
+            Segment::DiagonalLeft,
+            Segment::DiagonalRight,
+        ];
+        for k in -8..=8 {
+            let a = 0.19 * k as f64 + 0.007;
+            let g = JointGeometry::new(a, 0.1, 0.05);
+            for seg in segments {
+                for r in [0.0, 0.0046, 0.007] {
+                    let (x, y) = (segment_length(seg, &g, a, r), segment_length_dual(seg, &g, a, r));
+                    assert!((x.v - y.v).abs() < 1e-15 && (x.d1 - y.d1).abs() < 1e-14 && (x.d2 - y.d2).abs() < 1e-13, "{seg:?}: {x:?} vs {y:?}");
+                }
+            }
+        }
+    }
 }
 
 impl Robot {

@@ -112,7 +112,52 @@ fn along_u(rho: Dual2_64, s: Dual2_64, c: Dual2_64) -> P2 {
 impl JointGeometry {
     /// Evaluates the joint geometry at `alpha` for diagonal length `l` and
     /// short-bar length `b` (requires l > b > 0, checked at validation).
+    ///
+    /// Closed-form first and second derivatives (one sin/cos, one sqrt and two
+    /// atan2 per joint: this runs in every controller step); the generic
+    /// `shape` below gives the same values through dual numbers, and the
+    /// tests check both against finite differences.
     pub fn new(alpha: f64, l: f64, b: f64) -> Self {
+        let (s, c) = (0.5 * alpha).sin_cos();
+        // h^2 = L^2 - b^2 c^2 = u: u' = b^2 c s, u'' = b^2 (c^2 - s^2) / 2
+        let h = (l * l - b * b * c * c).sqrt();
+        let u1 = b * b * c * s;
+        let u2 = 0.5 * b * b * (c * c - s * s);
+        let h1 = u1 / (2.0 * h);
+        let h2 = (u2 - 2.0 * h1 * h1) / (2.0 * h);
+        let hd = D2 { v: h, d1: h1, d2: h2 };
+        // seed 003 Eqs. 1-2: l = h -/+ b s, with s' = c / 2, s'' = -s / 4
+        let l_left = D2 { v: h - b * s, d1: h1 - 0.5 * b * c, d2: h2 + 0.25 * b * s };
+        let l_right = D2 { v: h + b * s, d1: h1 + 0.5 * b * c, d2: h2 - 0.25 * b * s };
+        // a point rho u = (-rho s, rho c) (plus a constant x offset)
+        let along = |rho: D2, x0: f64| P2 {
+            x: D2 { v: x0 - rho.v * s, d1: -(rho.d1 * s + 0.5 * rho.v * c), d2: -(rho.d2 * s + rho.d1 * c - 0.25 * rho.v * s) },
+            y: D2 { v: rho.v * c, d1: rho.d1 * c - 0.5 * rho.v * s, d2: rho.d2 * c - rho.d1 * s - 0.25 * rho.v * c },
+        };
+        // bars of constant length L: theta' = (x y' - y x') / L^2, theta'' = (x y'' - y x'') / L^2
+        let angle = |bar: P2| D2 {
+            v: bar.y.v.atan2(bar.x.v),
+            d1: (bar.x.v * bar.y.d1 - bar.y.v * bar.x.d1) / (l * l),
+            d2: (bar.x.v * bar.y.d2 - bar.y.v * bar.x.d2) / (l * l),
+        };
+        let half = |x: D2| D2 { v: 0.5 * x.v, d1: 0.5 * x.d1, d2: 0.5 * x.d2 };
+        JointGeometry {
+            h: hd,
+            l_left,
+            l_right,
+            // D - A = (b - l_r s, l_r c); C - B = (-b - l_l s, l_l c)
+            phi: angle(along(l_right, b)),
+            psi: angle(along(l_left, -b)),
+            top: along(hd, 0.0),
+            left_diagonal_centre: along(half(l_right), 0.0),
+            right_diagonal_centre: along(half(l_left), 0.0),
+            cos_alpha: c * c - s * s,
+            sin_alpha: 2.0 * s * c,
+        }
+    }
+
+    /// The same geometry through second-order dual numbers (reference for the tests).
+    pub fn with_dual_numbers(alpha: f64, l: f64, b: f64) -> Self {
         let a = Dual2_64::from_re(alpha).derivative();
         let sh = shape(a, l, b);
         JointGeometry {
@@ -204,6 +249,30 @@ mod tests {
             assert!((g.psi.v - psi_seed003_eq7(a, L, B)).abs() < 1e-12);
             assert!((alpha_from_encoder(g.phi.v, true, L, B) - a).abs() < 1e-12);
             assert!((alpha_from_encoder(g.psi.v, false, L, B) - a).abs() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn closed_form_matches_dual_numbers() {
+        for k in -9..=9 {
+            let a = k as f64 * 0.17 + 0.01;
+            let (g, d) = (JointGeometry::new(a, L, B), JointGeometry::with_dual_numbers(a, L, B));
+            let pairs = [
+                (g.h, d.h),
+                (g.l_left, d.l_left),
+                (g.l_right, d.l_right),
+                (g.phi, d.phi),
+                (g.psi, d.psi),
+                (g.top.x, d.top.x),
+                (g.top.y, d.top.y),
+                (g.left_diagonal_centre.x, d.left_diagonal_centre.x),
+                (g.left_diagonal_centre.y, d.left_diagonal_centre.y),
+                (g.right_diagonal_centre.x, d.right_diagonal_centre.x),
+                (g.right_diagonal_centre.y, d.right_diagonal_centre.y),
+            ];
+            for (x, y) in pairs {
+                assert!((x.v - y.v).abs() < 1e-14 && (x.d1 - y.d1).abs() < 1e-13 && (x.d2 - y.d2).abs() < 1e-13, "{x:?} vs {y:?}");
+            }
         }
     }
 
