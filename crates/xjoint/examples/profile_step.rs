@@ -35,4 +35,25 @@ fn main() {
     time("factor + solve mass", || {
         ws.factor_mass().unwrap();
     });
+    use xjoint::{Controller, Gains, Measurement, Outputs, Reference, TaskController, TaskLaw, TensionLimits};
+    let ee = robot.end_effector(&alpha).unwrap();
+    let q = [ee[0] + 0.005, ee[1]];
+    let m = Measurement { alpha: &alpha, alpha_dot: &v, f_ext: None };
+    let r = Reference { q: &q, q_dot: &[0.0; 2], q_ddot: &[0.0; 2], force: None };
+    for law in [TaskLaw::Ctc, TaskLaw::Pctc] {
+        let mut c = TaskController::new(&robot, law, Outputs::parse("xy").unwrap(), Gains::from_omega(12.0, 2), TensionLimits { f_min: 10.0, f_max: Some(92.3) }).unwrap();
+        time(&format!("{law:?} step"), || {
+            black_box(c.step(&m, &r, 1e-3).unwrap());
+        });
+        time(&format!("{law:?} output"), || {
+            black_box(c.output(&m, &r).unwrap());
+        });
+    }
+    let p = robot.projection(&alpha).unwrap();
+    time("projection (nalgebra SVD, allocating)", || {
+        black_box(xjoint::projection(&p.pz.transpose()).ok());
+    });
 }
+
+#[allow(dead_code)]
+fn unused() {}

@@ -137,14 +137,16 @@ impl TensionLimits {
 fn jacobi_eigen(a: &mut DMatrix<f64>, v: &mut DMatrix<f64>) {
     let k = a.nrows();
     v.fill_with_identity();
-    for _sweep in 0..60 {
+    let scale: f64 = a.iter().map(|x| x * x).sum();
+    for _sweep in 0..30 {
         let mut off = 0.0;
         for p in 0..k {
             for q in p + 1..k {
                 off += a[(p, q)] * a[(p, q)];
             }
         }
-        if off < 1e-30 * (1.0 + a.iter().map(|x| x * x).sum::<f64>()) {
+        // relative: off-diagonal entries below 1e-15 of the matrix norm
+        if off <= 1e-30 * scale {
             return;
         }
         for p in 0..k {
