@@ -60,3 +60,10 @@ def test_stability_map_of_the_degenerate_3j3c():
     np.testing.assert_array_equal(unstable[both], unstable[::-1, ::-1][both])
     # CTC is stable where alpha_I and alpha_II have opposite signs, far from the axes
     assert ctc.max_real[1, 7] < 0 and ctc.max_real[7, 1] < 0
+
+
+def test_2j2c_y_and_gamma_are_stable_everywhere():
+    from xjoint.report_stability import worst_pole_other_outputs
+
+    worst = worst_pole_other_outputs(step_deg=10.0)
+    assert len(worst) == 4 and max(worst.values()) < 0, worst

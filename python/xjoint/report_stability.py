@@ -33,6 +33,24 @@ def sweep_2j2c(step_deg: float = 0.1, omega: float = 10.0, robot: Robot | None =
     return {"alpha_deg": angles, **{k: np.array(v) for k, v in out.items()}}
 
 
+def worst_pole_other_outputs(step_deg: float = 1.0, omega: float = 10.0) -> dict[str, float]:
+    """Largest real part of the poles of the 2J2C for q = y and q = gamma over alpha_l in
+    [-89, 89] deg (alpha = 0 skipped for y: dy/dalpha = 0 there, a singularity)."""
+    robot = Robot.preset("2j2c")
+    out: dict[str, float] = {}
+    for coord in ("y", "g"):
+        for law, cls in (("CTC", TaskCtc), ("PCTC", Pctc)):
+            worst = -np.inf
+            for deg in np.arange(-89.0, 89.01, step_deg):
+                if coord == "y" and abs(deg) < 1e-9:
+                    continue
+                a = np.radians([deg, deg])
+                eq = robot.equilibrium({coord: robot.end_effector(a)["xyg".index(coord)]}, f_min=10.0, start=a)
+                worst = max(worst, linearize(robot, cls(robot, outputs=coord, omega=omega), eq).max_real)
+            out[f"{law}, q = {'gamma' if coord == 'g' else coord}"] = worst
+    return out
+
+
 def unstable_interval(alpha_deg: np.ndarray, max_real: np.ndarray) -> tuple[float, float] | None:
     bad = alpha_deg[max_real > 1e-9]
     return (float(bad[0]), float(bad[-1])) if bad.size else None
@@ -76,6 +94,9 @@ def stability_section(folder: str, map_points: int = 181, quick: bool = False) -
     np.savetxt(os.path.join(folder, "stability-2j2c.csv"), np.column_stack([s[k] for k in s]), delimiter=",",
                header=",".join(s), comments="", fmt="%.9g")
 
+    others = worst_pole_other_outputs(step_deg=5.0 if quick else 1.0)
+    others_rows = "".join(f"<tr><td>{k}</td><td>{v:.3f}</td></tr>" for k, v in others.items())
+
     def zeros(v: np.ndarray) -> str:
         idx = np.nonzero(np.diff(np.sign(v)))[0]
         return ", ".join(f"{a[i]:.1f}" for i in idx) or "none"
@@ -89,6 +110,8 @@ def stability_section(folder: str, map_points: int = 181, quick: bool = False) -
         f"<p>Sign changes: B_q at {zeros(s['B_q'])} deg, K_q at {zeros(s['K_q'])} deg, B_q' at "
         f"{zeros(s['B_q_prime'])} deg. The PCTC interval barely moves with f_v in [0.02, 0.5], omega in "
         "[5, 20] or without motor inertia (see the note of this session).</p>"
+        "<p>q = y and q = gamma: largest real part of the poles over alpha_l in [-89, 89] deg (seed 001: stable "
+        f"everywhere):</p><table>{others_rows}</table>"
         "<img src='stability-2j2c.png' style='height:330px'>"
         "<p>Data: <a href='stability-2j2c.csv'>stability-2j2c.csv</a>.</p>"
         + maps_section(folder, points=map_points, points_6j4c=7 if quick else 19)
