@@ -872,10 +872,10 @@ impl ContactSupervisor {
     }
 
     fn update_mode(&mut self, m: &Measurement, r: &Reference) -> Result<()> {
-        self.pctc.core.evaluate(m)?;
+        // only the end-effector position is needed here (cheaper than a full evaluation)
         let row = self.pctc.core.outputs.rows()[self.normal];
+        let q = self.pctc.core.robot.end_effector(m.alpha)?[row];
         let push = m.f_ext.map_or(0.0, |f| if row < f.len() { f[row] } else { 0.0 }) * self.normal_sign;
-        let q = self.pctc.core.q[self.normal];
         if !self.in_contact && push > self.threshold {
             self.in_contact = true;
             self.phfmc.reset();
