@@ -48,3 +48,10 @@ def test_report_has_every_preset(tmp_path):
     for name in xjoint.presets():
         assert f"id='{name}'" in index
         assert os.path.exists(tmp_path / f"{name}-bent.png")
+
+
+def test_stability_command(tmp_path, capsys):
+    assert main(["stability", "2j2c", "--controller", "ctc", "--outputs", "x", "--grid", "91", "-o", str(tmp_path)]) == 0
+    out = capsys.readouterr().out
+    assert "% of 91 feasible points unstable" in out
+    assert (tmp_path / "2j2c-ctc-x.npz").exists() and (tmp_path / "2j2c-ctc-x.png").exists()

@@ -103,6 +103,52 @@ def info_text(robot: Robot) -> str:
     return "\n".join(lines)
 
 
+def _stability_command(args: argparse.Namespace) -> None:
+    import os
+
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from .control import Pctc, TaskCtc
+    from .stability import stability_map
+
+    robot = load_robot(args.robot)
+    groups, _ = robot.metamodules()
+    cls = Pctc if args.controller == "pctc" else TaskCtc
+    axis = np.linspace(-90.0, 90.0, args.grid)
+    m = stability_map(robot, lambda r: cls(r, outputs=args.outputs, omega=args.omega, f_min=args.f_min),
+                      [axis] * len(groups), outputs=args.outputs, f_min=args.f_min)
+    os.makedirs(args.output, exist_ok=True)
+    stem = os.path.join(args.output, f"{robot.name}-{args.controller}-{args.outputs}")
+    np.savez_compressed(stem + ".npz", alpha_deg=axis, max_real=m.max_real, feasible=m.feasible, det_jc=m.det_jc)
+    if len(groups) == 1:
+        fig, ax = plt.subplots(figsize=(6, 3.5))
+        ax.plot(axis, m.max_real)
+        ax.axhline(0.0, color="black", lw=0.8)
+        ax.set_xlabel("reduced angle [deg]")
+        ax.set_ylabel("max real part of the poles [1/s]")
+    elif len(groups) == 2:
+        fig, ax = plt.subplots(figsize=(5, 4.5))
+        stable = np.where(m.feasible, (m.max_real < -1e-9).astype(float), np.nan)
+        ax.pcolormesh(axis, axis, stable.T, cmap="cividis", vmin=0, vmax=1, shading="nearest")
+        ax.contour(axis, axis, m.det_jc.T, levels=[0.0], colors="red")
+        ax.set_xlabel("alpha_I [deg]")
+        ax.set_ylabel("alpha_II [deg]")
+    else:
+        fig = None
+    if fig is not None:
+        ax.set_title(f"{robot.name}, {args.controller.upper()} on {args.outputs}: "
+                     f"{100 * m.unstable_share:.1f} % unstable", fontsize=9)
+        fig.tight_layout()
+        fig.savefig(stem + ".png", dpi=130)
+        plt.close(fig)
+    print(f"{robot.name}, {args.controller.upper()} on q = {args.outputs}: {100 * m.unstable_share:.2f} % of "
+          f"{m.feasible.sum()} feasible points unstable ({(~m.feasible).sum()} without a taut equilibrium)")
+    print(f"wrote {stem}.npz" + (f" and {stem}.png" if fig is not None else ""))
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="xjoint", description="Tendon-driven robots built from stacked X-joints.")
     sub = parser.add_subparsers(dest="command", required=True)
@@ -126,6 +172,14 @@ def main(argv: Sequence[str] | None = None) -> int:
     p_eq.add_argument("--f-min", type=float, default=10.0, help="lowest tension [N] (default 10)")
     p_eq.add_argument("--f-ext", default=None, help="end-effector force 'fx,fy' [N]")
     p_eq.add_argument("--plot", default=None, help="draw the pose into this picture file")
+    p_st = sub.add_parser("stability", help="stability map over the reduced angles (seed 001 Figs. 6, 9, 10, 14, 15)")
+    p_st.add_argument("robot")
+    p_st.add_argument("--controller", choices=["ctc", "pctc"], default="pctc")
+    p_st.add_argument("--outputs", default="xy", help="controlled coordinates among x, y, g (default xy)")
+    p_st.add_argument("--grid", type=int, default=181, help="points per reduced angle over [-90, 90] deg (default 181)")
+    p_st.add_argument("--omega", type=float, default=10.0)
+    p_st.add_argument("--f-min", type=float, default=10.0)
+    p_st.add_argument("-o", "--output", default="stability", help="output folder")
     p_rep = sub.add_parser("report", help="write the report (drawings of every preset, index page)")
     p_rep.add_argument("-o", "--output", default="report", help="output folder")
     p_rep.add_argument("--quick", action="store_true", help="coarse stability grids (a faster, rougher report)")
@@ -168,6 +222,8 @@ def main(argv: Sequence[str] | None = None) -> int:
 
                 save_drawing(robot, eq.alpha, args.plot)
                 print(f"wrote {args.plot}")
+        elif args.command == "stability":
+            _stability_command(args)
         elif args.command == "report":
             from .report import write_report
 
