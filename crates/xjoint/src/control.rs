@@ -111,6 +111,27 @@ pub trait Controller {
     fn diagnostics(&self) -> &Diagnostics;
 }
 
+/// The state accessors of a law whose whole state is one vector field
+/// (PID or PI integrals), shared by the `Controller` impls below.
+macro_rules! vector_state {
+    ($field:ident) => {
+        fn n_state(&self) -> usize {
+            self.$field.len()
+        }
+        fn state(&self) -> &[f64] {
+            &self.$field
+        }
+        fn set_state(&mut self, state: &[f64]) -> Result<()> {
+            check_vector("controller state", state, self.$field.len())?;
+            self.$field.copy_from_slice(state);
+            Ok(())
+        }
+        fn reset(&mut self) {
+            self.$field.fill(0.0);
+        }
+    };
+}
+
 /// Tension bounds shared by the laws.
 #[derive(Clone, Debug, PartialEq)]
 pub struct TensionLimits {
@@ -455,20 +476,7 @@ impl TaskController {
 }
 
 impl Controller for TaskController {
-    fn n_state(&self) -> usize {
-        self.integral.len()
-    }
-    fn state(&self) -> &[f64] {
-        &self.integral
-    }
-    fn set_state(&mut self, state: &[f64]) -> Result<()> {
-        check_vector("controller state", state, self.integral.len())?;
-        self.integral.copy_from_slice(state);
-        Ok(())
-    }
-    fn reset(&mut self) {
-        self.integral.fill(0.0);
-    }
+    vector_state!(integral);
     fn state_derivative(&mut self, m: &Measurement, r: &Reference, out: &mut [f64]) -> Result<()> {
         check_reference(r, self.integral.len())?;
         check_vector("state derivative (output)", out, self.integral.len())?;
@@ -633,20 +641,7 @@ impl Phfmc {
 }
 
 impl Controller for Phfmc {
-    fn n_state(&self) -> usize {
-        self.state.len()
-    }
-    fn state(&self) -> &[f64] {
-        &self.state
-    }
-    fn set_state(&mut self, state: &[f64]) -> Result<()> {
-        check_vector("controller state", state, self.state.len())?;
-        self.state.copy_from_slice(state);
-        Ok(())
-    }
-    fn reset(&mut self) {
-        self.state.fill(0.0);
-    }
+    vector_state!(state);
     fn state_derivative(&mut self, m: &Measurement, r: &Reference, out: &mut [f64]) -> Result<()> {
         self.check_ref(r)?;
         check_vector("state derivative (output)", out, self.state.len())?;
@@ -1078,20 +1073,7 @@ impl JointCtc {
 }
 
 impl Controller for JointCtc {
-    fn n_state(&self) -> usize {
-        self.integral.len()
-    }
-    fn state(&self) -> &[f64] {
-        &self.integral
-    }
-    fn set_state(&mut self, state: &[f64]) -> Result<()> {
-        check_vector("controller state", state, self.integral.len())?;
-        self.integral.copy_from_slice(state);
-        Ok(())
-    }
-    fn reset(&mut self) {
-        self.integral.fill(0.0);
-    }
+    vector_state!(integral);
     fn state_derivative(&mut self, m: &Measurement, r: &Reference, out: &mut [f64]) -> Result<()> {
         let n = self.integral.len();
         check_reference(r, n)?;
