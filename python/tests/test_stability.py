@@ -67,3 +67,15 @@ def test_2j2c_y_and_gamma_are_stable_everywhere():
 
     worst = worst_pole_other_outputs(step_deg=10.0)
     assert len(worst) == 4 and max(worst.values()) < 0, worst
+
+
+def test_sampled_model_at_the_control_period():
+    robot = xjoint.Robot.preset("2j2c")
+    eq = _eq(robot, 20.0)
+    cont = xjoint.linearize(robot, xjoint.Pctc(robot, outputs="x"), eq)
+    for period in (1e-3, 1e-4):
+        disc = xjoint.linearize(robot, xjoint.Pctc(robot, outputs="x"), eq, period=period)
+        assert disc.stable and disc.max_modulus < 1.0
+    assert abs(disc.max_real - cont.max_real) < 0.02 * abs(cont.max_real)
+    # a coarse period destabilises the loop the continuous analysis calls stable
+    assert not xjoint.linearize(robot, xjoint.Pctc(robot, outputs="x", omega=10.0), eq, period=0.05).stable

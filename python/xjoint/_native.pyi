@@ -157,6 +157,21 @@ class Controller:
         f_ext: list[float] | None = None,
         eps: float = 1e-6,
     ) -> list[list[float]]: ...
+    def linearize_discrete(
+        self,
+        robot: Robot,
+        alpha0: list[float],
+        state0: list[float],
+        q: list[float],
+        q_dot: list[float],
+        q_ddot: list[float],
+        *,
+        period: float,
+        substeps: int = 4,
+        force: list[float] | None = None,
+        f_ext: list[float] | None = None,
+        eps: float = 1e-7,
+    ) -> list[list[float]]: ...
     def diagnostics(self) -> dict[str, Any]: ...
 
 @final

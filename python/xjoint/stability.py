@@ -31,29 +31,43 @@ Array = NDArray[np.float64]
 
 @dataclass(frozen=True)
 class LinearModel:
-    """dx/dt = A x around an equilibrium, x = [alpha, alpha_dot, controller state] (deviations)."""
+    """dx/dt = A x (continuous time) or x_{k+1} = A x_k (sampled at ``period``) around an
+    equilibrium, x = [alpha, alpha_dot, controller state] (deviations)."""
 
     A: Array
     poles: NDArray[np.complex128]
     state_names: list[str]
+    period: float | None = None
+    """None for continuous time; the control period of a sampled model."""
 
     @property
     def max_real(self) -> float:
-        """Largest real part of the poles."""
-        return float(self.poles.real.max())
+        """Largest real part of the poles (continuous time), or log(max |pole|) / period (sampled)."""
+        if self.period is None:
+            return float(self.poles.real.max())
+        return float(np.log(self.max_modulus) / self.period)
+
+    @property
+    def max_modulus(self) -> float:
+        """Largest modulus of the poles (the stability measure of a sampled model)."""
+        return float(np.abs(self.poles).max())
 
     @property
     def stable(self) -> bool:
-        """All poles strictly in the left half-plane (margin 1e-9 for the differencing noise)."""
+        """All poles strictly in the left half-plane (continuous) or inside the unit circle
+        (sampled), with a margin of 1e-9 for the differencing noise."""
         return self.max_real < -1e-9
 
 
 def linearize(robot: Robot, controller: Any, equilibrium: Equilibrium | ArrayLike, *, reference: Any = None,
-              f_ext: ArrayLike | None = None, eps: float = 1e-6) -> LinearModel:
+              f_ext: ArrayLike | None = None, eps: float | None = None, period: float | None = None,
+              substeps: int = 4) -> LinearModel:
     """Linearises the closed loop of ``controller`` (any xjoint controller) on ``robot``
     around ``equilibrium`` (an :class:`Equilibrium` or joint angles) with zero velocity and
     zero controller state. The reference defaults to the end-effector coordinates of the
-    equilibrium (or its joint angles for :class:`xjoint.JointCtc`), held constant."""
+    equilibrium (or its joint angles for :class:`xjoint.JointCtc`), held constant.
+    With ``period``, the sampled closed loop over one control period: the controller's
+    discrete step and the plant integrated with the tensions held (zero-order hold)."""
     alpha0 = equilibrium.alpha if isinstance(equilibrium, Equilibrium) else np.asarray(equilibrium, dtype=float)
     nat = controller._native
     if reference is None:
@@ -67,10 +81,15 @@ def linearize(robot: Robot, controller: Any, equilibrium: Equilibrium | ArrayLik
     if type(controller).__name__ == "Admittance":
         state0 = list(q) + list(qd) + [0.0] * len(q)  # the reference starts at the desired position
     fe = None if f_ext is None else np.asarray(f_ext, dtype=float).tolist()
-    A = np.asarray(nat.linearize(robot._native, alpha0.tolist(), state0, q, qd, qdd, force=force, f_ext=fe, eps=eps))
+    if period is None:
+        A = np.asarray(nat.linearize(robot._native, alpha0.tolist(), state0, q, qd, qdd, force=force, f_ext=fe,
+                                     eps=1e-6 if eps is None else eps))
+    else:
+        A = np.asarray(nat.linearize_discrete(robot._native, alpha0.tolist(), state0, q, qd, qdd, period=period,
+                                              substeps=substeps, force=force, f_ext=fe, eps=1e-7 if eps is None else eps))
     n = robot.n_joints
     names = [f"alpha{i}" for i in range(n)] + [f"alpha_dot{i}" for i in range(n)] + [f"z{i}" for i in range(nat.n_state)]
-    return LinearModel(A=A, poles=np.linalg.eigvals(A), state_names=names)
+    return LinearModel(A=A, poles=np.linalg.eigvals(A), state_names=names, period=period)
 
 
 def indicators(robot: Robot, alpha: ArrayLike, outputs: str = "x") -> dict[str, Array]:

@@ -524,6 +524,39 @@ impl PyController {
         Ok(matrix_rows(&a))
     }
 
+    /// Transition matrix of the sampled closed loop over one control period.
+    #[pyo3(signature = (robot, alpha0, state0, q, q_dot, q_ddot, *, period, substeps = 4, force = None, f_ext = None, eps = 1e-7))]
+    #[allow(clippy::too_many_arguments)]
+    fn linearize_discrete(
+        &mut self,
+        robot: &PyRobot,
+        alpha0: Vec<f64>,
+        state0: Vec<f64>,
+        q: Vec<f64>,
+        q_dot: Vec<f64>,
+        q_ddot: Vec<f64>,
+        period: f64,
+        substeps: usize,
+        force: Option<Vec<f64>>,
+        f_ext: Option<Vec<f64>>,
+        eps: f64,
+    ) -> PyResult<Vec<Vec<f64>>> {
+        let r = xjoint::Reference { q: &q, q_dot: &q_dot, q_ddot: &q_ddot, force: force.as_deref() };
+        let a = xjoint::stability::linearize_discrete(
+            &robot.inner,
+            self.inner.as_mut(),
+            &alpha0,
+            &state0,
+            &r,
+            f_ext.as_deref(),
+            period,
+            substeps,
+            eps,
+        )
+        .map_err(to_py)?;
+        Ok(matrix_rows(&a))
+    }
+
     fn diagnostics<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let d = self.inner.diagnostics();
         let out = PyDict::new(py);

@@ -88,3 +88,105 @@ pub fn linearize(
 pub fn max_real_part(a: &DMatrix<f64>) -> f64 {
     a.complex_eigenvalues().iter().map(|c| c.re).fold(f64::NEG_INFINITY, f64::max)
 }
+
+/// One control period of the sampled closed loop: the controller's discrete
+/// `step` (its state integrated as in a real-time loop) and the plant
+/// integrated by RK4 over the period with the tensions held (zero-order hold).
+#[allow(clippy::too_many_arguments)]
+fn sampled_map(
+    robot: &Robot,
+    ws: &mut crate::Workspace,
+    ctrl: &mut dyn Controller,
+    x: &[f64],
+    r: &Reference,
+    f_ext: Option<&[f64]>,
+    period: f64,
+    substeps: usize,
+    out: &mut [f64],
+) -> Result<()> {
+    let n = robot.n_joints();
+    let (alpha, rest) = x.split_at(n);
+    let (alpha_dot, z) = rest.split_at(n);
+    ctrl.set_state(z)?;
+    let m = Measurement { alpha, alpha_dot, f_ext };
+    let tensions = ctrl.step(&m, r, period)?.to_vec();
+    let (mut a, mut v) = (alpha.to_vec(), alpha_dot.to_vec());
+    let h = period / substeps as f64;
+    let mut k = [vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]];
+    let acc = |ws: &mut crate::Workspace, a: &[f64], v: &[f64], out: &mut [f64]| -> Result<()> {
+        robot.update(ws, a, v)?;
+        robot.forward_dynamics_in(ws, &tensions, f_ext, out)
+    };
+    for _ in 0..substeps {
+        let stage = |c: f64, da: &[f64], dv: &[f64]| -> (Vec<f64>, Vec<f64>) {
+            ((0..n).map(|i| a[i] + c * da[i]).collect(), (0..n).map(|i| v[i] + c * dv[i]).collect())
+        };
+        acc(ws, &a, &v, &mut k[0])?;
+        let (a1, v1) = stage(h / 2.0, &v, &k[0]);
+        acc(ws, &a1, &v1, &mut k[1])?;
+        let (a2, v2) = stage(h / 2.0, &v1, &k[1]);
+        acc(ws, &a2, &v2, &mut k[2])?;
+        let (a3, v3) = stage(h, &v2, &k[2]);
+        acc(ws, &a3, &v3, &mut k[3])?;
+        for i in 0..n {
+            a[i] += h / 6.0 * (v[i] + 2.0 * v1[i] + 2.0 * v2[i] + v3[i]);
+            v[i] += h / 6.0 * (k[0][i] + 2.0 * k[1][i] + 2.0 * k[2][i] + k[3][i]);
+        }
+    }
+    out[..n].copy_from_slice(&a);
+    out[n..2 * n].copy_from_slice(&v);
+    out[2 * n..].copy_from_slice(ctrl.state());
+    Ok(())
+}
+
+/// The transition matrix of the sampled closed loop over one control period
+/// (`period`, plant integrated in `substeps` RK4 steps), by central
+/// differences of the controller's own discrete step: stable when every
+/// eigenvalue lies inside the unit circle.
+#[allow(clippy::too_many_arguments)]
+pub fn linearize_discrete(
+    robot: &Robot,
+    ctrl: &mut dyn Controller,
+    alpha0: &[f64],
+    state0: &[f64],
+    r: &Reference,
+    f_ext: Option<&[f64]>,
+    period: f64,
+    substeps: usize,
+    eps: f64,
+) -> Result<DMatrix<f64>> {
+    let n = robot.n_joints();
+    check_vector("alpha0", alpha0, n)?;
+    check_vector("controller state", state0, ctrl.n_state())?;
+    if !(period > 0.0 && period.is_finite()) || substeps == 0 || !(eps > 0.0) {
+        return Err(Error::input("period / substeps / eps", "must be > 0"));
+    }
+    let size = 2 * n + ctrl.n_state();
+    let mut x0 = vec![0.0; size];
+    x0[..n].copy_from_slice(alpha0);
+    x0[2 * n..].copy_from_slice(state0);
+    let mut ws = robot.workspace();
+    let mut a = DMatrix::zeros(size, size);
+    let (mut fp, mut fm) = (vec![0.0; size], vec![0.0; size]);
+    for i in 0..size {
+        let h = eps * (1.0 + x0[i].abs());
+        let mut x = x0.clone();
+        x[i] = x0[i] + h;
+        sampled_map(robot, &mut ws, ctrl, &x, r, f_ext, period, substeps, &mut fp)?;
+        x[i] = x0[i] - h;
+        sampled_map(robot, &mut ws, ctrl, &x, r, f_ext, period, substeps, &mut fm)?;
+        for k in 0..size {
+            a[(k, i)] = (fp[k] - fm[k]) / (2.0 * h);
+        }
+    }
+    ctrl.set_state(state0)?;
+    if a.iter().any(|v| !v.is_finite()) {
+        return Err(Error::numerical("linearisation", "non-finite transition matrix"));
+    }
+    Ok(a)
+}
+
+/// Largest modulus of the eigenvalues of a transition matrix.
+pub fn max_modulus(a: &DMatrix<f64>) -> f64 {
+    a.complex_eigenvalues().iter().map(|c| c.norm()).fold(0.0, f64::max)
+}

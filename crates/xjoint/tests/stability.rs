@@ -54,3 +54,28 @@ fn two_joint_robot_stability_intervals_of_seed001() {
     assert!(lo > 70.0 && hi < 78.0, "PCTC unstable on [{lo}, {hi}] deg");
     println!("PCTC unstable on [{lo}, {hi}] deg (seed 001: [71.6, 77.1])");
 }
+
+#[test]
+fn discrete_and_continuous_agree_as_the_period_goes_to_zero() {
+    use xjoint::stability::{linearize_discrete, max_modulus};
+    let robot = presets::load("2j2c").unwrap();
+    for (deg, law, stable) in [(20.0f64, TaskLaw::Pctc, true), (60.0, TaskLaw::Ctc, false)] {
+        let angle = deg.to_radians();
+        let x = robot.end_effector(&[angle, angle]).unwrap()[0];
+        let options = EquilibriumOptions { f_min: 10.0, start_alpha: Some(vec![angle, angle]), ..Default::default() };
+        let eq = robot.equilibrium(&[Target::X(x)], &options).unwrap();
+        let make = || TaskController::new(&robot, law, Outputs::parse("x").unwrap(), Gains::from_omega(10.0, 1), TensionLimits { f_min: 10.0, f_max: None }).unwrap();
+        let r = Reference { q: &[x], q_dot: &[0.0], q_ddot: &[0.0], force: None };
+        let continuous = max_real_part(&linearize(&robot, &mut make(), &eq.alpha, &[0.0], &r, None, 1e-6).unwrap());
+        for period in [1e-3, 1e-4] {
+            let ad = linearize_discrete(&robot, &mut make(), &eq.alpha, &[0.0], &r, None, period, 4, 1e-7).unwrap();
+            let rate = max_modulus(&ad).ln() / period;
+            assert_eq!(rate < 0.0, stable, "{law:?} at {deg} deg, period {period}");
+            if period == 1e-4 {
+                // agreement to first order in (pole x period): the zero-order hold delays by about T/2
+                let tol = 0.02 * continuous.abs() + 2.0 * continuous * continuous * period;
+                assert!((rate - continuous).abs() < tol, "{law:?} at {deg}: {rate} vs {continuous}");
+            }
+        }
+    }
+}
