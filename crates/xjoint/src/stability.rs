@@ -40,6 +40,33 @@ fn closed_loop_rhs(
     Ok(())
 }
 
+/// Jacobian of `f` at x0 by central differences, with steps eps (1 + |x_i|).
+fn central_differences(
+    x0: &[f64],
+    eps: f64,
+    mut f: impl FnMut(&[f64], &mut [f64]) -> Result<()>,
+) -> Result<DMatrix<f64>> {
+    let size = x0.len();
+    let mut a = DMatrix::zeros(size, size);
+    let (mut fp, mut fm) = (vec![0.0; size], vec![0.0; size]);
+    let mut x = x0.to_vec();
+    for i in 0..size {
+        let h = eps * (1.0 + x0[i].abs());
+        x[i] = x0[i] + h;
+        f(&x, &mut fp)?;
+        x[i] = x0[i] - h;
+        f(&x, &mut fm)?;
+        x[i] = x0[i];
+        for k in 0..size {
+            a[(k, i)] = (fp[k] - fm[k]) / (2.0 * h);
+        }
+    }
+    if a.iter().any(|v| !v.is_finite()) {
+        return Err(Error::numerical("linearisation", "non-finite matrix"));
+    }
+    Ok(a)
+}
+
 /// The state matrix A of the closed loop around (alpha0, alpha_dot = 0,
 /// controller state `state0`), by central differences with steps `eps`
 /// (scaled per state). `f_ext` is a constant force on the end effector,
@@ -64,24 +91,9 @@ pub fn linearize(
     x0[..n].copy_from_slice(alpha0);
     x0[2 * n..].copy_from_slice(state0);
     let mut ws = robot.workspace();
-    let mut a = DMatrix::zeros(size, size);
-    let (mut fp, mut fm) = (vec![0.0; size], vec![0.0; size]);
-    for i in 0..size {
-        let h = eps * (1.0 + x0[i].abs());
-        let mut x = x0.clone();
-        x[i] = x0[i] + h;
-        closed_loop_rhs(robot, &mut ws, ctrl, &x, r, f_ext, &mut fp)?;
-        x[i] = x0[i] - h;
-        closed_loop_rhs(robot, &mut ws, ctrl, &x, r, f_ext, &mut fm)?;
-        for k in 0..size {
-            a[(k, i)] = (fp[k] - fm[k]) / (2.0 * h);
-        }
-    }
+    let a = central_differences(&x0, eps, |x, out| closed_loop_rhs(robot, &mut ws, ctrl, x, r, f_ext, out));
     ctrl.set_state(state0)?;
-    if a.iter().any(|v| !v.is_finite()) {
-        return Err(Error::numerical("linearisation", "non-finite state matrix"));
-    }
-    Ok(a)
+    a
 }
 
 /// Largest real part of the eigenvalues of A.
@@ -166,24 +178,9 @@ pub fn linearize_discrete(
     x0[..n].copy_from_slice(alpha0);
     x0[2 * n..].copy_from_slice(state0);
     let mut ws = robot.workspace();
-    let mut a = DMatrix::zeros(size, size);
-    let (mut fp, mut fm) = (vec![0.0; size], vec![0.0; size]);
-    for i in 0..size {
-        let h = eps * (1.0 + x0[i].abs());
-        let mut x = x0.clone();
-        x[i] = x0[i] + h;
-        sampled_map(robot, &mut ws, ctrl, &x, r, f_ext, period, substeps, &mut fp)?;
-        x[i] = x0[i] - h;
-        sampled_map(robot, &mut ws, ctrl, &x, r, f_ext, period, substeps, &mut fm)?;
-        for k in 0..size {
-            a[(k, i)] = (fp[k] - fm[k]) / (2.0 * h);
-        }
-    }
+    let a = central_differences(&x0, eps, |x, out| sampled_map(robot, &mut ws, ctrl, x, r, f_ext, period, substeps, out));
     ctrl.set_state(state0)?;
-    if a.iter().any(|v| !v.is_finite()) {
-        return Err(Error::numerical("linearisation", "non-finite transition matrix"));
-    }
-    Ok(a)
+    a
 }
 
 /// Largest modulus of the eigenvalues of a transition matrix.
