@@ -75,6 +75,46 @@ fn wall_force(wall: &Wall, ee: [f64; 3], ee_vel: [f64; 2]) -> [f64; 2] {
     [normal * wall.normal_sign, tangential]
 }
 
+/// One RK4 step of length h of the rigid-cable plant with the tensions held,
+/// in place. `external(ws, alpha_dot)` gives the end-effector wrench
+/// [f_x, f_y, m_z] from the evaluated workspace (constant, or a wall). Returns
+/// the wrench at the start of the step. Shared by the simulation and the
+/// sampled linearisation.
+pub(crate) fn rk4_plant_step(
+    robot: &Robot,
+    ws: &mut crate::Workspace,
+    alpha: &mut [f64],
+    alpha_dot: &mut [f64],
+    tensions: &[f64],
+    h: f64,
+    external: &dyn Fn(&crate::Workspace, &[f64]) -> [f64; 3],
+) -> Result<[f64; 3]> {
+    let n = alpha.len();
+    let accel = |ws: &mut crate::Workspace, a: &[f64], v: &[f64], out: &mut [f64]| -> Result<[f64; 3]> {
+        robot.update(ws, a, v)?;
+        let fe = external(ws, v);
+        robot.forward_dynamics_in(ws, tensions, Some(&fe), out)?;
+        Ok(fe)
+    };
+    let (a0, v0) = (alpha.to_vec(), alpha_dot.to_vec());
+    let stage = |c: f64, da: &[f64], dv: &[f64]| -> (Vec<f64>, Vec<f64>) {
+        ((0..n).map(|i| a0[i] + c * da[i]).collect(), (0..n).map(|i| v0[i] + c * dv[i]).collect())
+    };
+    let mut k = [vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]];
+    let f0 = accel(ws, &a0, &v0, &mut k[0])?;
+    let (a1, v1) = stage(h / 2.0, &v0, &k[0]);
+    accel(ws, &a1, &v1, &mut k[1])?;
+    let (a2, v2) = stage(h / 2.0, &v1, &k[1]);
+    accel(ws, &a2, &v2, &mut k[2])?;
+    let (a3, v3) = stage(h, &v2, &k[2]);
+    accel(ws, &a3, &v3, &mut k[3])?;
+    for i in 0..n {
+        alpha[i] = a0[i] + h / 6.0 * (v0[i] + 2.0 * v1[i] + 2.0 * v2[i] + v3[i]);
+        alpha_dot[i] = v0[i] + h / 6.0 * (k[0][i] + 2.0 * k[1][i] + 2.0 * k[2][i] + k[3][i]);
+    }
+    Ok(f0)
+}
+
 /// Runs the closed loop from (alpha0, alpha_dot = 0) following `trajectory`
 /// (of the controlled coordinates, or of the joints for a joint-space law).
 pub fn simulate(
@@ -98,7 +138,7 @@ pub fn simulate(
     let steps = (options.duration / options.control_period).round() as usize;
     let h = options.control_period / options.substeps as f64;
     let mut f_ext = [0.0; 2];
-    let external = |ws: &crate::Workspace, alpha_dot: &[f64]| -> [f64; 2] {
+    let external = |ws: &crate::Workspace, alpha_dot: &[f64]| -> [f64; 3] {
         let mut f = options.user_force.unwrap_or([0.0; 2]);
         if let Some(wall) = &options.wall {
             let mut v = [0.0; 2];
@@ -109,14 +149,7 @@ pub fn simulate(
             let fw = wall_force(wall, [ws.ee[0], ws.ee[1], ws.ee[2]], v);
             f = [f[0] + fw[0], f[1] + fw[1]];
         }
-        f
-    };
-    // acceleration of the plant for a state, constant tensions
-    let accel = |ws: &mut crate::Workspace, a: &[f64], v: &[f64], f: &[f64], out: &mut [f64]| -> Result<[f64; 2]> {
-        robot.update(ws, a, v)?;
-        let fe = external(ws, v);
-        robot.forward_dynamics_in(ws, f, Some(&fe), out)?;
-        Ok(fe)
+        [f[0], f[1], 0.0]
     };
     for step in 0..steps {
         let t = step as f64 * options.control_period;
@@ -142,31 +175,14 @@ pub fn simulate(
         log.saturated.push(d.saturated.iter().any(|s| *s));
         log.in_contact.push(d.in_contact);
         // plant: RK4 over the control period with the tensions held (zero-order hold)
-        let mut k = [vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]];
         let mut failure = None;
         for _ in 0..options.substeps {
-            let a0 = alpha.clone();
-            let v0 = alpha_dot.clone();
-            let stage = |c: f64, kv: &[f64], ka: &[f64]| -> (Vec<f64>, Vec<f64>) {
-                ((0..n).map(|i| a0[i] + c * kv[i]).collect(), (0..n).map(|i| v0[i] + c * ka[i]).collect())
-            };
-            let res = (|| -> Result<()> {
-                f_ext = accel(&mut ws, &a0, &v0, &tensions, &mut k[0])?;
-                let (a1, v1) = stage(h / 2.0, &v0, &k[0]);
-                accel(&mut ws, &a1, &v1, &tensions, &mut k[1])?;
-                let (a2, v2) = stage(h / 2.0, &v1, &k[1]);
-                accel(&mut ws, &a2, &v2, &tensions, &mut k[2])?;
-                let (a3, v3) = stage(h, &v2, &k[2]);
-                accel(&mut ws, &a3, &v3, &tensions, &mut k[3])?;
-                for i in 0..n {
-                    alpha[i] = a0[i] + h / 6.0 * (v0[i] + 2.0 * v1[i] + 2.0 * v2[i] + v3[i]);
-                    alpha_dot[i] = v0[i] + h / 6.0 * (k[0][i] + 2.0 * k[1][i] + 2.0 * k[2][i] + k[3][i]);
+            match rk4_plant_step(robot, &mut ws, &mut alpha, &mut alpha_dot, &tensions, h, &external) {
+                Ok(f) => f_ext = [f[0], f[1]],
+                Err(e) => {
+                    failure = Some(format!("plant: {e}"));
+                    break;
                 }
-                Ok(())
-            })();
-            if let Err(e) = res {
-                failure = Some(format!("plant: {e}"));
-                break;
             }
             if let Some((i, a)) = alpha.iter().enumerate().find(|(_, a)| !a.is_finite() || a.abs() > std::f64::consts::PI) {
                 failure = Some(format!("joint {i} left the workspace (alpha = {a:.3} rad)"));

@@ -123,27 +123,13 @@ fn sampled_map(
     let m = Measurement { alpha, alpha_dot, f_ext };
     let tensions = ctrl.step(&m, r, period)?.to_vec();
     let (mut a, mut v) = (alpha.to_vec(), alpha_dot.to_vec());
-    let h = period / substeps as f64;
-    let mut k = [vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]];
-    let acc = |ws: &mut crate::Workspace, a: &[f64], v: &[f64], out: &mut [f64]| -> Result<()> {
-        robot.update(ws, a, v)?;
-        robot.forward_dynamics_in(ws, &tensions, f_ext, out)
+    let wrench = match f_ext {
+        None => [0.0; 3],
+        Some(f) if f.len() == 2 || f.len() == 3 => [f[0], f[1], if f.len() > 2 { f[2] } else { 0.0 }],
+        Some(f) => return Err(Error::input("f_ext", format!("expected [f_x, f_y] or [f_x, f_y, m_z], got {} values", f.len()))),
     };
     for _ in 0..substeps {
-        let stage = |c: f64, da: &[f64], dv: &[f64]| -> (Vec<f64>, Vec<f64>) {
-            ((0..n).map(|i| a[i] + c * da[i]).collect(), (0..n).map(|i| v[i] + c * dv[i]).collect())
-        };
-        acc(ws, &a, &v, &mut k[0])?;
-        let (a1, v1) = stage(h / 2.0, &v, &k[0]);
-        acc(ws, &a1, &v1, &mut k[1])?;
-        let (a2, v2) = stage(h / 2.0, &v1, &k[1]);
-        acc(ws, &a2, &v2, &mut k[2])?;
-        let (a3, v3) = stage(h, &v2, &k[2]);
-        acc(ws, &a3, &v3, &mut k[3])?;
-        for i in 0..n {
-            a[i] += h / 6.0 * (v[i] + 2.0 * v1[i] + 2.0 * v2[i] + v3[i]);
-            v[i] += h / 6.0 * (k[0][i] + 2.0 * k[1][i] + 2.0 * k[2][i] + k[3][i]);
-        }
+        crate::sim::rk4_plant_step(robot, ws, &mut a, &mut v, &tensions, period / substeps as f64, &|_, _| wrench)?;
     }
     out[..n].copy_from_slice(&a);
     out[n..2 * n].copy_from_slice(&v);
