@@ -404,14 +404,6 @@ impl Robot {
         self.elasticity.as_ref()
     }
 
-    /// Total mass of the moving bodies [kg].
-    pub fn moving_mass(&self) -> f64 {
-        self.short_bar_mass * self.n_joints as f64
-            + self.left_diagonal_mass.iter().sum::<f64>()
-            + self.right_diagonal_mass.iter().sum::<f64>()
-            + self.ee_mass
-    }
-
     pub(crate) fn check_alpha(&self, alpha: &[f64]) -> Result<()> {
         crate::error::check_vector("alpha", alpha, self.n_joints)
     }
