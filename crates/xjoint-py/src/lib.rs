@@ -7,7 +7,7 @@ use pyo3::types::PyDict;
 
 pyo3::create_exception!(_native, XjointError, PyValueError, "An error reported by the xjoint core.");
 
-fn to_py(e: xjoint::Error) -> PyErr {
+pub(crate) fn to_py(e: xjoint::Error) -> PyErr {
     XjointError::new_err(e.to_string())
 }
 
@@ -15,14 +15,16 @@ fn matrix_rows(m: &nalgebra::DMatrix<f64>) -> Vec<Vec<f64>> {
     (0..m.nrows()).map(|r| (0..m.ncols()).map(|c| m[(r, c)]).collect()).collect()
 }
 
+mod sim_bindings;
+
 fn d2(x: xjoint::D2) -> (f64, f64, f64) {
     (x.v, x.d1, x.d2)
 }
 
 /// A validated X-joint robot (immutable).
 #[pyclass(frozen, name = "Robot", module = "xjoint._native")]
-struct PyRobot {
-    inner: xjoint::Robot,
+pub(crate) struct PyRobot {
+    pub(crate) inner: xjoint::Robot,
 }
 
 #[pymethods]
@@ -332,8 +334,8 @@ fn gains(omega: Option<f64>, kp: Option<Vec<f64>>, kd: Option<Vec<f64>>, ki: Opt
 
 /// A controller of the core (task CTC, PCTC, PHFMC, admittance, supervisor, joint CTC).
 #[pyclass(name = "Controller", module = "xjoint._native")]
-struct PyController {
-    inner: Box<dyn xjoint::Controller + Send + Sync>,
+pub(crate) struct PyController {
+    pub(crate) inner: Box<dyn xjoint::Controller + Send + Sync>,
     dim: usize,
 }
 
@@ -574,8 +576,8 @@ impl PyController {
 /// Chained point-to-point motions and pauses.
 #[pyclass(name = "Trajectory", module = "xjoint._native")]
 #[derive(Clone)]
-struct PyTrajectory {
-    inner: xjoint::trajectory::Trajectory,
+pub(crate) struct PyTrajectory {
+    pub(crate) inner: xjoint::trajectory::Trajectory,
 }
 
 #[pymethods]
@@ -628,60 +630,6 @@ impl PyTrajectory {
     }
 }
 
-/// Closed-loop simulation; returns the log as a dict of lists.
-#[pyfunction]
-#[pyo3(signature = (robot, controller, trajectory, alpha0, *, duration, control_period = 1e-3, substeps = 10,
-                    force_reference = None, wall = None, user_force = None))]
-#[allow(clippy::too_many_arguments)]
-fn simulate<'py>(
-    py: Python<'py>,
-    robot: &PyRobot,
-    controller: &mut PyController,
-    trajectory: &PyTrajectory,
-    alpha0: Vec<f64>,
-    duration: f64,
-    control_period: f64,
-    substeps: usize,
-    force_reference: Option<Vec<f64>>,
-    wall: Option<(f64, f64, f64, f64, f64)>,
-    user_force: Option<(f64, f64)>,
-) -> PyResult<Bound<'py, PyDict>> {
-    let options = xjoint::sim::SimOptions {
-        control_period,
-        substeps,
-        duration,
-        wall: wall.map(|(position, normal_sign, stiffness, damping, friction)| xjoint::sim::Wall {
-            position,
-            normal_sign,
-            stiffness,
-            damping,
-            friction,
-        }),
-        user_force: user_force.map(|(a, b)| [a, b]),
-    };
-    let log = xjoint::sim::simulate(
-        &robot.inner,
-        controller.inner.as_mut(),
-        &trajectory.inner,
-        force_reference.as_deref(),
-        &alpha0,
-        &options,
-    )
-    .map_err(to_py)?;
-    let out = PyDict::new(py);
-    out.set_item("t", log.t)?;
-    out.set_item("alpha", log.alpha)?;
-    out.set_item("alpha_dot", log.alpha_dot)?;
-    out.set_item("ee", log.ee.iter().map(|e| e.to_vec()).collect::<Vec<_>>())?;
-    out.set_item("q_d", log.q_d)?;
-    out.set_item("tensions", log.tensions)?;
-    out.set_item("f_ext", log.f_ext.iter().map(|e| e.to_vec()).collect::<Vec<_>>())?;
-    out.set_item("saturated", log.saturated)?;
-    out.set_item("in_contact", log.in_contact)?;
-    out.set_item("stopped", log.stopped)?;
-    Ok(out)
-}
-
 /// Names of the built-in presets.
 #[pyfunction]
 fn presets() -> Vec<&'static str> {
@@ -711,6 +659,6 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(preset_toml, m)?)?;
     m.add_function(wrap_pyfunction!(alpha_from_encoder, m)?)?;
     m.add_function(wrap_pyfunction!(distribute_tensions, m)?)?;
-    m.add_function(wrap_pyfunction!(simulate, m)?)?;
+    m.add_function(wrap_pyfunction!(sim_bindings::simulate, m)?)?;
     Ok(())
 }
