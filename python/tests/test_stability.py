@@ -1,6 +1,7 @@
 """Closed-loop linearisation through the Python API."""
 
 import numpy as np
+import pytest
 
 import xjoint
 from xjoint.report_stability import PAPER_2J2C_DEG, sweep_2j2c, unstable_interval
@@ -79,3 +80,87 @@ def test_sampled_model_at_the_control_period():
     assert abs(disc.max_real - cont.max_real) < 0.02 * abs(cont.max_real)
     # a coarse period destabilises the loop the continuous analysis calls stable
     assert not xjoint.linearize(robot, xjoint.Pctc(robot, outputs="x", omega=10.0), eq, period=0.05).stable
+
+
+def _wall_equilibrium(robot, y, force=5.0):
+    # seed 000 Eq. 29: the end effector on the wall x = -0.22 m, the wall pushing with `force`
+    return robot.equilibrium({"x": -0.22, "y": y}, f_min=10.0, f_ext=[force, 0.0])
+
+
+def test_dc_gain_identities_of_seed000_at_random_equilibria():
+    robot = xjoint.Robot.preset("4j3c-force")
+    rng = np.random.default_rng(3)
+    for y in rng.uniform(0.12, 0.33, 3):
+        eq = _wall_equilibrium(robot, y)
+        # Eq. 30: PHFMC, [q_p, f_qf] / [q_p^d, f_qf^d] = I at s = 0
+        phfmc = xjoint.Phfmc(robot, outputs="xy", force_outputs="x", omega=12.0, f_desired=5.0)
+        m = xjoint.linearize(robot, phfmc, eq, contact="x")
+        assert m.A.shape == (8, 8)  # 3 tangent coordinates on the wall, their rates, 2 integrals
+        assert np.allclose(m.dc_gain(["q_d1", "f_d0"], ["y", "f_contact"]), np.eye(2), atol=1e-6)
+        # Eq. 43: admittance on the wall, desired x = 5 N / K_d behind it
+        k_d = rng.uniform(50.0, 200.0)
+        adm = xjoint.Admittance(robot, outputs="xy", m_d=1.0, d_d=20.0, k_d=k_d, omega=12.0)
+        x, yy = robot.end_effector(eq.alpha)[:2]
+        ma = xjoint.linearize(robot, adm, eq, contact="x", reference=[x - 5.0 / k_d, yy])
+        g = ma.dc_gain(["q_d1", "q_d0"], ["y", "f_contact"])
+        assert np.allclose(g, [[1.0, 0.0], [0.0, -k_d]], atol=1e-6 * k_d), g
+    # cobot (after Eq. 53): velocity per unit force = D_d^-1, with the two structural zero poles
+    for reduced in rng.uniform(-0.6, 0.6, (3, 2)):
+        eq = robot.equilibrium({"reduced0": reduced[0], "reduced1": reduced[1]}, f_min=10.0)
+        d_d = rng.uniform(5.0, 100.0, 2)
+        cobot = xjoint.Admittance(robot, outputs="xy", m_d=2.0, d_d=d_d, k_d=0.0, omega=12.0)
+        mc = xjoint.linearize(robot, cobot, eq, contact="cobot")
+        assert mc.structural_zeros == 2 and np.sort(np.abs(mc.poles))[1] < 1e-6
+        assert np.allclose(mc.dc_gain(["f_ext_x", "f_ext_y"], ["x_dot", "y_dot"]), np.diag(1.0 / d_d), atol=1e-6)
+
+
+def test_poles_agree_with_python_control():
+    control = pytest.importorskip("control")
+    robot = xjoint.Robot.preset("3j3c-degenerate")
+    rng = np.random.default_rng(5)
+    for reduced in rng.uniform(-1.2, 1.2, (4, 2)):
+        eq = robot.equilibrium({"reduced0": reduced[0], "reduced1": reduced[1]}, f_min=10.0)
+        for cls in (xjoint.TaskCtc, xjoint.Pctc):
+            m = xjoint.linearize(robot, cls(robot, outputs="xy", omega=12.0), eq)
+            sys = m.to_control()
+            assert sys.ninputs == len(m.input_names) and sys.noutputs == len(m.output_names)
+            theirs = np.sort_complex(control.poles(sys))
+            assert np.allclose(np.sort_complex(m.poles), theirs, atol=1e-8 * (1 + np.abs(theirs).max()))
+            assert np.allclose(control.evalfr(sys, 2.0j)[:3], m.transfer(2.0j, fold_reference=False)[:3], atol=1e-9)
+
+
+def test_task_ctc_poles_are_the_designed_ones_plus_the_zeros_of_h_q():
+    """seed 001 Eqs. 21-25: G = H_q^-1, so the closed-loop poles are (s + w)^3 per coordinate and the
+    transmission zeros of H_q(s) = J_q K_D(s)^-1 T, K_D = M s^2 + D s + K. The zeros are computed from
+    the exact (hyper-dual) stiffness, independently of the finite-difference linearisation."""
+    from scipy.linalg import eig
+
+    robot = xjoint.Robot.preset("3j3c-degenerate")
+    _, T = robot.metamodules()
+    rng = np.random.default_rng(11)
+    omega = 30.0  # away from the zeros of H_q here, so that the root clusters stay apart
+    for reduced in rng.uniform(-1.2, 1.2, (4, 2)):
+        eq = robot.equilibrium({"reduced0": reduced[0], "reduced1": reduced[1]}, f_min=10.0)
+        model = xjoint.linearize(robot, xjoint.TaskCtc(robot, outputs="xy", omega=omega), eq)
+        n = robot.n_joints
+        M = robot.mass_matrix(eq.alpha)
+        K = robot.stiffness(eq.alpha, eq.tensions)
+        # viscous part of d(alpha, alpha_dot): central differences cancel the quadratic Coriolis terms
+        D = np.column_stack([(robot.bias(eq.alpha, e) - robot.bias(eq.alpha, -e)) / 2.0 for e in np.eye(robot.n_joints)])
+        J = robot.jacobian(eq.alpha, "xy")
+        a = np.block([[np.zeros((n, n)), np.eye(n)], [-np.linalg.solve(M, K), -np.linalg.solve(M, D)]])
+        b = np.vstack([np.zeros((n, 2)), np.linalg.solve(M, T)])
+        c = np.hstack([J, np.zeros((2, n))])
+        pencil = np.block([[a, b], [c, np.zeros((2, 2))]])
+        mass = np.block([[np.eye(2 * n), np.zeros((2 * n, 2))], [np.zeros((2, 2 * n + 2))]])
+        w = eig(pencil, mass, right=False)
+        zeros = w[np.abs(w) < 1e5]  # the infinite eigenvalues come out as huge or inf
+        got = model.poles
+        assert len(zeros) == 2 and len(got) == 8
+        for z in zeros:
+            assert np.min(np.abs(got - z)) < 2e-4 * (1 + abs(z)), (z, got)
+        # the six others form (s + w)^3 per coordinate: differencing noise splits a multiple root by
+        # ~ eps^(1/3), while their mean stays at -w
+        designed = got[np.argsort(np.abs(got + omega))[:6]]
+        assert np.max(np.abs(designed + omega)) < 2e-2 * omega
+        assert abs(designed.mean() + omega) < 1e-5 * omega

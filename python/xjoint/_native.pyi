@@ -157,6 +157,20 @@ class Controller:
         f_ext: list[float] | None = None,
         eps: float = 1e-6,
     ) -> list[list[float]]: ...
+    def state_space(
+        self,
+        robot: Robot,
+        alpha0: list[float],
+        state0: list[float],
+        q: list[float],
+        q_dot: list[float],
+        q_ddot: list[float],
+        *,
+        force: list[float] | None = None,
+        f_ext: list[float] | None = None,
+        wall_axis: int | None = None,
+        eps: float = 1e-6,
+    ) -> dict[str, Any]: ...
     def linearize_discrete(
         self,
         robot: Robot,

@@ -199,6 +199,7 @@ class Admittance(_Controller):
         n = len(outputs)
         super().__init__(robot, outputs=outputs, m_d=_opt_list(m_d, n), d_d=_opt_list(d_d, n), k_d=_opt_list(k_d, n),
                          **kwargs)
+        self.m_d, self.d_d, self.k_d = (np.broadcast_to(np.asarray(v, dtype=float), (n,)).copy() for v in (m_d, d_d, k_d))
 
 
 class JointCtc(_Controller):

@@ -13,6 +13,8 @@ converts arrays and names outputs.
 
 from __future__ import annotations
 
+import dataclasses
+
 import os
 import tomllib
 from dataclasses import dataclass
@@ -374,7 +376,10 @@ class Robot:
             tolerance=tolerance,
             **kwargs,  # type: ignore[arg-type]
         )
-        return equilibrium_from_native(raw)
+        eq = equilibrium_from_native(raw)
+        if f_ext is not None:
+            eq = dataclasses.replace(eq, f_ext=np.asarray(f_ext, dtype=float))
+        return eq
 
     def projection(self, alpha: ArrayLike) -> Projection:
         """P (the N_c - 1 dominant left singular vectors of Z, as rows), PZ, n_PZ > 0 and

@@ -17,8 +17,9 @@ True
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-from typing import Any
+import re
+from dataclasses import dataclass, field
+from typing import Any, Sequence
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -31,26 +32,49 @@ Array = NDArray[np.float64]
 
 @dataclass(frozen=True)
 class LinearModel:
-    """dx/dt = A x (continuous time) or x_{k+1} = A x_k (sampled at ``period``) around an
-    equilibrium, x = [alpha, alpha_dot, controller state] (deviations)."""
+    """dx/dt = A x + B u, y = C x + D u (continuous time) or x_{k+1} = A x_k (sampled at
+    ``period``) around an equilibrium, in deviations.
+
+    States: joint angles and rates (on a wall, the n - 1 tangent coordinates ``xi`` of the
+    constraint manifold), then the controller state. Inputs: the reference ``q_d<i>`` and its
+    derivatives ``q_dot_d<i>``, ``q_ddot_d<i>``, the desired forces ``f_d<i>`` (PHFMC) and in
+    free motion the force on the end effector ``f_ext_x``, ``f_ext_y`` (the user's hand).
+    Outputs: ``x``, ``y``, ``gamma``, their rates, the tensions ``f<j>`` and on a wall the
+    contact force ``f_contact`` (on the robot, along the wall normal)."""
 
     A: Array
     poles: NDArray[np.complex128]
     state_names: list[str]
     period: float | None = None
     """None for continuous time; the control period of a sampled model."""
+    B: Array | None = None
+    C: Array | None = None
+    D: Array | None = None
+    input_names: list[str] = field(default_factory=list)
+    output_names: list[str] = field(default_factory=list)
+    structural_zeros: int = 0
+    """Poles at 0 that belong to the setting, not to stability: in cobot mode (K_d = 0) the
+    end-effector position is an integral of the user's force, one zero pole per coordinate."""
+
+    @property
+    def _decisive_poles(self) -> NDArray[np.complex128]:
+        if self.structural_zeros == 0:
+            return self.poles
+        order = np.argsort(np.abs(self.poles if self.period is None else self.poles - 1.0))
+        return self.poles[np.sort(order[self.structural_zeros:])]
 
     @property
     def max_real(self) -> float:
-        """Largest real part of the poles (continuous time), or log(max |pole|) / period (sampled)."""
+        """Largest real part of the poles (continuous time), or log(max |pole|) / period (sampled),
+        the structural zero poles excluded."""
         if self.period is None:
-            return float(self.poles.real.max())
+            return float(self._decisive_poles.real.max())
         return float(np.log(self.max_modulus) / self.period)
 
     @property
     def max_modulus(self) -> float:
         """Largest modulus of the poles (the stability measure of a sampled model)."""
-        return float(np.abs(self.poles).max())
+        return float(np.abs(self._decisive_poles).max())
 
     @property
     def stable(self) -> bool:
@@ -58,17 +82,119 @@ class LinearModel:
         (sampled), with a margin of 1e-9 for the differencing noise."""
         return self.max_real < -1e-9
 
+    def _columns(self, inputs: Sequence[str] | None, s: complex, fold: bool = True) -> tuple[Array, Array]:
+        """B and D columns of the named inputs; a reference ``q_d<i>`` carries its derivatives
+        (s q_d, s^2 q_d), the way the papers write G(s) from Q^d."""
+        assert self.B is not None and self.D is not None
+        names = self.input_names
+        if inputs is None:
+            chosen = [n for n in names if not (fold and n.startswith(("q_dot_d", "q_ddot_d")))]
+        else:
+            chosen = list(inputs)
+        bs, ds = [], []
+        for name in chosen:
+            if name not in names:
+                raise ValueError(f"inputs: unknown input {name!r} (known: {', '.join(names)})")
+            k = names.index(name)
+            b, d = self.B[:, k].astype(complex), self.D[:, k].astype(complex)
+            if fold and re.fullmatch(r"q_d\d+", name):
+                i = name[3:]
+                for power, prefix in ((1, "q_dot_d"), (2, "q_ddot_d")):
+                    j = names.index(prefix + i)
+                    b = b + s**power * self.B[:, j]
+                    d = d + s**power * self.D[:, j]
+            bs.append(b)
+            ds.append(d)
+        return np.array(bs).T, np.array(ds).T
 
-def linearize(robot: Robot, controller: Any, equilibrium: Equilibrium | ArrayLike, *, reference: Any = None,
-              f_ext: ArrayLike | None = None, eps: float | None = None, period: float | None = None,
-              substeps: int = 4) -> LinearModel:
+    def _rows(self, outputs: Sequence[str] | None) -> list[int]:
+        if outputs is None:
+            return list(range(len(self.output_names)))
+        for name in outputs:
+            if name not in self.output_names:
+                raise ValueError(f"outputs: unknown output {name!r} (known: {', '.join(self.output_names)})")
+        return [self.output_names.index(n) for n in outputs]
+
+    def transfer(self, s: complex, inputs: Sequence[str] | None = None, outputs: Sequence[str] | None = None, *,
+                 fold_reference: bool = True) -> NDArray[np.complex128]:
+        """Transfer matrix C (sI - A)^-1 B + D at s from the named inputs to the named outputs
+        (all by default). With ``fold_reference`` a reference input ``q_d<i>`` includes its
+        derivatives (s q_d, s^2 q_d): the papers' G(s) from Q^d(s)."""
+        if self.B is None or self.C is None:
+            raise ValueError("transfer: this model has no inputs and outputs (sampled models carry A only)")
+        b, d = self._columns(inputs, s, fold_reference)
+        rows = self._rows(outputs)
+        n = self.A.shape[0]
+        g = self.C[rows] @ np.linalg.solve(s * np.eye(n) - self.A, b) + d[rows]
+        return np.asarray(g)
+
+    def dc_gain(self, inputs: Sequence[str] | None = None, outputs: Sequence[str] | None = None) -> Array:
+        """Static gain G(0). With structural zero poles (cobot mode) it uses the group inverse of A,
+        A# = (A + R L)^-1 - R L (R, L: right and left null vectors, L R = I), valid for outputs that
+        do not see the zero modes (rates, forces): the cobot's velocity per unit force."""
+        if self.B is None or self.C is None:
+            raise ValueError("dc_gain: this model has no inputs and outputs")
+        b, d = self._columns(inputs, 0.0)
+        rows = self._rows(outputs)
+        if self.structural_zeros == 0:
+            inverse = np.linalg.inv(self.A)
+        else:
+            k = self.structural_zeros
+            u, _, vt = np.linalg.svd(self.A)
+            right = vt[-k:].T
+            left = u[:, -k:].T
+            left = np.linalg.solve(left @ right, left)
+            if np.abs(self.C[rows] @ right).max() > 1e-6 * max(1.0, np.abs(self.C).max()):
+                raise ValueError("dc_gain: these outputs see the structural zero poles (the gain is infinite); "
+                                 "choose rates or forces")
+            e = right @ left
+            inverse = np.linalg.inv(self.A + e) - e
+        return np.real(self.C[rows] @ (-inverse @ b) + d[rows])
+
+    def to_control(self) -> Any:
+        """The model as a python-control ``StateSpace`` with named signals (needs ``control``)."""
+        import control  # type: ignore[import-untyped]
+
+        if self.B is None:
+            return control.ss(self.A, np.zeros((len(self.A), 0)), np.zeros((0, len(self.A))), np.zeros((0, 0)),
+                              dt=self.period, states=self.state_names)
+        return control.ss(self.A, self.B, self.C, self.D, dt=0 if self.period is None else self.period,
+                          states=self.state_names, inputs=self.input_names, outputs=self.output_names)
+
+
+def _contact_axis(contact: Any) -> int | None:
+    """None (free motion, cobot), "x" / "y" (a rigid wall normal to that axis) or a :class:`xjoint.Wall`."""
+    from .sim import Wall
+
+    if contact is None or contact == "cobot":
+        return None
+    if isinstance(contact, Wall):
+        return 0
+    if contact in ("x", "y"):
+        return "xy".index(contact)
+    raise ValueError(f"contact: expected None, 'cobot', 'x', 'y' or a Wall, got {contact!r}")
+
+
+def linearize(robot: Robot, controller: Any, equilibrium: Equilibrium | ArrayLike, contact: Any = None,
+              period: float | None = None, *, reference: Any = None, f_ext: ArrayLike | None = None,
+              eps: float | None = None, substeps: int = 4) -> LinearModel:
     """Linearises the closed loop of ``controller`` (any xjoint controller) on ``robot``
     around ``equilibrium`` (an :class:`Equilibrium` or joint angles) with zero velocity and
     zero controller state. The reference defaults to the end-effector coordinates of the
-    equilibrium (or its joint angles for :class:`xjoint.JointCtc`), held constant.
-    With ``period``, the sampled closed loop over one control period: the controller's
-    discrete step and the plant integrated with the tensions held (zero-order hold)."""
-    alpha0 = equilibrium.alpha if isinstance(equilibrium, Equilibrium) else np.asarray(equilibrium, dtype=float)
+    equilibrium (or its joint angles for :class:`xjoint.JointCtc`), held constant; ``f_ext``
+    defaults to the force the equilibrium was solved with.
+
+    ``contact``: None or ``"cobot"`` (free motion; the force on the end effector is an input),
+    ``"x"`` / ``"y"`` or a :class:`xjoint.Wall` (a rigid wall holding that coordinate; the
+    contact force is measured and solved with the tensions). With ``period``, the sampled
+    closed loop over one control period (free motion): the controller's discrete step and the
+    plant integrated with the tensions held (zero-order hold)."""
+    if isinstance(equilibrium, Equilibrium):
+        alpha0 = equilibrium.alpha
+        if f_ext is None and equilibrium.f_ext is not None:
+            f_ext = equilibrium.f_ext
+    else:
+        alpha0 = np.asarray(equilibrium, dtype=float)
     nat = controller._native
     if reference is None:
         if nat.dim == robot.n_joints and controller.outputs == "":
@@ -78,18 +204,28 @@ def linearize(robot: Robot, controller: Any, equilibrium: Equilibrium | ArrayLik
             reference = robot.end_effector(alpha0)[rows]
     q, qd, qdd, force = controller._reference(reference)
     state0 = [0.0] * nat.n_state
-    if type(controller).__name__ == "Admittance":
-        state0 = list(q) + list(qd) + [0.0] * len(q)  # the reference starts at the desired position
-    fe = None if f_ext is None else np.asarray(f_ext, dtype=float).tolist()
-    if period is None:
-        A = np.asarray(nat.linearize(robot._native, alpha0.tolist(), state0, q, qd, qdd, force=force, f_ext=fe,
-                                     eps=1e-6 if eps is None else eps))
-    else:
-        A = np.asarray(nat.linearize_discrete(robot._native, alpha0.tolist(), state0, q, qd, qdd, period=period,
-                                              substeps=substeps, force=force, f_ext=fe, eps=1e-7 if eps is None else eps))
+    k_d = getattr(controller, "k_d", None)
+    structural = 0
+    if k_d is not None:
+        # the admittance reference at rest: K_d (q_r - q_d) = f_q (seed 000 Eq. 32), q = q_r
+        rows = ["xyg".index(c) for c in controller.outputs]
+        state0 = list(robot.end_effector(alpha0)[rows]) + [0.0] * (2 * len(q))
+        structural = int(np.sum(np.asarray(k_d) == 0.0)) if contact is None or contact == "cobot" else 0
+    fe = None if f_ext is None else np.asarray(f_ext, dtype=float)[:2].tolist()
     n = robot.n_joints
+    if period is None:
+        raw = nat.state_space(robot._native, alpha0.tolist(), state0, q, qd, qdd, force=force, f_ext=fe,
+                              wall_axis=_contact_axis(contact), eps=1e-6 if eps is None else eps)
+        A = np.asarray(raw["a"])
+        return LinearModel(A=A, poles=np.linalg.eigvals(A), state_names=raw["states"], B=np.asarray(raw["b"]),
+                           C=np.asarray(raw["c"]), D=np.asarray(raw["d"]), input_names=raw["inputs"],
+                           output_names=raw["outputs"], structural_zeros=structural)
+    if _contact_axis(contact) is not None:
+        raise ValueError("period: the sampled model is built in free motion only")
+    A = np.asarray(nat.linearize_discrete(robot._native, alpha0.tolist(), state0, q, qd, qdd, period=period,
+                                          substeps=substeps, force=force, f_ext=fe, eps=1e-7 if eps is None else eps))
     names = [f"alpha{i}" for i in range(n)] + [f"alpha_dot{i}" for i in range(n)] + [f"z{i}" for i in range(nat.n_state)]
-    return LinearModel(A=A, poles=np.linalg.eigvals(A), state_names=names, period=period)
+    return LinearModel(A=A, poles=np.linalg.eigvals(A), state_names=names, period=period, structural_zeros=structural)
 
 
 def indicators(robot: Robot, alpha: ArrayLike, outputs: str = "x") -> dict[str, Array]:

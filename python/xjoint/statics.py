@@ -55,6 +55,8 @@ class Equilibrium:
     residual: float
     """Largest torque residual of d(alpha, 0) - Z f - J^T f_q [N m]."""
     iterations: int
+    f_ext: Array | None = None
+    """The force on the end effector the equilibrium was solved with [N], if any."""
 
 
 @dataclass(frozen=True)

@@ -526,6 +526,50 @@ impl PyController {
         Ok(matrix_rows(&a))
     }
 
+    /// State-space model (A, B, C, D with names) of plant + this controller, in free motion
+    /// or against a rigid wall on end-effector coordinate `wall_axis` (0 = x, 1 = y).
+    #[pyo3(signature = (robot, alpha0, state0, q, q_dot, q_ddot, *, force = None, f_ext = None, wall_axis = None, eps = 1e-6))]
+    #[allow(clippy::too_many_arguments)]
+    fn state_space<'py>(
+        &mut self,
+        py: Python<'py>,
+        robot: &PyRobot,
+        alpha0: Vec<f64>,
+        state0: Vec<f64>,
+        q: Vec<f64>,
+        q_dot: Vec<f64>,
+        q_ddot: Vec<f64>,
+        force: Option<Vec<f64>>,
+        f_ext: Option<Vec<f64>>,
+        wall_axis: Option<usize>,
+        eps: f64,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let r = xjoint::Reference { q: &q, q_dot: &q_dot, q_ddot: &q_ddot, force: force.as_deref() };
+        let contact = match wall_axis {
+            None => xjoint::stability::Contact::Free,
+            Some(axis) => xjoint::stability::Contact::Wall { axis },
+        };
+        let ss = xjoint::stability::linearize_state_space(
+            &robot.inner,
+            self.inner.as_mut(),
+            &alpha0,
+            &state0,
+            &r,
+            f_ext.as_deref(),
+            contact,
+            eps,
+        )
+        .map_err(to_py)?;
+        let out = PyDict::new(py);
+        for (key, m) in [("a", &ss.a), ("b", &ss.b), ("c", &ss.c), ("d", &ss.d)] {
+            out.set_item(key, matrix_rows(m))?;
+        }
+        out.set_item("states", ss.states)?;
+        out.set_item("inputs", ss.inputs)?;
+        out.set_item("outputs", ss.outputs)?;
+        Ok(out)
+    }
+
     /// Transition matrix of the sampled closed loop over one control period.
     #[pyo3(signature = (robot, alpha0, state0, q, q_dot, q_ddot, *, period, substeps = 4, force = None, f_ext = None, eps = 1e-7))]
     #[allow(clippy::too_many_arguments)]

@@ -40,15 +40,16 @@ fn closed_loop_rhs(
     Ok(())
 }
 
-/// Jacobian of `f` at x0 by central differences, with steps eps (1 + |x_i|).
+/// Jacobian (rows x len(x0)) of `f` at x0 by central differences, with steps eps (1 + |x_i|).
 fn central_differences(
     x0: &[f64],
+    rows: usize,
     eps: f64,
     mut f: impl FnMut(&[f64], &mut [f64]) -> Result<()>,
 ) -> Result<DMatrix<f64>> {
     let size = x0.len();
-    let mut a = DMatrix::zeros(size, size);
-    let (mut fp, mut fm) = (vec![0.0; size], vec![0.0; size]);
+    let mut a = DMatrix::zeros(rows, size);
+    let (mut fp, mut fm) = (vec![0.0; rows], vec![0.0; rows]);
     let mut x = x0.to_vec();
     for i in 0..size {
         let h = eps * (1.0 + x0[i].abs());
@@ -57,7 +58,7 @@ fn central_differences(
         x[i] = x0[i] - h;
         f(&x, &mut fm)?;
         x[i] = x0[i];
-        for k in 0..size {
+        for k in 0..rows {
             a[(k, i)] = (fp[k] - fm[k]) / (2.0 * h);
         }
     }
@@ -91,7 +92,7 @@ pub fn linearize(
     x0[..n].copy_from_slice(alpha0);
     x0[2 * n..].copy_from_slice(state0);
     let mut ws = robot.workspace();
-    let a = central_differences(&x0, eps, |x, out| closed_loop_rhs(robot, &mut ws, ctrl, x, r, f_ext, out));
+    let a = central_differences(&x0, size, eps, |x, out| closed_loop_rhs(robot, &mut ws, ctrl, x, r, f_ext, out));
     ctrl.set_state(state0)?;
     a
 }
@@ -164,7 +165,7 @@ pub fn linearize_discrete(
     x0[..n].copy_from_slice(alpha0);
     x0[2 * n..].copy_from_slice(state0);
     let mut ws = robot.workspace();
-    let a = central_differences(&x0, eps, |x, out| sampled_map(robot, &mut ws, ctrl, x, r, f_ext, period, substeps, out));
+    let a = central_differences(&x0, size, eps, |x, out| sampled_map(robot, &mut ws, ctrl, x, r, f_ext, period, substeps, out));
     ctrl.set_state(state0)?;
     a
 }
@@ -172,4 +173,307 @@ pub fn linearize_discrete(
 /// Largest modulus of the eigenvalues of a transition matrix.
 pub fn max_modulus(a: &DMatrix<f64>) -> f64 {
     a.complex_eigenvalues().iter().map(|c| c.norm()).fold(0.0, f64::max)
+}
+
+/// Where the end effector is during a linearisation.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Contact {
+    /// Free motion. The external force on the end effector is an input, applied
+    /// to the plant and measured by the controller (the cobot setting: the
+    /// user's hand, seed 000 §IV-B-2).
+    Free,
+    /// A rigid wall holding end-effector coordinate `axis` (0 = x, 1 = y) at
+    /// its value at the equilibrium: a holonomic constraint. The contact force
+    /// is a Lagrange multiplier, measured by the controller; the algebraic loop
+    /// between it and the tensions is solved at every evaluation, and the model
+    /// lives on the constraint manifold (n - 1 joint coordinates), so the
+    /// constraint adds no spurious zero poles (seed 000 §III-C, §IV-B-1).
+    Wall { axis: usize },
+}
+
+/// A linear state-space model dx/dt = A x + B u, y = C x + D u (deviations
+/// around an equilibrium), with named states, inputs and outputs.
+#[derive(Clone, Debug, PartialEq)]
+pub struct StateSpace {
+    pub a: DMatrix<f64>,
+    pub b: DMatrix<f64>,
+    pub c: DMatrix<f64>,
+    pub d: DMatrix<f64>,
+    pub states: Vec<String>,
+    pub inputs: Vec<String>,
+    pub outputs: Vec<String>,
+}
+
+/// The closed loop as a nonlinear system (x, u) -> (dx/dt, y), evaluated
+/// with the controller's own `output` and `state_derivative`.
+struct ClosedLoop<'a> {
+    robot: &'a Robot,
+    ws: crate::Workspace,
+    ctrl: &'a mut dyn Controller,
+    contact: Contact,
+    alpha0: Vec<f64>,
+    /// Wall: orthonormal basis of the tangent space {J_axis d_alpha = 0} at alpha0 (n x (n-1)).
+    tangent: DMatrix<f64>,
+    /// Wall: the constrained coordinate's value.
+    wall_value: f64,
+    /// The equilibrium's force on the end effector [f_x, f_y].
+    f_ext0: [f64; 2],
+    dim: usize,
+    n_force: usize,
+    // buffers
+    alpha: Vec<f64>,
+    alpha_dot: Vec<f64>,
+    acc: Vec<f64>,
+    tensions: Vec<f64>,
+    dz: Vec<f64>,
+}
+
+impl ClosedLoop<'_> {
+    fn n_config(&self) -> usize {
+        self.tangent.ncols()
+    }
+
+    fn n_inputs(&self) -> usize {
+        3 * self.dim + self.n_force + if self.contact == Contact::Free { 2 } else { 0 }
+    }
+
+    fn n_outputs(&self) -> usize {
+        6 + self.robot.n_cables() + if self.contact == Contact::Free { 0 } else { 1 }
+    }
+
+    /// Moves alpha back onto the wall: alpha += J_axis^T mu (Newton on the constrained coordinate).
+    fn project_on_wall(&mut self, axis: usize) -> Result<()> {
+        let n = self.robot.n_joints();
+        let zero = vec![0.0; n];
+        for _ in 0..30 {
+            self.robot.update(&mut self.ws, &self.alpha, &zero)?;
+            let residual = self.ws.ee[axis] - self.wall_value;
+            if residual.abs() < 1e-15 {
+                return Ok(());
+            }
+            let norm2: f64 = (0..n).map(|j| self.ws.jacobian[(axis, j)].powi(2)).sum();
+            for j in 0..n {
+                self.alpha[j] -= residual * self.ws.jacobian[(axis, j)] / norm2;
+            }
+        }
+        Err(Error::numerical("wall constraint", "the end effector could not be moved back onto the wall"))
+    }
+
+    /// Tensions, accelerations and the constraint acceleration for a contact force lambda.
+    fn accelerations(&mut self, z: &[f64], u: &[f64], lambda: f64) -> Result<f64> {
+        let dim = self.dim;
+        let (q, rest) = u.split_at(dim);
+        let (q_dot, rest) = rest.split_at(dim);
+        let (q_ddot, rest) = rest.split_at(dim);
+        let (force, rest) = rest.split_at(self.n_force);
+        let mut f_ext = self.f_ext0;
+        match self.contact {
+            Contact::Free => {
+                f_ext[0] += rest[0];
+                f_ext[1] += rest[1];
+            }
+            Contact::Wall { axis } => f_ext[axis] = lambda,
+        }
+        let r = Reference { q, q_dot, q_ddot, force: if self.n_force > 0 { Some(force) } else { None } };
+        self.ctrl.set_state(z)?;
+        let m = Measurement { alpha: &self.alpha, alpha_dot: &self.alpha_dot, f_ext: Some(&f_ext) };
+        self.tensions.copy_from_slice(self.ctrl.output(&m, &r)?);
+        self.ctrl.state_derivative(&m, &r, &mut self.dz)?;
+        self.robot.update(&mut self.ws, &self.alpha, &self.alpha_dot)?;
+        self.robot.forward_dynamics_in(&mut self.ws, &self.tensions, Some(&f_ext), &mut self.acc)?;
+        Ok(match self.contact {
+            Contact::Free => 0.0,
+            // acceleration of the constrained coordinate: J_axis alpha_ddot + (Jdot alpha_dot)_axis
+            Contact::Wall { axis } => {
+                (0..self.acc.len()).map(|j| self.ws.jacobian[(axis, j)] * self.acc[j]).sum::<f64>()
+                    + self.ws.jacobian_dot_alpha_dot[axis]
+            }
+        })
+    }
+
+    /// x = [configuration (alpha, or tangent coordinates on the wall), its rate, controller state].
+    fn evaluate(&mut self, x: &[f64], u: &[f64], xdot: &mut [f64], y: &mut [f64]) -> Result<()> {
+        let k = self.n_config();
+        let (xi, rest) = x.split_at(k);
+        let (xi_dot, z) = rest.split_at(k);
+        // configuration and velocity from the chart alpha = alpha0 + N xi (+ wall correction)
+        for i in 0..self.alpha.len() {
+            self.alpha[i] = self.alpha0[i] + (0..k).map(|j| self.tangent[(i, j)] * xi[j]).sum::<f64>();
+            self.alpha_dot[i] = (0..k).map(|j| self.tangent[(i, j)] * xi_dot[j]).sum::<f64>();
+        }
+        let mut lambda = 0.0;
+        if let Contact::Wall { axis } = self.contact {
+            self.project_on_wall(axis)?;
+            // the contact force enters the tensions through the measurement: solve the
+            // constraint acceleration = 0 for it (affine with the active set held; secant steps)
+            let mut l0 = self.f_ext0[axis];
+            let mut g0 = self.accelerations(z, u, l0)?;
+            let mut l1 = l0 + 1.0;
+            let mut converged = false;
+            for _ in 0..20 {
+                let g1 = self.accelerations(z, u, l1)?;
+                if g1.abs() < 1e-13 * (1.0 + g0.abs()) {
+                    converged = true;
+                    break;
+                }
+                let slope = (g1 - g0) / (l1 - l0);
+                if slope == 0.0 || !slope.is_finite() {
+                    break;
+                }
+                (l0, g0) = (l1, g1);
+                l1 -= g1 / slope;
+            }
+            if !converged {
+                return Err(Error::numerical("wall contact force", "the algebraic loop between contact force and tensions has no solution"));
+            }
+            lambda = l1;
+        } else {
+            self.accelerations(z, u, 0.0)?;
+        }
+        xdot[..k].copy_from_slice(xi_dot);
+        for j in 0..k {
+            xdot[k + j] = (0..self.acc.len()).map(|i| self.tangent[(i, j)] * self.acc[i]).sum::<f64>();
+        }
+        xdot[2 * k..].copy_from_slice(&self.dz);
+        // outputs: pose, pose rate J alpha_dot, tensions, contact force
+        for row in 0..3 {
+            y[row] = self.ws.ee[row];
+            y[3 + row] = (0..self.alpha.len()).map(|j| self.ws.jacobian[(row, j)] * self.alpha_dot[j]).sum::<f64>();
+        }
+        let nc = self.tensions.len();
+        y[6..6 + nc].copy_from_slice(&self.tensions);
+        if self.contact != Contact::Free {
+            y[6 + nc] = lambda;
+        }
+        Ok(())
+    }
+}
+
+/// Orthonormal basis of the null space of the row vector `row` (n x (n-1)),
+/// from the Householder reflection that maps `row` onto the first axis.
+fn null_space_of_row(row: &[f64]) -> Result<DMatrix<f64>> {
+    let n = row.len();
+    let norm = row.iter().map(|v| v * v).sum::<f64>().sqrt();
+    if !(norm > 1e-12) {
+        return Err(Error::numerical("wall constraint", "the end effector cannot move along the wall normal (singular Jacobian row)"));
+    }
+    let mut v: Vec<f64> = row.iter().map(|x| x / norm).collect();
+    v[0] += if v[0] >= 0.0 { 1.0 } else { -1.0 };
+    let vv: f64 = v.iter().map(|x| x * x).sum();
+    // H = I - 2 v v^T / v^T v; its columns 1.. span the complement of `row`
+    Ok(DMatrix::from_fn(n, n - 1, |i, j| f64::from(i == j + 1) - 2.0 * v[i] * v[j + 1] / vv))
+}
+
+/// The closed loop of `ctrl` on `robot` linearised around an equilibrium at
+/// `alpha0` (zero velocity) with controller state `state0`, reference `r`
+/// (held) and the equilibrium's force on the end effector `f_ext0`, by central
+/// differences (steps `eps`) of the controller's own functions.
+///
+/// States: the joint angles and rates (on a wall: n - 1 tangent coordinates
+/// xi, alpha = alpha0 + N xi projected onto the wall), then the controller
+/// state. Inputs: the reference q_d, q_d', q_d'' (one per controlled
+/// coordinate), the desired forces (PHFMC), and in free motion the force on
+/// the end effector [f_x, f_y]. Outputs: x, y, gamma, their rates, the
+/// tensions, and on a wall the contact force along the wall normal.
+#[allow(clippy::too_many_arguments)]
+pub fn linearize_state_space(
+    robot: &Robot,
+    ctrl: &mut dyn Controller,
+    alpha0: &[f64],
+    state0: &[f64],
+    r: &Reference,
+    f_ext0: Option<&[f64]>,
+    contact: Contact,
+    eps: f64,
+) -> Result<StateSpace> {
+    let n = robot.n_joints();
+    check_vector("alpha0", alpha0, n)?;
+    check_vector("controller state", state0, ctrl.n_state())?;
+    if !(eps > 0.0 && eps.is_finite()) {
+        return Err(Error::input("eps", format!("must be > 0, got {eps}")));
+    }
+    let dim = r.q.len();
+    check_vector("reference q_dot", r.q_dot, dim)?;
+    check_vector("reference q_ddot", r.q_ddot, dim)?;
+    let force0 = r.force.unwrap_or(&[]);
+    check_vector("reference force", force0, force0.len())?;
+    let f_ext0 = match f_ext0 {
+        None => [0.0; 2],
+        Some(f) if f.len() == 2 => {
+            check_vector("f_ext", f, 2)?;
+            [f[0], f[1]]
+        }
+        Some(f) => return Err(Error::input("f_ext", format!("expected [f_x, f_y], got {} values", f.len()))),
+    };
+    let mut ws = robot.workspace();
+    robot.update(&mut ws, alpha0, &vec![0.0; n])?;
+    let (tangent, wall_value) = match contact {
+        Contact::Free => (DMatrix::identity(n, n), 0.0),
+        Contact::Wall { axis } => {
+            if axis > 1 {
+                return Err(Error::input("contact axis", format!("must be 0 (x) or 1 (y), got {axis}")));
+            }
+            let row: Vec<f64> = (0..n).map(|j| ws.jacobian[(axis, j)]).collect();
+            (null_space_of_row(&row)?, ws.ee[axis])
+        }
+    };
+    let mut cl = ClosedLoop {
+        robot,
+        ws,
+        ctrl,
+        contact,
+        alpha0: alpha0.to_vec(),
+        tangent,
+        wall_value,
+        f_ext0,
+        dim,
+        n_force: force0.len(),
+        alpha: vec![0.0; n],
+        alpha_dot: vec![0.0; n],
+        acc: vec![0.0; n],
+        tensions: vec![0.0; robot.n_cables()],
+        dz: vec![0.0; state0.len()],
+    };
+    let k = cl.n_config();
+    let (nx, nu, ny) = (2 * k + state0.len(), cl.n_inputs(), cl.n_outputs());
+    let mut point = vec![0.0; nx + nu];
+    point[2 * k..nx].copy_from_slice(state0);
+    let mut at = nx;
+    for part in [r.q, r.q_dot, r.q_ddot, force0] {
+        point[at..at + part.len()].copy_from_slice(part);
+        at += part.len();
+    }
+    let jac = central_differences(&point, nx + ny, eps, |p, out| {
+        let (x, u) = p.split_at(nx);
+        let (xdot, y) = out.split_at_mut(nx);
+        cl.evaluate(x, u, xdot, y)
+    });
+    cl.ctrl.set_state(state0)?;
+    let jac = jac?;
+    let coord = if contact == Contact::Free { "alpha" } else { "xi" };
+    let mut states: Vec<String> = (0..k).map(|i| format!("{coord}{i}")).collect();
+    states.extend((0..k).map(|i| format!("{coord}_dot{i}")));
+    states.extend((0..state0.len()).map(|i| format!("z{i}")));
+    let mut inputs = Vec::new();
+    for prefix in ["q_d", "q_dot_d", "q_ddot_d"] {
+        inputs.extend((0..dim).map(|i| format!("{prefix}{i}")));
+    }
+    inputs.extend((0..force0.len()).map(|i| format!("f_d{i}")));
+    if contact == Contact::Free {
+        inputs.extend(["f_ext_x".to_string(), "f_ext_y".to_string()]);
+    }
+    let mut outputs: Vec<String> = ["x", "y", "gamma", "x_dot", "y_dot", "gamma_dot"].iter().map(|s| s.to_string()).collect();
+    outputs.extend((0..robot.n_cables()).map(|j| format!("f{j}")));
+    if contact != Contact::Free {
+        outputs.push("f_contact".to_string());
+    }
+    Ok(StateSpace {
+        a: jac.view((0, 0), (nx, nx)).into_owned(),
+        b: jac.view((0, nx), (nx, nu)).into_owned(),
+        c: jac.view((nx, 0), (ny, nx)).into_owned(),
+        d: jac.view((nx, nx), (ny, nu)).into_owned(),
+        states,
+        inputs,
+        outputs,
+    })
 }
