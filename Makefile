@@ -9,11 +9,11 @@ STAMP := $(VENV)/.installed
 help:  ## list the targets
 	@grep -E '^[a-z-]+:.*## ' Makefile | sed 's/:.*## /\t/'
 
-$(STAMP): pyproject.toml
+$(STAMP): pyproject.toml Makefile
 	@command -v $(PYTHON) >/dev/null || { echo "error: $(PYTHON) not found (set PYTHON=...)"; exit 1; }
 	$(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip
-	$(PY) -m pip install --quiet "maturin>=1.7,<2" "numpy>=1.26" "matplotlib>=3.8" "pytest>=8" "mypy>=1.10"
+	$(PY) -m pip install --quiet "maturin>=1.7,<2" "numpy>=1.26" "matplotlib>=3.8" "pytest>=8" "mypy>=1.10" "control>=0.10" "scipy>=1.11"
 	touch $(STAMP)
 
 build: $(STAMP)  ## build the Rust extension into the virtual environment
