@@ -1,6 +1,8 @@
-"""Time-domain simulation of the closed loop: rigid-cable plant (RK4 at a fine
-step), the controller at its own period with zero-order hold, a reference
-trajectory, an optional wall and a user's force.
+"""Time-domain simulation of the closed loop: the plant (rigid cables, or
+elastic cables with motor dynamics, seed 003 §3.3; RK4 at a fine step), the
+sensors (encoders, filtered differentiation, force noise, joint angles from
+the motor encoders), the controller at its own period with zero-order hold, a
+reference trajectory, a wall, a user's force or hand, joint stops.
 
 >>> import numpy as np, xjoint
 >>> from xjoint import trajectory
@@ -39,58 +41,177 @@ class Wall:
 
 
 @dataclass(frozen=True)
+class Hand:
+    """A user's hand pulling the end effector along ``path`` ([x, y] over time) through a spring-damper."""
+
+    path: Trajectory
+    stiffness: float = 200.0
+    damping: float = 10.0
+
+
+@dataclass(frozen=True)
+class JointStop:
+    """An obstacle on joint ``joint`` (0-based): a one-sided spring-damper outside [lower, upper] (radians)."""
+
+    joint: int
+    lower: float = -np.inf
+    upper: float = np.inf
+    stiffness: float = 100.0
+    damping: float = 1.0
+
+
+@dataclass(frozen=True)
+class PlantOptions:
+    """The simulated robot. ``cables``: "rigid" (default), "elastic" (seed 003 Eq. 54 with the
+    robot's [elasticity]) or "elastic-constant" (Eq. 39, lambda = 0); ``k``, ``lambda_``, ``c_a``
+    override the robot's values. ``motor_friction``: dry friction of seed 003 Eq. 37.
+    ``f_max``: actuator limit (default the robot's)."""
+
+    cables: str = "rigid"
+    k: tuple[float, ...] | None = None
+    lambda_: tuple[float, ...] | None = None
+    c_a: tuple[float, ...] | None = None
+    motor_friction: bool = False
+    f_max: float | None = None
+    joint_stops: tuple[JointStop, ...] = ()
+
+
+@dataclass(frozen=True)
+class SensorOptions:
+    """Sensors. ``joints``: "exact", "encoders" (diagonal-bar encoders, seed 001 Eq. 38, of
+    ``joint_resolution`` rad) or "motor-encoders" (seed 003 Eq. 35; ``estimator_elastic``
+    predicts the elongation with Eq. 58). Velocities: backward difference then a 3rd-order
+    Butterworth at ``velocity_filter_hz`` (seed 000 §V-A: 30 Hz). Force: Gaussian noise of
+    ``force_noise`` N then the filter at ``force_filter_hz``. ``seed`` makes the noise repeat."""
+
+    joints: str = "exact"
+    joint_resolution: float = 0.0
+    motor_resolution: float = 0.0
+    velocity_filter_hz: float | None = None
+    force_noise: float = 0.0
+    force_filter_hz: float | None = None
+    estimator_elastic: bool = False
+    seed: int = 0
+
+
+@dataclass(frozen=True)
 class SimResult:
     """Time series, one row per control period."""
 
     t: Array
     alpha: Array
+    """True joint angles [rad]."""
     alpha_dot: Array
+    alpha_measured: Array
+    """Joint angles given to the controller (measured or estimated)."""
+    alpha_dot_measured: Array
     ee: Array
     """End-effector pose [x, y, gamma]."""
     q_d: Array
     tensions: Array
+    """Motor commands from the controller [N]."""
+    cable_tensions: Array
+    """Tensions in the cables of the plant (elastic: seed 003 Eq. 54; rigid: commands less motor friction)."""
+    theta: Array
+    """Motor angles [rad] (rigid cables: seed 003 Eq. 20)."""
+    elongation: Array
+    """Cable elongations [m] (zero for rigid cables)."""
     f_ext: Array
     """Force on the end effector (wall and user) [N]."""
+    f_measured: Array
+    """Force given to the controller (sensor)."""
     saturated: NDArray[np.bool_]
+    """Some tension clamped at f_max by the controller."""
+    clamped: NDArray[np.bool_]
+    """Some command clamped by the actuator limit of the plant."""
     in_contact: NDArray[np.bool_]
+    lam: Array
+    """Internal tension lambda of the tension distribution."""
+    min_cable: NDArray[np.int64]
+    w: Array
+    """Corrected accelerations w of the controller."""
+    gamma: Array
+    """Torques Gamma given to the tension distribution."""
     stopped: tuple[float, str] | None
     """(time, reason) when the run stopped early (divergence), else None."""
 
-    def to_csv(self, path: str) -> None:
-        """Writes the log as CSV (one row per control period)."""
+    def columns(self) -> tuple[list[str], Array]:
+        """Column names and the table (one row per control period) written by :meth:`to_csv`."""
         n, nc = self.alpha.shape[1], self.tensions.shape[1]
-        cols = [self.t[:, None], self.alpha, self.alpha_dot, self.ee, self.q_d, self.tensions, self.f_ext,
-                self.saturated[:, None].astype(float), self.in_contact[:, None].astype(float)]
-        names = (["t"] + [f"alpha{i}" for i in range(n)] + [f"alpha_dot{i}" for i in range(n)] + ["x", "y", "gamma"]
-                 + [f"q_d{i}" for i in range(self.q_d.shape[1])] + [f"f{j}" for j in range(nc)]
-                 + ["f_ext_x", "f_ext_y", "saturated", "in_contact"])
-        np.savetxt(path, np.hstack(cols), delimiter=",", header=",".join(names), comments="", fmt="%.9g")
+        blocks: list[tuple[str, Array]] = [
+            ("t", self.t[:, None]), ("alpha", self.alpha), ("alpha_dot", self.alpha_dot),
+            ("alpha_meas", self.alpha_measured), ("alpha_dot_meas", self.alpha_dot_measured),
+            ("", self.ee), ("q_d", self.q_d), ("f", self.tensions), ("t_c", self.cable_tensions),
+            ("theta", self.theta), ("x_c", self.elongation), ("f_ext_", self.f_ext), ("f_meas_", self.f_measured),
+            ("saturated", self.saturated[:, None].astype(float)), ("clamped", self.clamped[:, None].astype(float)),
+            ("in_contact", self.in_contact[:, None].astype(float)), ("lambda", self.lam[:, None]),
+            ("min_cable", self.min_cable[:, None].astype(float)), ("w", self.w), ("Gamma", self.gamma),
+        ]
+        names: list[str] = []
+        for prefix, block in blocks:
+            if prefix == "":
+                names += ["x", "y", "gamma"]
+            elif prefix in ("f_ext_", "f_meas_"):
+                names += [prefix + "x", prefix + "y"]
+            elif block.shape[1] == 1 and prefix in ("t", "saturated", "clamped", "in_contact", "lambda", "min_cable"):
+                names.append(prefix)
+            else:
+                names += [f"{prefix}{i}" for i in range(block.shape[1])]
+        del n, nc
+        return names, np.hstack([b for _, b in blocks])
+
+    def to_csv(self, path: str) -> None:
+        """Writes the log as CSV (one row per control period, a header line of column names)."""
+        names, table = self.columns()
+        np.savetxt(path, table, delimiter=",", header=",".join(names), comments="", fmt="%.9g")
 
 
 def simulate(robot: Robot, controller: Any, reference: Trajectory, *, duration: float, alpha0: ArrayLike | None = None,
              control_period: float = 1e-3, substeps: int = 10, force_reference: ArrayLike | None = None,
-             wall: Wall | None = None, user_force: ArrayLike | None = None) -> SimResult:
+             wall: Wall | None = None, user_force: ArrayLike | None = None, hand: Hand | None = None,
+             plant: PlantOptions | None = None, sensors: SensorOptions | None = None,
+             max_saturated_time: float | None = None) -> SimResult:
     """Runs ``controller`` on ``robot`` following ``reference`` (controlled coordinates,
     or joint angles for :class:`xjoint.JointCtc`) from ``alpha0`` at rest (default straight).
-    ``force_reference``: desired forces of a PHFMC / supervisor."""
+    ``force_reference``: desired forces of a PHFMC / supervisor. ``max_saturated_time``: stop
+    when some tension stays at f_max longer than this [s]."""
     a0 = np.zeros(robot.n_joints) if alpha0 is None else np.asarray(alpha0, dtype=float)
     fr = getattr(controller, "_f_desired", None) if force_reference is None else np.atleast_1d(force_reference).tolist()
     w = None if wall is None else (wall.position, wall.normal_sign, wall.stiffness, wall.damping, wall.friction)
     uf = None if user_force is None else tuple(float(v) for v in user_force)
-    raw = _native.simulate(robot._native, controller._native, reference._native, a0.tolist(), duration=duration,
-                           control_period=control_period, substeps=substeps, force_reference=fr, wall=w,
-                           user_force=uf)
-    n, nc = robot.n_joints, robot.n_cables
+    p = plant or PlantOptions()
+    s = sensors or SensorOptions()
+
+    def opt(v: tuple[float, ...] | None) -> list[float] | None:
+        return None if v is None else [float(x) for x in v]
+
+    raw = _native.simulate(
+        robot._native, controller._native, reference._native, a0.tolist(), duration=duration,
+        control_period=control_period, substeps=substeps, force_reference=fr, wall=w, user_force=uf,
+        hand_path=None if hand is None else hand.path._native,
+        hand_stiffness=0.0 if hand is None else hand.stiffness, hand_damping=0.0 if hand is None else hand.damping,
+        cables=p.cables, k=opt(p.k), lambda_=opt(p.lambda_), c_a=opt(p.c_a), motor_friction=p.motor_friction,
+        f_max=p.f_max, joint_stops=[(js.joint, js.lower, js.upper, js.stiffness, js.damping) for js in p.joint_stops],
+        joints=s.joints, joint_resolution=s.joint_resolution, motor_resolution=s.motor_resolution,
+        velocity_filter_hz=s.velocity_filter_hz, force_noise=s.force_noise, force_filter_hz=s.force_filter_hz,
+        estimator_elastic=s.estimator_elastic, seed=s.seed, max_saturated_time=max_saturated_time)
+    n, nc, rows = robot.n_joints, robot.n_cables, int(raw["rows"])
 
     def arr(key: str, width: int) -> Array:
-        return np.asarray(raw[key], dtype=float).reshape(-1, width)
+        return np.frombuffer(raw[key], dtype="<f8").reshape(rows, width).astype(float)
 
     return SimResult(
-        t=np.asarray(raw["t"]), alpha=arr("alpha", n), alpha_dot=arr("alpha_dot", n), ee=arr("ee", 3),
-        q_d=arr("q_d", reference._native.dim), tensions=arr("tensions", nc), f_ext=arr("f_ext", 2),
-        saturated=np.asarray(raw["saturated"], dtype=bool), in_contact=np.asarray(raw["in_contact"], dtype=bool),
+        t=arr("t", 1)[:, 0], alpha=arr("alpha", n), alpha_dot=arr("alpha_dot", n),
+        alpha_measured=arr("alpha_measured", n), alpha_dot_measured=arr("alpha_dot_measured", n), ee=arr("ee", 3),
+        q_d=arr("q_d", reference._native.dim), tensions=arr("tensions", nc), cable_tensions=arr("cable_tensions", nc),
+        theta=arr("theta", nc), elongation=arr("elongation", nc), f_ext=arr("f_ext", 2),
+        f_measured=arr("f_measured", 2),
+        saturated=np.asarray(raw["saturated"], dtype=bool), clamped=np.asarray(raw["clamped"], dtype=bool),
+        in_contact=np.asarray(raw["in_contact"], dtype=bool), lam=arr("lambda", 1)[:, 0],
+        min_cable=np.asarray(raw["min_cable"], dtype=np.int64), w=arr("w", int(raw["w_dim"])),
+        gamma=arr("gamma", int(raw["gamma_dim"])),
         stopped=None if raw["stopped"] is None else (float(raw["stopped"][0]), str(raw["stopped"][1])),
     )
 
 
-__all__ = ["Wall", "SimResult", "simulate"]
+__all__ = ["Wall", "Hand", "JointStop", "PlantOptions", "SensorOptions", "SimResult", "simulate"]

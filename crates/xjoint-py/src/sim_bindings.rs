@@ -1,14 +1,61 @@
-//! Bindings of the time-domain simulation (`xjoint::sim`).
+//! Bindings of the time-domain simulation (`xjoint::sim`): conversion only.
 
 use pyo3::prelude::*;
-use pyo3::types::PyDict;
+use pyo3::types::{PyBytes, PyDict};
+
+use xjoint::plant::{CableModel, ElasticCables, JointStop, PlantOptions};
+use xjoint::sensors::{JointSource, SensorOptions};
 
 use crate::{to_py, PyController, PyRobot, PyTrajectory};
 
-/// Closed-loop simulation; returns the log as a dict of lists.
+fn input(quantity: &str, reason: String) -> xjoint::Error {
+    xjoint::Error::Input { quantity: quantity.into(), reason }
+}
+
+fn bytes<'py>(py: Python<'py>, v: &[f64]) -> Bound<'py, PyBytes> {
+    let mut out = Vec::with_capacity(8 * v.len());
+    for x in v {
+        out.extend_from_slice(&x.to_le_bytes());
+    }
+    PyBytes::new(py, &out)
+}
+
+fn elastic(
+    robot: &xjoint::Robot,
+    field: &str,
+    constant: bool,
+    k: &Option<Vec<f64>>,
+    lambda: &Option<Vec<f64>>,
+    c_a: &Option<Vec<f64>>,
+) -> xjoint::Result<ElasticCables> {
+    let nc = robot.n_cables();
+    let mut e = match robot.elasticity() {
+        Some(_) => ElasticCables::from_robot(robot, constant)?,
+        None if k.is_some() => ElasticCables { k: vec![0.0; nc], lambda: vec![0.0; nc], c_a: vec![0.0; nc] },
+        None => ElasticCables::from_robot(robot, constant).map_err(|_| {
+            input(field, format!("robot '{}' has no [elasticity]: give k (and c_a, lambda)", robot.name()))
+        })?,
+    };
+    if let Some(v) = k {
+        e.k = v.clone();
+    }
+    if let Some(v) = lambda {
+        e.lambda = v.clone();
+    }
+    if let Some(v) = c_a {
+        e.c_a = v.clone();
+    }
+    Ok(e)
+}
+
+/// Closed-loop simulation; returns the log as a dict (flat float64 arrays as bytes).
 #[pyfunction]
 #[pyo3(signature = (robot, controller, trajectory, alpha0, *, duration, control_period = 1e-3, substeps = 10,
-                    force_reference = None, wall = None, user_force = None))]
+                    force_reference = None, wall = None, user_force = None, hand_path = None, hand_stiffness = 0.0,
+                    hand_damping = 0.0, cables = "rigid", k = None, lambda_ = None, c_a = None, motor_friction = false,
+                    f_max = None, joint_stops = Vec::new(), joints = "exact", joint_resolution = 0.0,
+                    motor_resolution = 0.0, velocity_filter_hz = None, force_noise = 0.0, force_filter_hz = None,
+                    estimator_elastic = false, seed = 0, max_saturated_time = None))]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn simulate<'py>(
     py: Python<'py>,
@@ -22,7 +69,55 @@ pub(crate) fn simulate<'py>(
     force_reference: Option<Vec<f64>>,
     wall: Option<(f64, f64, f64, f64, f64)>,
     user_force: Option<(f64, f64)>,
+    hand_path: Option<PyRef<'py, PyTrajectory>>,
+    hand_stiffness: f64,
+    hand_damping: f64,
+    cables: &str,
+    k: Option<Vec<f64>>,
+    lambda_: Option<Vec<f64>>,
+    c_a: Option<Vec<f64>>,
+    motor_friction: bool,
+    f_max: Option<f64>,
+    joint_stops: Vec<(usize, f64, f64, f64, f64)>,
+    joints: &str,
+    joint_resolution: f64,
+    motor_resolution: f64,
+    velocity_filter_hz: Option<f64>,
+    force_noise: f64,
+    force_filter_hz: Option<f64>,
+    estimator_elastic: bool,
+    seed: u64,
+    max_saturated_time: Option<f64>,
 ) -> PyResult<Bound<'py, PyDict>> {
+    let r = &robot.inner;
+    let cable_model = match cables {
+        "rigid" => CableModel::Rigid,
+        "elastic" => CableModel::Elastic(elastic(r, "cables", false, &k, &lambda_, &c_a).map_err(to_py)?),
+        "elastic-constant" => CableModel::Elastic(elastic(r, "cables", true, &k, &lambda_, &c_a).map_err(to_py)?),
+        other => {
+            return Err(to_py(input(
+                "cables",
+                format!("expected 'rigid', 'elastic' or 'elastic-constant', got '{other}'"),
+            )))
+        }
+    };
+    let source = match joints {
+        "exact" => JointSource::Exact,
+        "encoders" => JointSource::JointEncoders,
+        "motor-encoders" => JointSource::MotorEncoders {
+            elastic: if estimator_elastic {
+                Some(elastic(r, "estimator_elastic", false, &None, &None, &None).map_err(to_py)?)
+            } else {
+                None
+            },
+        },
+        other => {
+            return Err(to_py(input(
+                "joints",
+                format!("expected 'exact', 'encoders' or 'motor-encoders', got '{other}'"),
+            )))
+        }
+    };
     let options = xjoint::sim::SimOptions {
         control_period,
         substeps,
@@ -35,27 +130,59 @@ pub(crate) fn simulate<'py>(
             friction,
         }),
         user_force: user_force.map(|(a, b)| [a, b]),
+        hand: hand_path.map(|p| xjoint::sim::Hand { path: p.inner.clone(), stiffness: hand_stiffness, damping: hand_damping }),
+        plant: PlantOptions {
+            cables: cable_model,
+            motor_friction,
+            f_max,
+            joint_stops: joint_stops
+                .into_iter()
+                .map(|(joint, lower, upper, stiffness, damping)| JointStop { joint, lower, upper, stiffness, damping })
+                .collect(),
+        },
+        sensors: SensorOptions {
+            joints: source,
+            joint_resolution,
+            motor_resolution,
+            velocity_filter_hz,
+            force_noise,
+            force_filter_hz,
+            seed,
+        },
+        max_saturated_time,
     };
-    let log = xjoint::sim::simulate(
-        &robot.inner,
-        controller.inner.as_mut(),
-        &trajectory.inner,
-        force_reference.as_deref(),
-        &alpha0,
-        &options,
-    )
-    .map_err(to_py)?;
+    let (inner, traj) = (&mut controller.inner, &trajectory.inner);
+    let log = py
+        .detach(|| xjoint::sim::simulate(r, inner.as_mut(), traj, force_reference.as_deref(), &alpha0, &options))
+        .map_err(to_py)?;
     let out = PyDict::new(py);
-    out.set_item("t", log.t)?;
-    out.set_item("alpha", log.alpha)?;
-    out.set_item("alpha_dot", log.alpha_dot)?;
-    out.set_item("ee", log.ee.iter().map(|e| e.to_vec()).collect::<Vec<_>>())?;
-    out.set_item("q_d", log.q_d)?;
-    out.set_item("tensions", log.tensions)?;
-    out.set_item("f_ext", log.f_ext.iter().map(|e| e.to_vec()).collect::<Vec<_>>())?;
+    out.set_item("rows", log.rows())?;
+    out.set_item("t", bytes(py, &log.t))?;
+    for (name, v) in [
+        ("alpha", &log.alpha),
+        ("alpha_dot", &log.alpha_dot),
+        ("alpha_measured", &log.alpha_measured),
+        ("alpha_dot_measured", &log.alpha_dot_measured),
+        ("ee", &log.ee),
+        ("q_d", &log.q_d),
+        ("tensions", &log.tensions),
+        ("cable_tensions", &log.cable_tensions),
+        ("theta", &log.theta),
+        ("elongation", &log.elongation),
+        ("f_ext", &log.f_ext),
+        ("f_measured", &log.f_measured),
+        ("lambda", &log.lambda),
+        ("w", &log.w),
+        ("gamma", &log.gamma),
+    ] {
+        out.set_item(name, bytes(py, v))?;
+    }
+    out.set_item("w_dim", log.w_dim)?;
+    out.set_item("gamma_dim", log.gamma_dim)?;
+    out.set_item("min_cable", log.min_cable)?;
     out.set_item("saturated", log.saturated)?;
+    out.set_item("clamped", log.clamped)?;
     out.set_item("in_contact", log.in_contact)?;
     out.set_item("stopped", log.stopped)?;
     Ok(out)
 }
-

@@ -1,15 +1,24 @@
-//! Time-domain simulation: the rigid-cable plant (seed 001 Eq. 1, seed 000
-//! Eq. 5) integrated by RK4 at a fine step, a controller of [`crate::control`]
-//! called at its own period with zero-order hold, a reference trajectory, and
-//! an optional wall at the end effector (spring-damper with Coulomb friction).
+//! Time-domain simulation of the closed loop: a [`Plant`] (rigid cables, or
+//! elastic cables with motor dynamics, joint stops, actuator saturation)
+//! integrated by RK4 at a fine step; the sensors ([`crate::sensors`]); a
+//! controller of [`crate::control`] called at its own period with zero-order
+//! hold (the same code the stability analysis linearises); a reference
+//! trajectory; a wall at the end effector (spring-damper with Coulomb
+//! friction), a constant user force or a user's hand (spring-damper pulling
+//! the end effector along a path).
 //!
-//! Divergence (non-finite state, a joint beyond the limit) stops the run and
-//! is reported with the time and the reason.
+//! Divergence (a non-finite state, a joint beyond pi, an infinite elastic
+//! tension, tensions saturated for too long, a controller failure) stops the
+//! run and is reported with the time and the reason; the log up to then is
+//! returned. Once the log is reserved, a control period allocates nothing.
 
 use crate::control::{Controller, Measurement, Reference};
 use crate::error::{check_vector, Error, Result};
+use crate::plant::{Plant, PlantOptions};
 use crate::robot::Robot;
+use crate::sensors::{SensorOptions, Sensors};
 use crate::trajectory::Trajectory;
+use crate::workspace::Workspace;
 
 /// A wall x = position (vertical), the workspace on the side given by
 /// `normal_sign` (+1: the robot is at x > position, the wall on its left).
@@ -24,6 +33,16 @@ pub struct Wall {
     pub friction: f64,
 }
 
+/// A user's hand holding the end effector through a spring-damper and
+/// moving along `path` ([x, y] of the hand over time).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Hand {
+    pub path: Trajectory,
+    /// [N/m] and [N s/m].
+    pub stiffness: f64,
+    pub damping: f64,
+}
+
 /// Simulation settings.
 #[derive(Clone, Debug, PartialEq)]
 pub struct SimOptions {
@@ -36,32 +55,125 @@ pub struct SimOptions {
     pub wall: Option<Wall>,
     /// Constant force on the end effector (a user's hand) [N].
     pub user_force: Option<[f64; 2]>,
+    pub hand: Option<Hand>,
+    pub plant: PlantOptions,
+    pub sensors: SensorOptions,
+    /// Stop when some cable stays saturated (controller clamp) longer than this [s].
+    pub max_saturated_time: Option<f64>,
 }
 
 impl Default for SimOptions {
     fn default() -> Self {
-        SimOptions { control_period: 1e-3, substeps: 10, duration: 1.0, wall: None, user_force: None }
+        SimOptions {
+            control_period: 1e-3,
+            substeps: 10,
+            duration: 1.0,
+            wall: None,
+            user_force: None,
+            hand: None,
+            plant: PlantOptions::default(),
+            sensors: SensorOptions::default(),
+            max_saturated_time: None,
+        }
     }
 }
 
-/// Time series of a run, one row per control period.
+/// Time series of a run, one row per control period, each quantity a flat
+/// row-major array of `rows() x width`.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct SimLog {
+    pub n_joints: usize,
+    pub n_cables: usize,
     pub t: Vec<f64>,
-    pub alpha: Vec<Vec<f64>>,
-    pub alpha_dot: Vec<Vec<f64>>,
+    /// True joint angles and velocities (n per row).
+    pub alpha: Vec<f64>,
+    pub alpha_dot: Vec<f64>,
+    /// What the controller was given (measured or estimated), n per row.
+    pub alpha_measured: Vec<f64>,
+    pub alpha_dot_measured: Vec<f64>,
     /// End-effector pose [x, y, gamma].
-    pub ee: Vec<[f64; 3]>,
-    /// Reference position of the controlled coordinates.
-    pub q_d: Vec<Vec<f64>>,
-    pub tensions: Vec<Vec<f64>>,
-    /// Force on the end effector (wall + user) [N].
-    pub f_ext: Vec<[f64; 2]>,
-    /// Some cable clamped at f_max during the step.
+    pub ee: Vec<f64>,
+    /// Reference position of the controlled coordinates (`q_dim` per row).
+    pub q_d: Vec<f64>,
+    pub q_dim: usize,
+    /// Motor commands from the controller (n_cables per row) [N].
+    pub tensions: Vec<f64>,
+    /// Cable tensions in the plant (elastic: Eq. 54; rigid: commands less motor friction).
+    pub cable_tensions: Vec<f64>,
+    /// Motor angles [rad] and cable elongations [m].
+    pub theta: Vec<f64>,
+    pub elongation: Vec<f64>,
+    /// True force on the end effector (wall + user) [N], 2 per row.
+    pub f_ext: Vec<f64>,
+    /// Force given to the controller (sensor), 2 per row.
+    pub f_measured: Vec<f64>,
+    /// Some cable clamped at f_max by the controller during the step.
     pub saturated: Vec<bool>,
+    /// Some command clamped by the actuator limit.
+    pub clamped: Vec<bool>,
     pub in_contact: Vec<bool>,
+    /// Controller diagnostics: lambda, min cable (-1: none), w and Gamma
+    /// (`w_dim`, `gamma_dim` per row: the largest over the run; NaN where a
+    /// mode of the contact supervisor has fewer).
+    pub lambda: Vec<f64>,
+    pub min_cable: Vec<i64>,
+    pub w: Vec<f64>,
+    pub w_dim: usize,
+    pub gamma: Vec<f64>,
+    pub gamma_dim: usize,
+    w_len: Vec<u8>,
+    gamma_len: Vec<u8>,
     /// Why the run stopped early, if it did (time and reason).
     pub stopped: Option<(f64, String)>,
+}
+
+impl SimLog {
+    pub fn rows(&self) -> usize {
+        self.t.len()
+    }
+    fn reserve(&mut self, rows: usize, n: usize, nc: usize) {
+        self.n_joints = n;
+        self.n_cables = nc;
+        self.t.reserve(rows);
+        for v in [&mut self.alpha, &mut self.alpha_dot, &mut self.alpha_measured, &mut self.alpha_dot_measured] {
+            v.reserve(rows * n);
+        }
+        self.ee.reserve(3 * rows);
+        for v in [&mut self.tensions, &mut self.cable_tensions, &mut self.theta, &mut self.elongation] {
+            v.reserve(rows * nc);
+        }
+        self.f_ext.reserve(2 * rows);
+        self.f_measured.reserve(2 * rows);
+        self.saturated.reserve(rows);
+        self.clamped.reserve(rows);
+        self.in_contact.reserve(rows);
+        self.lambda.reserve(rows);
+        self.min_cable.reserve(rows);
+        self.w_len.reserve(rows);
+        self.gamma_len.reserve(rows);
+    }
+
+    /// Pads the rows of w and Gamma to a common width (NaN: not defined in that mode).
+    fn square(&mut self) {
+        fn pad(v: &mut Vec<f64>, lens: &[u8]) -> usize {
+            let width = lens.iter().copied().max().unwrap_or(0) as usize;
+            if lens.iter().all(|l| *l as usize == width) {
+                return width;
+            }
+            let mut out = Vec::with_capacity(width * lens.len());
+            let mut at = 0;
+            for l in lens {
+                let l = *l as usize;
+                out.extend_from_slice(&v[at..at + l]);
+                out.extend(std::iter::repeat_n(f64::NAN, width - l));
+                at += l;
+            }
+            *v = out;
+            width
+        }
+        self.w_dim = pad(&mut self.w, &self.w_len);
+        self.gamma_dim = pad(&mut self.gamma, &self.gamma_len);
+    }
 }
 
 fn wall_force(wall: &Wall, ee: [f64; 3], ee_vel: [f64; 2]) -> [f64; 2] {
@@ -115,6 +227,75 @@ pub(crate) fn rk4_plant_step(
     Ok(f0)
 }
 
+/// The environment's force on the end effector [f_x, f_y, 0] at the
+/// evaluated workspace; `hand` is the hand's position and velocity now.
+fn environment_force(options: &SimOptions, hand: Option<([f64; 2], [f64; 2])>, ws: &Workspace, alpha_dot: &[f64]) -> [f64; 3] {
+    let mut f = options.user_force.unwrap_or([0.0; 2]);
+    if options.wall.is_none() && hand.is_none() {
+        return [f[0], f[1], 0.0];
+    }
+    let mut v = [0.0; 2];
+    for (i, ad) in alpha_dot.iter().enumerate() {
+        v[0] += ws.jacobian[(0, i)] * ad;
+        v[1] += ws.jacobian[(1, i)] * ad;
+    }
+    if let Some(wall) = &options.wall {
+        let fw = wall_force(wall, [ws.ee[0], ws.ee[1], ws.ee[2]], v);
+        f = [f[0] + fw[0], f[1] + fw[1]];
+    }
+    if let (Some(h), Some((p, pv))) = (&options.hand, hand) {
+        for k in 0..2 {
+            f[k] += h.stiffness * (p[k] - ws.ee[k]) + h.damping * (pv[k] - v[k]);
+        }
+    }
+    [f[0], f[1], 0.0]
+}
+
+fn check_options(robot: &Robot, options: &SimOptions) -> Result<()> {
+    if !(options.control_period > 0.0 && options.control_period.is_finite()) {
+        return Err(Error::input("control_period", format!("must be > 0, got {}", options.control_period)));
+    }
+    if !(options.duration > 0.0 && options.duration.is_finite()) {
+        return Err(Error::input("duration", format!("must be > 0, got {}", options.duration)));
+    }
+    if options.substeps == 0 {
+        return Err(Error::input("substeps", "must be >= 1"));
+    }
+    if let Some(w) = &options.wall {
+        if !(w.normal_sign == 1.0 || w.normal_sign == -1.0) {
+            return Err(Error::input("wall.normal_sign", format!("must be +1 or -1, got {}", w.normal_sign)));
+        }
+        for (name, v) in [("wall.stiffness", w.stiffness), ("wall.damping", w.damping), ("wall.friction", w.friction)] {
+            if !(v >= 0.0 && v.is_finite()) {
+                return Err(Error::input(name, format!("must be finite and >= 0, got {v}")));
+            }
+        }
+        if !w.position.is_finite() {
+            return Err(Error::input("wall.position", "must be finite"));
+        }
+    }
+    if let Some(f) = &options.user_force {
+        check_vector("user_force", f, 2)?;
+    }
+    if let Some(h) = &options.hand {
+        if h.path.dim() != 2 {
+            return Err(Error::input("hand.path", format!("must be a path of [x, y], got {} coordinates", h.path.dim())));
+        }
+        for (name, v) in [("hand.stiffness", h.stiffness), ("hand.damping", h.damping)] {
+            if !(v >= 0.0 && v.is_finite()) {
+                return Err(Error::input(name, format!("must be finite and >= 0, got {v}")));
+            }
+        }
+    }
+    if let Some(t) = options.max_saturated_time {
+        if !(t > 0.0) {
+            return Err(Error::input("max_saturated_time", format!("must be > 0, got {t}")));
+        }
+    }
+    let _ = robot;
+    Ok(())
+}
+
 /// Runs the closed loop from (alpha0, alpha_dot = 0) following `trajectory`
 /// (of the controlled coordinates, or of the joints for a joint-space law).
 pub fn simulate(
@@ -125,74 +306,124 @@ pub fn simulate(
     alpha0: &[f64],
     options: &SimOptions,
 ) -> Result<SimLog> {
-    let n = robot.n_joints();
+    let (n, nc) = (robot.n_joints(), robot.n_cables());
     check_vector("alpha0", alpha0, n)?;
-    if !(options.control_period > 0.0 && options.duration > 0.0 && options.substeps > 0) {
-        return Err(Error::input("simulation options", "control_period, duration and substeps must be > 0"));
-    }
+    check_options(robot, options)?;
+    let period = options.control_period;
+    let mut plant = Plant::new(robot, options.plant.clone())?;
+    plant.set_rest(alpha0)?;
+    let mut sensors = Sensors::new(robot, options.sensors.clone(), period)?;
     let dim = trajectory.dim();
     let (mut q, mut qd, mut qdd) = (vec![0.0; dim], vec![0.0; dim], vec![0.0; dim]);
-    let mut ws = robot.workspace();
-    let (mut alpha, mut alpha_dot) = (alpha0.to_vec(), vec![0.0; n]);
-    let mut log = SimLog::default();
-    let steps = (options.duration / options.control_period).round() as usize;
-    let h = options.control_period / options.substeps as f64;
-    let mut f_ext = [0.0; 2];
-    let external = |ws: &crate::Workspace, alpha_dot: &[f64]| -> [f64; 3] {
-        let mut f = options.user_force.unwrap_or([0.0; 2]);
-        if let Some(wall) = &options.wall {
-            let mut v = [0.0; 2];
-            for i in 0..n {
-                v[0] += ws.jacobian[(0, i)] * alpha_dot[i];
-                v[1] += ws.jacobian[(1, i)] * alpha_dot[i];
-            }
-            let fw = wall_force(wall, [ws.ee[0], ws.ee[1], ws.ee[2]], v);
-            f = [f[0] + fw[0], f[1] + fw[1]];
-        }
-        [f[0], f[1], 0.0]
+    let mut hand_buf = ([0.0; 2], [0.0; 2], [0.0; 2]);
+    let mut theta = vec![0.0; nc];
+    let mut theta_dot = vec![0.0; nc];
+    let mut commands = vec![0.0; nc];
+    let steps = (options.duration / period).round() as usize;
+    let h = period / options.substeps as f64;
+    let mut log = SimLog { q_dim: dim, ..Default::default() };
+    log.reserve(steps, n, nc);
+    let mut saturated_since: Option<f64> = None;
+    let hand_at = |t: f64, buf: &mut ([f64; 2], [f64; 2], [f64; 2])| -> Option<([f64; 2], [f64; 2])> {
+        options.hand.as_ref().map(|hd| {
+            hd.path.eval_into(t, &mut buf.0, &mut buf.1, &mut buf.2);
+            (buf.0, buf.1)
+        })
     };
     for step in 0..steps {
-        let t = step as f64 * options.control_period;
+        let t = step as f64 * period;
+        // measure at the current state
+        if let Err(e) = plant.evaluate() {
+            log.stopped = Some((t, format!("plant: {e}")));
+            break;
+        }
+        let hand_now = hand_at(t, &mut hand_buf);
+        let fe = environment_force(options, hand_now, plant.workspace(), plant.alpha_dot());
+        plant.motors(&mut theta, &mut theta_dot);
+        if let Err(e) = sensors.measure(robot, plant.workspace(), plant.alpha_dot(), &theta, [fe[0], fe[1]], &commands) {
+            log.stopped = Some((t, format!("sensors: {e}")));
+            break;
+        }
         trajectory.eval_into(t, &mut q, &mut qd, &mut qdd);
-        let m = Measurement { alpha: &alpha, alpha_dot: &alpha_dot, f_ext: Some(&f_ext) };
+        let m = Measurement { alpha: &sensors.alpha, alpha_dot: &sensors.alpha_dot, f_ext: Some(&sensors.force) };
         let r = Reference { q: &q, q_dot: &qd, q_ddot: &qdd, force: force_reference };
-        let tensions = match ctrl.step(&m, &r, options.control_period) {
-            Ok(f) => f.to_vec(),
+        match ctrl.step(&m, &r, period) {
+            Ok(f) => commands.copy_from_slice(f),
             Err(e) => {
                 log.stopped = Some((t, format!("controller: {e}")));
                 break;
             }
-        };
+        }
+        if let Err(e) = plant.set_commands(&commands) {
+            log.stopped = Some((t, format!("plant: {e}")));
+            break;
+        }
         let d = ctrl.diagnostics();
-        robot.update(&mut ws, &alpha, &alpha_dot)?;
+        let ws = plant.workspace();
         log.t.push(t);
-        log.alpha.push(alpha.clone());
-        log.alpha_dot.push(alpha_dot.clone());
-        log.ee.push([ws.ee[0], ws.ee[1], ws.ee[2]]);
-        log.q_d.push(q.clone());
-        log.tensions.push(tensions.clone());
-        log.f_ext.push(f_ext);
-        log.saturated.push(d.saturated.iter().any(|s| *s));
+        log.alpha.extend_from_slice(plant.alpha());
+        log.alpha_dot.extend_from_slice(plant.alpha_dot());
+        log.alpha_measured.extend_from_slice(&sensors.alpha);
+        log.alpha_dot_measured.extend_from_slice(&sensors.alpha_dot);
+        log.ee.extend_from_slice(&[ws.ee[0], ws.ee[1], ws.ee[2]]);
+        log.q_d.extend_from_slice(&q);
+        log.tensions.extend_from_slice(&commands);
+        log.theta.extend_from_slice(&theta);
+        log.f_ext.extend_from_slice(&fe[..2]);
+        log.f_measured.extend_from_slice(&sensors.force);
+        let sat = d.saturated.iter().any(|s| *s);
+        log.saturated.push(sat);
+        log.clamped.push(plant.clamped);
         log.in_contact.push(d.in_contact);
-        // plant: RK4 over the control period with the tensions held (zero-order hold)
+        log.lambda.push(d.lambda);
+        log.min_cable.push(d.min_cable.map_or(-1, |c| c as i64));
+        if step == 0 {
+            log.w.reserve(steps * d.w.len());
+            log.gamma.reserve(steps * d.gamma.len());
+        }
+        log.w.extend_from_slice(&d.w);
+        log.gamma.extend_from_slice(&d.gamma);
+        log.w_len.push(d.w.len() as u8);
+        log.gamma_len.push(d.gamma.len() as u8);
+        // plant: RK4 substeps over the control period with the commands held (zero-order hold)
         let mut failure = None;
-        for _ in 0..options.substeps {
-            match rk4_plant_step(robot, &mut ws, &mut alpha, &mut alpha_dot, &tensions, h, &external) {
-                Ok(f) => f_ext = [f[0], f[1]],
-                Err(e) => {
-                    failure = Some(format!("plant: {e}"));
-                    break;
-                }
+        for sub in 0..options.substeps {
+            let ts = t + sub as f64 * h;
+            let hand_s = hand_at(ts, &mut hand_buf);
+            let mut external = |ws: &Workspace, v: &[f64]| environment_force(options, hand_s, ws, v);
+            if let Err(e) = plant.step(h, &mut external) {
+                failure = Some(format!("plant: {e}"));
+                break;
             }
-            if let Some((i, a)) = alpha.iter().enumerate().find(|(_, a)| !a.is_finite() || a.abs() > std::f64::consts::PI) {
+            if sub == 0 {
+                log.cable_tensions.extend_from_slice(plant.tensions());
+                log.elongation.extend_from_slice(plant.elongation());
+            }
+            if let Some((i, a)) = plant.alpha().iter().enumerate().find(|(_, a)| !a.is_finite() || a.abs() > std::f64::consts::PI) {
                 failure = Some(format!("joint {i} left the workspace (alpha = {a:.3} rad)"));
                 break;
             }
         }
+        if log.cable_tensions.len() < log.t.len() * nc {
+            log.cable_tensions.extend_from_slice(plant.tensions());
+            log.elongation.extend_from_slice(plant.elongation());
+        }
         if let Some(reason) = failure {
-            log.stopped = Some((t + options.control_period, reason));
+            log.stopped = Some((t + period, reason));
             break;
         }
+        if sat {
+            let since = *saturated_since.get_or_insert(t);
+            if let Some(limit) = options.max_saturated_time {
+                if t + period - since > limit {
+                    log.stopped = Some((t + period, format!("tensions saturated at f_max for more than {limit} s (since t = {since:.3} s)")));
+                    break;
+                }
+            }
+        } else {
+            saturated_since = None;
+        }
     }
+    log.square();
     Ok(log)
 }

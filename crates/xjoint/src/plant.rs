@@ -1,0 +1,425 @@
+//! The simulated robot (plant): rigid cables (seed 001 Eq. 1, seed 003 Eq.
+//! 25, tensions = motor forces) or elastic cables with motor dynamics (seed
+//! 003 §3.3 and §5.6: state alpha, alpha_dot, theta, theta_dot; Eqs. 27-30,
+//! tension of Eq. 39 or 54), motor dry friction (Eq. 37), actuator saturation
+//! at f_max and joint stops (an obstacle blocking a joint, seed 001 §5.3).
+//!
+//! Sign convention for the motors: theta > 0 winds the cable up (seed 003
+//! Eq. 20: theta = -(R / r_d) (l_c - l_c0) for a rigid cable). Eq. 27 as
+//! printed, x_c = l_c - l_c0 - (r_d/R) theta, contradicts Eq. 20 (it gives
+//! theta = +(R/r_d)(l_c - l_c0) at zero elongation), so the elongation used
+//! here is x_c = l_c - l_c0 + (r_d / R) theta: zero for a rigid cable with
+//! Eq. 20, positive (tension) when the motor winds the cable up.
+//!
+//! One RK4 step allocates nothing.
+
+use nalgebra::DVector;
+
+use crate::error::{check_vector, Error, Result};
+use crate::robot::Robot;
+use crate::workspace::Workspace;
+
+/// Elastic cable parameters (seed 003 Eq. 54; lambda = 0 gives Eq. 39).
+#[derive(Clone, Debug, PartialEq)]
+pub struct ElasticCables {
+    /// Stiffness k [N/m] per cable.
+    pub k: Vec<f64>,
+    /// Tension dependence lambda [1/m] per cable (stiffness k + lambda t_c).
+    pub lambda: Vec<f64>,
+    /// Damping c_a [N s/m] per cable.
+    pub c_a: Vec<f64>,
+}
+
+impl ElasticCables {
+    /// The parameters stored in the robot description (`[elasticity]`);
+    /// `constant` drops lambda (Eq. 39 with the same k).
+    pub fn from_robot(robot: &Robot, constant: bool) -> Result<Self> {
+        let e = robot
+            .elasticity()
+            .ok_or_else(|| Error::input("plant.cables", format!("robot '{}' has no [elasticity] section", robot.name())))?;
+        Ok(ElasticCables {
+            k: e.k.clone(),
+            lambda: if constant { vec![0.0; e.k.len()] } else { e.lambda.clone() },
+            c_a: e.c_a.clone(),
+        })
+    }
+
+    fn check(&self, nc: usize) -> Result<()> {
+        for (name, v) in [("plant.k", &self.k), ("plant.lambda", &self.lambda), ("plant.c_a", &self.c_a)] {
+            check_vector(name, v, nc)?;
+            if let Some(x) = v.iter().find(|x| **x < 0.0) {
+                return Err(Error::input(name, format!("must be >= 0, got {x}")));
+            }
+        }
+        if let Some(j) = (0..nc).find(|j| self.k[*j] <= 0.0) {
+            return Err(Error::input("plant.k", format!("cable {j}: stiffness must be > 0, got {}", self.k[j])));
+        }
+        Ok(())
+    }
+
+    /// Tension of cable j at elongation x and rate x_dot: t = (k + lambda t) x + c_a x_dot
+    /// (seed 003 Eq. 54) solved for t, zero when slack (a cable cannot push).
+    /// None when 1 - lambda x <= 0 (infinite tension).
+    #[inline]
+    pub fn tension(&self, j: usize, x: f64, x_dot: f64) -> Option<f64> {
+        if x <= 0.0 {
+            return Some(0.0);
+        }
+        let den = 1.0 - self.lambda[j] * x;
+        if den <= 1e-6 {
+            return None;
+        }
+        Some(((self.k[j] * x + self.c_a[j] * x_dot) / den).max(0.0))
+    }
+}
+
+/// How the cables are modelled.
+#[derive(Clone, Debug, PartialEq, Default)]
+pub enum CableModel {
+    /// Inextensible cables: the motor force is the cable tension (default).
+    #[default]
+    Rigid,
+    /// Elastic cables between the motors and the robot.
+    Elastic(ElasticCables),
+}
+
+/// A one-sided stop on a joint angle: a spring-damper that only pushes
+/// (an obstacle, seed 001 §5.3). `lower` / `upper` may be infinite.
+#[derive(Clone, Debug, PartialEq)]
+pub struct JointStop {
+    pub joint: usize,
+    pub lower: f64,
+    pub upper: f64,
+    /// [N m/rad] and [N m s/rad].
+    pub stiffness: f64,
+    pub damping: f64,
+}
+
+/// Plant settings.
+#[derive(Clone, Debug, PartialEq, Default)]
+pub struct PlantOptions {
+    pub cables: CableModel,
+    /// Motor dry friction f_s, c_s of the robot (seed 003 Eq. 37).
+    pub motor_friction: bool,
+    /// Actuator limit: commands are clamped to [0, f_max] (None: only to >= 0;
+    /// the robot's own limit is `Robot::f_max`).
+    pub f_max: Option<f64>,
+    pub joint_stops: Vec<JointStop>,
+}
+
+/// What the state derivative needs (immutable during a run).
+#[derive(Clone, Debug)]
+struct PlantModel {
+    /// The model of the robot side: for elastic cables without the motor
+    /// inertia (seed 003 Eq. 30 uses M_m), else the robot itself (Eq. 25).
+    robot: Robot,
+    options: PlantOptions,
+    elastic: Option<ElasticCables>,
+    n: usize,
+    nc: usize,
+    /// r_d / R [m/rad].
+    ratio: f64,
+    /// Motor inertia I_a of the original robot [kg m^2].
+    motor_inertia: f64,
+    /// Cable lengths at alpha = 0 (l_c0 of seed 003 Eq. 27).
+    l0: Vec<f64>,
+}
+
+/// External wrench [f_x, f_y, m_z] at the end effector from the evaluated
+/// workspace and the joint velocities (a wall, a hand).
+pub type External<'a> = dyn FnMut(&Workspace, &[f64]) -> [f64; 3] + 'a;
+
+/// Motor dry friction, seed 003 Eq. 37.
+#[inline]
+pub fn dry_friction(f_s: f64, c_s: f64, theta_dot: f64) -> f64 {
+    std::f64::consts::FRAC_2_PI * (c_s * theta_dot).atan() * f_s
+}
+
+/// Buffers of one derivative evaluation.
+#[derive(Clone, Debug)]
+struct Eval {
+    ws: Workspace,
+    rhs: DVector<f64>,
+    tensions: Vec<f64>,
+    elongation: Vec<f64>,
+}
+
+impl PlantModel {
+    /// Time derivative of the state `x` with the motor commands held.
+    fn derivative(&self, e: &mut Eval, commands: &[f64], x: &[f64], external: &mut External, out: &mut [f64]) -> Result<[f64; 3]> {
+        let (n, nc) = (self.n, self.nc);
+        let (a, v) = (&x[..n], &x[n..2 * n]);
+        let ws = &mut e.ws;
+        self.robot.update(ws, a, v)?;
+        let fe = external(ws, v);
+        let (f_s, c_s) = (self.robot.f_s(), self.robot.c_s());
+        match &self.elastic {
+            None => {
+                for j in 0..nc {
+                    let mut f = commands[j];
+                    if self.options.motor_friction {
+                        // rigid cable: theta_dot = (R/r_d) Z^T alpha_dot (Eq. 21); f - f_friction (Eq. 32, x_c = 0)
+                        let mut zv = 0.0;
+                        for i in 0..n {
+                            zv += ws.z[(i, j)] * v[i];
+                        }
+                        f -= dry_friction(f_s[j], c_s, zv / self.ratio);
+                    }
+                    e.tensions[j] = f;
+                    e.elongation[j] = 0.0;
+                }
+            }
+            Some(el) => {
+                let (theta, theta_dot) = (&x[2 * n..2 * n + nc], &x[2 * n + nc..2 * n + 2 * nc]);
+                for j in 0..nc {
+                    let mut zv = 0.0;
+                    for i in 0..n {
+                        zv += ws.z[(i, j)] * v[i];
+                    }
+                    // elongation and its rate (Eq. 27 with the sign of Eq. 20, module doc)
+                    let xc = ws.lengths[j] - self.l0[j] + self.ratio * theta[j];
+                    let xc_dot = -zv + self.ratio * theta_dot[j];
+                    let t = el.tension(j, xc, xc_dot).ok_or_else(|| {
+                        Error::numerical(
+                            "cable tension",
+                            format!("cable {j}: elongation {xc:.4e} m reached 1/lambda (seed 003 Eq. 54 has no finite tension)"),
+                        )
+                    })?;
+                    e.tensions[j] = t;
+                    e.elongation[j] = xc;
+                    let mut f = commands[j];
+                    if self.options.motor_friction {
+                        f -= dry_friction(f_s[j], c_s, theta_dot[j]);
+                    }
+                    // motor: I_a theta_ddot = (r_d/R) (f - t_c - f_friction) (Eq. 29)
+                    out[2 * n + j] = theta_dot[j];
+                    out[2 * n + nc + j] = self.ratio * (f - t) / self.motor_inertia;
+                }
+            }
+        }
+        // robot: M alpha_ddot + d = Z t_c + J^T f_e + stops (Eq. 30, or Eq. 25 for rigid cables)
+        for i in 0..n {
+            let mut s = -ws.bias[i] + ws.jacobian[(0, i)] * fe[0] + ws.jacobian[(1, i)] * fe[1] + ws.jacobian[(2, i)] * fe[2];
+            for j in 0..nc {
+                s += ws.z[(i, j)] * e.tensions[j];
+            }
+            e.rhs[i] = s;
+        }
+        for stop in &self.options.joint_stops {
+            let (q, qd) = (a[stop.joint], v[stop.joint]);
+            let tau = if q > stop.upper {
+                (-stop.stiffness * (q - stop.upper) - stop.damping * qd).min(0.0)
+            } else if q < stop.lower {
+                (stop.stiffness * (stop.lower - q) - stop.damping * qd).max(0.0)
+            } else {
+                0.0
+            };
+            e.rhs[stop.joint] += tau;
+        }
+        ws.factor_mass()?;
+        ws.solve_factored_vector(&mut e.rhs)?;
+        out[..n].copy_from_slice(v);
+        out[n..2 * n].copy_from_slice(e.rhs.as_slice());
+        if out.iter().any(|d| !d.is_finite()) {
+            return Err(Error::numerical("plant state derivative", "non-finite value"));
+        }
+        Ok(fe)
+    }
+}
+
+/// The simulated robot: state, model and buffers.
+#[derive(Clone, Debug)]
+pub struct Plant {
+    model: PlantModel,
+    eval: Eval,
+    f_max: f64,
+    /// State [alpha, alpha_dot, (theta, theta_dot)].
+    x: Vec<f64>,
+    k: [Vec<f64>; 4],
+    stage: Vec<f64>,
+    commands: Vec<f64>,
+    /// Cable tensions and elongations at the start of the last step.
+    tensions: Vec<f64>,
+    elongation: Vec<f64>,
+    /// Some command was clamped at the last `set_commands`.
+    pub clamped: bool,
+}
+
+impl Plant {
+    pub fn new(robot: &Robot, options: PlantOptions) -> Result<Self> {
+        let (n, nc) = (robot.n_joints(), robot.n_cables());
+        let elastic = match &options.cables {
+            CableModel::Rigid => None,
+            CableModel::Elastic(e) => {
+                e.check(nc)?;
+                if robot.motor_inertia() <= 0.0 {
+                    return Err(Error::input(
+                        "plant.cables",
+                        "elastic cables need motor dynamics: the robot's actuation.motor_inertia must be > 0",
+                    ));
+                }
+                Some(e.clone())
+            }
+        };
+        for (s, stop) in options.joint_stops.iter().enumerate() {
+            let field = format!("plant.joint_stops[{s}]");
+            if stop.joint >= n {
+                return Err(Error::input(&field, format!("joint {} does not exist ({n} joints, counted from 0)", stop.joint)));
+            }
+            if stop.lower.is_nan() || stop.upper.is_nan() || stop.lower >= stop.upper {
+                return Err(Error::input(&field, format!("needs lower < upper, got {} and {}", stop.lower, stop.upper)));
+            }
+            if !(stop.stiffness > 0.0 && stop.stiffness.is_finite() && stop.damping >= 0.0 && stop.damping.is_finite()) {
+                return Err(Error::input(&field, "stiffness must be > 0 and damping >= 0 (finite)"));
+            }
+        }
+        let f_max = options.f_max.unwrap_or(f64::INFINITY);
+        if f_max.is_nan() || f_max <= 0.0 {
+            return Err(Error::input("plant.f_max", format!("must be > 0, got {f_max}")));
+        }
+        let model_robot = if elastic.is_some() {
+            let mut spec = robot.spec().clone();
+            spec.actuation.motor_inertia = 0.0;
+            Robot::from_spec(spec)?
+        } else {
+            robot.clone()
+        };
+        let len = if elastic.is_some() { 2 * n + 2 * nc } else { 2 * n };
+        let model = PlantModel {
+            n,
+            nc,
+            ratio: robot.drum_radius() / robot.gear_ratio(),
+            motor_inertia: robot.motor_inertia(),
+            l0: robot.lengths_at_zero.clone(),
+            robot: model_robot,
+            options,
+            elastic,
+        };
+        Ok(Plant {
+            eval: Eval { ws: model.robot.workspace(), rhs: DVector::zeros(n), tensions: vec![0.0; nc], elongation: vec![0.0; nc] },
+            model,
+            f_max,
+            x: vec![0.0; len],
+            k: [vec![0.0; len], vec![0.0; len], vec![0.0; len], vec![0.0; len]],
+            stage: vec![0.0; len],
+            commands: vec![0.0; nc],
+            tensions: vec![0.0; nc],
+            elongation: vec![0.0; nc],
+            clamped: false,
+        })
+    }
+
+    pub fn is_elastic(&self) -> bool {
+        self.model.elastic.is_some()
+    }
+
+    /// Sets the robot at rest at alpha0; for elastic cables the motors are
+    /// placed so that every elongation is zero (seed 003 Eq. 20).
+    pub fn set_rest(&mut self, alpha0: &[f64]) -> Result<()> {
+        let (n, nc) = (self.model.n, self.model.nc);
+        check_vector("alpha0", alpha0, n)?;
+        self.x.fill(0.0);
+        self.x[..n].copy_from_slice(alpha0);
+        self.evaluate()?;
+        if self.model.elastic.is_some() {
+            for j in 0..nc {
+                self.x[2 * n + j] = -(self.eval.ws.lengths[j] - self.model.l0[j]) / self.model.ratio;
+            }
+        }
+        self.elongation.fill(0.0);
+        self.tensions.fill(0.0);
+        Ok(())
+    }
+
+    pub fn alpha(&self) -> &[f64] {
+        &self.x[..self.model.n]
+    }
+    pub fn alpha_dot(&self) -> &[f64] {
+        &self.x[self.model.n..2 * self.model.n]
+    }
+    /// The whole state [alpha, alpha_dot, (theta, theta_dot)].
+    pub fn state(&self) -> &[f64] {
+        &self.x
+    }
+    /// Cable tensions at the start of the last step (rigid: the clamped commands less friction).
+    pub fn tensions(&self) -> &[f64] {
+        &self.tensions
+    }
+    /// Cable elongations x_c at the start of the last step (zero for rigid cables).
+    pub fn elongation(&self) -> &[f64] {
+        &self.elongation
+    }
+    /// The workspace of the last evaluation.
+    pub fn workspace(&self) -> &Workspace {
+        &self.eval.ws
+    }
+
+    /// Motor angles and velocities [rad, rad/s]; for rigid cables from seed
+    /// 003 Eqs. 20-21 at the last evaluation (`evaluate` first).
+    pub fn motors(&self, theta: &mut [f64], theta_dot: &mut [f64]) {
+        let (n, nc, ratio) = (self.model.n, self.model.nc, self.model.ratio);
+        if self.model.elastic.is_some() {
+            theta.copy_from_slice(&self.x[2 * n..2 * n + nc]);
+            theta_dot.copy_from_slice(&self.x[2 * n + nc..2 * n + 2 * nc]);
+        } else {
+            let ws = &self.eval.ws;
+            for j in 0..nc {
+                theta[j] = -(ws.lengths[j] - self.model.l0[j]) / ratio;
+                let mut v = 0.0;
+                for i in 0..n {
+                    v += ws.z[(i, j)] * self.x[n + i];
+                }
+                theta_dot[j] = v / ratio;
+            }
+        }
+    }
+
+    /// Evaluates the model at the current state into the workspace.
+    pub fn evaluate(&mut self) -> Result<()> {
+        let n = self.model.n;
+        self.model.robot.update(&mut self.eval.ws, &self.x[..n], &self.x[n..2 * n])
+    }
+
+    /// Holds new motor commands, clamped to [0, f_max] (actuator saturation).
+    pub fn set_commands(&mut self, commands: &[f64]) -> Result<()> {
+        check_vector("tensions", commands, self.model.nc)?;
+        self.clamped = false;
+        for (c, f) in self.commands.iter_mut().zip(commands) {
+            let v = f.clamp(0.0, self.f_max);
+            self.clamped |= v != *f;
+            *c = v;
+        }
+        Ok(())
+    }
+
+    pub fn commands(&self) -> &[f64] {
+        &self.commands
+    }
+
+    /// One RK4 step of length h with the commands held; returns the external
+    /// wrench at the start of the step. Allocates nothing.
+    pub fn step(&mut self, h: f64, external: &mut External) -> Result<[f64; 3]> {
+        let len = self.x.len();
+        let Plant { model, eval, x, k, stage, commands, tensions, elongation, .. } = self;
+        let [k0, k1, k2, k3] = k;
+        let fe = model.derivative(eval, commands, x, external, k0)?;
+        tensions.copy_from_slice(&eval.tensions);
+        elongation.copy_from_slice(&eval.elongation);
+        for i in 0..len {
+            stage[i] = x[i] + 0.5 * h * k0[i];
+        }
+        model.derivative(eval, commands, stage, external, k1)?;
+        for i in 0..len {
+            stage[i] = x[i] + 0.5 * h * k1[i];
+        }
+        model.derivative(eval, commands, stage, external, k2)?;
+        for i in 0..len {
+            stage[i] = x[i] + h * k2[i];
+        }
+        model.derivative(eval, commands, stage, external, k3)?;
+        for i in 0..len {
+            x[i] += h / 6.0 * (k0[i] + 2.0 * k1[i] + 2.0 * k2[i] + k3[i]);
+        }
+        Ok(fe)
+    }
+}
