@@ -1,6 +1,7 @@
 """Simulation: seed 001 Fig. 8 behaviour, the link with the linear analysis, cobot motion."""
 
 import numpy as np
+import pytest
 
 import xjoint
 from xjoint import trajectory
@@ -77,3 +78,73 @@ def test_admittance_and_phfmc_on_the_wall():
     assert run.in_contact[moving].all()
     assert np.abs(run.f_ext[moving, 0] - 3.0).max() < 0.1
     assert abs(run.ee[-1, 1] - 0.15) < 1e-3
+
+
+def test_butterworth_matches_scipy():
+    from scipy import signal
+
+    from xjoint import _native
+
+    rng = np.random.default_rng(3)
+    x = rng.normal(size=400).tolist()
+    for fc, fs in ((30.0, 1000.0), (30.0, 500.0), (5.0, 10000.0)):
+        sos, y = _native.butterworth3(fc, fs, x)
+        ref = signal.butter(3, fc, fs=fs, output="sos")
+        # same overall transfer function (the split into sections may differ)
+        b, a = signal.sos2tf(np.asarray(sos))
+        rb, ra = signal.sos2tf(ref)
+        np.testing.assert_allclose(b, rb, rtol=1e-9, atol=1e-15)
+        np.testing.assert_allclose(a, ra, rtol=1e-9, atol=1e-12)
+        np.testing.assert_allclose(y, signal.sosfilt(ref, x), rtol=1e-8, atol=1e-12)
+    with pytest.raises(xjoint.XjointError, match="filter_hz"):
+        _native.butterworth3(600.0, 1000.0, [0.0])
+
+
+def _wall_run(**sensors):
+    from xjoint.sim import SensorOptions
+
+    robot = xjoint.Robot.preset("4j3c-force")
+    eq = robot.equilibrium({"x": -0.20, "y": 0.25}, f_min=10.0)
+    wall = xjoint.Wall(position=-0.22, normal_sign=1.0, stiffness=1e5, damping=200.0)
+    path = trajectory.cycloidal([-0.20, 0.25], [-0.25, 0.25], 1.0)
+    return xjoint.simulate(robot, xjoint.Admittance(robot, m_d=1.0, d_d=40.0, k_d=100.0, omega=12.0), path,
+                           duration=3.0, alpha0=eq.alpha, wall=wall, sensors=SensorOptions(**sensors))
+
+
+def test_sensor_noise_repeats_with_its_seed_and_is_filtered():
+    opts = dict(joints="encoders", joint_resolution=2 * np.pi / 2**19, velocity_filter_hz=30.0, force_noise=0.5,
+                force_filter_hz=30.0)
+    a, b, c = _wall_run(seed=1, **opts), _wall_run(seed=1, **opts), _wall_run(seed=2, **opts)
+    assert a.stopped is None
+    np.testing.assert_array_equal(a.f_measured, b.f_measured)
+    assert np.abs(a.f_measured - c.f_measured).max() > 1e-3
+    # the measured angles are within an encoder step of the truth (in alpha, about 2 steps)
+    assert np.abs(a.alpha_measured - a.alpha).max() < 4 * 2 * np.pi / 2**19
+    # the filter removes most of the 0.5 N noise: residual about the true force
+    resid = (a.f_measured - a.f_ext)[a.t > 2.0, 0]
+    assert resid.std() < 0.5 * 0.5, resid.std()
+    # and the run still settles at K_d delta = 3 N
+    assert abs(a.f_ext[-200:, 0].mean() - 3.0) < 0.15
+
+
+def test_elastic_3x_joint_ctc_with_motor_encoder_estimate():
+    from xjoint.sim import PlantOptions, SensorOptions
+
+    robot = xjoint.Robot.preset("3x-fully-actuated")
+    path = trajectory.cycloidal([0.0, 0.0, 0.0], np.radians([30.0, 30.0, 30.0]), 2.0).pause(1.0)
+    runs = {}
+    for cables in ("rigid", "elastic"):
+        ctrl = xjoint.JointCtc(robot, omega=11.0, t_min=8.5)
+        runs[cables] = xjoint.simulate(robot, ctrl, path, duration=3.0, control_period=2e-3, substeps=120,
+                                       plant=PlantOptions(cables=cables, motor_friction=True),
+                                       sensors=SensorOptions(joints="motor-encoders", motor_resolution=2 * np.pi / 4096))
+    rigid, el = runs["rigid"], runs["elastic"]
+    assert rigid.stopped is None and el.stopped is None, (rigid.stopped, el.stopped)
+    # rigid cables: the estimate from the motor encoders is close to the truth
+    assert np.degrees(np.abs(rigid.alpha_measured - rigid.alpha)).mean() < 0.2
+    # elastic cables stretch under tension and the x_c = 0 estimate is worse
+    assert el.elongation.max() > 1e-3
+    e_el = np.degrees(np.abs(el.alpha_measured - el.alpha)).mean()
+    assert e_el > 2 * np.degrees(np.abs(rigid.alpha_measured - rigid.alpha)).mean(), e_el
+    # the cable tensions follow the commands less friction and motor inertia (seed 003 Eq. 29), positive
+    assert (el.cable_tensions >= 0).all() and el.cable_tensions[-100:].mean() > 5.0

@@ -52,6 +52,18 @@ class Robot:
 
 def presets() -> list[str]: ...
 def preset_toml(name: str) -> str: ...
+def stability_map(
+    robot: Robot,
+    controller: Controller,
+    outputs: str,
+    axes: list[list[float]],
+    *,
+    f_min: float = 10.0,
+    threads: int = 0,
+    progress: bool = False,
+    structural_zeros: int = 0,
+    closed_form: bool = True,
+) -> dict[str, Any]: ...
 def distribute_tensions(
     a: list[list[float]],
     gamma: list[float],
@@ -93,6 +105,7 @@ def simulate(
     seed: int = 0,
     max_saturated_time: float | None = None,
 ) -> dict[str, Any]: ...
+def butterworth3(cutoff_hz: float, sample_rate_hz: float, signal: list[float]) -> tuple[list[list[float]], list[float]]: ...
 def alpha_from_encoder(angle: float, *, on_left_bar: bool, diagonal_length: float, short_length: float) -> float: ...
 
 @final

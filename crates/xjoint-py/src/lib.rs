@@ -674,6 +674,38 @@ impl PyTrajectory {
     }
 }
 
+/// Stability map over a grid of reduced angles (radians), in parallel; returns flat arrays.
+#[pyfunction]
+#[pyo3(signature = (robot, controller, outputs, axes, *, f_min = 10.0, threads = 0, progress = false,
+                    structural_zeros = 0, closed_form = true))]
+#[allow(clippy::too_many_arguments)]
+fn stability_map<'py>(
+    py: Python<'py>,
+    robot: &PyRobot,
+    controller: &PyController,
+    outputs: &str,
+    axes: Vec<Vec<f64>>,
+    f_min: f64,
+    threads: usize,
+    progress: bool,
+    structural_zeros: usize,
+    closed_form: bool,
+) -> PyResult<Bound<'py, PyDict>> {
+    let out = self::outputs(outputs)?;
+    let options = xjoint::maps::MapOptions { f_min, threads, progress, structural_zeros, closed_form, ..Default::default() };
+    let (robot, ctrl) = (&robot.inner, controller.inner.as_ref());
+    let map = py
+        .detach(|| xjoint::maps::reduced_angle_map(robot, ctrl, out, &axes, &options))
+        .map_err(to_py)?;
+    let d = PyDict::new(py);
+    d.set_item("shape", map.shape)?;
+    d.set_item("max_real", map.max_real)?;
+    d.set_item("feasible", map.feasible)?;
+    d.set_item("det_jc", map.det_jc)?;
+    d.set_item("alpha", map.alpha)?;
+    Ok(d)
+}
+
 /// Names of the built-in presets.
 #[pyfunction]
 fn presets() -> Vec<&'static str> {
@@ -700,9 +732,11 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyTrajectory>()?;
     m.add("XjointError", m.py().get_type::<XjointError>())?;
     m.add_function(wrap_pyfunction!(presets, m)?)?;
+    m.add_function(wrap_pyfunction!(stability_map, m)?)?;
     m.add_function(wrap_pyfunction!(preset_toml, m)?)?;
     m.add_function(wrap_pyfunction!(alpha_from_encoder, m)?)?;
     m.add_function(wrap_pyfunction!(distribute_tensions, m)?)?;
     m.add_function(wrap_pyfunction!(sim_bindings::simulate, m)?)?;
+    m.add_function(wrap_pyfunction!(sim_bindings::butterworth3, m)?)?;
     Ok(())
 }

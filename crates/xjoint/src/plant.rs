@@ -331,6 +331,33 @@ impl Plant {
         Ok(())
     }
 
+    /// For elastic cables, an upper bound of the fast rates of the robot side
+    /// at the current pose: (trace(M_m^-1 Z C_a Z^T), sqrt(trace(M_m^-1 Z K Z^T)))
+    /// [1/s, rad/s] (trace >= the largest eigenvalue). An explicit RK4 step h
+    /// needs h * rate < 2.78 and h * omega < 2.83. None for rigid cables.
+    pub fn fast_rates(&mut self) -> Result<Option<(f64, f64)>> {
+        if self.model.elastic.is_none() {
+            return Ok(None);
+        }
+        self.evaluate()?;
+        let e = self.model.elastic.as_ref().expect("checked above");
+        let (n, nc) = (self.model.n, self.model.nc);
+        let ws = &mut self.eval.ws;
+        ws.factor_mass()?;
+        let mut out = [0.0; 2];
+        for (slot, coef) in [(0, &e.c_a), (1, &e.k)] {
+            let mut c = nalgebra::DMatrix::zeros(n, n);
+            for i in 0..n {
+                for k in 0..n {
+                    c[(i, k)] = (0..nc).map(|j| ws.z[(i, j)] * coef[j] * ws.z[(k, j)]).sum::<f64>();
+                }
+            }
+            ws.solve_factored_matrix(&mut c)?;
+            out[slot] = c.trace();
+        }
+        Ok(Some((out[0], out[1].max(0.0).sqrt())))
+    }
+
     pub fn alpha(&self) -> &[f64] {
         &self.x[..self.model.n]
     }

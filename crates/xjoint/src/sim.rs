@@ -296,6 +296,12 @@ fn check_options(robot: &Robot, options: &SimOptions) -> Result<()> {
     Ok(())
 }
 
+/// [`rk4_plant_step`] with the tensions held and no external force (for
+/// tests and tools that check the plant against it).
+pub fn rk4_plant_step_public(robot: &Robot, ws: &mut Workspace, alpha: &mut [f64], alpha_dot: &mut [f64], tensions: &[f64], h: f64) -> Result<()> {
+    rk4_plant_step(robot, ws, alpha, alpha_dot, tensions, h, &|_, _| [0.0; 3]).map(|_| ())
+}
+
 /// Runs the closed loop from (alpha0, alpha_dot = 0) following `trajectory`
 /// (of the controlled coordinates, or of the joints for a joint-space law).
 pub fn simulate(
@@ -312,6 +318,21 @@ pub fn simulate(
     let period = options.control_period;
     let mut plant = Plant::new(robot, options.plant.clone())?;
     plant.set_rest(alpha0)?;
+    let h = period / options.substeps as f64;
+    if let Some((rate, omega)) = plant.fast_rates()? {
+        // explicit RK4 on the stiff cable modes (c_a Z^2 / M_m is large, seed 003 c_a = 3000 N s/m)
+        let limit = (2.5 / rate).min(2.5 / omega);
+        if h > limit {
+            let needed = (period / limit).ceil() as usize;
+            return Err(Error::input(
+                "substeps",
+                format!(
+                    "the plant step {h:.2e} s is above the RK4 stability limit {limit:.2e} s of the elastic cables \
+                     (damping rate {rate:.0} 1/s, frequency {omega:.0} rad/s): use substeps >= {needed}"
+                ),
+            ));
+        }
+    }
     let mut sensors = Sensors::new(robot, options.sensors.clone(), period)?;
     let dim = trajectory.dim();
     let (mut q, mut qd, mut qdd) = (vec![0.0; dim], vec![0.0; dim], vec![0.0; dim]);
@@ -320,7 +341,6 @@ pub fn simulate(
     let mut theta_dot = vec![0.0; nc];
     let mut commands = vec![0.0; nc];
     let steps = (options.duration / period).round() as usize;
-    let h = period / options.substeps as f64;
     let mut log = SimLog { q_dim: dim, ..Default::default() };
     log.reserve(steps, n, nc);
     let mut saturated_since: Option<f64> = None;

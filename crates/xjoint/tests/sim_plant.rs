@@ -1,0 +1,150 @@
+//! The plant of the simulation: elastic cables with motor dynamics (seed 003
+//! §3.3) against the rigid-cable model, energy balance, joint stops, and the
+//! rigid plant against the RK4 step the sampled linearisation uses.
+
+use xjoint::plant::{CableModel, ElasticCables, JointStop, Plant, PlantOptions};
+use xjoint::{presets, Robot, Workspace};
+
+fn no_force(_: &Workspace, _: &[f64]) -> [f64; 3] {
+    [0.0; 3]
+}
+
+fn run(plant: &mut Plant, commands: &[f64], h: f64, duration: f64) {
+    plant.set_commands(commands).unwrap();
+    for _ in 0..(duration / h).round() as usize {
+        plant.step(h, &mut no_force).unwrap();
+    }
+}
+
+fn elastic(robot: &Robot, k: f64, c_a: f64) -> PlantOptions {
+    let nc = robot.n_cables();
+    PlantOptions {
+        cables: CableModel::Elastic(ElasticCables { k: vec![k; nc], lambda: vec![0.0; nc], c_a: vec![c_a; nc] }),
+        ..Default::default()
+    }
+}
+
+#[test]
+fn stiff_elastic_cables_approach_rigid_cables() {
+    let robot = presets::load("3x-fully-actuated").unwrap();
+    let f = [14.0, 11.0, 9.0, 12.0];
+    let (h, t) = (1e-5, 0.4);
+    let mut rigid = Plant::new(&robot, PlantOptions::default()).unwrap();
+    rigid.set_rest(&[0.0; 3]).unwrap();
+    run(&mut rigid, &f, h, t);
+    let moved: f64 = rigid.alpha().iter().map(|a| a.abs()).fold(0.0, f64::max);
+    assert!(moved > 0.05, "the commands should move the robot, max |alpha| = {moved}");
+    let mut errors = Vec::new();
+    for k in [1e5, 1e6] {
+        let mut el = Plant::new(&robot, elastic(&robot, k, 2000.0)).unwrap();
+        el.set_rest(&[0.0; 3]).unwrap();
+        run(&mut el, &f, h, t);
+        let e: f64 = el.alpha().iter().zip(rigid.alpha()).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+        // the elongations are about f / k
+        let x_max = el.elongation().iter().fold(0.0f64, |m, x| m.max(x.abs()));
+        assert!(x_max < 5.0 * 20.0 / k, "elongation {x_max} for k = {k}");
+        errors.push(e);
+    }
+    eprintln!("max |alpha| {moved:.3} rad; elastic - rigid errors for k = 1e5, 1e6: {errors:?}");
+    assert!(errors[1] < 2e-3, "k = 1e6 N/m: max |alpha_elastic - alpha_rigid| = {}", errors[1]);
+    assert!(errors[1] < 0.5 * errors[0], "no convergence as k grows: {errors:?}");
+}
+
+#[test]
+fn elastic_plant_conserves_energy_without_dissipation() {
+    let robot = presets::load("3x-fully-actuated").unwrap();
+    assert_eq!(robot.f_v(), 0.0);
+    let mut spec = robot.spec().clone();
+    spec.actuation.motor_inertia = 0.0;
+    let arm = Robot::from_spec(spec).unwrap();
+    let k = 5000.0;
+    let mut plant = Plant::new(&robot, elastic(&robot, k, 0.0)).unwrap();
+    plant.set_rest(&[0.0; 3]).unwrap();
+    let f = [12.0, 10.0, 9.0, 11.0];
+    plant.set_commands(&f).unwrap();
+    let (n, nc) = (3, 4);
+    let ratio = robot.drum_radius() / robot.gear_ratio();
+    let ia = robot.motor_inertia();
+    let theta0: Vec<f64> = plant.state()[2 * n..2 * n + nc].to_vec();
+    let energy = |p: &mut Plant| -> f64 {
+        let x = p.state().to_vec();
+        let (a, v) = (&x[..n], &x[n..2 * n]);
+        let (th, thd) = (&x[2 * n..2 * n + nc], &x[2 * n + nc..]);
+        let lengths = robot.cable_lengths(a).unwrap();
+        let mut e = arm.kinetic_energy(a, v).unwrap() + arm.potential_energy(a).unwrap();
+        for j in 0..nc {
+            let xc = lengths[j] - robot.lengths_at_zero()[j] + ratio * th[j];
+            e += 0.5 * ia * thd[j] * thd[j] + if xc > 0.0 { 0.5 * k * xc * xc } else { 0.0 };
+            e -= f[j] * ratio * (th[j] - theta0[j]); // work of the motors
+        }
+        e
+    };
+    let e0 = energy(&mut plant);
+    let mut drift: f64 = 0.0;
+    let mut swing: f64 = 0.0;
+    let h = 2e-5;
+    for _ in 0..10 {
+        for _ in 0..2500 {
+            plant.step(h, &mut no_force).unwrap();
+        }
+        let e = energy(&mut plant);
+        drift = drift.max((e - e0).abs());
+        swing = swing.max(plant.alpha().iter().map(|a| a.abs()).fold(0.0, f64::max));
+    }
+    eprintln!("energy drift {drift:.3e} J, swing {swing:.3} rad");
+    assert!(swing > 0.05, "the robot should move ({swing} rad)");
+    assert!(drift < 1e-6, "energy drift {drift} J over 0.5 s");
+}
+
+#[test]
+fn rigid_plant_matches_the_linearisation_step() {
+    let robot = presets::load("4j3c-force").unwrap();
+    let alpha = [0.1, 0.2, 0.15, -0.1];
+    let f = [30.0, 25.0, 12.0];
+    let mut plant = Plant::new(&robot, PlantOptions::default()).unwrap();
+    plant.set_rest(&alpha).unwrap();
+    plant.set_commands(&f).unwrap();
+    let (mut a, mut v) = (alpha.to_vec(), vec![0.0; 4]);
+    let mut ws = robot.workspace();
+    for _ in 0..200 {
+        plant.step(1e-4, &mut no_force).unwrap();
+        xjoint::sim::rk4_plant_step_public(&robot, &mut ws, &mut a, &mut v, &f, 1e-4).unwrap();
+    }
+    for i in 0..4 {
+        assert!((plant.alpha()[i] - a[i]).abs() < 1e-12 && (plant.alpha_dot()[i] - v[i]).abs() < 1e-10);
+    }
+    assert!((plant.alpha()[0] - alpha[0]).abs() > 1e-3, "the robot should move");
+}
+
+#[test]
+fn a_joint_stop_blocks_the_joint() {
+    let robot = presets::load("3j3c-prototype").unwrap();
+    let stop = JointStop { joint: 0, lower: -0.1, upper: f64::INFINITY, stiffness: 200.0, damping: 2.0 };
+    let opts = PlantOptions { joint_stops: vec![stop], ..Default::default() };
+    let f = [5.0, 5.0, 25.0];
+    let mut free = Plant::new(&robot, PlantOptions::default()).unwrap();
+    free.set_rest(&[0.0; 3]).unwrap();
+    let mut blocked = Plant::new(&robot, opts).unwrap();
+    blocked.set_rest(&[0.0; 3]).unwrap();
+    run(&mut free, &f, 1e-4, 1.0);
+    run(&mut blocked, &f, 1e-4, 1.0);
+    let (a_free, a_blk) = (free.alpha()[0], blocked.alpha()[0]);
+    eprintln!("joint 0 free {a_free:.3}, blocked {a_blk:.3}, others {:?}", &blocked.alpha()[1..]);
+    assert!(a_free.abs() > 0.2, "without the stop joint 0 moves further: {a_free}");
+    assert!(a_free < -0.2, "the commands should bend joint 0 beyond the stop: {a_free}");
+    assert!(a_blk > -0.1 - 0.02 && a_blk < -0.05, "joint 0 stays at the stop: {a_blk}");
+    // the others still move
+    assert!((blocked.alpha()[1] - 0.0).abs() > 1e-3 || (blocked.alpha()[2]).abs() > 1e-3);
+}
+
+#[test]
+fn bad_plant_options_name_the_field() {
+    let robot = presets::load("3j3c-prototype").unwrap();
+    let stop = JointStop { joint: 5, lower: -1.0, upper: 1.0, stiffness: 1.0, damping: 0.0 };
+    let e = Plant::new(&robot, PlantOptions { joint_stops: vec![stop], ..Default::default() }).unwrap_err();
+    assert!(e.to_string().contains("plant.joint_stops[0]"), "{e}");
+    let e = Plant::new(&robot, elastic(&robot, -1.0, 0.0)).unwrap_err();
+    assert!(e.to_string().contains("plant.k"), "{e}");
+    let e = ElasticCables::from_robot(&robot, false).unwrap_err();
+    assert!(e.to_string().contains("elasticity"), "{e}");
+}
