@@ -1,5 +1,8 @@
 """Closed-loop linearisation through the Python API."""
 
+import os
+import tempfile
+
 import numpy as np
 import pytest
 
@@ -164,3 +167,38 @@ def test_task_ctc_poles_are_the_designed_ones_plus_the_zeros_of_h_q():
         designed = got[np.argsort(np.abs(got + omega))[:6]]
         assert np.max(np.abs(designed + omega)) < 2e-2 * omega
         assert abs(designed.mean() + omega) < 1e-5 * omega
+
+
+def test_map_closed_form_agrees_with_the_differenced_controller_and_python_control():
+    control = pytest.importorskip("control")
+    ax = np.linspace(-85, 85, 7)
+    for name in ("3j3c-degenerate", "3j3c-prototype"):
+        robot = xjoint.Robot.preset(name)
+        for cls in (xjoint.TaskCtc, xjoint.Pctc):
+            ctrl = cls(robot, outputs="xy", omega=12.0)
+            fast = xjoint.stability_map(robot, ctrl, [ax, ax])
+            slow = xjoint.stability_map(robot, ctrl, [ax, ax], closed_form=False, threads=1)
+            np.testing.assert_array_equal(fast.feasible, slow.feasible)
+            ok = fast.feasible & (np.abs(fast.det_jc) > 1e-9)  # the straight pose is a singularity of y
+            assert ok.sum() > 20
+            assert np.array_equal(fast.max_real[ok] > -1e-9, slow.max_real[ok] > -1e-9)
+            # differencing noise splits the designed multiple pole at -omega by ~ eps^(1/3)
+            np.testing.assert_allclose(fast.max_real[ok], slow.max_real[ok], rtol=2e-2)
+            # the map's eigenvalues (nalgebra, in Rust) against python-control's from the same closed loop
+            for i, j in zip(*np.nonzero(ok)[:2]):
+                if (i + j) % 5:
+                    continue
+                reduced = np.radians([ax[i], ax[j]])
+                eq = robot.equilibrium({"reduced0": reduced[0], "reduced1": reduced[1]}, f_min=10.0, start=fast.alpha[i, j])
+                assert np.allclose(eq.alpha, fast.alpha[i, j], atol=1e-9)
+                model = xjoint.linearize(robot, cls(robot, outputs="xy", omega=12.0), eq, closed_form=True)
+                theirs = np.max(control.poles(model.to_control()).real)
+                # the designed triple pole at -omega is ill-conditioned in any eigensolver (~ 1e-16^(1/3))
+                tol = 2e-3 if abs(theirs + 12.0) < 0.5 else 1e-8
+                assert abs(theirs - fast.max_real[i, j]) < tol * (1 + abs(theirs)), (theirs, fast.max_real[i, j])
+    # a saved map reads back
+    path = os.path.join(tempfile.mkdtemp(), "map.npz")
+    fast.save(path)
+    data = np.load(path)
+    np.testing.assert_array_equal(data["feasible"], fast.feasible)
+    assert data["alpha"].shape == (7, 7, 3) and np.allclose(data["axes_deg1"], ax)

@@ -24,6 +24,7 @@ from typing import Any, Sequence
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from . import _native
 from .robot import Robot
 from .statics import Equilibrium
 
@@ -177,7 +178,7 @@ def _contact_axis(contact: Any) -> int | None:
 
 def linearize(robot: Robot, controller: Any, equilibrium: Equilibrium | ArrayLike, contact: Any = None,
               period: float | None = None, *, reference: Any = None, f_ext: ArrayLike | None = None,
-              eps: float | None = None, substeps: int = 4) -> LinearModel:
+              eps: float | None = None, substeps: int = 4, closed_form: bool = False) -> LinearModel:
     """Linearises the closed loop of ``controller`` (any xjoint controller) on ``robot``
     around ``equilibrium`` (an :class:`Equilibrium` or joint angles) with zero velocity and
     zero controller state. The reference defaults to the end-effector coordinates of the
@@ -188,7 +189,11 @@ def linearize(robot: Robot, controller: Any, equilibrium: Equilibrium | ArrayLik
     ``"x"`` / ``"y"`` or a :class:`xjoint.Wall` (a rigid wall holding that coordinate; the
     contact force is measured and solved with the tensions). With ``period``, the sampled
     closed loop over one control period (free motion): the controller's discrete step and the
-    plant integrated with the tensions held (zero-order hold)."""
+    plant integrated with the tensions held (zero-order hold).
+
+    ``closed_form=True`` (task-space CTC and PCTC at an :class:`Equilibrium`, free motion): the
+    state matrix from M, K, D, J, Z and P in closed form instead of differencing the controller
+    (what the stability maps use; the tests check that both agree). It carries A only."""
     if isinstance(equilibrium, Equilibrium):
         alpha0 = equilibrium.alpha
         if f_ext is None and equilibrium.f_ext is not None:
@@ -213,6 +218,13 @@ def linearize(robot: Robot, controller: Any, equilibrium: Equilibrium | ArrayLik
         structural = int(np.sum(np.asarray(k_d) == 0.0)) if contact is None or contact == "cobot" else 0
     fe = None if f_ext is None else np.asarray(f_ext, dtype=float)[:2].tolist()
     n = robot.n_joints
+    names = [f"alpha{i}" for i in range(n)] + [f"alpha_dot{i}" for i in range(n)] + [f"z{i}" for i in range(nat.n_state)]
+    if closed_form:
+        if not isinstance(equilibrium, Equilibrium) or contact is not None or period is not None:
+            raise ValueError("closed_form: needs an Equilibrium, free motion and continuous time")
+        A = np.asarray(nat.linearize_closed_form(robot._native, alpha0.tolist(), equilibrium.tensions.tolist(),
+                                                 int(equilibrium.min_cable)))
+        return LinearModel(A=A, poles=np.linalg.eigvals(A), state_names=names)
     if period is None:
         raw = nat.state_space(robot._native, alpha0.tolist(), state0, q, qd, qdd, force=force, f_ext=fe,
                               wall_axis=_contact_axis(contact), eps=1e-6 if eps is None else eps)
@@ -224,7 +236,6 @@ def linearize(robot: Robot, controller: Any, equilibrium: Equilibrium | ArrayLik
         raise ValueError("period: the sampled model is built in free motion only")
     A = np.asarray(nat.linearize_discrete(robot._native, alpha0.tolist(), state0, q, qd, qdd, period=period,
                                           substeps=substeps, force=force, f_ext=fe, eps=1e-7 if eps is None else eps))
-    names = [f"alpha{i}" for i in range(n)] + [f"alpha_dot{i}" for i in range(n)] + [f"z{i}" for i in range(nat.n_state)]
     return LinearModel(A=A, poles=np.linalg.eigvals(A), state_names=names, period=period, structural_zeros=structural)
 
 
@@ -260,6 +271,8 @@ class StabilityMap:
     every cable taut there (mixed-sign null vector): those points are not stability results."""
     det_jc: Array
     """det(J_c), J_c = J_q T (seed 001 §4.3.2), for the singularity curve."""
+    alpha: Array | None = None
+    """Equilibrium joint angles at each grid point [rad] (NaN where not feasible), shape grid + (n,)."""
 
     @property
     def unstable_share(self) -> float:
@@ -267,33 +280,54 @@ class StabilityMap:
         ok = self.feasible
         return float(np.mean(self.max_real[ok] > -1e-9)) if ok.any() else float("nan")
 
+    @property
+    def stable(self) -> Array:
+        """1 where stable, 0 where unstable, NaN where not feasible."""
+        return np.where(self.feasible, (self.max_real < -1e-9).astype(float), np.nan)
 
-def stability_map(robot: Robot, make_controller: Any, axes_deg: list[ArrayLike], *, outputs: str = "xy",
-                  f_min: float = 10.0) -> StabilityMap:
-    """Stability over a grid of reduced angles alpha_R (one axis per metamodule):
-    alpha = T alpha_R for degenerate robots; for others the first joint of each
-    metamodule is fixed and the rest comes from the statics (seed 001 Eq. 39).
-    ``make_controller(robot)`` builds a fresh controller for each point."""
+    def save(self, path: str) -> None:
+        """Writes the map as NPZ: axes_deg<k>, max_real, feasible, det_jc, alpha."""
+        extra = {} if self.alpha is None else {"alpha": self.alpha}
+        np.savez_compressed(path, max_real=self.max_real, feasible=self.feasible, det_jc=self.det_jc,
+                            **{f"axes_deg{k}": a for k, a in enumerate(self.axes_deg)}, **extra)
+
+    def end_effector(self, robot: Robot) -> Array:
+        """End-effector position [x, y] of each equilibrium (NaN where not feasible), grid + (2,)."""
+        if self.alpha is None:
+            raise ValueError("end_effector: this map carries no equilibria")
+        flat = self.alpha.reshape(-1, self.alpha.shape[-1])
+        out = np.full((len(flat), 2), np.nan)
+        for i, a in enumerate(flat):
+            if np.all(np.isfinite(a)):
+                out[i] = robot.end_effector(a)[:2]
+        return out.reshape(self.alpha.shape[:-1] + (2,))
+
+
+def stability_map(robot: Robot, controller: Any, axes_deg: list[ArrayLike], *, outputs: str | None = None,
+                  f_min: float = 10.0, progress: bool = False, threads: int = 0, closed_form: bool = True) -> StabilityMap:
+    """Stability over a grid of reduced angles alpha_R (one axis per metamodule, degrees):
+    alpha = T alpha_R for degenerate robots; for others the first joint of each metamodule is
+    fixed and the rest comes from the statics (seed 001 Eq. 39, seed 000 Eq. 52).
+
+    ``controller``: an xjoint controller (or ``make_controller(robot)`` returning one); each
+    thread runs its own copy. The computation runs in the Rust core, in parallel over the
+    rows of the grid (``threads=0``: every core), warm-started along each row, with a progress
+    bar on stderr when ``progress``. Task-space CTC and PCTC use the closed-form linearisation
+    (``closed_form=False``: central differences of the controller code, slower); an admittance
+    controller with K_d = 0 (cobot, seed 000 Fig. 8) leaves its structural zero poles out."""
     axes = [np.asarray(a, dtype=float) for a in axes_deg]
-    groups, T = robot.metamodules()
-    if len(axes) != len(groups):
-        raise ValueError(f"axes_deg: the robot has {len(groups)} metamodules, got {len(axes)} axes")
-    shape = tuple(len(a) for a in axes)
-    max_real = np.full(shape, np.nan)
-    feasible = np.zeros(shape, dtype=bool)
-    det_jc = np.full(shape, np.nan)
-    from . import XjointError
+    ctrl = controller if hasattr(controller, "_native") else controller(robot)
+    outputs = ctrl.outputs if outputs is None else outputs
+    k_d = getattr(ctrl, "k_d", None)
+    structural = int(np.sum(np.asarray(k_d) == 0.0)) if k_d is not None else 0
+    raw = _native.stability_map(robot._native, ctrl._native, outputs, [np.radians(a).tolist() for a in axes],
+                                f_min=f_min, threads=threads, progress=progress, structural_zeros=structural,
+                                closed_form=closed_form)
+    shape = tuple(raw["shape"])
+    return StabilityMap(axes_deg=axes, max_real=np.asarray(raw["max_real"]).reshape(shape),
+                        feasible=np.asarray(raw["feasible"], dtype=bool).reshape(shape),
+                        det_jc=np.asarray(raw["det_jc"]).reshape(shape),
+                        alpha=np.asarray(raw["alpha"]).reshape(shape + (robot.n_joints,)))
 
-    for index in np.ndindex(*shape):
-        reduced = np.radians([axes[k][i] for k, i in enumerate(index)])
-        start = T @ reduced
-        det_jc[index] = np.linalg.det(robot.jacobian(start, outputs) @ T)
-        try:
-            eq = robot.equilibrium({f"reduced{k}": v for k, v in enumerate(reduced)}, f_min=f_min, start=start)
-            model = linearize(robot, make_controller(robot), eq)
-        except XjointError:
-            continue
-        feasible[index] = True
-        max_real[index] = model.max_real
-    return StabilityMap(axes_deg=axes, max_real=max_real, feasible=feasible, det_jc=det_jc)
+
 __all__ = ["LinearModel", "StabilityMap", "linearize", "indicators", "stability_map"]

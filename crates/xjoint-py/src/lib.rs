@@ -570,6 +570,17 @@ impl PyController {
         Ok(out)
     }
 
+    /// Task-space CTC / PCTC: the closed-form state matrix at a model equilibrium.
+    fn linearize_closed_form(&self, robot: &PyRobot, alpha0: Vec<f64>, tensions0: Vec<f64>, min_cable: usize) -> PyResult<Vec<Vec<f64>>> {
+        let (law, outputs, gains) = self
+            .inner
+            .task_law()
+            .ok_or_else(|| PyValueError::new_err("the closed-form linearisation exists for task-space CTC and PCTC only"))?;
+        let a = xjoint::stability::linearize_task_law(&robot.inner, law, outputs, gains, &alpha0, &tensions0, min_cable)
+            .map_err(to_py)?;
+        Ok(matrix_rows(&a))
+    }
+
     /// Transition matrix of the sampled closed loop over one control period.
     #[pyo3(signature = (robot, alpha0, state0, q, q_dot, q_ddot, *, period, substeps = 4, force = None, f_ext = None, eps = 1e-7))]
     #[allow(clippy::too_many_arguments)]

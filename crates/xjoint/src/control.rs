@@ -109,6 +109,21 @@ pub trait Controller {
     /// One control period: integrate the state over dt, then return the output.
     fn step(&mut self, m: &Measurement, r: &Reference, dt: f64) -> Result<&[f64]>;
     fn diagnostics(&self) -> &Diagnostics;
+    /// The internal state at rest at `m` with zero tracking error, into `out`:
+    /// zero integrals; the admittance reference at the measured position.
+    fn rest_state(&mut self, m: &Measurement, out: &mut [f64]) -> Result<()> {
+        let _ = m;
+        check_vector("rest state (output)", out, self.n_state())?;
+        out.fill(0.0);
+        Ok(())
+    }
+    /// A copy behind a new box (one controller per thread in parallel maps).
+    fn boxed_clone(&self) -> Box<dyn Controller + Send + Sync>;
+    /// For task-space CTC / PCTC: the law, its coordinates and gains (the
+    /// closed-form linearisation of [`crate::stability::linearize_task_law`]).
+    fn task_law(&self) -> Option<(TaskLaw, Outputs, &Gains)> {
+        None
+    }
 }
 
 /// The state accessors of a law whose whole state is one vector field
@@ -246,6 +261,8 @@ struct TaskCore {
     gamma: DVector<f64>,
     lower: Vec<f64>,
     upper: Vec<f64>,
+    /// `ws` holds a complete evaluation at ws.alpha, ws.alpha_dot.
+    evaluated: bool,
 }
 
 impl TaskCore {
@@ -286,13 +303,20 @@ impl TaskCore {
             gamma: DVector::zeros(nc - 1),
             lower: vec![limits.f_min; nc],
             upper: vec![limits.f_max.unwrap_or(f64::INFINITY); nc],
+            evaluated: false,
             limits,
         })
     }
 
     /// Evaluates the model and the task quantities at the measurement.
     fn evaluate(&mut self, m: &Measurement) -> Result<()> {
-        self.robot.update(&mut self.ws, m.alpha, m.alpha_dot)?;
+        // `output` and `state_derivative` at the same measurement share one evaluation
+        let same = self.evaluated && self.ws.alpha.as_slice() == m.alpha && self.ws.alpha_dot.as_slice() == m.alpha_dot;
+        if !same {
+            self.evaluated = false;
+            self.robot.update(&mut self.ws, m.alpha, m.alpha_dot)?;
+            self.evaluated = true;
+        }
         let n = self.robot.n_joints();
         for (k, &row) in self.outputs.rows().iter().enumerate() {
             self.q[k] = self.ws.ee[row];
@@ -477,6 +501,9 @@ impl TaskController {
 
 impl Controller for TaskController {
     vector_state!(integral);
+    fn task_law(&self) -> Option<(TaskLaw, Outputs, &Gains)> {
+        Some((self.law, self.core.outputs, &self.gains))
+    }
     fn state_derivative(&mut self, m: &Measurement, r: &Reference, out: &mut [f64]) -> Result<()> {
         check_reference(r, self.integral.len())?;
         check_vector("state derivative (output)", out, self.integral.len())?;
@@ -501,6 +528,9 @@ impl Controller for TaskController {
         }
         self.compute_output(m, r)?;
         Ok(&self.diag.tensions)
+    }
+    fn boxed_clone(&self) -> Box<dyn Controller + Send + Sync> {
+        Box::new(self.clone())
     }
     fn diagnostics(&self) -> &Diagnostics {
         &self.diag
@@ -671,6 +701,9 @@ impl Controller for Phfmc {
         self.compute_output(m, r)?;
         Ok(&self.diag.tensions)
     }
+    fn boxed_clone(&self) -> Box<dyn Controller + Send + Sync> {
+        Box::new(self.clone())
+    }
     fn diagnostics(&self) -> &Diagnostics {
         &self.diag
     }
@@ -823,8 +856,19 @@ impl Controller for Admittance {
         self.pctc_output(m)?;
         Ok(&self.pctc.diag.tensions)
     }
+    fn boxed_clone(&self) -> Box<dyn Controller + Send + Sync> {
+        Box::new(self.clone())
+    }
     fn diagnostics(&self) -> &Diagnostics {
         &self.pctc.diag
+    }
+    fn rest_state(&mut self, m: &Measurement, out: &mut [f64]) -> Result<()> {
+        let n = self.m_d.len();
+        check_vector("rest state (output)", out, 3 * n)?;
+        self.pctc.core.evaluate(m)?;
+        out.fill(0.0);
+        out[..n].copy_from_slice(self.pctc.core.q.as_slice());
+        Ok(())
     }
 }
 
@@ -933,6 +977,9 @@ impl Controller for ContactSupervisor {
             self.pctc.diag.in_contact = false;
             self.pctc.step(m, r, dt)
         }
+    }
+    fn boxed_clone(&self) -> Box<dyn Controller + Send + Sync> {
+        Box::new(self.clone())
     }
     fn diagnostics(&self) -> &Diagnostics {
         if self.in_contact {
@@ -1099,6 +1146,9 @@ impl Controller for JointCtc {
         }
         self.compute_output(m, r)?;
         Ok(&self.diag.tensions)
+    }
+    fn boxed_clone(&self) -> Box<dyn Controller + Send + Sync> {
+        Box::new(self.clone())
     }
     fn diagnostics(&self) -> &Diagnostics {
         &self.diag

@@ -477,3 +477,81 @@ pub fn linearize_state_space(
         outputs,
     })
 }
+
+/// The state matrix of task-space CTC or PCTC with a PID (gains `gains`) at a
+/// model equilibrium (alpha0, tensions0, cable `min_cable` at f_min, no
+/// external force), in closed form: a second implementation, independent of
+/// the controller code, which the tests check against [`linearize`], and
+/// which the stability maps use for speed.
+///
+/// At an equilibrium, w = 0, alpha_dot = 0 and Z f0 = d(alpha0), so the
+/// derivatives of P, J^+, J M^-1 multiply zero: the linearised laws are
+/// P (Z df - K da - D da' - M J^+ dw) = 0 for PCTC (seed 001 Eqs. 33-36) and
+/// J M^-1 (Z df - K da - D da') = dw for CTC (Eqs. 20-25), with df = 0 on the
+/// cable held at f_min, K the stiffness at constant tension (seed 001 Eq. 12)
+/// and D the viscous friction. The state is [alpha, alpha_dot, PID integral].
+pub fn linearize_task_law(
+    robot: &Robot,
+    law: crate::control::TaskLaw,
+    outputs: crate::workspace::Outputs,
+    gains: &crate::control::Gains,
+    alpha0: &[f64],
+    tensions0: &[f64],
+    min_cable: usize,
+) -> Result<DMatrix<f64>> {
+    let (n, nc, m) = (robot.n_joints(), robot.n_cables(), outputs.len());
+    check_vector("tensions0", tensions0, nc)?;
+    if m + 1 != nc || min_cable >= nc {
+        return Err(Error::input("outputs / min_cable", format!("need n_cables - 1 = {} outputs and a cable index < {nc}", nc - 1)));
+    }
+    for (name, v) in [("kp", &gains.kp), ("kd", &gains.kd), ("ki", &gains.ki)] {
+        check_vector(&format!("gains.{name}"), v, m)?;
+    }
+    let k = robot.stiffness(alpha0, tensions0, None)?;
+    let mut ws = robot.workspace();
+    // alpha_dot = 1: the viscous torque of each joint is its friction coefficient (Coriolis aside)
+    robot.update(&mut ws, alpha0, &vec![1.0; n])?;
+    let d = DMatrix::from_diagonal(&ws.friction);
+    let mass = ws.mass.clone();
+    let z = ws.z.clone();
+    let j = DMatrix::from_fn(m, n, |r, c| ws.jacobian[(outputs.rows()[r], c)]);
+    let chol = nalgebra::linalg::Cholesky::new(mass.clone())
+        .ok_or_else(|| Error::numerical("mass matrix", "not positive definite"))?;
+    let singular = || Error::numerical("linearisation", "singular tension equations (a kinematic singularity?)");
+    // rows of the tension equations: S df = [E rhs; 0], S = [[X Z], [e_min^T]]
+    let (x, w_map) = match law {
+        crate::control::TaskLaw::Pctc => {
+            let p = crate::tension::projection(&z)?.p;
+            let jjt = &j * j.transpose();
+            let j_pinv = j.transpose() * jjt.try_inverse().ok_or_else(singular)?;
+            let w_map = &p * &mass * j_pinv; // P M J^+
+            (p, w_map)
+        }
+        crate::control::TaskLaw::Ctc => (&j * chol.inverse(), DMatrix::identity(m, m)), // J M^-1
+    };
+    let mut s = DMatrix::zeros(nc, nc);
+    s.view_mut((0, 0), (m, nc)).copy_from(&(&x * &z));
+    s[(m, min_cable)] = 1.0;
+    let s_inv = s.try_inverse().ok_or_else(singular)?;
+    let g = &z * s_inv.columns(0, m); // Z S^-1 E
+    // dalpha'' = M^-1 [(G X - I)(K da + D da') + G W dw], dw = -Kp J da - Kd J da' + Ki z
+    let h = &g * &x - DMatrix::identity(n, n);
+    let gw = &g * &w_map;
+    let kp = DMatrix::from_diagonal(&nalgebra::DVector::from_column_slice(&gains.kp));
+    let kd = DMatrix::from_diagonal(&nalgebra::DVector::from_column_slice(&gains.kd));
+    let ki = DMatrix::from_diagonal(&nalgebra::DVector::from_column_slice(&gains.ki));
+    let acc_alpha = chol.solve(&(&h * &k - &gw * &kp * &j));
+    let acc_rate = chol.solve(&(&h * &d - &gw * &kd * &j));
+    let acc_integral = chol.solve(&(&gw * &ki));
+    let size = 2 * n + m;
+    let mut a = DMatrix::zeros(size, size);
+    a.view_mut((0, n), (n, n)).fill_with_identity();
+    a.view_mut((n, 0), (n, n)).copy_from(&acc_alpha);
+    a.view_mut((n, n), (n, n)).copy_from(&acc_rate);
+    a.view_mut((n, 2 * n), (n, m)).copy_from(&acc_integral);
+    a.view_mut((2 * n, 0), (m, n)).copy_from(&(-&j));
+    if a.iter().any(|v| !v.is_finite()) {
+        return Err(Error::numerical("linearisation", "non-finite matrix"));
+    }
+    Ok(a)
+}

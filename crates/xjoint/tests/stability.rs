@@ -79,3 +79,34 @@ fn discrete_and_continuous_agree_as_the_period_goes_to_zero() {
         }
     }
 }
+
+#[test]
+fn closed_form_task_law_linearisation_matches_the_differenced_controller() {
+    use xjoint::stability::linearize_task_law;
+    // degenerate and general robots, with gravity, springs and pulleys (prototype), several coordinates
+    for (name, outputs, reduced) in [
+        ("3j3c-degenerate", "xy", vec![0.5, -0.8]),
+        ("3j3c-prototype", "xy", vec![0.2, -0.3]),
+        ("6j4c", "xyg", vec![0.3, -0.2, 0.4]),
+        ("2j2c", "y", vec![0.7]),
+    ] {
+        let robot = presets::load(name).unwrap();
+        let out = Outputs::parse(outputs).unwrap();
+        let m = out.len();
+        let targets: Vec<Target> = reduced.iter().enumerate().map(|(g, v)| Target::Reduced(g, *v)).collect();
+        let eq = robot.equilibrium(&targets, &EquilibriumOptions { f_min: 10.0, ..Default::default() }).unwrap();
+        let ee = robot.end_effector(&eq.alpha).unwrap();
+        let q: Vec<f64> = out.rows().iter().map(|r| ee[*r]).collect();
+        let zeros = vec![0.0; m];
+        let r = Reference { q: &q, q_dot: &zeros, q_ddot: &zeros, force: None };
+        for law in [TaskLaw::Ctc, TaskLaw::Pctc] {
+            let gains = Gains::from_omega(12.0, m);
+            let mut ctrl = TaskController::new(&robot, law, out, gains.clone(), TensionLimits { f_min: 10.0, f_max: None }).unwrap();
+            let differenced = linearize(&robot, &mut ctrl, &eq.alpha, &zeros, &r, None, 1e-6).unwrap();
+            let closed = linearize_task_law(&robot, law, out, &gains, &eq.alpha, &eq.tensions, eq.min_cable).unwrap();
+            let scale = differenced.amax();
+            let err = (&differenced - &closed).amax() / scale;
+            assert!(err < 1e-6, "{name} {law:?}: relative difference {err:e}");
+        }
+    }
+}

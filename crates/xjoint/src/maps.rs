@@ -1,0 +1,292 @@
+//! Stability maps (seed 001 §3.3, §4.3; seed 000 Fig. 8): over a grid of
+//! reduced angles, the equilibrium with minimum tension (alpha = T alpha_R
+//! for degenerate robots; otherwise the first joint of each metamodule fixed
+//! and the others from the statics, seed 001 Eq. 39, seed 000 Eq. 52), then
+//! the closed-loop linearisation of [`crate::stability::linearize`] and its
+//! largest real pole. Parallel over rows of the grid, warm-started along each
+//! row, with an optional progress bar on stderr.
+
+use std::io::Write;
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::time::Duration;
+
+use crate::control::{Controller, Measurement, Reference};
+use crate::error::{Error, Result};
+use crate::robot::Robot;
+use crate::statics::{EquilibriumOptions, Target};
+use crate::workspace::Outputs;
+
+/// Settings of a map.
+#[derive(Clone, Debug, PartialEq)]
+pub struct MapOptions {
+    /// Lowest tension of the equilibria [N].
+    pub f_min: f64,
+    /// Worker threads (0: one per available core).
+    pub threads: usize,
+    /// Draw a progress bar on stderr.
+    pub progress: bool,
+    /// Relative step of the central differences.
+    pub eps: f64,
+    /// Poles at 0 that belong to the setting (cobot mode: one per coordinate),
+    /// left out of the largest real part.
+    pub structural_zeros: usize,
+    /// Task-space CTC / PCTC: the closed-form linearisation
+    /// ([`crate::stability::linearize_task_law`], checked against the
+    /// differenced controller in the tests) instead of central differences.
+    pub closed_form: bool,
+}
+
+impl Default for MapOptions {
+    fn default() -> Self {
+        MapOptions { f_min: 10.0, threads: 0, progress: false, eps: 1e-6, structural_zeros: 0, closed_form: true }
+    }
+}
+
+/// A map over the grid, row-major (the last axis fastest).
+#[derive(Clone, Debug, PartialEq)]
+pub struct StabilityMap {
+    pub shape: Vec<usize>,
+    /// Largest real part of the closed-loop poles; NaN where not feasible.
+    pub max_real: Vec<f64>,
+    /// False where no equilibrium with tensions >= f_min exists or the
+    /// controller fails there (those points are not stability results).
+    pub feasible: Vec<bool>,
+    /// det(J_c), J_c = J_q T (seed 001 §4.3.2), for the singularity curve.
+    pub det_jc: Vec<f64>,
+    /// Equilibrium joint angles at each point (NaN where not feasible), n per point.
+    pub alpha: Vec<f64>,
+}
+
+impl StabilityMap {
+    /// Share of the feasible points that are unstable (largest real part > -1e-9).
+    pub fn unstable_share(&self) -> f64 {
+        let (mut total, mut unstable) = (0usize, 0usize);
+        for (ok, v) in self.feasible.iter().zip(&self.max_real) {
+            if *ok {
+                total += 1;
+                unstable += usize::from(*v > -1e-9);
+            }
+        }
+        unstable as f64 / total as f64
+    }
+}
+
+/// Largest real part of the eigenvalues of A, leaving out the `skip` eigenvalues closest to 0.
+pub fn max_real_excluding(a: nalgebra::DMatrix<f64>, skip: usize) -> f64 {
+    let mut poles: Vec<nalgebra::Complex<f64>> = a.complex_eigenvalues().iter().copied().collect();
+    poles.sort_by(|p, q| p.norm().total_cmp(&q.norm()));
+    poles[skip.min(poles.len())..].iter().map(|c| c.re).fold(f64::NEG_INFINITY, f64::max)
+}
+
+/// One grid point: equilibrium (warm-started), det(J_c), linearisation.
+struct PointSolver<'a> {
+    robot: &'a Robot,
+    ctrl: Box<dyn Controller + Send + Sync>,
+    outputs: Outputs,
+    t: nalgebra::DMatrix<f64>,
+    options: &'a MapOptions,
+    warm: Option<crate::statics::Equilibrium>,
+}
+
+impl PointSolver<'_> {
+    /// (feasible, max real part, det J_c, alpha)
+    fn solve(&mut self, reduced: &[f64]) -> (bool, f64, f64, Vec<f64>) {
+        let n = self.robot.n_joints();
+        let start: Vec<f64> = (0..n).map(|i| (0..reduced.len()).map(|g| self.t[(i, g)] * reduced[g]).sum()).collect();
+        let det_jc = self.det_jc(&start);
+        let targets: Vec<Target> = reduced.iter().enumerate().map(|(g, &v)| Target::Reduced(g, v)).collect();
+        let mut eq_options = EquilibriumOptions { f_min: self.options.f_min, ..Default::default() };
+        match &self.warm {
+            Some(w) => {
+                eq_options.start_alpha = Some(w.alpha.clone());
+                eq_options.start_tensions = Some(w.tensions.clone());
+                eq_options.start_min_cable = Some(w.min_cable);
+            }
+            None => eq_options.start_alpha = Some(start.clone()),
+        }
+        let eq = match self.robot.equilibrium(&targets, &eq_options) {
+            Ok(eq) => eq,
+            Err(_) => {
+                // a failed warm start is retried from alpha = T alpha_R
+                eq_options.start_alpha = Some(start);
+                (eq_options.start_tensions, eq_options.start_min_cable) = (None, None);
+                match self.robot.equilibrium(&targets, &eq_options) {
+                    Ok(eq) => eq,
+                    Err(_) => {
+                        self.warm = None;
+                        return (false, f64::NAN, det_jc, vec![f64::NAN; n]);
+                    }
+                }
+            }
+        };
+        let result = self.linearised_max_real(&eq);
+        self.warm = Some(eq.clone());
+        match result {
+            Ok(v) if v.is_finite() => (true, v, det_jc, eq.alpha),
+            _ => (false, f64::NAN, det_jc, eq.alpha),
+        }
+    }
+
+    fn det_jc(&self, alpha: &[f64]) -> f64 {
+        match self.robot.jacobian(alpha, self.outputs) {
+            Ok(j) => {
+                let jc = j * &self.t;
+                if jc.is_square() {
+                    jc.determinant()
+                } else {
+                    f64::NAN
+                }
+            }
+            Err(_) => f64::NAN,
+        }
+    }
+
+    fn linearised_max_real(&mut self, eq: &crate::statics::Equilibrium) -> Result<f64> {
+        let alpha = eq.alpha.as_slice();
+        let n = self.robot.n_joints();
+        let ee = self.robot.end_effector(alpha)?;
+        let q: Vec<f64> = self.outputs.rows().iter().map(|&r| ee[r]).collect();
+        let zeros = vec![0.0; q.len()];
+        let r = Reference { q: &q, q_dot: &zeros, q_ddot: &zeros, force: None };
+        let still = vec![0.0; n];
+        let mut state0 = vec![0.0; self.ctrl.n_state()];
+        let m = Measurement { alpha, alpha_dot: &still, f_ext: None };
+        self.ctrl.rest_state(&m, &mut state0)?;
+        if self.options.closed_form && self.options.structural_zeros == 0 {
+            if let Some((law, outputs, gains)) = self.ctrl.task_law() {
+                let gains = gains.clone();
+                // the controller must run here and return the equilibrium tensions; its
+                // cable at f_min is the active set of the linearisation
+                self.ctrl.set_state(&state0)?;
+                let f = self.ctrl.output(&m, &r)?;
+                let scale = 1.0 + eq.tensions.iter().fold(0.0f64, |a, b| a.max(b.abs()));
+                if f.iter().zip(&eq.tensions).any(|(a, b)| (a - b).abs() > 1e-6 * scale) {
+                    return Err(Error::numerical("stability map", "the controller does not return the equilibrium tensions"));
+                }
+                let cable = self.ctrl.diagnostics().min_cable.unwrap_or(eq.min_cable);
+                let a = crate::stability::linearize_task_law(self.robot, law, outputs, &gains, alpha, &eq.tensions, cable)?;
+                return Ok(max_real_excluding(a, 0));
+            }
+        }
+        let a = crate::stability::linearize(self.robot, self.ctrl.as_mut(), alpha, &state0, &r, None, self.options.eps)?;
+        Ok(max_real_excluding(a, self.options.structural_zeros))
+    }
+}
+
+/// The stability map of `ctrl` (a task-space law on `outputs`) over the grid
+/// of reduced angles `axes` (one axis per metamodule, radians).
+pub fn reduced_angle_map(
+    robot: &Robot,
+    ctrl: &dyn Controller,
+    outputs: Outputs,
+    axes: &[Vec<f64>],
+    options: &MapOptions,
+) -> Result<StabilityMap> {
+    let meta = robot.metamodules();
+    if axes.len() != meta.groups.len() {
+        return Err(Error::input("axes", format!("the robot has {} metamodules, got {} axes", meta.groups.len(), axes.len())));
+    }
+    if let Some(k) = axes.iter().position(|a| a.is_empty() || a.iter().any(|v| !v.is_finite())) {
+        return Err(Error::input("axes", format!("axis {k} must be a non-empty list of finite angles")));
+    }
+    let shape: Vec<usize> = axes.iter().map(Vec::len).collect();
+    let total: usize = shape.iter().product();
+    let row_len = *shape.last().unwrap_or(&1);
+    let n_rows = total / row_len;
+    let n = robot.n_joints();
+    let threads = match options.threads {
+        0 => std::thread::available_parallelism().map_or(1, |c| c.get()),
+        t => t,
+    }
+    .min(n_rows)
+    .max(1);
+    let done = AtomicUsize::new(0);
+    let finished = AtomicBool::new(false);
+    let next_row = AtomicUsize::new(0);
+    type Row = (usize, Vec<(bool, f64, f64, Vec<f64>)>);
+    let mut rows: Vec<Row> = std::thread::scope(|scope| {
+        let workers: Vec<_> = (0..threads)
+            .map(|_| {
+                let mut solver = PointSolver {
+                    robot,
+                    ctrl: ctrl.boxed_clone(),
+                    outputs,
+                    t: meta.t.clone(),
+                    options,
+                    warm: None,
+                };
+                let (done, next_row, shape) = (&done, &next_row, &shape);
+                scope.spawn(move || {
+                    let mut mine = Vec::new();
+                    loop {
+                        let row = next_row.fetch_add(1, Ordering::Relaxed);
+                        if row >= n_rows {
+                            return mine;
+                        }
+                        solver.warm = None;
+                        let mut results = Vec::with_capacity(row_len);
+                        for j in 0..row_len {
+                            let flat = row * row_len + j;
+                            let reduced = grid_point(axes, shape, flat);
+                            results.push(solver.solve(&reduced));
+                            done.fetch_add(1, Ordering::Relaxed);
+                        }
+                        mine.push((row, results));
+                    }
+                })
+            })
+            .collect();
+        if options.progress {
+            let (done, finished) = (&done, &finished);
+            scope.spawn(move || progress_bar(done, finished, total));
+        }
+        let mut all = Vec::with_capacity(n_rows);
+        for w in workers {
+            all.extend(w.join().expect("a stability-map worker panicked"));
+        }
+        finished.store(true, Ordering::Relaxed);
+        all
+    });
+    rows.sort_by_key(|(row, _)| *row);
+    let mut map = StabilityMap {
+        shape,
+        max_real: Vec::with_capacity(total),
+        feasible: Vec::with_capacity(total),
+        det_jc: Vec::with_capacity(total),
+        alpha: Vec::with_capacity(total * n),
+    };
+    for (_, results) in rows {
+        for (ok, v, det, alpha) in results {
+            map.feasible.push(ok);
+            map.max_real.push(v);
+            map.det_jc.push(det);
+            map.alpha.extend(alpha);
+        }
+    }
+    Ok(map)
+}
+
+/// The reduced angles of point `flat` of the row-major grid.
+fn grid_point(axes: &[Vec<f64>], shape: &[usize], mut flat: usize) -> Vec<f64> {
+    let mut out = vec![0.0; axes.len()];
+    for k in (0..axes.len()).rev() {
+        out[k] = axes[k][flat % shape[k]];
+        flat /= shape[k];
+    }
+    out
+}
+
+fn progress_bar(done: &AtomicUsize, finished: &AtomicBool, total: usize) {
+    let mut err = std::io::stderr();
+    loop {
+        let d = done.load(Ordering::Relaxed);
+        let filled = 40 * d / total.max(1);
+        let _ = write!(err, "\rstability map [{}{}] {d}/{total}", "#".repeat(filled), ".".repeat(40 - filled));
+        let _ = err.flush();
+        if finished.load(Ordering::Relaxed) || d >= total {
+            let _ = writeln!(err);
+            return;
+        }
+        std::thread::sleep(Duration::from_millis(200));
+    }
+}
