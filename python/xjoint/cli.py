@@ -149,6 +149,25 @@ def _stability_command(args: argparse.Namespace) -> None:
     print(f"wrote {stem}.npz" + (f" and {stem}.png" if fig is not None else ""))
 
 
+def _simulate_command(args: argparse.Namespace) -> None:
+    """xjoint simulate SCENARIO -o OUT: one CSV per run and the scenario's figure."""
+    import os
+
+    from .report_sim import plot_runs
+    from .scenario import load
+
+    sc = load(args.scenario)
+    os.makedirs(args.output, exist_ok=True)
+    runs = sc.run()
+    for k, run in enumerate(runs):
+        path = os.path.join(args.output, f"{sc.name}-{k}.csv")
+        run.result.to_csv(path)
+        stop = "completed" if run.result.stopped is None else f"stopped at {run.result.stopped[0]:.3f} s: {run.result.stopped[1]}"
+        print(f"{run.label}: {stop}; wrote {path}")
+    fig = plot_runs(sc, runs, os.path.join(args.output, f"{sc.name}.png"))
+    print(f"wrote {fig}")
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="xjoint", description="Tendon-driven robots built from stacked X-joints.")
     sub = parser.add_subparsers(dest="command", required=True)
@@ -180,6 +199,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     p_st.add_argument("--omega", type=float, default=10.0)
     p_st.add_argument("--f-min", type=float, default=10.0)
     p_st.add_argument("-o", "--output", default="stability", help="output folder")
+    p_sim = sub.add_parser("simulate", help="run a scenario file (examples/*.toml): CSV logs and figures")
+    p_sim.add_argument("scenario", help="path of a scenario .toml")
+    p_sim.add_argument("-o", "--output", default="out", help="output folder (default out)")
     p_rep = sub.add_parser("report", help="write the report (drawings of every preset, index page)")
     p_rep.add_argument("-o", "--output", default="report", help="output folder")
     p_rep.add_argument("--quick", action="store_true", help="coarse stability grids (a faster, rougher report)")
@@ -224,6 +246,14 @@ def main(argv: Sequence[str] | None = None) -> int:
                 print(f"wrote {args.plot}")
         elif args.command == "stability":
             _stability_command(args)
+        elif args.command == "simulate":
+            from .scenario import ScenarioError
+
+            try:
+                _simulate_command(args)
+            except ScenarioError as e:
+                print(f"xjoint: error: {e}", file=sys.stderr)
+                return 2
         elif args.command == "report":
             from .report import write_report
 

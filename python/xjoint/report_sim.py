@@ -1,85 +1,163 @@
-"""Simulation section of the report: seed 001 Fig. 8 (2J2C, CTC and PCTC on q = x)
-and seed 000 Figs. 11-12 style runs (4J3C on the wall)."""
+"""Simulation section of the report: every scenario of ``examples/`` run and drawn
+(paper-style panels), with the numbers the papers give beside ours, and the
+seed 003 Table 3 style comparison of the 3-X joint CTC tests 1-3."""
 
 from __future__ import annotations
 
+import glob
+import html
 import os
+import time
+from typing import Any
 
 import numpy as np
 
-from . import trajectory
-from .control import Admittance, ContactSupervisor, Pctc, TaskCtc
-from .robot import Robot
-from .sim import SimResult, Wall, simulate
+from .scenario import Run, Scenario, load
+
+EXAMPLES = os.path.normpath(os.path.join(os.path.dirname(__file__), "..", "..", "examples"))
+
+_PANELS = {
+    "q": "end effector [m]",
+    "tensions": "tensions [N]",
+    "alpha": "alpha [deg]",
+    "force": "force on the EE [N]",
+    "alpha_d": "alpha, alpha_d [deg]",
+    "estimate": "alpha_hat - alpha [deg]",
+}
 
 
-def _panels(folder: str, name: str, runs: dict[str, SimResult], robot: Robot, coord: str = "x") -> str:
+def plot_runs(scenario: Scenario, runs: list[Run], path: str) -> str:
+    """One row of panels per run (the scenario's ``output.panels``), written to ``path`` (PNG)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, axes = plt.subplots(len(runs), 3, figsize=(13, 3.2 * len(runs)), squeeze=False)
-    k = "xyg".index(coord)
-    for row, (label, run) in enumerate(runs.items()):
-        ax = axes[row]
-        ax[0].plot(run.t, run.ee[:, k], label=coord)
-        ax[0].plot(run.t, run.q_d[:, 0], "--", label=f"{coord}_d")
-        ax[0].set_ylabel(f"{coord} [m]")
-        for j, cable in enumerate(robot.cables):
-            ax[1].plot(run.t, run.tensions[:, j], color=cable.color, label=cable.name)
-        ax[1].set_ylabel("tensions [N]")
-        ax[2].plot(run.t, np.degrees(run.alpha))
-        ax[2].set_ylabel("alpha [deg]")
-        for a in ax:
-            a.set_xlabel("t [s]")
-            a.grid(alpha=0.3)
-        ax[0].legend(fontsize=7)
-        ax[1].legend(fontsize=7)
-        stop = "" if run.stopped is None else f" - stopped at {run.stopped[0]:.2f} s"
-        ax[0].set_title(label + stop, fontsize=9)
+    panels = list(scenario.output.get("panels", ["q", "tensions", "alpha"]))
+    bad = [p for p in panels if p not in _PANELS]
+    if bad:
+        raise ValueError(f"{scenario.origin}: output.panels: unknown panel {bad[0]!r} (known: {sorted(_PANELS)})")
+    coords = str(scenario.output.get("coordinates", "xy"))
+    fig, axes = plt.subplots(len(runs), len(panels), figsize=(4.3 * len(panels), 2.9 * len(runs)), squeeze=False)
+    for row, run in enumerate(runs):
+        r, robot = run.result, run.robot
+        for col, panel in enumerate(panels):
+            ax = axes[row][col]
+            if panel == "q":
+                for c in coords:
+                    k = "xyg".index(c)
+                    line = ax.plot(r.t, r.ee[:, k], label=c)[0]
+                    outs = getattr(run.controller, "outputs", "")
+                    if c in outs and r.q_d.shape[1] == len(outs):
+                        ax.plot(r.t, r.q_d[:, outs.index(c)], "--", color=line.get_color(), label=f"{c}_d")
+            elif panel == "tensions":
+                for j, cable in enumerate(robot.cables):
+                    ax.plot(r.t, r.tensions[:, j], color=cable.color, label=cable.name)
+            elif panel in ("alpha", "alpha_d"):
+                for i in range(robot.n_joints):
+                    line = ax.plot(r.t, np.degrees(r.alpha[:, i]), label=f"alpha{i + 1}")[0]
+                    if panel == "alpha_d" and r.q_d.shape[1] == robot.n_joints:
+                        ax.plot(r.t, np.degrees(r.q_d[:, i]), "--", color=line.get_color(), lw=0.8)
+            elif panel == "force":
+                ax.plot(r.t, r.f_measured[:, 0], label="f_x (sensor)")
+                ax.plot(r.t, r.f_measured[:, 1], label="f_y (sensor)")
+                ax.plot(r.t, r.f_ext[:, 0], "k:", lw=0.8, label="f_x (true)")
+            elif panel == "estimate":
+                for i in range(robot.n_joints):
+                    ax.plot(r.t, np.degrees(r.alpha_measured[:, i] - r.alpha[:, i]), label=f"joint {i + 1}")
+            ax.set_ylabel(_PANELS[panel])
+            ax.set_xlabel("t [s]")
+            ax.grid(alpha=0.3)
+            ax.legend(fontsize=6)
+        stop = "" if r.stopped is None else f" - stopped at {r.stopped[0]:.2f} s"
+        axes[row][0].set_title(run.label + stop, fontsize=9, loc="left")
     fig.tight_layout()
-    fig.savefig(os.path.join(folder, name), dpi=110)
+    fig.savefig(path, dpi=100)
     plt.close(fig)
-    return name
+    return path
 
 
-def sim_section(folder: str) -> str:
-    robot = Robot.preset("2j2c")
-    x_end = robot.end_effector(np.radians([60.0, 60.0]))[0]
-    path = trajectory.cycloidal([0.0], [x_end], 6.0)
-    runs = {law: simulate(robot, cls(robot, outputs="x", omega=10.0, f_min=10.0, f_max=140.0), path, duration=8.0)
-            for law, cls in (("CTC", TaskCtc), ("PCTC", Pctc))}
-    fig8 = _panels(folder, "sim-2j2c-fig8.png", runs, robot)
-    ctc = runs["CTC"]
-    first = np.degrees(ctc.alpha[np.argmax(ctc.saturated)]) if ctc.saturated.any() else None
-    last = np.degrees(ctc.alpha[-1])
-    for law, run in runs.items():
-        run.to_csv(os.path.join(folder, f"sim-2j2c-{law.lower()}.csv"))
+def _summary(scenario: Scenario, run: Run) -> str:
+    r = run.result
+    parts = []
+    if r.stopped is not None:
+        parts.append(f"stopped at {r.stopped[0]:.2f} s: {html.escape(r.stopped[1])}")
+    outs = getattr(run.controller, "outputs", "")
+    if outs and r.q_d.shape[1] == len(outs):
+        err = np.abs(np.column_stack([r.ee[:, "xyg".index(c)] for c in outs]) - r.q_d)
+        parts.append(f"EE error mean {err.mean():.2e} m, max {err.max():.2e} m")
+    if r.saturated.any():
+        first = np.argmax(r.saturated)
+        parts.append(f"first saturation at t = {r.t[first]:.2f} s, alpha = "
+                     f"[{', '.join(f'{v:.1f}' for v in np.degrees(r.alpha[first]))}] deg")
+    contact = r.f_ext[:, 0] != 0
+    if contact.any():
+        fx = r.f_ext[contact, 0]
+        parts.append(f"wall/user force x: median {np.median(fx):.2f} N, range [{fx.min():.2f}, {fx.max():.2f}] N "
+                     f"over {contact.mean() * 100:.0f} % of the run")
+    return "; ".join(parts) or "completed"
 
-    robot4 = Robot.preset("4j3c-force")
-    eq = robot4.equilibrium({"x": -0.20, "y": 0.25}, f_min=10.0)
-    wall = Wall(position=-0.22, normal_sign=1.0, stiffness=1e5, damping=200.0)
-    adm = simulate(robot4, Admittance(robot4, m_d=1.0, d_d=40.0, k_d=100.0, omega=12.0),
-                   trajectory.cycloidal([-0.20, 0.25], [-0.25, 0.25], 2.0), duration=5.0, alpha0=eq.alpha, wall=wall)
-    sup_path = trajectory.cycloidal([-0.20, 0.25], [-0.23, 0.25], 1.0).pause(1.0).then([-0.23, 0.15], 3.0).pause(1.0)
-    sup = simulate(robot4, ContactSupervisor(robot4, f_desired=3.0, omega=12.0), sup_path, duration=6.0,
-                   alpha0=eq.alpha, wall=wall)
-    wall_fig = _panels(folder, "sim-4j3c-wall.png", {"admittance, x_d 0.03 m behind the wall": adm,
-                                                     "contact supervisor (PCTC -> PHFMC, 3 N)": sup}, robot4)
-    moving = (sup.t > 2.5) & (sup.t < 5.0)
-    return (
-        "<section id='simulation'><h2>Simulation</h2>"
-        "<h3>2J2C, q = x (seed 001 Fig. 8)</h3><p>Cycloidal path of x from the straight pose to alpha = 60 deg in "
-        "6 s (the paper's path and timing are not stated), omega = 10, f_min = 10 N, saturation 140 N, control at "
-        "1 kHz, plant RK4 at 10 kHz. "
-        + (f"CTC saturates first at alpha = [{first[0]:.1f}, {first[1]:.1f}] deg" if first is not None else "CTC never saturates")
-        + (f"; the run stops at {ctc.stopped[0]:.2f} s with alpha = [{last[0]:.1f}, {last[1]:.1f}] deg ({ctc.stopped[1]})"
-           if ctc.stopped else "")
-        + ". Seed 001 reports the divergence at [47.2, 47.1] deg. PCTC follows the whole path"
-        + (" without saturation." if not runs["PCTC"].saturated.any() else ".")
-        + f"</p><img src='{fig8}' style='width:100%'>"
-        "<h3>4J3C on a wall at x = -0.22 m (seed 000 §V)</h3>"
-        f"<p>Admittance (M_d = 1, D_d = 40, K_d = 100, desired x 0.03 m behind the wall): final wall force "
-        f"{adm.f_ext[-1, 0]:.3f} N (K_d delta = 3 N). Contact supervisor with PHFMC at 3 N while moving down along "
-        f"the wall: force between {sup.f_ext[moving, 0].min():.3f} and {sup.f_ext[moving, 0].max():.3f} N. Wall "
-        f"stiffness 1e5 N/m, damping 200 N s/m, no friction; ideal sensors.</p><img src='{wall_fig}' style='width:100%'>"
-        "</section>"
-    )
+
+def _table3(folder: str) -> str:
+    """Seed 003 Table 3 style: tests 1-3 on a rigid-cable and an elastic-cable plant."""
+    path = os.path.join(EXAMPLES, "seed003-sec7-3x-joint-ctc.toml")
+    if not os.path.exists(path):
+        return ""
+    sc = load(path)
+    paper = sc.paper
+    rows = []
+    for plant in ("rigid", "elastic"):
+        over: dict[str, Any] = {"plant": {"cables": plant}}
+        if plant == "rigid":
+            over["simulation"] = {"substeps": 10}
+        data = dict(sc.data)
+        data["variants"] = [{**v, **{k: {**v.get(k, {}), **val} for k, val in over.items()}} for v in sc.data["variants"]]
+        for run in Scenario(data, sc.origin, sc.base_dir).run():
+            r = run.result
+            e_alpha = np.degrees(np.abs(r.alpha - r.alpha_measured)).mean()
+            e = np.degrees(np.abs(r.q_d - r.alpha_measured)).mean()
+            e_true = np.degrees(np.abs(r.q_d - r.alpha)).mean()
+            rows.append((plant, run.label, e_alpha, e, e_true, r.stopped))
+    out = ["<table border='1' cellpadding='4'><tr><th>control</th><th>rigid-cable plant: e_alpha, e [deg]</th>"
+           "<th>elastic-cable plant (Table 2): e_alpha, e [deg]</th><th>paper, experiment (§7): e_alpha, e [deg]</th></tr>"]
+    tests = [lbl for p, lbl, *_ in rows if p == "rigid"]
+    for k, label in enumerate(tests):
+        cells = []
+        for plant in ("rigid", "elastic"):
+            _, _, ea, e, et, stopped = [row for row in rows if row[0] == plant][k]
+            cells.append(f"{ea:.2f}, {e:.2f} (true {et:.2f})" + (" stopped" if stopped else ""))
+        pe = (f"{paper['estimation_deg'][k]:.2f}, {paper['tracking_deg'][k]:.2f}"
+              if "estimation_deg" in paper else "-")
+        out.append(f"<tr><td>{html.escape(label)}</td><td>{cells[0]}</td><td>{cells[1]}</td><td>{pe}</td></tr>")
+    out.append("</table>")
+    return ("<h3>Seed 003 Table 3 style: 3-X joint CTC, tests 1-3</h3><p>e_alpha = mean |alpha - alpha_hat| "
+            "(estimation from the motor encoders, Eq. 35), e = mean |alpha_d - alpha_hat| (tracking as the "
+            "controller sees it); 'true' = mean |alpha_d - alpha|. Seed 003 Table 3 gives, for the test 1 "
+            "control with pulleys on the identification trajectory: rigid-cable simulation e_alpha = 0.35, "
+            "e = 0.08 deg; identified-cable simulation 1.68, 0.11 deg; experiment 2.69, 0.64 deg. The §7 "
+            "experiments give the right-hand column. Our trajectory timing, I_a and encoder resolution are "
+            "assumptions (see the scenario file), so only the trends compare.</p>" + "".join(out))
+
+
+def sim_section(folder: str, examples: str = EXAMPLES) -> str:
+    """Runs every scenario of ``examples`` and writes its figure and CSV logs into ``folder``."""
+    os.makedirs(folder, exist_ok=True)
+    parts = ["<section id='simulation'><h2>Simulation</h2><p>Every scenario file of <code>examples/</code> "
+             "(reproduce one with <code>xjoint simulate examples/NAME.toml -o out/</code>). Plant RK4 at "
+             "the scenario's substeps, controller at its period with zero-order hold.</p>"]
+    for path in sorted(glob.glob(os.path.join(examples, "*.toml"))):
+        sc = load(path)
+        t0 = time.perf_counter()
+        runs = sc.run()
+        elapsed = time.perf_counter() - t0
+        fig = plot_runs(sc, runs, os.path.join(folder, f"sim-{sc.name}.png"))
+        for k, run in enumerate(runs):
+            run.result.to_csv(os.path.join(folder, f"sim-{sc.name}-{k}.csv"))
+        simulated = sum(float(r.result.t[-1]) if len(r.result.t) else 0.0 for r in runs)
+        items = "".join(f"<li>{html.escape(r.label)}: {_summary(sc, r)}</li>" for r in runs)
+        parts.append(f"<h3>{html.escape(sc.name)}</h3><p>{html.escape(sc.description)} "
+                     f"({html.escape(str(sc.data.get('source', '')))}; {simulated:.0f} s simulated in "
+                     f"{elapsed:.1f} s)</p><ul>{items}</ul><img src='{os.path.basename(fig)}' style='width:100%;height:auto'>")
+    parts.append(_table3(folder))
+    parts.append("</section>")
+    return "".join(parts)

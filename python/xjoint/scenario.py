@@ -1,0 +1,423 @@
+"""Simulation scenarios as TOML files (``examples/*.toml``): robot and start pose,
+controller and gains, trajectory, environment (wall, user force, user's hand),
+plant, sensors, duration, and optional variants (overrides, one run each).
+
+>>> import xjoint.scenario as sc
+>>> s = sc.loads('''
+... name = "demo"
+... [robot]
+... preset = "2j2c"
+... [controller]
+... kind = "pctc"
+... outputs = "x"
+... [trajectory]
+... moves = [{to_pose_deg = [20.0, 20.0], duration = 1.0}]
+... [simulation]
+... duration = 1.2
+... ''')
+>>> run = s.run()[0]
+>>> run.result.stopped is None
+True
+"""
+
+from __future__ import annotations
+
+import copy
+import os
+import tomllib
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from . import control, trajectory
+from .robot import Robot
+from .sim import Hand, JointStop, PlantOptions, SensorOptions, SimResult, Wall, simulate
+
+
+class ScenarioError(ValueError):
+    """A scenario file that cannot be used; the message names the field."""
+
+
+_SECTIONS = {"name", "description", "source", "robot", "controller", "trajectory", "environment", "plant", "sensors",
+             "simulation", "output", "variants", "paper"}
+_CONTROLLERS = {"ctc": control.TaskCtc, "pctc": control.Pctc, "phfmc": control.Phfmc,
+                "admittance": control.Admittance, "supervisor": control.ContactSupervisor,
+                "joint-ctc": control.JointCtc}
+
+
+class _Table:
+    """Reads one TOML table, naming the field in every error, rejecting unknown keys."""
+
+    def __init__(self, data: Any, path: str, origin: str):
+        if not isinstance(data, dict):
+            raise ScenarioError(f"{origin}: {path}: expected a table, got {type(data).__name__}")
+        self.data, self.path, self.origin, self.used = data, path, origin, set()
+
+    def _name(self, key: str) -> str:
+        return f"{self.path}.{key}" if self.path else key
+
+    def fail(self, key: str, reason: str) -> ScenarioError:
+        return ScenarioError(f"{self.origin}: {self._name(key)}: {reason}")
+
+    def has(self, key: str) -> bool:
+        return key in self.data
+
+    def get(self, key: str, default: Any = None) -> Any:
+        self.used.add(key)
+        return self.data.get(key, default)
+
+    def number(self, key: str, default: float | None = None, *, positive: bool = False,
+               non_negative: bool = False) -> float:
+        v = self.get(key, default)
+        if v is None:
+            raise self.fail(key, "is required")
+        if isinstance(v, bool) or not isinstance(v, (int, float)) or not np.isfinite(v):
+            raise self.fail(key, f"must be a finite number, got {v!r}")
+        if positive and v <= 0:
+            raise self.fail(key, f"must be > 0, got {v}")
+        if non_negative and v < 0:
+            raise self.fail(key, f"must be >= 0, got {v}")
+        return float(v)
+
+    def opt_number(self, key: str, **kw: Any) -> float | None:
+        return None if self.get(key) is None else self.number(key, **kw)
+
+    def vector(self, key: str, length: int | None = None, default: Any = None) -> list[float]:
+        v = self.get(key, default)
+        if v is None:
+            raise self.fail(key, "is required")
+        if isinstance(v, (int, float)) and not isinstance(v, bool):
+            v = [v]
+        if not isinstance(v, list) or not all(isinstance(x, (int, float)) and not isinstance(x, bool) for x in v):
+            raise self.fail(key, f"must be a list of numbers, got {v!r}")
+        if length is not None and len(v) != length:
+            raise self.fail(key, f"needs {length} values, got {len(v)}")
+        return [float(x) for x in v]
+
+    def string(self, key: str, default: str | None = None, choices: Any = None) -> str:
+        v = self.get(key, default)
+        if not isinstance(v, str):
+            raise self.fail(key, f"must be a string, got {v!r}" if v is not None else "is required")
+        if choices is not None and v not in choices:
+            raise self.fail(key, f"must be one of {sorted(choices)}, got {v!r}")
+        return v
+
+    def boolean(self, key: str, default: bool) -> bool:
+        v = self.get(key, default)
+        if not isinstance(v, bool):
+            raise self.fail(key, f"must be true or false, got {v!r}")
+        return v
+
+    def table(self, key: str) -> _Table:
+        return _Table(self.get(key, {}), self._name(key), self.origin)
+
+    def done(self) -> None:
+        extra = sorted(set(self.data) - self.used)
+        if extra:
+            raise self.fail(extra[0], "unknown key")
+
+
+@dataclass
+class Run:
+    """One run of a scenario (a variant)."""
+
+    label: str
+    robot: Robot
+    controller: Any
+    reference: trajectory.Trajectory
+    result: SimResult
+    settings: dict[str, Any] = field(default_factory=dict)
+
+
+def _merge(base: dict, over: dict) -> dict:
+    out = copy.deepcopy(base)
+    for k, v in over.items():
+        if isinstance(v, dict) and isinstance(out.get(k), dict):
+            out[k] = _merge(out[k], v)
+        else:
+            out[k] = copy.deepcopy(v)
+    return out
+
+
+def _degrees(t: _Table, key: str, length: int | None = None) -> list[float] | None:
+    """`key` in radians or `key_deg` in degrees (not both)."""
+    if t.has(key) and t.has(key + "_deg"):
+        raise t.fail(key, f"give {key} or {key}_deg, not both")
+    if t.has(key):
+        return t.vector(key, length)
+    if t.has(key + "_deg"):
+        return np.radians(t.vector(key + "_deg", length)).tolist()
+    return None
+
+
+@dataclass
+class Scenario:
+    """A parsed scenario; :meth:`run` simulates every variant."""
+
+    data: dict[str, Any]
+    origin: str = "<string>"
+    base_dir: str = "."
+
+    @property
+    def name(self) -> str:
+        return str(self.data.get("name", os.path.splitext(os.path.basename(self.origin))[0]))
+
+    @property
+    def description(self) -> str:
+        return str(self.data.get("description", ""))
+
+    @property
+    def output(self) -> dict[str, Any]:
+        return dict(self.data.get("output", {}))
+
+    @property
+    def paper(self) -> dict[str, Any]:
+        return dict(self.data.get("paper", {}))
+
+    def variants(self) -> list[tuple[str, dict[str, Any]]]:
+        base = {k: v for k, v in self.data.items() if k != "variants"}
+        var = self.data.get("variants")
+        if var is None:
+            return [(self.name, base)]
+        if not isinstance(var, list) or not var:
+            raise ScenarioError(f"{self.origin}: variants: must be a non-empty array of tables")
+        out = []
+        for i, v in enumerate(var):
+            if not isinstance(v, dict):
+                raise ScenarioError(f"{self.origin}: variants[{i}]: must be a table")
+            v = dict(v)
+            label = v.pop("label", f"variant {i}")
+            bad = sorted(set(v) - _SECTIONS)
+            if bad:
+                raise ScenarioError(f"{self.origin}: variants[{i}].{bad[0]}: unknown key")
+            out.append((str(label), _merge(base, v)))
+        return out
+
+    def build(self, data: dict[str, Any]) -> tuple[Robot, Any, trajectory.Trajectory, dict[str, Any]]:
+        """Robot, controller, reference and the keyword arguments of :func:`xjoint.simulate`."""
+        top = _Table(data, "", self.origin)
+        bad = sorted(set(data) - _SECTIONS)
+        if bad:
+            raise top.fail(bad[0], "unknown key")
+        for key in ("name", "description", "source", "output", "paper"):
+            top.get(key)
+        # robot and start pose
+        rt = top.table("robot")
+        if rt.has("preset") == rt.has("file"):
+            raise rt.fail("preset", "give exactly one of preset or file")
+        try:
+            if rt.has("preset"):
+                robot = Robot.preset(rt.string("preset"))
+            else:
+                robot = Robot.from_toml(os.path.join(self.base_dir, rt.string("file")))
+        except ScenarioError:
+            raise
+        except Exception as e:  # the core names the problem
+            raise rt.fail("preset" if rt.has("preset") else "file", str(e)) from None
+        n = robot.n_joints
+        alpha0 = _degrees(rt, "alpha0", n)
+        start_f_min = rt.number("start_f_min", 10.0, non_negative=True)
+        if rt.get("start") == "rest":
+            if alpha0 is not None:
+                raise rt.fail("start", "give alpha0 or start, not both")
+            alpha0 = robot.rest_pose().tolist()
+        elif rt.has("start"):
+            if alpha0 is not None:
+                raise rt.fail("start", "give alpha0 or start, not both")
+            st = rt.table("start")
+            targets = {k: st.number(k) for k in list(st.data)}
+            st.done()
+            try:
+                alpha0 = robot.equilibrium(targets, f_min=start_f_min).alpha.tolist()
+            except Exception as e:
+                raise rt.fail("start", f"no equilibrium: {e}") from None
+        if alpha0 is None:
+            alpha0 = [0.0] * n
+        rt.done()
+        # controller
+        ct = top.table("controller")
+        kind = ct.string("kind", choices=_CONTROLLERS)
+        kw: dict[str, Any] = {}
+        joint_space = kind == "joint-ctc"
+        if not joint_space:
+            kw["outputs"] = ct.string("outputs", "xy")
+        for key in ("omega", "f_min", "m_d", "d_d", "k_d", "kp_force", "ki_force", "t_min", "contact_threshold",
+                    "wall_normal_sign"):
+            if ct.has(key):
+                kw[key] = ct.number(key)
+        for key in ("kp", "kd", "ki", "f_desired"):
+            if ct.has(key):
+                kw[key] = ct.vector(key)
+        if ct.has("f_max"):
+            kw["f_max"] = ct.number("f_max", positive=True)
+        for key in ("friction_compensation", "coriolis", "tangential_force"):
+            if ct.has(key):
+                kw[key] = ct.boolean(key, False)
+        if ct.has("force_outputs"):
+            kw["force_outputs"] = ct.string("force_outputs")
+        ct.done()
+        try:
+            ctrl = _CONTROLLERS[kind](robot, **kw)
+        except TypeError as e:
+            raise ct.fail("kind", f"option not accepted by '{kind}': {e}") from None
+        except Exception as e:
+            raise ct.fail("kind", str(e)) from None
+        outputs = "" if joint_space else kw["outputs"]
+        reference = self._trajectory(top.table("trajectory"), robot, alpha0, outputs, joint_space)
+        sim_kw = self._environment(top.table("environment"), robot, alpha0)
+        sim_kw["plant"] = self._plant(top.table("plant"), robot)
+        sim_kw["sensors"] = self._sensors(top.table("sensors"))
+        st = top.table("simulation")
+        sim_kw["duration"] = st.number("duration", reference.duration + 0.5, positive=True)
+        sim_kw["control_period"] = st.number("control_period", 1e-3, positive=True)
+        substeps = st.get("substeps", 10)
+        if isinstance(substeps, bool) or not isinstance(substeps, int) or substeps < 1:
+            raise st.fail("substeps", f"must be an integer >= 1, got {substeps!r}")
+        sim_kw["substeps"] = substeps
+        if st.has("max_saturated_time"):
+            sim_kw["max_saturated_time"] = st.number("max_saturated_time", positive=True)
+        st.done()
+        sim_kw["alpha0"] = alpha0
+        top.done()
+        return robot, ctrl, reference, sim_kw
+
+    def _trajectory(self, t: _Table, robot: Robot, alpha0: list[float], outputs: str,
+                    joint_space: bool) -> trajectory.Trajectory:
+        def coords(alpha: list[float]) -> list[float]:
+            if joint_space:
+                return list(alpha)
+            ee = robot.end_effector(np.asarray(alpha))
+            return [float(ee["xyg".index(c)]) for c in outputs]
+
+        dim = robot.n_joints if joint_space else len(outputs)
+        start = _degrees(t, "start", dim)
+        tr = trajectory.Trajectory(coords(alpha0) if start is None else start)
+        moves = t.get("moves", [])
+        if not isinstance(moves, list):
+            raise t.fail("moves", "must be an array of tables")
+        for i, m in enumerate(moves):
+            mt = _Table(m, f"{t.path}.moves[{i}]", self.origin)
+            if mt.has("pause"):
+                tr = tr.pause(mt.number("pause", positive=True))
+                mt.done()
+                continue
+            pose = _degrees(mt, "to_pose", robot.n_joints)
+            target = _degrees(mt, "to", dim)
+            if (pose is None) == (target is None):
+                raise mt.fail("to", "give one of to, to_deg, to_pose, to_pose_deg (or pause)")
+            if pose is not None:
+                target = coords(pose)
+            profile = mt.string("profile", "cycloidal", choices={"cycloidal", "quintic"})
+            tr = tr.then(target, mt.number("duration", positive=True), profile)
+            mt.done()
+        t.done()
+        return tr
+
+    def _environment(self, e: _Table, robot: Robot, alpha0: list[float]) -> dict[str, Any]:
+        out: dict[str, Any] = {}
+        if e.has("wall"):
+            w = e.table("wall")
+            out["wall"] = Wall(position=w.number("position"), normal_sign=w.number("normal_sign", 1.0),
+                               stiffness=w.number("stiffness", 1e5, non_negative=True),
+                               damping=w.number("damping", 100.0, non_negative=True),
+                               friction=w.number("friction", 0.0, non_negative=True))
+            if out["wall"].normal_sign not in (1.0, -1.0):
+                raise w.fail("normal_sign", f"must be +1 or -1, got {out['wall'].normal_sign}")
+            w.done()
+        if e.has("user_force"):
+            out["user_force"] = e.vector("user_force", 2)
+        if e.has("hand"):
+            h = e.table("hand")
+            path = self._trajectory(h.table("path"), robot, alpha0, "xy", False)
+            out["hand"] = Hand(path=path, stiffness=h.number("stiffness", non_negative=True),
+                               damping=h.number("damping", 0.0, non_negative=True))
+            h.done()
+        e.done()
+        return out
+
+    def _plant(self, p: _Table, robot: Robot) -> PlantOptions:
+        stops = []
+        raw = p.get("joint_stops", [])
+        if not isinstance(raw, list):
+            raise p.fail("joint_stops", "must be an array of tables")
+        for i, s in enumerate(raw):
+            st = _Table(s, f"{p.path}.joint_stops[{i}]", self.origin)
+            joint = st.get("joint")
+            if isinstance(joint, bool) or not isinstance(joint, int) or not 1 <= joint <= robot.n_joints:
+                raise st.fail("joint", f"must be a joint number 1..{robot.n_joints} (as in the papers), got {joint!r}")
+            lo = _degrees(st, "lower")
+            hi = _degrees(st, "upper")
+            stops.append(JointStop(joint=joint - 1, lower=-np.inf if lo is None else lo[0],
+                                   upper=np.inf if hi is None else hi[0],
+                                   stiffness=st.number("stiffness", 100.0, positive=True),
+                                   damping=st.number("damping", 1.0, non_negative=True)))
+            st.done()
+
+        def vec(key: str) -> tuple[float, ...] | None:
+            return tuple(p.vector(key, robot.n_cables)) if p.has(key) else None
+
+        f_max = p.get("f_max", "robot")
+        if f_max == "robot":  # the actuators' limit of the robot description, if it has one
+            f_max = robot.description().get("actuation", {}).get("f_max")
+        elif f_max is not None:
+            f_max = p.number("f_max", positive=True)
+        opts = PlantOptions(cables=p.string("cables", "rigid", choices={"rigid", "elastic", "elastic-constant"}),
+                            k=vec("k"), lambda_=vec("lambda"), c_a=vec("c_a"),
+                            motor_friction=p.boolean("motor_friction", False), f_max=f_max,
+                            joint_stops=tuple(stops))
+        p.done()
+        return opts
+
+    def _sensors(self, s: _Table) -> SensorOptions:
+        def res(key: str) -> float:
+            if s.has(key + "_bits"):
+                bits = s.number(key + "_bits", positive=True)
+                return float(2 * np.pi / 2**bits)
+            return s.number(key, 0.0, non_negative=True)
+
+        seed = s.get("seed", 0)
+        if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
+            raise s.fail("seed", f"must be an integer >= 0, got {seed!r}")
+        opts = SensorOptions(joints=s.string("joints", "exact", choices={"exact", "encoders", "motor-encoders"}),
+                             joint_resolution=res("joint_resolution"), motor_resolution=res("motor_resolution"),
+                             velocity_filter_hz=s.opt_number("velocity_filter_hz", positive=True),
+                             force_noise=s.number("force_noise", 0.0, non_negative=True),
+                             force_filter_hz=s.opt_number("force_filter_hz", positive=True),
+                             estimator_elastic=s.boolean("estimator_elastic", False), seed=seed)
+        s.done()
+        return opts
+
+    def run(self) -> list[Run]:
+        """Simulates every variant (in order)."""
+        runs = []
+        for label, data in self.variants():
+            robot, ctrl, ref, kw = self.build(data)
+            try:
+                result = simulate(robot, ctrl, ref, **kw)
+            except Exception as e:
+                raise ScenarioError(f"{self.origin}: {label}: {e}") from None
+            runs.append(Run(label, robot, ctrl, ref, result, kw))
+        return runs
+
+
+def loads(text: str, origin: str = "<string>", base_dir: str = ".") -> Scenario:
+    """Parses scenario TOML text (checked fully when run or built)."""
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as e:
+        raise ScenarioError(f"{origin}: not valid TOML: {e}") from None
+    s = Scenario(data, origin, base_dir)
+    for _, d in s.variants():
+        s.build(d)  # validate every variant now, before any long run
+    return s
+
+
+def load(path: str) -> Scenario:
+    """Reads a scenario file."""
+    with open(path, encoding="utf-8") as f:
+        text = f.read()
+    return loads(text, origin=path, base_dir=os.path.dirname(os.path.abspath(path)))
+
+
+__all__ = ["Scenario", "ScenarioError", "Run", "load", "loads"]
