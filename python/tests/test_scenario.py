@@ -1,0 +1,76 @@
+"""Scenario files: every example loads, bad files name the field, the CLI writes CSV and PNG."""
+
+import glob
+import os
+
+import numpy as np
+import pytest
+
+from xjoint import scenario
+from xjoint.cli import main
+
+EXAMPLES = os.path.join(os.path.dirname(__file__), "..", "..", "examples")
+
+BASE = """
+name = "t"
+[robot]
+preset = "2j2c"
+[controller]
+kind = "pctc"
+outputs = "x"
+[trajectory]
+moves = [{ to_pose_deg = [10.0, 10.0], duration = 0.5 }]
+[simulation]
+duration = 0.6
+"""
+
+
+def test_every_example_loads():
+    files = sorted(glob.glob(os.path.join(EXAMPLES, "*.toml")))
+    assert len(files) >= 7
+    for f in files:
+        s = scenario.load(f)
+        assert s.variants()
+
+
+@pytest.mark.parametrize("patch, field", [
+    (("omega", 'omega = "fast"'), "controller.omega"),
+    (('kind = "pctc"', 'kind = "pid"'), "controller.kind"),
+    (("duration = 0.6", "duration = -1.0"), "simulation.duration"),
+    (("duration = 0.6", "duration = 0.6\nsubsteps = 0"), "simulation.substeps"),
+    (("[simulation]", "[sensors]\njoints = \"camera\"\n[simulation]"), "sensors.joints"),
+    (("[simulation]", "[plant]\njoint_stops = [{ joint = 7, upper = 0.1 }]\n[simulation]"), "plant.joint_stops[0].joint"),
+    (("[simulation]", "[environment.wall]\nnormal_sign = 1.0\n[simulation]"), "environment.wall.position"),
+    (("[simulation]", "[environment]\nwind = 3.0\n[simulation]"), "environment.wind"),
+    (("duration = 0.5 }", "duration = 0.5, speed = 2 }"), "trajectory.moves[0].speed"),
+    (("preset = \"2j2c\"", "preset = \"nope\""), "robot.preset"),
+])
+def test_bad_scenarios_name_the_field(patch, field):
+    old, new = patch
+    text = BASE.replace("outputs = \"x\"", "outputs = \"x\"\nomega = 10.0") if old == "omega" else BASE
+    text = text.replace("omega = 10.0", new) if old == "omega" else text.replace(old, new)
+    with pytest.raises(scenario.ScenarioError, match=field.replace("[", r"\[").replace("]", r"\]")):
+        scenario.loads(text, origin="bad.toml")
+
+
+def test_variants_override_and_run():
+    text = BASE + '\n[[variants]]\nlabel = "a"\n[[variants]]\nlabel = "b"\ncontroller = { kind = "ctc" }\n'
+    runs = scenario.loads(text).run()
+    assert [r.label for r in runs] == ["a", "b"]
+    assert type(runs[1].controller).__name__ == "TaskCtc"
+    np.testing.assert_allclose(np.degrees(runs[0].result.alpha[-1]), [10.0, 10.0], atol=0.5)
+
+
+def test_cli_simulate_writes_csv_and_png(tmp_path, capsys):
+    f = tmp_path / "s.toml"
+    f.write_text(BASE)
+    assert main(["simulate", str(f), "-o", str(tmp_path / "out")]) == 0
+    csv = tmp_path / "out" / "t-0.csv"
+    header = csv.read_text().splitlines()[0].split(",")
+    for col in ("t", "alpha0", "x", "q_d0", "f0", "theta0", "lambda", "w0", "Gamma0", "f_ext_x"):
+        assert col in header
+    assert (tmp_path / "out" / "t.png").stat().st_size > 1000
+    bad = tmp_path / "bad.toml"
+    bad.write_text(BASE.replace('kind = "pctc"', 'kind = 3'))
+    assert main(["simulate", str(bad)]) == 2
+    assert "controller.kind" in capsys.readouterr().err
