@@ -5,7 +5,7 @@ use xjoint::maps::{reduced_angle_map, MapOptions};
 use xjoint::{presets, Gains, Outputs, TaskController, TaskLaw, TensionLimits};
 
 fn main() {
-    for (name, points) in [("3j3c-degenerate", 201)] {
+    for (name, points) in [("3j3c-prototype", 181)] {
         let robot = presets::load(name).unwrap();
         let out = Outputs::parse("xy").unwrap();
         let ctrl = TaskController::new(&robot, TaskLaw::Pctc, out, Gains::from_omega(10.0, 2), TensionLimits { f_min: 10.0, f_max: None }).unwrap();

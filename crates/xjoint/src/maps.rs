@@ -34,11 +34,15 @@ pub struct MapOptions {
     /// ([`crate::stability::linearize_task_law`], checked against the
     /// differenced controller in the tests) instead of central differences.
     pub closed_form: bool,
+    /// Newton iterations of each equilibrium solve (per choice of the cable at
+    /// f_min): warm-started solves converge in a few; where no taut
+    /// equilibrium exists, a low cap keeps the map fast.
+    pub max_iterations: usize,
 }
 
 impl Default for MapOptions {
     fn default() -> Self {
-        MapOptions { f_min: 10.0, threads: 0, progress: false, eps: 1e-6, structural_zeros: 0, closed_form: true }
+        MapOptions { f_min: 10.0, threads: 0, progress: false, eps: 1e-6, structural_zeros: 0, closed_form: true, max_iterations: 30 }
     }
 }
 
@@ -95,7 +99,8 @@ impl PointSolver<'_> {
         let start: Vec<f64> = (0..n).map(|i| (0..reduced.len()).map(|g| self.t[(i, g)] * reduced[g]).sum()).collect();
         let det_jc = self.det_jc(&start);
         let targets: Vec<Target> = reduced.iter().enumerate().map(|(g, &v)| Target::Reduced(g, v)).collect();
-        let mut eq_options = EquilibriumOptions { f_min: self.options.f_min, ..Default::default() };
+        let mut eq_options =
+            EquilibriumOptions { f_min: self.options.f_min, max_iterations: self.options.max_iterations, ..Default::default() };
         match &self.warm {
             Some(w) => {
                 eq_options.start_alpha = Some(w.alpha.clone());
