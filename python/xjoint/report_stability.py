@@ -4,6 +4,7 @@ CTC and PCTC (seed 001 §3.3.1, §4.3.1, Figs. 6-7 and 12-13)."""
 from __future__ import annotations
 
 import os
+import time
 
 import numpy as np
 
@@ -102,7 +103,7 @@ def stability_section(folder: str, map_points: int = 181, quick: bool = False) -
         return ", ".join(f"{a[i]:.1f}" for i in idx) or "none"
 
     return (
-        "<section id='stability'><h2>Stability (first results)</h2>"
+        "<section id='stability'><h2>Stability</h2>"
         "<p>Closed loop of the 2J2C (degenerate, no gravity, r = 0) with q = x, omega = 10 (the gains of seed 001 "
         "Fig. 8; the analysis figures do not state them), f_v = 0.1, f_min = 10 N, linearised from the controllers' "
         "own code. Unstable intervals of alpha_l [deg]:</p>"
@@ -114,29 +115,36 @@ def stability_section(folder: str, map_points: int = 181, quick: bool = False) -
         f"everywhere):</p><table>{others_rows}</table>"
         "<img src='stability-2j2c.png' style='height:330px'>"
         "<p>Data: <a href='stability-2j2c.csv'>stability-2j2c.csv</a>.</p>"
-        + maps_section(folder, points=map_points, points_6j4c=7 if quick else 19)
+        + maps_section(folder, points=map_points, points_6j4c=15 if quick else 121, quick=quick)
+        + seed000_section(folder, quick=quick)
         + "</section>"
     )
 
 
-def _map_figure(folder: str, robot: Robot, maps: dict, name: str) -> str:
+def _map_figure(folder: str, robot: Robot, maps: dict, name: str, labels: tuple[str, str] = ("alpha_I", "alpha_II")) -> str:
+    """Joint-space and task-space panels per map (yellow: stable), det(J_c) = 0 in red in both."""
     import matplotlib.pyplot as plt
 
-    fig, axes = plt.subplots(1, 2 * len(maps), figsize=(5.2 * 2 * len(maps), 4.4))
+    fig, axes = plt.subplots(1, 2 * len(maps), figsize=(5.0 * 2 * len(maps), 4.3), squeeze=False)
+    axes = axes[0]
     _, T = robot.metamodules()
     for col, (law, m) in enumerate(maps.items()):
         a1, a2 = m.axes_deg
-        stable = np.where(m.feasible, (m.max_real < -1e-9).astype(float), np.nan)
+        stable = m.stable
         ax = axes[2 * col]
         ax.pcolormesh(a1, a2, stable.T, cmap="cividis", vmin=0, vmax=1, shading="nearest")
-        ax.contour(a1, a2, m.det_jc.T, levels=[0.0], colors="red", linewidths=1.2)
-        ax.set_xlabel("alpha_I [deg]")
-        ax.set_ylabel("alpha_II [deg]")
+        curve = ax.contour(a1, a2, m.det_jc.T, levels=[0.0], colors="red", linewidths=1.2)
+        ax.set_xlabel(f"{labels[0]} [deg]")
+        ax.set_ylabel(f"{labels[1]} [deg]")
         ax.set_title(f"{law}: {100 * m.unstable_share:.1f} % unstable (yellow: stable)", fontsize=9)
         ax = axes[2 * col + 1]
-        g1, g2 = np.meshgrid(np.radians(a1), np.radians(a2), indexing="ij")
-        pts = np.array([robot.end_effector(T @ np.array([u, v]))[:2] for u, v in zip(g1.ravel(), g2.ravel())])
-        ax.scatter(pts[:, 0], pts[:, 1], c=stable.ravel(), cmap="cividis", vmin=0, vmax=1, s=2)
+        ee = m.end_effector(robot).reshape(-1, 2)
+        ax.scatter(ee[:, 0], ee[:, 1], c=stable.ravel(), cmap="cividis", vmin=0, vmax=1, s=2)
+        # the singularity curve in the task space (through the degenerate-robot angles alpha = T alpha_R)
+        for seg in curve.allsegs[0]:
+            pts = np.array([robot.end_effector(T @ np.radians(v))[:2] for v in seg[:: max(1, len(seg) // 200)]])
+            if len(pts):
+                ax.plot(pts[:, 0], pts[:, 1], color="red", lw=1.0)
         ax.set_aspect("equal")
         ax.set_xlabel("x [m]")
         ax.set_ylabel("y [m]")
@@ -147,33 +155,205 @@ def _map_figure(folder: str, robot: Robot, maps: dict, name: str) -> str:
     return name
 
 
-def maps_section(folder: str, points: int = 181, points_6j4c: int = 19) -> str:
-    """Seed 001 Figs. 9a/14a (3J3C degenerate) and the 6J4C unstable shares (Figs. 10, 15)."""
+def _timed_maps(robot: Robot, laws: dict, axes: list, outputs: str, **kw: object) -> tuple[dict, float]:
     from .stability import stability_map
 
-    robot = Robot.preset("3j3c-degenerate")
+    t0 = time.perf_counter()
+    maps = {law: stability_map(robot, make(robot), axes, outputs=outputs, **kw) for law, make in laws.items()}
+    return maps, time.perf_counter() - t0
+
+
+def maps_section(folder: str, points: int = 181, points_6j4c: int = 121, quick: bool = False) -> str:
+    """Seed 001 Figs. 9/14 (3J3C degenerate), 18/19 (3J3C prototype) and 10/15 (6J4C sections)."""
+    from .stability import stability_map
+
+    laws = {"CTC": lambda r, o="xy", w=10.0: TaskCtc(r, outputs=o, omega=w),
+            "PCTC": lambda r, o="xy", w=10.0: Pctc(r, outputs=o, omega=w)}
     axis = np.linspace(-90.0, 90.0, points)
-    maps = {law: stability_map(robot, lambda r, c=cls: c(r, outputs="xy", omega=10.0), [axis, axis])
-            for law, cls in (("CTC", TaskCtc), ("PCTC", Pctc))}
-    fig = _map_figure(folder, robot, maps, "stability-3j3c-degenerate.png")
-    np.savez_compressed(os.path.join(folder, "stability-3j3c-degenerate.npz"), alpha_deg=axis,
-                        **{f"{k}_max_real": m.max_real for k, m in maps.items()},
-                        **{f"{k}_feasible": m.feasible for k, m in maps.items()}, det_jc=maps["CTC"].det_jc)
+    html_parts = []
+    shares: dict[str, dict[str, float]] = {}
+    for name, figs, label in (("3j3c-degenerate", "Figs. 9 and 14", "degenerate: no gravity, r = 0"),
+                              ("3j3c-prototype", "Figs. 18 and 19", "prototype: gravity, Table I springs and pulleys")):
+        robot = Robot.preset(name)
+        maps, seconds = _timed_maps(robot, laws, [axis, axis], "xy")
+        shares[name] = {law: m.unstable_share for law, m in maps.items()}
+        fig = _map_figure(folder, robot, maps, f"stability-{name}.png")
+        for law, m in maps.items():
+            m.save(os.path.join(folder, f"stability-{name}-{law.lower()}.npz"))
+        infeasible = 100 * np.mean(~maps["PCTC"].feasible)
+        html_parts.append(
+            f"<h4>3J3C {label} (seed 001 {figs})</h4><p>{points} x {points} grid of (alpha_I, alpha_II) in [-90, 90] "
+            f"deg, both maps computed in {seconds:.2f} s including the equilibria (alpha_2 from seed 001 Eq. 39 for the "
+            f"prototype). {infeasible:.1f} % of the grid has no taut equilibrium within the joint limits (white). "
+            f"Unstable: CTC {100 * shares[name]['CTC']:.1f} %, PCTC {100 * shares[name]['PCTC']:.1f} % of the "
+            f"feasible points. Data: <a href='stability-{name}-ctc.npz'>CTC</a>, "
+            f"<a href='stability-{name}-pctc.npz'>PCTC</a> (NPZ).</p><img src='{fig}' style='width:100%'>")
+    # the gains of the maps are not stated in seed 001: how the shares move with omega and f_v
+    coarse = np.linspace(-90.0, 90.0, 31 if quick else 61)
+    robot = Robot.preset("3j3c-degenerate")
+    sens_rows = []
+    for omega in (5.0, 10.0, 20.0):
+        ms = {law: stability_map(robot, make(robot, "xy", omega), [coarse, coarse]) for law, make in laws.items()}
+        sens_rows.append(f"<tr><td>omega = {omega:g}, f_v = 0.1</td><td>{100 * ms['CTC'].unstable_share:.1f} %</td>"
+                         f"<td>{100 * ms['PCTC'].unstable_share:.1f} %</td></tr>")
+    for f_v in (0.02, 0.5):
+        rv = robot.replace(f_v=f_v)
+        ms = {law: stability_map(rv, make(rv), [coarse, coarse]) for law, make in laws.items()}
+        sens_rows.append(f"<tr><td>omega = 10, f_v = {f_v:g}</td><td>{100 * ms['CTC'].unstable_share:.1f} %</td>"
+                         f"<td>{100 * ms['PCTC'].unstable_share:.1f} %</td></tr>")
+    # 6J4C degenerate: sections of alpha_I (seed 001 Figs. 10 and 15) and the share over the 3-D grid
     robot6 = Robot.preset("6j4c-degenerate")
+    sections = [-60.0, -30.0, 0.0, 30.0, 60.0]
     axis6 = np.linspace(-90.0, 90.0, points_6j4c)
-    maps6 = {law: stability_map(robot6, lambda r, c=cls: c(r, outputs="xyg", omega=10.0), [axis6] * 3,
-                                outputs="xyg")
-             for law, cls in (("CTC", TaskCtc), ("PCTC", Pctc))}
+    maps6, seconds6 = _timed_maps(robot6, {law: (lambda r, mk=make: mk(r, "xyg")) for law, make in laws.items()},
+                                  [np.array(sections), axis6, axis6], "xyg")
+    cube = np.linspace(-90.0, 90.0, 13 if quick else 37)
+    cube_maps, _ = _timed_maps(robot6, {law: (lambda r, mk=make: mk(r, "xyg")) for law, make in laws.items()},
+                               [cube, cube, cube], "xyg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(2, len(sections), figsize=(3.2 * len(sections), 6.4), squeeze=False)
+    for row, law in enumerate(("CTC", "PCTC")):
+        m = maps6[law]
+        for col, sec in enumerate(sections):
+            ax = axes[row, col]
+            ax.pcolormesh(axis6, axis6, m.stable[col].T, cmap="cividis", vmin=0, vmax=1, shading="nearest")
+            ax.set_title(f"{law}, alpha_I = {sec:g} deg", fontsize=8)
+            ax.set_xlabel("alpha_II [deg]", fontsize=8)
+            ax.set_ylabel("alpha_III [deg]", fontsize=8)
+    fig.tight_layout()
+    fig.savefig(os.path.join(folder, "stability-6j4c-sections.png"), dpi=100)
+    plt.close(fig)
+    for law, m in maps6.items():
+        m.save(os.path.join(folder, f"stability-6j4c-sections-{law.lower()}.npz"))
     rows = "".join(
-        f"<tr><td>{law}</td><td>{100 * maps[law].unstable_share:.1f} %</td><td>{100 * maps6[law].unstable_share:.1f} %</td>"
-        f"<td>{100 * np.mean(~maps6[law].feasible):.1f} %</td></tr>" for law in ("CTC", "PCTC"))
+        f"<tr><td>{law}</td><td>held out</td><td>{100 * shares['3j3c-degenerate'][law]:.1f} %</td>"
+        f"<td>{100 * shares['3j3c-prototype'][law]:.1f} %</td><td>held out</td>"
+        f"<td>{100 * cube_maps[law].unstable_share:.1f} %</td></tr>" for law in ("CTC", "PCTC"))
     return (
-        "<h3>Stability maps of degenerate robots (seed 001 Figs. 9, 14, 10, 15)</h3>"
-        f"<p>3J3C degenerate, q = [x, y], {points} x {points} grid of (alpha_I, alpha_II) in [-90, 90] deg; "
-        f"6J4C degenerate, q = [x, y, gamma], {points_6j4c}^3 grid of the reduced angles. omega = 10, f_v = 0.1, f_min = 10 N "
-        "(seed 001 does not state the gains of these maps). Red: det(J_c) = 0. The paper's shares are held out of "
-        "our copy; ours:</p>"
-        "<table><tr><th>law</th><th>3J3C unstable</th><th>6J4C unstable</th><th>6J4C points without a taut "
-        f"equilibrium or controller</th></tr>{rows}</table><img src='{fig}' style='width:100%'>"
-        "<p>Data: <a href='stability-3j3c-degenerate.npz'>stability-3j3c-degenerate.npz</a>.</p>"
+        "<h3>Stability maps (seed 001 Figs. 9, 14, 18, 19, 10, 15)</h3>"
+        "<p>q = [x, y] for the 3J3C, q = [x, y, gamma] for the 6J4C; omega = 10 (the gains of these maps are not "
+        "stated in seed 001; the gains of its Fig. 8), f_v = 0.1, f_min = 10 N. Red: the singularity curve "
+        "det(J_c) = 0, J_c = J_q T. The maps run in the Rust core, in parallel, with the closed-form linearisation "
+        "(checked against the differenced controller code in the tests). Unstable share of the feasible "
+        "points, the paper's beside ours (its values are held out of our copy):</p>"
+        "<table><tr><th>law</th><th>seed 001, 3J3C</th><th>xjoint, 3J3C degenerate</th><th>xjoint, 3J3C prototype"
+        f"</th><th>seed 001, 6J4C</th><th>xjoint, 6J4C ({len(cube)}^3 grid)</th></tr>{rows}</table>"
+        + "".join(html_parts)
+        + "<h4>Sensitivity to the unstated gains (3J3C degenerate, "
+        f"{len(coarse)}^2 grid)</h4><table><tr><th>setting</th><th>CTC unstable</th><th>PCTC unstable</th></tr>"
+        + "".join(sens_rows) + "</table>"
+        f"<h4>6J4C degenerate, sections of alpha_I (seed 001 Figs. 10 and 15)</h4><p>{points_6j4c} x {points_6j4c} "
+        f"grid of (alpha_II, alpha_III) at alpha_I in {sections} deg ({seconds6:.1f} s for both laws; the paper's "
+        "section values are not legible in our copy, these are ours).</p>"
+        "<img src='stability-6j4c-sections.png' style='width:100%'>"
+    )
+
+
+def _wall_path(robot: Robot, ys: np.ndarray, force: float) -> list:
+    """Equilibria along the wall x = -0.22 m, the wall pushing the end effector with `force` (seed 000 Eq. 29)."""
+    from . import XjointError
+
+    eqs, prev = [], None
+    for y in ys:
+        try:
+            prev = robot.equilibrium({"x": -0.22, "y": float(y)}, f_min=10.0, f_ext=[force, 0.0],
+                                     start=prev if prev is not None else None)
+            eqs.append(prev)
+        except XjointError:
+            eqs.append(None)
+            prev = None
+    return eqs
+
+
+def seed000_section(folder: str, quick: bool = False) -> str:
+    """Seed 000 Figs. 5, 7 and 8 and its DC-gain identities (Eqs. 30, 43, after Eq. 53)."""
+    import matplotlib.pyplot as plt
+
+    from .control import Admittance, Phfmc
+    from .stability import linearize, stability_map
+
+    robot = Robot.preset("4j3c-force")
+    ys = np.linspace(0.1, 0.35, 26 if quick else 500)
+    eqs = _wall_path(robot, ys, 5.0)
+    curves: dict[str, np.ndarray] = {}
+    phfmc = lambda: Phfmc(robot, outputs="xy", force_outputs="x", omega=12.0, kp_force=0.1, ki_force=10.0, f_desired=5.0)  # noqa: E731
+    curves["PHFMC (Fig. 5)"] = np.array([linearize(robot, phfmc(), e, contact="x").max_real if e else np.nan for e in eqs])
+    for m_d in (0.1, 1.0, 10.0):
+        vals = []
+        for e in eqs:
+            if e is None:
+                vals.append(np.nan)
+                continue
+            x, y = robot.end_effector(e.alpha)[:2]
+            adm = Admittance(robot, outputs="xy", m_d=m_d, d_d=20.0, k_d=100.0, omega=12.0)
+            vals.append(linearize(robot, adm, e, contact="x", reference=[x - 5.0 / 100.0, y]).max_real)
+        curves[f"admittance, M_d = {m_d:g} (Fig. 7)"] = np.array(vals)
+    fig, axes = plt.subplots(1, 4, figsize=(17, 3.6))
+    for ax, (label, v) in zip(axes, curves.items()):
+        ax.plot(ys, v)
+        ax.axhline(0.0, color="black", lw=0.8)
+        ax.set_yscale("symlog", linthresh=10.0)
+        ax.set_xlabel("y_EE [m] along the wall x = -0.22 m")
+        ax.set_ylabel("max real part [1/s]")
+        ax.set_title(label, fontsize=9)
+        ax.grid(alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(os.path.join(folder, "stability-4j3c-wall.png"), dpi=110)
+    plt.close(fig)
+    np.savetxt(os.path.join(folder, "stability-4j3c-wall.csv"), np.column_stack([ys] + list(curves.values())),
+               delimiter=",", header="y," + ",".join(curves), comments="", fmt="%.9g")
+
+    def verdict(v: np.ndarray) -> str:
+        ok = np.isfinite(v)
+        bad = ys[ok][v[ok] > -1e-9]
+        return "stable everywhere" if bad.size == 0 else f"unstable for y in [{bad.min():.3f}, {bad.max():.3f}] m ({100 * bad.size / ok.sum():.0f} %)"
+
+    paper = {"PHFMC (Fig. 5)": "stable everywhere", "admittance, M_d = 0.1 (Fig. 7)": "instabilities (M_d too small)",
+             "admittance, M_d = 1 (Fig. 7)": "stable", "admittance, M_d = 10 (Fig. 7)": "instabilities (M_d too large)"}
+    rows = "".join(f"<tr><td>{k}</td><td>{paper[k]}</td><td>{verdict(v)}</td></tr>" for k, v in curves.items())
+    # DC gains at the middle of the path
+    e = eqs[len(eqs) // 2]
+    x, y = robot.end_effector(e.alpha)[:2]
+    g30 = linearize(robot, phfmc(), e, contact="x").dc_gain(["q_d1", "f_d0"], ["y", "f_contact"])
+    adm = Admittance(robot, outputs="xy", m_d=1.0, d_d=20.0, k_d=100.0, omega=12.0)
+    g43 = linearize(robot, adm, e, contact="x", reference=[x - 0.05, y]).dc_gain(["q_d1", "q_d0"], ["y", "f_contact"])
+    # Fig. 8: cobot over (alpha_1, alpha_3), alpha_2 and alpha_4 from Eq. 52
+    grid = np.linspace(-90.0, 90.0, 21 if quick else 100)
+    cobot_maps = {}
+    t0 = time.perf_counter()
+    coarse = grid[::3]
+    for d_d in (40.0, 5.0, 100.0):
+        cobot_maps[d_d] = stability_map(robot, Admittance(robot, outputs="xy", m_d=2.0, d_d=d_d, k_d=0.0, omega=12.0),
+                                        [grid, grid] if d_d == 40.0 else [coarse, coarse])
+    seconds = time.perf_counter() - t0
+    eq0 = robot.equilibrium({"reduced0": 0.3, "reduced1": -0.4}, f_min=10.0)
+    cob = linearize(robot, Admittance(robot, outputs="xy", m_d=2.0, d_d=40.0, k_d=0.0, omega=12.0), eq0, contact="cobot")
+    g_cobot = cob.dc_gain(["f_ext_x", "f_ext_y"], ["x_dot", "y_dot"])
+    fig8 = _map_figure(folder, robot, {"cobot, M_d = 2, D_d = 40": cobot_maps[40.0]}, "stability-4j3c-cobot.png",
+                       labels=("alpha_1", "alpha_3"))
+    cobot_maps[40.0].save(os.path.join(folder, "stability-4j3c-cobot.npz"))
+
+    def fmt(g: np.ndarray) -> str:
+        return "[" + "; ".join(", ".join(f"{v:.6g}" for v in row) for row in g) + "]"
+
+    shares = ", ".join(f"D_d = {d:g}: {100 * m.unstable_share:.1f} %" + ("" if d == 40.0 else f" ({len(coarse)}^2 grid)")
+                       for d, m in cobot_maps.items())
+    return (
+        "<h3>Force control of the 4J3C (seed 000 Figs. 5, 7, 8)</h3>"
+        "<p>Wall at x = -0.22 m pushing the end effector with 5 N, f_min = 10 N, omega = 12, K_p2 = 0.1, K_i2 = 10, "
+        f"{len(ys)} points of y_EE in [0.1, 0.35] m, each equilibrium from seed 000 Eq. 29. The closed loop is taken "
+        "on the constraint manifold of a rigid wall (3 tangent coordinates), with the contact force solved together "
+        "with the tensions; admittance: K_d = 100, D_d = 20, the desired x 0.05 m behind the wall (K_d delta = 5 N).</p>"
+        f"<table><tr><th>controller</th><th>seed 000</th><th>xjoint</th></tr>{rows}</table>"
+        "<img src='stability-4j3c-wall.png' style='width:100%'>"
+        f"<p>DC gains at y = {y:.3f} m: PHFMC [y; f_contact] / [y_d; f_d] = {fmt(g30)} (Eq. 30: I); admittance "
+        f"[y; f_contact] / [y_d; x_d] = {fmt(g43)} (Eq. 43: [1, 0; 0, -K_d]); cobot [x_dot; y_dot] / [f_x; f_y] "
+        f"= {fmt(g_cobot)} (after Eq. 53: D_d^-1 = 0.025 I).</p>"
+        f"<p>Cobot (seed 000 Fig. 8): K_d = 0, {len(grid)} x {len(grid)} grid of (alpha_1, alpha_3), alpha_2 and "
+        "alpha_4 from Eq. 52; the two zero poles of the free end-effector position are left out. The caption of "
+        "Fig. 8 reads 'M_q = 2I and M_q = 40I'; we read it as M_d = 2 I and D_d = 40 I (the experiments' values) and "
+        f"show how the share moves with D_d: {shares} unstable of the feasible points ({seconds:.1f} s for the three "
+        "maps). The paper reports 'a few' unstable configurations, near the singularities.</p>"
+        f"<img src='{fig8}' style='height:330px'>"
     )
