@@ -2,6 +2,8 @@
 
 import os
 
+import numpy as np
+
 import pytest
 
 import xjoint
@@ -55,3 +57,13 @@ def test_stability_command(tmp_path, capsys):
     out = capsys.readouterr().out
     assert "% of 91 feasible points unstable" in out
     assert (tmp_path / "2j2c-ctc-x.npz").exists() and (tmp_path / "2j2c-ctc-x.png").exists()
+
+
+def test_stability_command_two_axes_and_cobot(tmp_path, capsys):
+    assert main(["stability", "3j3c-degenerate", "--grid", "21", "--quiet", "-o", str(tmp_path)]) == 0
+    assert "PCTC on q = xy" in capsys.readouterr().out
+    data = np.load(tmp_path / "3j3c-degenerate-pctc-xy.npz")
+    assert data["max_real"].shape == (21, 21) and data["alpha"].shape == (21, 21, 3)
+    assert (tmp_path / "3j3c-degenerate-pctc-xy.png").exists()
+    assert main(["stability", "4j3c-force", "--controller", "cobot", "--grid", "9", "--quiet", "-o", str(tmp_path)]) == 0
+    assert (tmp_path / "4j3c-force-cobot-xy.npz").exists()

@@ -111,61 +111,43 @@ def _stability_command(args: argparse.Namespace) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from .control import Pctc, TaskCtc
+    from .control import Admittance, Pctc, TaskCtc
+    from .report_stability import _map_figure
     from .stability import stability_map
 
     robot = load_robot(args.robot)
     groups, _ = robot.metamodules()
-    cls = Pctc if args.controller == "pctc" else TaskCtc
+    if args.controller == "cobot":
+        # seed 000 §IV-B-2: admittance on PCTC with K_d = 0
+        ctrl = Admittance(robot, outputs=args.outputs, m_d=args.m_d, d_d=args.d_d, k_d=0.0, omega=args.omega,
+                          f_min=args.f_min)
+    else:
+        cls = Pctc if args.controller == "pctc" else TaskCtc
+        ctrl = cls(robot, outputs=args.outputs, omega=args.omega, f_min=args.f_min)
     axis = np.linspace(-90.0, 90.0, args.grid)
-    m = stability_map(robot, lambda r: cls(r, outputs=args.outputs, omega=args.omega, f_min=args.f_min),
-                      [axis] * len(groups), outputs=args.outputs, f_min=args.f_min)
+    m = stability_map(robot, ctrl, [axis] * len(groups), f_min=args.f_min, progress=not args.quiet)
     os.makedirs(args.output, exist_ok=True)
     stem = os.path.join(args.output, f"{robot.name}-{args.controller}-{args.outputs}")
-    np.savez_compressed(stem + ".npz", alpha_deg=axis, max_real=m.max_real, feasible=m.feasible, det_jc=m.det_jc)
+    m.save(stem + ".npz")
+    picture = None
     if len(groups) == 1:
         fig, ax = plt.subplots(figsize=(6, 3.5))
         ax.plot(axis, m.max_real)
         ax.axhline(0.0, color="black", lw=0.8)
         ax.set_xlabel("reduced angle [deg]")
         ax.set_ylabel("max real part of the poles [1/s]")
-    elif len(groups) == 2:
-        fig, ax = plt.subplots(figsize=(5, 4.5))
-        stable = np.where(m.feasible, (m.max_real < -1e-9).astype(float), np.nan)
-        ax.pcolormesh(axis, axis, stable.T, cmap="cividis", vmin=0, vmax=1, shading="nearest")
-        ax.contour(axis, axis, m.det_jc.T, levels=[0.0], colors="red")
-        ax.set_xlabel("alpha_I [deg]")
-        ax.set_ylabel("alpha_II [deg]")
-    else:
-        fig = None
-    if fig is not None:
         ax.set_title(f"{robot.name}, {args.controller.upper()} on {args.outputs}: "
                      f"{100 * m.unstable_share:.1f} % unstable", fontsize=9)
         fig.tight_layout()
-        fig.savefig(stem + ".png", dpi=130)
+        picture = stem + ".png"
+        fig.savefig(picture, dpi=130)
         plt.close(fig)
+    elif len(groups) == 2:
+        picture = _map_figure(args.output, robot, {args.controller.upper(): m}, os.path.basename(stem) + ".png")
+        picture = os.path.join(args.output, picture)
     print(f"{robot.name}, {args.controller.upper()} on q = {args.outputs}: {100 * m.unstable_share:.2f} % of "
           f"{m.feasible.sum()} feasible points unstable ({(~m.feasible).sum()} without a taut equilibrium)")
-    print(f"wrote {stem}.npz" + (f" and {stem}.png" if fig is not None else ""))
-
-
-def _simulate_command(args: argparse.Namespace) -> None:
-    """xjoint simulate SCENARIO -o OUT: one CSV per run and the scenario's figure."""
-    import os
-
-    from .report_sim import plot_runs
-    from .scenario import load
-
-    sc = load(args.scenario)
-    os.makedirs(args.output, exist_ok=True)
-    runs = sc.run()
-    for k, run in enumerate(runs):
-        path = os.path.join(args.output, f"{sc.name}-{k}.csv")
-        run.result.to_csv(path)
-        stop = "completed" if run.result.stopped is None else f"stopped at {run.result.stopped[0]:.3f} s: {run.result.stopped[1]}"
-        print(f"{run.label}: {stop}; wrote {path}")
-    fig = plot_runs(sc, runs, os.path.join(args.output, f"{sc.name}.png"))
-    print(f"wrote {fig}")
+    print(f"wrote {stem}.npz" + (f" and {picture}" if picture else ""))
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -193,11 +175,15 @@ def main(argv: Sequence[str] | None = None) -> int:
     p_eq.add_argument("--plot", default=None, help="draw the pose into this picture file")
     p_st = sub.add_parser("stability", help="stability map over the reduced angles (seed 001 Figs. 6, 9, 10, 14, 15)")
     p_st.add_argument("robot")
-    p_st.add_argument("--controller", choices=["ctc", "pctc"], default="pctc")
+    p_st.add_argument("--controller", choices=["ctc", "pctc", "cobot"], default="pctc",
+                      help="task-space CTC, PCTC, or admittance on PCTC with K_d = 0 (seed 000 Fig. 8)")
     p_st.add_argument("--outputs", default="xy", help="controlled coordinates among x, y, g (default xy)")
     p_st.add_argument("--grid", type=int, default=181, help="points per reduced angle over [-90, 90] deg (default 181)")
     p_st.add_argument("--omega", type=float, default=10.0)
     p_st.add_argument("--f-min", type=float, default=10.0)
+    p_st.add_argument("--m-d", type=float, default=2.0, help="cobot: desired inertia M_d (default 2)")
+    p_st.add_argument("--d-d", type=float, default=40.0, help="cobot: desired damping D_d (default 40)")
+    p_st.add_argument("--quiet", action="store_true", help="no progress bar")
     p_st.add_argument("-o", "--output", default="stability", help="output folder")
     p_sim = sub.add_parser("simulate", help="run a scenario file (examples/*.toml): CSV logs and figures")
     p_sim.add_argument("scenario", help="path of a scenario .toml")
