@@ -150,6 +150,25 @@ def _stability_command(args: argparse.Namespace) -> None:
     print(f"wrote {stem}.npz" + (f" and {picture}" if picture else ""))
 
 
+def _simulate_command(args: argparse.Namespace) -> None:
+    """xjoint simulate SCENARIO -o OUT: one CSV per run and the scenario's figure."""
+    import os
+
+    from .report_sim import plot_runs
+    from .scenario import load
+
+    sc = load(args.scenario)
+    os.makedirs(args.output, exist_ok=True)
+    runs = sc.run()
+    for k, run in enumerate(runs):
+        path = os.path.join(args.output, f"{sc.name}-{k}.csv")
+        run.result.to_csv(path)
+        stop = "completed" if run.result.stopped is None else f"stopped at {run.result.stopped[0]:.3f} s: {run.result.stopped[1]}"
+        print(f"{run.label}: {stop}; wrote {path}")
+    fig = plot_runs(sc, runs, os.path.join(args.output, f"{sc.name}.png"))
+    print(f"wrote {fig}")
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="xjoint", description="Tendon-driven robots built from stacked X-joints.")
     sub = parser.add_subparsers(dest="command", required=True)
