@@ -89,7 +89,8 @@ struct PointSolver<'a> {
     outputs: Outputs,
     t: nalgebra::DMatrix<f64>,
     options: &'a MapOptions,
-    warm: Option<crate::statics::Equilibrium>,
+    /// The last equilibrium of this row and its reduced angles (warm start).
+    warm: Option<(crate::statics::Equilibrium, Vec<f64>)>,
 }
 
 impl PointSolver<'_> {
@@ -102,9 +103,13 @@ impl PointSolver<'_> {
         let mut eq_options =
             EquilibriumOptions { f_min: self.options.f_min, max_iterations: self.options.max_iterations, ..Default::default() };
         match &self.warm {
-            Some(w) => {
-                eq_options.start_alpha = Some(w.alpha.clone());
-                eq_options.start_tensions = Some(w.tensions.clone());
+            // predictor: the previous equilibrium moved by T times the step of the reduced angles
+            // (exact for a degenerate robot); the tensions from a least-squares fit at that pose
+            Some((w, previous)) => {
+                let moved: Vec<f64> = (0..n)
+                    .map(|i| w.alpha[i] + (0..reduced.len()).map(|g| self.t[(i, g)] * (reduced[g] - previous[g])).sum::<f64>())
+                    .collect();
+                eq_options.start_alpha = Some(moved);
                 eq_options.start_min_cable = Some(w.min_cable);
             }
             None => eq_options.start_alpha = Some(start.clone()),
@@ -125,7 +130,7 @@ impl PointSolver<'_> {
             }
         };
         let result = self.linearised_max_real(&eq);
-        self.warm = Some(eq.clone());
+        self.warm = Some((eq.clone(), reduced.to_vec()));
         match result {
             Ok(v) if v.is_finite() => (true, v, det_jc, eq.alpha),
             _ => (false, f64::NAN, det_jc, eq.alpha),
