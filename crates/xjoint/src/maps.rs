@@ -89,6 +89,7 @@ struct PointSolver<'a> {
     outputs: Outputs,
     t: nalgebra::DMatrix<f64>,
     options: &'a MapOptions,
+    ws: crate::Workspace,
     /// The last equilibrium of this row and its reduced angles (warm start).
     warm: Option<(crate::statics::Equilibrium, Vec<f64>)>,
 }
@@ -137,17 +138,19 @@ impl PointSolver<'_> {
         }
     }
 
-    fn det_jc(&self, alpha: &[f64]) -> f64 {
-        match self.robot.jacobian(alpha, self.outputs) {
-            Ok(j) => {
-                let jc = j * &self.t;
-                if jc.is_square() {
-                    jc.determinant()
-                } else {
-                    f64::NAN
-                }
-            }
-            Err(_) => f64::NAN,
+    fn det_jc(&mut self, alpha: &[f64]) -> f64 {
+        let n = self.robot.n_joints();
+        if self.robot.update(&mut self.ws, alpha, &vec![0.0; n]).is_err() {
+            return f64::NAN;
+        }
+        let rows = self.outputs.rows();
+        let jc = nalgebra::DMatrix::from_fn(rows.len(), self.t.ncols(), |r, g| {
+            (0..n).map(|i| self.ws.jacobian[(rows[r], i)] * self.t[(i, g)]).sum::<f64>()
+        });
+        if jc.is_square() {
+            jc.determinant()
+        } else {
+            f64::NAN
         }
     }
 
@@ -223,6 +226,7 @@ pub fn reduced_angle_map(
                     outputs,
                     t: meta.t.clone(),
                     options,
+                    ws: robot.workspace(),
                     warm: None,
                 };
                 let (done, next_row, shape) = (&done, &next_row, &shape);
