@@ -42,7 +42,7 @@ pub struct MapOptions {
 
 impl Default for MapOptions {
     fn default() -> Self {
-        MapOptions { f_min: 10.0, threads: 0, progress: false, eps: 1e-6, structural_zeros: 0, closed_form: true, max_iterations: 30 }
+        MapOptions { f_min: 10.0, threads: 0, progress: false, eps: 1e-6, structural_zeros: 0, closed_form: true, max_iterations: 15 }
     }
 }
 
