@@ -202,3 +202,17 @@ def test_map_closed_form_agrees_with_the_differenced_controller_and_python_contr
     data = np.load(path)
     np.testing.assert_array_equal(data["feasible"], fast.feasible)
     assert data["alpha"].shape == (7, 7, 3) and np.allclose(data["axes_deg1"], ax)
+
+
+def test_pctc_needs_a_minimal_viscous_friction():
+    """seed 001 §4.3.1 (Fig. 12): PCTC needs f_v above a minimum; CTC is insensitive to it."""
+    from xjoint.report_stability import pctc_over_friction
+
+    s = pctc_over_friction(step_deg=5.0, n_friction=5)  # f_v = 1e-4 ... 1
+    unstable_share = (s["max_real"] > -1e-9).mean(axis=1)
+    assert unstable_share[0] > 0.5 and unstable_share[-1] < 0.1
+    robot = xjoint.Robot.preset("2j2c")
+    for f_v in (1e-4, 0.1):
+        r = robot.replace(f_v=f_v)
+        assert xjoint.linearize(r, xjoint.TaskCtc(r, outputs="x"), _eq(r, 30.0)).stable
+        assert not xjoint.linearize(r, xjoint.TaskCtc(r, outputs="x"), _eq(r, 60.0)).stable

@@ -52,6 +52,22 @@ def worst_pole_other_outputs(step_deg: float = 1.0, omega: float = 10.0) -> dict
     return out
 
 
+def pctc_over_friction(step_deg: float = 0.5, n_friction: int = 41, omega: float = 10.0) -> dict[str, np.ndarray]:
+    """Seed 001 Fig. 12: the largest real part of the PCTC poles of the 2J2C (q = x) over alpha_l
+    and the viscous friction f_v (log grid from 1e-4 to 1 N m s/rad), closed-form linearisation."""
+    base = Robot.preset("2j2c")
+    angles = np.arange(step_deg, 90.0, step_deg)
+    frictions = np.logspace(-4.0, 0.0, n_friction)
+    out = np.full((len(frictions), len(angles)), np.nan)
+    for i, f_v in enumerate(frictions):
+        robot = base.replace(f_v=float(f_v))
+        for j, deg in enumerate(angles):
+            a = np.radians([deg, deg])
+            eq = robot.equilibrium({"x": robot.end_effector(a)[0]}, f_min=10.0, start=a)
+            out[i, j] = linearize(robot, Pctc(robot, outputs="x", omega=omega), eq, closed_form=True).max_real
+    return {"alpha_deg": angles, "f_v": frictions, "max_real": out}
+
+
 def unstable_interval(alpha_deg: np.ndarray, max_real: np.ndarray) -> tuple[float, float] | None:
     bad = alpha_deg[max_real > 1e-9]
     return (float(bad[0]), float(bad[-1])) if bad.size else None
@@ -95,6 +111,29 @@ def stability_section(folder: str, map_points: int = 181, quick: bool = False) -
     np.savetxt(os.path.join(folder, "stability-2j2c.csv"), np.column_stack([s[k] for k in s]), delimiter=",",
                header=",".join(s), comments="", fmt="%.9g")
 
+    fv = pctc_over_friction(step_deg=3.0 if quick else 0.5, n_friction=7 if quick else 41)
+    fig, ax = plt.subplots(figsize=(6.5, 4))
+    unstable = (fv["max_real"] > -1e-9).astype(float)
+    ax.pcolormesh(fv["alpha_deg"], fv["f_v"], 1.0 - unstable, cmap="cividis", vmin=0, vmax=1, shading="nearest")
+    ax.set_yscale("log")
+    ax.axvline(71.6, color="red", lw=0.8)
+    ax.axvline(77.1, color="red", lw=0.8)
+    ax.set_xlabel("alpha_1 = alpha_2 [deg]")
+    ax.set_ylabel("f_v [N m s/rad]")
+    ax.set_title("2J2C, PCTC on q = x: stable (yellow) over alpha and f_v (seed 001 Fig. 12; red: its interval)",
+                 fontsize=8)
+    fig.tight_layout()
+    fig.savefig(os.path.join(folder, "stability-2j2c-friction.png"), dpi=120)
+    plt.close(fig)
+    np.savez_compressed(os.path.join(folder, "stability-2j2c-friction.npz"), **fv)
+    share = unstable.mean(axis=1)
+    threshold = next((f for f, u in zip(fv["f_v"], share) if u <= share[-1] + 1e-12), float("nan"))
+    friction_text = (
+        f"<p>PCTC over (alpha, f_v) (seed 001 Fig. 12): the unstable share of alpha in (0, 90) deg is "
+        f"{100 * share[0]:.0f} % at f_v = {fv['f_v'][0]:.0e} and falls to {100 * share[-1]:.1f} % (the interval "
+        f"near 72-76 deg) from f_v = {threshold:.3g} N m s/rad on: a minimal viscous friction is needed, as the paper "
+        "says. <img src='stability-2j2c-friction.png' style='height:300px'></p>"
+    )
     others = worst_pole_other_outputs(step_deg=5.0 if quick else 1.0)
     others_rows = "".join(f"<tr><td>{k}</td><td>{v:.3f}</td></tr>" for k, v in others.items())
 
@@ -114,6 +153,7 @@ def stability_section(folder: str, map_points: int = 181, quick: bool = False) -
         "<p>q = y and q = gamma: largest real part of the poles over alpha_l in [-89, 89] deg (seed 001: stable "
         f"everywhere):</p><table>{others_rows}</table>"
         "<img src='stability-2j2c.png' style='height:330px'>"
+        + friction_text +
         "<p>Data: <a href='stability-2j2c.csv'>stability-2j2c.csv</a>.</p>"
         + maps_section(folder, points=map_points, points_6j4c=15 if quick else 121, quick=quick)
         + seed000_section(folder, quick=quick)
