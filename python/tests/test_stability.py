@@ -216,3 +216,19 @@ def test_pctc_needs_a_minimal_viscous_friction():
         r = robot.replace(f_v=f_v)
         assert xjoint.linearize(r, xjoint.TaskCtc(r, outputs="x"), _eq(r, 30.0)).stable
         assert not xjoint.linearize(r, xjoint.TaskCtc(r, outputs="x"), _eq(r, 60.0)).stable
+
+
+def test_controlled_coordinates_converge_to_the_reference_at_dc():
+    """seed 001 after Eq. 37: H_q(0) G_2(0) = I (and G = H_q^-1 for CTC): a step on q_d is followed."""
+    rng = np.random.default_rng(8)
+    for name in ("3j3c-degenerate", "3j3c-prototype"):
+        robot = xjoint.Robot.preset(name)
+        for reduced in rng.uniform(-0.7, 0.7, (2, 2)):
+            eq = robot.equilibrium({"reduced0": reduced[0], "reduced1": reduced[1]}, f_min=10.0)
+            for cls in (xjoint.TaskCtc, xjoint.Pctc):
+                m = xjoint.linearize(robot, cls(robot, outputs="xy", omega=12.0), eq)
+                if m.stable:
+                    assert np.allclose(m.dc_gain(["q_d0", "q_d1"], ["x", "y"]), np.eye(2), atol=1e-6)
+                # G(s) = H_q^-1(s) exactly for CTC: q follows q_d at every s, not only at s = 0
+                if cls is xjoint.TaskCtc:
+                    assert np.allclose(m.transfer(3.0j, ["q_d0", "q_d1"], ["x", "y"]), np.eye(2), atol=1e-6)
