@@ -36,7 +36,11 @@ bench: build  ## criterion benchmarks of the core and the Python benchmark scrip
 	cargo bench -p xjoint --bench model
 	cargo bench -p xjoint --bench statics
 	cargo bench -p xjoint --bench control
+	cargo bench -p xjoint --bench stability
+	cargo bench -p xjoint --bench sim
 	$(PY) benchmarks/bench_api.py
+	$(PY) benchmarks/bench_stability.py
+	$(PY) benchmarks/bench_sim.py
 
 clean:
 	rm -rf $(VENV) target report
