@@ -13,7 +13,7 @@ from ._native import XjointError
 from .robot import Cable, Evaluation, Robot, preset_toml, presets
 from . import trajectory
 from .control import Admittance, ContactSupervisor, Diagnostics, JointCtc, Pctc, Phfmc, TaskCtc
-from .sim import SimResult, Wall, simulate
+from .sim import Hand, JointStop, PlantOptions, SensorOptions, SimResult, Wall, simulate
 from .stability import LinearModel, StabilityMap, indicators, linearize, stability_map
 from .statics import Distribution, Equilibrium, Projection, RestPose, distribute_tensions
 
@@ -44,6 +44,10 @@ __all__ = [
     "simulate",
     "SimResult",
     "Wall",
+    "Hand",
+    "JointStop",
+    "PlantOptions",
+    "SensorOptions",
     "stability_map",
     "presets",
     "preset_toml",
