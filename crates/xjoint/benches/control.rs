@@ -1,5 +1,8 @@
 //! One step of each controller on the 4J3C preset, PCTC on a 26-joint chain,
 //! and the joint CTC on the 3-X robot. Run with `cargo bench -p xjoint --bench control`.
+//! Each iteration alternates between two measurements, as in a real loop (a
+//! controller evaluates the model once per new measurement and reuses it for
+//! a repeated one, which a constant measurement would otherwise measure).
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use std::hint::black_box;
@@ -16,7 +19,11 @@ fn control(c: &mut Criterion) {
     let ee = robot.end_effector(&alpha).unwrap();
     let q = [ee[0] + 0.005, ee[1]];
     let f_ext = [2.0, 0.1];
-    let m = Measurement { alpha: &alpha, alpha_dot: &[0.1, -0.1, 0.2, 0.0], f_ext: Some(&f_ext) };
+    let alpha2 = [0.1001, 0.2, 0.3, -0.2];
+    let ms = [
+        Measurement { alpha: &alpha, alpha_dot: &[0.1, -0.1, 0.2, 0.0], f_ext: Some(&f_ext) },
+        Measurement { alpha: &alpha2, alpha_dot: &[0.1, -0.1, 0.2, 0.0], f_ext: Some(&f_ext) },
+    ];
     let r = Reference { q: &q, q_dot: &[0.0; 2], q_ddot: &[0.0; 2], force: Some(&[3.0]) };
     let phfmc = || Phfmc::new(&robot, xy, Outputs::parse("x").unwrap(), Gains::from_omega(12.0, 1), vec![0.1], vec![10.0], false, lim.clone()).unwrap();
     let pctc = || TaskController::new(&robot, TaskLaw::Pctc, xy, Gains::from_omega(12.0, 2), lim.clone()).unwrap();
@@ -29,7 +36,11 @@ fn control(c: &mut Criterion) {
     ];
     for (name, ctrl) in controllers.iter_mut() {
         c.bench_function(&format!("4j3c-force: {name} step"), |b| {
-            b.iter(|| ctrl.step(black_box(&m), black_box(&r), 1e-3).map(|f| f[0]).unwrap_or(0.0))
+            let mut k = 0;
+            b.iter(|| {
+                k ^= 1;
+                ctrl.step(black_box(&ms[k]), black_box(&r), 1e-3).map(|f| f[0]).unwrap_or(0.0)
+            })
         });
     }
     let chain = presets::chain(26, 4).unwrap();
@@ -37,9 +48,17 @@ fn control(c: &mut Criterion) {
     let ee = chain.end_effector(&alpha).unwrap();
     let q = [ee[0], ee[1] - 0.01, ee[2]];
     let mut pctc = TaskController::new(&chain, TaskLaw::Pctc, Outputs::parse("xyg").unwrap(), Gains::from_omega(10.0, 3), TensionLimits { f_min: 10.0, f_max: None }).unwrap();
-    let m = Measurement { alpha: &alpha, alpha_dot: &[0.0; 26], f_ext: None };
+    let mut alpha2 = alpha.clone();
+    alpha2[0] += 1e-4;
+    let ms = [Measurement { alpha: &alpha, alpha_dot: &[0.0; 26], f_ext: None }, Measurement { alpha: &alpha2, alpha_dot: &[0.0; 26], f_ext: None }];
     let r = Reference { q: &q, q_dot: &[0.0; 3], q_ddot: &[0.0; 3], force: None };
-    c.bench_function("chain-26j4c: PCTC step", |b| b.iter(|| pctc.step(black_box(&m), black_box(&r), 1e-3).unwrap()[0]));
+    c.bench_function("chain-26j4c: PCTC step", |b| {
+        let mut k = 0;
+        b.iter(|| {
+            k ^= 1;
+            pctc.step(black_box(&ms[k]), black_box(&r), 1e-3).unwrap()[0]
+        })
+    });
     let x3 = presets::load("3x-fully-actuated").unwrap();
     let mut ctc = JointCtc::new(&x3, Gains::from_omega(11.0, 3), TensionLimits { f_min: 2.0, f_max: None }, JointCtcOptions::default()).unwrap();
     let m = Measurement { alpha: &[0.1, 0.2, 0.3], alpha_dot: &[0.1, 0.0, -0.1], f_ext: None };
