@@ -8,6 +8,7 @@ assertion on time (speed goals live in benchmarks, not in tests).
 
 from __future__ import annotations
 
+import itertools
 import timeit
 
 import numpy as np
@@ -61,15 +62,18 @@ def bench_control() -> None:
         "Admittance": xjoint.Admittance(robot),
         "ContactSupervisor": xjoint.ContactSupervisor(robot, f_desired=3.0),
     }
+    # two alternating measurements: a repeated one would reuse the controller's model evaluation
+    alphas = itertools.cycle([alpha, alpha + [1e-4, 0.0, 0.0, 0.0]])
     for name, ctrl in controllers.items():
-        fn = lambda c=ctrl: c.step(alpha, alpha_dot, q, f_ext=f_ext)  # noqa: E731
+        fn = lambda c=ctrl: c.step(next(alphas), alpha_dot, q, f_ext=f_ext)  # noqa: E731
         best = min(timeit.repeat(fn, number=2000, repeat=5)) / 2000
         print(f"{'4j3c-force':>12} {name + '.step':<40} {best * 1e6:9.2f} us/call")
     chain = xjoint.Robot.chain(26, 4)
     a = 0.05 * np.sin(0.7 * np.arange(26))
     ctrl = xjoint.Pctc(chain, outputs="xyg")
     ref = chain.end_effector(a) - [0.0, 0.01, 0.0]
-    best = min(timeit.repeat(lambda: ctrl.step(a, np.zeros(26), ref), number=500, repeat=5)) / 500
+    chain_alphas = itertools.cycle([a, a + 1e-4])
+    best = min(timeit.repeat(lambda: ctrl.step(next(chain_alphas), np.zeros(26), ref), number=500, repeat=5)) / 500
     print(f"{'chain-26j4c':>12} {'Pctc.step':<40} {best * 1e6:9.2f} us/call")
 
 
