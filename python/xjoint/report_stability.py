@@ -221,13 +221,27 @@ def maps_section(folder: str, points: int = 181, points_6j4c: int = 121, quick: 
         for law, m in maps.items():
             m.save(os.path.join(folder, f"stability-{name}-{law.lower()}.npz"))
         infeasible = 100 * np.mean(~maps["PCTC"].feasible)
+        stated = ""
+        if name == "3j3c-prototype":
+            # seed 001 §5.2: on the way 1 -> 3 the CTC became unstable at alpha_1 = 19.0, alpha_3 = -15.1 deg
+            ctc = maps["CTC"]
+            g1, g2 = np.meshgrid(axis, axis, indexing="ij")
+            bad = ctc.feasible & (ctc.max_real > -1e-9)
+            d = np.where(bad, np.hypot(g1 - 19.0, g2 + 15.1), np.inf)
+            i, j = np.unravel_index(np.argmin(d), d.shape)
+            k1, k2 = np.argmin(np.abs(axis - 19.0)), np.argmin(np.abs(axis + 15.1))
+            stated = (f" Seed 001 §5.2 reports the CTC becoming unstable at (alpha_1, alpha_3) = (19.0, -15.1) deg on "
+                      f"the way from configuration 1 to 3; our CTC map gives {ctc.max_real[k1, k2]:.2f} 1/s there "
+                      f"(stable), its nearest unstable point being ({axis[i]:.0f}, {axis[j]:.0f}) deg: this stated "
+                      "boundary does not reproduce with our preset, whose statics also differ from the paper's rest "
+                      "pose (see the statics section).")
         html_parts.append(
             f"<h4>3J3C {label} (seed 001 {figs})</h4><p>{points} x {points} grid of (alpha_I, alpha_II) in [-90, 90] "
             f"deg, both maps computed in {seconds:.2f} s including the equilibria (alpha_2 from seed 001 Eq. 39 for the "
             f"prototype). {infeasible:.1f} % of the grid has no taut equilibrium within the joint limits (white). "
             f"Unstable: CTC {100 * shares[name]['CTC']:.1f} %, PCTC {100 * shares[name]['PCTC']:.1f} % of the "
             f"feasible points. Data: <a href='stability-{name}-ctc.npz'>CTC</a>, "
-            f"<a href='stability-{name}-pctc.npz'>PCTC</a> (NPZ).</p><img src='{fig}' style='width:100%'>")
+            f"<a href='stability-{name}-pctc.npz'>PCTC</a> (NPZ).{stated}</p><img src='{fig}' style='width:100%'>")
     # the gains of the maps are not stated in seed 001: how the shares move with omega and f_v
     coarse = np.linspace(-90.0, 90.0, 31 if quick else 61)
     robot = Robot.preset("3j3c-degenerate")
