@@ -176,19 +176,6 @@ class Controller:
         force: list[float] | None = None,
         f_ext: list[float] | None = None,
     ) -> list[float]: ...
-    def linearize(
-        self,
-        robot: Robot,
-        alpha0: list[float],
-        state0: list[float],
-        q: list[float],
-        q_dot: list[float],
-        q_ddot: list[float],
-        *,
-        force: list[float] | None = None,
-        f_ext: list[float] | None = None,
-        eps: float = 1e-6,
-    ) -> list[list[float]]: ...
     def state_space(
         self,
         robot: Robot,

@@ -504,28 +504,6 @@ impl PyController {
         Ok(out)
     }
 
-    /// State matrix A of plant + this controller around (alpha0, alpha_dot = 0, state0),
-    /// by central differences of the controller's own output and state derivative.
-    #[pyo3(signature = (robot, alpha0, state0, q, q_dot, q_ddot, *, force = None, f_ext = None, eps = 1e-6))]
-    #[allow(clippy::too_many_arguments)]
-    fn linearize(
-        &mut self,
-        robot: &PyRobot,
-        alpha0: Vec<f64>,
-        state0: Vec<f64>,
-        q: Vec<f64>,
-        q_dot: Vec<f64>,
-        q_ddot: Vec<f64>,
-        force: Option<Vec<f64>>,
-        f_ext: Option<Vec<f64>>,
-        eps: f64,
-    ) -> PyResult<Vec<Vec<f64>>> {
-        let r = xjoint::Reference { q: &q, q_dot: &q_dot, q_ddot: &q_ddot, force: force.as_deref() };
-        let a = xjoint::stability::linearize(&robot.inner, self.inner.as_mut(), &alpha0, &state0, &r, f_ext.as_deref(), eps)
-            .map_err(to_py)?;
-        Ok(matrix_rows(&a))
-    }
-
     /// State-space model (A, B, C, D with names) of plant + this controller, in free motion
     /// or against a rigid wall on end-effector coordinate `wall_axis` (0 = x, 1 = y).
     #[pyo3(signature = (robot, alpha0, state0, q, q_dot, q_ddot, *, force = None, f_ext = None, wall_axis = None, eps = 1e-6))]
