@@ -622,8 +622,8 @@ impl Robot {
             let mut t = if alpha_step > 0.3 { 0.3 / alpha_step } else { 1.0 };
             let m0 = merit(&r);
             let mut accepted = false;
-            // 16 halvings: a step shorter than 1.5e-5 of Newton's is a stall
-            for _ in 0..16 {
+            // 10 halvings: a step shorter than 1e-3 of Newton's is a stall
+            for _ in 0..10 {
                 let ta: Vec<f64> = (0..n).map(|i| alpha[i] + t * step[i]).collect();
                 let tf: Vec<f64> = (0..nc).map(|j| f[j] + t * step[n + j]).collect();
                 if let Ok(tr) = residuals(ws, &ta, &tf) {
