@@ -232,3 +232,19 @@ def test_controlled_coordinates_converge_to_the_reference_at_dc():
                 # G(s) = H_q^-1(s) exactly for CTC: q follows q_d at every s, not only at s = 0
                 if cls is xjoint.TaskCtc:
                     assert np.allclose(m.transfer(3.0j, ["q_d0", "q_d1"], ["x", "y"]), np.eye(2), atol=1e-6)
+
+
+def test_sampled_cobot_sees_the_discrete_admittance_limit():
+    """At T = 10 ms the Eq. 33 integration of seed 000 has the pole 1 - D_d T / M_d: unstable for
+    M_d < D_d T / 2, stable in continuous time and at 1 ms."""
+    robot = xjoint.Robot.preset("4j3c-force")
+    eq = robot.equilibrium({"reduced0": 0.3, "reduced1": -0.4}, f_min=10.0)
+
+    def model(m_d, period):
+        ctrl = xjoint.Admittance(robot, outputs="xy", m_d=m_d, d_d=40.0, k_d=0.0, omega=12.0)
+        return xjoint.linearize(robot, ctrl, eq, contact="cobot", period=period)
+
+    assert model(0.1, None).stable and model(0.1, 1e-3).stable and not model(0.1, 1e-2).stable
+    assert model(0.5, 1e-2).stable
+    # the admittance pole itself: |1 - D_d T / M_d| = 3 for M_d = 0.1
+    assert np.isclose(model(0.1, 1e-2).max_modulus, 3.0, rtol=1e-3)

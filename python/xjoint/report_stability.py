@@ -384,6 +384,14 @@ def seed000_section(folder: str, quick: bool = False) -> str:
     eq0 = robot.equilibrium({"reduced0": 0.3, "reduced1": -0.4}, f_min=10.0)
     cob = linearize(robot, Admittance(robot, outputs="xy", m_d=2.0, d_d=40.0, k_d=0.0, omega=12.0), eq0, contact="cobot")
     g_cobot = cob.dc_gain(["f_ext_x", "f_ext_y"], ["x_dot", "y_dot"])
+    # sampled at the control period (seed 000 §VI discusses 10 ms): what continuous time cannot see
+    sampled_rows = []
+    for m_d in (0.05, 0.1, 0.5, 2.0):
+        rates = []
+        for period in (None, 1e-3, 1e-2):
+            ctrl = Admittance(robot, outputs="xy", m_d=m_d, d_d=40.0, k_d=0.0, omega=12.0)
+            rates.append(linearize(robot, ctrl, eq0, contact="cobot", period=period).max_real)
+        sampled_rows.append(f"<tr><td>{m_d:g}</td>" + "".join(f"<td>{v:.2f}</td>" for v in rates) + "</tr>")
     fig8 = _map_figure(folder, robot, {"cobot, M_d = 2, D_d = 40": cobot_maps[40.0]}, "stability-4j3c-cobot.png",
                        labels=("alpha_1", "alpha_3"))
     cobot_maps[40.0].save(os.path.join(folder, "stability-4j3c-cobot.npz"))
@@ -410,4 +418,11 @@ def seed000_section(folder: str, quick: bool = False) -> str:
         f"show how the share moves with D_d: {shares} unstable of the feasible points ({seconds:.1f} s for the three "
         "maps). The paper reports 'a few' unstable configurations, near the singularities.</p>"
         f"<img src='{fig8}' style='height:330px'>"
+        "<p>The same cobot (D_d = 40, at alpha_1 = 17.2, alpha_3 = -22.9 deg) in continuous time and sampled at the "
+        "control period (the controller's own discrete step, seed 000 Eq. 33, and the plant with zero-order hold): "
+        "decay rate max Re(s), or ln(max |z|) / T, in 1/s. At T = 10 ms the Eq. 33 integration has the pole "
+        "1 - D_d T / M_d and is unstable for M_d < D_d T / 2 = 0.2, which continuous time cannot see (seed 000 "
+        "cites a related discrete-time limit on M_d).</p>"
+        "<table><tr><th>M_d</th><th>continuous</th><th>T = 1 ms</th><th>T = 10 ms</th></tr>"
+        + "".join(sampled_rows) + "</table>"
     )
