@@ -74,3 +74,12 @@ def test_cli_simulate_writes_csv_and_png(tmp_path, capsys):
     bad.write_text(BASE.replace('kind = "pctc"', 'kind = 3'))
     assert main(["simulate", str(bad)]) == 2
     assert "controller.kind" in capsys.readouterr().err
+
+
+def test_prototype_runs_keep_the_papers_outcomes():
+    """seed 001 §5.2 (Figs. 20-23): CTC follows 1 -> 2 but goes unstable on the way 1 -> 3; PCTC follows
+    1 -> 2 and the whole sequence 1 -> 3 -> 4 -> 1 -> 2 (configurations chosen on our stability map)."""
+    runs = scenario.load(os.path.join(EXAMPLES, "seed001-fig20-23-3j3c.toml")).run()
+    outcome = {run.label.split(":")[0]: run.result.stopped for run in runs}
+    assert outcome["Fig. 20"] is None and outcome["Fig. 22"] is None and outcome["Fig. 23"] is None
+    assert outcome["Fig. 21"] is not None and "tension" in outcome["Fig. 21"][1]
