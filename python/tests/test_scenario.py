@@ -83,3 +83,14 @@ def test_prototype_runs_keep_the_papers_outcomes():
     outcome = {run.label.split(":")[0]: run.result.stopped for run in runs}
     assert outcome["Fig. 20"] is None and outcome["Fig. 22"] is None and outcome["Fig. 23"] is None
     assert outcome["Fig. 21"] is not None and "tension" in outcome["Fig. 21"][1]
+
+
+def test_obstacle_blocks_joint_1_and_the_end_effector_still_tracks():
+    """seed 001 §5.3 (Fig. 26): alpha_1 stops at the obstacle, joints 2 and 3 keep the end effector on its path."""
+    (run,) = scenario.load(os.path.join(EXAMPLES, "seed001-fig26-obstacle-3j3c.toml")).run()
+    r = run.result
+    assert r.stopped is None
+    a1 = np.degrees(r.alpha[:, 0])
+    blocked = np.nonzero(a1 > 47.5)[0]
+    assert blocked.size and np.ptp(a1[blocked[0]:]) < 1.0  # alpha_1 no longer moves once at the stop
+    assert np.max(np.abs(r.ee[-1, :2] - r.q_d[-1])) < 1e-3
