@@ -248,3 +248,13 @@ def test_sampled_cobot_sees_the_discrete_admittance_limit():
     assert model(0.5, 1e-2).stable
     # the admittance pole itself: |1 - D_d T / M_d| = 3 for M_d = 0.1
     assert np.isclose(model(0.1, 1e-2).max_modulus, 3.0, rtol=1e-3)
+
+
+def test_stability_along_the_wall_path():
+    """seed 000 Fig. 5: PHFMC stable along the wall x = -0.22 m; admittance with M_d = 1 too (Fig. 7b)."""
+    robot = xjoint.Robot.preset("4j3c-force")
+    targets = [{"x": -0.22, "y": y} for y in np.linspace(0.12, 0.33, 6)]
+    path = xjoint.stability_path(robot, xjoint.Phfmc(robot, force_outputs="x", omega=12.0, f_desired=5.0), targets,
+                                 f_ext=[5.0, 0.0], contact="x")
+    assert path.feasible.all() and path.unstable_share == 0.0 and path.alpha.shape == (6, 4)
+    assert np.allclose([robot.end_effector(a)[0] for a in path.alpha], -0.22)

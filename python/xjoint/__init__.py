@@ -14,7 +14,7 @@ from .robot import Cable, Evaluation, Robot, preset_toml, presets
 from . import trajectory
 from .control import Admittance, ContactSupervisor, Diagnostics, JointCtc, Pctc, Phfmc, TaskCtc
 from .sim import Hand, JointStop, PlantOptions, SensorOptions, SimResult, Wall, simulate
-from .stability import LinearModel, StabilityMap, indicators, linearize, stability_map
+from .stability import LinearModel, StabilityMap, StabilityPath, indicators, linearize, stability_map, stability_path
 from .statics import Distribution, Equilibrium, Projection, RestPose, distribute_tensions
 
 __version__ = "0.1.0"
@@ -49,6 +49,8 @@ __all__ = [
     "PlantOptions",
     "SensorOptions",
     "stability_map",
+    "stability_path",
+    "StabilityPath",
     "presets",
     "preset_toml",
     "__version__",

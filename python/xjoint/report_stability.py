@@ -304,45 +304,31 @@ def maps_section(folder: str, points: int = 181, points_6j4c: int = 121, quick: 
     )
 
 
-def _wall_path(robot: Robot, ys: np.ndarray, force: float) -> list:
-    """Equilibria along the wall x = -0.22 m, the wall pushing the end effector with `force` (seed 000 Eq. 29)."""
-    from . import XjointError
-
-    eqs, prev = [], None
-    for y in ys:
-        try:
-            prev = robot.equilibrium({"x": -0.22, "y": float(y)}, f_min=10.0, f_ext=[force, 0.0],
-                                     start=prev if prev is not None else None)
-            eqs.append(prev)
-        except XjointError:
-            eqs.append(None)
-            prev = None
-    return eqs
-
-
 def seed000_section(folder: str, quick: bool = False) -> str:
     """Seed 000 Figs. 5, 7 and 8 and its DC-gain identities (Eqs. 30, 43, after Eq. 53)."""
     import matplotlib.pyplot as plt
 
     from .control import Admittance, Phfmc
-    from .stability import linearize, stability_map
+    from .stability import linearize, stability_map, stability_path
 
     robot = Robot.preset("4j3c-force")
     ys = np.linspace(0.1, 0.35, 26 if quick else 500)
-    eqs = _wall_path(robot, ys, 5.0)
+    # seed 000 Eq. 29: the end effector on the wall x = -0.22 m, the wall pushing with 5 N
+    wall_targets = [{"x": -0.22, "y": float(y)} for y in ys]
     curves: dict[str, np.ndarray] = {}
     phfmc = lambda: Phfmc(robot, outputs="xy", force_outputs="x", omega=12.0, kp_force=0.1, ki_force=10.0, f_desired=5.0)  # noqa: E731
-    curves["PHFMC (Fig. 5)"] = np.array([linearize(robot, phfmc(), e, contact="x").max_real if e else np.nan for e in eqs])
+    path = stability_path(robot, phfmc(), wall_targets, f_ext=[5.0, 0.0], contact="x")
+    curves["PHFMC (Fig. 5)"] = path.max_real
+
+    def behind_the_wall(r: Robot, e: object) -> list[float]:
+        x, y = r.end_effector(e.alpha)[:2]  # type: ignore[attr-defined]
+        return [x - 5.0 / 100.0, y]  # K_d delta = 5 N
+
     for m_d in (0.1, 1.0, 10.0):
-        vals = []
-        for e in eqs:
-            if e is None:
-                vals.append(np.nan)
-                continue
-            x, y = robot.end_effector(e.alpha)[:2]
-            adm = Admittance(robot, outputs="xy", m_d=m_d, d_d=20.0, k_d=100.0, omega=12.0)
-            vals.append(linearize(robot, adm, e, contact="x", reference=[x - 5.0 / 100.0, y]).max_real)
-        curves[f"admittance, M_d = {m_d:g} (Fig. 7)"] = np.array(vals)
+        adm = Admittance(robot, outputs="xy", m_d=m_d, d_d=20.0, k_d=100.0, omega=12.0)
+        curves[f"admittance, M_d = {m_d:g} (Fig. 7)"] = stability_path(
+            robot, adm, wall_targets, f_ext=[5.0, 0.0], contact="x", reference=behind_the_wall).max_real
+    eqs = [robot.equilibrium(wall_targets[len(ys) // 2], f_min=10.0, f_ext=[5.0, 0.0])]
     fig, axes = plt.subplots(1, 4, figsize=(17, 3.6))
     for ax, (label, v) in zip(axes, curves.items()):
         ax.plot(ys, v)
@@ -367,7 +353,7 @@ def seed000_section(folder: str, quick: bool = False) -> str:
              "admittance, M_d = 1 (Fig. 7)": "stable", "admittance, M_d = 10 (Fig. 7)": "instabilities (M_d too large)"}
     rows = "".join(f"<tr><td>{k}</td><td>{paper[k]}</td><td>{verdict(v)}</td></tr>" for k, v in curves.items())
     # DC gains at the middle of the path
-    e = eqs[len(eqs) // 2]
+    e = eqs[0]
     x, y = robot.end_effector(e.alpha)[:2]
     g30 = linearize(robot, phfmc(), e, contact="x").dc_gain(["q_d1", "f_d0"], ["y", "f_contact"])
     adm = Admittance(robot, outputs="xy", m_d=1.0, d_d=20.0, k_d=100.0, omega=12.0)

@@ -330,4 +330,52 @@ def stability_map(robot: Robot, controller: Any, axes_deg: list[ArrayLike], *, o
                         alpha=np.asarray(raw["alpha"]).reshape(shape + (robot.n_joints,)))
 
 
-__all__ = ["LinearModel", "StabilityMap", "linearize", "indicators", "stability_map"]
+@dataclass(frozen=True)
+class StabilityPath:
+    """Largest real part of the closed-loop poles along a sequence of equilibrium targets."""
+
+    targets: list[dict[str, float]]
+    max_real: Array
+    """NaN where ``feasible`` is False."""
+    feasible: NDArray[np.bool_]
+    alpha: Array
+    """Equilibrium joint angles [rad], one row per target (NaN where not feasible)."""
+
+    @property
+    def unstable_share(self) -> float:
+        ok = self.feasible
+        return float(np.mean(self.max_real[ok] > -1e-9)) if ok.any() else float("nan")
+
+
+def stability_path(robot: Robot, controller: Any, targets: Sequence[dict[str, float]], *, f_ext: ArrayLike | None = None,
+                   contact: Any = None, f_min: float = 10.0, reference: Any = None) -> StabilityPath:
+    """Stability along a path of equilibria (seed 000 Fig. 5: the end effector moving along a wall).
+
+    Each target (as in :meth:`Robot.equilibrium`, e.g. ``{"x": -0.22, "y": 0.2}``) is solved with
+    ``f_ext`` at the end effector, warm-started from the previous one, and the closed loop of
+    ``controller`` (an xjoint controller, or ``make_controller(robot)``) is linearised there in the
+    setting ``contact`` (see :func:`linearize`). ``reference(robot, equilibrium)`` gives the
+    reference when it is not the equilibrium itself (an admittance pushing into a wall)."""
+    from . import XjointError
+
+    ctrl = controller if hasattr(controller, "_native") else controller(robot)
+    n = len(targets)
+    max_real = np.full(n, np.nan)
+    feasible = np.zeros(n, dtype=bool)
+    alpha = np.full((n, robot.n_joints), np.nan)
+    prev = None
+    for i, target in enumerate(targets):
+        try:
+            eq = robot.equilibrium(target, f_min=f_min, f_ext=f_ext, start=prev)
+            ref = None if reference is None else reference(robot, eq)
+            max_real[i] = linearize(robot, ctrl, eq, contact=contact, reference=ref).max_real
+        except XjointError:
+            prev = None
+            continue
+        prev = eq
+        feasible[i] = True
+        alpha[i] = eq.alpha
+    return StabilityPath(targets=list(targets), max_real=max_real, feasible=feasible, alpha=alpha)
+
+
+__all__ = ["LinearModel", "StabilityMap", "StabilityPath", "linearize", "indicators", "stability_map", "stability_path"]
