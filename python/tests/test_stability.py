@@ -258,3 +258,14 @@ def test_stability_along_the_wall_path():
                                  f_ext=[5.0, 0.0], contact="x")
     assert path.feasible.all() and path.unstable_share == 0.0 and path.alpha.shape == (6, 4)
     assert np.allclose([robot.end_effector(a)[0] for a in path.alpha], -0.22)
+
+
+def test_stability_map_rejects_bad_settings():
+    robot = xjoint.Robot.preset("3j3c-degenerate")
+    ax = np.linspace(-30, 30, 3)
+    with pytest.raises(ValueError, match="outputs"):
+        xjoint.stability_map(robot, xjoint.Pctc(robot, outputs="xy"), [ax, ax], outputs="xg")
+    with pytest.raises(ValueError, match="f_min"):
+        xjoint.stability_map(robot, xjoint.Pctc(robot, outputs="xy"), [ax, ax], f_min=-1.0)
+    with pytest.raises(ValueError, match="axes"):
+        xjoint.stability_map(robot, xjoint.Pctc(robot, outputs="xy"), [ax])

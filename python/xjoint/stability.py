@@ -317,7 +317,9 @@ def stability_map(robot: Robot, controller: Any, axes_deg: list[ArrayLike], *, o
     controller with K_d = 0 (cobot, seed 000 Fig. 8) leaves its structural zero poles out."""
     axes = [np.asarray(a, dtype=float) for a in axes_deg]
     ctrl = controller if hasattr(controller, "_native") else controller(robot)
-    outputs = ctrl.outputs if outputs is None else outputs
+    if outputs is not None and outputs != ctrl.outputs:
+        raise ValueError(f"outputs: the controller controls {ctrl.outputs!r}, got {outputs!r}")
+    outputs = ctrl.outputs
     k_d = getattr(ctrl, "k_d", None)
     structural = int(np.sum(np.asarray(k_d) == 0.0)) if k_d is not None else 0
     raw = _native.stability_map(robot._native, ctrl._native, outputs, [np.radians(a).tolist() for a in axes],

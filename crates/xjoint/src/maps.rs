@@ -202,6 +202,17 @@ pub fn reduced_angle_map(
     if let Some(k) = axes.iter().position(|a| a.is_empty() || a.iter().any(|v| !v.is_finite())) {
         return Err(Error::input("axes", format!("axis {k} must be a non-empty list of finite angles")));
     }
+    if !(options.f_min.is_finite() && options.f_min >= 0.0) {
+        return Err(Error::input("f_min", format!("must be finite and >= 0, got {}", options.f_min)));
+    }
+    if !(options.eps > 0.0 && options.eps.is_finite()) {
+        return Err(Error::input("eps", format!("must be > 0, got {}", options.eps)));
+    }
+    if let Some((_, own, _)) = ctrl.task_law() {
+        if own != outputs {
+            return Err(Error::input("outputs", "must be the controller's own controlled coordinates"));
+        }
+    }
     let shape: Vec<usize> = axes.iter().map(Vec::len).collect();
     let total: usize = shape.iter().product();
     let row_len = *shape.last().unwrap_or(&1);
