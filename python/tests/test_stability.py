@@ -269,3 +269,20 @@ def test_stability_map_rejects_bad_settings():
         xjoint.stability_map(robot, xjoint.Pctc(robot, outputs="xy"), [ax, ax], f_min=-1.0)
     with pytest.raises(ValueError, match="axes"):
         xjoint.stability_map(robot, xjoint.Pctc(robot, outputs="xy"), [ax])
+
+
+def test_sampled_models_have_inputs_outputs_and_the_same_dc_gains():
+    control = pytest.importorskip("control")
+    robot = xjoint.Robot.preset("3j3c-prototype")
+    eq = robot.equilibrium({"reduced0": 0.6, "reduced1": -0.5}, f_min=10.0)
+    m = xjoint.linearize(robot, xjoint.Pctc(robot, outputs="xy", omega=12.0), eq, period=1e-3)
+    assert m.stable and m.B.shape == (8, 8) and m.output_names[:2] == ["x", "y"]
+    assert np.allclose(m.dc_gain(["q_d0", "q_d1"], ["x", "y"]), np.eye(2), atol=1e-6)
+    sys = m.to_control()
+    z = np.exp(2j * 1e-3)
+    assert sys.dt == 1e-3 and np.allclose(control.evalfr(sys, z), m.transfer(z), atol=1e-9)
+    r4 = xjoint.Robot.preset("4j3c-force")
+    eq4 = r4.equilibrium({"reduced0": 0.3, "reduced1": -0.4}, f_min=10.0)
+    cobot = xjoint.Admittance(r4, outputs="xy", m_d=2.0, d_d=40.0, k_d=0.0, omega=12.0)
+    md = xjoint.linearize(r4, cobot, eq4, contact="cobot", period=1e-3)
+    assert np.allclose(md.dc_gain(["f_ext_x", "f_ext_y"], ["x_dot", "y_dot"]), np.eye(2) / 40.0, atol=1e-5)

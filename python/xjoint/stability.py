@@ -118,11 +118,13 @@ class LinearModel:
 
     def transfer(self, s: complex, inputs: Sequence[str] | None = None, outputs: Sequence[str] | None = None, *,
                  fold_reference: bool = True) -> NDArray[np.complex128]:
-        """Transfer matrix C (sI - A)^-1 B + D at s from the named inputs to the named outputs
-        (all by default). With ``fold_reference`` a reference input ``q_d<i>`` includes its
-        derivatives (s q_d, s^2 q_d): the papers' G(s) from Q^d(s)."""
+        """Transfer matrix C (sI - A)^-1 B + D at s (at z for a sampled model) from the named inputs
+        to the named outputs (all by default). With ``fold_reference`` (continuous time) a reference
+        input ``q_d<i>`` includes its derivatives (s q_d, s^2 q_d): the papers' G(s) from Q^d(s)."""
         if self.B is None or self.C is None:
-            raise ValueError("transfer: this model has no inputs and outputs (sampled models carry A only)")
+            raise ValueError("transfer: this model has no inputs and outputs (the closed-form model carries A only)")
+        if self.period is not None and fold_reference:
+            fold_reference = False  # a sampled model takes the reference and its derivatives as held inputs
         b, d = self._columns(inputs, s, fold_reference)
         rows = self._rows(outputs)
         n = self.A.shape[0]
@@ -130,18 +132,20 @@ class LinearModel:
         return np.asarray(g)
 
     def dc_gain(self, inputs: Sequence[str] | None = None, outputs: Sequence[str] | None = None) -> Array:
-        """Static gain G(0). With structural zero poles (cobot mode) it uses the group inverse of A,
+        """Static gain G(0) (G(z = 1) for a sampled model). With structural zero poles (cobot mode) it uses the group inverse of A,
         A# = (A + R L)^-1 - R L (R, L: right and left null vectors, L R = I), valid for outputs that
         do not see the zero modes (rates, forces): the cobot's velocity per unit force."""
         if self.B is None or self.C is None:
             raise ValueError("dc_gain: this model has no inputs and outputs")
-        b, d = self._columns(inputs, 0.0)
+        b, d = self._columns(inputs, 0.0, self.period is None)
         rows = self._rows(outputs)
+        # steady state: A x + B u = 0 (continuous) or x = A x + B u (sampled, z = 1)
+        a = self.A if self.period is None else self.A - np.eye(len(self.A))
         if self.structural_zeros == 0:
-            inverse = np.linalg.inv(self.A)
+            inverse = np.linalg.inv(a)
         else:
             k = self.structural_zeros
-            u, _, vt = np.linalg.svd(self.A)
+            u, _, vt = np.linalg.svd(a)
             right = vt[-k:].T
             left = u[:, -k:].T
             left = np.linalg.solve(left @ right, left)
@@ -149,7 +153,7 @@ class LinearModel:
                 raise ValueError("dc_gain: these outputs see the structural zero poles (the gain is infinite); "
                                  "choose rates or forces")
             e = right @ left
-            inverse = np.linalg.inv(self.A + e) - e
+            inverse = np.linalg.inv(a + e) - e
         return np.real(self.C[rows] @ (-inverse @ b) + d[rows])
 
     def to_control(self) -> Any:
@@ -234,9 +238,12 @@ def linearize(robot: Robot, controller: Any, equilibrium: Equilibrium | ArrayLik
                            output_names=raw["outputs"], structural_zeros=structural)
     if _contact_axis(contact) is not None:
         raise ValueError("period: the sampled model is built in free motion only")
-    A = np.asarray(nat.linearize_discrete(robot._native, alpha0.tolist(), state0, q, qd, qdd, period=period,
-                                          substeps=substeps, force=force, f_ext=fe, eps=1e-7 if eps is None else eps))
-    return LinearModel(A=A, poles=np.linalg.eigvals(A), state_names=names, period=period, structural_zeros=structural)
+    raw = nat.linearize_discrete(robot._native, alpha0.tolist(), state0, q, qd, qdd, period=period, substeps=substeps,
+                                 force=force, f_ext=fe, eps=1e-7 if eps is None else eps)
+    A = np.asarray(raw["a"])
+    return LinearModel(A=A, poles=np.linalg.eigvals(A), state_names=raw["states"], period=period, B=np.asarray(raw["b"]),
+                       C=np.asarray(raw["c"]), D=np.asarray(raw["d"]), input_names=raw["inputs"],
+                       output_names=raw["outputs"], structural_zeros=structural)
 
 
 def indicators(robot: Robot, alpha: ArrayLike, outputs: str = "x") -> dict[str, Array]:

@@ -17,6 +17,18 @@ fn matrix_rows(m: &nalgebra::DMatrix<f64>) -> Vec<Vec<f64>> {
 
 mod sim_bindings;
 
+/// A state-space model as a dict of row lists and names.
+fn state_space_dict<'py>(py: Python<'py>, ss: &xjoint::stability::StateSpace) -> PyResult<Bound<'py, PyDict>> {
+    let out = PyDict::new(py);
+    for (key, m) in [("a", &ss.a), ("b", &ss.b), ("c", &ss.c), ("d", &ss.d)] {
+        out.set_item(key, matrix_rows(m))?;
+    }
+    out.set_item("states", ss.states.clone())?;
+    out.set_item("inputs", ss.inputs.clone())?;
+    out.set_item("outputs", ss.outputs.clone())?;
+    Ok(out)
+}
+
 fn d2(x: xjoint::D2) -> (f64, f64, f64) {
     (x.v, x.d1, x.d2)
 }
@@ -538,14 +550,7 @@ impl PyController {
             eps,
         )
         .map_err(to_py)?;
-        let out = PyDict::new(py);
-        for (key, m) in [("a", &ss.a), ("b", &ss.b), ("c", &ss.c), ("d", &ss.d)] {
-            out.set_item(key, matrix_rows(m))?;
-        }
-        out.set_item("states", ss.states)?;
-        out.set_item("inputs", ss.inputs)?;
-        out.set_item("outputs", ss.outputs)?;
-        Ok(out)
+        state_space_dict(py, &ss)
     }
 
     /// Task-space CTC / PCTC: the closed-form state matrix at a model equilibrium.
@@ -559,11 +564,12 @@ impl PyController {
         Ok(matrix_rows(&a))
     }
 
-    /// Transition matrix of the sampled closed loop over one control period.
+    /// The sampled closed loop over one control period as a state-space model (A, B, C, D with names).
     #[pyo3(signature = (robot, alpha0, state0, q, q_dot, q_ddot, *, period, substeps = 4, force = None, f_ext = None, eps = 1e-7))]
     #[allow(clippy::too_many_arguments)]
-    fn linearize_discrete(
+    fn linearize_discrete<'py>(
         &mut self,
+        py: Python<'py>,
         robot: &PyRobot,
         alpha0: Vec<f64>,
         state0: Vec<f64>,
@@ -575,9 +581,9 @@ impl PyController {
         force: Option<Vec<f64>>,
         f_ext: Option<Vec<f64>>,
         eps: f64,
-    ) -> PyResult<Vec<Vec<f64>>> {
+    ) -> PyResult<Bound<'py, PyDict>> {
         let r = xjoint::Reference { q: &q, q_dot: &q_dot, q_ddot: &q_ddot, force: force.as_deref() };
-        let a = xjoint::stability::linearize_discrete(
+        let ss = xjoint::stability::linearize_discrete_state_space(
             &robot.inner,
             self.inner.as_mut(),
             &alpha0,
@@ -589,7 +595,7 @@ impl PyController {
             eps,
         )
         .map_err(to_py)?;
-        Ok(matrix_rows(&a))
+        state_space_dict(py, &ss)
     }
 
     fn diagnostics<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {

@@ -105,43 +105,110 @@ pub fn max_real_part(a: &DMatrix<f64>) -> f64 {
 /// One control period of the sampled closed loop: the controller's discrete
 /// `step` (its state integrated as in a real-time loop) and the plant
 /// integrated by RK4 over the period with the tensions held (zero-order hold).
+/// `u` = [q_d, q_d', q_d'', desired forces, f_ext deviation]; writes the next
+/// state into `next` and the outputs at the start of the period into `y`.
 #[allow(clippy::too_many_arguments)]
 fn sampled_map(
     robot: &Robot,
     ws: &mut crate::Workspace,
     ctrl: &mut dyn Controller,
     x: &[f64],
-    r: &Reference,
-    f_ext: Option<&[f64]>,
-    period: f64,
-    substeps: usize,
-    out: &mut [f64],
+    u: &[f64],
+    (dim, n_force): (usize, usize),
+    f_ext0: [f64; 2],
+    (period, substeps): (f64, usize),
+    next: &mut [f64],
+    y: &mut [f64],
 ) -> Result<()> {
     let n = robot.n_joints();
     let (alpha, rest) = x.split_at(n);
     let (alpha_dot, z) = rest.split_at(n);
+    let (q, rest) = u.split_at(dim);
+    let (q_dot, rest) = rest.split_at(dim);
+    let (q_ddot, rest) = rest.split_at(dim);
+    let (force, df) = rest.split_at(n_force);
+    let f_ext = [f_ext0[0] + df[0], f_ext0[1] + df[1]];
+    let r = Reference { q, q_dot, q_ddot, force: if n_force > 0 { Some(force) } else { None } };
     ctrl.set_state(z)?;
-    let m = Measurement { alpha, alpha_dot, f_ext };
-    let tensions = ctrl.step(&m, r, period)?.to_vec();
+    let m = Measurement { alpha, alpha_dot, f_ext: Some(&f_ext) };
+    let tensions = ctrl.step(&m, &r, period)?.to_vec();
+    robot.update(ws, alpha, alpha_dot)?;
+    for row in 0..3 {
+        y[row] = ws.ee[row];
+        y[3 + row] = (0..n).map(|j| ws.jacobian[(row, j)] * alpha_dot[j]).sum::<f64>();
+    }
+    y[6..].copy_from_slice(&tensions);
     let (mut a, mut v) = (alpha.to_vec(), alpha_dot.to_vec());
-    let wrench = match f_ext {
-        None => [0.0; 3],
-        Some(f) if f.len() == 2 || f.len() == 3 => [f[0], f[1], if f.len() > 2 { f[2] } else { 0.0 }],
-        Some(f) => return Err(Error::input("f_ext", format!("expected [f_x, f_y] or [f_x, f_y, m_z], got {} values", f.len()))),
-    };
+    let wrench = [f_ext[0], f_ext[1], 0.0];
     for _ in 0..substeps {
         crate::sim::rk4_plant_step(robot, ws, &mut a, &mut v, &tensions, period / substeps as f64, &|_, _| wrench)?;
     }
-    out[..n].copy_from_slice(&a);
-    out[n..2 * n].copy_from_slice(&v);
-    out[2 * n..].copy_from_slice(ctrl.state());
+    next[..n].copy_from_slice(&a);
+    next[n..2 * n].copy_from_slice(&v);
+    next[2 * n..].copy_from_slice(ctrl.state());
     Ok(())
 }
 
-/// The transition matrix of the sampled closed loop over one control period
-/// (`period`, plant integrated in `substeps` RK4 steps), by central
-/// differences of the controller's own discrete step: stable when every
-/// eigenvalue lies inside the unit circle.
+/// The sampled closed loop over one control period (`period`, plant
+/// integrated in `substeps` RK4 steps) as x_{k+1} = A x_k + B u_k,
+/// y_k = C x_k + D u_k, by central differences of the controller's own
+/// discrete step; stable when every eigenvalue of A lies inside the unit
+/// circle. Signals as in [`linearize_state_space`] in free motion (the
+/// inputs held over the period; the tensions are those applied over it).
+#[allow(clippy::too_many_arguments)]
+pub fn linearize_discrete_state_space(
+    robot: &Robot,
+    ctrl: &mut dyn Controller,
+    alpha0: &[f64],
+    state0: &[f64],
+    r: &Reference,
+    f_ext0: Option<&[f64]>,
+    period: f64,
+    substeps: usize,
+    eps: f64,
+) -> Result<StateSpace> {
+    let n = robot.n_joints();
+    check_vector("alpha0", alpha0, n)?;
+    check_vector("controller state", state0, ctrl.n_state())?;
+    if !(period > 0.0 && period.is_finite()) || substeps == 0 || !(eps > 0.0) {
+        return Err(Error::input("period / substeps / eps", "must be > 0"));
+    }
+    let dim = r.q.len();
+    check_vector("reference q_dot", r.q_dot, dim)?;
+    check_vector("reference q_ddot", r.q_ddot, dim)?;
+    let force0 = r.force.unwrap_or(&[]);
+    let f_ext0 = equilibrium_force(f_ext0)?;
+    let (nx, nu, ny) = (2 * n + state0.len(), 3 * dim + force0.len() + 2, 6 + robot.n_cables());
+    let mut point = vec![0.0; nx + nu];
+    point[..n].copy_from_slice(alpha0);
+    point[2 * n..nx].copy_from_slice(state0);
+    let mut at = nx;
+    for part in [r.q, r.q_dot, r.q_ddot, force0] {
+        point[at..at + part.len()].copy_from_slice(part);
+        at += part.len();
+    }
+    let mut ws = robot.workspace();
+    let jac = central_differences(&point, nx + ny, eps, |p, out| {
+        let (x, u) = p.split_at(nx);
+        let (next, y) = out.split_at_mut(nx);
+        sampled_map(robot, &mut ws, ctrl, x, u, (dim, force0.len()), f_ext0, (period, substeps), next, y)
+    });
+    ctrl.set_state(state0)?;
+    let jac = jac?;
+    let (states, inputs, outputs) = signal_names(robot, Contact::Free, n, state0.len(), dim, force0.len());
+    Ok(StateSpace {
+        a: jac.view((0, 0), (nx, nx)).into_owned(),
+        b: jac.view((0, nx), (nx, nu)).into_owned(),
+        c: jac.view((nx, 0), (ny, nx)).into_owned(),
+        d: jac.view((nx, nx), (ny, nu)).into_owned(),
+        states,
+        inputs,
+        outputs,
+    })
+}
+
+/// The transition matrix A of [`linearize_discrete_state_space`] with the
+/// reference held and the equilibrium force `f_ext`.
 #[allow(clippy::too_many_arguments)]
 pub fn linearize_discrete(
     robot: &Robot,
@@ -154,20 +221,7 @@ pub fn linearize_discrete(
     substeps: usize,
     eps: f64,
 ) -> Result<DMatrix<f64>> {
-    let n = robot.n_joints();
-    check_vector("alpha0", alpha0, n)?;
-    check_vector("controller state", state0, ctrl.n_state())?;
-    if !(period > 0.0 && period.is_finite()) || substeps == 0 || !(eps > 0.0) {
-        return Err(Error::input("period / substeps / eps", "must be > 0"));
-    }
-    let size = 2 * n + ctrl.n_state();
-    let mut x0 = vec![0.0; size];
-    x0[..n].copy_from_slice(alpha0);
-    x0[2 * n..].copy_from_slice(state0);
-    let mut ws = robot.workspace();
-    let a = central_differences(&x0, size, eps, |x, out| sampled_map(robot, &mut ws, ctrl, x, r, f_ext, period, substeps, out));
-    ctrl.set_state(state0)?;
-    a
+    Ok(linearize_discrete_state_space(robot, ctrl, alpha0, state0, r, f_ext, period, substeps, eps)?.a)
 }
 
 /// Largest modulus of the eigenvalues of a transition matrix.
@@ -397,14 +451,7 @@ pub fn linearize_state_space(
     check_vector("reference q_ddot", r.q_ddot, dim)?;
     let force0 = r.force.unwrap_or(&[]);
     check_vector("reference force", force0, force0.len())?;
-    let f_ext0 = match f_ext0 {
-        None => [0.0; 2],
-        Some(f) if f.len() == 2 => {
-            check_vector("f_ext", f, 2)?;
-            [f[0], f[1]]
-        }
-        Some(f) => return Err(Error::input("f_ext", format!("expected [f_x, f_y], got {} values", f.len()))),
-    };
+    let f_ext0 = equilibrium_force(f_ext0)?;
     let mut ws = robot.workspace();
     robot.update(&mut ws, alpha0, &vec![0.0; n])?;
     let (tangent, wall_value) = match contact {
@@ -450,23 +497,7 @@ pub fn linearize_state_space(
     });
     cl.ctrl.set_state(state0)?;
     let jac = jac?;
-    let coord = if contact == Contact::Free { "alpha" } else { "xi" };
-    let mut states: Vec<String> = (0..k).map(|i| format!("{coord}{i}")).collect();
-    states.extend((0..k).map(|i| format!("{coord}_dot{i}")));
-    states.extend((0..state0.len()).map(|i| format!("z{i}")));
-    let mut inputs = Vec::new();
-    for prefix in ["q_d", "q_dot_d", "q_ddot_d"] {
-        inputs.extend((0..dim).map(|i| format!("{prefix}{i}")));
-    }
-    inputs.extend((0..force0.len()).map(|i| format!("f_d{i}")));
-    if contact == Contact::Free {
-        inputs.extend(["f_ext_x".to_string(), "f_ext_y".to_string()]);
-    }
-    let mut outputs: Vec<String> = ["x", "y", "gamma", "x_dot", "y_dot", "gamma_dot"].iter().map(|s| s.to_string()).collect();
-    outputs.extend((0..robot.n_cables()).map(|j| format!("f{j}")));
-    if contact != Contact::Free {
-        outputs.push("f_contact".to_string());
-    }
+    let (states, inputs, outputs) = signal_names(robot, contact, k, state0.len(), dim, force0.len());
     Ok(StateSpace {
         a: jac.view((0, 0), (nx, nx)).into_owned(),
         b: jac.view((0, nx), (nx, nu)).into_owned(),
@@ -554,4 +585,45 @@ pub fn linearize_task_law(
         return Err(Error::numerical("linearisation", "non-finite matrix"));
     }
     Ok(a)
+}
+
+/// The equilibrium's force on the end effector [f_x, f_y] (zero if none).
+fn equilibrium_force(f: Option<&[f64]>) -> Result<[f64; 2]> {
+    match f {
+        None => Ok([0.0; 2]),
+        Some(f) if f.len() == 2 => {
+            check_vector("f_ext", f, 2)?;
+            Ok([f[0], f[1]])
+        }
+        Some(f) => Err(Error::input("f_ext", format!("expected [f_x, f_y], got {} values", f.len()))),
+    }
+}
+
+/// Names of the states (k configuration coordinates), inputs and outputs of a closed-loop model.
+fn signal_names(
+    robot: &Robot,
+    contact: Contact,
+    k: usize,
+    n_state: usize,
+    dim: usize,
+    n_force: usize,
+) -> (Vec<String>, Vec<String>, Vec<String>) {
+    let coord = if contact == Contact::Free { "alpha" } else { "xi" };
+    let mut states: Vec<String> = (0..k).map(|i| format!("{coord}{i}")).collect();
+    states.extend((0..k).map(|i| format!("{coord}_dot{i}")));
+    states.extend((0..n_state).map(|i| format!("z{i}")));
+    let mut inputs = Vec::new();
+    for prefix in ["q_d", "q_dot_d", "q_ddot_d"] {
+        inputs.extend((0..dim).map(|i| format!("{prefix}{i}")));
+    }
+    inputs.extend((0..n_force).map(|i| format!("f_d{i}")));
+    if contact == Contact::Free {
+        inputs.extend(["f_ext_x".to_string(), "f_ext_y".to_string()]);
+    }
+    let mut outputs: Vec<String> = ["x", "y", "gamma", "x_dot", "y_dot", "gamma_dot"].iter().map(|s| s.to_string()).collect();
+    outputs.extend((0..robot.n_cables()).map(|j| format!("f{j}")));
+    if contact != Contact::Free {
+        outputs.push("f_contact".to_string());
+    }
+    (states, inputs, outputs)
 }
