@@ -182,11 +182,7 @@ pub fn linearize_discrete_state_space(
     let mut point = vec![0.0; nx + nu];
     point[..n].copy_from_slice(alpha0);
     point[2 * n..nx].copy_from_slice(state0);
-    let mut at = nx;
-    for part in [r.q, r.q_dot, r.q_ddot, force0] {
-        point[at..at + part.len()].copy_from_slice(part);
-        at += part.len();
-    }
+    put_reference(&mut point[nx..], r, force0);
     let mut ws = robot.workspace();
     let jac = central_differences(&point, nx + ny, eps, |p, out| {
         let (x, u) = p.split_at(nx);
@@ -194,17 +190,7 @@ pub fn linearize_discrete_state_space(
         sampled_map(robot, &mut ws, ctrl, x, u, (dim, force0.len()), f_ext0, (period, substeps), next, y)
     });
     ctrl.set_state(state0)?;
-    let jac = jac?;
-    let (states, inputs, outputs) = signal_names(robot, Contact::Free, n, state0.len(), dim, force0.len());
-    Ok(StateSpace {
-        a: jac.view((0, 0), (nx, nx)).into_owned(),
-        b: jac.view((0, nx), (nx, nu)).into_owned(),
-        c: jac.view((nx, 0), (ny, nx)).into_owned(),
-        d: jac.view((nx, nx), (ny, nu)).into_owned(),
-        states,
-        inputs,
-        outputs,
-    })
+    Ok(StateSpace::from_jacobian(&jac?, nx, signal_names(robot, Contact::Free, n, state0.len(), dim, force0.len())))
 }
 
 /// The transition matrix A of [`linearize_discrete_state_space`] with the
@@ -485,28 +471,14 @@ pub fn linearize_state_space(
     let (nx, nu, ny) = (2 * k + state0.len(), cl.n_inputs(), cl.n_outputs());
     let mut point = vec![0.0; nx + nu];
     point[2 * k..nx].copy_from_slice(state0);
-    let mut at = nx;
-    for part in [r.q, r.q_dot, r.q_ddot, force0] {
-        point[at..at + part.len()].copy_from_slice(part);
-        at += part.len();
-    }
+    put_reference(&mut point[nx..], r, force0);
     let jac = central_differences(&point, nx + ny, eps, |p, out| {
         let (x, u) = p.split_at(nx);
         let (xdot, y) = out.split_at_mut(nx);
         cl.evaluate(x, u, xdot, y)
     });
     cl.ctrl.set_state(state0)?;
-    let jac = jac?;
-    let (states, inputs, outputs) = signal_names(robot, contact, k, state0.len(), dim, force0.len());
-    Ok(StateSpace {
-        a: jac.view((0, 0), (nx, nx)).into_owned(),
-        b: jac.view((0, nx), (nx, nu)).into_owned(),
-        c: jac.view((nx, 0), (ny, nx)).into_owned(),
-        d: jac.view((nx, nx), (ny, nu)).into_owned(),
-        states,
-        inputs,
-        outputs,
-    })
+    Ok(StateSpace::from_jacobian(&jac?, nx, signal_names(robot, contact, k, state0.len(), dim, force0.len())))
 }
 
 /// The state matrix of task-space CTC or PCTC with a PID (gains `gains`) at a
@@ -585,6 +557,31 @@ pub fn linearize_task_law(
         return Err(Error::numerical("linearisation", "non-finite matrix"));
     }
     Ok(a)
+}
+
+impl StateSpace {
+    /// Splits the Jacobian of [dx/dt or x_next; y] with respect to [x; u].
+    fn from_jacobian(jac: &DMatrix<f64>, nx: usize, (states, inputs, outputs): (Vec<String>, Vec<String>, Vec<String>)) -> Self {
+        let (nu, ny) = (inputs.len(), outputs.len());
+        StateSpace {
+            a: jac.view((0, 0), (nx, nx)).into_owned(),
+            b: jac.view((0, nx), (nx, nu)).into_owned(),
+            c: jac.view((nx, 0), (ny, nx)).into_owned(),
+            d: jac.view((nx, nx), (ny, nu)).into_owned(),
+            states,
+            inputs,
+            outputs,
+        }
+    }
+}
+
+/// Writes the reference inputs [q_d, q_d', q_d'', desired forces] at the start of `u`.
+fn put_reference(u: &mut [f64], r: &Reference, force: &[f64]) {
+    let mut at = 0;
+    for part in [r.q, r.q_dot, r.q_ddot, force] {
+        u[at..at + part.len()].copy_from_slice(part);
+        at += part.len();
+    }
 }
 
 /// The equilibrium's force on the end effector [f_x, f_y] (zero if none).
