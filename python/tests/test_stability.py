@@ -179,7 +179,7 @@ def test_map_closed_form_agrees_with_the_differenced_controller_and_python_contr
             fast = xjoint.stability_map(robot, ctrl, [ax, ax])
             slow = xjoint.stability_map(robot, ctrl, [ax, ax], closed_form=False, threads=1)
             np.testing.assert_array_equal(fast.feasible, slow.feasible)
-            ok = fast.feasible & (np.abs(fast.det_jc) > 1e-9)  # the straight pose is a singularity of y
+            ok = fast.feasible  # the straight pose (a singularity of y) is not a feasible point
             assert ok.sum() > 20
             assert np.array_equal(fast.max_real[ok] > -1e-9, slow.max_real[ok] > -1e-9)
             # differencing noise splits the designed multiple pole at -omega by ~ eps^(1/3)
@@ -286,3 +286,10 @@ def test_sampled_models_have_inputs_outputs_and_the_same_dc_gains():
     cobot = xjoint.Admittance(r4, outputs="xy", m_d=2.0, d_d=40.0, k_d=0.0, omega=12.0)
     md = xjoint.linearize(r4, cobot, eq4, contact="cobot", period=1e-3)
     assert np.allclose(md.dc_gain(["f_ext_x", "f_ext_y"], ["x_dot", "y_dot"]), np.eye(2) / 40.0, atol=1e-5)
+
+
+def test_singular_points_are_not_stability_results():
+    robot = xjoint.Robot.preset("3j3c-degenerate")
+    ax = np.linspace(-20, 20, 5)  # the straight pose (0, 0) is a singularity of y
+    m = xjoint.stability_map(robot, xjoint.TaskCtc(robot, outputs="xy"), [ax, ax])
+    assert not m.feasible[2, 2] and m.feasible.sum() == 24 and np.isnan(m.max_real[2, 2])

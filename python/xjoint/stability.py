@@ -274,8 +274,9 @@ class StabilityMap:
     max_real: Array
     """Largest real part of the poles at each grid point; NaN where ``feasible`` is False."""
     feasible: NDArray[np.bool_]
-    """False where no equilibrium with tensions >= f_min exists, or the controller cannot keep
-    every cable taut there (mixed-sign null vector): those points are not stability results."""
+    """False where no equilibrium with tensions >= f_min exists, the controlled coordinates are at a
+    singularity (J_q loses rank, e.g. y on a straight robot), or the controller cannot keep every cable
+    taut there (mixed-sign null vector): those points are not stability results."""
     det_jc: Array
     """det(J_c), J_c = J_q T (seed 001 §4.3.2), for the singularity curve."""
     alpha: Array | None = None

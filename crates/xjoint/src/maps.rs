@@ -52,8 +52,9 @@ pub struct StabilityMap {
     pub shape: Vec<usize>,
     /// Largest real part of the closed-loop poles; NaN where not feasible.
     pub max_real: Vec<f64>,
-    /// False where no equilibrium with tensions >= f_min exists or the
-    /// controller fails there (those points are not stability results).
+    /// False where no equilibrium with tensions >= f_min exists, the
+    /// controlled coordinates are singular (J_q of rank < its rows) or the
+    /// controller fails there: those points are not stability results.
     pub feasible: Vec<bool>,
     /// det(J_c), J_c = J_q T (seed 001 §4.3.2), for the singularity curve.
     pub det_jc: Vec<f64>,
@@ -157,6 +158,11 @@ impl PointSolver<'_> {
     fn linearised_max_real(&mut self, eq: &crate::statics::Equilibrium) -> Result<f64> {
         let alpha = eq.alpha.as_slice();
         let n = self.robot.n_joints();
+        // at a singularity of the controlled coordinates the laws (J^+, (J M^-1 Z)^+) are undefined
+        let sv = self.robot.jacobian(alpha, self.outputs)?.singular_values();
+        if sv.min() <= 1e-9 * sv.max() {
+            return Err(Error::numerical("stability map", "singular Jacobian of the controlled coordinates"));
+        }
         let ee = self.robot.end_effector(alpha)?;
         let q: Vec<f64> = self.outputs.rows().iter().map(|&r| ee[r]).collect();
         let zeros = vec![0.0; q.len()];
