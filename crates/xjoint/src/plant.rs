@@ -9,7 +9,10 @@
 //! printed, x_c = l_c - l_c0 - (r_d/R) theta, contradicts Eq. 20 (it gives
 //! theta = +(R/r_d)(l_c - l_c0) at zero elongation), so the elongation used
 //! here is x_c = l_c - l_c0 + (r_d / R) theta: zero for a rigid cable with
-//! Eq. 20, positive (tension) when the motor winds the cable up.
+//! Eq. 20, positive (tension) when the motor winds the cable up. Eq. 28 as
+//! printed matches neither (it is the derivative of minus this x_c); with
+//! this convention the x_c terms of Eqs. 28, 31, 32, 34, 35, 60 and 61 take
+//! the opposite sign, e.g. Eq. 32 reads Z (f - f_fric - I_a (R/r_d)^2 x_c'').
 //!
 //! One RK4 step allocates nothing.
 
@@ -165,7 +168,8 @@ impl PlantModel {
                         }
                         f -= dry_friction(f_s[j], c_s, zv / self.ratio);
                     }
-                    e.tensions[j] = f;
+                    // a cable pulls only: friction larger than the command leaves it slack
+                    e.tensions[j] = f.max(0.0);
                     e.elongation[j] = 0.0;
                 }
             }
@@ -332,9 +336,13 @@ impl Plant {
     }
 
     /// For elastic cables, an upper bound of the fast rates of the robot side
-    /// at the current pose: (trace(M_m^-1 Z C_a Z^T), sqrt(trace(M_m^-1 Z K Z^T)))
-    /// [1/s, rad/s] (trace >= the largest eigenvalue). An explicit RK4 step h
-    /// needs h * rate < 2.78 and h * omega < 2.83. None for rigid cables.
+    /// at the current pose: the largest eigenvalues (lambda_max(M_m^-1 Z C_a Z^T),
+    /// sqrt(lambda_max(M_m^-1 Z K Z^T))) [1/s, rad/s]. Eq. 54 stiffens a cable
+    /// under tension: t = (k x + c_a x') / (1 - lambda x) with 1 - lambda x =
+    /// k / (k + lambda t), so its damping is c_a (1 + lambda t / k) and its
+    /// stiffness k (1 + lambda t / k)^2; both are taken at the largest tension
+    /// (the plant's f_max, else the robot's). An explicit RK4 step h needs
+    /// h * rate < 2.78 and h * omega < 2.83. None for rigid cables.
     pub fn fast_rates(&mut self) -> Result<Option<(f64, f64)>> {
         if self.model.elastic.is_none() {
             return Ok(None);
@@ -342,10 +350,14 @@ impl Plant {
         self.evaluate()?;
         let e = self.model.elastic.as_ref().expect("checked above");
         let (n, nc) = (self.model.n, self.model.nc);
+        let t_max = if self.f_max.is_finite() { Some(self.f_max) } else { self.model.robot.f_max() };
+        let stiffening: Vec<f64> = (0..nc).map(|j| 1.0 + e.lambda[j] * t_max.unwrap_or(0.0) / e.k[j]).collect();
+        let damping: Vec<f64> = (0..nc).map(|j| e.c_a[j] * stiffening[j]).collect();
+        let stiffness: Vec<f64> = (0..nc).map(|j| e.k[j] * stiffening[j] * stiffening[j]).collect();
         let ws = &mut self.eval.ws;
         ws.factor_mass()?;
         let mut out = [0.0; 2];
-        for (slot, coef) in [(0, &e.c_a), (1, &e.k)] {
+        for (slot, coef) in [(0, &damping), (1, &stiffness)] {
             let mut c = nalgebra::DMatrix::zeros(n, n);
             for i in 0..n {
                 for k in 0..n {
@@ -353,7 +365,8 @@ impl Plant {
                 }
             }
             ws.solve_factored_matrix(&mut c)?;
-            out[slot] = c.trace();
+            // M^-1 Z C Z^T is similar to a symmetric positive semi-definite matrix: real eigenvalues
+            out[slot] = c.complex_eigenvalues().iter().map(|v| v.norm()).fold(0.0, f64::max);
         }
         Ok(Some((out[0], out[1].max(0.0).sqrt())))
     }
