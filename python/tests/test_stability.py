@@ -293,3 +293,32 @@ def test_singular_points_are_not_stability_results():
     ax = np.linspace(-20, 20, 5)  # the straight pose (0, 0) is a singularity of y
     m = xjoint.stability_map(robot, xjoint.TaskCtc(robot, outputs="xy"), [ax, ax])
     assert not m.feasible[2, 2] and m.feasible.sum() == 24 and np.isnan(m.max_real[2, 2])
+
+
+def test_linearisation_refuses_what_it_cannot_model():
+    robot = xjoint.Robot.preset("4j3c-force")
+    eq = _wall_equilibrium(robot, 0.25)
+    sup = xjoint.ContactSupervisor(robot, f_desired=5.0)
+    for period in (None, 1e-3):  # its contact mode is hidden state: an error, not a wrong model or a panic
+        with pytest.raises(xjoint.XjointError, match="supervisor"):
+            xjoint.linearize(robot, sup, eq, contact=None if period else "x", period=period)
+    # not an equilibrium of the closed loop (a tangential force the PHFMC does not compensate)
+    with pytest.raises(xjoint.XjointError, match="not at rest"):
+        xjoint.linearize(robot, xjoint.Phfmc(robot, force_outputs="x", f_desired=5.0), eq, contact="x", f_ext=[5.0, 2.0])
+    with pytest.raises(ValueError, match="wall"):
+        xjoint.linearize(robot, xjoint.Phfmc(robot, force_outputs="x", f_desired=5.0), eq,
+                         contact=xjoint.Wall(position=-0.5))
+    free = robot.equilibrium({"x": -0.12, "y": 0.33}, f_min=10.0, f_ext=[1.0, -0.5])
+    with pytest.raises(ValueError, match="external force"):
+        xjoint.linearize(robot, xjoint.Pctc(robot), free, closed_form=True)
+    with pytest.raises(ValueError, match="motion controllers"):
+        xjoint.stability_map(robot, xjoint.Phfmc(robot, force_outputs="x"), [np.zeros(1), np.zeros(1)])
+
+
+def test_linearisation_with_a_wrench_and_an_admittance_under_a_user_force():
+    robot = xjoint.Robot.preset("4j3c-force")
+    eq = robot.equilibrium({"x": -0.12, "y": 0.33}, f_min=10.0, f_ext=[1.0, -0.5, 0.02])  # with a moment m_z
+    assert xjoint.linearize(robot, xjoint.Pctc(robot, omega=12.0), eq).stable
+    # the admittance at rest under the user's force: q_d = q - f / K_d by default (seed 000 Eq. 32)
+    m = xjoint.linearize(robot, xjoint.Admittance(robot, m_d=1.0, d_d=40.0, k_d=100.0, omega=12.0), eq, contact="cobot")
+    assert m.stable and m.structural_zeros == 0

@@ -190,9 +190,7 @@ class Controller:
         wall_axis: int | None = None,
         eps: float = 1e-6,
     ) -> dict[str, Any]: ...
-    def linearize_closed_form(
-        self, robot: Robot, alpha0: list[float], tensions0: list[float], min_cable: int
-    ) -> list[list[float]]: ...
+    def linearize_closed_form(self, robot: Robot, alpha0: list[float], tensions0: list[float]) -> list[list[float]]: ...
     def linearize_discrete(
         self,
         robot: Robot,

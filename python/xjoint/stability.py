@@ -26,6 +26,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from . import _native
 from .robot import Robot
+from .sim import Wall
 from .statics import Equilibrium
 
 Array = NDArray[np.float64]
@@ -169,8 +170,6 @@ class LinearModel:
 
 def _contact_axis(contact: Any) -> int | None:
     """None (free motion, cobot), "x" / "y" (a rigid wall normal to that axis) or a :class:`xjoint.Wall`."""
-    from .sim import Wall
-
     if contact is None or contact == "cobot":
         return None
     if isinstance(contact, Wall):
@@ -205,39 +204,55 @@ def linearize(robot: Robot, controller: Any, equilibrium: Equilibrium | ArrayLik
     else:
         alpha0 = np.asarray(equilibrium, dtype=float)
     nat = controller._native
+    k_d = getattr(controller, "k_d", None)
     if reference is None:
         if nat.dim == robot.n_joints and controller.outputs == "":
             reference = alpha0
         else:
             rows = ["xyg".index(c) for c in controller.outputs]
             reference = robot.end_effector(alpha0)[rows]
+            if k_d is not None and f_ext is not None:
+                # the admittance at rest: K_d (q_r - q_d) = f_q with q_r = q (seed 000 Eq. 32)
+                fq = np.zeros(3)
+                fq[: len(np.asarray(f_ext))] = np.asarray(f_ext, dtype=float)
+                kd = np.asarray(k_d, dtype=float)
+                reference = reference - np.divide(fq[rows], kd, out=np.zeros(len(rows)), where=kd > 0)
+    axis = _contact_axis(contact)
+    if isinstance(contact, Wall):
+        x_wall = robot.end_effector(alpha0)[0]
+        if abs(x_wall - contact.position) > 1e-6:
+            raise ValueError(f"contact: the equilibrium's end effector is at x = {x_wall:.6f} m, not on the wall at "
+                             f"x = {contact.position:.6f} m")
+        push = 0.0 if f_ext is None else float(np.asarray(f_ext, dtype=float)[0]) * contact.normal_sign
+        if push < 0.0:
+            raise ValueError("contact: the equilibrium's force would pull the end effector onto the wall (a wall only pushes)")
     q, qd, qdd, force = controller._reference(reference)
     state0 = [0.0] * nat.n_state
-    k_d = getattr(controller, "k_d", None)
     structural = 0
     if k_d is not None:
         # the admittance reference at rest: K_d (q_r - q_d) = f_q (seed 000 Eq. 32), q = q_r
         rows = ["xyg".index(c) for c in controller.outputs]
         state0 = list(robot.end_effector(alpha0)[rows]) + [0.0] * (2 * len(q))
         structural = int(np.sum(np.asarray(k_d) == 0.0)) if contact is None or contact == "cobot" else 0
-    fe = None if f_ext is None else np.asarray(f_ext, dtype=float)[:2].tolist()
+    fe = None if f_ext is None else np.asarray(f_ext, dtype=float).tolist()
     n = robot.n_joints
     names = [f"alpha{i}" for i in range(n)] + [f"alpha_dot{i}" for i in range(n)] + [f"z{i}" for i in range(nat.n_state)]
     if closed_form:
         if not isinstance(equilibrium, Equilibrium) or contact is not None or period is not None:
             raise ValueError("closed_form: needs an Equilibrium, free motion and continuous time")
-        A = np.asarray(nat.linearize_closed_form(robot._native, alpha0.tolist(), equilibrium.tensions.tolist(),
-                                                 int(equilibrium.min_cable)))
+        if f_ext is not None and np.any(np.asarray(f_ext, dtype=float) != 0.0):
+            raise ValueError("closed_form: the closed form holds without external force; use the differenced model")
+        A = np.asarray(nat.linearize_closed_form(robot._native, alpha0.tolist(), equilibrium.tensions.tolist()))
         return LinearModel(A=A, poles=np.linalg.eigvals(A), state_names=names)
     if period is None:
         raw = nat.state_space(robot._native, alpha0.tolist(), state0, q, qd, qdd, force=force, f_ext=fe,
-                              wall_axis=_contact_axis(contact), eps=1e-6 if eps is None else eps)
+                              wall_axis=axis, eps=1e-6 if eps is None else eps)
         A = np.asarray(raw["a"])
         return LinearModel(A=A, poles=np.linalg.eigvals(A), state_names=raw["states"], B=np.asarray(raw["b"]),
                            C=np.asarray(raw["c"]), D=np.asarray(raw["d"]), input_names=raw["inputs"],
                            output_names=raw["outputs"], structural_zeros=structural)
-    if _contact_axis(contact) is not None:
-        raise ValueError("period: the sampled model is built in free motion only")
+    if axis is not None:
+        raise ValueError("period: the sampled model is built in free motion (and cobot mode) only")
     raw = nat.linearize_discrete(robot._native, alpha0.tolist(), state0, q, qd, qdd, period=period, substeps=substeps,
                                  force=force, f_ext=fe, eps=1e-7 if eps is None else eps)
     A = np.asarray(raw["a"])
@@ -325,6 +340,11 @@ def stability_map(robot: Robot, controller: Any, axes_deg: list[ArrayLike], *, o
     controller with K_d = 0 (cobot, seed 000 Fig. 8) leaves its structural zero poles out."""
     axes = [np.asarray(a, dtype=float) for a in axes_deg]
     ctrl = controller if hasattr(controller, "_native") else controller(robot)
+    from .control import JointCtc, Phfmc
+
+    if isinstance(ctrl, (Phfmc, JointCtc)):
+        raise ValueError(f"controller: a map over reduced angles is for motion controllers in free motion, not "
+                         f"{type(ctrl).__name__} (use stability_path with contact= for force control)")
     if outputs is not None and outputs != ctrl.outputs:
         raise ValueError(f"outputs: the controller controls {ctrl.outputs!r}, got {outputs!r}")
     outputs = ctrl.outputs

@@ -553,13 +553,10 @@ impl PyController {
         state_space_dict(py, &ss)
     }
 
-    /// Task-space CTC / PCTC: the closed-form state matrix at a model equilibrium.
-    fn linearize_closed_form(&self, robot: &PyRobot, alpha0: Vec<f64>, tensions0: Vec<f64>, min_cable: usize) -> PyResult<Vec<Vec<f64>>> {
-        let (law, outputs, gains) = self
-            .inner
-            .task_law()
-            .ok_or_else(|| PyValueError::new_err("the closed-form linearisation exists for task-space CTC and PCTC only"))?;
-        let a = xjoint::stability::linearize_task_law(&robot.inner, law, outputs, gains, &alpha0, &tensions0, min_cable)
+    /// Task-space CTC / PCTC: the closed-form state matrix at a model equilibrium
+    /// (the controller must return its tensions there).
+    fn linearize_closed_form(&mut self, robot: &PyRobot, alpha0: Vec<f64>, tensions0: Vec<f64>) -> PyResult<Vec<Vec<f64>>> {
+        let a = xjoint::stability::linearize_task_controller(&robot.inner, self.inner.as_mut(), &alpha0, &tensions0)
             .map_err(to_py)?;
         Ok(matrix_rows(&a))
     }

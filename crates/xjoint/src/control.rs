@@ -124,6 +124,11 @@ pub trait Controller {
     fn task_law(&self) -> Option<(TaskLaw, Outputs, &Gains)> {
         None
     }
+    /// Whether the closed loop of this law can be linearised (it can, unless
+    /// it hides a discrete mode that the state does not carry).
+    fn check_linearizable(&self) -> Result<()> {
+        Ok(())
+    }
 }
 
 /// The state accessors of a law whose whole state is one vector field
@@ -892,6 +897,8 @@ pub struct ContactSupervisor {
     normal: usize,
     normal_sign: f64,
     in_contact: bool,
+    /// [PCTC integrals, PHFMC integrals], the state seen through the Controller interface.
+    combined: Vec<f64>,
 }
 
 impl ContactSupervisor {
@@ -903,7 +910,14 @@ impl ContactSupervisor {
             return Err(Error::input("contact_threshold", format!("must be > 0, got {threshold}")));
         }
         let normal = phfmc.force[0];
-        Ok(ContactSupervisor { pctc, phfmc, threshold, normal, normal_sign: normal_sign.signum(), in_contact: false })
+        let combined = vec![0.0; pctc.n_state() + phfmc.n_state()];
+        Ok(ContactSupervisor { pctc, phfmc, threshold, normal, normal_sign: normal_sign.signum(), in_contact: false, combined })
+    }
+
+    fn refresh_state(&mut self) {
+        let a = self.pctc.n_state();
+        self.combined[..a].copy_from_slice(self.pctc.state());
+        self.combined[a..].copy_from_slice(self.phfmc.state());
     }
 
     pub fn in_contact(&self) -> bool {
@@ -932,22 +946,27 @@ impl Controller for ContactSupervisor {
         self.pctc.n_state() + self.phfmc.n_state()
     }
     fn state(&self) -> &[f64] {
-        if self.in_contact {
-            self.phfmc.state()
-        } else {
-            self.pctc.state()
-        }
+        &self.combined
     }
     fn set_state(&mut self, state: &[f64]) -> Result<()> {
         let a = self.pctc.n_state();
         check_vector("controller state", state, self.n_state())?;
         self.pctc.set_state(&state[..a])?;
-        self.phfmc.set_state(&state[a..])
+        self.phfmc.set_state(&state[a..])?;
+        self.refresh_state();
+        Ok(())
     }
     fn reset(&mut self) {
         self.pctc.reset();
         self.phfmc.reset();
         self.in_contact = false;
+        self.refresh_state();
+    }
+    fn check_linearizable(&self) -> Result<()> {
+        Err(Error::input(
+            "controller",
+            "the contact supervisor switches between two laws on its hidden contact mode: linearise its PCTC (free motion) or its PHFMC (on a wall)",
+        ))
     }
     fn state_derivative(&mut self, m: &Measurement, r: &Reference, out: &mut [f64]) -> Result<()> {
         let a = self.pctc.n_state();
@@ -972,11 +991,13 @@ impl Controller for ContactSupervisor {
         self.update_mode(m, r)?;
         if self.in_contact {
             self.phfmc.diag.in_contact = true;
-            self.phfmc.step(m, r, dt)
+            self.phfmc.step(m, r, dt)?;
         } else {
             self.pctc.diag.in_contact = false;
-            self.pctc.step(m, r, dt)
+            self.pctc.step(m, r, dt)?;
         }
+        self.refresh_state();
+        Ok(&self.diagnostics().tensions)
     }
     fn boxed_clone(&self) -> Box<dyn Controller + Send + Sync> {
         Box::new(self.clone())

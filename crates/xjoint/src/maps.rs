@@ -56,7 +56,9 @@ pub struct StabilityMap {
     /// controlled coordinates are singular (J_q of rank < its rows) or the
     /// controller fails there: those points are not stability results.
     pub feasible: Vec<bool>,
-    /// det(J_c), J_c = J_q T (seed 001 §4.3.2), for the singularity curve.
+    /// det(J_c), J_c = J_q T (seed 001 §4.3.2), for the singularity curve,
+    /// at alpha = T alpha_R: exact for degenerate robots (q' = J_c alpha_R'),
+    /// the degenerate-model proxy for the others.
     pub det_jc: Vec<f64>,
     /// Equilibrium joint angles at each point (NaN where not feasible), n per point.
     pub alpha: Vec<f64>,
@@ -171,21 +173,9 @@ impl PointSolver<'_> {
         let mut state0 = vec![0.0; self.ctrl.n_state()];
         let m = Measurement { alpha, alpha_dot: &still, f_ext: None };
         self.ctrl.rest_state(&m, &mut state0)?;
-        if self.options.closed_form && self.options.structural_zeros == 0 {
-            if let Some((law, outputs, gains)) = self.ctrl.task_law() {
-                let gains = gains.clone();
-                // the controller must run here and return the equilibrium tensions; its
-                // cable at f_min is the active set of the linearisation
-                self.ctrl.set_state(&state0)?;
-                let f = self.ctrl.output(&m, &r)?;
-                let scale = 1.0 + eq.tensions.iter().fold(0.0f64, |a, b| a.max(b.abs()));
-                if f.iter().zip(&eq.tensions).any(|(a, b)| (a - b).abs() > 1e-6 * scale) {
-                    return Err(Error::numerical("stability map", "the controller does not return the equilibrium tensions"));
-                }
-                let cable = self.ctrl.diagnostics().min_cable.unwrap_or(eq.min_cable);
-                let a = crate::stability::linearize_task_law(self.robot, law, outputs, &gains, alpha, &eq.tensions, cable)?;
-                return Ok(max_real_excluding(a, 0));
-            }
+        if self.options.closed_form && self.options.structural_zeros == 0 && self.ctrl.task_law().is_some() {
+            let a = crate::stability::linearize_task_controller(self.robot, self.ctrl.as_mut(), alpha, &eq.tensions)?;
+            return Ok(max_real_excluding(a, 0));
         }
         let a = crate::stability::linearize(self.robot, self.ctrl.as_mut(), alpha, &state0, &r, None, self.options.eps)?;
         Ok(max_real_excluding(a, self.options.structural_zeros))
@@ -272,12 +262,21 @@ pub fn reduced_angle_map(
             scope.spawn(move || progress_bar(done, finished, total));
         }
         let mut all = Vec::with_capacity(n_rows);
+        let mut failed = false;
         for w in workers {
-            all.extend(w.join().expect("a stability-map worker panicked"));
+            match w.join() {
+                Ok(part) => all.extend(part),
+                Err(_) => failed = true, // a bug: reported below, and the progress bar still ends
+            }
         }
         finished.store(true, Ordering::Relaxed);
-        all
-    });
+        if failed {
+            None
+        } else {
+            Some(all)
+        }
+    })
+    .ok_or_else(|| Error::numerical("stability map", "a worker thread failed (a bug: please report it)"))?;
     rows.sort_by_key(|(row, _)| *row);
     let mut map = StabilityMap {
         shape,

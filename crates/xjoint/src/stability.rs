@@ -91,10 +91,30 @@ pub fn linearize(
     let mut x0 = vec![0.0; size];
     x0[..n].copy_from_slice(alpha0);
     x0[2 * n..].copy_from_slice(state0);
+    ctrl.check_linearizable()?;
     let mut ws = robot.workspace();
-    let a = central_differences(&x0, size, eps, |x, out| closed_loop_rhs(robot, &mut ws, ctrl, x, r, f_ext, out));
+    let mut rate = vec![0.0; size];
+    let at_rest = closed_loop_rhs(robot, &mut ws, ctrl, &x0, r, f_ext, &mut rate).and_then(|_| check_at_rest(&rate));
+    let a = at_rest.and_then(|_| central_differences(&x0, size, eps, |x, out| closed_loop_rhs(robot, &mut ws, ctrl, x, r, f_ext, out)));
     ctrl.set_state(state0)?;
     a
+}
+
+/// The linearisation point must be an equilibrium of the closed loop: the
+/// state derivative there (joint accelerations, controller state rates) must vanish.
+fn check_at_rest(rate: &[f64]) -> Result<()> {
+    let worst = rate.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    if worst <= 1e-3 {
+        Ok(())
+    } else {
+        Err(Error::input(
+            "equilibrium",
+            format!(
+                "the closed loop is not at rest at the linearisation point (a state rate of {worst:.3e}): give the \
+                 equilibrium's external force, and a reference and controller state that hold it there"
+            ),
+        ))
+    }
 }
 
 /// Largest real part of the eigenvalues of A.
@@ -115,7 +135,7 @@ fn sampled_map(
     x: &[f64],
     u: &[f64],
     (dim, n_force): (usize, usize),
-    f_ext0: [f64; 2],
+    f_ext0: [f64; 3],
     (period, substeps): (f64, usize),
     next: &mut [f64],
     y: &mut [f64],
@@ -127,7 +147,7 @@ fn sampled_map(
     let (q_dot, rest) = rest.split_at(dim);
     let (q_ddot, rest) = rest.split_at(dim);
     let (force, df) = rest.split_at(n_force);
-    let f_ext = [f_ext0[0] + df[0], f_ext0[1] + df[1]];
+    let f_ext = [f_ext0[0] + df[0], f_ext0[1] + df[1], f_ext0[2]];
     let r = Reference { q, q_dot, q_ddot, force: if n_force > 0 { Some(force) } else { None } };
     ctrl.set_state(z)?;
     let m = Measurement { alpha, alpha_dot, f_ext: Some(&f_ext) };
@@ -139,13 +159,14 @@ fn sampled_map(
     }
     y[6..].copy_from_slice(&tensions);
     let (mut a, mut v) = (alpha.to_vec(), alpha_dot.to_vec());
-    let wrench = [f_ext[0], f_ext[1], 0.0];
     for _ in 0..substeps {
-        crate::sim::rk4_plant_step(robot, ws, &mut a, &mut v, &tensions, period / substeps as f64, &|_, _| wrench)?;
+        crate::sim::rk4_plant_step(robot, ws, &mut a, &mut v, &tensions, period / substeps as f64, &|_, _| f_ext)?;
     }
     next[..n].copy_from_slice(&a);
     next[n..2 * n].copy_from_slice(&v);
-    next[2 * n..].copy_from_slice(ctrl.state());
+    let z_next = ctrl.state();
+    check_vector("controller state after a step", z_next, next.len() - 2 * n)?;
+    next[2 * n..].copy_from_slice(z_next);
     Ok(())
 }
 
@@ -170,9 +191,10 @@ pub fn linearize_discrete_state_space(
     let n = robot.n_joints();
     check_vector("alpha0", alpha0, n)?;
     check_vector("controller state", state0, ctrl.n_state())?;
-    if !(period > 0.0 && period.is_finite()) || substeps == 0 || !(eps > 0.0) {
+    if !(period > 0.0 && period.is_finite()) || substeps == 0 || !(eps > 0.0 && eps.is_finite()) {
         return Err(Error::input("period / substeps / eps", "must be > 0"));
     }
+    ctrl.check_linearizable()?;
     let dim = r.q.len();
     check_vector("reference q_dot", r.q_dot, dim)?;
     check_vector("reference q_ddot", r.q_ddot, dim)?;
@@ -184,10 +206,18 @@ pub fn linearize_discrete_state_space(
     point[2 * n..nx].copy_from_slice(state0);
     put_reference(&mut point[nx..], r, force0);
     let mut ws = robot.workspace();
-    let jac = central_differences(&point, nx + ny, eps, |p, out| {
-        let (x, u) = p.split_at(nx);
-        let (next, y) = out.split_at_mut(nx);
-        sampled_map(robot, &mut ws, ctrl, x, u, (dim, force0.len()), f_ext0, (period, substeps), next, y)
+    let (mut next0, mut y0) = (vec![0.0; nx], vec![0.0; ny]);
+    let at_rest = sampled_map(robot, &mut ws, ctrl, &point[..nx], &point[nx..], (dim, force0.len()), f_ext0, (period, substeps), &mut next0, &mut y0)
+        .and_then(|_| {
+            let rate: Vec<f64> = next0.iter().zip(&point[..nx]).map(|(a, b)| (a - b) / period).collect();
+            check_at_rest(&rate)
+        });
+    let jac = at_rest.and_then(|_| {
+        central_differences(&point, nx + ny, eps, |p, out| {
+            let (x, u) = p.split_at(nx);
+            let (next, y) = out.split_at_mut(nx);
+            sampled_map(robot, &mut ws, ctrl, x, u, (dim, force0.len()), f_ext0, (period, substeps), next, y)
+        })
     });
     ctrl.set_state(state0)?;
     Ok(StateSpace::from_jacobian(&jac?, nx, signal_names(robot, Contact::Free, n, state0.len(), dim, force0.len())))
@@ -256,8 +286,8 @@ struct ClosedLoop<'a> {
     tangent: DMatrix<f64>,
     /// Wall: the constrained coordinate's value.
     wall_value: f64,
-    /// The equilibrium's force on the end effector [f_x, f_y].
-    f_ext0: [f64; 2],
+    /// The equilibrium's wrench on the end effector [f_x, f_y, m_z].
+    f_ext0: [f64; 3],
     dim: usize,
     n_force: usize,
     // buffers
@@ -288,7 +318,7 @@ impl ClosedLoop<'_> {
         for _ in 0..30 {
             self.robot.update(&mut self.ws, &self.alpha, &zero)?;
             let residual = self.ws.ee[axis] - self.wall_value;
-            if residual.abs() < 1e-15 {
+            if residual.abs() <= 1e-14 * (1.0 + self.wall_value.abs()) {
                 return Ok(());
             }
             let norm2: f64 = (0..n).map(|j| self.ws.jacobian[(axis, j)].powi(2)).sum();
@@ -432,6 +462,7 @@ pub fn linearize_state_space(
     if !(eps > 0.0 && eps.is_finite()) {
         return Err(Error::input("eps", format!("must be > 0, got {eps}")));
     }
+    ctrl.check_linearizable()?;
     let dim = r.q.len();
     check_vector("reference q_dot", r.q_dot, dim)?;
     check_vector("reference q_ddot", r.q_ddot, dim)?;
@@ -472,13 +503,45 @@ pub fn linearize_state_space(
     let mut point = vec![0.0; nx + nu];
     point[2 * k..nx].copy_from_slice(state0);
     put_reference(&mut point[nx..], r, force0);
-    let jac = central_differences(&point, nx + ny, eps, |p, out| {
-        let (x, u) = p.split_at(nx);
-        let (xdot, y) = out.split_at_mut(nx);
-        cl.evaluate(x, u, xdot, y)
+    let (mut rate, mut y0) = (vec![0.0; nx], vec![0.0; ny]);
+    let at_rest = cl.evaluate(&point[..nx], &point[nx..], &mut rate, &mut y0).and_then(|_| check_at_rest(&rate));
+    let jac = at_rest.and_then(|_| {
+        central_differences(&point, nx + ny, eps, |p, out| {
+            let (x, u) = p.split_at(nx);
+            let (xdot, y) = out.split_at_mut(nx);
+            cl.evaluate(x, u, xdot, y)
+        })
     });
     cl.ctrl.set_state(state0)?;
     Ok(StateSpace::from_jacobian(&jac?, nx, signal_names(robot, contact, k, state0.len(), dim, force0.len())))
+}
+
+/// The closed-form state matrix ([`linearize_task_law`]) of a task-space CTC
+/// or PCTC controller at a model equilibrium (alpha0, tensions0) without
+/// external force. The controller runs there first: it must return the
+/// equilibrium tensions, and the cable it holds at f_min sets the active set.
+pub fn linearize_task_controller(robot: &Robot, ctrl: &mut dyn Controller, alpha0: &[f64], tensions0: &[f64]) -> Result<DMatrix<f64>> {
+    let (law, outputs, gains) = match ctrl.task_law() {
+        Some((law, outputs, gains)) => (law, outputs, gains.clone()),
+        None => return Err(Error::input("controller", "the closed-form linearisation exists for task-space CTC and PCTC only")),
+    };
+    check_vector("tensions0", tensions0, robot.n_cables())?;
+    let ee = robot.end_effector(alpha0)?;
+    let q: Vec<f64> = outputs.rows().iter().map(|&r| ee[r]).collect();
+    let zeros = vec![0.0; q.len()];
+    let still = vec![0.0; robot.n_joints()];
+    let r = Reference { q: &q, q_dot: &zeros, q_ddot: &zeros, force: None };
+    ctrl.set_state(&vec![0.0; ctrl.n_state()])?;
+    let f = ctrl.output(&Measurement { alpha: alpha0, alpha_dot: &still, f_ext: None }, &r)?;
+    let scale = 1.0 + tensions0.iter().fold(0.0f64, |a, b| a.max(b.abs()));
+    if f.iter().zip(tensions0).any(|(a, b)| (a - b).abs() > 1e-6 * scale) {
+        return Err(Error::input(
+            "equilibrium",
+            "the controller does not return the equilibrium tensions there (not a model equilibrium without external force?)",
+        ));
+    }
+    let cable = ctrl.diagnostics().min_cable.ok_or_else(|| Error::numerical("linearisation", "no cable at f_min"))?;
+    linearize_task_law(robot, law, outputs, &gains, alpha0, tensions0, cable)
 }
 
 /// The state matrix of task-space CTC or PCTC with a PID (gains `gains`) at a
@@ -584,15 +647,15 @@ fn put_reference(u: &mut [f64], r: &Reference, force: &[f64]) {
     }
 }
 
-/// The equilibrium's force on the end effector [f_x, f_y] (zero if none).
-fn equilibrium_force(f: Option<&[f64]>) -> Result<[f64; 2]> {
+/// The equilibrium's wrench on the end effector [f_x, f_y, m_z] (zero if none).
+fn equilibrium_force(f: Option<&[f64]>) -> Result<[f64; 3]> {
     match f {
-        None => Ok([0.0; 2]),
-        Some(f) if f.len() == 2 => {
-            check_vector("f_ext", f, 2)?;
-            Ok([f[0], f[1]])
+        None => Ok([0.0; 3]),
+        Some(f) if f.len() == 2 || f.len() == 3 => {
+            check_vector("f_ext", f, f.len())?;
+            Ok([f[0], f[1], if f.len() == 3 { f[2] } else { 0.0 }])
         }
-        Some(f) => Err(Error::input("f_ext", format!("expected [f_x, f_y], got {} values", f.len()))),
+        Some(f) => Err(Error::input("f_ext", format!("expected [f_x, f_y] or [f_x, f_y, m_z], got {} values", f.len()))),
     }
 }
 
