@@ -94,8 +94,20 @@ impl Diagnostics {
     }
 }
 
+/// A boxed copy of a controller (one per thread in parallel maps), for every
+/// `Clone` law.
+pub trait BoxedClone {
+    fn boxed_clone(&self) -> Box<dyn Controller + Send + Sync>;
+}
+
+impl<T: Controller + Clone + Send + Sync + 'static> BoxedClone for T {
+    fn boxed_clone(&self) -> Box<dyn Controller + Send + Sync> {
+        Box::new(self.clone())
+    }
+}
+
 /// The interface of every controller.
-pub trait Controller {
+pub trait Controller: BoxedClone {
     /// Size of the internal state.
     fn n_state(&self) -> usize;
     fn state(&self) -> &[f64];
@@ -117,8 +129,6 @@ pub trait Controller {
         out.fill(0.0);
         Ok(())
     }
-    /// A copy behind a new box (one controller per thread in parallel maps).
-    fn boxed_clone(&self) -> Box<dyn Controller + Send + Sync>;
     /// For task-space CTC / PCTC: the law, its coordinates and gains (the
     /// closed-form linearisation of [`crate::stability::linearize_task_law`]).
     fn task_law(&self) -> Option<(TaskLaw, Outputs, &Gains)> {
@@ -534,9 +544,6 @@ impl Controller for TaskController {
         self.compute_output(m, r)?;
         Ok(&self.diag.tensions)
     }
-    fn boxed_clone(&self) -> Box<dyn Controller + Send + Sync> {
-        Box::new(self.clone())
-    }
     fn diagnostics(&self) -> &Diagnostics {
         &self.diag
     }
@@ -706,9 +713,6 @@ impl Controller for Phfmc {
         self.compute_output(m, r)?;
         Ok(&self.diag.tensions)
     }
-    fn boxed_clone(&self) -> Box<dyn Controller + Send + Sync> {
-        Box::new(self.clone())
-    }
     fn diagnostics(&self) -> &Diagnostics {
         &self.diag
     }
@@ -861,9 +865,6 @@ impl Controller for Admittance {
         self.pctc_output(m)?;
         Ok(&self.pctc.diag.tensions)
     }
-    fn boxed_clone(&self) -> Box<dyn Controller + Send + Sync> {
-        Box::new(self.clone())
-    }
     fn diagnostics(&self) -> &Diagnostics {
         &self.pctc.diag
     }
@@ -998,9 +999,6 @@ impl Controller for ContactSupervisor {
         }
         self.refresh_state();
         Ok(&self.diagnostics().tensions)
-    }
-    fn boxed_clone(&self) -> Box<dyn Controller + Send + Sync> {
-        Box::new(self.clone())
     }
     fn diagnostics(&self) -> &Diagnostics {
         if self.in_contact {
@@ -1167,9 +1165,6 @@ impl Controller for JointCtc {
         }
         self.compute_output(m, r)?;
         Ok(&self.diag.tensions)
-    }
-    fn boxed_clone(&self) -> Box<dyn Controller + Send + Sync> {
-        Box::new(self.clone())
     }
     fn diagnostics(&self) -> &Diagnostics {
         &self.diag

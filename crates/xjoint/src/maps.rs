@@ -13,6 +13,7 @@ use std::time::Duration;
 use crate::control::{Controller, Measurement, Reference};
 use crate::error::{Error, Result};
 use crate::robot::Robot;
+use crate::stability::max_real_excluding;
 use crate::statics::{EquilibriumOptions, Target};
 use crate::workspace::Outputs;
 
@@ -78,12 +79,6 @@ impl StabilityMap {
     }
 }
 
-/// Largest real part of the eigenvalues of A, leaving out the `skip` eigenvalues closest to 0.
-pub fn max_real_excluding(a: nalgebra::DMatrix<f64>, skip: usize) -> f64 {
-    let mut poles: Vec<nalgebra::Complex<f64>> = a.complex_eigenvalues().iter().copied().collect();
-    poles.sort_by(|p, q| p.norm().total_cmp(&q.norm()));
-    poles[skip.min(poles.len())..].iter().map(|c| c.re).fold(f64::NEG_INFINITY, f64::max)
-}
 
 /// One grid point: equilibrium (warm-started), det(J_c), linearisation.
 struct PointSolver<'a> {
@@ -175,10 +170,10 @@ impl PointSolver<'_> {
         self.ctrl.rest_state(&m, &mut state0)?;
         if self.options.closed_form && self.options.structural_zeros == 0 && self.ctrl.task_law().is_some() {
             let a = crate::stability::linearize_task_controller(self.robot, self.ctrl.as_mut(), alpha, &eq.tensions)?;
-            return Ok(max_real_excluding(a, 0));
+            return Ok(max_real_excluding(&a, 0));
         }
         let a = crate::stability::linearize(self.robot, self.ctrl.as_mut(), alpha, &state0, &r, None, self.options.eps)?;
-        Ok(max_real_excluding(a, self.options.structural_zeros))
+        Ok(max_real_excluding(&a, self.options.structural_zeros))
     }
 }
 

@@ -119,7 +119,15 @@ fn check_at_rest(rate: &[f64]) -> Result<()> {
 
 /// Largest real part of the eigenvalues of A.
 pub fn max_real_part(a: &DMatrix<f64>) -> f64 {
-    a.complex_eigenvalues().iter().map(|c| c.re).fold(f64::NEG_INFINITY, f64::max)
+    max_real_excluding(a, 0)
+}
+
+/// Largest real part of the eigenvalues of A, leaving out the `skip`
+/// eigenvalues closest to 0 (structural zero poles, e.g. cobot mode).
+pub fn max_real_excluding(a: &DMatrix<f64>, skip: usize) -> f64 {
+    let mut poles: Vec<nalgebra::Complex<f64>> = a.complex_eigenvalues().iter().copied().collect();
+    poles.sort_by(|p, q| p.norm().total_cmp(&q.norm()));
+    poles[skip.min(poles.len())..].iter().map(|c| c.re).fold(f64::NEG_INFINITY, f64::max)
 }
 
 /// One control period of the sampled closed loop: the controller's discrete
