@@ -156,7 +156,10 @@ impl PointSolver<'_> {
         let alpha = eq.alpha.as_slice();
         let n = self.robot.n_joints();
         // at a singularity of the controlled coordinates the laws (J^+, (J M^-1 Z)^+) are undefined
-        let sv = self.robot.jacobian(alpha, self.outputs)?.singular_values();
+        self.robot.update(&mut self.ws, alpha, &vec![0.0; n])?;
+        let rows = self.outputs.rows();
+        let jq = nalgebra::DMatrix::from_fn(rows.len(), n, |r, j| self.ws.jacobian[(rows[r], j)]);
+        let sv = jq.singular_values();
         if sv.min() <= 1e-9 * sv.max() {
             return Err(Error::numerical("stability map", "singular Jacobian of the controlled coordinates"));
         }
