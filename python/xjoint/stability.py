@@ -280,6 +280,11 @@ def indicators(robot: Robot, alpha: ArrayLike, outputs: str = "x") -> dict[str, 
 
 
 
+def _unstable_share(max_real: Array, feasible: NDArray[np.bool_]) -> float:
+    """Share of the feasible points whose largest real part is > -1e-9 (NaN if none is feasible)."""
+    return float(np.mean(max_real[feasible] > -1e-9)) if feasible.any() else float("nan")
+
+
 @dataclass(frozen=True)
 class StabilityMap:
     """Max real part of the closed-loop poles over a grid of reduced angles."""
@@ -300,8 +305,7 @@ class StabilityMap:
     @property
     def unstable_share(self) -> float:
         """Share of the feasible grid points that are unstable."""
-        ok = self.feasible
-        return float(np.mean(self.max_real[ok] > -1e-9)) if ok.any() else float("nan")
+        return _unstable_share(self.max_real, self.feasible)
 
     @property
     def stable(self) -> Array:
@@ -373,8 +377,8 @@ class StabilityPath:
 
     @property
     def unstable_share(self) -> float:
-        ok = self.feasible
-        return float(np.mean(self.max_real[ok] > -1e-9)) if ok.any() else float("nan")
+        """Share of the feasible points of the path that are unstable."""
+        return _unstable_share(self.max_real, self.feasible)
 
 
 def stability_path(robot: Robot, controller: Any, targets: Sequence[dict[str, float]], *, f_ext: ArrayLike | None = None,

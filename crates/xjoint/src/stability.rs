@@ -13,33 +13,6 @@ use crate::control::{Controller, Measurement, Reference};
 use crate::error::{check_vector, Error, Result};
 use crate::robot::Robot;
 
-/// Right-hand side of the closed loop at state x (allocating: analysis only).
-fn closed_loop_rhs(
-    robot: &Robot,
-    ws: &mut crate::Workspace,
-    ctrl: &mut dyn Controller,
-    x: &[f64],
-    r: &Reference,
-    f_ext: Option<&[f64]>,
-    out: &mut [f64],
-) -> Result<()> {
-    let n = robot.n_joints();
-    let (alpha, rest) = x.split_at(n);
-    let (alpha_dot, z) = rest.split_at(n);
-    ctrl.set_state(z)?;
-    let m = Measurement { alpha, alpha_dot, f_ext };
-    let tensions = ctrl.output(&m, r)?.to_vec();
-    robot.update(ws, alpha, alpha_dot)?;
-    let mut acc = vec![0.0; n];
-    robot.forward_dynamics_in(ws, &tensions, f_ext, &mut acc)?;
-    let mut dz = vec![0.0; z.len()];
-    ctrl.state_derivative(&m, r, &mut dz)?;
-    out[..n].copy_from_slice(alpha_dot);
-    out[n..2 * n].copy_from_slice(&acc);
-    out[2 * n..].copy_from_slice(&dz);
-    Ok(())
-}
-
 /// Jacobian (rows x len(x0)) of `f` at x0 by central differences, with steps eps (1 + |x_i|).
 fn central_differences(
     x0: &[f64],
@@ -81,22 +54,13 @@ pub fn linearize(
     f_ext: Option<&[f64]>,
     eps: f64,
 ) -> Result<DMatrix<f64>> {
-    let n = robot.n_joints();
-    check_vector("alpha0", alpha0, n)?;
-    check_vector("controller state", state0, ctrl.n_state())?;
-    if !(eps > 0.0 && eps.is_finite()) {
-        return Err(Error::input("eps", format!("must be > 0, got {eps}")));
-    }
-    let size = 2 * n + ctrl.n_state();
-    let mut x0 = vec![0.0; size];
-    x0[..n].copy_from_slice(alpha0);
-    x0[2 * n..].copy_from_slice(state0);
-    ctrl.check_linearizable()?;
-    let mut ws = robot.workspace();
-    let mut rate = vec![0.0; size];
-    let at_rest = closed_loop_rhs(robot, &mut ws, ctrl, &x0, r, f_ext, &mut rate).and_then(|_| check_at_rest(&rate));
-    let a = at_rest.and_then(|_| central_differences(&x0, size, eps, |x, out| closed_loop_rhs(robot, &mut ws, ctrl, x, r, f_ext, out)));
-    ctrl.set_state(state0)?;
+    let (mut cl, point, nx) = ClosedLoop::at(robot, ctrl, alpha0, state0, r, f_ext, Contact::Free, eps)?;
+    let (x0, u0) = point.split_at(nx);
+    let mut y = vec![0.0; cl.n_outputs()];
+    let mut rate = vec![0.0; nx];
+    let at_rest = cl.evaluate(x0, u0, &mut rate, &mut y).and_then(|_| check_at_rest(&rate));
+    let a = at_rest.and_then(|_| central_differences(x0, nx, eps, |x, out| cl.evaluate(x, u0, out, &mut y)));
+    cl.ctrl.set_state(state0)?;
     a
 }
 
@@ -427,6 +391,72 @@ impl ClosedLoop<'_> {
     }
 }
 
+impl<'a> ClosedLoop<'a> {
+    /// The closed loop around (alpha0, alpha_dot = 0, controller state `state0`,
+    /// reference `r`, the equilibrium's wrench `f_ext0`) in the setting `contact`,
+    /// checked; with the operating point [x0, u0] and the size of x.
+    #[allow(clippy::too_many_arguments)]
+    fn at(
+        robot: &'a Robot,
+        ctrl: &'a mut dyn Controller,
+        alpha0: &[f64],
+        state0: &[f64],
+        r: &Reference,
+        f_ext0: Option<&[f64]>,
+        contact: Contact,
+        eps: f64,
+    ) -> Result<(Self, Vec<f64>, usize)> {
+        let n = robot.n_joints();
+        check_vector("alpha0", alpha0, n)?;
+        check_vector("controller state", state0, ctrl.n_state())?;
+        if !(eps > 0.0 && eps.is_finite()) {
+            return Err(Error::input("eps", format!("must be > 0, got {eps}")));
+        }
+        ctrl.check_linearizable()?;
+        let dim = r.q.len();
+        check_vector("reference q_dot", r.q_dot, dim)?;
+        check_vector("reference q_ddot", r.q_ddot, dim)?;
+        let force0 = r.force.unwrap_or(&[]);
+        check_vector("reference force", force0, force0.len())?;
+        let f_ext0 = equilibrium_force(f_ext0)?;
+        let mut ws = robot.workspace();
+        robot.update(&mut ws, alpha0, &vec![0.0; n])?;
+        let (tangent, wall_value) = match contact {
+            Contact::Free => (DMatrix::identity(n, n), 0.0),
+            Contact::Wall { axis } => {
+                if axis > 1 {
+                    return Err(Error::input("contact axis", format!("must be 0 (x) or 1 (y), got {axis}")));
+                }
+                let row: Vec<f64> = (0..n).map(|j| ws.jacobian[(axis, j)]).collect();
+                (null_space_of_row(&row)?, ws.ee[axis])
+            }
+        };
+        let cl = ClosedLoop {
+            robot,
+            ws,
+            ctrl,
+            contact,
+            alpha0: alpha0.to_vec(),
+            tangent,
+            wall_value,
+            f_ext0,
+            dim,
+            n_force: force0.len(),
+            alpha: vec![0.0; n],
+            alpha_dot: vec![0.0; n],
+            acc: vec![0.0; n],
+            tensions: vec![0.0; robot.n_cables()],
+            dz: vec![0.0; state0.len()],
+        };
+        let k = cl.n_config();
+        let (nx, nu) = (2 * k + state0.len(), cl.n_inputs());
+        let mut point = vec![0.0; nx + nu];
+        point[2 * k..nx].copy_from_slice(state0);
+        put_reference(&mut point[nx..], r, force0);
+        Ok((cl, point, nx))
+    }
+}
+
 /// Orthonormal basis of the null space of the row vector `row` (n x (n-1)),
 /// from the Householder reflection that maps `row` onto the first axis.
 fn null_space_of_row(row: &[f64]) -> Result<DMatrix<f64>> {
@@ -464,53 +494,8 @@ pub fn linearize_state_space(
     contact: Contact,
     eps: f64,
 ) -> Result<StateSpace> {
-    let n = robot.n_joints();
-    check_vector("alpha0", alpha0, n)?;
-    check_vector("controller state", state0, ctrl.n_state())?;
-    if !(eps > 0.0 && eps.is_finite()) {
-        return Err(Error::input("eps", format!("must be > 0, got {eps}")));
-    }
-    ctrl.check_linearizable()?;
-    let dim = r.q.len();
-    check_vector("reference q_dot", r.q_dot, dim)?;
-    check_vector("reference q_ddot", r.q_ddot, dim)?;
-    let force0 = r.force.unwrap_or(&[]);
-    check_vector("reference force", force0, force0.len())?;
-    let f_ext0 = equilibrium_force(f_ext0)?;
-    let mut ws = robot.workspace();
-    robot.update(&mut ws, alpha0, &vec![0.0; n])?;
-    let (tangent, wall_value) = match contact {
-        Contact::Free => (DMatrix::identity(n, n), 0.0),
-        Contact::Wall { axis } => {
-            if axis > 1 {
-                return Err(Error::input("contact axis", format!("must be 0 (x) or 1 (y), got {axis}")));
-            }
-            let row: Vec<f64> = (0..n).map(|j| ws.jacobian[(axis, j)]).collect();
-            (null_space_of_row(&row)?, ws.ee[axis])
-        }
-    };
-    let mut cl = ClosedLoop {
-        robot,
-        ws,
-        ctrl,
-        contact,
-        alpha0: alpha0.to_vec(),
-        tangent,
-        wall_value,
-        f_ext0,
-        dim,
-        n_force: force0.len(),
-        alpha: vec![0.0; n],
-        alpha_dot: vec![0.0; n],
-        acc: vec![0.0; n],
-        tensions: vec![0.0; robot.n_cables()],
-        dz: vec![0.0; state0.len()],
-    };
-    let k = cl.n_config();
-    let (nx, nu, ny) = (2 * k + state0.len(), cl.n_inputs(), cl.n_outputs());
-    let mut point = vec![0.0; nx + nu];
-    point[2 * k..nx].copy_from_slice(state0);
-    put_reference(&mut point[nx..], r, force0);
+    let (mut cl, point, nx) = ClosedLoop::at(robot, ctrl, alpha0, state0, r, f_ext0, contact, eps)?;
+    let ny = cl.n_outputs();
     let (mut rate, mut y0) = (vec![0.0; nx], vec![0.0; ny]);
     let at_rest = cl.evaluate(&point[..nx], &point[nx..], &mut rate, &mut y0).and_then(|_| check_at_rest(&rate));
     let jac = at_rest.and_then(|_| {
@@ -521,7 +506,7 @@ pub fn linearize_state_space(
         })
     });
     cl.ctrl.set_state(state0)?;
-    Ok(StateSpace::from_jacobian(&jac?, nx, signal_names(robot, contact, k, state0.len(), dim, force0.len())))
+    Ok(StateSpace::from_jacobian(&jac?, nx, signal_names(robot, contact, cl.n_config(), state0.len(), cl.dim, cl.n_force)))
 }
 
 /// The closed-form state matrix ([`linearize_task_law`]) of a task-space CTC
