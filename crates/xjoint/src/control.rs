@@ -13,6 +13,7 @@
 use nalgebra::{DMatrix, DVector};
 
 use crate::error::{check_vector, Error, Result};
+use crate::linalg::DominantSubspace;
 use crate::robot::Robot;
 use crate::tension::{Tda, UpperBound};
 use crate::workspace::{Outputs, Workspace};
@@ -183,54 +184,6 @@ impl TensionLimits {
     }
 }
 
-/// Symmetric eigen-decomposition by cyclic Jacobi rotations, in place (small
-/// matrices; hand-written so that the projection allocates nothing).
-fn jacobi_eigen(a: &mut DMatrix<f64>, v: &mut DMatrix<f64>) {
-    let k = a.nrows();
-    v.fill_with_identity();
-    let scale: f64 = a.iter().map(|x| x * x).sum();
-    for _sweep in 0..30 {
-        let mut off = 0.0;
-        for p in 0..k {
-            for q in p + 1..k {
-                off += a[(p, q)] * a[(p, q)];
-            }
-        }
-        // relative: off-diagonal entries below 1e-15 of the matrix norm
-        if off <= 1e-30 * scale {
-            return;
-        }
-        for p in 0..k {
-            for q in p + 1..k {
-                let apq = a[(p, q)];
-                if apq == 0.0 {
-                    continue;
-                }
-                let theta = (a[(q, q)] - a[(p, p)]) / (2.0 * apq);
-                let t = theta.signum() / (theta.abs() + (theta * theta + 1.0).sqrt());
-                let t = if theta == 0.0 { 1.0 } else { t };
-                let c = 1.0 / (t * t + 1.0).sqrt();
-                let s = t * c;
-                for r in 0..k {
-                    let (arp, arq) = (a[(r, p)], a[(r, q)]);
-                    a[(r, p)] = c * arp - s * arq;
-                    a[(r, q)] = s * arp + c * arq;
-                }
-                for r in 0..k {
-                    let (apr, aqr) = (a[(p, r)], a[(q, r)]);
-                    a[(p, r)] = c * apr - s * aqr;
-                    a[(q, r)] = s * apr + c * aqr;
-                }
-                for r in 0..k {
-                    let (vrp, vrq) = (v[(r, p)], v[(r, q)]);
-                    v[(r, p)] = c * vrp - s * vrq;
-                    v[(r, q)] = s * vrp + c * vrq;
-                }
-            }
-        }
-    }
-}
-
 /// Solves S x = b for a small symmetric positive definite S in a buffer (consumed).
 fn solve_spd(buffer: &mut DMatrix<f64>, b: &mut DVector<f64>, what: &str) -> Result<()> {
     let k = buffer.nrows();
@@ -262,8 +215,7 @@ struct TaskCore {
     jq: DMatrix<f64>,
     jdot: DVector<f64>,
     // projection
-    gram: DMatrix<f64>,
-    eigvec: DMatrix<f64>,
+    subspace: DominantSubspace,
     p: DMatrix<f64>,
     pz: DMatrix<f64>,
     // pseudo-inverse and dynamics
@@ -305,8 +257,7 @@ impl TaskCore {
             q_dot: DVector::zeros(m),
             jq: DMatrix::zeros(m, n),
             jdot: DVector::zeros(m),
-            gram: DMatrix::zeros(nc, nc),
-            eigvec: DMatrix::zeros(nc, nc),
+            subspace: DominantSubspace::new(n, nc),
             p: DMatrix::zeros(nc - 1, n),
             pz: DMatrix::zeros(nc - 1, nc),
             jjt: DMatrix::zeros(m, m),
@@ -352,37 +303,12 @@ impl TaskCore {
         Ok(())
     }
 
-    /// P: the N_c - 1 dominant left singular vectors of Z (seed 001 §4.1), from
-    /// the eigenvectors of Z^T Z; PZ. Any basis of that subspace gives the same
-    /// tensions through the TDA, so signs and order of the vectors do not matter.
+    /// P: an orthonormal basis of the N_c - 1 dominant left singular vectors
+    /// of Z (seed 001 §4.1), as rows; PZ. Any basis of that subspace gives the
+    /// same tensions through the TDA, so the basis itself does not matter.
     fn project(&mut self) -> Result<()> {
-        let z = &self.ws.z;
-        let nc = z.ncols();
-        self.gram.gemm_tr(1.0, z, z, 0.0);
-        jacobi_eigen(&mut self.gram, &mut self.eigvec);
-        // indices of the nc - 1 largest eigenvalues: drop the smallest one
-        let smallest = (0..nc).min_by(|a, b| self.gram[(*a, *a)].total_cmp(&self.gram[(*b, *b)])).unwrap_or(0);
-        let largest = (0..nc).map(|i| self.gram[(i, i)]).fold(0.0, f64::max);
-        let mut row = 0;
-        for k in 0..nc {
-            if k == smallest {
-                continue;
-            }
-            let lambda = self.gram[(k, k)];
-            if !(lambda > 1e-24 * largest) {
-                return Err(Error::numerical("projection", "Z has rank < N_c - 1"));
-            }
-            let sigma = lambda.sqrt();
-            for i in 0..z.nrows() {
-                let mut u = 0.0;
-                for j in 0..nc {
-                    u += z[(i, j)] * self.eigvec[(j, k)];
-                }
-                self.p[(row, i)] = u / sigma;
-            }
-            row += 1;
-        }
-        self.pz.gemm(1.0, &self.p, z, 0.0);
+        self.subspace.compute(&self.ws.z, &mut self.p)?;
+        self.pz.gemm(1.0, &self.p, &self.ws.z, 0.0);
         Ok(())
     }
 

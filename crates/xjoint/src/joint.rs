@@ -113,8 +113,8 @@ impl JointGeometry {
     /// Evaluates the joint geometry at `alpha` for diagonal length `l` and
     /// short-bar length `b` (requires l > b > 0, checked at validation).
     ///
-    /// Closed-form first and second derivatives (one sin/cos, one sqrt and two
-    /// atan2 per joint: this runs in every controller step); the generic
+    /// Closed-form first and second derivatives (one sin/cos, one sqrt and one
+    /// acos per joint: this runs in every controller step); the generic
     /// `shape` below gives the same values through dual numbers, and the
     /// tests check both against finite differences.
     pub fn new(alpha: f64, l: f64, b: f64) -> Self {
@@ -135,19 +135,23 @@ impl JointGeometry {
             y: D2 { v: rho.v * c, d1: rho.d1 * c - 0.5 * rho.v * s, d2: rho.d2 * c - rho.d1 * s - 0.25 * rho.v * c },
         };
         // bars of constant length L: theta' = (x y' - y x') / L^2, theta'' = (x y'' - y x'') / L^2
-        let angle = |bar: P2| D2 {
-            v: bar.y.v.atan2(bar.x.v),
+        let angle = |value: f64, bar: P2| D2 {
+            v: value,
             d1: (bar.x.v * bar.y.d1 - bar.y.v * bar.x.d1) / (l * l),
             d2: (bar.x.v * bar.y.d2 - bar.y.v * bar.x.d2) / (l * l),
         };
         let half = |x: D2| D2 { v: 0.5 * x.v, d1: 0.5 * x.d1, d2: 0.5 * x.d2 };
+        // D - A = (b - l_r s, l_r c) rotated by -alpha/2 is (b c, l_r - b s) = (b c, h), of
+        // length L, so phi = alpha/2 + acos(b c / L) (|b c / L| <= b / L < 1: well
+        // conditioned); likewise C - B gives psi = alpha/2 + acos(-b c / L) = alpha + pi - phi.
+        let phi = 0.5 * alpha + (b * c / l).acos();
+        let psi = alpha + std::f64::consts::PI - phi;
         JointGeometry {
             h: hd,
             l_left,
             l_right,
-            // D - A = (b - l_r s, l_r c); C - B = (-b - l_l s, l_l c)
-            phi: angle(along(l_right, b)),
-            psi: angle(along(l_left, -b)),
+            phi: angle(phi, along(l_right, b)),
+            psi: angle(psi, along(l_left, -b)),
             top: along(hd, 0.0),
             left_diagonal_centre: along(half(l_right), 0.0),
             right_diagonal_centre: along(half(l_left), 0.0),

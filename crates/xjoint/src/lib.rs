@@ -21,6 +21,7 @@ pub mod dynamics;
 pub mod error;
 pub mod joint;
 pub mod kinematics;
+mod linalg;
 pub mod presets;
 pub mod plant;
 pub mod robot;

@@ -140,10 +140,9 @@ pub struct Workspace {
     frame_trig: Vec<(f64, f64)>,
     frame_omega: Vec<f64>,
     frame_bias: Vec<[f64; 2]>,
-    /// Jacobian of the frame origins, (n + 1) blocks of n columns.
-    frame_jacobian: Vec<[f64; 2]>,
-    body_jacobian: Vec<[f64; 2]>,
     aggregates: Vec<Aggregate>,
+    /// V_k = dO_{k+1}/dalpha_k - S O_{k+1}: a point p beyond joint k has the
+    /// Jacobian column V_k + S p (S the 90 deg rotation).
     twists: Vec<[f64; 2]>,
     /// Inertia matrix M(alpha), motor inertia included (seed 003 Eq. 24).
     pub mass: DMatrix<f64>,
@@ -189,8 +188,6 @@ impl Workspace {
             frame_trig: vec![(1.0, 0.0); n + 1],
             frame_omega: vec![0.0; n + 1],
             frame_bias: vec![[0.0; 2]; n + 1],
-            frame_jacobian: vec![[0.0; 2]; (n + 1) * n],
-            body_jacobian: vec![[0.0; 2]; n],
             aggregates: vec![Aggregate::default(); n],
             twists: vec![[0.0; 2]; n],
             mass: DMatrix::zeros(n, n),
@@ -291,47 +288,34 @@ fn perp(v: [f64; 2]) -> [f64; 2] {
     [-v[1], v[0]]
 }
 
-/// Position, Jacobian and velocity-product acceleration of a point given in
-/// the frame of joint `k` (its base frame), depending on alpha_k through `q`.
-/// `joint` is `Some(k)` when q depends on alpha_k, `None` for a fixed point.
+/// A point given in the frame of joint `k`: its position, and its
+/// acceleration at alpha_ddot = 0 ("bias"), from the frame's origin o, rotation
+/// (c, s), angular velocity omega and origin bias; `rate` is alpha_dot_k when
+/// the point moves with alpha_k (its derivatives q', q'' in `q`).
 struct PointKinematics {
     p: [f64; 2],
     bias: [f64; 2],
+    /// dp/dalpha_k = R q'
+    own_column: [f64; 2],
 }
 
-#[allow(clippy::too_many_arguments)]
-fn point_in_frame(
-    n: usize,
-    frame: usize,
-    origin: [f64; 2],
-    (c, s): (f64, f64),
-    omega: f64,
-    frame_bias: [f64; 2],
-    frame_jac: &[[f64; 2]],
-    q: &P2,
-    joint_rate: Option<f64>,
-    out_jac: &mut [[f64; 2]],
-) -> PointKinematics {
+fn point_in_frame(origin: [f64; 2], (c, s): (f64, f64), omega: f64, frame_bias: [f64; 2], q: &P2, rate: f64) -> PointKinematics {
     let rq = rotate(c, s, [q.x.v, q.y.v]);
-    let p = [origin[0] + rq[0], origin[1] + rq[1]];
-    let srq = perp(rq);
-    for j in 0..frame {
-        out_jac[j] = [frame_jac[j][0] + srq[0], frame_jac[j][1] + srq[1]];
-    }
-    for col in out_jac.iter_mut().take(n).skip(frame) {
-        *col = [0.0, 0.0];
-    }
-    // acceleration with alpha_ddot = 0: o_ddot - w^2 R q + 2 w a_dot S R q' + a_dot^2 R q''
-    let mut bias = [frame_bias[0] - omega * omega * rq[0], frame_bias[1] - omega * omega * rq[1]];
-    if let Some(rate) = joint_rate {
-        let rq1 = rotate(c, s, [q.x.d1, q.y.d1]);
-        let rq2 = rotate(c, s, [q.x.d2, q.y.d2]);
-        out_jac[frame] = rq1;
-        let srq1 = perp(rq1);
-        bias[0] += 2.0 * omega * rate * srq1[0] + rate * rate * rq2[0];
-        bias[1] += 2.0 * omega * rate * srq1[1] + rate * rate * rq2[1];
-    }
-    PointKinematics { p, bias }
+    let rq1 = rotate(c, s, [q.x.d1, q.y.d1]);
+    let rq2 = rotate(c, s, [q.x.d2, q.y.d2]);
+    let srq1 = perp(rq1);
+    // o_ddot - w^2 R q + 2 w a_dot S R q' + a_dot^2 R q''
+    let bias = [
+        frame_bias[0] - omega * omega * rq[0] + 2.0 * omega * rate * srq1[0] + rate * rate * rq2[0],
+        frame_bias[1] - omega * omega * rq[1] + 2.0 * omega * rate * srq1[1] + rate * rate * rq2[1],
+    ];
+    PointKinematics { p: [origin[0] + rq[0], origin[1] + rq[1]], bias, own_column: rq1 }
+}
+
+/// True when every entry is finite (x * 0 is NaN exactly for infinite or NaN x;
+/// a sum without branches).
+fn all_finite(values: &[f64]) -> bool {
+    values.iter().fold(0.0, |acc, x| acc + x * 0.0) == 0.0
 }
 
 impl Robot {
@@ -358,12 +342,15 @@ impl Robot {
         self.update_frames(ws, alpha_dot);
         self.update_cables(ws, alpha, alpha_dot);
         self.update_dynamics(ws, alpha_dot);
-        if !ws.mass.iter().chain(ws.bias.iter()).all(|v| v.is_finite()) {
+        if !(all_finite(ws.mass.as_slice()) && all_finite(ws.bias.as_slice())) {
             return Err(Error::numerical("dynamics", format!("non-finite M or d at alpha = {alpha:?}")));
         }
         Ok(())
     }
 
+    /// Frame origins, rotations, angular velocities and biases up the chain,
+    /// the twists V_k, and the end-effector pose, Jacobian and J_dot alpha_dot,
+    /// in O(n): a point beyond joint j has the Jacobian column V_j + S p.
     fn update_frames(&self, ws: &mut Workspace, alpha_dot: &[f64]) {
         let n = self.n_joints;
         ws.frame_origin[0] = [0.0, 0.0];
@@ -372,25 +359,12 @@ impl Robot {
         ws.frame_trig[0] = (c0, s0);
         ws.frame_omega[0] = 0.0;
         ws.frame_bias[0] = [0.0, 0.0];
-        for col in ws.frame_jacobian[..n].iter_mut() {
-            *col = [0.0, 0.0];
-        }
         for k in 0..n {
-            let (before, after) = ws.frame_jacobian.split_at_mut((k + 1) * n);
-            let pk = point_in_frame(
-                n,
-                k,
-                ws.frame_origin[k],
-                ws.frame_trig[k],
-                ws.frame_omega[k],
-                ws.frame_bias[k],
-                &before[k * n..],
-                &ws.joints[k].top,
-                Some(alpha_dot[k]),
-                &mut after[..n],
-            );
-            ws.frame_origin[k + 1] = pk.p;
-            ws.frame_bias[k + 1] = pk.bias;
+            let top = point_in_frame(ws.frame_origin[k], ws.frame_trig[k], ws.frame_omega[k], ws.frame_bias[k], &ws.joints[k].top, alpha_dot[k]);
+            ws.frame_origin[k + 1] = top.p;
+            ws.frame_bias[k + 1] = top.bias;
+            let sp = perp(top.p);
+            ws.twists[k] = [top.own_column[0] - sp[0], top.own_column[1] - sp[1]];
             ws.frame_angle[k + 1] = ws.frame_angle[k] + ws.alpha[k];
             // compose rotations: (theta_k + alpha_k) without calling sin/cos
             let (ck, sk) = ws.frame_trig[k];
@@ -403,23 +377,14 @@ impl Robot {
             x: crate::joint::D2::default(),
             y: crate::joint::D2 { v: self.ee_offset, d1: 0.0, d2: 0.0 },
         };
-        let ee = point_in_frame(
-            n,
-            n,
-            ws.frame_origin[n],
-            ws.frame_trig[n],
-            ws.frame_omega[n],
-            ws.frame_bias[n],
-            &ws.frame_jacobian[n * n..],
-            &tip,
-            None,
-            &mut ws.body_jacobian,
-        );
+        let ee = point_in_frame(ws.frame_origin[n], ws.frame_trig[n], ws.frame_omega[n], ws.frame_bias[n], &tip, 0.0);
         ws.ee = Vector3::new(ee.p[0], ee.p[1], ws.frame_angle[n]);
-        for j in 0..n {
-            ws.jacobian[(0, j)] = ws.body_jacobian[j][0];
-            ws.jacobian[(1, j)] = ws.body_jacobian[j][1];
-            ws.jacobian[(2, j)] = 1.0;
+        let sp = perp(ee.p);
+        let jac = ws.jacobian.as_mut_slice(); // column-major, 3 rows
+        for (j, v) in ws.twists.iter().enumerate() {
+            jac[3 * j] = v[0] + sp[0];
+            jac[3 * j + 1] = v[1] + sp[1];
+            jac[3 * j + 2] = 1.0;
         }
         ws.jacobian_dot_alpha_dot = Vector3::new(ee.bias[0], ee.bias[1], 0.0);
     }
@@ -453,7 +418,6 @@ impl Robot {
     fn update_dynamics(&self, ws: &mut Workspace, alpha_dot: &[f64]) {
         let n = self.n_joints;
         let g = self.gravity;
-        ws.mass.fill(0.0);
         ws.coriolis.fill(0.0);
         ws.potential_gradient.fill(0.0);
         ws.potential_energy = 0.0;
@@ -497,10 +461,6 @@ impl Robot {
             ws.potential_energy += 0.5 * (self.k_left[k] * stretch_l * stretch_l + self.k_right[k] * stretch_r * stretch_r);
             // Viscous friction at the four pivots (seed 001 §2.2).
             ws.friction[k] = self.f_v * (2.0 * geo.phi.d1.powi(2) + 2.0 * geo.psi.d1.powi(2)) * rate;
-            // twist of the joint's column for the bodies beyond it: V_k = dO_{k+1}/dalpha_k - S O_{k+1}
-            let d = ws.frame_jacobian[(k + 1) * n + k];
-            let sp = perp(ws.frame_origin[k + 1]);
-            ws.twists[k] = [d[0] - sp[0], d[1] - sp[1]];
         }
         // The end effector is beyond every joint (it turns with the last top bar).
         let mut above = Aggregate::default();
@@ -508,14 +468,17 @@ impl Robot {
             let bias = [ws.jacobian_dot_alpha_dot[0], ws.jacobian_dot_alpha_dot[1]];
             above.add_body(self.ee_mass, self.ee_inertia, [ws.ee[0], ws.ee[1]], bias, 0.0);
         }
+        // M is built in its upper triangle (column a, rows c <= a: contiguous in
+        // the column-major storage), then mirrored.
+        let mass = ws.mass.as_mut_slice();
         for a in (0..n).rev() {
             let va = ws.twists[a];
             let own = ws.aggregates[a];
             let sc = perp(above.c);
             let va_sc = va[0] * sc[0] + va[1] * sc[1];
-            for cc in 0..a {
-                let vc = ws.twists[cc];
-                ws.mass[(a, cc)] += above.m * (va[0] * vc[0] + va[1] * vc[1])
+            let column = &mut mass[a * n..a * n + a + 1];
+            for (vc, m_ca) in ws.twists[..a].iter().zip(column.iter_mut()) {
+                *m_ca = above.m * (va[0] * vc[0] + va[1] * vc[1])
                     + va_sc
                     + vc[0] * sc[0]
                     + vc[1] * sc[1]
@@ -524,7 +487,7 @@ impl Robot {
                     + vc[1] * own.v1[1]
                     + own.w;
             }
-            ws.mass[(a, a)] += above.m * (va[0] * va[0] + va[1] * va[1]) + 2.0 * va_sc + above.q + own.e;
+            column[a] = above.m * (va[0] * va[0] + va[1] * va[1]) + 2.0 * va_sc + above.q + own.e;
             ws.coriolis[a] += va[0] * above.b[0] + va[1] * above.b[1] + above.sb + own.tb;
             ws.potential_gradient[a] -=
                 above.m * (va[0] * g[0] + va[1] * g[1]) + sc[0] * g[0] + sc[1] * g[1] + own.v1[0] * g[0] + own.v1[1] * g[1];
@@ -535,24 +498,21 @@ impl Robot {
         // Reflected motor inertia: I_a (R/r_d)^2 Z Z^T and I_a (R/r_d)^2 Z Z_dot^T alpha_dot
         // (seed 003 Eqs. 24, 26; Lagrange gives Z (Z_dot^T alpha_dot) for the Coriolis part).
         let motor = self.motor_inertia * (self.gear_ratio / self.drum_radius).powi(2);
-        for a in 0..n {
-            for c in 0..=a {
-                let mut v = 0.0;
-                for j in 0..self.n_cables() {
-                    v += ws.z[(a, j)] * ws.z[(c, j)];
+        if motor != 0.0 {
+            let z = ws.z.as_slice(); // column-major, n rows: Z[(i, j)] = z[i + j n]
+            for a in 0..n {
+                for c in 0..=a {
+                    let v: f64 = (0..self.n_cables()).map(|j| z[a + j * n] * z[c + j * n]).sum();
+                    mass[c + a * n] += motor * v;
                 }
-                ws.mass[(a, c)] += motor * v;
+                let v: f64 = (0..self.n_cables()).map(|j| z[a + j * n] * ws.z_dot_t_alpha_dot[j]).sum();
+                ws.coriolis[a] += motor * v;
             }
-            let mut v = 0.0;
-            for j in 0..self.n_cables() {
-                v += ws.z[(a, j)] * ws.z_dot_t_alpha_dot[j];
-            }
-            ws.coriolis[a] += motor * v;
         }
-        // Mirror the lower triangle.
+        // Mirror the upper triangle.
         for a in 0..n {
             for c in 0..a {
-                ws.mass[(c, a)] = ws.mass[(a, c)];
+                mass[a + c * n] = mass[c + a * n];
             }
         }
         for k in 0..n {

@@ -1,0 +1,232 @@
+//! Small dense linear algebra that runs inside a controller step and must not
+//! allocate: the dominant left singular subspace of Z for PCTC and PHFMC
+//! (seed 001 §4.1). nalgebra's SVD and symmetric eigen-decomposition allocate
+//! their results, hence these few hand-written routines on caller buffers.
+
+use nalgebra::{DMatrix, DVector};
+
+use crate::error::{Error, Result};
+
+/// Symmetric eigen-decomposition by cyclic Jacobi rotations, in place: on
+/// return the diagonal of `a` holds the eigenvalues and the columns of `v`
+/// the eigenvectors (any size; used when no closed form applies).
+pub(crate) fn jacobi_eigen(a: &mut DMatrix<f64>, v: &mut DMatrix<f64>) {
+    let k = a.nrows();
+    v.fill_with_identity();
+    let scale: f64 = a.iter().map(|x| x * x).sum();
+    for _sweep in 0..30 {
+        let mut off = 0.0;
+        for p in 0..k {
+            for q in p + 1..k {
+                off += a[(p, q)] * a[(p, q)];
+            }
+        }
+        // relative: off-diagonal entries below 1e-15 of the matrix norm
+        if off <= 1e-30 * scale {
+            return;
+        }
+        for p in 0..k {
+            for q in p + 1..k {
+                let apq = a[(p, q)];
+                if apq == 0.0 {
+                    continue;
+                }
+                let theta = (a[(q, q)] - a[(p, p)]) / (2.0 * apq);
+                let t = theta.signum() / (theta.abs() + (theta * theta + 1.0).sqrt());
+                let t = if theta == 0.0 { 1.0 } else { t };
+                let c = 1.0 / (t * t + 1.0).sqrt();
+                let s = t * c;
+                for r in 0..k {
+                    let (arp, arq) = (a[(r, p)], a[(r, q)]);
+                    a[(r, p)] = c * arp - s * arq;
+                    a[(r, q)] = s * arp + c * arq;
+                }
+                for r in 0..k {
+                    let (apr, aqr) = (a[(p, r)], a[(q, r)]);
+                    a[(p, r)] = c * apr - s * aqr;
+                    a[(q, r)] = s * apr + c * aqr;
+                }
+                for r in 0..k {
+                    let (vrp, vrq) = (v[(r, p)], v[(r, q)]);
+                    v[(r, p)] = c * vrp - s * vrq;
+                    v[(r, q)] = s * vrp + c * vrq;
+                }
+            }
+        }
+    }
+}
+
+/// Unit eigenvector of the smallest eigenvalue of a symmetric 3x3 matrix, in
+/// closed form: the eigenvalues by the trigonometric solution of the
+/// characteristic cubic (O. K. Smith, Comm. ACM 4(4), 1961), the eigenvector
+/// as the largest cross product of two rows of G - lambda_min I. `None` when
+/// lambda_min is not separated from the middle eigenvalue by 1e-6 of the
+/// spread (the cross products then lose their accuracy): the caller falls
+/// back on Jacobi rotations.
+fn smallest_eigenvector_3x3(g: &DMatrix<f64>) -> Option<[f64; 3]> {
+    let (a, b, c) = (g[(0, 0)], g[(1, 1)], g[(2, 2)]);
+    let (d, e, f) = (g[(0, 1)], g[(1, 2)], g[(0, 2)]);
+    let q = (a + b + c) / 3.0;
+    let p2 = (a - q).powi(2) + (b - q).powi(2) + (c - q).powi(2) + 2.0 * (d * d + e * e + f * f);
+    if !(p2 > 0.0) {
+        return None; // a multiple of the identity: every vector is an eigenvector
+    }
+    let p = (p2 / 6.0).sqrt();
+    let (ba, bb, bc) = ((a - q) / p, (b - q) / p, (c - q) / p);
+    let (bd, be, bf) = (d / p, e / p, f / p);
+    let det = ba * (bb * bc - be * be) - bd * (bd * bc - be * bf) + bf * (bd * be - bb * bf);
+    let phi = (0.5 * det).clamp(-1.0, 1.0).acos() / 3.0;
+    let largest = q + 2.0 * p * phi.cos();
+    let smallest = q + 2.0 * p * (phi + 2.0 * std::f64::consts::FRAC_PI_3).cos();
+    let middle = 3.0 * q - largest - smallest;
+    if !(middle - smallest > 1e-6 * (largest - smallest)) {
+        return None;
+    }
+    let rows = [[a - smallest, d, f], [d, b - smallest, e], [f, e, c - smallest]];
+    let cross = |u: [f64; 3], v: [f64; 3]| [u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]];
+    let norm2 = |u: [f64; 3]| u[0] * u[0] + u[1] * u[1] + u[2] * u[2];
+    let candidates = [cross(rows[0], rows[1]), cross(rows[0], rows[2]), cross(rows[1], rows[2])];
+    let best = candidates.into_iter().max_by(|x, y| norm2(*x).total_cmp(&norm2(*y)))?;
+    let n = norm2(best).sqrt();
+    if !(n > 0.0) {
+        return None;
+    }
+    Some([best[0] / n, best[1] / n, best[2] / n])
+}
+
+/// Buffers for [`DominantSubspace::compute`], sized for an N_j x N_c matrix.
+#[derive(Clone, Debug)]
+pub(crate) struct DominantSubspace {
+    gram: DMatrix<f64>,
+    eigvec: DMatrix<f64>,
+    /// unit right singular vector of the smallest singular value
+    v_min: DVector<f64>,
+    /// Z w, w the Householder vector
+    zw: DVector<f64>,
+}
+
+impl DominantSubspace {
+    pub(crate) fn new(n: usize, nc: usize) -> Self {
+        DominantSubspace { gram: DMatrix::zeros(nc, nc), eigvec: DMatrix::zeros(nc, nc), v_min: DVector::zeros(nc), zw: DVector::zeros(n) }
+    }
+
+    /// Writes into the rows of `p` ((N_c - 1) x N_j) an orthonormal basis of the
+    /// span of the N_c - 1 dominant left singular vectors of `z` (seed 001 §4.1).
+    ///
+    /// That span is Z W for any basis W of the orthogonal complement of v_min,
+    /// the right singular vector of the smallest singular value (Z v_i = s_i u_i):
+    /// v_min comes from the Gram matrix Z^T Z (closed form for three cables,
+    /// Jacobi rotations otherwise), W from the Householder reflector that maps
+    /// v_min to a unit axis, and the basis from Gram-Schmidt on Z W. Fails
+    /// when Z has rank < N_c - 1.
+    pub(crate) fn compute(&mut self, z: &DMatrix<f64>, p: &mut DMatrix<f64>) -> Result<()> {
+        let (n, nc) = z.shape();
+        self.gram.gemm_tr(1.0, z, z, 0.0);
+        let scale = self.gram.trace();
+        match if nc == 3 { smallest_eigenvector_3x3(&self.gram) } else { None } {
+            Some(v) => self.v_min.copy_from_slice(&v),
+            None => {
+                jacobi_eigen(&mut self.gram, &mut self.eigvec);
+                let k = (0..nc).min_by(|a, b| self.gram[(*a, *a)].total_cmp(&self.gram[(*b, *b)])).unwrap_or(0);
+                self.v_min.copy_from(&self.eigvec.column(k));
+            }
+        }
+        // Householder: H = I - 2 w w^T / (w^T w), w = v + sign(v_a) e_a, maps v to -sign(v_a) e_a;
+        // its other columns e_j - (2 w_j / w^T w) w are orthonormal and orthogonal to v.
+        let v = &self.v_min;
+        let axis = v.iamax();
+        let sign = if v[axis] < 0.0 { -1.0 } else { 1.0 };
+        let ww = 2.0 * (1.0 + v[axis].abs()); // |v| = 1
+        self.zw.gemv(1.0, z, v, 0.0);
+        for i in 0..n {
+            self.zw[i] += sign * z[(i, axis)];
+        }
+        let mut row = 0;
+        for j in (0..nc).filter(|&j| j != axis) {
+            let beta = 2.0 * v[j] / ww; // w_j = v_j off the axis
+            for i in 0..n {
+                p[(row, i)] = z[(i, j)] - beta * self.zw[i];
+            }
+            // modified Gram-Schmidt against the rows already written
+            for prev in 0..row {
+                let dot: f64 = (0..n).map(|i| p[(row, i)] * p[(prev, i)]).sum();
+                for i in 0..n {
+                    p[(row, i)] -= dot * p[(prev, i)];
+                }
+            }
+            let norm = (0..n).map(|i| p[(row, i)] * p[(row, i)]).sum::<f64>().sqrt();
+            // a singular value below 1e-12 of the largest: rank < N_c - 1
+            if !(norm * norm > 1e-24 * scale) {
+                return Err(Error::numerical("projection", "Z has rank < N_c - 1"));
+            }
+            for i in 0..n {
+                p[(row, i)] /= norm;
+            }
+            row += 1;
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn random_matrix(n: usize, nc: usize, seed: u64) -> DMatrix<f64> {
+        let mut x = seed;
+        DMatrix::from_fn(n, nc, |_, _| {
+            x = x.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            ((x >> 11) as f64 / (1u64 << 53) as f64) - 0.5
+        })
+    }
+
+    /// The rows span the same space as nalgebra's dominant left singular vectors.
+    #[test]
+    fn dominant_subspace_matches_the_svd() {
+        for (n, nc) in [(2, 2), (3, 3), (4, 3), (6, 4), (26, 4), (5, 5)] {
+            for seed in 0..20 {
+                let z = random_matrix(n, nc, seed * 31 + n as u64);
+                let mut sub = DominantSubspace::new(n, nc);
+                let mut p = DMatrix::zeros(nc - 1, n);
+                sub.compute(&z, &mut p).unwrap();
+                let svd = z.clone().svd(true, false);
+                let mut order: Vec<usize> = (0..nc).collect();
+                order.sort_by(|a, b| svd.singular_values[*b].total_cmp(&svd.singular_values[*a]));
+                let u = svd.u.unwrap();
+                let reference = DMatrix::from_fn(n, nc - 1, |i, c| u[(i, order[c])]);
+                // orthonormal rows, and the projector P^T P equals U U^T
+                let ppt = &p * p.transpose();
+                assert!((ppt - DMatrix::identity(nc - 1, nc - 1)).amax() < 1e-12, "{n}x{nc}: rows not orthonormal");
+                let diff = p.transpose() * &p - &reference * reference.transpose();
+                assert!(diff.amax() < 1e-9, "{n}x{nc} seed {seed}: subspaces differ by {}", diff.amax());
+            }
+        }
+    }
+
+    #[test]
+    fn closed_form_3x3_matches_jacobi_and_refuses_close_eigenvalues() {
+        for seed in 0..50 {
+            let z = random_matrix(4, 3, seed);
+            let g = z.transpose() * &z;
+            let v = smallest_eigenvector_3x3(&g).unwrap();
+            let (mut a, mut vec) = (g.clone(), DMatrix::zeros(3, 3));
+            jacobi_eigen(&mut a, &mut vec);
+            let k = (0..3).min_by(|x, y| a[(*x, *x)].total_cmp(&a[(*y, *y)])).unwrap();
+            let dot: f64 = (0..3).map(|i| v[i] * vec[(i, k)]).sum();
+            assert!((dot.abs() - 1.0).abs() < 1e-10, "seed {seed}: |v . v_jacobi| = {}", dot.abs());
+        }
+        let double = DMatrix::from_diagonal(&DVector::from_vec(vec![1.0, 1.0, 3.0]));
+        assert!(smallest_eigenvector_3x3(&double).is_none());
+        assert!(smallest_eigenvector_3x3(&DMatrix::identity(3, 3)).is_none());
+    }
+
+    #[test]
+    fn rank_deficient_z_is_an_error() {
+        let mut z = random_matrix(4, 3, 7);
+        let c0 = z.column(0).clone_owned();
+        z.set_column(1, &(c0 * 2.0));
+        z.set_column(2, &(z.column(0) * -1.0));
+        let mut p = DMatrix::zeros(2, 4);
+        assert!(DominantSubspace::new(4, 3).compute(&z, &mut p).is_err());
+    }
+}
