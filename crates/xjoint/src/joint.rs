@@ -117,6 +117,7 @@ impl JointGeometry {
     /// acos per joint: this runs in every controller step); the generic
     /// `shape` below gives the same values through dual numbers, and the
     /// tests check both against finite differences.
+    #[inline]
     pub fn new(alpha: f64, l: f64, b: f64) -> Self {
         let (s, c) = (0.5 * alpha).sin_cos();
         // h^2 = L^2 - b^2 c^2 = u: u' = b^2 c s, u'' = b^2 (c^2 - s^2) / 2

@@ -121,7 +121,13 @@ impl DominantSubspace {
     /// when Z has rank < N_c - 1.
     pub(crate) fn compute(&mut self, z: &DMatrix<f64>, p: &mut DMatrix<f64>) -> Result<()> {
         let (n, nc) = z.shape();
-        self.gram.gemm_tr(1.0, z, z, 0.0);
+        for a in 0..nc {
+            for b in 0..=a {
+                let g = z.column(a).dot(&z.column(b));
+                self.gram[(a, b)] = g;
+                self.gram[(b, a)] = g;
+            }
+        }
         let scale = self.gram.trace();
         match if nc == 3 { smallest_eigenvector_3x3(&self.gram) } else { None } {
             Some(v) => self.v_min.copy_from_slice(&v),
