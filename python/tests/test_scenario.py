@@ -38,6 +38,7 @@ def test_every_example_loads():
     (('kind = "pctc"', 'kind = "pid"'), "controller.kind"),
     (("duration = 0.6", "duration = -1.0"), "simulation.duration"),
     (("duration = 0.6", "duration = 0.6\nsubsteps = 0"), "simulation.substeps"),
+    (("duration = 0.6", "duration = 0.6\nintegrator = \"euler\""), "simulation.integrator"),
     (("[simulation]", "[sensors]\njoints = \"camera\"\n[simulation]"), "sensors.joints"),
     (("[simulation]", "[plant]\njoint_stops = [{ joint = 7, upper = 0.1 }]\n[simulation]"), "plant.joint_stops[0].joint"),
     (("[simulation]", "[environment.wall]\nnormal_sign = 1.0\n[simulation]"), "environment.wall.position"),

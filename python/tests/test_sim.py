@@ -148,3 +148,23 @@ def test_elastic_3x_joint_ctc_with_motor_encoder_estimate():
     assert e_el > 2 * np.degrees(np.abs(rigid.alpha_measured - rigid.alpha)).mean(), e_el
     # the cable tensions follow the commands less friction and motor inertia (seed 003 Eq. 29), positive
     assert (el.cable_tensions >= 0).all() and el.cable_tensions[-100:].mean() > 5.0
+
+
+def test_elastic_cables_with_semi_implicit_euler_check_the_step_and_follow_rk4():
+    from xjoint.sim import PlantOptions
+
+    robot = xjoint.Robot.preset("3x-fully-actuated")
+    path = trajectory.cycloidal([0.0, 0.0, 0.0], np.radians([20.0, -10.0, 15.0]), 1.0)
+    plant = PlantOptions(cables="elastic", motor_friction=True)
+    # too coarse a plant step for the stiff cable modes: refused, naming the substeps needed
+    with pytest.raises(ValueError, match="semi-implicit Euler stability limit.*substeps >= 131"):
+        xjoint.simulate(robot, xjoint.JointCtc(robot, omega=11.0, t_min=8.5), path, duration=1.0,
+                        control_period=2e-3, substeps=4, integrator="semi-implicit-euler", plant=plant)
+    runs = {name: xjoint.simulate(robot, xjoint.JointCtc(robot, omega=11.0, t_min=8.5), path, duration=1.2,
+                                  control_period=2e-3, substeps=200, integrator=name, plant=plant)
+            for name in ("rk4", "semi-implicit-euler")}
+    a, b = runs["rk4"], runs["semi-implicit-euler"]
+    assert a.stopped is None and b.stopped is None, (a.stopped, b.stopped)
+    assert np.degrees(np.abs(a.alpha)).max() > 15.0  # the robot moves
+    assert np.degrees(np.abs(a.alpha - b.alpha)).max() < 0.01  # measured 1.5e-4 deg
+    assert np.abs(a.cable_tensions - b.cable_tensions).max() < 0.05  # measured 3.4e-3 N

@@ -82,6 +82,7 @@ def simulate(
     duration: float,
     control_period: float = 1e-3,
     substeps: int = 10,
+    integrator: str = "rk4",
     force_reference: list[float] | None = None,
     wall: tuple[float, float, float, float, float] | None = None,
     user_force: tuple[float, float] | None = None,

@@ -275,6 +275,7 @@ class Scenario:
         if isinstance(substeps, bool) or not isinstance(substeps, int) or substeps < 1:
             raise st.fail("substeps", f"must be an integer >= 1, got {substeps!r}")
         sim_kw["substeps"] = substeps
+        sim_kw["integrator"] = st.string("integrator", "rk4", choices=("rk4", "semi-implicit-euler"))
         if st.has("max_saturated_time"):
             sim_kw["max_saturated_time"] = st.number("max_saturated_time", positive=True)
         st.done()

@@ -167,14 +167,17 @@ class SimResult:
 
 
 def simulate(robot: Robot, controller: Any, reference: Trajectory, *, duration: float, alpha0: ArrayLike | None = None,
-             control_period: float = 1e-3, substeps: int = 10, force_reference: ArrayLike | None = None,
+             control_period: float = 1e-3, substeps: int = 10, integrator: str = "rk4",
+             force_reference: ArrayLike | None = None,
              wall: Wall | None = None, user_force: ArrayLike | None = None, hand: Hand | None = None,
              plant: PlantOptions | None = None, sensors: SensorOptions | None = None,
              max_saturated_time: float | None = None) -> SimResult:
     """Runs ``controller`` on ``robot`` following ``reference`` (controlled coordinates,
     or joint angles for :class:`xjoint.JointCtc`) from ``alpha0`` at rest (default straight).
-    ``force_reference``: desired forces of a PHFMC / supervisor. ``max_saturated_time``: stop
-    when some tension stays at f_max longer than this [s]."""
+    The plant takes ``substeps`` steps per control period with ``integrator`` "rk4" (four model
+    evaluations a step) or "semi-implicit-euler" (one: velocities, then positions from the new
+    velocities). ``force_reference``: desired forces of a PHFMC / supervisor.
+    ``max_saturated_time``: stop when some tension stays at f_max longer than this [s]."""
     a0 = np.zeros(robot.n_joints) if alpha0 is None else np.asarray(alpha0, dtype=float)
     fr = getattr(controller, "_f_desired", None) if force_reference is None else np.atleast_1d(force_reference).tolist()
     w = None if wall is None else (wall.position, wall.normal_sign, wall.stiffness, wall.damping, wall.friction)
@@ -187,7 +190,7 @@ def simulate(robot: Robot, controller: Any, reference: Trajectory, *, duration: 
 
     raw = _native.simulate(
         robot._native, controller._native, reference._native, a0.tolist(), duration=duration,
-        control_period=control_period, substeps=substeps, force_reference=fr, wall=w, user_force=uf,
+        control_period=control_period, substeps=substeps, integrator=integrator, force_reference=fr, wall=w, user_force=uf,
         hand_path=None if hand is None else hand.path._native,
         hand_stiffness=0.0 if hand is None else hand.stiffness, hand_damping=0.0 if hand is None else hand.damping,
         cables=p.cables, k=opt(p.k), lambda_=opt(p.lambda_), c_a=opt(p.c_a), motor_friction=p.motor_friction,

@@ -3,7 +3,7 @@
 use pyo3::prelude::*;
 use pyo3::types::{PyBytes, PyDict};
 
-use xjoint::plant::{CableModel, ElasticCables, JointStop, PlantOptions};
+use xjoint::plant::{CableModel, ElasticCables, Integrator, JointStop, PlantOptions};
 use xjoint::sensors::{JointSource, SensorOptions};
 
 use crate::{to_py, PyController, PyRobot, PyTrajectory};
@@ -51,7 +51,7 @@ fn elastic(
 /// Closed-loop simulation; returns the log as a dict (flat float64 arrays as bytes).
 #[pyfunction]
 #[pyo3(signature = (robot, controller, trajectory, alpha0, *, duration, control_period = 1e-3, substeps = 10,
-                    force_reference = None, wall = None, user_force = None, hand_path = None, hand_stiffness = 0.0,
+                    integrator = "rk4", force_reference = None, wall = None, user_force = None, hand_path = None, hand_stiffness = 0.0,
                     hand_damping = 0.0, cables = "rigid", k = None, lambda_ = None, c_a = None, motor_friction = false,
                     f_max = None, joint_stops = Vec::new(), joints = "exact", joint_resolution = 0.0,
                     motor_resolution = 0.0, velocity_filter_hz = None, force_noise = 0.0, force_filter_hz = None,
@@ -66,6 +66,7 @@ pub(crate) fn simulate<'py>(
     duration: f64,
     control_period: f64,
     substeps: usize,
+    integrator: &str,
     force_reference: Option<Vec<f64>>,
     wall: Option<(f64, f64, f64, f64, f64)>,
     user_force: Option<(f64, f64)>,
@@ -132,6 +133,7 @@ pub(crate) fn simulate<'py>(
         user_force: user_force.map(|(a, b)| [a, b]),
         hand: hand_path.map(|p| xjoint::sim::Hand { path: p.inner.clone(), stiffness: hand_stiffness, damping: hand_damping }),
         plant: PlantOptions {
+            integrator: Integrator::parse(integrator).map_err(to_py)?,
             cables: cable_model,
             motor_friction,
             f_max,

@@ -1,8 +1,10 @@
 //! Simulation speed: the 4J3C contact supervisor (PCTC -> PHFMC at 3 N) on the wall of seed
-//! 000 Fig. 11, 1 kHz control, 10 kHz RK4 plant, ideal sensors. The figure of merit is the
-//! real-time factor = simulated time / wall-clock time (issue 6 asks >= 200 for 30 s).
+//! 000 Fig. 11, 1 kHz control, 10 kHz plant (RK4, and semi-implicit Euler), ideal sensors. The
+//! figure of merit is the real-time factor = simulated time / wall-clock time (issue 6 asks
+//! >= 200 for 30 s).
 use criterion::{criterion_group, criterion_main, Criterion};
 use xjoint::control::{ContactSupervisor, Phfmc, TaskController, TaskLaw};
+use xjoint::plant::{Integrator, PlantOptions};
 use xjoint::sim::{simulate, SimOptions, Wall};
 use xjoint::trajectory::{Profile, Trajectory};
 use xjoint::{presets, Gains, Outputs, TensionLimits};
@@ -21,11 +23,6 @@ fn setup() -> (xjoint::Robot, Trajectory, Vec<f64>) {
 
 fn bench(c: &mut Criterion) {
     let (robot, tr, alpha0) = setup();
-    let options = SimOptions {
-        duration: 1.0,
-        wall: Some(Wall { position: -0.22, normal_sign: 1.0, stiffness: 1e5, damping: 200.0, friction: 0.1 }),
-        ..Default::default()
-    };
     let limits = TensionLimits { f_min: 10.0, f_max: Some(92.3) };
     let xy = || Outputs::parse("xy").unwrap();
     let make = || {
@@ -35,12 +32,20 @@ fn bench(c: &mut Criterion) {
     };
     let mut g = c.benchmark_group("simulate");
     g.sample_size(10);
-    g.bench_function("4j3c supervisor wall, 1 s simulated", |b| {
-        b.iter(|| {
-            let mut ctrl = make();
-            simulate(&robot, &mut ctrl, &tr, Some(&[3.0]), &alpha0, &options).unwrap()
-        })
-    });
+    for (label, integrator) in [("RK4", Integrator::Rk4), ("semi-implicit Euler", Integrator::SemiImplicitEuler)] {
+        let options = SimOptions {
+            duration: 1.0,
+            wall: Some(Wall { position: -0.22, normal_sign: 1.0, stiffness: 1e5, damping: 200.0, friction: 0.1 }),
+            plant: PlantOptions { integrator, ..Default::default() },
+            ..Default::default()
+        };
+        g.bench_function(format!("4j3c supervisor wall, 1 s simulated, {label}"), |b| {
+            b.iter(|| {
+                let mut ctrl = make();
+                simulate(&robot, &mut ctrl, &tr, Some(&[3.0]), &alpha0, &options).unwrap()
+            })
+        });
+    }
     g.finish();
 }
 

@@ -98,9 +98,59 @@ pub struct JointStop {
     pub damping: f64,
 }
 
+/// How the plant state is advanced over one plant step.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum Integrator {
+    /// Classical fourth-order Runge-Kutta: four model evaluations per step.
+    #[default]
+    Rk4,
+    /// Semi-implicit (symplectic) Euler: the velocities from the accelerations
+    /// at the start of the step, then the positions from the new velocities
+    /// (as MuJoCo's default). One model evaluation per step, first order
+    /// (not symplectic here: the velocities are not the canonical momenta
+    /// M alpha_dot).
+    SemiImplicitEuler,
+}
+
+impl Integrator {
+    /// Parses "rk4" or "semi-implicit-euler" (the words of the scenario files).
+    pub fn parse(word: &str) -> Result<Self> {
+        match word {
+            "rk4" => Ok(Integrator::Rk4),
+            "semi-implicit-euler" => Ok(Integrator::SemiImplicitEuler),
+            other => Err(Error::input("integrator", format!("expected \"rk4\" or \"semi-implicit-euler\", got \"{other}\""))),
+        }
+    }
+
+    /// The integrator's name in messages.
+    pub fn name(self) -> &'static str {
+        match self {
+            Integrator::Rk4 => "RK4",
+            Integrator::SemiImplicitEuler => "semi-implicit Euler",
+        }
+    }
+
+    /// Largest stable step for a mode with damping rate `rate` [1/s] and
+    /// frequency `omega` [rad/s], with a 10 % margin. RK4: h rate < 2.78 and
+    /// h omega < 2.83 (its stability region on the axes). Semi-implicit Euler on
+    /// x'' + c x' + w^2 x = 0: the step matrix has determinant 1 - h c and trace
+    /// 2 - h c - h^2 w^2, stable (Jury) for h c < 2 and h^2 w^2 + 2 h c < 4.
+    pub fn stable_step(self, rate: f64, omega: f64) -> f64 {
+        match self {
+            Integrator::Rk4 => (2.5 / rate).min(2.5 / omega),
+            Integrator::SemiImplicitEuler => {
+                let (c, w2, bound) = (rate, omega * omega, 0.9 * 4.0);
+                let h = if w2 > 0.0 { (-c + (c * c + bound * w2).sqrt()) / w2 } else { bound / (2.0 * c) };
+                h.min(0.9 * 2.0 / c)
+            }
+        }
+    }
+}
+
 /// Plant settings.
 #[derive(Clone, Debug, PartialEq, Default)]
 pub struct PlantOptions {
+    pub integrator: Integrator,
     pub cables: CableModel,
     /// Motor dry friction f_s, c_s of the robot (seed 003 Eq. 37).
     pub motor_friction: bool,
@@ -142,9 +192,24 @@ pub fn dry_friction(f_s: f64, c_s: f64, theta_dot: f64) -> f64 {
 #[derive(Clone, Debug)]
 struct Eval {
     ws: Workspace,
+    /// `ws` holds a complete evaluation at ws.alpha, ws.alpha_dot (the
+    /// measurement at a control instant and the first plant step share it).
+    fresh: bool,
     rhs: DVector<f64>,
     tensions: Vec<f64>,
     elongation: Vec<f64>,
+}
+
+impl Eval {
+    /// Evaluates the model at (alpha, alpha_dot) unless `ws` already holds that evaluation.
+    fn evaluate(&mut self, robot: &Robot, alpha: &[f64], alpha_dot: &[f64]) -> Result<()> {
+        if !(self.fresh && self.ws.alpha == alpha && self.ws.alpha_dot == alpha_dot) {
+            self.fresh = false;
+            robot.update(&mut self.ws, alpha, alpha_dot)?;
+            self.fresh = true;
+        }
+        Ok(())
+    }
 }
 
 impl PlantModel {
@@ -152,8 +217,8 @@ impl PlantModel {
     fn derivative(&self, e: &mut Eval, commands: &[f64], x: &[f64], external: &mut External, out: &mut [f64]) -> Result<[f64; 3]> {
         let (n, nc) = (self.n, self.nc);
         let (a, v) = (&x[..n], &x[n..2 * n]);
+        e.evaluate(&self.robot, a, v)?;
         let ws = &mut e.ws;
-        self.robot.update(ws, a, v)?;
         let fe = external(ws, v);
         let (f_s, c_s) = (self.robot.f_s(), self.robot.c_s());
         match &self.elastic {
@@ -300,7 +365,7 @@ impl Plant {
             elastic,
         };
         Ok(Plant {
-            eval: Eval { ws: model.robot.workspace(), rhs: DVector::zeros(n), tensions: vec![0.0; nc], elongation: vec![0.0; nc] },
+            eval: Eval { ws: model.robot.workspace(), fresh: false, rhs: DVector::zeros(n), tensions: vec![0.0; nc], elongation: vec![0.0; nc] },
             model,
             f_max,
             x: vec![0.0; len],
@@ -417,7 +482,7 @@ impl Plant {
     /// Evaluates the model at the current state into the workspace.
     pub fn evaluate(&mut self) -> Result<()> {
         let n = self.model.n;
-        self.model.robot.update(&mut self.eval.ws, &self.x[..n], &self.x[n..2 * n])
+        self.eval.evaluate(&self.model.robot, &self.x[..n], &self.x[n..2 * n])
     }
 
     /// Holds new motor commands, clamped to [0, f_max] (actuator saturation).
@@ -436,15 +501,32 @@ impl Plant {
         &self.commands
     }
 
-    /// One RK4 step of length h with the commands held; returns the external
-    /// wrench at the start of the step. Allocates nothing.
+    /// One step of length h with the commands held, by the integrator of the
+    /// options; returns the external wrench at the start of the step.
+    /// Allocates nothing.
     pub fn step(&mut self, h: f64, external: &mut External) -> Result<[f64; 3]> {
         let len = self.x.len();
+        let (n, nc) = (self.model.n, self.model.nc);
         let Plant { model, eval, x, k, stage, commands, tensions, elongation, .. } = self;
         let [k0, k1, k2, k3] = k;
         let fe = model.derivative(eval, commands, x, external, k0)?;
         tensions.copy_from_slice(&eval.tensions);
         elongation.copy_from_slice(&eval.elongation);
+        if model.options.integrator == Integrator::SemiImplicitEuler {
+            // velocities first, then positions with the new velocities:
+            // [alpha | alpha_dot] and, for elastic cables, [theta | theta_dot]
+            let mut pairs = [(0, n, n), (2 * n, 2 * n + nc, nc)];
+            if model.elastic.is_none() {
+                pairs[1].2 = 0;
+            }
+            for (pos, vel, count) in pairs {
+                for i in 0..count {
+                    x[vel + i] += h * k0[vel + i];
+                    x[pos + i] += h * x[vel + i];
+                }
+            }
+            return Ok(fe);
+        }
         for i in 0..len {
             stage[i] = x[i] + 0.5 * h * k0[i];
         }

@@ -320,15 +320,17 @@ pub fn simulate(
     plant.set_rest(alpha0)?;
     let h = period / options.substeps as f64;
     if let Some((rate, omega)) = plant.fast_rates()? {
-        // explicit RK4 on the stiff cable modes (c_a Z^2 / M_m is large, seed 003 c_a = 3000 N s/m)
-        let limit = (2.5 / rate).min(2.5 / omega);
+        // explicit steps on the stiff cable modes (c_a Z^2 / M_m is large, seed 003 c_a = 3000 N s/m)
+        let integrator = options.plant.integrator;
+        let limit = integrator.stable_step(rate, omega);
         if h > limit {
             let needed = (period / limit).ceil() as usize;
             return Err(Error::input(
                 "substeps",
                 format!(
-                    "the plant step {h:.2e} s is above the RK4 stability limit {limit:.2e} s of the elastic cables \
-                     (damping rate {rate:.0} 1/s, frequency {omega:.0} rad/s): use substeps >= {needed}"
+                    "the plant step {h:.2e} s is above the {} stability limit {limit:.2e} s of the elastic cables \
+                     (damping rate {rate:.0} 1/s, frequency {omega:.0} rad/s): use substeps >= {needed}",
+                    integrator.name()
                 ),
             ));
         }

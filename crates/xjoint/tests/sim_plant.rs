@@ -148,3 +148,92 @@ fn bad_plant_options_name_the_field() {
     let e = ElasticCables::from_robot(&robot, false).unwrap_err();
     assert!(e.to_string().contains("elasticity"), "{e}");
 }
+
+/// Spectral radius of one semi-implicit Euler step on x'' + c x' + w^2 x = 0.
+fn euler_step_radius(h: f64, c: f64, w: f64) -> f64 {
+    let m = nalgebra::Matrix2::new(1.0 - h * h * w * w, h * (1.0 - h * c), -h * w * w, 1.0 - h * c);
+    m.complex_eigenvalues().iter().map(|z| z.norm()).fold(0.0, f64::max)
+}
+
+#[test]
+fn the_stable_steps_are_inside_the_stability_regions() {
+    use xjoint::plant::Integrator;
+    for (c, w) in [(0.0, 500.0), (300.0, 500.0), (3000.0, 800.0), (100.0, 0.0)] {
+        let h = Integrator::SemiImplicitEuler.stable_step(c, w);
+        assert!(euler_step_radius(h, c, w) <= 1.0 + 1e-12, "c {c}, w {w}: radius {}", euler_step_radius(h, c, w));
+        // the unmargined bound h c < 2, h^2 w^2 + 2 h c < 4, just beyond: unstable
+        let w2 = w * w;
+        let edge = if w2 > 0.0 { (-c + (c * c + 4.0 * w2).sqrt()) / w2 } else { 2.0 / c };
+        let edge = edge.min(if c > 0.0 { 2.0 / c } else { f64::INFINITY });
+        assert!(euler_step_radius(1.01 * edge, c, w) > 1.0, "c {c}, w {w}");
+    }
+    assert!(Integrator::parse("rk4").is_ok() && Integrator::parse("euler").is_err());
+}
+
+/// Semi-implicit Euler is first order: against a fine RK4 reference, halving
+/// the step halves the error.
+#[test]
+fn semi_implicit_euler_converges_at_first_order() {
+    use xjoint::plant::Integrator;
+    let robot = presets::load("4j3c-force").unwrap();
+    let alpha = [0.1, 0.2, 0.15, -0.1];
+    let f = [30.0, 25.0, 12.0];
+    let final_state = |integrator, h: f64| {
+        let mut plant = Plant::new(&robot, PlantOptions { integrator, ..Default::default() }).unwrap();
+        plant.set_rest(&alpha).unwrap();
+        run(&mut plant, &f, h, 0.2);
+        plant.alpha().to_vec()
+    };
+    let reference = final_state(Integrator::Rk4, 1e-5);
+    let error = |h| final_state(Integrator::SemiImplicitEuler, h).iter().zip(&reference).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+    let (coarse, fine) = (error(2e-4), error(1e-4));
+    let moved = (reference[0] - alpha[0]).abs();
+    eprintln!("Euler error at 0.2 s: {coarse:.3e} rad (h = 0.2 ms), {fine:.3e} rad (0.1 ms); motion {moved:.3} rad");
+    assert!(moved > 1e-2, "the robot should move");
+    assert!((coarse / fine - 2.0).abs() < 0.3, "order 1: error ratio {}", coarse / fine);
+    assert!(fine < 1e-2 * moved, "error {fine} rad for a motion of {moved} rad");
+}
+
+/// The 4J3C contact supervisor on the wall of seed 000 Fig. 11: one model
+/// evaluation per plant step gives the same run as RK4 at 10 kHz.
+#[test]
+fn semi_implicit_euler_follows_rk4_on_the_wall() {
+    use xjoint::control::{ContactSupervisor, Phfmc, TaskController, TaskLaw};
+    use xjoint::plant::Integrator;
+    use xjoint::sim::{simulate, SimOptions, Wall};
+    use xjoint::trajectory::{Profile, Trajectory};
+    use xjoint::{Gains, Outputs, TensionLimits};
+    let robot = presets::load("4j3c-force").unwrap();
+    let eq = robot
+        .equilibrium(&[xjoint::Target::X(-0.19), xjoint::Target::Y(0.34)], &xjoint::EquilibriumOptions { f_min: 10.0, ..Default::default() })
+        .unwrap();
+    let mut tr = Trajectory::new(&[-0.19, 0.34]).unwrap();
+    tr.move_to(&[-0.23, 0.34], 1.0, Profile::Cycloidal).unwrap().pause(1.0).unwrap();
+    tr.move_to(&[-0.23, 0.30], 2.0, Profile::Cycloidal).unwrap();
+    let limits = TensionLimits { f_min: 10.0, f_max: Some(92.3) };
+    let xy = || Outputs::parse("xy").unwrap();
+    let run = |integrator| {
+        let pctc = TaskController::new(&robot, TaskLaw::Pctc, xy(), Gains::from_omega(12.0, 2), limits.clone()).unwrap();
+        let phfmc = Phfmc::new(&robot, xy(), Outputs::parse("x").unwrap(), Gains::from_omega(12.0, 1), vec![0.1], vec![10.0], false, limits.clone()).unwrap();
+        let mut ctrl = ContactSupervisor::new(pctc, phfmc, 0.5, 1.0).unwrap();
+        let options = SimOptions {
+            duration: 4.0,
+            wall: Some(Wall { position: -0.22, normal_sign: 1.0, stiffness: 1e5, damping: 200.0, friction: 0.1 }),
+            plant: PlantOptions { integrator, ..Default::default() },
+            ..Default::default()
+        };
+        let log = simulate(&robot, &mut ctrl, &tr, Some(&[3.0]), &eq.alpha, &options).unwrap();
+        assert!(log.stopped.is_none(), "{:?}", log.stopped);
+        log
+    };
+    let (rk4, euler) = (run(Integrator::Rk4), run(Integrator::SemiImplicitEuler));
+    let ee_gap = rk4.ee.iter().zip(&euler.ee).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+    // wall force over the last second (moving down along the wall at 3 N)
+    let rows = rk4.t.len();
+    let mean = |log: &xjoint::sim::SimLog| (rows - 1000..rows).map(|r| log.f_ext[2 * r]).sum::<f64>() / 1000.0;
+    let (f_rk4, f_euler) = (mean(&rk4), mean(&euler));
+    eprintln!("max end-effector gap {ee_gap:.2e} m; mean wall force RK4 {f_rk4:.4} N, Euler {f_euler:.4} N");
+    assert!((f_rk4 - 3.0).abs() < 0.3, "PHFMC holds about 3 N ({f_rk4} N)");
+    assert!(ee_gap < 2e-4, "end-effector paths differ by {ee_gap} m");
+    assert!((f_rk4 - f_euler).abs() < 0.01 * f_rk4, "wall forces {f_rk4} vs {f_euler} N");
+}
