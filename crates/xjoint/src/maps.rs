@@ -159,22 +159,22 @@ impl PointSolver<'_> {
         self.robot.update(&mut self.ws, alpha, &vec![0.0; n])?;
         let rows = self.outputs.rows();
         let jq = nalgebra::DMatrix::from_fn(rows.len(), n, |r, j| self.ws.jacobian[(rows[r], j)]);
-        let sv = jq.singular_values();
-        if sv.min() <= 1e-9 * sv.max() {
+        // singular values of J_q: square roots of the eigenvalues of J_q J_q^T (m x m, m <= 3)
+        let eig = (&jq * jq.transpose()).symmetric_eigenvalues();
+        if eig.min() <= 1e-18 * eig.max() {
             return Err(Error::numerical("stability map", "singular Jacobian of the controlled coordinates"));
         }
-        let ee = self.robot.end_effector(alpha)?;
-        let q: Vec<f64> = self.outputs.rows().iter().map(|&r| ee[r]).collect();
+        if self.options.closed_form && self.options.structural_zeros == 0 && self.ctrl.task_law().is_some() {
+            let a = crate::stability::linearize_task_controller(self.robot, self.ctrl.as_mut(), alpha, &eq.tensions)?;
+            return Ok(max_real_excluding(&a, 0));
+        }
+        let q: Vec<f64> = rows.iter().map(|&r| self.ws.ee[r]).collect();
         let zeros = vec![0.0; q.len()];
         let r = Reference { q: &q, q_dot: &zeros, q_ddot: &zeros, force: None };
         let still = vec![0.0; n];
         let mut state0 = vec![0.0; self.ctrl.n_state()];
         let m = Measurement { alpha, alpha_dot: &still, f_ext: None };
         self.ctrl.rest_state(&m, &mut state0)?;
-        if self.options.closed_form && self.options.structural_zeros == 0 && self.ctrl.task_law().is_some() {
-            let a = crate::stability::linearize_task_controller(self.robot, self.ctrl.as_mut(), alpha, &eq.tensions)?;
-            return Ok(max_real_excluding(&a, 0));
-        }
         let a = crate::stability::linearize(self.robot, self.ctrl.as_mut(), alpha, &state0, &r, None, self.options.eps)?;
         Ok(max_real_excluding(&a, self.options.structural_zeros))
     }
