@@ -160,8 +160,10 @@ pub struct Distribution {
 #[derive(Clone, Debug)]
 pub struct Tda {
     gram: DMatrix<f64>,
-    cofactor: DMatrix<f64>,
     rhs: DVector<f64>,
+    /// (A A^T)^-1 A e_j and e_j minus A^T times it, for the null vector
+    column: DVector<f64>,
+    candidate: DVector<f64>,
     result: Distribution,
 }
 
@@ -171,8 +173,9 @@ impl Tda {
         let m = n_cables.saturating_sub(1);
         Tda {
             gram: DMatrix::zeros(m, m),
-            cofactor: DMatrix::zeros(m, m),
             rhs: DVector::zeros(m),
+            column: DVector::zeros(m),
+            candidate: DVector::zeros(n_cables),
             result: Distribution {
                 tensions: DVector::zeros(n_cables),
                 lambda: 0.0,
@@ -212,19 +215,37 @@ impl Tda {
         }
         self.rhs.copy_from_slice(gamma);
         let buffer = std::mem::replace(&mut self.gram, DMatrix::zeros(0, 0));
-        match nalgebra::linalg::Cholesky::new(buffer) {
-            Some(ch) => {
-                ch.solve_mut(&mut self.rhs);
-                self.gram = ch.unpack_dirty();
-            }
-            None => {
-                self.gram = DMatrix::zeros(m, m);
-                return Err(Error::numerical("tension distribution", "A has not full row rank (singular A A^T)"));
-            }
-        }
+        let Some(ch) = nalgebra::linalg::Cholesky::new(buffer) else {
+            self.gram = DMatrix::zeros(m, m);
+            return Err(Error::numerical("tension distribution", "A has not full row rank (singular A A^T)"));
+        };
+        ch.solve_mut(&mut self.rhs);
         let r = &mut self.result;
         r.tensions.gemv_tr(1.0, a, &self.rhs, 0.0);
-        null_vector(a, &mut self.cofactor, &mut r.null_vector)?;
+        // The null vector n (unit, one degree of redundancy) from the same factor: projecting
+        // e_j on the null space gives e_j - A^T (A A^T)^-1 A e_j = n_j n. Some |n_j| >= 1/sqrt(nc);
+        // the first j with |n_j| >= 1/(2 sqrt(nc)) keeps the result accurate.
+        let wanted = 0.5 / (nc as f64).sqrt();
+        let mut best = 0.0;
+        for j in 0..nc {
+            self.column.copy_from(&a.column(j));
+            ch.solve_mut(&mut self.column);
+            self.candidate.gemv_tr(-1.0, a, &self.column, 0.0);
+            self.candidate[j] += 1.0;
+            let norm = self.candidate.norm();
+            if norm > best {
+                best = norm;
+                r.null_vector.copy_from(&self.candidate);
+            }
+            if norm >= wanted {
+                break;
+            }
+        }
+        self.gram = ch.unpack_dirty();
+        if !(best > 1e-8) {
+            return Err(Error::numerical("null vector", "the matrix has more than one degree of redundancy (rank < N_c - 1)"));
+        }
+        r.null_vector /= best;
         orient_positive(&mut r.null_vector)?;
         // smallest lambda with every cable at or above its bound
         let (mut lambda, mut min_cable) = (f64::NEG_INFINITY, 0);
