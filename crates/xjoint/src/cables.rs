@@ -224,6 +224,13 @@ fn dual(x: D2) -> Dual2_64 {
 /// every controller step; `segment_length_generic` gives the same through
 /// dual numbers and the tests compare both).
 pub fn segment_length(seg: Segment, g: &JointGeometry, alpha: f64, r: f64) -> D2 {
+    segment_length_parts(seg, g, alpha, r, true)
+}
+
+/// As [`segment_length`]; without `value` the value is left NaN (its atan
+/// skipped) and only the two derivatives are computed.
+#[inline]
+pub(crate) fn segment_length_parts(seg: Segment, g: &JointGeometry, alpha: f64, r: f64, value: bool) -> D2 {
     let lin = |f: D2, slope: f64| D2 { v: f.v + slope * alpha, d1: f.d1 + slope, d2: f.d2 };
     // Eqs. 3-4: t - r atan(t / r) with t = sqrt(l^2 - r^2); d/dalpha = l' t / l,
     // d2/dalpha2 = l'' t / l + l'^2 r^2 / (t l^2)
@@ -232,7 +239,7 @@ pub fn segment_length(seg: Segment, g: &JointGeometry, alpha: f64, r: f64) -> D2
             return l;
         }
         let t = (l.v * l.v - r * r).sqrt();
-        D2 { v: t - r * (t / r).atan(), d1: l.d1 * t / l.v, d2: l.d2 * t / l.v + l.d1 * l.d1 * r * r / (t * l.v * l.v) }
+        D2 { v: if value { t - r * (t / r).atan() } else { f64::NAN }, d1: l.d1 * t / l.v, d2: l.d2 * t / l.v + l.d1 * l.d1 * r * r / (t * l.v * l.v) }
     };
     match seg {
         Segment::None => D2::default(),
@@ -282,6 +289,7 @@ mod tests {
 }
 
 impl Robot {
+    #[inline]
     pub(crate) fn joint_geometry(&self, alpha: f64) -> JointGeometry {
         JointGeometry::new(alpha, self.diagonal_length, self.short_length)
     }

@@ -13,7 +13,7 @@
 use nalgebra::{DMatrix, DVector};
 
 use crate::error::{check_vector, Error, Result};
-use crate::linalg::DominantSubspace;
+use crate::linalg::{cholesky_in_place, cholesky_solve, DominantSubspace};
 use crate::robot::Robot;
 use crate::tension::{Tda, UpperBound};
 use crate::workspace::{Outputs, Workspace};
@@ -184,21 +184,13 @@ impl TensionLimits {
     }
 }
 
-/// Solves S x = b for a small symmetric positive definite S in a buffer (consumed).
+/// Solves S x = b for a small symmetric positive definite S in a buffer (overwritten).
 fn solve_spd(buffer: &mut DMatrix<f64>, b: &mut DVector<f64>, what: &str) -> Result<()> {
-    let k = buffer.nrows();
-    let taken = std::mem::replace(buffer, DMatrix::zeros(0, 0));
-    match nalgebra::linalg::Cholesky::new(taken) {
-        Some(ch) => {
-            ch.solve_mut(b);
-            *buffer = ch.unpack_dirty();
-            Ok(())
-        }
-        None => {
-            *buffer = DMatrix::zeros(k, k);
-            Err(Error::numerical(what, "singular (a kinematic singularity?)"))
-        }
+    if !cholesky_in_place(buffer) {
+        return Err(Error::numerical(what, "singular (a kinematic singularity?)"));
     }
+    cholesky_solve(buffer, b.as_mut_slice());
+    Ok(())
 }
 
 /// Buffers and computations shared by the task-space laws.
@@ -280,7 +272,7 @@ impl TaskCore {
         let same = self.evaluated && self.ws.alpha.as_slice() == m.alpha && self.ws.alpha_dot.as_slice() == m.alpha_dot;
         if !same {
             self.evaluated = false;
-            self.robot.update(&mut self.ws, m.alpha, m.alpha_dot)?;
+            self.robot.update_for_control(&mut self.ws, m.alpha, m.alpha_dot)?;
             self.evaluated = true;
         }
         let n = self.robot.n_joints();

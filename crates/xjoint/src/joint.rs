@@ -119,13 +119,22 @@ impl JointGeometry {
     /// tests check both against finite differences.
     #[inline]
     pub fn new(alpha: f64, l: f64, b: f64) -> Self {
+        Self::evaluate(alpha, l, b, true)
+    }
+
+    /// As [`JointGeometry::new`]; without `bar_angle_values` the values phi.v
+    /// and psi.v (an acos) are left NaN: their derivatives, which the dynamics
+    /// needs, are still exact (for the controllers' private workspaces).
+    #[inline]
+    pub(crate) fn evaluate(alpha: f64, l: f64, b: f64, bar_angle_values: bool) -> Self {
         let (s, c) = (0.5 * alpha).sin_cos();
         // h^2 = L^2 - b^2 c^2 = u: u' = b^2 c s, u'' = b^2 (c^2 - s^2) / 2
         let h = (l * l - b * b * c * c).sqrt();
         let u1 = b * b * c * s;
         let u2 = 0.5 * b * b * (c * c - s * s);
-        let h1 = u1 / (2.0 * h);
-        let h2 = (u2 - 2.0 * h1 * h1) / (2.0 * h);
+        let inv_2h = 0.5 / h;
+        let h1 = u1 * inv_2h;
+        let h2 = (u2 - 2.0 * h1 * h1) * inv_2h;
         let hd = D2 { v: h, d1: h1, d2: h2 };
         // seed 003 Eqs. 1-2: l = h -/+ b s, with s' = c / 2, s'' = -s / 4
         let l_left = D2 { v: h - b * s, d1: h1 - 0.5 * b * c, d2: h2 + 0.25 * b * s };
@@ -136,16 +145,17 @@ impl JointGeometry {
             y: D2 { v: rho.v * c, d1: rho.d1 * c - 0.5 * rho.v * s, d2: rho.d2 * c - rho.d1 * s - 0.25 * rho.v * c },
         };
         // bars of constant length L: theta' = (x y' - y x') / L^2, theta'' = (x y'' - y x'') / L^2
+        let inv_l2 = 1.0 / (l * l);
         let angle = |value: f64, bar: P2| D2 {
             v: value,
-            d1: (bar.x.v * bar.y.d1 - bar.y.v * bar.x.d1) / (l * l),
-            d2: (bar.x.v * bar.y.d2 - bar.y.v * bar.x.d2) / (l * l),
+            d1: (bar.x.v * bar.y.d1 - bar.y.v * bar.x.d1) * inv_l2,
+            d2: (bar.x.v * bar.y.d2 - bar.y.v * bar.x.d2) * inv_l2,
         };
         let half = |x: D2| D2 { v: 0.5 * x.v, d1: 0.5 * x.d1, d2: 0.5 * x.d2 };
         // D - A = (b - l_r s, l_r c) rotated by -alpha/2 is (b c, l_r - b s) = (b c, h), of
         // length L, so phi = alpha/2 + acos(b c / L) (|b c / L| <= b / L < 1: well
         // conditioned); likewise C - B gives psi = alpha/2 + acos(-b c / L) = alpha + pi - phi.
-        let phi = 0.5 * alpha + (b * c / l).acos();
+        let phi = if bar_angle_values { 0.5 * alpha + (b * c / l).acos() } else { f64::NAN };
         let psi = alpha + std::f64::consts::PI - phi;
         JointGeometry {
             h: hd,

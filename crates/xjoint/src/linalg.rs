@@ -1,11 +1,60 @@
 //! Small dense linear algebra that runs inside a controller step and must not
 //! allocate: the dominant left singular subspace of Z for PCTC and PHFMC
-//! (seed 001 §4.1). nalgebra's SVD and symmetric eigen-decomposition allocate
-//! their results, hence these few hand-written routines on caller buffers.
+//! (seed 001 §4.1), and Cholesky solves of the 1x1 to 4x4 systems of the
+//! tension distribution and the pseudo-inverses. nalgebra's SVD and symmetric
+//! eigen-decomposition allocate their results, and its generic Cholesky costs
+//! more than the whole solve at these sizes; hence these few hand-written
+//! routines on caller buffers.
 
 use nalgebra::{DMatrix, DVector};
 
 use crate::error::{Error, Result};
+
+/// Cholesky factorisation in place of a small symmetric positive definite
+/// matrix: its lower triangle becomes L with A = L L^T (the upper triangle is
+/// left as it was). False when A is not positive definite.
+pub(crate) fn cholesky_in_place(a: &mut DMatrix<f64>) -> bool {
+    let n = a.nrows();
+    for j in 0..n {
+        let mut d = a[(j, j)];
+        for k in 0..j {
+            d -= a[(j, k)] * a[(j, k)];
+        }
+        if !(d > 0.0) {
+            return false;
+        }
+        let d = d.sqrt();
+        a[(j, j)] = d;
+        let inv = 1.0 / d;
+        for i in j + 1..n {
+            let mut s = a[(i, j)];
+            for k in 0..j {
+                s -= a[(i, k)] * a[(j, k)];
+            }
+            a[(i, j)] = s * inv;
+        }
+    }
+    true
+}
+
+/// Solves L L^T x = b in place, L from [`cholesky_in_place`].
+pub(crate) fn cholesky_solve(l: &DMatrix<f64>, b: &mut [f64]) {
+    let n = l.nrows();
+    for i in 0..n {
+        let mut s = b[i];
+        for k in 0..i {
+            s -= l[(i, k)] * b[k];
+        }
+        b[i] = s / l[(i, i)];
+    }
+    for i in (0..n).rev() {
+        let mut s = b[i];
+        for k in i + 1..n {
+            s -= l[(k, i)] * b[k];
+        }
+        b[i] = s / l[(i, i)];
+    }
+}
 
 /// Symmetric eigen-decomposition by cyclic Jacobi rotations, in place: on
 /// return the diagonal of `a` holds the eigenvalues and the columns of `v`
@@ -91,7 +140,8 @@ fn smallest_eigenvector_3x3(g: &DMatrix<f64>) -> Option<[f64; 3]> {
     if !(n > 0.0) {
         return None;
     }
-    Some([best[0] / n, best[1] / n, best[2] / n])
+    let inv = 1.0 / n;
+    Some([best[0] * inv, best[1] * inv, best[2] * inv])
 }
 
 /// Buffers for [`DominantSubspace::compute`], sized for an N_j x N_c matrix.
@@ -165,8 +215,9 @@ impl DominantSubspace {
             if !(norm * norm > 1e-24 * scale) {
                 return Err(Error::numerical("projection", "Z has rank < N_c - 1"));
             }
+            let inv = 1.0 / norm;
             for i in 0..n {
-                p[(row, i)] /= norm;
+                p[(row, i)] *= inv;
             }
             row += 1;
         }
@@ -224,6 +275,23 @@ mod tests {
         let double = DMatrix::from_diagonal(&DVector::from_vec(vec![1.0, 1.0, 3.0]));
         assert!(smallest_eigenvector_3x3(&double).is_none());
         assert!(smallest_eigenvector_3x3(&DMatrix::identity(3, 3)).is_none());
+    }
+
+    #[test]
+    fn cholesky_solves_like_nalgebra() {
+        for n in 1..6 {
+            let b = random_matrix(n + 2, n, n as u64);
+            let a = b.transpose() * &b;
+            let rhs = random_matrix(n, 1, 99).column(0).clone_owned();
+            let mut l = a.clone();
+            assert!(cholesky_in_place(&mut l));
+            let mut x = rhs.clone();
+            cholesky_solve(&l, x.as_mut_slice());
+            let reference = a.clone().cholesky().unwrap().solve(&rhs);
+            assert!((x - reference).amax() < 1e-10);
+        }
+        let mut indefinite = DMatrix::from_row_slice(2, 2, &[1.0, 2.0, 2.0, 1.0]);
+        assert!(!cholesky_in_place(&mut indefinite));
     }
 
     #[test]

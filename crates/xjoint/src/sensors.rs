@@ -8,6 +8,7 @@
 use nalgebra::DMatrix;
 
 use crate::error::{Error, Result};
+use crate::linalg::{cholesky_in_place, cholesky_solve};
 use crate::plant::{dry_friction, ElasticCables};
 use crate::robot::Robot;
 use crate::workspace::Workspace;
@@ -351,40 +352,11 @@ impl Sensors {
                 self.zzt[(i, k)] = m;
             }
         }
-        // in-place Cholesky of Z Z^T and solve
-        let a = &mut self.zzt;
-        for j in 0..n {
-            let mut d = a[(j, j)];
-            for k in 0..j {
-                d -= a[(j, k)] * a[(j, k)];
-            }
-            if !(d > 0.0) {
-                return Err(Error::numerical("joint estimation", "Z Z^T is singular (seed 003 Eq. 35)"));
-            }
-            let d = d.sqrt();
-            a[(j, j)] = d;
-            for i in j + 1..n {
-                let mut s = a[(i, j)];
-                for k in 0..j {
-                    s -= a[(i, k)] * a[(j, k)];
-                }
-                a[(i, j)] = s / d;
-            }
+        // Cholesky of Z Z^T and solve
+        if !cholesky_in_place(&mut self.zzt) {
+            return Err(Error::numerical("joint estimation", "Z Z^T is singular (seed 003 Eq. 35)"));
         }
-        for i in 0..n {
-            let mut s = self.rhs[i];
-            for k in 0..i {
-                s -= a[(i, k)] * self.rhs[k];
-            }
-            self.rhs[i] = s / a[(i, i)];
-        }
-        for i in (0..n).rev() {
-            let mut s = self.rhs[i];
-            for k in i + 1..n {
-                s -= a[(k, i)] * self.rhs[k];
-            }
-            self.rhs[i] = s / a[(i, i)];
-        }
+        cholesky_solve(&self.zzt, &mut self.rhs);
         for i in 0..n {
             self.alpha[i] += self.rhs[i];
         }

@@ -11,6 +11,7 @@
 use nalgebra::{DMatrix, DVector};
 
 use crate::error::{check_vector, Error, Result};
+use crate::linalg::{cholesky_in_place, cholesky_solve};
 use crate::robot::Robot;
 
 /// P, PZ and the null vector of PZ at a configuration.
@@ -214,12 +215,10 @@ impl Tda {
             }
         }
         self.rhs.copy_from_slice(gamma);
-        let buffer = std::mem::replace(&mut self.gram, DMatrix::zeros(0, 0));
-        let Some(ch) = nalgebra::linalg::Cholesky::new(buffer) else {
-            self.gram = DMatrix::zeros(m, m);
+        if !cholesky_in_place(&mut self.gram) {
             return Err(Error::numerical("tension distribution", "A has not full row rank (singular A A^T)"));
-        };
-        ch.solve_mut(&mut self.rhs);
+        }
+        cholesky_solve(&self.gram, self.rhs.as_mut_slice());
         let r = &mut self.result;
         r.tensions.gemv_tr(1.0, a, &self.rhs, 0.0);
         // The null vector n (unit, one degree of redundancy) from the same factor: projecting
@@ -229,7 +228,7 @@ impl Tda {
         let mut best = 0.0;
         for j in 0..nc {
             self.column.copy_from(&a.column(j));
-            ch.solve_mut(&mut self.column);
+            cholesky_solve(&self.gram, self.column.as_mut_slice());
             self.candidate.gemv_tr(-1.0, a, &self.column, 0.0);
             self.candidate[j] += 1.0;
             let norm = self.candidate.norm();
@@ -241,7 +240,6 @@ impl Tda {
                 break;
             }
         }
-        self.gram = ch.unpack_dirty();
         if !(best > 1e-8) {
             return Err(Error::numerical("null vector", "the matrix has more than one degree of redundancy (rank < N_c - 1)"));
         }

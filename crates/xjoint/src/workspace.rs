@@ -20,9 +20,10 @@
 
 use nalgebra::{DMatrix, DVector, Vector3};
 
-use crate::cables::segment_length;
+use crate::cables::segment_length_parts;
 use crate::error::{Error, Result};
 use crate::joint::{JointGeometry, P2};
+use crate::linalg::{cholesky_in_place, cholesky_solve};
 use crate::robot::{InertiaModel, Robot};
 
 /// Which end-effector coordinates a Jacobian or a controller uses.
@@ -168,8 +169,9 @@ pub struct Workspace {
     pub jacobian: DMatrix<f64>,
     /// J_dot * alpha_dot, rows x, y, gamma.
     pub jacobian_dot_alpha_dot: Vector3<f64>,
+    /// Cholesky factor of M (lower triangle) after `factor_mass`.
     factor: DMatrix<f64>,
-    chol: Option<nalgebra::linalg::Cholesky<f64, nalgebra::Dyn>>,
+    factored: bool,
     pub(crate) rhs: DVector<f64>,
 }
 
@@ -203,7 +205,7 @@ impl Workspace {
             jacobian: DMatrix::zeros(3, n),
             jacobian_dot_alpha_dot: Vector3::zeros(),
             factor: DMatrix::zeros(n, n),
-            chol: None,
+            factored: false,
             rhs: DVector::zeros(n),
         }
     }
@@ -229,43 +231,39 @@ impl Workspace {
     /// Factorises M (Cholesky) into a buffer held by the workspace; the
     /// `solve_factored_*` methods then apply M^-1 without allocating.
     pub fn factor_mass(&mut self) -> Result<()> {
-        let mut buffer = match self.chol.take() {
-            Some(c) => c.unpack_dirty(),
-            None => std::mem::replace(&mut self.factor, DMatrix::zeros(0, 0)),
-        };
-        if buffer.shape() != (self.n, self.n) {
-            buffer = DMatrix::zeros(self.n, self.n); // only after an earlier failure
-        }
-        buffer.copy_from(&self.mass);
-        match nalgebra::linalg::Cholesky::new(buffer) {
-            Some(chol) => {
-                self.chol = Some(chol);
-                Ok(())
-            }
-            None => Err(Error::numerical("mass matrix", "not positive definite (check the masses)")),
+        self.factor.copy_from(&self.mass);
+        self.factored = cholesky_in_place(&mut self.factor);
+        if self.factored {
+            Ok(())
+        } else {
+            Err(Error::numerical("mass matrix", "not positive definite (check the masses)"))
         }
     }
 
     /// b <- M^-1 b with the factor of the last `factor_mass`.
     pub fn solve_factored_vector(&self, b: &mut DVector<f64>) -> Result<()> {
-        match &self.chol {
-            Some(c) => {
-                c.solve_mut(b);
-                Ok(())
-            }
-            None => Err(Error::numerical("mass matrix", "not factorised")),
-        }
+        self.check_factored(b.len())?;
+        cholesky_solve(&self.factor, b.as_mut_slice());
+        Ok(())
     }
 
     /// B <- M^-1 B with the factor of the last `factor_mass`.
     pub fn solve_factored_matrix(&self, b: &mut DMatrix<f64>) -> Result<()> {
-        match &self.chol {
-            Some(c) => {
-                c.solve_mut(b);
-                Ok(())
-            }
-            None => Err(Error::numerical("mass matrix", "not factorised")),
+        self.check_factored(b.nrows())?;
+        for mut column in b.column_iter_mut() {
+            cholesky_solve(&self.factor, column.as_mut_slice());
         }
+        Ok(())
+    }
+
+    fn check_factored(&self, rows: usize) -> Result<()> {
+        if !self.factored {
+            return Err(Error::numerical("mass matrix", "not factorised"));
+        }
+        if rows != self.n {
+            return Err(Error::input("right-hand side", format!("expected {} rows, got {rows}", self.n)));
+        }
+        Ok(())
     }
 
     /// Solves M x = rhs in place (`rhs` is `self.rhs`), allocation-free.
@@ -328,6 +326,18 @@ impl Robot {
     /// Allocates nothing. Fails on a wrong length, a non-finite input or a
     /// non-finite result.
     pub fn update(&self, ws: &mut Workspace, alpha: &[f64], alpha_dot: &[f64]) -> Result<()> {
+        self.evaluate(ws, alpha, alpha_dot, true)
+    }
+
+    /// As [`Robot::update`] but without what a controller does not use: the
+    /// cable lengths and the bar-angle values phi.v, psi.v are left NaN (their
+    /// atan and acos skipped); M, d, Z, J and J_dot alpha_dot are the same.
+    /// For the controllers' private workspaces only.
+    pub(crate) fn update_for_control(&self, ws: &mut Workspace, alpha: &[f64], alpha_dot: &[f64]) -> Result<()> {
+        self.evaluate(ws, alpha, alpha_dot, false)
+    }
+
+    fn evaluate(&self, ws: &mut Workspace, alpha: &[f64], alpha_dot: &[f64], lengths: bool) -> Result<()> {
         let n = self.n_joints;
         if ws.n != n || ws.nc != self.n_cables() {
             return Err(Error::input("workspace", "was made for another robot"));
@@ -336,11 +346,12 @@ impl Robot {
         crate::error::check_vector("alpha_dot", alpha_dot, n)?;
         ws.alpha.copy_from_slice(alpha);
         ws.alpha_dot.copy_from_slice(alpha_dot);
+        ws.factored = false; // the factor of M belongs to the previous evaluation
         for (k, &a) in alpha.iter().enumerate() {
-            ws.joints[k] = self.joint_geometry(a);
+            ws.joints[k] = JointGeometry::evaluate(a, self.diagonal_length, self.short_length, lengths);
         }
         self.update_frames(ws, alpha_dot);
-        self.update_cables(ws, alpha, alpha_dot);
+        self.update_cables(ws, alpha, alpha_dot, lengths);
         self.update_dynamics(ws, alpha_dot);
         if !(all_finite(ws.mass.as_slice()) && all_finite(ws.bias.as_slice())) {
             return Err(Error::numerical("dynamics", format!("non-finite M or d at alpha = {alpha:?}")));
@@ -389,12 +400,12 @@ impl Robot {
         ws.jacobian_dot_alpha_dot = Vector3::new(ee.bias[0], ee.bias[1], 0.0);
     }
 
-    fn update_cables(&self, ws: &mut Workspace, alpha: &[f64], alpha_dot: &[f64]) {
+    fn update_cables(&self, ws: &mut Workspace, alpha: &[f64], alpha_dot: &[f64], lengths: bool) {
         ws.lengths.fill(0.0);
         ws.z_dot_t_alpha_dot.fill(0.0);
         for (i, &a) in alpha.iter().enumerate() {
             for (j, cable) in self.cables.iter().enumerate() {
-                let s = segment_length(cable.segments[i], &ws.joints[i], a, self.pulley_radius);
+                let s = segment_length_parts(cable.segments[i], &ws.joints[i], a, self.pulley_radius, lengths);
                 ws.lengths[j] += s.v;
                 ws.z[(i, j)] = -s.d1;
                 // (Z_dot^T alpha_dot)_j = sum_i dZ_ij/dt alpha_dot_i, with dZ_ij/dt = -l_j'' alpha_dot_i
