@@ -125,7 +125,7 @@ impl JointGeometry {
     /// As [`JointGeometry::new`]; without `bar_angle_values` the values phi.v
     /// and psi.v (an acos) are left NaN: their derivatives, which the dynamics
     /// needs, are still exact (for the controllers' private workspaces).
-    #[inline]
+    #[inline(always)] // inlined into the loop over joints, whose sqrt/division chains then overlap
     pub(crate) fn evaluate(alpha: f64, l: f64, b: f64, bar_angle_values: bool) -> Self {
         let (s, c) = (0.5 * alpha).sin_cos();
         // h^2 = L^2 - b^2 c^2 = u: u' = b^2 c s, u'' = b^2 (c^2 - s^2) / 2
