@@ -192,21 +192,32 @@ pub fn dry_friction(f_s: f64, c_s: f64, theta_dot: f64) -> f64 {
 #[derive(Clone, Debug)]
 struct Eval {
     ws: Workspace,
-    /// `ws` holds a complete evaluation at ws.alpha, ws.alpha_dot (the
-    /// measurement at a control instant and the first plant step share it).
+    /// `ws` holds an evaluation at ws.alpha, ws.alpha_dot (the measurement at
+    /// a control instant and the first plant step share it)...
     fresh: bool,
+    /// ... with the cable lengths and bar-angle values (`Robot::update`), not
+    /// only the dynamics (`Robot::update_for_control`).
+    complete: bool,
     rhs: DVector<f64>,
     tensions: Vec<f64>,
     elongation: Vec<f64>,
 }
 
 impl Eval {
-    /// Evaluates the model at (alpha, alpha_dot) unless `ws` already holds that evaluation.
-    fn evaluate(&mut self, robot: &Robot, alpha: &[f64], alpha_dot: &[f64]) -> Result<()> {
-        if !(self.fresh && self.ws.alpha == alpha && self.ws.alpha_dot == alpha_dot) {
+    /// Evaluates the model at (alpha, alpha_dot) unless `ws` already holds that
+    /// evaluation; `complete`: with the cable lengths and bar-angle values
+    /// (elastic cables, motor angles and sensors need them; the rigid-cable
+    /// dynamics does not).
+    fn evaluate(&mut self, robot: &Robot, alpha: &[f64], alpha_dot: &[f64], complete: bool) -> Result<()> {
+        let cached = self.fresh && (self.complete || !complete) && self.ws.alpha == alpha && self.ws.alpha_dot == alpha_dot;
+        if !cached {
             self.fresh = false;
-            robot.update(&mut self.ws, alpha, alpha_dot)?;
-            self.fresh = true;
+            if complete {
+                robot.update(&mut self.ws, alpha, alpha_dot)?;
+            } else {
+                robot.update_for_control(&mut self.ws, alpha, alpha_dot)?;
+            }
+            (self.fresh, self.complete) = (true, complete);
         }
         Ok(())
     }
@@ -217,7 +228,7 @@ impl PlantModel {
     fn derivative(&self, e: &mut Eval, commands: &[f64], x: &[f64], external: &mut External, out: &mut [f64]) -> Result<[f64; 3]> {
         let (n, nc) = (self.n, self.nc);
         let (a, v) = (&x[..n], &x[n..2 * n]);
-        e.evaluate(&self.robot, a, v)?;
+        e.evaluate(&self.robot, a, v, self.elastic.is_some())?;
         let ws = &mut e.ws;
         let fe = external(ws, v);
         let (f_s, c_s) = (self.robot.f_s(), self.robot.c_s());
@@ -365,7 +376,7 @@ impl Plant {
             elastic,
         };
         Ok(Plant {
-            eval: Eval { ws: model.robot.workspace(), fresh: false, rhs: DVector::zeros(n), tensions: vec![0.0; nc], elongation: vec![0.0; nc] },
+            eval: Eval { ws: model.robot.workspace(), fresh: false, complete: false, rhs: DVector::zeros(n), tensions: vec![0.0; nc], elongation: vec![0.0; nc] },
             model,
             f_max,
             x: vec![0.0; len],
@@ -454,7 +465,9 @@ impl Plant {
     pub fn elongation(&self) -> &[f64] {
         &self.elongation
     }
-    /// The workspace of the last evaluation.
+    /// The workspace of the last evaluation: complete after [`Plant::evaluate`];
+    /// after a rigid-cable [`Plant::step`] its cable lengths and bar-angle
+    /// values are not evaluated (NaN), as the rigid dynamics does not use them.
     pub fn workspace(&self) -> &Workspace {
         &self.eval.ws
     }
@@ -482,7 +495,7 @@ impl Plant {
     /// Evaluates the model at the current state into the workspace.
     pub fn evaluate(&mut self) -> Result<()> {
         let n = self.model.n;
-        self.eval.evaluate(&self.model.robot, &self.x[..n], &self.x[n..2 * n])
+        self.eval.evaluate(&self.model.robot, &self.x[..n], &self.x[n..2 * n], true)
     }
 
     /// Holds new motor commands, clamped to [0, f_max] (actuator saturation).
