@@ -15,23 +15,19 @@ use crate::error::{Error, Result};
 /// left as it was). False when A is not positive definite.
 pub(crate) fn cholesky_in_place(a: &mut DMatrix<f64>) -> bool {
     let n = a.nrows();
+    let a = a.as_mut_slice(); // column-major: (i, j) at i + j n
     for j in 0..n {
-        let mut d = a[(j, j)];
-        for k in 0..j {
-            d -= a[(j, k)] * a[(j, k)];
-        }
+        let (done, rest) = a.split_at_mut(j * n); // columns < j (L so far) | columns >= j
+        let row_j = |k: usize| done[j + k * n];
+        let d = rest[j] - (0..j).map(|k| row_j(k) * row_j(k)).sum::<f64>();
         if !(d > 0.0) {
             return false;
         }
         let d = d.sqrt();
-        a[(j, j)] = d;
+        rest[j] = d;
         let inv = 1.0 / d;
         for i in j + 1..n {
-            let mut s = a[(i, j)];
-            for k in 0..j {
-                s -= a[(i, k)] * a[(j, k)];
-            }
-            a[(i, j)] = s * inv;
+            rest[i] = (rest[i] - (0..j).map(|k| done[i + k * n] * row_j(k)).sum::<f64>()) * inv;
         }
     }
     true
@@ -40,19 +36,14 @@ pub(crate) fn cholesky_in_place(a: &mut DMatrix<f64>) -> bool {
 /// Solves L L^T x = b in place, L from [`cholesky_in_place`].
 pub(crate) fn cholesky_solve(l: &DMatrix<f64>, b: &mut [f64]) {
     let n = l.nrows();
+    let l = l.as_slice();
     for i in 0..n {
-        let mut s = b[i];
-        for k in 0..i {
-            s -= l[(i, k)] * b[k];
-        }
-        b[i] = s / l[(i, i)];
+        let s = b[i] - (0..i).map(|k| l[i + k * n] * b[k]).sum::<f64>();
+        b[i] = s / l[i + i * n];
     }
     for i in (0..n).rev() {
-        let mut s = b[i];
-        for k in i + 1..n {
-            s -= l[(k, i)] * b[k];
-        }
-        b[i] = s / l[(i, i)];
+        let s = b[i] - (i + 1..n).map(|k| l[k + i * n] * b[k]).sum::<f64>();
+        b[i] = s / l[i + i * n];
     }
 }
 
