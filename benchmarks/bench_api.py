@@ -88,12 +88,13 @@ def bench_simulation() -> None:
     path = trajectory.cycloidal([-0.20, 0.25], [-0.23, 0.25], 1.0)
     for _ in range(4):
         path = path.then([-0.23, 0.12], 3.0).pause(1.0).then([-0.23, 0.30], 3.0)
-    t0 = time.perf_counter()
-    run = xjoint.simulate(xjoint.Robot.preset("4j3c-force"), xjoint.ContactSupervisor(robot, f_desired=3.0, omega=12.0),
-                          path, duration=30.0, alpha0=eq.alpha, wall=wall, control_period=1e-3, substeps=10)
-    wall_time = time.perf_counter() - t0
-    print(f"{'4j3c-force':>12} {'PHFMC wall, 30 s (1 kHz / 10 kHz RK4)':<40} {wall_time:9.3f} s "
-          f"= {30.0 / wall_time:.0f}x real time (stopped: {run.stopped})")
+    for integrator, label in (("rk4", "RK4"), ("semi-implicit-euler", "Euler")):
+        t0 = time.perf_counter()
+        run = xjoint.simulate(robot, xjoint.ContactSupervisor(robot, f_desired=3.0, omega=12.0), path, duration=30.0,
+                              alpha0=eq.alpha, wall=wall, control_period=1e-3, substeps=10, integrator=integrator)
+        wall_time = time.perf_counter() - t0
+        print(f"{'4j3c-force':>12} {f'PHFMC wall, 30 s (1 kHz / 10 kHz {label})':<40} {wall_time:9.3f} s "
+              f"= {30.0 / wall_time:.0f}x real time (stopped: {run.stopped})")
 
 
 def main() -> None:
