@@ -444,23 +444,13 @@ impl Robot {
                 (geo.right_diagonal_centre, self.right_diagonal_mass[k], diag_inertia, geo.psi.d1, geo.psi.d2),
                 (geo.top, self.short_bar_mass, short_inertia, 1.0, 0.0),
             ];
-            let (c, s) = ws.frame_trig[k];
-            let (omega, ob, o) = (ws.frame_omega[k], ws.frame_bias[k], ws.frame_origin[k]);
             let mut agg = Aggregate::default();
             for (q, m, unit_inertia, slope, curvature) in bodies {
                 if m == 0.0 {
                     continue;
                 }
-                let r = rotate(c, s, [q.x.v, q.y.v]);
-                let t = rotate(c, s, [q.x.d1, q.y.d1]);
-                let u = rotate(c, s, [q.x.d2, q.y.d2]);
-                let st = perp(t);
-                // acceleration with alpha_ddot = 0: o_ddot - w^2 r + 2 w a_dot S t + a_dot^2 u
-                let bias = [
-                    ob[0] - omega * omega * r[0] + 2.0 * omega * rate * st[0] + rate * rate * u[0],
-                    ob[1] - omega * omega * r[1] + 2.0 * omega * rate * st[1] + rate * rate * u[1],
-                ];
-                let p = [o[0] + r[0], o[1] + r[1]];
+                let body = point_in_frame(ws.frame_origin[k], ws.frame_trig[k], ws.frame_omega[k], ws.frame_bias[k], &q, rate);
+                let (p, t, bias) = (body.p, body.own_column, body.bias);
                 agg.add_body(m, m * unit_inertia, p, bias, curvature * rate * rate);
                 agg.add_own_column(m, m * unit_inertia, p, t, bias, slope, curvature * rate * rate);
             }
