@@ -68,6 +68,18 @@ def pctc_over_friction(step_deg: float = 0.5, n_friction: int = 41, omega: float
     return {"alpha_deg": angles, "f_v": frictions, "max_real": out}
 
 
+def pctc_interval_2j2c(robot: Robot, lo: float = 60.0, hi: float = 89.9, step_deg: float = 0.1,
+                       omega: float = 10.0) -> tuple[float, float] | None:
+    """The unstable interval of PCTC on q = x along alpha_1 = alpha_2 (closed-form linearisation)."""
+    angles = np.arange(lo, hi, step_deg)
+    worst = []
+    for deg in angles:
+        a = np.radians([deg, deg])
+        eq = robot.equilibrium({"x": robot.end_effector(a)[0]}, f_min=10.0, start=a)
+        worst.append(linearize(robot, Pctc(robot, outputs="x", omega=omega), eq, closed_form=True).max_real)
+    return unstable_interval(angles, np.array(worst))
+
+
 def unstable_interval(alpha_deg: np.ndarray, max_real: np.ndarray) -> tuple[float, float] | None:
     bad = alpha_deg[max_real > 1e-9]
     return (float(bad[0]), float(bad[-1])) if bad.size else None
@@ -134,6 +146,16 @@ def stability_section(folder: str, map_points: int = 181, quick: bool = False) -
         f"near 72-76 deg) from f_v = {threshold:.3g} N m s/rad on: a minimal viscous friction is needed, as the paper "
         "says. <img src='stability-2j2c-friction.png' style='height:300px'></p>"
     )
+    no_motor = pctc_interval_2j2c(Robot.preset("2j2c").replace(motor_inertia=0.0), step_deg=0.5 if quick else 0.1)
+    lo, hi = PAPER_2J2C_DEG["PCTC"]
+    motor_text = (
+        "<p>Sensitivity to the motor inertia, which seed 001 does not state for this robot (the preset takes the "
+        "prototype's 52e-6 kg m^2 of Table I, reflected as I_a Z Z^T / r_d^2, seed 003 Eq. 24): without it the "
+        "PCTC interval is " + (f"[{no_motor[0]:.1f}, {no_motor[1]:.1f}]" if no_motor else "empty")
+        + f" deg. The paper's own figures disagree by a little: [{lo}, {hi}] deg is {hi - lo:.1f} deg wide, "
+        f"{100 * (hi - lo) / 90:.1f} % of its 0-90 deg axis, where it prints 5.1 % (4.6 deg, e.g. [71.6, 76.2] or "
+        "[72.5, 77.1]); its CTC interval gives the 30.7 % it prints.</p>"
+    )
     others = worst_pole_other_outputs(step_deg=5.0 if quick else 1.0)
     others_rows = "".join(f"<tr><td>{k}</td><td>{v:.3f}</td></tr>" for k, v in others.items())
 
@@ -148,12 +170,12 @@ def stability_section(folder: str, map_points: int = 181, quick: bool = False) -
         "own code. Unstable intervals of alpha_l [deg]:</p>"
         f"<table><tr><th>law</th><th>seed 001</th><th>xjoint</th></tr>{''.join(rows)}</table>"
         f"<p>Sign changes: B_q at {zeros(s['B_q'])} deg, K_q at {zeros(s['K_q'])} deg, B_q' at "
-        f"{zeros(s['B_q_prime'])} deg. The PCTC interval barely moves with f_v in [0.02, 0.5], omega in "
-        "[5, 20] or without motor inertia (see the note of this session).</p>"
+        f"{zeros(s['B_q_prime'])} deg. The PCTC interval barely moves with f_v in [0.02, 100] or omega in "
+        "[5, 20].</p>"
         "<p>q = y and q = gamma: largest real part of the poles over alpha_l in [-89, 89] deg (seed 001: stable "
         f"everywhere):</p><table>{others_rows}</table>"
         "<img src='stability-2j2c.png' style='height:330px'>"
-        + friction_text +
+        + motor_text + friction_text +
         "<p>Data: <a href='stability-2j2c.csv'>stability-2j2c.csv</a>.</p>"
         + maps_section(folder, points=map_points, points_6j4c=15 if quick else 121, quick=quick)
         + seed000_section(folder, quick=quick)
