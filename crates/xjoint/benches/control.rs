@@ -34,12 +34,18 @@ fn control(c: &mut Criterion) {
         ("admittance", Box::new(Admittance::new(&robot, xy, Gains::from_omega(12.0, 2), vec![1.0; 2], vec![40.0; 2], vec![100.0; 2], lim.clone()).unwrap())),
         ("contact supervisor", Box::new(ContactSupervisor::new(pctc(), phfmc(), 0.5, 1.0).unwrap())),
     ];
+    // the supervisor stays on the wall when the desired x is beyond it (x_d < x for normal_sign = 1);
+    // with the reference of the others it would switch mode at every step and each of its two
+    // controllers would see a repeated measurement (a cached model evaluation)
+    let q_wall = [ee[0] - 0.005, ee[1]];
+    let r_wall = Reference { q: &q_wall, ..r };
     for (name, ctrl) in controllers.iter_mut() {
+        let reference = if *name == "contact supervisor" { &r_wall } else { &r };
         c.bench_function(&format!("4j3c-force: {name} step"), |b| {
             let mut k = 0;
             b.iter(|| {
                 k ^= 1;
-                ctrl.step(black_box(&ms[k]), black_box(&r), 1e-3).map(|f| f[0]).unwrap_or(0.0)
+                ctrl.step(black_box(&ms[k]), black_box(reference), 1e-3).expect("the benchmarked step succeeds")[0]
             })
         });
     }

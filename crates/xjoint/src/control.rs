@@ -844,9 +844,11 @@ impl ContactSupervisor {
     }
 
     fn update_mode(&mut self, m: &Measurement, r: &Reference) -> Result<()> {
-        // only the end-effector position is needed here (cheaper than a full evaluation)
-        let row = self.pctc.core.outputs.rows()[self.normal];
-        let q = self.pctc.core.robot.end_effector(m.alpha)?[row];
+        // the end-effector position from the active law's evaluation, which its step then reuses
+        let row = self.phfmc.core.outputs.rows()[self.normal];
+        let core = if self.in_contact { &mut self.phfmc.core } else { &mut self.pctc.core };
+        core.evaluate(m)?;
+        let q = core.ws.ee[row];
         let push = m.f_ext.map_or(0.0, |f| if row < f.len() { f[row] } else { 0.0 }) * self.normal_sign;
         if !self.in_contact && push > self.threshold {
             self.in_contact = true;

@@ -116,8 +116,10 @@ fn smallest_eigenvector_3x3(g: &DMatrix<f64>) -> Option<[f64; 3]> {
     let (bd, be, bf) = (d / p, e / p, f / p);
     let det = ba * (bb * bc - be * be) - bd * (bd * bc - be * bf) + bf * (bd * be - bb * bf);
     let phi = (0.5 * det).clamp(-1.0, 1.0).acos() / 3.0;
-    let largest = q + 2.0 * p * phi.cos();
-    let smallest = q + 2.0 * p * (phi + 2.0 * std::f64::consts::FRAC_PI_3).cos();
+    // cos(phi + 2 pi / 3) = -cos(phi) / 2 - sin(phi) sqrt(3) / 2
+    let (sin_phi, cos_phi) = phi.sin_cos();
+    let largest = q + 2.0 * p * cos_phi;
+    let smallest = q - p * (cos_phi + 3f64.sqrt() * sin_phi);
     let middle = 3.0 * q - largest - smallest;
     if !(middle - smallest > 1e-6 * (largest - smallest)) {
         return None;
