@@ -100,9 +100,10 @@ pub(crate) fn jacobi_eigen(a: &mut DMatrix<f64>, v: &mut DMatrix<f64>) {
 /// closed form: the eigenvalues by the trigonometric solution of the
 /// characteristic cubic (O. K. Smith, Comm. ACM 4(4), 1961), the eigenvector
 /// as the largest cross product of two rows of G - lambda_min I. `None` when
-/// lambda_min is not separated from the middle eigenvalue by 1e-6 of the
-/// spread (the cross products then lose their accuracy): the caller falls
-/// back on Jacobi rotations.
+/// lambda_min is not separated from the middle eigenvalue by 1e-3 of the
+/// spread: near a double eigenvalue phi = acos(r) / 3 is small, lambda_min
+/// carries an error of about eps p / phi and the eigenvector one of eps / phi^2
+/// (2e-5 rad at a gap of 1e-6), so the caller falls back on Jacobi rotations.
 fn smallest_eigenvector_3x3(g: &DMatrix<f64>) -> Option<[f64; 3]> {
     let (a, b, c) = (g[(0, 0)], g[(1, 1)], g[(2, 2)]);
     let (d, e, f) = (g[(0, 1)], g[(1, 2)], g[(0, 2)]);
@@ -121,7 +122,7 @@ fn smallest_eigenvector_3x3(g: &DMatrix<f64>) -> Option<[f64; 3]> {
     let largest = q + 2.0 * p * cos_phi;
     let smallest = q - p * (cos_phi + 3f64.sqrt() * sin_phi);
     let middle = 3.0 * q - largest - smallest;
-    if !(middle - smallest > 1e-6 * (largest - smallest)) {
+    if !(middle - smallest > 1e-3 * (largest - smallest)) {
         return None;
     }
     let rows = [[a - smallest, d, f], [d, b - smallest, e], [f, e, c - smallest]];
@@ -204,7 +205,8 @@ impl DominantSubspace {
                 }
             }
             let norm = (0..n).map(|i| p[(row, i)] * p[(row, i)]).sum::<f64>().sqrt();
-            // a singular value below 1e-12 of the largest: rank < N_c - 1
+            // a diagonal entry of the QR factor of Z W below 1e-12 of |Z|_F: rank < N_c - 1
+            // (it catches exact rank loss; a tiny but nonzero s_{N_c - 1} passes, as before)
             if !(norm * norm > 1e-24 * scale) {
                 return Err(Error::numerical("projection", "Z has rank < N_c - 1"));
             }
@@ -264,6 +266,19 @@ mod tests {
             let k = (0..3).min_by(|x, y| a[(*x, *x)].total_cmp(&a[(*y, *y)])).unwrap();
             let dot: f64 = (0..3).map(|i| v[i] * vec[(i, k)]).sum();
             assert!((dot.abs() - 1.0).abs() < 1e-10, "seed {seed}: |v . v_jacobi| = {}", dot.abs());
+        }
+        // near a double smallest eigenvalue: accepted (and accurate) down to a gap of 1e-3 of the spread
+        let q = random_matrix(3, 3, 5).qr().q();
+        for (gap, accepted) in [(1.5e-3, true), (0.5e-3, false)] {
+            let g = &q * DMatrix::from_diagonal(&DVector::from_vec(vec![1.0, 1.0 + gap, 2.0])) * q.transpose();
+            match smallest_eigenvector_3x3(&g) {
+                Some(v) => {
+                    assert!(accepted, "gap {gap} should fall back on Jacobi");
+                    let dot: f64 = (0..3).map(|i| v[i] * q[(i, 0)]).sum();
+                    assert!(1.0 - dot.abs() < 1e-9, "gap {gap}: 1 - |v . v_exact| = {:e}", 1.0 - dot.abs());
+                }
+                None => assert!(!accepted, "gap {gap} should be accepted"),
+            }
         }
         let double = DMatrix::from_diagonal(&DVector::from_vec(vec![1.0, 1.0, 3.0]));
         assert!(smallest_eigenvector_3x3(&double).is_none());

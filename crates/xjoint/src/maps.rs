@@ -159,9 +159,10 @@ impl PointSolver<'_> {
         self.robot.update(&mut self.ws, alpha, &vec![0.0; n])?;
         let rows = self.outputs.rows();
         let jq = nalgebra::DMatrix::from_fn(rows.len(), n, |r, j| self.ws.jacobian[(rows[r], j)]);
-        // singular values of J_q: square roots of the eigenvalues of J_q J_q^T (m x m, m <= 3)
-        let eig = (&jq * jq.transpose()).symmetric_eigenvalues();
-        if eig.min() <= 1e-18 * eig.max() {
+        // on J_q itself: through J_q J_q^T, rounding (1e-16 of the largest eigenvalue) would hide
+        // the test's 1e-18
+        let sv = jq.singular_values();
+        if sv.min() <= 1e-9 * sv.max() {
             return Err(Error::numerical("stability map", "singular Jacobian of the controlled coordinates"));
         }
         if self.options.closed_form && self.options.structural_zeros == 0 && self.ctrl.task_law().is_some() {

@@ -131,16 +131,18 @@ impl Integrator {
     }
 
     /// Largest stable step for a mode with damping rate `rate` [1/s] and
-    /// frequency `omega` [rad/s], with a 10 % margin. RK4: h rate < 2.78 and
-    /// h omega < 2.83 (its stability region on the axes). Semi-implicit Euler on
-    /// x'' + c x' + w^2 x = 0: the step matrix has determinant 1 - h c and trace
-    /// 2 - h c - h^2 w^2, stable (Jury) for h c < 2 and h^2 w^2 + 2 h c < 4.
+    /// frequency `omega` [rad/s], with a margin. RK4: h rate < 2.78 and
+    /// h omega < 2.83 (its stability region on the axes), 2.5 taken. Semi-implicit
+    /// Euler on x'' + c x' + w^2 x = 0: the step matrix has determinant 1 - h c
+    /// and trace 2 - h c - h^2 w^2, stable (Jury) for h c < 2 and
+    /// h^2 w^2 + 2 h c < 4; 0.9 of the step at either axis (bound 0.81 * 4).
     pub fn stable_step(self, rate: f64, omega: f64) -> f64 {
         match self {
             Integrator::Rk4 => (2.5 / rate).min(2.5 / omega),
             Integrator::SemiImplicitEuler => {
-                let (c, w2, bound) = (rate, omega * omega, 0.9 * 4.0);
-                let h = if w2 > 0.0 { (-c + (c * c + bound * w2).sqrt()) / w2 } else { bound / (2.0 * c) };
+                // the positive root of w^2 h^2 + 2 c h = bound, written without cancellation
+                let (c, bound) = (rate, 0.81 * 4.0);
+                let h = bound / (c + (c * c + bound * omega * omega).sqrt());
                 h.min(0.9 * 2.0 / c)
             }
         }
@@ -179,7 +181,9 @@ struct PlantModel {
 }
 
 /// External wrench [f_x, f_y, m_z] at the end effector from the evaluated
-/// workspace and the joint velocities (a wall, a hand).
+/// workspace and the joint velocities (a wall, a hand). During rigid-cable
+/// steps the workspace holds the dynamics only: read the pose, J and the
+/// velocities, not the cable lengths or bar-angle values (NaN there).
 pub type External<'a> = dyn FnMut(&Workspace, &[f64]) -> [f64; 3] + 'a;
 
 /// Motor dry friction, seed 003 Eq. 37.
@@ -417,8 +421,8 @@ impl Plant {
     /// under tension: t = (k x + c_a x') / (1 - lambda x) with 1 - lambda x =
     /// k / (k + lambda t), so its damping is c_a (1 + lambda t / k) and its
     /// stiffness k (1 + lambda t / k)^2; both are taken at the largest tension
-    /// (the plant's f_max, else the robot's). An explicit RK4 step h needs
-    /// h * rate < 2.78 and h * omega < 2.83. None for rigid cables.
+    /// (the plant's f_max, else the robot's). [`Integrator::stable_step`] gives
+    /// the step these rates allow. None for rigid cables.
     pub fn fast_rates(&mut self) -> Result<Option<(f64, f64)>> {
         if self.model.elastic.is_none() {
             return Ok(None);
@@ -473,7 +477,8 @@ impl Plant {
     }
 
     /// Motor angles and velocities [rad, rad/s]; for rigid cables from seed
-    /// 003 Eqs. 20-21 at the last evaluation (`evaluate` first).
+    /// 003 Eqs. 20-21 at the last evaluation: call [`Plant::evaluate`] first
+    /// (after a rigid-cable step the lengths are not evaluated and theta is NaN).
     pub fn motors(&self, theta: &mut [f64], theta_dot: &mut [f64]) {
         let (n, nc, ratio) = (self.model.n, self.model.nc, self.model.ratio);
         if self.model.elastic.is_some() {

@@ -227,6 +227,18 @@ pub(crate) fn rk4_plant_step(
     Ok(f0)
 }
 
+/// 1 / m_eff of the end effector along x at rest at `alpha`: J_x M^-1 J_x^T (the
+/// wall's spring-damper acts on this mass).
+fn normal_inverse_mass(robot: &Robot, alpha: &[f64]) -> Result<f64> {
+    let mut ws = robot.workspace();
+    robot.update(&mut ws, alpha, &vec![0.0; alpha.len()])?;
+    ws.factor_mass()?;
+    let jx = nalgebra::DVector::from_fn(alpha.len(), |i, _| ws.jacobian[(0, i)]);
+    let mut v = jx.clone();
+    ws.solve_factored_vector(&mut v)?;
+    Ok(jx.dot(&v))
+}
+
 /// The environment's force on the end effector [f_x, f_y, 0] at the
 /// evaluated workspace; `hand` is the hand's position and velocity now.
 fn environment_force(options: &SimOptions, hand: Option<([f64; 2], [f64; 2])>, ws: &Workspace, alpha_dot: &[f64]) -> [f64; 3] {
@@ -319,21 +331,30 @@ pub fn simulate(
     let mut plant = Plant::new(robot, options.plant.clone())?;
     plant.set_rest(alpha0)?;
     let h = period / options.substeps as f64;
-    if let Some((rate, omega)) = plant.fast_rates()? {
-        // explicit steps on the stiff cable modes (c_a Z^2 / M_m is large, seed 003 c_a = 3000 N s/m)
-        let integrator = options.plant.integrator;
+    // explicit steps on stiff modes: the elastic cables (c_a Z^2 / M_m is large, seed 003
+    // c_a = 3000 N s/m) and the wall contact
+    let integrator = options.plant.integrator;
+    let check = |what: &str, rate: f64, omega: f64| -> Result<()> {
         let limit = integrator.stable_step(rate, omega);
         if h > limit {
             let needed = (period / limit).ceil() as usize;
             return Err(Error::input(
                 "substeps",
                 format!(
-                    "the plant step {h:.2e} s is above the {} stability limit {limit:.2e} s of the elastic cables \
+                    "the plant step {h:.2e} s is above the {} stability limit {limit:.2e} s of {what} \
                      (damping rate {rate:.0} 1/s, frequency {omega:.0} rad/s): use substeps >= {needed}",
                     integrator.name()
                 ),
             ));
         }
+        Ok(())
+    };
+    if let Some((rate, omega)) = plant.fast_rates()? {
+        check("the elastic cables", rate, omega)?;
+    }
+    if let Some(wall) = &options.wall {
+        let inverse_mass = normal_inverse_mass(robot, alpha0)?;
+        check("the wall contact (at the start pose)", wall.damping * inverse_mass, (wall.stiffness * inverse_mass).sqrt())?;
     }
     let mut sensors = Sensors::new(robot, options.sensors.clone(), period)?;
     let dim = trajectory.dim();
@@ -407,7 +428,7 @@ pub fn simulate(
         log.gamma.extend_from_slice(&d.gamma);
         log.w_len.push(d.w.len() as u8);
         log.gamma_len.push(d.gamma.len() as u8);
-        // plant: RK4 substeps over the control period with the commands held (zero-order hold)
+        // plant: substeps over the control period with the commands held (zero-order hold)
         let mut failure = None;
         for sub in 0..options.substeps {
             let ts = t + sub as f64 * h;

@@ -89,9 +89,28 @@ fn determinant_in_place(m: &mut DMatrix<f64>) -> f64 {
     det
 }
 
-/// Null vector of a k x (k + 1) matrix by cofactors: n_j = (-1)^j det(A without column j).
+/// Null vector of a k x (k + 1) matrix by cofactors: n_j = (-1)^j det(A without column j)
+/// (accurate to eps kappa(A)); in closed form for k = 1 and k = 2 (then n = a_1 x a_2), by
+/// elimination on each minor otherwise.
 fn null_vector(a: &DMatrix<f64>, buffer: &mut DMatrix<f64>, out: &mut DVector<f64>) -> Result<()> {
     let (k, nc) = a.shape();
+    match nc {
+        2 => out.copy_from_slice(&[a[(0, 1)], -a[(0, 0)]]),
+        3 => {
+            let (u, v) = (a.row(0), a.row(1));
+            out.copy_from_slice(&[u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]]);
+        }
+        _ => cofactors(a, buffer, out, k, nc),
+    }
+    let norm = out.norm();
+    if !(norm > 1e-300) || !norm.is_finite() {
+        return Err(Error::numerical("null vector", "the matrix has more than one degree of redundancy (rank < N_c - 1)"));
+    }
+    *out /= norm;
+    Ok(())
+}
+
+fn cofactors(a: &DMatrix<f64>, buffer: &mut DMatrix<f64>, out: &mut DVector<f64>, k: usize, nc: usize) {
     for j in 0..nc {
         for r in 0..k {
             let mut c2 = 0;
@@ -105,12 +124,6 @@ fn null_vector(a: &DMatrix<f64>, buffer: &mut DMatrix<f64>, out: &mut DVector<f6
         let det = determinant_in_place(buffer);
         out[j] = if j % 2 == 0 { det } else { -det };
     }
-    let norm = out.norm();
-    if !(norm > 1e-300) || !norm.is_finite() {
-        return Err(Error::numerical("null vector", "the matrix has more than one degree of redundancy (rank < N_c - 1)"));
-    }
-    *out /= norm;
-    Ok(())
 }
 
 /// Gives the null vector the sign that makes it positive; an error if its
@@ -162,9 +175,8 @@ pub struct Distribution {
 pub struct Tda {
     gram: DMatrix<f64>,
     rhs: DVector<f64>,
-    /// (A A^T)^-1 A e_j and e_j minus A^T times it, for the null vector
-    column: DVector<f64>,
-    candidate: DVector<f64>,
+    /// minors for the cofactors of the null vector (more than three cables)
+    cofactor: DMatrix<f64>,
     result: Distribution,
 }
 
@@ -175,8 +187,7 @@ impl Tda {
         Tda {
             gram: DMatrix::zeros(m, m),
             rhs: DVector::zeros(m),
-            column: DVector::zeros(m),
-            candidate: DVector::zeros(n_cables),
+            cofactor: DMatrix::zeros(m, m),
             result: Distribution {
                 tensions: DVector::zeros(n_cables),
                 lambda: 0.0,
@@ -221,29 +232,7 @@ impl Tda {
         cholesky_solve(&self.gram, self.rhs.as_mut_slice());
         let r = &mut self.result;
         r.tensions.gemv_tr(1.0, a, &self.rhs, 0.0);
-        // The null vector n (unit, one degree of redundancy) from the same factor: projecting
-        // e_j on the null space gives e_j - A^T (A A^T)^-1 A e_j = n_j n. Some |n_j| >= 1/sqrt(nc);
-        // the first j with |n_j| >= 1/(2 sqrt(nc)) keeps the result accurate.
-        let wanted = 0.5 / (nc as f64).sqrt();
-        let mut best = 0.0;
-        for j in 0..nc {
-            self.column.copy_from(&a.column(j));
-            cholesky_solve(&self.gram, self.column.as_mut_slice());
-            self.candidate.gemv_tr(-1.0, a, &self.column, 0.0);
-            self.candidate[j] += 1.0;
-            let norm = self.candidate.norm();
-            if norm > best {
-                best = norm;
-                r.null_vector.copy_from(&self.candidate);
-            }
-            if norm >= wanted {
-                break;
-            }
-        }
-        if !(best > 1e-8) {
-            return Err(Error::numerical("null vector", "the matrix has more than one degree of redundancy (rank < N_c - 1)"));
-        }
-        r.null_vector /= best;
+        null_vector(a, &mut self.cofactor, &mut r.null_vector)?;
         orient_positive(&mut r.null_vector)?;
         // smallest lambda with every cable at or above its bound
         let (mut lambda, mut min_cable) = (f64::NEG_INFINITY, 0);

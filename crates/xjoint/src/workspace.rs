@@ -332,7 +332,7 @@ impl Robot {
     /// As [`Robot::update`] but without what a controller does not use: the
     /// cable lengths and the bar-angle values phi.v, psi.v are left NaN (their
     /// atan and acos skipped); M, d, Z, J and J_dot alpha_dot are the same.
-    /// For the controllers' private workspaces only.
+    /// For the controllers' private workspaces and the rigid-cable plant steps.
     pub(crate) fn update_for_control(&self, ws: &mut Workspace, alpha: &[f64], alpha_dot: &[f64]) -> Result<()> {
         self.evaluate(ws, alpha, alpha_dot, false)
     }
@@ -353,7 +353,8 @@ impl Robot {
         self.update_frames(ws, alpha_dot);
         self.update_cables(ws, alpha, alpha_dot, lengths);
         self.update_dynamics(ws, alpha_dot);
-        if !(all_finite(ws.mass.as_slice()) && all_finite(ws.bias.as_slice())) {
+        let finite = [ws.mass.as_slice(), ws.bias.as_slice(), ws.z.as_slice(), ws.z_dot_t_alpha_dot.as_slice()];
+        if !finite.iter().all(|v| all_finite(v)) {
             return Err(Error::numerical("dynamics", format!("non-finite M or d at alpha = {alpha:?}")));
         }
         Ok(())

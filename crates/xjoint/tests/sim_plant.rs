@@ -194,12 +194,9 @@ fn semi_implicit_euler_converges_at_first_order() {
     assert!(fine < 1e-2 * moved, "error {fine} rad for a motion of {moved} rad");
 }
 
-/// The 4J3C contact supervisor on the wall of seed 000 Fig. 11: one model
-/// evaluation per plant step gives the same run as RK4 at 10 kHz.
-#[test]
-fn semi_implicit_euler_follows_rk4_on_the_wall() {
+/// The 4J3C contact supervisor on the wall of seed 000 Fig. 11 (4 s: to the wall, then down along it).
+fn wall_run(integrator: xjoint::plant::Integrator, stiffness: f64) -> xjoint::Result<xjoint::sim::SimLog> {
     use xjoint::control::{ContactSupervisor, Phfmc, TaskController, TaskLaw};
-    use xjoint::plant::Integrator;
     use xjoint::sim::{simulate, SimOptions, Wall};
     use xjoint::trajectory::{Profile, Trajectory};
     use xjoint::{Gains, Outputs, TensionLimits};
@@ -212,17 +209,25 @@ fn semi_implicit_euler_follows_rk4_on_the_wall() {
     tr.move_to(&[-0.23, 0.30], 2.0, Profile::Cycloidal).unwrap();
     let limits = TensionLimits { f_min: 10.0, f_max: Some(92.3) };
     let xy = || Outputs::parse("xy").unwrap();
+    let pctc = TaskController::new(&robot, TaskLaw::Pctc, xy(), Gains::from_omega(12.0, 2), limits.clone()).unwrap();
+    let phfmc = Phfmc::new(&robot, xy(), Outputs::parse("x").unwrap(), Gains::from_omega(12.0, 1), vec![0.1], vec![10.0], false, limits).unwrap();
+    let mut ctrl = ContactSupervisor::new(pctc, phfmc, 0.5, 1.0).unwrap();
+    let options = SimOptions {
+        duration: 4.0,
+        wall: Some(Wall { position: -0.22, normal_sign: 1.0, stiffness, damping: 200.0, friction: 0.1 }),
+        plant: PlantOptions { integrator, ..Default::default() },
+        ..Default::default()
+    };
+    simulate(&robot, &mut ctrl, &tr, Some(&[3.0]), &eq.alpha, &options)
+}
+
+/// One model evaluation per plant step (semi-implicit Euler) gives the same
+/// wall run as RK4 at 10 kHz.
+#[test]
+fn semi_implicit_euler_follows_rk4_on_the_wall() {
+    use xjoint::plant::Integrator;
     let run = |integrator| {
-        let pctc = TaskController::new(&robot, TaskLaw::Pctc, xy(), Gains::from_omega(12.0, 2), limits.clone()).unwrap();
-        let phfmc = Phfmc::new(&robot, xy(), Outputs::parse("x").unwrap(), Gains::from_omega(12.0, 1), vec![0.1], vec![10.0], false, limits.clone()).unwrap();
-        let mut ctrl = ContactSupervisor::new(pctc, phfmc, 0.5, 1.0).unwrap();
-        let options = SimOptions {
-            duration: 4.0,
-            wall: Some(Wall { position: -0.22, normal_sign: 1.0, stiffness: 1e5, damping: 200.0, friction: 0.1 }),
-            plant: PlantOptions { integrator, ..Default::default() },
-            ..Default::default()
-        };
-        let log = simulate(&robot, &mut ctrl, &tr, Some(&[3.0]), &eq.alpha, &options).unwrap();
+        let log = wall_run(integrator, 1e5).unwrap();
         assert!(log.stopped.is_none(), "{:?}", log.stopped);
         log
     };
@@ -236,4 +241,14 @@ fn semi_implicit_euler_follows_rk4_on_the_wall() {
     assert!((f_rk4 - 3.0).abs() < 0.3, "PHFMC holds about 3 N ({f_rk4} N)");
     assert!(ee_gap < 2e-4, "end-effector paths differ by {ee_gap} m");
     assert!((f_rk4 - f_euler).abs() < 0.01 * f_rk4, "wall forces {f_rk4} vs {f_euler} N");
+}
+
+/// A wall too stiff for the plant step is refused before the run, naming the substeps needed.
+#[test]
+fn a_wall_too_stiff_for_the_plant_step_is_refused() {
+    use xjoint::plant::Integrator;
+    for integrator in [Integrator::Rk4, Integrator::SemiImplicitEuler] {
+        let e = wall_run(integrator, 1e9).unwrap_err().to_string();
+        assert!(e.contains("substeps") && e.contains("wall contact") && e.contains(integrator.name()), "{e}");
+    }
 }
