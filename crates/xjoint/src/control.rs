@@ -269,22 +269,23 @@ impl TaskCore {
     /// Evaluates the model and the task quantities at the measurement.
     fn evaluate(&mut self, m: &Measurement) -> Result<()> {
         // `output` and `state_derivative` at the same measurement share one evaluation
+        // (the task quantities below depend on alpha and alpha_dot only)
         let same = self.evaluated && self.ws.alpha.as_slice() == m.alpha && self.ws.alpha_dot.as_slice() == m.alpha_dot;
         if !same {
             self.evaluated = false;
             self.robot.update_for_control(&mut self.ws, m.alpha, m.alpha_dot)?;
-            self.evaluated = true;
-        }
-        let n = self.robot.n_joints();
-        for (k, &row) in self.outputs.rows().iter().enumerate() {
-            self.q[k] = self.ws.ee[row];
-            self.jdot[k] = self.ws.jacobian_dot_alpha_dot[row];
-            let mut v = 0.0;
-            for i in 0..n {
-                self.jq[(k, i)] = self.ws.jacobian[(row, i)];
-                v += self.ws.jacobian[(row, i)] * m.alpha_dot[i];
+            let n = self.robot.n_joints();
+            for (k, &row) in self.outputs.rows().iter().enumerate() {
+                self.q[k] = self.ws.ee[row];
+                self.jdot[k] = self.ws.jacobian_dot_alpha_dot[row];
+                let mut v = 0.0;
+                for i in 0..n {
+                    self.jq[(k, i)] = self.ws.jacobian[(row, i)];
+                    v += self.ws.jacobian[(row, i)] * m.alpha_dot[i];
+                }
+                self.q_dot[k] = v;
             }
-            self.q_dot[k] = v;
+            self.evaluated = true;
         }
         if let Some(f) = m.f_ext {
             if f.len() != 2 && f.len() != 3 {
