@@ -11,18 +11,23 @@
 //! ```
 //!
 //! (Z = -dl/dalpha, J = dq/dalpha), so the stiffness K = d(d - Z f - J^T f_q)/d alpha
-//! is the Hessian of Phi, computed exactly with hyper-dual numbers.
+//! is the Hessian of Phi, computed exactly: the springs and cables (one joint angle
+//! each) give its diagonal in closed form, gravity and the end-effector force its
+//! coupling through hyper-dual numbers.
 
 use nalgebra::{DMatrix, DVector};
 use num_dual::{DualNum, HyperDual64};
 
-use crate::cables::{segment_length_generic, SegmentInputs, Segment};
+use crate::cables::{segment_length, segment_length_generic, Segment, SegmentInputs};
 use crate::error::{check_vector, Error, Result};
 use crate::joint::shape;
 use crate::robot::Robot;
 
-/// Total potential Phi(alpha) = U + sum f_j l_j - f_q . q, generic over the scalar.
-fn total_potential<D: DualNum<Primitive = f64> + Copy>(robot: &Robot, alpha: &[D], f: &[f64], f_q: &[f64]) -> D {
+/// Total potential Phi(alpha) = U + sum f_j l_j - f_q . q, generic over the scalar;
+/// without `separable` only its terms that couple the joints (gravity and the
+/// end-effector force), the springs and cables (each a function of one joint
+/// angle) left out.
+fn potential<D: DualNum<Primitive = f64> + Copy>(robot: &Robot, alpha: &[D], f: &[f64], f_q: &[f64], separable: bool) -> D {
     let (l, b, r) = (robot.diagonal_length, robot.short_length, robot.pulley_radius);
     let g = robot.gravity;
     let mut theta = D::from(robot.base_angle);
@@ -41,14 +46,16 @@ fn total_potential<D: DualNum<Primitive = f64> + Copy>(robot: &Robot, alpha: &[D
         phi_total += lift(robot.short_bar_mass, at(sh.h));
         phi_total += lift(robot.left_diagonal_mass[k], at(sh.l_right * 0.5));
         phi_total += lift(robot.right_diagonal_mass[k], at(sh.l_left * 0.5));
-        let sl = sh.l_left - robot.free_length_left[k];
-        let sr = sh.l_right - robot.free_length_right[k];
-        phi_total += sl * sl * (0.5 * robot.k_left[k]) + sr * sr * (0.5 * robot.k_right[k]);
-        let (phi, psi) = sh.bar_angles();
-        let inputs = SegmentInputs { l_left: sh.l_left, l_right: sh.l_right, phi, psi };
-        for (j, cable) in robot.cables.iter().enumerate() {
-            if cable.segments[k] != Segment::None && f[j] != 0.0 {
-                lengths_term += segment_length_generic(cable.segments[k], &inputs, a, r) * f[j];
+        if separable {
+            let sl = sh.l_left - robot.free_length_left[k];
+            let sr = sh.l_right - robot.free_length_right[k];
+            phi_total += sl * sl * (0.5 * robot.k_left[k]) + sr * sr * (0.5 * robot.k_right[k]);
+            let (phi, psi) = sh.bar_angles();
+            let inputs = SegmentInputs { l_left: sh.l_left, l_right: sh.l_right, phi, psi };
+            for (j, cable) in robot.cables.iter().enumerate() {
+                if cable.segments[k] != Segment::None && f[j] != 0.0 {
+                    lengths_term += segment_length_generic(cable.segments[k], &inputs, a, r) * f[j];
+                }
             }
         }
         origin = at(sh.h);
@@ -62,6 +69,26 @@ fn total_potential<D: DualNum<Primitive = f64> + Copy>(robot: &Robot, alpha: &[D
         phi_total -= qi * *fq;
     }
     phi_total + lengths_term
+}
+
+/// Adds to `k` the Hessian of `phi` at alpha, one hyper-dual evaluation per pair of joints.
+fn add_hessian(k: &mut DMatrix<f64>, alpha: &[f64], phi: impl Fn(&[HyperDual64]) -> HyperDual64) {
+    let n = alpha.len();
+    let mut x = vec![HyperDual64::from_re(0.0); n];
+    for i in 0..n {
+        for j in 0..=i {
+            for (m, xm) in x.iter_mut().enumerate() {
+                let e1 = if m == i { 1.0 } else { 0.0 };
+                let e2 = if m == j { 1.0 } else { 0.0 };
+                *xm = HyperDual64::new(alpha[m], e1, e2, 0.0);
+            }
+            let v = phi(&x).eps1eps2;
+            k[(i, j)] += v;
+            if i != j {
+                k[(j, i)] += v;
+            }
+        }
+    }
 }
 
 /// The end-effector force as a 3-vector [f_x, f_y, m_z].
@@ -162,24 +189,26 @@ impl Robot {
         let wr = wrench(f_ext)?;
         let n = self.n_joints;
         let mut k = DMatrix::zeros(n, n);
-        let mut x = vec![HyperDual64::from_re(0.0); n];
-        for i in 0..n {
-            for j in 0..=i {
-                for (m, xm) in x.iter_mut().enumerate() {
-                    let e1 = if m == i { 1.0 } else { 0.0 };
-                    let e2 = if m == j { 1.0 } else { 0.0 };
-                    *xm = HyperDual64::new(alpha[m], e1, e2, 0.0);
-                }
-                let v = total_potential(self, &x, tensions, &wr).eps1eps2;
-                k[(i, j)] = v;
-                k[(j, i)] = v;
+        // The springs and cables depend on one joint angle each: a diagonal Hessian from the
+        // closed-form second derivatives, V = k (l - l0)^2 / 2 -> k (l'^2 + (l - l0) l''), f_j l_j -> f_j l_j''.
+        for (i, &a) in alpha.iter().enumerate() {
+            let g = self.joint_geometry(a);
+            let spring = |stiff: f64, l: crate::joint::D2, free: f64| stiff * (l.d1 * l.d1 + (l.v - free) * l.d2);
+            k[(i, i)] = spring(self.k_left[i], g.l_left, self.free_length_left[i]) + spring(self.k_right[i], g.l_right, self.free_length_right[i]);
+            for (cable, f) in self.cables.iter().zip(tensions) {
+                k[(i, i)] += f * segment_length(cable.segments[i], &g, a, self.pulley_radius).d2;
             }
+        }
+        // Gravity and the end-effector force couple the joints: exact Hessian by hyper-dual numbers.
+        if self.gravity != [0.0, 0.0] || wr != [0.0; 3] {
+            add_hessian(&mut k, alpha, |x| potential(self, x, tensions, &wr, false));
         }
         if k.iter().any(|v| !v.is_finite()) {
             return Err(Error::numerical("stiffness", format!("non-finite Hessian at alpha = {alpha:?}")));
         }
         Ok(k)
     }
+
 
     /// Static residual d(alpha, 0) - Z f - J^T f_q (the gradient of Phi).
     pub fn static_residual(&self, alpha: &[f64], tensions: &[f64], f_ext: Option<&[f64]>) -> Result<Vec<f64>> {
@@ -653,4 +682,28 @@ impl Robot {
 enum TargetRow {
     Ee(usize),
     Joint(usize),
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The split stiffness (closed-form diagonal + hyper-dual coupling) equals the
+    /// hyper-dual Hessian of the whole potential.
+    #[test]
+    fn split_stiffness_equals_the_hessian_of_the_whole_potential() {
+        for name in crate::presets::names() {
+            let robot = crate::presets::load(name).unwrap();
+            let n = robot.n_joints();
+            for (f_ext, seed) in [([0.0; 3], 0.3), ([0.7, -1.3, 0.02], 1.1)] {
+                let alpha: Vec<f64> = (0..n).map(|i| 0.5 * ((i as f64) * 1.3 + seed).sin()).collect();
+                let f: Vec<f64> = (0..robot.n_cables()).map(|j| 12.0 + 5.0 * j as f64).collect();
+                let k = robot.stiffness(&alpha, &f, Some(&f_ext)).unwrap();
+                let mut reference = DMatrix::zeros(n, n);
+                add_hessian(&mut reference, &alpha, |x| potential(&robot, x, &f, &f_ext, true));
+                let gap = (&k - &reference).amax() / reference.amax();
+                assert!(gap < 1e-12, "{name}: relative gap {gap}");
+            }
+        }
+    }
 }
