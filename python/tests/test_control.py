@@ -14,6 +14,17 @@ def robot():
     return xjoint.Robot.preset("4j3c-force")
 
 
+def test_last_holds_the_diagnostics_of_the_last_step(robot):
+    eq = robot.equilibrium({"x": -0.12, "y": 0.33}, f_min=10.0)
+    q = robot.end_effector(eq.alpha)[:2]
+    ctrl = xjoint.Pctc(robot, outputs="xy", omega=12.0)
+    assert ctrl.last is None
+    ctrl.step(eq.alpha, np.zeros(4), q)
+    f2 = ctrl.step(eq.alpha + 0.01, np.zeros(4), q)  # read only after the second step
+    np.testing.assert_array_equal(ctrl.last.tensions, f2)
+    assert ctrl.last is ctrl.last  # read once per step
+
+
 def test_every_controller_returns_the_equilibrium_tensions(robot):
     eq = robot.equilibrium({"x": -0.12, "y": 0.33}, f_min=10.0)
     q = robot.end_effector(eq.alpha)[:2]

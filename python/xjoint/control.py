@@ -72,7 +72,9 @@ class _Controller:
             kp=_opt_list(kp, gain_dim), kd=_opt_list(kd, gain_dim), ki=_opt_list(ki, gain_dim), **law,
         )
         self._f_desired: list[float] | None = None
-        self.last: Diagnostics | None = None
+        self._last: Diagnostics | None = None
+        self._last_stale = False
+        self._zeros = [0.0] * self._native.dim
 
     def _reference(self, reference: ArrayLike | Sequence[ArrayLike] | Mapping[str, ArrayLike]) -> tuple:
         dim = self._native.dim
@@ -85,9 +87,8 @@ class _Controller:
                 force = np.atleast_1d(np.asarray(reference["force"], dtype=float)).tolist()
         elif isinstance(reference, tuple):
             q, qd, qdd = (np.asarray(x, dtype=float) for x in reference)
-        else:
-            q = np.asarray(reference, dtype=float)
-            qd = qdd = np.zeros(dim)
+        else:  # a position held still: no arrays built for its zero rates
+            return np.asarray(reference, dtype=float).ravel().tolist(), self._zeros, self._zeros, force
         return q.ravel().tolist(), qd.ravel().tolist(), qdd.ravel().tolist(), force
 
     def step(self, alpha: ArrayLike, alpha_dot: ArrayLike, reference: Any, *, f_ext: ArrayLike | None = None,
@@ -97,8 +98,16 @@ class _Controller:
         fe = None if f_ext is None else np.asarray(f_ext, dtype=float).tolist()
         f = self._native.step(np.asarray(alpha, float).tolist(), np.asarray(alpha_dot, float).tolist(), q, qd, qdd,
                               force=force, f_ext=fe, dt=dt)
-        self.last = self.diagnostics()
+        self._last_stale = True  # read from the core only if asked for (it costs more than the step)
         return np.asarray(f)
+
+    @property
+    def last(self) -> Diagnostics | None:
+        """Diagnostics of the last :meth:`step` (None before the first one), read when first asked for:
+        an :meth:`output` or :meth:`state_derivative` call in between replaces them."""
+        if self._last_stale:
+            self._last, self._last_stale = self.diagnostics(), False
+        return self._last
 
     def output(self, alpha: ArrayLike, alpha_dot: ArrayLike, reference: Any, *, f_ext: ArrayLike | None = None) -> Array:
         """Tensions from the current state, without integrating it (used by the analysis)."""
