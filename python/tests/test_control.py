@@ -23,6 +23,15 @@ def test_last_holds_the_diagnostics_of_the_last_step(robot):
     f2 = ctrl.step(eq.alpha + 0.01, np.zeros(4), q)  # read only after the second step
     np.testing.assert_array_equal(ctrl.last.tensions, f2)
     assert ctrl.last is ctrl.last  # read once per step
+    # anything that runs the core afterwards leaves last as the step left it
+    ctrl.step(eq.alpha, np.zeros(4), q)
+    f3 = ctrl.last.tensions
+    ctrl.output(eq.alpha + 0.05, np.zeros(4), q)
+    ctrl.reset()
+    np.testing.assert_array_equal(ctrl.last.tensions, f3)
+    with pytest.raises(Exception):
+        ctrl.step(eq.alpha, np.zeros(3), q)  # wrong length
+    assert ctrl.last is None
 
 
 def test_every_controller_returns_the_equilibrium_tensions(robot):

@@ -96,21 +96,26 @@ class _Controller:
         """One control period: integrates the internal state over dt and returns the tensions [N]."""
         q, qd, qdd, force = self._reference(reference)
         fe = None if f_ext is None else np.asarray(f_ext, dtype=float).tolist()
+        self._last, self._last_stale = None, False  # None if this step fails
         f = self._native.step(np.asarray(alpha, float).tolist(), np.asarray(alpha_dot, float).tolist(), q, qd, qdd,
                               force=force, f_ext=fe, dt=dt)
-        self._last_stale = True  # read from the core only if asked for (it costs more than the step)
+        self._last_stale = True  # read from the core only when asked for (it costs more than the step)
         return np.asarray(f)
 
     @property
     def last(self) -> Diagnostics | None:
-        """Diagnostics of the last :meth:`step` (None before the first one), read when first asked for:
-        an :meth:`output` or :meth:`state_derivative` call in between replaces them."""
+        """Diagnostics of the last :meth:`step`: None before the first one or after a step that failed."""
+        self._freeze_last()
+        return self._last
+
+    def _freeze_last(self) -> None:
+        """Reads the last step's diagnostics from the core before anything else changes them."""
         if self._last_stale:
             self._last, self._last_stale = self.diagnostics(), False
-        return self._last
 
     def output(self, alpha: ArrayLike, alpha_dot: ArrayLike, reference: Any, *, f_ext: ArrayLike | None = None) -> Array:
         """Tensions from the current state, without integrating it (used by the analysis)."""
+        self._freeze_last()
         q, qd, qdd, force = self._reference(reference)
         fe = None if f_ext is None else np.asarray(f_ext, dtype=float).tolist()
         return np.asarray(self._native.output(np.asarray(alpha, float).tolist(), np.asarray(alpha_dot, float).tolist(),
@@ -119,6 +124,7 @@ class _Controller:
     def state_derivative(self, alpha: ArrayLike, alpha_dot: ArrayLike, reference: Any, *,
                          f_ext: ArrayLike | None = None) -> Array:
         """Continuous-time derivative of the internal state."""
+        self._freeze_last()
         q, qd, qdd, force = self._reference(reference)
         fe = None if f_ext is None else np.asarray(f_ext, dtype=float).tolist()
         return np.asarray(self._native.state_derivative(np.asarray(alpha, float).tolist(),
@@ -132,10 +138,12 @@ class _Controller:
 
     @state.setter
     def state(self, value: ArrayLike) -> None:
+        self._freeze_last()
         self._native.set_state(np.asarray(value, dtype=float).tolist())
 
     def reset(self) -> None:
         """Zero the integrators (and restart the admittance reference)."""
+        self._freeze_last()
         self._native.reset()
 
     def diagnostics(self) -> Diagnostics:

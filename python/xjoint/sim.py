@@ -188,6 +188,7 @@ def simulate(robot: Robot, controller: Any, reference: Trajectory, *, duration: 
     def opt(v: tuple[float, ...] | None) -> list[float] | None:
         return None if v is None else [float(x) for x in v]
 
+    controller._freeze_last()  # the run steps the controller's own core
     raw = _native.simulate(
         robot._native, controller._native, reference._native, a0.tolist(), duration=duration,
         control_period=control_period, substeps=substeps, integrator=integrator, force_reference=fr, wall=w, user_force=uf,

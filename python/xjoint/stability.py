@@ -204,6 +204,7 @@ def linearize(robot: Robot, controller: Any, equilibrium: Equilibrium | ArrayLik
     else:
         alpha0 = np.asarray(equilibrium, dtype=float)
     nat = controller._native
+    controller._freeze_last()  # the linearisation runs the controller's own code
     k_d = getattr(controller, "k_d", None)
     if reference is None:
         if nat.dim == robot.n_joints and controller.outputs == "":

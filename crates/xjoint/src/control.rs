@@ -826,6 +826,9 @@ impl ContactSupervisor {
         if phfmc.force.len() != 1 {
             return Err(Error::input("force_outputs", "the supervisor needs exactly one force-controlled coordinate"));
         }
+        if pctc.core.outputs != phfmc.core.outputs || pctc.core.robot != phfmc.core.robot {
+            return Err(Error::input("controller", "the supervisor's PCTC and PHFMC must control the same coordinates of the same robot"));
+        }
         if !(threshold > 0.0) {
             return Err(Error::input("contact_threshold", format!("must be > 0, got {threshold}")));
         }
@@ -845,6 +848,7 @@ impl ContactSupervisor {
     }
 
     fn update_mode(&mut self, m: &Measurement, r: &Reference) -> Result<()> {
+        check_reference(r, self.phfmc.core.outputs.len())?;
         // the end-effector position from the active law's evaluation, which its step then reuses
         let row = self.phfmc.core.outputs.rows()[self.normal];
         let core = if self.in_contact { &mut self.phfmc.core } else { &mut self.pctc.core };

@@ -393,6 +393,12 @@ impl Plant {
         })
     }
 
+    /// The robot the plant integrates (for elastic cables, without the motor
+    /// inertia, which the motor states carry).
+    pub fn model_robot(&self) -> &Robot {
+        &self.model.robot
+    }
+
     pub fn is_elastic(&self) -> bool {
         self.model.elastic.is_some()
     }

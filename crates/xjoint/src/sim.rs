@@ -29,7 +29,9 @@ pub struct Wall {
     /// Contact stiffness [N/m] and damping [N s/m] (seed 000 §VI: finite stiffness).
     pub stiffness: f64,
     pub damping: f64,
-    /// Coulomb friction coefficient along the wall.
+    /// Coulomb friction coefficient along the wall, smoothed over 1 mm/s: a
+    /// tangential damping of friction * normal force / (1 mm/s), which the
+    /// step check of `simulate` (normal spring-damper only) does not cover.
     pub friction: f64,
 }
 
@@ -353,7 +355,8 @@ pub fn simulate(
         check("the elastic cables", rate, omega)?;
     }
     if let Some(wall) = &options.wall {
-        let inverse_mass = normal_inverse_mass(robot, alpha0)?;
+        // the plant's model: for elastic cables the motors are not part of the robot's inertia
+        let inverse_mass = normal_inverse_mass(plant.model_robot(), alpha0)?;
         check("the wall contact (at the start pose)", wall.damping * inverse_mass, (wall.stiffness * inverse_mass).sqrt())?;
     }
     let mut sensors = Sensors::new(robot, options.sensors.clone(), period)?;
