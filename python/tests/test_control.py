@@ -133,3 +133,22 @@ def test_trajectories():
         tr.pause(-1.0)
     with pytest.raises(xjoint.XjointError, match="profile"):
         tr.then([1.0], 1.0, "linear")
+
+
+def test_supervisor_gains_are_one_per_controlled_coordinate(robot):
+    eq = robot.equilibrium({"x": -0.15, "y": 0.3}, f_min=10.0)
+    q = robot.end_effector(eq.alpha)[:2] + [0.004, -0.003]
+    ad = np.array([0.1, -0.2, 0.05, 0.0])
+    gains = {"kp": [90.0, 150.0], "kd": [15.0, 25.0], "ki": [60.0, 300.0]}
+    sup = xjoint.ContactSupervisor(robot, f_desired=3.0, **gains)
+    # free motion: its PCTC with both coordinates' gains
+    np.testing.assert_allclose(sup.step(eq.alpha, ad, q), xjoint.Pctc(robot, **gains).step(eq.alpha, ad, q), atol=1e-9)
+    # on the wall (x at the wall, the desired x beyond it): its PHFMC with the gains of y
+    sup = xjoint.ContactSupervisor(robot, f_desired=3.0, **gains)
+    ph = xjoint.Phfmc(robot, f_desired=3.0, **{k: [v[1]] for k, v in gains.items()})
+    wall_q = q - [0.01, 0.0]
+    np.testing.assert_allclose(sup.step(eq.alpha, ad, wall_q, f_ext=[2.0, 0.0]), ph.step(eq.alpha, ad, wall_q, f_ext=[2.0, 0.0]),
+                               atol=1e-9)
+    assert sup.in_contact
+    with pytest.raises(xjoint.XjointError, match="kp: expected 2 values"):
+        xjoint.ContactSupervisor(robot, f_desired=3.0, kp=[100.0])

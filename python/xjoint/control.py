@@ -66,7 +66,9 @@ class _Controller:
         self.robot = robot
         self.outputs = outputs
         dim = robot.n_joints if self._kind == "joint-ctc" else len(outputs)
-        gain_dim = dim - len(law.get("force_outputs", "")) if self._kind in ("phfmc", "supervisor") else dim
+        # a PHFMC has gains on its position-controlled coordinates; a supervisor one per controlled
+        # coordinate (its PHFMC takes those of the position-controlled ones)
+        gain_dim = dim - len(law.get("force_outputs", "")) if self._kind == "phfmc" else dim
         self._native = _native.Controller(
             robot._native, self._kind, outputs=outputs, omega=omega, f_min=f_min, f_max=f_max,
             kp=_opt_list(kp, gain_dim), kd=_opt_list(kd, gain_dim), ki=_opt_list(ki, gain_dim), **law,
@@ -193,7 +195,9 @@ class Phfmc(_Controller):
 class ContactSupervisor(Phfmc):
     """PCTC until the measured force along the wall normal exceeds ``contact_threshold``,
     then PHFMC; back to PCTC when the desired position leaves the wall (seed 000 §V-B).
-    ``wall_normal_sign`` = +1 when the workspace is on the + side of the wall (a wall on the left)."""
+    ``wall_normal_sign`` = +1 when the workspace is on the + side of the wall (a wall on the left).
+    Explicit gains ``kp``, ``kd``, ``ki``: one per controlled coordinate (its PCTC); its PHFMC takes
+    those of the position-controlled coordinates."""
 
     _kind = "supervisor"
 

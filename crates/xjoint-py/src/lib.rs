@@ -339,6 +339,11 @@ fn outputs(text: &str) -> PyResult<xjoint::Outputs> {
     xjoint::Outputs::parse(text).map_err(to_py)
 }
 
+/// A bad-input error naming the quantity.
+pub(crate) fn input(quantity: &str, reason: String) -> xjoint::Error {
+    xjoint::Error::Input { quantity: quantity.into(), reason }
+}
+
 fn gains(omega: Option<f64>, kp: Option<Vec<f64>>, kd: Option<Vec<f64>>, ki: Option<Vec<f64>>, dim: usize) -> PyResult<xjoint::Gains> {
     let base = xjoint::Gains::from_omega(omega.unwrap_or(10.0), dim);
     Ok(xjoint::Gains { kp: kp.unwrap_or(base.kp), kd: kd.unwrap_or(base.kd), ki: ki.unwrap_or(base.ki) })
@@ -387,14 +392,14 @@ impl PyController {
         // the joint-space CTC controls the joint angles: it has no task outputs
         let out = if kind == "joint-ctc" { xjoint::Outputs::parse("x").map_err(to_py)? } else { self::outputs(outputs)? };
         let m = out.len();
-        let phfmc = |out: xjoint::Outputs| -> PyResult<xjoint::Phfmc> {
+        let phfmc = |out: xjoint::Outputs, kp: Option<Vec<f64>>, kd: Option<Vec<f64>>, ki: Option<Vec<f64>>| -> PyResult<xjoint::Phfmc> {
             let fo = self::outputs(force_outputs)?;
             let nf = fo.len();
             xjoint::Phfmc::new(
                 r,
                 out,
                 fo,
-                gains(omega, kp.clone(), kd.clone(), ki.clone(), m - nf)?,
+                gains(omega, kp, kd, ki, m - nf)?,
                 kp_force.clone().unwrap_or(vec![0.1; nf]),
                 ki_force.clone().unwrap_or(vec![10.0; nf]),
                 tangential_force,
@@ -407,7 +412,7 @@ impl PyController {
                 let law = if kind == "pctc" { xjoint::TaskLaw::Pctc } else { xjoint::TaskLaw::Ctc };
                 Box::new(xjoint::TaskController::new(r, law, out, gains(omega, kp, kd, ki, m)?, limits).map_err(to_py)?)
             }
-            "phfmc" => Box::new(phfmc(out)?),
+            "phfmc" => Box::new(phfmc(out, kp, kd, ki)?),
             "admittance" => Box::new(
                 xjoint::Admittance::new(
                     r,
@@ -421,8 +426,19 @@ impl PyController {
                 .map_err(to_py)?,
             ),
             "supervisor" => {
-                let ph = phfmc(out)?;
-                let pctc = xjoint::TaskController::new(r, xjoint::TaskLaw::Pctc, out, gains(omega, kp.clone(), kd.clone(), ki.clone(), m)?, limits)
+                // one gain per controlled coordinate: the PCTC takes them all, the PHFMC those of
+                // its position-controlled coordinates
+                let force_rows = self::outputs(force_outputs)?;
+                let position: Vec<usize> = (0..m).filter(|&k| !force_rows.rows().contains(&out.rows()[k])).collect();
+                let pick = |name: &str, g: &Option<Vec<f64>>| -> PyResult<Option<Vec<f64>>> {
+                    match g {
+                        None => Ok(None),
+                        Some(v) if v.len() == m => Ok(Some(position.iter().map(|&k| v[k]).collect())),
+                        Some(v) => Err(to_py(input(name, format!("expected {m} values (one per controlled coordinate), got {}", v.len())))),
+                    }
+                };
+                let ph = phfmc(out, pick("kp", &kp)?, pick("kd", &kd)?, pick("ki", &ki)?)?;
+                let pctc = xjoint::TaskController::new(r, xjoint::TaskLaw::Pctc, out, gains(omega, kp, kd, ki, m)?, limits)
                     .map_err(to_py)?;
                 Box::new(xjoint::ContactSupervisor::new(pctc, ph, contact_threshold, wall_normal_sign).map_err(to_py)?)
             }

@@ -6,11 +6,7 @@ use pyo3::types::{PyBytes, PyDict};
 use xjoint::plant::{CableModel, ElasticCables, Integrator, JointStop, PlantOptions};
 use xjoint::sensors::{JointSource, SensorOptions};
 
-use crate::{to_py, PyController, PyRobot, PyTrajectory};
-
-fn input(quantity: &str, reason: String) -> xjoint::Error {
-    xjoint::Error::Input { quantity: quantity.into(), reason }
-}
+use crate::{input, to_py, PyController, PyRobot, PyTrajectory};
 
 fn bytes<'py>(py: Python<'py>, v: &[f64]) -> Bound<'py, PyBytes> {
     let mut out = Vec::with_capacity(8 * v.len());
