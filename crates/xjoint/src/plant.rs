@@ -104,7 +104,7 @@ pub enum Integrator {
     /// Classical fourth-order Runge-Kutta: four model evaluations per step.
     #[default]
     Rk4,
-    /// Semi-implicit (symplectic) Euler: the velocities from the accelerations
+    /// Semi-implicit Euler: the velocities from the accelerations
     /// at the start of the step, then the positions from the new velocities
     /// (as MuJoCo's default). One model evaluation per step, first order
     /// (not symplectic here: the velocities are not the canonical momenta
@@ -539,11 +539,8 @@ impl Plant {
         if model.options.integrator == Integrator::SemiImplicitEuler {
             // velocities first, then positions with the new velocities:
             // [alpha | alpha_dot] and, for elastic cables, [theta | theta_dot]
-            let mut pairs = [(0, n, n), (2 * n, 2 * n + nc, nc)];
-            if model.elastic.is_none() {
-                pairs[1].2 = 0;
-            }
-            for (pos, vel, count) in pairs {
+            let motors = if model.elastic.is_some() { nc } else { 0 };
+            for (pos, vel, count) in [(0, n, n), (2 * n, 2 * n + nc, motors)] {
                 for i in 0..count {
                     x[vel + i] += h * k0[vel + i];
                     x[pos + i] += h * x[vel + i];

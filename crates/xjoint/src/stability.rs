@@ -171,7 +171,7 @@ pub fn linearize_discrete_state_space(
     check_vector("reference q_dot", r.q_dot, dim)?;
     check_vector("reference q_ddot", r.q_ddot, dim)?;
     let force0 = r.force.unwrap_or(&[]);
-    let f_ext0 = equilibrium_force(f_ext0)?;
+    let f_ext0 = crate::statics::wrench(f_ext0)?;
     let (nx, nu, ny) = (2 * n + state0.len(), 3 * dim + force0.len() + 2, 6 + robot.n_cables());
     let mut point = vec![0.0; nx + nu];
     point[..n].copy_from_slice(alpha0);
@@ -418,7 +418,7 @@ impl<'a> ClosedLoop<'a> {
         check_vector("reference q_ddot", r.q_ddot, dim)?;
         let force0 = r.force.unwrap_or(&[]);
         check_vector("reference force", force0, force0.len())?;
-        let f_ext0 = equilibrium_force(f_ext0)?;
+        let f_ext0 = crate::statics::wrench(f_ext0)?;
         let mut ws = robot.workspace();
         robot.update(&mut ws, alpha0, &vec![0.0; n])?;
         let (tangent, wall_value) = match contact {
@@ -637,18 +637,6 @@ fn put_reference(u: &mut [f64], r: &Reference, force: &[f64]) {
     for part in [r.q, r.q_dot, r.q_ddot, force] {
         u[at..at + part.len()].copy_from_slice(part);
         at += part.len();
-    }
-}
-
-/// The equilibrium's wrench on the end effector [f_x, f_y, m_z] (zero if none).
-fn equilibrium_force(f: Option<&[f64]>) -> Result<[f64; 3]> {
-    match f {
-        None => Ok([0.0; 3]),
-        Some(f) if f.len() == 2 || f.len() == 3 => {
-            check_vector("f_ext", f, f.len())?;
-            Ok([f[0], f[1], if f.len() == 3 { f[2] } else { 0.0 }])
-        }
-        Some(f) => Err(Error::input("f_ext", format!("expected [f_x, f_y] or [f_x, f_y, m_z], got {} values", f.len()))),
     }
 }
 

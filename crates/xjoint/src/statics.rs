@@ -91,8 +91,8 @@ fn add_hessian(k: &mut DMatrix<f64>, alpha: &[f64], phi: impl Fn(&[HyperDual64])
     }
 }
 
-/// The end-effector force as a 3-vector [f_x, f_y, m_z].
-fn wrench(f_ext: Option<&[f64]>) -> Result<[f64; 3]> {
+/// The end-effector force as a 3-vector [f_x, f_y, m_z] (zero if none), checked.
+pub(crate) fn wrench(f_ext: Option<&[f64]>) -> Result<[f64; 3]> {
     match f_ext {
         None => Ok([0.0; 3]),
         Some(f) if f.len() == 2 || f.len() == 3 => {
