@@ -220,6 +220,270 @@ impl DominantSubspace {
     }
 }
 
+/// Eigenvalues of a small real square matrix, without allocating: balancing
+/// by powers of two, Householder reduction to upper Hessenberg form, then the
+/// Francis double-shift QR iteration (the EISPACK `balanc` / `orthes` / `hqr`
+/// sequence, as in Numerical Recipes §11.5-11.6 and JAMA). Written here
+/// because nalgebra's Schur decomposition allocates and costs a third of a
+/// stability-map point; the tests check it against nalgebra. `a` is
+/// overwritten; `re[k] + i im[k]` are the eigenvalues (conjugate pairs next
+/// to each other). Fails only when the iteration does not converge.
+pub(crate) fn eigenvalues_in_place(a: &mut DMatrix<f64>, re: &mut [f64], im: &mut [f64]) -> Result<()> {
+    let n = a.nrows();
+    assert!(a.ncols() == n && re.len() >= n && im.len() >= n, "eigenvalues_in_place: sizes");
+    if a.iter().any(|v| !v.is_finite()) {
+        return Err(Error::numerical("eigenvalues", "non-finite matrix"));
+    }
+    let h = a.as_mut_slice(); // column-major: (i, j) at i + j n
+    macro_rules! at {
+        ($i:expr, $j:expr) => {
+            h[$i + ($j) * n]
+        };
+    }
+    // balancing: D^-1 A D with D a power of two per row/column, so that rows
+    // and columns have comparable norms (exact in floating point)
+    loop {
+        let mut done = true;
+        for i in 0..n {
+            let (mut c, mut r) = (0.0, 0.0);
+            for j in 0..n {
+                if j != i {
+                    c += at!(j, i).abs();
+                    r += at!(i, j).abs();
+                }
+            }
+            if c == 0.0 || r == 0.0 {
+                continue;
+            }
+            let s = c + r;
+            let mut f = 1.0;
+            let mut g = r / 2.0;
+            while c < g {
+                f *= 2.0;
+                c *= 4.0;
+            }
+            g = r * 2.0;
+            while c > g {
+                f /= 2.0;
+                c /= 4.0;
+            }
+            if (c + r) / f < 0.95 * s {
+                done = false;
+                for j in 0..n {
+                    at!(i, j) /= f;
+                }
+                for j in 0..n {
+                    at!(j, i) *= f;
+                }
+            }
+        }
+        if done {
+            break;
+        }
+    }
+    // Householder reduction to upper Hessenberg form, H = Q^T A Q
+    let mut u = [0.0f64; 64];
+    if n > u.len() {
+        return Err(Error::numerical("eigenvalues", format!("matrix of size {n} above the 64 of this routine")));
+    }
+    for m in 1..n.saturating_sub(1) {
+        let scale: f64 = (m..n).map(|i| at!(i, m - 1).abs()).sum();
+        if scale == 0.0 {
+            continue;
+        }
+        let mut norm2 = 0.0;
+        for i in (m..n).rev() {
+            u[i] = at!(i, m - 1) / scale;
+            norm2 += u[i] * u[i];
+        }
+        let g = if u[m] > 0.0 { -norm2.sqrt() } else { norm2.sqrt() };
+        let beta = norm2 - u[m] * g;
+        u[m] -= g;
+        for j in m..n {
+            let f = (m..n).rev().map(|i| u[i] * at!(i, j)).sum::<f64>() / beta;
+            for i in m..n {
+                at!(i, j) -= f * u[i];
+            }
+        }
+        for i in 0..n {
+            let f = (m..n).rev().map(|j| u[j] * at!(i, j)).sum::<f64>() / beta;
+            for j in m..n {
+                at!(i, j) -= f * u[j];
+            }
+        }
+        at!(m, m - 1) = scale * g;
+        for i in m + 1..n {
+            at!(i, m - 1) = 0.0;
+        }
+    }
+    // Francis double-shift QR on the Hessenberg matrix (1-based indices below
+    // as in the references: element (i, j) is at!(i - 1, j - 1))
+    macro_rules! a1 {
+        ($i:expr, $j:expr) => {
+            h[($i - 1) + ($j - 1) * n]
+        };
+    }
+    let mut anorm = 0.0;
+    for i in 1..=n {
+        for j in i.saturating_sub(1).max(1)..=n {
+            anorm += a1!(i, j).abs();
+        }
+    }
+    let mut nn = n;
+    let mut t = 0.0; // exceptional shifts accumulated
+    let (mut p, mut q, mut r, mut s, mut w, mut x, mut y, mut z);
+    while nn >= 1 {
+        let mut its = 0;
+        loop {
+            // look for a small subdiagonal element
+            let mut l = nn;
+            while l >= 2 {
+                s = a1!(l - 1, l - 1).abs() + a1!(l, l).abs();
+                if s == 0.0 {
+                    s = anorm;
+                }
+                if a1!(l, l - 1).abs() + s == s {
+                    a1!(l, l - 1) = 0.0;
+                    break;
+                }
+                l -= 1;
+            }
+            x = a1!(nn, nn);
+            if l == nn {
+                // one root found
+                re[nn - 1] = x + t;
+                im[nn - 1] = 0.0;
+                nn -= 1;
+            } else {
+                y = a1!(nn - 1, nn - 1);
+                w = a1!(nn, nn - 1) * a1!(nn - 1, nn);
+                if l == nn - 1 {
+                    // two roots found
+                    p = 0.5 * (y - x);
+                    q = p * p + w;
+                    z = q.abs().sqrt();
+                    x += t;
+                    if q >= 0.0 {
+                        z = p + z.copysign(p);
+                        re[nn - 2] = x + z;
+                        re[nn - 1] = if z != 0.0 { x - w / z } else { x + z };
+                        im[nn - 2] = 0.0;
+                        im[nn - 1] = 0.0;
+                    } else {
+                        re[nn - 2] = x + p;
+                        re[nn - 1] = x + p;
+                        im[nn - 2] = z;
+                        im[nn - 1] = -z;
+                    }
+                    nn -= 2;
+                } else {
+                    if its == 60 {
+                        return Err(Error::numerical("eigenvalues", "the QR iteration did not converge"));
+                    }
+                    if its == 10 || its == 20 || its == 40 {
+                        // exceptional shift
+                        t += x;
+                        for i in 1..=nn {
+                            a1!(i, i) -= x;
+                        }
+                        s = a1!(nn, nn - 1).abs() + a1!(nn - 1, nn - 2).abs();
+                        x = 0.75 * s;
+                        y = x;
+                        w = -0.4375 * s * s;
+                    }
+                    its += 1;
+                    // form the shift and look for two consecutive small subdiagonal elements
+                    let mut m = nn - 2;
+                    loop {
+                        z = a1!(m, m);
+                        r = x - z;
+                        s = y - z;
+                        p = (r * s - w) / a1!(m + 1, m) + a1!(m, m + 1);
+                        q = a1!(m + 1, m + 1) - z - r - s;
+                        r = a1!(m + 2, m + 1);
+                        s = p.abs() + q.abs() + r.abs();
+                        p /= s;
+                        q /= s;
+                        r /= s;
+                        if m == l {
+                            break;
+                        }
+                        let uu = a1!(m, m - 1).abs() * (q.abs() + r.abs());
+                        let vv = p.abs() * (a1!(m - 1, m - 1).abs() + z.abs() + a1!(m + 1, m + 1).abs());
+                        if uu + vv == vv {
+                            break;
+                        }
+                        m -= 1;
+                    }
+                    for i in m + 2..=nn {
+                        a1!(i, i - 2) = 0.0;
+                        if i != m + 2 {
+                            a1!(i, i - 3) = 0.0;
+                        }
+                    }
+                    // double QR step on rows l..nn and columns m..nn
+                    for k in m..nn {
+                        if k != m {
+                            p = a1!(k, k - 1);
+                            q = a1!(k + 1, k - 1);
+                            r = if k != nn - 1 { a1!(k + 2, k - 1) } else { 0.0 };
+                            x = p.abs() + q.abs() + r.abs();
+                            if x != 0.0 {
+                                p /= x;
+                                q /= x;
+                                r /= x;
+                            }
+                        }
+                        s = (p * p + q * q + r * r).sqrt().copysign(p);
+                        if s != 0.0 {
+                            if k == m {
+                                if l != m {
+                                    a1!(k, k - 1) = -a1!(k, k - 1);
+                                }
+                            } else {
+                                a1!(k, k - 1) = -s * x;
+                            }
+                            p += s;
+                            x = p / s;
+                            y = q / s;
+                            z = r / s;
+                            q /= p;
+                            r /= p;
+                            for j in k..=nn {
+                                p = a1!(k, j) + q * a1!(k + 1, j);
+                                if k != nn - 1 {
+                                    p += r * a1!(k + 2, j);
+                                    a1!(k + 2, j) -= p * z;
+                                }
+                                a1!(k + 1, j) -= p * y;
+                                a1!(k, j) -= p * x;
+                            }
+                            let mmin = if nn < k + 3 { nn } else { k + 3 };
+                            for i in l..=mmin {
+                                p = x * a1!(i, k) + y * a1!(i, k + 1);
+                                if k != nn - 1 {
+                                    p += z * a1!(i, k + 2);
+                                    a1!(i, k + 2) -= p * r;
+                                }
+                                a1!(i, k + 1) -= p * q;
+                                a1!(i, k) -= p;
+                            }
+                        }
+                    }
+                }
+            }
+            if nn < 2 || l + 1 >= nn {
+                break;
+            }
+        }
+    }
+    if re[..n].iter().chain(&im[..n]).all(|v| v.is_finite()) {
+        Ok(())
+    } else {
+        Err(Error::numerical("eigenvalues", "non-finite eigenvalues"))
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -310,5 +574,76 @@ mod tests {
         z.set_column(2, &(z.column(0) * -1.0));
         let mut p = DMatrix::zeros(2, 4);
         assert!(DominantSubspace::new(4, 3).compute(&z, &mut p).is_err());
+    }
+
+    fn sorted_eigenvalues(a: &DMatrix<f64>) -> Vec<(f64, f64)> {
+        let n = a.nrows();
+        let (mut re, mut im) = (vec![0.0; n], vec![0.0; n]);
+        eigenvalues_in_place(&mut a.clone(), &mut re, &mut im).unwrap();
+        let mut v: Vec<(f64, f64)> = re.into_iter().zip(im).collect();
+        v.sort_by(|p, q| p.0.total_cmp(&q.0).then(p.1.total_cmp(&q.1)));
+        v
+    }
+
+    /// The QR iteration agrees with nalgebra's Schur decomposition on random
+    /// matrices of sizes 1 to 12, and on badly scaled similar matrices
+    /// D A D^-1 (same spectrum; nalgebra is given the unscaled A).
+    #[test]
+    fn eigenvalues_match_nalgebra() {
+        for n in 1..=12 {
+            for seed in 0..20u64 {
+                let plain = random_matrix(n, n, 1000 * n as u64 + seed);
+                let mut a = plain.clone();
+                if seed % 4 == 3 {
+                    // rows and columns scaled over 8 decades, as in a closed loop
+                    // mixing stiffness, friction and integral gains
+                    for i in 0..n {
+                        let f = 10f64.powi((i % 9) as i32 - 4);
+                        for j in 0..n {
+                            a[(i, j)] *= f;
+                            a[(j, i)] /= f;
+                        }
+                    }
+                }
+                let ours = sorted_eigenvalues(&a);
+                let mut theirs: Vec<(f64, f64)> = plain.complex_eigenvalues().iter().map(|c| (c.re, c.im)).collect();
+                theirs.sort_by(|p, q| p.0.total_cmp(&q.0).then(p.1.total_cmp(&q.1)));
+                let scale = plain.norm();
+                for (o, t) in ours.iter().zip(&theirs) {
+                    let err = ((o.0 - t.0).powi(2) + (o.1 - t.1).powi(2)).sqrt();
+                    assert!(err <= 1e-9 * scale, "n = {n}, seed {seed}: {o:?} vs {t:?}");
+                }
+            }
+        }
+    }
+
+    /// Known spectra: a companion matrix, a rotation-like block, a zero and a
+    /// triangular matrix; a non-finite matrix is refused.
+    #[test]
+    fn eigenvalues_of_known_spectra() {
+        // companion matrix of (s + 1)(s + 2)(s + 3)(s^2 + 2 s + 5): roots -1, -2, -3, -1 +- 2i
+        let c = [1.0, 8.0, 28.0, 58.0, 67.0, 30.0]; // s^5 + 8 s^4 + 28 s^3 + 58 s^2 + 67 s + 30
+        let mut comp = DMatrix::zeros(5, 5);
+        for j in 0..5 {
+            comp[(0, j)] = -c[j + 1];
+        }
+        for i in 1..5 {
+            comp[(i, i - 1)] = 1.0;
+        }
+        let got = sorted_eigenvalues(&comp);
+        let want = [(-3.0, 0.0), (-2.0, 0.0), (-1.0, -2.0), (-1.0, 0.0), (-1.0, 2.0)];
+        for w in &want {
+            assert!(got.iter().any(|g| (g.0 - w.0).abs() < 1e-9 && (g.1 - w.1).abs() < 1e-9), "{w:?} not in {got:?}");
+        }
+        let rot = DMatrix::from_row_slice(2, 2, &[0.5, -3.0, 3.0, 0.5]);
+        assert_eq!(sorted_eigenvalues(&rot), vec![(0.5, -3.0), (0.5, 3.0)]);
+        assert!(sorted_eigenvalues(&DMatrix::zeros(6, 6)).iter().all(|v| *v == (0.0, 0.0)));
+        let tri = DMatrix::from_fn(4, 4, |i, j| if j >= i { (i + 1) as f64 * if i == j { 1.0 } else { 7.0 } } else { 0.0 });
+        let got: Vec<f64> = sorted_eigenvalues(&tri).iter().map(|v| v.0).collect();
+        assert_eq!(got, vec![1.0, 2.0, 3.0, 4.0]);
+        let mut bad = DMatrix::from_element(3, 3, 1.0);
+        bad[(1, 2)] = f64::NAN;
+        let (mut re, mut im) = ([0.0; 3], [0.0; 3]);
+        assert!(eigenvalues_in_place(&mut bad, &mut re, &mut im).is_err());
     }
 }

@@ -13,7 +13,7 @@ use std::time::Duration;
 use crate::control::{Controller, Measurement, Reference};
 use crate::error::{Error, Result};
 use crate::robot::Robot;
-use crate::stability::max_real_excluding;
+use crate::stability::max_real_in_place;
 use crate::statics::{EquilibriumOptions, Target};
 use crate::workspace::Outputs;
 
@@ -90,6 +90,9 @@ struct PointSolver<'a> {
     ws: crate::Workspace,
     /// The last equilibrium of this row and its reduced angles (warm start).
     warm: Option<(crate::statics::Equilibrium, Vec<f64>)>,
+    /// Real and imaginary parts of the closed-loop poles.
+    re: Vec<f64>,
+    im: Vec<f64>,
 }
 
 impl PointSolver<'_> {
@@ -166,8 +169,8 @@ impl PointSolver<'_> {
             return Err(Error::numerical("stability map", "singular Jacobian of the controlled coordinates"));
         }
         if self.options.closed_form && self.options.structural_zeros == 0 && self.ctrl.task_law().is_some() {
-            let a = crate::stability::linearize_task_controller(self.robot, self.ctrl.as_mut(), alpha, &eq.tensions)?;
-            return Ok(max_real_excluding(&a, 0));
+            let mut a = crate::stability::linearize_task_controller(self.robot, self.ctrl.as_mut(), alpha, &eq.tensions)?;
+            return max_real_in_place(&mut a, 0, &mut self.re, &mut self.im);
         }
         let q: Vec<f64> = rows.iter().map(|&r| self.ws.ee[r]).collect();
         let zeros = vec![0.0; q.len()];
@@ -176,8 +179,8 @@ impl PointSolver<'_> {
         let mut state0 = vec![0.0; self.ctrl.n_state()];
         let m = Measurement { alpha, alpha_dot: &still, f_ext: None };
         self.ctrl.rest_state(&m, &mut state0)?;
-        let a = crate::stability::linearize(self.robot, self.ctrl.as_mut(), alpha, &state0, &r, None, self.options.eps)?;
-        Ok(max_real_excluding(&a, self.options.structural_zeros))
+        let mut a = crate::stability::linearize(self.robot, self.ctrl.as_mut(), alpha, &state0, &r, None, self.options.eps)?;
+        max_real_in_place(&mut a, self.options.structural_zeros, &mut self.re, &mut self.im)
     }
 }
 
@@ -234,6 +237,8 @@ pub fn reduced_angle_map(
                     options,
                     ws: robot.workspace(),
                     warm: None,
+                    re: vec![0.0; 64],
+                    im: vec![0.0; 64],
                 };
                 let (done, next_row, shape) = (&done, &next_row, &shape);
                 scope.spawn(move || {

@@ -81,17 +81,33 @@ fn check_at_rest(rate: &[f64]) -> Result<()> {
     }
 }
 
-/// Largest real part of the eigenvalues of A.
+/// Largest real part of the eigenvalues of A; NaN when A is not finite or
+/// the QR iteration fails (see [`max_real_excluding`]).
 pub fn max_real_part(a: &DMatrix<f64>) -> f64 {
     max_real_excluding(a, 0)
 }
 
 /// Largest real part of the eigenvalues of A, leaving out the `skip`
-/// eigenvalues closest to 0 (structural zero poles, e.g. cobot mode).
+/// eigenvalues closest to 0 (structural zero poles, e.g. cobot mode); NaN
+/// when A is not finite or the QR iteration does not converge.
 pub fn max_real_excluding(a: &DMatrix<f64>, skip: usize) -> f64 {
-    let mut poles: Vec<nalgebra::Complex<f64>> = a.complex_eigenvalues().iter().copied().collect();
-    poles.sort_by(|p, q| p.norm().total_cmp(&q.norm()));
-    poles[skip.min(poles.len())..].iter().map(|c| c.re).fold(f64::NEG_INFINITY, f64::max)
+    let n = a.nrows();
+    max_real_in_place(&mut a.clone(), skip, &mut vec![0.0; n], &mut vec![0.0; n]).unwrap_or(f64::NAN)
+}
+
+/// [`max_real_excluding`] on caller buffers (`re`, `im` of length >= n), `a` overwritten.
+pub(crate) fn max_real_in_place(a: &mut DMatrix<f64>, skip: usize, re: &mut [f64], im: &mut [f64]) -> Result<f64> {
+    let n = a.nrows();
+    crate::linalg::eigenvalues_in_place(a, re, im)?;
+    if skip == 0 {
+        return Ok(re[..n].iter().copied().fold(f64::NEG_INFINITY, f64::max));
+    }
+    let mut poles = [(0.0f64, 0.0f64); 64]; // (modulus, real part); n <= 64 was checked
+    for k in 0..n {
+        poles[k] = (re[k].hypot(im[k]), re[k]);
+    }
+    poles[..n].sort_unstable_by(|p, q| p.0.total_cmp(&q.0));
+    Ok(poles[skip.min(n)..n].iter().map(|p| p.1).fold(f64::NEG_INFINITY, f64::max))
 }
 
 /// One control period of the sampled closed loop: the controller's discrete
@@ -213,8 +229,14 @@ pub fn linearize_discrete(
 }
 
 /// Largest modulus of the eigenvalues of a transition matrix.
+/// NaN when A is not finite or the QR iteration does not converge.
 pub fn max_modulus(a: &DMatrix<f64>) -> f64 {
-    a.complex_eigenvalues().iter().map(|c| c.norm()).fold(0.0, f64::max)
+    let n = a.nrows();
+    let (mut re, mut im) = (vec![0.0; n], vec![0.0; n]);
+    match crate::linalg::eigenvalues_in_place(&mut a.clone(), &mut re, &mut im) {
+        Ok(()) => re.iter().zip(&im).map(|(x, y)| x.hypot(*y)).fold(0.0, f64::max),
+        Err(_) => f64::NAN,
+    }
 }
 
 /// Where the end effector is during a linearisation.
