@@ -47,6 +47,105 @@ pub(crate) fn cholesky_solve(l: &DMatrix<f64>, b: &mut [f64]) {
     }
 }
 
+/// Determinant by Gaussian elimination with partial pivoting, in place
+/// (hand-written so that the tension null vector and the maps' det(J_c) need no allocation).
+pub(crate) fn determinant_in_place(m: &mut DMatrix<f64>) -> f64 {
+    let k = m.nrows();
+    let mut det = 1.0;
+    for col in 0..k {
+        let (pivot, value) = (col..k).map(|r| (r, m[(r, col)].abs())).fold((col, -1.0), |a, b| if b.1 > a.1 { b } else { a });
+        if value == 0.0 {
+            return 0.0;
+        }
+        if pivot != col {
+            m.swap_rows(pivot, col);
+            det = -det;
+        }
+        let d = m[(col, col)];
+        det *= d;
+        for r in col + 1..k {
+            let factor = m[(r, col)] / d;
+            if factor != 0.0 {
+                for c in col..k {
+                    m[(r, c)] -= factor * m[(col, c)];
+                }
+            }
+        }
+    }
+    det
+}
+
+/// Solves A X = B in place by Gaussian elimination with partial pivoting (A
+/// square and small; B becomes X, A is overwritten). False when a pivot is 0.
+pub(crate) fn solve_in_place(a: &mut DMatrix<f64>, b: &mut DMatrix<f64>) -> bool {
+    let n = a.nrows();
+    for col in 0..n {
+        let (pivot, value) = (col..n).map(|r| (r, a[(r, col)].abs())).fold((col, -1.0), |p, q| if q.1 > p.1 { q } else { p });
+        if !(value > 0.0) {
+            return false;
+        }
+        if pivot != col {
+            a.swap_rows(pivot, col);
+            b.swap_rows(pivot, col);
+        }
+        let inv = 1.0 / a[(col, col)];
+        for r in col + 1..n {
+            let factor = a[(r, col)] * inv;
+            if factor != 0.0 {
+                for c in col..n {
+                    a[(r, c)] -= factor * a[(col, c)];
+                }
+                for c in 0..b.ncols() {
+                    b[(r, c)] -= factor * b[(col, c)];
+                }
+            }
+        }
+    }
+    for c in 0..b.ncols() {
+        for r in (0..n).rev() {
+            let s = b[(r, c)] - (r + 1..n).map(|k| a[(r, k)] * b[(k, c)]).sum::<f64>();
+            b[(r, c)] = s / a[(r, r)];
+        }
+    }
+    true
+}
+
+/// Smallest and largest singular values of `a` (rows <= columns) by one-sided
+/// Jacobi rotations of its rows in `scratch` (same shape): accurate to a few
+/// eps relative to each singular value, where the eigenvalues of A A^T would
+/// lose the small ones below eps times the largest.
+pub(crate) fn singular_value_range(a: &DMatrix<f64>, scratch: &mut DMatrix<f64>) -> (f64, f64) {
+    let (m, n) = a.shape();
+    scratch.copy_from(a);
+    let dot = |s: &DMatrix<f64>, p: usize, q: usize| (0..n).map(|c| s[(p, c)] * s[(q, c)]).sum::<f64>();
+    for _sweep in 0..30 {
+        let mut rotated = false;
+        for p in 0..m {
+            for q in p + 1..m {
+                let (alpha, beta, gamma) = (dot(scratch, p, p), dot(scratch, q, q), dot(scratch, p, q));
+                if gamma.abs() <= 1e-15 * (alpha * beta).sqrt() || gamma == 0.0 {
+                    continue;
+                }
+                rotated = true;
+                let zeta = (beta - alpha) / (2.0 * gamma);
+                let t = zeta.signum() / (zeta.abs() + (1.0 + zeta * zeta).sqrt());
+                let t = if zeta == 0.0 { 1.0 } else { t };
+                let c = 1.0 / (1.0 + t * t).sqrt();
+                let s = c * t;
+                for k in 0..n {
+                    let (x, y) = (scratch[(p, k)], scratch[(q, k)]);
+                    scratch[(p, k)] = c * x - s * y;
+                    scratch[(q, k)] = s * x + c * y;
+                }
+            }
+        }
+        if !rotated {
+            break;
+        }
+    }
+    (0..m).map(|r| dot(scratch, r, r).sqrt()).fold((f64::INFINITY, 0.0f64), |(lo, hi), v| (lo.min(v), hi.max(v)))
+}
+
 /// Symmetric eigen-decomposition by cyclic Jacobi rotations, in place: on
 /// return the diagonal of `a` holds the eigenvalues and the columns of `v`
 /// the eigenvectors (any size; used when no closed form applies).
@@ -342,7 +441,10 @@ pub(crate) fn eigenvalues_in_place(a: &mut DMatrix<f64>, re: &mut [f64], im: &mu
                 if s == 0.0 {
                     s = anorm;
                 }
-                if a1!(l, l - 1).abs() + s == s {
+                // negligible next to its diagonal neighbours, or to the whole matrix
+                // (a normwise backward error of eps, which ends the slow convergence
+                // of the near-defective cluster of the designed poles sooner)
+                if a1!(l, l - 1).abs() + s == s || a1!(l, l - 1).abs() <= f64::EPSILON * anorm {
                     a1!(l, l - 1) = 0.0;
                     break;
                 }
@@ -645,5 +747,35 @@ mod tests {
         bad[(1, 2)] = f64::NAN;
         let (mut re, mut im) = ([0.0; 3], [0.0; 3]);
         assert!(eigenvalues_in_place(&mut bad, &mut re, &mut im).is_err());
+    }
+
+    /// The one-sided Jacobi singular values equal nalgebra's, the tiny one of a
+    /// nearly rank-deficient matrix included.
+    #[test]
+    fn singular_value_range_matches_nalgebra() {
+        for (m, n, seed) in [(1, 3, 1u64), (2, 3, 2), (2, 4, 3), (3, 3, 4), (3, 5, 5)] {
+            let a = random_matrix(m, n, seed);
+            let sv = a.singular_values();
+            let (lo, hi) = singular_value_range(&a, &mut DMatrix::zeros(m, n));
+            assert!((lo - sv.min()).abs() < 1e-13 && (hi - sv.max()).abs() < 1e-13, "{lo} {hi} vs {sv}");
+        }
+        // second row = first + 1e-12 e_3: s_min s_max = |r x 1e-12 e_3|, s_max = sqrt(2) |r|
+        let mut a = DMatrix::from_row_slice(2, 3, &[0.3, -0.2, 0.5, 0.3, -0.2, 0.5]);
+        a[(1, 2)] += 1e-12;
+        let (lo, hi) = singular_value_range(&a, &mut DMatrix::zeros(2, 3));
+        let exact = 1e-12 * 0.13f64.sqrt() / 0.76f64.sqrt();
+        assert!((lo - exact).abs() < 1e-3 * exact, "{lo} vs {exact}");
+        assert!((hi - (2.0 * 0.38f64).sqrt()).abs() < 1e-12);
+    }
+
+    #[test]
+    fn solve_in_place_matches_nalgebra() {
+        let a = random_matrix(5, 5, 11);
+        let b = random_matrix(5, 3, 12);
+        let (mut a2, mut x) = (a.clone(), b.clone());
+        assert!(solve_in_place(&mut a2, &mut x));
+        assert!((&a * &x - &b).amax() < 1e-12);
+        let mut singular = DMatrix::from_row_slice(2, 2, &[1.0, 2.0, 2.0, 4.0]);
+        assert!(!solve_in_place(&mut singular, &mut DMatrix::identity(2, 2)));
     }
 }

@@ -13,7 +13,7 @@ use std::time::Duration;
 use crate::control::{Controller, Measurement, Reference};
 use crate::error::{Error, Result};
 use crate::robot::Robot;
-use crate::stability::max_real_in_place;
+use crate::stability::{controller_tensions_at_rest, max_real_in_place};
 use crate::statics::{EquilibriumOptions, Target};
 use crate::workspace::Outputs;
 
@@ -93,6 +93,16 @@ struct PointSolver<'a> {
     /// Real and imaginary parts of the closed-loop poles.
     re: Vec<f64>,
     im: Vec<f64>,
+    /// The closed-form linearisation's buffers, when it applies.
+    linearizer: Option<crate::stability::TaskLawLinearizer>,
+    /// J_q and J_c = J_q T with their scratch, and a zero joint velocity.
+    jq: nalgebra::DMatrix<f64>,
+    jc: nalgebra::DMatrix<f64>,
+    scratch: nalgebra::DMatrix<f64>,
+    still: Vec<f64>,
+    /// the controlled coordinates at the point, and zeros (reference rates, controller state)
+    q: Vec<f64>,
+    zeros: Vec<f64>,
 }
 
 impl PointSolver<'_> {
@@ -140,44 +150,65 @@ impl PointSolver<'_> {
     }
 
     fn det_jc(&mut self, alpha: &[f64]) -> f64 {
-        let n = self.robot.n_joints();
-        if self.robot.update(&mut self.ws, alpha, &vec![0.0; n]).is_err() {
+        if self.robot.update_for_control(&mut self.ws, alpha, &self.still).is_err() {
             return f64::NAN;
         }
-        let rows = self.outputs.rows();
-        let jc = nalgebra::DMatrix::from_fn(rows.len(), self.t.ncols(), |r, g| {
-            (0..n).map(|i| self.ws.jacobian[(rows[r], i)] * self.t[(i, g)]).sum::<f64>()
-        });
-        if jc.is_square() {
-            jc.determinant()
-        } else {
-            f64::NAN
+        let (rows, n) = (self.outputs.rows(), self.robot.n_joints());
+        if rows.len() != self.t.ncols() {
+            return f64::NAN;
         }
+        for r in 0..rows.len() {
+            for g in 0..self.t.ncols() {
+                self.jc[(r, g)] = (0..n).map(|i| self.ws.jacobian[(rows[r], i)] * self.t[(i, g)]).sum::<f64>();
+            }
+        }
+        crate::linalg::determinant_in_place(&mut self.jc)
+    }
+
+    /// At a singularity of the controlled coordinates (J_q of rank < its rows)
+    /// the laws (J^+, (J M^-1 Z)^+) are undefined.
+    fn check_regular(jq: &nalgebra::DMatrix<f64>, scratch: &mut nalgebra::DMatrix<f64>) -> Result<()> {
+        // on J_q itself: through J_q J_q^T, rounding (1e-16 of the largest eigenvalue) would
+        // hide the test's 1e-18
+        let (lo, hi) = crate::linalg::singular_value_range(jq, scratch);
+        if lo <= 1e-9 * hi {
+            return Err(Error::numerical("stability map", "singular Jacobian of the controlled coordinates"));
+        }
+        Ok(())
     }
 
     fn linearised_max_real(&mut self, eq: &crate::statics::Equilibrium) -> Result<f64> {
         let alpha = eq.alpha.as_slice();
+        if let Some(lin) = &mut self.linearizer {
+            // the closed form at the model equilibrium, its cable at f_min held
+            lin.compute(self.robot, alpha, &eq.tensions, eq.min_cable)?;
+            Self::check_regular(&lin.j, &mut self.scratch)?;
+            // the controller must hold the equilibrium with the same cable at f_min
+            for (r, &row) in self.outputs.rows().iter().enumerate() {
+                self.q[r] = lin.ee()[row];
+            }
+            let (m, n) = (self.q.len(), self.robot.n_joints());
+            let state = &self.zeros[..self.ctrl.n_state()];
+            let cable = controller_tensions_at_rest(self.ctrl.as_mut(), alpha, &eq.tensions, &self.q, &self.zeros[..m], state, &self.zeros[..n])?;
+            if cable != eq.min_cable {
+                lin.compute(self.robot, alpha, &eq.tensions, cable)?;
+            }
+            return max_real_in_place(&mut lin.a, 0, &mut self.re, &mut self.im);
+        }
         let n = self.robot.n_joints();
-        // at a singularity of the controlled coordinates the laws (J^+, (J M^-1 Z)^+) are undefined
-        self.robot.update(&mut self.ws, alpha, &vec![0.0; n])?;
+        self.robot.update(&mut self.ws, alpha, &self.still)?;
         let rows = self.outputs.rows();
-        let jq = nalgebra::DMatrix::from_fn(rows.len(), n, |r, j| self.ws.jacobian[(rows[r], j)]);
-        // on J_q itself: through J_q J_q^T, rounding (1e-16 of the largest eigenvalue) would hide
-        // the test's 1e-18
-        let sv = jq.singular_values();
-        if sv.min() <= 1e-9 * sv.max() {
-            return Err(Error::numerical("stability map", "singular Jacobian of the controlled coordinates"));
+        for (r, &row) in rows.iter().enumerate() {
+            for j in 0..n {
+                self.jq[(r, j)] = self.ws.jacobian[(row, j)];
+            }
         }
-        if self.options.closed_form && self.options.structural_zeros == 0 && self.ctrl.task_law().is_some() {
-            let mut a = crate::stability::linearize_task_controller(self.robot, self.ctrl.as_mut(), alpha, &eq.tensions)?;
-            return max_real_in_place(&mut a, 0, &mut self.re, &mut self.im);
-        }
+        Self::check_regular(&self.jq, &mut self.scratch)?;
         let q: Vec<f64> = rows.iter().map(|&r| self.ws.ee[r]).collect();
         let zeros = vec![0.0; q.len()];
         let r = Reference { q: &q, q_dot: &zeros, q_ddot: &zeros, force: None };
-        let still = vec![0.0; n];
         let mut state0 = vec![0.0; self.ctrl.n_state()];
-        let m = Measurement { alpha, alpha_dot: &still, f_ext: None };
+        let m = Measurement { alpha, alpha_dot: &self.still, f_ext: None };
         self.ctrl.rest_state(&m, &mut state0)?;
         let mut a = crate::stability::linearize(self.robot, self.ctrl.as_mut(), alpha, &state0, &r, None, self.options.eps)?;
         max_real_in_place(&mut a, self.options.structural_zeros, &mut self.re, &mut self.im)
@@ -229,6 +260,13 @@ pub fn reduced_angle_map(
     let mut rows: Vec<Row> = std::thread::scope(|scope| {
         let workers: Vec<_> = (0..threads)
             .map(|_| {
+                let linearizer = match ctrl.task_law() {
+                    Some((law, own, gains)) if options.closed_form && options.structural_zeros == 0 => {
+                        crate::stability::TaskLawLinearizer::new(robot, law, own, gains).ok()
+                    }
+                    _ => None,
+                };
+                let m = outputs.len();
                 let mut solver = PointSolver {
                     robot,
                     ctrl: ctrl.boxed_clone(),
@@ -239,6 +277,13 @@ pub fn reduced_angle_map(
                     warm: None,
                     re: vec![0.0; 64],
                     im: vec![0.0; 64],
+                    linearizer,
+                    jq: nalgebra::DMatrix::zeros(m, n),
+                    jc: nalgebra::DMatrix::zeros(m, meta.t.ncols()),
+                    scratch: nalgebra::DMatrix::zeros(m, n),
+                    still: vec![0.0; n],
+                    q: vec![0.0; m],
+                    zeros: vec![0.0; (2 * n + m).max(ctrl.n_state())],
                 };
                 let (done, next_row, shape) = (&done, &next_row, &shape);
                 scope.spawn(move || {

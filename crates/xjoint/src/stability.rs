@@ -543,11 +543,28 @@ pub fn linearize_task_controller(robot: &Robot, ctrl: &mut dyn Controller, alpha
     check_vector("tensions0", tensions0, robot.n_cables())?;
     let ee = robot.end_effector(alpha0)?;
     let q: Vec<f64> = outputs.rows().iter().map(|&r| ee[r]).collect();
-    let zeros = vec![0.0; q.len()];
-    let still = vec![0.0; robot.n_joints()];
-    let r = Reference { q: &q, q_dot: &zeros, q_ddot: &zeros, force: None };
-    ctrl.set_state(&vec![0.0; ctrl.n_state()])?;
-    let f = ctrl.output(&Measurement { alpha: alpha0, alpha_dot: &still, f_ext: None }, &r)?;
+    let (zeros, still, state) = (vec![0.0; q.len()], vec![0.0; robot.n_joints()], vec![0.0; ctrl.n_state()]);
+    let cable = controller_tensions_at_rest(ctrl, alpha0, tensions0, &q, &zeros, &state, &still)?;
+    linearize_task_law(robot, law, outputs, &gains, alpha0, tensions0, cable)
+}
+
+/// Runs `ctrl` at rest at alpha0 (zero velocity, controller state `state`, all
+/// zeros, reference q held): it must return `tensions0`; the cable it holds at
+/// f_min, which sets the active set. Its tension distribution can fail where a
+/// model equilibrium exists (a null vector of mixed signs): no stability result there.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn controller_tensions_at_rest(
+    ctrl: &mut dyn Controller,
+    alpha0: &[f64],
+    tensions0: &[f64],
+    q: &[f64],
+    zeros: &[f64],
+    state: &[f64],
+    still: &[f64],
+) -> Result<usize> {
+    let r = Reference { q, q_dot: zeros, q_ddot: zeros, force: None };
+    ctrl.set_state(state)?;
+    let f = ctrl.output(&Measurement { alpha: alpha0, alpha_dot: still, f_ext: None }, &r)?;
     let scale = 1.0 + tensions0.iter().fold(0.0f64, |a, b| a.max(b.abs()));
     if f.iter().zip(tensions0).any(|(a, b)| (a - b).abs() > 1e-6 * scale) {
         return Err(Error::input(
@@ -555,8 +572,7 @@ pub fn linearize_task_controller(robot: &Robot, ctrl: &mut dyn Controller, alpha
             "the controller does not return the equilibrium tensions there (not a model equilibrium without external force?)",
         ));
     }
-    let cable = ctrl.diagnostics().min_cable.ok_or_else(|| Error::numerical("linearisation", "no cable at f_min"))?;
-    linearize_task_law(robot, law, outputs, &gains, alpha0, tensions0, cable)
+    ctrl.diagnostics().min_cable.ok_or_else(|| Error::numerical("linearisation", "no cable at f_min"))
 }
 
 /// The state matrix of task-space CTC or PCTC with a PID (gains `gains`) at a
@@ -580,61 +596,197 @@ pub fn linearize_task_law(
     tensions0: &[f64],
     min_cable: usize,
 ) -> Result<DMatrix<f64>> {
-    let (n, nc, m) = (robot.n_joints(), robot.n_cables(), outputs.len());
-    check_vector("tensions0", tensions0, nc)?;
-    if m + 1 != nc || min_cable >= nc {
-        return Err(Error::input("outputs / min_cable", format!("need n_cables - 1 = {} outputs and a cable index < {nc}", nc - 1)));
+    let mut lin = TaskLawLinearizer::new(robot, law, outputs, gains)?;
+    lin.compute(robot, alpha0, tensions0, min_cable)?;
+    Ok(lin.a)
+}
+
+/// The buffers of [`linearize_task_law`], so that a stability map allocates
+/// nothing per point: `compute` leaves the state matrix in `a` and the
+/// Jacobian of the controlled coordinates in `j`.
+pub(crate) struct TaskLawLinearizer {
+    law: crate::control::TaskLaw,
+    rows: Vec<usize>,
+    gains: crate::control::Gains,
+    ws: crate::Workspace,
+    ones: Vec<f64>,
+    subspace: crate::linalg::DominantSubspace,
+    /// stiffness K, Cholesky factor of M, H = G X - I, an n x n product
+    k: DMatrix<f64>,
+    chol: DMatrix<f64>,
+    h: DMatrix<f64>,
+    /// J_q (m x n), X (m x n: P or J M^-1), J J^T (m x m), W (m x m: P M J^+ or I)
+    pub(crate) j: DMatrix<f64>,
+    x: DMatrix<f64>,
+    jjt: DMatrix<f64>,
+    w_map: DMatrix<f64>,
+    /// J^+ and M J^+ (n x m), G = Z S^-1 E and G W (n x m)
+    j_pinv: DMatrix<f64>,
+    m_j_pinv: DMatrix<f64>,
+    g: DMatrix<f64>,
+    gw: DMatrix<f64>,
+    /// S (nc x nc) and S^-1 E (nc x m)
+    s: DMatrix<f64>,
+    s_inv_e: DMatrix<f64>,
+    column: Vec<f64>,
+    /// the state matrix (2n + m square)
+    pub(crate) a: DMatrix<f64>,
+}
+
+impl TaskLawLinearizer {
+    /// The end-effector coordinates at the last `compute`.
+    pub(crate) fn ee(&self) -> &nalgebra::Vector3<f64> {
+        &self.ws.ee
     }
-    for (name, v) in [("kp", &gains.kp), ("kd", &gains.kd), ("ki", &gains.ki)] {
-        check_vector(&format!("gains.{name}"), v, m)?;
-    }
-    let k = robot.stiffness(alpha0, tensions0, None)?;
-    let mut ws = robot.workspace();
-    // alpha_dot = 1: the viscous torque of each joint is its friction coefficient (Coriolis aside)
-    robot.update(&mut ws, alpha0, &vec![1.0; n])?;
-    let d = DMatrix::from_diagonal(&ws.friction);
-    let mass = ws.mass.clone();
-    let z = ws.z.clone();
-    let j = DMatrix::from_fn(m, n, |r, c| ws.jacobian[(outputs.rows()[r], c)]);
-    let chol = nalgebra::linalg::Cholesky::new(mass.clone())
-        .ok_or_else(|| Error::numerical("mass matrix", "not positive definite"))?;
-    let singular = || Error::numerical("linearisation", "singular tension equations (a kinematic singularity?)");
-    // rows of the tension equations: S df = [E rhs; 0], S = [[X Z], [e_min^T]]
-    let (x, w_map) = match law {
-        crate::control::TaskLaw::Pctc => {
-            let p = crate::tension::projection(&z)?.p;
-            let jjt = &j * j.transpose();
-            let j_pinv = j.transpose() * jjt.try_inverse().ok_or_else(singular)?;
-            let w_map = &p * &mass * j_pinv; // P M J^+
-            (p, w_map)
+
+    pub(crate) fn new(
+        robot: &Robot,
+        law: crate::control::TaskLaw,
+        outputs: crate::workspace::Outputs,
+        gains: &crate::control::Gains,
+    ) -> Result<Self> {
+        let (n, nc, m) = (robot.n_joints(), robot.n_cables(), outputs.len());
+        if m + 1 != nc {
+            return Err(Error::input("outputs", format!("need n_cables - 1 = {} outputs, got {m}", nc - 1)));
         }
-        crate::control::TaskLaw::Ctc => (&j * chol.inverse(), DMatrix::identity(m, m)), // J M^-1
-    };
-    let mut s = DMatrix::zeros(nc, nc);
-    s.view_mut((0, 0), (m, nc)).copy_from(&(&x * &z));
-    s[(m, min_cable)] = 1.0;
-    let s_inv = s.try_inverse().ok_or_else(singular)?;
-    let g = &z * s_inv.columns(0, m); // Z S^-1 E
-    // dalpha'' = M^-1 [(G X - I)(K da + D da') + G W dw], dw = -Kp J da - Kd J da' + Ki z
-    let h = &g * &x - DMatrix::identity(n, n);
-    let gw = &g * &w_map;
-    let kp = DMatrix::from_diagonal(&nalgebra::DVector::from_column_slice(&gains.kp));
-    let kd = DMatrix::from_diagonal(&nalgebra::DVector::from_column_slice(&gains.kd));
-    let ki = DMatrix::from_diagonal(&nalgebra::DVector::from_column_slice(&gains.ki));
-    let acc_alpha = chol.solve(&(&h * &k - &gw * &kp * &j));
-    let acc_rate = chol.solve(&(&h * &d - &gw * &kd * &j));
-    let acc_integral = chol.solve(&(&gw * &ki));
-    let size = 2 * n + m;
-    let mut a = DMatrix::zeros(size, size);
-    a.view_mut((0, n), (n, n)).fill_with_identity();
-    a.view_mut((n, 0), (n, n)).copy_from(&acc_alpha);
-    a.view_mut((n, n), (n, n)).copy_from(&acc_rate);
-    a.view_mut((n, 2 * n), (n, m)).copy_from(&acc_integral);
-    a.view_mut((2 * n, 0), (m, n)).copy_from(&(-&j));
-    if a.iter().any(|v| !v.is_finite()) {
-        return Err(Error::numerical("linearisation", "non-finite matrix"));
+        for (name, v) in [("kp", &gains.kp), ("kd", &gains.kd), ("ki", &gains.ki)] {
+            check_vector(&format!("gains.{name}"), v, m)?;
+        }
+        let size = 2 * n + m;
+        Ok(TaskLawLinearizer {
+            law,
+            rows: outputs.rows().to_vec(),
+            gains: gains.clone(),
+            ws: robot.workspace(),
+            ones: vec![1.0; n],
+            subspace: crate::linalg::DominantSubspace::new(n, nc),
+            k: DMatrix::zeros(n, n),
+            chol: DMatrix::zeros(n, n),
+            h: DMatrix::zeros(n, n),
+            j: DMatrix::zeros(m, n),
+            x: DMatrix::zeros(m, n),
+            jjt: DMatrix::zeros(m, m),
+            w_map: DMatrix::zeros(m, m),
+            j_pinv: DMatrix::zeros(n, m),
+            m_j_pinv: DMatrix::zeros(n, m),
+            g: DMatrix::zeros(n, m),
+            gw: DMatrix::zeros(n, m),
+            s: DMatrix::zeros(nc, nc),
+            s_inv_e: DMatrix::zeros(nc, m),
+            column: vec![0.0; n.max(nc)],
+            a: DMatrix::zeros(size, size),
+        })
     }
-    Ok(a)
+
+    /// The state matrix at (alpha0, tensions0, cable `min_cable` at f_min) into `self.a`.
+    pub(crate) fn compute(&mut self, robot: &Robot, alpha0: &[f64], tensions0: &[f64], min_cable: usize) -> Result<()> {
+        let (n, nc, m) = (robot.n_joints(), robot.n_cables(), self.rows.len());
+        check_vector("tensions0", tensions0, nc)?;
+        if min_cable >= nc {
+            return Err(Error::input("min_cable", format!("must be a cable index < {nc}, got {min_cable}")));
+        }
+        robot.stiffness_into(&mut self.k, alpha0, tensions0, &[0.0; 3])?;
+        // alpha_dot = 1: the viscous torque of each joint is its friction coefficient (Coriolis aside)
+        robot.update_for_control(&mut self.ws, alpha0, &self.ones)?;
+        let ws = &self.ws;
+        for (r, &row) in self.rows.iter().enumerate() {
+            for c in 0..n {
+                self.j[(r, c)] = ws.jacobian[(row, c)];
+            }
+        }
+        self.chol.copy_from(&ws.mass);
+        if !crate::linalg::cholesky_in_place(&mut self.chol) {
+            return Err(Error::numerical("mass matrix", "not positive definite"));
+        }
+        let singular = || Error::numerical("linearisation", "singular tension equations (a kinematic singularity?)");
+        // rows of the tension equations: S df = [E rhs; 0], S = [[X Z], [e_min^T]]
+        match self.law {
+            crate::control::TaskLaw::Pctc => {
+                self.subspace.compute(&ws.z, &mut self.x)?; // P
+                // J^+ = J^T (J J^T)^-1, row by row of its transpose
+                for r in 0..m {
+                    for q in 0..m {
+                        self.jjt[(r, q)] = (0..n).map(|c| self.j[(r, c)] * self.j[(q, c)]).sum();
+                    }
+                }
+                if !crate::linalg::cholesky_in_place(&mut self.jjt) {
+                    return Err(singular());
+                }
+                for c in 0..n {
+                    let b = &mut self.column[..m];
+                    b.copy_from_slice(self.j.column(c).as_slice());
+                    crate::linalg::cholesky_solve(&self.jjt, b);
+                    for r in 0..m {
+                        self.j_pinv[(c, r)] = b[r];
+                    }
+                }
+                self.m_j_pinv.gemm(1.0, &ws.mass, &self.j_pinv, 0.0);
+                self.w_map.gemm(1.0, &self.x, &self.m_j_pinv, 0.0); // P M J^+
+            }
+            crate::control::TaskLaw::Ctc => {
+                // X = J M^-1, row by row
+                for r in 0..m {
+                    let b = &mut self.column[..n];
+                    for c in 0..n {
+                        b[c] = self.j[(r, c)];
+                    }
+                    crate::linalg::cholesky_solve(&self.chol, b);
+                    for c in 0..n {
+                        self.x[(r, c)] = b[c];
+                    }
+                }
+                self.w_map.fill_with_identity();
+            }
+        }
+        self.s.fill(0.0);
+        self.s.view_mut((0, 0), (m, nc)).gemm(1.0, &self.x, &ws.z, 0.0);
+        self.s[(m, min_cable)] = 1.0;
+        self.s_inv_e.fill_with_identity(); // E: the first m columns of the identity
+        if !crate::linalg::solve_in_place(&mut self.s, &mut self.s_inv_e) {
+            return Err(singular());
+        }
+        self.g.gemm(1.0, &ws.z, &self.s_inv_e, 0.0); // Z S^-1 E
+        // dalpha'' = M^-1 [(G X - I)(K da + D da') + G W dw], dw = -Kp J da - Kd J da' + Ki z
+        self.h.gemm(1.0, &self.g, &self.x, 0.0);
+        for i in 0..n {
+            self.h[(i, i)] -= 1.0;
+        }
+        self.gw.gemm(1.0, &self.g, &self.w_map, 0.0);
+        let size = 2 * n + m;
+        self.a.fill(0.0);
+        let (h, gw, j, k, gains) = (&self.h, &self.gw, &self.j, &self.k, &self.gains);
+        let a = self.a.as_mut_slice(); // column-major: the columns of each block are contiguous
+        for c in 0..size {
+            let col = &mut a[c * size..(c + 1) * size];
+            let (top, rest) = col.split_at_mut(n);
+            let (acc, bottom) = rest.split_at_mut(n);
+            if c < n {
+                for i in 0..n {
+                    acc[i] = (0..n).map(|l| h[(i, l)] * k[(l, c)]).sum::<f64>()
+                        - (0..m).map(|r| gw[(i, r)] * gains.kp[r] * j[(r, c)]).sum::<f64>();
+                }
+                for r in 0..m {
+                    bottom[r] = -j[(r, c)];
+                }
+            } else if c < 2 * n {
+                let cc = c - n;
+                top[cc] = 1.0;
+                for i in 0..n {
+                    acc[i] = h[(i, cc)] * ws.friction[cc] - (0..m).map(|r| gw[(i, r)] * gains.kd[r] * j[(r, cc)]).sum::<f64>();
+                }
+            } else {
+                let r = c - 2 * n;
+                for i in 0..n {
+                    acc[i] = gw[(i, r)] * gains.ki[r];
+                }
+            }
+            crate::linalg::cholesky_solve(&self.chol, acc);
+        }
+        if self.a.iter().any(|v| !v.is_finite()) {
+            return Err(Error::numerical("linearisation", "non-finite matrix"));
+        }
+        Ok(())
+    }
 }
 
 impl StateSpace {

@@ -184,11 +184,19 @@ impl Robot {
     /// Exact stiffness K = d/dalpha (d(alpha, 0) - Z f - J^T f_q) at constant
     /// tensions and external force (seed 001 Eq. 12; seed 000 Eq. 13).
     pub fn stiffness(&self, alpha: &[f64], tensions: &[f64], f_ext: Option<&[f64]>) -> Result<DMatrix<f64>> {
-        self.check_alpha(alpha)?;
-        check_vector("tensions", tensions, self.n_cables())?;
-        let wr = wrench(f_ext)?;
         let n = self.n_joints;
         let mut k = DMatrix::zeros(n, n);
+        self.stiffness_into(&mut k, alpha, tensions, &wrench(f_ext)?)?;
+        Ok(k)
+    }
+
+    /// [`Robot::stiffness`] into an n x n buffer (allocates only with gravity
+    /// or an end-effector force, for their hyper-dual Hessian).
+    pub(crate) fn stiffness_into(&self, k: &mut DMatrix<f64>, alpha: &[f64], tensions: &[f64], wr: &[f64; 3]) -> Result<()> {
+        self.check_alpha(alpha)?;
+        check_vector("tensions", tensions, self.n_cables())?;
+        let wr = *wr;
+        k.fill(0.0);
         // The springs and cables depend on one joint angle each: a diagonal Hessian from the
         // closed-form second derivatives, V = k (l - l0)^2 / 2 -> k (l'^2 + (l - l0) l''), f_j l_j -> f_j l_j''.
         for (i, &a) in alpha.iter().enumerate() {
@@ -201,12 +209,12 @@ impl Robot {
         }
         // Gravity and the end-effector force couple the joints: exact Hessian by hyper-dual numbers.
         if self.gravity != [0.0, 0.0] || wr != [0.0; 3] {
-            add_hessian(&mut k, alpha, |x| potential(self, x, tensions, &wr, false));
+            add_hessian(k, alpha, |x| potential(self, x, tensions, &wr, false));
         }
         if k.iter().any(|v| !v.is_finite()) {
             return Err(Error::numerical("stiffness", format!("non-finite Hessian at alpha = {alpha:?}")));
         }
-        Ok(k)
+        Ok(())
     }
 
 

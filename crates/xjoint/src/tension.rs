@@ -61,34 +61,6 @@ impl Robot {
     }
 }
 
-/// Determinant by Gaussian elimination with partial pivoting, in place
-/// (hand-written so that the null vector needs no allocation).
-fn determinant_in_place(m: &mut DMatrix<f64>) -> f64 {
-    let k = m.nrows();
-    let mut det = 1.0;
-    for col in 0..k {
-        let (pivot, value) = (col..k).map(|r| (r, m[(r, col)].abs())).fold((col, -1.0), |a, b| if b.1 > a.1 { b } else { a });
-        if value == 0.0 {
-            return 0.0;
-        }
-        if pivot != col {
-            m.swap_rows(pivot, col);
-            det = -det;
-        }
-        let d = m[(col, col)];
-        det *= d;
-        for r in col + 1..k {
-            let factor = m[(r, col)] / d;
-            if factor != 0.0 {
-                for c in col..k {
-                    m[(r, c)] -= factor * m[(col, c)];
-                }
-            }
-        }
-    }
-    det
-}
-
 /// Null vector of a k x (k + 1) matrix by cofactors: n_j = (-1)^j det(A without column j)
 /// (accurate to eps kappa(A)); in closed form for k = 1 and k = 2 (then n = a_1 x a_2), by
 /// elimination on each minor otherwise.
@@ -121,7 +93,7 @@ fn cofactors(a: &DMatrix<f64>, buffer: &mut DMatrix<f64>, out: &mut DVector<f64>
                 }
             }
         }
-        let det = determinant_in_place(buffer);
+        let det = crate::linalg::determinant_in_place(buffer);
         out[j] = if j % 2 == 0 { det } else { -det };
     }
 }
