@@ -328,6 +328,18 @@ impl DominantSubspace {
 /// overwritten; `re[k] + i im[k]` are the eigenvalues (conjugate pairs next
 /// to each other). Fails only when the iteration does not converge.
 pub(crate) fn eigenvalues_in_place(a: &mut DMatrix<f64>, re: &mut [f64], im: &mut [f64]) -> Result<()> {
+    eigenvalues_with_shifts(a, re, im, &[])
+}
+
+/// [`eigenvalues_in_place`] with expected eigenvalues given as double shifts
+/// (sum, product) of pairs: the first QR steps take them in turn instead of
+/// the trailing 2 x 2 block's, as long as each one deflates at least one
+/// eigenvalue. An exact eigenvalue as shift deflates in one step, even a
+/// defective one (which the usual shifts reach only linearly): the designed
+/// poles of a controller are such a cluster. Any shift gives a similarity
+/// transformation, so the result does not depend on the hints, only the
+/// number of steps.
+pub(crate) fn eigenvalues_with_shifts(a: &mut DMatrix<f64>, re: &mut [f64], im: &mut [f64], hints: &[(f64, f64)]) -> Result<()> {
     let n = a.nrows();
     assert!(a.ncols() == n && re.len() >= n && im.len() >= n, "eigenvalues_in_place: sizes");
     if a.iter().any(|v| !v.is_finite()) {
@@ -430,6 +442,7 @@ pub(crate) fn eigenvalues_in_place(a: &mut DMatrix<f64>, re: &mut [f64], im: &mu
     }
     let mut nn = n;
     let mut t = 0.0; // exceptional shifts accumulated
+    let (mut next_hint, mut hint_pending) = (0, false);
     let (mut p, mut q, mut r, mut s, mut w, mut x, mut y, mut z);
     while nn >= 1 {
         let mut its = 0;
@@ -451,6 +464,9 @@ pub(crate) fn eigenvalues_in_place(a: &mut DMatrix<f64>, re: &mut [f64], im: &mu
                 l -= 1;
             }
             x = a1!(nn, nn);
+            if l + 1 >= nn {
+                hint_pending = false; // the hinted step deflated
+            }
             if l == nn {
                 // one root found
                 re[nn - 1] = x + t;
@@ -482,7 +498,19 @@ pub(crate) fn eigenvalues_in_place(a: &mut DMatrix<f64>, re: &mut [f64], im: &mu
                     if its == 60 {
                         return Err(Error::numerical("eigenvalues", "the QR iteration did not converge"));
                     }
-                    if its == 10 || its == 20 || its == 40 {
+                    if hint_pending {
+                        next_hint = hints.len(); // the last hint deflated nothing: usual shifts from now on
+                        hint_pending = false;
+                    }
+                    if next_hint < hints.len() {
+                        // the hinted pair, in the frame shifted by t: x = y = sum / 2, x y - w = product
+                        let (sum, product) = hints[next_hint];
+                        next_hint += 1;
+                        hint_pending = true;
+                        x = 0.5 * sum - t;
+                        y = x;
+                        w = x * x - (product - t * sum + t * t);
+                    } else if its == 10 || its == 20 || its == 40 {
                         // exceptional shift
                         t += x;
                         for i in 1..=nn {

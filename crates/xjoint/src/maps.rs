@@ -103,6 +103,10 @@ struct PointSolver<'a> {
     /// the controlled coordinates at the point, and zeros (reference rates, controller state)
     q: Vec<f64>,
     zeros: Vec<f64>,
+    /// the controller's designed poles, as first shifts of the QR iteration
+    shifts: Vec<(f64, f64)>,
+    /// the first joint of each metamodule
+    first_joints: Vec<usize>,
 }
 
 impl PointSolver<'_> {
@@ -111,7 +115,8 @@ impl PointSolver<'_> {
         let n = self.robot.n_joints();
         let start: Vec<f64> = (0..n).map(|i| (0..reduced.len()).map(|g| self.t[(i, g)] * reduced[g]).sum()).collect();
         let det_jc = self.det_jc(&start);
-        let targets: Vec<Target> = reduced.iter().enumerate().map(|(g, &v)| Target::Reduced(g, v)).collect();
+        // reduced angle g is the first joint of metamodule g (Target::Reduced), given directly
+        let targets: Vec<Target> = reduced.iter().zip(&self.first_joints).map(|(&v, &j)| Target::Joint(j, v)).collect();
         let mut eq_options =
             EquilibriumOptions { f_min: self.options.f_min, max_iterations: self.options.max_iterations, ..Default::default() };
         match &self.warm {
@@ -126,13 +131,13 @@ impl PointSolver<'_> {
             }
             None => eq_options.start_alpha = Some(start.clone()),
         }
-        let eq = match self.robot.equilibrium(&targets, &eq_options) {
+        let eq = match self.robot.equilibrium_in(&mut self.ws, &targets, &eq_options) {
             Ok(eq) => eq,
             Err(_) => {
                 // a failed warm start is retried from alpha = T alpha_R
                 eq_options.start_alpha = Some(start);
                 (eq_options.start_tensions, eq_options.start_min_cable) = (None, None);
-                match self.robot.equilibrium(&targets, &eq_options) {
+                match self.robot.equilibrium_in(&mut self.ws, &targets, &eq_options) {
                     Ok(eq) => eq,
                     Err(_) => {
                         self.warm = None;
@@ -193,7 +198,7 @@ impl PointSolver<'_> {
             if cable != eq.min_cable {
                 lin.compute(self.robot, alpha, &eq.tensions, cable)?;
             }
-            return max_real_in_place(&mut lin.a, 0, &mut self.re, &mut self.im);
+            return max_real_in_place(&mut lin.a, 0, &mut self.re, &mut self.im, &self.shifts);
         }
         let n = self.robot.n_joints();
         self.robot.update(&mut self.ws, alpha, &self.still)?;
@@ -211,7 +216,7 @@ impl PointSolver<'_> {
         let m = Measurement { alpha, alpha_dot: &self.still, f_ext: None };
         self.ctrl.rest_state(&m, &mut state0)?;
         let mut a = crate::stability::linearize(self.robot, self.ctrl.as_mut(), alpha, &state0, &r, None, self.options.eps)?;
-        max_real_in_place(&mut a, self.options.structural_zeros, &mut self.re, &mut self.im)
+        max_real_in_place(&mut a, self.options.structural_zeros, &mut self.re, &mut self.im, &self.shifts)
     }
 }
 
@@ -284,6 +289,8 @@ pub fn reduced_angle_map(
                     still: vec![0.0; n],
                     q: vec![0.0; m],
                     zeros: vec![0.0; (2 * n + m).max(ctrl.n_state())],
+                    first_joints: meta.groups.iter().map(|g| g[0]).collect(),
+                    shifts: ctrl.task_law().map(|(_, _, gains)| crate::stability::designed_shifts(gains)).unwrap_or_default(),
                 };
                 let (done, next_row, shape) = (&done, &next_row, &shape);
                 scope.spawn(move || {

@@ -92,13 +92,15 @@ pub fn max_real_part(a: &DMatrix<f64>) -> f64 {
 /// when A is not finite or the QR iteration does not converge.
 pub fn max_real_excluding(a: &DMatrix<f64>, skip: usize) -> f64 {
     let n = a.nrows();
-    max_real_in_place(&mut a.clone(), skip, &mut vec![0.0; n], &mut vec![0.0; n]).unwrap_or(f64::NAN)
+    max_real_in_place(&mut a.clone(), skip, &mut vec![0.0; n], &mut vec![0.0; n], &[]).unwrap_or(f64::NAN)
 }
 
-/// [`max_real_excluding`] on caller buffers (`re`, `im` of length >= n), `a` overwritten.
-pub(crate) fn max_real_in_place(a: &mut DMatrix<f64>, skip: usize, re: &mut [f64], im: &mut [f64]) -> Result<f64> {
+/// [`max_real_excluding`] on caller buffers (`re`, `im` of length >= n), `a`
+/// overwritten; `hints`: expected poles as double shifts (see
+/// [`crate::linalg::eigenvalues_with_shifts`]), which save QR steps only.
+pub(crate) fn max_real_in_place(a: &mut DMatrix<f64>, skip: usize, re: &mut [f64], im: &mut [f64], hints: &[(f64, f64)]) -> Result<f64> {
     let n = a.nrows();
-    crate::linalg::eigenvalues_in_place(a, re, im)?;
+    crate::linalg::eigenvalues_with_shifts(a, re, im, hints)?;
     if skip == 0 {
         return Ok(re[..n].iter().copied().fold(f64::NEG_INFINITY, f64::max));
     }
@@ -631,6 +633,46 @@ pub(crate) struct TaskLawLinearizer {
     column: Vec<f64>,
     /// the state matrix (2n + m square)
     pub(crate) a: DMatrix<f64>,
+}
+
+/// The designed poles of a task-space PID, the roots of s^3 + kd s^2 + kp s + ki
+/// per coordinate (a triple pole at -omega for [`crate::control::Gains::from_omega`]),
+/// paired as double shifts (sum, product) for the QR iteration: CTC places
+/// them exactly, PCTC some of them, and as a defective cluster they cost the
+/// usual shifts many steps.
+pub(crate) fn designed_shifts(gains: &crate::control::Gains) -> Vec<(f64, f64)> {
+    let mut out = Vec::new();
+    for r in 0..gains.kp.len() {
+        let (kd, kp, ki) = (gains.kd[r], gains.kp[r], gains.ki[r]);
+        // s = u - kd / 3: u^3 + p u + q = 0 (Cardano), which keeps the triple root of
+        // (s + omega)^3 exact (p = q = 0) where an eigensolver would split it by eps^(1/3)
+        let shift = kd / 3.0;
+        let p = kp - kd * shift;
+        let q = 2.0 * shift * shift * shift - kp * shift + ki;
+        let disc = (q / 2.0).powi(2) + (p / 3.0).powi(3);
+        if !(p.is_finite() && q.is_finite()) {
+            continue;
+        }
+        if disc > 0.0 {
+            // one real root and a complex pair -u1 / 2 +- i sqrt(3) / 2 (a - b)
+            let (a, b) = ((-q / 2.0 + disc.sqrt()).cbrt(), (-q / 2.0 - disc.sqrt()).cbrt());
+            let (real, pair_re, pair_im) = (a + b - shift, -(a + b) / 2.0 - shift, 3f64.sqrt() / 2.0 * (a - b));
+            out.push((2.0 * pair_re, pair_re * pair_re + pair_im * pair_im));
+            out.push((2.0 * real, real * real));
+        } else {
+            // three real roots (trigonometric form); p = 0 here means a triple root
+            let roots = if p == 0.0 {
+                [-shift; 3]
+            } else {
+                let m = 2.0 * (-p / 3.0).sqrt();
+                let theta = ((3.0 * q / (p * m)).clamp(-1.0, 1.0)).acos() / 3.0;
+                [0.0, 1.0, 2.0].map(|k: f64| m * (theta - 2.0 * std::f64::consts::PI * k / 3.0).cos() - shift)
+            };
+            out.push((roots[0] + roots[1], roots[0] * roots[1]));
+            out.push((2.0 * roots[2], roots[2] * roots[2]));
+        }
+    }
+    out
 }
 
 impl TaskLawLinearizer {

@@ -376,6 +376,11 @@ impl Robot {
     /// f_min. Each choice of that cable is a square nonlinear system solved by
     /// Newton's method; the feasible one (every f >= f_min) of least norm is kept.
     pub fn equilibrium(&self, targets: &[Target], options: &EquilibriumOptions) -> Result<Equilibrium> {
+        self.equilibrium_in(&mut self.workspace(), targets, options)
+    }
+
+    /// [`Robot::equilibrium`] on a caller's workspace (for the stability maps' many solves).
+    pub(crate) fn equilibrium_in(&self, ws: &mut crate::Workspace, targets: &[Target], options: &EquilibriumOptions) -> Result<Equilibrium> {
         let (n, nc) = (self.n_joints, self.n_cables());
         if targets.len() + 1 != nc {
             return Err(Error::input(
@@ -390,7 +395,7 @@ impl Robot {
         if !options.f_min.is_finite() || options.f_min < 0.0 {
             return Err(Error::input("f_min", format!("must be finite and >= 0, got {}", options.f_min)));
         }
-        let metamodules = self.metamodules();
+        let metamodules = if targets.iter().any(|t| matches!(t, Target::Reduced(..))) { Some(self.metamodules()) } else { None };
         let mut rows = Vec::with_capacity(targets.len());
         for t in targets {
             let row = match *t {
@@ -404,11 +409,9 @@ impl Robot {
                     (TargetRow::Joint(i), v)
                 }
                 Target::Reduced(g, v) => {
-                    let joint = metamodules.groups.get(g).map(|j| j[0]).ok_or_else(|| {
-                        Error::input(
-                            "target",
-                            format!("reduced angle {g} out of range (robot has {} metamodules)", metamodules.groups.len()),
-                        )
+                    let groups = &metamodules.as_ref().expect("computed for reduced targets").groups;
+                    let joint = groups.get(g).map(|j| j[0]).ok_or_else(|| {
+                        Error::input("target", format!("reduced angle {g} out of range (robot has {} metamodules)", groups.len()))
                     })?;
                     (TargetRow::Joint(joint), v)
                 }
@@ -440,12 +443,11 @@ impl Robot {
             order.retain(|x| *x != c);
             order.insert(0, c);
         }
-        let mut ws = self.workspace();
         let mut best: Option<Equilibrium> = None;
         let mut iterations = 0;
         let mut attempts = Vec::new();
         for &cable in &order {
-            match self.newton_equilibrium(&mut ws, &rows, cable, &alpha0, &f0, &wr, options) {
+            match self.newton_equilibrium(ws, &rows, cable, &alpha0, &f0, &wr, options) {
                 Ok((alpha, f, res, it)) => {
                     iterations += it;
                     let lowest = f.iter().cloned().fold(f64::INFINITY, f64::min);
@@ -574,9 +576,11 @@ impl Robot {
         let mut alpha = alpha0.to_vec();
         let mut f = f0.to_vec();
         f[cable] = options.f_min;
+        // the model at the start pose, evaluated once for the tension fit and the first residual
+        let mut evaluated = self.static_residual_in(ws, &alpha, &vec![0.0; nc], wr);
         if options.start_tensions.is_none() {
             // tensions that best balance the start pose with this cable at f_min
-            if let Ok(g) = self.static_residual_in(ws, &alpha, &vec![0.0; nc], wr) {
+            if let Ok(g) = &evaluated {
                 let others: Vec<usize> = (0..nc).filter(|j| *j != cable).collect();
                 let a = DMatrix::from_fn(n, others.len(), |i, k| ws.z[(i, others[k])]);
                 let b = DVector::from_fn(n, |i, _| g[i] - ws.z[(i, cable)] * options.f_min);
@@ -587,8 +591,7 @@ impl Robot {
                 }
             }
         }
-        let residuals = |ws: &mut crate::Workspace, a: &[f64], f: &[f64]| -> Result<DVector<f64>> {
-            let r = self.static_residual_in(ws, a, f, wr)?;
+        let targets_and_cable = |ws: &crate::Workspace, r: &[f64], a: &[f64], f: &[f64]| -> DVector<f64> {
             let mut out = DVector::zeros(size);
             for i in 0..n {
                 out[i] = r[i];
@@ -600,11 +603,24 @@ impl Robot {
                 };
             }
             out[size - 1] = f[cable] - options.f_min;
-            Ok(out)
+            out
+        };
+        let residuals = |ws: &mut crate::Workspace, a: &[f64], f: &[f64]| -> Result<DVector<f64>> {
+            let r = self.static_residual_in(ws, a, f, wr)?;
+            Ok(targets_and_cable(ws, &r, a, f))
         };
         let merit = |r: &DVector<f64>| r.norm_squared();
         let fail = |e: Error| e.to_string();
-        let mut r = residuals(ws, &alpha, &f).map_err(|e| (fail(e), 0))?;
+        // the residual at the start from that evaluation (made with zero tensions): minus Z f
+        let mut r = match evaluated.as_mut() {
+            Ok(g) => {
+                for (i, gi) in g.iter_mut().enumerate() {
+                    *gi -= (0..nc).map(|j| ws.z[(i, j)] * f[j]).sum::<f64>();
+                }
+                targets_and_cable(ws, g, &alpha, &f)
+            }
+            Err(_) => residuals(ws, &alpha, &f).map_err(|e| (fail(e), 0))?,
+        };
         for it in 0..options.max_iterations {
             let torque_res = r.rows(0, n).amax();
             let other_res = r.rows(n, nc).amax();
