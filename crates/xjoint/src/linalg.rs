@@ -806,4 +806,45 @@ mod tests {
         let mut singular = DMatrix::from_row_slice(2, 2, &[1.0, 2.0, 2.0, 4.0]);
         assert!(!solve_in_place(&mut singular, &mut DMatrix::identity(2, 2)));
     }
+
+    /// Shift hints change the number of QR steps, not the eigenvalues: wrong
+    /// hints on random matrices, exact ones on a matrix with a defective
+    /// triple eigenvalue (a Jordan block at -10, hidden by a similarity).
+    #[test]
+    fn shift_hints_leave_the_eigenvalues_unchanged() {
+        for n in 2..=10 {
+            let a = random_matrix(n, n, 77 + n as u64);
+            let plain = sorted_eigenvalues(&a);
+            let (mut re, mut im) = (vec![0.0; n], vec![0.0; n]);
+            eigenvalues_with_shifts(&mut a.clone(), &mut re, &mut im, &[(-3.0, 2.5), (0.4, 7.0), (1.0, 0.25)]).unwrap();
+            for (r, i) in re.iter().zip(&im) {
+                assert!(plain.iter().any(|p| (p.0 - r).abs() < 1e-9 && (p.1 - i).abs() < 1e-9), "n = {n}: {r} {i} not in {plain:?}");
+            }
+        }
+        let mut jordan = DMatrix::zeros(6, 6);
+        for i in 0..3 {
+            jordan[(i, i)] = -10.0;
+            if i < 2 {
+                jordan[(i, i + 1)] = 1.0;
+            }
+        }
+        jordan[(3, 3)] = -2.0;
+        jordan[(4, 4)] = -1.0;
+        jordan[(4, 5)] = 3.0;
+        jordan[(5, 4)] = -3.0;
+        jordan[(5, 5)] = -1.0;
+        let q = random_matrix(6, 6, 5) + DMatrix::identity(6, 6) * 2.0;
+        let a = &q * jordan * q.clone().try_inverse().unwrap();
+        let (mut re, mut im) = ([0.0; 6], [0.0; 6]);
+        eigenvalues_with_shifts(&mut a.clone(), &mut re, &mut im, &[(-20.0, 100.0), (-20.0, 100.0)]).unwrap();
+        let mut near_ten = 0;
+        for (r, i) in re.iter().zip(&im) {
+            if (r + 10.0).abs() < 1e-3 {
+                near_ten += 1; // a defective triple eigenvalue is known to eps^(1/3) at best
+            } else {
+                assert!([(-2.0, 0.0), (-1.0, 3.0), (-1.0, -3.0)].iter().any(|p| (p.0 - r).abs() < 1e-9 && (p.1 - i).abs() < 1e-9));
+            }
+        }
+        assert_eq!(near_ten, 3);
+    }
 }

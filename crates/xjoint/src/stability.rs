@@ -884,3 +884,33 @@ fn signal_names(
     }
     (states, inputs, outputs)
 }
+
+#[cfg(test)]
+mod tests {
+    /// The designed poles: a triple -omega for from_omega, otherwise roots of the PID cubic.
+    #[test]
+    fn designed_shifts_are_the_roots_of_the_pid_cubic() {
+        let gains = crate::control::Gains::from_omega(12.0, 2);
+        assert_eq!(super::designed_shifts(&gains), vec![(-24.0, 144.0), (-24.0, 144.0), (-24.0, 144.0), (-24.0, 144.0)]);
+        for (kp, kd, ki) in [(50.0, 9.0, 40.0), (5.0, 1.0, 30.0), (300.0, 40.0, 10.0)] {
+            let gains = crate::control::Gains { kp: vec![kp], kd: vec![kd], ki: vec![ki] };
+            let mut roots = Vec::new();
+            for (sum, product) in super::designed_shifts(&gains) {
+                // the pair's roots, complex or real
+                let disc = sum * sum / 4.0 - product;
+                let (re, im) = (sum / 2.0, disc.abs().sqrt());
+                if disc >= 0.0 {
+                    roots.extend([(re + im, 0.0), (re - im, 0.0)]);
+                } else {
+                    roots.extend([(re, im), (re, -im)]);
+                }
+            }
+            // three roots of the cubic (a real pair's second entry repeats the first)
+            let cubic = |(r, i): (f64, f64)| {
+                let s = nalgebra::Complex::new(r, i);
+                (s * s * s + s * s * kd + s * kp + ki).norm()
+            };
+            assert!(roots.iter().all(|z| cubic(*z) < 1e-8 * (1.0 + ki + kp * 10.0)), "{roots:?}");
+        }
+    }
+}
