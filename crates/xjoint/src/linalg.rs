@@ -332,13 +332,12 @@ pub(crate) fn eigenvalues_in_place(a: &mut DMatrix<f64>, re: &mut [f64], im: &mu
 }
 
 /// [`eigenvalues_in_place`] with expected eigenvalues given as double shifts
-/// (sum, product) of pairs: the first QR steps take them in turn instead of
-/// the trailing 2 x 2 block's, as long as each one deflates at least one
-/// eigenvalue. An exact eigenvalue as shift deflates in one step, even a
-/// defective one (which the usual shifts reach only linearly): the designed
-/// poles of a controller are such a cluster. Any shift gives a similarity
-/// transformation, so the result does not depend on the hints, only the
-/// number of steps.
+/// (sum, product) of pairs: the first QR steps take them in turn, once each,
+/// instead of the trailing 2 x 2 block's. A shift at a defective cluster (the
+/// designed poles of a controller, which the usual shifts reach only
+/// linearly) brings it to the bottom in a step or two. Any shift gives a
+/// similarity transformation, so the result does not depend on the hints,
+/// only the number of steps.
 pub(crate) fn eigenvalues_with_shifts(a: &mut DMatrix<f64>, re: &mut [f64], im: &mut [f64], hints: &[(f64, f64)]) -> Result<()> {
     let n = a.nrows();
     assert!(a.ncols() == n && re.len() >= n && im.len() >= n, "eigenvalues_in_place: sizes");
@@ -442,7 +441,7 @@ pub(crate) fn eigenvalues_with_shifts(a: &mut DMatrix<f64>, re: &mut [f64], im: 
     }
     let mut nn = n;
     let mut t = 0.0; // exceptional shifts accumulated
-    let (mut next_hint, mut hint_pending) = (0, false);
+    let mut next_hint = 0;
     let (mut p, mut q, mut r, mut s, mut w, mut x, mut y, mut z);
     while nn >= 1 {
         let mut its = 0;
@@ -464,9 +463,6 @@ pub(crate) fn eigenvalues_with_shifts(a: &mut DMatrix<f64>, re: &mut [f64], im: 
                 l -= 1;
             }
             x = a1!(nn, nn);
-            if l + 1 >= nn {
-                hint_pending = false; // the hinted step deflated
-            }
             if l == nn {
                 // one root found
                 re[nn - 1] = x + t;
@@ -498,15 +494,10 @@ pub(crate) fn eigenvalues_with_shifts(a: &mut DMatrix<f64>, re: &mut [f64], im: 
                     if its == 60 {
                         return Err(Error::numerical("eigenvalues", "the QR iteration did not converge"));
                     }
-                    if hint_pending {
-                        next_hint = hints.len(); // the last hint deflated nothing: usual shifts from now on
-                        hint_pending = false;
-                    }
                     if next_hint < hints.len() {
                         // the hinted pair, in the frame shifted by t: x = y = sum / 2, x y - w = product
                         let (sum, product) = hints[next_hint];
                         next_hint += 1;
-                        hint_pending = true;
                         x = 0.5 * sum - t;
                         y = x;
                         w = x * x - (product - t * sum + t * t);
