@@ -114,7 +114,6 @@ impl PointSolver<'_> {
     fn solve(&mut self, reduced: &[f64]) -> (bool, f64, f64, Vec<f64>) {
         let n = self.robot.n_joints();
         let start: Vec<f64> = (0..n).map(|i| (0..reduced.len()).map(|g| self.t[(i, g)] * reduced[g]).sum()).collect();
-        let det_jc = self.det_jc(&start);
         // reduced angle g is the first joint of metamodule g (Target::Reduced), given directly
         let targets: Vec<Target> = reduced.iter().zip(&self.first_joints).map(|(&v, &j)| Target::Joint(j, v)).collect();
         let mut eq_options =
@@ -135,18 +134,19 @@ impl PointSolver<'_> {
             Ok(eq) => eq,
             Err(_) => {
                 // a failed warm start is retried from alpha = T alpha_R
-                eq_options.start_alpha = Some(start);
+                eq_options.start_alpha = Some(start.clone());
                 (eq_options.start_tensions, eq_options.start_min_cable) = (None, None);
                 match self.robot.equilibrium_in(&mut self.ws, &targets, &eq_options) {
                     Ok(eq) => eq,
                     Err(_) => {
                         self.warm = None;
-                        return (false, f64::NAN, det_jc, vec![f64::NAN; n]);
+                        return (false, f64::NAN, self.det_jc(&start), vec![f64::NAN; n]);
                     }
                 }
             }
         };
         let result = self.linearised_max_real(&eq);
+        let det_jc = self.det_jc(&start);
         self.warm = Some((eq.clone(), reduced.to_vec()));
         match result {
             Ok(v) if v.is_finite() => (true, v, det_jc, eq.alpha),
@@ -154,8 +154,10 @@ impl PointSolver<'_> {
         }
     }
 
+    /// det(J_c) at alpha = T alpha_R, from the workspace's evaluation when it is
+    /// there already (to 1e-12 rad: the equilibrium of a degenerate robot).
     fn det_jc(&mut self, alpha: &[f64]) -> f64 {
-        if self.robot.update_for_control(&mut self.ws, alpha, &self.still).is_err() {
+        if !self.ws.holds_configuration_near(alpha, 1e-12) && self.robot.update_for_control(&mut self.ws, alpha, &self.still).is_err() {
             return f64::NAN;
         }
         let (rows, n) = (self.outputs.rows(), self.robot.n_joints());
@@ -186,17 +188,18 @@ impl PointSolver<'_> {
         let alpha = eq.alpha.as_slice();
         if let Some(lin) = &mut self.linearizer {
             // the closed form at the model equilibrium, its cable at f_min held
-            lin.compute(self.robot, alpha, &eq.tensions, eq.min_cable)?;
+            // the closed form from the equilibrium solver's last evaluation when it is at eq.alpha
+            lin.compute(self.robot, &mut self.ws, alpha, &eq.tensions, eq.min_cable)?;
             Self::check_regular(&lin.j, &mut self.scratch)?;
             // the controller must hold the equilibrium with the same cable at f_min
             for (r, &row) in self.outputs.rows().iter().enumerate() {
-                self.q[r] = lin.ee()[row];
+                self.q[r] = self.ws.ee[row];
             }
             let (m, n) = (self.q.len(), self.robot.n_joints());
             let state = &self.zeros[..self.ctrl.n_state()];
             let cable = controller_tensions_at_rest(self.ctrl.as_mut(), alpha, &eq.tensions, &self.q, &self.zeros[..m], state, &self.zeros[..n])?;
             if cable != eq.min_cable {
-                lin.compute(self.robot, alpha, &eq.tensions, cable)?;
+                lin.compute(self.robot, &mut self.ws, alpha, &eq.tensions, cable)?;
             }
             return max_real_in_place(&mut lin.a, 0, &mut self.re, &mut self.im, &self.shifts);
         }

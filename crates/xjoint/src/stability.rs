@@ -599,7 +599,7 @@ pub fn linearize_task_law(
     min_cable: usize,
 ) -> Result<DMatrix<f64>> {
     let mut lin = TaskLawLinearizer::new(robot, law, outputs, gains)?;
-    lin.compute(robot, alpha0, tensions0, min_cable)?;
+    lin.compute(robot, &mut robot.workspace(), alpha0, tensions0, min_cable)?;
     Ok(lin.a)
 }
 
@@ -610,8 +610,7 @@ pub(crate) struct TaskLawLinearizer {
     law: crate::control::TaskLaw,
     rows: Vec<usize>,
     gains: crate::control::Gains,
-    ws: crate::Workspace,
-    ones: Vec<f64>,
+    zeros: Vec<f64>,
     subspace: crate::linalg::DominantSubspace,
     /// stiffness K, Cholesky factor of M, H = G X - I, an n x n product
     k: DMatrix<f64>,
@@ -676,11 +675,6 @@ pub(crate) fn designed_shifts(gains: &crate::control::Gains) -> Vec<(f64, f64)> 
 }
 
 impl TaskLawLinearizer {
-    /// The end-effector coordinates at the last `compute`.
-    pub(crate) fn ee(&self) -> &nalgebra::Vector3<f64> {
-        &self.ws.ee
-    }
-
     pub(crate) fn new(
         robot: &Robot,
         law: crate::control::TaskLaw,
@@ -699,8 +693,7 @@ impl TaskLawLinearizer {
             law,
             rows: outputs.rows().to_vec(),
             gains: gains.clone(),
-            ws: robot.workspace(),
-            ones: vec![1.0; n],
+            zeros: vec![0.0; n],
             subspace: crate::linalg::DominantSubspace::new(n, nc),
             k: DMatrix::zeros(n, n),
             chol: DMatrix::zeros(n, n),
@@ -720,17 +713,20 @@ impl TaskLawLinearizer {
         })
     }
 
-    /// The state matrix at (alpha0, tensions0, cable `min_cable` at f_min) into `self.a`.
-    pub(crate) fn compute(&mut self, robot: &Robot, alpha0: &[f64], tensions0: &[f64], min_cable: usize) -> Result<()> {
+    /// The state matrix at (alpha0, tensions0, cable `min_cable` at f_min) into
+    /// `self.a`, from the model evaluation in `ws`: kept when it is already at
+    /// alpha0 (M, Z and J do not depend on the velocity), made otherwise.
+    pub(crate) fn compute(&mut self, robot: &Robot, ws: &mut crate::Workspace, alpha0: &[f64], tensions0: &[f64], min_cable: usize) -> Result<()> {
         let (n, nc, m) = (robot.n_joints(), robot.n_cables(), self.rows.len());
         check_vector("tensions0", tensions0, nc)?;
         if min_cable >= nc {
             return Err(Error::input("min_cable", format!("must be a cable index < {nc}, got {min_cable}")));
         }
         robot.stiffness_into(&mut self.k, alpha0, tensions0, &[0.0; 3])?;
-        // alpha_dot = 1: the viscous torque of each joint is its friction coefficient (Coriolis aside)
-        robot.update_for_control(&mut self.ws, alpha0, &self.ones)?;
-        let ws = &self.ws;
+        if !ws.holds_configuration(alpha0) {
+            robot.update_for_control(ws, alpha0, &self.zeros)?;
+        }
+        let ws = &*ws;
         for (r, &row) in self.rows.iter().enumerate() {
             for c in 0..n {
                 self.j[(r, c)] = ws.jacobian[(row, c)];
@@ -797,6 +793,11 @@ impl TaskLawLinearizer {
         let size = 2 * n + m;
         self.a.fill(0.0);
         let (h, gw, j, k, gains) = (&self.h, &self.gw, &self.j, &self.k, &self.gains);
+        // the viscous friction coefficients (the workspace's friction torque at unit rate)
+        let friction = &mut self.zeros;
+        for (c, joint) in ws.joints.iter().enumerate() {
+            friction[c] = robot.viscous_friction_coefficient(joint);
+        }
         let a = self.a.as_mut_slice(); // column-major: the columns of each block are contiguous
         for c in 0..size {
             let col = &mut a[c * size..(c + 1) * size];
@@ -814,7 +815,7 @@ impl TaskLawLinearizer {
                 let cc = c - n;
                 top[cc] = 1.0;
                 for i in 0..n {
-                    acc[i] = h[(i, cc)] * ws.friction[cc] - (0..m).map(|r| gw[(i, r)] * gains.kd[r] * j[(r, cc)]).sum::<f64>();
+                    acc[i] = h[(i, cc)] * friction[cc] - (0..m).map(|r| gw[(i, r)] * gains.kd[r] * j[(r, cc)]).sum::<f64>();
                 }
             } else {
                 let r = c - 2 * n;

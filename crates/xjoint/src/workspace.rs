@@ -172,6 +172,8 @@ pub struct Workspace {
     /// Cholesky factor of M (lower triangle) after `factor_mass`.
     factor: DMatrix<f64>,
     factored: bool,
+    /// The last evaluation succeeded (its `alpha` is the one above).
+    evaluated: bool,
     pub(crate) rhs: DVector<f64>,
 }
 
@@ -206,8 +208,20 @@ impl Workspace {
             jacobian_dot_alpha_dot: Vector3::zeros(),
             factor: DMatrix::zeros(n, n),
             factored: false,
+            evaluated: false,
             rhs: DVector::zeros(n),
         }
+    }
+
+    /// True when the last evaluation succeeded at exactly these joint angles
+    /// (then M, Z, J and the joint geometry hold there, whatever the velocity).
+    pub(crate) fn holds_configuration(&self, alpha: &[f64]) -> bool {
+        self.holds_configuration_near(alpha, 0.0)
+    }
+
+    /// The same, to `tol` rad in each joint angle.
+    pub(crate) fn holds_configuration_near(&self, alpha: &[f64], tol: f64) -> bool {
+        self.evaluated && self.alpha.len() == alpha.len() && self.alpha.iter().zip(alpha).all(|(a, b)| (a - b).abs() <= tol)
     }
 
     pub fn n_joints(&self) -> usize {
@@ -333,6 +347,13 @@ impl Robot {
     /// cable lengths and the bar-angle values phi.v, psi.v are left NaN (their
     /// atan and acos skipped); M, d, Z, J and J_dot alpha_dot are the same.
     /// For the controllers' private workspaces and the rigid-cable plant steps.
+    /// The viscous friction torque per unit joint rate, f_v (2 phi'^2 + 2 psi'^2):
+    /// the four pivots of the joint (seed 001 §2.2).
+    #[inline(always)]
+    pub(crate) fn viscous_friction_coefficient(&self, geo: &JointGeometry) -> f64 {
+        self.f_v * (2.0 * geo.phi.d1.powi(2) + 2.0 * geo.psi.d1.powi(2))
+    }
+
     pub(crate) fn update_for_control(&self, ws: &mut Workspace, alpha: &[f64], alpha_dot: &[f64]) -> Result<()> {
         self.evaluate(ws, alpha, alpha_dot, false)
     }
@@ -347,6 +368,7 @@ impl Robot {
         ws.alpha.copy_from_slice(alpha);
         ws.alpha_dot.copy_from_slice(alpha_dot);
         ws.factored = false; // the factor of M belongs to the previous evaluation
+        ws.evaluated = false;
         for (k, &a) in alpha.iter().enumerate() {
             ws.joints[k] = JointGeometry::evaluate(a, self.diagonal_length, self.short_length, lengths);
         }
@@ -357,6 +379,7 @@ impl Robot {
         if !finite.iter().all(|v| all_finite(v)) {
             return Err(Error::numerical("dynamics", format!("non-finite M or d at alpha = {alpha:?}")));
         }
+        ws.evaluated = true;
         Ok(())
     }
 
@@ -462,7 +485,7 @@ impl Robot {
             ws.potential_gradient[k] += self.k_left[k] * stretch_l * geo.l_left.d1 + self.k_right[k] * stretch_r * geo.l_right.d1;
             ws.potential_energy += 0.5 * (self.k_left[k] * stretch_l * stretch_l + self.k_right[k] * stretch_r * stretch_r);
             // Viscous friction at the four pivots (seed 001 §2.2).
-            ws.friction[k] = self.f_v * (2.0 * geo.phi.d1.powi(2) + 2.0 * geo.psi.d1.powi(2)) * rate;
+            ws.friction[k] = self.viscous_friction_coefficient(&geo) * rate;
         }
         // The end effector is beyond every joint (it turns with the last top bar).
         let mut above = Aggregate::default();
