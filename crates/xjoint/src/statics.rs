@@ -233,7 +233,8 @@ impl Robot {
     ) -> Result<Vec<f64>> {
         check_vector("tensions", tensions, self.n_cables())?;
         let zero = vec![0.0; self.n_joints];
-        self.update(ws, alpha, &zero)?;
+        // the lean evaluation: the torques, Z and J need neither the cable lengths nor the bar angles
+        self.update_for_control(ws, alpha, &zero)?;
         Ok((0..self.n_joints)
             .map(|i| {
                 let mut v = ws.potential_gradient[i];
