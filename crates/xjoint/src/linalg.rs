@@ -111,9 +111,10 @@ pub(crate) fn solve_in_place(a: &mut DMatrix<f64>, b: &mut DMatrix<f64>) -> bool
 }
 
 /// Smallest and largest singular values of `a` (rows <= columns) by one-sided
-/// Jacobi rotations of its rows in `scratch` (same shape): accurate to a few
-/// eps relative to each singular value, where the eigenvalues of A A^T would
-/// lose the small ones below eps times the largest.
+/// Jacobi rotations of its rows in `scratch` (same shape): the small one keeps
+/// its relative accuracy down to about 1e-12 of the largest (a few % at 1e-15),
+/// where the eigenvalues of A A^T lose it below 1e-8; enough for the maps'
+/// singularity test at 1e-9. (inf, 0) for a matrix with NaN.
 pub(crate) fn singular_value_range(a: &DMatrix<f64>, scratch: &mut DMatrix<f64>) -> (f64, f64) {
     let (m, n) = a.shape();
     scratch.copy_from(a);
@@ -326,7 +327,14 @@ impl DominantSubspace {
 /// because nalgebra's Schur decomposition allocates and costs a third of a
 /// stability-map point; the tests check it against nalgebra. `a` is
 /// overwritten; `re[k] + i im[k]` are the eigenvalues (conjugate pairs next
-/// to each other). Fails only when the iteration does not converge.
+/// to each other). Above 64 x 64, nalgebra's Schur decomposition is used
+/// instead (allocating). Fails on a non-finite matrix, or when the QR
+/// iteration does not converge in LAPACK's budget of 30 max(10, n) steps per
+/// eigenvalue (as LAPACK's dlahqr reports it).
+///
+/// Accuracy is normwise (backward error of a few eps times the norm of A):
+/// an eigenvalue much smaller than the largest ones carries an absolute error
+/// of about eps |A|, which is what the stability sign test needs.
 pub(crate) fn eigenvalues_in_place(a: &mut DMatrix<f64>, re: &mut [f64], im: &mut [f64]) -> Result<()> {
     eigenvalues_with_shifts(a, re, im, &[])
 }
@@ -344,6 +352,32 @@ pub(crate) fn eigenvalues_with_shifts(a: &mut DMatrix<f64>, re: &mut [f64], im: 
     if a.iter().any(|v| !v.is_finite()) {
         return Err(Error::numerical("eigenvalues", "non-finite matrix"));
     }
+    if n > HQR_MAX_SIZE {
+        return schur_eigenvalues(a, re, im);
+    }
+    hessenberg_qr(a, re, im, hints)
+}
+
+/// Largest matrix of [`hessenberg_qr`] (its stack buffer).
+const HQR_MAX_SIZE: usize = 64;
+
+/// The eigenvalues from nalgebra's Schur decomposition (allocates).
+fn schur_eigenvalues(a: &mut DMatrix<f64>, re: &mut [f64], im: &mut [f64]) -> Result<()> {
+    let values = a.clone_owned().complex_eigenvalues();
+    for (k, v) in values.iter().enumerate() {
+        re[k] = v.re;
+        im[k] = v.im;
+    }
+    if values.iter().all(|v| v.re.is_finite() && v.im.is_finite()) {
+        Ok(())
+    } else {
+        Err(Error::numerical("eigenvalues", "non-finite eigenvalues"))
+    }
+}
+
+/// The balanc / orthes / hqr sequence of [`eigenvalues_with_shifts`] (n <= 64).
+fn hessenberg_qr(a: &mut DMatrix<f64>, re: &mut [f64], im: &mut [f64], hints: &[(f64, f64)]) -> Result<()> {
+    let n = a.nrows();
     let h = a.as_mut_slice(); // column-major: (i, j) at i + j n
     macro_rules! at {
         ($i:expr, $j:expr) => {
@@ -379,10 +413,10 @@ pub(crate) fn eigenvalues_with_shifts(a: &mut DMatrix<f64>, re: &mut [f64], im: 
             }
             if (c + r) / f < 0.95 * s {
                 done = false;
-                for j in 0..n {
+                // the diagonal entry is unchanged (scaled by 1/f and f): left out, so that it
+                // cannot overflow in between
+                for j in (0..n).filter(|j| *j != i) {
                     at!(i, j) /= f;
-                }
-                for j in 0..n {
                     at!(j, i) *= f;
                 }
             }
@@ -392,10 +426,7 @@ pub(crate) fn eigenvalues_with_shifts(a: &mut DMatrix<f64>, re: &mut [f64], im: 
         }
     }
     // Householder reduction to upper Hessenberg form, H = Q^T A Q
-    let mut u = [0.0f64; 64];
-    if n > u.len() {
-        return Err(Error::numerical("eigenvalues", format!("matrix of size {n} above the 64 of this routine")));
-    }
+    let mut u = [0.0f64; HQR_MAX_SIZE];
     for m in 1..n.saturating_sub(1) {
         let scale: f64 = (m..n).map(|i| at!(i, m - 1).abs()).sum();
         if scale == 0.0 {
@@ -439,6 +470,24 @@ pub(crate) fn eigenvalues_with_shifts(a: &mut DMatrix<f64>, re: &mut [f64], im: 
             anorm += a1!(i, j).abs();
         }
     }
+    // far from 1, scale by a power of two (exact) so that the 2 x 2 and shift
+    // formulas (squares of entries) neither overflow nor underflow
+    let mut unscale = 1.0;
+    if anorm > 0.0 && !(1e-100..=1e100).contains(&anorm) {
+        let scale = 2f64.powi(-(anorm.log2().round() as i32));
+        for v in h.iter_mut() {
+            *v *= scale;
+        }
+        anorm *= scale;
+        unscale = 1.0 / scale;
+    }
+    let hint_ok = |&(sum, product): &(f64, f64)| {
+        let (sum, product) = (sum / unscale, product / (unscale * unscale));
+        // a non-finite or remote hint would only spoil or waste a step
+        sum.is_finite() && product.is_finite() && sum.abs() <= 1e3 * anorm && product.abs() <= 1e6 * anorm * anorm
+    };
+    // LAPACK's budget (dlahqr): exceptional shifts every 10 steps, 30 max(10, n) steps per eigenvalue
+    let max_steps = 30 * n.max(10);
     let mut nn = n;
     let mut t = 0.0; // exceptional shifts accumulated
     let mut next_hint = 0;
@@ -491,17 +540,21 @@ pub(crate) fn eigenvalues_with_shifts(a: &mut DMatrix<f64>, re: &mut [f64], im: 
                     }
                     nn -= 2;
                 } else {
-                    if its == 60 {
+                    if its == max_steps {
                         return Err(Error::numerical("eigenvalues", "the QR iteration did not converge"));
                     }
+                    while next_hint < hints.len() && !hint_ok(&hints[next_hint]) {
+                        next_hint += 1;
+                    }
                     if next_hint < hints.len() {
-                        // the hinted pair, in the frame shifted by t: x = y = sum / 2, x y - w = product
-                        let (sum, product) = hints[next_hint];
+                        // the hinted pair, in the frame shifted by t (and scaled): x = y = sum / 2,
+                        // x y - w = product
+                        let (sum, product) = (hints[next_hint].0 / unscale, hints[next_hint].1 / (unscale * unscale));
                         next_hint += 1;
                         x = 0.5 * sum - t;
                         y = x;
                         w = x * x - (product - t * sum + t * t);
-                    } else if its == 10 || its == 20 || its == 40 {
+                    } else if its > 0 && its % 10 == 0 {
                         // exceptional shift
                         t += x;
                         for i in 1..=nn {
@@ -597,6 +650,9 @@ pub(crate) fn eigenvalues_with_shifts(a: &mut DMatrix<f64>, re: &mut [f64], im: 
                 break;
             }
         }
+    }
+    for v in re[..n].iter_mut().chain(im[..n].iter_mut()) {
+        *v *= unscale;
     }
     if re[..n].iter().chain(&im[..n]).all(|v| v.is_finite()) {
         Ok(())
@@ -837,5 +893,55 @@ mod tests {
             }
         }
         assert_eq!(near_ten, 3);
+    }
+
+    /// Hard cases from the review: a CTC-shaped closed loop (two Jordan blocks at
+    /// -12, which stalled a 60-step budget), cyclic permutations (which need the
+    /// exceptional shifts), extreme scalings, a size above the stack buffer, and
+    /// non-finite hints, which are ignored.
+    #[test]
+    fn eigenvalues_of_hard_cases() {
+        #[rustfmt::skip]
+        let ctc = DMatrix::from_row_slice(8, 8, &[
+            0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0,
+            0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0,
+            0.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0,
+            -425.10657732574828, 22.936299104537035, 83.840286840414834, -34.001089910616827, 1.3092723102850898, 7.1028261416296612, 1012.1712259195209, -673.88770954785093,
+            4.5762556269221033, -416.77354823606487, 55.658067486463793, 1.3269929868683483, -35.130828753690757, 4.7152698497791361, -927.95231088817741, -340.2013396813789,
+            29.462407430393313, 98.029472599632527, -73.667600160394088, 8.5433182111561674, 5.5958144547025732, -5.642604613003833, -92.686828162731572, 210.51372419423618,
+            -0.61594104187685272, 1.1944588970817445, -0.04141573656885713, 0.0, 0.0, 0.0, 0.0, 0.0,
+            1.5089764170640172, 1.7076863033963408, -0.61830729027401621, 0.0, 0.0, 0.0, 0.0, 0.0,
+        ]);
+        let got = sorted_eigenvalues(&ctc);
+        for hints in [vec![], vec![(-24.0, 144.0); 4]] {
+            let (mut re, mut im) = ([0.0; 8], [0.0; 8]);
+            eigenvalues_with_shifts(&mut ctc.clone(), &mut re, &mut im, &hints).unwrap();
+        }
+        assert!(got.iter().any(|p| (p.0 + 1.387).abs() < 1e-3 && (p.1.abs() - 7.044).abs() < 1e-3), "{got:?}");
+        assert_eq!(got.iter().filter(|p| (p.0 + 12.0).abs() < 1e-2).count(), 6, "{got:?}");
+        for n in 2..=12 {
+            let cyclic = DMatrix::from_fn(n, n, |i, j| if i == (j + 1) % n { 1.0 } else { 0.0 });
+            for (k, v) in sorted_eigenvalues(&cyclic).iter().enumerate() {
+                assert!(((v.0 * v.0 + v.1 * v.1).sqrt() - 1.0).abs() < 1e-12, "n = {n}, root {k}: {v:?}");
+            }
+        }
+        let tiny = DMatrix::from_row_slice(2, 2, &[0.5e-170, -3e-170, 3e-170, 0.5e-170]);
+        let got = sorted_eigenvalues(&tiny);
+        assert!((got[0].0 - 0.5e-170).abs() < 1e-184 && (got[1].1 - 3e-170).abs() < 1e-184, "{got:?}");
+        let wide = DMatrix::from_row_slice(2, 2, &[1e300, 1e-300, 1e300, 1.0]);
+        let got = sorted_eigenvalues(&wide);
+        assert!((got[0].0 - 1.0).abs() < 1e-12 && (got[1].0 / 1e300 - 1.0).abs() < 1e-12, "{got:?}");
+        let big = random_matrix(70, 70, 3);
+        let ours = sorted_eigenvalues(&big);
+        let mut theirs: Vec<(f64, f64)> = big.complex_eigenvalues().iter().map(|c| (c.re, c.im)).collect();
+        theirs.sort_by(|p, q| p.0.total_cmp(&q.0).then(p.1.total_cmp(&q.1)));
+        assert_eq!(ours, theirs);
+        let a = random_matrix(6, 6, 9);
+        let plain = sorted_eigenvalues(&a);
+        let (mut re, mut im) = ([0.0; 6], [0.0; 6]);
+        eigenvalues_with_shifts(&mut a.clone(), &mut re, &mut im, &[(f64::NAN, 1.0), (1e200, 1.0), (f64::INFINITY, 0.0)]).unwrap();
+        for (r, i) in re.iter().zip(&im) {
+            assert!(plain.iter().any(|p| (p.0 - r).abs() < 1e-12 && (p.1 - i).abs() < 1e-12));
+        }
     }
 }

@@ -178,7 +178,7 @@ impl PointSolver<'_> {
         // on J_q itself: through J_q J_q^T, rounding (1e-16 of the largest eigenvalue) would
         // hide the test's 1e-18
         let (lo, hi) = crate::linalg::singular_value_range(jq, scratch);
-        if lo <= 1e-9 * hi {
+        if !(lo > 1e-9 * hi) {
             return Err(Error::numerical("stability map", "singular Jacobian of the controlled coordinates"));
         }
         Ok(())
@@ -283,8 +283,8 @@ pub fn reduced_angle_map(
                     options,
                     ws: robot.workspace(),
                     warm: None,
-                    re: vec![0.0; 64],
-                    im: vec![0.0; 64],
+                    re: vec![0.0; 2 * n + m + ctrl.n_state()],
+                    im: vec![0.0; 2 * n + m + ctrl.n_state()],
                     linearizer,
                     jq: nalgebra::DMatrix::zeros(m, n),
                     jc: nalgebra::DMatrix::zeros(m, meta.t.ncols()),

@@ -104,12 +104,20 @@ pub(crate) fn max_real_in_place(a: &mut DMatrix<f64>, skip: usize, re: &mut [f64
     if skip == 0 {
         return Ok(re[..n].iter().copied().fold(f64::NEG_INFINITY, f64::max));
     }
-    let mut poles = [(0.0f64, 0.0f64); 64]; // (modulus, real part); n <= 64 was checked
-    for k in 0..n {
-        poles[k] = (re[k].hypot(im[k]), re[k]);
+    // (modulus, real part), on the stack up to 64 poles
+    let mut stack = [(0.0f64, 0.0f64); 64];
+    let mut heap = Vec::new();
+    let poles: &mut [(f64, f64)] = if n <= stack.len() {
+        &mut stack[..n]
+    } else {
+        heap.resize(n, (0.0, 0.0));
+        &mut heap
+    };
+    for (k, pole) in poles.iter_mut().enumerate() {
+        *pole = (re[k].hypot(im[k]), re[k]);
     }
-    poles[..n].sort_unstable_by(|p, q| p.0.total_cmp(&q.0));
-    Ok(poles[skip.min(n)..n].iter().map(|p| p.1).fold(f64::NEG_INFINITY, f64::max))
+    poles.sort_unstable_by(|p, q| p.0.total_cmp(&q.0));
+    Ok(poles[skip.min(n)..].iter().map(|p| p.1).fold(f64::NEG_INFINITY, f64::max))
 }
 
 /// One control period of the sampled closed loop: the controller's discrete
@@ -610,7 +618,9 @@ pub(crate) struct TaskLawLinearizer {
     law: crate::control::TaskLaw,
     rows: Vec<usize>,
     gains: crate::control::Gains,
+    /// a zero joint velocity, and the viscous friction coefficients
     zeros: Vec<f64>,
+    friction: Vec<f64>,
     subspace: crate::linalg::DominantSubspace,
     /// stiffness K, Cholesky factor of M, H = G X - I, an n x n product
     k: DMatrix<f64>,
@@ -649,8 +659,8 @@ pub(crate) fn designed_shifts(gains: &crate::control::Gains) -> Vec<(f64, f64)> 
         let p = kp - kd * shift;
         let q = 2.0 * shift * shift * shift - kp * shift + ki;
         let disc = (q / 2.0).powi(2) + (p / 3.0).powi(3);
-        if !(p.is_finite() && q.is_finite()) {
-            continue;
+        if !(p.is_finite() && q.is_finite() && disc.is_finite()) {
+            continue; // no hint for absurd gains (hints only save QR steps)
         }
         if disc > 0.0 {
             // one real root and a complex pair -u1 / 2 +- i sqrt(3) / 2 (a - b)
@@ -694,6 +704,7 @@ impl TaskLawLinearizer {
             rows: outputs.rows().to_vec(),
             gains: gains.clone(),
             zeros: vec![0.0; n],
+            friction: vec![0.0; n],
             subspace: crate::linalg::DominantSubspace::new(n, nc),
             k: DMatrix::zeros(n, n),
             chol: DMatrix::zeros(n, n),
@@ -794,7 +805,7 @@ impl TaskLawLinearizer {
         self.a.fill(0.0);
         let (h, gw, j, k, gains) = (&self.h, &self.gw, &self.j, &self.k, &self.gains);
         // the viscous friction coefficients (the workspace's friction torque at unit rate)
-        let friction = &mut self.zeros;
+        let friction = &mut self.friction;
         for (c, joint) in ws.joints.iter().enumerate() {
             friction[c] = robot.viscous_friction_coefficient(joint);
         }

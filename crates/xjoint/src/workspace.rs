@@ -343,10 +343,6 @@ impl Robot {
         self.evaluate(ws, alpha, alpha_dot, true)
     }
 
-    /// As [`Robot::update`] but without what a controller does not use: the
-    /// cable lengths and the bar-angle values phi.v, psi.v are left NaN (their
-    /// atan and acos skipped); M, d, Z, J and J_dot alpha_dot are the same.
-    /// For the controllers' private workspaces and the rigid-cable plant steps.
     /// The viscous friction torque per unit joint rate, f_v (2 phi'^2 + 2 psi'^2):
     /// the four pivots of the joint (seed 001 §2.2).
     #[inline(always)]
@@ -354,6 +350,11 @@ impl Robot {
         self.f_v * (2.0 * geo.phi.d1.powi(2) + 2.0 * geo.psi.d1.powi(2))
     }
 
+    /// As [`Robot::update`] but without what a controller does not use: the
+    /// cable lengths and the bar-angle values phi.v, psi.v are left NaN (their
+    /// atan and acos skipped); M, d, Z, J and J_dot alpha_dot are the same.
+    /// For the controllers' private workspaces, the rigid-cable plant steps,
+    /// the static residual and the closed-form linearisation.
     pub(crate) fn update_for_control(&self, ws: &mut Workspace, alpha: &[f64], alpha_dot: &[f64]) -> Result<()> {
         self.evaluate(ws, alpha, alpha_dot, false)
     }
