@@ -147,6 +147,50 @@ pub(crate) fn singular_value_range(a: &DMatrix<f64>, scratch: &mut DMatrix<f64>)
     (0..m).map(|r| dot(scratch, r, r).sqrt()).fold((f64::INFINITY, 0.0f64), |(lo, hi), v| (lo.min(v), hi.max(v)))
 }
 
+/// An orthonormal basis (the columns of `out`, n x (n - k)) of the orthogonal
+/// complement of the span of the k rows of `rows` (k x n), from the Householder
+/// QR factorisation of rows^T in `work` (n x k). False when the rows are
+/// numerically dependent (a diagonal entry of R below 1e-10 of the largest row).
+pub(crate) fn complement_basis(rows: &DMatrix<f64>, out: &mut DMatrix<f64>, work: &mut DMatrix<f64>) -> bool {
+    let (k, n) = rows.shape();
+    let mut beta = [0.0f64; 8];
+    if k > beta.len() || out.shape() != (n, n - k) || work.shape() != (n, k) {
+        return false;
+    }
+    work.tr_copy_from(rows);
+    let largest = (0..k).map(|r| rows.row(r).norm()).fold(0.0, f64::max);
+    for j in 0..k {
+        let norm = (j..n).map(|i| work[(i, j)] * work[(i, j)]).sum::<f64>().sqrt();
+        if !(norm > 1e-10 * largest) {
+            return false;
+        }
+        // v = x - alpha e_1 with alpha = -sign(x_0) |x|, stored in place of x
+        let alpha = if work[(j, j)] > 0.0 { -norm } else { norm };
+        work[(j, j)] -= alpha;
+        let vv: f64 = (j..n).map(|i| work[(i, j)] * work[(i, j)]).sum();
+        beta[j] = 2.0 / vv;
+        for c in j + 1..k {
+            let dot: f64 = (j..n).map(|i| work[(i, j)] * work[(i, c)]).sum();
+            for i in j..n {
+                work[(i, c)] -= beta[j] * dot * work[(i, j)];
+            }
+        }
+    }
+    // Q e_{k + c} = H_1 ... H_k e_{k + c}
+    for c in 0..n - k {
+        let mut col = out.column_mut(c);
+        col.fill(0.0);
+        col[k + c] = 1.0;
+        for j in (0..k).rev() {
+            let dot: f64 = (j..n).map(|i| work[(i, j)] * col[i]).sum();
+            for i in j..n {
+                col[i] -= beta[j] * dot * work[(i, j)];
+            }
+        }
+    }
+    true
+}
+
 /// Symmetric eigen-decomposition by cyclic Jacobi rotations, in place: on
 /// return the diagonal of `a` holds the eigenvalues and the columns of `v`
 /// the eigenvectors (any size; used when no closed form applies).
@@ -943,5 +987,21 @@ mod tests {
         for (r, i) in re.iter().zip(&im) {
             assert!(plain.iter().any(|p| (p.0 - r).abs() < 1e-12 && (p.1 - i).abs() < 1e-12));
         }
+    }
+
+    /// The complement basis is orthonormal and orthogonal to the rows; dependent rows are refused.
+    #[test]
+    fn complement_basis_is_orthonormal_and_orthogonal() {
+        for (k, n, seed) in [(1, 3, 1u64), (2, 3, 2), (2, 5, 3), (3, 4, 4), (1, 1, 5)] {
+            let rows = random_matrix(k, n, seed);
+            let (mut out, mut work) = (DMatrix::zeros(n, n - k), DMatrix::zeros(n, k));
+            assert!(complement_basis(&rows, &mut out, &mut work));
+            assert!((out.transpose() * &out - DMatrix::identity(n - k, n - k)).amax() < 1e-14);
+            assert!((&rows * &out).amax() < 1e-14);
+        }
+        let mut rows = random_matrix(2, 4, 7);
+        let first = rows.row(0).clone_owned();
+        rows.row_mut(1).copy_from(&(first * 2.0));
+        assert!(!complement_basis(&rows, &mut DMatrix::zeros(4, 2), &mut DMatrix::zeros(4, 2)));
     }
 }

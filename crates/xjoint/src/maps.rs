@@ -201,7 +201,7 @@ impl PointSolver<'_> {
             if cable != eq.min_cable {
                 lin.compute(self.robot, &mut self.ws, alpha, &eq.tensions, cable)?;
             }
-            return max_real_in_place(&mut lin.a, 0, &mut self.re, &mut self.im, &self.shifts);
+            return lin.max_real_part(&mut self.re, &mut self.im, &self.shifts);
         }
         let n = self.robot.n_joints();
         self.robot.update(&mut self.ws, alpha, &self.still)?;

@@ -642,6 +642,8 @@ pub(crate) struct TaskLawLinearizer {
     column: Vec<f64>,
     /// the state matrix (2n + m square)
     pub(crate) a: DMatrix<f64>,
+    /// the deflation of the designed poles, where the law and gains allow it
+    deflation: Option<Deflation>,
 }
 
 /// The designed poles of a task-space PID, the roots of s^3 + kd s^2 + kp s + ki
@@ -652,36 +654,212 @@ pub(crate) struct TaskLawLinearizer {
 pub(crate) fn designed_shifts(gains: &crate::control::Gains) -> Vec<(f64, f64)> {
     let mut out = Vec::new();
     for r in 0..gains.kp.len() {
-        let (kd, kp, ki) = (gains.kd[r], gains.kp[r], gains.ki[r]);
-        // s = u - kd / 3: u^3 + p u + q = 0 (Cardano), which keeps the triple root of
-        // (s + omega)^3 exact (p = q = 0) where an eigensolver would split it by eps^(1/3)
-        let shift = kd / 3.0;
-        let p = kp - kd * shift;
-        let q = 2.0 * shift * shift * shift - kp * shift + ki;
-        let disc = (q / 2.0).powi(2) + (p / 3.0).powi(3);
-        if !(p.is_finite() && q.is_finite() && disc.is_finite()) {
+        let Some(roots) = pid_roots(gains.kp[r], gains.kd[r], gains.ki[r]) else {
             continue; // no hint for absurd gains (hints only save QR steps)
-        }
-        if disc > 0.0 {
-            // one real root and a complex pair -u1 / 2 +- i sqrt(3) / 2 (a - b)
-            let (a, b) = ((-q / 2.0 + disc.sqrt()).cbrt(), (-q / 2.0 - disc.sqrt()).cbrt());
-            let (real, pair_re, pair_im) = (a + b - shift, -(a + b) / 2.0 - shift, 3f64.sqrt() / 2.0 * (a - b));
-            out.push((2.0 * pair_re, pair_re * pair_re + pair_im * pair_im));
-            out.push((2.0 * real, real * real));
+        };
+        if roots[1].1 != 0.0 {
+            // a real root and a complex pair
+            let (re, im) = roots[1];
+            out.push((2.0 * re, re * re + im * im));
+            out.push((2.0 * roots[0].0, roots[0].0 * roots[0].0));
         } else {
-            // three real roots (trigonometric form); p = 0 here means a triple root
-            let roots = if p == 0.0 {
-                [-shift; 3]
-            } else {
-                let m = 2.0 * (-p / 3.0).sqrt();
-                let theta = ((3.0 * q / (p * m)).clamp(-1.0, 1.0)).acos() / 3.0;
-                [0.0, 1.0, 2.0].map(|k: f64| m * (theta - 2.0 * std::f64::consts::PI * k / 3.0).cos() - shift)
-            };
-            out.push((roots[0] + roots[1], roots[0] * roots[1]));
-            out.push((2.0 * roots[2], roots[2] * roots[2]));
+            out.push((roots[0].0 + roots[1].0, roots[0].0 * roots[1].0));
+            out.push((2.0 * roots[2].0, roots[2].0 * roots[2].0));
         }
     }
     out
+}
+
+/// The roots (re, im) of s^3 + kd s^2 + kp s + ki by Cardano's formula: s =
+/// u - kd / 3, u^3 + p u + q = 0, which keeps the triple root of (s + omega)^3
+/// exact (p = q = 0) where an eigensolver would split it by eps^(1/3). With a
+/// complex pair, it is roots 1 and 2. None for non-finite intermediate values.
+fn pid_roots(kp: f64, kd: f64, ki: f64) -> Option<[(f64, f64); 3]> {
+    let shift = kd / 3.0;
+    let p = kp - kd * shift;
+    let q = 2.0 * shift * shift * shift - kp * shift + ki;
+    let disc = (q / 2.0).powi(2) + (p / 3.0).powi(3);
+    if !(p.is_finite() && q.is_finite() && disc.is_finite()) {
+        return None;
+    }
+    if disc > 0.0 {
+        // one real root a + b and the pair -(a + b) / 2 +- i sqrt(3) / 2 (a - b)
+        let (a, b) = ((-q / 2.0 + disc.sqrt()).cbrt(), (-q / 2.0 - disc.sqrt()).cbrt());
+        let (pair_re, pair_im) = (-(a + b) / 2.0 - shift, 3f64.sqrt() / 2.0 * (a - b));
+        Some([(a + b - shift, 0.0), (pair_re, pair_im), (pair_re, -pair_im)])
+    } else if p == 0.0 {
+        Some([(-shift, 0.0); 3]) // a triple root
+    } else {
+        // three real roots (trigonometric form)
+        let m = 2.0 * (-p / 3.0).sqrt();
+        let theta = ((3.0 * q / (p * m)).clamp(-1.0, 1.0)).acos() / 3.0;
+        Some([0.0, 1.0, 2.0].map(|k: f64| (m * (theta - 2.0 * std::f64::consts::PI * k / 3.0).cos() - shift, 0.0)))
+    }
+}
+
+/// Buffers of [`TaskLawLinearizer::max_real_part`]'s deflation of the designed poles.
+///
+/// Task-space CTC makes q'' = w exactly, so with the PID the rows C =
+/// blockdiag(L J, L J, L) of the closed loop (L = I) obey C A = A_d C, A_d the
+/// designed task dynamics [[0, I, 0], [-Kp, -Kd, Ki], [-I, 0, 0]]: the
+/// eigenvalues of A are the designed poles (the PID cubics' roots) and those of
+/// A on ker C, V^T A V with V an orthonormal basis of ker C (seed 001 Eqs.
+/// 21-25: the transmission zeros). PCTC satisfies P M (alpha'' - J^+ w) = 0
+/// only, so alpha'' - J^+ w lies along M^-1 U, U the complement of P's rows:
+/// the combinations L q with L J M^-1 U = 0 (2m - n of them when positive)
+/// follow the designed dynamics when the gains are the same for every
+/// coordinate. The identity is checked at every point (to rounding), else the
+/// whole matrix goes to the QR iteration.
+struct Deflation {
+    /// number of deflated combinations
+    k: usize,
+    l: DMatrix<f64>,
+    lj: DMatrix<f64>,
+    /// PCTC: U (n x (n - m)), J M^-1 U (m x (n - m)) and its transpose
+    u: DMatrix<f64>,
+    jmu_t: DMatrix<f64>,
+    lt: DMatrix<f64>,
+    /// L Kp L^T, L Kd L^T, L Ki L^T
+    kp: DMatrix<f64>,
+    kd: DMatrix<f64>,
+    ki: DMatrix<f64>,
+    /// ker(L J) in R^n, ker(L) in R^m, and the scratch of their bases
+    ker_lj: DMatrix<f64>,
+    ker_l: DMatrix<f64>,
+    work_n_m: DMatrix<f64>,
+    work_m: DMatrix<f64>,
+    work_n_k: DMatrix<f64>,
+    work_m_k: DMatrix<f64>,
+    column: Vec<f64>,
+    /// V, A V and V^T A V
+    v: DMatrix<f64>,
+    av: DMatrix<f64>,
+    b: DMatrix<f64>,
+    /// the largest real part of the designed poles
+    designed_max_real: f64,
+}
+
+impl Deflation {
+    fn new(law: crate::control::TaskLaw, n: usize, m: usize, gains: &crate::control::Gains) -> Option<Self> {
+        let uniform = |v: &[f64]| v.iter().all(|x| *x == v[0]);
+        let k = match law {
+            crate::control::TaskLaw::Ctc => m,
+            crate::control::TaskLaw::Pctc if 2 * m > n && uniform(&gains.kp) && uniform(&gains.kd) && uniform(&gains.ki) => 2 * m - n,
+            crate::control::TaskLaw::Pctc => return None,
+        };
+        let mut designed_max_real = f64::NEG_INFINITY;
+        for r in 0..m {
+            designed_max_real = pid_roots(gains.kp[r], gains.kd[r], gains.ki[r])?.iter().map(|z| z.0).fold(designed_max_real, f64::max);
+        }
+        let size = 2 * n + m;
+        let r = size - 3 * k;
+        let u_cols = n.saturating_sub(m);
+        Some(Deflation {
+            k,
+            l: DMatrix::zeros(k, m),
+            lj: DMatrix::zeros(k, n),
+            u: DMatrix::zeros(n, u_cols),
+            jmu_t: DMatrix::zeros(u_cols, m),
+            lt: DMatrix::zeros(m, k),
+            kp: DMatrix::zeros(k, k),
+            kd: DMatrix::zeros(k, k),
+            ki: DMatrix::zeros(k, k),
+            ker_lj: DMatrix::zeros(n, n - k),
+            ker_l: DMatrix::zeros(m, m - k),
+            work_n_m: DMatrix::zeros(n, m),
+            work_m: DMatrix::zeros(m, u_cols),
+            work_n_k: DMatrix::zeros(n, k),
+            work_m_k: DMatrix::zeros(m, k),
+            column: vec![0.0; n],
+            v: DMatrix::zeros(size, r),
+            av: DMatrix::zeros(size, r),
+            b: DMatrix::zeros(r, r),
+            designed_max_real,
+        })
+    }
+
+    /// The largest real part of the poles of `a` by deflating the designed
+    /// ones; None where the identity C A = A_d C does not hold (to rounding).
+    #[allow(clippy::too_many_arguments)]
+    fn max_real(
+        &mut self,
+        law: crate::control::TaskLaw,
+        gains: &crate::control::Gains,
+        a: &DMatrix<f64>,
+        j: &DMatrix<f64>,
+        p: &DMatrix<f64>,
+        chol: &DMatrix<f64>,
+        re: &mut [f64],
+        im: &mut [f64],
+    ) -> Result<Option<f64>> {
+        let (m, n) = j.shape();
+        let (k, size) = (self.k, 2 * n + m);
+        match law {
+            crate::control::TaskLaw::Ctc => self.l.fill_with_identity(),
+            crate::control::TaskLaw::Pctc => {
+                // U: the complement of P's rows; L: the combinations with L J M^-1 U = 0
+                if !crate::linalg::complement_basis(p, &mut self.u, &mut self.work_n_m) {
+                    return Ok(None);
+                }
+                for c in 0..n - m {
+                    self.column.copy_from_slice(self.u.column(c).as_slice());
+                    crate::linalg::cholesky_solve(chol, &mut self.column);
+                    for r in 0..m {
+                        self.jmu_t[(c, r)] = (0..n).map(|i| j[(r, i)] * self.column[i]).sum();
+                    }
+                }
+                if !crate::linalg::complement_basis(&self.jmu_t, &mut self.lt, &mut self.work_m) {
+                    return Ok(None);
+                }
+                self.l.tr_copy_from(&self.lt);
+            }
+        }
+        self.lj.gemm(1.0, &self.l, j, 0.0);
+        for r in 0..k {
+            for c in 0..k {
+                let project = |g: &[f64]| (0..m).map(|q| self.l[(r, q)] * g[q] * self.l[(c, q)]).sum::<f64>();
+                self.kp[(r, c)] = project(&gains.kp);
+                self.kd[(r, c)] = project(&gains.kd);
+                self.ki[(r, c)] = project(&gains.ki);
+            }
+        }
+        // C A - A_d C, C = blockdiag(L J, L J, L), A_d = [[0, I, 0], [-Kp, -Kd, Ki], [-I, 0, 0]]
+        let tolerance = 1e-11 * (1.0 + a.amax()) * (1.0 + self.lj.amax());
+        for col in 0..size {
+            // the column of C
+            let c1 = |r: usize| if col < n { self.lj[(r, col)] } else { 0.0 };
+            let c2 = |r: usize| if (n..2 * n).contains(&col) { self.lj[(r, col - n)] } else { 0.0 };
+            let c3 = |r: usize| if col >= 2 * n { self.l[(r, col - 2 * n)] } else { 0.0 };
+            for r in 0..k {
+                let ca1: f64 = (0..n).map(|i| self.lj[(r, i)] * a[(i, col)]).sum();
+                let ca2: f64 = (0..n).map(|i| self.lj[(r, i)] * a[(n + i, col)]).sum();
+                let ca3: f64 = (0..m).map(|q| self.l[(r, q)] * a[(2 * n + q, col)]).sum();
+                let ad2: f64 = (0..k).map(|s| -self.kp[(r, s)] * c1(s) - self.kd[(r, s)] * c2(s) + self.ki[(r, s)] * c3(s)).sum();
+                let worst = (ca1 - c2(r)).abs().max((ca2 - ad2).abs()).max((ca3 + c1(r)).abs());
+                if !(worst <= tolerance) {
+                    return Ok(None);
+                }
+            }
+        }
+        // A on ker C: V = blockdiag(ker(L J), ker(L J), ker(L))
+        if !crate::linalg::complement_basis(&self.lj, &mut self.ker_lj, &mut self.work_n_k)
+            || !crate::linalg::complement_basis(&self.l, &mut self.ker_l, &mut self.work_m_k)
+        {
+            return Ok(None);
+        }
+        let r = size - 3 * k;
+        if r == 0 {
+            return Ok(Some(self.designed_max_real));
+        }
+        self.v.fill(0.0);
+        self.v.view_mut((0, 0), (n, n - k)).copy_from(&self.ker_lj);
+        self.v.view_mut((n, n - k), (n, n - k)).copy_from(&self.ker_lj);
+        self.v.view_mut((2 * n, 2 * (n - k)), (m, m - k)).copy_from(&self.ker_l);
+        self.av.gemm(1.0, a, &self.v, 0.0);
+        self.b.gemm_tr(1.0, &self.v, &self.av, 0.0);
+        crate::linalg::eigenvalues_in_place(&mut self.b, re, im)?;
+        Ok(Some(re[..r].iter().copied().fold(self.designed_max_real, f64::max)))
+    }
 }
 
 impl TaskLawLinearizer {
@@ -721,7 +899,20 @@ impl TaskLawLinearizer {
             s_inv_e: DMatrix::zeros(nc, m),
             column: vec![0.0; n.max(nc)],
             a: DMatrix::zeros(size, size),
+            deflation: Deflation::new(law, n, m, gains),
         })
+    }
+
+    /// The largest real part of the poles of the last `compute`: the designed
+    /// poles deflated where [`Deflation`] applies (`self.a` kept), else the QR
+    /// iteration on `self.a` (overwritten) with them as first shifts (`hints`).
+    pub(crate) fn max_real_part(&mut self, re: &mut [f64], im: &mut [f64], hints: &[(f64, f64)]) -> Result<f64> {
+        if let Some(d) = self.deflation.as_mut() {
+            if let Some(v) = d.max_real(self.law, &self.gains, &self.a, &self.j, &self.x, &self.chol, re, im)? {
+                return Ok(v);
+            }
+        }
+        max_real_in_place(&mut self.a, 0, re, im, hints)
     }
 
     /// The state matrix at (alpha0, tensions0, cable `min_cable` at f_min) into
@@ -923,6 +1114,52 @@ mod tests {
                 (s * s * s + s * s * kd + s * kp + ki).norm()
             };
             assert!(roots.iter().all(|z| cubic(*z) < 1e-8 * (1.0 + ki + kp * 10.0)), "{roots:?}");
+        }
+    }
+
+    /// The deflated designed poles and the QR iteration on the whole closed loop
+    /// give the same largest real part (CTC and PCTC on the degenerate and
+    /// prototype robots); the deflation applies to CTC always and to PCTC where
+    /// 2 m > n with uniform gains.
+    #[test]
+    fn deflated_max_real_part_equals_the_whole_spectrum() {
+        use crate::control::TaskLaw;
+        for (name, outputs) in [("2j2c", "x"), ("3j3c-degenerate", "xy"), ("3j3c-prototype", "xy"), ("6j4c-degenerate", "xyg")] {
+            let robot = crate::presets::load(name).unwrap();
+            let out = crate::Outputs::parse(outputs).unwrap();
+            let (n, m) = (robot.n_joints(), out.len());
+            let groups = robot.metamodules().groups.len();
+            for law in [TaskLaw::Ctc, TaskLaw::Pctc] {
+                let omega = 12.0;
+                let gains = crate::Gains::from_omega(omega, m);
+                let mut lin = super::TaskLawLinearizer::new(&robot, law, out, &gains).unwrap();
+                let expect_deflation = law == TaskLaw::Ctc || 2 * m > n;
+                assert_eq!(lin.deflation.is_some(), expect_deflation, "{name} {law:?}");
+                let mut checked = 0;
+                for seed in 0..12 {
+                    let targets: Vec<crate::statics::Target> =
+                        (0..groups).map(|g| crate::statics::Target::Reduced(g, 1.2 * ((seed * 7 + g * 3) as f64 * 0.61).sin())).collect();
+                    let Ok(eq) = robot.equilibrium(&targets, &crate::statics::EquilibriumOptions { f_min: 10.0, ..Default::default() }) else {
+                        continue;
+                    };
+                    if lin.compute(&robot, &mut robot.workspace(), &eq.alpha, &eq.tensions, eq.min_cable).is_err() {
+                        continue;
+                    }
+                    let whole = super::max_real_part(&lin.a);
+                    let size = 2 * n + m;
+                    let (mut re, mut im) = (vec![0.0; size], vec![0.0; size]);
+                    if let Some(d) = lin.deflation.as_mut() {
+                        let fast = d.max_real(law, &lin.gains, &lin.a, &lin.j, &lin.x, &lin.chol, &mut re, &mut im).unwrap();
+                        let fast = fast.unwrap_or_else(|| panic!("{name} {law:?}: the identity C A = A_d C failed"));
+                        // the designed triple pole is known to eps^(1/3) only by the whole QR
+                        let tol = if (whole + omega).abs() < 0.5 { 2e-3 } else { 1e-8 * (1.0 + whole.abs()) };
+                        assert!((fast - whole).abs() < tol, "{name} {law:?} seed {seed}: {fast} vs {whole}");
+                    }
+                    assert!((lin.max_real_part(&mut re, &mut im, &[]).unwrap() - whole).abs() < 2e-3);
+                    checked += 1;
+                }
+                assert!(checked >= 6, "{name} {law:?}: only {checked} equilibria");
+            }
         }
     }
 }
