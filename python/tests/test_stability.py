@@ -179,7 +179,14 @@ def test_map_closed_form_agrees_with_the_differenced_controller_and_python_contr
             fast = xjoint.stability_map(robot, ctrl, [ax, ax])
             slow = xjoint.stability_map(robot, ctrl, [ax, ax], closed_form=False, threads=1)
             np.testing.assert_array_equal(fast.feasible, slow.feasible)
+            np.testing.assert_array_equal(fast.status, slow.status)
+            np.testing.assert_array_equal(fast.feasible, fast.status == 0)
             ok = fast.feasible  # the straight pose (a singularity of y) is not a feasible point
+            if name == "3j3c-degenerate":
+                assert fast.status[3, 3] == 2 and fast.status_counts()["singular coordinates"] == 1
+            elif cls is xjoint.TaskCtc:
+                # a taut model equilibrium exists at (28.3, 0) deg, but CTC's tension distribution fails there
+                assert fast.status[4, 3] == 3 and fast.status_counts()["no equilibrium"] > 0
             assert ok.sum() > 20
             assert np.array_equal(fast.max_real[ok] > -1e-9, slow.max_real[ok] > -1e-9)
             # differencing noise splits the designed multiple pole at -omega by ~ eps^(1/3)
@@ -201,6 +208,7 @@ def test_map_closed_form_agrees_with_the_differenced_controller_and_python_contr
     fast.save(path)
     data = np.load(path)
     np.testing.assert_array_equal(data["feasible"], fast.feasible)
+    np.testing.assert_array_equal(data["status"], fast.status)
     assert data["alpha"].shape == (7, 7, 3) and np.allclose(data["axes_deg1"], ax)
 
 

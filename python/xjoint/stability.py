@@ -286,6 +286,10 @@ def _unstable_share(max_real: Array, feasible: NDArray[np.bool_]) -> float:
     return float(np.mean(max_real[feasible] > -1e-9)) if feasible.any() else float("nan")
 
 
+STATUS_NAMES = ("ok", "no equilibrium", "singular coordinates", "controller cannot hold", "numerical failure")
+"""What the codes of :attr:`StabilityMap.status` mean (index = code)."""
+
+
 @dataclass(frozen=True)
 class StabilityMap:
     """Max real part of the closed-loop poles over a grid of reduced angles."""
@@ -302,11 +306,22 @@ class StabilityMap:
     """det(J_c), J_c = J_q T (seed 001 §4.3.2), for the singularity curve."""
     alpha: Array | None = None
     """Equilibrium joint angles at each grid point [rad] (NaN where not feasible), shape grid + (n,)."""
+    status: NDArray[np.uint8] | None = None
+    """Why each point is or is not feasible, a code of :data:`STATUS_NAMES`: 0 ok, 1 no equilibrium
+    with tensions >= f_min, 2 singular controlled coordinates, 3 the controller cannot hold the
+    equilibrium, 4 numerical failure."""
 
     @property
     def unstable_share(self) -> float:
         """Share of the feasible grid points that are unstable."""
         return _unstable_share(self.max_real, self.feasible)
+
+    def status_counts(self) -> dict[str, int]:
+        """Number of grid points of each status, by name (see :data:`STATUS_NAMES`)."""
+        if self.status is None:
+            raise ValueError("status_counts: this map carries no status")
+        codes = np.bincount(self.status.ravel(), minlength=len(STATUS_NAMES))
+        return {name: int(c) for name, c in zip(STATUS_NAMES, codes)}
 
     @property
     def stable(self) -> Array:
@@ -314,8 +329,10 @@ class StabilityMap:
         return np.where(self.feasible, (self.max_real < -1e-9).astype(float), np.nan)
 
     def save(self, path: str) -> None:
-        """Writes the map as NPZ: axes_deg<k>, max_real, feasible, det_jc, alpha."""
+        """Writes the map as NPZ: axes_deg<k>, max_real, feasible, det_jc, alpha, status."""
         extra = {} if self.alpha is None else {"alpha": self.alpha}
+        if self.status is not None:
+            extra["status"] = self.status
         np.savez_compressed(path, max_real=self.max_real, feasible=self.feasible, det_jc=self.det_jc,
                             **{f"axes_deg{k}": a for k, a in enumerate(self.axes_deg)}, **extra)
 
@@ -362,7 +379,8 @@ def stability_map(robot: Robot, controller: Any, axes_deg: list[ArrayLike], *, o
     return StabilityMap(axes_deg=axes, max_real=np.asarray(raw["max_real"]).reshape(shape),
                         feasible=np.asarray(raw["feasible"], dtype=bool).reshape(shape),
                         det_jc=np.asarray(raw["det_jc"]).reshape(shape),
-                        alpha=np.asarray(raw["alpha"]).reshape(shape + (robot.n_joints,)))
+                        alpha=np.asarray(raw["alpha"]).reshape(shape + (robot.n_joints,)),
+                        status=np.frombuffer(raw["status"], dtype=np.uint8).reshape(shape).copy())
 
 
 @dataclass(frozen=True)
@@ -413,4 +431,4 @@ def stability_path(robot: Robot, controller: Any, targets: Sequence[dict[str, fl
     return StabilityPath(targets=list(targets), max_real=max_real, feasible=feasible, alpha=alpha)
 
 
-__all__ = ["LinearModel", "StabilityMap", "StabilityPath", "linearize", "indicators", "stability_map", "stability_path"]
+__all__ = ["STATUS_NAMES", "LinearModel", "StabilityMap", "StabilityPath", "linearize", "indicators", "stability_map", "stability_path"]

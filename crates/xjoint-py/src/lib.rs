@@ -711,6 +711,7 @@ fn stability_map<'py>(
     d.set_item("feasible", map.feasible)?;
     d.set_item("det_jc", map.det_jc)?;
     d.set_item("alpha", map.alpha)?;
+    d.set_item("status", map.status.iter().map(|s| *s as u8).collect::<Vec<u8>>())?;
     Ok(d)
 }
 

@@ -47,6 +47,44 @@ impl Default for MapOptions {
     }
 }
 
+/// Why a grid point is, or is not, a stability result.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[repr(u8)]
+pub enum PointStatus {
+    /// A stability result: `max_real` holds the largest real part of the poles.
+    Ok = 0,
+    /// No equilibrium with every tension >= f_min (or the solver did not reach one).
+    NoEquilibrium = 1,
+    /// The controlled coordinates are singular there (J_q of rank < its rows).
+    Singular = 2,
+    /// The controller cannot hold the equilibrium: its tension distribution
+    /// fails (a null vector of mixed signs) or returns other tensions.
+    ControllerCannotHold = 3,
+    /// The linearisation or the eigenvalues failed numerically.
+    Numerical = 4,
+}
+
+impl PointStatus {
+    /// A short name of the status (as in the Python API).
+    pub fn name(self) -> &'static str {
+        match self {
+            PointStatus::Ok => "ok",
+            PointStatus::NoEquilibrium => "no equilibrium",
+            PointStatus::Singular => "singular coordinates",
+            PointStatus::ControllerCannotHold => "controller cannot hold",
+            PointStatus::Numerical => "numerical failure",
+        }
+    }
+
+    /// The status of a failed controller call: its tension distribution infeasible, or else numerical.
+    fn of_controller(e: &Error) -> Self {
+        match e {
+            Error::Infeasible { .. } | Error::Input { .. } => PointStatus::ControllerCannotHold,
+            _ => PointStatus::Numerical,
+        }
+    }
+}
+
 /// A map over the grid, row-major (the last axis fastest).
 #[derive(Clone, Debug, PartialEq)]
 pub struct StabilityMap {
@@ -63,6 +101,8 @@ pub struct StabilityMap {
     pub det_jc: Vec<f64>,
     /// Equilibrium joint angles at each point (NaN where not feasible), n per point.
     pub alpha: Vec<f64>,
+    /// Why each point is or is not feasible (`feasible` is `status == Ok`).
+    pub status: Vec<PointStatus>,
 }
 
 impl StabilityMap {
@@ -110,8 +150,8 @@ struct PointSolver<'a> {
 }
 
 impl PointSolver<'_> {
-    /// (feasible, max real part, det J_c, alpha)
-    fn solve(&mut self, reduced: &[f64]) -> (bool, f64, f64, Vec<f64>) {
+    /// (status, max real part, det J_c, alpha)
+    fn solve(&mut self, reduced: &[f64]) -> (PointStatus, f64, f64, Vec<f64>) {
         let n = self.robot.n_joints();
         let start: Vec<f64> = (0..n).map(|i| (0..reduced.len()).map(|g| self.t[(i, g)] * reduced[g]).sum()).collect();
         // reduced angle g is the first joint of metamodule g (Target::Reduced), given directly
@@ -140,7 +180,7 @@ impl PointSolver<'_> {
                     Ok(eq) => eq,
                     Err(_) => {
                         self.warm = None;
-                        return (false, f64::NAN, self.det_jc(&start), vec![f64::NAN; n]);
+                        return (PointStatus::NoEquilibrium, f64::NAN, self.det_jc(&start), vec![f64::NAN; n]);
                     }
                 }
             }
@@ -149,8 +189,9 @@ impl PointSolver<'_> {
         let det_jc = self.det_jc(&start);
         self.warm = Some((eq.clone(), reduced.to_vec()));
         match result {
-            Ok(v) if v.is_finite() => (true, v, det_jc, eq.alpha),
-            _ => (false, f64::NAN, det_jc, eq.alpha),
+            Ok(v) if v.is_finite() => (PointStatus::Ok, v, det_jc, eq.alpha),
+            Ok(_) => (PointStatus::Numerical, f64::NAN, det_jc, eq.alpha),
+            Err(status) => (status, f64::NAN, det_jc, eq.alpha),
         }
     }
 
@@ -184,42 +225,42 @@ impl PointSolver<'_> {
         Ok(())
     }
 
-    fn linearised_max_real(&mut self, eq: &crate::statics::Equilibrium) -> Result<f64> {
+    fn linearised_max_real(&mut self, eq: &crate::statics::Equilibrium) -> std::result::Result<f64, PointStatus> {
         let alpha = eq.alpha.as_slice();
-        if let Some(lin) = &mut self.linearizer {
-            // the closed form at the model equilibrium, its cable at f_min held
-            // the closed form from the equilibrium solver's last evaluation when it is at eq.alpha
-            lin.compute(self.robot, &mut self.ws, alpha, &eq.tensions, eq.min_cable)?;
-            Self::check_regular(&lin.j, &mut self.scratch)?;
-            // the controller must hold the equilibrium with the same cable at f_min
-            for (r, &row) in self.outputs.rows().iter().enumerate() {
-                self.q[r] = self.ws.ee[row];
-            }
-            let (m, n) = (self.q.len(), self.robot.n_joints());
-            let state = &self.zeros[..self.ctrl.n_state()];
-            let cable = controller_tensions_at_rest(self.ctrl.as_mut(), alpha, &eq.tensions, &self.q, &self.zeros[..m], state, &self.zeros[..n])?;
-            if cable != eq.min_cable {
-                lin.compute(self.robot, &mut self.ws, alpha, &eq.tensions, cable)?;
-            }
-            return lin.max_real_part(&mut self.re, &mut self.im, &self.shifts);
-        }
         let n = self.robot.n_joints();
-        self.robot.update(&mut self.ws, alpha, &self.still)?;
+        let numerical = |_: Error| PointStatus::Numerical;
+        // the equilibrium solver's last evaluation when it is at eq.alpha
+        if !self.ws.holds_configuration(alpha) {
+            self.robot.update_for_control(&mut self.ws, alpha, &self.still).map_err(numerical)?;
+        }
         let rows = self.outputs.rows();
         for (r, &row) in rows.iter().enumerate() {
             for j in 0..n {
                 self.jq[(r, j)] = self.ws.jacobian[(row, j)];
             }
+            self.q[r] = self.ws.ee[row];
         }
-        Self::check_regular(&self.jq, &mut self.scratch)?;
-        let q: Vec<f64> = rows.iter().map(|&r| self.ws.ee[r]).collect();
-        let zeros = vec![0.0; q.len()];
-        let r = Reference { q: &q, q_dot: &zeros, q_ddot: &zeros, force: None };
+        Self::check_regular(&self.jq, &mut self.scratch).map_err(|_| PointStatus::Singular)?;
+        let m = rows.len();
+        if let Some(lin) = &mut self.linearizer {
+            // the closed form at the model equilibrium, its cable at f_min held
+            lin.compute(self.robot, &mut self.ws, alpha, &eq.tensions, eq.min_cable).map_err(numerical)?;
+            // the controller must hold the equilibrium (with the same cable at f_min)
+            let state = &self.zeros[..self.ctrl.n_state()];
+            let cable = controller_tensions_at_rest(self.ctrl.as_mut(), alpha, &eq.tensions, &self.q, &self.zeros[..m], state, &self.zeros[..n])
+                .map_err(|e| PointStatus::of_controller(&e))?;
+            if cable != eq.min_cable {
+                lin.compute(self.robot, &mut self.ws, alpha, &eq.tensions, cable).map_err(numerical)?;
+            }
+            return lin.max_real_part(&mut self.re, &mut self.im, &self.shifts).map_err(numerical);
+        }
+        let r = Reference { q: &self.q, q_dot: &self.zeros[..m], q_ddot: &self.zeros[..m], force: None };
         let mut state0 = vec![0.0; self.ctrl.n_state()];
-        let m = Measurement { alpha, alpha_dot: &self.still, f_ext: None };
-        self.ctrl.rest_state(&m, &mut state0)?;
-        let mut a = crate::stability::linearize(self.robot, self.ctrl.as_mut(), alpha, &state0, &r, None, self.options.eps)?;
-        max_real_in_place(&mut a, self.options.structural_zeros, &mut self.re, &mut self.im, &self.shifts)
+        let meas = Measurement { alpha, alpha_dot: &self.still, f_ext: None };
+        self.ctrl.rest_state(&meas, &mut state0).map_err(|e| PointStatus::of_controller(&e))?;
+        let mut a = crate::stability::linearize(self.robot, self.ctrl.as_mut(), alpha, &state0, &r, None, self.options.eps)
+            .map_err(|e| PointStatus::of_controller(&e))?;
+        max_real_in_place(&mut a, self.options.structural_zeros, &mut self.re, &mut self.im, &self.shifts).map_err(numerical)
     }
 }
 
@@ -264,7 +305,7 @@ pub fn reduced_angle_map(
     let done = AtomicUsize::new(0);
     let finished = AtomicBool::new(false);
     let next_row = AtomicUsize::new(0);
-    type Row = (usize, Vec<(bool, f64, f64, Vec<f64>)>);
+    type Row = (usize, Vec<(PointStatus, f64, f64, Vec<f64>)>);
     let mut rows: Vec<Row> = std::thread::scope(|scope| {
         let workers: Vec<_> = (0..threads)
             .map(|_| {
@@ -343,10 +384,12 @@ pub fn reduced_angle_map(
         feasible: Vec::with_capacity(total),
         det_jc: Vec::with_capacity(total),
         alpha: Vec::with_capacity(total * n),
+        status: Vec::with_capacity(total),
     };
     for (_, results) in rows {
-        for (ok, v, det, alpha) in results {
-            map.feasible.push(ok);
+        for (status, v, det, alpha) in results {
+            map.feasible.push(status == PointStatus::Ok);
+            map.status.push(status);
             map.max_real.push(v);
             map.det_jc.push(det);
             map.alpha.extend(alpha);
