@@ -244,7 +244,9 @@ def maps_section(folder: str, points: int = 181, points_6j4c: int = 121, quick: 
             m.save(os.path.join(folder, f"stability-{name}-{law.lower()}.npz"))
         counts = maps["PCTC"].status_counts()
         total = sum(counts.values())
-        why = ", ".join(f"{100 * c / total:.1f} % {name}" for name, c in counts.items() if name != "ok" and c)
+        why = ", ".join(f"{c} points ({100 * c / total:.1f} %) {name}" for name, c in counts.items() if name != "ok" and c)
+        if counts["no equilibrium"]:
+            why += " (no taut equilibrium within the joint limits)"
         stated = ""
         if name == "3j3c-prototype":
             # seed 001 §5.2: on the way 1 -> 3 the CTC became unstable at alpha_1 = 19.0, alpha_3 = -15.1 deg
@@ -262,8 +264,7 @@ def maps_section(folder: str, points: int = 181, points_6j4c: int = 121, quick: 
         html_parts.append(
             f"<h4>3J3C {label} (seed 001 {figs})</h4><p>{points} x {points} grid of (alpha_I, alpha_II) in [-90, 90] "
             f"deg, both maps computed in {seconds:.2f} s including the equilibria (alpha_2 from seed 001 Eq. 39 for the "
-            f"prototype). Not a stability result under PCTC (white): {why or 'none'} (no equilibrium: no taut "
-            "one within the joint limits). "
+            f"prototype). Not a stability result under PCTC (white): {why or 'none'}. "
             f"Unstable: CTC {100 * shares[name]['CTC']:.1f} %, PCTC {100 * shares[name]['PCTC']:.1f} % of the "
             f"feasible points. Data: <a href='stability-{name}-ctc.npz'>CTC</a>, "
             f"<a href='stability-{name}-pctc.npz'>PCTC</a> (NPZ).{stated}</p><img src='{fig}' style='width:100%'>")
