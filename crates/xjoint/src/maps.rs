@@ -135,12 +135,11 @@ struct PointSolver<'a> {
     im: Vec<f64>,
     /// The closed-form linearisation's buffers, when it applies.
     linearizer: Option<crate::stability::TaskLawLinearizer>,
-    /// J_q and J_c = J_q T with their scratch, and a zero joint velocity.
+    /// J_q and J_c = J_q T with their scratch
     jq: nalgebra::DMatrix<f64>,
     jc: nalgebra::DMatrix<f64>,
     scratch: nalgebra::DMatrix<f64>,
-    still: Vec<f64>,
-    /// the controlled coordinates at the point, and zeros (reference rates, controller state)
+    /// the controlled coordinates at the point, and zeros (joint velocity, reference rates, controller state)
     q: Vec<f64>,
     zeros: Vec<f64>,
     /// the controller's designed poles, as first shifts of the QR iteration
@@ -198,7 +197,7 @@ impl PointSolver<'_> {
     /// det(J_c) at alpha = T alpha_R, from the workspace's evaluation when it is
     /// there already (to 1e-12 rad: the equilibrium of a degenerate robot).
     fn det_jc(&mut self, alpha: &[f64]) -> f64 {
-        if !self.ws.holds_configuration_near(alpha, 1e-12) && self.robot.update_for_control(&mut self.ws, alpha, &self.still).is_err() {
+        if !self.ws.holds_configuration_near(alpha, 1e-12) && self.robot.update_for_control(&mut self.ws, alpha, &self.zeros[..self.robot.n_joints()]).is_err() {
             return f64::NAN;
         }
         let (rows, n) = (self.outputs.rows(), self.robot.n_joints());
@@ -231,7 +230,7 @@ impl PointSolver<'_> {
         let numerical = |_: Error| PointStatus::Numerical;
         // the equilibrium solver's last evaluation when it is at eq.alpha
         if !self.ws.holds_configuration(alpha) {
-            self.robot.update_for_control(&mut self.ws, alpha, &self.still).map_err(numerical)?;
+            self.robot.update_for_control(&mut self.ws, alpha, &self.zeros[..n]).map_err(numerical)?;
         }
         let rows = self.outputs.rows();
         for (r, &row) in rows.iter().enumerate() {
@@ -256,7 +255,7 @@ impl PointSolver<'_> {
         }
         let r = Reference { q: &self.q, q_dot: &self.zeros[..m], q_ddot: &self.zeros[..m], force: None };
         let mut state0 = vec![0.0; self.ctrl.n_state()];
-        let meas = Measurement { alpha, alpha_dot: &self.still, f_ext: None };
+        let meas = Measurement { alpha, alpha_dot: &self.zeros[..n], f_ext: None };
         self.ctrl.rest_state(&meas, &mut state0).map_err(|e| PointStatus::of_controller(&e))?;
         let mut a = crate::stability::linearize(self.robot, self.ctrl.as_mut(), alpha, &state0, &r, None, self.options.eps)
             .map_err(|e| PointStatus::of_controller(&e))?;
@@ -330,7 +329,6 @@ pub fn reduced_angle_map(
                     jq: nalgebra::DMatrix::zeros(m, n),
                     jc: nalgebra::DMatrix::zeros(m, meta.t.ncols()),
                     scratch: nalgebra::DMatrix::zeros(m, n),
-                    still: vec![0.0; n],
                     q: vec![0.0; m],
                     zeros: vec![0.0; (2 * n + m).max(ctrl.n_state())],
                     first_joints: meta.groups.iter().map(|g| g[0]).collect(),

@@ -612,8 +612,8 @@ pub fn linearize_task_law(
 }
 
 /// The buffers of [`linearize_task_law`], so that a stability map allocates
-/// nothing per point: `compute` leaves the state matrix in `a` and the
-/// Jacobian of the controlled coordinates in `j`.
+/// nothing per point: `compute` leaves the state matrix in `a`, and
+/// `max_real_part` gives its largest real pole.
 pub(crate) struct TaskLawLinearizer {
     law: crate::control::TaskLaw,
     rows: Vec<usize>,
@@ -627,7 +627,7 @@ pub(crate) struct TaskLawLinearizer {
     chol: DMatrix<f64>,
     h: DMatrix<f64>,
     /// J_q (m x n), X (m x n: P or J M^-1), J J^T (m x m), W (m x m: P M J^+ or I)
-    pub(crate) j: DMatrix<f64>,
+    j: DMatrix<f64>,
     x: DMatrix<f64>,
     jjt: DMatrix<f64>,
     w_map: DMatrix<f64>,
@@ -641,7 +641,7 @@ pub(crate) struct TaskLawLinearizer {
     s_inv_e: DMatrix<f64>,
     column: Vec<f64>,
     /// the state matrix (2n + m square)
-    pub(crate) a: DMatrix<f64>,
+    a: DMatrix<f64>,
     /// the deflation of the designed poles, where the law and gains allow it
     deflation: Option<Deflation>,
 }
