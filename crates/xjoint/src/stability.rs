@@ -731,9 +731,7 @@ struct Deflation {
     work_n_k: DMatrix<f64>,
     work_m_k: DMatrix<f64>,
     column: Vec<f64>,
-    /// V, A V and V^T A V
-    v: DMatrix<f64>,
-    av: DMatrix<f64>,
+    /// V^T A V
     b: DMatrix<f64>,
     /// the largest real part of the designed poles
     designed_max_real: f64,
@@ -771,8 +769,6 @@ impl Deflation {
             work_n_k: DMatrix::zeros(n, k),
             work_m_k: DMatrix::zeros(m, k),
             column: vec![0.0; n],
-            v: DMatrix::zeros(size, r),
-            av: DMatrix::zeros(size, r),
             b: DMatrix::zeros(r, r),
             designed_max_real,
         })
@@ -823,25 +819,27 @@ impl Deflation {
                 self.ki[(r, c)] = project(&gains.ki);
             }
         }
-        // C A - A_d C, C = blockdiag(L J, L J, L), A_d = [[0, I, 0], [-Kp, -Kd, Ki], [-I, 0, 0]]
+        // C A - A_d C, C = blockdiag(L J, L J, L), A_d = [[0, I, 0], [-Kp, -Kd, Ki], [-I, 0, 0]]. With
+        // A's first and last block rows [0, I, 0] and [-J, 0, 0] (as `compute` writes them), the
+        // first and last block rows of the identity hold exactly: only L J [Aa, Ar, Ai] is checked.
         let tolerance = 1e-11 * (1.0 + a.amax()) * (1.0 + self.lj.amax());
         for col in 0..size {
-            // the column of C
-            let c1 = |r: usize| if col < n { self.lj[(r, col)] } else { 0.0 };
-            let c2 = |r: usize| if (n..2 * n).contains(&col) { self.lj[(r, col - n)] } else { 0.0 };
-            let c3 = |r: usize| if col >= 2 * n { self.l[(r, col - 2 * n)] } else { 0.0 };
             for r in 0..k {
-                let ca1: f64 = (0..n).map(|i| self.lj[(r, i)] * a[(i, col)]).sum();
-                let ca2: f64 = (0..n).map(|i| self.lj[(r, i)] * a[(n + i, col)]).sum();
-                let ca3: f64 = (0..m).map(|q| self.l[(r, q)] * a[(2 * n + q, col)]).sum();
-                let ad2: f64 = (0..k).map(|s| -self.kp[(r, s)] * c1(s) - self.kd[(r, s)] * c2(s) + self.ki[(r, s)] * c3(s)).sum();
-                let worst = (ca1 - c2(r)).abs().max((ca2 - ad2).abs()).max((ca3 + c1(r)).abs());
-                if !(worst <= tolerance) {
+                let ca: f64 = (0..n).map(|i| self.lj[(r, i)] * a[(n + i, col)]).sum();
+                let ad: f64 = (0..k)
+                    .map(|s| match col {
+                        c if c < n => -self.kp[(r, s)] * self.lj[(s, c)],
+                        c if c < 2 * n => -self.kd[(r, s)] * self.lj[(s, c - n)],
+                        c => self.ki[(r, s)] * self.l[(s, c - 2 * n)],
+                    })
+                    .sum();
+                if !((ca - ad).abs() <= tolerance) {
                     return Ok(None);
                 }
             }
         }
-        // A on ker C: V = blockdiag(ker(L J), ker(L J), ker(L))
+        // A on ker C: V = blockdiag(N, N, N2), N = ker(L J), N2 = ker(L), and V^T A V =
+        // [[0, I, 0], [N^T Aa N, N^T Ar N, N^T Ai N2], [-N2^T J N, 0, 0]]
         if !crate::linalg::complement_basis(&self.lj, &mut self.ker_lj, &mut self.work_n_k)
             || !crate::linalg::complement_basis(&self.l, &mut self.ker_l, &mut self.work_m_k)
         {
@@ -851,12 +849,33 @@ impl Deflation {
         if r == 0 {
             return Ok(Some(self.designed_max_real));
         }
-        self.v.fill(0.0);
-        self.v.view_mut((0, 0), (n, n - k)).copy_from(&self.ker_lj);
-        self.v.view_mut((n, n - k), (n, n - k)).copy_from(&self.ker_lj);
-        self.v.view_mut((2 * n, 2 * (n - k)), (m, m - k)).copy_from(&self.ker_l);
-        self.av.gemm(1.0, a, &self.v, 0.0);
-        self.b.gemm_tr(1.0, &self.v, &self.av, 0.0);
+        let (p, p2) = (n - k, m - k);
+        let (nn, n2) = (&self.ker_lj, &self.ker_l);
+        // B[row, col] = sum over a, b of left[a, row] A[a0 + a, b0 + b] right[b, col]
+        let project = |left: &DMatrix<f64>, row: usize, a0: usize, b0: usize, right: &DMatrix<f64>, col: usize| -> f64 {
+            let mut sum = 0.0;
+            for a_i in 0..left.nrows() {
+                let inner: f64 = (0..right.nrows()).map(|b_i| a[(a0 + a_i, b0 + b_i)] * right[(b_i, col)]).sum();
+                sum += left[(a_i, row)] * inner;
+            }
+            sum
+        };
+        self.b.fill(0.0);
+        for i in 0..p {
+            self.b[(i, p + i)] = 1.0;
+            for c in 0..p {
+                self.b[(p + i, c)] = project(nn, i, n, 0, nn, c);
+                self.b[(p + i, p + c)] = project(nn, i, n, n, nn, c);
+            }
+            for c in 0..p2 {
+                self.b[(p + i, 2 * p + c)] = project(nn, i, n, 2 * n, n2, c);
+            }
+        }
+        for i in 0..p2 {
+            for c in 0..p {
+                self.b[(2 * p + i, c)] = project(n2, i, 2 * n, 0, nn, c);
+            }
+        }
         crate::linalg::eigenvalues_in_place(&mut self.b, re, im)?;
         Ok(Some(re[..r].iter().copied().fold(self.designed_max_real, f64::max)))
     }
