@@ -2,9 +2,11 @@
 //! reduced angles, the equilibrium with minimum tension (alpha = T alpha_R
 //! for degenerate robots; otherwise the first joint of each metamodule fixed
 //! and the others from the statics, seed 001 Eq. 39, seed 000 Eq. 52), then
-//! the closed-loop linearisation of [`crate::stability::linearize`] and its
-//! largest real pole. Parallel over rows of the grid, warm-started along each
-//! row, with an optional progress bar on stderr.
+//! the closed-loop linearisation (closed form for task CTC / PCTC, else
+//! [`crate::stability::linearize`] on the controller itself) and its largest
+//! real pole, with a [`PointStatus`] saying why a point is not a result.
+//! Parallel over rows of the grid, warm-started along each row, with an
+//! optional progress bar on stderr.
 
 use std::io::Write;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
@@ -93,7 +95,8 @@ pub struct StabilityMap {
     pub max_real: Vec<f64>,
     /// False where no equilibrium with tensions >= f_min exists, the
     /// controlled coordinates are singular (J_q of rank < its rows) or the
-    /// controller fails there: those points are not stability results.
+    /// controller fails there: those points are not stability results
+    /// (`status` says which).
     pub feasible: Vec<bool>,
     /// det(J_c), J_c = J_q T (seed 001 §4.3.2), for the singularity curve,
     /// at alpha = T alpha_R: exact for degenerate robots (q' = J_c alpha_R'),
