@@ -191,6 +191,45 @@ pub(crate) fn complement_basis(rows: &DMatrix<f64>, out: &mut DMatrix<f64>, work
     true
 }
 
+/// Least squares min |A x - b| by Householder QR, in place: on success the
+/// first k entries of `b` hold x (A is n x k, n >= k, overwritten). False when
+/// A is numerically rank-deficient (a diagonal entry of R below 1e-12 of the
+/// largest column), where the caller falls back on the SVD's least-norm answer.
+pub(crate) fn least_squares_in_place(a: &mut DMatrix<f64>, b: &mut DVector<f64>) -> bool {
+    let (n, k) = a.shape();
+    let mut diag = [0.0f64; 8];
+    if k > diag.len() || n < k || b.len() != n {
+        return false;
+    }
+    let largest = (0..k).map(|c| a.column(c).norm()).fold(0.0, f64::max);
+    for j in 0..k {
+        let norm = (j..n).map(|i| a[(i, j)] * a[(i, j)]).sum::<f64>().sqrt();
+        if !(norm > 1e-12 * largest) {
+            return false;
+        }
+        let alpha = if a[(j, j)] > 0.0 { -norm } else { norm };
+        a[(j, j)] -= alpha; // the Householder vector v = x - alpha e_1, in place of x
+        let beta = 2.0 / (j..n).map(|i| a[(i, j)] * a[(i, j)]).sum::<f64>();
+        for c in j + 1..k {
+            let dot: f64 = (j..n).map(|i| a[(i, j)] * a[(i, c)]).sum();
+            for i in j..n {
+                a[(i, c)] -= beta * dot * a[(i, j)];
+            }
+        }
+        let dot: f64 = (j..n).map(|i| a[(i, j)] * b[i]).sum();
+        for i in j..n {
+            b[i] -= beta * dot * a[(i, j)];
+        }
+        diag[j] = alpha;
+    }
+    // R x = (Q^T b)[..k]: R's diagonal in `diag`, its strict upper triangle in `a`
+    for j in (0..k).rev() {
+        let s: f64 = (j + 1..k).map(|c| a[(j, c)] * b[c]).sum();
+        b[j] = (b[j] - s) / diag[j];
+    }
+    true
+}
+
 /// Symmetric eigen-decomposition by cyclic Jacobi rotations, in place: on
 /// return the diagonal of `a` holds the eigenvalues and the columns of `v`
 /// the eigenvectors (any size; used when no closed form applies).
@@ -1003,5 +1042,22 @@ mod tests {
         let first = rows.row(0).clone_owned();
         rows.row_mut(1).copy_from(&(first * 2.0));
         assert!(!complement_basis(&rows, &mut DMatrix::zeros(4, 2), &mut DMatrix::zeros(4, 2)));
+    }
+
+    /// The QR least squares equals the SVD's on full-rank problems and refuses rank-deficient ones.
+    #[test]
+    fn least_squares_matches_the_svd() {
+        for (n, k, seed) in [(3, 2, 1u64), (3, 3, 2), (6, 3, 3), (4, 1, 4)] {
+            let a = random_matrix(n, k, seed);
+            let b = DVector::from_column_slice(random_matrix(n, 1, seed + 10).as_slice());
+            let want = a.clone().svd(true, true).solve(&b, 1e-12).unwrap();
+            let (mut a2, mut x) = (a.clone(), b.clone());
+            assert!(least_squares_in_place(&mut a2, &mut x));
+            assert!((x.rows(0, k) - &want).amax() < 1e-12, "{x} vs {want}");
+        }
+        let mut a = random_matrix(3, 2, 9);
+        let first = a.column(0).clone_owned();
+        a.column_mut(1).copy_from(&(first * 3.0));
+        assert!(!least_squares_in_place(&mut a, &mut DVector::zeros(3)));
     }
 }

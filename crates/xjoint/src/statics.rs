@@ -583,9 +583,20 @@ impl Robot {
             // tensions that best balance the start pose with this cable at f_min
             if let Ok(g) = &evaluated {
                 let others: Vec<usize> = (0..nc).filter(|j| *j != cable).collect();
-                let a = DMatrix::from_fn(n, others.len(), |i, k| ws.z[(i, others[k])]);
-                let b = DVector::from_fn(n, |i, _| g[i] - ws.z[(i, cable)] * options.f_min);
-                if let Ok(x) = a.svd(true, true).solve(&b, 1e-12) {
+                // Z's other columns and the torque they must balance
+                let system = || {
+                    let a = DMatrix::from_fn(n, others.len(), |i, k| ws.z[(i, others[k])]);
+                    (a, DVector::from_fn(n, |i, _| g[i] - ws.z[(i, cable)] * options.f_min))
+                };
+                // QR when those columns are independent (the usual case), else the SVD's least-norm fit
+                let (mut a, mut b) = system();
+                let fit = if n >= others.len() && crate::linalg::least_squares_in_place(&mut a, &mut b) {
+                    Some(b.rows(0, others.len()).clone_owned())
+                } else {
+                    let (a, b) = system();
+                    a.svd(true, true).solve(&b, 1e-12).ok()
+                };
+                if let Some(x) = fit {
                     for (k, &j) in others.iter().enumerate() {
                         f[j] = x[k].max(options.f_min);
                     }
