@@ -286,7 +286,7 @@ def _unstable_share(max_real: Array, feasible: NDArray[np.bool_]) -> float:
     return float(np.mean(max_real[feasible] > -1e-9)) if feasible.any() else float("nan")
 
 
-STATUS_NAMES = ("ok", "no equilibrium", "singular coordinates", "controller cannot hold", "numerical failure")
+STATUS_NAMES = tuple(_native.map_status_names())
 """What the codes of :attr:`StabilityMap.status` mean (index = code)."""
 
 

@@ -715,6 +715,12 @@ fn stability_map<'py>(
     Ok(d)
 }
 
+/// Names of the stability-map point statuses, indexed by their codes.
+#[pyfunction]
+fn map_status_names() -> Vec<&'static str> {
+    xjoint::maps::PointStatus::ALL.iter().map(|s| s.name()).collect()
+}
+
 /// Names of the built-in presets.
 #[pyfunction]
 fn presets() -> Vec<&'static str> {
@@ -741,6 +747,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyTrajectory>()?;
     m.add("XjointError", m.py().get_type::<XjointError>())?;
     m.add_function(wrap_pyfunction!(presets, m)?)?;
+    m.add_function(wrap_pyfunction!(map_status_names, m)?)?;
     m.add_function(wrap_pyfunction!(stability_map, m)?)?;
     m.add_function(wrap_pyfunction!(preset_toml, m)?)?;
     m.add_function(wrap_pyfunction!(alpha_from_encoder, m)?)?;

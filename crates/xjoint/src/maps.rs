@@ -67,7 +67,11 @@ pub enum PointStatus {
 }
 
 impl PointStatus {
-    /// A short name of the status (as in the Python API).
+    /// Every status, in the order of their codes.
+    pub const ALL: [PointStatus; 5] =
+        [PointStatus::Ok, PointStatus::NoEquilibrium, PointStatus::Singular, PointStatus::ControllerCannotHold, PointStatus::Numerical];
+
+    /// A short name of the status (the Python API's `STATUS_NAMES`).
     pub fn name(self) -> &'static str {
         match self {
             PointStatus::Ok => "ok",
@@ -217,14 +221,11 @@ impl PointSolver<'_> {
 
     /// At a singularity of the controlled coordinates (J_q of rank < its rows)
     /// the laws (J^+, (J M^-1 Z)^+) are undefined.
-    fn check_regular(jq: &nalgebra::DMatrix<f64>, scratch: &mut nalgebra::DMatrix<f64>) -> Result<()> {
+    fn is_regular(jq: &nalgebra::DMatrix<f64>, scratch: &mut nalgebra::DMatrix<f64>) -> bool {
         // on J_q itself: through J_q J_q^T, rounding (1e-16 of the largest eigenvalue) would
         // hide the test's 1e-18
         let (lo, hi) = crate::linalg::singular_value_range(jq, scratch);
-        if !(lo > 1e-9 * hi) {
-            return Err(Error::numerical("stability map", "singular Jacobian of the controlled coordinates"));
-        }
-        Ok(())
+        lo > 1e-9 * hi
     }
 
     fn linearised_max_real(&mut self, eq: &crate::statics::Equilibrium) -> std::result::Result<f64, PointStatus> {
@@ -242,7 +243,9 @@ impl PointSolver<'_> {
             }
             self.q[r] = self.ws.ee[row];
         }
-        Self::check_regular(&self.jq, &mut self.scratch).map_err(|_| PointStatus::Singular)?;
+        if !Self::is_regular(&self.jq, &mut self.scratch) {
+            return Err(PointStatus::Singular);
+        }
         let m = rows.len();
         if let Some(lin) = &mut self.linearizer {
             // the closed form at the model equilibrium, its cable at f_min held

@@ -590,7 +590,7 @@ impl Robot {
                 };
                 // QR when those columns are independent (the usual case), else the SVD's least-norm fit
                 let (mut a, mut b) = system();
-                let fit = if n >= others.len() && crate::linalg::least_squares_in_place(&mut a, &mut b) {
+                let fit = if crate::linalg::least_squares_in_place(&mut a, &mut b) {
                     Some(b.rows(0, others.len()).clone_owned())
                 } else {
                     let (a, b) = system();
