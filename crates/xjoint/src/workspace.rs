@@ -546,3 +546,78 @@ impl Robot {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use crate::presets;
+    use crate::robot::InertiaModel;
+
+    /// Kinetic and potential energy summed body by body from the drawn bar tips
+    /// (`Robot::joint_points`, `Robot::end_effector`), velocities by central
+    /// differences: an independent reference for M, the gravity terms and the
+    /// spring energy of the composite-body evaluation.
+    fn body_energies(robot: &crate::Robot, alpha: &[f64], alpha_dot: &[f64]) -> (f64, f64) {
+        let eps = 1e-6;
+        let at = |s: f64| -> Vec<f64> { alpha.iter().zip(alpha_dot).map(|(a, v)| a + s * v).collect() };
+        let (ap, am) = (at(eps), at(-eps));
+        let (pp, pm, p0) = (robot.joint_points(&ap).unwrap(), robot.joint_points(&am).unwrap(), robot.joint_points(alpha).unwrap());
+        let mid = |p: [f64; 2], q: [f64; 2]| [(p[0] + q[0]) / 2.0, (p[1] + q[1]) / 2.0];
+        let angle = |p: [f64; 2], q: [f64; 2]| (q[1] - p[1]).atan2(q[0] - p[0]);
+        let rod = robot.inertia_model == InertiaModel::Rod;
+        let (l, b) = (robot.diagonal_length, robot.short_length);
+        let (mut kinetic, mut potential, mut springs) = (0.0, 0.0, 0.0);
+        let g = robot.gravity;
+        let mut body = |m: f64, inertia: f64, centre: [[f64; 2]; 3], theta: [f64; 2]| {
+            let v = [(centre[0][0] - centre[1][0]) / (2.0 * eps), (centre[0][1] - centre[1][1]) / (2.0 * eps)];
+            let w = (theta[0] - theta[1]) / (2.0 * eps);
+            kinetic += 0.5 * m * (v[0] * v[0] + v[1] * v[1]) + 0.5 * inertia * w * w;
+            potential -= m * (g[0] * centre[2][0] + g[1] * centre[2][1]);
+        };
+        for k in 0..robot.n_joints() {
+            let (jp, jm, j0) = (pp[k], pm[k], p0[k]);
+            let bars = [
+                (robot.left_diagonal_mass[k], if rod { l * l / 12.0 } else { 0.0 }, [jp.a, jm.a, j0.a], [jp.d, jm.d, j0.d]),
+                (robot.right_diagonal_mass[k], if rod { l * l / 12.0 } else { 0.0 }, [jp.b, jm.b, j0.b], [jp.c, jm.c, j0.c]),
+                (robot.short_bar_mass, if rod { b * b / 12.0 } else { 0.0 }, [jp.c, jm.c, j0.c], [jp.d, jm.d, j0.d]),
+            ];
+            for (m, unit_inertia, from, to) in bars {
+                let centre = [mid(from[0], to[0]), mid(from[1], to[1]), mid(from[2], to[2])];
+                body(m, m * unit_inertia, centre, [angle(from[0], to[0]), angle(from[1], to[1])]);
+            }
+            // springs along the sides A-C and B-D
+            let side = |p: [f64; 2], q: [f64; 2]| ((q[0] - p[0]).powi(2) + (q[1] - p[1]).powi(2)).sqrt();
+            let (sl, sr) = (side(j0.a, j0.c) - robot.free_length_left[k], side(j0.b, j0.d) - robot.free_length_right[k]);
+            springs += 0.5 * (robot.k_left[k] * sl * sl + robot.k_right[k] * sr * sr);
+        }
+        let (ep, em, e0) = (robot.end_effector(&ap).unwrap(), robot.end_effector(&am).unwrap(), robot.end_effector(alpha).unwrap());
+        body(robot.ee_mass, robot.ee_inertia, [[ep[0], ep[1]], [em[0], em[1]], [e0[0], e0[1]]], [ep[2], em[2]]);
+        (kinetic, potential + springs)
+    }
+
+    #[test]
+    fn energies_match_a_body_by_body_sum_over_the_drawn_bars() {
+        let mut checked = 0;
+        for name in presets::names() {
+            let robot = presets::load(name).unwrap();
+            let n = robot.n_joints();
+            let mut ws = robot.workspace();
+            for trial in 0..5 {
+                let alpha: Vec<f64> = (0..n).map(|i| 0.9 * ((1.7 * i as f64 + 2.3 * trial as f64 + 0.4).sin())).collect();
+                let alpha_dot: Vec<f64> = (0..n).map(|i| 1.5 * ((0.9 * i as f64 - 1.1 * trial as f64).cos())).collect();
+                robot.update(&mut ws, &alpha, &alpha_dot).unwrap();
+                let mv = &ws.mass * nalgebra::DVector::from_column_slice(&alpha_dot);
+                let kinetic: f64 = 0.5 * alpha_dot.iter().zip(mv.iter()).map(|(a, b)| a * b).sum::<f64>();
+                // the motors' share: 1/2 I_a (R / r_d)^2 |Z^T alpha_dot|^2 (seed 003 Eq. 24)
+                let zt_v = ws.z.transpose() * nalgebra::DVector::from_column_slice(&alpha_dot);
+                let motor = 0.5 * robot.motor_inertia * (robot.gear_ratio / robot.drum_radius).powi(2) * zt_v.norm_squared();
+                let (kin_ref, pot_ref) = body_energies(&robot, &alpha, &alpha_dot);
+                let scale = kin_ref.abs() + 1e-9;
+                assert!((kinetic - motor - kin_ref).abs() < 1e-7 * scale, "{name}: kinetic {} vs {kin_ref}", kinetic - motor);
+                let pot_scale = pot_ref.abs() + 1e-9;
+                assert!((ws.potential_energy - pot_ref).abs() < 1e-10 * pot_scale.max(1.0), "{name}: potential {} vs {pot_ref}", ws.potential_energy);
+                checked += 1;
+            }
+        }
+        assert!(checked >= 10);
+    }
+}
