@@ -54,10 +54,10 @@ pub struct JointGeometry {
     pub psi: D2,
     /// Top-bar centre in the joint frame.
     pub top: P2,
-    /// Centre of the left diagonal bar A-D in the joint frame.
-    pub left_diagonal_centre: P2,
-    /// Centre of the right diagonal bar B-C in the joint frame.
-    pub right_diagonal_centre: P2,
+    /// sin(alpha/2) and cos(alpha/2): u = (-sin(alpha/2), cos(alpha/2)) is the
+    /// direction of the sides; the bar centres lie on it (see [`JointGeometry::along`]).
+    pub sin_half: f64,
+    pub cos_half: f64,
     /// cos(alpha) and sin(alpha), from the half-angle values (to chain frames without trigonometry).
     pub cos_alpha: f64,
     pub sin_alpha: f64,
@@ -105,6 +105,15 @@ fn bar_angle((x, y): (Dual2_64, Dual2_64), l: f64) -> D2 {
     D2 { v: y.re.atan2(x.re), d1: (x.re * y.v1 - y.re * x.v1) / l2, d2: (x.re * y.v2 - y.re * x.v2) / l2 }
 }
 
+/// The point rho u = (x0 - rho s, rho c) with s, c = sin, cos(alpha/2), and its derivatives.
+#[inline(always)]
+fn along(s: f64, c: f64, rho: &D2, x0: f64) -> P2 {
+    P2 {
+        x: D2 { v: x0 - rho.v * s, d1: -(rho.d1 * s + 0.5 * rho.v * c), d2: -(rho.d2 * s + rho.d1 * c - 0.25 * rho.v * s) },
+        y: D2 { v: rho.v * c, d1: rho.d1 * c - 0.5 * rho.v * s, d2: rho.d2 * c - rho.d1 * s - 0.25 * rho.v * c },
+    }
+}
+
 fn along_u(rho: Dual2_64, s: Dual2_64, c: Dual2_64) -> P2 {
     P2 { x: (-(rho * s)).into(), y: (rho * c).into() }
 }
@@ -139,11 +148,6 @@ impl JointGeometry {
         // seed 003 Eqs. 1-2: l = h -/+ b s, with s' = c / 2, s'' = -s / 4
         let l_left = D2 { v: h - b * s, d1: h1 - 0.5 * b * c, d2: h2 + 0.25 * b * s };
         let l_right = D2 { v: h + b * s, d1: h1 + 0.5 * b * c, d2: h2 - 0.25 * b * s };
-        // a point rho u = (-rho s, rho c) (plus a constant x offset)
-        let along = |rho: D2, x0: f64| P2 {
-            x: D2 { v: x0 - rho.v * s, d1: -(rho.d1 * s + 0.5 * rho.v * c), d2: -(rho.d2 * s + rho.d1 * c - 0.25 * rho.v * s) },
-            y: D2 { v: rho.v * c, d1: rho.d1 * c - 0.5 * rho.v * s, d2: rho.d2 * c - rho.d1 * s - 0.25 * rho.v * c },
-        };
         // bars of constant length L: theta' = (x y' - y x') / L^2, theta'' = (x y'' - y x'') / L^2
         let inv_l2 = 1.0 / (l * l);
         let angle = |value: f64, bar: P2| D2 {
@@ -151,7 +155,6 @@ impl JointGeometry {
             d1: (bar.x.v * bar.y.d1 - bar.y.v * bar.x.d1) * inv_l2,
             d2: (bar.x.v * bar.y.d2 - bar.y.v * bar.x.d2) * inv_l2,
         };
-        let half = |x: D2| D2 { v: 0.5 * x.v, d1: 0.5 * x.d1, d2: 0.5 * x.d2 };
         // D - A = (b - l_r s, l_r c) rotated by -alpha/2 is (b c, l_r - b s) = (b c, h), of
         // length L, so phi = alpha/2 + acos(b c / L) (|b c / L| <= b / L < 1: well
         // conditioned); likewise C - B gives psi = alpha/2 + acos(-b c / L) = alpha + pi - phi.
@@ -161,14 +164,24 @@ impl JointGeometry {
             h: hd,
             l_left,
             l_right,
-            phi: angle(phi, along(l_right, b)),
-            psi: angle(psi, along(l_left, -b)),
-            top: along(hd, 0.0),
-            left_diagonal_centre: along(half(l_right), 0.0),
-            right_diagonal_centre: along(half(l_left), 0.0),
+            phi: angle(phi, along(s, c, &l_right, b)),
+            psi: angle(psi, along(s, c, &l_left, -b)),
+            top: along(s, c, &hd, 0.0),
+            sin_half: s,
+            cos_half: c,
             cos_alpha: c * c - s * s,
             sin_alpha: 2.0 * s * c,
         }
+    }
+
+    /// The point rho u of the joint frame with its first and second derivative
+    /// in alpha, for a distance rho(alpha) given with its derivatives (u' = -w/2
+    /// with w = (cos(alpha/2), sin(alpha/2))). The centre of the left diagonal
+    /// bar is `along(l_right / 2)`, of the right one `along(l_left / 2)`, of the
+    /// top bar `along(h)`.
+    #[inline(always)]
+    pub fn along(&self, rho: &D2) -> P2 {
+        along(self.sin_half, self.cos_half, rho, 0.0)
     }
 
     /// The same geometry through second-order dual numbers (reference for the tests).
@@ -182,8 +195,8 @@ impl JointGeometry {
             phi: bar_angle(sh.left_bar, l),
             psi: bar_angle(sh.right_bar, l),
             top: along_u(sh.h, sh.sin_half, sh.cos_half),
-            left_diagonal_centre: along_u(sh.l_right * 0.5, sh.sin_half, sh.cos_half),
-            right_diagonal_centre: along_u(sh.l_left * 0.5, sh.sin_half, sh.cos_half),
+            sin_half: sh.sin_half.re,
+            cos_half: sh.cos_half.re,
             cos_alpha: sh.cos_half.re * sh.cos_half.re - sh.sin_half.re * sh.sin_half.re,
             sin_alpha: 2.0 * sh.sin_half.re * sh.cos_half.re,
         }
@@ -272,6 +285,11 @@ mod tests {
         for k in -9..=9 {
             let a = k as f64 * 0.17 + 0.01;
             let (g, d) = (JointGeometry::new(a, L, B), JointGeometry::with_dual_numbers(a, L, B));
+            // the centre of the left diagonal bar, (l_r / 2) u
+            let half_right = D2 { v: 0.5 * g.l_right.v, d1: 0.5 * g.l_right.d1, d2: 0.5 * g.l_right.d2 };
+            let left_centre = g.along(&half_right);
+            let sh = shape(Dual2_64::from_re(a).derivative(), L, B);
+            let left_centre_dual = along_u(sh.l_right * 0.5, sh.sin_half, sh.cos_half);
             let pairs = [
                 (g.h, d.h),
                 (g.l_left, d.l_left),
@@ -280,10 +298,8 @@ mod tests {
                 (g.psi, d.psi),
                 (g.top.x, d.top.x),
                 (g.top.y, d.top.y),
-                (g.left_diagonal_centre.x, d.left_diagonal_centre.x),
-                (g.left_diagonal_centre.y, d.left_diagonal_centre.y),
-                (g.right_diagonal_centre.x, d.right_diagonal_centre.x),
-                (g.right_diagonal_centre.y, d.right_diagonal_centre.y),
+                (left_centre.x, left_centre_dual.x),
+                (left_centre.y, left_centre_dual.y),
             ];
             for (x, y) in pairs {
                 assert!((x.v - y.v).abs() < 1e-14 && (x.d1 - y.d1).abs() < 1e-13 && (x.d2 - y.d2).abs() < 1e-13, "{x:?} vs {y:?}");

@@ -22,7 +22,7 @@ use nalgebra::{DMatrix, DVector, Vector3};
 
 use crate::cables::segment_length_parts;
 use crate::error::{Error, Result};
-use crate::joint::{JointGeometry, P2};
+use crate::joint::{JointGeometry, D2, P2};
 use crate::linalg::{cholesky_in_place, cholesky_solve};
 use crate::robot::{InertiaModel, Robot};
 
@@ -105,15 +105,6 @@ impl Aggregate {
         self.sb += m * (sp[0] * bias[0] + sp[1] * bias[1]) + inertia * angle_bias;
     }
 
-    #[allow(clippy::too_many_arguments)]
-    fn add_own_column(&mut self, m: f64, inertia: f64, p: [f64; 2], t: [f64; 2], bias: [f64; 2], slope: f64, angle_bias: f64) {
-        let sp = perp(p);
-        self.v1 = [self.v1[0] + m * t[0], self.v1[1] + m * t[1]];
-        self.w += m * (sp[0] * t[0] + sp[1] * t[1]) + inertia * slope;
-        self.e += m * (t[0] * t[0] + t[1] * t[1]) + inertia * slope * slope;
-        self.tb += m * (t[0] * bias[0] + t[1] * bias[1]) + inertia * slope * angle_bias;
-    }
-
     /// Adds the bodies of `other` as bodies beyond the next joint down.
     fn merge(&mut self, other: &Aggregate) {
         self.m += other.m;
@@ -122,6 +113,92 @@ impl Aggregate {
         self.b = [self.b[0] + other.b[0], self.b[1] + other.b[1]];
         self.sb += other.sb;
     }
+}
+
+/// Mass-weighted sums over the bodies of one joint whose centres lie on the
+/// ray rho(alpha) u(alpha) of the joint frame, u = (-sin(alpha/2), cos(alpha/2))
+/// (the two diagonal bars and the top bar). With w = (cos(alpha/2), sin(alpha/2)),
+/// u' = -w/2 and w' = u/2, a centre q = rho u has q' = rho' u - (rho/2) w and
+/// q'' = (rho'' - rho/4) u - rho' w, so every quadratic term of the
+/// composite-body sums reduces to the scalars below:
+/// q.q = rho^2, q.q' = rho rho', q x q' = rho^2/2, q x q'' = rho rho',
+/// |q'|^2 = rho'^2 + rho^2/4, q'.q'' = rho' rho'' + rho rho'/4.
+/// One moment point (sum m rho) u then replaces three body kinematics.
+#[derive(Clone, Copy, Debug, Default)]
+struct RaySums {
+    m: f64,
+    /// sum m rho, with its first and second derivative
+    first: D2,
+    /// sum m rho^2, sum m rho rho', sum m rho'^2, sum m rho' rho''
+    rho_rho: f64,
+    rho_rho1: f64,
+    rho1_rho1: f64,
+    rho1_rho2: f64,
+    /// sum I, sum I beta', sum I beta'^2, sum I beta'', sum I beta' beta''
+    inertia: f64,
+    inertia_slope: f64,
+    inertia_slope2: f64,
+    inertia_curvature: f64,
+    inertia_slope_curvature: f64,
+}
+
+impl RaySums {
+    #[inline(always)]
+    fn add(&mut self, rho: D2, m: f64, inertia: f64, slope: f64, curvature: f64) {
+        self.m += m;
+        self.first = D2 { v: self.first.v + m * rho.v, d1: self.first.d1 + m * rho.d1, d2: self.first.d2 + m * rho.d2 };
+        self.rho_rho += m * rho.v * rho.v;
+        self.rho_rho1 += m * rho.v * rho.d1;
+        self.rho1_rho1 += m * rho.d1 * rho.d1;
+        self.rho1_rho2 += m * rho.d1 * rho.d2;
+        self.inertia += inertia;
+        self.inertia_slope += inertia * slope;
+        self.inertia_slope2 += inertia * slope * slope;
+        self.inertia_curvature += inertia * curvature;
+        self.inertia_slope_curvature += inertia * slope * curvature;
+    }
+
+    /// The joint's aggregate in the frame (origin o, rotation (c, s), angular
+    /// velocity omega, origin bias a_o) at joint rate r, from the moment point
+    /// Q = (sum m rho) u: the same sums as `Aggregate::add_body` and
+    /// `add_own_column` over the three bodies, with p = o + R q, t = R q' and
+    /// bias = a_o - omega^2 R q + 2 omega r S R q' + r^2 R q''.
+    #[inline(always)]
+    fn aggregate(&self, origin: [f64; 2], (c, s): (f64, f64), omega: f64, frame_bias: [f64; 2], moment: &P2, rate: f64) -> Aggregate {
+        let rq = rotate(c, s, [moment.x.v, moment.y.v]);
+        let rq1 = rotate(c, s, [moment.x.d1, moment.y.d1]);
+        let rq2 = rotate(c, s, [moment.x.d2, moment.y.d2]);
+        let (srq, srq1) = (perp(rq), perp(rq1));
+        let so = perp(origin);
+        let dot = |a: [f64; 2], b: [f64; 2]| a[0] * b[0] + a[1] * b[1];
+        let r2 = rate * rate;
+        // sum m bias = m a_o - omega^2 R Q + 2 omega r S R Q' + r^2 R Q''
+        let b = [
+            self.m * frame_bias[0] - omega * omega * rq[0] + 2.0 * omega * rate * srq1[0] + r2 * rq2[0],
+            self.m * frame_bias[1] - omega * omega * rq[1] + 2.0 * omega * rate * srq1[1] + r2 * rq2[1],
+        ];
+        Aggregate {
+            m: self.m,
+            c: [self.m * origin[0] + rq[0], self.m * origin[1] + rq[1]],
+            // sum m |o + R q|^2 + I
+            q: self.m * dot(origin, origin) + 2.0 * dot(origin, rq) + self.rho_rho + self.inertia,
+            b,
+            // sum m (S p).bias + I beta'' r^2: (S o).sum m bias + (S R Q).a_o + (2 omega r + r^2) sum m rho rho'
+            sb: dot(so, b) + dot(srq, frame_bias) + (2.0 * omega * rate + r2) * self.rho_rho1 + r2 * self.inertia_curvature,
+            v1: rq1,
+            // sum m (S p).t + I beta' = (S o).R Q' + sum m rho^2 / 2 + sum I beta'
+            w: dot(so, rq1) + 0.5 * self.rho_rho + self.inertia_slope,
+            // sum m |t|^2 + I beta'^2
+            e: self.rho1_rho1 + 0.25 * self.rho_rho + self.inertia_slope2,
+            // sum m t.bias + I beta' beta'' r^2 = R Q'.a_o - omega^2 sum m rho rho' + r^2 sum m (rho' rho'' + rho rho' / 4) + ...
+            tb: dot(rq1, frame_bias) - omega * omega * self.rho_rho1 + r2 * (self.rho1_rho2 + 0.25 * self.rho_rho1) + r2 * self.inertia_slope_curvature,
+        }
+    }
+}
+
+#[inline(always)]
+fn half(x: D2) -> D2 {
+    D2 { v: 0.5 * x.v, d1: 0.5 * x.d1, d2: 0.5 * x.d2 }
 }
 
 /// Reusable buffers and results of one evaluation of a robot.
@@ -450,7 +527,9 @@ impl Robot {
     /// bodies beyond joint a, only their total mass, first moment sum m p and
     /// second moment sum (m |p|^2 + I); the bodies of joint a itself add their
     /// own column t_b = R q_b'. The Coriolis vector (sum_b J_b^T m_b J_dot_b
-    /// alpha_dot) and gravity follow the same pattern.
+    /// alpha_dot) and gravity follow the same pattern. The three bodies of a
+    /// joint lie on one ray, so their sums come from one moment point
+    /// ([`RaySums`]).
     fn update_dynamics(&self, ws: &mut Workspace, alpha_dot: &[f64]) {
         let n = self.n_joints;
         let g = self.gravity;
@@ -461,32 +540,32 @@ impl Robot {
         let diag_inertia = if rod { self.diagonal_length.powi(2) / 12.0 } else { 0.0 };
         let short_inertia = if rod { self.short_length.powi(2) / 12.0 } else { 0.0 };
         for k in 0..n {
-            let geo = ws.joints[k];
+            let geo = &ws.joints[k];
             let rate = alpha_dot[k];
-            // (centre, mass, inertia, angle slope d(beta)/d(alpha_k), angle curvature beta'')
-            let bodies = [
-                (geo.left_diagonal_centre, self.left_diagonal_mass[k], diag_inertia, geo.phi.d1, geo.phi.d2),
-                (geo.right_diagonal_centre, self.right_diagonal_mass[k], diag_inertia, geo.psi.d1, geo.psi.d2),
-                (geo.top, self.short_bar_mass, short_inertia, 1.0, 0.0),
+            let (m_left, m_right, m_top) = (self.left_diagonal_mass[k], self.right_diagonal_mass[k], self.short_bar_mass);
+            // The three bars' centres lie on the ray rho u of the joint (module doc of
+            // joint.rs): the left bar's at l_r / 2, the right bar's at l_l / 2, the top
+            // bar's at h. (rho, mass, rotary inertia, angle slope, angle curvature)
+            let bars = [
+                (half(geo.l_right), m_left, m_left * diag_inertia, geo.phi.d1, geo.phi.d2),
+                (half(geo.l_left), m_right, m_right * diag_inertia, geo.psi.d1, geo.psi.d2),
+                (geo.h, m_top, m_top * short_inertia, 1.0, 0.0),
             ];
-            let mut agg = Aggregate::default();
-            for (q, m, unit_inertia, slope, curvature) in bodies {
-                if m == 0.0 {
-                    continue;
-                }
-                let body = point_in_frame(ws.frame_origin[k], ws.frame_trig[k], ws.frame_omega[k], ws.frame_bias[k], &q, rate);
-                let (p, t, bias) = (body.p, body.own_column, body.bias);
-                agg.add_body(m, m * unit_inertia, p, bias, curvature * rate * rate);
-                agg.add_own_column(m, m * unit_inertia, p, t, bias, slope, curvature * rate * rate);
+            let mut sums = RaySums::default();
+            for (rho, m, inertia, slope, curvature) in bars {
+                sums.add(rho, m, inertia, slope, curvature);
             }
+            let moment = geo.along(&sums.first);
+            let agg = sums.aggregate(ws.frame_origin[k], ws.frame_trig[k], ws.frame_omega[k], ws.frame_bias[k], &moment, rate);
             ws.aggregates[k] = agg;
+            let geo = &ws.joints[k];
             // Springs on both sides (seed 003 §2.1: their lengths are l_l and l_r).
             let stretch_l = geo.l_left.v - self.free_length_left[k];
             let stretch_r = geo.l_right.v - self.free_length_right[k];
             ws.potential_gradient[k] += self.k_left[k] * stretch_l * geo.l_left.d1 + self.k_right[k] * stretch_r * geo.l_right.d1;
             ws.potential_energy += 0.5 * (self.k_left[k] * stretch_l * stretch_l + self.k_right[k] * stretch_r * stretch_r);
             // Viscous friction at the four pivots (seed 001 §2.2).
-            ws.friction[k] = self.viscous_friction_coefficient(&geo) * rate;
+            ws.friction[k] = self.viscous_friction_coefficient(geo) * rate;
         }
         // The end effector is beyond every joint (it turns with the last top bar).
         let mut above = Aggregate::default();
