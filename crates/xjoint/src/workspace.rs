@@ -503,16 +503,20 @@ impl Robot {
     }
 
     fn update_cables(&self, ws: &mut Workspace, alpha: &[f64], alpha_dot: &[f64], lengths: bool) {
-        ws.lengths.fill(0.0);
-        ws.z_dot_t_alpha_dot.fill(0.0);
-        for (i, &a) in alpha.iter().enumerate() {
-            for (j, cable) in self.cables.iter().enumerate() {
-                let s = segment_length_parts(cable.segments[i], &ws.joints[i], a, self.pulley_radius, lengths);
-                ws.lengths[j] += s.v;
-                ws.z[(i, j)] = -s.d1;
+        let n = self.n_joints;
+        let z = ws.z.as_mut_slice(); // column-major, n rows: Z[(i, j)] = z[i + j n]
+        for (j, cable) in self.cables.iter().enumerate() {
+            let (mut length, mut z_dot) = (0.0, 0.0);
+            let column = &mut z[j * n..(j + 1) * n];
+            for (i, ((seg, geo), z_ij)) in cable.segments.iter().zip(&ws.joints).zip(column.iter_mut()).enumerate() {
+                let s = segment_length_parts(*seg, geo, alpha[i], self.pulley_radius, lengths);
+                length += s.v;
+                *z_ij = -s.d1;
                 // (Z_dot^T alpha_dot)_j = sum_i dZ_ij/dt alpha_dot_i, with dZ_ij/dt = -l_j'' alpha_dot_i
-                ws.z_dot_t_alpha_dot[j] -= s.d2 * alpha_dot[i] * alpha_dot[i];
+                z_dot -= s.d2 * alpha_dot[i] * alpha_dot[i];
             }
+            ws.lengths[j] = length;
+            ws.z_dot_t_alpha_dot[j] = z_dot;
         }
     }
 
@@ -605,13 +609,15 @@ impl Robot {
         let motor = self.motor_inertia * (self.gear_ratio / self.drum_radius).powi(2);
         if motor != 0.0 {
             let z = ws.z.as_slice(); // column-major, n rows: Z[(i, j)] = z[i + j n]
-            for a in 0..n {
-                for c in 0..=a {
-                    let v: f64 = (0..self.n_cables()).map(|j| z[a + j * n] * z[c + j * n]).sum();
-                    mass[c + a * n] += motor * v;
+            for (column, &z_dot) in z.chunks_exact(n).zip(ws.z_dot_t_alpha_dot.iter()) {
+                // one cable's share I_a (R/r_d)^2 z_j z_j^T, upper triangle (rows c <= a of column a)
+                for (a, &z_a) in column.iter().enumerate() {
+                    let scaled = motor * z_a;
+                    for (m_ca, &z_c) in mass[a * n..a * n + a + 1].iter_mut().zip(column) {
+                        *m_ca += scaled * z_c;
+                    }
+                    ws.coriolis[a] += scaled * z_dot;
                 }
-                let v: f64 = (0..self.n_cables()).map(|j| z[a + j * n] * ws.z_dot_t_alpha_dot[j]).sum();
-                ws.coriolis[a] += motor * v;
             }
         }
         // Mirror the upper triangle.
