@@ -105,11 +105,11 @@ fn bar_angle((x, y): (Dual2_64, Dual2_64), l: f64) -> D2 {
     D2 { v: y.re.atan2(x.re), d1: (x.re * y.v1 - y.re * x.v1) / l2, d2: (x.re * y.v2 - y.re * x.v2) / l2 }
 }
 
-/// The point rho u = (x0 - rho s, rho c) with s, c = sin, cos(alpha/2), and its derivatives.
+/// The point rho u = (-rho s, rho c) with s, c = sin, cos(alpha/2), and its derivatives.
 #[inline(always)]
-fn along(s: f64, c: f64, rho: &D2, x0: f64) -> P2 {
+fn along(s: f64, c: f64, rho: &D2) -> P2 {
     P2 {
-        x: D2 { v: x0 - rho.v * s, d1: -(rho.d1 * s + 0.5 * rho.v * c), d2: -(rho.d2 * s + rho.d1 * c - 0.25 * rho.v * s) },
+        x: D2 { v: -rho.v * s, d1: -(rho.d1 * s + 0.5 * rho.v * c), d2: -(rho.d2 * s + rho.d1 * c - 0.25 * rho.v * s) },
         y: D2 { v: rho.v * c, d1: rho.d1 * c - 0.5 * rho.v * s, d2: rho.d2 * c - rho.d1 * s - 0.25 * rho.v * c },
     }
 }
@@ -122,8 +122,8 @@ impl JointGeometry {
     /// Evaluates the joint geometry at `alpha` for diagonal length `l` and
     /// short-bar length `b` (requires l > b > 0, checked at validation).
     ///
-    /// Closed-form first and second derivatives (one sin/cos, one sqrt and one
-    /// acos per joint: this runs in every controller step); the generic
+    /// Closed-form first and second derivatives (one sin/cos, one sqrt, one
+    /// division and one acos per joint: this runs in every controller step); the generic
     /// `shape` below gives the same values through dual numbers, and the
     /// tests check both against finite differences.
     #[inline]
@@ -148,25 +148,23 @@ impl JointGeometry {
         // seed 003 Eqs. 1-2: l = h -/+ b s, with s' = c / 2, s'' = -s / 4
         let l_left = D2 { v: h - b * s, d1: h1 - 0.5 * b * c, d2: h2 + 0.25 * b * s };
         let l_right = D2 { v: h + b * s, d1: h1 + 0.5 * b * c, d2: h2 - 0.25 * b * s };
-        // bars of constant length L: theta' = (x y' - y x') / L^2, theta'' = (x y'' - y x'') / L^2
-        let inv_l2 = 1.0 / (l * l);
-        let angle = |value: f64, bar: P2| D2 {
-            v: value,
-            d1: (bar.x.v * bar.y.d1 - bar.y.v * bar.x.d1) * inv_l2,
-            d2: (bar.x.v * bar.y.d2 - bar.y.v * bar.x.d2) * inv_l2,
-        };
         // D - A = (b - l_r s, l_r c) rotated by -alpha/2 is (b c, l_r - b s) = (b c, h), of
         // length L, so phi = alpha/2 + acos(b c / L) (|b c / L| <= b / L < 1: well
         // conditioned); likewise C - B gives psi = alpha/2 + acos(-b c / L) = alpha + pi - phi.
+        // d acos(b c / L) / d alpha = (b s / 2) / (L sqrt(1 - b^2 c^2 / L^2)) = b s / (2 h).
         let phi = if bar_angle_values { 0.5 * alpha + (b * c / l).acos() } else { f64::NAN };
         let psi = alpha + std::f64::consts::PI - phi;
+        let slope = b * s * inv_2h; // b s / (2 h)
+        let curvature = (0.5 * b * c - 2.0 * slope * h1) * inv_2h; // (b s / (2h))' = (b c / 2 - b s h' / h) / (2 h)
+        let phi = D2 { v: phi, d1: 0.5 + slope, d2: curvature };
+        let psi = D2 { v: psi, d1: 0.5 - slope, d2: -curvature };
         JointGeometry {
             h: hd,
             l_left,
             l_right,
-            phi: angle(phi, along(s, c, &l_right, b)),
-            psi: angle(psi, along(s, c, &l_left, -b)),
-            top: along(s, c, &hd, 0.0),
+            phi,
+            psi,
+            top: along(s, c, &hd),
             sin_half: s,
             cos_half: c,
             cos_alpha: c * c - s * s,
@@ -181,7 +179,7 @@ impl JointGeometry {
     /// top bar `along(h)`.
     #[inline(always)]
     pub fn along(&self, rho: &D2) -> P2 {
-        along(self.sin_half, self.cos_half, rho, 0.0)
+        along(self.sin_half, self.cos_half, rho)
     }
 
     /// The same geometry through second-order dual numbers (reference for the tests).
