@@ -15,19 +15,45 @@ use crate::error::{Error, Result};
 /// left as it was). False when A is not positive definite.
 pub(crate) fn cholesky_in_place(a: &mut DMatrix<f64>) -> bool {
     let n = a.nrows();
-    let a = a.as_mut_slice(); // column-major: (i, j) at i + j n
+    let a = a.as_mut_slice();
+    // sizes up to 6 (a mass matrix or a tension system of the presets) get a
+    // copy of the loop with the size known, which the compiler unrolls
+    match n {
+        1 => cholesky_columns::<1>(a),
+        2 => cholesky_columns::<2>(a),
+        3 => cholesky_columns::<3>(a),
+        4 => cholesky_columns::<4>(a),
+        5 => cholesky_columns::<5>(a),
+        6 => cholesky_columns::<6>(a),
+        _ => cholesky_columns_n(a, n),
+    }
+}
+
+#[inline(always)]
+fn cholesky_columns<const N: usize>(a: &mut [f64]) -> bool {
+    cholesky_columns_n(&mut a[..N * N], N)
+}
+
+/// The column-major (i, j) at i + j n.
+#[inline(always)]
+fn cholesky_columns_n(a: &mut [f64], n: usize) -> bool {
     for j in 0..n {
-        let (done, rest) = a.split_at_mut(j * n); // columns < j (L so far) | columns >= j
-        let row_j = |k: usize| done[j + k * n];
-        let d = rest[j] - (0..j).map(|k| row_j(k) * row_j(k)).sum::<f64>();
+        let mut d = a[j + j * n];
+        for k in 0..j {
+            d -= a[j + k * n] * a[j + k * n];
+        }
         if !(d > 0.0) {
             return false;
         }
         let d = d.sqrt();
-        rest[j] = d;
+        a[j + j * n] = d;
         let inv = 1.0 / d;
         for i in j + 1..n {
-            rest[i] = (rest[i] - (0..j).map(|k| done[i + k * n] * row_j(k)).sum::<f64>()) * inv;
+            let mut v = a[i + j * n];
+            for k in 0..j {
+                v -= a[i + k * n] * a[j + k * n];
+            }
+            a[i + j * n] = v * inv;
         }
     }
     true
@@ -37,12 +63,31 @@ pub(crate) fn cholesky_in_place(a: &mut DMatrix<f64>) -> bool {
 pub(crate) fn cholesky_solve(l: &DMatrix<f64>, b: &mut [f64]) {
     let n = l.nrows();
     let l = l.as_slice();
+    match n {
+        1 => cholesky_solve_n(&l[..1], &mut b[..1], 1),
+        2 => cholesky_solve_n(&l[..4], &mut b[..2], 2),
+        3 => cholesky_solve_n(&l[..9], &mut b[..3], 3),
+        4 => cholesky_solve_n(&l[..16], &mut b[..4], 4),
+        5 => cholesky_solve_n(&l[..25], &mut b[..5], 5),
+        6 => cholesky_solve_n(&l[..36], &mut b[..6], 6),
+        _ => cholesky_solve_n(l, b, n),
+    }
+}
+
+#[inline(always)]
+fn cholesky_solve_n(l: &[f64], b: &mut [f64], n: usize) {
     for i in 0..n {
-        let s = b[i] - (0..i).map(|k| l[i + k * n] * b[k]).sum::<f64>();
+        let mut s = b[i];
+        for k in 0..i {
+            s -= l[i + k * n] * b[k];
+        }
         b[i] = s / l[i + i * n];
     }
     for i in (0..n).rev() {
-        let s = b[i] - (i + 1..n).map(|k| l[k + i * n] * b[k]).sum::<f64>();
+        let mut s = b[i];
+        for k in i + 1..n {
+            s -= l[k + i * n] * b[k];
+        }
         b[i] = s / l[i + i * n];
     }
 }
