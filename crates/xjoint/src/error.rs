@@ -62,8 +62,18 @@ pub(crate) fn check_vector(quantity: &str, values: &[f64], expected_len: usize) 
             format!("expected {expected_len} values, got {}", values.len()),
         ));
     }
+    if all_finite(values) {
+        return Ok(());
+    }
     if let Some((i, v)) = values.iter().enumerate().find(|(_, v)| !v.is_finite()) {
         return Err(Error::input(format!("{quantity}[{i}]"), format!("must be finite, got {v}")));
     }
     Ok(())
+}
+
+/// True when every entry is finite (x * 0 is NaN exactly for infinite or NaN x;
+/// a sum without branches, for the checks that run in every model evaluation).
+#[inline]
+pub(crate) fn all_finite(values: &[f64]) -> bool {
+    values.iter().fold(0.0, |acc, x| acc + x * 0.0) == 0.0
 }

@@ -18,7 +18,7 @@
 
 use nalgebra::DVector;
 
-use crate::error::{check_vector, Error, Result};
+use crate::error::{all_finite, check_vector, Error, Result};
 use crate::robot::Robot;
 use crate::workspace::Workspace;
 
@@ -282,12 +282,15 @@ impl PlantModel {
             }
         }
         // robot: M alpha_ddot + d = Z t_c + J^T f_e + stops (Eq. 30, or Eq. 25 for rigid cables)
-        for i in 0..n {
-            let mut s = -ws.bias[i] + ws.jacobian[(0, i)] * fe[0] + ws.jacobian[(1, i)] * fe[1] + ws.jacobian[(2, i)] * fe[2];
-            for j in 0..nc {
-                s += ws.z[(i, j)] * e.tensions[j];
+        let (z, jac, bias) = (ws.z.as_slice(), ws.jacobian.as_slice(), ws.bias.as_slice()); // column-major: Z n x nc, J 3 x n
+        let rhs = e.rhs.as_mut_slice();
+        for ((r, j_i), d) in rhs.iter_mut().zip(jac.chunks_exact(3)).zip(bias) {
+            *r = -d + j_i[0] * fe[0] + j_i[1] * fe[1] + j_i[2] * fe[2];
+        }
+        for (z_j, &t) in z.chunks_exact(n).zip(e.tensions.iter()) {
+            for (r, &z_ij) in rhs.iter_mut().zip(z_j) {
+                *r += z_ij * t;
             }
-            e.rhs[i] = s;
         }
         for stop in &self.options.joint_stops {
             let (q, qd) = (a[stop.joint], v[stop.joint]);
@@ -304,7 +307,7 @@ impl PlantModel {
         ws.solve_factored_vector(&mut e.rhs)?;
         out[..n].copy_from_slice(v);
         out[n..2 * n].copy_from_slice(e.rhs.as_slice());
-        if out.iter().any(|d| !d.is_finite()) {
+        if !all_finite(out) {
             return Err(Error::numerical("plant state derivative", "non-finite value"));
         }
         Ok(fe)

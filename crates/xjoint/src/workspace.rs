@@ -21,7 +21,7 @@
 use nalgebra::{DMatrix, DVector, Vector3};
 
 use crate::cables::segment_length_parts;
-use crate::error::{Error, Result};
+use crate::error::{all_finite, Error, Result};
 use crate::joint::{JointGeometry, D2, P2};
 use crate::linalg::{cholesky_in_place, cholesky_solve};
 use crate::robot::{InertiaModel, Robot};
@@ -401,12 +401,6 @@ fn point_in_frame(origin: [f64; 2], (c, s): (f64, f64), omega: f64, frame_bias: 
     PointKinematics { p: [origin[0] + rq[0], origin[1] + rq[1]], bias, own_column: rq1 }
 }
 
-/// True when every entry is finite (x * 0 is NaN exactly for infinite or NaN x;
-/// a sum without branches).
-fn all_finite(values: &[f64]) -> bool {
-    values.iter().fold(0.0, |acc, x| acc + x * 0.0) == 0.0
-}
-
 impl Robot {
     /// A workspace sized for this robot.
     pub fn workspace(&self) -> Workspace {
@@ -441,8 +435,10 @@ impl Robot {
         if ws.n != n || ws.nc != self.n_cables() {
             return Err(Error::input("workspace", "was made for another robot"));
         }
-        crate::error::check_vector("alpha", alpha, n)?;
-        crate::error::check_vector("alpha_dot", alpha_dot, n)?;
+        if alpha.len() != n || alpha_dot.len() != n || !all_finite(alpha) || !all_finite(alpha_dot) {
+            crate::error::check_vector("alpha", alpha, n)?;
+            crate::error::check_vector("alpha_dot", alpha_dot, n)?;
+        }
         ws.alpha.copy_from_slice(alpha);
         ws.alpha_dot.copy_from_slice(alpha_dot);
         ws.factored = false; // the factor of M belongs to the previous evaluation
@@ -537,14 +533,16 @@ impl Robot {
     fn update_dynamics(&self, ws: &mut Workspace, alpha_dot: &[f64]) {
         let n = self.n_joints;
         let g = self.gravity;
-        ws.coriolis.fill(0.0);
-        ws.potential_gradient.fill(0.0);
-        ws.potential_energy = 0.0;
+        let Workspace { joints, frame_origin, frame_trig, frame_omega, frame_bias, aggregates, twists, .. } = ws;
+        let coriolis = ws.coriolis.as_mut_slice();
+        let gradient = ws.potential_gradient.as_mut_slice();
+        let friction = ws.friction.as_mut_slice();
         let rod = self.inertia_model == InertiaModel::Rod;
         let diag_inertia = if rod { self.diagonal_length.powi(2) / 12.0 } else { 0.0 };
         let short_inertia = if rod { self.short_length.powi(2) / 12.0 } else { 0.0 };
+        let mut spring_energy = 0.0;
         for k in 0..n {
-            let geo = &ws.joints[k];
+            let geo = &joints[k];
             let rate = alpha_dot[k];
             let (m_left, m_right, m_top) = (self.left_diagonal_mass[k], self.right_diagonal_mass[k], self.short_bar_mass);
             // The three bars' centres lie on the ray rho u of the joint (module doc of
@@ -560,16 +558,14 @@ impl Robot {
                 sums.add(rho, m, inertia, slope, curvature);
             }
             let moment = geo.along(&sums.first);
-            let agg = sums.aggregate(ws.frame_origin[k], ws.frame_trig[k], ws.frame_omega[k], ws.frame_bias[k], &moment, rate);
-            ws.aggregates[k] = agg;
-            let geo = &ws.joints[k];
+            aggregates[k] = sums.aggregate(frame_origin[k], frame_trig[k], frame_omega[k], frame_bias[k], &moment, rate);
             // Springs on both sides (seed 003 §2.1: their lengths are l_l and l_r).
             let stretch_l = geo.l_left.v - self.free_length_left[k];
             let stretch_r = geo.l_right.v - self.free_length_right[k];
-            ws.potential_gradient[k] += self.k_left[k] * stretch_l * geo.l_left.d1 + self.k_right[k] * stretch_r * geo.l_right.d1;
-            ws.potential_energy += 0.5 * (self.k_left[k] * stretch_l * stretch_l + self.k_right[k] * stretch_r * stretch_r);
+            gradient[k] = self.k_left[k] * stretch_l * geo.l_left.d1 + self.k_right[k] * stretch_r * geo.l_right.d1;
+            spring_energy += 0.5 * (self.k_left[k] * stretch_l * stretch_l + self.k_right[k] * stretch_r * stretch_r);
             // Viscous friction at the four pivots (seed 001 §2.2).
-            ws.friction[k] = self.viscous_friction_coefficient(geo) * rate;
+            friction[k] = self.viscous_friction_coefficient(geo) * rate;
         }
         // The end effector is beyond every joint (it turns with the last top bar).
         let mut above = Aggregate::default();
@@ -581,12 +577,12 @@ impl Robot {
         // the column-major storage), then mirrored.
         let mass = ws.mass.as_mut_slice();
         for a in (0..n).rev() {
-            let va = ws.twists[a];
-            let own = ws.aggregates[a];
+            let va = twists[a];
+            let own = aggregates[a];
             let sc = perp(above.c);
             let va_sc = va[0] * sc[0] + va[1] * sc[1];
             let column = &mut mass[a * n..a * n + a + 1];
-            for (vc, m_ca) in ws.twists[..a].iter().zip(column.iter_mut()) {
+            for (vc, m_ca) in twists[..a].iter().zip(column.iter_mut()) {
                 *m_ca = above.m * (va[0] * vc[0] + va[1] * vc[1])
                     + va_sc
                     + vc[0] * sc[0]
@@ -597,13 +593,12 @@ impl Robot {
                     + own.w;
             }
             column[a] = above.m * (va[0] * va[0] + va[1] * va[1]) + 2.0 * va_sc + above.q + own.e;
-            ws.coriolis[a] += va[0] * above.b[0] + va[1] * above.b[1] + above.sb + own.tb;
-            ws.potential_gradient[a] -=
-                above.m * (va[0] * g[0] + va[1] * g[1]) + sc[0] * g[0] + sc[1] * g[1] + own.v1[0] * g[0] + own.v1[1] * g[1];
+            coriolis[a] = va[0] * above.b[0] + va[1] * above.b[1] + above.sb + own.tb;
+            gradient[a] -= above.m * (va[0] * g[0] + va[1] * g[1]) + sc[0] * g[0] + sc[1] * g[1] + own.v1[0] * g[0] + own.v1[1] * g[1];
             above.merge(&own);
         }
-        // potential energy of gravity: -g . sum m p over every body
-        ws.potential_energy -= g[0] * above.c[0] + g[1] * above.c[1];
+        // potential energy of the springs and of gravity: -g . sum m p over every body
+        ws.potential_energy = spring_energy - (g[0] * above.c[0] + g[1] * above.c[1]);
         // Reflected motor inertia: I_a (R/r_d)^2 Z Z^T and I_a (R/r_d)^2 Z Z_dot^T alpha_dot
         // (seed 003 Eqs. 24, 26; Lagrange gives Z (Z_dot^T alpha_dot) for the Coriolis part).
         let motor = self.motor_inertia * (self.gear_ratio / self.drum_radius).powi(2);
@@ -616,7 +611,7 @@ impl Robot {
                     for (m_ca, &z_c) in mass[a * n..a * n + a + 1].iter_mut().zip(column) {
                         *m_ca += scaled * z_c;
                     }
-                    ws.coriolis[a] += scaled * z_dot;
+                    coriolis[a] += scaled * z_dot;
                 }
             }
         }
@@ -626,8 +621,8 @@ impl Robot {
                 mass[a + c * n] = mass[c + a * n];
             }
         }
-        for k in 0..n {
-            ws.bias[k] = ws.coriolis[k] + ws.potential_gradient[k] + ws.friction[k];
+        for (k, d) in ws.bias.as_mut_slice().iter_mut().enumerate() {
+            *d = coriolis[k] + gradient[k] + friction[k];
         }
     }
 }
