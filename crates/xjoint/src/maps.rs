@@ -135,8 +135,18 @@ struct PointSolver<'a> {
     t: nalgebra::DMatrix<f64>,
     options: &'a MapOptions,
     ws: crate::Workspace,
-    /// The last equilibrium of this row and its reduced angles (warm start).
-    warm: Option<(crate::statics::Equilibrium, Vec<f64>)>,
+    /// The equilibrium solver's buffers and options (its start angles rewritten at each point).
+    eq: crate::statics::EquilibriumSolver,
+    eq_options: EquilibriumOptions,
+    targets: Vec<Target>,
+    /// alpha = T alpha_R at the point
+    start: Vec<f64>,
+    /// The last equilibrium of this row (angles, the cable at f_min) and its
+    /// reduced angles (warm start), when `warm`.
+    warm: bool,
+    warm_alpha: Vec<f64>,
+    warm_cable: usize,
+    warm_reduced: Vec<f64>,
     /// Real and imaginary parts of the closed-loop poles.
     re: Vec<f64>,
     im: Vec<f64>,
@@ -156,54 +166,63 @@ struct PointSolver<'a> {
 }
 
 impl PointSolver<'_> {
-    /// (status, max real part, det J_c, alpha)
-    fn solve(&mut self, reduced: &[f64]) -> (PointStatus, f64, f64, Vec<f64>) {
+    /// (status, max real part, det J_c); the equilibrium angles into `alpha_out` (NaN without one).
+    /// Allocates nothing when the warm-started equilibrium succeeds.
+    fn solve(&mut self, reduced: &[f64], alpha_out: &mut [f64]) -> (PointStatus, f64, f64) {
         let n = self.robot.n_joints();
-        let start: Vec<f64> = (0..n).map(|i| (0..reduced.len()).map(|g| self.t[(i, g)] * reduced[g]).sum()).collect();
+        for i in 0..n {
+            self.start[i] = (0..reduced.len()).map(|g| self.t[(i, g)] * reduced[g]).sum();
+        }
         // reduced angle g is the first joint of metamodule g (Target::Reduced), given directly
-        let targets: Vec<Target> = reduced.iter().zip(&self.first_joints).map(|(&v, &j)| Target::Joint(j, v)).collect();
-        let mut eq_options =
-            EquilibriumOptions { f_min: self.options.f_min, max_iterations: self.options.max_iterations, ..Default::default() };
-        match &self.warm {
+        for ((target, &v), &j) in self.targets.iter_mut().zip(reduced).zip(&self.first_joints) {
+            *target = Target::Joint(j, v);
+        }
+        let start_alpha = self.eq_options.start_alpha.as_mut().expect("set at construction");
+        if self.warm {
             // predictor: the previous equilibrium moved by T times the step of the reduced angles
             // (exact for a degenerate robot); the tensions from a least-squares fit at that pose
-            Some((w, previous)) => {
-                let moved: Vec<f64> = (0..n)
-                    .map(|i| w.alpha[i] + (0..reduced.len()).map(|g| self.t[(i, g)] * (reduced[g] - previous[g])).sum::<f64>())
-                    .collect();
-                eq_options.start_alpha = Some(moved);
-                eq_options.start_min_cable = Some(w.min_cable);
+            for (i, a) in start_alpha.iter_mut().enumerate() {
+                *a = self.warm_alpha[i] + (0..reduced.len()).map(|g| self.t[(i, g)] * (reduced[g] - self.warm_reduced[g])).sum::<f64>();
             }
-            None => eq_options.start_alpha = Some(start.clone()),
+            self.eq_options.start_min_cable = Some(self.warm_cable);
+        } else {
+            start_alpha.copy_from_slice(&self.start);
+            self.eq_options.start_min_cable = None;
         }
-        let eq = match self.robot.equilibrium_in(&mut self.ws, &targets, &eq_options) {
-            Ok(eq) => eq,
-            Err(_) => {
+        let solved = match self.robot.equilibrium_with(&mut self.ws, &mut self.eq, &self.targets, &self.eq_options) {
+            Ok(e) => Ok(e),
+            Err(_) if self.warm => {
                 // a failed warm start is retried from alpha = T alpha_R
-                eq_options.start_alpha = Some(start.clone());
-                (eq_options.start_tensions, eq_options.start_min_cable) = (None, None);
-                match self.robot.equilibrium_in(&mut self.ws, &targets, &eq_options) {
-                    Ok(eq) => eq,
-                    Err(_) => {
-                        self.warm = None;
-                        return (PointStatus::NoEquilibrium, f64::NAN, self.det_jc(&start), vec![f64::NAN; n]);
-                    }
-                }
+                self.eq_options.start_alpha.as_mut().expect("set at construction").copy_from_slice(&self.start);
+                self.eq_options.start_min_cable = None;
+                self.robot.equilibrium_with(&mut self.ws, &mut self.eq, &self.targets, &self.eq_options)
             }
+            Err(e) => Err(e),
         };
-        let result = self.linearised_max_real(&eq);
-        let det_jc = self.det_jc(&start);
-        self.warm = Some((eq.clone(), reduced.to_vec()));
+        let Ok(solved) = solved else {
+            self.warm = false;
+            alpha_out.fill(f64::NAN);
+            let det_jc = self.det_jc();
+            return (PointStatus::NoEquilibrium, f64::NAN, det_jc);
+        };
+        let result = self.linearised_max_real(solved.min_cable);
+        let det_jc = self.det_jc();
+        self.warm = true;
+        self.warm_alpha.copy_from_slice(&self.eq.alpha);
+        self.warm_cable = solved.min_cable;
+        self.warm_reduced.copy_from_slice(reduced);
+        alpha_out.copy_from_slice(&self.eq.alpha);
         match result {
-            Ok(v) if v.is_finite() => (PointStatus::Ok, v, det_jc, eq.alpha),
-            Ok(_) => (PointStatus::Numerical, f64::NAN, det_jc, eq.alpha),
-            Err(status) => (status, f64::NAN, det_jc, eq.alpha),
+            Ok(v) if v.is_finite() => (PointStatus::Ok, v, det_jc),
+            Ok(_) => (PointStatus::Numerical, f64::NAN, det_jc),
+            Err(status) => (status, f64::NAN, det_jc),
         }
     }
 
     /// det(J_c) at alpha = T alpha_R, from the workspace's evaluation when it is
     /// there already (to 1e-12 rad: the equilibrium of a degenerate robot).
-    fn det_jc(&mut self, alpha: &[f64]) -> f64 {
+    fn det_jc(&mut self) -> f64 {
+        let alpha = self.start.as_slice();
         if !self.ws.holds_configuration_near(alpha, 1e-12) && self.robot.update_for_control(&mut self.ws, alpha, &self.zeros[..self.robot.n_joints()]).is_err() {
             return f64::NAN;
         }
@@ -228,8 +247,9 @@ impl PointSolver<'_> {
         lo > 1e-9 * hi
     }
 
-    fn linearised_max_real(&mut self, eq: &crate::statics::Equilibrium) -> std::result::Result<f64, PointStatus> {
-        let alpha = eq.alpha.as_slice();
+    /// The largest real part at the solver's equilibrium, its cable `min_cable` at f_min.
+    fn linearised_max_real(&mut self, min_cable: usize) -> std::result::Result<f64, PointStatus> {
+        let (alpha, tensions) = (self.eq.alpha.as_slice(), self.eq.tensions.as_slice());
         let n = self.robot.n_joints();
         let numerical = |_: Error| PointStatus::Numerical;
         // the equilibrium solver's last evaluation when it is at eq.alpha
@@ -249,13 +269,13 @@ impl PointSolver<'_> {
         let m = rows.len();
         if let Some(lin) = &mut self.linearizer {
             // the closed form at the model equilibrium, its cable at f_min held
-            lin.compute(self.robot, &mut self.ws, alpha, &eq.tensions, eq.min_cable).map_err(numerical)?;
+            lin.compute(self.robot, &mut self.ws, alpha, tensions, min_cable).map_err(numerical)?;
             // the controller must hold the equilibrium (with the same cable at f_min)
             let state = &self.zeros[..self.ctrl.n_state()];
-            let cable = controller_tensions_at_rest(self.ctrl.as_mut(), alpha, &eq.tensions, &self.q, &self.zeros[..m], state, &self.zeros[..n])
+            let cable = controller_tensions_at_rest(self.ctrl.as_mut(), alpha, tensions, &self.q, &self.zeros[..m], state, &self.zeros[..n])
                 .map_err(|e| PointStatus::of_controller(&e))?;
-            if cable != eq.min_cable {
-                lin.compute(self.robot, &mut self.ws, alpha, &eq.tensions, cable).map_err(numerical)?;
+            if cable != min_cable {
+                lin.compute(self.robot, &mut self.ws, alpha, tensions, cable).map_err(numerical)?;
             }
             return lin.max_real_part(&mut self.re, &mut self.im, &self.shifts).map_err(numerical);
         }
@@ -310,7 +330,7 @@ pub fn reduced_angle_map(
     let done = AtomicUsize::new(0);
     let finished = AtomicBool::new(false);
     let next_row = AtomicUsize::new(0);
-    type Row = (usize, Vec<(PointStatus, f64, f64, Vec<f64>)>);
+    type Row = (usize, RowResults);
     let mut rows: Vec<Row> = std::thread::scope(|scope| {
         let workers: Vec<_> = (0..threads)
             .map(|_| {
@@ -328,7 +348,19 @@ pub fn reduced_angle_map(
                     t: meta.t.clone(),
                     options,
                     ws: robot.workspace(),
-                    warm: None,
+                    eq: crate::statics::EquilibriumSolver::new(robot),
+                    eq_options: EquilibriumOptions {
+                        f_min: options.f_min,
+                        max_iterations: options.max_iterations,
+                        start_alpha: Some(vec![0.0; n]),
+                        ..Default::default()
+                    },
+                    targets: vec![Target::Joint(0, 0.0); meta.groups.len()],
+                    start: vec![0.0; n],
+                    warm: false,
+                    warm_alpha: vec![0.0; n],
+                    warm_cable: 0,
+                    warm_reduced: vec![0.0; meta.groups.len()],
                     re: vec![0.0; 2 * n + m + ctrl.n_state()],
                     im: vec![0.0; 2 * n + m + ctrl.n_state()],
                     linearizer,
@@ -348,12 +380,20 @@ pub fn reduced_angle_map(
                         if row >= n_rows {
                             return mine;
                         }
-                        solver.warm = None;
-                        let mut results = Vec::with_capacity(row_len);
-                        for j in 0..row_len {
-                            let flat = row * row_len + j;
-                            let reduced = grid_point(axes, shape, flat);
-                            results.push(solver.solve(&reduced));
+                        solver.warm = false;
+                        let mut results = RowResults {
+                            status: Vec::with_capacity(row_len),
+                            max_real: Vec::with_capacity(row_len),
+                            det_jc: Vec::with_capacity(row_len),
+                            alpha: vec![0.0; row_len * n],
+                        };
+                        let mut reduced = vec![0.0; axes.len()];
+                        for (j, alpha) in results.alpha.chunks_exact_mut(n).enumerate() {
+                            grid_point(axes, shape, row * row_len + j, &mut reduced);
+                            let (status, v, det) = solver.solve(&reduced, alpha);
+                            results.status.push(status);
+                            results.max_real.push(v);
+                            results.det_jc.push(det);
                             done.fetch_add(1, Ordering::Relaxed);
                         }
                         mine.push((row, results));
@@ -391,25 +431,30 @@ pub fn reduced_angle_map(
         status: Vec::with_capacity(total),
     };
     for (_, results) in rows {
-        for (status, v, det, alpha) in results {
-            map.feasible.push(status == PointStatus::Ok);
-            map.status.push(status);
-            map.max_real.push(v);
-            map.det_jc.push(det);
-            map.alpha.extend(alpha);
-        }
+        map.feasible.extend(results.status.iter().map(|s| *s == PointStatus::Ok));
+        map.status.extend(results.status);
+        map.max_real.extend(results.max_real);
+        map.det_jc.extend(results.det_jc);
+        map.alpha.extend(results.alpha);
     }
     Ok(map)
 }
 
 /// The reduced angles of point `flat` of the row-major grid.
-fn grid_point(axes: &[Vec<f64>], shape: &[usize], mut flat: usize) -> Vec<f64> {
-    let mut out = vec![0.0; axes.len()];
+/// The reduced angles of grid point `flat` (row-major over the axes) into `out`.
+fn grid_point(axes: &[Vec<f64>], shape: &[usize], mut flat: usize, out: &mut [f64]) {
     for k in (0..axes.len()).rev() {
         out[k] = axes[k][flat % shape[k]];
         flat /= shape[k];
     }
-    out
+}
+
+/// The results of one grid row.
+struct RowResults {
+    status: Vec<PointStatus>,
+    max_real: Vec<f64>,
+    det_jc: Vec<f64>,
+    alpha: Vec<f64>,
 }
 
 fn progress_bar(done: &AtomicUsize, finished: &AtomicBool, total: usize) {

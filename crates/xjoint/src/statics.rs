@@ -231,22 +231,27 @@ impl Robot {
         tensions: &[f64],
         wr: &[f64; 3],
     ) -> Result<Vec<f64>> {
+        let mut out = vec![0.0; self.n_joints];
+        self.static_residual_into(ws, alpha, tensions, wr, &vec![0.0; self.n_joints], &mut out)?;
+        Ok(out)
+    }
+
+    /// The static residual into `out` (n values), allocation-free; `rest` holds n zeros.
+    fn static_residual_into(&self, ws: &mut crate::Workspace, alpha: &[f64], tensions: &[f64], wr: &[f64; 3], rest: &[f64], out: &mut [f64]) -> Result<()> {
         check_vector("tensions", tensions, self.n_cables())?;
-        let zero = vec![0.0; self.n_joints];
-        // the lean evaluation: the torques, Z and J need neither the cable lengths nor the bar angles
-        self.update_for_control(ws, alpha, &zero)?;
-        Ok((0..self.n_joints)
-            .map(|i| {
-                let mut v = ws.potential_gradient[i];
-                for (j, f) in tensions.iter().enumerate() {
-                    v -= ws.z[(i, j)] * f;
-                }
-                for (row, f) in wr.iter().enumerate() {
-                    v -= ws.jacobian[(row, i)] * f;
-                }
-                v
-            })
-            .collect())
+        let n = self.n_joints;
+        // the lean evaluation at rest: the torques, Z and J need neither the cable lengths nor the bar angles
+        self.update_for_control(ws, alpha, rest)?;
+        let (z, jac) = (ws.z.as_slice(), ws.jacobian.as_slice()); // column-major: Z n x nc, J 3 x n
+        for (i, v) in out.iter_mut().enumerate() {
+            *v = ws.potential_gradient[i] - jac[3 * i] * wr[0] - jac[3 * i + 1] * wr[1] - jac[3 * i + 2] * wr[2];
+        }
+        for (z_j, f) in z.chunks_exact(n).zip(tensions) {
+            for (v, z_ij) in out.iter_mut().zip(z_j) {
+                *v -= z_ij * f;
+            }
+        }
+        Ok(())
     }
 
     /// Metamodules: joints grouped by the set of cables routed along their sides.
@@ -380,9 +385,34 @@ impl Robot {
         self.equilibrium_in(&mut self.workspace(), targets, options)
     }
 
-    /// [`Robot::equilibrium`] on a caller's workspace (for the stability maps' many solves).
+    /// [`Robot::equilibrium`] on a caller's workspace.
     pub(crate) fn equilibrium_in(&self, ws: &mut crate::Workspace, targets: &[Target], options: &EquilibriumOptions) -> Result<Equilibrium> {
+        let mut solver = EquilibriumSolver::new(self);
+        let solved = self.equilibrium_with(ws, &mut solver, targets, options)?;
+        Ok(Equilibrium {
+            alpha: solver.alpha.clone(),
+            tensions: solver.tensions.clone(),
+            min_cable: solved.min_cable,
+            residual: solved.residual,
+            iterations: solved.iterations,
+        })
+    }
+
+    /// [`Robot::equilibrium`] on a caller's workspace and solver buffers, which
+    /// hold the equilibrium on success (`solver.alpha`, `solver.tensions`).
+    /// Allocates nothing when it succeeds from a given start (the stability maps'
+    /// many solves).
+    pub(crate) fn equilibrium_with(
+        &self,
+        ws: &mut crate::Workspace,
+        sv: &mut EquilibriumSolver,
+        targets: &[Target],
+        options: &EquilibriumOptions,
+    ) -> Result<SolvedEquilibrium> {
         let (n, nc) = (self.n_joints, self.n_cables());
+        if sv.zero.len() != n || sv.zero_f.len() != nc {
+            return Err(Error::input("equilibrium solver", "was made for another robot"));
+        }
         if targets.len() + 1 != nc {
             return Err(Error::input(
                 "target",
@@ -397,7 +427,7 @@ impl Robot {
             return Err(Error::input("f_min", format!("must be finite and >= 0, got {}", options.f_min)));
         }
         let metamodules = if targets.iter().any(|t| matches!(t, Target::Reduced(..))) { Some(self.metamodules()) } else { None };
-        let mut rows = Vec::with_capacity(targets.len());
+        sv.rows.clear();
         for t in targets {
             let row = match *t {
                 Target::X(v) => (TargetRow::Ee(0), v),
@@ -420,49 +450,50 @@ impl Robot {
             if !row.1.is_finite() {
                 return Err(Error::input("target", format!("{t:?}: value must be finite")));
             }
-            rows.push(row);
+            sv.rows.push(row);
         }
         let wr = wrench(options.f_ext.as_deref())?;
-        let alpha0 = match &options.start_alpha {
+        match &options.start_alpha {
             Some(a) => {
                 self.check_alpha(a)?;
-                a.clone()
+                sv.start_alpha.copy_from_slice(a);
             }
             // the least-norm inverse kinematics of the targets from the straight pose
-            None => self.targets_start(&rows),
-        };
-        let f0 = match &options.start_tensions {
+            None => sv.start_alpha.copy_from_slice(&self.targets_start(&sv.rows)),
+        }
+        match &options.start_tensions {
             Some(f) => {
                 check_vector("start tensions", f, nc)?;
-                f.clone()
+                sv.start_f.copy_from_slice(f);
             }
-            None => vec![options.f_min.max(1.0); nc],
-        };
-        // Try the warm-start cable first; the feasible choice is generically unique.
-        let mut order: Vec<usize> = (0..nc).collect();
-        if let Some(c) = options.start_min_cable.filter(|c| *c < nc) {
-            order.retain(|x| *x != c);
-            order.insert(0, c);
+            None => sv.start_f.fill(options.f_min.max(1.0)),
         }
-        let mut best: Option<Equilibrium> = None;
+        // Try the warm-start cable first; the feasible choice is generically unique.
+        sv.order.clear();
+        let first = options.start_min_cable.filter(|c| *c < nc);
+        sv.order.extend(first.into_iter().chain((0..nc).filter(|c| Some(*c) != first)));
+        // (cable at f_min, residual, squared norm of the tensions) of the best feasible solution
+        let mut best: Option<(usize, f64, f64)> = None;
         let mut iterations = 0;
         let mut attempts = Vec::new();
-        for &cable in &order {
-            match self.newton_equilibrium(ws, &rows, cable, &alpha0, &f0, &wr, options) {
-                Ok((alpha, f, res, it)) => {
+        for k in 0..nc {
+            let cable = sv.order[k];
+            match self.newton_equilibrium(ws, sv, cable, &wr, options) {
+                Ok((res, it)) => {
                     iterations += it;
-                    let lowest = f.iter().cloned().fold(f64::INFINITY, f64::min);
+                    let lowest = sv.f.iter().cloned().fold(f64::INFINITY, f64::min);
                     if lowest >= options.f_min - 1e-7 * (1.0 + options.f_min) {
-                        let norm: f64 = f.iter().map(|x| x * x).sum();
-                        let better = best.as_ref().is_none_or(|b| norm < b.tensions.iter().map(|x| x * x).sum::<f64>());
-                        if better {
-                            best = Some(Equilibrium { alpha, tensions: f, min_cable: cable, residual: res, iterations: 0 });
+                        let norm: f64 = sv.f.iter().map(|x| x * x).sum();
+                        if best.is_none_or(|b| norm < b.2) {
+                            best = Some((cable, res, norm));
+                            sv.alpha.copy_from_slice(&sv.iterate_alpha);
+                            sv.tensions.copy_from_slice(&sv.f);
                         }
                         if options.start_min_cable == Some(cable) {
                             break; // warm start confirmed
                         }
                     } else {
-                        let (j, v) = f.iter().enumerate().fold((0, f64::INFINITY), |m, (j, v)| if *v < m.1 { (j, *v) } else { m });
+                        let (j, v) = sv.f.iter().enumerate().fold((0, f64::INFINITY), |m, (j, v)| if *v < m.1 { (j, *v) } else { m });
                         attempts.push(format!(
                             "'{}' at f_min: cable '{}' would need {v:.3} N",
                             self.cables[cable].name, self.cables[j].name
@@ -476,10 +507,7 @@ impl Robot {
             }
         }
         match best {
-            Some(mut e) => {
-                e.iterations = iterations;
-                Ok(e)
-            }
+            Some((min_cable, residual, _)) => Ok(SolvedEquilibrium { min_cable, residual, iterations }),
             None => Err(Error::numerical(
                 "equilibrium",
                 format!(
@@ -561,100 +589,93 @@ impl Robot {
         None
     }
 
-    #[allow(clippy::too_many_arguments, clippy::type_complexity)]
+    /// Newton's method on the square system of one choice of the cable at f_min,
+    /// from the solver's start; the solution is left in `sv.iterate_alpha`, `sv.f`.
+    /// Ok((torque residual, iterations)) or Err((reason, iterations)).
     fn newton_equilibrium(
         &self,
         ws: &mut crate::Workspace,
-        rows: &[(TargetRow, f64)],
+        sv: &mut EquilibriumSolver,
         cable: usize,
-        alpha0: &[f64],
-        f0: &[f64],
         wr: &[f64; 3],
         options: &EquilibriumOptions,
-    ) -> std::result::Result<(Vec<f64>, Vec<f64>, f64, usize), (String, usize)> {
+    ) -> std::result::Result<(f64, usize), (String, usize)> {
         let (n, nc) = (self.n_joints, self.n_cables());
         let size = n + nc;
-        let mut alpha = alpha0.to_vec();
-        let mut f = f0.to_vec();
-        f[cable] = options.f_min;
-        // the model at the start pose, evaluated once for the tension fit and the first residual
-        let mut evaluated = self.static_residual_in(ws, &alpha, &vec![0.0; nc], wr);
-        if options.start_tensions.is_none() {
-            // tensions that best balance the start pose with this cable at f_min
-            if let Ok(g) = &evaluated {
-                let others: Vec<usize> = (0..nc).filter(|j| *j != cable).collect();
-                // Z's other columns and the torque they must balance
-                let system = || {
-                    let a = DMatrix::from_fn(n, others.len(), |i, k| ws.z[(i, others[k])]);
-                    (a, DVector::from_fn(n, |i, _| g[i] - ws.z[(i, cable)] * options.f_min))
-                };
-                // QR when those columns are independent (the usual case), else the SVD's least-norm fit
-                let (mut a, mut b) = system();
-                let fit = if crate::linalg::least_squares_in_place(&mut a, &mut b) {
-                    Some(b.rows(0, others.len()).clone_owned())
-                } else {
-                    let (a, b) = system();
-                    a.svd(true, true).solve(&b, 1e-12).ok()
-                };
-                if let Some(x) = fit {
-                    for (k, &j) in others.iter().enumerate() {
-                        f[j] = x[k].max(options.f_min);
+        let fail = |e: Error| e.to_string();
+        sv.iterate_alpha.copy_from_slice(&sv.start_alpha);
+        sv.f.copy_from_slice(&sv.start_f);
+        sv.f[cable] = options.f_min;
+        // the model at the start pose, evaluated once (with zero tensions) for the tension fit and the first residual
+        let evaluated = self.static_residual_into(ws, &sv.iterate_alpha, &sv.zero_f, wr, &sv.zero, &mut sv.torques);
+        if options.start_tensions.is_none() && evaluated.is_ok() {
+            // tensions that best balance the start pose with this cable at f_min: Z's other
+            // columns and the torque they must balance
+            let z = ws.z.as_slice(); // column-major, n rows
+            let system = |a: &mut DMatrix<f64>, b: &mut DVector<f64>| {
+                for (k, j) in (0..nc).filter(|j| *j != cable).enumerate() {
+                    a.column_mut(k).copy_from_slice(&z[j * n..(j + 1) * n]);
+                }
+                for i in 0..n {
+                    b[i] = sv.torques[i] - z[i + cable * n] * options.f_min;
+                }
+            };
+            system(&mut sv.fit_a, &mut sv.fit_b);
+            // QR when those columns are independent (the usual case), else the SVD's least-norm fit
+            let fitted = if crate::linalg::least_squares_in_place(&mut sv.fit_a, &mut sv.fit_b) {
+                true
+            } else {
+                system(&mut sv.fit_a, &mut sv.fit_b);
+                match sv.fit_a.clone().svd(true, true).solve(&sv.fit_b, 1e-12) {
+                    Ok(x) => {
+                        sv.fit_b.rows_mut(0, nc - 1).copy_from(&x);
+                        true
                     }
+                    Err(_) => false,
+                }
+            };
+            if fitted {
+                for (k, j) in (0..nc).filter(|j| *j != cable).enumerate() {
+                    sv.f[j] = sv.fit_b[k].max(options.f_min);
                 }
             }
         }
-        let targets_and_cable = |ws: &crate::Workspace, r: &[f64], a: &[f64], f: &[f64]| -> DVector<f64> {
-            let mut out = DVector::zeros(size);
-            for i in 0..n {
-                out[i] = r[i];
-            }
-            for (m, (row, value)) in rows.iter().enumerate() {
-                out[n + m] = match row {
-                    TargetRow::Ee(k) => ws.ee[*k] - value,
-                    TargetRow::Joint(i) => a[*i] - value,
-                };
-            }
-            out[size - 1] = f[cable] - options.f_min;
-            out
-        };
-        let residuals = |ws: &mut crate::Workspace, a: &[f64], f: &[f64]| -> Result<DVector<f64>> {
-            let r = self.static_residual_in(ws, a, f, wr)?;
-            Ok(targets_and_cable(ws, &r, a, f))
-        };
-        let merit = |r: &DVector<f64>| r.norm_squared();
-        let fail = |e: Error| e.to_string();
         // the residual at the start from that evaluation (made with zero tensions): minus Z f
-        let mut r = match evaluated.as_mut() {
-            Ok(g) => {
-                for (i, gi) in g.iter_mut().enumerate() {
-                    *gi -= (0..nc).map(|j| ws.z[(i, j)] * f[j]).sum::<f64>();
+        match evaluated {
+            Ok(()) => {
+                let z = ws.z.as_slice();
+                for (z_j, f) in z.chunks_exact(n).zip(&sv.f) {
+                    for (g, z_ij) in sv.torques.iter_mut().zip(z_j) {
+                        *g -= z_ij * f;
+                    }
                 }
-                targets_and_cable(ws, g, &alpha, &f)
             }
-            Err(_) => residuals(ws, &alpha, &f).map_err(|e| (fail(e), 0))?,
-        };
+            Err(_) => self.static_residual_into(ws, &sv.iterate_alpha, &sv.f, wr, &sv.zero, &mut sv.torques).map_err(|e| (fail(e), 0))?,
+        }
+        targets_and_cable(ws, &sv.rows, cable, options.f_min, &sv.torques, &sv.iterate_alpha, &sv.f, &mut sv.residual);
         for it in 0..options.max_iterations {
-            let torque_res = r.rows(0, n).amax();
-            let other_res = r.rows(n, nc).amax();
+            let torque_res = sv.residual.rows(0, n).amax();
+            let other_res = sv.residual.rows(n, nc).amax();
             if torque_res < options.tolerance && other_res < 1e-12 {
-                if let Some((i, a)) = alpha.iter().enumerate().find(|(_, a)| a.abs() > self.alpha_limit) {
+                if let Some((i, a)) = sv.iterate_alpha.iter().enumerate().find(|(_, a)| a.abs() > self.alpha_limit) {
                     return Err((
                         format!("joint {i} at {:.1} deg, beyond the joint limit {:.1} deg", a.to_degrees(), self.alpha_limit.to_degrees()),
                         it,
                     ));
                 }
-                return Ok((alpha, f, torque_res, it));
+                return Ok((torque_res, it));
             }
             // Jacobian [[K, -Z], [J_t, 0], [0, e_cable]]
-            let k = self.stiffness(&alpha, &f, Some(wr)).map_err(|e| (fail(e), it))?;
-            let mut jac = DMatrix::zeros(size, size);
-            jac.view_mut((0, 0), (n, n)).copy_from(&k);
+            self.stiffness_into(&mut sv.stiffness, &sv.iterate_alpha, &sv.f, wr).map_err(|e| (fail(e), it))?;
+            let jac = &mut sv.jac;
+            jac.fill(0.0);
+            jac.view_mut((0, 0), (n, n)).copy_from(&sv.stiffness);
             for i in 0..n {
                 for j in 0..nc {
                     jac[(i, n + j)] = -ws.z[(i, j)];
                 }
             }
-            for (m, (row, _)) in rows.iter().enumerate() {
+            for (m, (row, _)) in sv.rows.iter().enumerate() {
                 match row {
                     TargetRow::Ee(kk) => {
                         for i in 0..n {
@@ -665,37 +686,45 @@ impl Robot {
                 }
             }
             jac[(size - 1, n + cable)] = 1.0;
-            let step = match jac.clone().lu().solve(&(-&r)) {
-                Some(s) if s.iter().all(|v| v.is_finite()) && s.amax() < 1e8 => s,
-                _ => {
-                    // singular Jacobian (e.g. dy/dalpha = 0 on a straight robot):
-                    // a Levenberg-Marquardt step instead
-                    let jt = jac.transpose();
-                    let mut normal = &jt * &jac;
-                    let mu = 1e-8 * (1.0 + normal.diagonal().amax());
-                    for i in 0..size {
-                        normal[(i, i)] += mu;
-                    }
-                    match normal.cholesky() {
-                        Some(ch) => ch.solve(&(-(&jt * &r))),
-                        None => return Err(("singular Newton system (target at a singularity or unreachable)".into(), it)),
-                    }
+            sv.jac_work.copy_from(jac);
+            for i in 0..size {
+                sv.step[(i, 0)] = -sv.residual[i];
+            }
+            let solved = crate::linalg::solve_in_place(&mut sv.jac_work, &mut sv.step);
+            if !(solved && crate::error::all_finite(sv.step.as_slice()) && sv.step.amax() < 1e8) {
+                // singular Jacobian (e.g. dy/dalpha = 0 on a straight robot):
+                // a Levenberg-Marquardt step instead
+                let jt = sv.jac.transpose();
+                let mut normal = &jt * &sv.jac;
+                let mu = 1e-8 * (1.0 + normal.diagonal().amax());
+                for i in 0..size {
+                    normal[(i, i)] += mu;
                 }
-            };
+                match normal.cholesky() {
+                    Some(ch) => sv.step.column_mut(0).copy_from(&ch.solve(&(-(&jt * &sv.residual)))),
+                    None => return Err(("singular Newton system (target at a singularity or unreachable)".into(), it)),
+                }
+            }
             // damped step: joint steps of at most 0.3 rad, backtracking on the merit
-            let alpha_step = step.rows(0, n).amax();
+            let alpha_step = sv.step.rows(0, n).amax();
             let mut t = if alpha_step > 0.3 { 0.3 / alpha_step } else { 1.0 };
-            let m0 = merit(&r);
+            let m0 = sv.residual.norm_squared();
             let mut accepted = false;
             // 10 halvings: a step shorter than 1e-3 of Newton's is a stall
             for _ in 0..10 {
-                let ta: Vec<f64> = (0..n).map(|i| alpha[i] + t * step[i]).collect();
-                let tf: Vec<f64> = (0..nc).map(|j| f[j] + t * step[n + j]).collect();
-                if let Ok(tr) = residuals(ws, &ta, &tf) {
-                    if merit(&tr) < (1.0 - 1e-4 * t) * m0 || merit(&tr) < 1e-28 {
-                        alpha = ta;
-                        f = tf;
-                        r = tr;
+                for i in 0..n {
+                    sv.trial_alpha[i] = sv.iterate_alpha[i] + t * sv.step[(i, 0)];
+                }
+                for j in 0..nc {
+                    sv.trial_f[j] = sv.f[j] + t * sv.step[(n + j, 0)];
+                }
+                if self.static_residual_into(ws, &sv.trial_alpha, &sv.trial_f, wr, &sv.zero, &mut sv.torques).is_ok() {
+                    targets_and_cable(ws, &sv.rows, cable, options.f_min, &sv.torques, &sv.trial_alpha, &sv.trial_f, &mut sv.trial_residual);
+                    let merit = sv.trial_residual.norm_squared();
+                    if merit < (1.0 - 1e-4 * t) * m0 || merit < 1e-28 {
+                        std::mem::swap(&mut sv.iterate_alpha, &mut sv.trial_alpha);
+                        std::mem::swap(&mut sv.f, &mut sv.trial_f);
+                        std::mem::swap(&mut sv.residual, &mut sv.trial_residual);
                         accepted = true;
                         break;
                     }
@@ -706,11 +735,102 @@ impl Robot {
                 return Err((format!("Newton stalled (residual {:.3e})", m0.sqrt()), it));
             }
         }
-        let res = r.rows(0, n).amax();
-        if res < options.tolerance * 1e3 && r.rows(n, nc).amax() < 1e-9 {
-            return Ok((alpha, f, res, options.max_iterations));
+        let res = sv.residual.rows(0, n).amax();
+        if res < options.tolerance * 1e3 && sv.residual.rows(n, nc).amax() < 1e-9 {
+            return Ok((res, options.max_iterations));
         }
         Err((format!("no convergence (residual {res:.3e} N m)"), options.max_iterations))
+    }
+}
+
+/// The equilibrium equations' residual: the torques, the targets and the cable at f_min.
+#[allow(clippy::too_many_arguments)]
+fn targets_and_cable(
+    ws: &crate::Workspace,
+    rows: &[(TargetRow, f64)],
+    cable: usize,
+    f_min: f64,
+    torques: &[f64],
+    alpha: &[f64],
+    f: &[f64],
+    out: &mut DVector<f64>,
+) {
+    let n = torques.len();
+    out.rows_mut(0, n).copy_from_slice(torques);
+    for (m, (row, value)) in rows.iter().enumerate() {
+        out[n + m] = match row {
+            TargetRow::Ee(k) => ws.ee[*k] - value,
+            TargetRow::Joint(i) => alpha[*i] - value,
+        };
+    }
+    let last = out.len() - 1;
+    out[last] = f[cable] - f_min;
+}
+
+/// The result of [`Robot::equilibrium_with`]; the angles and tensions are in the solver.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct SolvedEquilibrium {
+    pub(crate) min_cable: usize,
+    pub(crate) residual: f64,
+    pub(crate) iterations: usize,
+}
+
+/// Buffers of the equilibrium solver for one robot, reused from one solve to
+/// the next (a stability map solves one equilibrium per grid point).
+#[derive(Clone, Debug)]
+pub(crate) struct EquilibriumSolver {
+    /// The equilibrium of the last successful solve.
+    pub(crate) alpha: Vec<f64>,
+    pub(crate) tensions: Vec<f64>,
+    rows: Vec<(TargetRow, f64)>,
+    order: Vec<usize>,
+    start_alpha: Vec<f64>,
+    start_f: Vec<f64>,
+    /// Newton's iterate and trial point
+    iterate_alpha: Vec<f64>,
+    f: Vec<f64>,
+    trial_alpha: Vec<f64>,
+    trial_f: Vec<f64>,
+    torques: Vec<f64>,
+    residual: DVector<f64>,
+    trial_residual: DVector<f64>,
+    jac: DMatrix<f64>,
+    jac_work: DMatrix<f64>,
+    step: DMatrix<f64>,
+    stiffness: DMatrix<f64>,
+    fit_a: DMatrix<f64>,
+    fit_b: DVector<f64>,
+    zero: Vec<f64>,
+    zero_f: Vec<f64>,
+}
+
+impl EquilibriumSolver {
+    pub(crate) fn new(robot: &Robot) -> Self {
+        let (n, nc) = (robot.n_joints(), robot.n_cables());
+        let size = n + nc;
+        EquilibriumSolver {
+            alpha: vec![0.0; n],
+            tensions: vec![0.0; nc],
+            rows: Vec::with_capacity(nc),
+            order: Vec::with_capacity(nc),
+            start_alpha: vec![0.0; n],
+            start_f: vec![0.0; nc],
+            iterate_alpha: vec![0.0; n],
+            f: vec![0.0; nc],
+            trial_alpha: vec![0.0; n],
+            trial_f: vec![0.0; nc],
+            torques: vec![0.0; n],
+            residual: DVector::zeros(size),
+            trial_residual: DVector::zeros(size),
+            jac: DMatrix::zeros(size, size),
+            jac_work: DMatrix::zeros(size, size),
+            step: DMatrix::zeros(size, 1),
+            stiffness: DMatrix::zeros(n, n),
+            fit_a: DMatrix::zeros(n, nc.saturating_sub(1)),
+            fit_b: DVector::zeros(n),
+            zero: vec![0.0; n],
+            zero_f: vec![0.0; nc],
+        }
     }
 }
 
