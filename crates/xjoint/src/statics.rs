@@ -844,6 +844,30 @@ enum TargetRow {
 mod tests {
     use super::*;
 
+    /// A warm-started equilibrium on reused buffers allocates nothing (the maps
+    /// solve one per grid point), and gives the allocating solver's answer.
+    #[test]
+    fn warm_started_equilibrium_on_buffers_does_not_allocate() {
+        let robot = crate::presets::load("3j3c-degenerate").unwrap();
+        assert_eq!(robot.gravity, [0.0, 0.0], "gravity's hyper-dual Hessian allocates: pick a robot without");
+        let options = EquilibriumOptions { f_min: 10.0, ..Default::default() };
+        let groups = robot.metamodules().groups;
+        let targets = [Target::Joint(groups[0][0], 0.3), Target::Joint(groups[1][0], -0.2)];
+        let reference = robot.equilibrium(&targets, &options).unwrap();
+        let mut ws = robot.workspace();
+        let mut solver = EquilibriumSolver::new(&robot);
+        let moved: Vec<f64> = reference.alpha.iter().map(|a| a + 0.01).collect();
+        let warm = EquilibriumOptions { start_alpha: Some(moved), start_min_cable: Some(reference.min_cable), ..options };
+        robot.equilibrium_with(&mut ws, &mut solver, &targets, &warm).unwrap(); // first use sizes the buffers
+        let before = crate::allocation_count::allocations();
+        let solved = robot.equilibrium_with(&mut ws, &mut solver, &targets, &warm).unwrap();
+        assert_eq!(crate::allocation_count::allocations() - before, 0, "allocations in a warm-started solve");
+        assert_eq!(solved.min_cable, reference.min_cable);
+        for (a, b) in solver.alpha.iter().zip(&reference.alpha).chain(solver.tensions.iter().zip(&reference.tensions)) {
+            assert!((a - b).abs() < 1e-9 * (1.0 + b.abs()), "{a} vs {b}");
+        }
+    }
+
     /// The split stiffness (closed-form diagonal + hyper-dual coupling) equals the
     /// hyper-dual Hessian of the whole potential.
     #[test]
