@@ -140,6 +140,19 @@ pub trait Controller: BoxedClone {
     fn check_linearizable(&self) -> Result<()> {
         Ok(())
     }
+    /// The robot model the law evaluates, when it has one.
+    fn model(&self) -> Option<&Robot> {
+        None
+    }
+    /// Takes `ws`, an evaluation of [`Controller::model`] (the caller checks it
+    /// is the same robot) at the joint angles and velocities of the next
+    /// measurement, instead of evaluating the model again at the next `output`
+    /// (the stability maps share their evaluation this way). False, with
+    /// nothing taken, for a law without a model or a workspace of another size.
+    fn adopt_evaluation(&mut self, ws: &Workspace) -> bool {
+        let _ = ws;
+        false
+    }
 }
 
 /// The state accessors of a law whose whole state is one vector field
@@ -274,18 +287,7 @@ impl TaskCore {
         if !same {
             self.evaluated = false;
             self.robot.update_for_control(&mut self.ws, m.alpha, m.alpha_dot)?;
-            let n = self.robot.n_joints();
-            for (k, &row) in self.outputs.rows().iter().enumerate() {
-                self.q[k] = self.ws.ee[row];
-                self.jdot[k] = self.ws.jacobian_dot_alpha_dot[row];
-                let mut v = 0.0;
-                for i in 0..n {
-                    self.jq[(k, i)] = self.ws.jacobian[(row, i)];
-                    v += self.ws.jacobian[(row, i)] * m.alpha_dot[i];
-                }
-                self.q_dot[k] = v;
-            }
-            self.evaluated = true;
+            self.task_quantities();
         }
         if let Some(f) = m.f_ext {
             if f.len() != 2 && f.len() != 3 {
@@ -294,6 +296,32 @@ impl TaskCore {
             check_vector("f_ext", f, f.len())?;
         }
         Ok(())
+    }
+
+    /// q, q_dot, J_q and J_dot alpha_dot of the controlled coordinates from the
+    /// evaluation in `ws` (at ws.alpha, ws.alpha_dot), which then counts as this law's.
+    fn task_quantities(&mut self) {
+        let n = self.robot.n_joints();
+        for (k, &row) in self.outputs.rows().iter().enumerate() {
+            self.q[k] = self.ws.ee[row];
+            self.jdot[k] = self.ws.jacobian_dot_alpha_dot[row];
+            let mut v = 0.0;
+            for i in 0..n {
+                self.jq[(k, i)] = self.ws.jacobian[(row, i)];
+                v += self.ws.jacobian[(row, i)] * self.ws.alpha_dot[i];
+            }
+            self.q_dot[k] = v;
+        }
+        self.evaluated = true;
+    }
+
+    /// Takes another evaluation of this robot (see [`Controller::adopt_evaluation`]).
+    fn adopt(&mut self, ws: &Workspace) -> bool {
+        if !ws.is_evaluated() || !self.ws.copy_from(ws) {
+            return false;
+        }
+        self.task_quantities();
+        true
     }
 
     /// P: an orthonormal basis of the N_c - 1 dominant left singular vectors
@@ -435,6 +463,12 @@ impl TaskController {
 
 impl Controller for TaskController {
     vector_state!(integral);
+    fn model(&self) -> Option<&Robot> {
+        Some(&self.core.robot)
+    }
+    fn adopt_evaluation(&mut self, ws: &Workspace) -> bool {
+        self.core.adopt(ws)
+    }
     fn task_law(&self) -> Option<(TaskLaw, Outputs, &Gains)> {
         Some((self.law, self.core.outputs, &self.gains))
     }

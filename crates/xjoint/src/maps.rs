@@ -131,6 +131,8 @@ impl StabilityMap {
 struct PointSolver<'a> {
     robot: &'a Robot,
     ctrl: Box<dyn Controller + Send + Sync>,
+    /// The controller's model is `robot` (it can take the point's evaluation).
+    controller_shares_model: bool,
     outputs: Outputs,
     t: nalgebra::DMatrix<f64>,
     options: &'a MapOptions,
@@ -270,7 +272,11 @@ impl PointSolver<'_> {
         if let Some(lin) = &mut self.linearizer {
             // the closed form at the model equilibrium, its cable at f_min held
             lin.compute(self.robot, &mut self.ws, alpha, tensions, min_cable).map_err(numerical)?;
-            // the controller must hold the equilibrium (with the same cable at f_min)
+            // the controller must hold the equilibrium (with the same cable at f_min); of
+            // the same robot, it takes the evaluation at alpha (made at rest) rather than redo it
+            if self.controller_shares_model && self.ws.holds_configuration(alpha) {
+                self.ctrl.adopt_evaluation(&self.ws);
+            }
             let state = &self.zeros[..self.ctrl.n_state()];
             let cable = controller_tensions_at_rest(self.ctrl.as_mut(), alpha, tensions, &self.q, &self.zeros[..m], state, &self.zeros[..n])
                 .map_err(|e| PointStatus::of_controller(&e))?;
@@ -344,6 +350,7 @@ pub fn reduced_angle_map(
                 let mut solver = PointSolver {
                     robot,
                     ctrl: ctrl.boxed_clone(),
+                    controller_shares_model: ctrl.model() == Some(robot),
                     outputs,
                     t: meta.t.clone(),
                     options,

@@ -290,6 +290,48 @@ impl Workspace {
         }
     }
 
+    /// Copies another workspace of the same robot into this one without
+    /// allocating (an evaluation shared by two users of the same model: the
+    /// stability maps hand theirs to the controller they check). False, with
+    /// nothing copied, when the sizes differ.
+    pub(crate) fn copy_from(&mut self, other: &Workspace) -> bool {
+        if (self.n, self.nc) != (other.n, other.nc) {
+            return false;
+        }
+        self.alpha.copy_from_slice(&other.alpha);
+        self.alpha_dot.copy_from_slice(&other.alpha_dot);
+        self.joints.copy_from_slice(&other.joints);
+        self.frame_origin.copy_from_slice(&other.frame_origin);
+        self.frame_angle.copy_from_slice(&other.frame_angle);
+        self.frame_trig.copy_from_slice(&other.frame_trig);
+        self.frame_omega.copy_from_slice(&other.frame_omega);
+        self.frame_bias.copy_from_slice(&other.frame_bias);
+        self.aggregates.copy_from_slice(&other.aggregates);
+        self.twists.copy_from_slice(&other.twists);
+        self.mass.copy_from(&other.mass);
+        self.bias.copy_from(&other.bias);
+        self.coriolis.copy_from(&other.coriolis);
+        self.potential_gradient.copy_from(&other.potential_gradient);
+        self.friction.copy_from(&other.friction);
+        self.potential_energy = other.potential_energy;
+        self.lengths.copy_from(&other.lengths);
+        self.z.copy_from(&other.z);
+        self.z_dot_t_alpha_dot.copy_from(&other.z_dot_t_alpha_dot);
+        self.ee = other.ee;
+        self.jacobian.copy_from(&other.jacobian);
+        self.jacobian_dot_alpha_dot = other.jacobian_dot_alpha_dot;
+        self.factor.copy_from(&other.factor);
+        self.factored = other.factored;
+        self.evaluated = other.evaluated;
+        self.rhs.copy_from(&other.rhs);
+        true
+    }
+
+    /// True when the last evaluation succeeded.
+    pub(crate) fn is_evaluated(&self) -> bool {
+        self.evaluated
+    }
+
     /// True when the last evaluation succeeded at exactly these joint angles
     /// (then M, Z, J and the joint geometry hold there, whatever the velocity).
     pub(crate) fn holds_configuration(&self, alpha: &[f64]) -> bool {
