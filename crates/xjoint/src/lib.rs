@@ -49,33 +49,7 @@ pub use statics::{Equilibrium, EquilibriumOptions, Metamodules, RestPose, Target
 pub use workspace::{Outputs, Workspace};
 
 /// A counting global allocator for the unit tests that check a hot path
-/// allocates nothing (per thread: the harness runs tests in parallel).
+/// allocates nothing (the file is shared with the integration tests).
 #[cfg(test)]
-pub(crate) mod allocation_count {
-    use std::alloc::{GlobalAlloc, Layout, System};
-    use std::cell::Cell;
-
-    thread_local! {
-        static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
-    }
-
-    /// Allocations made so far on this thread.
-    pub(crate) fn allocations() -> usize {
-        ALLOCATIONS.with(|c| c.get())
-    }
-
-    struct Counting;
-
-    unsafe impl GlobalAlloc for Counting {
-        unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-            let _ = ALLOCATIONS.try_with(|c| c.set(c.get() + 1));
-            unsafe { System.alloc(layout) }
-        }
-        unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-            unsafe { System.dealloc(ptr, layout) }
-        }
-    }
-
-    #[global_allocator]
-    static GLOBAL: Counting = Counting;
-}
+#[path = "../tests/support/counting_allocator.rs"]
+pub(crate) mod allocation_count;
