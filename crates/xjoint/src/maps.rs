@@ -143,10 +143,9 @@ struct PointSolver<'a> {
     targets: Vec<Target>,
     /// alpha = T alpha_R at the point
     start: Vec<f64>,
-    /// The last equilibrium of this row (angles, the cable at f_min) and its
-    /// reduced angles (warm start), when `warm`.
+    /// When `warm`, the solver holds the last equilibrium of this row (its
+    /// angles, `eq.alpha`), with its cable at f_min and reduced angles here.
     warm: bool,
-    warm_alpha: Vec<f64>,
     warm_cable: usize,
     warm_reduced: Vec<f64>,
     /// Real and imaginary parts of the closed-loop poles.
@@ -184,7 +183,7 @@ impl PointSolver<'_> {
             // predictor: the previous equilibrium moved by T times the step of the reduced angles
             // (exact for a degenerate robot); the tensions from a least-squares fit at that pose
             for (i, a) in start_alpha.iter_mut().enumerate() {
-                *a = self.warm_alpha[i] + (0..reduced.len()).map(|g| self.t[(i, g)] * (reduced[g] - self.warm_reduced[g])).sum::<f64>();
+                *a = self.eq.alpha[i] + (0..reduced.len()).map(|g| self.t[(i, g)] * (reduced[g] - self.warm_reduced[g])).sum::<f64>();
             }
             self.eq_options.start_min_cable = Some(self.warm_cable);
         } else {
@@ -210,7 +209,6 @@ impl PointSolver<'_> {
         let result = self.linearised_max_real(solved.min_cable);
         let det_jc = self.det_jc();
         self.warm = true;
-        self.warm_alpha.copy_from_slice(&self.eq.alpha);
         self.warm_cable = solved.min_cable;
         self.warm_reduced.copy_from_slice(reduced);
         alpha_out.copy_from_slice(&self.eq.alpha);
@@ -365,7 +363,6 @@ pub fn reduced_angle_map(
                     targets: vec![Target::Joint(0, 0.0); meta.groups.len()],
                     start: vec![0.0; n],
                     warm: false,
-                    warm_alpha: vec![0.0; n],
                     warm_cable: 0,
                     warm_reduced: vec![0.0; meta.groups.len()],
                     re: vec![0.0; 2 * n + m + ctrl.n_state()],
