@@ -140,15 +140,11 @@ pub trait Controller: BoxedClone {
     fn check_linearizable(&self) -> Result<()> {
         Ok(())
     }
-    /// The robot model the law evaluates, when it has one.
-    fn model(&self) -> Option<&Robot> {
-        None
-    }
-    /// Takes `ws`, an evaluation of [`Controller::model`] (the caller checks it
-    /// is the same robot) at the joint angles and velocities of the next
-    /// measurement, instead of evaluating the model again at the next `output`
-    /// (the stability maps share their evaluation this way). False, with
-    /// nothing taken, for a law without a model or a workspace of another size.
+    /// Takes `ws`, an evaluation of the law's own robot model, so that a next
+    /// measurement at its joint angles and velocities is not evaluated again
+    /// (the stability maps share their evaluation this way; any other
+    /// measurement is evaluated as usual). False, with nothing taken, for a law
+    /// without a model or a workspace of another robot.
     fn adopt_evaluation(&mut self, ws: &Workspace) -> bool {
         let _ = ws;
         false
@@ -463,9 +459,6 @@ impl TaskController {
 
 impl Controller for TaskController {
     vector_state!(integral);
-    fn model(&self) -> Option<&Robot> {
-        Some(&self.core.robot)
-    }
     fn adopt_evaluation(&mut self, ws: &Workspace) -> bool {
         self.core.adopt(ws)
     }

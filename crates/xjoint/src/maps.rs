@@ -131,8 +131,6 @@ impl StabilityMap {
 struct PointSolver<'a> {
     robot: &'a Robot,
     ctrl: Box<dyn Controller + Send + Sync>,
-    /// The controller's model is `robot` (it can take the point's evaluation).
-    controller_shares_model: bool,
     outputs: Outputs,
     t: nalgebra::DMatrix<f64>,
     options: &'a MapOptions,
@@ -272,7 +270,7 @@ impl PointSolver<'_> {
             lin.compute(self.robot, &mut self.ws, alpha, tensions, min_cable).map_err(numerical)?;
             // the controller must hold the equilibrium (with the same cable at f_min); of
             // the same robot, it takes the evaluation at alpha (made at rest) rather than redo it
-            if self.controller_shares_model && self.ws.holds_configuration(alpha) {
+            if self.ws.holds_configuration(alpha) {
                 self.ctrl.adopt_evaluation(&self.ws);
             }
             let state = &self.zeros[..self.ctrl.n_state()];
@@ -348,7 +346,6 @@ pub fn reduced_angle_map(
                 let mut solver = PointSolver {
                     robot,
                     ctrl: ctrl.boxed_clone(),
-                    controller_shares_model: ctrl.model() == Some(robot),
                     outputs,
                     t: meta.t.clone(),
                     options,

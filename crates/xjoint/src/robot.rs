@@ -68,6 +68,9 @@ pub struct Robot {
     pub(crate) elasticity: Option<Elasticity>,
     /// Cable variable lengths at alpha = 0 (seed 003: theta = 0 there, Eq. 20).
     pub(crate) lengths_at_zero: Vec<f64>,
+    /// A hash of the description: equal for equal robots (and their clones), so
+    /// that a workspace knows which model it holds an evaluation of.
+    pub(crate) fingerprint: u64,
 }
 
 fn finite(field: &str, v: f64) -> Result<f64> {
@@ -303,6 +306,13 @@ impl Robot {
             c_s,
             elasticity,
             lengths_at_zero: Vec::new(),
+            fingerprint: {
+                use std::hash::{Hash, Hasher};
+                // DefaultHasher::new() has fixed keys; Debug prints every f64 exactly
+                let mut hasher = std::collections::hash_map::DefaultHasher::new();
+                format!("{spec:?}").hash(&mut hasher);
+                hasher.finish()
+            },
             spec,
         };
         let zero = vec![0.0; n];

@@ -413,6 +413,17 @@ impl Robot {
         if sv.zero.len() != n || sv.zero_f.len() != nc {
             return Err(Error::input("equilibrium solver", "was made for another robot"));
         }
+        if nc > n + 1 {
+            return Err(Error::input(
+                "robot",
+                format!(
+                    "{nc} cables on {n} joints: one cable at f_min leaves n_cables - 1 = {} targets for {n} joint angles, \
+                     which over-determine them (with more than n + 1 cables the minimum-tension problem is a linear \
+                     program in the internal tensions, not handled here)",
+                    nc - 1
+                ),
+            ));
+        }
         if targets.len() + 1 != nc {
             return Err(Error::input(
                 "target",
@@ -621,22 +632,19 @@ impl Robot {
                 }
             };
             system(&mut sv.fit_a, &mut sv.fit_b);
-            // QR when those columns are independent (the usual case), else the SVD's least-norm fit
-            let fitted = if crate::linalg::least_squares_in_place(&mut sv.fit_a, &mut sv.fit_b) {
-                true
+            // QR when those columns are independent (the usual case), else the SVD's
+            // least-norm fit (also when there are more of them than joints)
+            let others = (0..nc).filter(|j| *j != cable).enumerate();
+            if crate::linalg::least_squares_in_place(&mut sv.fit_a, &mut sv.fit_b) {
+                for (k, j) in others {
+                    sv.f[j] = sv.fit_b[k].max(options.f_min);
+                }
             } else {
                 system(&mut sv.fit_a, &mut sv.fit_b);
-                match sv.fit_a.clone().svd(true, true).solve(&sv.fit_b, 1e-12) {
-                    Ok(x) => {
-                        sv.fit_b.rows_mut(0, nc - 1).copy_from(&x);
-                        true
+                if let Ok(x) = sv.fit_a.clone().svd(true, true).solve(&sv.fit_b, 1e-12) {
+                    for (k, j) in others {
+                        sv.f[j] = x[k].max(options.f_min);
                     }
-                    Err(_) => false,
-                }
-            };
-            if fitted {
-                for (k, j) in (0..nc).filter(|j| *j != cable).enumerate() {
-                    sv.f[j] = sv.fit_b[k].max(options.f_min);
                 }
             }
         }
@@ -866,6 +874,26 @@ mod tests {
         for (a, b) in solver.alpha.iter().zip(&reference.alpha).chain(solver.tensions.iter().zip(&reference.tensions)) {
             assert!((a - b).abs() < 1e-9 * (1.0 + b.abs()), "{a} vs {b}");
         }
+    }
+
+    /// More cables than joints + 1: a clear error, not a panic.
+    #[test]
+    fn equilibrium_of_a_robot_with_more_than_n_plus_one_cables_is_a_clear_error() {
+        let base = crate::presets::load("2j2c").unwrap();
+        let mut spec = base.spec().clone();
+        for (k, route) in [["left", "right"], ["right", "left"]].iter().enumerate() {
+            let mut cable = spec.cables[0].clone();
+            cable.name = format!("extra {k}");
+            cable.color = None;
+            cable.route = route.iter().map(|w| w.to_string()).collect();
+            cable.attach_joint = None;
+            spec.cables.push(cable);
+        }
+        let robot = Robot::from_spec(spec).unwrap();
+        assert_eq!((robot.n_joints(), robot.n_cables()), (2, 4));
+        let targets = [Target::Joint(0, 0.1), Target::Joint(1, -0.1), Target::X(0.0)];
+        let message = robot.equilibrium(&targets, &EquilibriumOptions::default()).unwrap_err().to_string();
+        assert!(message.contains("4 cables on 2 joints"), "{message}");
     }
 
     /// The split stiffness (closed-form diagonal + hyper-dual coupling) equals the

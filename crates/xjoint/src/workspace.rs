@@ -206,6 +206,8 @@ fn half(x: D2) -> D2 {
 pub struct Workspace {
     n: usize,
     nc: usize,
+    /// The fingerprint of the robot this workspace is for.
+    model: u64,
     /// Joint angles of the last evaluation.
     pub alpha: Vec<f64>,
     /// Joint velocities of the last evaluation.
@@ -261,6 +263,7 @@ impl Workspace {
         Workspace {
             n,
             nc,
+            model: robot.fingerprint,
             alpha: vec![0.0; n],
             alpha_dot: vec![0.0; n],
             joints: vec![JointGeometry::default(); n],
@@ -293,9 +296,9 @@ impl Workspace {
     /// Copies another workspace of the same robot into this one without
     /// allocating (an evaluation shared by two users of the same model: the
     /// stability maps hand theirs to the controller they check). False, with
-    /// nothing copied, when the sizes differ.
+    /// nothing copied, when it was made for another robot.
     pub(crate) fn copy_from(&mut self, other: &Workspace) -> bool {
-        if (self.n, self.nc) != (other.n, other.nc) {
+        if (self.model, self.n, self.nc) != (other.model, other.n, other.nc) {
             return false;
         }
         self.alpha.copy_from_slice(&other.alpha);

@@ -239,7 +239,6 @@ fn a_shared_evaluation_gives_the_same_output_as_the_laws_own() {
     let mut rng = StdRng::seed_from_u64(21);
     for law in [TaskLaw::Ctc, TaskLaw::Pctc] {
         let ctrl = TaskController::new(&robot, law, xy(), Gains::from_omega(12.0, 2), limits(10.0, None)).unwrap();
-        assert!(ctrl.model() == Some(&robot));
         for _ in 0..5 {
             let (alpha, alpha_dot) = random_state(&robot, &mut rng);
             let q: Vec<f64> = robot.end_effector(&alpha).unwrap()[..2].iter().map(|v| v + 0.01).collect();
@@ -259,21 +258,19 @@ fn a_shared_evaluation_gives_the_same_output_as_the_laws_own() {
             assert_eq!(outcome(&mut shared, &m2), outcome(&mut own, &m2), "{law:?}: after a new measurement");
         }
     }
-    // the shared evaluation is what the law then uses: one of a heavier copy of the robot
-    // (the caller's mistake, which `model()` lets it avoid) changes the tensions
+    // a workspace of a modified copy of the robot (same sizes) is refused
     let mut spec = robot.spec().clone();
     spec.mass.short_bar *= 3.0;
     let heavier = Robot::from_spec(spec).unwrap();
-    let ctrl = TaskController::new(&robot, TaskLaw::Pctc, xy(), Gains::from_omega(12.0, 2), limits(10.0, None)).unwrap();
-    let (alpha, alpha_dot) = ([0.2, -0.1, 0.15], [0.3, 0.1, -0.2]);
-    let q: Vec<f64> = robot.end_effector(&alpha).unwrap()[..2].to_vec();
-    let r = Reference { q: &q, q_dot: &[0.0, 0.0], q_ddot: &[0.0, 0.0], force: None };
-    let m = Measurement { alpha: &alpha, alpha_dot: &alpha_dot, f_ext: None };
-    let (mut own, mut shared) = (ctrl.clone(), ctrl);
+    let mut ctrl = TaskController::new(&robot, TaskLaw::Pctc, xy(), Gains::from_omega(12.0, 2), limits(10.0, None)).unwrap();
     let mut ws = heavier.workspace();
-    heavier.update(&mut ws, &alpha, &alpha_dot).unwrap();
-    assert!(shared.adopt_evaluation(&ws));
-    assert_ne!(shared.output(&m, &r).unwrap(), own.output(&m, &r).unwrap(), "the adopted evaluation is used");
+    heavier.update(&mut ws, &[0.2, -0.1, 0.15], &[0.3, 0.1, -0.2]).unwrap();
+    assert!(!ctrl.adopt_evaluation(&ws), "another robot's evaluation");
+    // and one of a robot built anew from the same description is taken
+    let twin = Robot::from_spec(robot.spec().clone()).unwrap();
+    let mut ws = twin.workspace();
+    twin.update(&mut ws, &[0.2, -0.1, 0.15], &[0.3, 0.1, -0.2]).unwrap();
+    assert!(ctrl.adopt_evaluation(&ws), "the same robot's evaluation");
     // a workspace of another robot is refused
     let mut ctrl = TaskController::new(&robot, TaskLaw::Pctc, xy(), Gains::from_omega(12.0, 2), limits(10.0, None)).unwrap();
     let other = presets::load("2j2c").unwrap();
