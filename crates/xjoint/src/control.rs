@@ -143,8 +143,9 @@ pub trait Controller: BoxedClone {
     /// Takes `ws`, an evaluation of the law's own robot model, so that a next
     /// measurement at its joint angles and velocities is not evaluated again
     /// (the stability maps share their evaluation this way; any other
-    /// measurement is evaluated as usual). False, with nothing taken, for a law
-    /// without a model or a workspace of another robot.
+    /// measurement is evaluated as usual). False, with nothing taken, for a
+    /// workspace of another robot or a law that does not take one (only the
+    /// task-space CTC and PCTC of [`TaskController`] do).
     fn adopt_evaluation(&mut self, ws: &Workspace) -> bool {
         let _ = ws;
         false

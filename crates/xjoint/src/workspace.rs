@@ -160,9 +160,9 @@ impl RaySums {
 
     /// The joint's aggregate in the frame (origin o, rotation (c, s), angular
     /// velocity omega, origin bias a_o) at joint rate r, from the moment point
-    /// Q = (sum m rho) u: the same sums as `Aggregate::add_body` and
-    /// `add_own_column` over the three bodies, with p = o + R q, t = R q' and
-    /// bias = a_o - omega^2 R q + 2 omega r S R q' + r^2 R q''.
+    /// Q = (sum m rho) u: the sums of `Aggregate::add_body` over the three
+    /// bodies and their own-column terms (the `Aggregate` fields), with
+    /// p = o + R q, t = R q' and bias = a_o - omega^2 R q + 2 omega r S R q' + r^2 R q''.
     #[inline(always)]
     fn aggregate(&self, origin: [f64; 2], (c, s): (f64, f64), omega: f64, frame_bias: [f64; 2], moment: &P2, rate: f64) -> Aggregate {
         let rq = rotate(c, s, [moment.x.v, moment.y.v]);
