@@ -382,16 +382,11 @@ impl Robot {
     /// f_min. Each choice of that cable is a square nonlinear system solved by
     /// Newton's method; the feasible one (every f >= f_min) of least norm is kept.
     pub fn equilibrium(&self, targets: &[Target], options: &EquilibriumOptions) -> Result<Equilibrium> {
-        self.equilibrium_in(&mut self.workspace(), targets, options)
-    }
-
-    /// [`Robot::equilibrium`] on a caller's workspace.
-    pub(crate) fn equilibrium_in(&self, ws: &mut crate::Workspace, targets: &[Target], options: &EquilibriumOptions) -> Result<Equilibrium> {
         let mut solver = EquilibriumSolver::new(self);
-        let solved = self.equilibrium_with(ws, &mut solver, targets, options)?;
+        let solved = self.equilibrium_with(&mut self.workspace(), &mut solver, targets, options)?;
         Ok(Equilibrium {
-            alpha: solver.alpha.clone(),
-            tensions: solver.tensions.clone(),
+            alpha: solver.alpha,
+            tensions: solver.tensions,
             min_cable: solved.min_cable,
             residual: solved.residual,
             iterations: solved.iterations,
