@@ -18,9 +18,9 @@
 use nalgebra::{DMatrix, DVector};
 use num_dual::{DualNum, HyperDual64};
 
-use crate::cables::{segment_length, segment_length_generic, Segment, SegmentInputs};
+use crate::cables::{segment_length_generic, segment_length_parts, Segment, SegmentInputs};
 use crate::error::{check_vector, Error, Result};
-use crate::joint::shape;
+use crate::joint::{shape, JointGeometry};
 use crate::robot::Robot;
 
 /// Total potential Phi(alpha) = U + sum f_j l_j - f_q . q, generic over the scalar;
@@ -200,11 +200,12 @@ impl Robot {
         // The springs and cables depend on one joint angle each: a diagonal Hessian from the
         // closed-form second derivatives, V = k (l - l0)^2 / 2 -> k (l'^2 + (l - l0) l''), f_j l_j -> f_j l_j''.
         for (i, &a) in alpha.iter().enumerate() {
-            let g = self.joint_geometry(a);
+            // only second derivatives are needed: no bar-angle values (acos) nor wrapped lengths (atan)
+            let g = JointGeometry::evaluate(a, self.diagonal_length, self.short_length, false);
             let spring = |stiff: f64, l: crate::joint::D2, free: f64| stiff * (l.d1 * l.d1 + (l.v - free) * l.d2);
             k[(i, i)] = spring(self.k_left[i], g.l_left, self.free_length_left[i]) + spring(self.k_right[i], g.l_right, self.free_length_right[i]);
             for (cable, f) in self.cables.iter().zip(tensions) {
-                k[(i, i)] += f * segment_length(cable.segments[i], &g, a, self.pulley_radius).d2;
+                k[(i, i)] += f * segment_length_parts(cable.segments[i], &g, a, self.pulley_radius, false).d2;
             }
         }
         // Gravity and the end-effector force couple the joints: exact Hessian by hyper-dual numbers.
