@@ -55,6 +55,7 @@ impl Error {
 pub type Result<T> = std::result::Result<T, Error>;
 
 /// Checks that a slice has the expected length and only finite values.
+#[inline]
 pub(crate) fn check_vector(quantity: &str, values: &[f64], expected_len: usize) -> Result<()> {
     if values.len() != expected_len {
         return Err(Error::input(

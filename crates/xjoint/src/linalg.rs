@@ -19,19 +19,14 @@ pub(crate) fn cholesky_in_place(a: &mut DMatrix<f64>) -> bool {
     // sizes up to 6 (a mass matrix or a tension system of the presets) get a
     // copy of the loop with the size known, which the compiler unrolls
     match n {
-        1 => cholesky_columns::<1>(a),
-        2 => cholesky_columns::<2>(a),
-        3 => cholesky_columns::<3>(a),
-        4 => cholesky_columns::<4>(a),
-        5 => cholesky_columns::<5>(a),
-        6 => cholesky_columns::<6>(a),
+        1 => cholesky_columns_n(&mut a[..1], 1),
+        2 => cholesky_columns_n(&mut a[..4], 2),
+        3 => cholesky_columns_n(&mut a[..9], 3),
+        4 => cholesky_columns_n(&mut a[..16], 4),
+        5 => cholesky_columns_n(&mut a[..25], 5),
+        6 => cholesky_columns_n(&mut a[..36], 6),
         _ => cholesky_columns_n(a, n),
     }
-}
-
-#[inline(always)]
-fn cholesky_columns<const N: usize>(a: &mut [f64]) -> bool {
-    cholesky_columns_n(&mut a[..N * N], N)
 }
 
 /// The column-major (i, j) at i + j n.

@@ -269,10 +269,8 @@ impl PointSolver<'_> {
             // the closed form at the model equilibrium, its cable at f_min held
             lin.compute(self.robot, &mut self.ws, alpha, tensions, min_cable).map_err(numerical)?;
             // the controller must hold the equilibrium (with the same cable at f_min); of
-            // the same robot, it takes the evaluation at alpha (made at rest) rather than redo it
-            if self.ws.holds_configuration(alpha) {
-                self.ctrl.adopt_evaluation(&self.ws);
-            }
+            // the same robot, it takes the evaluation at alpha (at rest) that `compute` left
+            self.ctrl.adopt_evaluation(&self.ws);
             let state = &self.zeros[..self.ctrl.n_state()];
             let cable = controller_tensions_at_rest(self.ctrl.as_mut(), alpha, tensions, &self.q, &self.zeros[..m], state, &self.zeros[..n])
                 .map_err(|e| PointStatus::of_controller(&e))?;

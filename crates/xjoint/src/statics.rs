@@ -240,18 +240,9 @@ impl Robot {
     /// The static residual into `out` (n values), allocation-free; `rest` holds n zeros.
     fn static_residual_into(&self, ws: &mut crate::Workspace, alpha: &[f64], tensions: &[f64], wr: &[f64; 3], rest: &[f64], out: &mut [f64]) -> Result<()> {
         check_vector("tensions", tensions, self.n_cables())?;
-        let n = self.n_joints;
         // the lean evaluation at rest: the torques, Z and J need neither the cable lengths nor the bar angles
         self.update_for_control(ws, alpha, rest)?;
-        let (z, jac) = (ws.z.as_slice(), ws.jacobian.as_slice()); // column-major: Z n x nc, J 3 x n
-        for (i, v) in out.iter_mut().enumerate() {
-            *v = ws.potential_gradient[i] - jac[3 * i] * wr[0] - jac[3 * i + 1] * wr[1] - jac[3 * i + 2] * wr[2];
-        }
-        for (z_j, f) in z.chunks_exact(n).zip(tensions) {
-            for (v, z_ij) in out.iter_mut().zip(z_j) {
-                *v -= z_ij * f;
-            }
-        }
+        static_residual_of(ws, tensions, wr, out);
         Ok(())
     }
 
@@ -613,9 +604,10 @@ impl Robot {
         sv.iterate_alpha.copy_from_slice(&sv.start_alpha);
         sv.f.copy_from_slice(&sv.start_f);
         sv.f[cable] = options.f_min;
-        // the model at the start pose, evaluated once (with zero tensions) for the tension fit and the first residual
-        let evaluated = self.static_residual_into(ws, &sv.iterate_alpha, &sv.zero_f, wr, &sv.zero, &mut sv.torques);
-        if options.start_tensions.is_none() && evaluated.is_ok() {
+        // the model at the start pose, evaluated once for the tension fit and the first residual
+        self.update_for_control(ws, &sv.iterate_alpha, &sv.zero).map_err(|e| (fail(e), 0))?;
+        if options.start_tensions.is_none() {
+            static_residual_of(ws, &sv.zero_f, wr, &mut sv.torques);
             // tensions that best balance the start pose with this cable at f_min: Z's other
             // columns and the torque they must balance
             let z = ws.z.as_slice(); // column-major, n rows
@@ -628,8 +620,7 @@ impl Robot {
                 }
             };
             system(&mut sv.fit_a, &mut sv.fit_b);
-            // QR when those columns are independent (the usual case), else the SVD's
-            // least-norm fit (also when there are more of them than joints)
+            // QR when those columns are independent (the usual case), else the SVD's least-norm fit
             let others = (0..nc).filter(|j| *j != cable).enumerate();
             if crate::linalg::least_squares_in_place(&mut sv.fit_a, &mut sv.fit_b) {
                 for (k, j) in others {
@@ -644,18 +635,7 @@ impl Robot {
                 }
             }
         }
-        // the residual at the start from that evaluation (made with zero tensions): minus Z f
-        match evaluated {
-            Ok(()) => {
-                let z = ws.z.as_slice();
-                for (z_j, f) in z.chunks_exact(n).zip(&sv.f) {
-                    for (g, z_ij) in sv.torques.iter_mut().zip(z_j) {
-                        *g -= z_ij * f;
-                    }
-                }
-            }
-            Err(_) => self.static_residual_into(ws, &sv.iterate_alpha, &sv.f, wr, &sv.zero, &mut sv.torques).map_err(|e| (fail(e), 0))?,
-        }
+        static_residual_of(ws, &sv.f, wr, &mut sv.torques);
         targets_and_cable(ws, &sv.rows, cable, options.f_min, &sv.torques, &sv.iterate_alpha, &sv.f, &mut sv.residual);
         for it in 0..options.max_iterations {
             let torque_res = sv.residual.rows(0, n).amax();
@@ -744,6 +724,20 @@ impl Robot {
             return Ok((res, options.max_iterations));
         }
         Err((format!("no convergence (residual {res:.3e} N m)"), options.max_iterations))
+    }
+}
+
+/// The static residual d(alpha, 0) - Z f - J^T f_q from the evaluation at rest in `ws`.
+fn static_residual_of(ws: &crate::Workspace, tensions: &[f64], wr: &[f64; 3], out: &mut [f64]) {
+    let n = out.len();
+    let (z, jac) = (ws.z.as_slice(), ws.jacobian.as_slice()); // column-major: Z n x nc, J 3 x n
+    for (i, v) in out.iter_mut().enumerate() {
+        *v = ws.potential_gradient[i] - jac[3 * i] * wr[0] - jac[3 * i + 1] * wr[1] - jac[3 * i + 2] * wr[2];
+    }
+    for (z_j, f) in z.chunks_exact(n).zip(tensions) {
+        for (v, z_ij) in out.iter_mut().zip(z_j) {
+            *v -= z_ij * f;
+        }
     }
 }
 

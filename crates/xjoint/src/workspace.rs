@@ -480,10 +480,8 @@ impl Robot {
         if ws.n != n || ws.nc != self.n_cables() {
             return Err(Error::input("workspace", "was made for another robot"));
         }
-        if alpha.len() != n || alpha_dot.len() != n || !all_finite(alpha) || !all_finite(alpha_dot) {
-            crate::error::check_vector("alpha", alpha, n)?;
-            crate::error::check_vector("alpha_dot", alpha_dot, n)?;
-        }
+        crate::error::check_vector("alpha", alpha, n)?;
+        crate::error::check_vector("alpha_dot", alpha_dot, n)?;
         ws.alpha.copy_from_slice(alpha);
         ws.alpha_dot.copy_from_slice(alpha_dot);
         ws.factored = false; // the factor of M belongs to the previous evaluation
