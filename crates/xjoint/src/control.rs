@@ -144,8 +144,9 @@ pub trait Controller: BoxedClone {
     /// measurement at its joint angles and velocities is not evaluated again
     /// (the stability maps share their evaluation this way; any other
     /// measurement is evaluated as usual). False, with nothing taken, for a
-    /// workspace of another robot or a law that does not take one (only the
-    /// task-space CTC and PCTC of [`TaskController`] do).
+    /// workspace of another robot or a law that does not take one (the
+    /// task-space laws do: [`TaskController`], [`Phfmc`], [`Admittance`] and
+    /// [`ContactSupervisor`]; the joint-space CTC does not).
     fn adopt_evaluation(&mut self, ws: &Workspace) -> bool {
         let _ = ws;
         false
@@ -631,6 +632,9 @@ impl Phfmc {
 
 impl Controller for Phfmc {
     vector_state!(state);
+    fn adopt_evaluation(&mut self, ws: &Workspace) -> bool {
+        self.core.adopt(ws)
+    }
     fn state_derivative(&mut self, m: &Measurement, r: &Reference, out: &mut [f64]) -> Result<()> {
         self.check_ref(r)?;
         check_vector("state derivative (output)", out, self.state.len())?;
@@ -753,6 +757,9 @@ impl Admittance {
 }
 
 impl Controller for Admittance {
+    fn adopt_evaluation(&mut self, ws: &Workspace) -> bool {
+        self.pctc.core.adopt(ws)
+    }
     fn n_state(&self) -> usize {
         3 * self.m_d.len()
     }
@@ -915,6 +922,14 @@ impl Controller for ContactSupervisor {
         self.phfmc.reset();
         self.in_contact = false;
         self.refresh_state();
+    }
+    /// The active law takes it (the other one, if the mode switches, evaluates itself).
+    fn adopt_evaluation(&mut self, ws: &Workspace) -> bool {
+        if self.in_contact {
+            self.phfmc.adopt_evaluation(ws)
+        } else {
+            self.pctc.adopt_evaluation(ws)
+        }
     }
     fn check_linearizable(&self) -> Result<()> {
         Err(Error::input(

@@ -391,6 +391,11 @@ pub fn simulate(
             break;
         }
         trajectory.eval_into(t, &mut q, &mut qd, &mut qdd);
+        if sensors.alpha == plant.alpha() && sensors.alpha_dot == plant.alpha_dot() {
+            // ideal joint sensors: the controller measures the plant's state, so the
+            // plant's evaluation is its own (taken only when its model is the plant's robot)
+            ctrl.adopt_evaluation(plant.workspace());
+        }
         let m = Measurement { alpha: &sensors.alpha, alpha_dot: &sensors.alpha_dot, f_ext: Some(&sensors.force) };
         let r = Reference { q: &q, q_dot: &qd, q_ddot: &qdd, force: force_reference };
         match ctrl.step(&m, &r, period) {

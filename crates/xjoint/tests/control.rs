@@ -258,6 +258,23 @@ fn a_shared_evaluation_gives_the_same_output_as_the_laws_own() {
             assert_eq!(outcome(&mut shared, &m2), outcome(&mut own, &m2), "{law:?}: after a new measurement");
         }
     }
+    // the force laws take it too: PHFMC (x on force, y on position) and the admittance on PCTC
+    let boxed: Vec<Box<dyn Controller + Send + Sync>> = vec![
+        Box::new(Phfmc::new(&robot, xy(), Outputs::parse("x").unwrap(), Gains::from_omega(12.0, 1), vec![0.1], vec![10.0], false, limits(10.0, None)).unwrap()),
+        Box::new(Admittance::new(&robot, xy(), Gains::from_omega(12.0, 2), vec![1.0; 2], vec![40.0; 2], vec![100.0; 2], limits(10.0, None)).unwrap()),
+    ];
+    for ctrl in boxed {
+        let (alpha, alpha_dot) = random_state(&robot, &mut rng);
+        let q: Vec<f64> = robot.end_effector(&alpha).unwrap()[..2].iter().map(|v| v + 0.01).collect();
+        let r = Reference { q: &q, q_dot: &[0.1, -0.2], q_ddot: &[0.3, 0.0], force: Some(&[2.0]) };
+        let m = Measurement { alpha: &alpha, alpha_dot: &alpha_dot, f_ext: Some(&[1.5, 0.2]) };
+        let (mut own, mut shared) = (ctrl.boxed_clone(), ctrl.boxed_clone());
+        let outcome = |c: &mut Box<dyn Controller + Send + Sync>| format!("{:?}", c.step(&m, &r, 1e-3).map(|f| f.to_vec()));
+        let mut ws = robot.workspace();
+        robot.update(&mut ws, &alpha, &alpha_dot).unwrap();
+        assert!(shared.adopt_evaluation(&ws));
+        assert_eq!(outcome(&mut shared), outcome(&mut own));
+    }
     // a workspace of a modified copy of the robot (same sizes) is refused
     let mut spec = robot.spec().clone();
     spec.mass.short_bar *= 3.0;

@@ -3,6 +3,7 @@
 //! rigid plant against the RK4 step the sampled linearisation uses.
 
 use xjoint::plant::{CableModel, ElasticCables, JointStop, Plant, PlantOptions};
+use xjoint::control::{Controller, Measurement, Reference};
 use xjoint::{presets, Robot, Workspace};
 
 fn no_force(_: &Workspace, _: &[f64]) -> [f64; 3] {
@@ -196,6 +197,42 @@ fn semi_implicit_euler_converges_at_first_order() {
 
 /// The 4J3C contact supervisor on the wall of seed 000 Fig. 11 (4 s: to the wall, then down along it).
 fn wall_run(integrator: xjoint::plant::Integrator, stiffness: f64) -> xjoint::Result<xjoint::sim::SimLog> {
+    wall_run_sharing(integrator, stiffness, true)
+}
+
+/// A controller that evaluates every measurement itself (it never adopts the plant's evaluation).
+#[derive(Clone)]
+struct OwnEvaluation<C>(C);
+
+impl<C: Controller + Clone + Send + Sync + 'static> Controller for OwnEvaluation<C> {
+    fn n_state(&self) -> usize {
+        self.0.n_state()
+    }
+    fn state(&self) -> &[f64] {
+        self.0.state()
+    }
+    fn set_state(&mut self, state: &[f64]) -> xjoint::Result<()> {
+        self.0.set_state(state)
+    }
+    fn reset(&mut self) {
+        self.0.reset()
+    }
+    fn state_derivative(&mut self, m: &Measurement, r: &Reference, out: &mut [f64]) -> xjoint::Result<()> {
+        self.0.state_derivative(m, r, out)
+    }
+    fn output(&mut self, m: &Measurement, r: &Reference) -> xjoint::Result<&[f64]> {
+        self.0.output(m, r)
+    }
+    fn step(&mut self, m: &Measurement, r: &Reference, dt: f64) -> xjoint::Result<&[f64]> {
+        self.0.step(m, r, dt)
+    }
+    fn diagnostics(&self) -> &xjoint::control::Diagnostics {
+        self.0.diagnostics()
+    }
+}
+
+/// `sharing`: the controller may take the plant's evaluation (ideal sensors), else it evaluates its own.
+fn wall_run_sharing(integrator: xjoint::plant::Integrator, stiffness: f64, sharing: bool) -> xjoint::Result<xjoint::sim::SimLog> {
     use xjoint::control::{ContactSupervisor, Phfmc, TaskController, TaskLaw};
     use xjoint::sim::{simulate, SimOptions, Wall};
     use xjoint::trajectory::{Profile, Trajectory};
@@ -218,7 +255,24 @@ fn wall_run(integrator: xjoint::plant::Integrator, stiffness: f64) -> xjoint::Re
         plant: PlantOptions { integrator, ..Default::default() },
         ..Default::default()
     };
-    simulate(&robot, &mut ctrl, &tr, Some(&[3.0]), &eq.alpha, &options)
+    if sharing {
+        simulate(&robot, &mut ctrl, &tr, Some(&[3.0]), &eq.alpha, &options)
+    } else {
+        simulate(&robot, &mut OwnEvaluation(ctrl), &tr, Some(&[3.0]), &eq.alpha, &options)
+    }
+}
+
+/// With ideal sensors the controller takes the plant's evaluation at each
+/// control instant instead of evaluating the same state again: the run is the
+/// same to the last bit, through contact and both modes of the supervisor.
+#[test]
+fn sharing_the_plants_evaluation_leaves_the_run_unchanged() {
+    use xjoint::plant::Integrator;
+    let shared = wall_run_sharing(Integrator::SemiImplicitEuler, 1e5, true).unwrap();
+    let own = wall_run_sharing(Integrator::SemiImplicitEuler, 1e5, false).unwrap();
+    assert!(shared.stopped.is_none() && shared.in_contact.iter().any(|c| *c), "the run reaches the wall");
+    // compared as text: the log pads w with NaN in the PHFMC rows (one w entry against two)
+    assert!(format!("{shared:?}") == format!("{own:?}"), "the logs differ");
 }
 
 /// One model evaluation per plant step (semi-implicit Euler) gives the same
