@@ -412,6 +412,17 @@ impl Workspace {
     }
 }
 
+/// The number of joints: N when the evaluation is compiled for N joints
+/// (loops of known length, unrolled), else `n` (N = 0).
+#[inline(always)]
+fn joint_count<const N: usize>(n: usize) -> usize {
+    if N == 0 {
+        n
+    } else {
+        N
+    }
+}
+
 #[inline]
 fn rotate(angle_cos: f64, angle_sin: f64, v: [f64; 2]) -> [f64; 2] {
     [angle_cos * v[0] - angle_sin * v[1], angle_sin * v[0] + angle_cos * v[1]]
@@ -476,10 +487,20 @@ impl Robot {
     }
 
     fn evaluate(&self, ws: &mut Workspace, alpha: &[f64], alpha_dot: &[f64], lengths: bool) -> Result<()> {
-        let n = self.n_joints;
-        if ws.n != n || ws.nc != self.n_cables() {
+        if ws.n != self.n_joints || ws.nc != self.n_cables() {
             return Err(Error::input("workspace", "was made for another robot"));
         }
+        match self.n_joints {
+            2 => self.evaluate_sized::<2>(ws, alpha, alpha_dot, lengths),
+            3 => self.evaluate_sized::<3>(ws, alpha, alpha_dot, lengths),
+            4 => self.evaluate_sized::<4>(ws, alpha, alpha_dot, lengths),
+            6 => self.evaluate_sized::<6>(ws, alpha, alpha_dot, lengths),
+            _ => self.evaluate_sized::<0>(ws, alpha, alpha_dot, lengths),
+        }
+    }
+
+    fn evaluate_sized<const N: usize>(&self, ws: &mut Workspace, alpha: &[f64], alpha_dot: &[f64], lengths: bool) -> Result<()> {
+        let n = joint_count::<N>(self.n_joints);
         crate::error::check_vector("alpha", alpha, n)?;
         crate::error::check_vector("alpha_dot", alpha_dot, n)?;
         ws.alpha.copy_from_slice(alpha);
@@ -489,9 +510,9 @@ impl Robot {
         for (k, &a) in alpha.iter().enumerate() {
             ws.joints[k] = JointGeometry::evaluate(a, self.diagonal_length, self.short_length, lengths);
         }
-        self.update_frames(ws, alpha_dot);
-        self.update_cables(ws, alpha, alpha_dot, lengths);
-        self.update_dynamics(ws, alpha_dot);
+        self.update_frames::<N>(ws, alpha_dot);
+        self.update_cables::<N>(ws, alpha, alpha_dot, lengths);
+        self.update_dynamics::<N>(ws, alpha_dot);
         let finite = [ws.mass.as_slice(), ws.bias.as_slice(), ws.z.as_slice(), ws.z_dot_t_alpha_dot.as_slice()];
         if !finite.iter().all(|v| all_finite(v)) {
             return Err(Error::numerical("dynamics", format!("non-finite M or d at alpha = {alpha:?}")));
@@ -503,59 +524,69 @@ impl Robot {
     /// Frame origins, rotations, angular velocities and biases up the chain,
     /// the twists V_k, and the end-effector pose, Jacobian and J_dot alpha_dot,
     /// in O(n): a point beyond joint j has the Jacobian column V_j + S p.
-    fn update_frames(&self, ws: &mut Workspace, alpha_dot: &[f64]) {
-        let n = self.n_joints;
-        ws.frame_origin[0] = [0.0, 0.0];
-        ws.frame_angle[0] = self.base_angle;
+    fn update_frames<const N: usize>(&self, ws: &mut Workspace, alpha_dot: &[f64]) {
+        let n = joint_count::<N>(self.n_joints);
+        // slices of the known length (n joints, n + 1 frames): no bounds checks in the loop
+        let (joints, alpha, alpha_dot, twists) = (&ws.joints[..n], &ws.alpha[..n], &alpha_dot[..n], &mut ws.twists[..n]);
+        let origin = &mut ws.frame_origin[..=n];
+        let angle = &mut ws.frame_angle[..=n];
+        let trig = &mut ws.frame_trig[..=n];
+        let omega = &mut ws.frame_omega[..=n];
+        let bias = &mut ws.frame_bias[..=n];
+        origin[0] = [0.0, 0.0];
+        angle[0] = self.base_angle;
         let (s0, c0) = self.base_angle.sin_cos();
-        ws.frame_trig[0] = (c0, s0);
-        ws.frame_omega[0] = 0.0;
-        ws.frame_bias[0] = [0.0, 0.0];
+        trig[0] = (c0, s0);
+        omega[0] = 0.0;
+        bias[0] = [0.0, 0.0];
         for k in 0..n {
-            let top = point_in_frame(ws.frame_origin[k], ws.frame_trig[k], ws.frame_omega[k], ws.frame_bias[k], &ws.joints[k].top, alpha_dot[k]);
-            ws.frame_origin[k + 1] = top.p;
-            ws.frame_bias[k + 1] = top.bias;
+            let top = point_in_frame(origin[k], trig[k], omega[k], bias[k], &joints[k].top, alpha_dot[k]);
+            origin[k + 1] = top.p;
+            bias[k + 1] = top.bias;
             let sp = perp(top.p);
-            ws.twists[k] = [top.own_column[0] - sp[0], top.own_column[1] - sp[1]];
-            ws.frame_angle[k + 1] = ws.frame_angle[k] + ws.alpha[k];
+            twists[k] = [top.own_column[0] - sp[0], top.own_column[1] - sp[1]];
+            angle[k + 1] = angle[k] + alpha[k];
             // compose rotations: (theta_k + alpha_k) without calling sin/cos
-            let (ck, sk) = ws.frame_trig[k];
-            let (ca, sa) = (ws.joints[k].cos_alpha, ws.joints[k].sin_alpha);
-            ws.frame_trig[k + 1] = (ck * ca - sk * sa, sk * ca + ck * sa);
-            ws.frame_omega[k + 1] = ws.frame_omega[k] + alpha_dot[k];
+            let (ck, sk) = trig[k];
+            let (ca, sa) = (joints[k].cos_alpha, joints[k].sin_alpha);
+            trig[k + 1] = (ck * ca - sk * sa, sk * ca + ck * sa);
+            omega[k + 1] = omega[k] + alpha_dot[k];
         }
         // End effector: the offset point h_o along the normal of the last top bar.
         let tip = P2 {
             x: crate::joint::D2::default(),
             y: crate::joint::D2 { v: self.ee_offset, d1: 0.0, d2: 0.0 },
         };
-        let ee = point_in_frame(ws.frame_origin[n], ws.frame_trig[n], ws.frame_omega[n], ws.frame_bias[n], &tip, 0.0);
-        ws.ee = Vector3::new(ee.p[0], ee.p[1], ws.frame_angle[n]);
+        let ee = point_in_frame(origin[n], trig[n], omega[n], bias[n], &tip, 0.0);
+        ws.ee = Vector3::new(ee.p[0], ee.p[1], angle[n]);
         let sp = perp(ee.p);
-        let jac = ws.jacobian.as_mut_slice(); // column-major, 3 rows
-        for (j, v) in ws.twists.iter().enumerate() {
-            jac[3 * j] = v[0] + sp[0];
-            jac[3 * j + 1] = v[1] + sp[1];
-            jac[3 * j + 2] = 1.0;
+        let jac = &mut ws.jacobian.as_mut_slice()[..3 * n]; // column-major, 3 rows
+        for (column, v) in jac.chunks_exact_mut(3).zip(twists.iter()) {
+            column[0] = v[0] + sp[0];
+            column[1] = v[1] + sp[1];
+            column[2] = 1.0;
         }
         ws.jacobian_dot_alpha_dot = Vector3::new(ee.bias[0], ee.bias[1], 0.0);
     }
 
-    fn update_cables(&self, ws: &mut Workspace, alpha: &[f64], alpha_dot: &[f64], lengths: bool) {
-        let n = self.n_joints;
+    fn update_cables<const N: usize>(&self, ws: &mut Workspace, alpha: &[f64], alpha_dot: &[f64], lengths: bool) {
+        let n = joint_count::<N>(self.n_joints);
+        let (joints, alpha, alpha_dot) = (&ws.joints[..n], &alpha[..n], &alpha_dot[..n]);
         let z = ws.z.as_mut_slice(); // column-major, n rows: Z[(i, j)] = z[i + j n]
-        for (j, cable) in self.cables.iter().enumerate() {
+        for (((cable, column), length_j), z_dot_j) in
+            self.cables.iter().zip(z.chunks_exact_mut(n)).zip(ws.lengths.iter_mut()).zip(ws.z_dot_t_alpha_dot.iter_mut())
+        {
             let (mut length, mut z_dot) = (0.0, 0.0);
-            let column = &mut z[j * n..(j + 1) * n];
-            for (i, ((seg, geo), z_ij)) in cable.segments.iter().zip(&ws.joints).zip(column.iter_mut()).enumerate() {
-                let s = segment_length_parts(*seg, geo, alpha[i], self.pulley_radius, lengths);
+            let (segments, column) = (&cable.segments[..n], &mut column[..n]);
+            for i in 0..n {
+                let s = segment_length_parts(segments[i], &joints[i], alpha[i], self.pulley_radius, lengths);
                 length += s.v;
-                *z_ij = -s.d1;
+                column[i] = -s.d1;
                 // (Z_dot^T alpha_dot)_j = sum_i dZ_ij/dt alpha_dot_i, with dZ_ij/dt = -l_j'' alpha_dot_i
                 z_dot -= s.d2 * alpha_dot[i] * alpha_dot[i];
             }
-            ws.lengths[j] = length;
-            ws.z_dot_t_alpha_dot[j] = z_dot;
+            *length_j = length;
+            *z_dot_j = z_dot;
         }
     }
 
@@ -573,13 +604,18 @@ impl Robot {
     /// alpha_dot) and gravity follow the same pattern. The three bodies of a
     /// joint lie on one ray, so their sums come from one moment point
     /// ([`RaySums`]).
-    fn update_dynamics(&self, ws: &mut Workspace, alpha_dot: &[f64]) {
-        let n = self.n_joints;
+    fn update_dynamics<const N: usize>(&self, ws: &mut Workspace, alpha_dot: &[f64]) {
+        let n = joint_count::<N>(self.n_joints);
         let g = self.gravity;
-        let Workspace { joints, frame_origin, frame_trig, frame_omega, frame_bias, aggregates, twists, .. } = ws;
-        let coriolis = ws.coriolis.as_mut_slice();
-        let gradient = ws.potential_gradient.as_mut_slice();
-        let friction = ws.friction.as_mut_slice();
+        // slices of the known length: no bounds checks in the loops
+        let (joints, alpha_dot, twists, aggregates) = (&ws.joints[..n], &alpha_dot[..n], &ws.twists[..n], &mut ws.aggregates[..n]);
+        let (frame_origin, frame_trig, frame_omega, frame_bias) = (&ws.frame_origin[..n], &ws.frame_trig[..n], &ws.frame_omega[..n], &ws.frame_bias[..n]);
+        let coriolis = &mut ws.coriolis.as_mut_slice()[..n];
+        let gradient = &mut ws.potential_gradient.as_mut_slice()[..n];
+        let friction = &mut ws.friction.as_mut_slice()[..n];
+        let (left_mass, right_mass) = (&self.left_diagonal_mass[..n], &self.right_diagonal_mass[..n]);
+        let (k_left, k_right) = (&self.k_left[..n], &self.k_right[..n]);
+        let (free_left, free_right) = (&self.free_length_left[..n], &self.free_length_right[..n]);
         let rod = self.inertia_model == InertiaModel::Rod;
         let diag_inertia = if rod { self.diagonal_length.powi(2) / 12.0 } else { 0.0 };
         let short_inertia = if rod { self.short_length.powi(2) / 12.0 } else { 0.0 };
@@ -587,7 +623,7 @@ impl Robot {
         for k in 0..n {
             let geo = &joints[k];
             let rate = alpha_dot[k];
-            let (m_left, m_right, m_top) = (self.left_diagonal_mass[k], self.right_diagonal_mass[k], self.short_bar_mass);
+            let (m_left, m_right, m_top) = (left_mass[k], right_mass[k], self.short_bar_mass);
             // The three bars' centres lie on the ray rho u of the joint (module doc of
             // joint.rs): the left bar's at l_r / 2, the right bar's at l_l / 2, the top
             // bar's at h. (rho, mass, rotary inertia, angle slope, angle curvature)
@@ -603,10 +639,10 @@ impl Robot {
             let moment = geo.along(&sums.first);
             aggregates[k] = sums.aggregate(frame_origin[k], frame_trig[k], frame_omega[k], frame_bias[k], &moment, rate);
             // Springs on both sides (seed 003 §2.1: their lengths are l_l and l_r).
-            let stretch_l = geo.l_left.v - self.free_length_left[k];
-            let stretch_r = geo.l_right.v - self.free_length_right[k];
-            gradient[k] = self.k_left[k] * stretch_l * geo.l_left.d1 + self.k_right[k] * stretch_r * geo.l_right.d1;
-            spring_energy += 0.5 * (self.k_left[k] * stretch_l * stretch_l + self.k_right[k] * stretch_r * stretch_r);
+            let stretch_l = geo.l_left.v - free_left[k];
+            let stretch_r = geo.l_right.v - free_right[k];
+            gradient[k] = k_left[k] * stretch_l * geo.l_left.d1 + k_right[k] * stretch_r * geo.l_right.d1;
+            spring_energy += 0.5 * (k_left[k] * stretch_l * stretch_l + k_right[k] * stretch_r * stretch_r);
             // Viscous friction at the four pivots (seed 001 §2.2).
             friction[k] = self.viscous_friction_coefficient(geo) * rate;
         }
@@ -618,7 +654,7 @@ impl Robot {
         }
         // M is built in its upper triangle (column a, rows c <= a: contiguous in
         // the column-major storage), then mirrored.
-        let mass = ws.mass.as_mut_slice();
+        let mass = &mut ws.mass.as_mut_slice()[..n * n];
         for a in (0..n).rev() {
             let va = twists[a];
             let own = aggregates[a];
@@ -664,7 +700,7 @@ impl Robot {
                 mass[a + c * n] = mass[c + a * n];
             }
         }
-        for (k, d) in ws.bias.as_mut_slice().iter_mut().enumerate() {
+        for (k, d) in ws.bias.as_mut_slice()[..n].iter_mut().enumerate() {
             *d = coriolis[k] + gradient[k] + friction[k];
         }
     }
@@ -715,6 +751,31 @@ mod tests {
         let (ep, em, e0) = (robot.end_effector(&ap).unwrap(), robot.end_effector(&am).unwrap(), robot.end_effector(alpha).unwrap());
         body(robot.ee_mass, robot.ee_inertia, [[ep[0], ep[1]], [em[0], em[1]], [e0[0], e0[1]]], [ep[2], em[2]]);
         (kinetic, potential + springs)
+    }
+
+    /// The evaluation compiled for a fixed number of joints (loops unrolled)
+    /// does the same arithmetic in the same order as the general one: equal to
+    /// the last bit, for every preset (2, 3, 4 and 6 joints) and both variants.
+    #[test]
+    fn sized_evaluations_equal_the_general_one_exactly() {
+        for name in presets::names() {
+            let robot = presets::load(name).unwrap();
+            let n = robot.n_joints();
+            let alpha: Vec<f64> = (0..n).map(|k| 0.3 * (k as f64 + 1.0).sin()).collect();
+            let alpha_dot: Vec<f64> = (0..n).map(|k| 0.7 * (2.0 * k as f64 + 0.5).cos()).collect();
+            for lengths in [true, false] {
+                let (mut sized, mut general) = (robot.workspace(), robot.workspace());
+                robot.evaluate(&mut sized, &alpha, &alpha_dot, lengths).unwrap();
+                robot.evaluate_sized::<0>(&mut general, &alpha, &alpha_dot, lengths).unwrap();
+                let fields = |ws: &super::Workspace| {
+                    format!(
+                        "{:?} {:?} {:?} {:?} {:?} {:?} {:?} {:?} {:?} {:?}",
+                        ws.mass, ws.bias, ws.z, ws.z_dot_t_alpha_dot, ws.lengths, ws.jacobian, ws.jacobian_dot_alpha_dot, ws.ee, ws.potential_energy, ws.joints
+                    )
+                };
+                assert_eq!(fields(&sized), fields(&general), "{name}, lengths {lengths}");
+            }
+        }
     }
 
     #[test]
