@@ -1,6 +1,7 @@
 //! Times the 4J3C contact-supervisor wall run of the sim benchmark over 30 s once per
 //! integrator (criterion does the careful measurement; this is for profiling):
-//! `cargo run --release -p xjoint --example sim_timing [rk4|euler]`.
+//! `cargo run --release -p xjoint --example sim_timing [rk4|euler] [sensors]`; with
+//! `sensors`, those of the scenario file (19-bit joint encoders, 30 Hz filters, force noise).
 use std::time::Instant;
 use xjoint::control::{ContactSupervisor, Phfmc, TaskController, TaskLaw};
 use xjoint::plant::{Integrator, PlantOptions};
@@ -10,6 +11,19 @@ use xjoint::{presets, Gains, Outputs, TensionLimits};
 
 fn main() {
     let only = std::env::args().nth(1);
+    let sensors = if std::env::args().nth(2).as_deref() == Some("sensors") {
+        xjoint::sensors::SensorOptions {
+            joints: xjoint::sensors::JointSource::JointEncoders,
+            joint_resolution: 2.0 * std::f64::consts::PI / 2f64.powi(19),
+            velocity_filter_hz: Some(30.0),
+            force_noise: 0.05,
+            force_filter_hz: Some(30.0),
+            seed: 11,
+            ..Default::default()
+        }
+    } else {
+        Default::default()
+    };
     let robot = presets::load("4j3c-force").unwrap();
     let eq = robot
         .equilibrium(&[xjoint::Target::X(-0.19), xjoint::Target::Y(0.34)], &xjoint::EquilibriumOptions { f_min: 10.0, ..Default::default() })
@@ -33,6 +47,7 @@ fn main() {
             duration: 30.0,
             wall: Some(Wall { position: -0.22, normal_sign: 1.0, stiffness: 1e5, damping: 200.0, friction: 0.1 }),
             plant: PlantOptions { integrator, ..Default::default() },
+            sensors: sensors.clone(),
             ..Default::default()
         };
         let t = Instant::now();

@@ -15,6 +15,37 @@
 //! Conventions: SI units and radians; base frame x right, y up; positive
 //! alpha bends a joint to the left (-x); Z[i, j] = -d l_j / d alpha_i.
 
+/// Evaluates `$body` with the constant `$N` equal to the number of joints `$n`
+/// when the code is compiled for that size (2, 3, 4 or 6 joints, the presets'),
+/// else with `$N = 0`, the general loops (see `workspace::joint_count`). With N
+/// known, loops over slices of length N unroll and lose their bounds checks.
+macro_rules! with_joint_count {
+    ($n:expr, $N:ident => $body:expr) => {
+        match $n {
+            2 => {
+                const $N: usize = 2;
+                $body
+            }
+            3 => {
+                const $N: usize = 3;
+                $body
+            }
+            4 => {
+                const $N: usize = 4;
+                $body
+            }
+            6 => {
+                const $N: usize = 6;
+                $body
+            }
+            _ => {
+                const $N: usize = 0;
+                $body
+            }
+        }
+    };
+}
+
 pub mod cables;
 pub mod control;
 pub mod dynamics;

@@ -20,7 +20,7 @@ use nalgebra::DVector;
 
 use crate::error::{all_finite, check_vector, Error, Result};
 use crate::robot::Robot;
-use crate::workspace::Workspace;
+use crate::workspace::{joint_count, Workspace};
 
 /// Elastic cable parameters (seed 003 Eq. 54; lambda = 0 gives Eq. 39).
 #[derive(Clone, Debug, PartialEq)]
@@ -230,7 +230,11 @@ impl Eval {
 impl PlantModel {
     /// Time derivative of the state `x` with the motor commands held.
     fn derivative(&self, e: &mut Eval, commands: &[f64], x: &[f64], external: &mut External, out: &mut [f64]) -> Result<[f64; 3]> {
-        let (n, nc) = (self.n, self.nc);
+        with_joint_count!(self.n, N => self.derivative_sized::<N>(e, commands, x, external, out))
+    }
+
+    fn derivative_sized<const N: usize>(&self, e: &mut Eval, commands: &[f64], x: &[f64], external: &mut External, out: &mut [f64]) -> Result<[f64; 3]> {
+        let (n, nc) = (joint_count::<N>(self.n), self.nc);
         let (a, v) = (&x[..n], &x[n..2 * n]);
         e.evaluate(&self.robot, a, v, self.elastic.is_some())?;
         let ws = &mut e.ws;
@@ -282,14 +286,16 @@ impl PlantModel {
             }
         }
         // robot: M alpha_ddot + d = Z t_c + J^T f_e + stops (Eq. 30, or Eq. 25 for rigid cables)
-        let (z, jac, bias) = (ws.z.as_slice(), ws.jacobian.as_slice(), ws.bias.as_slice()); // column-major: Z n x nc, J 3 x n
-        let rhs = e.rhs.as_mut_slice();
-        for ((r, j_i), d) in rhs.iter_mut().zip(jac.chunks_exact(3)).zip(bias) {
-            *r = -d + j_i[0] * fe[0] + j_i[1] * fe[1] + j_i[2] * fe[2];
+        // column-major: Z n x nc, J 3 x n; slices of the known length n
+        let (z, jac, bias) = (ws.z.as_slice(), &ws.jacobian.as_slice()[..3 * n], &ws.bias.as_slice()[..n]);
+        let rhs = &mut e.rhs.as_mut_slice()[..n];
+        for i in 0..n {
+            rhs[i] = -bias[i] + jac[3 * i] * fe[0] + jac[3 * i + 1] * fe[1] + jac[3 * i + 2] * fe[2];
         }
         for (z_j, &t) in z.chunks_exact(n).zip(e.tensions.iter()) {
-            for (r, &z_ij) in rhs.iter_mut().zip(z_j) {
-                *r += z_ij * t;
+            let z_j = &z_j[..n];
+            for i in 0..n {
+                rhs[i] += z_j[i] * t;
             }
         }
         for stop in &self.options.joint_stops {
@@ -306,7 +312,7 @@ impl PlantModel {
         ws.factor_mass()?;
         ws.solve_factored_vector(&mut e.rhs)?;
         out[..n].copy_from_slice(v);
-        out[n..2 * n].copy_from_slice(e.rhs.as_slice());
+        out[n..2 * n].copy_from_slice(&e.rhs.as_slice()[..n]);
         if !all_finite(out) {
             return Err(Error::numerical("plant state derivative", "non-finite value"));
         }

@@ -412,10 +412,10 @@ impl Workspace {
     }
 }
 
-/// The number of joints: N when the evaluation is compiled for N joints
-/// (loops of known length, unrolled), else `n` (N = 0).
+/// The number of joints: N when the code is compiled for N joints
+/// (loops of known length, unrolled: `with_joint_count!`), else `n` (N = 0).
 #[inline(always)]
-fn joint_count<const N: usize>(n: usize) -> usize {
+pub(crate) fn joint_count<const N: usize>(n: usize) -> usize {
     if N == 0 {
         n
     } else {
@@ -490,21 +490,15 @@ impl Robot {
         if ws.n != self.n_joints || ws.nc != self.n_cables() {
             return Err(Error::input("workspace", "was made for another robot"));
         }
-        match self.n_joints {
-            2 => self.evaluate_sized::<2>(ws, alpha, alpha_dot, lengths),
-            3 => self.evaluate_sized::<3>(ws, alpha, alpha_dot, lengths),
-            4 => self.evaluate_sized::<4>(ws, alpha, alpha_dot, lengths),
-            6 => self.evaluate_sized::<6>(ws, alpha, alpha_dot, lengths),
-            _ => self.evaluate_sized::<0>(ws, alpha, alpha_dot, lengths),
-        }
+        with_joint_count!(self.n_joints, N => self.evaluate_sized::<N>(ws, alpha, alpha_dot, lengths))
     }
 
     fn evaluate_sized<const N: usize>(&self, ws: &mut Workspace, alpha: &[f64], alpha_dot: &[f64], lengths: bool) -> Result<()> {
         let n = joint_count::<N>(self.n_joints);
         crate::error::check_vector("alpha", alpha, n)?;
         crate::error::check_vector("alpha_dot", alpha_dot, n)?;
-        ws.alpha.copy_from_slice(alpha);
-        ws.alpha_dot.copy_from_slice(alpha_dot);
+        ws.alpha[..n].copy_from_slice(&alpha[..n]);
+        ws.alpha_dot[..n].copy_from_slice(&alpha_dot[..n]);
         ws.factored = false; // the factor of M belongs to the previous evaluation
         ws.evaluated = false;
         for (k, &a) in alpha.iter().enumerate() {
