@@ -11,8 +11,11 @@ use nalgebra::{DMatrix, DVector};
 use crate::error::{Error, Result};
 
 /// Cholesky factorisation in place of a small symmetric positive definite
-/// matrix: its lower triangle becomes L with A = L L^T (the upper triangle is
-/// left as it was). False when A is not positive definite.
+/// matrix: its strict lower triangle becomes that of L with A = L L^T, and its
+/// diagonal holds 1 / L_jj, so that [`cholesky_solve`] multiplies where it
+/// would divide (divisions are slow and every step of the substitutions waits
+/// for the previous one); the upper triangle is left as it was. Read it only
+/// through [`cholesky_solve`]. False when A is not positive definite.
 pub(crate) fn cholesky_in_place(a: &mut DMatrix<f64>) -> bool {
     let n = a.nrows();
     let a = a.as_mut_slice();
@@ -40,9 +43,8 @@ fn cholesky_columns_n(a: &mut [f64], n: usize) -> bool {
         if !(d > 0.0) {
             return false;
         }
-        let d = d.sqrt();
-        a[j + j * n] = d;
-        let inv = 1.0 / d;
+        let inv = 1.0 / d.sqrt();
+        a[j + j * n] = inv;
         for i in j + 1..n {
             let mut v = a[i + j * n];
             for k in 0..j {
@@ -54,7 +56,7 @@ fn cholesky_columns_n(a: &mut [f64], n: usize) -> bool {
     true
 }
 
-/// Solves L L^T x = b in place, L from [`cholesky_in_place`].
+/// Solves L L^T x = b in place, L from [`cholesky_in_place`] (with 1 / L_jj on its diagonal).
 pub(crate) fn cholesky_solve(l: &DMatrix<f64>, b: &mut [f64]) {
     let n = l.nrows();
     let l = l.as_slice();
@@ -76,14 +78,14 @@ fn cholesky_solve_n(l: &[f64], b: &mut [f64], n: usize) {
         for k in 0..i {
             s -= l[i + k * n] * b[k];
         }
-        b[i] = s / l[i + i * n];
+        b[i] = s * l[i + i * n];
     }
     for i in (0..n).rev() {
         let mut s = b[i];
         for k in i + 1..n {
             s -= l[k + i * n] * b[k];
         }
-        b[i] = s / l[i + i * n];
+        b[i] = s * l[i + i * n];
     }
 }
 

@@ -248,7 +248,7 @@ pub struct Workspace {
     pub jacobian: DMatrix<f64>,
     /// J_dot * alpha_dot, rows x, y, gamma.
     pub jacobian_dot_alpha_dot: Vector3<f64>,
-    /// Cholesky factor of M (lower triangle) after `factor_mass`.
+    /// Cholesky factor of M after `factor_mass` (`linalg::cholesky_in_place`: strict lower triangle, 1 / L_jj on the diagonal).
     factor: DMatrix<f64>,
     factored: bool,
     /// The last evaluation succeeded (its `alpha` is the one above).
