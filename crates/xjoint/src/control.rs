@@ -13,7 +13,7 @@
 use nalgebra::{DMatrix, DVector};
 
 use crate::error::{check_vector, Error, Result};
-use crate::linalg::{cholesky_in_place, cholesky_solve, DominantSubspace};
+use crate::linalg::{ldlt_in_place, ldlt_solve, DominantSubspace};
 use crate::robot::Robot;
 use crate::tension::{Tda, UpperBound};
 use crate::workspace::{Outputs, Workspace};
@@ -197,10 +197,10 @@ impl TensionLimits {
 
 /// Solves S x = b for a small symmetric positive definite S in a buffer (overwritten).
 fn solve_spd(buffer: &mut DMatrix<f64>, b: &mut DVector<f64>, what: &str) -> Result<()> {
-    if !cholesky_in_place(buffer) {
+    if !ldlt_in_place(buffer) {
         return Err(Error::numerical(what, "singular (a kinematic singularity?)"));
     }
-    cholesky_solve(buffer, b.as_mut_slice());
+    ldlt_solve(buffer, b.as_mut_slice());
     Ok(())
 }
 

@@ -1,6 +1,6 @@
 //! Small dense linear algebra that runs inside a controller step and must not
 //! allocate: the dominant left singular subspace of Z for PCTC and PHFMC
-//! (seed 001 §4.1), and Cholesky solves of the 1x1 to 4x4 systems of the
+//! (seed 001 §4.1), and L D L^T (square-root-free Cholesky) solves of the small systems of the
 //! tension distribution and the pseudo-inverses. nalgebra's SVD and symmetric
 //! eigen-decomposition allocate their results, and its generic Cholesky costs
 //! more than the whole solve at these sizes; hence these few hand-written
@@ -10,82 +10,91 @@ use nalgebra::{DMatrix, DVector};
 
 use crate::error::{Error, Result};
 
-/// Cholesky factorisation in place of a small symmetric positive definite
-/// matrix: its strict lower triangle becomes that of L with A = L L^T, and its
-/// diagonal holds 1 / L_jj, so that [`cholesky_solve`] multiplies where it
-/// would divide (divisions are slow and every step of the substitutions waits
-/// for the previous one); the upper triangle is left as it was. Read it only
-/// through [`cholesky_solve`]. False when A is not positive definite.
-pub(crate) fn cholesky_in_place(a: &mut DMatrix<f64>) -> bool {
+/// Square-root-free Cholesky factorisation (A = L D L^T, L unit lower
+/// triangular) in place of a small symmetric positive definite matrix: its
+/// strict lower triangle becomes that of L and its diagonal holds 1 / D_jj; the
+/// upper triangle is left as it was. Read it only through [`ldlt_solve`]. Each
+/// column waits on the previous one through one division, where L L^T waits on
+/// a square root and a division; and the substitutions multiply by 1 / D_jj
+/// instead of dividing. False when A is not positive definite (some D_jj <= 0).
+pub(crate) fn ldlt_in_place(a: &mut DMatrix<f64>) -> bool {
     let n = a.nrows();
     let a = a.as_mut_slice();
     // sizes up to 6 (a mass matrix or a tension system of the presets) get a
     // copy of the loop with the size known, which the compiler unrolls
     match n {
-        1 => cholesky_columns_n(&mut a[..1], 1),
-        2 => cholesky_columns_n(&mut a[..4], 2),
-        3 => cholesky_columns_n(&mut a[..9], 3),
-        4 => cholesky_columns_n(&mut a[..16], 4),
-        5 => cholesky_columns_n(&mut a[..25], 5),
-        6 => cholesky_columns_n(&mut a[..36], 6),
-        _ => cholesky_columns_n(a, n),
+        1 => ldlt_columns_n(&mut a[..1], 1),
+        2 => ldlt_columns_n(&mut a[..4], 2),
+        3 => ldlt_columns_n(&mut a[..9], 3),
+        4 => ldlt_columns_n(&mut a[..16], 4),
+        5 => ldlt_columns_n(&mut a[..25], 5),
+        6 => ldlt_columns_n(&mut a[..36], 6),
+        _ => ldlt_columns_n(a, n),
     }
 }
 
-/// The column-major (i, j) at i + j n.
+/// The column-major (i, j) at i + j n; D_jj on the diagonal during the loop.
 #[inline(always)]
-fn cholesky_columns_n(a: &mut [f64], n: usize) -> bool {
+fn ldlt_columns_n(a: &mut [f64], n: usize) -> bool {
     for j in 0..n {
+        // D_jj = A_jj - sum_k L_jk^2 D_kk
         let mut d = a[j + j * n];
         for k in 0..j {
-            d -= a[j + k * n] * a[j + k * n];
+            d -= a[j + k * n] * a[j + k * n] * a[k + k * n];
         }
         if !(d > 0.0) {
             return false;
         }
-        let inv = 1.0 / d.sqrt();
-        a[j + j * n] = inv;
+        a[j + j * n] = d;
+        let inv = 1.0 / d;
+        // L_ij = (A_ij - sum_k L_ik L_jk D_kk) / D_jj
         for i in j + 1..n {
             let mut v = a[i + j * n];
             for k in 0..j {
-                v -= a[i + k * n] * a[j + k * n];
+                v -= a[i + k * n] * a[j + k * n] * a[k + k * n];
             }
             a[i + j * n] = v * inv;
         }
     }
+    // the inverses for the solves, off the chain above (independent divisions)
+    for j in 0..n {
+        a[j + j * n] = 1.0 / a[j + j * n];
+    }
     true
 }
 
-/// Solves L L^T x = b in place, L from [`cholesky_in_place`] (with 1 / L_jj on its diagonal).
-pub(crate) fn cholesky_solve(l: &DMatrix<f64>, b: &mut [f64]) {
+/// Solves L D L^T x = b in place, the factor from [`ldlt_in_place`].
+pub(crate) fn ldlt_solve(l: &DMatrix<f64>, b: &mut [f64]) {
     let n = l.nrows();
     let l = l.as_slice();
     match n {
-        1 => cholesky_solve_n(&l[..1], &mut b[..1], 1),
-        2 => cholesky_solve_n(&l[..4], &mut b[..2], 2),
-        3 => cholesky_solve_n(&l[..9], &mut b[..3], 3),
-        4 => cholesky_solve_n(&l[..16], &mut b[..4], 4),
-        5 => cholesky_solve_n(&l[..25], &mut b[..5], 5),
-        6 => cholesky_solve_n(&l[..36], &mut b[..6], 6),
-        _ => cholesky_solve_n(l, b, n),
+        1 => ldlt_solve_n(&l[..1], &mut b[..1], 1),
+        2 => ldlt_solve_n(&l[..4], &mut b[..2], 2),
+        3 => ldlt_solve_n(&l[..9], &mut b[..3], 3),
+        4 => ldlt_solve_n(&l[..16], &mut b[..4], 4),
+        5 => ldlt_solve_n(&l[..25], &mut b[..5], 5),
+        6 => ldlt_solve_n(&l[..36], &mut b[..6], 6),
+        _ => ldlt_solve_n(l, b, n),
     }
 }
 
 #[inline(always)]
-fn cholesky_solve_n(l: &[f64], b: &mut [f64], n: usize) {
+fn ldlt_solve_n(l: &[f64], b: &mut [f64], n: usize) {
+    // L y = b (unit diagonal)
     for i in 0..n {
         let mut s = b[i];
         for k in 0..i {
             s -= l[i + k * n] * b[k];
         }
-        b[i] = s * l[i + i * n];
+        b[i] = s;
     }
+    // L^T x = D^-1 y
     for i in (0..n).rev() {
-        let mut s = b[i];
+        let mut s = b[i] * l[i + i * n];
         for k in i + 1..n {
             s -= l[k + i * n] * b[k];
         }
-        b[i] = s * l[i + i * n];
+        b[i] = s;
     }
 }
 
@@ -857,20 +866,20 @@ mod tests {
     }
 
     #[test]
-    fn cholesky_solves_like_nalgebra() {
+    fn ldlt_solves_like_nalgebra() {
         for n in 1..6 {
             let b = random_matrix(n + 2, n, n as u64);
             let a = b.transpose() * &b;
             let rhs = random_matrix(n, 1, 99).column(0).clone_owned();
             let mut l = a.clone();
-            assert!(cholesky_in_place(&mut l));
+            assert!(ldlt_in_place(&mut l));
             let mut x = rhs.clone();
-            cholesky_solve(&l, x.as_mut_slice());
+            ldlt_solve(&l, x.as_mut_slice());
             let reference = a.clone().cholesky().unwrap().solve(&rhs);
             assert!((x - reference).amax() < 1e-10);
         }
         let mut indefinite = DMatrix::from_row_slice(2, 2, &[1.0, 2.0, 2.0, 1.0]);
-        assert!(!cholesky_in_place(&mut indefinite));
+        assert!(!ldlt_in_place(&mut indefinite));
     }
 
     #[test]

@@ -238,6 +238,9 @@ impl PlantModel {
         let (a, v) = (&x[..n], &x[n..2 * n]);
         e.evaluate(&self.robot, a, v, self.elastic.is_some())?;
         let ws = &mut e.ws;
+        // factor M first: its chain of square roots and divisions then overlaps
+        // with the independent work on the right-hand side below
+        ws.factor_mass()?;
         let fe = external(ws, v);
         let (f_s, c_s) = (self.robot.f_s(), self.robot.c_s());
         match &self.elastic {
@@ -309,7 +312,6 @@ impl PlantModel {
             };
             e.rhs[stop.joint] += tau;
         }
-        ws.factor_mass()?;
         ws.solve_factored_vector(&mut e.rhs)?;
         out[..n].copy_from_slice(v);
         out[n..2 * n].copy_from_slice(&e.rhs.as_slice()[..n]);

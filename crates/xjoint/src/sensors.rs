@@ -8,7 +8,7 @@
 use nalgebra::DMatrix;
 
 use crate::error::{Error, Result};
-use crate::linalg::{cholesky_in_place, cholesky_solve};
+use crate::linalg::{ldlt_in_place, ldlt_solve};
 use crate::plant::{dry_friction, ElasticCables};
 use crate::robot::Robot;
 use crate::workspace::Workspace;
@@ -352,11 +352,11 @@ impl Sensors {
                 self.zzt[(i, k)] = m;
             }
         }
-        // Cholesky of Z Z^T and solve
-        if !cholesky_in_place(&mut self.zzt) {
+        // L D L^T of Z Z^T and solve
+        if !ldlt_in_place(&mut self.zzt) {
             return Err(Error::numerical("joint estimation", "Z Z^T is singular (seed 003 Eq. 35)"));
         }
-        cholesky_solve(&self.zzt, &mut self.rhs);
+        ldlt_solve(&self.zzt, &mut self.rhs);
         for i in 0..n {
             self.alpha[i] += self.rhs[i];
         }

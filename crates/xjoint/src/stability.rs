@@ -622,7 +622,7 @@ pub(crate) struct TaskLawLinearizer {
     zeros: Vec<f64>,
     friction: Vec<f64>,
     subspace: crate::linalg::DominantSubspace,
-    /// stiffness K, Cholesky factor of M, H = G X - I, an n x n product
+    /// stiffness K, L D L^T factor of M, H = G X - I, an n x n product
     k: DMatrix<f64>,
     chol: DMatrix<f64>,
     h: DMatrix<f64>,
@@ -799,7 +799,7 @@ impl Deflation {
                 }
                 for c in 0..n - m {
                     self.column.copy_from_slice(self.u.column(c).as_slice());
-                    crate::linalg::cholesky_solve(chol, &mut self.column);
+                    crate::linalg::ldlt_solve(chol, &mut self.column);
                     for r in 0..m {
                         self.jmu_t[(c, r)] = (0..n).map(|i| j[(r, i)] * self.column[i]).sum();
                     }
@@ -954,7 +954,7 @@ impl TaskLawLinearizer {
             }
         }
         self.chol.copy_from(&ws.mass);
-        if !crate::linalg::cholesky_in_place(&mut self.chol) {
+        if !crate::linalg::ldlt_in_place(&mut self.chol) {
             return Err(Error::numerical("mass matrix", "not positive definite"));
         }
         let singular = || Error::numerical("linearisation", "singular tension equations (a kinematic singularity?)");
@@ -968,13 +968,13 @@ impl TaskLawLinearizer {
                         self.jjt[(r, q)] = (0..n).map(|c| self.j[(r, c)] * self.j[(q, c)]).sum();
                     }
                 }
-                if !crate::linalg::cholesky_in_place(&mut self.jjt) {
+                if !crate::linalg::ldlt_in_place(&mut self.jjt) {
                     return Err(singular());
                 }
                 for c in 0..n {
                     let b = &mut self.column[..m];
                     b.copy_from_slice(self.j.column(c).as_slice());
-                    crate::linalg::cholesky_solve(&self.jjt, b);
+                    crate::linalg::ldlt_solve(&self.jjt, b);
                     for r in 0..m {
                         self.j_pinv[(c, r)] = b[r];
                     }
@@ -989,7 +989,7 @@ impl TaskLawLinearizer {
                     for c in 0..n {
                         b[c] = self.j[(r, c)];
                     }
-                    crate::linalg::cholesky_solve(&self.chol, b);
+                    crate::linalg::ldlt_solve(&self.chol, b);
                     for c in 0..n {
                         self.x[(r, c)] = b[c];
                     }
@@ -1044,7 +1044,7 @@ impl TaskLawLinearizer {
                     acc[i] = gw[(i, r)] * gains.ki[r];
                 }
             }
-            crate::linalg::cholesky_solve(&self.chol, acc);
+            crate::linalg::ldlt_solve(&self.chol, acc);
         }
         if self.a.iter().any(|v| !v.is_finite()) {
             return Err(Error::numerical("linearisation", "non-finite matrix"));

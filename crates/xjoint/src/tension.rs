@@ -11,7 +11,7 @@
 use nalgebra::{DMatrix, DVector};
 
 use crate::error::{check_vector, Error, Result};
-use crate::linalg::{cholesky_in_place, cholesky_solve};
+use crate::linalg::{ldlt_in_place, ldlt_solve};
 use crate::robot::Robot;
 
 /// P, PZ and the null vector of PZ at a configuration.
@@ -198,10 +198,10 @@ impl Tda {
             }
         }
         self.rhs.copy_from_slice(gamma);
-        if !cholesky_in_place(&mut self.gram) {
+        if !ldlt_in_place(&mut self.gram) {
             return Err(Error::numerical("tension distribution", "A has not full row rank (singular A A^T)"));
         }
-        cholesky_solve(&self.gram, self.rhs.as_mut_slice());
+        ldlt_solve(&self.gram, self.rhs.as_mut_slice());
         let r = &mut self.result;
         r.tensions.gemv_tr(1.0, a, &self.rhs, 0.0);
         null_vector(a, &mut self.cofactor, &mut r.null_vector)?;

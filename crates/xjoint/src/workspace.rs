@@ -23,7 +23,7 @@ use nalgebra::{DMatrix, DVector, Vector3};
 use crate::cables::segment_length_parts;
 use crate::error::{all_finite, Error, Result};
 use crate::joint::{JointGeometry, D2, P2};
-use crate::linalg::{cholesky_in_place, cholesky_solve};
+use crate::linalg::{ldlt_in_place, ldlt_solve};
 use crate::robot::{InertiaModel, Robot};
 
 /// Which end-effector coordinates a Jacobian or a controller uses.
@@ -248,7 +248,7 @@ pub struct Workspace {
     pub jacobian: DMatrix<f64>,
     /// J_dot * alpha_dot, rows x, y, gamma.
     pub jacobian_dot_alpha_dot: Vector3<f64>,
-    /// Cholesky factor of M after `factor_mass` (`linalg::cholesky_in_place`: strict lower triangle, 1 / L_jj on the diagonal).
+    /// L D L^T factor of M after `factor_mass` (`linalg::ldlt_in_place`: strict lower triangle of L, 1 / D_jj on the diagonal).
     factor: DMatrix<f64>,
     factored: bool,
     /// The last evaluation succeeded (its `alpha` is the one above).
@@ -364,11 +364,11 @@ impl Workspace {
         self.frame_angle[k]
     }
 
-    /// Factorises M (Cholesky) into a buffer held by the workspace; the
+    /// Factorises M (L D L^T, square-root-free Cholesky) into a buffer held by the workspace; the
     /// `solve_factored_*` methods then apply M^-1 without allocating.
     pub fn factor_mass(&mut self) -> Result<()> {
         self.factor.copy_from(&self.mass);
-        self.factored = cholesky_in_place(&mut self.factor);
+        self.factored = ldlt_in_place(&mut self.factor);
         if self.factored {
             Ok(())
         } else {
@@ -379,7 +379,7 @@ impl Workspace {
     /// b <- M^-1 b with the factor of the last `factor_mass`.
     pub fn solve_factored_vector(&self, b: &mut DVector<f64>) -> Result<()> {
         self.check_factored(b.len())?;
-        cholesky_solve(&self.factor, b.as_mut_slice());
+        ldlt_solve(&self.factor, b.as_mut_slice());
         Ok(())
     }
 
@@ -387,7 +387,7 @@ impl Workspace {
     pub fn solve_factored_matrix(&self, b: &mut DMatrix<f64>) -> Result<()> {
         self.check_factored(b.nrows())?;
         for mut column in b.column_iter_mut() {
-            cholesky_solve(&self.factor, column.as_mut_slice());
+            ldlt_solve(&self.factor, column.as_mut_slice());
         }
         Ok(())
     }
