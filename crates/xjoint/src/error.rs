@@ -78,3 +78,21 @@ pub(crate) fn check_vector(quantity: &str, values: &[f64], expected_len: usize) 
 pub(crate) fn all_finite(values: &[f64]) -> bool {
     values.iter().fold(0.0, |acc, x| acc + x * 0.0) == 0.0
 }
+
+#[cfg(test)]
+mod tests {
+    use super::all_finite;
+
+    #[test]
+    fn all_finite_agrees_with_is_finite() {
+        let finite = [0.0, -0.0, 1.0, -3.5e300, f64::MAX, f64::MIN, f64::MIN_POSITIVE, 5e-324, -5e-324];
+        assert!(all_finite(&finite) && all_finite(&[]));
+        for bad in [f64::INFINITY, f64::NEG_INFINITY, f64::NAN, -f64::NAN] {
+            for at in 0..finite.len() {
+                let mut v = finite.to_vec();
+                v.insert(at, bad);
+                assert!(!all_finite(&v), "{bad} at {at}");
+            }
+        }
+    }
+}
