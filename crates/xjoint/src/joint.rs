@@ -136,7 +136,9 @@ impl JointGeometry {
     /// needs, are still exact (for the controllers' private workspaces).
     #[inline(always)] // inlined into the loop over joints, whose sqrt/division chains then overlap
     pub(crate) fn evaluate(alpha: f64, l: f64, b: f64, bar_angle_values: bool) -> Self {
-        let (s, c) = (0.5 * alpha).sin_cos();
+        // the libm crate's sincos (musl's, < 1 ulp): for these small arguments it
+        // takes half the instructions of the system library's, in every evaluation
+        let (s, c) = libm::sincos(0.5 * alpha);
         // h^2 = L^2 - b^2 c^2 = u: u' = b^2 c s, u'' = b^2 (c^2 - s^2) / 2
         let h = (l * l - b * b * c * c).sqrt();
         let u1 = b * b * c * s;
