@@ -54,22 +54,28 @@ impl Error {
 /// Result type of the xjoint core.
 pub type Result<T> = std::result::Result<T, Error>;
 
-/// Checks that a slice has the expected length and only finite values.
-#[inline]
+/// Checks that a slice has the expected length and only finite values. The
+/// passing case is inlined (with a length known at the call, the test unrolls);
+/// the error is built out of line.
+#[inline(always)]
 pub(crate) fn check_vector(quantity: &str, values: &[f64], expected_len: usize) -> Result<()> {
-    if values.len() != expected_len {
-        return Err(Error::input(
-            quantity,
-            format!("expected {expected_len} values, got {}", values.len()),
-        ));
-    }
-    if all_finite(values) {
+    if values.len() == expected_len && all_finite(values) {
         return Ok(());
     }
-    if let Some((i, v)) = values.iter().enumerate().find(|(_, v)| !v.is_finite()) {
-        return Err(Error::input(format!("{quantity}[{i}]"), format!("must be finite, got {v}")));
+    vector_error(quantity, values, expected_len)
+}
+
+/// The error of a failed [`check_vector`].
+#[cold]
+#[inline(never)]
+fn vector_error(quantity: &str, values: &[f64], expected_len: usize) -> Result<()> {
+    if values.len() != expected_len {
+        return Err(Error::input(quantity, format!("expected {expected_len} values, got {}", values.len())));
     }
-    Ok(())
+    match values.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+        Some((i, v)) => Err(Error::input(format!("{quantity}[{i}]"), format!("must be finite, got {v}"))),
+        None => Ok(()),
+    }
 }
 
 /// True when every entry is finite (x * 0 is NaN exactly for infinite or NaN x;

@@ -43,6 +43,8 @@ pub struct Robot {
     pub(crate) short_length: f64,
     pub(crate) pulley_radius: f64,
     pub(crate) base_angle: f64,
+    /// (cos, sin) of the base angle, for the first frame of every evaluation.
+    pub(crate) base_trig: (f64, f64),
     pub(crate) gravity: [f64; 2],
     pub(crate) alpha_limit: f64,
     pub(crate) short_bar_mass: f64,
@@ -282,6 +284,7 @@ impl Robot {
             short_length: b,
             pulley_radius: r,
             base_angle,
+            base_trig: (base_angle.cos(), base_angle.sin()),
             gravity,
             alpha_limit,
             short_bar_mass,

@@ -529,8 +529,7 @@ impl Robot {
         let bias = &mut ws.frame_bias[..=n];
         origin[0] = [0.0, 0.0];
         angle[0] = self.base_angle;
-        let (s0, c0) = self.base_angle.sin_cos();
-        trig[0] = (c0, s0);
+        trig[0] = self.base_trig;
         omega[0] = 0.0;
         bias[0] = [0.0, 0.0];
         for k in 0..n {
