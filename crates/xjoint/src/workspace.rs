@@ -567,7 +567,7 @@ impl Robot {
         let (joints, alpha, alpha_dot) = (&ws.joints[..n], &alpha[..n], &alpha_dot[..n]);
         let z = ws.z.as_mut_slice(); // column-major, n rows: Z[(i, j)] = z[i + j n]
         for (((cable, column), length_j), z_dot_j) in
-            self.cables.iter().zip(z.chunks_exact_mut(n)).zip(ws.lengths.iter_mut()).zip(ws.z_dot_t_alpha_dot.iter_mut())
+            self.cables.iter().zip(z.chunks_exact_mut(n)).zip(ws.lengths.as_mut_slice().iter_mut()).zip(ws.z_dot_t_alpha_dot.as_mut_slice().iter_mut())
         {
             let (mut length, mut z_dot) = (0.0, 0.0);
             let (segments, column) = (&cable.segments[..n], &mut column[..n]);
@@ -676,7 +676,7 @@ impl Robot {
         let motor = self.motor_inertia * (self.gear_ratio / self.drum_radius).powi(2);
         if motor != 0.0 {
             let z = ws.z.as_slice(); // column-major, n rows: Z[(i, j)] = z[i + j n]
-            for (column, &z_dot) in z.chunks_exact(n).zip(ws.z_dot_t_alpha_dot.iter()) {
+            for (column, &z_dot) in z.chunks_exact(n).zip(ws.z_dot_t_alpha_dot.as_slice().iter()) {
                 // one cable's share I_a (R/r_d)^2 z_j z_j^T, upper triangle (rows c <= a of column a)
                 for (a, &z_a) in column.iter().enumerate() {
                     let scaled = motor * z_a;
