@@ -507,8 +507,13 @@ impl Robot {
         self.update_frames::<N>(ws, alpha_dot);
         self.update_cables::<N>(ws, alpha, alpha_dot, lengths);
         self.update_dynamics::<N>(ws, alpha_dot);
-        let finite = [ws.mass.as_slice(), ws.bias.as_slice(), ws.z.as_slice(), ws.z_dot_t_alpha_dot.as_slice()];
-        if !finite.iter().all(|v| all_finite(v)) {
+        // four independent tests (no short circuit), of known lengths where N is known
+        let nc = self.n_cables();
+        let finite = all_finite(&ws.mass.as_slice()[..n * n])
+            & all_finite(&ws.bias.as_slice()[..n])
+            & all_finite(&ws.z.as_slice()[..n * nc])
+            & all_finite(&ws.z_dot_t_alpha_dot.as_slice()[..nc]);
+        if !finite {
             return Err(Error::numerical("dynamics", format!("non-finite M or d at alpha = {alpha:?}")));
         }
         ws.evaluated = true;
