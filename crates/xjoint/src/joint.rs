@@ -218,11 +218,11 @@ impl JointGeometry {
 /// Joint angle from the angle measured by an encoder on a diagonal bar
 /// (seed 001 Eq. 38): on the left diagonal bar (angle phi) or the right one (psi).
 pub fn alpha_from_encoder(angle: f64, on_left_bar: bool, l: f64, b: f64) -> f64 {
-    let (sin, cos) = angle.sin_cos();
+    let (sin, cos) = libm::sincos(angle);
     if on_left_bar {
-        2.0 * (b - l * cos).atan2(l * sin)
+        2.0 * libm::atan2(b - l * cos, l * sin)
     } else {
-        2.0 * (-b - l * cos).atan2(l * sin)
+        2.0 * libm::atan2(-b - l * cos, l * sin)
     }
 }
 
