@@ -238,7 +238,7 @@ impl PlantModel {
         let (a, v) = (&x[..n], &x[n..2 * n]);
         e.evaluate(&self.robot, a, v, self.elastic.is_some())?;
         let ws = &mut e.ws;
-        // factor M first: its chain of square roots and divisions then overlaps
+        // factor M first: its chain of divisions (one per column) then overlaps
         // with the independent work on the right-hand side below
         ws.factor_mass()?;
         let fe = external(ws, v);
