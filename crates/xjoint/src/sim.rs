@@ -248,10 +248,11 @@ fn environment_force(options: &SimOptions, hand: Option<([f64; 2], [f64; 2])>, w
     if options.wall.is_none() && hand.is_none() {
         return [f[0], f[1], 0.0];
     }
+    // end-effector velocity J alpha_dot (J column-major, 3 rows)
     let mut v = [0.0; 2];
-    for (i, ad) in alpha_dot.iter().enumerate() {
-        v[0] += ws.jacobian[(0, i)] * ad;
-        v[1] += ws.jacobian[(1, i)] * ad;
+    for (column, ad) in ws.jacobian.as_slice().chunks_exact(3).zip(alpha_dot) {
+        v[0] += column[0] * ad;
+        v[1] += column[1] * ad;
     }
     if let Some(wall) = &options.wall {
         let fw = wall_force(wall, [ws.ee[0], ws.ee[1], ws.ee[2]], v);
