@@ -624,7 +624,7 @@ pub(crate) struct TaskLawLinearizer {
     subspace: crate::linalg::DominantSubspace,
     /// stiffness K, L D L^T factor of M, H = G X - I, an n x n product
     k: DMatrix<f64>,
-    chol: DMatrix<f64>,
+    mass_factor: DMatrix<f64>,
     h: DMatrix<f64>,
     /// J_q (m x n), X (m x n: P or J M^-1), J J^T (m x m), W (m x m: P M J^+ or I)
     j: DMatrix<f64>,
@@ -784,7 +784,7 @@ impl Deflation {
         a: &DMatrix<f64>,
         j: &DMatrix<f64>,
         p: &DMatrix<f64>,
-        chol: &DMatrix<f64>,
+        mass_factor: &DMatrix<f64>,
         re: &mut [f64],
         im: &mut [f64],
     ) -> Result<Option<f64>> {
@@ -799,7 +799,7 @@ impl Deflation {
                 }
                 for c in 0..n - m {
                     self.column.copy_from_slice(self.u.column(c).as_slice());
-                    crate::linalg::ldlt_solve(chol, &mut self.column);
+                    crate::linalg::ldlt_solve(mass_factor, &mut self.column);
                     for r in 0..m {
                         self.jmu_t[(c, r)] = (0..n).map(|i| j[(r, i)] * self.column[i]).sum();
                     }
@@ -904,7 +904,7 @@ impl TaskLawLinearizer {
             friction: vec![0.0; n],
             subspace: crate::linalg::DominantSubspace::new(n, nc),
             k: DMatrix::zeros(n, n),
-            chol: DMatrix::zeros(n, n),
+            mass_factor: DMatrix::zeros(n, n),
             h: DMatrix::zeros(n, n),
             j: DMatrix::zeros(m, n),
             x: DMatrix::zeros(m, n),
@@ -927,7 +927,7 @@ impl TaskLawLinearizer {
     /// iteration on `self.a` (overwritten) with them as first shifts (`hints`).
     pub(crate) fn max_real_part(&mut self, re: &mut [f64], im: &mut [f64], hints: &[(f64, f64)]) -> Result<f64> {
         if let Some(d) = self.deflation.as_mut() {
-            if let Some(v) = d.max_real(self.law, &self.gains, &self.a, &self.j, &self.x, &self.chol, re, im)? {
+            if let Some(v) = d.max_real(self.law, &self.gains, &self.a, &self.j, &self.x, &self.mass_factor, re, im)? {
                 return Ok(v);
             }
         }
@@ -953,8 +953,8 @@ impl TaskLawLinearizer {
                 self.j[(r, c)] = ws.jacobian[(row, c)];
             }
         }
-        self.chol.copy_from(&ws.mass);
-        if !crate::linalg::ldlt_in_place(&mut self.chol) {
+        self.mass_factor.copy_from(&ws.mass);
+        if !crate::linalg::ldlt_in_place(&mut self.mass_factor) {
             return Err(Error::numerical("mass matrix", "not positive definite"));
         }
         let singular = || Error::numerical("linearisation", "singular tension equations (a kinematic singularity?)");
@@ -989,7 +989,7 @@ impl TaskLawLinearizer {
                     for c in 0..n {
                         b[c] = self.j[(r, c)];
                     }
-                    crate::linalg::ldlt_solve(&self.chol, b);
+                    crate::linalg::ldlt_solve(&self.mass_factor, b);
                     for c in 0..n {
                         self.x[(r, c)] = b[c];
                     }
@@ -1044,7 +1044,7 @@ impl TaskLawLinearizer {
                     acc[i] = gw[(i, r)] * gains.ki[r];
                 }
             }
-            crate::linalg::ldlt_solve(&self.chol, acc);
+            crate::linalg::ldlt_solve(&self.mass_factor, acc);
         }
         if self.a.iter().any(|v| !v.is_finite()) {
             return Err(Error::numerical("linearisation", "non-finite matrix"));
@@ -1168,7 +1168,7 @@ mod tests {
                     let size = 2 * n + m;
                     let (mut re, mut im) = (vec![0.0; size], vec![0.0; size]);
                     if let Some(d) = lin.deflation.as_mut() {
-                        let fast = d.max_real(law, &lin.gains, &lin.a, &lin.j, &lin.x, &lin.chol, &mut re, &mut im).unwrap();
+                        let fast = d.max_real(law, &lin.gains, &lin.a, &lin.j, &lin.x, &lin.mass_factor, &mut re, &mut im).unwrap();
                         let fast = fast.unwrap_or_else(|| panic!("{name} {law:?}: the identity C A = A_d C failed"));
                         // the designed triple pole is known to eps^(1/3) only by the whole QR
                         let tol = if (whole + omega).abs() < 0.5 { 2e-3 } else { 1e-8 * (1.0 + whole.abs()) };
