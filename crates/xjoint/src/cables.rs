@@ -229,7 +229,7 @@ pub fn segment_length(seg: Segment, g: &JointGeometry, alpha: f64, r: f64) -> D2
 
 /// As [`segment_length`]; without `value` the value is left NaN (its atan
 /// skipped) and only the two derivatives are computed.
-#[inline]
+#[inline(always)]
 pub(crate) fn segment_length_parts(seg: Segment, g: &JointGeometry, alpha: f64, r: f64, value: bool) -> D2 {
     let lin = |f: D2, slope: f64| D2 { v: f.v + slope * alpha, d1: f.d1 + slope, d2: f.d2 };
     // Eqs. 3-4: t - r atan(t / r) with t = sqrt(l^2 - r^2); d/dalpha = l' t / l,

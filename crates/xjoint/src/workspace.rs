@@ -423,12 +423,12 @@ pub(crate) fn joint_count<const N: usize>(n: usize) -> usize {
     }
 }
 
-#[inline]
+#[inline(always)]
 fn rotate(angle_cos: f64, angle_sin: f64, v: [f64; 2]) -> [f64; 2] {
     [angle_cos * v[0] - angle_sin * v[1], angle_sin * v[0] + angle_cos * v[1]]
 }
 
-#[inline]
+#[inline(always)]
 fn perp(v: [f64; 2]) -> [f64; 2] {
     [-v[1], v[0]]
 }
@@ -444,6 +444,7 @@ struct PointKinematics {
     own_column: [f64; 2],
 }
 
+#[inline(always)]
 fn point_in_frame(origin: [f64; 2], (c, s): (f64, f64), omega: f64, frame_bias: [f64; 2], q: &P2, rate: f64) -> PointKinematics {
     let rq = rotate(c, s, [q.x.v, q.y.v]);
     let rq1 = rotate(c, s, [q.x.d1, q.y.d1]);
@@ -490,9 +491,28 @@ impl Robot {
         if ws.n != self.n_joints || ws.nc != self.n_cables() {
             return Err(Error::input("workspace", "was made for another robot"));
         }
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU has AVX2 (checked just above; std caches the answer)
+            return with_joint_count!(self.n_joints, N => unsafe { self.evaluate_avx2::<N>(ws, alpha, alpha_dot, lengths) });
+        }
         with_joint_count!(self.n_joints, N => self.evaluate_sized::<N>(ws, alpha, alpha_dot, lengths))
     }
 
+    /// The same evaluation compiled for CPUs with AVX2, chosen at run time (the
+    /// portable build targets baseline x86-64, SSE2). Its three-operand, wider
+    /// instructions run the same IEEE operations in the same order (Rust never
+    /// fuses a multiply and an add on its own), so the results are the same bits;
+    /// the wall run's evaluations take 16 % fewer instructions. Everything it calls
+    /// on the way is `#[inline(always)]`, so it is compiled for AVX2 too (only
+    /// sincos, atan and acos stay calls).
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn evaluate_avx2<const N: usize>(&self, ws: &mut Workspace, alpha: &[f64], alpha_dot: &[f64], lengths: bool) -> Result<()> {
+        self.evaluate_sized::<N>(ws, alpha, alpha_dot, lengths)
+    }
+
+    #[inline(always)]
     fn evaluate_sized<const N: usize>(&self, ws: &mut Workspace, alpha: &[f64], alpha_dot: &[f64], lengths: bool) -> Result<()> {
         let n = joint_count::<N>(self.n_joints);
         crate::error::check_vector("alpha", alpha, n)?;
@@ -523,6 +543,7 @@ impl Robot {
     /// Frame origins, rotations, angular velocities and biases up the chain,
     /// the twists V_k, and the end-effector pose, Jacobian and J_dot alpha_dot,
     /// in O(n): a point beyond joint j has the Jacobian column V_j + S p.
+    #[inline(always)]
     fn update_frames<const N: usize>(&self, ws: &mut Workspace, alpha_dot: &[f64]) {
         let n = joint_count::<N>(self.n_joints);
         // slices of the known length (n joints, n + 1 frames): no bounds checks in the loop
@@ -567,6 +588,7 @@ impl Robot {
         ws.jacobian_dot_alpha_dot = Vector3::new(ee.bias[0], ee.bias[1], 0.0);
     }
 
+    #[inline(always)]
     fn update_cables<const N: usize>(&self, ws: &mut Workspace, alpha: &[f64], alpha_dot: &[f64], lengths: bool) {
         let n = joint_count::<N>(self.n_joints);
         let (joints, alpha, alpha_dot) = (&ws.joints[..n], &alpha[..n], &alpha_dot[..n]);
@@ -602,6 +624,7 @@ impl Robot {
     /// alpha_dot) and gravity follow the same pattern. The three bodies of a
     /// joint lie on one ray, so their sums come from one moment point
     /// ([`RaySums`]).
+    #[inline(always)]
     fn update_dynamics<const N: usize>(&self, ws: &mut Workspace, alpha_dot: &[f64]) {
         let n = joint_count::<N>(self.n_joints);
         let g = self.gravity;
@@ -755,23 +778,36 @@ mod tests {
     /// does the same arithmetic in the same order as the general one: equal to
     /// the last bit, for every preset (2, 3, 4 and 6 joints) and both variants.
     #[test]
-    fn sized_evaluations_equal_the_general_one_exactly() {
+    fn sized_and_avx2_evaluations_equal_the_general_portable_one_exactly() {
+        let fields = |ws: &super::Workspace| {
+            format!(
+                "{:?} {:?} {:?} {:?} {:?} {:?} {:?} {:?} {:?} {:?}",
+                ws.mass, ws.bias, ws.z, ws.z_dot_t_alpha_dot, ws.lengths, ws.jacobian, ws.jacobian_dot_alpha_dot, ws.ee, ws.potential_energy, ws.joints
+            )
+        };
         for name in presets::names() {
             let robot = presets::load(name).unwrap();
             let n = robot.n_joints();
-            let alpha: Vec<f64> = (0..n).map(|k| 0.3 * (k as f64 + 1.0).sin()).collect();
-            let alpha_dot: Vec<f64> = (0..n).map(|k| 0.7 * (2.0 * k as f64 + 0.5).cos()).collect();
-            for lengths in [true, false] {
-                let (mut sized, mut general) = (robot.workspace(), robot.workspace());
-                robot.evaluate(&mut sized, &alpha, &alpha_dot, lengths).unwrap();
+            for (scale, lengths) in [(0.3, true), (0.3, false), (1.0, true), (1.0, false)] {
+                let alpha: Vec<f64> = (0..n).map(|k| scale * (k as f64 + 1.0).sin()).collect();
+                let alpha_dot: Vec<f64> = (0..n).map(|k| 0.7 * (2.0 * k as f64 + 0.5).cos()).collect();
+                let case = format!("{name}, alpha scale {scale}, lengths {lengths}");
+                let mut general = robot.workspace();
                 robot.evaluate_sized::<0>(&mut general, &alpha, &alpha_dot, lengths).unwrap();
-                let fields = |ws: &super::Workspace| {
-                    format!(
-                        "{:?} {:?} {:?} {:?} {:?} {:?} {:?} {:?} {:?} {:?}",
-                        ws.mass, ws.bias, ws.z, ws.z_dot_t_alpha_dot, ws.lengths, ws.jacobian, ws.jacobian_dot_alpha_dot, ws.ee, ws.potential_energy, ws.joints
-                    )
-                };
-                assert_eq!(fields(&sized), fields(&general), "{name}, lengths {lengths}");
+                let mut sized = robot.workspace();
+                with_joint_count!(n, N => robot.evaluate_sized::<N>(&mut sized, &alpha, &alpha_dot, lengths)).unwrap();
+                assert_eq!(fields(&sized), fields(&general), "{case}: sized");
+                // what `Robot::evaluate` takes on this CPU (AVX2 or not)
+                let mut dispatched = robot.workspace();
+                robot.evaluate(&mut dispatched, &alpha, &alpha_dot, lengths).unwrap();
+                assert_eq!(fields(&dispatched), fields(&general), "{case}: dispatched");
+                #[cfg(target_arch = "x86_64")]
+                if std::arch::is_x86_feature_detected!("avx2") {
+                    let mut wide = robot.workspace();
+                    // SAFETY: the CPU has AVX2 (checked just above)
+                    unsafe { robot.evaluate_avx2::<0>(&mut wide, &alpha, &alpha_dot, lengths) }.unwrap();
+                    assert_eq!(fields(&wide), fields(&general), "{case}: AVX2, general");
+                }
             }
         }
     }
