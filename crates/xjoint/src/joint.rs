@@ -136,9 +136,15 @@ impl JointGeometry {
     /// needs, are still exact (for the controllers' private workspaces).
     #[inline(always)] // inlined into the loop over joints, whose sqrt/division chains then overlap
     pub(crate) fn evaluate(alpha: f64, l: f64, b: f64, bar_angle_values: bool) -> Self {
-        // the libm crate's sincos (musl's, < 1 ulp): for these small arguments it
-        // takes half the instructions of the system library's, in every evaluation
-        let (s, c) = libm::sincos(0.5 * alpha);
+        let (s, c) = half_angle_sincos(alpha);
+        Self::from_half_angle(alpha, s, c, l, b, bar_angle_values)
+    }
+
+    /// As [`JointGeometry::evaluate`] from s, c = sin, cos(alpha / 2)
+    /// ([`half_angle_sincos`]): no call on the way but the acos of phi.v, so a
+    /// loop over joints of this runs in vector registers across the joints.
+    #[inline(always)]
+    pub(crate) fn from_half_angle(alpha: f64, s: f64, c: f64, l: f64, b: f64, bar_angle_values: bool) -> Self {
         // h^2 = L^2 - b^2 c^2 = u: u' = b^2 c s, u'' = b^2 (c^2 - s^2) / 2
         let h = (l * l - b * b * c * c).sqrt();
         let u1 = b * b * c * s;
@@ -213,6 +219,13 @@ impl JointGeometry {
             [b / 2.0 + sh.l_right * u[0], sh.l_right * u[1]],
         ]
     }
+}
+
+/// sin and cos of alpha / 2 by the libm crate's sincos (musl's, < 1 ulp): for
+/// these small arguments it takes half the instructions of the system library's.
+#[inline(always)]
+pub(crate) fn half_angle_sincos(alpha: f64) -> (f64, f64) {
+    libm::sincos(0.5 * alpha)
 }
 
 /// Joint angle from the angle measured by an encoder on a diagonal bar

@@ -521,8 +521,14 @@ impl Robot {
         ws.alpha_dot[..n].copy_from_slice(&alpha_dot[..n]);
         ws.factored = false; // the factor of M belongs to the previous evaluation
         ws.evaluated = false;
-        for (k, &a) in alpha.iter().enumerate() {
-            ws.joints[k] = JointGeometry::evaluate(a, self.diagonal_length, self.short_length, lengths);
+        // the sines and cosines first (calls), then the joints' algebra in one
+        // loop without calls, which the compiler vectorises across the joints
+        let joints = &mut ws.joints[..n];
+        for (g, &a) in joints.iter_mut().zip(&alpha[..n]) {
+            (g.sin_half, g.cos_half) = crate::joint::half_angle_sincos(a);
+        }
+        for (g, &a) in joints.iter_mut().zip(&alpha[..n]) {
+            *g = JointGeometry::from_half_angle(a, g.sin_half, g.cos_half, self.diagonal_length, self.short_length, lengths);
         }
         self.update_frames::<N>(ws, alpha_dot);
         self.update_cables::<N>(ws, alpha, alpha_dot, lengths);
