@@ -141,8 +141,8 @@ impl JointGeometry {
     }
 
     /// As [`JointGeometry::evaluate`] from s, c = sin, cos(alpha / 2)
-    /// ([`half_angle_sincos`]): no call on the way but the acos of phi.v, so a
-    /// loop over joints of this runs in vector registers across the joints.
+    /// ([`half_angle_sincos`]): no call on the way but the acos of phi.v, so the
+    /// work of the joints in a loop over them overlaps.
     #[inline(always)]
     pub(crate) fn from_half_angle(alpha: f64, s: f64, c: f64, l: f64, b: f64, bar_angle_values: bool) -> Self {
         // h^2 = L^2 - b^2 c^2 = u: u' = b^2 c s, u'' = b^2 (c^2 - s^2) / 2
