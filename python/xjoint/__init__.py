@@ -11,7 +11,7 @@ True
 
 from ._native import XjointError
 from .robot import Cable, Evaluation, Robot, preset_toml, presets
-from . import trajectory
+from . import ident, trajectory
 from .control import Admittance, ContactSupervisor, Diagnostics, JointCtc, Pctc, Phfmc, TaskCtc
 from .sim import Hand, JointStop, PlantOptions, SensorOptions, SimResult, Wall, simulate
 from .stability import LinearModel, StabilityMap, StabilityPath, indicators, linearize, stability_map, stability_path
@@ -37,6 +37,7 @@ __all__ = [
     "JointCtc",
     "Diagnostics",
     "trajectory",
+    "ident",
     "linearize",
     "indicators",
     "LinearModel",

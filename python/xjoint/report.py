@@ -1,6 +1,6 @@
 """The report written by ``make demo``: one section per preset (drawings,
 description, routing table, Z in the straight configuration), and an index
-page. Later work (statics, control, stability, simulation) adds sections.
+page. Later work (statics, control, stability, simulation, identification) adds sections.
 """
 
 from __future__ import annotations
@@ -68,8 +68,17 @@ def write_report(folder: str = "report", *, quick: bool = False) -> str:
     statics += stability_section(folder, map_points=31 if quick else 181, quick=quick)
     from .report_sim import sim_section
 
-    statics += sim_section(folder)
-    toc = "".join(f"<li><a href='#{n}'>{n}</a></li>" for n in presets()) + "<li><a href='#statics'>statics</a></li><li><a href='#stability'>stability</a></li><li><a href='#simulation'>simulation</a></li>"
+    runs_by_name: dict = {}
+    statics += sim_section(folder, runs_by_name=runs_by_name)
+    from .report_ident import IDENTIFICATION_SCENARIO, ident_section
+
+    ident_runs = runs_by_name.get(IDENTIFICATION_SCENARIO)
+    if ident_runs:
+        statics += ident_section(folder, ident_runs[0].robot, ident_runs[0].result)
+    toc = "".join(f"<li><a href='#{n}'>{n}</a></li>" for n in presets()) + (
+        "<li><a href='#statics'>statics</a></li><li><a href='#stability'>stability</a></li>"
+        "<li><a href='#simulation'>simulation</a></li><li><a href='#identification'>identification</a></li>"
+    )
     page = (
         "<!doctype html><html><head><meta charset='utf-8'><title>xjoint report</title>"
         "<style>body{font-family:sans-serif;max-width:1100px;margin:auto}img{height:420px;margin:4px}"

@@ -139,8 +139,9 @@ def _table3(folder: str) -> str:
             "assumptions (see the scenario file), so only the trends compare.</p>" + "".join(out))
 
 
-def sim_section(folder: str, examples: str = EXAMPLES) -> str:
-    """Runs every scenario of ``examples`` and writes its figure and CSV logs into ``folder``."""
+def sim_section(folder: str, examples: str = EXAMPLES, runs_by_name: dict[str, list[Run]] | None = None) -> str:
+    """Runs every scenario of ``examples`` and writes its figure and CSV logs into ``folder``;
+    ``runs_by_name`` (if given) receives the runs of each scenario, by its name."""
     os.makedirs(folder, exist_ok=True)
     parts = ["<section id='simulation'><h2>Simulation</h2><p>Every scenario file of <code>examples/</code> "
              "(reproduce one with <code>xjoint simulate examples/NAME.toml -o out/</code>). Plant RK4 at "
@@ -150,6 +151,8 @@ def sim_section(folder: str, examples: str = EXAMPLES) -> str:
         t0 = time.perf_counter()
         runs = sc.run()
         elapsed = time.perf_counter() - t0
+        if runs_by_name is not None:
+            runs_by_name[sc.name] = runs
         fig = plot_runs(sc, runs, os.path.join(folder, f"sim-{sc.name}.png"))
         for k, run in enumerate(runs):
             run.result.to_csv(os.path.join(folder, f"sim-{sc.name}-{k}.csv"))

@@ -1,0 +1,112 @@
+"""Identification (seed 003 §5): the least squares and its sigma, the data preparation, and the
+friction and cable stiffness found again from a simulated run of the identification trajectory."""
+
+import copy
+import os
+
+import numpy as np
+import pytest
+
+import xjoint
+from xjoint import ident, scenario
+
+EXAMPLE = os.path.join(os.path.dirname(__file__), "..", "..", "examples", "seed003-sec5-identification.toml")
+
+
+def test_least_squares_recovers_parameters_and_their_sigma():
+    rng = np.random.default_rng(3)
+    w = rng.standard_normal((2000, 3)) * [1.0, 10.0, 0.1]
+    truth = np.array([1.5, -0.2, 30.0])
+    noise = 0.05
+    y = w @ truth + noise * rng.standard_normal(2000)
+    res = ident.least_squares(w, y, ["a", "b", "c"])
+    expected_sigma = noise * np.sqrt(np.diag(np.linalg.inv(w.T @ w)))
+    np.testing.assert_allclose(res.sigma, expected_sigma, rtol=0.1)
+    assert np.all(np.abs(res.values - truth) < 4.0 * res.sigma)
+    assert abs(res.residual_rms - noise) < 0.1 * noise
+    assert res["c"] == res.values[2]
+    np.testing.assert_allclose(res.relative_sigma, 100.0 * res.sigma / np.abs(res.values))
+
+
+def test_least_squares_names_what_is_wrong():
+    w = np.ones((10, 2))
+    with pytest.raises(ValueError, match="rank 1 < 2"):
+        ident.least_squares(w, np.ones(10), ["a", "b"])
+    w[:, 1] = 0.0
+    with pytest.raises(ValueError, match="do not excite b"):
+        ident.least_squares(w, np.ones(10), ["a", "b"])
+    with pytest.raises(ValueError, match="more rows than parameters"):
+        ident.least_squares(np.eye(2), np.ones(2), ["a", "b"])
+    with pytest.raises(ValueError, match="finite"):
+        ident.least_squares(np.array([[1.0], [np.nan], [2.0]]), np.ones(3), ["a"])
+    with pytest.raises(ValueError, match="names"):
+        ident.least_squares(np.eye(3)[:, :2], np.ones(3), ["a"])
+
+
+@pytest.fixture(scope="module")
+def one_sequence():
+    """The first of the four sequences of the identification trajectory, simulated."""
+    sc = scenario.load(EXAMPLE)
+    data = copy.deepcopy(sc.data)
+    data["trajectory"]["moves"] = data["trajectory"]["moves"][:13]  # a pause, then 6 motions and pauses
+    run = scenario.Scenario(data, sc.origin, sc.base_dir).run()[0]
+    assert run.result.stopped is None
+    return run.robot, run.result
+
+
+def test_simulated_plant_parameters_are_found_again(one_sequence):
+    robot, result = one_sequence
+    desc = robot.description()
+    f_s, el = np.array(desc["friction"]["f_s"]), desc["elasticity"]
+    s = ident.prepare(robot, ident.measurements_from_simulation(result), cutoff_hz=3.0)
+    friction = ident.identify_friction(robot, s)
+    np.testing.assert_allclose(friction.values, f_s, rtol=0.02)  # 0.3 % on the whole trajectory (report)
+    variable = ident.identify_variable_stiffness(robot, s, friction.values)
+    np.testing.assert_allclose(variable.group("k"), el["k"], rtol=0.02)
+    np.testing.assert_allclose(variable.group("lambda"), el["lambda"], rtol=0.03)
+    np.testing.assert_allclose(variable.group("c_a"), el["c_a"], rtol=0.05)
+    # the constant-stiffness model still finds the friction; its stiffness lies within the
+    # range k .. k + lambda t_max of the plant's model 2
+    linear = ident.identify_linear_cables(robot, s)
+    np.testing.assert_allclose(linear.group("f_s"), f_s, rtol=0.03)
+    k = np.array(el["k"])
+    assert np.all(linear.group("k") > k) and np.all(linear.group("k") < k + np.array(el["lambda"]) * 60.0)
+    # seed 003 Figs. 4, 5, 7: friction explains the torques, model 2 the tensions
+    gm, grf, gr = ident.torque_reconstruction(robot, s, friction.values)
+    assert np.abs(gm - grf).mean() < 0.1 * np.abs(gm - gr).mean()
+    lin = ident.tension_reconstruction(robot, s, friction.values, linear)
+    var = ident.tension_reconstruction(robot, s, friction.values, variable)
+    assert np.abs(var[0] - var[1]).mean() < 0.5 * np.abs(lin[0] - lin[1]).mean()
+    # the true tensions of the plant, against those the identified model 2 rebuilds
+    true_tc = np.array([np.interp(s.t, result.t, c) for c in result.cable_tensions.T]).T
+    assert np.abs(var[1] - true_tc).mean() < 0.5
+
+
+def test_camera_and_encoders_of_the_measurements(one_sequence):
+    _, result = one_sequence
+    a = ident.measurements_from_simulation(result, camera_rate=30.0, camera_noise_deg=1.0, seed=4)
+    b = ident.measurements_from_simulation(result, camera_rate=30.0, camera_noise_deg=1.0, seed=4)
+    np.testing.assert_array_equal(a.alpha_camera, b.alpha_camera)
+    assert abs(np.median(np.diff(a.t_camera)) - 1.0 / 30.0) < 1e-12
+    error = np.degrees(a.alpha_camera - np.array([np.interp(a.t_camera, result.t, c) for c in result.alpha.T]).T)
+    assert 0.9 < error.std() < 1.1
+    step = 2.0 * np.pi / 4096
+    np.testing.assert_allclose(a.theta / step, np.round(a.theta / step), atol=1e-9)
+    assert np.abs(a.theta - result.theta).max() <= step / 2 + 1e-12
+
+
+def test_prepare_names_bad_input():
+    robot = xjoint.Robot.preset("3x-fully-actuated")
+    t = np.arange(0.0, 10.0, 0.002)
+    tc = np.arange(0.0, 10.0, 1.0 / 30.0)
+    good = ident.Measurements(t, np.zeros((t.size, 4)), np.zeros((t.size, 4)), tc, np.zeros((tc.size, 3)))
+    with pytest.raises(ValueError, match="cutoff_hz"):
+        ident.prepare(robot, good, cutoff_hz=20.0)
+    with pytest.raises(ValueError, match="theta: expected shape"):
+        ident.prepare(robot, ident.Measurements(t, np.zeros((t.size, 3)), good.f, tc, good.alpha_camera))
+    with pytest.raises(ValueError, match="alpha_camera"):
+        ident.prepare(robot, ident.Measurements(t, good.theta, good.f, tc, np.zeros((tc.size, 2))))
+    with pytest.raises(ValueError, match="increasing"):
+        ident.prepare(robot, ident.Measurements(t[::-1], good.theta, good.f, tc, good.alpha_camera))
+    with pytest.raises(ValueError, match="f_s"):
+        ident.identify_variable_stiffness(robot, ident.prepare(robot, good), [1.0, 2.0])

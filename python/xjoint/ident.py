@@ -1,0 +1,310 @@
+"""Identification of the motor friction and the cable stiffness by least squares (seed 003 §5).
+
+The data are what the prototype of seed 003 records: the motor forces ``f`` and the motor
+angles ``theta`` (encoders) at the control rate, and the joint angles ``alpha`` from a camera
+at a lower rate (its ``alpha_IP``). :func:`prepare` filters them without phase shift, brings
+them to one rate (31.25 Hz, seed 003 §5.2.1) and differentiates them by central differences;
+the elongations follow from seed 003 Eq. 27, zero at the first sample (straight, at rest).
+Three models are then fitted, each by least squares with the covariance of Eq. 50:
+
+* :func:`identify_friction`: dry friction alone, cables taken as rigid (Table 1, 2nd column);
+* :func:`identify_linear_cables`: Eqs. 43-45, friction with constant stiffness and damping
+  (Table 1, 1st column and stiffness);
+* :func:`identify_variable_stiffness`: Eqs. 54-57, stiffness growing with tension, the
+  friction known (Table 2).
+
+:func:`measurements_from_simulation` turns a simulated run into such data (encoder
+quantisation, camera rate and noise), so the method can be checked against known parameters.
+
+Signs: xjoint's elongation is x_c = l(alpha) - l_0 + (r_d / R) theta (see plant.rs), so the
+reflected motor inertia enters Eq. 38 as - I_a (R / r_d)^2 Z x_c''; the paper's + sign goes
+with its own sign of x_c. Seed 003 prints Eqs. 46-47 (the friction-only model) without Z and
+the dynamics, which would fit the friction to the whole motor force; we read them as Eq. 38
+with x_c = 0 (the rigid-cable model the text names), which gives its Table 1 column.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+from scipy import signal
+
+from .robot import Robot
+from .sim import SimResult
+
+Array = NDArray[np.float64]
+
+#: Seed 003 §5.1.3: Eq. 38 is multiplied by W = 100, its Z being of the order of 1e-2.
+DYNAMICS_WEIGHT = 100.0
+
+
+@dataclass(frozen=True)
+class Measurements:
+    """Raw identification data. ``t``, ``theta`` [rad] and ``f`` [N] at the control rate (one row
+    per sample, one column per cable); ``t_camera`` and ``alpha_camera`` [rad] from the camera."""
+
+    t: Array
+    theta: Array
+    f: Array
+    t_camera: Array
+    alpha_camera: Array
+
+
+@dataclass(frozen=True)
+class Samples:
+    """Filtered, resampled and differentiated data (one row per sample), ready for the regressors."""
+
+    t: Array
+    alpha: Array
+    alpha_dot: Array
+    alpha_ddot: Array
+    theta: Array
+    theta_dot: Array
+    theta_ddot: Array
+    f: Array
+    x_c: Array
+    """Cable elongations [m], seed 003 Eq. 27 (xjoint's sign, see the module doc)."""
+    x_c_dot: Array
+    x_c_ddot: Array
+
+
+@dataclass(frozen=True)
+class Identification:
+    """Least-squares estimate (seed 003 Eqs. 48-50): ``values`` and their standard deviations
+    ``sigma`` (the confidence interval is 2 sigma), in the order of ``names``."""
+
+    names: tuple[str, ...]
+    values: Array
+    sigma: Array
+    residual_rms: float
+    """sqrt(|Y - W v|^2 / r): the fit's residual, in the units of Y."""
+    condition: float
+    """Condition number of the observation matrix W."""
+    rows: int
+
+    @property
+    def relative_sigma(self) -> Array:
+        """100 sigma_i / |v_i| [%], the quality index of seed 003 §5.2."""
+        with np.errstate(divide="ignore"):
+            return 100.0 * self.sigma / np.abs(self.values)
+
+    def __getitem__(self, name: str) -> float:
+        return float(self.values[self.names.index(name)])
+
+    def group(self, prefix: str) -> Array:
+        """The values whose names are ``prefix(1)``, ``prefix(2)``, ... in order, e.g. ``group("f_s")``."""
+        return np.array([v for n, v in zip(self.names, self.values) if n.split("(")[0] == prefix])
+
+
+def least_squares(w: ArrayLike, y: ArrayLike, names: tuple[str, ...] | list[str]) -> Identification:
+    """v = W^+ Y with C_X = sigma_rho^2 (W^T W)^-1, sigma_rho^2 = |Y - W v|^2 / (r - n_p) (Eqs. 48-50)."""
+    w = np.asarray(w, dtype=float)
+    y = np.asarray(y, dtype=float)
+    r, n_p = w.shape
+    if y.shape != (r,):
+        raise ValueError(f"Y: expected {r} values (one per row of W), got shape {y.shape}")
+    if len(names) != n_p:
+        raise ValueError(f"names: expected {n_p} (one per column of W), got {len(names)}")
+    if r <= n_p:
+        raise ValueError(f"W: {r} rows for {n_p} parameters; seed 003 §5.2 needs more rows than parameters")
+    if not (np.all(np.isfinite(w)) and np.all(np.isfinite(y))):
+        raise ValueError("W and Y must be finite (check the data for gaps)")
+    v, _, rank, sv = np.linalg.lstsq(w, y, rcond=None)
+    if rank < n_p:
+        bad = [names[i] for i in np.nonzero(np.all(w == 0.0, axis=0))[0]] or list(names)
+        raise ValueError(f"W has rank {rank} < {n_p}: the data do not excite {', '.join(bad)}")
+    residual = y - w @ v
+    sigma2 = float(residual @ residual) / (r - n_p)
+    covariance = sigma2 * np.linalg.inv(w.T @ w)
+    return Identification(tuple(names), v, np.sqrt(np.diag(covariance)), float(np.sqrt(np.mean(residual**2))),
+                          float(sv[0] / sv[-1]), r)
+
+
+def measurements_from_simulation(result: SimResult, *, camera_rate: float = 30.0, camera_noise_deg: float = 0.0,
+                                 motor_resolution_bits: int | None = 12, seed: int = 0) -> Measurements:
+    """The data the prototype would record during a simulated run: the commanded forces, the motor
+    angles quantised by encoders of ``motor_resolution_bits`` per motor turn (None: exact), and
+    the true joint angles sampled by a camera at ``camera_rate`` Hz with Gaussian noise of
+    ``camera_noise_deg`` (seed 003 §4.2: 30 frames per second, a precision of about 1 deg)."""
+    if not camera_rate > 0.0:
+        raise ValueError(f"camera_rate must be > 0 Hz, got {camera_rate}")
+    if camera_noise_deg < 0.0:
+        raise ValueError(f"camera_noise_deg must be >= 0, got {camera_noise_deg}")
+    theta = np.array(result.theta, dtype=float)
+    if motor_resolution_bits is not None:
+        step = 2.0 * np.pi / 2.0**motor_resolution_bits
+        theta = np.round(theta / step) * step
+    t_camera = np.arange(result.t[0], result.t[-1], 1.0 / camera_rate)
+    alpha_camera = np.column_stack([np.interp(t_camera, result.t, a) for a in result.alpha.T])
+    rng = np.random.default_rng(seed)
+    alpha_camera = alpha_camera + np.radians(camera_noise_deg) * rng.standard_normal(alpha_camera.shape)
+    return Measurements(np.array(result.t), theta, np.array(result.tensions), t_camera, alpha_camera)
+
+
+def _central(x: Array, h: float) -> Array:
+    """First derivative by central differences (one-sided at the ends), along the rows."""
+    return np.gradient(x, h, axis=0)
+
+
+def prepare(robot: Robot, data: Measurements, *, rate: float = 31.25, cutoff_hz: float = 3.0,
+            order: int = 4, trim: float = 1.0) -> Samples:
+    """Seed 003 §5.2.1: a Butterworth low-pass of ``order`` at ``cutoff_hz`` run forward and
+    backward (no phase shift) on every signal, the control-rate data decimated and the camera
+    data interpolated to ``rate`` Hz (31.25 Hz: 500 Hz / 16, the rate closest to the camera's),
+    derivatives by central differences, and ``trim`` seconds dropped at both ends (filter edges).
+    The elongations x_c = l(alpha) - l(alpha_0) + (r_d / R) (theta - theta_0) take the first
+    sample as unstretched (the straight start of the identification trajectory)."""
+    t = np.asarray(data.t, dtype=float)
+    if t.ndim != 1 or t.size < 3 or np.any(np.diff(t) <= 0.0):
+        raise ValueError("t: expected increasing sample times")
+    nc = robot.n_cables
+    for name, x, width, times in (("theta", data.theta, nc, t), ("f", data.f, nc, t),
+                                  ("alpha_camera", data.alpha_camera, robot.n_joints, data.t_camera)):
+        if np.shape(x) != (len(times), width):
+            raise ValueError(f"{name}: expected shape ({len(times)}, {width}), got {np.shape(x)}")
+    period = float(np.median(np.diff(t)))
+    factor = int(round(1.0 / (period * rate)))
+    if factor < 1:
+        raise ValueError(f"rate: {rate} Hz is above the data's {1.0 / period:.1f} Hz")
+    camera_period = float(np.median(np.diff(data.t_camera)))
+    if not 0.0 < cutoff_hz < 0.5 / max(camera_period, period * factor):
+        raise ValueError(f"cutoff_hz must be in (0, {0.5 / max(camera_period, period * factor):.2f}) Hz "
+                         f"(below the Nyquist frequency of the camera and of the resampled data), got {cutoff_hz}")
+
+    def low_pass(x: Array, fs: float) -> Array:
+        sos = signal.butter(order, cutoff_hz, fs=fs, output="sos")
+        return signal.sosfiltfilt(sos, x, axis=0)
+
+    theta = low_pass(np.asarray(data.theta, dtype=float), 1.0 / period)[::factor]
+    f = low_pass(np.asarray(data.f, dtype=float), 1.0 / period)[::factor]
+    ts = t[::factor]
+    alpha_filtered = low_pass(np.asarray(data.alpha_camera, dtype=float), 1.0 / camera_period)
+    alpha = np.column_stack([np.interp(ts, data.t_camera, a) for a in alpha_filtered.T])
+    h = period * factor
+    desc = robot.description()["actuation"]
+    ratio = desc["drum_radius"] / desc["gear_ratio"]
+    lengths = np.array([robot.cable_lengths(a) for a in alpha])
+    x_c = lengths - lengths[0] + ratio * (theta - theta[0])
+    keep = (ts >= ts[0] + trim) & (ts <= ts[-1] - trim)
+    if keep.sum() < 3:
+        raise ValueError(f"trim: {trim} s at both ends leaves no data")
+    alpha_dot = _central(alpha, h)
+    theta_dot = _central(theta, h)
+    x_c_dot = _central(x_c, h)
+    return Samples(ts[keep], alpha[keep], alpha_dot[keep], _central(alpha_dot, h)[keep], theta[keep], theta_dot[keep],
+                   _central(theta_dot, h)[keep], f[keep], x_c[keep], x_c_dot[keep], _central(x_c_dot, h)[keep])
+
+
+def _actuation(robot: Robot) -> tuple[float, float, float]:
+    d = robot.description()
+    a = d["actuation"]
+    return a["drum_radius"] / a["gear_ratio"], a["motor_inertia"], d["friction"]["c_s"]
+
+
+def _smooth_sign(c_s: float, theta_dot: Array) -> Array:
+    """(2 / pi) atan(c_s theta_dot), the regressor of the dry friction (seed 003 Eq. 37)."""
+    return 2.0 / np.pi * np.arctan(c_s * theta_dot)
+
+
+def _names(prefix: str, nc: int) -> list[str]:
+    return [f"{prefix}({j + 1})" for j in range(nc)]
+
+
+def _dynamics_rows(robot: Robot, s: Samples, with_elongation: bool) -> tuple[Array, Array]:
+    """Per sample, Z(alpha) and the right-hand side of Eq. 38 without its friction term:
+    Z (f - I_a (R/r_d)^2 x_c'') - M alpha'' - c - g, where M and c hold the reflected motor
+    inertia (seed 003 Eqs. 24, 26); ``with_elongation`` False: x_c = 0 (rigid cables)."""
+    ratio, inertia, _ = _actuation(robot)
+    zs, rhs = [], []
+    for k in range(len(s.t)):
+        z = robot.cable_matrix(s.alpha[k])
+        force = s.f[k] - (inertia / ratio**2 * s.x_c_ddot[k] if with_elongation else 0.0)
+        zs.append(z)
+        rhs.append(z @ force - robot.inverse_dynamics(s.alpha[k], s.alpha_dot[k], s.alpha_ddot[k]))
+    return np.array(zs), np.array(rhs)
+
+
+def _cable_tension_rhs(robot: Robot, s: Samples) -> Array:
+    """f - (R / r_d) I_a theta'' per sample: the cable tension plus the friction (Eq. 41)."""
+    ratio, inertia, _ = _actuation(robot)
+    return s.f - inertia / ratio * s.theta_ddot
+
+
+def identify_friction(robot: Robot, s: Samples) -> Identification:
+    """f_s with rigid cables: Z diag((2/pi) atan(c_s theta')) f_s = Z f - M alpha'' - c - g
+    (seed 003 Eq. 38 with x_c = 0; the module doc says why this is our reading of Eqs. 46-47)."""
+    _, _, c_s = _actuation(robot)
+    z, rhs = _dynamics_rows(robot, s, with_elongation=False)
+    sign = _smooth_sign(c_s, s.theta_dot)
+    w = np.einsum("kij,kj->kij", z, sign).reshape(-1, robot.n_cables)
+    return least_squares(w, rhs.reshape(-1), _names("f_s", robot.n_cables))
+
+
+def identify_linear_cables(robot: Robot, s: Samples, *, weight: float = DYNAMICS_WEIGHT) -> Identification:
+    """v = [k, c_a, f_s] of seed 003 Eqs. 43-45: the cable equations (Eq. 42) stacked with the
+    dynamics (Eq. 38) multiplied by ``weight``."""
+    nc = robot.n_cables
+    _, _, c_s = _actuation(robot)
+    sign = _smooth_sign(c_s, s.theta_dot)
+    rows, ys = [], []
+    eye = np.eye(nc)
+    z, rhs = _dynamics_rows(robot, s, with_elongation=True)
+    t_rhs = _cable_tension_rhs(robot, s)
+    for k in range(len(s.t)):
+        rows.append(np.hstack([eye * s.x_c[k], eye * s.x_c_dot[k], eye * sign[k]]))
+        ys.append(t_rhs[k])
+        rows.append(np.hstack([np.zeros((robot.n_joints, 2 * nc)), weight * z[k] * sign[k]]))
+        ys.append(weight * rhs[k])
+    names = _names("k", nc) + _names("c_a", nc) + _names("f_s", nc)
+    return least_squares(np.vstack(rows), np.concatenate(ys), names)
+
+
+def identify_variable_stiffness(robot: Robot, s: Samples, f_s: ArrayLike) -> Identification:
+    """v = [k, lambda, c_a] of seed 003 Eqs. 54-57: t_c = (k + lambda t_c) x_c + c_a x_c' with
+    t_c from Eq. 55 and the friction ``f_s`` identified before."""
+    nc = robot.n_cables
+    f_s = np.asarray(f_s, dtype=float)
+    if f_s.shape != (nc,):
+        raise ValueError(f"f_s: expected {nc} values (one per cable), got shape {f_s.shape}")
+    _, _, c_s = _actuation(robot)
+    t_c = _cable_tension_rhs(robot, s) - _smooth_sign(c_s, s.theta_dot) * f_s
+    eye = np.eye(nc)
+    w = np.vstack([np.hstack([eye * s.x_c[k], eye * (s.x_c[k] * t_c[k]), eye * s.x_c_dot[k]]) for k in range(len(s.t))])
+    names = _names("k", nc) + _names("lambda", nc) + _names("c_a", nc)
+    return least_squares(w, t_c.reshape(-1), names)
+
+
+def torque_reconstruction(robot: Robot, s: Samples, f_s: ArrayLike) -> tuple[Array, Array, Array]:
+    """Seed 003 Eqs. 51-53 per sample: Gamma_m = Z f from the motor forces, and the torques the
+    model gives with the friction ``f_s`` (Gamma_rf) and without it (Gamma_r)."""
+    ratio, inertia, c_s = _actuation(robot)
+    f_s = np.asarray(f_s, dtype=float)
+    gamma_m, gamma_rf, gamma_r = [], [], []
+    for k in range(len(s.t)):
+        z = robot.cable_matrix(s.alpha[k])
+        # M, c with the reflected motor inertia; the elongation's share of the motor inertia
+        model = robot.inverse_dynamics(s.alpha[k], s.alpha_dot[k], s.alpha_ddot[k]) + z @ (inertia / ratio**2 * s.x_c_ddot[k])
+        gamma_m.append(z @ s.f[k])
+        gamma_r.append(model)
+        gamma_rf.append(model + z @ (_smooth_sign(c_s, s.theta_dot[k]) * f_s))
+    return np.array(gamma_m), np.array(gamma_rf), np.array(gamma_r)
+
+
+def tension_reconstruction(robot: Robot, s: Samples, f_s: ArrayLike, stiffness: Identification) -> tuple[Array, Array]:
+    """Cable tensions two ways (seed 003 Figs. 5 and 7): from the forces (Eq. 55, the right-hand
+    side of Eq. 42) and from the cable model of ``stiffness`` (linear, Eq. 40, or with lambda,
+    Eq. 54 solved for t_c) at the elongations."""
+    _, _, c_s = _actuation(robot)
+    from_forces = _cable_tension_rhs(robot, s) - _smooth_sign(c_s, s.theta_dot) * np.asarray(f_s, dtype=float)
+    k, c_a = stiffness.group("k"), stiffness.group("c_a")
+    lam = stiffness.group("lambda") if any(n.startswith("lambda") for n in stiffness.names) else np.zeros_like(k)
+    # t = (k + lambda t) x + c_a x'  =>  t = (k x + c_a x') / (1 - lambda x)
+    from_model = (k * s.x_c + c_a * s.x_c_dot) / (1.0 - lam * s.x_c)
+    return from_forces, from_model
+
+
+__all__ = ["Measurements", "Samples", "Identification", "DYNAMICS_WEIGHT", "least_squares",
+           "measurements_from_simulation", "prepare", "identify_friction", "identify_linear_cables",
+           "identify_variable_stiffness", "torque_reconstruction", "tension_reconstruction"]
