@@ -110,3 +110,23 @@ def test_prepare_names_bad_input():
         ident.prepare(robot, ident.Measurements(t[::-1], good.theta, good.f, tc, good.alpha_camera))
     with pytest.raises(ValueError, match="f_s"):
         ident.identify_variable_stiffness(robot, ident.prepare(robot, good), [1.0, 2.0])
+
+
+def test_cli_identifies_a_simulate_csv(one_sequence, tmp_path, capsys):
+    import json
+
+    from xjoint.cli import main
+
+    robot, result = one_sequence
+    csv = tmp_path / "run.csv"
+    result.to_csv(str(csv))
+    out = tmp_path / "ident.json"
+    assert main(["identify", "3x-fully-actuated", str(csv), "-o", str(out)]) == 0
+    fits = json.loads(out.read_text())
+    friction = next(v for k, v in fits.items() if k.startswith("friction (rigid"))
+    np.testing.assert_allclose(friction["values"], robot.description()["friction"]["f_s"], rtol=0.02)
+    assert "stiffness growing with tension" in capsys.readouterr().out
+    bad = tmp_path / "bad.csv"
+    bad.write_text("t,x\n0,1\n1,2\n")
+    assert main(["identify", "3x-fully-actuated", str(bad)]) == 2
+    assert "missing column(s) theta0" in capsys.readouterr().err

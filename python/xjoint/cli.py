@@ -169,6 +169,34 @@ def _simulate_command(args: argparse.Namespace) -> None:
     print(f"wrote {fig}")
 
 
+def _identify_command(args: argparse.Namespace) -> None:
+    """xjoint identify ROBOT DATA.csv: the three models of seed 003 §5, printed and written as JSON."""
+    import json
+
+    from . import ident
+
+    robot = load_robot(args.robot)
+    data = ident.read_csv(args.data, robot.n_cables, robot.n_joints, camera=args.camera)
+    s = ident.prepare(robot, data, cutoff_hz=args.cutoff_hz)
+    friction = ident.identify_friction(robot, s)
+    fits = {
+        "friction (rigid cables, Eq. 38 with x_c = 0)": friction,
+        "friction and constant stiffness (Eqs. 43-45)": ident.identify_linear_cables(robot, s),
+        "stiffness growing with tension (Eqs. 54-57)": ident.identify_variable_stiffness(robot, s, friction.values),
+    }
+    print(f"{robot.name}: {len(s.t)} samples at 31.25 Hz, low-pass {args.cutoff_hz:g} Hz")
+    out = {}
+    for title, res in fits.items():
+        print(f"{title}: residual rms {res.residual_rms:.3g}, condition number {res.condition:.3g}")
+        for name, v, rel in zip(res.names, res.values, res.relative_sigma):
+            print(f"  {name:<10} {v:12.5g}   relative sigma {rel:5.1f} %")
+        out[title] = {"names": list(res.names), "values": res.values.tolist(), "sigma": res.sigma.tolist(),
+                      "residual_rms": res.residual_rms, "condition": res.condition, "rows": res.rows}
+    with open(args.output, "w", encoding="utf-8") as fh:
+        json.dump(out, fh, indent=1)
+    print(f"wrote {args.output}")
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="xjoint", description="Tendon-driven robots built from stacked X-joints.")
     sub = parser.add_subparsers(dest="command", required=True)
@@ -207,6 +235,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     p_sim = sub.add_parser("simulate", help="run a scenario file (examples/*.toml): CSV logs and figures")
     p_sim.add_argument("scenario", help="path of a scenario .toml")
     p_sim.add_argument("-o", "--output", default="out", help="output folder (default out)")
+    p_id = sub.add_parser("identify", help="identify motor friction and cable stiffness from measurements (seed 003 §5)")
+    p_id.add_argument("robot")
+    p_id.add_argument("data", help="CSV with columns t, theta0.., f0.. (and alpha0..), e.g. from xjoint simulate")
+    p_id.add_argument("--camera", default=None, help="CSV with the camera's t, alpha0.. (default: the alpha columns of DATA)")
+    p_id.add_argument("--cutoff-hz", type=float, default=3.0, help="low-pass cutoff [Hz] (default 3)")
+    p_id.add_argument("-o", "--output", default="identification.json", help="JSON file of the results")
     p_rep = sub.add_parser("report", help="write the report (drawings of every preset, index page)")
     p_rep.add_argument("-o", "--output", default="report", help="output folder")
     p_rep.add_argument("--quick", action="store_true", help="coarse stability grids (a faster, rougher report)")
@@ -257,6 +291,12 @@ def main(argv: Sequence[str] | None = None) -> int:
             try:
                 _simulate_command(args)
             except ScenarioError as e:
+                print(f"xjoint: error: {e}", file=sys.stderr)
+                return 2
+        elif args.command == "identify":
+            try:
+                _identify_command(args)
+            except ValueError as e:
                 print(f"xjoint: error: {e}", file=sys.stderr)
                 return 2
         elif args.command == "report":

@@ -98,6 +98,32 @@ class Identification:
         return np.array([v for n, v in zip(self.names, self.values) if n.split("(")[0] == prefix])
 
 
+def read_csv(path: str, n_cables: int, n_joints: int, camera: str | None = None) -> Measurements:
+    """Measurements from CSV files with a header line of column names, as ``xjoint simulate`` writes
+    them: ``t``, ``theta0``.., ``f0``.. (and ``alpha0``..). The camera's ``t`` and ``alpha0``..
+    come from ``camera`` if given, else from the ``alpha`` columns of the same file."""
+
+    def table(file: str) -> dict[str, Array]:
+        with open(file, encoding="utf-8") as fh:
+            names = fh.readline().strip().split(",")
+        values = np.loadtxt(file, delimiter=",", skiprows=1, ndmin=2)
+        if values.shape[1] != len(names):
+            raise ValueError(f"{file}: {len(names)} column names for {values.shape[1]} columns")
+        return dict(zip(names, values.T))
+
+    def columns(tab: dict[str, Array], file: str, prefix: str, count: int) -> Array:
+        missing = [f"{prefix}{i}" for i in range(count) if f"{prefix}{i}" not in tab]
+        if missing or "t" not in tab:
+            raise ValueError(f"{file}: missing column(s) {', '.join((['t'] if 't' not in tab else []) + missing)}")
+        return np.column_stack([tab[f"{prefix}{i}"] for i in range(count)])
+
+    data = table(path)
+    cam_file = camera or path
+    cam = table(camera) if camera else data
+    return Measurements(data["t"] if "t" in data else np.empty(0), columns(data, path, "theta", n_cables),
+                        columns(data, path, "f", n_cables), cam["t"], columns(cam, cam_file, "alpha", n_joints))
+
+
 def least_squares(w: ArrayLike, y: ArrayLike, names: tuple[str, ...] | list[str]) -> Identification:
     """v = W^+ Y with C_X = sigma_rho^2 (W^T W)^-1, sigma_rho^2 = |Y - W v|^2 / (r - n_p) (Eqs. 48-50)."""
     w = np.asarray(w, dtype=float)
@@ -305,6 +331,6 @@ def tension_reconstruction(robot: Robot, s: Samples, f_s: ArrayLike, stiffness: 
     return from_forces, from_model
 
 
-__all__ = ["Measurements", "Samples", "Identification", "DYNAMICS_WEIGHT", "least_squares",
+__all__ = ["Measurements", "Samples", "read_csv", "Identification", "DYNAMICS_WEIGHT", "least_squares",
            "measurements_from_simulation", "prepare", "identify_friction", "identify_linear_cables",
            "identify_variable_stiffness", "torque_reconstruction", "tension_reconstruction"]

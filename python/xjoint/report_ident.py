@@ -83,7 +83,7 @@ def ident_section(folder: str, robot: Robot, result: SimResult) -> str:
     lin = ident.tension_reconstruction(robot, s, friction.values, linear)
     var = ident.tension_reconstruction(robot, s, friction.values, variable)
     fig, axes = plt.subplots(3, 1, figsize=(10, 8.5), sharex=True)
-    axes[0].plot(s.t, gm[:, 0], color="tab:blue", lw=0.9, label="Gamma_m = Z f")
+    axes[0].plot(s.t, gm[:, 0], color="tab:blue", lw=2.5, alpha=0.6, label="Gamma_m = Z f")
     axes[0].plot(s.t, grf[:, 0], color="tab:green", lw=0.9, label="Gamma_rf (with friction)")
     axes[0].plot(s.t, gr[:, 0], color="tab:red", lw=0.9, label="Gamma_r (no friction)")
     axes[0].set_ylabel("joint 1 torque [N m]")
