@@ -45,6 +45,8 @@ def test_every_example_loads():
     (("[simulation]", "[environment]\nwind = 3.0\n[simulation]"), "environment.wind"),
     (("duration = 0.5 }", "duration = 0.5, speed = 2 }"), "trajectory.moves[0].speed"),
     (("preset = \"2j2c\"", "preset = \"nope\""), "robot.preset"),
+    (("outputs = \"x\"", "outputs = \"x\"\nmodel = { pulley_radius = -1.0 }"), "controller.model"),
+    (("outputs = \"x\"", "outputs = \"x\"\nmodel = { wheels = 4 }"), "controller.model"),
 ])
 def test_bad_scenarios_name_the_field(patch, field):
     old, new = patch
@@ -52,6 +54,35 @@ def test_bad_scenarios_name_the_field(patch, field):
     text = text.replace("omega = 10.0", new) if old == "omega" else text.replace(old, new)
     with pytest.raises(scenario.ScenarioError, match=field.replace("[", r"\[").replace("]", r"\]")):
         scenario.loads(text, origin="bad.toml")
+
+
+def test_controller_model_drives_the_controller_and_the_estimator():
+    """[controller] model: seed 003 Table 3's control without pulleys on the robot with them."""
+    text = """
+name = "t"
+[robot]
+preset = "3x-fully-actuated"
+[controller]
+kind = "joint-ctc"
+f_max = 100.0
+[trajectory]
+moves = [{ to_deg = [30.0, 20.0, 10.0], duration = 1.0 }]
+[plant]
+motor_friction = true
+f_max = 100.0
+[sensors]
+joints = "motor-encoders"
+[simulation]
+control_period = 0.002
+duration = 1.5
+"""
+    same = scenario.loads(text).run()[0]
+    other = scenario.loads(text.replace('f_max = 100.0\n[trajectory]', 'f_max = 100.0\nmodel = { pulley_radius = 0.0 }\n[trajectory]')).run()[0]
+    assert other.controller.robot.description()["geometry"]["pulley_radius"] == 0.0
+    assert same.robot.description()["geometry"]["pulley_radius"] > 0.0  # the plant keeps its pulleys
+    e_same = np.abs(same.result.alpha - same.result.alpha_measured).mean()
+    e_other = np.abs(other.result.alpha - other.result.alpha_measured).mean()
+    assert e_same < 1e-3 < e_other  # the estimate of Eq. 35 with Z of r = 0 is off
 
 
 def test_variants_override_and_run():

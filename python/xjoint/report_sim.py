@@ -4,6 +4,7 @@ seed 003 Table 3 style comparison of the 3-X joint CTC tests 1-3."""
 
 from __future__ import annotations
 
+import copy
 import glob
 import html
 import os
@@ -139,6 +140,51 @@ def _table3(folder: str) -> str:
             "assumptions (see the scenario file), so only the trends compare.</p>" + "".join(out))
 
 
+# seed 003 Table 3: (e_alpha, e) [deg] of the control with and without pulleys, simulated on the
+# identification trajectory with the rigid and the identified cable model
+PAPER_TABLE3 = {("with pulleys", "rigid"): (0.35, 0.08), ("with pulleys", "elastic"): (1.68, 0.11),
+                ("without pulleys", "rigid"): (2.00, 0.21), ("without pulleys", "elastic"): (2.88, 0.26)}
+
+
+def _table3_identification_trajectory() -> str:
+    """Seed 003 Table 3 itself: the identification trajectory under a control that compensates the
+    friction and estimates alpha by Eq. 35 without elasticity, its model with the pulleys or
+    with r = 0, on the plant with rigid or with elastic cables (Table 2)."""
+    path = os.path.join(EXAMPLES, "seed003-sec5-identification.toml")
+    if not os.path.exists(path):
+        return ""
+    sc = load(path)
+    cells = {}
+    for model_label, model in (("with pulleys", None), ("without pulleys", {"pulley_radius": 0.0})):
+        for plant in ("rigid", "elastic"):
+            data = copy.deepcopy(sc.data)
+            data["plant"]["cables"] = plant
+            data["controller"]["friction_compensation"] = True
+            data["sensors"]["estimator_elastic"] = False
+            if plant == "rigid":
+                data["simulation"]["substeps"] = 10
+            if model:
+                data["controller"]["model"] = model
+            r = Scenario(data, sc.origin, sc.base_dir).run()[0].result
+            e_alpha = np.degrees(np.abs(r.alpha - r.alpha_measured)).mean()
+            e = np.degrees(np.abs(r.q_d - r.alpha_measured)).mean()
+            cells[(model_label, plant)] = f"{e_alpha:.2f}, {e:.2f}" + (" (stopped)" if r.stopped else "")
+    rows = "".join(
+        f"<tr><td>{m}</td>" + "".join(
+            f"<td>{cells[(m, p)]}</td><td>{PAPER_TABLE3[(m, p)][0]:.2f}, {PAPER_TABLE3[(m, p)][1]:.2f}</td>"
+            for p in ("rigid", "elastic")) + "</tr>"
+        for m in ("with pulleys", "without pulleys"))
+    return ("<h3>Seed 003 Table 3: pulleys in the control model, on the identification trajectory</h3>"
+            "<p>e_alpha = mean |alpha - alpha_hat|, e = mean |alpha_d - alpha_hat| [deg]. The run of "
+            "<code>examples/seed003-sec5-identification.toml</code> under the joint CTC with friction compensation "
+            "and alpha from the motor encoders by Eq. 35 without elasticity (§5.6: 'the two controls consider the "
+            "friction model ... neglecting cable elasticity'); the control's model (and its estimator's, "
+            "<code>[controller] model</code>) has the pulleys or r = 0; the plant has the pulleys, the friction, and "
+            "rigid or elastic (Table 2) cables. The trajectory's timing and f_max are assumptions (see the "
+            "scenario file).</p><table border='1' cellpadding='4'><tr><th>control</th><th>rigid cables: xjoint</th>"
+            f"<th>seed 003</th><th>identified cable model: xjoint</th><th>seed 003</th></tr>{rows}</table>")
+
+
 def sim_section(folder: str, examples: str = EXAMPLES, runs_by_name: dict[str, list[Run]] | None = None) -> str:
     """Runs every scenario of ``examples`` and writes its figure and CSV logs into ``folder``;
     ``runs_by_name`` (if given) receives the runs of each scenario, by its name."""
@@ -162,5 +208,6 @@ def sim_section(folder: str, examples: str = EXAMPLES, runs_by_name: dict[str, l
                      f"({html.escape(str(sc.data.get('source', '')))}; {simulated:.0f} s simulated in "
                      f"{elapsed:.1f} s)</p><ul>{items}</ul><img src='{os.path.basename(fig)}' style='width:100%;height:auto'>")
     parts.append(_table3(folder))
+    parts.append(_table3_identification_trajectory())
     parts.append("</section>")
     return "".join(parts)

@@ -256,9 +256,19 @@ class Scenario:
                 kw[key] = ct.boolean(key, False)
         if ct.has("force_outputs"):
             kw["force_outputs"] = ct.string("force_outputs")
+        # the controller's own model of the robot (seed 003 Table 3: no pulleys), also the
+        # model the sensors estimate with; the plant stays the [robot]
+        model_robot = robot
+        if ct.has("model"):
+            mt = ct.table("model")
+            changes = dict(mt.data)
+            try:
+                model_robot = robot.replace(**changes)
+            except Exception as e:
+                raise ct.fail("model", str(e)) from None
         ct.done()
         try:
-            ctrl = _CONTROLLERS[kind](robot, **kw)
+            ctrl = _CONTROLLERS[kind](model_robot, **kw)
         except TypeError as e:
             raise ct.fail("kind", f"option not accepted by '{kind}': {e}") from None
         except Exception as e:
@@ -268,6 +278,8 @@ class Scenario:
         sim_kw = self._environment(top.table("environment"), robot, alpha0)
         sim_kw["plant"] = self._plant(top.table("plant"), robot)
         sim_kw["sensors"] = self._sensors(top.table("sensors"))
+        if model_robot is not robot:
+            sim_kw["sensor_model"] = model_robot
         st = top.table("simulation")
         sim_kw["duration"] = st.number("duration", reference.duration + 0.5, positive=True)
         sim_kw["control_period"] = st.number("control_period", 1e-3, positive=True)

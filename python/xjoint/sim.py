@@ -171,13 +171,16 @@ def simulate(robot: Robot, controller: Any, reference: Trajectory, *, duration: 
              force_reference: ArrayLike | None = None,
              wall: Wall | None = None, user_force: ArrayLike | None = None, hand: Hand | None = None,
              plant: PlantOptions | None = None, sensors: SensorOptions | None = None,
-             max_saturated_time: float | None = None) -> SimResult:
+             max_saturated_time: float | None = None, sensor_model: Robot | None = None) -> SimResult:
     """Runs ``controller`` on ``robot`` following ``reference`` (controlled coordinates,
     or joint angles for :class:`xjoint.JointCtc`) from ``alpha0`` at rest (default straight).
     The plant takes ``substeps`` steps per control period with ``integrator`` "rk4" (four model
     evaluations a step) or "semi-implicit-euler" (one: velocities, then positions from the new
     velocities). ``force_reference``: desired forces of a PHFMC / supervisor.
-    ``max_saturated_time``: stop when some tension stays at f_max longer than this [s]."""
+    ``max_saturated_time``: stop when some tension stays at f_max longer than this [s].
+    ``sensor_model``: the robot the sensors estimate with (motor-encoder estimate, seed 003
+    Eq. 35), default ``robot``; give the controller's model when it differs from the plant
+    (seed 003 Table 3: a control without pulleys on the robot with pulleys)."""
     a0 = np.zeros(robot.n_joints) if alpha0 is None else np.asarray(alpha0, dtype=float)
     fr = getattr(controller, "_f_desired", None) if force_reference is None else np.atleast_1d(force_reference).tolist()
     w = None if wall is None else (wall.position, wall.normal_sign, wall.stiffness, wall.damping, wall.friction)
@@ -198,7 +201,8 @@ def simulate(robot: Robot, controller: Any, reference: Trajectory, *, duration: 
         f_max=p.f_max, joint_stops=[(js.joint, js.lower, js.upper, js.stiffness, js.damping) for js in p.joint_stops],
         joints=s.joints, joint_resolution=s.joint_resolution, motor_resolution=s.motor_resolution,
         velocity_filter_hz=s.velocity_filter_hz, force_noise=s.force_noise, force_filter_hz=s.force_filter_hz,
-        estimator_elastic=s.estimator_elastic, seed=s.seed, max_saturated_time=max_saturated_time)
+        estimator_elastic=s.estimator_elastic, seed=s.seed, max_saturated_time=max_saturated_time,
+        sensor_model=None if sensor_model is None else sensor_model._native)
     n, nc, rows = robot.n_joints, robot.n_cables, int(raw["rows"])
 
     def arr(key: str, width: int) -> Array:

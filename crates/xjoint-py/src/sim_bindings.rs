@@ -51,7 +51,7 @@ fn elastic(
                     hand_damping = 0.0, cables = "rigid", k = None, lambda_ = None, c_a = None, motor_friction = false,
                     f_max = None, joint_stops = Vec::new(), joints = "exact", joint_resolution = 0.0,
                     motor_resolution = 0.0, velocity_filter_hz = None, force_noise = 0.0, force_filter_hz = None,
-                    estimator_elastic = false, seed = 0, max_saturated_time = None))]
+                    estimator_elastic = false, seed = 0, max_saturated_time = None, sensor_model = None))]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn simulate<'py>(
     py: Python<'py>,
@@ -85,6 +85,7 @@ pub(crate) fn simulate<'py>(
     estimator_elastic: bool,
     seed: u64,
     max_saturated_time: Option<f64>,
+    sensor_model: Option<PyRef<'py, PyRobot>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let r = &robot.inner;
     let cable_model = match cables {
@@ -147,6 +148,7 @@ pub(crate) fn simulate<'py>(
             force_filter_hz,
             seed,
         },
+        sensor_model: sensor_model.map(|m| m.inner.clone()),
         max_saturated_time,
     };
     let (inner, traj) = (&mut controller.inner, &trajectory.inner);

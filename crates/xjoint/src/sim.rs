@@ -60,6 +60,11 @@ pub struct SimOptions {
     pub hand: Option<Hand>,
     pub plant: PlantOptions,
     pub sensors: SensorOptions,
+    /// The robot model the sensors estimate with (the motor-encoder estimate
+    /// of seed 003 Eq. 35, the encoder inversion, the friction of Eq. 58);
+    /// None: the plant's robot. Seed 003 Table 3 runs a control whose model
+    /// has no pulleys (r = 0) on the robot that has them.
+    pub sensor_model: Option<Robot>,
     /// Stop when some cable stays saturated (controller clamp) longer than this [s].
     pub max_saturated_time: Option<f64>,
 }
@@ -75,6 +80,7 @@ impl Default for SimOptions {
             hand: None,
             plant: PlantOptions::default(),
             sensors: SensorOptions::default(),
+            sensor_model: None,
             max_saturated_time: None,
         }
     }
@@ -307,7 +313,20 @@ fn check_options(robot: &Robot, options: &SimOptions) -> Result<()> {
             return Err(Error::input("max_saturated_time", format!("must be > 0, got {t}")));
         }
     }
-    let _ = robot;
+    if let Some(m) = &options.sensor_model {
+        if m.n_joints() != robot.n_joints() || m.n_cables() != robot.n_cables() {
+            return Err(Error::input(
+                "sensor_model",
+                format!(
+                    "has {} joints and {} cables, the plant's robot {} and {}",
+                    m.n_joints(),
+                    m.n_cables(),
+                    robot.n_joints(),
+                    robot.n_cables()
+                ),
+            ));
+        }
+    }
     Ok(())
 }
 
@@ -360,7 +379,8 @@ pub fn simulate(
         let inverse_mass = normal_inverse_mass(plant.model_robot(), alpha0)?;
         check("the wall contact (at the start pose)", wall.damping * inverse_mass, (wall.stiffness * inverse_mass).sqrt())?;
     }
-    let mut sensors = Sensors::new(robot, options.sensors.clone(), period)?;
+    let sensor_model = options.sensor_model.as_ref().unwrap_or(robot);
+    let mut sensors = Sensors::new(sensor_model, options.sensors.clone(), period)?;
     let dim = trajectory.dim();
     let (mut q, mut qd, mut qdd) = (vec![0.0; dim], vec![0.0; dim], vec![0.0; dim]);
     let mut hand_buf = ([0.0; 2], [0.0; 2], [0.0; 2]);
@@ -387,7 +407,7 @@ pub fn simulate(
         let hand_now = hand_at(t, &mut hand_buf);
         let fe = environment_force(options, hand_now, plant.workspace(), plant.alpha_dot());
         plant.motors(&mut theta, &mut theta_dot);
-        if let Err(e) = sensors.measure(robot, plant.workspace(), plant.alpha_dot(), &theta, [fe[0], fe[1]], &commands) {
+        if let Err(e) = sensors.measure(sensor_model, plant.workspace(), plant.alpha_dot(), &theta, [fe[0], fe[1]], &commands) {
             log.stopped = Some((t, format!("sensors: {e}")));
             break;
         }

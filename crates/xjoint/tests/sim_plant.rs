@@ -306,3 +306,23 @@ fn a_wall_too_stiff_for_the_plant_step_is_refused() {
         assert!(e.contains("substeps") && e.contains("wall contact") && e.contains(integrator.name()), "{e}");
     }
 }
+
+/// A sensor model of another robot size is refused before the run, naming the field.
+#[test]
+fn a_sensor_model_of_another_size_is_refused() {
+    use xjoint::control::{TaskController, TaskLaw};
+    use xjoint::sim::{simulate, SimOptions};
+    use xjoint::trajectory::Trajectory;
+    use xjoint::{Gains, Outputs, TensionLimits};
+    let robot = presets::load("2j2c").unwrap();
+    let limits = TensionLimits { f_min: 10.0, f_max: None };
+    let mut ctrl = TaskController::new(&robot, TaskLaw::Pctc, Outputs::parse("x").unwrap(), Gains::from_omega(10.0, 1), limits).unwrap();
+    let x = robot.end_effector(&[0.0, 0.0]).unwrap()[0];
+    let tr = Trajectory::new(&[x]).unwrap();
+    let options = SimOptions { duration: 0.01, sensor_model: Some(presets::load("3j3c-degenerate").unwrap()), ..Default::default() };
+    let e = simulate(&robot, &mut ctrl, &tr, None, &[0.0, 0.0], &options).unwrap_err().to_string();
+    assert!(e.contains("sensor_model") && e.contains("3 joints"), "{e}");
+    // the same robot as its own sensor model runs
+    let options = SimOptions { duration: 0.01, sensor_model: Some(robot.clone()), ..Default::default() };
+    assert!(simulate(&robot, &mut ctrl, &tr, None, &[0.0, 0.0], &options).unwrap().stopped.is_none());
+}
