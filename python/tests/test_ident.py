@@ -130,3 +130,28 @@ def test_cli_identifies_a_simulate_csv(one_sequence, tmp_path, capsys):
     bad.write_text("t,x\n0,1\n1,2\n")
     assert main(["identify", "3x-fully-actuated", str(bad)]) == 2
     assert "missing column(s) theta0" in capsys.readouterr().err
+
+
+def test_elongations_start_from_the_straight_pose_not_a_noisy_frame(one_sequence):
+    """x_c = l(alpha) - l(0) + (r_d / R)(theta - theta_0): the first camera frame's noise must not
+    shift every elongation (on these runs it would by up to 1.2 mm, on elongations of 3-5 mm)."""
+    robot, result = one_sequence
+    for seed in range(1, 6):
+        s = ident.prepare(robot, ident.measurements_from_simulation(result, camera_noise_deg=1.0, seed=seed))
+        true = np.array([np.interp(s.t, result.t, c) for c in result.elongation.T]).T
+        assert np.all(np.abs((s.x_c - true).mean(axis=0)) < 0.15e-3), f"seed {seed}"
+
+
+def test_runs_the_plant_clamped_are_refused(one_sequence):
+    import dataclasses
+
+    _, result = one_sequence
+    clamped = dataclasses.replace(result, clamped=np.ones_like(result.clamped))
+    with pytest.raises(ValueError, match="clamped"):
+        ident.measurements_from_simulation(clamped)
+
+
+def test_collinear_columns_are_named_as_such():
+    w = np.column_stack([np.arange(10.0), 2.0 * np.arange(10.0)])
+    with pytest.raises(ValueError, match="linearly dependent"):
+        ident.least_squares(w, np.ones(10), ["a", "b"])

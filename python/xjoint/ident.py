@@ -87,7 +87,7 @@ class Identification:
     @property
     def relative_sigma(self) -> Array:
         """100 sigma_i / |v_i| [%], the quality index of seed 003 §5.2."""
-        with np.errstate(divide="ignore"):
+        with np.errstate(divide="ignore", invalid="ignore"):
             return 100.0 * self.sigma / np.abs(self.values)
 
     def __getitem__(self, name: str) -> float:
@@ -120,7 +120,7 @@ def read_csv(path: str, n_cables: int, n_joints: int, camera: str | None = None)
     data = table(path)
     cam_file = camera or path
     cam = table(camera) if camera else data
-    return Measurements(data["t"] if "t" in data else np.empty(0), columns(data, path, "theta", n_cables),
+    return Measurements(data["t"], columns(data, path, "theta", n_cables),
                         columns(data, path, "f", n_cables), cam["t"], columns(cam, cam_file, "alpha", n_joints))
 
 
@@ -139,11 +139,15 @@ def least_squares(w: ArrayLike, y: ArrayLike, names: tuple[str, ...] | list[str]
         raise ValueError("W and Y must be finite (check the data for gaps)")
     v, _, rank, sv = np.linalg.lstsq(w, y, rcond=None)
     if rank < n_p:
-        bad = [names[i] for i in np.nonzero(np.all(w == 0.0, axis=0))[0]] or list(names)
-        raise ValueError(f"W has rank {rank} < {n_p}: the data do not excite {', '.join(bad)}")
+        zero = [names[i] for i in np.nonzero(np.all(w == 0.0, axis=0))[0]]
+        why = (f"the data do not excite {', '.join(zero)}" if zero
+               else "its columns are linearly dependent (the trajectory does not separate the parameters)")
+        raise ValueError(f"W has rank {rank} < {n_p}: {why}")
     residual = y - w @ v
     sigma2 = float(residual @ residual) / (r - n_p)
-    covariance = sigma2 * np.linalg.inv(w.T @ w)
+    # (W^T W)^-1 = V diag(1 / s^2) V^T, without squaring the condition number
+    vt = np.linalg.svd(w, full_matrices=False)[2]
+    covariance = sigma2 * (vt.T / sv**2) @ vt
     return Identification(tuple(names), v, np.sqrt(np.diag(covariance)), float(np.sqrt(np.mean(residual**2))),
                           float(sv[0] / sv[-1]), r)
 
@@ -158,6 +162,9 @@ def measurements_from_simulation(result: SimResult, *, camera_rate: float = 30.0
         raise ValueError(f"camera_rate must be > 0 Hz, got {camera_rate}")
     if camera_noise_deg < 0.0:
         raise ValueError(f"camera_noise_deg must be >= 0, got {camera_noise_deg}")
+    if np.any(result.clamped):
+        raise ValueError("result: the plant clamped some commands at its f_max, so the logged forces are not the "
+                         "applied ones; raise the plant's f_max")
     theta = np.array(result.theta, dtype=float)
     if motor_resolution_bits is not None:
         step = 2.0 * np.pi / 2.0**motor_resolution_bits
@@ -175,13 +182,16 @@ def _central(x: Array, h: float) -> Array:
 
 
 def prepare(robot: Robot, data: Measurements, *, rate: float = 31.25, cutoff_hz: float = 3.0,
-            order: int = 4, trim: float = 1.0) -> Samples:
+            order: int = 4, trim: float = 1.0, alpha0: ArrayLike | None = None) -> Samples:
     """Seed 003 §5.2.1: a Butterworth low-pass of ``order`` at ``cutoff_hz`` run forward and
     backward (no phase shift) on every signal, the control-rate data decimated and the camera
     data interpolated to ``rate`` Hz (31.25 Hz: 500 Hz / 16, the rate closest to the camera's),
-    derivatives by central differences, and ``trim`` seconds dropped at both ends (filter edges).
-    The elongations x_c = l(alpha) - l(alpha_0) + (r_d / R) (theta - theta_0) take the first
-    sample as unstretched (the straight start of the identification trajectory)."""
+    derivatives by central differences, and ``trim`` seconds dropped at both ends of the span
+    both sources cover (filter edges). The elongations x_c = l(alpha) - l(alpha0) + (r_d / R)
+    (theta - theta_0) take the cables as unstretched at the first motor sample, where the robot
+    is at ``alpha0`` (default straight: the identification trajectory starts there, seed 003
+    §5.2.1); taking alpha0 from the first camera frame would carry that frame's noise into every
+    elongation."""
     t = np.asarray(data.t, dtype=float)
     if t.ndim != 1 or t.size < 3 or np.any(np.diff(t) <= 0.0):
         raise ValueError("t: expected increasing sample times")
@@ -211,9 +221,13 @@ def prepare(robot: Robot, data: Measurements, *, rate: float = 31.25, cutoff_hz:
     h = period * factor
     desc = robot.description()["actuation"]
     ratio = desc["drum_radius"] / desc["gear_ratio"]
+    start = np.zeros(robot.n_joints) if alpha0 is None else np.asarray(alpha0, dtype=float)
+    if start.shape != (robot.n_joints,):
+        raise ValueError(f"alpha0: expected {robot.n_joints} angles, got shape {start.shape}")
     lengths = np.array([robot.cable_lengths(a) for a in alpha])
-    x_c = lengths - lengths[0] + ratio * (theta - theta[0])
-    keep = (ts >= ts[0] + trim) & (ts <= ts[-1] - trim)
+    x_c = lengths - robot.cable_lengths(start) + ratio * (theta - theta[0])
+    first, last = max(ts[0], data.t_camera[0]), min(ts[-1], data.t_camera[-1])
+    keep = (ts >= first + trim) & (ts <= last - trim)
     if keep.sum() < 3:
         raise ValueError(f"trim: {trim} s at both ends leaves no data")
     alpha_dot = _central(alpha, h)
@@ -270,7 +284,9 @@ def identify_friction(robot: Robot, s: Samples) -> Identification:
 
 def identify_linear_cables(robot: Robot, s: Samples, *, weight: float = DYNAMICS_WEIGHT) -> Identification:
     """v = [k, c_a, f_s] of seed 003 Eqs. 43-45: the cable equations (Eq. 42) stacked with the
-    dynamics (Eq. 38) multiplied by ``weight``."""
+    dynamics (Eq. 38) multiplied by ``weight``. A cable's equation is left out where its
+    elongation is not positive: the cable is slack there (motor friction above the command)
+    and carries no tension, whatever Eq. 40 says."""
     nc = robot.n_cables
     _, _, c_s = _actuation(robot)
     sign = _smooth_sign(c_s, s.theta_dot)
@@ -278,18 +294,22 @@ def identify_linear_cables(robot: Robot, s: Samples, *, weight: float = DYNAMICS
     eye = np.eye(nc)
     z, rhs = _dynamics_rows(robot, s, with_elongation=True)
     t_rhs = _cable_tension_rhs(robot, s)
+    taut = s.x_c > 0.0
     for k in range(len(s.t)):
-        rows.append(np.hstack([eye * s.x_c[k], eye * s.x_c_dot[k], eye * sign[k]]))
-        ys.append(t_rhs[k])
+        # the cable law (Eq. 42) only where the cable is stretched; Eq. 38 holds throughout
+        rows.append(np.hstack([eye * s.x_c[k], eye * s.x_c_dot[k], eye * sign[k]])[taut[k]])
+        ys.append(t_rhs[k][taut[k]])
         rows.append(np.hstack([np.zeros((robot.n_joints, 2 * nc)), weight * z[k] * sign[k]]))
         ys.append(weight * rhs[k])
     names = _names("k", nc) + _names("c_a", nc) + _names("f_s", nc)
     return least_squares(np.vstack(rows), np.concatenate(ys), names)
 
 
-def identify_variable_stiffness(robot: Robot, s: Samples, f_s: ArrayLike) -> Identification:
+def identify_variable_stiffness(robot: Robot, s: Samples, f_s: ArrayLike, *, taut_above: float = 1.0) -> Identification:
     """v = [k, lambda, c_a] of seed 003 Eqs. 54-57: t_c = (k + lambda t_c) x_c + c_a x_c' with
-    t_c from Eq. 55 and the friction ``f_s`` identified before."""
+    t_c from Eq. 55 and the friction ``f_s`` identified before. Only rows of taut cables: x_c > 0
+    and t_c above ``taut_above`` [N] (near slack the filtered data mix both states; on the
+    simulated identification run 1 N takes k(1) from 1.5 % to 0.1 % off)."""
     nc = robot.n_cables
     f_s = np.asarray(f_s, dtype=float)
     if f_s.shape != (nc,):
@@ -298,8 +318,9 @@ def identify_variable_stiffness(robot: Robot, s: Samples, f_s: ArrayLike) -> Ide
     t_c = _cable_tension_rhs(robot, s) - _smooth_sign(c_s, s.theta_dot) * f_s
     eye = np.eye(nc)
     w = np.vstack([np.hstack([eye * s.x_c[k], eye * (s.x_c[k] * t_c[k]), eye * s.x_c_dot[k]]) for k in range(len(s.t))])
+    taut = ((s.x_c > 0.0) & (t_c > taut_above)).reshape(-1)  # Eq. 54 holds where the cable is stretched
     names = _names("k", nc) + _names("lambda", nc) + _names("c_a", nc)
-    return least_squares(w, t_c.reshape(-1), names)
+    return least_squares(w[taut], t_c.reshape(-1)[taut], names)
 
 
 def torque_reconstruction(robot: Robot, s: Samples, f_s: ArrayLike) -> tuple[Array, Array, Array]:
@@ -320,14 +341,14 @@ def torque_reconstruction(robot: Robot, s: Samples, f_s: ArrayLike) -> tuple[Arr
 
 def tension_reconstruction(robot: Robot, s: Samples, f_s: ArrayLike, stiffness: Identification) -> tuple[Array, Array]:
     """Cable tensions two ways (seed 003 Figs. 5 and 7): from the forces (Eq. 55, the right-hand
-    side of Eq. 42) and from the cable model of ``stiffness`` (linear, Eq. 40, or with lambda,
-    Eq. 54 solved for t_c) at the elongations."""
+    side of Eq. 42) and from the cable model of ``stiffness`` at the elongations, the left-hand
+    side of the fitted equation: k x_c + c_a x_c' (Eq. 40), or (k + lambda t_c) x_c + c_a x_c'
+    (Eq. 54) with t_c from the forces."""
     _, _, c_s = _actuation(robot)
     from_forces = _cable_tension_rhs(robot, s) - _smooth_sign(c_s, s.theta_dot) * np.asarray(f_s, dtype=float)
     k, c_a = stiffness.group("k"), stiffness.group("c_a")
     lam = stiffness.group("lambda") if any(n.startswith("lambda") for n in stiffness.names) else np.zeros_like(k)
-    # t = (k + lambda t) x + c_a x'  =>  t = (k x + c_a x') / (1 - lambda x)
-    from_model = (k * s.x_c + c_a * s.x_c_dot) / (1.0 - lam * s.x_c)
+    from_model = (k + lam * from_forces) * s.x_c + c_a * s.x_c_dot
     return from_forces, from_model
 
 

@@ -61,7 +61,8 @@ def ident_section(folder: str, robot: Robot, result: SimResult) -> str:
         for j in range(nc):
             name = f"{key}({j + 1})"
             ours = "".join(f"<td>{_cell(fits[n][2], name)}</td>" for n in CAMERA_NOISE_DEG)
-            rows1.append(f"<tr><td>{name} [{unit}]</td><td>{PAPER_TABLE1[key][j]:g}</td><td>(model 2)</td>{ours}</tr>")
+            plant = "(model 2)" if key == "k" else f"{truth_ca[j]:g}"
+            rows1.append(f"<tr><td>{name} [{unit}]</td><td>{PAPER_TABLE1[key][j]:g}</td><td>{plant}</td>{ours}</tr>")
     rows2 = []
     for key, unit, truth in (("k", "N/m", truth_k), ("lambda", "1/m", truth_lam), ("c_a", "N s/m", truth_ca)):
         for j in range(nc):
@@ -72,7 +73,7 @@ def ident_section(folder: str, robot: Robot, result: SimResult) -> str:
     for noise in CAMERA_NOISE_DEG:
         s, friction, linear, variable = fits[noise]
         gm, grf, gr = ident.torque_reconstruction(robot, s, friction.values)
-        lin = ident.tension_reconstruction(robot, s, friction.values, linear)
+        lin = ident.tension_reconstruction(robot, s, linear.group("f_s"), linear)
         var = ident.tension_reconstruction(robot, s, friction.values, variable)
         errors.append((noise, np.abs(gm - grf).mean(), np.abs(gm - gr).mean(), np.abs(lin[0] - lin[1]).mean(),
                        np.abs(var[0] - var[1]).mean()))
@@ -80,7 +81,7 @@ def ident_section(folder: str, robot: Robot, result: SimResult) -> str:
     noise = CAMERA_NOISE_DEG[-1]
     s, friction, linear, variable = fits[noise]
     gm, grf, gr = ident.torque_reconstruction(robot, s, friction.values)
-    lin = ident.tension_reconstruction(robot, s, friction.values, linear)
+    lin = ident.tension_reconstruction(robot, s, linear.group("f_s"), linear)
     var = ident.tension_reconstruction(robot, s, friction.values, variable)
     fig, axes = plt.subplots(3, 1, figsize=(10, 8.5), sharex=True)
     axes[0].plot(s.t, gm[:, 0], color="tab:blue", lw=2.5, alpha=0.6, label="Gamma_m = Z f")
@@ -114,10 +115,12 @@ def ident_section(folder: str, robot: Robot, result: SimResult) -> str:
     return (
         "<section id='identification'><h2>Identification</h2>"
         "<p>Seed 003 §5: the run of <code>examples/seed003-sec5-identification.toml</code> (the identification "
-        "trajectory of §5.2.2; its plant has the preset's friction, Table 1, and cable model 2, Table 2) gives the "
+        "trajectory of §5.2.2; its plant has the preset's friction, Table 1, and cable model 2: k and lambda of "
+        "Table 2, c_a = 3000 N s/m of §5.3) gives the "
         "data: motor forces and 12-bit motor encoders at 500 Hz, joint angles from a 30 Hz camera, exact or with "
         f"Gaussian noise. <code>xjoint.ident.prepare</code>: 4th-order Butterworth at {CUTOFF_HZ:g} Hz forward and "
-        f"backward, 31.25 Hz, central differences ({len(s0.t)} samples of the 3 + 4 equations). Cells: value "
+        f"backward, 31.25 Hz, central differences ({len(s0.t)} samples of the 3 + 4 equations); the elongations "
+        "start from the straight pose. Cells: value "
         "(relative sigma of Eq. 50). The cutoff of Ref. [37] and the trajectory's timing are not in the paper: ours "
         "are assumptions.</p>"
         "<h3>Table 1 style: friction, constant cable stiffness (Eqs. 43-45) / friction alone (rigid cables)</h3>"
@@ -133,9 +136,13 @@ def ident_section(folder: str, robot: Robot, result: SimResult) -> str:
         "<table border='1' cellpadding='3'><tr><th>camera noise [deg]</th><th>torque, with friction [N m]</th>"
         "<th>torque, without [N m]</th><th>tension, constant stiffness [N]</th><th>tension, model 2 [N]</th></tr>"
         f"{err_rows}</table>"
-        f"<p>Largest error against the simulated plant: {'; '.join(recovery)}. The stiffnesses are fed by "
-        "elongations of a few millimetres, which the camera's angle noise reaches; that noise is in W as well as "
-        "in Y, which the sigma of Eq. 50 does not cover.</p>"
+        f"<p>Largest error against the simulated plant: {'; '.join(recovery)}. With a perfect camera the "
+        "friction comes out within a fraction of a percent and model 2 within a few percent (the 3 Hz low-pass "
+        "and the differences leave a small bias). With camera noise the friction holds, but the stiffnesses, fed "
+        "by elongations of a few millimetres that an angle error of 1 deg shifts by up to a millimetre, are "
+        "biased beyond their relative sigma: the noise is in W as well as in Y (errors in variables), which "
+        "Eq. 50 does not cover, and the x_c and x_c t_c columns of Eq. 57 are nearly collinear. The damping is "
+        "badly identified, and pulled down by the noise, as on the paper's prototype.</p>"
         f"<img src='ident-3x.png' style='width:100%;height:auto'></section>"
     )
 
