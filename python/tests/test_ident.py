@@ -155,3 +155,29 @@ def test_collinear_columns_are_named_as_such():
     w = np.column_stack([np.arange(10.0), 2.0 * np.arange(10.0)])
     with pytest.raises(ValueError, match="linearly dependent"):
         ident.least_squares(w, np.ones(10), ["a", "b"])
+
+
+def test_joint_angles_from_the_motor_encoders(one_sequence):
+    """Seed 003 §4.1: with the plant's own elongations both methods give back alpha; Eq. 58
+    predicts those elongations from the forces; without them (inelastic) the estimate is worse."""
+    robot, result = one_sequence
+    idx = np.arange(0, len(result.t), 25)
+    exact = ident.reconstruct_alpha(robot, result.theta[idx], result.elongation[idx], method="triangular")
+    assert np.abs(exact - result.alpha[idx]).max() < 1e-7
+    stepwise = ident.reconstruct_alpha(robot, result.theta, result.elongation)
+    assert np.degrees(np.abs(stepwise - result.alpha)).mean() < 0.05
+    el, f_s = robot.description()["elasticity"], robot.description()["friction"]["f_s"]
+    x = ident.predicted_elongation(robot, result.t, result.theta, result.tensions, k=el["k"], lambda_=el["lambda"],
+                                   c_a=el["c_a"], f_s=f_s)
+    # Eq. 58 takes the stiffness at the motor force f, not the cable tension: ~30 % off on cable 4
+    assert np.abs(x - result.elongation).mean() < 0.25 * np.abs(result.elongation).mean()
+    at_tension = ident.predicted_elongation(robot, result.t, result.theta, result.tensions, k=el["k"],
+                                            lambda_=el["lambda"], c_a=el["c_a"], f_s=f_s, stiffness_at_tension=True)
+    assert np.abs(at_tension - result.elongation).mean() < 0.02 * np.abs(result.elongation).mean()
+    with_model = ident.reconstruct_alpha(robot, result.theta[idx], x[idx], method="triangular")
+    inelastic = ident.reconstruct_alpha(robot, result.theta[idx], None, method="triangular")
+    assert np.abs(with_model - result.alpha[idx]).mean() < 0.3 * np.abs(inelastic - result.alpha[idx]).mean()
+    with pytest.raises(ValueError, match="cable 2 .* must cross joint 1 and no joint above it"):
+        ident.reconstruct_alpha(robot, result.theta[:3], method="triangular", cables=(2, 1, 0))
+    with pytest.raises(ValueError, match="method"):
+        ident.reconstruct_alpha(robot, result.theta[:3], method="newton")

@@ -352,6 +352,90 @@ def tension_reconstruction(robot: Robot, s: Samples, f_s: ArrayLike, stiffness: 
     return from_forces, from_model
 
 
+def predicted_elongation(robot: Robot, t: ArrayLike, theta: ArrayLike, f: ArrayLike, *, k: ArrayLike,
+                         lambda_: ArrayLike, c_a: ArrayLike, f_s: ArrayLike, stiffness_at_tension: bool = False) -> Array:
+    """Seed 003 Eq. 58, from zero elongation at the first sample: x_c(t + dt) = x_c(t) + dt / c_a
+    (t_c - (k + lambda f) x_c) with t_c = f - f_s (2/pi) atan(c_s theta'), theta' by backward
+    difference of the encoder angles (the estimator of ``sensors.rs`` offline). lambda = 0: cable
+    model 1. Eq. 58 takes the stiffness at the motor force f; ``stiffness_at_tension`` takes it at
+    t_c, as Eq. 54 does (on the simulated identification run 20-40 times closer to the plant's
+    elongations: the friction, 14-19 N, is not small against k / lambda)."""
+    t = np.asarray(t, dtype=float)
+    theta, f = np.asarray(theta, dtype=float), np.asarray(f, dtype=float)
+    nc = robot.n_cables
+    k, lam, c_a, f_s = (np.broadcast_to(np.asarray(v, dtype=float), (nc,)) for v in (k, lambda_, c_a, f_s))
+    if np.any(c_a <= 0.0):
+        raise ValueError("c_a: Eq. 58 divides by the damping; every c_a must be > 0")
+    _, _, c_s = _actuation(robot)
+    x = np.zeros((len(t), nc))
+    for i in range(1, len(t)):
+        dt = t[i] - t[i - 1]
+        theta_dot = (theta[i] - theta[i - 1]) / dt
+        t_c = f[i - 1] - f_s * _smooth_sign(c_s, theta_dot)
+        at = t_c if stiffness_at_tension else f[i - 1]
+        x[i] = x[i - 1] + dt / c_a * (t_c - (k + lam * at) * x[i - 1])
+    return x
+
+
+def reconstruct_alpha(robot: Robot, theta: ArrayLike, x_c: ArrayLike | None = None, *, method: str = "pseudo-inverse",
+                      alpha0: ArrayLike | None = None, cables: tuple[int, ...] | None = None) -> Array:
+    """Joint angles from the motor angles (seed 003 §4.1), the cables' elongations ``x_c`` given
+    (None: inelastic cables); the robot at ``alpha0`` (default straight) at the first sample.
+
+    ``method="pseudo-inverse"``: Eq. 35 with all the cables, alpha += (Z^T)^+ [(r_d / R) d theta
+    - d x_c] sample by sample (our sign of x_c, see the module doc). ``method="triangular"``:
+    Eq. 33, one cable per joint (``cables``, default 0, 1, .., n-1), the length of the i-th
+    depending on joints 1..i only; each joint angle solved in turn from its cable's length."""
+    from scipy.optimize import brentq
+
+    theta = np.asarray(theta, dtype=float)
+    n, nc = robot.n_joints, robot.n_cables
+    if theta.ndim != 2 or theta.shape[1] != nc:
+        raise ValueError(f"theta: expected shape (samples, {nc}), got {theta.shape}")
+    x = np.zeros_like(theta) if x_c is None else np.asarray(x_c, dtype=float)
+    if x.shape != theta.shape:
+        raise ValueError(f"x_c: expected shape {theta.shape}, got {x.shape}")
+    start = np.zeros(n) if alpha0 is None else np.asarray(alpha0, dtype=float)
+    ratio, _, _ = _actuation(robot)
+    # cable lengths the motors and elongations give: l = l(alpha0) + x_c - (r_d / R)(theta - theta_0)
+    lengths = robot.cable_lengths(start) + x - ratio * (theta - theta[0])
+    out = np.empty((len(theta), n))
+    if method == "pseudo-inverse":
+        alpha = start.copy()
+        out[0] = alpha
+        for i in range(1, len(theta)):
+            z = robot.cable_matrix(alpha)
+            alpha = alpha + np.linalg.pinv(z.T) @ (-(lengths[i] - lengths[i - 1]))
+            out[i] = alpha
+        return out
+    if method != "triangular":
+        raise ValueError(f"method: expected 'pseudo-inverse' or 'triangular', got {method!r}")
+    order = tuple(range(n)) if cables is None else tuple(cables)
+    if len(order) != n or len(set(order)) != n or not all(0 <= c < nc for c in order):
+        raise ValueError(f"cables: expected {n} distinct cable indices in [0, {nc}), got {order}")
+    for i, c in enumerate(order):
+        later = [j for j, word in enumerate(robot.cables[c].route) if j > i and word != "none"]
+        if later or robot.cables[c].route[i] == "none":
+            raise ValueError(f"cables: cable {c} ({robot.cables[c].name}) must cross joint {i + 1} and no joint above it "
+                             "(Eq. 33 solves the joints in turn)")
+    limit = np.radians(float(robot.description()["geometry"].get("joint_limit_deg", 90.0)))
+    for s_i in range(len(theta)):
+        alpha = np.zeros(n)
+        for i, c in enumerate(order):
+            def residual(a: float) -> float:
+                trial = alpha.copy()
+                trial[i] = a
+                return float(robot.cable_lengths(trial)[c] - lengths[s_i, c])
+            lo, hi = -0.99 * limit, 0.99 * limit
+            if residual(lo) * residual(hi) > 0.0:
+                raise ValueError(f"sample {s_i}: no angle of joint {i + 1} in (-{limit:.3f}, {limit:.3f}) rad gives "
+                                 f"the length of cable {c}")
+            alpha[i] = brentq(residual, lo, hi, xtol=1e-10)
+        out[s_i] = alpha
+    return out
+
+
 __all__ = ["Measurements", "Samples", "read_csv", "Identification", "DYNAMICS_WEIGHT", "least_squares",
            "measurements_from_simulation", "prepare", "identify_friction", "identify_linear_cables",
-           "identify_variable_stiffness", "torque_reconstruction", "tension_reconstruction"]
+           "identify_variable_stiffness", "torque_reconstruction", "tension_reconstruction",
+           "predicted_elongation", "reconstruct_alpha"]

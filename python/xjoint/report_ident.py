@@ -109,6 +109,34 @@ def ident_section(folder: str, robot: Robot, result: SimResult) -> str:
         recovery.append(f"camera noise {noise:g} deg: f_s {rel(friction.values, truth_fs):.1f} %, k "
                         f"{rel(variable.group('k'), truth_k):.1f} %, lambda {rel(variable.group('lambda'), truth_lam):.1f} %, "
                         f"c_a {rel(variable.group('c_a'), truth_ca):.1f} %")
+    # seed 003 §5.5, Fig. 8: alpha from the motor encoders, the elongations predicted by Eq. 58 from the
+    # forces with the models just identified (c_a = 3000 N s/m for all, §5.3), against the camera
+    noisy = ident.measurements_from_simulation(result, camera_noise_deg=CAMERA_NOISE_DEG[-1], seed=1)
+    _, friction, linear, variable = fits[CAMERA_NOISE_DEG[-1]]
+    camera = np.column_stack([np.interp(noisy.t, noisy.t_camera, a) for a in noisy.alpha_camera.T])
+    every = np.arange(0, len(noisy.t), 16)  # Eq. 33 at 31.25 Hz
+    models = {
+        "inelastic (x_c = 0)": None,
+        "model 1 (k of Table 1 style, lambda = 0)": dict(k=linear.group("k"), lambda_=0.0),
+        "model 2 (k, lambda of Table 2 style)": dict(k=variable.group("k"), lambda_=variable.group("lambda")),
+        "model 2, stiffness at t_c instead of f in Eq. 58": dict(k=variable.group("k"), lambda_=variable.group("lambda"),
+                                                                 stiffness_at_tension=True),
+    }
+    paper_fig8 = {"inelastic (x_c = 0)": (7.87, 2.79), "model 1 (k of Table 1 style, lambda = 0)": (1.67, 1.84),
+                  "model 2 (k, lambda of Table 2 style)": (1.51, 1.36)}
+    rec_rows = []
+    for label, kw in models.items():
+        x = None if kw is None else ident.predicted_elongation(robot, noisy.t, noisy.theta, noisy.f, c_a=3000.0,
+                                                               f_s=friction.values, **kw)
+        tri = ident.reconstruct_alpha(robot, noisy.theta[every], None if x is None else x[every], method="triangular")
+        pinv = ident.reconstruct_alpha(robot, noisy.theta, x)
+        e33 = np.degrees(np.abs(tri - camera[every])).mean()
+        e35 = np.degrees(np.abs(pinv - camera)).mean()
+        t33 = np.degrees(np.abs(tri - result.alpha[every])).mean()
+        t35 = np.degrees(np.abs(pinv - result.alpha)).mean()
+        p33, p35 = (f"{v:.2f}" for v in paper_fig8[label]) if label in paper_fig8 else ("-", "-")
+        rec_rows.append(f"<tr><td>{label}</td><td>{e33:.2f} (true {t33:.2f})</td><td>{p33}</td>"
+                        f"<td>{e35:.2f} (true {t35:.2f})</td><td>{p35}</td></tr>")
     err_rows = "".join(f"<tr><td>{n:g}</td><td>{a:.3f}</td><td>{b:.3f}</td><td>{c:.2f}</td><td>{d:.2f}</td></tr>"
                        for n, a, b, c, d in errors)
     s0 = fits[CAMERA_NOISE_DEG[0]][0]
@@ -143,7 +171,16 @@ def ident_section(folder: str, robot: Robot, result: SimResult) -> str:
         "biased beyond their relative sigma: the noise is in W as well as in Y (errors in variables), which "
         "Eq. 50 does not cover, and the x_c and x_c t_c columns of Eq. 57 are nearly collinear. The damping is "
         "badly identified, and pulled down by the noise, as on the paper's prototype.</p>"
-        f"<img src='ident-3x.png' style='width:100%;height:auto'></section>"
+        f"<img src='ident-3x.png' style='width:100%;height:auto'>"
+        "<h3>Seed 003 §5.5 (Fig. 8): alpha from the motor encoders with the identified cable models</h3>"
+        f"<p>Mean |alpha_hat - alpha_camera| [deg] over the run (camera noise {CAMERA_NOISE_DEG[-1]:g} deg; 'true': "
+        "against the plant's alpha), the elongations predicted by Eq. 58 from the forces with the models fitted "
+        "above and c_a = 3000 N s/m (§5.3); Eq. 33 solves the joints in turn from the blue, yellow and red "
+        "cables, Eq. 35 takes all four by the pseudo-inverse (<code>ident.reconstruct_alpha</code>). Eq. 58 takes "
+        "the stiffness at the motor force f; at the cable tension t_c = f - friction (last row, not in the paper) "
+        "it follows the plant far better, the friction being of the order of k / lambda.</p>"
+        "<table border='1' cellpadding='3'><tr><th>cable model</th><th>Eq. 33: xjoint</th><th>seed 003</th>"
+        f"<th>Eq. 35: xjoint</th><th>seed 003</th></tr>{''.join(rec_rows)}</table></section>"
     )
 
 
