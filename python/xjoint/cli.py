@@ -286,25 +286,15 @@ def main(argv: Sequence[str] | None = None) -> int:
         elif args.command == "stability":
             _stability_command(args)
         elif args.command == "simulate":
-            from .scenario import ScenarioError
-
-            try:
-                _simulate_command(args)
-            except ScenarioError as e:
-                print(f"xjoint: error: {e}", file=sys.stderr)
-                return 2
+            _simulate_command(args)
         elif args.command == "identify":
-            try:
-                _identify_command(args)
-            except ValueError as e:
-                print(f"xjoint: error: {e}", file=sys.stderr)
-                return 2
+            _identify_command(args)
         elif args.command == "report":
             from .report import write_report
 
             index = write_report(args.output, quick=args.quick)
             print(f"wrote {index}")
-    except (XjointError, OSError) as e:
+    except (XjointError, OSError, ValueError) as e:  # bad input (ScenarioError is a ValueError): named, no traceback
         print(f"xjoint: error: {e}", file=sys.stderr)
         return 2
     return 0
