@@ -181,3 +181,20 @@ def test_joint_angles_from_the_motor_encoders(one_sequence):
         ident.reconstruct_alpha(robot, result.theta[:3], method="triangular", cables=(2, 1, 0))
     with pytest.raises(ValueError, match="method"):
         ident.reconstruct_alpha(robot, result.theta[:3], method="newton")
+
+
+def test_read_csv_refuses_another_robots_file_and_clamped_runs(one_sequence, tmp_path):
+    robot, result = one_sequence
+    csv = tmp_path / "run.csv"
+    result.to_csv(str(csv))
+    with pytest.raises(ident.IdentificationError, match="theta2, but the robot has 2 cables"):
+        ident.read_csv(str(csv), 2, 2)
+    names, table = result.columns()
+    table = table.copy()
+    table[:, names.index("clamped")] = 1.0
+    np.savetxt(tmp_path / "clamped.csv", table, delimiter=",", header=",".join(names), comments="")
+    with pytest.raises(ident.IdentificationError, match="clamped"):
+        ident.read_csv(str(tmp_path / "clamped.csv"), robot.n_cables, robot.n_joints)
+    (tmp_path / "text.csv").write_text("t,theta0\n0,abc\n")
+    with pytest.raises(ident.IdentificationError, match="not a table of numbers"):
+        ident.read_csv(str(tmp_path / "text.csv"), 1, 1)

@@ -168,3 +168,25 @@ def test_elastic_cables_with_semi_implicit_euler_check_the_step_and_follow_rk4()
     assert np.degrees(np.abs(a.alpha)).max() > 15.0  # the robot moves
     assert np.degrees(np.abs(a.alpha - b.alpha)).max() < 0.01  # measured 1.5e-4 deg
     assert np.abs(a.cable_tensions - b.cable_tensions).max() < 0.05  # measured 3.4e-3 N
+
+
+def test_the_sensor_model_gives_the_estimator_its_cable_parameters():
+    """simulate(..., sensor_model=): Eq. 58's elastic parameters come from the sensor model, so a
+    plant described without [elasticity] (rigid cables) can still run the elastic estimator."""
+    from xjoint.sim import PlantOptions, SensorOptions
+
+    model = xjoint.Robot.preset("3x-fully-actuated")
+    text = xjoint.preset_toml("3x-fully-actuated")
+    text = text[:text.index("[elasticity]")]  # the last table of the preset
+    plant = xjoint.Robot.from_toml_string(text)
+    assert "elasticity" not in plant.description()
+    path = trajectory.cycloidal([0.0, 0.0, 0.0], np.radians([20.0, 20.0, 20.0]), 1.0)
+    sensors = SensorOptions(joints="motor-encoders", estimator_elastic=True)
+    with pytest.raises(xjoint.XjointError, match="elasticity"):
+        xjoint.simulate(plant, xjoint.JointCtc(plant), path, duration=1.0, control_period=2e-3, sensors=sensors,
+                        plant=PlantOptions(motor_friction=True))
+    run = xjoint.simulate(plant, xjoint.JointCtc(model), path, duration=1.0, control_period=2e-3, sensors=sensors,
+                          plant=PlantOptions(motor_friction=True), sensor_model=model)
+    assert run.stopped is None
+    # the rigid plant does not stretch, so the elastic estimate (x_c > 0 under tension) is the worse one here
+    assert np.degrees(np.abs(run.alpha_measured - run.alpha)).mean() > 0.01

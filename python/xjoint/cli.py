@@ -13,7 +13,9 @@ from typing import Sequence
 import numpy as np
 
 from . import XjointError
+from .ident import IdentificationError
 from .robot import Robot, presets
+from .scenario import ScenarioError
 
 
 def load_robot(name_or_path: str) -> Robot:
@@ -184,7 +186,8 @@ def _identify_command(args: argparse.Namespace) -> None:
         "friction and constant stiffness (Eqs. 43-45)": ident.identify_linear_cables(robot, s),
         "stiffness growing with tension (Eqs. 54-57)": ident.identify_variable_stiffness(robot, s, friction.values),
     }
-    print(f"{robot.name}: {len(s.t)} samples at 31.25 Hz, low-pass {args.cutoff_hz:g} Hz")
+    rate = 1.0 / float(np.median(np.diff(s.t)))
+    print(f"{robot.name}: {len(s.t)} samples at {rate:.2f} Hz, low-pass {args.cutoff_hz:g} Hz")
     out = {}
     for title, res in fits.items():
         print(f"{title}: residual rms {res.residual_rms:.3g}, condition number {res.condition:.3g}")
@@ -294,7 +297,7 @@ def main(argv: Sequence[str] | None = None) -> int:
 
             index = write_report(args.output, quick=args.quick)
             print(f"wrote {index}")
-    except (XjointError, OSError, ValueError) as e:  # bad input (ScenarioError is a ValueError): named, no traceback
+    except (XjointError, OSError, ScenarioError, IdentificationError) as e:  # bad input: named, no traceback
         print(f"xjoint: error: {e}", file=sys.stderr)
         return 2
     return 0

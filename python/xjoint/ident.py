@@ -29,12 +29,14 @@ from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
-from scipy import signal
-
 from .robot import Robot
 from .sim import SimResult
 
 Array = NDArray[np.float64]
+
+class IdentificationError(ValueError):
+    """Bad identification data or settings; the message names the quantity and the reason."""
+
 
 #: Seed 003 §5.1.3: Eq. 38 is multiplied by W = 100, its Z being of the order of 1e-2.
 DYNAMICS_WEIGHT = 100.0
@@ -105,21 +107,33 @@ def read_csv(path: str, n_cables: int, n_joints: int, camera: str | None = None)
 
     def table(file: str) -> dict[str, Array]:
         with open(file, encoding="utf-8") as fh:
-            names = fh.readline().strip().split(",")
-        values = np.loadtxt(file, delimiter=",", skiprows=1, ndmin=2)
+            names = [n.strip().strip('"') for n in fh.readline().strip().split(",")]
+        try:
+            values = np.loadtxt(file, delimiter=",", skiprows=1, ndmin=2)
+        except ValueError as e:
+            raise IdentificationError(f"{file}: not a table of numbers after its header line ({e})") from None
         if values.shape[1] != len(names):
-            raise ValueError(f"{file}: {len(names)} column names for {values.shape[1]} columns")
+            raise IdentificationError(f"{file}: {len(names)} column names for {values.shape[1]} columns")
         return dict(zip(names, values.T))
 
     def columns(tab: dict[str, Array], file: str, prefix: str, count: int) -> Array:
         missing = [f"{prefix}{i}" for i in range(count) if f"{prefix}{i}" not in tab]
         if missing or "t" not in tab:
-            raise ValueError(f"{file}: missing column(s) {', '.join((['t'] if 't' not in tab else []) + missing)}")
+            raise IdentificationError(f"{file}: missing column(s) {', '.join((['t'] if 't' not in tab else []) + missing)}")
         return np.column_stack([tab[f"{prefix}{i}"] for i in range(count)])
 
     data = table(path)
     cam_file = camera or path
     cam = table(camera) if camera else data
+    # a file of a robot with more cables or joints than this one is the wrong robot, not extra data
+    for tab, file, prefix, count in ((data, path, "theta", n_cables), (data, path, "f", n_cables),
+                                     (cam, cam_file, "alpha", n_joints)):
+        if f"{prefix}{count}" in tab:
+            raise IdentificationError(f"{file}: has column {prefix}{count}, but the robot has {count} "
+                                      f"{'cables' if prefix != 'alpha' else 'joints'} (a file of another robot?)")
+    if "clamped" in data and np.any(data["clamped"] != 0.0):
+        raise IdentificationError(f"{path}: the plant clamped some commands (column clamped), so the forces f are "
+                                  "not the applied ones")
     return Measurements(data["t"], columns(data, path, "theta", n_cables),
                         columns(data, path, "f", n_cables), cam["t"], columns(cam, cam_file, "alpha", n_joints))
 
@@ -130,19 +144,19 @@ def least_squares(w: ArrayLike, y: ArrayLike, names: tuple[str, ...] | list[str]
     y = np.asarray(y, dtype=float)
     r, n_p = w.shape
     if y.shape != (r,):
-        raise ValueError(f"Y: expected {r} values (one per row of W), got shape {y.shape}")
+        raise IdentificationError(f"Y: expected {r} values (one per row of W), got shape {y.shape}")
     if len(names) != n_p:
-        raise ValueError(f"names: expected {n_p} (one per column of W), got {len(names)}")
+        raise IdentificationError(f"names: expected {n_p} (one per column of W), got {len(names)}")
     if r <= n_p:
-        raise ValueError(f"W: {r} rows for {n_p} parameters; seed 003 §5.2 needs more rows than parameters")
+        raise IdentificationError(f"W: {r} rows for {n_p} parameters; seed 003 §5.2 needs more rows than parameters")
     if not (np.all(np.isfinite(w)) and np.all(np.isfinite(y))):
-        raise ValueError("W and Y must be finite (check the data for gaps)")
+        raise IdentificationError("W and Y must be finite (check the data for gaps)")
     v, _, rank, sv = np.linalg.lstsq(w, y, rcond=None)
     if rank < n_p:
         zero = [names[i] for i in np.nonzero(np.all(w == 0.0, axis=0))[0]]
         why = (f"the data do not excite {', '.join(zero)}" if zero
                else "its columns are linearly dependent (the trajectory does not separate the parameters)")
-        raise ValueError(f"W has rank {rank} < {n_p}: {why}")
+        raise IdentificationError(f"W has rank {rank} < {n_p}: {why}")
     residual = y - w @ v
     sigma2 = float(residual @ residual) / (r - n_p)
     # (W^T W)^-1 = V diag(1 / s^2) V^T, without squaring the condition number
@@ -159,11 +173,11 @@ def measurements_from_simulation(result: SimResult, *, camera_rate: float = 30.0
     the true joint angles sampled by a camera at ``camera_rate`` Hz with Gaussian noise of
     ``camera_noise_deg`` (seed 003 §4.2: 30 frames per second, a precision of about 1 deg)."""
     if not camera_rate > 0.0:
-        raise ValueError(f"camera_rate must be > 0 Hz, got {camera_rate}")
+        raise IdentificationError(f"camera_rate must be > 0 Hz, got {camera_rate}")
     if camera_noise_deg < 0.0:
-        raise ValueError(f"camera_noise_deg must be >= 0, got {camera_noise_deg}")
+        raise IdentificationError(f"camera_noise_deg must be >= 0, got {camera_noise_deg}")
     if np.any(result.clamped):
-        raise ValueError("result: the plant clamped some commands at its f_max, so the logged forces are not the "
+        raise IdentificationError("result: the plant clamped some commands at its f_max, so the logged forces are not the "
                          "applied ones; raise the plant's f_max")
     theta = np.array(result.theta, dtype=float)
     if motor_resolution_bits is not None:
@@ -194,20 +208,22 @@ def prepare(robot: Robot, data: Measurements, *, rate: float = 31.25, cutoff_hz:
     elongation."""
     t = np.asarray(data.t, dtype=float)
     if t.ndim != 1 or t.size < 3 or np.any(np.diff(t) <= 0.0):
-        raise ValueError("t: expected increasing sample times")
+        raise IdentificationError("t: expected increasing sample times")
     nc = robot.n_cables
     for name, x, width, times in (("theta", data.theta, nc, t), ("f", data.f, nc, t),
                                   ("alpha_camera", data.alpha_camera, robot.n_joints, data.t_camera)):
         if np.shape(x) != (len(times), width):
-            raise ValueError(f"{name}: expected shape ({len(times)}, {width}), got {np.shape(x)}")
+            raise IdentificationError(f"{name}: expected shape ({len(times)}, {width}), got {np.shape(x)}")
     period = float(np.median(np.diff(t)))
     factor = int(round(1.0 / (period * rate)))
     if factor < 1:
-        raise ValueError(f"rate: {rate} Hz is above the data's {1.0 / period:.1f} Hz")
+        raise IdentificationError(f"rate: {rate} Hz is above the data's {1.0 / period:.1f} Hz")
     camera_period = float(np.median(np.diff(data.t_camera)))
     if not 0.0 < cutoff_hz < 0.5 / max(camera_period, period * factor):
-        raise ValueError(f"cutoff_hz must be in (0, {0.5 / max(camera_period, period * factor):.2f}) Hz "
+        raise IdentificationError(f"cutoff_hz must be in (0, {0.5 / max(camera_period, period * factor):.2f}) Hz "
                          f"(below the Nyquist frequency of the camera and of the resampled data), got {cutoff_hz}")
+
+    from scipy import signal  # here, so that `import xjoint` does not load scipy
 
     def low_pass(x: Array, fs: float) -> Array:
         sos = signal.butter(order, cutoff_hz, fs=fs, output="sos")
@@ -223,13 +239,13 @@ def prepare(robot: Robot, data: Measurements, *, rate: float = 31.25, cutoff_hz:
     ratio = desc["drum_radius"] / desc["gear_ratio"]
     start = np.zeros(robot.n_joints) if alpha0 is None else np.asarray(alpha0, dtype=float)
     if start.shape != (robot.n_joints,):
-        raise ValueError(f"alpha0: expected {robot.n_joints} angles, got shape {start.shape}")
+        raise IdentificationError(f"alpha0: expected {robot.n_joints} angles, got shape {start.shape}")
     lengths = np.array([robot.cable_lengths(a) for a in alpha])
     x_c = lengths - robot.cable_lengths(start) + ratio * (theta - theta[0])
     first, last = max(ts[0], data.t_camera[0]), min(ts[-1], data.t_camera[-1])
     keep = (ts >= first + trim) & (ts <= last - trim)
     if keep.sum() < 3:
-        raise ValueError(f"trim: {trim} s at both ends leaves no data")
+        raise IdentificationError(f"trim: {trim} s at both ends leaves no data")
     alpha_dot = _central(alpha, h)
     theta_dot = _central(theta, h)
     x_c_dot = _central(x_c, h)
@@ -313,7 +329,7 @@ def identify_variable_stiffness(robot: Robot, s: Samples, f_s: ArrayLike, *, tau
     nc = robot.n_cables
     f_s = np.asarray(f_s, dtype=float)
     if f_s.shape != (nc,):
-        raise ValueError(f"f_s: expected {nc} values (one per cable), got shape {f_s.shape}")
+        raise IdentificationError(f"f_s: expected {nc} values (one per cable), got shape {f_s.shape}")
     _, _, c_s = _actuation(robot)
     t_c = _cable_tension_rhs(robot, s) - _smooth_sign(c_s, s.theta_dot) * f_s
     eye = np.eye(nc)
@@ -365,7 +381,7 @@ def predicted_elongation(robot: Robot, t: ArrayLike, theta: ArrayLike, f: ArrayL
     nc = robot.n_cables
     k, lam, c_a, f_s = (np.broadcast_to(np.asarray(v, dtype=float), (nc,)) for v in (k, lambda_, c_a, f_s))
     if np.any(c_a <= 0.0):
-        raise ValueError("c_a: Eq. 58 divides by the damping; every c_a must be > 0")
+        raise IdentificationError("c_a: Eq. 58 divides by the damping; every c_a must be > 0")
     _, _, c_s = _actuation(robot)
     x = np.zeros((len(t), nc))
     for i in range(1, len(t)):
@@ -391,10 +407,10 @@ def reconstruct_alpha(robot: Robot, theta: ArrayLike, x_c: ArrayLike | None = No
     theta = np.asarray(theta, dtype=float)
     n, nc = robot.n_joints, robot.n_cables
     if theta.ndim != 2 or theta.shape[1] != nc:
-        raise ValueError(f"theta: expected shape (samples, {nc}), got {theta.shape}")
+        raise IdentificationError(f"theta: expected shape (samples, {nc}), got {theta.shape}")
     x = np.zeros_like(theta) if x_c is None else np.asarray(x_c, dtype=float)
     if x.shape != theta.shape:
-        raise ValueError(f"x_c: expected shape {theta.shape}, got {x.shape}")
+        raise IdentificationError(f"x_c: expected shape {theta.shape}, got {x.shape}")
     start = np.zeros(n) if alpha0 is None else np.asarray(alpha0, dtype=float)
     ratio, _, _ = _actuation(robot)
     # cable lengths the motors and elongations give: l = l(alpha0) + x_c - (r_d / R)(theta - theta_0)
@@ -409,14 +425,14 @@ def reconstruct_alpha(robot: Robot, theta: ArrayLike, x_c: ArrayLike | None = No
             out[i] = alpha
         return out
     if method != "triangular":
-        raise ValueError(f"method: expected 'pseudo-inverse' or 'triangular', got {method!r}")
+        raise IdentificationError(f"method: expected 'pseudo-inverse' or 'triangular', got {method!r}")
     order = tuple(range(n)) if cables is None else tuple(cables)
     if len(order) != n or len(set(order)) != n or not all(0 <= c < nc for c in order):
-        raise ValueError(f"cables: expected {n} distinct cable indices in [0, {nc}), got {order}")
+        raise IdentificationError(f"cables: expected {n} distinct cable indices in [0, {nc}), got {order}")
     for i, c in enumerate(order):
         later = [j for j, word in enumerate(robot.cables[c].route) if j > i and word != "none"]
         if later or robot.cables[c].route[i] == "none":
-            raise ValueError(f"cables: cable {c} ({robot.cables[c].name}) must cross joint {i + 1} and no joint above it "
+            raise IdentificationError(f"cables: cable {c} ({robot.cables[c].name}) must cross joint {i + 1} and no joint above it "
                              "(Eq. 33 solves the joints in turn)")
     limit = np.radians(float(robot.description()["geometry"].get("joint_limit_deg", 90.0)))
     for s_i in range(len(theta)):
@@ -428,14 +444,14 @@ def reconstruct_alpha(robot: Robot, theta: ArrayLike, x_c: ArrayLike | None = No
                 return float(robot.cable_lengths(trial)[c] - lengths[s_i, c])
             lo, hi = -0.99 * limit, 0.99 * limit
             if residual(lo) * residual(hi) > 0.0:
-                raise ValueError(f"sample {s_i}: no angle of joint {i + 1} in (-{limit:.3f}, {limit:.3f}) rad gives "
+                raise IdentificationError(f"sample {s_i}: no angle of joint {i + 1} in (-{limit:.3f}, {limit:.3f}) rad gives "
                                  f"the length of cable {c}")
             alpha[i] = brentq(residual, lo, hi, xtol=1e-10)
         out[s_i] = alpha
     return out
 
 
-__all__ = ["Measurements", "Samples", "read_csv", "Identification", "DYNAMICS_WEIGHT", "least_squares",
+__all__ = ["IdentificationError", "Measurements", "Samples", "read_csv", "Identification", "DYNAMICS_WEIGHT", "least_squares",
            "measurements_from_simulation", "prepare", "identify_friction", "identify_linear_cables",
            "identify_variable_stiffness", "torque_reconstruction", "tension_reconstruction",
            "predicted_elongation", "reconstruct_alpha"]

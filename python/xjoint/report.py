@@ -73,11 +73,13 @@ def write_report(folder: str = "report", *, quick: bool = False) -> str:
     from .report_ident import IDENTIFICATION_SCENARIO, ident_section
 
     ident_runs = runs_by_name.get(IDENTIFICATION_SCENARIO)
-    if ident_runs:
+    identified = bool(ident_runs) and ident_runs[0].result.stopped is None
+    if identified:
         statics += ident_section(folder, ident_runs[0].robot, ident_runs[0].result)
     toc = "".join(f"<li><a href='#{n}'>{n}</a></li>" for n in presets()) + (
         "<li><a href='#statics'>statics</a></li><li><a href='#stability'>stability</a></li>"
-        "<li><a href='#simulation'>simulation</a></li><li><a href='#identification'>identification</a></li>"
+        "<li><a href='#simulation'>simulation</a></li>"
+        + ("<li><a href='#identification'>identification</a></li>" if identified else "")
     )
     page = (
         "<!doctype html><html><head><meta charset='utf-8'><title>xjoint report</title>"

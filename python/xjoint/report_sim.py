@@ -146,11 +146,11 @@ PAPER_TABLE3 = {("with pulleys", "rigid"): (0.35, 0.08), ("with pulleys", "elast
                 ("without pulleys", "rigid"): (2.00, 0.21), ("without pulleys", "elastic"): (2.88, 0.26)}
 
 
-def _table3_identification_trajectory() -> str:
+def _table3_identification_trajectory(examples: str = EXAMPLES) -> str:
     """Seed 003 Table 3 itself: the identification trajectory under a control that compensates the
     friction and estimates alpha by Eq. 35 without elasticity, its model with the pulleys or
     with r = 0, on the plant with rigid or with elastic cables (Table 2)."""
-    path = os.path.join(EXAMPLES, "seed003-sec5-identification.toml")
+    path = os.path.join(examples, "seed003-sec5-identification.toml")
     if not os.path.exists(path):
         return ""
     sc = load(path)
@@ -208,6 +208,6 @@ def sim_section(folder: str, examples: str = EXAMPLES, runs_by_name: dict[str, l
                      f"({html.escape(str(sc.data.get('source', '')))}; {simulated:.0f} s simulated in "
                      f"{elapsed:.1f} s)</p><ul>{items}</ul><img src='{os.path.basename(fig)}' style='width:100%;height:auto'>")
     parts.append(_table3(folder))
-    parts.append(_table3_identification_trajectory())
+    parts.append(_table3_identification_trajectory(examples))
     parts.append("</section>")
     return "".join(parts)

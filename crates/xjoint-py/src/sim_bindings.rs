@@ -88,6 +88,8 @@ pub(crate) fn simulate<'py>(
     sensor_model: Option<PyRef<'py, PyRobot>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let r = &robot.inner;
+    // the sensors' estimator (Eq. 58 with its elastic parameters) works with the sensor model
+    let estimator_robot = sensor_model.as_ref().map(|m| &m.inner).unwrap_or(r);
     let cable_model = match cables {
         "rigid" => CableModel::Rigid,
         "elastic" => CableModel::Elastic(elastic(r, "cables", false, &k, &lambda_, &c_a).map_err(to_py)?),
@@ -104,7 +106,7 @@ pub(crate) fn simulate<'py>(
         "encoders" => JointSource::JointEncoders,
         "motor-encoders" => JointSource::MotorEncoders {
             elastic: if estimator_elastic {
-                Some(elastic(r, "estimator_elastic", false, &None, &None, &None).map_err(to_py)?)
+                Some(elastic(estimator_robot, "estimator_elastic", false, &None, &None, &None).map_err(to_py)?)
             } else {
                 None
             },

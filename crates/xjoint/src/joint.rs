@@ -135,7 +135,7 @@ impl JointGeometry {
     /// As [`JointGeometry::new`]; without `bar_angle_values` the values phi.v
     /// and psi.v (an acos) are left NaN: their derivatives, which the dynamics
     /// needs, are still exact (for the controllers' private workspaces).
-    #[inline(always)] // inlined into the loop over joints, whose sqrt/division chains then overlap
+    #[inline(always)]
     pub(crate) fn evaluate(alpha: f64, l: f64, b: f64, bar_angle_values: bool) -> Self {
         let (s, c) = half_angle_sincos(alpha);
         Self::from_half_angle(alpha, s, c, l, b, bar_angle_values)

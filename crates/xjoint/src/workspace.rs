@@ -96,6 +96,7 @@ pub(crate) struct Aggregate {
 }
 
 impl Aggregate {
+    #[inline(always)]
     fn add_body(&mut self, m: f64, inertia: f64, p: [f64; 2], bias: [f64; 2], angle_bias: f64) {
         let sp = perp(p);
         self.m += m;
@@ -106,6 +107,7 @@ impl Aggregate {
     }
 
     /// Adds the bodies of `other` as bodies beyond the next joint down.
+    #[inline(always)]
     fn merge(&mut self, other: &Aggregate) {
         self.m += other.m;
         self.c = [self.c[0] + other.c[0], self.c[1] + other.c[1]];
@@ -501,11 +503,12 @@ impl Robot {
 
     /// The same evaluation compiled for CPUs with AVX2, chosen at run time (the
     /// portable build targets baseline x86-64, SSE2). Its three-operand, wider
-    /// instructions run the same IEEE operations in the same order (Rust never
-    /// fuses a multiply and an add on its own), so the results are the same bits;
-    /// the wall run's evaluations take 16 % fewer instructions. Everything it calls
-    /// on the way is `#[inline(always)]`, so it is compiled for AVX2 too (only
-    /// sincos, atan and acos stay calls).
+    /// instructions run the same IEEE operations in the same order, so the
+    /// results are the same bits: AVX2 does not enable FMA and rustc never fuses
+    /// a multiply and an add on its own, so keep `fma` and fast-math intrinsics
+    /// out of this path. The wall run's evaluations take 16 % fewer instructions.
+    /// Everything it calls on the way is `#[inline(always)]`, so it is compiled
+    /// for AVX2 too (only sincos, atan and acos stay calls).
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
     fn evaluate_avx2<const N: usize>(&self, ws: &mut Workspace, alpha: &[f64], alpha_dot: &[f64], lengths: bool) -> Result<()> {
@@ -781,9 +784,11 @@ mod tests {
         (kinetic, potential + springs)
     }
 
-    /// The evaluation compiled for a fixed number of joints (loops unrolled)
-    /// does the same arithmetic in the same order as the general one: equal to
-    /// the last bit, for every preset (2, 3, 4 and 6 joints) and both variants.
+    /// The evaluation compiled for a fixed number of joints (loops unrolled), the
+    /// one `Robot::evaluate` dispatches to, and (on CPUs with AVX2) the AVX2 copy
+    /// do the same arithmetic in the same order as the general portable one:
+    /// equal to the last bit, for every preset (2, 3, 4 and 6 joints), two poses
+    /// and both variants.
     #[test]
     fn sized_and_avx2_evaluations_equal_the_general_portable_one_exactly() {
         let fields = |ws: &super::Workspace| {
