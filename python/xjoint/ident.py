@@ -4,8 +4,9 @@ The data are what the prototype of seed 003 records: the motor forces ``f`` and 
 angles ``theta`` (encoders) at the control rate, and the joint angles ``alpha`` from a camera
 at a lower rate (its ``alpha_IP``). :func:`prepare` filters them without phase shift, brings
 them to one rate (31.25 Hz, seed 003 §5.2.1) and differentiates them by central differences;
-the elongations follow from seed 003 Eq. 27, zero at the first sample (straight, at rest).
-Three models are then fitted, each by least squares with the covariance of Eq. 50:
+the elongations follow from seed 003 Eq. 27, zero at the straight start. Three models are
+then fitted, each by least squares with the covariance of Eq. 50 (the cable law only where a
+cable is taut):
 
 * :func:`identify_friction`: dry friction alone, cables taken as rigid (Table 1, 2nd column);
 * :func:`identify_linear_cables`: Eqs. 43-45, friction with constant stiffness and damping
@@ -14,7 +15,10 @@ Three models are then fitted, each by least squares with the covariance of Eq. 5
   friction known (Table 2).
 
 :func:`measurements_from_simulation` turns a simulated run into such data (encoder
-quantisation, camera rate and noise), so the method can be checked against known parameters.
+quantisation, camera rate and noise), so the method can be checked against known parameters;
+:func:`read_csv` reads measured data. With the models identified, :func:`predicted_elongation`
+(Eq. 58) and :func:`reconstruct_alpha` (Eqs. 33, 35) estimate the joint angles from the motor
+encoders (seed 003 §4.1, §5.5).
 
 Signs: xjoint's elongation is x_c = l(alpha) - l_0 + (r_d / R) theta (see plant.rs), so the
 reflected motor inertia enters Eq. 38 as - I_a (R / r_d)^2 Z x_c''; the paper's + sign goes
@@ -29,10 +33,12 @@ from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
+
 from .robot import Robot
 from .sim import SimResult
 
 Array = NDArray[np.float64]
+
 
 class IdentificationError(ValueError):
     """Bad identification data or settings; the message names the quantity and the reason."""
