@@ -190,3 +190,21 @@ def test_the_sensor_model_gives_the_estimator_its_cable_parameters():
     assert run.stopped is None
     # the rigid plant does not stretch, so the elastic estimate (x_c > 0 under tension) is the worse one here
     assert np.degrees(np.abs(run.alpha_measured - run.alpha)).mean() > 0.01
+
+
+def test_eq58_with_the_stiffness_at_the_tension_follows_the_elastic_plant():
+    """SensorOptions(estimator_stiffness_at_tension=True): Eq. 58 with k + lambda t_c instead of
+    k + lambda f estimates alpha far better on the elastic plant (friction ~ k / lambda)."""
+    from xjoint.sim import PlantOptions, SensorOptions
+
+    robot = xjoint.Robot.preset("3x-fully-actuated")
+    path = trajectory.cycloidal([0.0, 0.0, 0.0], np.radians([40.0, 40.0, 40.0]), 2.0).pause(0.5)
+    errors = {}
+    for at_tension in (False, True):
+        sensors = SensorOptions(joints="motor-encoders", estimator_elastic=True, estimator_stiffness_at_tension=at_tension)
+        run = xjoint.simulate(robot, xjoint.JointCtc(robot, f_max=100.0), path, duration=2.5, control_period=2e-3,
+                              substeps=450, integrator="semi-implicit-euler", sensors=sensors,
+                              plant=PlantOptions(cables="elastic", motor_friction=True, f_max=100.0))
+        assert run.stopped is None
+        errors[at_tension] = np.degrees(np.abs(run.alpha_measured - run.alpha)).mean()
+    assert errors[True] < 0.3 * errors[False], errors

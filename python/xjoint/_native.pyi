@@ -104,6 +104,7 @@ def simulate(
     force_noise: float = 0.0,
     force_filter_hz: float | None = None,
     estimator_elastic: bool = False,
+    estimator_stiffness_at_tension: bool = False,
     seed: int = 0,
     max_saturated_time: float | None = None,
     sensor_model: Robot | None = None,

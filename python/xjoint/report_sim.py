@@ -128,7 +128,7 @@ def _table3(folder: str) -> str:
             _, _, ea, e, et, stopped = [row for row in rows if row[0] == plant][k]
             cells.append(f"{ea:.2f}, {e:.2f} (true {et:.2f})" + (" stopped" if stopped else ""))
         pe = (f"{paper['estimation_deg'][k]:.2f}, {paper['tracking_deg'][k]:.2f}"
-              if "estimation_deg" in paper else "-")
+              if k < len(paper.get("estimation_deg", [])) else "-")
         out.append(f"<tr><td>{html.escape(label)}</td><td>{cells[0]}</td><td>{cells[1]}</td><td>{pe}</td></tr>")
     out.append("</table>")
     return ("<h3>Seed 003 Table 3 style: 3-X joint CTC, tests 1-3</h3><p>e_alpha = mean |alpha - alpha_hat| "
@@ -137,7 +137,9 @@ def _table3(folder: str) -> str:
             "control with pulleys on the identification trajectory: rigid-cable simulation e_alpha = 0.35, "
             "e = 0.08 deg; identified-cable simulation 1.68, 0.11 deg; experiment 2.69, 0.64 deg. The §7 "
             "experiments give the right-hand column. Our trajectory timing, I_a and encoder resolution are "
-            "assumptions (see the scenario file), so only the trends compare.</p>" + "".join(out))
+            "assumptions (see the scenario file), so only the trends compare. The last row is not in the paper: "
+            "Eq. 58 with its stiffness at the cable tension t_c = f - friction (Eq. 54's) instead of the motor "
+            "force f.</p>" + "".join(out))
 
 
 # seed 003 Table 3: (e_alpha, e) [deg] of the control with and without pulleys, simulated on the

@@ -397,7 +397,9 @@ class Scenario:
                              velocity_filter_hz=s.opt_number("velocity_filter_hz", positive=True),
                              force_noise=s.number("force_noise", 0.0, non_negative=True),
                              force_filter_hz=s.opt_number("force_filter_hz", positive=True),
-                             estimator_elastic=s.boolean("estimator_elastic", False), seed=seed)
+                             estimator_elastic=s.boolean("estimator_elastic", False),
+                             estimator_stiffness_at_tension=s.boolean("estimator_stiffness_at_tension", False),
+                             seed=seed)
         s.done()
         return opts
 

@@ -80,7 +80,8 @@ class PlantOptions:
 class SensorOptions:
     """Sensors. ``joints``: "exact", "encoders" (diagonal-bar encoders, seed 001 Eq. 38, of
     ``joint_resolution`` rad) or "motor-encoders" (seed 003 Eq. 35; ``estimator_elastic``
-    predicts the elongation with Eq. 58). Velocities: backward difference then a 3rd-order
+    predicts the elongation with Eq. 58, ``estimator_stiffness_at_tension`` with its stiffness
+    at the cable tension instead of the motor force, not in the paper). Velocities: backward difference then a 3rd-order
     Butterworth at ``velocity_filter_hz`` (seed 000 §V-A: 30 Hz). Force: Gaussian noise of
     ``force_noise`` N then the filter at ``force_filter_hz``. ``seed`` makes the noise repeat."""
 
@@ -91,6 +92,7 @@ class SensorOptions:
     force_noise: float = 0.0
     force_filter_hz: float | None = None
     estimator_elastic: bool = False
+    estimator_stiffness_at_tension: bool = False
     seed: int = 0
 
 
@@ -201,7 +203,8 @@ def simulate(robot: Robot, controller: Any, reference: Trajectory, *, duration: 
         f_max=p.f_max, joint_stops=[(js.joint, js.lower, js.upper, js.stiffness, js.damping) for js in p.joint_stops],
         joints=s.joints, joint_resolution=s.joint_resolution, motor_resolution=s.motor_resolution,
         velocity_filter_hz=s.velocity_filter_hz, force_noise=s.force_noise, force_filter_hz=s.force_filter_hz,
-        estimator_elastic=s.estimator_elastic, seed=s.seed, max_saturated_time=max_saturated_time,
+        estimator_elastic=s.estimator_elastic, estimator_stiffness_at_tension=s.estimator_stiffness_at_tension,
+        seed=s.seed, max_saturated_time=max_saturated_time,
         sensor_model=None if sensor_model is None else sensor_model._native)
     n, nc, rows = robot.n_joints, robot.n_cables, int(raw["rows"])
 

@@ -51,7 +51,8 @@ fn elastic(
                     hand_damping = 0.0, cables = "rigid", k = None, lambda_ = None, c_a = None, motor_friction = false,
                     f_max = None, joint_stops = Vec::new(), joints = "exact", joint_resolution = 0.0,
                     motor_resolution = 0.0, velocity_filter_hz = None, force_noise = 0.0, force_filter_hz = None,
-                    estimator_elastic = false, seed = 0, max_saturated_time = None, sensor_model = None))]
+                    estimator_elastic = false, estimator_stiffness_at_tension = false, seed = 0,
+                    max_saturated_time = None, sensor_model = None))]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn simulate<'py>(
     py: Python<'py>,
@@ -83,6 +84,7 @@ pub(crate) fn simulate<'py>(
     force_noise: f64,
     force_filter_hz: Option<f64>,
     estimator_elastic: bool,
+    estimator_stiffness_at_tension: bool,
     seed: u64,
     max_saturated_time: Option<f64>,
     sensor_model: Option<PyRef<'py, PyRobot>>,
@@ -110,6 +112,7 @@ pub(crate) fn simulate<'py>(
             } else {
                 None
             },
+            stiffness_at_tension: estimator_stiffness_at_tension,
         },
         other => {
             return Err(to_py(input(

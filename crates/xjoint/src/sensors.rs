@@ -119,7 +119,11 @@ pub enum JointSource {
     JointEncoders,
     /// Motor encoders and seed 003 Eq. 35; `elastic` predicts the cable
     /// elongation with Eq. 58 (test 3), else x_c = 0 (tests 1, 2).
-    MotorEncoders { elastic: Option<ElasticCables> },
+    /// `stiffness_at_tension`: Eq. 58 with the stiffness k + lambda t_c at the
+    /// cable tension t_c = f - friction, as in Eq. 54, where the paper prints
+    /// k + lambda f (not in the paper; closer to the plant when the friction is
+    /// not small against k / lambda).
+    MotorEncoders { elastic: Option<ElasticCables>, stiffness_at_tension: bool },
 }
 
 /// Sensor settings. The default is ideal: exact angles, velocities and force.
@@ -189,7 +193,7 @@ impl Sensors {
                 return Err(Error::input(name, format!("must be finite and >= 0, got {v}")));
             }
         }
-        if let JointSource::MotorEncoders { elastic } = &options.joints {
+        if let JointSource::MotorEncoders { elastic, .. } = &options.joints {
             if nc < n {
                 return Err(Error::input("sensors.joints", "motor-encoder estimation needs at least as many cables as joints"));
             }
@@ -278,7 +282,7 @@ impl Sensors {
                     self.alpha[i] = crate::joint::alpha_from_encoder(angle, left, l, b);
                 }
             }
-            JointSource::MotorEncoders { elastic } => {
+            JointSource::MotorEncoders { elastic, stiffness_at_tension } => {
                 if first {
                     // the estimator starts from the true pose at rest (seed 003: straight)
                     self.alpha.copy_from_slice(&plant_ws.alpha);
@@ -291,7 +295,8 @@ impl Sensors {
                             let td = (self.theta[j] - self.theta_prev[j]) / dt;
                             let f = commands[j];
                             let fr = dry_friction(robot.f_s()[j], robot.c_s(), td);
-                            self.x_c[j] += dt / e.c_a[j] * (f - fr - (e.k[j] + e.lambda[j] * f) * self.x_c[j]);
+                            let at = if *stiffness_at_tension { f - fr } else { f };
+                            self.x_c[j] += dt / e.c_a[j] * (f - fr - (e.k[j] + e.lambda[j] * at) * self.x_c[j]);
                         }
                     }
                     // seed 003 Eq. 35: alpha += Z^T+ [(r_d/R) d theta - d x_c]
