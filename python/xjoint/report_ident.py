@@ -5,6 +5,7 @@ paper's values and the parameters the simulated plant really has."""
 from __future__ import annotations
 
 import os
+from typing import Any
 
 import numpy as np
 
@@ -13,12 +14,12 @@ from .robot import Robot
 from .sim import SimResult
 
 # seed 003 Table 1 (identification with Eqs. 44-45, and with Eqs. 46-47) and Table 2
-PAPER_TABLE1 = {
+PAPER_TABLE1: dict[str, Any] = {
     "f_s": ([14.42, 17.65, 18.77, 16.18], [14.13, 17.70, 18.97, 16.29]),
     "k": [10454.0, 9256.0, 8319.0, 5336.0],
     "c_a": [805.0, 333.0, -218.0, 370.0],
 }
-PAPER_TABLE2 = {"k": [5378.0, 5364.0, 6231.0, 1908.0], "lambda": [103.3, 88.7, 53.2, 120.9],
+PAPER_TABLE2: dict[str, list[float]] = {"k": [5378.0, 5364.0, 6231.0, 1908.0], "lambda": [103.3, 88.7, 53.2, 120.9],
                 "c_a": [516.8, 185.9, -273.3, 241.5]}
 #: the scenario of examples/ whose run is identified
 IDENTIFICATION_SCENARIO = "seed003-sec5-identification"
@@ -42,7 +43,7 @@ def ident_section(folder: str, robot: Robot, result: SimResult) -> str:
     nc = robot.n_cables
     truth_k, truth_lam = el["k"], el["lambda"]
     truth_ca = el["c_a"] if isinstance(el["c_a"], list) else [el["c_a"]] * nc
-    fits = {}
+    fits: dict[float, tuple[ident.Samples, ident.Identification, ident.Identification, ident.Identification]] = {}
     for noise in CAMERA_NOISE_DEG:
         data = ident.measurements_from_simulation(result, camera_noise_deg=noise, seed=1)
         s = ident.prepare(robot, data, cutoff_hz=CUTOFF_HZ)
