@@ -241,8 +241,7 @@ def prepare(robot: Robot, data: Measurements, *, rate: float = 31.25, cutoff_hz:
     alpha_filtered = low_pass(np.asarray(data.alpha_camera, dtype=float), 1.0 / camera_period)
     alpha = np.column_stack([np.interp(ts, data.t_camera, a) for a in alpha_filtered.T])
     h = period * factor
-    desc = robot.description()["actuation"]
-    ratio = desc["drum_radius"] / desc["gear_ratio"]
+    ratio, _, _ = _actuation(robot)
     start = np.zeros(robot.n_joints) if alpha0 is None else np.asarray(alpha0, dtype=float)
     if start.shape != (robot.n_joints,):
         raise IdentificationError(f"alpha0: expected {robot.n_joints} angles, got shape {start.shape}")

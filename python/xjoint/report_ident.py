@@ -44,8 +44,9 @@ def ident_section(folder: str, robot: Robot, result: SimResult) -> str:
     truth_k, truth_lam = el["k"], el["lambda"]
     truth_ca = el["c_a"] if isinstance(el["c_a"], list) else [el["c_a"]] * nc
     fits: dict[float, tuple[ident.Samples, ident.Identification, ident.Identification, ident.Identification]] = {}
+    measured: dict[float, ident.Measurements] = {}
     for noise in CAMERA_NOISE_DEG:
-        data = ident.measurements_from_simulation(result, camera_noise_deg=noise, seed=1)
+        data = measured[noise] = ident.measurements_from_simulation(result, camera_noise_deg=noise, seed=1)
         s = ident.prepare(robot, data, cutoff_hz=CUTOFF_HZ)
         friction = ident.identify_friction(robot, s)
         linear = ident.identify_linear_cables(robot, s)
@@ -78,12 +79,7 @@ def ident_section(folder: str, robot: Robot, result: SimResult) -> str:
         var = ident.tension_reconstruction(robot, s, friction.values, variable)
         errors.append((noise, np.abs(gm - grf).mean(), np.abs(gm - gr).mean(), np.abs(lin[0] - lin[1]).mean(),
                        np.abs(var[0] - var[1]).mean()))
-    # figure: seed 003 Figs. 4, 5 and 7 for the noisy camera
-    noise = CAMERA_NOISE_DEG[-1]
-    s, friction, linear, variable = fits[noise]
-    gm, grf, gr = ident.torque_reconstruction(robot, s, friction.values)
-    lin = ident.tension_reconstruction(robot, s, linear.group("f_s"), linear)
-    var = ident.tension_reconstruction(robot, s, friction.values, variable)
+    # figure: seed 003 Figs. 4, 5 and 7 for the noisy camera (the last of the loop above)
     fig, axes = plt.subplots(3, 1, figsize=(10, 8.5), sharex=True)
     axes[0].plot(s.t, gm[:, 0], color="tab:blue", lw=2.5, alpha=0.6, label="Gamma_m = Z f")
     axes[0].plot(s.t, grf[:, 0], color="tab:green", lw=0.9, label="Gamma_rf (with friction)")
@@ -112,7 +108,7 @@ def ident_section(folder: str, robot: Robot, result: SimResult) -> str:
                         f"c_a {rel(variable.group('c_a'), truth_ca):.1f} %")
     # seed 003 §5.5, Fig. 8: alpha from the motor encoders, the elongations predicted by Eq. 58 from the
     # forces with the models just identified (c_a = 3000 N s/m for all, §5.3), against the camera
-    noisy = ident.measurements_from_simulation(result, camera_noise_deg=CAMERA_NOISE_DEG[-1], seed=1)
+    noisy = measured[CAMERA_NOISE_DEG[-1]]
     _, friction, linear, variable = fits[CAMERA_NOISE_DEG[-1]]
     camera = np.column_stack([np.interp(noisy.t, noisy.t_camera, a) for a in noisy.alpha_camera.T])
     every = np.arange(0, len(noisy.t), 16)  # Eq. 33 at 31.25 Hz

@@ -14,6 +14,7 @@ from typing import Any
 import numpy as np
 
 from .scenario import Run, Scenario, load
+from .sim import SimResult
 
 EXAMPLES = os.path.normpath(os.path.join(os.path.dirname(__file__), "..", "..", "examples"))
 
@@ -99,6 +100,12 @@ def _summary(scenario: Scenario, run: Run) -> str:
     return "; ".join(parts) or "completed"
 
 
+def _estimation_and_tracking(r: SimResult) -> tuple[float, float]:
+    """Seed 003 Table 3's errors [deg]: e_alpha = mean |alpha - alpha_hat|, e = mean |alpha_d - alpha_hat|."""
+    return (float(np.degrees(np.abs(r.alpha - r.alpha_measured)).mean()),
+            float(np.degrees(np.abs(r.q_d - r.alpha_measured)).mean()))
+
+
 def _table3(folder: str) -> str:
     """Seed 003 Table 3 style: tests 1-3 on a rigid-cable and an elastic-cable plant."""
     path = os.path.join(EXAMPLES, "seed003-sec7-3x-joint-ctc.toml")
@@ -115,8 +122,7 @@ def _table3(folder: str) -> str:
         data["variants"] = [{**v, **{k: {**v.get(k, {}), **val} for k, val in over.items()}} for v in sc.data["variants"]]
         for run in Scenario(data, sc.origin, sc.base_dir).run():
             r = run.result
-            e_alpha = np.degrees(np.abs(r.alpha - r.alpha_measured)).mean()
-            e = np.degrees(np.abs(r.q_d - r.alpha_measured)).mean()
+            e_alpha, e = _estimation_and_tracking(r)
             e_true = np.degrees(np.abs(r.q_d - r.alpha)).mean()
             rows.append((plant, run.label, e_alpha, e, e_true, r.stopped))
     out = ["<table border='1' cellpadding='4'><tr><th>control</th><th>rigid-cable plant: e_alpha, e [deg]</th>"
@@ -168,8 +174,7 @@ def _table3_identification_trajectory(examples: str = EXAMPLES) -> str:
             if model:
                 data["controller"]["model"] = model
             r = Scenario(data, sc.origin, sc.base_dir).run()[0].result
-            e_alpha = np.degrees(np.abs(r.alpha - r.alpha_measured)).mean()
-            e = np.degrees(np.abs(r.q_d - r.alpha_measured)).mean()
+            e_alpha, e = _estimation_and_tracking(r)
             cells[(model_label, plant)] = f"{e_alpha:.2f}, {e:.2f}" + (" (stopped)" if r.stopped else "")
     rows = "".join(
         f"<tr><td>{m}</td>" + "".join(

@@ -256,8 +256,8 @@ class Scenario:
                 kw[key] = ct.boolean(key, False)
         if ct.has("force_outputs"):
             kw["force_outputs"] = ct.string("force_outputs")
-        # the controller's own model of the robot (seed 003 Table 3: no pulleys), also the
-        # model the sensors estimate with; the plant stays the [robot]
+        # the controller's own model of the robot (seed 003 Table 3: no pulleys), which its
+        # sensors estimate with too (simulate's default); the plant stays the [robot]
         model_robot = robot
         if ct.has("model"):
             mt = ct.table("model")
@@ -278,8 +278,6 @@ class Scenario:
         sim_kw = self._environment(top.table("environment"), robot, alpha0)
         sim_kw["plant"] = self._plant(top.table("plant"), robot)
         sim_kw["sensors"] = self._sensors(top.table("sensors"))
-        if model_robot is not robot:
-            sim_kw["sensor_model"] = model_robot
         st = top.table("simulation")
         sim_kw["duration"] = st.number("duration", reference.duration + 0.5, positive=True)
         sim_kw["control_period"] = st.number("control_period", 1e-3, positive=True)

@@ -181,8 +181,8 @@ def simulate(robot: Robot, controller: Any, reference: Trajectory, *, duration: 
     velocities). ``force_reference``: desired forces of a PHFMC / supervisor.
     ``max_saturated_time``: stop when some tension stays at f_max longer than this [s].
     ``sensor_model``: the robot the sensors estimate with (motor-encoder estimate, seed 003
-    Eq. 35), default ``robot``; give the controller's model when it differs from the plant
-    (seed 003 Table 3: a control without pulleys on the robot with pulleys)."""
+    Eq. 35), default the controller's own model (``controller.robot``): seed 003 Table 3 runs a
+    control without pulleys, estimator included, on the robot with pulleys."""
     a0 = np.zeros(robot.n_joints) if alpha0 is None else np.asarray(alpha0, dtype=float)
     fr = getattr(controller, "_f_desired", None) if force_reference is None else np.atleast_1d(force_reference).tolist()
     w = None if wall is None else (wall.position, wall.normal_sign, wall.stiffness, wall.damping, wall.friction)
@@ -205,7 +205,7 @@ def simulate(robot: Robot, controller: Any, reference: Trajectory, *, duration: 
         velocity_filter_hz=s.velocity_filter_hz, force_noise=s.force_noise, force_filter_hz=s.force_filter_hz,
         estimator_elastic=s.estimator_elastic, estimator_stiffness_at_tension=s.estimator_stiffness_at_tension,
         seed=s.seed, max_saturated_time=max_saturated_time,
-        sensor_model=None if sensor_model is None else sensor_model._native)
+        sensor_model=(sensor_model or controller.robot)._native)
     n, nc, rows = robot.n_joints, robot.n_cables, int(raw["rows"])
 
     def arr(key: str, width: int) -> Array:

@@ -294,9 +294,9 @@ impl Sensors {
                             self.x_c_prev[j] = self.x_c[j];
                             let td = (self.theta[j] - self.theta_prev[j]) / dt;
                             let f = commands[j];
-                            let fr = dry_friction(robot.f_s()[j], robot.c_s(), td);
-                            let at = if *stiffness_at_tension { f - fr } else { f };
-                            self.x_c[j] += dt / e.c_a[j] * (f - fr - (e.k[j] + e.lambda[j] * at) * self.x_c[j]);
+                            let t_c = f - dry_friction(robot.f_s()[j], robot.c_s(), td);
+                            let at = if *stiffness_at_tension { t_c } else { f };
+                            self.x_c[j] += dt / e.c_a[j] * (t_c - (e.k[j] + e.lambda[j] * at) * self.x_c[j]);
                         }
                     }
                     // seed 003 Eq. 35: alpha += Z^T+ [(r_d/R) d theta - d x_c]
