@@ -5,7 +5,7 @@ import pytest
 
 import xjoint
 from xjoint.cli import main
-from xjoint.reproduce import REST_3J3C_PAPER_DEG, fmin_sweep_6j4c, rest_pose_3j3c_study
+from xjoint.papers.seed001 import REST_3J3C_PAPER_DEG, fmin_sweep_6j4c, rest_pose_3j3c_study
 
 RNG = np.random.default_rng(3)
 

@@ -114,7 +114,7 @@ def _stability_command(args: argparse.Namespace) -> None:
     import matplotlib.pyplot as plt
 
     from .control import Admittance, Pctc, TaskCtc
-    from .report_stability import _map_figure
+    from .report.stability import _map_figure
     from .stability import stability_map
 
     robot = load_robot(args.robot)
@@ -156,7 +156,7 @@ def _simulate_command(args: argparse.Namespace) -> None:
     """xjoint simulate SCENARIO -o OUT: one CSV per run and the scenario's figure."""
     import os
 
-    from .report_sim import plot_runs
+    from .report.sim import plot_runs
     from .scenario import load
 
     sc = load(args.scenario)
@@ -258,7 +258,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             import matplotlib
 
             matplotlib.use("Agg")
-            from .draw import save_drawing
+            from .plots import save_drawing
 
             robot = load_robot(args.robot)
             save_drawing(robot, parse_angles_deg(args.alpha_deg, robot.n_joints), args.output)
@@ -282,7 +282,7 @@ def main(argv: Sequence[str] | None = None) -> int:
                 import matplotlib
 
                 matplotlib.use("Agg")
-                from .draw import save_drawing
+                from .plots import save_drawing
 
                 save_drawing(robot, eq.alpha, args.plot)
                 print(f"wrote {args.plot}")

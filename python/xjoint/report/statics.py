@@ -8,8 +8,8 @@ import os
 
 import numpy as np
 
-from .reproduce import fmin_sweep_6j4c, rest_pose_3j3c_study, rest_poses
-from .robot import Robot, presets
+from ..papers.seed001 import fmin_sweep_6j4c, rest_pose_3j3c_study, rest_poses
+from ..robot import Robot, presets
 
 _METAMODULE_COLORS = ["tab:blue", "tab:red", "tab:green", "tab:orange", "tab:purple"]
 
@@ -21,7 +21,7 @@ def _fmt(v: np.ndarray, digits: int = 2) -> str:
 def _sweep_figures(folder: str, sweep: dict[str, np.ndarray], robot: Robot) -> list[str]:
     import matplotlib.pyplot as plt
 
-    from .draw import draw_robot
+    from ..plots import draw_robot
 
     groups, _ = robot.metamodules()
     f = sweep["f_min"]

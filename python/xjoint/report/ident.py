@@ -9,9 +9,9 @@ from typing import Any
 
 import numpy as np
 
-from . import ident
-from .robot import Robot
-from .sim import SimResult
+from .. import ident
+from ..robot import Robot
+from ..sim import SimResult
 
 # seed 003 Table 1 (identification with Eqs. 44-45, and with Eqs. 46-47) and Table 2
 PAPER_TABLE1: dict[str, Any] = {

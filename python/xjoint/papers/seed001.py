@@ -11,7 +11,7 @@ from typing import Any
 
 import numpy as np
 
-from .robot import Robot
+from ..robot import Robot
 
 #: seed 001 §5.1: "without tension cable the prototype joint angles are alpha ~ [12.5, 17.9, -26.7] deg"
 REST_3J3C_PAPER_DEG = np.array([12.5, 17.9, -26.7])

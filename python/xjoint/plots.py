@@ -3,7 +3,7 @@
 >>> import matplotlib
 >>> matplotlib.use("Agg")
 >>> import xjoint
->>> from xjoint.draw import draw_robot
+>>> from xjoint.plots import draw_robot
 >>> ax = draw_robot(xjoint.Robot.preset("3j3c-prototype"), [0.2, 0.3, -0.4])
 """
 

@@ -13,10 +13,10 @@ from typing import Any
 
 import numpy as np
 
-from .scenario import Run, Scenario, load
-from .sim import SimResult
+from ..scenario import Run, Scenario, load
+from ..sim import SimResult
 
-EXAMPLES = os.path.normpath(os.path.join(os.path.dirname(__file__), "..", "..", "examples"))
+EXAMPLES = os.path.normpath(os.path.join(os.path.dirname(__file__), "..", "..", "..", "examples"))
 
 _PANELS = {
     "q": "end effector [m]",

@@ -10,7 +10,7 @@ import os
 
 import numpy as np
 
-from .robot import Robot, presets
+from ..robot import Robot, presets
 
 # Example bent configurations for the drawings (degrees), one value per joint.
 _EXAMPLE_DEG = {
@@ -35,8 +35,8 @@ def write_report(folder: str = "report", *, quick: bool = False) -> str:
     import matplotlib
 
     matplotlib.use("Agg")
-    from .cli import info_text
-    from .draw import save_drawing
+    from ..cli import info_text
+    from ..plots import save_drawing
 
     os.makedirs(folder, exist_ok=True)
     sections = []
@@ -60,17 +60,17 @@ def write_report(folder: str = "report", *, quick: bool = False) -> str:
             + f"<p>End effector at the bent pose: x = {ee[0]:.4f} m, y = {ee[1]:.4f} m, "
             f"gamma = {np.degrees(ee[2]):.2f} deg.</p></section>"
         )
-    from .report_statics import statics_section
+    from .statics import statics_section
 
     statics = statics_section(folder)
-    from .report_stability import stability_section
+    from .stability import stability_section
 
     statics += stability_section(folder, map_points=31 if quick else 181, quick=quick)
-    from .report_sim import sim_section
+    from .sim import sim_section
 
     runs_by_name: dict = {}
     statics += sim_section(folder, runs_by_name=runs_by_name)
-    from .report_ident import IDENTIFICATION_SCENARIO, ident_section
+    from .ident import IDENTIFICATION_SCENARIO, ident_section
 
     ident_runs = runs_by_name.get(IDENTIFICATION_SCENARIO)
     identified = bool(ident_runs) and ident_runs[0].result.stopped is None

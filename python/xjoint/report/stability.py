@@ -8,9 +8,9 @@ import time
 
 import numpy as np
 
-from .control import Pctc, TaskCtc
-from .robot import Robot
-from .stability import indicators, linearize
+from ..control import Pctc, TaskCtc
+from ..robot import Robot
+from ..stability import indicators, linearize
 
 #: seed 001 §3.3.1 and §4.3.1: unstable intervals of alpha_l for q = x [deg]
 PAPER_2J2C_DEG = {"CTC": (45.8, 73.4), "PCTC": (71.6, 77.1)}
@@ -218,7 +218,7 @@ def _map_figure(folder: str, robot: Robot, maps: dict, name: str, labels: tuple[
 
 
 def _timed_maps(robot: Robot, laws: dict, axes: list, outputs: str, **kw: object) -> tuple[dict, float]:
-    from .stability import stability_map
+    from ..stability import stability_map
 
     t0 = time.perf_counter()
     maps = {law: stability_map(robot, make(robot), axes, outputs=outputs, **kw) for law, make in laws.items()}
@@ -227,7 +227,7 @@ def _timed_maps(robot: Robot, laws: dict, axes: list, outputs: str, **kw: object
 
 def maps_section(folder: str, points: int = 181, points_6j4c: int = 121, quick: bool = False) -> str:
     """Seed 001 Figs. 9/14 (3J3C degenerate), 18/19 (3J3C prototype) and 10/15 (6J4C sections)."""
-    from .stability import stability_map
+    from ..stability import stability_map
 
     laws = {"CTC": lambda r, o="xy", w=10.0: TaskCtc(r, outputs=o, omega=w),
             "PCTC": lambda r, o="xy", w=10.0: Pctc(r, outputs=o, omega=w)}
@@ -334,8 +334,8 @@ def seed000_section(folder: str, quick: bool = False) -> str:
     """Seed 000 Figs. 5, 7 and 8 and its DC-gain identities (Eqs. 30, 43, after Eq. 53)."""
     import matplotlib.pyplot as plt
 
-    from .control import Admittance, Phfmc
-    from .stability import linearize, stability_map, stability_path
+    from ..control import Admittance, Phfmc
+    from ..stability import linearize, stability_map, stability_path
 
     robot = Robot.preset("4j3c-force")
     ys = np.linspace(0.1, 0.35, 26 if quick else 500)
