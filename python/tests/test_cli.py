@@ -53,10 +53,10 @@ def test_report_has_every_preset(tmp_path):
 
 
 def test_stability_command(tmp_path, capsys):
-    assert main(["stability", "2j2c", "--controller", "ctc", "--outputs", "x", "--grid", "91", "-o", str(tmp_path)]) == 0
+    assert main(["stability", "2j2c", "--controller", "task-ctc", "--outputs", "x", "--grid", "91", "-o", str(tmp_path)]) == 0
     out = capsys.readouterr().out
     assert "% of 91 feasible points unstable" in out
-    assert (tmp_path / "2j2c-ctc-x.npz").exists() and (tmp_path / "2j2c-ctc-x.png").exists()
+    assert (tmp_path / "2j2c-task-ctc-x.npz").exists() and (tmp_path / "2j2c-task-ctc-x.png").exists()
 
 
 def test_stability_command_two_axes_and_cobot(tmp_path, capsys):
@@ -67,3 +67,23 @@ def test_stability_command_two_axes_and_cobot(tmp_path, capsys):
     assert (tmp_path / "3j3c-degenerate-pctc-xy.png").exists()
     assert main(["stability", "4j3c-force", "--controller", "cobot", "--grid", "9", "--quiet", "-o", str(tmp_path)]) == 0
     assert (tmp_path / "4j3c-force-cobot-xy.npz").exists()
+
+
+def test_summary_names_the_joints_and_cables(capsys):
+    robot = xjoint.Robot.preset("3x-fully-actuated")
+    text = robot.summary()
+    assert text.startswith("3x-fully-actuated: ") and "3 joints, 4 cables" in text
+    assert main(["info", "3x-fully-actuated"]) == 0
+    assert capsys.readouterr().out == text + "\n"  # xjoint info prints Robot.summary()
+
+
+def test_scenario_and_identification_errors_are_xjoint_errors(tmp_path, capsys):
+    from xjoint import ident, scenario
+
+    assert issubclass(scenario.ScenarioError, xjoint.XjointError)
+    assert issubclass(ident.IdentificationError, xjoint.XjointError)
+    assert issubclass(xjoint.XjointError, ValueError)
+    bad = tmp_path / "bad.csv"
+    bad.write_text("t,theta0\n0,x\n")
+    assert main(["identify", "3x-fully-actuated", str(bad)]) == 2  # named, no traceback
+    assert capsys.readouterr().err.startswith("xjoint: error: ")

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 import xjoint
-from xjoint.report.stability import PAPER_2J2C_DEG, sweep_2j2c, unstable_interval
+from xjoint.papers.seed001 import PAPER_2J2C_DEG, sweep_2j2c, unstable_interval
 
 
 def _eq(robot, deg):
@@ -67,7 +67,7 @@ def test_stability_map_of_the_degenerate_3j3c():
 
 
 def test_2j2c_y_and_gamma_are_stable_everywhere():
-    from xjoint.report.stability import worst_pole_other_outputs
+    from xjoint.papers.seed001 import worst_pole_other_outputs
 
     worst = worst_pole_other_outputs(step_deg=10.0)
     assert len(worst) == 4 and max(worst.values()) < 0, worst
@@ -214,7 +214,7 @@ def test_map_closed_form_agrees_with_the_differenced_controller_and_python_contr
 
 def test_pctc_needs_a_minimal_viscous_friction():
     """seed 001 §4.3.1 (Fig. 12): PCTC needs f_v above a minimum; CTC is insensitive to it."""
-    from xjoint.report.stability import pctc_over_friction
+    from xjoint.papers.seed001 import pctc_over_friction
 
     s = pctc_over_friction(step_deg=5.0, n_friction=5)  # f_v = 1e-4 ... 1
     unstable_share = (s["max_real"] > -1e-9).mean(axis=1)

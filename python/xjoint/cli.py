@@ -1,7 +1,12 @@
-"""The ``xjoint`` command line: presets, info, draw, report.
+"""The ``xjoint`` command line: ``presets``, ``info`` (:meth:`xjoint.Robot.summary`),
+``draw``, ``rest``, ``equilibrium``, ``stability`` (a map over the reduced angles),
+``simulate`` (a scenario file), ``identify`` (seed 003 §5 from CSV measurements) and
+``report``. Bad input (an :class:`xjoint.XjointError`, scenario and identification errors
+included, or a file that cannot be read) is printed on one line and exits with status 2.
 
 Angles on the command line are in degrees (``--alpha-deg``); everything
-inside is SI and radians.
+inside is SI and radians. Options left out take the defaults of the API (the
+controllers' constructors, :func:`xjoint.ident.prepare`).
 """
 
 from __future__ import annotations
@@ -13,9 +18,7 @@ from typing import Sequence
 import numpy as np
 
 from . import XjointError
-from .ident import IdentificationError
 from .robot import Robot, presets
-from .scenario import ScenarioError
 
 
 def load_robot(name_or_path: str) -> Robot:
@@ -63,89 +66,40 @@ def _target_from_args(args: argparse.Namespace) -> dict[str, float]:
     return target
 
 
-def info_text(robot: Robot) -> str:
-    """A readable summary: joints, springs, masses, routing table."""
-    d = robot.description()
-    g, m, s, act, fr = d["geometry"], d["mass"], d["springs"], d["actuation"], d.get("friction", {})
-    n = robot.n_joints
-
-    def per_joint(v: object) -> list[float]:
-        return list(v) if isinstance(v, list) else [float(v)] * n  # type: ignore[arg-type]
-
-    lines = [
-        f"{robot.name}: {d.get('description', '')}",
-        f"source: {d.get('source', '')}",
-        f"{n} joints, {robot.n_cables} cables; L = {g['diagonal_length']} m, b = {g['short_length']} m, "
-        f"pulley radius {g.get('pulley_radius', 0.0)} m",
-        f"base angle {g.get('base_angle_deg', np.degrees(g.get('base_angle', 0.0)))} deg, gravity {g['gravity']} m/s^2",
-        f"masses: short bar {m['short_bar']} kg, diagonal bars left {m['left_diagonal_bar']} / right "
-        f"{m['right_diagonal_bar']} kg, inertia model '{m.get('inertia', 'rod')}'",
-    ]
-    ee = d.get("end_effector", {})
-    if ee:
-        lines.append(f"end effector: offset {ee.get('offset', 0.0)} m, mass {ee.get('mass', 0.0)} kg")
-    lines.append(
-        f"actuation: drum {act['drum_radius']} m, gear ratio {act.get('gear_ratio', 1.0)}, motor inertia "
-        f"{act.get('motor_inertia', 0.0)} kg m^2, f_min {act.get('f_min', 0.0)} N, f_max {act.get('f_max', 'none')}"
-    )
-    lines.append(f"friction: f_v {fr.get('f_v', 0.0)} N m s/rad, f_s {fr.get('f_s', 'none')} N, c_s {fr.get('c_s', 0.5)}")
-    if "elasticity" in d:
-        e = d["elasticity"]
-        lines.append(f"elastic cables: k {e['k']} N/m, lambda {e.get('lambda', 0)} 1/m, c_a {e.get('c_a', 0)} N s/m")
-    kl, kr = per_joint(s["k_left"]), per_joint(s["k_right"])
-    fl = per_joint(s.get("free_length_left", s["free_length"]))
-    frr = per_joint(s.get("free_length_right", s["free_length"]))
-    cables = robot.cables
-    header = f"{'joint':>5} {'k_left':>8} {'k_right':>8} {'l0_l':>6} {'l0_r':>6}  " + " ".join(f"{c.name:>15}" for c in cables)
-    lines += ["", "springs [N/m, m] and routing (seed 003 Fig. 3 case in brackets):", header]
-    for i in range(n):
-        route = " ".join(f"{c.route[i] + ' (' + c.cases[i] + ')':>15}" for c in cables)
-        lines.append(f"{i + 1:>5} {kl[i]:>8.1f} {kr[i]:>8.1f} {fl[i]:>6.3f} {frr[i]:>6.3f}  {route}")
-    lines.append("attached to joint: " + ", ".join(f"{c.name} {c.attach + 1} ({c.side})" for c in cables))
-    return "\n".join(lines)
-
-
 def _stability_command(args: argparse.Namespace) -> None:
     import os
 
     import matplotlib
 
     matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
 
     from .control import Admittance, Pctc, TaskCtc
-    from .report.stability import _map_figure
+    from .plots import map_figure, plot_map_line
     from .stability import stability_map
 
     robot = load_robot(args.robot)
     groups, _ = robot.metamodules()
+    # only the options given: the defaults are the controllers' own
+    given = {k: v for k, v in (("omega", args.omega), ("f_min", args.f_min)) if v is not None}
     if args.controller == "cobot":
         # seed 000 §IV-B-2: admittance on PCTC with K_d = 0
-        ctrl = Admittance(robot, outputs=args.outputs, m_d=args.m_d, d_d=args.d_d, k_d=0.0, omega=args.omega,
-                          f_min=args.f_min)
+        given.update({k: v for k, v in (("m_d", args.m_d), ("d_d", args.d_d)) if v is not None})
+        ctrl = Admittance.cobot(robot, outputs=args.outputs, **given)
     else:
         cls = Pctc if args.controller == "pctc" else TaskCtc
-        ctrl = cls(robot, outputs=args.outputs, omega=args.omega, f_min=args.f_min)
+        ctrl = cls(robot, outputs=args.outputs, **given)
+    map_kw = {} if args.f_min is None else {"f_min": args.f_min}
     axis = np.linspace(-90.0, 90.0, args.grid)
-    m = stability_map(robot, ctrl, [axis] * len(groups), f_min=args.f_min, progress=not args.quiet)
+    m = stability_map(robot, ctrl, [axis] * len(groups), progress=not args.quiet, **map_kw)
     os.makedirs(args.output, exist_ok=True)
     stem = os.path.join(args.output, f"{robot.name}-{args.controller}-{args.outputs}")
     m.save(stem + ".npz")
     picture = None
     if len(groups) == 1:
-        fig, ax = plt.subplots(figsize=(6, 3.5))
-        ax.plot(axis, m.max_real)
-        ax.axhline(0.0, color="black", lw=0.8)
-        ax.set_xlabel("reduced angle [deg]")
-        ax.set_ylabel("max real part of the poles [1/s]")
-        ax.set_title(f"{robot.name}, {args.controller.upper()} on {args.outputs}: "
-                     f"{100 * m.unstable_share:.1f} % unstable", fontsize=9)
-        fig.tight_layout()
-        picture = stem + ".png"
-        fig.savefig(picture, dpi=130)
-        plt.close(fig)
+        picture = plot_map_line(stem + ".png", axis, m, f"{robot.name}, {args.controller.upper()} on {args.outputs}: "
+                                f"{100 * m.unstable_share:.1f} % unstable")
     elif len(groups) == 2:
-        picture = _map_figure(args.output, robot, {args.controller.upper(): m}, os.path.basename(stem) + ".png")
+        picture = map_figure(args.output, robot, {args.controller.upper(): m}, os.path.basename(stem) + ".png")
         picture = os.path.join(args.output, picture)
     print(f"{robot.name}, {args.controller.upper()} on q = {args.outputs}: {100 * m.unstable_share:.2f} % of "
           f"{m.feasible.sum()} feasible points unstable ({(~m.feasible).sum()} without a taut equilibrium)")
@@ -156,7 +110,7 @@ def _simulate_command(args: argparse.Namespace) -> None:
     """xjoint simulate SCENARIO -o OUT: one CSV per run and the scenario's figure."""
     import os
 
-    from .report.sim import plot_runs
+    from .plots import plot_runs
     from .scenario import load
 
     sc = load(args.scenario)
@@ -179,7 +133,8 @@ def _identify_command(args: argparse.Namespace) -> None:
 
     robot = load_robot(args.robot)
     data = ident.read_csv(args.data, robot.n_cables, robot.n_joints, camera=args.camera)
-    s = ident.prepare(robot, data, cutoff_hz=args.cutoff_hz)
+    cutoff_hz = ident.CUTOFF_HZ if args.cutoff_hz is None else args.cutoff_hz
+    s = ident.prepare(robot, data, cutoff_hz=cutoff_hz)
     friction = ident.identify_friction(robot, s)
     fits = {
         "friction (rigid cables, Eq. 38 with x_c = 0)": friction,
@@ -187,7 +142,7 @@ def _identify_command(args: argparse.Namespace) -> None:
         "stiffness growing with tension (Eqs. 54-57)": ident.identify_variable_stiffness(robot, s, friction.values),
     }
     rate = 1.0 / float(np.median(np.diff(s.t)))
-    print(f"{robot.name}: {len(s.t)} samples at {rate:.2f} Hz, low-pass {args.cutoff_hz:g} Hz")
+    print(f"{robot.name}: {len(s.t)} samples at {rate:.2f} Hz, low-pass {cutoff_hz:g} Hz")
     out = {}
     for title, res in fits.items():
         print(f"{title}: residual rms {res.residual_rms:.3g}, condition number {res.condition:.3g}")
@@ -225,14 +180,14 @@ def main(argv: Sequence[str] | None = None) -> int:
     p_eq.add_argument("--plot", default=None, help="draw the pose into this picture file")
     p_st = sub.add_parser("stability", help="stability map over the reduced angles (seed 001 Figs. 6, 9, 10, 14, 15)")
     p_st.add_argument("robot")
-    p_st.add_argument("--controller", choices=["ctc", "pctc", "cobot"], default="pctc",
-                      help="task-space CTC, PCTC, or admittance on PCTC with K_d = 0 (seed 000 Fig. 8)")
+    p_st.add_argument("--controller", choices=["task-ctc", "pctc", "cobot"], default="pctc",
+                      help="task-space CTC, PCTC, or the admittance on PCTC in cobot mode, K_d = 0 (seed 000 Fig. 8)")
     p_st.add_argument("--outputs", default="xy", help="controlled coordinates among x, y, g (default xy)")
     p_st.add_argument("--grid", type=int, default=181, help="points per reduced angle over [-90, 90] deg (default 181)")
-    p_st.add_argument("--omega", type=float, default=10.0)
-    p_st.add_argument("--f-min", type=float, default=10.0)
-    p_st.add_argument("--m-d", type=float, default=2.0, help="cobot: desired inertia M_d (default 2)")
-    p_st.add_argument("--d-d", type=float, default=40.0, help="cobot: desired damping D_d (default 40)")
+    p_st.add_argument("--omega", type=float, default=None, help="gain [rad/s] (default: the controller's)")
+    p_st.add_argument("--f-min", type=float, default=None, help="lowest tension [N] (default: the controller's)")
+    p_st.add_argument("--m-d", type=float, default=None, help="cobot: desired inertia M_d (default: Admittance.cobot's, 2)")
+    p_st.add_argument("--d-d", type=float, default=None, help="cobot: desired damping D_d (default: Admittance.cobot's, 40)")
     p_st.add_argument("--quiet", action="store_true", help="no progress bar")
     p_st.add_argument("-o", "--output", default="stability", help="output folder")
     p_sim = sub.add_parser("simulate", help="run a scenario file (examples/*.toml): CSV logs and figures")
@@ -242,7 +197,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     p_id.add_argument("robot")
     p_id.add_argument("data", help="CSV with columns t, theta0.., f0.. (and alpha0..), e.g. from xjoint simulate")
     p_id.add_argument("--camera", default=None, help="CSV with the camera's t, alpha0.. (default: the alpha columns of DATA)")
-    p_id.add_argument("--cutoff-hz", type=float, default=3.0, help="low-pass cutoff [Hz] (default 3)")
+    p_id.add_argument("--cutoff-hz", type=float, default=None, help="low-pass cutoff [Hz] (default 3)")
     p_id.add_argument("-o", "--output", default="identification.json", help="JSON file of the results")
     p_rep = sub.add_parser("report", help="write the report (drawings of every preset, index page)")
     p_rep.add_argument("-o", "--output", default="report", help="output folder")
@@ -253,7 +208,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             for name in presets():
                 print(name)
         elif args.command == "info":
-            print(info_text(load_robot(args.robot)))
+            print(load_robot(args.robot).summary())
         elif args.command == "draw":
             import matplotlib
 
@@ -297,7 +252,7 @@ def main(argv: Sequence[str] | None = None) -> int:
 
             index = write_report(args.output, quick=args.quick)
             print(f"wrote {index}")
-    except (XjointError, OSError, ScenarioError, IdentificationError) as e:  # bad input: named, no traceback
+    except (XjointError, OSError) as e:  # bad input (scenario and identification errors too): named, no traceback
         print(f"xjoint: error: {e}", file=sys.stderr)
         return 2
     return 0

@@ -1,4 +1,8 @@
-"""Controllers: NumPy wrappers over the core's allocation-free laws.
+"""Controllers: NumPy wrappers over the core's allocation-free laws, one class per kind
+(:data:`CONTROLLERS`: "task-ctc" :class:`TaskCtc`, "pctc" :class:`Pctc`, "phfmc"
+:class:`Phfmc`, "admittance" :class:`Admittance`, "contact-supervisor"
+:class:`ContactSupervisor`, "joint-ctc" :class:`JointCtc`). Their constructors hold the
+default gains and limits; scenario files and the command line pass on only what they are given.
 
 Every controller is built as ``Cls(robot, *, outputs="xy", omega=10.0,
 f_min=10.0, f_max=None, ...)`` and stepped with
@@ -199,7 +203,7 @@ class ContactSupervisor(Phfmc):
     Explicit gains ``kp``, ``kd``, ``ki``: one per controlled coordinate (its PCTC); its PHFMC takes
     those of the position-controlled coordinates."""
 
-    _kind = "supervisor"
+    _kind = "contact-supervisor"
 
     def __init__(self, robot: Robot, *, contact_threshold: float = 0.5, wall_normal_sign: float = 1.0, **kwargs: Any):
         super().__init__(robot, contact_threshold=contact_threshold, wall_normal_sign=wall_normal_sign, **kwargs)
@@ -222,6 +226,13 @@ class Admittance(_Controller):
                          **kwargs)
         self.m_d, self.d_d, self.k_d = (np.broadcast_to(np.asarray(v, dtype=float), (n,)).copy() for v in (m_d, d_d, k_d))
 
+    @classmethod
+    def cobot(cls, robot: Robot, *, m_d: float | ArrayLike = 2.0, d_d: float | ArrayLike = 40.0,
+              **kwargs: Any) -> Admittance:
+        """Cobot mode (seed 000 §IV-B-2): K_d = 0, the end effector follows the user's force with
+        the desired inertia M_d and damping D_d (default 2 I and 40 I, seed 000 Fig. 8)."""
+        return cls(robot, m_d=m_d, d_d=d_d, k_d=0.0, **kwargs)
+
 
 class JointCtc(_Controller):
     """Joint-space CTC of the fully actuated robot (seed 003 Eqs. 59-66): the reference is the
@@ -236,4 +247,9 @@ class JointCtc(_Controller):
                          coriolis=coriolis, t_min=t_min, **kwargs)
 
 
-__all__ = ["Diagnostics", "TaskCtc", "Pctc", "Phfmc", "ContactSupervisor", "Admittance", "JointCtc"]
+#: The controllers by kind, the one name each has in Python, scenario files and the command line.
+CONTROLLERS: dict[str, type[_Controller]] = {
+    cls._kind: cls for cls in (TaskCtc, Pctc, Phfmc, Admittance, ContactSupervisor, JointCtc)
+}
+
+__all__ = ["Diagnostics", "TaskCtc", "Pctc", "Phfmc", "ContactSupervisor", "Admittance", "JointCtc", "CONTROLLERS"]

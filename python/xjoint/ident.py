@@ -34,18 +34,22 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from ._native import XjointError
 from .robot import Robot
 from .sim import SimResult
 
 Array = NDArray[np.float64]
 
 
-class IdentificationError(ValueError):
-    """Bad identification data or settings; the message names the quantity and the reason."""
+class IdentificationError(XjointError):
+    """Bad identification data or settings; the message names the quantity and the reason
+    (an :class:`xjoint.XjointError`, so a ``ValueError``)."""
 
 
 #: Seed 003 §5.1.3: Eq. 38 is multiplied by W = 100, its Z being of the order of 1e-2.
 DYNAMICS_WEIGHT = 100.0
+#: The low-pass cutoff of :func:`prepare` [Hz] (the cutoff of seed 003's Ref. [37] is not stated).
+CUTOFF_HZ = 3.0
 
 
 @dataclass(frozen=True)
@@ -201,7 +205,7 @@ def _central(x: Array, h: float) -> Array:
     return np.gradient(x, h, axis=0)
 
 
-def prepare(robot: Robot, data: Measurements, *, rate: float = 31.25, cutoff_hz: float = 3.0,
+def prepare(robot: Robot, data: Measurements, *, rate: float = 31.25, cutoff_hz: float = CUTOFF_HZ,
             order: int = 4, trim: float = 1.0, alpha0: ArrayLike | None = None) -> Samples:
     """Seed 003 §5.2.1: a Butterworth low-pass of ``order`` at ``cutoff_hz`` run forward and
     backward (no phase shift) on every signal, the control-rate data decimated and the camera

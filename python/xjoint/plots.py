@@ -1,4 +1,9 @@
-"""Drawings of a robot: bars, springs, cables in their colours, end effector.
+"""Figures, drawn with matplotlib from what the API and :mod:`xjoint.papers` compute:
+the robot itself (:func:`draw_robot`, :func:`save_drawing`, :func:`cable_paths`: bars,
+springs, cables in their colours, end effector), the panels of simulated runs
+(:func:`plot_runs`), stability maps in joint and task space (:func:`map_figure`), and the
+figures of the papers' studies in the report (``plot_*``). Each ``plot_*`` function writes
+its picture into a folder and returns the file name.
 
 >>> import matplotlib
 >>> matplotlib.use("Agg")
@@ -9,15 +14,20 @@
 
 from __future__ import annotations
 
+import os
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import ArrayLike
 
+from .scenario import Run, Scenario, ScenarioError
+
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
 
+    from .ident import Samples
     from .robot import Robot
+    from .stability import StabilityMap
 
 _BAR = "#222222"
 _DIAGONAL = "#777777"
@@ -137,3 +147,286 @@ def save_drawing(robot: Robot, alpha: ArrayLike, path: str, **kwargs: Any) -> No
     ax.figure.tight_layout()
     ax.figure.savefig(path, dpi=150)
     plt.close(ax.figure)
+
+
+_METAMODULE_COLORS = ["tab:blue", "tab:red", "tab:green", "tab:orange", "tab:purple"]
+
+_PANELS = {
+    "q": "end effector [m]",
+    "tensions": "tensions [N]",
+    "alpha": "alpha [deg]",
+    "force": "force on the EE [N]",
+    "alpha_d": "alpha, alpha_d [deg]",
+    "estimate": "alpha_hat - alpha [deg]",
+}
+
+
+def _fmt(v: np.ndarray, digits: int = 2) -> str:
+    return "[" + ", ".join(f"{x:.{digits}f}" for x in np.atleast_1d(v)) + "]"
+
+
+def plot_runs(scenario: Scenario, runs: list[Run], path: str) -> str:
+    """One row of panels per run (the scenario's ``output.panels``), written to ``path`` (PNG)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    panels = list(scenario.output.get("panels", ["q", "tensions", "alpha"]))
+    bad = [p for p in panels if p not in _PANELS]
+    if bad:
+        raise ScenarioError(f"{scenario.origin}: output.panels: unknown panel {bad[0]!r} (known: {sorted(_PANELS)})")
+    coords = str(scenario.output.get("coordinates", "xy"))
+    fig, axes = plt.subplots(len(runs), len(panels), figsize=(4.3 * len(panels), 2.9 * len(runs)), squeeze=False)
+    for row, run in enumerate(runs):
+        r, robot = run.result, run.robot
+        for col, panel in enumerate(panels):
+            ax = axes[row][col]
+            if panel == "q":
+                for c in coords:
+                    k = "xyg".index(c)
+                    line = ax.plot(r.t, r.ee[:, k], label=c)[0]
+                    outs = getattr(run.controller, "outputs", "")
+                    if c in outs and r.q_d.shape[1] == len(outs):
+                        ax.plot(r.t, r.q_d[:, outs.index(c)], "--", color=line.get_color(), label=f"{c}_d")
+            elif panel == "tensions":
+                for j, cable in enumerate(robot.cables):
+                    ax.plot(r.t, r.tensions[:, j], color=cable.color, label=cable.name)
+            elif panel in ("alpha", "alpha_d"):
+                for i in range(robot.n_joints):
+                    line = ax.plot(r.t, np.degrees(r.alpha[:, i]), label=f"alpha{i + 1}")[0]
+                    if panel == "alpha_d" and r.q_d.shape[1] == robot.n_joints:
+                        ax.plot(r.t, np.degrees(r.q_d[:, i]), "--", color=line.get_color(), lw=0.8)
+            elif panel == "force":
+                ax.plot(r.t, r.f_measured[:, 0], label="f_x (sensor)")
+                ax.plot(r.t, r.f_measured[:, 1], label="f_y (sensor)")
+                ax.plot(r.t, r.f_ext[:, 0], "k:", lw=0.8, label="f_x (true)")
+            elif panel == "estimate":
+                for i in range(robot.n_joints):
+                    ax.plot(r.t, np.degrees(r.alpha_measured[:, i] - r.alpha[:, i]), label=f"joint {i + 1}")
+            ax.set_ylabel(_PANELS[panel])
+            ax.set_xlabel("t [s]")
+            ax.grid(alpha=0.3)
+            ax.legend(fontsize=6)
+        stop = "" if r.stopped is None else f" - stopped at {r.stopped[0]:.2f} s"
+        axes[row][0].set_title(run.label + stop, fontsize=9, loc="left")
+    fig.tight_layout()
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+    return path
+
+
+def map_figure(folder: str, robot: Robot, maps: dict[str, StabilityMap], name: str,
+               labels: tuple[str, str] = ("alpha_I", "alpha_II")) -> str:
+    """Joint-space and task-space panels per map over two reduced angles (yellow: stable),
+    det(J_c) = 0 in red in both; written to ``folder/name``, returns ``name``."""
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(1, 2 * len(maps), figsize=(5.0 * 2 * len(maps), 4.3), squeeze=False)
+    axes = axes[0]
+    _, T = robot.metamodules()
+    for col, (law, m) in enumerate(maps.items()):
+        a1, a2 = m.axes_deg
+        stable = m.stable
+        ax = axes[2 * col]
+        ax.pcolormesh(a1, a2, stable.T, cmap="cividis", vmin=0, vmax=1, shading="nearest")
+        curve = ax.contour(a1, a2, m.det_jc.T, levels=[0.0], colors="red", linewidths=1.2)
+        ax.set_xlabel(f"{labels[0]} [deg]")
+        ax.set_ylabel(f"{labels[1]} [deg]")
+        ax.set_title(f"{law}: {100 * m.unstable_share:.1f} % unstable (yellow: stable)", fontsize=9)
+        ax = axes[2 * col + 1]
+        ee = m.end_effector(robot).reshape(-1, 2)
+        ax.scatter(ee[:, 0], ee[:, 1], c=stable.ravel(), cmap="cividis", vmin=0, vmax=1, s=2)
+        # the singularity curve in the task space (through the degenerate-robot angles alpha = T alpha_R)
+        for seg in curve.allsegs[0]:
+            pts = np.array([robot.end_effector(T @ np.radians(v))[:2] for v in seg[:: max(1, len(seg) // 200)]])
+            if len(pts):
+                ax.plot(pts[:, 0], pts[:, 1], color="red", lw=1.0)
+        ax.set_aspect("equal")
+        ax.set_xlabel("x [m]")
+        ax.set_ylabel("y [m]")
+        ax.set_title(f"{law} in the task space", fontsize=9)
+    fig.tight_layout()
+    fig.savefig(os.path.join(folder, name), dpi=110)
+    plt.close(fig)
+    return name
+
+
+def plot_map_line(path: str, axis_deg: np.ndarray, m: StabilityMap, title: str) -> str:
+    """A map over one reduced angle: the largest real part of the poles, written to ``path``."""
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(6, 3.5))
+    ax.plot(axis_deg, m.max_real)
+    ax.axhline(0.0, color="black", lw=0.8)
+    ax.set_xlabel("reduced angle [deg]")
+    ax.set_ylabel("max real part of the poles [1/s]")
+    ax.set_title(title, fontsize=9)
+    fig.tight_layout()
+    fig.savefig(path, dpi=130)
+    plt.close(fig)
+    return path
+
+
+def plot_fmin_sweep(folder: str, sweep: dict[str, np.ndarray], robot: Robot) -> list[str]:
+    """Seed 001 Figs. 3-4: the 6J4C's angles and sigma_min(Z) / sigma_max(Z) against f_min, and
+    its poses at the first and the last f_min; returns the two file names."""
+    import matplotlib.pyplot as plt
+
+    groups, _ = robot.metamodules()
+    f = sweep["f_min"]
+    fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(11, 4))
+    for g, joints in enumerate(groups):
+        for k, i in enumerate(joints):
+            ax1.plot(f, np.degrees(sweep["alpha"][:, i]), color=_METAMODULE_COLORS[g % 5], ls="-" if k == 0 else "--",
+                     label=f"alpha{i + 1}")
+    ax1.set_xlabel("f_min [N]")
+    ax1.set_ylabel("joint angle [deg]")
+    ax1.set_title("6J4C at [x, y] = [-0.26, 0.36] m, gamma = pi/4 (seed 001 Fig. 3)", fontsize=9)
+    ax1.legend(fontsize=7, ncol=3)
+    ax1.grid(alpha=0.3)
+    ax2.semilogy(f[1:], sweep["sigma_ratio"][1:], color="black")
+    ax2.set_xlabel("f_min [N]")
+    ax2.set_ylabel("sigma_min(Z) / sigma_max(Z)")
+    ax2.set_title("smallest singular value of Z", fontsize=9)
+    ax2.grid(alpha=0.3, which="both")
+    fig.tight_layout()
+    names = ["statics-6j4c-angles.png"]
+    fig.savefig(os.path.join(folder, names[0]), dpi=130)
+    fig.savefig(os.path.join(folder, "statics-6j4c-angles.svg"))
+    plt.close(fig)
+    fig, axes = plt.subplots(1, 2, figsize=(9, 4.5))
+    for ax, idx in zip(axes, (0, len(f) - 1)):
+        draw_robot(robot, sweep["alpha"][idx], ax=ax, show_springs=False,
+                   title=f"f_min = {f[idx]:.0f} N, alpha = {_fmt(np.degrees(sweep['alpha'][idx]), 1)} deg")
+        ax.title.set_fontsize(7)
+    fig.tight_layout()
+    names.append("statics-6j4c-poses.png")
+    fig.savefig(os.path.join(folder, names[1]), dpi=130)
+    plt.close(fig)
+    return names
+
+
+def plot_sweep_2j2c(folder: str, s: dict[str, np.ndarray], paper_deg: dict[str, tuple[float, float]]) -> str:
+    """Seed 001 Figs. 6-7 and 12-13: the 2J2C's largest real part under CTC and PCTC (the paper's
+    unstable intervals shaded) and the indicators B_q, K_q, B_q' along alpha_1 = alpha_2."""
+    import matplotlib.pyplot as plt
+
+    a = s["alpha_deg"]
+    fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(11, 4))
+    for name, color in (("CTC", "tab:red"), ("PCTC", "tab:blue")):
+        ax1.plot(a, s[name], color=color, label=f"{name}, xjoint")
+        lo, hi = paper_deg[name]
+        ax1.axvspan(lo, hi, color=color, alpha=0.12, label=f"{name} unstable, seed 001")
+    ax1.axhline(0.0, color="black", lw=0.8)
+    ax1.set_ylim(-12, 12)
+    ax1.set_xlabel("alpha_1 = alpha_2 [deg]")
+    ax1.set_ylabel("max real part of the poles [1/s]")
+    ax1.set_title("2J2C, q = x, omega = 10 (seed 001 Figs. 6 and 12)", fontsize=9)
+    ax1.legend(fontsize=7)
+    ax1.grid(alpha=0.3)
+    for k, color in (("B_q", "tab:red"), ("K_q", "black"), ("B_q_prime", "tab:blue")):
+        v = s[k]
+        # arctan scaling keeps the signs readable across poles of B_q'
+        ax2.plot(a, 2 / np.pi * np.arctan(v / np.median(np.abs(v))), color=color, label=k.replace("_prime", "'"))
+    ax2.axhline(0.0, color="black", lw=0.8)
+    ax2.set_xlabel("alpha_1 = alpha_2 [deg]")
+    ax2.set_ylabel("(2/pi) atan(indicator / median |indicator|)")
+    ax2.set_title("B_q, K_q, B_q' (seed 001 Figs. 7 and 13)", fontsize=9)
+    ax2.legend(fontsize=7)
+    ax2.grid(alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(os.path.join(folder, "stability-2j2c.png"), dpi=130)
+    fig.savefig(os.path.join(folder, "stability-2j2c.svg"))
+    plt.close(fig)
+    return "stability-2j2c.png"
+
+
+def plot_friction_map(folder: str, fv: dict[str, np.ndarray], paper_deg: tuple[float, float]) -> str:
+    """Seed 001 Fig. 12: where PCTC is stable over (alpha, f_v), the paper's interval in red."""
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(6.5, 4))
+    unstable = (fv["max_real"] > -1e-9).astype(float)
+    ax.pcolormesh(fv["alpha_deg"], fv["f_v"], 1.0 - unstable, cmap="cividis", vmin=0, vmax=1, shading="nearest")
+    ax.set_yscale("log")
+    ax.axvline(paper_deg[0], color="red", lw=0.8)
+    ax.axvline(paper_deg[1], color="red", lw=0.8)
+    ax.set_xlabel("alpha_1 = alpha_2 [deg]")
+    ax.set_ylabel("f_v [N m s/rad]")
+    ax.set_title("2J2C, PCTC on q = x: stable (yellow) over alpha and f_v (seed 001 Fig. 12; red: its interval)",
+                 fontsize=8)
+    fig.tight_layout()
+    fig.savefig(os.path.join(folder, "stability-2j2c-friction.png"), dpi=120)
+    plt.close(fig)
+    return "stability-2j2c-friction.png"
+
+
+def plot_map_sections(folder: str, axis_deg: np.ndarray, maps: dict[str, StabilityMap], sections: list[float],
+                      name: str) -> str:
+    """Seed 001 Figs. 10 and 15: one panel per law and section of alpha_I over (alpha_II, alpha_III)."""
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(len(maps), len(sections), figsize=(3.2 * len(sections), 3.2 * len(maps)), squeeze=False)
+    for row, (law, m) in enumerate(maps.items()):
+        for col, sec in enumerate(sections):
+            ax = axes[row, col]
+            ax.pcolormesh(axis_deg, axis_deg, m.stable[col].T, cmap="cividis", vmin=0, vmax=1, shading="nearest")
+            ax.set_title(f"{law}, alpha_I = {sec:g} deg", fontsize=8)
+            ax.set_xlabel("alpha_II [deg]", fontsize=8)
+            ax.set_ylabel("alpha_III [deg]", fontsize=8)
+    fig.tight_layout()
+    fig.savefig(os.path.join(folder, name), dpi=100)
+    plt.close(fig)
+    return name
+
+
+def plot_wall_paths(folder: str, ys: np.ndarray, curves: dict[str, np.ndarray], wall_x: float) -> str:
+    """Seed 000 Figs. 5 and 7: one panel per curve of the largest real part along the wall."""
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(1, len(curves), figsize=(17 * len(curves) / 4, 3.6), squeeze=False)
+    for ax, (label, v) in zip(axes[0], curves.items()):
+        ax.plot(ys, v)
+        ax.axhline(0.0, color="black", lw=0.8)
+        ax.set_yscale("symlog", linthresh=10.0)
+        ax.set_xlabel(f"y_EE [m] along the wall x = {wall_x:g} m")
+        ax.set_ylabel("max real part [1/s]")
+        ax.set_title(label, fontsize=9)
+        ax.grid(alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(os.path.join(folder, "stability-4j3c-wall.png"), dpi=110)
+    plt.close(fig)
+    return "stability-4j3c-wall.png"
+
+
+def plot_identification(folder: str, s: Samples, reconstruction: tuple[Any, ...], noise: float) -> str:
+    """Seed 003 Figs. 4, 5 and 7 style: joint 1's torque reconstructed with and without friction,
+    cable 1's tension from the forces and from the constant-stiffness and the model-2 cable law."""
+    import matplotlib.pyplot as plt
+
+    gm, grf, gr, lin, var = reconstruction
+    fig, axes = plt.subplots(3, 1, figsize=(10, 8.5), sharex=True)
+    axes[0].plot(s.t, gm[:, 0], color="tab:blue", lw=2.5, alpha=0.6, label="Gamma_m = Z f")
+    axes[0].plot(s.t, grf[:, 0], color="tab:green", lw=0.9, label="Gamma_rf (with friction)")
+    axes[0].plot(s.t, gr[:, 0], color="tab:red", lw=0.9, label="Gamma_r (no friction)")
+    axes[0].set_ylabel("joint 1 torque [N m]")
+    axes[0].set_title(f"seed 003 Fig. 4 style, camera noise {noise:g} deg", fontsize=9)
+    for ax, (forces, model), title in ((axes[1], lin, "Fig. 5 style: constant stiffness"),
+                                       (axes[2], var, "Fig. 7 style: stiffness growing with tension")):
+        ax.plot(s.t, forces[:, 0], color="black", lw=0.9, label="from the forces (Eq. 55)")
+        ax.plot(s.t, model[:, 0], color="tab:orange", lw=0.9, label="from the cable model")
+        ax.set_ylabel("cable 1 tension [N]")
+        ax.set_title(title, fontsize=9)
+    for ax in axes:
+        ax.legend(fontsize=7, loc="upper right")
+        ax.grid(alpha=0.3)
+    axes[-1].set_xlabel("t [s]")
+    fig.tight_layout()
+    fig.savefig(os.path.join(folder, "ident-3x.png"), dpi=110)
+    plt.close(fig)
+    return "ident-3x.png"
+
+
+__all__ = ["draw_robot", "save_drawing", "cable_paths", "plot_runs", "map_figure", "plot_map_line", "plot_fmin_sweep",
+           "plot_sweep_2j2c", "plot_friction_map", "plot_map_sections", "plot_wall_paths", "plot_identification"]

@@ -1,5 +1,7 @@
-"""Statics and tension distribution: rest pose, equilibrium with minimum
-tension, projection P / n_PZ, and the tension distribution algorithm.
+"""Statics and tension distribution: the result types of the rest pose, the equilibrium
+with minimum tension and the projection P / n_PZ (computed by :class:`xjoint.Robot`), the
+parsing of equilibrium targets, the tension distribution algorithm, and the distinct rest
+poses of a robot (:func:`rest_poses`).
 
 >>> import xjoint
 >>> robot = xjoint.Robot.preset("6j4c")
@@ -12,12 +14,15 @@ from __future__ import annotations
 
 import re
 from dataclasses import dataclass
-from typing import Mapping, Sequence
+from typing import TYPE_CHECKING, Mapping, Sequence
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from . import _native
+
+if TYPE_CHECKING:
+    from .robot import Robot
 
 Array = NDArray[np.float64]
 
@@ -152,4 +157,16 @@ def equilibrium_from_native(raw: dict) -> Equilibrium:
     )
 
 
-__all__: Sequence[str] = ["Equilibrium", "RestPose", "Projection", "Distribution", "distribute_tensions", "parse_target"]
+def rest_poses(robot: Robot) -> list[Array]:
+    """The distinct stable rest poses reached from the straight pose and from
+    uniform bends of +-0.5 rad (some presets are bistable under gravity)."""
+    poses: list[Array] = []
+    for start in (None, np.full(robot.n_joints, 0.5), np.full(robot.n_joints, -0.5)):
+        a = robot.rest_pose(start)
+        if not any(np.allclose(a, p, atol=1e-6) for p in poses):
+            poses.append(a)
+    return poses
+
+
+__all__: Sequence[str] = ["Equilibrium", "RestPose", "Projection", "Distribution", "distribute_tensions", "parse_target",
+                          "rest_poses"]

@@ -1,17 +1,23 @@
-"""Reproductions of the papers' results, with the paper's number next to ours.
+"""Seed 001 (Testard et al. 2024, underactuated X-joint robots, CTC and PCTC): the
+3J3C prototype at rest (§5.1), the 6J4C equilibria against f_min (Figs. 3-4), the 2J2C
+under CTC and PCTC with q = x (§3.3.1, §4.3.1, Figs. 6-7, 12-13), the stability maps of
+the 3J3C and 6J4C (Figs. 9, 10, 14, 15, 18, 19) and their sensitivity to the unstated gains.
 
-Each function computes from the presets as the papers state them; nothing is
-tuned to match. Where a paper's number does not reproduce, the function also
-returns what would explain the difference.
+Each function computes from the presets as the paper states them; nothing is tuned to
+match. Where a paper's number does not reproduce, the function also returns what would
+explain the difference.
 """
 
 from __future__ import annotations
 
-from typing import Any
+import time
+from typing import Any, Callable
 
 import numpy as np
 
+from ..control import Pctc, TaskCtc
 from ..robot import Robot
+from ..stability import StabilityMap, indicators, linearize, stability_map
 
 #: seed 001 §5.1: "without tension cable the prototype joint angles are alpha ~ [12.5, 17.9, -26.7] deg"
 REST_3J3C_PAPER_DEG = np.array([12.5, 17.9, -26.7])
@@ -106,12 +112,139 @@ def fmin_sweep_6j4c(f_min: np.ndarray | None = None, *, robot: Robot | None = No
     }
 
 
-def rest_poses(robot: Robot) -> list[np.ndarray]:
-    """The distinct stable rest poses reached from the straight pose and from
-    uniform bends of +-0.5 rad (some presets are bistable under gravity)."""
-    poses: list[np.ndarray] = []
-    for start in (None, np.full(robot.n_joints, 0.5), np.full(robot.n_joints, -0.5)):
-        a = robot.rest_pose(start)
-        if not any(np.allclose(a, p, atol=1e-6) for p in poses):
-            poses.append(a)
-    return poses
+#: seed 001 §3.3.1 and §4.3.1: unstable intervals of alpha_l for q = x [deg]
+PAPER_2J2C_DEG = {"CTC": (45.8, 73.4), "PCTC": (71.6, 77.1)}
+
+
+def sweep_2j2c(step_deg: float = 0.1, omega: float = 10.0, robot: Robot | None = None) -> dict[str, np.ndarray]:
+    """Max real part of the closed-loop poles and the indicators along alpha_1 = alpha_2."""
+    robot = robot or Robot.preset("2j2c")
+    angles = np.arange(step_deg, 90.0, step_deg)
+    out: dict[str, list[float]] = {"CTC": [], "PCTC": [], "B_q": [], "K_q": [], "B_q_prime": []}
+    for deg in angles:
+        a = np.radians([deg, deg])
+        x = robot.end_effector(a)[0]
+        # start at the pose itself: beyond dx/dalpha = 0 (73.3 deg) the same x has two poses
+        eq = robot.equilibrium({"x": x}, f_min=10.0, start=a)
+        for name, cls in (("CTC", TaskCtc), ("PCTC", Pctc)):
+            out[name].append(linearize(robot, cls(robot, outputs="x", omega=omega), eq).max_real)
+        ind = indicators(robot, eq.alpha, "x")
+        for k in ("B_q", "K_q", "B_q_prime"):
+            out[k].append(float(ind[k][0, 0]))
+    return {"alpha_deg": angles, **{k: np.array(v) for k, v in out.items()}}
+
+
+def worst_pole_other_outputs(step_deg: float = 1.0, omega: float = 10.0) -> dict[str, float]:
+    """Largest real part of the poles of the 2J2C for q = y and q = gamma over alpha_l in
+    [-89, 89] deg (alpha = 0 skipped for y: dy/dalpha = 0 there, a singularity)."""
+    robot = Robot.preset("2j2c")
+    out: dict[str, float] = {}
+    for coord in ("y", "g"):
+        for law, cls in (("CTC", TaskCtc), ("PCTC", Pctc)):
+            worst = -np.inf
+            for deg in np.arange(-89.0, 89.01, step_deg):
+                if coord == "y" and abs(deg) < 1e-9:
+                    continue
+                a = np.radians([deg, deg])
+                eq = robot.equilibrium({coord: robot.end_effector(a)["xyg".index(coord)]}, f_min=10.0, start=a)
+                worst = max(worst, linearize(robot, cls(robot, outputs=coord, omega=omega), eq).max_real)
+            out[f"{law}, q = {'gamma' if coord == 'g' else coord}"] = worst
+    return out
+
+
+def pctc_over_friction(step_deg: float = 0.5, n_friction: int = 41, omega: float = 10.0) -> dict[str, np.ndarray]:
+    """Seed 001 Fig. 12: the largest real part of the PCTC poles of the 2J2C (q = x) over alpha_l
+    and the viscous friction f_v (log grid from 1e-4 to 1 N m s/rad), closed-form linearisation."""
+    base = Robot.preset("2j2c")
+    angles = np.arange(step_deg, 90.0, step_deg)
+    frictions = np.logspace(-4.0, 0.0, n_friction)
+    out = np.full((len(frictions), len(angles)), np.nan)
+    for i, f_v in enumerate(frictions):
+        robot = base.replace(f_v=float(f_v))
+        for j, deg in enumerate(angles):
+            a = np.radians([deg, deg])
+            eq = robot.equilibrium({"x": robot.end_effector(a)[0]}, f_min=10.0, start=a)
+            out[i, j] = linearize(robot, Pctc(robot, outputs="x", omega=omega), eq, closed_form=True).max_real
+    return {"alpha_deg": angles, "f_v": frictions, "max_real": out}
+
+
+def pctc_interval_2j2c(robot: Robot, lo: float = 60.0, hi: float = 89.9, step_deg: float = 0.1,
+                       omega: float = 10.0) -> tuple[float, float] | None:
+    """The unstable interval of PCTC on q = x along alpha_1 = alpha_2 (closed-form linearisation)."""
+    angles = np.arange(lo, hi, step_deg)
+    worst = []
+    for deg in angles:
+        a = np.radians([deg, deg])
+        eq = robot.equilibrium({"x": robot.end_effector(a)[0]}, f_min=10.0, start=a)
+        worst.append(linearize(robot, Pctc(robot, outputs="x", omega=omega), eq, closed_form=True).max_real)
+    return unstable_interval(angles, np.array(worst))
+
+
+def unstable_interval(alpha_deg: np.ndarray, max_real: np.ndarray) -> tuple[float, float] | None:
+    """First and last angle with a pole in the right half-plane, None if there is none."""
+    bad = alpha_deg[max_real > 1e-9]
+    return (float(bad[0]), float(bad[-1])) if bad.size else None
+
+
+#: the two laws of the maps, omega = 10 (the gains of Fig. 8; the maps' gains are not stated)
+MAP_LAWS: dict[str, Callable[..., Any]] = {
+    "CTC": lambda r, o="xy", w=10.0: TaskCtc(r, outputs=o, omega=w),
+    "PCTC": lambda r, o="xy", w=10.0: Pctc(r, outputs=o, omega=w),
+}
+
+#: seed 001 §5.2: on the way from configuration 1 to 3 the CTC became unstable at (alpha_1, alpha_3) [deg]
+PROTOTYPE_CTC_UNSTABLE_DEG = (19.0, -15.1)
+
+#: the sections of alpha_I of the 6J4C maps (Figs. 10 and 15) [deg]; the paper's are not legible in our copy
+SECTIONS_6J4C_DEG = [-60.0, -30.0, 0.0, 30.0, 60.0]
+
+
+def timed_maps(robot: Robot, laws: dict[str, Callable[..., Any]], axes: list[Any], outputs: str,
+               **kw: Any) -> tuple[dict[str, StabilityMap], float]:
+    """One stability map per law over ``axes`` (reduced angles, degrees) and the seconds they took."""
+    t0 = time.perf_counter()
+    maps = {law: stability_map(robot, make(robot), axes, outputs=outputs, **kw) for law, make in laws.items()}
+    return maps, time.perf_counter() - t0
+
+
+def maps_3j3c(name: str, points: int = 181) -> tuple[dict[str, StabilityMap], float]:
+    """Figs. 9/14 (``3j3c-degenerate``) or 18/19 (``3j3c-prototype``): CTC and PCTC on q = [x, y]
+    over a ``points`` x ``points`` grid of (alpha_I, alpha_II) in [-90, 90] deg, and the seconds."""
+    axis = np.linspace(-90.0, 90.0, points)
+    return timed_maps(Robot.preset(name), MAP_LAWS, [axis, axis], "xy")
+
+
+def prototype_ctc_boundary(ctc: StabilityMap) -> dict[str, Any]:
+    """Seed 001 §5.2's CTC instability point on our prototype CTC map: the largest real part
+    there and the nearest unstable grid point [deg]."""
+    axis = ctc.axes_deg[0]
+    a1, a3 = PROTOTYPE_CTC_UNSTABLE_DEG
+    g1, g2 = np.meshgrid(axis, axis, indexing="ij")
+    bad = ctc.feasible & (ctc.max_real > -1e-9)
+    d = np.where(bad, np.hypot(g1 - a1, g2 - a3), np.inf)
+    i, j = np.unravel_index(np.argmin(d), d.shape)
+    k1, k2 = np.argmin(np.abs(axis - a1)), np.argmin(np.abs(axis - a3))
+    return {"max_real": float(ctc.max_real[k1, k2]), "nearest_unstable_deg": (float(axis[i]), float(axis[j]))}
+
+
+def gain_sensitivity_3j3c(points: int = 61) -> list[tuple[str, float, float]]:
+    """How the unstable shares of the 3J3C degenerate maps move with omega and f_v (the gains of
+    the maps are not stated in seed 001): (setting, CTC share, PCTC share)."""
+    coarse = np.linspace(-90.0, 90.0, points)
+    robot = Robot.preset("3j3c-degenerate")
+    out = []
+    for omega in (5.0, 10.0, 20.0):
+        ms = {law: stability_map(robot, make(robot, "xy", omega), [coarse, coarse]) for law, make in MAP_LAWS.items()}
+        out.append((f"omega = {omega:g}, f_v = 0.1", ms["CTC"].unstable_share, ms["PCTC"].unstable_share))
+    for f_v in (0.02, 0.5):
+        rv = robot.replace(f_v=f_v)
+        ms = {law: stability_map(rv, make(rv), [coarse, coarse]) for law, make in MAP_LAWS.items()}
+        out.append((f"omega = 10, f_v = {f_v:g}", ms["CTC"].unstable_share, ms["PCTC"].unstable_share))
+    return out
+
+
+def maps_6j4c(axes: list[Any]) -> tuple[dict[str, StabilityMap], float]:
+    """CTC and PCTC maps of the 6J4C degenerate on q = [x, y, gamma] over ``axes`` (three axes of
+    reduced angles, degrees: sections of Figs. 10 and 15, or a cube) and the seconds."""
+    laws = {law: (lambda r, mk=make: mk(r, "xyg")) for law, make in MAP_LAWS.items()}
+    return timed_maps(Robot.preset("6j4c-degenerate"), laws, axes, "xyg")

@@ -1,6 +1,8 @@
-"""The report written by ``make demo``: one section per preset (drawings,
-description, routing table, Z in the straight configuration), and an index
-page. Later work (statics, control, stability, simulation, identification) adds sections.
+"""The report written by ``make demo`` and ``xjoint report``: :func:`write_report` writes the
+index page, with one section per preset (drawings, summary, routing table, Z in the straight
+configuration), then the sections of :mod:`.statics`, :mod:`.stability`, :mod:`.sim` and
+:mod:`.ident`. The report only assembles: the studies are computed by :mod:`xjoint.papers`
+and drawn by :mod:`xjoint.plots`.
 """
 
 from __future__ import annotations
@@ -10,7 +12,13 @@ import os
 
 import numpy as np
 
+from ..plots import save_drawing
 from ..robot import Robot, presets
+from .ident import ident_section
+from .sim import sim_section
+from .stability import stability_section
+from .statics import statics_section
+from ..papers.seed003 import IDENTIFICATION_SCENARIO
 
 # Example bent configurations for the drawings (degrees), one value per joint.
 _EXAMPLE_DEG = {
@@ -35,9 +43,6 @@ def write_report(folder: str = "report", *, quick: bool = False) -> str:
     import matplotlib
 
     matplotlib.use("Agg")
-    from ..cli import info_text
-    from ..plots import save_drawing
-
     os.makedirs(folder, exist_ok=True)
     sections = []
     for name in presets():
@@ -54,24 +59,16 @@ def write_report(folder: str = "report", *, quick: bool = False) -> str:
         sections.append(
             f"<section id='{name}'><h2>{html.escape(name)}</h2>"
             + "".join(f"<img src='{f}' alt='{f}'>" for f in files)
-            + f"<pre>{html.escape(info_text(robot))}</pre>"
+            + f"<pre>{html.escape(robot.summary())}</pre>"
             + "<p>Z at alpha = 0 (rows: joints, columns: cables):</p>"
             + _matrix_html(z)
             + f"<p>End effector at the bent pose: x = {ee[0]:.4f} m, y = {ee[1]:.4f} m, "
             f"gamma = {np.degrees(ee[2]):.2f} deg.</p></section>"
         )
-    from .statics import statics_section
-
     statics = statics_section(folder)
-    from .stability import stability_section
-
     statics += stability_section(folder, map_points=31 if quick else 181, quick=quick)
-    from .sim import sim_section
-
     runs_by_name: dict = {}
     statics += sim_section(folder, runs_by_name=runs_by_name)
-    from .ident import IDENTIFICATION_SCENARIO, ident_section
-
     ident_runs = runs_by_name.get(IDENTIFICATION_SCENARIO)
     identified = bool(ident_runs) and ident_runs[0].result.stopped is None
     if identified:

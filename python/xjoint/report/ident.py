@@ -1,30 +1,17 @@
-"""Identification section of the report (seed 003 §5, Tables 1-2, Figs. 4-7): the friction and
+"""Identification section of the report (seed 003 §5, Tables 1-2, Figs. 4-8): the friction and
 cable stiffness identified from a simulated run of the identification trajectory, beside the
-paper's values and the parameters the simulated plant really has."""
+paper's values and the parameters the simulated plant really has, and the joint angles from
+the motor encoders with the identified cable models. Computed by :mod:`xjoint.papers.seed003`,
+drawn by :func:`xjoint.plots.plot_identification`."""
 
 from __future__ import annotations
 
-import os
-from typing import Any
-
-import numpy as np
-
 from .. import ident
+from ..papers import seed003
+from ..papers.seed003 import CAMERA_NOISE_DEG, IDENTIFICATION_SCENARIO, PAPER_TABLE1, PAPER_TABLE2
+from ..plots import plot_identification
 from ..robot import Robot
 from ..sim import SimResult
-
-# seed 003 Table 1 (identification with Eqs. 44-45, and with Eqs. 46-47) and Table 2
-PAPER_TABLE1: dict[str, Any] = {
-    "f_s": ([14.42, 17.65, 18.77, 16.18], [14.13, 17.70, 18.97, 16.29]),
-    "k": [10454.0, 9256.0, 8319.0, 5336.0],
-    "c_a": [805.0, 333.0, -218.0, 370.0],
-}
-PAPER_TABLE2: dict[str, list[float]] = {"k": [5378.0, 5364.0, 6231.0, 1908.0], "lambda": [103.3, 88.7, 53.2, 120.9],
-                "c_a": [516.8, 185.9, -273.3, 241.5]}
-#: the scenario of examples/ whose run is identified
-IDENTIFICATION_SCENARIO = "seed003-sec5-identification"
-CAMERA_NOISE_DEG = (0.0, 1.0)
-CUTOFF_HZ = 3.0
 
 
 def _cell(res: ident.Identification, name: str) -> str:
@@ -35,23 +22,11 @@ def _cell(res: ident.Identification, name: str) -> str:
 def ident_section(folder: str, robot: Robot, result: SimResult) -> str:
     """Identifies the 3-X robot from ``result`` (a run of examples/seed003-sec5-identification.toml)
     with a perfect camera and with 1 deg of camera noise; writes a figure into ``folder``."""
-    import matplotlib.pyplot as plt
-
-    desc = robot.description()
-    truth_fs = desc["friction"]["f_s"]
-    el = desc["elasticity"]
+    truth = seed003.plant_parameters(robot)
+    truth_fs, truth_k, truth_lam, truth_ca = truth["f_s"], truth["k"], truth["lambda"], truth["c_a"]
     nc = robot.n_cables
-    truth_k, truth_lam = el["k"], el["lambda"]
-    truth_ca = el["c_a"] if isinstance(el["c_a"], list) else [el["c_a"]] * nc
-    fits: dict[float, tuple[ident.Samples, ident.Identification, ident.Identification, ident.Identification]] = {}
-    measured: dict[float, ident.Measurements] = {}
-    for noise in CAMERA_NOISE_DEG:
-        data = measured[noise] = ident.measurements_from_simulation(result, camera_noise_deg=noise, seed=1)
-        s = ident.prepare(robot, data, cutoff_hz=CUTOFF_HZ)
-        friction = ident.identify_friction(robot, s)
-        linear = ident.identify_linear_cables(robot, s)
-        variable = ident.identify_variable_stiffness(robot, s, friction.values)
-        fits[noise] = (s, friction, linear, variable)
+    done = seed003.identify_run(robot, result)
+    fits, measured, errors = done["fits"], done["measured"], done["errors"]
     heads = "".join(f"<th>xjoint, camera noise {n:g} deg</th>" for n in CAMERA_NOISE_DEG)
     rows1 = []
     for j in range(nc):
@@ -66,72 +41,21 @@ def ident_section(folder: str, robot: Robot, result: SimResult) -> str:
             plant = "(model 2)" if key == "k" else f"{truth_ca[j]:g}"
             rows1.append(f"<tr><td>{name} [{unit}]</td><td>{PAPER_TABLE1[key][j]:g}</td><td>{plant}</td>{ours}</tr>")
     rows2 = []
-    for key, unit, truth in (("k", "N/m", truth_k), ("lambda", "1/m", truth_lam), ("c_a", "N s/m", truth_ca)):
+    for key, unit, values in (("k", "N/m", truth_k), ("lambda", "1/m", truth_lam), ("c_a", "N s/m", truth_ca)):
         for j in range(nc):
             name = f"{key}({j + 1})"
             ours = "".join(f"<td>{_cell(fits[n][3], name)}</td>" for n in CAMERA_NOISE_DEG)
-            rows2.append(f"<tr><td>{name} [{unit}]</td><td>{PAPER_TABLE2[key][j]:g}</td><td>{truth[j]:g}</td>{ours}</tr>")
-    errors = []
-    for noise in CAMERA_NOISE_DEG:
-        s, friction, linear, variable = fits[noise]
-        gm, grf, gr = ident.torque_reconstruction(robot, s, friction.values)
-        lin = ident.tension_reconstruction(robot, s, linear.group("f_s"), linear)
-        var = ident.tension_reconstruction(robot, s, friction.values, variable)
-        errors.append((noise, np.abs(gm - grf).mean(), np.abs(gm - gr).mean(), np.abs(lin[0] - lin[1]).mean(),
-                       np.abs(var[0] - var[1]).mean()))
-    # figure: seed 003 Figs. 4, 5 and 7 for the noisy camera (the last of the loop above)
-    fig, axes = plt.subplots(3, 1, figsize=(10, 8.5), sharex=True)
-    axes[0].plot(s.t, gm[:, 0], color="tab:blue", lw=2.5, alpha=0.6, label="Gamma_m = Z f")
-    axes[0].plot(s.t, grf[:, 0], color="tab:green", lw=0.9, label="Gamma_rf (with friction)")
-    axes[0].plot(s.t, gr[:, 0], color="tab:red", lw=0.9, label="Gamma_r (no friction)")
-    axes[0].set_ylabel("joint 1 torque [N m]")
-    axes[0].set_title(f"seed 003 Fig. 4 style, camera noise {noise:g} deg", fontsize=9)
-    for ax, (forces, model), title in ((axes[1], lin, "Fig. 5 style: constant stiffness"),
-                                       (axes[2], var, "Fig. 7 style: stiffness growing with tension")):
-        ax.plot(s.t, forces[:, 0], color="black", lw=0.9, label="from the forces (Eq. 55)")
-        ax.plot(s.t, model[:, 0], color="tab:orange", lw=0.9, label="from the cable model")
-        ax.set_ylabel("cable 1 tension [N]")
-        ax.set_title(title, fontsize=9)
-    for ax in axes:
-        ax.legend(fontsize=7, loc="upper right")
-        ax.grid(alpha=0.3)
-    axes[-1].set_xlabel("t [s]")
-    fig.tight_layout()
-    fig.savefig(os.path.join(folder, "ident-3x.png"), dpi=110)
-    plt.close(fig)
-    recovery = []
-    for noise in CAMERA_NOISE_DEG:
-        _, friction, _, variable = fits[noise]
-        rel = lambda got, want: 100.0 * np.max(np.abs(np.asarray(got) - want) / np.abs(want))  # noqa: E731
-        recovery.append(f"camera noise {noise:g} deg: f_s {rel(friction.values, truth_fs):.1f} %, k "
-                        f"{rel(variable.group('k'), truth_k):.1f} %, lambda {rel(variable.group('lambda'), truth_lam):.1f} %, "
-                        f"c_a {rel(variable.group('c_a'), truth_ca):.1f} %")
+            rows2.append(f"<tr><td>{name} [{unit}]</td><td>{PAPER_TABLE2[key][j]:g}</td><td>{values[j]:g}</td>{ours}</tr>")
+    # figure: seed 003 Figs. 4, 5 and 7 for the noisy camera
+    noisy_camera = CAMERA_NOISE_DEG[-1]
+    plot_identification(folder, fits[noisy_camera][0], done["reconstructions"][noisy_camera], noisy_camera)
+    recovery = [f"camera noise {noise:g} deg: f_s {rel['f_s']:.1f} %, k {rel['k']:.1f} %, lambda {rel['lambda']:.1f} %, "
+                f"c_a {rel['c_a']:.1f} %" for noise, rel in seed003.recovery(robot, fits).items()]
     # seed 003 §5.5, Fig. 8: alpha from the motor encoders, the elongations predicted by Eq. 58 from the
     # forces with the models just identified (c_a = 3000 N s/m for all, §5.3), against the camera
-    noisy = measured[CAMERA_NOISE_DEG[-1]]
-    _, friction, linear, variable = fits[CAMERA_NOISE_DEG[-1]]
-    camera = np.column_stack([np.interp(noisy.t, noisy.t_camera, a) for a in noisy.alpha_camera.T])
-    every = np.arange(0, len(noisy.t), 16)  # Eq. 33 at 31.25 Hz
-    models = {
-        "inelastic (x_c = 0)": None,
-        "model 1 (k of Table 1 style, lambda = 0)": dict(k=linear.group("k"), lambda_=0.0),
-        "model 2 (k, lambda of Table 2 style)": dict(k=variable.group("k"), lambda_=variable.group("lambda")),
-        "model 2, stiffness at t_c instead of f in Eq. 58": dict(k=variable.group("k"), lambda_=variable.group("lambda"),
-                                                                 stiffness_at_tension=True),
-    }
-    paper_fig8 = {"inelastic (x_c = 0)": (7.87, 2.79), "model 1 (k of Table 1 style, lambda = 0)": (1.67, 1.84),
-                  "model 2 (k, lambda of Table 2 style)": (1.51, 1.36)}
     rec_rows = []
-    for label, kw in models.items():
-        x = None if kw is None else ident.predicted_elongation(robot, noisy.t, noisy.theta, noisy.f, c_a=3000.0,
-                                                               f_s=friction.values, **kw)
-        tri = ident.reconstruct_alpha(robot, noisy.theta[every], None if x is None else x[every], method="triangular")
-        pinv = ident.reconstruct_alpha(robot, noisy.theta, x)
-        e33 = np.degrees(np.abs(tri - camera[every])).mean()
-        e35 = np.degrees(np.abs(pinv - camera)).mean()
-        t33 = np.degrees(np.abs(tri - result.alpha[every])).mean()
-        t35 = np.degrees(np.abs(pinv - result.alpha)).mean()
-        p33, p35 = (f"{v:.2f}" for v in paper_fig8[label]) if label in paper_fig8 else ("-", "-")
+    for label, e33, t33, e35, t35 in seed003.encoder_estimates(robot, result, measured[noisy_camera], fits[noisy_camera]):
+        p33, p35 = (f"{v:.2f}" for v in seed003.PAPER_FIG8[label]) if label in seed003.PAPER_FIG8 else ("-", "-")
         rec_rows.append(f"<tr><td>{label}</td><td>{e33:.2f} (true {t33:.2f})</td><td>{p33}</td>"
                         f"<td>{e35:.2f} (true {t35:.2f})</td><td>{p35}</td></tr>")
     err_rows = "".join(f"<tr><td>{n:g}</td><td>{a:.3f}</td><td>{b:.3f}</td><td>{c:.2f}</td><td>{d:.2f}</td></tr>"
@@ -143,7 +67,7 @@ def ident_section(folder: str, robot: Robot, result: SimResult) -> str:
         "trajectory of §5.2.2; its plant has the preset's friction, Table 1, and cable model 2: k and lambda of "
         "Table 2, c_a = 3000 N s/m of §5.3) gives the "
         "data: motor forces and 12-bit motor encoders at 500 Hz, joint angles from a 30 Hz camera, exact or with "
-        f"Gaussian noise. <code>xjoint.ident.prepare</code>: 4th-order Butterworth at {CUTOFF_HZ:g} Hz forward and "
+        f"Gaussian noise. <code>xjoint.ident.prepare</code>: 4th-order Butterworth at {seed003.CUTOFF_HZ:g} Hz forward and "
         f"backward, 31.25 Hz, central differences ({len(s0.t)} samples of the 3 + 4 equations); the elongations "
         "start from the straight pose. Cells: value "
         "(relative sigma of Eq. 50). The cutoff of Ref. [37] and the trajectory's timing are not in the paper: ours "
@@ -170,7 +94,7 @@ def ident_section(folder: str, robot: Robot, result: SimResult) -> str:
         "badly identified, and pulled down by the noise, as on the paper's prototype.</p>"
         f"<img src='ident-3x.png' style='width:100%;height:auto'>"
         "<h3>Seed 003 §5.5 (Fig. 8): alpha from the motor encoders with the identified cable models</h3>"
-        f"<p>Mean |alpha_hat - alpha_camera| [deg] over the run (camera noise {CAMERA_NOISE_DEG[-1]:g} deg; 'true': "
+        f"<p>Mean |alpha_hat - alpha_camera| [deg] over the run (camera noise {seed003.CAMERA_NOISE_DEG[-1]:g} deg; 'true': "
         "against the plant's alpha), the elongations predicted by Eq. 58 from the forces with the models fitted "
         "above and c_a = 3000 N s/m (§5.3); Eq. 33 solves the joints in turn from the blue, yellow and red "
         "cables, Eq. 35 takes all four by the pseudo-inverse (<code>ident.reconstruct_alpha</code>). Eq. 58 takes "

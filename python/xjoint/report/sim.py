@@ -1,82 +1,19 @@
-"""Simulation section of the report: every scenario of ``examples/`` run and drawn
-(paper-style panels), with the numbers the papers give beside ours, and the
-seed 003 Table 3 style comparison of the 3-X joint CTC tests 1-3."""
+"""Simulation section of the report: every scenario of ``examples/`` run, drawn (paper-style
+panels, :func:`xjoint.plots.plot_runs`) and logged as CSV, with the numbers the papers give
+beside ours, and seed 003's Table 3 (computed by :mod:`xjoint.papers.seed003`)."""
 
 from __future__ import annotations
 
-import copy
 import glob
 import html
 import os
 import time
-from typing import Any
 
 import numpy as np
 
+from ..papers import EXAMPLES, seed003
+from ..plots import plot_runs
 from ..scenario import Run, Scenario, load
-from ..sim import SimResult
-
-EXAMPLES = os.path.normpath(os.path.join(os.path.dirname(__file__), "..", "..", "..", "examples"))
-
-_PANELS = {
-    "q": "end effector [m]",
-    "tensions": "tensions [N]",
-    "alpha": "alpha [deg]",
-    "force": "force on the EE [N]",
-    "alpha_d": "alpha, alpha_d [deg]",
-    "estimate": "alpha_hat - alpha [deg]",
-}
-
-
-def plot_runs(scenario: Scenario, runs: list[Run], path: str) -> str:
-    """One row of panels per run (the scenario's ``output.panels``), written to ``path`` (PNG)."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    panels = list(scenario.output.get("panels", ["q", "tensions", "alpha"]))
-    bad = [p for p in panels if p not in _PANELS]
-    if bad:
-        raise ValueError(f"{scenario.origin}: output.panels: unknown panel {bad[0]!r} (known: {sorted(_PANELS)})")
-    coords = str(scenario.output.get("coordinates", "xy"))
-    fig, axes = plt.subplots(len(runs), len(panels), figsize=(4.3 * len(panels), 2.9 * len(runs)), squeeze=False)
-    for row, run in enumerate(runs):
-        r, robot = run.result, run.robot
-        for col, panel in enumerate(panels):
-            ax = axes[row][col]
-            if panel == "q":
-                for c in coords:
-                    k = "xyg".index(c)
-                    line = ax.plot(r.t, r.ee[:, k], label=c)[0]
-                    outs = getattr(run.controller, "outputs", "")
-                    if c in outs and r.q_d.shape[1] == len(outs):
-                        ax.plot(r.t, r.q_d[:, outs.index(c)], "--", color=line.get_color(), label=f"{c}_d")
-            elif panel == "tensions":
-                for j, cable in enumerate(robot.cables):
-                    ax.plot(r.t, r.tensions[:, j], color=cable.color, label=cable.name)
-            elif panel in ("alpha", "alpha_d"):
-                for i in range(robot.n_joints):
-                    line = ax.plot(r.t, np.degrees(r.alpha[:, i]), label=f"alpha{i + 1}")[0]
-                    if panel == "alpha_d" and r.q_d.shape[1] == robot.n_joints:
-                        ax.plot(r.t, np.degrees(r.q_d[:, i]), "--", color=line.get_color(), lw=0.8)
-            elif panel == "force":
-                ax.plot(r.t, r.f_measured[:, 0], label="f_x (sensor)")
-                ax.plot(r.t, r.f_measured[:, 1], label="f_y (sensor)")
-                ax.plot(r.t, r.f_ext[:, 0], "k:", lw=0.8, label="f_x (true)")
-            elif panel == "estimate":
-                for i in range(robot.n_joints):
-                    ax.plot(r.t, np.degrees(r.alpha_measured[:, i] - r.alpha[:, i]), label=f"joint {i + 1}")
-            ax.set_ylabel(_PANELS[panel])
-            ax.set_xlabel("t [s]")
-            ax.grid(alpha=0.3)
-            ax.legend(fontsize=6)
-        stop = "" if r.stopped is None else f" - stopped at {r.stopped[0]:.2f} s"
-        axes[row][0].set_title(run.label + stop, fontsize=9, loc="left")
-    fig.tight_layout()
-    fig.savefig(path, dpi=100)
-    plt.close(fig)
-    return path
 
 
 def _summary(scenario: Scenario, run: Run) -> str:
@@ -100,31 +37,12 @@ def _summary(scenario: Scenario, run: Run) -> str:
     return "; ".join(parts) or "completed"
 
 
-def _estimation_and_tracking(r: SimResult) -> tuple[float, float]:
-    """Seed 003 Table 3's errors [deg]: e_alpha = mean |alpha - alpha_hat|, e = mean |alpha_d - alpha_hat|."""
-    return (float(np.degrees(np.abs(r.alpha - r.alpha_measured)).mean()),
-            float(np.degrees(np.abs(r.q_d - r.alpha_measured)).mean()))
-
-
-def _table3(folder: str) -> str:
+def _table3() -> str:
     """Seed 003 Table 3 style: tests 1-3 on a rigid-cable and an elastic-cable plant."""
-    path = os.path.join(EXAMPLES, "seed003-sec7-3x-joint-ctc.toml")
-    if not os.path.exists(path):
+    t3 = seed003.table3_tests()
+    if t3 is None:
         return ""
-    sc = load(path)
-    paper = sc.paper
-    rows = []
-    for plant in ("rigid", "elastic"):
-        over: dict[str, Any] = {"plant": {"cables": plant}}
-        if plant == "rigid":
-            over["simulation"] = {"substeps": 10}
-        data = dict(sc.data)
-        data["variants"] = [{**v, **{k: {**v.get(k, {}), **val} for k, val in over.items()}} for v in sc.data["variants"]]
-        for run in Scenario(data, sc.origin, sc.base_dir).run():
-            r = run.result
-            e_alpha, e = _estimation_and_tracking(r)
-            e_true = np.degrees(np.abs(r.q_d - r.alpha)).mean()
-            rows.append((plant, run.label, e_alpha, e, e_true, r.stopped))
+    rows, paper = t3["rows"], t3["paper"]
     out = ["<table border='1' cellpadding='4'><tr><th>control</th><th>rigid-cable plant: e_alpha, e [deg]</th>"
            "<th>elastic-cable plant (Table 2): e_alpha, e [deg]</th><th>paper, experiment (§7): e_alpha, e [deg]</th></tr>"]
     tests = [lbl for p, lbl, *_ in rows if p == "rigid"]
@@ -148,37 +66,20 @@ def _table3(folder: str) -> str:
             "force f.</p>" + "".join(out))
 
 
-# seed 003 Table 3: (e_alpha, e) [deg] of the control with and without pulleys, simulated on the
-# identification trajectory with the rigid and the identified cable model
-PAPER_TABLE3 = {("with pulleys", "rigid"): (0.35, 0.08), ("with pulleys", "elastic"): (1.68, 0.11),
-                ("without pulleys", "rigid"): (2.00, 0.21), ("without pulleys", "elastic"): (2.88, 0.26)}
 
 
 def _table3_identification_trajectory(examples: str = EXAMPLES) -> str:
-    """Seed 003 Table 3 itself: the identification trajectory under a control that compensates the
-    friction and estimates alpha by Eq. 35 without elasticity, its model with the pulleys or
-    with r = 0, on the plant with rigid or with elastic cables (Table 2)."""
-    path = os.path.join(examples, "seed003-sec5-identification.toml")
-    if not os.path.exists(path):
+    """Seed 003 Table 3 itself: the identification trajectory, the control's model with the
+    pulleys or with r = 0, on the plant with rigid or with elastic cables (Table 2)."""
+    computed = seed003.table3_identification_trajectory(examples)
+    if computed is None:
         return ""
-    sc = load(path)
-    cells = {}
-    for model_label, model in (("with pulleys", None), ("without pulleys", {"pulley_radius": 0.0})):
-        for plant in ("rigid", "elastic"):
-            data = copy.deepcopy(sc.data)
-            data["plant"]["cables"] = plant
-            data["controller"]["friction_compensation"] = True
-            data["sensors"]["estimator_elastic"] = False
-            if plant == "rigid":
-                data["simulation"]["substeps"] = 10
-            if model:
-                data["controller"]["model"] = model
-            r = Scenario(data, sc.origin, sc.base_dir).run()[0].result
-            e_alpha, e = _estimation_and_tracking(r)
-            cells[(model_label, plant)] = f"{e_alpha:.2f}, {e:.2f}" + (" (stopped)" if r.stopped else "")
+    cells = {key: f"{e_alpha:.2f}, {e:.2f}" + (" (stopped)" if stopped else "")
+             for key, (e_alpha, e, stopped) in computed.items()}
+    paper = seed003.PAPER_TABLE3
     rows = "".join(
         f"<tr><td>{m}</td>" + "".join(
-            f"<td>{cells[(m, p)]}</td><td>{PAPER_TABLE3[(m, p)][0]:.2f}, {PAPER_TABLE3[(m, p)][1]:.2f}</td>"
+            f"<td>{cells[(m, p)]}</td><td>{paper[(m, p)][0]:.2f}, {paper[(m, p)][1]:.2f}</td>"
             for p in ("rigid", "elastic")) + "</tr>"
         for m in ("with pulleys", "without pulleys"))
     return ("<h3>Seed 003 Table 3: pulleys in the control model, on the identification trajectory</h3>"
@@ -214,7 +115,7 @@ def sim_section(folder: str, examples: str = EXAMPLES, runs_by_name: dict[str, l
         parts.append(f"<h3>{html.escape(sc.name)}</h3><p>{html.escape(sc.description)} "
                      f"({html.escape(str(sc.data.get('source', '')))}; {simulated:.0f} s simulated in "
                      f"{elapsed:.1f} s)</p><ul>{items}</ul><img src='{os.path.basename(fig)}' style='width:100%;height:auto'>")
-    parts.append(_table3(folder))
+    parts.append(_table3())
     parts.append(_table3_identification_trajectory(examples))
     parts.append("</section>")
     return "".join(parts)

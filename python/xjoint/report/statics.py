@@ -1,5 +1,6 @@
-"""Statics section of the report: rest poses, the 3J3C prototype at rest
-(seed 001 §5.1) and the 6J4C f_min sweep (seed 001 Figs. 3-4)."""
+"""Statics section of the report: the rest poses of every preset, the 3J3C prototype at rest
+(seed 001 §5.1) and the 6J4C f_min sweep (seed 001 Figs. 3-4), computed by
+:mod:`xjoint.papers.seed001` and drawn by :mod:`xjoint.plots`."""
 
 from __future__ import annotations
 
@@ -8,53 +9,14 @@ import os
 
 import numpy as np
 
-from ..papers.seed001 import fmin_sweep_6j4c, rest_pose_3j3c_study, rest_poses
+from ..papers.seed001 import fmin_sweep_6j4c, rest_pose_3j3c_study
+from ..plots import plot_fmin_sweep
 from ..robot import Robot, presets
-
-_METAMODULE_COLORS = ["tab:blue", "tab:red", "tab:green", "tab:orange", "tab:purple"]
+from ..statics import rest_poses
 
 
 def _fmt(v: np.ndarray, digits: int = 2) -> str:
     return "[" + ", ".join(f"{x:.{digits}f}" for x in np.atleast_1d(v)) + "]"
-
-
-def _sweep_figures(folder: str, sweep: dict[str, np.ndarray], robot: Robot) -> list[str]:
-    import matplotlib.pyplot as plt
-
-    from ..plots import draw_robot
-
-    groups, _ = robot.metamodules()
-    f = sweep["f_min"]
-    fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(11, 4))
-    for g, joints in enumerate(groups):
-        for k, i in enumerate(joints):
-            ax1.plot(f, np.degrees(sweep["alpha"][:, i]), color=_METAMODULE_COLORS[g % 5], ls="-" if k == 0 else "--",
-                     label=f"alpha{i + 1}")
-    ax1.set_xlabel("f_min [N]")
-    ax1.set_ylabel("joint angle [deg]")
-    ax1.set_title("6J4C at [x, y] = [-0.26, 0.36] m, gamma = pi/4 (seed 001 Fig. 3)", fontsize=9)
-    ax1.legend(fontsize=7, ncol=3)
-    ax1.grid(alpha=0.3)
-    ax2.semilogy(f[1:], sweep["sigma_ratio"][1:], color="black")
-    ax2.set_xlabel("f_min [N]")
-    ax2.set_ylabel("sigma_min(Z) / sigma_max(Z)")
-    ax2.set_title("smallest singular value of Z", fontsize=9)
-    ax2.grid(alpha=0.3, which="both")
-    fig.tight_layout()
-    names = ["statics-6j4c-angles.png"]
-    fig.savefig(os.path.join(folder, names[0]), dpi=130)
-    fig.savefig(os.path.join(folder, "statics-6j4c-angles.svg"))
-    plt.close(fig)
-    fig, axes = plt.subplots(1, 2, figsize=(9, 4.5))
-    for ax, idx in zip(axes, (0, len(f) - 1)):
-        draw_robot(robot, sweep["alpha"][idx], ax=ax, show_springs=False,
-                   title=f"f_min = {f[idx]:.0f} N, alpha = {_fmt(np.degrees(sweep['alpha'][idx]), 1)} deg")
-        ax.title.set_fontsize(7)
-    fig.tight_layout()
-    names.append("statics-6j4c-poses.png")
-    fig.savefig(os.path.join(folder, names[1]), dpi=130)
-    plt.close(fig)
-    return names
 
 
 def statics_section(folder: str) -> str:
@@ -73,7 +35,7 @@ def statics_section(folder: str) -> str:
     ex = study["explanation"]
     robot = Robot.preset("6j4c")
     sweep = fmin_sweep_6j4c(robot=robot)
-    figures = _sweep_figures(folder, sweep, robot)
+    figures = plot_fmin_sweep(folder, sweep, robot)
     header = "f_min," + ",".join(f"alpha{i + 1}_deg" for i in range(6)) + "," + ",".join(
         f"f_{c.name}" for c in robot.cables) + ",sigma_min,sigma_ratio,min_cable"
     data = np.column_stack([sweep["f_min"], np.degrees(sweep["alpha"]), sweep["tensions"], sweep["sigma_min"],

@@ -1,0 +1,124 @@
+"""Seed 000 (Testard et al. 2026, force control of the 4J3C): the stability of PHFMC and
+of the admittance on PCTC along the wall (Figs. 5 and 7, the wall of Eq. 29), the DC-gain
+identities (Eqs. 30, 43 and after Eq. 53), the cobot map (Fig. 8) and the cobot sampled at
+the control period (what continuous time cannot see).
+"""
+
+from __future__ import annotations
+
+import time
+from typing import Any
+
+import numpy as np
+
+from ..control import Admittance, Phfmc
+from ..robot import Robot
+from ..stability import StabilityMap, linearize, stability_map, stability_path
+from ..statics import Equilibrium
+
+#: seed 000 Eq. 29: the wall x = -0.22 m pushing the end effector with 5 N
+WALL_X = -0.22
+WALL_FORCE = 5.0
+
+#: what seed 000 says of each curve of Figs. 5 and 7
+PAPER_WALL = {"PHFMC (Fig. 5)": "stable everywhere", "admittance, M_d = 0.1 (Fig. 7)": "instabilities (M_d too small)",
+              "admittance, M_d = 1 (Fig. 7)": "stable", "admittance, M_d = 10 (Fig. 7)": "instabilities (M_d too large)"}
+
+#: seed 000 Fig. 8: the cobot's D_d [N s/m] (the first is the experiments' value; the others show the trend)
+COBOT_DAMPINGS = (40.0, 5.0, 100.0)
+
+
+def wall_phfmc(robot: Robot) -> Phfmc:
+    """The PHFMC of the wall experiments: omega = 12, K_p2 = 0.1, K_i2 = 10, 5 N desired."""
+    return Phfmc(robot, outputs="xy", force_outputs="x", omega=12.0, kp_force=0.1, ki_force=10.0, f_desired=WALL_FORCE)
+
+
+def wall_admittance(robot: Robot, m_d: float = 1.0) -> Admittance:
+    """The admittance of the wall experiments: K_d = 100, D_d = 20, omega = 12."""
+    return Admittance(robot, outputs="xy", m_d=m_d, d_d=20.0, k_d=100.0, omega=12.0)
+
+
+def cobot(robot: Robot, m_d: float = 2.0, d_d: float = 40.0) -> Admittance:
+    """The admittance in cobot mode (K_d = 0) of seed 000 §IV-B-2, omega = 12."""
+    return Admittance.cobot(robot, outputs="xy", m_d=m_d, d_d=d_d, omega=12.0)
+
+
+def wall_paths(points: int = 500) -> dict[str, Any]:
+    """Figs. 5 and 7: the largest real part of the poles along the wall for PHFMC and for the
+    admittance with M_d = 0.1, 1, 10 (the desired x 0.05 m behind the wall, K_d delta = 5 N),
+    over ``points`` values of y_EE in [0.1, 0.35] m; and the equilibrium in the middle."""
+    robot = Robot.preset("4j3c-force")
+    ys = np.linspace(0.1, 0.35, points)
+    wall_targets = [{"x": WALL_X, "y": float(y)} for y in ys]
+    curves: dict[str, np.ndarray] = {}
+    path = stability_path(robot, wall_phfmc(robot), wall_targets, f_ext=[WALL_FORCE, 0.0], contact="x")
+    curves["PHFMC (Fig. 5)"] = path.max_real
+
+    def behind_the_wall(r: Robot, e: Any) -> list[float]:
+        x, y = r.end_effector(e.alpha)[:2]
+        return [x - WALL_FORCE / 100.0, y]  # K_d delta = 5 N
+
+    for m_d in (0.1, 1.0, 10.0):
+        curves[f"admittance, M_d = {m_d:g} (Fig. 7)"] = stability_path(
+            robot, wall_admittance(robot, m_d), wall_targets, f_ext=[WALL_FORCE, 0.0], contact="x",
+            reference=behind_the_wall).max_real
+    middle = robot.equilibrium(wall_targets[len(ys) // 2], f_min=10.0, f_ext=[WALL_FORCE, 0.0])
+    return {"y": ys, "curves": curves, "middle": middle}
+
+
+def wall_verdict(ys: np.ndarray, max_real: np.ndarray) -> str:
+    """'stable everywhere' or where along the wall a curve of :func:`wall_paths` is unstable."""
+    ok = np.isfinite(max_real)
+    bad = ys[ok][max_real[ok] > -1e-9]
+    return "stable everywhere" if bad.size == 0 else f"unstable for y in [{bad.min():.3f}, {bad.max():.3f}] m ({100 * bad.size / ok.sum():.0f} %)"
+
+
+def dc_gains(middle: Equilibrium) -> dict[str, Any]:
+    """At an equilibrium on the wall: PHFMC [y; f_contact] / [y_d; f_d] (Eq. 30: I) and admittance
+    [y; f_contact] / [y_d; x_d] (Eq. 43: [1, 0; 0, -K_d]); ``y``: the end effector's height."""
+    robot = Robot.preset("4j3c-force")
+    x, y = robot.end_effector(middle.alpha)[:2]
+    g30 = linearize(robot, wall_phfmc(robot), middle, contact="x").dc_gain(["q_d1", "f_d0"], ["y", "f_contact"])
+    g43 = linearize(robot, wall_admittance(robot), middle, contact="x", reference=[x - 0.05, y]).dc_gain(
+        ["q_d1", "q_d0"], ["y", "f_contact"])
+    return {"y": float(y), "phfmc": g30, "admittance": g43}
+
+
+def cobot_maps(points: int = 100) -> dict[str, Any]:
+    """Fig. 8: the cobot (M_d = 2) over (alpha_1, alpha_3) in [-90, 90] deg, alpha_2 and alpha_4 from
+    Eq. 52, for each D_d of :data:`COBOT_DAMPINGS` (the first on ``points`` x ``points``, the others
+    on every third point); the seconds for the three maps."""
+    robot = Robot.preset("4j3c-force")
+    grid = np.linspace(-90.0, 90.0, points)
+    coarse = grid[::3]
+    maps: dict[float, StabilityMap] = {}
+    t0 = time.perf_counter()
+    for d_d in COBOT_DAMPINGS:
+        maps[d_d] = stability_map(robot, cobot(robot, d_d=d_d), [grid, grid] if d_d == COBOT_DAMPINGS[0] else [coarse, coarse])
+    return {"grid": grid, "coarse": coarse, "maps": maps, "seconds": time.perf_counter() - t0}
+
+
+def cobot_equilibrium() -> Equilibrium:
+    """The cobot's pose of the DC gain and the sampled models (reduced angles 0.3, -0.4 rad)."""
+    return Robot.preset("4j3c-force").equilibrium({"reduced0": 0.3, "reduced1": -0.4}, f_min=10.0)
+
+
+def cobot_dc_gain(eq: Equilibrium) -> np.ndarray:
+    """[x_dot; y_dot] / [f_x; f_y] of the cobot (after Eq. 53: D_d^-1 = 0.025 I)."""
+    robot = Robot.preset("4j3c-force")
+    return linearize(robot, cobot(robot), eq, contact="cobot").dc_gain(["f_ext_x", "f_ext_y"], ["x_dot", "y_dot"])
+
+
+def sampled_cobot(eq: Equilibrium, masses: tuple[float, ...] = (0.05, 0.1, 0.5, 2.0),
+                  periods: tuple[float | None, ...] = (None, 1e-3, 1e-2)) -> list[tuple[float, list[float]]]:
+    """The cobot (D_d = 40) in continuous time and sampled at the control period: the decay rate
+    (max Re(s), or ln(max |z|) / T) per M_d and period."""
+    robot = Robot.preset("4j3c-force")
+    out = []
+    for m_d in masses:
+        out.append((m_d, [linearize(robot, cobot(robot, m_d=m_d), eq, contact="cobot", period=p).max_real for p in periods]))
+    return out
+
+
+__all__ = ["WALL_X", "WALL_FORCE", "PAPER_WALL", "COBOT_DAMPINGS", "wall_phfmc", "wall_admittance", "cobot", "wall_paths",
+           "wall_verdict", "dc_gains", "cobot_maps", "cobot_equilibrium", "cobot_dc_gain", "sampled_cobot"]

@@ -1,0 +1,181 @@
+"""Seed 003 (Fasquelle et al. 2022, the 3-X fully actuated robot): the identification of the
+motor friction and the cable stiffness (§5, Tables 1-2, Figs. 4-7) from a simulated run of the
+identification trajectory, the joint angles from the motor encoders with the identified cable
+models (§5.5, Fig. 8), and the joint-space CTC tests of Table 3 (§7, and on the identification
+trajectory with and without pulleys in the control model).
+"""
+
+from __future__ import annotations
+
+import copy
+import os
+from typing import Any
+
+import numpy as np
+
+from .. import ident
+from ..robot import Robot
+from ..scenario import Scenario, load
+from ..sim import SimResult
+from . import EXAMPLES
+
+# seed 003 Table 1 (identification with Eqs. 44-45, and with Eqs. 46-47) and Table 2
+PAPER_TABLE1: dict[str, Any] = {
+    "f_s": ([14.42, 17.65, 18.77, 16.18], [14.13, 17.70, 18.97, 16.29]),
+    "k": [10454.0, 9256.0, 8319.0, 5336.0],
+    "c_a": [805.0, 333.0, -218.0, 370.0],
+}
+PAPER_TABLE2: dict[str, list[float]] = {"k": [5378.0, 5364.0, 6231.0, 1908.0], "lambda": [103.3, 88.7, 53.2, 120.9],
+                                        "c_a": [516.8, 185.9, -273.3, 241.5]}
+#: seed 003 Fig. 8: mean |alpha_hat - alpha_camera| [deg] by Eq. 33 and by Eq. 35, per cable model
+PAPER_FIG8 = {"inelastic (x_c = 0)": (7.87, 2.79), "model 1 (k of Table 1 style, lambda = 0)": (1.67, 1.84),
+              "model 2 (k, lambda of Table 2 style)": (1.51, 1.36)}
+# seed 003 Table 3: (e_alpha, e) [deg] of the control with and without pulleys, simulated on the
+# identification trajectory with the rigid and the identified cable model
+PAPER_TABLE3 = {("with pulleys", "rigid"): (0.35, 0.08), ("with pulleys", "elastic"): (1.68, 0.11),
+                ("without pulleys", "rigid"): (2.00, 0.21), ("without pulleys", "elastic"): (2.88, 0.26)}
+#: the scenario of examples/ whose run is identified
+IDENTIFICATION_SCENARIO = "seed003-sec5-identification"
+#: the camera of the identification: exact, then with Gaussian noise [deg]
+CAMERA_NOISE_DEG = (0.0, 1.0)
+CUTOFF_HZ = ident.CUTOFF_HZ
+#: §5.3: the damping of every cable in the elongation prediction of Eq. 58 [N s/m]
+ESTIMATOR_DAMPING = 3000.0
+
+
+def plant_parameters(robot: Robot) -> dict[str, list[float]]:
+    """What the simulated plant really has: f_s, and k, lambda, c_a of its cable model 2."""
+    desc = robot.description()
+    el = desc["elasticity"]
+    c_a = el["c_a"] if isinstance(el["c_a"], list) else [el["c_a"]] * robot.n_cables
+    return {"f_s": desc["friction"]["f_s"], "k": el["k"], "lambda": el["lambda"], "c_a": c_a}
+
+
+def identify_run(robot: Robot, result: SimResult) -> dict[str, Any]:
+    """The three identifications of §5 from ``result`` (a run of the identification scenario),
+    for each camera of :data:`CAMERA_NOISE_DEG`: ``measured[noise]`` (the measurements),
+    ``fits[noise]`` = (samples, friction alone, constant stiffness, stiffness growing with tension),
+    ``reconstructions[noise]`` = (torques Gamma_m, Gamma_rf, Gamma_r; tensions (from the forces, from
+    the model) with constant stiffness; the same with model 2) and ``errors``: (noise, mean torque
+    error with and without friction, mean tension error with constant stiffness and with model 2)."""
+    fits: dict[float, tuple[ident.Samples, ident.Identification, ident.Identification, ident.Identification]] = {}
+    measured: dict[float, ident.Measurements] = {}
+    reconstructions: dict[float, tuple[Any, ...]] = {}
+    errors = []
+    for noise in CAMERA_NOISE_DEG:
+        data = measured[noise] = ident.measurements_from_simulation(result, camera_noise_deg=noise, seed=1)
+        s = ident.prepare(robot, data, cutoff_hz=CUTOFF_HZ)
+        friction = ident.identify_friction(robot, s)
+        linear = ident.identify_linear_cables(robot, s)
+        variable = ident.identify_variable_stiffness(robot, s, friction.values)
+        fits[noise] = (s, friction, linear, variable)
+    for noise in CAMERA_NOISE_DEG:
+        s, friction, linear, variable = fits[noise]
+        gm, grf, gr = ident.torque_reconstruction(robot, s, friction.values)
+        lin = ident.tension_reconstruction(robot, s, linear.group("f_s"), linear)
+        var = ident.tension_reconstruction(robot, s, friction.values, variable)
+        reconstructions[noise] = (gm, grf, gr, lin, var)
+        errors.append((noise, np.abs(gm - grf).mean(), np.abs(gm - gr).mean(), np.abs(lin[0] - lin[1]).mean(),
+                       np.abs(var[0] - var[1]).mean()))
+    return {"measured": measured, "fits": fits, "reconstructions": reconstructions, "errors": errors}
+
+
+def recovery(robot: Robot, fits: dict[float, Any]) -> dict[float, dict[str, float]]:
+    """Largest relative error [%] of f_s (friction alone) and of model 2's k, lambda, c_a against the plant."""
+    truth = plant_parameters(robot)
+
+    def rel(got: Any, want: Any) -> float:
+        return float(100.0 * np.max(np.abs(np.asarray(got) - want) / np.abs(want)))
+
+    out = {}
+    for noise, (_, friction, _, variable) in fits.items():
+        out[noise] = {"f_s": rel(friction.values, truth["f_s"]), "k": rel(variable.group("k"), truth["k"]),
+                      "lambda": rel(variable.group("lambda"), truth["lambda"]), "c_a": rel(variable.group("c_a"), truth["c_a"])}
+    return out
+
+
+def encoder_estimates(robot: Robot, result: SimResult, data: ident.Measurements,
+                      fit: tuple[Any, ...]) -> list[tuple[str, float, float, float, float]]:
+    """§5.5, Fig. 8: alpha from the motor encoders, the elongations predicted by Eq. 58 from the
+    forces with the cable models of ``fit`` (c_a = 3000 N s/m for all, §5.3), against the camera of
+    ``data`` and against the plant: (model, Eq. 33 error, its true error, Eq. 35 error, its true error) [deg]."""
+    _, friction, linear, variable = fit
+    camera = np.column_stack([np.interp(data.t, data.t_camera, a) for a in data.alpha_camera.T])
+    every = np.arange(0, len(data.t), 16)  # Eq. 33 at 31.25 Hz
+    models: dict[str, dict[str, Any] | None] = {
+        "inelastic (x_c = 0)": None,
+        "model 1 (k of Table 1 style, lambda = 0)": dict(k=linear.group("k"), lambda_=0.0),
+        "model 2 (k, lambda of Table 2 style)": dict(k=variable.group("k"), lambda_=variable.group("lambda")),
+        "model 2, stiffness at t_c instead of f in Eq. 58": dict(k=variable.group("k"), lambda_=variable.group("lambda"),
+                                                                 stiffness_at_tension=True),
+    }
+    out = []
+    for label, kw in models.items():
+        x = None if kw is None else ident.predicted_elongation(robot, data.t, data.theta, data.f, c_a=ESTIMATOR_DAMPING,
+                                                               f_s=friction.values, **kw)
+        tri = ident.reconstruct_alpha(robot, data.theta[every], None if x is None else x[every], method="triangular")
+        pinv = ident.reconstruct_alpha(robot, data.theta, x)
+        out.append((label, float(np.degrees(np.abs(tri - camera[every])).mean()),
+                    float(np.degrees(np.abs(tri - result.alpha[every])).mean()),
+                    float(np.degrees(np.abs(pinv - camera)).mean()), float(np.degrees(np.abs(pinv - result.alpha)).mean())))
+    return out
+
+
+def estimation_and_tracking(r: SimResult) -> tuple[float, float]:
+    """Seed 003 Table 3's errors [deg]: e_alpha = mean |alpha - alpha_hat|, e = mean |alpha_d - alpha_hat|."""
+    return (float(np.degrees(np.abs(r.alpha - r.alpha_measured)).mean()),
+            float(np.degrees(np.abs(r.q_d - r.alpha_measured)).mean()))
+
+
+def table3_tests(examples: str = EXAMPLES) -> dict[str, Any] | None:
+    """Table 3 style: the tests 1-3 of ``seed003-sec7-3x-joint-ctc.toml`` on a rigid-cable and an
+    elastic-cable plant. ``rows``: (plant, test, e_alpha, e, true e = mean |alpha_d - alpha|,
+    stopped); ``paper``: the scenario's [paper] table. None without the scenario file."""
+    path = os.path.join(examples, "seed003-sec7-3x-joint-ctc.toml")
+    if not os.path.exists(path):
+        return None
+    sc = load(path)
+    rows = []
+    for plant in ("rigid", "elastic"):
+        over: dict[str, Any] = {"plant": {"cables": plant}}
+        if plant == "rigid":
+            over["simulation"] = {"substeps": 10}
+        data = dict(sc.data)
+        data["variants"] = [{**v, **{k: {**v.get(k, {}), **val} for k, val in over.items()}} for v in sc.data["variants"]]
+        for run in Scenario(data, sc.origin, sc.base_dir).run():
+            r = run.result
+            e_alpha, e = estimation_and_tracking(r)
+            e_true = np.degrees(np.abs(r.q_d - r.alpha)).mean()
+            rows.append((plant, run.label, e_alpha, e, e_true, r.stopped))
+    return {"rows": rows, "paper": sc.paper}
+
+
+def table3_identification_trajectory(examples: str = EXAMPLES) -> dict[tuple[str, str], tuple[float, float, bool]] | None:
+    """Seed 003 Table 3 itself: the identification trajectory under a control that compensates the
+    friction and estimates alpha by Eq. 35 without elasticity, its model with the pulleys or
+    with r = 0, on the plant with rigid or with elastic cables (Table 2): (e_alpha, e, stopped)
+    by (model, plant). None without the scenario file."""
+    path = os.path.join(examples, "seed003-sec5-identification.toml")
+    if not os.path.exists(path):
+        return None
+    sc = load(path)
+    cells = {}
+    for model_label, model in (("with pulleys", None), ("without pulleys", {"pulley_radius": 0.0})):
+        for plant in ("rigid", "elastic"):
+            data = copy.deepcopy(sc.data)
+            data["plant"]["cables"] = plant
+            data["controller"]["friction_compensation"] = True
+            data["sensors"]["estimator_elastic"] = False
+            if plant == "rigid":
+                data["simulation"]["substeps"] = 10
+            if model:
+                data["controller"]["model"] = model
+            r = Scenario(data, sc.origin, sc.base_dir).run()[0].result
+            e_alpha, e = estimation_and_tracking(r)
+            cells[(model_label, plant)] = (e_alpha, e, r.stopped is not None)
+    return cells
+
+
+__all__ = ["PAPER_TABLE1", "PAPER_TABLE2", "PAPER_TABLE3", "PAPER_FIG8", "IDENTIFICATION_SCENARIO", "CAMERA_NOISE_DEG",
+           "CUTOFF_HZ", "plant_parameters", "identify_run", "recovery", "encoder_estimates", "estimation_and_tracking",
+           "table3_tests", "table3_identification_trajectory"]
