@@ -86,7 +86,7 @@ duration = 1.5
 
 
 def test_variants_override_and_run():
-    text = BASE + '\n[[variants]]\nlabel = "a"\n[[variants]]\nlabel = "b"\ncontroller = { kind = "ctc" }\n'
+    text = BASE + '\n[[variants]]\nlabel = "a"\n[[variants]]\nlabel = "b"\ncontroller = { kind = "task-ctc" }\n'
     runs = scenario.loads(text).run()
     assert [r.label for r in runs] == ["a", "b"]
     assert type(runs[1].controller).__name__ == "TaskCtc"
@@ -126,3 +126,17 @@ def test_obstacle_blocks_joint_1_and_the_end_effector_still_tracks():
     blocked = np.nonzero(a1 > 47.5)[0]
     assert blocked.size and np.ptp(a1[blocked[0]:]) < 1.0  # alpha_1 no longer moves once at the stop
     assert np.max(np.abs(r.ee[-1, :2] - r.q_d[-1])) < 1e-3
+
+
+def test_one_name_per_controller():
+    from xjoint.control import CONTROLLERS
+
+    assert {k: c.__name__ for k, c in CONTROLLERS.items()} == {
+        "task-ctc": "TaskCtc", "pctc": "Pctc", "phfmc": "Phfmc", "admittance": "Admittance",
+        "contact-supervisor": "ContactSupervisor", "joint-ctc": "JointCtc"}
+
+
+@pytest.mark.parametrize("old, new", [("ctc", "task-ctc"), ("supervisor", "contact-supervisor")])
+def test_former_controller_names_are_refused_with_the_new_one(old, new):
+    with pytest.raises(scenario.ScenarioError, match=f"controller.kind: '{old}' is now called '{new}'"):
+        scenario.loads(BASE.replace('kind = "pctc"', f'kind = "{old}"'))

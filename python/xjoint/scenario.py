@@ -1,6 +1,8 @@
 """Simulation scenarios as TOML files (``examples/*.toml``): robot and start pose,
-controller and gains, trajectory, environment (wall, user force, user's hand),
-plant, sensors, duration, and optional variants (overrides, one run each).
+controller (``kind``: one of :data:`xjoint.control.CONTROLLERS`) and gains, trajectory,
+environment (wall, user force, user's hand), plant, sensors, duration, and optional
+variants (overrides, one run each). :func:`load` / :func:`loads` parse and check a file
+(:class:`ScenarioError` names the field), :meth:`Scenario.run` simulates every variant.
 
 >>> import xjoint.scenario as sc
 >>> s = sc.loads('''
@@ -31,19 +33,20 @@ from typing import Any
 import numpy as np
 
 from . import control, trajectory
+from ._native import XjointError
 from .robot import Robot
 from .sim import Hand, JointStop, PlantOptions, SensorOptions, SimResult, Wall, simulate
 
 
-class ScenarioError(ValueError):
-    """A scenario file that cannot be used; the message names the field."""
+class ScenarioError(XjointError):
+    """A scenario file that cannot be used; the message names the field (an
+    :class:`xjoint.XjointError`, so a ``ValueError``)."""
 
 
 _SECTIONS = {"name", "description", "source", "robot", "controller", "trajectory", "environment", "plant", "sensors",
              "simulation", "output", "variants", "paper"}
-_CONTROLLERS = {"ctc": control.TaskCtc, "pctc": control.Pctc, "phfmc": control.Phfmc,
-                "admittance": control.Admittance, "supervisor": control.ContactSupervisor,
-                "joint-ctc": control.JointCtc}
+#: former names of controller kinds, refused with the name to use
+_RENAMED_KINDS = {"ctc": "task-ctc", "supervisor": "contact-supervisor"}
 
 
 class _Table:
@@ -237,11 +240,15 @@ class Scenario:
         rt.done()
         # controller
         ct = top.table("controller")
-        kind = ct.string("kind", choices=_CONTROLLERS)
+        if ct.get("kind") in _RENAMED_KINDS:
+            old = ct.get("kind")
+            raise ct.fail("kind", f"'{old}' is now called '{_RENAMED_KINDS[old]}': write kind = \"{_RENAMED_KINDS[old]}\"")
+        kind = ct.string("kind", choices=control.CONTROLLERS)
+        # only what the file gives: the defaults are the controllers' own (xjoint.control)
         kw: dict[str, Any] = {}
         joint_space = kind == "joint-ctc"
-        if not joint_space:
-            kw["outputs"] = ct.string("outputs", "xy")
+        if not joint_space and ct.has("outputs"):
+            kw["outputs"] = ct.string("outputs")
         for key in ("omega", "f_min", "m_d", "d_d", "k_d", "kp_force", "ki_force", "t_min", "contact_threshold",
                     "wall_normal_sign"):
             if ct.has(key):
@@ -268,12 +275,12 @@ class Scenario:
                 raise ct.fail("model", str(e)) from None
         ct.done()
         try:
-            ctrl = _CONTROLLERS[kind](model_robot, **kw)
+            ctrl = control.CONTROLLERS[kind](model_robot, **kw)
         except TypeError as e:
             raise ct.fail("kind", f"option not accepted by '{kind}': {e}") from None
         except Exception as e:
             raise ct.fail("kind", str(e)) from None
-        outputs = "" if joint_space else kw["outputs"]
+        outputs = "" if joint_space else ctrl.outputs
         reference = self._trajectory(top.table("trajectory"), robot, alpha0, outputs, joint_space)
         sim_kw = self._environment(top.table("environment"), robot, alpha0)
         sim_kw["plant"] = self._plant(top.table("plant"), robot)
