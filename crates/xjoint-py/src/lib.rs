@@ -18,7 +18,7 @@ fn matrix_rows(m: &nalgebra::DMatrix<f64>) -> Vec<Vec<f64>> {
 mod sim_bindings;
 
 /// A state-space model as a dict of row lists and names.
-fn state_space_dict<'py>(py: Python<'py>, ss: &xjoint::stability::StateSpace) -> PyResult<Bound<'py, PyDict>> {
+fn state_space_dict<'py>(py: Python<'py>, ss: &xjoint::analysis::StateSpace) -> PyResult<Bound<'py, PyDict>> {
     let out = PyDict::new(py);
     for (key, m) in [("a", &ss.a), ("b", &ss.b), ("c", &ss.c), ("d", &ss.d)] {
         out.set_item(key, matrix_rows(m))?;
@@ -116,8 +116,8 @@ impl PyRobot {
 
     /// Everything one evaluation gives, as a dict of lists.
     fn evaluate<'py>(&self, py: Python<'py>, alpha: Vec<f64>, alpha_dot: Vec<f64>) -> PyResult<Bound<'py, PyDict>> {
-        let mut ws = self.inner.workspace();
-        self.inner.update(&mut ws, &alpha, &alpha_dot).map_err(to_py)?;
+        let mut ws = self.inner.create_data();
+        self.inner.evaluate(&mut ws, &alpha, &alpha_dot).map_err(to_py)?;
         let out = PyDict::new(py);
         out.set_item("mass", matrix_rows(&ws.mass))?;
         out.set_item("bias", ws.bias.as_slice().to_vec())?;
@@ -552,10 +552,10 @@ impl PyController {
     ) -> PyResult<Bound<'py, PyDict>> {
         let r = xjoint::Reference { q: &q, q_dot: &q_dot, q_ddot: &q_ddot, force: force.as_deref() };
         let contact = match wall_axis {
-            None => xjoint::stability::Contact::Free,
-            Some(axis) => xjoint::stability::Contact::Wall { axis },
+            None => xjoint::analysis::Contact::Free,
+            Some(axis) => xjoint::analysis::Contact::Wall { axis },
         };
-        let ss = xjoint::stability::linearize_state_space(
+        let ss = xjoint::analysis::linearize_state_space(
             &robot.inner,
             self.inner.as_mut(),
             &alpha0,
@@ -572,7 +572,7 @@ impl PyController {
     /// Task-space CTC / PCTC: the closed-form state matrix at a model equilibrium
     /// (the controller must return its tensions there).
     fn linearize_closed_form(&mut self, robot: &PyRobot, alpha0: Vec<f64>, tensions0: Vec<f64>) -> PyResult<Vec<Vec<f64>>> {
-        let a = xjoint::stability::linearize_task_controller(&robot.inner, self.inner.as_mut(), &alpha0, &tensions0)
+        let a = xjoint::analysis::linearize_task_controller(&robot.inner, self.inner.as_mut(), &alpha0, &tensions0)
             .map_err(to_py)?;
         Ok(matrix_rows(&a))
     }
@@ -596,7 +596,7 @@ impl PyController {
         eps: f64,
     ) -> PyResult<Bound<'py, PyDict>> {
         let r = xjoint::Reference { q: &q, q_dot: &q_dot, q_ddot: &q_ddot, force: force.as_deref() };
-        let ss = xjoint::stability::linearize_discrete_state_space(
+        let ss = xjoint::analysis::linearize_discrete_state_space(
             &robot.inner,
             self.inner.as_mut(),
             &alpha0,
@@ -629,21 +629,21 @@ impl PyController {
 #[pyclass(name = "Trajectory", module = "xjoint._native")]
 #[derive(Clone)]
 pub(crate) struct PyTrajectory {
-    pub(crate) inner: xjoint::trajectory::Trajectory,
+    pub(crate) inner: xjoint::control::trajectory::Trajectory,
 }
 
 #[pymethods]
 impl PyTrajectory {
     #[new]
     fn new(start: Vec<f64>) -> PyResult<Self> {
-        xjoint::trajectory::Trajectory::new(&start).map(|inner| PyTrajectory { inner }).map_err(to_py)
+        xjoint::control::trajectory::Trajectory::new(&start).map(|inner| PyTrajectory { inner }).map_err(to_py)
     }
 
     /// Adds a motion ("cycloidal" or "quintic").
     fn move_to(&mut self, target: Vec<f64>, duration: f64, profile: &str) -> PyResult<()> {
         let p = match profile {
-            "cycloidal" => xjoint::trajectory::Profile::Cycloidal,
-            "quintic" => xjoint::trajectory::Profile::Quintic,
+            "cycloidal" => xjoint::control::trajectory::Profile::Cycloidal,
+            "quintic" => xjoint::control::trajectory::Profile::Quintic,
             other => return Err(XjointError::new_err(format!("profile: unknown '{other}'; use cycloidal or quintic"))),
         };
         self.inner.move_to(&target, duration, p).map(|_| ()).map_err(to_py)
@@ -700,10 +700,10 @@ fn stability_map<'py>(
     closed_form: bool,
 ) -> PyResult<Bound<'py, PyDict>> {
     let out = self::outputs(outputs)?;
-    let options = xjoint::maps::MapOptions { f_min, threads, progress, structural_zeros, closed_form, ..Default::default() };
+    let options = xjoint::analysis::maps::MapOptions { f_min, threads, progress, structural_zeros, closed_form, ..Default::default() };
     let (robot, ctrl) = (&robot.inner, controller.inner.as_ref());
     let map = py
-        .detach(|| xjoint::maps::reduced_angle_map(robot, ctrl, out, &axes, &options))
+        .detach(|| xjoint::analysis::maps::reduced_angle_map(robot, ctrl, out, &axes, &options))
         .map_err(to_py)?;
     let d = PyDict::new(py);
     d.set_item("shape", map.shape)?;
@@ -718,7 +718,7 @@ fn stability_map<'py>(
 /// Names of the stability-map point statuses, indexed by their codes.
 #[pyfunction]
 fn map_status_names() -> Vec<&'static str> {
-    xjoint::maps::PointStatus::ALL.iter().map(|s| s.name()).collect()
+    xjoint::analysis::maps::PointStatus::ALL.iter().map(|s| s.name()).collect()
 }
 
 /// Names of the built-in presets.

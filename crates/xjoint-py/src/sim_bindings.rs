@@ -3,8 +3,8 @@
 use pyo3::prelude::*;
 use pyo3::types::{PyBytes, PyDict};
 
-use xjoint::plant::{CableModel, ElasticCables, Integrator, JointStop, PlantOptions};
-use xjoint::sensors::{JointSource, SensorOptions};
+use xjoint::sim::plant::{CableModel, ElasticCables, Integrator, JointStop, PlantOptions};
+use xjoint::sim::sensors::{JointSource, SensorOptions};
 
 use crate::{input, to_py, PyController, PyRobot, PyTrajectory};
 
@@ -196,7 +196,7 @@ pub(crate) fn simulate<'py>(
 /// sections [[b0, b1, b2, 1, a1, a2], ...] and `signal` filtered from rest.
 #[pyfunction]
 pub(crate) fn butterworth3(cutoff_hz: f64, sample_rate_hz: f64, signal: Vec<f64>) -> PyResult<(Vec<Vec<f64>>, Vec<f64>)> {
-    let mut f = xjoint::sensors::Butterworth3::new(cutoff_hz, sample_rate_hz, 1).map_err(to_py)?;
+    let mut f = xjoint::sim::sensors::Butterworth3::new(cutoff_hz, sample_rate_hz, 1).map_err(to_py)?;
     let sos = f.sections.iter().map(|s| vec![s.b[0], s.b[1], s.b[2], s.a[0], s.a[1], s.a[2]]).collect();
     let out = signal.iter().map(|u| f.filter(0, *u)).collect();
     Ok((sos, out))

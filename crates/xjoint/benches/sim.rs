@@ -5,8 +5,8 @@
 //! ideal sensors. The figure of merit is the real-time factor = 30 s / the time per iteration
 //! (issue 6 asks >= 200).
 use criterion::{criterion_group, criterion_main, Criterion};
-use xjoint::plant::Integrator;
-use xjoint::sensors::SensorOptions;
+use xjoint::sim::plant::Integrator;
+use xjoint::sim::sensors::SensorOptions;
 use xjoint::sim::simulate;
 
 #[path = "support/wall_run.rs"]

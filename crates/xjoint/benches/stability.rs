@@ -6,8 +6,8 @@
 use criterion::{criterion_group, criterion_main, Criterion};
 use std::hint::black_box;
 use std::time::Duration;
-use xjoint::maps::{reduced_angle_map, MapOptions};
-use xjoint::stability::{linearize, linearize_task_law, max_real_part};
+use xjoint::analysis::maps::{reduced_angle_map, MapOptions};
+use xjoint::analysis::{linearize, linearize_task_law, max_real_part};
 use xjoint::{presets, EquilibriumOptions, Gains, Outputs, Reference, TaskController, TaskLaw, Target, TensionLimits};
 
 fn linearisation(c: &mut Criterion) {

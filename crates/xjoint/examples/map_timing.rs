@@ -1,7 +1,7 @@
 //! Times the stability maps of the benchmarks once (criterion does the careful measurement):
 //! `cargo run --release -p xjoint --example map_timing [PRESET] [THREADS]`.
 use std::time::Instant;
-use xjoint::maps::{reduced_angle_map, MapOptions};
+use xjoint::analysis::maps::{reduced_angle_map, MapOptions};
 use xjoint::{presets, Gains, Outputs, TaskController, TaskLaw, TensionLimits};
 
 fn main() {

@@ -25,8 +25,8 @@ fn main() {
             black_box(JointGeometry::new(black_box(a), 0.1, 0.05));
         }
     });
-    let mut ws = robot.workspace();
-    time("update", || robot.update(&mut ws, black_box(&alpha), black_box(&v)).unwrap());
+    let mut ws = robot.create_data();
+    time("update", || robot.evaluate(&mut ws, black_box(&alpha), black_box(&v)).unwrap());
     let p = robot.projection(&alpha).unwrap();
     let mut tda = xjoint::Tda::new(3);
     time("TDA", || {

@@ -4,7 +4,7 @@
 //! `sensors`, those of the scenario file (19-bit joint encoders, 30 Hz filters, force noise),
 //! else ideal sensors.
 use std::time::Instant;
-use xjoint::plant::Integrator;
+use xjoint::sim::plant::Integrator;
 use xjoint::sim::simulate;
 
 #[path = "../benches/support/wall_run.rs"]

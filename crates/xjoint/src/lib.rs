@@ -3,12 +3,12 @@
 //!
 //! The core is pure Rust and allocation-free on its hot paths: a [`Robot`] is
 //! an immutable, validated model compiled from a TOML description
-//! ([`RobotSpec`]); evaluations write into a reusable [`Workspace`].
+//! ([`RobotSpec`]); evaluations write into a reusable [`Data`].
 //!
 //! ```
 //! let robot = xjoint::presets::load("3j3c-prototype").unwrap();
-//! let mut ws = robot.workspace();
-//! robot.update(&mut ws, &[0.1, 0.2, -0.3], &[0.0; 3]).unwrap();
+//! let mut ws = robot.create_data();
+//! robot.evaluate(&mut ws, &[0.1, 0.2, -0.3], &[0.0; 3]).unwrap();
 //! assert_eq!(ws.z.shape(), (3, 3));
 //! ```
 //!
@@ -46,38 +46,24 @@ macro_rules! with_joint_count {
     };
 }
 
-pub mod cables;
+pub mod analysis;
 pub mod control;
-pub mod dynamics;
 pub mod error;
-pub mod joint;
-pub mod kinematics;
-mod linalg;
-pub mod presets;
-pub mod plant;
-pub mod robot;
-pub mod sensors;
+mod math;
+pub mod model;
 pub mod sim;
-pub mod spec;
-pub mod maps;
-pub mod stability;
-pub mod statics;
-pub mod tension;
-pub mod trajectory;
-pub mod workspace;
 
-pub use cables::{Segment, Side};
+pub use analysis::{Contact, StateSpace};
+pub use control::tension::{projection, Distribution, Projection, QpTda, Tda, UpperBound};
 pub use control::{
     Admittance, ContactSupervisor, Controller, Diagnostics, Gains, JointCtc, JointCtcOptions, Measurement, Phfmc, Reference,
     TaskController, TaskLaw, TensionLimits,
 };
 pub use error::{Error, Result};
-pub use joint::{alpha_from_encoder, JointGeometry, D2};
-pub use robot::{Cable, Elasticity, InertiaModel, Robot};
-pub use spec::RobotSpec;
-pub use tension::{projection, Distribution, Projection, QpTda, Tda, UpperBound};
-pub use statics::{Equilibrium, EquilibriumOptions, Metamodules, RestPose, Target};
-pub use workspace::{Outputs, Workspace};
+pub use model::{
+    alpha_from_encoder, presets, Cable, Data, Elasticity, Equilibrium, EquilibriumOptions, InertiaModel, JointGeometry, Metamodules,
+    Outputs, RestPose, Robot, RobotSpec, Segment, Side, Target, D2,
+};
 
 /// A counting global allocator for the unit tests that check a hot path
 /// allocates nothing (the file is shared with the integration tests).

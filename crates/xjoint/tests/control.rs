@@ -127,8 +127,8 @@ fn pctc_and_phfmc_satisfy_their_projected_equations() {
     let mut ph = Phfmc::new(&robot, out, Outputs::parse("x").unwrap(), Gains::from_omega(12.0, 1), vec![0.1], vec![10.0], true, limits(10.0, None)).unwrap();
     for _ in 0..20 {
         let (a, v) = random_state(&robot, &mut rng);
-        let mut ws = robot.workspace();
-        robot.update(&mut ws, &a, &v).unwrap();
+        let mut ws = robot.create_data();
+        robot.evaluate(&mut ws, &a, &v).unwrap();
         let (p, jp) = projection_and_pinv(&robot, &a, out);
         let j = robot.jacobian(&a, out).unwrap();
         let jd = robot.jacobian_dot_times(&a, &v, out).unwrap();
@@ -248,8 +248,8 @@ fn a_shared_evaluation_gives_the_same_output_as_the_laws_own() {
             // tensions or the error (CTC may find no taut distribution), to compare exactly
             let outcome = |c: &mut TaskController, m: &Measurement| format!("{:?}", c.output(m, &r).map(|f| f.to_vec()));
             let expected = outcome(&mut own, &m);
-            let mut ws = robot.workspace();
-            robot.update(&mut ws, &alpha, &alpha_dot).unwrap();
+            let mut ws = robot.create_data();
+            robot.evaluate(&mut ws, &alpha, &alpha_dot).unwrap();
             assert!(shared.adopt_evaluation(&ws), "{law:?}: the evaluation is taken");
             assert_eq!(outcome(&mut shared, &m), expected, "{law:?}");
             // a different measurement afterwards is evaluated anew, not read from the shared one
@@ -270,8 +270,8 @@ fn a_shared_evaluation_gives_the_same_output_as_the_laws_own() {
         let m = Measurement { alpha: &alpha, alpha_dot: &alpha_dot, f_ext: Some(&[1.5, 0.2]) };
         let (mut own, mut shared) = (ctrl.boxed_clone(), ctrl.boxed_clone());
         let outcome = |c: &mut Box<dyn Controller + Send + Sync>| format!("{:?}", c.step(&m, &r, 1e-3).map(|f| f.to_vec()));
-        let mut ws = robot.workspace();
-        robot.update(&mut ws, &alpha, &alpha_dot).unwrap();
+        let mut ws = robot.create_data();
+        robot.evaluate(&mut ws, &alpha, &alpha_dot).unwrap();
         assert!(shared.adopt_evaluation(&ws));
         assert_eq!(outcome(&mut shared), outcome(&mut own));
     }
@@ -280,18 +280,18 @@ fn a_shared_evaluation_gives_the_same_output_as_the_laws_own() {
     spec.mass.short_bar *= 3.0;
     let heavier = Robot::from_spec(spec).unwrap();
     let mut ctrl = TaskController::new(&robot, TaskLaw::Pctc, xy(), Gains::from_omega(12.0, 2), limits(10.0, None)).unwrap();
-    let mut ws = heavier.workspace();
-    heavier.update(&mut ws, &[0.2, -0.1, 0.15], &[0.3, 0.1, -0.2]).unwrap();
+    let mut ws = heavier.create_data();
+    heavier.evaluate(&mut ws, &[0.2, -0.1, 0.15], &[0.3, 0.1, -0.2]).unwrap();
     assert!(!ctrl.adopt_evaluation(&ws), "another robot's evaluation");
     // and one of a robot built anew from the same description is taken
     let twin = Robot::from_spec(robot.spec().clone()).unwrap();
-    let mut ws = twin.workspace();
-    twin.update(&mut ws, &[0.2, -0.1, 0.15], &[0.3, 0.1, -0.2]).unwrap();
+    let mut ws = twin.create_data();
+    twin.evaluate(&mut ws, &[0.2, -0.1, 0.15], &[0.3, 0.1, -0.2]).unwrap();
     assert!(ctrl.adopt_evaluation(&ws), "the same robot's evaluation");
     // a workspace of another robot is refused
     let mut ctrl = TaskController::new(&robot, TaskLaw::Pctc, xy(), Gains::from_omega(12.0, 2), limits(10.0, None)).unwrap();
     let other = presets::load("2j2c").unwrap();
-    let mut ws = other.workspace();
-    other.update(&mut ws, &[0.1, 0.2], &[0.0, 0.0]).unwrap();
+    let mut ws = other.create_data();
+    other.evaluate(&mut ws, &[0.1, 0.2], &[0.0, 0.0]).unwrap();
     assert!(!ctrl.adopt_evaluation(&ws));
 }

@@ -40,10 +40,10 @@ fn jacobian_and_its_derivative_match_finite_differences() {
     let mut rng = StdRng::seed_from_u64(1);
     for robot in all_presets() {
         let n = robot.n_joints();
-        let mut ws = robot.workspace();
+        let mut ws = robot.create_data();
         for _ in 0..10 {
             let (alpha, alpha_dot) = random_state(&robot, &mut rng);
-            robot.update(&mut ws, &alpha, &alpha_dot).unwrap();
+            robot.evaluate(&mut ws, &alpha, &alpha_dot).unwrap();
             let ee = robot.end_effector(&alpha).unwrap();
             for r in 0..3 {
                 assert!((ws.ee[r] - ee[r]).abs() < 1e-13, "{}: workspace and closed-form EE agree", robot.name());
@@ -77,10 +77,10 @@ fn cable_matrix_and_its_derivative_match_finite_differences() {
     let mut rng = StdRng::seed_from_u64(2);
     for robot in all_presets() {
         let (n, nc) = (robot.n_joints(), robot.n_cables());
-        let mut ws = robot.workspace();
+        let mut ws = robot.create_data();
         for _ in 0..10 {
             let (alpha, alpha_dot) = random_state(&robot, &mut rng);
-            robot.update(&mut ws, &alpha, &alpha_dot).unwrap();
+            robot.evaluate(&mut ws, &alpha, &alpha_dot).unwrap();
             let lengths = robot.cable_lengths(&alpha).unwrap();
             assert!(rel_err(ws.lengths.as_slice(), &lengths, 1e-3) < 1e-14);
             let mut fd = DMatrix::zeros(n, nc);
@@ -94,10 +94,10 @@ fn cable_matrix_and_its_derivative_match_finite_differences() {
             let e = rel_err(ws.z.as_slice(), fd.as_slice(), 1e-3);
             assert!(e < TOL, "{}: Z rel. error {e}", robot.name());
 
-            let mut wp = robot.workspace();
-            let mut wm = robot.workspace();
-            robot.update(&mut wp, &shifted(&alpha, &alpha_dot, EPS), &alpha_dot).unwrap();
-            robot.update(&mut wm, &shifted(&alpha, &alpha_dot, -EPS), &alpha_dot).unwrap();
+            let mut wp = robot.create_data();
+            let mut wm = robot.create_data();
+            robot.evaluate(&mut wp, &shifted(&alpha, &alpha_dot, EPS), &alpha_dot).unwrap();
+            robot.evaluate(&mut wm, &shifted(&alpha, &alpha_dot, -EPS), &alpha_dot).unwrap();
             let v = DVector::from_column_slice(&alpha_dot);
             let fd = (wp.z.transpose() * &v - wm.z.transpose() * &v) / (2.0 * EPS);
             let e = rel_err(ws.z_dot_t_alpha_dot.as_slice(), fd.as_slice(), 1e-3);
@@ -111,10 +111,10 @@ fn spring_and_gravity_torques_are_the_gradient_of_the_potential() {
     let mut rng = StdRng::seed_from_u64(3);
     for robot in all_presets() {
         let n = robot.n_joints();
-        let mut ws = robot.workspace();
+        let mut ws = robot.create_data();
         for _ in 0..10 {
             let (alpha, _) = random_state(&robot, &mut rng);
-            robot.update(&mut ws, &alpha, &vec![0.0; n]).unwrap();
+            robot.evaluate(&mut ws, &alpha, &vec![0.0; n]).unwrap();
             let fd: Vec<f64> = (0..n)
                 .map(|i| {
                     let p = robot.potential_energy(&shifted(&alpha, &unit(n, i), EPS)).unwrap();
@@ -136,21 +136,21 @@ fn coriolis_matches_lagrange_with_finite_differences_of_m() {
     let mut rng = StdRng::seed_from_u64(4);
     for robot in all_presets() {
         let n = robot.n_joints();
-        let mut ws = robot.workspace();
-        let mut wp = robot.workspace();
-        let mut wm = robot.workspace();
+        let mut ws = robot.create_data();
+        let mut wp = robot.create_data();
+        let mut wm = robot.create_data();
         let zero = vec![0.0; n];
         for _ in 0..10 {
             let (alpha, alpha_dot) = random_state(&robot, &mut rng);
-            robot.update(&mut ws, &alpha, &alpha_dot).unwrap();
+            robot.evaluate(&mut ws, &alpha, &alpha_dot).unwrap();
             let v = DVector::from_column_slice(&alpha_dot);
-            robot.update(&mut wp, &shifted(&alpha, &alpha_dot, EPS), &zero).unwrap();
-            robot.update(&mut wm, &shifted(&alpha, &alpha_dot, -EPS), &zero).unwrap();
+            robot.evaluate(&mut wp, &shifted(&alpha, &alpha_dot, EPS), &zero).unwrap();
+            robot.evaluate(&mut wm, &shifted(&alpha, &alpha_dot, -EPS), &zero).unwrap();
             let m_dot_v = (&wp.mass - &wm.mass) / (2.0 * EPS) * &v;
             let mut grad = DVector::zeros(n);
             for i in 0..n {
-                robot.update(&mut wp, &shifted(&alpha, &unit(n, i), EPS), &zero).unwrap();
-                robot.update(&mut wm, &shifted(&alpha, &unit(n, i), -EPS), &zero).unwrap();
+                robot.evaluate(&mut wp, &shifted(&alpha, &unit(n, i), EPS), &zero).unwrap();
+                robot.evaluate(&mut wm, &shifted(&alpha, &unit(n, i), -EPS), &zero).unwrap();
                 grad[i] = 0.5 * (v.dot(&(&wp.mass * &v)) - v.dot(&(&wm.mass * &v))) / (2.0 * EPS);
             }
             let fd = m_dot_v - grad;
@@ -164,10 +164,10 @@ fn coriolis_matches_lagrange_with_finite_differences_of_m() {
 fn mass_matrix_is_symmetric_positive_definite() {
     let mut rng = StdRng::seed_from_u64(5);
     for robot in all_presets() {
-        let mut ws = robot.workspace();
+        let mut ws = robot.create_data();
         for _ in 0..20 {
             let (alpha, alpha_dot) = random_state(&robot, &mut rng);
-            robot.update(&mut ws, &alpha, &alpha_dot).unwrap();
+            robot.evaluate(&mut ws, &alpha, &alpha_dot).unwrap();
             let m = &ws.mass;
             assert!((m - m.transpose()).amax() == 0.0, "{}: M symmetric", robot.name());
             let eig = m.clone().symmetric_eigen().eigenvalues;
@@ -190,9 +190,9 @@ fn energy_is_conserved_in_free_motion() {
         let robot = frictionless(name);
         let n = robot.n_joints();
         let zero_f = vec![0.0; robot.n_cables()];
-        let mut ws = robot.workspace();
-        let accel = |ws: &mut xjoint::Workspace, a: &[f64], v: &[f64]| -> Vec<f64> {
-            robot.update(ws, a, v).unwrap();
+        let mut ws = robot.create_data();
+        let accel = |ws: &mut xjoint::Data, a: &[f64], v: &[f64]| -> Vec<f64> {
+            robot.evaluate(ws, a, v).unwrap();
             let mut out = vec![0.0; n];
             robot.forward_dynamics_in(ws, &zero_f, None, &mut out).unwrap();
             out

@@ -2,11 +2,11 @@
 //! §3.3) against the rigid-cable model, energy balance, joint stops, and the
 //! rigid plant against the RK4 step the sampled linearisation uses.
 
-use xjoint::plant::{CableModel, ElasticCables, JointStop, Plant, PlantOptions};
+use xjoint::sim::plant::{CableModel, ElasticCables, JointStop, Plant, PlantOptions};
 use xjoint::control::{Controller, Measurement, Reference};
-use xjoint::{presets, Robot, Workspace};
+use xjoint::{presets, Robot, Data};
 
-fn no_force(_: &Workspace, _: &[f64]) -> [f64; 3] {
+fn no_force(_: &Data, _: &[f64]) -> [f64; 3] {
     [0.0; 3]
 }
 
@@ -106,7 +106,7 @@ fn rigid_plant_matches_the_linearisation_step() {
     plant.set_rest(&alpha).unwrap();
     plant.set_commands(&f).unwrap();
     let (mut a, mut v) = (alpha.to_vec(), vec![0.0; 4]);
-    let mut ws = robot.workspace();
+    let mut ws = robot.create_data();
     for _ in 0..200 {
         plant.step(1e-4, &mut no_force).unwrap();
         xjoint::sim::rk4_plant_step_public(&robot, &mut ws, &mut a, &mut v, &f, 1e-4).unwrap();
@@ -158,7 +158,7 @@ fn euler_step_radius(h: f64, c: f64, w: f64) -> f64 {
 
 #[test]
 fn the_stable_steps_are_inside_the_stability_regions() {
-    use xjoint::plant::Integrator;
+    use xjoint::sim::plant::Integrator;
     for (c, w) in [(0.0, 500.0), (300.0, 500.0), (3000.0, 800.0), (100.0, 0.0)] {
         let h = Integrator::SemiImplicitEuler.stable_step(c, w);
         assert!(euler_step_radius(h, c, w) <= 1.0 + 1e-12, "c {c}, w {w}: radius {}", euler_step_radius(h, c, w));
@@ -175,7 +175,7 @@ fn the_stable_steps_are_inside_the_stability_regions() {
 /// the step halves the error.
 #[test]
 fn semi_implicit_euler_converges_at_first_order() {
-    use xjoint::plant::Integrator;
+    use xjoint::sim::plant::Integrator;
     let robot = presets::load("4j3c-force").unwrap();
     let alpha = [0.1, 0.2, 0.15, -0.1];
     let f = [30.0, 25.0, 12.0];
@@ -196,7 +196,7 @@ fn semi_implicit_euler_converges_at_first_order() {
 }
 
 /// The 4J3C contact supervisor on the wall of seed 000 Fig. 11 (4 s: to the wall, then down along it).
-fn wall_run(integrator: xjoint::plant::Integrator, stiffness: f64) -> xjoint::Result<xjoint::sim::SimLog> {
+fn wall_run(integrator: xjoint::sim::plant::Integrator, stiffness: f64) -> xjoint::Result<xjoint::sim::SimLog> {
     wall_run_sharing(integrator, stiffness, true)
 }
 
@@ -232,10 +232,10 @@ impl<C: Controller + Clone + Send + Sync + 'static> Controller for OwnEvaluation
 }
 
 /// `sharing`: the controller may take the plant's evaluation (ideal sensors), else it evaluates its own.
-fn wall_run_sharing(integrator: xjoint::plant::Integrator, stiffness: f64, sharing: bool) -> xjoint::Result<xjoint::sim::SimLog> {
+fn wall_run_sharing(integrator: xjoint::sim::plant::Integrator, stiffness: f64, sharing: bool) -> xjoint::Result<xjoint::sim::SimLog> {
     use xjoint::control::{ContactSupervisor, Phfmc, TaskController, TaskLaw};
     use xjoint::sim::{simulate, SimOptions, Wall};
-    use xjoint::trajectory::{Profile, Trajectory};
+    use xjoint::control::trajectory::{Profile, Trajectory};
     use xjoint::{Gains, Outputs, TensionLimits};
     let robot = presets::load("4j3c-force").unwrap();
     let eq = robot
@@ -267,7 +267,7 @@ fn wall_run_sharing(integrator: xjoint::plant::Integrator, stiffness: f64, shari
 /// same to the last bit, through contact and both modes of the supervisor.
 #[test]
 fn sharing_the_plants_evaluation_leaves_the_run_unchanged() {
-    use xjoint::plant::Integrator;
+    use xjoint::sim::plant::Integrator;
     let shared = wall_run_sharing(Integrator::SemiImplicitEuler, 1e5, true).unwrap();
     let own = wall_run_sharing(Integrator::SemiImplicitEuler, 1e5, false).unwrap();
     assert!(shared.stopped.is_none() && shared.in_contact.iter().any(|c| *c), "the run reaches the wall");
@@ -279,7 +279,7 @@ fn sharing_the_plants_evaluation_leaves_the_run_unchanged() {
 /// wall run as RK4 at 10 kHz.
 #[test]
 fn semi_implicit_euler_follows_rk4_on_the_wall() {
-    use xjoint::plant::Integrator;
+    use xjoint::sim::plant::Integrator;
     let run = |integrator| {
         let log = wall_run(integrator, 1e5).unwrap();
         assert!(log.stopped.is_none(), "{:?}", log.stopped);
@@ -300,7 +300,7 @@ fn semi_implicit_euler_follows_rk4_on_the_wall() {
 /// A wall too stiff for the plant step is refused before the run, naming the substeps needed.
 #[test]
 fn a_wall_too_stiff_for_the_plant_step_is_refused() {
-    use xjoint::plant::Integrator;
+    use xjoint::sim::plant::Integrator;
     for integrator in [Integrator::Rk4, Integrator::SemiImplicitEuler] {
         let e = wall_run(integrator, 1e9).unwrap_err().to_string();
         assert!(e.contains("substeps") && e.contains("wall contact") && e.contains(integrator.name()), "{e}");
@@ -312,7 +312,7 @@ fn a_wall_too_stiff_for_the_plant_step_is_refused() {
 fn a_sensor_model_of_another_size_is_refused() {
     use xjoint::control::{TaskController, TaskLaw};
     use xjoint::sim::{simulate, SimOptions};
-    use xjoint::trajectory::Trajectory;
+    use xjoint::control::trajectory::Trajectory;
     use xjoint::{Gains, Outputs, TensionLimits};
     let robot = presets::load("2j2c").unwrap();
     let limits = TensionLimits { f_min: 10.0, f_max: None };

@@ -1,6 +1,6 @@
 //! Closed-loop linearisation: the 2J2C results of seed 001 §3.3.1 and §4.3.1.
 
-use xjoint::stability::{linearize, max_real_part};
+use xjoint::analysis::{linearize, max_real_part};
 use xjoint::{presets, Controller, EquilibriumOptions, Gains, Outputs, Reference, Robot, TaskController, TaskLaw, Target, TensionLimits};
 
 /// Largest real part of the closed-loop poles of the 2J2C at alpha_1 = alpha_2 = angle, q = x.
@@ -57,7 +57,7 @@ fn two_joint_robot_stability_intervals_of_seed001() {
 
 #[test]
 fn discrete_and_continuous_agree_as_the_period_goes_to_zero() {
-    use xjoint::stability::{linearize_discrete, max_modulus};
+    use xjoint::analysis::{linearize_discrete, max_modulus};
     let robot = presets::load("2j2c").unwrap();
     for (deg, law, stable) in [(20.0f64, TaskLaw::Pctc, true), (60.0, TaskLaw::Ctc, false)] {
         let angle = deg.to_radians();
@@ -82,7 +82,7 @@ fn discrete_and_continuous_agree_as_the_period_goes_to_zero() {
 
 #[test]
 fn closed_form_task_law_linearisation_matches_the_differenced_controller() {
-    use xjoint::stability::linearize_task_law;
+    use xjoint::analysis::linearize_task_law;
     // degenerate and general robots, with gravity, springs and pulleys (prototype), several coordinates
     for (name, outputs, reduced) in [
         ("3j3c-degenerate", "xy", vec![0.5, -0.8]),

@@ -2,10 +2,10 @@
 //! scenario `examples/seed000-fig11-phfmc-wall.toml` over 30 s), shared by `benches/sim.rs`
 //! and `examples/sim_timing.rs`.
 use xjoint::control::{ContactSupervisor, Phfmc, TaskController, TaskLaw};
-use xjoint::plant::{Integrator, PlantOptions};
-use xjoint::sensors::{JointSource, SensorOptions};
+use xjoint::sim::plant::{Integrator, PlantOptions};
+use xjoint::sim::sensors::{JointSource, SensorOptions};
 use xjoint::sim::{SimOptions, Wall};
-use xjoint::trajectory::{Profile, Trajectory};
+use xjoint::control::trajectory::{Profile, Trajectory};
 use xjoint::{presets, Gains, Outputs, Robot, TensionLimits};
 
 /// Simulated time [s].

@@ -3,7 +3,7 @@
 //! for degenerate robots; otherwise the first joint of each metamodule fixed
 //! and the others from the statics, seed 001 Eq. 39, seed 000 Eq. 52), then
 //! the closed-loop linearisation (closed form for task CTC / PCTC, else
-//! [`crate::stability::linearize`] on the controller itself) and its largest
+//! [`crate::analysis::linearize`] on the controller itself) and its largest
 //! real pole, with a [`PointStatus`] saying why a point is not a result.
 //! Parallel over rows of the grid, warm-started along each row, with an
 //! optional progress bar on stderr.
@@ -14,10 +14,11 @@ use std::time::Duration;
 
 use crate::control::{Controller, Measurement, Reference};
 use crate::error::{Error, Result};
-use crate::robot::Robot;
-use crate::stability::{controller_tensions_at_rest, max_real_in_place};
-use crate::statics::{EquilibriumOptions, Target};
-use crate::workspace::Outputs;
+use crate::model::robot::Robot;
+use crate::analysis::poles::max_real_in_place;
+use crate::analysis::task_law::controller_tensions_at_rest;
+use crate::model::statics::{EquilibriumOptions, Target};
+use crate::model::Outputs;
 
 /// Settings of a map.
 #[derive(Clone, Debug, PartialEq)]
@@ -34,7 +35,7 @@ pub struct MapOptions {
     /// left out of the largest real part.
     pub structural_zeros: usize,
     /// Task-space CTC / PCTC: the closed-form linearisation
-    /// ([`crate::stability::linearize_task_law`], checked against the
+    /// ([`crate::analysis::linearize_task_law`], checked against the
     /// differenced controller in the tests) instead of central differences.
     pub closed_form: bool,
     /// Newton iterations of each equilibrium solve (per choice of the cable at
@@ -134,9 +135,9 @@ struct PointSolver<'a> {
     outputs: Outputs,
     t: nalgebra::DMatrix<f64>,
     options: &'a MapOptions,
-    ws: crate::Workspace,
+    ws: crate::Data,
     /// The equilibrium solver's buffers and options (its start angles rewritten at each point).
-    eq: crate::statics::EquilibriumSolver,
+    eq: crate::model::statics::EquilibriumSolver,
     eq_options: EquilibriumOptions,
     targets: Vec<Target>,
     /// alpha = T alpha_R at the point
@@ -150,7 +151,7 @@ struct PointSolver<'a> {
     re: Vec<f64>,
     im: Vec<f64>,
     /// The closed-form linearisation's buffers, when it applies.
-    linearizer: Option<crate::stability::TaskLawLinearizer>,
+    linearizer: Option<crate::analysis::task_law::TaskLawLinearizer>,
     /// J_q and J_c = J_q T with their scratch
     jq: nalgebra::DMatrix<f64>,
     jc: nalgebra::DMatrix<f64>,
@@ -221,7 +222,7 @@ impl PointSolver<'_> {
     /// there already (to 1e-12 rad: the equilibrium of a degenerate robot).
     fn det_jc(&mut self) -> f64 {
         let alpha = self.start.as_slice();
-        if !self.ws.holds_configuration_near(alpha, 1e-12) && self.robot.update_for_control(&mut self.ws, alpha, &self.zeros[..self.robot.n_joints()]).is_err() {
+        if !self.ws.holds_configuration_near(alpha, 1e-12) && self.robot.evaluate_for_control(&mut self.ws, alpha, &self.zeros[..self.robot.n_joints()]).is_err() {
             return f64::NAN;
         }
         let (rows, n) = (self.outputs.rows(), self.robot.n_joints());
@@ -233,7 +234,7 @@ impl PointSolver<'_> {
                 self.jc[(r, g)] = (0..n).map(|i| self.ws.jacobian[(rows[r], i)] * self.t[(i, g)]).sum::<f64>();
             }
         }
-        crate::linalg::determinant_in_place(&mut self.jc)
+        crate::math::determinant_in_place(&mut self.jc)
     }
 
     /// At a singularity of the controlled coordinates (J_q of rank < its rows)
@@ -241,7 +242,7 @@ impl PointSolver<'_> {
     fn is_regular(jq: &nalgebra::DMatrix<f64>, scratch: &mut nalgebra::DMatrix<f64>) -> bool {
         // on J_q itself: through J_q J_q^T, rounding (1e-16 of the largest eigenvalue) would
         // hide the test's 1e-18
-        let (lo, hi) = crate::linalg::singular_value_range(jq, scratch);
+        let (lo, hi) = crate::math::singular_value_range(jq, scratch);
         lo > 1e-9 * hi
     }
 
@@ -252,7 +253,7 @@ impl PointSolver<'_> {
         let numerical = |_: Error| PointStatus::Numerical;
         // the equilibrium solver's last evaluation when it is at eq.alpha
         if !self.ws.holds_configuration(alpha) {
-            self.robot.update_for_control(&mut self.ws, alpha, &self.zeros[..n]).map_err(numerical)?;
+            self.robot.evaluate_for_control(&mut self.ws, alpha, &self.zeros[..n]).map_err(numerical)?;
         }
         let rows = self.outputs.rows();
         for (r, &row) in rows.iter().enumerate() {
@@ -283,7 +284,7 @@ impl PointSolver<'_> {
         let mut state0 = vec![0.0; self.ctrl.n_state()];
         let meas = Measurement { alpha, alpha_dot: &self.zeros[..n], f_ext: None };
         self.ctrl.rest_state(&meas, &mut state0).map_err(|e| PointStatus::of_controller(&e))?;
-        let mut a = crate::stability::linearize(self.robot, self.ctrl.as_mut(), alpha, &state0, &r, None, self.options.eps)
+        let mut a = crate::analysis::linearize(self.robot, self.ctrl.as_mut(), alpha, &state0, &r, None, self.options.eps)
             .map_err(|e| PointStatus::of_controller(&e))?;
         max_real_in_place(&mut a, self.options.structural_zeros, &mut self.re, &mut self.im, &self.shifts).map_err(numerical)
     }
@@ -336,7 +337,7 @@ pub fn reduced_angle_map(
             .map(|_| {
                 let linearizer = match ctrl.task_law() {
                     Some((law, own, gains)) if options.closed_form && options.structural_zeros == 0 => {
-                        crate::stability::TaskLawLinearizer::new(robot, law, own, gains).ok()
+                        crate::analysis::task_law::TaskLawLinearizer::new(robot, law, own, gains).ok()
                     }
                     _ => None,
                 };
@@ -347,8 +348,8 @@ pub fn reduced_angle_map(
                     outputs,
                     t: meta.t.clone(),
                     options,
-                    ws: robot.workspace(),
-                    eq: crate::statics::EquilibriumSolver::new(robot),
+                    ws: robot.create_data(),
+                    eq: crate::model::statics::EquilibriumSolver::new(robot),
                     eq_options: EquilibriumOptions {
                         f_min: options.f_min,
                         max_iterations: options.max_iterations,
@@ -369,7 +370,7 @@ pub fn reduced_angle_map(
                     q: vec![0.0; m],
                     zeros: vec![0.0; (2 * n + m).max(ctrl.n_state())],
                     first_joints: meta.groups.iter().map(|g| g[0]).collect(),
-                    shifts: ctrl.task_law().map(|(_, _, gains)| crate::stability::designed_shifts(gains)).unwrap_or_default(),
+                    shifts: ctrl.task_law().map(|(_, _, gains)| crate::analysis::poles::designed_shifts(gains)).unwrap_or_default(),
                 };
                 let (done, next_row, shape) = (&done, &next_row, &shape);
                 scope.spawn(move || {

@@ -11,8 +11,8 @@
 use nalgebra::{DMatrix, DVector};
 
 use crate::error::{check_vector, Error, Result};
-use crate::linalg::{ldlt_in_place, ldlt_solve};
-use crate::robot::Robot;
+use crate::math::{ldlt_in_place, ldlt_solve};
+use crate::model::robot::Robot;
 
 /// P, PZ and the null vector of PZ at a configuration.
 #[derive(Clone, Debug, PartialEq)]
@@ -55,8 +55,8 @@ pub fn projection(z: &DMatrix<f64>) -> Result<Projection> {
 impl Robot {
     /// P, PZ, n_PZ and the singular values of Z at `alpha` (seed 001 §4.1).
     pub fn projection(&self, alpha: &[f64]) -> Result<Projection> {
-        let mut ws = self.workspace();
-        self.update(&mut ws, alpha, &vec![0.0; self.n_joints()])?;
+        let mut ws = self.create_data();
+        self.evaluate(&mut ws, alpha, &vec![0.0; self.n_joints()])?;
         projection(&ws.z)
     }
 }
@@ -93,7 +93,7 @@ fn cofactors(a: &DMatrix<f64>, buffer: &mut DMatrix<f64>, out: &mut DVector<f64>
                 }
             }
         }
-        let det = crate::linalg::determinant_in_place(buffer);
+        let det = crate::math::determinant_in_place(buffer);
         out[j] = if j % 2 == 0 { det } else { -det };
     }
 }

@@ -9,9 +9,9 @@
 use num_dual::{Dual2_64, DualNum};
 
 use crate::error::{Error, Result};
-use crate::joint::{JointGeometry, D2};
-use crate::robot::{Cable, Robot};
-use crate::spec::CableSpec;
+use crate::model::joint::{JointGeometry, D2};
+use crate::model::robot::{Cable, Robot};
+use crate::model::spec::CableSpec;
 
 /// Side of a joint.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

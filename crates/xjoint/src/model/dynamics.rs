@@ -4,12 +4,12 @@
 use nalgebra::DVector;
 
 use crate::error::{check_vector, Error, Result};
-use crate::robot::Robot;
-use crate::workspace::Workspace;
+use crate::model::robot::Robot;
+use crate::model::Data;
 
 /// Adds J^T f_q to `out`, where f_q is a force [f_x, f_y] at the end-effector
 /// point or a wrench [f_x, f_y, m_z].
-pub(crate) fn add_external(ws: &Workspace, f_ext: &[f64], out: &mut DVector<f64>) -> Result<()> {
+pub(crate) fn add_external(ws: &Data, f_ext: &[f64], out: &mut DVector<f64>) -> Result<()> {
     if f_ext.len() != 2 && f_ext.len() != 3 {
         return Err(Error::input(
             "f_ext",
@@ -27,11 +27,11 @@ pub(crate) fn add_external(ws: &Workspace, f_ext: &[f64], out: &mut DVector<f64>
 
 impl Robot {
     /// Joint accelerations alpha_ddot = M^-1 (Z f + J^T f_q - d) from the state
-    /// already evaluated in `ws` by [`Robot::update`]. Writes into `out`;
+    /// already evaluated in `ws` by [`Robot::evaluate`]. Writes into `out`;
     /// allocates nothing.
     pub fn forward_dynamics_in(
         &self,
-        ws: &mut Workspace,
+        ws: &mut Data,
         tensions: &[f64],
         f_ext: Option<&[f64]>,
         out: &mut [f64],
@@ -68,8 +68,8 @@ impl Robot {
         tensions: &[f64],
         f_ext: Option<&[f64]>,
     ) -> Result<Vec<f64>> {
-        let mut ws = self.workspace();
-        self.update(&mut ws, alpha, alpha_dot)?;
+        let mut ws = self.create_data();
+        self.evaluate(&mut ws, alpha, alpha_dot)?;
         let mut out = vec![0.0; self.n_joints()];
         self.forward_dynamics_in(&mut ws, tensions, f_ext, &mut out)?;
         Ok(out)
@@ -78,8 +78,8 @@ impl Robot {
     /// Joint torques M alpha_ddot + d needed for the motion (inverse dynamics);
     /// the cables and the external force must supply Z f + J^T f_q = this.
     pub fn inverse_dynamics(&self, alpha: &[f64], alpha_dot: &[f64], alpha_ddot: &[f64]) -> Result<Vec<f64>> {
-        let mut ws = self.workspace();
-        self.update(&mut ws, alpha, alpha_dot)?;
+        let mut ws = self.create_data();
+        self.evaluate(&mut ws, alpha, alpha_dot)?;
         check_vector("alpha_ddot", alpha_ddot, self.n_joints())?;
         let a = DVector::from_column_slice(alpha_ddot);
         Ok((&ws.mass * a + &ws.bias).as_slice().to_vec())
@@ -87,16 +87,16 @@ impl Robot {
 
     /// Kinetic energy 1/2 alpha_dot^T M alpha_dot, motors included [J].
     pub fn kinetic_energy(&self, alpha: &[f64], alpha_dot: &[f64]) -> Result<f64> {
-        let mut ws = self.workspace();
-        self.update(&mut ws, alpha, alpha_dot)?;
+        let mut ws = self.create_data();
+        self.evaluate(&mut ws, alpha, alpha_dot)?;
         let v = DVector::from_column_slice(alpha_dot);
         Ok(0.5 * v.dot(&(&ws.mass * &v)))
     }
 
     /// Potential energy of gravity and springs [J].
     pub fn potential_energy(&self, alpha: &[f64]) -> Result<f64> {
-        let mut ws = self.workspace();
-        self.update(&mut ws, alpha, &vec![0.0; self.n_joints()])?;
+        let mut ws = self.create_data();
+        self.evaluate(&mut ws, alpha, &vec![0.0; self.n_joints()])?;
         Ok(ws.potential_energy)
     }
 }

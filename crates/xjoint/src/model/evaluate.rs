@@ -2,7 +2,7 @@
 //! per robot (as Pinocchio's Data / MuJoCo's mjData), so that evaluating the
 //! model in a control loop allocates nothing.
 //!
-//! [`Robot::update`] fills, for given alpha and alpha_dot:
+//! [`Robot::evaluate`] fills, for given alpha and alpha_dot:
 //! - kinematics: the end-effector pose, its Jacobian J (rows x, y, gamma) and
 //!   J_dot * alpha_dot;
 //! - cables: the variable lengths, Z (seed 003 Eq. 22) and Z_dot^T alpha_dot;
@@ -18,68 +18,16 @@
 //! (Lagrange for planar rigid bodies), which gives M and the Coriolis vector c
 //! exactly from body Jacobians and velocity-product accelerations.
 
-use nalgebra::{DMatrix, DVector, Vector3};
+use nalgebra::Vector3;
 
-use crate::cables::segment_length_parts;
+use crate::model::cables::segment_length_parts;
 use crate::error::{all_finite, Error, Result};
-use crate::joint::{JointGeometry, D2, P2};
-use crate::linalg::{ldlt_in_place, ldlt_solve};
-use crate::robot::{InertiaModel, Robot};
-
-/// Which end-effector coordinates a Jacobian or a controller uses.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct Outputs {
-    rows: [usize; 3],
-    len: usize,
-}
-
-impl Outputs {
-    /// Parses a string of coordinate letters among "x", "y" and "g" (gamma),
-    /// in the order wanted, e.g. "xy", "xyg", "g".
-    pub fn parse(text: &str) -> Result<Self> {
-        let mut rows = [0; 3];
-        let mut len = 0;
-        for ch in text.chars() {
-            let row = match ch {
-                'x' => 0,
-                'y' => 1,
-                'g' => 2,
-                _ => {
-                    return Err(Error::input(
-                        "outputs",
-                        format!("unknown coordinate '{ch}' in \"{text}\"; use letters among \"x\", \"y\", \"g\" (gamma)"),
-                    ))
-                }
-            };
-            if rows[..len].contains(&row) {
-                return Err(Error::input("outputs", format!("coordinate '{ch}' is repeated in \"{text}\"")));
-            }
-            rows[len] = row;
-            len += 1;
-        }
-        if len == 0 {
-            return Err(Error::input("outputs", "give at least one coordinate among \"x\", \"y\", \"g\""));
-        }
-        Ok(Outputs { rows, len })
-    }
-
-    /// Row indices into (x, y, gamma).
-    pub fn rows(&self) -> &[usize] {
-        &self.rows[..self.len]
-    }
-
-    pub fn len(&self) -> usize {
-        self.len
-    }
-
-    pub fn is_empty(&self) -> bool {
-        self.len == 0
-    }
-}
-
+use crate::model::joint::{JointGeometry, D2, P2};
+use crate::model::data::Data;
+use crate::model::robot::{InertiaModel, Robot};
 /// Sums over a set of bodies used by the composite-body dynamics.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub(crate) struct Aggregate {
+pub(super) struct Aggregate {
     /// total mass, first moment sum m p, second moment sum (m |p|^2 + I)
     m: f64,
     c: [f64; 2],
@@ -202,218 +150,6 @@ impl RaySums {
 fn half(x: D2) -> D2 {
     D2 { v: 0.5 * x.v, d1: 0.5 * x.d1, d2: 0.5 * x.d2 }
 }
-
-/// Reusable buffers and results of one evaluation of a robot.
-#[derive(Clone, Debug)]
-pub struct Workspace {
-    n: usize,
-    nc: usize,
-    /// The fingerprint of the robot this workspace is for.
-    model: u64,
-    /// Joint angles of the last evaluation.
-    pub alpha: Vec<f64>,
-    /// Joint velocities of the last evaluation.
-    pub alpha_dot: Vec<f64>,
-    /// Joint geometry of every joint at the last evaluated alpha.
-    pub joints: Vec<JointGeometry>,
-    frame_origin: Vec<[f64; 2]>,
-    frame_angle: Vec<f64>,
-    /// (cos, sin) of the frame angles, computed once per evaluation.
-    frame_trig: Vec<(f64, f64)>,
-    frame_omega: Vec<f64>,
-    frame_bias: Vec<[f64; 2]>,
-    aggregates: Vec<Aggregate>,
-    /// V_k = dO_{k+1}/dalpha_k - S O_{k+1}: a point p beyond joint k has the
-    /// Jacobian column V_k + S p (S the 90 deg rotation).
-    twists: Vec<[f64; 2]>,
-    /// Inertia matrix M(alpha), motor inertia included (seed 003 Eq. 24).
-    pub mass: DMatrix<f64>,
-    /// d(alpha, alpha_dot) = coriolis + potential_gradient + friction.
-    pub bias: DVector<f64>,
-    /// Coriolis and centrifugal terms, motors included (seed 003 Eq. 26).
-    pub coriolis: DVector<f64>,
-    /// Gradient of the potential energy (gravity and springs).
-    pub potential_gradient: DVector<f64>,
-    /// Viscous joint friction torque f_v (2 phi'^2 + 2 psi'^2) alpha_dot (seed 001 §2.2).
-    pub friction: DVector<f64>,
-    /// Potential energy (gravity and springs) [J].
-    pub potential_energy: f64,
-    /// Variable cable lengths [m].
-    pub lengths: DVector<f64>,
-    /// Transmission matrix Z[i, j] = -d l_j / d alpha_i.
-    pub z: DMatrix<f64>,
-    /// Z_dot^T alpha_dot (the cable-length accelerations' velocity part, negated).
-    pub z_dot_t_alpha_dot: DVector<f64>,
-    /// End-effector pose [x, y, gamma].
-    pub ee: Vector3<f64>,
-    /// End-effector Jacobian, rows x, y, gamma.
-    pub jacobian: DMatrix<f64>,
-    /// J_dot * alpha_dot, rows x, y, gamma.
-    pub jacobian_dot_alpha_dot: Vector3<f64>,
-    /// L D L^T factor of M after `factor_mass` (`linalg::ldlt_in_place`: strict lower triangle of L, 1 / D_jj on the diagonal).
-    factor: DMatrix<f64>,
-    factored: bool,
-    /// The last evaluation succeeded (its `alpha` is the one above).
-    evaluated: bool,
-    pub(crate) rhs: DVector<f64>,
-}
-
-impl Workspace {
-    pub fn new(robot: &Robot) -> Self {
-        let n = robot.n_joints();
-        let nc = robot.n_cables();
-        Workspace {
-            n,
-            nc,
-            model: robot.fingerprint,
-            alpha: vec![0.0; n],
-            alpha_dot: vec![0.0; n],
-            joints: vec![JointGeometry::default(); n],
-            frame_origin: vec![[0.0; 2]; n + 1],
-            frame_angle: vec![0.0; n + 1],
-            frame_trig: vec![(1.0, 0.0); n + 1],
-            frame_omega: vec![0.0; n + 1],
-            frame_bias: vec![[0.0; 2]; n + 1],
-            aggregates: vec![Aggregate::default(); n],
-            twists: vec![[0.0; 2]; n],
-            mass: DMatrix::zeros(n, n),
-            bias: DVector::zeros(n),
-            coriolis: DVector::zeros(n),
-            potential_gradient: DVector::zeros(n),
-            friction: DVector::zeros(n),
-            potential_energy: 0.0,
-            lengths: DVector::zeros(nc),
-            z: DMatrix::zeros(n, nc),
-            z_dot_t_alpha_dot: DVector::zeros(nc),
-            ee: Vector3::zeros(),
-            jacobian: DMatrix::zeros(3, n),
-            jacobian_dot_alpha_dot: Vector3::zeros(),
-            factor: DMatrix::zeros(n, n),
-            factored: false,
-            evaluated: false,
-            rhs: DVector::zeros(n),
-        }
-    }
-
-    /// Copies another workspace of the same robot into this one without
-    /// allocating (an evaluation shared by two users of the same model: the
-    /// stability maps hand theirs to the controller they check). False, with
-    /// nothing copied, when it was made for another robot.
-    pub(crate) fn copy_from(&mut self, other: &Workspace) -> bool {
-        if (self.model, self.n, self.nc) != (other.model, other.n, other.nc) {
-            return false;
-        }
-        self.alpha.copy_from_slice(&other.alpha);
-        self.alpha_dot.copy_from_slice(&other.alpha_dot);
-        self.joints.copy_from_slice(&other.joints);
-        self.frame_origin.copy_from_slice(&other.frame_origin);
-        self.frame_angle.copy_from_slice(&other.frame_angle);
-        self.frame_trig.copy_from_slice(&other.frame_trig);
-        self.frame_omega.copy_from_slice(&other.frame_omega);
-        self.frame_bias.copy_from_slice(&other.frame_bias);
-        self.aggregates.copy_from_slice(&other.aggregates);
-        self.twists.copy_from_slice(&other.twists);
-        self.mass.copy_from(&other.mass);
-        self.bias.copy_from(&other.bias);
-        self.coriolis.copy_from(&other.coriolis);
-        self.potential_gradient.copy_from(&other.potential_gradient);
-        self.friction.copy_from(&other.friction);
-        self.potential_energy = other.potential_energy;
-        self.lengths.copy_from(&other.lengths);
-        self.z.copy_from(&other.z);
-        self.z_dot_t_alpha_dot.copy_from(&other.z_dot_t_alpha_dot);
-        self.ee = other.ee;
-        self.jacobian.copy_from(&other.jacobian);
-        self.jacobian_dot_alpha_dot = other.jacobian_dot_alpha_dot;
-        self.factor.copy_from(&other.factor);
-        self.factored = other.factored;
-        self.evaluated = other.evaluated;
-        self.rhs.copy_from(&other.rhs);
-        true
-    }
-
-    /// True when the last evaluation succeeded.
-    pub(crate) fn is_evaluated(&self) -> bool {
-        self.evaluated
-    }
-
-    /// True when the last evaluation succeeded at exactly these joint angles
-    /// (then M, Z, J and the joint geometry hold there, whatever the velocity).
-    pub(crate) fn holds_configuration(&self, alpha: &[f64]) -> bool {
-        self.holds_configuration_near(alpha, 0.0)
-    }
-
-    /// The same, to `tol` rad in each joint angle.
-    pub(crate) fn holds_configuration_near(&self, alpha: &[f64], tol: f64) -> bool {
-        self.evaluated && self.alpha.len() == alpha.len() && self.alpha.iter().zip(alpha).all(|(a, b)| (a - b).abs() <= tol)
-    }
-
-    pub fn n_joints(&self) -> usize {
-        self.n
-    }
-
-    pub fn n_cables(&self) -> usize {
-        self.nc
-    }
-
-    /// Origin (top-bar centre) of frame k: k = 0 is the base, k = i the top of joint i.
-    pub fn frame_origin(&self, k: usize) -> [f64; 2] {
-        self.frame_origin[k]
-    }
-
-    /// Absolute angle of frame k.
-    pub fn frame_angle(&self, k: usize) -> f64 {
-        self.frame_angle[k]
-    }
-
-    /// Factorises M (L D L^T, square-root-free Cholesky) into a buffer held by the workspace; the
-    /// `solve_factored_*` methods then apply M^-1 without allocating.
-    pub fn factor_mass(&mut self) -> Result<()> {
-        self.factor.copy_from(&self.mass);
-        self.factored = ldlt_in_place(&mut self.factor);
-        if self.factored {
-            Ok(())
-        } else {
-            Err(Error::numerical("mass matrix", "not positive definite (check the masses)"))
-        }
-    }
-
-    /// b <- M^-1 b with the factor of the last `factor_mass`.
-    pub fn solve_factored_vector(&self, b: &mut DVector<f64>) -> Result<()> {
-        self.check_factored(b.len())?;
-        ldlt_solve(&self.factor, b.as_mut_slice());
-        Ok(())
-    }
-
-    /// B <- M^-1 B with the factor of the last `factor_mass`.
-    pub fn solve_factored_matrix(&self, b: &mut DMatrix<f64>) -> Result<()> {
-        self.check_factored(b.nrows())?;
-        for mut column in b.column_iter_mut() {
-            ldlt_solve(&self.factor, column.as_mut_slice());
-        }
-        Ok(())
-    }
-
-    fn check_factored(&self, rows: usize) -> Result<()> {
-        if !self.factored {
-            return Err(Error::numerical("mass matrix", "not factorised"));
-        }
-        if rows != self.n {
-            return Err(Error::input("right-hand side", format!("expected {} rows, got {rows}", self.n)));
-        }
-        Ok(())
-    }
-
-    /// Solves M x = rhs in place (`rhs` is `self.rhs`), allocation-free.
-    pub(crate) fn solve_mass_in_place(&mut self) -> Result<()> {
-        self.factor_mass()?;
-        let mut rhs = std::mem::replace(&mut self.rhs, DVector::zeros(0));
-        let res = self.solve_factored_vector(&mut rhs);
-        self.rhs = rhs;
-        res
-    }
-}
-
 /// The number of joints: N when the code is compiled for N joints
 /// (loops of known length, unrolled: `with_joint_count!`), else `n` (N = 0).
 #[inline(always)]
@@ -462,34 +198,27 @@ fn point_in_frame(origin: [f64; 2], (c, s): (f64, f64), omega: f64, frame_bias: 
 
 impl Robot {
     /// A workspace sized for this robot.
-    pub fn workspace(&self) -> Workspace {
-        Workspace::new(self)
+    pub fn create_data(&self) -> Data {
+        Data::new(self)
     }
 
     /// Evaluates kinematics, cables and dynamics at (alpha, alpha_dot) into `ws`.
     /// Allocates nothing. Fails on a wrong length, a non-finite input or a
     /// non-finite result.
-    pub fn update(&self, ws: &mut Workspace, alpha: &[f64], alpha_dot: &[f64]) -> Result<()> {
-        self.evaluate(ws, alpha, alpha_dot, true)
+    pub fn evaluate(&self, ws: &mut Data, alpha: &[f64], alpha_dot: &[f64]) -> Result<()> {
+        self.evaluate_with(ws, alpha, alpha_dot, true)
     }
 
-    /// The viscous friction torque per unit joint rate, f_v (2 phi'^2 + 2 psi'^2):
-    /// the four pivots of the joint (seed 001 §2.2).
-    #[inline(always)]
-    pub(crate) fn viscous_friction_coefficient(&self, geo: &JointGeometry) -> f64 {
-        self.f_v * (2.0 * geo.phi.d1.powi(2) + 2.0 * geo.psi.d1.powi(2))
-    }
-
-    /// As [`Robot::update`] but without what a controller does not use: the
+    /// As [`Robot::evaluate`] but without what a controller does not use: the
     /// cable lengths and the bar-angle values phi.v, psi.v are left NaN (their
     /// atan and acos skipped); M, d, Z, J and J_dot alpha_dot are the same.
     /// For the controllers' private workspaces, the rigid-cable plant steps,
     /// the static residual and the closed-form linearisation.
-    pub(crate) fn update_for_control(&self, ws: &mut Workspace, alpha: &[f64], alpha_dot: &[f64]) -> Result<()> {
-        self.evaluate(ws, alpha, alpha_dot, false)
+    pub(crate) fn evaluate_for_control(&self, ws: &mut Data, alpha: &[f64], alpha_dot: &[f64]) -> Result<()> {
+        self.evaluate_with(ws, alpha, alpha_dot, false)
     }
 
-    fn evaluate(&self, ws: &mut Workspace, alpha: &[f64], alpha_dot: &[f64], lengths: bool) -> Result<()> {
+    fn evaluate_with(&self, ws: &mut Data, alpha: &[f64], alpha_dot: &[f64], lengths: bool) -> Result<()> {
         if ws.n != self.n_joints || ws.nc != self.n_cables() {
             return Err(Error::input("workspace", "was made for another robot"));
         }
@@ -511,12 +240,12 @@ impl Robot {
     /// for AVX2 too (only sincos, atan and acos stay calls).
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
-    fn evaluate_avx2<const N: usize>(&self, ws: &mut Workspace, alpha: &[f64], alpha_dot: &[f64], lengths: bool) -> Result<()> {
+    fn evaluate_avx2<const N: usize>(&self, ws: &mut Data, alpha: &[f64], alpha_dot: &[f64], lengths: bool) -> Result<()> {
         self.evaluate_sized::<N>(ws, alpha, alpha_dot, lengths)
     }
 
     #[inline(always)]
-    fn evaluate_sized<const N: usize>(&self, ws: &mut Workspace, alpha: &[f64], alpha_dot: &[f64], lengths: bool) -> Result<()> {
+    fn evaluate_sized<const N: usize>(&self, ws: &mut Data, alpha: &[f64], alpha_dot: &[f64], lengths: bool) -> Result<()> {
         let n = joint_count::<N>(self.n_joints);
         crate::error::check_vector("alpha", alpha, n)?;
         crate::error::check_vector("alpha_dot", alpha_dot, n)?;
@@ -529,7 +258,7 @@ impl Robot {
         // (1.2 % fewer instructions in the wall run, and faster)
         let joints = &mut ws.joints[..n];
         for (g, &a) in joints.iter_mut().zip(&alpha[..n]) {
-            (g.sin_half, g.cos_half) = crate::joint::half_angle_sincos(a);
+            (g.sin_half, g.cos_half) = crate::model::joint::half_angle_sincos(a);
         }
         for (g, &a) in joints.iter_mut().zip(&alpha[..n]) {
             *g = JointGeometry::from_half_angle(a, g.sin_half, g.cos_half, self.diagonal_length, self.short_length, lengths);
@@ -554,7 +283,7 @@ impl Robot {
     /// the twists V_k, and the end-effector pose, Jacobian and J_dot alpha_dot,
     /// in O(n): a point beyond joint j has the Jacobian column V_j + S p.
     #[inline(always)]
-    fn update_frames<const N: usize>(&self, ws: &mut Workspace, alpha_dot: &[f64]) {
+    fn update_frames<const N: usize>(&self, ws: &mut Data, alpha_dot: &[f64]) {
         let n = joint_count::<N>(self.n_joints);
         // slices of the known length (n joints, n + 1 frames): no bounds checks in the loop
         let (joints, alpha, alpha_dot, twists) = (&ws.joints[..n], &ws.alpha[..n], &alpha_dot[..n], &mut ws.twists[..n]);
@@ -583,8 +312,8 @@ impl Robot {
         }
         // End effector: the offset point h_o along the normal of the last top bar.
         let tip = P2 {
-            x: crate::joint::D2::default(),
-            y: crate::joint::D2 { v: self.ee_offset, d1: 0.0, d2: 0.0 },
+            x: crate::model::joint::D2::default(),
+            y: crate::model::joint::D2 { v: self.ee_offset, d1: 0.0, d2: 0.0 },
         };
         let ee = point_in_frame(origin[n], trig[n], omega[n], bias[n], &tip, 0.0);
         ws.ee = Vector3::new(ee.p[0], ee.p[1], angle[n]);
@@ -599,7 +328,7 @@ impl Robot {
     }
 
     #[inline(always)]
-    fn update_cables<const N: usize>(&self, ws: &mut Workspace, alpha: &[f64], alpha_dot: &[f64], lengths: bool) {
+    fn update_cables<const N: usize>(&self, ws: &mut Data, alpha: &[f64], alpha_dot: &[f64], lengths: bool) {
         let n = joint_count::<N>(self.n_joints);
         let (joints, alpha, alpha_dot) = (&ws.joints[..n], &alpha[..n], &alpha_dot[..n]);
         let z = ws.z.as_mut_slice(); // column-major, n rows: Z[(i, j)] = z[i + j n]
@@ -635,7 +364,7 @@ impl Robot {
     /// joint lie on one ray, so their sums come from one moment point
     /// ([`RaySums`]).
     #[inline(always)]
-    fn update_dynamics<const N: usize>(&self, ws: &mut Workspace, alpha_dot: &[f64]) {
+    fn update_dynamics<const N: usize>(&self, ws: &mut Data, alpha_dot: &[f64]) {
         let n = joint_count::<N>(self.n_joints);
         let g = self.gravity;
         // slices of the known length: no bounds checks in the loops
@@ -740,7 +469,7 @@ impl Robot {
 #[cfg(test)]
 mod tests {
     use crate::presets;
-    use crate::robot::InertiaModel;
+    use crate::model::robot::InertiaModel;
 
     /// Kinetic and potential energy summed body by body from the drawn bar tips
     /// (`Robot::joint_points`, `Robot::end_effector`), velocities by central
@@ -791,7 +520,7 @@ mod tests {
     /// and both variants.
     #[test]
     fn sized_and_avx2_evaluations_equal_the_general_portable_one_exactly() {
-        let fields = |ws: &super::Workspace| {
+        let fields = |ws: &super::Data| {
             format!(
                 "{:?} {:?} {:?} {:?} {:?} {:?} {:?} {:?} {:?} {:?}",
                 ws.mass, ws.bias, ws.z, ws.z_dot_t_alpha_dot, ws.lengths, ws.jacobian, ws.jacobian_dot_alpha_dot, ws.ee, ws.potential_energy, ws.joints
@@ -804,18 +533,18 @@ mod tests {
                 let alpha: Vec<f64> = (0..n).map(|k| scale * (k as f64 + 1.0).sin()).collect();
                 let alpha_dot: Vec<f64> = (0..n).map(|k| 0.7 * (2.0 * k as f64 + 0.5).cos()).collect();
                 let case = format!("{name}, alpha scale {scale}, lengths {lengths}");
-                let mut general = robot.workspace();
+                let mut general = robot.create_data();
                 robot.evaluate_sized::<0>(&mut general, &alpha, &alpha_dot, lengths).unwrap();
-                let mut sized = robot.workspace();
+                let mut sized = robot.create_data();
                 with_joint_count!(n, N => robot.evaluate_sized::<N>(&mut sized, &alpha, &alpha_dot, lengths)).unwrap();
                 assert_eq!(fields(&sized), fields(&general), "{case}: sized");
                 // what `Robot::evaluate` takes on this CPU (AVX2 or not)
-                let mut dispatched = robot.workspace();
-                robot.evaluate(&mut dispatched, &alpha, &alpha_dot, lengths).unwrap();
+                let mut dispatched = robot.create_data();
+                robot.evaluate_with(&mut dispatched, &alpha, &alpha_dot, lengths).unwrap();
                 assert_eq!(fields(&dispatched), fields(&general), "{case}: dispatched");
                 #[cfg(target_arch = "x86_64")]
                 if std::arch::is_x86_feature_detected!("avx2") {
-                    let mut wide = robot.workspace();
+                    let mut wide = robot.create_data();
                     // SAFETY: the CPU has AVX2 (checked just above)
                     unsafe { robot.evaluate_avx2::<0>(&mut wide, &alpha, &alpha_dot, lengths) }.unwrap();
                     assert_eq!(fields(&wide), fields(&general), "{case}: AVX2, general");
@@ -830,11 +559,11 @@ mod tests {
         for name in presets::names() {
             let robot = presets::load(name).unwrap();
             let n = robot.n_joints();
-            let mut ws = robot.workspace();
+            let mut ws = robot.create_data();
             for trial in 0..5 {
                 let alpha: Vec<f64> = (0..n).map(|i| 0.9 * ((1.7 * i as f64 + 2.3 * trial as f64 + 0.4).sin())).collect();
                 let alpha_dot: Vec<f64> = (0..n).map(|i| 1.5 * ((0.9 * i as f64 - 1.1 * trial as f64).cos())).collect();
-                robot.update(&mut ws, &alpha, &alpha_dot).unwrap();
+                robot.evaluate(&mut ws, &alpha, &alpha_dot).unwrap();
                 let mv = &ws.mass * nalgebra::DVector::from_column_slice(&alpha_dot);
                 let kinetic: f64 = 0.5 * alpha_dot.iter().zip(mv.iter()).map(|(a, b)| a * b).sum::<f64>();
                 // the motors' share: 1/2 I_a (R / r_d)^2 |Z^T alpha_dot|^2 (seed 003 Eq. 24)
@@ -851,3 +580,4 @@ mod tests {
         assert!(checked >= 10);
     }
 }
+

@@ -3,10 +3,9 @@
 
 use nalgebra::{DMatrix, DVector};
 
-use crate::error::Result;
-use crate::joint::JointGeometry;
-use crate::robot::Robot;
-use crate::workspace::Outputs;
+use crate::error::{Error, Result};
+use crate::model::joint::JointGeometry;
+use crate::model::robot::Robot;
 
 /// World coordinates of the bars of one joint: tips A, B (base bar), C, D (top bar).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -37,15 +36,15 @@ impl Robot {
 
     /// Jacobian of the chosen end-effector coordinates (rows in `outputs` order).
     pub fn jacobian(&self, alpha: &[f64], outputs: Outputs) -> Result<DMatrix<f64>> {
-        let mut ws = self.workspace();
-        self.update(&mut ws, alpha, &vec![0.0; self.n_joints()])?;
+        let mut ws = self.create_data();
+        self.evaluate(&mut ws, alpha, &vec![0.0; self.n_joints()])?;
         Ok(select_rows(&ws.jacobian, outputs))
     }
 
     /// J_dot * alpha_dot for the chosen coordinates.
     pub fn jacobian_dot_times(&self, alpha: &[f64], alpha_dot: &[f64], outputs: Outputs) -> Result<DVector<f64>> {
-        let mut ws = self.workspace();
-        self.update(&mut ws, alpha, alpha_dot)?;
+        let mut ws = self.create_data();
+        self.evaluate(&mut ws, alpha, alpha_dot)?;
         Ok(DVector::from_iterator(outputs.len(), outputs.rows().iter().map(|&r| ws.jacobian_dot_alpha_dot[r])))
     }
 
@@ -77,3 +76,56 @@ impl Robot {
 pub fn select_rows(full: &DMatrix<f64>, outputs: Outputs) -> DMatrix<f64> {
     DMatrix::from_fn(outputs.len(), full.ncols(), |r, c| full[(outputs.rows()[r], c)])
 }
+
+
+/// Which end-effector coordinates a Jacobian or a controller uses.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Outputs {
+    rows: [usize; 3],
+    len: usize,
+}
+
+impl Outputs {
+    /// Parses a string of coordinate letters among "x", "y" and "g" (gamma),
+    /// in the order wanted, e.g. "xy", "xyg", "g".
+    pub fn parse(text: &str) -> Result<Self> {
+        let mut rows = [0; 3];
+        let mut len = 0;
+        for ch in text.chars() {
+            let row = match ch {
+                'x' => 0,
+                'y' => 1,
+                'g' => 2,
+                _ => {
+                    return Err(Error::input(
+                        "outputs",
+                        format!("unknown coordinate '{ch}' in \"{text}\"; use letters among \"x\", \"y\", \"g\" (gamma)"),
+                    ))
+                }
+            };
+            if rows[..len].contains(&row) {
+                return Err(Error::input("outputs", format!("coordinate '{ch}' is repeated in \"{text}\"")));
+            }
+            rows[len] = row;
+            len += 1;
+        }
+        if len == 0 {
+            return Err(Error::input("outputs", "give at least one coordinate among \"x\", \"y\", \"g\""));
+        }
+        Ok(Outputs { rows, len })
+    }
+
+    /// Row indices into (x, y, gamma).
+    pub fn rows(&self) -> &[usize] {
+        &self.rows[..self.len]
+    }
+
+    pub fn len(&self) -> usize {
+        self.len
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.len == 0
+    }
+}
+

@@ -1,17 +1,17 @@
 //! The robots of the papers, as TOML files under `robots/` built into the library.
 
 use crate::error::{Error, Result};
-use crate::robot::Robot;
+use crate::model::robot::Robot;
 
 /// (name, TOML text) of every built-in preset.
 pub const PRESETS: &[(&str, &str)] = &[
-    ("2j2c", include_str!("../../../robots/2j2c.toml")),
-    ("3j3c-degenerate", include_str!("../../../robots/3j3c-degenerate.toml")),
-    ("3j3c-prototype", include_str!("../../../robots/3j3c-prototype.toml")),
-    ("6j4c", include_str!("../../../robots/6j4c.toml")),
-    ("6j4c-degenerate", include_str!("../../../robots/6j4c-degenerate.toml")),
-    ("4j3c-force", include_str!("../../../robots/4j3c-force.toml")),
-    ("3x-fully-actuated", include_str!("../../../robots/3x-fully-actuated.toml")),
+    ("2j2c", include_str!("../../../../robots/2j2c.toml")),
+    ("3j3c-degenerate", include_str!("../../../../robots/3j3c-degenerate.toml")),
+    ("3j3c-prototype", include_str!("../../../../robots/3j3c-prototype.toml")),
+    ("6j4c", include_str!("../../../../robots/6j4c.toml")),
+    ("6j4c-degenerate", include_str!("../../../../robots/6j4c-degenerate.toml")),
+    ("4j3c-force", include_str!("../../../../robots/4j3c-force.toml")),
+    ("3x-fully-actuated", include_str!("../../../../robots/3x-fully-actuated.toml")),
 ];
 
 /// Names of the built-in presets.
@@ -45,18 +45,18 @@ pub fn chain(n_joints: usize, n_cables: usize) -> Result<Robot> {
             format!("a chain needs 2 <= n_cables <= n_joints + 1, got {n_cables} cables for {n_joints} joints"),
         ));
     }
-    let mut spec = crate::spec::RobotSpec::from_toml_str(text("3j3c-prototype")?, "chain")?;
+    let mut spec = crate::model::spec::RobotSpec::from_toml_str(text("3j3c-prototype")?, "chain")?;
     spec.name = format!("chain-{n_joints}j{n_cables}c");
     spec.description = format!("generated chain of {n_joints} X-joints and {n_cables} cables");
     spec.source = "generated (xjoint::presets::chain)".into();
     spec.joints = n_joints;
-    spec.mass.left_diagonal_bar = crate::spec::PerItem::Same(0.026);
-    spec.mass.right_diagonal_bar = crate::spec::PerItem::Same(0.026);
-    spec.springs.k_left = crate::spec::PerItem::Same(600.0);
-    spec.springs.k_right = crate::spec::PerItem::Same(600.0);
+    spec.mass.left_diagonal_bar = crate::model::spec::PerItem::Same(0.026);
+    spec.mass.right_diagonal_bar = crate::model::spec::PerItem::Same(0.026);
+    spec.springs.k_left = crate::model::spec::PerItem::Same(600.0);
+    spec.springs.k_right = crate::model::spec::PerItem::Same(600.0);
     let template = spec.cables[0].clone();
     spec.cables.clear();
-    spec.cables.push(crate::spec::CableSpec { name: "left".into(), color: Some("tab:blue".into()), route: vec!["left".into(); n_joints], ..template.clone() });
+    spec.cables.push(crate::model::spec::CableSpec { name: "left".into(), color: Some("tab:blue".into()), route: vec!["left".into(); n_joints], ..template.clone() });
     let groups = n_cables - 1;
     let palette = ["tab:red", "tab:green", "tab:orange", "tab:purple", "tab:brown", "tab:pink", "tab:olive", "tab:cyan"];
     for g in 0..groups {
@@ -64,7 +64,7 @@ pub fn chain(n_joints: usize, n_cables: usize) -> Result<Robot> {
         let route = (0..n_joints)
             .map(|i| if i < start { "diagonal" } else if i < end { "right" } else { "none" }.to_string())
             .collect();
-        spec.cables.push(crate::spec::CableSpec {
+        spec.cables.push(crate::model::spec::CableSpec {
             name: format!("right{}", g + 1),
             color: Some(palette[g % palette.len()].into()),
             route,

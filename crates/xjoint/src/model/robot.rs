@@ -1,8 +1,8 @@
 //! The validated, immutable robot model compiled from a [`RobotSpec`].
 
-use crate::cables::{Segment, Side};
+use crate::model::cables::{Segment, Side};
 use crate::error::{Error, Result};
-use crate::spec::{PerItem, RobotSpec};
+use crate::model::spec::{PerItem, RobotSpec};
 
 /// One cable, compiled: how it crosses each joint.
 #[derive(Clone, Debug, PartialEq)]
@@ -34,7 +34,7 @@ pub enum InertiaModel {
     Point,
 }
 
-/// A validated robot. Immutable: evaluation writes into a [`crate::Workspace`].
+/// A validated robot. Immutable: evaluation writes into a [`crate::Data`].
 #[derive(Clone, Debug, PartialEq)]
 pub struct Robot {
     spec: RobotSpec,
@@ -227,7 +227,7 @@ impl Robot {
             if spec.cables[..j].iter().any(|o| o.name == c.name) {
                 return Err(Error::invalid(format!("{field}.name"), "two cables have this name"));
             }
-            cables.push(crate::cables::compile_route(&field, c, n)?);
+            cables.push(crate::model::cables::compile_route(&field, c, n)?);
         }
         let nc = cables.len();
         for i in 0..n {

@@ -18,10 +18,10 @@
 use nalgebra::{DMatrix, DVector};
 use num_dual::{DualNum, HyperDual64};
 
-use crate::cables::{segment_length_generic, segment_length_parts, Segment, SegmentInputs};
+use crate::model::cables::{segment_length_generic, segment_length_parts, Segment, SegmentInputs};
 use crate::error::{check_vector, Error, Result};
-use crate::joint::{shape, JointGeometry};
-use crate::robot::Robot;
+use crate::model::joint::{shape, JointGeometry};
+use crate::model::robot::Robot;
 
 /// Total potential Phi(alpha) = U + sum f_j l_j - f_q . q, generic over the scalar;
 /// without `separable` only its terms that couple the joints (gravity and the
@@ -202,7 +202,7 @@ impl Robot {
         for (i, &a) in alpha.iter().enumerate() {
             // only second derivatives are needed: no bar-angle values (acos) nor wrapped lengths (atan)
             let g = JointGeometry::evaluate(a, self.diagonal_length, self.short_length, false);
-            let spring = |stiff: f64, l: crate::joint::D2, free: f64| stiff * (l.d1 * l.d1 + (l.v - free) * l.d2);
+            let spring = |stiff: f64, l: crate::model::joint::D2, free: f64| stiff * (l.d1 * l.d1 + (l.v - free) * l.d2);
             k[(i, i)] = spring(self.k_left[i], g.l_left, self.free_length_left[i]) + spring(self.k_right[i], g.l_right, self.free_length_right[i]);
             for (cable, f) in self.cables.iter().zip(tensions) {
                 k[(i, i)] += f * segment_length_parts(cable.segments[i], &g, a, self.pulley_radius, false).d2;
@@ -221,13 +221,13 @@ impl Robot {
 
     /// Static residual d(alpha, 0) - Z f - J^T f_q (the gradient of Phi).
     pub fn static_residual(&self, alpha: &[f64], tensions: &[f64], f_ext: Option<&[f64]>) -> Result<Vec<f64>> {
-        let mut ws = self.workspace();
+        let mut ws = self.create_data();
         self.static_residual_in(&mut ws, alpha, tensions, &wrench(f_ext)?)
     }
 
     fn static_residual_in(
         &self,
-        ws: &mut crate::Workspace,
+        ws: &mut crate::Data,
         alpha: &[f64],
         tensions: &[f64],
         wr: &[f64; 3],
@@ -238,10 +238,10 @@ impl Robot {
     }
 
     /// The static residual into `out` (n values), allocation-free; `rest` holds n zeros.
-    fn static_residual_into(&self, ws: &mut crate::Workspace, alpha: &[f64], tensions: &[f64], wr: &[f64; 3], rest: &[f64], out: &mut [f64]) -> Result<()> {
+    fn static_residual_into(&self, ws: &mut crate::Data, alpha: &[f64], tensions: &[f64], wr: &[f64; 3], rest: &[f64], out: &mut [f64]) -> Result<()> {
         check_vector("tensions", tensions, self.n_cables())?;
         // the lean evaluation at rest: the torques, Z and J need neither the cable lengths nor the bar angles
-        self.update_for_control(ws, alpha, rest)?;
+        self.evaluate_for_control(ws, alpha, rest)?;
         static_residual_of(ws, tensions, wr, out);
         Ok(())
     }
@@ -290,7 +290,7 @@ impl Robot {
             None => vec![0.0; n],
         };
         let zero_f = vec![0.0; self.n_cables()];
-        let mut ws = self.workspace();
+        let mut ws = self.create_data();
         let energy = |a: &[f64]| -> Result<f64> { self.potential_energy(a) };
         let mut u = energy(&alpha)?;
         for iteration in 0..300 {
@@ -375,7 +375,7 @@ impl Robot {
     /// Newton's method; the feasible one (every f >= f_min) of least norm is kept.
     pub fn equilibrium(&self, targets: &[Target], options: &EquilibriumOptions) -> Result<Equilibrium> {
         let mut solver = EquilibriumSolver::new(self);
-        let solved = self.equilibrium_with(&mut self.workspace(), &mut solver, targets, options)?;
+        let solved = self.equilibrium_with(&mut self.create_data(), &mut solver, targets, options)?;
         Ok(Equilibrium {
             alpha: solver.alpha,
             tensions: solver.tensions,
@@ -391,7 +391,7 @@ impl Robot {
     /// many solves).
     pub(crate) fn equilibrium_with(
         &self,
-        ws: &mut crate::Workspace,
+        ws: &mut crate::Data,
         sv: &mut EquilibriumSolver,
         targets: &[Target],
         options: &EquilibriumOptions,
@@ -533,7 +533,7 @@ impl Robot {
         // with the smallest largest angle
         let starts: [fn(usize) -> f64; 4] = [|_| 0.0, |_| 0.3, |_| -0.3, |i| if i % 2 == 0 { 0.3 } else { -0.3 }];
         let mut best: Option<(f64, Vec<f64>)> = None;
-        let mut ws = self.workspace();
+        let mut ws = self.create_data();
         for start in starts {
             let reduced = DVector::from_fn(k, |i, _| start(i));
             if let Some(alpha) = self.solve_targets(&mut ws, rows, &t, reduced) {
@@ -549,7 +549,7 @@ impl Robot {
     /// Gauss-Newton on the targets in the coordinates alpha = T r; None if it does not converge.
     fn solve_targets(
         &self,
-        ws: &mut crate::Workspace,
+        ws: &mut crate::Data,
         rows: &[(TargetRow, f64)],
         t: &DMatrix<f64>,
         mut reduced: DVector<f64>,
@@ -558,7 +558,7 @@ impl Robot {
         let zero = vec![0.0; n];
         let mut alpha = (t * &reduced).as_slice().to_vec();
         for _ in 0..100 {
-            self.update(ws, &alpha, &zero).ok()?;
+            self.evaluate(ws, &alpha, &zero).ok()?;
             let m = rows.len();
             let mut jac = DMatrix::zeros(m, n);
             let mut err = DVector::zeros(m);
@@ -592,7 +592,7 @@ impl Robot {
     /// Ok((torque residual, iterations)) or Err((reason, iterations)).
     fn newton_equilibrium(
         &self,
-        ws: &mut crate::Workspace,
+        ws: &mut crate::Data,
         sv: &mut EquilibriumSolver,
         cable: usize,
         wr: &[f64; 3],
@@ -605,7 +605,7 @@ impl Robot {
         sv.f.copy_from_slice(&sv.start_f);
         sv.f[cable] = options.f_min;
         // the model at the start pose, evaluated once for the tension fit and the first residual
-        self.update_for_control(ws, &sv.iterate_alpha, &sv.zero).map_err(|e| (fail(e), 0))?;
+        self.evaluate_for_control(ws, &sv.iterate_alpha, &sv.zero).map_err(|e| (fail(e), 0))?;
         if options.start_tensions.is_none() {
             static_residual_of(ws, &sv.zero_f, wr, &mut sv.torques);
             // tensions that best balance the start pose with this cable at f_min: Z's other
@@ -622,7 +622,7 @@ impl Robot {
             system(&mut sv.fit_a, &mut sv.fit_b);
             // QR when those columns are independent (the usual case), else the SVD's least-norm fit
             let others = (0..nc).filter(|j| *j != cable).enumerate();
-            if crate::linalg::least_squares_in_place(&mut sv.fit_a, &mut sv.fit_b) {
+            if crate::math::least_squares_in_place(&mut sv.fit_a, &mut sv.fit_b) {
                 for (k, j) in others {
                     sv.f[j] = sv.fit_b[k].max(options.f_min);
                 }
@@ -674,7 +674,7 @@ impl Robot {
             for i in 0..size {
                 sv.step[(i, 0)] = -sv.residual[i];
             }
-            let solved = crate::linalg::solve_in_place(&mut sv.jac_work, &mut sv.step);
+            let solved = crate::math::solve_in_place(&mut sv.jac_work, &mut sv.step);
             if !(solved && crate::error::all_finite(sv.step.as_slice()) && sv.step.amax() < 1e8) {
                 // singular Jacobian (e.g. dy/dalpha = 0 on a straight robot):
                 // a Levenberg-Marquardt step instead
@@ -728,7 +728,7 @@ impl Robot {
 }
 
 /// The static residual d(alpha, 0) - Z f - J^T f_q from the evaluation at rest in `ws`.
-fn static_residual_of(ws: &crate::Workspace, tensions: &[f64], wr: &[f64; 3], out: &mut [f64]) {
+fn static_residual_of(ws: &crate::Data, tensions: &[f64], wr: &[f64; 3], out: &mut [f64]) {
     let n = out.len();
     let (z, jac) = (ws.z.as_slice(), ws.jacobian.as_slice()); // column-major: Z n x nc, J 3 x n
     for (i, v) in out.iter_mut().enumerate() {
@@ -744,7 +744,7 @@ fn static_residual_of(ws: &crate::Workspace, tensions: &[f64], wr: &[f64; 3], ou
 /// The equilibrium equations' residual: the torques, the targets and the cable at f_min.
 #[allow(clippy::too_many_arguments)]
 fn targets_and_cable(
-    ws: &crate::Workspace,
+    ws: &crate::Data,
     rows: &[(TargetRow, f64)],
     cable: usize,
     f_min: f64,
@@ -846,13 +846,13 @@ mod tests {
     /// solve one per grid point), and gives the allocating solver's answer.
     #[test]
     fn warm_started_equilibrium_on_buffers_does_not_allocate() {
-        let robot = crate::presets::load("3j3c-degenerate").unwrap();
+        let robot = crate::model::presets::load("3j3c-degenerate").unwrap();
         assert_eq!(robot.gravity, [0.0, 0.0], "gravity's hyper-dual Hessian allocates: pick a robot without");
         let options = EquilibriumOptions { f_min: 10.0, ..Default::default() };
         let groups = robot.metamodules().groups;
         let targets = [Target::Joint(groups[0][0], 0.3), Target::Joint(groups[1][0], -0.2)];
         let reference = robot.equilibrium(&targets, &options).unwrap();
-        let mut ws = robot.workspace();
+        let mut ws = robot.create_data();
         let mut solver = EquilibriumSolver::new(&robot);
         let moved: Vec<f64> = reference.alpha.iter().map(|a| a + 0.01).collect();
         let warm = EquilibriumOptions { start_alpha: Some(moved), start_min_cable: Some(reference.min_cable), ..options };
@@ -869,7 +869,7 @@ mod tests {
     /// More cables than joints + 1: a clear error, not a panic.
     #[test]
     fn equilibrium_of_a_robot_with_more_than_n_plus_one_cables_is_a_clear_error() {
-        let base = crate::presets::load("2j2c").unwrap();
+        let base = crate::model::presets::load("2j2c").unwrap();
         let mut spec = base.spec().clone();
         for (k, route) in [["left", "right"], ["right", "left"]].iter().enumerate() {
             let mut cable = spec.cables[0].clone();
@@ -890,8 +890,8 @@ mod tests {
     /// hyper-dual Hessian of the whole potential.
     #[test]
     fn split_stiffness_equals_the_hessian_of_the_whole_potential() {
-        for name in crate::presets::names() {
-            let robot = crate::presets::load(name).unwrap();
+        for name in crate::model::presets::names() {
+            let robot = crate::model::presets::load(name).unwrap();
             let n = robot.n_joints();
             for (f_ext, seed) in [([0.0; 3], 0.3), ([0.7, -1.3, 0.02], 1.1)] {
                 let alpha: Vec<f64> = (0..n).map(|i| 0.5 * ((i as f64) * 1.3 + seed).sin()).collect();

@@ -19,8 +19,9 @@
 use nalgebra::DVector;
 
 use crate::error::{all_finite, check_vector, Error, Result};
-use crate::robot::Robot;
-use crate::workspace::{joint_count, Workspace};
+use crate::model::friction::dry_friction;
+use crate::model::robot::Robot;
+use crate::model::{joint_count, Data};
 
 /// Elastic cable parameters (seed 003 Eq. 54; lambda = 0 gives Eq. 39).
 #[derive(Clone, Debug, PartialEq)]
@@ -184,23 +185,17 @@ struct PlantModel {
 /// workspace and the joint velocities (a wall, a hand). During rigid-cable
 /// steps the workspace holds the dynamics only: read the pose, J and the
 /// velocities, not the cable lengths or bar-angle values (NaN there).
-pub type External<'a> = dyn FnMut(&Workspace, &[f64]) -> [f64; 3] + 'a;
-
-/// Motor dry friction, seed 003 Eq. 37.
-#[inline]
-pub fn dry_friction(f_s: f64, c_s: f64, theta_dot: f64) -> f64 {
-    std::f64::consts::FRAC_2_PI * (c_s * theta_dot).atan() * f_s
-}
+pub type External<'a> = dyn FnMut(&Data, &[f64]) -> [f64; 3] + 'a;
 
 /// Buffers of one derivative evaluation.
 #[derive(Clone, Debug)]
 struct Eval {
-    ws: Workspace,
+    ws: Data,
     /// `ws` holds an evaluation at ws.alpha, ws.alpha_dot (the measurement at
     /// a control instant and the first plant step share it)...
     fresh: bool,
-    /// ... with the cable lengths and bar-angle values (`Robot::update`), not
-    /// only the dynamics (`Robot::update_for_control`).
+    /// ... with the cable lengths and bar-angle values (`Robot::evaluate`), not
+    /// only the dynamics (`Robot::evaluate_for_control`).
     complete: bool,
     rhs: DVector<f64>,
     tensions: Vec<f64>,
@@ -217,9 +212,9 @@ impl Eval {
         if !cached {
             self.fresh = false;
             if complete {
-                robot.update(&mut self.ws, alpha, alpha_dot)?;
+                robot.evaluate(&mut self.ws, alpha, alpha_dot)?;
             } else {
-                robot.update_for_control(&mut self.ws, alpha, alpha_dot)?;
+                robot.evaluate_for_control(&mut self.ws, alpha, alpha_dot)?;
             }
             (self.fresh, self.complete) = (true, complete);
         }
@@ -391,7 +386,7 @@ impl Plant {
             elastic,
         };
         Ok(Plant {
-            eval: Eval { ws: model.robot.workspace(), fresh: false, complete: false, rhs: DVector::zeros(n), tensions: vec![0.0; nc], elongation: vec![0.0; nc] },
+            eval: Eval { ws: model.robot.create_data(), fresh: false, complete: false, rhs: DVector::zeros(n), tensions: vec![0.0; nc], elongation: vec![0.0; nc] },
             model,
             f_max,
             x: vec![0.0; len],
@@ -489,7 +484,7 @@ impl Plant {
     /// The workspace of the last evaluation: complete after [`Plant::evaluate`];
     /// after a rigid-cable [`Plant::step`] its cable lengths and bar-angle
     /// values are not evaluated (NaN), as the rigid dynamics does not use them.
-    pub fn workspace(&self) -> &Workspace {
+    pub fn data(&self) -> &Data {
         &self.eval.ws
     }
 

@@ -14,11 +14,11 @@
 
 use crate::control::{Controller, Measurement, Reference};
 use crate::error::{check_vector, Error, Result};
-use crate::plant::{Plant, PlantOptions};
-use crate::robot::Robot;
-use crate::sensors::{SensorOptions, Sensors};
-use crate::trajectory::Trajectory;
-use crate::workspace::Workspace;
+use crate::sim::plant::{Plant, PlantOptions};
+use crate::model::robot::Robot;
+use crate::sim::sensors::{SensorOptions, Sensors};
+use crate::control::trajectory::Trajectory;
+use crate::model::Data;
 
 /// A wall x = position (vertical), the workspace on the side given by
 /// `normal_sign` (+1: the robot is at x > position, the wall on its left).
@@ -202,16 +202,16 @@ fn wall_force(wall: &Wall, ee: [f64; 3], ee_vel: [f64; 2]) -> [f64; 2] {
 /// sampled linearisation.
 pub(crate) fn rk4_plant_step(
     robot: &Robot,
-    ws: &mut crate::Workspace,
+    ws: &mut crate::Data,
     alpha: &mut [f64],
     alpha_dot: &mut [f64],
     tensions: &[f64],
     h: f64,
-    external: &dyn Fn(&crate::Workspace, &[f64]) -> [f64; 3],
+    external: &dyn Fn(&crate::Data, &[f64]) -> [f64; 3],
 ) -> Result<[f64; 3]> {
     let n = alpha.len();
-    let accel = |ws: &mut crate::Workspace, a: &[f64], v: &[f64], out: &mut [f64]| -> Result<[f64; 3]> {
-        robot.update(ws, a, v)?;
+    let accel = |ws: &mut crate::Data, a: &[f64], v: &[f64], out: &mut [f64]| -> Result<[f64; 3]> {
+        robot.evaluate(ws, a, v)?;
         let fe = external(ws, v);
         robot.forward_dynamics_in(ws, tensions, Some(&fe), out)?;
         Ok(fe)
@@ -238,8 +238,8 @@ pub(crate) fn rk4_plant_step(
 /// 1 / m_eff of the end effector along x at rest at `alpha`: J_x M^-1 J_x^T (the
 /// wall's spring-damper acts on this mass).
 fn normal_inverse_mass(robot: &Robot, alpha: &[f64]) -> Result<f64> {
-    let mut ws = robot.workspace();
-    robot.update(&mut ws, alpha, &vec![0.0; alpha.len()])?;
+    let mut ws = robot.create_data();
+    robot.evaluate(&mut ws, alpha, &vec![0.0; alpha.len()])?;
     ws.factor_mass()?;
     let jx = nalgebra::DVector::from_fn(alpha.len(), |i, _| ws.jacobian[(0, i)]);
     let mut v = jx.clone();
@@ -249,7 +249,7 @@ fn normal_inverse_mass(robot: &Robot, alpha: &[f64]) -> Result<f64> {
 
 /// The environment's force on the end effector [f_x, f_y, 0] at the
 /// evaluated workspace; `hand` is the hand's position and velocity now.
-fn environment_force(options: &SimOptions, hand: Option<([f64; 2], [f64; 2])>, ws: &Workspace, alpha_dot: &[f64]) -> [f64; 3] {
+fn environment_force(options: &SimOptions, hand: Option<([f64; 2], [f64; 2])>, ws: &Data, alpha_dot: &[f64]) -> [f64; 3] {
     let mut f = options.user_force.unwrap_or([0.0; 2]);
     if options.wall.is_none() && hand.is_none() {
         return [f[0], f[1], 0.0];
@@ -332,7 +332,7 @@ fn check_options(robot: &Robot, options: &SimOptions) -> Result<()> {
 
 /// [`rk4_plant_step`] with the tensions held and no external force (for
 /// tests and tools that check the plant against it).
-pub fn rk4_plant_step_public(robot: &Robot, ws: &mut Workspace, alpha: &mut [f64], alpha_dot: &mut [f64], tensions: &[f64], h: f64) -> Result<()> {
+pub fn rk4_plant_step_public(robot: &Robot, ws: &mut Data, alpha: &mut [f64], alpha_dot: &mut [f64], tensions: &[f64], h: f64) -> Result<()> {
     rk4_plant_step(robot, ws, alpha, alpha_dot, tensions, h, &|_, _| [0.0; 3]).map(|_| ())
 }
 
@@ -405,9 +405,9 @@ pub fn simulate(
             break;
         }
         let hand_now = hand_at(t, &mut hand_buf);
-        let fe = environment_force(options, hand_now, plant.workspace(), plant.alpha_dot());
+        let fe = environment_force(options, hand_now, plant.data(), plant.alpha_dot());
         plant.motors(&mut theta, &mut theta_dot);
-        if let Err(e) = sensors.measure(sensor_model, plant.workspace(), plant.alpha_dot(), &theta, [fe[0], fe[1]], &commands) {
+        if let Err(e) = sensors.measure(sensor_model, plant.data(), plant.alpha_dot(), &theta, [fe[0], fe[1]], &commands) {
             log.stopped = Some((t, format!("sensors: {e}")));
             break;
         }
@@ -415,7 +415,7 @@ pub fn simulate(
         if sensors.alpha == plant.alpha() && sensors.alpha_dot == plant.alpha_dot() {
             // ideal joint sensors: the controller measures the plant's state, so the
             // plant's evaluation is its own (taken only when its model is the plant's robot)
-            ctrl.adopt_evaluation(plant.workspace());
+            ctrl.adopt_evaluation(plant.data());
         }
         let m = Measurement { alpha: &sensors.alpha, alpha_dot: &sensors.alpha_dot, f_ext: Some(&sensors.force) };
         let r = Reference { q: &q, q_dot: &qd, q_ddot: &qdd, force: force_reference };
@@ -431,7 +431,7 @@ pub fn simulate(
             break;
         }
         let d = ctrl.diagnostics();
-        let ws = plant.workspace();
+        let ws = plant.data();
         log.t.push(t);
         log.alpha.extend_from_slice(plant.alpha());
         log.alpha_dot.extend_from_slice(plant.alpha_dot());
@@ -462,7 +462,7 @@ pub fn simulate(
         for sub in 0..options.substeps {
             let ts = t + sub as f64 * h;
             let hand_s = hand_at(ts, &mut hand_buf);
-            let mut external = |ws: &Workspace, v: &[f64]| environment_force(options, hand_s, ws, v);
+            let mut external = |ws: &Data, v: &[f64]| environment_force(options, hand_s, ws, v);
             if let Err(e) = plant.step(h, &mut external) {
                 failure = Some(format!("plant: {e}"));
                 break;

@@ -8,10 +8,11 @@
 use nalgebra::DMatrix;
 
 use crate::error::{Error, Result};
-use crate::linalg::{ldlt_in_place, ldlt_solve};
-use crate::plant::{dry_friction, ElasticCables};
-use crate::robot::Robot;
-use crate::workspace::Workspace;
+use crate::math::{ldlt_in_place, ldlt_solve};
+use crate::model::friction::dry_friction;
+use crate::sim::plant::ElasticCables;
+use crate::model::robot::Robot;
+use crate::model::Data;
 
 /// Coefficients of one second-order section (a0 = 1), direct form II transposed.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -174,7 +175,7 @@ pub struct Sensors {
     theta_prev: Vec<f64>,
     pub x_c: Vec<f64>,
     x_c_prev: Vec<f64>,
-    ws: Workspace,
+    ws: Data,
     zeros: Vec<f64>,
     zzt: DMatrix<f64>,
     rhs: Vec<f64>,
@@ -232,7 +233,7 @@ impl Sensors {
             theta_prev: vec![0.0; nc],
             x_c: vec![0.0; nc],
             x_c_prev: vec![0.0; nc],
-            ws: robot.workspace(),
+            ws: robot.create_data(),
             zeros: vec![0.0; n],
             zzt: DMatrix::zeros(n, n),
             rhs: vec![0.0; n],
@@ -253,7 +254,7 @@ impl Sensors {
     pub fn measure(
         &mut self,
         robot: &Robot,
-        plant_ws: &Workspace,
+        plant_ws: &Data,
         alpha_dot_true: &[f64],
         theta_true: &[f64],
         force: [f64; 2],
@@ -279,7 +280,7 @@ impl Sensors {
                     let g = &plant_ws.joints[i];
                     let left = i % 2 == 0;
                     let angle = quantise(if left { g.phi.v } else { g.psi.v }, self.options.joint_resolution);
-                    self.alpha[i] = crate::joint::alpha_from_encoder(angle, left, l, b);
+                    self.alpha[i] = crate::model::joint::alpha_from_encoder(angle, left, l, b);
                 }
             }
             JointSource::MotorEncoders { elastic, stiffness_at_tension } => {
@@ -301,7 +302,7 @@ impl Sensors {
                     }
                     // seed 003 Eq. 35: alpha += Z^T+ [(r_d/R) d theta - d x_c]
                     // (the sign of d x_c follows the corrected Eq. 27, see plant.rs)
-                    robot.update(&mut self.ws, &self.alpha, &self.zeros)?; // Z does not depend on velocities
+                    robot.evaluate(&mut self.ws, &self.alpha, &self.zeros)?; // Z does not depend on velocities
                     self.estimate_step(elastic.is_some())?;
                 }
             }

@@ -1,0 +1,26 @@
+//! Stability analysis of the closed loop, from the controllers' own code:
+//!
+//! - `linearize`: the continuous-time state-space model (A, B, C, D with named
+//!   signals) by central differences of `Controller::output` and
+//!   `Controller::state_derivative` and the plant, in free motion, cobot mode
+//!   or on a rigid wall ([`Contact`]);
+//! - `sampled`: the sampled-data loop over one control period (the
+//!   controller's discrete `step`, the plant by RK4 with zero-order hold);
+//! - `task_law`: the closed-form linearisation of task CTC / PCTC at an
+//!   equilibrium (seed 001 Eqs. 20-25, 33-36), a second implementation the
+//!   tests compare with the differenced one, and the deflation of the designed poles;
+//! - `poles`: largest real part / modulus of the eigenvalues, the designed
+//!   poles of a PID as QR shifts;
+//! - `maps`: stability maps over a grid of reduced angles (parallel).
+
+pub mod linearize;
+pub mod maps;
+pub mod poles;
+pub mod sampled;
+pub mod task_law;
+
+pub use linearize::{linearize, linearize_state_space, Contact, StateSpace};
+pub use maps::{reduced_angle_map, MapOptions, PointStatus, StabilityMap};
+pub use poles::{max_modulus, max_real_excluding, max_real_part};
+pub use sampled::{linearize_discrete, linearize_discrete_state_space};
+pub use task_law::{linearize_task_controller, linearize_task_law};

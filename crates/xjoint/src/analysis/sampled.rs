@@ -1,0 +1,124 @@
+use nalgebra::DMatrix;
+
+use crate::control::{Controller, Measurement, Reference};
+use crate::error::{check_vector, Error, Result};
+use crate::model::Robot;
+use super::linearize::*;
+
+/// One control period of the sampled closed loop: the controller's discrete
+/// `step` (its state integrated as in a real-time loop) and the plant
+/// integrated by RK4 over the period with the tensions held (zero-order hold).
+/// `u` = [q_d, q_d', q_d'', desired forces, f_ext deviation]; writes the next
+/// state into `next` and the outputs at the start of the period into `y`.
+#[allow(clippy::too_many_arguments)]
+fn sampled_map(
+    robot: &Robot,
+    ws: &mut crate::Data,
+    ctrl: &mut dyn Controller,
+    x: &[f64],
+    u: &[f64],
+    (dim, n_force): (usize, usize),
+    f_ext0: [f64; 3],
+    (period, substeps): (f64, usize),
+    next: &mut [f64],
+    y: &mut [f64],
+) -> Result<()> {
+    let n = robot.n_joints();
+    let (alpha, rest) = x.split_at(n);
+    let (alpha_dot, z) = rest.split_at(n);
+    let (q, rest) = u.split_at(dim);
+    let (q_dot, rest) = rest.split_at(dim);
+    let (q_ddot, rest) = rest.split_at(dim);
+    let (force, df) = rest.split_at(n_force);
+    let f_ext = [f_ext0[0] + df[0], f_ext0[1] + df[1], f_ext0[2]];
+    let r = Reference { q, q_dot, q_ddot, force: if n_force > 0 { Some(force) } else { None } };
+    ctrl.set_state(z)?;
+    let m = Measurement { alpha, alpha_dot, f_ext: Some(&f_ext) };
+    let tensions = ctrl.step(&m, &r, period)?.to_vec();
+    robot.evaluate(ws, alpha, alpha_dot)?;
+    for row in 0..3 {
+        y[row] = ws.ee[row];
+        y[3 + row] = (0..n).map(|j| ws.jacobian[(row, j)] * alpha_dot[j]).sum::<f64>();
+    }
+    y[6..].copy_from_slice(&tensions);
+    let (mut a, mut v) = (alpha.to_vec(), alpha_dot.to_vec());
+    for _ in 0..substeps {
+        crate::sim::rk4_plant_step(robot, ws, &mut a, &mut v, &tensions, period / substeps as f64, &|_, _| f_ext)?;
+    }
+    next[..n].copy_from_slice(&a);
+    next[n..2 * n].copy_from_slice(&v);
+    let z_next = ctrl.state();
+    check_vector("controller state after a step", z_next, next.len() - 2 * n)?;
+    next[2 * n..].copy_from_slice(z_next);
+    Ok(())
+}
+
+/// The sampled closed loop over one control period (`period`, plant
+/// integrated in `substeps` RK4 steps) as x_{k+1} = A x_k + B u_k,
+/// y_k = C x_k + D u_k, by central differences of the controller's own
+/// discrete step; stable when every eigenvalue of A lies inside the unit
+/// circle. Signals as in [`linearize_state_space`] in free motion (the
+/// inputs held over the period; the tensions are those applied over it).
+#[allow(clippy::too_many_arguments)]
+pub fn linearize_discrete_state_space(
+    robot: &Robot,
+    ctrl: &mut dyn Controller,
+    alpha0: &[f64],
+    state0: &[f64],
+    r: &Reference,
+    f_ext0: Option<&[f64]>,
+    period: f64,
+    substeps: usize,
+    eps: f64,
+) -> Result<StateSpace> {
+    let n = robot.n_joints();
+    check_vector("alpha0", alpha0, n)?;
+    check_vector("controller state", state0, ctrl.n_state())?;
+    if !(period > 0.0 && period.is_finite()) || substeps == 0 || !(eps > 0.0 && eps.is_finite()) {
+        return Err(Error::input("period / substeps / eps", "must be > 0"));
+    }
+    ctrl.check_linearizable()?;
+    let dim = r.q.len();
+    check_vector("reference q_dot", r.q_dot, dim)?;
+    check_vector("reference q_ddot", r.q_ddot, dim)?;
+    let force0 = r.force.unwrap_or(&[]);
+    let f_ext0 = crate::model::statics::wrench(f_ext0)?;
+    let (nx, nu, ny) = (2 * n + state0.len(), 3 * dim + force0.len() + 2, 6 + robot.n_cables());
+    let mut point = vec![0.0; nx + nu];
+    point[..n].copy_from_slice(alpha0);
+    point[2 * n..nx].copy_from_slice(state0);
+    put_reference(&mut point[nx..], r, force0);
+    let mut ws = robot.create_data();
+    let (mut next0, mut y0) = (vec![0.0; nx], vec![0.0; ny]);
+    let at_rest = sampled_map(robot, &mut ws, ctrl, &point[..nx], &point[nx..], (dim, force0.len()), f_ext0, (period, substeps), &mut next0, &mut y0)
+        .and_then(|_| {
+            let rate: Vec<f64> = next0.iter().zip(&point[..nx]).map(|(a, b)| (a - b) / period).collect();
+            check_at_rest(&rate)
+        });
+    let jac = at_rest.and_then(|_| {
+        central_differences(&point, nx + ny, eps, |p, out| {
+            let (x, u) = p.split_at(nx);
+            let (next, y) = out.split_at_mut(nx);
+            sampled_map(robot, &mut ws, ctrl, x, u, (dim, force0.len()), f_ext0, (period, substeps), next, y)
+        })
+    });
+    ctrl.set_state(state0)?;
+    Ok(StateSpace::from_jacobian(&jac?, nx, signal_names(robot, Contact::Free, n, state0.len(), dim, force0.len())))
+}
+
+/// The transition matrix A of [`linearize_discrete_state_space`] with the
+/// reference held and the equilibrium force `f_ext`.
+#[allow(clippy::too_many_arguments)]
+pub fn linearize_discrete(
+    robot: &Robot,
+    ctrl: &mut dyn Controller,
+    alpha0: &[f64],
+    state0: &[f64],
+    r: &Reference,
+    f_ext: Option<&[f64]>,
+    period: f64,
+    substeps: usize,
+    eps: f64,
+) -> Result<DMatrix<f64>> {
+    Ok(linearize_discrete_state_space(robot, ctrl, alpha0, state0, r, f_ext, period, substeps, eps)?.a)
+}

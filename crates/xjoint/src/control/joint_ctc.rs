@@ -1,0 +1,170 @@
+use nalgebra::DVector;
+
+use super::tension::{Tda, UpperBound};
+use super::{check_dt, check_reference, Controller, Diagnostics, Gains, Measurement, Reference, TensionLimits};
+use crate::error::{check_vector, Error, Result};
+use crate::model::friction::dry_friction;
+use crate::model::{Data, Robot};
+
+/// Options of the joint-space CTC of seed 003 §6.
+#[derive(Clone, Debug, PartialEq)]
+pub struct JointCtcOptions {
+    /// Compensate the motor dry friction f_s (seed 003 Eq. 66; tests 2 and 3).
+    pub friction_compensation: bool,
+    /// Include the Coriolis terms (Eq. 61) instead of neglecting them (Eq. 66).
+    pub coriolis: bool,
+    /// Minimum cable tension t_min of Eq. 64 [N] (8.5 N in seed 003).
+    pub t_min: f64,
+}
+
+impl Default for JointCtcOptions {
+    fn default() -> Self {
+        JointCtcOptions { friction_compensation: true, coriolis: false, t_min: 8.5 }
+    }
+}
+
+/// Joint-space computed torque control of a fully actuated robot (seed 003
+/// Eqs. 59-66): w = alpha_d'' + k_v e' + k_p e + k_i int e;
+/// Gamma = M w + g (+ c) + Z f_friction(theta_d'); tensions by the TDA on Z
+/// with the friction-aware lower bound of Eq. 65 and the f_max clamp.
+#[derive(Clone, Debug)]
+pub struct JointCtc {
+    robot: Robot,
+    ws: Data,
+    ws_desired: Data,
+    gains: Gains,
+    limits: TensionLimits,
+    options: JointCtcOptions,
+    tda: Tda,
+    integral: Vec<f64>,
+    gamma: DVector<f64>,
+    tmp: DVector<f64>,
+    theta_dot: Vec<f64>,
+    theta_ddot: Vec<f64>,
+    lower: Vec<f64>,
+    upper: Vec<f64>,
+    diag: Diagnostics,
+}
+
+impl JointCtc {
+    pub fn new(robot: &Robot, gains: Gains, limits: TensionLimits, options: JointCtcOptions) -> Result<Self> {
+        limits.check()?;
+        let (n, nc) = (robot.n_joints(), robot.n_cables());
+        if nc != n + 1 {
+            return Err(Error::input(
+                "robot",
+                format!("the joint-space CTC needs a fully actuated robot with n_cables = n_joints + 1, got {n} joints and {nc} cables"),
+            ));
+        }
+        gains.check(n)?;
+        if !options.t_min.is_finite() || options.t_min < 0.0 {
+            return Err(Error::input("t_min", format!("must be >= 0, got {}", options.t_min)));
+        }
+        Ok(JointCtc {
+            robot: robot.clone(),
+            ws: robot.create_data(),
+            ws_desired: robot.create_data(),
+            gains,
+            options,
+            tda: Tda::new(nc),
+            integral: vec![0.0; n],
+            gamma: DVector::zeros(n),
+            tmp: DVector::zeros(n),
+            theta_dot: vec![0.0; nc],
+            theta_ddot: vec![0.0; nc],
+            lower: vec![0.0; nc],
+            upper: vec![limits.f_max.unwrap_or(f64::INFINITY); nc],
+            limits,
+            diag: Diagnostics::new(nc, n, n),
+        })
+    }
+
+    fn compute_output(&mut self, m: &Measurement, r: &Reference) -> Result<()> {
+        let (n, nc) = (self.robot.n_joints(), self.robot.n_cables());
+        // desired motor velocities and accelerations from the desired joint motion
+        // (seed 003 §6.2: theta_d replaces the noisy measurement), Eq. 21 and its derivative
+        self.robot.evaluate(&mut self.ws_desired, r.q, r.q_dot)?;
+        let k = self.robot.gear_ratio / self.robot.drum_radius;
+        for j in 0..nc {
+            let (mut v, mut a) = (0.0, self.ws_desired.z_dot_t_alpha_dot[j]);
+            for i in 0..n {
+                v += self.ws_desired.z[(i, j)] * r.q_dot[i];
+                a += self.ws_desired.z[(i, j)] * r.q_ddot[i];
+            }
+            self.theta_dot[j] = k * v;
+            self.theta_ddot[j] = k * a;
+        }
+        // w (Eq. 59) and Gamma = M w + g (+ c) + Z f_friction (Eqs. 61, 66)
+        for i in 0..n {
+            let e = r.q[i] - m.alpha[i];
+            let ed = r.q_dot[i] - m.alpha_dot[i];
+            self.diag.w[i] = r.q_ddot[i] + self.gains.kp[i] * e + self.gains.kd[i] * ed + self.gains.ki[i] * self.integral[i];
+            self.tmp[i] = self.diag.w[i];
+        }
+        self.gamma.gemv(1.0, &self.ws.mass, &self.tmp, 0.0);
+        for i in 0..n {
+            self.gamma[i] += self.ws.potential_gradient[i] + self.ws.friction[i];
+            if self.options.coriolis {
+                self.gamma[i] += self.ws.coriolis[i];
+            }
+        }
+        let (f_s, c_s) = (&self.robot.f_s, self.robot.c_s);
+        for j in 0..nc {
+            let friction = if self.options.friction_compensation {
+                dry_friction(f_s[j], c_s, self.theta_dot[j])
+            } else {
+                0.0
+            };
+            if friction != 0.0 {
+                for i in 0..n {
+                    self.gamma[i] += self.ws.z[(i, j)] * friction;
+                }
+            }
+            // Eq. 65: f_j >= max(t_min + friction + (R/r_d) I_a theta_ddot, f_min)
+            let inertial = k * self.robot.motor_inertia * self.theta_ddot[j];
+            self.lower[j] = (self.options.t_min + friction + inertial).max(self.limits.f_min);
+        }
+        let upper = if self.limits.f_max.is_some() { Some(&self.upper[..]) } else { None };
+        let d = self.tda.solve(&self.ws.z, self.gamma.as_slice(), &self.lower, upper, UpperBound::Saturate)?;
+        self.diag.tensions.copy_from_slice(d.tensions.as_slice());
+        self.diag.gamma.copy_from_slice(self.gamma.as_slice());
+        self.diag.lambda = d.lambda;
+        self.diag.min_cable = d.min_cable;
+        self.diag.saturated.copy_from_slice(&d.saturated);
+        Ok(())
+    }
+}
+
+impl Controller for JointCtc {
+    vector_state!(integral);
+    fn state_derivative(&mut self, m: &Measurement, r: &Reference, out: &mut [f64]) -> Result<()> {
+        let n = self.integral.len();
+        check_reference(r, n)?;
+        check_vector("alpha", m.alpha, n)?;
+        check_vector("state derivative (output)", out, n)?;
+        for i in 0..n {
+            out[i] = r.q[i] - m.alpha[i];
+        }
+        Ok(())
+    }
+    fn output(&mut self, m: &Measurement, r: &Reference) -> Result<&[f64]> {
+        check_reference(r, self.integral.len())?;
+        self.robot.evaluate(&mut self.ws, m.alpha, m.alpha_dot)?;
+        self.compute_output(m, r)?;
+        Ok(&self.diag.tensions)
+    }
+    fn step(&mut self, m: &Measurement, r: &Reference, dt: f64) -> Result<&[f64]> {
+        check_dt(dt)?;
+        check_reference(r, self.integral.len())?;
+        self.robot.evaluate(&mut self.ws, m.alpha, m.alpha_dot)?;
+        for i in 0..self.integral.len() {
+            self.integral[i] += dt * (r.q[i] - m.alpha[i]);
+        }
+        self.compute_output(m, r)?;
+        Ok(&self.diag.tensions)
+    }
+    fn diagnostics(&self) -> &Diagnostics {
+        &self.diag
+    }
+}
+

@@ -1,0 +1,36 @@
+//! The model: a robot description (`spec`, TOML) compiled into an immutable,
+//! validated [`Robot`] (`robot`, `presets`), and its evaluation into a
+//! reusable [`Data`] (the model/data split of Pinocchio and MuJoCo).
+//!
+//! - `spec`: the file format (serde), unknown keys rejected;
+//! - `robot`: validation with field-naming messages, the immutable model;
+//! - `presets`: the papers' robots (compiled in from `robots/*.toml`) and generated chains;
+//! - `joint`: the geometry of one X-joint with exact first and second derivatives;
+//! - `cables`: routing words -> segments over pulleys (seed 003 Eqs. 3-6), lengths, motor angles;
+//! - `kinematics`: end-effector pose and Jacobian (of the coordinates [`Outputs`] selects), drawing points;
+//! - `data`: the buffers an evaluation writes ([`Data`]);
+//! - `evaluate`: [`Robot::evaluate`], frames, J, J_dot alpha_dot, Z, M and d in O(n^2);
+//! - `dynamics`: forward and inverse dynamics, energies;
+//! - `statics`: potential and exact stiffness, rest pose, metamodules, equilibrium with minimum tension;
+//! - `friction`: the joint viscous and motor dry friction laws.
+
+pub mod cables;
+pub mod data;
+pub mod dynamics;
+mod evaluate;
+pub mod friction;
+pub mod joint;
+pub mod kinematics;
+pub mod presets;
+pub mod robot;
+pub mod spec;
+pub mod statics;
+
+pub use cables::{Segment, Side};
+pub use data::Data;
+pub(crate) use evaluate::joint_count;
+pub use joint::{alpha_from_encoder, JointGeometry, D2};
+pub use kinematics::Outputs;
+pub use robot::{Cable, Elasticity, InertiaModel, Robot};
+pub use spec::RobotSpec;
+pub use statics::{Equilibrium, EquilibriumOptions, Metamodules, RestPose, Target};
