@@ -22,8 +22,8 @@ def main() -> None:
         eq = robot.equilibrium({f"reduced{k}": v for k, v in enumerate(reduced)}, f_min=10.0)
         ctrl = xjoint.Pctc(robot, outputs=outputs, omega=10.0)
         cases = {
-            "linearize (differenced) + poles": lambda: xjoint.linearize(robot, ctrl, eq, eps=1e-6).max_real,
-            "linearize (closed form) + poles": lambda: xjoint.linearize(robot, ctrl, eq, closed_form=True).max_real,
+            "linearize (differenced) + poles": lambda r=robot, c=ctrl, e=eq: xjoint.linearize(r, c, e, eps=1e-6).max_real,
+            "linearize (closed form) + poles": lambda r=robot, c=ctrl, e=eq: xjoint.linearize(r, c, e, closed_form=True).max_real,
         }
         for label, fn in cases.items():
             number = 200

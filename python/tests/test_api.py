@@ -10,7 +10,8 @@ RNG = np.random.default_rng(7)
 
 def test_presets_are_listed_and_load():
     names = xjoint.presets()
-    assert {"2j2c", "3j3c-degenerate", "3j3c-prototype", "6j4c", "6j4c-degenerate", "4j3c-force", "3x-fully-actuated"} <= set(names)
+    assert {"2j2c", "3j3c-degenerate", "3j3c-prototype", "6j4c", "6j4c-degenerate", "4j3c-force",
+            "3x-fully-actuated"} <= set(names)
     for name in names:
         robot = xjoint.Robot.preset(name)
         assert robot.name == name

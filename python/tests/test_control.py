@@ -29,7 +29,7 @@ def test_last_holds_the_diagnostics_of_the_last_step(robot):
     ctrl.output(eq.alpha + 0.05, np.zeros(4), q)
     ctrl.reset()
     np.testing.assert_array_equal(ctrl.last.tensions, f3)
-    with pytest.raises(Exception):
+    with pytest.raises(Exception):  # noqa: B017 (any error of the binding)
         ctrl.step(eq.alpha, np.zeros(3), q)  # wrong length
     assert ctrl.last is None
 

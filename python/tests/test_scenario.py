@@ -77,7 +77,8 @@ control_period = 0.002
 duration = 1.5
 """
     same = scenario.loads(text).run()[0]
-    other = scenario.loads(text.replace('f_max = 100.0\n[trajectory]', 'f_max = 100.0\nmodel = { pulley_radius = 0.0 }\n[trajectory]')).run()[0]
+    without_pulleys = text.replace('f_max = 100.0\n[trajectory]', 'f_max = 100.0\nmodel = { pulley_radius = 0.0 }\n[trajectory]')
+    other = scenario.loads(without_pulleys).run()[0]
     assert other.controller.robot.description()["geometry"]["pulley_radius"] == 0.0
     assert same.robot.description()["geometry"]["pulley_radius"] > 0.0  # the plant keeps its pulleys
     e_same = np.abs(same.result.alpha - same.result.alpha_measured).mean()

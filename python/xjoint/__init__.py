@@ -9,10 +9,10 @@ True
 [0.0, 0.4384, 0.0]
 """
 
-from ._native import XjointError
-from .robot import Cable, Evaluation, Robot, preset_toml, presets
 from . import ident, trajectory
+from ._native import XjointError
 from .control import Admittance, ContactSupervisor, Diagnostics, JointCtc, Pctc, Phfmc, TaskCtc
+from .robot import Cable, Evaluation, Robot, preset_toml, presets
 from .sim import Hand, JointStop, PlantOptions, SensorOptions, SimResult, Wall, simulate
 from .stability import LinearModel, StabilityMap, StabilityPath, indicators, linearize, stability_map, stability_path
 from .statics import Distribution, Equilibrium, Projection, RestPose, distribute_tensions

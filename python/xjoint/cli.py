@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import argparse
 import sys
-from typing import Sequence
+from collections.abc import Sequence
 
 import numpy as np
 
@@ -81,6 +81,7 @@ def _stability_command(args: argparse.Namespace) -> None:
     groups, _ = robot.metamodules()
     # only the options given: the defaults are the controllers' own
     given = {k: v for k, v in (("omega", args.omega), ("f_min", args.f_min)) if v is not None}
+    ctrl: Admittance | Pctc | TaskCtc
     if args.controller == "cobot":
         # seed 000 §IV-B-2: admittance on PCTC with K_d = 0
         given.update({k: v for k, v in (("m_d", args.m_d), ("d_d", args.d_d)) if v is not None})
@@ -174,7 +175,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     p_eq.add_argument("--y", type=float, help="end-effector y [m]")
     p_eq.add_argument("--gamma-deg", type=float, help="end-effector orientation [deg]")
     p_eq.add_argument("--joint-deg", action="append", default=[], metavar="I=DEG", help="joint I (0-based) angle, repeatable")
-    p_eq.add_argument("--reduced-deg", action="append", default=[], metavar="I=DEG", help="reduced angle of metamodule I, repeatable")
+    p_eq.add_argument("--reduced-deg", action="append", default=[], metavar="I=DEG",
+                      help="reduced angle of metamodule I, repeatable")
     p_eq.add_argument("--f-min", type=float, default=10.0, help="lowest tension [N] (default 10)")
     p_eq.add_argument("--f-ext", default=None, help="end-effector force 'fx,fy' [N]")
     p_eq.add_argument("--plot", default=None, help="draw the pose into this picture file")
@@ -223,7 +225,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             start = None if args.start_deg is None else parse_angles_deg(args.start_deg, robot.n_joints)
             info = robot.rest_pose_info(start)
             print(f"rest pose of {robot.name}: alpha = {_deg_list(info.alpha)} deg")
-            print(f"residual {info.residual:.2e} N m, smallest stiffness {info.min_stiffness:.4f} N m/rad, {info.iterations} iterations")
+            print(f"residual {info.residual:.2e} N m, smallest stiffness {info.min_stiffness:.4f} N m/rad, "
+                  f"{info.iterations} iterations")
         elif args.command == "equilibrium":
             robot = load_robot(args.robot)
             target = _target_from_args(args)
@@ -232,7 +235,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             print(f"equilibrium of {robot.name} for {target}:")
             print(f"alpha = {_deg_list(eq.alpha)} deg")
             print("tensions = " + ", ".join(f"{c.name} {t:.3f} N" for c, t in zip(robot.cables, eq.tensions)))
-            print(f"cable at f_min: {robot.cables[eq.min_cable].name}; residual {eq.residual:.2e} N m; {eq.iterations} iterations")
+            print(f"cable at f_min: {robot.cables[eq.min_cable].name}; residual {eq.residual:.2e} N m; "
+                  f"{eq.iterations} iterations")
             if args.plot:
                 import matplotlib
 

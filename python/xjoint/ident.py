@@ -441,13 +441,13 @@ def reconstruct_alpha(robot: Robot, theta: ArrayLike, x_c: ArrayLike | None = No
     for i, c in enumerate(order):
         later = [j for j, word in enumerate(robot.cables[c].route) if j > i and word != "none"]
         if later or robot.cables[c].route[i] == "none":
-            raise IdentificationError(f"cables: cable {c} ({robot.cables[c].name}) must cross joint {i + 1} and no joint above it "
-                             "(Eq. 33 solves the joints in turn)")
+            raise IdentificationError(f"cables: cable {c} ({robot.cables[c].name}) must cross joint {i + 1} and no joint "
+                                      "above it (Eq. 33 solves the joints in turn)")
     limit = np.radians(float(robot.description()["geometry"].get("joint_limit_deg", 90.0)))
     for s_i in range(len(theta)):
         alpha = np.zeros(n)
         for i, c in enumerate(order):
-            def residual(a: float) -> float:
+            def residual(a: float, alpha: Array = alpha, i: int = i, c: int = c, s_i: int = s_i) -> float:
                 trial = alpha.copy()
                 trial[i] = a
                 return float(robot.cable_lengths(trial)[c] - lengths[s_i, c])

@@ -15,7 +15,7 @@ its picture into a folder and returns the file name.
 from __future__ import annotations
 
 import os
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, cast
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -24,6 +24,7 @@ from .scenario import Run, Scenario, ScenarioError
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
+    from matplotlib.figure import Figure
 
     from .ident import Samples
     from .robot import Robot
@@ -101,7 +102,7 @@ def draw_robot(
 
     alpha = np.asarray(alpha, dtype=float)
     if ax is None:
-        _, ax = plt.subplots(figsize=(4.5, 6.0))
+        ax = plt.subplots(figsize=(4.5, 6.0))[1]
     pts = robot.joint_points(alpha)
     # ground under the base bar
     a0, b0 = pts[0][0], pts[0][1]
@@ -112,7 +113,7 @@ def draw_robot(
     for k in range(9):
         p = g0 + (g1 - g0) * k / 8
         ax.plot(*np.array([p, p - 0.008 * normal - 0.006 * base_dir]).T, color="black", lw=0.6)
-    for i, (a, b, c, d) in enumerate(pts):
+    for a, b, c, d in pts:
         if show_springs:
             for p, q in ((a, c), (b, d)):
                 ax.plot(*_zigzag(p, q).T, color=_SPRING, lw=0.9, zorder=1)
@@ -143,10 +144,10 @@ def save_drawing(robot: Robot, alpha: ArrayLike, path: str, **kwargs: Any) -> No
     """Draws the robot and writes the picture (PNG, SVG, PDF by extension)."""
     import matplotlib.pyplot as plt
 
-    ax = draw_robot(robot, alpha, **kwargs)
-    ax.figure.tight_layout()
-    ax.figure.savefig(path, dpi=150)
-    plt.close(ax.figure)
+    fig = cast("Figure", draw_robot(robot, alpha, **kwargs).figure)
+    fig.tight_layout()
+    fig.savefig(path, dpi=150)
+    plt.close(fig)
 
 
 _METAMODULE_COLORS = ["tab:blue", "tab:red", "tab:green", "tab:orange", "tab:purple"]

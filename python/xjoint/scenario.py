@@ -55,7 +55,8 @@ class _Table:
     def __init__(self, data: Any, path: str, origin: str):
         if not isinstance(data, dict):
             raise ScenarioError(f"{origin}: {path}: expected a table, got {type(data).__name__}")
-        self.data, self.path, self.origin, self.used = data, path, origin, set()
+        self.data, self.path, self.origin = data, path, origin
+        self.used: set[str] = set()
 
     def _name(self, key: str) -> str:
         return f"{self.path}.{key}" if self.path else key
@@ -326,6 +327,7 @@ class Scenario:
                 raise mt.fail("to", "give one of to, to_deg, to_pose, to_pose_deg (or pause)")
             if pose is not None:
                 target = coords(pose)
+            assert target is not None
             profile = mt.string("profile", "cycloidal", choices={"cycloidal", "quintic"})
             tr = tr.then(target, mt.number("duration", positive=True), profile)
             mt.done()

@@ -17,7 +17,7 @@ reference trajectory, a wall, a user's force or hand, joint stops.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -186,7 +186,7 @@ def simulate(robot: Robot, controller: Any, reference: Trajectory, *, duration: 
     a0 = np.zeros(robot.n_joints) if alpha0 is None else np.asarray(alpha0, dtype=float)
     fr = getattr(controller, "_f_desired", None) if force_reference is None else np.atleast_1d(force_reference).tolist()
     w = None if wall is None else (wall.position, wall.normal_sign, wall.stiffness, wall.damping, wall.friction)
-    uf = None if user_force is None else tuple(float(v) for v in user_force)
+    uf = None if user_force is None else cast("tuple[float, float]", tuple(float(v) for v in np.ravel(user_force)))
     p = plant or PlantOptions()
     s = sensors or SensorOptions()
 

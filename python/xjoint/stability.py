@@ -18,8 +18,9 @@ True
 from __future__ import annotations
 
 import re
+from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import Any, Sequence
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -133,9 +134,9 @@ class LinearModel:
         return np.asarray(g)
 
     def dc_gain(self, inputs: Sequence[str] | None = None, outputs: Sequence[str] | None = None) -> Array:
-        """Static gain G(0) (G(z = 1) for a sampled model). With structural zero poles (cobot mode) it uses the group inverse of A,
-        A# = (A + R L)^-1 - R L (R, L: right and left null vectors, L R = I), valid for outputs that
-        do not see the zero modes (rates, forces): the cobot's velocity per unit force."""
+        """Static gain G(0) (G(z = 1) for a sampled model). With structural zero poles (cobot mode) it uses
+        the group inverse of A, A# = (A + R L)^-1 - R L (R, L: right and left null vectors, L R = I), valid
+        for outputs that do not see the zero modes (rates, forces): the cobot's velocity per unit force."""
         if self.B is None or self.C is None:
             raise ValueError("dc_gain: this model has no inputs and outputs")
         b, d = self._columns(inputs, 0.0, self.period is None)
@@ -159,7 +160,7 @@ class LinearModel:
 
     def to_control(self) -> Any:
         """The model as a python-control ``StateSpace`` with named signals (needs ``control``)."""
-        import control  # type: ignore[import-untyped]
+        import control
 
         if self.B is None:
             return control.ss(self.A, np.zeros((len(self.A), 0)), np.zeros((0, len(self.A))), np.zeros((0, 0)),
@@ -330,11 +331,13 @@ class StabilityMap:
 
     def save(self, path: str) -> None:
         """Writes the map as NPZ: axes_deg<k>, max_real, feasible, det_jc, alpha, status."""
-        extra = {} if self.alpha is None else {"alpha": self.alpha}
+        arrays: dict[str, Any] = {"max_real": self.max_real, "feasible": self.feasible, "det_jc": self.det_jc,
+                                  **{f"axes_deg{k}": a for k, a in enumerate(self.axes_deg)}}
+        if self.alpha is not None:
+            arrays["alpha"] = self.alpha
         if self.status is not None:
-            extra["status"] = self.status
-        np.savez_compressed(path, max_real=self.max_real, feasible=self.feasible, det_jc=self.det_jc,
-                            **{f"axes_deg{k}": a for k, a in enumerate(self.axes_deg)}, **extra)
+            arrays["status"] = self.status
+        np.savez_compressed(path, **arrays)
 
     def end_effector(self, robot: Robot) -> Array:
         """End-effector position [x, y] of each equilibrium (NaN where not feasible), grid + (2,)."""
@@ -431,4 +434,5 @@ def stability_path(robot: Robot, controller: Any, targets: Sequence[dict[str, fl
     return StabilityPath(targets=list(targets), max_real=max_real, feasible=feasible, alpha=alpha)
 
 
-__all__ = ["STATUS_NAMES", "LinearModel", "StabilityMap", "StabilityPath", "linearize", "indicators", "stability_map", "stability_path"]
+__all__ = ["STATUS_NAMES", "LinearModel", "StabilityMap", "StabilityPath", "linearize", "indicators", "stability_map",
+           "stability_path"]

@@ -70,7 +70,9 @@ def wall_verdict(ys: np.ndarray, max_real: np.ndarray) -> str:
     """'stable everywhere' or where along the wall a curve of :func:`wall_paths` is unstable."""
     ok = np.isfinite(max_real)
     bad = ys[ok][max_real[ok] > -1e-9]
-    return "stable everywhere" if bad.size == 0 else f"unstable for y in [{bad.min():.3f}, {bad.max():.3f}] m ({100 * bad.size / ok.sum():.0f} %)"
+    if bad.size == 0:
+        return "stable everywhere"
+    return f"unstable for y in [{bad.min():.3f}, {bad.max():.3f}] m ({100 * bad.size / ok.sum():.0f} %)"
 
 
 def dc_gains(middle: Equilibrium) -> dict[str, Any]:

@@ -12,13 +12,14 @@ import os
 
 import numpy as np
 
+from ..papers.seed003 import IDENTIFICATION_SCENARIO
 from ..plots import save_drawing
 from ..robot import Robot, presets
+from ..scenario import Run
 from .ident import ident_section
 from .sim import sim_section
 from .stability import stability_section
 from .statics import statics_section
-from ..papers.seed003 import IDENTIFICATION_SCENARIO
 
 # Example bent configurations for the drawings (degrees), one value per joint.
 _EXAMPLE_DEG = {
@@ -67,9 +68,9 @@ def write_report(folder: str = "report", *, quick: bool = False) -> str:
         )
     statics = statics_section(folder)
     statics += stability_section(folder, map_points=31 if quick else 181, quick=quick)
-    runs_by_name: dict = {}
+    runs_by_name: dict[str, list[Run]] = {}
     statics += sim_section(folder, runs_by_name=runs_by_name)
-    ident_runs = runs_by_name.get(IDENTIFICATION_SCENARIO)
+    ident_runs = runs_by_name.get(IDENTIFICATION_SCENARIO, [])
     identified = bool(ident_runs) and ident_runs[0].result.stopped is None
     if identified:
         statics += ident_section(folder, ident_runs[0].robot, ident_runs[0].result)

@@ -7,6 +7,7 @@ module writes their data files and assembles the HTML."""
 from __future__ import annotations
 
 import os
+from typing import Any
 
 import numpy as np
 
@@ -34,7 +35,8 @@ def stability_section(folder: str, map_points: int = 181, quick: bool = False) -
     fv = seed001.pctc_over_friction(step_deg=3.0 if quick else 0.5, n_friction=7 if quick else 41)
     unstable = (fv["max_real"] > -1e-9).astype(float)
     plots.plot_friction_map(folder, fv, PAPER_2J2C_DEG["PCTC"])
-    np.savez_compressed(os.path.join(folder, "stability-2j2c-friction.npz"), **fv)
+    arrays: dict[str, Any] = dict(fv)
+    np.savez_compressed(os.path.join(folder, "stability-2j2c-friction.npz"), **arrays)
     share = unstable.mean(axis=1)
     threshold = next((f for f, u in zip(fv["f_v"], share) if u <= share[-1] + 1e-12), float("nan"))
     friction_text = (
