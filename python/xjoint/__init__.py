@@ -1,6 +1,13 @@
 """xjoint: model, simulate, control and identify tendon-driven manipulators
 built from stacked X-joints (anti-parallelogram tensegrity joints).
 
+The API is exported here: :class:`Robot` (model, statics, dynamics), the controllers
+(:mod:`xjoint.control`), :func:`linearize` and the maps (:mod:`xjoint.stability`),
+:func:`simulate` (:mod:`xjoint.sim`), scenario files (:mod:`xjoint.scenario`),
+:mod:`xjoint.trajectory` and :mod:`xjoint.ident`. Above it, in this order of imports:
+:mod:`xjoint.papers` (the papers' studies) and :mod:`xjoint.plots` (figures), then
+:mod:`xjoint.report`, then :mod:`xjoint.cli`.
+
 >>> import xjoint
 >>> "4j3c-force" in xjoint.presets()
 True

@@ -2,7 +2,9 @@
 elastic cables with motor dynamics, seed 003 §3.3; RK4 at a fine step), the
 sensors (encoders, filtered differentiation, force noise, joint angles from
 the motor encoders), the controller at its own period with zero-order hold, a
-reference trajectory, a wall, a user's force or hand, joint stops.
+reference trajectory, a wall, a user's force or hand, joint stops: :func:`simulate`
+with its options (:class:`Wall`, :class:`Hand`, :class:`JointStop`, :class:`PlantOptions`,
+:class:`SensorOptions`) and its log (:class:`SimResult`).
 
 >>> import numpy as np, xjoint
 >>> from xjoint import trajectory

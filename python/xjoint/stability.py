@@ -1,9 +1,14 @@
-"""Closed-loop stability: linearisation of plant + controller around an
-equilibrium, poles, and the indicators of seed 001 (B_q, K_q, B_q').
+"""Closed-loop stability: :func:`linearize` (plant + controller around an equilibrium, in
+free motion, on a rigid wall or in cobot mode; continuous time or sampled at the control
+period) giving a :class:`LinearModel` (state space, poles, DC gains, python-control export),
+the indicators of seed 001 (:func:`indicators`: B_q, K_q, B_q'), maps over the reduced angles
+(:func:`stability_map`, in the Rust core, in parallel) and along paths of equilibria
+(:func:`stability_path`).
 
 The state matrix comes from central differences of the controller's own
 ``output`` and ``state_derivative`` (the code that runs in simulation and in a
-real-time loop), with the tension active set held.
+real-time loop), with the tension active set held; task-space CTC and PCTC also have a
+closed-form linearisation (``closed_form=True``, what the maps use).
 
 >>> import numpy as np, xjoint
 >>> robot = xjoint.Robot.preset("2j2c")
