@@ -252,6 +252,14 @@ class Robot:
     def cables(self) -> list[Cable]:
         return [Cable(n, c, s, a, tuple(cs), tuple(rt)) for (n, c, s, a, cs, rt) in self._native.cables()]
 
+    def summary(self) -> str:
+        """A plain-text summary: name and source, geometry, masses, actuation,
+        friction, elasticity, and the table of springs and cable routing per joint
+        (what ``xjoint info`` prints)."""
+        from ._summary import summary
+
+        return summary(self)
+
     def __repr__(self) -> str:
         return f"Robot({self.name!r}, n_joints={self.n_joints}, n_cables={self.n_cables})"
 

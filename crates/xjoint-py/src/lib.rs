@@ -116,21 +116,21 @@ impl PyRobot {
 
     /// Everything one evaluation gives, as a dict of lists.
     fn evaluate<'py>(&self, py: Python<'py>, alpha: Vec<f64>, alpha_dot: Vec<f64>) -> PyResult<Bound<'py, PyDict>> {
-        let mut ws = self.inner.create_data();
-        self.inner.evaluate(&mut ws, &alpha, &alpha_dot).map_err(to_py)?;
+        let mut data = self.inner.create_data();
+        self.inner.evaluate(&mut data, &alpha, &alpha_dot).map_err(to_py)?;
         let out = PyDict::new(py);
-        out.set_item("mass", matrix_rows(&ws.mass))?;
-        out.set_item("bias", ws.bias.as_slice().to_vec())?;
-        out.set_item("coriolis", ws.coriolis.as_slice().to_vec())?;
-        out.set_item("potential_gradient", ws.potential_gradient.as_slice().to_vec())?;
-        out.set_item("friction", ws.friction.as_slice().to_vec())?;
-        out.set_item("potential_energy", ws.potential_energy)?;
-        out.set_item("lengths", ws.lengths.as_slice().to_vec())?;
-        out.set_item("z", matrix_rows(&ws.z))?;
-        out.set_item("z_dot_t_alpha_dot", ws.z_dot_t_alpha_dot.as_slice().to_vec())?;
-        out.set_item("ee", ws.ee.as_slice().to_vec())?;
-        out.set_item("jacobian", matrix_rows(&ws.jacobian))?;
-        out.set_item("jacobian_dot_alpha_dot", ws.jacobian_dot_alpha_dot.as_slice().to_vec())?;
+        out.set_item("mass", matrix_rows(&data.mass))?;
+        out.set_item("bias", data.bias.as_slice().to_vec())?;
+        out.set_item("coriolis", data.coriolis.as_slice().to_vec())?;
+        out.set_item("potential_gradient", data.potential_gradient.as_slice().to_vec())?;
+        out.set_item("friction", data.friction.as_slice().to_vec())?;
+        out.set_item("potential_energy", data.potential_energy)?;
+        out.set_item("lengths", data.lengths.as_slice().to_vec())?;
+        out.set_item("z", matrix_rows(&data.z))?;
+        out.set_item("z_dot_t_alpha_dot", data.z_dot_t_alpha_dot.as_slice().to_vec())?;
+        out.set_item("ee", data.ee.as_slice().to_vec())?;
+        out.set_item("jacobian", matrix_rows(&data.jacobian))?;
+        out.set_item("jacobian_dot_alpha_dot", data.jacobian_dot_alpha_dot.as_slice().to_vec())?;
         Ok(out)
     }
 
@@ -390,7 +390,8 @@ impl PyController {
         let r = &robot.inner;
         let limits = xjoint::TensionLimits { f_min, f_max };
         // the joint-space CTC controls the joint angles: it has no task outputs
-        let out = if kind == "joint-ctc" { xjoint::Outputs::parse("x").map_err(to_py)? } else { self::outputs(outputs)? };
+        let kind = xjoint::ControllerKind::parse(kind).map_err(to_py)?;
+        let out = if kind.is_joint_space() { xjoint::Outputs::parse("x").map_err(to_py)? } else { self::outputs(outputs)? };
         let m = out.len();
         let phfmc = |out: xjoint::Outputs, kp: Option<Vec<f64>>, kd: Option<Vec<f64>>, ki: Option<Vec<f64>>| -> PyResult<xjoint::Phfmc> {
             let fo = self::outputs(force_outputs)?;
@@ -408,12 +409,12 @@ impl PyController {
             .map_err(to_py)
         };
         let inner: Box<dyn xjoint::Controller + Send + Sync> = match kind {
-            "task-ctc" | "pctc" => {
-                let law = if kind == "pctc" { xjoint::TaskLaw::Pctc } else { xjoint::TaskLaw::Ctc };
+            xjoint::ControllerKind::TaskCtc | xjoint::ControllerKind::Pctc => {
+                let law = if kind == xjoint::ControllerKind::Pctc { xjoint::TaskLaw::Pctc } else { xjoint::TaskLaw::Ctc };
                 Box::new(xjoint::TaskController::new(r, law, out, gains(omega, kp, kd, ki, m)?, limits).map_err(to_py)?)
             }
-            "phfmc" => Box::new(phfmc(out, kp, kd, ki)?),
-            "admittance" => Box::new(
+            xjoint::ControllerKind::Phfmc => Box::new(phfmc(out, kp, kd, ki)?),
+            xjoint::ControllerKind::Admittance => Box::new(
                 xjoint::Admittance::new(
                     r,
                     out,
@@ -425,7 +426,7 @@ impl PyController {
                 )
                 .map_err(to_py)?,
             ),
-            "supervisor" => {
+            xjoint::ControllerKind::ContactSupervisor => {
                 // one gain per controlled coordinate: the PCTC takes them all, the PHFMC those of
                 // its position-controlled coordinates
                 let force_rows = self::outputs(force_outputs)?;
@@ -442,14 +443,13 @@ impl PyController {
                     .map_err(to_py)?;
                 Box::new(xjoint::ContactSupervisor::new(pctc, ph, contact_threshold, wall_normal_sign).map_err(to_py)?)
             }
-            "joint-ctc" => {
+            xjoint::ControllerKind::JointCtc => {
                 let n = r.n_joints();
                 let options = xjoint::JointCtcOptions { friction_compensation, coriolis, t_min };
                 Box::new(xjoint::JointCtc::new(r, gains(omega, kp, kd, ki, n)?, limits, options).map_err(to_py)?)
             }
-            other => return Err(XjointError::new_err(format!("kind: unknown controller '{other}'"))),
         };
-        let dim = if kind == "joint-ctc" { r.n_joints() } else { m };
+        let dim = if kind.is_joint_space() { r.n_joints() } else { m };
         Ok(PyController { inner, dim })
     }
 

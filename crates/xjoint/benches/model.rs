@@ -15,16 +15,16 @@ fn state(robot: &Robot) -> (Vec<f64>, Vec<f64>) {
 
 fn bench_robot(c: &mut Criterion, label: &str, robot: Robot) {
     let (alpha, alpha_dot) = state(&robot);
-    let mut ws = robot.create_data();
+    let mut data = robot.create_data();
     c.bench_function(&format!("{label}: update (M, d, Z, J, Jdot*alpha_dot)"), |b| {
-        b.iter(|| robot.evaluate(&mut ws, black_box(&alpha), black_box(&alpha_dot)).unwrap())
+        b.iter(|| robot.evaluate(&mut data, black_box(&alpha), black_box(&alpha_dot)).unwrap())
     });
     let tensions = vec![20.0; robot.n_cables()];
     let mut acc = vec![0.0; robot.n_joints()];
     c.bench_function(&format!("{label}: update + forward dynamics"), |b| {
         b.iter(|| {
-            robot.evaluate(&mut ws, black_box(&alpha), black_box(&alpha_dot)).unwrap();
-            robot.forward_dynamics_in(&mut ws, &tensions, None, &mut acc).unwrap();
+            robot.evaluate(&mut data, black_box(&alpha), black_box(&alpha_dot)).unwrap();
+            robot.forward_dynamics_in(&mut data, &tensions, None, &mut acc).unwrap();
         })
     });
 }

@@ -25,15 +25,15 @@ fn main() {
             black_box(JointGeometry::new(black_box(a), 0.1, 0.05));
         }
     });
-    let mut ws = robot.create_data();
-    time("update", || robot.evaluate(&mut ws, black_box(&alpha), black_box(&v)).unwrap());
+    let mut data = robot.create_data();
+    time("update", || robot.evaluate(&mut data, black_box(&alpha), black_box(&v)).unwrap());
     let p = robot.projection(&alpha).unwrap();
     let mut tda = xjoint::Tda::new(3);
     time("TDA", || {
         black_box(tda.solve(&p.pz, &[0.5, -0.2], &[10.0; 3], Some(&[92.3; 3]), xjoint::UpperBound::Saturate).unwrap());
     });
     time("factor + solve mass", || {
-        ws.factor_mass().unwrap();
+        data.factor_mass().unwrap();
     });
     use xjoint::{Controller, Gains, Measurement, Outputs, Reference, TaskController, TaskLaw, TensionLimits};
     let ee = robot.end_effector(&alpha).unwrap();

@@ -80,7 +80,7 @@ fn vector_error(quantity: &str, values: &[f64], expected_len: usize) -> Result<(
 
 /// True when every entry is finite (x * 0 is NaN exactly for infinite or NaN x;
 /// a sum without branches, for the checks that run in every model evaluation).
-#[inline(always)] // also into the AVX2 copy of the evaluation (workspace.rs)
+#[inline(always)] // also into the AVX2 copy of the evaluation (model/evaluate.rs)
 pub(crate) fn all_finite(values: &[f64]) -> bool {
     values.iter().fold(0.0, |acc, x| acc + x * 0.0) == 0.0
 }

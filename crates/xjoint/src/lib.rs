@@ -7,9 +7,9 @@
 //!
 //! ```
 //! let robot = xjoint::presets::load("3j3c-prototype").unwrap();
-//! let mut ws = robot.create_data();
-//! robot.evaluate(&mut ws, &[0.1, 0.2, -0.3], &[0.0; 3]).unwrap();
-//! assert_eq!(ws.z.shape(), (3, 3));
+//! let mut data = robot.create_data();
+//! robot.evaluate(&mut data, &[0.1, 0.2, -0.3], &[0.0; 3]).unwrap();
+//! assert_eq!(data.z.shape(), (3, 3));
 //! ```
 //!
 //! Conventions: SI units and radians; base frame x right, y up; positive
@@ -17,7 +17,7 @@
 
 /// Evaluates `$body` with the constant `$N` equal to the number of joints `$n`
 /// when the code is compiled for that size (2, 3, 4 or 6 joints, the presets'),
-/// else with `$N = 0`, the general loops (see `workspace::joint_count`). With N
+/// else with `$N = 0`, the general loops (see `model::evaluate::joint_count`). With N
 /// known, loops over slices of length N unroll and lose their bounds checks.
 macro_rules! with_joint_count {
     ($n:expr, $N:ident => $body:expr) => {
@@ -56,7 +56,7 @@ pub mod sim;
 pub use analysis::{Contact, StateSpace};
 pub use control::tension::{projection, Distribution, Projection, QpTda, Tda, UpperBound};
 pub use control::{
-    Admittance, ContactSupervisor, Controller, Diagnostics, Gains, JointCtc, JointCtcOptions, Measurement, Phfmc, Reference,
+    Admittance, ContactSupervisor, Controller, ControllerKind, Diagnostics, Gains, JointCtc, JointCtcOptions, Measurement, Phfmc, Reference,
     TaskController, TaskLaw, TensionLimits,
 };
 pub use error::{Error, Result};

@@ -127,8 +127,8 @@ fn pctc_and_phfmc_satisfy_their_projected_equations() {
     let mut ph = Phfmc::new(&robot, out, Outputs::parse("x").unwrap(), Gains::from_omega(12.0, 1), vec![0.1], vec![10.0], true, limits(10.0, None)).unwrap();
     for _ in 0..20 {
         let (a, v) = random_state(&robot, &mut rng);
-        let mut ws = robot.create_data();
-        robot.evaluate(&mut ws, &a, &v).unwrap();
+        let mut data = robot.create_data();
+        robot.evaluate(&mut data, &a, &v).unwrap();
         let (p, jp) = projection_and_pinv(&robot, &a, out);
         let j = robot.jacobian(&a, out).unwrap();
         let jd = robot.jacobian_dot_times(&a, &v, out).unwrap();
@@ -139,8 +139,8 @@ fn pctc_and_phfmc_satisfy_their_projected_equations() {
         let m = Measurement { alpha: &a, alpha_dot: &v, f_ext: None };
         let f = DVector::from_column_slice(pctc.step(&m, &r, 1e-3).unwrap());
         let w = DVector::from_column_slice(&pctc.diagnostics().w);
-        let lhs = &p * (&ws.mass * (&jp * (&w - &jd)) + &ws.bias);
-        let rhs = &p * &ws.z * &f;
+        let lhs = &p * (&data.mass * (&jp * (&w - &jd)) + &data.bias);
+        let rhs = &p * &data.z * &f;
         assert_close(lhs.as_slice(), rhs.as_slice(), 1e-10, "PCTC Eq. 31");
         // seed 000 Eq. 10 with E_p = y, E_f = x and the measured tangential force
         let f_ext = [2.0, 0.4];
@@ -152,8 +152,8 @@ fn pctc_and_phfmc_satisfy_their_projected_equations() {
         let wp = ph.diagnostics().w[0];
         let h = 2.5 + 0.1 * (2.5 - 2.0) + 10.0 * s[1];
         let ep_w = DVector::from_vec(vec![0.0, wp]);
-        let lhs = &p * (&ws.mass * (&jp * (&ep_w - &jd)) + &ws.bias);
-        let rhs = &p * (&ws.z * &f + j.transpose() * DVector::from_vec(vec![h, 0.4]));
+        let lhs = &p * (&data.mass * (&jp * (&ep_w - &jd)) + &data.bias);
+        let rhs = &p * (&data.z * &f + j.transpose() * DVector::from_vec(vec![h, 0.4]));
         assert_close(lhs.as_slice(), rhs.as_slice(), 1e-10, "PHFMC Eq. 10");
     }
 }
@@ -248,9 +248,9 @@ fn a_shared_evaluation_gives_the_same_output_as_the_laws_own() {
             // tensions or the error (CTC may find no taut distribution), to compare exactly
             let outcome = |c: &mut TaskController, m: &Measurement| format!("{:?}", c.output(m, &r).map(|f| f.to_vec()));
             let expected = outcome(&mut own, &m);
-            let mut ws = robot.create_data();
-            robot.evaluate(&mut ws, &alpha, &alpha_dot).unwrap();
-            assert!(shared.adopt_evaluation(&ws), "{law:?}: the evaluation is taken");
+            let mut data = robot.create_data();
+            robot.evaluate(&mut data, &alpha, &alpha_dot).unwrap();
+            assert!(shared.adopt_evaluation(&data), "{law:?}: the evaluation is taken");
             assert_eq!(outcome(&mut shared, &m), expected, "{law:?}");
             // a different measurement afterwards is evaluated anew, not read from the shared one
             let other: Vec<f64> = alpha.iter().map(|a| a + 0.05).collect();
@@ -270,9 +270,9 @@ fn a_shared_evaluation_gives_the_same_output_as_the_laws_own() {
         let m = Measurement { alpha: &alpha, alpha_dot: &alpha_dot, f_ext: Some(&[1.5, 0.2]) };
         let (mut own, mut shared) = (ctrl.boxed_clone(), ctrl.boxed_clone());
         let outcome = |c: &mut Box<dyn Controller + Send + Sync>| format!("{:?}", c.step(&m, &r, 1e-3).map(|f| f.to_vec()));
-        let mut ws = robot.create_data();
-        robot.evaluate(&mut ws, &alpha, &alpha_dot).unwrap();
-        assert!(shared.adopt_evaluation(&ws));
+        let mut data = robot.create_data();
+        robot.evaluate(&mut data, &alpha, &alpha_dot).unwrap();
+        assert!(shared.adopt_evaluation(&data));
         assert_eq!(outcome(&mut shared), outcome(&mut own));
     }
     // a workspace of a modified copy of the robot (same sizes) is refused
@@ -280,18 +280,18 @@ fn a_shared_evaluation_gives_the_same_output_as_the_laws_own() {
     spec.mass.short_bar *= 3.0;
     let heavier = Robot::from_spec(spec).unwrap();
     let mut ctrl = TaskController::new(&robot, TaskLaw::Pctc, xy(), Gains::from_omega(12.0, 2), limits(10.0, None)).unwrap();
-    let mut ws = heavier.create_data();
-    heavier.evaluate(&mut ws, &[0.2, -0.1, 0.15], &[0.3, 0.1, -0.2]).unwrap();
-    assert!(!ctrl.adopt_evaluation(&ws), "another robot's evaluation");
+    let mut data = heavier.create_data();
+    heavier.evaluate(&mut data, &[0.2, -0.1, 0.15], &[0.3, 0.1, -0.2]).unwrap();
+    assert!(!ctrl.adopt_evaluation(&data), "another robot's evaluation");
     // and one of a robot built anew from the same description is taken
     let twin = Robot::from_spec(robot.spec().clone()).unwrap();
-    let mut ws = twin.create_data();
-    twin.evaluate(&mut ws, &[0.2, -0.1, 0.15], &[0.3, 0.1, -0.2]).unwrap();
-    assert!(ctrl.adopt_evaluation(&ws), "the same robot's evaluation");
+    let mut data = twin.create_data();
+    twin.evaluate(&mut data, &[0.2, -0.1, 0.15], &[0.3, 0.1, -0.2]).unwrap();
+    assert!(ctrl.adopt_evaluation(&data), "the same robot's evaluation");
     // a workspace of another robot is refused
     let mut ctrl = TaskController::new(&robot, TaskLaw::Pctc, xy(), Gains::from_omega(12.0, 2), limits(10.0, None)).unwrap();
     let other = presets::load("2j2c").unwrap();
-    let mut ws = other.create_data();
-    other.evaluate(&mut ws, &[0.1, 0.2], &[0.0, 0.0]).unwrap();
-    assert!(!ctrl.adopt_evaluation(&ws));
+    let mut data = other.create_data();
+    other.evaluate(&mut data, &[0.1, 0.2], &[0.0, 0.0]).unwrap();
+    assert!(!ctrl.adopt_evaluation(&data));
 }

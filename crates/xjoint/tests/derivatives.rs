@@ -40,13 +40,13 @@ fn jacobian_and_its_derivative_match_finite_differences() {
     let mut rng = StdRng::seed_from_u64(1);
     for robot in all_presets() {
         let n = robot.n_joints();
-        let mut ws = robot.create_data();
+        let mut data = robot.create_data();
         for _ in 0..10 {
             let (alpha, alpha_dot) = random_state(&robot, &mut rng);
-            robot.evaluate(&mut ws, &alpha, &alpha_dot).unwrap();
+            robot.evaluate(&mut data, &alpha, &alpha_dot).unwrap();
             let ee = robot.end_effector(&alpha).unwrap();
             for r in 0..3 {
-                assert!((ws.ee[r] - ee[r]).abs() < 1e-13, "{}: workspace and closed-form EE agree", robot.name());
+                assert!((data.ee[r] - ee[r]).abs() < 1e-13, "{}: workspace and closed-form EE agree", robot.name());
             }
             let mut fd = vec![0.0; 3 * n];
             for i in 0..n {
@@ -56,7 +56,7 @@ fn jacobian_and_its_derivative_match_finite_differences() {
                     fd[r * n + i] = (p[r] - m[r]) / (2.0 * EPS);
                 }
             }
-            let exact: Vec<f64> = (0..3).flat_map(|r| (0..n).map(move |i| (r, i))).map(|(r, i)| ws.jacobian[(r, i)]).collect();
+            let exact: Vec<f64> = (0..3).flat_map(|r| (0..n).map(move |i| (r, i))).map(|(r, i)| data.jacobian[(r, i)]).collect();
             let e = rel_err(&exact, &fd, 1e-3);
             assert!(e < TOL, "{}: J rel. error {e}", robot.name());
 
@@ -66,7 +66,7 @@ fn jacobian_and_its_derivative_match_finite_differences() {
             let jm = robot.jacobian(&shifted(&alpha, &alpha_dot, -EPS), all).unwrap();
             let v = DVector::from_column_slice(&alpha_dot);
             let fd = (jp * &v - jm * &v) / (2.0 * EPS);
-            let e = rel_err(ws.jacobian_dot_alpha_dot.as_slice(), fd.as_slice(), 1e-3);
+            let e = rel_err(data.jacobian_dot_alpha_dot.as_slice(), fd.as_slice(), 1e-3);
             assert!(e < TOL, "{}: J_dot alpha_dot rel. error {e}", robot.name());
         }
     }
@@ -77,12 +77,12 @@ fn cable_matrix_and_its_derivative_match_finite_differences() {
     let mut rng = StdRng::seed_from_u64(2);
     for robot in all_presets() {
         let (n, nc) = (robot.n_joints(), robot.n_cables());
-        let mut ws = robot.create_data();
+        let mut data = robot.create_data();
         for _ in 0..10 {
             let (alpha, alpha_dot) = random_state(&robot, &mut rng);
-            robot.evaluate(&mut ws, &alpha, &alpha_dot).unwrap();
+            robot.evaluate(&mut data, &alpha, &alpha_dot).unwrap();
             let lengths = robot.cable_lengths(&alpha).unwrap();
-            assert!(rel_err(ws.lengths.as_slice(), &lengths, 1e-3) < 1e-14);
+            assert!(rel_err(data.lengths.as_slice(), &lengths, 1e-3) < 1e-14);
             let mut fd = DMatrix::zeros(n, nc);
             for i in 0..n {
                 let p = robot.cable_lengths(&shifted(&alpha, &unit(n, i), EPS)).unwrap();
@@ -91,7 +91,7 @@ fn cable_matrix_and_its_derivative_match_finite_differences() {
                     fd[(i, j)] = -(p[j] - m[j]) / (2.0 * EPS);
                 }
             }
-            let e = rel_err(ws.z.as_slice(), fd.as_slice(), 1e-3);
+            let e = rel_err(data.z.as_slice(), fd.as_slice(), 1e-3);
             assert!(e < TOL, "{}: Z rel. error {e}", robot.name());
 
             let mut wp = robot.create_data();
@@ -100,7 +100,7 @@ fn cable_matrix_and_its_derivative_match_finite_differences() {
             robot.evaluate(&mut wm, &shifted(&alpha, &alpha_dot, -EPS), &alpha_dot).unwrap();
             let v = DVector::from_column_slice(&alpha_dot);
             let fd = (wp.z.transpose() * &v - wm.z.transpose() * &v) / (2.0 * EPS);
-            let e = rel_err(ws.z_dot_t_alpha_dot.as_slice(), fd.as_slice(), 1e-3);
+            let e = rel_err(data.z_dot_t_alpha_dot.as_slice(), fd.as_slice(), 1e-3);
             assert!(e < TOL, "{}: Z_dot^T alpha_dot rel. error {e}", robot.name());
         }
     }
@@ -111,10 +111,10 @@ fn spring_and_gravity_torques_are_the_gradient_of_the_potential() {
     let mut rng = StdRng::seed_from_u64(3);
     for robot in all_presets() {
         let n = robot.n_joints();
-        let mut ws = robot.create_data();
+        let mut data = robot.create_data();
         for _ in 0..10 {
             let (alpha, _) = random_state(&robot, &mut rng);
-            robot.evaluate(&mut ws, &alpha, &vec![0.0; n]).unwrap();
+            robot.evaluate(&mut data, &alpha, &vec![0.0; n]).unwrap();
             let fd: Vec<f64> = (0..n)
                 .map(|i| {
                     let p = robot.potential_energy(&shifted(&alpha, &unit(n, i), EPS)).unwrap();
@@ -122,10 +122,10 @@ fn spring_and_gravity_torques_are_the_gradient_of_the_potential() {
                     (p - m) / (2.0 * EPS)
                 })
                 .collect();
-            let e = rel_err(ws.potential_gradient.as_slice(), &fd, 1e-2);
+            let e = rel_err(data.potential_gradient.as_slice(), &fd, 1e-2);
             assert!(e < TOL, "{}: potential gradient rel. error {e}", robot.name());
             // at zero velocity, d is the potential gradient
-            assert!(rel_err(ws.bias.as_slice(), ws.potential_gradient.as_slice(), 1e-2) < 1e-15);
+            assert!(rel_err(data.bias.as_slice(), data.potential_gradient.as_slice(), 1e-2) < 1e-15);
         }
     }
 }
@@ -136,13 +136,13 @@ fn coriolis_matches_lagrange_with_finite_differences_of_m() {
     let mut rng = StdRng::seed_from_u64(4);
     for robot in all_presets() {
         let n = robot.n_joints();
-        let mut ws = robot.create_data();
+        let mut data = robot.create_data();
         let mut wp = robot.create_data();
         let mut wm = robot.create_data();
         let zero = vec![0.0; n];
         for _ in 0..10 {
             let (alpha, alpha_dot) = random_state(&robot, &mut rng);
-            robot.evaluate(&mut ws, &alpha, &alpha_dot).unwrap();
+            robot.evaluate(&mut data, &alpha, &alpha_dot).unwrap();
             let v = DVector::from_column_slice(&alpha_dot);
             robot.evaluate(&mut wp, &shifted(&alpha, &alpha_dot, EPS), &zero).unwrap();
             robot.evaluate(&mut wm, &shifted(&alpha, &alpha_dot, -EPS), &zero).unwrap();
@@ -154,7 +154,7 @@ fn coriolis_matches_lagrange_with_finite_differences_of_m() {
                 grad[i] = 0.5 * (v.dot(&(&wp.mass * &v)) - v.dot(&(&wm.mass * &v))) / (2.0 * EPS);
             }
             let fd = m_dot_v - grad;
-            let e = rel_err(ws.coriolis.as_slice(), fd.as_slice(), 1e-4);
+            let e = rel_err(data.coriolis.as_slice(), fd.as_slice(), 1e-4);
             assert!(e < TOL, "{}: Coriolis rel. error {e}", robot.name());
         }
     }
@@ -164,11 +164,11 @@ fn coriolis_matches_lagrange_with_finite_differences_of_m() {
 fn mass_matrix_is_symmetric_positive_definite() {
     let mut rng = StdRng::seed_from_u64(5);
     for robot in all_presets() {
-        let mut ws = robot.create_data();
+        let mut data = robot.create_data();
         for _ in 0..20 {
             let (alpha, alpha_dot) = random_state(&robot, &mut rng);
-            robot.evaluate(&mut ws, &alpha, &alpha_dot).unwrap();
-            let m = &ws.mass;
+            robot.evaluate(&mut data, &alpha, &alpha_dot).unwrap();
+            let m = &data.mass;
             assert!((m - m.transpose()).amax() == 0.0, "{}: M symmetric", robot.name());
             let eig = m.clone().symmetric_eigen().eigenvalues;
             assert!(eig.min() > 0.0, "{}: M positive definite, eigenvalues {eig}", robot.name());
@@ -190,11 +190,11 @@ fn energy_is_conserved_in_free_motion() {
         let robot = frictionless(name);
         let n = robot.n_joints();
         let zero_f = vec![0.0; robot.n_cables()];
-        let mut ws = robot.create_data();
-        let accel = |ws: &mut xjoint::Data, a: &[f64], v: &[f64]| -> Vec<f64> {
-            robot.evaluate(ws, a, v).unwrap();
+        let mut data = robot.create_data();
+        let accel = |data: &mut xjoint::Data, a: &[f64], v: &[f64]| -> Vec<f64> {
+            robot.evaluate(data, a, v).unwrap();
             let mut out = vec![0.0; n];
-            robot.forward_dynamics_in(ws, &zero_f, None, &mut out).unwrap();
+            robot.forward_dynamics_in(data, &zero_f, None, &mut out).unwrap();
             out
         };
         let mut a: Vec<f64> = (0..n).map(|i| 0.4 * ((i as f64) * 1.3).sin()).collect();
@@ -206,16 +206,16 @@ fn energy_is_conserved_in_free_motion() {
         for _ in 0..10_000 {
             // classical RK4 on (alpha, alpha_dot)
             let k1a = v.clone();
-            let k1v = accel(&mut ws, &a, &v);
+            let k1v = accel(&mut data, &a, &v);
             let a2 = shifted(&a, &k1a, h / 2.0);
             let v2 = shifted(&v, &k1v, h / 2.0);
-            let k2v = accel(&mut ws, &a2, &v2);
+            let k2v = accel(&mut data, &a2, &v2);
             let a3 = shifted(&a, &v2, h / 2.0);
             let v3 = shifted(&v, &k2v, h / 2.0);
-            let k3v = accel(&mut ws, &a3, &v3);
+            let k3v = accel(&mut data, &a3, &v3);
             let a4 = shifted(&a, &v3, h);
             let v4 = shifted(&v, &k3v, h);
-            let k4v = accel(&mut ws, &a4, &v4);
+            let k4v = accel(&mut data, &a4, &v4);
             for i in 0..n {
                 a[i] += h / 6.0 * (k1a[i] + 2.0 * v2[i] + 2.0 * v3[i] + v4[i]);
                 v[i] += h / 6.0 * (k1v[i] + 2.0 * k2v[i] + 2.0 * k3v[i] + k4v[i]);

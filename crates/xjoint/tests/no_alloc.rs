@@ -10,7 +10,7 @@ fn update_and_forward_dynamics_do_not_allocate() {
     for name in xjoint::presets::names() {
         let robot = xjoint::presets::load(name).unwrap();
         let n = robot.n_joints();
-        let mut ws = robot.create_data();
+        let mut data = robot.create_data();
         let alpha: Vec<f64> = (0..n).map(|i| 0.2 * (i as f64).sin()).collect();
         let alpha_dot = vec![0.3; n];
         let tensions = vec![15.0; robot.n_cables()];
@@ -18,8 +18,8 @@ fn update_and_forward_dynamics_do_not_allocate() {
         let mut acc = vec![0.0; n];
         let before = allocations();
         for _ in 0..10 {
-            robot.evaluate(&mut ws, &alpha, &alpha_dot).unwrap();
-            robot.forward_dynamics_in(&mut ws, &tensions, Some(&f_ext), &mut acc).unwrap();
+            robot.evaluate(&mut data, &alpha, &alpha_dot).unwrap();
+            robot.forward_dynamics_in(&mut data, &tensions, Some(&f_ext), &mut acc).unwrap();
         }
         let after = allocations();
         assert_eq!(after - before, 0, "{name}: allocations in the hot path");

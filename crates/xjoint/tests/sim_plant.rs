@@ -106,10 +106,10 @@ fn rigid_plant_matches_the_linearisation_step() {
     plant.set_rest(&alpha).unwrap();
     plant.set_commands(&f).unwrap();
     let (mut a, mut v) = (alpha.to_vec(), vec![0.0; 4]);
-    let mut ws = robot.create_data();
+    let mut data = robot.create_data();
     for _ in 0..200 {
         plant.step(1e-4, &mut no_force).unwrap();
-        xjoint::sim::rk4_plant_step_public(&robot, &mut ws, &mut a, &mut v, &f, 1e-4).unwrap();
+        xjoint::sim::rk4_plant_step_public(&robot, &mut data, &mut a, &mut v, &f, 1e-4).unwrap();
     }
     for i in 0..4 {
         assert!((plant.alpha()[i] - a[i]).abs() < 1e-12 && (plant.alpha_dot()[i] - v[i]).abs() < 1e-10);

@@ -107,9 +107,9 @@ fn degenerate_robots_keep_equal_angles_in_each_metamodule() {
                     assert!((e.alpha[i] - e.alpha[g[0]]).abs() < 1e-9, "{name}: equal angles {:?}", deg(&e.alpha));
                 }
             }
-            let mut ws = robot.create_data();
-            robot.evaluate(&mut ws, &e.alpha, &vec![0.0; robot.n_joints()]).unwrap();
-            let sv = ws.z.clone().singular_values();
+            let mut data = robot.create_data();
+            robot.evaluate(&mut data, &e.alpha, &vec![0.0; robot.n_joints()]).unwrap();
+            let sv = data.z.clone().singular_values();
             let rank = sv.iter().filter(|s| **s > 1e-9 * sv.max()).count();
             assert_eq!(rank, robot.n_cables() - 1, "{name}: rank Z = N_c - 1, singular values {sv}");
         }

@@ -15,8 +15,8 @@ fn zero_pulley_radius_gives_side_length_derivatives() {
     for name in presets::names() {
         let robot = with_radius(name, 0.0);
         let alpha: Vec<f64> = (0..robot.n_joints()).map(|i| 0.3 * (i as f64 + 1.0).sin()).collect();
-        let mut ws = robot.create_data();
-        robot.evaluate(&mut ws, &alpha, &vec![0.0; alpha.len()]).unwrap();
+        let mut data = robot.create_data();
+        robot.evaluate(&mut data, &alpha, &vec![0.0; alpha.len()]).unwrap();
         for (i, g) in robot.joint_geometries(&alpha).unwrap().iter().enumerate() {
             for (j, cable) in robot.cables().iter().enumerate() {
                 let expected = match cable.segments[i].word() {
@@ -24,7 +24,7 @@ fn zero_pulley_radius_gives_side_length_derivatives() {
                     "right" => -g.l_right.d1,
                     _ => 0.0,
                 };
-                assert_eq!(ws.z[(i, j)], expected, "{name}: Z[{i},{j}]");
+                assert_eq!(data.z[(i, j)], expected, "{name}: Z[{i},{j}]");
             }
         }
     }
@@ -35,15 +35,15 @@ fn left_cables_have_positive_z_and_right_cables_negative() {
     // seed 001 §2.2: Z(i, j) > 0 if cable j runs along the left of joint i, < 0 on the right.
     for name in presets::names() {
         let robot = presets::load(name).unwrap();
-        let mut ws = robot.create_data();
+        let mut data = robot.create_data();
         for k in -8..=8 {
             let alpha = vec![k as f64 * 0.18; robot.n_joints()];
-            robot.evaluate(&mut ws, &alpha, &vec![0.0; alpha.len()]).unwrap();
+            robot.evaluate(&mut data, &alpha, &vec![0.0; alpha.len()]).unwrap();
             for (j, cable) in robot.cables().iter().enumerate() {
                 for i in 0..robot.n_joints() {
                     match cable.segments[i].word() {
-                        "left" => assert!(ws.z[(i, j)] > 0.0, "{name}: Z[{i},{j}] > 0"),
-                        "right" => assert!(ws.z[(i, j)] < 0.0, "{name}: Z[{i},{j}] < 0"),
+                        "left" => assert!(data.z[(i, j)] > 0.0, "{name}: Z[{i},{j}] > 0"),
+                        "right" => assert!(data.z[(i, j)] < 0.0, "{name}: Z[{i},{j}] < 0"),
                         _ => {}
                     }
                 }
@@ -58,14 +58,14 @@ fn fully_actuated_3x_has_the_structure_of_seed003_eq23() {
     // off-diagonal entries due to the pulleys, diagonal of constant sign
     // opposite to the sign of Z2 (the long left cable).
     let robot = presets::load("3x-fully-actuated").unwrap();
-    let mut ws = robot.create_data();
+    let mut data = robot.create_data();
     let mut largest_ratio: f64 = 0.0;
     for a1 in -4..=4 {
         for a2 in -4..=4 {
             for a3 in -4..=4 {
                 let alpha = [a1 as f64 * 0.35, a2 as f64 * 0.35, a3 as f64 * 0.35];
-                robot.evaluate(&mut ws, &alpha, &[0.0; 3]).unwrap();
-                let z = &ws.z;
+                robot.evaluate(&mut data, &alpha, &[0.0; 3]).unwrap();
+                let z = &data.z;
                 for i in 0..3 {
                     assert!(z[(i, i)] < 0.0 && z[(i, 3)] > 0.0, "sign structure at {alpha:?}");
                     for j in 0..i {

@@ -114,7 +114,7 @@ pub struct StateSpace {
 /// with the controller's own `output` and `state_derivative`.
 struct ClosedLoop<'a> {
     robot: &'a Robot,
-    ws: crate::Data,
+    data: crate::Data,
     ctrl: &'a mut dyn Controller,
     contact: Contact,
     alpha0: Vec<f64>,
@@ -152,14 +152,14 @@ impl ClosedLoop<'_> {
         let n = self.robot.n_joints();
         let zero = vec![0.0; n];
         for _ in 0..30 {
-            self.robot.evaluate(&mut self.ws, &self.alpha, &zero)?;
-            let residual = self.ws.ee[axis] - self.wall_value;
+            self.robot.evaluate(&mut self.data, &self.alpha, &zero)?;
+            let residual = self.data.ee[axis] - self.wall_value;
             if residual.abs() <= 1e-14 * (1.0 + self.wall_value.abs()) {
                 return Ok(());
             }
-            let norm2: f64 = (0..n).map(|j| self.ws.jacobian[(axis, j)].powi(2)).sum();
+            let norm2: f64 = (0..n).map(|j| self.data.jacobian[(axis, j)].powi(2)).sum();
             for j in 0..n {
-                self.alpha[j] -= residual * self.ws.jacobian[(axis, j)] / norm2;
+                self.alpha[j] -= residual * self.data.jacobian[(axis, j)] / norm2;
             }
         }
         Err(Error::numerical("wall constraint", "the end effector could not be moved back onto the wall"))
@@ -185,14 +185,14 @@ impl ClosedLoop<'_> {
         let m = Measurement { alpha: &self.alpha, alpha_dot: &self.alpha_dot, f_ext: Some(&f_ext) };
         self.tensions.copy_from_slice(self.ctrl.output(&m, &r)?);
         self.ctrl.state_derivative(&m, &r, &mut self.dz)?;
-        self.robot.evaluate(&mut self.ws, &self.alpha, &self.alpha_dot)?;
-        self.robot.forward_dynamics_in(&mut self.ws, &self.tensions, Some(&f_ext), &mut self.acc)?;
+        self.robot.evaluate(&mut self.data, &self.alpha, &self.alpha_dot)?;
+        self.robot.forward_dynamics_in(&mut self.data, &self.tensions, Some(&f_ext), &mut self.acc)?;
         Ok(match self.contact {
             Contact::Free => 0.0,
             // acceleration of the constrained coordinate: J_axis alpha_ddot + (Jdot alpha_dot)_axis
             Contact::Wall { axis } => {
-                (0..self.acc.len()).map(|j| self.ws.jacobian[(axis, j)] * self.acc[j]).sum::<f64>()
-                    + self.ws.jacobian_dot_alpha_dot[axis]
+                (0..self.acc.len()).map(|j| self.data.jacobian[(axis, j)] * self.acc[j]).sum::<f64>()
+                    + self.data.jacobian_dot_alpha_dot[axis]
             }
         })
     }
@@ -243,8 +243,8 @@ impl ClosedLoop<'_> {
         xdot[2 * k..].copy_from_slice(&self.dz);
         // outputs: pose, pose rate J alpha_dot, tensions, contact force
         for row in 0..3 {
-            y[row] = self.ws.ee[row];
-            y[3 + row] = (0..self.alpha.len()).map(|j| self.ws.jacobian[(row, j)] * self.alpha_dot[j]).sum::<f64>();
+            y[row] = self.data.ee[row];
+            y[3 + row] = (0..self.alpha.len()).map(|j| self.data.jacobian[(row, j)] * self.alpha_dot[j]).sum::<f64>();
         }
         let nc = self.tensions.len();
         y[6..6 + nc].copy_from_slice(&self.tensions);
@@ -283,21 +283,21 @@ impl<'a> ClosedLoop<'a> {
         let force0 = r.force.unwrap_or(&[]);
         check_vector("reference force", force0, force0.len())?;
         let f_ext0 = crate::model::statics::wrench(f_ext0)?;
-        let mut ws = robot.create_data();
-        robot.evaluate(&mut ws, alpha0, &vec![0.0; n])?;
+        let mut data = robot.create_data();
+        robot.evaluate(&mut data, alpha0, &vec![0.0; n])?;
         let (tangent, wall_value) = match contact {
             Contact::Free => (DMatrix::identity(n, n), 0.0),
             Contact::Wall { axis } => {
                 if axis > 1 {
                     return Err(Error::input("contact axis", format!("must be 0 (x) or 1 (y), got {axis}")));
                 }
-                let row: Vec<f64> = (0..n).map(|j| ws.jacobian[(axis, j)]).collect();
-                (null_space_of_row(&row)?, ws.ee[axis])
+                let row: Vec<f64> = (0..n).map(|j| data.jacobian[(axis, j)]).collect();
+                (null_space_of_row(&row)?, data.ee[axis])
             }
         };
         let cl = ClosedLoop {
             robot,
-            ws,
+            data,
             ctrl,
             contact,
             alpha0: alpha0.to_vec(),

@@ -135,7 +135,7 @@ struct PointSolver<'a> {
     outputs: Outputs,
     t: nalgebra::DMatrix<f64>,
     options: &'a MapOptions,
-    ws: crate::Data,
+    data: crate::Data,
     /// The equilibrium solver's buffers and options (its start angles rewritten at each point).
     eq: crate::model::statics::EquilibriumSolver,
     eq_options: EquilibriumOptions,
@@ -189,13 +189,13 @@ impl PointSolver<'_> {
             start_alpha.copy_from_slice(&self.start);
             self.eq_options.start_min_cable = None;
         }
-        let solved = match self.robot.equilibrium_with(&mut self.ws, &mut self.eq, &self.targets, &self.eq_options) {
+        let solved = match self.robot.equilibrium_with(&mut self.data, &mut self.eq, &self.targets, &self.eq_options) {
             Ok(e) => Ok(e),
             Err(_) if self.warm => {
                 // a failed warm start is retried from alpha = T alpha_R
                 self.eq_options.start_alpha.as_mut().expect("set at construction").copy_from_slice(&self.start);
                 self.eq_options.start_min_cable = None;
-                self.robot.equilibrium_with(&mut self.ws, &mut self.eq, &self.targets, &self.eq_options)
+                self.robot.equilibrium_with(&mut self.data, &mut self.eq, &self.targets, &self.eq_options)
             }
             Err(e) => Err(e),
         };
@@ -218,11 +218,11 @@ impl PointSolver<'_> {
         }
     }
 
-    /// det(J_c) at alpha = T alpha_R, from the workspace's evaluation when it is
+    /// det(J_c) at alpha = T alpha_R, from the evaluation in `Data` when it is
     /// there already (to 1e-12 rad: the equilibrium of a degenerate robot).
     fn det_jc(&mut self) -> f64 {
         let alpha = self.start.as_slice();
-        if !self.ws.holds_configuration_near(alpha, 1e-12) && self.robot.evaluate_for_control(&mut self.ws, alpha, &self.zeros[..self.robot.n_joints()]).is_err() {
+        if !self.data.holds_configuration_near(alpha, 1e-12) && self.robot.evaluate_for_control(&mut self.data, alpha, &self.zeros[..self.robot.n_joints()]).is_err() {
             return f64::NAN;
         }
         let (rows, n) = (self.outputs.rows(), self.robot.n_joints());
@@ -231,7 +231,7 @@ impl PointSolver<'_> {
         }
         for r in 0..rows.len() {
             for g in 0..self.t.ncols() {
-                self.jc[(r, g)] = (0..n).map(|i| self.ws.jacobian[(rows[r], i)] * self.t[(i, g)]).sum::<f64>();
+                self.jc[(r, g)] = (0..n).map(|i| self.data.jacobian[(rows[r], i)] * self.t[(i, g)]).sum::<f64>();
             }
         }
         crate::math::determinant_in_place(&mut self.jc)
@@ -252,15 +252,15 @@ impl PointSolver<'_> {
         let n = self.robot.n_joints();
         let numerical = |_: Error| PointStatus::Numerical;
         // the equilibrium solver's last evaluation when it is at eq.alpha
-        if !self.ws.holds_configuration(alpha) {
-            self.robot.evaluate_for_control(&mut self.ws, alpha, &self.zeros[..n]).map_err(numerical)?;
+        if !self.data.holds_configuration(alpha) {
+            self.robot.evaluate_for_control(&mut self.data, alpha, &self.zeros[..n]).map_err(numerical)?;
         }
         let rows = self.outputs.rows();
         for (r, &row) in rows.iter().enumerate() {
             for j in 0..n {
-                self.jq[(r, j)] = self.ws.jacobian[(row, j)];
+                self.jq[(r, j)] = self.data.jacobian[(row, j)];
             }
-            self.q[r] = self.ws.ee[row];
+            self.q[r] = self.data.ee[row];
         }
         if !Self::is_regular(&self.jq, &mut self.scratch) {
             return Err(PointStatus::Singular);
@@ -268,15 +268,15 @@ impl PointSolver<'_> {
         let m = rows.len();
         if let Some(lin) = &mut self.linearizer {
             // the closed form at the model equilibrium, its cable at f_min held
-            lin.compute(self.robot, &mut self.ws, alpha, tensions, min_cable).map_err(numerical)?;
+            lin.compute(self.robot, &mut self.data, alpha, tensions, min_cable).map_err(numerical)?;
             // the controller must hold the equilibrium (with the same cable at f_min); of
             // the same robot, it takes the evaluation at alpha (at rest) that `compute` left
-            self.ctrl.adopt_evaluation(&self.ws);
+            self.ctrl.adopt_evaluation(&self.data);
             let state = &self.zeros[..self.ctrl.n_state()];
             let cable = controller_tensions_at_rest(self.ctrl.as_mut(), alpha, tensions, &self.q, &self.zeros[..m], state, &self.zeros[..n])
                 .map_err(|e| PointStatus::of_controller(&e))?;
             if cable != min_cable {
-                lin.compute(self.robot, &mut self.ws, alpha, tensions, cable).map_err(numerical)?;
+                lin.compute(self.robot, &mut self.data, alpha, tensions, cable).map_err(numerical)?;
             }
             return lin.max_real_part(&mut self.re, &mut self.im, &self.shifts).map_err(numerical);
         }
@@ -348,7 +348,7 @@ pub fn reduced_angle_map(
                     outputs,
                     t: meta.t.clone(),
                     options,
-                    ws: robot.create_data(),
+                    data: robot.create_data(),
                     eq: crate::model::statics::EquilibriumSolver::new(robot),
                     eq_options: EquilibriumOptions {
                         f_min: options.f_min,

@@ -1,3 +1,7 @@
+//! The poles of a linearised loop: the largest real part (continuous time) or
+//! modulus (sampled) of the eigenvalues, and the designed poles of a task-space
+//! PID (Cardano) as shifts for the QR iteration.
+
 use nalgebra::DMatrix;
 
 use crate::error::Result;

@@ -1,3 +1,7 @@
+//! The sampled-data closed loop over one control period: the controller's own
+//! discrete `step` and the plant integrated by RK4 with the tensions held
+//! (zero-order hold), linearised by central differences into x_{k+1} = A x_k + B u_k.
+
 use nalgebra::DMatrix;
 
 use crate::control::{Controller, Measurement, Reference};
@@ -13,7 +17,7 @@ use super::linearize::*;
 #[allow(clippy::too_many_arguments)]
 fn sampled_map(
     robot: &Robot,
-    ws: &mut crate::Data,
+    data: &mut crate::Data,
     ctrl: &mut dyn Controller,
     x: &[f64],
     u: &[f64],
@@ -35,15 +39,15 @@ fn sampled_map(
     ctrl.set_state(z)?;
     let m = Measurement { alpha, alpha_dot, f_ext: Some(&f_ext) };
     let tensions = ctrl.step(&m, &r, period)?.to_vec();
-    robot.evaluate(ws, alpha, alpha_dot)?;
+    robot.evaluate(data, alpha, alpha_dot)?;
     for row in 0..3 {
-        y[row] = ws.ee[row];
-        y[3 + row] = (0..n).map(|j| ws.jacobian[(row, j)] * alpha_dot[j]).sum::<f64>();
+        y[row] = data.ee[row];
+        y[3 + row] = (0..n).map(|j| data.jacobian[(row, j)] * alpha_dot[j]).sum::<f64>();
     }
     y[6..].copy_from_slice(&tensions);
     let (mut a, mut v) = (alpha.to_vec(), alpha_dot.to_vec());
     for _ in 0..substeps {
-        crate::sim::rk4_plant_step(robot, ws, &mut a, &mut v, &tensions, period / substeps as f64, &|_, _| f_ext)?;
+        crate::sim::rk4_plant_step(robot, data, &mut a, &mut v, &tensions, period / substeps as f64, &|_, _| f_ext)?;
     }
     next[..n].copy_from_slice(&a);
     next[n..2 * n].copy_from_slice(&v);
@@ -88,9 +92,9 @@ pub fn linearize_discrete_state_space(
     point[..n].copy_from_slice(alpha0);
     point[2 * n..nx].copy_from_slice(state0);
     put_reference(&mut point[nx..], r, force0);
-    let mut ws = robot.create_data();
+    let mut data = robot.create_data();
     let (mut next0, mut y0) = (vec![0.0; nx], vec![0.0; ny]);
-    let at_rest = sampled_map(robot, &mut ws, ctrl, &point[..nx], &point[nx..], (dim, force0.len()), f_ext0, (period, substeps), &mut next0, &mut y0)
+    let at_rest = sampled_map(robot, &mut data, ctrl, &point[..nx], &point[nx..], (dim, force0.len()), f_ext0, (period, substeps), &mut next0, &mut y0)
         .and_then(|_| {
             let rate: Vec<f64> = next0.iter().zip(&point[..nx]).map(|(a, b)| (a - b) / period).collect();
             check_at_rest(&rate)
@@ -99,7 +103,7 @@ pub fn linearize_discrete_state_space(
         central_differences(&point, nx + ny, eps, |p, out| {
             let (x, u) = p.split_at(nx);
             let (next, y) = out.split_at_mut(nx);
-            sampled_map(robot, &mut ws, ctrl, x, u, (dim, force0.len()), f_ext0, (period, substeps), next, y)
+            sampled_map(robot, &mut data, ctrl, x, u, (dim, force0.len()), f_ext0, (period, substeps), next, y)
         })
     });
     ctrl.set_state(state0)?;

@@ -1,3 +1,9 @@
+//! The closed-form linearisation of task CTC and PCTC at an equilibrium (seed
+//! 001 Eqs. 20-25, 33-36), a second implementation the tests compare with the
+//! differenced controller and which the stability maps use for speed, on
+//! preallocated buffers (`TaskLawLinearizer`), with the deflation of the
+//! designed poles (`Deflation`).
+
 use nalgebra::DMatrix;
 
 use crate::control::{Controller, Measurement, Reference};
@@ -348,25 +354,25 @@ impl TaskLawLinearizer {
     }
 
     /// The state matrix at (alpha0, tensions0, cable `min_cable` at f_min) into
-    /// `self.a`, from the model evaluation in `ws`: kept when it is already at
+    /// `self.a`, from the model evaluation in `data`: kept when it is already at
     /// alpha0 (M, Z and J do not depend on the velocity), made otherwise.
-    pub(crate) fn compute(&mut self, robot: &Robot, ws: &mut crate::Data, alpha0: &[f64], tensions0: &[f64], min_cable: usize) -> Result<()> {
+    pub(crate) fn compute(&mut self, robot: &Robot, data: &mut crate::Data, alpha0: &[f64], tensions0: &[f64], min_cable: usize) -> Result<()> {
         let (n, nc, m) = (robot.n_joints(), robot.n_cables(), self.rows.len());
         check_vector("tensions0", tensions0, nc)?;
         if min_cable >= nc {
             return Err(Error::input("min_cable", format!("must be a cable index < {nc}, got {min_cable}")));
         }
         robot.stiffness_into(&mut self.k, alpha0, tensions0, &[0.0; 3])?;
-        if !ws.holds_configuration(alpha0) {
-            robot.evaluate_for_control(ws, alpha0, &self.zeros)?;
+        if !data.holds_configuration(alpha0) {
+            robot.evaluate_for_control(data, alpha0, &self.zeros)?;
         }
-        let ws = &*ws;
+        let data = &*data;
         for (r, &row) in self.rows.iter().enumerate() {
             for c in 0..n {
-                self.j[(r, c)] = ws.jacobian[(row, c)];
+                self.j[(r, c)] = data.jacobian[(row, c)];
             }
         }
-        self.mass_factor.copy_from(&ws.mass);
+        self.mass_factor.copy_from(&data.mass);
         if !crate::math::ldlt_in_place(&mut self.mass_factor) {
             return Err(Error::numerical("mass matrix", "not positive definite"));
         }
@@ -374,7 +380,7 @@ impl TaskLawLinearizer {
         // rows of the tension equations: S df = [E rhs; 0], S = [[X Z], [e_min^T]]
         match self.law {
             crate::control::TaskLaw::Pctc => {
-                self.subspace.compute(&ws.z, &mut self.x)?; // P
+                self.subspace.compute(&data.z, &mut self.x)?; // P
                 // J^+ = J^T (J J^T)^-1, row by row of its transpose
                 for r in 0..m {
                     for q in 0..m {
@@ -392,7 +398,7 @@ impl TaskLawLinearizer {
                         self.j_pinv[(c, r)] = b[r];
                     }
                 }
-                self.m_j_pinv.gemm(1.0, &ws.mass, &self.j_pinv, 0.0);
+                self.m_j_pinv.gemm(1.0, &data.mass, &self.j_pinv, 0.0);
                 self.w_map.gemm(1.0, &self.x, &self.m_j_pinv, 0.0); // P M J^+
             }
             crate::control::TaskLaw::Ctc => {
@@ -411,13 +417,13 @@ impl TaskLawLinearizer {
             }
         }
         self.s.fill(0.0);
-        self.s.view_mut((0, 0), (m, nc)).gemm(1.0, &self.x, &ws.z, 0.0);
+        self.s.view_mut((0, 0), (m, nc)).gemm(1.0, &self.x, &data.z, 0.0);
         self.s[(m, min_cable)] = 1.0;
         self.s_inv_e.fill_with_identity(); // E: the first m columns of the identity
         if !crate::math::solve_in_place(&mut self.s, &mut self.s_inv_e) {
             return Err(singular());
         }
-        self.g.gemm(1.0, &ws.z, &self.s_inv_e, 0.0); // Z S^-1 E
+        self.g.gemm(1.0, &data.z, &self.s_inv_e, 0.0); // Z S^-1 E
         // dalpha'' = M^-1 [(G X - I)(K da + D da') + G W dw], dw = -Kp J da - Kd J da' + Ki z
         self.h.gemm(1.0, &self.g, &self.x, 0.0);
         for i in 0..n {
@@ -427,9 +433,9 @@ impl TaskLawLinearizer {
         let size = 2 * n + m;
         self.a.fill(0.0);
         let (h, gw, j, k, gains) = (&self.h, &self.gw, &self.j, &self.k, &self.gains);
-        // the viscous friction coefficients (the workspace's friction torque at unit rate)
+        // the viscous friction coefficients (the evaluated friction torque at unit rate)
         let friction = &mut self.friction;
-        for (c, joint) in ws.joints.iter().enumerate() {
+        for (c, joint) in data.joints.iter().enumerate() {
             friction[c] = robot.viscous_friction_coefficient(joint);
         }
         let a = self.a.as_mut_slice(); // column-major: the columns of each block are contiguous

@@ -1,3 +1,6 @@
+//! Admittance control on top of the PCTC (seed 000 Eqs. 31-35): a reference
+//! driven by the measured force through a mass-damper-spring (Eq. 33), the wall
+//! setting (K_d > 0) and the cobot setting (K_d = 0).
 
 use super::task::{TaskController, TaskLaw};
 use super::{check_dt, check_reference, Controller, Diagnostics, Gains, Measurement, Reference, TensionLimits};
@@ -92,8 +95,8 @@ impl Admittance {
 }
 
 impl Controller for Admittance {
-    fn adopt_evaluation(&mut self, ws: &Data) -> bool {
-        self.pctc.core.adopt(ws)
+    fn adopt_evaluation(&mut self, data: &Data) -> bool {
+        self.pctc.core.adopt(data)
     }
     fn n_state(&self) -> usize {
         3 * self.m_d.len()

@@ -1,3 +1,6 @@
+//! The contact supervisor of seed 000 §V-B: PCTC in free motion, PHFMC from
+//! the contact with the wall (measured normal force above a threshold), back to
+//! PCTC when the desired position leaves the wall.
 
 use super::task::TaskController;
 use super::phfmc::Phfmc;
@@ -54,7 +57,7 @@ impl ContactSupervisor {
         let row = self.phfmc.core.outputs.rows()[self.normal];
         let core = if self.in_contact { &mut self.phfmc.core } else { &mut self.pctc.core };
         core.evaluate(m)?;
-        let q = core.ws.ee[row];
+        let q = core.data.ee[row];
         let push = m.f_ext.map_or(0.0, |f| if row < f.len() { f[row] } else { 0.0 }) * self.normal_sign;
         if !self.in_contact && push > self.threshold {
             self.in_contact = true;
@@ -90,11 +93,11 @@ impl Controller for ContactSupervisor {
         self.refresh_state();
     }
     /// The active law takes it (the other one, if the mode switches, evaluates itself).
-    fn adopt_evaluation(&mut self, ws: &Data) -> bool {
+    fn adopt_evaluation(&mut self, data: &Data) -> bool {
         if self.in_contact {
-            self.phfmc.adopt_evaluation(ws)
+            self.phfmc.adopt_evaluation(data)
         } else {
-            self.pctc.adopt_evaluation(ws)
+            self.pctc.adopt_evaluation(data)
         }
     }
     fn check_linearizable(&self) -> Result<()> {

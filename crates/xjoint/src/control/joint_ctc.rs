@@ -1,3 +1,7 @@
+//! Joint-space computed torque control of the fully actuated 3-X robot
+//! (seed 003 Eqs. 59-66): PID on the joint angles, motor dry-friction
+//! compensation, the Eq. 65 lower bound on the tensions and the f_max clamp.
+
 use nalgebra::DVector;
 
 use super::tension::{Tda, UpperBound};
@@ -30,8 +34,8 @@ impl Default for JointCtcOptions {
 #[derive(Clone, Debug)]
 pub struct JointCtc {
     robot: Robot,
-    ws: Data,
-    ws_desired: Data,
+    data: Data,
+    desired_data: Data,
     gains: Gains,
     limits: TensionLimits,
     options: JointCtcOptions,
@@ -62,8 +66,8 @@ impl JointCtc {
         }
         Ok(JointCtc {
             robot: robot.clone(),
-            ws: robot.create_data(),
-            ws_desired: robot.create_data(),
+            data: robot.create_data(),
+            desired_data: robot.create_data(),
             gains,
             options,
             tda: Tda::new(nc),
@@ -83,13 +87,13 @@ impl JointCtc {
         let (n, nc) = (self.robot.n_joints(), self.robot.n_cables());
         // desired motor velocities and accelerations from the desired joint motion
         // (seed 003 §6.2: theta_d replaces the noisy measurement), Eq. 21 and its derivative
-        self.robot.evaluate(&mut self.ws_desired, r.q, r.q_dot)?;
+        self.robot.evaluate(&mut self.desired_data, r.q, r.q_dot)?;
         let k = self.robot.gear_ratio / self.robot.drum_radius;
         for j in 0..nc {
-            let (mut v, mut a) = (0.0, self.ws_desired.z_dot_t_alpha_dot[j]);
+            let (mut v, mut a) = (0.0, self.desired_data.z_dot_t_alpha_dot[j]);
             for i in 0..n {
-                v += self.ws_desired.z[(i, j)] * r.q_dot[i];
-                a += self.ws_desired.z[(i, j)] * r.q_ddot[i];
+                v += self.desired_data.z[(i, j)] * r.q_dot[i];
+                a += self.desired_data.z[(i, j)] * r.q_ddot[i];
             }
             self.theta_dot[j] = k * v;
             self.theta_ddot[j] = k * a;
@@ -101,11 +105,11 @@ impl JointCtc {
             self.diag.w[i] = r.q_ddot[i] + self.gains.kp[i] * e + self.gains.kd[i] * ed + self.gains.ki[i] * self.integral[i];
             self.tmp[i] = self.diag.w[i];
         }
-        self.gamma.gemv(1.0, &self.ws.mass, &self.tmp, 0.0);
+        self.gamma.gemv(1.0, &self.data.mass, &self.tmp, 0.0);
         for i in 0..n {
-            self.gamma[i] += self.ws.potential_gradient[i] + self.ws.friction[i];
+            self.gamma[i] += self.data.potential_gradient[i] + self.data.friction[i];
             if self.options.coriolis {
-                self.gamma[i] += self.ws.coriolis[i];
+                self.gamma[i] += self.data.coriolis[i];
             }
         }
         let (f_s, c_s) = (&self.robot.f_s, self.robot.c_s);
@@ -117,7 +121,7 @@ impl JointCtc {
             };
             if friction != 0.0 {
                 for i in 0..n {
-                    self.gamma[i] += self.ws.z[(i, j)] * friction;
+                    self.gamma[i] += self.data.z[(i, j)] * friction;
                 }
             }
             // Eq. 65: f_j >= max(t_min + friction + (R/r_d) I_a theta_ddot, f_min)
@@ -125,7 +129,7 @@ impl JointCtc {
             self.lower[j] = (self.options.t_min + friction + inertial).max(self.limits.f_min);
         }
         let upper = if self.limits.f_max.is_some() { Some(&self.upper[..]) } else { None };
-        let d = self.tda.solve(&self.ws.z, self.gamma.as_slice(), &self.lower, upper, UpperBound::Saturate)?;
+        let d = self.tda.solve(&self.data.z, self.gamma.as_slice(), &self.lower, upper, UpperBound::Saturate)?;
         self.diag.tensions.copy_from_slice(d.tensions.as_slice());
         self.diag.gamma.copy_from_slice(self.gamma.as_slice());
         self.diag.lambda = d.lambda;
@@ -149,14 +153,14 @@ impl Controller for JointCtc {
     }
     fn output(&mut self, m: &Measurement, r: &Reference) -> Result<&[f64]> {
         check_reference(r, self.integral.len())?;
-        self.robot.evaluate(&mut self.ws, m.alpha, m.alpha_dot)?;
+        self.robot.evaluate(&mut self.data, m.alpha, m.alpha_dot)?;
         self.compute_output(m, r)?;
         Ok(&self.diag.tensions)
     }
     fn step(&mut self, m: &Measurement, r: &Reference, dt: f64) -> Result<&[f64]> {
         check_dt(dt)?;
         check_reference(r, self.integral.len())?;
-        self.robot.evaluate(&mut self.ws, m.alpha, m.alpha_dot)?;
+        self.robot.evaluate(&mut self.data, m.alpha, m.alpha_dot)?;
         for i in 0..self.integral.len() {
             self.integral[i] += dt * (r.q[i] - m.alpha[i]);
         }

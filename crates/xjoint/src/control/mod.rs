@@ -138,15 +138,15 @@ pub trait Controller: BoxedClone {
     fn check_linearizable(&self) -> Result<()> {
         Ok(())
     }
-    /// Takes `ws`, an evaluation of the law's own robot model, so that a next
+    /// Takes `data`, an evaluation of the law's own robot model, so that a next
     /// measurement at its joint angles and velocities is not evaluated again
     /// (the stability maps share their evaluation this way; any other
     /// measurement is evaluated as usual). False, with nothing taken, for a
-    /// workspace of another robot or a law that does not take one (the
+    /// `Data` of another robot or a law that does not take one (the
     /// task-space laws do: [`TaskController`], [`Phfmc`], [`Admittance`] and
     /// [`ContactSupervisor`]; the joint-space CTC does not).
-    fn adopt_evaluation(&mut self, ws: &Data) -> bool {
-        let _ = ws;
+    fn adopt_evaluation(&mut self, data: &Data) -> bool {
+        let _ = data;
         false
     }
 }
@@ -170,6 +170,59 @@ macro_rules! vector_state {
             self.$field.fill(0.0);
         }
     };
+}
+
+/// The controllers by name: one name per law, the same in Rust, Python
+/// (`xjoint.TaskCtc`, ...), scenario files (`[controller] kind`) and the CLI.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ControllerKind {
+    /// Task-space computed torque control (seed 001 Eqs. 10-11): [`TaskController`] with [`TaskLaw::Ctc`].
+    TaskCtc,
+    /// Pseudo computed torque control (seed 001 Eqs. 30-32): [`TaskController`] with [`TaskLaw::Pctc`].
+    Pctc,
+    /// Pseudo hybrid force/motion control (seed 000 Eqs. 7-12): [`Phfmc`].
+    Phfmc,
+    /// Admittance control on PCTC (seed 000 Eqs. 31-35): [`Admittance`].
+    Admittance,
+    /// PCTC until contact, then PHFMC (seed 000 §V-B): [`ContactSupervisor`].
+    ContactSupervisor,
+    /// Joint-space CTC of the fully actuated 3-X robot (seed 003 Eqs. 59-66): [`JointCtc`].
+    JointCtc,
+}
+
+impl ControllerKind {
+    pub const ALL: [ControllerKind; 6] = [
+        ControllerKind::TaskCtc,
+        ControllerKind::Pctc,
+        ControllerKind::Phfmc,
+        ControllerKind::Admittance,
+        ControllerKind::ContactSupervisor,
+        ControllerKind::JointCtc,
+    ];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            ControllerKind::TaskCtc => "task-ctc",
+            ControllerKind::Pctc => "pctc",
+            ControllerKind::Phfmc => "phfmc",
+            ControllerKind::Admittance => "admittance",
+            ControllerKind::ContactSupervisor => "contact-supervisor",
+            ControllerKind::JointCtc => "joint-ctc",
+        }
+    }
+
+    /// The kind named `name`; the error names the field `kind` and lists the names.
+    pub fn parse(name: &str) -> Result<Self> {
+        Self::ALL.into_iter().find(|k| k.name() == name).ok_or_else(|| {
+            let names: Vec<&str> = Self::ALL.iter().map(|k| k.name()).collect();
+            Error::input("kind", format!("unknown controller '{name}'; use one of {}", names.join(", ")))
+        })
+    }
+
+    /// Whether the law controls the joint angles rather than end-effector coordinates.
+    pub fn is_joint_space(self) -> bool {
+        self == ControllerKind::JointCtc
+    }
 }
 
 /// Tension bounds shared by the laws.
@@ -239,3 +292,4 @@ pub use contact_supervisor::ContactSupervisor;
 pub use joint_ctc::{JointCtc, JointCtcOptions};
 pub use phfmc::Phfmc;
 pub use task::{TaskController, TaskLaw};
+

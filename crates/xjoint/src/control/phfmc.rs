@@ -1,3 +1,6 @@
+//! Pseudo hybrid force/motion control (seed 000 Eqs. 7-12): PID on the
+//! position-controlled coordinates (E_p), PI on the force-controlled ones (E_f),
+//! through the PCTC projection with lambda_alpha = 0.
 
 use super::task_core::TaskCore;
 use super::{check_dt, check_reference, Controller, Diagnostics, Gains, Measurement, Reference, TensionLimits};
@@ -131,8 +134,8 @@ impl Phfmc {
 
 impl Controller for Phfmc {
     vector_state!(state);
-    fn adopt_evaluation(&mut self, ws: &Data) -> bool {
-        self.core.adopt(ws)
+    fn adopt_evaluation(&mut self, data: &Data) -> bool {
+        self.core.adopt(data)
     }
     fn state_derivative(&mut self, m: &Measurement, r: &Reference, out: &mut [f64]) -> Result<()> {
         self.check_ref(r)?;

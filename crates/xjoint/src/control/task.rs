@@ -1,3 +1,6 @@
+//! Task-space computed torque control (CTC, seed 001 Eqs. 10-11) and pseudo
+//! computed torque control (PCTC, seed 001 Eqs. 30-32, seed 000 Eq. 35): one
+//! [`TaskController`] running either [`TaskLaw`] with a PID on the task error.
 
 use super::task_core::TaskCore;
 use super::{check_dt, check_reference, measured_force, Controller, Diagnostics, Gains, Measurement, Reference, TensionLimits};
@@ -48,13 +51,13 @@ impl TaskController {
         match self.law {
             TaskLaw::Ctc => {
                 // f = (J M^-1 Z)^+ (w - Jdot alpha_dot + J M^-1 (d - J^T f_q)) + lambda n (seed 001 Eq. 11)
-                c.ws.factor_mass()?;
-                c.minv_z.copy_from(&c.ws.z);
-                c.ws.solve_factored_matrix(&mut c.minv_z)?;
+                c.data.factor_mass()?;
+                c.minv_z.copy_from(&c.data.z);
+                c.data.solve_factored_matrix(&mut c.minv_z)?;
                 c.a_ctc.gemm(1.0, &c.jq, &c.minv_z, 0.0);
                 c.tmp_n.fill(0.0);
                 c.pctc_torque(force); // tmp_n2 = d - J^T f_q
-                c.ws.solve_factored_vector(&mut c.tmp_n2)?;
+                c.data.solve_factored_vector(&mut c.tmp_n2)?;
                 c.gamma.gemv(1.0, &c.jq, &c.tmp_n2, 0.0);
                 for k in 0..c.gamma.len() {
                     c.gamma[k] += self.diag.w[k] - c.jdot[k];
@@ -78,8 +81,8 @@ impl TaskController {
 
 impl Controller for TaskController {
     vector_state!(integral);
-    fn adopt_evaluation(&mut self, ws: &Data) -> bool {
-        self.core.adopt(ws)
+    fn adopt_evaluation(&mut self, data: &Data) -> bool {
+        self.core.adopt(data)
     }
     fn task_law(&self) -> Option<(TaskLaw, Outputs, &Gains)> {
         Some((self.law, self.core.outputs, &self.gains))

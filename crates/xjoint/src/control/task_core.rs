@@ -1,3 +1,8 @@
+//! What the task-space laws share (task CTC, PCTC, PHFMC, admittance): the
+//! controller's own model evaluation, the task quantities q, q', J, J' alpha',
+//! the projection P and PZ (seed 001 §4.1), the pseudo-inverses and the call
+//! to the tension distribution, on buffers allocated once.
+
 use nalgebra::{DMatrix, DVector};
 
 use super::tension::{Tda, UpperBound};
@@ -10,7 +15,7 @@ use crate::model::{Data, Outputs, Robot};
 #[derive(Clone, Debug)]
 pub(super) struct TaskCore {
     pub(super) robot: Robot,
-    pub(super) ws: Data,
+    pub(super) data: Data,
     pub(super) outputs: Outputs,
     pub(super) limits: TensionLimits,
     pub(super) tda: Tda,
@@ -33,7 +38,7 @@ pub(super) struct TaskCore {
     pub(super) gamma: DVector<f64>,
     pub(super) lower: Vec<f64>,
     pub(super) upper: Vec<f64>,
-    /// `ws` holds a complete evaluation at ws.alpha, ws.alpha_dot.
+    /// `data` holds a complete evaluation at data.alpha, data.alpha_dot.
     pub(super) evaluated: bool,
 }
 
@@ -55,7 +60,7 @@ impl TaskCore {
         }
         Ok(TaskCore {
             robot: robot.clone(),
-            ws: robot.create_data(),
+            data: robot.create_data(),
             outputs,
             tda: Tda::new(nc),
             q: DVector::zeros(m),
@@ -83,10 +88,10 @@ impl TaskCore {
     pub(super) fn evaluate(&mut self, m: &Measurement) -> Result<()> {
         // `output` and `state_derivative` at the same measurement share one evaluation
         // (the task quantities below depend on alpha and alpha_dot only)
-        let same = self.evaluated && self.ws.alpha.as_slice() == m.alpha && self.ws.alpha_dot.as_slice() == m.alpha_dot;
+        let same = self.evaluated && self.data.alpha.as_slice() == m.alpha && self.data.alpha_dot.as_slice() == m.alpha_dot;
         if !same {
             self.evaluated = false;
-            self.robot.evaluate_for_control(&mut self.ws, m.alpha, m.alpha_dot)?;
+            self.robot.evaluate_for_control(&mut self.data, m.alpha, m.alpha_dot)?;
             self.task_quantities();
         }
         if let Some(f) = m.f_ext {
@@ -99,16 +104,16 @@ impl TaskCore {
     }
 
     /// q, q_dot, J_q and J_dot alpha_dot of the controlled coordinates from the
-    /// evaluation in `ws` (at ws.alpha, ws.alpha_dot), which then counts as this law's.
+    /// evaluation in `data` (at data.alpha, data.alpha_dot), which then counts as this law's.
     pub(super) fn task_quantities(&mut self) {
         let n = self.robot.n_joints();
         for (k, &row) in self.outputs.rows().iter().enumerate() {
-            self.q[k] = self.ws.ee[row];
-            self.jdot[k] = self.ws.jacobian_dot_alpha_dot[row];
+            self.q[k] = self.data.ee[row];
+            self.jdot[k] = self.data.jacobian_dot_alpha_dot[row];
             let mut v = 0.0;
             for i in 0..n {
-                self.jq[(k, i)] = self.ws.jacobian[(row, i)];
-                v += self.ws.jacobian[(row, i)] * self.ws.alpha_dot[i];
+                self.jq[(k, i)] = self.data.jacobian[(row, i)];
+                v += self.data.jacobian[(row, i)] * self.data.alpha_dot[i];
             }
             self.q_dot[k] = v;
         }
@@ -116,8 +121,8 @@ impl TaskCore {
     }
 
     /// Takes another evaluation of this robot (see [`Controller::adopt_evaluation`]).
-    pub(super) fn adopt(&mut self, ws: &Data) -> bool {
-        if !ws.is_evaluated() || !self.ws.copy_from(ws) {
+    pub(super) fn adopt(&mut self, data: &Data) -> bool {
+        if !data.is_evaluated() || !self.data.copy_from(data) {
             return false;
         }
         self.task_quantities();
@@ -128,8 +133,8 @@ impl TaskCore {
     /// of Z (seed 001 §4.1), as rows; PZ. Any basis of that subspace gives the
     /// same tensions through the TDA, so the basis itself does not matter.
     pub(super) fn project(&mut self) -> Result<()> {
-        self.subspace.compute(&self.ws.z, &mut self.p)?;
-        self.pz.gemm(1.0, &self.p, &self.ws.z, 0.0);
+        self.subspace.compute(&self.data.z, &mut self.p)?;
+        self.pz.gemm(1.0, &self.p, &self.data.z, 0.0);
         Ok(())
     }
 
@@ -150,13 +155,13 @@ impl TaskCore {
 
     /// tmp_n2 <- M tmp_n + d - J^T f (f: force on the robot in the full x, y, gamma order).
     pub(super) fn pctc_torque(&mut self, force: [f64; 3]) {
-        self.tmp_n2.gemv(1.0, &self.ws.mass, &self.tmp_n, 0.0);
-        self.tmp_n2 += &self.ws.bias;
+        self.tmp_n2.gemv(1.0, &self.data.mass, &self.tmp_n, 0.0);
+        self.tmp_n2 += &self.data.bias;
         let n = self.robot.n_joints();
         for (row, fr) in force.iter().enumerate() {
             if *fr != 0.0 {
                 for i in 0..n {
-                    self.tmp_n2[i] -= self.ws.jacobian[(row, i)] * fr;
+                    self.tmp_n2[i] -= self.data.jacobian[(row, i)] * fr;
                 }
             }
         }

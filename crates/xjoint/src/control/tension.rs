@@ -55,9 +55,9 @@ pub fn projection(z: &DMatrix<f64>) -> Result<Projection> {
 impl Robot {
     /// P, PZ, n_PZ and the singular values of Z at `alpha` (seed 001 §4.1).
     pub fn projection(&self, alpha: &[f64]) -> Result<Projection> {
-        let mut ws = self.create_data();
-        self.evaluate(&mut ws, alpha, &vec![0.0; self.n_joints()])?;
-        projection(&ws.z)
+        let mut data = self.create_data();
+        self.evaluate(&mut data, alpha, &vec![0.0; self.n_joints()])?;
+        projection(&data.z)
     }
 }
 

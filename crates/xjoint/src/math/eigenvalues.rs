@@ -1,3 +1,8 @@
+//! Eigenvalues of a general real matrix without allocating (the closed-loop
+//! poles of every stability-map point): balancing, Householder Hessenberg
+//! reduction and the Francis double-shift QR iteration, optionally started
+//! from given shifts (a controller's designed poles).
+
 use nalgebra::DMatrix;
 
 use crate::error::{Error, Result};

@@ -1,3 +1,6 @@
+//! Gaussian elimination with partial pivoting in place: determinants (the TDA
+//! null vector, det(J_c) of the maps) and solves of small square systems.
+
 use nalgebra::DMatrix;
 
 

@@ -1,3 +1,8 @@
+//! L D L^T (square-root-free Cholesky) factorisation in place and its solve:
+//! the mass matrix of the forward dynamics and the small SPD systems of the
+//! pseudo-inverses in a controller step. A copy of the loops for each size 1 to 6,
+//! which the compiler unrolls.
+
 use nalgebra::DMatrix;
 
 

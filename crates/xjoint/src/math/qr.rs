@@ -1,3 +1,6 @@
+//! Householder QR of a tall matrix in place: an orthonormal basis of the
+//! complement of a row space (constraint manifolds, deflation), and least squares.
+
 use nalgebra::{DMatrix, DVector};
 
 

@@ -1,3 +1,6 @@
+//! The smallest and largest singular values of a wide matrix by one-sided
+//! Jacobi rotations (the stability maps' singularity test on the task Jacobian).
+
 use nalgebra::DMatrix;
 
 

@@ -1,3 +1,8 @@
+//! Symmetric eigen-decomposition by cyclic Jacobi rotations, the closed-form
+//! smallest eigenvector of a 3x3 Gram matrix, and from them the dominant left
+//! singular subspace of Z (the projection P of PCTC and PHFMC, seed 001 §4.1)
+//! on preallocated buffers.
+
 use nalgebra::{DMatrix, DVector};
 
 use crate::error::{Error, Result};

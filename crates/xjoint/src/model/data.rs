@@ -18,7 +18,7 @@ use crate::model::robot::Robot;
 pub struct Data {
     pub(super) n: usize,
     pub(super) nc: usize,
-    /// The fingerprint of the robot this workspace is for.
+    /// The fingerprint of the robot this `Data` is for.
     pub(super) model: u64,
     /// Joint angles of the last evaluation.
     pub alpha: Vec<f64>,
@@ -105,7 +105,7 @@ impl Data {
         }
     }
 
-    /// Copies another workspace of the same robot into this one without
+    /// Copies another `Data` of the same robot into this one without
     /// allocating (an evaluation shared by two users of the same model: the
     /// stability maps hand theirs to the controller they check). False, with
     /// nothing copied, when it was made for another robot.
@@ -176,7 +176,7 @@ impl Data {
         self.frame_angle[k]
     }
 
-    /// Factorises M (L D L^T, square-root-free Cholesky) into a buffer held by the workspace; the
+    /// Factorises M (L D L^T, square-root-free Cholesky) into a buffer held by the `Data`; the
     /// `solve_factored_*` methods then apply M^-1 without allocating.
     pub fn factor_mass(&mut self) -> Result<()> {
         self.factor.copy_from(&self.mass);

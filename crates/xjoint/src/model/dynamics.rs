@@ -9,7 +9,7 @@ use crate::model::Data;
 
 /// Adds J^T f_q to `out`, where f_q is a force [f_x, f_y] at the end-effector
 /// point or a wrench [f_x, f_y, m_z].
-pub(crate) fn add_external(ws: &Data, f_ext: &[f64], out: &mut DVector<f64>) -> Result<()> {
+pub(crate) fn add_external(data: &Data, f_ext: &[f64], out: &mut DVector<f64>) -> Result<()> {
     if f_ext.len() != 2 && f_ext.len() != 3 {
         return Err(Error::input(
             "f_ext",
@@ -17,9 +17,9 @@ pub(crate) fn add_external(ws: &Data, f_ext: &[f64], out: &mut DVector<f64>) -> 
         ));
     }
     check_vector("f_ext", f_ext, f_ext.len())?;
-    for j in 0..ws.n_joints() {
+    for j in 0..data.n_joints() {
         for (row, f) in f_ext.iter().enumerate() {
-            out[j] += ws.jacobian[(row, j)] * f;
+            out[j] += data.jacobian[(row, j)] * f;
         }
     }
     Ok(())
@@ -27,11 +27,11 @@ pub(crate) fn add_external(ws: &Data, f_ext: &[f64], out: &mut DVector<f64>) -> 
 
 impl Robot {
     /// Joint accelerations alpha_ddot = M^-1 (Z f + J^T f_q - d) from the state
-    /// already evaluated in `ws` by [`Robot::evaluate`]. Writes into `out`;
+    /// already evaluated in `data` by [`Robot::evaluate`]. Writes into `out`;
     /// allocates nothing.
     pub fn forward_dynamics_in(
         &self,
-        ws: &mut Data,
+        data: &mut Data,
         tensions: &[f64],
         f_ext: Option<&[f64]>,
         out: &mut [f64],
@@ -39,20 +39,20 @@ impl Robot {
         check_vector("tensions", tensions, self.n_cables())?;
         check_vector("alpha_ddot (output)", out, self.n_joints())?;
         for i in 0..self.n_joints() {
-            let mut v = -ws.bias[i];
+            let mut v = -data.bias[i];
             for (j, f) in tensions.iter().enumerate() {
-                v += ws.z[(i, j)] * f;
+                v += data.z[(i, j)] * f;
             }
-            ws.rhs[i] = v;
+            data.rhs[i] = v;
         }
         if let Some(f) = f_ext {
-            let mut rhs = std::mem::replace(&mut ws.rhs, DVector::zeros(0));
-            let res = add_external(ws, f, &mut rhs);
-            ws.rhs = rhs;
+            let mut rhs = std::mem::replace(&mut data.rhs, DVector::zeros(0));
+            let res = add_external(data, f, &mut rhs);
+            data.rhs = rhs;
             res?;
         }
-        ws.solve_mass_in_place()?;
-        out.copy_from_slice(ws.rhs.as_slice());
+        data.solve_mass_in_place()?;
+        out.copy_from_slice(data.rhs.as_slice());
         if out.iter().any(|v| !v.is_finite()) {
             return Err(Error::numerical("alpha_ddot", "non-finite joint acceleration"));
         }
@@ -68,35 +68,35 @@ impl Robot {
         tensions: &[f64],
         f_ext: Option<&[f64]>,
     ) -> Result<Vec<f64>> {
-        let mut ws = self.create_data();
-        self.evaluate(&mut ws, alpha, alpha_dot)?;
+        let mut data = self.create_data();
+        self.evaluate(&mut data, alpha, alpha_dot)?;
         let mut out = vec![0.0; self.n_joints()];
-        self.forward_dynamics_in(&mut ws, tensions, f_ext, &mut out)?;
+        self.forward_dynamics_in(&mut data, tensions, f_ext, &mut out)?;
         Ok(out)
     }
 
     /// Joint torques M alpha_ddot + d needed for the motion (inverse dynamics);
     /// the cables and the external force must supply Z f + J^T f_q = this.
     pub fn inverse_dynamics(&self, alpha: &[f64], alpha_dot: &[f64], alpha_ddot: &[f64]) -> Result<Vec<f64>> {
-        let mut ws = self.create_data();
-        self.evaluate(&mut ws, alpha, alpha_dot)?;
+        let mut data = self.create_data();
+        self.evaluate(&mut data, alpha, alpha_dot)?;
         check_vector("alpha_ddot", alpha_ddot, self.n_joints())?;
         let a = DVector::from_column_slice(alpha_ddot);
-        Ok((&ws.mass * a + &ws.bias).as_slice().to_vec())
+        Ok((&data.mass * a + &data.bias).as_slice().to_vec())
     }
 
     /// Kinetic energy 1/2 alpha_dot^T M alpha_dot, motors included [J].
     pub fn kinetic_energy(&self, alpha: &[f64], alpha_dot: &[f64]) -> Result<f64> {
-        let mut ws = self.create_data();
-        self.evaluate(&mut ws, alpha, alpha_dot)?;
+        let mut data = self.create_data();
+        self.evaluate(&mut data, alpha, alpha_dot)?;
         let v = DVector::from_column_slice(alpha_dot);
-        Ok(0.5 * v.dot(&(&ws.mass * &v)))
+        Ok(0.5 * v.dot(&(&data.mass * &v)))
     }
 
     /// Potential energy of gravity and springs [J].
     pub fn potential_energy(&self, alpha: &[f64]) -> Result<f64> {
-        let mut ws = self.create_data();
-        self.evaluate(&mut ws, alpha, &vec![0.0; self.n_joints()])?;
-        Ok(ws.potential_energy)
+        let mut data = self.create_data();
+        self.evaluate(&mut data, alpha, &vec![0.0; self.n_joints()])?;
+        Ok(data.potential_energy)
     }
 }

@@ -1,6 +1,5 @@
-//! The evaluation workspace: every buffer an evaluation writes, allocated once
-//! per robot (as Pinocchio's Data / MuJoCo's mjData), so that evaluating the
-//! model in a control loop allocates nothing.
+//! The evaluation of the model into a [`Data`] (its buffers, allocated once per
+//! robot as Pinocchio's Data / MuJoCo's mjData), allocating nothing.
 //!
 //! [`Robot::evaluate`] fills, for given alpha and alpha_dot:
 //! - kinematics: the end-effector pose, its Jacobian J (rows x, y, gamma) and
@@ -197,37 +196,37 @@ fn point_in_frame(origin: [f64; 2], (c, s): (f64, f64), omega: f64, frame_bias: 
 }
 
 impl Robot {
-    /// A workspace sized for this robot.
+    /// The evaluation buffers ([`Data`]) sized for this robot.
     pub fn create_data(&self) -> Data {
         Data::new(self)
     }
 
-    /// Evaluates kinematics, cables and dynamics at (alpha, alpha_dot) into `ws`.
+    /// Evaluates kinematics, cables and dynamics at (alpha, alpha_dot) into `data`.
     /// Allocates nothing. Fails on a wrong length, a non-finite input or a
     /// non-finite result.
-    pub fn evaluate(&self, ws: &mut Data, alpha: &[f64], alpha_dot: &[f64]) -> Result<()> {
-        self.evaluate_with(ws, alpha, alpha_dot, true)
+    pub fn evaluate(&self, data: &mut Data, alpha: &[f64], alpha_dot: &[f64]) -> Result<()> {
+        self.evaluate_with(data, alpha, alpha_dot, true)
     }
 
     /// As [`Robot::evaluate`] but without what a controller does not use: the
     /// cable lengths and the bar-angle values phi.v, psi.v are left NaN (their
     /// atan and acos skipped); M, d, Z, J and J_dot alpha_dot are the same.
-    /// For the controllers' private workspaces, the rigid-cable plant steps,
+    /// For the controllers' private `Data`, the rigid-cable plant steps,
     /// the static residual and the closed-form linearisation.
-    pub(crate) fn evaluate_for_control(&self, ws: &mut Data, alpha: &[f64], alpha_dot: &[f64]) -> Result<()> {
-        self.evaluate_with(ws, alpha, alpha_dot, false)
+    pub(crate) fn evaluate_for_control(&self, data: &mut Data, alpha: &[f64], alpha_dot: &[f64]) -> Result<()> {
+        self.evaluate_with(data, alpha, alpha_dot, false)
     }
 
-    fn evaluate_with(&self, ws: &mut Data, alpha: &[f64], alpha_dot: &[f64], lengths: bool) -> Result<()> {
-        if ws.n != self.n_joints || ws.nc != self.n_cables() {
-            return Err(Error::input("workspace", "was made for another robot"));
+    fn evaluate_with(&self, data: &mut Data, alpha: &[f64], alpha_dot: &[f64], lengths: bool) -> Result<()> {
+        if data.n != self.n_joints || data.nc != self.n_cables() {
+            return Err(Error::input("data", "was made for another robot"));
         }
         #[cfg(target_arch = "x86_64")]
         if std::arch::is_x86_feature_detected!("avx2") {
             // SAFETY: the CPU has AVX2 (checked just above; std caches the answer)
-            return with_joint_count!(self.n_joints, N => unsafe { self.evaluate_avx2::<N>(ws, alpha, alpha_dot, lengths) });
+            return with_joint_count!(self.n_joints, N => unsafe { self.evaluate_avx2::<N>(data, alpha, alpha_dot, lengths) });
         }
-        with_joint_count!(self.n_joints, N => self.evaluate_sized::<N>(ws, alpha, alpha_dot, lengths))
+        with_joint_count!(self.n_joints, N => self.evaluate_sized::<N>(data, alpha, alpha_dot, lengths))
     }
 
     /// The same evaluation compiled for CPUs with AVX2, chosen at run time (the
@@ -240,42 +239,42 @@ impl Robot {
     /// for AVX2 too (only sincos, atan and acos stay calls).
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
-    fn evaluate_avx2<const N: usize>(&self, ws: &mut Data, alpha: &[f64], alpha_dot: &[f64], lengths: bool) -> Result<()> {
-        self.evaluate_sized::<N>(ws, alpha, alpha_dot, lengths)
+    fn evaluate_avx2<const N: usize>(&self, data: &mut Data, alpha: &[f64], alpha_dot: &[f64], lengths: bool) -> Result<()> {
+        self.evaluate_sized::<N>(data, alpha, alpha_dot, lengths)
     }
 
     #[inline(always)]
-    fn evaluate_sized<const N: usize>(&self, ws: &mut Data, alpha: &[f64], alpha_dot: &[f64], lengths: bool) -> Result<()> {
+    fn evaluate_sized<const N: usize>(&self, data: &mut Data, alpha: &[f64], alpha_dot: &[f64], lengths: bool) -> Result<()> {
         let n = joint_count::<N>(self.n_joints);
         crate::error::check_vector("alpha", alpha, n)?;
         crate::error::check_vector("alpha_dot", alpha_dot, n)?;
-        ws.alpha[..n].copy_from_slice(&alpha[..n]);
-        ws.alpha_dot[..n].copy_from_slice(&alpha_dot[..n]);
-        ws.factored = false; // the factor of M belongs to the previous evaluation
-        ws.evaluated = false;
+        data.alpha[..n].copy_from_slice(&alpha[..n]);
+        data.alpha_dot[..n].copy_from_slice(&alpha_dot[..n]);
+        data.factored = false; // the factor of M belongs to the previous evaluation
+        data.evaluated = false;
         // the sines and cosines first (calls), then the joints' algebra in one
         // loop without calls, where the joints' sqrt and division chains overlap
         // (1.2 % fewer instructions in the wall run, and faster)
-        let joints = &mut ws.joints[..n];
+        let joints = &mut data.joints[..n];
         for (g, &a) in joints.iter_mut().zip(&alpha[..n]) {
             (g.sin_half, g.cos_half) = crate::model::joint::half_angle_sincos(a);
         }
         for (g, &a) in joints.iter_mut().zip(&alpha[..n]) {
             *g = JointGeometry::from_half_angle(a, g.sin_half, g.cos_half, self.diagonal_length, self.short_length, lengths);
         }
-        self.update_frames::<N>(ws, alpha_dot);
-        self.update_cables::<N>(ws, alpha, alpha_dot, lengths);
-        self.update_dynamics::<N>(ws, alpha_dot);
+        self.update_frames::<N>(data, alpha_dot);
+        self.update_cables::<N>(data, alpha, alpha_dot, lengths);
+        self.update_dynamics::<N>(data, alpha_dot);
         // four independent tests (no short circuit), of known lengths where N is known
         let nc = self.n_cables();
-        let finite = all_finite(&ws.mass.as_slice()[..n * n])
-            & all_finite(&ws.bias.as_slice()[..n])
-            & all_finite(&ws.z.as_slice()[..n * nc])
-            & all_finite(&ws.z_dot_t_alpha_dot.as_slice()[..nc]);
+        let finite = all_finite(&data.mass.as_slice()[..n * n])
+            & all_finite(&data.bias.as_slice()[..n])
+            & all_finite(&data.z.as_slice()[..n * nc])
+            & all_finite(&data.z_dot_t_alpha_dot.as_slice()[..nc]);
         if !finite {
             return Err(Error::numerical("dynamics", format!("non-finite M or d at alpha = {alpha:?}")));
         }
-        ws.evaluated = true;
+        data.evaluated = true;
         Ok(())
     }
 
@@ -283,15 +282,15 @@ impl Robot {
     /// the twists V_k, and the end-effector pose, Jacobian and J_dot alpha_dot,
     /// in O(n): a point beyond joint j has the Jacobian column V_j + S p.
     #[inline(always)]
-    fn update_frames<const N: usize>(&self, ws: &mut Data, alpha_dot: &[f64]) {
+    fn update_frames<const N: usize>(&self, data: &mut Data, alpha_dot: &[f64]) {
         let n = joint_count::<N>(self.n_joints);
         // slices of the known length (n joints, n + 1 frames): no bounds checks in the loop
-        let (joints, alpha, alpha_dot, twists) = (&ws.joints[..n], &ws.alpha[..n], &alpha_dot[..n], &mut ws.twists[..n]);
-        let origin = &mut ws.frame_origin[..=n];
-        let angle = &mut ws.frame_angle[..=n];
-        let trig = &mut ws.frame_trig[..=n];
-        let omega = &mut ws.frame_omega[..=n];
-        let bias = &mut ws.frame_bias[..=n];
+        let (joints, alpha, alpha_dot, twists) = (&data.joints[..n], &data.alpha[..n], &alpha_dot[..n], &mut data.twists[..n]);
+        let origin = &mut data.frame_origin[..=n];
+        let angle = &mut data.frame_angle[..=n];
+        let trig = &mut data.frame_trig[..=n];
+        let omega = &mut data.frame_omega[..=n];
+        let bias = &mut data.frame_bias[..=n];
         origin[0] = [0.0, 0.0];
         angle[0] = self.base_angle;
         trig[0] = self.base_trig;
@@ -316,24 +315,24 @@ impl Robot {
             y: crate::model::joint::D2 { v: self.ee_offset, d1: 0.0, d2: 0.0 },
         };
         let ee = point_in_frame(origin[n], trig[n], omega[n], bias[n], &tip, 0.0);
-        ws.ee = Vector3::new(ee.p[0], ee.p[1], angle[n]);
+        data.ee = Vector3::new(ee.p[0], ee.p[1], angle[n]);
         let sp = perp(ee.p);
-        let jac = &mut ws.jacobian.as_mut_slice()[..3 * n]; // column-major, 3 rows
+        let jac = &mut data.jacobian.as_mut_slice()[..3 * n]; // column-major, 3 rows
         for (column, v) in jac.chunks_exact_mut(3).zip(twists.iter()) {
             column[0] = v[0] + sp[0];
             column[1] = v[1] + sp[1];
             column[2] = 1.0;
         }
-        ws.jacobian_dot_alpha_dot = Vector3::new(ee.bias[0], ee.bias[1], 0.0);
+        data.jacobian_dot_alpha_dot = Vector3::new(ee.bias[0], ee.bias[1], 0.0);
     }
 
     #[inline(always)]
-    fn update_cables<const N: usize>(&self, ws: &mut Data, alpha: &[f64], alpha_dot: &[f64], lengths: bool) {
+    fn update_cables<const N: usize>(&self, data: &mut Data, alpha: &[f64], alpha_dot: &[f64], lengths: bool) {
         let n = joint_count::<N>(self.n_joints);
-        let (joints, alpha, alpha_dot) = (&ws.joints[..n], &alpha[..n], &alpha_dot[..n]);
-        let z = ws.z.as_mut_slice(); // column-major, n rows: Z[(i, j)] = z[i + j n]
+        let (joints, alpha, alpha_dot) = (&data.joints[..n], &alpha[..n], &alpha_dot[..n]);
+        let z = data.z.as_mut_slice(); // column-major, n rows: Z[(i, j)] = z[i + j n]
         for (((cable, column), length_j), z_dot_j) in
-            self.cables.iter().zip(z.chunks_exact_mut(n)).zip(ws.lengths.as_mut_slice().iter_mut()).zip(ws.z_dot_t_alpha_dot.as_mut_slice().iter_mut())
+            self.cables.iter().zip(z.chunks_exact_mut(n)).zip(data.lengths.as_mut_slice().iter_mut()).zip(data.z_dot_t_alpha_dot.as_mut_slice().iter_mut())
         {
             let (mut length, mut z_dot) = (0.0, 0.0);
             let (segments, column) = (&cable.segments[..n], &mut column[..n]);
@@ -364,15 +363,15 @@ impl Robot {
     /// joint lie on one ray, so their sums come from one moment point
     /// ([`RaySums`]).
     #[inline(always)]
-    fn update_dynamics<const N: usize>(&self, ws: &mut Data, alpha_dot: &[f64]) {
+    fn update_dynamics<const N: usize>(&self, data: &mut Data, alpha_dot: &[f64]) {
         let n = joint_count::<N>(self.n_joints);
         let g = self.gravity;
         // slices of the known length: no bounds checks in the loops
-        let (joints, alpha_dot, twists, aggregates) = (&ws.joints[..n], &alpha_dot[..n], &ws.twists[..n], &mut ws.aggregates[..n]);
-        let (frame_origin, frame_trig, frame_omega, frame_bias) = (&ws.frame_origin[..n], &ws.frame_trig[..n], &ws.frame_omega[..n], &ws.frame_bias[..n]);
-        let coriolis = &mut ws.coriolis.as_mut_slice()[..n];
-        let gradient = &mut ws.potential_gradient.as_mut_slice()[..n];
-        let friction = &mut ws.friction.as_mut_slice()[..n];
+        let (joints, alpha_dot, twists, aggregates) = (&data.joints[..n], &alpha_dot[..n], &data.twists[..n], &mut data.aggregates[..n]);
+        let (frame_origin, frame_trig, frame_omega, frame_bias) = (&data.frame_origin[..n], &data.frame_trig[..n], &data.frame_omega[..n], &data.frame_bias[..n]);
+        let coriolis = &mut data.coriolis.as_mut_slice()[..n];
+        let gradient = &mut data.potential_gradient.as_mut_slice()[..n];
+        let friction = &mut data.friction.as_mut_slice()[..n];
         let (left_mass, right_mass) = (&self.left_diagonal_mass[..n], &self.right_diagonal_mass[..n]);
         let (k_left, k_right) = (&self.k_left[..n], &self.k_right[..n]);
         let (free_left, free_right) = (&self.free_length_left[..n], &self.free_length_right[..n]);
@@ -409,12 +408,12 @@ impl Robot {
         // The end effector is beyond every joint (it turns with the last top bar).
         let mut above = Aggregate::default();
         if self.ee_mass > 0.0 || self.ee_inertia > 0.0 {
-            let bias = [ws.jacobian_dot_alpha_dot[0], ws.jacobian_dot_alpha_dot[1]];
-            above.add_body(self.ee_mass, self.ee_inertia, [ws.ee[0], ws.ee[1]], bias, 0.0);
+            let bias = [data.jacobian_dot_alpha_dot[0], data.jacobian_dot_alpha_dot[1]];
+            above.add_body(self.ee_mass, self.ee_inertia, [data.ee[0], data.ee[1]], bias, 0.0);
         }
         // M is built in its upper triangle (column a, rows c <= a: contiguous in
         // the column-major storage), then mirrored.
-        let mass = &mut ws.mass.as_mut_slice()[..n * n];
+        let mass = &mut data.mass.as_mut_slice()[..n * n];
         for a in (0..n).rev() {
             let va = twists[a];
             let own = aggregates[a];
@@ -437,13 +436,13 @@ impl Robot {
             above.merge(&own);
         }
         // potential energy of the springs and of gravity: -g . sum m p over every body
-        ws.potential_energy = spring_energy - (g[0] * above.c[0] + g[1] * above.c[1]);
+        data.potential_energy = spring_energy - (g[0] * above.c[0] + g[1] * above.c[1]);
         // Reflected motor inertia: I_a (R/r_d)^2 Z Z^T and I_a (R/r_d)^2 Z Z_dot^T alpha_dot
         // (seed 003 Eqs. 24, 26; Lagrange gives Z (Z_dot^T alpha_dot) for the Coriolis part).
         let motor = self.motor_inertia * (self.gear_ratio / self.drum_radius).powi(2);
         if motor != 0.0 {
-            let z = ws.z.as_slice(); // column-major, n rows: Z[(i, j)] = z[i + j n]
-            for (column, &z_dot) in z.chunks_exact(n).zip(ws.z_dot_t_alpha_dot.as_slice().iter()) {
+            let z = data.z.as_slice(); // column-major, n rows: Z[(i, j)] = z[i + j n]
+            for (column, &z_dot) in z.chunks_exact(n).zip(data.z_dot_t_alpha_dot.as_slice().iter()) {
                 // one cable's share I_a (R/r_d)^2 z_j z_j^T, upper triangle (rows c <= a of column a)
                 for (a, &z_a) in column.iter().enumerate() {
                     let scaled = motor * z_a;
@@ -460,7 +459,7 @@ impl Robot {
                 mass[a + c * n] = mass[c + a * n];
             }
         }
-        for (k, d) in ws.bias.as_mut_slice()[..n].iter_mut().enumerate() {
+        for (k, d) in data.bias.as_mut_slice()[..n].iter_mut().enumerate() {
             *d = coriolis[k] + gradient[k] + friction[k];
         }
     }
@@ -520,10 +519,10 @@ mod tests {
     /// and both variants.
     #[test]
     fn sized_and_avx2_evaluations_equal_the_general_portable_one_exactly() {
-        let fields = |ws: &super::Data| {
+        let fields = |data: &super::Data| {
             format!(
                 "{:?} {:?} {:?} {:?} {:?} {:?} {:?} {:?} {:?} {:?}",
-                ws.mass, ws.bias, ws.z, ws.z_dot_t_alpha_dot, ws.lengths, ws.jacobian, ws.jacobian_dot_alpha_dot, ws.ee, ws.potential_energy, ws.joints
+                data.mass, data.bias, data.z, data.z_dot_t_alpha_dot, data.lengths, data.jacobian, data.jacobian_dot_alpha_dot, data.ee, data.potential_energy, data.joints
             )
         };
         for name in presets::names() {
@@ -559,21 +558,21 @@ mod tests {
         for name in presets::names() {
             let robot = presets::load(name).unwrap();
             let n = robot.n_joints();
-            let mut ws = robot.create_data();
+            let mut data = robot.create_data();
             for trial in 0..5 {
                 let alpha: Vec<f64> = (0..n).map(|i| 0.9 * ((1.7 * i as f64 + 2.3 * trial as f64 + 0.4).sin())).collect();
                 let alpha_dot: Vec<f64> = (0..n).map(|i| 1.5 * ((0.9 * i as f64 - 1.1 * trial as f64).cos())).collect();
-                robot.evaluate(&mut ws, &alpha, &alpha_dot).unwrap();
-                let mv = &ws.mass * nalgebra::DVector::from_column_slice(&alpha_dot);
+                robot.evaluate(&mut data, &alpha, &alpha_dot).unwrap();
+                let mv = &data.mass * nalgebra::DVector::from_column_slice(&alpha_dot);
                 let kinetic: f64 = 0.5 * alpha_dot.iter().zip(mv.iter()).map(|(a, b)| a * b).sum::<f64>();
                 // the motors' share: 1/2 I_a (R / r_d)^2 |Z^T alpha_dot|^2 (seed 003 Eq. 24)
-                let zt_v = ws.z.transpose() * nalgebra::DVector::from_column_slice(&alpha_dot);
+                let zt_v = data.z.transpose() * nalgebra::DVector::from_column_slice(&alpha_dot);
                 let motor = 0.5 * robot.motor_inertia * (robot.gear_ratio / robot.drum_radius).powi(2) * zt_v.norm_squared();
                 let (kin_ref, pot_ref) = body_energies(&robot, &alpha, &alpha_dot);
                 let scale = kin_ref.abs() + 1e-9;
                 assert!((kinetic - motor - kin_ref).abs() < 1e-7 * scale, "{name}: kinetic {} vs {kin_ref}", kinetic - motor);
                 let pot_scale = pot_ref.abs() + 1e-9;
-                assert!((ws.potential_energy - pot_ref).abs() < 1e-10 * pot_scale.max(1.0), "{name}: potential {} vs {pot_ref}", ws.potential_energy);
+                assert!((data.potential_energy - pot_ref).abs() < 1e-10 * pot_scale.max(1.0), "{name}: potential {} vs {pot_ref}", data.potential_energy);
                 checked += 1;
             }
         }

@@ -14,7 +14,11 @@
 //! of the diagonal bars at (l_r / 2) u and (l_l / 2) u.
 //!
 //! Every quantity is returned with its first and second derivative with respect
-//! to alpha, computed exactly with second-order dual numbers (num-dual).
+//! to alpha: in closed form on the hot path ([`JointGeometry::new`]: one sincos,
+//! one sqrt and one acos per joint), and once more with second-order dual numbers
+//! (num-dual, [`JointGeometry::with_dual_numbers`]), the reference the tests
+//! compare the closed form with. Also the joint angle from an encoder on a
+//! diagonal bar (seed 001 Eq. 38) and seed 003 Eq. 7 as a cross-check.
 
 use num_dual::{Dual2_64, DualNum};
 
@@ -134,7 +138,7 @@ impl JointGeometry {
 
     /// As [`JointGeometry::new`]; without `bar_angle_values` the values phi.v
     /// and psi.v (an acos) are left NaN: their derivatives, which the dynamics
-    /// needs, are still exact (for the controllers' private workspaces).
+    /// needs, are still exact (for the controllers' private `Data`).
     #[inline(always)]
     pub(crate) fn evaluate(alpha: f64, l: f64, b: f64, bar_angle_values: bool) -> Self {
         let (s, c) = half_angle_sincos(alpha);

@@ -36,16 +36,16 @@ impl Robot {
 
     /// Jacobian of the chosen end-effector coordinates (rows in `outputs` order).
     pub fn jacobian(&self, alpha: &[f64], outputs: Outputs) -> Result<DMatrix<f64>> {
-        let mut ws = self.create_data();
-        self.evaluate(&mut ws, alpha, &vec![0.0; self.n_joints()])?;
-        Ok(select_rows(&ws.jacobian, outputs))
+        let mut data = self.create_data();
+        self.evaluate(&mut data, alpha, &vec![0.0; self.n_joints()])?;
+        Ok(select_rows(&data.jacobian, outputs))
     }
 
     /// J_dot * alpha_dot for the chosen coordinates.
     pub fn jacobian_dot_times(&self, alpha: &[f64], alpha_dot: &[f64], outputs: Outputs) -> Result<DVector<f64>> {
-        let mut ws = self.create_data();
-        self.evaluate(&mut ws, alpha, alpha_dot)?;
-        Ok(DVector::from_iterator(outputs.len(), outputs.rows().iter().map(|&r| ws.jacobian_dot_alpha_dot[r])))
+        let mut data = self.create_data();
+        self.evaluate(&mut data, alpha, alpha_dot)?;
+        Ok(DVector::from_iterator(outputs.len(), outputs.rows().iter().map(|&r| data.jacobian_dot_alpha_dot[r])))
     }
 
     /// Geometry of every joint at alpha (h, side lengths, phi, psi and their derivatives).

@@ -71,7 +71,7 @@ pub struct Robot {
     /// Cable variable lengths at alpha = 0 (seed 003: theta = 0 there, Eq. 20).
     pub(crate) lengths_at_zero: Vec<f64>,
     /// A hash of the description: equal for equal robots (and their clones), so
-    /// that a workspace knows which model it holds an evaluation of.
+    /// that a `Data` knows which model it holds an evaluation of.
     pub(crate) fingerprint: u64,
 }
 

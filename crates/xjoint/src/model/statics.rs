@@ -221,28 +221,28 @@ impl Robot {
 
     /// Static residual d(alpha, 0) - Z f - J^T f_q (the gradient of Phi).
     pub fn static_residual(&self, alpha: &[f64], tensions: &[f64], f_ext: Option<&[f64]>) -> Result<Vec<f64>> {
-        let mut ws = self.create_data();
-        self.static_residual_in(&mut ws, alpha, tensions, &wrench(f_ext)?)
+        let mut data = self.create_data();
+        self.static_residual_in(&mut data, alpha, tensions, &wrench(f_ext)?)
     }
 
     fn static_residual_in(
         &self,
-        ws: &mut crate::Data,
+        data: &mut crate::Data,
         alpha: &[f64],
         tensions: &[f64],
         wr: &[f64; 3],
     ) -> Result<Vec<f64>> {
         let mut out = vec![0.0; self.n_joints];
-        self.static_residual_into(ws, alpha, tensions, wr, &vec![0.0; self.n_joints], &mut out)?;
+        self.static_residual_into(data, alpha, tensions, wr, &vec![0.0; self.n_joints], &mut out)?;
         Ok(out)
     }
 
     /// The static residual into `out` (n values), allocation-free; `rest` holds n zeros.
-    fn static_residual_into(&self, ws: &mut crate::Data, alpha: &[f64], tensions: &[f64], wr: &[f64; 3], rest: &[f64], out: &mut [f64]) -> Result<()> {
+    fn static_residual_into(&self, data: &mut crate::Data, alpha: &[f64], tensions: &[f64], wr: &[f64; 3], rest: &[f64], out: &mut [f64]) -> Result<()> {
         check_vector("tensions", tensions, self.n_cables())?;
         // the lean evaluation at rest: the torques, Z and J need neither the cable lengths nor the bar angles
-        self.evaluate_for_control(ws, alpha, rest)?;
-        static_residual_of(ws, tensions, wr, out);
+        self.evaluate_for_control(data, alpha, rest)?;
+        static_residual_of(data, tensions, wr, out);
         Ok(())
     }
 
@@ -290,11 +290,11 @@ impl Robot {
             None => vec![0.0; n],
         };
         let zero_f = vec![0.0; self.n_cables()];
-        let mut ws = self.create_data();
+        let mut data = self.create_data();
         let energy = |a: &[f64]| -> Result<f64> { self.potential_energy(a) };
         let mut u = energy(&alpha)?;
         for iteration in 0..300 {
-            let grad = DVector::from_vec(self.static_residual_in(&mut ws, &alpha, &zero_f, &[0.0; 3])?);
+            let grad = DVector::from_vec(self.static_residual_in(&mut data, &alpha, &zero_f, &[0.0; 3])?);
             let k = self.stiffness(&alpha, &zero_f, None)?;
             let gmax = grad.amax();
             if gmax < 1e-11 {
@@ -385,13 +385,13 @@ impl Robot {
         })
     }
 
-    /// [`Robot::equilibrium`] on a caller's workspace and solver buffers, which
+    /// [`Robot::equilibrium`] on a caller's `Data` and solver buffers, which
     /// hold the equilibrium on success (`solver.alpha`, `solver.tensions`).
     /// Allocates nothing when it succeeds from a given start (the stability maps'
     /// many solves).
     pub(crate) fn equilibrium_with(
         &self,
-        ws: &mut crate::Data,
+        data: &mut crate::Data,
         sv: &mut EquilibriumSolver,
         targets: &[Target],
         options: &EquilibriumOptions,
@@ -476,7 +476,7 @@ impl Robot {
         let mut attempts = Vec::new();
         for k in 0..nc {
             let cable = sv.order[k];
-            match self.newton_equilibrium(ws, sv, cable, &wr, options) {
+            match self.newton_equilibrium(data, sv, cable, &wr, options) {
                 Ok((res, it)) => {
                     iterations += it;
                     let lowest = sv.f.iter().cloned().fold(f64::INFINITY, f64::min);
@@ -533,10 +533,10 @@ impl Robot {
         // with the smallest largest angle
         let starts: [fn(usize) -> f64; 4] = [|_| 0.0, |_| 0.3, |_| -0.3, |i| if i % 2 == 0 { 0.3 } else { -0.3 }];
         let mut best: Option<(f64, Vec<f64>)> = None;
-        let mut ws = self.create_data();
+        let mut data = self.create_data();
         for start in starts {
             let reduced = DVector::from_fn(k, |i, _| start(i));
-            if let Some(alpha) = self.solve_targets(&mut ws, rows, &t, reduced) {
+            if let Some(alpha) = self.solve_targets(&mut data, rows, &t, reduced) {
                 let size = alpha.iter().fold(0.0f64, |m, a| m.max(a.abs()));
                 if size < self.alpha_limit && best.as_ref().is_none_or(|b| size < b.0) {
                     best = Some((size, alpha));
@@ -549,7 +549,7 @@ impl Robot {
     /// Gauss-Newton on the targets in the coordinates alpha = T r; None if it does not converge.
     fn solve_targets(
         &self,
-        ws: &mut crate::Data,
+        data: &mut crate::Data,
         rows: &[(TargetRow, f64)],
         t: &DMatrix<f64>,
         mut reduced: DVector<f64>,
@@ -558,7 +558,7 @@ impl Robot {
         let zero = vec![0.0; n];
         let mut alpha = (t * &reduced).as_slice().to_vec();
         for _ in 0..100 {
-            self.evaluate(ws, &alpha, &zero).ok()?;
+            self.evaluate(data, &alpha, &zero).ok()?;
             let m = rows.len();
             let mut jac = DMatrix::zeros(m, n);
             let mut err = DVector::zeros(m);
@@ -566,9 +566,9 @@ impl Robot {
                 match row {
                     TargetRow::Ee(r) => {
                         for i in 0..n {
-                            jac[(k, i)] = ws.jacobian[(*r, i)];
+                            jac[(k, i)] = data.jacobian[(*r, i)];
                         }
-                        err[k] = value - ws.ee[*r];
+                        err[k] = value - data.ee[*r];
                     }
                     TargetRow::Joint(i) => {
                         jac[(k, *i)] = 1.0;
@@ -592,7 +592,7 @@ impl Robot {
     /// Ok((torque residual, iterations)) or Err((reason, iterations)).
     fn newton_equilibrium(
         &self,
-        ws: &mut crate::Data,
+        data: &mut crate::Data,
         sv: &mut EquilibriumSolver,
         cable: usize,
         wr: &[f64; 3],
@@ -605,12 +605,12 @@ impl Robot {
         sv.f.copy_from_slice(&sv.start_f);
         sv.f[cable] = options.f_min;
         // the model at the start pose, evaluated once for the tension fit and the first residual
-        self.evaluate_for_control(ws, &sv.iterate_alpha, &sv.zero).map_err(|e| (fail(e), 0))?;
+        self.evaluate_for_control(data, &sv.iterate_alpha, &sv.zero).map_err(|e| (fail(e), 0))?;
         if options.start_tensions.is_none() {
-            static_residual_of(ws, &sv.zero_f, wr, &mut sv.torques);
+            static_residual_of(data, &sv.zero_f, wr, &mut sv.torques);
             // tensions that best balance the start pose with this cable at f_min: Z's other
             // columns and the torque they must balance
-            let z = ws.z.as_slice(); // column-major, n rows
+            let z = data.z.as_slice(); // column-major, n rows
             let system = |a: &mut DMatrix<f64>, b: &mut DVector<f64>| {
                 for (k, j) in (0..nc).filter(|j| *j != cable).enumerate() {
                     a.column_mut(k).copy_from_slice(&z[j * n..(j + 1) * n]);
@@ -635,8 +635,8 @@ impl Robot {
                 }
             }
         }
-        static_residual_of(ws, &sv.f, wr, &mut sv.torques);
-        targets_and_cable(ws, &sv.rows, cable, options.f_min, &sv.torques, &sv.iterate_alpha, &sv.f, &mut sv.residual);
+        static_residual_of(data, &sv.f, wr, &mut sv.torques);
+        targets_and_cable(data, &sv.rows, cable, options.f_min, &sv.torques, &sv.iterate_alpha, &sv.f, &mut sv.residual);
         for it in 0..options.max_iterations {
             let torque_res = sv.residual.rows(0, n).amax();
             let other_res = sv.residual.rows(n, nc).amax();
@@ -656,14 +656,14 @@ impl Robot {
             jac.view_mut((0, 0), (n, n)).copy_from(&sv.stiffness);
             for i in 0..n {
                 for j in 0..nc {
-                    jac[(i, n + j)] = -ws.z[(i, j)];
+                    jac[(i, n + j)] = -data.z[(i, j)];
                 }
             }
             for (m, (row, _)) in sv.rows.iter().enumerate() {
                 match row {
                     TargetRow::Ee(kk) => {
                         for i in 0..n {
-                            jac[(n + m, i)] = ws.jacobian[(*kk, i)];
+                            jac[(n + m, i)] = data.jacobian[(*kk, i)];
                         }
                     }
                     TargetRow::Joint(i) => jac[(n + m, *i)] = 1.0,
@@ -702,8 +702,8 @@ impl Robot {
                 for j in 0..nc {
                     sv.trial_f[j] = sv.f[j] + t * sv.step[(n + j, 0)];
                 }
-                if self.static_residual_into(ws, &sv.trial_alpha, &sv.trial_f, wr, &sv.zero, &mut sv.torques).is_ok() {
-                    targets_and_cable(ws, &sv.rows, cable, options.f_min, &sv.torques, &sv.trial_alpha, &sv.trial_f, &mut sv.trial_residual);
+                if self.static_residual_into(data, &sv.trial_alpha, &sv.trial_f, wr, &sv.zero, &mut sv.torques).is_ok() {
+                    targets_and_cable(data, &sv.rows, cable, options.f_min, &sv.torques, &sv.trial_alpha, &sv.trial_f, &mut sv.trial_residual);
                     let merit = sv.trial_residual.norm_squared();
                     if merit < (1.0 - 1e-4 * t) * m0 || merit < 1e-28 {
                         std::mem::swap(&mut sv.iterate_alpha, &mut sv.trial_alpha);
@@ -727,12 +727,12 @@ impl Robot {
     }
 }
 
-/// The static residual d(alpha, 0) - Z f - J^T f_q from the evaluation at rest in `ws`.
-fn static_residual_of(ws: &crate::Data, tensions: &[f64], wr: &[f64; 3], out: &mut [f64]) {
+/// The static residual d(alpha, 0) - Z f - J^T f_q from the evaluation at rest in `data`.
+fn static_residual_of(data: &crate::Data, tensions: &[f64], wr: &[f64; 3], out: &mut [f64]) {
     let n = out.len();
-    let (z, jac) = (ws.z.as_slice(), ws.jacobian.as_slice()); // column-major: Z n x nc, J 3 x n
+    let (z, jac) = (data.z.as_slice(), data.jacobian.as_slice()); // column-major: Z n x nc, J 3 x n
     for (i, v) in out.iter_mut().enumerate() {
-        *v = ws.potential_gradient[i] - jac[3 * i] * wr[0] - jac[3 * i + 1] * wr[1] - jac[3 * i + 2] * wr[2];
+        *v = data.potential_gradient[i] - jac[3 * i] * wr[0] - jac[3 * i + 1] * wr[1] - jac[3 * i + 2] * wr[2];
     }
     for (z_j, f) in z.chunks_exact(n).zip(tensions) {
         for (v, z_ij) in out.iter_mut().zip(z_j) {
@@ -744,7 +744,7 @@ fn static_residual_of(ws: &crate::Data, tensions: &[f64], wr: &[f64; 3], out: &m
 /// The equilibrium equations' residual: the torques, the targets and the cable at f_min.
 #[allow(clippy::too_many_arguments)]
 fn targets_and_cable(
-    ws: &crate::Data,
+    data: &crate::Data,
     rows: &[(TargetRow, f64)],
     cable: usize,
     f_min: f64,
@@ -757,7 +757,7 @@ fn targets_and_cable(
     out.rows_mut(0, n).copy_from_slice(torques);
     for (m, (row, value)) in rows.iter().enumerate() {
         out[n + m] = match row {
-            TargetRow::Ee(k) => ws.ee[*k] - value,
+            TargetRow::Ee(k) => data.ee[*k] - value,
             TargetRow::Joint(i) => alpha[*i] - value,
         };
     }
@@ -852,13 +852,13 @@ mod tests {
         let groups = robot.metamodules().groups;
         let targets = [Target::Joint(groups[0][0], 0.3), Target::Joint(groups[1][0], -0.2)];
         let reference = robot.equilibrium(&targets, &options).unwrap();
-        let mut ws = robot.create_data();
+        let mut data = robot.create_data();
         let mut solver = EquilibriumSolver::new(&robot);
         let moved: Vec<f64> = reference.alpha.iter().map(|a| a + 0.01).collect();
         let warm = EquilibriumOptions { start_alpha: Some(moved), start_min_cable: Some(reference.min_cable), ..options };
-        robot.equilibrium_with(&mut ws, &mut solver, &targets, &warm).unwrap(); // first use sizes the buffers
+        robot.equilibrium_with(&mut data, &mut solver, &targets, &warm).unwrap(); // first use sizes the buffers
         let before = crate::allocation_count::allocations();
-        let solved = robot.equilibrium_with(&mut ws, &mut solver, &targets, &warm).unwrap();
+        let solved = robot.equilibrium_with(&mut data, &mut solver, &targets, &warm).unwrap();
         assert_eq!(crate::allocation_count::allocations() - before, 0, "allocations in a warm-started solve");
         assert_eq!(solved.min_cable, reference.min_cable);
         for (a, b) in solver.alpha.iter().zip(&reference.alpha).chain(solver.tensions.iter().zip(&reference.tensions)) {

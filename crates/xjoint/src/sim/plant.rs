@@ -182,16 +182,16 @@ struct PlantModel {
 }
 
 /// External wrench [f_x, f_y, m_z] at the end effector from the evaluated
-/// workspace and the joint velocities (a wall, a hand). During rigid-cable
-/// steps the workspace holds the dynamics only: read the pose, J and the
+/// `Data` and the joint velocities (a wall, a hand). During rigid-cable
+/// steps the `Data` holds the dynamics only: read the pose, J and the
 /// velocities, not the cable lengths or bar-angle values (NaN there).
 pub type External<'a> = dyn FnMut(&Data, &[f64]) -> [f64; 3] + 'a;
 
 /// Buffers of one derivative evaluation.
 #[derive(Clone, Debug)]
 struct Eval {
-    ws: Data,
-    /// `ws` holds an evaluation at ws.alpha, ws.alpha_dot (the measurement at
+    data: Data,
+    /// `data` holds an evaluation at data.alpha, data.alpha_dot (the measurement at
     /// a control instant and the first plant step share it)...
     fresh: bool,
     /// ... with the cable lengths and bar-angle values (`Robot::evaluate`), not
@@ -203,18 +203,18 @@ struct Eval {
 }
 
 impl Eval {
-    /// Evaluates the model at (alpha, alpha_dot) unless `ws` already holds that
+    /// Evaluates the model at (alpha, alpha_dot) unless `data` already holds that
     /// evaluation; `complete`: with the cable lengths and bar-angle values
     /// (elastic cables, motor angles and sensors need them; the rigid-cable
     /// dynamics does not).
     fn evaluate(&mut self, robot: &Robot, alpha: &[f64], alpha_dot: &[f64], complete: bool) -> Result<()> {
-        let cached = self.fresh && (self.complete || !complete) && self.ws.alpha == alpha && self.ws.alpha_dot == alpha_dot;
+        let cached = self.fresh && (self.complete || !complete) && self.data.alpha == alpha && self.data.alpha_dot == alpha_dot;
         if !cached {
             self.fresh = false;
             if complete {
-                robot.evaluate(&mut self.ws, alpha, alpha_dot)?;
+                robot.evaluate(&mut self.data, alpha, alpha_dot)?;
             } else {
-                robot.evaluate_for_control(&mut self.ws, alpha, alpha_dot)?;
+                robot.evaluate_for_control(&mut self.data, alpha, alpha_dot)?;
             }
             (self.fresh, self.complete) = (true, complete);
         }
@@ -232,11 +232,11 @@ impl PlantModel {
         let (n, nc) = (joint_count::<N>(self.n), self.nc);
         let (a, v) = (&x[..n], &x[n..2 * n]);
         e.evaluate(&self.robot, a, v, self.elastic.is_some())?;
-        let ws = &mut e.ws;
+        let data = &mut e.data;
         // factor M first: its chain of divisions (one per column) then overlaps
         // with the independent work on the right-hand side below
-        ws.factor_mass()?;
-        let fe = external(ws, v);
+        data.factor_mass()?;
+        let fe = external(data, v);
         let (f_s, c_s) = (self.robot.f_s(), self.robot.c_s());
         match &self.elastic {
             None => {
@@ -246,7 +246,7 @@ impl PlantModel {
                         // rigid cable: theta_dot = (R/r_d) Z^T alpha_dot (Eq. 21); f - f_friction (Eq. 32, x_c = 0)
                         let mut zv = 0.0;
                         for i in 0..n {
-                            zv += ws.z[(i, j)] * v[i];
+                            zv += data.z[(i, j)] * v[i];
                         }
                         f -= dry_friction(f_s[j], c_s, zv / self.ratio);
                     }
@@ -260,10 +260,10 @@ impl PlantModel {
                 for j in 0..nc {
                     let mut zv = 0.0;
                     for i in 0..n {
-                        zv += ws.z[(i, j)] * v[i];
+                        zv += data.z[(i, j)] * v[i];
                     }
                     // elongation and its rate (Eq. 27 with the sign of Eq. 20, module doc)
-                    let xc = ws.lengths[j] - self.l0[j] + self.ratio * theta[j];
+                    let xc = data.lengths[j] - self.l0[j] + self.ratio * theta[j];
                     let xc_dot = -zv + self.ratio * theta_dot[j];
                     let t = el.tension(j, xc, xc_dot).ok_or_else(|| {
                         Error::numerical(
@@ -285,7 +285,7 @@ impl PlantModel {
         }
         // robot: M alpha_ddot + d = Z t_c + J^T f_e + stops (Eq. 30, or Eq. 25 for rigid cables)
         // column-major: Z n x nc, J 3 x n; slices of the known length n
-        let (z, jac, bias) = (ws.z.as_slice(), &ws.jacobian.as_slice()[..3 * n], &ws.bias.as_slice()[..n]);
+        let (z, jac, bias) = (data.z.as_slice(), &data.jacobian.as_slice()[..3 * n], &data.bias.as_slice()[..n]);
         let rhs = &mut e.rhs.as_mut_slice()[..n];
         for i in 0..n {
             rhs[i] = -bias[i] + jac[3 * i] * fe[0] + jac[3 * i + 1] * fe[1] + jac[3 * i + 2] * fe[2];
@@ -307,7 +307,7 @@ impl PlantModel {
             };
             e.rhs[stop.joint] += tau;
         }
-        ws.solve_factored_vector(&mut e.rhs)?;
+        data.solve_factored_vector(&mut e.rhs)?;
         out[..n].copy_from_slice(v);
         out[n..2 * n].copy_from_slice(&e.rhs.as_slice()[..n]);
         if !all_finite(out) {
@@ -386,7 +386,7 @@ impl Plant {
             elastic,
         };
         Ok(Plant {
-            eval: Eval { ws: model.robot.create_data(), fresh: false, complete: false, rhs: DVector::zeros(n), tensions: vec![0.0; nc], elongation: vec![0.0; nc] },
+            eval: Eval { data: model.robot.create_data(), fresh: false, complete: false, rhs: DVector::zeros(n), tensions: vec![0.0; nc], elongation: vec![0.0; nc] },
             model,
             f_max,
             x: vec![0.0; len],
@@ -419,7 +419,7 @@ impl Plant {
         self.evaluate()?;
         if self.model.elastic.is_some() {
             for j in 0..nc {
-                self.x[2 * n + j] = -(self.eval.ws.lengths[j] - self.model.l0[j]) / self.model.ratio;
+                self.x[2 * n + j] = -(self.eval.data.lengths[j] - self.model.l0[j]) / self.model.ratio;
             }
         }
         self.elongation.fill(0.0);
@@ -446,17 +446,17 @@ impl Plant {
         let stiffening: Vec<f64> = (0..nc).map(|j| 1.0 + e.lambda[j] * t_max.unwrap_or(0.0) / e.k[j]).collect();
         let damping: Vec<f64> = (0..nc).map(|j| e.c_a[j] * stiffening[j]).collect();
         let stiffness: Vec<f64> = (0..nc).map(|j| e.k[j] * stiffening[j] * stiffening[j]).collect();
-        let ws = &mut self.eval.ws;
-        ws.factor_mass()?;
+        let data = &mut self.eval.data;
+        data.factor_mass()?;
         let mut out = [0.0; 2];
         for (slot, coef) in [(0, &damping), (1, &stiffness)] {
             let mut c = nalgebra::DMatrix::zeros(n, n);
             for i in 0..n {
                 for k in 0..n {
-                    c[(i, k)] = (0..nc).map(|j| ws.z[(i, j)] * coef[j] * ws.z[(k, j)]).sum::<f64>();
+                    c[(i, k)] = (0..nc).map(|j| data.z[(i, j)] * coef[j] * data.z[(k, j)]).sum::<f64>();
                 }
             }
-            ws.solve_factored_matrix(&mut c)?;
+            data.solve_factored_matrix(&mut c)?;
             // M^-1 Z C Z^T is similar to a symmetric positive semi-definite matrix: real eigenvalues
             out[slot] = c.complex_eigenvalues().iter().map(|v| v.norm()).fold(0.0, f64::max);
         }
@@ -481,11 +481,11 @@ impl Plant {
     pub fn elongation(&self) -> &[f64] {
         &self.elongation
     }
-    /// The workspace of the last evaluation: complete after [`Plant::evaluate`];
+    /// The `Data` of the last evaluation: complete after [`Plant::evaluate`];
     /// after a rigid-cable [`Plant::step`] its cable lengths and bar-angle
     /// values are not evaluated (NaN), as the rigid dynamics does not use them.
     pub fn data(&self) -> &Data {
-        &self.eval.ws
+        &self.eval.data
     }
 
     /// Motor angles and velocities [rad, rad/s]; for rigid cables from seed
@@ -497,19 +497,19 @@ impl Plant {
             theta.copy_from_slice(&self.x[2 * n..2 * n + nc]);
             theta_dot.copy_from_slice(&self.x[2 * n + nc..2 * n + 2 * nc]);
         } else {
-            let ws = &self.eval.ws;
+            let data = &self.eval.data;
             for j in 0..nc {
-                theta[j] = -(ws.lengths[j] - self.model.l0[j]) / ratio;
+                theta[j] = -(data.lengths[j] - self.model.l0[j]) / ratio;
                 let mut v = 0.0;
                 for i in 0..n {
-                    v += ws.z[(i, j)] * self.x[n + i];
+                    v += data.z[(i, j)] * self.x[n + i];
                 }
                 theta_dot[j] = v / ratio;
             }
         }
     }
 
-    /// Evaluates the model at the current state into the workspace.
+    /// Evaluates the model at the current state into its `Data`.
     pub fn evaluate(&mut self) -> Result<()> {
         let n = self.model.n;
         self.eval.evaluate(&self.model.robot, &self.x[..n], &self.x[n..2 * n], true)

@@ -1,6 +1,7 @@
 //! Time-domain simulation of the closed loop: a [`Plant`] (rigid cables, or
 //! elastic cables with motor dynamics, joint stops, actuator saturation)
-//! integrated by RK4 at a fine step; the sensors ([`crate::sensors`]); a
+//! integrated at a fine step (RK4 or semi-implicit Euler); the sensors
+//! ([`crate::sim::sensors`]); a
 //! controller of [`crate::control`] called at its own period with zero-order
 //! hold (the same code the stability analysis linearises); a reference
 //! trajectory; a wall at the end effector (spring-damper with Coulomb
@@ -196,13 +197,13 @@ fn wall_force(wall: &Wall, ee: [f64; 3], ee_vel: [f64; 2]) -> [f64; 2] {
 }
 
 /// One RK4 step of length h of the rigid-cable plant with the tensions held,
-/// in place. `external(ws, alpha_dot)` gives the end-effector wrench
-/// [f_x, f_y, m_z] from the evaluated workspace (constant, or a wall). Returns
+/// in place. `external(data, alpha_dot)` gives the end-effector wrench
+/// [f_x, f_y, m_z] from the evaluated `Data` (constant, or a wall). Returns
 /// the wrench at the start of the step. Shared by the simulation and the
 /// sampled linearisation.
 pub(crate) fn rk4_plant_step(
     robot: &Robot,
-    ws: &mut crate::Data,
+    data: &mut crate::Data,
     alpha: &mut [f64],
     alpha_dot: &mut [f64],
     tensions: &[f64],
@@ -210,10 +211,10 @@ pub(crate) fn rk4_plant_step(
     external: &dyn Fn(&crate::Data, &[f64]) -> [f64; 3],
 ) -> Result<[f64; 3]> {
     let n = alpha.len();
-    let accel = |ws: &mut crate::Data, a: &[f64], v: &[f64], out: &mut [f64]| -> Result<[f64; 3]> {
-        robot.evaluate(ws, a, v)?;
-        let fe = external(ws, v);
-        robot.forward_dynamics_in(ws, tensions, Some(&fe), out)?;
+    let accel = |data: &mut crate::Data, a: &[f64], v: &[f64], out: &mut [f64]| -> Result<[f64; 3]> {
+        robot.evaluate(data, a, v)?;
+        let fe = external(data, v);
+        robot.forward_dynamics_in(data, tensions, Some(&fe), out)?;
         Ok(fe)
     };
     let (a0, v0) = (alpha.to_vec(), alpha_dot.to_vec());
@@ -221,13 +222,13 @@ pub(crate) fn rk4_plant_step(
         ((0..n).map(|i| a0[i] + c * da[i]).collect(), (0..n).map(|i| v0[i] + c * dv[i]).collect())
     };
     let mut k = [vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]];
-    let f0 = accel(ws, &a0, &v0, &mut k[0])?;
+    let f0 = accel(data, &a0, &v0, &mut k[0])?;
     let (a1, v1) = stage(h / 2.0, &v0, &k[0]);
-    accel(ws, &a1, &v1, &mut k[1])?;
+    accel(data, &a1, &v1, &mut k[1])?;
     let (a2, v2) = stage(h / 2.0, &v1, &k[1]);
-    accel(ws, &a2, &v2, &mut k[2])?;
+    accel(data, &a2, &v2, &mut k[2])?;
     let (a3, v3) = stage(h, &v2, &k[2]);
-    accel(ws, &a3, &v3, &mut k[3])?;
+    accel(data, &a3, &v3, &mut k[3])?;
     for i in 0..n {
         alpha[i] = a0[i] + h / 6.0 * (v0[i] + 2.0 * v1[i] + 2.0 * v2[i] + v3[i]);
         alpha_dot[i] = v0[i] + h / 6.0 * (k[0][i] + 2.0 * k[1][i] + 2.0 * k[2][i] + k[3][i]);
@@ -238,35 +239,35 @@ pub(crate) fn rk4_plant_step(
 /// 1 / m_eff of the end effector along x at rest at `alpha`: J_x M^-1 J_x^T (the
 /// wall's spring-damper acts on this mass).
 fn normal_inverse_mass(robot: &Robot, alpha: &[f64]) -> Result<f64> {
-    let mut ws = robot.create_data();
-    robot.evaluate(&mut ws, alpha, &vec![0.0; alpha.len()])?;
-    ws.factor_mass()?;
-    let jx = nalgebra::DVector::from_fn(alpha.len(), |i, _| ws.jacobian[(0, i)]);
+    let mut data = robot.create_data();
+    robot.evaluate(&mut data, alpha, &vec![0.0; alpha.len()])?;
+    data.factor_mass()?;
+    let jx = nalgebra::DVector::from_fn(alpha.len(), |i, _| data.jacobian[(0, i)]);
     let mut v = jx.clone();
-    ws.solve_factored_vector(&mut v)?;
+    data.solve_factored_vector(&mut v)?;
     Ok(jx.dot(&v))
 }
 
 /// The environment's force on the end effector [f_x, f_y, 0] at the
-/// evaluated workspace; `hand` is the hand's position and velocity now.
-fn environment_force(options: &SimOptions, hand: Option<([f64; 2], [f64; 2])>, ws: &Data, alpha_dot: &[f64]) -> [f64; 3] {
+/// evaluated `Data`; `hand` is the hand's position and velocity now.
+fn environment_force(options: &SimOptions, hand: Option<([f64; 2], [f64; 2])>, data: &Data, alpha_dot: &[f64]) -> [f64; 3] {
     let mut f = options.user_force.unwrap_or([0.0; 2]);
     if options.wall.is_none() && hand.is_none() {
         return [f[0], f[1], 0.0];
     }
     // end-effector velocity J alpha_dot (J column-major, 3 rows)
     let mut v = [0.0; 2];
-    for (column, ad) in ws.jacobian.as_slice().chunks_exact(3).zip(alpha_dot) {
+    for (column, ad) in data.jacobian.as_slice().chunks_exact(3).zip(alpha_dot) {
         v[0] += column[0] * ad;
         v[1] += column[1] * ad;
     }
     if let Some(wall) = &options.wall {
-        let fw = wall_force(wall, [ws.ee[0], ws.ee[1], ws.ee[2]], v);
+        let fw = wall_force(wall, [data.ee[0], data.ee[1], data.ee[2]], v);
         f = [f[0] + fw[0], f[1] + fw[1]];
     }
     if let (Some(h), Some((p, pv))) = (&options.hand, hand) {
         for k in 0..2 {
-            f[k] += h.stiffness * (p[k] - ws.ee[k]) + h.damping * (pv[k] - v[k]);
+            f[k] += h.stiffness * (p[k] - data.ee[k]) + h.damping * (pv[k] - v[k]);
         }
     }
     [f[0], f[1], 0.0]
@@ -332,8 +333,8 @@ fn check_options(robot: &Robot, options: &SimOptions) -> Result<()> {
 
 /// [`rk4_plant_step`] with the tensions held and no external force (for
 /// tests and tools that check the plant against it).
-pub fn rk4_plant_step_public(robot: &Robot, ws: &mut Data, alpha: &mut [f64], alpha_dot: &mut [f64], tensions: &[f64], h: f64) -> Result<()> {
-    rk4_plant_step(robot, ws, alpha, alpha_dot, tensions, h, &|_, _| [0.0; 3]).map(|_| ())
+pub fn rk4_plant_step_public(robot: &Robot, data: &mut Data, alpha: &mut [f64], alpha_dot: &mut [f64], tensions: &[f64], h: f64) -> Result<()> {
+    rk4_plant_step(robot, data, alpha, alpha_dot, tensions, h, &|_, _| [0.0; 3]).map(|_| ())
 }
 
 /// Runs the closed loop from (alpha0, alpha_dot = 0) following `trajectory`
@@ -431,13 +432,13 @@ pub fn simulate(
             break;
         }
         let d = ctrl.diagnostics();
-        let ws = plant.data();
+        let data = plant.data();
         log.t.push(t);
         log.alpha.extend_from_slice(plant.alpha());
         log.alpha_dot.extend_from_slice(plant.alpha_dot());
         log.alpha_measured.extend_from_slice(&sensors.alpha);
         log.alpha_dot_measured.extend_from_slice(&sensors.alpha_dot);
-        log.ee.extend_from_slice(&[ws.ee[0], ws.ee[1], ws.ee[2]]);
+        log.ee.extend_from_slice(&[data.ee[0], data.ee[1], data.ee[2]]);
         log.q_d.extend_from_slice(&q);
         log.tensions.extend_from_slice(&commands);
         log.theta.extend_from_slice(&theta);
@@ -462,7 +463,7 @@ pub fn simulate(
         for sub in 0..options.substeps {
             let ts = t + sub as f64 * h;
             let hand_s = hand_at(ts, &mut hand_buf);
-            let mut external = |ws: &Data, v: &[f64]| environment_force(options, hand_s, ws, v);
+            let mut external = |data: &Data, v: &[f64]| environment_force(options, hand_s, data, v);
             if let Err(e) = plant.step(h, &mut external) {
                 failure = Some(format!("plant: {e}"));
                 break;

@@ -175,7 +175,7 @@ pub struct Sensors {
     theta_prev: Vec<f64>,
     pub x_c: Vec<f64>,
     x_c_prev: Vec<f64>,
-    ws: Data,
+    data: Data,
     zeros: Vec<f64>,
     zzt: DMatrix<f64>,
     rhs: Vec<f64>,
@@ -233,7 +233,7 @@ impl Sensors {
             theta_prev: vec![0.0; nc],
             x_c: vec![0.0; nc],
             x_c_prev: vec![0.0; nc],
-            ws: robot.create_data(),
+            data: robot.create_data(),
             zeros: vec![0.0; n],
             zzt: DMatrix::zeros(n, n),
             rhs: vec![0.0; n],
@@ -246,7 +246,7 @@ impl Sensors {
         !matches!(self.options.joints, JointSource::Exact)
     }
 
-    /// One sample: `plant_ws` is the plant's workspace at the true state
+    /// One sample: `plant_data` is the plant's `Data` at the true state
     /// (alpha, alpha_dot), `theta` the true motor angles, `force` the true
     /// end-effector force, `commands` the motor forces of the previous period
     /// (Eq. 58) and `theta_dot_prev` the measured motor velocities.
@@ -254,7 +254,7 @@ impl Sensors {
     pub fn measure(
         &mut self,
         robot: &Robot,
-        plant_ws: &Data,
+        plant_data: &Data,
         alpha_dot_true: &[f64],
         theta_true: &[f64],
         force: [f64; 2],
@@ -273,11 +273,11 @@ impl Sensors {
         }
         self.previous.copy_from_slice(&self.alpha);
         match &self.options.joints {
-            JointSource::Exact => self.alpha.copy_from_slice(&plant_ws.alpha),
+            JointSource::Exact => self.alpha.copy_from_slice(&plant_data.alpha),
             JointSource::JointEncoders => {
                 let (l, b) = (robot.diagonal_length(), robot.short_length());
                 for i in 0..n {
-                    let g = &plant_ws.joints[i];
+                    let g = &plant_data.joints[i];
                     let left = i % 2 == 0;
                     let angle = quantise(if left { g.phi.v } else { g.psi.v }, self.options.joint_resolution);
                     self.alpha[i] = crate::model::joint::alpha_from_encoder(angle, left, l, b);
@@ -286,7 +286,7 @@ impl Sensors {
             JointSource::MotorEncoders { elastic, stiffness_at_tension } => {
                 if first {
                     // the estimator starts from the true pose at rest (seed 003: straight)
-                    self.alpha.copy_from_slice(&plant_ws.alpha);
+                    self.alpha.copy_from_slice(&plant_data.alpha);
                     self.previous.copy_from_slice(&self.alpha);
                 } else {
                     if let Some(e) = elastic {
@@ -302,7 +302,7 @@ impl Sensors {
                     }
                     // seed 003 Eq. 35: alpha += Z^T+ [(r_d/R) d theta - d x_c]
                     // (the sign of d x_c follows the corrected Eq. 27, see plant.rs)
-                    robot.evaluate(&mut self.ws, &self.alpha, &self.zeros)?; // Z does not depend on velocities
+                    robot.evaluate(&mut self.data, &self.alpha, &self.zeros)?; // Z does not depend on velocities
                     self.estimate_step(elastic.is_some())?;
                 }
             }
@@ -336,10 +336,10 @@ impl Sensors {
         Ok(())
     }
 
-    /// alpha <- alpha + (Z Z^T)^-1 Z [(r_d/R) d theta - d x_c] with Z in self.ws.
+    /// alpha <- alpha + (Z Z^T)^-1 Z [(r_d/R) d theta - d x_c] with Z in self.data.
     fn estimate_step(&mut self, elastic: bool) -> Result<()> {
         let (n, nc) = (self.n, self.nc);
-        let z = &self.ws.z;
+        let z = &self.data.z;
         for i in 0..n {
             let mut s = 0.0;
             for j in 0..nc {
