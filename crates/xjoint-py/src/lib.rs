@@ -135,13 +135,7 @@ impl PyRobot {
     }
 
     #[pyo3(signature = (alpha, alpha_dot, tensions, f_ext = None))]
-    fn forward_dynamics(
-        &self,
-        alpha: Vec<f64>,
-        alpha_dot: Vec<f64>,
-        tensions: Vec<f64>,
-        f_ext: Option<Vec<f64>>,
-    ) -> PyResult<Vec<f64>> {
+    fn forward_dynamics(&self, alpha: Vec<f64>, alpha_dot: Vec<f64>, tensions: Vec<f64>, f_ext: Option<Vec<f64>>) -> PyResult<Vec<f64>> {
         self.inner.forward_dynamics(&alpha, &alpha_dot, &tensions, f_ext.as_deref()).map_err(to_py)
     }
 
@@ -214,15 +208,7 @@ impl PyRobot {
                 other => return Err(XjointError::new_err(format!("target: unknown kind '{other}'"))),
             });
         }
-        let options = xjoint::EquilibriumOptions {
-            f_min,
-            f_ext,
-            start_alpha,
-            start_tensions,
-            start_min_cable,
-            max_iterations,
-            tolerance,
-        };
+        let options = xjoint::EquilibriumOptions { f_min, f_ext, start_alpha, start_tensions, start_min_cable, max_iterations, tolerance };
         let e = self.inner.equilibrium(&parsed, &options).map_err(to_py)?;
         let out = PyDict::new(py);
         out.set_item("alpha", e.alpha)?;
@@ -263,12 +249,7 @@ impl PyRobot {
     }
 
     fn __repr__(&self) -> String {
-        format!(
-            "Robot('{}', n_joints={}, n_cables={})",
-            self.inner.name(),
-            self.inner.n_joints(),
-            self.inner.n_cables()
-        )
+        format!("Robot('{}', n_joints={}, n_cables={})", self.inner.name(), self.inner.n_joints(), self.inner.n_cables())
     }
 }
 
@@ -305,9 +286,7 @@ fn distribute_tensions<'py>(
     let out = PyDict::new(py);
     if closed {
         if m + 1 != nc {
-            return Err(XjointError::new_err(format!(
-                "A: the closed form needs N_c - 1 equations for N_c cables, got {m} x {nc}"
-            )));
+            return Err(XjointError::new_err(format!("A: the closed form needs N_c - 1 equations for N_c cables, got {m} x {nc}")));
         }
         let policy = if saturate { xjoint::UpperBound::Saturate } else { xjoint::UpperBound::Fail };
         let mut tda = xjoint::Tda::new(nc);
@@ -439,8 +418,8 @@ impl PyController {
                     }
                 };
                 let ph = phfmc(out, pick("kp", &kp)?, pick("kd", &kd)?, pick("ki", &ki)?)?;
-                let pctc = xjoint::TaskController::new(r, xjoint::TaskLaw::Pctc, out, gains(omega, kp, kd, ki, m)?, limits)
-                    .map_err(to_py)?;
+                let pctc =
+                    xjoint::TaskController::new(r, xjoint::TaskLaw::Pctc, out, gains(omega, kp, kd, ki, m)?, limits).map_err(to_py)?;
                 Box::new(xjoint::ContactSupervisor::new(pctc, ph, contact_threshold, wall_normal_sign).map_err(to_py)?)
             }
             xjoint::ControllerKind::JointCtc => {
@@ -572,8 +551,7 @@ impl PyController {
     /// Task-space CTC / PCTC: the closed-form state matrix at a model equilibrium
     /// (the controller must return its tensions there).
     fn linearize_closed_form(&mut self, robot: &PyRobot, alpha0: Vec<f64>, tensions0: Vec<f64>) -> PyResult<Vec<Vec<f64>>> {
-        let a = xjoint::analysis::linearize_task_controller(&robot.inner, self.inner.as_mut(), &alpha0, &tensions0)
-            .map_err(to_py)?;
+        let a = xjoint::analysis::linearize_task_controller(&robot.inner, self.inner.as_mut(), &alpha0, &tensions0).map_err(to_py)?;
         Ok(matrix_rows(&a))
     }
 
@@ -702,9 +680,7 @@ fn stability_map<'py>(
     let out = self::outputs(outputs)?;
     let options = xjoint::analysis::maps::MapOptions { f_min, threads, progress, structural_zeros, closed_form, ..Default::default() };
     let (robot, ctrl) = (&robot.inner, controller.inner.as_ref());
-    let map = py
-        .detach(|| xjoint::analysis::maps::reduced_angle_map(robot, ctrl, out, &axes, &options))
-        .map_err(to_py)?;
+    let map = py.detach(|| xjoint::analysis::maps::reduced_angle_map(robot, ctrl, out, &axes, &options)).map_err(to_py)?;
     let d = PyDict::new(py);
     d.set_item("shape", map.shape)?;
     d.set_item("max_real", map.max_real)?;

@@ -28,9 +28,8 @@ fn elastic(
     let mut e = match robot.elasticity() {
         Some(_) => ElasticCables::from_robot(robot, constant)?,
         None if k.is_some() => ElasticCables { k: vec![0.0; nc], lambda: vec![0.0; nc], c_a: vec![0.0; nc] },
-        None => ElasticCables::from_robot(robot, constant).map_err(|_| {
-            input(field, format!("robot '{}' has no [elasticity]: give k (and c_a, lambda)", robot.name()))
-        })?,
+        None => ElasticCables::from_robot(robot, constant)
+            .map_err(|_| input(field, format!("robot '{}' has no [elasticity]: give k (and c_a, lambda)", robot.name())))?,
     };
     if let Some(v) = k {
         e.k = v.clone();
@@ -96,12 +95,7 @@ pub(crate) fn simulate<'py>(
         "rigid" => CableModel::Rigid,
         "elastic" => CableModel::Elastic(elastic(r, "cables", false, &k, &lambda_, &c_a).map_err(to_py)?),
         "elastic-constant" => CableModel::Elastic(elastic(r, "cables", true, &k, &lambda_, &c_a).map_err(to_py)?),
-        other => {
-            return Err(to_py(input(
-                "cables",
-                format!("expected 'rigid', 'elastic' or 'elastic-constant', got '{other}'"),
-            )))
-        }
+        other => return Err(to_py(input("cables", format!("expected 'rigid', 'elastic' or 'elastic-constant', got '{other}'")))),
     };
     let source = match joints {
         "exact" => JointSource::Exact,
@@ -114,12 +108,7 @@ pub(crate) fn simulate<'py>(
             },
             stiffness_at_tension: estimator_stiffness_at_tension,
         },
-        other => {
-            return Err(to_py(input(
-                "joints",
-                format!("expected 'exact', 'encoders' or 'motor-encoders', got '{other}'"),
-            )))
-        }
+        other => return Err(to_py(input("joints", format!("expected 'exact', 'encoders' or 'motor-encoders', got '{other}'")))),
     };
     let options = xjoint::sim::SimOptions {
         control_period,
@@ -157,9 +146,7 @@ pub(crate) fn simulate<'py>(
         max_saturated_time,
     };
     let (inner, traj) = (&mut controller.inner, &trajectory.inner);
-    let log = py
-        .detach(|| xjoint::sim::simulate(r, inner.as_mut(), traj, force_reference.as_deref(), &alpha0, &options))
-        .map_err(to_py)?;
+    let log = py.detach(|| xjoint::sim::simulate(r, inner.as_mut(), traj, force_reference.as_deref(), &alpha0, &options)).map_err(to_py)?;
     let out = PyDict::new(py);
     out.set_item("rows", log.rows())?;
     out.set_item("t", bytes(py, &log.t))?;

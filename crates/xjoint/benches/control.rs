@@ -7,8 +7,8 @@
 use criterion::{criterion_group, criterion_main, Criterion};
 use std::hint::black_box;
 use xjoint::{
-    presets, Admittance, ContactSupervisor, Controller, Gains, JointCtc, JointCtcOptions, Measurement, Outputs, Phfmc,
-    Reference, TaskController, TaskLaw, TensionLimits,
+    presets, Admittance, ContactSupervisor, Controller, Gains, JointCtc, JointCtcOptions, Measurement, Outputs, Phfmc, Reference,
+    TaskController, TaskLaw, TensionLimits,
 };
 
 fn control(c: &mut Criterion) {
@@ -25,13 +25,20 @@ fn control(c: &mut Criterion) {
         Measurement { alpha: &alpha2, alpha_dot: &[0.1, -0.1, 0.2, 0.0], f_ext: Some(&f_ext) },
     ];
     let r = Reference { q: &q, q_dot: &[0.0; 2], q_ddot: &[0.0; 2], force: Some(&[3.0]) };
-    let phfmc = || Phfmc::new(&robot, xy, Outputs::parse("x").unwrap(), Gains::from_omega(12.0, 1), vec![0.1], vec![10.0], false, lim.clone()).unwrap();
+    let phfmc = || {
+        Phfmc::new(&robot, xy, Outputs::parse("x").unwrap(), Gains::from_omega(12.0, 1), vec![0.1], vec![10.0], false, lim.clone()).unwrap()
+    };
     let pctc = || TaskController::new(&robot, TaskLaw::Pctc, xy, Gains::from_omega(12.0, 2), lim.clone()).unwrap();
     let mut controllers: Vec<(&str, Box<dyn Controller>)> = vec![
         ("task CTC", Box::new(TaskController::new(&robot, TaskLaw::Ctc, xy, Gains::from_omega(12.0, 2), lim.clone()).unwrap())),
         ("PCTC", Box::new(pctc())),
         ("PHFMC", Box::new(phfmc())),
-        ("admittance", Box::new(Admittance::new(&robot, xy, Gains::from_omega(12.0, 2), vec![1.0; 2], vec![40.0; 2], vec![100.0; 2], lim.clone()).unwrap())),
+        (
+            "admittance",
+            Box::new(
+                Admittance::new(&robot, xy, Gains::from_omega(12.0, 2), vec![1.0; 2], vec![40.0; 2], vec![100.0; 2], lim.clone()).unwrap(),
+            ),
+        ),
         ("contact supervisor", Box::new(ContactSupervisor::new(pctc(), phfmc(), 0.5, 1.0).unwrap())),
     ];
     // the supervisor stays on the wall when the desired x is beyond it (x_d < x for normal_sign = 1);
@@ -53,10 +60,20 @@ fn control(c: &mut Criterion) {
     let alpha: Vec<f64> = (0..26).map(|i| 0.05 * (i as f64 * 0.7).sin()).collect();
     let ee = chain.end_effector(&alpha).unwrap();
     let q = [ee[0], ee[1] - 0.01, ee[2]];
-    let mut pctc = TaskController::new(&chain, TaskLaw::Pctc, Outputs::parse("xyg").unwrap(), Gains::from_omega(10.0, 3), TensionLimits { f_min: 10.0, f_max: None }).unwrap();
+    let mut pctc = TaskController::new(
+        &chain,
+        TaskLaw::Pctc,
+        Outputs::parse("xyg").unwrap(),
+        Gains::from_omega(10.0, 3),
+        TensionLimits { f_min: 10.0, f_max: None },
+    )
+    .unwrap();
     let mut alpha2 = alpha.clone();
     alpha2[0] += 1e-4;
-    let ms = [Measurement { alpha: &alpha, alpha_dot: &[0.0; 26], f_ext: None }, Measurement { alpha: &alpha2, alpha_dot: &[0.0; 26], f_ext: None }];
+    let ms = [
+        Measurement { alpha: &alpha, alpha_dot: &[0.0; 26], f_ext: None },
+        Measurement { alpha: &alpha2, alpha_dot: &[0.0; 26], f_ext: None },
+    ];
     let r = Reference { q: &q, q_dot: &[0.0; 3], q_ddot: &[0.0; 3], force: None };
     c.bench_function("chain-26j4c: PCTC step", |b| {
         let mut k = 0;
@@ -66,7 +83,8 @@ fn control(c: &mut Criterion) {
         })
     });
     let x3 = presets::load("3x-fully-actuated").unwrap();
-    let mut ctc = JointCtc::new(&x3, Gains::from_omega(11.0, 3), TensionLimits { f_min: 2.0, f_max: None }, JointCtcOptions::default()).unwrap();
+    let mut ctc =
+        JointCtc::new(&x3, Gains::from_omega(11.0, 3), TensionLimits { f_min: 2.0, f_max: None }, JointCtcOptions::default()).unwrap();
     let m = Measurement { alpha: &[0.1, 0.2, 0.3], alpha_dot: &[0.1, 0.0, -0.1], f_ext: None };
     let r = Reference { q: &[0.12, 0.2, 0.3], q_dot: &[0.1, 0.1, 0.0], q_ddot: &[0.5, 0.0, 0.0], force: None };
     c.bench_function("3x-fully-actuated: joint CTC step", |b| b.iter(|| ctc.step(black_box(&m), black_box(&r), 2e-3).unwrap()[0]));

@@ -8,7 +8,7 @@ use std::hint::black_box;
 use std::time::Duration;
 use xjoint::analysis::maps::{reduced_angle_map, MapOptions};
 use xjoint::analysis::{linearize, linearize_task_law, max_real_part};
-use xjoint::{presets, EquilibriumOptions, Gains, Outputs, Reference, TaskController, TaskLaw, Target, TensionLimits};
+use xjoint::{presets, EquilibriumOptions, Gains, Outputs, Reference, Target, TaskController, TaskLaw, TensionLimits};
 
 fn linearisation(c: &mut Criterion) {
     for (name, outputs, reduced) in [("3j3c-degenerate", "xy", vec![0.5, -0.8]), ("6j4c-degenerate", "xyg", vec![0.3, -0.2, 0.4])] {
@@ -44,7 +44,8 @@ fn maps(c: &mut Criterion) {
     for (name, points) in [("3j3c-degenerate", 201), ("3j3c-prototype", 181)] {
         let robot = presets::load(name).unwrap();
         let out = Outputs::parse("xy").unwrap();
-        let ctrl = TaskController::new(&robot, TaskLaw::Pctc, out, Gains::from_omega(10.0, 2), TensionLimits { f_min: 10.0, f_max: None }).unwrap();
+        let ctrl = TaskController::new(&robot, TaskLaw::Pctc, out, Gains::from_omega(10.0, 2), TensionLimits { f_min: 10.0, f_max: None })
+            .unwrap();
         let axis: Vec<f64> = (0..points).map(|i| (-90.0 + 180.0 * i as f64 / (points - 1) as f64).to_radians()).collect();
         let axes = [axis.clone(), axis];
         group.bench_function(format!("{name}: {points}x{points} PCTC map with equilibria"), |b| {

@@ -41,7 +41,14 @@ fn main() {
     let m = Measurement { alpha: &alpha, alpha_dot: &v, f_ext: None };
     let r = Reference { q: &q, q_dot: &[0.0; 2], q_ddot: &[0.0; 2], force: None };
     for law in [TaskLaw::Ctc, TaskLaw::Pctc] {
-        let mut c = TaskController::new(&robot, law, Outputs::parse("xy").unwrap(), Gains::from_omega(12.0, 2), TensionLimits { f_min: 10.0, f_max: Some(92.3) }).unwrap();
+        let mut c = TaskController::new(
+            &robot,
+            law,
+            Outputs::parse("xy").unwrap(),
+            Gains::from_omega(12.0, 2),
+            TensionLimits { f_min: 10.0, f_max: Some(92.3) },
+        )
+        .unwrap();
         time(&format!("{law:?} step"), || {
             black_box(c.step(&m, &r, 1e-3).unwrap());
         });

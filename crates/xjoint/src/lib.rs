@@ -56,8 +56,8 @@ pub mod sim;
 pub use analysis::{Contact, StateSpace};
 pub use control::tension::{projection, Distribution, Projection, QpTda, Tda, UpperBound};
 pub use control::{
-    Admittance, ContactSupervisor, Controller, ControllerKind, Diagnostics, Gains, JointCtc, JointCtcOptions, Measurement, Phfmc, Reference,
-    TaskController, TaskLaw, TensionLimits,
+    Admittance, ContactSupervisor, Controller, ControllerKind, Diagnostics, Gains, JointCtc, JointCtcOptions, Measurement, Phfmc,
+    Reference, TaskController, TaskLaw, TensionLimits,
 };
 pub use error::{Error, Result};
 pub use model::{

@@ -4,8 +4,8 @@
 use nalgebra::{DMatrix, DVector};
 use rand::{rngs::StdRng, Rng, SeedableRng};
 use xjoint::{
-    presets, Admittance, ContactSupervisor, Controller, EquilibriumOptions, Gains, JointCtc, JointCtcOptions, Measurement,
-    Outputs, Phfmc, Reference, Robot, TaskController, TaskLaw, Target, TensionLimits,
+    presets, Admittance, ContactSupervisor, Controller, EquilibriumOptions, Gains, JointCtc, JointCtcOptions, Measurement, Outputs, Phfmc,
+    Reference, Robot, Target, TaskController, TaskLaw, TensionLimits,
 };
 
 fn xy() -> Outputs {
@@ -50,7 +50,17 @@ fn every_controller_returns_the_equilibrium_tensions_at_zero_error() {
     let m = Measurement { alpha: &eq.alpha, alpha_dot: &zero, f_ext: Some(&f_wall) };
     let q = [ee[0], ee[1]];
     let r = Reference { q: &q, q_dot: &[0.0; 2], q_ddot: &[0.0; 2], force: Some(&[3.0]) };
-    let mut ph = Phfmc::new(&robot, xy(), Outputs::parse("x").unwrap(), Gains::from_omega(12.0, 1), vec![0.1], vec![10.0], false, limits(10.0, None)).unwrap();
+    let mut ph = Phfmc::new(
+        &robot,
+        xy(),
+        Outputs::parse("x").unwrap(),
+        Gains::from_omega(12.0, 1),
+        vec![0.1],
+        vec![10.0],
+        false,
+        limits(10.0, None),
+    )
+    .unwrap();
     assert_close(ph.step(&m, &r, 1e-3).unwrap(), &eq.tensions, 1e-9, "PHFMC");
     let pctc = TaskController::new(&robot, TaskLaw::Pctc, xy(), g, limits(10.0, None)).unwrap();
     let mut sup = ContactSupervisor::new(pctc, ph, 1.0, 1.0).unwrap();
@@ -124,7 +134,9 @@ fn pctc_and_phfmc_satisfy_their_projected_equations() {
     let robot = presets::load("4j3c-force").unwrap();
     let out = xy();
     let mut pctc = TaskController::new(&robot, TaskLaw::Pctc, out, Gains::from_omega(10.0, 2), limits(10.0, None)).unwrap();
-    let mut ph = Phfmc::new(&robot, out, Outputs::parse("x").unwrap(), Gains::from_omega(12.0, 1), vec![0.1], vec![10.0], true, limits(10.0, None)).unwrap();
+    let mut ph =
+        Phfmc::new(&robot, out, Outputs::parse("x").unwrap(), Gains::from_omega(12.0, 1), vec![0.1], vec![10.0], true, limits(10.0, None))
+            .unwrap();
     for _ in 0..20 {
         let (a, v) = random_state(&robot, &mut rng);
         let mut data = robot.create_data();
@@ -191,7 +203,8 @@ fn admittance_reference_follows_eq33() {
     let eq = equilibrium(&robot, &[Target::X(-0.12), Target::Y(0.33)], 10.0, None);
     let ee = robot.end_effector(&eq.alpha).unwrap();
     let (md, dd, kd) = (2.0, 40.0, 0.0);
-    let mut adm = Admittance::new(&robot, xy(), Gains::from_omega(12.0, 2), vec![md; 2], vec![dd; 2], vec![kd; 2], limits(10.0, None)).unwrap();
+    let mut adm =
+        Admittance::new(&robot, xy(), Gains::from_omega(12.0, 2), vec![md; 2], vec![dd; 2], vec![kd; 2], limits(10.0, None)).unwrap();
     let q = [ee[0], ee[1]];
     let r = Reference { q: &q, q_dot: &[0.0; 2], q_ddot: &[0.0; 2], force: None };
     let f_ext = [1.0, -0.5];
@@ -219,7 +232,9 @@ fn admittance_reference_follows_eq33() {
 #[test]
 fn bad_configuration_is_an_error_not_a_panic() {
     let robot = presets::load("4j3c-force").unwrap();
-    assert!(TaskController::new(&robot, TaskLaw::Pctc, Outputs::parse("xyg").unwrap(), Gains::from_omega(1.0, 3), limits(10.0, None)).is_err());
+    assert!(
+        TaskController::new(&robot, TaskLaw::Pctc, Outputs::parse("xyg").unwrap(), Gains::from_omega(1.0, 3), limits(10.0, None)).is_err()
+    );
     assert!(TaskController::new(&robot, TaskLaw::Pctc, xy(), Gains::from_omega(1.0, 3), limits(10.0, None)).is_err());
     assert!(TaskController::new(&robot, TaskLaw::Pctc, xy(), Gains::from_omega(1.0, 2), limits(10.0, Some(5.0))).is_err());
     assert!(JointCtc::new(&robot, Gains::from_omega(1.0, 4), limits(1.0, None), JointCtcOptions::default()).is_err());
@@ -260,8 +275,23 @@ fn a_shared_evaluation_gives_the_same_output_as_the_laws_own() {
     }
     // the force laws take it too: PHFMC (x on force, y on position) and the admittance on PCTC
     let boxed: Vec<Box<dyn Controller + Send + Sync>> = vec![
-        Box::new(Phfmc::new(&robot, xy(), Outputs::parse("x").unwrap(), Gains::from_omega(12.0, 1), vec![0.1], vec![10.0], false, limits(10.0, None)).unwrap()),
-        Box::new(Admittance::new(&robot, xy(), Gains::from_omega(12.0, 2), vec![1.0; 2], vec![40.0; 2], vec![100.0; 2], limits(10.0, None)).unwrap()),
+        Box::new(
+            Phfmc::new(
+                &robot,
+                xy(),
+                Outputs::parse("x").unwrap(),
+                Gains::from_omega(12.0, 1),
+                vec![0.1],
+                vec![10.0],
+                false,
+                limits(10.0, None),
+            )
+            .unwrap(),
+        ),
+        Box::new(
+            Admittance::new(&robot, xy(), Gains::from_omega(12.0, 2), vec![1.0; 2], vec![40.0; 2], vec![100.0; 2], limits(10.0, None))
+                .unwrap(),
+        ),
     ];
     for ctrl in boxed {
         let (alpha, alpha_dot) = random_state(&robot, &mut rng);

@@ -59,7 +59,10 @@ fn qp_resolve_allocations_are_counted() {
 
 #[test]
 fn controller_steps_do_not_allocate() {
-    use xjoint::{Admittance, Controller, Gains, JointCtc, JointCtcOptions, Measurement, Outputs, Phfmc, Reference, TaskController, TaskLaw, TensionLimits};
+    use xjoint::{
+        Admittance, Controller, Gains, JointCtc, JointCtcOptions, Measurement, Outputs, Phfmc, Reference, TaskController, TaskLaw,
+        TensionLimits,
+    };
     let robot = xjoint::presets::load("4j3c-force").unwrap();
     let xy = Outputs::parse("xy").unwrap();
     let lim = TensionLimits { f_min: 10.0, f_max: Some(92.3) };
@@ -72,8 +75,13 @@ fn controller_steps_do_not_allocate() {
     let mut controllers: Vec<Box<dyn Controller>> = vec![
         Box::new(TaskController::new(&robot, TaskLaw::Ctc, xy, Gains::from_omega(10.0, 2), lim.clone()).unwrap()),
         Box::new(TaskController::new(&robot, TaskLaw::Pctc, xy, Gains::from_omega(10.0, 2), lim.clone()).unwrap()),
-        Box::new(Phfmc::new(&robot, xy, Outputs::parse("x").unwrap(), Gains::from_omega(12.0, 1), vec![0.1], vec![10.0], true, lim.clone()).unwrap()),
-        Box::new(Admittance::new(&robot, xy, Gains::from_omega(12.0, 2), vec![1.0; 2], vec![40.0; 2], vec![100.0; 2], lim.clone()).unwrap()),
+        Box::new(
+            Phfmc::new(&robot, xy, Outputs::parse("x").unwrap(), Gains::from_omega(12.0, 1), vec![0.1], vec![10.0], true, lim.clone())
+                .unwrap(),
+        ),
+        Box::new(
+            Admittance::new(&robot, xy, Gains::from_omega(12.0, 2), vec![1.0; 2], vec![40.0; 2], vec![100.0; 2], lim.clone()).unwrap(),
+        ),
     ];
     for c in controllers.iter_mut() {
         let _ = c.step(&m, &r, 1e-3);
@@ -84,7 +92,8 @@ fn controller_steps_do_not_allocate() {
         assert_eq!(allocations() - before, 0, "a controller step allocated");
     }
     let robot = xjoint::presets::load("3x-fully-actuated").unwrap();
-    let mut ctc = JointCtc::new(&robot, Gains::from_omega(11.0, 3), TensionLimits { f_min: 2.0, f_max: None }, JointCtcOptions::default()).unwrap();
+    let mut ctc =
+        JointCtc::new(&robot, Gains::from_omega(11.0, 3), TensionLimits { f_min: 2.0, f_max: None }, JointCtcOptions::default()).unwrap();
     let m = Measurement { alpha: &[0.1, 0.2, 0.3], alpha_dot: &[0.1, 0.0, -0.1], f_ext: None };
     let r = Reference { q: &[0.12, 0.2, 0.3], q_dot: &[0.1, 0.1, 0.0], q_ddot: &[0.5, 0.0, 0.0], force: None };
     ctc.step(&m, &r, 2e-3).unwrap();

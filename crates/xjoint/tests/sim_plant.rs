@@ -2,9 +2,9 @@
 //! §3.3) against the rigid-cable model, energy balance, joint stops, and the
 //! rigid plant against the RK4 step the sampled linearisation uses.
 
-use xjoint::sim::plant::{CableModel, ElasticCables, JointStop, Plant, PlantOptions};
 use xjoint::control::{Controller, Measurement, Reference};
-use xjoint::{presets, Robot, Data};
+use xjoint::sim::plant::{CableModel, ElasticCables, JointStop, Plant, PlantOptions};
+use xjoint::{presets, Data, Robot};
 
 fn no_force(_: &Data, _: &[f64]) -> [f64; 3] {
     [0.0; 3]
@@ -233,13 +233,16 @@ impl<C: Controller + Clone + Send + Sync + 'static> Controller for OwnEvaluation
 
 /// `sharing`: the controller may take the plant's evaluation (ideal sensors), else it evaluates its own.
 fn wall_run_sharing(integrator: xjoint::sim::plant::Integrator, stiffness: f64, sharing: bool) -> xjoint::Result<xjoint::sim::SimLog> {
+    use xjoint::control::trajectory::{Profile, Trajectory};
     use xjoint::control::{ContactSupervisor, Phfmc, TaskController, TaskLaw};
     use xjoint::sim::{simulate, SimOptions, Wall};
-    use xjoint::control::trajectory::{Profile, Trajectory};
     use xjoint::{Gains, Outputs, TensionLimits};
     let robot = presets::load("4j3c-force").unwrap();
     let eq = robot
-        .equilibrium(&[xjoint::Target::X(-0.19), xjoint::Target::Y(0.34)], &xjoint::EquilibriumOptions { f_min: 10.0, ..Default::default() })
+        .equilibrium(
+            &[xjoint::Target::X(-0.19), xjoint::Target::Y(0.34)],
+            &xjoint::EquilibriumOptions { f_min: 10.0, ..Default::default() },
+        )
         .unwrap();
     let mut tr = Trajectory::new(&[-0.19, 0.34]).unwrap();
     tr.move_to(&[-0.23, 0.34], 1.0, Profile::Cycloidal).unwrap().pause(1.0).unwrap();
@@ -247,7 +250,8 @@ fn wall_run_sharing(integrator: xjoint::sim::plant::Integrator, stiffness: f64, 
     let limits = TensionLimits { f_min: 10.0, f_max: Some(92.3) };
     let xy = || Outputs::parse("xy").unwrap();
     let pctc = TaskController::new(&robot, TaskLaw::Pctc, xy(), Gains::from_omega(12.0, 2), limits.clone()).unwrap();
-    let phfmc = Phfmc::new(&robot, xy(), Outputs::parse("x").unwrap(), Gains::from_omega(12.0, 1), vec![0.1], vec![10.0], false, limits).unwrap();
+    let phfmc =
+        Phfmc::new(&robot, xy(), Outputs::parse("x").unwrap(), Gains::from_omega(12.0, 1), vec![0.1], vec![10.0], false, limits).unwrap();
     let mut ctrl = ContactSupervisor::new(pctc, phfmc, 0.5, 1.0).unwrap();
     let options = SimOptions {
         duration: 4.0,
@@ -310,9 +314,9 @@ fn a_wall_too_stiff_for_the_plant_step_is_refused() {
 /// A sensor model of another robot size is refused before the run, naming the field.
 #[test]
 fn a_sensor_model_of_another_size_is_refused() {
+    use xjoint::control::trajectory::Trajectory;
     use xjoint::control::{TaskController, TaskLaw};
     use xjoint::sim::{simulate, SimOptions};
-    use xjoint::control::trajectory::Trajectory;
     use xjoint::{Gains, Outputs, TensionLimits};
     let robot = presets::load("2j2c").unwrap();
     let limits = TensionLimits { f_min: 10.0, f_max: None };

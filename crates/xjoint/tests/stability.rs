@@ -1,7 +1,7 @@
 //! Closed-loop linearisation: the 2J2C results of seed 001 §3.3.1 and §4.3.1.
 
 use xjoint::analysis::{linearize, max_real_part};
-use xjoint::{presets, Controller, EquilibriumOptions, Gains, Outputs, Reference, Robot, TaskController, TaskLaw, Target, TensionLimits};
+use xjoint::{presets, Controller, EquilibriumOptions, Gains, Outputs, Reference, Robot, Target, TaskController, TaskLaw, TensionLimits};
 
 /// Largest real part of the closed-loop poles of the 2J2C at alpha_1 = alpha_2 = angle, q = x.
 fn max_real(robot: &Robot, law: TaskLaw, angle: f64, omega: f64) -> f64 {
@@ -35,7 +35,14 @@ fn task_ctc_poles_contain_the_designed_triple_pole() {
     let angle = 20f64.to_radians();
     let x = robot.end_effector(&[angle, angle]).unwrap()[0];
     let eq = robot.equilibrium(&[Target::X(x)], &EquilibriumOptions { f_min: 10.0, ..Default::default() }).unwrap();
-    let mut ctrl = TaskController::new(&robot, TaskLaw::Ctc, Outputs::parse("x").unwrap(), Gains::from_omega(10.0, 1), TensionLimits { f_min: 10.0, f_max: None }).unwrap();
+    let mut ctrl = TaskController::new(
+        &robot,
+        TaskLaw::Ctc,
+        Outputs::parse("x").unwrap(),
+        Gains::from_omega(10.0, 1),
+        TensionLimits { f_min: 10.0, f_max: None },
+    )
+    .unwrap();
     let r = Reference { q: &[x], q_dot: &[0.0], q_ddot: &[0.0], force: None };
     let a = linearize(&robot, &mut ctrl, &eq.alpha, &[0.0], &r, None, 1e-6).unwrap();
     assert_eq!(ctrl.state(), &[0.0]);
@@ -64,7 +71,16 @@ fn discrete_and_continuous_agree_as_the_period_goes_to_zero() {
         let x = robot.end_effector(&[angle, angle]).unwrap()[0];
         let options = EquilibriumOptions { f_min: 10.0, start_alpha: Some(vec![angle, angle]), ..Default::default() };
         let eq = robot.equilibrium(&[Target::X(x)], &options).unwrap();
-        let make = || TaskController::new(&robot, law, Outputs::parse("x").unwrap(), Gains::from_omega(10.0, 1), TensionLimits { f_min: 10.0, f_max: None }).unwrap();
+        let make = || {
+            TaskController::new(
+                &robot,
+                law,
+                Outputs::parse("x").unwrap(),
+                Gains::from_omega(10.0, 1),
+                TensionLimits { f_min: 10.0, f_max: None },
+            )
+            .unwrap()
+        };
         let r = Reference { q: &[x], q_dot: &[0.0], q_ddot: &[0.0], force: None };
         let continuous = max_real_part(&linearize(&robot, &mut make(), &eq.alpha, &[0.0], &r, None, 1e-6).unwrap());
         for period in [1e-3, 1e-4] {

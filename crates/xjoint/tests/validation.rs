@@ -60,8 +60,11 @@ fn negative_stiffness() {
 fn joint_no_cable_acts_on() {
     assert_rejected(
         |t| {
-            t.replacen("route = [\"left\", \"left\", \"left\"]", "route = [\"left\", \"left\", \"none\"]", 1)
-                .replacen("route = [\"diagonal\", \"diagonal\", \"right\"]", "route = [\"right\", \"none\", \"none\"]", 1)
+            t.replacen("route = [\"left\", \"left\", \"left\"]", "route = [\"left\", \"left\", \"none\"]", 1).replacen(
+                "route = [\"diagonal\", \"diagonal\", \"right\"]",
+                "route = [\"right\", \"none\", \"none\"]",
+                1,
+            )
         },
         &["joint 3", "no cable acts on this joint"],
     );
@@ -69,8 +72,14 @@ fn joint_no_cable_acts_on() {
 
 #[test]
 fn mismatched_lengths() {
-    assert_rejected(|t| t.replacen("k_right = [600.0, 400.0, 400.0]", "k_right = [600.0, 400.0]", 1), &["springs.k_right", "3 values (one per joint), got 2"]);
-    assert_rejected(|t| t.replacen("route = [\"right\", \"right\", \"none\"]", "route = [\"right\", \"right\"]", 1), &["route", "one word per joint (3), got 2"]);
+    assert_rejected(
+        |t| t.replacen("k_right = [600.0, 400.0, 400.0]", "k_right = [600.0, 400.0]", 1),
+        &["springs.k_right", "3 values (one per joint), got 2"],
+    );
+    assert_rejected(
+        |t| t.replacen("route = [\"right\", \"right\", \"none\"]", "route = [\"right\", \"right\"]", 1),
+        &["route", "one word per joint (3), got 2"],
+    );
 }
 
 #[test]
@@ -82,12 +91,18 @@ fn unknown_key() {
 
 #[test]
 fn attachment_on_a_diagonal() {
-    assert_rejected(|t| t.replacen("route = [\"right\", \"right\", \"none\"]", "route = [\"right\", \"diagonal\", \"none\"]", 1), &["route[1]", "must be \"left\" or \"right\""]);
+    assert_rejected(
+        |t| t.replacen("route = [\"right\", \"right\", \"none\"]", "route = [\"right\", \"diagonal\", \"none\"]", 1),
+        &["route[1]", "must be \"left\" or \"right\""],
+    );
 }
 
 #[test]
 fn gap_in_a_route() {
-    assert_rejected(|t| t.replacen("route = [\"diagonal\", \"diagonal\", \"right\"]", "route = [\"diagonal\", \"none\", \"right\"]", 1), &["route[1]", "must cross every joint below"]);
+    assert_rejected(
+        |t| t.replacen("route = [\"diagonal\", \"diagonal\", \"right\"]", "route = [\"diagonal\", \"none\", \"right\"]", 1),
+        &["route[1]", "must cross every joint below"],
+    );
 }
 
 #[test]
@@ -107,7 +122,10 @@ fn missing_section() {
 
 #[test]
 fn pulley_too_large_and_bad_tension_bounds() {
-    assert_rejected(|t| t.replacen("pulley_radius = 0.007", "pulley_radius = 0.08", 1), &["geometry.pulley_radius", "smaller than the shortest side"]);
+    assert_rejected(
+        |t| t.replacen("pulley_radius = 0.007", "pulley_radius = 0.08", 1),
+        &["geometry.pulley_radius", "smaller than the shortest side"],
+    );
     assert_rejected(|t| t.replacen("f_max = 92.3", "f_max = 5.0", 1), &["actuation.f_max", "> f_min"]);
 }
 

@@ -1,11 +1,11 @@
 //! The 4J3C contact-supervisor wall run of the simulation benchmark (seed 000 Fig. 11, the
 //! scenario `examples/seed000-fig11-phfmc-wall.toml` over 30 s), shared by `benches/sim.rs`
 //! and `examples/sim_timing.rs`.
+use xjoint::control::trajectory::{Profile, Trajectory};
 use xjoint::control::{ContactSupervisor, Phfmc, TaskController, TaskLaw};
 use xjoint::sim::plant::{Integrator, PlantOptions};
 use xjoint::sim::sensors::{JointSource, SensorOptions};
 use xjoint::sim::{SimOptions, Wall};
-use xjoint::control::trajectory::{Profile, Trajectory};
 use xjoint::{presets, Gains, Outputs, Robot, TensionLimits};
 
 /// Simulated time [s].
@@ -15,7 +15,10 @@ pub const DURATION: f64 = 30.0;
 pub fn setup() -> (Robot, Trajectory, Vec<f64>) {
     let robot = presets::load("4j3c-force").unwrap();
     let eq = robot
-        .equilibrium(&[xjoint::Target::X(-0.19), xjoint::Target::Y(0.34)], &xjoint::EquilibriumOptions { f_min: 10.0, ..Default::default() })
+        .equilibrium(
+            &[xjoint::Target::X(-0.19), xjoint::Target::Y(0.34)],
+            &xjoint::EquilibriumOptions { f_min: 10.0, ..Default::default() },
+        )
         .unwrap();
     let mut tr = Trajectory::new(&[-0.19, 0.34]).unwrap();
     for _ in 0..3 {
@@ -31,7 +34,8 @@ pub fn controller(robot: &Robot) -> ContactSupervisor {
     let limits = TensionLimits { f_min: 10.0, f_max: Some(92.3) };
     let xy = || Outputs::parse("xy").unwrap();
     let pctc = TaskController::new(robot, TaskLaw::Pctc, xy(), Gains::from_omega(12.0, 2), limits.clone()).unwrap();
-    let phfmc = Phfmc::new(robot, xy(), Outputs::parse("x").unwrap(), Gains::from_omega(12.0, 1), vec![0.1], vec![10.0], false, limits).unwrap();
+    let phfmc =
+        Phfmc::new(robot, xy(), Outputs::parse("x").unwrap(), Gains::from_omega(12.0, 1), vec![0.1], vec![10.0], false, limits).unwrap();
     ContactSupervisor::new(pctc, phfmc, 0.5, 1.0).unwrap()
 }
 

@@ -230,7 +230,10 @@ impl ClosedLoop<'_> {
                 l1 -= g1 / slope;
             }
             if !converged {
-                return Err(Error::numerical("wall contact force", "the algebraic loop between contact force and tensions has no solution"));
+                return Err(Error::numerical(
+                    "wall contact force",
+                    "the algebraic loop between contact force and tensions has no solution",
+                ));
             }
             lambda = l1;
         } else {
@@ -372,7 +375,6 @@ pub fn linearize_state_space(
     cl.ctrl.set_state(state0)?;
     Ok(StateSpace::from_jacobian(&jac?, nx, signal_names(robot, contact, cl.n_config(), state0.len(), cl.dim, cl.n_force)))
 }
-
 
 impl StateSpace {
     /// Splits the Jacobian of [dx/dt or x_next; y] with respect to [x; u].

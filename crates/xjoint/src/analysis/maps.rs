@@ -12,11 +12,11 @@ use std::io::Write;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::time::Duration;
 
+use crate::analysis::poles::max_real_in_place;
+use crate::analysis::task_law::controller_tensions_at_rest;
 use crate::control::{Controller, Measurement, Reference};
 use crate::error::{Error, Result};
 use crate::model::robot::Robot;
-use crate::analysis::poles::max_real_in_place;
-use crate::analysis::task_law::controller_tensions_at_rest;
 use crate::model::statics::{EquilibriumOptions, Target};
 use crate::model::Outputs;
 
@@ -127,7 +127,6 @@ impl StabilityMap {
     }
 }
 
-
 /// One grid point: equilibrium (warm-started), det(J_c), linearisation.
 struct PointSolver<'a> {
     robot: &'a Robot,
@@ -222,7 +221,9 @@ impl PointSolver<'_> {
     /// there already (to 1e-12 rad: the equilibrium of a degenerate robot).
     fn det_jc(&mut self) -> f64 {
         let alpha = self.start.as_slice();
-        if !self.data.holds_configuration_near(alpha, 1e-12) && self.robot.evaluate_for_control(&mut self.data, alpha, &self.zeros[..self.robot.n_joints()]).is_err() {
+        if !self.data.holds_configuration_near(alpha, 1e-12)
+            && self.robot.evaluate_for_control(&mut self.data, alpha, &self.zeros[..self.robot.n_joints()]).is_err()
+        {
             return f64::NAN;
         }
         let (rows, n) = (self.outputs.rows(), self.robot.n_joints());
@@ -273,8 +274,9 @@ impl PointSolver<'_> {
             // the same robot, it takes the evaluation at alpha (at rest) that `compute` left
             self.ctrl.adopt_evaluation(&self.data);
             let state = &self.zeros[..self.ctrl.n_state()];
-            let cable = controller_tensions_at_rest(self.ctrl.as_mut(), alpha, tensions, &self.q, &self.zeros[..m], state, &self.zeros[..n])
-                .map_err(|e| PointStatus::of_controller(&e))?;
+            let cable =
+                controller_tensions_at_rest(self.ctrl.as_mut(), alpha, tensions, &self.q, &self.zeros[..m], state, &self.zeros[..n])
+                    .map_err(|e| PointStatus::of_controller(&e))?;
             if cable != min_cable {
                 lin.compute(self.robot, &mut self.data, alpha, tensions, cable).map_err(numerical)?;
             }

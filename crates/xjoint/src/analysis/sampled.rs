@@ -4,10 +4,10 @@
 
 use nalgebra::DMatrix;
 
+use super::linearize::*;
 use crate::control::{Controller, Measurement, Reference};
 use crate::error::{check_vector, Error, Result};
 use crate::model::Robot;
-use super::linearize::*;
 
 /// One control period of the sampled closed loop: the controller's discrete
 /// `step` (its state integrated as in a real-time loop) and the plant
@@ -94,11 +94,22 @@ pub fn linearize_discrete_state_space(
     put_reference(&mut point[nx..], r, force0);
     let mut data = robot.create_data();
     let (mut next0, mut y0) = (vec![0.0; nx], vec![0.0; ny]);
-    let at_rest = sampled_map(robot, &mut data, ctrl, &point[..nx], &point[nx..], (dim, force0.len()), f_ext0, (period, substeps), &mut next0, &mut y0)
-        .and_then(|_| {
-            let rate: Vec<f64> = next0.iter().zip(&point[..nx]).map(|(a, b)| (a - b) / period).collect();
-            check_at_rest(&rate)
-        });
+    let at_rest = sampled_map(
+        robot,
+        &mut data,
+        ctrl,
+        &point[..nx],
+        &point[nx..],
+        (dim, force0.len()),
+        f_ext0,
+        (period, substeps),
+        &mut next0,
+        &mut y0,
+    )
+    .and_then(|_| {
+        let rate: Vec<f64> = next0.iter().zip(&point[..nx]).map(|(a, b)| (a - b) / period).collect();
+        check_at_rest(&rate)
+    });
     let jac = at_rest.and_then(|_| {
         central_differences(&point, nx + ny, eps, |p, out| {
             let (x, u) = p.split_at(nx);

@@ -6,10 +6,10 @@
 
 use nalgebra::DMatrix;
 
+use super::poles::*;
 use crate::control::{Controller, Measurement, Reference};
 use crate::error::{check_vector, Error, Result};
 use crate::model::Robot;
-use super::poles::*;
 
 /// The closed-form state matrix ([`linearize_task_law`]) of a task-space CTC
 /// or PCTC controller at a model equilibrium (alpha0, tensions0) without
@@ -356,7 +356,14 @@ impl TaskLawLinearizer {
     /// The state matrix at (alpha0, tensions0, cable `min_cable` at f_min) into
     /// `self.a`, from the model evaluation in `data`: kept when it is already at
     /// alpha0 (M, Z and J do not depend on the velocity), made otherwise.
-    pub(crate) fn compute(&mut self, robot: &Robot, data: &mut crate::Data, alpha0: &[f64], tensions0: &[f64], min_cable: usize) -> Result<()> {
+    pub(crate) fn compute(
+        &mut self,
+        robot: &Robot,
+        data: &mut crate::Data,
+        alpha0: &[f64],
+        tensions0: &[f64],
+        min_cable: usize,
+    ) -> Result<()> {
         let (n, nc, m) = (robot.n_joints(), robot.n_cables(), self.rows.len());
         check_vector("tensions0", tensions0, nc)?;
         if min_cable >= nc {
@@ -381,7 +388,7 @@ impl TaskLawLinearizer {
         match self.law {
             crate::control::TaskLaw::Pctc => {
                 self.subspace.compute(&data.z, &mut self.x)?; // P
-                // J^+ = J^T (J J^T)^-1, row by row of its transpose
+                                                              // J^+ = J^T (J J^T)^-1, row by row of its transpose
                 for r in 0..m {
                     for q in 0..m {
                         self.jjt[(r, q)] = (0..n).map(|c| self.j[(r, c)] * self.j[(q, c)]).sum();
@@ -424,7 +431,7 @@ impl TaskLawLinearizer {
             return Err(singular());
         }
         self.g.gemm(1.0, &data.z, &self.s_inv_e, 0.0); // Z S^-1 E
-        // dalpha'' = M^-1 [(G X - I)(K da + D da') + G W dw], dw = -Kp J da - Kd J da' + Ki z
+                                                       // dalpha'' = M^-1 [(G X - I)(K da + D da') + G W dw], dw = -Kp J da - Kd J da' + Ki z
         self.h.gemm(1.0, &self.g, &self.x, 0.0);
         for i in 0..n {
             self.h[(i, i)] -= 1.0;
@@ -521,9 +528,12 @@ mod tests {
                 assert_eq!(lin.deflation.is_some(), expect_deflation, "{name} {law:?}");
                 let mut checked = 0;
                 for seed in 0..12 {
-                    let targets: Vec<crate::model::statics::Target> =
-                        (0..groups).map(|g| crate::model::statics::Target::Reduced(g, 1.2 * ((seed * 7 + g * 3) as f64 * 0.61).sin())).collect();
-                    let Ok(eq) = robot.equilibrium(&targets, &crate::model::statics::EquilibriumOptions { f_min: 10.0, ..Default::default() }) else {
+                    let targets: Vec<crate::model::statics::Target> = (0..groups)
+                        .map(|g| crate::model::statics::Target::Reduced(g, 1.2 * ((seed * 7 + g * 3) as f64 * 0.61).sin()))
+                        .collect();
+                    let Ok(eq) =
+                        robot.equilibrium(&targets, &crate::model::statics::EquilibriumOptions { f_min: 10.0, ..Default::default() })
+                    else {
                         continue;
                     };
                     if lin.compute(&robot, &mut robot.create_data(), &eq.alpha, &eq.tensions, eq.min_cable).is_err() {
@@ -547,4 +557,3 @@ mod tests {
         }
     }
 }
-

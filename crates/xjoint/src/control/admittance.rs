@@ -26,7 +26,15 @@ pub struct Admittance {
 }
 
 impl Admittance {
-    pub fn new(robot: &Robot, outputs: Outputs, gains: Gains, m_d: Vec<f64>, d_d: Vec<f64>, k_d: Vec<f64>, limits: TensionLimits) -> Result<Self> {
+    pub fn new(
+        robot: &Robot,
+        outputs: Outputs,
+        gains: Gains,
+        m_d: Vec<f64>,
+        d_d: Vec<f64>,
+        k_d: Vec<f64>,
+        limits: TensionLimits,
+    ) -> Result<Self> {
         let m = outputs.len();
         check_vector("M_d", &m_d, m)?;
         check_vector("D_d", &d_d, m)?;

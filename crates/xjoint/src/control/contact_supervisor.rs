@@ -2,8 +2,8 @@
 //! the contact with the wall (measured normal force above a threshold), back to
 //! PCTC when the desired position leaves the wall.
 
-use super::task::TaskController;
 use super::phfmc::Phfmc;
+use super::task::TaskController;
 use super::{check_reference, Controller, Diagnostics, Measurement, Reference};
 use crate::error::{check_vector, Error, Result};
 use crate::model::Data;

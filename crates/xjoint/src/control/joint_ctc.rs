@@ -114,11 +114,7 @@ impl JointCtc {
         }
         let (f_s, c_s) = (&self.robot.f_s, self.robot.c_s);
         for j in 0..nc {
-            let friction = if self.options.friction_compensation {
-                dry_friction(f_s[j], c_s, self.theta_dot[j])
-            } else {
-                0.0
-            };
+            let friction = if self.options.friction_compensation { dry_friction(f_s[j], c_s, self.theta_dot[j]) } else { 0.0 };
             if friction != 0.0 {
                 for i in 0..n {
                     self.gamma[i] += self.data.z[(i, j)] * friction;
@@ -171,4 +167,3 @@ impl Controller for JointCtc {
         &self.diag
     }
 }
-

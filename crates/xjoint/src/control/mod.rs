@@ -255,7 +255,6 @@ fn solve_spd(buffer: &mut DMatrix<f64>, b: &mut DVector<f64>, what: &str) -> Res
     Ok(())
 }
 
-
 fn measured_force(f: Option<&[f64]>) -> [f64; 3] {
     match f {
         None => [0.0; 3],
@@ -268,7 +267,6 @@ fn check_reference(r: &Reference, dim: usize) -> Result<()> {
     check_vector("reference q_dot", r.q_dot, dim)?;
     check_vector("reference q_ddot", r.q_ddot, dim)
 }
-
 
 fn check_dt(dt: f64) -> Result<()> {
     if dt.is_finite() && dt > 0.0 {
@@ -292,4 +290,3 @@ pub use contact_supervisor::ContactSupervisor;
 pub use joint_ctc::{JointCtc, JointCtcOptions};
 pub use phfmc::Phfmc;
 pub use task::{TaskController, TaskLaw};
-

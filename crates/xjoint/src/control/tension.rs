@@ -313,8 +313,7 @@ impl QpTda {
             .verbose(false)
             .build()
             .map_err(|e| Error::numerical("QP settings", e.to_string()))?;
-        let solver = DefaultSolver::new(&p, &q, &a, &b, &cones, settings)
-            .map_err(|e| Error::numerical("QP setup", format!("{e:?}")))?;
+        let solver = DefaultSolver::new(&p, &q, &a, &b, &cones, settings).map_err(|e| Error::numerical("QP setup", format!("{e:?}")))?;
         Ok(QpTda { m, nc, has_upper, solver, a_values, b, tensions: DVector::zeros(nc) })
     }
 
@@ -353,9 +352,7 @@ impl QpTda {
                 Ok(&self.tensions)
             }
             status => Err(Error::Infeasible {
-                reason: format!(
-                    "no tensions satisfy A f = Gamma with bounds lower = {lower:?}, upper = {upper:?} (QP status {status:?})"
-                ),
+                reason: format!("no tensions satisfy A f = Gamma with bounds lower = {lower:?}, upper = {upper:?} (QP status {status:?})"),
             }),
         }
     }

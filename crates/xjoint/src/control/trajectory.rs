@@ -17,11 +17,9 @@ impl Profile {
     pub fn eval(self, tau: f64) -> (f64, f64, f64) {
         use std::f64::consts::PI;
         match self {
-            Profile::Cycloidal => (
-                tau - (2.0 * PI * tau).sin() / (2.0 * PI),
-                1.0 - (2.0 * PI * tau).cos(),
-                2.0 * PI * (2.0 * PI * tau).sin(),
-            ),
+            Profile::Cycloidal => {
+                (tau - (2.0 * PI * tau).sin() / (2.0 * PI), 1.0 - (2.0 * PI * tau).cos(), 2.0 * PI * (2.0 * PI * tau).sin())
+            }
             Profile::Quintic => {
                 let (t2, t3) = (tau * tau, tau * tau * tau);
                 (10.0 * t3 - 15.0 * t2 * t2 + 6.0 * t2 * t3, 30.0 * t2 - 60.0 * t3 + 30.0 * t2 * t2, 60.0 * tau - 180.0 * t2 + 120.0 * t3)

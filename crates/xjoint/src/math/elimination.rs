@@ -3,7 +3,6 @@
 
 use nalgebra::DMatrix;
 
-
 /// Gaussian elimination with partial pivoting, in place: `a` becomes upper
 /// triangular (the same row operations applied to `b`). The determinant, or
 /// None at a zero or NaN pivot. Hand-written so that the tension null vector,

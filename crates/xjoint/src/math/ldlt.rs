@@ -5,7 +5,6 @@
 
 use nalgebra::DMatrix;
 
-
 /// Square-root-free Cholesky factorisation (A = L D L^T, L unit lower
 /// triangular) in place of a small symmetric positive definite matrix: its
 /// strict lower triangle becomes that of L and its diagonal holds 1 / D_jj; the

@@ -3,7 +3,6 @@
 
 use nalgebra::{DMatrix, DVector};
 
-
 /// Householder QR of a tall n x k matrix (k <= 8) in place: column j below
 /// the diagonal holds v_j (H_j = I - beta_j v_j v_j^T), the strict upper
 /// triangle R's, and `diag` R's diagonal. False when a diagonal entry of R

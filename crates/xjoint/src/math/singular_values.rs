@@ -3,7 +3,6 @@
 
 use nalgebra::DMatrix;
 
-
 /// Smallest and largest singular values of `a` (rows <= columns) by one-sided
 /// Jacobi rotations of its rows in `scratch` (same shape): the small one keeps
 /// its relative accuracy down to about 1e-12 of the largest (a few % at 1e-15),

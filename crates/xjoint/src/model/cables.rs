@@ -95,26 +95,21 @@ pub(crate) fn compile_route(field: &str, spec: &CableSpec, n_joints: usize) -> R
             "diagonal-left" => Word::DiagonalLeft,
             "diagonal-right" => Word::DiagonalRight,
             _ => {
-                return Err(Error::invalid(
-                    format!("{field}.route[{i}]"),
-                    format!("unknown routing word '{w}'; use one of {ROUTE_WORDS}"),
-                ))
+                return Err(Error::invalid(format!("{field}.route[{i}]"), format!("unknown routing word '{w}'; use one of {ROUTE_WORDS}")))
             }
         };
         words.push(word);
     }
-    let last = words.iter().rposition(|w| !matches!(w, Word::None)).ok_or_else(|| {
-        Error::invalid(format!("{field}.route"), "the cable crosses no joint")
-    })?;
+    let last = words
+        .iter()
+        .rposition(|w| !matches!(w, Word::None))
+        .ok_or_else(|| Error::invalid(format!("{field}.route"), "the cable crosses no joint"))?;
     let attach = match spec.attach_joint {
         Some(0) => {
             return Err(Error::invalid(format!("{field}.attach_joint"), "joints are numbered from 1"));
         }
         Some(j) if j > n_joints => {
-            return Err(Error::invalid(
-                format!("{field}.attach_joint"),
-                format!("the robot has {n_joints} joints, got {j}"),
-            ));
+            return Err(Error::invalid(format!("{field}.attach_joint"), format!("the robot has {n_joints} joints, got {j}")));
         }
         Some(j) if j - 1 < last => {
             return Err(Error::invalid(
@@ -165,13 +160,7 @@ pub(crate) fn compile_route(field: &str, spec: &CableSpec, n_joints: usize) -> R
         };
         segments.push(seg);
     }
-    Ok(Cable {
-        name: spec.name.clone(),
-        color: spec.color.clone().unwrap_or_else(|| spec.name.clone()),
-        segments,
-        attach,
-        side,
-    })
+    Ok(Cable { name: spec.name.clone(), color: spec.color.clone().unwrap_or_else(|| spec.name.clone()), segments, attach, side })
 }
 
 /// What a segment length depends on: side lengths and diagonal-bar angles.
@@ -194,12 +183,7 @@ fn wrapped_side<D: DualNum<Primitive = f64> + Copy>(side: D, r: f64) -> D {
 
 /// Variable length of one cable segment (seed 003 Eqs. 3-6 and mirrors),
 /// generic over the scalar so that dual numbers give exact derivatives.
-pub(crate) fn segment_length_generic<D: DualNum<Primitive = f64> + Copy>(
-    seg: Segment,
-    s: &SegmentInputs<D>,
-    alpha: D,
-    r: f64,
-) -> D {
+pub(crate) fn segment_length_generic<D: DualNum<Primitive = f64> + Copy>(seg: Segment, s: &SegmentInputs<D>, alpha: D, r: f64) -> D {
     match seg {
         Segment::None => D::from(0.0),
         // Eq. 3: sqrt(l_l^2 - r^2) + r(-atan(sqrt(l_l^2 - r^2)/r) - alpha/2)
@@ -239,7 +223,11 @@ pub(crate) fn segment_length_parts(seg: Segment, g: &JointGeometry, alpha: f64, 
             return l;
         }
         let t = (l.v * l.v - r * r).sqrt();
-        D2 { v: if value { t - r * (t / r).atan() } else { f64::NAN }, d1: l.d1 * t / l.v, d2: l.d2 * t / l.v + l.d1 * l.d1 * r * r / (t * l.v * l.v) }
+        D2 {
+            v: if value { t - r * (t / r).atan() } else { f64::NAN },
+            d1: l.d1 * t / l.v,
+            d2: l.d2 * t / l.v + l.d1 * l.d1 * r * r / (t * l.v * l.v),
+        }
     };
     match seg {
         Segment::None => D2::default(),
@@ -267,21 +255,18 @@ mod tests {
 
     #[test]
     fn closed_form_segments_match_dual_numbers() {
-        let segments = [
-            Segment::EndLeft,
-            Segment::EndRight,
-            Segment::PassLeft,
-            Segment::PassRight,
-            Segment::DiagonalLeft,
-            Segment::DiagonalRight,
-        ];
+        let segments =
+            [Segment::EndLeft, Segment::EndRight, Segment::PassLeft, Segment::PassRight, Segment::DiagonalLeft, Segment::DiagonalRight];
         for k in -8..=8 {
             let a = 0.19 * k as f64 + 0.007;
             let g = JointGeometry::new(a, 0.1, 0.05);
             for seg in segments {
                 for r in [0.0, 0.0046, 0.007] {
                     let (x, y) = (segment_length(seg, &g, a, r), segment_length_dual(seg, &g, a, r));
-                    assert!((x.v - y.v).abs() < 1e-15 && (x.d1 - y.d1).abs() < 1e-14 && (x.d2 - y.d2).abs() < 1e-13, "{seg:?}: {x:?} vs {y:?}");
+                    assert!(
+                        (x.v - y.v).abs() < 1e-15 && (x.d1 - y.d1).abs() < 1e-14 && (x.d2 - y.d2).abs() < 1e-13,
+                        "{seg:?}: {x:?} vs {y:?}"
+                    );
                 }
             }
         }

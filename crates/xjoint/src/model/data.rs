@@ -8,10 +8,9 @@ use nalgebra::{DMatrix, DVector, Vector3};
 
 use crate::error::{Error, Result};
 use crate::math::{ldlt_in_place, ldlt_solve};
-use crate::model::joint::JointGeometry;
 use crate::model::evaluate::Aggregate;
+use crate::model::joint::JointGeometry;
 use crate::model::robot::Robot;
-
 
 /// Reusable buffers and results of one evaluation of a robot.
 #[derive(Clone, Debug)]

@@ -11,10 +11,7 @@ use crate::model::Data;
 /// point or a wrench [f_x, f_y, m_z].
 pub(crate) fn add_external(data: &Data, f_ext: &[f64], out: &mut DVector<f64>) -> Result<()> {
     if f_ext.len() != 2 && f_ext.len() != 3 {
-        return Err(Error::input(
-            "f_ext",
-            format!("expected [f_x, f_y] or [f_x, f_y, m_z], got {} values", f_ext.len()),
-        ));
+        return Err(Error::input("f_ext", format!("expected [f_x, f_y] or [f_x, f_y, m_z], got {} values", f_ext.len())));
     }
     check_vector("f_ext", f_ext, f_ext.len())?;
     for j in 0..data.n_joints() {
@@ -29,13 +26,7 @@ impl Robot {
     /// Joint accelerations alpha_ddot = M^-1 (Z f + J^T f_q - d) from the state
     /// already evaluated in `data` by [`Robot::evaluate`]. Writes into `out`;
     /// allocates nothing.
-    pub fn forward_dynamics_in(
-        &self,
-        data: &mut Data,
-        tensions: &[f64],
-        f_ext: Option<&[f64]>,
-        out: &mut [f64],
-    ) -> Result<()> {
+    pub fn forward_dynamics_in(&self, data: &mut Data, tensions: &[f64], f_ext: Option<&[f64]>, out: &mut [f64]) -> Result<()> {
         check_vector("tensions", tensions, self.n_cables())?;
         check_vector("alpha_ddot (output)", out, self.n_joints())?;
         for i in 0..self.n_joints() {
@@ -61,13 +52,7 @@ impl Robot {
 
     /// Forward dynamics at (alpha, alpha_dot) with tensions f and an optional
     /// end-effector force (allocating convenience form).
-    pub fn forward_dynamics(
-        &self,
-        alpha: &[f64],
-        alpha_dot: &[f64],
-        tensions: &[f64],
-        f_ext: Option<&[f64]>,
-    ) -> Result<Vec<f64>> {
+    pub fn forward_dynamics(&self, alpha: &[f64], alpha_dot: &[f64], tensions: &[f64], f_ext: Option<&[f64]>) -> Result<Vec<f64>> {
         let mut data = self.create_data();
         self.evaluate(&mut data, alpha, alpha_dot)?;
         let mut out = vec![0.0; self.n_joints()];

@@ -19,10 +19,10 @@
 
 use nalgebra::Vector3;
 
-use crate::model::cables::segment_length_parts;
 use crate::error::{all_finite, Error, Result};
-use crate::model::joint::{JointGeometry, D2, P2};
+use crate::model::cables::segment_length_parts;
 use crate::model::data::Data;
+use crate::model::joint::{JointGeometry, D2, P2};
 use crate::model::robot::{InertiaModel, Robot};
 /// Sums over a set of bodies used by the composite-body dynamics.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -140,7 +140,9 @@ impl RaySums {
             // sum m |t|^2 + I beta'^2
             e: self.rho1_rho1 + 0.25 * self.rho_rho + self.inertia_slope2,
             // sum m t.bias + I beta' beta'' r^2 = R Q'.a_o - omega^2 sum m rho rho' + r^2 sum m (rho' rho'' + rho rho' / 4) + ...
-            tb: dot(rq1, frame_bias) - omega * omega * self.rho_rho1 + r2 * (self.rho1_rho2 + 0.25 * self.rho_rho1) + r2 * self.inertia_slope_curvature,
+            tb: dot(rq1, frame_bias) - omega * omega * self.rho_rho1
+                + r2 * (self.rho1_rho2 + 0.25 * self.rho_rho1)
+                + r2 * self.inertia_slope_curvature,
         }
     }
 }
@@ -310,10 +312,7 @@ impl Robot {
             omega[k + 1] = omega[k] + alpha_dot[k];
         }
         // End effector: the offset point h_o along the normal of the last top bar.
-        let tip = P2 {
-            x: crate::model::joint::D2::default(),
-            y: crate::model::joint::D2 { v: self.ee_offset, d1: 0.0, d2: 0.0 },
-        };
+        let tip = P2 { x: crate::model::joint::D2::default(), y: crate::model::joint::D2 { v: self.ee_offset, d1: 0.0, d2: 0.0 } };
         let ee = point_in_frame(origin[n], trig[n], omega[n], bias[n], &tip, 0.0);
         data.ee = Vector3::new(ee.p[0], ee.p[1], angle[n]);
         let sp = perp(ee.p);
@@ -331,8 +330,12 @@ impl Robot {
         let n = joint_count::<N>(self.n_joints);
         let (joints, alpha, alpha_dot) = (&data.joints[..n], &alpha[..n], &alpha_dot[..n]);
         let z = data.z.as_mut_slice(); // column-major, n rows: Z[(i, j)] = z[i + j n]
-        for (((cable, column), length_j), z_dot_j) in
-            self.cables.iter().zip(z.chunks_exact_mut(n)).zip(data.lengths.as_mut_slice().iter_mut()).zip(data.z_dot_t_alpha_dot.as_mut_slice().iter_mut())
+        for (((cable, column), length_j), z_dot_j) in self
+            .cables
+            .iter()
+            .zip(z.chunks_exact_mut(n))
+            .zip(data.lengths.as_mut_slice().iter_mut())
+            .zip(data.z_dot_t_alpha_dot.as_mut_slice().iter_mut())
         {
             let (mut length, mut z_dot) = (0.0, 0.0);
             let (segments, column) = (&cable.segments[..n], &mut column[..n]);
@@ -368,7 +371,8 @@ impl Robot {
         let g = self.gravity;
         // slices of the known length: no bounds checks in the loops
         let (joints, alpha_dot, twists, aggregates) = (&data.joints[..n], &alpha_dot[..n], &data.twists[..n], &mut data.aggregates[..n]);
-        let (frame_origin, frame_trig, frame_omega, frame_bias) = (&data.frame_origin[..n], &data.frame_trig[..n], &data.frame_omega[..n], &data.frame_bias[..n]);
+        let (frame_origin, frame_trig, frame_omega, frame_bias) =
+            (&data.frame_origin[..n], &data.frame_trig[..n], &data.frame_omega[..n], &data.frame_bias[..n]);
         let coriolis = &mut data.coriolis.as_mut_slice()[..n];
         let gradient = &mut data.potential_gradient.as_mut_slice()[..n];
         let friction = &mut data.friction.as_mut_slice()[..n];
@@ -467,8 +471,8 @@ impl Robot {
 
 #[cfg(test)]
 mod tests {
-    use crate::presets;
     use crate::model::robot::InertiaModel;
+    use crate::presets;
 
     /// Kinetic and potential energy summed body by body from the drawn bar tips
     /// (`Robot::joint_points`, `Robot::end_effector`), velocities by central
@@ -522,7 +526,16 @@ mod tests {
         let fields = |data: &super::Data| {
             format!(
                 "{:?} {:?} {:?} {:?} {:?} {:?} {:?} {:?} {:?} {:?}",
-                data.mass, data.bias, data.z, data.z_dot_t_alpha_dot, data.lengths, data.jacobian, data.jacobian_dot_alpha_dot, data.ee, data.potential_energy, data.joints
+                data.mass,
+                data.bias,
+                data.z,
+                data.z_dot_t_alpha_dot,
+                data.lengths,
+                data.jacobian,
+                data.jacobian_dot_alpha_dot,
+                data.ee,
+                data.potential_energy,
+                data.joints
             )
         };
         for name in presets::names() {
@@ -572,11 +585,14 @@ mod tests {
                 let scale = kin_ref.abs() + 1e-9;
                 assert!((kinetic - motor - kin_ref).abs() < 1e-7 * scale, "{name}: kinetic {} vs {kin_ref}", kinetic - motor);
                 let pot_scale = pot_ref.abs() + 1e-9;
-                assert!((data.potential_energy - pot_ref).abs() < 1e-10 * pot_scale.max(1.0), "{name}: potential {} vs {pot_ref}", data.potential_energy);
+                assert!(
+                    (data.potential_energy - pot_ref).abs() < 1e-10 * pot_scale.max(1.0),
+                    "{name}: potential {} vs {pot_ref}",
+                    data.potential_energy
+                );
                 checked += 1;
             }
         }
         assert!(checked >= 10);
     }
 }
-

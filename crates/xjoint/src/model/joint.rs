@@ -217,12 +217,7 @@ impl JointGeometry {
     pub fn tips(alpha: f64, l: f64, b: f64) -> [[f64; 2]; 4] {
         let sh = shape(alpha, l, b);
         let u = [-sh.sin_half, sh.cos_half];
-        [
-            [-b / 2.0, 0.0],
-            [b / 2.0, 0.0],
-            [-b / 2.0 + sh.l_left * u[0], sh.l_left * u[1]],
-            [b / 2.0 + sh.l_right * u[0], sh.l_right * u[1]],
-        ]
+        [[-b / 2.0, 0.0], [b / 2.0, 0.0], [-b / 2.0 + sh.l_left * u[0], sh.l_left * u[1]], [b / 2.0 + sh.l_right * u[0], sh.l_right * u[1]]]
     }
 }
 
@@ -249,9 +244,7 @@ pub fn alpha_from_encoder(angle: f64, on_left_bar: bool, l: f64, b: f64) -> f64 
 /// trapezoid construction above.
 pub fn psi_seed003_eq7(alpha: f64, l: f64, b: f64) -> f64 {
     let (sa, ca) = alpha.sin_cos();
-    let num = -2.0 * l * sa
-        - ((2.0 * l * sa).powi(2) + (2.0 * l * (ca + 1.0)).powi(2) - (2.0 * b * (ca + 1.0)).powi(2))
-            .sqrt();
+    let num = -2.0 * l * sa - ((2.0 * l * sa).powi(2) + (2.0 * l * (ca + 1.0)).powi(2) - (2.0 * b * (ca + 1.0)).powi(2)).sqrt();
     2.0 * (num / ((2.0 * b - 2.0 * l) * (ca + 1.0))).atan()
 }
 

@@ -77,7 +77,6 @@ pub fn select_rows(full: &DMatrix<f64>, outputs: Outputs) -> DMatrix<f64> {
     DMatrix::from_fn(outputs.len(), full.ncols(), |r, c| full[(outputs.rows()[r], c)])
 }
 
-
 /// Which end-effector coordinates a Jacobian or a controller uses.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Outputs {
@@ -128,4 +127,3 @@ impl Outputs {
         self.len == 0
     }
 }
-

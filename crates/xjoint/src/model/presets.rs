@@ -21,10 +21,11 @@ pub fn names() -> Vec<&'static str> {
 
 /// TOML text of a preset.
 pub fn text(name: &str) -> Result<&'static str> {
-    PRESETS.iter().find(|(n, _)| *n == name).map(|(_, t)| *t).ok_or_else(|| Error::UnknownPreset {
-        name: name.to_string(),
-        known: names().join(", "),
-    })
+    PRESETS
+        .iter()
+        .find(|(n, _)| *n == name)
+        .map(|(_, t)| *t)
+        .ok_or_else(|| Error::UnknownPreset { name: name.to_string(), known: names().join(", ") })
 }
 
 /// Loads and validates a preset.
@@ -56,13 +57,27 @@ pub fn chain(n_joints: usize, n_cables: usize) -> Result<Robot> {
     spec.springs.k_right = crate::model::spec::PerItem::Same(600.0);
     let template = spec.cables[0].clone();
     spec.cables.clear();
-    spec.cables.push(crate::model::spec::CableSpec { name: "left".into(), color: Some("tab:blue".into()), route: vec!["left".into(); n_joints], ..template.clone() });
+    spec.cables.push(crate::model::spec::CableSpec {
+        name: "left".into(),
+        color: Some("tab:blue".into()),
+        route: vec!["left".into(); n_joints],
+        ..template.clone()
+    });
     let groups = n_cables - 1;
     let palette = ["tab:red", "tab:green", "tab:orange", "tab:purple", "tab:brown", "tab:pink", "tab:olive", "tab:cyan"];
     for g in 0..groups {
         let (start, end) = (g * n_joints / groups, (g + 1) * n_joints / groups);
         let route = (0..n_joints)
-            .map(|i| if i < start { "diagonal" } else if i < end { "right" } else { "none" }.to_string())
+            .map(|i| {
+                if i < start {
+                    "diagonal"
+                } else if i < end {
+                    "right"
+                } else {
+                    "none"
+                }
+                .to_string()
+            })
             .collect();
         spec.cables.push(crate::model::spec::CableSpec {
             name: format!("right{}", g + 1),

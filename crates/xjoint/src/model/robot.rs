@@ -1,7 +1,7 @@
 //! The validated, immutable robot model compiled from a [`RobotSpec`].
 
-use crate::model::cables::{Segment, Side};
 use crate::error::{Error, Result};
+use crate::model::cables::{Segment, Side};
 use crate::model::spec::{PerItem, RobotSpec};
 
 /// One cable, compiled: how it crosses each joint.
@@ -102,18 +102,9 @@ fn non_negative(field: &str, v: f64) -> Result<f64> {
 }
 
 /// Expands a per-joint (or per-cable) value and checks each entry.
-fn per_item(
-    field: &str,
-    value: &PerItem,
-    n: usize,
-    what: &str,
-    check: fn(&str, f64) -> Result<f64>,
-) -> Result<Vec<f64>> {
+fn per_item(field: &str, value: &PerItem, n: usize, what: &str, check: fn(&str, f64) -> Result<f64>) -> Result<Vec<f64>> {
     let values = value.expand(n).ok_or_else(|| {
-        Error::invalid(
-            field,
-            format!("expected one value or {n} values (one per {what}), got {}", value.len_given().unwrap_or(1)),
-        )
+        Error::invalid(field, format!("expected one value or {n} values (one per {what}), got {}", value.len_given().unwrap_or(1)))
     })?;
     for (i, v) in values.iter().enumerate() {
         let name = match value {
@@ -133,10 +124,8 @@ impl Robot {
 
     /// Reads and validates a robot from a TOML file.
     pub fn from_toml_file(path: &std::path::Path) -> Result<Self> {
-        let text = std::fs::read_to_string(path).map_err(|e| Error::Parse {
-            origin: path.display().to_string(),
-            message: e.to_string(),
-        })?;
+        let text =
+            std::fs::read_to_string(path).map_err(|e| Error::Parse { origin: path.display().to_string(), message: e.to_string() })?;
         Robot::from_toml_str(&text, &path.display().to_string())
     }
 
@@ -153,10 +142,7 @@ impl Robot {
         let l = positive("geometry.diagonal_length", g.diagonal_length)?;
         let b = positive("geometry.short_length", g.short_length)?;
         if l <= b {
-            return Err(Error::invalid(
-                "geometry.diagonal_length",
-                format!("an X-joint needs L > b, got L = {l} and b = {b}"),
-            ));
+            return Err(Error::invalid("geometry.diagonal_length", format!("an X-joint needs L > b, got L = {l} and b = {b}")));
         }
         let r = non_negative("geometry.pulley_radius", g.pulley_radius)?;
         // The side lengths are shortest at |alpha| = 90 deg (the range the papers
@@ -169,9 +155,7 @@ impl Robot {
             ));
         }
         let base_angle = match (g.base_angle, g.base_angle_deg) {
-            (Some(_), Some(_)) => {
-                return Err(Error::invalid("geometry.base_angle_deg", "give base_angle or base_angle_deg, not both"))
-            }
+            (Some(_), Some(_)) => return Err(Error::invalid("geometry.base_angle_deg", "give base_angle or base_angle_deg, not both")),
             (Some(a), None) => finite("geometry.base_angle", a)?,
             (None, Some(a)) => finite("geometry.base_angle_deg", a)?.to_radians(),
             (None, None) => 0.0,
@@ -190,12 +174,7 @@ impl Robot {
         let inertia_model = match m.inertia.as_str() {
             "rod" => InertiaModel::Rod,
             "point" => InertiaModel::Point,
-            other => {
-                return Err(Error::invalid(
-                    "mass.inertia",
-                    format!("unknown inertia model '{other}'; use \"rod\" or \"point\""),
-                ))
-            }
+            other => return Err(Error::invalid("mass.inertia", format!("unknown inertia model '{other}'; use \"rod\" or \"point\""))),
         };
         let ee = &spec.end_effector;
         let ee_offset = finite("end_effector.offset", ee.offset)?;

@@ -281,10 +281,7 @@ fn zero_per_item() -> PerItem {
 impl RobotSpec {
     /// Reads a description from TOML text; `origin` names the file in messages.
     pub fn from_toml_str(text: &str, origin: &str) -> crate::Result<Self> {
-        toml::from_str(text).map_err(|e| crate::Error::Parse {
-            origin: origin.to_string(),
-            message: e.to_string().trim_end().to_string(),
-        })
+        toml::from_str(text).map_err(|e| crate::Error::Parse { origin: origin.to_string(), message: e.to_string().trim_end().to_string() })
     }
 
     /// Writes the description as TOML.

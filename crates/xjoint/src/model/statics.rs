@@ -18,8 +18,8 @@
 use nalgebra::{DMatrix, DVector};
 use num_dual::{DualNum, HyperDual64};
 
-use crate::model::cables::{segment_length_generic, segment_length_parts, Segment, SegmentInputs};
 use crate::error::{check_vector, Error, Result};
+use crate::model::cables::{segment_length_generic, segment_length_parts, Segment, SegmentInputs};
 use crate::model::joint::{shape, JointGeometry};
 use crate::model::robot::Robot;
 
@@ -203,7 +203,8 @@ impl Robot {
             // only second derivatives are needed: no bar-angle values (acos) nor wrapped lengths (atan)
             let g = JointGeometry::evaluate(a, self.diagonal_length, self.short_length, false);
             let spring = |stiff: f64, l: crate::model::joint::D2, free: f64| stiff * (l.d1 * l.d1 + (l.v - free) * l.d2);
-            k[(i, i)] = spring(self.k_left[i], g.l_left, self.free_length_left[i]) + spring(self.k_right[i], g.l_right, self.free_length_right[i]);
+            k[(i, i)] =
+                spring(self.k_left[i], g.l_left, self.free_length_left[i]) + spring(self.k_right[i], g.l_right, self.free_length_right[i]);
             for (cable, f) in self.cables.iter().zip(tensions) {
                 k[(i, i)] += f * segment_length_parts(cable.segments[i], &g, a, self.pulley_radius, false).d2;
             }
@@ -218,27 +219,28 @@ impl Robot {
         Ok(())
     }
 
-
     /// Static residual d(alpha, 0) - Z f - J^T f_q (the gradient of Phi).
     pub fn static_residual(&self, alpha: &[f64], tensions: &[f64], f_ext: Option<&[f64]>) -> Result<Vec<f64>> {
         let mut data = self.create_data();
         self.static_residual_in(&mut data, alpha, tensions, &wrench(f_ext)?)
     }
 
-    fn static_residual_in(
-        &self,
-        data: &mut crate::Data,
-        alpha: &[f64],
-        tensions: &[f64],
-        wr: &[f64; 3],
-    ) -> Result<Vec<f64>> {
+    fn static_residual_in(&self, data: &mut crate::Data, alpha: &[f64], tensions: &[f64], wr: &[f64; 3]) -> Result<Vec<f64>> {
         let mut out = vec![0.0; self.n_joints];
         self.static_residual_into(data, alpha, tensions, wr, &vec![0.0; self.n_joints], &mut out)?;
         Ok(out)
     }
 
     /// The static residual into `out` (n values), allocation-free; `rest` holds n zeros.
-    fn static_residual_into(&self, data: &mut crate::Data, alpha: &[f64], tensions: &[f64], wr: &[f64; 3], rest: &[f64], out: &mut [f64]) -> Result<()> {
+    fn static_residual_into(
+        &self,
+        data: &mut crate::Data,
+        alpha: &[f64],
+        tensions: &[f64],
+        wr: &[f64; 3],
+        rest: &[f64],
+        out: &mut [f64],
+    ) -> Result<()> {
         check_vector("tensions", tensions, self.n_cables())?;
         // the lean evaluation at rest: the torques, Z and J need neither the cable lengths nor the bar angles
         self.evaluate_for_control(data, alpha, rest)?;
@@ -299,11 +301,8 @@ impl Robot {
             let gmax = grad.amax();
             if gmax < 1e-11 {
                 let eig = k.clone().symmetric_eigen();
-                let (imin, min_stiffness) = eig
-                    .eigenvalues
-                    .iter()
-                    .enumerate()
-                    .fold((0, f64::INFINITY), |m, (i, v)| if *v < m.1 { (i, *v) } else { m });
+                let (imin, min_stiffness) =
+                    eig.eigenvalues.iter().enumerate().fold((0, f64::INFINITY), |m, (i, v)| if *v < m.1 { (i, *v) } else { m });
                 if min_stiffness > 0.0 {
                     return Ok(RestPose { alpha, residual: gmax, iterations: iteration, min_stiffness });
                 }
@@ -359,10 +358,7 @@ impl Robot {
                         return Ok(RestPose { alpha, residual: gmax, iterations: iteration, min_stiffness });
                     }
                 }
-                return Err(Error::numerical(
-                    "rest pose",
-                    format!("line search failed at alpha = {alpha:?} (gradient {gmax:.3e} N m)"),
-                ));
+                return Err(Error::numerical("rest pose", format!("line search failed at alpha = {alpha:?} (gradient {gmax:.3e} N m)")));
             }
         }
         Err(Error::numerical("rest pose", "no convergence in 300 iterations"))
@@ -492,10 +488,8 @@ impl Robot {
                         }
                     } else {
                         let (j, v) = sv.f.iter().enumerate().fold((0, f64::INFINITY), |m, (j, v)| if *v < m.1 { (j, *v) } else { m });
-                        attempts.push(format!(
-                            "'{}' at f_min: cable '{}' would need {v:.3} N",
-                            self.cables[cable].name, self.cables[j].name
-                        ));
+                        attempts
+                            .push(format!("'{}' at f_min: cable '{}' would need {v:.3} N", self.cables[cable].name, self.cables[j].name));
                     }
                 }
                 Err((msg, it)) => {
@@ -508,12 +502,7 @@ impl Robot {
             Some((min_cable, residual, _)) => Ok(SolvedEquilibrium { min_cable, residual, iterations }),
             None => Err(Error::numerical(
                 "equilibrium",
-                format!(
-                    "no equilibrium with every tension >= f_min = {} N for {:?}: {}",
-                    options.f_min,
-                    targets,
-                    attempts.join("; ")
-                ),
+                format!("no equilibrium with every tension >= f_min = {} N for {:?}: {}", options.f_min, targets, attempts.join("; ")),
             )),
         }
     }
@@ -703,7 +692,16 @@ impl Robot {
                     sv.trial_f[j] = sv.f[j] + t * sv.step[(n + j, 0)];
                 }
                 if self.static_residual_into(data, &sv.trial_alpha, &sv.trial_f, wr, &sv.zero, &mut sv.torques).is_ok() {
-                    targets_and_cable(data, &sv.rows, cable, options.f_min, &sv.torques, &sv.trial_alpha, &sv.trial_f, &mut sv.trial_residual);
+                    targets_and_cable(
+                        data,
+                        &sv.rows,
+                        cable,
+                        options.f_min,
+                        &sv.torques,
+                        &sv.trial_alpha,
+                        &sv.trial_f,
+                        &mut sv.trial_residual,
+                    );
                     let merit = sv.trial_residual.norm_squared();
                     if merit < (1.0 - 1e-4 * t) * m0 || merit < 1e-28 {
                         std::mem::swap(&mut sv.iterate_alpha, &mut sv.trial_alpha);

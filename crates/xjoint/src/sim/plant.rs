@@ -41,11 +41,7 @@ impl ElasticCables {
         let e = robot
             .elasticity()
             .ok_or_else(|| Error::input("plant.cables", format!("robot '{}' has no [elasticity] section", robot.name())))?;
-        Ok(ElasticCables {
-            k: e.k.clone(),
-            lambda: if constant { vec![0.0; e.k.len()] } else { e.lambda.clone() },
-            c_a: e.c_a.clone(),
-        })
+        Ok(ElasticCables { k: e.k.clone(), lambda: if constant { vec![0.0; e.k.len()] } else { e.lambda.clone() }, c_a: e.c_a.clone() })
     }
 
     fn check(&self, nc: usize) -> Result<()> {
@@ -228,7 +224,14 @@ impl PlantModel {
         with_joint_count!(self.n, N => self.derivative_sized::<N>(e, commands, x, external, out))
     }
 
-    fn derivative_sized<const N: usize>(&self, e: &mut Eval, commands: &[f64], x: &[f64], external: &mut External, out: &mut [f64]) -> Result<[f64; 3]> {
+    fn derivative_sized<const N: usize>(
+        &self,
+        e: &mut Eval,
+        commands: &[f64],
+        x: &[f64],
+        external: &mut External,
+        out: &mut [f64],
+    ) -> Result<[f64; 3]> {
         let (n, nc) = (joint_count::<N>(self.n), self.nc);
         let (a, v) = (&x[..n], &x[n..2 * n]);
         e.evaluate(&self.robot, a, v, self.elastic.is_some())?;
@@ -386,7 +389,14 @@ impl Plant {
             elastic,
         };
         Ok(Plant {
-            eval: Eval { data: model.robot.create_data(), fresh: false, complete: false, rhs: DVector::zeros(n), tensions: vec![0.0; nc], elongation: vec![0.0; nc] },
+            eval: Eval {
+                data: model.robot.create_data(),
+                fresh: false,
+                complete: false,
+                rhs: DVector::zeros(n),
+                tensions: vec![0.0; nc],
+                elongation: vec![0.0; nc],
+            },
             model,
             f_max,
             x: vec![0.0; len],

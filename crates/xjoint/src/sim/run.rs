@@ -13,13 +13,13 @@
 //! run and is reported with the time and the reason; the log up to then is
 //! returned. Once the log is reserved, a control period allocates nothing.
 
+use crate::control::trajectory::Trajectory;
 use crate::control::{Controller, Measurement, Reference};
 use crate::error::{check_vector, Error, Result};
-use crate::sim::plant::{Plant, PlantOptions};
 use crate::model::robot::Robot;
-use crate::sim::sensors::{SensorOptions, Sensors};
-use crate::control::trajectory::Trajectory;
 use crate::model::Data;
+use crate::sim::plant::{Plant, PlantOptions};
+use crate::sim::sensors::{SensorOptions, Sensors};
 
 /// A wall x = position (vertical), the workspace on the side given by
 /// `normal_sign` (+1: the robot is at x > position, the wall on its left).
@@ -333,7 +333,14 @@ fn check_options(robot: &Robot, options: &SimOptions) -> Result<()> {
 
 /// [`rk4_plant_step`] with the tensions held and no external force (for
 /// tests and tools that check the plant against it).
-pub fn rk4_plant_step_public(robot: &Robot, data: &mut Data, alpha: &mut [f64], alpha_dot: &mut [f64], tensions: &[f64], h: f64) -> Result<()> {
+pub fn rk4_plant_step_public(
+    robot: &Robot,
+    data: &mut Data,
+    alpha: &mut [f64],
+    alpha_dot: &mut [f64],
+    tensions: &[f64],
+    h: f64,
+) -> Result<()> {
     rk4_plant_step(robot, data, alpha, alpha_dot, tensions, h, &|_, _| [0.0; 3]).map(|_| ())
 }
 
@@ -489,7 +496,8 @@ pub fn simulate(
             let since = *saturated_since.get_or_insert(t);
             if let Some(limit) = options.max_saturated_time {
                 if t + period - since > limit {
-                    log.stopped = Some((t + period, format!("tensions saturated at f_max for more than {limit} s (since t = {since:.3} s)")));
+                    log.stopped =
+                        Some((t + period, format!("tensions saturated at f_max for more than {limit} s (since t = {since:.3} s)")));
                     break;
                 }
             }

@@ -10,9 +10,9 @@ use nalgebra::DMatrix;
 use crate::error::{Error, Result};
 use crate::math::{ldlt_in_place, ldlt_solve};
 use crate::model::friction::dry_friction;
-use crate::sim::plant::ElasticCables;
 use crate::model::robot::Robot;
 use crate::model::Data;
+use crate::sim::plant::ElasticCables;
 
 /// Coefficients of one second-order section (a0 = 1), direct form II transposed.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -210,9 +210,8 @@ impl Sensors {
         let rate = 1.0 / period;
         let make = |fc: Option<f64>, ch: usize, field: &str| -> Result<Option<Butterworth3>> {
             fc.map(|f| {
-                Butterworth3::new(f, rate, ch).map_err(|_| {
-                    Error::input(field, format!("cutoff must be in (0, {} Hz) at the control rate, got {f}", rate / 2.0))
-                })
+                Butterworth3::new(f, rate, ch)
+                    .map_err(|_| Error::input(field, format!("cutoff must be in (0, {} Hz) at the control rate, got {f}", rate / 2.0)))
             })
             .transpose()
         };
