@@ -34,6 +34,11 @@ fn d2(x: xjoint::D2) -> (f64, f64, f64) {
 }
 
 /// A validated X-joint robot (immutable).
+/// A cable as Python sees it: (name, colour, side, attach (0-based), [segment case per joint], [route word per joint]).
+type CableRow = (String, String, String, usize, Vec<String>, Vec<String>);
+/// (q, q_dot, q_ddot) of a trajectory at given times, each a list of rows.
+type TrajectorySamples = (Vec<Vec<f64>>, Vec<Vec<f64>>, Vec<Vec<f64>>);
+
 #[pyclass(frozen, name = "Robot", module = "xjoint._native")]
 pub(crate) struct PyRobot {
     pub(crate) inner: xjoint::Robot,
@@ -81,7 +86,7 @@ impl PyRobot {
     }
 
     /// [(name, colour, side, attach (0-based), [segment case per joint], [route word per joint])]
-    fn cables(&self) -> Vec<(String, String, String, usize, Vec<String>, Vec<String>)> {
+    fn cables(&self) -> Vec<CableRow> {
         self.inner
             .cables()
             .iter()
@@ -646,7 +651,7 @@ impl PyTrajectory {
     }
 
     /// (q, q_dot, q_ddot) at every time of `t`, each a list of rows.
-    fn evaluate(&self, t: Vec<f64>) -> (Vec<Vec<f64>>, Vec<Vec<f64>>, Vec<Vec<f64>>) {
+    fn evaluate(&self, t: Vec<f64>) -> TrajectorySamples {
         let n = self.inner.dim();
         let (mut qs, mut vs, mut accs) = (Vec::with_capacity(t.len()), Vec::with_capacity(t.len()), Vec::with_capacity(t.len()));
         for ti in t {

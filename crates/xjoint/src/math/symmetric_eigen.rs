@@ -151,8 +151,7 @@ impl DominantSubspace {
         for i in 0..n {
             self.zw[i] += sign * z[(i, axis)];
         }
-        let mut row = 0;
-        for j in (0..nc).filter(|&j| j != axis) {
+        for (row, j) in (0..nc).filter(|&j| j != axis).enumerate() {
             let beta = 2.0 * v[j] / ww; // w_j = v_j off the axis
             for i in 0..n {
                 p[(row, i)] = z[(i, j)] - beta * self.zw[i];
@@ -174,7 +173,6 @@ impl DominantSubspace {
             for i in 0..n {
                 p[(row, i)] *= inv;
             }
-            row += 1;
         }
         Ok(())
     }

@@ -249,30 +249,6 @@ pub fn segment_length_dual(seg: Segment, g: &JointGeometry, alpha: f64, r: f64) 
     segment_length_generic(seg, &inputs, Dual2_64::new(alpha, 1.0, 0.0), r).into()
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn closed_form_segments_match_dual_numbers() {
-        let segments =
-            [Segment::EndLeft, Segment::EndRight, Segment::PassLeft, Segment::PassRight, Segment::DiagonalLeft, Segment::DiagonalRight];
-        for k in -8..=8 {
-            let a = 0.19 * k as f64 + 0.007;
-            let g = JointGeometry::new(a, 0.1, 0.05);
-            for seg in segments {
-                for r in [0.0, 0.0046, 0.007] {
-                    let (x, y) = (segment_length(seg, &g, a, r), segment_length_dual(seg, &g, a, r));
-                    assert!(
-                        (x.v - y.v).abs() < 1e-15 && (x.d1 - y.d1).abs() < 1e-14 && (x.d2 - y.d2).abs() < 1e-13,
-                        "{seg:?}: {x:?} vs {y:?}"
-                    );
-                }
-            }
-        }
-    }
-}
-
 impl Robot {
     #[inline]
     pub(crate) fn joint_geometry(&self, alpha: f64) -> JointGeometry {
@@ -303,5 +279,29 @@ impl Robot {
     /// Cable lengths at alpha = 0, the reference of the motor angles.
     pub fn lengths_at_zero(&self) -> &[f64] {
         &self.lengths_at_zero
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn closed_form_segments_match_dual_numbers() {
+        let segments =
+            [Segment::EndLeft, Segment::EndRight, Segment::PassLeft, Segment::PassRight, Segment::DiagonalLeft, Segment::DiagonalRight];
+        for k in -8..=8 {
+            let a = 0.19 * k as f64 + 0.007;
+            let g = JointGeometry::new(a, 0.1, 0.05);
+            for seg in segments {
+                for r in [0.0, 0.0046, 0.007] {
+                    let (x, y) = (segment_length(seg, &g, a, r), segment_length_dual(seg, &g, a, r));
+                    assert!(
+                        (x.v - y.v).abs() < 1e-15 && (x.d1 - y.d1).abs() < 1e-14 && (x.d2 - y.d2).abs() < 1e-13,
+                        "{seg:?}: {x:?} vs {y:?}"
+                    );
+                }
+            }
+        }
     }
 }
