@@ -24,7 +24,7 @@ fn bench_robot(c: &mut Criterion, label: &str, robot: Robot) {
     c.bench_function(&format!("{label}: update + forward dynamics"), |b| {
         b.iter(|| {
             robot.evaluate(&mut data, black_box(&alpha), black_box(&alpha_dot)).unwrap();
-            robot.forward_dynamics_in(&mut data, &tensions, None, &mut acc).unwrap();
+            robot.forward_dynamics_into(&mut data, &tensions, None, &mut acc).unwrap();
         })
     });
 }

@@ -194,7 +194,7 @@ fn energy_is_conserved_in_free_motion() {
         let accel = |data: &mut xjoint::Data, a: &[f64], v: &[f64]| -> Vec<f64> {
             robot.evaluate(data, a, v).unwrap();
             let mut out = vec![0.0; n];
-            robot.forward_dynamics_in(data, &zero_f, None, &mut out).unwrap();
+            robot.forward_dynamics_into(data, &zero_f, None, &mut out).unwrap();
             out
         };
         let mut a: Vec<f64> = (0..n).map(|i| 0.4 * ((i as f64) * 1.3).sin()).collect();

@@ -19,7 +19,7 @@ fn update_and_forward_dynamics_do_not_allocate() {
         let before = allocations();
         for _ in 0..10 {
             robot.evaluate(&mut data, &alpha, &alpha_dot).unwrap();
-            robot.forward_dynamics_in(&mut data, &tensions, Some(&f_ext), &mut acc).unwrap();
+            robot.forward_dynamics_into(&mut data, &tensions, Some(&f_ext), &mut acc).unwrap();
         }
         let after = allocations();
         assert_eq!(after - before, 0, "{name}: allocations in the hot path");

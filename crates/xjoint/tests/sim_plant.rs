@@ -98,7 +98,7 @@ fn elastic_plant_conserves_energy_without_dissipation() {
 }
 
 #[test]
-fn rigid_plant_matches_the_linearisation_step() {
+fn rigid_plant_matches_a_reference_rk4() {
     let robot = presets::load("4j3c-force").unwrap();
     let alpha = [0.1, 0.2, 0.15, -0.1];
     let f = [30.0, 25.0, 12.0];
@@ -106,10 +106,9 @@ fn rigid_plant_matches_the_linearisation_step() {
     plant.set_rest(&alpha).unwrap();
     plant.set_commands(&f).unwrap();
     let (mut a, mut v) = (alpha.to_vec(), vec![0.0; 4]);
-    let mut data = robot.create_data();
     for _ in 0..200 {
         plant.step(1e-4, &mut no_force).unwrap();
-        xjoint::sim::rk4_plant_step_public(&robot, &mut data, &mut a, &mut v, &f, 1e-4).unwrap();
+        reference_rk4_step(&robot, &mut a, &mut v, &f, 1e-4);
     }
     for i in 0..4 {
         assert!((plant.alpha()[i] - a[i]).abs() < 1e-12 && (plant.alpha_dot()[i] - v[i]).abs() < 1e-10);
@@ -329,4 +328,23 @@ fn a_sensor_model_of_another_size_is_refused() {
     // the same robot as its own sensor model runs
     let options = SimOptions { duration: 0.01, sensor_model: Some(robot.clone()), ..Default::default() };
     assert!(simulate(&robot, &mut ctrl, &tr, None, &[0.0, 0.0], &options).unwrap().stopped.is_none());
+}
+
+/// A textbook RK4 step of the rigid-cable robot on the public forward dynamics,
+/// the tensions held: the reference the plant's integrator is held to.
+fn reference_rk4_step(robot: &xjoint::Robot, alpha: &mut [f64], alpha_dot: &mut [f64], tensions: &[f64], h: f64) {
+    let accel = |a: &[f64], v: &[f64]| robot.forward_dynamics(a, v, tensions, None).unwrap();
+    let axpy = |x: &[f64], c: f64, d: &[f64]| -> Vec<f64> { x.iter().zip(d).map(|(x, d)| x + c * d).collect() };
+    let (a0, v0) = (alpha.to_vec(), alpha_dot.to_vec());
+    let k0 = accel(&a0, &v0);
+    let (a1, v1) = (axpy(&a0, h / 2.0, &v0), axpy(&v0, h / 2.0, &k0));
+    let k1 = accel(&a1, &v1);
+    let (a2, v2) = (axpy(&a0, h / 2.0, &v1), axpy(&v0, h / 2.0, &k1));
+    let k2 = accel(&a2, &v2);
+    let (a3, v3) = (axpy(&a0, h, &v2), axpy(&v0, h, &k2));
+    let k3 = accel(&a3, &v3);
+    for i in 0..alpha.len() {
+        alpha[i] = a0[i] + h / 6.0 * (v0[i] + 2.0 * v1[i] + 2.0 * v2[i] + v3[i]);
+        alpha_dot[i] = v0[i] + h / 6.0 * (k0[i] + 2.0 * k1[i] + 2.0 * k2[i] + k3[i]);
+    }
 }

@@ -186,7 +186,7 @@ impl ClosedLoop<'_> {
         self.tensions.copy_from_slice(self.ctrl.output(&m, &r)?);
         self.ctrl.state_derivative(&m, &r, &mut self.dz)?;
         self.robot.evaluate(&mut self.data, &self.alpha, &self.alpha_dot)?;
-        self.robot.forward_dynamics_in(&mut self.data, &self.tensions, Some(&f_ext), &mut self.acc)?;
+        self.robot.forward_dynamics_into(&mut self.data, &self.tensions, Some(&f_ext), &mut self.acc)?;
         Ok(match self.contact {
             Contact::Free => 0.0,
             // acceleration of the constrained coordinate: J_axis alpha_ddot + (Jdot alpha_dot)_axis

@@ -8,6 +8,7 @@ use super::linearize::*;
 use crate::control::{Controller, Measurement, Reference};
 use crate::error::{check_vector, Error, Result};
 use crate::model::Robot;
+use crate::sim::{Plant, PlantOptions};
 
 /// One control period of the sampled closed loop: the controller's discrete
 /// `step` (its state integrated as in a real-time loop) and the plant
@@ -17,7 +18,7 @@ use crate::model::Robot;
 #[allow(clippy::too_many_arguments)]
 fn sampled_map(
     robot: &Robot,
-    data: &mut crate::Data,
+    plant: &mut Plant,
     ctrl: &mut dyn Controller,
     x: &[f64],
     u: &[f64],
@@ -38,19 +39,21 @@ fn sampled_map(
     let r = Reference { q, q_dot, q_ddot, force: if n_force > 0 { Some(force) } else { None } };
     ctrl.set_state(z)?;
     let m = Measurement { alpha, alpha_dot, f_ext: Some(&f_ext) };
-    let tensions = ctrl.step(&m, &r, period)?.to_vec();
-    robot.evaluate(data, alpha, alpha_dot)?;
+    plant.set_commands(ctrl.step(&m, &r, period)?)?;
+    plant.set_joint_state(alpha, alpha_dot)?;
+    plant.evaluate()?;
+    let data = plant.data();
     for row in 0..3 {
         y[row] = data.ee[row];
         y[3 + row] = (0..n).map(|j| data.jacobian[(row, j)] * alpha_dot[j]).sum::<f64>();
     }
-    y[6..].copy_from_slice(&tensions);
-    let (mut a, mut v) = (alpha.to_vec(), alpha_dot.to_vec());
+    y[6..].copy_from_slice(plant.commands());
+    // the plant of the simulation, rigid cables, RK4 with the tensions held (zero-order hold)
+    let mut external = |_: &crate::Data, _: &[f64]| f_ext;
     for _ in 0..substeps {
-        crate::sim::rk4_plant_step(robot, data, &mut a, &mut v, &tensions, period / substeps as f64, &|_, _| f_ext)?;
+        plant.step(period / substeps as f64, &mut external)?;
     }
-    next[..n].copy_from_slice(&a);
-    next[n..2 * n].copy_from_slice(&v);
+    next[..2 * n].copy_from_slice(plant.state());
     let z_next = ctrl.state();
     check_vector("controller state after a step", z_next, next.len() - 2 * n)?;
     next[2 * n..].copy_from_slice(z_next);
@@ -92,11 +95,12 @@ pub fn linearize_discrete_state_space(
     point[..n].copy_from_slice(alpha0);
     point[2 * n..nx].copy_from_slice(state0);
     put_reference(&mut point[nx..], r, force0);
-    let mut data = robot.create_data();
+    // rigid cables, RK4, no actuator limit: the tensions are the controller's (all >= f_min >= 0)
+    let mut plant = Plant::new(robot, PlantOptions::default())?;
     let (mut next0, mut y0) = (vec![0.0; nx], vec![0.0; ny]);
     let at_rest = sampled_map(
         robot,
-        &mut data,
+        &mut plant,
         ctrl,
         &point[..nx],
         &point[nx..],
@@ -114,7 +118,7 @@ pub fn linearize_discrete_state_space(
         central_differences(&point, nx + ny, eps, |p, out| {
             let (x, u) = p.split_at(nx);
             let (next, y) = out.split_at_mut(nx);
-            sampled_map(robot, &mut data, ctrl, x, u, (dim, force0.len()), f_ext0, (period, substeps), next, y)
+            sampled_map(robot, &mut plant, ctrl, x, u, (dim, force0.len()), f_ext0, (period, substeps), next, y)
         })
     });
     ctrl.set_state(state0)?;

@@ -311,9 +311,7 @@ impl TaskLawLinearizer {
         if m + 1 != nc {
             return Err(Error::input("outputs", format!("need n_cables - 1 = {} outputs, got {m}", nc - 1)));
         }
-        for (name, v) in [("kp", &gains.kp), ("kd", &gains.kd), ("ki", &gains.ki)] {
-            check_vector(&format!("gains.{name}"), v, m)?;
-        }
+        gains.check(m)?;
         let size = 2 * n + m;
         Ok(TaskLawLinearizer {
             law,

@@ -65,7 +65,7 @@ impl Admittance {
 
     fn force_on(&self, m: &Measurement, k: usize) -> f64 {
         let row = self.pctc.core.outputs.rows()[k];
-        m.f_ext.map_or(0.0, |f| if row < f.len() { f[row] } else { 0.0 })
+        m.force(row)
     }
 
     /// q_r'' from Eq. 32 at the current reference state.

@@ -58,7 +58,7 @@ impl ContactSupervisor {
         let core = if self.in_contact { &mut self.phfmc.core } else { &mut self.pctc.core };
         core.evaluate(m)?;
         let q = core.data.ee[row];
-        let push = m.f_ext.map_or(0.0, |f| if row < f.len() { f[row] } else { 0.0 }) * self.normal_sign;
+        let push = m.force(row) * self.normal_sign;
         if !self.in_contact && push > self.threshold {
             self.in_contact = true;
             self.phfmc.reset();

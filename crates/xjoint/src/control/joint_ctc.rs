@@ -102,7 +102,7 @@ impl JointCtc {
         for i in 0..n {
             let e = r.q[i] - m.alpha[i];
             let ed = r.q_dot[i] - m.alpha_dot[i];
-            self.diag.w[i] = r.q_ddot[i] + self.gains.kp[i] * e + self.gains.kd[i] * ed + self.gains.ki[i] * self.integral[i];
+            self.diag.w[i] = self.gains.corrected_acceleration(i, r.q_ddot[i], e, ed, self.integral[i]);
             self.tmp[i] = self.diag.w[i];
         }
         self.gamma.gemv(1.0, &self.data.mass, &self.tmp, 0.0);

@@ -14,7 +14,7 @@ use nalgebra::{DMatrix, DVector};
 
 use crate::error::{check_vector, Error, Result};
 use crate::math::{ldlt_in_place, ldlt_solve};
-use crate::model::{Data, Outputs};
+use crate::model::{Data, Outputs, Wrench};
 
 /// PID gains, one value per controlled coordinate.
 #[derive(Clone, Debug, PartialEq)]
@@ -30,7 +30,16 @@ impl Gains {
         Gains { kp: vec![3.0 * omega * omega; dim], kd: vec![3.0 * omega; dim], ki: vec![omega.powi(3); dim] }
     }
 
-    fn check(&self, dim: usize) -> Result<()> {
+    /// The PID law of every controller, for coordinate `k`: the corrected
+    /// acceleration w = q_ddot_d + K_p e + K_d e_dot + K_i integral(e)
+    /// (seed 001 Eq. 10, seed 000 Eq. 9, seed 003 Eq. 59).
+    #[inline(always)]
+    pub fn corrected_acceleration(&self, k: usize, q_ddot_d: f64, e: f64, e_dot: f64, integral: f64) -> f64 {
+        q_ddot_d + self.kp[k] * e + self.kd[k] * e_dot + self.ki[k] * integral
+    }
+
+    /// Each gain vector has `dim` finite values (the error names `gains.kp`, ...).
+    pub(crate) fn check(&self, dim: usize) -> Result<()> {
         for (name, v) in [("kp", &self.kp), ("kd", &self.kd), ("ki", &self.ki)] {
             check_vector(&format!("gains.{name}"), v, dim)?;
         }
@@ -46,6 +55,21 @@ pub struct Measurement<'a> {
     /// Force applied on the robot at the end effector, [f_x, f_y] (or with m_z),
     /// as measured by the sensor in the base frame.
     pub f_ext: Option<&'a [f64]>,
+}
+
+impl Measurement<'_> {
+    /// The measured force along end-effector coordinate `row` (0: x, 1: y, 2:
+    /// gamma), zero without a force sensor.
+    #[inline]
+    pub fn force(&self, row: usize) -> f64 {
+        Wrench::component_of(self.f_ext, row)
+    }
+
+    /// The measured wrench [f_x, f_y, m_z], zero without a force sensor.
+    #[inline]
+    pub fn wrench(&self) -> [f64; 3] {
+        [self.force(0), self.force(1), self.force(2)]
+    }
 }
 
 /// What the controller should follow: positions, velocities and
@@ -253,13 +277,6 @@ fn solve_spd(buffer: &mut DMatrix<f64>, b: &mut DVector<f64>, what: &str) -> Res
     }
     ldlt_solve(buffer, b.as_mut_slice());
     Ok(())
-}
-
-fn measured_force(f: Option<&[f64]>) -> [f64; 3] {
-    match f {
-        None => [0.0; 3],
-        Some(f) => [f[0], f[1], if f.len() > 2 { f[2] } else { 0.0 }],
-    }
 }
 
 fn check_reference(r: &Reference, dim: usize) -> Result<()> {

@@ -72,7 +72,7 @@ impl Phfmc {
 
     fn measured(&self, m: &Measurement, k: usize) -> f64 {
         let row = self.core.outputs.rows()[k];
-        m.f_ext.map_or(0.0, |f| if row < f.len() { f[row] } else { 0.0 })
+        m.force(row)
     }
 
     fn check_ref(&self, r: &Reference) -> Result<()> {
@@ -92,7 +92,7 @@ impl Phfmc {
         for (i, &k) in self.position.iter().enumerate() {
             let e = r.q[k] - c.q[k];
             let ed = r.q_dot[k] - c.q_dot[k];
-            let w = r.q_ddot[k] + self.gains.kp[i] * e + self.gains.kd[i] * ed + self.gains.ki[i] * self.state[i];
+            let w = self.gains.corrected_acceleration(i, r.q_ddot[k], e, ed, self.state[i]);
             self.diag.w[i] = w;
             c.tmp_m[k] = w; // E_p w_qp
         }
@@ -104,13 +104,13 @@ impl Phfmc {
         let mut force = [0.0; 3];
         for (i, &k) in self.force.iter().enumerate() {
             let row = c.outputs.rows()[k];
-            let measured = m.f_ext.map_or(0.0, |f| if row < f.len() { f[row] } else { 0.0 });
+            let measured = m.force(row);
             force[row] = fd[i] + self.kp_force[i] * (fd[i] - measured) + self.ki_force[i] * self.state[np + i];
         }
         if self.tangential_force {
             for &k in &self.position {
                 let row = c.outputs.rows()[k];
-                force[row] = m.f_ext.map_or(0.0, |f| if row < f.len() { f[row] } else { 0.0 });
+                force[row] = m.force(row);
             }
         }
         // Gamma = P (M J^+ (E_p w - Jdot alpha_dot) + d - J^T (E_f h + E_p f_qp)) (seed 000 Eq. 12)

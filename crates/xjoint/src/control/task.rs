@@ -3,7 +3,7 @@
 //! [`TaskController`] running either [`TaskLaw`] with a PID on the task error.
 
 use super::task_core::TaskCore;
-use super::{check_dt, check_reference, measured_force, Controller, Diagnostics, Gains, Measurement, Reference, TensionLimits};
+use super::{check_dt, check_reference, Controller, Diagnostics, Gains, Measurement, Reference, TensionLimits};
 use crate::error::{check_vector, Result};
 use crate::model::{Data, Outputs, Robot};
 
@@ -40,13 +40,13 @@ impl TaskController {
         for k in 0..self.integral.len() {
             let e = r.q[k] - self.core.q[k];
             let ed = r.q_dot[k] - self.core.q_dot[k];
-            self.diag.w[k] = r.q_ddot[k] + self.gains.kp[k] * e + self.gains.kd[k] * ed + self.gains.ki[k] * self.integral[k];
+            self.diag.w[k] = self.gains.corrected_acceleration(k, r.q_ddot[k], e, ed, self.integral[k]);
         }
     }
 
     pub(super) fn compute_output(&mut self, m: &Measurement, r: &Reference) -> Result<()> {
         self.corrected_acceleration(r);
-        let force = measured_force(m.f_ext);
+        let force = m.wrench();
         let c = &mut self.core;
         match self.law {
             TaskLaw::Ctc => {

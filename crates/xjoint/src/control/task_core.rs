@@ -7,9 +7,9 @@ use nalgebra::{DMatrix, DVector};
 
 use super::tension::{Tda, UpperBound};
 use super::{solve_spd, Diagnostics, Measurement, TensionLimits};
-use crate::error::{check_vector, Error, Result};
+use crate::error::{Error, Result};
 use crate::math::DominantSubspace;
-use crate::model::{Data, Outputs, Robot};
+use crate::model::{Data, Outputs, Robot, Wrench};
 
 /// Buffers and computations shared by the task-space laws.
 #[derive(Clone, Debug)]
@@ -94,12 +94,7 @@ impl TaskCore {
             self.robot.evaluate_for_control(&mut self.data, m.alpha, m.alpha_dot)?;
             self.task_quantities();
         }
-        if let Some(f) = m.f_ext {
-            if f.len() != 2 && f.len() != 3 {
-                return Err(Error::input("f_ext", format!("expected [f_x, f_y] or [f_x, f_y, m_z], got {} values", f.len())));
-            }
-            check_vector("f_ext", f, f.len())?;
-        }
+        Wrench::from_option("f_ext", m.f_ext)?;
         Ok(())
     }
 

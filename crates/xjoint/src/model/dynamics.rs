@@ -10,10 +10,7 @@ use crate::model::Data;
 /// Adds J^T f_q to `out`, where f_q is a force [f_x, f_y] at the end-effector
 /// point or a wrench [f_x, f_y, m_z].
 pub(crate) fn add_external(data: &Data, f_ext: &[f64], out: &mut DVector<f64>) -> Result<()> {
-    if f_ext.len() != 2 && f_ext.len() != 3 {
-        return Err(Error::input("f_ext", format!("expected [f_x, f_y] or [f_x, f_y, m_z], got {} values", f_ext.len())));
-    }
-    check_vector("f_ext", f_ext, f_ext.len())?;
+    crate::model::Wrench::from_slice("f_ext", f_ext)?;
     for j in 0..data.n_joints() {
         for (row, f) in f_ext.iter().enumerate() {
             out[j] += data.jacobian[(row, j)] * f;
@@ -26,7 +23,7 @@ impl Robot {
     /// Joint accelerations alpha_ddot = M^-1 (Z f + J^T f_q - d) from the state
     /// already evaluated in `data` by [`Robot::evaluate`]. Writes into `out`;
     /// allocates nothing.
-    pub fn forward_dynamics_in(&self, data: &mut Data, tensions: &[f64], f_ext: Option<&[f64]>, out: &mut [f64]) -> Result<()> {
+    pub fn forward_dynamics_into(&self, data: &mut Data, tensions: &[f64], f_ext: Option<&[f64]>, out: &mut [f64]) -> Result<()> {
         check_vector("tensions", tensions, self.n_cables())?;
         check_vector("alpha_ddot (output)", out, self.n_joints())?;
         for i in 0..self.n_joints() {
@@ -56,7 +53,7 @@ impl Robot {
         let mut data = self.create_data();
         self.evaluate(&mut data, alpha, alpha_dot)?;
         let mut out = vec![0.0; self.n_joints()];
-        self.forward_dynamics_in(&mut data, tensions, f_ext, &mut out)?;
+        self.forward_dynamics_into(&mut data, tensions, f_ext, &mut out)?;
         Ok(out)
     }
 

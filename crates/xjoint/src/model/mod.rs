@@ -12,7 +12,8 @@
 //! - `evaluate`: [`Robot::evaluate`], frames, J, J_dot alpha_dot, Z, M and d in O(n^2);
 //! - `dynamics`: forward and inverse dynamics, energies;
 //! - `statics`: potential and exact stiffness, rest pose, metamodules, equilibrium with minimum tension;
-//! - `friction`: the joint viscous and motor dry friction laws.
+//! - `friction`: the joint viscous and motor dry friction laws;
+//! - `wrench`: the end-effector force f_q, checked once.
 
 pub mod cables;
 pub mod data;
@@ -25,6 +26,7 @@ pub mod presets;
 pub mod robot;
 pub mod spec;
 pub mod statics;
+pub mod wrench;
 
 pub use cables::{Segment, Side};
 pub use data::Data;
@@ -34,3 +36,4 @@ pub use kinematics::Outputs;
 pub use robot::{Cable, Elasticity, InertiaModel, Robot};
 pub use spec::RobotSpec;
 pub use statics::{Equilibrium, EquilibriumOptions, Metamodules, RestPose, Target};
+pub use wrench::Wrench;

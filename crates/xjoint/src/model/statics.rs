@@ -93,14 +93,7 @@ fn add_hessian(k: &mut DMatrix<f64>, alpha: &[f64], phi: impl Fn(&[HyperDual64])
 
 /// The end-effector force as a 3-vector [f_x, f_y, m_z] (zero if none), checked.
 pub(crate) fn wrench(f_ext: Option<&[f64]>) -> Result<[f64; 3]> {
-    match f_ext {
-        None => Ok([0.0; 3]),
-        Some(f) if f.len() == 2 || f.len() == 3 => {
-            check_vector("f_ext", f, f.len())?;
-            Ok([f[0], f[1], if f.len() == 3 { f[2] } else { 0.0 }])
-        }
-        Some(f) => Err(Error::input("f_ext", format!("expected [f_x, f_y] or [f_x, f_y, m_z], got {} values", f.len()))),
-    }
+    Ok(crate::model::Wrench::from_option("f_ext", f_ext)?.0)
 }
 
 /// A joint group sharing the same set of side-routed cables (seed 001 §2.1).
@@ -222,10 +215,10 @@ impl Robot {
     /// Static residual d(alpha, 0) - Z f - J^T f_q (the gradient of Phi).
     pub fn static_residual(&self, alpha: &[f64], tensions: &[f64], f_ext: Option<&[f64]>) -> Result<Vec<f64>> {
         let mut data = self.create_data();
-        self.static_residual_in(&mut data, alpha, tensions, &wrench(f_ext)?)
+        self.static_residual_with(&mut data, alpha, tensions, &wrench(f_ext)?)
     }
 
-    fn static_residual_in(&self, data: &mut crate::Data, alpha: &[f64], tensions: &[f64], wr: &[f64; 3]) -> Result<Vec<f64>> {
+    fn static_residual_with(&self, data: &mut crate::Data, alpha: &[f64], tensions: &[f64], wr: &[f64; 3]) -> Result<Vec<f64>> {
         let mut out = vec![0.0; self.n_joints];
         self.static_residual_into(data, alpha, tensions, wr, &vec![0.0; self.n_joints], &mut out)?;
         Ok(out)
@@ -296,7 +289,7 @@ impl Robot {
         let energy = |a: &[f64]| -> Result<f64> { self.potential_energy(a) };
         let mut u = energy(&alpha)?;
         for iteration in 0..300 {
-            let grad = DVector::from_vec(self.static_residual_in(&mut data, &alpha, &zero_f, &[0.0; 3])?);
+            let grad = DVector::from_vec(self.static_residual_with(&mut data, &alpha, &zero_f, &[0.0; 3])?);
             let k = self.stiffness(&alpha, &zero_f, None)?;
             let gmax = grad.amax();
             if gmax < 1e-11 {

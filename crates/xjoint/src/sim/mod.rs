@@ -10,7 +10,5 @@ mod run;
 pub mod sensors;
 
 pub use plant::{CableModel, ElasticCables, Integrator, JointStop, Plant, PlantOptions};
-pub(crate) use run::rk4_plant_step;
-pub use run::rk4_plant_step_public;
 pub use run::{simulate, Hand, SimLog, SimOptions, Wall};
 pub use sensors::{JointSource, SensorOptions, Sensors};

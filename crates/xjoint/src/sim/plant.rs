@@ -437,6 +437,21 @@ impl Plant {
         Ok(())
     }
 
+    /// Sets the joint angles and rates of a rigid-cable plant, as the sampled
+    /// linearisation does at the start of each control period. Elastic cables
+    /// refuse it: their motor states would be left undefined.
+    pub fn set_joint_state(&mut self, alpha: &[f64], alpha_dot: &[f64]) -> Result<()> {
+        let n = self.model.n;
+        if self.model.elastic.is_some() {
+            return Err(Error::input("plant", "set_joint_state needs rigid cables (the motor states of elastic cables are not given)"));
+        }
+        check_vector("alpha", alpha, n)?;
+        check_vector("alpha_dot", alpha_dot, n)?;
+        self.x[..n].copy_from_slice(alpha);
+        self.x[n..2 * n].copy_from_slice(alpha_dot);
+        Ok(())
+    }
+
     /// For elastic cables, an upper bound of the fast rates of the robot side
     /// at the current pose: the largest eigenvalues (lambda_max(M_m^-1 Z C_a Z^T),
     /// sqrt(lambda_max(M_m^-1 Z K Z^T))) [1/s, rad/s]. Eq. 54 stiffens a cable

@@ -196,46 +196,6 @@ fn wall_force(wall: &Wall, ee: [f64; 3], ee_vel: [f64; 2]) -> [f64; 2] {
     [normal * wall.normal_sign, tangential]
 }
 
-/// One RK4 step of length h of the rigid-cable plant with the tensions held,
-/// in place. `external(data, alpha_dot)` gives the end-effector wrench
-/// [f_x, f_y, m_z] from the evaluated `Data` (constant, or a wall). Returns
-/// the wrench at the start of the step. Shared by the simulation and the
-/// sampled linearisation.
-pub(crate) fn rk4_plant_step(
-    robot: &Robot,
-    data: &mut crate::Data,
-    alpha: &mut [f64],
-    alpha_dot: &mut [f64],
-    tensions: &[f64],
-    h: f64,
-    external: &dyn Fn(&crate::Data, &[f64]) -> [f64; 3],
-) -> Result<[f64; 3]> {
-    let n = alpha.len();
-    let accel = |data: &mut crate::Data, a: &[f64], v: &[f64], out: &mut [f64]| -> Result<[f64; 3]> {
-        robot.evaluate(data, a, v)?;
-        let fe = external(data, v);
-        robot.forward_dynamics_in(data, tensions, Some(&fe), out)?;
-        Ok(fe)
-    };
-    let (a0, v0) = (alpha.to_vec(), alpha_dot.to_vec());
-    let stage = |c: f64, da: &[f64], dv: &[f64]| -> (Vec<f64>, Vec<f64>) {
-        ((0..n).map(|i| a0[i] + c * da[i]).collect(), (0..n).map(|i| v0[i] + c * dv[i]).collect())
-    };
-    let mut k = [vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]];
-    let f0 = accel(data, &a0, &v0, &mut k[0])?;
-    let (a1, v1) = stage(h / 2.0, &v0, &k[0]);
-    accel(data, &a1, &v1, &mut k[1])?;
-    let (a2, v2) = stage(h / 2.0, &v1, &k[1]);
-    accel(data, &a2, &v2, &mut k[2])?;
-    let (a3, v3) = stage(h, &v2, &k[2]);
-    accel(data, &a3, &v3, &mut k[3])?;
-    for i in 0..n {
-        alpha[i] = a0[i] + h / 6.0 * (v0[i] + 2.0 * v1[i] + 2.0 * v2[i] + v3[i]);
-        alpha_dot[i] = v0[i] + h / 6.0 * (k[0][i] + 2.0 * k[1][i] + 2.0 * k[2][i] + k[3][i]);
-    }
-    Ok(f0)
-}
-
 /// 1 / m_eff of the end effector along x at rest at `alpha`: J_x M^-1 J_x^T (the
 /// wall's spring-damper acts on this mass).
 fn normal_inverse_mass(robot: &Robot, alpha: &[f64]) -> Result<f64> {
@@ -329,19 +289,6 @@ fn check_options(robot: &Robot, options: &SimOptions) -> Result<()> {
         }
     }
     Ok(())
-}
-
-/// [`rk4_plant_step`] with the tensions held and no external force (for
-/// tests and tools that check the plant against it).
-pub fn rk4_plant_step_public(
-    robot: &Robot,
-    data: &mut Data,
-    alpha: &mut [f64],
-    alpha_dot: &mut [f64],
-    tensions: &[f64],
-    h: f64,
-) -> Result<()> {
-    rk4_plant_step(robot, data, alpha, alpha_dot, tensions, h, &|_, _| [0.0; 3]).map(|_| ())
 }
 
 /// Runs the closed loop from (alpha0, alpha_dot = 0) following `trajectory`
