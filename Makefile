@@ -4,7 +4,7 @@ VENV ?= .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 
-.PHONY: help demo test test-rust test-python bench build clean
+.PHONY: help demo test test-rust test-python lint bench build clean
 
 help:  ## list the targets
 	@grep -E '^[a-z-]+:.*## ' Makefile | sed 's/:.*## /\t/'
@@ -13,7 +13,7 @@ $(STAMP): pyproject.toml Makefile
 	@command -v $(PYTHON) >/dev/null || { echo "error: $(PYTHON) not found (set PYTHON=...)"; exit 1; }
 	$(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip
-	$(PY) -m pip install --quiet "maturin>=1.7,<2" "numpy>=1.26" "matplotlib>=3.8" "pytest>=8" "mypy>=1.10" "control>=0.10" "scipy>=1.11"
+	$(PY) -m pip install --quiet "maturin>=1.7,<2" "numpy>=1.26" "matplotlib>=3.8" "pytest>=8" "mypy>=1.10" "control>=0.10" "scipy>=1.11" "ruff>=0.6"
 	touch $(STAMP)
 
 build: $(STAMP)  ## build the Rust extension into the virtual environment
@@ -30,7 +30,13 @@ test-python: build  ## pytest (API, CLI, docstrings, type stub)
 	$(PY) -m pytest -q
 	$(PY) -m mypy.stubtest xjoint._native --ignore-missing-stub
 
-test: test-rust test-python  ## every test
+lint: $(STAMP)  ## house rules: rustfmt, clippy (warnings are errors), ruff, mypy
+	cargo fmt --all -- --check
+	cargo clippy --release -p xjoint -p xjoint-py --all-targets -- -D warnings
+	$(PY) -m ruff check python benchmarks
+	$(PY) -m mypy
+
+test: lint test-rust test-python  ## every test (house rules first)
 
 bench: build  ## criterion benchmarks of the core and the Python benchmark script
 	cargo bench -p xjoint --bench model

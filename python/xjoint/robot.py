@@ -14,11 +14,11 @@ converts arrays and names outputs.
 from __future__ import annotations
 
 import dataclasses
-
 import os
 import tomllib
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
-from typing import Any, Mapping, Sequence
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -272,7 +272,7 @@ class Robot:
         a = self._alpha(alpha)
         v = [0.0] * len(a) if alpha_dot is None else _vec(alpha_dot, "alpha_dot")
         raw = self._native.evaluate(a, v)
-        arrays = {k: (val if isinstance(val, float) else np.asarray(val, dtype=float)) for k, val in raw.items()}
+        arrays: dict[str, Any] = {k: (val if isinstance(val, float) else np.asarray(val, dtype=float)) for k, val in raw.items()}
         return Evaluation(**arrays)
 
     def end_effector(self, alpha: ArrayLike) -> Array:
@@ -373,7 +373,9 @@ class Robot:
         """
         kwargs: dict[str, object] = {}
         if isinstance(start, Equilibrium):
-            kwargs = dict(start_alpha=start.alpha.tolist(), start_tensions=start.tensions.tolist(), start_min_cable=start.min_cable)
+            kwargs = dict(
+                start_alpha=start.alpha.tolist(), start_tensions=start.tensions.tolist(), start_min_cable=start.min_cable
+            )
         elif start is not None:
             kwargs = dict(start_alpha=self._alpha(start))
         raw = self._native.equilibrium(
