@@ -1,6 +1,9 @@
 //! Controllers: equilibrium tensions at zero error, the equations each law
 //! enforces, tension bounds.
 
+mod support;
+use support::{assert_close, random_vector};
+
 use nalgebra::{DMatrix, DVector};
 use rand::{rngs::StdRng, Rng, SeedableRng};
 use xjoint::{
@@ -18,11 +21,6 @@ fn limits(f_min: f64, f_max: Option<f64>) -> TensionLimits {
 
 fn equilibrium(robot: &Robot, targets: &[Target], f_min: f64, f_ext: Option<Vec<f64>>) -> xjoint::Equilibrium {
     robot.equilibrium(targets, &EquilibriumOptions { f_min, f_ext, ..Default::default() }).unwrap()
-}
-
-fn assert_close(a: &[f64], b: &[f64], tol: f64, what: &str) {
-    let err = a.iter().zip(b).fold(0.0f64, |m, (x, y)| m.max((x - y).abs()));
-    assert!(err < tol, "{what}: {a:?} vs {b:?} (error {err:e})");
 }
 
 #[test]
@@ -78,7 +76,7 @@ fn every_controller_returns_the_equilibrium_tensions_at_zero_error() {
 
 fn random_state(robot: &Robot, rng: &mut StdRng) -> (Vec<f64>, Vec<f64>) {
     let n = robot.n_joints();
-    ((0..n).map(|_| rng.random_range(-0.6..0.6)).collect(), (0..n).map(|_| rng.random_range(-0.5..0.5)).collect())
+    (random_vector(n, 0.6, rng), random_vector(n, 0.5, rng))
 }
 
 #[test]

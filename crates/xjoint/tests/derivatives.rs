@@ -1,8 +1,11 @@
 //! Exact derivatives against central finite differences, for every preset at
 //! random configurations; M symmetric positive definite; energy conservation.
 
+mod support;
+use support::{all_presets, random_vector};
+
 use nalgebra::{DMatrix, DVector};
-use rand::{rngs::StdRng, Rng, SeedableRng};
+use rand::{rngs::StdRng, SeedableRng};
 use xjoint::{presets, Outputs, Robot};
 
 const EPS: f64 = 1e-6;
@@ -10,8 +13,8 @@ const TOL: f64 = 1e-6;
 
 fn random_state(robot: &Robot, rng: &mut StdRng) -> (Vec<f64>, Vec<f64>) {
     let n = robot.n_joints();
-    let alpha = (0..n).map(|_| rng.random_range(-1.2..1.2)).collect();
-    let alpha_dot = (0..n).map(|_| rng.random_range(-2.0..2.0)).collect();
+    let alpha = random_vector(n, 1.2, rng);
+    let alpha_dot = random_vector(n, 2.0, rng);
     (alpha, alpha_dot)
 }
 
@@ -29,10 +32,6 @@ fn unit(n: usize, i: usize) -> Vec<f64> {
 fn rel_err(a: &[f64], b: &[f64], floor: f64) -> f64 {
     let scale = b.iter().fold(floor, |m, v| m.max(v.abs()));
     a.iter().zip(b).fold(0.0f64, |m, (x, y)| m.max((x - y).abs())) / scale
-}
-
-fn all_presets() -> Vec<Robot> {
-    presets::names().iter().map(|n| presets::load(n).unwrap()).collect()
 }
 
 #[test]

@@ -2,13 +2,12 @@
 //! §3.3) against the rigid-cable model, energy balance, joint stops, and the
 //! rigid plant against the RK4 step the sampled linearisation uses.
 
+mod support;
+use support::no_force;
+
 use xjoint::control::{Controller, Measurement, Reference};
 use xjoint::sim::plant::{CableModel, ElasticCables, JointStop, Plant, PlantOptions};
-use xjoint::{presets, Data, Robot};
-
-fn no_force(_: &Data, _: &[f64]) -> [f64; 3] {
-    [0.0; 3]
-}
+use xjoint::{presets, Robot};
 
 fn run(plant: &mut Plant, commands: &[f64], h: f64, duration: f64) {
     plant.set_commands(commands).unwrap();

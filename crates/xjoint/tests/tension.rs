@@ -1,11 +1,14 @@
 //! Projection and tension distribution: properties on random torques and the presets' Z.
 
+mod support;
+use support::random_vector;
+
 use nalgebra::{DMatrix, DVector};
 use rand::{rngs::StdRng, Rng, SeedableRng};
 use xjoint::{presets, projection, Error, QpTda, Tda, UpperBound};
 
 fn random_alpha(n: usize, rng: &mut StdRng) -> Vec<f64> {
-    (0..n).map(|_| rng.random_range(-1.2..1.2)).collect()
+    random_vector(n, 1.2, rng)
 }
 
 #[test]

@@ -1,14 +1,16 @@
 //! Simulation: the plant (`plant`: rigid or elastic cables with motors, dry
 //! friction, joint stops, actuator limit; RK4 or semi-implicit Euler), the
-//! sensors (`sensors`: encoders, filtered differentiation, force noise, the
-//! seed 003 joint-angle estimator) and the closed-loop run (`run`: plant at a
+//! sensors (`sensors`: encoders, filtered differentiation, force noise), the
+//! seed 003 joint-angle estimator (`estimator`: Eqs. 35 and 58, online and offline) and the closed-loop run (`run`: plant at a
 //! fine step, sensors and controller at the control period, wall, user force
 //! or hand, divergence report, log).
 
+pub mod estimator;
 pub mod plant;
 mod run;
 pub mod sensors;
 
+pub use estimator::{estimate_joint_angles, predict_elongations, ElongationPredictor, JointAngleEstimator};
 pub use plant::{CableModel, ElasticCables, Integrator, JointStop, Plant, PlantOptions};
 pub use run::{simulate, Hand, SimLog, SimOptions, Wall};
 pub use sensors::{JointSource, SensorOptions, Sensors};

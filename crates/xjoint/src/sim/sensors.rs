@@ -2,16 +2,13 @@
 //! seed 001 Eq. 38), velocity by numerical differentiation and a third-order
 //! Butterworth low-pass (30 Hz in seed 000 §V-A), the same filter on a noisy
 //! force sensor, motor encoders and the estimation of the joint angles from
-//! them (seed 003 Eq. 35, elongation predicted by Eq. 58). Noise comes from a
+//! them (seed 003 Eq. 35, elongation predicted by Eq. 58; `estimator.rs`). Noise comes from a
 //! seeded generator, so runs repeat. Nothing here allocates after `new`.
 
-use nalgebra::DMatrix;
-
 use crate::error::{Error, Result};
-use crate::math::{ldlt_in_place, ldlt_solve};
-use crate::model::friction::dry_friction;
 use crate::model::robot::Robot;
 use crate::model::Data;
+use crate::sim::estimator::{ElongationPredictor, JointAngleEstimator};
 use crate::sim::plant::ElasticCables;
 
 /// Coefficients of one second-order section (a0 = 1), direct form II transposed.
@@ -173,13 +170,13 @@ pub struct Sensors {
     /// Motor encoder readings and the estimator's elongations (Eq. 58).
     pub theta: Vec<f64>,
     theta_prev: Vec<f64>,
-    pub x_c: Vec<f64>,
+    d_theta: Vec<f64>,
+    theta_dot: Vec<f64>,
+    /// Motor-encoder estimation (seed 003 Eqs. 35 and 58), when the joints come from the motors.
+    estimator: Option<JointAngleEstimator>,
+    elongation: Option<ElongationPredictor>,
     x_c_prev: Vec<f64>,
-    data: Data,
-    zeros: Vec<f64>,
-    zzt: DMatrix<f64>,
-    rhs: Vec<f64>,
-    ratio: f64,
+    d_x_c: Vec<f64>,
 }
 
 impl Sensors {
@@ -194,19 +191,19 @@ impl Sensors {
                 return Err(Error::input(name, format!("must be finite and >= 0, got {v}")));
             }
         }
-        if let JointSource::MotorEncoders { elastic, .. } = &options.joints {
-            if nc < n {
-                return Err(Error::input("sensors.joints", "motor-encoder estimation needs at least as many cables as joints"));
-            }
-            if let Some(e) = elastic {
-                if e.k.len() != nc || e.lambda.len() != nc || e.c_a.len() != nc {
-                    return Err(Error::input("sensors.elastic", format!("needs {nc} values per parameter")));
-                }
-                if e.c_a.iter().any(|c| *c <= 0.0) {
-                    return Err(Error::input("sensors.elastic", "Eq. 58 divides by c_a: every c_a must be > 0"));
-                }
-            }
-        }
+        let (estimator, elongation) = match &options.joints {
+            JointSource::MotorEncoders { elastic, stiffness_at_tension } => (
+                Some(JointAngleEstimator::new(robot)?),
+                match elastic {
+                    Some(e) => Some(
+                        ElongationPredictor::new(e.clone(), robot.f_s().to_vec(), robot.c_s(), *stiffness_at_tension)
+                            .map_err(|err| Error::input("sensors.elastic", err.to_string()))?,
+                    ),
+                    None => None,
+                },
+            ),
+            _ => (None, None),
+        };
         let rate = 1.0 / period;
         let make = |fc: Option<f64>, ch: usize, field: &str| -> Result<Option<Butterworth3>> {
             fc.map(|f| {
@@ -230,13 +227,12 @@ impl Sensors {
             force: [0.0; 2],
             theta: vec![0.0; nc],
             theta_prev: vec![0.0; nc],
-            x_c: vec![0.0; nc],
+            d_theta: vec![0.0; nc],
+            theta_dot: vec![0.0; nc],
+            estimator,
+            elongation,
             x_c_prev: vec![0.0; nc],
-            data: robot.create_data(),
-            zeros: vec![0.0; n],
-            zzt: DMatrix::zeros(n, n),
-            rhs: vec![0.0; n],
-            ratio: robot.drum_radius() / robot.gear_ratio(),
+            d_x_c: vec![0.0; nc],
         })
     }
 
@@ -282,27 +278,31 @@ impl Sensors {
                     self.alpha[i] = crate::model::joint::alpha_from_encoder(angle, left, l, b);
                 }
             }
-            JointSource::MotorEncoders { elastic, stiffness_at_tension } => {
+            JointSource::MotorEncoders { .. } => {
+                let estimator = self.estimator.as_mut().expect("made with the motor-encoder source");
                 if first {
                     // the estimator starts from the true pose at rest (seed 003: straight)
+                    estimator.start(&plant_data.alpha)?;
                     self.alpha.copy_from_slice(&plant_data.alpha);
                     self.previous.copy_from_slice(&self.alpha);
                 } else {
-                    if let Some(e) = elastic {
+                    for j in 0..nc {
+                        self.d_theta[j] = self.theta[j] - self.theta_prev[j];
+                    }
+                    if let Some(predictor) = &mut self.elongation {
                         // seed 003 Eq. 58, theta_dot from the encoder difference
+                        self.x_c_prev.copy_from_slice(&predictor.x_c);
                         for j in 0..nc {
-                            self.x_c_prev[j] = self.x_c[j];
-                            let td = (self.theta[j] - self.theta_prev[j]) / dt;
-                            let f = commands[j];
-                            let t_c = f - dry_friction(robot.f_s()[j], robot.c_s(), td);
-                            let at = if *stiffness_at_tension { t_c } else { f };
-                            self.x_c[j] += dt / e.c_a[j] * (t_c - (e.k[j] + e.lambda[j] * at) * self.x_c[j]);
+                            self.theta_dot[j] = self.d_theta[j] / dt;
+                        }
+                        predictor.step(&self.theta_dot, commands, dt);
+                        for j in 0..nc {
+                            self.d_x_c[j] = predictor.x_c[j] - self.x_c_prev[j];
                         }
                     }
-                    // seed 003 Eq. 35: alpha += Z^T+ [(r_d/R) d theta - d x_c]
-                    // (the sign of d x_c follows the corrected Eq. 27, see plant.rs)
-                    robot.evaluate(&mut self.data, &self.alpha, &self.zeros)?; // Z does not depend on velocities
-                    self.estimate_step(elastic.is_some())?;
+                    // seed 003 Eq. 35
+                    estimator.step(robot, &self.d_theta, self.elongation.as_ref().map(|_| self.d_x_c.as_slice()))?;
+                    self.alpha.copy_from_slice(&estimator.alpha);
                 }
             }
         }
@@ -332,39 +332,6 @@ impl Sensors {
             f = [filter.filter(0, f[0]), filter.filter(1, f[1])];
         }
         self.force = f;
-        Ok(())
-    }
-
-    /// alpha <- alpha + (Z Z^T)^-1 Z [(r_d/R) d theta - d x_c] with Z in self.data.
-    fn estimate_step(&mut self, elastic: bool) -> Result<()> {
-        let (n, nc) = (self.n, self.nc);
-        let z = &self.data.z;
-        for i in 0..n {
-            let mut s = 0.0;
-            for j in 0..nc {
-                let mut d = self.ratio * (self.theta[j] - self.theta_prev[j]);
-                if elastic {
-                    d -= self.x_c[j] - self.x_c_prev[j];
-                }
-                s += z[(i, j)] * d;
-            }
-            self.rhs[i] = s;
-            for k in 0..n {
-                let mut m = 0.0;
-                for j in 0..nc {
-                    m += z[(i, j)] * z[(k, j)];
-                }
-                self.zzt[(i, k)] = m;
-            }
-        }
-        // L D L^T of Z Z^T and solve
-        if !ldlt_in_place(&mut self.zzt) {
-            return Err(Error::numerical("joint estimation", "Z Z^T is singular (seed 003 Eq. 35)"));
-        }
-        ldlt_solve(&self.zzt, &mut self.rhs);
-        for i in 0..n {
-            self.alpha[i] += self.rhs[i];
-        }
         Ok(())
     }
 }
