@@ -136,3 +136,24 @@ def test_energy_bookkeeping():
     assert robot.kinetic_energy(alpha, alpha_dot) == pytest.approx(0.5 * alpha_dot @ M @ alpha_dot, rel=1e-12)
     ev = robot.evaluate(alpha, alpha_dot)
     np.testing.assert_allclose(ev.bias, ev.coriolis + ev.potential_gradient + ev.friction, rtol=1e-14)
+
+
+def test_errors_carry_the_field_and_the_reason():
+    """XjointError names the field or quantity at fault and the reason, as attributes, from the
+    core (a bad description, a bad input) and from the Python layers (a scenario file)."""
+    import pytest
+
+    import xjoint
+    from xjoint.scenario import ScenarioError
+
+    with pytest.raises(xjoint.XjointError) as bad_input:
+        xjoint.Robot.preset("2j2c").end_effector([0.1, 0.2, 0.3])
+    assert (bad_input.value.field, bad_input.value.reason) == ("alpha", "expected 2 values, got 3")
+    text = xjoint.preset_toml("2j2c").replace("k_left = ", "k_left = -", 1)
+    with pytest.raises(xjoint.XjointError) as bad_file:
+        xjoint.Robot.from_toml_string(text)
+    assert bad_file.value.field.startswith("springs.k_left") and "must be >= 0" in bad_file.value.reason
+    assert str(bad_file.value).startswith("invalid robot description: springs.k_left")
+    scenario_error = ScenarioError("controller.kind: 'ctc' is now called 'task-ctc'")
+    assert isinstance(scenario_error, xjoint.XjointError)
+    assert (scenario_error.field, scenario_error.reason) == ("controller.kind", "'ctc' is now called 'task-ctc'")

@@ -198,3 +198,33 @@ def test_read_csv_refuses_another_robots_file_and_clamped_runs(one_sequence, tmp
     (tmp_path / "text.csv").write_text("t,theta0\n0,abc\n")
     with pytest.raises(ident.IdentificationError, match="not a table of numbers"):
         ident.read_csv(str(tmp_path / "text.csv"), 1, 1)
+
+
+def test_the_motor_encoder_estimator_offline_equals_the_sensors_of_a_simulation():
+    """Seed 003 Eqs. 35 and 58 have one implementation (crates/xjoint/src/sim/estimator.rs):
+    run offline (ident) on the motor angles and motor commands a simulation logged, it gives back
+    the joint angles the simulation's sensors gave the controller; and its Eq. 35 step is the
+    pseudo-inverse (Z^T)^+ written out with NumPy."""
+    import xjoint
+    from xjoint import trajectory
+
+    robot = xjoint.Robot.preset("3x-fully-actuated")
+    path = trajectory.cycloidal([0.0, 0.0, 0.0], [0.3, -0.2, 0.25], 1.0).pause(0.3)
+    run = xjoint.simulate(robot, xjoint.JointCtc(robot, omega=11.0), path, duration=1.3, substeps=50,
+                          plant=xjoint.PlantOptions(cables="elastic", motor_friction=True),
+                          sensors=xjoint.SensorOptions(joints="motor-encoders", estimator_elastic=True))
+    assert run.stopped is None
+    el, f_s = robot.description()["elasticity"], robot.description()["friction"]["f_s"]
+    x = ident.predicted_elongation(robot, run.t, run.theta, run.tensions, k=el["k"], lambda_=el["lambda"], c_a=el["c_a"],
+                                   f_s=f_s)
+    offline = ident.reconstruct_alpha(robot, run.theta, x)
+    assert np.abs(offline - run.alpha_measured).max() < 1e-9
+    assert np.degrees(np.abs(offline - run.alpha).max()) > 1e-3  # an estimate, not the true angles
+    # Eq. 35 by NumPy: alpha += pinv(Z^T) (-(l_i - l_{i-1})), l = l(alpha_0) + x_c - (r_d / R)(theta - theta_0)
+    act = robot.description()["actuation"]
+    lengths = robot.cable_lengths(np.zeros(3)) + x - act["drum_radius"] / act["gear_ratio"] * (run.theta - run.theta[0])
+    alpha, reference = np.zeros(3), [np.zeros(3)]
+    for i in range(1, len(run.t)):
+        alpha = alpha + np.linalg.pinv(robot.cable_matrix(alpha).T) @ (-(lengths[i] - lengths[i - 1]))
+        reference.append(alpha)
+    assert np.abs(offline - np.array(reference)).max() < 1e-10

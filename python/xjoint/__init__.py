@@ -17,8 +17,8 @@ True
 """
 
 from . import ident, trajectory
-from ._native import XjointError
 from .control import Admittance, ContactSupervisor, Diagnostics, JointCtc, Pctc, Phfmc, TaskCtc
+from .errors import XjointError
 from .robot import Cable, Evaluation, Robot, preset_toml, presets
 from .sim import Hand, JointStop, PlantOptions, SensorOptions, SimResult, Wall, simulate
 from .stability import LinearModel, StabilityMap, StabilityPath, indicators, linearize, stability_map, stability_path

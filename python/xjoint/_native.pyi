@@ -1,8 +1,11 @@
 """Type stub of the private native module (checked with mypy.stubtest)."""
 
+from collections.abc import Sequence
 from typing import Any, final
 
-class XjointError(ValueError): ...
+class XjointError(ValueError):
+    field: str
+    reason: str
 
 @final
 class Robot:
@@ -21,6 +24,9 @@ class Robot:
     def to_toml(self) -> str: ...
     def cables(self) -> list[tuple[str, str, str, int, list[str], list[str]]]: ...
     def end_effector(self, alpha: list[float]) -> list[float]: ...
+    def jacobian(self, alpha: list[float], outputs: str) -> list[list[float]]: ...
+    def replace(self, changes: dict[str, float | list[float] | str | None]) -> Robot: ...
+    def jacobian_dot_times(self, alpha: list[float], alpha_dot: list[float], outputs: str) -> list[float]: ...
     def cable_lengths(self, alpha: list[float]) -> list[float]: ...
     def motor_angles(self, alpha: list[float]) -> list[float]: ...
     def evaluate(self, alpha: list[float], alpha_dot: list[float]) -> dict[str, Any]: ...
@@ -74,6 +80,102 @@ def distribute_tensions(
     saturate: bool = False,
     method: str = "auto",
 ) -> dict[str, Any]: ...
+@final
+class Wall:
+    def __new__(
+        cls, position: float, normal_sign: float = 1.0, stiffness: float = 1e5, damping: float = 100.0, friction: float = 0.0
+    ) -> Wall: ...
+    @property
+    def position(self) -> float: ...
+    @property
+    def normal_sign(self) -> float: ...
+    @property
+    def stiffness(self) -> float: ...
+    @property
+    def damping(self) -> float: ...
+    @property
+    def friction(self) -> float: ...
+    def __deepcopy__(self, memo: Any) -> Wall: ...
+
+@final
+class JointStop:
+    def __new__(
+        cls, joint: int, lower: float = ..., upper: float = ..., stiffness: float = 100.0, damping: float = 1.0
+    ) -> JointStop: ...
+    @property
+    def joint(self) -> int: ...
+    @property
+    def lower(self) -> float: ...
+    @property
+    def upper(self) -> float: ...
+    @property
+    def stiffness(self) -> float: ...
+    @property
+    def damping(self) -> float: ...
+    def __deepcopy__(self, memo: Any) -> JointStop: ...
+
+@final
+class PlantOptions:
+    def __new__(
+        cls,
+        cables: str = "rigid",
+        k: Sequence[float] | None = None,
+        lambda_: Sequence[float] | None = None,
+        c_a: Sequence[float] | None = None,
+        motor_friction: bool = False,
+        f_max: float | None = None,
+        joint_stops: Sequence[JointStop] = ...,
+    ) -> PlantOptions: ...
+    @property
+    def cables(self) -> str: ...
+    @property
+    def k(self) -> list[float] | None: ...
+    @property
+    def lambda_(self) -> list[float] | None: ...
+    @property
+    def c_a(self) -> list[float] | None: ...
+    @property
+    def motor_friction(self) -> bool: ...
+    @property
+    def f_max(self) -> float | None: ...
+    @property
+    def joint_stops(self) -> list[JointStop]: ...
+    def __deepcopy__(self, memo: Any) -> PlantOptions: ...
+
+@final
+class SensorOptions:
+    def __new__(
+        cls,
+        joints: str = "exact",
+        joint_resolution: float = 0.0,
+        motor_resolution: float = 0.0,
+        velocity_filter_hz: float | None = None,
+        force_noise: float = 0.0,
+        force_filter_hz: float | None = None,
+        estimator_elastic: bool = False,
+        estimator_stiffness_at_tension: bool = False,
+        seed: int = 0,
+    ) -> SensorOptions: ...
+    @property
+    def joints(self) -> str: ...
+    @property
+    def joint_resolution(self) -> float: ...
+    @property
+    def motor_resolution(self) -> float: ...
+    @property
+    def velocity_filter_hz(self) -> float | None: ...
+    @property
+    def force_noise(self) -> float: ...
+    @property
+    def force_filter_hz(self) -> float | None: ...
+    @property
+    def estimator_elastic(self) -> bool: ...
+    @property
+    def estimator_stiffness_at_tension(self) -> bool: ...
+    @property
+    def seed(self) -> int: ...
+    def __deepcopy__(self, memo: Any) -> SensorOptions: ...
+
 def simulate(
     robot: Robot,
     controller: Controller,
@@ -85,62 +187,44 @@ def simulate(
     substeps: int = 10,
     integrator: str = "rk4",
     force_reference: list[float] | None = None,
-    wall: tuple[float, float, float, float, float] | None = None,
+    wall: Wall | None = None,
     user_force: tuple[float, float] | None = None,
     hand_path: Trajectory | None = None,
     hand_stiffness: float = 0.0,
     hand_damping: float = 0.0,
-    cables: str = "rigid",
-    k: list[float] | None = None,
-    lambda_: list[float] | None = None,
-    c_a: list[float] | None = None,
-    motor_friction: bool = False,
-    f_max: float | None = None,
-    joint_stops: list[tuple[int, float, float, float, float]] = ...,
-    joints: str = "exact",
-    joint_resolution: float = 0.0,
-    motor_resolution: float = 0.0,
-    velocity_filter_hz: float | None = None,
-    force_noise: float = 0.0,
-    force_filter_hz: float | None = None,
-    estimator_elastic: bool = False,
-    estimator_stiffness_at_tension: bool = False,
-    seed: int = 0,
+    plant: PlantOptions | None = None,
+    sensors: SensorOptions | None = None,
     max_saturated_time: float | None = None,
     sensor_model: Robot | None = None,
 ) -> dict[str, Any]: ...
 def butterworth3(cutoff_hz: float, sample_rate_hz: float, signal: list[float]) -> tuple[list[list[float]], list[float]]: ...
+def replaceable() -> list[str]: ...
 def alpha_from_encoder(angle: float, *, on_left_bar: bool, diagonal_length: float, short_length: float) -> float: ...
+def predict_elongations(
+    robot: Robot,
+    t: list[float],
+    theta: list[list[float]],
+    forces: list[list[float]],
+    *,
+    k: list[float],
+    lambda_: list[float],
+    c_a: list[float],
+    f_s: list[float],
+    stiffness_at_tension: bool = False,
+) -> list[list[float]]: ...
+def estimate_joint_angles(
+    robot: Robot, alpha0: list[float], theta: list[list[float]], x_c: list[list[float]] | None = None
+) -> list[list[float]]: ...
 
 @final
 class Controller:
-    def __new__(
-        cls,
-        robot: Robot,
-        kind: str,
-        *,
-        outputs: str = "xy",
-        omega: float | None = None,
-        kp: list[float] | None = None,
-        kd: list[float] | None = None,
-        ki: list[float] | None = None,
-        f_min: float = 10.0,
-        f_max: float | None = None,
-        force_outputs: str = "x",
-        kp_force: list[float] | None = None,
-        ki_force: list[float] | None = None,
-        tangential_force: bool = False,
-        m_d: list[float] | None = None,
-        d_d: list[float] | None = None,
-        k_d: list[float] | None = None,
-        friction_compensation: bool = True,
-        coriolis: bool = False,
-        t_min: float = 8.5,
-        contact_threshold: float = 0.5,
-        wall_normal_sign: float = 1.0,
-    ) -> Controller: ...
+    def __new__(cls, robot: Robot, config: dict[str, object]) -> Controller: ...
     @property
     def dim(self) -> int: ...
+    @property
+    def outputs(self) -> str: ...
+    @property
+    def admittance(self) -> tuple[list[float], list[float], list[float]] | None: ...
     @property
     def n_state(self) -> int: ...
     def state(self) -> list[float]: ...

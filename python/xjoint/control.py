@@ -55,29 +55,28 @@ class Diagnostics:
     in_contact: bool
 
 
-def _opt_list(v: float | ArrayLike | None, n: int) -> list[float] | None:
-    if v is None:
-        return None
-    a = np.asarray(v, dtype=float)
-    return [float(a)] * n if a.ndim == 0 else a.tolist()
+def _plain(value: Any) -> Any:
+    """A setting as plain data for the core (NumPy arrays to lists, NumPy scalars to numbers)."""
+    if isinstance(value, np.ndarray):
+        return value.tolist()
+    if isinstance(value, np.generic):
+        return value.item()
+    return value
 
 
 class _Controller:
+    """The common interface. The keyword settings are the keys of a scenario file's
+    ``[controller]`` table and go to the core's parser (``xjoint::ControllerConfig``): what is
+    left out, or None, takes the core's default for the kind (listed in each class's doc)."""
+
     _kind = ""
 
-    def __init__(self, robot: Robot, *, outputs: str = "xy", omega: float = 10.0, f_min: float = 10.0,
-                 f_max: float | None = None, kp: ArrayLike | None = None, kd: ArrayLike | None = None,
-                 ki: ArrayLike | None = None, **law: Any):
+    def __init__(self, robot: Robot, **settings: Any):
         self.robot = robot
-        self.outputs = outputs
-        dim = robot.n_joints if self._kind == "joint-ctc" else len(outputs)
-        # a PHFMC has gains on its position-controlled coordinates; a supervisor one per controlled
-        # coordinate (its PHFMC takes those of the position-controlled ones)
-        gain_dim = dim - len(law.get("force_outputs", "")) if self._kind == "phfmc" else dim
-        self._native = _native.Controller(
-            robot._native, self._kind, outputs=outputs, omega=omega, f_min=f_min, f_max=f_max,
-            kp=_opt_list(kp, gain_dim), kd=_opt_list(kd, gain_dim), ki=_opt_list(ki, gain_dim), **law,
-        )
+        config = {"kind": self._kind, **{key: _plain(v) for key, v in settings.items() if v is not None}}
+        self._native = _native.Controller(robot._native, config)
+        self.outputs = self._native.outputs
+        """The controlled coordinates ("" for the joint CTC, which controls the joints)."""
         self._f_desired: list[float] | None = None
         self._last: Diagnostics | None = None
         self._last_stale = False
@@ -162,14 +161,20 @@ class _Controller:
         return f"{type(self).__name__}({self.robot.name!r}, outputs={self.outputs!r})"
 
 
+_COMMON = """``outputs``: the controlled coordinates, letters among "x", "y", "g" (default "xy");
+    ``omega``: the PID from a triple pole at -omega (default 10 rad/s), or explicit ``kp``, ``kd``,
+    ``ki`` (one per coordinate); ``f_min`` (default 10 N) and ``f_max`` (default none) bound the tensions."""
+
+
 class TaskCtc(_Controller):
-    """Computed torque control in task space (seed 001 Eqs. 10-11) on any of "x", "y", "g"."""
+    __doc__ = "Computed torque control in task space (seed 001 Eqs. 10-11).\n\n    " + _COMMON
 
     _kind = "task-ctc"
 
 
 class Pctc(_Controller):
-    """Pseudo computed torque control (seed 001 Eqs. 30-32); f_ext is compensated when given (seed 000 Eq. 34)."""
+    __doc__ = ("Pseudo computed torque control (seed 001 Eqs. 30-32); f_ext is compensated when given "
+               "(seed 000 Eq. 34).\n\n    " + _COMMON)
 
     _kind = "pctc"
 
@@ -177,37 +182,31 @@ class Pctc(_Controller):
 class Phfmc(_Controller):
     """Pseudo hybrid force/motion control (seed 000 Eqs. 7-12).
 
-    ``force_outputs``: the force-controlled coordinates (E_f), the others of
-    ``outputs`` are position-controlled (E_p, PID from ``omega``); PI on the
-    measured force with ``kp_force`` and ``ki_force`` (seed 000: 0.1 and 10).
-    ``f_desired``: desired force on the robot along each force coordinate, used
-    when the reference gives none. ``tangential_force=True`` compensates the
-    measured force along the position coordinates (friction along the wall).
+    ``force_outputs``: the force-controlled coordinates (E_f, default "x"), the others of
+    ``outputs`` are position-controlled (E_p, PID from ``omega``, default 12 rad/s); PI on the
+    measured force with ``kp_force`` and ``ki_force`` (default 0.1 and 10, seed 000 §V).
+    ``f_desired``: desired force on the robot along each force coordinate, used when the
+    reference gives none. ``tangential_force=True`` compensates the measured force along the
+    position coordinates (friction along the wall). ``f_min``, ``f_max`` as for :class:`Pctc`.
     """
 
     _kind = "phfmc"
 
-    def __init__(self, robot: Robot, *, outputs: str = "xy", force_outputs: str = "x", omega: float = 12.0,
-                 kp_force: float | ArrayLike = 0.1, ki_force: float | ArrayLike = 10.0,
-                 f_desired: float | ArrayLike | None = None, tangential_force: bool = False, **kwargs: Any):
-        nf = len(force_outputs)
-        super().__init__(robot, outputs=outputs, omega=omega, force_outputs=force_outputs,
-                         kp_force=_opt_list(kp_force, nf), ki_force=_opt_list(ki_force, nf),
-                         tangential_force=tangential_force, **kwargs)
-        self._f_desired = _opt_list(f_desired, nf)
+    def __init__(self, robot: Robot, *, f_desired: float | ArrayLike | None = None, **settings: Any):
+        super().__init__(robot, **settings)
+        if f_desired is not None:
+            self._f_desired = np.atleast_1d(np.asarray(f_desired, dtype=float)).tolist()
 
 
 class ContactSupervisor(Phfmc):
-    """PCTC until the measured force along the wall normal exceeds ``contact_threshold``,
-    then PHFMC; back to PCTC when the desired position leaves the wall (seed 000 §V-B).
-    ``wall_normal_sign`` = +1 when the workspace is on the + side of the wall (a wall on the left).
-    Explicit gains ``kp``, ``kd``, ``ki``: one per controlled coordinate (its PCTC); its PHFMC takes
-    those of the position-controlled coordinates."""
+    """PCTC until the measured force along the wall normal exceeds ``contact_threshold``
+    (default 0.5 N), then PHFMC; back to PCTC when the desired position leaves the wall
+    (seed 000 §V-B). ``wall_normal_sign`` = +1 (default) when the workspace is on the + side of
+    the wall (a wall on the left). Settings as for :class:`Phfmc`; explicit gains ``kp``, ``kd``,
+    ``ki``: one per controlled coordinate (its PCTC); its PHFMC takes those of the
+    position-controlled coordinates."""
 
     _kind = "contact-supervisor"
-
-    def __init__(self, robot: Robot, *, contact_threshold: float = 0.5, wall_normal_sign: float = 1.0, **kwargs: Any):
-        super().__init__(robot, contact_threshold=contact_threshold, wall_normal_sign=wall_normal_sign, **kwargs)
 
     @property
     def in_contact(self) -> bool:
@@ -215,37 +214,36 @@ class ContactSupervisor(Phfmc):
 
 
 class Admittance(_Controller):
-    """Admittance control on PCTC (seed 000 Eqs. 32-35) with diagonal M_d, D_d, K_d.
-    Wall mode: a desired position beyond the wall; cobot mode: ``k_d=0`` and a constant desired position."""
+    """Admittance control on PCTC (seed 000 Eqs. 32-35) with diagonal M_d, D_d, K_d (``m_d``,
+    ``d_d``, ``k_d``: a number or one per coordinate; default 1, 40, 100). Wall mode: a desired
+    position beyond the wall; cobot mode (:meth:`cobot`): ``k_d=0`` and a constant desired
+    position. Other settings as for :class:`Pctc`."""
 
     _kind = "admittance"
 
-    def __init__(self, robot: Robot, *, outputs: str = "xy", m_d: float | ArrayLike = 1.0, d_d: float | ArrayLike = 40.0,
-                 k_d: float | ArrayLike = 100.0, **kwargs: Any):
-        n = len(outputs)
-        super().__init__(robot, outputs=outputs, m_d=_opt_list(m_d, n), d_d=_opt_list(d_d, n), k_d=_opt_list(k_d, n),
-                         **kwargs)
-        self.m_d, self.d_d, self.k_d = (np.broadcast_to(np.asarray(v, dtype=float), (n,)).copy() for v in (m_d, d_d, k_d))
+    def __init__(self, robot: Robot, **settings: Any):
+        super().__init__(robot, **settings)
+        params = self._native.admittance
+        assert params is not None  # an admittance has them
+        self.m_d, self.d_d, self.k_d = (np.asarray(v, dtype=float) for v in params)
+        """M_d, D_d, K_d per coordinate, as the core resolved them."""
 
     @classmethod
     def cobot(cls, robot: Robot, *, m_d: float | ArrayLike = 2.0, d_d: float | ArrayLike = 40.0,
-              **kwargs: Any) -> Admittance:
+              **settings: Any) -> Admittance:
         """Cobot mode (seed 000 §IV-B-2): K_d = 0, the end effector follows the user's force with
-        the desired inertia M_d and damping D_d (default 2 I and 40 I, seed 000 Fig. 8)."""
-        return cls(robot, m_d=m_d, d_d=d_d, k_d=0.0, **kwargs)
+        the desired inertia M_d and damping D_d (2 I and 40 I in seed 000 Fig. 8)."""
+        return cls(robot, m_d=m_d, d_d=d_d, k_d=0.0, **settings)
 
 
 class JointCtc(_Controller):
     """Joint-space CTC of the fully actuated robot (seed 003 Eqs. 59-66): the reference is the
-    desired joint motion; friction compensation (tests 2-3), the friction-aware minimum tension
-    of Eq. 65 with ``t_min`` and the f_max clamp."""
+    desired joint motion. ``omega`` (default 11 rad/s) or ``kp``, ``kd``, ``ki`` per joint;
+    ``friction_compensation`` of the motor dry friction (default true, tests 2-3); ``coriolis``
+    terms (default false, Eq. 66); the friction-aware minimum tension of Eq. 65 with ``t_min``
+    (default 8.5 N); ``f_min`` (default 2 N) and the ``f_max`` clamp."""
 
     _kind = "joint-ctc"
-
-    def __init__(self, robot: Robot, *, omega: float = 11.0, f_min: float = 2.0, friction_compensation: bool = True,
-                 coriolis: bool = False, t_min: float = 8.5, **kwargs: Any):
-        super().__init__(robot, outputs="", omega=omega, f_min=f_min, friction_compensation=friction_compensation,
-                         coriolis=coriolis, t_min=t_min, **kwargs)
 
 
 #: The controllers by kind, the one name each has in Python, scenario files and the command line.

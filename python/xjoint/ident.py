@@ -34,14 +34,15 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ._native import XjointError
+from . import _native
+from .errors import PythonLayerError
 from .robot import Robot
 from .sim import SimResult
 
 Array = NDArray[np.float64]
 
 
-class IdentificationError(XjointError):
+class IdentificationError(PythonLayerError):
     """Bad identification data or settings; the message names the quantity and the reason
     (an :class:`xjoint.XjointError`, so a ``ValueError``)."""
 
@@ -391,15 +392,10 @@ def predicted_elongation(robot: Robot, t: ArrayLike, theta: ArrayLike, f: ArrayL
     k, lam, c_a, f_s = (np.broadcast_to(np.asarray(v, dtype=float), (nc,)) for v in (k, lambda_, c_a, f_s))
     if np.any(c_a <= 0.0):
         raise IdentificationError("c_a: Eq. 58 divides by the damping; every c_a must be > 0")
-    _, _, c_s = _actuation(robot)
-    x = np.zeros((len(t), nc))
-    for i in range(1, len(t)):
-        dt = t[i] - t[i - 1]
-        theta_dot = (theta[i] - theta[i - 1]) / dt
-        t_c = f[i - 1] - f_s * _smooth_sign(c_s, theta_dot)
-        at = t_c if stiffness_at_tension else f[i - 1]
-        x[i] = x[i - 1] + dt / c_a * (t_c - (k + lam * at) * x[i - 1])
-    return x
+    # the estimator of the simulation's sensors (crates/xjoint/src/sim/estimator.rs), offline
+    x = _native.predict_elongations(robot._native, t.tolist(), theta.tolist(), f.tolist(), k=k.tolist(), lambda_=lam.tolist(),
+                                    c_a=c_a.tolist(), f_s=f_s.tolist(), stiffness_at_tension=stiffness_at_tension)
+    return np.asarray(x, dtype=float).reshape(len(t), nc)
 
 
 def reconstruct_alpha(robot: Robot, theta: ArrayLike, x_c: ArrayLike | None = None, *, method: str = "pseudo-inverse",
@@ -426,13 +422,9 @@ def reconstruct_alpha(robot: Robot, theta: ArrayLike, x_c: ArrayLike | None = No
     lengths = robot.cable_lengths(start) + x - ratio * (theta - theta[0])
     out = np.empty((len(theta), n))
     if method == "pseudo-inverse":
-        alpha = start.copy()
-        out[0] = alpha
-        for i in range(1, len(theta)):
-            z = robot.cable_matrix(alpha)
-            alpha = alpha + np.linalg.pinv(z.T) @ (-(lengths[i] - lengths[i - 1]))
-            out[i] = alpha
-        return out
+        # the estimator of the simulation's sensors (crates/xjoint/src/sim/estimator.rs), offline
+        rows = _native.estimate_joint_angles(robot._native, start.tolist(), theta.tolist(), None if x_c is None else x.tolist())
+        return np.asarray(rows, dtype=float).reshape(len(theta), n)
     if method != "triangular":
         raise IdentificationError(f"method: expected 'pseudo-inverse' or 'triangular', got {method!r}")
     order = tuple(range(n)) if cables is None else tuple(cables)

@@ -28,22 +28,6 @@ from .statics import Equilibrium, Projection, RestPose, equilibrium_from_native,
 
 Array = NDArray[np.float64]
 
-_OUTPUT_ROWS = {"x": 0, "y": 1, "g": 2}
-
-
-def _rows(outputs: str) -> list[int]:
-    rows = []
-    for ch in outputs:
-        if ch not in _OUTPUT_ROWS:
-            raise ValueError(f"outputs: unknown coordinate {ch!r} in {outputs!r}; use letters among 'x', 'y', 'g' (gamma)")
-        if _OUTPUT_ROWS[ch] in rows:
-            raise ValueError(f"outputs: coordinate {ch!r} is repeated in {outputs!r}")
-        rows.append(_OUTPUT_ROWS[ch])
-    if not rows:
-        raise ValueError("outputs: give at least one coordinate among 'x', 'y', 'g'")
-    return rows
-
-
 def _vec(x: ArrayLike, name: str) -> list[float]:
     a = np.asarray(x, dtype=float)
     if a.ndim != 1:
@@ -87,37 +71,8 @@ class Evaluation:
     jacobian_dot_alpha_dot: Array
 
 
-# Keyword of Robot.replace -> (section, key) in the TOML description.
-_REPLACE_KEYS: dict[str, tuple[str, ...]] = {
-    "diagonal_length": ("geometry", "diagonal_length"),
-    "short_length": ("geometry", "short_length"),
-    "pulley_radius": ("geometry", "pulley_radius"),
-    "gravity": ("geometry", "gravity"),
-    "short_bar_mass": ("mass", "short_bar"),
-    "left_diagonal_mass": ("mass", "left_diagonal_bar"),
-    "right_diagonal_mass": ("mass", "right_diagonal_bar"),
-    "inertia": ("mass", "inertia"),
-    "ee_offset": ("end_effector", "offset"),
-    "ee_mass": ("end_effector", "mass"),
-    "ee_inertia": ("end_effector", "inertia"),
-    "k_left": ("springs", "k_left"),
-    "k_right": ("springs", "k_right"),
-    "free_length": ("springs", "free_length"),
-    "free_length_left": ("springs", "free_length_left"),
-    "free_length_right": ("springs", "free_length_right"),
-    "drum_radius": ("actuation", "drum_radius"),
-    "gear_ratio": ("actuation", "gear_ratio"),
-    "motor_inertia": ("actuation", "motor_inertia"),
-    "f_min": ("actuation", "f_min"),
-    "f_max": ("actuation", "f_max"),
-    "f_v": ("friction", "f_v"),
-    "f_s": ("friction", "f_s"),
-    "c_s": ("friction", "c_s"),
-}
-
-
 def _plain(value: Any) -> Any:
-    """Converts a replace() value to plain TOML data (numbers as floats)."""
+    """Converts a replace() value to plain data for the core (NumPy to lists, numbers as floats)."""
     if isinstance(value, np.ndarray):
         value = value.tolist()
     if isinstance(value, np.generic):
@@ -127,33 +82,6 @@ def _plain(value: Any) -> Any:
     if isinstance(value, (int, float)) and not isinstance(value, bool):
         return float(value)
     return value
-
-
-def _toml_value(v: Any) -> str:
-    if isinstance(v, bool):
-        return "true" if v else "false"
-    if isinstance(v, (int, float)):
-        return repr(float(v)) if isinstance(v, float) else str(v)
-    if isinstance(v, str):
-        return '"' + v.replace("\\", "\\\\").replace('"', '\\"') + '"'
-    if isinstance(v, list):
-        return "[" + ", ".join(_toml_value(x) for x in v) + "]"
-    raise TypeError(f"cannot write {v!r} to TOML")
-
-
-def _to_toml(doc: Mapping[str, Any]) -> str:
-    lines: list[str] = []
-    tables: list[tuple[str, Any]] = []
-    for key, value in doc.items():
-        if isinstance(value, dict) or (isinstance(value, list) and value and isinstance(value[0], dict)):
-            tables.append((key, value))
-        else:
-            lines.append(f"{key} = {_toml_value(value)}")
-    for key, value in tables:
-        for table in value if isinstance(value, list) else [value]:
-            lines.append(f"\n[[{key}]]" if isinstance(value, list) else f"\n[{key}]")
-            lines.extend(f"{k} = {_toml_value(v)}" for k, v in table.items() if v is not None)
-    return "\n".join(lines) + "\n"
 
 
 class Robot:
@@ -214,26 +142,13 @@ class Robot:
         >>> r.description()["friction"]["f_v"]
         0.0
         """
-        doc = self.description()
-        for key, value in changes.items():
-            if key == "base_angle":
-                doc["geometry"].pop("base_angle_deg", None)
-                doc["geometry"]["base_angle"] = float(value)
-                continue
-            if key not in _REPLACE_KEYS:
-                raise ValueError(f"replace: unknown parameter {key!r}; known: {', '.join(self.replaceable())}")
-            section, field = _REPLACE_KEYS[key]
-            table = doc.setdefault(section, {})
-            if value is None:
-                table.pop(field, None)
-            else:
-                table[field] = _plain(value)
-        return Robot.from_toml_string(_to_toml(doc), f"{self.name} (replaced)")
+        plain = {key: _plain(value) for key, value in changes.items()}
+        return Robot(self._native.replace(plain))
 
     @staticmethod
     def replaceable() -> list[str]:
         """Parameter names accepted by :meth:`replace`."""
-        return sorted([*_REPLACE_KEYS, "base_angle"])
+        return _native.replaceable()
 
     # ---- description --------------------------------------------------
     @property
@@ -281,11 +196,11 @@ class Robot:
 
     def jacobian(self, alpha: ArrayLike, outputs: str = "xy") -> Array:
         """Jacobian of the chosen coordinates ("x", "y", "g" for gamma), rows in that order."""
-        return self.evaluate(alpha).jacobian[_rows(outputs)]
+        return np.asarray(self._native.jacobian(self._alpha(alpha), outputs), dtype=float)
 
     def jacobian_dot_times(self, alpha: ArrayLike, alpha_dot: ArrayLike, outputs: str = "xy") -> Array:
         """dJ/dt * alpha_dot for the chosen coordinates."""
-        return self.evaluate(alpha, alpha_dot).jacobian_dot_alpha_dot[_rows(outputs)]
+        return np.asarray(self._native.jacobian_dot_times(self._alpha(alpha), _vec(alpha_dot, "alpha_dot"), outputs), dtype=float)
 
     def cable_lengths(self, alpha: ArrayLike) -> Array:
         """Variable part of every cable length (m), seed 003 Eqs. 8-19."""

@@ -33,12 +33,12 @@ from typing import Any
 import numpy as np
 
 from . import control, trajectory
-from ._native import XjointError
+from .errors import PythonLayerError
 from .robot import Robot
 from .sim import Hand, JointStop, PlantOptions, SensorOptions, SimResult, Wall, simulate
 
 
-class ScenarioError(XjointError):
+class ScenarioError(PythonLayerError):
     """A scenario file that cannot be used; the message names the field (an
     :class:`xjoint.XjointError`, so a ``ValueError``)."""
 
@@ -62,7 +62,7 @@ class _Table:
         return f"{self.path}.{key}" if self.path else key
 
     def fail(self, key: str, reason: str) -> ScenarioError:
-        return ScenarioError(f"{self.origin}: {self._name(key)}: {reason}")
+        return ScenarioError(f"{self.origin}: {self._name(key)}: {reason}", field=self._name(key), reason=reason)
 
     def has(self, key: str) -> bool:
         return key in self.data
@@ -245,25 +245,7 @@ class Scenario:
             old = ct.get("kind")
             raise ct.fail("kind", f"'{old}' is now called '{_RENAMED_KINDS[old]}': write kind = \"{_RENAMED_KINDS[old]}\"")
         kind = ct.string("kind", choices=control.CONTROLLERS)
-        # only what the file gives: the defaults are the controllers' own (xjoint.control)
-        kw: dict[str, Any] = {}
         joint_space = kind == "joint-ctc"
-        if not joint_space and ct.has("outputs"):
-            kw["outputs"] = ct.string("outputs")
-        for key in ("omega", "f_min", "m_d", "d_d", "k_d", "kp_force", "ki_force", "t_min", "contact_threshold",
-                    "wall_normal_sign"):
-            if ct.has(key):
-                kw[key] = ct.number(key)
-        for key in ("kp", "kd", "ki", "f_desired"):
-            if ct.has(key):
-                kw[key] = ct.vector(key)
-        if ct.has("f_max"):
-            kw["f_max"] = ct.number("f_max", positive=True)
-        for key in ("friction_compensation", "coriolis", "tangential_force"):
-            if ct.has(key):
-                kw[key] = ct.boolean(key, False)
-        if ct.has("force_outputs"):
-            kw["force_outputs"] = ct.string("force_outputs")
         # the controller's own model of the robot (seed 003 Table 3: no pulleys), which its
         # sensors estimate with too (simulate's default); the plant stays the [robot]
         model_robot = robot
@@ -274,13 +256,15 @@ class Scenario:
                 model_robot = robot.replace(**changes)
             except Exception as e:
                 raise ct.fail("model", str(e)) from None
+        # the rest of the table goes to the core's parser (xjoint::ControllerConfig), which
+        # checks every key and holds the defaults
+        settings = {key: ct.get(key) for key in ct.data if key not in ("kind", "model")}
         ct.done()
         try:
-            ctrl = control.CONTROLLERS[kind](model_robot, **kw)
-        except TypeError as e:
-            raise ct.fail("kind", f"option not accepted by '{kind}': {e}") from None
+            ctrl = control.CONTROLLERS[kind](model_robot, **settings)
         except Exception as e:
-            raise ct.fail("kind", str(e)) from None
+            field = getattr(e, "field", "controller.kind")
+            raise ct.fail(field.removeprefix("controller."), getattr(e, "reason", str(e))) from None
         outputs = "" if joint_space else ctrl.outputs
         reference = self._trajectory(top.table("trajectory"), robot, alpha0, outputs, joint_space)
         sim_kw = self._environment(top.table("environment"), robot, alpha0)

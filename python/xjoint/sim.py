@@ -25,21 +25,11 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from . import _native
+from ._native import JointStop, PlantOptions, SensorOptions, Wall
 from .robot import Robot
 from .trajectory import Trajectory
 
 Array = NDArray[np.float64]
-
-
-@dataclass(frozen=True)
-class Wall:
-    """A vertical wall x = position; ``normal_sign`` = +1 when the robot is on its + side (wall on the left)."""
-
-    position: float
-    normal_sign: float = 1.0
-    stiffness: float = 1e5
-    damping: float = 100.0
-    friction: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -49,53 +39,6 @@ class Hand:
     path: Trajectory
     stiffness: float = 200.0
     damping: float = 10.0
-
-
-@dataclass(frozen=True)
-class JointStop:
-    """An obstacle on joint ``joint`` (0-based): a one-sided spring-damper outside [lower, upper] (radians)."""
-
-    joint: int
-    lower: float = -np.inf
-    upper: float = np.inf
-    stiffness: float = 100.0
-    damping: float = 1.0
-
-
-@dataclass(frozen=True)
-class PlantOptions:
-    """The simulated robot. ``cables``: "rigid" (default), "elastic" (seed 003 Eq. 54 with the
-    robot's [elasticity]) or "elastic-constant" (Eq. 39, lambda = 0); ``k``, ``lambda_``, ``c_a``
-    override the robot's values. ``motor_friction``: dry friction of seed 003 Eq. 37.
-    ``f_max``: actuator limit (default the robot's)."""
-
-    cables: str = "rigid"
-    k: tuple[float, ...] | None = None
-    lambda_: tuple[float, ...] | None = None
-    c_a: tuple[float, ...] | None = None
-    motor_friction: bool = False
-    f_max: float | None = None
-    joint_stops: tuple[JointStop, ...] = ()
-
-
-@dataclass(frozen=True)
-class SensorOptions:
-    """Sensors. ``joints``: "exact", "encoders" (diagonal-bar encoders, seed 001 Eq. 38, of
-    ``joint_resolution`` rad) or "motor-encoders" (seed 003 Eq. 35; ``estimator_elastic``
-    predicts the elongation with Eq. 58, ``estimator_stiffness_at_tension`` with its stiffness
-    at the cable tension instead of the motor force, not in the paper). Velocities: backward difference then a 3rd-order
-    Butterworth at ``velocity_filter_hz`` (seed 000 §V-A: 30 Hz). Force: Gaussian noise of
-    ``force_noise`` N then the filter at ``force_filter_hz``. ``seed`` makes the noise repeat."""
-
-    joints: str = "exact"
-    joint_resolution: float = 0.0
-    motor_resolution: float = 0.0
-    velocity_filter_hz: float | None = None
-    force_noise: float = 0.0
-    force_filter_hz: float | None = None
-    estimator_elastic: bool = False
-    estimator_stiffness_at_tension: bool = False
-    seed: int = 0
 
 
 @dataclass(frozen=True)
@@ -187,26 +130,14 @@ def simulate(robot: Robot, controller: Any, reference: Trajectory, *, duration: 
     control without pulleys, estimator included, on the robot with pulleys."""
     a0 = np.zeros(robot.n_joints) if alpha0 is None else np.asarray(alpha0, dtype=float)
     fr = getattr(controller, "_f_desired", None) if force_reference is None else np.atleast_1d(force_reference).tolist()
-    w = None if wall is None else (wall.position, wall.normal_sign, wall.stiffness, wall.damping, wall.friction)
     uf = None if user_force is None else cast("tuple[float, float]", tuple(float(v) for v in np.ravel(user_force)))
-    p = plant or PlantOptions()
-    s = sensors or SensorOptions()
-
-    def opt(v: tuple[float, ...] | None) -> list[float] | None:
-        return None if v is None else [float(x) for x in v]
-
     controller._freeze_last()  # the run steps the controller's own core
     raw = _native.simulate(
         robot._native, controller._native, reference._native, a0.tolist(), duration=duration,
-        control_period=control_period, substeps=substeps, integrator=integrator, force_reference=fr, wall=w, user_force=uf,
+        control_period=control_period, substeps=substeps, integrator=integrator, force_reference=fr, wall=wall, user_force=uf,
         hand_path=None if hand is None else hand.path._native,
         hand_stiffness=0.0 if hand is None else hand.stiffness, hand_damping=0.0 if hand is None else hand.damping,
-        cables=p.cables, k=opt(p.k), lambda_=opt(p.lambda_), c_a=opt(p.c_a), motor_friction=p.motor_friction,
-        f_max=p.f_max, joint_stops=[(js.joint, js.lower, js.upper, js.stiffness, js.damping) for js in p.joint_stops],
-        joints=s.joints, joint_resolution=s.joint_resolution, motor_resolution=s.motor_resolution,
-        velocity_filter_hz=s.velocity_filter_hz, force_noise=s.force_noise, force_filter_hz=s.force_filter_hz,
-        estimator_elastic=s.estimator_elastic, estimator_stiffness_at_tension=s.estimator_stiffness_at_tension,
-        seed=s.seed, max_saturated_time=max_saturated_time,
+        plant=plant, sensors=sensors, max_saturated_time=max_saturated_time,
         sensor_model=(sensor_model or controller.robot)._native)
     n, nc, rows = robot.n_joints, robot.n_cables, int(raw["rows"])
 

@@ -7,8 +7,17 @@ use pyo3::types::PyDict;
 
 pyo3::create_exception!(_native, XjointError, PyValueError, "An error reported by the xjoint core.");
 
+/// The core's error as `xjoint.XjointError` (a `ValueError`) with its message and the
+/// attributes `field` (the field or quantity at fault) and `reason`.
 pub(crate) fn to_py(e: xjoint::Error) -> PyErr {
-    XjointError::new_err(e.to_string())
+    let err = XjointError::new_err(e.to_string());
+    Python::attach(|py| {
+        let value = err.value(py);
+        // setting an attribute on a fresh exception instance cannot fail but for memory
+        let _ = value.setattr("field", e.field());
+        let _ = value.setattr("reason", e.reason());
+    });
+    err
 }
 
 fn matrix_rows(m: &nalgebra::DMatrix<f64>) -> Vec<Vec<f64>> {
@@ -111,6 +120,39 @@ impl PyRobot {
         self.inner.end_effector(&alpha).map(|e| e.to_vec()).map_err(to_py)
     }
 
+    /// A modified copy, validated again: `changes` maps parameter names (see
+    /// `replaceable()`) to a number, a list of numbers, a word or None (the default).
+    fn replace(&self, changes: &Bound<'_, PyDict>) -> PyResult<PyRobot> {
+        let mut parsed: Vec<(String, xjoint::ParameterValue)> = Vec::with_capacity(changes.len());
+        for (key, value) in changes.iter() {
+            let name: String = key.extract()?;
+            let v = if value.is_none() {
+                xjoint::ParameterValue::Default
+            } else if let Ok(x) = value.extract::<f64>() {
+                xjoint::ParameterValue::Number(x)
+            } else if let Ok(w) = value.extract::<String>() {
+                xjoint::ParameterValue::Word(w)
+            } else if let Ok(list) = value.extract::<Vec<f64>>() {
+                xjoint::ParameterValue::List(list)
+            } else {
+                return Err(to_py(input(&name, "expected a number, a list of numbers, a word or None".into())));
+            };
+            parsed.push((name, v));
+        }
+        let changes: Vec<(&str, xjoint::ParameterValue)> = parsed.iter().map(|(n, v)| (n.as_str(), v.clone())).collect();
+        Ok(PyRobot { inner: self.inner.replace(&changes).map_err(to_py)? })
+    }
+
+    /// The rows of the end-effector Jacobian for `outputs` (letters among x, y, g, in the order given).
+    fn jacobian(&self, alpha: Vec<f64>, outputs: &str) -> PyResult<Vec<Vec<f64>>> {
+        self.inner.jacobian(&alpha, self::outputs(outputs)?).map(|j| matrix_rows(&j)).map_err(to_py)
+    }
+
+    /// J_dot alpha_dot for `outputs`.
+    fn jacobian_dot_times(&self, alpha: Vec<f64>, alpha_dot: Vec<f64>, outputs: &str) -> PyResult<Vec<f64>> {
+        self.inner.jacobian_dot_times(&alpha, &alpha_dot, self::outputs(outputs)?).map(|v| v.as_slice().to_vec()).map_err(to_py)
+    }
+
     fn cable_lengths(&self, alpha: Vec<f64>) -> PyResult<Vec<f64>> {
         self.inner.cable_lengths(&alpha).map_err(to_py)
     }
@@ -210,7 +252,7 @@ impl PyRobot {
                 "gamma" => xjoint::Target::Gamma(value),
                 "alpha" => xjoint::Target::Joint(index, value),
                 "reduced" => xjoint::Target::Reduced(index, value),
-                other => return Err(XjointError::new_err(format!("target: unknown kind '{other}'"))),
+                other => return Err(to_py(input("target", format!("unknown kind '{other}'")))),
             });
         }
         let options = xjoint::EquilibriumOptions { f_min, f_ext, start_alpha, start_tensions, start_min_cable, max_iterations, tolerance };
@@ -262,7 +304,7 @@ fn to_matrix(rows: &[Vec<f64>], name: &str) -> PyResult<nalgebra::DMatrix<f64>> 
     let r = rows.len();
     let c = rows.first().map_or(0, |x| x.len());
     if r == 0 || c == 0 || rows.iter().any(|x| x.len() != c) {
-        return Err(XjointError::new_err(format!("{name}: expected a non-empty rectangular matrix")));
+        return Err(to_py(input(name, "expected a non-empty rectangular matrix".into())));
     }
     Ok(nalgebra::DMatrix::from_fn(r, c, |i, j| rows[i][j]))
 }
@@ -286,12 +328,12 @@ fn distribute_tensions<'py>(
         "auto" => m + 1 == nc && a.clone().svd(false, false).singular_values.min() > 1e-12 * a.amax(),
         "closed-form" => true,
         "qp" => false,
-        other => return Err(XjointError::new_err(format!("method: unknown '{other}'; use auto, closed-form or qp"))),
+        other => return Err(to_py(input("method", format!("unknown '{other}'; use auto, closed-form or qp")))),
     };
     let out = PyDict::new(py);
     if closed {
         if m + 1 != nc {
-            return Err(XjointError::new_err(format!("A: the closed form needs N_c - 1 equations for N_c cables, got {m} x {nc}")));
+            return Err(to_py(input("A", format!("the closed form needs N_c - 1 equations for N_c cables, got {m} x {nc}"))));
         }
         let policy = if saturate { xjoint::UpperBound::Saturate } else { xjoint::UpperBound::Fail };
         let mut tda = xjoint::Tda::new(nc);
@@ -304,7 +346,7 @@ fn distribute_tensions<'py>(
         out.set_item("method", "closed-form")?;
     } else {
         if saturate {
-            return Err(XjointError::new_err("saturate: only the closed form saturates; the QP enforces the upper bounds"));
+            return Err(to_py(input("saturate", "only the closed form saturates; the QP enforces the upper bounds".into())));
         }
         let mut qp = xjoint::QpTda::new(m, nc, upper.is_some()).map_err(to_py)?;
         let f = qp.solve(&a, &gamma, &lower, upper.as_deref()).map_err(to_py)?;
@@ -323,123 +365,89 @@ fn outputs(text: &str) -> PyResult<xjoint::Outputs> {
     xjoint::Outputs::parse(text).map_err(to_py)
 }
 
+/// A Python value as TOML (what a scenario file would hold): bool, int, float, str, lists, dicts.
+fn toml_value(key: &str, v: &Bound<'_, PyAny>) -> PyResult<toml::Value> {
+    use pyo3::types::{PyBool, PyFloat, PyInt, PyList, PyString, PyTuple};
+    if v.is_instance_of::<PyBool>() {
+        Ok(toml::Value::Boolean(v.extract()?))
+    } else if v.is_instance_of::<PyInt>() {
+        Ok(toml::Value::Integer(v.extract()?))
+    } else if v.is_instance_of::<PyFloat>() {
+        Ok(toml::Value::Float(v.extract()?))
+    } else if v.is_instance_of::<PyString>() {
+        Ok(toml::Value::String(v.extract()?))
+    } else if v.is_instance_of::<PyList>() || v.is_instance_of::<PyTuple>() {
+        let items: Vec<Bound<'_, PyAny>> = v.try_iter()?.collect::<PyResult<_>>()?;
+        Ok(toml::Value::Array(items.iter().map(|x| toml_value(key, x)).collect::<PyResult<_>>()?))
+    } else if let Ok(d) = v.cast::<PyDict>() {
+        Ok(toml::Value::Table(toml_table(d)?))
+    } else if let Ok(x) = v.extract::<f64>() {
+        Ok(toml::Value::Float(x)) // NumPy scalars
+    } else {
+        Err(to_py(input(key, format!("expected a number, a word, true/false, a list or a table, got {}", v.get_type().name()?))))
+    }
+}
+
+/// A dict as a TOML table; keys whose value is None are left out (the default).
+fn toml_table(d: &Bound<'_, PyDict>) -> PyResult<toml::Table> {
+    let mut table = toml::Table::new();
+    for (k, v) in d.iter() {
+        let key: String = k.extract()?;
+        if !v.is_none() {
+            let value = toml_value(&key, &v)?;
+            table.insert(key, value);
+        }
+    }
+    Ok(table)
+}
+
 /// A bad-input error naming the quantity.
 pub(crate) fn input(quantity: &str, reason: String) -> xjoint::Error {
     xjoint::Error::Input { quantity: quantity.into(), reason }
-}
-
-fn gains(omega: Option<f64>, kp: Option<Vec<f64>>, kd: Option<Vec<f64>>, ki: Option<Vec<f64>>, dim: usize) -> PyResult<xjoint::Gains> {
-    let base = xjoint::Gains::from_omega(omega.unwrap_or(10.0), dim);
-    Ok(xjoint::Gains { kp: kp.unwrap_or(base.kp), kd: kd.unwrap_or(base.kd), ki: ki.unwrap_or(base.ki) })
 }
 
 /// A controller of the core (task CTC, PCTC, PHFMC, admittance, supervisor, joint CTC).
 #[pyclass(name = "Controller", module = "xjoint._native")]
 pub(crate) struct PyController {
     pub(crate) inner: Box<dyn xjoint::Controller + Send + Sync>,
+    /// The controlled coordinates as letters ("" for the joint CTC).
+    outputs: String,
+    /// An admittance's M_d, D_d, K_d (the analysis needs K_d), else None.
+    admittance: Option<[Vec<f64>; 3]>,
     dim: usize,
 }
 
 #[pymethods]
 impl PyController {
+    /// The controller a `[controller]` table describes (`xjoint::ControllerConfig`): its
+    /// keys as a dict (kind, outputs, omega, gains, limits, ...); what is left out takes
+    /// the core's default for the kind.
     #[new]
-    #[pyo3(signature = (robot, kind, *, outputs = "xy", omega = None, kp = None, kd = None, ki = None, f_min = 10.0,
-                        f_max = None, force_outputs = "x", kp_force = None, ki_force = None, tangential_force = false,
-                        m_d = None, d_d = None, k_d = None, friction_compensation = true, coriolis = false, t_min = 8.5,
-                        contact_threshold = 0.5, wall_normal_sign = 1.0))]
-    #[allow(clippy::too_many_arguments)]
-    fn new(
-        robot: &PyRobot,
-        kind: &str,
-        outputs: &str,
-        omega: Option<f64>,
-        kp: Option<Vec<f64>>,
-        kd: Option<Vec<f64>>,
-        ki: Option<Vec<f64>>,
-        f_min: f64,
-        f_max: Option<f64>,
-        force_outputs: &str,
-        kp_force: Option<Vec<f64>>,
-        ki_force: Option<Vec<f64>>,
-        tangential_force: bool,
-        m_d: Option<Vec<f64>>,
-        d_d: Option<Vec<f64>>,
-        k_d: Option<Vec<f64>>,
-        friction_compensation: bool,
-        coriolis: bool,
-        t_min: f64,
-        contact_threshold: f64,
-        wall_normal_sign: f64,
-    ) -> PyResult<Self> {
-        let r = &robot.inner;
-        let limits = xjoint::TensionLimits { f_min, f_max };
-        // the joint-space CTC controls the joint angles: it has no task outputs
-        let kind = xjoint::ControllerKind::parse(kind).map_err(to_py)?;
-        let out = if kind.is_joint_space() { xjoint::Outputs::parse("x").map_err(to_py)? } else { self::outputs(outputs)? };
-        let m = out.len();
-        let phfmc = |out: xjoint::Outputs, kp: Option<Vec<f64>>, kd: Option<Vec<f64>>, ki: Option<Vec<f64>>| -> PyResult<xjoint::Phfmc> {
-            let fo = self::outputs(force_outputs)?;
-            let nf = fo.len();
-            xjoint::Phfmc::new(
-                r,
-                out,
-                fo,
-                gains(omega, kp, kd, ki, m - nf)?,
-                kp_force.clone().unwrap_or(vec![0.1; nf]),
-                ki_force.clone().unwrap_or(vec![10.0; nf]),
-                tangential_force,
-                limits.clone(),
-            )
-            .map_err(to_py)
+    fn new(robot: &PyRobot, config: &Bound<'_, PyDict>) -> PyResult<Self> {
+        let config = xjoint::ControllerConfig::from_table(toml_table(config)?).map_err(to_py)?;
+        let inner = config.build(&robot.inner).map_err(to_py)?;
+        let dim = config.reference_dim(&robot.inner).map_err(to_py)?;
+        let admittance = match config.kind().map_err(to_py)? {
+            xjoint::ControllerKind::Admittance => Some(config.admittance_parameters(dim).map_err(to_py)?),
+            _ => None,
         };
-        let inner: Box<dyn xjoint::Controller + Send + Sync> = match kind {
-            xjoint::ControllerKind::TaskCtc | xjoint::ControllerKind::Pctc => {
-                let law = if kind == xjoint::ControllerKind::Pctc { xjoint::TaskLaw::Pctc } else { xjoint::TaskLaw::Ctc };
-                Box::new(xjoint::TaskController::new(r, law, out, gains(omega, kp, kd, ki, m)?, limits).map_err(to_py)?)
-            }
-            xjoint::ControllerKind::Phfmc => Box::new(phfmc(out, kp, kd, ki)?),
-            xjoint::ControllerKind::Admittance => Box::new(
-                xjoint::Admittance::new(
-                    r,
-                    out,
-                    gains(omega, kp, kd, ki, m)?,
-                    m_d.unwrap_or(vec![1.0; m]),
-                    d_d.unwrap_or(vec![40.0; m]),
-                    k_d.unwrap_or(vec![100.0; m]),
-                    limits,
-                )
-                .map_err(to_py)?,
-            ),
-            xjoint::ControllerKind::ContactSupervisor => {
-                // one gain per controlled coordinate: the PCTC takes them all, the PHFMC those of
-                // its position-controlled coordinates
-                let force_rows = self::outputs(force_outputs)?;
-                let position: Vec<usize> = (0..m).filter(|&k| !force_rows.rows().contains(&out.rows()[k])).collect();
-                let pick = |name: &str, g: &Option<Vec<f64>>| -> PyResult<Option<Vec<f64>>> {
-                    match g {
-                        None => Ok(None),
-                        Some(v) if v.len() == m => Ok(Some(position.iter().map(|&k| v[k]).collect())),
-                        Some(v) => Err(to_py(input(name, format!("expected {m} values (one per controlled coordinate), got {}", v.len())))),
-                    }
-                };
-                let ph = phfmc(out, pick("kp", &kp)?, pick("kd", &kd)?, pick("ki", &ki)?)?;
-                let pctc =
-                    xjoint::TaskController::new(r, xjoint::TaskLaw::Pctc, out, gains(omega, kp, kd, ki, m)?, limits).map_err(to_py)?;
-                Box::new(xjoint::ContactSupervisor::new(pctc, ph, contact_threshold, wall_normal_sign).map_err(to_py)?)
-            }
-            xjoint::ControllerKind::JointCtc => {
-                let n = r.n_joints();
-                let options = xjoint::JointCtcOptions { friction_compensation, coriolis, t_min };
-                Box::new(xjoint::JointCtc::new(r, gains(omega, kp, kd, ki, n)?, limits, options).map_err(to_py)?)
-            }
-        };
-        let dim = if kind.is_joint_space() { r.n_joints() } else { m };
-        Ok(PyController { inner, dim })
+        Ok(PyController { inner, dim, outputs: config.outputs_text().map_err(to_py)?, admittance })
     }
 
     #[getter]
     fn dim(&self) -> usize {
         self.dim
+    }
+
+    #[getter]
+    fn outputs(&self) -> &str {
+        &self.outputs
+    }
+
+    /// An admittance's (M_d, D_d, K_d), one value per coordinate; None for the other laws.
+    #[getter]
+    fn admittance(&self) -> Option<(Vec<f64>, Vec<f64>, Vec<f64>)> {
+        self.admittance.as_ref().map(|[m, d, k]| (m.clone(), d.clone(), k.clone()))
     }
 
     #[getter]
@@ -627,7 +635,7 @@ impl PyTrajectory {
         let p = match profile {
             "cycloidal" => xjoint::control::trajectory::Profile::Cycloidal,
             "quintic" => xjoint::control::trajectory::Profile::Quintic,
-            other => return Err(XjointError::new_err(format!("profile: unknown '{other}'; use cycloidal or quintic"))),
+            other => return Err(to_py(input("profile", format!("unknown '{other}'; use cycloidal or quintic")))),
         };
         self.inner.move_to(&target, duration, p).map(|_| ()).map_err(to_py)
     }
@@ -721,13 +729,24 @@ fn alpha_from_encoder(angle: f64, on_left_bar: bool, diagonal_length: f64, short
     xjoint::alpha_from_encoder(angle, on_left_bar, diagonal_length, short_length)
 }
 
+/// The parameter names `Robot.replace` takes.
+#[pyfunction]
+fn replaceable() -> Vec<&'static str> {
+    xjoint::REPLACEABLE.iter().map(|(name, _)| *name).collect()
+}
+
 #[pymodule]
 fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyRobot>()?;
     m.add_class::<PyController>()?;
     m.add_class::<PyTrajectory>()?;
+    m.add_class::<sim_bindings::PyWall>()?;
+    m.add_class::<sim_bindings::PyJointStop>()?;
+    m.add_class::<sim_bindings::PyPlantOptions>()?;
+    m.add_class::<sim_bindings::PySensorOptions>()?;
     m.add("XjointError", m.py().get_type::<XjointError>())?;
     m.add_function(wrap_pyfunction!(presets, m)?)?;
+    m.add_function(wrap_pyfunction!(replaceable, m)?)?;
     m.add_function(wrap_pyfunction!(map_status_names, m)?)?;
     m.add_function(wrap_pyfunction!(stability_map, m)?)?;
     m.add_function(wrap_pyfunction!(preset_toml, m)?)?;
@@ -735,5 +754,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(distribute_tensions, m)?)?;
     m.add_function(wrap_pyfunction!(sim_bindings::simulate, m)?)?;
     m.add_function(wrap_pyfunction!(sim_bindings::butterworth3, m)?)?;
+    m.add_function(wrap_pyfunction!(sim_bindings::predict_elongations, m)?)?;
+    m.add_function(wrap_pyfunction!(sim_bindings::estimate_joint_angles, m)?)?;
     Ok(())
 }

@@ -5,6 +5,7 @@ use pyo3::types::{PyBytes, PyDict};
 
 use xjoint::sim::plant::{CableModel, ElasticCables, Integrator, JointStop, PlantOptions};
 use xjoint::sim::sensors::{JointSource, SensorOptions};
+use xjoint::sim::ElongationPredictor;
 
 use crate::{input, to_py, PyController, PyRobot, PyTrajectory};
 
@@ -43,15 +44,267 @@ fn elastic(
     Ok(e)
 }
 
+/// A vertical wall x = position at the end effector (seed 000 §V): a spring-damper
+/// along its normal, Coulomb friction along it (coefficient `friction`, smoothed
+/// over 1 mm/s). `normal_sign` = +1 when the robot is on its + side (the wall on its left).
+#[pyclass(frozen, eq, name = "Wall", module = "xjoint._native")]
+#[derive(Clone, PartialEq)]
+pub(crate) struct PyWall {
+    #[pyo3(get)]
+    position: f64,
+    #[pyo3(get)]
+    normal_sign: f64,
+    /// [N/m]
+    #[pyo3(get)]
+    stiffness: f64,
+    /// [N s/m]
+    #[pyo3(get)]
+    damping: f64,
+    #[pyo3(get)]
+    friction: f64,
+}
+
+#[pymethods]
+impl PyWall {
+    #[new]
+    #[pyo3(signature = (position, normal_sign = 1.0, stiffness = 1e5, damping = 100.0, friction = 0.0))]
+    fn new(position: f64, normal_sign: f64, stiffness: f64, damping: f64, friction: f64) -> Self {
+        PyWall { position, normal_sign, stiffness, damping, friction }
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "Wall(position={}, normal_sign={}, stiffness={}, damping={}, friction={})",
+            self.position, self.normal_sign, self.stiffness, self.damping, self.friction
+        )
+    }
+
+    fn __deepcopy__(&self, _memo: &Bound<'_, PyAny>) -> Self {
+        self.clone()
+    }
+}
+
+/// An obstacle on joint `joint` (0-based, seed 001 §5.3): a one-sided spring-damper
+/// outside [lower, upper] (radians; either may be infinite).
+#[pyclass(frozen, eq, name = "JointStop", module = "xjoint._native")]
+#[derive(Clone, PartialEq)]
+pub(crate) struct PyJointStop {
+    #[pyo3(get)]
+    joint: usize,
+    #[pyo3(get)]
+    lower: f64,
+    #[pyo3(get)]
+    upper: f64,
+    /// [N m/rad]
+    #[pyo3(get)]
+    stiffness: f64,
+    /// [N m s/rad]
+    #[pyo3(get)]
+    damping: f64,
+}
+
+#[pymethods]
+impl PyJointStop {
+    #[new]
+    #[pyo3(signature = (joint, lower = f64::NEG_INFINITY, upper = f64::INFINITY, stiffness = 100.0, damping = 1.0))]
+    fn new(joint: usize, lower: f64, upper: f64, stiffness: f64, damping: f64) -> Self {
+        PyJointStop { joint, lower, upper, stiffness, damping }
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "JointStop(joint={}, lower={}, upper={}, stiffness={}, damping={})",
+            self.joint, self.lower, self.upper, self.stiffness, self.damping
+        )
+    }
+
+    fn __deepcopy__(&self, _memo: &Bound<'_, PyAny>) -> Self {
+        self.clone()
+    }
+}
+
+/// The simulated robot. `cables`: "rigid" (default), "elastic" (seed 003 Eq. 54 with the
+/// robot's [elasticity]) or "elastic-constant" (Eq. 39, lambda = 0); `k`, `lambda_`, `c_a`
+/// override the robot's values. `motor_friction`: dry friction of seed 003 Eq. 37.
+/// `f_max`: actuator limit (default the robot's). `joint_stops`: obstacles on joints.
+#[pyclass(frozen, eq, name = "PlantOptions", module = "xjoint._native")]
+#[derive(Clone, PartialEq)]
+pub(crate) struct PyPlantOptions {
+    #[pyo3(get)]
+    cables: String,
+    #[pyo3(get)]
+    k: Option<Vec<f64>>,
+    #[pyo3(get)]
+    lambda_: Option<Vec<f64>>,
+    #[pyo3(get)]
+    c_a: Option<Vec<f64>>,
+    #[pyo3(get)]
+    motor_friction: bool,
+    #[pyo3(get)]
+    f_max: Option<f64>,
+    #[pyo3(get)]
+    joint_stops: Vec<PyJointStop>,
+}
+
+impl Default for PyPlantOptions {
+    fn default() -> Self {
+        PyPlantOptions {
+            cables: "rigid".into(),
+            k: None,
+            lambda_: None,
+            c_a: None,
+            motor_friction: false,
+            f_max: None,
+            joint_stops: Vec::new(),
+        }
+    }
+}
+
+#[pymethods]
+impl PyPlantOptions {
+    #[new]
+    #[pyo3(signature = (cables = "rigid", k = None, lambda_ = None, c_a = None, motor_friction = false, f_max = None,
+                        joint_stops = Vec::new()))]
+    fn new(
+        cables: &str,
+        k: Option<Vec<f64>>,
+        lambda_: Option<Vec<f64>>,
+        c_a: Option<Vec<f64>>,
+        motor_friction: bool,
+        f_max: Option<f64>,
+        joint_stops: Vec<PyRef<'_, PyJointStop>>,
+    ) -> PyResult<Self> {
+        if !["rigid", "elastic", "elastic-constant"].contains(&cables) {
+            return Err(to_py(input("plant.cables", format!("expected 'rigid', 'elastic' or 'elastic-constant', got '{cables}'"))));
+        }
+        let joint_stops = joint_stops.iter().map(|js| (**js).clone()).collect();
+        Ok(PyPlantOptions { cables: cables.to_string(), k, lambda_, c_a, motor_friction, f_max, joint_stops })
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "PlantOptions(cables={:?}, k={:?}, lambda_={:?}, c_a={:?}, motor_friction={}, f_max={:?}, joint_stops=[{} stops])",
+            self.cables,
+            self.k,
+            self.lambda_,
+            self.c_a,
+            self.motor_friction,
+            self.f_max,
+            self.joint_stops.len()
+        )
+    }
+
+    fn __deepcopy__(&self, _memo: &Bound<'_, PyAny>) -> Self {
+        self.clone()
+    }
+}
+
+/// Sensors. `joints`: "exact", "encoders" (diagonal-bar encoders, seed 001 Eq. 38, of
+/// `joint_resolution` rad) or "motor-encoders" (seed 003 Eq. 35, motor encoders of
+/// `motor_resolution` rad; `estimator_elastic` predicts the elongation with Eq. 58,
+/// `estimator_stiffness_at_tension` with its stiffness at the cable tension instead of the
+/// motor force, not in the paper). Velocities: backward difference then a third-order
+/// Butterworth at `velocity_filter_hz` (seed 000 §V-A: 30 Hz). Force: Gaussian noise of
+/// `force_noise` N then the filter at `force_filter_hz`. `seed` makes the noise repeat.
+#[pyclass(frozen, eq, name = "SensorOptions", module = "xjoint._native")]
+#[derive(Clone, PartialEq)]
+pub(crate) struct PySensorOptions {
+    #[pyo3(get)]
+    joints: String,
+    #[pyo3(get)]
+    joint_resolution: f64,
+    #[pyo3(get)]
+    motor_resolution: f64,
+    #[pyo3(get)]
+    velocity_filter_hz: Option<f64>,
+    #[pyo3(get)]
+    force_noise: f64,
+    #[pyo3(get)]
+    force_filter_hz: Option<f64>,
+    #[pyo3(get)]
+    estimator_elastic: bool,
+    #[pyo3(get)]
+    estimator_stiffness_at_tension: bool,
+    #[pyo3(get)]
+    seed: u64,
+}
+
+impl Default for PySensorOptions {
+    fn default() -> Self {
+        PySensorOptions {
+            joints: "exact".into(),
+            joint_resolution: 0.0,
+            motor_resolution: 0.0,
+            velocity_filter_hz: None,
+            force_noise: 0.0,
+            force_filter_hz: None,
+            estimator_elastic: false,
+            estimator_stiffness_at_tension: false,
+            seed: 0,
+        }
+    }
+}
+
+#[pymethods]
+impl PySensorOptions {
+    #[new]
+    #[pyo3(signature = (joints = "exact", joint_resolution = 0.0, motor_resolution = 0.0, velocity_filter_hz = None,
+                        force_noise = 0.0, force_filter_hz = None, estimator_elastic = false,
+                        estimator_stiffness_at_tension = false, seed = 0))]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        joints: &str,
+        joint_resolution: f64,
+        motor_resolution: f64,
+        velocity_filter_hz: Option<f64>,
+        force_noise: f64,
+        force_filter_hz: Option<f64>,
+        estimator_elastic: bool,
+        estimator_stiffness_at_tension: bool,
+        seed: u64,
+    ) -> PyResult<Self> {
+        if !["exact", "encoders", "motor-encoders"].contains(&joints) {
+            return Err(to_py(input("sensors.joints", format!("expected 'exact', 'encoders' or 'motor-encoders', got '{joints}'"))));
+        }
+        Ok(PySensorOptions {
+            joints: joints.to_string(),
+            joint_resolution,
+            motor_resolution,
+            velocity_filter_hz,
+            force_noise,
+            force_filter_hz,
+            estimator_elastic,
+            estimator_stiffness_at_tension,
+            seed,
+        })
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "SensorOptions(joints={:?}, joint_resolution={}, motor_resolution={}, velocity_filter_hz={:?}, force_noise={}, \
+             force_filter_hz={:?}, estimator_elastic={}, estimator_stiffness_at_tension={}, seed={})",
+            self.joints,
+            self.joint_resolution,
+            self.motor_resolution,
+            self.velocity_filter_hz,
+            self.force_noise,
+            self.force_filter_hz,
+            self.estimator_elastic,
+            self.estimator_stiffness_at_tension,
+            self.seed
+        )
+    }
+
+    fn __deepcopy__(&self, _memo: &Bound<'_, PyAny>) -> Self {
+        self.clone()
+    }
+}
+
 /// Closed-loop simulation; returns the log as a dict (flat float64 arrays as bytes).
 #[pyfunction]
 #[pyo3(signature = (robot, controller, trajectory, alpha0, *, duration, control_period = 1e-3, substeps = 10,
                     integrator = "rk4", force_reference = None, wall = None, user_force = None, hand_path = None, hand_stiffness = 0.0,
-                    hand_damping = 0.0, cables = "rigid", k = None, lambda_ = None, c_a = None, motor_friction = false,
-                    f_max = None, joint_stops = Vec::new(), joints = "exact", joint_resolution = 0.0,
-                    motor_resolution = 0.0, velocity_filter_hz = None, force_noise = 0.0, force_filter_hz = None,
-                    estimator_elastic = false, estimator_stiffness_at_tension = false, seed = 0,
-                    max_saturated_time = None, sensor_model = None))]
+                    hand_damping = 0.0, plant = None, sensors = None, max_saturated_time = None, sensor_model = None))]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn simulate<'py>(
     py: Python<'py>,
@@ -64,83 +317,70 @@ pub(crate) fn simulate<'py>(
     substeps: usize,
     integrator: &str,
     force_reference: Option<Vec<f64>>,
-    wall: Option<(f64, f64, f64, f64, f64)>,
+    wall: Option<PyRef<'py, PyWall>>,
     user_force: Option<(f64, f64)>,
     hand_path: Option<PyRef<'py, PyTrajectory>>,
     hand_stiffness: f64,
     hand_damping: f64,
-    cables: &str,
-    k: Option<Vec<f64>>,
-    lambda_: Option<Vec<f64>>,
-    c_a: Option<Vec<f64>>,
-    motor_friction: bool,
-    f_max: Option<f64>,
-    joint_stops: Vec<(usize, f64, f64, f64, f64)>,
-    joints: &str,
-    joint_resolution: f64,
-    motor_resolution: f64,
-    velocity_filter_hz: Option<f64>,
-    force_noise: f64,
-    force_filter_hz: Option<f64>,
-    estimator_elastic: bool,
-    estimator_stiffness_at_tension: bool,
-    seed: u64,
+    plant: Option<PyRef<'py, PyPlantOptions>>,
+    sensors: Option<PyRef<'py, PySensorOptions>>,
     max_saturated_time: Option<f64>,
     sensor_model: Option<PyRef<'py, PyRobot>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let r = &robot.inner;
+    let p = plant.as_deref().cloned().unwrap_or_default();
+    let s = sensors.as_deref().cloned().unwrap_or_default();
     // the sensors' estimator (Eq. 58 with its elastic parameters) works with the sensor model
     let estimator_robot = sensor_model.as_ref().map(|m| &m.inner).unwrap_or(r);
-    let cable_model = match cables {
-        "rigid" => CableModel::Rigid,
-        "elastic" => CableModel::Elastic(elastic(r, "cables", false, &k, &lambda_, &c_a).map_err(to_py)?),
-        "elastic-constant" => CableModel::Elastic(elastic(r, "cables", true, &k, &lambda_, &c_a).map_err(to_py)?),
-        other => return Err(to_py(input("cables", format!("expected 'rigid', 'elastic' or 'elastic-constant', got '{other}'")))),
+    let cable_model = match p.cables.as_str() {
+        "elastic" => CableModel::Elastic(elastic(r, "plant.cables", false, &p.k, &p.lambda_, &p.c_a).map_err(to_py)?),
+        "elastic-constant" => CableModel::Elastic(elastic(r, "plant.cables", true, &p.k, &p.lambda_, &p.c_a).map_err(to_py)?),
+        _ => CableModel::Rigid, // the constructor admits only these three words
     };
-    let source = match joints {
-        "exact" => JointSource::Exact,
+    let source = match s.joints.as_str() {
         "encoders" => JointSource::JointEncoders,
         "motor-encoders" => JointSource::MotorEncoders {
-            elastic: if estimator_elastic {
-                Some(elastic(estimator_robot, "estimator_elastic", false, &None, &None, &None).map_err(to_py)?)
+            elastic: if s.estimator_elastic {
+                Some(elastic(estimator_robot, "sensors.estimator_elastic", false, &None, &None, &None).map_err(to_py)?)
             } else {
                 None
             },
-            stiffness_at_tension: estimator_stiffness_at_tension,
+            stiffness_at_tension: s.estimator_stiffness_at_tension,
         },
-        other => return Err(to_py(input("joints", format!("expected 'exact', 'encoders' or 'motor-encoders', got '{other}'")))),
+        _ => JointSource::Exact, // the constructor admits only these three words
     };
     let options = xjoint::sim::SimOptions {
         control_period,
         substeps,
         duration,
-        wall: wall.map(|(position, normal_sign, stiffness, damping, friction)| xjoint::sim::Wall {
-            position,
-            normal_sign,
-            stiffness,
-            damping,
-            friction,
+        wall: wall.map(|w| xjoint::sim::Wall {
+            position: w.position,
+            normal_sign: w.normal_sign,
+            stiffness: w.stiffness,
+            damping: w.damping,
+            friction: w.friction,
         }),
         user_force: user_force.map(|(a, b)| [a, b]),
-        hand: hand_path.map(|p| xjoint::sim::Hand { path: p.inner.clone(), stiffness: hand_stiffness, damping: hand_damping }),
+        hand: hand_path.map(|path| xjoint::sim::Hand { path: path.inner.clone(), stiffness: hand_stiffness, damping: hand_damping }),
         plant: PlantOptions {
             integrator: Integrator::parse(integrator).map_err(to_py)?,
             cables: cable_model,
-            motor_friction,
-            f_max,
-            joint_stops: joint_stops
-                .into_iter()
-                .map(|(joint, lower, upper, stiffness, damping)| JointStop { joint, lower, upper, stiffness, damping })
+            motor_friction: p.motor_friction,
+            f_max: p.f_max,
+            joint_stops: p
+                .joint_stops
+                .iter()
+                .map(|js| JointStop { joint: js.joint, lower: js.lower, upper: js.upper, stiffness: js.stiffness, damping: js.damping })
                 .collect(),
         },
         sensors: SensorOptions {
             joints: source,
-            joint_resolution,
-            motor_resolution,
-            velocity_filter_hz,
-            force_noise,
-            force_filter_hz,
-            seed,
+            joint_resolution: s.joint_resolution,
+            motor_resolution: s.motor_resolution,
+            velocity_filter_hz: s.velocity_filter_hz,
+            force_noise: s.force_noise,
+            force_filter_hz: s.force_filter_hz,
+            seed: s.seed,
         },
         sensor_model: sensor_model.map(|m| m.inner.clone()),
         max_saturated_time,
@@ -187,4 +427,39 @@ pub(crate) fn butterworth3(cutoff_hz: f64, sample_rate_hz: f64, signal: Vec<f64>
     let sos = f.sections.iter().map(|s| vec![s.b[0], s.b[1], s.b[2], s.a[0], s.a[1], s.a[2]]).collect();
     let out = signal.iter().map(|u| f.filter(0, *u)).collect();
     Ok((sos, out))
+}
+
+/// Seed 003 Eq. 58 offline: the cable elongations at each sample (zero at the
+/// first) from the sample times, motor angles and motor forces (rows per sample).
+#[pyfunction]
+#[pyo3(signature = (robot, t, theta, forces, *, k, lambda_, c_a, f_s, stiffness_at_tension = false))]
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn predict_elongations(
+    robot: &PyRobot,
+    t: Vec<f64>,
+    theta: Vec<Vec<f64>>,
+    forces: Vec<Vec<f64>>,
+    k: Vec<f64>,
+    lambda_: Vec<f64>,
+    c_a: Vec<f64>,
+    f_s: Vec<f64>,
+    stiffness_at_tension: bool,
+) -> PyResult<Vec<Vec<f64>>> {
+    let r = &robot.inner;
+    let cables = ElasticCables { k, lambda: lambda_, c_a };
+    let mut predictor = ElongationPredictor::new(cables, f_s, r.c_s(), stiffness_at_tension).map_err(to_py)?;
+    xjoint::sim::predict_elongations(&t, &theta, &forces, &mut predictor).map_err(to_py)
+}
+
+/// Seed 003 Eq. 35 offline: the joint angles at each sample from `alpha0` at
+/// the first, the motor angles and the elongations (None: inelastic cables).
+#[pyfunction]
+#[pyo3(signature = (robot, alpha0, theta, x_c = None))]
+pub(crate) fn estimate_joint_angles(
+    robot: &PyRobot,
+    alpha0: Vec<f64>,
+    theta: Vec<Vec<f64>>,
+    x_c: Option<Vec<Vec<f64>>>,
+) -> PyResult<Vec<Vec<f64>>> {
+    xjoint::sim::estimate_joint_angles(&robot.inner, &alpha0, &theta, x_c.as_deref()).map_err(to_py)
 }

@@ -49,6 +49,31 @@ impl Error {
     pub(crate) fn numerical(quantity: impl Into<String>, reason: impl Into<String>) -> Self {
         Error::Numerical { quantity: quantity.into(), reason: reason.into() }
     }
+
+    /// The field of the description or the quantity at fault (the origin of an
+    /// unreadable description, "preset" for an unknown preset, "tensions" for
+    /// an infeasible distribution).
+    pub fn field(&self) -> &str {
+        match self {
+            Error::Parse { origin, .. } => origin,
+            Error::Invalid { field, .. } => field,
+            Error::Input { quantity, .. } | Error::Numerical { quantity, .. } => quantity,
+            Error::Infeasible { .. } => "tensions",
+            Error::UnknownPreset { .. } => "preset",
+        }
+    }
+
+    /// Why the field or quantity is at fault.
+    pub fn reason(&self) -> String {
+        match self {
+            Error::Parse { message, .. } => message.clone(),
+            Error::Invalid { reason, .. }
+            | Error::Input { reason, .. }
+            | Error::Numerical { reason, .. }
+            | Error::Infeasible { reason } => reason.clone(),
+            Error::UnknownPreset { name, known } => format!("unknown preset '{name}'; the presets are: {known}"),
+        }
+    }
 }
 
 /// Result type of the xjoint core.

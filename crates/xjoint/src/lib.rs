@@ -56,13 +56,13 @@ pub mod sim;
 pub use analysis::{Contact, StateSpace};
 pub use control::tension::{projection, Distribution, Projection, QpTda, Tda, UpperBound};
 pub use control::{
-    Admittance, ContactSupervisor, Controller, ControllerKind, Diagnostics, Gains, JointCtc, JointCtcOptions, Measurement, Phfmc,
-    Reference, TaskController, TaskLaw, TensionLimits,
+    Admittance, ContactSupervisor, Controller, ControllerConfig, ControllerKind, Diagnostics, Gains, JointCtc, JointCtcOptions,
+    Measurement, Phfmc, Reference, TaskController, TaskLaw, TensionLimits,
 };
 pub use error::{Error, Result};
 pub use model::{
     alpha_from_encoder, presets, Cable, Data, Elasticity, Equilibrium, EquilibriumOptions, InertiaModel, JointGeometry, Metamodules,
-    Outputs, RestPose, Robot, RobotSpec, Segment, Side, Target, D2,
+    Outputs, ParameterValue, RestPose, Robot, RobotSpec, Segment, Side, Target, D2, REPLACEABLE,
 };
 
 /// A counting global allocator for the unit tests that check a hot path

@@ -294,6 +294,7 @@ fn check_dt(dt: f64) -> Result<()> {
 }
 
 mod admittance;
+mod config;
 mod contact_supervisor;
 mod joint_ctc;
 mod phfmc;
@@ -303,6 +304,7 @@ pub mod tension;
 pub mod trajectory;
 
 pub use admittance::Admittance;
+pub use config::ControllerConfig;
 pub use contact_supervisor::ContactSupervisor;
 pub use joint_ctc::{JointCtc, JointCtcOptions};
 pub use phfmc::Phfmc;

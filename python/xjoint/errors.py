@@ -1,0 +1,29 @@
+"""The exceptions of xjoint. :class:`XjointError` (a ``ValueError``) is raised by the core
+and by every layer above it; its ``field`` names the field or quantity at fault and its
+``reason`` says why, so that a program can react to the field and a person can fix the input.
+
+>>> import xjoint
+>>> try:
+...     xjoint.Robot.preset("2j2c").end_effector([0.1])
+... except xjoint.XjointError as e:
+...     print(e.field, "|", e.reason)
+alpha | expected 2 values, got 1
+"""
+
+from __future__ import annotations
+
+from ._native import XjointError
+
+
+class PythonLayerError(XjointError):
+    """An :class:`XjointError` raised by the Python layers (scenario files, identification):
+    ``field`` and ``reason`` as given, else the message ``"field: reason"`` split in two."""
+
+    def __init__(self, message: str, *, field: str | None = None, reason: str | None = None) -> None:
+        super().__init__(message)
+        head, _, tail = message.partition(": ")
+        self.field = head if field is None else field
+        self.reason = tail if reason is None else reason
+
+
+__all__ = ["XjointError", "PythonLayerError"]
