@@ -269,9 +269,11 @@ def _actuation(robot: Robot) -> tuple[float, float, float]:
     return a["drum_radius"] / a["gear_ratio"], a["motor_inertia"], d["friction"]["c_s"]
 
 
-def _smooth_sign(c_s: float, theta_dot: Array) -> Array:
-    """(2 / pi) atan(c_s theta_dot), the regressor of the dry friction (seed 003 Eq. 37)."""
-    return 2.0 / np.pi * np.arctan(c_s * theta_dot)
+def _smooth_sign(c_s: float, theta_dot: ArrayLike) -> Array:
+    """(2/pi) atan(c_s theta'), the regressor of the dry friction (seed 003 Eq. 37), from the
+    core's one friction law (``model/friction.rs``), in the shape of ``theta_dot``."""
+    v = np.asarray(theta_dot, dtype=float)
+    return np.asarray(_native.dry_friction_sign(float(c_s), v.ravel().tolist()), dtype=float).reshape(v.shape)
 
 
 def _names(prefix: str, nc: int) -> list[str]:

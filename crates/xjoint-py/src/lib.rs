@@ -756,5 +756,6 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(sim_bindings::butterworth3, m)?)?;
     m.add_function(wrap_pyfunction!(sim_bindings::predict_elongations, m)?)?;
     m.add_function(wrap_pyfunction!(sim_bindings::estimate_joint_angles, m)?)?;
+    m.add_function(wrap_pyfunction!(sim_bindings::dry_friction_sign, m)?)?;
     Ok(())
 }

@@ -463,3 +463,10 @@ pub(crate) fn estimate_joint_angles(
 ) -> PyResult<Vec<Vec<f64>>> {
     xjoint::sim::estimate_joint_angles(&robot.inner, &alpha0, &theta, x_c.as_deref()).map_err(to_py)
 }
+
+/// Seed 003 Eq. 37 per unit static friction, (2 / pi) atan(c_s theta_dot), at every motor
+/// rate given (the regressor of the friction identification): `model::friction::dry_friction`.
+#[pyfunction]
+pub(crate) fn dry_friction_sign(c_s: f64, theta_dot: Vec<f64>) -> Vec<f64> {
+    theta_dot.iter().map(|&v| xjoint::model::friction::dry_friction(1.0, c_s, v)).collect()
+}
