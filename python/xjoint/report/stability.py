@@ -45,12 +45,15 @@ def stability_section(folder: str, map_points: int = 181, quick: bool = False) -
         f"near 72-76 deg) from f_v = {threshold:.3g} N m s/rad on: a minimal viscous friction is needed, as the paper "
         "says. <img src='stability-2j2c-friction.png' style='height:300px'></p>"
     )
-    no_motor = seed001.pctc_interval_2j2c(Robot.preset("2j2c").replace(motor_inertia=0.0), step_deg=0.5 if quick else 0.1)
+    # the presets of seed 001 §3 have no motor inertia (decided); how the band moves with Table I's motors
+    table_i = Robot.preset("3j3c-prototype").description()["actuation"]["motor_inertia"]
+    with_motor = seed001.pctc_interval_2j2c(Robot.preset("2j2c").replace(motor_inertia=table_i), step_deg=0.5 if quick else 0.1)
     lo, hi = PAPER_2J2C_DEG["PCTC"]
     motor_text = (
-        "<p>Sensitivity to the motor inertia, which seed 001 does not state for this robot (the preset takes the "
-        "prototype's 52e-6 kg m^2 of Table I, reflected as I_a Z Z^T / r_d^2, seed 003 Eq. 24): without it the "
-        "PCTC interval is " + (f"[{no_motor[0]:.1f}, {no_motor[1]:.1f}]" if no_motor else "empty")
+        "<p>Sensitivity to the motor inertia: seed 001 writes the dynamics of its theoretical robots with the robot's "
+        f"inertia only, so the preset has none; with the prototype's motors of Table I ({table_i:g} kg m^2, reflected as "
+        "I_a Z Z^T / r_d^2, seed 003 Eq. 24) the PCTC interval is "
+        + (f"[{with_motor[0]:.1f}, {with_motor[1]:.1f}]" if with_motor else "empty")
         + f" deg. The paper's own figures disagree by a little: [{lo}, {hi}] deg is {hi - lo:.1f} deg wide, "
         f"{100 * (hi - lo) / 90:.1f} % of its 0-90 deg axis, where it prints 5.1 % (4.6 deg, e.g. [71.6, 76.2] or "
         "[72.5, 77.1]); its CTC interval gives the 30.7 % it prints.</p>"
