@@ -442,9 +442,8 @@ pub fn reduced_angle_map(
     Ok(map)
 }
 
-/// The reduced angles of point `flat` of the row-major grid.
-/// The reduced angles of grid point `flat` (row-major over the axes) into `out`.
-fn grid_point(axes: &[Vec<f64>], shape: &[usize], mut flat: usize, out: &mut [f64]) {
+/// The coordinates of grid point `flat` (row-major over the axes) into `out`.
+pub(super) fn grid_point(axes: &[Vec<f64>], shape: &[usize], mut flat: usize, out: &mut [f64]) {
     for k in (0..axes.len()).rev() {
         out[k] = axes[k][flat % shape[k]];
         flat /= shape[k];

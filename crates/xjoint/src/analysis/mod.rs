@@ -11,14 +11,18 @@
 //!   tests compare with the differenced one, and the deflation of the designed poles;
 //! - `poles`: largest real part / modulus of the eigenvalues, the designed
 //!   poles of a PID as QR shifts;
-//! - `maps`: stability maps over a grid of reduced angles (parallel).
+//! - `maps`: stability maps over a grid of reduced angles (parallel);
+//! - `feasible_workspace`: the wrench-feasible (fully actuated) and tension-feasible
+//!   (underactuated) workspaces over a grid, with margins, peak tensions and stiffness.
 
+pub mod feasible_workspace;
 pub mod linearize;
 pub mod maps;
 pub mod poles;
 pub mod sampled;
 pub mod task_law;
 
+pub use feasible_workspace::{box_vertices, tension_feasible_map, wrench_feasible_map, WorkspaceMap, WorkspaceOptions};
 pub use linearize::{linearize, linearize_state_space, Contact, StateSpace};
 pub use maps::{reduced_angle_map, MapOptions, PointStatus, StabilityMap};
 pub use poles::{max_modulus, max_real_excluding, max_real_part};
