@@ -86,3 +86,18 @@ def test_scenario_and_identification_errors_are_xjoint_errors(tmp_path, capsys):
     bad.write_text("t,theta0\n0,x\n")
     assert main(["identify", "3x-fully-actuated", str(bad)]) == 2  # named, no traceback
     assert capsys.readouterr().err.startswith("xjoint: error: ")
+
+
+def test_workspace_command_writes_the_map_and_its_figure(tmp_path, capsys):
+    """xjoint workspace: the tension-feasible workspace of an underactuated robot, the
+    wrench-feasible one of the fully actuated 3-X robot, and a bad force box named."""
+    assert main(["workspace", "3j3c-prototype", "--grid", "9", "--f-max", "60", "-o", str(tmp_path)]) == 0
+    out = capsys.readouterr().out
+    assert "tension-feasible workspace on" in out and "cm^2" in out
+    assert (tmp_path / "3j3c-prototype-tension-feasible.npz").exists()
+    assert (tmp_path / "3j3c-prototype-tension-feasible.png").exists()
+    assert main(["workspace", "3x-fully-actuated", "--grid", "5", "--f-min", "2", "--f-max", "60", "--force-box", "2,2",
+                 "-o", str(tmp_path)]) == 0
+    assert "wrench-feasible workspace on" in capsys.readouterr().out
+    assert main(["workspace", "3x-fully-actuated", "--force-box", "2", "-o", str(tmp_path)]) == 2
+    assert "--force-box" in capsys.readouterr().err

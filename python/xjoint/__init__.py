@@ -23,6 +23,7 @@ from .robot import Cable, Evaluation, Robot, preset_toml, presets
 from .sim import Hand, JointStop, PlantOptions, SensorOptions, SimResult, Wall, simulate
 from .stability import LinearModel, StabilityMap, StabilityPath, indicators, linearize, stability_map, stability_path
 from .statics import Distribution, Equilibrium, Projection, RestPose, distribute_tensions
+from .workspace import FeasibleWorkspace, box_forces, feasible_workspace
 
 __version__ = "0.1.0"
 
@@ -61,5 +62,8 @@ __all__ = [
     "StabilityPath",
     "presets",
     "preset_toml",
+    "feasible_workspace",
+    "FeasibleWorkspace",
+    "box_forces",
     "__version__",
 ]

@@ -1,5 +1,6 @@
 """The ``xjoint`` command line: ``presets``, ``info`` (:meth:`xjoint.Robot.summary`),
-``draw``, ``rest``, ``equilibrium``, ``stability`` (a map over the reduced angles),
+``draw``, ``rest``, ``equilibrium``, ``stability`` (a map over the reduced angles), ``workspace``
+(the wrench- or tension-feasible workspace),
 ``simulate`` (a scenario file), ``identify`` (seed 003 §5 from CSV measurements) and
 ``report``. Bad input (an :class:`xjoint.XjointError`, scenario and identification errors
 included, or a file that cannot be read) is printed on one line and exits with status 2.
@@ -107,6 +108,38 @@ def _stability_command(args: argparse.Namespace) -> None:
     print(f"wrote {stem}.npz" + (f" and {picture}" if picture else ""))
 
 
+def _workspace_command(args: argparse.Namespace) -> None:
+    """xjoint workspace ROBOT: the wrench- or tension-feasible workspace, NPZ and figure."""
+    import os
+
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from .plots import plot_workspace
+    from .workspace import box_forces, feasible_workspace
+
+    robot = load_robot(args.robot)
+    fully_actuated = robot.n_cables > robot.n_joints
+    n_axes = robot.n_joints if fully_actuated else len(robot.metamodules()[0])
+    axis = np.linspace(-args.range_deg, args.range_deg, args.grid)
+    forces = None
+    if args.force_box is not None:
+        try:
+            f_x, f_y = (float(v) for v in args.force_box.split(","))
+        except ValueError:
+            raise XjointError(f"--force-box: expected FX,FY in N, got {args.force_box!r}") from None
+        forces = box_forces(f_x, f_y)
+    ws = feasible_workspace(robot, [axis] * n_axes, f_min=args.f_min, f_max=args.f_max, forces=forces)
+    os.makedirs(args.output, exist_ok=True)
+    stem = os.path.join(args.output, f"{robot.name}-{ws.kind}")
+    ws.save(stem + ".npz")
+    picture = plot_workspace(stem + ".png", ws, f"{robot.name}, tensions in [{args.f_min:g}, {args.f_max:g}] N"
+                             + ("" if forces is None else f", forces in the box +-({args.force_box}) N"))
+    area = "" if ws.area is None else f", {1e4 * ws.area:.2f} cm^2 in the (x, y) plane"
+    print(f"{robot.name}: {ws.kind} workspace on {100 * ws.share:.1f} % of {ws.feasible.size} grid points{area}")
+    print(f"wrote {stem}.npz and {picture}")
+
+
 def _simulate_command(args: argparse.Namespace) -> None:
     """xjoint simulate SCENARIO -o OUT: one CSV per run and the scenario's figure."""
     import os
@@ -192,6 +225,14 @@ def main(argv: Sequence[str] | None = None) -> int:
     p_st.add_argument("--d-d", type=float, default=None, help="cobot: desired damping D_d (default: Admittance.cobot's, 40)")
     p_st.add_argument("--quiet", action="store_true", help="no progress bar")
     p_st.add_argument("-o", "--output", default="stability", help="output folder")
+    p_ws = sub.add_parser("workspace", help="wrench-feasible (fully actuated) or tension-feasible workspace of a robot")
+    p_ws.add_argument("robot")
+    p_ws.add_argument("--grid", type=int, default=61, help="points per axis (joints, or reduced angles; default 61)")
+    p_ws.add_argument("--range-deg", type=float, default=90.0, help="each axis over [-R, R] deg (default 90)")
+    p_ws.add_argument("--f-min", type=float, default=10.0, help="lowest tension [N] (default 10)")
+    p_ws.add_argument("--f-max", type=float, default=100.0, help="highest tension [N] (default 100)")
+    p_ws.add_argument("--force-box", default=None, help="FX,FY: hold every end-effector force of the box +-FX, +-FY [N]")
+    p_ws.add_argument("-o", "--output", default="workspace", help="output folder")
     p_sim = sub.add_parser("simulate", help="run a scenario file (examples/*.toml): CSV logs and figures")
     p_sim.add_argument("scenario", help="path of a scenario .toml")
     p_sim.add_argument("-o", "--output", default="out", help="output folder (default out)")
@@ -245,6 +286,8 @@ def main(argv: Sequence[str] | None = None) -> int:
 
                 save_drawing(robot, eq.alpha, args.plot)
                 print(f"wrote {args.plot}")
+        elif args.command == "workspace":
+            _workspace_command(args)
         elif args.command == "stability":
             _stability_command(args)
         elif args.command == "simulate":

@@ -29,6 +29,7 @@ if TYPE_CHECKING:
     from .ident import Samples
     from .robot import Robot
     from .stability import StabilityMap
+    from .workspace import FeasibleWorkspace
 
 _BAR = "#222222"
 _DIAGONAL = "#777777"
@@ -251,6 +252,49 @@ def map_figure(folder: str, robot: Robot, maps: dict[str, StabilityMap], name: s
     fig.savefig(os.path.join(folder, name), dpi=110)
     plt.close(fig)
     return name
+
+
+def plot_workspace(path: str, ws: FeasibleWorkspace, title: str) -> str:
+    """The feasible workspace: on a two-dimensional grid the tension margin over the grid's
+    angles (grey: infeasible), and the feasible poses of the end effector in the (x, y) plane
+    coloured by the margin; written to ``path``, returned."""
+    import matplotlib.pyplot as plt
+
+    two_d = ws.feasible.ndim == 2
+    fig, axes = plt.subplots(1, 2 if two_d else 1, figsize=(11.0 if two_d else 5.5, 4.5), squeeze=False)
+    axes = axes[0]
+    margin = np.where(ws.feasible, ws.margin, np.nan)
+    vmax = float(np.nanmax(margin)) if np.any(ws.feasible) else 1.0
+    if two_d:
+        ax = axes[0]
+        a1, a2 = ws.axes_deg
+        ax.pcolormesh(a1, a2, np.where(ws.feasible, 1.0, np.nan).T * 0.0, cmap="Greys", shading="nearest")
+        mesh = ax.pcolormesh(a1, a2, margin.T, cmap="viridis", vmin=0.0, vmax=vmax, shading="nearest")
+        ax.set_facecolor("0.85")
+        names = ("alpha_1", "alpha_2") if ws.kind == "wrench-feasible" else ("alpha_I", "alpha_II")
+        ax.set_xlabel(f"{names[0]} [deg]")
+        ax.set_ylabel(f"{names[1]} [deg]")
+        ax.set_title("tension margin [N] (grey: infeasible)", fontsize=10)
+        fig.colorbar(mesh, ax=ax, label="margin [N]")
+    ax = axes[-1]
+    ee = ws.ee.reshape(-1, 3)
+    ok = ws.feasible.ravel()
+    ax.scatter(ee[~ok, 0], ee[~ok, 1], s=3, c="0.8", label="infeasible")
+    points = ax.scatter(ee[ok, 0], ee[ok, 1], s=4, c=ws.margin.ravel()[ok], cmap="viridis", vmin=0.0, vmax=vmax,
+                        label="feasible")
+    if not two_d:
+        fig.colorbar(points, ax=ax, label="margin [N]")
+    ax.set_aspect("equal")
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    area = "" if ws.area is None else f", {1e4 * ws.area:.1f} cm^2"
+    ax.set_title(f"{ws.kind}: {100 * ws.share:.1f} % of the grid{area}", fontsize=10)
+    ax.legend(fontsize=8, loc="best")
+    fig.suptitle(title, fontsize=11)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
 
 
 def plot_map_line(path: str, axis_deg: np.ndarray, m: StabilityMap, title: str) -> str:

@@ -704,6 +704,51 @@ fn stability_map<'py>(
     Ok(d)
 }
 
+/// The wrench-feasible workspace (fully actuated robots, axes over the joint angles) or
+/// the tension-feasible workspace (underactuated, axes over the reduced angles).
+#[pyfunction]
+#[pyo3(signature = (robot, axes, *, f_min = 10.0, f_max = 100.0, forces = Vec::new(), threads = 0))]
+fn feasible_workspace<'py>(
+    py: Python<'py>,
+    robot: &PyRobot,
+    axes: Vec<Vec<f64>>,
+    f_min: f64,
+    f_max: f64,
+    forces: Vec<Vec<f64>>,
+    threads: usize,
+) -> PyResult<Bound<'py, PyDict>> {
+    let options = xjoint::analysis::WorkspaceOptions { f_min, f_max, forces, threads, ..Default::default() };
+    let r = &robot.inner;
+    let fully_actuated = r.n_cables() > r.n_joints();
+    let map = py
+        .detach(|| {
+            if fully_actuated {
+                xjoint::analysis::wrench_feasible_map(r, &axes, &options)
+            } else {
+                xjoint::analysis::tension_feasible_map(r, &axes, &options)
+            }
+        })
+        .map_err(to_py)?;
+    let d = PyDict::new(py);
+    d.set_item("kind", if fully_actuated { "wrench-feasible" } else { "tension-feasible" })?;
+    d.set_item("share", map.feasible_share())?;
+    d.set_item("area", map.feasible_area())?;
+    d.set_item("shape", map.shape)?;
+    d.set_item("feasible", map.feasible)?;
+    d.set_item("margin", map.margin)?;
+    d.set_item("max_tension", map.max_tension)?;
+    d.set_item("stiffness", map.stiffness)?;
+    d.set_item("alpha", map.alpha)?;
+    d.set_item("ee", map.ee)?;
+    Ok(d)
+}
+
+/// The vertices of the force box [-f_x, f_x] x [-f_y, f_y].
+#[pyfunction]
+fn box_vertices(f_x: f64, f_y: f64) -> Vec<Vec<f64>> {
+    xjoint::analysis::box_vertices(f_x, f_y)
+}
+
 /// Names of the stability-map point statuses, indexed by their codes.
 #[pyfunction]
 fn map_status_names() -> Vec<&'static str> {
@@ -749,6 +794,8 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(replaceable, m)?)?;
     m.add_function(wrap_pyfunction!(map_status_names, m)?)?;
     m.add_function(wrap_pyfunction!(stability_map, m)?)?;
+    m.add_function(wrap_pyfunction!(feasible_workspace, m)?)?;
+    m.add_function(wrap_pyfunction!(box_vertices, m)?)?;
     m.add_function(wrap_pyfunction!(preset_toml, m)?)?;
     m.add_function(wrap_pyfunction!(alpha_from_encoder, m)?)?;
     m.add_function(wrap_pyfunction!(distribute_tensions, m)?)?;

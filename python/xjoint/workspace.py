@@ -1,0 +1,90 @@
+"""Where the cables can hold the robot: the wrench-feasible workspace of fully actuated
+robots (poses where tensions in [f_min, f_max] balance gravity, the springs and every force
+of a set, as CASPR defines it) and the tension-feasible workspace of underactuated robots
+(targets of the reduced angles whose equilibrium with minimum tension has every tension in
+[f_min, f_max] under each force), computed in the Rust core in parallel
+(``crates/xjoint/src/analysis/feasible_workspace.rs``).
+
+>>> import numpy as np, xjoint
+>>> robot = xjoint.Robot.preset("3j3c-prototype")
+>>> ws = xjoint.feasible_workspace(robot, [np.linspace(-60, 60, 5)] * 2, f_max=60.0)
+>>> ws.kind, ws.feasible.shape
+('tension-feasible', (5, 5))
+>>> bool(0.0 < ws.share <= 1.0)
+True
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from . import _native
+from .robot import Robot
+
+Array = NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class FeasibleWorkspace:
+    """A workspace map over a grid (axes in degrees: the joint angles of a fully actuated
+    robot, the reduced angles of an underactuated one)."""
+
+    kind: str
+    """ "wrench-feasible" (fully actuated) or "tension-feasible" (underactuated)."""
+    axes_deg: list[Array]
+    feasible: NDArray[np.bool_]
+    margin: Array
+    """Tension margin [N], the smallest over the force set (>= 0 where feasible): the largest t
+    with tensions in [f_min + t, f_max - t] (fully actuated), f_max - the largest tension
+    (underactuated, one cable at f_min)."""
+    max_tension: Array
+    """Largest tension [N] over the force set (the smallest achievable peak when fully actuated)."""
+    stiffness: Array
+    """Smallest eigenvalue [N/m] of the end-effector translational stiffness at constant tensions."""
+    alpha: Array
+    """Joint angles [rad] at each point (grid shape + (n_joints,))."""
+    ee: Array
+    """End-effector pose [x, y, gamma] at each point (grid shape + (3,))."""
+    share: float
+    """Share of the grid points that are feasible."""
+    area: float | None
+    """Area [m^2] in the (x, y) plane of the feasible grid cells (two-dimensional grids)."""
+
+    def save(self, path: str) -> None:
+        """Writes every array (and the axes) to an NPZ file."""
+        arrays: dict[str, Any] = {f"axis{k}_deg": a for k, a in enumerate(self.axes_deg)}
+        np.savez(path, kind=self.kind, feasible=self.feasible, margin=self.margin, max_tension=self.max_tension,
+                 stiffness=self.stiffness, alpha=self.alpha, ee=self.ee, **arrays)
+
+
+def box_forces(f_x: float, f_y: float) -> list[list[float]]:
+    """The vertices of the force box [-f_x, f_x] x [-f_y, f_y] [N]: holding them holds the box."""
+    return _native.box_vertices(float(f_x), float(f_y))
+
+
+def feasible_workspace(robot: Robot, axes_deg: list[ArrayLike], *, f_min: float = 10.0, f_max: float = 100.0,
+                       forces: Sequence[ArrayLike] | None = None, threads: int = 0) -> FeasibleWorkspace:
+    """The wrench-feasible workspace (more cables than joints: one axis per joint) or the
+    tension-feasible workspace (one axis per metamodule, the reduced angles), axes in degrees.
+    ``forces``: the end-effector forces to hold at every point ([f_x, f_y] or with m_z; the
+    vertices of a polytope, e.g. :func:`box_forces`); none: gravity and the springs only."""
+    axes = [np.asarray(a, dtype=float) for a in axes_deg]
+    fs = [] if forces is None else [np.asarray(f, dtype=float).tolist() for f in forces]
+    raw = _native.feasible_workspace(robot._native, [np.radians(a).tolist() for a in axes], f_min=f_min, f_max=f_max,
+                                     forces=fs, threads=threads)
+    shape = tuple(raw["shape"])
+    return FeasibleWorkspace(
+        kind=raw["kind"], axes_deg=axes, feasible=np.asarray(raw["feasible"], dtype=bool).reshape(shape),
+        margin=np.asarray(raw["margin"]).reshape(shape), max_tension=np.asarray(raw["max_tension"]).reshape(shape),
+        stiffness=np.asarray(raw["stiffness"]).reshape(shape),
+        alpha=np.asarray(raw["alpha"]).reshape(shape + (robot.n_joints,)), ee=np.asarray(raw["ee"]).reshape(shape + (3,)),
+        share=float(raw["share"]), area=raw["area"],
+    )
+
+
+__all__ = ["FeasibleWorkspace", "box_forces", "feasible_workspace"]
