@@ -18,16 +18,8 @@ fn range(z: [f64; 2], lo: f64, hi: f64) -> (f64, f64) {
     (a.0 + b.0, a.1 + b.1)
 }
 
-/// Largest t with b in the range over [f_min + t, f_max - t], by bisection.
-fn margin_by_hand(z: [f64; 2], b: f64, f_min: f64, f_max: f64) -> f64 {
-    let holds = |t: f64| {
-        let (lo, hi) = range(z, f_min + t, f_max - t);
-        lo <= b && b <= hi
-    };
-    if !holds(0.0) {
-        return f64::NAN;
-    }
-    let (mut ok, mut bad) = (0.0, 0.5 * (f_max - f_min) + 1e-12);
+/// The boundary between `ok` (where `holds`) and `bad`, by bisection.
+fn bisect(holds: impl Fn(f64) -> bool, mut ok: f64, mut bad: f64) -> f64 {
     for _ in 0..200 {
         let mid = 0.5 * (ok + bad);
         if holds(mid) {
@@ -39,22 +31,29 @@ fn margin_by_hand(z: [f64; 2], b: f64, f_min: f64, f_max: f64) -> f64 {
     ok
 }
 
-/// Smallest s with b in the range over [f_min, s], by bisection.
-fn peak_by_hand(z: [f64; 2], b: f64, f_min: f64, f_max: f64) -> f64 {
-    let holds = |s: f64| {
-        let (lo, hi) = range(z, f_min, s);
+/// Largest t with b in the range over [f_min + t, f_max - t] (NaN if none at t = 0).
+fn margin_by_hand(z: [f64; 2], b: f64, f_min: f64, f_max: f64) -> f64 {
+    let holds = |t: f64| {
+        let (lo, hi) = range(z, f_min + t, f_max - t);
         lo <= b && b <= hi
     };
-    let (mut bad, mut ok) = (f_min, f_max);
-    for _ in 0..200 {
-        let mid = 0.5 * (ok + bad);
-        if holds(mid) {
-            ok = mid
-        } else {
-            bad = mid
-        }
+    if holds(0.0) {
+        bisect(holds, 0.0, 0.5 * (f_max - f_min) + 1e-12)
+    } else {
+        f64::NAN
     }
-    ok
+}
+
+/// Smallest s with b in the range over [f_min, s].
+fn peak_by_hand(z: [f64; 2], b: f64, f_min: f64, f_max: f64) -> f64 {
+    bisect(
+        |s| {
+            let (lo, hi) = range(z, f_min, s);
+            lo <= b && b <= hi
+        },
+        f_max,
+        f_min,
+    )
 }
 
 #[test]

@@ -180,18 +180,13 @@ fn translational_stiffness(robot: &Robot, alpha: &[f64], tensions: &[f64]) -> f6
 type PointResult = (Point, Vec<f64>);
 
 /// Runs `point(worker state, flat index, warm start)` over the grid, rows in parallel.
-fn run_rows<S, F>(
-    n_points: usize,
-    row_len: usize,
-    threads: usize,
-    mut make: impl FnMut() -> Result<S>,
-    point: F,
-) -> Result<Vec<PointResult>>
+fn run_rows<S, F>(shape: &[usize], threads: usize, mut make: impl FnMut() -> Result<S>, point: F) -> Result<Vec<PointResult>>
 where
     S: Send,
     F: Fn(&mut S, usize, &mut Option<Vec<f64>>) -> PointResult + Sync,
 {
-    let n_rows = n_points / row_len;
+    let row_len = *shape.last().expect("at least one axis");
+    let n_rows: usize = shape[..shape.len() - 1].iter().product();
     let threads = match threads {
         0 => std::thread::available_parallelism().map_or(1, |c| c.get()),
         t => t,
@@ -328,12 +323,9 @@ pub fn wrench_feasible_map(robot: &Robot, axes: &[Vec<f64>], options: &Workspace
     }
     let shape = check_axes(axes, n, "one per joint")?;
     let forces = check_options(robot, options)?;
-    let n_points: usize = shape.iter().product();
-    let row_len = *shape.last().expect("at least one axis");
     let (f_min, f_max) = (options.f_min, options.f_max);
     let points = run_rows(
-        n_points,
-        row_len,
+        &shape,
         options.threads,
         || {
             let margin = TensionLp::new(n, nc, (1.0, 1.0), (f_min, f_max), true)?;
@@ -384,12 +376,9 @@ pub fn tension_feasible_map(robot: &Robot, axes: &[Vec<f64>], options: &Workspac
     if forces[0] != [0.0; 3] {
         forces.insert(0, [0.0; 3]);
     }
-    let n_points: usize = shape.iter().product();
-    let row_len = *shape.last().expect("at least one axis");
     let (f_min, f_max) = (options.f_min, options.f_max);
     let points = run_rows(
-        n_points,
-        row_len,
+        &shape,
         options.threads,
         || Ok(vec![0.0; groups]),
         |reduced, flat, warm| {
