@@ -16,7 +16,7 @@ True
 [0.0, 0.4384, 0.0]
 """
 
-from . import ident, trajectory
+from . import ident, study, trajectory
 from .control import Admittance, ContactSupervisor, Diagnostics, JointCtc, Pctc, Phfmc, TaskCtc
 from .errors import XjointError
 from .robot import Cable, Evaluation, Robot, preset_toml, presets
@@ -46,6 +46,7 @@ __all__ = [
     "Diagnostics",
     "trajectory",
     "ident",
+    "study",
     "linearize",
     "indicators",
     "LinearModel",

@@ -1,6 +1,6 @@
 """The ``xjoint`` command line: ``presets``, ``info`` (:meth:`xjoint.Robot.summary`),
 ``draw``, ``rest``, ``equilibrium``, ``stability`` (a map over the reduced angles), ``workspace``
-(the wrench- or tension-feasible workspace),
+(the wrench- or tension-feasible workspace), ``study`` (a design study on Dask),
 ``simulate`` (a scenario file), ``identify`` (seed 003 §5 from CSV measurements) and
 ``report``. Bad input (an :class:`xjoint.XjointError`, scenario and identification errors
 included, or a file that cannot be read) is printed on one line and exits with status 2.
@@ -140,6 +140,17 @@ def _workspace_command(args: argparse.Namespace) -> None:
     print(f"wrote {stem}.npz and {picture}")
 
 
+def _study_command(args: argparse.Namespace) -> None:
+    """xjoint study STUDY.toml -o OUT: the designs on Dask, rows into OUT (Parquet)."""
+    from . import study
+
+    s = study.load(args.study)
+    result = study.run(s, args.output, scheduler=args.scheduler, workers=args.workers, progress=True)
+    failed = sum(r["error"] is not None for r in result.rows)
+    print(f"study {s.name}: {len(result.rows)} designs stored in {args.output} ({result.evaluated} evaluated now, "
+          f"{failed} with an error)")
+
+
 def _simulate_command(args: argparse.Namespace) -> None:
     """xjoint simulate SCENARIO -o OUT: one CSV per run and the scenario's figure."""
     import os
@@ -233,6 +244,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     p_ws.add_argument("--f-max", type=float, default=100.0, help="highest tension [N] (default 100)")
     p_ws.add_argument("--force-box", default=None, help="FX,FY: hold every end-effector force of the box +-FX, +-FY [N]")
     p_ws.add_argument("-o", "--output", default="workspace", help="output folder")
+    p_study = sub.add_parser("study", help="a design study (examples/studies/*.toml) on Dask, results as Parquet")
+    p_study.add_argument("study", help="path of a study .toml")
+    p_study.add_argument("-o", "--output", default="study", help="output folder (a Parquet dataset; resumable)")
+    p_study.add_argument("--scheduler", default=None, help="address of an existing Dask scheduler (default: a local cluster)")
+    p_study.add_argument("--workers", type=int, default=None, help="worker processes of the local cluster (default: one per core)")
     p_sim = sub.add_parser("simulate", help="run a scenario file (examples/*.toml): CSV logs and figures")
     p_sim.add_argument("scenario", help="path of a scenario .toml")
     p_sim.add_argument("-o", "--output", default="out", help="output folder (default out)")
@@ -286,6 +302,8 @@ def main(argv: Sequence[str] | None = None) -> int:
 
                 save_drawing(robot, eq.alpha, args.plot)
                 print(f"wrote {args.plot}")
+        elif args.command == "study":
+            _study_command(args)
         elif args.command == "workspace":
             _workspace_command(args)
         elif args.command == "stability":

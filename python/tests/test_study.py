@@ -1,0 +1,113 @@
+"""Design studies on a real Dask LocalCluster with two worker processes: the results equal a
+serial run of the same designs; a failing design is a row with its message; a study
+restarted on its output evaluates nothing stored; a worker killed mid-study loses no design."""
+
+import os
+import signal
+import threading
+import time
+
+import pytest
+
+from xjoint import study
+
+pytest.importorskip("distributed")
+from distributed import Client, LocalCluster  # noqa: E402
+
+
+def _study(values: list[float], grid: int = 15) -> study.Study:
+    # 2J2C: a one-axis map per design, a fraction of a second each
+    return study.Study(robot="2j2c", parameters=[study.Parameter("k_left", values=values)],
+                       metrics=["workspace_share", "pctc_unstable_share"], settings={"grid": grid, "f_max": 60.0, "outputs": "x"},
+                       name="springs")
+
+
+def _by_design(rows: list[dict]) -> dict[str, dict]:
+    return {r["design"]: {k: v for k, v in r.items() if k != "seconds"} for r in rows}
+
+
+@pytest.fixture(scope="module")
+def cluster():
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=":0") as c:
+        yield c
+
+
+def test_a_study_on_the_cluster_equals_a_serial_run_and_keeps_failures(cluster, tmp_path):
+    s = _study([200.0, 400.0, -50.0, 600.0])  # k_left < 0 is an invalid robot
+    result = study.run(s, str(tmp_path / "out"), scheduler=cluster.scheduler_address)
+    assert result.evaluated == 4 and len(result.rows) == 4
+    serial = [study.evaluate_design(s.base_toml(), d, s.metrics, s.settings) for d in s.designs()]
+    assert _by_design(result.rows) == _by_design(serial)
+    failed = [r for r in result.rows if r["error"] is not None]
+    assert len(failed) == 1 and "springs.k_left" in failed[0]["error"] and "must be >= 0" in failed[0]["error"]
+    assert failed[0]["workspace_share"] is None
+    good = [r for r in result.rows if r["error"] is None]
+    assert all(0.0 < r["workspace_share"] <= 1.0 and 0.0 <= r["pctc_unstable_share"] <= 1.0 for r in good)
+
+
+def test_a_restarted_study_evaluates_nothing_stored(cluster, tmp_path):
+    out = str(tmp_path / "out")
+    first = study.run(_study([200.0, 400.0]), out, scheduler=cluster.scheduler_address)
+    assert first.evaluated == 2
+    # the same study again: nothing to do; a larger one: only its new designs
+    assert study.run(_study([200.0, 400.0]), out, scheduler=cluster.scheduler_address).evaluated == 0
+    bigger = study.run(_study([200.0, 400.0, 800.0]), out, scheduler=cluster.scheduler_address)
+    assert bigger.evaluated == 1 and len(bigger.rows) == 3
+    # other metric settings are other designs
+    assert study.run(_study([200.0], grid=9), out, scheduler=cluster.scheduler_address).evaluated == 1
+
+
+def test_a_worker_killed_mid_study_loses_no_design(tmp_path):
+    # 3J3C degenerate on an 81 x 81 grid: about 0.2 s a design, 12 designs on two workers
+    s = study.Study(robot="3j3c-degenerate", parameters=[study.Parameter("k_left", values=[150.0 + 50.0 * k for k in range(12)])],
+                    metrics=["workspace_share", "pctc_unstable_share"], settings={"grid": 81, "f_max": 60.0})
+    out = str(tmp_path / "out")
+    killed: list[int] = []
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=":0") as c, \
+            Client(c) as client:
+        pids = list(client.run(os.getpid).values())
+
+        def kill_one_after_the_first_result() -> None:
+            deadline = time.time() + 60.0
+            while time.time() < deadline and not any(f.endswith(".parquet") for f in os.listdir(out)):
+                time.sleep(0.01)
+            os.kill(pids[0], signal.SIGKILL)
+            killed.append(sum(f.endswith(".parquet") for f in os.listdir(out)))  # designs stored at the kill
+
+        os.makedirs(out)
+        killer = threading.Thread(target=kill_one_after_the_first_result)
+        killer.start()
+        result = study.run(s, out, scheduler=c.scheduler_address, batch=1)
+        killer.join()
+    assert killed and 1 <= killed[0] < 12, f"the worker was killed mid-study ({killed} designs stored then)"
+    assert result.evaluated == 12 and len(result.rows) == 12
+    serial = [study.evaluate_design(s.base_toml(), d, s.metrics, s.settings) for d in s.designs()]
+    assert _by_design(result.rows) == _by_design(serial)
+
+
+def test_study_files_and_errors(tmp_path):
+    path = tmp_path / "s.toml"
+    path.write_text('robot = "2j2c"\n[[parameters]]\nname = "k_left"\nlow = 200.0\nhigh = 600.0\n'
+                    '[metrics]\nnames = ["rest_pose_max_deg"]\n[sampling]\nmethod = "sobol"\nsamples = 4\n')
+    s = study.load(str(path))
+    designs = s.designs()
+    assert len(designs) == 4 and all(200.0 <= d["k_left"] <= 600.0 for d in designs)
+    with pytest.raises(study.StudyError, match="parameters\\[0\\].name: 'spring'"):
+        study.Study(robot="2j2c", parameters=[study.Parameter("spring", values=[1.0])], metrics=["workspace_share"])
+    with pytest.raises(study.StudyError, match="metrics: unknown 'speed'"):
+        study.Study(robot="2j2c", parameters=[], metrics=["speed"])
+    rows = [{"design": "a", "x": 1.0, "y": 1.0, "error": None}, {"design": "b", "x": 2.0, "y": 0.5, "error": None},
+            {"design": "c", "x": 0.5, "y": 0.5, "error": None}]
+    assert [r["design"] for r in study.pareto_front(rows, {"x": "max", "y": "max"})] == ["a", "b"]
+
+
+def test_the_study_command_runs_an_example(tmp_path, capsys):
+    from xjoint.cli import main
+
+    example = os.path.join(os.path.dirname(__file__), "..", "..", "examples", "studies", "seed001-3j3c-springs.toml")
+    small = tmp_path / "small.toml"
+    small.write_text(open(example).read().replace("count = 4", "count = 2").replace("grid = 41", "grid = 11"))
+    assert main(["study", str(small), "-o", str(tmp_path / "out"), "--workers", "2"]) == 0
+    assert "4 designs stored" in capsys.readouterr().out
+    rows = study.read_results(str(tmp_path / "out"))
+    assert len(rows) == 4 and all(r["error"] is None for r in rows)

@@ -1,0 +1,359 @@
+"""Design studies on Dask: many candidate robots, each a modified copy of a base robot
+(:meth:`xjoint.Robot.replace` over any of :meth:`xjoint.Robot.replaceable`), evaluated by a
+list of metrics on the workers of a Dask cluster (a :class:`distributed.LocalCluster` with one
+worker process per core by default, or an existing cluster by its scheduler address), the
+results streamed into a Parquet dataset, one row per design.
+
+A study is resumable: each design is keyed by a hash of its robot description and of the
+metric settings, and a study restarted on the same output evaluates only the designs not
+stored yet. A design that fails (an invalid description, no equilibrium) is a row with its
+error message; the others complete.
+
+>>> from xjoint import study
+>>> s = study.Study(robot="2j2c", parameters=[study.Parameter("k_left", values=[300.0, 500.0])],
+...                 metrics=["workspace_share"], settings={"grid": 9, "f_max": 60.0})
+>>> [d["k_left"] for d in s.designs()]
+[300.0, 500.0]
+>>> rows = [study.evaluate_design(s.base_toml(), d, s.metrics, s.settings) for d in s.designs()]
+>>> [r["error"] for r in rows], all(0.0 <= r["workspace_share"] <= 1.0 for r in rows)
+([None, None], True)
+"""
+
+from __future__ import annotations
+
+import hashlib
+import itertools
+import json
+import os
+import time
+import tomllib
+from collections.abc import Callable, Iterable, Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from .errors import PythonLayerError
+from .robot import Robot
+
+
+class StudyError(PythonLayerError):
+    """A study description that cannot be used; the message names the field."""
+
+
+#: The settings of the metrics and their defaults (a study's ``[metrics]`` table).
+DEFAULT_SETTINGS: dict[str, Any] = {
+    "grid": 41,  # points per axis of the workspace and stability maps
+    "range_deg": 90.0,  # each axis over [-range_deg, range_deg]
+    "f_min": 10.0,
+    "f_max": 100.0,
+    "force_box": None,  # [f_x, f_y]: hold every force of the box
+    "outputs": "xy",  # controlled coordinates of the stability maps
+    "omega": 10.0,  # gains of the stability maps' controllers
+}
+
+
+def _axes(robot: Robot, settings: dict[str, Any], fully_actuated: bool) -> list[Any]:
+    n_axes = robot.n_joints if fully_actuated else len(robot.metamodules()[0])
+    axis = np.linspace(-settings["range_deg"], settings["range_deg"], int(settings["grid"]))
+    return [axis] * n_axes
+
+
+def _workspace(robot: Robot, settings: dict[str, Any]) -> Any:
+    from .workspace import box_forces, feasible_workspace
+
+    forces = None if settings["force_box"] is None else box_forces(*settings["force_box"])
+    axes = _axes(robot, settings, robot.n_cables > robot.n_joints)
+    return feasible_workspace(robot, axes, f_min=settings["f_min"], f_max=settings["f_max"], forces=forces, threads=1)
+
+
+def _unstable_share(kind: str) -> Callable[[Robot, dict[str, Any]], float]:
+    def metric(robot: Robot, settings: dict[str, Any]) -> float:
+        from .control import CONTROLLERS
+        from .stability import stability_map
+
+        ctrl = CONTROLLERS[kind](robot, outputs=settings["outputs"], omega=settings["omega"], f_min=settings["f_min"])
+        m = stability_map(robot, ctrl, _axes(robot, settings, False), f_min=settings["f_min"], threads=1)
+        return float(m.unstable_share)
+
+    return metric
+
+
+def _rest_pose_max_deg(robot: Robot, settings: dict[str, Any]) -> float:
+    return float(np.degrees(np.abs(robot.rest_pose()).max()))
+
+
+#: The metrics a study can ask for: name -> (robot, settings) -> value.
+METRICS: dict[str, Callable[[Robot, dict[str, Any]], Any]] = {
+    "workspace_share": lambda robot, settings: _workspace(robot, settings).share,
+    "workspace_area": lambda robot, settings: _workspace(robot, settings).area,
+    "pctc_unstable_share": _unstable_share("pctc"),
+    "ctc_unstable_share": _unstable_share("task-ctc"),
+    "rest_pose_max_deg": _rest_pose_max_deg,
+}
+
+
+@dataclass(frozen=True)
+class Parameter:
+    """A design parameter: a :meth:`xjoint.Robot.replaceable` key, with explicit ``values``,
+    or a range [``low``, ``high``] sampled (``count`` grid points, or by Latin hypercube or
+    Sobol sampling). ``per_joint``: the value is given to every joint (one value per joint)."""
+
+    name: str
+    values: Sequence[float] | None = None
+    low: float | None = None
+    high: float | None = None
+    count: int = 5
+    per_joint: bool = False
+
+
+@dataclass(frozen=True)
+class Study:
+    """A design study: the base ``robot`` (a preset name or a robot file), the ``parameters``,
+    the ``metrics`` (names of :data:`METRICS`) with their ``settings`` (see
+    :data:`DEFAULT_SETTINGS`), and the sampling: ``"grid"`` (the product of every
+    parameter's values), ``"lhs"`` or ``"sobol"`` (``samples`` points of the ranges, ``seed``)."""
+
+    robot: str
+    parameters: Sequence[Parameter]
+    metrics: Sequence[str]
+    settings: dict[str, Any] = field(default_factory=dict)
+    sampling: str = "grid"
+    samples: int = 16
+    seed: int = 0
+    name: str = "study"
+
+    def __post_init__(self) -> None:
+        unknown = [m for m in self.metrics if m not in METRICS]
+        if unknown:
+            raise StudyError(f"metrics: unknown {unknown[0]!r}; known: {', '.join(METRICS)}")
+        bad = sorted(set(self.settings) - set(DEFAULT_SETTINGS))
+        if bad:
+            raise StudyError(f"metrics.{bad[0]}: unknown setting; known: {', '.join(DEFAULT_SETTINGS)}")
+        if self.sampling not in ("grid", "lhs", "sobol"):
+            raise StudyError(f"sampling.method: expected 'grid', 'lhs' or 'sobol', got {self.sampling!r}")
+        known = set(Robot.replaceable())
+        for k, p in enumerate(self.parameters):
+            if p.name not in known:
+                raise StudyError(f"parameters[{k}].name: {p.name!r} is not a replaceable parameter; "
+                                 f"known: {', '.join(sorted(known))}")
+            if p.values is None and (p.low is None or p.high is None):
+                raise StudyError(f"parameters[{k}]: give values, or low and high")
+        object.__setattr__(self, "settings", {**DEFAULT_SETTINGS, **self.settings})
+
+    def base(self) -> Robot:
+        if os.path.exists(self.robot):
+            return Robot.from_toml(self.robot)
+        return Robot.preset(self.robot)
+
+    def base_toml(self) -> str:
+        return self.base().to_toml()
+
+    def designs(self) -> list[dict[str, Any]]:
+        """The parameter values of every design, in a fixed order."""
+        n_joints = self.base().n_joints
+        if self.sampling == "grid":
+            grids: list[list[float]] = []
+            for p in self.parameters:
+                if p.values is not None:
+                    grids.append([float(v) for v in p.values])
+                else:
+                    assert p.low is not None and p.high is not None  # checked in __post_init__
+                    grids.append(np.linspace(p.low, p.high, p.count).tolist())
+            points = [list(c) for c in itertools.product(*grids)]
+        else:
+            from scipy.stats import qmc
+
+            if any(p.low is None or p.high is None for p in self.parameters):
+                raise StudyError("parameters: Latin hypercube and Sobol sampling need low and high for every parameter")
+            d = len(self.parameters)
+            sampler = qmc.LatinHypercube(d=d, seed=self.seed) if self.sampling == "lhs" else qmc.Sobol(d=d, seed=self.seed)
+            unit = sampler.random(self.samples)
+            lows = [float(p.low) for p in self.parameters]  # type: ignore[arg-type]
+            highs = [float(p.high) for p in self.parameters]  # type: ignore[arg-type]
+            points = qmc.scale(unit, lows, highs).tolist()
+        return [{p.name: ([float(v)] * n_joints if p.per_joint else float(v)) for p, v in zip(self.parameters, point)}
+                for point in points]
+
+
+def design_key(base_toml: str, changes: dict[str, Any], metrics: Sequence[str], settings: dict[str, Any]) -> str:
+    """The hash a design is stored under: its robot description (after the changes, validated)
+    and the metric settings; an invalid design is keyed by its changes."""
+    try:
+        description = Robot.from_toml_string(base_toml).replace(**changes).to_toml()
+    except Exception as e:  # an invalid design: keyed by what was asked
+        description = f"invalid: {json.dumps(changes, sort_keys=True)}: {e}"
+    text = description + json.dumps({"metrics": list(metrics), "settings": settings}, sort_keys=True, default=str)
+    return hashlib.sha256(text.encode()).hexdigest()[:24]
+
+
+def evaluate_design(base_toml: str, changes: dict[str, Any], metrics: Sequence[str], settings: dict[str, Any]) -> dict[str, Any]:
+    """One design, as a row: its key, parameters (JSON), each metric, the error (None when
+    every metric was computed) and the seconds it took. Runs on a worker; never raises for a
+    bad design."""
+    start = time.perf_counter()
+    row: dict[str, Any] = {"design": design_key(base_toml, changes, metrics, settings), "parameters": json.dumps(changes),
+                           "error": None}
+    for m in metrics:
+        row[m] = None
+    try:
+        robot = Robot.from_toml_string(base_toml).replace(**changes)
+        for m in metrics:
+            value = METRICS[m](robot, settings)
+            row[m] = None if value is None else float(value)
+    except Exception as e:
+        row["error"] = f"{type(e).__name__}: {e}"
+    row["seconds"] = time.perf_counter() - start
+    return row
+
+
+def _columns(metrics: Sequence[str]) -> list[str]:
+    return ["design", "parameters", *metrics, "error", "seconds"]
+
+
+def read_results(output: str) -> list[dict[str, Any]]:
+    """The rows stored in a study's Parquet dataset (empty if there is none)."""
+    import pyarrow.parquet as pq
+
+    if not os.path.isdir(output) or not any(f.endswith(".parquet") for f in os.listdir(output)):
+        return []
+    return pq.read_table(output).to_pylist()
+
+
+def _write_part(output: str, rows: list[dict[str, Any]], metrics: Sequence[str]) -> None:
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    fields = [pa.field("design", pa.string()), pa.field("parameters", pa.string())]
+    fields += [pa.field(m, pa.float64()) for m in metrics]
+    fields += [pa.field("error", pa.string()), pa.field("seconds", pa.float64())]
+    table = pa.Table.from_pylist([{c: r.get(c) for c in _columns(metrics)} for r in rows], schema=pa.schema(fields))
+    name = f"part-{time.time_ns()}-{os.getpid()}.parquet"
+    pq.write_table(table, os.path.join(output, name + ".tmp"))
+    os.replace(os.path.join(output, name + ".tmp"), os.path.join(output, name))  # a part is whole or absent
+
+
+@dataclass(frozen=True)
+class StudyRun:
+    """What :func:`run` did: the rows of the study (stored and new) and the number of designs
+    it evaluated in this run."""
+
+    rows: list[dict[str, Any]]
+    evaluated: int
+    dashboard: str | None
+
+
+def run(study: Study, output: str, *, scheduler: str | None = None, workers: int | None = None,
+        progress: bool = False, batch: int = 8) -> StudyRun:
+    """Runs the study on Dask and streams its rows into the Parquet dataset ``output`` (a
+    folder). ``scheduler``: the address of an existing cluster ("tcp://host:8786"); else a
+    :class:`distributed.LocalCluster` with ``workers`` worker processes (default one per core)
+    of one thread each. Designs already stored in ``output`` are not evaluated again."""
+    from distributed import Client, LocalCluster, as_completed
+
+    os.makedirs(output, exist_ok=True)
+    base_toml = study.base_toml()
+    metrics, settings = list(study.metrics), dict(study.settings)
+    stored = {r["design"] for r in read_results(output)}
+    todo: dict[str, dict[str, Any]] = {}
+    for changes in study.designs():
+        key = design_key(base_toml, changes, metrics, settings)
+        if key not in stored:
+            todo.setdefault(key, changes)
+    cluster = None
+    if scheduler is None:
+        n = workers or os.cpu_count() or 1
+        cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=":0")
+        client = Client(cluster)
+    else:
+        client = Client(scheduler)
+    dashboard = client.dashboard_link
+    try:
+        if progress:
+            print(f"study {study.name}: {len(todo)} designs to evaluate, {len(stored)} stored; dashboard {dashboard}")
+        futures = {client.submit(evaluate_design, base_toml, changes, metrics, settings, key=f"design-{key}", pure=False): key
+                   for key, changes in todo.items()}
+        pending: list[dict[str, Any]] = []
+        done, retries = 0, dict.fromkeys(todo, 0)
+        queue = as_completed(futures, with_results=True, raise_errors=False)
+        for future, row in queue:
+            key = futures[future]
+            if not isinstance(row, dict):
+                # the task or its result was lost (a worker died while holding it): run it again
+                retries[key] += 1
+                if retries[key] > 3:
+                    raise StudyError(f"design {key}: lost 3 times on the cluster: {row!r}")
+                again = client.submit(evaluate_design, base_toml, todo[key], metrics, settings, key=f"design-{key}-{retries[key]}",
+                                      pure=False)
+                futures[again] = key
+                queue.add(again)
+                continue
+            pending.append(row)
+            done += 1
+            if len(pending) >= batch:
+                _write_part(output, pending, metrics)
+                pending = []
+            if progress:
+                print(f"\r{done}/{len(todo)} designs", end="", flush=True)
+        if pending:
+            _write_part(output, pending, metrics)
+        if progress:
+            print()
+    finally:
+        client.close()
+        if cluster is not None:
+            cluster.close()
+    return StudyRun(rows=read_results(output), evaluated=len(todo), dashboard=dashboard)
+
+
+def load(path: str) -> Study:
+    """A study from its TOML file (see ``examples/studies/``)."""
+    try:
+        with open(path, "rb") as fh:
+            data = tomllib.load(fh)
+    except (OSError, tomllib.TOMLDecodeError) as e:
+        raise StudyError(f"{path}: {e}") from None
+    known = {"name", "robot", "parameters", "metrics", "sampling"}
+    extra = sorted(set(data) - known)
+    if extra:
+        raise StudyError(f"{extra[0]}: unknown key; known: {', '.join(sorted(known))}")
+    if "robot" not in data:
+        raise StudyError("robot: missing: a preset name or a robot file")
+    robot = data["robot"]
+    if isinstance(robot, str) and robot.endswith(".toml") and not os.path.isabs(robot):
+        robot = os.path.join(os.path.dirname(os.path.abspath(path)), robot)
+    parameters = []
+    for k, p in enumerate(data.get("parameters", [])):
+        try:
+            parameters.append(Parameter(**p))
+        except TypeError as e:
+            raise StudyError(f"parameters[{k}]: {e}") from None
+    metrics = dict(data.get("metrics", {}))
+    names = metrics.pop("names", None)
+    if not names:
+        raise StudyError("metrics.names: give the metrics to compute")
+    sampling = dict(data.get("sampling", {}))
+    extra = sorted(set(sampling) - {"method", "samples", "seed"})
+    if extra:
+        raise StudyError(f"sampling.{extra[0]}: unknown key")
+    return Study(robot=robot, parameters=parameters, metrics=names, settings=metrics,
+                 sampling=sampling.get("method", "grid"), samples=int(sampling.get("samples", 16)),
+                 seed=int(sampling.get("seed", 0)), name=str(data.get("name", os.path.splitext(os.path.basename(path))[0])))
+
+
+def pareto_front(rows: Iterable[dict[str, Any]], objectives: dict[str, str]) -> list[dict[str, Any]]:
+    """The rows no other row dominates for ``objectives`` ({metric: "max" or "min"}); rows
+    with an error or a missing metric are left out."""
+    ok = [r for r in rows if r.get("error") is None and all(r.get(m) is not None for m in objectives)]
+    sign = {m: (1.0 if d == "max" else -1.0) for m, d in objectives.items()}
+
+    def dominates(a: dict[str, Any], b: dict[str, Any]) -> bool:
+        better = [sign[m] * a[m] >= sign[m] * b[m] for m in objectives]
+        strictly = [sign[m] * a[m] > sign[m] * b[m] for m in objectives]
+        return all(better) and any(strictly)
+
+    return [r for r in ok if not any(dominates(o, r) for o in ok)]
+
+
+__all__ = ["StudyError", "Parameter", "Study", "StudyRun", "METRICS", "DEFAULT_SETTINGS", "design_key", "evaluate_design",
+           "run", "read_results", "load", "pareto_front"]
