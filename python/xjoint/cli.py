@@ -248,7 +248,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     p_study.add_argument("study", help="path of a study .toml")
     p_study.add_argument("-o", "--output", default="study", help="output folder (a Parquet dataset; resumable)")
     p_study.add_argument("--scheduler", default=None, help="address of an existing Dask scheduler (default: a local cluster)")
-    p_study.add_argument("--workers", type=int, default=None, help="worker processes of the local cluster (default: one per core)")
+    p_study.add_argument("--workers", type=int, default=None, help="worker processes of a local cluster (default: one per core)")
     p_sim = sub.add_parser("simulate", help="run a scenario file (examples/*.toml): CSV logs and figures")
     p_sim.add_argument("scenario", help="path of a scenario .toml")
     p_sim.add_argument("-o", "--output", default="out", help="output folder (default out)")

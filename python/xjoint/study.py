@@ -283,8 +283,8 @@ def run(study: Study, output: str, *, scheduler: str | None = None, workers: int
                 retries[key] += 1
                 if retries[key] > 3:
                     raise StudyError(f"design {key}: lost 3 times on the cluster: {row!r}")
-                again = client.submit(evaluate_design, base_toml, todo[key], metrics, settings, key=f"design-{key}-{retries[key]}",
-                                      pure=False)
+                again = client.submit(evaluate_design, base_toml, todo[key], metrics, settings,
+                                      key=f"design-{key}-{retries[key]}", pure=False)
                 futures[again] = key
                 queue.add(again)
                 continue
