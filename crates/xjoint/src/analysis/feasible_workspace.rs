@@ -105,14 +105,13 @@ impl WorkspaceMap {
     }
 }
 
-fn check_options(robot: &Robot, options: &WorkspaceOptions) -> Result<Vec<[f64; 3]>> {
+fn check_options(options: &WorkspaceOptions) -> Result<Vec<[f64; 3]>> {
     if !(options.f_min >= 0.0 && options.f_min.is_finite()) {
         return Err(Error::input("f_min", format!("must be finite and >= 0, got {}", options.f_min)));
     }
     if !(options.f_max > options.f_min && options.f_max.is_finite()) {
         return Err(Error::input("f_max", format!("must be finite and > f_min = {}, got {}", options.f_min, options.f_max)));
     }
-    let _ = robot;
     let mut forces = Vec::with_capacity(options.forces.len().max(1));
     for (k, f) in options.forces.iter().enumerate() {
         forces.push(Wrench::from_slice(&format!("forces[{k}]"), f)?.0);
@@ -322,7 +321,7 @@ pub fn wrench_feasible_map(robot: &Robot, axes: &[Vec<f64>], options: &Workspace
         ));
     }
     let shape = check_axes(axes, n, "one per joint")?;
-    let forces = check_options(robot, options)?;
+    let forces = check_options(options)?;
     let (f_min, f_max) = (options.f_min, options.f_max);
     let points = run_rows(
         &shape,
@@ -371,7 +370,7 @@ pub fn tension_feasible_map(robot: &Robot, axes: &[Vec<f64>], options: &Workspac
     let n = robot.n_joints();
     let groups = robot.metamodules().groups.len();
     let shape = check_axes(axes, groups, "one per metamodule")?;
-    let mut forces = check_options(robot, options)?;
+    let mut forces = check_options(options)?;
     // the nominal equilibrium (no force) first: it gives the pose, the stiffness and the warm start
     if forces[0] != [0.0; 3] {
         forces.insert(0, [0.0; 3]);
