@@ -157,3 +157,29 @@ def test_errors_carry_the_field_and_the_reason():
     scenario_error = ScenarioError("controller.kind: 'ctc' is now called 'task-ctc'")
     assert isinstance(scenario_error, xjoint.XjointError)
     assert (scenario_error.field, scenario_error.reason) == ("controller.kind", "'ctc' is now called 'task-ctc'")
+
+
+def test_inputs_that_used_to_panic_or_pass_silently_are_named_errors():
+    """Issue 17's examples at the Python edge: a named XjointError, never a PanicException."""
+    import pytest
+
+    import xjoint
+    from xjoint import trajectory
+
+    cases = [
+        (lambda: xjoint.Robot.chain(2**63, 2), "n_joints"),
+        (lambda: xjoint.distribute_tensions(np.array([[np.nan, 1.0]]), [0.5], lower=10.0), "A: entry (0, 0) is not finite"),
+        (lambda: trajectory.cycloidal([0.0], [0.1], 1.0)(float("nan")), "t: times must be finite"),
+        (lambda: xjoint.Robot.preset("2j2c").equilibrium({"x": 0.1}, max_iterations=-1), "max_iterations: must be >= 1"),
+        (lambda: xjoint.ContactSupervisor(xjoint.Robot.preset("4j3c-force"), wall_normal_sign=float("nan")), "wall_normal_sign"),
+    ]
+    for call, expected in cases:
+        with pytest.raises(xjoint.XjointError, match=expected.replace("(", r"\(").replace(")", r"\)")):
+            call()
+    robot = xjoint.Robot.preset("2j2c")
+    x = float(robot.end_effector(np.radians([20.0, 20.0]))[0])
+    with pytest.raises(xjoint.XjointError, match="longer than the duration"):
+        xjoint.simulate(robot, xjoint.Pctc(robot, outputs="x"), trajectory.cycloidal([x], [x], 1.0), duration=0.5,
+                        control_period=1.0)
+    with pytest.raises(xjoint.XjointError, match="a run logs at most"):
+        xjoint.simulate(robot, xjoint.Pctc(robot, outputs="x"), trajectory.cycloidal([x], [x], 1.0), duration=1e300)

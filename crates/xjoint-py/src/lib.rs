@@ -241,7 +241,7 @@ impl PyRobot {
         start_alpha: Option<Vec<f64>>,
         start_tensions: Option<Vec<f64>>,
         start_min_cable: Option<usize>,
-        max_iterations: usize,
+        max_iterations: i64,
         tolerance: f64,
     ) -> PyResult<Bound<'py, PyDict>> {
         let mut parsed = Vec::with_capacity(targets.len());
@@ -255,6 +255,8 @@ impl PyRobot {
                 other => return Err(to_py(input("target", format!("unknown kind '{other}'")))),
             });
         }
+        let max_iterations =
+            usize::try_from(max_iterations).map_err(|_| to_py(input("max_iterations", format!("must be >= 1, got {max_iterations}"))))?;
         let options = xjoint::EquilibriumOptions { f_min, f_ext, start_alpha, start_tensions, start_min_cable, max_iterations, tolerance };
         let e = self.inner.equilibrium(&parsed, &options).map_err(to_py)?;
         let out = PyDict::new(py);
@@ -305,6 +307,11 @@ fn to_matrix(rows: &[Vec<f64>], name: &str) -> PyResult<nalgebra::DMatrix<f64>> 
     let c = rows.first().map_or(0, |x| x.len());
     if r == 0 || c == 0 || rows.iter().any(|x| x.len() != c) {
         return Err(to_py(input(name, "expected a non-empty rectangular matrix".into())));
+    }
+    for (i, row) in rows.iter().enumerate() {
+        if let Some(j) = row.iter().position(|v| !v.is_finite()) {
+            return Err(to_py(input(name, format!("entry ({i}, {j}) is not finite: {}", row[j]))));
+        }
     }
     Ok(nalgebra::DMatrix::from_fn(r, c, |i, j| rows[i][j]))
 }
@@ -659,7 +666,10 @@ impl PyTrajectory {
     }
 
     /// (q, q_dot, q_ddot) at every time of `t`, each a list of rows.
-    fn evaluate(&self, t: Vec<f64>) -> TrajectorySamples {
+    fn evaluate(&self, t: Vec<f64>) -> PyResult<TrajectorySamples> {
+        if let Some(bad) = t.iter().find(|v| !v.is_finite()) {
+            return Err(to_py(input("t", format!("times must be finite, got {bad}"))));
+        }
         let n = self.inner.dim();
         let (mut qs, mut vs, mut accs) = (Vec::with_capacity(t.len()), Vec::with_capacity(t.len()), Vec::with_capacity(t.len()));
         for ti in t {
@@ -669,7 +679,7 @@ impl PyTrajectory {
             vs.push(v);
             accs.push(a);
         }
-        (qs, vs, accs)
+        Ok((qs, vs, accs))
     }
 }
 

@@ -227,6 +227,12 @@ impl<C: Controller + Clone + Send + Sync + 'static> Controller for OwnEvaluation
     fn diagnostics(&self) -> &xjoint::control::Diagnostics {
         self.0.diagnostics()
     }
+    fn model(&self) -> &Robot {
+        self.0.model()
+    }
+    fn reference_dim(&self) -> usize {
+        self.0.reference_dim()
+    }
 }
 
 /// `sharing`: the controller may take the plant's evaluation (ideal sensors), else it evaluates its own.

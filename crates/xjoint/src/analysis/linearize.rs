@@ -274,6 +274,7 @@ impl<'a> ClosedLoop<'a> {
         eps: f64,
     ) -> Result<(Self, Vec<f64>, usize)> {
         let n = robot.n_joints();
+        crate::control::check_controller_robot(ctrl, robot)?;
         check_vector("alpha0", alpha0, n)?;
         check_vector("controller state", state0, ctrl.n_state())?;
         if !(eps > 0.0 && eps.is_finite()) {

@@ -301,6 +301,7 @@ pub fn reduced_angle_map(
     axes: &[Vec<f64>],
     options: &MapOptions,
 ) -> Result<StabilityMap> {
+    crate::control::check_controller_robot(ctrl, robot)?;
     let meta = robot.metamodules();
     if axes.len() != meta.groups.len() {
         return Err(Error::input("axes", format!("the robot has {} metamodules, got {} axes", meta.groups.len(), axes.len())));

@@ -81,10 +81,14 @@ pub fn linearize_discrete_state_space(
     let n = robot.n_joints();
     check_vector("alpha0", alpha0, n)?;
     check_vector("controller state", state0, ctrl.n_state())?;
-    if !(period > 0.0 && period.is_finite()) || substeps == 0 || !(eps > 0.0 && eps.is_finite()) {
-        return Err(Error::input("period / substeps / eps", "must be > 0"));
+    if !(period > 0.0 && period.is_finite() && eps > 0.0 && eps.is_finite()) {
+        return Err(Error::input("period / eps", format!("must be finite and > 0, got {period} and {eps}")));
+    }
+    if substeps == 0 || substeps > crate::sim::MAX_SUBSTEPS {
+        return Err(Error::input("substeps", format!("must be in 1..={}, got {substeps}", crate::sim::MAX_SUBSTEPS)));
     }
     ctrl.check_linearizable()?;
+    crate::control::check_controller_robot(ctrl, robot)?;
     let dim = r.q.len();
     check_vector("reference q_dot", r.q_dot, dim)?;
     check_vector("reference q_ddot", r.q_ddot, dim)?;

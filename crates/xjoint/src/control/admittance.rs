@@ -168,6 +168,12 @@ impl Controller for Admittance {
     fn diagnostics(&self) -> &Diagnostics {
         &self.pctc.diag
     }
+    fn model(&self) -> &Robot {
+        self.pctc.model()
+    }
+    fn reference_dim(&self) -> usize {
+        self.pctc.reference_dim()
+    }
     fn rest_state(&mut self, m: &Measurement, out: &mut [f64]) -> Result<()> {
         let n = self.m_d.len();
         check_vector("rest state (output)", out, 3 * n)?;

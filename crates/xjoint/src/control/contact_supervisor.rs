@@ -6,7 +6,7 @@ use super::phfmc::Phfmc;
 use super::task::TaskController;
 use super::{check_reference, Controller, Diagnostics, Measurement, Reference};
 use crate::error::{check_vector, Error, Result};
-use crate::model::Data;
+use crate::model::{Data, Robot};
 
 /// PCTC until contact, then PHFMC; back to PCTC when the desired position
 /// leaves the wall (seed 000 §V-B).
@@ -27,6 +27,12 @@ pub struct ContactSupervisor {
 
 impl ContactSupervisor {
     pub fn new(pctc: TaskController, phfmc: Phfmc, threshold: f64, normal_sign: f64) -> Result<Self> {
+        if !(normal_sign == 1.0 || normal_sign == -1.0) {
+            return Err(Error::input("wall_normal_sign", format!("must be +1 or -1, got {normal_sign}")));
+        }
+        if !(threshold >= 0.0 && threshold.is_finite()) {
+            return Err(Error::input("contact_threshold", format!("must be finite and >= 0, got {threshold}")));
+        }
         if phfmc.force.len() != 1 {
             return Err(Error::input("force_outputs", "the supervisor needs exactly one force-controlled coordinate"));
         }
@@ -143,5 +149,11 @@ impl Controller for ContactSupervisor {
         } else {
             &self.pctc.diag
         }
+    }
+    fn model(&self) -> &Robot {
+        self.pctc.model()
+    }
+    fn reference_dim(&self) -> usize {
+        self.pctc.reference_dim()
     }
 }

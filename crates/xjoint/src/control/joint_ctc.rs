@@ -166,4 +166,10 @@ impl Controller for JointCtc {
     fn diagnostics(&self) -> &Diagnostics {
         &self.diag
     }
+    fn model(&self) -> &Robot {
+        &self.robot
+    }
+    fn reference_dim(&self) -> usize {
+        self.robot.n_joints()
+    }
 }

@@ -14,7 +14,7 @@ use nalgebra::{DMatrix, DVector};
 
 use crate::error::{check_vector, Error, Result};
 use crate::math::{ldlt_in_place, ldlt_solve};
-use crate::model::{Data, Outputs, Wrench};
+use crate::model::{Data, Outputs, Robot, Wrench};
 
 /// PID gains, one value per controlled coordinate.
 #[derive(Clone, Debug, PartialEq)]
@@ -144,6 +144,11 @@ pub trait Controller: BoxedClone {
     /// One control period: integrate the state over dt, then return the output.
     fn step(&mut self, m: &Measurement, r: &Reference, dt: f64) -> Result<&[f64]>;
     fn diagnostics(&self) -> &Diagnostics;
+    /// The robot model the law was made for (its own model, which may differ
+    /// from the plant's in its parameters, not in its sizes).
+    fn model(&self) -> &Robot;
+    /// Size of the reference: the controlled coordinates, or the joints for a joint-space law.
+    fn reference_dim(&self) -> usize;
     /// The internal state at rest at `m` with zero tracking error, into `out`:
     /// zero integrals; the admittance reference at the measured position.
     fn rest_state(&mut self, m: &Measurement, out: &mut [f64]) -> Result<()> {
@@ -247,6 +252,27 @@ impl ControllerKind {
     pub fn is_joint_space(self) -> bool {
         self == ControllerKind::JointCtc
     }
+}
+
+/// That `ctrl` was made for a robot of the sizes of `robot` (its model may
+/// differ in parameters: seed 003 Table 3 controls without pulleys).
+pub(crate) fn check_controller_robot(ctrl: &dyn Controller, robot: &Robot) -> Result<()> {
+    let model = ctrl.model();
+    if model.n_joints() != robot.n_joints() || model.n_cables() != robot.n_cables() {
+        return Err(Error::input(
+            "controller",
+            format!(
+                "made for a robot of {} joints and {} cables ('{}'), this one has {} and {} ('{}')",
+                model.n_joints(),
+                model.n_cables(),
+                model.name(),
+                robot.n_joints(),
+                robot.n_cables(),
+                robot.name()
+            ),
+        ));
+    }
+    Ok(())
 }
 
 /// Tension bounds shared by the laws.

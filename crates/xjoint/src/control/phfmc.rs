@@ -169,4 +169,10 @@ impl Controller for Phfmc {
     fn diagnostics(&self) -> &Diagnostics {
         &self.diag
     }
+    fn model(&self) -> &Robot {
+        &self.core.robot
+    }
+    fn reference_dim(&self) -> usize {
+        self.core.outputs.len()
+    }
 }

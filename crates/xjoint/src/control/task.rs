@@ -115,4 +115,10 @@ impl Controller for TaskController {
     fn diagnostics(&self) -> &Diagnostics {
         &self.diag
     }
+    fn model(&self) -> &Robot {
+        &self.core.robot
+    }
+    fn reference_dim(&self) -> usize {
+        self.integral.len()
+    }
 }

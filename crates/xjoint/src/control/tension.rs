@@ -184,6 +184,7 @@ impl Tda {
         if a.shape() != (m, nc) {
             return Err(Error::input("A", format!("expected a {m} x {nc} matrix, got {:?}", a.shape())));
         }
+        check_vector("A", a.as_slice(), m * nc)?;
         check_vector("Gamma", gamma, m)?;
         check_vector("lower bounds", lower, nc)?;
         if let Some(u) = upper {
@@ -324,6 +325,7 @@ impl QpTda {
         if a.shape() != (m, nc) {
             return Err(Error::input("A", format!("expected a {m} x {nc} matrix, got {:?}", a.shape())));
         }
+        check_vector("A", a.as_slice(), m * nc)?;
         check_vector("Gamma", gamma, m)?;
         check_vector("lower bounds", lower, nc)?;
         if upper.is_some() != self.has_upper {

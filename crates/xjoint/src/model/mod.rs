@@ -36,7 +36,7 @@ pub(crate) use evaluate::joint_count;
 pub use joint::{alpha_from_encoder, JointGeometry, D2};
 pub use kinematics::Outputs;
 pub use replace::{ParameterValue, REPLACEABLE};
-pub use robot::{Cable, Elasticity, InertiaModel, Robot};
+pub use robot::{Cable, Elasticity, InertiaModel, Robot, MAX_CABLES, MAX_JOINTS};
 pub use spec::RobotSpec;
 pub use statics::{Equilibrium, EquilibriumOptions, Metamodules, RestPose, Target};
 pub use wrench::Wrench;

@@ -40,6 +40,12 @@ pub fn load(name: &str) -> Result<Robot> {
 /// pulleys, springs and motors are those of the 3J3C prototype (seed 001 Table I)
 /// with 600 N/m springs on both sides.
 pub fn chain(n_joints: usize, n_cables: usize) -> Result<Robot> {
+    if n_joints == 0 || n_joints > crate::model::robot::MAX_JOINTS {
+        return Err(Error::input(
+            "n_joints",
+            format!("a chain needs 1 to {} joints (xjoint::MAX_JOINTS), got {n_joints}", crate::model::robot::MAX_JOINTS),
+        ));
+    }
     if n_cables < 2 || n_cables > n_joints + 1 {
         return Err(Error::input(
             "n_cables",

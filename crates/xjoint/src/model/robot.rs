@@ -116,6 +116,12 @@ fn per_item(field: &str, value: &PerItem, n: usize, what: &str, check: fn(&str, 
     Ok(values)
 }
 
+/// The largest number of X-joints a robot may have: an evaluation holds n x n
+/// matrices, and a stability map's equilibria cost O(n^3) each.
+pub const MAX_JOINTS: usize = 1000;
+/// The largest number of cables a robot may have.
+pub const MAX_CABLES: usize = 64;
+
 impl Robot {
     /// Reads and validates a robot from TOML text (`origin` names it in messages).
     pub fn from_toml_str(text: &str, origin: &str) -> Result<Self> {
@@ -134,6 +140,13 @@ impl Robot {
         let n = spec.joints;
         if n == 0 {
             return Err(Error::invalid("joints", "a robot needs at least one X-joint"));
+        }
+        // checked before anything is sized from the counts (an evaluation holds n x n matrices)
+        if n > MAX_JOINTS {
+            return Err(Error::invalid("joints", format!("at most {MAX_JOINTS} X-joints (xjoint::MAX_JOINTS), got {n}")));
+        }
+        if spec.cables.len() > MAX_CABLES {
+            return Err(Error::invalid("cables", format!("at most {MAX_CABLES} cables (xjoint::MAX_CABLES), got {}", spec.cables.len())));
         }
         if spec.name.trim().is_empty() {
             return Err(Error::invalid("name", "must not be empty"));

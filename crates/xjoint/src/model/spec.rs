@@ -136,12 +136,21 @@ pub struct GeometrySpec {
     #[serde(default = "default_joint_limit")]
     pub joint_limit_deg: f64,
     /// Gravity vector in the base frame [m/s^2]; default (0, -9.81).
-    #[serde(default = "default_gravity")]
+    #[serde(default = "default_gravity", deserialize_with = "gravity_vector")]
     pub gravity: [f64; 2],
 }
 
 fn default_joint_limit() -> f64 {
     90.0
+}
+
+/// Exactly [g_x, g_y]: serde's fixed-size arrays would take the first two of a longer list.
+fn gravity_vector<'de, D: serde::Deserializer<'de>>(d: D) -> std::result::Result<[f64; 2], D::Error> {
+    let v: Vec<Number> = Vec::deserialize(d)?;
+    match v[..] {
+        [Number(x), Number(y)] => Ok([x, y]),
+        _ => Err(serde::de::Error::custom(format!("expected [g_x, g_y] (m/s^2), got {} values", v.len()))),
+    }
 }
 
 fn default_gravity() -> [f64; 2] {

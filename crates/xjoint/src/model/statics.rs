@@ -413,6 +413,12 @@ impl Robot {
         if !options.f_min.is_finite() || options.f_min < 0.0 {
             return Err(Error::input("f_min", format!("must be finite and >= 0, got {}", options.f_min)));
         }
+        if !(options.tolerance > 0.0 && options.tolerance.is_finite()) {
+            return Err(Error::input("tolerance", format!("must be finite and > 0, got {}", options.tolerance)));
+        }
+        if options.max_iterations == 0 {
+            return Err(Error::input("max_iterations", "must be >= 1"));
+        }
         let metamodules = if targets.iter().any(|t| matches!(t, Target::Reduced(..))) { Some(self.metamodules()) } else { None };
         sv.rows.clear();
         for t in targets {

@@ -240,8 +240,24 @@ fn check_options(robot: &Robot, options: &SimOptions) -> Result<()> {
     if !(options.duration > 0.0 && options.duration.is_finite()) {
         return Err(Error::input("duration", format!("must be > 0, got {}", options.duration)));
     }
-    if options.substeps == 0 {
-        return Err(Error::input("substeps", "must be >= 1"));
+    if options.substeps == 0 || options.substeps > MAX_SUBSTEPS {
+        return Err(Error::input("substeps", format!("must be in 1..={MAX_SUBSTEPS}, got {}", options.substeps)));
+    }
+    if options.control_period > options.duration {
+        return Err(Error::input(
+            "control_period",
+            format!(
+                "{} s is longer than the duration {} s: the run would have no control period",
+                options.control_period, options.duration
+            ),
+        ));
+    }
+    let rows = options.duration / options.control_period;
+    if rows > MAX_LOG_ROWS as f64 {
+        return Err(Error::input(
+            "duration / control_period",
+            format!("{rows:.3e} control periods; a run logs at most {MAX_LOG_ROWS:e} (split a longer run, or lengthen the period)"),
+        ));
     }
     if let Some(w) = &options.wall {
         if !(w.normal_sign == 1.0 || w.normal_sign == -1.0) {
@@ -291,6 +307,11 @@ fn check_options(robot: &Robot, options: &SimOptions) -> Result<()> {
     Ok(())
 }
 
+/// The most control periods a run logs (its log is reserved up front).
+pub const MAX_LOG_ROWS: usize = 20_000_000;
+/// The most plant steps per control period.
+pub const MAX_SUBSTEPS: usize = 100_000;
+
 /// Runs the closed loop from (alpha0, alpha_dot = 0) following `trajectory`
 /// (of the controlled coordinates, or of the joints for a joint-space law).
 pub fn simulate(
@@ -304,6 +325,13 @@ pub fn simulate(
     let (n, nc) = (robot.n_joints(), robot.n_cables());
     check_vector("alpha0", alpha0, n)?;
     check_options(robot, options)?;
+    crate::control::check_controller_robot(ctrl, robot)?;
+    if trajectory.dim() != ctrl.reference_dim() {
+        return Err(Error::input(
+            "trajectory",
+            format!("has {} coordinates, the controller follows {}", trajectory.dim(), ctrl.reference_dim()),
+        ));
+    }
     let period = options.control_period;
     let mut plant = Plant::new(robot, options.plant.clone())?;
     plant.set_rest(alpha0)?;

@@ -1,0 +1,111 @@
+//! Inputs that used to panic, abort or be accepted silently (issue 17's examples) are
+//! clear errors naming the quantity: huge counts, runs whose log would not fit, a
+//! control period longer than the run, unbounded substeps, an infinite tolerance, a
+//! wall normal of NaN, a controller of another robot, a reference of the wrong size.
+
+use xjoint::control::trajectory::Trajectory;
+use xjoint::sim::{simulate, SimOptions};
+use xjoint::{
+    presets, ControllerConfig, ControllerKind, EquilibriumOptions, Gains, Outputs, Robot, RobotSpec, Target, TaskController, TaskLaw,
+    TensionLimits,
+};
+
+fn message<T>(r: xjoint::Result<T>) -> String {
+    match r {
+        Ok(_) => panic!("accepted"),
+        Err(e) => e.to_string(),
+    }
+}
+
+#[test]
+fn huge_counts_are_refused_before_anything_is_sized_from_them() {
+    let mut spec = RobotSpec::from_toml_str(presets::text("2j2c").unwrap(), "2j2c").unwrap();
+    spec.joints = 4_611_686_018_427_387_904;
+    assert!(message(Robot::from_spec(spec)).contains("joints: at most 1000 X-joints"));
+    assert!(message(presets::chain(usize::MAX, 2)).contains("n_joints"));
+    assert!(message(presets::chain(100_000, 2)).contains("1 to 1000 joints"));
+    assert_eq!(presets::chain(1000, 2).unwrap().n_joints(), 1000);
+}
+
+fn pctc_2j2c() -> (Robot, TaskController, Trajectory) {
+    let robot = presets::load("2j2c").unwrap();
+    let ctrl = TaskController::new(
+        &robot,
+        TaskLaw::Pctc,
+        Outputs::parse("x").unwrap(),
+        Gains::from_omega(10.0, 1),
+        TensionLimits { f_min: 10.0, f_max: None },
+    )
+    .unwrap();
+    let x = robot.end_effector(&[0.3, 0.3]).unwrap()[0];
+    (robot, ctrl, Trajectory::new(&[x]).unwrap())
+}
+
+#[test]
+fn runs_that_cannot_be_logged_or_have_no_period_are_refused() {
+    let (robot, mut ctrl, path) = pctc_2j2c();
+    let run = |ctrl: &mut TaskController, options: SimOptions| message(simulate(&robot, ctrl, &path, None, &[0.3, 0.3], &options));
+    assert!(run(&mut ctrl, SimOptions { duration: 1e300, ..Default::default() }).contains("duration / control_period"));
+    assert!(run(&mut ctrl, SimOptions { duration: 1e9, ..Default::default() }).contains("a run logs at most"));
+    assert!(run(&mut ctrl, SimOptions { duration: 1.0, control_period: 1e-12, ..Default::default() }).contains("control periods"));
+    assert!(run(&mut ctrl, SimOptions { duration: 0.5, control_period: 1.0, ..Default::default() }).contains("longer than the duration"));
+    assert!(run(&mut ctrl, SimOptions { duration: 0.5, substeps: 1_000_000_000, ..Default::default() }).contains("substeps"));
+    let wrong = Trajectory::new(&[0.0, 0.0]).unwrap();
+    let e = message(simulate(&robot, &mut ctrl, &wrong, None, &[0.3, 0.3], &SimOptions { duration: 0.5, ..Default::default() }));
+    assert!(e.contains("trajectory: has 2 coordinates, the controller follows 1"), "{e}");
+}
+
+#[test]
+fn a_controller_of_another_robot_is_refused() {
+    let (robot, _, path) = pctc_2j2c();
+    let other = presets::load("3j3c-prototype").unwrap();
+    let mut foreign = ControllerConfig::of_kind(ControllerKind::Pctc).build(&other).unwrap();
+    let e = message(simulate(&robot, foreign.as_mut(), &path, None, &[0.3, 0.3], &SimOptions { duration: 0.5, ..Default::default() }));
+    assert!(e.contains("controller: made for a robot of 3 joints and 3 cables"), "{e}");
+    let degenerate = presets::load("3j3c-degenerate").unwrap();
+    let six = ControllerConfig { outputs: Some("xyg".into()), ..ControllerConfig::of_kind(ControllerKind::Pctc) };
+    let map = xjoint::analysis::maps::reduced_angle_map(
+        &other,
+        six.build(&presets::load("6j4c").unwrap()).unwrap().as_ref(),
+        Outputs::parse("xy").unwrap(),
+        &[vec![0.0], vec![0.0]],
+        &Default::default(),
+    );
+    assert!(message(map).contains("made for a robot of 6 joints"));
+    // the same sizes, other parameters: a controller's own model is allowed (seed 003 Table 3)
+    let own = ControllerConfig::of_kind(ControllerKind::Pctc).build(&degenerate).unwrap();
+    assert!(xjoint::analysis::maps::reduced_angle_map(
+        &other,
+        own.as_ref(),
+        Outputs::parse("xy").unwrap(),
+        &[vec![0.0], vec![0.0]],
+        &Default::default()
+    )
+    .is_ok());
+}
+
+#[test]
+fn bad_solver_settings_and_signs_are_refused() {
+    let robot = presets::load("2j2c").unwrap();
+    let infinite = EquilibriumOptions { tolerance: f64::INFINITY, ..Default::default() };
+    assert!(message(robot.equilibrium(&[Target::X(0.1)], &infinite)).contains("tolerance"));
+    let none = EquilibriumOptions { max_iterations: 0, ..Default::default() };
+    assert!(message(robot.equilibrium(&[Target::X(0.1)], &none)).contains("max_iterations"));
+    let mut config = ControllerConfig::of_kind(ControllerKind::ContactSupervisor);
+    config.wall_normal_sign = Some(f64::NAN);
+    assert!(message(config.build(&presets::load("4j3c-force").unwrap())).contains("wall_normal_sign: must be +1 or -1"));
+    let text = "kind = \"pctc\"\nomega = \"fast\"";
+    assert!(message(ControllerConfig::from_toml_str(text)).contains("controller.omega: expected a number"));
+    assert!(message(ControllerConfig::from_toml_str("kind = \"pid\"")).contains("controller.kind: unknown controller 'pid'"));
+    assert!(message(ControllerConfig::from_toml_str("kind = \"pctc\"\nomga = 3.0")).contains("controller.omga: unknown key"));
+}
+
+#[test]
+fn a_gravity_of_three_components_is_refused() {
+    let text = presets::text("2j2c").unwrap().replacen("gravity = [0.0, 0.0]", "gravity = [0.0, -9.81, 1.0]", 1);
+    assert_ne!(text, presets::text("2j2c").unwrap());
+    let e = message(Robot::from_toml_str(&text, "2j2c"));
+    assert!(e.contains("expected [g_x, g_y] (m/s^2), got 3 values"), "{e}");
+    let two = presets::text("2j2c").unwrap().replacen("gravity = [0.0, 0.0]", "gravity = [0, -9.81]", 1);
+    assert_eq!(Robot::from_toml_str(&two, "2j2c").unwrap().gravity(), [0.0, -9.81]);
+}
