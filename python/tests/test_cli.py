@@ -101,3 +101,20 @@ def test_workspace_command_writes_the_map_and_its_figure(tmp_path, capsys):
     assert "wrench-feasible workspace on" in capsys.readouterr().out
     assert main(["workspace", "3x-fully-actuated", "--force-box", "2", "-o", str(tmp_path)]) == 2
     assert "--force-box" in capsys.readouterr().err
+
+
+def test_bad_command_line_input_is_one_line_and_a_non_zero_exit(tmp_path, capsys):
+    """Issue 17: what used to end in a traceback, or write files from a bad grid."""
+    assert main(["equilibrium", "2j2c", "--x", "0.1", "--f-ext", "a,b"]) == 2
+    assert "--f-ext: expected numbers separated by commas" in capsys.readouterr().err
+    assert main(["draw", "2j2c", "--alpha-deg", "10,10", "-o", str(tmp_path / "robot.unknownext")]) == 2
+    assert "cannot write a picture as '.unknownext'" in capsys.readouterr().err
+    assert not (tmp_path / "robot.unknownext").exists()
+    bad = tmp_path / "bad.toml"
+    bad.write_bytes(b"\xff\xfe")
+    assert main(["info", str(bad)]) == 2
+    assert "not UTF-8 text" in capsys.readouterr().err
+    with pytest.raises(SystemExit) as grid:
+        main(["stability", "2j2c", "--outputs", "x", "--grid", "1", "-o", str(tmp_path / "st")])
+    assert grid.value.code == 2 and "expected 2 to 100001 points" in capsys.readouterr().err
+    assert not (tmp_path / "st").exists()

@@ -13,6 +13,7 @@ controllers' constructors, :func:`xjoint.ident.prepare`).
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 from collections.abc import Sequence
 
@@ -29,6 +30,38 @@ def load_robot(name_or_path: str) -> Robot:
     if name_or_path.endswith(".toml"):
         return Robot.from_toml(name_or_path)
     raise XjointError(f"'{name_or_path}' is neither a preset ({', '.join(presets())}) nor a .toml file")
+
+
+def parse_numbers(option: str, text: str) -> list[float]:
+    """Comma-separated numbers of a command-line option, or an error naming the option."""
+    try:
+        values = [float(v) for v in text.split(",")]
+    except ValueError:
+        raise XjointError(f"{option}: expected numbers separated by commas, got {text!r}") from None
+    if not all(np.isfinite(values)):
+        raise XjointError(f"{option}: expected finite numbers, got {text!r}")
+    return values
+
+
+def _check_picture_name(option: str, path: str) -> None:
+    """A picture file name whose extension matplotlib writes, checked before any work."""
+    from matplotlib.figure import Figure
+
+    formats = Figure().canvas.get_supported_filetypes()
+    ext = path.rsplit(".", 1)[-1].lower() if "." in os.path.basename(path) else ""
+    if ext not in formats:
+        raise XjointError(f"{option}: cannot write a picture as '.{ext}' ({path}); use one of .{', .'.join(sorted(formats))}")
+
+
+def _grid_points(text: str) -> int:
+    """An argparse type: a grid of at least two points."""
+    try:
+        n = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a whole number of points, got {text!r}") from None
+    if not 2 <= n <= 100_001:
+        raise argparse.ArgumentTypeError(f"expected 2 to 100001 points, got {n}")
+    return n
 
 
 def parse_angles_deg(text: str, n: int) -> np.ndarray:
@@ -229,7 +262,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     p_st.add_argument("--controller", choices=["task-ctc", "pctc", "cobot"], default="pctc",
                       help="task-space CTC, PCTC, or the admittance on PCTC in cobot mode, K_d = 0 (seed 000 Fig. 8)")
     p_st.add_argument("--outputs", default="xy", help="controlled coordinates among x, y, g (default xy)")
-    p_st.add_argument("--grid", type=int, default=181, help="points per reduced angle over [-90, 90] deg (default 181)")
+    p_st.add_argument("--grid", type=_grid_points, default=181, help="points per reduced angle over [-90, 90] deg (default 181)")
     p_st.add_argument("--omega", type=float, default=None, help="gain [rad/s] (default: the controller's)")
     p_st.add_argument("--f-min", type=float, default=None, help="lowest tension [N] (default: the controller's)")
     p_st.add_argument("--m-d", type=float, default=None, help="cobot: desired inertia M_d (default: Admittance.cobot's, 2)")
@@ -238,7 +271,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     p_st.add_argument("-o", "--output", default="stability", help="output folder")
     p_ws = sub.add_parser("workspace", help="wrench-feasible (fully actuated) or tension-feasible workspace of a robot")
     p_ws.add_argument("robot")
-    p_ws.add_argument("--grid", type=int, default=61, help="points per axis (joints, or reduced angles; default 61)")
+    p_ws.add_argument("--grid", type=_grid_points, default=61, help="points per axis (joints, or reduced angles; default 61)")
     p_ws.add_argument("--range-deg", type=float, default=90.0, help="each axis over [-R, R] deg (default 90)")
     p_ws.add_argument("--f-min", type=float, default=10.0, help="lowest tension [N] (default 10)")
     p_ws.add_argument("--f-max", type=float, default=100.0, help="highest tension [N] (default 100)")
@@ -275,7 +308,9 @@ def main(argv: Sequence[str] | None = None) -> int:
             from .plots import save_drawing
 
             robot = load_robot(args.robot)
-            save_drawing(robot, parse_angles_deg(args.alpha_deg, robot.n_joints), args.output)
+            alpha = parse_angles_deg(args.alpha_deg, robot.n_joints)
+            _check_picture_name("-o", args.output)
+            save_drawing(robot, alpha, args.output)
             print(f"wrote {args.output}")
         elif args.command == "rest":
             robot = load_robot(args.robot)
@@ -287,7 +322,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         elif args.command == "equilibrium":
             robot = load_robot(args.robot)
             target = _target_from_args(args)
-            f_ext = None if args.f_ext is None else [float(v) for v in args.f_ext.split(",")]
+            f_ext = None if args.f_ext is None else parse_numbers("--f-ext", args.f_ext)
             eq = robot.equilibrium(target, f_min=args.f_min, f_ext=f_ext)
             print(f"equilibrium of {robot.name} for {target}:")
             print(f"alpha = {_deg_list(eq.alpha)} deg")

@@ -24,6 +24,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from . import _native
+from ._native import XjointError
 from .statics import Equilibrium, Projection, RestPose, equilibrium_from_native, parse_target
 
 Array = NDArray[np.float64]
@@ -116,8 +117,12 @@ class Robot:
     @classmethod
     def from_toml(cls, path: str | os.PathLike[str]) -> Robot:
         """Reads a robot description file (TOML); errors name the field and the reason."""
-        with open(path, encoding="utf-8") as f:
-            text = f.read()
+        try:
+            with open(path, encoding="utf-8") as f:
+                text = f.read()
+        except UnicodeDecodeError as e:
+            reason = f"not UTF-8 text ({e.reason} at byte {e.start})"
+            raise XjointError(f"could not read robot description '{path}': {reason}") from None
         return cls(_native.Robot.from_toml(text, str(path)))
 
     @classmethod
