@@ -297,6 +297,37 @@ def plot_workspace(path: str, ws: FeasibleWorkspace, title: str) -> str:
     return path
 
 
+def plot_spring_study(folder: str, rows: list[dict[str, Any]], name: str = "study-3j3c-springs.png") -> str:
+    """The spring study of the 3J3C degenerate robot: the PCTC unstable share and the
+    tension-feasible workspace over (k_left, k_right); written to ``folder/name``."""
+    import json
+
+    import matplotlib.pyplot as plt
+
+    ok = [r for r in rows if r["error"] is None]
+    k_l = sorted({json.loads(r["parameters"])["k_left"][0] for r in ok})
+    k_r = sorted({json.loads(r["parameters"])["k_right"][0] for r in ok})
+    fig, axes = plt.subplots(1, 2, figsize=(11.0, 4.3))
+    for ax, (metric, label) in zip(axes, (("pctc_unstable_share", "PCTC unstable share [%]"),
+                                          ("workspace_share", "tension-feasible share [%]"))):
+        grid = np.full((len(k_r), len(k_l)), np.nan)
+        for r in ok:
+            p = json.loads(r["parameters"])
+            grid[k_r.index(p["k_right"][0]), k_l.index(p["k_left"][0])] = 100.0 * r[metric]
+        mesh = ax.pcolormesh(k_l, k_r, grid, shading="nearest", cmap="viridis")
+        digits = 2 if metric == "pctc_unstable_share" else 1
+        for (i, j), v in np.ndenumerate(grid):
+            ax.text(k_l[j], k_r[i], f"{v:.{digits}f}", ha="center", va="center", fontsize=8, color="w")
+        fig.colorbar(mesh, ax=ax, label=label)
+        ax.set_xlabel("k_left [N/m] (every joint)")
+        ax.set_ylabel("k_right [N/m] (every joint)")
+        ax.set_title(label, fontsize=10)
+    fig.tight_layout()
+    fig.savefig(os.path.join(folder, name), dpi=110)
+    plt.close(fig)
+    return name
+
+
 def plot_map_line(path: str, axis_deg: np.ndarray, m: StabilityMap, title: str) -> str:
     """A map over one reduced angle: the largest real part of the poles, written to ``path``."""
     import matplotlib.pyplot as plt

@@ -249,3 +249,20 @@ def maps_6j4c(axes: list[Any]) -> tuple[dict[str, StabilityMap], float]:
     reduced angles, degrees: sections of Figs. 10 and 15, or a cube) and the seconds."""
     laws = {law: (lambda r, mk=make: mk(r, "xyg")) for law, make in MAP_LAWS.items()}
     return timed_maps(Robot.preset("6j4c-degenerate"), laws, axes, "xyg")
+
+
+def spring_study(output: str, *, points: int = 5, grid: int = 61, f_max: float = 60.0,
+                 workers: int | None = None) -> list[dict[str, Any]]:
+    """Seed 001 shows the PCTC instability band depending on the design: the 3J3C degenerate
+    robot's spring stiffness on each side (``points`` x ``points`` designs of k_left, k_right in
+    [200, 1000] N/m, the same on every joint) against the CTC and PCTC unstable shares of a
+    ``grid`` x ``grid`` map and the tension-feasible workspace with f_max, as a design study on
+    Dask (its rows are stored in ``output``, a Parquet dataset; a rerun reuses them)."""
+    from .. import study
+
+    s = study.Study(robot="3j3c-degenerate", name="seed001-3j3c-springs",
+                    parameters=[study.Parameter("k_left", low=200.0, high=1000.0, count=points, per_joint=True),
+                                study.Parameter("k_right", low=200.0, high=1000.0, count=points, per_joint=True)],
+                    metrics=["pctc_unstable_share", "ctc_unstable_share", "workspace_share"],
+                    settings={"grid": grid, "f_max": f_max})
+    return study.run(s, output, workers=workers).rows

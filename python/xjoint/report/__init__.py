@@ -20,6 +20,7 @@ from .ident import ident_section
 from .sim import sim_section
 from .stability import stability_section
 from .statics import statics_section
+from .study import study_section
 
 # Example bent configurations for the drawings (degrees), one value per joint.
 _EXAMPLE_DEG = {
@@ -74,10 +75,12 @@ def write_report(folder: str = "report", *, quick: bool = False) -> str:
     identified = bool(ident_runs) and ident_runs[0].result.stopped is None
     if identified:
         statics += ident_section(folder, ident_runs[0].robot, ident_runs[0].result)
+    statics += study_section(folder, quick=quick)
     toc = "".join(f"<li><a href='#{n}'>{n}</a></li>" for n in presets()) + (
         "<li><a href='#statics'>statics</a></li><li><a href='#stability'>stability</a></li>"
         "<li><a href='#simulation'>simulation</a></li>"
         + ("<li><a href='#identification'>identification</a></li>" if identified else "")
+        + "<li><a href='#studies'>design studies</a></li>"
     )
     page = (
         "<!doctype html><html><head><meta charset='utf-8'><title>xjoint report</title>"
