@@ -49,6 +49,9 @@ def test_report_has_every_preset(tmp_path):
     for name in xjoint.presets():
         assert f"id='{name}'" in index
         assert os.path.exists(tmp_path / f"{name}-bent.png")
+    # the design-study section: 3 x 3 designs in the quick report, their rows stored as Parquet
+    assert "id='studies'" in index and "9 of 9 designs computed" in index
+    assert os.path.exists(tmp_path / "study-3j3c-springs.png") and os.path.isdir(tmp_path / "study-3j3c-springs")
 
 
 def test_stability_command(tmp_path, capsys):
