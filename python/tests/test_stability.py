@@ -330,3 +330,28 @@ def test_linearisation_with_a_wrench_and_an_admittance_under_a_user_force():
     # the admittance at rest under the user's force: q_d = q - f / K_d by default (seed 000 Eq. 32)
     m = xjoint.linearize(robot, xjoint.Admittance(robot, m_d=1.0, d_d=40.0, k_d=100.0, omega=12.0), eq, contact="cobot")
     assert m.stable and m.structural_zeros == 0
+
+
+def test_ctrl_c_stops_a_long_map_and_a_workspace_map():
+    """Issue 17: a map runs in the core without the GIL, yet a SIGINT (Ctrl-C) raises
+    KeyboardInterrupt within a fraction of a second, and the next call works."""
+    import _thread
+    import signal
+    import threading
+    import time
+
+    robot = xjoint.Robot.preset("3j3c-prototype")
+    ctrl = xjoint.Pctc(robot)
+    big = [np.linspace(-90, 90, 801)] * 2  # several seconds on this machine
+    for run in (lambda: xjoint.stability_map(robot, ctrl, big),
+                lambda: xjoint.feasible_workspace(robot, big, f_max=60.0)):
+        timer = threading.Timer(0.2, lambda: _thread.interrupt_main(signal.SIGINT))
+        timer.start()
+        start = time.perf_counter()
+        with pytest.raises(KeyboardInterrupt):
+            run()
+        elapsed = time.perf_counter() - start
+        timer.join()
+        assert elapsed < 1.5, f"stopped {elapsed:.2f} s after the start (the signal came at 0.2 s)"
+    small = xjoint.stability_map(robot, ctrl, [np.linspace(-30, 30, 5)] * 2)
+    assert small.feasible.shape == (5, 5)

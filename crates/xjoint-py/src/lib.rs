@@ -20,6 +20,31 @@ pub(crate) fn to_py(e: xjoint::Error) -> PyErr {
     err
 }
 
+/// Runs a long computation of the core in a thread of its own while this thread, holding
+/// the GIL between short sleeps, checks for signals: on Ctrl-C it sets `interrupt`, the
+/// computation stops at its next check, and the `KeyboardInterrupt` is raised.
+pub(crate) fn interruptible<T: Send>(
+    py: Python<'_>,
+    interrupt: &xjoint::Interrupt,
+    work: impl FnOnce() -> xjoint::Result<T> + Send,
+) -> PyResult<T> {
+    std::thread::scope(|scope| {
+        let handle = scope.spawn(work);
+        while !handle.is_finished() {
+            if let Err(signal) = py.check_signals() {
+                interrupt.interrupt();
+                let _ = handle.join();
+                return Err(signal);
+            }
+            py.detach(|| std::thread::sleep(std::time::Duration::from_millis(20)));
+        }
+        match handle.join() {
+            Ok(result) => result.map_err(to_py),
+            Err(_) => Err(XjointError::new_err("internal error in the core (a panic): please report it")),
+        }
+    })
+}
+
 fn matrix_rows(m: &nalgebra::DMatrix<f64>) -> Vec<Vec<f64>> {
     (0..m.nrows()).map(|r| (0..m.ncols()).map(|c| m[(r, c)]).collect()).collect()
 }
@@ -701,9 +726,18 @@ fn stability_map<'py>(
     closed_form: bool,
 ) -> PyResult<Bound<'py, PyDict>> {
     let out = self::outputs(outputs)?;
-    let options = xjoint::analysis::maps::MapOptions { f_min, threads, progress, structural_zeros, closed_form, ..Default::default() };
+    let interrupt = xjoint::Interrupt::new();
+    let options = xjoint::analysis::maps::MapOptions {
+        f_min,
+        threads,
+        progress,
+        structural_zeros,
+        closed_form,
+        interrupt: Some(interrupt.clone()),
+        ..Default::default()
+    };
     let (robot, ctrl) = (&robot.inner, controller.inner.as_ref());
-    let map = py.detach(|| xjoint::analysis::maps::reduced_angle_map(robot, ctrl, out, &axes, &options)).map_err(to_py)?;
+    let map = interruptible(py, &interrupt, || xjoint::analysis::maps::reduced_angle_map(robot, ctrl, out, &axes, &options))?;
     let d = PyDict::new(py);
     d.set_item("shape", map.shape)?;
     d.set_item("max_real", map.max_real)?;
@@ -727,18 +761,18 @@ fn feasible_workspace<'py>(
     forces: Vec<Vec<f64>>,
     threads: usize,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let options = xjoint::analysis::WorkspaceOptions { f_min, f_max, forces, threads, ..Default::default() };
+    let interrupt = xjoint::Interrupt::new();
+    let options =
+        xjoint::analysis::WorkspaceOptions { f_min, f_max, forces, threads, interrupt: Some(interrupt.clone()), ..Default::default() };
     let r = &robot.inner;
     let fully_actuated = r.n_cables() > r.n_joints();
-    let map = py
-        .detach(|| {
-            if fully_actuated {
-                xjoint::analysis::wrench_feasible_map(r, &axes, &options)
-            } else {
-                xjoint::analysis::tension_feasible_map(r, &axes, &options)
-            }
-        })
-        .map_err(to_py)?;
+    let map = interruptible(py, &interrupt, || {
+        if fully_actuated {
+            xjoint::analysis::wrench_feasible_map(r, &axes, &options)
+        } else {
+            xjoint::analysis::tension_feasible_map(r, &axes, &options)
+        }
+    })?;
     let d = PyDict::new(py);
     d.set_item("kind", if fully_actuated { "wrench-feasible" } else { "tension-feasible" })?;
     d.set_item("share", map.feasible_share())?;

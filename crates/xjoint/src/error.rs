@@ -24,6 +24,10 @@ pub enum Error {
     #[error("infeasible tensions: {reason}")]
     Infeasible { reason: String },
 
+    /// A long computation was stopped by its caller ([`crate::Interrupt`]).
+    #[error("interrupted: {what}")]
+    Interrupted { what: String },
+
     /// No preset of that name is built in.
     #[error("unknown preset '{name}'; the presets are: {known}")]
     UnknownPreset { name: String, known: String },
@@ -59,6 +63,7 @@ impl Error {
             Error::Invalid { field, .. } => field,
             Error::Input { quantity, .. } | Error::Numerical { quantity, .. } => quantity,
             Error::Infeasible { .. } => "tensions",
+            Error::Interrupted { what } => what,
             Error::UnknownPreset { .. } => "preset",
         }
     }
@@ -72,6 +77,7 @@ impl Error {
             | Error::Numerical { reason, .. }
             | Error::Infeasible { reason } => reason.clone(),
             Error::UnknownPreset { name, known } => format!("unknown preset '{name}'; the presets are: {known}"),
+            Error::Interrupted { .. } => "interrupted by the caller".to_string(),
         }
     }
 }

@@ -49,6 +49,7 @@ macro_rules! with_joint_count {
 pub mod analysis;
 pub mod control;
 pub mod error;
+mod interrupt;
 mod math;
 pub mod model;
 pub mod sim;
@@ -60,6 +61,7 @@ pub use control::{
     Measurement, Phfmc, Reference, TaskController, TaskLaw, TensionLimits,
 };
 pub use error::{Error, Result};
+pub use interrupt::Interrupt;
 pub use model::{
     alpha_from_encoder, presets, Cable, Data, Elasticity, Equilibrium, EquilibriumOptions, InertiaModel, JointGeometry, Metamodules,
     Outputs, ParameterValue, RestPose, Robot, RobotSpec, Segment, Side, Target, D2, MAX_CABLES, MAX_JOINTS, REPLACEABLE,

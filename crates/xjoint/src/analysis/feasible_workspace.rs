@@ -37,11 +37,13 @@ pub struct WorkspaceOptions {
     pub threads: usize,
     /// Newton iterations of each equilibrium solve (underactuated robots).
     pub max_iterations: usize,
+    /// Set from another thread to stop the map between rows (the result is then `Error::Interrupted`).
+    pub interrupt: Option<crate::Interrupt>,
 }
 
 impl Default for WorkspaceOptions {
     fn default() -> Self {
-        WorkspaceOptions { f_min: 10.0, f_max: 100.0, forces: Vec::new(), threads: 0, max_iterations: 30 }
+        WorkspaceOptions { f_min: 10.0, f_max: 100.0, forces: Vec::new(), threads: 0, max_iterations: 30, interrupt: None }
     }
 }
 
@@ -179,7 +181,13 @@ fn translational_stiffness(robot: &Robot, alpha: &[f64], tensions: &[f64]) -> f6
 type PointResult = (Point, Vec<f64>);
 
 /// Runs `point(worker state, flat index, warm start)` over the grid, rows in parallel.
-fn run_rows<S, F>(shape: &[usize], threads: usize, mut make: impl FnMut() -> Result<S>, point: F) -> Result<Vec<PointResult>>
+fn run_rows<S, F>(
+    shape: &[usize],
+    threads: usize,
+    interrupt: &Option<crate::Interrupt>,
+    mut make: impl FnMut() -> Result<S>,
+    point: F,
+) -> Result<Vec<PointResult>>
 where
     S: Send,
     F: Fn(&mut S, usize, &mut Option<Vec<f64>>) -> PointResult + Sync,
@@ -203,7 +211,7 @@ where
                     let mut out = Vec::new();
                     loop {
                         let row = next_row.fetch_add(1, Ordering::Relaxed);
-                        if row >= n_rows {
+                        if row >= n_rows || crate::interrupt::requested(interrupt) {
                             return out;
                         }
                         // the row's previous point warm-starts the next one
@@ -216,6 +224,9 @@ where
             .collect();
         workers.into_iter().flat_map(|w| w.join().expect("a workspace worker panicked")).collect()
     });
+    if crate::interrupt::requested(interrupt) {
+        return Err(Error::Interrupted { what: "workspace map".into() });
+    }
     rows.sort_by_key(|(row, _)| *row);
     Ok(rows.into_iter().flat_map(|(_, r)| r).collect())
 }
@@ -326,6 +337,7 @@ pub fn wrench_feasible_map(robot: &Robot, axes: &[Vec<f64>], options: &Workspace
     let points = run_rows(
         &shape,
         options.threads,
+        &options.interrupt,
         || {
             let margin = TensionLp::new(n, nc, (1.0, 1.0), (f_min, f_max), true)?;
             let peak = TensionLp::new(n, nc, (0.0, -1.0), (f_min, 0.0), false)?;
@@ -379,6 +391,7 @@ pub fn tension_feasible_map(robot: &Robot, axes: &[Vec<f64>], options: &Workspac
     let points = run_rows(
         &shape,
         options.threads,
+        &options.interrupt,
         || Ok(vec![0.0; groups]),
         |reduced, flat, warm| {
             grid_point(axes, &shape, flat, reduced);

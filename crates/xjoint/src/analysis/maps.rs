@@ -38,6 +38,8 @@ pub struct MapOptions {
     /// ([`crate::analysis::linearize_task_law`], checked against the
     /// differenced controller in the tests) instead of central differences.
     pub closed_form: bool,
+    /// Set from another thread to stop the map between rows (the result is then `Error::Interrupted`).
+    pub interrupt: Option<crate::Interrupt>,
     /// Newton iterations of each equilibrium solve (per choice of the cable at
     /// f_min): warm-started solves converge in a few; where no taut
     /// equilibrium exists, a low cap keeps the map fast.
@@ -46,7 +48,16 @@ pub struct MapOptions {
 
 impl Default for MapOptions {
     fn default() -> Self {
-        MapOptions { f_min: 10.0, threads: 0, progress: false, eps: 1e-6, structural_zeros: 0, closed_form: true, max_iterations: 15 }
+        MapOptions {
+            f_min: 10.0,
+            threads: 0,
+            progress: false,
+            eps: 1e-6,
+            structural_zeros: 0,
+            closed_form: true,
+            interrupt: None,
+            max_iterations: 15,
+        }
     }
 }
 
@@ -380,7 +391,7 @@ pub fn reduced_angle_map(
                     let mut mine = Vec::new();
                     loop {
                         let row = next_row.fetch_add(1, Ordering::Relaxed);
-                        if row >= n_rows {
+                        if row >= n_rows || crate::interrupt::requested(&options.interrupt) {
                             return mine;
                         }
                         solver.warm = false;
@@ -424,6 +435,9 @@ pub fn reduced_angle_map(
         }
     })
     .ok_or_else(|| Error::numerical("stability map", "a worker thread failed (a bug: please report it)"))?;
+    if crate::interrupt::requested(&options.interrupt) {
+        return Err(Error::Interrupted { what: "stability map".into() });
+    }
     rows.sort_by_key(|(row, _)| *row);
     let mut map = StabilityMap {
         shape,
