@@ -349,6 +349,7 @@ pub(crate) fn simulate<'py>(
         },
         _ => JointSource::Exact, // the constructor admits only these three words
     };
+    let interrupt = xjoint::Interrupt::new();
     let options = xjoint::sim::SimOptions {
         control_period,
         substeps,
@@ -384,9 +385,12 @@ pub(crate) fn simulate<'py>(
         },
         sensor_model: sensor_model.map(|m| m.inner.clone()),
         max_saturated_time,
+        interrupt: Some(interrupt.clone()),
     };
     let (inner, traj) = (&mut controller.inner, &trajectory.inner);
-    let log = py.detach(|| xjoint::sim::simulate(r, inner.as_mut(), traj, force_reference.as_deref(), &alpha0, &options)).map_err(to_py)?;
+    let log = crate::interruptible(py, &interrupt, || {
+        xjoint::sim::simulate(r, inner.as_mut(), traj, force_reference.as_deref(), &alpha0, &options)
+    })?;
     let out = PyDict::new(py);
     out.set_item("rows", log.rows())?;
     out.set_item("t", bytes(py, &log.t))?;

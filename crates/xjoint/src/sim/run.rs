@@ -68,6 +68,8 @@ pub struct SimOptions {
     pub sensor_model: Option<Robot>,
     /// Stop when some cable stays saturated (controller clamp) longer than this [s].
     pub max_saturated_time: Option<f64>,
+    /// Set from another thread to stop the run (checked every control period; `Error::Interrupted`).
+    pub interrupt: Option<crate::Interrupt>,
 }
 
 impl Default for SimOptions {
@@ -83,6 +85,7 @@ impl Default for SimOptions {
             sensors: SensorOptions::default(),
             sensor_model: None,
             max_saturated_time: None,
+            interrupt: None,
         }
     }
 }
@@ -381,6 +384,9 @@ pub fn simulate(
         })
     };
     for step in 0..steps {
+        if crate::interrupt::requested(&options.interrupt) {
+            return Err(Error::Interrupted { what: "simulation".into() });
+        }
         let t = step as f64 * period;
         // measure at the current state
         if let Err(e) = plant.evaluate() {
