@@ -45,11 +45,19 @@ fn pctc_2j2c() -> (Robot, TaskController, Trajectory) {
 fn runs_that_cannot_be_logged_or_have_no_period_are_refused() {
     let (robot, mut ctrl, path) = pctc_2j2c();
     let run = |ctrl: &mut TaskController, options: SimOptions| message(simulate(&robot, ctrl, &path, None, &[0.3, 0.3], &options));
-    assert!(run(&mut ctrl, SimOptions { duration: 1e300, ..Default::default() }).contains("duration / control_period"));
-    assert!(run(&mut ctrl, SimOptions { duration: 1e9, ..Default::default() }).contains("a run logs at most"));
-    assert!(run(&mut ctrl, SimOptions { duration: 1.0, control_period: 1e-12, ..Default::default() }).contains("control periods"));
-    assert!(run(&mut ctrl, SimOptions { duration: 0.5, control_period: 1.0, ..Default::default() }).contains("longer than the duration"));
-    assert!(run(&mut ctrl, SimOptions { duration: 0.5, substeps: 1_000_000_000, ..Default::default() }).contains("substeps"));
+    // (simulated time, control period, substeps) -> what the error names
+    let cases = [
+        ((1e300, 1e-3, 10), "duration / control_period"),
+        ((1e9, 1e-3, 10), "a run logs at most"),
+        ((1.0, 1e-12, 10), "control periods"),
+        ((0.5, 1.0, 10), "longer than the duration"),
+        ((0.5, 1e-3, 1_000_000_000), "substeps"),
+    ];
+    for ((simulated, control_period, substeps), expected) in cases {
+        let options = SimOptions { duration: simulated, control_period, substeps, ..Default::default() };
+        let e = run(&mut ctrl, options);
+        assert!(e.contains(expected), "{e}");
+    }
     let wrong = Trajectory::new(&[0.0, 0.0]).unwrap();
     let e = message(simulate(&robot, &mut ctrl, &wrong, None, &[0.3, 0.3], &SimOptions { duration: 0.5, ..Default::default() }));
     assert!(e.contains("trajectory: has 2 coordinates, the controller follows 1"), "{e}");
@@ -108,4 +116,25 @@ fn a_gravity_of_three_components_is_refused() {
     assert!(e.contains("expected [g_x, g_y] (m/s^2), got 3 values"), "{e}");
     let two = presets::text("2j2c").unwrap().replacen("gravity = [0.0, 0.0]", "gravity = [0, -9.81]", 1);
     assert_eq!(Robot::from_toml_str(&two, "2j2c").unwrap().gravity(), [0.0, -9.81]);
+}
+
+#[test]
+fn an_interrupt_stops_maps_and_runs() {
+    use xjoint::analysis::maps::{reduced_angle_map, MapOptions};
+    use xjoint::analysis::{tension_feasible_map, WorkspaceOptions};
+    let interrupt = xjoint::Interrupt::new();
+    interrupt.interrupt();
+    let robot = presets::load("3j3c-prototype").unwrap();
+    let ctrl = ControllerConfig::of_kind(ControllerKind::Pctc).build(&robot).unwrap();
+    let axes = [vec![0.0, 0.1], vec![0.0, 0.1]];
+    let maps = MapOptions { interrupt: Some(interrupt.clone()), ..Default::default() };
+    assert!(matches!(
+        reduced_angle_map(&robot, ctrl.as_ref(), Outputs::parse("xy").unwrap(), &axes, &maps),
+        Err(xjoint::Error::Interrupted { .. })
+    ));
+    let ws = WorkspaceOptions { interrupt: Some(interrupt.clone()), ..Default::default() };
+    assert!(matches!(tension_feasible_map(&robot, &axes, &ws), Err(xjoint::Error::Interrupted { .. })));
+    let (robot, mut ctrl, path) = pctc_2j2c();
+    let options = SimOptions { interrupt: Some(interrupt), ..Default::default() };
+    assert!(matches!(simulate(&robot, &mut ctrl, &path, None, &[0.3, 0.3], &options), Err(xjoint::Error::Interrupted { .. })));
 }
