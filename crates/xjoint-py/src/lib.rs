@@ -145,6 +145,12 @@ impl PyRobot {
         self.inner.end_effector(&alpha).map(|e| e.to_vec()).map_err(to_py)
     }
 
+    /// A copy with a generated cable routing (strategy name, joints per metamodule).
+    fn with_routing(&self, strategy: &str, split: Vec<usize>) -> PyResult<PyRobot> {
+        let strategy = xjoint::RoutingStrategy::parse(strategy).map_err(to_py)?;
+        Ok(PyRobot { inner: self.inner.with_routing(strategy, &split).map_err(to_py)? })
+    }
+
     /// A modified copy, validated again: `changes` maps parameter names (see
     /// `replaceable()`) to a number, a list of numbers, a word or None (the default).
     fn replace(&self, changes: &Bound<'_, PyDict>) -> PyResult<PyRobot> {
@@ -765,16 +771,9 @@ fn feasible_workspace<'py>(
     let options =
         xjoint::analysis::WorkspaceOptions { f_min, f_max, forces, threads, interrupt: Some(interrupt.clone()), ..Default::default() };
     let r = &robot.inner;
-    let fully_actuated = r.n_cables() > r.n_joints();
-    let map = interruptible(py, &interrupt, || {
-        if fully_actuated {
-            xjoint::analysis::wrench_feasible_map(r, &axes, &options)
-        } else {
-            xjoint::analysis::tension_feasible_map(r, &axes, &options)
-        }
-    })?;
+    let (kind, map) = interruptible(py, &interrupt, || xjoint::analysis::feasible_workspace_map(r, &axes, &options))?;
     let d = PyDict::new(py);
-    d.set_item("kind", if fully_actuated { "wrench-feasible" } else { "tension-feasible" })?;
+    d.set_item("kind", kind.name())?;
     d.set_item("share", map.feasible_share())?;
     d.set_item("area", map.feasible_area())?;
     d.set_item("shape", map.shape)?;
@@ -818,6 +817,25 @@ fn alpha_from_encoder(angle: f64, on_left_bar: bool, diagonal_length: f64, short
     xjoint::alpha_from_encoder(angle, on_left_bar, diagonal_length, short_length)
 }
 
+/// Every split of `n_joints` joints into `groups` metamodules of at least `min_size` joints.
+#[pyfunction]
+#[pyo3(signature = (n_joints, groups, min_size = 1))]
+fn metamodule_splits(n_joints: usize, groups: usize, min_size: usize) -> PyResult<Vec<Vec<usize>>> {
+    xjoint::metamodule_splits(n_joints, groups, min_size).map_err(to_py)
+}
+
+/// The names of the generated routing strategies.
+#[pyfunction]
+fn routing_strategies() -> Vec<&'static str> {
+    xjoint::RoutingStrategy::ALL.iter().map(|s| s.name()).collect()
+}
+
+/// "wrench-feasible" (fully actuated) or "tension-feasible" (underactuated).
+#[pyfunction]
+fn workspace_kind(robot: &PyRobot) -> &'static str {
+    xjoint::analysis::workspace_kind(&robot.inner).name()
+}
+
 /// The parameter names `Robot.replace` takes.
 #[pyfunction]
 fn replaceable() -> Vec<&'static str> {
@@ -836,6 +854,9 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("XjointError", m.py().get_type::<XjointError>())?;
     m.add_function(wrap_pyfunction!(presets, m)?)?;
     m.add_function(wrap_pyfunction!(replaceable, m)?)?;
+    m.add_function(wrap_pyfunction!(metamodule_splits, m)?)?;
+    m.add_function(wrap_pyfunction!(routing_strategies, m)?)?;
+    m.add_function(wrap_pyfunction!(workspace_kind, m)?)?;
     m.add_function(wrap_pyfunction!(map_status_names, m)?)?;
     m.add_function(wrap_pyfunction!(stability_map, m)?)?;
     m.add_function(wrap_pyfunction!(feasible_workspace, m)?)?;

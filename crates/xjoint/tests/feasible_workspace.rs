@@ -8,7 +8,9 @@ mod support;
 
 use rand::{rngs::StdRng, Rng, SeedableRng};
 use support::linspace;
-use xjoint::analysis::{box_vertices, tension_feasible_map, wrench_feasible_map, WorkspaceOptions};
+use xjoint::analysis::{
+    box_vertices, feasible_workspace_map, tension_feasible_map, workspace_kind, wrench_feasible_map, WorkspaceKind, WorkspaceOptions,
+};
 use xjoint::{presets, EquilibriumOptions, QpTda, Target};
 
 /// The interval of z . f over the box [lo, hi]^2.
@@ -110,6 +112,46 @@ fn wrench_feasibility_agrees_with_the_qp_distribution() {
         feasible += usize::from(by_qp);
     }
     assert!(agree > 40 && feasible > 5 && feasible < agree, "{feasible} of {agree} poses feasible");
+}
+
+/// As many cables as joints (the 3-X robot without its long left cable, seed 003 §2.2's
+/// "minimum of three active cables"; the springs are the antagonists): the tensions are
+/// unique, Z f = b solved directly, and the pose is feasible iff they all lie in the bounds.
+#[test]
+fn square_routing_is_wrench_feasible_by_direct_solution() {
+    let base = presets::load("3x-fully-actuated").unwrap();
+    let mut spec = base.spec().clone();
+    spec.cables.retain(|c| c.name != "green");
+    spec.friction.f_s = None;
+    spec.elasticity = None;
+    let robot = xjoint::Robot::from_spec(spec).unwrap();
+    assert_eq!(workspace_kind(&robot), WorkspaceKind::WrenchFeasible);
+    assert_eq!(workspace_kind(&presets::load("3j3c-prototype").unwrap()), WorkspaceKind::TensionFeasible);
+    let (f_min, f_max) = (2.0, 60.0);
+    let axis = linspace(-60f64.to_radians(), 60f64.to_radians(), 13);
+    let options = WorkspaceOptions { f_min, f_max, threads: 2, ..Default::default() };
+    let (kind, map) = feasible_workspace_map(&robot, &[axis.clone(), axis.clone(), axis.clone()], &options).unwrap();
+    assert_eq!(kind, WorkspaceKind::WrenchFeasible);
+    let mut data = robot.create_data();
+    let (mut feasible, mut compared) = (0, 0);
+    for p in 0..13usize.pow(3) {
+        let alpha = [axis[p / 169], axis[p / 13 % 13], axis[p % 13]];
+        robot.evaluate(&mut data, &alpha, &[0.0; 3]).unwrap();
+        let f = data.z.clone().lu().solve(&data.bias).expect("Z is invertible");
+        let margin = f.iter().map(|fj| (fj - f_min).min(f_max - fj)).fold(f64::INFINITY, f64::min);
+        if margin.abs() < 1e-6 {
+            continue;
+        }
+        compared += 1;
+        assert_eq!(map.feasible[p], margin > 0.0, "alpha {alpha:?}: tensions {f:?}");
+        if map.feasible[p] {
+            assert!((map.margin[p] - margin).abs() < 1e-6, "margin {} vs {margin}", map.margin[p]);
+            assert!((map.max_tension[p] - f.max()).abs() < 1e-6);
+        }
+        feasible += usize::from(margin > 0.0);
+    }
+    // the springs are the only antagonists: few poses hold every tension above f_min
+    assert!(compared > 2000 && feasible > 10 && feasible < compared / 4, "{feasible} of {compared} poses feasible");
 }
 
 #[test]

@@ -1,6 +1,7 @@
 //! Workspace metrics: where the cables can hold the robot.
 //!
-//! - Fully actuated robots (N_c > N_j, Z of rank N_j): the wrench-feasible
+//! - Fully actuated robots (N_c >= N_j and one metamodule per joint, so that
+//!   each joint has its own cables; [`workspace_kind`]): the wrench-feasible
 //!   workspace of the cable-robot literature (CASPR's `WrenchFeasible`
 //!   condition): the poses alpha at which, for every end-effector force w of a
 //!   given set, tensions in [f_min, f_max] balance gravity, the springs and w,
@@ -13,7 +14,7 @@
 //!   equilibrium with minimum tension (seed 001 Eq. 39) exists with every
 //!   tension in [f_min, f_max], under each force of the set.
 //!
-//! Per point: feasible or not, the tension margin, the largest tension, the
+//! [`feasible_workspace_map`] chooses between the two. Per point: feasible or not, the tension margin, the largest tension, the
 //! end-effector stiffness, the pose. Parallel over the rows of the grid.
 
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -321,14 +322,54 @@ impl TensionLp {
     }
 }
 
+/// Which workspace describes a robot.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum WorkspaceKind {
+    /// Fully actuated: a map over the joint angles.
+    WrenchFeasible,
+    /// Underactuated: a map over the reduced angles.
+    TensionFeasible,
+}
+
+impl WorkspaceKind {
+    pub fn name(self) -> &'static str {
+        match self {
+            WorkspaceKind::WrenchFeasible => "wrench-feasible",
+            WorkspaceKind::TensionFeasible => "tension-feasible",
+        }
+    }
+}
+
+/// Fully actuated (every joint a metamodule of its own, and at least as many
+/// cables as joints: Z of full rank N_j, with N_c - N_j redundant cables; the
+/// springs are the antagonists when N_c = N_j) or underactuated.
+pub fn workspace_kind(robot: &Robot) -> WorkspaceKind {
+    if robot.n_cables() >= robot.n_joints() && robot.metamodules().groups.len() == robot.n_joints() {
+        WorkspaceKind::WrenchFeasible
+    } else {
+        WorkspaceKind::TensionFeasible
+    }
+}
+
+/// The workspace map of the robot's kind ([`workspace_kind`]): axes over the
+/// joint angles (fully actuated) or the reduced angles (underactuated).
+pub fn feasible_workspace_map(robot: &Robot, axes: &[Vec<f64>], options: &WorkspaceOptions) -> Result<(WorkspaceKind, WorkspaceMap)> {
+    let kind = workspace_kind(robot);
+    let map = match kind {
+        WorkspaceKind::WrenchFeasible => wrench_feasible_map(robot, axes, options)?,
+        WorkspaceKind::TensionFeasible => tension_feasible_map(robot, axes, options)?,
+    };
+    Ok((kind, map))
+}
+
 /// The wrench-feasible workspace of a fully actuated robot over a grid of
 /// joint angles (one axis per joint).
 pub fn wrench_feasible_map(robot: &Robot, axes: &[Vec<f64>], options: &WorkspaceOptions) -> Result<WorkspaceMap> {
     let (n, nc) = (robot.n_joints(), robot.n_cables());
-    if nc <= n {
+    if workspace_kind(robot) != WorkspaceKind::WrenchFeasible {
         return Err(Error::input(
             "robot",
-            format!("the wrench-feasible workspace is for fully actuated robots (more cables than joints; {n} joints, {nc} cables): use the tension-feasible workspace"),
+            format!("the wrench-feasible workspace is for fully actuated robots (as many cables as joints or more, each joint a metamodule of its own; {n} joints, {nc} cables, {} metamodules): use the tension-feasible workspace", robot.metamodules().groups.len()),
         ));
     }
     let shape = check_axes(axes, n, "one per joint")?;

@@ -22,7 +22,10 @@ pub mod poles;
 pub mod sampled;
 pub mod task_law;
 
-pub use feasible_workspace::{box_vertices, tension_feasible_map, wrench_feasible_map, WorkspaceMap, WorkspaceOptions};
+pub use feasible_workspace::{
+    box_vertices, feasible_workspace_map, tension_feasible_map, workspace_kind, wrench_feasible_map, WorkspaceKind, WorkspaceMap,
+    WorkspaceOptions,
+};
 pub use linearize::{linearize, linearize_state_space, Contact, StateSpace};
 pub use maps::{reduced_angle_map, MapOptions, PointStatus, StabilityMap};
 pub use poles::{max_modulus, max_real_excluding, max_real_part};

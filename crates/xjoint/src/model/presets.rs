@@ -36,7 +36,8 @@ pub fn load(name: &str) -> Result<Robot> {
 /// A generated chain of `n_joints` X-joints and `n_cables` cables, for scaling
 /// studies (a swan neck has 26 vertebrae, seed 003 §1): one cable on the left of
 /// every joint, and `n_cables - 1` right cables, each pulling one metamodule of
-/// consecutive joints and strut-routed through the joints below it. Bars,
+/// consecutive joints and strut-routed through the joints below it (the
+/// `hybrid` routing of [`crate::model::routing`], metamodules as even as possible). Bars,
 /// pulleys, springs and motors are those of the 3J3C prototype (seed 001 Table I)
 /// with 600 N/m springs on both sides.
 pub fn chain(n_joints: usize, n_cables: usize) -> Result<Robot> {
@@ -61,36 +62,8 @@ pub fn chain(n_joints: usize, n_cables: usize) -> Result<Robot> {
     spec.mass.right_diagonal_bar = crate::model::spec::PerItem::Same(0.026);
     spec.springs.k_left = crate::model::spec::PerItem::Same(600.0);
     spec.springs.k_right = crate::model::spec::PerItem::Same(600.0);
-    let template = spec.cables[0].clone();
-    spec.cables.clear();
-    spec.cables.push(crate::model::spec::CableSpec {
-        name: "left".into(),
-        color: Some("tab:blue".into()),
-        route: vec!["left".into(); n_joints],
-        ..template.clone()
-    });
     let groups = n_cables - 1;
-    let palette = ["tab:red", "tab:green", "tab:orange", "tab:purple", "tab:brown", "tab:pink", "tab:olive", "tab:cyan"];
-    for g in 0..groups {
-        let (start, end) = (g * n_joints / groups, (g + 1) * n_joints / groups);
-        let route = (0..n_joints)
-            .map(|i| {
-                if i < start {
-                    "diagonal"
-                } else if i < end {
-                    "right"
-                } else {
-                    "none"
-                }
-                .to_string()
-            })
-            .collect();
-        spec.cables.push(crate::model::spec::CableSpec {
-            name: format!("right{}", g + 1),
-            color: Some(palette[g % palette.len()].into()),
-            route,
-            attach_joint: None,
-        });
-    }
+    let split: Vec<usize> = (0..groups).map(|g| (g + 1) * n_joints / groups - g * n_joints / groups).collect();
+    spec.cables = crate::model::routing::routing_cables(crate::model::routing::RoutingStrategy::Hybrid, &split)?;
     Robot::from_spec(spec)
 }
