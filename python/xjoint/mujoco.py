@@ -1,0 +1,581 @@
+"""MuJoCo interoperability: any xjoint robot as an MJCF model, the state conversion
+between the joint angles alpha and MuJoCo's qpos / qvel, and MuJoCo as a plant for
+xjoint's controllers.
+
+Every X-joint becomes three bodies with a hinge each, the closed loop of the
+anti-parallelogram an equality ``connect``:
+
+- ``j<i>_left``: the left diagonal bar A-D, hinged on the base bar at A;
+- ``j<i>_top``: the top bar C-D, a child of the left bar, hinged at D; its frame is
+  the frame of joint i + 1 (origin at the top-bar centre, x from C to D);
+- ``j<i>_right``: the right diagonal bar B-C, hinged on the base bar at B, joined to
+  the top bar at C by the ``connect`` (the fourth pivot).
+
+The model is written at the straight pose (qpos = 0 is alpha = 0). With phi the angle
+of the left bar (``robot.joint_geometry``), the hinges are
+q_left = phi(alpha) - phi(0) and q_top = q_right = alpha - q_left, so alpha = q_left + q_top
+exactly, and qvel = G alpha_dot with G from phi' (:meth:`MujocoRobot.qpos`,
+:meth:`MujocoRobot.qvel`, :meth:`MujocoRobot.alpha`).
+
+Springs are spatial tendons A-C and B-D with ``stiffness`` and ``springlength``; the joints'
+viscous friction f_v (2 phi'^2 + 2 psi'^2) is the damping of the three hinges plus a fixed
+tendon for the fourth pivot (rate q_left + q_top - q_right); the cables are spatial
+tendons through the bar tips, each driven by a ``motor`` (the control is the tension,
+``gear = -1``: a positive tension shortens the cable) with the reflected motor inertia
+I_a (R / r_d)^2 as the tendon's ``armature``. Every cable site is on the base or on a
+top bar, so a cable's Jacobian lies on the chain left bar -> top bar -> ... and
+MuJoCo's tree-sparse mass matrix keeps its whole armature term.
+
+Pulleys (r > 0, seed 003 Eqs. 3-6): MuJoCo's wrapping cannot reproduce the law exactly
+(a wrapping geom must sit between two sites, so a cable cannot run from pulley to
+pulley, and wrapping tendons take no armature). With ``pulleys="split"`` (the
+default) each cable is its spatial tendon through the pulley centres plus a fixed
+tendon holding the terms linear in the joint angles (-r alpha, r (2 psi - alpha), ...),
+both driven by the same tension: exact for cases c, c', d, d'; at the attachment
+joint (cases a, b) the wrapped side sqrt(l^2 - r^2) - r atan(sqrt(l^2 - r^2) / r) is
+replaced by the side length l (a relative slope error of about r^2 / (2 l^2)), and the
+armature sits on the spatial tendon only. ``pulleys="ignore"`` gives the r = 0 law.
+
+>>> import xjoint
+>>> from xjoint.mujoco import to_mjcf
+>>> xml = to_mjcf(xjoint.Robot.preset("2j2c"))
+>>> xml.count('<connect '), xml.count('<motor ')
+(2, 2)
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Any
+from xml.sax.saxutils import quoteattr
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from .errors import PythonLayerError
+from .robot import Robot
+
+Array = NDArray[np.float64]
+
+INTEGRATORS = ("RK4", "Euler", "implicit", "implicitfast")
+PULLEY_MODES = ("split", "ignore")
+_TINY = 1e-14
+"""Floor of a moving body's mass and rotary inertia (MuJoCo refuses zero, mjMINVAL = 1e-15)."""
+
+
+class MujocoError(PythonLayerError):
+    """A bad argument of the MuJoCo export or plant: ``field`` names it."""
+
+
+def _mujoco() -> Any:
+    try:
+        import mujoco
+    except ImportError:  # pragma: no cover - mujoco is a test dependency
+        raise MujocoError("mujoco: the MuJoCo Python package is not installed (pip install mujoco)") from None
+    return mujoco
+
+
+def _num(x: float) -> str:
+    """A float written so that MuJoCo's parser reads back the same double."""
+    return repr(float(x))
+
+
+def _vec(*xs: float) -> str:
+    return " ".join(_num(x) for x in xs)
+
+
+def _per(value: Any, n: int) -> list[float]:
+    return [float(v) for v in value] if isinstance(value, list) else [float(value)] * n
+
+
+@dataclass(frozen=True)
+class _Params:
+    n: int
+    L: float
+    b: float
+    r: float
+    h0: float
+    base_angle: float
+    gravity: tuple[float, float]
+    m_left: list[float]
+    m_right: list[float]
+    m_top: float
+    rod: bool
+    ee_offset: float
+    ee_mass: float
+    ee_inertia: float
+    k_left: list[float]
+    k_right: list[float]
+    free_left: list[float]
+    free_right: list[float]
+    f_v: float
+    armature: float
+    f_max: float | None
+
+
+def _params(robot: Robot) -> _Params:
+    if not isinstance(robot, Robot):
+        raise MujocoError(f"robot: expected an xjoint.Robot, got {type(robot).__name__}")
+    d = robot.description()
+    n = robot.n_joints
+    g, m, sp, act = d["geometry"], d["mass"], d["springs"], d["actuation"]
+    ee = d.get("end_effector", {})
+    base = g.get("base_angle")
+    if base is None:
+        base = math.radians(g.get("base_angle_deg", 0.0))
+    L, b = float(g["diagonal_length"]), float(g["short_length"])
+    free = sp["free_length"]
+    return _Params(
+        n=n, L=L, b=b, r=float(g.get("pulley_radius", 0.0)), h0=math.sqrt(L * L - b * b), base_angle=float(base),
+        gravity=(float(g["gravity"][0]), float(g["gravity"][1])),
+        m_left=_per(m["left_diagonal_bar"], n), m_right=_per(m["right_diagonal_bar"], n), m_top=float(m["short_bar"]),
+        rod=m.get("inertia", "rod") == "rod",
+        ee_offset=float(ee.get("offset", 0.0)), ee_mass=float(ee.get("mass", 0.0)), ee_inertia=float(ee.get("inertia", 0.0)),
+        k_left=_per(sp["k_left"], n), k_right=_per(sp["k_right"], n),
+        free_left=_per(sp.get("free_length_left", free), n), free_right=_per(sp.get("free_length_right", free), n),
+        f_v=float(d.get("friction", {}).get("f_v", 0.0)),
+        armature=float(act.get("motor_inertia", 0.0)) * (float(act.get("gear_ratio", 1.0)) / float(act["drum_radius"])) ** 2,
+        f_max=None if act.get("f_max") is None else float(act["f_max"]),
+    )
+
+
+def _wall_args(wall: Any) -> tuple[float, float, float, float, float] | None:
+    """(position, normal_sign, stiffness, damping, friction) of a wall given as a number or an xjoint Wall."""
+    if wall is None:
+        return None
+    if isinstance(wall, (int, float)) and not isinstance(wall, bool):
+        pos, sign, k, c, mu = float(wall), 1.0, 1e5, 100.0, 0.0
+    elif all(hasattr(wall, a) for a in ("position", "normal_sign", "stiffness", "damping", "friction")):
+        pos, sign, k, c, mu = (float(getattr(wall, a)) for a in ("position", "normal_sign", "stiffness", "damping", "friction"))
+    else:
+        raise MujocoError(f"wall: expected an x position [m] or an xjoint.Wall, got {type(wall).__name__}")
+    if not math.isfinite(pos):
+        raise MujocoError(f"wall.position: must be finite, got {pos}")
+    if sign not in (1.0, -1.0):
+        raise MujocoError(f"wall.normal_sign: must be +1 or -1, got {sign}")
+    if not (k > 0 and math.isfinite(k)) or not (c >= 0 and math.isfinite(c)):
+        raise MujocoError(f"wall.stiffness: stiffness must be > 0 and damping >= 0, got {k} and {c}")
+    return pos, sign, k, c, mu
+
+
+def _segment_sites(case: str, i: int) -> tuple[str, str] | None:
+    """The tips a cable joins across joint i (1-based): side A-C / B-D, diagonal B-C / A-D (as drawn by plots.py)."""
+    below, above = f"t{i - 1}", f"t{i}"
+    return {
+        "a": (f"{below}_left", f"{above}_left"),
+        "c": (f"{below}_left", f"{above}_left"),
+        "b": (f"{below}_right", f"{above}_right"),
+        "c'": (f"{below}_right", f"{above}_right"),
+        "d": (f"{below}_right", f"{above}_left"),
+        "d'": (f"{below}_left", f"{above}_right"),
+    }.get(case)
+
+
+def _pulley_coefficient(case: str, r: float) -> float:
+    """The coefficient of alpha_i in the terms of seed 003 Eqs. 3-6 linear in the hinge angles:
+    (q_left, q_top) coefficients are (c, c) for c alpha, and (-r, r) for the diagonal cases
+    (r (2 psi - alpha) = r (alpha - 2 phi) + const = r (q_top - q_left) + const)."""
+    return {"a": -0.5 * r, "b": 0.5 * r, "c": -r, "c'": r}.get(case, 0.0)
+
+
+def to_mjcf(
+    robot: Robot,
+    *,
+    timestep: float = 2e-4,
+    integrator: str = "RK4",
+    pulleys: str = "split",
+    wall: Any = None,
+    tolerance: float = 1e-12,
+    visual: bool = True,
+) -> str:
+    """The robot as an MJCF document (a string to give ``mujoco.MjModel.from_xml_string``).
+
+    ``timestep`` [s] and ``integrator`` ("RK4", "Euler", "implicit", "implicitfast") set
+    MuJoCo's step; the loop constraints are as stiff as MuJoCo allows: ``solref`` =
+    (2 timestep, 1), the smallest time constant MuJoCo accepts, and ``solimp`` = 0.9999,
+    its largest impedance, solved by Newton to ``tolerance``. ``pulleys``: "split" or
+    "ignore" (see the module's notes). ``wall``: an x position [m] or an
+    :class:`xjoint.Wall` (a plane the end-effector sphere touches at the wall's
+    position, its stiffness and damping as MuJoCo's direct ``solref``). ``visual``:
+    capsules for the bars (no contacts, no mass).
+    """
+    p = _params(robot)
+    if not (isinstance(timestep, (int, float)) and math.isfinite(timestep) and timestep > 0):
+        raise MujocoError(f"timestep: must be a positive number of seconds, got {timestep!r}")
+    if integrator not in INTEGRATORS:
+        raise MujocoError(f"integrator: unknown integrator {integrator!r}; use one of {', '.join(INTEGRATORS)}")
+    if pulleys not in PULLEY_MODES:
+        raise MujocoError(f"pulleys: unknown mode {pulleys!r}; use one of {', '.join(PULLEY_MODES)}")
+    if not (isinstance(tolerance, (int, float)) and tolerance > 0 and math.isfinite(tolerance)):
+        raise MujocoError(f"tolerance: must be a positive number, got {tolerance!r}")
+    wall_args = _wall_args(wall)
+    n, L, b, h0 = p.n, p.L, p.b, p.h0
+    split = pulleys == "split" and p.r > 0.0
+    cables = robot.cables
+    bar = 0.004  # capsule radius of the drawn bars [m]
+    solref = f'solref="{_vec(2.0 * timestep, 1.0)}" solimp="0.9999 0.9999 0.001 0.5 2"'
+
+    def mass(m: float) -> str:
+        return _num(max(m, _TINY))
+
+    def inertia(m: float, length: float) -> str:
+        # only I_zz acts (every hinge is about z); MuJoCo needs three positive principal values
+        i = max(m * length * length / 12.0 if p.rod else 0.0, _TINY)
+        return _vec(i, i, i)
+
+    out: list[str] = []
+    w = out.append
+    w(f"<mujoco model={quoteattr(robot.name)}>")
+    w(f"  <!-- exported by xjoint.mujoco.to_mjcf from {robot.name}: {n} X-joints, {robot.n_cables} cables;"
+      f" qpos = 0 is the straight pose alpha = 0 -->")
+    w('  <compiler angle="radian" inertiafromgeom="false" autolimits="true"/>')
+    w(f'  <option timestep="{_num(timestep)}" integrator="{integrator}" solver="Newton" tolerance="{_num(tolerance)}"'
+      f' iterations="100" ls_iterations="50" gravity="{_vec(p.gravity[0], p.gravity[1], 0.0)}">')
+    w('    <flag energy="enable"/>')
+    w("  </option>")
+    w("  <visual><global offwidth=\"800\" offheight=\"800\"/></visual>")
+    w("  <default>")
+    w(f'    <geom contype="0" conaffinity="0" group="1" rgba="0.25 0.25 0.3 1"/>')
+    w('    <site size="0.002" rgba="0.8 0.2 0.2 1"/>')
+    w("  </default>")
+    w("  <worldbody>")
+    w('    <light pos="0 0 2" dir="0 0 -1" directional="true"/>')
+    if wall_args is not None:
+        pos, sign, k, c, mu = wall_args
+        # the plane is shifted by the contact sphere's radius, so that contact starts with the end-effector point at x = pos
+        w(f'    <geom name="wall" type="plane" size="0.5 0.5 0.01" pos="{_vec(pos - sign * 0.002, 0.0, 0.0)}"'
+          f' zaxis="{_vec(sign, 0.0, 0.0)}" contype="1" conaffinity="1" condim="{3 if mu > 0 else 1}"'
+          f' friction="{_vec(mu, 0.005, 0.0001)}" solref="{_vec(-k, -c)}" solimp="0.9999 0.9999 0.001 0.5 2"'
+          f' rgba="0.6 0.6 0.6 0.5"/>')
+    half = 0.5 * p.base_angle
+    w(f'    <body name="base" quat="{_vec(math.cos(half), 0.0, 0.0, math.sin(half))}">')
+    if visual:
+        w(f'      <geom type="capsule" fromto="{_vec(-b / 2, 0, 0, b / 2, 0, 0)}" size="{_num(bar)}"/>')
+    w(f'      <site name="t0_left" pos="{_vec(-b / 2, 0, 0)}"/>')
+    w(f'      <site name="t0_right" pos="{_vec(b / 2, 0, 0)}"/>')
+    if visual and p.r > 0:
+        for x in (-b / 2, b / 2):
+            w(f'      <geom type="cylinder" pos="{_vec(x, 0, 0)}" size="{_vec(p.r, 0.002)}" rgba="0.7 0.6 0.2 1"/>')
+    damping = f' damping="{_num(p.f_v)}"' if p.f_v > 0 else ""
+    closing: list[str] = []
+    for i in range(1, n + 1):
+        ind = "      " + "    " * (i - 1) * 1
+        k = i - 1
+        w(f'{ind}<body name="j{i}_right">')
+        w(f'{ind}  <joint name="j{i}_right" type="hinge" axis="0 0 1" pos="{_vec(b / 2, 0, 0)}"{damping}/>')
+        w(f'{ind}  <inertial pos="{_vec(0, h0 / 2, 0)}" mass="{mass(p.m_right[k])}" diaginertia="{inertia(p.m_right[k], L)}"/>')
+        if visual:
+            w(f'{ind}  <geom type="capsule" fromto="{_vec(b / 2, 0, 0.006, -b / 2, h0, 0.006)}" size="{_num(bar)}"/>')
+        w(f"{ind}</body>")
+        w(f'{ind}<body name="j{i}_left">')
+        w(f'{ind}  <joint name="j{i}_left" type="hinge" axis="0 0 1" pos="{_vec(-b / 2, 0, 0)}"{damping}/>')
+        w(f'{ind}  <inertial pos="{_vec(0, h0 / 2, 0)}" mass="{mass(p.m_left[k])}" diaginertia="{inertia(p.m_left[k], L)}"/>')
+        if visual:
+            w(f'{ind}  <geom type="capsule" fromto="{_vec(-b / 2, 0, -0.006, b / 2, h0, -0.006)}" size="{_num(bar)}"/>')
+        w(f'{ind}  <body name="j{i}_top" pos="{_vec(0, h0, 0)}">')
+        w(f'{ind}    <joint name="j{i}_top" type="hinge" axis="0 0 1" pos="{_vec(b / 2, 0, 0)}"{damping}/>')
+        m_top, com_y, i_top = p.m_top, 0.0, (p.m_top * b * b / 12.0 if p.rod else 0.0)
+        if i == n and (p.ee_mass > 0 or p.ee_inertia > 0):
+            # the end-effector body is lumped into the last top bar (exact: it is welded to it)
+            m_total = p.m_top + p.ee_mass
+            com_y = p.ee_mass * p.ee_offset / m_total if m_total > 0 else 0.0
+            i_top = i_top + p.m_top * com_y**2 + p.ee_inertia + p.ee_mass * (p.ee_offset - com_y) ** 2
+            m_top = m_total
+        i_top = max(i_top, _TINY)
+        w(f'{ind}    <inertial pos="{_vec(0, com_y, 0)}" mass="{mass(m_top)}" diaginertia="{_vec(i_top, i_top, i_top)}"/>')
+        if visual:
+            w(f'{ind}    <geom type="capsule" fromto="{_vec(-b / 2, 0, 0, b / 2, 0, 0)}" size="{_num(bar)}"/>')
+            if p.r > 0:
+                for x in (-b / 2, b / 2):
+                    w(f'{ind}    <geom type="cylinder" pos="{_vec(x, 0, 0)}" size="{_vec(p.r, 0.002)}" rgba="0.7 0.6 0.2 1"/>')
+        w(f'{ind}    <site name="t{i}_left" pos="{_vec(-b / 2, 0, 0)}"/>')
+        w(f'{ind}    <site name="t{i}_right" pos="{_vec(b / 2, 0, 0)}"/>')
+        if i == n:
+            w(f'{ind}    <body name="end_effector" pos="{_vec(0, p.ee_offset, 0)}">')
+            w(f'{ind}      <site name="ee" pos="0 0 0" size="0.004" rgba="0.1 0.5 0.9 1"/>')
+            if wall_args is not None:
+                w(f'{ind}      <geom name="ee_contact" type="sphere" size="0.002" contype="1" conaffinity="1"'
+                  f' rgba="0.1 0.5 0.9 1"/>')
+            w(f"{ind}    </body>")
+        closing.append(f"{ind}  </body>\n{ind}</body>")
+    for c in reversed(closing):
+        w(c)
+    w("    </body>")
+    w("  </worldbody>")
+    w("  <equality>")
+    for i in range(1, n + 1):
+        # C, the right bar's top tip, in the right bar's frame (= joint i's frame at qpos = 0)
+        w(f'    <connect name="j{i}_pivot_c" body1="j{i}_right" body2="j{i}_top" anchor="{_vec(-b / 2, h0, 0)}" {solref}/>')
+    w("  </equality>")
+    w("  <tendon>")
+    for i in range(1, n + 1):
+        k = i - 1
+        for side, kk, l0 in (("left", p.k_left[k], p.free_left[k]), ("right", p.k_right[k], p.free_right[k])):
+            if kk > 0:
+                w(f'    <spatial name="spring{i}_{side}" stiffness="{_num(kk)}" springlength="{_num(l0)}" width="0.001"'
+                  f' rgba="0.2 0.6 0.2 1">')
+                w(f'      <site site="t{k}_{side}"/><site site="t{i}_{side}"/>')
+                w("    </spatial>")
+        if p.f_v > 0:
+            w(f'    <fixed name="pivot{i}_c" damping="{_num(p.f_v)}">')
+            w(f'      <joint joint="j{i}_left" coef="1"/><joint joint="j{i}_top" coef="1"/><joint joint="j{i}_right" coef="-1"/>')
+            w("    </fixed>")
+    for j, cable in enumerate(cables):
+        sites: list[str] = []
+        for i, case in enumerate(cable.cases, start=1):
+            seg = _segment_sites(case, i)
+            if seg is None:
+                break
+            for s in seg:
+                if not sites or sites[-1] != s:
+                    sites.append(s)
+        arm = f' armature="{_num(p.armature)}"' if p.armature > 0 else ""
+        w(f"    <!-- cable {j}: {_comment(cable.name)}, route {' '.join(cable.route)} -->")
+        w(f'    <spatial name="cable{j}"{arm} width="0.001" rgba="0.2 0.3 0.9 1">')
+        w("      " + "".join(f'<site site="{s}"/>' for s in sites))
+        w("    </spatial>")
+        if split:
+            terms = _pulley_terms(cable.cases, p.r)
+            if terms:
+                w(f'    <fixed name="cable{j}_pulleys">')
+                w("      " + "".join(f'<joint joint="{jn}" coef="{_num(cf)}"/>' for jn, cf in terms))
+                w("    </fixed>")
+    w("  </tendon>")
+    w("  <actuator>")
+    limit = f' ctrlrange="0 {_num(p.f_max)}"' if p.f_max is not None else ' ctrlrange="0 1e9"'
+    for j, cable in enumerate(cables):
+        w(f'    <motor name="cable{j}" tendon="cable{j}" gear="-1"{limit}/>')
+        if split and _pulley_terms(cable.cases, p.r):
+            w(f'    <motor name="cable{j}_pulleys" tendon="cable{j}_pulleys" gear="-1"{limit}/>')
+    w("  </actuator>")
+    w("  <sensor>")
+    w('    <force name="ee_force" site="ee"/>')
+    w('    <torque name="ee_torque" site="ee"/>')
+    w('    <framepos name="ee_pos" objtype="site" objname="ee"/>')
+    w("  </sensor>")
+    w("</mujoco>")
+    return "\n".join(out) + "\n"
+
+
+def _comment(text: str) -> str:
+    return text.replace("--", "- -")
+
+
+def _pulley_terms(cases: Sequence[str], r: float) -> list[tuple[str, float]]:
+    """(joint name, coefficient) of the fixed tendon holding a cable's pulley terms linear in the hinges."""
+    terms: list[tuple[str, float]] = []
+    for i, case in enumerate(cases, start=1):
+        if case in ("d", "d'"):
+            terms += [(f"j{i}_left", -r), (f"j{i}_top", r)]
+        else:
+            cf = _pulley_coefficient(case, r)
+            if cf != 0.0:
+                terms += [(f"j{i}_left", cf), (f"j{i}_top", cf)]
+    return terms
+
+
+class MujocoRobot:
+    """An xjoint robot and its MuJoCo model, with the exact state conversion.
+
+    ``MujocoRobot(robot, **options)`` exports the robot with :func:`to_mjcf` (same keywords)
+    and loads it; ``model`` is the ``mujoco.MjModel``, ``xml`` the MJCF text.
+
+    >>> import numpy as np, xjoint
+    >>> mj = MujocoRobot(xjoint.Robot.preset("2j2c"))
+    >>> a = np.array([0.3, -0.2])
+    >>> bool(np.allclose(mj.alpha(mj.qpos(a)), a, atol=1e-15))
+    True
+    """
+
+    def __init__(self, robot: Robot, **options: Any):
+        mujoco = _mujoco()
+        self.robot = robot
+        self.options = dict(options)
+        self.xml = to_mjcf(robot, **options)
+        self.model = mujoco.MjModel.from_xml_string(self.xml)
+        m = self.model
+        n = robot.n_joints
+
+        def jid(name: str) -> int:
+            return int(mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, name))
+
+        self._qadr = np.array([[m.jnt_qposadr[jid(f"j{i}_{s}")] for s in ("left", "top", "right")] for i in range(1, n + 1)])
+        self._vadr = np.array([[m.jnt_dofadr[jid(f"j{i}_{s}")] for s in ("left", "top", "right")] for i in range(1, n + 1)])
+        self._phi0 = np.array([g["phi"][0] for g in robot.joint_geometry(np.zeros(n))])
+
+        def tid(name: str) -> int:
+            return int(mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_TENDON, name))
+
+        def aid(name: str) -> int:
+            return int(mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_ACTUATOR, name))
+
+        self.cable_tendons = [tid(f"cable{j}") for j in range(robot.n_cables)]
+        self.pulley_tendons = [tid(f"cable{j}_pulleys") for j in range(robot.n_cables)]
+        # per actuator, the cable it belongs to (the tension is its control)
+        self._actuator_cable = np.full(m.nu, -1, dtype=int)
+        for j in range(robot.n_cables):
+            for name in (f"cable{j}", f"cable{j}_pulleys"):
+                a = aid(name)
+                if a >= 0:
+                    self._actuator_cable[a] = j
+        self.ee_site = int(mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SITE, "ee"))
+        data = mujoco.MjData(m)
+        mujoco.mj_forward(m, data)
+        self._length_offset = self._raw_lengths(data) - robot.cable_lengths(np.zeros(n))
+
+    # ---- state conversion ------------------------------------------------
+    def _alpha_checked(self, alpha: ArrayLike, name: str = "alpha") -> Array:
+        a = np.asarray(alpha, dtype=float)
+        if a.shape != (self.robot.n_joints,):
+            raise MujocoError(f"{name}: expected {self.robot.n_joints} values, got shape {a.shape}")
+        if not np.all(np.isfinite(a)):
+            raise MujocoError(f"{name}: must be finite")
+        return a
+
+    def _phi(self, alpha: Array) -> Array:
+        """phi, phi', phi'' per joint, shape (n, 3), from xjoint's joint geometry."""
+        return np.array([g["phi"] for g in self.robot.joint_geometry(alpha)])
+
+    def qpos(self, alpha: ArrayLike) -> Array:
+        """MuJoCo's qpos at joint angles alpha: q_left = phi - phi(0), q_top = q_right = alpha - q_left."""
+        a = self._alpha_checked(alpha)
+        q_left = self._phi(a)[:, 0] - self._phi0
+        q = np.zeros(self.model.nq)
+        q[self._qadr[:, 0]] = q_left
+        q[self._qadr[:, 1]] = a - q_left
+        q[self._qadr[:, 2]] = a - q_left
+        return q
+
+    def tangent(self, alpha: ArrayLike) -> Array:
+        """G = d qvel / d alpha_dot, shape (nv, n): qvel = G alpha_dot on the loop constraints."""
+        a = self._alpha_checked(alpha)
+        d1 = self._phi(a)[:, 1]
+        g = np.zeros((self.model.nv, self.robot.n_joints))
+        idx = np.arange(self.robot.n_joints)
+        g[self._vadr[:, 0], idx] = d1
+        g[self._vadr[:, 1], idx] = 1.0 - d1
+        g[self._vadr[:, 2], idx] = 1.0 - d1
+        return g
+
+    def qvel(self, alpha: ArrayLike, alpha_dot: ArrayLike) -> Array:
+        """MuJoCo's qvel at (alpha, alpha_dot)."""
+        return self.tangent(alpha) @ self._alpha_checked(alpha_dot, "alpha_dot")
+
+    def qacc_bias(self, alpha: ArrayLike, alpha_dot: ArrayLike) -> Array:
+        """G_dot alpha_dot: qacc = G alpha_ddot + G_dot alpha_dot on the loop constraints."""
+        a = self._alpha_checked(alpha)
+        v = self._alpha_checked(alpha_dot, "alpha_dot")
+        d2 = self._phi(a)[:, 2] * v * v
+        out = np.zeros(self.model.nv)
+        out[self._vadr[:, 0]] = d2
+        out[self._vadr[:, 1]] = -d2
+        out[self._vadr[:, 2]] = -d2
+        return out
+
+    def alpha(self, qpos: ArrayLike) -> Array:
+        """Joint angles from qpos: the angle of each top bar on its base bar, q_left + q_top."""
+        q = np.asarray(qpos, dtype=float)
+        return np.asarray(q[self._qadr[:, 0]] + q[self._qadr[:, 1]])
+
+    def alpha_dot(self, qvel: ArrayLike) -> Array:
+        v = np.asarray(qvel, dtype=float)
+        return np.asarray(v[self._vadr[:, 0]] + v[self._vadr[:, 1]])
+
+    # ---- data ------------------------------------------------------------
+    def make_data(self, alpha: ArrayLike | None = None, alpha_dot: ArrayLike | None = None) -> Any:
+        """A new ``mujoco.MjData`` at (alpha, alpha_dot) (default straight, at rest), forwarded."""
+        mujoco = _mujoco()
+        data = mujoco.MjData(self.model)
+        n = self.robot.n_joints
+        self.set_state(data, np.zeros(n) if alpha is None else alpha, np.zeros(n) if alpha_dot is None else alpha_dot)
+        return data
+
+    def set_state(self, data: Any, alpha: ArrayLike, alpha_dot: ArrayLike) -> None:
+        """Writes qpos, qvel of (alpha, alpha_dot) into ``data`` and runs ``mj_forward``."""
+        data.qpos[:] = self.qpos(alpha)
+        data.qvel[:] = self.qvel(alpha, alpha_dot)
+        _mujoco().mj_forward(self.model, data)
+
+    def set_tensions(self, data: Any, tensions: ArrayLike) -> None:
+        """The cable tensions [N] as the controls of the cables' motors."""
+        f = np.asarray(tensions, dtype=float)
+        if f.shape != (self.robot.n_cables,):
+            raise MujocoError(f"tensions: expected {self.robot.n_cables} values, got shape {f.shape}")
+        data.ctrl[:] = f[self._actuator_cable]
+
+    def _raw_lengths(self, data: Any) -> Array:
+        out = np.array([data.ten_length[t] for t in self.cable_tendons])
+        for j, t in enumerate(self.pulley_tendons):
+            if t >= 0:
+                out[j] += data.ten_length[t]
+        return out
+
+    def cable_lengths(self, data: Any) -> Array:
+        """Variable part of each cable length as xjoint counts it (spatial plus pulley tendon,
+        less the constant segments), after ``mj_forward`` (or a step)."""
+        return self._raw_lengths(data) - self._length_offset
+
+    def cable_jacobian(self, data: Any) -> Array:
+        """d l / d qvel of every cable (rows: cables), from MuJoCo's tendon Jacobians."""
+        nv = self.model.nv
+        ten_j = np.asarray(data.ten_J).reshape(self.model.ntendon, nv)
+        out = np.array([ten_j[t] for t in self.cable_tendons])
+        for j, t in enumerate(self.pulley_tendons):
+            if t >= 0:
+                out[j] += ten_j[t]
+        return out
+
+    def end_effector(self, data: Any) -> Array:
+        """[x, y, gamma] of the end-effector site (gamma from the site's frame)."""
+        pos = np.asarray(data.site_xpos[self.ee_site])
+        mat = np.asarray(data.site_xmat[self.ee_site]).reshape(3, 3)
+        return np.array([pos[0], pos[1], math.atan2(mat[1, 0], mat[0, 0])])
+
+    def state(self, data: Any) -> tuple[Array, Array]:
+        """(alpha, alpha_dot) of ``data``."""
+        return self.alpha(data.qpos), self.alpha_dot(data.qvel)
+
+    # ---- the model's own dynamics on the constraint manifold ---------------
+    def reduced(self, data: Any, alpha: ArrayLike, alpha_dot: ArrayLike) -> tuple[Array, Array]:
+        """(M_alpha, tau) of MuJoCo's model at the state of ``data`` (set by :meth:`set_state`
+        at alpha, alpha_dot), projected on the loop constraints: M_alpha = G^T M G and
+        tau = G^T (qfrc_actuator + qfrc_passive + qfrc_applied - qfrc_bias - M G_dot alpha_dot),
+        so that M_alpha alpha_ddot = tau is MuJoCo's model with rigid loops."""
+        mujoco = _mujoco()
+        nv = self.model.nv
+        full = np.zeros((nv, nv))
+        mujoco.mj_fullM(self.model, data, full)
+        g = self.tangent(alpha)
+        force = np.asarray(data.qfrc_actuator) + np.asarray(data.qfrc_passive) + np.asarray(data.qfrc_applied) \
+            - np.asarray(data.qfrc_bias)
+        tau = g.T @ (force - full @ self.qacc_bias(alpha, alpha_dot))
+        return g.T @ full @ g, tau
+
+
+def forward_dynamics(mj: MujocoRobot, alpha: ArrayLike, alpha_dot: ArrayLike, tensions: ArrayLike,
+                     f_ext: ArrayLike | None = None) -> Array:
+    """alpha_ddot of MuJoCo's model with rigid loops (:meth:`MujocoRobot.reduced`), the
+    tensions on the cables' motors and ``f_ext`` = [f_x, f_y(, m_z)] on the end-effector site."""
+    mujoco = _mujoco()
+    data = mujoco.MjData(mj.model)
+    mj.set_tensions(data, tensions)
+    if f_ext is not None:
+        fe = np.asarray(f_ext, dtype=float)
+        if fe.shape not in ((2,), (3,)):
+            raise MujocoError(f"f_ext: expected [f_x, f_y] or [f_x, f_y, m_z], got shape {fe.shape}")
+        data.qpos[:] = mj.qpos(alpha)
+        mujoco.mj_kinematics(mj.model, data)
+        mujoco.mj_comPos(mj.model, data)
+        body = int(mj.model.site_bodyid[mj.ee_site])
+        torque = np.array([0.0, 0.0, fe[2] if fe.shape == (3,) else 0.0])
+        qfrc = np.zeros(mj.model.nv)
+        mujoco.mj_applyFT(mj.model, data, np.array([fe[0], fe[1], 0.0]), torque, data.site_xpos[mj.ee_site], body, qfrc)
+        data.qfrc_applied[:] = qfrc
+    mj.set_state(data, alpha, alpha_dot)
+    m_a, tau = mj.reduced(data, alpha, alpha_dot)
+    return np.asarray(np.linalg.solve(m_a, tau))
+
+
+__all__ = ["to_mjcf", "MujocoRobot", "MujocoError", "forward_dynamics", "INTEGRATORS", "PULLEY_MODES"]
