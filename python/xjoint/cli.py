@@ -1,8 +1,8 @@
 """The ``xjoint`` command line: ``presets``, ``info`` (:meth:`xjoint.Robot.summary`),
 ``draw``, ``rest``, ``equilibrium``, ``stability`` (a map over the reduced angles), ``workspace``
 (the wrench- or tension-feasible workspace), ``study`` (a design study on Dask),
-``simulate`` (a scenario file), ``identify`` (seed 003 §5 from CSV measurements) and
-``report``. Bad input (an :class:`xjoint.XjointError`, scenario and identification errors
+``simulate`` (a scenario file), ``identify`` (seed 003 §5 from CSV measurements),
+``export-mjcf`` (the robot as a MuJoCo model, :func:`xjoint.mujoco.to_mjcf`) and ``report``. Bad input (an :class:`xjoint.XjointError`, scenario and identification errors
 included, or a file that cannot be read) is printed on one line and exits with status 2.
 
 Angles on the command line are in degrees (``--alpha-deg``); everything
@@ -13,6 +13,7 @@ controllers' constructors, :func:`xjoint.ident.prepare`).
 from __future__ import annotations
 
 import argparse
+import importlib.util
 import os
 import sys
 from collections.abc import Sequence
@@ -152,7 +153,7 @@ def _workspace_command(args: argparse.Namespace) -> None:
     from .workspace import box_forces, feasible_workspace
 
     robot = load_robot(args.robot)
-    fully_actuated = robot.n_cables > robot.n_joints
+    fully_actuated = robot.workspace_kind() == "wrench-feasible"
     n_axes = robot.n_joints if fully_actuated else len(robot.metamodules()[0])
     axis = np.linspace(-args.range_deg, args.range_deg, args.grid)
     forces = None
@@ -233,6 +234,42 @@ def _identify_command(args: argparse.Namespace) -> None:
     print(f"wrote {args.output}")
 
 
+def _export_mjcf_command(args: argparse.Namespace) -> None:
+    from .mujoco import to_mjcf
+
+    if not args.output.lower().endswith(".xml"):
+        raise XjointError(f"-o: an MJCF model is written as a .xml file, got '{args.output}'")
+    robot = load_robot(args.robot)
+    wall = None
+    if args.wall is not None:
+        values = parse_numbers("--wall", args.wall)
+        if len(values) != 1:
+            raise XjointError(f"--wall: expected one x position [m], got {args.wall!r}")
+        wall = values[0]
+    xml = to_mjcf(robot, timestep=args.timestep, integrator=args.integrator, pulleys=args.pulleys, wall=wall)
+    loaded = " (MuJoCo is not installed: not loaded)"
+    if importlib.util.find_spec("mujoco") is not None:  # the export is loaded by MuJoCo before it is written
+        import mujoco
+
+        model = mujoco.MjModel.from_xml_string(xml)
+        loaded = f" (loaded by MuJoCo {mujoco.__version__}: {model.nbody - 1} bodies, {model.njnt} hinges, " \
+                 f"{model.neq} loop constraints, {model.ntendon} tendons, {model.nu} motors)"
+    with open(args.output, "w", encoding="utf-8") as fh:
+        fh.write(xml)
+    print(f"wrote {args.output}{loaded}")
+
+
+def _timestep(text: str) -> float:
+    """An argparse type: a positive, finite time step [s]."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a time step in seconds, got {text!r}") from None
+    if not (np.isfinite(value) and value > 0):
+        raise argparse.ArgumentTypeError(f"expected a positive, finite time step in seconds, got {text!r}")
+    return value
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="xjoint", description="Tendon-driven robots built from stacked X-joints.")
     sub = parser.add_subparsers(dest="command", required=True)
@@ -291,6 +328,15 @@ def main(argv: Sequence[str] | None = None) -> int:
     p_id.add_argument("--camera", default=None, help="CSV with the camera's t, alpha0.. (default: the alpha columns of DATA)")
     p_id.add_argument("--cutoff-hz", type=float, default=None, help="low-pass cutoff [Hz] (default 3)")
     p_id.add_argument("-o", "--output", default="identification.json", help="JSON file of the results")
+    p_mj = sub.add_parser("export-mjcf", help="the robot as a MuJoCo model (MJCF): bars, loop constraints, springs, cables")
+    p_mj.add_argument("robot", help="preset name or path of a .toml description")
+    p_mj.add_argument("-o", "--output", default="robot.xml", help="MJCF file (.xml, default robot.xml)")
+    p_mj.add_argument("--timestep", type=_timestep, default=2e-4, help="MuJoCo's time step [s] (default 2e-4)")
+    p_mj.add_argument("--integrator", choices=["RK4", "Euler", "implicit", "implicitfast"], default="RK4",
+                      help="MuJoCo's integrator (default RK4)")
+    p_mj.add_argument("--pulleys", choices=["split", "ignore"], default="split",
+                      help="pulleys (r > 0): spatial plus fixed tendons (default), or ignored (the r = 0 law)")
+    p_mj.add_argument("--wall", default=None, metavar="X", help="a wall at x = X [m] the end effector touches")
     p_rep = sub.add_parser("report", help="write the report (drawings of every preset, index page)")
     p_rep.add_argument("-o", "--output", default="report", help="output folder")
     p_rep.add_argument("--quick", action="store_true", help="coarse stability grids (a faster, rougher report)")
@@ -347,6 +393,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             _simulate_command(args)
         elif args.command == "identify":
             _identify_command(args)
+        elif args.command == "export-mjcf":
+            _export_mjcf_command(args)
         elif args.command == "report":
             from .report import write_report
 

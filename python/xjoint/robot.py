@@ -150,6 +150,35 @@ class Robot:
         plain = {key: _plain(value) for key, value in changes.items()}
         return Robot(self._native.replace(plain))
 
+    def with_routing(self, strategy: str, split: Sequence[int]) -> Robot:
+        """A copy with generated cables: ``strategy`` one of :func:`routing_strategies`
+        ("side-routed", "hybrid" as on the 3-X robot, "strut-routed"; see
+        ``crates/xjoint/src/model/routing.rs``), ``split`` the number of joints of each
+        metamodule from the base (one right cable each, and one left cable). The robot has
+        ``sum(split)`` joints: per-joint lists in the description must have that length.
+
+        >>> r = Robot.preset("6j4c").with_routing("side-routed", [2, 2, 2])
+        >>> [c.route for c in r.cables][3]
+        ('right', 'right', 'right', 'right', 'right', 'right')
+        """
+        return Robot(self._native.with_routing(str(strategy), [int(s) for s in split]))
+
+    def with_cables(self, cables: Sequence[Mapping[str, Any]]) -> Robot:
+        """A copy with other cables, each a mapping as a robot file's ``[[cables]]`` table
+        (``name``, ``route``, optional ``color`` and ``attach_joint``), validated again.
+
+        >>> r = Robot.preset("2j2c").with_cables([{"name": "a", "route": ["left", "left"]},
+        ...                                       {"name": "b", "route": ["right", "none"]}])
+        >>> r.metamodules()[0]
+        [[0], [1]]
+        """
+        return Robot(self._native.with_cables([dict(c) for c in cables]))
+
+    def workspace_kind(self) -> str:
+        """ "wrench-feasible" when every joint has cables of its own (at least as many
+        cables as joints, one metamodule per joint), else "tension-feasible"."""
+        return _native.workspace_kind(self._native)
+
     @staticmethod
     def replaceable() -> list[str]:
         """Parameter names accepted by :meth:`replace`."""
@@ -340,6 +369,21 @@ class Robot:
         return _native.alpha_from_encoder(
             angle, on_left_bar=on_left_bar, diagonal_length=d["diagonal_length"], short_length=d["short_length"]
         )
+
+
+def routing_strategies() -> list[str]:
+    """Names of the generated routing strategies of :meth:`Robot.with_routing`."""
+    return list(_native.routing_strategies())
+
+
+def metamodule_splits(n_joints: int, groups: int, min_size: int = 1) -> list[list[int]]:
+    """Every split of ``n_joints`` joints into ``groups`` metamodules of at least
+    ``min_size`` joints, from the base (e.g. for :meth:`Robot.with_routing`).
+
+    >>> metamodule_splits(4, 2)
+    [[1, 3], [2, 2], [3, 1]]
+    """
+    return [list(s) for s in _native.metamodule_splits(int(n_joints), int(groups), int(min_size))]
 
 
 def presets() -> list[str]:

@@ -45,11 +45,17 @@ class StudyError(PythonLayerError):
 DEFAULT_SETTINGS: dict[str, Any] = {
     "grid": 41,  # points per axis of the workspace and stability maps
     "range_deg": 90.0,  # each axis over [-range_deg, range_deg]
-    "f_min": 10.0,
-    "f_max": 100.0,
+    "f_min": None,  # tension bounds [N] of the metrics; None: the design's own (its [actuation] table;
+    "f_max": None,  # f_max 100 N when the robot has none)
     "force_box": None,  # [f_x, f_y]: hold every force of the box
-    "outputs": "xy",  # controlled coordinates of the stability maps
-    "omega": 10.0,  # gains of the stability maps' controllers
+    "outputs": "auto",  # controlled coordinates of the maps and the motion ("auto": x, y, gamma, one per metamodule)
+    "omega": 10.0,  # gains of the stability maps' and the motion's controllers
+    # the bird-neck-like motion (metrics motion_*): from the straight pose (every reduced angle 0),
+    # the end effector moves by motion[0:2] times the neck length forward/down (and turns by
+    # motion[2] degrees when gamma is controlled) in motion_duration seconds, pauses, and returns
+    "motion": [0.25, -0.15, 0.0],
+    "motion_start_deg": None,  # the reduced angles of the start [deg] (default all 0: the straight pose)
+    "motion_duration": 1.0,
 }
 
 
@@ -59,37 +65,114 @@ def _axes(robot: Robot, settings: dict[str, Any], fully_actuated: bool) -> list[
     return [axis] * n_axes
 
 
-def _workspace(robot: Robot, settings: dict[str, Any]) -> Any:
+def _f_min(robot: Robot, settings: dict[str, Any]) -> float:
+    given = settings["f_min"]
+    return float(robot.description()["actuation"].get("f_min", 0.0) if given is None else given)
+
+
+def _f_max(robot: Robot, settings: dict[str, Any]) -> float:
+    given = settings["f_max"]
+    return float(robot.description()["actuation"].get("f_max", 100.0) if given is None else given)
+
+
+def _outputs(robot: Robot, settings: dict[str, Any]) -> str:
+    """The controlled coordinates: as given, or "auto": x, y, gamma, as many as the robot
+    controls (n_cables - 1)."""
+    if settings["outputs"] != "auto":
+        return str(settings["outputs"])
+    k = robot.n_cables - 1
+    if not 1 <= k <= 3:
+        raise StudyError(f"metrics.outputs: 'auto' needs 2 to 4 cables (x, y, gamma); this robot has {robot.n_cables}")
+    return "xyg"[:k] if k > 1 else "y"
+
+
+def _workspace(robot: Robot, settings: dict[str, Any], cache: dict[str, Any]) -> Any:
     from .workspace import box_forces, feasible_workspace
 
-    forces = None if settings["force_box"] is None else box_forces(*settings["force_box"])
-    axes = _axes(robot, settings, robot.n_cables > robot.n_joints)
-    return feasible_workspace(robot, axes, f_min=settings["f_min"], f_max=settings["f_max"], forces=forces, threads=1)
+    if "workspace" not in cache:  # computed once for the share and the area
+        forces = None if settings["force_box"] is None else box_forces(*settings["force_box"])
+        axes = _axes(robot, settings, robot.workspace_kind() == "wrench-feasible")
+        cache["workspace"] = feasible_workspace(robot, axes, f_min=_f_min(robot, settings), f_max=_f_max(robot, settings), forces=forces,
+                                                threads=1)
+    return cache["workspace"]
 
 
-def _unstable_share(kind: str) -> Callable[[Robot, dict[str, Any]], float]:
-    def metric(robot: Robot, settings: dict[str, Any]) -> float:
+def _unstable_share(kind: str) -> Callable[[Robot, dict[str, Any], dict[str, Any]], float]:
+    def metric(robot: Robot, settings: dict[str, Any], cache: dict[str, Any]) -> float:
         from .control import CONTROLLERS
         from .stability import stability_map
 
-        ctrl = CONTROLLERS[kind](robot, outputs=settings["outputs"], omega=settings["omega"], f_min=settings["f_min"])
-        m = stability_map(robot, ctrl, _axes(robot, settings, False), f_min=settings["f_min"], threads=1)
+        ctrl = CONTROLLERS[kind](robot, outputs=_outputs(robot, settings), omega=settings["omega"], f_min=_f_min(robot, settings))
+        m = stability_map(robot, ctrl, _axes(robot, settings, False), f_min=_f_min(robot, settings), threads=1)
         return float(m.unstable_share)
 
     return metric
 
 
-def _rest_pose_max_deg(robot: Robot, settings: dict[str, Any]) -> float:
+def _rest_pose_max_deg(robot: Robot, settings: dict[str, Any], cache: dict[str, Any]) -> float:
     return float(np.degrees(np.abs(robot.rest_pose()).max()))
 
 
-#: The metrics a study can ask for: name -> (robot, settings) -> value.
-METRICS: dict[str, Callable[[Robot, dict[str, Any]], Any]] = {
-    "workspace_share": lambda robot, settings: _workspace(robot, settings).share,
-    "workspace_area": lambda robot, settings: _workspace(robot, settings).area,
+def motion_reference(robot: Robot, settings: dict[str, Any]) -> tuple[Any, Any]:
+    """The bird-neck-like motion of the ``motion_*`` metrics, for a robot: the start (the
+    equilibrium with minimum tension f_min at the reduced angles ``motion_start_deg``, default
+    all 0) and the trajectory of the controlled coordinates (out in ``motion_duration`` s, a
+    pause of half of it, and back)."""
+    from .trajectory import Trajectory
+
+    outputs = _outputs(robot, settings)
+    n_groups = len(robot.metamodules()[0])
+    start_deg = settings["motion_start_deg"] or [0.0] * n_groups
+    if len(start_deg) != n_groups:
+        raise StudyError(f"metrics.motion_start_deg: {len(start_deg)} angles for a robot of {n_groups} metamodules")
+    start = robot.equilibrium({f"reduced{g}": float(np.radians(a)) for g, a in enumerate(start_deg)}, f_min=_f_min(robot, settings))
+    ee0 = robot.end_effector(start.alpha)
+    length = float(np.hypot(*robot.end_effector(np.zeros(robot.n_joints))[:2]))  # the straight neck, from the base
+    dx, dy, dgamma_deg = (float(v) for v in settings["motion"])
+    index = {"x": 0, "y": 1, "g": 2}
+    q0 = np.array([ee0[index[c]] for c in outputs])
+    step = {"x": dx * length, "y": dy * length, "g": np.radians(dgamma_deg)}
+    q1 = q0 + np.array([step[c] for c in outputs])
+    T = float(settings["motion_duration"])
+    return start, Trajectory(q0).then(q1, T, "quintic").pause(0.5 * T).then(q0, T, "quintic")
+
+
+def _motion(robot: Robot, settings: dict[str, Any], cache: dict[str, Any]) -> Any:
+    """The PCTC run of the motion (a rigid-cable plant, no sensors), computed once per design."""
+    if "motion" not in cache:
+        from .control import Pctc
+        from .sim import simulate
+
+        start, reference = motion_reference(robot, settings)
+        ctrl = Pctc(robot, outputs=_outputs(robot, settings), omega=settings["omega"], f_min=_f_min(robot, settings))
+        run = simulate(robot, ctrl, reference, duration=reference.duration + 0.5, alpha0=start.alpha)
+        if run.stopped is not None:
+            raise StudyError(f"the motion stopped at t = {run.stopped[0]:.3f} s: {run.stopped[1]}")
+        cache["motion"] = run
+    return cache["motion"]
+
+
+def _motion_max_tension(robot: Robot, settings: dict[str, Any], cache: dict[str, Any]) -> float:
+    return float(_motion(robot, settings, cache).cable_tensions.max())
+
+
+def _motion_max_error(robot: Robot, settings: dict[str, Any], cache: dict[str, Any]) -> float:
+    run = _motion(robot, settings, cache)
+    index = {"x": 0, "y": 1}
+    errors = [np.abs(run.ee[:, index[c]] - run.q_d[:, k]) for k, c in enumerate(_outputs(robot, settings)) if c in index]
+    return float(np.max(errors))
+
+
+#: The metrics a study can ask for: name -> (robot, settings, cache) -> value; the cache (one per
+#: design) holds what several metrics share (the workspace map, the motion's run).
+METRICS: dict[str, Callable[[Robot, dict[str, Any], dict[str, Any]], Any]] = {
+    "workspace_share": lambda robot, settings, cache: _workspace(robot, settings, cache).share,
+    "workspace_area": lambda robot, settings, cache: _workspace(robot, settings, cache).area,
     "pctc_unstable_share": _unstable_share("pctc"),
     "ctc_unstable_share": _unstable_share("task-ctc"),
     "rest_pose_max_deg": _rest_pose_max_deg,
+    "motion_max_tension": _motion_max_tension,  # [N], the largest cable tension of the motion
+    "motion_max_error": _motion_max_error,  # [m], the largest position error of the motion
 }
 
 
@@ -122,6 +205,11 @@ class Study:
     samples: int = 16
     seed: int = 0
     name: str = "study"
+    routings: Sequence[dict[str, Any]] = ()
+    """Cable routings to compare (each design is every routing with every parameter point):
+    ``{"strategy": "hybrid", "split": [3, 3, 4]}`` (:meth:`xjoint.Robot.with_routing`) or
+    ``{"name": ..., "cables": [{"name": ..., "route": [...]}, ...]}`` (written out,
+    :meth:`xjoint.Robot.with_cables`); see :func:`generated_routings`."""
 
     def __post_init__(self) -> None:
         unknown = [m for m in self.metrics if m not in METRICS]
@@ -139,6 +227,9 @@ class Study:
                                  f"known: {', '.join(sorted(known))}")
             if p.values is None and (p.low is None or p.high is None):
                 raise StudyError(f"parameters[{k}]: give values, or low and high")
+        for k, r in enumerate(self.routings):
+            if not isinstance(r, dict) or not ({"strategy", "split"} == set(r) or {"name", "cables"} == set(r)):
+                raise StudyError(f"routings[{k}]: give strategy and split, or name and cables; got {r!r}")
         object.__setattr__(self, "settings", {**DEFAULT_SETTINGS, **self.settings})
 
     def base(self) -> Robot:
@@ -172,15 +263,50 @@ class Study:
             lows = [float(p.low) for p in self.parameters]  # type: ignore[arg-type]
             highs = [float(p.high) for p in self.parameters]  # type: ignore[arg-type]
             points = qmc.scale(unit, lows, highs).tolist()
-        return [{p.name: ([float(v)] * n_joints if p.per_joint else float(v)) for p, v in zip(self.parameters, point)}
-                for point in points]
+        designs = [{p.name: ([float(v)] * n_joints if p.per_joint else float(v)) for p, v in zip(self.parameters, point)}
+                   for point in points]
+        if not self.routings:
+            return designs
+        return [{"routing": dict(r), **d} for r in self.routings for d in designs]
+
+
+def generated_routings(strategies: Sequence[str], n_joints: int, groups: int, min_size: int = 1,
+                       splits: Sequence[Sequence[int]] | None = None) -> list[dict[str, Any]]:
+    """Every strategy with every split of ``n_joints`` joints into ``groups`` metamodules of at
+    least ``min_size`` joints (or with the ``splits`` given), as :attr:`Study.routings`.
+
+    >>> [(r["strategy"], r["split"]) for r in generated_routings(["hybrid"], 3, 2)]
+    [('hybrid', [1, 2]), ('hybrid', [2, 1])]
+    """
+    from .robot import metamodule_splits, routing_strategies
+
+    known = routing_strategies()
+    for k, name in enumerate(strategies):
+        if name not in known:
+            raise StudyError(f"routing.strategies[{k}]: unknown {name!r}; known: {', '.join(known)}")
+    chosen = [list(map(int, sp)) for sp in splits] if splits is not None else metamodule_splits(n_joints, groups, min_size)
+    return [{"strategy": str(name), "split": split} for name in strategies for split in chosen]
+
+
+def build_design(base_toml: str, changes: dict[str, Any]) -> Robot:
+    """The robot of a design: the base with its routing (if any), then the other changes
+    (:meth:`xjoint.Robot.replace`)."""
+    robot = Robot.from_toml_string(base_toml)
+    params = dict(changes)
+    routing = params.pop("routing", None)
+    if routing is not None:
+        if "strategy" in routing:
+            robot = robot.with_routing(routing["strategy"], routing["split"])
+        else:
+            robot = robot.with_cables(routing["cables"])
+    return robot.replace(**params) if params else robot
 
 
 def design_key(base_toml: str, changes: dict[str, Any], metrics: Sequence[str], settings: dict[str, Any]) -> str:
     """The hash a design is stored under: its robot description (after the changes, validated)
     and the metric settings; an invalid design is keyed by its changes."""
     try:
-        description = Robot.from_toml_string(base_toml).replace(**changes).to_toml()
+        description = build_design(base_toml, changes).to_toml()
     except Exception as e:  # an invalid design: keyed by what was asked
         description = f"invalid: {json.dumps(changes, sort_keys=True)}: {e}"
     text = description + json.dumps({"metrics": list(metrics), "settings": settings}, sort_keys=True, default=str)
@@ -189,20 +315,29 @@ def design_key(base_toml: str, changes: dict[str, Any], metrics: Sequence[str], 
 
 def evaluate_design(base_toml: str, changes: dict[str, Any], metrics: Sequence[str], settings: dict[str, Any]) -> dict[str, Any]:
     """One design, as a row: its key, parameters (JSON), each metric, the error (None when
-    every metric was computed) and the seconds it took. Runs on a worker; never raises for a
-    bad design."""
+    every metric was computed; else the messages, each naming its metric, of the metrics left
+    None) and the seconds it took. Runs on a worker; never raises for a bad design: an invalid
+    design has every metric None, a metric that fails (no equilibrium, a motion that stopped)
+    leaves the others computed."""
     start = time.perf_counter()
     row: dict[str, Any] = {"design": design_key(base_toml, changes, metrics, settings), "parameters": json.dumps(changes),
                            "error": None}
     for m in metrics:
         row[m] = None
+    errors: list[str] = []
     try:
-        robot = Robot.from_toml_string(base_toml).replace(**changes)
-        for m in metrics:
-            value = METRICS[m](robot, settings)
-            row[m] = None if value is None else float(value)
+        robot = build_design(base_toml, changes)
     except Exception as e:
-        row["error"] = f"{type(e).__name__}: {e}"
+        errors.append(f"design: {type(e).__name__}: {e}")
+    else:
+        cache: dict[str, Any] = {}
+        for m in metrics:
+            try:
+                value = METRICS[m](robot, settings, cache)
+                row[m] = None if value is None or not np.isfinite(value) else float(value)
+            except Exception as e:
+                errors.append(f"{m}: {type(e).__name__}: {e}")
+    row["error"] = "; ".join(errors) if errors else None
     row["seconds"] = time.perf_counter() - start
     return row
 
@@ -313,7 +448,7 @@ def load(path: str) -> Study:
             data = tomllib.load(fh)
     except (OSError, tomllib.TOMLDecodeError) as e:
         raise StudyError(f"{path}: {e}") from None
-    known = {"name", "robot", "parameters", "metrics", "sampling"}
+    known = {"name", "robot", "parameters", "metrics", "sampling", "routing", "routings"}
     extra = sorted(set(data) - known)
     if extra:
         raise StudyError(f"{extra[0]}: unknown key; known: {', '.join(sorted(known))}")
@@ -332,19 +467,31 @@ def load(path: str) -> Study:
     names = metrics.pop("names", None)
     if not names:
         raise StudyError("metrics.names: give the metrics to compute")
+    routings = [dict(r) for r in data.get("routings", [])]
+    if "routing" in data:
+        spec = dict(data["routing"])
+        extra = sorted(set(spec) - {"strategies", "groups", "min_size", "joints", "splits"})
+        if extra:
+            raise StudyError(f"routing.{extra[0]}: unknown key; known: strategies, groups, min_size, joints, splits")
+        if "strategies" not in spec or ("groups" not in spec and "splits" not in spec):
+            raise StudyError("routing: give strategies, and groups (with min_size, joints) or splits")
+        joints = int(spec.get("joints", Study(robot=robot, parameters=[], metrics=["rest_pose_max_deg"]).base().n_joints))
+        routings += generated_routings(spec["strategies"], joints, int(spec.get("groups", 1)), int(spec.get("min_size", 1)),
+                                       spec.get("splits"))
     sampling = dict(data.get("sampling", {}))
     extra = sorted(set(sampling) - {"method", "samples", "seed"})
     if extra:
         raise StudyError(f"sampling.{extra[0]}: unknown key")
     return Study(robot=robot, parameters=parameters, metrics=names, settings=metrics,
                  sampling=sampling.get("method", "grid"), samples=int(sampling.get("samples", 16)),
-                 seed=int(sampling.get("seed", 0)), name=str(data.get("name", os.path.splitext(os.path.basename(path))[0])))
+                 seed=int(sampling.get("seed", 0)), name=str(data.get("name", os.path.splitext(os.path.basename(path))[0])),
+                 routings=routings)
 
 
 def pareto_front(rows: Iterable[dict[str, Any]], objectives: dict[str, str]) -> list[dict[str, Any]]:
     """The rows no other row dominates for ``objectives`` ({metric: "max" or "min"}); rows
-    with an error or a missing metric are left out."""
-    ok = [r for r in rows if r.get("error") is None and all(r.get(m) is not None for m in objectives)]
+    missing one of these metrics are left out."""
+    ok = [r for r in rows if all(r.get(m) is not None for m in objectives)]
     sign = {m: (1.0 if d == "max" else -1.0) for m, d in objectives.items()}
 
     def dominates(a: dict[str, Any], b: dict[str, Any]) -> bool:
@@ -356,4 +503,5 @@ def pareto_front(rows: Iterable[dict[str, Any]], objectives: dict[str, str]) -> 
 
 
 __all__ = ["StudyError", "Parameter", "Study", "StudyRun", "METRICS", "DEFAULT_SETTINGS", "design_key", "evaluate_design",
+           "build_design", "generated_routings", "motion_reference",
            "run", "read_results", "load", "pareto_front"]

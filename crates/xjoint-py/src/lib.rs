@@ -151,6 +151,19 @@ impl PyRobot {
         Ok(PyRobot { inner: self.inner.with_routing(strategy, &split).map_err(to_py)? })
     }
 
+    /// A copy with other cables: each a dict of a robot file's `[[cables]]` table.
+    fn with_cables(&self, cables: Vec<Bound<'_, PyDict>>) -> PyResult<PyRobot> {
+        let mut specs = Vec::with_capacity(cables.len());
+        for (k, c) in cables.iter().enumerate() {
+            let table = toml_table(c)?;
+            let spec: xjoint::model::spec::CableSpec = toml::Value::Table(table)
+                .try_into()
+                .map_err(|e: toml::de::Error| to_py(input(&format!("cables[{k}]"), e.message().to_string())))?;
+            specs.push(spec);
+        }
+        Ok(PyRobot { inner: self.inner.with_cables(specs).map_err(to_py)? })
+    }
+
     /// A modified copy, validated again: `changes` maps parameter names (see
     /// `replaceable()`) to a number, a list of numbers, a word or None (the default).
     fn replace(&self, changes: &Bound<'_, PyDict>) -> PyResult<PyRobot> {

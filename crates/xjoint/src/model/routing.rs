@@ -163,9 +163,16 @@ impl Robot {
     /// `split.len() + 1`; give scalars to change the counts.
     pub fn with_routing(&self, strategy: RoutingStrategy, split: &[usize]) -> Result<Robot> {
         let mut spec = self.spec().clone();
-        let n = check_split(split)?;
-        spec.joints = n;
+        spec.joints = check_split(split)?;
         spec.cables = routing_cables(strategy, split)?;
+        Robot::from_spec(spec)
+    }
+
+    /// A copy of this robot with other cables (a routing written out), validated
+    /// again; per-cable lists must have one value per new cable.
+    pub fn with_cables(&self, cables: Vec<CableSpec>) -> Result<Robot> {
+        let mut spec = self.spec().clone();
+        spec.cables = cables;
         Robot::from_spec(spec)
     }
 }
