@@ -92,8 +92,8 @@ def _workspace(robot: Robot, settings: dict[str, Any], cache: dict[str, Any]) ->
     if "workspace" not in cache:  # computed once for the share and the area
         forces = None if settings["force_box"] is None else box_forces(*settings["force_box"])
         axes = _axes(robot, settings, robot.workspace_kind() == "wrench-feasible")
-        cache["workspace"] = feasible_workspace(robot, axes, f_min=_f_min(robot, settings), f_max=_f_max(robot, settings), forces=forces,
-                                                threads=1)
+        cache["workspace"] = feasible_workspace(robot, axes, f_min=_f_min(robot, settings), f_max=_f_max(robot, settings),
+                                                forces=forces, threads=1)
     return cache["workspace"]
 
 
@@ -125,7 +125,8 @@ def motion_reference(robot: Robot, settings: dict[str, Any]) -> tuple[Any, Any]:
     start_deg = settings["motion_start_deg"] or [0.0] * n_groups
     if len(start_deg) != n_groups:
         raise StudyError(f"metrics.motion_start_deg: {len(start_deg)} angles for a robot of {n_groups} metamodules")
-    start = robot.equilibrium({f"reduced{g}": float(np.radians(a)) for g, a in enumerate(start_deg)}, f_min=_f_min(robot, settings))
+    targets = {f"reduced{g}": float(np.radians(a)) for g, a in enumerate(start_deg)}
+    start = robot.equilibrium(targets, f_min=_f_min(robot, settings))
     ee0 = robot.end_effector(start.alpha)
     length = float(np.hypot(*robot.end_effector(np.zeros(robot.n_joints))[:2]))  # the straight neck, from the base
     dx, dy, dgamma_deg = (float(v) for v in settings["motion"])
