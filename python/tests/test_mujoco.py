@@ -1,0 +1,290 @@
+"""Cross-validation against MuJoCo: every preset exported by xjoint.mujoco.to_mjcf and
+evaluated by MuJoCo itself (kinematics, cable and spring lengths, Z, M, energies, forward
+dynamics, rest pose, trajectories as MuJoCo's step shrinks), a generated chain, the
+export command and the argument checks.
+
+MuJoCo closes the X-joint loops by soft constraints (the stiffest it allows), so the
+instantaneous quantities are compared on the loop manifold (MuJoCo's M, bias, passive
+and actuator forces projected with G = d qvel / d alpha_dot), and the time integration
+by the convergence of MuJoCo's trajectory to xjoint's as its step is halved.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import xjoint
+from xjoint.cli import main
+
+mujoco = pytest.importorskip("mujoco")
+
+from xjoint.mujoco import MujocoError, MujocoRobot, forward_dynamics, to_mjcf  # noqa: E402
+
+PRESETS = xjoint.presets()
+WITH_PULLEYS = [p for p in PRESETS if xjoint.Robot.preset(p).description()["geometry"].get("pulley_radius", 0.0) > 0]
+
+
+def point_law(name: str) -> xjoint.Robot:
+    """The preset with r = 0: MuJoCo's spatial tendons then follow xjoint's cable law exactly."""
+    return xjoint.Robot.preset(name).replace(pulley_radius=0.0)
+
+
+def states(robot: xjoint.Robot, count: int, seed: int) -> list[tuple[np.ndarray, np.ndarray, np.ndarray]]:
+    rng = np.random.default_rng(seed)
+    n, m = robot.n_joints, robot.n_cables
+    return [(rng.uniform(-1.2, 1.2, n), rng.uniform(-3.0, 3.0, n), rng.uniform(0.0, 40.0, m)) for _ in range(count)]
+
+
+def rel(a: np.ndarray, b: np.ndarray) -> float:
+    return float(np.abs(np.asarray(a) - np.asarray(b)).max() / max(np.abs(b).max(), 1e-300))
+
+
+@pytest.mark.parametrize("name", PRESETS)
+def test_kinematics_lengths_and_z(name):
+    robot = point_law(name)
+    mj = MujocoRobot(robot)
+    m = mj.model
+    site = {mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_SITE, s): s for s in range(m.nsite)}
+    for alpha, alpha_dot, _ in states(robot, 4, seed=1):
+        data = mj.make_data(alpha, alpha_dot)
+        assert np.abs(mj.alpha(data.qpos) - alpha).max() < 1e-15
+        assert np.abs(mj.alpha_dot(data.qvel) - alpha_dot).max() < 1e-14
+        # every bar tip where xjoint draws it, and the loops closed by the geometry alone
+        pts = robot.joint_points(alpha)
+        for i in range(robot.n_joints):
+            for tip, p in zip(("left", "right"), pts[i][:2]):
+                assert np.abs(data.site_xpos[site[f"t{i}_{tip}"]][:2] - p).max() < 1e-12
+            for tip, p in zip(("left", "right"), pts[i][2:]):
+                assert np.abs(data.site_xpos[site[f"t{i + 1}_{tip}"]][:2] - p).max() < 1e-12
+        assert np.abs(data.efc_pos[: data.nefc]).max() < 1e-12
+        assert np.abs(mj.end_effector(data) - robot.end_effector(alpha)).max() < 1e-12
+        # qvel = G alpha_dot is tangent to the loops: point C moves alike on the right bar and on the top bar
+        g = mj.tangent(alpha)
+        for i in range(1, robot.n_joints + 1):
+            c = data.site_xpos[site[f"t{i}_left"]]
+            jr, jt = np.zeros((3, m.nv)), np.zeros((3, m.nv))
+            mujoco.mj_jac(m, data, jr, None, c, mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, f"j{i}_right"))
+            mujoco.mj_jac(m, data, jt, None, c, mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, f"j{i}_top"))
+            assert np.abs((jr - jt) @ g).max() < 1e-12
+        # cable lengths (variable part) and Z = -dl/dalpha from MuJoCo's tendons
+        ev = robot.evaluate(alpha, alpha_dot)
+        assert np.abs(mj.cable_lengths(data) - ev.lengths).max() < 1e-12
+        z = -(mj.cable_jacobian(data) @ g).T
+        assert np.abs(z - ev.z).max() < 1e-12
+        # springs along the sides
+        geo = robot.joint_geometry(alpha)
+        for i in range(robot.n_joints):
+            for side in ("left", "right"):
+                t = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_TENDON, f"spring{i + 1}_{side}")
+                assert abs(data.ten_length[t] - geo[i][f"l_{side}"][0]) < 1e-12
+
+
+@pytest.mark.parametrize("name", PRESETS)
+def test_mass_matrix_energies_and_forward_dynamics(name):
+    robot = point_law(name)
+    mj = MujocoRobot(robot)
+    rng = np.random.default_rng(7)
+    for alpha, alpha_dot, tensions in states(robot, 4, seed=2):
+        f_ext = rng.uniform(-5.0, 5.0, 3)
+        data = mj.make_data(alpha, alpha_dot)
+        m_alpha, _ = mj.reduced(data, alpha, alpha_dot)
+        assert rel(m_alpha, robot.mass_matrix(alpha)) < 1e-9
+        kinetic = robot.kinetic_energy(alpha, alpha_dot)
+        assert abs(data.energy[1] - kinetic) < 1e-9 * max(kinetic, 1e-12)
+        potential = robot.potential_energy(alpha)
+        assert abs(data.energy[0] - potential) < 1e-9 * max(abs(potential), 1.0)
+        expected = robot.forward_dynamics(alpha, alpha_dot, tensions, f_ext)
+        assert rel(forward_dynamics(mj, alpha, alpha_dot, tensions, f_ext), expected) < 1e-9
+        expected = robot.forward_dynamics(alpha, alpha_dot, tensions, f_ext[:2])
+        assert rel(forward_dynamics(mj, alpha, alpha_dot, tensions, f_ext[:2]), expected) < 1e-9
+
+
+@pytest.mark.parametrize("name", WITH_PULLEYS)
+def test_pulleys_split_law_differs_only_at_the_attachment(name):
+    """pulleys="split": the seed 003 law but for the wrapped side of cases a, b, which MuJoCo
+    takes as the side length; the difference is exactly that term (and its derivative)."""
+    robot = xjoint.Robot.preset(name)
+    r = robot.description()["geometry"]["pulley_radius"]
+    mj = MujocoRobot(robot)
+    ignored = MujocoRobot(robot, pulleys="ignore")
+    zero = robot.replace(pulley_radius=0.0)
+
+    def wrapped(side):  # value and slope factor of sqrt(l^2 - r^2) - r atan(sqrt(l^2 - r^2) / r)
+        t = np.sqrt(side * side - r * r)
+        return t - r * np.arctan(t / r), t / side
+
+    geo0 = robot.joint_geometry(np.zeros(robot.n_joints))
+    largest_z_gap = 0.0
+    for alpha, alpha_dot, _ in states(robot, 4, seed=3):
+        geo = robot.joint_geometry(alpha)
+        dl, dz = np.zeros(robot.n_cables), np.zeros((robot.n_joints, robot.n_cables))
+        for j, cable in enumerate(robot.cables):
+            for i, case in enumerate(cable.cases):
+                if case in ("a", "b"):
+                    key = "l_left" if case == "a" else "l_right"
+                    (w, slope), (w0, _) = wrapped(geo[i][key][0]), wrapped(geo0[i][key][0])
+                    dl[j] += (w - geo[i][key][0]) - (w0 - geo0[i][key][0])
+                    dz[i, j] -= (slope - 1.0) * geo[i][key][1]
+        data = mj.make_data(alpha, alpha_dot)
+        ev = robot.evaluate(alpha, alpha_dot)
+        assert np.abs(mj.cable_lengths(data) + dl - ev.lengths).max() < 1e-12
+        z = -(mj.cable_jacobian(data) @ mj.tangent(alpha)).T
+        assert np.abs(z + dz - ev.z).max() < 1e-12
+        largest_z_gap = max(largest_z_gap, float(np.abs(dz).max()))
+        # pulleys="ignore" is the r = 0 law (lengths are xjoint's at alpha = 0, so compare the changes)
+        change = ignored.cable_lengths(ignored.make_data(alpha)) - ignored.cable_lengths(ignored.make_data())
+        assert np.abs(change - (zero.cable_lengths(alpha) - zero.cable_lengths(0 * alpha))).max() < 1e-12
+    assert 0.0 < largest_z_gap < 1e-3  # a real, small difference: the documented one
+    # without motor inertia the pulleys do not enter M: exact
+    no_motor = robot.replace(motor_inertia=0.0)
+    mj2 = MujocoRobot(no_motor)
+    alpha, alpha_dot, _ = states(robot, 1, seed=4)[0]
+    m_alpha, _ = mj2.reduced(mj2.make_data(alpha, alpha_dot), alpha, alpha_dot)
+    assert rel(m_alpha, no_motor.mass_matrix(alpha)) < 1e-9
+
+
+@pytest.mark.parametrize("name", PRESETS)
+def test_rest_pose(name):
+    """MuJoCo's forces balance at xjoint's rest pose, and MuJoCo's model stays there."""
+    robot = xjoint.Robot.preset(name)
+    rest = robot.rest_pose()
+    mj = MujocoRobot(robot, timestep=2e-4)
+    data = mj.make_data(rest)
+    _, tau = mj.reduced(data, rest, np.zeros(robot.n_joints))
+    assert np.abs(tau).max() < 1e-9
+    for _ in range(2500):  # 0.5 s; the soft loops sag by O(timestep^2): 1.2e-6 rad at 5e-4 s, 1.9e-7 at 2e-4 (4j3c-force)
+        mujoco.mj_step(mj.model, data)
+    assert np.abs(mj.alpha(data.qpos) - rest).max() < 1e-6
+    # and a pose that is not at rest moves: the check can fail
+    moved = mj.make_data(rest + 0.05)
+    for _ in range(100):
+        mujoco.mj_step(mj.model, moved)
+    assert np.abs(mj.alpha(moved.qpos) - rest - 0.05).max() > 1e-4
+
+
+def test_generated_chain_rests_where_xjoint_says():
+    robot = xjoint.Robot.chain(10, 4)
+    xml = to_mjcf(robot, timestep=5e-4)
+    model = mujoco.MjModel.from_xml_string(xml)  # as a user would load the file
+    assert (model.njnt, model.neq, model.nu) == (30, 10, 4 + 4)  # r > 0: one pulley tendon motor per cable
+    mj = MujocoRobot(robot, timestep=5e-4)
+    rest = robot.rest_pose()
+    data = mujoco.MjData(model)
+    data.qpos[:] = mj.qpos(rest)
+    for _ in range(2000):  # 1 s
+        mujoco.mj_step(model, data)
+    assert np.abs(mj.alpha(data.qpos) - rest).max() < 1e-6
+    assert np.abs(data.qvel).max() < 1e-5
+
+
+def reference_run(robot, alpha0, alpha_dot0, tensions, duration):
+    from scipy.integrate import solve_ivp
+
+    n = robot.n_joints
+
+    def rhs(_t, y):
+        return np.concatenate([y[n:], robot.forward_dynamics(y[:n], y[n:], tensions)])
+
+    sol = solve_ivp(rhs, (0.0, duration), np.concatenate([alpha0, alpha_dot0]), method="DOP853", rtol=1e-12, atol=1e-13)
+    return sol.y[:n, -1]
+
+
+def mujoco_run(robot, alpha0, alpha_dot0, tensions, duration, timestep):
+    mj = MujocoRobot(robot, timestep=timestep, visual=False)
+    data = mj.make_data(alpha0, alpha_dot0)
+    mj.set_tensions(data, tensions)
+    for _ in range(int(round(duration / timestep))):
+        mujoco.mj_step(mj.model, data)
+    return mj.alpha(data.qpos)
+
+
+CONVERGENCE_STEPS = (2e-4, 1e-4, 5e-5)
+
+
+@pytest.mark.parametrize("motion", ["free", "tensions"])
+@pytest.mark.parametrize("name", PRESETS)
+def test_trajectories_converge_as_the_step_halves(name, motion):
+    robot = point_law(name)
+    rng = np.random.default_rng(11)
+    alpha0 = robot.rest_pose() + rng.uniform(-0.2, 0.2, robot.n_joints)
+    alpha_dot0 = rng.uniform(-1.0, 1.0, robot.n_joints)
+    tensions = np.zeros(robot.n_cables) if motion == "free" else rng.uniform(5.0, 20.0, robot.n_cables)
+    duration = 0.5 if motion == "free" else 0.25
+    expected = reference_run(robot, alpha0, alpha_dot0, tensions, duration)
+    errors = [np.abs(mujoco_run(robot, alpha0, alpha_dot0, tensions, duration, dt) - expected).max() for dt in CONVERGENCE_STEPS]
+    assert np.abs(expected - alpha0).max() > 1e-2  # it moved
+    for coarse, fine in zip(errors, errors[1:]):
+        assert fine < coarse / 2.5 or fine < 1e-8, errors
+    assert errors[-1] < 1e-6, errors
+
+
+def test_export_command(tmp_path, capsys):
+    out = tmp_path / "robot.xml"
+    assert main(["export-mjcf", "4j3c-force", "-o", str(out), "--timestep", "1e-4", "--wall", "-0.22"]) == 0
+    assert "4 loop constraints" in capsys.readouterr().out
+    model = mujoco.MjModel.from_xml_path(str(out))
+    assert model.opt.timestep == 1e-4 and model.neq == 4
+    assert mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, "wall") >= 0
+    toml = tmp_path / "mine.toml"
+    toml.write_text(xjoint.preset_toml("2j2c"))
+    assert main(["export-mjcf", str(toml), "-o", str(tmp_path / "mine.xml"), "--pulleys", "ignore"]) == 0
+    assert mujoco.MjModel.from_xml_path(str(tmp_path / "mine.xml")).njnt == 6
+
+
+@pytest.mark.parametrize(
+    "argv, message",
+    [
+        (["export-mjcf", "2j2c", "-o", "robot.txt"], "-o: an MJCF model is written as a .xml file"),
+        (["export-mjcf", "no-such-robot", "-o", "r.xml"], "neither a preset"),
+        (["export-mjcf", "2j2c", "-o", "r.xml", "--wall", "1,2"], "--wall: expected one x position"),
+        (["export-mjcf", "2j2c", "-o", "r.xml", "--wall", "x"], "--wall: expected numbers"),
+    ],
+)
+def test_export_command_errors(argv, message, capsys, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    assert main(argv) == 2
+    assert message in capsys.readouterr().err
+    assert list(tmp_path.iterdir()) == []  # nothing written
+
+
+def test_export_command_refuses_a_bad_timestep(capsys):
+    with pytest.raises(SystemExit):
+        main(["export-mjcf", "2j2c", "--timestep", "0"])
+    assert "positive, finite time step" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize(
+    "kwargs, field",
+    [
+        (dict(timestep=0.0), "timestep"),
+        (dict(timestep=float("nan")), "timestep"),
+        (dict(integrator="rk45"), "integrator"),
+        (dict(pulleys="wrap"), "pulleys"),
+        (dict(wall="left"), "wall"),
+        (dict(wall=float("inf")), "wall.position"),
+        (dict(wall=xjoint.Wall(position=0.1, normal_sign=1.0, stiffness=1e5)), None),
+        (dict(tolerance=-1.0), "tolerance"),
+    ],
+)
+def test_bad_export_arguments_name_the_field(kwargs, field):
+    robot = xjoint.Robot.preset("2j2c")
+    if field is None:
+        assert "<geom name=\"wall\"" in to_mjcf(robot, **kwargs)
+        return
+    with pytest.raises(MujocoError) as e:
+        to_mjcf(robot, **kwargs)
+    assert e.value.field == field
+    assert isinstance(e.value, xjoint.XjointError)
+
+
+def test_bad_state_arguments_name_the_field():
+    mj = MujocoRobot(xjoint.Robot.preset("2j2c"))
+    with pytest.raises(MujocoError, match="alpha: expected 2 values"):
+        mj.qpos([0.1])
+    with pytest.raises(MujocoError, match="alpha_dot: must be finite"):
+        mj.qvel([0.1, 0.2], [np.nan, 0.0])
+    with pytest.raises(MujocoError, match="tensions: expected 2 values"):
+        mj.set_tensions(mj.make_data(), [1.0])
+    with pytest.raises(MujocoError, match="robot: expected an xjoint.Robot"):
+        to_mjcf("2j2c")  # type: ignore[arg-type]
