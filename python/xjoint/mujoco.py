@@ -519,8 +519,7 @@ class MujocoRobot:
 
     def cable_jacobian(self, data: Any) -> Array:
         """d l / d qvel of every cable (rows: cables), from MuJoCo's tendon Jacobians."""
-        nv = self.model.nv
-        ten_j = np.asarray(data.ten_J).reshape(self.model.ntendon, nv)
+        ten_j = _tendon_jacobian(self.model, data)
         out = np.array([ten_j[t] for t in self.cable_tendons])
         for j, t in enumerate(self.pulley_tendons):
             if t >= 0:
@@ -552,6 +551,18 @@ class MujocoRobot:
             - np.asarray(data.qfrc_bias)
         tau = g.T @ (force - full @ self.qacc_bias(alpha, alpha_dot))
         return g.T @ full @ g, tau
+
+
+def _tendon_jacobian(model: Any, data: Any) -> Array:
+    """The tendon Jacobians as a dense (ntendon, nv) array (MuJoCo keeps them sparse, rows by model.ten_J_*)."""
+    values = np.asarray(data.ten_J)
+    if values.size == model.ntendon * model.nv and not hasattr(model, "ten_J_colind"):
+        return values.reshape(model.ntendon, model.nv)
+    out = np.zeros((model.ntendon, model.nv))
+    for t in range(model.ntendon):
+        adr, nnz = int(model.ten_J_rowadr[t]), int(model.ten_J_rownnz[t])
+        out[t, model.ten_J_colind[adr:adr + nnz]] = values[adr:adr + nnz]
+    return out
 
 
 def forward_dynamics(mj: MujocoRobot, alpha: ArrayLike, alpha_dot: ArrayLike, tensions: ArrayLike,
