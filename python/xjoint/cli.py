@@ -2,8 +2,9 @@
 ``draw``, ``rest``, ``equilibrium``, ``stability`` (a map over the reduced angles), ``workspace``
 (the wrench- or tension-feasible workspace), ``study`` (a design study on Dask),
 ``simulate`` (a scenario file), ``identify`` (seed 003 §5 from CSV measurements),
-``export-mjcf`` (the robot as a MuJoCo model, :func:`xjoint.mujoco.to_mjcf`) and ``report``. Bad input (an :class:`xjoint.XjointError`, scenario and identification errors
-included, or a file that cannot be read) is printed on one line and exits with status 2.
+``export-mjcf`` (the robot as a MuJoCo model, :func:`xjoint.mujoco.to_mjcf`) and ``report``.
+Bad input (an :class:`xjoint.XjointError`, scenario and identification errors included, or a
+file that cannot be read) is printed on one line and exits with status 2.
 
 Angles on the command line are in degrees (``--alpha-deg``); everything
 inside is SI and radians. Options left out take the defaults of the API (the

@@ -237,7 +237,7 @@ def to_mjcf(
     w("  </option>")
     w("  <visual><global offwidth=\"800\" offheight=\"800\"/></visual>")
     w("  <default>")
-    w(f'    <geom contype="0" conaffinity="0" group="1" rgba="0.25 0.25 0.3 1"/>')
+    w('    <geom contype="0" conaffinity="0" group="1" rgba="0.25 0.25 0.3 1"/>')
     w('    <site size="0.002" rgba="0.8 0.2 0.2 1"/>')
     w("  </default>")
     w("  <worldbody>")
@@ -300,8 +300,8 @@ def to_mjcf(
                   f' rgba="0.1 0.5 0.9 1"/>')
             w(f"{ind}    </body>")
         closing.append(f"{ind}  </body>\n{ind}</body>")
-    for c in reversed(closing):
-        w(c)
+    for tags in reversed(closing):
+        w(tags)
     w("    </body>")
     w("  </worldbody>")
     w("  <equality>")
@@ -545,7 +545,10 @@ class MujocoRobot:
         mujoco = _mujoco()
         nv = self.model.nv
         full = np.zeros((nv, nv))
-        mujoco.mj_fullM(self.model, data, full)
+        if hasattr(data, "qM"):  # MuJoCo 3: mj_fullM(m, dst, qM)
+            mujoco.mj_fullM(self.model, full, data.qM)
+        else:
+            mujoco.mj_fullM(self.model, data, full)
         g = self.tangent(alpha)
         force = np.asarray(data.qfrc_actuator) + np.asarray(data.qfrc_passive) + np.asarray(data.qfrc_applied) \
             - np.asarray(data.qfrc_bias)
