@@ -9,6 +9,7 @@ import signal
 import threading
 import time
 
+import dask
 import numpy as np
 import pytest
 
@@ -83,7 +84,8 @@ def test_constraints_hold_at_the_returned_best(cluster, brute, tmp_path):
     # the constraints mattered: the optimiser met designs better for the objective alone
     assert any(row["rest_pose_max_deg"] < 10.0 for row in r.history)
     assert any(row["workspace_share"] > 0.6 for row in r.history)
-    assert r.value == min(row["rest_pose_max_deg"] for row in r.history if score(row, ("rest_pose_max_deg", "min"), constraints) < math.inf)
+    kept = [row for row in r.history if score(row, ("rest_pose_max_deg", "min"), constraints) < math.inf]
+    assert r.value == min(row["rest_pose_max_deg"] for row in kept)
 
 
 def test_a_restarted_optimisation_evaluates_nothing_stored(cluster, tmp_path):
@@ -126,32 +128,49 @@ def test_failing_designs_score_inf_and_do_not_stop_the_optimisation(tmp_path):
     assert none.evaluated == len(none.history) > 0 and all(row["error"] for row in none.history)
 
 
-def test_a_worker_killed_mid_optimisation_changes_nothing(cluster, tmp_path):
-    # 3J3C degenerate on a 101 x 101 grid: about 0.15 s a design
+def _executing(dask_worker) -> int:
+    return len(dask_worker.state.executing)
+
+
+def test_a_worker_killed_mid_optimisation_changes_nothing(cluster, tmp_path, monkeypatch):
+    # 3J3C degenerate on a 161 x 161 grid: about 0.3 s a design
     s = study.Study(robot="3j3c-degenerate", parameters=[study.Parameter("k_left", low=150.0, high=700.0)],
-                    metrics=["workspace_share"], settings={"grid": 101, "f_max": 60.0})
+                    metrics=["workspace_share"], settings={"grid": 161, "f_max": 60.0})
     kwargs = dict(maxiter=2, popsize=6, seed=1, batch=1)
     reference = optimize(s, ("workspace_share", "max"), output=str(tmp_path / "reference"),
                          scheduler=cluster.scheduler_address, **kwargs)
     out = str(tmp_path / "out")
     os.makedirs(out)
-    killed: list[int] = []
-    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=":0") as c, \
-            Client(c) as client:
-        pids = list(client.run(os.getpid).values())
+    submitted: list[str] = []
+    submit = Client.submit
 
-        def kill_one_after_the_first_result() -> None:
+    def recording_submit(self, *args, **kw):
+        submitted.append(kw["key"])
+        return submit(self, *args, **kw)
+
+    monkeypatch.setattr(Client, "submit", recording_submit)
+    killed: list[int] = []
+    # no retry by the scheduler: the task running on the killed worker comes back as KilledWorker
+    with dask.config.set({"distributed.scheduler.allowed-failures": 0}), \
+            LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=":0") as c, \
+            Client(c) as client:
+        (address, pid), = list(client.run(os.getpid).items())[:1]
+
+        def kill_one_while_it_evaluates_a_design() -> None:
             deadline = time.time() + 60.0
-            while time.time() < deadline and not any(f.endswith(".parquet") for f in os.listdir(out)):
-                time.sleep(0.01)
-            os.kill(pids[0], signal.SIGKILL)
+            while time.time() < deadline and not (any(f.endswith(".parquet") for f in os.listdir(out))
+                                                  and client.run(_executing, workers=[address])[address] > 0):
+                time.sleep(0.005)
+            os.kill(pid, signal.SIGKILL)
             killed.append(sum(f.endswith(".parquet") for f in os.listdir(out)))  # designs stored at the kill
 
-        killer = threading.Thread(target=kill_one_after_the_first_result)
+        killer = threading.Thread(target=kill_one_while_it_evaluates_a_design)
         killer.start()
         result = optimize(s, ("workspace_share", "max"), output=out, scheduler=c.scheduler_address, **kwargs)
         killer.join()
     assert killed and 1 <= killed[0] < reference.evaluated, f"the worker was killed mid-optimisation ({killed} stored then)"
+    resubmitted = [k for k in submitted if k.count("-") == 2]  # design-<hash>-<retry>
+    assert resubmitted, "the design lost with the worker was submitted again"
     assert result.evaluated == reference.evaluated == len(study.read_results(out))
     assert [r["design"] for r in result.history] == [r["design"] for r in reference.history]
     assert [r["workspace_share"] for r in result.history] == [r["workspace_share"] for r in reference.history]
