@@ -88,7 +88,7 @@ def test_constraints_hold_at_the_returned_best(cluster, brute, tmp_path):
     assert r.value == min(row["rest_pose_max_deg"] for row in kept)
 
 
-def test_a_restarted_optimisation_evaluates_nothing_stored(cluster, tmp_path):
+def test_a_restarted_optimisation_evaluates_nothing_stored(cluster, tmp_path, capsys):
     out = str(tmp_path / "out")
     kwargs = dict(output=out, scheduler=cluster.scheduler_address, popsize=6, seed=3)
     # an optimisation stopped after 3 generations, then continued to 6
@@ -99,8 +99,11 @@ def test_a_restarted_optimisation_evaluates_nothing_stored(cluster, tmp_path):
     assert second.reused == first.evaluated and second.evaluated == len(second.history) - len(first.history) > 0
     assert len(study.read_results(out)) == first.evaluated + second.evaluated
     # the same again: every design is read, none evaluated, the same result
-    third = optimize(_study(), ("rest_pose_max_deg", "min"), maxiter=6, **kwargs)
+    third = optimize(_study(), ("rest_pose_max_deg", "min"), maxiter=6, progress=True, **kwargs)
     assert third.evaluated == 0 and third.reused == len(second.history)
+    printed = capsys.readouterr().out
+    assert f"{len(second.history)} stored; dashboard {third.dashboard}" in printed
+    assert f"generation 7: 0 designs evaluated, {len(second.history)} stored, best rest_pose_max_deg {third.value:.6g}" in printed
     assert [r["design"] for r in third.history] == [r["design"] for r in second.history]
     assert third.x == second.x and third.value == second.value
     _stored_once(out, third)

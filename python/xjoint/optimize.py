@@ -286,8 +286,9 @@ def optimize(study: Study, objective: tuple[str, str], *, constraints: Sequence[
     ``maxiter``, ``popsize`` (the population is ``popsize`` times the number of decision
     variables), ``tol``: scipy's; at most ``(maxiter + 1) * popsize * n`` designs are
     evaluated. ``seed`` makes the search, hence a restart, reproducible. Failed designs and
-    designs violating a constraint score ``+inf`` (see the module's notes). ``progress``:
-    print the dashboard address and a line per generation."""
+    designs violating a constraint score ``+inf`` (see the module's notes). The study's
+    sampling (``sampling``, ``samples``, ``seed``) is not used. ``progress``: print the
+    dashboard address and a line per generation (the initial population is generation 1)."""
     from distributed import Client, LocalCluster
     from scipy.optimize import differential_evolution
 
