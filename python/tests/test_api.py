@@ -183,3 +183,33 @@ def test_inputs_that_used_to_panic_or_pass_silently_are_named_errors():
                         control_period=1.0)
     with pytest.raises(xjoint.XjointError, match="a run logs at most"):
         xjoint.simulate(robot, xjoint.Pctc(robot, outputs="x"), trajectory.cycloidal([x], [x], 1.0), duration=1e300)
+
+
+def test_generated_routings_and_their_errors():
+    import xjoint
+
+    base = xjoint.Robot.preset("6j4c")
+    assert xjoint.routing_strategies() == ["side-routed", "hybrid", "strut-routed"]
+    hybrid = base.with_routing("hybrid", [2, 2, 2])
+    # the 6J4C preset is the hybrid routing of three two-joint metamodules (cables in another order)
+    assert sorted(c.route for c in hybrid.cables) == sorted(c.route for c in base.cables)
+    assert np.allclose(hybrid.cable_lengths(np.full(6, 0.2)).sum(), base.cable_lengths(np.full(6, 0.2)).sum())
+    for strategy in xjoint.routing_strategies():
+        robot = base.with_routing(strategy, [1, 2, 3])
+        assert robot.metamodules()[0] == [[0], [1, 2], [3, 4, 5]]
+        assert robot.workspace_kind() == "tension-feasible"
+    assert xjoint.metamodule_splits(6, 3, 2) == [[2, 2, 2]]
+    assert len(xjoint.metamodule_splits(10, 3)) == 36
+    with pytest.raises(xjoint.XjointError, match="unknown routing strategy 'zigzag'") as e:
+        base.with_routing("zigzag", [2, 2, 2])
+    assert e.value.field == "strategy"
+    with pytest.raises(xjoint.XjointError, match=r"split\[1\]"):
+        base.with_routing("hybrid", [2, 0, 4])
+    with pytest.raises(xjoint.XjointError, match="k_left"):
+        xjoint.Robot.preset("3x-fully-actuated").with_routing("hybrid", [2, 2])
+    with pytest.raises(xjoint.XjointError, match="min_size"):
+        xjoint.metamodule_splits(5, 3, 2)
+    with pytest.raises(xjoint.XjointError, match=r"cables\[1\]"):
+        base.with_cables([{"name": "a", "route": ["left"] * 6}, {"name": "b"}])
+    with pytest.raises(xjoint.XjointError, match="route"):
+        base.with_cables([{"name": "a", "route": ["left"] * 6}, {"name": "b", "route": ["up"] * 6}])

@@ -111,3 +111,91 @@ def test_the_study_command_runs_an_example(tmp_path, capsys):
     assert "4 designs stored" in capsys.readouterr().out
     rows = study.read_results(str(tmp_path / "out"))
     assert len(rows) == 4 and all(r["error"] is None for r in rows)
+
+
+EXAMPLES = os.path.join(os.path.dirname(__file__), "..", "..", "examples", "studies")
+
+
+def test_routing_studies_from_their_files(cluster, tmp_path):
+    import json
+
+    import numpy as np
+
+    import xjoint
+
+    routing = study.load(os.path.join(EXAMPLES, "seed003-10j4c-routing.toml"))
+    designs = routing.designs()
+    # three strategies x the 15 splits of 10 joints into 3 metamodules of >= 2 joints (C(6, 2))
+    assert len(designs) == 45 and len({json.dumps(d, sort_keys=True) for d in designs}) == 45
+    assert {d["routing"]["strategy"] for d in designs} == set(xjoint.routing_strategies())
+    assert all(sum(d["routing"]["split"]) == 10 and min(d["routing"]["split"]) >= 2 for d in designs)
+    # the base file's own routing is the hybrid 3-3-4 design: same robot, same key
+    base = routing.base()
+    hybrid = study.build_design(routing.base_toml(), {"routing": {"strategy": "hybrid", "split": [3, 3, 4]}})
+    assert [c.route for c in hybrid.cables] == [c.route for c in base.cables]
+    cables = study.load(os.path.join(EXAMPLES, "seed003-3x-cables.toml"))
+    counts = sorted({len(d["routing"]["cables"]) for d in cables.designs()})
+    assert counts == [3, 4, 5, 6] and len(cables.designs()) == 8
+    # a few designs of each on the cluster, small grids: rows equal the serial evaluation
+    import dataclasses
+
+    small = dataclasses.replace(routing, routings=routing.routings[::11], settings={**routing.settings, "grid": 3})
+    run = study.run(small, str(tmp_path / "routing"), scheduler=cluster.scheduler_address)
+    assert run.evaluated == len(small.designs()) == 5
+    serial = [study.evaluate_design(small.base_toml(), d, small.metrics, small.settings) for d in small.designs()]
+    assert _by_design(run.rows) == _by_design(serial)
+    for row in run.rows:
+        assert row["workspace_share"] is not None and 0.0 <= row["workspace_share"] <= 1.0
+        assert row["pctc_unstable_share"] is not None
+        # a motion that failed names its metric; the other metrics of the row are kept
+        if row["motion_max_tension"] is None:
+            assert "motion_max_tension: " in row["error"]
+    # the wrench-feasible share grows (weakly) with the cables added to the 3-X robot
+    shares = {}
+    for d in cables.designs():
+        robot = study.build_design(cables.base_toml(), d)
+        assert robot.workspace_kind() == "wrench-feasible"
+        row = study.evaluate_design(cables.base_toml(), d, cables.metrics, {**cables.settings, "grid": 5})
+        shares[(robot.n_cables, d["f_max"])] = row["workspace_share"]
+    for f_max in (60.0, 100.0):
+        assert shares[(3, f_max)] == 0.0 < shares[(4, f_max)]
+        assert shares[(4, f_max)] <= shares[(5, f_max)] + 1e-12
+    assert np.all([shares[(n, 60.0)] <= shares[(n, 100.0)] for n in (3, 4, 5, 6)])
+
+
+def test_the_motion_metric_follows_a_pctc_run():
+    import numpy as np
+
+    from xjoint import Pctc, Robot, simulate
+
+    robot = Robot.preset("3j3c-prototype")
+    settings = {**study.DEFAULT_SETTINGS, "motion": [0.1, -0.05, 0.0], "motion_start_deg": [35.0, -30.0]}
+    row = study.evaluate_design(robot.to_toml(), {}, ["motion_max_tension", "motion_max_error"], settings)
+    assert row["error"] is None
+    # the same run by hand: the start equilibrium, the out-and-back quintic, PCTC within the motors' bounds
+    start, reference = study.motion_reference(robot, settings)
+    assert np.allclose(np.degrees([start.alpha[0], start.alpha[2]]), [35.0, -30.0])
+    q0 = reference(0.0)[0]
+    assert np.allclose(reference(1.0)[0] - q0, [0.1 * 0.36, -0.05 * 0.36], atol=0.02)  # the neck is about 0.36 m
+    assert np.allclose(reference(reference.duration)[0], q0)
+    run = simulate(robot, Pctc(robot, outputs="xy", omega=10.0, f_min=10.0, f_max=92.3), reference,
+                   duration=reference.duration + 0.5, alpha0=start.alpha)
+    assert run.stopped is None
+    assert row["motion_max_tension"] == run.cable_tensions.max() <= 92.3
+    assert row["motion_max_error"] == np.abs(run.ee[:, :2] - run.q_d).max()
+    # a start the robot cannot hold fails the motion metrics alone, with the reason
+    bad = study.evaluate_design(robot.to_toml(), {}, ["motion_max_tension", "workspace_share"],
+                                {**settings, "motion_start_deg": [85.0, 85.0], "grid": 3})
+    assert bad["motion_max_tension"] is None and bad["workspace_share"] is not None
+    assert bad["error"].startswith("motion_max_tension: ")
+
+
+def test_bad_routings_are_named():
+    with pytest.raises(study.StudyError, match=r"routings\[0\]"):
+        study.Study(robot="2j2c", parameters=[], metrics=["workspace_share"], routings=[{"strategy": "hybrid"}])
+    with pytest.raises(study.StudyError, match=r"routing.strategies\[1\]"):
+        study.generated_routings(["hybrid", "zigzag"], 4, 2)
+    # a split the base robot's per-joint lists do not fit is a failed row, with the field named
+    row = study.evaluate_design(study.Robot.preset("3x-fully-actuated").to_toml(),
+                                {"routing": {"strategy": "hybrid", "split": [2, 2]}}, ["workspace_share"], study.DEFAULT_SETTINGS)
+    assert row["workspace_share"] is None and "k_left" in row["error"]

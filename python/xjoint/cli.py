@@ -341,6 +341,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     p_rep = sub.add_parser("report", help="write the report (drawings of every preset, index page)")
     p_rep.add_argument("-o", "--output", default="report", help="output folder")
     p_rep.add_argument("--quick", action="store_true", help="coarse stability grids (a faster, rougher report)")
+    p_rep.add_argument("--full-studies", action="store_true",
+                       help="the design studies at full size (the seed 001 spring study at 20 x 20 designs with 101 x 101 maps)")
     args = parser.parse_args(argv)
     try:
         if args.command == "presets":
@@ -399,7 +401,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         elif args.command == "report":
             from .report import write_report
 
-            index = write_report(args.output, quick=args.quick)
+            index = write_report(args.output, quick=args.quick, full=args.full_studies)
             print(f"wrote {index}")
     except (XjointError, OSError) as e:  # bad input (scenario and identification errors too): named, no traceback
         print(f"xjoint: error: {e}", file=sys.stderr)

@@ -328,6 +328,75 @@ def plot_spring_study(folder: str, rows: list[dict[str, Any]], name: str = "stud
     return name
 
 
+def plot_routing_study(folder: str, rows: list[dict[str, Any]], front: list[dict[str, Any]],
+                       name: str = "study-10j4c-routing.png") -> str:
+    """The seed 003 §8 routing study: each design's tension-feasible share against its PCTC
+    unstable share, by strategy, the Pareto front (``front``) joined and labelled with its
+    splits; written to ``folder/name``."""
+    import json
+
+    import matplotlib.pyplot as plt
+
+    colours = {"side-routed": "tab:orange", "hybrid": "tab:blue", "strut-routed": "tab:green"}
+    fig, ax = plt.subplots(figsize=(8.0, 5.0))
+    for strategy, colour in colours.items():
+        mine = [r for r in rows if json.loads(r["parameters"])["routing"]["strategy"] == strategy
+                and r["workspace_share"] is not None and r["pctc_unstable_share"] is not None]
+        done = [r for r in mine if r.get("motion_max_tension") is not None]
+        ax.scatter([100 * r["pctc_unstable_share"] for r in mine], [100 * r["workspace_share"] for r in mine], s=28,
+                   color=colour, label=f"{strategy} ({len(mine)} splits)")
+        ax.scatter([100 * r["pctc_unstable_share"] for r in done], [100 * r["workspace_share"] for r in done], s=110,
+                   facecolors="none", edgecolors="black", lw=1.0)
+    ordered = sorted(front, key=lambda r: r["pctc_unstable_share"])
+    ax.plot([100 * r["pctc_unstable_share"] for r in ordered], [100 * r["workspace_share"] for r in ordered], "k--", lw=0.8,
+            label="Pareto front")
+    for r in ordered:
+        split = json.loads(r["parameters"])["routing"]["split"]
+        ax.annotate("-".join(map(str, split)), (100 * r["pctc_unstable_share"], 100 * r["workspace_share"]),
+                    textcoords="offset points", xytext=(5, 4), fontsize=9)
+    ax.scatter([], [], s=110, facecolors="none", edgecolors="black", label="bird-neck motion completed")
+    ax.set_xlabel("PCTC unstable share of the stability map [%]")
+    ax.set_ylabel("tension-feasible share of the reduced-angle grid [%]")
+    ax.set_title("Ten X-joints, four cables: routing strategies and splits into metamodules", fontsize=11)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=9)
+    fig.tight_layout()
+    fig.savefig(os.path.join(folder, name), dpi=110)
+    plt.close(fig)
+    return name
+
+
+def plot_cable_count_study(folder: str, rows: list[dict[str, Any]], name: str = "study-3x-cables.png") -> str:
+    """The seed 003 §2.2 study: the wrench-feasible share of the 3-X robot against its number
+    of cables, one bar per f_max; written to ``folder/name``."""
+    import json
+
+    import matplotlib.pyplot as plt
+
+    designs = sorted({json.loads(r["parameters"])["routing"]["name"] for r in rows})
+    f_maxes = sorted({json.loads(r["parameters"])["f_max"] for r in rows})
+    fig, ax = plt.subplots(figsize=(8.0, 4.2))
+    width = 0.8 / max(len(f_maxes), 1)
+    for k, f_max in enumerate(f_maxes):
+        shares = []
+        for d in designs:
+            match = [r for r in rows if (json.loads(r["parameters"])["f_max"], json.loads(r["parameters"])["routing"]["name"])
+                     == (f_max, d) and r["workspace_share"] is not None]
+            shares.append(100 * match[0]["workspace_share"] if match else np.nan)
+        x = np.arange(len(designs)) + (k - (len(f_maxes) - 1) / 2) * width
+        bars = ax.bar(x, shares, width, label=f"f_max = {f_max:g} N")
+        ax.bar_label(bars, fmt="%.1f", fontsize=8)
+    ax.set_xticks(np.arange(len(designs)), designs, fontsize=9)
+    ax.set_ylabel("wrench-feasible share of the joint grid [%]")
+    ax.set_ylim(0, 110)
+    ax.set_title("The 3-X robot with 3 to 6 cables (tensions >= 2 N, a +-3 N force box)", fontsize=11)
+    ax.legend(fontsize=9)
+    fig.tight_layout()
+    fig.savefig(os.path.join(folder, name), dpi=110)
+    plt.close(fig)
+    return name
+
+
 def plot_map_line(path: str, axis_deg: np.ndarray, m: StabilityMap, title: str) -> str:
     """A map over one reduced angle: the largest real part of the poles, written to ``path``."""
     import matplotlib.pyplot as plt
@@ -504,5 +573,6 @@ def plot_identification(folder: str, s: Samples, reconstruction: tuple[Any, ...]
     return "ident-3x.png"
 
 
-__all__ = ["draw_robot", "save_drawing", "cable_paths", "plot_runs", "map_figure", "plot_map_line", "plot_fmin_sweep",
+__all__ = ["plot_routing_study", "plot_cable_count_study",
+           "draw_robot", "save_drawing", "cable_paths", "plot_runs", "map_figure", "plot_map_line", "plot_fmin_sweep",
            "plot_sweep_2j2c", "plot_friction_map", "plot_map_sections", "plot_wall_paths", "plot_identification"]

@@ -139,18 +139,23 @@ def motion_reference(robot: Robot, settings: dict[str, Any]) -> tuple[Any, Any]:
 
 
 def _motion(robot: Robot, settings: dict[str, Any], cache: dict[str, Any]) -> Any:
-    """The PCTC run of the motion (a rigid-cable plant, no sensors), computed once per design."""
+    """The PCTC run of the motion (tensions in [f_min, f_max], a rigid-cable plant, no sensors),
+    computed once per design; a run that diverges or stays saturated fails the metric."""
     if "motion" not in cache:
         from .control import Pctc
         from .sim import simulate
 
         start, reference = motion_reference(robot, settings)
-        ctrl = Pctc(robot, outputs=_outputs(robot, settings), omega=settings["omega"], f_min=_f_min(robot, settings))
-        run = simulate(robot, ctrl, reference, duration=reference.duration + 0.5, alpha0=start.alpha)
-        if run.stopped is not None:
-            raise StudyError(f"the motion stopped at t = {run.stopped[0]:.3f} s: {run.stopped[1]}")
+        ctrl = Pctc(robot, outputs=_outputs(robot, settings), omega=settings["omega"], f_min=_f_min(robot, settings),
+                    f_max=_f_max(robot, settings))
+        # the motors saturate at f_max; a run held at f_max for a tenth of the motion has failed
+        run = simulate(robot, ctrl, reference, duration=reference.duration + 0.5, alpha0=start.alpha,
+                       max_saturated_time=0.1 * reference.duration)
         cache["motion"] = run
-    return cache["motion"]
+    run = cache["motion"]
+    if run.stopped is not None:  # every motion metric fails with the run
+        raise StudyError(f"the motion stopped at t = {run.stopped[0]:.3f} s: {run.stopped[1]}")
+    return run
 
 
 def _motion_max_tension(robot: Robot, settings: dict[str, Any], cache: dict[str, Any]) -> float:

@@ -176,6 +176,35 @@ def table3_identification_trajectory(examples: str = EXAMPLES) -> dict[tuple[str
     return cells
 
 
-__all__ = ["PAPER_TABLE1", "PAPER_TABLE2", "PAPER_TABLE3", "PAPER_FIG8", "IDENTIFICATION_SCENARIO", "CAMERA_NOISE_DEG",
+def _example_study(name: str, **settings: Any) -> Any:
+    import dataclasses
+
+    from .. import study
+
+    s = study.load(os.path.join(EXAMPLES, "studies", name))
+    return dataclasses.replace(s, settings={**s.settings, **settings})
+
+
+def routing_study(output: str, *, grid: int | None = None, workers: int | None = None) -> list[dict[str, Any]]:
+    """Seed 003 §8: the ten-joint, four-cable robot with each routing strategy and each split
+    of its joints into three metamodules (``examples/studies/seed003-10j4c-routing.toml``; its
+    ``grid`` unless given), run on Dask; the rows are stored in ``output`` (Parquet)."""
+    from .. import study
+
+    s = _example_study("seed003-10j4c-routing.toml", **({} if grid is None else {"grid": grid}))
+    return study.run(s, output, workers=workers).rows
+
+
+def cable_count_study(output: str, *, grid: int | None = None, workers: int | None = None) -> list[dict[str, Any]]:
+    """Seed 003 §2.2: the 3-X robot with 3, 4, 5 and 6 cables, its wrench-feasible workspace
+    (``examples/studies/seed003-3x-cables.toml``; its ``grid`` unless given), run on Dask."""
+    from .. import study
+
+    s = _example_study("seed003-3x-cables.toml", **({} if grid is None else {"grid": grid}))
+    return study.run(s, output, workers=workers).rows
+
+
+__all__ = ["routing_study", "cable_count_study",
+           "PAPER_TABLE1", "PAPER_TABLE2", "PAPER_TABLE3", "PAPER_FIG8", "IDENTIFICATION_SCENARIO", "CAMERA_NOISE_DEG",
            "CUTOFF_HZ", "plant_parameters", "identify_run", "recovery", "encoder_estimates", "estimation_and_tracking",
            "table3_tests", "table3_identification_trajectory"]

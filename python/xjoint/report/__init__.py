@@ -39,9 +39,10 @@ def _matrix_html(m: np.ndarray) -> str:
     return f"<table class='m'>{rows}</table>"
 
 
-def write_report(folder: str = "report", *, quick: bool = False) -> str:
+def write_report(folder: str = "report", *, quick: bool = False, full: bool = False) -> str:
     """Writes the report into ``folder`` and returns the path of its index page.
-    ``quick`` uses coarse stability grids (for tests)."""
+    ``quick`` uses coarse stability grids (for tests); ``full`` runs the design studies at
+    full size (hours on two cores: see ``examples/studies/``)."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -75,7 +76,7 @@ def write_report(folder: str = "report", *, quick: bool = False) -> str:
     identified = bool(ident_runs) and ident_runs[0].result.stopped is None
     if identified:
         statics += ident_section(folder, ident_runs[0].robot, ident_runs[0].result)
-    statics += study_section(folder, quick=quick)
+    statics += study_section(folder, quick=quick, full=full)
     toc = "".join(f"<li><a href='#{n}'>{n}</a></li>" for n in presets()) + (
         "<li><a href='#statics'>statics</a></li><li><a href='#stability'>stability</a></li>"
         "<li><a href='#simulation'>simulation</a></li>"
