@@ -19,7 +19,7 @@ from xjoint.cli import main
 
 mujoco = pytest.importorskip("mujoco")
 
-from xjoint.mujoco import MujocoError, MujocoRobot, forward_dynamics, to_mjcf  # noqa: E402
+from xjoint.mujoco import MujocoError, MujocoRobot, Plant, forward_dynamics, simulate, to_mjcf  # noqa: E402
 
 PRESETS = xjoint.presets()
 WITH_PULLEYS = [p for p in PRESETS if xjoint.Robot.preset(p).description()["geometry"].get("pulley_radius", 0.0) > 0]
@@ -288,3 +288,49 @@ def test_bad_state_arguments_name_the_field():
         mj.set_tensions(mj.make_data(), [1.0])
     with pytest.raises(MujocoError, match="robot: expected an xjoint.Robot"):
         to_mjcf("2j2c")  # type: ignore[arg-type]
+
+
+def test_fig11_wall_scenario_with_the_mujoco_plant():
+    """Seed 000 Fig. 11 (contact supervisor: PCTC to the wall, PHFMC at 3 N along it): the force on
+    the wall with MuJoCo's contact is the xjoint plant's within 5 % (ideal sensors in both)."""
+    import os
+
+    from xjoint import scenario
+
+    here = os.path.dirname(__file__)
+    sc = scenario.load(os.path.join(here, "..", "..", "examples", "seed000-fig11-phfmc-wall.toml"))
+    _, data = sc.variants()[0]
+    robot, ctrl, ref, kw = sc.build(data)
+    kw["sensors"] = xjoint.SensorOptions()
+    run = xjoint.simulate(robot, ctrl, ref, **kw)
+    robot2, ctrl2, ref2, kw2 = sc.build(data)
+    mrun = simulate(robot2, ctrl2, ref2, duration=kw2["duration"], alpha0=kw2["alpha0"],
+                    control_period=kw2["control_period"], wall=kw2["wall"])
+    assert np.array_equal(mrun.t, run.t)
+    f_xj, f_mj = run.f_ext[:, 0], mrun.f_ext[:, 0]
+    for start, end in [(1.0, 2.0), (2.0, 5.0), (5.0, 6.0), (6.0, 9.0), (9.0, 10.0)]:  # in contact, still and sliding
+        s = (run.t >= start) & (run.t < end)
+        assert np.all(mrun.in_contact[s]) and np.all(run.in_contact[s])
+        assert abs(f_mj[s].mean() - f_xj[s].mean()) < 0.05 * f_xj[s].mean()
+        assert np.abs(f_mj[s] - f_xj[s]).max() < 0.05 * 3.0
+        assert np.abs(mrun.ee[s, :2] - run.ee[s, :2]).max() < 2e-3
+    # Coulomb friction 0.1 along the wall while sliding down (2-5 s) and up (6-9 s)
+    s = (run.t >= 2.5) & (run.t < 4.5)
+    assert abs(mrun.f_ext[s, 1].mean() - 0.1 * f_mj[s].mean()) < 0.01
+    assert not np.any(mrun.in_contact[run.t > 11.0]) and abs(mrun.ee[-1, 0] + 0.19) < 1e-3
+
+
+def test_plant_holds_the_tensions_and_checks_its_arguments():
+    robot = xjoint.Robot.preset("2j2c")
+    plant = Plant(robot, timestep=1e-4)
+    eq = robot.equilibrium({"x": robot.end_effector(np.radians([20.0, 20.0]))[0]}, f_min=10.0)
+    plant.reset(eq.alpha)
+    plant.step(eq.tensions, 0.2)  # the equilibrium's tensions hold the robot still
+    assert np.abs(plant.alpha - eq.alpha).max() < 1e-6 and abs(plant.time - 0.2) < 1e-12
+    plant.step(eq.tensions * 1.5, 0.05)  # and others move it
+    assert np.abs(plant.alpha - eq.alpha).max() > 1e-3
+    with pytest.raises(MujocoError, match="duration: 1.5e-05 s is not a whole number"):
+        plant.step(eq.tensions, 1.5e-5)
+    with pytest.raises(MujocoError) as e:
+        simulate(robot, xjoint.Pctc(robot, outputs="x"), None, duration=-1.0)
+    assert e.value.field == "duration"

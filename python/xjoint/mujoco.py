@@ -232,7 +232,7 @@ def to_mjcf(
       f" qpos = 0 is the straight pose alpha = 0 -->")
     w('  <compiler angle="radian" inertiafromgeom="false" autolimits="true"/>')
     w(f'  <option timestep="{_num(timestep)}" integrator="{integrator}" solver="Newton" tolerance="{_num(tolerance)}"'
-      f' iterations="100" ls_iterations="50" gravity="{_vec(p.gravity[0], p.gravity[1], 0.0)}">')
+      f' iterations="100" ls_iterations="50" cone="elliptic" gravity="{_vec(p.gravity[0], p.gravity[1], 0.0)}">')
     w('    <flag energy="enable"/>')
     w("  </option>")
     w("  <visual><global offwidth=\"800\" offheight=\"800\"/></visual>")
@@ -297,6 +297,7 @@ def to_mjcf(
             w(f'{ind}      <site name="ee" pos="0 0 0" size="0.004" rgba="0.1 0.5 0.9 1"/>')
             if wall_args is not None:
                 w(f'{ind}      <geom name="ee_contact" type="sphere" size="0.002" contype="1" conaffinity="1"'
+                  f' condim="{3 if wall_args[4] > 0 else 1}" friction="{_vec(wall_args[4], 0.005, 0.0001)}"'
                   f' rgba="0.1 0.5 0.9 1"/>')
             w(f"{ind}    </body>")
         closing.append(f"{ind}  </body>\n{ind}</body>")
@@ -592,4 +593,132 @@ def forward_dynamics(mj: MujocoRobot, alpha: ArrayLike, alpha_dot: ArrayLike, te
     return np.asarray(np.linalg.solve(m_a, tau))
 
 
-__all__ = ["to_mjcf", "MujocoRobot", "MujocoError", "forward_dynamics", "INTEGRATORS", "PULLEY_MODES"]
+class Plant:
+    """MuJoCo as the plant of a closed loop: the robot's MJCF model (:func:`to_mjcf`, same
+    keywords, ``wall`` included) stepped at its ``timestep`` with the cable tensions held
+    (zero-order hold) between two :meth:`step` calls.
+
+    >>> import xjoint
+    >>> plant = Plant(xjoint.Robot.preset("2j2c"))
+    >>> plant.reset([0.2, 0.1])
+    >>> plant.step([0.0, 0.0], 0.01)
+    >>> round(plant.time, 6), plant.alpha.shape
+    (0.01, (2,))
+    """
+
+    def __init__(self, robot: Robot, **options: Any):
+        self.mj = MujocoRobot(robot, **options)
+        self.robot = robot
+        self.model = self.mj.model
+        self.data = self.mj.make_data()
+        mujoco = _mujoco()
+        self._ee_geom = int(mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_GEOM, "ee_contact"))
+
+    @property
+    def timestep(self) -> float:
+        return float(self.model.opt.timestep)
+
+    @property
+    def time(self) -> float:
+        return float(self.data.time)
+
+    def reset(self, alpha: ArrayLike, alpha_dot: ArrayLike | None = None) -> None:
+        """Back to time 0 at (alpha, alpha_dot) (default at rest), no tension."""
+        _mujoco().mj_resetData(self.model, self.data)
+        n = self.robot.n_joints
+        self.mj.set_state(self.data, alpha, np.zeros(n) if alpha_dot is None else alpha_dot)
+
+    def step(self, tensions: ArrayLike, duration: float) -> None:
+        """Holds ``tensions`` [N] for ``duration`` [s] (a whole number of MuJoCo steps)."""
+        if not (math.isfinite(duration) and duration >= 0):
+            raise MujocoError(f"duration: must be a finite time >= 0 [s], got {duration}")
+        steps = int(round(duration / self.timestep))
+        if abs(steps * self.timestep - duration) > 1e-9 * max(duration, 1.0):
+            raise MujocoError(f"duration: {duration} s is not a whole number of MuJoCo steps of {self.timestep} s")
+        self.mj.set_tensions(self.data, tensions)
+        mujoco = _mujoco()
+        for _ in range(steps):
+            mujoco.mj_step(self.model, self.data)
+        if not np.all(np.isfinite(self.data.qpos)):
+            raise MujocoError(f"plant: MuJoCo's state is not finite at t = {self.time:.4f} s (diverged)")
+
+    @property
+    def alpha(self) -> Array:
+        return self.mj.alpha(self.data.qpos)
+
+    @property
+    def alpha_dot(self) -> Array:
+        return self.mj.alpha_dot(self.data.qvel)
+
+    @property
+    def ee(self) -> Array:
+        return self.mj.end_effector(self.data)
+
+    def contact_force(self) -> Array:
+        """[f_x, f_y] of the contacts on the end effector (the wall's push), world frame [N]."""
+        mujoco = _mujoco()
+        total = np.zeros(3)
+        out = np.zeros(6)
+        for i in range(self.data.ncon):
+            con = self.data.contact[i]
+            geoms = (int(con.geom[0]), int(con.geom[1])) if hasattr(con, "geom") else (int(con.geom1), int(con.geom2))
+            if self._ee_geom not in geoms:
+                continue
+            mujoco.mj_contactForce(self.model, self.data, i, out)
+            frame = np.asarray(con.frame).reshape(3, 3)
+            force = frame.T @ out[:3]  # the force of geom 1 on geom 2, world frame
+            total += force if geoms[1] == self._ee_geom else -force
+        return total[:2]
+
+
+@dataclass(frozen=True)
+class MujocoRun:
+    """The log of :func:`simulate`, one row per control period (as :class:`xjoint.SimResult`)."""
+
+    t: Array
+    alpha: Array
+    alpha_dot: Array
+    ee: Array
+    tensions: Array
+    """The controller's tensions [N] (MuJoCo clamps the motors to [0, f_max])."""
+    f_ext: Array
+    """Contact force on the end effector [N]."""
+    in_contact: NDArray[np.bool_]
+
+
+def simulate(robot: Robot, controller: Any, reference: Any, *, duration: float, alpha0: ArrayLike | None = None,
+             control_period: float = 1e-3, plant: Plant | None = None, **options: Any) -> MujocoRun:
+    """Runs an xjoint controller against MuJoCo: at every control period the controller's
+    :meth:`step` reads the true joint angles and rates and the contact force on the end effector
+    (ideal sensors), and its tensions are held over the period while MuJoCo steps.
+
+    ``plant``: a :class:`Plant` (else one is made from ``options``, the keywords of
+    :func:`to_mjcf`). ``reference``: an :class:`xjoint.trajectory.Trajectory`. xjoint's own
+    :func:`xjoint.simulate` runs its loop in the core, which takes no Python plant: this loop
+    is the Python equivalent for MuJoCo (no encoder quantisation, filters or noise)."""
+    if not (isinstance(duration, (int, float)) and math.isfinite(duration) and duration > 0):
+        raise MujocoError(f"duration: must be a positive time [s], got {duration!r}")
+    if not (isinstance(control_period, (int, float)) and math.isfinite(control_period) and 0 < control_period <= duration):
+        raise MujocoError(f"control_period: must be in (0, duration], got {control_period!r}")
+    plant = Plant(robot, **options) if plant is None else plant
+    if plant.robot is not robot and plant.robot.to_toml() != robot.to_toml():
+        raise MujocoError("plant: made for another robot")
+    n = robot.n_joints
+    plant.reset(np.zeros(n) if alpha0 is None else alpha0)
+    rows = int(round(duration / control_period))  # t = 0, T, ..., as xjoint.simulate logs
+    log_t, log_a, log_v = np.zeros(rows), np.zeros((rows, n)), np.zeros((rows, n))
+    log_ee, log_f, log_fe = np.zeros((rows, 3)), np.zeros((rows, robot.n_cables)), np.zeros((rows, 2))
+    contact = np.zeros(rows, dtype=bool)
+    for k in range(rows):
+        t = k * control_period
+        alpha, alpha_dot = plant.alpha, plant.alpha_dot
+        f_ext = plant.contact_force()
+        tensions = controller.step(alpha, alpha_dot, reference(t), f_ext=f_ext, dt=control_period)
+        log_t[k], log_a[k], log_v[k], log_ee[k], log_f[k], log_fe[k] = t, alpha, alpha_dot, plant.ee, tensions, f_ext
+        contact[k] = bool(np.any(f_ext != 0.0))
+        plant.step(tensions, control_period)
+    return MujocoRun(log_t, log_a, log_v, log_ee, log_f, log_fe, contact)
+
+
+__all__ = ["to_mjcf", "MujocoRobot", "MujocoError", "forward_dynamics", "Plant", "MujocoRun", "simulate",
+           "INTEGRATORS", "PULLEY_MODES"]
