@@ -199,3 +199,42 @@ def test_bad_routings_are_named():
     row = study.evaluate_design(study.Robot.preset("3x-fully-actuated").to_toml(),
                                 {"routing": {"strategy": "hybrid", "split": [2, 2]}}, ["workspace_share"], study.DEFAULT_SETTINGS)
     assert row["workspace_share"] is None and "k_left" in row["error"]
+
+
+def test_a_design_split_across_the_workers_gives_the_whole_maps(cluster, tmp_path):
+    # one design with 2-D maps (3J3C: two reduced angles), its maps cut into 3 pieces of rows
+    s = study.Study(robot="3j3c-prototype", parameters=[study.Parameter("f_v", values=[0.1, 0.2])],
+                    metrics=["pctc_unstable_share", "ctc_unstable_share", "workspace_share", "workspace_area"],
+                    settings={"grid": 13, "range_deg": 60.0})
+    whole = study.run(s, str(tmp_path / "whole"), scheduler=cluster.scheduler_address)
+    with Client(cluster.scheduler_address) as client:
+        client.get_task_stream()  # start recording
+        split = study.run(s, str(tmp_path / "split"), scheduler=cluster.scheduler_address, chunks=3)
+        stream = client.get_task_stream()
+    assert _by_design(split.rows) == _by_design(whole.rows)
+    assert all(r["error"] is None and r["workspace_area"] > 0 for r in split.rows)
+    pieces = [t for t in stream if "piece" in t["key"]]
+    # 2 designs x (2 stability maps + 1 workspace) x 3 pieces, on both workers
+    assert len(pieces) == 18, [t["key"] for t in stream]
+    assert len({t["worker"] for t in pieces}) == 2
+    # serially (outside a task) the pieces run here, with the same values
+    row = study.evaluate_design(s.base_toml(), {"f_v": 0.1}, s.metrics, s.settings, chunks=4)
+    stored = [r for r in whole.rows if r["parameters"] == row["parameters"]][0]
+    assert {m: row[m] for m in s.metrics} == {m: stored[m] for m in s.metrics}
+    with pytest.raises(study.StudyError, match="chunks"):
+        study.run(s, str(tmp_path / "bad"), scheduler=cluster.scheduler_address, chunks=0)
+
+
+def test_the_optimize_command(tmp_path, capsys):
+    from xjoint.cli import main
+
+    path = tmp_path / "opt.toml"
+    path.write_text('robot = "2j2c"\n[[parameters]]\nname = "k_left"\nlow = 200.0\nhigh = 800.0\n'
+                    '[metrics]\nnames = ["rest_pose_max_deg", "workspace_share"]\ngrid = 7\nf_max = 60.0\n')
+    args = ["optimize", str(path), "--objective", "rest_pose_max_deg:min", "--constraint", "workspace_share>=0.1",
+            "-o", str(tmp_path / "out"), "--workers", "2", "--maxiter", "3", "--popsize", "4"]
+    assert main(args) == 0
+    out = capsys.readouterr().out
+    assert "best rest_pose_max_deg = " in out and "k_left" in out
+    assert main([*args[:3], "rest_pose_max_deg:lowest", *args[4:]]) == 2
+    assert "--objective" in capsys.readouterr().err

@@ -180,10 +180,36 @@ def _study_command(args: argparse.Namespace) -> None:
     from . import study
 
     s = study.load(args.study)
-    result = study.run(s, args.output, scheduler=args.scheduler, workers=args.workers, progress=True)
+    result = study.run(s, args.output, scheduler=args.scheduler, workers=args.workers, progress=True, chunks=args.chunks)
     failed = sum(r["error"] is not None for r in result.rows)
     print(f"study {s.name}: {len(result.rows)} designs stored in {args.output} ({result.evaluated} evaluated now, "
           f"{failed} with an error)")
+
+
+def _optimize_command(args: argparse.Namespace) -> None:
+    """xjoint optimize STUDY.toml --objective METRIC:min|max [--constraint METRIC>=VALUE ...]."""
+    import re
+
+    from . import study
+    from .optimize import optimize
+
+    s = study.load(args.study)
+    name, _, sense = args.objective.partition(":")
+    if sense not in ("min", "max"):
+        raise study.StudyError(f"--objective: expected METRIC:min or METRIC:max, got {args.objective!r}")
+    constraints = []
+    for text in args.constraint:
+        m = re.fullmatch(r"\s*(\w+)\s*(>=|<=)\s*([-+0-9.eE]+)\s*", text)
+        if m is None:
+            raise study.StudyError(f"--constraint: expected METRIC>=VALUE or METRIC<=VALUE, got {text!r}")
+        constraints.append((m.group(1), m.group(2), float(m.group(3))))
+    result = optimize(s, (name, sense), constraints=constraints, output=args.output, scheduler=args.scheduler,
+                      workers=args.workers, maxiter=args.maxiter, popsize=args.popsize, seed=args.seed, progress=True)
+    print(f"optimize {s.name}: {len(result.history)} designs ({result.evaluated} evaluated now, {result.reused} stored)")
+    if result.best is None:
+        print("no design met the constraints")
+    else:
+        print(f"best {name} = {result.value:.6g} at {result.parameters}")
 
 
 def _simulate_command(args: argparse.Namespace) -> None:
@@ -320,6 +346,17 @@ def main(argv: Sequence[str] | None = None) -> int:
     p_study.add_argument("-o", "--output", default="study", help="output folder (a Parquet dataset; resumable)")
     p_study.add_argument("--scheduler", default=None, help="address of an existing Dask scheduler (default: a local cluster)")
     p_study.add_argument("--workers", type=int, default=None, help="worker processes of a local cluster (default: one per core)")
+    p_study.add_argument("--chunks", type=int, default=1, help="split each design's maps into this many tasks (default 1)")
+    p_opt = sub.add_parser("optimize", help="differential evolution over a study's parameter ranges, on Dask")
+    p_opt.add_argument("study", help="path of a study .toml (its parameters' low and high are the bounds)")
+    p_opt.add_argument("--objective", required=True, help="METRIC:min or METRIC:max")
+    p_opt.add_argument("--constraint", action="append", default=[], help="METRIC>=VALUE or METRIC<=VALUE (repeatable)")
+    p_opt.add_argument("-o", "--output", default="optimize", help="output folder (a Parquet dataset; resumable)")
+    p_opt.add_argument("--scheduler", default=None, help="address of an existing Dask scheduler (default: a local cluster)")
+    p_opt.add_argument("--workers", type=int, default=None, help="worker processes of a local cluster (default: one per core)")
+    p_opt.add_argument("--maxiter", type=int, default=20, help="generations (default 20)")
+    p_opt.add_argument("--popsize", type=int, default=10, help="population per parameter (default 10)")
+    p_opt.add_argument("--seed", type=int, default=0)
     p_sim = sub.add_parser("simulate", help="run a scenario file (examples/*.toml): CSV logs and figures")
     p_sim.add_argument("scenario", help="path of a scenario .toml")
     p_sim.add_argument("-o", "--output", default="out", help="output folder (default out)")
@@ -388,6 +425,8 @@ def main(argv: Sequence[str] | None = None) -> int:
                 print(f"wrote {args.plot}")
         elif args.command == "study":
             _study_command(args)
+        elif args.command == "optimize":
+            _optimize_command(args)
         elif args.command == "workspace":
             _workspace_command(args)
         elif args.command == "stability":

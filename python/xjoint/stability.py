@@ -287,7 +287,7 @@ def indicators(robot: Robot, alpha: ArrayLike, outputs: str = "x") -> dict[str, 
 
 
 
-def _unstable_share(max_real: Array, feasible: NDArray[np.bool_]) -> float:
+def unstable_share(max_real: Array, feasible: NDArray[np.bool_]) -> float:
     """Share of the feasible points whose largest real part is > -1e-9 (NaN if none is feasible)."""
     return float(np.mean(max_real[feasible] > -1e-9)) if feasible.any() else float("nan")
 
@@ -320,7 +320,7 @@ class StabilityMap:
     @property
     def unstable_share(self) -> float:
         """Share of the feasible grid points that are unstable."""
-        return _unstable_share(self.max_real, self.feasible)
+        return unstable_share(self.max_real, self.feasible)
 
     def status_counts(self) -> dict[str, int]:
         """Number of grid points of each status, by name (see :data:`STATUS_NAMES`)."""
@@ -405,7 +405,7 @@ class StabilityPath:
     @property
     def unstable_share(self) -> float:
         """Share of the feasible points of the path that are unstable."""
-        return _unstable_share(self.max_real, self.feasible)
+        return unstable_share(self.max_real, self.feasible)
 
 
 def stability_path(robot: Robot, controller: Any, targets: Sequence[dict[str, float]], *, f_ext: ArrayLike | None = None,
@@ -439,5 +439,6 @@ def stability_path(robot: Robot, controller: Any, targets: Sequence[dict[str, fl
     return StabilityPath(targets=list(targets), max_real=max_real, feasible=feasible, alpha=alpha)
 
 
-__all__ = ["STATUS_NAMES", "LinearModel", "StabilityMap", "StabilityPath", "linearize", "indicators", "stability_map",
+__all__ = ["STATUS_NAMES", "unstable_share",
+           "LinearModel", "StabilityMap", "StabilityPath", "linearize", "indicators", "stability_map",
            "stability_path"]

@@ -86,30 +86,83 @@ def _outputs(robot: Robot, settings: dict[str, Any]) -> str:
     return "xyg"[:k] if k > 1 else "y"
 
 
-def _workspace(robot: Robot, settings: dict[str, Any], cache: dict[str, Any]) -> Any:
-    from .workspace import box_forces, feasible_workspace
+def _pieces(n: int, chunks: int, overlap: int = 0) -> list[tuple[int, int]]:
+    """Index ranges [lo, hi) of an axis of n points cut into ``chunks`` contiguous pieces (at
+    most n); with ``overlap`` = 1 each piece after the first also takes the row before it."""
+    edges = np.linspace(0, n, max(1, min(chunks, n)) + 1).round().astype(int)
+    return [(max(0, int(lo) - (overlap if k else 0)), int(hi)) for k, (lo, hi) in enumerate(zip(edges[:-1], edges[1:]))]
 
-    if "workspace" not in cache:  # computed once for the share and the area
+
+def _run_pieces(function: Callable[..., Any], arguments: list[tuple[Any, ...]]) -> list[Any]:
+    """``function`` over each argument tuple: as tasks of the cluster when called inside a Dask
+    task (a design split across the workers: Dask's tasks launching tasks, which secede from the
+    worker's thread while they wait), else one after the other here."""
+    if len(arguments) > 1:
+        try:
+            from distributed import get_worker, worker_client
+
+            get_worker()
+        except (ImportError, ValueError):
+            pass
+        else:
+            with worker_client() as client:
+                return list(client.gather([client.submit(function, *a, pure=False) for a in arguments]))
+    return [function(*a) for a in arguments]
+
+
+def _workspace_piece(robot_toml: str, axes: list[Any], f_min: float, f_max: float, forces: Any) -> tuple[Any, Any]:
+    from .workspace import feasible_workspace
+
+    ws = feasible_workspace(Robot.from_toml_string(robot_toml), axes, f_min=f_min, f_max=f_max, forces=forces, threads=1)
+    return ws.feasible, ws.area
+
+
+def _workspace(robot: Robot, settings: dict[str, Any], context: dict[str, Any]) -> dict[str, Any]:
+    """The workspace map's share and area, computed once per design (for both metrics); its
+    first axis cut into ``context["chunks"]`` pieces overlapping by one row, so that every grid
+    cell of the area lies in one piece (the rows of a map are independent: the pieces give the
+    whole map's values)."""
+    from .workspace import box_forces
+
+    if "workspace" not in context:
         forces = None if settings["force_box"] is None else box_forces(*settings["force_box"])
         axes = _axes(robot, settings, robot.workspace_kind() == "wrench-feasible")
-        cache["workspace"] = feasible_workspace(robot, axes, f_min=_f_min(robot, settings), f_max=_f_max(robot, settings),
-                                                forces=forces, threads=1)
-    return cache["workspace"]
+        pieces = _pieces(len(axes[0]), context.get("chunks", 1), overlap=1)
+        toml = robot.to_toml()
+        parts = _run_pieces(_workspace_piece, [(toml, [axes[0][lo:hi], *axes[1:]], _f_min(robot, settings),
+                                                _f_max(robot, settings), forces) for lo, hi in pieces])
+        feasible = np.concatenate([f[(1 if k else 0):] for k, (f, _) in enumerate(parts)])
+        areas = [a for _, a in parts]
+        context["workspace"] = {"share": float(feasible.mean()),
+                                "area": None if any(a is None for a in areas) else float(sum(areas))}
+    return context["workspace"]
+
+
+def _stability_piece(robot_toml: str, kind: str, outputs: str, omega: float, f_min: float, axes: list[Any]) -> tuple[Any, Any]:
+    from .control import CONTROLLERS
+    from .stability import stability_map
+
+    robot = Robot.from_toml_string(robot_toml)
+    ctrl = CONTROLLERS[kind](robot, outputs=outputs, omega=omega, f_min=f_min)
+    m = stability_map(robot, ctrl, axes, f_min=f_min, threads=1)
+    return m.max_real, m.feasible
 
 
 def _unstable_share(kind: str) -> Callable[[Robot, dict[str, Any], dict[str, Any]], float]:
-    def metric(robot: Robot, settings: dict[str, Any], cache: dict[str, Any]) -> float:
-        from .control import CONTROLLERS
-        from .stability import stability_map
+    def metric(robot: Robot, settings: dict[str, Any], context: dict[str, Any]) -> float:
+        from .stability import unstable_share
 
-        ctrl = CONTROLLERS[kind](robot, outputs=_outputs(robot, settings), omega=settings["omega"], f_min=_f_min(robot, settings))
-        m = stability_map(robot, ctrl, _axes(robot, settings, False), f_min=_f_min(robot, settings), threads=1)
-        return float(m.unstable_share)
+        axes = _axes(robot, settings, False)
+        toml, outputs, f_min = robot.to_toml(), _outputs(robot, settings), _f_min(robot, settings)
+        pieces = _pieces(len(axes[0]), context.get("chunks", 1)) if len(axes) > 1 else [(0, len(axes[0]))]
+        parts = _run_pieces(_stability_piece, [(toml, kind, outputs, settings["omega"], f_min, [axes[0][lo:hi], *axes[1:]])
+                                               for lo, hi in pieces])
+        return unstable_share(np.concatenate([m for m, _ in parts]), np.concatenate([f for _, f in parts]))
 
     return metric
 
 
-def _rest_pose_max_deg(robot: Robot, settings: dict[str, Any], cache: dict[str, Any]) -> float:
+def _rest_pose_max_deg(robot: Robot, settings: dict[str, Any], context: dict[str, Any]) -> float:
     return float(np.degrees(np.abs(robot.rest_pose()).max()))
 
 
@@ -138,10 +191,10 @@ def motion_reference(robot: Robot, settings: dict[str, Any]) -> tuple[Any, Any]:
     return start, Trajectory(q0).then(q1, T, "quintic").pause(0.5 * T).then(q0, T, "quintic")
 
 
-def _motion(robot: Robot, settings: dict[str, Any], cache: dict[str, Any]) -> Any:
+def _motion(robot: Robot, settings: dict[str, Any], context: dict[str, Any]) -> Any:
     """The PCTC run of the motion (tensions in [f_min, f_max], a rigid-cable plant, no sensors),
     computed once per design; a run that diverges or stays saturated fails the metric."""
-    if "motion" not in cache:
+    if "motion" not in context:
         from .control import Pctc
         from .sim import simulate
 
@@ -151,29 +204,29 @@ def _motion(robot: Robot, settings: dict[str, Any], cache: dict[str, Any]) -> An
         # the motors saturate at f_max; a run held at f_max for a tenth of the motion has failed
         run = simulate(robot, ctrl, reference, duration=reference.duration + 0.5, alpha0=start.alpha,
                        max_saturated_time=0.1 * reference.duration)
-        cache["motion"] = run
-    run = cache["motion"]
+        context["motion"] = run
+    run = context["motion"]
     if run.stopped is not None:  # every motion metric fails with the run
         raise StudyError(f"the motion stopped at t = {run.stopped[0]:.3f} s: {run.stopped[1]}")
     return run
 
 
-def _motion_max_tension(robot: Robot, settings: dict[str, Any], cache: dict[str, Any]) -> float:
-    return float(_motion(robot, settings, cache).cable_tensions.max())
+def _motion_max_tension(robot: Robot, settings: dict[str, Any], context: dict[str, Any]) -> float:
+    return float(_motion(robot, settings, context).cable_tensions.max())
 
 
-def _motion_max_error(robot: Robot, settings: dict[str, Any], cache: dict[str, Any]) -> float:
-    run = _motion(robot, settings, cache)
+def _motion_max_error(robot: Robot, settings: dict[str, Any], context: dict[str, Any]) -> float:
+    run = _motion(robot, settings, context)
     index = {"x": 0, "y": 1}
     errors = [np.abs(run.ee[:, index[c]] - run.q_d[:, k]) for k, c in enumerate(_outputs(robot, settings)) if c in index]
     return float(np.max(errors))
 
 
-#: The metrics a study can ask for: name -> (robot, settings, cache) -> value; the cache (one per
-#: design) holds what several metrics share (the workspace map, the motion's run).
+#: The metrics a study can ask for: name -> (robot, settings, context) -> value; the context (one
+#: per design) holds the run's ``chunks`` and what several metrics share (the workspace, the motion's run).
 METRICS: dict[str, Callable[[Robot, dict[str, Any], dict[str, Any]], Any]] = {
-    "workspace_share": lambda robot, settings, cache: _workspace(robot, settings, cache).share,
-    "workspace_area": lambda robot, settings, cache: _workspace(robot, settings, cache).area,
+    "workspace_share": lambda robot, settings, context: _workspace(robot, settings, context)["share"],
+    "workspace_area": lambda robot, settings, context: _workspace(robot, settings, context)["area"],
     "pctc_unstable_share": _unstable_share("pctc"),
     "ctc_unstable_share": _unstable_share("task-ctc"),
     "rest_pose_max_deg": _rest_pose_max_deg,
@@ -319,12 +372,15 @@ def design_key(base_toml: str, changes: dict[str, Any], metrics: Sequence[str], 
     return hashlib.sha256(text.encode()).hexdigest()[:24]
 
 
-def evaluate_design(base_toml: str, changes: dict[str, Any], metrics: Sequence[str], settings: dict[str, Any]) -> dict[str, Any]:
+def evaluate_design(base_toml: str, changes: dict[str, Any], metrics: Sequence[str], settings: dict[str, Any],
+                    chunks: int = 1) -> dict[str, Any]:
     """One design, as a row: its key, parameters (JSON), each metric, the error (None when
     every metric was computed; else the messages, each naming its metric, of the metrics left
     None) and the seconds it took. Runs on a worker; never raises for a bad design: an invalid
     design has every metric None, a metric that fails (no equilibrium, a motion that stopped)
-    leaves the others computed."""
+    leaves the others computed. ``chunks`` > 1: each map of the design is cut into that many
+    pieces along its first axis, run as tasks of the cluster when this runs inside one (the
+    values do not depend on it)."""
     start = time.perf_counter()
     row: dict[str, Any] = {"design": design_key(base_toml, changes, metrics, settings), "parameters": json.dumps(changes),
                            "error": None}
@@ -336,10 +392,10 @@ def evaluate_design(base_toml: str, changes: dict[str, Any], metrics: Sequence[s
     except Exception as e:
         errors.append(f"design: {type(e).__name__}: {e}")
     else:
-        cache: dict[str, Any] = {}
+        context: dict[str, Any] = {"chunks": int(chunks)}
         for m in metrics:
             try:
-                value = METRICS[m](robot, settings, cache)
+                value = METRICS[m](robot, settings, context)
                 row[m] = None if value is None or not np.isfinite(value) else float(value)
             except Exception as e:
                 errors.append(f"{m}: {type(e).__name__}: {e}")
@@ -385,11 +441,15 @@ class StudyRun:
 
 
 def run(study: Study, output: str, *, scheduler: str | None = None, workers: int | None = None,
-        progress: bool = False, batch: int = 8) -> StudyRun:
+        progress: bool = False, batch: int = 8, chunks: int = 1) -> StudyRun:
     """Runs the study on Dask and streams its rows into the Parquet dataset ``output`` (a
     folder). ``scheduler``: the address of an existing cluster ("tcp://host:8786"); else a
     :class:`distributed.LocalCluster` with ``workers`` worker processes (default one per core)
-    of one thread each. Designs already stored in ``output`` are not evaluated again."""
+    of one thread each. Designs already stored in ``output`` are not evaluated again.
+    ``chunks`` > 1 splits each design's maps into that many tasks (for studies of few designs
+    with large maps: the values are the same)."""
+    if not isinstance(chunks, int) or chunks < 1:
+        raise StudyError(f"chunks: must be an integer >= 1, got {chunks!r}")
     from distributed import Client, LocalCluster, as_completed
 
     os.makedirs(output, exist_ok=True)
@@ -412,7 +472,8 @@ def run(study: Study, output: str, *, scheduler: str | None = None, workers: int
     try:
         if progress:
             print(f"study {study.name}: {len(todo)} designs to evaluate, {len(stored)} stored; dashboard {dashboard}")
-        futures = {client.submit(evaluate_design, base_toml, changes, metrics, settings, key=f"design-{key}", pure=False): key
+        futures = {client.submit(evaluate_design, base_toml, changes, metrics, settings, chunks, key=f"design-{key}",
+                                 pure=False): key
                    for key, changes in todo.items()}
         pending: list[dict[str, Any]] = []
         done, retries = 0, dict.fromkeys(todo, 0)
@@ -424,7 +485,7 @@ def run(study: Study, output: str, *, scheduler: str | None = None, workers: int
                 retries[key] += 1
                 if retries[key] > 3:
                     raise StudyError(f"design {key}: lost 3 times on the cluster: {row!r}")
-                again = client.submit(evaluate_design, base_toml, todo[key], metrics, settings,
+                again = client.submit(evaluate_design, base_toml, todo[key], metrics, settings, chunks,
                                       key=f"design-{key}-{retries[key]}", pure=False)
                 futures[again] = key
                 queue.add(again)
