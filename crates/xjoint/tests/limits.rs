@@ -138,3 +138,26 @@ fn an_interrupt_stops_maps_and_runs() {
     let options = SimOptions { interrupt: Some(interrupt), ..Default::default() };
     assert!(matches!(simulate(&robot, &mut ctrl, &path, None, &[0.3, 0.3], &options), Err(xjoint::Error::Interrupted { .. })));
 }
+
+#[test]
+fn a_rest_pose_past_the_joint_range_is_refused() {
+    // ten 3-X joints with the 3-X robot's soft upper springs: gravity buckles the chain, and the
+    // energy minimum lies past the joint stops (it used to come back at -356 deg)
+    let base = presets::load("3x-fully-actuated").unwrap();
+    let mut spec = base.spec().clone();
+    spec.joints = 10;
+    spec.springs.k_left = xjoint::model::spec::PerItem::Same(200.0);
+    spec.springs.k_right = xjoint::model::spec::PerItem::Same(200.0);
+    spec.friction.f_s = None;
+    spec.elasticity = None;
+    spec.cables = xjoint::routing_cables(xjoint::RoutingStrategy::Hybrid, &[3, 3, 4]).unwrap();
+    let soft = Robot::from_spec(spec.clone()).unwrap();
+    let m = message(soft.rest_pose(None));
+    assert!(m.contains("joint range") && m.contains("geometry.joint_limit_deg"), "{m}");
+    // stiff springs hold it: a rest pose inside the range
+    spec.springs.k_left = xjoint::model::spec::PerItem::Same(5000.0);
+    spec.springs.k_right = xjoint::model::spec::PerItem::Same(5000.0);
+    let stiff = Robot::from_spec(spec).unwrap();
+    let rest = stiff.rest_pose(None).unwrap();
+    assert!(rest.alpha.iter().all(|a| a.abs() <= stiff.alpha_limit()), "{:?}", rest.alpha);
+}

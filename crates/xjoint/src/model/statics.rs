@@ -297,6 +297,19 @@ impl Robot {
                 let (imin, min_stiffness) =
                     eig.eigenvalues.iter().enumerate().fold((0, f64::INFINITY), |m, (i, v)| if *v < m.1 { (i, *v) } else { m });
                 if min_stiffness > 0.0 {
+                    // a minimum of the energy past the joint range is no rest pose: the bars
+                    // meet their stops first (e.g. a long chain buckling under gravity)
+                    if let Some((i, a)) = alpha.iter().enumerate().find(|(_, a)| a.abs() > self.alpha_limit() + 1e-9) {
+                        return Err(Error::numerical(
+                            "rest pose",
+                            format!(
+                                "the springs do not hold the robot within its joint range: the energy minimum found puts joint {} at {:.1} deg, past the limit of {:.1} deg (geometry.joint_limit_deg); stiffer springs or lighter bars keep it in range",
+                                i + 1,
+                                a.to_degrees(),
+                                self.alpha_limit().to_degrees()
+                            ),
+                        ));
+                    }
                     return Ok(RestPose { alpha, residual: gmax, iterations: iteration, min_stiffness });
                 }
                 // A saddle or a maximum (e.g. a straight robot buckling under gravity):
