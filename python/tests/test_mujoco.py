@@ -25,9 +25,14 @@ PRESETS = xjoint.presets()
 WITH_PULLEYS = [p for p in PRESETS if xjoint.Robot.preset(p).description()["geometry"].get("pulley_radius", 0.0) > 0]
 
 
-def point_law(name: str) -> xjoint.Robot:
-    """The preset with r = 0: MuJoCo's spatial tendons then follow xjoint's cable law exactly."""
-    return xjoint.Robot.preset(name).replace(pulley_radius=0.0)
+ROBOTS = PRESETS + [f"{p}@r=0" for p in WITH_PULLEYS]
+"""The presets, and those with pulleys also with r = 0 (no wrap, no motor joints: another export)."""
+
+
+def robot_of(name: str) -> xjoint.Robot:
+    preset, _, variant = name.partition("@")
+    robot = xjoint.Robot.preset(preset)
+    return robot.replace(pulley_radius=0.0) if variant == "r=0" else robot
 
 
 def states(robot: xjoint.Robot, count: int, seed: int) -> list[tuple[np.ndarray, np.ndarray, np.ndarray]]:
@@ -40,9 +45,9 @@ def rel(a: np.ndarray, b: np.ndarray) -> float:
     return float(np.abs(np.asarray(a) - np.asarray(b)).max() / max(np.abs(b).max(), 1e-300))
 
 
-@pytest.mark.parametrize("name", PRESETS)
+@pytest.mark.parametrize("name", ROBOTS)
 def test_kinematics_lengths_and_z(name):
-    robot = point_law(name)
+    robot = robot_of(name)
     mj = MujocoRobot(robot)
     m = mj.model
     site = {mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_SITE, s): s for s in range(m.nsite)}
@@ -80,9 +85,9 @@ def test_kinematics_lengths_and_z(name):
                 assert abs(data.ten_length[t] - geo[i][f"l_{side}"][0]) < 1e-12
 
 
-@pytest.mark.parametrize("name", PRESETS)
+@pytest.mark.parametrize("name", ROBOTS)
 def test_mass_matrix_energies_and_forward_dynamics(name):
-    robot = point_law(name)
+    robot = robot_of(name)
     mj = MujocoRobot(robot)
     rng = np.random.default_rng(7)
     for alpha, alpha_dot, tensions in states(robot, 4, seed=2):
@@ -101,47 +106,26 @@ def test_mass_matrix_energies_and_forward_dynamics(name):
 
 
 @pytest.mark.parametrize("name", WITH_PULLEYS)
-def test_pulleys_split_law_differs_only_at_the_attachment(name):
-    """pulleys="split": the seed 003 law but for the wrapped side of cases a, b, which MuJoCo
-    takes as the side length; the difference is exactly that term (and its derivative)."""
+def test_pulley_law_over_the_joint_range(name):
+    """The wrap at the attachment joint and the fixed tendon of the linear terms give seed 003
+    Eqs. 3-6 over the whole joint range; pulleys="ignore" gives the r = 0 law."""
     robot = xjoint.Robot.preset(name)
-    r = robot.description()["geometry"]["pulley_radius"]
     mj = MujocoRobot(robot)
     ignored = MujocoRobot(robot, pulleys="ignore")
     zero = robot.replace(pulley_radius=0.0)
-
-    def wrapped(side):  # value and slope factor of sqrt(l^2 - r^2) - r atan(sqrt(l^2 - r^2) / r)
-        t = np.sqrt(side * side - r * r)
-        return t - r * np.arctan(t / r), t / side
-
-    geo0 = robot.joint_geometry(np.zeros(robot.n_joints))
-    largest_z_gap = 0.0
-    for alpha, alpha_dot, _ in states(robot, 4, seed=3):
-        geo = robot.joint_geometry(alpha)
-        dl, dz = np.zeros(robot.n_cables), np.zeros((robot.n_joints, robot.n_cables))
-        for j, cable in enumerate(robot.cables):
-            for i, case in enumerate(cable.cases):
-                if case in ("a", "b"):
-                    key = "l_left" if case == "a" else "l_right"
-                    (w, slope), (w0, _) = wrapped(geo[i][key][0]), wrapped(geo0[i][key][0])
-                    dl[j] += (w - geo[i][key][0]) - (w0 - geo0[i][key][0])
-                    dz[i, j] -= (slope - 1.0) * geo[i][key][1]
-        data = mj.make_data(alpha, alpha_dot)
-        ev = robot.evaluate(alpha, alpha_dot)
-        assert np.abs(mj.cable_lengths(data) + dl - ev.lengths).max() < 1e-12
-        z = -(mj.cable_jacobian(data) @ mj.tangent(alpha)).T
-        assert np.abs(z + dz - ev.z).max() < 1e-12
-        largest_z_gap = max(largest_z_gap, float(np.abs(dz).max()))
-        # pulleys="ignore" is the r = 0 law (lengths are xjoint's at alpha = 0, so compare the changes)
+    rng = np.random.default_rng(3)
+    n = robot.n_joints
+    for alpha in [np.full(n, np.radians(89.0)), np.full(n, np.radians(-89.0))] + [rng.uniform(-1.55, 1.55, n) for _ in range(20)]:
+        data = mj.make_data(alpha)
+        ev = robot.evaluate(alpha)
+        assert np.abs(mj.cable_lengths(data) - ev.lengths).max() < 1e-12
+        assert np.abs(-(mj.cable_jacobian(data) @ mj.tangent(alpha)).T - ev.z).max() < 1e-12
         change = ignored.cable_lengths(ignored.make_data(alpha)) - ignored.cable_lengths(ignored.make_data())
         assert np.abs(change - (zero.cable_lengths(alpha) - zero.cable_lengths(0 * alpha))).max() < 1e-12
-    assert 0.0 < largest_z_gap < 1e-3  # a real, small difference: the documented one
-    # without motor inertia the pulleys do not enter M: exact
-    no_motor = robot.replace(motor_inertia=0.0)
-    mj2 = MujocoRobot(no_motor)
-    alpha, alpha_dot, _ = states(robot, 1, seed=4)[0]
-    m_alpha, _ = mj2.reduced(mj2.make_data(alpha, alpha_dot), alpha, alpha_dot)
-    assert rel(m_alpha, no_motor.mass_matrix(alpha)) < 1e-9
+        assert np.abs(change - (ev.lengths - robot.cable_lengths(0 * alpha))).max() > 1e-4  # the pulleys matter
+    # with motor inertia the motors are slide joints tied to their cables by equalities
+    motors = robot.description()["actuation"].get("motor_inertia", 0.0) > 0
+    assert (mj.model.neq == n + robot.n_cables) == motors and (ignored.model.neq == n)
 
 
 @pytest.mark.parametrize("name", PRESETS)
@@ -167,7 +151,7 @@ def test_generated_chain_rests_where_xjoint_says():
     robot = xjoint.Robot.chain(10, 4)
     xml = to_mjcf(robot, timestep=5e-4)
     model = mujoco.MjModel.from_xml_string(xml)  # as a user would load the file
-    assert (model.njnt, model.neq, model.nu) == (30, 10, 4 + 4)  # r > 0: one pulley tendon motor per cable
+    assert (model.njnt, model.neq, model.nu) == (30 + 4, 10 + 4, 4)  # r > 0 and motor inertia: 4 motor joints
     mj = MujocoRobot(robot, timestep=5e-4)
     rest = robot.rest_pose()
     data = mujoco.MjData(model)
@@ -205,7 +189,7 @@ CONVERGENCE_STEPS = (2e-4, 1e-4, 5e-5)
 @pytest.mark.parametrize("motion", ["free", "tensions"])
 @pytest.mark.parametrize("name", PRESETS)
 def test_trajectories_converge_as_the_step_halves(name, motion):
-    robot = point_law(name)
+    robot = xjoint.Robot.preset(name)
     rng = np.random.default_rng(11)
     alpha0 = robot.rest_pose() + rng.uniform(-0.2, 0.2, robot.n_joints)
     alpha_dot0 = rng.uniform(-1.0, 1.0, robot.n_joints)
@@ -222,9 +206,10 @@ def test_trajectories_converge_as_the_step_halves(name, motion):
 def test_export_command(tmp_path, capsys):
     out = tmp_path / "robot.xml"
     assert main(["export-mjcf", "4j3c-force", "-o", str(out), "--timestep", "1e-4", "--wall", "-0.22"]) == 0
-    assert "4 loop constraints" in capsys.readouterr().out
+    # 4 loops closed, 3 motors tied to their cables (pulleys and motor inertia)
+    assert "15 joints, 7 equality constraints" in capsys.readouterr().out
     model = mujoco.MjModel.from_xml_path(str(out))
-    assert model.opt.timestep == 1e-4 and model.neq == 4
+    assert model.opt.timestep == 1e-4 and model.neq == 7
     assert mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, "wall") >= 0
     toml = tmp_path / "mine.toml"
     toml.write_text(xjoint.preset_toml("2j2c"))
@@ -260,7 +245,7 @@ def test_export_command_refuses_a_bad_timestep(capsys):
         (dict(timestep=0.0), "timestep"),
         (dict(timestep=float("nan")), "timestep"),
         (dict(integrator="rk45"), "integrator"),
-        (dict(pulleys="wrap"), "pulleys"),
+        (dict(pulleys="split"), "pulleys"),
         (dict(wall="left"), "wall"),
         (dict(wall=float("inf")), "wall.position"),
         (dict(wall=xjoint.Wall(position=0.1, normal_sign=1.0, stiffness=1e5)), None),

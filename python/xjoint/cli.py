@@ -279,8 +279,8 @@ def _export_mjcf_command(args: argparse.Namespace) -> None:
         import mujoco
 
         model = mujoco.MjModel.from_xml_string(xml)
-        loaded = f" (loaded by MuJoCo {mujoco.__version__}: {model.nbody - 1} bodies, {model.njnt} hinges, " \
-                 f"{model.neq} loop constraints, {model.ntendon} tendons, {model.nu} motors)"
+        loaded = f" (loaded by MuJoCo {mujoco.__version__}: {model.nbody - 1} bodies, {model.njnt} joints, " \
+                 f"{model.neq} equality constraints, {model.ntendon} tendons, {model.nu} motors)"
     with open(args.output, "w", encoding="utf-8") as fh:
         fh.write(xml)
     print(f"wrote {args.output}{loaded}")
@@ -372,8 +372,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     p_mj.add_argument("--timestep", type=_timestep, default=2e-4, help="MuJoCo's time step [s] (default 2e-4)")
     p_mj.add_argument("--integrator", choices=["RK4", "Euler", "implicit", "implicitfast"], default="RK4",
                       help="MuJoCo's integrator (default RK4)")
-    p_mj.add_argument("--pulleys", choices=["split", "ignore"], default="split",
-                      help="pulleys (r > 0): spatial plus fixed tendons (default), or ignored (the r = 0 law)")
+    p_mj.add_argument("--pulleys", choices=["wrap", "ignore"], default="wrap",
+                      help="pulleys (r > 0): seed 003 Eqs. 3-6 by a wrap and a fixed tendon (default), or ignored (r = 0)")
     p_mj.add_argument("--wall", default=None, metavar="X", help="a wall at x = X [m] the end effector touches")
     p_rep = sub.add_parser("report", help="write the report (drawings of every preset, index page)")
     p_rep.add_argument("-o", "--output", default="report", help="output folder")

@@ -60,7 +60,7 @@ from .robot import Robot
 Array = NDArray[np.float64]
 
 INTEGRATORS = ("RK4", "Euler", "implicit", "implicitfast")
-PULLEY_MODES = ("split", "ignore")
+PULLEY_MODES = ("wrap", "ignore")
 _TINY = 1e-14
 """Floor of a moving body's mass and rotary inertia (MuJoCo refuses zero, mjMINVAL = 1e-15)."""
 
@@ -185,7 +185,7 @@ def to_mjcf(
     *,
     timestep: float = 2e-4,
     integrator: str = "RK4",
-    pulleys: str = "split",
+    pulleys: str = "wrap",
     wall: Any = None,
     tolerance: float = 1e-12,
     visual: bool = True,
@@ -212,8 +212,14 @@ def to_mjcf(
         raise MujocoError(f"tolerance: must be a positive number, got {tolerance!r}")
     wall_args = _wall_args(wall)
     n, L, b, h0 = p.n, p.L, p.b, p.h0
-    split = pulleys == "split" and p.r > 0.0
     cables = robot.cables
+    split = pulleys == "wrap" and p.r > 0.0  # the cable's pulley terms linear in the hinges: a fixed tendon
+    wrap = pulleys == "wrap" and p.r > 0.0
+    # a cable of several tendons (or with a wrap) cannot carry the motor's inertia as tendon armature:
+    # each motor is then a slide joint of its own, tied to its cable's length by an equality
+    motor_dofs = split and p.armature > 0.0
+    # the tips whose pulley a cable wraps at its attachment joint (cases a, b): (tip index k, side)
+    wraps = {(c.attach, "left" if c.cases[c.attach] == "a" else "right") for c in cables} if wrap else set()
     bar = 0.004  # capsule radius of the drawn bars [m]
     solref = f'solref="{_vec(2.0 * timestep, 1.0)}" solimp="0.9999 0.9999 0.001 0.5 2"'
 
@@ -227,6 +233,21 @@ def to_mjcf(
 
     out: list[str] = []
     w = out.append
+
+    def pulley_elements(k: int, ind: str) -> None:
+        """The pulleys of tip bar k (0: the base), and where a cable ends on one, its wrap sites."""
+        if p.r <= 0:
+            return
+        for side, x in (("left", -b / 2), ("right", b / 2)):
+            w(f'{ind}<geom name="p{k}_{side}" type="cylinder" pos="{_vec(x, 0, 0)}" size="{_vec(p.r, 0.002)}"'
+              f' rgba="0.7 0.6 0.2 1"/>')
+            if (k, side) in wraps:
+                # the cable leaves the pulley at its bottom point along the tangent (away from the
+                # pulley's side), and wraps it on the outer side: the arc stays within (0, pi) for |alpha| < 90 deg
+                out_dir = 1.0 if side == "left" else -1.0
+                w(f'{ind}<site name="p{k}_{side}_in" pos="{_vec(x + out_dir * 3 * p.r, -p.r, 0)}"/>')
+                w(f'{ind}<site name="p{k}_{side}_side" pos="{_vec(x - out_dir * 1.5 * p.r, -1.5 * p.r, 0)}"/>')
+
     w(f"<mujoco model={quoteattr(robot.name)}>")
     w(f"  <!-- exported by xjoint.mujoco.to_mjcf from {robot.name}: {n} X-joints, {robot.n_cables} cables;"
       f" qpos = 0 is the straight pose alpha = 0 -->")
@@ -255,9 +276,7 @@ def to_mjcf(
         w(f'      <geom type="capsule" fromto="{_vec(-b / 2, 0, 0, b / 2, 0, 0)}" size="{_num(bar)}"/>')
     w(f'      <site name="t0_left" pos="{_vec(-b / 2, 0, 0)}"/>')
     w(f'      <site name="t0_right" pos="{_vec(b / 2, 0, 0)}"/>')
-    if visual and p.r > 0:
-        for x in (-b / 2, b / 2):
-            w(f'      <geom type="cylinder" pos="{_vec(x, 0, 0)}" size="{_vec(p.r, 0.002)}" rgba="0.7 0.6 0.2 1"/>')
+    pulley_elements(0, "      ")
     damping = f' damping="{_num(p.f_v)}"' if p.f_v > 0 else ""
     closing: list[str] = []
     for i in range(1, n + 1):
@@ -287,9 +306,7 @@ def to_mjcf(
         w(f'{ind}    <inertial pos="{_vec(0, com_y, 0)}" mass="{mass(m_top)}" diaginertia="{_vec(i_top, i_top, i_top)}"/>')
         if visual:
             w(f'{ind}    <geom type="capsule" fromto="{_vec(-b / 2, 0, 0, b / 2, 0, 0)}" size="{_num(bar)}"/>')
-            if p.r > 0:
-                for x in (-b / 2, b / 2):
-                    w(f'{ind}    <geom type="cylinder" pos="{_vec(x, 0, 0)}" size="{_vec(p.r, 0.002)}" rgba="0.7 0.6 0.2 1"/>')
+        pulley_elements(i, ind + "    ")
         w(f'{ind}    <site name="t{i}_left" pos="{_vec(-b / 2, 0, 0)}"/>')
         w(f'{ind}    <site name="t{i}_right" pos="{_vec(b / 2, 0, 0)}"/>')
         if i == n:
@@ -304,11 +321,24 @@ def to_mjcf(
     for tags in reversed(closing):
         w(tags)
     w("    </body>")
+    if motor_dofs:
+        for j in range(len(cables)):
+            # the motor of cable j, reflected to the cable: x = -(l - l(alpha = 0)) = (r_d / R) theta
+            # (seed 003 Eq. 20), mass I_a (R / r_d)^2; it slides along z from the origin, where
+            # gravity neither acts nor stores energy
+            w(f'    <body name="motor{j}">')
+            w(f'      <joint name="motor{j}" type="slide" axis="0 0 1"/>')
+            w(f'      <inertial pos="0 0 0" mass="{_num(p.armature)}" diaginertia="{_vec(*(3 * [p.armature]))}"/>')
+            w("    </body>")
     w("  </worldbody>")
     w("  <equality>")
     for i in range(1, n + 1):
         # C, the right bar's top tip, in the right bar's frame (= joint i's frame at qpos = 0)
         w(f'    <connect name="j{i}_pivot_c" body1="j{i}_right" body2="j{i}_top" anchor="{_vec(-b / 2, h0, 0)}" {solref}/>')
+    if motor_dofs:
+        for j in range(len(cables)):
+            # (motor + pulley terms) - its value at qpos0 = -(spatial cable - its value at qpos0)
+            w(f'    <tendon name="cable{j}_drive" tendon1="cable{j}_motor" tendon2="cable{j}" polycoef="0 -1 0 0 0" {solref}/>')
     w("  </equality>")
     w("  <tendon>")
     for i in range(1, n + 1):
@@ -332,23 +362,37 @@ def to_mjcf(
             for s in seg:
                 if not sites or sites[-1] != s:
                     sites.append(s)
-        arm = f' armature="{_num(p.armature)}"' if p.armature > 0 else ""
+        path = [f'<site site="{s}"/>' for s in sites]
+        if wrap:
+            # seed 003 Eqs. 3-4 at the attachment joint: from a site fixed on the pulley's body, around
+            # the pulley on the cable's side, to the attachment tip (the arc holds -+ r alpha / 2 - r atan(t / r))
+            k, side = cable.attach, ("left" if cable.cases[cable.attach] == "a" else "right")
+            path = path[:-1] + [f'<site site="p{k}_{side}_in"/>',
+                                f'<geom geom="p{k}_{side}" sidesite="p{k}_{side}_side"/>', path[-1]]
+        arm = f' armature="{_num(p.armature)}"' if p.armature > 0 and not motor_dofs else ""
         w(f"    <!-- cable {j}: {_comment(cable.name)}, route {' '.join(cable.route)} -->")
         w(f'    <spatial name="cable{j}"{arm} width="0.001" rgba="0.2 0.3 0.9 1">')
-        w("      " + "".join(f'<site site="{s}"/>' for s in sites))
+        w("      " + "".join(path))
         w("    </spatial>")
         if split:
-            terms = _pulley_terms(cable.cases, p.r)
+            terms = _pulley_terms(cable.cases, p.r, wrap)
             if terms:
                 w(f'    <fixed name="cable{j}_pulleys">')
                 w("      " + "".join(f'<joint joint="{jn}" coef="{_num(cf)}"/>' for jn, cf in terms))
+                w("    </fixed>")
+            if motor_dofs:
+                w(f'    <fixed name="cable{j}_motor">')
+                w("      " + "".join(f'<joint joint="{jn}" coef="{_num(cf)}"/>' for jn, cf in terms + [(f"motor{j}", 1.0)]))
                 w("    </fixed>")
     w("  </tendon>")
     w("  <actuator>")
     limit = f' ctrlrange="0 {_num(p.f_max)}"' if p.f_max is not None else ' ctrlrange="0 1e9"'
     for j, cable in enumerate(cables):
+        if motor_dofs:  # the tension drives the motor, which pulls the cable through the equality
+            w(f'    <motor name="cable{j}" joint="motor{j}" gear="1"{limit}/>')
+            continue
         w(f'    <motor name="cable{j}" tendon="cable{j}" gear="-1"{limit}/>')
-        if split and _pulley_terms(cable.cases, p.r):
+        if split and _pulley_terms(cable.cases, p.r, wrap):
             w(f'    <motor name="cable{j}_pulleys" tendon="cable{j}_pulleys" gear="-1"{limit}/>')
     w("  </actuator>")
     w("  <sensor>")
@@ -364,10 +408,13 @@ def _comment(text: str) -> str:
     return text.replace("--", "- -")
 
 
-def _pulley_terms(cases: Sequence[str], r: float) -> list[tuple[str, float]]:
-    """(joint name, coefficient) of the fixed tendon holding a cable's pulley terms linear in the hinges."""
+def _pulley_terms(cases: Sequence[str], r: float, wrap: bool) -> list[tuple[str, float]]:
+    """(joint name, coefficient) of the fixed tendon holding a cable's pulley terms linear in the hinges
+    (with ``wrap`` the attachment joint's term is in the spatial tendon's wrap)."""
     terms: list[tuple[str, float]] = []
     for i, case in enumerate(cases, start=1):
+        if wrap and case in ("a", "b"):
+            continue
         if case in ("d", "d'"):
             terms += [(f"j{i}_left", -r), (f"j{i}_top", r)]
         else:
@@ -405,6 +452,10 @@ class MujocoRobot:
         self._qadr = np.array([[m.jnt_qposadr[jid(f"j{i}_{s}")] for s in ("left", "top", "right")] for i in range(1, n + 1)])
         self._vadr = np.array([[m.jnt_dofadr[jid(f"j{i}_{s}")] for s in ("left", "top", "right")] for i in range(1, n + 1)])
         self._phi0 = np.array([g["phi"][0] for g in robot.joint_geometry(np.zeros(n))])
+        motors = [jid(f"motor{j}") for j in range(robot.n_cables)]
+        self._motor_q = np.array([m.jnt_qposadr[k] for k in motors if k >= 0], dtype=int)
+        self._motor_v = np.array([m.jnt_dofadr[k] for k in motors if k >= 0], dtype=int)
+        self._lengths_at_zero = robot.cable_lengths(np.zeros(n))
 
         def tid(name: str) -> int:
             return int(mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_TENDON, name))
@@ -447,6 +498,8 @@ class MujocoRobot:
         q[self._qadr[:, 0]] = q_left
         q[self._qadr[:, 1]] = a - q_left
         q[self._qadr[:, 2]] = a - q_left
+        if self._motor_q.size:  # the motors (r > 0 with motor inertia): x = -(l - l(0))
+            q[self._motor_q] = -(self.robot.cable_lengths(a) - self._lengths_at_zero)
         return q
 
     def tangent(self, alpha: ArrayLike) -> Array:
@@ -458,6 +511,8 @@ class MujocoRobot:
         g[self._vadr[:, 0], idx] = d1
         g[self._vadr[:, 1], idx] = 1.0 - d1
         g[self._vadr[:, 2], idx] = 1.0 - d1
+        if self._motor_v.size:  # x_dot = Z^T alpha_dot
+            g[self._motor_v, :] = self.robot.cable_matrix(a).T
         return g
 
     def qvel(self, alpha: ArrayLike, alpha_dot: ArrayLike) -> Array:
@@ -473,6 +528,8 @@ class MujocoRobot:
         out[self._vadr[:, 0]] = d2
         out[self._vadr[:, 1]] = -d2
         out[self._vadr[:, 2]] = -d2
+        if self._motor_v.size:  # x_ddot = Z^T alpha_ddot + Z_dot^T alpha_dot
+            out[self._motor_v] = self.robot.evaluate(a, v).z_dot_t_alpha_dot
         return out
 
     def alpha(self, qpos: ArrayLike) -> Array:
