@@ -15,7 +15,8 @@ import time
 from collections import Counter
 from typing import Any
 
-from ..papers import seed001, seed003
+from .. import study
+from ..papers import EXAMPLES, seed001, seed003
 from ..plots import plot_cable_count_study, plot_routing_study, plot_spring_study
 from ..study import pareto_front
 
@@ -65,6 +66,9 @@ def _routing_study(folder: str, quick: bool, full: bool) -> str:
     rows = seed003.routing_study(os.path.join(folder, "study-10j4c-routing"), grid=grid, workers=2)
     seconds = time.perf_counter() - start
     front = pareto_front(rows, {"workspace_share": "max", "pctc_unstable_share": "min"})
+    settings = study.load(os.path.join(EXAMPLES, "studies", "seed003-10j4c-routing.toml")).settings
+    dx, dy, _ = settings["motion"]
+    start_deg = ", ".join(f"{a:g}" for a in settings["motion_start_deg"])
     picture = plot_routing_study(folder, rows, front)
     table = ["<table class='m'><tr><th>strategy</th><th>designs</th><th>tension-feasible share [%]</th>"
              "<th>PCTC unstable share [%]</th><th>motion completed</th><th>why the others did not</th></tr>"]
@@ -90,12 +94,13 @@ def _routing_study(folder: str, quick: bool, full: bool) -> str:
         "(side-routed: every cable along the sides; hybrid, as on the 3-X robot: the long left cable along the "
         "sides, each right cable along the diagonal bars below its metamodule; strut-routed: every cable along the "
         "diagonal bars below the joints it pulls) and each split of the joints into three metamodules of at least "
-        f"two joints ({len(rows)} designs, {seconds:.1f} s on two workers; {size}, +-45 deg; rows in "
-        "<code>study-10j4c-routing/</code>). Metrics: the tension-feasible share of the reduced-angle grid (tensions "
-        "in [2, 100] N), the PCTC unstable share of its stability map (q = [x, y, gamma], omega = 10), and the "
-        "largest tension of a bird-neck-like motion under PCTC (from the reduced angles (15, 0, 30) deg, which "
-        "every routing holds: the head forward by a quarter of the neck length and down by 0.15 of it in 1 s, "
-        "back after 0.5 s).</p>"
+        f"two joints ({len(rows)} designs, {seconds:.1f} s on two workers; {size}, +-{settings['range_deg']:g} deg; rows "
+        "in <code>study-10j4c-routing/</code>). Metrics: the tension-feasible share of the reduced-angle grid (tensions "
+        f"in the robot's [f_min, f_max]), the PCTC unstable share of its stability map (q = [x, y, gamma], omega = "
+        f"{settings['omega']:g}), and the largest tension of a bird-neck-like motion under PCTC (from the reduced angles "
+        f"({start_deg}) deg, which every routing holds: the head forward by {dx:g} of the neck length and down by "
+        f"{-dy:g} of it in {settings['motion_duration']:g} s, back after a pause; a run held at f_max for a tenth of the "
+        "motion fails).</p>"
         + "".join(table)
         + f"<p>The {_strategy(best_ws)} routing gives the largest tension-feasible workspace (best: {_split(best_ws)}, "
         f"{100 * best_ws['workspace_share']:.1f} %), the {_strategy(best_un)} one the smallest PCTC unstable share (best: "
