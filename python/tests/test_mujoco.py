@@ -19,7 +19,17 @@ from xjoint.cli import main
 
 mujoco = pytest.importorskip("mujoco")
 
-from xjoint.mujoco import MujocoError, MujocoRobot, Plant, forward_dynamics, simulate, to_mjcf  # noqa: E402
+from xjoint.mujoco import (  # noqa: E402
+    MujocoError,
+    MujocoRobot,
+    Plant,
+    cross_validation,
+    forward_dynamics,
+    rigid_trajectory_end,
+    simulate,
+    to_mjcf,
+    trajectory_errors,
+)
 
 PRESETS = xjoint.presets()
 WITH_PULLEYS = [p for p in PRESETS if xjoint.Robot.preset(p).description()["geometry"].get("pulley_radius", 0.0) > 0]
@@ -162,45 +172,36 @@ def test_generated_chain_rests_where_xjoint_says():
     assert np.abs(data.qvel).max() < 1e-5
 
 
-def reference_run(robot, alpha0, alpha_dot0, tensions, duration):
-    from scipy.integrate import solve_ivp
-
-    n = robot.n_joints
-
-    def rhs(_t, y):
-        return np.concatenate([y[n:], robot.forward_dynamics(y[:n], y[n:], tensions)])
-
-    sol = solve_ivp(rhs, (0.0, duration), np.concatenate([alpha0, alpha_dot0]), method="DOP853", rtol=1e-12, atol=1e-13)
-    return sol.y[:n, -1]
-
-
-def mujoco_run(robot, alpha0, alpha_dot0, tensions, duration, timestep):
-    mj = MujocoRobot(robot, timestep=timestep, visual=False)
-    data = mj.make_data(alpha0, alpha_dot0)
-    mj.set_tensions(data, tensions)
-    for _ in range(int(round(duration / timestep))):
-        mujoco.mj_step(mj.model, data)
-    return mj.alpha(data.qpos)
-
-
 CONVERGENCE_STEPS = (2e-4, 1e-4, 5e-5)
 
 
-@pytest.mark.parametrize("motion", ["free", "tensions"])
-@pytest.mark.parametrize("name", PRESETS)
-def test_trajectories_converge_as_the_step_halves(name, motion):
+def convergence_case(name, motion):
     robot = xjoint.Robot.preset(name)
     rng = np.random.default_rng(11)
     alpha0 = robot.rest_pose() + rng.uniform(-0.2, 0.2, robot.n_joints)
     alpha_dot0 = rng.uniform(-1.0, 1.0, robot.n_joints)
     tensions = np.zeros(robot.n_cables) if motion == "free" else rng.uniform(5.0, 20.0, robot.n_cables)
-    duration = 0.5 if motion == "free" else 0.25
-    expected = reference_run(robot, alpha0, alpha_dot0, tensions, duration)
-    errors = [np.abs(mujoco_run(robot, alpha0, alpha_dot0, tensions, duration, dt) - expected).max() for dt in CONVERGENCE_STEPS]
-    assert np.abs(expected - alpha0).max() > 1e-2  # it moved
+    return robot, alpha0, alpha_dot0, tensions, (0.5 if motion == "free" else 0.25)
+
+
+@pytest.mark.parametrize("motion", ["free", "tensions"])
+@pytest.mark.parametrize("name", PRESETS)
+def test_trajectories_converge_as_the_step_halves(name, motion):
+    robot, alpha0, alpha_dot0, tensions, duration = convergence_case(name, motion)
+    errors = trajectory_errors(robot, alpha0, alpha_dot0, tensions, duration, CONVERGENCE_STEPS)
+    assert np.abs(rigid_trajectory_end(robot, alpha0, alpha_dot0, tensions, duration) - alpha0).max() > 1e-2  # it moved
     for coarse, fine in zip(errors, errors[1:]):
         assert fine < coarse / 2.5 or fine < 1e-8, errors
     assert errors[-1] < 1e-6, errors
+
+
+@pytest.mark.parametrize("name", PRESETS + ["chain-10j4c"])
+def test_cross_validation_table(name):
+    robot = xjoint.Robot.chain(10, 4) if name == "chain-10j4c" else xjoint.Robot.preset(name)
+    rows = cross_validation(robot, states=3, seed=5)
+    assert len(rows) == 11
+    failed = [(c.quantity, c.difference, c.tolerance) for c in rows if not c.passed]
+    assert failed == []
 
 
 def test_export_command(tmp_path, capsys):

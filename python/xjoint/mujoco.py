@@ -20,21 +20,30 @@ exactly, and qvel = G alpha_dot with G from phi' (:meth:`MujocoRobot.qpos`,
 Springs are spatial tendons A-C and B-D with ``stiffness`` and ``springlength``; the joints'
 viscous friction f_v (2 phi'^2 + 2 psi'^2) is the damping of the three hinges plus a fixed
 tendon for the fourth pivot (rate q_left + q_top - q_right); the cables are spatial
-tendons through the bar tips, each driven by a ``motor`` (the control is the tension,
-``gear = -1``: a positive tension shortens the cable) with the reflected motor inertia
-I_a (R / r_d)^2 as the tendon's ``armature``. Every cable site is on the base or on a
-top bar, so a cable's Jacobian lies on the chain left bar -> top bar -> ... and
-MuJoCo's tree-sparse mass matrix keeps its whole armature term.
+tendons through the bar tips (the pulley centres), each driven by a ``motor`` whose control
+is the tension [N] (``gear = -1``: a positive tension shortens the cable), clamped to
+[0, f_max]. Every cable site is on the base or on a top bar, so a cable's Jacobian lies on
+the chain left bar -> top bar -> ... and MuJoCo's tree-sparse mass matrix keeps the whole
+of a tendon's armature.
 
-Pulleys (r > 0, seed 003 Eqs. 3-6): MuJoCo's wrapping cannot reproduce the law exactly
-(a wrapping geom must sit between two sites, so a cable cannot run from pulley to
-pulley, and wrapping tendons take no armature). With ``pulleys="split"`` (the
-default) each cable is its spatial tendon through the pulley centres plus a fixed
-tendon holding the terms linear in the joint angles (-r alpha, r (2 psi - alpha), ...),
-both driven by the same tension: exact for cases c, c', d, d'; at the attachment
-joint (cases a, b) the wrapped side sqrt(l^2 - r^2) - r atan(sqrt(l^2 - r^2) / r) is
-replaced by the side length l (a relative slope error of about r^2 / (2 l^2)), and the
-armature sits on the spatial tendon only. ``pulleys="ignore"`` gives the r = 0 law.
+Pulleys (r > 0, seed 003 Eqs. 3-6), ``pulleys="wrap"`` (the default): MuJoCo cannot wrap a
+cable from pulley to pulley (a wrapping geom must sit between two sites), so the law is
+split in two exact parts. The terms linear in the hinge angles (-r alpha of case c,
++r alpha of c', r (2 psi - alpha) = r (q_top - q_left) + const of d and d') are a fixed
+tendon driven by a second motor with the same tension; the attachment joint's wrapped side
+(cases a, b: sqrt(l^2 - r^2) - r atan(sqrt(l^2 - r^2) / r) -+ r alpha / 2) is a MuJoCo
+wrap around the pulley cylinder, from a site on the pulley's bar (below the pulley, so the
+wrapped arc stays in (0, pi) for |alpha| < 90 deg) on the cable's side (``sidesite``).
+MuJoCo refuses armature on a wrapping tendon, and the armature of two tendons would miss
+their cross term, so with motor inertia each motor is a slide joint of its own (mass
+I_a (R / r_d)^2, sliding along z where gravity does nothing), its position
+x = -(l - l(0)) = (r_d / R) theta (seed 003 Eq. 20) tied to its cable by a tendon
+equality, and the motor drives that joint. ``pulleys="ignore"`` exports the r = 0 law.
+
+MuJoCo's equality constraints are soft: the export makes them as stiff as MuJoCo allows
+(``solref`` = (2 timestep, 1), ``solimp`` 0.9999, Newton to 1e-12), so the loops sag by
+O(timestep^2) under load and MuJoCo's trajectories converge to the rigid ones as the
+step shrinks (second order with RK4).
 
 >>> import xjoint
 >>> from xjoint.mujoco import to_mjcf
@@ -195,8 +204,8 @@ def to_mjcf(
     ``timestep`` [s] and ``integrator`` ("RK4", "Euler", "implicit", "implicitfast") set
     MuJoCo's step; the loop constraints are as stiff as MuJoCo allows: ``solref`` =
     (2 timestep, 1), the smallest time constant MuJoCo accepts, and ``solimp`` = 0.9999,
-    its largest impedance, solved by Newton to ``tolerance``. ``pulleys``: "split" or
-    "ignore" (see the module's notes). ``wall``: an x position [m] or an
+    its largest impedance, solved by Newton to ``tolerance``. ``pulleys``: "wrap" (seed 003
+    Eqs. 3-6) or "ignore" (the r = 0 law; see the module's notes). ``wall``: an x position [m] or an
     :class:`xjoint.Wall` (a plane the end-effector sphere touches at the wall's
     position, its stiffness and damping as MuJoCo's direct ``solref``). ``visual``:
     capsules for the bars (no contacts, no mass).
@@ -456,6 +465,7 @@ class MujocoRobot:
         self._motor_q = np.array([m.jnt_qposadr[k] for k in motors if k >= 0], dtype=int)
         self._motor_v = np.array([m.jnt_dofadr[k] for k in motors if k >= 0], dtype=int)
         self._lengths_at_zero = robot.cable_lengths(np.zeros(n))
+        self._base_angle = _params(robot).base_angle
 
         def tid(name: str) -> int:
             return int(mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_TENDON, name))
@@ -585,10 +595,13 @@ class MujocoRobot:
         return out
 
     def end_effector(self, data: Any) -> Array:
-        """[x, y, gamma] of the end-effector site (gamma from the site's frame)."""
+        """[x, y, gamma] of the end-effector site; gamma, the angle of its frame, not wrapped to
+        (-pi, pi] (the base angle plus the turns of the top bars, as xjoint counts it)."""
         pos = np.asarray(data.site_xpos[self.ee_site])
         mat = np.asarray(data.site_xmat[self.ee_site]).reshape(3, 3)
-        return np.array([pos[0], pos[1], math.atan2(mat[1, 0], mat[0, 0])])
+        turns = self._base_angle + float(np.sum(self.alpha(data.qpos)))
+        frame = math.atan2(mat[1, 0], mat[0, 0])
+        return np.array([pos[0], pos[1], frame + 2.0 * math.pi * round((turns - frame) / (2.0 * math.pi))])
 
     def state(self, data: Any) -> tuple[Array, Array]:
         """(alpha, alpha_dot) of ``data``."""
@@ -777,5 +790,112 @@ def simulate(robot: Robot, controller: Any, reference: Any, *, duration: float, 
     return MujocoRun(log_t, log_a, log_v, log_ee, log_f, log_fe, contact)
 
 
-__all__ = ["to_mjcf", "MujocoRobot", "MujocoError", "forward_dynamics", "Plant", "MujocoRun", "simulate",
-           "INTEGRATORS", "PULLEY_MODES"]
+@dataclass(frozen=True)
+class Check:
+    """One row of :func:`cross_validation`: the largest difference between xjoint and MuJoCo."""
+
+    quantity: str
+    robot: str
+    difference: float
+    tolerance: float
+
+    @property
+    def passed(self) -> bool:
+        return bool(self.difference <= self.tolerance)
+
+
+def _relative(a: ArrayLike, b: ArrayLike) -> float:
+    a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+    return float(np.abs(a - b).max() / max(float(np.abs(b).max()), 1e-300))
+
+
+def cross_validation(robot: Robot, *, states: int = 5, seed: int = 0, timestep: float = 2e-4) -> list[Check]:
+    """xjoint against MuJoCo's own evaluation of the exported model at random states
+    (alpha in [-1.2, 1.2] rad, rates in [-3, 3] rad/s, tensions in [0, 40] N, an end-effector
+    force and moment in [-5, 5]): the largest differences, with the tolerances the tests hold
+    them to. Then the rest pose: MuJoCo's forces there, and the drift of 0.5 s of MuJoCo from it.
+
+    >>> import xjoint
+    >>> all(c.passed for c in cross_validation(xjoint.Robot.preset("2j2c"), states=2))
+    True
+    """
+    mujoco = _mujoco()
+    mj = MujocoRobot(robot, timestep=timestep)
+    m = mj.model
+    rng = np.random.default_rng(seed)
+    n, nc = robot.n_joints, robot.n_cables
+    worst: dict[str, float] = {}
+
+    def note(key: str, value: float) -> None:
+        worst[key] = max(worst.get(key, 0.0), float(value))
+
+    site = {mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_SITE, k): k for k in range(m.nsite)}
+    for _ in range(states):
+        alpha, alpha_dot = rng.uniform(-1.2, 1.2, n), rng.uniform(-3.0, 3.0, n)
+        tensions, f_ext = rng.uniform(0.0, 40.0, nc), rng.uniform(-5.0, 5.0, 3)
+        data = mj.make_data(alpha, alpha_dot)
+        pts = robot.joint_points(alpha)
+        tips = max(float(np.abs(data.site_xpos[site[f"t{i + j // 2}_{('left', 'right')[j % 2]}"]][:2] - pts[i][j]).max())
+                   for i in range(n) for j in range(4))
+        note("bar tips [m]", tips)
+        note("end-effector pose [m, rad]", float(np.abs(mj.end_effector(data) - robot.end_effector(alpha)).max()))
+        note("loop and motor constraints at qpos(alpha) [m]", float(np.abs(data.efc_pos[: data.nefc]).max()))
+        ev = robot.evaluate(alpha, alpha_dot)
+        note("cable lengths [m]", float(np.abs(mj.cable_lengths(data) - ev.lengths).max()))
+        note("Z [m]", float(np.abs(-(mj.cable_jacobian(data) @ mj.tangent(alpha)).T - ev.z).max()))
+        m_alpha, _ = mj.reduced(data, alpha, alpha_dot)
+        note("M (relative)", _relative(m_alpha, ev.mass))
+        kinetic = robot.kinetic_energy(alpha, alpha_dot)
+        note("kinetic energy (relative)", abs(data.energy[1] - kinetic) / kinetic)
+        potential = robot.potential_energy(alpha)
+        note("potential energy [J] / max(1, |U|)", abs(data.energy[0] - potential) / max(1.0, abs(potential)))
+        expected = robot.forward_dynamics(alpha, alpha_dot, tensions, f_ext)
+        note("forward dynamics (relative)", _relative(forward_dynamics(mj, alpha, alpha_dot, tensions, f_ext), expected))
+    rest = robot.rest_pose()
+    data = mj.make_data(rest)
+    note("forces at xjoint's rest pose [N m]", float(np.abs(mj.reduced(data, rest, np.zeros(n))[1]).max()))
+    for _ in range(int(round(0.5 / timestep))):
+        mujoco.mj_step(m, data)
+    note(f"drift from the rest pose in 0.5 s at {timestep:g} s [rad]", float(np.abs(mj.alpha(data.qpos) - rest).max()))
+    tolerance = {"M (relative)": 1e-9, "kinetic energy (relative)": 1e-9, "potential energy [J] / max(1, |U|)": 1e-9,
+                 "forward dynamics (relative)": 1e-9, "forces at xjoint's rest pose [N m]": 1e-9}
+    return [Check(key, robot.name, value, tolerance.get(key, 1e-6 if key.startswith("drift") else 1e-12))
+            for key, value in worst.items()]
+
+
+def rigid_trajectory_end(robot: Robot, alpha0: ArrayLike, alpha_dot0: ArrayLike, tensions: ArrayLike,
+                         duration: float) -> Array:
+    """alpha at ``duration`` of xjoint's own dynamics (rigid loops, tensions held), integrated
+    by SciPy's DOP853 to rtol 1e-12."""
+    from scipy.integrate import solve_ivp
+
+    n = robot.n_joints
+    f = np.asarray(tensions, dtype=float)
+
+    def rhs(_t: float, y: Array) -> Array:
+        return np.concatenate([y[n:], robot.forward_dynamics(y[:n], y[n:], f)])
+
+    y0 = np.concatenate([np.asarray(alpha0, dtype=float), np.asarray(alpha_dot0, dtype=float)])
+    return np.asarray(solve_ivp(rhs, (0.0, duration), y0, method="DOP853", rtol=1e-12, atol=1e-13).y[:n, -1])
+
+
+def trajectory_errors(robot: Robot, alpha0: ArrayLike, alpha_dot0: ArrayLike, tensions: ArrayLike, duration: float,
+                      timesteps: Sequence[float] = (2e-4, 1e-4, 5e-5)) -> list[float]:
+    """The largest |alpha| difference at ``duration`` between MuJoCo (the exported model at each
+    of ``timesteps``, RK4, the tensions held) and :func:`rigid_trajectory_end`."""
+    mujoco = _mujoco()
+    f = np.asarray(tensions, dtype=float)
+    expected = rigid_trajectory_end(robot, alpha0, alpha_dot0, f, duration)
+    errors = []
+    for dt in timesteps:
+        mj = MujocoRobot(robot, timestep=dt, visual=False)
+        data = mj.make_data(alpha0, alpha_dot0)
+        mj.set_tensions(data, f)
+        for _ in range(int(round(duration / dt))):
+            mujoco.mj_step(mj.model, data)
+        errors.append(float(np.abs(mj.alpha(data.qpos) - expected).max()))
+    return errors
+
+
+__all__ = ["to_mjcf", "MujocoRobot", "MujocoError", "forward_dynamics", "Plant", "MujocoRun", "simulate", "Check",
+           "cross_validation", "rigid_trajectory_end", "trajectory_errors", "INTEGRATORS", "PULLEY_MODES"]
