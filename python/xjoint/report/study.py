@@ -123,8 +123,8 @@ def _routing_verdict(rows: list[dict[str, Any]]) -> str:
         text += (f"; {no_null} cannot even start it: at the start the null vector of their tension map has a negative "
                  "entry, so no internal tension keeps every cable taut (seed 001 Eq. 5)")
     if done < len(rows) / 2:
-        text += (". With the 3-X robot's springs on ten joints no routing of these three families makes the robot easy "
-                 "to control: the ten-joint prototype needs stiffer springs, more damping or another routing")
+        text += (". With the 3-X robot's springs on ten joints, none of these designs is a robot that a PCTC drives over "
+                 "most of its workspace")
     return text + "."
 
 
