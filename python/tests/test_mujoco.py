@@ -191,7 +191,7 @@ def test_trajectories_converge_as_the_step_halves(name, motion):
     errors = trajectory_errors(robot, alpha0, alpha_dot0, tensions, duration, CONVERGENCE_STEPS)
     assert np.abs(rigid_trajectory_end(robot, alpha0, alpha_dot0, tensions, duration) - alpha0).max() > 1e-2  # it moved
     for coarse, fine in zip(errors, errors[1:]):
-        assert fine < coarse / 2.5 or fine < 1e-8, errors
+        assert fine < coarse / 2.5 or fine < 2e-8, errors  # (below 2e-8 rad the signed errors may cross zero)
     assert errors[-1] < 1e-6, errors
 
 
