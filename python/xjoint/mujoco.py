@@ -289,7 +289,7 @@ def to_mjcf(
     damping = f' damping="{_num(p.f_v)}"' if p.f_v > 0 else ""
     closing: list[str] = []
     for i in range(1, n + 1):
-        ind = "      " + "    " * (i - 1) * 1
+        ind = "      " + "    " * (i - 1)
         k = i - 1
         w(f'{ind}<body name="j{i}_right">')
         w(f'{ind}  <joint name="j{i}_right" type="hinge" axis="0 0 1" pos="{_vec(b / 2, 0, 0)}"{damping}/>')
@@ -706,9 +706,8 @@ class Plant:
         if abs(steps * self.timestep - duration) > 1e-9 * max(duration, 1.0):
             raise MujocoError(f"duration: {duration} s is not a whole number of MuJoCo steps of {self.timestep} s")
         self.mj.set_tensions(self.data, tensions)
-        mujoco = _mujoco()
-        for _ in range(steps):
-            mujoco.mj_step(self.model, self.data)
+        if steps:
+            _mujoco().mj_step(self.model, self.data, steps)
         if not np.all(np.isfinite(self.data.qpos)):
             raise MujocoError(f"plant: MuJoCo's state is not finite at t = {self.time:.4f} s (diverged)")
 
@@ -854,8 +853,7 @@ def cross_validation(robot: Robot, *, states: int = 5, seed: int = 0, timestep: 
     rest = robot.rest_pose()
     data = mj.make_data(rest)
     note("forces at xjoint's rest pose [N m]", float(np.abs(mj.reduced(data, rest, np.zeros(n))[1]).max()))
-    for _ in range(int(round(0.5 / timestep))):
-        mujoco.mj_step(m, data)
+    mujoco.mj_step(m, data, int(round(0.5 / timestep)))
     note(f"drift from the rest pose in 0.5 s at {timestep:g} s [rad]", float(np.abs(mj.alpha(data.qpos) - rest).max()))
     tolerance = {"M (relative)": 1e-9, "kinetic energy (relative)": 1e-9, "potential energy [J] / max(1, |U|)": 1e-9,
                  "forward dynamics (relative)": 1e-9, "forces at xjoint's rest pose [N m]": 1e-9}
@@ -891,8 +889,7 @@ def trajectory_errors(robot: Robot, alpha0: ArrayLike, alpha_dot0: ArrayLike, te
         mj = MujocoRobot(robot, timestep=dt, visual=False)
         data = mj.make_data(alpha0, alpha_dot0)
         mj.set_tensions(data, f)
-        for _ in range(int(round(duration / dt))):
-            mujoco.mj_step(mj.model, data)
+        mujoco.mj_step(mj.model, data, int(round(duration / dt)))
         errors.append(float(np.abs(mj.alpha(data.qpos) - expected).max()))
     return errors
 
