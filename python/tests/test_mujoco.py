@@ -195,28 +195,34 @@ def test_trajectories_converge_as_the_step_halves(name, motion):
     assert errors[-1] < 1e-6, errors
 
 
-def other_robots() -> dict[str, xjoint.Robot]:
+OTHER_ROBOTS = ["strut-routed", "hybrid", "written-routes", "point-inertia", "massless-bar", "tilted"]
+
+
+def other_robot(name: str) -> xjoint.Robot:
     """Robots that are not presets: generated routings (strut-routed: diagonal-left cases), routes
     written out, point inertia, a massless bar, an end-effector inertia with a base angle and an
     oblique gravity."""
     proto = xjoint.Robot.preset("3j3c-prototype")
-    return {
-        "strut-routed": xjoint.Robot.preset("6j4c").with_routing("strut-routed", [2, 2, 2]),
-        "hybrid": proto.with_routing("hybrid", [1, 1, 1]),
-        "written-routes": proto.with_cables([{"name": "a", "route": ["diagonal-left", "left", "none"]},
-                                             {"name": "b", "route": ["right", "right", "right"]},
-                                             {"name": "c", "route": ["diagonal", "diagonal", "left"]}]),
-        "point-inertia": proto.replace(inertia="point"),
-        "massless-bar": proto.replace(left_diagonal_mass=0.0, motor_inertia=0.0),
-        "tilted": xjoint.Robot.preset("4j3c-force").replace(ee_inertia=1e-3, base_angle=0.7, gravity=(3.0, -9.0)),
-    }
+    if name == "strut-routed":
+        return xjoint.Robot.preset("6j4c").with_routing("strut-routed", [2, 2, 2])
+    if name == "hybrid":
+        return proto.with_routing("hybrid", [1, 1, 1])
+    if name == "written-routes":
+        return proto.with_cables([{"name": "a", "route": ["diagonal-left", "left", "none"]},
+                                  {"name": "b", "route": ["right", "right", "right"]},
+                                  {"name": "c", "route": ["diagonal", "diagonal", "left"]}])
+    if name == "point-inertia":
+        return proto.replace(inertia="point")
+    if name == "massless-bar":
+        return proto.replace(left_diagonal_mass=0.0, motor_inertia=0.0)
+    assert name == "tilted"
+    return xjoint.Robot.preset("4j3c-force").replace(ee_inertia=1e-3, base_angle=0.7, gravity=(3.0, -9.0))
 
 
-@pytest.mark.parametrize("name", PRESETS + ["chain-10j4c"] + list(other_robots()))
+@pytest.mark.parametrize("name", PRESETS + ["chain-10j4c"] + OTHER_ROBOTS)
 def test_cross_validation_table(name):
-    others = other_robots()
-    if name in others:
-        robot = others[name]
+    if name in OTHER_ROBOTS:
+        robot = other_robot(name)
     else:
         robot = xjoint.Robot.chain(10, 4) if name == "chain-10j4c" else xjoint.Robot.preset(name)
     rows = cross_validation(robot, states=3, seed=5)

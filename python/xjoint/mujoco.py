@@ -182,13 +182,6 @@ def _segment_sites(case: str, i: int) -> tuple[str, str] | None:
     }.get(case)
 
 
-def _pulley_coefficient(case: str, r: float) -> float:
-    """The coefficient of alpha_i in the terms of seed 003 Eqs. 3-6 linear in the hinge angles:
-    (q_left, q_top) coefficients are (c, c) for c alpha, and (-r, r) for the diagonal cases
-    (r (2 psi - alpha) = r (alpha - 2 phi) + const = r (q_top - q_left) + const)."""
-    return {"a": -0.5 * r, "b": 0.5 * r, "c": -r, "c'": r}.get(case, 0.0)
-
-
 def to_mjcf(
     robot: Robot,
     *,
@@ -222,11 +215,11 @@ def to_mjcf(
     wall_args = _wall_args(wall)
     n, L, b, h0 = p.n, p.L, p.b, p.h0
     cables = robot.cables
-    split = pulleys == "wrap" and p.r > 0.0  # the cable's pulley terms linear in the hinges: a fixed tendon
+    # with pulleys a cable is a spatial tendon with a wrap plus a fixed tendon of the terms linear in the hinges
     wrap = pulleys == "wrap" and p.r > 0.0
-    # a cable of several tendons (or with a wrap) cannot carry the motor's inertia as tendon armature:
-    # each motor is then a slide joint of its own, tied to its cable's length by an equality
-    motor_dofs = split and p.armature > 0.0
+    # ... which cannot carry the motor's inertia as tendon armature: each motor is then a slide
+    # joint of its own, tied to its cable's length by an equality
+    motor_dofs = wrap and p.armature > 0.0
     # the tips whose pulley a cable wraps at its attachment joint (cases a, b): (tip index k, side)
     wraps = {(c.attach, "left" if c.cases[c.attach] == "a" else "right") for c in cables} if wrap else set()
     bar = 0.004  # capsule radius of the drawn bars [m]
@@ -383,8 +376,8 @@ def to_mjcf(
         w(f'    <spatial name="cable{j}"{arm} width="0.001" rgba="0.2 0.3 0.9 1">')
         w("      " + "".join(path))
         w("    </spatial>")
-        if split:
-            terms = _pulley_terms(cable.cases, p.r, wrap)
+        if wrap:
+            terms = _pulley_terms(cable.cases, p.r)
             if terms:
                 w(f'    <fixed name="cable{j}_pulleys">')
                 w("      " + "".join(f'<joint joint="{jn}" coef="{_num(cf)}"/>' for jn, cf in terms))
@@ -401,7 +394,7 @@ def to_mjcf(
             w(f'    <motor name="cable{j}" joint="motor{j}" gear="1"{limit}/>')
             continue
         w(f'    <motor name="cable{j}" tendon="cable{j}" gear="-1"{limit}/>')
-        if split and _pulley_terms(cable.cases, p.r, wrap):
+        if wrap and _pulley_terms(cable.cases, p.r):
             w(f'    <motor name="cable{j}_pulleys" tendon="cable{j}_pulleys" gear="-1"{limit}/>')
     w("  </actuator>")
     w("  <sensor>")
@@ -417,19 +410,17 @@ def _comment(text: str) -> str:
     return text.replace("--", "- -")
 
 
-def _pulley_terms(cases: Sequence[str], r: float, wrap: bool) -> list[tuple[str, float]]:
-    """(joint name, coefficient) of the fixed tendon holding a cable's pulley terms linear in the hinges
-    (with ``wrap`` the attachment joint's term is in the spatial tendon's wrap)."""
+def _pulley_terms(cases: Sequence[str], r: float) -> list[tuple[str, float]]:
+    """(hinge, coefficient) of the fixed tendon of a cable's pulley terms linear in the hinges
+    (seed 003 Eqs. 5-6 and mirrors): -r alpha (case c) and +r alpha (c') with alpha = q_left + q_top;
+    r (2 psi - alpha) (d) and r (alpha - 2 phi) (d'), both r (q_top - q_left) + const since
+    psi = alpha + pi - phi. The attachment joint's terms (a, b) are in the spatial tendon's wrap."""
+    coefficients = {"c": (-r, -r), "c'": (r, r), "d": (-r, r), "d'": (-r, r)}
     terms: list[tuple[str, float]] = []
     for i, case in enumerate(cases, start=1):
-        if wrap and case in ("a", "b"):
-            continue
-        if case in ("d", "d'"):
-            terms += [(f"j{i}_left", -r), (f"j{i}_top", r)]
-        else:
-            cf = _pulley_coefficient(case, r)
-            if cf != 0.0:
-                terms += [(f"j{i}_left", cf), (f"j{i}_top", cf)]
+        if case in coefficients:
+            left, top = coefficients[case]
+            terms += [(f"j{i}_left", left), (f"j{i}_top", top)]
     return terms
 
 
