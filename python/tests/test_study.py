@@ -238,3 +238,23 @@ def test_the_optimize_command(tmp_path, capsys):
     assert "best rest_pose_max_deg = " in out and "k_left" in out
     assert main([*args[:3], "rest_pose_max_deg:lowest", *args[4:]]) == 2
     assert "--objective" in capsys.readouterr().err
+
+
+def test_the_number_of_joints_as_a_design_parameter(tmp_path):
+    # chains of 4 and 6 joints, hybrid routings of two metamodules; per-joint springs follow the count
+    path = tmp_path / "joints.toml"
+    path.write_text('robot = "3j3c-prototype"\n[routing]\nstrategies = ["hybrid"]\ngroups = 2\nmin_size = 2\njoints = [4, 6]\n'
+                    '[[parameters]]\nname = "k_left"\nvalues = [600.0]\nper_joint = true\n'
+                    '[metrics]\nnames = ["workspace_share"]\ngrid = 5\n')
+    s = study.load(str(path))
+    designs = s.designs()
+    assert [d["routing"]["split"] for d in designs] == [[2, 2], [2, 4], [3, 3], [4, 2]]
+    assert [len(d["k_left"]) for d in designs] == [4, 6, 6, 6]
+    rows = [study.evaluate_design(s.base_toml(), d, s.metrics, s.settings) for d in designs]
+    # the 3J3C prototype's k_right and diagonal-bar masses are per joint (3 values): the rows say which list does not fit
+    assert all(r["workspace_share"] is None and "(one per joint), got 3" in r["error"] for r in rows), [r["error"] for r in rows]
+    more = {"left_diagonal_mass": 0.026, "right_diagonal_mass": 0.026}
+    fixed = [study.evaluate_design(s.base_toml(), {**d, **more, "k_right": d["k_left"]}, s.metrics, s.settings) for d in designs]
+    assert all(r["error"] is None and 0.0 < r["workspace_share"] <= 1.0 for r in fixed), [r["error"] for r in fixed]
+    robots = [study.build_design(s.base_toml(), {**d, **more, "k_right": d["k_left"]}) for d in designs]
+    assert [r.n_joints for r in robots] == [4, 6, 6, 6]

@@ -150,29 +150,33 @@ class Robot:
         plain = {key: _plain(value) for key, value in changes.items()}
         return Robot(self._native.replace(plain))
 
-    def with_routing(self, strategy: str, split: Sequence[int]) -> Robot:
+    def with_routing(self, strategy: str, split: Sequence[int], **changes: Any) -> Robot:
         """A copy with generated cables: ``strategy`` one of :func:`routing_strategies`
         ("side-routed", "hybrid" as on the 3-X robot, "strut-routed"; see
         ``crates/xjoint/src/model/routing.rs``), ``split`` the number of joints of each
         metamodule from the base (one right cable each, and one left cable). The robot has
-        ``sum(split)`` joints: per-joint lists in the description must have that length.
+        ``sum(split)`` joints: per-joint lists in the description must have that length, or be
+        given anew in ``changes`` (as :meth:`replace`), applied with the routing and validated once.
 
         >>> r = Robot.preset("6j4c").with_routing("side-routed", [2, 2, 2])
         >>> [c.route for c in r.cables][3]
         ('right', 'right', 'right', 'right', 'right', 'right')
         """
-        return Robot(self._native.with_routing(str(strategy), [int(s) for s in split]))
+        plain = {key: _plain(value) for key, value in changes.items()}
+        return Robot(self._native.with_routing(str(strategy), [int(s) for s in split], plain))
 
-    def with_cables(self, cables: Sequence[Mapping[str, Any]]) -> Robot:
+    def with_cables(self, cables: Sequence[Mapping[str, Any]], **changes: Any) -> Robot:
         """A copy with other cables, each a mapping as a robot file's ``[[cables]]`` table
-        (``name``, ``route``, optional ``color`` and ``attach_joint``), validated again.
+        (``name``, ``route``, optional ``color`` and ``attach_joint``), and the parameters
+        ``changes`` (as :meth:`replace`), validated once.
 
         >>> r = Robot.preset("2j2c").with_cables([{"name": "a", "route": ["left", "left"]},
         ...                                       {"name": "b", "route": ["right", "none"]}])
         >>> r.metamodules()[0]
         [[0], [1]]
         """
-        return Robot(self._native.with_cables([dict(c) for c in cables]))
+        plain = {key: _plain(value) for key, value in changes.items()}
+        return Robot(self._native.with_cables([dict(c) for c in cables], plain))
 
     def workspace_kind(self) -> str:
         """ "wrench-feasible" when every joint has cables of its own (at least as many

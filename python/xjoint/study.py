@@ -322,11 +322,14 @@ class Study:
             lows = [float(p.low) for p in self.parameters]  # type: ignore[arg-type]
             highs = [float(p.high) for p in self.parameters]  # type: ignore[arg-type]
             points = qmc.scale(unit, lows, highs).tolist()
-        designs = [{p.name: ([float(v)] * n_joints if p.per_joint else float(v)) for p, v in zip(self.parameters, point)}
-                   for point in points]
+        def design(point: Sequence[float], n: int) -> dict[str, Any]:
+            return {p.name: ([float(v)] * n if p.per_joint else float(v)) for p, v in zip(self.parameters, point)}
+
         if not self.routings:
-            return designs
-        return [{"routing": dict(r), **d} for r in self.routings for d in designs]
+            return [design(point, n_joints) for point in points]
+        # a generated routing sets the number of joints: per-joint values follow it
+        return [{"routing": dict(r), **design(point, sum(r["split"]) if "split" in r else n_joints)}
+                for r in self.routings for point in points]
 
 
 def generated_routings(strategies: Sequence[str], n_joints: int, groups: int, min_size: int = 1,
@@ -348,17 +351,16 @@ def generated_routings(strategies: Sequence[str], n_joints: int, groups: int, mi
 
 
 def build_design(base_toml: str, changes: dict[str, Any]) -> Robot:
-    """The robot of a design: the base with its routing (if any), then the other changes
-    (:meth:`xjoint.Robot.replace`)."""
+    """The robot of a design: the base with its routing (if any) and the other changes
+    (:meth:`xjoint.Robot.replace`), validated once."""
     robot = Robot.from_toml_string(base_toml)
     params = dict(changes)
     routing = params.pop("routing", None)
-    if routing is not None:
-        if "strategy" in routing:
-            robot = robot.with_routing(routing["strategy"], routing["split"])
-        else:
-            robot = robot.with_cables(routing["cables"])
-    return robot.replace(**params) if params else robot
+    if routing is None:
+        return robot.replace(**params) if params else robot
+    if "strategy" in routing:  # the routing and the other changes validated together (the joint count may change)
+        return robot.with_routing(routing["strategy"], routing["split"], **params)
+    return robot.with_cables(routing["cables"], **params)
 
 
 def design_key(base_toml: str, changes: dict[str, Any], metrics: Sequence[str], settings: dict[str, Any]) -> str:
@@ -542,9 +544,10 @@ def load(path: str) -> Study:
             raise StudyError(f"routing.{extra[0]}: unknown key; known: strategies, groups, min_size, joints, splits")
         if "strategies" not in spec or ("groups" not in spec and "splits" not in spec):
             raise StudyError("routing: give strategies, and groups (with min_size, joints) or splits")
-        joints = int(spec.get("joints", Study(robot=robot, parameters=[], metrics=["rest_pose_max_deg"]).base().n_joints))
-        routings += generated_routings(spec["strategies"], joints, int(spec.get("groups", 1)), int(spec.get("min_size", 1)),
-                                       spec.get("splits"))
+        joints = spec.get("joints", Study(robot=robot, parameters=[], metrics=["rest_pose_max_deg"]).base().n_joints)
+        for n in (joints if isinstance(joints, list) else [joints]):  # one count, or several
+            routings += generated_routings(spec["strategies"], int(n), int(spec.get("groups", 1)),
+                                           int(spec.get("min_size", 1)), spec.get("splits"))
     sampling = dict(data.get("sampling", {}))
     extra = sorted(set(sampling) - {"method", "samples", "seed"})
     if extra:

@@ -145,14 +145,17 @@ impl PyRobot {
         self.inner.end_effector(&alpha).map(|e| e.to_vec()).map_err(to_py)
     }
 
-    /// A copy with a generated cable routing (strategy name, joints per metamodule).
-    fn with_routing(&self, strategy: &str, split: Vec<usize>) -> PyResult<PyRobot> {
+    /// A copy with a generated cable routing (strategy name, joints per metamodule) and
+    /// the parameters `changes` (as `replace`), validated once.
+    fn with_routing(&self, strategy: &str, split: Vec<usize>, changes: &Bound<'_, PyDict>) -> PyResult<PyRobot> {
         let strategy = xjoint::RoutingStrategy::parse(strategy).map_err(to_py)?;
-        Ok(PyRobot { inner: self.inner.with_routing(strategy, &split).map_err(to_py)? })
+        let parsed = parameter_changes(changes)?;
+        Ok(PyRobot { inner: self.inner.with_routing(strategy, &split, &borrowed(&parsed)).map_err(to_py)? })
     }
 
-    /// A copy with other cables: each a dict of a robot file's `[[cables]]` table.
-    fn with_cables(&self, cables: Vec<Bound<'_, PyDict>>) -> PyResult<PyRobot> {
+    /// A copy with other cables (each a dict of a robot file's `[[cables]]` table) and the
+    /// parameters `changes`, validated once.
+    fn with_cables(&self, cables: Vec<Bound<'_, PyDict>>, changes: &Bound<'_, PyDict>) -> PyResult<PyRobot> {
         let mut specs = Vec::with_capacity(cables.len());
         for (k, c) in cables.iter().enumerate() {
             let table = toml_table(c)?;
@@ -161,30 +164,15 @@ impl PyRobot {
                 .map_err(|e: toml::de::Error| to_py(input(&format!("cables[{k}]"), e.message().to_string())))?;
             specs.push(spec);
         }
-        Ok(PyRobot { inner: self.inner.with_cables(specs).map_err(to_py)? })
+        let parsed = parameter_changes(changes)?;
+        Ok(PyRobot { inner: self.inner.with_cables(specs, &borrowed(&parsed)).map_err(to_py)? })
     }
 
     /// A modified copy, validated again: `changes` maps parameter names (see
     /// `replaceable()`) to a number, a list of numbers, a word or None (the default).
     fn replace(&self, changes: &Bound<'_, PyDict>) -> PyResult<PyRobot> {
-        let mut parsed: Vec<(String, xjoint::ParameterValue)> = Vec::with_capacity(changes.len());
-        for (key, value) in changes.iter() {
-            let name: String = key.extract()?;
-            let v = if value.is_none() {
-                xjoint::ParameterValue::Default
-            } else if let Ok(x) = value.extract::<f64>() {
-                xjoint::ParameterValue::Number(x)
-            } else if let Ok(w) = value.extract::<String>() {
-                xjoint::ParameterValue::Word(w)
-            } else if let Ok(list) = value.extract::<Vec<f64>>() {
-                xjoint::ParameterValue::List(list)
-            } else {
-                return Err(to_py(input(&name, "expected a number, a list of numbers, a word or None".into())));
-            };
-            parsed.push((name, v));
-        }
-        let changes: Vec<(&str, xjoint::ParameterValue)> = parsed.iter().map(|(n, v)| (n.as_str(), v.clone())).collect();
-        Ok(PyRobot { inner: self.inner.replace(&changes).map_err(to_py)? })
+        let parsed = parameter_changes(changes)?;
+        Ok(PyRobot { inner: self.inner.replace(&borrowed(&parsed)).map_err(to_py)? })
     }
 
     /// The rows of the end-effector Jacobian for `outputs` (letters among x, y, g, in the order given).
@@ -450,6 +438,31 @@ fn toml_table(d: &Bound<'_, PyDict>) -> PyResult<toml::Table> {
         }
     }
     Ok(table)
+}
+
+/// The parameter changes of `replace`: names to a number, a list of numbers, a word or None.
+fn parameter_changes(changes: &Bound<'_, PyDict>) -> PyResult<Vec<(String, xjoint::ParameterValue)>> {
+    let mut parsed = Vec::with_capacity(changes.len());
+    for (key, value) in changes.iter() {
+        let name: String = key.extract()?;
+        let v = if value.is_none() {
+            xjoint::ParameterValue::Default
+        } else if let Ok(x) = value.extract::<f64>() {
+            xjoint::ParameterValue::Number(x)
+        } else if let Ok(w) = value.extract::<String>() {
+            xjoint::ParameterValue::Word(w)
+        } else if let Ok(list) = value.extract::<Vec<f64>>() {
+            xjoint::ParameterValue::List(list)
+        } else {
+            return Err(to_py(input(&name, "expected a number, a list of numbers, a word or None".into())));
+        };
+        parsed.push((name, v));
+    }
+    Ok(parsed)
+}
+
+fn borrowed(parsed: &[(String, xjoint::ParameterValue)]) -> Vec<(&str, xjoint::ParameterValue)> {
+    parsed.iter().map(|(n, v)| (n.as_str(), v.clone())).collect()
 }
 
 /// A bad-input error naming the quantity.

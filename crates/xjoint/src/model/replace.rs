@@ -64,26 +64,33 @@ impl Robot {
     /// A copy with the parameters `changes` (names of [`REPLACEABLE`]) set,
     /// validated again; the original is unchanged.
     pub fn replace(&self, changes: &[(&str, ParameterValue)]) -> Result<Robot> {
-        let mut doc = toml::Value::try_from(self.spec()).map_err(|e| Error::input("replace", e.to_string()))?;
-        for (name, value) in changes {
-            let Some((_, (section, key))) = REPLACEABLE.iter().find(|(n, _)| n == name) else {
-                let known: Vec<&str> = REPLACEABLE.iter().map(|(n, _)| *n).collect();
-                return Err(Error::input("replace", format!("unknown parameter '{name}'; known: {}", known.join(", "))));
-            };
-            let root = doc.as_table_mut().expect("a description is a table");
-            let table = root.entry(*section).or_insert_with(|| toml::Value::Table(toml::Table::new()));
-            let table = table.as_table_mut().ok_or_else(|| Error::input("replace", format!("[{section}] is not a table")))?;
-            if *name == "base_angle" {
-                table.remove("base_angle_deg"); // the angle is given one way only
-            }
-            match value.to_toml() {
-                Some(v) => table.insert((*key).to_string(), v),
-                None => table.remove(*key),
-            };
-        }
-        let origin = format!("{} (replaced)", self.name());
-        let spec: RobotSpec =
-            doc.try_into().map_err(|e: toml::de::Error| Error::Parse { origin, message: e.to_string().trim_end().to_string() })?;
-        Robot::from_spec(spec)
+        Robot::from_spec(replaced_spec(self.spec(), changes, self.name())?)
     }
+}
+
+/// The description with the parameters `changes` set (not validated: the caller builds
+/// the robot from it, once, with every other change it makes).
+pub(crate) fn replaced_spec(spec: &RobotSpec, changes: &[(&str, ParameterValue)], name: &str) -> Result<RobotSpec> {
+    if changes.is_empty() {
+        return Ok(spec.clone());
+    }
+    let mut doc = toml::Value::try_from(spec).map_err(|e| Error::input("replace", e.to_string()))?;
+    for (name, value) in changes {
+        let Some((_, (section, key))) = REPLACEABLE.iter().find(|(n, _)| n == name) else {
+            let known: Vec<&str> = REPLACEABLE.iter().map(|(n, _)| *n).collect();
+            return Err(Error::input("replace", format!("unknown parameter '{name}'; known: {}", known.join(", "))));
+        };
+        let root = doc.as_table_mut().expect("a description is a table");
+        let table = root.entry(*section).or_insert_with(|| toml::Value::Table(toml::Table::new()));
+        let table = table.as_table_mut().ok_or_else(|| Error::input("replace", format!("[{section}] is not a table")))?;
+        if *name == "base_angle" {
+            table.remove("base_angle_deg"); // the angle is given one way only
+        }
+        match value.to_toml() {
+            Some(v) => table.insert((*key).to_string(), v),
+            None => table.remove(*key),
+        };
+    }
+    let origin = format!("{name} (replaced)");
+    doc.try_into().map_err(|e: toml::de::Error| Error::Parse { origin, message: e.to_string().trim_end().to_string() })
 }

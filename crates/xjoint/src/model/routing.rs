@@ -20,6 +20,7 @@
 //! right cable alone, and the springs as antagonists.
 
 use crate::error::{Error, Result};
+use crate::model::replace::{replaced_spec, ParameterValue};
 use crate::model::robot::{Robot, MAX_CABLES, MAX_JOINTS};
 use crate::model::spec::CableSpec;
 
@@ -157,21 +158,23 @@ pub fn metamodule_splits(n_joints: usize, groups: usize, min_size: usize) -> Res
 
 impl Robot {
     /// A copy of this robot with the cables of a generated routing (see the
-    /// module documentation) and `split.iter().sum()` joints, validated again
-    /// as a file would be. Per-joint lists (springs, bar masses) must already
-    /// have that many values, and per-cable lists (dry friction, elasticity)
-    /// `split.len() + 1`; give scalars to change the counts.
-    pub fn with_routing(&self, strategy: RoutingStrategy, split: &[usize]) -> Result<Robot> {
-        let mut spec = self.spec().clone();
+    /// module documentation), `split.iter().sum()` joints and the parameters
+    /// `changes` (as [`Robot::replace`]), validated once as a file would be.
+    /// Per-joint lists (springs, bar masses) must then have that many values,
+    /// and per-cable lists (dry friction, elasticity) `split.len() + 1`: give
+    /// them in `changes`, or as scalars.
+    pub fn with_routing(&self, strategy: RoutingStrategy, split: &[usize], changes: &[(&str, ParameterValue)]) -> Result<Robot> {
+        let mut spec = replaced_spec(self.spec(), changes, self.name())?;
         spec.joints = check_split(split)?;
         spec.cables = routing_cables(strategy, split)?;
         Robot::from_spec(spec)
     }
 
-    /// A copy of this robot with other cables (a routing written out), validated
-    /// again; per-cable lists must have one value per new cable.
-    pub fn with_cables(&self, cables: Vec<CableSpec>) -> Result<Robot> {
-        let mut spec = self.spec().clone();
+    /// A copy of this robot with other cables (a routing written out) and the
+    /// parameters `changes`, validated once; per-cable lists must have one value
+    /// per new cable.
+    pub fn with_cables(&self, cables: Vec<CableSpec>, changes: &[(&str, ParameterValue)]) -> Result<Robot> {
+        let mut spec = replaced_spec(self.spec(), changes, self.name())?;
         spec.cables = cables;
         Robot::from_spec(spec)
     }
@@ -201,12 +204,12 @@ mod tests {
     fn strategies_keep_the_metamodules() {
         let base = crate::model::presets::load("3x-fully-actuated").unwrap();
         for strategy in RoutingStrategy::ALL {
-            let robot = base.with_routing(strategy, &[1, 1, 1]).unwrap();
+            let robot = base.with_routing(strategy, &[1, 1, 1], &[]).unwrap();
             assert_eq!(robot.metamodules().groups, vec![vec![0], vec![1], vec![2]], "{}", strategy.name());
         }
         let chain = crate::model::presets::load("6j4c").unwrap();
         for strategy in RoutingStrategy::ALL {
-            let robot = chain.with_routing(strategy, &[1, 3, 2]).unwrap();
+            let robot = chain.with_routing(strategy, &[1, 3, 2], &[]).unwrap();
             assert_eq!(robot.metamodules().groups, vec![vec![0], vec![1, 2, 3], vec![4, 5]], "{}", strategy.name());
         }
     }
@@ -234,13 +237,22 @@ mod tests {
     fn bad_splits_and_strategies_are_named_errors() {
         let base = crate::model::presets::load("3x-fully-actuated").unwrap();
         let message = |e: Error| e.to_string();
-        assert!(message(base.with_routing(RoutingStrategy::Hybrid, &[]).unwrap_err()).contains("split"));
-        assert!(message(base.with_routing(RoutingStrategy::Hybrid, &[1, 0, 2]).unwrap_err()).contains("split[1]"));
+        assert!(message(base.with_routing(RoutingStrategy::Hybrid, &[], &[]).unwrap_err()).contains("split"));
+        assert!(message(base.with_routing(RoutingStrategy::Hybrid, &[1, 0, 2], &[]).unwrap_err()).contains("split[1]"));
         // the 3-X robot's springs are given per joint: a 4-joint split says which list is short
-        assert!(message(base.with_routing(RoutingStrategy::Hybrid, &[2, 1, 1]).unwrap_err()).contains("k_left"));
+        assert!(message(base.with_routing(RoutingStrategy::Hybrid, &[2, 1, 1], &[]).unwrap_err()).contains("k_left"));
         // and its dry friction per cable: three metamodules need four cables
-        assert!(message(base.with_routing(RoutingStrategy::Hybrid, &[2, 1]).unwrap_err()).contains("f_s"));
+        assert!(message(base.with_routing(RoutingStrategy::Hybrid, &[2, 1], &[]).unwrap_err()).contains("f_s"));
         assert!(message(RoutingStrategy::parse("diagonal").unwrap_err()).contains("side-routed"));
+        // the per-joint lists given with the routing: validated once, together
+        let four = base
+            .with_routing(
+                RoutingStrategy::Hybrid,
+                &[2, 1, 1],
+                &[("k_left", ParameterValue::Number(300.0)), ("k_right", ParameterValue::List(vec![600.0, 200.0, 200.0, 200.0]))],
+            )
+            .unwrap();
+        assert_eq!(four.n_joints(), 4);
         assert!(message(metamodule_splits(4, 3, 2).unwrap_err()).contains("min_size"));
         assert!(message(metamodule_splits(1000, 40, 1).unwrap_err()).contains("splits"));
     }
