@@ -157,19 +157,31 @@ def test_rest_pose(name):
     assert np.abs(mj.alpha(moved.qpos) - rest - 0.05).max() > 1e-4
 
 
+def chain_10_4() -> xjoint.Robot:
+    """Robot.chain(10, 4) with 3000 N/m springs: its own 600 N/m do not hold ten joints of the
+    prototype's bars within the joint range under gravity (rest_pose refuses the pose it finds),
+    3000 N/m do, bent by 65 deg at the base."""
+    return xjoint.Robot.chain(10, 4).replace(k_left=3000.0, k_right=3000.0)
+
+
 def test_generated_chain_rests_where_xjoint_says():
-    robot = xjoint.Robot.chain(10, 4)
-    xml = to_mjcf(robot, timestep=5e-4)
+    robot = chain_10_4()
+    xml = to_mjcf(robot, timestep=2e-4)
     model = mujoco.MjModel.from_xml_string(xml)  # as a user would load the file
     assert (model.njnt, model.neq, model.nu) == (30 + 4, 10 + 4, 4)  # r > 0 and motor inertia: 4 motor joints
-    mj = MujocoRobot(robot, timestep=5e-4)
+    mj = MujocoRobot(robot, timestep=2e-4)
     rest = robot.rest_pose()
+    assert np.abs(rest[0]) > np.radians(45.0)  # a real bend
     data = mujoco.MjData(model)
     data.qpos[:] = mj.qpos(rest)
-    for _ in range(2000):  # 1 s
-        mujoco.mj_step(model, data)
+    mujoco.mj_step(model, data, 2500)  # 0.5 s; the loops' sag is O(timestep^2): 1.4e-6 rad at 5e-4 s
     assert np.abs(mj.alpha(data.qpos) - rest).max() < 1e-6
     assert np.abs(data.qvel).max() < 1e-5
+    # a pose off the rest pose does not rest
+    data.qpos[:] = mj.qpos(rest + 0.02)
+    data.qvel[:] = 0.0
+    mujoco.mj_step(model, data, 250)
+    assert np.abs(mj.alpha(data.qpos) - rest - 0.02).max() > 1e-4
 
 
 CONVERGENCE_STEPS = (2e-4, 1e-4, 5e-5)
@@ -224,7 +236,7 @@ def test_cross_validation_table(name):
     if name in OTHER_ROBOTS:
         robot = other_robot(name)
     else:
-        robot = xjoint.Robot.chain(10, 4) if name == "chain-10j4c" else xjoint.Robot.preset(name)
+        robot = chain_10_4() if name == "chain-10j4c" else xjoint.Robot.preset(name)
     rows = cross_validation(robot, states=3, seed=5)
     assert len(rows) == 11
     failed = [(c.quantity, c.difference, c.tolerance) for c in rows if not c.passed]
