@@ -359,3 +359,6 @@ def test_plant_holds_the_tensions_and_checks_its_arguments():
     with pytest.raises(MujocoError) as e:
         simulate(robot, xjoint.Pctc(robot, outputs="x"), None, duration=-1.0)
     assert e.value.field == "duration"
+    with pytest.raises(MujocoError) as e:
+        simulate(robot, xjoint.Pctc(robot, outputs="x"), None, duration=1.0)
+    assert e.value.field == "reference"

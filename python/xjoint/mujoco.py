@@ -760,6 +760,8 @@ def simulate(robot: Robot, controller: Any, reference: Any, *, duration: float, 
         raise MujocoError(f"duration: must be a positive time [s], got {duration!r}")
     if not (isinstance(control_period, (int, float)) and math.isfinite(control_period) and 0 < control_period <= duration):
         raise MujocoError(f"control_period: must be in (0, duration], got {control_period!r}")
+    if not callable(reference):
+        raise MujocoError(f"reference: expected a trajectory (called at t for q, q_dot, q_ddot), got {type(reference).__name__}")
     plant = Plant(robot, **options) if plant is None else plant
     if plant.robot is not robot and plant.robot.to_toml() != robot.to_toml():
         raise MujocoError("plant: made for another robot")
