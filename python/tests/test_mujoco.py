@@ -345,6 +345,31 @@ def test_fig11_wall_scenario_with_the_mujoco_plant():
     assert not np.any(mrun.in_contact[run.t > 11.0]) and abs(mrun.ee[-1, 0] + 0.19) < 1e-3
 
 
+def test_an_obstacle_blocks_the_bars():
+    """Seed 001 §5.3: an obstacle in the way of the bending robot stops its bars (MuJoCo contacts)."""
+    robot = xjoint.Robot.preset("2j2c")
+    obstacle = (-0.07, 0.15, 0.01)
+    free, blocked = Plant(robot), Plant(robot, obstacle=obstacle)
+    for plant in (free, blocked):
+        plant.reset([0.0, 0.0])
+        plant.step([30.0, 0.0], 0.5)  # the left cable bends both joints to the left
+    assert free.alpha.min() > np.radians(40.0) and free.data.ncon == 0
+    assert blocked.alpha.sum() < free.alpha.sum() - np.radians(30.0) and blocked.data.ncon > 0
+    # no bar passes into the obstacle: its centre stays a radius and a bar's radius (4 mm) from every bar
+    centre = np.array(obstacle[:2])
+
+    def distance(p, q):
+        t = np.clip(np.dot(centre - p, q - p) / np.dot(q - p, q - p), 0.0, 1.0)
+        return np.linalg.norm(centre - (p + t * (q - p)))
+
+    for a, b, c, d in robot.joint_points(blocked.alpha):
+        for p, q in ((a, d), (b, c), (c, d)):
+            assert distance(p, q) > obstacle[2] + 0.004 - 1e-3
+    with pytest.raises(MujocoError) as e:
+        to_mjcf(robot, obstacle=(0.0, 0.1, -0.01))
+    assert e.value.field == "obstacle"
+
+
 def test_plant_holds_the_tensions_and_checks_its_arguments():
     robot = xjoint.Robot.preset("2j2c")
     plant = Plant(robot, timestep=1e-4)

@@ -189,6 +189,7 @@ def to_mjcf(
     integrator: str = "RK4",
     pulleys: str = "wrap",
     wall: Any = None,
+    obstacle: Sequence[float] | None = None,
     tolerance: float = 1e-12,
     visual: bool = True,
 ) -> str:
@@ -200,8 +201,10 @@ def to_mjcf(
     its largest impedance, solved by Newton to ``tolerance``. ``pulleys``: "wrap" (seed 003
     Eqs. 3-6) or "ignore" (the r = 0 law; see the module's notes). ``wall``: an x position [m] or an
     :class:`xjoint.Wall` (a plane the end-effector sphere touches at the wall's
-    position, its stiffness and damping as MuJoCo's direct ``solref``). ``visual``:
-    capsules for the bars (no contacts, no mass).
+    position, its stiffness and damping as MuJoCo's direct ``solref``). ``obstacle``:
+    (x, y, radius) [m] of a fixed round obstacle (a cylinder across the plane) that the bars
+    (capsules of radius 4 mm) and the end effector touch (seed 001 §5.3). ``visual``: capsules
+    for the bars (massless; they touch nothing but an obstacle).
     """
     p = _params(robot)
     if not (isinstance(timestep, (int, float)) and math.isfinite(timestep) and timestep > 0):
@@ -213,6 +216,13 @@ def to_mjcf(
     if not (isinstance(tolerance, (int, float)) and tolerance > 0 and math.isfinite(tolerance)):
         raise MujocoError(f"tolerance: must be a positive number, got {tolerance!r}")
     wall_args = _wall_args(wall)
+    if obstacle is not None:
+        ob = np.asarray(obstacle, dtype=float)
+        if ob.shape != (3,) or not np.all(np.isfinite(ob)) or ob[2] <= 0:
+            raise MujocoError(f"obstacle: expected (x, y, radius) [m] with a radius > 0, got {obstacle!r}")
+    # the bars' capsules touch an obstacle only (contype 0, conaffinity 2 against the obstacle's contype 2)
+    bar_contact = f' size="{_num(0.004)}"' + (' contype="0" conaffinity="2"' if obstacle is not None else "")
+    drawn = visual or obstacle is not None
     n, L, b, h0 = p.n, p.L, p.b, p.h0
     cables = robot.cables
     # with pulleys a cable is a spatial tendon with a wrap plus a fixed tendon of the terms linear in the hinges
@@ -272,6 +282,11 @@ def to_mjcf(
           f' zaxis="{_vec(sign, 0.0, 0.0)}" contype="1" conaffinity="1" condim="{3 if mu > 0 else 1}"'
           f' friction="{_vec(mu, 0.005, 0.0001)}" solref="{_vec(-k, -c)}" solimp="0.9999 0.9999 0.001 0.5 2"'
           f' rgba="0.6 0.6 0.6 0.5"/>')
+    if obstacle is not None:
+        ox, oy, radius = (float(v) for v in obstacle)
+        w(f'    <geom name="obstacle" type="cylinder" pos="{_vec(ox, oy, 0.0)}" size="{_vec(radius, 0.05)}"'
+          f' contype="2" conaffinity="1" condim="1" solref="0.002 1.0" solimp="0.9999 0.9999 0.001 0.5 2"'
+          f' rgba="0.8 0.4 0.3 0.6"/>')
     half = 0.5 * p.base_angle
     w(f'    <body name="base" quat="{_vec(math.cos(half), 0.0, 0.0, math.sin(half))}">')
     if visual:
@@ -287,14 +302,14 @@ def to_mjcf(
         w(f'{ind}<body name="j{i}_right">')
         w(f'{ind}  <joint name="j{i}_right" type="hinge" axis="0 0 1" pos="{_vec(b / 2, 0, 0)}"{damping}/>')
         w(f'{ind}  <inertial pos="{_vec(0, h0 / 2, 0)}" mass="{mass(p.m_right[k])}" diaginertia="{inertia(p.m_right[k], L)}"/>')
-        if visual:
-            w(f'{ind}  <geom type="capsule" fromto="{_vec(b / 2, 0, 0.006, -b / 2, h0, 0.006)}" size="{_num(bar)}"/>')
+        if drawn:
+            w(f'{ind}  <geom type="capsule" fromto="{_vec(b / 2, 0, 0.006, -b / 2, h0, 0.006)}" {bar_contact}/>')
         w(f"{ind}</body>")
         w(f'{ind}<body name="j{i}_left">')
         w(f'{ind}  <joint name="j{i}_left" type="hinge" axis="0 0 1" pos="{_vec(-b / 2, 0, 0)}"{damping}/>')
         w(f'{ind}  <inertial pos="{_vec(0, h0 / 2, 0)}" mass="{mass(p.m_left[k])}" diaginertia="{inertia(p.m_left[k], L)}"/>')
-        if visual:
-            w(f'{ind}  <geom type="capsule" fromto="{_vec(-b / 2, 0, -0.006, b / 2, h0, -0.006)}" size="{_num(bar)}"/>')
+        if drawn:
+            w(f'{ind}  <geom type="capsule" fromto="{_vec(-b / 2, 0, -0.006, b / 2, h0, -0.006)}" {bar_contact}/>')
         w(f'{ind}  <body name="j{i}_top" pos="{_vec(0, h0, 0)}">')
         w(f'{ind}    <joint name="j{i}_top" type="hinge" axis="0 0 1" pos="{_vec(b / 2, 0, 0)}"{damping}/>')
         m_top, com_y, i_top = p.m_top, 0.0, (p.m_top * b * b / 12.0 if p.rod else 0.0)
@@ -306,18 +321,18 @@ def to_mjcf(
             m_top = m_total
         i_top = max(i_top, _TINY)
         w(f'{ind}    <inertial pos="{_vec(0, com_y, 0)}" mass="{mass(m_top)}" diaginertia="{_vec(i_top, i_top, i_top)}"/>')
-        if visual:
-            w(f'{ind}    <geom type="capsule" fromto="{_vec(-b / 2, 0, 0, b / 2, 0, 0)}" size="{_num(bar)}"/>')
+        if drawn:
+            w(f'{ind}    <geom type="capsule" fromto="{_vec(-b / 2, 0, 0, b / 2, 0, 0)}" {bar_contact}/>')
         pulley_elements(i, ind + "    ")
         w(f'{ind}    <site name="t{i}_left" pos="{_vec(-b / 2, 0, 0)}"/>')
         w(f'{ind}    <site name="t{i}_right" pos="{_vec(b / 2, 0, 0)}"/>')
         if i == n:
             w(f'{ind}    <body name="end_effector" pos="{_vec(0, p.ee_offset, 0)}">')
             w(f'{ind}      <site name="ee" pos="0 0 0" size="0.004" rgba="0.1 0.5 0.9 1"/>')
-            if wall_args is not None:
+            if wall_args is not None or obstacle is not None:
+                mu = 0.0 if wall_args is None else wall_args[4]
                 w(f'{ind}      <geom name="ee_contact" type="sphere" size="0.002" contype="1" conaffinity="1"'
-                  f' condim="{3 if wall_args[4] > 0 else 1}" friction="{_vec(wall_args[4], 0.005, 0.0001)}"'
-                  f' rgba="0.1 0.5 0.9 1"/>')
+                  f' condim="{3 if mu > 0 else 1}" friction="{_vec(mu, 0.005, 0.0001)}" rgba="0.1 0.5 0.9 1"/>')
             w(f"{ind}    </body>")
         closing.append(f"{ind}  </body>\n{ind}</body>")
     for tags in reversed(closing):
