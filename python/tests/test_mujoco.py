@@ -253,8 +253,10 @@ def test_export_command(tmp_path, capsys):
     assert mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, "wall") >= 0
     toml = tmp_path / "mine.toml"
     toml.write_text(xjoint.preset_toml("2j2c"))
-    assert main(["export-mjcf", str(toml), "-o", str(tmp_path / "mine.xml"), "--pulleys", "ignore"]) == 0
-    assert mujoco.MjModel.from_xml_path(str(tmp_path / "mine.xml")).njnt == 6
+    assert main(["export-mjcf", str(toml), "-o", str(tmp_path / "mine.xml"), "--pulleys", "ignore",
+                 "--obstacle=-0.07,0.15,0.01"]) == 0  # (with "=": a value that starts with "-")
+    model = mujoco.MjModel.from_xml_path(str(tmp_path / "mine.xml"))
+    assert model.njnt == 6 and mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, "obstacle") >= 0
 
 
 @pytest.mark.parametrize(
@@ -264,6 +266,7 @@ def test_export_command(tmp_path, capsys):
         (["export-mjcf", "no-such-robot", "-o", "r.xml"], "neither a preset"),
         (["export-mjcf", "2j2c", "-o", "r.xml", "--wall", "1,2"], "--wall: expected one x position"),
         (["export-mjcf", "2j2c", "-o", "r.xml", "--wall", "x"], "--wall: expected numbers"),
+        (["export-mjcf", "2j2c", "-o", "r.xml", "--obstacle", "0.1,0.2"], "--obstacle: expected X,Y,RADIUS"),
     ],
 )
 def test_export_command_errors(argv, message, capsys, tmp_path, monkeypatch):

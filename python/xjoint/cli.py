@@ -273,7 +273,13 @@ def _export_mjcf_command(args: argparse.Namespace) -> None:
         if len(values) != 1:
             raise XjointError(f"--wall: expected one x position [m], got {args.wall!r}")
         wall = values[0]
-    xml = to_mjcf(robot, timestep=args.timestep, integrator=args.integrator, pulleys=args.pulleys, wall=wall)
+    obstacle = None
+    if args.obstacle is not None:
+        obstacle = parse_numbers("--obstacle", args.obstacle)
+        if len(obstacle) != 3 or obstacle[2] <= 0:
+            raise XjointError(f"--obstacle: expected X,Y,RADIUS [m] with a radius > 0, got {args.obstacle!r}")
+    xml = to_mjcf(robot, timestep=args.timestep, integrator=args.integrator, pulleys=args.pulleys, wall=wall,
+                  obstacle=obstacle)
     loaded = " (MuJoCo is not installed: not loaded)"
     if importlib.util.find_spec("mujoco") is not None:  # the export is loaded by MuJoCo before it is written
         import mujoco
@@ -375,6 +381,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     p_mj.add_argument("--pulleys", choices=["wrap", "ignore"], default="wrap",
                       help="pulleys (r > 0): seed 003 Eqs. 3-6 by a wrap and a fixed tendon (default), or ignored (r = 0)")
     p_mj.add_argument("--wall", default=None, metavar="X", help="a wall at x = X [m] the end effector touches")
+    p_mj.add_argument("--obstacle", default=None, metavar="X,Y,R",
+                      help="a round obstacle [m] the bars touch (--obstacle=-0.07,0.15,0.01)")
     p_rep = sub.add_parser("report", help="write the report (drawings of every preset, index page)")
     p_rep.add_argument("-o", "--output", default="report", help="output folder")
     p_rep.add_argument("--quick", action="store_true", help="coarse stability grids (a faster, rougher report)")
