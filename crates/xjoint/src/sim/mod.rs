@@ -12,5 +12,5 @@ pub mod sensors;
 
 pub use estimator::{estimate_joint_angles, predict_elongations, ElongationPredictor, JointAngleEstimator};
 pub use plant::{CableModel, ElasticCables, Integrator, JointStop, Plant, PlantOptions};
-pub use run::{simulate, Hand, SimLog, SimOptions, Wall, MAX_LOG_ROWS, MAX_SUBSTEPS};
+pub use run::{environment_force, simulate, Hand, SimLog, SimOptions, Wall, MAX_LOG_ROWS, MAX_SUBSTEPS};
 pub use sensors::{JointSource, SensorOptions, Sensors};

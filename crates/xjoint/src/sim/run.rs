@@ -212,8 +212,10 @@ fn normal_inverse_mass(robot: &Robot, alpha: &[f64]) -> Result<f64> {
 }
 
 /// The environment's force on the end effector [f_x, f_y, 0] at the
-/// evaluated `Data`; `hand` is the hand's position and velocity now.
-fn environment_force(options: &SimOptions, hand: Option<([f64; 2], [f64; 2])>, data: &Data, alpha_dot: &[f64]) -> [f64; 3] {
+/// evaluated `Data` (the options' user force, wall and hand); `hand` is the
+/// hand's position and velocity now. Public for the C ABI's plant, which
+/// applies the same force as [`simulate`]. Allocates nothing.
+pub fn environment_force(options: &SimOptions, hand: Option<([f64; 2], [f64; 2])>, data: &Data, alpha_dot: &[f64]) -> [f64; 3] {
     let mut f = options.user_force.unwrap_or([0.0; 2]);
     if options.wall.is_none() && hand.is_none() {
         return [f[0], f[1], 0.0];
