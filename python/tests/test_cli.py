@@ -1,6 +1,5 @@
-"""The command line and the report."""
+"""The command line."""
 
-import os
 
 import numpy as np
 import pytest
@@ -40,18 +39,6 @@ def test_info_reads_a_file(tmp_path, capsys):
     path.write_text(xjoint.preset_toml("2j2c"))
     assert main(["info", str(path)]) == 0
     assert "2j2c" in capsys.readouterr().out
-
-
-@pytest.mark.slow
-def test_report_has_every_preset(tmp_path):
-    assert main(["report", "-o", str(tmp_path), "--quick"]) == 0
-    index = (tmp_path / "index.html").read_text()
-    for name in xjoint.presets():
-        assert f"id='{name}'" in index
-        assert os.path.exists(tmp_path / f"{name}-bent.png")
-    # the design-study section: 3 x 3 designs in the quick report, their rows stored as Parquet
-    assert "id='studies'" in index and "9 of 9 designs computed" in index
-    assert os.path.exists(tmp_path / "study-3j3c-springs.png") and os.path.isdir(tmp_path / "study-3j3c-springs")
 
 
 def test_stability_command(tmp_path, capsys):

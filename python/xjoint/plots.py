@@ -427,13 +427,13 @@ def plot_fmin_sweep(folder: str, sweep: dict[str, np.ndarray], robot: Robot) -> 
                      label=f"alpha{i + 1}")
     ax1.set_xlabel("f_min [N]")
     ax1.set_ylabel("joint angle [deg]")
-    ax1.set_title("6J4C at [x, y] = [-0.26, 0.36] m, gamma = pi/4 (seed 001 Fig. 3)", fontsize=9)
-    ax1.legend(fontsize=7, ncol=3)
+    ax1.set_title("6J4C at [x, y] = [-0.26, 0.36] m, gamma = pi/4 (seed 001 Fig. 3)", fontsize=10)
+    ax1.legend(fontsize=9, ncol=3)
     ax1.grid(alpha=0.3)
-    ax2.semilogy(f[1:], sweep["sigma_ratio"][1:], color="black")
+    ax2.semilogy(f, sweep["sigma_ratio"], color="black", marker=".", ms=3)
     ax2.set_xlabel("f_min [N]")
     ax2.set_ylabel("sigma_min(Z) / sigma_max(Z)")
-    ax2.set_title("smallest singular value of Z", fontsize=9)
+    ax2.set_title("conditioning of Z: smallest over largest singular value (seed 001 Fig. 4)", fontsize=10)
     ax2.grid(alpha=0.3, which="both")
     fig.tight_layout()
     names = ["statics-6j4c-angles.png"]
@@ -444,7 +444,7 @@ def plot_fmin_sweep(folder: str, sweep: dict[str, np.ndarray], robot: Robot) -> 
     for ax, idx in zip(axes, (0, len(f) - 1)):
         draw_robot(robot, sweep["alpha"][idx], ax=ax, show_springs=False,
                    title=f"f_min = {f[idx]:.0f} N, alpha = {_fmt(np.degrees(sweep['alpha'][idx]), 1)} deg")
-        ax.title.set_fontsize(7)
+        ax.title.set_fontsize(9)
     fig.tight_layout()
     names.append("statics-6j4c-poses.png")
     fig.savefig(os.path.join(folder, names[1]), dpi=130)

@@ -69,10 +69,13 @@ def wall_paths(points: int = 500) -> dict[str, Any]:
 def wall_verdict(ys: np.ndarray, max_real: np.ndarray) -> str:
     """'stable everywhere' or where along the wall a curve of :func:`wall_paths` is unstable."""
     ok = np.isfinite(max_real)
-    bad = ys[ok][max_real[ok] > -1e-9]
-    if bad.size == 0:
+    unstable = ok & (max_real > -1e-9)
+    if not unstable.any():
         return "stable everywhere"
-    return f"unstable for y in [{bad.min():.3f}, {bad.max():.3f}] m ({100 * bad.size / ok.sum():.0f} %)"
+    # each run of consecutive unstable points is one interval
+    edges = np.flatnonzero(np.diff(np.concatenate([[0], unstable.astype(int), [0]])))
+    spans = " and ".join(f"[{ys[a]:.3f}, {ys[b - 1]:.3f}]" for a, b in zip(edges[::2], edges[1::2]))
+    return f"unstable for y in {spans} m ({100 * unstable.sum() / ok.sum():.0f} % of the path)"
 
 
 def dc_gains(middle: Equilibrium) -> dict[str, Any]:

@@ -1,8 +1,9 @@
 """The report written by ``make demo`` and ``xjoint report``: :func:`write_report` writes the
-index page, with one section per preset (drawings, summary, routing table, Z in the straight
-configuration), then the sections of :mod:`.statics`, :mod:`.stability`, :mod:`.sim` and
-:mod:`.ident`. The report only assembles: the studies are computed by :mod:`xjoint.papers`
-and drawn by :mod:`xjoint.plots`.
+index page: the summary of findings (:mod:`.document`), the sections of :mod:`.statics`,
+:mod:`.stability`, :mod:`.sim`, :mod:`.ident` and :mod:`.study`, and an appendix with one
+part per preset (drawings, summary, routing table, Z in the straight configuration). The
+report only assembles: the studies are computed by :mod:`xjoint.papers` and drawn by
+:mod:`xjoint.plots`.
 """
 
 from __future__ import annotations
@@ -16,6 +17,7 @@ from ..papers.seed003 import IDENTIFICATION_SCENARIO
 from ..plots import save_drawing
 from ..robot import Robot, presets
 from ..scenario import Run
+from .document import Findings, assemble
 from .ident import ident_section
 from .sim import sim_section
 from .stability import stability_section
@@ -47,7 +49,8 @@ def write_report(folder: str = "report", *, quick: bool = False, full: bool = Fa
 
     matplotlib.use("Agg")
     os.makedirs(folder, exist_ok=True)
-    sections = []
+    findings = Findings()
+    appendix = []
     for name in presets():
         robot = Robot.preset(name)
         straight = np.zeros(robot.n_joints)
@@ -56,42 +59,38 @@ def write_report(folder: str = "report", *, quick: bool = False, full: bool = Fa
         for tag, alpha in (("straight", straight), ("bent", bent)):
             for ext in ("png", "svg"):
                 save_drawing(robot, alpha, os.path.join(folder, f"{name}-{tag}.{ext}"))
-            files.append(f"{name}-{tag}.png")
+            files.append((f"{name}-{tag}.png", tag, alpha))
         z = robot.cable_matrix(straight)
         ee = robot.end_effector(bent)
-        sections.append(
-            f"<section id='{name}'><h2>{html.escape(name)}</h2>"
-            + "".join(f"<img src='{f}' alt='{f}'>" for f in files)
+        pictures = "".join(
+            f"<img src='{f}' alt='{html.escape(name, quote=True)} {tag} (alpha = "
+            f"[{', '.join(f'{v:.0f}' for v in np.degrees(a))}] deg): bars, springs and cables in their colours'>"
+            for f, tag, a in files)
+        appendix.append(
+            f"<h3 id='{name}'>{html.escape(name)}</h3>" + pictures
             + f"<pre>{html.escape(robot.summary())}</pre>"
             + "<p>Z at alpha = 0 (rows: joints, columns: cables):</p>"
             + _matrix_html(z)
             + f"<p>End effector at the bent pose: x = {ee[0]:.4f} m, y = {ee[1]:.4f} m, "
-            f"gamma = {np.degrees(ee[2]):.2f} deg.</p></section>"
+            f"gamma = {np.degrees(ee[2]):.2f} deg.</p>"
         )
-    statics = statics_section(folder)
-    statics += stability_section(folder, map_points=31 if quick else 181, quick=quick)
+    body = statics_section(folder, findings)
+    body += stability_section(folder, map_points=31 if quick else 181, quick=quick, findings=findings)
     runs_by_name: dict[str, list[Run]] = {}
-    statics += sim_section(folder, runs_by_name=runs_by_name)
+    body += sim_section(folder, runs_by_name=runs_by_name, findings=findings)
     ident_runs = runs_by_name.get(IDENTIFICATION_SCENARIO, [])
-    identified = bool(ident_runs) and ident_runs[0].result.stopped is None
-    if identified:
-        statics += ident_section(folder, ident_runs[0].robot, ident_runs[0].result)
-    statics += study_section(folder, quick=quick, full=full)
-    toc = "".join(f"<li><a href='#{n}'>{n}</a></li>" for n in presets()) + (
-        "<li><a href='#statics'>statics</a></li><li><a href='#stability'>stability</a></li>"
-        "<li><a href='#simulation'>simulation</a></li>"
-        + ("<li><a href='#identification'>identification</a></li>" if identified else "")
-        + "<li><a href='#studies'>design studies</a></li>"
+    if ident_runs and ident_runs[0].result.stopped is None:
+        body += ident_section(folder, ident_runs[0].robot, ident_runs[0].result, findings)
+    body += study_section(folder, quick=quick, full=full)
+    intro = (
+        "<p>What xjoint reproduces of the three papers it implements, computed by <code>make demo</code> "
+        "(<code>xjoint report</code>"
+        + (", quick grids" if quick else "") + (", the design studies at full size" if full else "")
+        + ") from the built-in robots (<code>robots/*.toml</code>, described in the appendix) and the scenario and "
+        "study files of <code>examples/</code>. Every number below is computed when the report is written; the "
+        "papers' values are quoted from them.</p>"
     )
-    page = (
-        "<!doctype html><html><head><meta charset='utf-8'><title>xjoint report</title>"
-        "<style>body{font-family:sans-serif;max-width:1100px;margin:auto}img{height:420px;margin:4px}"
-        "pre{background:#f6f6f6;padding:8px;overflow-x:auto}table.m td{padding:2px 8px;font-family:monospace}"
-        "</style></head><body><h1>xjoint report</h1>"
-        "<p>The built-in robots of the papers (seeds 000, 001, 003), drawn straight and bent, with their "
-        "descriptions as read from <code>robots/*.toml</code>.</p>"
-        f"<h2>Contents</h2><ul>{toc}</ul>{''.join(sections)}{statics}</body></html>"
-    )
+    page = assemble("xjoint: the papers reproduced", intro, body, findings, "".join(appendix))
     index = os.path.join(folder, "index.html")
     with open(index, "w", encoding="utf-8") as f:
         f.write(page)

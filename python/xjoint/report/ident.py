@@ -12,6 +12,7 @@ from ..papers.seed003 import CAMERA_NOISE_DEG, IDENTIFICATION_SCENARIO, PAPER_TA
 from ..plots import plot_identification
 from ..robot import Robot
 from ..sim import SimResult
+from .document import Findings
 
 
 def _cell(res: ident.Identification, name: str) -> str:
@@ -19,9 +20,11 @@ def _cell(res: ident.Identification, name: str) -> str:
     return f"{res.values[i]:.4g} ({res.relative_sigma[i]:.1f} %)"
 
 
-def ident_section(folder: str, robot: Robot, result: SimResult) -> str:
+def ident_section(folder: str, robot: Robot, result: SimResult, findings: Findings | None = None) -> str:
     """Identifies the 3-X robot from ``result`` (a run of examples/seed003-sec5-identification.toml)
-    with a perfect camera and with 1 deg of camera noise; writes a figure into ``folder``."""
+    with a perfect camera and with 1 deg of camera noise; writes a figure into ``folder``; its
+    rows of the summary go to ``findings``."""
+    findings = Findings() if findings is None else findings
     truth = seed003.plant_parameters(robot)
     truth_fs, truth_k, truth_lam, truth_ca = truth["f_s"], truth["k"], truth["lambda"], truth["c_a"]
     nc = robot.n_cables
@@ -49,15 +52,48 @@ def ident_section(folder: str, robot: Robot, result: SimResult) -> str:
     # figure: seed 003 Figs. 4, 5 and 7 for the noisy camera
     noisy_camera = CAMERA_NOISE_DEG[-1]
     plot_identification(folder, fits[noisy_camera][0], done["reconstructions"][noisy_camera], noisy_camera)
+    recovered = seed003.recovery(robot, fits)
     recovery = [f"camera noise {noise:g} deg: f_s {rel['f_s']:.1f} %, k {rel['k']:.1f} %, lambda {rel['lambda']:.1f} %, "
-                f"c_a {rel['c_a']:.1f} %" for noise, rel in seed003.recovery(robot, fits).items()]
+                f"c_a {rel['c_a']:.1f} %" for noise, rel in recovered.items()]
+    exact, noisy = recovered[CAMERA_NOISE_DEG[0]], recovered[CAMERA_NOISE_DEG[-1]]
+    for item, key, what in (("Table 1", "f_s", "motor dry friction f_s (Eqs. 44-45)"),
+                            ("Table 2", "k", "cable stiffness k of model 2 (Eqs. 54-57)"),
+                            ("Table 2", "lambda", "tension dependence lambda of model 2")):
+        findings.add("seed 003", item, f"identification of the {what}: the method on a simulated plant with the "
+                     "paper's values", "(the paper's values are the plant's)",
+                     f"within {exact[key]:.1f} % (exact camera), {noisy[key]:.1f} % ({CAMERA_NOISE_DEG[-1]:g} deg noise)", "-",
+                     "reproduced" if exact[key] < 5.0 else "differs",
+                     "the method recovers the plant with an exact camera"
+                     + (f"; 1 deg of camera noise biases it by {noisy[key]:.0f} % (errors in variables, see the section)"
+                        if noisy[key] > 10.0 else "") + "; the trajectory's timing and the filter are assumptions",
+                     "identification")
     # seed 003 §5.5, Fig. 8: alpha from the motor encoders, the elongations predicted by Eq. 58 from the
     # forces with the models just identified (c_a = 3000 N s/m for all, §5.3), against the camera
     rec_rows = []
-    for label, e33, t33, e35, t35 in seed003.encoder_estimates(robot, result, measured[noisy_camera], fits[noisy_camera]):
+    estimates = seed003.encoder_estimates(robot, result, measured[noisy_camera], fits[noisy_camera])
+    for label, e33, t33, e35, t35 in estimates:
         p33, p35 = (f"{v:.2f}" for v in seed003.PAPER_FIG8[label]) if label in seed003.PAPER_FIG8 else ("-", "-")
+        if label in seed003.PAPER_FIG8:
+            w33, w35 = seed003.PAPER_FIG8[label]
+            close = abs(e35 - w35) <= 0.5 * w35
+            findings.add("seed 003", "Fig. 8", f"mean |alpha_hat - alpha_camera| from the motor encoders, {label} [deg]",
+                         f"Eq. 33: {w33:.2f}, Eq. 35: {w35:.2f}", f"Eq. 33: {e33:.2f}, Eq. 35: {e35:.2f}",
+                         f"Eq. 35: {e35 - w35:+.2f}", "reproduced" if close else "differs",
+                         "a simulated plant with 1 deg of camera noise replaces the prototype and its camera",
+                         "identification")
         rec_rows.append(f"<tr><td>{label}</td><td>{e33:.2f} (true {t33:.2f})</td><td>{p33}</td>"
                         f"<td>{e35:.2f} (true {t35:.2f})</td><td>{p35}</td></tr>")
+    by_model = {label: e35 for label, _, _, e35, _ in estimates}
+    one, two = "model 1 (k of Table 1 style, lambda = 0)", "model 2 (k, lambda of Table 2 style)"
+    if one in by_model and two in by_model:
+        paper_better = seed003.PAPER_FIG8[two][1] < seed003.PAPER_FIG8[one][1]
+        ours_better = by_model[two] < by_model[one]
+        findings.add("seed 003", "Fig. 8", "is cable model 2 better than model 1 for alpha_hat (Eq. 35)?",
+                     f"{'yes' if paper_better else 'no'} ({seed003.PAPER_FIG8[two][1]:.2f} vs {seed003.PAPER_FIG8[one][1]:.2f})",
+                     f"{'yes' if ours_better else 'no'} ({by_model[two]:.2f} vs {by_model[one]:.2f})", "-",
+                     "reproduced" if paper_better == ours_better else "differs",
+                     "Eq. 58 takes the stiffness at the motor force; at the cable tension model 2 follows the plant (last "
+                     "row of the section's table)", "identification")
     err_rows = "".join(f"<tr><td>{n:g}</td><td>{a:.3f}</td><td>{b:.3f}</td><td>{c:.2f}</td><td>{d:.2f}</td></tr>"
                        for n, a, b, c, d in errors)
     s0 = fits[CAMERA_NOISE_DEG[0]][0]
@@ -92,7 +128,8 @@ def ident_section(folder: str, robot: Robot, result: SimResult) -> str:
         "biased beyond their relative sigma: the noise is in W as well as in Y (errors in variables), which "
         "Eq. 50 does not cover, and the x_c and x_c t_c columns of Eq. 57 are nearly collinear. The damping is "
         "badly identified, and pulled down by the noise, as on the paper's prototype.</p>"
-        f"<img src='ident-3x.png' style='width:100%;height:auto'>"
+        f"<img src='ident-3x.png' alt='Identification of the 3-X robot with {noisy_camera:g} deg of camera noise: the "
+        "joint torques and cable tensions measured and rebuilt from the identified models (seed 003 Figs. 4, 5, 7)'>"
         "<h3>Seed 003 §5.5 (Fig. 8): alpha from the motor encoders with the identified cable models</h3>"
         f"<p>Mean |alpha_hat - alpha_camera| [deg] over the run (camera noise {seed003.CAMERA_NOISE_DEG[-1]:g} deg; 'true': "
         "against the plant's alpha), the elongations predicted by Eq. 58 from the forces with the models fitted "

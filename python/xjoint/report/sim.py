@@ -14,6 +14,7 @@ import numpy as np
 from ..papers import EXAMPLES, seed003
 from ..plots import plot_runs
 from ..scenario import Run, Scenario, load
+from .document import Findings
 
 
 def _summary(scenario: Scenario, run: Run) -> str:
@@ -68,7 +69,7 @@ def _table3() -> str:
 
 
 
-def _table3_identification_trajectory(examples: str = EXAMPLES) -> str:
+def _table3_identification_trajectory(examples: str, findings: Findings) -> str:
     """Seed 003 Table 3 itself: the identification trajectory, the control's model with the
     pulleys or with r = 0, on the plant with rigid or with elastic cables (Table 2)."""
     computed = seed003.table3_identification_trajectory(examples)
@@ -77,12 +78,23 @@ def _table3_identification_trajectory(examples: str = EXAMPLES) -> str:
     cells = {key: f"{e_alpha:.2f}, {e:.2f}" + (" (stopped)" if stopped else "")
              for key, (e_alpha, e, stopped) in computed.items()}
     paper = seed003.PAPER_TABLE3
+    for (model, plant), (e_alpha, e, stopped) in computed.items():
+        pa, pe = paper[(model, plant)]
+        # the paper's point: pulleys in the control model lower both errors; compare that, cell by cell
+        other = computed[("without pulleys" if model == "with pulleys" else "with pulleys", plant)]
+        ours_better = (e_alpha < other[0]) == (model == "with pulleys")
+        findings.add("seed 003", "Table 3", f"joint CTC {model} in its model, {plant}-cable plant: e_alpha, e [deg]",
+                     f"{pa:.2f}, {pe:.2f}", f"{e_alpha:.2f}, {e:.2f}" + (" (stopped)" if stopped else ""),
+                     f"{e_alpha - pa:+.2f}, {e - pe:+.2f}", "reproduced" if ours_better and not stopped and
+                     abs(e_alpha - pa) <= 0.5 * pa else "differs",
+                     "the trajectory's timing and f_max are assumptions; the trend (pulleys help) is "
+                     + ("ours too" if ours_better else "not ours"), "seed-003-table-3")
     rows = "".join(
         f"<tr><td>{m}</td>" + "".join(
             f"<td>{cells[(m, p)]}</td><td>{paper[(m, p)][0]:.2f}, {paper[(m, p)][1]:.2f}</td>"
             for p in ("rigid", "elastic")) + "</tr>"
         for m in ("with pulleys", "without pulleys"))
-    return ("<h3>Seed 003 Table 3: pulleys in the control model, on the identification trajectory</h3>"
+    return ("<h3 id='seed-003-table-3'>Seed 003 Table 3: pulleys in the control model, on the identification trajectory</h3>"
             "<p>e_alpha = mean |alpha - alpha_hat|, e = mean |alpha_d - alpha_hat| [deg]. The run of "
             "<code>examples/seed003-sec5-identification.toml</code> under the joint CTC with friction compensation "
             "and alpha from the motor encoders by Eq. 35 without elasticity (§5.6: 'the two controls consider the "
@@ -93,9 +105,12 @@ def _table3_identification_trajectory(examples: str = EXAMPLES) -> str:
             f"<th>seed 003</th><th>identified cable model: xjoint</th><th>seed 003</th></tr>{rows}</table>")
 
 
-def sim_section(folder: str, examples: str = EXAMPLES, runs_by_name: dict[str, list[Run]] | None = None) -> str:
+def sim_section(folder: str, examples: str = EXAMPLES, runs_by_name: dict[str, list[Run]] | None = None,
+                findings: Findings | None = None) -> str:
     """Runs every scenario of ``examples`` and writes its figure and CSV logs into ``folder``;
-    ``runs_by_name`` (if given) receives the runs of each scenario, by its name."""
+    ``runs_by_name`` (if given) receives the runs of each scenario, by its name; its rows of the
+    summary go to ``findings``."""
+    findings = Findings() if findings is None else findings
     os.makedirs(folder, exist_ok=True)
     parts = ["<section id='simulation'><h2>Simulation</h2><p>Every scenario file of <code>examples/</code> "
              "(reproduce one with <code>xjoint simulate examples/NAME.toml -o out/</code>). Plant RK4 at "
@@ -114,8 +129,9 @@ def sim_section(folder: str, examples: str = EXAMPLES, runs_by_name: dict[str, l
         items = "".join(f"<li>{html.escape(r.label)}: {_summary(sc, r)}</li>" for r in runs)
         parts.append(f"<h3>{html.escape(sc.name)}</h3><p>{html.escape(sc.description)} "
                      f"({html.escape(str(sc.data.get('source', '')))}; {simulated:.0f} s simulated in "
-                     f"{elapsed:.1f} s)</p><ul>{items}</ul><img src='{os.path.basename(fig)}' style='width:100%;height:auto'>")
+                     f"{elapsed:.1f} s)</p><ul>{items}</ul><img src='{os.path.basename(fig)}' "
+                     f"alt='{html.escape(sc.name + ': ' + sc.description, quote=True)}'>")
     parts.append(_table3())
-    parts.append(_table3_identification_trajectory(examples))
+    parts.append(_table3_identification_trajectory(examples, findings))
     parts.append("</section>")
     return "".join(parts)

@@ -15,19 +15,29 @@ from .. import plots
 from ..papers import seed000, seed001
 from ..papers.seed001 import PAPER_2J2C_DEG, unstable_interval
 from ..robot import Robot
+from .document import Findings
 
 
-def stability_section(folder: str, map_points: int = 181, quick: bool = False) -> str:
+def stability_section(folder: str, map_points: int = 181, quick: bool = False, findings: Findings | None = None) -> str:
     """Writes the stability figures and data into ``folder`` and returns the HTML section
-    (``quick``: coarse grids)."""
-    s = seed001.sweep_2j2c(step_deg=0.5 if quick else 0.1)
+    (``quick``: coarse grids); its rows of the summary go to ``findings``."""
+    findings = Findings() if findings is None else findings
+    step = 0.5 if quick else 0.1
+    s = seed001.sweep_2j2c(step_deg=step)
     a = s["alpha_deg"]
     rows = []
-    for name in ("CTC", "PCTC"):
+    for name, fig in (("CTC", "Figs. 6-7"), ("PCTC", "Figs. 12-13")):
         lo, hi = PAPER_2J2C_DEG[name]
         ours = unstable_interval(a, s[name])
         rows.append(f"<tr><td>{name}</td><td>[{lo}, {hi}]</td><td>"
                     + (f"[{ours[0]:.1f}, {ours[1]:.1f}]" if ours else "none") + "</td></tr>")
+        gap = max(abs(ours[0] - lo), abs(ours[1] - hi)) if ours else float("inf")
+        width = f"width {ours[1] - ours[0]:.1f} deg against {hi - lo:.1f}; " if ours else ""
+        findings.add("seed 001", fig, f"2J2C, q = x: unstable interval of alpha_l under {name} [deg]", f"[{lo}, {hi}]",
+                     f"[{ours[0]:.1f}, {ours[1]:.1f}]" if ours else "none", f"ends within {gap:.1f} deg",
+                     "reproduced" if gap <= 0.5 else "differs",
+                     f"{width}grid step {step:g} deg; omega = 10 (the analysis does not state its gains), f_v = 0.1; "
+                     "the paper's interval and its printed share disagree (see the section)", "stability")
     plots.plot_sweep_2j2c(folder, s, PAPER_2J2C_DEG)
     np.savetxt(os.path.join(folder, "stability-2j2c.csv"), np.column_stack([s[k] for k in s]), delimiter=",",
                header=",".join(s), comments="", fmt="%.9g")
@@ -39,11 +49,17 @@ def stability_section(folder: str, map_points: int = 181, quick: bool = False) -
     np.savez_compressed(os.path.join(folder, "stability-2j2c-friction.npz"), **arrays)
     share = unstable.mean(axis=1)
     threshold = next((f for f, u in zip(fv["f_v"], share) if u <= share[-1] + 1e-12), float("nan"))
+    findings.add("seed 001", "Fig. 12", "2J2C PCTC over (alpha, f_v): a minimal viscous friction is needed",
+                 "unstable without friction, stable but for a band with it", f"{100 * share[0]:.0f} % unstable at "
+                 f"f_v = {fv['f_v'][0]:.0e}, {100 * share[-1]:.1f} % from f_v = {threshold:.3g}", "-",
+                 "reproduced" if share[0] > 2 * share[-1] else "differs", "the threshold is not printed in the paper",
+                 "stability")
     friction_text = (
         f"<p>PCTC over (alpha, f_v) (seed 001 Fig. 12): the unstable share of alpha in (0, 90) deg is "
         f"{100 * share[0]:.0f} % at f_v = {fv['f_v'][0]:.0e} and falls to {100 * share[-1]:.1f} % (the interval "
         f"near 72-76 deg) from f_v = {threshold:.3g} N m s/rad on: a minimal viscous friction is needed, as the paper "
-        "says. <img src='stability-2j2c-friction.png' style='height:300px'></p>"
+        "says.</p><img src='stability-2j2c-friction.png' alt='2J2C under PCTC: the largest real part of the closed-loop "
+        "poles over alpha_l and the joint viscous friction f_v (seed 001 Fig. 12)'>"
     )
     # the presets of seed 001 §3 have no motor inertia (decided); how the band moves with Table I's motors
     table_i = Robot.preset("3j3c-prototype").description()["actuation"]["motor_inertia"]
@@ -76,19 +92,22 @@ def stability_section(folder: str, map_points: int = 181, quick: bool = False) -
         "[5, 20].</p>"
         "<p>q = y and q = gamma: largest real part of the poles over alpha_l in [-89, 89] deg (seed 001: stable "
         f"everywhere):</p><table>{others_rows}</table>"
-        "<img src='stability-2j2c.png' style='height:330px'>"
+        "<img src='stability-2j2c.png' alt='2J2C with q = x: the largest real part of the closed-loop poles of CTC and "
+        "PCTC against alpha_l (seed 001 Figs. 6-7 and 12-13), with the paper&#x27;s unstable intervals'>"
         + motor_text + friction_text +
         "<p>Data: <a href='stability-2j2c.csv'>stability-2j2c.csv</a>.</p>"
-        + maps_section(folder, points=map_points, points_6j4c=15 if quick else 121, quick=quick)
-        + seed000_section(folder, quick=quick)
+        + maps_section(folder, points=map_points, points_6j4c=15 if quick else 121, quick=quick, findings=findings)
+        + seed000_section(folder, quick=quick, findings=findings)
         + "</section>"
     )
 
 
 
 
-def maps_section(folder: str, points: int = 181, points_6j4c: int = 121, quick: bool = False) -> str:
+def maps_section(folder: str, points: int = 181, points_6j4c: int = 121, quick: bool = False,
+                 findings: Findings | None = None) -> str:
     """Seed 001 Figs. 9/14 (3J3C degenerate), 18/19 (3J3C prototype) and 10/15 (6J4C sections)."""
+    findings = Findings() if findings is None else findings
     html_parts = []
     shares: dict[str, dict[str, float]] = {}
     for name, figs, label in (("3j3c-degenerate", "Figs. 9 and 14", "degenerate: no gravity, r = 0"),
@@ -113,13 +132,24 @@ def maps_section(folder: str, points: int = 181, points_6j4c: int = 121, quick: 
                       f"(stable), its nearest unstable point being ({n1:.0f}, {n3:.0f}) deg: this stated "
                       "boundary does not reproduce with our preset, whose statics also differ from the paper's rest "
                       "pose (see the statics section).")
+        if name == "3j3c-prototype":
+            findings.add("seed 001", "§5.2", "3J3C prototype: where the CTC became unstable on the way 1 -> 3 [deg]",
+                         f"({a1}, {a3})", f"stable there ({b['max_real']:.2f} 1/s); nearest unstable ({n1:.0f}, {n3:.0f})",
+                         f"{np.hypot(n1 - a1, n3 - a3):.0f} deg away", "differs",
+                         "our preset's statics differ from the paper's (its rest pose, §5.1)", f"maps-{name}")
+        for law in ("CTC", "PCTC"):
+            findings.add("seed 001", figs, f"{robot.name}: unstable share of the feasible map under {law}", "held out",
+                         f"{100 * shares[name][law]:.1f} %", "-", "held out", f"{points} x {points} grid, omega = 10",
+                         f"maps-{name}")
         html_parts.append(
-            f"<h4>3J3C {label} (seed 001 {figs})</h4><p>{points} x {points} grid of (alpha_I, alpha_II) in [-90, 90] "
+            f"<h4 id='maps-{name}'>3J3C {label} (seed 001 {figs})</h4>"
+            f"<p>{points} x {points} grid of (alpha_I, alpha_II) in [-90, 90] "
             f"deg, both maps computed in {seconds:.2f} s including the equilibria (alpha_2 from seed 001 Eq. 39 for the "
             f"prototype). Not a stability result under PCTC (white): {why or 'none'}. "
             f"Unstable: CTC {100 * shares[name]['CTC']:.1f} %, PCTC {100 * shares[name]['PCTC']:.1f} % of the "
             f"feasible points. Data: <a href='stability-{name}-ctc.npz'>CTC</a>, "
-            f"<a href='stability-{name}-pctc.npz'>PCTC</a> (NPZ).{stated}</p><img src='{fig}' style='width:100%'>")
+            f"<a href='stability-{name}-pctc.npz'>PCTC</a> (NPZ).{stated}</p><img src='{fig}' alt='3J3C {label}: the largest "
+            f"real part of the closed-loop poles of CTC and PCTC over the reduced angles (seed 001 {figs})'>")
     # the gains of the maps are not stated in seed 001: how the shares move with omega and f_v
     n_coarse = 31 if quick else 61
     sens_rows = [f"<tr><td>{setting}</td><td>{100 * ctc:.1f} %</td><td>{100 * pctc:.1f} %</td></tr>"
@@ -133,6 +163,10 @@ def maps_section(folder: str, points: int = 181, points_6j4c: int = 121, quick: 
     plots.plot_map_sections(folder, axis6, maps6, sections, "stability-6j4c-sections.png")
     for law, m in maps6.items():
         m.save(os.path.join(folder, f"stability-6j4c-sections-{law.lower()}.npz"))
+    for law in ("CTC", "PCTC"):
+        findings.add("seed 001", "Figs. 10 and 15", f"6J4C degenerate: unstable share under {law}", "held out",
+                     f"{100 * cube_maps[law].unstable_share:.1f} %", "-", "held out", f"{len(cube)}^3 grid, omega = 10",
+                     "6j4c-sections")
     rows = "".join(
         f"<tr><td>{law}</td><td>held out</td><td>{100 * shares['3j3c-degenerate'][law]:.1f} %</td>"
         f"<td>{100 * shares['3j3c-prototype'][law]:.1f} %</td><td>held out</td>"
@@ -150,15 +184,22 @@ def maps_section(folder: str, points: int = 181, points_6j4c: int = 121, quick: 
         + "<h4>Sensitivity to the unstated gains (3J3C degenerate, "
         f"{n_coarse}^2 grid)</h4><table><tr><th>setting</th><th>CTC unstable</th><th>PCTC unstable</th></tr>"
         + "".join(sens_rows) + "</table>"
-        f"<h4>6J4C degenerate, sections of alpha_I (seed 001 Figs. 10 and 15)</h4><p>{points_6j4c} x {points_6j4c} "
+        "<h4 id='6j4c-sections'>6J4C degenerate, sections of alpha_I (seed 001 Figs. 10 and 15)</h4>"
+        f"<p>{points_6j4c} x {points_6j4c} "
         f"grid of (alpha_II, alpha_III) at alpha_I in {sections} deg ({seconds6:.1f} s for both laws; the paper's "
         "section values are not legible in our copy, these are ours).</p>"
-        "<img src='stability-6j4c-sections.png' style='width:100%'>"
+        "<img src='stability-6j4c-sections.png' alt='6J4C degenerate: the largest real part of the closed-loop poles of "
+        "CTC and PCTC over (alpha_II, alpha_III) at fixed alpha_I (seed 001 Figs. 10 and 15)'>"
     )
 
 
-def seed000_section(folder: str, quick: bool = False) -> str:
+def _matrix(m: np.ndarray) -> str:
+    return "[" + "; ".join(", ".join(f"{v:.4g}" for v in row) for row in np.asarray(m)) + "]"
+
+
+def seed000_section(folder: str, quick: bool = False, findings: Findings | None = None) -> str:
     """Seed 000 Figs. 5, 7 and 8 and its DC-gain identities (Eqs. 30, 43, after Eq. 53)."""
+    findings = Findings() if findings is None else findings
     robot = Robot.preset("4j3c-force")
     wall = seed000.wall_paths(26 if quick else 500)
     ys, curves = wall["y"], wall["curves"]
@@ -167,6 +208,12 @@ def seed000_section(folder: str, quick: bool = False) -> str:
                delimiter=",", header="y," + ",".join(curves), comments="", fmt="%.9g")
     rows = "".join(f"<tr><td>{k}</td><td>{seed000.PAPER_WALL[k]}</td><td>{seed000.wall_verdict(ys, v)}</td></tr>"
                    for k, v in curves.items())
+    for k, v in curves.items():
+        ours = seed000.wall_verdict(ys, v)
+        agree = seed000.PAPER_WALL[k].startswith("stable") == (ours == "stable everywhere")
+        findings.add("seed 000", k.split("(")[-1].rstrip(")"), f"4J3C along the wall: {k.split(' (')[0]}",
+                     seed000.PAPER_WALL[k], ours, "-", "reproduced" if agree else "differs",
+                     f"{len(ys)} equilibria on the wall, rigid-wall constraint manifold", "force-control-4j3c")
     # DC gains at the middle of the path
     gains = seed000.dc_gains(wall["middle"])
     y, g30, g43 = gains["y"], gains["phfmc"], gains["admittance"]
@@ -182,19 +229,34 @@ def seed000_section(folder: str, quick: bool = False) -> str:
                             labels=("alpha_1", "alpha_3"))
     cobot_maps[40.0].save(os.path.join(folder, "stability-4j3c-cobot.npz"))
 
+    expected = {"Eq. 30": (g30, np.eye(2)), "Eq. 43": (g43, np.array([[1.0, 0.0], [0.0, -100.0]])),
+                "after Eq. 53": (g_cobot, np.eye(2) / 40.0)}
+    for item, (got, want) in expected.items():
+        err = float(np.abs(np.asarray(got) - want).max())
+        findings.add("seed 000", item, "DC gain of the closed loop (an identity of the paper)",
+                     _matrix(want), _matrix(np.asarray(got)), f"{err:.1e}",
+                     "reproduced" if err < 1e-6 else "differs", "from the linearised closed loop at the wall's middle",
+                     "force-control-4j3c")
+    cobot_share = cobot_maps[40.0].unstable_share
+    findings.add("seed 000", "Fig. 8", "cobot (admittance, K_d = 0): unstable configurations",
+                 "'a few', near the singularities", f"{100 * cobot_share:.1f} % of the feasible map (D_d = 40)", "-",
+                 "reproduced" if cobot_share < 0.05 else "differs", "the caption's M_q = 2I, 40I read as M_d = 2, D_d = 40",
+                 "force-control-4j3c")
+
     def fmt(g: np.ndarray) -> str:
         return "[" + "; ".join(", ".join(f"{v:.6g}" for v in row) for row in g) + "]"
 
     shares = ", ".join(f"D_d = {d:g}: {100 * m.unstable_share:.1f} %" + ("" if d == 40.0 else f" ({len(coarse)}^2 grid)")
                        for d, m in cobot_maps.items())
     return (
-        "<h3>Force control of the 4J3C (seed 000 Figs. 5, 7, 8)</h3>"
+        "<h3 id='force-control-4j3c'>Force control of the 4J3C (seed 000 Figs. 5, 7, 8)</h3>"
         "<p>Wall at x = -0.22 m pushing the end effector with 5 N, f_min = 10 N, omega = 12, K_p2 = 0.1, K_i2 = 10, "
         f"{len(ys)} points of y_EE in [0.1, 0.35] m, each equilibrium from seed 000 Eq. 29. The closed loop is taken "
         "on the constraint manifold of a rigid wall (3 tangent coordinates), with the contact force solved together "
         "with the tensions; admittance: K_d = 100, D_d = 20, the desired x 0.05 m behind the wall (K_d delta = 5 N).</p>"
         f"<table><tr><th>controller</th><th>seed 000</th><th>xjoint</th></tr>{rows}</table>"
-        "<img src='stability-4j3c-wall.png' style='width:100%'>"
+        "<img src='stability-4j3c-wall.png' alt='4J3C against the wall: the largest real part of the closed-loop poles of "
+        "PHFMC and of the admittance (M_d = 0.1, 1, 10) along the wall (seed 000 Figs. 5 and 7)'>"
         f"<p>DC gains at y = {y:.3f} m: PHFMC [y; f_contact] / [y_d; f_d] = {fmt(g30)} (Eq. 30: I); admittance "
         f"[y; f_contact] / [y_d; x_d] = {fmt(g43)} (Eq. 43: [1, 0; 0, -K_d]); cobot [x_dot; y_dot] / [f_x; f_y] "
         f"= {fmt(g_cobot)} (after Eq. 53: D_d^-1 = 0.025 I).</p>"
@@ -203,7 +265,8 @@ def seed000_section(folder: str, quick: bool = False) -> str:
         "Fig. 8 reads 'M_q = 2I and M_q = 40I'; we read it as M_d = 2 I and D_d = 40 I (the experiments' values) and "
         f"show how the share moves with D_d: {shares} unstable of the feasible points ({seconds:.1f} s for the three "
         "maps). The paper reports 'a few' unstable configurations, near the singularities.</p>"
-        f"<img src='{fig8}' style='height:330px'>"
+        f"<img src='{fig8}' alt='4J3C cobot (admittance with K_d = 0, M_d = 2, D_d = 40): the largest real part of the "
+        "closed-loop poles over (alpha_1, alpha_3) (seed 000 Fig. 8)'>"
         "<p>The same cobot (D_d = 40, at alpha_1 = 17.2, alpha_3 = -22.9 deg) in continuous time and sampled at the "
         "control period (the controller's own discrete step, seed 000 Eq. 33, and the plant with zero-order hold): "
         "decay rate max Re(s), or ln(max |z|) / T, in 1/s. At T = 10 ms the Eq. 33 integration has the pole "

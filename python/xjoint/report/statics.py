@@ -13,14 +13,17 @@ from ..papers.seed001 import fmin_sweep_6j4c, rest_pose_3j3c_study
 from ..plots import plot_fmin_sweep
 from ..robot import Robot, presets
 from ..statics import rest_poses
+from .document import Findings
 
 
 def _fmt(v: np.ndarray, digits: int = 2) -> str:
     return "[" + ", ".join(f"{x:.{digits}f}" for x in np.atleast_1d(v)) + "]"
 
 
-def statics_section(folder: str) -> str:
-    """Writes the statics figures and data into ``folder`` and returns the HTML section."""
+def statics_section(folder: str, findings: Findings | None = None) -> str:
+    """Writes the statics figures and data into ``folder`` and returns the HTML section;
+    its rows of the summary go to ``findings``."""
+    findings = Findings() if findings is None else findings
     rows = []
     for name in presets():
         robot = Robot.preset(name)
@@ -43,12 +46,23 @@ def statics_section(folder: str) -> str:
     np.savetxt(os.path.join(folder, "statics-6j4c-sweep.csv"), data, delimiter=",", header=header, comments="", fmt="%.9g")
     first, last = np.degrees(sweep["alpha"][0]), np.degrees(sweep["alpha"][-1])
     drift = np.degrees(np.abs(sweep["alpha"][-1] - sweep["alpha"][-11]))
+    gap = np.abs(np.asarray(study["difference_deg"])).max()
+    findings.add("seed 001", "§5.1", "3J3C prototype rest pose [deg]", _fmt(study["paper_deg"]), _fmt(study["ours_deg"]),
+                 f"up to {gap:.2f} deg", "reproduced" if gap < 0.5 else "differs",
+                 f"with a base lean of {ex['base_lean_deg']:.2f} deg and a {1000 * ex['free_length_m']:.0f} mm effective spring "
+                 f"free length (both unstated) it is {ex['error_deg']:.2f} deg off", "3j3c-prototype-at-rest")
+    converges = drift.max() < 0.5 and sweep["sigma_ratio"][-1] < 0.1 * sweep["sigma_ratio"][0]
+    findings.add("seed 001", "Figs. 3-4", "6J4C angles and rank of Z as f_min grows to 1000 N",
+                 "angles converge; Z loses rank", f"last 100 N move the angles <= {drift.max():.2f} deg; "
+                 f"sigma ratio {sweep['sigma_ratio'][0]:.1e} -> {sweep['sigma_ratio'][-1]:.1e}", "-",
+                 "reproduced" if converges else "differs", "the paper's curves are not digitised: the trend is compared",
+                 "6j4c-equilibria-against-f-min")
     return (
         "<section id='statics'><h2>Statics</h2>"
         "<h3>Rest poses (no tension)</h3><p>Stable rest poses reached from the straight pose and from uniform "
         "bends of +-0.5 rad (degrees).</p>"
         f"<table><tr><th>preset</th><th>rest pose(s) [deg]</th></tr>{''.join(rows)}</table>"
-        "<h3>3J3C prototype at rest (seed 001 §5.1)</h3>"
+        "<h3 id='3j3c-prototype-at-rest'>3J3C prototype at rest (seed 001 §5.1)</h3>"
         f"<table><tr><td>paper</td><td>{_fmt(study['paper_deg'])}</td></tr>"
         f"<tr><td>xjoint, preset as stated</td><td>{_fmt(study['ours_deg'])}</td></tr>"
         f"<tr><td>difference</td><td>{_fmt(study['difference_deg'])}</td></tr></table>"
@@ -58,8 +72,10 @@ def statics_section(folder: str) -> str:
         f"{1000 * ex['free_length_m']:.0f} mm (instead of 46 mm, e.g. spring hooks and attachment points) gives "
         f"{_fmt(ex['alpha_deg'])} deg, {ex['error_deg']:.2f} deg from the paper's value: the paper's pose is "
         "consistent with the model once these unstated details are allowed, and is most likely a measurement.</p>"
-        "<h3>6J4C equilibria against f_min (seed 001 Figs. 3-4)</h3>"
-        + "".join(f"<img src='{n}' alt='{n}' style='height:330px'>" for n in figures)
+        "<h3 id='6j4c-equilibria-against-f-min'>6J4C equilibria against f_min (seed 001 Figs. 3-4)</h3>"
+        + f"<img src='{figures[0]}' alt='6J4C at [x, y, gamma] = [-0.26 m, 0.36 m, 45 deg] against f_min: the joint angles "
+        "(seed 001 Fig. 3; colour: metamodule, dashed: its second joint) and the conditioning of Z (Fig. 4)'>"
+        + f"<img src='{figures[1]}' alt='The 6J4C at the first and the last f_min of the sweep'>"
         + f"<p>At f_min = 0 N: {_fmt(first, 1)} deg; at 1000 N: {_fmt(last, 1)} deg; change over the last 100 N: "
         f"at most {drift.max():.2f} deg: the angles converge as f_min grows, and sigma_min(Z)/sigma_max(Z) falls from "
         f"{sweep['sigma_ratio'][0]:.2e} to {sweep['sigma_ratio'][-1]:.2e} (Z loses rank), as seed 001 §2.3 says. "

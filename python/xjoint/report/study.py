@@ -48,7 +48,8 @@ def _spring_study(folder: str, quick: bool, full: bool) -> str:
         f"tension-feasible workspace shrinks as the springs stiffen, from {max(ws):.1f} % to {min(ws):.1f} % of the "
         "grid: stiffer springs "
         "need larger tensions to bend the joints.</p>"
-        f"<img src='{picture}' alt='spring study' style='height:auto;width:100%'>"
+        f"<img src='{picture}' alt='Seed 001 spring study: the PCTC unstable share and the tension-feasible share of the "
+        "3J3C degenerate robot over the spring stiffnesses k_left, k_right'>"
     )
 
 
@@ -107,7 +108,8 @@ def _routing_study(folder: str, quick: bool, full: bool) -> str:
         f"{_split(best_un)}, {100 * best_un['pctc_unstable_share']:.1f} %); the Pareto front has {len(front)} designs: "
         + ", ".join(f"{_strategy(r)} {_split(r)}" for r in front) + ". "
         + _routing_verdict(rows) + "</p>"
-        f"<img src='{picture}' alt='routing study' style='height:auto;width:100%'>"
+        f"<img src='{picture}' alt='Seed 003 §8 routing study: tension-feasible share against PCTC unstable share of "
+        "each ten-joint design, by routing strategy, with the Pareto front labelled by its splits'>"
     )
 
 
@@ -165,5 +167,6 @@ def _cable_count_study(folder: str, quick: bool, full: bool) -> str:
         f"{share.get(('6', 60.0), 0.0) - share.get(('5', 60.0), 0.0):.1f} more (at 100 N: "
         f"{share.get(('5', 100.0), 0.0) - share.get(('4', 100.0), 0.0):.1f} and "
         f"{share.get(('6', 100.0), 0.0) - share.get(('5', 100.0), 0.0):.1f}).</p>"
-        f"<img src='{picture}' alt='cable count study' style='height:auto;width:100%'>"
+        f"<img src='{picture}' alt='Seed 003 §2.2 cable-count study: wrench-feasible share of the 3-X robot with 3 to 6 "
+        "cables, for two motor tension limits'>"
     )

@@ -1,0 +1,95 @@
+"""The report of `make demo` (quick grids), written once: every preset and section in it, the
+summary's rows pointing at sections that exist, numbered figures; then opened in a real browser
+(headless Chromium from Debian, driven by selenium): every image loads, every link resolves,
+no script error; screenshots of the top (the summary) are saved beside the report."""
+
+import os
+import re
+import shutil
+
+import pytest
+
+import xjoint
+from xjoint.cli import main
+
+
+@pytest.fixture(scope="module")
+def report(tmp_path_factory):
+    folder = tmp_path_factory.mktemp("report")
+    assert main(["report", "-o", str(folder), "--quick"]) == 0
+    return folder
+
+
+@pytest.mark.slow
+def test_report_has_every_preset_and_a_summary(report):
+    index = (report / "index.html").read_text()
+    for name in xjoint.presets():
+        assert f"id='{name}'" in index
+        assert os.path.exists(report / f"{name}-bent.png")
+    # the design-study section: 3 x 3 designs in the quick report, their rows stored as Parquet
+    assert "id='studies'" in index and "9 of 9 designs computed" in index
+    assert os.path.exists(report / "study-3j3c-springs.png") and os.path.isdir(report / "study-3j3c-springs")
+    # the summary comes first, names the three papers, and each of its rows links to an existing anchor
+    assert index.index("id='summary'") < index.index("id='statics'") < index.index("id='appendix'")
+    for title in ("Force Control of an Underactuated Tendon-Driven", "Control analysis of an underactuated bio-inspired",
+                  "Identification and Control of a 3-X Cable-Driven"):
+        assert title in index
+    summary = index[index.index("id='summary'"):index.index("</section>", index.index("id='summary'"))]
+    rows = re.findall(r"<tr><td>seed \d{3}</td>", summary)
+    assert len(rows) >= 20
+    ids = set(re.findall(r"id='([^']+)'", index))
+    targets = re.findall(r"href='#([^']+)'", index)
+    assert targets and all(t in ids for t in targets), sorted(set(targets) - ids)
+    # figures numbered 1, 2, ... in order, each with a caption
+    numbers = [int(n) for n in re.findall(r"<b>Figure (\d+)\.</b>", index)]
+    assert numbers == list(range(1, len(numbers) + 1)) and len(numbers) >= 30
+    assert "<img" not in re.sub(r"<figure id='figure-\d+'><img", "", index)  # every picture is a numbered figure
+
+
+@pytest.mark.slow
+def test_the_report_in_a_browser(report):
+    webdriver = pytest.importorskip("selenium.webdriver")
+    chromium = shutil.which("chromium") or shutil.which("chromium-browser")
+    driver_path = shutil.which("chromedriver")
+    if chromium is None or driver_path is None:
+        pytest.fail("headless Chromium is needed (make installs Debian's chromium and chromium-driver)")
+    from selenium.webdriver.chrome.service import Service
+
+    options = webdriver.ChromeOptions()
+    options.binary_location = chromium
+    for flag in ("--headless=new", "--no-sandbox", "--disable-gpu", "--window-size=1280,1600", "--allow-file-access-from-files"):
+        options.add_argument(flag)
+    options.set_capability("goog:loggingPrefs", {"browser": "ALL"})
+    driver = webdriver.Chrome(service=Service(driver_path), options=options)
+    try:
+        driver.get((report / "index.html").as_uri())
+        broken = driver.execute_script(
+            "return Array.from(document.images).filter(i => !i.complete || i.naturalWidth === 0).map(i => i.src);")
+        assert broken == []
+        count = driver.execute_script("return document.images.length;")
+        assert count >= 30
+        # no picture stretched: each shown at its own aspect ratio
+        stretched = driver.execute_script(
+            "return Array.from(document.images).filter(i => Math.abs(i.width / i.height - i.naturalWidth / i.naturalHeight)"
+            " > 0.02 * i.naturalWidth / i.naturalHeight).map(i => i.src);")
+        assert stretched == []
+        hrefs = driver.execute_script("return Array.from(document.links).map(a => a.getAttribute('href'));")
+        for href in hrefs:
+            if href.startswith("#"):
+                assert driver.execute_script("return document.getElementById(arguments[0]) !== null;", href[1:]), href
+            elif not re.match(r"[a-z]+:", href):
+                assert os.path.exists(report / href), href
+        errors = [e for e in driver.get_log("browser") if e["level"] == "SEVERE"]
+        assert errors == []
+        assert driver.find_element("css selector", "#summary table.summary").is_displayed()
+        driver.save_screenshot(str(report / "screenshot-summary.png"))
+        driver.execute_script("document.getElementById('studies').scrollIntoView();")
+        driver.save_screenshot(str(report / "screenshot-studies.png"))
+    finally:
+        driver.quit()
+    assert (report / "screenshot-summary.png").stat().st_size > 10_000
+    keep = os.environ.get("XJOINT_SCREENSHOTS")  # a folder to keep the screenshots in (for the notes)
+    if keep:
+        os.makedirs(keep, exist_ok=True)
+        for name in ("screenshot-summary.png", "screenshot-studies.png"):
+            shutil.copy(report / name, os.path.join(keep, name))
