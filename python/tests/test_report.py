@@ -29,6 +29,9 @@ def test_report_has_every_preset_and_a_summary(report):
     # the design-study section: 3 x 3 designs in the quick report, their rows stored as Parquet
     assert "id='studies'" in index and "9 of 9 designs computed" in index
     assert os.path.exists(report / "study-3j3c-springs.png") and os.path.isdir(report / "study-3j3c-springs")
+    # MuJoCo: the cross-validation table holds on every preset
+    mujoco = index[index.index("id='mujoco'"):]
+    assert "Every difference is within its tolerance: yes" in mujoco and ">NO<" not in mujoco
     # the summary comes first, names the three papers, and each of its rows links to an existing anchor
     assert index.index("id='summary'") < index.index("id='statics'") < index.index("id='appendix'")
     for title in ("Force Control of an Underactuated Tendon-Driven", "Control analysis of an underactuated bio-inspired",

@@ -397,6 +397,35 @@ def plot_cable_count_study(folder: str, rows: list[dict[str, Any]], name: str = 
     return name
 
 
+def plot_two_plants(folder: str, ours: Any, theirs: Any, name: str = "mujoco-fig11-two-plants.png") -> str:
+    """The same run on the xjoint plant and on the MuJoCo plant: the end-effector coordinates and
+    the force on the wall against time, and their differences; written to ``folder/name``."""
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(3, 1, figsize=(9.0, 7.5), sharex=True)
+    for label, run, style in (("xjoint plant", ours, "-"), ("MuJoCo plant", theirs, "--")):
+        axes[0].plot(run.t, run.ee[:, 0], style, color="tab:blue", label=f"x, {label}")
+        axes[0].plot(run.t, run.ee[:, 1], style, color="tab:orange", label=f"y, {label}")
+        axes[1].plot(run.t, run.f_ext[:, 0], style, color="black", label=label)
+    axes[0].set_ylabel("end effector [m]")
+    axes[0].legend(fontsize=9, ncol=2)
+    axes[1].set_ylabel("force on the wall, x [N]")
+    axes[1].legend(fontsize=9)
+    axes[2].plot(ours.t, 1e3 * np.hypot(*(theirs.ee[:, :2] - ours.ee[:, :2]).T), color="tab:purple",
+                 label="end-effector distance [mm]")
+    axes[2].plot(ours.t, theirs.f_ext[:, 0] - ours.f_ext[:, 0], color="tab:red", label="wall force difference [N]")
+    axes[2].set_ylabel("MuJoCo - xjoint")
+    axes[2].set_xlabel("t [s]")
+    axes[2].legend(fontsize=9)
+    for ax in axes:
+        ax.grid(alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(os.path.join(folder, name), dpi=110)
+    fig.savefig(os.path.join(folder, name.replace(".png", ".svg")))
+    plt.close(fig)
+    return name
+
+
 def plot_map_line(path: str, axis_deg: np.ndarray, m: StabilityMap, title: str) -> str:
     """A map over one reduced angle: the largest real part of the poles, written to ``path``."""
     import matplotlib.pyplot as plt
@@ -573,6 +602,6 @@ def plot_identification(folder: str, s: Samples, reconstruction: tuple[Any, ...]
     return "ident-3x.png"
 
 
-__all__ = ["plot_routing_study", "plot_cable_count_study",
+__all__ = ["plot_routing_study", "plot_cable_count_study", "plot_two_plants",
            "draw_robot", "save_drawing", "cable_paths", "plot_runs", "map_figure", "plot_map_line", "plot_fmin_sweep",
            "plot_sweep_2j2c", "plot_friction_map", "plot_map_sections", "plot_wall_paths", "plot_identification"]

@@ -19,6 +19,7 @@ from ..robot import Robot, presets
 from ..scenario import Run
 from .document import Findings, assemble
 from .ident import ident_section
+from .mujoco import mujoco_section
 from .sim import sim_section
 from .stability import stability_section
 from .statics import statics_section
@@ -82,6 +83,7 @@ def write_report(folder: str = "report", *, quick: bool = False, full: bool = Fa
     if ident_runs and ident_runs[0].result.stopped is None:
         body += ident_section(folder, ident_runs[0].robot, ident_runs[0].result, findings)
     body += study_section(folder, quick=quick, full=full)
+    body += mujoco_section(folder, quick=quick)
     intro = (
         "<p>What xjoint reproduces of the three papers it implements, computed by <code>make demo</code> "
         "(<code>xjoint report</code>"
