@@ -29,6 +29,13 @@ def test_report_has_every_preset_and_a_summary(report):
     # the design-study section: 3 x 3 designs in the quick report, their rows stored as Parquet
     assert "id='studies'" in index and "9 of 9 designs computed" in index
     assert os.path.exists(report / "study-3j3c-springs.png") and os.path.isdir(report / "study-3j3c-springs")
+    # every CSV of the report parses: as many names in its header as values in its rows
+    import csv
+
+    for path in report.glob("*.csv"):
+        with open(path) as fh:
+            rows = list(csv.reader(fh))
+        assert len(rows) > 1 and all(len(r) == len(rows[0]) for r in rows), path.name
     # MuJoCo: the cross-validation table holds on every preset
     mujoco = index[index.index("id='mujoco'"):]
     assert "Every difference is within its tolerance: yes" in mujoco and ">NO<" not in mujoco

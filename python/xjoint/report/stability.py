@@ -7,6 +7,7 @@ module writes their data files and assembles the HTML."""
 from __future__ import annotations
 
 import os
+import re
 from typing import Any
 
 import numpy as np
@@ -193,6 +194,12 @@ def maps_section(folder: str, points: int = 181, points_6j4c: int = 121, quick: 
     )
 
 
+def _column(label: str) -> str:
+    """A CSV column name of a curve's label: no commas or spaces ("admittance, M_d = 0.1 (Fig. 7)" ->
+    "max_real_admittance_M_d=0.1")."""
+    return "max_real_" + "_".join(re.sub(r"\(.*?\)", "", label).replace(",", " ").split()).replace("_=_", "=")
+
+
 def _matrix(m: np.ndarray) -> str:
     return "[" + "; ".join(", ".join(f"{v:.4g}" for v in row) for row in np.asarray(m)) + "]"
 
@@ -205,7 +212,7 @@ def seed000_section(folder: str, quick: bool = False, findings: Findings | None 
     ys, curves = wall["y"], wall["curves"]
     plots.plot_wall_paths(folder, ys, curves, seed000.WALL_X)
     np.savetxt(os.path.join(folder, "stability-4j3c-wall.csv"), np.column_stack([ys] + list(curves.values())),
-               delimiter=",", header="y," + ",".join(curves), comments="", fmt="%.9g")
+               delimiter=",", header="y," + ",".join(_column(k) for k in curves), comments="", fmt="%.9g")
     rows = "".join(f"<tr><td>{k}</td><td>{seed000.PAPER_WALL[k]}</td><td>{seed000.wall_verdict(ys, v)}</td></tr>"
                    for k, v in curves.items())
     for k, v in curves.items():
