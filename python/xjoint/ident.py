@@ -119,13 +119,23 @@ def read_csv(path: str, n_cables: int, n_joints: int, camera: str | None = None)
     def table(file: str) -> dict[str, Array]:
         with open(file, encoding="utf-8") as fh:
             names = [n.strip().strip('"') for n in fh.readline().strip().split(",")]
+        import warnings
+
         try:
-            values = np.loadtxt(file, delimiter=",", skiprows=1, ndmin=2)
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore", UserWarning)  # an empty table: said below
+                values = np.loadtxt(file, delimiter=",", skiprows=1, ndmin=2)
         except ValueError as e:
             raise IdentificationError(f"{file}: not a table of numbers after its header line ({e})") from None
+        if values.size == 0:
+            raise IdentificationError(f"{file}: no rows of data after its header line")
         if values.shape[1] != len(names):
             raise IdentificationError(f"{file}: {len(names)} column names for {values.shape[1]} columns")
-        return dict(zip(names, values.T))
+        tab = dict(zip(names, values.T))
+        t = tab.get("t")
+        if t is not None and not (np.all(np.isfinite(t)) and np.all(np.diff(t) > 0.0)):
+            raise IdentificationError(f"{file}: column t must be finite and increasing")
+        return tab
 
     def columns(tab: dict[str, Array], file: str, prefix: str, count: int) -> Array:
         missing = [f"{prefix}{i}" for i in range(count) if f"{prefix}{i}" not in tab]
@@ -145,8 +155,9 @@ def read_csv(path: str, n_cables: int, n_joints: int, camera: str | None = None)
     if "clamped" in data and np.any(data["clamped"] != 0.0):
         raise IdentificationError(f"{path}: the plant clamped some commands (column clamped), so the forces f are "
                                   "not the applied ones")
-    return Measurements(data["t"], columns(data, path, "theta", n_cables),
-                        columns(data, path, "f", n_cables), cam["t"], columns(cam, cam_file, "alpha", n_joints))
+    theta, f = columns(data, path, "theta", n_cables), columns(data, path, "f", n_cables)
+    alpha = columns(cam, cam_file, "alpha", n_joints)  # each checks t too
+    return Measurements(data["t"], theta, f, cam["t"], alpha)
 
 
 def least_squares(w: ArrayLike, y: ArrayLike, names: tuple[str, ...] | list[str]) -> Identification:

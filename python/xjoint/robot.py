@@ -25,6 +25,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from . import _native
 from ._native import XjointError
+from .errors import PythonLayerError
 from .statics import Equilibrium, Projection, RestPose, equilibrium_from_native, parse_target
 
 Array = NDArray[np.float64]
@@ -32,7 +33,7 @@ Array = NDArray[np.float64]
 def _vec(x: ArrayLike, name: str) -> list[float]:
     a = np.asarray(x, dtype=float)
     if a.ndim != 1:
-        raise ValueError(f"{name}: expected a 1-D array, got shape {a.shape}")
+        raise PythonLayerError(f"{name}: expected a 1-D array, got shape {a.shape}")
     return a.tolist()
 
 

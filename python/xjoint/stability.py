@@ -31,6 +31,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from . import _native
+from .errors import PythonLayerError
 from .robot import Robot
 from .sim import Wall
 from .statics import Equilibrium
@@ -102,7 +103,7 @@ class LinearModel:
         bs, ds = [], []
         for name in chosen:
             if name not in names:
-                raise ValueError(f"inputs: unknown input {name!r} (known: {', '.join(names)})")
+                raise PythonLayerError(f"inputs: unknown input {name!r} (known: {', '.join(names)})")
             k = names.index(name)
             b, d = self.B[:, k].astype(complex), self.D[:, k].astype(complex)
             if fold and re.fullmatch(r"q_d\d+", name):
@@ -120,7 +121,7 @@ class LinearModel:
             return list(range(len(self.output_names)))
         for name in outputs:
             if name not in self.output_names:
-                raise ValueError(f"outputs: unknown output {name!r} (known: {', '.join(self.output_names)})")
+                raise PythonLayerError(f"outputs: unknown output {name!r} (known: {', '.join(self.output_names)})")
         return [self.output_names.index(n) for n in outputs]
 
     def transfer(self, s: complex, inputs: Sequence[str] | None = None, outputs: Sequence[str] | None = None, *,
@@ -129,7 +130,7 @@ class LinearModel:
         to the named outputs (all by default). With ``fold_reference`` (continuous time) a reference
         input ``q_d<i>`` includes its derivatives (s q_d, s^2 q_d): the papers' G(s) from Q^d(s)."""
         if self.B is None or self.C is None:
-            raise ValueError("transfer: this model has no inputs and outputs (the closed-form model carries A only)")
+            raise PythonLayerError("transfer: this model has no inputs and outputs (the closed-form model carries A only)")
         if self.period is not None and fold_reference:
             fold_reference = False  # a sampled model takes the reference and its derivatives as held inputs
         b, d = self._columns(inputs, s, fold_reference)
@@ -143,7 +144,7 @@ class LinearModel:
         the group inverse of A, A# = (A + R L)^-1 - R L (R, L: right and left null vectors, L R = I), valid
         for outputs that do not see the zero modes (rates, forces): the cobot's velocity per unit force."""
         if self.B is None or self.C is None:
-            raise ValueError("dc_gain: this model has no inputs and outputs")
+            raise PythonLayerError("dc_gain: this model has no inputs and outputs")
         b, d = self._columns(inputs, 0.0, self.period is None)
         rows = self._rows(outputs)
         # steady state: A x + B u = 0 (continuous) or x = A x + B u (sampled, z = 1)
@@ -157,7 +158,7 @@ class LinearModel:
             left = u[:, -k:].T
             left = np.linalg.solve(left @ right, left)
             if np.abs(self.C[rows] @ right).max() > 1e-6 * max(1.0, np.abs(self.C).max()):
-                raise ValueError("dc_gain: these outputs see the structural zero poles (the gain is infinite); "
+                raise PythonLayerError("dc_gain: these outputs see the structural zero poles (the gain is infinite); "
                                  "choose rates or forces")
             e = right @ left
             inverse = np.linalg.inv(a + e) - e
@@ -182,7 +183,7 @@ def _contact_axis(contact: Any) -> int | None:
         return 0
     if contact in ("x", "y"):
         return "xy".index(contact)
-    raise ValueError(f"contact: expected None, 'cobot', 'x', 'y' or a Wall, got {contact!r}")
+    raise PythonLayerError(f"contact: expected None, 'cobot', 'x', 'y' or a Wall, got {contact!r}")
 
 
 def linearize(robot: Robot, controller: Any, equilibrium: Equilibrium | ArrayLike, contact: Any = None,
@@ -228,11 +229,12 @@ def linearize(robot: Robot, controller: Any, equilibrium: Equilibrium | ArrayLik
     if isinstance(contact, Wall):
         x_wall = robot.end_effector(alpha0)[0]
         if abs(x_wall - contact.position) > 1e-6:
-            raise ValueError(f"contact: the equilibrium's end effector is at x = {x_wall:.6f} m, not on the wall at "
+            raise PythonLayerError(f"contact: the equilibrium's end effector is at x = {x_wall:.6f} m, not on the wall at "
                              f"x = {contact.position:.6f} m")
         push = 0.0 if f_ext is None else float(np.asarray(f_ext, dtype=float)[0]) * contact.normal_sign
         if push < 0.0:
-            raise ValueError("contact: the equilibrium's force would pull the end effector onto the wall (a wall only pushes)")
+            raise PythonLayerError("contact: the equilibrium's force would pull the end effector onto the wall "
+                                   "(a wall only pushes)")
     q, qd, qdd, force = controller._reference(reference)
     state0 = [0.0] * nat.n_state
     structural = 0
@@ -246,9 +248,9 @@ def linearize(robot: Robot, controller: Any, equilibrium: Equilibrium | ArrayLik
     names = [f"alpha{i}" for i in range(n)] + [f"alpha_dot{i}" for i in range(n)] + [f"z{i}" for i in range(nat.n_state)]
     if closed_form:
         if not isinstance(equilibrium, Equilibrium) or contact is not None or period is not None:
-            raise ValueError("closed_form: needs an Equilibrium, free motion and continuous time")
+            raise PythonLayerError("closed_form: needs an Equilibrium, free motion and continuous time")
         if f_ext is not None and np.any(np.asarray(f_ext, dtype=float) != 0.0):
-            raise ValueError("closed_form: the closed form holds without external force; use the differenced model")
+            raise PythonLayerError("closed_form: the closed form holds without external force; use the differenced model")
         A = np.asarray(nat.linearize_closed_form(robot._native, alpha0.tolist(), equilibrium.tensions.tolist()))
         return LinearModel(A=A, poles=np.linalg.eigvals(A), state_names=names)
     if period is None:
@@ -259,7 +261,7 @@ def linearize(robot: Robot, controller: Any, equilibrium: Equilibrium | ArrayLik
                            C=np.asarray(raw["c"]), D=np.asarray(raw["d"]), input_names=raw["inputs"],
                            output_names=raw["outputs"], structural_zeros=structural)
     if axis is not None:
-        raise ValueError("period: the sampled model is built in free motion (and cobot mode) only")
+        raise PythonLayerError("period: the sampled model is built in free motion (and cobot mode) only")
     raw = nat.linearize_discrete(robot._native, alpha0.tolist(), state0, q, qd, qdd, period=period, substeps=substeps,
                                  force=force, f_ext=fe, eps=1e-7 if eps is None else eps)
     A = np.asarray(raw["a"])
@@ -325,7 +327,7 @@ class StabilityMap:
     def status_counts(self) -> dict[str, int]:
         """Number of grid points of each status, by name (see :data:`STATUS_NAMES`)."""
         if self.status is None:
-            raise ValueError("status_counts: this map carries no status")
+            raise PythonLayerError("status_counts: this map carries no status")
         codes = np.bincount(self.status.ravel(), minlength=len(STATUS_NAMES))
         return {name: int(c) for name, c in zip(STATUS_NAMES, codes)}
 
@@ -347,7 +349,7 @@ class StabilityMap:
     def end_effector(self, robot: Robot) -> Array:
         """End-effector position [x, y] of each equilibrium (NaN where not feasible), grid + (2,)."""
         if self.alpha is None:
-            raise ValueError("end_effector: this map carries no equilibria")
+            raise PythonLayerError("end_effector: this map carries no equilibria")
         flat = self.alpha.reshape(-1, self.alpha.shape[-1])
         out = np.full((len(flat), 2), np.nan)
         for i, a in enumerate(flat):
@@ -373,10 +375,10 @@ def stability_map(robot: Robot, controller: Any, axes_deg: list[ArrayLike], *, o
     from .control import JointCtc, Phfmc
 
     if isinstance(ctrl, (Phfmc, JointCtc)):
-        raise ValueError(f"controller: a map over reduced angles is for motion controllers in free motion, not "
+        raise PythonLayerError(f"controller: a map over reduced angles is for motion controllers in free motion, not "
                          f"{type(ctrl).__name__} (use stability_path with contact= for force control)")
     if outputs is not None and outputs != ctrl.outputs:
-        raise ValueError(f"outputs: the controller controls {ctrl.outputs!r}, got {outputs!r}")
+        raise PythonLayerError(f"outputs: the controller controls {ctrl.outputs!r}, got {outputs!r}")
     outputs = ctrl.outputs
     k_d = getattr(ctrl, "k_d", None)
     structural = int(np.sum(np.asarray(k_d) == 0.0)) if k_d is not None else 0

@@ -21,6 +21,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from . import _native
+from .errors import PythonLayerError
 
 if TYPE_CHECKING:
     from .robot import Robot
@@ -36,7 +37,7 @@ def parse_target(target: Mapping[str, float]) -> list[tuple[str, int, float]]:
     for key, value in target.items():
         m = _TARGET.match(key)
         if m is None:
-            raise ValueError(
+            raise PythonLayerError(
                 f"target: unknown key {key!r}; use 'x', 'y', 'g' (gamma), 'alpha<i>' (joint i, 0-based) or 'reduced<i>'"
             )
         if m.group(2) is not None:
@@ -102,7 +103,7 @@ def _bounds(value: float | ArrayLike, n: int, name: str) -> list[float]:
     if a.ndim == 0:
         return [float(a)] * n
     if a.shape != (n,):
-        raise ValueError(f"{name}: expected a scalar or {n} values, got shape {a.shape}")
+        raise PythonLayerError(f"{name}: expected a scalar or {n} values, got shape {a.shape}")
     return a.tolist()
 
 
@@ -131,7 +132,7 @@ def distribute_tensions(
     """
     a = np.asarray(A, dtype=float)
     if a.ndim != 2:
-        raise ValueError(f"A: expected a 2-D matrix, got shape {a.shape}")
+        raise PythonLayerError(f"A: expected a 2-D matrix, got shape {a.shape}")
     nc = a.shape[1]
     up = None if upper is None else _bounds(upper, nc, "upper")
     raw = _native.distribute_tensions(
