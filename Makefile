@@ -13,7 +13,7 @@ $(STAMP): pyproject.toml Makefile
 	@command -v $(PYTHON) >/dev/null || { echo "error: $(PYTHON) not found (set PYTHON=...)"; exit 1; }
 	$(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip
-	$(PY) -m pip install --quiet "maturin>=1.7,<2" "numpy>=1.26" "matplotlib>=3.8" "pytest>=8" "mypy>=1.10" "control>=0.10" "scipy>=1.11" "ruff>=0.6" "dask[distributed]>=2024.1" "pyarrow>=15" "mujoco>=4.1,<5" "selenium>=4.20"
+	$(PY) -m pip install --quiet "maturin>=1.7,<2" "numpy>=1.26" "matplotlib>=3.8" "pytest>=8" "mypy>=1.10" "control>=0.10" "scipy>=1.11" "ruff>=0.6" "dask[distributed]>=2024.1" "pyarrow>=15" "mujoco>=4.1,<5" "selenium>=4.20" "hypothesis>=6.100" "tomli-w>=1.0"
 	@# the report's browser test drives Debian's headless Chromium (no browser download)
 	@command -v chromium >/dev/null && command -v chromedriver >/dev/null || { \
 	  if [ "$$(id -u)" = 0 ]; then apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium chromium-driver; \
