@@ -4,7 +4,7 @@ VENV ?= .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 
-.PHONY: help demo test test-rust test-python lint bench build clean
+.PHONY: help demo test test-rust test-python test-c lint bench build clean
 
 help:  ## list the targets
 	@grep -E '^[a-z-]+:.*## ' Makefile | sed 's/:.*## /\t/'
@@ -36,11 +36,28 @@ test-python: build  ## pytest (API, CLI, docstrings, type stub)
 
 lint: $(STAMP)  ## house rules: rustfmt, clippy (warnings are errors), ruff, mypy
 	cargo fmt --all -- --check
-	cargo clippy --release -p xjoint -p xjoint-py --all-targets -- -D warnings
+	cargo clippy --release -p xjoint -p xjoint-py -p xjoint-c --all-targets -- -D warnings
 	$(PY) -m ruff check python benchmarks
 	$(PY) -m mypy
 
-test: lint test-rust test-python  ## every test (house rules first)
+test: lint test-rust test-python test-c  ## every test (house rules first)
+
+# The C examples: compiled with the system's gcc against the static library, run under
+# AddressSanitizer and UndefinedBehaviorSanitizer (any report fails them).
+C_FLAGS := -std=c11 -D_DEFAULT_SOURCE -Wall -Wextra -Werror -O1 -g -fsanitize=address,undefined \
+	-fno-sanitize-recover=all -fno-omit-frame-pointer -Icrates/xjoint-c/include
+C_LIBS := target/release/libxjoint_c.a -lm -lpthread -ldl
+C_TESTS := abi_errors fig11_loop
+
+test-c: build  ## the C ABI: cargo tests of xjoint-c, C examples under ASan + UBSan, the C loop against simulate bit for bit
+	cargo test --release -p xjoint-c
+	cargo build --release -p xjoint-c
+	@command -v gcc >/dev/null || { apt-get update && apt-get install -y gcc; }
+	mkdir -p target/c
+	for t in $(C_TESTS); do gcc $(C_FLAGS) examples/c/$$t.c $(C_LIBS) -o target/c/$$t || exit 1; done
+	./target/c/abi_errors
+	./target/c/fig11_loop target/c/fig11.csv
+	$(PY) examples/c/compare_fig11.py target/c/fig11.csv
 
 bench: build  ## criterion benchmarks of the core and the Python benchmark script
 	cargo bench -p xjoint --bench model

@@ -1,0 +1,461 @@
+/* Every function of the C ABI fed NULL pointers, NaN and wrong sizes: each
+ * must return its error code (never crash, never write an output on an error),
+ * keep a message, and leave the handle usable. Run under AddressSanitizer and
+ * UndefinedBehaviorSanitizer by `make test-c`.
+ * Prints "N passed, M failed" and exits 1 on a failure. */
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+#include "xjoint.h"
+
+static int passed = 0, failed = 0;
+
+#define EXPECT(call, status)                                                                       \
+    do {                                                                                           \
+        int got_ = (call);                                                                         \
+        if (got_ == (status)) {                                                                    \
+            passed++;                                                                              \
+        } else {                                                                                   \
+            failed++;                                                                              \
+            char m_[512];                                                                          \
+            xj_last_error(m_, sizeof m_);                                                          \
+            fprintf(stderr, "%s:%d: %s returned %d, expected %s (%d); last error: %s\n", __FILE__, \
+                    __LINE__, #call, got_, #status, (int)(status), m_);                            \
+        }                                                                                          \
+    } while (0)
+
+#define TRUE(cond)                                                                     \
+    do {                                                                               \
+        if (cond) {                                                                    \
+            passed++;                                                                  \
+        } else {                                                                       \
+            failed++;                                                                  \
+            fprintf(stderr, "%s:%d: not true: %s\n", __FILE__, __LINE__, #cond);       \
+        }                                                                              \
+    } while (0)
+
+/* The thread's last message contains `word`. */
+static int message_has(const char *word) {
+    char m[512];
+    if (xj_last_error(m, sizeof m) != XJ_OK) return 0;
+    return strstr(m, word) != NULL;
+}
+
+int main(void) {
+    const double nan = NAN;
+    char buf[512];
+
+    /* ---- library ---- */
+    uint32_t version = 0;
+    EXPECT(xj_abi_version(&version), XJ_OK);
+    TRUE(version == XJ_ABI_VERSION);
+    EXPECT(xj_abi_version(NULL), XJ_ERR_NULL);
+    EXPECT(xj_last_error(NULL, 10), XJ_ERR_NULL);
+    EXPECT(xj_last_error(buf, 0), XJ_ERR_SIZE);
+    EXPECT(xj_last_error(buf, 4), XJ_OK); /* truncates */
+    TRUE(strlen(buf) <= 3);
+
+    /* ---- robot constructors ---- */
+    XjRobot *robot = (XjRobot *)&buf; /* garbage: must be set to NULL on error */
+    EXPECT(xj_robot_from_preset(NULL, &robot), XJ_ERR_NULL);
+    TRUE(robot == NULL);
+    EXPECT(xj_robot_from_preset("4j3c-force", NULL), XJ_ERR_NULL);
+    EXPECT(xj_robot_from_preset("no-such-robot", &robot), XJ_ERR_INVALID);
+    TRUE(robot == NULL && message_has("no-such-robot"));
+    EXPECT(xj_robot_from_preset("\xff\xfe", &robot), XJ_ERR_UTF8);
+    EXPECT(xj_robot_from_toml(NULL, &robot), XJ_ERR_NULL);
+    EXPECT(xj_robot_from_toml("name = 3", &robot), XJ_ERR_INVALID);
+    EXPECT(xj_robot_from_toml("not toml [", &robot), XJ_ERR_INVALID);
+    EXPECT(xj_robot_chain(0, 2, &robot), XJ_ERR_INVALID);
+    EXPECT(xj_robot_chain(100000, 4, &robot), XJ_ERR_INVALID);
+    EXPECT(xj_robot_chain(8, 4, NULL), XJ_ERR_NULL);
+    EXPECT(xj_robot_chain(8, 4, &robot), XJ_OK);
+    EXPECT(xj_robot_free(robot), XJ_OK);
+    EXPECT(xj_robot_free(NULL), XJ_OK); /* as free(NULL) */
+    EXPECT(xj_robot_from_preset("4j3c-force", &robot), XJ_OK);
+    TRUE(robot != NULL);
+
+    /* ---- robot functions ---- */
+    size_t n, nc, no;
+    EXPECT(xj_robot_sizes(NULL, &n, &nc, &no), XJ_ERR_NULL);
+    EXPECT(xj_robot_sizes(robot, NULL, &nc, &no), XJ_ERR_NULL);
+    EXPECT(xj_robot_sizes(robot, &n, NULL, &no), XJ_ERR_NULL);
+    EXPECT(xj_robot_sizes(robot, &n, &nc, NULL), XJ_ERR_NULL);
+    EXPECT(xj_robot_sizes(robot, &n, &nc, &no), XJ_OK);
+    TRUE(n == 4 && nc == 3 && no == 3);
+    double alpha[4] = {0.1, 0.2, 0.3, -0.2}, alpha_dot[4] = {0}, bad[4] = {0.1, nan, 0.3, -0.2};
+    double inf4[4] = {0.1, 0.2, INFINITY, -0.2};
+    double out[64];
+    /* named arrays (a compound literal's commas would split the EXPECT macro's argument) */
+    double far[4] = {4.0, 0.0, 0.0, 0.0}, nan2[2] = {NAN, 0.0}, nan3[3] = {1.0, NAN, 1.0};
+    double one_two[2] = {1.0, 2.0}, to[2] = {-0.25, 0.3}, big3[3] = {20.0, 200.0, 20.0};
+    /* getters before any evaluation */
+    EXPECT(xj_robot_end_effector(robot, out, 3), XJ_ERR_STATE);
+    EXPECT(xj_robot_evaluate(NULL, alpha, 4, alpha_dot, 4), XJ_ERR_NULL);
+    EXPECT(xj_robot_evaluate(robot, NULL, 4, alpha_dot, 4), XJ_ERR_NULL);
+    EXPECT(xj_robot_evaluate(robot, alpha, 4, NULL, 4), XJ_ERR_NULL);
+    EXPECT(xj_robot_evaluate(robot, alpha, 3, alpha_dot, 4), XJ_ERR_SIZE);
+    TRUE(message_has("alpha") && message_has("expected 4"));
+    EXPECT(xj_robot_evaluate(robot, alpha, 4, alpha_dot, 5), XJ_ERR_SIZE);
+    EXPECT(xj_robot_evaluate(robot, bad, 4, alpha_dot, 4), XJ_ERR_NON_FINITE);
+    TRUE(message_has("alpha[1]"));
+    EXPECT(xj_robot_evaluate(robot, alpha, 4, inf4, 4), XJ_ERR_NON_FINITE);
+    EXPECT(xj_robot_last_error(robot, buf, sizeof buf), XJ_OK);
+    TRUE(strstr(buf, "alpha_dot[2]") != NULL);
+    EXPECT(xj_robot_last_error(NULL, buf, sizeof buf), XJ_ERR_NULL);
+    EXPECT(xj_robot_last_error(robot, NULL, 10), XJ_ERR_NULL);
+    EXPECT(xj_robot_last_error(robot, buf, 0), XJ_ERR_SIZE);
+    EXPECT(xj_robot_evaluate(robot, alpha, 4, alpha_dot, 4), XJ_OK);
+    EXPECT(xj_robot_end_effector(NULL, out, 3), XJ_ERR_NULL);
+    EXPECT(xj_robot_end_effector(robot, NULL, 3), XJ_ERR_NULL);
+    EXPECT(xj_robot_end_effector(robot, out, 2), XJ_ERR_SIZE);
+    EXPECT(xj_robot_end_effector(robot, out, 3), XJ_OK);
+    EXPECT(xj_robot_jacobian(NULL, out, 12), XJ_ERR_NULL);
+    EXPECT(xj_robot_jacobian(robot, NULL, 12), XJ_ERR_NULL);
+    EXPECT(xj_robot_jacobian(robot, out, 8), XJ_ERR_SIZE);
+    EXPECT(xj_robot_jacobian(robot, out, 12), XJ_OK);
+    EXPECT(xj_robot_cable_matrix(NULL, out, 12), XJ_ERR_NULL);
+    EXPECT(xj_robot_cable_matrix(robot, NULL, 12), XJ_ERR_NULL);
+    EXPECT(xj_robot_cable_matrix(robot, out, 16), XJ_ERR_SIZE);
+    EXPECT(xj_robot_cable_matrix(robot, out, 12), XJ_OK);
+    EXPECT(xj_robot_mass_matrix(NULL, out, 16), XJ_ERR_NULL);
+    EXPECT(xj_robot_mass_matrix(robot, NULL, 16), XJ_ERR_NULL);
+    EXPECT(xj_robot_mass_matrix(robot, out, 4), XJ_ERR_SIZE);
+    EXPECT(xj_robot_mass_matrix(robot, out, 16), XJ_OK);
+    TRUE(out[1] == out[4] && out[0] > 0.0); /* symmetric, row-major */
+    EXPECT(xj_robot_bias(NULL, out, 4), XJ_ERR_NULL);
+    EXPECT(xj_robot_bias(robot, NULL, 4), XJ_ERR_NULL);
+    EXPECT(xj_robot_bias(robot, out, 3), XJ_ERR_SIZE);
+    EXPECT(xj_robot_bias(robot, out, 4), XJ_OK);
+    /* a refused evaluation changes nothing: the getters give the last one */
+    double bias_before[4], bias_after[4];
+    EXPECT(xj_robot_bias(robot, bias_before, 4), XJ_OK);
+    EXPECT(xj_robot_evaluate(robot, bad, 4, alpha_dot, 4), XJ_ERR_NON_FINITE);
+    EXPECT(xj_robot_bias(robot, bias_after, 4), XJ_OK);
+    TRUE(memcmp(bias_before, bias_after, sizeof bias_before) == 0);
+    EXPECT(xj_robot_evaluate(robot, far, 4, alpha_dot, 4), XJ_OK);
+    EXPECT(xj_robot_bias(robot, bias_after, 4), XJ_OK);
+    TRUE(memcmp(bias_before, bias_after, sizeof bias_before) != 0);
+
+    /* equilibrium */
+    XjTarget t2[2] = {{XJ_TARGET_X, 0, -0.19}, {XJ_TARGET_Y, 0, 0.34}};
+    XjTarget tnan[2] = {{XJ_TARGET_X, 0, -0.19}, {XJ_TARGET_Y, 0, NAN}};
+    XjTarget tkind[2] = {{XJ_TARGET_X, 0, -0.19}, {17, 0, 0.34}};
+    double a0[4], f0[3], res, fext[2] = {1.0, 0.0}, fext_nan[2] = {nan, 0.0};
+    uint32_t mc;
+    EXPECT(xj_robot_equilibrium(NULL, t2, 2, 10.0, NULL, 0, NULL, 0, a0, 4, f0, 3, &mc, &res), XJ_ERR_NULL);
+    EXPECT(xj_robot_equilibrium(robot, NULL, 2, 10.0, NULL, 0, NULL, 0, a0, 4, f0, 3, &mc, &res), XJ_ERR_NULL);
+    EXPECT(xj_robot_equilibrium(robot, t2, 1, 10.0, NULL, 0, NULL, 0, a0, 4, f0, 3, &mc, &res), XJ_ERR_SIZE);
+    EXPECT(xj_robot_equilibrium(robot, t2, 2, nan, NULL, 0, NULL, 0, a0, 4, f0, 3, &mc, &res), XJ_ERR_NON_FINITE);
+    EXPECT(xj_robot_equilibrium(robot, tnan, 2, 10.0, NULL, 0, NULL, 0, a0, 4, f0, 3, &mc, &res), XJ_ERR_NON_FINITE);
+    EXPECT(xj_robot_equilibrium(robot, tkind, 2, 10.0, NULL, 0, NULL, 0, a0, 4, f0, 3, &mc, &res), XJ_ERR_INVALID);
+    EXPECT(xj_robot_equilibrium(robot, t2, 2, 10.0, NULL, 2, NULL, 0, a0, 4, f0, 3, &mc, &res), XJ_ERR_NULL);
+    EXPECT(xj_robot_equilibrium(robot, t2, 2, 10.0, fext, 1, NULL, 0, a0, 4, f0, 3, &mc, &res), XJ_ERR_SIZE);
+    EXPECT(xj_robot_equilibrium(robot, t2, 2, 10.0, fext_nan, 2, NULL, 0, a0, 4, f0, 3, &mc, &res), XJ_ERR_NON_FINITE);
+    EXPECT(xj_robot_equilibrium(robot, t2, 2, 10.0, NULL, 0, bad, 4, a0, 4, f0, 3, &mc, &res), XJ_ERR_NON_FINITE);
+    EXPECT(xj_robot_equilibrium(robot, t2, 2, 10.0, NULL, 0, alpha, 3, a0, 4, f0, 3, &mc, &res), XJ_ERR_SIZE);
+    EXPECT(xj_robot_equilibrium(robot, t2, 2, 10.0, NULL, 0, NULL, 0, NULL, 4, f0, 3, &mc, &res), XJ_ERR_NULL);
+    EXPECT(xj_robot_equilibrium(robot, t2, 2, 10.0, NULL, 0, NULL, 0, a0, 3, f0, 3, &mc, &res), XJ_ERR_SIZE);
+    EXPECT(xj_robot_equilibrium(robot, t2, 2, 10.0, NULL, 0, NULL, 0, a0, 4, NULL, 3, &mc, &res), XJ_ERR_NULL);
+    EXPECT(xj_robot_equilibrium(robot, t2, 2, 10.0, NULL, 0, NULL, 0, a0, 4, f0, 4, &mc, &res), XJ_ERR_SIZE);
+    EXPECT(xj_robot_equilibrium(robot, t2, 2, 10.0, NULL, 0, NULL, 0, a0, 4, f0, 3, NULL, &res), XJ_ERR_NULL);
+    EXPECT(xj_robot_equilibrium(robot, t2, 2, 10.0, NULL, 0, NULL, 0, a0, 4, f0, 3, &mc, NULL), XJ_ERR_NULL);
+    EXPECT(xj_robot_equilibrium(robot, t2, 2, -1.0, NULL, 0, NULL, 0, a0, 4, f0, 3, &mc, &res), XJ_ERR_INVALID);
+    EXPECT(xj_robot_equilibrium(robot, t2, 2, 10.0, fext, 2, NULL, 0, a0, 4, f0, 3, &mc, &res), XJ_OK);
+    EXPECT(xj_robot_equilibrium(robot, t2, 2, 10.0, NULL, 0, a0, 4, a0, 4, f0, 3, &mc, &res), XJ_OK);
+
+    /* ---- controllers ---- */
+    XjController *ctrl = (XjController *)&buf;
+    EXPECT(xj_controller_from_toml(NULL, "kind = \"pctc\"", &ctrl), XJ_ERR_NULL);
+    TRUE(ctrl == NULL);
+    EXPECT(xj_controller_from_toml(robot, NULL, &ctrl), XJ_ERR_NULL);
+    EXPECT(xj_controller_from_toml(robot, "kind = \"pctc\"", NULL), XJ_ERR_NULL);
+    EXPECT(xj_controller_from_toml(robot, "kind = \"nope\"", &ctrl), XJ_ERR_INVALID);
+    TRUE(message_has("controller.kind"));
+    EXPECT(xj_controller_from_toml(robot, "kind = \"pctc\"\nomegaa = 3.0", &ctrl), XJ_ERR_INVALID);
+    TRUE(message_has("controller.omegaa"));
+    EXPECT(xj_controller_from_toml(robot, "kind = \"pctc\"\nomega = -3.0", &ctrl), XJ_ERR_INVALID);
+    EXPECT(xj_controller_from_toml(robot, "kind = \"pctc\"\nomega = nan", &ctrl), XJ_ERR_INVALID);
+    EXPECT(xj_controller_from_toml(robot, "kind = \"pctc\"\nf_desired = [3.0]", &ctrl), XJ_ERR_INVALID);
+    EXPECT(xj_controller_from_toml(robot, "kind = \"phfmc\"\nf_desired = [3.0, 1.0]", &ctrl), XJ_ERR_SIZE);
+    EXPECT(xj_controller_from_toml(robot, "kind = \"phfmc\"\nf_desired = [nan]", &ctrl), XJ_ERR_NON_FINITE);
+    EXPECT(xj_controller_from_toml(robot, "kind = \"joint-ctc\"", &ctrl), XJ_ERR_INVALID); /* 3 cables, 4 joints */
+    EXPECT(xj_controller_from_toml(robot, "kind = [", &ctrl), XJ_ERR_INVALID);
+    EXPECT(xj_controller_from_toml(robot, "kind = \"phfmc\"\nf_desired = [3.0]\nf_max = 92.3", &ctrl), XJ_OK);
+    EXPECT(xj_controller_free(ctrl), XJ_OK);
+    EXPECT(xj_controller_free(NULL), XJ_OK);
+    EXPECT(xj_controller_from_toml(robot, "kind = \"pctc\"\nf_max = 92.3", &ctrl), XJ_OK);
+
+    int32_t kind;
+    XjControllerSizes cs;
+    XjDiagnostics dg;
+    EXPECT(xj_controller_kind(NULL, &kind), XJ_ERR_NULL);
+    EXPECT(xj_controller_kind(ctrl, NULL), XJ_ERR_NULL);
+    EXPECT(xj_controller_kind(ctrl, &kind), XJ_OK);
+    TRUE(kind == XJ_PCTC);
+    EXPECT(xj_controller_sizes(NULL, &cs), XJ_ERR_NULL);
+    EXPECT(xj_controller_sizes(ctrl, NULL), XJ_ERR_NULL);
+    EXPECT(xj_controller_sizes(ctrl, &cs), XJ_OK);
+    TRUE(cs.n_joints == 4 && cs.n_cables == 3 && cs.n_reference == 2 && cs.n_force == 0 && cs.n_state == 2);
+    EXPECT(xj_controller_diagnostics(ctrl, &dg, NULL, 0, NULL, 0, NULL, 0), XJ_ERR_STATE); /* no step yet */
+
+    double q[2] = {-0.2, 0.3}, qd[2] = {0}, qdd[2] = {0}, qnan[2] = {nan, 0.3}, f[3] = {-1, -1, -1};
+    double fm[2] = {0.5, 0.0}, fd[1] = {3.0};
+#define STEP(c, a, na, ad, nad, fe, nfe, q_, qd_, qdd_, nq, fd_, nfd, dt, t, nt) \
+    xj_controller_step(c, a, na, ad, nad, fe, nfe, q_, qd_, qdd_, nq, fd_, nfd, dt, t, nt)
+    EXPECT(STEP(NULL, alpha, 4, alpha_dot, 4, NULL, 0, q, qd, qdd, 2, NULL, 0, 1e-3, f, 3), XJ_ERR_NULL);
+    EXPECT(STEP(ctrl, NULL, 4, alpha_dot, 4, NULL, 0, q, qd, qdd, 2, NULL, 0, 1e-3, f, 3), XJ_ERR_NULL);
+    EXPECT(STEP(ctrl, alpha, 4, NULL, 4, NULL, 0, q, qd, qdd, 2, NULL, 0, 1e-3, f, 3), XJ_ERR_NULL);
+    EXPECT(STEP(ctrl, alpha, 4, alpha_dot, 4, NULL, 2, q, qd, qdd, 2, NULL, 0, 1e-3, f, 3), XJ_ERR_NULL);
+    EXPECT(STEP(ctrl, alpha, 4, alpha_dot, 4, NULL, 0, NULL, qd, qdd, 2, NULL, 0, 1e-3, f, 3), XJ_ERR_NULL);
+    EXPECT(STEP(ctrl, alpha, 4, alpha_dot, 4, NULL, 0, q, NULL, qdd, 2, NULL, 0, 1e-3, f, 3), XJ_ERR_NULL);
+    EXPECT(STEP(ctrl, alpha, 4, alpha_dot, 4, NULL, 0, q, qd, NULL, 2, NULL, 0, 1e-3, f, 3), XJ_ERR_NULL);
+    EXPECT(STEP(ctrl, alpha, 4, alpha_dot, 4, NULL, 0, q, qd, qdd, 2, NULL, 0, 1e-3, NULL, 3), XJ_ERR_NULL);
+    EXPECT(STEP(ctrl, alpha, 3, alpha_dot, 4, NULL, 0, q, qd, qdd, 2, NULL, 0, 1e-3, f, 3), XJ_ERR_SIZE);
+    EXPECT(STEP(ctrl, alpha, 4, alpha_dot, 3, NULL, 0, q, qd, qdd, 2, NULL, 0, 1e-3, f, 3), XJ_ERR_SIZE);
+    EXPECT(STEP(ctrl, alpha, 4, alpha_dot, 4, fm, 1, q, qd, qdd, 2, NULL, 0, 1e-3, f, 3), XJ_ERR_SIZE);
+    EXPECT(STEP(ctrl, alpha, 4, alpha_dot, 4, NULL, 0, q, qd, qdd, 3, NULL, 0, 1e-3, f, 3), XJ_ERR_SIZE);
+    EXPECT(STEP(ctrl, alpha, 4, alpha_dot, 4, NULL, 0, q, qd, qdd, 2, fd, 1, 1e-3, f, 3), XJ_ERR_SIZE);
+    EXPECT(STEP(ctrl, alpha, 4, alpha_dot, 4, NULL, 0, q, qd, qdd, 2, NULL, 0, 1e-3, f, 4), XJ_ERR_SIZE);
+    EXPECT(STEP(ctrl, bad, 4, alpha_dot, 4, NULL, 0, q, qd, qdd, 2, NULL, 0, 1e-3, f, 3), XJ_ERR_NON_FINITE);
+    EXPECT(STEP(ctrl, alpha, 4, inf4, 4, NULL, 0, q, qd, qdd, 2, NULL, 0, 1e-3, f, 3), XJ_ERR_NON_FINITE);
+    EXPECT(STEP(ctrl, alpha, 4, alpha_dot, 4, nan2, 2, q, qd, qdd, 2, NULL, 0, 1e-3, f, 3), XJ_ERR_NON_FINITE);
+    EXPECT(STEP(ctrl, alpha, 4, alpha_dot, 4, NULL, 0, qnan, qd, qdd, 2, NULL, 0, 1e-3, f, 3), XJ_ERR_NON_FINITE);
+    EXPECT(STEP(ctrl, alpha, 4, alpha_dot, 4, NULL, 0, q, qnan, qdd, 2, NULL, 0, 1e-3, f, 3), XJ_ERR_NON_FINITE);
+    EXPECT(STEP(ctrl, alpha, 4, alpha_dot, 4, NULL, 0, q, qd, qnan, 2, NULL, 0, 1e-3, f, 3), XJ_ERR_NON_FINITE);
+    EXPECT(STEP(ctrl, alpha, 4, alpha_dot, 4, NULL, 0, q, qd, qdd, 2, NULL, 0, nan, f, 3), XJ_ERR_NON_FINITE);
+    EXPECT(STEP(ctrl, alpha, 4, alpha_dot, 4, NULL, 0, q, qd, qdd, 2, NULL, 0, 0.0, f, 3), XJ_ERR_INVALID);
+    EXPECT(STEP(ctrl, alpha, 4, alpha_dot, 4, NULL, 0, q, qd, qdd, 2, NULL, 0, -1e-3, f, 3), XJ_ERR_INVALID);
+    TRUE(f[0] == -1 && f[1] == -1 && f[2] == -1); /* no output written on an error */
+    EXPECT(xj_controller_last_error(ctrl, buf, sizeof buf), XJ_OK);
+    TRUE(strstr(buf, "dt") != NULL);
+    EXPECT(xj_controller_last_error(NULL, buf, sizeof buf), XJ_ERR_NULL);
+    EXPECT(xj_controller_last_error(ctrl, NULL, 4), XJ_ERR_NULL);
+    EXPECT(STEP(ctrl, alpha, 4, alpha_dot, 4, fm, 2, q, qd, qdd, 2, NULL, 0, 1e-3, f, 3), XJ_OK);
+    TRUE(f[0] >= 10.0 - 1e-9 && f[1] >= 10.0 - 1e-9 && f[2] >= 10.0 - 1e-9);
+
+    double gamma[16], w[16];
+    uint8_t sat[3];
+    EXPECT(xj_controller_diagnostics(NULL, &dg, NULL, 0, NULL, 0, NULL, 0), XJ_ERR_NULL);
+    EXPECT(xj_controller_diagnostics(ctrl, NULL, NULL, 0, NULL, 0, NULL, 0), XJ_ERR_NULL);
+    EXPECT(xj_controller_diagnostics(ctrl, &dg, NULL, 3, NULL, 0, NULL, 0), XJ_ERR_NULL);
+    EXPECT(xj_controller_diagnostics(ctrl, &dg, gamma, 0, NULL, 0, NULL, 0), XJ_ERR_SIZE);
+    EXPECT(xj_controller_diagnostics(ctrl, &dg, NULL, 0, NULL, 2, NULL, 0), XJ_ERR_NULL);
+    EXPECT(xj_controller_diagnostics(ctrl, &dg, NULL, 0, w, 1, NULL, 0), XJ_ERR_SIZE);
+    EXPECT(xj_controller_diagnostics(ctrl, &dg, NULL, 0, NULL, 0, NULL, 3), XJ_ERR_NULL);
+    EXPECT(xj_controller_diagnostics(ctrl, &dg, NULL, 0, NULL, 0, sat, 2), XJ_ERR_SIZE);
+    EXPECT(xj_controller_diagnostics(ctrl, &dg, gamma, 16, w, 16, sat, 3), XJ_OK);
+    TRUE(dg.n_w == 2 && dg.n_gamma == 2 && dg.min_cable >= 0 && dg.min_cable < 3 && dg.in_contact == 0);
+
+    double st[2];
+    EXPECT(xj_controller_get_state(NULL, st, 2), XJ_ERR_NULL);
+    EXPECT(xj_controller_get_state(ctrl, NULL, 2), XJ_ERR_NULL);
+    EXPECT(xj_controller_get_state(ctrl, st, 3), XJ_ERR_SIZE);
+    EXPECT(xj_controller_get_state(ctrl, st, 2), XJ_OK);
+    TRUE(st[0] != 0.0); /* the integral of a non-zero error */
+    EXPECT(xj_controller_set_state(NULL, st, 2), XJ_ERR_NULL);
+    EXPECT(xj_controller_set_state(ctrl, NULL, 2), XJ_ERR_NULL);
+    EXPECT(xj_controller_set_state(ctrl, st, 1), XJ_ERR_SIZE);
+    EXPECT(xj_controller_set_state(ctrl, qnan, 2), XJ_ERR_NON_FINITE);
+    EXPECT(xj_controller_set_state(ctrl, one_two, 2), XJ_OK);
+    EXPECT(xj_controller_get_state(ctrl, st, 2), XJ_OK);
+    TRUE(st[0] == 1.0 && st[1] == 2.0);
+    EXPECT(xj_controller_reset(NULL), XJ_ERR_NULL);
+    EXPECT(xj_controller_reset(ctrl), XJ_OK);
+    EXPECT(xj_controller_get_state(ctrl, st, 2), XJ_OK);
+    TRUE(st[0] == 0.0 && st[1] == 0.0);
+
+    /* a force-controlled law: the force reference's size */
+    XjController *ph = NULL;
+    EXPECT(xj_controller_from_toml(robot, "kind = \"phfmc\"\nforce_outputs = \"x\"", &ph), XJ_OK);
+    EXPECT(STEP(ph, alpha, 4, alpha_dot, 4, fm, 2, q, qd, qdd, 2, fd, 2, 1e-3, f, 3), XJ_ERR_SIZE);
+    EXPECT(STEP(ph, alpha, 4, alpha_dot, 4, fm, 2, q, qd, qdd, 2, NULL, 1, 1e-3, f, 3), XJ_ERR_NULL);
+    EXPECT(STEP(ph, alpha, 4, alpha_dot, 4, fm, 2, q, qd, qdd, 2, nan2, 1, 1e-3, f, 3), XJ_ERR_NON_FINITE);
+    EXPECT(STEP(ph, alpha, 4, alpha_dot, 4, fm, 2, q, qd, qdd, 2, fd, 1, 1e-3, f, 3), XJ_OK);
+    EXPECT(xj_controller_free(ph), XJ_OK);
+
+    /* ---- trajectories ---- */
+    XjTrajectory *tr = (XjTrajectory *)&buf;
+    EXPECT(xj_trajectory_new(NULL, 2, &tr), XJ_ERR_NULL);
+    TRUE(tr == NULL);
+    EXPECT(xj_trajectory_new(q, 0, &tr), XJ_ERR_INVALID);
+    EXPECT(xj_trajectory_new(qnan, 2, &tr), XJ_ERR_NON_FINITE);
+    EXPECT(xj_trajectory_new(q, 2, NULL), XJ_ERR_NULL);
+    EXPECT(xj_trajectory_new(q, 2, &tr), XJ_OK);
+    EXPECT(xj_trajectory_move_to(NULL, q, 2, 1.0, XJ_CYCLOIDAL), XJ_ERR_NULL);
+    EXPECT(xj_trajectory_move_to(tr, NULL, 2, 1.0, XJ_CYCLOIDAL), XJ_ERR_NULL);
+    EXPECT(xj_trajectory_move_to(tr, q, 3, 1.0, XJ_CYCLOIDAL), XJ_ERR_SIZE);
+    EXPECT(xj_trajectory_move_to(tr, qnan, 2, 1.0, XJ_CYCLOIDAL), XJ_ERR_NON_FINITE);
+    EXPECT(xj_trajectory_move_to(tr, q, 2, nan, XJ_CYCLOIDAL), XJ_ERR_NON_FINITE);
+    EXPECT(xj_trajectory_move_to(tr, q, 2, -1.0, XJ_CYCLOIDAL), XJ_ERR_INVALID);
+    EXPECT(xj_trajectory_move_to(tr, q, 2, 1.0, 7), XJ_ERR_INVALID);
+    EXPECT(xj_trajectory_move_to(tr, to, 2, 1.0, XJ_QUINTIC), XJ_OK);
+    EXPECT(xj_trajectory_pause(NULL, 1.0), XJ_ERR_NULL);
+    EXPECT(xj_trajectory_pause(tr, nan), XJ_ERR_NON_FINITE);
+    EXPECT(xj_trajectory_pause(tr, 0.0), XJ_ERR_INVALID);
+    EXPECT(xj_trajectory_pause(tr, 0.5), XJ_OK);
+    double dur = 0.0;
+    EXPECT(xj_trajectory_duration(NULL, &dur), XJ_ERR_NULL);
+    EXPECT(xj_trajectory_duration(tr, NULL), XJ_ERR_NULL);
+    EXPECT(xj_trajectory_duration(tr, &dur), XJ_OK);
+    TRUE(dur == 1.5);
+    double tq[2], tqd[2], tqdd[2];
+    EXPECT(xj_trajectory_eval(NULL, 0.5, tq, tqd, tqdd, 2), XJ_ERR_NULL);
+    EXPECT(xj_trajectory_eval(tr, 0.5, NULL, tqd, tqdd, 2), XJ_ERR_NULL);
+    EXPECT(xj_trajectory_eval(tr, 0.5, tq, NULL, tqdd, 2), XJ_ERR_NULL);
+    EXPECT(xj_trajectory_eval(tr, 0.5, tq, tqd, NULL, 2), XJ_ERR_NULL);
+    EXPECT(xj_trajectory_eval(tr, 0.5, tq, tqd, tqdd, 1), XJ_ERR_SIZE);
+    EXPECT(xj_trajectory_eval(tr, nan, tq, tqd, tqdd, 2), XJ_ERR_NON_FINITE);
+    EXPECT(xj_trajectory_eval(tr, 0.5, tq, tqd, tqdd, 2), XJ_OK);
+    TRUE(fabs(tq[0] + 0.225) < 1e-12 && tqd[0] < 0.0); /* half-way, moving to -x */
+    EXPECT(xj_trajectory_last_error(tr, buf, sizeof buf), XJ_OK);
+    EXPECT(xj_trajectory_last_error(NULL, buf, sizeof buf), XJ_ERR_NULL);
+    EXPECT(xj_trajectory_free(tr), XJ_OK);
+    EXPECT(xj_trajectory_free(NULL), XJ_OK);
+
+    /* ---- plant ---- */
+    XjPlantOptions po;
+    EXPECT(xj_plant_options_default(NULL), XJ_ERR_NULL);
+    EXPECT(xj_plant_options_default(&po), XJ_OK);
+    XjPlant *plant = (XjPlant *)&buf;
+    EXPECT(xj_plant_new(NULL, &po, &plant), XJ_ERR_NULL);
+    TRUE(plant == NULL);
+    EXPECT(xj_plant_new(robot, NULL, &plant), XJ_ERR_NULL);
+    EXPECT(xj_plant_new(robot, &po, NULL), XJ_ERR_NULL);
+    po.cables = 9;
+    EXPECT(xj_plant_new(robot, &po, &plant), XJ_ERR_INVALID);
+    po.cables = XJ_CABLES_ELASTIC; /* 4j3c-force has no [elasticity] */
+    EXPECT(xj_plant_new(robot, &po, &plant), XJ_ERR_INVALID);
+    po.cables = XJ_CABLES_RIGID;
+    po.integrator = 5;
+    EXPECT(xj_plant_new(robot, &po, &plant), XJ_ERR_INVALID);
+    po.integrator = XJ_RK4;
+    po.f_max = nan;
+    EXPECT(xj_plant_new(robot, &po, &plant), XJ_ERR_NON_FINITE);
+    po.f_max = -3.0;
+    EXPECT(xj_plant_new(robot, &po, &plant), XJ_ERR_INVALID);
+    po.f_max = 92.3;
+    EXPECT(xj_plant_new(robot, &po, &plant), XJ_OK);
+    XjWall wall = {-0.22, 1.0, 1e5, 200.0, 0.1};
+    XjWall wbad = wall;
+    EXPECT(xj_plant_set_wall(NULL, &wall), XJ_ERR_NULL);
+    wbad.position = nan;
+    EXPECT(xj_plant_set_wall(plant, &wbad), XJ_ERR_NON_FINITE);
+    wbad = wall;
+    wbad.normal_sign = 0.5;
+    EXPECT(xj_plant_set_wall(plant, &wbad), XJ_ERR_INVALID);
+    wbad = wall;
+    wbad.stiffness = -1.0;
+    EXPECT(xj_plant_set_wall(plant, &wbad), XJ_ERR_INVALID);
+    EXPECT(xj_plant_set_wall(plant, &wall), XJ_OK);
+    EXPECT(xj_plant_set_wall(plant, NULL), XJ_OK); /* removes it */
+    EXPECT(xj_plant_set_user_force(NULL, fm, 2), XJ_ERR_NULL);
+    EXPECT(xj_plant_set_user_force(plant, NULL, 2), XJ_ERR_NULL);
+    EXPECT(xj_plant_set_user_force(plant, fm, 3), XJ_ERR_SIZE);
+    EXPECT(xj_plant_set_user_force(plant, nan2, 2), XJ_ERR_NON_FINITE);
+    EXPECT(xj_plant_set_user_force(plant, fm, 2), XJ_OK);
+    EXPECT(xj_plant_set_user_force(plant, NULL, 0), XJ_OK);
+    EXPECT(xj_plant_set_rest(NULL, a0, 4), XJ_ERR_NULL);
+    EXPECT(xj_plant_set_rest(plant, NULL, 4), XJ_ERR_NULL);
+    EXPECT(xj_plant_set_rest(plant, a0, 5), XJ_ERR_SIZE);
+    EXPECT(xj_plant_set_rest(plant, bad, 4), XJ_ERR_NON_FINITE);
+    EXPECT(xj_plant_set_rest(plant, a0, 4), XJ_OK);
+    int32_t clamped = -1;
+    EXPECT(xj_plant_set_commands(NULL, f0, 3, &clamped), XJ_ERR_NULL);
+    EXPECT(xj_plant_set_commands(plant, NULL, 3, &clamped), XJ_ERR_NULL);
+    EXPECT(xj_plant_set_commands(plant, f0, 2, &clamped), XJ_ERR_SIZE);
+    EXPECT(xj_plant_set_commands(plant, nan3, 3, &clamped), XJ_ERR_NON_FINITE);
+    EXPECT(xj_plant_set_commands(plant, big3, 3, &clamped), XJ_OK);
+    TRUE(clamped == 1);
+    EXPECT(xj_plant_set_commands(plant, f0, 3, NULL), XJ_OK); /* clamped is optional */
+    EXPECT(xj_plant_step(NULL, 1e-4, 10), XJ_ERR_NULL);
+    EXPECT(xj_plant_step(plant, nan, 10), XJ_ERR_NON_FINITE);
+    EXPECT(xj_plant_step(plant, 0.0, 10), XJ_ERR_INVALID);
+    EXPECT(xj_plant_step(plant, 1e-4, 0), XJ_ERR_INVALID);
+    EXPECT(xj_plant_step(plant, 1e-4, 10), XJ_OK);
+    double pa[4], pad[4], pee[3], pfe[2], pt[3];
+    EXPECT(xj_plant_observe(NULL, pa, 4, pad, 4, pee, 3, pfe, 2), XJ_ERR_NULL);
+    EXPECT(xj_plant_observe(plant, NULL, 4, pad, 4, pee, 3, pfe, 2), XJ_ERR_NULL);
+    EXPECT(xj_plant_observe(plant, pa, 4, NULL, 4, pee, 3, pfe, 2), XJ_ERR_NULL);
+    EXPECT(xj_plant_observe(plant, pa, 4, pad, 4, NULL, 3, pfe, 2), XJ_ERR_NULL);
+    EXPECT(xj_plant_observe(plant, pa, 4, pad, 4, pee, 3, NULL, 2), XJ_ERR_NULL);
+    EXPECT(xj_plant_observe(plant, pa, 3, pad, 4, pee, 3, pfe, 2), XJ_ERR_SIZE);
+    EXPECT(xj_plant_observe(plant, pa, 4, pad, 5, pee, 3, pfe, 2), XJ_ERR_SIZE);
+    EXPECT(xj_plant_observe(plant, pa, 4, pad, 4, pee, 2, pfe, 2), XJ_ERR_SIZE);
+    EXPECT(xj_plant_observe(plant, pa, 4, pad, 4, pee, 3, pfe, 3), XJ_ERR_SIZE);
+    EXPECT(xj_plant_observe(plant, pa, 4, pad, 4, pee, 3, pfe, 2), XJ_OK);
+    EXPECT(xj_plant_tensions(NULL, pt, 3), XJ_ERR_NULL);
+    EXPECT(xj_plant_tensions(plant, NULL, 3), XJ_ERR_NULL);
+    EXPECT(xj_plant_tensions(plant, pt, 4), XJ_ERR_SIZE);
+    EXPECT(xj_plant_tensions(plant, pt, 3), XJ_OK);
+    TRUE(fabs(pt[0] - f0[0]) < 1e-12);
+    EXPECT(xj_plant_last_error(plant, buf, sizeof buf), XJ_OK);
+    EXPECT(xj_plant_last_error(NULL, buf, sizeof buf), XJ_ERR_NULL);
+
+    /* ---- sensors ---- */
+    XjSensorOptions so;
+    EXPECT(xj_sensor_options_default(NULL), XJ_ERR_NULL);
+    EXPECT(xj_sensor_options_default(&so), XJ_OK);
+    XjSensors *sensors = (XjSensors *)&buf;
+    EXPECT(xj_sensors_new(NULL, &so, 1e-3, &sensors), XJ_ERR_NULL);
+    TRUE(sensors == NULL);
+    EXPECT(xj_sensors_new(robot, NULL, 1e-3, &sensors), XJ_ERR_NULL);
+    EXPECT(xj_sensors_new(robot, &so, 1e-3, NULL), XJ_ERR_NULL);
+    EXPECT(xj_sensors_new(robot, &so, nan, &sensors), XJ_ERR_NON_FINITE);
+    EXPECT(xj_sensors_new(robot, &so, 0.0, &sensors), XJ_ERR_INVALID);
+    so.joints = 3;
+    EXPECT(xj_sensors_new(robot, &so, 1e-3, &sensors), XJ_ERR_INVALID);
+    so.joints = XJ_JOINTS_MOTOR_ENCODERS; /* 3 cables cannot estimate 4 joints */
+    EXPECT(xj_sensors_new(robot, &so, 1e-3, &sensors), XJ_ERR_INVALID);
+    so.joints = XJ_JOINTS_ENCODERS;
+    so.velocity_filter_hz = 600.0; /* above half the sampling rate */
+    EXPECT(xj_sensors_new(robot, &so, 1e-3, &sensors), XJ_ERR_INVALID);
+    so.velocity_filter_hz = nan;
+    EXPECT(xj_sensors_new(robot, &so, 1e-3, &sensors), XJ_ERR_NON_FINITE);
+    so.velocity_filter_hz = -1.0;
+    EXPECT(xj_sensors_new(robot, &so, 1e-3, &sensors), XJ_ERR_INVALID);
+    so.velocity_filter_hz = 30.0;
+    so.force_noise = -0.1;
+    EXPECT(xj_sensors_new(robot, &so, 1e-3, &sensors), XJ_ERR_INVALID);
+    so.force_noise = 0.05;
+    EXPECT(xj_sensors_new(robot, &so, 1e-3, &sensors), XJ_OK);
+    double sa[4], sad[4], sf[2], cmd[3] = {10.0, 10.0, 10.0};
+    EXPECT(xj_sensors_measure(NULL, plant, cmd, 3, sa, 4, sad, 4, sf, 2), XJ_ERR_NULL);
+    EXPECT(xj_sensors_measure(sensors, NULL, cmd, 3, sa, 4, sad, 4, sf, 2), XJ_ERR_NULL);
+    EXPECT(xj_sensors_measure(sensors, plant, NULL, 3, sa, 4, sad, 4, sf, 2), XJ_ERR_NULL);
+    EXPECT(xj_sensors_measure(sensors, plant, cmd, 3, NULL, 4, sad, 4, sf, 2), XJ_ERR_NULL);
+    EXPECT(xj_sensors_measure(sensors, plant, cmd, 3, sa, 4, NULL, 4, sf, 2), XJ_ERR_NULL);
+    EXPECT(xj_sensors_measure(sensors, plant, cmd, 3, sa, 4, sad, 4, NULL, 2), XJ_ERR_NULL);
+    EXPECT(xj_sensors_measure(sensors, plant, cmd, 2, sa, 4, sad, 4, sf, 2), XJ_ERR_SIZE);
+    EXPECT(xj_sensors_measure(sensors, plant, cmd, 3, sa, 3, sad, 4, sf, 2), XJ_ERR_SIZE);
+    EXPECT(xj_sensors_measure(sensors, plant, cmd, 3, sa, 4, sad, 3, sf, 2), XJ_ERR_SIZE);
+    EXPECT(xj_sensors_measure(sensors, plant, cmd, 3, sa, 4, sad, 4, sf, 3), XJ_ERR_SIZE);
+    EXPECT(xj_sensors_measure(sensors, plant, nan3, 3, sa, 4, sad, 4, sf, 2), XJ_ERR_NON_FINITE);
+    EXPECT(xj_sensors_measure(sensors, plant, cmd, 3, sa, 4, sad, 4, sf, 2), XJ_OK);
+    TRUE(fabs(sa[0] - pa[0]) < 1e-5); /* 19-bit encoders */
+    EXPECT(xj_sensors_last_error(sensors, buf, sizeof buf), XJ_OK);
+    EXPECT(xj_sensors_last_error(NULL, buf, sizeof buf), XJ_ERR_NULL);
+    /* a sensor chain of another robot on this plant */
+    XjRobot *other = NULL;
+    XjSensors *other_sensors = NULL;
+    EXPECT(xj_robot_from_preset("6j4c", &other), XJ_OK);
+    EXPECT(xj_sensor_options_default(&so), XJ_OK);
+    EXPECT(xj_sensors_new(other, &so, 1e-3, &other_sensors), XJ_OK);
+    double oa[6], oad[6], oc[4] = {10, 10, 10, 10};
+    EXPECT(xj_sensors_measure(other_sensors, plant, oc, 4, oa, 6, oad, 6, sf, 2), XJ_ERR_INVALID);
+    EXPECT(xj_sensors_free(other_sensors), XJ_OK);
+    EXPECT(xj_robot_free(other), XJ_OK);
+
+    /* the handles still work after all these errors; free them */
+    EXPECT(STEP(ctrl, sa, 4, sad, 4, sf, 2, q, qd, qdd, 2, NULL, 0, 1e-3, f, 3), XJ_OK);
+    EXPECT(xj_sensors_free(sensors), XJ_OK);
+    EXPECT(xj_sensors_free(NULL), XJ_OK);
+    EXPECT(xj_plant_free(plant), XJ_OK);
+    EXPECT(xj_plant_free(NULL), XJ_OK);
+    EXPECT(xj_controller_free(ctrl), XJ_OK);
+    EXPECT(xj_robot_free(robot), XJ_OK);
+
+    printf("abi_errors: %d passed, %d failed\n", passed, failed);
+    return failed ? 1 : 0;
+}
