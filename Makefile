@@ -4,7 +4,7 @@ VENV ?= .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 
-.PHONY: help demo test test-rust test-python test-c lint bench build clean
+.PHONY: help demo test test-rust test-python test-c lint bench bench-c build clean
 
 help:  ## list the targets
 	@grep -E '^[a-z-]+:.*## ' Makefile | sed 's/:.*## /\t/'
@@ -48,16 +48,27 @@ C_FLAGS := -std=c11 -D_DEFAULT_SOURCE -Wall -Wextra -Werror -O1 -g -fsanitize=ad
 	-fno-sanitize-recover=all -fno-omit-frame-pointer -Icrates/xjoint-c/include
 C_LIBS := target/release/libxjoint_c.a -lm -lpthread -ldl
 C_TESTS := abi_errors fig11_loop
+CXX_TESTS := ros2_control_skeleton twincat_cyclic
 
 test-c: build  ## the C ABI: cargo tests of xjoint-c, C examples under ASan + UBSan, the C loop against simulate bit for bit
 	cargo test --release -p xjoint-c
 	cargo build --release -p xjoint-c
-	@command -v gcc >/dev/null || { apt-get update && apt-get install -y gcc; }
+	@command -v gcc >/dev/null && command -v g++ >/dev/null || { apt-get update && apt-get install -y gcc g++; }
 	mkdir -p target/c
 	for t in $(C_TESTS); do gcc $(C_FLAGS) examples/c/$$t.c $(C_LIBS) -o target/c/$$t || exit 1; done
+	for t in $(CXX_TESTS); do g++ $(subst -std=c11,-std=c++17,$(C_FLAGS)) examples/c/$$t.cpp $(C_LIBS) -o target/c/$$t || exit 1; done
 	./target/c/abi_errors
 	./target/c/fig11_loop target/c/fig11.csv
 	$(PY) examples/c/compare_fig11.py target/c/fig11.csv
+	./target/c/ros2_control_skeleton
+	./target/c/twincat_cyclic
+
+bench-c:  ## xjoint-rt-latency: 10^6 timed steps per controller through the C ABI, plain and with mlockall + SCHED_FIFO
+	cargo build --release -p xjoint-c
+	mkdir -p target/c
+	gcc -std=c11 -O2 -Wall -Wextra -Werror -Icrates/xjoint-c/include examples/c/rt_latency.c $(C_LIBS) -o target/c/xjoint-rt-latency
+	./target/c/xjoint-rt-latency --csv target/c/latency_plain.csv
+	./target/c/xjoint-rt-latency --rt --csv target/c/latency_rt.csv
 
 bench: build  ## criterion benchmarks of the core and the Python benchmark script
 	cargo bench -p xjoint --bench model
@@ -68,6 +79,7 @@ bench: build  ## criterion benchmarks of the core and the Python benchmark scrip
 	$(PY) benchmarks/bench_api.py
 	$(PY) benchmarks/bench_stability.py
 	$(PY) benchmarks/bench_sim.py
+	$(MAKE) bench-c
 
 clean:
 	rm -rf $(VENV) target report
