@@ -217,8 +217,9 @@ def test_api_arguments(data: Any) -> None:
             assert _finite(run.alpha)
         elif what == "linearize":
             ctrl = xjoint.Pctc(robot) if name != "3x-fully-actuated" else xjoint.JointCtc(robot)
-            lin = xjoint.linearize(robot, ctrl, alpha, f_min=data.draw(FLOATS))
-            assert _finite(lin.a)
+            lin = xjoint.linearize(robot, ctrl, alpha, period=data.draw(st.sampled_from([None, 1e-3, 0.0, -1.0, math.nan])),
+                                   substeps=data.draw(st.integers(-2, 8)))
+            assert _finite(lin.A)
         elif what == "map":
             if name == "3x-fully-actuated":
                 return

@@ -12,6 +12,8 @@ alpha | expected 2 values, got 1
 
 from __future__ import annotations
 
+import numpy as np
+
 from ._native import XjointError
 
 
@@ -26,4 +28,15 @@ class PythonLayerError(XjointError):
         self.reason = tail if reason is None else reason
 
 
-__all__ = ["XjointError", "PythonLayerError"]
+def count(name: str, value: object, low: int = 0) -> int:
+    """``value`` as a whole number >= ``low`` (a count, an index, a number of threads), else a
+    :class:`PythonLayerError` naming ``name`` (the core takes them unsigned: a negative or
+    fractional one would otherwise fail with an unnamed OverflowError or TypeError)."""
+    if isinstance(value, bool) or not isinstance(value, int | np.integer):
+        raise PythonLayerError(f"{name}: expected a whole number, got {value!r}")
+    if value < low:
+        raise PythonLayerError(f"{name}: must be >= {low}, got {value}")
+    return int(value)
+
+
+__all__ = ["XjointError", "PythonLayerError", "count"]

@@ -25,7 +25,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from . import _native
 from ._native import XjointError
-from .errors import PythonLayerError
+from .errors import PythonLayerError, count
 from .statics import Equilibrium, Projection, RestPose, equilibrium_from_native, parse_target
 
 Array = NDArray[np.float64]
@@ -113,7 +113,7 @@ class Robot:
         >>> Robot.chain(26, 4)
         Robot('chain-26j4c', n_joints=26, n_cables=4)
         """
-        return cls(_native.Robot.chain(n_joints, n_cables))
+        return cls(_native.Robot.chain(count("n_joints", n_joints, 1), count("n_cables", n_cables, 1)))
 
     @classmethod
     def from_toml(cls, path: str | os.PathLike[str]) -> Robot:
@@ -164,7 +164,8 @@ class Robot:
         ('right', 'right', 'right', 'right', 'right', 'right')
         """
         plain = {key: _plain(value) for key, value in changes.items()}
-        return Robot(self._native.with_routing(str(strategy), [int(s) for s in split], plain))
+        sizes = [count(f"split[{k}]", s) for k, s in enumerate(split)]
+        return Robot(self._native.with_routing(str(strategy), sizes, plain))
 
     def with_cables(self, cables: Sequence[Mapping[str, Any]], **changes: Any) -> Robot:
         """A copy with other cables, each a mapping as a robot file's ``[[cables]]`` table
@@ -388,7 +389,8 @@ def metamodule_splits(n_joints: int, groups: int, min_size: int = 1) -> list[lis
     >>> metamodule_splits(4, 2)
     [[1, 3], [2, 2], [3, 1]]
     """
-    return [list(s) for s in _native.metamodule_splits(int(n_joints), int(groups), int(min_size))]
+    return [list(s) for s in _native.metamodule_splits(count("n_joints", n_joints), count("groups", groups),
+                                                      count("min_size", min_size))]
 
 
 def presets() -> list[str]:

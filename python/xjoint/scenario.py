@@ -241,7 +241,7 @@ class Scenario:
         rt.done()
         # controller
         ct = top.table("controller")
-        if ct.get("kind") in _RENAMED_KINDS:
+        if isinstance(ct.get("kind"), str) and ct.get("kind") in _RENAMED_KINDS:
             old = ct.get("kind")
             raise ct.fail("kind", f"'{old}' is now called '{_RENAMED_KINDS[old]}': write kind = \"{_RENAMED_KINDS[old]}\"")
         kind = ct.string("kind", choices=control.CONTROLLERS)

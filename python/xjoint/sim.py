@@ -26,6 +26,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from . import _native
 from ._native import JointStop, PlantOptions, SensorOptions, Wall
+from .errors import count
 from .robot import Robot
 from .trajectory import Trajectory
 
@@ -134,7 +135,8 @@ def simulate(robot: Robot, controller: Any, reference: Trajectory, *, duration: 
     controller._freeze_last()  # the run steps the controller's own core
     raw = _native.simulate(
         robot._native, controller._native, reference._native, a0.tolist(), duration=duration,
-        control_period=control_period, substeps=substeps, integrator=integrator, force_reference=fr, wall=wall, user_force=uf,
+        control_period=control_period, substeps=count("substeps", substeps, 1), integrator=integrator, force_reference=fr,
+        wall=wall, user_force=uf,
         hand_path=None if hand is None else hand.path._native,
         hand_stiffness=0.0 if hand is None else hand.stiffness, hand_damping=0.0 if hand is None else hand.damping,
         plant=plant, sensors=sensors, max_saturated_time=max_saturated_time,

@@ -31,7 +31,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from . import _native
-from .errors import PythonLayerError
+from .errors import PythonLayerError, count
 from .robot import Robot
 from .sim import Wall
 from .statics import Equilibrium
@@ -262,7 +262,8 @@ def linearize(robot: Robot, controller: Any, equilibrium: Equilibrium | ArrayLik
                            output_names=raw["outputs"], structural_zeros=structural)
     if axis is not None:
         raise PythonLayerError("period: the sampled model is built in free motion (and cobot mode) only")
-    raw = nat.linearize_discrete(robot._native, alpha0.tolist(), state0, q, qd, qdd, period=period, substeps=substeps,
+    raw = nat.linearize_discrete(robot._native, alpha0.tolist(), state0, q, qd, qdd,
+                                 period=period, substeps=count("substeps", substeps, 1),
                                  force=force, f_ext=fe, eps=1e-7 if eps is None else eps)
     A = np.asarray(raw["a"])
     return LinearModel(A=A, poles=np.linalg.eigvals(A), state_names=raw["states"], period=period, B=np.asarray(raw["b"]),
@@ -383,7 +384,7 @@ def stability_map(robot: Robot, controller: Any, axes_deg: list[ArrayLike], *, o
     k_d = getattr(ctrl, "k_d", None)
     structural = int(np.sum(np.asarray(k_d) == 0.0)) if k_d is not None else 0
     raw = _native.stability_map(robot._native, ctrl._native, outputs, [np.radians(a).tolist() for a in axes],
-                                f_min=f_min, threads=threads, progress=progress, structural_zeros=structural,
+                                f_min=f_min, threads=count("threads", threads), progress=progress, structural_zeros=structural,
                                 closed_form=closed_form)
     shape = tuple(raw["shape"])
     return StabilityMap(axes_deg=axes, max_real=np.asarray(raw["max_real"]).reshape(shape),

@@ -24,6 +24,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from . import _native
+from .errors import count
 from .robot import Robot
 
 Array = NDArray[np.float64]
@@ -76,7 +77,7 @@ def feasible_workspace(robot: Robot, axes_deg: list[ArrayLike], *, f_min: float 
     axes = [np.asarray(a, dtype=float) for a in axes_deg]
     fs = [] if forces is None else [np.asarray(f, dtype=float).tolist() for f in forces]
     raw = _native.feasible_workspace(robot._native, [np.radians(a).tolist() for a in axes], f_min=f_min, f_max=f_max,
-                                     forces=fs, threads=threads)
+                                     forces=fs, threads=count("threads", threads))
     shape = tuple(raw["shape"])
     return FeasibleWorkspace(
         kind=raw["kind"], axes_deg=axes, feasible=np.asarray(raw["feasible"], dtype=bool).reshape(shape),
