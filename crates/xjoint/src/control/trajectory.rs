@@ -72,7 +72,15 @@ impl Trajectory {
             return Err(Error::input("duration", format!("must be > 0, got {duration}")));
         }
         let t0 = self.duration();
+        if !(t0 + duration > t0 && (t0 + duration).is_finite()) {
+            return Err(Error::input("duration", format!("{duration} s does not lengthen a trajectory of {t0} s")));
+        }
         let start = self.last().to_vec();
+        // the rates scale as delta / T and delta / T^2 (times 2 pi at most): they must stay finite
+        let largest = start.iter().zip(&end).map(|(a, b)| (b - a).abs()).fold(0.0, f64::max);
+        if !(1.0 / (duration * duration)).is_finite() || !(largest * 2.0 * std::f64::consts::PI / (duration * duration)).is_finite() {
+            return Err(Error::input("duration", format!("{duration} s is too short for the motion: its accelerations overflow")));
+        }
         self.pieces.push(Piece { t0, duration, start, end, profile });
         Ok(self)
     }
@@ -156,5 +164,19 @@ mod tests {
         assert_eq!(q, [0.0, 0.0]);
         assert!(tr.move_to(&[1.0], 1.0, Profile::Quintic).is_err());
         assert!(tr.pause(0.0).is_err());
+    }
+
+    #[test]
+    fn durations_whose_rates_overflow_are_refused() {
+        // found by the fuzz suite: 6.7e-293 s gave NaN accelerations (0 / T^2 with T^2 = 0)
+        let mut tr = Trajectory::new(&[0.0, 0.0]).unwrap();
+        let e = tr.move_to(&[0.0, 0.0], 6.7e-293, Profile::Cycloidal).unwrap_err().to_string();
+        assert!(e.contains("duration") && e.contains("overflow"), "{e}");
+        assert!(tr.move_to(&[1e300, 0.0], 1e-10, Profile::Quintic).is_err());
+        tr.move_to(&[1.0, 0.0], 1e300, Profile::Quintic).unwrap();
+        assert!(tr.pause(1.0).is_err(), "1 s does not lengthen a trajectory of 1e300 s");
+        let (mut q, mut v, mut a) = ([0.0; 2], [0.0; 2], [0.0; 2]);
+        tr.eval_into(5e299, &mut q, &mut v, &mut a);
+        assert!(q.iter().chain(&v).chain(&a).all(|x| x.is_finite()));
     }
 }
