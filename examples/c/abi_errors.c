@@ -436,6 +436,45 @@ int main(void) {
     TRUE(fabs(sa[0] - pa[0]) < 1e-5); /* 19-bit encoders */
     EXPECT(xj_sensors_last_error(sensors, buf, sizeof buf), XJ_OK);
     EXPECT(xj_sensors_last_error(NULL, buf, sizeof buf), XJ_ERR_NULL);
+    /* the raw path: a handle serves one path */
+    double rd[4] = {0.1, 0.2, 0.3, -0.2}, rfo[2];
+    EXPECT(xj_sensors_measure_raw(sensors, rd, 4, fm, 2, cmd, 3, sa, 4, sad, 4, rfo, 2), XJ_ERR_STATE);
+    XjSensors *rs = NULL;
+    EXPECT(xj_sensors_new(robot, &so, 1e-3, &rs), XJ_OK);
+    EXPECT(xj_sensors_set_start(NULL, a0, 4), XJ_ERR_NULL);
+    EXPECT(xj_sensors_set_start(rs, NULL, 4), XJ_ERR_NULL);
+    EXPECT(xj_sensors_set_start(rs, a0, 3), XJ_ERR_SIZE);
+    EXPECT(xj_sensors_set_start(rs, bad, 4), XJ_ERR_NON_FINITE);
+    EXPECT(xj_sensors_set_start(rs, a0, 4), XJ_OK);
+    EXPECT(xj_sensors_restart(NULL), XJ_ERR_NULL);
+    EXPECT(xj_sensors_restart(rs), XJ_OK);
+    EXPECT(xj_sensors_measure_raw(NULL, rd, 4, fm, 2, cmd, 3, sa, 4, sad, 4, rfo, 2), XJ_ERR_NULL);
+    EXPECT(xj_sensors_measure_raw(rs, NULL, 4, fm, 2, cmd, 3, sa, 4, sad, 4, rfo, 2), XJ_ERR_NULL);
+    EXPECT(xj_sensors_measure_raw(rs, rd, 3, fm, 2, cmd, 3, sa, 4, sad, 4, rfo, 2), XJ_ERR_SIZE);
+    EXPECT(xj_sensors_measure_raw(rs, bad, 4, fm, 2, cmd, 3, sa, 4, sad, 4, rfo, 2), XJ_ERR_NON_FINITE);
+    EXPECT(xj_sensors_measure_raw(rs, rd, 4, NULL, 2, cmd, 3, sa, 4, sad, 4, rfo, 2), XJ_ERR_NULL);
+    EXPECT(xj_sensors_measure_raw(rs, rd, 4, fm, 3, cmd, 3, sa, 4, sad, 4, rfo, 2), XJ_ERR_SIZE);
+    EXPECT(xj_sensors_measure_raw(rs, rd, 4, nan2, 2, cmd, 3, sa, 4, sad, 4, rfo, 2), XJ_ERR_NON_FINITE);
+    EXPECT(xj_sensors_measure_raw(rs, rd, 4, fm, 2, NULL, 3, sa, 4, sad, 4, rfo, 2), XJ_ERR_NULL);
+    EXPECT(xj_sensors_measure_raw(rs, rd, 4, fm, 2, cmd, 4, sa, 4, sad, 4, rfo, 2), XJ_ERR_SIZE);
+    EXPECT(xj_sensors_measure_raw(rs, rd, 4, fm, 2, nan3, 3, sa, 4, sad, 4, rfo, 2), XJ_ERR_NON_FINITE);
+    EXPECT(xj_sensors_measure_raw(rs, rd, 4, fm, 2, cmd, 3, NULL, 4, sad, 4, rfo, 2), XJ_ERR_NULL);
+    EXPECT(xj_sensors_measure_raw(rs, rd, 4, fm, 2, cmd, 3, sa, 5, sad, 4, rfo, 2), XJ_ERR_SIZE);
+    EXPECT(xj_sensors_measure_raw(rs, rd, 4, fm, 2, cmd, 3, sa, 4, NULL, 4, rfo, 2), XJ_ERR_NULL);
+    EXPECT(xj_sensors_measure_raw(rs, rd, 4, fm, 2, cmd, 3, sa, 4, sad, 3, rfo, 2), XJ_ERR_SIZE);
+    EXPECT(xj_sensors_measure_raw(rs, rd, 4, fm, 2, cmd, 3, sa, 4, sad, 4, NULL, 2), XJ_ERR_NULL);
+    EXPECT(xj_sensors_measure_raw(rs, rd, 4, fm, 2, cmd, 3, sa, 4, sad, 4, rfo, 1), XJ_ERR_SIZE);
+    EXPECT(xj_sensors_measure_raw(rs, rd, 4, fm, 2, cmd, 3, sa, 4, sad, 4, rfo, 2), XJ_OK);
+    EXPECT(xj_sensors_measure_raw(rs, rd, 4, NULL, 0, cmd, 3, sa, 4, sad, 4, rfo, 2), XJ_OK); /* no force sensor */
+    EXPECT(xj_sensors_measure(rs, plant, cmd, 3, sa, 4, sad, 4, sf, 2), XJ_ERR_STATE);
+    EXPECT(xj_sensors_free(rs), XJ_OK);
+    double bars[4], motors[3];
+    EXPECT(xj_plant_encoders(NULL, bars, 4, motors, 3), XJ_ERR_NULL);
+    EXPECT(xj_plant_encoders(plant, NULL, 4, motors, 3), XJ_ERR_NULL);
+    EXPECT(xj_plant_encoders(plant, bars, 4, NULL, 3), XJ_ERR_NULL);
+    EXPECT(xj_plant_encoders(plant, bars, 3, motors, 3), XJ_ERR_SIZE);
+    EXPECT(xj_plant_encoders(plant, bars, 4, motors, 4), XJ_ERR_SIZE);
+    EXPECT(xj_plant_encoders(plant, bars, 4, motors, 3), XJ_OK);
     /* a sensor chain of another robot on this plant */
     XjRobot *other = NULL;
     XjSensors *other_sensors = NULL;

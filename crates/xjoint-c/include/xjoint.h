@@ -390,6 +390,19 @@ int xj_plant_observe(struct XjPlant *plant,
 // Allocates: no. Real-time: yes.
 int xj_plant_tensions(struct XjPlant *plant, double *out, size_t len);
 
+// What the robot's encoders would read at the plant's current state, before
+// any quantisation: the diagonal-bar angles (n_joints: phi of the left bar on
+// joints 0, 2, ..., psi of the right bar on 1, 3, ...) [rad] into `bars`, and
+// the motor angles (n_cables) [rad at the shaft] into `motors` (rigid cables:
+// seed 003 Eq. 20; elastic: the motor states). For hardware-in-the-loop tests
+// of `xj_sensors_measure_raw`.
+// Allocates: no. Real-time: yes.
+int xj_plant_encoders(struct XjPlant *plant,
+                      double *bars,
+                      size_t n_bars,
+                      double *motors,
+                      size_t n_motors);
+
 // A built-in robot by preset name ("4j3c-force", "3j3c-prototype", "6j4c", ...) into `*out`
 // (NULL on error; the message from `xj_last_error`).
 // Allocates: yes. Real-time: no.
@@ -509,6 +522,44 @@ int xj_sensors_measure(struct XjSensors *sensors,
                        size_t n_alpha_dot,
                        double *force,
                        size_t n_force);
+
+// The pose at the first raw sample (`xj_sensors_measure_raw`), n_joints angles
+// [rad]: where the motor-encoder estimator starts (seed 003: the robot straight
+// at rest, the default 0). Takes effect at the next first sample (after
+// creation or `xj_sensors_restart`).
+// Allocates: no. Real-time: yes.
+int xj_sensors_set_start(struct XjSensors *sensors, const double *alpha0, size_t n_alpha0);
+
+// Makes the next raw sample a first one (the filters restart from it, the
+// estimator from the start pose), e.g. after the loop was stopped.
+// Allocates: no. Real-time: yes.
+int xj_sensors_restart(struct XjSensors *sensors);
+
+// One sample of a real robot's raw readings through the chain: `readings` are
+// the joint angles [rad] (n_joints, XJ_JOINTS_EXACT), the diagonal-bar encoder
+// angles [rad] (n_joints, XJ_JOINTS_ENCODERS: the left bar phi on joints 0, 2,
+// ..., the right bar psi on joints 1, 3, ..., seed 001 Eq. 38) or the motor
+// angles [rad at the shaft] (n_cables, XJ_JOINTS_MOTOR_ENCODERS, seed 003 Eqs.
+// 35 and 58, which use `commands`, the tensions sent at the last period);
+// `force` the force sensor's [f_x, f_y] [N] on the robot ((NULL, 0) without
+// one). Velocities by backward difference (zero at the first sample, the
+// robot at rest) and the Butterworth filter; the force filtered. The readings
+// are taken as they come: no quantisation and no noise are added. Writes
+// `alpha`, `alpha_dot` (n_joints each) and the filtered force (2).
+// Allocates: no. Real-time: yes.
+int xj_sensors_measure_raw(struct XjSensors *sensors,
+                           const double *readings,
+                           size_t n_readings,
+                           const double *force,
+                           size_t n_force,
+                           const double *commands,
+                           size_t n_commands,
+                           double *alpha,
+                           size_t n_alpha,
+                           double *alpha_dot,
+                           size_t n_alpha_dot,
+                           double *force_out,
+                           size_t n_force_out);
 
 // A trajectory that starts (and stays, until a motion is added) at `start` (`dim` values) into `*out`.
 // Allocates: yes. Real-time: no.

@@ -21,6 +21,8 @@ pub struct XjPlant {
     pub(crate) force: [f64; 3],
     /// The plant was evaluated at its current state (by an observation or a measurement).
     pub(crate) observed: bool,
+    theta: Vec<f64>,
+    theta_dot: Vec<f64>,
     n: usize,
     nc: usize,
     slot: ErrorSlot,
@@ -124,7 +126,17 @@ fn make(robot: &xjoint::Robot, o: &XjPlantOptions) -> Res<XjPlant> {
     let options = PlantOptions { integrator, cables, motor_friction: o.motor_friction != 0, f_max, joint_stops: Vec::new() };
     let plant = Plant::new(robot, options)?;
     let (n, nc) = (robot.n_joints(), robot.n_cables());
-    let mut p = XjPlant { plant, env: SimOptions::default(), force: [0.0; 3], observed: false, n, nc, slot: ErrorSlot::new() };
+    let mut p = XjPlant {
+        plant,
+        env: SimOptions::default(),
+        force: [0.0; 3],
+        observed: false,
+        theta: vec![0.0; nc],
+        theta_dot: vec![0.0; nc],
+        n,
+        nc,
+        slot: ErrorSlot::new(),
+    };
     p.plant.set_rest(&vec![0.0; n])?;
     Ok(p)
 }
@@ -301,6 +313,30 @@ pub unsafe extern "C" fn xj_plant_tensions(plant: *mut XjPlant, out: *mut f64, l
     with_handle(plant, "plant", |p| {
         check_output(out, len, p.nc, "out")?;
         unsafe { write_output(out, p.plant.tensions()) };
+        Ok(())
+    })
+}
+
+/// What the robot's encoders would read at the plant's current state, before
+/// any quantisation: the diagonal-bar angles (n_joints: phi of the left bar on
+/// joints 0, 2, ..., psi of the right bar on 1, 3, ...) [rad] into `bars`, and
+/// the motor angles (n_cables) [rad at the shaft] into `motors` (rigid cables:
+/// seed 003 Eq. 20; elastic: the motor states). For hardware-in-the-loop tests
+/// of `xj_sensors_measure_raw`.
+/// Allocates: no. Real-time: yes.
+#[no_mangle]
+pub unsafe extern "C" fn xj_plant_encoders(plant: *mut XjPlant, bars: *mut f64, n_bars: usize, motors: *mut f64, n_motors: usize) -> c_int {
+    with_handle(plant, "plant", |p| {
+        check_output(bars, n_bars, p.n, "bars")?;
+        check_output(motors, n_motors, p.nc, "motors")?;
+        p.observe()?;
+        for (i, g) in p.plant.data().joints.iter().enumerate() {
+            let angle = if i % 2 == 0 { g.phi.v } else { g.psi.v };
+            // SAFETY: checked for n_joints values
+            unsafe { bars.add(i).write(angle) };
+        }
+        p.plant.motors(&mut p.theta, &mut p.theta_dot);
+        unsafe { write_output(motors, &p.theta) };
         Ok(())
     })
 }

@@ -2,12 +2,15 @@
 //! encoders (seed 001 Eq. 38) or the seed 003 joint-angle estimator from the
 //! motor encoders (Eqs. 35 and 58), the backward difference with the
 //! third-order Butterworth low-pass on the velocities, the force-sensor noise
-//! and filter. It measures an `XjPlant` (hardware-in-the-loop and the bit-for-bit
-//! comparison with `xjoint simulate`).
+//! and filter. It measures an `XjPlant` (`xj_sensors_measure`: hardware-in-the-loop
+//! and the bit-for-bit comparison with `xjoint simulate`) or the raw readings of a
+//! real robot (`xj_sensors_measure_raw`: the same filters and estimator on
+//! encoder angles that are already quantised, and a force that is already noisy).
 
 use std::ffi::{c_char, c_int};
 
-use xjoint::sim::{ElasticCables, JointSource, SensorOptions, Sensors};
+use xjoint::sim::sensors::Butterworth3;
+use xjoint::sim::{ElasticCables, ElongationPredictor, JointAngleEstimator, JointSource, SensorOptions, Sensors};
 use xjoint::Robot;
 
 use crate::plant::XjPlant;
@@ -60,7 +63,108 @@ pub struct XjSensors {
     theta_dot: Vec<f64>,
     n: usize,
     nc: usize,
+    /// Which measure function this handle serves (the two keep separate states).
+    mode: Mode,
+    raw: Raw,
     slot: ErrorSlot,
+}
+
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Mode {
+    Unused,
+    Plant,
+    Raw,
+}
+
+/// The state of the raw-readings path, allocated with the handle.
+struct Raw {
+    source: i32,
+    period: f64,
+    started: bool,
+    start: Vec<f64>,
+    alpha: Vec<f64>,
+    previous: Vec<f64>,
+    alpha_dot: Vec<f64>,
+    theta_prev: Vec<f64>,
+    d_theta: Vec<f64>,
+    theta_dot: Vec<f64>,
+    x_c_prev: Vec<f64>,
+    d_x_c: Vec<f64>,
+    velocity_filter: Option<Butterworth3>,
+    force_filter: Option<Butterworth3>,
+    estimator: Option<JointAngleEstimator>,
+    elongation: Option<ElongationPredictor>,
+    force: [f64; 2],
+}
+
+impl Raw {
+    /// One sample of raw readings: joint angles, bar-encoder angles or motor angles.
+    fn measure(&mut self, model: &Robot, readings: &[f64], force: Option<&[f64]>, commands: &[f64]) -> Res<()> {
+        let (n, dt) = (self.alpha.len(), self.period);
+        let first = !self.started;
+        self.previous.copy_from_slice(&self.alpha);
+        match self.source {
+            0 => self.alpha.copy_from_slice(readings),
+            1 => {
+                let (l, b) = (model.diagonal_length(), model.short_length());
+                for i in 0..n {
+                    self.alpha[i] = xjoint::alpha_from_encoder(readings[i], i % 2 == 0, l, b);
+                }
+            }
+            _ => {
+                let estimator = self.estimator.as_mut().ok_or(Fault::State("no estimator"))?;
+                if first {
+                    estimator.start(&self.start)?;
+                    self.alpha.copy_from_slice(&self.start);
+                } else {
+                    for j in 0..readings.len() {
+                        self.d_theta[j] = readings[j] - self.theta_prev[j];
+                    }
+                    if let Some(predictor) = &mut self.elongation {
+                        self.x_c_prev.copy_from_slice(&predictor.x_c);
+                        for j in 0..readings.len() {
+                            self.theta_dot[j] = self.d_theta[j] / dt;
+                        }
+                        predictor.step(&self.theta_dot, commands, dt);
+                        for j in 0..readings.len() {
+                            self.d_x_c[j] = predictor.x_c[j] - self.x_c_prev[j];
+                        }
+                    }
+                    estimator.step(model, &self.d_theta, self.elongation.as_ref().map(|_| self.d_x_c.as_slice()))?;
+                    self.alpha.copy_from_slice(&estimator.alpha);
+                }
+                self.theta_prev.copy_from_slice(readings);
+            }
+        }
+        if first {
+            // the first sample: at rest (no earlier angle to difference)
+            self.previous.copy_from_slice(&self.alpha);
+        }
+        for i in 0..n {
+            self.alpha_dot[i] = (self.alpha[i] - self.previous[i]) / dt;
+        }
+        if let Some(filter) = &mut self.velocity_filter {
+            if first {
+                filter.reset_to(&self.alpha_dot);
+            }
+            for i in 0..n {
+                self.alpha_dot[i] = filter.filter(i, self.alpha_dot[i]);
+            }
+        }
+        let mut f = match force {
+            Some(f) => [f[0], f[1]],
+            None => [0.0; 2],
+        };
+        if let Some(filter) = &mut self.force_filter {
+            if first {
+                filter.reset_to(&f);
+            }
+            f = [filter.filter(0, f[0]), filter.filter(1, f[1])];
+        }
+        self.force = f;
+        self.started = true;
+        Ok(())
+    }
 }
 
 impl Handle for XjSensors {
@@ -127,13 +231,46 @@ fn make(robot: &Robot, o: &XjSensorOptions, period: f64) -> Res<XjSensors> {
         seed: o.seed,
     };
     let (n, nc) = (robot.n_joints(), robot.n_cables());
+    let (estimator, elongation) = match &options.joints {
+        JointSource::MotorEncoders { elastic, stiffness_at_tension } => (
+            Some(JointAngleEstimator::new(robot)?),
+            elastic
+                .as_ref()
+                .map(|e| ElongationPredictor::new(e.clone(), robot.f_s().to_vec(), robot.c_s(), *stiffness_at_tension))
+                .transpose()?,
+        ),
+        _ => (None, None),
+    };
+    let sensors = Sensors::new(robot, options.clone(), period)?; // checks the cutoffs
+    let filter = |fc: Option<f64>, ch: usize| fc.map(|f| Butterworth3::new(f, 1.0 / period, ch)).transpose();
+    let raw = Raw {
+        source: o.joints,
+        period,
+        started: false,
+        start: vec![0.0; n],
+        alpha: vec![0.0; n],
+        previous: vec![0.0; n],
+        alpha_dot: vec![0.0; n],
+        theta_prev: vec![0.0; nc],
+        d_theta: vec![0.0; nc],
+        theta_dot: vec![0.0; nc],
+        x_c_prev: vec![0.0; nc],
+        d_x_c: vec![0.0; nc],
+        velocity_filter: filter(options.velocity_filter_hz, n)?,
+        force_filter: filter(options.force_filter_hz, 2)?,
+        estimator,
+        elongation,
+        force: [0.0; 2],
+    };
     Ok(XjSensors {
-        sensors: Sensors::new(robot, options, period)?,
+        sensors,
         model: robot.clone(),
         theta: vec![0.0; nc],
         theta_dot: vec![0.0; nc],
         n,
         nc,
+        mode: Mode::Unused,
+        raw,
         slot: ErrorSlot::new(),
     })
 }
@@ -206,6 +343,9 @@ pub unsafe extern "C" fn xj_sensors_measure(
         if pr.n_joints() != s.n || pr.n_cables() != s.nc {
             return Err(Fault::Invalid("plant", "has other sizes than the sensors' robot"));
         }
+        if s.mode == Mode::Raw {
+            return Err(Fault::State("this sensor chain measures raw readings (xj_sensors_measure_raw): make another for a plant"));
+        }
         let c = unsafe { input(commands, n_commands, s.nc, "commands")? };
         check_output(alpha, n_alpha, s.n, "alpha")?;
         check_output(alpha_dot, n_alpha_dot, s.n, "alpha_dot")?;
@@ -213,11 +353,90 @@ pub unsafe extern "C" fn xj_sensors_measure(
         p.observe()?;
         p.plant.motors(&mut s.theta, &mut s.theta_dot);
         let fe = [p.force[0], p.force[1]];
+        s.mode = Mode::Plant;
         s.sensors.measure(&s.model, p.plant.data(), p.plant.alpha_dot(), &s.theta, fe, c)?;
         unsafe {
             write_output(alpha, &s.sensors.alpha);
             write_output(alpha_dot, &s.sensors.alpha_dot);
             write_output(force, &s.sensors.force);
+        }
+        Ok(())
+    })
+}
+
+/// The pose at the first raw sample (`xj_sensors_measure_raw`), n_joints angles
+/// [rad]: where the motor-encoder estimator starts (seed 003: the robot straight
+/// at rest, the default 0). Takes effect at the next first sample (after
+/// creation or `xj_sensors_restart`).
+/// Allocates: no. Real-time: yes.
+#[no_mangle]
+pub unsafe extern "C" fn xj_sensors_set_start(sensors: *mut XjSensors, alpha0: *const f64, n_alpha0: usize) -> c_int {
+    with_handle(sensors, "sensors", |s| {
+        let a = unsafe { input(alpha0, n_alpha0, s.n, "alpha0")? };
+        s.raw.start.copy_from_slice(a);
+        Ok(())
+    })
+}
+
+/// Makes the next raw sample a first one (the filters restart from it, the
+/// estimator from the start pose), e.g. after the loop was stopped.
+/// Allocates: no. Real-time: yes.
+#[no_mangle]
+pub unsafe extern "C" fn xj_sensors_restart(sensors: *mut XjSensors) -> c_int {
+    with_handle(sensors, "sensors", |s| {
+        s.raw.started = false;
+        if let Some(p) = &mut s.raw.elongation {
+            p.reset();
+        }
+        Ok(())
+    })
+}
+
+/// One sample of a real robot's raw readings through the chain: `readings` are
+/// the joint angles [rad] (n_joints, XJ_JOINTS_EXACT), the diagonal-bar encoder
+/// angles [rad] (n_joints, XJ_JOINTS_ENCODERS: the left bar phi on joints 0, 2,
+/// ..., the right bar psi on joints 1, 3, ..., seed 001 Eq. 38) or the motor
+/// angles [rad at the shaft] (n_cables, XJ_JOINTS_MOTOR_ENCODERS, seed 003 Eqs.
+/// 35 and 58, which use `commands`, the tensions sent at the last period);
+/// `force` the force sensor's [f_x, f_y] [N] on the robot ((NULL, 0) without
+/// one). Velocities by backward difference (zero at the first sample, the
+/// robot at rest) and the Butterworth filter; the force filtered. The readings
+/// are taken as they come: no quantisation and no noise are added. Writes
+/// `alpha`, `alpha_dot` (n_joints each) and the filtered force (2).
+/// Allocates: no. Real-time: yes.
+#[no_mangle]
+pub unsafe extern "C" fn xj_sensors_measure_raw(
+    sensors: *mut XjSensors,
+    readings: *const f64,
+    n_readings: usize,
+    force: *const f64,
+    n_force: usize,
+    commands: *const f64,
+    n_commands: usize,
+    alpha: *mut f64,
+    n_alpha: usize,
+    alpha_dot: *mut f64,
+    n_alpha_dot: usize,
+    force_out: *mut f64,
+    n_force_out: usize,
+) -> c_int {
+    with_handle(sensors, "sensors", |s| {
+        if s.mode == Mode::Plant {
+            return Err(Fault::State("this sensor chain measures a plant (xj_sensors_measure): make another for raw readings"));
+        }
+        let expected = if s.raw.source == 2 { s.nc } else { s.n };
+        let r = unsafe { input(readings, n_readings, expected, "readings")? };
+        let f = unsafe { crate::optional_input(force, n_force, &[2], "force")? };
+        let c = unsafe { input(commands, n_commands, s.nc, "commands")? };
+        check_output(alpha, n_alpha, s.n, "alpha")?;
+        check_output(alpha_dot, n_alpha_dot, s.n, "alpha_dot")?;
+        check_output(force_out, n_force_out, 2, "force_out")?;
+        s.mode = Mode::Raw;
+        s.raw.measure(&s.model, r, f, c)?;
+        unsafe {
+            write_output(alpha, &s.raw.alpha);
+            write_output(alpha_dot, &s.raw.alpha_dot);
+            write_output(force_out, &s.raw.force);
         }
         Ok(())
     })

@@ -288,3 +288,59 @@ fn evaluation_and_getters_allocate_nothing() {
     unsafe { xj_robot_free(other) };
     unsafe { xj_robot_free(r) };
 }
+
+#[test]
+fn the_raw_sensor_path_and_the_plant_encoders_allocate_nothing() {
+    for (preset, source) in
+        [("4j3c-force", XjJointSource::XJ_JOINTS_ENCODERS), ("3x-fully-actuated", XjJointSource::XJ_JOINTS_MOTOR_ENCODERS)]
+    {
+        let r = robot(preset);
+        let (mut n, mut nc, mut no) = (0, 0, 0);
+        assert_eq!(unsafe { xj_robot_sizes(r, &mut n, &mut nc, &mut no) }, OK);
+        let mut options = fig11_sensors();
+        options.joints = source as i32;
+        let mut s = std::ptr::null_mut();
+        assert_eq!(unsafe { xj_sensors_new(r, &options, 1e-3, &mut s) }, OK);
+        let po = XjPlantOptions { cables: 0, integrator: 0, motor_friction: 0, f_max: 0.0 };
+        let mut p = std::ptr::null_mut();
+        assert_eq!(unsafe { xj_plant_new(r, &po, &mut p) }, OK);
+        let alpha0 = vec![0.05; n];
+        assert_eq!(unsafe { xj_plant_set_rest(p, alpha0.as_ptr(), n) }, OK);
+        let (mut bars, mut motors) = (vec![0.0; n], vec![0.0; nc]);
+        let (mut a, mut ad, mut f) = (vec![0.0; n], vec![0.0; n], [0.0; 2]);
+        let commands = vec![12.0; nc];
+        let force = [0.3, -0.1];
+        let before = allocations();
+        for k in 0..200 {
+            unsafe {
+                assert_eq!(xj_plant_encoders(p, bars.as_mut_ptr(), n, motors.as_mut_ptr(), nc), OK);
+                let readings = if source == XjJointSource::XJ_JOINTS_ENCODERS { &bars } else { &motors };
+                let s = xj_sensors_measure_raw(
+                    s,
+                    readings.as_ptr(),
+                    readings.len(),
+                    force.as_ptr(),
+                    2,
+                    commands.as_ptr(),
+                    nc,
+                    a.as_mut_ptr(),
+                    n,
+                    ad.as_mut_ptr(),
+                    n,
+                    f.as_mut_ptr(),
+                    2,
+                );
+                assert_eq!(s, OK, "{preset}: sample {k}");
+                assert_eq!(xj_plant_set_commands(p, commands.as_ptr(), nc, std::ptr::null_mut()), OK);
+                assert_eq!(xj_plant_step(p, 1e-4, 10), OK);
+            }
+        }
+        assert_eq!(allocations() - before, 0, "{preset}: the raw sensor path allocated");
+        assert!(a.iter().zip(&alpha0).any(|(x, y)| (x - y).abs() > 1e-4), "{preset}: the estimate did not move");
+        unsafe {
+            xj_plant_free(p);
+            xj_sensors_free(s);
+            xj_robot_free(r);
+        }
+    }
+}
