@@ -2,7 +2,7 @@
  * with CLOCK_MONOTONIC, in a closed loop against the C plant (the plant's steps
  * are not timed: on the real robot they are the robot).
  *
- *   xjoint-rt-latency [--steps N] [--rt] [--csv FILE]
+ *   xjoint-rt-latency [--steps N] [--rt] [--paced] [--case WORD] [--csv FILE]
  *
  * Cases: each controller on the 4J3C robot (seed 000 Fig. 11 path and wall,
  * 19-bit encoders, 30 Hz filters, force noise), the joint CTC on the 3-X robot
@@ -13,7 +13,12 @@
  * (xj_sensors_measure: it also evaluates the plant's model, which a real loop
  * does not) plus the step. Prints p50, p99, p99.9 and max in microseconds.
  * --rt: mlockall(MCL_CURRENT | MCL_FUTURE) and SCHED_FIFO priority 80 first
- * (says so when the machine refuses). --csv: the table as CSV. */
+ * (says so when the machine refuses). Flat out (the default) a SCHED_FIFO task
+ * that never sleeps is throttled by the kernel (sched_rt_runtime_us: 50 ms of
+ * every second by default), which shows in the max; --paced sleeps to the next
+ * 1 ms deadline (clock_nanosleep, absolute) as a real loop does (10^6 steps then
+ * take 17 minutes per case). --case: only the cases whose label contains WORD.
+ * --csv: the table as CSV. */
 #define _GNU_SOURCE
 #include <errno.h>
 #include <math.h>
@@ -69,6 +74,8 @@ typedef struct {
 
 #define MAXJ 32
 #define MAXC 8
+
+static int paced = 0;
 
 static void run_case(const Case *c, size_t steps, FILE *csv, double *t_step, double *t_chain) {
     XjRobot *robot = NULL;
@@ -147,7 +154,17 @@ static void run_case(const Case *c, size_t steps, FILE *csv, double *t_step, dou
     const size_t substeps = 10;
 
     double commands[MAXC] = {0}, a[MAXJ], ad[MAXJ], f[2], q[MAXJ], qd[MAXJ], qdd[MAXJ];
+    struct timespec deadline;
+    clock_gettime(CLOCK_MONOTONIC, &deadline);
     for (size_t k = 0; k < steps; k++) {
+        if (paced) {
+            deadline.tv_nsec += 1000000;
+            if (deadline.tv_nsec >= 1000000000) {
+                deadline.tv_nsec -= 1000000000;
+                deadline.tv_sec++;
+            }
+            clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &deadline, NULL);
+        }
         const double t = fmod((double)k * period, cycle);
         must(xj_trajectory_eval(tr, t, q, qd, qdd, m), "eval");
         const double t0 = now_us();
@@ -185,16 +202,20 @@ static void run_case(const Case *c, size_t steps, FILE *csv, double *t_step, dou
 int main(int argc, char **argv) {
     size_t steps = 1000000;
     int rt = 0;
-    const char *csv_path = NULL;
+    const char *csv_path = NULL, *only = NULL;
     for (int i = 1; i < argc; i++) {
         if (!strcmp(argv[i], "--steps") && i + 1 < argc)
             steps = (size_t)strtoull(argv[++i], NULL, 10);
         else if (!strcmp(argv[i], "--rt"))
             rt = 1;
+        else if (!strcmp(argv[i], "--paced"))
+            paced = 1;
+        else if (!strcmp(argv[i], "--case") && i + 1 < argc)
+            only = argv[++i];
         else if (!strcmp(argv[i], "--csv") && i + 1 < argc)
             csv_path = argv[++i];
         else {
-            fprintf(stderr, "usage: %s [--steps N] [--rt] [--csv FILE]\n", argv[0]);
+            fprintf(stderr, "usage: %s [--steps N] [--rt] [--paced] [--case WORD] [--csv FILE]\n", argv[0]);
             return 2;
         }
     }
@@ -215,7 +236,7 @@ int main(int argc, char **argv) {
     if (!t_step || !t_chain) return 2;
     FILE *csv = csv_path ? fopen(csv_path, "w") : NULL;
     if (csv) fprintf(csv, "case,steps,step_p50_us,step_p99_us,step_p999_us,step_max_us,chain_p50_us,chain_p99_us,chain_p999_us,chain_max_us\n");
-    printf("xjoint-rt-latency: %zu steps per case, %s\n", steps, mode);
+    printf("xjoint-rt-latency: %zu steps per case, %s, %s\n", steps, mode, paced ? "paced at 1 kHz" : "flat out");
     printf("step: xj_controller_step alone; chain: xj_sensors_measure + xj_controller_step; microseconds\n");
     printf("| %-34s | %7s | %7s | %7s | %8s | %7s | %7s | %7s | %8s |\n", "case", "step50", "step99", "step999", "step max",
            "chain50", "chain99", "chain999", "chainmax");
@@ -232,7 +253,21 @@ int main(int argc, char **argv) {
         {"3-X joint-ctc, motor encoders", "3x-fully-actuated", "kind = \"joint-ctc\"", 1, 0, 0},
         {"26-joint chain pctc (xyg), held", NULL, "kind = \"pctc\"\noutputs = \"xyg\"", 0, 0, 1},
     };
-    for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) run_case(&cases[i], steps, csv, t_step, t_chain);
+    /* the machine's own jitter: an empty timed region, as often (what the tail of the cases is made of) */
+    if (!only) {
+        for (size_t k = 0; k < steps; k++) {
+            const double t0 = now_us();
+            const double t1 = now_us();
+            t_step[k] = t1 - t0;
+            t_chain[k] = t1 - t0;
+        }
+        Stats e = stats(t_step, steps);
+        printf("| %-34s | %7.2f | %7.2f | %7.2f | %8.1f | %7s | %7s | %7s | %8s |\n", "(empty timed region)", e.p50, e.p99, e.p999,
+               e.max, "", "", "", "");
+        if (csv) fprintf(csv, "(empty timed region),%zu,%.3f,%.3f,%.3f,%.3f,,,,\n", steps, e.p50, e.p99, e.p999, e.max);
+    }
+    for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++)
+        if (!only || strstr(cases[i].label, only)) run_case(&cases[i], steps, csv, t_step, t_chain);
     if (csv) fclose(csv);
     free(t_step);
     free(t_chain);
