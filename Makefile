@@ -18,6 +18,10 @@ $(STAMP): pyproject.toml Makefile
 	@command -v chromium >/dev/null && command -v chromedriver >/dev/null || { \
 	  if [ "$$(id -u)" = 0 ]; then apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium chromium-driver; \
 	  else echo "error: the report's browser test needs Debian's chromium and chromium-driver (sudo apt-get install chromium chromium-driver)"; exit 1; fi; }
+	@# MuJoCo's offscreen pictures use EGL with Mesa's software renderer (no display)
+	@ldconfig -p | grep -q libEGL_mesa || { \
+	  if [ "$$(id -u)" = 0 ]; then apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq libegl1 libegl-mesa0 libgl1-mesa-dri; \
+	  else echo "error: MuJoCo's offscreen rendering needs Mesa's EGL (sudo apt-get install libegl1 libegl-mesa0 libgl1-mesa-dri)"; exit 1; fi; }
 	touch $(STAMP)
 
 build: $(STAMP)  ## build the Rust extension into the virtual environment

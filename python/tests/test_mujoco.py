@@ -390,3 +390,19 @@ def test_plant_holds_the_tensions_and_checks_its_arguments():
     with pytest.raises(MujocoError) as e:
         simulate(robot, xjoint.Pctc(robot, outputs="x"), None, duration=1.0)
     assert e.value.field == "reference"
+
+
+def test_offscreen_pictures_of_the_export():
+    """MuJoCo's offscreen renderer (EGL from Debian's Mesa) draws the exported robot: a picture
+    per pose, not blank, the bent pose unlike the straight one, the wall in the scene."""
+    from xjoint.mujoco import render
+
+    robot = xjoint.Robot.preset("4j3c-force")
+    straight, bent = render(robot, [np.zeros(4), np.radians([15, 15, 20, 20])], width=200, height=200)
+    assert straight.shape == bent.shape == (200, 200, 3) and straight.dtype == np.uint8
+    assert straight.std() > 5.0 and bent.std() > 5.0  # the bars, springs and cables are drawn
+    assert np.abs(straight.astype(int) - bent.astype(int)).mean() > 1.0
+    (with_wall,) = render(robot, [np.radians([15, 15, 20, 20])], width=200, height=200, wall=-0.22)
+    assert np.abs(with_wall.astype(int) - bent.astype(int)).mean() > 0.1
+    with pytest.raises(xjoint.XjointError, match="poses"):
+        render(robot, [])

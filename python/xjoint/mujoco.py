@@ -55,6 +55,7 @@ step shrinks (second order with RK4).
 from __future__ import annotations
 
 import math
+import os
 from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
@@ -76,6 +77,11 @@ _TINY = 1e-14
 
 class MujocoError(PythonLayerError):
     """A bad argument of the MuJoCo export or plant: ``field`` names it."""
+
+
+# MuJoCo picks its OpenGL platform when it is first imported: offscreen EGL (Debian's Mesa gives a
+# software one, no display needed) for :func:`render`, unless the user chose one
+os.environ.setdefault("MUJOCO_GL", "egl")
 
 
 def _mujoco() -> Any:
@@ -268,7 +274,8 @@ def to_mjcf(
       f' iterations="100" ls_iterations="50" cone="elliptic" gravity="{_vec(p.gravity[0], p.gravity[1], 0.0)}">')
     w('    <flag energy="enable"/>')
     w("  </option>")
-    w("  <visual><global offwidth=\"800\" offheight=\"800\"/></visual>")
+    w("  <visual><global offwidth=\"800\" offheight=\"800\"/><headlight ambient=\"0.5 0.5 0.5\"/></visual>")
+    w("  <asset><texture type=\"skybox\" builtin=\"flat\" rgb1=\"1 1 1\" rgb2=\"1 1 1\" width=\"8\" height=\"8\"/></asset>")
     w("  <default>")
     w('    <geom contype="0" conaffinity="0" group="1" rgba="0.25 0.25 0.3 1"/>')
     w('    <site size="0.002" rgba="0.8 0.2 0.2 1"/>')
@@ -797,6 +804,46 @@ def simulate(robot: Robot, controller: Any, reference: Any, *, duration: float, 
     return MujocoRun(log_t, log_a, log_v, log_ee, log_f, log_fe, contact)
 
 
+def render(robot: Robot, poses: Sequence[ArrayLike], *, width: int = 400, height: int = 400, wall: Any = None,
+           margin: float = 1.25) -> list[NDArray[np.uint8]]:
+    """Pictures of the exported robot at each joint-angle vector of ``poses``, by MuJoCo's
+    offscreen renderer (``MUJOCO_GL``, default EGL), viewed square-on to the plane of motion
+    with every tendon drawn (springs and cables), the same framing for all; ``wall`` as in
+    :func:`to_mjcf`. Raises :class:`MujocoError` when no offscreen OpenGL context can be made."""
+    mujoco = _mujoco()
+    options: dict[str, Any] = {"visual": True}
+    if wall is not None:
+        options["wall"] = wall
+    mj = MujocoRobot(robot, **options)
+    poses = [np.asarray(p, dtype=float) for p in poses]
+    if not poses:
+        raise MujocoError("poses: give at least one pose")
+    points = np.array([pt for pose in poses for joint in robot.joint_points(pose) for pt in joint]
+                      + [robot.end_effector(pose)[:2] for pose in poses])
+    cam = mujoco.MjvCamera()
+    cam.type = mujoco.mjtCamera.mjCAMERA_FREE
+    cam.lookat[:] = [points[:, 0].mean(), points[:, 1].mean(), 0.0]
+    cam.distance = margin * 2.0 * max(float(np.ptp(points[:, 0])), float(np.ptp(points[:, 1])), 0.05)
+    cam.azimuth, cam.elevation = 90.0, -90.0  # looking down the z axis: x to the right, y up
+    scene = mujoco.MjvOption()
+    scene.flags[mujoco.mjtVisFlag.mjVIS_TENDON] = 1
+    try:
+        renderer = mujoco.Renderer(mj.model, int(height), int(width))
+    except Exception as e:
+        raise MujocoError(f"render: no offscreen OpenGL context ({type(e).__name__}: {e}); set MUJOCO_GL to egl or "
+                          "osmesa with Mesa installed") from None
+    images = []
+    try:
+        for pose in poses:
+            data = mj.make_data(pose)
+            mujoco.mj_forward(mj.model, data)
+            renderer.update_scene(data, camera=cam, scene_option=scene)
+            images.append(np.asarray(renderer.render()).copy())
+    finally:
+        renderer.close()
+    return images
+
+
 @dataclass(frozen=True)
 class Check:
     """One row of :func:`cross_validation`: the largest difference between xjoint and MuJoCo."""
@@ -903,4 +950,4 @@ def trajectory_errors(robot: Robot, alpha0: ArrayLike, alpha_dot0: ArrayLike, te
 
 
 __all__ = ["to_mjcf", "MujocoRobot", "MujocoError", "forward_dynamics", "Plant", "MujocoRun", "simulate", "Check",
-           "cross_validation", "rigid_trajectory_end", "trajectory_errors", "INTEGRATORS", "PULLEY_MODES"]
+           "cross_validation", "rigid_trajectory_end", "trajectory_errors", "render", "INTEGRATORS", "PULLEY_MODES"]

@@ -5,8 +5,10 @@ MuJoCo's step halves, and the seed 000 Fig. 11 wall scenario run with both plant
 
 from __future__ import annotations
 
+import html
 import os
 import time
+from typing import Any
 
 import numpy as np
 
@@ -69,6 +71,7 @@ def mujoco_section(folder: str, quick: bool = False) -> str:
     peaks = float(ours.f_ext[:, 0].max()), float(theirs.f_ext[:, 0].max())
     moved = 1e3 * float(np.hypot(*(theirs.ee[:, :2] - ours.ee[:, :2]).T).max())
     picture = plot_two_plants(folder, ours, theirs)
+    renders = _renders(folder, xmj, theirs, kw2["wall"])
     return (
         "<section id='mujoco'><h2>MuJoCo</h2>"
         "<p>Every preset exported to MJCF by <code>xjoint.mujoco.to_mjcf</code> (<code>xjoint export-mjcf</code>: three "
@@ -90,8 +93,46 @@ def mujoco_section(folder: str, quick: bool = False) -> str:
         f"contact, whose stiffnesses are not the same; the end effectors stay within {moved:.2f} mm. The runs took "
         f"{t_ours:.2f} s (xjoint) and {t_theirs:.2f} s (MuJoCo, stepped from Python).</p>"
         f"<img src='{picture}' alt='Seed 000 Fig. 11 (PCTC to the wall, PHFMC at 3 N along it) on the xjoint plant and "
-        "on the MuJoCo plant: the end effector and the force on the wall'></section>"
+        "on the MuJoCo plant: the end effector and the force on the wall'>"
+        + renders + "</section>"
     )
+
+
+def _renders(folder: str, xmj: Any, run: Any, wall: Any) -> str:
+    """Pictures by MuJoCo's offscreen renderer: each preset bent as in the appendix, and frames of
+    the MuJoCo run of Fig. 11 at the wall; or why there are none."""
+    import matplotlib.pyplot as plt
+
+    from . import _EXAMPLE_DEG
+
+    try:
+        names = presets()
+        pictures = [xmj.render(Robot.preset(n), [np.radians(_EXAMPLE_DEG.get(n, [20.0] * Robot.preset(n).n_joints))],
+                               width=320, height=320)[0] for n in names]
+        times = np.linspace(0.0, float(run.t[-1]), 6)
+        frames = xmj.render(Robot.preset("4j3c-force"), [run.alpha[np.searchsorted(run.t, t)] for t in times],
+                            width=320, height=320, wall=wall)
+    except Exception as e:
+        return f"<p>No MuJoCo pictures: {html.escape(str(e))}.</p>"
+    out = []
+    for stem, images, titles in (("mujoco-presets", pictures, names),
+                                 ("mujoco-fig11-frames", frames, [f"t = {t:.1f} s" for t in times])):
+        cols = 4 if len(images) > 6 else len(images)
+        rows = -(-len(images) // cols)
+        fig, axes = plt.subplots(rows, cols, figsize=(2.6 * cols, 2.8 * rows), squeeze=False)
+        for ax in axes.ravel():
+            ax.axis("off")
+        for ax, image, title in zip(axes.ravel(), images, titles):
+            ax.imshow(image)
+            ax.set_title(title, fontsize=10)
+        fig.tight_layout()
+        fig.savefig(os.path.join(folder, f"{stem}.png"), dpi=100)
+        plt.close(fig)
+        out.append(f"{stem}.png")
+    return (f"<img src='{out[0]}' alt='The presets exported to MJCF, rendered by MuJoCo (offscreen EGL), bent as in the "
+            "appendix: bars, springs and cables as MuJoCo draws them'>"
+            f"<img src='{out[1]}' alt='Seed 000 Fig. 11 on the MuJoCo plant, six frames of the run rendered by MuJoCo: "
+            "to the wall, along it at 3 N and back'>")
 
 
 __all__ = ["mujoco_section"]

@@ -1,0 +1,6 @@
+"""Test-session settings: MuJoCo's offscreen OpenGL platform is chosen when mujoco is first
+imported, so it is set before any test module imports it (EGL: no display needed)."""
+
+import os
+
+os.environ.setdefault("MUJOCO_GL", "egl")
