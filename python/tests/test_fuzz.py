@@ -282,9 +282,14 @@ def test_command_lines(tmp_path_factory: Any, data: Any) -> None:
         if option[0] == "ROBOT" or data.draw(st.booleans()):
             values = [data.draw(fill[a]) if a in fill else a for a in option]
             argv += values
-    with contextlib.redirect_stdout(io.StringIO()), contextlib.redirect_stderr(io.StringIO()):
-        try:
-            code = main(argv)
-        except SystemExit as e:  # argparse's own usage errors
-            code = e.code
+    here = os.getcwd()
+    os.chdir(folder)  # default outputs (robot.png, stability/, ...) go to the test's folder
+    try:
+        with contextlib.redirect_stdout(io.StringIO()), contextlib.redirect_stderr(io.StringIO()):
+            try:
+                code = main(argv)
+            except SystemExit as e:  # argparse's own usage errors
+                code = e.code
+    finally:
+        os.chdir(here)
     assert code in (0, 2), argv
