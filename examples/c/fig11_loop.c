@@ -6,9 +6,12 @@
  *
  *   fig11_loop [log.csv]   runs 12 s, checks the run, writes the log if asked
  *
- * The log has one row per control period with the values at full precision
- * (%.17g): t, alpha_1..4, x, y, gamma, f_1..3 (motor tensions), f_ext_x,
- * f_ext_y (the true force), f_meas_x, f_meas_y, in_contact.
+ * The log has the columns of `xjoint simulate`'s CSV (SimResult.columns: t,
+ * alpha0.., alpha_dot0.., alpha_meas0.., alpha_dot_meas0.., x, y, gamma, q_d0..,
+ * f0.. (motor tensions), t_c0.. (cable tensions), theta0.., x_c0.., f_ext_x,
+ * f_ext_y, f_meas_x, f_meas_y, saturated, clamped, in_contact, lambda,
+ * min_cable, w0.., Gamma0.., padded with nan where a mode has fewer), one row
+ * per control period, at full precision (%.17g, which reads back exactly).
  * Exit status 0 when every check passes. */
 #include <math.h>
 #include <stdio.h>
@@ -112,17 +115,14 @@ int main(int argc, char **argv) {
     must(xj_plant_set_wall(plant, &wall), "xj_plant_set_wall");
     must(xj_plant_set_rest(plant, alpha0, N), "xj_plant_set_rest");
 
-    FILE *log = NULL;
-    if (argc > 1) {
-        log = fopen(argv[1], "w");
-        if (!log) {
-            perror(argv[1]);
-            return 2;
-        }
-        fprintf(log, "t,alpha_1,alpha_2,alpha_3,alpha_4,x,y,gamma,f_1,f_2,f_3,f_ext_x,f_ext_y,f_meas_x,f_meas_y,in_contact\n");
-    }
-
     const size_t substeps = 10, steps = 12000;
+    /* the log, kept in memory: w and Gamma are padded to their widest over the run */
+    enum { FIXED = 1 + 4 * N + 3 + M + 4 * NC + 4 + 5, WCAP = N + 3, GCAP = N + NC };
+    double *rows = malloc(steps * FIXED * sizeof *rows), *wlog = malloc(steps * WCAP * sizeof *wlog),
+           *glog = malloc(steps * GCAP * sizeof *glog);
+    size_t *wlen = malloc(steps * sizeof *wlen), *glen = malloc(steps * sizeof *glen);
+    if (!rows || !wlog || !glog || !wlen || !glen) return 2;
+    double bars[N], theta[NC], t_c[NC], x_c[NC];
     const double h = period / (double)substeps;
     double commands[NC] = {0}, alpha[N], alpha_dot[N], force[2];
     double q[M], q_dot[M], q_ddot[M];
@@ -143,17 +143,13 @@ int main(int argc, char **argv) {
             fprintf(stderr, "step at t = %.3f s: status %d: %s\n", t, s, msg);
             return 1;
         }
+        must(xj_plant_encoders(plant, bars, N, theta, NC), "xj_plant_encoders");
         XjDiagnostics d;
-        must(xj_controller_diagnostics(ctrl, &d, NULL, 0, NULL, 0, NULL, 0), "xj_controller_diagnostics");
+        must(xj_controller_diagnostics(ctrl, &d, glog + k * GCAP, GCAP, wlog + k * WCAP, WCAP, NULL, 0), "diagnostics");
+        wlen[k] = d.n_w;
+        glen[k] = d.n_gamma;
         int32_t clamped;
         must(xj_plant_set_commands(plant, commands, NC, &clamped), "xj_plant_set_commands");
-        if (log) {
-            fprintf(log, "%.17g", t);
-            for (int i = 0; i < N; i++) fprintf(log, ",%.17g", a_true[i]);
-            for (int i = 0; i < 3; i++) fprintf(log, ",%.17g", ee[i]);
-            for (int j = 0; j < NC; j++) fprintf(log, ",%.17g", commands[j]);
-            fprintf(log, ",%.17g,%.17g,%.17g,%.17g,%d\n", f_ext[0], f_ext[1], force[0], force[1], d.in_contact);
-        }
         for (int j = 0; j < NC; j++) {
             if (commands[j] > f_max_seen) f_max_seen = commands[j];
             if (commands[j] < f_min_seen) f_min_seen = commands[j];
@@ -168,8 +164,85 @@ int main(int argc, char **argv) {
             wall_samples++;
         }
         contact_at_end = d.in_contact;
-        must(xj_plant_step(plant, h, substeps), "xj_plant_step");
+        /* the cable tensions and elongations of the first plant step, as simulate logs them */
+        must(xj_plant_step(plant, h, 1), "xj_plant_step");
+        must(xj_plant_tensions(plant, t_c, NC), "xj_plant_tensions");
+        must(xj_plant_elongations(plant, x_c, NC), "xj_plant_elongations");
+        must(xj_plant_step(plant, h, substeps - 1), "xj_plant_step");
+        double *row = rows + k * FIXED;
+        size_t c = 0;
+        row[c++] = t;
+        for (int i = 0; i < N; i++) row[c++] = a_true[i];
+        for (int i = 0; i < N; i++) row[c++] = ad_true[i];
+        for (int i = 0; i < N; i++) row[c++] = alpha[i];
+        for (int i = 0; i < N; i++) row[c++] = alpha_dot[i];
+        for (int i = 0; i < 3; i++) row[c++] = ee[i];
+        for (int i = 0; i < M; i++) row[c++] = q[i];
+        for (int j = 0; j < NC; j++) row[c++] = commands[j];
+        for (int j = 0; j < NC; j++) row[c++] = t_c[j];
+        for (int j = 0; j < NC; j++) row[c++] = theta[j];
+        for (int j = 0; j < NC; j++) row[c++] = x_c[j];
+        row[c++] = f_ext[0];
+        row[c++] = f_ext[1];
+        row[c++] = force[0];
+        row[c++] = force[1];
+        row[c++] = d.any_saturated;
+        row[c++] = clamped;
+        row[c++] = d.in_contact;
+        row[c++] = d.lambda;
+        row[c++] = d.min_cable;
+        if (c != FIXED) {
+            fprintf(stderr, "fig11_loop: %zu log columns written, %d expected\n", c, (int)FIXED);
+            return 2;
+        }
     }
+    if (argc > 1) {
+        FILE *log = fopen(argv[1], "w");
+        if (!log) {
+            perror(argv[1]);
+            return 2;
+        }
+        size_t w_dim = 0, g_dim = 0;
+        for (size_t k = 0; k < steps; k++) {
+            if (wlen[k] > w_dim) w_dim = wlen[k];
+            if (glen[k] > g_dim) g_dim = glen[k];
+        }
+        fprintf(log, "t");
+        const char *blocks[] = {"alpha", "alpha_dot", "alpha_meas", "alpha_dot_meas"};
+        for (int b = 0; b < 4; b++)
+            for (int i = 0; i < N; i++) fprintf(log, ",%s%d", blocks[b], i);
+        fprintf(log, ",x,y,gamma");
+        for (int i = 0; i < M; i++) fprintf(log, ",q_d%d", i);
+        const char *cables[] = {"f", "t_c", "theta", "x_c"};
+        for (int b = 0; b < 4; b++)
+            for (int j = 0; j < NC; j++) fprintf(log, ",%s%d", cables[b], j);
+        fprintf(log, ",f_ext_x,f_ext_y,f_meas_x,f_meas_y,saturated,clamped,in_contact,lambda,min_cable");
+        for (size_t i = 0; i < w_dim; i++) fprintf(log, ",w%zu", i);
+        for (size_t i = 0; i < g_dim; i++) fprintf(log, ",Gamma%zu", i);
+        fprintf(log, "\n");
+        for (size_t k = 0; k < steps; k++) {
+            for (size_t c = 0; c < FIXED; c++) fprintf(log, c ? ",%.17g" : "%.17g", rows[k * FIXED + c]);
+            for (size_t i = 0; i < w_dim; i++) {
+                if (i < wlen[k])
+                    fprintf(log, ",%.17g", wlog[k * WCAP + i]);
+                else
+                    fprintf(log, ",nan");
+            }
+            for (size_t i = 0; i < g_dim; i++) {
+                if (i < glen[k])
+                    fprintf(log, ",%.17g", glog[k * GCAP + i]);
+                else
+                    fprintf(log, ",nan");
+            }
+            fprintf(log, "\n");
+        }
+        fclose(log);
+    }
+    free(rows);
+    free(wlog);
+    free(glog);
+    free(wlen);
+    free(glen);
     must(xj_plant_observe(plant, a_true, N, ad_true, N, ee, 3, f_ext, 2), "xj_plant_observe");
     const double f_wall = f_wall_sum / (double)wall_samples;
     printf("fig11 (C ABI): contact from t = %.3f s for %.3f s, mean wall force %.3f N (desired 3 N), "
@@ -182,7 +255,6 @@ int main(int argc, char **argv) {
     check(!contact_at_end, "the supervisor left the contact at the end");
     check(fabs(ee[0] + 0.19) < 5e-3 && fabs(ee[1] - 0.34) < 5e-3, "back at the start within 5 mm");
 
-    if (log) fclose(log);
     xj_trajectory_free(tr);
     xj_plant_free(plant);
     xj_sensors_free(sensors);

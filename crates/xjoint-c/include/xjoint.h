@@ -403,6 +403,11 @@ int xj_plant_encoders(struct XjPlant *plant,
                       double *motors,
                       size_t n_motors);
 
+// The cable elongations x_c [m] at the start of the last step (n_cables; zero
+// for rigid cables; elastic: seed 003 Eq. 27 with the sign of Eq. 20).
+// Allocates: no. Real-time: yes.
+int xj_plant_elongations(struct XjPlant *plant, double *out, size_t len);
+
 // A built-in robot by preset name ("4j3c-force", "3j3c-prototype", "6j4c", ...) into `*out`
 // (NULL on error; the message from `xj_last_error`).
 // Allocates: yes. Real-time: no.

@@ -340,3 +340,15 @@ pub unsafe extern "C" fn xj_plant_encoders(plant: *mut XjPlant, bars: *mut f64, 
         Ok(())
     })
 }
+
+/// The cable elongations x_c [m] at the start of the last step (n_cables; zero
+/// for rigid cables; elastic: seed 003 Eq. 27 with the sign of Eq. 20).
+/// Allocates: no. Real-time: yes.
+#[no_mangle]
+pub unsafe extern "C" fn xj_plant_elongations(plant: *mut XjPlant, out: *mut f64, len: usize) -> c_int {
+    with_handle(plant, "plant", |p| {
+        check_output(out, len, p.nc, "out")?;
+        unsafe { write_output(out, p.plant.elongation()) };
+        Ok(())
+    })
+}
