@@ -64,6 +64,7 @@ test-c: build  ## the C ABI: cargo tests of xjoint-c, C examples under ASan + UB
 	./target/c/abi_errors
 	./target/c/fig11_loop target/c/fig11.csv
 	$(PY) examples/c/compare_fig11.py target/c/fig11.csv
+	$(PY) examples/c/compare_python_step.py target/release/libxjoint_c.so
 	./target/c/ros2_control_skeleton
 	./target/c/twincat_cyclic
 
