@@ -68,12 +68,13 @@ test-c: build  ## the C ABI: cargo tests of xjoint-c, C examples under ASan + UB
 	./target/c/ros2_control_skeleton
 	./target/c/twincat_cyclic
 
-bench-c:  ## xjoint-rt-latency: 10^6 timed steps per controller through the C ABI, plain and with mlockall + SCHED_FIFO
+bench-c: $(STAMP)  ## xjoint-rt-latency: 10^6 timed steps per controller through the C ABI, plain and with mlockall + SCHED_FIFO
 	cargo build --release -p xjoint-c
 	mkdir -p target/c
 	gcc -std=c11 -O2 -Wall -Wextra -Werror -Icrates/xjoint-c/include examples/c/rt_latency.c $(C_LIBS) -o target/c/xjoint-rt-latency
-	./target/c/xjoint-rt-latency --csv target/c/latency_plain.csv
+	./target/c/xjoint-rt-latency --csv target/c/latency_plain.csv --histogram target/c/latency_hist.csv
 	./target/c/xjoint-rt-latency --rt --csv target/c/latency_rt.csv
+	$(PY) examples/c/plot_latency.py target/c/latency_hist.csv target/c/latency_hist.png
 
 bench: build  ## criterion benchmarks of the core and the Python benchmark script
 	cargo bench -p xjoint --bench model

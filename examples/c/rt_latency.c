@@ -2,7 +2,7 @@
  * with CLOCK_MONOTONIC, in a closed loop against the C plant (the plant's steps
  * are not timed: on the real robot they are the robot).
  *
- *   xjoint-rt-latency [--steps N] [--rt] [--paced] [--case WORD] [--csv FILE]
+ *   xjoint-rt-latency [--steps N] [--rt] [--paced] [--case WORD] [--csv FILE] [--histogram FILE]
  *
  * Cases: each controller on the 4J3C robot (seed 000 Fig. 11 path and wall,
  * 19-bit encoders, 30 Hz filters, force noise), the joint CTC on the 3-X robot
@@ -18,7 +18,8 @@
  * every second by default), which shows in the max; --paced sleeps to the next
  * 1 ms deadline (clock_nanosleep, absolute) as a real loop does (10^6 steps then
  * take 17 minutes per case). --case: only the cases whose label contains WORD.
- * --csv: the table as CSV. */
+ * --csv: the table as CSV. --histogram: the counts per bin (10 log-spaced bins
+ * per decade from 0.01 us) of every case as CSV, for examples/c/plot_latency.py. */
 #define _GNU_SOURCE
 #include <errno.h>
 #include <math.h>
@@ -76,6 +77,20 @@ typedef struct {
 #define MAXC 8
 
 static int paced = 0;
+static FILE *histogram = NULL;
+
+/* Counts of `v` (sorted or not) in 10 log-spaced bins per decade from 0.01 us to 1 s. */
+static void write_histogram(const char *label, const char *what, const double *v, size_t n) {
+    enum { BINS = 80 };
+    size_t count[BINS] = {0};
+    for (size_t k = 0; k < n; k++) {
+        double b = 10.0 * log10(v[k] / 0.01);
+        int i = b < 0.0 ? 0 : (b >= BINS ? BINS - 1 : (int)b);
+        count[i]++;
+    }
+    for (int i = 0; i < BINS; i++)
+        if (count[i]) fprintf(histogram, "\"%s\",%s,%.6g,%.6g,%zu\n", label, what, 0.01 * pow(10.0, i / 10.0), 0.01 * pow(10.0, (i + 1) / 10.0), count[i]);
+}
 
 static void run_case(const Case *c, size_t steps, FILE *csv, double *t_step, double *t_chain) {
     XjRobot *robot = NULL;
@@ -185,12 +200,16 @@ static void run_case(const Case *c, size_t steps, FILE *csv, double *t_step, dou
             must(xj_plant_step(plant, period / (double)substeps, substeps), "plant step");
         }
     }
+    if (histogram) {
+        write_histogram(c->label, "step", t_step, steps);
+        write_histogram(c->label, "sensors+step", t_chain, steps);
+    }
     Stats s1 = stats(t_step, steps), s2 = stats(t_chain, steps);
     printf("| %-34s | %7.2f | %7.2f | %7.2f | %8.1f | %7.2f | %7.2f | %7.2f | %8.1f |\n", c->label, s1.p50, s1.p99, s1.p999, s1.max,
            s2.p50, s2.p99, s2.p999, s2.max);
     fflush(stdout);
     if (csv)
-        fprintf(csv, "%s,%zu,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f\n", c->label, steps, s1.p50, s1.p99, s1.p999, s1.max, s2.p50,
+        fprintf(csv, "\"%s\",%zu,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f\n", c->label, steps, s1.p50, s1.p99, s1.p999, s1.max, s2.p50,
                 s2.p99, s2.p999, s2.max);
     xj_trajectory_free(tr);
     xj_plant_free(plant);
@@ -212,10 +231,17 @@ int main(int argc, char **argv) {
             paced = 1;
         else if (!strcmp(argv[i], "--case") && i + 1 < argc)
             only = argv[++i];
-        else if (!strcmp(argv[i], "--csv") && i + 1 < argc)
+        else if (!strcmp(argv[i], "--histogram") && i + 1 < argc) {
+            histogram = fopen(argv[++i], "w");
+            if (!histogram) {
+                perror(argv[i]);
+                return 2;
+            }
+            fprintf(histogram, "case,timing,bin_low_us,bin_high_us,count\n");
+        } else if (!strcmp(argv[i], "--csv") && i + 1 < argc)
             csv_path = argv[++i];
         else {
-            fprintf(stderr, "usage: %s [--steps N] [--rt] [--paced] [--case WORD] [--csv FILE]\n", argv[0]);
+            fprintf(stderr, "usage: %s [--steps N] [--rt] [--paced] [--case WORD] [--csv FILE] [--histogram FILE]\n", argv[0]);
             return 2;
         }
     }
@@ -269,6 +295,7 @@ int main(int argc, char **argv) {
     for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++)
         if (!only || strstr(cases[i].label, only)) run_case(&cases[i], steps, csv, t_step, t_chain);
     if (csv) fclose(csv);
+    if (histogram) fclose(histogram);
     free(t_step);
     free(t_chain);
     return 0;
