@@ -247,14 +247,18 @@ def prepare(robot: Robot, data: Measurements, *, rate: float = 31.25, cutoff_hz:
 
     from scipy import signal  # here, so that `import xjoint` does not load scipy
 
-    def low_pass(x: Array, fs: float) -> Array:
+    def low_pass(x: Array, fs: float, name: str) -> Array:
         sos = signal.butter(order, cutoff_hz, fs=fs, output="sos")
+        # forward and backward: the series must outlast the filter's edge padding (3 x its length)
+        pad = 3 * (2 * len(sos) + 1)
+        if len(x) <= pad:
+            raise IdentificationError(f"{name}: {len(x)} samples; the order-{order} zero-phase filter needs more than {pad}")
         return signal.sosfiltfilt(sos, x, axis=0)
 
-    theta = low_pass(np.asarray(data.theta, dtype=float), 1.0 / period)[::factor]
-    f = low_pass(np.asarray(data.f, dtype=float), 1.0 / period)[::factor]
+    theta = low_pass(np.asarray(data.theta, dtype=float), 1.0 / period, "theta")[::factor]
+    f = low_pass(np.asarray(data.f, dtype=float), 1.0 / period, "f")[::factor]
     ts = t[::factor]
-    alpha_filtered = low_pass(np.asarray(data.alpha_camera, dtype=float), 1.0 / camera_period)
+    alpha_filtered = low_pass(np.asarray(data.alpha_camera, dtype=float), 1.0 / camera_period, "alpha_camera")
     alpha = np.column_stack([np.interp(ts, data.t_camera, a) for a in alpha_filtered.T])
     h = period * factor
     ratio, _, _ = _actuation(robot)

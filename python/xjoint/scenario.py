@@ -25,6 +25,7 @@ True
 from __future__ import annotations
 
 import copy
+import math
 import os
 import tomllib
 from dataclasses import dataclass, field
@@ -46,6 +47,14 @@ class ScenarioError(PythonLayerError):
 _SECTIONS = {"name", "description", "source", "robot", "controller", "trajectory", "environment", "plant", "sensors",
              "simulation", "output", "variants", "paper"}
 #: former names of controller kinds, refused with the name to use
+def _finite_number(v: int | float) -> bool:
+    """Finite as a float (an integer of any size from TOML too: beyond 1e308 it is not)."""
+    try:
+        return math.isfinite(float(v))
+    except OverflowError:
+        return False
+
+
 _RENAMED_KINDS = {"ctc": "task-ctc", "supervisor": "contact-supervisor"}
 
 
@@ -76,7 +85,7 @@ class _Table:
         v = self.get(key, default)
         if v is None:
             raise self.fail(key, "is required")
-        if isinstance(v, bool) or not isinstance(v, (int, float)) or not np.isfinite(v):
+        if isinstance(v, bool) or not isinstance(v, (int, float)) or not _finite_number(v):
             raise self.fail(key, f"must be a finite number, got {v!r}")
         if positive and v <= 0:
             raise self.fail(key, f"must be > 0, got {v}")
@@ -97,6 +106,8 @@ class _Table:
             raise self.fail(key, f"must be a list of numbers, got {v!r}")
         if length is not None and len(v) != length:
             raise self.fail(key, f"needs {length} values, got {len(v)}")
+        if not all(_finite_number(x) for x in v):
+            raise self.fail(key, f"must be finite numbers, got {v!r}")
         return [float(x) for x in v]
 
     def string(self, key: str, default: str | None = None, choices: Any = None) -> str:
