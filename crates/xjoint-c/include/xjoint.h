@@ -171,6 +171,19 @@ typedef struct XjDiagnostics {
   size_t n_w;
 } XjDiagnostics;
 
+// A one-sided stop on a joint angle: a spring-damper that only pushes when the
+// angle leaves [lower, upper] (either may be -INFINITY / INFINITY).
+typedef struct XjJointStop {
+  // The joint, from 0.
+  uint32_t joint;
+  // [rad].
+  double lower;
+  double upper;
+  // [N m/rad] and [N m s/rad].
+  double stiffness;
+  double damping;
+} XjJointStop;
+
 // Plant settings (`xj_plant_options_default` fills the defaults).
 typedef struct XjPlantOptions {
   // An `XjCables` code.
@@ -181,6 +194,10 @@ typedef struct XjPlantOptions {
   int32_t motor_friction;
   // Actuator limit [N]: commands are clamped to [0, f_max]; 0: only to >= 0.
   double f_max;
+  // Joint stops (an obstacle blocking joints, seed 001 §5.3): `n_joint_stops`
+  // of them at `joint_stops` (read at creation), or (NULL, 0).
+  const struct XjJointStop *joint_stops;
+  size_t n_joint_stops;
 } XjPlantOptions;
 
 // A wall x = position (vertical); the robot on the side `normal_sign` (+1: x > position).

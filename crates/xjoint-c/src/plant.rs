@@ -4,7 +4,7 @@
 
 use std::ffi::{c_char, c_int};
 
-use xjoint::sim::{environment_force, CableModel, ElasticCables, Integrator, Plant, PlantOptions, SimOptions, Wall};
+use xjoint::sim::{environment_force, CableModel, ElasticCables, Integrator, JointStop, Plant, PlantOptions, SimOptions, Wall};
 
 use crate::robot::{robot_ref, XjRobot};
 use crate::{
@@ -79,6 +79,31 @@ pub struct XjPlantOptions {
     pub motor_friction: i32,
     /// Actuator limit [N]: commands are clamped to [0, f_max]; 0: only to >= 0.
     pub f_max: f64,
+    /// Joint stops (an obstacle blocking joints, seed 001 §5.3): `n_joint_stops`
+    /// of them at `joint_stops` (read at creation), or (NULL, 0).
+    pub joint_stops: *const XjJointStop,
+    pub n_joint_stops: usize,
+}
+
+/// A one-sided stop on a joint angle: a spring-damper that only pushes when the
+/// angle leaves [lower, upper] (either may be -INFINITY / INFINITY).
+#[repr(C)]
+#[derive(Clone, Copy, Debug)]
+pub struct XjJointStop {
+    /// The joint, from 0.
+    pub joint: u32,
+    /// [rad].
+    pub lower: f64,
+    pub upper: f64,
+    /// [N m/rad] and [N m s/rad].
+    pub stiffness: f64,
+    pub damping: f64,
+}
+
+impl XjPlantOptions {
+    /// The defaults of `xj_plant_options_default`.
+    pub const DEFAULT: XjPlantOptions =
+        XjPlantOptions { cables: 0, integrator: 0, motor_friction: 0, f_max: 0.0, joint_stops: std::ptr::null(), n_joint_stops: 0 };
 }
 
 /// A wall x = position (vertical); the robot on the side `normal_sign` (+1: x > position).
@@ -100,7 +125,7 @@ pub struct XjWall {
 /// Allocates: no. Real-time: yes.
 #[no_mangle]
 pub unsafe extern "C" fn xj_plant_options_default(options: *mut XjPlantOptions) -> c_int {
-    crate::guard(|| unsafe { write_scalar(options, XjPlantOptions { cables: 0, integrator: 0, motor_friction: 0, f_max: 0.0 }, "options") })
+    crate::guard(|| unsafe { write_scalar(options, XjPlantOptions::DEFAULT, "options") })
 }
 
 fn make(robot: &xjoint::Robot, o: &XjPlantOptions) -> Res<XjPlant> {
@@ -123,7 +148,21 @@ fn make(robot: &xjoint::Robot, o: &XjPlantOptions) -> Res<XjPlant> {
     } else {
         return Err(Fault::Invalid("options.f_max", "must be > 0 (0: no limit)"));
     };
-    let options = PlantOptions { integrator, cables, motor_friction: o.motor_friction != 0, f_max, joint_stops: Vec::new() };
+    if o.joint_stops.is_null() && o.n_joint_stops != 0 {
+        return Err(Fault::Null("options.joint_stops"));
+    }
+    let stops: &[XjJointStop] = if o.joint_stops.is_null() {
+        &[]
+    } else {
+        // SAFETY: n_joint_stops values at joint_stops (the caller's contract)
+        unsafe { std::slice::from_raw_parts(o.joint_stops, o.n_joint_stops) }
+    };
+    let joint_stops = stops
+        .iter()
+        .map(|s| JointStop { joint: s.joint as usize, lower: s.lower, upper: s.upper, stiffness: s.stiffness, damping: s.damping })
+        .collect();
+    // the core checks each stop (joint index, lower < upper, NaN, stiffness > 0, damping >= 0)
+    let options = PlantOptions { integrator, cables, motor_friction: o.motor_friction != 0, f_max, joint_stops };
     let plant = Plant::new(robot, options)?;
     let (n, nc) = (robot.n_joints(), robot.n_cables());
     let mut p = XjPlant {

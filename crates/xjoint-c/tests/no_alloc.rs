@@ -165,7 +165,7 @@ fn run_loop(preset: &str, toml: &str, sensors: XjSensorOptions, start: Option<(f
     assert_eq!(unsafe { xj_trajectory_move_to(traj, target.as_ptr(), m, 0.5, 0) }, OK);
     let mut s = std::ptr::null_mut();
     assert_eq!(unsafe { xj_sensors_new(r, &sensors, 1e-3, &mut s) }, OK);
-    let mut po = XjPlantOptions { cables: 0, integrator: 0, motor_friction: 0, f_max: 0.0 };
+    let mut po = XjPlantOptions::DEFAULT;
     assert_eq!(unsafe { xj_plant_options_default(&mut po) }, OK);
     let mut p = std::ptr::null_mut();
     assert_eq!(unsafe { xj_plant_new(r, &po, &mut p) }, OK);
@@ -301,7 +301,7 @@ fn the_raw_sensor_path_and_the_plant_encoders_allocate_nothing() {
         options.joints = source as i32;
         let mut s = std::ptr::null_mut();
         assert_eq!(unsafe { xj_sensors_new(r, &options, 1e-3, &mut s) }, OK);
-        let po = XjPlantOptions { cables: 0, integrator: 0, motor_friction: 0, f_max: 0.0 };
+        let po = XjPlantOptions::DEFAULT;
         let mut p = std::ptr::null_mut();
         assert_eq!(unsafe { xj_plant_new(r, &po, &mut p) }, OK);
         let alpha0 = vec![0.05; n];

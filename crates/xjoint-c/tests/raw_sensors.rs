@@ -34,7 +34,7 @@ fn compare(preset: &str, table: &str, options: XjSensorOptions, periods: usize) 
     let (mut sim, mut raw) = (std::ptr::null_mut(), std::ptr::null_mut());
     assert_eq!(unsafe { xj_sensors_new(r, &options, 1e-3, &mut sim) }, OK);
     assert_eq!(unsafe { xj_sensors_new(r, &options, 1e-3, &mut raw) }, OK);
-    let mut po = XjPlantOptions { cables: 0, integrator: 0, motor_friction: 0, f_max: 0.0 };
+    let mut po = XjPlantOptions::DEFAULT;
     assert_eq!(unsafe { xj_plant_options_default(&mut po) }, OK);
     let mut p = std::ptr::null_mut();
     assert_eq!(unsafe { xj_plant_new(r, &po, &mut p) }, OK);

@@ -71,7 +71,7 @@ fn the_abi_loop_logs_what_simulate_logs_on_the_seed003_elastic_set_up() {
         so.joints = XjJointSource::XJ_JOINTS_MOTOR_ENCODERS as i32;
         so.motor_resolution = resolution;
         assert_eq!(xj_sensors_new(r, &so, period, &mut s), OK);
-        let po = XjPlantOptions { cables: XjCables::XJ_CABLES_ELASTIC as i32, integrator: 0, motor_friction: 1, f_max: 60.0 };
+        let po = XjPlantOptions { cables: XjCables::XJ_CABLES_ELASTIC as i32, motor_friction: 1, f_max: 60.0, ..XjPlantOptions::DEFAULT };
         assert_eq!(xj_plant_new(r, &po, &mut p), OK);
         assert_eq!(xj_plant_set_rest(p, [0.0; 3].as_ptr(), n), OK);
     }
