@@ -152,4 +152,13 @@ fn raw_joint_angles_and_bar_encoders_give_the_simulated_chain() {
 #[test]
 fn raw_motor_encoders_give_the_simulated_estimator() {
     compare("3x-fully-actuated", "kind = \"joint-ctc\"", options(XjJointSource::XJ_JOINTS_MOTOR_ENCODERS), 1500);
+    // with the elongations predicted by seed 003 Eq. 58 (from the commands), both stiffness laws
+    for at_tension in [0, 1] {
+        let o = XjSensorOptions {
+            estimator_elastic: 1,
+            estimator_stiffness_at_tension: at_tension,
+            ..options(XjJointSource::XJ_JOINTS_MOTOR_ENCODERS)
+        };
+        compare("3x-fully-actuated", "kind = \"joint-ctc\"", o, 1500);
+    }
 }
