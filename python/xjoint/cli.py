@@ -453,6 +453,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     except (XjointError, OSError) as e:  # bad input (scenario and identification errors too): named, no traceback
         print(f"xjoint: error: {e}", file=sys.stderr)
         return 2
+    finally:
+        if "matplotlib.pyplot" in sys.modules:  # a figure left open by a command that failed half-way
+            sys.modules["matplotlib.pyplot"].close("all")
     return 0
 
 

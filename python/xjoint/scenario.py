@@ -361,8 +361,8 @@ class Scenario:
             joint = st.get("joint")
             if isinstance(joint, bool) or not isinstance(joint, int) or not 1 <= joint <= robot.n_joints:
                 raise st.fail("joint", f"must be a joint number 1..{robot.n_joints} (as in the papers), got {joint!r}")
-            lo = _degrees(st, "lower")
-            hi = _degrees(st, "upper")
+            lo = _degrees(st, "lower", 1)
+            hi = _degrees(st, "upper", 1)
             stops.append(JointStop(joint=joint - 1, lower=-np.inf if lo is None else lo[0],
                                    upper=np.inf if hi is None else hi[0],
                                    stiffness=st.number("stiffness", 100.0, positive=True),
