@@ -143,7 +143,7 @@ def test_scenario_files(data: Any) -> None:
         sc = scenario.loads(text, origin=name, base_dir=EXAMPLE_DIR)
         for _, variant in sc.variants():
             robot, ctrl, ref, kw = sc.build(variant)
-            assert robot.n_joints >= 1 and ref.duration >= 0.0
+            assert robot.n_joints >= 1 and callable(ref)
     except xjoint.XjointError as e:
         assert str(e)
 

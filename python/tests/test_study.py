@@ -177,7 +177,8 @@ def test_the_motion_metric_follows_a_pctc_run():
     assert np.allclose(np.degrees([start.alpha[0], start.alpha[2]]), [35.0, -30.0])
     q0 = reference(0.0)[0]
     assert np.allclose(reference(1.0)[0] - q0, [0.1 * 0.36, -0.05 * 0.36], atol=0.02)  # the neck is about 0.36 m
-    assert np.allclose(reference(reference.duration)[0], q0)
+    end = reference.duration
+    assert np.allclose(reference(end)[0], q0)
     run = simulate(robot, Pctc(robot, outputs="xy", omega=10.0, f_min=10.0, f_max=92.3), reference,
                    duration=reference.duration + 0.5, alpha0=start.alpha)
     assert run.stopped is None

@@ -289,22 +289,14 @@ def optimize(study: Study, objective: tuple[str, str], *, constraints: Sequence[
     designs violating a constraint score ``+inf`` (see the module's notes). The study's
     sampling (``sampling``, ``samples``, ``seed``) is not used. ``progress``: print the
     dashboard address and a line per generation (the initial population is generation 1)."""
-    from distributed import Client, LocalCluster
     from scipy.optimize import differential_evolution
 
     checked = _check(study, objective, constraints)
     variables = _variables(study.parameters)
     bounds = [(float(p.low), float(p.high)) for p in variables]  # type: ignore[arg-type]
     os.makedirs(output, exist_ok=True)
-    cluster = None
-    if scheduler is None:
-        n = workers or os.cpu_count() or 1
-        cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=":0")
-        client = Client(cluster)
-    else:
-        client = Client(scheduler)
-    dashboard = client.dashboard_link
-    try:
+    with _study.dask_client(scheduler, workers) as client:
+        dashboard = client.dashboard_link
         population = _Population(client, study, output, (objective[0], objective[1]), checked, batch, progress)
         if progress:
             print(f"optimize {study.name}: {objective[1]} {objective[0]} over {', '.join(p.name for p in variables)}, "
@@ -314,10 +306,6 @@ def optimize(study: Study, objective: tuple[str, str], *, constraints: Sequence[
                                      **{_rng_keyword(): seed})
         if progress:
             print()
-    finally:
-        client.close()
-        if cluster is not None:
-            cluster.close()
     history = population.history
     scores = [score(r, population.objective, checked) for r in history]
     best = None

@@ -21,13 +21,14 @@ error message; the others complete.
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import itertools
 import json
 import os
 import time
 import tomllib
-from collections.abc import Callable, Iterable, Sequence
+from collections.abc import Callable, Iterable, Iterator, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -442,6 +443,28 @@ class StudyRun:
     dashboard: str | None
 
 
+@contextlib.contextmanager
+def dask_client(scheduler: str | None, workers: int | None) -> Iterator[Any]:
+    """A Dask client of the cluster at ``scheduler`` ("tcp://host:8786"), else of a new
+    :class:`distributed.LocalCluster` of ``workers`` worker processes (default one per core) of
+    one thread each; closed (and the local cluster with it) on leaving."""
+    from distributed import Client, LocalCluster
+
+    cluster = None
+    if scheduler is None:
+        cluster = LocalCluster(n_workers=workers or os.cpu_count() or 1, threads_per_worker=1, processes=True,
+                               dashboard_address=":0")
+        client = Client(cluster)
+    else:
+        client = Client(scheduler)
+    try:
+        yield client
+    finally:
+        client.close()
+        if cluster is not None:
+            cluster.close()
+
+
 def run(study: Study, output: str, *, scheduler: str | None = None, workers: int | None = None,
         progress: bool = False, batch: int = 8, chunks: int = 1) -> StudyRun:
     """Runs the study on Dask and streams its rows into the Parquet dataset ``output`` (a
@@ -452,7 +475,7 @@ def run(study: Study, output: str, *, scheduler: str | None = None, workers: int
     with large maps: the values are the same)."""
     if not isinstance(chunks, int) or chunks < 1:
         raise StudyError(f"chunks: must be an integer >= 1, got {chunks!r}")
-    from distributed import Client, LocalCluster, as_completed
+    from distributed import as_completed
 
     os.makedirs(output, exist_ok=True)
     base_toml = study.base_toml()
@@ -463,15 +486,8 @@ def run(study: Study, output: str, *, scheduler: str | None = None, workers: int
         key = design_key(base_toml, changes, metrics, settings)
         if key not in stored:
             todo.setdefault(key, changes)
-    cluster = None
-    if scheduler is None:
-        n = workers or os.cpu_count() or 1
-        cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=":0")
-        client = Client(cluster)
-    else:
-        client = Client(scheduler)
-    dashboard = client.dashboard_link
-    try:
+    with dask_client(scheduler, workers) as client:
+        dashboard = client.dashboard_link
         if progress:
             print(f"study {study.name}: {len(todo)} designs to evaluate, {len(stored)} stored; dashboard {dashboard}")
         futures = {client.submit(evaluate_design, base_toml, changes, metrics, settings, chunks, key=f"design-{key}",
@@ -503,10 +519,6 @@ def run(study: Study, output: str, *, scheduler: str | None = None, workers: int
             _write_part(output, pending, metrics)
         if progress:
             print()
-    finally:
-        client.close()
-        if cluster is not None:
-            cluster.close()
     return StudyRun(rows=read_results(output), evaluated=len(todo), dashboard=dashboard)
 
 
@@ -573,5 +585,5 @@ def pareto_front(rows: Iterable[dict[str, Any]], objectives: dict[str, str]) -> 
 
 
 __all__ = ["StudyError", "Parameter", "Study", "StudyRun", "METRICS", "DEFAULT_SETTINGS", "design_key", "evaluate_design",
-           "build_design", "generated_routings", "motion_reference",
+           "build_design", "generated_routings", "motion_reference", "dask_client",
            "run", "read_results", "load", "pareto_front"]
