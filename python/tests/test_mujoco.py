@@ -406,3 +406,38 @@ def test_offscreen_pictures_of_the_export():
     assert np.abs(with_wall.astype(int) - bent.astype(int)).mean() > 0.1
     with pytest.raises(xjoint.XjointError, match="poses"):
         render(robot, [])
+
+
+def _fig11_text(engine: str) -> str:
+    import os
+
+    here = os.path.dirname(__file__)
+    text = open(os.path.join(here, "..", "..", "examples", "seed000-fig11-phfmc-wall.toml")).read()
+    start = text.index("[sensors]")
+    text = text[:start] + text[text.index("\n[", start + 1) + 1:]  # ideal sensors on both plants
+    return text.replace("[plant]\n", f"[plant]\nengine = \"{engine}\"\n")
+
+
+def test_a_scenario_runs_on_the_mujoco_plant(tmp_path):
+    """`[plant] engine = "mujoco"`: the scenario runner drives MuJoCo's model and logs what it logs
+    for its own plant (the same CSV columns); the wall force in steady contact is the xjoint plant's
+    within 5 %; what the MuJoCo plant does not model is refused by name."""
+    import os
+
+    from xjoint import scenario
+
+    base = os.path.join(os.path.dirname(__file__), "..", "..", "examples")
+    ours = scenario.loads(_fig11_text("xjoint"), origin="fig11", base_dir=base).run()[0].result
+    theirs = scenario.loads(_fig11_text("mujoco"), origin="fig11", base_dir=base).run()[0].result
+    assert theirs.columns()[0] == ours.columns()[0] and theirs.stopped is None
+    steady = (ours.t > 1.1) & (ours.t < 10.3)
+    assert np.all(theirs.in_contact[steady]) and np.all(ours.in_contact[steady])
+    assert np.abs(theirs.f_ext[steady, 0] - ours.f_ext[steady, 0]).max() < 0.05 * 3.0
+    assert np.allclose(theirs.q_d, ours.q_d)
+    theirs.to_csv(str(tmp_path / "run.csv"))
+    assert np.isfinite(theirs.lam).all() and (theirs.min_cable >= 0).all()
+    for change, field in (("cables = \"elastic\"", "plant.cables"), ("motor_friction = true", "plant.motor_friction")):
+        with pytest.raises(xjoint.XjointError, match=field):
+            scenario.loads(_fig11_text("mujoco").replace("[plant]\n", f"[plant]\n{change}\n"), origin="fig11", base_dir=base)
+    with pytest.raises(xjoint.XjointError, match="engine"):
+        scenario.loads(_fig11_text("bullet"), origin="fig11", base_dir=base)

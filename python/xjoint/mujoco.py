@@ -766,6 +766,46 @@ class MujocoRun:
     f_ext: Array
     """Contact force on the end effector [N]."""
     in_contact: NDArray[np.bool_]
+    q_d: Array | None = None
+    """The reference of the controlled coordinates at each period (or of the joints)."""
+    diagnostics: list[Any] | None = None
+    """The controller's :class:`xjoint.control.Diagnostics` of each period."""
+
+    def to_sim_result(self, robot: Robot, f_max: float | None = None) -> Any:
+        """The log as an :class:`xjoint.SimResult` (what the scenario runner, the CSV writer and the
+        figures take): ideal sensors (measured = true), rigid cables (cable tensions = commands
+        clamped to [0, f_max], the motor angles of seed 003 Eq. 20, no elongation)."""
+        from .sim import SimResult
+
+        if self.q_d is None or self.diagnostics is None:
+            raise MujocoError("to_sim_result: a run of xjoint.mujoco.simulate carries its reference and diagnostics")
+        n = len(self.t)
+        upper = np.inf if f_max is None else float(f_max)
+        cable = np.clip(self.tensions, 0.0, upper)
+        diag = self.diagnostics
+        return SimResult(
+            t=self.t, alpha=self.alpha, alpha_dot=self.alpha_dot, alpha_measured=self.alpha, alpha_dot_measured=self.alpha_dot,
+            ee=self.ee, q_d=self.q_d, tensions=self.tensions, cable_tensions=cable,
+            theta=np.array([robot.motor_angles(a) for a in self.alpha]).reshape(n, robot.n_cables),
+            elongation=np.zeros((n, robot.n_cables)), f_ext=self.f_ext, f_measured=self.f_ext,
+            saturated=np.array([bool(np.any(d.saturated)) for d in diag], dtype=bool),
+            clamped=np.any(cable != self.tensions, axis=1), in_contact=self.in_contact,
+            lam=np.array([d.lam for d in diag], dtype=float),
+            min_cable=np.array([-1 if d.min_cable is None else d.min_cable for d in diag], dtype=np.int64),
+            w=_padded([d.w for d in diag], n), gamma=_padded([d.gamma for d in diag], n),
+            stopped=None,
+        )
+
+
+def _padded(rows: list[Any], n: int) -> Array:
+    """Rows of varying width (w has fewer entries while a force is controlled) in one table,
+    NaN where a row has no value, as the core's log."""
+    width = max((len(np.atleast_1d(r)) for r in rows), default=0)
+    out = np.full((n, width), np.nan)
+    for k, r in enumerate(rows):
+        v = np.atleast_1d(np.asarray(r, dtype=float))
+        out[k, : len(v)] = v
+    return out
 
 
 def simulate(robot: Robot, controller: Any, reference: Any, *, duration: float, alpha0: ArrayLike | None = None,
@@ -793,15 +833,20 @@ def simulate(robot: Robot, controller: Any, reference: Any, *, duration: float, 
     log_t, log_a, log_v = np.zeros(rows), np.zeros((rows, n)), np.zeros((rows, n))
     log_ee, log_f, log_fe = np.zeros((rows, 3)), np.zeros((rows, robot.n_cables)), np.zeros((rows, 2))
     contact = np.zeros(rows, dtype=bool)
+    log_qd: list[Array] = []
+    diagnostics: list[Any] = []
     for k in range(rows):
         t = k * control_period
         alpha, alpha_dot = plant.alpha, plant.alpha_dot
         f_ext = plant.contact_force()
-        tensions = controller.step(alpha, alpha_dot, reference(t), f_ext=f_ext, dt=control_period)
+        ref = reference(t)
+        tensions = controller.step(alpha, alpha_dot, ref, f_ext=f_ext, dt=control_period)
         log_t[k], log_a[k], log_v[k], log_ee[k], log_f[k], log_fe[k] = t, alpha, alpha_dot, plant.ee, tensions, f_ext
         contact[k] = bool(np.any(f_ext != 0.0))
+        log_qd.append(np.atleast_1d(np.asarray(ref[0], dtype=float)))
+        diagnostics.append(getattr(controller, "last", None))
         plant.step(tensions, control_period)
-    return MujocoRun(log_t, log_a, log_v, log_ee, log_f, log_fe, contact)
+    return MujocoRun(log_t, log_a, log_v, log_ee, log_f, log_fe, contact, np.array(log_qd).reshape(rows, -1), diagnostics)
 
 
 def render(robot: Robot, poses: Sequence[ArrayLike], *, width: int = 400, height: int = 400, wall: Any = None,

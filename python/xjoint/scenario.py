@@ -47,6 +47,28 @@ class ScenarioError(PythonLayerError):
 _SECTIONS = {"name", "description", "source", "robot", "controller", "trajectory", "environment", "plant", "sensors",
              "simulation", "output", "variants", "paper"}
 #: former names of controller kinds, refused with the name to use
+#: The plants a scenario can run on (``[plant] engine``).
+ENGINES = ("xjoint", "mujoco")
+
+
+def _check_mujoco_plant(origin: str, kw: dict[str, Any]) -> None:
+    """What the MuJoCo plant does not model is refused by name (it has rigid cables, ideal
+    sensors and MuJoCo's own contact with the wall)."""
+    plant, sensors = kw["plant"], kw["sensors"]
+    unsupported = [
+        ("plant.cables", plant.cables != "rigid", f"'{plant.cables}' (the MuJoCo plant has rigid cables)"),
+        ("plant.motor_friction", plant.motor_friction, "true (not modelled on the MuJoCo plant)"),
+        ("plant.joint_stops", bool(plant.joint_stops), "given (not modelled on the MuJoCo plant)"),
+        ("sensors", sensors != SensorOptions(), "not exact (the MuJoCo plant has ideal sensors)"),
+        ("environment.user_force", "user_force" in kw, "given (not on the MuJoCo plant)"),
+        ("environment.hand", "hand" in kw, "given (not on the MuJoCo plant)"),
+        ("simulation.max_saturated_time", "max_saturated_time" in kw, "given (not on the MuJoCo plant)"),
+    ]
+    for field_name, bad, why in unsupported:
+        if bad:
+            raise ScenarioError(f"{origin}: {field_name}: {why}; with plant.engine = 'mujoco'")
+
+
 def _finite_number(v: int | float) -> bool:
     """Finite as a float (an integer of any size from TOML too: beyond 1e308 it is not)."""
     try:
@@ -294,7 +316,15 @@ class Scenario:
         st.done()
         sim_kw["alpha0"] = alpha0
         top.done()
+        if self.engine(data) == "mujoco":
+            _check_mujoco_plant(self.origin, sim_kw)
         return robot, ctrl, reference, sim_kw
+
+    def engine(self, data: dict[str, Any]) -> str:
+        """The plant's engine of a variant's data: "xjoint" (the core's plant) or "mujoco"
+        (:func:`xjoint.mujoco.simulate`: MuJoCo's model of the robot, its contacts with the wall)."""
+        plant = data.get("plant", {})
+        return str(plant.get("engine", "xjoint")) if isinstance(plant, dict) else "xjoint"
 
     def _trajectory(self, t: _Table, robot: Robot, alpha0: list[float], outputs: str,
                     joint_space: bool) -> trajectory.Trajectory:
@@ -372,6 +402,7 @@ class Scenario:
         def vec(key: str) -> tuple[float, ...] | None:
             return tuple(p.vector(key, robot.n_cables)) if p.has(key) else None
 
+        p.string("engine", "xjoint", choices=ENGINES)  # read by Scenario.engine; checked with the others in build
         f_max = p.get("f_max", "robot")
         if f_max == "robot":  # the actuators' limit of the robot description, if it has one
             f_max = robot.description().get("actuation", {}).get("f_max")
@@ -406,12 +437,20 @@ class Scenario:
         return opts
 
     def run(self) -> list[Run]:
-        """Simulates every variant (in order)."""
+        """Simulates every variant (in order), on the plant of its ``[plant] engine``."""
         runs = []
         for label, data in self.variants():
             robot, ctrl, ref, kw = self.build(data)
             try:
-                result = simulate(robot, ctrl, ref, **kw)
+                if self.engine(data) == "mujoco":
+                    from . import mujoco
+
+                    wall = kw.get("wall")
+                    run = mujoco.simulate(robot, ctrl, ref, duration=kw["duration"], alpha0=kw["alpha0"],
+                                          control_period=kw["control_period"], **({} if wall is None else {"wall": wall}))
+                    result = run.to_sim_result(robot, kw["plant"].f_max)
+                else:
+                    result = simulate(robot, ctrl, ref, **kw)
             except Exception as e:
                 raise ScenarioError(f"{self.origin}: {label}: {e}") from None
             runs.append(Run(label, robot, ctrl, ref, result, kw))
