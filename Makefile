@@ -27,7 +27,12 @@ $(STAMP): pyproject.toml Makefile
 build: $(STAMP)  ## build the Rust extension into the virtual environment
 	VIRTUAL_ENV=$(abspath $(VENV)) PATH=$(abspath $(VENV))/bin:$$PATH $(VENV)/bin/maturin develop --release --quiet
 
-demo: build  ## write report/ for every built-in preset
+demo: build  ## write report/ for every built-in preset (and the C ABI's latency, measured first)
+	cargo build --release -p xjoint-c
+	@command -v gcc >/dev/null || { apt-get update && apt-get install -y gcc; }
+	mkdir -p target/c report
+	gcc -std=c11 -O2 -Wall -Wextra -Werror -Icrates/xjoint-c/include examples/c/rt_latency.c $(C_LIBS) -o target/c/xjoint-rt-latency
+	./target/c/xjoint-rt-latency --steps 100000 --csv report/c-latency.csv --histogram report/c-latency-hist.csv > /dev/null
 	$(VENV)/bin/xjoint report -o report
 	@echo "report written: report/index.html"
 

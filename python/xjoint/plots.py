@@ -426,6 +426,43 @@ def plot_two_plants(folder: str, ours: Any, theirs: Any, name: str = "mujoco-fig
     return name
 
 
+def plot_latency(hist_csv: str, out: str) -> str:
+    """The latency histograms of ``xjoint-rt-latency --histogram FILE`` (the C ABI): one panel
+    per timing (the controller step alone, the sensor chain plus the step), one line per case,
+    the share of the control periods per log-spaced bin against the latency, both axes
+    logarithmic so that the tail's few periods in a million show; written to ``out``."""
+    import csv
+    from collections import defaultdict
+
+    import matplotlib.pyplot as plt
+
+    data: dict[tuple[str, str], list[tuple[float, float, int]]] = defaultdict(list)
+    with open(hist_csv) as f:
+        for row in csv.DictReader(f):
+            data[(row["timing"], row["case"])].append((float(row["bin_low_us"]), float(row["bin_high_us"]), int(row["count"])))
+    present = {t for t, _ in data}
+    timings = [t for t in ("step", "sensors+step") if t in present] + sorted(present - {"step", "sensors+step"})
+    fig, axes = plt.subplots(1, max(len(timings), 1), figsize=(6 * max(len(timings), 1), 4.4), sharey=True, squeeze=False)
+    for ax, timing in zip(axes[0], timings):
+        for (t, case), bins in sorted(data.items()):
+            if t != timing:
+                continue
+            total = sum(c for _, _, c in bins)
+            centres = [(lo * hi) ** 0.5 for lo, hi, _ in bins]
+            ax.step(centres, [c / total for _, _, c in bins], where="mid", label=case)
+        ax.set_xscale("log")
+        ax.set_yscale("log")
+        ax.set_xlabel("latency [us]")
+        ax.set_title(f"{timing} (C ABI)", fontsize=10)
+        ax.grid(True, which="both", alpha=0.3)
+    axes[0][0].set_ylabel("share of control periods per bin")
+    axes[0][-1].legend(fontsize=9)
+    fig.tight_layout()
+    fig.savefig(out, dpi=110)
+    plt.close(fig)
+    return out
+
+
 def plot_map_line(path: str, axis_deg: np.ndarray, m: StabilityMap, title: str) -> str:
     """A map over one reduced angle: the largest real part of the poles, written to ``path``."""
     import matplotlib.pyplot as plt
@@ -602,6 +639,6 @@ def plot_identification(folder: str, s: Samples, reconstruction: tuple[Any, ...]
     return "ident-3x.png"
 
 
-__all__ = ["plot_routing_study", "plot_cable_count_study", "plot_two_plants",
+__all__ = ["plot_routing_study", "plot_cable_count_study", "plot_two_plants", "plot_latency",
            "draw_robot", "save_drawing", "cable_paths", "plot_runs", "map_figure", "plot_map_line", "plot_fmin_sweep",
            "plot_sweep_2j2c", "plot_friction_map", "plot_map_sections", "plot_wall_paths", "plot_identification"]

@@ -17,6 +17,7 @@ from ..papers.seed003 import IDENTIFICATION_SCENARIO
 from ..plots import save_drawing
 from ..robot import Robot, presets
 from ..scenario import Run
+from .c_abi import c_abi_section
 from .document import Findings, assemble
 from .ident import ident_section
 from .mujoco import mujoco_section
@@ -84,6 +85,7 @@ def write_report(folder: str = "report", *, quick: bool = False, full: bool = Fa
         body += ident_section(folder, ident_runs[0].robot, ident_runs[0].result, findings)
     body += study_section(folder, quick=quick, full=full)
     body += mujoco_section(folder, quick=quick)
+    body += c_abi_section(folder)
     intro = (
         "<p>What xjoint reproduces of the three papers it implements, computed by <code>make demo</code> "
         "(<code>xjoint report</code>"
