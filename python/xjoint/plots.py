@@ -137,7 +137,7 @@ def draw_robot(
     ax.grid(alpha=0.25)
     deg = ", ".join(f"{v:.1f}" for v in np.degrees(alpha))
     ax.set_title(title if title is not None else f"{robot.name}\nalpha = [{deg}] deg", fontsize=10)
-    ax.legend(fontsize=7, loc="best", frameon=False)
+    ax.legend(fontsize=9, loc="best", frameon=False)
     return ax
 
 
@@ -209,7 +209,7 @@ def plot_runs(scenario: Scenario, runs: list[Run], path: str) -> str:
             ax.set_ylabel(_PANELS[panel])
             ax.set_xlabel("t [s]")
             ax.grid(alpha=0.3)
-            ax.legend(fontsize=6)
+            ax.legend(fontsize=9)
         stop = "" if r.stopped is None else f" - stopped at {r.stopped[0]:.2f} s"
         axes[row][0].set_title(run.label + stop, fontsize=9, loc="left")
     fig.tight_layout()
@@ -289,7 +289,7 @@ def plot_workspace(path: str, ws: FeasibleWorkspace, title: str) -> str:
     ax.set_ylabel("y [m]")
     area = "" if ws.area is None else f", {1e4 * ws.area:.1f} cm^2"
     ax.set_title(f"{ws.kind}: {100 * ws.share:.1f} % of the grid{area}", fontsize=10)
-    ax.legend(fontsize=8, loc="best")
+    ax.legend(fontsize=9, loc="best")
     fig.suptitle(title, fontsize=11)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
@@ -317,7 +317,7 @@ def plot_spring_study(folder: str, rows: list[dict[str, Any]], name: str = "stud
         mesh = ax.pcolormesh(k_l, k_r, grid, shading="nearest", cmap="viridis")
         digits = 2 if metric == "pctc_unstable_share" else 1
         for (i, j), v in np.ndenumerate(grid):
-            ax.text(k_l[j], k_r[i], f"{v:.{digits}f}", ha="center", va="center", fontsize=8, color="w")
+            ax.text(k_l[j], k_r[i], f"{v:.{digits}f}", ha="center", va="center", fontsize=9, color="w")
         fig.colorbar(mesh, ax=ax, label=label)
         ax.set_xlabel("k_left [N/m] (every joint)")
         ax.set_ylabel("k_right [N/m] (every joint)")
@@ -385,7 +385,7 @@ def plot_cable_count_study(folder: str, rows: list[dict[str, Any]], name: str = 
             shares.append(100 * match[0]["workspace_share"] if match else np.nan)
         x = np.arange(len(designs)) + (k - (len(f_maxes) - 1) / 2) * width
         bars = ax.bar(x, shares, width, label=f"f_max = {f_max:g} N")
-        ax.bar_label(bars, fmt="%.1f", fontsize=8)
+        ax.bar_label(bars, fmt="%.1f", fontsize=9)
     ax.set_xticks(np.arange(len(designs)), designs, fontsize=9)
     ax.set_ylabel("wrench-feasible share of the joint grid [%]")
     ax.set_ylim(0, 110)
@@ -534,7 +534,7 @@ def plot_sweep_2j2c(folder: str, s: dict[str, np.ndarray], paper_deg: dict[str, 
     ax1.set_xlabel("alpha_1 = alpha_2 [deg]")
     ax1.set_ylabel("max real part of the poles [1/s]")
     ax1.set_title("2J2C, q = x, omega = 10 (seed 001 Figs. 6 and 12)", fontsize=9)
-    ax1.legend(fontsize=7)
+    ax1.legend(fontsize=9)
     ax1.grid(alpha=0.3)
     for k, color in (("B_q", "tab:red"), ("K_q", "black"), ("B_q_prime", "tab:blue")):
         v = s[k]
@@ -544,7 +544,7 @@ def plot_sweep_2j2c(folder: str, s: dict[str, np.ndarray], paper_deg: dict[str, 
     ax2.set_xlabel("alpha_1 = alpha_2 [deg]")
     ax2.set_ylabel("(2/pi) atan(indicator / median |indicator|)")
     ax2.set_title("B_q, K_q, B_q' (seed 001 Figs. 7 and 13)", fontsize=9)
-    ax2.legend(fontsize=7)
+    ax2.legend(fontsize=9)
     ax2.grid(alpha=0.3)
     fig.tight_layout()
     fig.savefig(os.path.join(folder, "stability-2j2c.png"), dpi=130)
@@ -566,7 +566,7 @@ def plot_friction_map(folder: str, fv: dict[str, np.ndarray], paper_deg: tuple[f
     ax.set_xlabel("alpha_1 = alpha_2 [deg]")
     ax.set_ylabel("f_v [N m s/rad]")
     ax.set_title("2J2C, PCTC on q = x: stable (yellow) over alpha and f_v (seed 001 Fig. 12; red: its interval)",
-                 fontsize=8)
+                 fontsize=9)
     fig.tight_layout()
     fig.savefig(os.path.join(folder, "stability-2j2c-friction.png"), dpi=120)
     plt.close(fig)
@@ -583,9 +583,9 @@ def plot_map_sections(folder: str, axis_deg: np.ndarray, maps: dict[str, Stabili
         for col, sec in enumerate(sections):
             ax = axes[row, col]
             ax.pcolormesh(axis_deg, axis_deg, m.stable[col].T, cmap="cividis", vmin=0, vmax=1, shading="nearest")
-            ax.set_title(f"{law}, alpha_I = {sec:g} deg", fontsize=8)
-            ax.set_xlabel("alpha_II [deg]", fontsize=8)
-            ax.set_ylabel("alpha_III [deg]", fontsize=8)
+            ax.set_title(f"{law}, alpha_I = {sec:g} deg", fontsize=9)
+            ax.set_xlabel("alpha_II [deg]", fontsize=9)
+            ax.set_ylabel("alpha_III [deg]", fontsize=9)
     fig.tight_layout()
     fig.savefig(os.path.join(folder, name), dpi=100)
     plt.close(fig)
@@ -630,7 +630,7 @@ def plot_identification(folder: str, s: Samples, reconstruction: tuple[Any, ...]
         ax.set_ylabel("cable 1 tension [N]")
         ax.set_title(title, fontsize=9)
     for ax in axes:
-        ax.legend(fontsize=7, loc="upper right")
+        ax.legend(fontsize=9, loc="upper right")
         ax.grid(alpha=0.3)
     axes[-1].set_xlabel("t [s]")
     fig.tight_layout()
