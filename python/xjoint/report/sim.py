@@ -105,6 +105,38 @@ def _table3_identification_trajectory(examples: str, findings: Findings) -> str:
             f"<th>seed 003</th><th>identified cable model: xjoint</th><th>seed 003</th></tr>{rows}</table>")
 
 
+def _slug(name: str) -> str:
+    return "sim-" + name
+
+
+# seed 001 §3.3.1: the angles at which the CTC's tensions diverge in Fig. 8
+PAPER_FIG8_DIVERGENCE_DEG = (47.2, 47.1)
+
+
+def _fig8_finding(runs: list[Run], findings: Findings, anchor: str) -> None:
+    """Seed 001 Fig. 8: where the CTC run first saturates (its tensions diverge) against the paper's
+    angles, and whether the PCTC run stays unsaturated."""
+    ctc = next((r.result for r in runs if r.label == "CTC"), None)
+    pctc = next((r.result for r in runs if r.label == "PCTC"), None)
+    if ctc is None or pctc is None:
+        return
+    paper = "[" + ", ".join(f"{a:.1f}" for a in PAPER_FIG8_DIVERGENCE_DEG) + "]"
+    if ctc.saturated.any():
+        at = np.degrees(ctc.alpha[int(np.argmax(ctc.saturated))])
+        gap = float(np.abs(at - np.array(PAPER_FIG8_DIVERGENCE_DEG)).max())
+        ours = "[" + ", ".join(f"{a:.1f}" for a in at) + "]"
+        verdict = "reproduced" if gap <= 2.0 and not pctc.saturated.any() else "differs"
+        findings.add("seed 001", "Fig. 8", "2J2C, q = x: where the CTC's tensions diverge (first saturation) [deg]",
+                     paper, ours, f"{gap:.1f} deg", verdict,
+                     "where the growing tensions reach the 140 N saturation depends on the path's timing, which the "
+                     "paper does not give (ours is assumed, see the scenario file); the linearised limit is 45.8 deg in the "
+                     "paper (Figs. 6-7; ours in the stability section); the PCTC run "
+                     + ("saturates too" if pctc.saturated.any() else "never saturates"), anchor)
+    else:
+        findings.add("seed 001", "Fig. 8", "2J2C, q = x: where the CTC's tensions diverge [deg]", paper,
+                     "no divergence", "-", "differs", "the CTC run stayed below the saturation", anchor)
+
+
 def sim_section(folder: str, examples: str = EXAMPLES, runs_by_name: dict[str, list[Run]] | None = None,
                 findings: Findings | None = None) -> str:
     """Runs every scenario of ``examples`` and writes its figure and CSV logs into ``folder``;
@@ -126,8 +158,10 @@ def sim_section(folder: str, examples: str = EXAMPLES, runs_by_name: dict[str, l
         for k, run in enumerate(runs):
             run.result.to_csv(os.path.join(folder, f"sim-{sc.name}-{k}.csv"))
         simulated = sum(float(r.result.t[-1]) if len(r.result.t) else 0.0 for r in runs)
+        if sc.name == "seed001-fig8-2j2c":
+            _fig8_finding(runs, findings, _slug(sc.name))
         items = "".join(f"<li>{html.escape(r.label)}: {_summary(sc, r)}</li>" for r in runs)
-        parts.append(f"<h3>{html.escape(sc.name)}</h3><p>{html.escape(sc.description)} "
+        parts.append(f"<h3 id='{_slug(sc.name)}'>{html.escape(sc.name)}</h3><p>{html.escape(sc.description)} "
                      f"({html.escape(str(sc.data.get('source', '')))}; {simulated:.0f} s simulated in "
                      f"{elapsed:.1f} s)</p><ul>{items}</ul><img src='{os.path.basename(fig)}' "
                      f"alt='{html.escape(sc.name + ': ' + sc.description, quote=True)}'>")
