@@ -10,7 +10,7 @@
 use std::ffi::{c_char, c_int};
 
 use xjoint::sim::sensors::Butterworth3;
-use xjoint::sim::{ElasticCables, ElongationPredictor, JointAngleEstimator, JointSource, SensorOptions, Sensors};
+use xjoint::sim::{ElasticCables, JointSource, MotorEncoderEstimate, SensorOptions, Sensors};
 use xjoint::Robot;
 
 use crate::plant::XjPlant;
@@ -87,13 +87,10 @@ struct Raw {
     alpha_dot: Vec<f64>,
     theta_prev: Vec<f64>,
     d_theta: Vec<f64>,
-    theta_dot: Vec<f64>,
-    x_c_prev: Vec<f64>,
-    d_x_c: Vec<f64>,
     velocity_filter: Option<Butterworth3>,
     force_filter: Option<Butterworth3>,
-    estimator: Option<JointAngleEstimator>,
-    elongation: Option<ElongationPredictor>,
+    /// The core's motor-encoder estimate (seed 003 Eqs. 35, 58), as the simulated chain uses it.
+    motor: Option<MotorEncoderEstimate>,
     force: [f64; 2],
 }
 
@@ -112,26 +109,15 @@ impl Raw {
                 }
             }
             _ => {
-                let estimator = self.estimator.as_mut().ok_or(Fault::State("no estimator"))?;
+                let motor = self.motor.as_mut().ok_or(Fault::State("no estimator"))?;
                 if first {
-                    estimator.start(&self.start)?;
+                    motor.start(&self.start)?;
                     self.alpha.copy_from_slice(&self.start);
                 } else {
                     for j in 0..readings.len() {
                         self.d_theta[j] = readings[j] - self.theta_prev[j];
                     }
-                    if let Some(predictor) = &mut self.elongation {
-                        self.x_c_prev.copy_from_slice(&predictor.x_c);
-                        for j in 0..readings.len() {
-                            self.theta_dot[j] = self.d_theta[j] / dt;
-                        }
-                        predictor.step(&self.theta_dot, commands, dt);
-                        for j in 0..readings.len() {
-                            self.d_x_c[j] = predictor.x_c[j] - self.x_c_prev[j];
-                        }
-                    }
-                    estimator.step(model, &self.d_theta, self.elongation.as_ref().map(|_| self.d_x_c.as_slice()))?;
-                    self.alpha.copy_from_slice(&estimator.alpha);
+                    self.alpha.copy_from_slice(motor.step(model, &self.d_theta, commands, dt)?);
                 }
                 self.theta_prev.copy_from_slice(readings);
             }
@@ -231,15 +217,11 @@ fn make(robot: &Robot, o: &XjSensorOptions, period: f64) -> Res<XjSensors> {
         seed: o.seed,
     };
     let (n, nc) = (robot.n_joints(), robot.n_cables());
-    let (estimator, elongation) = match &options.joints {
-        JointSource::MotorEncoders { elastic, stiffness_at_tension } => (
-            Some(JointAngleEstimator::new(robot)?),
-            elastic
-                .as_ref()
-                .map(|e| ElongationPredictor::new(e.clone(), robot.f_s().to_vec(), robot.c_s(), *stiffness_at_tension))
-                .transpose()?,
-        ),
-        _ => (None, None),
+    let motor = match &options.joints {
+        JointSource::MotorEncoders { elastic, stiffness_at_tension } => {
+            Some(MotorEncoderEstimate::new(robot, elastic.as_ref(), *stiffness_at_tension)?)
+        }
+        _ => None,
     };
     let sensors = Sensors::new(robot, options.clone(), period)?; // checks the cutoffs
     let filter = |fc: Option<f64>, ch: usize| fc.map(|f| Butterworth3::new(f, 1.0 / period, ch)).transpose();
@@ -253,13 +235,9 @@ fn make(robot: &Robot, o: &XjSensorOptions, period: f64) -> Res<XjSensors> {
         alpha_dot: vec![0.0; n],
         theta_prev: vec![0.0; nc],
         d_theta: vec![0.0; nc],
-        theta_dot: vec![0.0; nc],
-        x_c_prev: vec![0.0; nc],
-        d_x_c: vec![0.0; nc],
         velocity_filter: filter(options.velocity_filter_hz, n)?,
         force_filter: filter(options.force_filter_hz, 2)?,
-        estimator,
-        elongation,
+        motor,
         force: [0.0; 2],
     };
     Ok(XjSensors {
@@ -385,7 +363,7 @@ pub unsafe extern "C" fn xj_sensors_set_start(sensors: *mut XjSensors, alpha0: *
 pub unsafe extern "C" fn xj_sensors_restart(sensors: *mut XjSensors) -> c_int {
     with_handle(sensors, "sensors", |s| {
         s.raw.started = false;
-        if let Some(p) = &mut s.raw.elongation {
+        if let Some(p) = s.raw.motor.as_mut().and_then(|m| m.elongation.as_mut()) {
             p.reset();
         }
         Ok(())

@@ -173,6 +173,68 @@ pub fn predict_elongations(
     Ok(out)
 }
 
+/// The joint angles of a sampled loop from its motor encoders (seed 003 Eq. 35),
+/// with the elongation increments of Eq. 58 when the cables are taken as elastic:
+/// the estimator, the predictor and the buffers one sample needs, for the sensor
+/// chain of a simulation and for a real robot's raw readings alike.
+#[derive(Clone, Debug)]
+pub struct MotorEncoderEstimate {
+    pub estimator: JointAngleEstimator,
+    pub elongation: Option<ElongationPredictor>,
+    theta_dot: Vec<f64>,
+    x_c_prev: Vec<f64>,
+    d_x_c: Vec<f64>,
+}
+
+impl MotorEncoderEstimate {
+    /// `elastic`: the cables of Eq. 58 (None: x_c = 0, seed 003 tests 1-2);
+    /// `stiffness_at_tension` as in [`ElongationPredictor::new`].
+    pub fn new(robot: &Robot, elastic: Option<&ElasticCables>, stiffness_at_tension: bool) -> Result<Self> {
+        let nc = robot.n_cables();
+        let elongation = elastic
+            .map(|e| {
+                ElongationPredictor::new(e.clone(), robot.f_s().to_vec(), robot.c_s(), stiffness_at_tension)
+                    .map_err(|err| Error::input("sensors.elastic", err.to_string()))
+            })
+            .transpose()?;
+        Ok(MotorEncoderEstimate {
+            estimator: JointAngleEstimator::new(robot)?,
+            elongation,
+            theta_dot: vec![0.0; nc],
+            x_c_prev: vec![0.0; nc],
+            d_x_c: vec![0.0; nc],
+        })
+    }
+
+    /// Starts from the pose `alpha0` (the elongations from zero).
+    pub fn start(&mut self, alpha0: &[f64]) -> Result<()> {
+        if let Some(p) = &mut self.elongation {
+            p.reset();
+        }
+        self.estimator.start(alpha0)
+    }
+
+    /// One sample: `d_theta` the motor-encoder increments since the last one,
+    /// `commands` the motor forces held over it (Eq. 58), `dt` its length.
+    /// Allocates nothing.
+    pub fn step(&mut self, robot: &Robot, d_theta: &[f64], commands: &[f64], dt: f64) -> Result<&[f64]> {
+        if let Some(predictor) = &mut self.elongation {
+            // seed 003 Eq. 58, theta_dot from the encoder difference
+            self.x_c_prev.copy_from_slice(&predictor.x_c);
+            for (v, d) in self.theta_dot.iter_mut().zip(d_theta) {
+                *v = d / dt;
+            }
+            predictor.step(&self.theta_dot, commands, dt);
+            for j in 0..self.d_x_c.len() {
+                self.d_x_c[j] = predictor.x_c[j] - self.x_c_prev[j];
+            }
+        }
+        // seed 003 Eq. 35
+        self.estimator.step(robot, d_theta, self.elongation.as_ref().map(|_| self.d_x_c.as_slice()))?;
+        Ok(&self.estimator.alpha)
+    }
+}
+
 /// Offline, on a recorded run: the joint angles by Eq. 35 at each sample, from
 /// `alpha0` at the first, the motor angles `theta` and the elongations `x_c`
 /// (None: inelastic cables), one row per sample.

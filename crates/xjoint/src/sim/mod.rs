@@ -10,7 +10,7 @@ pub mod plant;
 mod run;
 pub mod sensors;
 
-pub use estimator::{estimate_joint_angles, predict_elongations, ElongationPredictor, JointAngleEstimator};
+pub use estimator::{estimate_joint_angles, predict_elongations, ElongationPredictor, JointAngleEstimator, MotorEncoderEstimate};
 pub use plant::{CableModel, ElasticCables, Integrator, JointStop, Plant, PlantOptions};
 pub use run::{environment_force, simulate, Hand, SimLog, SimOptions, Wall, MAX_LOG_ROWS, MAX_SUBSTEPS};
 pub use sensors::{JointSource, SensorOptions, Sensors};

@@ -8,7 +8,7 @@
 use crate::error::{Error, Result};
 use crate::model::robot::Robot;
 use crate::model::Data;
-use crate::sim::estimator::{ElongationPredictor, JointAngleEstimator};
+use crate::sim::estimator::MotorEncoderEstimate;
 use crate::sim::plant::ElasticCables;
 
 /// Coefficients of one second-order section (a0 = 1), direct form II transposed.
@@ -171,12 +171,8 @@ pub struct Sensors {
     pub theta: Vec<f64>,
     theta_prev: Vec<f64>,
     d_theta: Vec<f64>,
-    theta_dot: Vec<f64>,
     /// Motor-encoder estimation (seed 003 Eqs. 35 and 58), when the joints come from the motors.
-    estimator: Option<JointAngleEstimator>,
-    elongation: Option<ElongationPredictor>,
-    x_c_prev: Vec<f64>,
-    d_x_c: Vec<f64>,
+    motor: Option<MotorEncoderEstimate>,
 }
 
 impl Sensors {
@@ -191,18 +187,11 @@ impl Sensors {
                 return Err(Error::input(name, format!("must be finite and >= 0, got {v}")));
             }
         }
-        let (estimator, elongation) = match &options.joints {
-            JointSource::MotorEncoders { elastic, stiffness_at_tension } => (
-                Some(JointAngleEstimator::new(robot)?),
-                match elastic {
-                    Some(e) => Some(
-                        ElongationPredictor::new(e.clone(), robot.f_s().to_vec(), robot.c_s(), *stiffness_at_tension)
-                            .map_err(|err| Error::input("sensors.elastic", err.to_string()))?,
-                    ),
-                    None => None,
-                },
-            ),
-            _ => (None, None),
+        let motor = match &options.joints {
+            JointSource::MotorEncoders { elastic, stiffness_at_tension } => {
+                Some(MotorEncoderEstimate::new(robot, elastic.as_ref(), *stiffness_at_tension)?)
+            }
+            _ => None,
         };
         let rate = 1.0 / period;
         let make = |fc: Option<f64>, ch: usize, field: &str| -> Result<Option<Butterworth3>> {
@@ -228,11 +217,7 @@ impl Sensors {
             theta: vec![0.0; nc],
             theta_prev: vec![0.0; nc],
             d_theta: vec![0.0; nc],
-            theta_dot: vec![0.0; nc],
-            estimator,
-            elongation,
-            x_c_prev: vec![0.0; nc],
-            d_x_c: vec![0.0; nc],
+            motor,
         })
     }
 
@@ -279,30 +264,17 @@ impl Sensors {
                 }
             }
             JointSource::MotorEncoders { .. } => {
-                let estimator = self.estimator.as_mut().expect("made with the motor-encoder source");
+                let motor = self.motor.as_mut().expect("made with the motor-encoder source");
                 if first {
                     // the estimator starts from the true pose at rest (seed 003: straight)
-                    estimator.start(&plant_data.alpha)?;
+                    motor.start(&plant_data.alpha)?;
                     self.alpha.copy_from_slice(&plant_data.alpha);
                     self.previous.copy_from_slice(&self.alpha);
                 } else {
                     for j in 0..nc {
                         self.d_theta[j] = self.theta[j] - self.theta_prev[j];
                     }
-                    if let Some(predictor) = &mut self.elongation {
-                        // seed 003 Eq. 58, theta_dot from the encoder difference
-                        self.x_c_prev.copy_from_slice(&predictor.x_c);
-                        for j in 0..nc {
-                            self.theta_dot[j] = self.d_theta[j] / dt;
-                        }
-                        predictor.step(&self.theta_dot, commands, dt);
-                        for j in 0..nc {
-                            self.d_x_c[j] = predictor.x_c[j] - self.x_c_prev[j];
-                        }
-                    }
-                    // seed 003 Eq. 35
-                    estimator.step(robot, &self.d_theta, self.elongation.as_ref().map(|_| self.d_x_c.as_slice()))?;
-                    self.alpha.copy_from_slice(&estimator.alpha);
+                    self.alpha.copy_from_slice(motor.step(robot, &self.d_theta, commands, dt)?);
                 }
             }
         }
