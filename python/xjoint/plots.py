@@ -20,6 +20,7 @@ from typing import TYPE_CHECKING, Any, cast
 import numpy as np
 from numpy.typing import ArrayLike
 
+from .papers import det_jc_at_equilibria
 from .scenario import Run, Scenario, ScenarioError
 
 if TYPE_CHECKING:
@@ -356,38 +357,84 @@ def plot_runs(scenario: Scenario, runs: list[Run], path: str, *, columns: int = 
     return path
 
 
-def map_figure(folder: str, robot: Robot, maps: dict[str, StabilityMap], name: str,
-               labels: tuple[str, str] = ("alpha_I", "alpha_II")) -> str:
-    """Joint-space and task-space panels per map over two reduced angles (yellow: stable),
-    det(J_c) = 0 in red in both; written to ``folder/name``, returns ``name``."""
-    import matplotlib.pyplot as plt
+#: the colours of the stability maps: stable, unstable (no equilibrium, or singular: white)
+_STABLE, _UNSTABLE = "#fde725", "#2c3e7a"
 
-    fig, axes = plt.subplots(1, 2 * len(maps), figsize=(5.0 * 2 * len(maps), 4.3), squeeze=False)
+
+def _map_key(fig: Figure, singular: bool = True) -> None:
+    """The maps' colour key, under the panels."""
+    from matplotlib.lines import Line2D
+    from matplotlib.patches import Patch
+
+    handles: list[Any] = [Patch(color=_STABLE, label="stable"), Patch(color=_UNSTABLE, label="unstable"),
+                          Patch(facecolor="white", edgecolor="0.6", label="no result (see text)")]
+    if singular:
+        handles.append(Line2D([], [], color="red", lw=1.2, label="det(J_c) = 0 at the equilibria"))
+    fig.legend(handles=handles, fontsize=9, loc="lower center", ncol=len(handles), frameon=False)
+
+
+def _stable_mesh(ax: Axes, a1: np.ndarray, a2: np.ndarray, stable: np.ndarray) -> None:
+    from matplotlib.colors import ListedColormap
+
+    ax.pcolormesh(a1, a2, stable.T, cmap=ListedColormap([_UNSTABLE, _STABLE]), vmin=0, vmax=1, shading="nearest")
+
+
+def map_figure(folder: str, robot: Robot, maps: dict[str, StabilityMap], name: str,
+               labels: tuple[str, str] = ("alpha_I", "alpha_II"), *, outputs: str = "xy",
+               stars: list[tuple[str, float, float, str]] | None = None) -> str:
+    """Joint-space and task-space panels per map over two reduced angles (yellow: stable, dark
+    blue: unstable, white: no result), the singularity curve det(J_c) = 0 computed at the map's
+    equilibria (:func:`det_jc_at_equilibria`) in red in both, with a colour key; ``stars``:
+    (label, first angle, second angle [deg], colour) marked in the joint-space panels (seed 001
+    Figs. 18-19: the numbered configurations, the rest pose) and at their end-effector points.
+    Written to ``folder/name`` and as SVG; returns ``name``."""
+    import matplotlib.pyplot as plt
+    from scipy.interpolate import RegularGridInterpolator
+
+    fig, axes = plt.subplots(1, 2 * len(maps), figsize=(5.0 * 2 * len(maps), 4.9), squeeze=False)
     axes = axes[0]
-    _, T = robot.metamodules()
+    any_curve = False
     for col, (law, m) in enumerate(maps.items()):
         a1, a2 = m.axes_deg
         stable = m.stable
+        det = det_jc_at_equilibria(robot, m, outputs)
         ax = axes[2 * col]
-        ax.pcolormesh(a1, a2, stable.T, cmap="cividis", vmin=0, vmax=1, shading="nearest")
-        curve = ax.contour(a1, a2, m.det_jc.T, levels=[0.0], colors="red", linewidths=1.2)
+        _stable_mesh(ax, a1, a2, stable)
+        segs: list[np.ndarray] = []
+        if np.nanmin(det) < 0 < np.nanmax(det):
+            curve = ax.contour(a1, a2, det.T, levels=[0.0], colors="red", linewidths=1.2)
+            segs = [np.asarray(v) for v in curve.allsegs[0]]
         ax.set_xlabel(f"{labels[0]} [deg]")
         ax.set_ylabel(f"{labels[1]} [deg]")
-        ax.set_title(f"{law}: {100 * m.unstable_share:.1f} % unstable (yellow: stable)", fontsize=9)
-        ax = axes[2 * col + 1]
-        ee = m.end_effector(robot).reshape(-1, 2)
-        ax.scatter(ee[:, 0], ee[:, 1], c=stable.ravel(), cmap="cividis", vmin=0, vmax=1, s=2)
-        # the singularity curve in the task space (through the degenerate-robot angles alpha = T alpha_R)
-        for seg in curve.allsegs[0]:
-            pts = np.array([robot.end_effector(T @ np.radians(v))[:2] for v in seg[:: max(1, len(seg) // 200)]])
-            if len(pts):
-                ax.plot(pts[:, 0], pts[:, 1], color="red", lw=1.0)
-        ax.set_aspect("equal")
-        ax.set_xlabel("x [m]")
-        ax.set_ylabel("y [m]")
-        ax.set_title(f"{law} in the task space", fontsize=9)
-    fig.tight_layout()
+        ax.set_title(f"{law}: {100 * m.unstable_share:.1f} % of the feasible points unstable", fontsize=10)
+        ax2 = axes[2 * col + 1]
+        ee = m.end_effector(robot)
+        flat = ee.reshape(-1, 2)
+        ax2.scatter(flat[:, 0], flat[:, 1], c=np.where(np.isfinite(stable.ravel()), stable.ravel(), np.nan),
+                    cmap=plt.matplotlib.colors.ListedColormap([_UNSTABLE, _STABLE]), vmin=0, vmax=1, s=2)
+        # the singularity curve in the task space: its points carried by the map's own equilibria
+        interp = [RegularGridInterpolator((a1, a2), ee[..., k], bounds_error=False) for k in range(2)]
+        for seg in segs:
+            pts = np.column_stack([f(seg) for f in interp])
+            ax2.plot(pts[:, 0], pts[:, 1], color="red", lw=1.0)
+        for label, s1, s2, colour in stars or []:
+            ax.plot(s1, s2, "*", color=colour, ms=13, mec="black", mew=0.6)
+            ax.annotate(label, (s1, s2), textcoords="offset points", xytext=(6, 4), fontsize=9, color="black",
+                        fontweight="bold")
+            p = np.array([f([[s1, s2]])[0] for f in interp])
+            if np.all(np.isfinite(p)):
+                ax2.plot(*p, "*", color=colour, ms=13, mec="black", mew=0.6)
+                ax2.annotate(label, tuple(p), textcoords="offset points", xytext=(6, 4), fontsize=9, fontweight="bold")
+        ax2.set_aspect("equal")
+        ax2.set_xlabel("x [m]")
+        ax2.set_ylabel("y [m]")
+        ax2.set_title(f"{law} in the task space", fontsize=10)
+        ax2.grid(alpha=0.3)
+        any_curve = any_curve or bool(segs)
+    fig.tight_layout(rect=(0, 0.07, 1, 1))
+    _map_key(fig, singular=any_curve)
     fig.savefig(os.path.join(folder, name), dpi=110)
+    fig.savefig(os.path.join(folder, name.rsplit(".", 1)[0] + ".svg"))
     plt.close(fig)
     return name
 
@@ -601,6 +648,44 @@ def plot_latency(hist_csv: str, out: str) -> str:
     return out
 
 
+def plot_configurations(folder: str, robot: Robot, configurations: dict[str, np.ndarray],
+                        paths: list[tuple[str, str]], name: str, title: str,
+                        extra: dict[str, np.ndarray] | None = None) -> str:
+    """Seed 001 Figs. 17 and 25: the robot drawn at numbered configurations (joint angles [rad]),
+    the straight end-effector paths between them as arrows, each end point numbered; ``extra``:
+    other poses drawn dashed (e.g. where the run really ended). Written to ``folder/name`` and as
+    SVG; returns ``name``."""
+    import matplotlib.pyplot as plt
+
+    keys = list(configurations)
+    fig, axes = plt.subplots(1, len(keys), figsize=(3.3 * len(keys), 4.6), sharex=True, sharey=True, squeeze=False)
+    ee = {k: robot.end_effector(a)[:2] for k, a in configurations.items()}
+    for ax, k in zip(axes[0], keys):
+        draw_robot(robot, configurations[k], ax=ax, show_springs=False,
+                   title=f"configuration {k}\nalpha = {_fmt(np.degrees(configurations[k]), 1)} deg")
+        ax.title.set_fontsize(9)
+        for name_, a in (extra or {}).items():
+            if name_.startswith(k + ":"):
+                pts = robot.joint_points(a)
+                for a_, b_, c_, d_ in pts:
+                    ax.plot(*np.array([a_, b_, d_, c_, a_]).T, "--", color="tab:purple", lw=1.0)
+                e = robot.end_effector(a)
+                ax.plot(e[0], e[1], "s", color="tab:purple", ms=5, label=name_.split(":", 1)[1])
+        for a_, b_ in paths:
+            p, q = ee[a_], ee[b_]
+            ax.annotate("", q, p, arrowprops={"arrowstyle": "->", "color": "tab:green", "lw": 1.2})
+        for j, e in ee.items():
+            ax.plot(*e, "*", color="red" if j != k else "crimson", ms=9, mec="black", mew=0.5)
+            ax.annotate(j, tuple(e), textcoords="offset points", xytext=(4, 3), fontsize=9, fontweight="bold")
+        ax.legend(fontsize=9, loc="lower left", frameon=False)
+    fig.suptitle(title, fontsize=11)
+    fig.tight_layout()
+    fig.savefig(os.path.join(folder, name), dpi=110)
+    fig.savefig(os.path.join(folder, name.rsplit(".", 1)[0] + ".svg"))
+    plt.close(fig)
+    return name
+
+
 def plot_map_line(path: str, axis_deg: np.ndarray, m: StabilityMap, title: str) -> str:
     """A map over one reduced angle: the largest real part of the poles, written to ``path``."""
     import matplotlib.pyplot as plt
@@ -656,36 +741,63 @@ def plot_fmin_sweep(folder: str, sweep: dict[str, np.ndarray], robot: Robot) -> 
     return names
 
 
-def plot_sweep_2j2c(folder: str, s: dict[str, np.ndarray], paper_deg: dict[str, tuple[float, float]]) -> str:
+def plot_sweep_2j2c(folder: str, s: dict[str, np.ndarray], paper_deg: dict[str, tuple[float, float]],
+                    clip: float = 12.0) -> str:
     """Seed 001 Figs. 6-7 and 12-13: the 2J2C's largest real part under CTC and PCTC (the paper's
-    unstable intervals shaded) and the indicators B_q, K_q, B_q' along alpha_1 = alpha_2."""
+    unstable intervals shaded) on a linear axis of +-``clip`` 1/s, the values beyond it drawn at its
+    edge with their largest printed; the indicators B_q, K_q, B_q' along alpha_1 = alpha_2 each on
+    its own linear axis with its unit (B_q' has a pole: the axis holds 4x its median magnitude and
+    the rest is marked), their sign changes dotted."""
     import matplotlib.pyplot as plt
 
     a = s["alpha_deg"]
-    fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(11, 4))
+    fig = plt.figure(figsize=(12, 5.6))
+    grid = fig.add_gridspec(3, 2, width_ratios=(1.25, 1.0))
+    ax1 = fig.add_subplot(grid[:, 0])
+    notes = []
     for name, color in (("CTC", "tab:red"), ("PCTC", "tab:blue")):
-        ax1.plot(a, s[name], color=color, label=f"{name}, xjoint")
+        v = s[name]
+        ax1.plot(a, np.clip(v, -clip, clip), color=color, label=f"{name}, xjoint")
+        off = np.isfinite(v) & (np.abs(v) > clip)
+        if off.any():
+            ax1.plot(a[off], np.clip(v[off], -clip, clip), ".", color=color, ms=3)
+            notes.append(f"{name} beyond +{clip:g} 1/s on {100 * off.mean():.0f} % of the axis, up to {np.nanmax(v):.2g} 1/s")
         lo, hi = paper_deg[name]
         ax1.axvspan(lo, hi, color=color, alpha=0.12, label=f"{name} unstable, seed 001")
     ax1.axhline(0.0, color="black", lw=0.8)
-    ax1.set_ylim(-12, 12)
+    ax1.set_ylim(-clip * 1.05, clip * 1.05)
     ax1.set_xlabel("alpha_1 = alpha_2 [deg]")
-    ax1.set_ylabel("max real part of the poles [1/s]")
-    ax1.set_title("2J2C, q = x, omega = 10 (seed 001 Figs. 6 and 12)", fontsize=9)
-    ax1.legend(fontsize=9)
+    ax1.set_ylabel("largest real part of the poles [1/s]")
+    ax1.set_title("2J2C, q = x, omega = 10 (seed 001 Figs. 6 and 12)", fontsize=10)
+    if notes:
+        ax1.text(0.02, 0.02, "\n".join(notes) + "\n(dots: drawn at the axis edge)", transform=ax1.transAxes,
+                 fontsize=9, va="bottom")
+    ax1.legend(fontsize=9, loc="upper left")
     ax1.grid(alpha=0.3)
-    for k, color in (("B_q", "tab:red"), ("K_q", "black"), ("B_q_prime", "tab:blue")):
+    units = {"B_q": ("B_q = J_q M^-1 T", "[1/(kg m)]", "tab:red"), "K_q": ("K_q = J_q K^-1 T", "[1/N]", "black"),
+             "B_q_prime": ("B_q' = (P M J_q^+)^-1 P T", "[1/(kg m)]", "tab:blue")}
+    for row, (k, (label, unit, color)) in enumerate(units.items()):
+        ax = fig.add_subplot(grid[row, 1])
         v = s[k]
-        # arctan scaling keeps the signs readable across poles of B_q'
-        ax2.plot(a, 2 / np.pi * np.arctan(v / np.median(np.abs(v))), color=color, label=k.replace("_prime", "'"))
-    ax2.axhline(0.0, color="black", lw=0.8)
-    ax2.set_xlabel("alpha_1 = alpha_2 [deg]")
-    ax2.set_ylabel("(2/pi) atan(indicator / median |indicator|)")
-    ax2.set_title("B_q, K_q, B_q' (seed 001 Figs. 7 and 13)", fontsize=9)
-    ax2.legend(fontsize=9)
-    ax2.grid(alpha=0.3)
+        lim = 4.0 * float(np.median(np.abs(v))) if k == "B_q_prime" else 1.1 * float(np.nanmax(np.abs(v)))
+        ax.plot(a, np.clip(v, -lim, lim), color=color, label=label)
+        off = np.abs(v) > lim
+        if off.any():
+            ax.plot(a[off], np.clip(v[off], -lim, lim), ".", color=color, ms=2, label=f"beyond +-{lim:.3g} (a pole)")
+        for i in np.flatnonzero(np.diff(np.sign(v))):
+            if abs(v[i]) < lim and abs(v[i + 1]) < lim:
+                ax.axvline(a[i], color=color, ls=":", lw=0.9)
+        ax.axhline(0.0, color="black", lw=0.6)
+        ax.set_ylim(-lim * 1.05, lim * 1.05)
+        ax.set_ylabel(unit)
+        ax.legend(fontsize=9, loc="upper left")
+        ax.grid(alpha=0.3)
+        if row == 0:
+            ax.set_title("indicators (seed 001 Figs. 7 and 13; dotted: sign changes)", fontsize=10)
+        if row == 2:
+            ax.set_xlabel("alpha_1 = alpha_2 [deg]")
     fig.tight_layout()
-    fig.savefig(os.path.join(folder, "stability-2j2c.png"), dpi=130)
+    fig.savefig(os.path.join(folder, "stability-2j2c.png"), dpi=120)
     fig.savefig(os.path.join(folder, "stability-2j2c.svg"))
     plt.close(fig)
     return "stability-2j2c.png"
@@ -712,39 +824,66 @@ def plot_friction_map(folder: str, fv: dict[str, np.ndarray], paper_deg: tuple[f
 
 
 def plot_map_sections(folder: str, axis_deg: np.ndarray, maps: dict[str, StabilityMap], sections: list[float],
-                      name: str) -> str:
-    """Seed 001 Figs. 10 and 15: one panel per law and section of alpha_I over (alpha_II, alpha_III)."""
+                      name: str, robot: Robot | None = None, outputs: str = "xyg") -> str:
+    """Seed 001 Figs. 10 and 15: one panel per law and section of alpha_I over (alpha_II, alpha_III),
+    with the colour key and (given ``robot``) the singularity curve det(J_c) = 0 at the equilibria."""
     import matplotlib.pyplot as plt
 
-    fig, axes = plt.subplots(len(maps), len(sections), figsize=(3.2 * len(sections), 3.2 * len(maps)), squeeze=False)
+    fig, axes = plt.subplots(len(maps), len(sections), figsize=(3.4 * len(sections), 3.3 * len(maps) + 0.5),
+                             squeeze=False)
+    any_curve = False
     for row, (law, m) in enumerate(maps.items()):
+        det = det_jc_at_equilibria(robot, m, outputs) if robot is not None else None
         for col, sec in enumerate(sections):
             ax = axes[row, col]
-            ax.pcolormesh(axis_deg, axis_deg, m.stable[col].T, cmap="cividis", vmin=0, vmax=1, shading="nearest")
-            ax.set_title(f"{law}, alpha_I = {sec:g} deg", fontsize=9)
-            ax.set_xlabel("alpha_II [deg]", fontsize=9)
-            ax.set_ylabel("alpha_III [deg]", fontsize=9)
-    fig.tight_layout()
+            _stable_mesh(ax, axis_deg, axis_deg, m.stable[col])
+            if det is not None and np.nanmin(det[col]) < 0 < np.nanmax(det[col]):
+                ax.contour(axis_deg, axis_deg, det[col].T, levels=[0.0], colors="red", linewidths=1.1)
+                any_curve = True
+            share = float(np.nanmean(1.0 - m.stable[col])) if np.isfinite(m.stable[col]).any() else float("nan")
+            ax.set_title(f"{law}, alpha_I = {sec:g} deg: {100 * share:.0f} % unstable", fontsize=9)
+            ax.set_xlabel("alpha_II [deg]")
+            ax.set_ylabel("alpha_III [deg]")
+    fig.tight_layout(rect=(0, 0.06, 1, 1))
+    _map_key(fig, singular=any_curve)
     fig.savefig(os.path.join(folder, name), dpi=100)
+    fig.savefig(os.path.join(folder, name.rsplit(".", 1)[0] + ".svg"))
     plt.close(fig)
     return name
 
 
-def plot_wall_paths(folder: str, ys: np.ndarray, curves: dict[str, np.ndarray], wall_x: float) -> str:
-    """Seed 000 Figs. 5 and 7: one panel per curve of the largest real part along the wall."""
+def plot_wall_paths(folder: str, ys: np.ndarray, curves: dict[str, np.ndarray], wall_x: float,
+                    clip: float = 15.0) -> str:
+    """Seed 000 Figs. 5 and 7: one panel per curve of the largest real part along the wall, on a
+    linear axis of +-``clip`` 1/s (the slow poles, which decide the stable side, stay readable);
+    the unstable intervals shaded red, the values beyond the axis drawn at its edge and their
+    largest printed (the unstable pole there is real and fast)."""
     import matplotlib.pyplot as plt
 
-    fig, axes = plt.subplots(1, len(curves), figsize=(17 * len(curves) / 4, 3.6), squeeze=False)
+    fig, axes = plt.subplots(1, len(curves), figsize=(4.2 * len(curves), 3.9), squeeze=False, sharey=True)
     for ax, (label, v) in zip(axes[0], curves.items()):
-        ax.plot(ys, v)
+        v = np.asarray(v, dtype=float)
+        unstable = np.isfinite(v) & (v > -1e-9)
+        edges = np.flatnonzero(np.diff(np.concatenate([[0], unstable.astype(int), [0]])))
+        for k, (a, b) in enumerate(zip(edges[::2], edges[1::2])):
+            ax.axvspan(ys[a], ys[b - 1], color="tab:red", alpha=0.15, lw=0, label="unstable" if k == 0 else None)
+        ax.plot(ys, np.clip(v, -clip, clip), color="tab:blue", label="max Re(pole)")
+        off = np.isfinite(v) & (np.abs(v) > clip)
+        if off.any():
+            ax.plot(ys[off], np.clip(v[off], -clip, clip), ".", color="tab:red", ms=3, label=f"beyond +-{clip:g} 1/s")
+            top = float(np.nanmax(np.abs(v[off])))
+            ax.annotate(f"up to {np.sign(v[off][np.argmax(np.abs(v[off]))]) * top:+.2g} 1/s", (0.03, 0.93),
+                        xycoords="axes fraction", fontsize=9, color="tab:red")
         ax.axhline(0.0, color="black", lw=0.8)
-        ax.set_yscale("symlog", linthresh=10.0)
-        ax.set_xlabel(f"y_EE [m] along the wall x = {wall_x:g} m")
-        ax.set_ylabel("max real part [1/s]")
-        ax.set_title(label, fontsize=9)
+        ax.set_ylim(-clip * 1.05, clip * 1.05)
+        ax.set_xlabel(f"y_EE [m] on the wall x = {wall_x:g} m")
+        ax.set_title(label, fontsize=10)
         ax.grid(alpha=0.3)
+        ax.legend(fontsize=9, loc="lower right")
+    axes[0][0].set_ylabel("largest real part of the poles [1/s]")
     fig.tight_layout()
     fig.savefig(os.path.join(folder, "stability-4j3c-wall.png"), dpi=110)
+    fig.savefig(os.path.join(folder, "stability-4j3c-wall.svg"))
     plt.close(fig)
     return "stability-4j3c-wall.png"
 

@@ -14,8 +14,53 @@ assembles them into the report.
 from __future__ import annotations
 
 import os
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+if TYPE_CHECKING:
+    from ..robot import Robot
+    from ..stability import StabilityMap
 
 #: the scenario files of the repository (one per experiment of the papers)
 EXAMPLES = os.path.normpath(os.path.join(os.path.dirname(__file__), "..", "..", "..", "examples"))
 
-__all__ = ["EXAMPLES"]
+def det_jc_at_equilibria(robot: Robot, m: StabilityMap, outputs: str = "xy") -> np.ndarray:
+    """det(J_c), J_c = J_q(alpha) T (seed 001 §4.3.2), at each map point's equilibrium alpha (NaN
+    where there is none). For a degenerate robot alpha = T alpha_R; for the others (alpha_2 of the
+    3J3C prototype from seed 001 Eq. 39, the cobot's alpha_2, alpha_4 from seed 000 Eq. 52) the
+    equilibrium differs from T alpha_R, and so does the singularity curve."""
+    if m.alpha is None:
+        return np.asarray(m.det_jc, dtype=float)
+    _, T = robot.metamodules()
+    flat = m.alpha.reshape(-1, m.alpha.shape[-1])
+    out = np.full(len(flat), np.nan)
+    for i, a in enumerate(flat):
+        if np.all(np.isfinite(a)):
+            out[i] = float(np.linalg.det(robot.jacobian(a, outputs) @ T))
+    return out.reshape(m.alpha.shape[:-1])
+
+
+def unstable_near_singularity(m: StabilityMap, det: np.ndarray, cells: int = 2) -> float:
+    """The share of a map's unstable points within ``cells`` grid cells of a sign change of
+    ``det`` (the singularity curve det(J_c) = 0): how much of the instability lies "around the
+    singularities" (seed 000 §IV-B-2, seed 001 §4.3.2)."""
+    sign = np.sign(det)
+    near = np.zeros(det.shape, dtype=bool)
+    for axis in range(det.ndim):
+        change = np.diff(sign, axis=axis) != 0
+        pad = [(0, 0)] * det.ndim
+        pad[axis] = (1, 0)
+        near |= np.pad(change, pad)
+        pad[axis] = (0, 1)
+        near |= np.pad(change, pad)
+    for _ in range(cells - 1):
+        grown = near.copy()
+        for axis in range(det.ndim):
+            grown |= np.roll(near, 1, axis) | np.roll(near, -1, axis)
+        near = grown
+    unstable = m.feasible & (m.max_real > -1e-9)
+    return float(near[unstable].mean()) if unstable.any() else float("nan")
+
+
+__all__ = ["EXAMPLES", "det_jc_at_equilibria", "unstable_near_singularity"]

@@ -125,5 +125,41 @@ def sampled_cobot(eq: Equilibrium, masses: tuple[float, ...] = (0.05, 0.1, 0.5, 
     return out
 
 
-__all__ = ["WALL_X", "WALL_FORCE", "PAPER_WALL", "COBOT_DAMPINGS", "wall_phfmc", "wall_admittance", "cobot", "wall_paths",
+def wall_unstable_poles(ys: np.ndarray, curves: dict[str, np.ndarray]) -> dict[str, dict[str, Any]]:
+    """For each admittance curve of :func:`wall_paths` with an unstable interval: the pole of
+    largest real part at its worst point (real, or a complex pair), and the fastest pole at the
+    stable grid point just before the interval: when it is large and negative, the unstable pole
+    entered through infinity (the leading coefficient of the characteristic polynomial, an
+    apparent inertia, changed sign), which is why the curve jumps to 1e3-1e6 1/s."""
+    robot = Robot.preset("4j3c-force")
+    out: dict[str, dict[str, Any]] = {}
+    for label, v in curves.items():
+        if not label.startswith("admittance"):
+            continue
+        m_d = float(label.split("M_d = ")[1].split()[0])
+        unstable = np.isfinite(v) & (v > -1e-9)
+        if not unstable.any():
+            continue
+
+        def poles(i: int, m_d: float = m_d) -> np.ndarray:
+            eq = robot.equilibrium({"x": WALL_X, "y": float(ys[i])}, f_min=10.0, f_ext=[WALL_FORCE, 0.0])
+            x, y = robot.end_effector(eq.alpha)[:2]
+            return linearize(robot, wall_admittance(robot, m_d), eq, contact="x",
+                             reference=[x - WALL_FORCE / 100.0, y]).poles
+
+        edges = np.flatnonzero(np.diff(np.concatenate([[0], unstable.astype(int), [0]])))
+        intervals = []
+        for a, b in zip(edges[::2], edges[1::2]):
+            worst = a + int(np.nanargmax(v[a:b]))
+            p, start = poles(worst), poles(a)
+            before = poles(a - 1) if a > 0 else None
+            intervals.append({"y": (float(ys[a]), float(ys[b - 1])), "y_worst": float(ys[worst]),
+                              "worst": complex(p[np.argmax(p.real)]), "at_start": complex(start[np.argmax(start.real)]),
+                              "fastest_before": None if before is None else complex(before[np.argmin(before.real)])})
+        out[label] = {"intervals": intervals}
+    return out
+
+
+__all__ = ["wall_unstable_poles",
+           "WALL_X", "WALL_FORCE", "PAPER_WALL", "COBOT_DAMPINGS", "wall_phfmc", "wall_admittance", "cobot", "wall_paths",
            "wall_verdict", "dc_gains", "cobot_maps", "cobot_equilibrium", "cobot_dc_gain", "sampled_cobot"]

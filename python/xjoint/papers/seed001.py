@@ -10,6 +10,7 @@ explain the difference.
 
 from __future__ import annotations
 
+import os
 import time
 from collections.abc import Callable
 from typing import Any
@@ -266,3 +267,40 @@ def spring_study(output: str, *, points: int = 5, grid: int = 61, f_max: float =
                     metrics=["pctc_unstable_share", "ctc_unstable_share", "workspace_share"],
                     settings={"grid": grid, "f_max": f_max})
     return study.run(s, output, workers=workers).rows
+
+
+def prototype_configurations(examples: str | None = None) -> dict[str, Any]:
+    """The numbered configurations of seed 001 Figs. 17 and 25 as our scenario files state them
+    (Fig. 17 gives no numbers; the files say how they were chosen): configuration 1 is the start of
+    ``seed001-fig20-23-3j3c.toml``, 2 the target of its Fig. 20 run, 3 and 4 the first two targets
+    of its Fig. 23 run, 5 the target of ``seed001-fig26-obstacle-3j3c.toml``. Each target is an
+    end-effector point; its joint angles are the taut equilibrium there (f_min = 10 N, Eq. 39),
+    started from configuration 1. Returns, per configuration, ``alpha`` [rad], ``reduced_deg``
+    (alpha_1, alpha_3), ``ee`` [m]; ``rest`` (the rest pose, the black star of Figs. 18-19); and
+    the straight task-space paths of Fig. 17 (1->2, 1->3, 3->4, 4->1) and of Fig. 25 (1->5)."""
+    import tomllib
+
+    from . import EXAMPLES
+
+    folder = examples or EXAMPLES
+    robot = Robot.preset("3j3c-prototype")
+    with open(os.path.join(folder, "seed001-fig20-23-3j3c.toml"), "rb") as f:
+        sc = tomllib.load(f)
+    with open(os.path.join(folder, "seed001-fig26-obstacle-3j3c.toml"), "rb") as f:
+        obstacle = tomllib.load(f)
+    start = sc["robot"]["start"]
+    eq1 = robot.equilibrium({"reduced0": start["reduced0"], "reduced1": start["reduced1"]}, f_min=10.0)
+    fig23 = [v for v in sc["variants"] if v["label"].startswith("Fig. 23")][0]["trajectory"]["moves"]
+    targets = [m["to"] for m in fig23 if "to" in m]
+    points = {"2": sc["trajectory"]["moves"][0]["to"], "3": targets[0], "4": targets[1],
+              "5": obstacle["trajectory"]["moves"][0]["to"]}
+    configs: dict[str, dict[str, Any]] = {"1": {"alpha": eq1.alpha}}
+    for key, (x, y) in points.items():
+        configs[key] = {"alpha": robot.equilibrium({"x": x, "y": y}, f_min=10.0, start=eq1.alpha).alpha}
+    for c in configs.values():
+        c["reduced_deg"] = (float(np.degrees(c["alpha"][0])), float(np.degrees(c["alpha"][2])))
+        c["ee"] = robot.end_effector(c["alpha"])[:2]
+    rest = robot.rest_pose()
+    return {"robot": robot, "configurations": configs, "rest": rest,
+            "rest_reduced_deg": (float(np.degrees(rest[0])), float(np.degrees(rest[2]))),
+            "fig17_paths": [("1", "2"), ("1", "3"), ("3", "4"), ("4", "1")], "fig25_paths": [("1", "5")]}

@@ -13,7 +13,7 @@ from typing import Any
 import numpy as np
 
 from .. import plots
-from ..papers import seed000, seed001
+from ..papers import det_jc_at_equilibria, seed000, seed001, unstable_near_singularity
 from ..papers.seed001 import PAPER_2J2C_DEG, unstable_interval
 from ..robot import Robot
 from .document import Findings
@@ -26,6 +26,12 @@ def stability_section(folder: str, map_points: int = 181, quick: bool = False, f
     step = 0.5 if quick else 0.1
     s = seed001.sweep_2j2c(step_deg=step)
     a = s["alpha_deg"]
+
+    def zeros(v: np.ndarray) -> str:
+        idx = np.nonzero(np.diff(np.sign(v)))[0]
+        return ", ".join(f"{a[i]:.1f}" for i in idx) or "none"
+
+    zeros_of = zeros
     rows = []
     for name, fig in (("CTC", "Figs. 6-7"), ("PCTC", "Figs. 12-13")):
         lo, hi = PAPER_2J2C_DEG[name]
@@ -75,12 +81,17 @@ def stability_section(folder: str, map_points: int = 181, quick: bool = False, f
         f"{100 * (hi - lo) / 90:.1f} % of its 0-90 deg axis, where it prints 5.1 % (4.6 deg, e.g. [71.6, 76.2] or "
         "[72.5, 77.1]); its CTC interval gives the 30.7 % it prints.</p>"
     )
+    ctc_v = s["CTC"]
+    ctc_interval = unstable_interval(a, ctc_v)
+    ctc_off = (f"The CTC curve leaves the figure's +-12 1/s axis on {100 * np.mean(ctc_v > 12):.0f} % of the sweep, up to "
+               f"{np.nanmax(ctc_v):.2g} 1/s (drawn at the edge): a real pole that enters the right half-plane through "
+               f"infinity where B_q changes sign (B_q = 0 at {zeros_of(s['B_q'])} deg, the CTC unstable from "
+               f"{ctc_interval[0]:.1f} deg): B_q (Eq. 27), the cables' instantaneous effect on the acceleration of "
+               "x, goes through zero there, so the loop's high-frequency gain does (seed 001's zone 1 -> 2 boundary, "
+               "Fig. 7)." if ctc_interval else "")
     others = seed001.worst_pole_other_outputs(step_deg=5.0 if quick else 1.0)
     others_rows = "".join(f"<tr><td>{k}</td><td>{v:.3f}</td></tr>" for k, v in others.items())
 
-    def zeros(v: np.ndarray) -> str:
-        idx = np.nonzero(np.diff(np.sign(v)))[0]
-        return ", ".join(f"{a[i]:.1f}" for i in idx) or "none"
 
     return (
         "<section id='stability'><h2>Stability</h2>"
@@ -90,7 +101,7 @@ def stability_section(folder: str, map_points: int = 181, quick: bool = False, f
         f"<table><tr><th>law</th><th>seed 001</th><th>xjoint</th></tr>{''.join(rows)}</table>"
         f"<p>Sign changes: B_q at {zeros(s['B_q'])} deg, K_q at {zeros(s['K_q'])} deg, B_q' at "
         f"{zeros(s['B_q_prime'])} deg. The PCTC interval barely moves with f_v in [0.02, 100] or omega in "
-        "[5, 20].</p>"
+        "[5, 20]. " + ctc_off + "</p>"
         "<p>q = y and q = gamma: largest real part of the poles over alpha_l in [-89, 89] deg (seed 001: stable "
         f"everywhere):</p><table>{others_rows}</table>"
         "<img src='stability-2j2c.png' alt='2J2C with q = x: the largest real part of the closed-loop poles of CTC and "
@@ -116,7 +127,15 @@ def maps_section(folder: str, points: int = 181, points_6j4c: int = 121, quick: 
         robot = Robot.preset(name)
         maps, seconds = seed001.maps_3j3c(name, points)
         shares[name] = {law: m.unstable_share for law, m in maps.items()}
-        fig = plots.map_figure(folder, robot, maps, f"stability-{name}.png")
+        stars = None
+        if name == "3j3c-prototype":
+            conf = seed001.prototype_configurations()
+            stars = [(k, *c["reduced_deg"], "red") for k, c in conf["configurations"].items() if k != "5"]
+            stars.append(("rest", *conf["rest_reduced_deg"], "black"))
+            stars.append(("rest, seed 001", float(seed001.REST_3J3C_PAPER_DEG[0]), float(seed001.REST_3J3C_PAPER_DEG[2]),
+                          "white"))
+            stars.append(("CTC onset, seed 001", *seed001.PROTOTYPE_CTC_UNSTABLE_DEG, "limegreen"))
+        fig = plots.map_figure(folder, robot, maps, f"stability-{name}.png", stars=stars)
         for law, m in maps.items():
             m.save(os.path.join(folder, f"stability-{name}-{law.lower()}.npz"))
         counts = maps["PCTC"].status_counts()
@@ -134,6 +153,22 @@ def maps_section(folder: str, points: int = 181, points_6j4c: int = 121, quick: 
                       "boundary does not reproduce with our preset, whose statics also differ from the paper's rest "
                       "pose (see the statics section).")
         if name == "3j3c-prototype":
+            def at(m: Any, deg: tuple[float, float]) -> str:
+                i = int(np.argmin(np.abs(m.axes_deg[0] - deg[0])))
+                j = int(np.argmin(np.abs(m.axes_deg[1] - deg[1])))
+                v = m.stable[i, j]
+                return "no result" if not np.isfinite(v) else ("stable" if v > 0.5 else "unstable")
+
+            looked = {k: (at(maps["CTC"], c["reduced_deg"]), at(maps["PCTC"], c["reduced_deg"]))
+                      for k, c in conf["configurations"].items() if k != "5"}
+            ours_stars = "; ".join(f"{k}: CTC {c}, PCTC {p}" for k, (c, p) in looked.items())
+            meets = all(p == "stable" for _, p in looked.values()) and looked["1"][0] == looked["2"][0] == "stable" \
+                and looked["3"][0] == looked["4"][0] == "unstable"
+            findings.add("seed 001", "Figs. 17-19", "3J3C prototype: the numbered configurations (stars) on the maps",
+                         "1, 2 stable under both laws; 3, 4 unstable under CTC; all stable under PCTC", ours_stars,
+                         "meets the stated facts" if meets else "does not meet them", "not reproducible",
+                         "Fig. 17 gives no numbers: our configurations were chosen on this map to meet the stated "
+                         "facts (scenario file), so agreement is by construction, not a result", f"maps-{name}")
             findings.add("seed 001", "§5.2", "3J3C prototype: where the CTC became unstable on the way 1 -> 3 [deg]",
                          f"({a1}, {a3})", f"stable there ({b['max_real']:.2f} 1/s); nearest unstable ({n1:.0f}, {n3:.0f})",
                          f"{np.hypot(n1 - a1, n3 - a3):.0f} deg away", "differs",
@@ -149,8 +184,12 @@ def maps_section(folder: str, points: int = 181, points_6j4c: int = 121, quick: 
             f"prototype). Not a stability result under PCTC (white): {why or 'none'}. "
             f"Unstable: CTC {100 * shares[name]['CTC']:.1f} %, PCTC {100 * shares[name]['PCTC']:.1f} % of the "
             f"feasible points. Data: <a href='stability-{name}-ctc.npz'>CTC</a>, "
-            f"<a href='stability-{name}-pctc.npz'>PCTC</a> (NPZ).{stated}</p><img src='{fig}' alt='3J3C {label}: the largest "
-            f"real part of the closed-loop poles of CTC and PCTC over the reduced angles (seed 001 {figs})'>")
+            f"<a href='stability-{name}-pctc.npz'>PCTC</a> (NPZ).{stated}</p><img src='{fig}' alt='3J3C {label}: where "
+            f"CTC and PCTC are stable over the reduced angles and in the task space (seed 001 {figs}); red: det(J_c) = 0 "
+            "at the equilibria"
+            + ("; stars: the configurations 1-4 of Fig. 17 (ours, red), our rest pose (black), the paper&#x27;s rest "
+               "pose (white) and the point where its CTC became unstable on the way 1 -> 3 (green)" if stars else "")
+            + "'>")
     # the gains of the maps are not stated in seed 001: how the shares move with omega and f_v
     n_coarse = 31 if quick else 61
     sens_rows = [f"<tr><td>{setting}</td><td>{100 * ctc:.1f} %</td><td>{100 * pctc:.1f} %</td></tr>"
@@ -161,7 +200,8 @@ def maps_section(folder: str, points: int = 181, points_6j4c: int = 121, quick: 
     maps6, seconds6 = seed001.maps_6j4c([np.array(sections), axis6, axis6])
     cube = np.linspace(-90.0, 90.0, 13 if quick else 37)
     cube_maps, _ = seed001.maps_6j4c([cube, cube, cube])
-    plots.plot_map_sections(folder, axis6, maps6, sections, "stability-6j4c-sections.png")
+    plots.plot_map_sections(folder, axis6, maps6, sections, "stability-6j4c-sections.png",
+                            robot=Robot.preset("6j4c-degenerate"))
     for law, m in maps6.items():
         m.save(os.path.join(folder, f"stability-6j4c-sections-{law.lower()}.npz"))
     for law in ("CTC", "PCTC"):
@@ -215,6 +255,29 @@ def seed000_section(folder: str, quick: bool = False, findings: Findings | None 
                delimiter=",", header="y," + ",".join(_column(k) for k in curves), comments="", fmt="%.9g")
     rows = "".join(f"<tr><td>{k}</td><td>{seed000.PAPER_WALL[k]}</td><td>{seed000.wall_verdict(ys, v)}</td></tr>"
                    for k, v in curves.items())
+
+    def pole(z: complex) -> str:
+        return f"{z.real:.3g} 1/s (real)" if abs(z.imag) < 1e-9 else f"{z.real:.3g} +- {abs(z.imag):.3g}j 1/s"
+
+    nature = []
+    for label, info in seed000.wall_unstable_poles(ys, curves).items():
+        for iv in info["intervals"]:
+            txt = (f"{label.split(' (')[0]}, y in [{iv['y'][0]:.3f}, {iv['y'][1]:.3f}] m: the leading pole is "
+                   f"{pole(iv['worst'])} at y = {iv['y_worst']:.3f} m")
+            fb = iv["fastest_before"]
+            if fb is not None and abs(fb.imag) < 1e-9 and fb.real < -1e3:
+                txt += (f"; at the stable point just before, the fastest pole is {fb.real:.3g} 1/s: the pole enters "
+                        "the right half-plane through infinity, not through zero")
+            nature.append(txt)
+    wall_text = (
+        "<p>Reading the figure: the axis is linear over +-15 1/s (the stable side is decided by the slow poles, -5 to "
+        "-10 1/s); values beyond it are drawn at its edge and their largest printed. Those values are not "
+        "oscillations: "
+        + "; ".join(nature)
+        + ". A real pole that jumps from about -1e6 to +1e5 1/s between two neighbouring equilibria is a sign change "
+        "of the leading coefficient of the characteristic polynomial (the closed loop's apparent inertia along the "
+        "wall goes through zero); near that point its magnitude is arbitrary, which is where the grid's values up "
+        "to 1e6 1/s come from. Seed 000 plots the sign only, so the magnitudes are not compared.</p>")
     for k, v in curves.items():
         ours = seed000.wall_verdict(ys, v)
         agree = seed000.PAPER_WALL[k].startswith("stable") == (ours == "stable everywhere")
@@ -234,6 +297,8 @@ def seed000_section(folder: str, quick: bool = False, findings: Findings | None 
                     for m_d, rates in seed000.sampled_cobot(eq0)]
     fig8 = plots.map_figure(folder, robot, {"cobot, M_d = 2, D_d = 40": cobot_maps[40.0]}, "stability-4j3c-cobot.png",
                             labels=("alpha_1", "alpha_3"))
+    cobot_det = det_jc_at_equilibria(robot, cobot_maps[40.0])
+    near = unstable_near_singularity(cobot_maps[40.0], cobot_det)
     cobot_maps[40.0].save(os.path.join(folder, "stability-4j3c-cobot.npz"))
 
     expected = {"Eq. 30": (g30, np.eye(2)), "Eq. 43": (g43, np.array([[1.0, 0.0], [0.0, -100.0]])),
@@ -246,9 +311,11 @@ def seed000_section(folder: str, quick: bool = False, findings: Findings | None 
                      "force-control-4j3c")
     cobot_share = cobot_maps[40.0].unstable_share
     findings.add("seed 000", "Fig. 8", "cobot (admittance, K_d = 0): unstable configurations",
-                 "'a few', near the singularities", f"{100 * cobot_share:.1f} % of the feasible map (D_d = 40)", "-",
-                 "reproduced" if cobot_share < 0.05 else "differs", "the caption's M_q = 2I, 40I read as M_d = 2, D_d = 40",
-                 "force-control-4j3c")
+                 "'a few', near the singularities", f"{100 * cobot_share:.1f} % of the feasible map (D_d = 40); "
+                 f"{100 * near:.0f} % of them within 2 grid cells of det(J_c) = 0", "-",
+                 "reproduced" if cobot_share < 0.05 and near > 0.8 else "differs",
+                 "the caption's M_q = 2I, 40I read as M_d = 2, D_d = 40; the singularity curve at the equilibria "
+                 "(alpha_2, alpha_4 from Eq. 52)", "force-control-4j3c")
 
     def fmt(g: np.ndarray) -> str:
         return "[" + "; ".join(", ".join(f"{v:.6g}" for v in row) for row in g) + "]"
@@ -263,7 +330,8 @@ def seed000_section(folder: str, quick: bool = False, findings: Findings | None 
         "with the tensions; admittance: K_d = 100, D_d = 20, the desired x 0.05 m behind the wall (K_d delta = 5 N).</p>"
         f"<table><tr><th>controller</th><th>seed 000</th><th>xjoint</th></tr>{rows}</table>"
         "<img src='stability-4j3c-wall.png' alt='4J3C against the wall: the largest real part of the closed-loop poles of "
-        "PHFMC and of the admittance (M_d = 0.1, 1, 10) along the wall (seed 000 Figs. 5 and 7)'>"
+        "PHFMC and of the admittance (M_d = 0.1, 1, 10) along the wall (seed 000 Figs. 5 and 7); red: unstable'>"
+        + wall_text +
         f"<p>DC gains at y = {y:.3f} m: PHFMC [y; f_contact] / [y_d; f_d] = {fmt(g30)} (Eq. 30: I); admittance "
         f"[y; f_contact] / [y_d; x_d] = {fmt(g43)} (Eq. 43: [1, 0; 0, -K_d]); cobot [x_dot; y_dot] / [f_x; f_y] "
         f"= {fmt(g_cobot)} (after Eq. 53: D_d^-1 = 0.025 I).</p>"
@@ -271,7 +339,10 @@ def seed000_section(folder: str, quick: bool = False, findings: Findings | None 
         "alpha_4 from Eq. 52; the two zero poles of the free end-effector position are left out. The caption of "
         "Fig. 8 reads 'M_q = 2I and M_q = 40I'; we read it as M_d = 2 I and D_d = 40 I (the experiments' values) and "
         f"show how the share moves with D_d: {shares} unstable of the feasible points ({seconds:.1f} s for the three "
-        "maps). The paper reports 'a few' unstable configurations, near the singularities.</p>"
+        "maps). The paper reports 'a few' unstable configurations, near the singularities; "
+        f"{100 * near:.0f} % of our unstable points lie within two grid cells of det(J_c) = 0, computed at the "
+        "equilibria (alpha_2, alpha_4 from Eq. 52; computed at alpha_2 = alpha_1, alpha_4 = alpha_3 instead, the "
+        "curve runs beside the unstable band).</p>"
         f"<img src='{fig8}' alt='4J3C cobot (admittance with K_d = 0, M_d = 2, D_d = 40): the largest real part of the "
         "closed-loop poles over (alpha_1, alpha_3) (seed 000 Fig. 8)'>"
         "<p>The same cobot (D_d = 40, at alpha_1 = 17.2, alpha_3 = -22.9 deg) in continuous time and sampled at the "
