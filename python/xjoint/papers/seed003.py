@@ -81,15 +81,19 @@ def identify_run(robot: Robot, result: SimResult) -> dict[str, Any]:
 
 
 def recovery(robot: Robot, fits: dict[float, Any]) -> dict[float, dict[str, float]]:
-    """Largest relative error [%] of f_s (friction alone) and of model 2's k, lambda, c_a against the plant."""
+    """Largest relative error [%] against the plant of f_s from the friction-alone fit (rigid cables,
+    Eqs. 46-47: Table 1's second number), ``f_s_joint``: f_s from the joint fit with a constant cable
+    stiffness (Eqs. 44-45: Table 1's first number; the plant's cables follow model 2, so a constant
+    k is a wrong model and biases f_s), and of model 2's k, lambda, c_a."""
     truth = plant_parameters(robot)
 
     def rel(got: Any, want: Any) -> float:
         return float(100.0 * np.max(np.abs(np.asarray(got) - want) / np.abs(want)))
 
     out = {}
-    for noise, (_, friction, _, variable) in fits.items():
-        out[noise] = {"f_s": rel(friction.values, truth["f_s"]), "k": rel(variable.group("k"), truth["k"]),
+    for noise, (_, friction, linear, variable) in fits.items():
+        out[noise] = {"f_s": rel(friction.values, truth["f_s"]), "f_s_joint": rel(linear.group("f_s"), truth["f_s"]),
+                      "k": rel(variable.group("k"), truth["k"]),
                       "lambda": rel(variable.group("lambda"), truth["lambda"]), "c_a": rel(variable.group("c_a"), truth["c_a"])}
     return out
 

@@ -6,6 +6,8 @@ drawn by :func:`xjoint.plots.plot_identification`."""
 
 from __future__ import annotations
 
+import numpy as np
+
 from .. import ident
 from ..papers import seed003
 from ..papers.seed003 import CAMERA_NOISE_DEG, IDENTIFICATION_SCENARIO, PAPER_TABLE1, PAPER_TABLE2
@@ -53,10 +55,11 @@ def ident_section(folder: str, robot: Robot, result: SimResult, findings: Findin
     noisy_camera = CAMERA_NOISE_DEG[-1]
     plot_identification(folder, fits[noisy_camera][0], done["reconstructions"][noisy_camera], noisy_camera)
     recovered = seed003.recovery(robot, fits)
-    recovery = [f"camera noise {noise:g} deg: f_s {rel['f_s']:.1f} %, k {rel['k']:.1f} %, lambda {rel['lambda']:.1f} %, "
+    recovery = [f"camera noise {noise:g} deg: f_s {rel['f_s']:.1f} % (friction-alone fit; {rel['f_s_joint']:.1f} % "
+                f"from the joint fit with constant stiffness), k {rel['k']:.1f} %, lambda {rel['lambda']:.1f} %, "
                 f"c_a {rel['c_a']:.1f} %" for noise, rel in recovered.items()]
     exact, noisy = recovered[CAMERA_NOISE_DEG[0]], recovered[CAMERA_NOISE_DEG[-1]]
-    for item, key, what in (("Table 1", "f_s", "motor dry friction f_s (Eqs. 44-45)"),
+    for item, key, what in (("Table 1", "f_s", "motor dry friction f_s, friction-alone fit (rigid cables, Eqs. 46-47)"),
                             ("Table 2", "k", "cable stiffness k of model 2 (Eqs. 54-57)"),
                             ("Table 2", "lambda", "tension dependence lambda of model 2")):
         findings.add("seed 003", item, f"identification of the {what}: the method on a simulated plant with the "
@@ -67,6 +70,21 @@ def ident_section(folder: str, robot: Robot, result: SimResult, findings: Findin
                      + (f"; 1 deg of camera noise biases it by {noisy[key]:.0f} % (errors in variables, see the section)"
                         if noisy[key] > 10.0 else "") + "; the trajectory's timing and the filter are assumptions",
                      "identification")
+    # Table 1's two f_s columns: the joint fit with a constant stiffness (Eqs. 44-45) against friction alone
+    paper_joint, paper_alone = (np.asarray(v) for v in PAPER_TABLE1["f_s"])
+    paper_gap = float(100 * np.max(np.abs(paper_joint - paper_alone) / paper_alone))
+    ours_gap = {n: float(100 * np.max(np.abs(fits[n][2].group("f_s") - fits[n][1].group("f_s")) / fits[n][1].group("f_s")))
+                for n in CAMERA_NOISE_DEG}
+    findings.add("seed 003", "Table 1", "f_s from the joint fit with constant cable stiffness (Eqs. 44-45) against "
+                 "the friction-alone fit (Eqs. 46-47): 'similar' (§5.3)", f"within {paper_gap:.1f} %",
+                 f"within {ours_gap[CAMERA_NOISE_DEG[0]]:.1f} % (exact camera), {ours_gap[CAMERA_NOISE_DEG[-1]]:.1f} % "
+                 f"({CAMERA_NOISE_DEG[-1]:g} deg noise); the joint fit is {exact['f_s_joint']:.1f} % "
+                 f"({noisy['f_s_joint']:.1f} %) "
+                 "off the plant",
+                 f"{ours_gap[CAMERA_NOISE_DEG[0]] - paper_gap:+.1f} points",
+                 "reproduced" if ours_gap[CAMERA_NOISE_DEG[0]] < 5.0 else "differs",
+                 "our plant's cables follow model 2, so the constant-stiffness model is the wrong one and biases its f_s "
+                 "(the friction-alone fit is the row above)", "identification")
     # seed 003 §5.5, Fig. 8: alpha from the motor encoders, the elongations predicted by Eq. 58 from the
     # forces with the models just identified (c_a = 3000 N s/m for all, §5.3), against the camera
     rec_rows = []

@@ -58,10 +58,11 @@ def _table3() -> str:
     out.append("</table>")
     return ("<h3>Seed 003 Table 3 style: 3-X joint CTC, tests 1-3</h3><p>e_alpha = mean |alpha - alpha_hat| "
             "(estimation from the motor encoders, Eq. 35), e = mean |alpha_d - alpha_hat| (tracking as the "
-            "controller sees it); 'true' = mean |alpha_d - alpha|. Seed 003 Table 3 gives, for the test 1 "
-            "control with pulleys on the identification trajectory: rigid-cable simulation e_alpha = 0.35, "
-            "e = 0.08 deg; identified-cable simulation 1.68, 0.11 deg; experiment 2.69, 0.64 deg. The §7 "
-            "experiments give the right-hand column. Our trajectory timing, I_a and encoder resolution are "
+            "controller sees it); 'true' = mean |alpha_d - alpha|. The right-hand column is the §7 experiments "
+            "(Figs. 15-16) on the §7 trajectory. Seed 003 Table 3 (rigid-cable simulation e_alpha = 0.35, "
+            "e = 0.08 deg; identified-cable simulation 1.68, 0.11 deg; experiment 2.69, 0.64 deg) is on another "
+            "trajectory, the identification one, and is reproduced in the next table. "
+            "Our trajectory timing, I_a and encoder resolution are "
             "assumptions (see the scenario file), so only the trends compare. The last row is not in the paper: "
             "Eq. 58 with its stiffness at the cable tension t_c = f - friction (Eq. 54's) instead of the motor "
             "force f.</p>" + "".join(out))
@@ -97,8 +98,14 @@ def _table3_identification_trajectory(examples: str, findings: Findings) -> str:
     return ("<h3 id='seed-003-table-3'>Seed 003 Table 3: pulleys in the control model, on the identification trajectory</h3>"
             "<p>e_alpha = mean |alpha - alpha_hat|, e = mean |alpha_d - alpha_hat| [deg]. The run of "
             "<code>examples/seed003-sec5-identification.toml</code> under the joint CTC with friction compensation "
-            "and alpha from the motor encoders by Eq. 35 without elasticity (§5.6: 'the two controls consider the "
-            "friction model ... neglecting cable elasticity'); the control's model (and its estimator's, "
+            "and alpha from the motor encoders by Eq. 35 without elasticity. Which control Table 3 used, the paper "
+            "says twice and differently: §5.6 first runs the identification trajectory 'with the trajectory and "
+            "control law used for the identification ... detailed in Sec. 6 as test1' (test 1: friction and cable "
+            "elasticity neglected) for Fig. 9, then introduces Table 3's pulley indicator with 'the two controls "
+            "consider the friction model and use the pseudoinverse computation of alpha from theta neglecting "
+            "cable elasticity' (test 2's model). We follow the second sentence, the one that describes Table 3; its "
+            "own numbers also differ from the table's (1.65 and 0.12 deg in the text for 1.68 and 0.11 in the "
+            "table; 0.32 deg for 0.26). The control's model (and its estimator's, "
             "<code>[controller] model</code>) has the pulleys or r = 0; the plant has the pulleys, the friction, and "
             "rigid or elastic (Table 2) cables. The trajectory's timing and f_max are assumptions (see the "
             "scenario file).</p><table border='1' cellpadding='4'><tr><th>control</th><th>rigid cables: xjoint</th>"
@@ -158,12 +165,19 @@ def sim_section(folder: str, examples: str = EXAMPLES, runs_by_name: dict[str, l
         for k, run in enumerate(runs):
             run.result.to_csv(os.path.join(folder, f"sim-{sc.name}-{k}.csv"))
         simulated = sum(float(r.result.t[-1]) if len(r.result.t) else 0.0 for r in runs)
+        kw0 = runs[0].settings if runs else {}
+        timing = (f"{simulated:.0f} s simulated in {elapsed:.1f} s, {simulated / max(elapsed, 1e-9):.0f}x real time for "
+                  f"the {len(runs)} run(s) together: plant {kw0.get('integrator', 'rk4')} at "
+                  f"{kw0.get('substeps', 10)} steps per {1e3 * kw0.get('control_period', 1e-3):g} ms control period, "
+                  "the scenario's sensors, from Python (the loop in the core), once, on the report's 2-core shared "
+                  "host; the README's table times the Fig. 11 path for 30 s with each integrator, best of "
+                  "several runs")
         if sc.name == "seed001-fig8-2j2c":
             _fig8_finding(runs, findings, _slug(sc.name))
         items = "".join(f"<li>{html.escape(r.label)}: {_summary(sc, r)}</li>" for r in runs)
         parts.append(f"<h3 id='{_slug(sc.name)}'>{html.escape(sc.name)}</h3><p>{html.escape(sc.description)} "
-                     f"({html.escape(str(sc.data.get('source', '')))}; {simulated:.0f} s simulated in "
-                     f"{elapsed:.1f} s)</p><ul>{items}</ul><img src='{os.path.basename(fig)}' "
+                     f"({html.escape(str(sc.data.get('source', '')))}; {timing})</p><ul>{items}</ul>"
+                     f"<img src='{os.path.basename(fig)}' "
                      f"alt='{html.escape(sc.name + ': ' + sc.description, quote=True)}'>")
     parts.append(_table3())
     parts.append(_table3_identification_trajectory(examples, findings))

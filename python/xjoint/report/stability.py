@@ -61,11 +61,19 @@ def stability_section(folder: str, map_points: int = 181, quick: bool = False, f
                  f"f_v = {fv['f_v'][0]:.0e}, {100 * share[-1]:.1f} % from f_v = {threshold:.3g}", "-",
                  "reproduced" if share[0] > 2 * share[-1] else "differs", "the threshold is not printed in the paper",
                  "stability")
+    pctc_fine = unstable_interval(a, s["PCTC"])
+    fine_share = 100 * float(np.mean(s["PCTC"] > -1e-9))
+    fv_step = float(fv["alpha_deg"][1] - fv["alpha_deg"][0])
     friction_text = (
-        f"<p>PCTC over (alpha, f_v) (seed 001 Fig. 12): the unstable share of alpha in (0, 90) deg is "
+        f"<p>PCTC over (alpha, f_v) (seed 001 Fig. 12), on a {fv_step:g}-deg grid of alpha and {len(fv['f_v'])} values of "
+        f"f_v from {fv['f_v'][0]:.0e} to {fv['f_v'][-1]:g}: the unstable share of alpha in (0, 90) deg is "
         f"{100 * share[0]:.0f} % at f_v = {fv['f_v'][0]:.0e} and falls to {100 * share[-1]:.1f} % (the interval "
         f"near 72-76 deg) from f_v = {threshold:.3g} N m s/rad on: a minimal viscous friction is needed, as the paper "
-        "says.</p><img src='stability-2j2c-friction.png' alt='2J2C under PCTC: the largest real part of the closed-loop "
+        f"says. The same share on the {step:g}-deg sweep above (f_v = 0.1) is {fine_share:.1f} %"
+        + (f" ([{pctc_fine[0]:.1f}, {pctc_fine[1]:.1f}] deg)" if pctc_fine else "")
+        + f": the two differ by the grid ({fv_step:g} against {step:g} deg: one grid point of this map is "
+        f"{100 * fv_step / 90:.2f} % of the axis) and by f_v. The paper prints 5.1 %.</p>"
+        "<img src='stability-2j2c-friction.png' alt='2J2C under PCTC: the largest real part of the closed-loop "
         "poles over alpha_l and the joint viscous friction f_v (seed 001 Fig. 12)'>"
     )
     # the presets of seed 001 §3 have no motor inertia (decided); how the band moves with Table I's motors
@@ -180,8 +188,10 @@ def maps_section(folder: str, points: int = 181, points_6j4c: int = 121, quick: 
         html_parts.append(
             f"<h4 id='maps-{name}'>3J3C {label} (seed 001 {figs})</h4>"
             f"<p>{points} x {points} grid of (alpha_I, alpha_II) in [-90, 90] "
-            f"deg, both maps computed in {seconds:.2f} s including the equilibria (alpha_2 from seed 001 Eq. 39 for the "
-            f"prototype). Not a stability result under PCTC (white): {why or 'none'}. "
+            f"deg, both maps (CTC and PCTC) computed in {seconds:.2f} s together, including the equilibria (alpha_2 from "
+            f"seed 001 Eq. 39 for the prototype), timed once from Python on the report's shared 2-core host (the "
+            "README's table times PCTC alone, best of several runs). "
+            f"Not a stability result under PCTC (white): {why or 'none'}. "
             f"Unstable: CTC {100 * shares[name]['CTC']:.1f} %, PCTC {100 * shares[name]['PCTC']:.1f} % of the "
             f"feasible points. Data: <a href='stability-{name}-ctc.npz'>CTC</a>, "
             f"<a href='stability-{name}-pctc.npz'>PCTC</a> (NPZ).{stated}</p><img src='{fig}' alt='3J3C {label}: where "
@@ -192,8 +202,14 @@ def maps_section(folder: str, points: int = 181, points_6j4c: int = 121, quick: 
             + "'>")
     # the gains of the maps are not stated in seed 001: how the shares move with omega and f_v
     n_coarse = 31 if quick else 61
+    sens = seed001.gain_sensitivity_3j3c(n_coarse)
     sens_rows = [f"<tr><td>{setting}</td><td>{100 * ctc:.1f} %</td><td>{100 * pctc:.1f} %</td></tr>"
-                 for setting, ctc, pctc in seed001.gain_sensitivity_3j3c(n_coarse)]
+                 for setting, ctc, pctc in sens]
+    base = next(r for r in sens if r[0] == "omega = 10, f_v = 0.1")
+    sens_note = (f"<p>The row omega = 10, f_v = 0.1 is the setting of the map above: on this {n_coarse}^2 grid it gives "
+                 f"CTC {100 * base[1]:.1f} %, PCTC {100 * base[2]:.1f} %, on the map's {points}^2 grid "
+                 f"{100 * shares['3j3c-degenerate']['CTC']:.1f} % and {100 * shares['3j3c-degenerate']['PCTC']:.1f} %: "
+                 "the difference is the grid alone (the boundary cells weigh more on a coarse grid).</p>")
     # 6J4C degenerate: sections of alpha_I (seed 001 Figs. 10 and 15) and the share over the 3-D grid
     sections = seed001.SECTIONS_6J4C_DEG
     axis6 = np.linspace(-90.0, 90.0, points_6j4c)
@@ -224,7 +240,7 @@ def maps_section(folder: str, points: int = 181, points_6j4c: int = 121, quick: 
         + "".join(html_parts)
         + "<h4>Sensitivity to the unstated gains (3J3C degenerate, "
         f"{n_coarse}^2 grid)</h4><table><tr><th>setting</th><th>CTC unstable</th><th>PCTC unstable</th></tr>"
-        + "".join(sens_rows) + "</table>"
+        + "".join(sens_rows) + "</table>" + sens_note +
         "<h4 id='6j4c-sections'>6J4C degenerate, sections of alpha_I (seed 001 Figs. 10 and 15)</h4>"
         f"<p>{points_6j4c} x {points_6j4c} "
         f"grid of (alpha_II, alpha_III) at alpha_I in {sections} deg ({seconds6:.1f} s for both laws; the paper's "
