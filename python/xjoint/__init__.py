@@ -19,7 +19,7 @@ True
 from . import ident, study, trajectory
 from .control import Admittance, ContactSupervisor, Diagnostics, JointCtc, Pctc, Phfmc, TaskCtc
 from .errors import XjointError
-from .robot import Cable, Evaluation, Robot, metamodule_splits, preset_toml, presets, routing_strategies
+from .robot import Cable, Evaluation, PulleyContact, Robot, metamodule_splits, preset_toml, presets, routing_strategies
 from .sim import Hand, JointStop, PlantOptions, SensorOptions, SimResult, Wall, simulate
 from .stability import LinearModel, StabilityMap, StabilityPath, indicators, linearize, stability_map, stability_path
 from .statics import Distribution, Equilibrium, Projection, RestPose, distribute_tensions
@@ -30,6 +30,7 @@ __version__ = "0.1.0"
 __all__ = [
     "Robot",
     "Cable",
+    "PulleyContact",
     "Evaluation",
     "Equilibrium",
     "RestPose",

@@ -53,6 +53,24 @@ class Cable:
 
 
 @dataclass(frozen=True)
+class PulleyContact:
+    """Which pulleys one cable touches at one pose (see :meth:`Robot.pulley_contact`)."""
+
+    cable: Cable
+    pulleys: list[tuple[int, str]]
+    """(level, side) of each pulley from the base: level k is the top bar of joint k (0: the base bar)."""
+    touched: NDArray[np.bool_]
+    """Whether a taut cable touches each pulley."""
+    wrapped_angles: Array
+    """Wrap angle of each pulley in the papers' model, every pulley in contact [rad]; negative
+    where that model assumes an arc the cable cannot have."""
+
+    @property
+    def all_touched(self) -> bool:
+        return bool(self.touched.all())
+
+
+@dataclass(frozen=True)
 class Evaluation:
     """Everything one evaluation of the model gives at (alpha, alpha_dot)."""
 
@@ -245,6 +263,29 @@ class Robot:
     def cable_lengths(self, alpha: ArrayLike) -> Array:
         """Variable part of every cable length (m), seed 003 Eqs. 8-19."""
         return np.asarray(self._native.cable_lengths(self._alpha(alpha)))
+
+    @property
+    def pulley_contact_model(self) -> str:
+        """Which pulleys the cables are taken to touch: ``"wrapped"`` (every pulley on the
+        route, for both bending directions: seed 003 Eqs. 3-6, the default) or ``"taut"``
+        (only those a taut cable touches; set ``geometry.pulley_contact`` or
+        ``replace(pulley_contact="taut")``)."""
+        return self._native.pulley_contact_model
+
+    def pulley_contact(self, alpha: ArrayLike) -> list[PulleyContact]:
+        """Which pulleys each cable touches at ``alpha`` when it is taut.
+
+        A cable passes one pulley per joint below its attachment, on the pivots it runs
+        along, from the base bar (level 0) up. The papers' model (seed 003 Eqs. 3-6)
+        takes every one in contact; where its wrap angle is negative (a pulley on the
+        inside of a bend) a taut cable leaves it. This holds whatever
+        :attr:`pulley_contact_model` the robot uses: it reports where the wrapped model's
+        assumption is violated.
+        """
+        out = []
+        for cable, (pulleys, touched, wraps) in zip(self.cables, self._native.pulley_contact(self._alpha(alpha)), strict=True):
+            out.append(PulleyContact(cable, [(int(level), side) for level, side in pulleys], np.asarray(touched, dtype=bool), np.asarray(wraps)))
+        return out
 
     def cable_matrix(self, alpha: ArrayLike) -> Array:
         """Z[i, j] = -d l_j / d alpha_i, shape (n_joints, n_cables)."""

@@ -189,6 +189,27 @@ impl PyRobot {
         self.inner.cable_lengths(&alpha).map_err(to_py)
     }
 
+    /// Per cable: its pulleys as (level, side), whether a taut cable touches each, and the
+    /// wrap angles of the papers' model (every pulley in contact) [rad].
+    #[allow(clippy::type_complexity)]
+    fn pulley_contact(&self, alpha: Vec<f64>) -> PyResult<Vec<(Vec<(usize, &'static str)>, Vec<bool>, Vec<f64>)>> {
+        let contacts = self.inner.pulley_contact(&alpha).map_err(to_py)?;
+        Ok(contacts
+            .into_iter()
+            .map(|c| {
+                let pulleys =
+                    c.pulleys.iter().map(|&(level, side)| (level, if side == xjoint::Side::Left { "left" } else { "right" })).collect();
+                (pulleys, c.touched, c.wrapped_angles)
+            })
+            .collect())
+    }
+
+    /// "wrapped" (the papers' model) or "taut".
+    #[getter]
+    fn pulley_contact_model(&self) -> &'static str {
+        self.inner.pulley_contact_model().word()
+    }
+
     fn motor_angles(&self, alpha: Vec<f64>) -> PyResult<Vec<f64>> {
         self.inner.motor_angles(&alpha).map_err(to_py)
     }

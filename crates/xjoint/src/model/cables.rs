@@ -255,9 +255,13 @@ impl Robot {
         JointGeometry::new(alpha, self.diagonal_length, self.short_length)
     }
 
-    /// Variable part of every cable length at `alpha` [m] (seed 003 Eqs. 8-19).
+    /// Variable part of every cable length at `alpha` [m] (seed 003 Eqs. 8-19; with the taut
+    /// contact model, the taut path of [`crate::model::pulleys`]).
     pub fn cable_lengths(&self, alpha: &[f64]) -> Result<Vec<f64>> {
         self.check_alpha(alpha)?;
+        if self.pulley_contact == crate::model::PulleyContact::Taut {
+            return (0..self.n_cables()).map(|j| self.taut_length(j, alpha)).collect();
+        }
         let mut out = vec![0.0; self.n_cables()];
         for (i, &a) in alpha.iter().enumerate() {
             let g = self.joint_geometry(a);

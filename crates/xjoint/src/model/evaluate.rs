@@ -265,7 +265,11 @@ impl Robot {
             *g = JointGeometry::from_half_angle(a, g.sin_half, g.cos_half, self.diagonal_length, self.short_length, lengths);
         }
         self.update_frames::<N>(data, alpha_dot);
-        self.update_cables::<N>(data, alpha, alpha_dot, lengths);
+        if self.pulley_contact == crate::model::PulleyContact::Taut {
+            self.update_cables_taut(data, &alpha[..n], &alpha_dot[..n])?;
+        } else {
+            self.update_cables::<N>(data, alpha, alpha_dot, lengths);
+        }
         self.update_dynamics::<N>(data, alpha_dot);
         // four independent tests (no short circuit), of known lengths where N is known
         let nc = self.n_cables();
@@ -349,6 +353,21 @@ impl Robot {
             *length_j = length;
             *z_dot_j = z_dot;
         }
+    }
+
+    /// Lengths, Z and Z_dot^T alpha_dot of taut cables (dual numbers over the
+    /// whole path: a taut cable's length couples the joints where it leaves a
+    /// pulley). Not on the allocation-free path: the papers' wrapped model is.
+    #[inline(never)]
+    fn update_cables_taut(&self, data: &mut Data, alpha: &[f64], alpha_dot: &[f64]) -> Result<()> {
+        let n = alpha.len();
+        for j in 0..self.n_cables() {
+            let column = &mut data.z.as_mut_slice()[j * n..(j + 1) * n];
+            let (length, z_dot) = self.taut_cable_into(j, alpha, alpha_dot, column)?;
+            data.lengths[j] = length;
+            data.z_dot_t_alpha_dot[j] = z_dot;
+        }
+        Ok(())
     }
 
     /// M, c, gravity and spring torques, friction and the potential energy, in

@@ -31,6 +31,7 @@ pub const REPLACEABLE: &[(&str, (&str, &str))] = &[
     ("k_right", ("springs", "k_right")),
     ("left_diagonal_mass", ("mass", "left_diagonal_bar")),
     ("motor_inertia", ("actuation", "motor_inertia")),
+    ("pulley_contact", ("geometry", "pulley_contact")),
     ("pulley_radius", ("geometry", "pulley_radius")),
     ("right_diagonal_mass", ("mass", "right_diagonal_bar")),
     ("short_bar_mass", ("mass", "short_bar")),

@@ -2,6 +2,7 @@
 
 use crate::error::{Error, Result};
 use crate::model::cables::{Segment, Side};
+use crate::model::pulleys::{cable_path, CablePath, PulleyContact};
 use crate::model::spec::{PerItem, RobotSpec};
 
 /// One cable, compiled: how it crosses each joint.
@@ -42,6 +43,9 @@ pub struct Robot {
     pub(crate) diagonal_length: f64,
     pub(crate) short_length: f64,
     pub(crate) pulley_radius: f64,
+    pub(crate) pulley_contact: PulleyContact,
+    /// The path of each cable over the pivots, or why its route is not a continuous path.
+    pub(crate) cable_paths: Vec<std::result::Result<CablePath, String>>,
     pub(crate) base_angle: f64,
     /// (cos, sin) of the base angle, for the first frame of every evaluation.
     pub(crate) base_trig: (f64, f64),
@@ -222,6 +226,16 @@ impl Robot {
             cables.push(crate::model::cables::compile_route(&field, c, n)?);
         }
         let nc = cables.len();
+        let pulley_contact = PulleyContact::from_word("geometry.pulley_contact", g.pulley_contact.as_deref())?;
+        let cable_paths: Vec<_> = cables.iter().map(cable_path).collect();
+        if pulley_contact == PulleyContact::Taut {
+            if let Some((j, why)) = cable_paths.iter().enumerate().find_map(|(j, p)| p.as_ref().err().map(|w| (j, w))) {
+                return Err(Error::invalid(
+                    format!("cables[{j}] ('{}').route", cables[j].name),
+                    format!("{why} (needed by geometry.pulley_contact = \"taut\")"),
+                ));
+            }
+        }
         for i in 0..n {
             let acting = cables.iter().any(|c| match c.segments[i] {
                 Segment::None => false,
@@ -275,6 +289,8 @@ impl Robot {
             diagonal_length: l,
             short_length: b,
             pulley_radius: r,
+            pulley_contact,
+            cable_paths,
             base_angle,
             base_trig: (base_angle.cos(), base_angle.sin()),
             gravity,
@@ -340,6 +356,10 @@ impl Robot {
     }
     pub fn pulley_radius(&self) -> f64 {
         self.pulley_radius
+    }
+    /// Which pulleys the cables are taken to touch (see [`crate::model::pulleys`]).
+    pub fn pulley_contact_model(&self) -> PulleyContact {
+        self.pulley_contact
     }
     pub fn base_angle(&self) -> f64 {
         self.base_angle

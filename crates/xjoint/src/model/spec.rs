@@ -126,6 +126,10 @@ pub struct GeometrySpec {
     /// Radius r of the cable pulleys at the bar tips [m]; 0 for point routing.
     #[serde(default)]
     pub pulley_radius: f64,
+    /// Which pulleys a cable touches: "wrapped" (default: every pulley on its route, seed 003
+    /// Eqs. 3-6) or "taut" (only those a taut cable touches; see `model::pulleys`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub pulley_contact: Option<String>,
     /// Orientation of the base bar [rad], counter-clockwise from the x axis.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub base_angle: Option<f64>,

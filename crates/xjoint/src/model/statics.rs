@@ -21,13 +21,14 @@ use num_dual::{DualNum, HyperDual64};
 use crate::error::{check_vector, Error, Result};
 use crate::model::cables::{segment_length_generic, segment_length_parts, Segment, SegmentInputs};
 use crate::model::joint::{shape, JointGeometry};
+use crate::model::pulleys::PulleyContact;
 use crate::model::robot::Robot;
 
 /// Total potential Phi(alpha) = U + sum f_j l_j - f_q . q, generic over the scalar;
 /// without `separable` only its terms that couple the joints (gravity and the
 /// end-effector force), the springs and cables (each a function of one joint
 /// angle) left out.
-fn potential<D: DualNum<Primitive = f64> + Copy>(robot: &Robot, alpha: &[D], f: &[f64], f_q: &[f64], separable: bool) -> D {
+fn potential<D: DualNum<Primitive = f64> + Copy>(robot: &Robot, alpha: &[D], f: &[f64], f_q: &[f64], separable: bool) -> Result<D> {
     let (l, b, r) = (robot.diagonal_length, robot.short_length, robot.pulley_radius);
     let g = robot.gravity;
     let mut theta = D::from(robot.base_angle);
@@ -50,11 +51,13 @@ fn potential<D: DualNum<Primitive = f64> + Copy>(robot: &Robot, alpha: &[D], f: 
             let sl = sh.l_left - robot.free_length_left[k];
             let sr = sh.l_right - robot.free_length_right[k];
             phi_total += sl * sl * (0.5 * robot.k_left[k]) + sr * sr * (0.5 * robot.k_right[k]);
-            let (phi, psi) = sh.bar_angles();
-            let inputs = SegmentInputs { l_left: sh.l_left, l_right: sh.l_right, phi, psi };
-            for (j, cable) in robot.cables.iter().enumerate() {
-                if cable.segments[k] != Segment::None && f[j] != 0.0 {
-                    lengths_term += segment_length_generic(cable.segments[k], &inputs, a, r) * f[j];
+            if robot.pulley_contact == PulleyContact::Wrapped {
+                let (phi, psi) = sh.bar_angles();
+                let inputs = SegmentInputs { l_left: sh.l_left, l_right: sh.l_right, phi, psi };
+                for (j, cable) in robot.cables.iter().enumerate() {
+                    if cable.segments[k] != Segment::None && f[j] != 0.0 {
+                        lengths_term += segment_length_generic(cable.segments[k], &inputs, a, r) * f[j];
+                    }
                 }
             }
         }
@@ -68,11 +71,25 @@ fn potential<D: DualNum<Primitive = f64> + Copy>(robot: &Robot, alpha: &[D], f: 
     for (fq, qi) in f_q.iter().zip(q) {
         phi_total -= qi * *fq;
     }
-    phi_total + lengths_term
+    if robot.pulley_contact == PulleyContact::Taut {
+        lengths_term += taut_lengths_term(robot, alpha, f)?;
+    }
+    Ok(phi_total + lengths_term)
+}
+
+/// sum_j f_j l_j of taut cables: each length couples the joints it crosses (`model::pulleys`).
+fn taut_lengths_term<D: DualNum<Primitive = f64> + Copy>(robot: &Robot, alpha: &[D], f: &[f64]) -> Result<D> {
+    let mut sum = D::from(0.0);
+    for (j, &fj) in f.iter().enumerate() {
+        if fj != 0.0 {
+            sum += robot.taut_length(j, alpha)? * fj;
+        }
+    }
+    Ok(sum)
 }
 
 /// Adds to `k` the Hessian of `phi` at alpha, one hyper-dual evaluation per pair of joints.
-fn add_hessian(k: &mut DMatrix<f64>, alpha: &[f64], phi: impl Fn(&[HyperDual64]) -> HyperDual64) {
+fn add_hessian(k: &mut DMatrix<f64>, alpha: &[f64], phi: impl Fn(&[HyperDual64]) -> Result<HyperDual64>) -> Result<()> {
     let n = alpha.len();
     let mut x = vec![HyperDual64::from_re(0.0); n];
     for i in 0..n {
@@ -82,13 +99,14 @@ fn add_hessian(k: &mut DMatrix<f64>, alpha: &[f64], phi: impl Fn(&[HyperDual64])
                 let e2 = if m == j { 1.0 } else { 0.0 };
                 *xm = HyperDual64::new(alpha[m], e1, e2, 0.0);
             }
-            let v = phi(&x).eps1eps2;
+            let v = phi(&x)?.eps1eps2;
             k[(i, j)] += v;
             if i != j {
                 k[(j, i)] += v;
             }
         }
     }
+    Ok(())
 }
 
 /// The end-effector force as a 3-vector [f_x, f_y, m_z] (zero if none), checked.
@@ -198,13 +216,15 @@ impl Robot {
             let spring = |stiff: f64, l: crate::model::joint::D2, free: f64| stiff * (l.d1 * l.d1 + (l.v - free) * l.d2);
             k[(i, i)] =
                 spring(self.k_left[i], g.l_left, self.free_length_left[i]) + spring(self.k_right[i], g.l_right, self.free_length_right[i]);
-            for (cable, f) in self.cables.iter().zip(tensions) {
-                k[(i, i)] += f * segment_length_parts(cable.segments[i], &g, a, self.pulley_radius, false).d2;
+            if self.pulley_contact == PulleyContact::Wrapped {
+                for (cable, f) in self.cables.iter().zip(tensions) {
+                    k[(i, i)] += f * segment_length_parts(cable.segments[i], &g, a, self.pulley_radius, false).d2;
+                }
             }
         }
-        // Gravity and the end-effector force couple the joints: exact Hessian by hyper-dual numbers.
-        if self.gravity != [0.0, 0.0] || wr != [0.0; 3] {
-            add_hessian(k, alpha, |x| potential(self, x, tensions, &wr, false));
+        // Gravity, the end-effector force and taut cables couple the joints: exact Hessian by hyper-dual numbers.
+        if self.gravity != [0.0, 0.0] || wr != [0.0; 3] || self.pulley_contact == PulleyContact::Taut {
+            add_hessian(k, alpha, |x| potential(self, x, tensions, &wr, false))?;
         }
         if k.iter().any(|v| !v.is_finite()) {
             return Err(Error::numerical("stiffness", format!("non-finite Hessian at alpha = {alpha:?}")));
@@ -908,7 +928,7 @@ mod tests {
                 let f: Vec<f64> = (0..robot.n_cables()).map(|j| 12.0 + 5.0 * j as f64).collect();
                 let k = robot.stiffness(&alpha, &f, Some(&f_ext)).unwrap();
                 let mut reference = DMatrix::zeros(n, n);
-                add_hessian(&mut reference, &alpha, |x| potential(&robot, x, &f, &f_ext, true));
+                add_hessian(&mut reference, &alpha, |x| potential(&robot, x, &f, &f_ext, true)).unwrap();
                 let gap = (&k - &reference).amax() / reference.amax();
                 assert!(gap < 1e-12, "{name}: relative gap {gap}");
             }
