@@ -219,6 +219,9 @@ def to_mjcf(
         raise MujocoError(f"integrator: unknown integrator {integrator!r}; use one of {', '.join(INTEGRATORS)}")
     if pulleys not in PULLEY_MODES:
         raise MujocoError(f"pulleys: unknown mode {pulleys!r}; use one of {', '.join(PULLEY_MODES)}")
+    if robot.pulley_contact_model != "wrapped":
+        raise MujocoError(f"geometry.pulley_contact: the MuJoCo export models the papers' wrapped pulleys only, got "
+                          f"{robot.pulley_contact_model!r} (a taut cable's length couples the joints it crosses)")
     if not (isinstance(tolerance, (int, float)) and tolerance > 0 and math.isfinite(tolerance)):
         raise MujocoError(f"tolerance: must be a positive number, got {tolerance!r}")
     wall_args = _wall_args(wall)

@@ -28,6 +28,7 @@ if TYPE_CHECKING:
     from matplotlib.figure import Figure
 
     from .ident import Samples
+    from .papers.pulley_contact import ContactMap
     from .robot import Robot
     from .stability import StabilityMap
     from .workspace import FeasibleWorkspace
@@ -686,6 +687,69 @@ def plot_configurations(folder: str, robot: Robot, configurations: dict[str, np.
     return name
 
 
+def plot_contact_spikes(folder: str, rows: list[dict[str, Any]], name: str = "discussion-contact-spike.png") -> str:
+    """The wall force's spike at the first contact against the end effector's speed towards the
+    wall, for PHFMC and the admittance (rows of :func:`xjoint.papers.seed000.contact_spike_study`):
+    the scenarios as they are (large marks), the approach durations (joined), the wall stiffness and
+    M_d (small marks, labelled); and the tensions' swing after contact. Written with its SVG."""
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(1, 2, figsize=(12, 4.6))
+    colours = {"PHFMC": "tab:red", "admittance": "tab:blue"}
+    for law, colour in colours.items():
+        mine = [r for r in rows if r["law"] == law]
+        sweep = [r for r in mine if "duration" in r]
+        for ax, key in zip(axes, ("spike", "tension_swing")):
+            ax.plot([r["speed"] for r in sweep], [r[key] for r in sweep], "o-", color=colour,
+                    label=f"{law}: first move to x = -0.25 m in 1-3 s")
+            base = mine[0]
+            ax.plot(base["speed"], base[key], "*", color=colour, ms=16, mec="black", label=f"{law}: the scenario")
+            for r in mine[1:]:
+                if "duration" in r:
+                    continue
+                ax.plot(r["speed"], r[key], "s", color=colour, ms=5, mfc="white")
+                ax.annotate(r["setting"], (r["speed"], r[key]), textcoords="offset points", xytext=(5, -3), fontsize=9,
+                            color=colour)
+    axes[0].set_ylabel("largest wall force in the 0.5 s after contact [N]")
+    axes[1].set_ylabel("largest tension swing (peak to peak) in that 0.5 s [N]")
+    for ax in axes:
+        ax.set_xlabel("end-effector speed towards the wall at contact [m/s]")
+        ax.grid(alpha=0.3)
+    axes[0].legend(fontsize=9, loc="upper left")
+    axes[0].set_title("contact spike against the approach speed", fontsize=10)
+    axes[1].set_title("tension swing at contact", fontsize=10)
+    fig.tight_layout()
+    fig.savefig(os.path.join(folder, name), dpi=110)
+    fig.savefig(os.path.join(folder, name.rsplit(".", 1)[0] + ".svg"))
+    plt.close(fig)
+    return name
+
+
+def plot_cobot_steps(folder: str, steps: dict[float, tuple[np.ndarray, np.ndarray, np.ndarray]],
+                     name: str = "discussion-cobot-oscillation.png") -> str:
+    """The cobot's end effector when the hand's anchor jumps 2 cm in 0.15 s, one line per D_d
+    (``steps``: D_d -> (t, x_EE, x_anchor) from :func:`xjoint.papers.seed000.cobot_oscillation_study`)."""
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(8, 4))
+    first = True
+    for d_d, (t, x, anchor) in steps.items():
+        if first:
+            ax.plot(t, 1e3 * anchor, "k:", lw=1.5, label="hand anchor")
+            first = False
+        ax.plot(t, 1e3 * x, label=f"end effector, D_d = {d_d:g} N s/m")
+    ax.set_xlabel("t [s]")
+    ax.set_ylabel("x [mm]")
+    ax.set_title("cobot (M_d = 2, K_d = 0), hand 300 N/m, 5 N s/m: a quick 2 cm move of the hand", fontsize=10)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=9)
+    fig.tight_layout()
+    fig.savefig(os.path.join(folder, name), dpi=110)
+    fig.savefig(os.path.join(folder, name.rsplit(".", 1)[0] + ".svg"))
+    plt.close(fig)
+    return name
+
+
 def plot_map_line(path: str, axis_deg: np.ndarray, m: StabilityMap, title: str) -> str:
     """A map over one reduced angle: the largest real part of the poles, written to ``path``."""
     import matplotlib.pyplot as plt
@@ -916,6 +980,40 @@ def plot_identification(folder: str, s: Samples, reconstruction: tuple[Any, ...]
     return "ident-3x.png"
 
 
-__all__ = ["plot_routing_study", "plot_cable_count_study", "plot_two_plants", "plot_latency",
+__all__ = ["plot_contact_spikes", "plot_cobot_steps", "plot_configurations", "det_jc_at_equilibria",
+           "plot_routing_study", "plot_cable_count_study", "plot_two_plants", "plot_latency",
            "draw_robot", "save_drawing", "cable_paths", "plot_runs", "map_figure", "plot_map_line", "plot_fmin_sweep",
            "plot_sweep_2j2c", "plot_friction_map", "plot_map_sections", "plot_wall_paths", "plot_identification"]
+
+
+def plot_pulley_contact(folder: str, maps: list[ContactMap], name: str) -> str:
+    """Which pulleys each cable touches over a map of two joint angles
+    (:func:`xjoint.papers.pulley_contact.contact_map`): one panel per cable, the colour the
+    number of its pulleys a taut cable leaves (0: the papers' model holds), grey where the
+    taut path is not defined; written to ``folder/name``."""
+    import matplotlib.pyplot as plt
+    from matplotlib.colors import BoundaryNorm, ListedColormap
+
+    most = max(len(m.pulleys) for m in maps)
+    colours = ["#ffffff", "#fdd49e", "#fc8d59", "#d7301f", "#7f0000", "#3f007d", "#000000"][: most + 1]
+    cmap = ListedColormap(colours)
+    cmap.set_bad("#bbbbbb")
+    norm = BoundaryNorm(np.arange(-0.5, len(colours) + 0.5), len(colours))
+    fig, axes = plt.subplots(1, len(maps), figsize=(3.6 * len(maps) + 1.2, 3.8), squeeze=False)
+    image = None
+    for ax, m in zip(axes[0], maps):
+        lost = np.where(m.defined, (~m.touched).sum(axis=2), np.nan).astype(float)
+        deg = np.degrees(m.angles)
+        image = ax.pcolormesh(deg, deg, np.ma.masked_invalid(lost.T), cmap=cmap, norm=norm, shading="nearest")
+        ax.set_xlabel(f"alpha_{m.joints[0] + 1} [deg]")
+        ax.set_title(f"{m.cable}: {len(m.pulleys)} pulley{'' if len(m.pulleys) == 1 else 's'}", fontsize=10)
+        ax.set_aspect("equal")
+    axes[0][0].set_ylabel(f"alpha_{maps[0].joints[1] + 1} [deg]")
+    if image is not None:
+        bar = fig.colorbar(image, ax=list(axes[0]), ticks=range(len(colours)), fraction=0.03)
+        bar.set_label("pulleys left by the taut cable")
+    fig.suptitle(f"{maps[0].robot}: pulleys a taut cable leaves (other joints at 0)", fontsize=11)
+    path = os.path.join(folder, name)
+    fig.savefig(path, dpi=110, bbox_inches="tight")
+    plt.close(fig)
+    return path

@@ -284,7 +284,8 @@ class Robot:
         """
         out = []
         for cable, (pulleys, touched, wraps) in zip(self.cables, self._native.pulley_contact(self._alpha(alpha)), strict=True):
-            out.append(PulleyContact(cable, [(int(level), side) for level, side in pulleys], np.asarray(touched, dtype=bool), np.asarray(wraps)))
+            where = [(int(level), side) for level, side in pulleys]
+            out.append(PulleyContact(cable, where, np.asarray(touched, dtype=bool), np.asarray(wraps)))
         return out
 
     def cable_matrix(self, alpha: ArrayLike) -> Array:

@@ -18,6 +18,7 @@ from ..plots import save_drawing
 from ..robot import Robot, presets
 from ..scenario import Run
 from .c_abi import c_abi_section
+from .cables import cables_section
 from .document import Findings, assemble
 from .ident import ident_section
 from .mujoco import mujoco_section
@@ -83,6 +84,7 @@ def write_report(folder: str = "report", *, quick: bool = False, full: bool = Fa
     ident_runs = runs_by_name.get(IDENTIFICATION_SCENARIO, [])
     if ident_runs and ident_runs[0].result.stopped is None:
         body += ident_section(folder, ident_runs[0].robot, ident_runs[0].result, findings)
+    body += cables_section(folder, quick=quick)
     body += study_section(folder, quick=quick, full=full)
     body += mujoco_section(folder, quick=quick)
     body += c_abi_section(folder)
