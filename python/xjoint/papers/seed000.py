@@ -160,6 +160,118 @@ def wall_unstable_poles(ys: np.ndarray, curves: dict[str, np.ndarray]) -> dict[s
     return out
 
 
-__all__ = ["wall_unstable_poles",
+def _scenario_variant(path: str, duration: float | None, changes: dict[str, Any]) -> Any:
+    """The first run of the scenario file at ``path`` with ``changes`` ("section.key" or
+    "section.sub.key" -> value) and the given duration, its variants dropped."""
+    import copy
+
+    from ..scenario import Scenario, load
+
+    sc = load(path)
+    data = copy.deepcopy(sc.data)
+    data.pop("variants", None)
+    if duration is not None:
+        data["simulation"]["duration"] = duration
+    for key, value in changes.items():
+        *parents, last = key.split(".")
+        table = data
+        for part in parents:
+            table = table.setdefault(part, {})
+        table[last] = value
+    return Scenario(data, sc.origin, sc.base_dir).run()[0]
+
+
+#: the scenario files of seed 000 §V-B (PHFMC) and §V-C1 (admittance) on the wall
+WALL_SCENARIOS = {"PHFMC": "seed000-fig11-phfmc-wall.toml", "admittance": "seed000-fig12-13-admittance-wall.toml"}
+
+
+def contact_spike(run: Any) -> dict[str, float]:
+    """At the first contact of a wall run: the time, the end effector's speed towards the wall
+    [m/s], the largest wall force over the next 0.5 s [N] (the spike) and the peak-to-peak of the
+    tensions over that window [N]."""
+    r = run.result
+    contact = r.f_ext[:, 0] != 0
+    if not contact.any():
+        return {"t": float("nan"), "speed": float("nan"), "spike": float("nan"), "tension_swing": float("nan")}
+    i = int(np.argmax(contact))
+    v = np.gradient(r.ee[:, 0], r.t)
+    w = (r.t >= r.t[i]) & (r.t <= r.t[i] + 0.5)
+    return {"t": float(r.t[i]), "speed": float(abs(v[max(i - 1, 0)])), "spike": float(r.f_ext[w, 0].max()),
+            "tension_swing": float(np.ptp(r.tensions[w], axis=0).max())}
+
+
+def contact_spike_study(examples: str | None = None) -> list[dict[str, Any]]:
+    """Seed 000 §V-C1 finds the admittance's contact 'less impact' than PHFMC's; what sets our
+    spike: each wall scenario as it is, then the same first move (to x = -0.25 m, 3 cm behind the
+    wall) over 1 to 3 s for both laws, the wall stiffness (1e4, 1e6 N/m) and, for the admittance,
+    M_d (0.5, 1, 5). Each run is 3 s long (the first contact is within it). Rows: law, what was
+    changed, and :func:`contact_spike`."""
+    import os
+    import tomllib
+
+    from . import EXAMPLES
+
+    folder = examples or EXAMPLES
+    rows: list[dict[str, Any]] = []
+    for law, name in WALL_SCENARIOS.items():
+        path = os.path.join(folder, name)
+        with open(path, "rb") as f:
+            moves = tomllib.load(f)["trajectory"]["moves"]
+        x0, y0 = moves[0]["to"]
+        rows.append({"law": law, "setting": f"as in the scenario (first move to x = {x0:g} m in "
+                     f"{moves[0]['duration']:g} s)", **contact_spike(_scenario_variant(path, 3.0, {}))})
+        for duration in (1.0, 1.5, 2.0, 3.0):
+            first = [{"to": [-0.25, y0], "duration": duration}] + moves[1:]
+            rows.append({"law": law, "setting": f"first move to x = -0.25 m in {duration:g} s", "duration": duration,
+                         **contact_spike(_scenario_variant(path, duration + 2.0, {"trajectory.moves": first}))})
+        for k in (1e4, 1e6):
+            rows.append({"law": law, "setting": f"wall stiffness {k:.0e} N/m", **contact_spike(
+                _scenario_variant(path, 3.0, {"environment.wall.stiffness": k}))})
+        if law == "admittance":
+            for m_d in (0.5, 1.0, 5.0):
+                rows.append({"law": law, "setting": f"M_d = {m_d:g}", **contact_spike(
+                    _scenario_variant(path, 3.0, {"controller.m_d": m_d}))})
+    return rows
+
+
+def cobot_oscillation_study(examples: str | None = None, d_ds: tuple[float, ...] = (5.0, 40.0, 100.0)) -> dict[str, Any]:
+    """Seed 000 Figs. 15-17: with D_d = 5 the end effector 'oscillates significantly in the user
+    hand'. Our hand is a spring-damper on an assumed smooth path. For each D_d: the largest distance
+    between the end effector and the hand's anchor on the scenario's path [mm]; and, with the hand
+    moved 2 cm in 0.15 s (a quick jerk of the hand) and then held, the overshoot past the anchor's
+    final position [mm] and the number of half-swings larger than 0.2 mm, for the scenario's hand
+    (300 N/m, 5 N s/m) and for a stiffer one (1000 N/m). ``zeta``: the damping ratio of M_d s^2 +
+    (D_d + c_hand) s + k_hand (the end effector on the hand, the robot taken as the ideal admittance)."""
+    import os
+
+    from . import EXAMPLES
+
+    path = os.path.join(examples or EXAMPLES, "seed000-fig15-17-cobot.toml")
+    out: dict[str, Any] = {"rows": [], "steps": {}}
+    jerk = [{"pause": 0.5}, {"to": [-0.21, 0.34], "duration": 0.15}, {"pause": 3.0}]
+    for d_d in d_ds:
+        run = _scenario_variant(path, None, {"controller.d_d": d_d})
+        r, hand = run.result, run.settings["hand"]
+        anchor = hand.path(r.t)[0]
+        row: dict[str, Any] = {"d_d": d_d, "path_gap_mm": float(1e3 * np.abs(r.ee[:, :2] - anchor).max()),
+                               "zeta": float((d_d + hand.damping) / (2.0 * np.sqrt(hand.stiffness * float(np.asarray(
+                                   run.controller.m_d).ravel()[0]))))}
+        for label, k_h in (("", hand.stiffness), ("_stiff", 1000.0)):
+            step = _scenario_variant(path, 3.5, {"controller.d_d": d_d, "environment.hand.path.moves": jerk,
+                                                 "environment.hand.stiffness": k_h})
+            rs = step.result
+            after = rs.t > 0.65
+            e = 1e3 * (rs.ee[after, 0] + 0.21)
+            turns = np.flatnonzero(np.diff(np.sign(np.diff(e))))
+            row["overshoot_mm" + label] = float(max(-e.min(), 0.0))
+            row["swings" + label] = int(np.sum(np.abs(e[turns + 1]) > 0.2))
+            if not label:
+                out["steps"][d_d] = (rs.t, rs.ee[:, 0], step.settings["hand"].path(rs.t)[0][:, 0])
+        out["rows"].append(row)
+    return out
+
+
+__all__ = ["contact_spike", "contact_spike_study", "cobot_oscillation_study", "WALL_SCENARIOS",
+           "wall_unstable_poles",
            "WALL_X", "WALL_FORCE", "PAPER_WALL", "COBOT_DAMPINGS", "wall_phfmc", "wall_admittance", "cobot", "wall_paths",
            "wall_verdict", "dc_gains", "cobot_maps", "cobot_equilibrium", "cobot_dc_gain", "sampled_cobot"]

@@ -19,6 +19,7 @@ from ..robot import Robot, presets
 from ..scenario import Run
 from .c_abi import c_abi_section
 from .cables import cables_section
+from .discussion import discussion_section
 from .document import Findings, assemble
 from .ident import ident_section
 from .mujoco import mujoco_section
@@ -82,8 +83,10 @@ def write_report(folder: str = "report", *, quick: bool = False, full: bool = Fa
     runs_by_name: dict[str, list[Run]] = {}
     body += sim_section(folder, runs_by_name=runs_by_name, findings=findings)
     ident_runs = runs_by_name.get(IDENTIFICATION_SCENARIO, [])
-    if ident_runs and ident_runs[0].result.stopped is None:
+    identified = bool(ident_runs) and ident_runs[0].result.stopped is None
+    if identified:
         body += ident_section(folder, ident_runs[0].robot, ident_runs[0].result, findings)
+    body += discussion_section(folder, findings, identification=identified)
     body += cables_section(folder, quick=quick)
     body += study_section(folder, quick=quick, full=full)
     body += mujoco_section(folder, quick=quick)

@@ -112,6 +112,34 @@ def ident_section(folder: str, robot: Robot, result: SimResult, findings: Findin
                      "reproduced" if paper_better == ours_better else "differs",
                      "Eq. 58 takes the stiffness at the motor force; at the cable tension model 2 follows the plant (last "
                      "row of the section's table)", "identification")
+    # why model 2 is no better here: the same estimate with the exact camera's fits (model 2 within 1 % of the plant)
+    exact_camera = CAMERA_NOISE_DEG[0]
+    exact_est = {label: e35 for label, _, _, e35, _ in
+                 seed003.encoder_estimates(robot, result, measured[noisy_camera], fits[exact_camera])}
+    at_tension = "model 2, stiffness at t_c instead of f in Eq. 58"
+    discussion = ""
+    k_over_l = [k / lam for k, lam in zip(truth_k, truth_lam)]
+    stiff_err = [100 * lam * f / k for k, lam, f in zip(truth_k, truth_lam, truth_fs)]
+    if one in by_model and two in by_model:
+        discussion = (
+            "<h4 id='alpha-hat-discussion'>Discussion: cable model 2 is no better than model 1 here</h4>"
+            f"<p>Seed 003 Fig. 8 finds model 2 better for alpha_hat by Eq. 35 ({seed003.PAPER_FIG8[two][1]:.2f} against "
+            f"{seed003.PAPER_FIG8[one][1]:.2f} deg); ours is {by_model[two]:.2f} against {by_model[one]:.2f} deg. "
+            f"Tried: (1) the camera noise, which biases model 2's k and lambda by {noisy['k']:.0f} % and "
+            f"{noisy['lambda']:.0f} %: with the exact camera's fits, model 2 within {exact['k']:.1f} % and "
+            f"{exact['lambda']:.1f} % of the plant, the errors are {exact_est[two]:.2f} (model 2) against "
+            f"{exact_est[one]:.2f} deg (model 1), the same order, so the fit is not the cause; (2) the argument of "
+            "the stiffness in Eq. 58: our plant stretches its cables by the cable tension t_c = f - friction "
+            "(Eq. 54), while Eq. 58 evaluates model 2's stiffness k + lambda t at the motor force f; with the "
+            f"friction ({min(truth_fs):.0f}-{max(truth_fs):.0f} N) of the order of k / lambda "
+            f"({min(k_over_l):.0f}-{max(k_over_l):.0f} N), the stiffness is then off by up to {max(stiff_err):.0f} % "
+            "(lambda f_s / k, per cable), "
+            f"and taken at t_c the error falls to {by_model.get(at_tension, float('nan')):.2f} deg "
+            f"({exact_est.get(at_tension, float('nan')):.2f} with the exact fits). Model 1, a constant k fitted to "
+            "the same run, averages that offset away. Best explanation: the difference comes from how the plant "
+            "and the estimator read the stiffness (tension or motor force), which the paper does not state for "
+            "its real cables; if the prototype's cables stretch with the motor force, Eq. 58 is right there and "
+            "model 2 would win, as in the paper (untested: our plant has no such option).</p>")
     err_rows = "".join(f"<tr><td>{n:g}</td><td>{a:.3f}</td><td>{b:.3f}</td><td>{c:.2f}</td><td>{d:.2f}</td></tr>"
                        for n, a, b, c, d in errors)
     s0 = fits[CAMERA_NOISE_DEG[0]][0]
@@ -156,7 +184,7 @@ def ident_section(folder: str, robot: Robot, result: SimResult, findings: Findin
         "the stiffness at the motor force f; at the cable tension t_c = f - friction (last row, not in the paper) "
         "it follows the plant far better, the friction being of the order of k / lambda.</p>"
         "<table border='1' cellpadding='3'><tr><th>cable model</th><th>Eq. 33: xjoint</th><th>seed 003</th>"
-        f"<th>Eq. 35: xjoint</th><th>seed 003</th></tr>{''.join(rec_rows)}</table></section>"
+        f"<th>Eq. 35: xjoint</th><th>seed 003</th></tr>{''.join(rec_rows)}</table>{discussion}</section>"
     )
 
 
