@@ -651,11 +651,13 @@ def plot_latency(hist_csv: str, out: str) -> str:
 
 def plot_configurations(folder: str, robot: Robot, configurations: dict[str, np.ndarray],
                         paths: list[tuple[str, str]], name: str, title: str,
-                        extra: dict[str, np.ndarray] | None = None) -> str:
-    """Seed 001 Figs. 17 and 25: the robot drawn at numbered configurations (joint angles [rad]),
-    the straight end-effector paths between them as arrows, each end point numbered; ``extra``:
-    other poses drawn dashed (e.g. where the run really ended). Written to ``folder/name`` and as
-    SVG; returns ``name``."""
+                        extra: dict[str, np.ndarray] | None = None, *, wall_x: float | None = None,
+                        trace: np.ndarray | None = None, prefix: str = "configuration ") -> str:
+    """Seed 001 Figs. 17 and 25 (and seed 000 Figs. 4, 14, seed 003 Fig. 10): the robot drawn at
+    numbered configurations (joint angles [rad]), the straight end-effector paths between them as
+    arrows, each end point numbered; ``extra``: other poses drawn dashed (key "K:label" for panel
+    K); ``wall_x``: a wall drawn at x; ``trace``: an end-effector path [m] (N x 2) drawn dotted.
+    Written to ``folder/name`` and as SVG; returns ``name``."""
     import matplotlib.pyplot as plt
 
     keys = list(configurations)
@@ -663,8 +665,12 @@ def plot_configurations(folder: str, robot: Robot, configurations: dict[str, np.
     ee = {k: robot.end_effector(a)[:2] for k, a in configurations.items()}
     for ax, k in zip(axes[0], keys):
         draw_robot(robot, configurations[k], ax=ax, show_springs=False,
-                   title=f"configuration {k}\nalpha = {_fmt(np.degrees(configurations[k]), 1)} deg")
+                   title=f"{prefix}{k}\nalpha = {_fmt(np.degrees(configurations[k]), 1)} deg")
         ax.title.set_fontsize(9)
+        if wall_x is not None:
+            ax.axvline(wall_x, color="0.3", lw=3.0, alpha=0.6, label=f"wall x = {wall_x:g} m")
+        if trace is not None:
+            ax.plot(trace[:, 0], trace[:, 1], ":", color="tab:purple", lw=1.2, label="end-effector path")
         for name_, a in (extra or {}).items():
             if name_.startswith(k + ":"):
                 pts = robot.joint_points(a)
@@ -676,11 +682,22 @@ def plot_configurations(folder: str, robot: Robot, configurations: dict[str, np.
             p, q = ee[a_], ee[b_]
             ax.annotate("", q, p, arrowprops={"arrowstyle": "->", "color": "tab:green", "lw": 1.2})
         for j, e in ee.items():
+            if not paths and j != k:
+                continue
             ax.plot(*e, "*", color="red" if j != k else "crimson", ms=9, mec="black", mew=0.5)
             ax.annotate(j, tuple(e), textcoords="offset points", xytext=(4, 3), fontsize=9, fontweight="bold")
-        ax.legend(fontsize=9, loc="lower left", frameon=False)
+        if ax is axes[0][0]:
+            ax.legend(fontsize=9, loc="lower left", frameon=False)
+        elif any(n.startswith(k + ":") for n in (extra or {})):
+            handles = [h for h in ax.get_legend_handles_labels()[0] if h.get_label().startswith("where")
+                       or h.get_label() in {n.split(":", 1)[1] for n in (extra or {})}]
+            ax.legend(handles=handles, fontsize=9, loc="lower left", frameon=False)
+        else:
+            legend = ax.get_legend()
+            if legend is not None:
+                legend.remove()
     fig.suptitle(title, fontsize=11)
-    fig.tight_layout()
+    fig.tight_layout(rect=(0, 0, 1, 0.95))
     fig.savefig(os.path.join(folder, name), dpi=110)
     fig.savefig(os.path.join(folder, name.rsplit(".", 1)[0] + ".svg"))
     plt.close(fig)
@@ -743,6 +760,60 @@ def plot_cobot_steps(folder: str, steps: dict[float, tuple[np.ndarray, np.ndarra
     ax.set_title("cobot (M_d = 2, K_d = 0), hand 300 N/m, 5 N s/m: a quick 2 cm move of the hand", fontsize=10)
     ax.grid(alpha=0.3)
     ax.legend(fontsize=9)
+    fig.tight_layout()
+    fig.savefig(os.path.join(folder, name), dpi=110)
+    fig.savefig(os.path.join(folder, name.rsplit(".", 1)[0] + ".svg"))
+    plt.close(fig)
+    return name
+
+
+def plot_friction_error(folder: str, fe: dict[str, Any], name: str = "sim-seed000-fig13.png") -> str:
+    """Seed 000 Fig. 13: under the admittance on the wall, the error y_d - y against time beside
+    -f_y / K_d (the steady error a friction force f_y leaves), and the error against f_y with the
+    fitted and the expected slopes (``fe``: :func:`xjoint.papers.seed000.friction_error`)."""
+    import matplotlib.pyplot as plt
+
+    fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(12, 4.2))
+    ax1.plot(fe["t"], 1e3 * fe["error"], ".", ms=1.5, color="tab:blue", label="y_d - y")
+    ax1.plot(fe["t"], -1e3 * fe["f_y"] / fe["k_d"], ".", ms=1.5, color="tab:red", label="-f_y / K_d")
+    ax1.set_xlabel("t [s] (in contact)")
+    ax1.set_ylabel("[mm]")
+    ax1.set_title("vertical error and friction along the wall (seed 000 Fig. 13)", fontsize=10)
+    ax1.legend(fontsize=9, markerscale=6)
+    ax1.grid(alpha=0.3)
+    ax2.plot(fe["f_y"], 1e3 * fe["error"], ".", ms=1.5, color="tab:blue", label="samples")
+    f = np.linspace(float(np.min(fe["f_y"])), float(np.max(fe["f_y"])), 2)
+    ax2.plot(f, 1e3 * fe["expected"] * f, "k--", label=f"-1/K_d = {1e3 * fe['expected']:.1f} mm/N")
+    ax2.plot(f, 1e3 * fe["slope"] * f, color="tab:red",
+             label=f"fit: {1e3 * fe['slope']:.2f} mm/N (r = {fe['correlation']:.2f})")
+    ax2.set_xlabel("f_y (sensor) [N]")
+    ax2.set_ylabel("y_d - y [mm]")
+    ax2.legend(fontsize=9, markerscale=6)
+    ax2.grid(alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(os.path.join(folder, name), dpi=110)
+    fig.savefig(os.path.join(folder, name.rsplit(".", 1)[0] + ".svg"))
+    plt.close(fig)
+    return name
+
+
+def plot_tension_error(folder: str, forces: np.ndarray, constant: np.ndarray, model2: np.ndarray,
+                       colours: list[str], name: str = "ident-3x-fig6.png") -> str:
+    """Seed 003 Fig. 6: the tension rebuilt by the constant-stiffness model minus the tension from
+    the forces, against the latter, per cable in its colour; beside it the same for model 2."""
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(1, 2, figsize=(12, 4.2), sharey=True)
+    for ax, model, title in ((axes[0], constant, "constant stiffness (seed 003 Fig. 6)"),
+                             (axes[1], model2, "stiffness growing with tension (model 2)")):
+        for j, colour in enumerate(colours):
+            ax.plot(forces[::5, j], (model - forces)[::5, j], ".", ms=1.5, color=colour, label=f"cable {j + 1}")
+        ax.axhline(0.0, color="black", lw=0.6)
+        ax.set_xlabel("tension from the forces [N]")
+        ax.set_title(title, fontsize=10)
+        ax.grid(alpha=0.3)
+    axes[0].set_ylabel("model - forces [N]")
+    axes[0].legend(fontsize=9, markerscale=6)
     fig.tight_layout()
     fig.savefig(os.path.join(folder, name), dpi=110)
     fig.savefig(os.path.join(folder, name.rsplit(".", 1)[0] + ".svg"))

@@ -271,7 +271,73 @@ def cobot_oscillation_study(examples: str | None = None, d_ds: tuple[float, ...]
     return out
 
 
-__all__ = ["contact_spike", "contact_spike_study", "cobot_oscillation_study", "WALL_SCENARIOS",
+def friction_error(run: Any) -> dict[str, Any]:
+    """Seed 000 Fig. 13: under the admittance on the wall, the error y_d - y of the vertical position
+    against the friction force f_y along the wall (a constant f_y leaves y_d - y_r = -f_y / K_d). Over
+    the contact: the time, the error [m], the sensor's f_y [N], the least-squares slope of the error
+    on f_y [m/N] against -1/K_d, and their correlation. y stands for the admittance's reference y_r,
+    which PCTC tracks (not logged)."""
+    r = run.result
+    contact = r.f_ext[:, 0] != 0
+    e = r.q_d[contact, 1] - r.ee[contact, 1]
+    fy = r.f_measured[contact, 1]
+    slope = float(np.polyfit(fy, e, 1)[0])
+    k_d = float(np.asarray(run.controller.k_d).ravel()[1])
+    return {"t": r.t[contact], "error": e, "f_y": fy, "slope": slope, "expected": -1.0 / k_d,
+            "correlation": float(np.corrcoef(fy, e)[0, 1]), "k_d": k_d}
+
+
+def wall_end_poses(ends: tuple[float, float] = (0.1, 0.35)) -> dict[str, Any]:
+    """Seed 000 Fig. 4: the 4J3C pressing the wall x = -0.22 m with 5 N at the two ends of the path,
+    y_EE = 0.1 and 0.35 m (Eq. 29, f_min = 10 N): each pose's angles [rad] and tensions [N]."""
+    robot = Robot.preset("4j3c-force")
+    out: dict[str, Any] = {"robot": robot, "poses": {}}
+    for y in ends:
+        eq = robot.equilibrium({"x": WALL_X, "y": y}, f_min=10.0, f_ext=[WALL_FORCE, 0.0])
+        out["poses"][y] = {"alpha": eq.alpha, "tensions": np.asarray(eq.tensions)}
+    return out
+
+
+#: seed 000 §VI: "the PHFMC is computed in approximately 40 us and the admittance control in 60 us,
+#: including about 30 us required for the computation of the dynamic terms" (MATLAB, Core Ultra 7 165H)
+PAPER_STEP_US = {"PHFMC": 40.0, "admittance": 60.0, "dynamic terms": 30.0}
+
+
+def step_timings(repeats: int = 3000) -> dict[str, float]:
+    """Seed 000 §VI: the median time of one control step of the wall PHFMC and admittance, and of
+    the dynamic terms (M, d, Z, J, J_dot alpha_dot: ``Robot.evaluate``), called from Python at the
+    middle of the wall [us] (the Python binding's cost included; the README gives the core alone)."""
+    import time as _time
+
+    robot = Robot.preset("4j3c-force")
+    eq = robot.equilibrium({"x": WALL_X, "y": 0.225}, f_min=10.0, f_ext=[WALL_FORCE, 0.0])
+    x, y = robot.end_effector(eq.alpha)[:2]
+    zero = np.zeros(robot.n_joints)
+    force = [WALL_FORCE, 0.0]
+    out: dict[str, float] = {}
+    cases: dict[str, Any] = {
+        "PHFMC": (wall_phfmc(robot), [x, y]),
+        "admittance": (wall_admittance(robot, 2.0), [x - 0.03, y]),
+    }
+    for label, (ctrl, ref) in cases.items():
+        times = []
+        for _ in range(repeats):
+            t0 = _time.perf_counter()
+            ctrl.step(eq.alpha, zero, ref, f_ext=force)
+            times.append(_time.perf_counter() - t0)
+        out[label] = 1e6 * float(np.median(times))
+    times = []
+    for _ in range(repeats):
+        t0 = _time.perf_counter()
+        robot.evaluate(eq.alpha, zero)
+        times.append(_time.perf_counter() - t0)
+    out["dynamic terms"] = 1e6 * float(np.median(times))
+    return out
+
+
+__all__ = ["PAPER_STEP_US", "step_timings",
+           "friction_error", "wall_end_poses", "contact_spike", "contact_spike_study", "cobot_oscillation_study",
+           "WALL_SCENARIOS",
            "wall_unstable_poles",
            "WALL_X", "WALL_FORCE", "PAPER_WALL", "COBOT_DAMPINGS", "wall_phfmc", "wall_admittance", "cobot", "wall_paths",
            "wall_verdict", "dc_gains", "cobot_maps", "cobot_equilibrium", "cobot_dc_gain", "sampled_cobot"]

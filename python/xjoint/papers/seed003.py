@@ -208,7 +208,47 @@ def cable_count_study(output: str, *, grid: int | None = None, workers: int | No
     return study.run(s, output, workers=workers).rows
 
 
-__all__ = ["routing_study", "cable_count_study",
+#: seed 003 §5.6: the pulleys' coupling, "in average, we obtain a difference of 16 %" on the joint
+#: torques and "a variation of 13 % on average" on alpha(t + dt) - alpha(t) from Eq. 35
+PAPER_PULLEY_COUPLING = {"torque": 16.0, "alpha_step": 13.0}
+
+
+def pulley_coupling(samples: int = 2000, f_max: float = 60.0, seed: int = 0) -> dict[str, float]:
+    """Seed 003 §5.6's first two indicators of the pulleys' effect, on the preset with its pulleys
+    against the same robot with r = 0: (1) the mean of |Z f - Z_0 f| / |Z f| over random joint
+    angles in (-90, 90) deg and motor forces uniform in [f_min, f_max] (f_max is not stated: the §7
+    scenario's 60 N); (2) the mean of |d_alpha - d_alpha_0| / |d_alpha| where d_alpha = (Z^T)^+ d_l is
+    Eq. 35's step for a random motor displacement (normal, every motor alike) at a random pose.
+    Percent."""
+    robot = Robot.preset("3x-fully-actuated")
+    flat = robot.replace(pulley_radius=0.0)
+    f_min = float(robot.description()["actuation"]["f_min"])
+    rng = np.random.default_rng(seed)
+    torque, step = [], []
+    for _ in range(samples):
+        a = rng.uniform(-np.pi / 2, np.pi / 2, robot.n_joints)
+        f = rng.uniform(f_min, f_max, robot.n_cables)
+        z, z0 = robot.cable_matrix(a), flat.cable_matrix(a)
+        torque.append(np.linalg.norm(z @ f - z0 @ f) / np.linalg.norm(z @ f))
+        dl = rng.normal(size=robot.n_cables)
+        d, d0 = np.linalg.pinv(z.T) @ dl, np.linalg.pinv(z0.T) @ dl
+        step.append(np.linalg.norm(d - d0) / np.linalg.norm(d))
+    return {"torque": 100.0 * float(np.mean(torque)), "alpha_step": 100.0 * float(np.mean(step)),
+            "samples": float(samples), "f_min": f_min, "f_max": f_max}
+
+
+def tension_error_by_tension(forces: np.ndarray, model: np.ndarray) -> dict[str, float]:
+    """Seed 003 Fig. 6: a cable model's tension error against the tension (from the forces, Eq. 42's
+    right-hand side), all cables together: the mean |error| [N] over the lowest tenth of the
+    tensions (below ``t_low``), the middle half (from ``t_mid_low`` to ``t_mid_high``) and the highest tenth (above
+    ``t_high``)."""
+    t, e = np.asarray(forces).ravel(), np.abs(np.asarray(model) - np.asarray(forces)).ravel()
+    q10, q25, q75, q90 = np.quantile(t, [0.1, 0.25, 0.75, 0.9])
+    return {"low": float(e[t <= q10].mean()), "mid": float(e[(t >= q25) & (t <= q75)].mean()),
+            "high": float(e[t >= q90].mean()), "t_low": float(q10), "t_mid_low": float(q25),
+            "t_mid_high": float(q75), "t_high": float(q90)}
+
+__all__ = ["pulley_coupling", "PAPER_PULLEY_COUPLING", "tension_error_by_tension", "routing_study", "cable_count_study",
            "PAPER_TABLE1", "PAPER_TABLE2", "PAPER_TABLE3", "PAPER_FIG8", "IDENTIFICATION_SCENARIO", "CAMERA_NOISE_DEG",
            "CUTOFF_HZ", "plant_parameters", "identify_run", "recovery", "encoder_estimates", "estimation_and_tracking",
            "table3_tests", "table3_identification_trajectory"]

@@ -11,7 +11,7 @@ import numpy as np
 from .. import ident
 from ..papers import seed003
 from ..papers.seed003 import CAMERA_NOISE_DEG, IDENTIFICATION_SCENARIO, PAPER_TABLE1, PAPER_TABLE2
-from ..plots import plot_identification
+from ..plots import plot_identification, plot_tension_error
 from ..robot import Robot
 from ..sim import SimResult
 from .document import Findings
@@ -54,6 +54,28 @@ def ident_section(folder: str, robot: Robot, result: SimResult, findings: Findin
     # figure: seed 003 Figs. 4, 5 and 7 for the noisy camera
     noisy_camera = CAMERA_NOISE_DEG[-1]
     plot_identification(folder, fits[noisy_camera][0], done["reconstructions"][noisy_camera], noisy_camera)
+    # seed 003 Fig. 6: the constant-stiffness model's tension error grows with the tension
+    lin_forces, lin_model = done["reconstructions"][noisy_camera][3]
+    var_forces, var_model = done["reconstructions"][noisy_camera][4]
+    by_t = seed003.tension_error_by_tension(lin_forces, lin_model)
+    by_t2 = seed003.tension_error_by_tension(var_forces, var_model)
+    fig6 = plot_tension_error(folder, lin_forces, lin_model, var_model, [c.color for c in robot.cables])
+    lo, hi = by_t["t_mid_low"], by_t["t_mid_high"]
+    findings.add("seed 003", "Fig. 6", "tension reconstruction error of the constant-stiffness model against the "
+                 "tension", "grows at high tension (hence model 2)",
+                 f"mean |error| {by_t['mid']:.2f} N for the middle half of the tensions ({lo:.0f}-{hi:.0f} N), "
+                 f"{by_t['high']:.2f} N above {by_t['t_high']:.0f} N (model 2: {by_t2['mid']:.2f}, {by_t2['high']:.2f} N)",
+                 f"x{by_t['high'] / by_t['mid']:.1f} from the middle to the top", "reproduced"
+                 if by_t["high"] > 1.5 * by_t["mid"] and by_t2["high"] < by_t["high"] else "differs",
+                 f"our plant's cables follow model 2; camera noise {noisy_camera:g} deg", "identification")
+    fig6_text = (f"<p>Seed 003 Fig. 6: the constant-stiffness model's tension error against the tension (from the "
+                 f"forces), all cables: mean |error| {by_t['low']:.2f} N over the lowest tenth of the tensions (below "
+                 f"{by_t['t_low']:.0f} N), {by_t['mid']:.2f} N over the middle half ({lo:.0f}-{hi:.0f} N), "
+                 f"{by_t['high']:.2f} N over the highest tenth (above {by_t['t_high']:.0f} N); with model 2 "
+                 f"{by_t2['low']:.2f}, {by_t2['mid']:.2f} and {by_t2['high']:.2f} N. A constant k fitted to the run is "
+                 "right in the middle and wrong at both ends, most at high tension, as the paper says.</p>"
+                 f"<img src='{fig6}' alt='Tension reconstruction error against the tension, constant stiffness and "
+                 "model 2, per cable in its colour (seed 003 Fig. 6)'>")
     recovered = seed003.recovery(robot, fits)
     recovery = [f"camera noise {noise:g} deg: f_s {rel['f_s']:.1f} % (friction-alone fit; {rel['f_s_joint']:.1f} % "
                 f"from the joint fit with constant stiffness), k {rel['k']:.1f} %, lambda {rel['lambda']:.1f} %, "
@@ -176,6 +198,7 @@ def ident_section(folder: str, robot: Robot, result: SimResult, findings: Findin
         "badly identified, and pulled down by the noise, as on the paper's prototype.</p>"
         f"<img src='ident-3x.png' alt='Identification of the 3-X robot with {noisy_camera:g} deg of camera noise: the "
         "joint torques and cable tensions measured and rebuilt from the identified models (seed 003 Figs. 4, 5, 7)'>"
+        + fig6_text +
         "<h3>Seed 003 §5.5 (Fig. 8): alpha from the motor encoders with the identified cable models</h3>"
         f"<p>Mean |alpha_hat - alpha_camera| [deg] over the run (camera noise {seed003.CAMERA_NOISE_DEG[-1]:g} deg; 'true': "
         "against the plant's alpha), the elongations predicted by Eq. 58 from the forces with the models fitted "

@@ -11,7 +11,8 @@ import time
 
 import numpy as np
 
-from ..papers import EXAMPLES, seed003
+from .. import plots
+from ..papers import EXAMPLES, seed000, seed001, seed003
 from ..plots import plot_runs
 from ..scenario import Run, Scenario, load
 from .document import Findings
@@ -90,6 +91,25 @@ def _table3_identification_trajectory(examples: str, findings: Findings) -> str:
                      abs(e_alpha - pa) <= 0.5 * pa else "differs",
                      "the trajectory's timing and f_max are assumptions; the trend (pulleys help) is "
                      + ("ours too" if ours_better else "not ours"), "seed-003-table-3")
+    coupling = seed003.pulley_coupling()
+    for key, what in (("torque", "joint torques Z f with and without the pulleys: mean relative difference"),
+                      ("alpha_step", "Eq. 35's step alpha(t + dt) - alpha(t) for a motor displacement, with and "
+                       "without the pulleys: mean relative difference")):
+        want, got = seed003.PAPER_PULLEY_COUPLING[key], coupling[key]
+        findings.add("seed 003", "§5.6", f"pulley coupling: {what} [%]", f"{want:g} %", f"{got:.1f} %",
+                     f"{got - want:+.1f} points", "reproduced" if abs(got - want) <= 0.25 * want else "differs",
+                     f"{coupling['samples']:.0f} random poses in (-90, 90) deg"
+                     + (f", forces uniform in [{coupling['f_min']:g}, {coupling['f_max']:g}] N (f_max assumed)"
+                        if key == "torque" else ", normal motor displacements (their law is not stated)"),
+                     "seed-003-table-3")
+    coupling_text = (
+        "<p>Seed 003 §5.6's first two indicators of the pulleys, computed on the preset against the same robot "
+        f"with r = 0 over {coupling['samples']:.0f} random poses in (-90, 90) deg: the joint torques Z f differ by "
+        f"{coupling['torque']:.1f} % on average (paper: {seed003.PAPER_PULLEY_COUPLING['torque']:g} %; forces uniform "
+        f"in [{coupling['f_min']:g}, {coupling['f_max']:g}] N, f_max assumed), and Eq. 35's step of alpha for a "
+        f"random motor displacement by {coupling['alpha_step']:.1f} % (paper: "
+        f"{seed003.PAPER_PULLEY_COUPLING['alpha_step']:g} %; normal displacements, every motor alike, assumed). The "
+        "third indicator is the table below.</p>")
     rows = "".join(
         f"<tr><td>{m}</td>" + "".join(
             f"<td>{cells[(m, p)]}</td><td>{paper[(m, p)][0]:.2f}, {paper[(m, p)][1]:.2f}</td>"
@@ -108,7 +128,8 @@ def _table3_identification_trajectory(examples: str, findings: Findings) -> str:
             "table; 0.32 deg for 0.26). The control's model (and its estimator's, "
             "<code>[controller] model</code>) has the pulleys or r = 0; the plant has the pulleys, the friction, and "
             "rigid or elastic (Table 2) cables. The trajectory's timing and f_max are assumptions (see the "
-            "scenario file).</p><table border='1' cellpadding='4'><tr><th>control</th><th>rigid cables: xjoint</th>"
+            "scenario file).</p>" + coupling_text + "<table border='1' cellpadding='4'><tr><th>control</th>"
+            "<th>rigid cables: xjoint</th>"
             f"<th>seed 003</th><th>identified cable model: xjoint</th><th>seed 003</th></tr>{rows}</table>")
 
 
@@ -144,6 +165,89 @@ def _fig8_finding(runs: list[Run], findings: Findings, anchor: str) -> None:
                      "no divergence", "-", "differs", "the CTC run stayed below the saturation", anchor)
 
 
+def _extras(sc: Scenario, runs: list[Run], folder: str, findings: Findings, anchor: str) -> str:
+    """The paper items drawn from a scenario's runs beside its figure: seed 000 Figs. 13 and 14,
+    seed 001 Figs. 17 and 25, seed 003 Fig. 10."""
+    name = sc.name
+    if not runs:
+        return ""
+    if name == "seed000-fig12-13-admittance-wall":
+        fe = seed000.friction_error(runs[0])
+        fig = plots.plot_friction_error(folder, fe)
+        ok = abs(fe["slope"] / fe["expected"] - 1.0) < 0.2 and fe["correlation"] < -0.8
+        findings.add("seed 000", "Fig. 13", "admittance on the wall: the vertical error follows the friction force, "
+                     "y_d - y_r = -f_y / K_d", "the error's variation follows f_y's", f"slope {1e3 * fe['slope']:.2f} "
+                     f"mm/N against -1/K_d = {1e3 * fe['expected']:.1f} mm/N, correlation {fe['correlation']:.2f}",
+                     f"{100 * (fe['slope'] / fe['expected'] - 1):+.0f} % on the slope", "reproduced" if ok else "differs",
+                     "over the contact, the end effector's y for the admittance's y_r (PCTC tracks it); our wall's "
+                     "Coulomb friction 0.1 is assumed", anchor)
+        return (f"<p>Seed 000 Fig. 13: over the contact, y_d - y against the sensor's f_y: least-squares slope "
+                f"{1e3 * fe['slope']:.2f} mm/N against -1/K_d = {1e3 * fe['expected']:.1f} mm/N (correlation "
+                f"{fe['correlation']:.2f}); the slope is a little smaller because the damping D_d also acts while the "
+                "reference moves.</p>"
+                f"<img src='{fig}' alt='Admittance on the wall: the vertical error y_d - y and -f_y / K_d against time, "
+                "and the error against the friction force f_y (seed 000 Fig. 13)'>")
+    if name == "seed000-fig15-17-cobot":
+        run = next((r for r in runs if "40" in r.label), runs[0])
+        hand = run.settings.get("hand")
+        r = run.result
+        if hand is None:
+            return ""
+        moves = sc.data.get("environment", {}).get("hand", {}).get("path", {}).get("moves", [])
+        ends = np.cumsum([float(m.get("duration", m.get("pause", 0.0))) for m in moves])
+        times = [0.0] + [float(t) for t, m in zip(ends, moves) if "to" in m]  # the hand's waypoints
+        idx = [int(np.argmin(np.abs(r.t - t))) for t in times]
+        poses = {f"{k + 1} (t = {r.t[i]:.1f} s)": r.alpha[i] for k, i in enumerate(idx)}
+        fig = plots.plot_configurations(folder, run.robot, poses, [], "sim-seed000-fig14.png",
+                                        f"{run.label}: the poses along the user's assumed path (seed 000 Fig. 14)",
+                                        trace=r.ee[:, :2], prefix="pose ")
+        findings.add("seed 000", "Fig. 14", "cobot: the trajectory the user imposes (configurations 1 to 6)",
+                     "six configurations, drawn (no numbers)", f"{len(poses)} poses of our assumed hand path",
+                     "-", "not reproducible", "Fig. 14 gives no numbers; our hand path is an assumption (scenario file)",
+                     anchor)
+        return (f"<img src='{fig}' alt='The cobot at {len(poses)} instants of the run with D_d = 40 and its "
+                "end-effector path: our assumed stand-in for the user&#x27;s trajectory of seed 000 Fig. 14'>")
+    if name == "seed001-fig20-23-3j3c":
+        conf = seed001.prototype_configurations()
+        configs = {k: c["alpha"] for k, c in conf["configurations"].items() if k != "5"}
+        fig = plots.plot_configurations(folder, conf["robot"], configs, conf["fig17_paths"], "sim-seed001-fig17.png",
+                                        "3J3C prototype: configurations 1-4 and the paths 1->2, 1->3, 3->4, 4->1 "
+                                        "(seed 001 Fig. 17)")
+        return (f"<img src='{fig}' alt='The 3J3C prototype at our configurations 1-4 (taut equilibria at the "
+                "scenario&#x27;s end-effector points) with the straight paths of seed 001 Fig. 17'>")
+    if name == "seed001-fig26-obstacle-3j3c":
+        conf = seed001.prototype_configurations()
+        configs = {k: conf["configurations"][k]["alpha"] for k in ("1", "5")}
+        end = runs[0].result.alpha[-1]
+        gap = float(1e3 * np.linalg.norm(conf["robot"].end_effector(end)[:2] - conf["configurations"]["5"]["ee"]))
+        fig = plots.plot_configurations(folder, conf["robot"], configs, conf["fig25_paths"], "sim-seed001-fig25.png",
+                                        "3J3C prototype: from configuration 1 to 5 (seed 001 Fig. 25)",
+                                        extra={"5:where the run ends (joint 1 on the obstacle)": end})
+        findings.add("seed 001", "Fig. 25", "3J3C prototype: the desired path 1 -> 5 into contact with an obstacle",
+                     "drawn (no numbers)", f"configuration 5 (our choice) reached within {gap:.1f} mm with joint 1 held "
+                     "by the obstacle", "-", "not reproducible",
+                     "Fig. 25 gives no numbers: configuration 5 and the obstacle are ours (scenario file)", anchor)
+        return (f"<img src='{fig}' alt='The 3J3C prototype at configurations 1 and 5 with the path of seed 001 Fig. 25, "
+                "and (dashed) where the run ends with joint 1 on the obstacle'>")
+    if name == "seed003-sec7-3x-joint-ctc":
+        r = runs[0].result
+        idx = [int(np.argmin(np.abs(r.t - t))) for t in (0.0, 4.0, 7.0, 10.0)]
+        poses = {f"{k + 1} (t = {r.t[i]:g} s)": r.q_d[i] for k, i in enumerate(idx)}
+        stated = np.radians([[0, 0, 0], [50, 50, 50], [0, 0, 0], [-30, -40, -50]])
+        gap = float(np.degrees(np.abs(np.array(list(poses.values())) - stated)).max())
+        fig = plots.plot_configurations(folder, runs[0].robot, poses, [], "sim-seed003-fig10.png",
+                                        "3-X robot: the desired poses at 0, 4, 7 and 10 s (seed 003 Fig. 10)",
+                                        prefix="pose ")
+        findings.add("seed 003", "Fig. 10", "3-X robot: the main configurations of the control test at 0, 4, 7, 10 s",
+                     "straight, [50, 50, 50], straight, [-30, -40, -50] deg (§7 text)", f"alpha_d within {gap:.2f} deg "
+                     "of those at those instants", f"{gap:.2f} deg", "reproduced" if gap < 0.5 else "differs",
+                     "the configurations are the paper's; the timing (2.5 s moves, 1 s pauses) is assumed to meet "
+                     "Fig. 10's instants", anchor)
+        return (f"<img src='{fig}' alt='The 3-X robot at the desired configurations of the control test at 0, 4, 7 and "
+                "10 s (seed 003 Fig. 10)'>")
+    return ""
+
+
 def sim_section(folder: str, examples: str = EXAMPLES, runs_by_name: dict[str, list[Run]] | None = None,
                 findings: Findings | None = None) -> str:
     """Runs every scenario of ``examples`` and writes its figure and CSV logs into ``folder``;
@@ -175,10 +279,11 @@ def sim_section(folder: str, examples: str = EXAMPLES, runs_by_name: dict[str, l
         if sc.name == "seed001-fig8-2j2c":
             _fig8_finding(runs, findings, _slug(sc.name))
         items = "".join(f"<li>{html.escape(r.label)}: {_summary(sc, r)}</li>" for r in runs)
+        extra = _extras(sc, runs, folder, findings, _slug(sc.name))
         parts.append(f"<h3 id='{_slug(sc.name)}'>{html.escape(sc.name)}</h3><p>{html.escape(sc.description)} "
                      f"({html.escape(str(sc.data.get('source', '')))}; {timing})</p><ul>{items}</ul>"
                      f"<img src='{os.path.basename(fig)}' "
-                     f"alt='{html.escape(sc.name + ': ' + sc.description, quote=True)}'>")
+                     f"alt='{html.escape(sc.name + ': ' + sc.description, quote=True)}'>" + extra)
     parts.append(_table3())
     parts.append(_table3_identification_trajectory(examples, findings))
     parts.append("</section>")

@@ -300,6 +300,37 @@ def seed000_section(folder: str, quick: bool = False, findings: Findings | None 
         findings.add("seed 000", k.split("(")[-1].rstrip(")"), f"4J3C along the wall: {k.split(' (')[0]}",
                      seed000.PAPER_WALL[k], ours, "-", "reproduced" if agree else "differs",
                      f"{len(ys)} equilibria on the wall, rigid-wall constraint manifold", "force-control-4j3c")
+    # Fig. 4: the robot against the wall at both ends of the path
+    ends = seed000.wall_end_poses()
+    end_fig = plots.plot_configurations(
+        folder, ends["robot"], {f"y_EE = {y:g} m": p["alpha"] for y, p in ends["poses"].items()}, [],
+        "stability-4j3c-wall-ends.png", "4J3C pressing the wall with 5 N at both ends of the path (seed 000 Fig. 4)",
+        wall_x=seed000.WALL_X, prefix="")
+    end_text = "; ".join(f"y_EE = {y:g} m: alpha = [{', '.join(f'{v:.1f}' for v in np.degrees(p['alpha']))}] deg, "
+                         f"tensions [{', '.join(f'{v:.1f}' for v in p['tensions'])}] N" for y, p in ends["poses"].items())
+    top = max(float(p["tensions"].max()) for p in ends["poses"].values())
+    findings.add("seed 000", "Fig. 4", "4J3C in contact with the wall at y_EE = 0.1 and 0.35 m",
+                 "two poses, drawn (no numbers)", f"both equilibria exist (Eq. 29, f_min = 10 N); largest tension "
+                 f"{top:.1f} N", "-", "reproduced", "the paper draws the poses and gives no angles: ours are drawn "
+                 "beside them", "force-control-4j3c")
+    # §VI: the computation time of a control step
+    timings = seed000.step_timings()
+    paper_us = seed000.PAPER_STEP_US
+    findings.add("seed 000", "§VI", "computation time of a control step: PHFMC, admittance, the dynamic terms [us]",
+                 ", ".join(f"{paper_us[k]:g}" for k in paper_us) + " (MATLAB, Core Ultra 7 165H)",
+                 ", ".join(f"{timings[k]:.1f}" for k in paper_us) + " (from Python, this host)",
+                 f"x{paper_us['PHFMC'] / timings['PHFMC']:.0f} faster", "reproduced"
+                 if max(timings["PHFMC"], timings["admittance"]) < paper_us["PHFMC"] else "differs",
+                 "the claim is a low cost against the 1 ms period; different language and machine, so only the order "
+                 "compares; the README gives the Rust step alone", "force-control-4j3c")
+    timing_text = (
+        "<p>Computation time (seed 000 §VI: 'the PHFMC is computed in approximately 40 us and the admittance control "
+        "in 60 us, including about 30 us required for the computation of the dynamic terms', MATLAB on a Core Ultra 7 "
+        f"165H): here, called from Python at the middle of the wall, median of 3000 calls, one step of PHFMC takes "
+        f"{timings['PHFMC']:.1f} us, of the admittance {timings['admittance']:.1f} us (the dynamic terms inside the "
+        f"step), and <code>Robot.evaluate</code>, which returns M, d, Z, J and J_dot alpha_dot to Python, "
+        f"{timings['dynamic terms']:.1f} us (most of it building the NumPy arrays). The README's performance table "
+        "gives the Rust step alone.</p>")
     # DC gains at the middle of the path
     gains = seed000.dc_gains(wall["middle"])
     y, g30, g43 = gains["y"], gains["phfmc"], gains["admittance"]
@@ -347,7 +378,9 @@ def seed000_section(folder: str, quick: bool = False, findings: Findings | None 
         f"<table><tr><th>controller</th><th>seed 000</th><th>xjoint</th></tr>{rows}</table>"
         "<img src='stability-4j3c-wall.png' alt='4J3C against the wall: the largest real part of the closed-loop poles of "
         "PHFMC and of the admittance (M_d = 0.1, 1, 10) along the wall (seed 000 Figs. 5 and 7); red: unstable'>"
-        + wall_text +
+        + wall_text + f"<p>The two ends of the path (seed 000 Fig. 4): {end_text}.</p>"
+        f"<img src='{end_fig}' alt='The 4J3C against the wall x = -0.22 m with 5 N at y_EE = 0.1 and 0.35 m (seed 000 "
+        "Fig. 4)'>" + timing_text +
         f"<p>DC gains at y = {y:.3f} m: PHFMC [y; f_contact] / [y_d; f_d] = {fmt(g30)} (Eq. 30: I); admittance "
         f"[y; f_contact] / [y_d; x_d] = {fmt(g43)} (Eq. 43: [1, 0; 0, -K_d]); cobot [x_dot; y_dot] / [f_x; f_y] "
         f"= {fmt(g_cobot)} (after Eq. 53: D_d^-1 = 0.025 I).</p>"
