@@ -229,6 +229,8 @@ def _panels_of(scenario: Scenario, run: Run, ev: dict[str, Any]) -> list[str]:
             out.append("error" if ev["reference"] else "path")
         else:
             out.append(str(p))
+        if p == "force" and ev["reference"] and ev["wall"] is not None:
+            out.append("force_error")  # seed 000 Figs. 11-12 (d): the force against the position error
     return out
 
 
@@ -304,6 +306,26 @@ def _run_panel(ax: Axes, panel: str, run: Run, ev: dict[str, Any], scenario: Sce
             ax.plot(r.t, ev["f_desired"], "--", color="tab:red", lw=1.1, label="f_x^d")
         ax.set_ylabel("force on the EE [N]")
         _mark(ax, ev, legend=False)
+    elif panel == "force_error":
+        contact = r.f_ext[:, 0] != 0
+        for c, colour in (("x", "tab:blue"), ("y", "tab:orange")):
+            if c not in outs:
+                continue
+            k = "xy".index(c)
+            err = 1e3 * (r.ee[contact, k] - r.q_d[contact, outs.index(c)])
+            ax.plot(err, r.f_measured[contact, k], ".", ms=1.5, color=colour, label=f"f_{c} against {c} - {c}_d")
+        k_d = getattr(run.controller, "k_d", None)
+        if k_d is not None and "x" in outs and contact.any():
+            e = 1e3 * (r.ee[contact, 0] - r.q_d[contact, outs.index("x")])
+            line = np.linspace(float(e.min()), float(e.max()), 2)
+            kx = float(np.asarray(k_d).ravel()[0])
+            ax.plot(line, kx * 1e-3 * line, "k--", lw=0.9, label=f"K_d (x - x_d), K_d = {kx:g} N/m")
+        ax.set_xlabel("position error during contact [mm]")
+        ax.set_ylabel("force on the EE [N]")
+        ax.set_title("force against the position error", fontsize=9)
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=9, markerscale=6)
+        return
     elif panel == "estimate":
         for i in range(robot.n_joints):
             ax.plot(r.t, np.degrees(r.alpha_measured[:, i] - r.alpha[:, i]), label=f"joint {i + 1}")
