@@ -743,12 +743,17 @@ def plot_contact_spikes(folder: str, rows: list[dict[str, Any]], name: str = "di
                     label=f"{law}: first move to x = -0.25 m in 1-3 s")
             base = mine[0]
             ax.plot(base["speed"], base[key], "*", color=colour, ms=16, mec="black", label=f"{law}: the scenario")
-            for r in mine[1:]:
-                if "duration" in r:
-                    continue
+            m_d = [r for r in mine[1:] if r["setting"].startswith("M_d")]
+            others = [r for r in mine[1:] if "duration" not in r]
+            for k, r in enumerate(others):
                 ax.plot(r["speed"], r[key], "s", color=colour, ms=5, mfc="white")
-                ax.annotate(r["setting"], (r["speed"], r[key]), textcoords="offset points", xytext=(5, -3), fontsize=9,
-                            color=colour)
+                if key == "spike" and r in m_d:
+                    continue  # the spikes of the M_d runs fall on one another: one label below
+                ax.annotate(r["setting"], (r["speed"], r[key]), textcoords="offset points", xytext=(5, -3 - 10 * (k % 2)),
+                            fontsize=9, color=colour)
+            if key == "spike" and m_d:
+                ax.annotate(", ".join(r["setting"] for r in m_d), (m_d[0]["speed"], min(r[key] for r in m_d)),
+                            textcoords="offset points", xytext=(-150, -22), fontsize=9, color=colour)
     axes[0].set_ylabel("largest wall force in the 0.5 s after contact [N]")
     axes[1].set_ylabel("largest tension swing (peak to peak) in that 0.5 s [N]")
     for ax in axes:
