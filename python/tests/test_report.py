@@ -1,7 +1,8 @@
 """The report of `make demo` (quick grids), written once: every preset and section in it, the
 summary's rows pointing at sections that exist, numbered figures; then opened in a real browser
 (headless Chromium from Debian, driven by selenium): every image loads, every link resolves,
-no script error; screenshots of the top (the summary) are saved beside the report."""
+no script error; screenshots of the top (the summary) are saved beside the report; a player of a
+run: its slider moves the robot, play advances it (a screenshot mid-run)."""
 
 import os
 import re
@@ -54,6 +55,21 @@ def test_report_has_every_preset_and_a_summary(report):
     numbers = [int(n) for n in re.findall(r"<b>Figure (\d+)\.</b>", index)]
     assert numbers == list(range(1, len(numbers) + 1)) and len(numbers) >= 30
     assert "<img" not in re.sub(r"<figure id='figure-\d+'><img", "", index)  # every picture is a numbered figure
+    # the figures of the papers' items, each with its SVG where the style asks for one
+    for name in ("stability-2j2c", "stability-4j3c-wall", "stability-3j3c-prototype", "stability-4j3c-cobot",
+                 "stability-6j4c-sections", "stability-4j3c-wall-ends", "sim-seed001-fig17", "sim-seed001-fig25",
+                 "sim-seed000-fig13", "sim-seed000-fig14", "sim-seed003-fig10", "ident-3x-fig6",
+                 "discussion-contact-spike", "discussion-cobot-oscillation", "sim-seed000-fig11-phfmc-wall"):
+        assert os.path.exists(report / f"{name}.png") and os.path.exists(report / f"{name}.svg"), name
+    # the items that were missing have their rows, and the disagreements their discussion
+    for item in ("Fig. 4", "Fig. 13", "Fig. 14", "§VI", "Figs. 17-19", "Fig. 25", "Fig. 6", "Fig. 10", "§5.6",
+                 "Figs. 11-12", "Figs. 15-17"):
+        assert f"<td>{item}</td>" in summary, item
+    assert "id='discussion'" in index and "id='alpha-hat-discussion'" in index
+    # no hard-coded number hides in the discussion: its shares and spikes are the rows' numbers
+    discussion = index[index.index("id='discussion'"):index.index("</section>", index.index("id='discussion'"))]
+    spike = re.search(r"Our scenarios give the opposite: ([\d.]+) N for the admittance against ([\d.]+) N", discussion)
+    assert spike and f"spike {spike.group(1)} N (admittance) vs {spike.group(2)} N (PHFMC)" in summary
 
 
 @pytest.mark.slow
@@ -95,11 +111,36 @@ def test_the_report_in_a_browser(report):
         driver.save_screenshot(str(report / "screenshot-summary.png"))
         driver.execute_script("document.getElementById('studies').scrollIntoView();")
         driver.save_screenshot(str(report / "screenshot-studies.png"))
+        driver.execute_script("document.getElementById('discussion').scrollIntoView();")
+        driver.save_screenshot(str(report / "screenshot-discussion.png"))
+        # a player: it draws, the slider moves the robot, play advances it, no script error
+        players = sorted(p.name for p in report.glob("anim-*.html"))
+        assert "anim-seed000-fig11-phfmc-wall-0.html" in players and len(players) >= 10
+        driver.get((report / "anim-seed000-fig11-phfmc-wall-0.html").as_uri())
+        first = driver.execute_script("return document.getElementById('robot').dataset.ee;")
+        frames = driver.execute_script("return window.xjointPlayer.frames;")
+        assert frames >= 100
+        driver.execute_script("const s = document.getElementById('slider'); s.value = Math.floor(arguments[0] / 2);"
+                              "s.dispatchEvent(new Event('input'));", frames)
+        middle = driver.execute_script("return document.getElementById('robot').dataset.ee;")
+        assert middle != first, "the slider did not move the robot"
+        assert driver.find_element("id", "time").text.endswith(" s")
+        driver.save_screenshot(str(report / "screenshot-player.png"))
+        driver.find_element("id", "play").click()
+        import time
+
+        time.sleep(0.5)
+        assert int(driver.execute_script("return +document.getElementById('slider').value;")) > frames // 2
+        driver.find_element("id", "play").click()
+        errors = [e for e in driver.get_log("browser") if e["level"] == "SEVERE"]
+        assert errors == []
     finally:
         driver.quit()
     assert (report / "screenshot-summary.png").stat().st_size > 10_000
+    assert (report / "screenshot-player.png").stat().st_size > 10_000
     keep = os.environ.get("XJOINT_SCREENSHOTS")  # a folder to keep the screenshots in (for the notes)
     if keep:
         os.makedirs(keep, exist_ok=True)
-        for name in ("screenshot-summary.png", "screenshot-studies.png"):
+        for name in ("screenshot-summary.png", "screenshot-studies.png", "screenshot-discussion.png",
+                     "screenshot-player.png"):
             shutil.copy(report / name, os.path.join(keep, name))

@@ -2,7 +2,8 @@
 ``draw``, ``rest``, ``equilibrium``, ``stability`` (a map over the reduced angles), ``workspace``
 (the wrench- or tension-feasible workspace), ``study`` (a design study on Dask),
 ``simulate`` (a scenario file), ``identify`` (seed 003 §5 from CSV measurements),
-``export-mjcf`` (the robot as a MuJoCo model, :func:`xjoint.mujoco.to_mjcf`) and ``report``.
+``export-mjcf`` (the robot as a MuJoCo model, :func:`xjoint.mujoco.to_mjcf`), ``report`` and
+``view`` (an animation player of a run, :mod:`xjoint.view`).
 Bad input (an :class:`xjoint.XjointError`, scenario and identification errors included, or a
 file that cannot be read) is printed on one line and exits with status 2.
 
@@ -231,6 +232,39 @@ def _simulate_command(args: argparse.Namespace) -> None:
     print(f"wrote {fig}")
 
 
+def _view_command(args: argparse.Namespace) -> None:
+    """xjoint view RUN.csv --robot NAME [-o RUN.html] | xjoint view SCENARIO.toml [-o FOLDER]."""
+    from . import view
+
+    if args.source.endswith(".toml"):
+        from .scenario import load
+
+        sc = load(args.source)
+        folder = args.output or "view"
+        os.makedirs(folder, exist_ok=True)
+        runs = sc.run()
+        for (file, label), run in zip(view.write_run_players(folder, sc.name, runs), runs):
+            print(f"{label}: wrote {os.path.join(folder, file)}")
+            if args.gif:
+                wall = run.settings.get("wall")
+                gif = view.write_gif(os.path.join(folder, file[:-5] + ".gif"), run.robot, run.result, title=label,
+                                     wall=None if wall is None else wall.position)
+                print(f"wrote {gif}")
+        return
+    if args.robot is None:
+        raise XjointError("view: a CSV needs --robot (the preset or .toml it was simulated with)")
+    robot = load_robot(args.robot)
+    try:
+        track = view.Track.read_csv(args.source, robot, args.outputs)
+    except ValueError as e:
+        raise XjointError(str(e)) from None
+    out = args.output or os.path.splitext(args.source)[0] + ".html"
+    view.write_player(out, robot, track, title=os.path.basename(args.source), wall=args.wall)
+    print(f"wrote {out}")
+    if args.gif:
+        print(f"wrote {view.write_gif(os.path.splitext(out)[0] + '.gif', robot, track, wall=args.wall)}")
+
+
 def _identify_command(args: argparse.Namespace) -> None:
     """xjoint identify ROBOT DATA.csv: the three models of seed 003 §5, printed and written as JSON."""
     import json
@@ -388,9 +422,20 @@ def main(argv: Sequence[str] | None = None) -> int:
     p_rep.add_argument("--quick", action="store_true", help="coarse stability grids (a faster, rougher report)")
     p_rep.add_argument("--full-studies", action="store_true",
                        help="the design studies at full size (the seed 001 spring study at 20 x 20 designs with 101 x 101 maps)")
+    p_view = sub.add_parser("view", help="an animation player (self-contained HTML) of a run: a CSV of xjoint simulate "
+                            "(with --robot) or a scenario file (one player per run)")
+    p_view.add_argument("source", help="RUN.csv (written by xjoint simulate) or SCENARIO.toml")
+    p_view.add_argument("--robot", default=None, help="the robot of a CSV: a preset name or a .toml file")
+    p_view.add_argument("--outputs", default="", help="the controlled coordinates of the CSV's q_d columns (e.g. xy)")
+    p_view.add_argument("--wall", default=None, type=float, metavar="X", help="draw a wall at x = X [m] (a CSV)")
+    p_view.add_argument("--gif", action="store_true", help="also an animated GIF of the robot beside each player")
+    p_view.add_argument("-o", "--output", default=None,
+                        help="the HTML file (a CSV; default RUN.html) or the folder (a scenario; default view/)")
     args = parser.parse_args(argv)
     try:
-        if args.command == "presets":
+        if args.command == "view":
+            _view_command(args)
+        elif args.command == "presets":
             for name in presets():
                 print(name)
         elif args.command == "info":

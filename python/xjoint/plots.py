@@ -317,9 +317,9 @@ def _run_panel(ax: Axes, panel: str, run: Run, ev: dict[str, Any], scenario: Sce
         k_d = getattr(run.controller, "k_d", None)
         if k_d is not None and "x" in outs and contact.any():
             e = 1e3 * (r.ee[contact, 0] - r.q_d[contact, outs.index("x")])
-            line = np.linspace(float(e.min()), float(e.max()), 2)
+            span = np.linspace(float(e.min()), float(e.max()), 2)
             kx = float(np.asarray(k_d).ravel()[0])
-            ax.plot(line, kx * 1e-3 * line, "k--", lw=0.9, label=f"K_d (x - x_d), K_d = {kx:g} N/m")
+            ax.plot(span, kx * 1e-3 * span, "k--", lw=0.9, label=f"K_d (x - x_d), K_d = {kx:g} N/m")
         ax.set_xlabel("position error during contact [mm]")
         ax.set_ylabel("force on the EE [N]")
         ax.set_title("force against the position error", fontsize=9)

@@ -11,7 +11,7 @@ import time
 
 import numpy as np
 
-from .. import plots
+from .. import plots, view
 from ..papers import EXAMPLES, seed000, seed001, seed003
 from ..plots import plot_runs
 from ..scenario import Run, Scenario, load
@@ -280,6 +280,18 @@ def sim_section(folder: str, examples: str = EXAMPLES, runs_by_name: dict[str, l
             _fig8_finding(runs, findings, _slug(sc.name))
         items = "".join(f"<li>{html.escape(r.label)}: {_summary(sc, r)}</li>" for r in runs)
         extra = _extras(sc, runs, folder, findings, _slug(sc.name))
+        players = view.write_run_players(folder, sc.name, runs)
+        extra += ("<p>Animations (the robot with its cables, springs, wall and force, beside the time plots; play/pause "
+                  "and a time slider; <code>xjoint view</code> writes the same for any run): "
+                  + ", ".join(f"<a href='{f}'>{html.escape(label)}</a>" for f, label in players) + ".</p>")
+        if sc.name == "seed000-fig11-phfmc-wall" and runs:
+            wall = runs[0].settings.get("wall")
+            gif = f"anim-{sc.name}-0.gif"
+            view.write_gif(os.path.join(folder, gif), runs[0].robot, runs[0].result, title=sc.name, frames=40,
+                           wall=None if wall is None else wall.position)
+            extra += (f"<img src='{gif}' alt='{html.escape(sc.name)} as an animated GIF (matplotlib): the robot going "
+                      "to the wall, pressing it with 3 N while moving along it, and leaving it; red arrow: the wall&#x27;s "
+                      "force'>")
         parts.append(f"<h3 id='{_slug(sc.name)}'>{html.escape(sc.name)}</h3><p>{html.escape(sc.description)} "
                      f"({html.escape(str(sc.data.get('source', '')))}; {timing})</p><ul>{items}</ul>"
                      f"<img src='{os.path.basename(fig)}' "

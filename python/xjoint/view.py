@@ -1,0 +1,313 @@
+"""A simulated run as an animation: a self-contained HTML player (no network at view time) that
+draws the robot frame by frame (bars, springs, cables in their colours, the end effector, the
+wall, the force on the end effector as an arrow, the user's hand) beside its time plots (end
+effector, tensions, force) with a cursor, a play/pause button and a time slider; and
+:func:`write_gif`, the same robot as an animated GIF (matplotlib).
+
+``xjoint view RUN.csv --robot NAME`` writes the player of a CSV written by ``xjoint simulate``;
+``xjoint view SCENARIO.toml`` runs the scenario and writes one player per run.
+
+>>> import xjoint, xjoint.view  # doctest: +SKIP
+>>> xjoint.view.write_player("run.html", robot, result, title="my run")  # doctest: +SKIP
+"""
+
+from __future__ import annotations
+
+import html
+import json
+import os
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from .plots import _zigzag, cable_paths
+from .robot import Robot
+
+#: the frames of a player: about this many, evenly spread over the run
+MAX_FRAMES = 200
+#: the samples of each time plot
+PLOT_SAMPLES = 1200
+
+
+@dataclass(frozen=True)
+class Track:
+    """What a player shows of a run: time [s], joint angles [rad] (N x n), end effector [m]
+    (N x 2), the reference of the controlled coordinates (N x k, may be empty) and their names,
+    tensions [N] (N x m), the force on the end effector [N] (N x 2)."""
+
+    t: np.ndarray
+    alpha: np.ndarray
+    ee: np.ndarray
+    q_d: np.ndarray
+    outputs: str
+    tensions: np.ndarray
+    f_ext: np.ndarray
+
+    @classmethod
+    def of(cls, result: Any, outputs: str = "") -> Track:
+        """From a :class:`xjoint.SimResult`."""
+        q_d = np.asarray(result.q_d)
+        keep = q_d.ndim == 2 and bool(outputs) and q_d.shape[1] == len(outputs)
+        return cls(np.asarray(result.t), np.asarray(result.alpha), np.asarray(result.ee)[:, :2],
+                   q_d if keep else np.zeros((len(result.t), 0)), outputs if keep else "", np.asarray(result.tensions),
+                   np.asarray(result.f_ext))
+
+    @classmethod
+    def read_csv(cls, path: str, robot: Robot, outputs: str = "") -> Track:
+        """From a CSV of ``xjoint simulate`` (:meth:`xjoint.SimResult.to_csv`); ``outputs``: the
+        controlled coordinates of its ``q_d`` columns (guessed from their number when left out)."""
+        with open(path) as f:
+            names = f.readline().strip().split(",")
+        table = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
+
+        def cols(prefix: str, count: int | None = None) -> np.ndarray:
+            idx = [i for i, n in enumerate(names) if n.startswith(prefix) and n[len(prefix):].isdigit()]
+            return table[:, idx[:count] if count else idx]
+
+        missing = [n for n in ("t", "x", "y", "f_ext_x", "f_ext_y") if n not in names]
+        if missing:
+            raise ValueError(f"{path}: not a run of xjoint simulate (no column {missing[0]!r})")
+        alpha = cols("alpha", robot.n_joints)
+        if alpha.shape[1] != robot.n_joints:
+            raise ValueError(f"{path}: {alpha.shape[1]} joint-angle columns, the robot {robot.name} has {robot.n_joints}")
+        q_d = cols("q_d")
+        if not outputs:
+            outputs = {1: "x", 2: "xy", 3: "xyg"}.get(q_d.shape[1], "")
+        t = table[:, names.index("t")]
+        ee = table[:, [names.index("x"), names.index("y")]]
+        f_ext = table[:, [names.index("f_ext_x"), names.index("f_ext_y")]]
+        return cls(t, alpha, ee, q_d if outputs else np.zeros((len(t), 0)), outputs, cols("f", robot.n_cables), f_ext)
+
+
+def _frames(robot: Robot, track: Track, max_frames: int) -> tuple[np.ndarray, list[dict[str, Any]]]:
+    idx = np.unique(np.linspace(0, len(track.t) - 1, min(max_frames, len(track.t))).round().astype(int))
+    frames = []
+    for i in idx:
+        a = track.alpha[i]
+        pts = robot.joint_points(a)
+        bars = [[[round(float(v), 4) for v in p] for p in joint] for joint in pts]
+        springs = [[[round(float(v), 4) for v in q] for q in _zigzag(np.asarray(p), np.asarray(r))]
+                   for joint in pts for p, r in ((joint[0], joint[2]), (joint[1], joint[3]))]
+        cables = [[[round(float(v), 4) for v in q] for q in path] for path in cable_paths(robot, a)]
+        top = (np.asarray(pts[-1][2]) + np.asarray(pts[-1][3])) / 2
+        ee = robot.end_effector(a)[:2]
+        frames.append({"bars": bars, "springs": springs, "cables": cables, "top": [float(top[0]), float(top[1])],
+                       "ee": [float(ee[0]), float(ee[1])], "f": [float(track.f_ext[i, 0]), float(track.f_ext[i, 1])]})
+    return idx, frames
+
+
+def _series(track: Track, robot: Robot, hand: np.ndarray | None = None) -> list[dict[str, Any]]:
+    """The time plots: end-effector coordinates with their references (or the hand's anchor),
+    tensions, force."""
+    idx = np.unique(np.linspace(0, len(track.t) - 1, min(PLOT_SAMPLES, len(track.t))).round().astype(int))
+
+    def line(v: np.ndarray, label: str, colour: str, dash: bool = False) -> dict[str, Any]:
+        return {"label": label, "colour": colour, "dash": dash, "y": [round(float(x), 6) for x in v[idx]]}
+
+    coords = []
+    for k, c in enumerate("xy"):
+        lines = [line(track.ee[:, k], c, "#1f77b4")]
+        if c in track.outputs:
+            lines.append(line(track.q_d[:, track.outputs.index(c)], f"{c}_d", "#ff7f0e", dash=True))
+        if hand is not None:
+            lines.append(line(hand[:, k], f"hand {c}", "#2ca02c", dash=True))
+        coords.append(lines)
+    tens = [line(track.tensions[:, j], c.name, c.color) for j, c in enumerate(robot.cables)]
+    force = [line(track.f_ext[:, 0], "f_x", "#1f77b4"), line(track.f_ext[:, 1], "f_y", "#ff7f0e")]
+    t = [round(float(x), 5) for x in track.t[idx]]
+    return [{"title": "x of the end effector [m]", "t": t, "lines": coords[0]},
+            {"title": "y of the end effector [m]", "t": t, "lines": coords[1]},
+            {"title": "tensions [N]", "t": t, "lines": tens}, {"title": "force on the end effector [N]", "t": t, "lines": force}]
+
+
+_SCRIPT = r"""
+(function () {
+  const D = JSON.parse(document.getElementById('xjoint-data').textContent);
+  const robot = document.getElementById('robot'), plots = document.getElementById('plots');
+  const slider = document.getElementById('slider'), button = document.getElementById('play');
+  const label = document.getElementById('time');
+  const b = D.bounds, W = robot.width, H = robot.height;
+  const s = Math.min(W / (b[2] - b[0]), H / (b[3] - b[1]));
+  const ox = (W - s * (b[2] - b[0])) / 2, oy = (H - s * (b[3] - b[1])) / 2;
+  const X = (x) => ox + s * (x - b[0]), Y = (y) => H - oy - s * (y - b[1]);
+  function poly(ctx, pts, colour, width, dash) {
+    ctx.beginPath(); ctx.strokeStyle = colour; ctx.lineWidth = width; ctx.setLineDash(dash || []);
+    pts.forEach((p, i) => i ? ctx.lineTo(X(p[0]), Y(p[1])) : ctx.moveTo(X(p[0]), Y(p[1]))); ctx.stroke();
+    ctx.setLineDash([]);
+  }
+  function drawRobot(k) {
+    const f = D.frames[k], c = robot.getContext('2d');
+    c.clearRect(0, 0, W, H); c.fillStyle = '#ffffff'; c.fillRect(0, 0, W, H);
+    if (D.wall !== null) { poly(c, [[D.wall, b[1]], [D.wall, b[3]]], '#888888', 6); }
+    if (D.hand) { const h = D.hand[k]; c.fillStyle = '#2ca02c'; c.beginPath(); c.arc(X(h[0]), Y(h[1]), 5, 0, 7); c.fill();
+      poly(c, [h, f.ee], '#2ca02c', 1, [4, 3]); }
+    f.springs.forEach((p) => poly(c, p, '#b8860b', 1));
+    f.bars.forEach((j) => { poly(c, [j[0], j[3]], '#777777', 3); poly(c, [j[1], j[2]], '#777777', 3);
+      poly(c, [j[0], j[1]], '#222222', 5); poly(c, [j[2], j[3]], '#222222', 5); });
+    f.cables.forEach((p, i) => poly(c, p, D.colours[i], 2));
+    poly(c, [f.top, f.ee], '#222222', 3);
+    c.fillStyle = 'crimson'; c.beginPath(); c.arc(X(f.ee[0]), Y(f.ee[1]), 6, 0, 7); c.fill();
+    const fn = Math.hypot(f.f[0], f.f[1]);
+    if (fn > 1e-6) {
+      const tip = [f.ee[0] + D.fscale * f.f[0], f.ee[1] + D.fscale * f.f[1]];
+      poly(c, [f.ee, tip], '#d62728', 3);
+      const a = Math.atan2(Y(tip[1]) - Y(f.ee[1]), X(tip[0]) - X(f.ee[0]));
+      c.beginPath(); c.fillStyle = '#d62728'; c.moveTo(X(tip[0]), Y(tip[1]));
+      c.lineTo(X(tip[0]) - 10 * Math.cos(a - 0.4), Y(tip[1]) - 10 * Math.sin(a - 0.4));
+      c.lineTo(X(tip[0]) - 10 * Math.cos(a + 0.4), Y(tip[1]) - 10 * Math.sin(a + 0.4)); c.fill();
+      c.fillStyle = '#d62728'; c.font = '13px sans-serif'; c.fillText(fn.toFixed(1) + ' N', X(tip[0]) + 6, Y(tip[1]));
+    }
+    c.fillStyle = '#000'; c.font = '13px sans-serif'; c.fillText('t = ' + D.t[k].toFixed(2) + ' s', 10, 18);
+    robot.dataset.ee = X(f.ee[0]).toFixed(1) + ',' + Y(f.ee[1]).toFixed(1);
+  }
+  function drawPlots(k) {
+    const c = plots.getContext('2d'), PW = plots.width, PH = plots.height, n = D.series.length, h = PH / n;
+    c.clearRect(0, 0, PW, PH); c.fillStyle = '#ffffff'; c.fillRect(0, 0, PW, PH);
+    D.series.forEach((p, r) => {
+      const top = r * h + 18, bottom = (r + 1) * h - 22, left = 60, right = PW - 10;
+      let lo = Infinity, hi = -Infinity;
+      p.lines.forEach((l) => l.y.forEach((v) => { lo = Math.min(lo, v); hi = Math.max(hi, v); }));
+      if (hi - lo < 1e-9) { hi += 0.5; lo -= 0.5; }
+      const t0 = p.t[0], t1 = p.t[p.t.length - 1] || 1;
+      const PX = (t) => left + (right - left) * (t - t0) / (t1 - t0 || 1);
+      const PY = (v) => bottom - (bottom - top) * (v - lo) / (hi - lo);
+      c.strokeStyle = '#999'; c.lineWidth = 1; c.strokeRect(left, top, right - left, bottom - top);
+      c.fillStyle = '#000'; c.font = '12px sans-serif'; c.fillText(p.title, left, top - 5);
+      c.fillText(hi.toPrecision(3), 2, top + 10); c.fillText(lo.toPrecision(3), 2, bottom);
+      c.fillText(t0.toFixed(1) + ' s', left, bottom + 14); c.fillText(t1.toFixed(1) + ' s', right - 40, bottom + 14);
+      p.lines.forEach((l, i) => {
+        c.beginPath(); c.strokeStyle = l.colour; c.lineWidth = 1.5; c.setLineDash(l.dash ? [5, 4] : []);
+        l.y.forEach((v, j) => j ? c.lineTo(PX(p.t[j]), PY(v)) : c.moveTo(PX(p.t[j]), PY(v))); c.stroke();
+        c.setLineDash([]); c.fillStyle = l.colour; c.fillText(l.label, right - 70 - 0 * i, top + 14 + 13 * i);
+      });
+      c.strokeStyle = '#000'; c.lineWidth = 1; c.beginPath(); c.moveTo(PX(D.t[k]), top); c.lineTo(PX(D.t[k]), bottom); c.stroke();
+    });
+  }
+  function show(k) { slider.value = k; label.textContent = D.t[k].toFixed(2) + ' s'; drawRobot(k); drawPlots(k); }
+  let timer = null;
+  function play() {
+    if (timer) { clearInterval(timer); timer = null; button.textContent = 'play'; return; }
+    button.textContent = 'pause';
+    timer = setInterval(() => { let k = +slider.value + 1; if (k >= D.frames.length) { k = 0; } show(k); }, 1000 * D.dt);
+  }
+  slider.max = D.frames.length - 1;
+  slider.addEventListener('input', () => show(+slider.value));
+  button.addEventListener('click', play);
+  window.xjointPlayer = { show: show, frames: D.frames.length };
+  show(0);
+})();
+"""
+
+
+def player_html(robot: Robot, track: Track, *, title: str, wall: float | None = None, hand: np.ndarray | None = None,
+                max_frames: int = MAX_FRAMES) -> str:
+    """The player's page: its data (frames of the robot, time plots) inline as JSON, drawn by a
+    small inline script on two canvases; ``wall``: the wall's x [m]; ``hand``: the hand's anchor
+    (N x 2) [m]."""
+    idx, frames = _frames(robot, track, max_frames)
+    pts = np.array([p for f in frames for j in f["bars"] for p in j] + [f["ee"] for f in frames])
+    lo, hi = pts.min(axis=0), pts.max(axis=0)
+    if wall is not None:
+        lo[0], hi[0] = min(lo[0], wall), max(hi[0], wall)
+    span = float(max(hi - lo))
+    pad = 0.12 * span
+    fmax = float(np.abs(track.f_ext).max()) if track.f_ext.size else 0.0
+    data = {
+        "t": [float(track.t[i]) for i in idx], "frames": frames, "colours": [c.color for c in robot.cables],
+        "bounds": [float(lo[0] - pad), float(lo[1] - pad), float(hi[0] + pad), float(hi[1] + pad)],
+        "wall": wall, "fscale": 0.2 * span / fmax if fmax > 0 else 0.0,
+        "hand": None if hand is None else [[float(v) for v in hand[i]] for i in idx],
+        "dt": float((track.t[idx[-1]] - track.t[idx[0]]) / max(len(idx) - 1, 1)),
+        "series": _series(track, robot, hand),
+    }
+    payload = json.dumps(data, separators=(",", ":")).replace("</", "<\\/")
+    return (
+        "<!doctype html><html><head><meta charset='utf-8'>"
+        f"<title>{html.escape(title)}</title><style>body{{font-family:sans-serif;margin:12px}}"
+        "#wrap{display:flex;gap:12px;flex-wrap:wrap}canvas{border:1px solid #ccc}#controls{margin:8px 0}"
+        "#slider{width:640px;vertical-align:middle}</style></head><body>"
+        f"<h2>{html.escape(title)}</h2><div id='controls'><button id='play'>play</button> "
+        "<input id='slider' type='range' min='0' value='0' step='1'> <span id='time'></span></div>"
+        "<div id='wrap'><canvas id='robot' width='520' height='560'></canvas>"
+        "<canvas id='plots' width='560' height='640'></canvas></div>"
+        "<p>Bars (black), diagonal bars (grey), springs (gold), cables in their colours, the end effector (red dot), "
+        "the force on it (red arrow), the wall (grey) and the user's hand (green) where there are. Written by "
+        "<code>xjoint view</code>; no network needed.</p>"
+        f"<script type='application/json' id='xjoint-data'>{payload}</script><script>{_SCRIPT}</script>"
+        "</body></html>")
+
+
+def write_player(path: str, robot: Robot, result: Any, *, title: str, outputs: str = "", wall: float | None = None,
+                 hand: Any = None, max_frames: int = MAX_FRAMES) -> str:
+    """Writes the player of a :class:`xjoint.SimResult` (or a :class:`Track`) to ``path``;
+    ``hand``: a :class:`xjoint.sim.Hand` (its anchor is drawn). Returns ``path``."""
+    track = result if isinstance(result, Track) else Track.of(result, outputs)
+    anchor = None if hand is None else np.asarray(hand.path(track.t)[0])[:, :2]
+    with open(path, "w", encoding="utf-8") as f:
+        f.write(player_html(robot, track, title=title, wall=wall, hand=anchor, max_frames=max_frames))
+    return path
+
+
+def write_run_players(folder: str, name: str, runs: list[Any]) -> list[tuple[str, str]]:
+    """One player per run of a scenario (``anim-NAME-K.html`` in ``folder``); (file, label) each."""
+    out = []
+    for k, run in enumerate(runs):
+        wall = run.settings.get("wall")
+        k_d = getattr(run.controller, "k_d", None)
+        cobot = k_d is not None and bool(np.all(np.asarray(k_d) == 0.0))  # no reference to show
+        file = f"anim-{name}-{k}.html"
+        write_player(os.path.join(folder, file), run.robot, run.result,
+                     title=name if run.label == name else f"{name}: {run.label}",
+                     outputs="" if cobot else getattr(run.controller, "outputs", ""),
+                     wall=None if wall is None else wall.position,
+                     hand=run.settings.get("hand"))
+        out.append((file, run.label))
+    return out
+
+
+def write_gif(path: str, robot: Robot, result: Any, *, title: str = "", frames: int = 60, fps: int = 12,
+              wall: float | None = None) -> str:
+    """The robot of a run as an animated GIF (matplotlib's Pillow writer): ``frames`` poses evenly
+    spread over the run, the wall and the force arrow drawn. Returns ``path``."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from matplotlib.animation import FuncAnimation, PillowWriter
+
+    from .plots import draw_robot
+
+    track = result if isinstance(result, Track) else Track.of(result)
+    idx = np.unique(np.linspace(0, len(track.t) - 1, min(frames, len(track.t))).round().astype(int))
+    pts = np.array([p for i in idx for j in robot.joint_points(track.alpha[i]) for p in j])
+    lo, hi = pts.min(axis=0) - 0.05, pts.max(axis=0) + 0.05
+    fig, ax = plt.subplots(figsize=(4.5, 5.0))
+    fmax = float(np.abs(track.f_ext).max()) or 1.0
+
+    def update(k: int) -> list[Any]:
+        ax.clear()
+        i = idx[k]
+        draw_robot(robot, track.alpha[i], ax=ax, title=f"{title}\nt = {track.t[i]:.2f} s")
+        if wall is not None:
+            ax.axvline(wall, color="0.4", lw=4, alpha=0.6)
+        f = track.f_ext[i]
+        if np.hypot(*f) > 1e-6:
+            e = track.ee[i]
+            scale = 0.2 * float(max(hi - lo)) / fmax
+            ax.annotate("", (e[0] + scale * f[0], e[1] + scale * f[1]), e, arrowprops={"arrowstyle": "->", "color": "red",
+                                                                                    "lw": 2})
+        ax.set_xlim(lo[0], hi[0])
+        ax.set_ylim(lo[1], hi[1])
+        legend = ax.get_legend()
+        if legend is not None:
+            legend.remove()
+        return []
+
+    anim = FuncAnimation(fig, update, frames=len(idx))
+    anim.save(path, writer=PillowWriter(fps=fps), dpi=70)
+    plt.close(fig)
+    return path
+
+
+__all__ = ["Track", "player_html", "write_player", "write_run_players", "write_gif", "MAX_FRAMES"]
