@@ -229,6 +229,14 @@ def _extras(sc: Scenario, runs: list[Run], folder: str, findings: Findings, anch
                      "Fig. 25 gives no numbers: configuration 5 and the obstacle are ours (scenario file)", anchor)
         return (f"<img src='{fig}' alt='The 3J3C prototype at configurations 1 and 5 with the path of seed 001 Fig. 25, "
                 "and (dashed) where the run ends with joint 1 on the obstacle'>")
+    if name == "seed003-sec5-identification":
+        r = runs[0].result
+        findings.add("seed 003", "Fig. 9", "the motor forces of the identification run, experiment against simulation "
+                     "(with the identified friction and cables)", "the models bring the simulated force peaks closer",
+                     f"simulation only: forces {r.tensions.min():.1f}-{r.tensions.max():.1f} N over the run", "-",
+                     "not reproducible", "needs the prototype's measured forces, which the paper does not publish; "
+                     "our plant is the identified model itself", anchor)
+        return ""
     if name == "seed003-sec7-3x-joint-ctc":
         r = runs[0].result
         idx = [int(np.argmin(np.abs(r.t - t))) for t in (0.0, 4.0, 7.0, 10.0)]
