@@ -24,9 +24,15 @@ def _summary(scenario: Scenario, run: Run) -> str:
     if r.stopped is not None:
         parts.append(f"stopped at {r.stopped[0]:.2f} s: {html.escape(r.stopped[1])}")
     outs = getattr(run.controller, "outputs", "")
-    if outs and r.q_d.shape[1] == len(outs):
-        err = np.abs(np.column_stack([r.ee[:, "xyg".index(c)] for c in outs]) - r.q_d)
-        parts.append(f"EE error mean {err.mean():.2e} m, max {err.max():.2e} m")
+    k_d = getattr(run.controller, "k_d", None)
+    cobot = k_d is not None and bool(np.all(np.asarray(k_d) == 0.0))
+    if outs and r.q_d.shape[1] == len(outs) and not cobot:
+        # along a wall's normal the force is controlled (x_d lies behind the wall): its error is not tracking
+        tracked = [c for c in outs if not (run.settings.get("wall") is not None and c == "x")]
+        if tracked:
+            err = np.abs(np.column_stack([r.ee[:, "xyg".index(c)] - r.q_d[:, outs.index(c)] for c in tracked]))
+            parts.append(f"tracking error of {', '.join(tracked)}: mean {1e3 * err.mean():.2f} mm, max "
+                         f"{1e3 * err.max():.2f} mm")
     if r.saturated.any():
         first = np.argmax(r.saturated)
         parts.append(f"first saturation at t = {r.t[first]:.2f} s, alpha = "

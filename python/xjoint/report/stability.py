@@ -208,8 +208,9 @@ def maps_section(folder: str, points: int = 181, points_6j4c: int = 121, quick: 
     base = next(r for r in sens if r[0] == "omega = 10, f_v = 0.1")
     sens_note = (f"<p>The row omega = 10, f_v = 0.1 is the setting of the map above: on this {n_coarse}^2 grid it gives "
                  f"CTC {100 * base[1]:.1f} %, PCTC {100 * base[2]:.1f} %, on the map's {points}^2 grid "
-                 f"{100 * shares['3j3c-degenerate']['CTC']:.1f} % and {100 * shares['3j3c-degenerate']['PCTC']:.1f} %: "
-                 "the difference is the grid alone (the boundary cells weigh more on a coarse grid).</p>")
+                 f"{100 * shares['3j3c-degenerate']['CTC']:.1f} % and {100 * shares['3j3c-degenerate']['PCTC']:.1f} %"
+                 + (": the difference is the grid alone (the boundary cells weigh more on a coarse grid).</p>"
+                    if n_coarse != points else " (the same grid here).</p>"))
     # 6J4C degenerate: sections of alpha_I (seed 001 Figs. 10 and 15) and the share over the 3-D grid
     sections = seed001.SECTIONS_6J4C_DEG
     axis6 = np.linspace(-90.0, 90.0, points_6j4c)
@@ -276,24 +277,31 @@ def seed000_section(folder: str, quick: bool = False, findings: Findings | None 
         return f"{z.real:.3g} 1/s (real)" if abs(z.imag) < 1e-9 else f"{z.real:.3g} +- {abs(z.imag):.3g}j 1/s"
 
     nature = []
+    jump: tuple[float, float] | None = None
+    top_value = float(max(np.nanmax(v) for v in curves.values()))
     for label, info in seed000.wall_unstable_poles(ys, curves).items():
         for iv in info["intervals"]:
             txt = (f"{label.split(' (')[0]}, y in [{iv['y'][0]:.3f}, {iv['y'][1]:.3f}] m: the leading pole is "
                    f"{pole(iv['worst'])} at y = {iv['y_worst']:.3f} m")
             fb = iv["fastest_before"]
             if fb is not None and abs(fb.imag) < 1e-9 and fb.real < -1e3:
+                if jump is None and abs(iv["at_start"].imag) < 1e-9:
+                    jump = (fb.real, iv["at_start"].real)
                 txt += (f"; at the stable point just before, the fastest pole is {fb.real:.3g} 1/s: the pole enters "
                         "the right half-plane through infinity, not through zero")
             nature.append(txt)
+    stable_values = np.concatenate([v[np.isfinite(v) & (v < -1e-9)] for v in curves.values()])
     wall_text = (
-        "<p>Reading the figure: the axis is linear over +-15 1/s (the stable side is decided by the slow poles, -5 to "
-        "-10 1/s); values beyond it are drawn at its edge and their largest printed. Those values are not "
+        "<p>Reading the figure: the axis is linear over +-15 1/s (the stable side is decided by the slow poles, "
+        f"{stable_values.max():.1f} to {stable_values.min():.1f} 1/s where stable); values beyond it are drawn"
+        " at its edge and their largest printed. Those values are not "
         "oscillations: "
         + "; ".join(nature)
-        + ". A real pole that jumps from about -1e6 to +1e5 1/s between two neighbouring equilibria is a sign change "
-        "of the leading coefficient of the characteristic polynomial (the closed loop's apparent inertia along the "
-        "wall goes through zero); near that point its magnitude is arbitrary, which is where the grid's values up "
-        "to 1e6 1/s come from. Seed 000 plots the sign only, so the magnitudes are not compared.</p>")
+        + (f". A real pole that jumps from {jump[0]:.2g} to {jump[1]:+.2g} 1/s between two neighbouring equilibria is a "
+        "sign change of the leading coefficient of the characteristic polynomial (the closed loop's apparent inertia "
+        "along the wall goes through zero); near that point its magnitude is arbitrary, which is where the grid's "
+        f"values up to {top_value:.2g} 1/s come from. Seed 000 plots the sign only, so the magnitudes are not "
+        "compared.</p>" if jump else ". Seed 000 plots the sign only, so the magnitudes are not compared.</p>"))
     for k, v in curves.items():
         ours = seed000.wall_verdict(ys, v)
         agree = seed000.PAPER_WALL[k].startswith("stable") == (ours == "stable everywhere")
