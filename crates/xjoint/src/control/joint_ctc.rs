@@ -1,6 +1,7 @@
 //! Joint-space computed torque control of the fully actuated 3-X robot
 //! (seed 003 Eqs. 59-66): PID on the joint angles, motor dry-friction
-//! compensation, the Eq. 65 lower bound on the tensions and the f_max clamp.
+//! compensation, the Eq. 65 lower bound on the tensions and the f_max clamp; with a
+//! model that has capstan friction on its pulleys, the tensions through Z_mu.
 
 use nalgebra::DVector;
 
@@ -8,7 +9,7 @@ use super::tension::{Tda, UpperBound};
 use super::{check_dt, check_reference, Controller, Diagnostics, Gains, Measurement, Reference, TensionLimits};
 use crate::error::{check_vector, Error, Result};
 use crate::model::friction::dry_friction;
-use crate::model::{Data, Robot};
+use crate::model::{Data, Robot, Sliding};
 
 /// Options of the joint-space CTC of seed 003 §6.
 #[derive(Clone, Debug, PartialEq)]
@@ -47,6 +48,8 @@ pub struct JointCtc {
     theta_ddot: Vec<f64>,
     lower: Vec<f64>,
     upper: Vec<f64>,
+    /// Z_mu of the model's capstan friction at the measured pose and the desired velocities.
+    z_mu: nalgebra::DMatrix<f64>,
     diag: Diagnostics,
 }
 
@@ -78,6 +81,7 @@ impl JointCtc {
             theta_ddot: vec![0.0; nc],
             lower: vec![0.0; nc],
             upper: vec![limits.f_max.unwrap_or(f64::INFINITY); nc],
+            z_mu: nalgebra::DMatrix::zeros(n, nc),
             limits,
             diag: Diagnostics::new(nc, n, n),
         })
@@ -112,12 +116,20 @@ impl JointCtc {
                 self.gamma[i] += self.data.coriolis[i];
             }
         }
+        // a model with capstan friction on the pulleys transmits the tensions through Z_mu
+        // (model::capstan), the sliding taken from the desired motion as the motor friction is
+        let z = if self.robot.has_capstan() {
+            self.robot.capstan_transmission_into(self.z_mu.as_mut_slice(), self.data.z.as_slice(), m.alpha, r.q_dot, Sliding::Velocity)?;
+            &self.z_mu
+        } else {
+            &self.data.z
+        };
         let (f_s, c_s) = (&self.robot.f_s, self.robot.c_s);
         for j in 0..nc {
             let friction = if self.options.friction_compensation { dry_friction(f_s[j], c_s, self.theta_dot[j]) } else { 0.0 };
             if friction != 0.0 {
                 for i in 0..n {
-                    self.gamma[i] += self.data.z[(i, j)] * friction;
+                    self.gamma[i] += z[(i, j)] * friction;
                 }
             }
             // Eq. 65: f_j >= max(t_min + friction + (R/r_d) I_a theta_ddot, f_min)
@@ -125,7 +137,7 @@ impl JointCtc {
             self.lower[j] = (self.options.t_min + friction + inertial).max(self.limits.f_min);
         }
         let upper = if self.limits.f_max.is_some() { Some(&self.upper[..]) } else { None };
-        let d = self.tda.solve(&self.data.z, self.gamma.as_slice(), &self.lower, upper, UpperBound::Saturate)?;
+        let d = self.tda.solve(z, self.gamma.as_slice(), &self.lower, upper, UpperBound::Saturate)?;
         self.diag.tensions.copy_from_slice(d.tensions.as_slice());
         self.diag.gamma.copy_from_slice(self.gamma.as_slice());
         self.diag.lambda = d.lambda;

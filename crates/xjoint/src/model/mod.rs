@@ -10,6 +10,7 @@
 //! - `joint`: the geometry of one X-joint with exact first and second derivatives;
 //! - `cables`: routing words -> segments over pulleys (seed 003 Eqs. 3-6), lengths, motor angles;
 //! - `pulleys`: which pulleys a taut cable touches, and its length and Z when it leaves some (the "taut" contact model);
+//! - `capstan`: capstan friction of the cables on their pulleys, the effective transmission Z_mu;
 //! - `kinematics`: end-effector pose and Jacobian (of the coordinates [`Outputs`] selects), drawing points;
 //! - `data`: the buffers an evaluation writes ([`Data`]);
 //! - `evaluate`: [`Robot::evaluate`], frames, J, J_dot alpha_dot, Z, M and d in O(n^2);
@@ -19,6 +20,7 @@
 //! - `wrench`: the end-effector force f_q, checked once.
 
 pub mod cables;
+pub mod capstan;
 pub mod data;
 pub mod dynamics;
 mod evaluate;
@@ -35,6 +37,7 @@ pub mod statics;
 pub mod wrench;
 
 pub use cables::{Segment, Side};
+pub use capstan::Sliding;
 pub use data::Data;
 pub(crate) use evaluate::joint_count;
 pub use joint::{alpha_from_encoder, JointGeometry, D2};

@@ -134,7 +134,7 @@ fn sigma(side: Side) -> f64 {
     }
 }
 
-type Pt<D> = (D, D);
+pub(crate) type Pt<D> = (D, D);
 
 /// Left and right tips of the bars at levels 0..=levels, in the base frame (base bar along x).
 fn pivots<D: DualNum<Primitive = f64> + Copy>(robot: &Robot, alpha: &[D], levels: usize) -> Vec<[Pt<D>; 2]> {
@@ -186,20 +186,48 @@ fn ray<D: DualNum<Primitive = f64> + Copy>() -> Pt<D> {
     (D::from(0.0), D::from(1.0))
 }
 
-/// The path through `nodes` (centre and side: +1/-1 for a pulley, 0 for the end
-/// point, last), from the ray along +y: its length (up to a constant), and the
-/// wrap angle at every node but the last, written into `wraps` (real parts).
+/// One contact of a path: the direction the cable arrives in, the angle it wraps
+/// the pulley (in its wrapping sense; 0 at the end point), the direction it
+/// leaves in and the length of the straight segment to the next contact (0 at the end).
+pub(crate) struct Contact<D> {
+    pub(crate) arrive: Pt<D>,
+    pub(crate) wrap: D,
+    pub(crate) leave: Pt<D>,
+    pub(crate) segment: D,
+}
+
+/// The contacts of the path through `nodes` (centre and side: +1/-1 for a pulley,
+/// 0 for the end point, last), from the ray along +y.
+pub(crate) fn path_contacts<D: DualNum<Primitive = f64> + Copy>(
+    nodes: &[(Pt<D>, f64)],
+    r: f64,
+) -> std::result::Result<Vec<Contact<D>>, String> {
+    let mut out = Vec::with_capacity(nodes.len());
+    let mut dir = ray::<D>();
+    for (k, &(_, s)) in nodes.iter().enumerate() {
+        let contact = match nodes.get(k + 1) {
+            Some(&next) => {
+                let (leave, segment) = tangent(nodes[k], next, r)?;
+                Contact { arrive: dir, wrap: turn(dir, leave) * s, leave, segment }
+            }
+            None => Contact { arrive: dir, wrap: D::from(0.0), leave: dir, segment: D::from(0.0) },
+        };
+        dir = contact.leave;
+        out.push(contact);
+    }
+    Ok(out)
+}
+
+/// The length of the path through `nodes` (up to a constant), and the wrap angle
+/// at every node but the last, written into `wraps` (real parts).
 fn path_length<D: DualNum<Primitive = f64> + Copy>(nodes: &[(Pt<D>, f64)], r: f64, wraps: &mut [f64]) -> std::result::Result<D, String> {
     // the ray along e = (0, 1) touches the first node at T = P + s r R(e), R(e) = (1, 0): e . T = P_y
     let mut length = nodes[0].0 .1;
-    let mut dir = ray::<D>();
-    for (k, pair) in nodes.windows(2).enumerate() {
-        let (out, segment) = tangent(pair[0], pair[1], r)?;
-        // the arc on pulley k: the turn from `dir` to `out`, in its wrapping sense
-        let theta = turn(dir, out) * pair[0].1;
-        wraps[k] = theta.re();
-        length += segment + theta * r;
-        dir = out;
+    for (k, c) in path_contacts(nodes, r)?.iter().enumerate() {
+        if k + 1 < nodes.len() {
+            wraps[k] = c.wrap.re();
+        }
+        length += c.segment + c.wrap * r;
     }
     Ok(length)
 }
@@ -285,7 +313,7 @@ impl Robot {
         self.cable_paths[j].as_ref().map_err(|why| Error::invalid(format!("cables[{j}] ('{}')", self.cables[j].name), why.clone()))
     }
 
-    fn centres<D: DualNum<Primitive = f64> + Copy>(&self, path: &CablePath, alpha: &[D]) -> (Vec<Pt<D>>, Vec<f64>, Pt<D>) {
+    pub(crate) fn centres<D: DualNum<Primitive = f64> + Copy>(&self, path: &CablePath, alpha: &[D]) -> (Vec<Pt<D>>, Vec<f64>, Pt<D>) {
         let tips = pivots(self, alpha, path.end.0);
         let at = |(level, side): (usize, Side)| tips[level][if side == Side::Left { 0 } else { 1 }];
         (path.pulleys.iter().map(|&p| at(p)).collect(), path.pulleys.iter().map(|&(_, s)| sigma(s)).collect(), at(path.end))
@@ -304,6 +332,14 @@ impl Robot {
             return Err(fail(format!("the taut cable crosses a pulley it does not touch at alpha = {alpha:?} (the chain curls back)")));
         }
         Ok((active, wrapped))
+    }
+
+    /// The pulleys cable `j` touches in the robot's own contact model: all in the wrapped one.
+    pub(crate) fn contacts_in_model(&self, j: usize, alpha: &[f64]) -> Result<Vec<bool>> {
+        match self.pulley_contact {
+            PulleyContact::Wrapped => Ok(vec![true; self.path_of(j)?.pulleys.len()]),
+            PulleyContact::Taut => Ok(self.contact_of(j, alpha)?.0),
+        }
     }
 
     /// Which pulleys each cable touches at `alpha` when taut, and the wrap angles the

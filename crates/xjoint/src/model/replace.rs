@@ -17,6 +17,8 @@ pub const REPLACEABLE: &[(&str, (&str, &str))] = &[
     ("ee_inertia", ("end_effector", "inertia")),
     ("ee_mass", ("end_effector", "mass")),
     ("ee_offset", ("end_effector", "offset")),
+    ("capstan_mu", ("friction", "capstan_mu")),
+    ("capstan_velocity", ("friction", "capstan_velocity")),
     ("f_max", ("actuation", "f_max")),
     ("f_min", ("actuation", "f_min")),
     ("f_s", ("friction", "f_s")),

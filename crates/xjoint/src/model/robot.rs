@@ -71,6 +71,9 @@ pub struct Robot {
     pub(crate) f_v: f64,
     pub(crate) f_s: Vec<f64>,
     pub(crate) c_s: f64,
+    /// Cable-pulley friction coefficient of each cable (capstan), and the sliding speed of its regularised sign.
+    pub(crate) capstan_mu: Vec<f64>,
+    pub(crate) capstan_velocity: f64,
     pub(crate) elasticity: Option<Elasticity>,
     /// Cable variable lengths at alpha = 0 (seed 003: theta = 0 there, Eq. 20).
     pub(crate) lengths_at_zero: Vec<f64>,
@@ -274,6 +277,17 @@ impl Robot {
             None => vec![0.0; nc],
         };
         let c_s = positive("friction.c_s", fr.c_s)?;
+        let capstan_mu = match &fr.capstan_mu {
+            Some(v) => per_item("friction.capstan_mu", v, nc, "cable", non_negative)?,
+            None => vec![0.0; nc],
+        };
+        if let Some((j, mu)) = capstan_mu.iter().enumerate().find(|(_, &mu)| mu > 2.0) {
+            return Err(Error::invalid(
+                format!("friction.capstan_mu[{j}]"),
+                format!("a cable-pulley friction coefficient is at most 2 (typically 0.05-0.3), got {mu}"),
+            ));
+        }
+        let capstan_velocity = positive("friction.capstan_velocity", fr.capstan_velocity.unwrap_or(1e-3))?;
 
         let elasticity = match &spec.elasticity {
             Some(e) => Some(Elasticity {
@@ -315,6 +329,8 @@ impl Robot {
             f_v,
             f_s,
             c_s,
+            capstan_mu,
+            capstan_velocity,
             elasticity,
             lengths_at_zero: Vec::new(),
             fingerprint: {
@@ -424,6 +440,14 @@ impl Robot {
     }
     pub fn c_s(&self) -> f64 {
         self.c_s
+    }
+    /// Cable-pulley friction coefficient mu of each cable (0: no capstan friction).
+    pub fn capstan_mu(&self) -> &[f64] {
+        &self.capstan_mu
+    }
+    /// Whether some cable has capstan friction.
+    pub fn has_capstan(&self) -> bool {
+        self.capstan_mu.iter().any(|&mu| mu > 0.0)
     }
     pub fn elasticity(&self) -> Option<&Elasticity> {
         self.elasticity.as_ref()

@@ -262,11 +262,19 @@ pub struct FrictionSpec {
     /// Slope c_s of the arctangent dry-friction model [s/rad] (seed 003 Eq. 37).
     #[serde(default = "default_c_s")]
     pub c_s: f64,
+    /// Friction coefficient mu between each cable and its pulleys (capstan: t_out = t_in
+    /// exp(-mu theta) in the direction of sliding); one value or one per cable; default 0.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub capstan_mu: Option<PerItem>,
+    /// Sliding speed v_0 [m/s] of the regularised sign tanh(v / v_0) of the capstan friction
+    /// in the dynamics; default 1e-3.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub capstan_velocity: Option<f64>,
 }
 
 impl Default for FrictionSpec {
     fn default() -> Self {
-        FrictionSpec { f_v: 0.0, f_s: None, c_s: default_c_s() }
+        FrictionSpec { f_v: 0.0, f_s: None, c_s: default_c_s(), capstan_mu: None, capstan_velocity: None }
     }
 }
 

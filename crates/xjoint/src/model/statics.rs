@@ -759,8 +759,13 @@ impl Robot {
 
 /// The static residual d(alpha, 0) - Z f - J^T f_q from the evaluation at rest in `data`.
 fn static_residual_of(data: &crate::Data, tensions: &[f64], wr: &[f64; 3], out: &mut [f64]) {
+    static_residual_through(data, data.z.as_slice(), tensions, wr, out);
+}
+
+/// The same with the transmission `z` (n x n_cables, column-major) in place of Z (capstan friction's Z_mu).
+pub(crate) fn static_residual_through(data: &crate::Data, z: &[f64], tensions: &[f64], wr: &[f64; 3], out: &mut [f64]) {
     let n = out.len();
-    let (z, jac) = (data.z.as_slice(), data.jacobian.as_slice()); // column-major: Z n x nc, J 3 x n
+    let jac = data.jacobian.as_slice(); // column-major: Z n x nc, J 3 x n
     for (i, v) in out.iter_mut().enumerate() {
         *v = data.potential_gradient[i] - jac[3 * i] * wr[0] - jac[3 * i + 1] * wr[1] - jac[3 * i + 2] * wr[2];
     }

@@ -21,7 +21,7 @@ use nalgebra::DVector;
 use crate::error::{all_finite, check_vector, Error, Result};
 use crate::model::friction::dry_friction;
 use crate::model::robot::Robot;
-use crate::model::{joint_count, Data};
+use crate::model::{joint_count, Data, Sliding};
 
 /// Elastic cable parameters (seed 003 Eq. 54; lambda = 0 gives Eq. 39).
 #[derive(Clone, Debug, PartialEq)]
@@ -196,6 +196,8 @@ struct Eval {
     rhs: DVector<f64>,
     tensions: Vec<f64>,
     elongation: Vec<f64>,
+    /// Z_mu of capstan friction (n x n_cables, column-major), when the cables have it.
+    z_mu: Vec<f64>,
 }
 
 impl Eval {
@@ -286,9 +288,16 @@ impl PlantModel {
                 }
             }
         }
-        // robot: M alpha_ddot + d = Z t_c + J^T f_e + stops (Eq. 30, or Eq. 25 for rigid cables)
+        // robot: M alpha_ddot + d = Z t_c + J^T f_e + stops (Eq. 30, or Eq. 25 for rigid cables);
+        // with capstan friction on the pulleys Z_mu t_c (model::capstan)
         // column-major: Z n x nc, J 3 x n; slices of the known length n
-        let (z, jac, bias) = (data.z.as_slice(), &data.jacobian.as_slice()[..3 * n], &data.bias.as_slice()[..n]);
+        let z = if self.robot.has_capstan() {
+            self.robot.capstan_transmission_into(&mut e.z_mu, data.z.as_slice(), a, v, Sliding::Velocity)?;
+            &e.z_mu[..]
+        } else {
+            data.z.as_slice()
+        };
+        let (jac, bias) = (&data.jacobian.as_slice()[..3 * n], &data.bias.as_slice()[..n]);
         let rhs = &mut e.rhs.as_mut_slice()[..n];
         for i in 0..n {
             rhs[i] = -bias[i] + jac[3 * i] * fe[0] + jac[3 * i + 1] * fe[1] + jac[3 * i + 2] * fe[2];
@@ -396,6 +405,7 @@ impl Plant {
                 rhs: DVector::zeros(n),
                 tensions: vec![0.0; nc],
                 elongation: vec![0.0; nc],
+                z_mu: vec![0.0; n * nc],
             },
             model,
             f_max,
