@@ -218,8 +218,11 @@ def contact_spike_study(examples: str | None = None) -> list[dict[str, Any]]:
         with open(path, "rb") as f:
             moves = tomllib.load(f)["trajectory"]["moves"]
         x0, y0 = moves[0]["to"]
+        with open(path, "rb") as f:
+            wall_x = float(tomllib.load(f)["environment"]["wall"]["position"])
         rows.append({"law": law, "setting": f"as in the scenario (first move to x = {x0:g} m in "
-                     f"{moves[0]['duration']:g} s)", **contact_spike(_scenario_variant(path, 3.0, {}))})
+                     f"{moves[0]['duration']:g} s)", "x_first": float(x0), "t_first": float(moves[0]["duration"]),
+                     "wall": wall_x, **contact_spike(_scenario_variant(path, 3.0, {}))})
         for duration in (1.0, 1.5, 2.0, 3.0):
             first = [{"to": [-0.25, y0], "duration": duration}] + moves[1:]
             rows.append({"law": law, "setting": f"first move to x = -0.25 m in {duration:g} s", "duration": duration,
@@ -247,12 +250,15 @@ def cobot_oscillation_study(examples: str | None = None, d_ds: tuple[float, ...]
     from . import EXAMPLES
 
     path = os.path.join(examples or EXAMPLES, "seed000-fig15-17-cobot.toml")
-    out: dict[str, Any] = {"rows": [], "steps": {}}
+    out: dict[str, Any] = {"rows": [], "steps": {}, "jerk_m": 0.02, "jerk_s": 0.15, "stiff_hand": 1000.0}
     jerk = [{"pause": 0.5}, {"to": [-0.21, 0.34], "duration": 0.15}, {"pause": 3.0}]
     for d_d in d_ds:
         run = _scenario_variant(path, None, {"controller.d_d": d_d})
         r, hand = run.result, run.settings["hand"]
         anchor = hand.path(r.t)[0]
+        m_d = float(np.asarray(run.controller.m_d).ravel()[0])
+        out.update(hand_k=hand.stiffness, hand_c=hand.damping, m_d=m_d,
+                   f_n=float(np.sqrt(hand.stiffness / m_d) / (2 * np.pi)))
         row: dict[str, Any] = {"d_d": d_d, "path_gap_mm": float(1e3 * np.abs(r.ee[:, :2] - anchor).max()),
                                "zeta": float((d_d + hand.damping) / (2.0 * np.sqrt(hand.stiffness * float(np.asarray(
                                    run.controller.m_d).ravel()[0]))))}
