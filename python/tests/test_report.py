@@ -144,3 +144,30 @@ def test_the_report_in_a_browser(report):
         for name in ("screenshot-summary.png", "screenshot-studies.png", "screenshot-discussion.png",
                      "screenshot-player.png"):
             shutil.copy(report / name, os.path.join(keep, name))
+
+
+def test_view_writes_a_player_of_a_csv_and_of_a_scenario(tmp_path, capsys):
+    """xjoint view: the player of a CSV of xjoint simulate (with its robot), and of every run of a
+    scenario; a CSV without --robot, or not a run, is a one-line error."""
+    import json
+
+    examples = os.path.join(os.path.dirname(__file__), "..", "..", "examples")
+    scenario = os.path.join(examples, "seed001-fig26-obstacle-3j3c.toml")
+    assert main(["simulate", scenario, "-o", str(tmp_path)]) == 0
+    csv_path = tmp_path / "seed001-fig26-obstacle-3j3c-0.csv"
+    out = tmp_path / "run.html"
+    assert main(["view", str(csv_path), "--robot", "3j3c-prototype", "-o", str(out)]) == 0
+    page = out.read_text()
+    assert "<script src" not in page and "http" not in page.split("<script")[1]  # self-contained
+    data = json.loads(re.search(r"id='xjoint-data'>(.*?)</script>", page, re.S).group(1).replace("<\\/", "</"))
+    assert len(data["frames"]) > 50 and len(data["frames"][0]["bars"]) == 3 and len(data["colours"]) == 3
+    assert [s["title"] for s in data["series"]][:2] == ["x of the end effector [m]", "y of the end effector [m]"]
+    assert main(["view", scenario, "-o", str(tmp_path / "players")]) == 0
+    assert (tmp_path / "players" / "anim-seed001-fig26-obstacle-3j3c-0.html").exists()
+    capsys.readouterr()
+    assert main(["view", str(csv_path)]) == 2
+    assert "needs --robot" in capsys.readouterr().err
+    bad = tmp_path / "bad.csv"
+    bad.write_text("a,b\n1,2\n")
+    assert main(["view", str(bad), "--robot", "3j3c-prototype"]) == 2
+    assert "not a run of xjoint simulate" in capsys.readouterr().err
