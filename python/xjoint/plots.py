@@ -968,19 +968,25 @@ def plot_sweep_2j2c(folder: str, s: dict[str, np.ndarray], paper_deg: dict[str, 
 def plot_friction_map(folder: str, fv: dict[str, np.ndarray], paper_deg: tuple[float, float]) -> str:
     """Seed 001 Fig. 12: where PCTC is stable over (alpha, f_v), the paper's interval in red."""
     import matplotlib.pyplot as plt
+    from matplotlib.colors import ListedColormap
+    from matplotlib.lines import Line2D
+    from matplotlib.patches import Patch
 
-    fig, ax = plt.subplots(figsize=(6.5, 4))
+    fig, ax = plt.subplots(figsize=(6.5, 4.4))
     unstable = (fv["max_real"] > -1e-9).astype(float)
-    ax.pcolormesh(fv["alpha_deg"], fv["f_v"], 1.0 - unstable, cmap="cividis", vmin=0, vmax=1, shading="nearest")
+    ax.pcolormesh(fv["alpha_deg"], fv["f_v"], 1.0 - unstable, cmap=ListedColormap([_UNSTABLE, _STABLE]), vmin=0, vmax=1,
+                  shading="nearest")
+    ax.legend(handles=[Patch(color=_STABLE, label="stable"), Patch(color=_UNSTABLE, label="unstable"),
+                       Line2D([], [], color="red", lw=0.8, label="seed 001's interval")], fontsize=9, loc="lower left")
     ax.set_yscale("log")
     ax.axvline(paper_deg[0], color="red", lw=0.8)
     ax.axvline(paper_deg[1], color="red", lw=0.8)
     ax.set_xlabel("alpha_1 = alpha_2 [deg]")
     ax.set_ylabel("f_v [N m s/rad]")
-    ax.set_title("2J2C, PCTC on q = x: stable (yellow) over alpha and f_v (seed 001 Fig. 12; red: its interval)",
-                 fontsize=9)
+    ax.set_title("2J2C, PCTC on q = x over alpha and f_v (seed 001 Fig. 12)", fontsize=10)
     fig.tight_layout()
     fig.savefig(os.path.join(folder, "stability-2j2c-friction.png"), dpi=120)
+    fig.savefig(os.path.join(folder, "stability-2j2c-friction.svg"))
     plt.close(fig)
     return "stability-2j2c-friction.png"
 
