@@ -532,6 +532,7 @@ def plot_spring_study(folder: str, rows: list[dict[str, Any]], name: str = "stud
         ax.set_title(label, fontsize=10)
     fig.tight_layout()
     fig.savefig(os.path.join(folder, name), dpi=110)
+    fig.savefig(os.path.join(folder, name).rsplit(".", 1)[0] + ".svg")
     plt.close(fig)
     return name
 
@@ -570,6 +571,7 @@ def plot_routing_study(folder: str, rows: list[dict[str, Any]], front: list[dict
     ax.legend(fontsize=9)
     fig.tight_layout()
     fig.savefig(os.path.join(folder, name), dpi=110)
+    fig.savefig(os.path.join(folder, name).rsplit(".", 1)[0] + ".svg")
     plt.close(fig)
     return name
 
@@ -601,6 +603,7 @@ def plot_cable_count_study(folder: str, rows: list[dict[str, Any]], name: str = 
     ax.legend(fontsize=9)
     fig.tight_layout()
     fig.savefig(os.path.join(folder, name), dpi=110)
+    fig.savefig(os.path.join(folder, name).rsplit(".", 1)[0] + ".svg")
     plt.close(fig)
     return name
 
@@ -899,6 +902,7 @@ def plot_fmin_sweep(folder: str, sweep: dict[str, np.ndarray], robot: Robot) -> 
     fig.tight_layout()
     names.append("statics-6j4c-poses.png")
     fig.savefig(os.path.join(folder, names[1]), dpi=130)
+    fig.savefig(os.path.join(folder, names[1]).rsplit(".", 1)[0] + ".svg")
     plt.close(fig)
     return names
 
@@ -1080,6 +1084,7 @@ def plot_identification(folder: str, s: Samples, reconstruction: tuple[Any, ...]
     axes[-1].set_xlabel("t [s]")
     fig.tight_layout()
     fig.savefig(os.path.join(folder, "ident-3x.png"), dpi=110)
+    fig.savefig(os.path.join(folder, "ident-3x.svg"))
     plt.close(fig)
     return "ident-3x.png"
 
