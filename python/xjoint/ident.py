@@ -12,7 +12,9 @@ cable is taut):
 * :func:`identify_linear_cables`: Eqs. 43-45, friction with constant stiffness and damping
   (Table 1, 1st column and stiffness);
 * :func:`identify_variable_stiffness`: Eqs. 54-57, stiffness growing with tension, the
-  friction known (Table 2).
+  friction known (Table 2);
+* :func:`identify_capstan`: the pulleys' capstan friction mu with the motor friction, rigid
+  cables (not in seed 003: its pulleys' friction shows in f_s growing with the cable index).
 
 :func:`measurements_from_simulation` turns a simulated run into such data (encoder
 quantisation, camera rate and noise), so the method can be checked against known parameters;
@@ -325,6 +327,56 @@ def identify_friction(robot: Robot, s: Samples) -> Identification:
     return least_squares(w, rhs.reshape(-1), _names("f_s", robot.n_cables))
 
 
+def identify_capstan(robot: Robot, s: Samples, *, per_cable: bool = True, mu_start: float = 0.05,
+                     mu_max: float = 1.0) -> Identification:
+    """v = [mu, f_s] of rigid cables with capstan friction on their pulleys: the dynamics of
+    seed 003 Eq. 38 with x_c = 0, the cable tensions reaching the joints through Z_mu
+    (``model/capstan.rs``), M alpha'' + c + g = Z_mu(alpha, alpha'; mu) (f - f_friction(theta')).
+
+    Nonlinear in mu (one per cable, or one for all with ``per_cable`` False): for each mu, f_s is the linear least-squares fit of
+    :func:`identify_friction` with Z_mu in place of Z (variable projection), and mu minimises
+    the residual (SciPy's ``least_squares``, bounded to [0, ``mu_max``]). The sliding
+    directions come from the samples' alpha' with the robot's ``capstan_velocity``. The
+    standard deviations are those of the linearised fit at the solution (Eq. 50 with the
+    Jacobian in place of W)."""
+    from scipy.optimize import least_squares as nonlinear_least_squares
+
+    nc, rows = robot.n_cables, len(s.t)
+    _, _, c_s = _actuation(robot)
+    sign = _smooth_sign(c_s, s.theta_dot)
+    rhs = np.array([robot.inverse_dynamics(s.alpha[k], s.alpha_dot[k], s.alpha_ddot[k]) for k in range(rows)])
+
+    def transmissions(mu: Array) -> Array:
+        r = robot.replace(capstan_mu=[float(m) for m in np.broadcast_to(mu, (nc,))])
+        return np.array([r.capstan_transmission(s.alpha[k], s.alpha_dot[k]) for k in range(rows)])
+
+    def fit(mu: Array) -> tuple[Array, Array, Array]:
+        # Z_mu (f - diag(sign) f_s) = M a + c + g  ->  Z_mu diag(sign) f_s = Z_mu f - (M a + c + g)
+        z = transmissions(mu)
+        w = np.einsum("kij,kj->kij", z, sign).reshape(-1, nc)
+        y = (np.einsum("kij,kj->ki", z, s.f) - rhs).reshape(-1)
+        f_s = np.linalg.lstsq(w, y, rcond=None)[0]
+        return y - w @ f_s, f_s, w
+
+    if not 0.0 <= mu_start < mu_max:
+        raise IdentificationError(f"mu_start must be in [0, mu_max = {mu_max}), got {mu_start}")
+    solution = nonlinear_least_squares(lambda mu: fit(mu)[0], np.full(nc if per_cable else 1, mu_start), bounds=(0.0, mu_max),
+                                       diff_step=1e-4, x_scale=0.1)
+    mu = solution.x
+    residual, f_s, w = fit(mu)
+    # the linearised fit at the solution: the columns of d(residual)/d(mu) and of f_s
+    jac = np.column_stack([-solution.jac, w])
+    dof = jac.shape[0] - jac.shape[1]
+    if dof <= 0:
+        raise IdentificationError(f"{jac.shape[0]} rows for {jac.shape[1]} parameters")
+    sigma2 = float(residual @ residual) / dof
+    sv = np.linalg.svd(jac, compute_uv=False)
+    covariance = sigma2 * np.linalg.pinv(jac.T @ jac)
+    names = tuple((_names("mu", nc) if per_cable else ["mu"]) + _names("f_s", nc))
+    return Identification(names, np.concatenate([mu, f_s]), np.sqrt(np.abs(np.diag(covariance))),
+                          float(np.sqrt(np.mean(residual**2))), float(sv[0] / sv[-1]), jac.shape[0])
+
+
 def identify_linear_cables(robot: Robot, s: Samples, *, weight: float = DYNAMICS_WEIGHT) -> Identification:
     """v = [k, c_a, f_s] of seed 003 Eqs. 43-45: the cable equations (Eq. 42) stacked with the
     dynamics (Eq. 38) multiplied by ``weight``. A cable's equation is left out where its
@@ -470,6 +522,6 @@ def reconstruct_alpha(robot: Robot, theta: ArrayLike, x_c: ArrayLike | None = No
 
 
 __all__ = ["IdentificationError", "Measurements", "Samples", "read_csv", "Identification", "DYNAMICS_WEIGHT", "least_squares",
-           "measurements_from_simulation", "prepare", "identify_friction", "identify_linear_cables",
+           "measurements_from_simulation", "prepare", "identify_friction", "identify_capstan", "identify_linear_cables",
            "identify_variable_stiffness", "torque_reconstruction", "tension_reconstruction",
            "predicted_elongation", "reconstruct_alpha"]

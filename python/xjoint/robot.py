@@ -406,6 +406,41 @@ class Robot:
         fe = None if f_ext is None else _vec(f_ext, "f_ext")
         return np.asarray(self._native.static_residual(self._alpha(alpha), _vec(tensions, "tensions"), fe))
 
+    @property
+    def capstan_mu(self) -> Array:
+        """Friction coefficient between each cable and its pulleys (``friction.capstan_mu``; 0: none)."""
+        return np.asarray(self._native.capstan_mu)
+
+    def capstan_transmission(self, alpha: ArrayLike, alpha_dot: ArrayLike, sliding: str = "velocity") -> Array:
+        """The transmission Z_mu with capstan friction on the pulleys, tau = Z_mu f for the
+        motor tensions f (shape (n_joints, n_cables); Z where a cable has no friction).
+
+        Over each pulley it wraps by theta the tension drops as exp(-mu theta) in the
+        direction the cable slides: ``"velocity"`` takes it from ``alpha_dot`` over each
+        pulley (sign regularised by ``friction.capstan_velocity``, as in the simulation),
+        ``"reeling-in"`` and ``"paying-out"`` fix it for every pulley (the statics)."""
+        return np.asarray(self._native.capstan_transmission(self._alpha(alpha), self._alpha(alpha_dot), sliding))
+
+    def static_residual_with_friction(self, alpha: ArrayLike, tensions: ArrayLike, sliding: str,
+                                      f_ext: ArrayLike | None = None) -> Array:
+        """d(alpha, 0) - Z_mu f - J^T f_q [N m], every cable sliding as ``sliding`` says
+        (``"reeling-in"`` or ``"paying-out"``)."""
+        fe = None if f_ext is None else _vec(f_ext, "f_ext")
+        return np.asarray(self._native.static_residual_with_friction(self._alpha(alpha), _vec(tensions, "tensions"), sliding, fe))
+
+    def pose_under_tensions(self, tensions: ArrayLike, *, sliding: str = "reeling-in", f_ext: ArrayLike | None = None,
+                            start: ArrayLike | None = None, tolerance: float = 1e-10,
+                            max_iterations: int = 100) -> Array:
+        """The joint angles [rad] where the motor tensions ``tensions`` [N] hold the robot
+        (with ``f_ext`` on the end effector). With capstan friction the pose depends on the
+        direction the cables last slid: ``"reeling-in"`` and ``"paying-out"`` give the two
+        ends of the static hysteresis. Newton's method from ``start`` (default straight)."""
+        fe = None if f_ext is None else _vec(f_ext, "f_ext")
+        s = None if start is None else self._alpha(start)
+        alpha, _, _ = self._native.pose_under_tensions(_vec(tensions, "tensions"), sliding, fe, s, tolerance,
+                                                       count("max_iterations", max_iterations, 1))
+        return np.asarray(alpha)
+
     def metamodules(self) -> tuple[list[list[int]], Array]:
         """Groups of joints sharing the same side-routed cables, and T with alpha = T alpha_R (seed 001 Eq. 3)."""
         groups, t = self._native.metamodules()

@@ -252,6 +252,13 @@ class Scenario:
             raise
         except Exception as e:  # the core names the problem
             raise rt.fail("preset" if rt.has("preset") else "file", str(e)) from None
+        # parameters of the robot changed for this scenario (keys of Robot.replaceable(), e.g. the
+        # pulleys' capstan_mu): the plant's robot, and the controller's model unless it says otherwise
+        if rt.has("changes"):
+            try:
+                robot = robot.replace(**dict(rt.table("changes").data))
+            except Exception as e:
+                raise rt.fail("changes", str(e)) from None
         n = robot.n_joints
         alpha0 = _degrees(rt, "alpha0", n)
         start_f_min = rt.number("start_f_min", 10.0, non_negative=True)

@@ -344,6 +344,44 @@ impl PyRobot {
         self.inner.static_residual(&alpha, &tensions, f_ext.as_deref()).map_err(to_py)
     }
 
+    /// Z_mu of capstan friction (rows: joints, columns: cables); sliding "velocity", "reeling-in" or "paying-out".
+    fn capstan_transmission(&self, alpha: Vec<f64>, alpha_dot: Vec<f64>, sliding: &str) -> PyResult<Vec<Vec<f64>>> {
+        let sliding = xjoint::Sliding::parse(sliding).map_err(to_py)?;
+        self.inner.capstan_transmission(&alpha, &alpha_dot, sliding).map(|z| matrix_rows(&z)).map_err(to_py)
+    }
+
+    /// d(alpha, 0) - Z_mu f - J^T f_q with every cable sliding as `sliding` says.
+    #[pyo3(signature = (alpha, tensions, sliding, f_ext = None))]
+    fn static_residual_with_friction(&self, alpha: Vec<f64>, tensions: Vec<f64>, sliding: &str, f_ext: Option<Vec<f64>>) -> PyResult<Vec<f64>> {
+        let sliding = xjoint::Sliding::parse(sliding).map_err(to_py)?;
+        self.inner.static_residual_with_friction(&alpha, &tensions, f_ext.as_deref(), sliding).map_err(to_py)
+    }
+
+    /// (alpha, residual, iterations) of the pose the motor tensions hold, the cables sliding as `sliding` says.
+    #[pyo3(signature = (tensions, sliding, f_ext = None, start = None, tolerance = 1e-10, max_iterations = 100))]
+    fn pose_under_tensions(
+        &self,
+        tensions: Vec<f64>,
+        sliding: &str,
+        f_ext: Option<Vec<f64>>,
+        start: Option<Vec<f64>>,
+        tolerance: f64,
+        max_iterations: usize,
+    ) -> PyResult<(Vec<f64>, f64, usize)> {
+        let sliding = xjoint::Sliding::parse(sliding).map_err(to_py)?;
+        let e = self
+            .inner
+            .pose_under_tensions(&tensions, f_ext.as_deref(), sliding, start.as_deref(), tolerance, max_iterations)
+            .map_err(to_py)?;
+        Ok((e.alpha, e.residual, e.iterations))
+    }
+
+    /// Cable-pulley friction coefficient of each cable (capstan).
+    #[getter]
+    fn capstan_mu(&self) -> Vec<f64> {
+        self.inner.capstan_mu().to_vec()
+    }
+
     /// (groups of joint indices, T).
     fn metamodules(&self) -> (Vec<Vec<usize>>, Vec<Vec<f64>>) {
         let m = self.inner.metamodules();
