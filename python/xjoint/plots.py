@@ -1126,3 +1126,31 @@ def plot_pulley_contact(folder: str, maps: list[ContactMap], name: str) -> str:
     fig.savefig(path, dpi=110, bbox_inches="tight")
     plt.close(fig)
     return path
+
+
+def plot_capstan_hysteresis(folder: str, sweep: dict[str, np.ndarray], title: str, cable: str,
+                            name: str = "cables-capstan-hysteresis.png") -> str:
+    """The static hysteresis of capstan friction (:func:`xjoint.papers.capstan.hysteresis_sweep`):
+    one panel per joint, its angle against the swept cable's motor tension, reeling in and paying
+    out (the two ends of the band of static poses) and without the friction; written to
+    ``folder/name``."""
+    import matplotlib.pyplot as plt
+
+    n = sweep["without"].shape[1]
+    fig, axes = plt.subplots(1, n, figsize=(3.8 * n, 3.6), squeeze=False)
+    for i, ax in enumerate(axes[0]):
+        ax.fill_between(sweep["tension"], np.degrees(sweep["reeling-in"][:, i]), np.degrees(sweep["paying-out"][:, i]),
+                        color="#fdd49e", alpha=0.6, label="static band")
+        for key, style in (("reeling-in", "-"), ("paying-out", "--"), ("without", ":")):
+            ax.plot(sweep["tension"], np.degrees(sweep[key][:, i]), style, color="#333333" if key == "without" else "#d7301f",
+                    label="without friction" if key == "without" else key)
+        ax.set_xlabel(f"{cable} tension [N]")
+        ax.set_ylabel(f"alpha_{i + 1} [deg]")
+        ax.grid(True, alpha=0.3)
+    axes[0][0].legend(fontsize=9)
+    fig.suptitle(title, fontsize=11)
+    fig.tight_layout()
+    path = os.path.join(folder, name)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path

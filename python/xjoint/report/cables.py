@@ -7,8 +7,11 @@ from __future__ import annotations
 import html
 import os
 
+import numpy as np
+
+from ..papers import capstan
 from ..papers.pulley_contact import contact_map, contact_shares
-from ..plots import plot_pulley_contact
+from ..plots import plot_capstan_hysteresis, plot_pulley_contact
 from ..robot import Robot, presets
 
 
@@ -30,7 +33,7 @@ def cables_section(folder: str, *, quick: bool = False) -> str:
     maps = [contact_map(robot, j, joints=(0, 1), points=points, bound=1.2) for j in range(robot.n_cables)]
     picture = os.path.basename(plot_pulley_contact(folder, maps, "cables-contact-3x.png"))
     return (
-        "<section id='cables'><h2>Cable physics: pulley contact</h2>"
+        "<section id='cables'><h2>Cable physics</h2><h3 id='cables-contact'>Pulley contact</h3>"
         "<p>Seed 003 (Eqs. 3-6) takes every cable in contact with every pulley on its route, for both bending "
         "directions; all the papers' results use that model (<code>geometry.pulley_contact = \"wrapped\"</code>, the "
         "default). A taut cable leaves a pulley on the inside of a bend, where that model's wrap angle is negative, and "
@@ -53,5 +56,77 @@ def cables_section(folder: str, *, quick: bool = False) -> str:
         + "".join(rows) + "</table>"
         f"<figure><img src='{picture}' alt='3-X robot: for each cable, the number of pulleys a taut cable leaves over "
         f"alpha_1 and alpha_2 in [-69, 69] deg with alpha_3 = 0, white where every pulley is touched (where seed 003 "
-        f"Eqs. 3-6 hold)'></figure></section>"
+        f"Eqs. 3-6 hold)'></figure>" + _capstan(folder, quick) + "</section>"
     )
+
+
+def _capstan(folder: str, quick: bool) -> str:
+    robot = Robot.preset("3x-fully-actuated")
+    mu = 0.1
+    pose = np.radians([10.0, 10.0, 10.0])
+    eq = robot.equilibrium({"alpha0": pose[0], "alpha1": pose[1], "alpha2": pose[2]}, f_min=5.0)
+    cable = robot.n_cables - 1
+    f = eq.tensions[cable]
+    sweep = capstan.hysteresis_sweep(robot.replace(capstan_mu=mu), cable, np.linspace(0.6 * f, 1.4 * f, 9 if quick else 33),
+                                     eq.tensions)
+    middle = int(np.argmin(np.abs(sweep["tension"] - f)))
+    band = np.degrees(np.abs(sweep["reeling-in"][middle] - sweep["paying-out"][middle]))
+    name = robot.cables[cable].name
+    picture = os.path.basename(plot_capstan_hysteresis(
+        folder, sweep, f"3-X robot, capstan friction mu = {mu} on every pulley", name))
+    text = (
+        "<h3 id='cables-capstan'>Capstan friction on the pulleys</h3><p>Not in the papers: a cable sliding over a pulley "
+        "it wraps by theta loses tension as t_out = t_in exp(-mu theta) in the direction it slides "
+        "(<code>friction.capstan_mu</code>, per cable; <code>model/capstan.rs</code>). The joints then see "
+        "Z_mu f, from the forces the cable applies to each pulley and to its tip (Z_mu = Z when mu = 0, and the model keeps "
+        "Z itself then, to the last bit); the sliding direction over each pulley comes from the joint velocities, its sign "
+        "regularised over <code>friction.capstan_velocity</code> (1 mm/s). At rest the direction the cables last slid "
+        "decides the pose: reeling in and paying out are the two ends of a band of static poses "
+        f"(<code>Robot.pose_under_tensions</code>). Below, the 3-X robot with mu = {mu} on every pulley: its {name} "
+        f"cable's tension swept by +-40 % around the one holding alpha = [10, 10, 10] deg without friction (the others at "
+        f"theirs, {', '.join(f'{t:.1f}' for t in eq.tensions)} N); there the band is "
+        f"[{', '.join(f'{b:.1f}' for b in band)}] deg wide. A test checks one joint's band against its closed form.</p>"
+        f"<figure><img src='{picture}' alt='3-X robot with capstan friction: each joint angle against the {name} "
+        "tension, reeling in, paying out and without friction; the band between the first two holds the robot at rest'>"
+        "</figure>")
+    rows = capstan.table3_with_capstan(mus=(0.0, 0.1) if quick else (0.0, 0.05, 0.1, 0.2))
+    if rows:
+        cells = "".join(
+            f"<tr><td>{m:g}</td><td>{html.escape(label)}</td><td>{ea:.3f}</td><td>{e:.3f}</td><td>{et:.3f}</td>"
+            f"<td>{'stopped' if stopped is not None else 'ran'}</td></tr>" for m, label, ea, e, et, stopped in rows)
+        text += (
+            "<p>Seed 003 Table 3's control (the identification trajectory; the joint CTC compensating the motor friction, "
+            "alpha estimated from the motor encoders by Eq. 35, its model with the pulleys) on a rigid-cable plant whose "
+            "pulleys have capstan friction mu, the controller's model without it (it transmits through Z) or with it "
+            "(Z_mu at the desired velocities, as seed 003 compensates the motors' friction). e_alpha = mean |alpha - "
+            "alpha_hat|, e = mean |alpha_d - alpha_hat| as in Table 3, and the true tracking error mean |alpha_d - alpha| "
+            "[deg]. The elastic-cable plant is left out here: with capstan friction its 450 substeps per period take "
+            "several minutes per run.</p><table><tr><th>mu</th><th>controller</th><th>e_alpha</th><th>e</th>"
+            f"<th>mean |alpha_d - alpha|</th><th>run</th></tr>{cells}</table>")
+    ident = None if quick else capstan.identification()
+    if ident:
+        truth = ident["truth"]
+        lines = []
+        for noise, fit in ident["per_cable"].items():
+            got = fit.group("mu")
+            lines.append(f"<tr><td>per cable</td><td>{noise:g}</td><td>{', '.join(f'{v:.3f}' for v in got)}</td>"
+                         f"<td>{', '.join(f'{100 * abs(g - t) / t:.1f}' for g, t in zip(got, truth, strict=True))}</td>"
+                         f"<td>{', '.join(f'{v:.2f}' for v in fit.group('f_s'))}</td>"
+                         f"<td>{', '.join(f'{v:.2f}' for v in ident['friction_alone'][noise].values)}</td></tr>")
+        for noise, fit in ident["shared"].items():
+            lines.append(f"<tr><td>one for all ({truth[1]:g})</td><td>{noise:g}</td><td>{fit['mu']:.3f}</td>"
+                         f"<td>{100 * abs(fit['mu'] - truth[1]) / truth[1]:.1f}</td>"
+                         f"<td>{', '.join(f'{v:.2f}' for v in fit.group('f_s'))}</td><td>-</td></tr>")
+        text += (
+            "<p>Identification (<code>ident.identify_capstan</code>): mu and the motor friction f_s fitted together on "
+            "seed 003 Eq. 38 with Z_mu (rigid cables), from the identification trajectory of §5 simulated on a rigid-cable "
+            f"plant with the preset's f_s ({', '.join(f'{v:.2f}' for v in ident['f_s'])} N) and mu = "
+            f"[{', '.join(f'{v:g}' for v in truth)}] per cable, then one mu for all; 12-bit motor encoders, the camera "
+            "exact or with 1 deg of noise. The last column is the fit of the motor friction alone: it takes the pulleys' "
+            "friction for motor friction that grows with the pulleys a cable meets, the pattern seed 003 §5.3 attributes to "
+            "pulley friction. The blue cable wraps only its base pulley, by a few degrees: its mu is weakly excited. With "
+            "the camera's noise the sliding directions and the accelerations are noisy and mu is not recovered; the "
+            "velocities from the motor encoders (Eq. 35) would be the next step.</p>"
+            "<table><tr><th>mu</th><th>camera noise [deg]</th><th>mu identified</th><th>error [%]</th><th>f_s identified [N]"
+            f"</th><th>f_s, friction alone [N]</th></tr>{''.join(lines)}</table>")
+    return text
