@@ -356,7 +356,10 @@ def seed000_section(folder: str, quick: bool = False, findings: Findings | None 
     fig8 = plots.map_figure(folder, robot, {"cobot, M_d = 2, D_d = 40": cobot_maps[40.0]}, "stability-4j3c-cobot.png",
                             labels=("alpha_1", "alpha_3"))
     cobot_det = det_jc_at_equilibria(robot, cobot_maps[40.0])
-    near = unstable_near_singularity(cobot_maps[40.0], cobot_det)
+    cobot_step = float(grid[1] - grid[0])
+    near_cells = max(1, int(round(5.0 / cobot_step)))  # about 5 deg of the reduced angles
+    near = unstable_near_singularity(cobot_maps[40.0], cobot_det, near_cells)
+    near_deg = near_cells * cobot_step
     cobot_maps[40.0].save(os.path.join(folder, "stability-4j3c-cobot.npz"))
 
     expected = {"Eq. 30": (g30, np.eye(2)), "Eq. 43": (g43, np.array([[1.0, 0.0], [0.0, -100.0]])),
@@ -370,7 +373,7 @@ def seed000_section(folder: str, quick: bool = False, findings: Findings | None 
     cobot_share = cobot_maps[40.0].unstable_share
     findings.add("seed 000", "Fig. 8", "cobot (admittance, K_d = 0): unstable configurations",
                  "'a few', near the singularities", f"{100 * cobot_share:.1f} % of the feasible map (D_d = 40); "
-                 f"{100 * near:.0f} % of them within 2 grid cells of det(J_c) = 0", "-",
+                 f"{100 * near:.0f} % of them within {near_deg:.1f} deg of det(J_c) = 0", "-",
                  "reproduced" if cobot_share < 0.05 and near > 0.8 else "differs",
                  "the caption's M_q = 2I, 40I read as M_d = 2, D_d = 40; the singularity curve at the equilibria "
                  "(alpha_2, alpha_4 from Eq. 52)", "force-control-4j3c")
@@ -400,7 +403,8 @@ def seed000_section(folder: str, quick: bool = False, findings: Findings | None 
         "Fig. 8 reads 'M_q = 2I and M_q = 40I'; we read it as M_d = 2 I and D_d = 40 I (the experiments' values) and "
         f"show how the share moves with D_d: {shares} unstable of the feasible points ({seconds:.1f} s for the three "
         "maps). The paper reports 'a few' unstable configurations, near the singularities; "
-        f"{100 * near:.0f} % of our unstable points lie within two grid cells of det(J_c) = 0, computed at the "
+        f"{100 * near:.0f} % of our unstable points lie within {near_deg:.1f} deg ({near_cells} grid cells) of "
+        "det(J_c) = 0, computed at the "
         "equilibria (alpha_2, alpha_4 from Eq. 52; computed at alpha_2 = alpha_1, alpha_4 = alpha_3 instead, the "
         "curve runs beside the unstable band).</p>"
         f"<img src='{fig8}' alt='4J3C cobot (admittance with K_d = 0, M_d = 2, D_d = 40): the largest real part of the "
