@@ -399,7 +399,8 @@ def _map_key(fig: Figure, singular: bool = True) -> None:
 def _stable_mesh(ax: Axes, a1: np.ndarray, a2: np.ndarray, stable: np.ndarray) -> None:
     from matplotlib.colors import ListedColormap
 
-    ax.pcolormesh(a1, a2, stable.T, cmap=ListedColormap([_UNSTABLE, _STABLE]), vmin=0, vmax=1, shading="nearest")
+    ax.pcolormesh(a1, a2, stable.T, cmap=ListedColormap([_UNSTABLE, _STABLE]), vmin=0, vmax=1, shading="nearest",
+                  rasterized=True)  # the SVG keeps its text and lines as vectors, the cells as one picture
 
 
 def map_figure(folder: str, robot: Robot, maps: dict[str, StabilityMap], name: str,
@@ -434,7 +435,7 @@ def map_figure(folder: str, robot: Robot, maps: dict[str, StabilityMap], name: s
         ee = m.end_effector(robot)
         flat = ee.reshape(-1, 2)
         ax2.scatter(flat[:, 0], flat[:, 1], c=np.where(np.isfinite(stable.ravel()), stable.ravel(), np.nan),
-                    cmap=plt.matplotlib.colors.ListedColormap([_UNSTABLE, _STABLE]), vmin=0, vmax=1, s=2)
+                    cmap=plt.matplotlib.colors.ListedColormap([_UNSTABLE, _STABLE]), vmin=0, vmax=1, s=2, rasterized=True)
         # the singularity curve in the task space: its points carried by the map's own equilibria
         interp = [RegularGridInterpolator((a1, a2), ee[..., k], bounds_error=False) for k in range(2)]
         for seg in segs:
@@ -979,7 +980,7 @@ def plot_friction_map(folder: str, fv: dict[str, np.ndarray], paper_deg: tuple[f
     fig, ax = plt.subplots(figsize=(6.5, 4.4))
     unstable = (fv["max_real"] > -1e-9).astype(float)
     ax.pcolormesh(fv["alpha_deg"], fv["f_v"], 1.0 - unstable, cmap=ListedColormap([_UNSTABLE, _STABLE]), vmin=0, vmax=1,
-                  shading="nearest")
+                  shading="nearest", rasterized=True)
     ax.legend(handles=[Patch(color=_STABLE, label="stable"), Patch(color=_UNSTABLE, label="unstable"),
                        Line2D([], [], color="red", lw=0.8, label="seed 001's interval")], fontsize=9, loc="lower left")
     ax.set_yscale("log")

@@ -150,7 +150,10 @@ def ident_section(folder: str, robot: Robot, result: SimResult, findings: Findin
             f"Tried: (1) the camera noise, which biases model 2's k and lambda by {noisy['k']:.0f} % and "
             f"{noisy['lambda']:.0f} %: with the exact camera's fits, model 2 within {exact['k']:.1f} % and "
             f"{exact['lambda']:.1f} % of the plant, the errors are {exact_est[two]:.2f} (model 2) against "
-            f"{exact_est[one]:.2f} deg (model 1), the same order, so the fit is not the cause; (2) the argument of "
+            f"{exact_est[one]:.2f} deg (model 1), "
+            + ("model 2 still the worse, so the noisy fit is not the cause" if exact_est[two] >= exact_est[one] else
+               "model 2 now the better, so the noisy fit is part of the cause")
+            + "; (2) the argument of "
             "the stiffness in Eq. 58: our plant stretches its cables by the cable tension t_c = f - friction "
             "(Eq. 54), while Eq. 58 evaluates model 2's stiffness k + lambda t at the motor force f; with the "
             f"friction ({min(truth_fs):.0f}-{max(truth_fs):.0f} N) of the order of k / lambda "
