@@ -189,8 +189,8 @@ def _extras(sc: Scenario, runs: list[Run], folder: str, findings: Findings, anch
                      "Coulomb friction 0.1 is assumed", anchor)
         return (f"<p>Seed 000 Fig. 13: over the contact, y_d - y against the sensor's f_y: least-squares slope "
                 f"{1e3 * fe['slope']:.2f} mm/N against -1/K_d = {1e3 * fe['expected']:.1f} mm/N (correlation "
-                f"{fe['correlation']:.2f}); the slope is a little smaller because the damping D_d also acts while the "
-                "reference moves.</p>"
+                f"{fe['correlation']:.2f}). y is the end effector's: the admittance's own reference y_r, which PCTC "
+                "tracks, is not logged, so the slope also carries PCTC's tracking error.</p>"
                 f"<img src='{fig}' alt='Admittance on the wall: the vertical error y_d - y and -f_y / K_d against time, "
                 "and the error against the friction force f_y (seed 000 Fig. 13)'>")
     if name == "seed000-fig15-17-cobot":
