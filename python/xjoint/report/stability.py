@@ -95,8 +95,8 @@ def stability_section(folder: str, map_points: int = 181, quick: bool = False, f
                f"{np.nanmax(ctc_v):.2g} 1/s (drawn at the edge): a real pole that enters the right half-plane through "
                f"infinity where B_q changes sign (B_q = 0 at {zeros_of(s['B_q'])} deg, the CTC unstable from "
                f"{ctc_interval[0]:.1f} deg): B_q (Eq. 27), the cables' instantaneous effect on the acceleration of "
-               "x, goes through zero there, so the loop's high-frequency gain does (seed 001's zone 1 -> 2 boundary, "
-               "Fig. 7)." if ctc_interval else "")
+               "x, goes through zero there, and with it (our reading) the loop's high-frequency gain (seed 001's zone "
+               "1 -> 2 boundary, Fig. 7)." if ctc_interval else "")
     others = seed001.worst_pole_other_outputs(step_deg=5.0 if quick else 1.0)
     others_rows = "".join(f"<tr><td>{k}</td><td>{v:.3f}</td></tr>" for k, v in others.items())
 
@@ -301,8 +301,9 @@ def seed000_section(folder: str, quick: bool = False, findings: Findings | None 
         "oscillations: "
         + "; ".join(nature)
         + (f". A real pole that jumps from {jump[0]:.2g} to {jump[1]:+.2g} 1/s between two neighbouring equilibria is a "
-        "sign change of the leading coefficient of the characteristic polynomial (the closed loop's apparent inertia "
-        "along the wall goes through zero); near that point its magnitude is arbitrary, which is where the grid's "
+        "sign change of the leading coefficient of the characteristic polynomial (our reading: the closed loop's "
+        "apparent inertia along the wall goes through zero); near that point its magnitude is arbitrary, "
+        "which is where the grid's "
         f"values up to {top_value:.2g} 1/s come from. Seed 000 plots the sign only, so the magnitudes are not "
         "compared.</p>" if jump else ". Seed 000 plots the sign only, so the magnitudes are not compared.</p>"))
     for k, v in curves.items():
