@@ -80,7 +80,8 @@ class Track:
         return cls(t, alpha, ee, q_d if outputs else np.zeros((len(t), 0)), outputs, cols("f", robot.n_cables), f_ext)
 
 
-def _frames(robot: Robot, track: Track, max_frames: int) -> tuple[np.ndarray, list[dict[str, Any]]]:
+def _frames(robot: Robot, track: Track, max_frames: int,
+            stops: list[tuple[int, float, float]] | None = None) -> tuple[np.ndarray, list[dict[str, Any]]]:
     idx = np.unique(np.linspace(0, len(track.t) - 1, min(max_frames, len(track.t))).round().astype(int))
     frames = []
     for i in idx:
@@ -92,8 +93,10 @@ def _frames(robot: Robot, track: Track, max_frames: int) -> tuple[np.ndarray, li
         cables = [[[round(float(v), 4) for v in q] for q in path] for path in cable_paths(robot, a)]
         top = (np.asarray(pts[-1][2]) + np.asarray(pts[-1][3])) / 2
         ee = robot.end_effector(a)[:2]
+        held = [j for j, lo, hi in (stops or []) if a[j] >= hi - 1e-3 or a[j] <= lo + 1e-3]
         frames.append({"bars": bars, "springs": springs, "cables": cables, "top": [float(top[0]), float(top[1])],
-                       "ee": [float(ee[0]), float(ee[1])], "f": [float(track.f_ext[i, 0]), float(track.f_ext[i, 1])]})
+                       "ee": [float(ee[0]), float(ee[1])], "f": [float(track.f_ext[i, 0]), float(track.f_ext[i, 1])],
+                       "held": [[float(v) for v in (np.asarray(pts[j][2]) + np.asarray(pts[j][3])) / 2] for j in held]})
     return idx, frames
 
 
@@ -158,6 +161,8 @@ _SCRIPT = r"""
       c.lineTo(X(tip[0]) - 10 * Math.cos(a + 0.4), Y(tip[1]) - 10 * Math.sin(a + 0.4)); c.fill();
       c.fillStyle = '#d62728'; c.font = '13px sans-serif'; c.fillText(fn.toFixed(1) + ' N', X(tip[0]) + 6, Y(tip[1]));
     }
+    f.held.forEach((p) => { c.fillStyle = '#ff7f0e'; c.fillRect(X(p[0]) - 7, Y(p[1]) - 7, 14, 14);
+      c.fillText('obstacle', X(p[0]) + 10, Y(p[1]) + 4); });
     c.fillStyle = '#000'; c.font = '13px sans-serif'; c.fillText('t = ' + D.t[k].toFixed(2) + ' s', 10, 18);
     robot.dataset.ee = X(f.ee[0]).toFixed(1) + ',' + Y(f.ee[1]).toFixed(1);
   }
@@ -201,11 +206,12 @@ _SCRIPT = r"""
 
 
 def player_html(robot: Robot, track: Track, *, title: str, wall: float | None = None, hand: np.ndarray | None = None,
-                max_frames: int = MAX_FRAMES) -> str:
+                max_frames: int = MAX_FRAMES, stops: list[tuple[int, float, float]] | None = None) -> str:
     """The player's page: its data (frames of the robot, time plots) inline as JSON, drawn by a
     small inline script on two canvases; ``wall``: the wall's x [m]; ``hand``: the hand's anchor
-    (N x 2) [m]."""
-    idx, frames = _frames(robot, track, max_frames)
+    (N x 2) [m]; ``stops``: (joint, lower, upper [rad]) of the joint stops (an obstacle), a joint
+    held by one is marked."""
+    idx, frames = _frames(robot, track, max_frames, stops)
     pts = np.array([p for f in frames for j in f["bars"] for p in j] + [f["ee"] for f in frames])
     lo, hi = pts.min(axis=0), pts.max(axis=0)
     if wall is not None:
@@ -232,20 +238,23 @@ def player_html(robot: Robot, track: Track, *, title: str, wall: float | None = 
         "<div id='wrap'><canvas id='robot' width='520' height='560'></canvas>"
         "<canvas id='plots' width='560' height='640'></canvas></div>"
         "<p>Bars (black), diagonal bars (grey), springs (gold), cables in their colours, the end effector (red dot), "
-        "the force on it (red arrow), the wall (grey) and the user's hand (green) where there are. Written by "
+        "the force on it (red arrow), the wall (grey), the user's hand (green) and a joint held by an obstacle "
+        "(orange) where there are. Written by "
         "<code>xjoint view</code>; no network needed.</p>"
         f"<script type='application/json' id='xjoint-data'>{payload}</script><script>{_SCRIPT}</script>"
         "</body></html>")
 
 
 def write_player(path: str, robot: Robot, result: Any, *, title: str, outputs: str = "", wall: float | None = None,
-                 hand: Any = None, max_frames: int = MAX_FRAMES) -> str:
+                 hand: Any = None, max_frames: int = MAX_FRAMES, stops: Any = None) -> str:
     """Writes the player of a :class:`xjoint.SimResult` (or a :class:`Track`) to ``path``;
-    ``hand``: a :class:`xjoint.sim.Hand` (its anchor is drawn). Returns ``path``."""
+    ``hand``: a :class:`xjoint.sim.Hand` (its anchor is drawn); ``stops``: the plant's
+    :class:`xjoint.sim.JointStop` list. Returns ``path``."""
     track = result if isinstance(result, Track) else Track.of(result, outputs)
     anchor = None if hand is None else np.asarray(hand.path(track.t)[0])[:, :2]
+    limits = [(int(st.joint), float(st.lower), float(st.upper)) for st in (stops or [])]
     with open(path, "w", encoding="utf-8") as f:
-        f.write(player_html(robot, track, title=title, wall=wall, hand=anchor, max_frames=max_frames))
+        f.write(player_html(robot, track, title=title, wall=wall, hand=anchor, max_frames=max_frames, stops=limits))
     return path
 
 
@@ -261,7 +270,7 @@ def write_run_players(folder: str, name: str, runs: list[Any]) -> list[tuple[str
                      title=name if run.label == name else f"{name}: {run.label}",
                      outputs="" if cobot else getattr(run.controller, "outputs", ""),
                      wall=None if wall is None else wall.position,
-                     hand=run.settings.get("hand"))
+                     hand=run.settings.get("hand"), stops=getattr(run.settings.get("plant"), "joint_stops", None))
         out.append((file, run.label))
     return out
 
