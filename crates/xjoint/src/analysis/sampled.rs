@@ -53,7 +53,7 @@ fn sampled_map(
     for _ in 0..substeps {
         plant.step(period / substeps as f64, &mut external)?;
     }
-    next[..2 * n].copy_from_slice(plant.state());
+    next[..2 * n].copy_from_slice(&plant.state()[..2 * n]); // without friction: LuGre's bristles stay at rest
     let z_next = ctrl.state();
     check_vector("controller state after a step", z_next, next.len() - 2 * n)?;
     next[2 * n..].copy_from_slice(z_next);

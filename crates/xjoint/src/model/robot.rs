@@ -2,6 +2,7 @@
 
 use crate::error::{Error, Result};
 use crate::model::cables::{Segment, Side};
+use crate::model::friction::{MotorFriction, MotorFrictionModel};
 use crate::model::pulleys::{cable_path, CablePath, PulleyContact};
 use crate::model::spec::{PerItem, RobotSpec};
 
@@ -74,6 +75,8 @@ pub struct Robot {
     /// Cable-pulley friction coefficient of each cable (capstan), and the sliding speed of its regularised sign.
     pub(crate) capstan_mu: Vec<f64>,
     pub(crate) capstan_velocity: f64,
+    /// The motors' friction law and its parameters beyond Eq. 37.
+    pub(crate) motor_friction: MotorFriction,
     pub(crate) elasticity: Option<Elasticity>,
     /// Cable variable lengths at alpha = 0 (seed 003: theta = 0 there, Eq. 20).
     pub(crate) lengths_at_zero: Vec<f64>,
@@ -109,6 +112,46 @@ fn non_negative(field: &str, v: f64) -> Result<f64> {
 }
 
 /// Expands a per-joint (or per-cable) value and checks each entry.
+/// The motors' friction law of `[friction]`, its parameters checked (one value per cable).
+fn motor_friction(fr: &crate::model::spec::FrictionSpec, f_s: &[f64], nc: usize) -> Result<MotorFriction> {
+    let model = match fr.motor_model.as_deref().map(str::trim) {
+        None | Some("atan") => MotorFrictionModel::Atan,
+        Some("stribeck") => MotorFrictionModel::Stribeck,
+        Some("lugre") => MotorFrictionModel::LuGre,
+        Some(other) => {
+            return Err(Error::invalid("friction.motor_model", format!("unknown law '{other}'; use \"atan\", \"stribeck\" or \"lugre\"")))
+        }
+    };
+    let each = |field: &str, v: &Option<PerItem>, default: &[f64], check: fn(&str, f64) -> Result<f64>| -> Result<Vec<f64>> {
+        match v {
+            Some(v) => per_item(field, v, nc, "cable", check),
+            None => Ok(default.to_vec()),
+        }
+    };
+    let zeros = vec![0.0; nc];
+    let f_breakaway = each("friction.f_breakaway", &fr.f_breakaway, f_s, non_negative)?;
+    let viscous = each("friction.motor_viscous", &fr.motor_viscous, &zeros, non_negative)?;
+    let sigma1 = each("friction.lugre_sigma1", &fr.lugre_sigma1, &zeros, non_negative)?;
+    let sigma0 = match (&fr.lugre_sigma0, model) {
+        (Some(v), _) => per_item("friction.lugre_sigma0", v, nc, "cable", positive)?,
+        (None, MotorFrictionModel::LuGre) => {
+            return Err(Error::invalid("friction.lugre_sigma0", "the LuGre law needs the bristles' stiffness sigma_0 [N/rad]"))
+        }
+        (None, _) => zeros.clone(),
+    };
+    let stribeck_velocity = positive("friction.stribeck_velocity", fr.stribeck_velocity.unwrap_or(1.0))?;
+    if model == MotorFrictionModel::LuGre {
+        // the bristle law divides by the Stribeck level g(v), between f_s and f_b
+        if let Some(j) = (0..nc).find(|&j| f_s[j].min(f_breakaway[j]) <= 0.0) {
+            return Err(Error::invalid(
+                format!("friction.f_s[{j}]"),
+                "the LuGre law needs f_s > 0 and f_breakaway > 0 (it divides by them)",
+            ));
+        }
+    }
+    Ok(MotorFriction { model, f_breakaway, stribeck_velocity, viscous, sigma0, sigma1 })
+}
+
 fn per_item(field: &str, value: &PerItem, n: usize, what: &str, check: fn(&str, f64) -> Result<f64>) -> Result<Vec<f64>> {
     let values = value.expand(n).ok_or_else(|| {
         Error::invalid(field, format!("expected one value or {n} values (one per {what}), got {}", value.len_given().unwrap_or(1)))
@@ -288,6 +331,7 @@ impl Robot {
             ));
         }
         let capstan_velocity = positive("friction.capstan_velocity", fr.capstan_velocity.unwrap_or(1e-3))?;
+        let motor_friction = motor_friction(fr, &f_s, nc)?;
 
         let elasticity = match &spec.elasticity {
             Some(e) => Some(Elasticity {
@@ -331,6 +375,7 @@ impl Robot {
             c_s,
             capstan_mu,
             capstan_velocity,
+            motor_friction,
             elasticity,
             lengths_at_zero: Vec::new(),
             fingerprint: {
@@ -444,6 +489,10 @@ impl Robot {
     /// Cable-pulley friction coefficient mu of each cable (0: no capstan friction).
     pub fn capstan_mu(&self) -> &[f64] {
         &self.capstan_mu
+    }
+    /// The motors' friction law (seed 003 Eq. 37 by default) and its parameters.
+    pub fn motor_friction(&self) -> &MotorFriction {
+        &self.motor_friction
     }
     /// Whether some cable has capstan friction.
     pub fn has_capstan(&self) -> bool {

@@ -270,11 +270,41 @@ pub struct FrictionSpec {
     /// in the dynamics; default 1e-3.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub capstan_velocity: Option<f64>,
+    /// Law of the motors' friction: "atan" (default, seed 003 Eq. 37), "stribeck" (a
+    /// breakaway level above f_s at low speed) or "lugre" (with bristle dynamics).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub motor_model: Option<String>,
+    /// Stribeck and LuGre: the breakaway friction f_b [N] at zero speed (default f_s), per cable or one.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub f_breakaway: Option<PerItem>,
+    /// Stribeck and LuGre: the Stribeck speed v_s of the motors [rad/s] (default 1).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub stribeck_velocity: Option<f64>,
+    /// Stribeck and LuGre: the motors' viscous friction [N s/rad] at the cable (default 0).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub motor_viscous: Option<PerItem>,
+    /// LuGre: the bristles' stiffness sigma_0 [N/rad] and damping sigma_1 [N s/rad].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub lugre_sigma0: Option<PerItem>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub lugre_sigma1: Option<PerItem>,
 }
 
 impl Default for FrictionSpec {
     fn default() -> Self {
-        FrictionSpec { f_v: 0.0, f_s: None, c_s: default_c_s(), capstan_mu: None, capstan_velocity: None }
+        FrictionSpec {
+            f_v: 0.0,
+            f_s: None,
+            c_s: default_c_s(),
+            capstan_mu: None,
+            capstan_velocity: None,
+            motor_model: None,
+            f_breakaway: None,
+            stribeck_velocity: None,
+            motor_viscous: None,
+            lugre_sigma0: None,
+            lugre_sigma1: None,
+        }
     }
 }
 

@@ -19,7 +19,7 @@
 use nalgebra::DVector;
 
 use crate::error::{all_finite, check_vector, Error, Result};
-use crate::model::friction::dry_friction;
+use crate::model::friction::{dry_friction, MotorFrictionModel};
 use crate::model::robot::Robot;
 use crate::model::{joint_count, Data, Sliding};
 
@@ -221,6 +221,23 @@ impl Eval {
 }
 
 impl PlantModel {
+    /// The friction force of motor j at rate `rate` (the robot's law, `model::friction`);
+    /// with LuGre its bristle state is x[bristles + j], whose rate goes into `out`.
+    #[inline]
+    fn motor_friction(&self, j: usize, rate: f64, x: &[f64], out: &mut [f64], bristles: usize) -> f64 {
+        let friction = self.robot.motor_friction();
+        let (f_s, c_s) = (self.robot.f_s()[j], self.robot.c_s());
+        if friction.model == MotorFrictionModel::Atan {
+            return dry_friction(f_s, c_s, rate);
+        }
+        let z = if friction.states(self.nc) > 0 { x[bristles + j] } else { 0.0 };
+        let (force, z_dot) = friction.force(j, f_s, c_s, rate, z);
+        if friction.states(self.nc) > 0 {
+            out[bristles + j] = z_dot;
+        }
+        force
+    }
+
     /// Time derivative of the state `x` with the motor commands held.
     fn derivative(&self, e: &mut Eval, commands: &[f64], x: &[f64], external: &mut External, out: &mut [f64]) -> Result<[f64; 3]> {
         with_joint_count!(self.n, N => self.derivative_sized::<N>(e, commands, x, external, out))
@@ -242,7 +259,10 @@ impl PlantModel {
         // with the independent work on the right-hand side below
         data.factor_mass()?;
         let fe = external(data, v);
-        let (f_s, c_s) = (self.robot.f_s(), self.robot.c_s());
+        let friction = self.robot.motor_friction();
+        // LuGre's bristle deflections, after the other states
+        let bristles = x.len() - friction.states(nc);
+        out[bristles..].fill(0.0); // held when the plant runs without motor friction
         match &self.elastic {
             None => {
                 for j in 0..nc {
@@ -253,7 +273,7 @@ impl PlantModel {
                         for i in 0..n {
                             zv += data.z[(i, j)] * v[i];
                         }
-                        f -= dry_friction(f_s[j], c_s, zv / self.ratio);
+                        f -= self.motor_friction(j, zv / self.ratio, x, out, bristles);
                     }
                     // a cable pulls only: friction larger than the command leaves it slack
                     e.tensions[j] = f.max(0.0);
@@ -280,7 +300,7 @@ impl PlantModel {
                     e.elongation[j] = xc;
                     let mut f = commands[j];
                     if self.options.motor_friction {
-                        f -= dry_friction(f_s[j], c_s, theta_dot[j]);
+                        f -= self.motor_friction(j, theta_dot[j], x, out, bristles);
                     }
                     // motor: I_a theta_ddot = (r_d/R) (f - t_c - f_friction) (Eq. 29)
                     out[2 * n + j] = theta_dot[j];
@@ -335,7 +355,7 @@ pub struct Plant {
     model: PlantModel,
     eval: Eval,
     f_max: f64,
-    /// State [alpha, alpha_dot, (theta, theta_dot)].
+    /// State [alpha, alpha_dot, (theta, theta_dot), (z)]: the motors of elastic cables, LuGre's bristles.
     x: Vec<f64>,
     k: [Vec<f64>; 4],
     stage: Vec<f64>,
@@ -386,7 +406,8 @@ impl Plant {
         } else {
             robot.clone()
         };
-        let len = if elastic.is_some() { 2 * n + 2 * nc } else { 2 * n };
+        // [alpha, alpha_dot], the motors [theta, theta_dot] of elastic cables, LuGre's bristles
+        let len = if elastic.is_some() { 2 * n + 2 * nc } else { 2 * n } + robot.motor_friction().states(nc);
         let model = PlantModel {
             n,
             nc,
@@ -586,6 +607,10 @@ impl Plant {
                     x[vel + i] += h * k0[vel + i];
                     x[pos + i] += h * x[vel + i];
                 }
+            }
+            // LuGre's bristles: explicit Euler
+            for i in 2 * n + 2 * motors..len {
+                x[i] += h * k0[i];
             }
             return Ok(fe);
         }
