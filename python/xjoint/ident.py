@@ -13,6 +13,9 @@ cable is taut):
   (Table 1, 1st column and stiffness);
 * :func:`identify_variable_stiffness`: Eqs. 54-57, stiffness growing with tension, the
   friction known (Table 2);
+* :func:`identify_motor_friction`: a Stribeck or LuGre law for the motors, which seed 003 §5
+  finds Eq. 37 "not efficient" at low velocities for (:func:`friction_reconstruction`
+  compares the laws' torque reconstruction);
 * :func:`identify_capstan`: the pulleys' capstan friction mu with the motor friction, rigid
   cables (not in seed 003: its pulleys' friction shows in f_s growing with the cable index).
 
@@ -32,6 +35,7 @@ with x_c = 0 (the rigid-cable model the text names), which gives its Table 1 col
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -360,7 +364,8 @@ def identify_capstan(robot: Robot, s: Samples, *, per_cable: bool = True, mu_sta
 
     if not 0.0 <= mu_start < mu_max:
         raise IdentificationError(f"mu_start must be in [0, mu_max = {mu_max}), got {mu_start}")
-    solution = nonlinear_least_squares(lambda mu: fit(mu)[0], np.full(nc if per_cable else 1, mu_start), bounds=(0.0, mu_max),
+    start = np.full(nc if per_cable else 1, mu_start)
+    solution = nonlinear_least_squares(lambda mu: fit(mu)[0], start, bounds=(0.0, mu_max),
                                        diff_step=1e-4, x_scale=0.1)
     mu = solution.x
     residual, f_s, w = fit(mu)
@@ -375,6 +380,105 @@ def identify_capstan(robot: Robot, s: Samples, *, per_cable: bool = True, mu_sta
     names = tuple((_names("mu", nc) if per_cable else ["mu"]) + _names("f_s", nc))
     return Identification(names, np.concatenate([mu, f_s]), np.sqrt(np.abs(np.diag(covariance))),
                           float(np.sqrt(np.mean(residual**2))), float(sv[0] / sv[-1]), jac.shape[0])
+
+
+def _nonlinear_identification(residual: Any, x: Array, names: list[str], **options: Any) -> Identification:
+    """``residual(x)`` minimised by SciPy's bounded ``least_squares`` from ``x``; the
+    standard deviations of the linearised fit at the solution (Eq. 50 with the Jacobian)."""
+    from scipy.optimize import least_squares as nonlinear_least_squares
+
+    solution = nonlinear_least_squares(residual, x, **options)
+    jac = solution.jac
+    r = solution.fun
+    dof = jac.shape[0] - jac.shape[1]
+    if dof <= 0:
+        raise IdentificationError(f"{jac.shape[0]} rows for {jac.shape[1]} parameters")
+    sigma2 = float(r @ r) / dof
+    sv = np.linalg.svd(jac, compute_uv=False)
+    covariance = sigma2 * np.linalg.pinv(jac.T @ jac)
+    return Identification(tuple(names), solution.x, np.sqrt(np.abs(np.diag(covariance))),
+                          float(np.sqrt(np.mean(r**2))), float(sv[0] / max(sv[-1], 1e-300)), jac.shape[0])
+
+
+#: The friction parameters of :func:`identify_motor_friction`, per cable, and the shared Stribeck speed.
+STRIBECK_PARAMETERS = ("f_s", "f_breakaway", "motor_viscous")
+LUGRE_PARAMETERS = STRIBECK_PARAMETERS + ("lugre_sigma0", "lugre_sigma1")
+
+
+def with_motor_friction(robot: Robot, law: str, values: Identification) -> Robot:
+    """``robot`` with the motor friction law ``law`` ("stribeck" or "lugre") and the parameters of
+    an :func:`identify_motor_friction` fit."""
+    names = STRIBECK_PARAMETERS if law == "stribeck" else LUGRE_PARAMETERS
+    changes: dict[str, Any] = {key: values.group(key).tolist() for key in names}
+    return robot.replace(motor_friction_model=law, stribeck_velocity=values["stribeck_velocity"], **changes)
+
+
+def identify_motor_friction(robot: Robot, s: Samples, law: str = "stribeck", *,
+                            start: Identification | None = None) -> Identification:
+    """The motors' friction with a low-velocity law, rigid cables (seed 003 Eq. 38 with x_c = 0,
+    as :func:`identify_friction`): ``"stribeck"``, f = g(v) (2/pi) atan(c_s v) + f_visc v with
+    g(v) = f_s + (f_b - f_s) exp(-(v / v_s)^2); ``"lugre"``, the same steady state with bristles
+    of stiffness sigma_0 and damping sigma_1 (``model/friction.rs``), simulated along the
+    samples' motor rates (held between samples). Per cable f_s, f_breakaway, motor_viscous (and
+    lugre_sigma0, lugre_sigma1), one stribeck_velocity v_s for all; by bounded nonlinear least
+    squares (``start``: a Stribeck fit to start LuGre from, else one is made). LuGre's bristle
+    dynamics are fast (g / (sigma_0 |v|)): samples at seed 003's 31.25 Hz barely see them."""
+    if law not in ("stribeck", "lugre"):
+        raise IdentificationError(f"law: expected 'stribeck' or 'lugre', got {law!r}")
+    nc = robot.n_cables
+    z, y = _dynamics_rows(robot, s, with_elongation=False)
+    t, rates = np.asarray(s.t, dtype=float), np.asarray(s.theta_dot, dtype=float)
+    f_s0 = identify_friction(robot, s).values
+    names = [f"{key}({j + 1})" for key in (STRIBECK_PARAMETERS if law == "stribeck" else LUGRE_PARAMETERS)
+             for j in range(nc)] + ["stribeck_velocity"]
+
+    def robot_of(x: Array) -> Robot:
+        keys = LUGRE_PARAMETERS if law == "lugre" else STRIBECK_PARAMETERS
+        groups = {key: x[k * nc:(k + 1) * nc].tolist() for k, key in enumerate(keys)}
+        return robot.replace(motor_friction_model=law, stribeck_velocity=float(x[-1]), **groups)
+
+    def residual(x: Array) -> Array:
+        friction = np.asarray(robot_of(x)._native.motor_friction_along(t.tolist(), rates.tolist()))
+        return (np.einsum("kij,kj->ki", z, friction) - y).reshape(-1)
+
+    if law == "stribeck" or start is None:
+        x0 = np.concatenate([np.abs(f_s0), 1.2 * np.abs(f_s0), np.zeros(nc), [2.0]])
+        lower = np.concatenate([np.full(2 * nc, 1e-3), np.zeros(nc), [1e-2]])
+        upper = np.concatenate([np.full(2 * nc, 1e4), np.full(nc, 1e3), [1e3]])
+        fit = _nonlinear_identification(residual if law == "stribeck" else
+                                        (lambda x: _stribeck_residual(robot, z, y, t, rates, x, nc)),
+                                        x0, names if law == "stribeck" else
+                                        [f"{k}({j + 1})" for k in STRIBECK_PARAMETERS for j in range(nc)] + ["stribeck_velocity"],
+                                        bounds=(lower, upper), x_scale="jac")
+        if law == "stribeck":
+            return fit
+        start = fit
+    x0 = np.concatenate([start.values[:3 * nc], np.full(nc, 300.0), np.full(nc, 1.0), [start["stribeck_velocity"]]])
+    lower = np.concatenate([np.full(2 * nc, 1e-3), np.zeros(nc), np.full(nc, 1.0), np.zeros(nc), [1e-2]])
+    upper = np.concatenate([np.full(2 * nc, 1e4), np.full(nc, 1e3), np.full(nc, 1e7), np.full(nc, 1e4), [1e3]])
+    return _nonlinear_identification(residual, x0, names, bounds=(lower, upper), x_scale="jac")
+
+
+def _stribeck_residual(robot: Robot, z: Array, y: Array, t: Array, rates: Array, x: Array, nc: int) -> Array:
+    groups = {key: x[k * nc:(k + 1) * nc].tolist() for k, key in enumerate(STRIBECK_PARAMETERS)}
+    r = robot.replace(motor_friction_model="stribeck", stribeck_velocity=float(x[-1]), **groups)
+    friction = np.asarray(r._native.motor_friction_along(t.tolist(), rates.tolist()))
+    return (np.einsum("kij,kj->ki", z, friction) - y).reshape(-1)
+
+
+def friction_reconstruction(robot: Robot, s: Samples, *, slow_below: float = 2.0) -> tuple[float, float]:
+    """How well the motor friction law of ``robot`` reconstructs the joint torques of the
+    samples (rigid cables, Eq. 38 with x_c = 0): the mean norm of Z (f - f_friction) - (M
+    alpha'' + c + g) [N m] over all samples, and over the slow ones, where some motor turns
+    slower than ``slow_below`` [rad/s]."""
+    z, y = _dynamics_rows(robot, s, with_elongation=False)
+    friction = np.asarray(robot._native.motor_friction_along(np.asarray(s.t, dtype=float).tolist(),
+                                                            np.asarray(s.theta_dot, dtype=float).tolist()))
+    error = np.linalg.norm(np.einsum("kij,kj->ki", z, friction) - y, axis=1)
+    slow = np.abs(np.asarray(s.theta_dot)).min(axis=1) < slow_below
+    if not slow.any():
+        raise IdentificationError(f"slow_below: no sample has a motor slower than {slow_below} rad/s")
+    return float(error.mean()), float(error[slow].mean())
 
 
 def identify_linear_cables(robot: Robot, s: Samples, *, weight: float = DYNAMICS_WEIGHT) -> Identification:
@@ -522,6 +626,8 @@ def reconstruct_alpha(robot: Robot, theta: ArrayLike, x_c: ArrayLike | None = No
 
 
 __all__ = ["IdentificationError", "Measurements", "Samples", "read_csv", "Identification", "DYNAMICS_WEIGHT", "least_squares",
-           "measurements_from_simulation", "prepare", "identify_friction", "identify_capstan", "identify_linear_cables",
+           "measurements_from_simulation", "prepare", "identify_friction", "identify_capstan",
+           "identify_motor_friction", "with_motor_friction",
+           "friction_reconstruction", "STRIBECK_PARAMETERS", "LUGRE_PARAMETERS", "identify_linear_cables",
            "identify_variable_stiffness", "torque_reconstruction", "tension_reconstruction",
            "predicted_elongation", "reconstruct_alpha"]

@@ -352,7 +352,13 @@ impl PyRobot {
 
     /// d(alpha, 0) - Z_mu f - J^T f_q with every cable sliding as `sliding` says.
     #[pyo3(signature = (alpha, tensions, sliding, f_ext = None))]
-    fn static_residual_with_friction(&self, alpha: Vec<f64>, tensions: Vec<f64>, sliding: &str, f_ext: Option<Vec<f64>>) -> PyResult<Vec<f64>> {
+    fn static_residual_with_friction(
+        &self,
+        alpha: Vec<f64>,
+        tensions: Vec<f64>,
+        sliding: &str,
+        f_ext: Option<Vec<f64>>,
+    ) -> PyResult<Vec<f64>> {
         let sliding = xjoint::Sliding::parse(sliding).map_err(to_py)?;
         self.inner.static_residual_with_friction(&alpha, &tensions, f_ext.as_deref(), sliding).map_err(to_py)
     }
@@ -374,6 +380,32 @@ impl PyRobot {
             .pose_under_tensions(&tensions, f_ext.as_deref(), sliding, start.as_deref(), tolerance, max_iterations)
             .map_err(to_py)?;
         Ok((e.alpha, e.residual, e.iterations))
+    }
+
+    /// The motors' friction force [N] (the robot's law) along a motion sampled at `t` [s] with
+    /// motor rates `theta_dot` [rad/s] (rows: samples, columns: cables), the bristles at rest first.
+    fn motor_friction_along(&self, t: Vec<f64>, theta_dot: Vec<Vec<f64>>) -> PyResult<Vec<Vec<f64>>> {
+        let nc = self.inner.n_cables();
+        if t.len() != theta_dot.len() {
+            return Err(to_py(input("theta_dot", format!("expected one row per time ({}), got {}", t.len(), theta_dot.len()))));
+        }
+        if let Some(k) = theta_dot.iter().position(|row| row.len() != nc) {
+            return Err(to_py(input(&format!("theta_dot[{k}]"), format!("expected {nc} rates (one per cable)"))));
+        }
+        if t.iter().chain(theta_dot.iter().flatten()).any(|v| !v.is_finite()) || t.windows(2).any(|w| w[1] < w[0]) {
+            return Err(to_py(input("t, theta_dot", "expected finite values and non-decreasing times".to_string())));
+        }
+        let friction = self.inner.motor_friction();
+        let mut out = vec![vec![0.0; nc]; t.len()];
+        let mut column = vec![0.0; t.len()];
+        for j in 0..nc {
+            let v: Vec<f64> = theta_dot.iter().map(|row| row[j]).collect();
+            friction.along(j, self.inner.f_s()[j], self.inner.c_s(), &t, &v, &mut column);
+            for (row, f) in out.iter_mut().zip(&column) {
+                row[j] = *f;
+            }
+        }
+        Ok(out)
     }
 
     /// Cable-pulley friction coefficient of each cable (capstan).

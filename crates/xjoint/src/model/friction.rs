@@ -72,6 +72,23 @@ impl MotorFriction {
         }
     }
 
+    /// The friction force of motor j along a motion sampled at times `t` with rates `v`
+    /// [rad/s], the bristles at rest at t[0] (LuGre; the static laws need no history).
+    /// Between samples v is held, which the bristle law integrates exactly:
+    /// z -> z_ss + (z - z_ss) exp(-a h), a = sigma_0 |v| / g(v), z_ss = g(v) sign(v) / sigma_0.
+    pub fn along(&self, j: usize, f_s: f64, c_s: f64, t: &[f64], v: &[f64], out: &mut [f64]) {
+        let mut z = 0.0;
+        for k in 0..v.len() {
+            if k > 0 && self.model == MotorFrictionModel::LuGre && v[k - 1] != 0.0 {
+                let g = stribeck_level(f_s, self.f_breakaway[j], self.stribeck_velocity, v[k - 1]);
+                let a = self.sigma0[j] * v[k - 1].abs() / g;
+                let steady = g * v[k - 1].signum() / self.sigma0[j];
+                z = steady + (z - steady) * (-a * (t[k] - t[k - 1])).exp();
+            }
+            out[k] = self.force(j, f_s, c_s, v[k], z).0;
+        }
+    }
+
     /// Bristle states of the plant: one per motor with LuGre, none otherwise.
     pub fn states(&self, n_cables: usize) -> usize {
         if self.model == MotorFrictionModel::LuGre {

@@ -1,0 +1,87 @@
+"""Motor friction beyond seed 003 Eq. 37: Stribeck and LuGre plants, their identification, and
+the low-velocity torque reconstruction with and without them (the laws are tested in
+crates/xjoint/src/model/friction.rs)."""
+
+import copy
+import dataclasses
+import os
+
+import numpy as np
+import pytest
+
+import xjoint
+from xjoint import ident
+from xjoint.scenario import Scenario, load
+
+EXAMPLES = os.path.join(os.path.dirname(__file__), "..", "..", "examples")
+STRIBECK = {"motor_friction_model": "stribeck", "f_breakaway": [18.0, 22.0, 24.0, 20.0], "stribeck_velocity": 3.0,
+            "motor_viscous": 0.05}
+LUGRE = {**STRIBECK, "motor_friction_model": "lugre", "lugre_sigma0": 300.0, "lugre_sigma1": 2.0}
+
+
+def _identification_run(changes: dict) -> xjoint.scenario.Run:
+    # seed 003 §5's identification trajectory on a rigid-cable plant with the motors' friction law
+    sc = load(os.path.join(EXAMPLES, "seed003-sec5-identification.toml"))
+    data = copy.deepcopy(sc.data)
+    data["plant"]["cables"] = "rigid"
+    data["simulation"]["substeps"] = 10
+    data["robot"]["changes"] = changes
+    run = Scenario(data, sc.origin, sc.base_dir).run()[0]
+    assert run.result.stopped is None
+    return run
+
+
+def _first(s: ident.Samples, seconds: float) -> ident.Samples:
+    keep = s.t < s.t[0] + seconds
+    return dataclasses.replace(s, **{f.name: getattr(s, f.name)[keep] for f in dataclasses.fields(s)})
+
+
+def test_bad_friction_laws_are_named():
+    robot = xjoint.Robot.preset("3x-fully-actuated")
+    with pytest.raises(xjoint.XjointError, match=r"friction.motor_model.*lugre"):
+        robot.replace(motor_friction_model="coulomb")
+    with pytest.raises(xjoint.XjointError, match="friction.lugre_sigma0"):
+        robot.replace(motor_friction_model="lugre")
+    with pytest.raises(xjoint.XjointError, match="friction.stribeck_velocity"):
+        robot.replace(motor_friction_model="stribeck", stribeck_velocity=0.0)
+    lugre = robot.replace(**LUGRE)
+    with pytest.raises(xjoint.XjointError, match="theta_dot"):
+        lugre._native.motor_friction_along([0.0, 1.0], [[0.0] * 4])
+
+
+def test_the_default_law_is_seed_003_eq_37_along_any_motion():
+    robot = xjoint.Robot.preset("3x-fully-actuated")
+    t = np.linspace(0.0, 1.0, 50)
+    rates = np.column_stack([np.sin(5 * t + j) * 10 for j in range(4)])
+    along = np.asarray(robot._native.motor_friction_along(t.tolist(), rates.tolist()))
+    f_s = np.asarray(robot.description()["friction"]["f_s"])
+    assert np.allclose(along, (2 / np.pi) * np.arctan(0.5 * rates) * f_s, rtol=1e-14, atol=0.0)
+
+
+def test_a_stribeck_plant_is_identified():
+    run = _identification_run(STRIBECK)
+    s = ident.prepare(run.robot, ident.measurements_from_simulation(run.result, seed=1))
+    fit = ident.identify_motor_friction(run.robot, s, "stribeck")
+    f = run.robot.description()["friction"]
+    assert np.all(np.abs(fit.group("f_s") - f["f_s"]) / np.asarray(f["f_s"]) < 0.05)
+    assert np.all(np.abs(fit.group("f_breakaway") - f["f_breakaway"]) / np.asarray(f["f_breakaway"]) < 0.05)
+    assert abs(fit["stribeck_velocity"] - 3.0) < 0.3
+
+
+def test_a_lugre_plant_is_identified_from_fast_data_and_reconstructed_better_at_low_speed():
+    run = _identification_run(LUGRE)
+    # seed 003's rates: 31.25 Hz, a 30 Hz camera, 12-bit encoders; Eq. 37 against the LuGre fit
+    s = ident.prepare(run.robot, ident.measurements_from_simulation(run.result, seed=1))
+    atan = ident.identify_friction(run.robot, s)
+    lugre = ident.identify_motor_friction(run.robot, s, "lugre")
+    eq37 = ident.friction_reconstruction(run.robot.replace(motor_friction_model="atan", f_s=atan.values.tolist()), s)
+    ours = ident.friction_reconstruction(ident.with_motor_friction(run.robot, "lugre", lugre), s)
+    assert ours[1] < 0.5 * eq37[1]  # the slow samples: what Eq. 37 misses
+    # exact sensors at 125 Hz: the bristles' stiffness and the static parameters are recovered
+    fast = ident.prepare(run.robot, ident.measurements_from_simulation(run.result, camera_rate=125.0, motor_resolution_bits=None,
+                                                                      seed=1), rate=125.0, cutoff_hz=30.0)
+    fit = ident.identify_motor_friction(run.robot, _first(fast, 25.0), "lugre")
+    f = run.robot.description()["friction"]
+    for key, tolerance in (("f_s", 0.05), ("f_breakaway", 0.05), ("lugre_sigma0", 0.10)):
+        truth = np.broadcast_to(np.asarray(f[key], dtype=float), (4,))
+        assert np.all(np.abs(fit.group(key) - truth) / truth < tolerance), (key, fit.group(key))
