@@ -9,7 +9,7 @@ import os
 
 import numpy as np
 
-from ..papers import capstan
+from ..papers import capstan, motor_friction
 from ..papers.pulley_contact import contact_map, contact_shares
 from ..plots import plot_capstan_hysteresis, plot_pulley_contact
 from ..robot import Robot, presets
@@ -56,7 +56,7 @@ def cables_section(folder: str, *, quick: bool = False) -> str:
         + "".join(rows) + "</table>"
         f"<figure><img src='{picture}' alt='3-X robot: for each cable, the number of pulleys a taut cable leaves over "
         f"alpha_1 and alpha_2 in [-69, 69] deg with alpha_3 = 0, white where every pulley is touched (where seed 003 "
-        f"Eqs. 3-6 hold)'></figure>" + _capstan(folder, quick) + "</section>"
+        f"Eqs. 3-6 hold)'></figure>" + _capstan(folder, quick) + _motor_friction(quick) + "</section>"
     )
 
 
@@ -130,3 +130,43 @@ def _capstan(folder: str, quick: bool) -> str:
             "<table><tr><th>mu</th><th>camera noise [deg]</th><th>mu identified</th><th>error [%]</th><th>f_s identified [N]"
             f"</th><th>f_s, friction alone [N]</th></tr>{''.join(lines)}</table>")
     return text
+
+
+def _motor_friction(quick: bool) -> str:
+    study = motor_friction.lugre_study(fast=not quick)
+    if study is None:
+        return ""
+    truth = study["truth"]
+    cells = "".join(f"<tr><td>{html.escape(label)}</td><td>{all_:.3f}</td><td>{slow:.3f}</td></tr>"
+                    for label, all_, slow in study["rows"])
+    text = (
+        "<h3 id='cables-motor-friction'>Motor friction at low velocity</h3><p>Seed 003 §5 finds its motor friction law "
+        "(Eq. 37, f_s (2/pi) atan(c_s theta')) \"not efficient\" at low velocities. The plant may take a Stribeck law (a "
+        "breakaway level f_b above f_s at low speed) or LuGre (bristles of stiffness sigma_0 and damping sigma_1: friction "
+        "with a state; <code>friction.motor_model</code>), and <code>ident.identify_motor_friction</code> fits either. "
+        "Below, seed 003 §5's identification rerun on a rigid-cable plant whose motors follow LuGre with the preset's f_s "
+        f"and assumed f_b = {truth['f_breakaway']} N, v_s = {truth['stribeck_velocity']} rad/s, sigma_0 = "
+        f"{truth['lugre_sigma0']} N/rad, sigma_1 = {truth['lugre_sigma1']} N s/rad, viscous {truth['motor_viscous']} N s/rad: "
+        "each law fitted from seed 003's data (31.25 Hz, a 30 Hz camera, 12-bit encoders), and how well it reconstructs "
+        "the joint torques (mean |Z (f - f_friction) - (M alpha'' + c + g)| [N m]), over all samples and over the "
+        f"{100 * study['slow_share']:.0f} % where a motor turns slower than {study['slow_below']:g} rad/s. The plant's own "
+        "parameters do no better than the LuGre fit there: at 31.25 Hz the motor rate is held between samples, which the "
+        "fit absorbs.</p><table><tr><th>law</th><th>all samples</th><th>slow samples</th></tr>" + cells + "</table>")
+    fit = study.get("recovered")
+    if fit is not None:
+        rows = []
+        for key in ("f_s", "f_breakaway", "motor_viscous", "lugre_sigma0", "lugre_sigma1"):
+            want = np.broadcast_to(np.asarray(truth[key], dtype=float), (len(fit.group(key)),))
+            got = fit.group(key)
+            rows.append(f"<tr><td>{key}</td><td>{', '.join(f'{v:.3g}' for v in want)}</td>"
+                        f"<td>{', '.join(f'{v:.3g}' for v in got)}</td>"
+                        f"<td>{', '.join(f'{100 * abs(g - w) / w:.0f}' for g, w in zip(got, want, strict=True))}</td></tr>")
+        rows.append(f"<tr><td>stribeck_velocity</td><td>{truth['stribeck_velocity']:g}</td><td>{fit['stribeck_velocity']:.3g}</td>"
+                    f"<td>{100 * abs(fit['stribeck_velocity'] - truth['stribeck_velocity']) / truth['stribeck_velocity']:.0f}</td></tr>")
+        text += (
+            "<p>LuGre's bristle dynamics are fast (g / (sigma_0 |v|), tens of ms): seed 003's 31.25 Hz barely see them. "
+            "From the same run sampled at 125 Hz with exact sensors (its first 25 s), the fit recovers the plant's "
+            "parameters as below; sigma_1 and the viscous term are the least excited.</p><table><tr><th>parameter</th>"
+            "<th>plant</th><th>identified</th><th>error [%]</th></tr>" + "".join(rows) + "</table>")
+    return text
+
