@@ -161,8 +161,9 @@ def _motor_friction(quick: bool) -> str:
             rows.append(f"<tr><td>{key}</td><td>{', '.join(f'{v:.3g}' for v in want)}</td>"
                         f"<td>{', '.join(f'{v:.3g}' for v in got)}</td>"
                         f"<td>{', '.join(f'{100 * abs(g - w) / w:.0f}' for g, w in zip(got, want, strict=True))}</td></tr>")
-        rows.append(f"<tr><td>stribeck_velocity</td><td>{truth['stribeck_velocity']:g}</td><td>{fit['stribeck_velocity']:.3g}</td>"
-                    f"<td>{100 * abs(fit['stribeck_velocity'] - truth['stribeck_velocity']) / truth['stribeck_velocity']:.0f}</td></tr>")
+        v_s, v_s_fit = truth["stribeck_velocity"], fit["stribeck_velocity"]
+        rows.append(f"<tr><td>stribeck_velocity</td><td>{v_s:g}</td><td>{v_s_fit:.3g}</td>"
+                    f"<td>{100 * abs(v_s_fit - v_s) / v_s:.0f}</td></tr>")
         text += (
             "<p>LuGre's bristle dynamics are fast (g / (sigma_0 |v|), tens of ms): seed 003's 31.25 Hz barely see them. "
             "From the same run sampled at 125 Hz with exact sensors (its first 25 s), the fit recovers the plant's "
