@@ -108,3 +108,19 @@ def test_bad_command_line_input_is_one_line_and_a_non_zero_exit(tmp_path, capsys
         main(["stability", "2j2c", "--outputs", "x", "--grid", "1", "-o", str(tmp_path / "st")])
     assert grid.value.code == 2 and "expected 2 to 100001 points" in capsys.readouterr().err
     assert not (tmp_path / "st").exists()
+
+
+def test_report_writes_only_the_chosen_section(tmp_path, capsys):
+    from xjoint.report import SECTIONS
+
+    assert main(["report", "--section", "presets", "-o", str(tmp_path)]) == 0
+    index = (tmp_path / "index.html").read_text()
+    assert all(f"id='{name}'" in index for name in xjoint.presets())
+    assert "id='statics'" not in index and "id='simulation'" not in index and "sections presets" in index
+    assert main(["report", "--section", "figures", "-o", str(tmp_path)]) == 2
+    err = capsys.readouterr().err
+    assert "unknown report section(s) ['figures']" in err and "statics, stability" in err
+    with pytest.raises(SystemExit):
+        main(["report", "--help"])
+    usage = " ".join(capsys.readouterr().out.split())
+    assert all(name in usage for name in SECTIONS)

@@ -422,6 +422,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     p_rep.add_argument("--quick", action="store_true", help="coarse stability grids (a faster, rougher report)")
     p_rep.add_argument("--full-studies", action="store_true",
                        help="the design studies at full size (the seed 001 spring study at 20 x 20 designs with 101 x 101 maps)")
+    p_rep.add_argument("--section", action="append", default=None, metavar="NAME",
+                       help="write only this section (repeatable; default all): statics, stability, simulation "
+                            "(with the identification), discussion, cables, studies, mujoco, c-abi, presets")
     p_view = sub.add_parser("view", help="an animation player (self-contained HTML) of a run: a CSV of xjoint simulate "
                             "(with --robot) or a scenario file (one player per run)")
     p_view.add_argument("source", help="RUN.csv (written by xjoint simulate) or SCENARIO.toml")
@@ -493,7 +496,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         elif args.command == "report":
             from .report import write_report
 
-            index = write_report(args.output, quick=args.quick, full=args.full_studies)
+            index = write_report(args.output, quick=args.quick, full=args.full_studies, sections=args.section)
             print(f"wrote {index}")
     except (XjointError, OSError) as e:  # bad input (scenario and identification errors too): named, no traceback
         print(f"xjoint: error: {e}", file=sys.stderr)

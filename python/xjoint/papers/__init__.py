@@ -22,8 +22,12 @@ if TYPE_CHECKING:
     from ..robot import Robot
     from ..stability import StabilityMap
 
-#: the scenario files of the repository (one per experiment of the papers)
-EXAMPLES = os.path.normpath(os.path.join(os.path.dirname(__file__), "..", "..", "..", "examples"))
+_PACKAGED = os.path.normpath(os.path.join(os.path.dirname(__file__), "..", "examples"))
+_CHECKOUT = os.path.normpath(os.path.join(os.path.dirname(__file__), "..", "..", "..", "examples"))
+#: the scenario and study files (one per experiment of the papers): the wheel's copy
+#: (``xjoint/examples/``, put there by ``make wheel``), or the checkout's ``examples/`` when
+#: the package runs from the source tree (``make dev``)
+EXAMPLES = _PACKAGED if os.path.isdir(_PACKAGED) else _CHECKOUT
 
 def det_jc_at_equilibria(robot: Robot, m: StabilityMap, outputs: str = "xy") -> np.ndarray:
     """det(J_c), J_c = J_q(alpha) T (seed 001 §4.3.2), at each map point's equilibrium alpha (NaN

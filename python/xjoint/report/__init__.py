@@ -10,9 +10,11 @@ from __future__ import annotations
 
 import html
 import os
+from collections.abc import Sequence
 
 import numpy as np
 
+from ..errors import XjointError
 from ..papers.seed003 import IDENTIFICATION_SCENARIO
 from ..plots import save_drawing
 from ..robot import Robot, presets
@@ -45,17 +47,33 @@ def _matrix_html(m: np.ndarray) -> str:
     return f"<table class='m'>{rows}</table>"
 
 
-def write_report(folder: str = "report", *, quick: bool = False, full: bool = False) -> str:
+#: the sections of the report, in its order (``xjoint report --section NAME``); ``simulation``
+#: holds the identification too (it identifies the 3-X robot from that section's run), and the
+#: discussion links to it only when both are written
+SECTIONS = ("statics", "stability", "simulation", "discussion", "cables", "studies", "mujoco", "c-abi", "presets")
+
+
+def write_report(folder: str = "report", *, quick: bool = False, full: bool = False,
+                 sections: Sequence[str] | None = None) -> str:
     """Writes the report into ``folder`` and returns the path of its index page.
     ``quick`` uses coarse stability grids (for tests); ``full`` runs the design studies at
-    full size (hours on two cores: see ``examples/studies/``)."""
+    full size (hours on two cores: see ``examples/studies/``); ``sections`` (names of
+    :data:`SECTIONS`, default all) writes only those, and the summary of their findings.
+
+    Raises:
+        XjointError: a name in ``sections`` that is not one of :data:`SECTIONS`.
+    """
+    chosen = SECTIONS if sections is None else tuple(sections)
+    unknown = [s for s in chosen if s not in SECTIONS]
+    if unknown or not chosen:
+        raise XjointError(f"unknown report section(s) {unknown}: expected some of {', '.join(SECTIONS)}")
     import matplotlib
 
     matplotlib.use("Agg")
     os.makedirs(folder, exist_ok=True)
     findings = Findings()
     appendix = []
-    for name in presets():
+    for name in presets() if "presets" in chosen else []:
         robot = Robot.preset(name)
         straight = np.zeros(robot.n_joints)
         bent = np.radians(_EXAMPLE_DEG.get(name, [20.0] * robot.n_joints))
@@ -78,23 +96,34 @@ def write_report(folder: str = "report", *, quick: bool = False, full: bool = Fa
             + f"<p>End effector at the bent pose: x = {ee[0]:.4f} m, y = {ee[1]:.4f} m, "
             f"gamma = {np.degrees(ee[2]):.2f} deg.</p>"
         )
-    body = statics_section(folder, findings)
-    body += stability_section(folder, map_points=31 if quick else 181, quick=quick, findings=findings)
-    runs_by_name: dict[str, list[Run]] = {}
-    body += sim_section(folder, runs_by_name=runs_by_name, findings=findings)
-    ident_runs = runs_by_name.get(IDENTIFICATION_SCENARIO, [])
-    identified = bool(ident_runs) and ident_runs[0].result.stopped is None
-    if identified:
-        body += ident_section(folder, ident_runs[0].robot, ident_runs[0].result, findings)
-    body += discussion_section(folder, findings, identification=identified)
-    body += cables_section(folder, quick=quick)
-    body += study_section(folder, quick=quick, full=full)
-    body += mujoco_section(folder, quick=quick)
-    body += c_abi_section(folder)
+    body = ""
+    if "statics" in chosen:
+        body += statics_section(folder, findings)
+    if "stability" in chosen:
+        body += stability_section(folder, map_points=31 if quick else 181, quick=quick, findings=findings)
+    identified = False
+    if "simulation" in chosen:
+        runs_by_name: dict[str, list[Run]] = {}
+        body += sim_section(folder, runs_by_name=runs_by_name, findings=findings)
+        ident_runs = runs_by_name.get(IDENTIFICATION_SCENARIO, [])
+        identified = bool(ident_runs) and ident_runs[0].result.stopped is None
+        if identified:
+            body += ident_section(folder, ident_runs[0].robot, ident_runs[0].result, findings)
+    if "discussion" in chosen:
+        body += discussion_section(folder, findings, identification=identified)
+    if "cables" in chosen:
+        body += cables_section(folder, quick=quick)
+    if "studies" in chosen:
+        body += study_section(folder, quick=quick, full=full)
+    if "mujoco" in chosen:
+        body += mujoco_section(folder, quick=quick)
+    if "c-abi" in chosen:
+        body += c_abi_section(folder)
     intro = (
         "<p>What xjoint reproduces of the three papers it implements, computed by <code>make demo</code> "
         "(<code>xjoint report</code>"
         + (", quick grids" if quick else "") + (", the design studies at full size" if full else "")
+        + ("" if sections is None else ", sections " + ", ".join(chosen))
         + ") from the built-in robots (<code>robots/*.toml</code>, described in the appendix) and the scenario and "
         "study files of <code>examples/</code>. Every number below is computed when the report is written; the "
         "papers' values are quoted from them.</p>"

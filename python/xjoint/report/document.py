@@ -163,9 +163,11 @@ def summary_table(findings: Findings) -> str:
 
 
 def assemble(title: str, intro: str, body: str, findings: Findings, appendix: str) -> str:
-    """The whole page: title, introduction, the summary, the contents, the sections, the appendix."""
-    page_body = summary_table(findings) + body + "<section id='appendix'><h2>Appendix: the built-in robots</h2>" + appendix \
-        + "</section>"
+    """The whole page: title, introduction, the summary, the contents, the sections, the appendix
+    (none if ``appendix`` is empty)."""
+    page_body = summary_table(findings) + body
+    if appendix:
+        page_body += "<section id='appendix'><h2>Appendix: the built-in robots</h2>" + appendix + "</section>"
     page_body, _ = _number_figures(page_body)
     page_body, toc = _anchors_and_contents(page_body)
     after_summary = page_body.index("</section>") + len("</section>")  # the summary first, then the contents
