@@ -3,8 +3,16 @@ PYTHON ?= python3.11
 VENV ?= .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
+MATURIN := VIRTUAL_ENV=$(abspath $(VENV)) PATH=$(abspath $(VENV))/bin:$$PATH $(VENV)/bin/maturin
+# What the wheel is built from: when one changes, `make wheel` builds it again.
+WHEEL_SOURCES := Cargo.toml Cargo.lock pyproject.toml README.md LICENSE-MIT LICENSE-APACHE \
+	$(shell find crates/xjoint/src crates/xjoint-py python/xjoint robots examples -type f \
+	  \( -name '*.rs' -o -name '*.py' -o -name '*.pyi' -o -name '*.toml' -o -name py.typed \) \
+	  -not -path 'python/xjoint/examples/*' 2>/dev/null)
+WHEEL_STAMP := dist/.built
+INSTALLED := $(VENV)/.wheel-installed
 
-.PHONY: help demo test test-rust test-python test-c lint bench bench-c build clean
+.PHONY: help demo test check test-rust test-python test-c test-wheel lint bench bench-c build dev wheel install docs clean
 
 help:  ## list the targets
 	@grep -E '^[a-z-]+:.*## ' Makefile | sed 's/:.*## /\t/'
@@ -13,7 +21,8 @@ $(STAMP): pyproject.toml Makefile
 	@command -v $(PYTHON) >/dev/null || { echo "error: $(PYTHON) not found (set PYTHON=...)"; exit 1; }
 	$(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip
-	$(PY) -m pip install --quiet "maturin>=1.7,<2" "numpy>=1.26" "matplotlib>=3.8" "pytest>=8" "mypy>=1.10" "control>=0.10" "scipy>=1.11" "ruff>=0.6" "dask[distributed]>=2024.1" "pyarrow>=15" "mujoco>=4.1,<5" "selenium>=4.20" "hypothesis>=6.100" "tomli-w>=1.0"
+	$(PY) -m pip install --quiet "maturin>=1.7,<2" "numpy>=1.26" "matplotlib>=3.8" "pytest>=8" "mypy>=1.10" "control>=0.10" "scipy>=1.11" "ruff>=0.6" "dask[distributed]>=2024.1" "pyarrow>=15" "mujoco>=4.1,<5" "selenium>=4.20" "hypothesis>=6.100" "tomli-w>=1.0" \
+	  "sphinx==9.0.4" "furo==2025.12.19"
 	@# the report's browser test drives Debian's headless Chromium (no browser download)
 	@command -v chromium >/dev/null && command -v chromedriver >/dev/null || { \
 	  if [ "$$(id -u)" = 0 ]; then apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium chromium-driver; \
@@ -24,10 +33,34 @@ $(STAMP): pyproject.toml Makefile
 	  else echo "error: MuJoCo's offscreen rendering needs Mesa's EGL (sudo apt-get install libegl1 libegl-mesa0 libgl1-mesa-dri)"; exit 1; fi; }
 	touch $(STAMP)
 
-build: $(STAMP)  ## build the Rust extension into the virtual environment
-	VIRTUAL_ENV=$(abspath $(VENV)) PATH=$(abspath $(VENV))/bin:$$PATH $(VENV)/bin/maturin develop --release --quiet
+# The wheel (abi3: one file for every CPython >= 3.11) and the sdist, into dist/. The scenario
+# and study files go into the package (xjoint/examples/) for the time of the build only.
+$(WHEEL_STAMP): $(WHEEL_SOURCES) | $(STAMP)
+	rm -rf dist python/xjoint/examples
+	mkdir -p python/xjoint/examples/studies
+	cp examples/*.toml python/xjoint/examples/
+	cp examples/studies/*.toml python/xjoint/examples/studies/
+	$(MATURIN) build --release --out dist && $(MATURIN) sdist --out dist; \
+	  status=$$?; rm -rf python/xjoint/examples; exit $$status
+	touch $(WHEEL_STAMP)
 
-demo: build  ## write report/ for every built-in preset (and the C ABI's latency, measured first)
+wheel: $(WHEEL_STAMP)  ## build the wheel and the sdist into dist/
+	@ls -l dist/
+
+# The wheel installed into .venv as a user gets it (not editable): what demo and the tests run.
+$(INSTALLED): $(WHEEL_STAMP)
+	$(PY) -m pip install --quiet --force-reinstall --no-deps dist/xjoint-*.whl
+	touch $(INSTALLED)
+
+install: $(INSTALLED)  ## install the built wheel into .venv
+
+build: install
+
+dev: $(STAMP)  ## developers: an editable build into .venv (maturin develop; make install goes back to the wheel)
+	rm -f $(INSTALLED)
+	$(MATURIN) develop --release --quiet
+
+demo: install  ## write report/ for every built-in preset (and the C ABI's latency, measured first)
 	cargo build --release -p xjoint-c
 	@command -v gcc >/dev/null || { apt-get update && apt-get install -y gcc; }
 	mkdir -p target/c report
@@ -39,17 +72,27 @@ demo: build  ## write report/ for every built-in preset (and the C ABI's latency
 test-rust:  ## cargo tests of the core
 	cargo test --release -p xjoint
 
-test-python: build  ## pytest (API, CLI, docstrings, type stub)
+test-python: install  ## pytest against the installed wheel (API, CLI, docstrings, report, wheel in a fresh venv), type stub
 	$(PY) -m pytest -q
 	$(PY) -m mypy.stubtest xjoint._native --ignore-missing-stub
+
+test-wheel: install  ## the wheel's file list, and the wheel in a fresh venv without Rust (smoke script)
+	$(PY) -m pytest -q -m wheel python/tests/test_wheel.py
+
+check: install  ## a fast subset while iterating: rustfmt, ruff, mypy, the core's unit tests, pytest without the slow and wheel tests
+	cargo fmt --all -- --check
+	$(PY) -m ruff check python benchmarks docs
+	$(PY) -m mypy
+	cargo test --release -p xjoint --lib
+	$(PY) -m pytest -q -x -m "not slow and not wheel" --ignore=python/tests/test_fuzz.py
 
 lint: $(STAMP)  ## house rules: rustfmt, clippy (warnings are errors), ruff, mypy
 	cargo fmt --all -- --check
 	cargo clippy --release -p xjoint -p xjoint-py -p xjoint-c --all-targets -- -D warnings
-	$(PY) -m ruff check python benchmarks
+	$(PY) -m ruff check python benchmarks docs
 	$(PY) -m mypy
 
-test: lint test-rust test-python test-c  ## every test (house rules first)
+test: lint test-rust test-python test-c docs  ## every test (house rules first; the docs and their tutorials last)
 
 # The C examples: compiled with the system's gcc against the static library, run under
 # AddressSanitizer and UndefinedBehaviorSanitizer (any report fails them).
@@ -92,5 +135,23 @@ bench: build  ## criterion benchmarks of the core and the Python benchmark scrip
 	$(PY) benchmarks/bench_sim.py
 	$(MAKE) bench-c
 
+# The documentation: Sphinx (autodoc + napoleon, furo), warnings are errors. The tutorials run
+# first (docs/tutorials/*.py write the pictures their pages show), the format pages are
+# generated from the code that reads them (docs/generate.py, which then checks that the site
+# documents every public function and class), the Rust API is cargo doc's, linked; the pages
+# are opened in headless Chromium (docs/screenshots.py: pictures load, screenshots saved).
+docs: install  ## the HTML documentation into docs/_build/html (runs the tutorials)
+	rm -rf docs/_build/html docs/_generated
+	mkdir -p docs/_generated/tutorials
+	cd docs/_generated/tutorials && for t in ../../tutorials/*.py; do \
+	  echo "tutorial $$t"; MPLBACKEND=Agg $(abspath $(PY)) $$t || exit 1; done
+	$(PY) docs/generate.py docs/_generated
+	cargo doc --release --no-deps -p xjoint
+	$(PY) -m sphinx -W --keep-going -q -b html docs docs/_build/html
+	$(PY) docs/generate.py --check docs/_build/html
+	cp -r target/doc docs/_build/html/rust
+	$(PY) docs/screenshots.py docs/_build/html docs/_build/screenshots
+	@echo "documentation written: docs/_build/html/index.html"
+
 clean:
-	rm -rf $(VENV) target report
+	rm -rf $(VENV) target report dist docs/_build docs/_generated

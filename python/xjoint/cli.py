@@ -338,6 +338,9 @@ def _timestep(text: str) -> float:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
+    """Runs the command line ``argv`` (default ``sys.argv[1:]``; ``xjoint --help`` lists the
+    commands, ``xjoint COMMAND --help`` their options) and returns the exit status: 0, or 2 for
+    bad input, whose message is printed on one line to stderr (``xjoint: error: ...``)."""
     parser = argparse.ArgumentParser(prog="xjoint", description="Tendon-driven robots built from stacked X-joints.")
     sub = parser.add_subparsers(dest="command", required=True)
     sub.add_parser("presets", help="list the built-in robots")

@@ -98,14 +98,14 @@ class Identification:
     values: Array
     sigma: Array
     residual_rms: float
-    """sqrt(|Y - W v|^2 / r): the fit's residual, in the units of Y."""
+    """``sqrt(|Y - W v|^2 / r)``: the fit's residual, in the units of Y."""
     condition: float
     """Condition number of the observation matrix W."""
     rows: int
 
     @property
     def relative_sigma(self) -> Array:
-        """100 sigma_i / |v_i| [%], the quality index of seed 003 §5.2."""
+        """``100 sigma_i / |v_i|`` [%], the quality index of seed 003 §5.2."""
         with np.errstate(divide="ignore", invalid="ignore"):
             return 100.0 * self.sigma / np.abs(self.values)
 
@@ -167,7 +167,7 @@ def read_csv(path: str, n_cables: int, n_joints: int, camera: str | None = None)
 
 
 def least_squares(w: ArrayLike, y: ArrayLike, names: tuple[str, ...] | list[str]) -> Identification:
-    """v = W^+ Y with C_X = sigma_rho^2 (W^T W)^-1, sigma_rho^2 = |Y - W v|^2 / (r - n_p) (Eqs. 48-50)."""
+    """``v = W^+ Y`` with ``C_X = sigma_rho^2 (W^T W)^-1``, ``sigma_rho^2 = |Y - W v|^2 / (r - n_p)`` (Eqs. 48-50)."""
     w = np.asarray(w, dtype=float)
     y = np.asarray(y, dtype=float)
     r, n_p = w.shape

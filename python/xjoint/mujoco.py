@@ -33,7 +33,7 @@ split in two exact parts. The terms linear in the hinge angles (-r alpha of case
 tendon driven by a second motor with the same tension; the attachment joint's wrapped side
 (cases a, b: sqrt(l^2 - r^2) - r atan(sqrt(l^2 - r^2) / r) -+ r alpha / 2) is a MuJoCo
 wrap around the pulley cylinder, from a site on the pulley's bar (below the pulley, so the
-wrapped arc stays in (0, pi) for |alpha| < 90 deg) on the cable's side (``sidesite``).
+wrapped arc stays in (0, pi) for ``|alpha| < 90`` deg) on the cable's side (``sidesite``).
 MuJoCo refuses armature on a wrapping tendon, and the armature of two tendons would miss
 their cross term, so with motor inertia each motor is a slide joint of its own (mass
 I_a (R / r_d)^2, sliding along z where gravity does nothing), its position
@@ -982,7 +982,7 @@ def rigid_trajectory_end(robot: Robot, alpha0: ArrayLike, alpha_dot0: ArrayLike,
 
 def trajectory_errors(robot: Robot, alpha0: ArrayLike, alpha_dot0: ArrayLike, tensions: ArrayLike, duration: float,
                       timesteps: Sequence[float] = (2e-4, 1e-4, 5e-5)) -> list[float]:
-    """The largest |alpha| difference at ``duration`` between MuJoCo (the exported model at each
+    """The largest ``|alpha|`` difference at ``duration`` between MuJoCo (the exported model at each
     of ``timesteps``, RK4, the tensions held) and :func:`rigid_trajectory_end`."""
     mujoco = _mujoco()
     f = np.asarray(tensions, dtype=float)

@@ -480,4 +480,4 @@ def preset_toml(name: str) -> str:
     return _native.preset_toml(name)
 
 
-__all__: Sequence[str] = ["Robot", "Cable", "Evaluation", "presets", "preset_toml"]
+__all__: Sequence[str] = ["Robot", "Cable", "Evaluation", "presets", "preset_toml", "routing_strategies", "metamodule_splits"]

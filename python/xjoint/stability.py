@@ -74,7 +74,7 @@ class LinearModel:
 
     @property
     def max_real(self) -> float:
-        """Largest real part of the poles (continuous time), or log(max |pole|) / period (sampled),
+        """Largest real part of the poles (continuous time), or ``log(max |pole|) / period`` (sampled),
         the structural zero poles excluded."""
         if self.period is None:
             return float(self._decisive_poles.real.max())

@@ -117,7 +117,7 @@ def cobot_dc_gain(eq: Equilibrium) -> np.ndarray:
 def sampled_cobot(eq: Equilibrium, masses: tuple[float, ...] = (0.05, 0.1, 0.5, 2.0),
                   periods: tuple[float | None, ...] = (None, 1e-3, 1e-2)) -> list[tuple[float, list[float]]]:
     """The cobot (D_d = 40) in continuous time and sampled at the control period: the decay rate
-    (max Re(s), or ln(max |z|) / T) per M_d and period."""
+    (``max Re(s)``, or ``ln(max |z|) / T``) per M_d and period."""
     robot = Robot.preset("4j3c-force")
     out = []
     for m_d in masses:

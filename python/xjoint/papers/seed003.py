@@ -27,7 +27,7 @@ PAPER_TABLE1: dict[str, Any] = {
 }
 PAPER_TABLE2: dict[str, list[float]] = {"k": [5378.0, 5364.0, 6231.0, 1908.0], "lambda": [103.3, 88.7, 53.2, 120.9],
                                         "c_a": [516.8, 185.9, -273.3, 241.5]}
-#: seed 003 Fig. 8: mean |alpha_hat - alpha_camera| [deg] by Eq. 33 and by Eq. 35, per cable model
+#: seed 003 Fig. 8: mean ``|alpha_hat - alpha_camera|`` [deg] by Eq. 33 and by Eq. 35, per cable model
 PAPER_FIG8 = {"inelastic (x_c = 0)": (7.87, 2.79), "model 1 (k of Table 1 style, lambda = 0)": (1.67, 1.84),
               "model 2 (k, lambda of Table 2 style)": (1.51, 1.36)}
 # seed 003 Table 3: (e_alpha, e) [deg] of the control with and without pulleys, simulated on the
@@ -126,14 +126,14 @@ def encoder_estimates(robot: Robot, result: SimResult, data: ident.Measurements,
 
 
 def estimation_and_tracking(r: SimResult) -> tuple[float, float]:
-    """Seed 003 Table 3's errors [deg]: e_alpha = mean |alpha - alpha_hat|, e = mean |alpha_d - alpha_hat|."""
+    """Seed 003 Table 3's errors [deg]: e_alpha = mean ``|alpha - alpha_hat|``, e = mean ``|alpha_d - alpha_hat|``."""
     return (float(np.degrees(np.abs(r.alpha - r.alpha_measured)).mean()),
             float(np.degrees(np.abs(r.q_d - r.alpha_measured)).mean()))
 
 
 def table3_tests(examples: str = EXAMPLES) -> dict[str, Any] | None:
     """Table 3 style: the tests 1-3 of ``seed003-sec7-3x-joint-ctc.toml`` on a rigid-cable and an
-    elastic-cable plant. ``rows``: (plant, test, e_alpha, e, true e = mean |alpha_d - alpha|,
+    elastic-cable plant. ``rows``: (plant, test, e_alpha, e, true e = mean ``|alpha_d - alpha|``,
     stopped); ``paper``: the scenario's [paper] table. None without the scenario file."""
     path = os.path.join(examples, "seed003-sec7-3x-joint-ctc.toml")
     if not os.path.exists(path):
