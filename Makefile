@@ -69,11 +69,16 @@ demo: install  ## write report/ for every built-in preset (and the C ABI's laten
 	$(VENV)/bin/xjoint report -o report
 	@echo "report written: report/index.html"
 
+# The lib's and the integration tests' binaries, then the doc tests; the examples are not linked
+# here (clippy --all-targets checks them), each would be one more LTO link of the whole core.
 test-rust:  ## cargo tests of the core
-	cargo test --release -p xjoint
+	cargo test --release -p xjoint --lib --tests
+	cargo test --release -p xjoint --doc
 
+# python/tests, and the docstring examples of the installed package (--pyargs xjoint: the
+# wheel's modules in .venv, not python/xjoint, which has no extension in a clean checkout).
 test-python: install  ## pytest against the installed wheel (API, CLI, docstrings, report, wheel in a fresh venv), type stub
-	$(PY) -m pytest -q
+	$(PY) -m pytest -q python/tests --pyargs xjoint
 	$(PY) -m mypy.stubtest xjoint._native --ignore-missing-stub
 
 test-wheel: install  ## the wheel's file list, and the wheel in a fresh venv without Rust (smoke script)
@@ -84,7 +89,7 @@ check: install  ## a fast subset while iterating: rustfmt, ruff, mypy, the core'
 	$(PY) -m ruff check python benchmarks docs
 	$(PY) -m mypy
 	cargo test --release -p xjoint --lib
-	$(PY) -m pytest -q -x -m "not slow and not wheel" --ignore=python/tests/test_fuzz.py
+	$(PY) -m pytest -q -x -m "not slow and not wheel" --ignore=python/tests/test_fuzz.py python/tests --pyargs xjoint
 
 lint: $(STAMP)  ## house rules: rustfmt, clippy (warnings are errors), ruff, mypy
 	cargo fmt --all -- --check
