@@ -4,6 +4,8 @@ The API pages (``_generated/api/``) and the TOML format pages (``_generated/*.rs
 written by ``generate.py`` and the tutorials' pictures by ``tutorials/*.py`` before Sphinx runs;
 autodoc imports the installed package (the wheel ``make install`` puts into ``.venv``)."""
 
+import re
+
 import xjoint
 
 project = "xjoint"
@@ -29,3 +31,18 @@ except ImportError:  # the Makefile installs furo; a plain Sphinx still builds t
     html_theme = "alabaster"
 html_title = f"xjoint {release}"
 html_static_path: list[str] = []
+
+
+def _absolute_values(app, what, name, obj, options, lines):
+    """The docstrings write absolute values and norms as ``|x|`` and use no RST substitutions:
+    a bar outside inline literals and doctest lines is escaped (read as text, not as a
+    substitution reference)."""
+    for i, line in enumerate(lines):
+        if line.lstrip().startswith((">>>", "...")):
+            continue
+        parts = re.split(r"(``.*?``)", line)
+        lines[i] = "".join(p if p.startswith("``") else p.replace("|", "\\|") for p in parts)
+
+
+def setup(app):
+    app.connect("autodoc-process-docstring", _absolute_values)

@@ -32,13 +32,26 @@ from typing import Any
 
 ROOT = os.path.normpath(os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
 
-#: the modules of the API reference, in the order of the pages (each with a page of its own)
-MODULES = [
+#: the order of the API pages; every other public module of the package follows, alphabetically
+ORDER = [
     "xjoint", "xjoint.robot", "xjoint.statics", "xjoint.control", "xjoint.stability", "xjoint.workspace",
     "xjoint.sim", "xjoint.trajectory", "xjoint.scenario", "xjoint.ident", "xjoint.study", "xjoint.optimize",
-    "xjoint.mujoco", "xjoint.plots", "xjoint.errors", "xjoint.papers", "xjoint.papers.seed000",
-    "xjoint.papers.seed001", "xjoint.papers.seed003", "xjoint.report", "xjoint.cli",
+    "xjoint.mujoco", "xjoint.view", "xjoint.plots", "xjoint.errors", "xjoint.papers", "xjoint.report", "xjoint.cli",
 ]
+
+
+def _modules() -> list[str]:
+    """Every public module of the installed package (no part of its dotted name starts with _)."""
+    import pkgutil
+
+    import xjoint
+
+    found = {"xjoint"} | {m.name for m in pkgutil.walk_packages(xjoint.__path__, "xjoint.")
+                          if not any(part.startswith("_") for part in m.name.split("."))}
+    return [m for m in ORDER if m in found] + sorted(found - set(ORDER))
+
+
+MODULES = _modules()
 
 
 def fail(message: str) -> None:
@@ -97,7 +110,7 @@ def write_api(out: str) -> None:
         obj = getattr(xjoint, export)
         if inspect.ismodule(obj):
             if obj.__name__ not in MODULES:
-                fail(f"xjoint.{export} is a module without a page: add it to MODULES")
+                fail(f"xjoint.{export} is a module without a page")
             rows.append([f":mod:`{obj.__name__}`", "module"])
         elif inspect.isclass(obj) or inspect.isfunction(obj):
             # documented where it is defined, or (defined in the extension) where a module exports it

@@ -8,13 +8,14 @@ Usage: ``python docs/screenshots.py docs/_build/html docs/_build/screenshots``
 
 from __future__ import annotations
 
+import glob
 import os
 import shutil
 import sys
 import time
 
 PAGES = {  # screenshot name: (page, element to scroll to, or None)
-    "api-pctc.png": ("_generated/api/03-xjoint.control.html", "xjoint.control.Pctc"),
+    "api-pctc.png": ("_generated/api/*-xjoint.control.html", "xjoint.control.Pctc"),
     "tutorial-paper-to-robot.png": ("tutorials/paper_to_robot.html", None),
     "tutorial-paper-to-robot-stability.png": ("tutorials/paper_to_robot.html", "paper_to_robot-stability"),
 }
@@ -40,10 +41,11 @@ def main(html: str, out: str) -> int:
     problems = []
     try:
         for name, (page, anchor) in PAGES.items():
-            path = os.path.abspath(os.path.join(html, page))
-            if not os.path.exists(path):
-                problems.append(f"{page}: no such page")
+            paths = glob.glob(os.path.join(html, page))
+            if len(paths) != 1:
+                problems.append(f"{page}: expected one page, found {paths}")
                 continue
+            path = os.path.abspath(paths[0])
             driver.get("file://" + path)
             broken = driver.execute_script(
                 "return Array.from(document.images).filter(i => !i.complete || i.naturalWidth === 0).map(i => i.src);")

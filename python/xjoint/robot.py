@@ -480,4 +480,5 @@ def preset_toml(name: str) -> str:
     return _native.preset_toml(name)
 
 
-__all__: Sequence[str] = ["Robot", "Cable", "Evaluation", "presets", "preset_toml", "routing_strategies", "metamodule_splits"]
+__all__: Sequence[str] = ["Robot", "Cable", "PulleyContact", "Evaluation", "presets", "preset_toml", "routing_strategies",
+                          "metamodule_splits"]

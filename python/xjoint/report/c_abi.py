@@ -14,6 +14,8 @@ from ..plots import plot_latency
 
 
 def c_abi_section(folder: str) -> str:
+    """The C ABI section's HTML: the latency table and histogram when ``folder`` holds
+    ``c-latency.csv`` and ``c-latency-hist.csv`` (written by ``make demo``), else a note."""
     table_csv, hist_csv = os.path.join(folder, "c-latency.csv"), os.path.join(folder, "c-latency-hist.csv")
     head = ("<section id='c-abi'><h2>The controllers through the C ABI</h2><p>Every controller is callable from C and "
             "C++ (<code>crates/xjoint-c</code>, header <code>include/xjoint.h</code>; see the README's \"Deploying a "

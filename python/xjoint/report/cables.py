@@ -16,6 +16,9 @@ from ..robot import Robot, presets
 
 
 def cables_section(folder: str, *, quick: bool = False) -> str:
+    """The cable physics section's HTML: per preset and cable, the shares of random poses (100
+    with ``quick``, else 400) in which it touches its pulleys, and the 3-X robot's contact maps
+    (31 or 81 points per axis, the figure into ``folder``)."""
     poses = 100 if quick else 400
     rows = []
     for name in presets():

@@ -141,6 +141,8 @@ def _anchors_and_contents(body: str) -> tuple[str, str]:
 
 
 def summary_table(findings: Findings) -> str:
+    """The summary section's HTML: the three papers, the count of each verdict, and one row per
+    finding linking to its section."""
     rows = []
     for f in findings.rows:
         css = f.verdict.replace(" ", "-")

@@ -18,6 +18,8 @@ from ..robot import Robot, presets
 
 
 def mujoco_section(folder: str, quick: bool = False) -> str:
+    """The MuJoCo section's HTML (the cross-validation of the export, the Fig. 11 run on both
+    plants, rendered frames); its figures go into ``folder``; a note when MuJoCo is missing."""
     try:
         from .. import mujoco as xmj
 

@@ -22,6 +22,8 @@ from ..study import pareto_front
 
 
 def study_section(folder: str, quick: bool = False, full: bool = False) -> str:
+    """The design studies' HTML: the seed 001 spring study, the seed 003 routing and cable-count
+    studies (small with ``quick``, full size with ``full``); their figures go into ``folder``."""
     return ("<section id='studies'><h2>Design studies</h2>" + _spring_study(folder, quick, full)
             + _routing_study(folder, quick, full) + _cable_count_study(folder, quick, full) + "</section>")
 
