@@ -346,14 +346,20 @@ def test_ctrl_c_stops_a_long_map_a_workspace_map_and_a_simulation(capfd):
     big = [np.linspace(-90, 90, 801)] * 2  # several seconds on this machine
     eq = robot.equilibrium({"x": -0.05, "y": 0.25}, f_min=10.0)
     long_run = xjoint.trajectory.cycloidal(robot.end_effector(eq.alpha)[:2], [-0.05, 0.25], 60.0)
-    for run in (lambda: xjoint.stability_map(robot, ctrl, big, progress=True),
-                lambda: xjoint.feasible_workspace(robot, big, f_max=60.0),
-                lambda: xjoint.simulate(robot, ctrl, long_run, duration=60.0, substeps=100, alpha0=eq.alpha)):
-        timer = threading.Timer(0.2, lambda: _thread.interrupt_main(signal.SIGINT))
-        timer.start()
-        with pytest.raises(KeyboardInterrupt):
-            run()
-        timer.join()
+    # Python's own SIGINT handler, as in a terminal: a process started in the background by a
+    # shell without job control inherits SIGINT ignored, and interrupt_main then does nothing
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    try:
+        for run in (lambda: xjoint.stability_map(robot, ctrl, big, progress=True),
+                    lambda: xjoint.feasible_workspace(robot, big, f_max=60.0),
+                    lambda: xjoint.simulate(robot, ctrl, long_run, duration=60.0, substeps=100, alpha0=eq.alpha)):
+            timer = threading.Timer(0.2, lambda: _thread.interrupt_main(signal.SIGINT))
+            timer.start()
+            with pytest.raises(KeyboardInterrupt):
+                run()
+            timer.join()
+    finally:
+        signal.signal(signal.SIGINT, previous)
     counts = re.findall(r"(\d+)/(\d+)", capfd.readouterr().err)
     done, total = (int(v) for v in counts[-1])
     assert 0 < done < total, f"the map stopped at {done} of {total} points"
