@@ -203,6 +203,9 @@ where
     .max(1);
     let states: Vec<S> = (0..threads).map(|_| make()).collect::<Result<_>>()?;
     let next_row = AtomicUsize::new(0);
+    if let Some(i) = interrupt {
+        i.begin((n_rows * row_len) as u64);
+    }
     let mut rows: Vec<(usize, Vec<PointResult>)> = std::thread::scope(|scope| {
         let workers: Vec<_> = states
             .into_iter()
@@ -219,6 +222,9 @@ where
                         let mut warm = None;
                         let results = (0..row_len).map(|c| point(&mut state, row * row_len + c, &mut warm)).collect();
                         out.push((row, results));
+                        if let Some(i) = interrupt {
+                            i.advance(row_len as u64);
+                        }
                     }
                 })
             })

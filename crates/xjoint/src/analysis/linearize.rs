@@ -18,13 +18,21 @@ pub(super) fn central_differences(
     x0: &[f64],
     rows: usize,
     eps: f64,
+    interrupt: Option<&crate::Interrupt>,
     mut f: impl FnMut(&[f64], &mut [f64]) -> Result<()>,
 ) -> Result<DMatrix<f64>> {
     let size = x0.len();
     let mut a = DMatrix::zeros(rows, size);
     let (mut fp, mut fm) = (vec![0.0; rows], vec![0.0; rows]);
     let mut x = x0.to_vec();
+    if let Some(i) = interrupt {
+        i.begin(size as u64);
+    }
     for i in 0..size {
+        crate::interrupt::check(interrupt, "linearisation")?;
+        if let Some(int) = interrupt {
+            int.advance(1);
+        }
         let h = eps * (1.0 + x0[i].abs());
         x[i] = x0[i] + h;
         f(&x, &mut fp)?;
@@ -59,7 +67,7 @@ pub fn linearize(
     let mut y = vec![0.0; cl.n_outputs()];
     let mut rate = vec![0.0; nx];
     let at_rest = cl.evaluate(x0, u0, &mut rate, &mut y).and_then(|_| check_at_rest(&rate));
-    let a = at_rest.and_then(|_| central_differences(x0, nx, eps, |x, out| cl.evaluate(x, u0, out, &mut y)));
+    let a = at_rest.and_then(|_| central_differences(x0, nx, eps, None, |x, out| cl.evaluate(x, u0, out, &mut y)));
     cl.ctrl.set_state(state0)?;
     a
 }
@@ -351,6 +359,7 @@ fn null_space_of_row(row: &[f64]) -> Result<DMatrix<f64>> {
 /// coordinate), the desired forces (PHFMC), and in free motion the force on
 /// the end effector [f_x, f_y]. Outputs: x, y, gamma, their rates, the
 /// tensions, and on a wall the contact force along the wall normal.
+/// `interrupt`: stops it between columns; its progress counts the columns.
 #[allow(clippy::too_many_arguments)]
 pub fn linearize_state_space(
     robot: &Robot,
@@ -361,13 +370,14 @@ pub fn linearize_state_space(
     f_ext0: Option<&[f64]>,
     contact: Contact,
     eps: f64,
+    interrupt: Option<&crate::Interrupt>,
 ) -> Result<StateSpace> {
     let (mut cl, point, nx) = ClosedLoop::at(robot, ctrl, alpha0, state0, r, f_ext0, contact, eps)?;
     let ny = cl.n_outputs();
     let (mut rate, mut y0) = (vec![0.0; nx], vec![0.0; ny]);
     let at_rest = cl.evaluate(&point[..nx], &point[nx..], &mut rate, &mut y0).and_then(|_| check_at_rest(&rate));
     let jac = at_rest.and_then(|_| {
-        central_differences(&point, nx + ny, eps, |p, out| {
+        central_differences(&point, nx + ny, eps, interrupt, |p, out| {
             let (x, u) = p.split_at(nx);
             let (xdot, y) = out.split_at_mut(nx);
             cl.evaluate(x, u, xdot, y)

@@ -343,6 +343,9 @@ pub fn reduced_angle_map(
     .min(n_rows)
     .max(1);
     let done = AtomicUsize::new(0);
+    if let Some(i) = &options.interrupt {
+        i.begin(total as u64);
+    }
     let finished = AtomicBool::new(false);
     let next_row = AtomicUsize::new(0);
     type Row = (usize, RowResults);
@@ -409,6 +412,9 @@ pub fn reduced_angle_map(
                             results.max_real.push(v);
                             results.det_jc.push(det);
                             done.fetch_add(1, Ordering::Relaxed);
+                            if let Some(i) = &options.interrupt {
+                                i.advance(1);
+                            }
                         }
                         mine.push((row, results));
                     }

@@ -27,6 +27,7 @@ fn sampled_map(
     (period, substeps): (f64, usize),
     next: &mut [f64],
     y: &mut [f64],
+    interrupt: Option<&crate::Interrupt>,
 ) -> Result<()> {
     let n = robot.n_joints();
     let (alpha, rest) = x.split_at(n);
@@ -51,6 +52,7 @@ fn sampled_map(
     // the plant of the simulation, rigid cables, RK4 with the tensions held (zero-order hold)
     let mut external = |_: &crate::Data, _: &[f64]| f_ext;
     for _ in 0..substeps {
+        crate::interrupt::check(interrupt, "linearisation")?;
         plant.step(period / substeps as f64, &mut external)?;
     }
     next[..2 * n].copy_from_slice(&plant.state()[..2 * n]); // without friction: LuGre's bristles stay at rest
@@ -66,6 +68,7 @@ fn sampled_map(
 /// discrete step; stable when every eigenvalue of A lies inside the unit
 /// circle. Signals as in [`linearize_state_space`] in free motion (the
 /// inputs held over the period; the tensions are those applied over it).
+/// `interrupt`: stops it within a period's substeps; its progress counts the columns.
 #[allow(clippy::too_many_arguments)]
 pub fn linearize_discrete_state_space(
     robot: &Robot,
@@ -77,6 +80,7 @@ pub fn linearize_discrete_state_space(
     period: f64,
     substeps: usize,
     eps: f64,
+    interrupt: Option<&crate::Interrupt>,
 ) -> Result<StateSpace> {
     let n = robot.n_joints();
     check_vector("alpha0", alpha0, n)?;
@@ -113,16 +117,17 @@ pub fn linearize_discrete_state_space(
         (period, substeps),
         &mut next0,
         &mut y0,
+        interrupt,
     )
     .and_then(|_| {
         let rate: Vec<f64> = next0.iter().zip(&point[..nx]).map(|(a, b)| (a - b) / period).collect();
         check_at_rest(&rate)
     });
     let jac = at_rest.and_then(|_| {
-        central_differences(&point, nx + ny, eps, |p, out| {
+        central_differences(&point, nx + ny, eps, interrupt, |p, out| {
             let (x, u) = p.split_at(nx);
             let (next, y) = out.split_at_mut(nx);
-            sampled_map(robot, &mut plant, ctrl, x, u, (dim, force0.len()), f_ext0, (period, substeps), next, y)
+            sampled_map(robot, &mut plant, ctrl, x, u, (dim, force0.len()), f_ext0, (period, substeps), next, y, interrupt)
         })
     });
     ctrl.set_state(state0)?;
@@ -143,5 +148,5 @@ pub fn linearize_discrete(
     substeps: usize,
     eps: f64,
 ) -> Result<DMatrix<f64>> {
-    Ok(linearize_discrete_state_space(robot, ctrl, alpha0, state0, r, f_ext, period, substeps, eps)?.a)
+    Ok(linearize_discrete_state_space(robot, ctrl, alpha0, state0, r, f_ext, period, substeps, eps, None)?.a)
 }

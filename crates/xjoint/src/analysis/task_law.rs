@@ -367,7 +367,7 @@ impl TaskLawLinearizer {
         if min_cable >= nc {
             return Err(Error::input("min_cable", format!("must be a cable index < {nc}, got {min_cable}")));
         }
-        robot.stiffness_into(&mut self.k, alpha0, tensions0, &[0.0; 3])?;
+        robot.stiffness_into(&mut self.k, alpha0, tensions0, &[0.0; 3], None)?;
         if !data.holds_configuration(alpha0) {
             robot.evaluate_for_control(data, alpha0, &self.zeros)?;
         }

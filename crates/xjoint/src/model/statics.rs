@@ -23,6 +23,7 @@ use crate::model::cables::{segment_length_generic, segment_length_parts, Segment
 use crate::model::joint::{shape, JointGeometry};
 use crate::model::pulleys::PulleyContact;
 use crate::model::robot::Robot;
+use crate::Interrupt;
 
 /// Total potential Phi(alpha) = U + sum f_j l_j - f_q . q, generic over the scalar;
 /// without `separable` only its terms that couple the joints (gravity and the
@@ -88,11 +89,20 @@ fn taut_lengths_term<D: DualNum<Primitive = f64> + Copy>(robot: &Robot, alpha: &
     Ok(sum)
 }
 
-/// Adds to `k` the Hessian of `phi` at alpha, one hyper-dual evaluation per pair of joints.
-fn add_hessian(k: &mut DMatrix<f64>, alpha: &[f64], phi: impl Fn(&[HyperDual64]) -> Result<HyperDual64>) -> Result<()> {
+/// Adds to `k` the Hessian of `phi` at alpha, one hyper-dual evaluation per pair of joints
+/// (n^3 work: with `interrupt` set it stops between rows, `k` then incomplete).
+fn add_hessian(
+    k: &mut DMatrix<f64>,
+    alpha: &[f64],
+    interrupt: Option<&Interrupt>,
+    phi: impl Fn(&[HyperDual64]) -> Result<HyperDual64>,
+) -> Result<()> {
     let n = alpha.len();
     let mut x = vec![HyperDual64::from_re(0.0); n];
     for i in 0..n {
+        if interrupt.is_some_and(Interrupt::is_set) {
+            return Ok(());
+        }
         for j in 0..=i {
             for (m, xm) in x.iter_mut().enumerate() {
                 let e1 = if m == i { 1.0 } else { 0.0 };
@@ -151,6 +161,9 @@ pub struct EquilibriumOptions {
     pub max_iterations: usize,
     /// Tolerance on the torque residual [N m].
     pub tolerance: f64,
+    /// Set from another thread to stop the solve (`Error::Interrupted`); its progress
+    /// counts Newton iterations against n_cables x max_iterations.
+    pub interrupt: Option<Interrupt>,
 }
 
 impl Default for EquilibriumOptions {
@@ -163,6 +176,7 @@ impl Default for EquilibriumOptions {
             start_min_cable: None,
             max_iterations: 100,
             tolerance: 1e-10,
+            interrupt: None,
         }
     }
 }
@@ -179,6 +193,9 @@ pub struct Equilibrium {
     /// Newton iterations (all choices of the cable at f_min tried included).
     pub iterations: usize,
 }
+
+/// The iteration cap of [`Robot::rest_pose`].
+const REST_POSE_ITERATIONS: usize = 300;
 
 /// The rest pose: all tensions zero.
 #[derive(Clone, Debug, PartialEq)]
@@ -197,13 +214,21 @@ impl Robot {
     pub fn stiffness(&self, alpha: &[f64], tensions: &[f64], f_ext: Option<&[f64]>) -> Result<DMatrix<f64>> {
         let n = self.n_joints;
         let mut k = DMatrix::zeros(n, n);
-        self.stiffness_into(&mut k, alpha, tensions, &wrench(f_ext)?)?;
+        self.stiffness_into(&mut k, alpha, tensions, &wrench(f_ext)?, None)?;
         Ok(k)
     }
 
     /// [`Robot::stiffness`] into an n x n buffer (allocates only with gravity
-    /// or an end-effector force, for their hyper-dual Hessian).
-    pub(crate) fn stiffness_into(&self, k: &mut DMatrix<f64>, alpha: &[f64], tensions: &[f64], wr: &[f64; 3]) -> Result<()> {
+    /// or an end-effector force, for their hyper-dual Hessian); `Error::Interrupted`
+    /// when `interrupt` is set meanwhile.
+    pub(crate) fn stiffness_into(
+        &self,
+        k: &mut DMatrix<f64>,
+        alpha: &[f64],
+        tensions: &[f64],
+        wr: &[f64; 3],
+        interrupt: Option<&Interrupt>,
+    ) -> Result<()> {
         self.check_alpha(alpha)?;
         check_vector("tensions", tensions, self.n_cables())?;
         let wr = *wr;
@@ -224,7 +249,8 @@ impl Robot {
         }
         // Gravity, the end-effector force and taut cables couple the joints: exact Hessian by hyper-dual numbers.
         if self.gravity != [0.0, 0.0] || wr != [0.0; 3] || self.pulley_contact == PulleyContact::Taut {
-            add_hessian(k, alpha, |x| potential(self, x, tensions, &wr, false))?;
+            add_hessian(k, alpha, interrupt, |x| potential(self, x, tensions, &wr, false))?;
+            crate::interrupt::check(interrupt, "stiffness")?;
         }
         if k.iter().any(|v| !v.is_finite()) {
             return Err(Error::numerical("stiffness", format!("non-finite Hessian at alpha = {alpha:?}")));
@@ -296,6 +322,22 @@ impl Robot {
     /// the potential energy reached from `start` (default: straight) by a
     /// Newton method with a Levenberg-Marquardt shift and an energy line search.
     pub fn rest_pose(&self, start: Option<&[f64]>) -> Result<RestPose> {
+        self.rest_pose_with(start, None)
+    }
+
+    /// [`Robot::rest_pose`] that stops with `Error::Interrupted` when `interrupt` is set
+    /// (checked in every iteration and every row of the Hessian); its progress counts the
+    /// iterations against the cap of 300.
+    pub fn rest_pose_with(&self, start: Option<&[f64]>, interrupt: Option<&Interrupt>) -> Result<RestPose> {
+        if let Some(i) = interrupt {
+            i.begin(REST_POSE_ITERATIONS as u64);
+        }
+        let done = |r: RestPose| {
+            if let Some(i) = interrupt {
+                i.finish();
+            }
+            Ok(r)
+        };
         let n = self.n_joints;
         let mut alpha = match start {
             Some(s) => {
@@ -308,9 +350,14 @@ impl Robot {
         let mut data = self.create_data();
         let energy = |a: &[f64]| -> Result<f64> { self.potential_energy(a) };
         let mut u = energy(&alpha)?;
-        for iteration in 0..300 {
+        for iteration in 0..REST_POSE_ITERATIONS {
+            crate::interrupt::check(interrupt, "rest pose")?;
+            if let Some(i) = interrupt {
+                i.advance(1);
+            }
             let grad = DVector::from_vec(self.static_residual_with(&mut data, &alpha, &zero_f, &[0.0; 3])?);
-            let k = self.stiffness(&alpha, &zero_f, None)?;
+            let mut k = DMatrix::zeros(n, n);
+            self.stiffness_into(&mut k, &alpha, &zero_f, &[0.0; 3], interrupt)?;
             let gmax = grad.amax();
             if gmax < 1e-11 {
                 let eig = k.clone().symmetric_eigen();
@@ -330,7 +377,7 @@ impl Robot {
                             ),
                         ));
                     }
-                    return Ok(RestPose { alpha, residual: gmax, iterations: iteration, min_stiffness });
+                    return done(RestPose { alpha, residual: gmax, iterations: iteration, min_stiffness });
                 }
                 // A saddle or a maximum (e.g. a straight robot buckling under gravity):
                 // leave it along the direction of negative stiffness.
@@ -381,13 +428,13 @@ impl Robot {
                     // at the rounding level of the energy: the gradient is as small as it gets
                     let min_stiffness = k.symmetric_eigenvalues().min();
                     if min_stiffness > 0.0 {
-                        return Ok(RestPose { alpha, residual: gmax, iterations: iteration, min_stiffness });
+                        return done(RestPose { alpha, residual: gmax, iterations: iteration, min_stiffness });
                     }
                 }
                 return Err(Error::numerical("rest pose", format!("line search failed at alpha = {alpha:?} (gradient {gmax:.3e} N m)")));
             }
         }
-        Err(Error::numerical("rest pose", "no convergence in 300 iterations"))
+        Err(Error::numerical("rest pose", format!("no convergence in {REST_POSE_ITERATIONS} iterations")))
     }
 
     /// Static equilibrium with minimum tension for the given targets
@@ -502,9 +549,19 @@ impl Robot {
         let mut best: Option<(usize, f64, f64)> = None;
         let mut iterations = 0;
         let mut attempts = Vec::new();
+        if let Some(i) = &options.interrupt {
+            i.begin((nc * options.max_iterations) as u64);
+        }
         for k in 0..nc {
             let cable = sv.order[k];
-            match self.newton_equilibrium(data, sv, cable, &wr, options) {
+            let outcome = self.newton_equilibrium(data, sv, cable, &wr, options);
+            crate::interrupt::check(options.interrupt.as_ref(), "equilibrium")?;
+            if let Some(i) = &options.interrupt {
+                // the iterations this choice of cable did not need
+                let end = ((k + 1) * options.max_iterations) as u64;
+                i.advance(end.saturating_sub(i.progress().0));
+            }
+            match outcome {
                 Ok((res, it)) => {
                     iterations += it;
                     let lowest = sv.f.iter().cloned().fold(f64::INFINITY, f64::min);
@@ -529,6 +586,9 @@ impl Robot {
                     attempts.push(format!("'{}' at f_min: {msg}", self.cables[cable].name));
                 }
             }
+        }
+        if let Some(i) = &options.interrupt {
+            i.finish();
         }
         match best {
             Some((min_cable, residual, _)) => Ok(SolvedEquilibrium { min_cable, residual, iterations }),
@@ -671,7 +731,10 @@ impl Robot {
                 return Ok((torque_res, it));
             }
             // Jacobian [[K, -Z], [J_t, 0], [0, e_cable]]
-            self.stiffness_into(&mut sv.stiffness, &sv.iterate_alpha, &sv.f, wr).map_err(|e| (fail(e), it))?;
+            if let Some(i) = &options.interrupt {
+                i.advance(1);
+            }
+            self.stiffness_into(&mut sv.stiffness, &sv.iterate_alpha, &sv.f, wr, options.interrupt.as_ref()).map_err(|e| (fail(e), it))?;
             let jac = &mut sv.jac;
             jac.fill(0.0);
             jac.view_mut((0, 0), (n, n)).copy_from(&sv.stiffness);
@@ -933,7 +996,7 @@ mod tests {
                 let f: Vec<f64> = (0..robot.n_cables()).map(|j| 12.0 + 5.0 * j as f64).collect();
                 let k = robot.stiffness(&alpha, &f, Some(&f_ext)).unwrap();
                 let mut reference = DMatrix::zeros(n, n);
-                add_hessian(&mut reference, &alpha, |x| potential(&robot, x, &f, &f_ext, true)).unwrap();
+                add_hessian(&mut reference, &alpha, None, |x| potential(&robot, x, &f, &f_ext, true)).unwrap();
                 let gap = (&k - &reference).amax() / reference.amax();
                 assert!(gap < 1e-12, "{name}: relative gap {gap}");
             }

@@ -385,9 +385,13 @@ pub fn simulate(
             (buf.0, buf.1)
         })
     };
+    if let Some(i) = &options.interrupt {
+        i.begin(steps as u64);
+    }
     for step in 0..steps {
-        if crate::interrupt::requested(&options.interrupt) {
-            return Err(Error::Interrupted { what: "simulation".into() });
+        if let Some(i) = &options.interrupt {
+            crate::interrupt::check(Some(i), "simulation")?;
+            i.advance(1);
         }
         let t = step as f64 * period;
         // measure at the current state
