@@ -25,9 +25,6 @@ pub(super) fn central_differences(
     let mut a = DMatrix::zeros(rows, size);
     let (mut fp, mut fm) = (vec![0.0; rows], vec![0.0; rows]);
     let mut x = x0.to_vec();
-    if let Some(i) = interrupt {
-        i.begin(size as u64);
-    }
     for i in 0..size {
         crate::interrupt::check(interrupt, "linearisation")?;
         if let Some(int) = interrupt {
@@ -375,6 +372,10 @@ pub fn linearize_state_space(
     let (mut cl, point, nx) = ClosedLoop::at(robot, ctrl, alpha0, state0, r, f_ext0, contact, eps)?;
     let ny = cl.n_outputs();
     let (mut rate, mut y0) = (vec![0.0; nx], vec![0.0; ny]);
+    if let Some(i) = interrupt {
+        i.begin(point.len() as u64 + 1); // the point itself, then a column per state and input
+        i.advance(1);
+    }
     let at_rest = cl.evaluate(&point[..nx], &point[nx..], &mut rate, &mut y0).and_then(|_| check_at_rest(&rate));
     let jac = at_rest.and_then(|_| {
         central_differences(&point, nx + ny, eps, interrupt, |p, out| {

@@ -106,6 +106,10 @@ pub fn linearize_discrete_state_space(
     // rigid cables, RK4, no actuator limit: the tensions are the controller's (all >= f_min >= 0)
     let mut plant = Plant::new(robot, PlantOptions::default())?;
     let (mut next0, mut y0) = (vec![0.0; nx], vec![0.0; ny]);
+    if let Some(i) = interrupt {
+        i.begin(point.len() as u64 + 1); // the point itself, then a column per state and input
+        i.advance(1);
+    }
     let at_rest = sampled_map(
         robot,
         &mut plant,
