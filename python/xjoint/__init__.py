@@ -18,7 +18,7 @@ True
 
 from . import ident, study, trajectory
 from .control import Admittance, ContactSupervisor, Diagnostics, JointCtc, Pctc, Phfmc, TaskCtc
-from .errors import XjointError
+from .errors import InternalError, XjointError
 from .robot import Cable, Evaluation, PulleyContact, Robot, metamodule_splits, preset_toml, presets, routing_strategies
 from .sim import Hand, JointStop, PlantOptions, SensorOptions, SimResult, Wall, simulate
 from .stability import LinearModel, StabilityMap, StabilityPath, indicators, linearize, stability_map, stability_path
@@ -37,6 +37,7 @@ __all__ = [
     "Projection",
     "Distribution",
     "XjointError",
+    "InternalError",
     "distribute_tensions",
     "TaskCtc",
     "Pctc",

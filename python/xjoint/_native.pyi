@@ -1,11 +1,17 @@
 """Type stub of the private native module (checked with mypy.stubtest)."""
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from typing import Any, final
+
+_Progress = Callable[[int, int], object] | None
 
 class XjointError(ValueError):
     field: str
     reason: str
+
+class InternalError(XjointError): ...
+
+def _debug_panic(in_worker: bool = False) -> None: ...
 
 @final
 class Robot:
@@ -59,7 +65,9 @@ class Robot:
     def potential_energy(self, alpha: list[float]) -> float: ...
     def joint_geometry(self, alpha: list[float]) -> list[dict[str, tuple[float, float, float]]]: ...
     def joint_points(self, alpha: list[float]) -> list[list[list[float]]]: ...
-    def rest_pose(self, start: list[float] | None = None) -> tuple[list[float], float, int, float]: ...
+    def rest_pose(
+        self, start: list[float] | None = None, *, progress: _Progress = None
+    ) -> tuple[list[float], float, int, float]: ...
     def equilibrium(
         self,
         targets: list[tuple[str, int, float]],
@@ -71,6 +79,7 @@ class Robot:
         start_min_cable: int | None = None,
         max_iterations: int = 100,
         tolerance: float = 1e-10,
+        progress: _Progress = None,
     ) -> dict[str, Any]: ...
     def projection(self, alpha: list[float]) -> dict[str, Any]: ...
     def stiffness(self, alpha: list[float], tensions: list[float], f_ext: list[float] | None = None) -> list[list[float]]: ...
@@ -88,7 +97,7 @@ def stability_map(
     *,
     f_min: float = 10.0,
     threads: int = 0,
-    progress: bool = False,
+    progress: _Progress = None,
     structural_zeros: int = 0,
     closed_form: bool = True,
 ) -> dict[str, Any]: ...
@@ -217,6 +226,7 @@ def simulate(
     sensors: SensorOptions | None = None,
     max_saturated_time: float | None = None,
     sensor_model: Robot | None = None,
+    progress: _Progress = None,
 ) -> dict[str, Any]: ...
 def butterworth3(cutoff_hz: float, sample_rate_hz: float, signal: list[float]) -> tuple[list[list[float]], list[float]]: ...
 def replaceable() -> list[str]: ...
@@ -232,6 +242,7 @@ def feasible_workspace(
     f_max: float = 100.0,
     forces: list[list[float]] = ...,
     threads: int = 0,
+    progress: _Progress = None,
 ) -> dict[str, Any]: ...
 def dry_friction_sign(c_s: float, theta_dot: list[float]) -> list[float]: ...
 def alpha_from_encoder(angle: float, *, on_left_bar: bool, diagonal_length: float, short_length: float) -> float: ...
@@ -312,6 +323,7 @@ class Controller:
         f_ext: list[float] | None = None,
         wall_axis: int | None = None,
         eps: float = 1e-6,
+        progress: _Progress = None,
     ) -> dict[str, Any]: ...
     def linearize_closed_form(self, robot: Robot, alpha0: list[float], tensions0: list[float]) -> list[list[float]]: ...
     def linearize_discrete(
@@ -328,6 +340,7 @@ class Controller:
         force: list[float] | None = None,
         f_ext: list[float] | None = None,
         eps: float = 1e-7,
+        progress: _Progress = None,
     ) -> dict[str, Any]: ...
     def diagnostics(self) -> dict[str, Any]: ...
 

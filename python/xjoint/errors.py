@@ -8,13 +8,16 @@ and by every layer above it; its ``field`` names the field or quantity at fault 
 ... except xjoint.XjointError as e:
 ...     print(e.field, "|", e.reason)
 alpha | expected 2 values, got 1
+
+:class:`InternalError` (an :class:`XjointError`) is a bug of xjoint, not of the input: a panic
+of the Rust core caught at the binding boundary, "internal error, please report: ...".
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from ._native import XjointError
+from ._native import InternalError, XjointError
 
 
 class PythonLayerError(XjointError):
@@ -39,4 +42,4 @@ def count(name: str, value: object, low: int = 0) -> int:
     return int(value)
 
 
-__all__ = ["XjointError", "PythonLayerError", "count"]
+__all__ = ["XjointError", "InternalError", "PythonLayerError", "count"]

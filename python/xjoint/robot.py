@@ -25,6 +25,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from . import _native
 from ._native import XjointError
+from ._progress import Progress, reporter
 from .errors import PythonLayerError, count
 from .statics import Equilibrium, Projection, RestPose, equilibrium_from_native, parse_target
 
@@ -336,15 +337,19 @@ class Robot:
         return np.asarray(self._native.joint_points(self._alpha(alpha)))
 
     # ---- statics ------------------------------------------------------
-    def rest_pose(self, start: ArrayLike | None = None) -> Array:
+    def rest_pose(self, start: ArrayLike | None = None, *, progress: Progress = None) -> Array:
         """Joint angles [rad] at rest (no tension: springs and gravity only), a stable
         equilibrium reached from ``start`` (default straight). See :meth:`rest_pose_info`."""
-        return self.rest_pose_info(start).alpha
+        return self.rest_pose_info(start, progress=progress).alpha
 
-    def rest_pose_info(self, start: ArrayLike | None = None) -> RestPose:
-        """The rest pose with its residual, iterations and smallest stiffness eigenvalue."""
+    def rest_pose_info(self, start: ArrayLike | None = None, *, progress: Progress = None) -> RestPose:
+        """The rest pose with its residual, iterations and smallest stiffness eigenvalue.
+        Ctrl-C stops it (KeyboardInterrupt); ``progress`` (True for a bar on stderr, or
+        ``progress(done, total)``) follows its iterations against their cap of 300, which
+        it usually stops short of (a 200-joint chain takes about 0.15 s per iteration)."""
         s = None if start is None else self._alpha(start)
-        alpha, residual, iterations, kmin = self._native.rest_pose(s)
+        with reporter(progress, "rest pose") as report:
+            alpha, residual, iterations, kmin = self._native.rest_pose(s, progress=report)
         return RestPose(np.asarray(alpha), residual, iterations, kmin)
 
     def equilibrium(
@@ -356,6 +361,7 @@ class Robot:
         start: ArrayLike | Equilibrium | None = None,
         max_iterations: int = 100,
         tolerance: float = 1e-10,
+        progress: Progress = None,
     ) -> Equilibrium:
         """Static equilibrium with minimum tension (seed 001 Eqs. 2, 39; seed 000 Eq. 29).
 
@@ -366,7 +372,9 @@ class Robot:
         ``f_ext`` = [f_x, f_y] (or with m_z) acts at the end effector.
         ``start``: joint angles, or a previous :class:`Equilibrium` (warm start,
         for maps and trajectories). Raises :class:`xjoint.XjointError` when the
-        target cannot be reached with tensions >= f_min.
+        target cannot be reached with tensions >= f_min. Ctrl-C stops it; ``progress``
+        (True or ``progress(done, total)``) follows its Newton iterations against their cap,
+        n_cables x ``max_iterations``.
         """
         kwargs: dict[str, object] = {}
         if isinstance(start, Equilibrium):
@@ -375,14 +383,16 @@ class Robot:
             )
         elif start is not None:
             kwargs = dict(start_alpha=self._alpha(start))
-        raw = self._native.equilibrium(
-            parse_target(target),
-            f_min=float(f_min),
-            f_ext=None if f_ext is None else _vec(f_ext, "f_ext"),
-            max_iterations=max_iterations,
-            tolerance=tolerance,
-            **kwargs,  # type: ignore[arg-type]
-        )
+        with reporter(progress, "equilibrium") as report:
+            raw = self._native.equilibrium(
+                parse_target(target),
+                f_min=float(f_min),
+                f_ext=None if f_ext is None else _vec(f_ext, "f_ext"),
+                max_iterations=max_iterations,
+                tolerance=tolerance,
+                progress=report,
+                **kwargs,  # type: ignore[arg-type]
+            )
         eq = equilibrium_from_native(raw)
         if f_ext is not None:
             eq = dataclasses.replace(eq, f_ext=np.asarray(f_ext, dtype=float))

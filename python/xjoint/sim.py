@@ -26,6 +26,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from . import _native
 from ._native import JointStop, PlantOptions, SensorOptions, Wall
+from ._progress import Progress, reporter
 from .errors import count
 from .robot import Robot
 from .trajectory import Trajectory
@@ -119,7 +120,8 @@ def simulate(robot: Robot, controller: Any, reference: Trajectory, *, duration: 
              force_reference: ArrayLike | None = None,
              wall: Wall | None = None, user_force: ArrayLike | None = None, hand: Hand | None = None,
              plant: PlantOptions | None = None, sensors: SensorOptions | None = None,
-             max_saturated_time: float | None = None, sensor_model: Robot | None = None) -> SimResult:
+             max_saturated_time: float | None = None, sensor_model: Robot | None = None,
+             progress: Progress = None) -> SimResult:
     """Runs ``controller`` on ``robot`` following ``reference`` (controlled coordinates,
     or joint angles for :class:`xjoint.JointCtc`) from ``alpha0`` at rest (default straight).
     The plant takes ``substeps`` steps per control period with ``integrator`` "rk4" (four model
@@ -128,19 +130,22 @@ def simulate(robot: Robot, controller: Any, reference: Trajectory, *, duration: 
     ``max_saturated_time``: stop when some tension stays at f_max longer than this [s].
     ``sensor_model``: the robot the sensors estimate with (motor-encoder estimate, seed 003
     Eq. 35), default the controller's own model (``controller.robot``): seed 003 Table 3 runs a
-    control without pulleys, estimator included, on the robot with pulleys."""
+    control without pulleys, estimator included, on the robot with pulleys. Ctrl-C stops the
+    run (KeyboardInterrupt); ``progress`` (True for a bar on stderr, or ``progress(done,
+    total)``) follows its control periods."""
     a0 = np.zeros(robot.n_joints) if alpha0 is None else np.asarray(alpha0, dtype=float)
     fr = getattr(controller, "_f_desired", None) if force_reference is None else np.atleast_1d(force_reference).tolist()
     uf = None if user_force is None else cast("tuple[float, float]", tuple(float(v) for v in np.ravel(user_force)))
     controller._freeze_last()  # the run steps the controller's own core
-    raw = _native.simulate(
-        robot._native, controller._native, reference._native, a0.tolist(), duration=duration,
-        control_period=control_period, substeps=count("substeps", substeps, 1), integrator=integrator, force_reference=fr,
-        wall=wall, user_force=uf,
-        hand_path=None if hand is None else hand.path._native,
-        hand_stiffness=0.0 if hand is None else hand.stiffness, hand_damping=0.0 if hand is None else hand.damping,
-        plant=plant, sensors=sensors, max_saturated_time=max_saturated_time,
-        sensor_model=(sensor_model or controller.robot)._native)
+    with reporter(progress, "simulation") as report:
+        raw = _native.simulate(
+            robot._native, controller._native, reference._native, a0.tolist(), duration=duration,
+            control_period=control_period, substeps=count("substeps", substeps, 1), integrator=integrator,
+            force_reference=fr, wall=wall, user_force=uf,
+            hand_path=None if hand is None else hand.path._native,
+            hand_stiffness=0.0 if hand is None else hand.stiffness, hand_damping=0.0 if hand is None else hand.damping,
+            plant=plant, sensors=sensors, max_saturated_time=max_saturated_time,
+            sensor_model=(sensor_model or controller.robot)._native, progress=report)
     n, nc, rows = robot.n_joints, robot.n_cables, int(raw["rows"])
 
     def arr(key: str, width: int) -> Array:

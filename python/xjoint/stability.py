@@ -31,6 +31,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from . import _native
+from ._progress import Progress, reporter
 from .errors import PythonLayerError, count
 from .robot import Robot
 from .sim import Wall
@@ -188,7 +189,8 @@ def _contact_axis(contact: Any) -> int | None:
 
 def linearize(robot: Robot, controller: Any, equilibrium: Equilibrium | ArrayLike, contact: Any = None,
               period: float | None = None, *, reference: Any = None, f_ext: ArrayLike | None = None,
-              eps: float | None = None, substeps: int = 4, closed_form: bool = False) -> LinearModel:
+              eps: float | None = None, substeps: int = 4, closed_form: bool = False,
+              progress: Progress = None) -> LinearModel:
     """Linearises the closed loop of ``controller`` (any xjoint controller) on ``robot``
     around ``equilibrium`` (an :class:`Equilibrium` or joint angles) with zero velocity and
     zero controller state. The reference defaults to the end-effector coordinates of the
@@ -203,7 +205,11 @@ def linearize(robot: Robot, controller: Any, equilibrium: Equilibrium | ArrayLik
 
     ``closed_form=True`` (task-space CTC and PCTC at an :class:`Equilibrium`, free motion): the
     state matrix from M, K, D, J, Z and P in closed form instead of differencing the controller
-    (what the stability maps use; the tests check that both agree). It carries A only."""
+    (what the stability maps use; the tests check that both agree). It carries A only.
+
+    Ctrl-C stops the differenced models (KeyboardInterrupt; a sampled one with many
+    ``substeps`` takes long); ``progress`` (True for a bar on stderr, or ``progress(done,
+    total)``) follows their differenced columns."""
     if isinstance(equilibrium, Equilibrium):
         alpha0 = equilibrium.alpha
         if f_ext is None and equilibrium.f_ext is not None:
@@ -254,17 +260,19 @@ def linearize(robot: Robot, controller: Any, equilibrium: Equilibrium | ArrayLik
         A = np.asarray(nat.linearize_closed_form(robot._native, alpha0.tolist(), equilibrium.tensions.tolist()))
         return LinearModel(A=A, poles=np.linalg.eigvals(A), state_names=names)
     if period is None:
-        raw = nat.state_space(robot._native, alpha0.tolist(), state0, q, qd, qdd, force=force, f_ext=fe,
-                              wall_axis=axis, eps=1e-6 if eps is None else eps)
+        with reporter(progress, "linearisation") as report:
+            raw = nat.state_space(robot._native, alpha0.tolist(), state0, q, qd, qdd, force=force, f_ext=fe,
+                                  wall_axis=axis, eps=1e-6 if eps is None else eps, progress=report)
         A = np.asarray(raw["a"])
         return LinearModel(A=A, poles=np.linalg.eigvals(A), state_names=raw["states"], B=np.asarray(raw["b"]),
                            C=np.asarray(raw["c"]), D=np.asarray(raw["d"]), input_names=raw["inputs"],
                            output_names=raw["outputs"], structural_zeros=structural)
     if axis is not None:
         raise PythonLayerError("period: the sampled model is built in free motion (and cobot mode) only")
-    raw = nat.linearize_discrete(robot._native, alpha0.tolist(), state0, q, qd, qdd,
-                                 period=period, substeps=count("substeps", substeps, 1),
-                                 force=force, f_ext=fe, eps=1e-7 if eps is None else eps)
+    with reporter(progress, "linearisation") as report:
+        raw = nat.linearize_discrete(robot._native, alpha0.tolist(), state0, q, qd, qdd,
+                                     period=period, substeps=count("substeps", substeps, 1),
+                                     force=force, f_ext=fe, eps=1e-7 if eps is None else eps, progress=report)
     A = np.asarray(raw["a"])
     return LinearModel(A=A, poles=np.linalg.eigvals(A), state_names=raw["states"], period=period, B=np.asarray(raw["b"]),
                        C=np.asarray(raw["c"]), D=np.asarray(raw["d"]), input_names=raw["inputs"],
@@ -360,15 +368,17 @@ class StabilityMap:
 
 
 def stability_map(robot: Robot, controller: Any, axes_deg: list[ArrayLike], *, outputs: str | None = None,
-                  f_min: float = 10.0, progress: bool = False, threads: int = 0, closed_form: bool = True) -> StabilityMap:
+                  f_min: float = 10.0, progress: Progress = False, threads: int = 0,
+                  closed_form: bool = True) -> StabilityMap:
     """Stability over a grid of reduced angles alpha_R (one axis per metamodule, degrees):
     alpha = T alpha_R for degenerate robots; for others the first joint of each metamodule is
     fixed and the rest comes from the statics (seed 001 Eq. 39, seed 000 Eq. 52).
 
     ``controller``: an xjoint controller (or ``make_controller(robot)`` returning one); each
     thread runs its own copy. The computation runs in the Rust core, in parallel over the
-    rows of the grid (``threads=0``: every core), warm-started along each row, with a progress
-    bar on stderr when ``progress``. Task-space CTC and PCTC use the closed-form linearisation
+    rows of the grid (``threads=0``: every core), warm-started along each row; Ctrl-C stops it,
+    ``progress`` (True for a bar on stderr, or ``progress(done, total)``) follows its grid
+    points. Task-space CTC and PCTC use the closed-form linearisation
     (``closed_form=False``: central differences of the controller code, slower); an admittance
     controller with K_d = 0 (cobot, seed 000 Fig. 8) leaves its structural zero poles out."""
     axes = [np.asarray(a, dtype=float) for a in axes_deg]
@@ -383,9 +393,10 @@ def stability_map(robot: Robot, controller: Any, axes_deg: list[ArrayLike], *, o
     outputs = ctrl.outputs
     k_d = getattr(ctrl, "k_d", None)
     structural = int(np.sum(np.asarray(k_d) == 0.0)) if k_d is not None else 0
-    raw = _native.stability_map(robot._native, ctrl._native, outputs, [np.radians(a).tolist() for a in axes],
-                                f_min=f_min, threads=count("threads", threads), progress=progress, structural_zeros=structural,
-                                closed_form=closed_form)
+    with reporter(progress, "stability map") as report:
+        raw = _native.stability_map(robot._native, ctrl._native, outputs, [np.radians(a).tolist() for a in axes],
+                                    f_min=f_min, threads=count("threads", threads), progress=report,
+                                    structural_zeros=structural, closed_form=closed_form)
     shape = tuple(raw["shape"])
     return StabilityMap(axes_deg=axes, max_real=np.asarray(raw["max_real"]).reshape(shape),
                         feasible=np.asarray(raw["feasible"], dtype=bool).reshape(shape),
@@ -412,14 +423,17 @@ class StabilityPath:
 
 
 def stability_path(robot: Robot, controller: Any, targets: Sequence[dict[str, float]], *, f_ext: ArrayLike | None = None,
-                   contact: Any = None, f_min: float = 10.0, reference: Any = None) -> StabilityPath:
+                   contact: Any = None, f_min: float = 10.0, reference: Any = None,
+                   progress: Progress = None) -> StabilityPath:
     """Stability along a path of equilibria (seed 000 Fig. 5: the end effector moving along a wall).
 
     Each target (as in :meth:`Robot.equilibrium`, e.g. ``{"x": -0.22, "y": 0.2}``) is solved with
     ``f_ext`` at the end effector, warm-started from the previous one, and the closed loop of
     ``controller`` (an xjoint controller, or ``make_controller(robot)``) is linearised there in the
     setting ``contact`` (see :func:`linearize`). ``reference(robot, equilibrium)`` gives the
-    reference when it is not the equilibrium itself (an admittance pushing into a wall)."""
+    reference when it is not the equilibrium itself (an admittance pushing into a wall).
+    Ctrl-C stops it between points and within each; ``progress`` (True for a bar on stderr, or
+    ``progress(done, total)``) follows the points."""
     from . import XjointError
 
     ctrl = controller if hasattr(controller, "_native") else controller(robot)
@@ -428,17 +442,19 @@ def stability_path(robot: Robot, controller: Any, targets: Sequence[dict[str, fl
     feasible = np.zeros(n, dtype=bool)
     alpha = np.full((n, robot.n_joints), np.nan)
     prev = None
-    for i, target in enumerate(targets):
-        try:
-            eq = robot.equilibrium(target, f_min=f_min, f_ext=f_ext, start=prev)
-            ref = None if reference is None else reference(robot, eq)
-            max_real[i] = linearize(robot, ctrl, eq, contact=contact, reference=ref).max_real
-        except XjointError:
-            prev = None
-            continue
-        prev = eq
-        feasible[i] = True
-        alpha[i] = eq.alpha
+    with reporter(progress, "stability path") as report:
+        for i, target in enumerate(targets):
+            try:
+                eq = robot.equilibrium(target, f_min=f_min, f_ext=f_ext, start=prev)
+                ref = None if reference is None else reference(robot, eq)
+                max_real[i] = linearize(robot, ctrl, eq, contact=contact, reference=ref).max_real
+                prev = eq
+                feasible[i] = True
+                alpha[i] = eq.alpha
+            except XjointError:
+                prev = None
+            if report is not None:
+                report(i + 1, n)
     return StabilityPath(targets=list(targets), max_real=max_real, feasible=feasible, alpha=alpha)
 
 

@@ -24,6 +24,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from . import _native
+from ._progress import Progress, reporter
 from .errors import count
 from .robot import Robot
 
@@ -69,15 +70,18 @@ def box_forces(f_x: float, f_y: float) -> list[list[float]]:
 
 
 def feasible_workspace(robot: Robot, axes_deg: list[ArrayLike], *, f_min: float = 10.0, f_max: float = 100.0,
-                       forces: Sequence[ArrayLike] | None = None, threads: int = 0) -> FeasibleWorkspace:
+                       forces: Sequence[ArrayLike] | None = None, threads: int = 0,
+                       progress: Progress = None) -> FeasibleWorkspace:
     """The wrench-feasible workspace (more cables than joints: one axis per joint) or the
     tension-feasible workspace (one axis per metamodule, the reduced angles), axes in degrees.
     ``forces``: the end-effector forces to hold at every point ([f_x, f_y] or with m_z; the
-    vertices of a polytope, e.g. :func:`box_forces`); none: gravity and the springs only."""
+    vertices of a polytope, e.g. :func:`box_forces`); none: gravity and the springs only.
+    Ctrl-C stops it; ``progress`` (True or ``progress(done, total)``) follows its grid points."""
     axes = [np.asarray(a, dtype=float) for a in axes_deg]
     fs = [] if forces is None else [np.asarray(f, dtype=float).tolist() for f in forces]
-    raw = _native.feasible_workspace(robot._native, [np.radians(a).tolist() for a in axes], f_min=f_min, f_max=f_max,
-                                     forces=fs, threads=count("threads", threads))
+    with reporter(progress, "workspace map") as report:
+        raw = _native.feasible_workspace(robot._native, [np.radians(a).tolist() for a in axes], f_min=f_min,
+                                         f_max=f_max, forces=fs, threads=count("threads", threads), progress=report)
     shape = tuple(raw["shape"])
     return FeasibleWorkspace(
         kind=raw["kind"], axes_deg=axes, feasible=np.asarray(raw["feasible"], dtype=bool).reshape(shape),

@@ -7,7 +7,7 @@ use xjoint::sim::plant::{CableModel, ElasticCables, Integrator, JointStop, Plant
 use xjoint::sim::sensors::{JointSource, SensorOptions};
 use xjoint::sim::ElongationPredictor;
 
-use crate::{input, to_py, PyController, PyRobot, PyTrajectory};
+use crate::{guard, input, to_py, PyController, PyRobot, PyTrajectory};
 
 fn bytes<'py>(py: Python<'py>, v: &[f64]) -> Bound<'py, PyBytes> {
     let mut out = Vec::with_capacity(8 * v.len());
@@ -68,19 +68,21 @@ pub(crate) struct PyWall {
 impl PyWall {
     #[new]
     #[pyo3(signature = (position, normal_sign = 1.0, stiffness = 1e5, damping = 100.0, friction = 0.0))]
-    fn new(position: f64, normal_sign: f64, stiffness: f64, damping: f64, friction: f64) -> Self {
-        PyWall { position, normal_sign, stiffness, damping, friction }
+    fn new(position: f64, normal_sign: f64, stiffness: f64, damping: f64, friction: f64) -> PyResult<Self> {
+        guard(|| Ok(PyWall { position, normal_sign, stiffness, damping, friction }))
     }
 
-    fn __repr__(&self) -> String {
-        format!(
-            "Wall(position={}, normal_sign={}, stiffness={}, damping={}, friction={})",
-            self.position, self.normal_sign, self.stiffness, self.damping, self.friction
-        )
+    fn __repr__(&self) -> PyResult<String> {
+        guard(|| {
+            Ok(format!(
+                "Wall(position={}, normal_sign={}, stiffness={}, damping={}, friction={})",
+                self.position, self.normal_sign, self.stiffness, self.damping, self.friction
+            ))
+        })
     }
 
-    fn __deepcopy__(&self, _memo: &Bound<'_, PyAny>) -> Self {
-        self.clone()
+    fn __deepcopy__(&self, _memo: &Bound<'_, PyAny>) -> PyResult<Self> {
+        guard(|| Ok(self.clone()))
     }
 }
 
@@ -107,19 +109,21 @@ pub(crate) struct PyJointStop {
 impl PyJointStop {
     #[new]
     #[pyo3(signature = (joint, lower = f64::NEG_INFINITY, upper = f64::INFINITY, stiffness = 100.0, damping = 1.0))]
-    fn new(joint: usize, lower: f64, upper: f64, stiffness: f64, damping: f64) -> Self {
-        PyJointStop { joint, lower, upper, stiffness, damping }
+    fn new(joint: usize, lower: f64, upper: f64, stiffness: f64, damping: f64) -> PyResult<Self> {
+        guard(|| Ok(PyJointStop { joint, lower, upper, stiffness, damping }))
     }
 
-    fn __repr__(&self) -> String {
-        format!(
-            "JointStop(joint={}, lower={}, upper={}, stiffness={}, damping={})",
-            self.joint, self.lower, self.upper, self.stiffness, self.damping
-        )
+    fn __repr__(&self) -> PyResult<String> {
+        guard(|| {
+            Ok(format!(
+                "JointStop(joint={}, lower={}, upper={}, stiffness={}, damping={})",
+                self.joint, self.lower, self.upper, self.stiffness, self.damping
+            ))
+        })
     }
 
-    fn __deepcopy__(&self, _memo: &Bound<'_, PyAny>) -> Self {
-        self.clone()
+    fn __deepcopy__(&self, _memo: &Bound<'_, PyAny>) -> PyResult<Self> {
+        guard(|| Ok(self.clone()))
     }
 }
 
@@ -174,28 +178,32 @@ impl PyPlantOptions {
         f_max: Option<f64>,
         joint_stops: Vec<PyRef<'_, PyJointStop>>,
     ) -> PyResult<Self> {
-        if !["rigid", "elastic", "elastic-constant"].contains(&cables) {
-            return Err(to_py(input("plant.cables", format!("expected 'rigid', 'elastic' or 'elastic-constant', got '{cables}'"))));
-        }
-        let joint_stops = joint_stops.iter().map(|js| (**js).clone()).collect();
-        Ok(PyPlantOptions { cables: cables.to_string(), k, lambda_, c_a, motor_friction, f_max, joint_stops })
+        guard(|| {
+            if !["rigid", "elastic", "elastic-constant"].contains(&cables) {
+                return Err(to_py(input("plant.cables", format!("expected 'rigid', 'elastic' or 'elastic-constant', got '{cables}'"))));
+            }
+            let joint_stops = joint_stops.iter().map(|js| (**js).clone()).collect();
+            Ok(PyPlantOptions { cables: cables.to_string(), k, lambda_, c_a, motor_friction, f_max, joint_stops })
+        })
     }
 
-    fn __repr__(&self) -> String {
-        format!(
-            "PlantOptions(cables={:?}, k={:?}, lambda_={:?}, c_a={:?}, motor_friction={}, f_max={:?}, joint_stops=[{} stops])",
-            self.cables,
-            self.k,
-            self.lambda_,
-            self.c_a,
-            self.motor_friction,
-            self.f_max,
-            self.joint_stops.len()
-        )
+    fn __repr__(&self) -> PyResult<String> {
+        guard(|| {
+            Ok(format!(
+                "PlantOptions(cables={:?}, k={:?}, lambda_={:?}, c_a={:?}, motor_friction={}, f_max={:?}, joint_stops=[{} stops])",
+                self.cables,
+                self.k,
+                self.lambda_,
+                self.c_a,
+                self.motor_friction,
+                self.f_max,
+                self.joint_stops.len()
+            ))
+        })
     }
 
-    fn __deepcopy__(&self, _memo: &Bound<'_, PyAny>) -> Self {
-        self.clone()
+    fn __deepcopy__(&self, _memo: &Bound<'_, PyAny>) -> PyResult<Self> {
+        guard(|| Ok(self.clone()))
     }
 }
 
@@ -263,53 +271,58 @@ impl PySensorOptions {
         estimator_stiffness_at_tension: bool,
         seed: u64,
     ) -> PyResult<Self> {
-        if !["exact", "encoders", "motor-encoders"].contains(&joints) {
-            return Err(to_py(input("sensors.joints", format!("expected 'exact', 'encoders' or 'motor-encoders', got '{joints}'"))));
-        }
-        Ok(PySensorOptions {
-            joints: joints.to_string(),
-            joint_resolution,
-            motor_resolution,
-            velocity_filter_hz,
-            force_noise,
-            force_filter_hz,
-            estimator_elastic,
-            estimator_stiffness_at_tension,
-            seed,
+        guard(|| {
+            if !["exact", "encoders", "motor-encoders"].contains(&joints) {
+                return Err(to_py(input("sensors.joints", format!("expected 'exact', 'encoders' or 'motor-encoders', got '{joints}'"))));
+            }
+            Ok(PySensorOptions {
+                joints: joints.to_string(),
+                joint_resolution,
+                motor_resolution,
+                velocity_filter_hz,
+                force_noise,
+                force_filter_hz,
+                estimator_elastic,
+                estimator_stiffness_at_tension,
+                seed,
+            })
         })
     }
 
-    fn __repr__(&self) -> String {
-        format!(
-            "SensorOptions(joints={:?}, joint_resolution={}, motor_resolution={}, velocity_filter_hz={:?}, force_noise={}, \
-             force_filter_hz={:?}, estimator_elastic={}, estimator_stiffness_at_tension={}, seed={})",
-            self.joints,
-            self.joint_resolution,
-            self.motor_resolution,
-            self.velocity_filter_hz,
-            self.force_noise,
-            self.force_filter_hz,
-            self.estimator_elastic,
-            self.estimator_stiffness_at_tension,
-            self.seed
-        )
+    fn __repr__(&self) -> PyResult<String> {
+        guard(|| {
+            Ok(format!(
+                "SensorOptions(joints={:?}, joint_resolution={}, motor_resolution={}, velocity_filter_hz={:?}, force_noise={}, \
+                 force_filter_hz={:?}, estimator_elastic={}, estimator_stiffness_at_tension={}, seed={})",
+                self.joints,
+                self.joint_resolution,
+                self.motor_resolution,
+                self.velocity_filter_hz,
+                self.force_noise,
+                self.force_filter_hz,
+                self.estimator_elastic,
+                self.estimator_stiffness_at_tension,
+                self.seed
+            ))
+        })
     }
 
-    fn __deepcopy__(&self, _memo: &Bound<'_, PyAny>) -> Self {
-        self.clone()
+    fn __deepcopy__(&self, _memo: &Bound<'_, PyAny>) -> PyResult<Self> {
+        guard(|| Ok(self.clone()))
     }
 }
 
-/// Closed-loop simulation; returns the log as a dict (flat float64 arrays as bytes).
+/// Closed-loop simulation; returns the log as a dict (flat float64 arrays as bytes). Ctrl-C
+/// stops it; `progress(done, total)` counts the control periods.
 #[pyfunction]
 #[pyo3(signature = (robot, controller, trajectory, alpha0, *, duration, control_period = 1e-3, substeps = 10,
                     integrator = "rk4", force_reference = None, wall = None, user_force = None, hand_path = None, hand_stiffness = 0.0,
-                    hand_damping = 0.0, plant = None, sensors = None, max_saturated_time = None, sensor_model = None))]
+                    hand_damping = 0.0, plant = None, sensors = None, max_saturated_time = None, sensor_model = None, progress = None))]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn simulate<'py>(
     py: Python<'py>,
     robot: &PyRobot,
-    controller: &mut PyController,
+    controller: &PyController,
     trajectory: &PyTrajectory,
     alpha0: Vec<f64>,
     duration: f64,
@@ -326,111 +339,118 @@ pub(crate) fn simulate<'py>(
     sensors: Option<PyRef<'py, PySensorOptions>>,
     max_saturated_time: Option<f64>,
     sensor_model: Option<PyRef<'py, PyRobot>>,
+    progress: Option<Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let r = &robot.inner;
-    let p = plant.as_deref().cloned().unwrap_or_default();
-    let s = sensors.as_deref().cloned().unwrap_or_default();
-    // the sensors' estimator (Eq. 58 with its elastic parameters) works with the sensor model
-    let estimator_robot = sensor_model.as_ref().map(|m| &m.inner).unwrap_or(r);
-    let cable_model = match p.cables.as_str() {
-        "elastic" => CableModel::Elastic(elastic(r, "plant.cables", false, &p.k, &p.lambda_, &p.c_a).map_err(to_py)?),
-        "elastic-constant" => CableModel::Elastic(elastic(r, "plant.cables", true, &p.k, &p.lambda_, &p.c_a).map_err(to_py)?),
-        _ => CableModel::Rigid, // the constructor admits only these three words
-    };
-    let source = match s.joints.as_str() {
-        "encoders" => JointSource::JointEncoders,
-        "motor-encoders" => JointSource::MotorEncoders {
-            elastic: if s.estimator_elastic {
-                Some(elastic(estimator_robot, "sensors.estimator_elastic", false, &None, &None, &None).map_err(to_py)?)
-            } else {
-                None
+    guard(|| {
+        let r = &robot.inner;
+        let p = plant.as_deref().cloned().unwrap_or_default();
+        let s = sensors.as_deref().cloned().unwrap_or_default();
+        // the sensors' estimator (Eq. 58 with its elastic parameters) works with the sensor model
+        let estimator_robot = sensor_model.as_ref().map(|m| &m.inner).unwrap_or(r);
+        let cable_model = match p.cables.as_str() {
+            "elastic" => CableModel::Elastic(elastic(r, "plant.cables", false, &p.k, &p.lambda_, &p.c_a).map_err(to_py)?),
+            "elastic-constant" => CableModel::Elastic(elastic(r, "plant.cables", true, &p.k, &p.lambda_, &p.c_a).map_err(to_py)?),
+            _ => CableModel::Rigid, // the constructor admits only these three words
+        };
+        let source = match s.joints.as_str() {
+            "encoders" => JointSource::JointEncoders,
+            "motor-encoders" => JointSource::MotorEncoders {
+                elastic: if s.estimator_elastic {
+                    Some(elastic(estimator_robot, "sensors.estimator_elastic", false, &None, &None, &None).map_err(to_py)?)
+                } else {
+                    None
+                },
+                stiffness_at_tension: s.estimator_stiffness_at_tension,
             },
-            stiffness_at_tension: s.estimator_stiffness_at_tension,
-        },
-        _ => JointSource::Exact, // the constructor admits only these three words
-    };
-    let interrupt = xjoint::Interrupt::new();
-    let options = xjoint::sim::SimOptions {
-        control_period,
-        substeps,
-        duration,
-        wall: wall.map(|w| xjoint::sim::Wall {
-            position: w.position,
-            normal_sign: w.normal_sign,
-            stiffness: w.stiffness,
-            damping: w.damping,
-            friction: w.friction,
-        }),
-        user_force: user_force.map(|(a, b)| [a, b]),
-        hand: hand_path.map(|path| xjoint::sim::Hand { path: path.inner.clone(), stiffness: hand_stiffness, damping: hand_damping }),
-        plant: PlantOptions {
-            integrator: Integrator::parse(integrator).map_err(to_py)?,
-            cables: cable_model,
-            motor_friction: p.motor_friction,
-            f_max: p.f_max,
-            joint_stops: p
-                .joint_stops
-                .iter()
-                .map(|js| JointStop { joint: js.joint, lower: js.lower, upper: js.upper, stiffness: js.stiffness, damping: js.damping })
-                .collect(),
-        },
-        sensors: SensorOptions {
-            joints: source,
-            joint_resolution: s.joint_resolution,
-            motor_resolution: s.motor_resolution,
-            velocity_filter_hz: s.velocity_filter_hz,
-            force_noise: s.force_noise,
-            force_filter_hz: s.force_filter_hz,
-            seed: s.seed,
-        },
-        sensor_model: sensor_model.map(|m| m.inner.clone()),
-        max_saturated_time,
-        interrupt: Some(interrupt.clone()),
-    };
-    let (inner, traj) = (&mut controller.inner, &trajectory.inner);
-    let log = crate::interruptible(py, &interrupt, || {
-        xjoint::sim::simulate(r, inner.as_mut(), traj, force_reference.as_deref(), &alpha0, &options)
-    })?;
-    let out = PyDict::new(py);
-    out.set_item("rows", log.rows())?;
-    out.set_item("t", bytes(py, &log.t))?;
-    for (name, v) in [
-        ("alpha", &log.alpha),
-        ("alpha_dot", &log.alpha_dot),
-        ("alpha_measured", &log.alpha_measured),
-        ("alpha_dot_measured", &log.alpha_dot_measured),
-        ("ee", &log.ee),
-        ("q_d", &log.q_d),
-        ("tensions", &log.tensions),
-        ("cable_tensions", &log.cable_tensions),
-        ("theta", &log.theta),
-        ("elongation", &log.elongation),
-        ("f_ext", &log.f_ext),
-        ("f_measured", &log.f_measured),
-        ("lambda", &log.lambda),
-        ("w", &log.w),
-        ("gamma", &log.gamma),
-    ] {
-        out.set_item(name, bytes(py, v))?;
-    }
-    out.set_item("w_dim", log.w_dim)?;
-    out.set_item("gamma_dim", log.gamma_dim)?;
-    out.set_item("min_cable", log.min_cable)?;
-    out.set_item("saturated", log.saturated)?;
-    out.set_item("clamped", log.clamped)?;
-    out.set_item("in_contact", log.in_contact)?;
-    out.set_item("stopped", log.stopped)?;
-    Ok(out)
+            _ => JointSource::Exact, // the constructor admits only these three words
+        };
+        let interrupt = xjoint::Interrupt::new();
+        let options = xjoint::sim::SimOptions {
+            control_period,
+            substeps,
+            duration,
+            wall: wall.map(|w| xjoint::sim::Wall {
+                position: w.position,
+                normal_sign: w.normal_sign,
+                stiffness: w.stiffness,
+                damping: w.damping,
+                friction: w.friction,
+            }),
+            user_force: user_force.map(|(a, b)| [a, b]),
+            hand: hand_path.map(|path| xjoint::sim::Hand { path: path.inner.clone(), stiffness: hand_stiffness, damping: hand_damping }),
+            plant: PlantOptions {
+                integrator: Integrator::parse(integrator).map_err(to_py)?,
+                cables: cable_model,
+                motor_friction: p.motor_friction,
+                f_max: p.f_max,
+                joint_stops: p
+                    .joint_stops
+                    .iter()
+                    .map(|js| JointStop { joint: js.joint, lower: js.lower, upper: js.upper, stiffness: js.stiffness, damping: js.damping })
+                    .collect(),
+            },
+            sensors: SensorOptions {
+                joints: source,
+                joint_resolution: s.joint_resolution,
+                motor_resolution: s.motor_resolution,
+                velocity_filter_hz: s.velocity_filter_hz,
+                force_noise: s.force_noise,
+                force_filter_hz: s.force_filter_hz,
+                seed: s.seed,
+            },
+            sensor_model: sensor_model.map(|m| m.inner.clone()),
+            max_saturated_time,
+            interrupt: Some(interrupt.clone()),
+        };
+        let mut inner = controller.write()?;
+        let ctrl = inner.as_mut();
+        let traj = &trajectory.inner;
+        let log = crate::interruptible(py, &interrupt, progress.as_ref(), || {
+            xjoint::sim::simulate(r, ctrl, traj, force_reference.as_deref(), &alpha0, &options)
+        })?;
+        let out = PyDict::new(py);
+        out.set_item("rows", log.rows())?;
+        out.set_item("t", bytes(py, &log.t))?;
+        for (name, v) in [
+            ("alpha", &log.alpha),
+            ("alpha_dot", &log.alpha_dot),
+            ("alpha_measured", &log.alpha_measured),
+            ("alpha_dot_measured", &log.alpha_dot_measured),
+            ("ee", &log.ee),
+            ("q_d", &log.q_d),
+            ("tensions", &log.tensions),
+            ("cable_tensions", &log.cable_tensions),
+            ("theta", &log.theta),
+            ("elongation", &log.elongation),
+            ("f_ext", &log.f_ext),
+            ("f_measured", &log.f_measured),
+            ("lambda", &log.lambda),
+            ("w", &log.w),
+            ("gamma", &log.gamma),
+        ] {
+            out.set_item(name, bytes(py, v))?;
+        }
+        out.set_item("w_dim", log.w_dim)?;
+        out.set_item("gamma_dim", log.gamma_dim)?;
+        out.set_item("min_cable", log.min_cable)?;
+        out.set_item("saturated", log.saturated)?;
+        out.set_item("clamped", log.clamped)?;
+        out.set_item("in_contact", log.in_contact)?;
+        out.set_item("stopped", log.stopped)?;
+        Ok(out)
+    })
 }
 
 /// The third-order Butterworth low-pass of the sensors: its second-order
 /// sections [[b0, b1, b2, 1, a1, a2], ...] and `signal` filtered from rest.
 #[pyfunction]
 pub(crate) fn butterworth3(cutoff_hz: f64, sample_rate_hz: f64, signal: Vec<f64>) -> PyResult<(Vec<Vec<f64>>, Vec<f64>)> {
-    let mut f = xjoint::sim::sensors::Butterworth3::new(cutoff_hz, sample_rate_hz, 1).map_err(to_py)?;
-    let sos = f.sections.iter().map(|s| vec![s.b[0], s.b[1], s.b[2], s.a[0], s.a[1], s.a[2]]).collect();
-    let out = signal.iter().map(|u| f.filter(0, *u)).collect();
-    Ok((sos, out))
+    guard(|| {
+        let mut f = xjoint::sim::sensors::Butterworth3::new(cutoff_hz, sample_rate_hz, 1).map_err(to_py)?;
+        let sos = f.sections.iter().map(|s| vec![s.b[0], s.b[1], s.b[2], s.a[0], s.a[1], s.a[2]]).collect();
+        let out = signal.iter().map(|u| f.filter(0, *u)).collect();
+        Ok((sos, out))
+    })
 }
 
 /// Seed 003 Eq. 58 offline: the cable elongations at each sample (zero at the
@@ -449,10 +469,12 @@ pub(crate) fn predict_elongations(
     f_s: Vec<f64>,
     stiffness_at_tension: bool,
 ) -> PyResult<Vec<Vec<f64>>> {
-    let r = &robot.inner;
-    let cables = ElasticCables { k, lambda: lambda_, c_a };
-    let mut predictor = ElongationPredictor::new(cables, f_s, r.c_s(), stiffness_at_tension).map_err(to_py)?;
-    xjoint::sim::predict_elongations(&t, &theta, &forces, &mut predictor).map_err(to_py)
+    guard(|| {
+        let r = &robot.inner;
+        let cables = ElasticCables { k, lambda: lambda_, c_a };
+        let mut predictor = ElongationPredictor::new(cables, f_s, r.c_s(), stiffness_at_tension).map_err(to_py)?;
+        xjoint::sim::predict_elongations(&t, &theta, &forces, &mut predictor).map_err(to_py)
+    })
 }
 
 /// Seed 003 Eq. 35 offline: the joint angles at each sample from `alpha0` at
@@ -465,12 +487,12 @@ pub(crate) fn estimate_joint_angles(
     theta: Vec<Vec<f64>>,
     x_c: Option<Vec<Vec<f64>>>,
 ) -> PyResult<Vec<Vec<f64>>> {
-    xjoint::sim::estimate_joint_angles(&robot.inner, &alpha0, &theta, x_c.as_deref()).map_err(to_py)
+    guard(|| xjoint::sim::estimate_joint_angles(&robot.inner, &alpha0, &theta, x_c.as_deref()).map_err(to_py))
 }
 
 /// Seed 003 Eq. 37 per unit static friction, (2 / pi) atan(c_s theta_dot), at every motor
 /// rate given (the regressor of the friction identification): `model::friction::dry_friction`.
 #[pyfunction]
-pub(crate) fn dry_friction_sign(c_s: f64, theta_dot: Vec<f64>) -> Vec<f64> {
-    theta_dot.iter().map(|&v| xjoint::model::friction::dry_friction(1.0, c_s, v)).collect()
+pub(crate) fn dry_friction_sign(c_s: f64, theta_dot: Vec<f64>) -> PyResult<Vec<f64>> {
+    guard(|| Ok(theta_dot.iter().map(|&v| xjoint::model::friction::dry_friction(1.0, c_s, v)).collect()))
 }
