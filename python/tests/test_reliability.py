@@ -179,3 +179,44 @@ def test_a_controller_shared_with_a_running_simulation_is_refused_by_name():
     for t in threads:
         t.join()
     assert len(results) == 4 and all(r == results[0] for r in results)
+
+
+def test_the_cli_reports_an_internal_error_on_one_line(monkeypatch, capsys):
+    from xjoint import cli
+
+    def panicking(name):
+        _native._debug_panic()
+
+    monkeypatch.setattr(cli, "load_robot", panicking)
+    assert cli.main(["info", "2j2c"]) == cli.EXIT_INTERNAL
+    err = capsys.readouterr().err.strip().split("\n")
+    assert err == ["xjoint: internal error, please report: the test hook _debug_panic"]
+
+    def broken(name):
+        raise RuntimeError("a bug of the Python layer")
+
+    monkeypatch.setattr(cli, "load_robot", broken)
+    assert cli.main(["rest", "2j2c"]) == cli.EXIT_INTERNAL
+    assert capsys.readouterr().err == "xjoint: internal error, please report: RuntimeError: a bug of the Python layer\n"
+
+
+def test_a_failed_write_is_one_line_and_leaves_no_partial_file(tmp_path, capsys):
+    from xjoint import cli
+
+    full = tmp_path / "full.png"
+    full.symlink_to("/dev/full")  # every write fails with ENOSPC
+    assert cli.main(["draw", "2j2c", "-o", str(full)]) == cli.EXIT_BAD_INPUT
+    assert capsys.readouterr().err == f"xjoint: error: -o: could not write {full}: No space left on device\n"
+    assert cli.main(["export-mjcf", "2j2c", "-o", str(tmp_path / "missing" / "robot.xml")]) == cli.EXIT_BAD_INPUT
+    assert "could not write" in capsys.readouterr().err
+    # a write that fails half-way: the file is not left behind, nor its temporary
+    target = tmp_path / "out.csv"
+    with pytest.raises(xjoint.XjointError, match="could not write"):
+        with cli.output_file(str(target)) as path:
+            with open(path, "w") as fh:
+                fh.write("t,alpha0\n0,")
+            raise OSError(28, "No space left on device")
+    assert list(tmp_path.iterdir()) == [full]
+    with cli.output_file(str(target)) as path:
+        pathlib.Path(path).write_text("t\n0\n")
+    assert target.read_text() == "t\n0\n" and sorted(p.name for p in tmp_path.iterdir()) == ["full.png", "out.csv"]

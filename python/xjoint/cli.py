@@ -5,7 +5,10 @@
 ``export-mjcf`` (the robot as a MuJoCo model, :func:`xjoint.mujoco.to_mjcf`), ``report`` and
 ``view`` (an animation player of a run, :mod:`xjoint.view`).
 Bad input (an :class:`xjoint.XjointError`, scenario and identification errors included, or a
-file that cannot be read) is printed on one line and exits with status 2.
+file that cannot be read or written) is printed on one line and exits with status 2; an
+internal error (a bug: :class:`xjoint.InternalError` or any other exception) on one line too,
+with status 70. Output files are written through a temporary file renamed over them, so a
+failed write leaves no partial file.
 
 Angles on the command line are in degrees (``--alpha-deg``); everything
 inside is SI and radians. Options left out take the defaults of the API (the
@@ -15,15 +18,39 @@ controllers' constructors, :func:`xjoint.ident.prepare`).
 from __future__ import annotations
 
 import argparse
+import contextlib
 import importlib.util
 import os
 import sys
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 
 import numpy as np
 
-from . import XjointError
+from . import InternalError, XjointError
 from .robot import Robot, presets
+
+EXIT_BAD_INPUT, EXIT_INTERNAL = 2, 70  # 70: EX_SOFTWARE of sysexits.h
+
+
+@contextlib.contextmanager
+def output_file(path: str, option: str = "-o") -> Iterator[str]:
+    """The name to write ``path`` under: a temporary file beside it (same extension), renamed
+    over it when the body succeeds and removed when it fails, so that no partial file is left.
+    A device (``/dev/full``, ``/dev/null``) is written directly. A failed write is an
+    :class:`XjointError` naming ``option`` and the file."""
+    target = os.path.realpath(path)
+    direct = os.path.exists(target) and not os.path.isfile(target)
+    stem, ext = os.path.splitext(os.path.basename(path))
+    tmp = path if direct else os.path.join(os.path.dirname(os.path.abspath(path)), f".{stem}.partial-{os.getpid()}{ext}")
+    try:
+        yield tmp
+        if not direct:
+            os.replace(tmp, path)
+    except OSError as e:
+        raise XjointError(f"{option}: could not write {path}: {e.strerror or e}") from None
+    finally:
+        if not direct and os.path.exists(tmp):
+            os.remove(tmp)
 
 
 def load_robot(name_or_path: str) -> Robot:
@@ -131,7 +158,8 @@ def _stability_command(args: argparse.Namespace) -> None:
     m = stability_map(robot, ctrl, [axis] * len(groups), progress=not args.quiet, **map_kw)
     os.makedirs(args.output, exist_ok=True)
     stem = os.path.join(args.output, f"{robot.name}-{args.controller}-{args.outputs}")
-    m.save(stem + ".npz")
+    with output_file(stem + ".npz") as path:
+        m.save(path)
     picture = None
     if len(groups) == 1:
         picture = plot_map_line(stem + ".png", axis, m, f"{robot.name}, {args.controller.upper()} on {args.outputs}: "
@@ -168,7 +196,8 @@ def _workspace_command(args: argparse.Namespace) -> None:
     ws = feasible_workspace(robot, [axis] * n_axes, f_min=args.f_min, f_max=args.f_max, forces=forces)
     os.makedirs(args.output, exist_ok=True)
     stem = os.path.join(args.output, f"{robot.name}-{ws.kind}")
-    ws.save(stem + ".npz")
+    with output_file(stem + ".npz") as path:
+        ws.save(path)
     picture = plot_workspace(stem + ".png", ws, f"{robot.name}, tensions in [{args.f_min:g}, {args.f_max:g}] N"
                              + ("" if forces is None else f", forces in the box +-({args.force_box}) N"))
     area = "" if ws.area is None else f", {1e4 * ws.area:.2f} cm^2 in the (x, y) plane"
@@ -225,7 +254,8 @@ def _simulate_command(args: argparse.Namespace) -> None:
     runs = sc.run()
     for k, run in enumerate(runs):
         path = os.path.join(args.output, f"{sc.name}-{k}.csv")
-        run.result.to_csv(path)
+        with output_file(path) as tmp:
+            run.result.to_csv(tmp)
         stop = "completed" if run.result.stopped is None else f"stopped at {run.result.stopped[0]:.3f} s: {run.result.stopped[1]}"
         print(f"{run.label}: {stop}; wrote {path}")
     fig = plot_runs(sc, runs, os.path.join(args.output, f"{sc.name}.png"))
@@ -290,7 +320,7 @@ def _identify_command(args: argparse.Namespace) -> None:
             print(f"  {name:<10} {v:12.5g}   relative sigma {rel:5.1f} %")
         out[title] = {"names": list(res.names), "values": res.values.tolist(), "sigma": res.sigma.tolist(),
                       "residual_rms": res.residual_rms, "condition": res.condition, "rows": res.rows}
-    with open(args.output, "w", encoding="utf-8") as fh:
+    with output_file(args.output) as path, open(path, "w", encoding="utf-8") as fh:
         json.dump(out, fh, indent=1)
     print(f"wrote {args.output}")
 
@@ -321,7 +351,7 @@ def _export_mjcf_command(args: argparse.Namespace) -> None:
         model = mujoco.MjModel.from_xml_string(xml)
         loaded = f" (loaded by MuJoCo {mujoco.__version__}: {model.nbody - 1} bodies, {model.njnt} joints, " \
                  f"{model.neq} equality constraints, {model.ntendon} tendons, {model.nu} motors)"
-    with open(args.output, "w", encoding="utf-8") as fh:
+    with output_file(args.output) as path, open(path, "w", encoding="utf-8") as fh:
         fh.write(xml)
     print(f"wrote {args.output}{loaded}")
 
@@ -455,7 +485,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             robot = load_robot(args.robot)
             alpha = parse_angles_deg(args.alpha_deg, robot.n_joints)
             _check_picture_name("-o", args.output)
-            save_drawing(robot, alpha, args.output)
+            with output_file(args.output) as path:
+                save_drawing(robot, alpha, path)
             print(f"wrote {args.output}")
         elif args.command == "rest":
             robot = load_robot(args.robot)
@@ -480,7 +511,8 @@ def main(argv: Sequence[str] | None = None) -> int:
                 matplotlib.use("Agg")
                 from .plots import save_drawing
 
-                save_drawing(robot, eq.alpha, args.plot)
+                with output_file(args.plot, "--plot") as path:
+                    save_drawing(robot, eq.alpha, path)
                 print(f"wrote {args.plot}")
         elif args.command == "study":
             _study_command(args)
@@ -501,9 +533,15 @@ def main(argv: Sequence[str] | None = None) -> int:
 
             index = write_report(args.output, quick=args.quick, full=args.full_studies, sections=args.section)
             print(f"wrote {index}")
+    except InternalError as e:  # a panic of the core: a bug, not the input
+        print(f"xjoint: {e}", file=sys.stderr)
+        return EXIT_INTERNAL
     except (XjointError, OSError) as e:  # bad input (scenario and identification errors too): named, no traceback
         print(f"xjoint: error: {e}", file=sys.stderr)
-        return 2
+        return EXIT_BAD_INPUT
+    except Exception as e:  # noqa: BLE001 - a bug of the Python layers: one line, no traceback
+        print(f"xjoint: internal error, please report: {type(e).__name__}: {e}", file=sys.stderr)
+        return EXIT_INTERNAL
     finally:
         if "matplotlib.pyplot" in sys.modules:  # a figure left open by a command that failed half-way
             sys.modules["matplotlib.pyplot"].close("all")
