@@ -156,10 +156,21 @@ impl Controller for Admittance {
         self.pctc.core.evaluate(m)?;
         // seed 000 Eq. 33: q_r'' from the previous q_r, q_r'; then q_r' and q_r
         self.reference_acceleration(m, r);
+        // q_r' from q_r'', then q_r from the new q_r', then the PCTC's integral: checked first, so
+        // that a failed step leaves the state as it was
+        let next = |s: &Self, k: usize| {
+            let v = s.reference_state[n + k] + s.q_r_ddot[k] * dt;
+            let p = s.reference_state[k] + v * dt;
+            (v, p, s.pctc.integral[k] + dt * (p - s.pctc.core.q[k]))
+        };
+        if let Some(k) = (0..n).find(|&k| {
+            let (v, p, i) = next(self, k);
+            !(v.is_finite() && p.is_finite() && i.is_finite())
+        }) {
+            return Err(super::state_overflow("admittance reference of coordinate", k, self.q_r_ddot[k]));
+        }
         for k in 0..n {
-            self.reference_state[n + k] += self.q_r_ddot[k] * dt;
-            self.reference_state[k] += self.reference_state[n + k] * dt;
-            self.pctc.integral[k] += dt * (self.reference_state[k] - self.pctc.core.q[k]);
+            (self.reference_state[n + k], self.reference_state[k], self.pctc.integral[k]) = next(self, k);
         }
         self.refresh_combined();
         self.pctc_output(m)?;

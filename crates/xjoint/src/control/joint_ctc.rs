@@ -169,9 +169,7 @@ impl Controller for JointCtc {
         check_dt(dt)?;
         check_reference(r, self.integral.len())?;
         self.robot.evaluate(&mut self.data, m.alpha, m.alpha_dot)?;
-        for i in 0..self.integral.len() {
-            self.integral[i] += dt * (r.q[i] - m.alpha[i]);
-        }
+        super::integrate("integral of the error on joint", &mut self.integral, dt, |i| r.q[i] - m.alpha[i])?;
         self.compute_output(m, r)?;
         Ok(&self.diag.tensions)
     }

@@ -311,6 +311,28 @@ fn check_reference(r: &Reference, dim: usize) -> Result<()> {
     check_vector("reference q_ddot", r.q_ddot, dim)
 }
 
+/// `state[k] += dt * rate(k)` for every k, or, when some result would not be finite (a
+/// reference or force of ~1e308), an error naming `what` with the state left as it was:
+/// a step never carries an infinite state into the next.
+fn integrate(what: &str, state: &mut [f64], dt: f64, rate: impl Fn(usize) -> f64) -> Result<()> {
+    if let Some(k) = (0..state.len()).find(|&k| !(state[k] + dt * rate(k)).is_finite()) {
+        return Err(state_overflow(what, k, rate(k)));
+    }
+    for (k, s) in state.iter_mut().enumerate() {
+        *s += dt * rate(k);
+    }
+    Ok(())
+}
+
+/// The error of a controller state that would overflow.
+#[cold]
+fn state_overflow(what: &str, k: usize, rate: f64) -> Error {
+    Error::numerical(
+        format!("controller state ({what} {k})"),
+        format!("its integral would not be finite (the error it integrates is {rate:e}): the reference or the measurement is out of range; the state is left as it was"),
+    )
+}
+
 fn check_dt(dt: f64) -> Result<()> {
     if dt.is_finite() && dt > 0.0 {
         Ok(())

@@ -156,13 +156,11 @@ impl Controller for Phfmc {
         self.core.evaluate(m)?;
         let np = self.position.len();
         let fd = r.force.unwrap_or(&[]);
-        for (i, &k) in self.position.iter().enumerate() {
-            self.state[i] += dt * (r.q[k] - self.core.q[k]);
-        }
-        for (i, &k) in self.force.iter().enumerate() {
-            let measured = self.measured(m, k);
-            self.state[np + i] += dt * (fd[i] - measured);
-        }
+        // the position integrals, then the force integrals: [position errors, force errors]
+        let (position, force, q) = (&self.position, &self.force, &self.core.q);
+        let measured: [f64; 3] = std::array::from_fn(|i| force.get(i).map_or(0.0, |&k| self.measured(m, k)));
+        let rate = |i: usize| if i < np { r.q[position[i]] - q[position[i]] } else { fd[i - np] - measured[i - np] };
+        super::integrate("integral of the position and force errors, entry", &mut self.state, dt, rate)?;
         self.compute_output(m, r)?;
         Ok(&self.diag.tensions)
     }

@@ -106,9 +106,8 @@ impl Controller for TaskController {
         check_dt(dt)?;
         check_reference(r, self.integral.len())?;
         self.core.evaluate(m)?;
-        for k in 0..self.integral.len() {
-            self.integral[k] += dt * (r.q[k] - self.core.q[k]);
-        }
+        let q = &self.core.q;
+        super::integrate("integral of the error on coordinate", &mut self.integral, dt, |k| r.q[k] - q[k])?;
         self.compute_output(m, r)?;
         Ok(&self.diag.tensions)
     }
