@@ -228,3 +228,22 @@ def test_the_motor_encoder_estimator_offline_equals_the_sensors_of_a_simulation(
         alpha = alpha + np.linalg.pinv(robot.cable_matrix(alpha).T) @ (-(lengths[i] - lengths[i - 1]))
         reference.append(alpha)
     assert np.abs(offline - np.array(reference)).max() < 1e-10
+
+
+def test_a_force_of_1e300_is_named_not_taken_for_a_rank_deficiency(one_sequence, tmp_path, capsys):
+    """Issue 17: one 1e300 in a force column used to come back as "W has rank 1 < 2"."""
+    from xjoint.cli import main
+
+    robot, result = one_sequence
+    csv = tmp_path / "run.csv"
+    result.to_csv(str(csv))
+    lines = csv.read_text().split("\n")
+    names = lines[0].split(",")
+    row = lines[40].split(",")
+    row[names.index("f1")] = "1e300"
+    lines[40] = ",".join(row)
+    csv.write_text("\n".join(lines))
+    assert main(["identify", "3x-fully-actuated", str(csv), "-o", str(tmp_path / "i.json")]) == 2
+    err = capsys.readouterr().err
+    assert "f1: sample 39 (t = " in err and "is 1e+300 N, out of range (|f1| <= 1e+06 N)" in err, err
+    assert not (tmp_path / "i.json").exists()

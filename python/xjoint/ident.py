@@ -223,6 +223,24 @@ def _central(x: Array, h: float) -> Array:
     return np.gradient(x, h, axis=0)
 
 
+#: The largest magnitude a measurement may have: a force [N] or an angle [rad] beyond it is a
+#: corrupt sample (it would swamp the regressor and pass for a rank deficiency).
+MEASUREMENT_LIMIT = {"theta": (1e6, "rad"), "f": (1e6, "N"), "alpha_camera": (1e3, "rad")}
+
+
+def _check_range(name: str, x: Array, times: Array) -> None:
+    """Names the first sample of ``x`` (rows: times; columns: cables or joints) that is not
+    finite or beyond :data:`MEASUREMENT_LIMIT`."""
+    limit, unit = MEASUREMENT_LIMIT[name]
+    bad = np.argwhere(~(np.abs(x) <= limit))
+    if len(bad):
+        row, col = bad[0]
+        column = {"theta": "theta", "f": "f", "alpha_camera": "alpha"}[name] + str(col)
+        raise IdentificationError(f"{column}: sample {row} (t = {times[row]:g} s) is {x[row, col]:g} {unit}, out of range "
+                                  f"(|{column}| <= {limit:g} {unit}); {len(bad)} such sample(s) in all",
+                                  field=column)
+
+
 def prepare(robot: Robot, data: Measurements, *, rate: float = 31.25, cutoff_hz: float = CUTOFF_HZ,
             order: int = 4, trim: float = 1.0, alpha0: ArrayLike | None = None) -> Samples:
     """Seed 003 §5.2.1: a Butterworth low-pass of ``order`` at ``cutoff_hz`` run forward and
@@ -242,6 +260,7 @@ def prepare(robot: Robot, data: Measurements, *, rate: float = 31.25, cutoff_hz:
                                   ("alpha_camera", data.alpha_camera, robot.n_joints, data.t_camera)):
         if np.shape(x) != (len(times), width):
             raise IdentificationError(f"{name}: expected shape ({len(times)}, {width}), got {np.shape(x)}")
+        _check_range(name, np.asarray(x, dtype=float), times)
     period = float(np.median(np.diff(t)))
     factor = int(round(1.0 / (period * rate)))
     if factor < 1:
