@@ -161,3 +161,56 @@ fn a_rest_pose_past_the_joint_range_is_refused() {
     let rest = stiff.rest_pose(None).unwrap();
     assert!(rest.alpha.iter().all(|a| a.abs() <= stiff.alpha_limit()), "{:?}", rest.alpha);
 }
+
+#[test]
+fn a_motor_inertia_that_swamps_the_bars_is_named() {
+    // issue 17: motor_inertia = 1e30 came back as "mass matrix: not positive definite (check the masses)"
+    let base = presets::text("3x-fully-actuated").unwrap();
+    let text = base.replacen("motor_inertia = 1.0e-5", "motor_inertia = 1e30", 1);
+    assert_ne!(text, base);
+    let e = message(Robot::from_toml_str(&text, "3x"));
+    assert!(e.contains("actuation.motor_inertia: 1e30 kg m^2 reflects") && e.contains("ill-conditioned"), "{e}");
+    // a heavy but sane motor is accepted, and its mass matrix factors
+    let heavy = Robot::from_toml_str(&base.replacen("motor_inertia = 1.0e-5", "motor_inertia = 1.0e-2", 1), "3x").unwrap();
+    let mut data = heavy.create_data();
+    heavy.evaluate(&mut data, &[0.1, -0.2, 0.3], &[0.0; 3]).unwrap();
+    assert!(data.factor_mass().is_ok());
+}
+
+#[test]
+fn an_interrupt_stops_rest_poses_equilibria_and_linearisations() {
+    let interrupt = xjoint::Interrupt::new();
+    interrupt.interrupt();
+    let robot = presets::load("3j3c-prototype").unwrap();
+    let interrupted = |e: xjoint::Error| matches!(e, xjoint::Error::Interrupted { .. });
+    assert!(interrupted(robot.rest_pose_with(None, Some(&interrupt)).unwrap_err()));
+    let options = EquilibriumOptions { interrupt: Some(interrupt.clone()), ..Default::default() };
+    let targets = [Target::X(-0.05), Target::Y(0.25)];
+    assert!(interrupted(robot.equilibrium(&targets, &options).unwrap_err()));
+    let eq = robot.equilibrium(&targets, &EquilibriumOptions::default()).unwrap();
+    let mut ctrl = ControllerConfig::of_kind(ControllerKind::Pctc).build(&robot).unwrap();
+    let q = robot.end_effector(&eq.alpha).unwrap();
+    let r = xjoint::Reference { q: &q[..2], q_dot: &[0.0; 2], q_ddot: &[0.0; 2], force: None };
+    let state0 = vec![0.0; ctrl.n_state()];
+    let sampled = xjoint::analysis::linearize_discrete_state_space(
+        &robot,
+        ctrl.as_mut(),
+        &eq.alpha,
+        &state0,
+        &r,
+        None,
+        1e-3,
+        100_000,
+        1e-7,
+        Some(&interrupt),
+    );
+    assert!(interrupted(sampled.unwrap_err()));
+    // a time budget already spent is an interrupt too; an unset one lets the call finish and
+    // reports every unit of its work done
+    let spent = xjoint::Interrupt::with_deadline(std::time::Instant::now());
+    assert!(interrupted(robot.rest_pose_with(None, Some(&spent)).unwrap_err()));
+    let free = xjoint::Interrupt::new();
+    robot.rest_pose_with(None, Some(&free)).unwrap();
+    let (done, total) = free.progress();
+    assert!(done == total && total > 0, "{done} of {total}");
+}

@@ -184,7 +184,7 @@ impl Data {
         if self.factored {
             Ok(())
         } else {
-            Err(Error::numerical("mass matrix", "not positive definite (check the masses)"))
+            Err(Error::numerical("mass matrix", "not positive definite (check the masses and actuation.motor_inertia)"))
         }
     }
 

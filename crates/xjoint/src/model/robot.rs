@@ -172,6 +172,9 @@ pub const MAX_JOINTS: usize = 1000;
 /// The largest number of cables a robot may have.
 pub const MAX_CABLES: usize = 64;
 
+/// The largest ratio of the motors' reflected inertia to the bars' mass a description may have.
+const MAX_REFLECTED_INERTIA_RATIO: f64 = 1e8;
+
 impl Robot {
     /// Reads and validates a robot from TOML text (`origin` names it in messages).
     pub fn from_toml_str(text: &str, origin: &str) -> Result<Self> {
@@ -301,6 +304,21 @@ impl Robot {
         let drum_radius = positive("actuation.drum_radius", a.drum_radius)?;
         let gear_ratio = positive("actuation.gear_ratio", a.gear_ratio)?;
         let motor_inertia = non_negative("actuation.motor_inertia", a.motor_inertia)?;
+        // the motors' inertia enters the mass matrix reflected on the cables, J (G / r)^2 [kg]:
+        // beyond 1e8 times the bars' mass the bars' terms are lost in its rounding and the mass
+        // matrix no longer factors (seen as "not positive definite" before this check)
+        let bars = short_bar_mass * n as f64 + left_diagonal_mass.iter().sum::<f64>() + right_diagonal_mass.iter().sum::<f64>() + ee_mass;
+        let reflected = motor_inertia * (gear_ratio / drum_radius).powi(2);
+        if bars > 0.0 && !(reflected <= MAX_REFLECTED_INERTIA_RATIO * bars) {
+            return Err(Error::invalid(
+                "actuation.motor_inertia",
+                format!(
+                    "{motor_inertia:e} kg m^2 reflects {reflected:.3e} kg on each cable (motor_inertia (gear_ratio / drum_radius)^2), \
+                     more than {MAX_REFLECTED_INERTIA_RATIO:e} times the bars' {bars:.3} kg: the mass matrix would be too \
+                     ill-conditioned to factor (a motor's inertia is of the order of 1e-6 to 1e-3 kg m^2)"
+                ),
+            ));
+        }
         let f_min = non_negative("actuation.f_min", a.f_min)?;
         let f_max = match a.f_max {
             Some(v) => {
