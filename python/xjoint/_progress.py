@@ -9,11 +9,11 @@ from __future__ import annotations
 import contextlib
 import sys
 from collections.abc import Callable, Iterator
-from typing import Union
+from typing import TypeAlias
 
 from .errors import PythonLayerError
 
-Progress = Union[bool, Callable[[int, int], object], None]
+Progress: TypeAlias = bool | Callable[[int, int], object] | None
 """What ``progress=`` takes."""
 
 

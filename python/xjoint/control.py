@@ -14,6 +14,11 @@ coordinates (then zero velocity and acceleration), a tuple
 for force control, ``force``. ``f_ext`` is the force measured on the robot at
 the end effector, [f_x, f_y] in the base frame.
 
+A controller carries state (integrals, filters, ``ctrl.last``) and belongs to one thread at a
+time: while one thread steps, simulates or linearises it, a call from another thread raises
+:class:`xjoint.XjointError` naming the controller ("in use by another thread"). Give each
+thread its own controller; the robot it was built for may be shared.
+
 >>> import numpy as np, xjoint
 >>> robot = xjoint.Robot.preset("4j3c-force")
 >>> eq = robot.equilibrium({"x": -0.12, "y": 0.33}, f_min=10.0)

@@ -110,6 +110,7 @@ class Robot:
 
     Build one with :meth:`preset`, :meth:`from_toml` or :meth:`from_toml_string`;
     :meth:`replace` gives a modified copy. Angles are radians, lengths metres.
+    Immutable, it may be shared between threads (its long calls release the GIL).
     """
 
     __slots__ = ("_native",)

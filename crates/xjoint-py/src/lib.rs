@@ -152,6 +152,10 @@ fn d2(x: xjoint::D2) -> (f64, f64, f64) {
 /// A validated X-joint robot (immutable).
 /// A cable as Python sees it: (name, colour, side, attach (0-based), [segment case per joint], [route word per joint]).
 type CableRow = (String, String, String, usize, Vec<String>, Vec<String>);
+/// (groups of joint indices, T) of the metamodules.
+type Metamodules = (Vec<Vec<usize>>, Vec<Vec<f64>>);
+/// An admittance's (M_d, D_d, K_d).
+type AdmittanceParameters = (Vec<f64>, Vec<f64>, Vec<f64>);
 /// (q, q_dot, q_ddot) of a trajectory at given times, each a list of rows.
 type TrajectorySamples = (Vec<Vec<f64>>, Vec<Vec<f64>>, Vec<Vec<f64>>);
 
@@ -547,7 +551,7 @@ impl PyRobot {
     }
 
     /// (groups of joint indices, T).
-    fn metamodules(&self) -> PyResult<(Vec<Vec<usize>>, Vec<Vec<f64>>)> {
+    fn metamodules(&self) -> PyResult<Metamodules> {
         guard(|| {
             let m = self.inner.metamodules();
             Ok((m.groups, matrix_rows(&m.t)))
@@ -771,7 +775,7 @@ impl PyController {
 
     /// An admittance's (M_d, D_d, K_d), one value per coordinate; None for the other laws.
     #[getter]
-    fn admittance(&self) -> PyResult<Option<(Vec<f64>, Vec<f64>, Vec<f64>)>> {
+    fn admittance(&self) -> PyResult<Option<AdmittanceParameters>> {
         guard(|| Ok(self.admittance.as_ref().map(|[m, d, k]| (m.clone(), d.clone(), k.clone()))))
     }
 
@@ -1078,6 +1082,7 @@ fn stability_map<'py>(
 /// stops it; `progress(done, total)` counts the grid points.
 #[pyfunction]
 #[pyo3(signature = (robot, axes, *, f_min = 10.0, f_max = 100.0, forces = Vec::new(), threads = 0, progress = None))]
+#[allow(clippy::too_many_arguments)]
 fn feasible_workspace<'py>(
     py: Python<'py>,
     robot: &PyRobot,
