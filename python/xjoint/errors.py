@@ -39,6 +39,8 @@ def count(name: str, value: object, low: int = 0) -> int:
         raise PythonLayerError(f"{name}: expected a whole number, got {value!r}")
     if value < low:
         raise PythonLayerError(f"{name}: must be >= {low}, got {value}")
+    if value > 2**64 - 1:  # what the core's unsigned integers hold
+        raise PythonLayerError(f"{name}: must be at most 2**64 - 1, got {value}")
     return int(value)
 
 

@@ -214,3 +214,18 @@ fn an_interrupt_stops_rest_poses_equilibria_and_linearisations() {
     let (done, total) = free.progress();
     assert!(done == total && total > 0, "{done} of {total}");
 }
+
+#[test]
+fn negative_gains_are_refused() {
+    let robot = presets::load("3j3c-prototype").unwrap();
+    for key in ["kp", "kd", "ki"] {
+        let text = format!("kind = \"pctc\"\n{key} = [30.0, -1.0]");
+        let e = message(ControllerConfig::from_toml_str(&text).unwrap().build(&robot));
+        assert!(e.contains(&format!("controller.{key}[1]: must be finite and >= 0, got -1")), "{e}");
+    }
+    let e = message(
+        ControllerConfig::from_toml_str("kind = \"phfmc\"\nki_force = -10.0").unwrap().build(&presets::load("4j3c-force").unwrap()),
+    );
+    assert!(e.contains("controller.ki_force[0]"), "{e}");
+    assert!(ControllerConfig::from_toml_str("kind = \"pctc\"\nki = 0.0").unwrap().build(&robot).is_ok());
+}

@@ -72,6 +72,14 @@ fn per_item(key: &str, v: &Option<PerItem>, n: usize, default: f64) -> Result<Ve
     }
 }
 
+/// Explicit gains, each finite and >= 0 (a negative gain turns the loop's feedback around).
+fn non_negative_gains(key: &str, gains: Vec<f64>) -> Result<Vec<f64>> {
+    match gains.iter().position(|g| !(*g >= 0.0 && g.is_finite())) {
+        Some(i) => Err(Error::input(format!("controller.{key}[{i}]"), format!("must be finite and >= 0, got {}", gains[i]))),
+        None => Ok(gains),
+    }
+}
+
 impl ControllerConfig {
     /// A configuration of the given kind with every default.
     pub fn of_kind(kind: ControllerKind) -> Self {
@@ -172,7 +180,7 @@ impl ControllerConfig {
         let pick = |field: &str, v: &Option<PerItem>, base: Vec<f64>| -> Result<Vec<f64>> {
             match v {
                 None => Ok(base),
-                Some(_) => per_item(field, v, dim, 0.0),
+                Some(_) => non_negative_gains(field, per_item(field, v, dim, 0.0)?),
             }
         };
         Ok(Gains { kp: pick("kp", &self.kp, base.kp)?, kd: pick("kd", &self.kd, base.kd)?, ki: pick("ki", &self.ki, base.ki)? })
@@ -182,8 +190,8 @@ impl ControllerConfig {
         let force = Outputs::parse(self.force_outputs.as_deref().unwrap_or("x"))
             .map_err(|e| Error::input("controller.force_outputs", e.reason()))?;
         let nf = force.len();
-        let kp_force = per_item("kp_force", &self.kp_force, nf, 0.1)?;
-        let ki_force = per_item("ki_force", &self.ki_force, nf, 10.0)?;
+        let kp_force = non_negative_gains("kp_force", per_item("kp_force", &self.kp_force, nf, 0.1)?)?;
+        let ki_force = non_negative_gains("ki_force", per_item("ki_force", &self.ki_force, nf, 10.0)?)?;
         Phfmc::new(robot, outputs, force, gains, kp_force, ki_force, self.tangential_force.unwrap_or(false), limits)
     }
 
