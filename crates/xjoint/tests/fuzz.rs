@@ -2,7 +2,7 @@
 //! arguments to evaluate, the statics, the controllers, the tension distribution, the
 //! linearisations and short simulations. The promise: Ok with finite outputs, or a typed
 //! `Error` with a message; never a panic (proptest reports one as a failure), never an
-//! abort (the test process would die). Seeded (the same cases every run), a few cases per
+//! abort (the test process would die). Seeded (the same cases every run), 64 cases per
 //! target in `make test`; `XJOINT_PROPTEST_CASES=10000` is the long run.
 
 use proptest::prelude::*;
@@ -16,7 +16,7 @@ use xjoint::{
 };
 
 fn config() -> Config {
-    let cases = std::env::var("XJOINT_PROPTEST_CASES").ok().and_then(|v| v.parse().ok()).unwrap_or(24);
+    let cases = std::env::var("XJOINT_PROPTEST_CASES").ok().and_then(|v| v.parse().ok()).unwrap_or(64);
     Config { cases, rng_seed: RngSeed::Fixed(17), failure_persistence: None, max_shrink_iters: 512, ..Config::default() }
 }
 
