@@ -60,10 +60,12 @@ EXAMPLES: list[tuple[str, str, object, bool]] = [
     ("control period > duration", "0 rows, stopped=None; CLI 'completed'",
      "xjoint.simulate(r3, xjoint.Pctc(r3), hold3, duration=0.5, control_period=1.0, alpha0=eq3.alpha)", False),
     ("reference of the wrong size", "'stopped' at t = 0, exit 0",
-     "xjoint.simulate(r3, xjoint.Pctc(r3), xjoint.trajectory.cycloidal([0, 0, 0], [0, 0, 0], 1.0), duration=0.5, alpha0=eq3.alpha)", False),
+     "xjoint.simulate(r3, xjoint.Pctc(r3), xjoint.trajectory.cycloidal([0, 0, 0], [0, 0, 0], 1.0), duration=0.5,"
+     "alpha0=eq3.alpha)", False),
     ("trajectory at t = NaN", "its end point", "print(hold3(float('nan')))", False),
     ("map with another robot's controller", "every point 'singular'",
-     "_native.stability_map(r3._native, xjoint.Pctc(xjoint.Robot.preset('6j4c'), outputs='xyg')._native, 'xy', [[0.0]] * 2)", False),
+     "_native.stability_map(r3._native, xjoint.Pctc(xjoint.Robot.preset('6j4c'), outputs='xyg')._native, 'xy',"
+     "[[0.0]] * 2)", False),
     ("equilibrium tolerance = inf", "a non-equilibrium",
      "r3.equilibrium({'x': -0.05, 'y': 0.25}, tolerance=float('inf'))", False),
     ("supervisor wall_normal_sign = nan", "accepted",
@@ -72,14 +74,16 @@ EXAMPLES: list[tuple[str, str, object, bool]] = [
      "xjoint.Robot.from_toml_string(text2.replace('gravity = [0.0, 0.0]', 'gravity = [0, -9.81, 1]', 1))", False),
     ("CLI: --f-ext a,b", "traceback", ["equilibrium", "2j2c", "--x", "0.05", "--f-ext", "a,b"], False),
     ("CLI: stability --grid -1", "traceback", ["stability", "2j2c", "--outputs", "x", "--grid", "-1", "-o", "{tmp}/st"], False),
-    ("CLI: stability --grid 1", "a partial .npz", ["stability", "2j2c", "--outputs", "x", "--grid", "1", "-o", "{tmp}/st"], False),
+    ("CLI: stability --grid 1", "a partial .npz",
+     ["stability", "2j2c", "--outputs", "x", "--grid", "1", "-o", "{tmp}/st"], False),
     ("CLI: draw -o x.unknownext", "traceback", ["draw", "2j2c", "-o", "{tmp}/x.unknownext"], False),
     ("CLI: a robot file that is not UTF-8", "UnicodeDecodeError traceback", ["info", "{tmp}/latin1.toml"], False),
     ("CLI: an empty identification CSV", "KeyError: 't'", ["identify", "3x-fully-actuated", "{tmp}/empty.csv"], False),
     ("CLI: NaN in t", "traceback", ["identify", "3x-fully-actuated", "{tmp}/nan_t.csv"], False),
     ("CLI: a 2-row camera file", "SciPy's 'padlen' ValueError",
      ["identify", "3x-fully-actuated", "{tmp}/run.csv", "--camera", "{tmp}/camera2.csv"], False),
-    ("CLI: scenario integer beyond 64 bits", "NumPy TypeError traceback", ["simulate", "{tmp}/big_int.toml", "-o", "{tmp}/sim1"], False),
+    ("CLI: scenario integer beyond 64 bits", "NumPy TypeError traceback",
+     ["simulate", "{tmp}/big_int.toml", "-o", "{tmp}/sim1"], False),
     ("CLI: bad [output] entry", "traceback after the CSVs were written",
      ["simulate", "{tmp}/bad_output.toml", "-o", "{tmp}/sim2"], False),
     ("max_iterations = -1", "OverflowError: can't convert negative int to unsigned",
@@ -90,7 +94,8 @@ EXAMPLES: list[tuple[str, str, object, bool]] = [
      "xjoint.Robot.from_toml_string(xjoint.preset_toml('3x-fully-actuated').replace("
      "'motor_inertia = 1.0e-5', 'motor_inertia = 1e30', 1))", False),
     ("alpha = 1e300 rad", "accepted everywhere", "print(r3.end_effector([1e300, 0.0, 0.0]))", False),
-    ("CLI: rest --start-deg 179", "a rest pose beyond the joint limit", ["rest", "3j3c-prototype", "--start-deg", "179,0,0"], False),
+    ("CLI: rest --start-deg 179", "a rest pose beyond the joint limit",
+     ["rest", "3j3c-prototype", "--start-deg", "179,0,0"], False),
     ("negative gains", "accepted", "xjoint.Pctc(r3, omega=-5.0)", False),
     ("controller shared with a running simulate", "'Already (mutably) borrowed'",
      textwrap.dedent("""
@@ -106,7 +111,8 @@ EXAMPLES: list[tuple[str, str, object, bool]] = [
              t.join()
      """), False),
     ("a panic of the core (test hook)", "PanicException (a BaseException)", "_native._debug_panic(True)", False),
-    ("CLI: draw -o /dev/full (as full.png -> /dev/full)", "'wrote /dev/full', exit 0", ["draw", "2j2c", "-o", "{tmp}/full.png"], False),
+    ("CLI: draw -o /dev/full (as full.png -> /dev/full)", "'wrote /dev/full', exit 0",
+     ["draw", "2j2c", "-o", "{tmp}/full.png"], False),
 ]
 
 
