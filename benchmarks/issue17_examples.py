@@ -96,7 +96,7 @@ EXAMPLES: list[tuple[str, str, object, bool]] = [
     ("alpha = 1e300 rad", "accepted everywhere", "print(r3.end_effector([1e300, 0.0, 0.0]))", False),
     ("CLI: rest --start-deg 179", "a rest pose beyond the joint limit",
      ["rest", "3j3c-prototype", "--start-deg", "179,0,0"], False),
-    ("negative gains", "accepted", "xjoint.Pctc(r3, omega=-5.0)", False),
+    ("negative gains", "accepted", "xjoint.Pctc(r3, kp=[30.0, -1.0])", False),
     ("controller shared with a running simulate", "'Already (mutably) borrowed'",
      textwrap.dedent("""
          c = xjoint.Pctc(r3)
