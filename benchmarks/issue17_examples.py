@@ -21,6 +21,8 @@ BIN = os.path.dirname(sys.executable)
 XJOINT = os.path.join(BIN, "xjoint")
 
 PRELUDE = """
+import signal
+signal.signal(signal.SIGINT, signal.default_int_handler)  # even if started with SIGINT ignored
 import numpy as np, xjoint, threading
 from xjoint import _native
 r3 = xjoint.Robot.preset("3j3c-prototype")

@@ -3,6 +3,7 @@ the core, and what a controller shared between threads gives. No timed assertion
 interrupted call's progress shows the core stopped short of its work."""
 
 import _thread
+import contextlib
 import pathlib
 import re
 import signal
@@ -15,18 +16,30 @@ import xjoint
 from xjoint import _native
 
 
+@contextlib.contextmanager
+def python_sigint():
+    """Python's own SIGINT handler, as in a terminal: a process started in the background by a
+    shell without job control inherits SIGINT ignored, and interrupt_main then does nothing."""
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, previous)
+
+
 def interrupted(call, after=0.3):
     """Runs ``call(progress)`` with a SIGINT ``after`` seconds in; returns the progress reports
     seen (the call must raise KeyboardInterrupt)."""
     seen = []
     timer = threading.Timer(after, lambda: _thread.interrupt_main(signal.SIGINT))
-    timer.start()
-    try:
-        with pytest.raises(KeyboardInterrupt):
-            call(lambda done, total: seen.append((done, total)))
-    finally:
-        timer.cancel()
-        timer.join()
+    with python_sigint():
+        timer.start()
+        try:
+            with pytest.raises(KeyboardInterrupt):
+                call(lambda done, total: seen.append((done, total)))
+        finally:
+            timer.cancel()
+            timer.join()
     return seen
 
 
@@ -102,7 +115,7 @@ def test_a_study_stops_on_ctrl_c(tmp_path):
 
     watcher = threading.Thread(target=interrupt_after_the_first_part, daemon=True)
     watcher.start()
-    with pytest.raises(KeyboardInterrupt):
+    with python_sigint(), pytest.raises(KeyboardInterrupt):
         xjoint.study.run(s, str(out), workers=1, batch=1)
     stored = xjoint.study.read_results(str(out))
     assert 0 < len(stored) < len(values)
