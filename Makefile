@@ -71,9 +71,13 @@ demo: install  ## write report/ for every built-in preset (and the C ABI's laten
 
 # The lib's and the integration tests' binaries, then the doc tests; the examples are not linked
 # here (clippy --all-targets checks them), each would be one more LTO link of the whole core.
-test-rust:  ## cargo tests of the core
-	cargo test --release -p xjoint --lib --tests
-	cargo test --release -p xjoint --doc
+# The core and the C ABI in one invocation: cargo resolves the shared dependencies' features once
+# (with both crates' dev-dependencies), so the core is compiled once for both test suites; run
+# alone, the C ABI's tests would compile the core again with other features (about 4 minutes here).
+RUST_TEST_PACKAGES := -p xjoint -p xjoint-c
+test-rust:  ## cargo tests of the core and of the C ABI's crate
+	cargo test --release $(RUST_TEST_PACKAGES) --lib --tests
+	cargo test --release $(RUST_TEST_PACKAGES) --doc
 
 # python/tests, and the docstring examples of the installed package (--pyargs xjoint: the
 # wheel's modules in .venv, not python/xjoint, which has no extension in a clean checkout).
@@ -107,8 +111,7 @@ C_LIBS := target/release/libxjoint_c.a -lm -lpthread -ldl
 C_TESTS := abi_errors fig11_loop
 CXX_TESTS := ros2_control_skeleton twincat_cyclic
 
-test-c: build  ## the C ABI: cargo tests of xjoint-c, C examples under ASan + UBSan, the C loop against simulate bit for bit
-	cargo test --release -p xjoint-c
+test-c: build  ## the C ABI: C examples under ASan + UBSan, the C loop against simulate bit for bit (its cargo tests: test-rust)
 	cargo build --release -p xjoint-c
 	@command -v gcc >/dev/null && command -v g++ >/dev/null || { apt-get update && apt-get install -y gcc g++; }
 	mkdir -p target/c
