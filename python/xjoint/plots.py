@@ -33,6 +33,17 @@ if TYPE_CHECKING:
     from .stability import StabilityMap
     from .workspace import FeasibleWorkspace
 
+def _save(fig: Figure, path: str, *, dpi: int, **options: Any) -> None:
+    """Writes ``fig`` to ``path`` and, for a PNG, an SVG beside it (the report's figure style),
+    then closes it."""
+    import matplotlib.pyplot as plt
+
+    fig.savefig(path, dpi=dpi, **options)
+    if path.endswith(".png"):
+        fig.savefig(path[:-4] + ".svg", **options)
+    plt.close(fig)
+
+
 _BAR = "#222222"
 _DIAGONAL = "#777777"
 _SPRING = "#b8860b"
@@ -373,10 +384,7 @@ def plot_runs(scenario: Scenario, runs: list[Run], path: str, *, columns: int = 
             first.set_title(run.label + stop, fontsize=10, loc="left", fontweight="bold")
         row0 += n_rows
     fig.tight_layout()
-    fig.savefig(path, dpi=100)
-    if path.endswith(".png"):
-        fig.savefig(path[:-4] + ".svg")
-    plt.close(fig)
+    _save(fig, path, dpi=100)
     return path
 
 
@@ -457,9 +465,7 @@ def map_figure(folder: str, robot: Robot, maps: dict[str, StabilityMap], name: s
         any_curve = any_curve or bool(segs)
     fig.tight_layout(rect=(0, 0.07, 1, 1))
     _map_key(fig, singular=any_curve)
-    fig.savefig(os.path.join(folder, name), dpi=110)
-    fig.savefig(os.path.join(folder, name.rsplit(".", 1)[0] + ".svg"))
-    plt.close(fig)
+    _save(fig, os.path.join(folder, name), dpi=110)
     return name
 
 
@@ -532,9 +538,7 @@ def plot_spring_study(folder: str, rows: list[dict[str, Any]], name: str = "stud
         ax.set_ylabel("k_right [N/m] (every joint)")
         ax.set_title(label, fontsize=10)
     fig.tight_layout()
-    fig.savefig(os.path.join(folder, name), dpi=110)
-    fig.savefig(os.path.join(folder, name).rsplit(".", 1)[0] + ".svg")
-    plt.close(fig)
+    _save(fig, os.path.join(folder, name), dpi=110)
     return name
 
 
@@ -571,9 +575,7 @@ def plot_routing_study(folder: str, rows: list[dict[str, Any]], front: list[dict
     ax.grid(alpha=0.3)
     ax.legend(fontsize=9)
     fig.tight_layout()
-    fig.savefig(os.path.join(folder, name), dpi=110)
-    fig.savefig(os.path.join(folder, name).rsplit(".", 1)[0] + ".svg")
-    plt.close(fig)
+    _save(fig, os.path.join(folder, name), dpi=110)
     return name
 
 
@@ -603,9 +605,7 @@ def plot_cable_count_study(folder: str, rows: list[dict[str, Any]], name: str = 
     ax.set_title("The 3-X robot with 3 to 6 cables (tensions >= 2 N, a +-3 N force box)", fontsize=11)
     ax.legend(fontsize=9)
     fig.tight_layout()
-    fig.savefig(os.path.join(folder, name), dpi=110)
-    fig.savefig(os.path.join(folder, name).rsplit(".", 1)[0] + ".svg")
-    plt.close(fig)
+    _save(fig, os.path.join(folder, name), dpi=110)
     return name
 
 
@@ -632,9 +632,7 @@ def plot_two_plants(folder: str, ours: Any, theirs: Any, name: str = "mujoco-fig
     for ax in axes:
         ax.grid(alpha=0.3)
     fig.tight_layout()
-    fig.savefig(os.path.join(folder, name), dpi=110)
-    fig.savefig(os.path.join(folder, name.replace(".png", ".svg")))
-    plt.close(fig)
+    _save(fig, os.path.join(folder, name), dpi=110)
     return name
 
 
@@ -724,9 +722,7 @@ def plot_configurations(folder: str, robot: Robot, configurations: dict[str, np.
                 legend.remove()
     fig.suptitle(title, fontsize=11)
     fig.tight_layout(rect=(0, 0, 1, 0.95))
-    fig.savefig(os.path.join(folder, name), dpi=110)
-    fig.savefig(os.path.join(folder, name.rsplit(".", 1)[0] + ".svg"))
-    plt.close(fig)
+    _save(fig, os.path.join(folder, name), dpi=110)
     return name
 
 
@@ -767,9 +763,7 @@ def plot_contact_spikes(folder: str, rows: list[dict[str, Any]], name: str = "di
     axes[0].set_title("contact spike against the approach speed", fontsize=10)
     axes[1].set_title("tension swing at contact", fontsize=10)
     fig.tight_layout()
-    fig.savefig(os.path.join(folder, name), dpi=110)
-    fig.savefig(os.path.join(folder, name.rsplit(".", 1)[0] + ".svg"))
-    plt.close(fig)
+    _save(fig, os.path.join(folder, name), dpi=110)
     return name
 
 
@@ -792,9 +786,7 @@ def plot_cobot_steps(folder: str, steps: dict[float, tuple[np.ndarray, np.ndarra
     ax.grid(alpha=0.3)
     ax.legend(fontsize=9)
     fig.tight_layout()
-    fig.savefig(os.path.join(folder, name), dpi=110)
-    fig.savefig(os.path.join(folder, name.rsplit(".", 1)[0] + ".svg"))
-    plt.close(fig)
+    _save(fig, os.path.join(folder, name), dpi=110)
     return name
 
 
@@ -822,9 +814,7 @@ def plot_friction_error(folder: str, fe: dict[str, Any], name: str = "sim-seed00
     ax2.legend(fontsize=9, markerscale=6)
     ax2.grid(alpha=0.3)
     fig.tight_layout()
-    fig.savefig(os.path.join(folder, name), dpi=110)
-    fig.savefig(os.path.join(folder, name.rsplit(".", 1)[0] + ".svg"))
-    plt.close(fig)
+    _save(fig, os.path.join(folder, name), dpi=110)
     return name
 
 
@@ -846,9 +836,7 @@ def plot_tension_error(folder: str, forces: np.ndarray, constant: np.ndarray, mo
     axes[0].set_ylabel("model - forces [N]")
     axes[0].legend(fontsize=9, markerscale=6)
     fig.tight_layout()
-    fig.savefig(os.path.join(folder, name), dpi=110)
-    fig.savefig(os.path.join(folder, name.rsplit(".", 1)[0] + ".svg"))
-    plt.close(fig)
+    _save(fig, os.path.join(folder, name), dpi=110)
     return name
 
 
@@ -892,9 +880,7 @@ def plot_fmin_sweep(folder: str, sweep: dict[str, np.ndarray], robot: Robot) -> 
     ax2.grid(alpha=0.3, which="both")
     fig.tight_layout()
     names = ["statics-6j4c-angles.png"]
-    fig.savefig(os.path.join(folder, names[0]), dpi=130)
-    fig.savefig(os.path.join(folder, "statics-6j4c-angles.svg"))
-    plt.close(fig)
+    _save(fig, os.path.join(folder, names[0]), dpi=130)
     fig, axes = plt.subplots(1, 2, figsize=(9, 4.5))
     for ax, idx in zip(axes, (0, len(f) - 1)):
         draw_robot(robot, sweep["alpha"][idx], ax=ax, show_springs=False,
@@ -902,9 +888,7 @@ def plot_fmin_sweep(folder: str, sweep: dict[str, np.ndarray], robot: Robot) -> 
         ax.title.set_fontsize(9)
     fig.tight_layout()
     names.append("statics-6j4c-poses.png")
-    fig.savefig(os.path.join(folder, names[1]), dpi=130)
-    fig.savefig(os.path.join(folder, names[1]).rsplit(".", 1)[0] + ".svg")
-    plt.close(fig)
+    _save(fig, os.path.join(folder, names[1]), dpi=130)
     return names
 
 
@@ -964,9 +948,7 @@ def plot_sweep_2j2c(folder: str, s: dict[str, np.ndarray], paper_deg: dict[str, 
         if row == 2:
             ax.set_xlabel("alpha_1 = alpha_2 [deg]")
     fig.tight_layout()
-    fig.savefig(os.path.join(folder, "stability-2j2c.png"), dpi=120)
-    fig.savefig(os.path.join(folder, "stability-2j2c.svg"))
-    plt.close(fig)
+    _save(fig, os.path.join(folder, "stability-2j2c.png"), dpi=120)
     return "stability-2j2c.png"
 
 
@@ -990,9 +972,7 @@ def plot_friction_map(folder: str, fv: dict[str, np.ndarray], paper_deg: tuple[f
     ax.set_ylabel("f_v [N m s/rad]")
     ax.set_title("2J2C, PCTC on q = x over alpha and f_v (seed 001 Fig. 12)", fontsize=10)
     fig.tight_layout()
-    fig.savefig(os.path.join(folder, "stability-2j2c-friction.png"), dpi=120)
-    fig.savefig(os.path.join(folder, "stability-2j2c-friction.svg"))
-    plt.close(fig)
+    _save(fig, os.path.join(folder, "stability-2j2c-friction.png"), dpi=120)
     return "stability-2j2c-friction.png"
 
 
@@ -1019,9 +999,7 @@ def plot_map_sections(folder: str, axis_deg: np.ndarray, maps: dict[str, Stabili
             ax.set_ylabel("alpha_III [deg]")
     fig.tight_layout(rect=(0, 0.06, 1, 1))
     _map_key(fig, singular=any_curve)
-    fig.savefig(os.path.join(folder, name), dpi=100)
-    fig.savefig(os.path.join(folder, name.rsplit(".", 1)[0] + ".svg"))
-    plt.close(fig)
+    _save(fig, os.path.join(folder, name), dpi=100)
     return name
 
 
@@ -1055,9 +1033,7 @@ def plot_wall_paths(folder: str, ys: np.ndarray, curves: dict[str, np.ndarray], 
         ax.legend(fontsize=9, loc="lower right")
     axes[0][0].set_ylabel("largest real part of the poles [1/s]")
     fig.tight_layout()
-    fig.savefig(os.path.join(folder, "stability-4j3c-wall.png"), dpi=110)
-    fig.savefig(os.path.join(folder, "stability-4j3c-wall.svg"))
-    plt.close(fig)
+    _save(fig, os.path.join(folder, "stability-4j3c-wall.png"), dpi=110)
     return "stability-4j3c-wall.png"
 
 
@@ -1084,9 +1060,7 @@ def plot_identification(folder: str, s: Samples, reconstruction: tuple[Any, ...]
         ax.grid(alpha=0.3)
     axes[-1].set_xlabel("t [s]")
     fig.tight_layout()
-    fig.savefig(os.path.join(folder, "ident-3x.png"), dpi=110)
-    fig.savefig(os.path.join(folder, "ident-3x.svg"))
-    plt.close(fig)
+    _save(fig, os.path.join(folder, "ident-3x.png"), dpi=110)
     return "ident-3x.png"
 
 
@@ -1124,8 +1098,7 @@ def plot_pulley_contact(folder: str, maps: list[ContactMap], name: str) -> str:
         bar.set_label("pulleys left by the taut cable")
     fig.suptitle(f"{maps[0].robot}: pulleys a taut cable leaves (other joints at 0)", fontsize=11)
     path = os.path.join(folder, name)
-    fig.savefig(path, dpi=110, bbox_inches="tight")
-    plt.close(fig)
+    _save(fig, path, dpi=110, bbox_inches="tight")
     return path
 
 
@@ -1152,6 +1125,5 @@ def plot_capstan_hysteresis(folder: str, sweep: dict[str, np.ndarray], title: st
     fig.suptitle(title, fontsize=11)
     fig.tight_layout()
     path = os.path.join(folder, name)
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    _save(fig, path, dpi=110)
     return path
