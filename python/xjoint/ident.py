@@ -389,34 +389,29 @@ def identify_capstan(robot: Robot, s: Samples, *, per_cable: bool = True, mu_sta
     mu = solution.x
     residual, f_s, w = fit(mu)
     # the linearised fit at the solution: the columns of d(residual)/d(mu) and of f_s
-    jac = np.column_stack([-solution.jac, w])
+    names = (_names("mu", nc) if per_cable else ["mu"]) + _names("f_s", nc)
+    return _linearised(names, np.concatenate([mu, f_s]), np.column_stack([-solution.jac, w]), residual)
+
+
+def _linearised(names: list[str], values: Array, jac: Array, residual: Array) -> Identification:
+    """The estimate ``values`` of a nonlinear fit with the standard deviations of its
+    linearisation at the solution: Eq. 50 with the Jacobian ``jac`` of ``residual`` in place of W."""
     dof = jac.shape[0] - jac.shape[1]
     if dof <= 0:
         raise IdentificationError(f"{jac.shape[0]} rows for {jac.shape[1]} parameters")
     sigma2 = float(residual @ residual) / dof
     sv = np.linalg.svd(jac, compute_uv=False)
     covariance = sigma2 * np.linalg.pinv(jac.T @ jac)
-    names = tuple((_names("mu", nc) if per_cable else ["mu"]) + _names("f_s", nc))
-    return Identification(names, np.concatenate([mu, f_s]), np.sqrt(np.abs(np.diag(covariance))),
-                          float(np.sqrt(np.mean(residual**2))), float(sv[0] / sv[-1]), jac.shape[0])
+    return Identification(tuple(names), values, np.sqrt(np.abs(np.diag(covariance))),
+                          float(np.sqrt(np.mean(residual**2))), float(sv[0] / max(sv[-1], 1e-300)), jac.shape[0])
 
 
 def _nonlinear_identification(residual: Any, x: Array, names: list[str], **options: Any) -> Identification:
-    """``residual(x)`` minimised by SciPy's bounded ``least_squares`` from ``x``; the
-    standard deviations of the linearised fit at the solution (Eq. 50 with the Jacobian)."""
+    """``residual(x)`` minimised by SciPy's bounded ``least_squares`` from ``x``, linearised at the solution."""
     from scipy.optimize import least_squares as nonlinear_least_squares
 
     solution = nonlinear_least_squares(residual, x, **options)
-    jac = solution.jac
-    r = solution.fun
-    dof = jac.shape[0] - jac.shape[1]
-    if dof <= 0:
-        raise IdentificationError(f"{jac.shape[0]} rows for {jac.shape[1]} parameters")
-    sigma2 = float(r @ r) / dof
-    sv = np.linalg.svd(jac, compute_uv=False)
-    covariance = sigma2 * np.linalg.pinv(jac.T @ jac)
-    return Identification(tuple(names), solution.x, np.sqrt(np.abs(np.diag(covariance))),
-                          float(np.sqrt(np.mean(r**2))), float(sv[0] / max(sv[-1], 1e-300)), jac.shape[0])
+    return _linearised(names, solution.x, solution.jac, solution.fun)
 
 
 #: The friction parameters of :func:`identify_motor_friction`, per cable, and the shared Stribeck speed.

@@ -322,23 +322,30 @@ impl Robot {
     /// The pulleys a taut cable `j` touches at `alpha`, and its wrap angles with every pulley in contact.
     fn contact_of(&self, j: usize, alpha: &[f64]) -> Result<(Vec<bool>, Vec<f64>)> {
         let (centres, sig, end) = self.centres(self.path_of(j)?, alpha);
+        let mut wrapped = vec![0.0; centres.len()];
+        path_length(&contacts(&centres, &sig, &vec![true; centres.len()], end), self.pulley_radius, &mut wrapped)
+            .map_err(|why| Error::numerical(format!("pulley contact of cable '{}'", self.cables[j].name), why))?;
+        Ok((self.touched(j, alpha)?, wrapped))
+    }
+
+    /// The pulleys a taut cable `j` touches at `alpha`, checked clear of the path where it leaves them.
+    fn touched(&self, j: usize, alpha: &[f64]) -> Result<Vec<bool>> {
+        let (centres, sig, end) = self.centres(self.path_of(j)?, alpha);
         let r = self.pulley_radius;
         let fail = |why: String| Error::numerical(format!("pulley contact of cable '{}'", self.cables[j].name), why);
-        let mut wrapped = vec![0.0; centres.len()];
-        path_length(&contacts(&centres, &sig, &vec![true; centres.len()], end), r, &mut wrapped).map_err(fail)?;
         let active = taut_contacts(&centres, &sig, end, r).map_err(fail)?;
         if !clears(&centres, &sig, &active, end, r).map_err(fail)? {
             // the cable would cross a pulley it left: a pose where the chain curls back on itself
             return Err(fail(format!("the taut cable crosses a pulley it does not touch at alpha = {alpha:?} (the chain curls back)")));
         }
-        Ok((active, wrapped))
+        Ok(active)
     }
 
     /// The pulleys cable `j` touches in the robot's own contact model: all in the wrapped one.
     pub(crate) fn contacts_in_model(&self, j: usize, alpha: &[f64]) -> Result<Vec<bool>> {
         match self.pulley_contact {
             PulleyContact::Wrapped => Ok(vec![true; self.path_of(j)?.pulleys.len()]),
-            PulleyContact::Taut => Ok(self.contact_of(j, alpha)?.0),
+            PulleyContact::Taut => self.touched(j, alpha),
         }
     }
 
@@ -357,7 +364,7 @@ impl Robot {
     /// Variable length of a taut cable `j` (the taut model; `alpha` as dual numbers for its derivatives).
     pub(crate) fn taut_length<D: DualNum<Primitive = f64> + Copy>(&self, j: usize, alpha: &[D]) -> Result<D> {
         let re: Vec<f64> = alpha.iter().map(|a| a.re()).collect();
-        let (active, _) = self.contact_of(j, &re)?;
+        let active = self.touched(j, &re)?;
         self.path_with(j, alpha, &active)
     }
 
