@@ -7,11 +7,14 @@ import glob
 import os
 import subprocess
 import sys
+import tomllib
 import zipfile
 
 import pytest
 
 ROOT = os.path.normpath(os.path.join(os.path.dirname(__file__), "..", ".."))
+with open(os.path.join(ROOT, "Cargo.toml"), "rb") as _f:
+    VERSION = tomllib.load(_f)["workspace"]["package"]["version"]  # the one version (test_version.py)
 
 
 def _wheel() -> str:
@@ -39,17 +42,18 @@ def _expected_package_files() -> set[str]:
 def test_the_wheel_holds_the_package_and_the_examples_only():
     path = _wheel()
     name = os.path.basename(path)
-    assert name.startswith("xjoint-0.1.0-cp311-abi3-") and name.endswith(".whl"), name  # one wheel for CPython >= 3.11
+    assert name.startswith(f"xjoint-{VERSION}-cp311-abi3-") and name.endswith(".whl"), name  # one wheel for CPython >= 3.11
     with zipfile.ZipFile(path) as zf:
         files = set(zf.namelist())
-        metadata = zf.read("xjoint-0.1.0.dist-info/METADATA").decode()
-        entry_points = zf.read("xjoint-0.1.0.dist-info/entry_points.txt").decode()
-    info = {f for f in files if f.startswith("xjoint-0.1.0.dist-info/")}
+        metadata = zf.read(f"xjoint-{VERSION}.dist-info/METADATA").decode()
+        entry_points = zf.read(f"xjoint-{VERSION}.dist-info/entry_points.txt").decode()
+    info = {f for f in files if f.startswith(f"xjoint-{VERSION}.dist-info/")}
     extension = {f for f in files if f.startswith("xjoint/_native") and f.endswith(".so")}
     assert extension == {"xjoint/_native.abi3.so"}, extension
     assert files - info - extension == _expected_package_files()
-    assert {"xjoint-0.1.0.dist-info/licenses/LICENSE-MIT", "xjoint-0.1.0.dist-info/licenses/LICENSE-APACHE",
-            "xjoint-0.1.0.dist-info/METADATA", "xjoint-0.1.0.dist-info/WHEEL", "xjoint-0.1.0.dist-info/RECORD"} <= info
+    dist_info = f"xjoint-{VERSION}.dist-info"
+    assert {f"{dist_info}/licenses/LICENSE-MIT", f"{dist_info}/licenses/LICENSE-APACHE",
+            f"{dist_info}/METADATA", f"{dist_info}/WHEEL", f"{dist_info}/RECORD"} <= info
     assert all(f.endswith((".json", "METADATA", "WHEEL", "RECORD", ".txt")) or "/licenses/" in f for f in info), info
     assert "Requires-Python: >=3.11" in metadata and "License-Expression: MIT OR Apache-2.0" in metadata
     assert "xjoint=xjoint.cli:main" in entry_points.replace(" ", "")
@@ -64,7 +68,11 @@ def test_the_wheel_runs_in_a_fresh_environment_without_rust(tmp_path):
     # only the environment and the system's folders: no ~/.cargo/bin, no .venv of the checkout
     env = {"PATH": f"{venv / 'bin'}:/usr/local/bin:/usr/bin:/bin", "HOME": os.environ.get("HOME", str(tmp_path)),
            "MUJOCO_GL": "egl", "MPLBACKEND": "Agg", "PIP_DISABLE_PIP_VERSION_CHECK": "1"}
-    subprocess.run([python, "-m", "pip", "install", "--quiet", path], check=True, env=env, cwd=tmp_path)
+    # the wheel's dependencies at the versions the development lock pins (the day's newest could differ)
+    constraints = tmp_path / "constraints.txt"
+    constraints.write_text(subprocess.run([sys.executable, os.path.join(ROOT, "tools", "lock.py"), "constraints"],
+                                          check=True, capture_output=True, text=True).stdout)
+    subprocess.run([python, "-m", "pip", "install", "--quiet", "-c", str(constraints), path], check=True, env=env, cwd=tmp_path)
     smoke = subprocess.run([python, "-u", os.path.join(os.path.dirname(__file__), "wheel", "smoke.py"), str(tmp_path)],
                            env=env, cwd=tmp_path, capture_output=True, text=True)
     assert smoke.returncode == 0, smoke.stdout + smoke.stderr

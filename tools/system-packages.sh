@@ -1,0 +1,54 @@
+#!/usr/bin/env bash
+# The Debian packages that xjoint's tests, docs and demo use, in one place.
+#   tools/system-packages.sh test   everything `make test` needs (compiler, browser, EGL)
+#   tools/system-packages.sh demo   what `make demo` needs: the C compiler; Mesa's EGL if it can be
+#                                   installed (MuJoCo's pictures in the report; without it the
+#                                   report says why they are left out, and nothing needs root)
+# Installed with apt-get when missing and run as root; otherwise an error (or, for what the demo
+# only renders, a warning) names the packages and the command to install them.
+set -euo pipefail
+
+CC_PACKAGES="gcc g++"                                  # the C ABI's examples under the sanitizers
+BROWSER_PACKAGES="chromium chromium-driver"            # the report's, the player's and the docs' browser tests
+EGL_PACKAGES="libegl1 libegl-mesa0 libgl1-mesa-dri"    # MuJoCo's offscreen renderer without a display
+
+have_cc() { command -v gcc >/dev/null && command -v g++ >/dev/null; }
+have_browser() { command -v chromium >/dev/null && command -v chromedriver >/dev/null; }
+have_egl() { ldconfig -p | grep -q libEGL_mesa; }
+
+updated=""
+install() {  # install PACKAGES (what for): as root with apt-get, else return 1 with the command
+  local packages=$1 purpose=$2
+  if [ "$(id -u)" != 0 ] || ! command -v apt-get >/dev/null; then
+    echo "$purpose needs Debian's $packages: sudo apt-get install $packages" >&2
+    return 1
+  fi
+  echo "installing $packages ($purpose)"
+  if [ -z "$updated" ]; then apt-get update -qq; updated=1; fi
+  DEBIAN_FRONTEND=noninteractive apt-get install -y -qq $packages >/dev/null || {
+    echo "apt-get could not install $packages ($purpose)" >&2; return 1; }
+}
+
+need() {  # need CHECK PACKAGES PURPOSE: an error when missing and not installable
+  "$1" || install "$2" "$3" || { echo "error: stopping here" >&2; exit 1; }
+}
+
+want() {  # want CHECK PACKAGES PURPOSE: a warning when missing and not installable
+  "$1" || install "$2" "$3" || echo "warning: going on without them" >&2
+}
+
+case "${1:-}" in
+  test)
+    need have_cc "$CC_PACKAGES" "the C ABI's tests"
+    need have_browser "$BROWSER_PACKAGES" "the browser tests of the report, the player and the docs"
+    need have_egl "$EGL_PACKAGES" "MuJoCo's offscreen rendering"
+    ;;
+  demo)
+    need have_cc "$CC_PACKAGES" "the C ABI's latency measurement"
+    want have_egl "$EGL_PACKAGES" "MuJoCo's pictures in the report"
+    ;;
+  *)
+    echo "usage: tools/system-packages.sh test|demo" >&2
+    exit 2
+    ;;
+esac
