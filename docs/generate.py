@@ -1,4 +1,5 @@
-"""Writes the generated parts of the documentation into OUT (``make docs``: ``docs/_generated``):
+"""Writes the generated parts of the documentation into OUT (``make docs``: ``target/docs/src/_generated``,
+in the copy of ``docs/`` that Sphinx builds from, so that nothing is written into the checkout):
 
 - ``api/*.rst``: one page per public module of the installed ``xjoint`` (autodoc), and
   ``api/exports.rst.inc``, the table of what ``import xjoint`` exports and where it is documented;
@@ -506,7 +507,10 @@ def check_site(html: str) -> int:
 def main(argv: list[str]) -> int:
     if len(argv) > 2 and argv[1] == "--check":
         return check_site(argv[2])
-    out = argv[1] if len(argv) > 1 else os.path.join(ROOT, "docs", "_generated")
+    if len(argv) != 2:
+        print("usage: generate.py OUT (the _generated folder of a copy of docs/) | generate.py --check HTML", file=sys.stderr)
+        return 2
+    out = argv[1]
     os.makedirs(out, exist_ok=True)
     write_api(out)
     write_robot(out)

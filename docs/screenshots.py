@@ -1,9 +1,9 @@
 """After ``make docs``: opens pages of the site in headless Chromium (Debian's chromium and
 chromedriver, driven by selenium, as the report's browser test does), checks that each page
 loads its pictures and raises no script error, and saves screenshots into
-``docs/_build/screenshots/``: the API page of :class:`xjoint.Pctc` and the first tutorial.
+``target/docs/screenshots/``: the API page of :class:`xjoint.Pctc` and the first tutorial.
 
-Usage: ``python docs/screenshots.py docs/_build/html docs/_build/screenshots``
+Usage: ``python docs/screenshots.py target/docs/html target/docs/screenshots``
 """
 
 from __future__ import annotations

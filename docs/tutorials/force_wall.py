@@ -4,7 +4,7 @@ x = -0.22 m under PCTC, pushes on it with 3 N under the pseudo hybrid force/moti
 from one law to the other on contact). Before simulating, the linearised closed loop in contact (seed 000 Eq. 29)
 gives the stability along the wall and the static gains.
 
-Run by ``make docs`` in ``docs/_generated/tutorials/``: it writes ``force_wall-*.png`` and
+Run by ``make docs`` in ``target/docs/src/_generated/tutorials/``: it writes ``force_wall-*.png`` and
 ``force_wall-output.txt``, which the page shows.
 """
 

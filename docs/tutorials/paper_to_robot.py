@@ -1,7 +1,7 @@
 """Tutorial 1, from the paper to your robot: describe a new robot in TOML, draw it, find an
 equilibrium, choose a controller, map its stability, simulate it, identify it.
 
-Run by ``make docs`` in ``docs/_generated/tutorials/``: it writes the pictures and the text
+Run by ``make docs`` in ``target/docs/src/_generated/tutorials/``: it writes the pictures and the text
 outputs (``paper_to_robot-*.png``, ``paper_to_robot-*.txt``) that the page shows.
 """
 

@@ -3,7 +3,7 @@ where the task-space CTC is unstable; the PCTC on the same path) from the scenar
 ships, and the linearised analysis behind it (Figs. 6-7: the largest real part of the closed-loop
 poles along alpha_1 = alpha_2), against the paper's values.
 
-Run by ``make docs`` in ``docs/_generated/tutorials/``: it writes ``seed001_figure-*.png`` and
+Run by ``make docs`` in ``target/docs/src/_generated/tutorials/``: it writes ``seed001_figure-*.png`` and
 ``seed001_figure-output.txt``, which the page shows.
 """
 
