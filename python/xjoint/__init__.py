@@ -17,6 +17,7 @@ True
 """
 
 from . import ident, study, trajectory
+from ._native import __version__  # the workspace Cargo.toml's version, compiled into the extension
 from .control import Admittance, ContactSupervisor, Diagnostics, JointCtc, Pctc, Phfmc, TaskCtc
 from .errors import InternalError, XjointError
 from .robot import Cable, Evaluation, PulleyContact, Robot, metamodule_splits, preset_toml, presets, routing_strategies
@@ -24,8 +25,6 @@ from .sim import Hand, JointStop, PlantOptions, SensorOptions, SimResult, Wall, 
 from .stability import LinearModel, StabilityMap, StabilityPath, indicators, linearize, stability_map, stability_path
 from .statics import Distribution, Equilibrium, Projection, RestPose, distribute_tensions
 from .workspace import FeasibleWorkspace, box_forces, feasible_workspace
-
-__version__ = "0.1.0"
 
 __all__ = [
     "Robot",

@@ -3,6 +3,8 @@
 from collections.abc import Callable, Sequence
 from typing import Any, final
 
+__version__: str
+
 _Progress = Callable[[int, int], object] | None
 
 class XjointError(ValueError):

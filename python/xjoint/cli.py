@@ -26,7 +26,7 @@ from collections.abc import Iterator, Sequence
 
 import numpy as np
 
-from . import InternalError, XjointError
+from . import InternalError, XjointError, __version__
 from .robot import Robot, presets
 
 EXIT_BAD_INPUT, EXIT_INTERNAL = 2, 70  # 70: EX_SOFTWARE of sysexits.h
@@ -372,6 +372,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     commands, ``xjoint COMMAND --help`` their options) and returns the exit status: 0, or 2 for
     bad input, whose message is printed on one line to stderr (``xjoint: error: ...``)."""
     parser = argparse.ArgumentParser(prog="xjoint", description="Tendon-driven robots built from stacked X-joints.")
+    parser.add_argument("--version", action="version", version=f"xjoint {__version__}")
     sub = parser.add_subparsers(dest="command", required=True)
     sub.add_parser("presets", help="list the built-in robots")
     p_info = sub.add_parser("info", help="joints, springs, masses and the routing table of a robot")

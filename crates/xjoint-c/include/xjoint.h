@@ -28,6 +28,9 @@
 #include <stddef.h>
 #include <stdint.h>
 
+/* Version of the xjoint release this header belongs to. */
+#define XJ_VERSION "0.1.0"
+
 // Version of this ABI (incremented on any incompatible change).
 #define XJ_ABI_VERSION 1
 

@@ -6,7 +6,13 @@ use std::path::Path;
 
 fn generate() -> String {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR"));
-    let config = cbindgen::Config::from_file(dir.join("cbindgen.toml")).expect("cbindgen.toml");
+    let mut config = cbindgen::Config::from_file(dir.join("cbindgen.toml")).expect("cbindgen.toml");
+    // The release version, from the workspace Cargo.toml (cbindgen 0.29 does not emit string
+    // constants, so it is written here rather than as a Rust `const`).
+    config.after_includes = Some(format!(
+        "\n/* Version of the xjoint release this header belongs to. */\n#define XJ_VERSION \"{}\"",
+        env!("CARGO_PKG_VERSION")
+    ));
     let bindings = cbindgen::Builder::new()
         .with_config(config)
         .with_src(dir.join("src/lib.rs"))

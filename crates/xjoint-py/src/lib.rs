@@ -1194,6 +1194,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<sim_bindings::PyJointStop>()?;
     m.add_class::<sim_bindings::PyPlantOptions>()?;
     m.add_class::<sim_bindings::PySensorOptions>()?;
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add("XjointError", m.py().get_type::<XjointError>())?;
     m.add("InternalError", m.py().get_type::<InternalError>())?;
     m.add_function(wrap_pyfunction!(presets, m)?)?;
