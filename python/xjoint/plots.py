@@ -411,9 +411,13 @@ def _stable_mesh(ax: Axes, a1: np.ndarray, a2: np.ndarray, stable: np.ndarray) -
                   rasterized=True)  # the SVG keeps its text and lines as vectors, the cells as one picture
 
 
+MapStar = tuple[str, float, float, str]
+"""A point marked on a map: (label, first angle [deg], second angle [deg], colour)."""
+
+
 def map_figure(folder: str, robot: Robot, maps: dict[str, StabilityMap], name: str,
                labels: tuple[str, str] = ("alpha_I", "alpha_II"), *, outputs: str = "xy",
-               stars: list[tuple[str, float, float, str]] | None = None) -> str:
+               stars: list[MapStar] | None = None) -> str:
     """Joint-space and task-space panels per map over two reduced angles (yellow: stable, dark
     blue: unstable, white: no result), the singularity curve det(J_c) = 0 computed at the map's
     equilibria (:func:`det_jc_at_equilibria`) in red in both, with a colour key; ``stars``:

@@ -124,6 +124,12 @@ def stability_section(folder: str, map_points: int = 181, quick: bool = False, f
 
 
 
+def _star(label: str, angles_deg: Any, colour: str) -> plots.MapStar:
+    """A point marked on a map: its label, its two reduced angles [deg] and its colour."""
+    first, second = angles_deg
+    return (label, float(first), float(second), colour)
+
+
 def maps_section(folder: str, points: int = 181, points_6j4c: int = 121, quick: bool = False,
                  findings: Findings | None = None) -> str:
     """Seed 001 Figs. 9/14 (3J3C degenerate), 18/19 (3J3C prototype) and 10/15 (6J4C sections)."""
@@ -135,14 +141,13 @@ def maps_section(folder: str, points: int = 181, points_6j4c: int = 121, quick: 
         robot = Robot.preset(name)
         maps, seconds = seed001.maps_3j3c(name, points)
         shares[name] = {law: m.unstable_share for law, m in maps.items()}
-        stars = None
+        stars: list[plots.MapStar] | None = None
         if name == "3j3c-prototype":
             conf = seed001.prototype_configurations()
-            stars = [(k, *c["reduced_deg"], "red") for k, c in conf["configurations"].items() if k != "5"]
-            stars.append(("rest", *conf["rest_reduced_deg"], "black"))
-            stars.append(("rest, seed 001", float(seed001.REST_3J3C_PAPER_DEG[0]), float(seed001.REST_3J3C_PAPER_DEG[2]),
-                          "white"))
-            stars.append(("CTC onset, seed 001", *seed001.PROTOTYPE_CTC_UNSTABLE_DEG, "limegreen"))
+            stars = [_star(k, c["reduced_deg"], "red") for k, c in conf["configurations"].items() if k != "5"]
+            stars.append(_star("rest", conf["rest_reduced_deg"], "black"))
+            stars.append(_star("rest, seed 001", seed001.REST_3J3C_PAPER_DEG[[0, 2]], "white"))
+            stars.append(_star("CTC onset, seed 001", seed001.PROTOTYPE_CTC_UNSTABLE_DEG, "limegreen"))
         fig = plots.map_figure(folder, robot, maps, f"stability-{name}.png", stars=stars)
         for law, m in maps.items():
             m.save(os.path.join(folder, f"stability-{name}-{law.lower()}.npz"))
