@@ -131,6 +131,7 @@ fn matrix_rows(m: &nalgebra::DMatrix<f64>) -> Vec<Vec<f64>> {
     (0..m.nrows()).map(|r| (0..m.ncols()).map(|c| m[(r, c)]).collect()).collect()
 }
 
+mod settings;
 mod sim_bindings;
 
 /// A state-space model as a dict of row lists and names.
@@ -759,7 +760,12 @@ impl PyController {
                 xjoint::ControllerKind::Admittance => Some(config.admittance_parameters(dim).map_err(to_py)?),
                 _ => None,
             };
-            Ok(PyController { inner: std::sync::RwLock::new(inner), dim, outputs: config.outputs_text().map_err(to_py)?, admittance })
+            Ok(PyController {
+                inner: std::sync::RwLock::new(inner),
+                dim,
+                outputs: config.outputs_text(&robot.inner).map_err(to_py)?,
+                admittance,
+            })
         })
     }
 
@@ -1198,6 +1204,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("XjointError", m.py().get_type::<XjointError>())?;
     m.add("InternalError", m.py().get_type::<InternalError>())?;
     m.add_function(wrap_pyfunction!(presets, m)?)?;
+    m.add_function(wrap_pyfunction!(settings::controller_settings, m)?)?;
     m.add_function(wrap_pyfunction!(_debug_panic, m)?)?;
     m.add_function(wrap_pyfunction!(replaceable, m)?)?;
     m.add_function(wrap_pyfunction!(metamodule_splits, m)?)?;

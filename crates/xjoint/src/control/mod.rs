@@ -342,7 +342,7 @@ fn check_dt(dt: f64) -> Result<()> {
 }
 
 mod admittance;
-mod config;
+pub mod config;
 mod contact_supervisor;
 mod joint_ctc;
 mod phfmc;
