@@ -144,7 +144,7 @@ test-c: build $(RUST_STAMP)  ## the C ABI: C examples under ASan + UBSan, the C 
 	for t in $(C_TESTS); do gcc $(C_FLAGS) examples/c/$$t.c $(C_LIBS) -o target/c/$$t || exit 1; done
 	for t in $(CXX_TESTS); do g++ $(subst -std=c11,-std=c++17,$(C_FLAGS)) examples/c/$$t.cpp $(C_LIBS) -o target/c/$$t || exit 1; done
 	./target/c/abi_errors
-	./target/c/fig11_loop target/c/fig11.csv
+	./target/c/fig11_loop examples/seed000-fig11-phfmc-wall.toml target/c/fig11.csv
 	$(PY) examples/c/compare_fig11.py target/c/fig11.csv
 	$(PY) examples/c/compare_python_step.py target/release/libxjoint_c.so
 	./target/c/ros2_control_skeleton

@@ -185,6 +185,22 @@ int main(void) {
     EXPECT(xj_controller_from_toml(robot, "kind = \"phfmc\"\nf_desired = [3.0]\nf_max = 92.3", &ctrl), XJ_OK);
     EXPECT(xj_controller_free(ctrl), XJ_OK);
     EXPECT(xj_controller_free(NULL), XJ_OK);
+    EXPECT(xj_controller_from_toml(robot, "kind = \"pctc\"\nm_d = 2.0", &ctrl), XJ_ERR_INVALID);
+    TRUE(message_has("not a setting of pctc"));
+
+    /* robot and controller from a scenario file */
+    XjRobot *file_robot = NULL;
+    XjController *file_ctrl = NULL;
+    EXPECT(xj_controller_from_file(NULL, &file_robot, &file_ctrl), XJ_ERR_NULL);
+    EXPECT(xj_controller_from_file("examples/seed000-fig11-phfmc-wall.toml", NULL, &file_ctrl), XJ_ERR_NULL);
+    EXPECT(xj_controller_from_file("examples/seed000-fig11-phfmc-wall.toml", &file_robot, NULL), XJ_ERR_NULL);
+    EXPECT(xj_controller_from_file("examples/no-such-scenario.toml", &file_robot, &file_ctrl), XJ_ERR_INVALID);
+    TRUE(file_robot == NULL && file_ctrl == NULL && message_has("no-such-scenario.toml"));
+    EXPECT(xj_controller_from_file("examples/seed000-fig11-phfmc-wall.toml", &file_robot, &file_ctrl), XJ_OK);
+    TRUE(file_robot != NULL && file_ctrl != NULL);
+    EXPECT(xj_controller_free(file_ctrl), XJ_OK);
+    EXPECT(xj_robot_free(file_robot), XJ_OK);
+
     EXPECT(xj_controller_from_toml(robot, "kind = \"pctc\"\nf_max = 92.3", &ctrl), XJ_OK);
 
     int32_t kind;
@@ -273,6 +289,9 @@ int main(void) {
     EXPECT(STEP(ph, alpha, 4, alpha_dot, 4, fm, 2, q, qd, qdd, 2, NULL, 1, 1e-3, f, 3), XJ_ERR_NULL);
     EXPECT(STEP(ph, alpha, 4, alpha_dot, 4, fm, 2, q, qd, qdd, 2, nan2, 1, 1e-3, f, 3), XJ_ERR_NON_FINITE);
     EXPECT(STEP(ph, alpha, 4, alpha_dot, 4, fm, 2, q, qd, qdd, 2, fd, 1, 1e-3, f, 3), XJ_OK);
+    /* no f_desired in its table: each step gives the force */
+    EXPECT(STEP(ph, alpha, 4, alpha_dot, 4, fm, 2, q, qd, qdd, 2, NULL, 0, 1e-3, f, 3), XJ_ERR_INVALID);
+    TRUE(message_has("desired force"));
     EXPECT(xj_controller_free(ph), XJ_OK);
 
     /* ---- trajectories ---- */

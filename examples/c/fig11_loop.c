@@ -2,9 +2,11 @@
  * sensor, the contact supervisor (PCTC to the wall, PHFMC at 3 N moving along
  * it, PCTC to leave), a 1 kHz loop against the C plant with a wall at x = -0.22 m,
  * 19-bit joint encoders, 30 Hz Butterworth filters on the velocities and the force.
- * The same settings as examples/seed000-fig11-phfmc-wall.toml.
+ * The robot and the controller come from the scenario file
+ * examples/seed000-fig11-phfmc-wall.toml (xj_controller_from_file); its other
+ * tables (start, path, wall, plant, sensors) are set here with the same values.
  *
- *   fig11_loop [log.csv]   runs 12 s, checks the run, writes the log if asked
+ *   fig11_loop SCENARIO.toml [log.csv]   runs 12 s, checks the run, writes the log if asked
  *
  * The log has the columns of `xjoint simulate`'s CSV (SimResult.columns: t,
  * alpha0.., alpha_dot0.., alpha_meas0.., alpha_dot_meas0.., x, y, gamma, q_d0..,
@@ -42,20 +44,15 @@ static void must(int status, const char *call) {
     }
 }
 
-static const char *CONTROLLER =
-    "kind = \"contact-supervisor\"\n"
-    "outputs = \"xy\"\n"
-    "force_outputs = \"x\"\n"
-    "omega = 12.0\n"
-    "kp_force = 0.1\n"
-    "ki_force = 10.0\n"
-    "f_desired = [3.0]\n"
-    "f_min = 10.0\n"
-    "f_max = 92.3\n";
-
 int main(int argc, char **argv) {
+    if (argc < 2) {
+        fprintf(stderr, "usage: fig11_loop SCENARIO.toml [log.csv]\n");
+        return 2;
+    }
+    /* the plant's robot ([robot]) and the controller ([controller], on its own model) */
     XjRobot *robot = NULL;
-    must(xj_robot_from_preset("4j3c-force", &robot), "xj_robot_from_preset");
+    XjController *ctrl = NULL;
+    must(xj_controller_from_file(argv[1], &robot, &ctrl), "xj_controller_from_file");
     size_t n, nc, no;
     must(xj_robot_sizes(robot, &n, &nc, &no), "xj_robot_sizes");
     check(n == N && nc == NC && no == 3, "sizes of 4j3c-force");
@@ -73,8 +70,6 @@ int main(int argc, char **argv) {
     must(xj_robot_end_effector(robot, ee0, 3), "xj_robot_end_effector");
     check(fabs(ee0[0] + 0.19) < 1e-9 && fabs(ee0[1] - 0.34) < 1e-9, "the start pose is at the target");
 
-    XjController *ctrl = NULL;
-    must(xj_controller_from_toml(robot, CONTROLLER, &ctrl), "xj_controller_from_toml");
     XjControllerSizes cs;
     must(xj_controller_sizes(ctrl, &cs), "xj_controller_sizes");
     check(cs.n_reference == M && cs.n_force == 1 && cs.n_cables == NC, "controller sizes");
@@ -196,10 +191,10 @@ int main(int argc, char **argv) {
             return 2;
         }
     }
-    if (argc > 1) {
-        FILE *log = fopen(argv[1], "w");
+    if (argc > 2) {
+        FILE *log = fopen(argv[2], "w");
         if (!log) {
-            perror(argv[1]);
+            perror(argv[2]);
             return 2;
         }
         size_t w_dim = 0, g_dim = 0;

@@ -271,6 +271,16 @@ int xj_controller_from_toml(const struct XjRobot *robot,
                             const char *table_text,
                             struct XjController **out);
 
+// The robot and the controller of a scenario file (`path`, NUL-terminated): the
+// robot of its `[robot]` table (`preset` or `file`, relative to the scenario's
+// folder, with its `changes`) into `*robot`, and the controller of its
+// `[controller]` table into `*ctrl`, built on the controller's own model
+// (`[controller.model]`'s changes, else the robot), as `xjoint simulate` builds
+// them. The other tables (start, trajectory, plant, sensors) are the caller's.
+// Both are NULL on an error; free both.
+// Allocates: yes. Real-time: no.
+int xj_controller_from_file(const char *path, struct XjRobot **robot, struct XjController **ctrl);
+
 // Frees a controller (NULL: nothing to do).
 // Allocates: no (frees). Real-time: no.
 int xj_controller_free(struct XjController *ctrl);
@@ -293,7 +303,8 @@ int xj_controller_sizes(struct XjController *ctrl, struct XjControllerSizes *siz
 // 2 or 3 values in the base frame), the reference `q`, `q_dot`, `q_ddot`
 // (n_reference each: [m] or [rad] for gamma, and their rates; the joints for
 // joint-ctc), the desired force `f_desired` [N] on the force-controlled
-// coordinates (n_force values, or (NULL, 0) for the table's f_desired) and the
+// coordinates (n_force values, or (NULL, 0) for the table's f_desired; a table
+// without one needs it in every step) and the
 // period `dt` [s]: integrates the state over dt and writes the motor
 // tensions [N] into `tensions` (n_cables). On an error `tensions` is not
 // written: keep the last safe tensions, or stop.

@@ -19,7 +19,7 @@ pub struct XjController {
     nc: usize,
     reference_dim: usize,
     force_dim: usize,
-    /// The table's `f_desired`, used when a step gives no force reference.
+    /// The table's `f_desired` (empty if it has none), used when a step gives no force reference.
     f_desired: Vec<f64>,
     stepped: bool,
     slot: ErrorSlot,
@@ -97,43 +97,24 @@ fn kind_code(kind: ControllerKind) -> XjControllerKind {
     }
 }
 
-fn number_list(v: &toml::Value) -> Res<Vec<f64>> {
-    let one = |v: &toml::Value| match v {
-        toml::Value::Float(x) => Ok(*x),
-        toml::Value::Integer(i) => Ok(*i as f64),
-        _ => Err(Fault::Invalid("controller.f_desired", "expected a number or an array of numbers")),
-    };
-    match v {
-        toml::Value::Array(items) => items.iter().map(one).collect(),
-        other => Ok(vec![one(other)?]),
-    }
-}
-
-fn build(robot: &xjoint::Robot, table_text: &str) -> Res<XjController> {
-    let mut table: toml::Table = toml::from_str(table_text)
-        .map_err(|e: toml::de::Error| xjoint::Error::Parse { origin: "controller".into(), message: e.message().into() })?;
-    if table.contains_key("model") {
-        return Err(Fault::Invalid("controller.model", "not read here: build the controller's own robot and pass it instead"));
-    }
-    let f_desired = table.remove("f_desired").map(|v| number_list(&v)).transpose()?;
-    let config = ControllerConfig::from_table(table)?;
+/// The controller a configuration describes, for `robot` (its own copy of the model).
+fn build(robot: &xjoint::Robot, config: &ControllerConfig) -> Res<XjController> {
     let kind = config.kind()?;
-    let ctrl = config.build(robot)?;
+    // the size and finiteness of the desired force as the ABI's statuses (the core checks them too)
     let force_dim = match kind {
         ControllerKind::Phfmc | ControllerKind::ContactSupervisor => Outputs::parse(config.force_outputs.as_deref().unwrap_or("x"))?.len(),
         _ => 0,
     };
-    let has_f_desired = f_desired.is_some();
-    let f_desired = f_desired.unwrap_or_else(|| vec![0.0; force_dim]);
-    if has_f_desired {
-        if force_dim == 0 {
-            return Err(Fault::Invalid("controller.f_desired", "only phfmc and contact-supervisor take a desired force"));
-        }
-        if f_desired.len() != force_dim {
-            return Err(Fault::Size { what: "controller.f_desired", expected: force_dim, got: f_desired.len() });
-        }
-        crate::finite(&f_desired, "controller.f_desired")?;
+    if let Some(given) = &config.f_desired {
+        let values = given.expand(force_dim).ok_or(Fault::Size {
+            what: "controller.f_desired",
+            expected: force_dim,
+            got: given.len_given().unwrap_or(1),
+        })?;
+        crate::finite(&values, "controller.f_desired")?;
     }
+    let f_desired = config.desired_force()?.unwrap_or_default();
+    let ctrl = config.build(robot)?;
     let (n, nc) = (robot.n_joints(), robot.n_cables());
     Ok(XjController {
         reference_dim: ctrl.reference_dim(),
@@ -148,6 +129,15 @@ fn build(robot: &xjoint::Robot, table_text: &str) -> Res<XjController> {
     })
 }
 
+fn from_table_text(robot: &xjoint::Robot, table_text: &str) -> Res<XjController> {
+    let table: toml::Table = toml::from_str(table_text)
+        .map_err(|e: toml::de::Error| xjoint::Error::Parse { origin: "controller".into(), message: e.message().into() })?;
+    if table.contains_key("model") {
+        return Err(Fault::Invalid("controller.model", "not read here: build the controller's own robot and pass it instead"));
+    }
+    build(robot, &ControllerConfig::from_table(table)?)
+}
+
 /// A controller for `robot` from the text of a `[controller]` table (its keys,
 /// without the header, NUL-terminated), as in a scenario file: `kind` and the
 /// settings of that kind (omega, kp, f_min, f_max, outputs, force_outputs, ...;
@@ -157,7 +147,42 @@ fn build(robot: &xjoint::Robot, table_text: &str) -> Res<XjController> {
 /// Allocates: yes. Real-time: no.
 #[no_mangle]
 pub unsafe extern "C" fn xj_controller_from_toml(robot: *const XjRobot, table_text: *const c_char, out: *mut *mut XjController) -> c_int {
-    unsafe { make_handle(out, || build(robot_ref(robot)?, text(table_text, "table_text")?)) }
+    unsafe { make_handle(out, || from_table_text(robot_ref(robot)?, text(table_text, "table_text")?)) }
+}
+
+/// The robot and the controller of a scenario file (`path`, NUL-terminated): the
+/// robot of its `[robot]` table (`preset` or `file`, relative to the scenario's
+/// folder, with its `changes`) into `*robot`, and the controller of its
+/// `[controller]` table into `*ctrl`, built on the controller's own model
+/// (`[controller.model]`'s changes, else the robot), as `xjoint simulate` builds
+/// them. The other tables (start, trajectory, plant, sensors) are the caller's.
+/// Both are NULL on an error; free both.
+/// Allocates: yes. Real-time: no.
+#[no_mangle]
+pub unsafe extern "C" fn xj_controller_from_file(path: *const c_char, robot: *mut *mut XjRobot, ctrl: *mut *mut XjController) -> c_int {
+    crate::guard(|| {
+        if robot.is_null() {
+            return Err(Fault::Null("robot"));
+        }
+        if ctrl.is_null() {
+            return Err(Fault::Null("ctrl"));
+        }
+        // SAFETY: non-NULL, the caller's contract
+        unsafe {
+            robot.write(std::ptr::null_mut());
+            ctrl.write(std::ptr::null_mut());
+        }
+        let path = unsafe { text(path, "path")? };
+        let scenario = xjoint::scenario::RobotAndController::from_file(std::path::Path::new(path))?;
+        let c = build(&scenario.model, &scenario.config)?;
+        let r = XjRobot::new(scenario.robot);
+        // SAFETY: as above
+        unsafe {
+            robot.write(Box::into_raw(Box::new(r)));
+            ctrl.write(Box::into_raw(Box::new(c)));
+        }
+        Ok(())
+    })
 }
 
 /// Frees a controller (NULL: nothing to do).
@@ -205,7 +230,8 @@ pub unsafe extern "C" fn xj_controller_sizes(ctrl: *mut XjController, sizes: *mu
 /// 2 or 3 values in the base frame), the reference `q`, `q_dot`, `q_ddot`
 /// (n_reference each: [m] or [rad] for gamma, and their rates; the joints for
 /// joint-ctc), the desired force `f_desired` [N] on the force-controlled
-/// coordinates (n_force values, or (NULL, 0) for the table's f_desired) and the
+/// coordinates (n_force values, or (NULL, 0) for the table's f_desired; a table
+/// without one needs it in every step) and the
 /// period `dt` [s]: integrates the state over dt and writes the motor
 /// tensions [N] into `tensions` (n_cables). On an error `tensions` is not
 /// written: keep the last safe tensions, or stop.
@@ -249,7 +275,8 @@ pub unsafe extern "C" fn xj_controller_step(
         check_output(tensions, n_tensions, c.nc, "tensions")?;
         let force = match fd {
             Some(f) => Some(f),
-            None if c.force_dim > 0 => Some(c.f_desired.as_slice()),
+            // the table's f_desired; without one the core refuses the step (no desired force)
+            None if c.force_dim > 0 && !c.f_desired.is_empty() => Some(c.f_desired.as_slice()),
             None => None,
         };
         let meas = Measurement { alpha: a, alpha_dot: ad, f_ext: fe };

@@ -25,7 +25,7 @@ impl Handle for XjRobot {
 }
 
 impl XjRobot {
-    fn new(robot: Robot) -> Self {
+    pub(crate) fn new(robot: Robot) -> Self {
         XjRobot { data: robot.create_data(), robot, evaluated: false, slot: ErrorSlot::new() }
     }
 

@@ -21,9 +21,8 @@ fn compare(preset: &str, table: &str, force: Option<f64>) {
     let text = CString::new(table).unwrap();
     let mut c = std::ptr::null_mut();
     assert_eq!(unsafe { xj_controller_from_toml(r, text.as_ptr(), &mut c) }, OK, "{table}");
-    // the core's parser takes the table without f_desired (the ABI keeps it as the default force reference)
-    let core_table: String = table.lines().filter(|l| !l.starts_with("f_desired")).map(|l| format!("{l}\n")).collect();
-    let mut core = ControllerConfig::from_toml_str(&core_table).unwrap().build(&robot).unwrap();
+    // the same table through the core's parser (f_desired included: the ABI keeps it as the default force reference)
+    let mut core = ControllerConfig::from_toml_str(table).unwrap().build(&robot).unwrap();
     let m = core.reference_dim();
     let mut rng = rand::rngs::StdRng::seed_from_u64(19);
     let base: Vec<f64> = (0..n).map(|i| 0.15 * (i as f64 + 1.0).sin()).collect();

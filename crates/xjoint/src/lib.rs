@@ -52,6 +52,7 @@ pub mod error;
 mod interrupt;
 mod math;
 pub mod model;
+pub mod scenario;
 pub mod sim;
 
 pub use analysis::{Contact, StateSpace};
