@@ -6,7 +6,7 @@ in the copy of ``docs/`` that Sphinx builds from, so that nothing is written int
 - ``robot.rst.inc``: the robot description, from the serde structs the core reads it into
   (``crates/xjoint/src/model/spec.rs``: fields, doc comments, defaults; unknown keys are refused);
 - ``controller.rst.inc``: a scenario's ``[controller]`` table, from the core's parser
-  (``crates/xjoint/src/control/config.rs``: ``ControllerConfig``'s fields and the keys it matches);
+  (``crates/xjoint/src/control/config.rs``: the settings schema ``SETTINGS``, through ``xjoint.controller_settings``);
 - ``scenario.rst.inc``: the other tables of a scenario, recorded from the reader itself
   (:mod:`xjoint.scenario`) while it reads every example file and a few snippets; every key the
   reader's source names must have been recorded, or this script fails naming it;
@@ -232,45 +232,44 @@ def write_robot(out: str) -> None:
         fh.write("\n".join(parts))
 
 
-# --- the [controller] table (ControllerConfig of config.rs) ------------------------------------------------------------
+# --- the [controller] table (the core's settings schema, control/config.rs SETTINGS) --------------------------------------
+
+_VALUE_TYPES = {"number": "number", "numbers": "number, or a list with one value per coordinate", "word": "word in quotes",
+                "flag": "true or false"}
+
+
+def _default_text(value: object) -> str:
+    if value is None:
+        return "unset"
+    if value == "robot":
+        return "from the robot's cables"
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    return f"``{value!r}``" if isinstance(value, str) else f"{value:g}"
 
 
 def write_controller(out: str) -> None:
-    path = os.path.join(ROOT, "crates", "xjoint", "src", "control", "config.rs")
-    text = open(path, encoding="utf-8").read()
-    structs = rust_structs(path)
-    if "ControllerConfig" not in structs:
-        fail("config.rs: ControllerConfig not found")
-    matched = re.findall(r'^\s*"(\w+)" => ', text, re.M)
-    rows, doc = [], ""
-    for f in structs["ControllerConfig"][1]:
-        doc = f["doc"] or doc  # kp, kd, ki share the comment above kp
-        typ = f["type"].removeprefix("Option<").removesuffix(">")
-        rows.append([f"``{f['name']}``", TYPES.get(typ, typ), rst_text(doc)])
-    names = [f["name"] for f in structs["ControllerConfig"][1]]
-    if sorted(names) != sorted(matched):
-        fail(f"config.rs: the parser's keys {sorted(matched)} differ from ControllerConfig's fields {sorted(names)}")
     from xjoint import control
 
-    # keywords the Python classes take themselves (before the core's parser), e.g. f_desired
-    python_keys: dict[str, list[str]] = {}
-    for kind, cls in control.CONTROLLERS.items():
-        for p in inspect.signature(cls.__init__).parameters.values():
-            if p.kind is inspect.Parameter.KEYWORD_ONLY:
-                python_keys.setdefault(p.name, []).append(kind)
-    for key, kinds_of in python_keys.items():
-        owner = control.CONTROLLERS[kinds_of[0]]
-        sentence = next((s for s in re.split(r"(?<=\.)\s", " ".join((owner.__doc__ or "").split())) if f"``{key}``" in s), "")
-        if not sentence:
-            fail(f"{owner.__name__}'s docstring does not describe {key}")
-        rows.append([f"``{key}``", "number, or a list with one value per item",
-                     f"{', '.join(kinds_of)} (read by :class:`xjoint.control.{owner.__name__}`): {sentence}"])
+    rows = []
+    for s in control.controller_settings():
+        by_default: dict[str, list[str]] = {}
+        for kind, value in s["defaults"].items():
+            by_default.setdefault(_default_text(value), []).append(kind)
+        defaults = "; ".join(f"{d} ({', '.join(kinds)})" for d, kinds in by_default.items())
+        rows.append([f"``{s['name']}``", _VALUE_TYPES[s["type"]], f"{rst_text(s['doc'])}; default: {defaults}"])
+        # the Python classes take the same keywords (test_conventions checks their defaults)
+        for kind in s["defaults"]:
+            if s["name"] not in inspect.signature(control.CONTROLLERS[kind]).parameters:
+                fail(f"{control.CONTROLLERS[kind].__name__} does not take the setting {s['name']}")
     kinds = ", ".join(f"``{k}``" for k in control.CONTROLLERS)
     with open(os.path.join(out, "controller.rst.inc"), "w", encoding="utf-8") as fh:
-        fh.write(f"``kind`` is one of {kinds}. What is left out takes the default of its kind; the core "
-                 "refuses any other key (``controller.KEY: unknown key``). The same keys are the keyword "
-                 "arguments of the controller classes of :mod:`xjoint.control`.\n\n"
-                 + table(["key", "value", "meaning (defaults)"], rows))
+        fh.write(f"``kind`` is one of {kinds}. What is left out takes the default of its kind (listed with the "
+                 "kinds that take each key); the core refuses any other key (``controller.KEY: unknown key``) "
+                 "and a key of another kind (``controller.KEY: not a setting of ...``). The same keys, with the "
+                 "same defaults, are the keyword arguments of the controller classes of :mod:`xjoint.control`, "
+                 "and the schema is :func:`xjoint.controller_settings`.\n\n"
+                 + table(["key", "value", "meaning and default (kinds)"], rows))
 
 
 # --- the other tables of a scenario (recorded from xjoint.scenario's reader) -------------------------------------------

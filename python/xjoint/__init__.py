@@ -18,7 +18,7 @@ True
 
 from . import ident, study, trajectory
 from ._native import __version__  # the workspace Cargo.toml's version, compiled into the extension
-from .control import Admittance, ContactSupervisor, Diagnostics, JointCtc, Pctc, Phfmc, TaskCtc
+from .control import Admittance, ContactSupervisor, Diagnostics, JointCtc, Pctc, Phfmc, TaskCtc, controller_settings
 from .errors import InternalError, XjointError
 from .robot import Cable, Evaluation, PulleyContact, Robot, metamodule_splits, preset_toml, presets, routing_strategies
 from .sim import Hand, JointStop, PlantOptions, SensorOptions, SimResult, Wall, simulate
@@ -45,6 +45,7 @@ __all__ = [
     "ContactSupervisor",
     "JointCtc",
     "Diagnostics",
+    "controller_settings",
     "trajectory",
     "ident",
     "study",

@@ -4,8 +4,9 @@
 :class:`ContactSupervisor`, "joint-ctc" :class:`JointCtc`). Their constructors hold the
 default gains and limits; scenario files and the command line pass on only what they are given.
 
-Every controller is built as ``Cls(robot, *, outputs="xy", omega=10.0,
-f_min=10.0, f_max=None, ...)`` and stepped with
+Every controller is built as ``Cls(robot, *, outputs=None, omega=10.0,
+f_min=10.0, f_max=None, ...)`` (keywords only, each listed with its default in the class's
+signature; ``outputs=None``: one coordinate fewer than the robot has cables) and stepped with
 ``ctrl.step(alpha, alpha_dot, reference, *, f_ext=None, dt=1e-3)``, which
 returns the cable tensions; the diagnostics of the last step are on
 ``ctrl.last``. ``reference`` is the desired position of the controlled
@@ -30,7 +31,7 @@ True
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -69,14 +70,19 @@ def _plain(value: Any) -> Any:
     return value
 
 
+PerCoordinate = float | ArrayLike
+"""A setting given per controlled coordinate: one number for all of them, or one each."""
+
+
 class _Controller:
     """The common interface. The keyword settings are the keys of a scenario file's
-    ``[controller]`` table and go to the core's parser (``xjoint::ControllerConfig``): what is
-    left out, or None, takes the core's default for the kind (listed in each class's doc)."""
+    ``[controller]`` table, with the same defaults: one schema, the core's
+    (``xjoint::control::config::SETTINGS``, :func:`controller_settings`), which builds the law;
+    a test checks that every class's signature lists its kind's settings with their defaults."""
 
     _kind = ""
 
-    def __init__(self, robot: Robot, **settings: Any):
+    def __init__(self, robot: Robot, settings: dict[str, Any]):
         self.robot = robot
         config = {"kind": self._kind, **{key: _plain(v) for key, v in settings.items() if v is not None}}
         self._native = _native.Controller(robot._native, config)
@@ -166,52 +172,104 @@ class _Controller:
         return f"{type(self).__name__}({self.robot.name!r}, outputs={self.outputs!r})"
 
 
-_COMMON = """``outputs``: the controlled coordinates, letters among "x", "y", "g" (default "xy");
-    ``omega``: the PID from a triple pole at -omega (default 10 rad/s), or explicit ``kp``, ``kd``,
-    ``ki`` (one per coordinate); ``f_min`` (default 10 N) and ``f_max`` (default none) bound the tensions."""
+_COMMON = """
+    Parameters (the keys of a scenario's ``[controller]`` table):
+        robot: the robot the law is computed on (its model).
+        outputs: the controlled coordinates, letters among "x", "y", "g"; None: one fewer than the
+            robot has cables ("x", "xy" or "xyg").
+        omega: the PID from a triple pole at -omega [rad/s].
+        kp, kd, ki: explicit PID gains, one per controlled coordinate (a number: the same for
+            all); they replace omega's.
+        f_min: the lowest cable tension [N].
+        f_max: the highest cable tension [N]; None: not clamped."""
+
+_FORCE = """
+        force_outputs: the force-controlled coordinates (E_f), among the outputs; the others are
+            position-controlled (E_p).
+        kp_force, ki_force: the PI gains on the measured force error (seed 000 §V: 0.1 and 10).
+        tangential_force: compensate the measured force along the position coordinates
+            (friction along the wall).
+        f_desired: the desired force on the robot along each force coordinate [N], the
+            reference of the steps that give none; None: each step's reference gives it."""
 
 
 class TaskCtc(_Controller):
-    __doc__ = "Computed torque control in task space (seed 001 Eqs. 10-11).\n\n    " + _COMMON
+    __doc__ = "Computed torque control in task space (seed 001 Eqs. 10-11).\n" + _COMMON
 
     _kind = "task-ctc"
+
+    def __init__(self, robot: Robot, *, outputs: str | None = None, omega: float = 10.0, kp: PerCoordinate | None = None,
+                 kd: PerCoordinate | None = None, ki: PerCoordinate | None = None, f_min: float = 10.0,
+                 f_max: float | None = None):
+        super().__init__(robot, dict(outputs=outputs, omega=omega, kp=kp, kd=kd, ki=ki, f_min=f_min, f_max=f_max))
 
 
 class Pctc(_Controller):
     __doc__ = ("Pseudo computed torque control (seed 001 Eqs. 30-32); f_ext is compensated when given "
-               "(seed 000 Eq. 34).\n\n    " + _COMMON)
+               "(seed 000 Eq. 34).\n" + _COMMON)
 
     _kind = "pctc"
 
+    def __init__(self, robot: Robot, *, outputs: str | None = None, omega: float = 10.0, kp: PerCoordinate | None = None,
+                 kd: PerCoordinate | None = None, ki: PerCoordinate | None = None, f_min: float = 10.0,
+                 f_max: float | None = None):
+        super().__init__(robot, dict(outputs=outputs, omega=omega, kp=kp, kd=kd, ki=ki, f_min=f_min, f_max=f_max))
 
-class Phfmc(_Controller):
-    """Pseudo hybrid force/motion control (seed 000 Eqs. 7-12).
 
-    ``force_outputs``: the force-controlled coordinates (E_f, default "x"), the others of
-    ``outputs`` are position-controlled (E_p, PID from ``omega``, default 12 rad/s); PI on the
-    measured force with ``kp_force`` and ``ki_force`` (default 0.1 and 10, seed 000 §V).
-    ``f_desired``: desired force on the robot along each force coordinate, used when the
-    reference gives none. ``tangential_force=True`` compensates the measured force along the
-    position coordinates (friction along the wall). ``f_min``, ``f_max`` as for :class:`Pctc`.
-    """
+class _ForceController(_Controller):
+    """A controller with force-controlled coordinates: the desired force of the steps that give none."""
+
+    def _keep_desired_force(self, force_outputs: str, f_desired: PerCoordinate | None) -> None:
+        if f_desired is None:
+            return
+        f = np.atleast_1d(np.asarray(f_desired, dtype=float))
+        self._f_desired = (np.full(len(force_outputs), f[0]) if f.size == 1 else f).tolist()  # the core checked its size
+
+    @property
+    def f_desired(self) -> Array | None:
+        """The desired force along each force coordinate [N] of the steps whose reference gives
+        none; None: each step's reference gives it."""
+        return None if self._f_desired is None else np.asarray(self._f_desired, dtype=float)
+
+
+class Phfmc(_ForceController):
+    __doc__ = ("Pseudo hybrid force/motion control (seed 000 Eqs. 7-12): PID on the position "
+               "coordinates, PI on the measured force along the force coordinates.\n" + _COMMON + _FORCE)
 
     _kind = "phfmc"
 
-    def __init__(self, robot: Robot, *, f_desired: float | ArrayLike | None = None, **settings: Any):
-        super().__init__(robot, **settings)
-        if f_desired is not None:
-            self._f_desired = np.atleast_1d(np.asarray(f_desired, dtype=float)).tolist()
+    def __init__(self, robot: Robot, *, outputs: str | None = None, omega: float = 12.0, kp: PerCoordinate | None = None,
+                 kd: PerCoordinate | None = None, ki: PerCoordinate | None = None, f_min: float = 10.0,
+                 f_max: float | None = None,
+                 force_outputs: str = "x", kp_force: PerCoordinate = 0.1, ki_force: PerCoordinate = 10.0,
+                 tangential_force: bool = False, f_desired: PerCoordinate | None = None):
+        super().__init__(robot, dict(outputs=outputs, omega=omega, kp=kp, kd=kd, ki=ki, f_min=f_min, f_max=f_max,
+                                     force_outputs=force_outputs, kp_force=kp_force, ki_force=ki_force,
+                                     tangential_force=tangential_force, f_desired=f_desired))
+        self._keep_desired_force(force_outputs, f_desired)
 
 
-class ContactSupervisor(Phfmc):
-    """PCTC until the measured force along the wall normal exceeds ``contact_threshold``
-    (default 0.5 N), then PHFMC; back to PCTC when the desired position leaves the wall
-    (seed 000 §V-B). ``wall_normal_sign`` = +1 (default) when the workspace is on the + side of
-    the wall (a wall on the left). Settings as for :class:`Phfmc`; explicit gains ``kp``, ``kd``,
-    ``ki``: one per controlled coordinate (its PCTC); its PHFMC takes those of the
-    position-controlled coordinates."""
+class ContactSupervisor(_ForceController):
+    __doc__ = ("PCTC until the measured force along the wall normal exceeds ``contact_threshold``, "
+               "then PHFMC; back to PCTC when the desired position leaves the wall (seed 000 §V-B). "
+               "The gains are one per controlled coordinate (its PCTC's); its PHFMC takes those of "
+               "the position-controlled coordinates.\n" + _COMMON + _FORCE + """
+        contact_threshold: contact when the measured normal force exceeds this [N].
+        wall_normal_sign: +1 when the robot is on the + side of the wall (a wall on its left).""")
 
     _kind = "contact-supervisor"
+
+    def __init__(self, robot: Robot, *, outputs: str | None = None, omega: float = 12.0, kp: PerCoordinate | None = None,
+                 kd: PerCoordinate | None = None, ki: PerCoordinate | None = None, f_min: float = 10.0,
+                 f_max: float | None = None,
+                 force_outputs: str = "x", kp_force: PerCoordinate = 0.1, ki_force: PerCoordinate = 10.0,
+                 tangential_force: bool = False, f_desired: PerCoordinate | None = None, contact_threshold: float = 0.5,
+                 wall_normal_sign: float = 1.0):
+        super().__init__(robot, dict(outputs=outputs, omega=omega, kp=kp, kd=kd, ki=ki, f_min=f_min, f_max=f_max,
+                                     force_outputs=force_outputs, kp_force=kp_force, ki_force=ki_force,
+                                     tangential_force=tangential_force, f_desired=f_desired,
+                                     contact_threshold=contact_threshold, wall_normal_sign=wall_normal_sign))
+        self._keep_desired_force(force_outputs, f_desired)
 
     @property
     def in_contact(self) -> bool:
@@ -219,41 +277,77 @@ class ContactSupervisor(Phfmc):
 
 
 class Admittance(_Controller):
-    """Admittance control on PCTC (seed 000 Eqs. 32-35) with diagonal M_d, D_d, K_d (``m_d``,
-    ``d_d``, ``k_d``: a number or one per coordinate; default 1, 40, 100). Wall mode: a desired
-    position beyond the wall; cobot mode (:meth:`cobot`): ``k_d=0`` and a constant desired
-    position. Other settings as for :class:`Pctc`."""
+    __doc__ = ("Admittance control on PCTC (seed 000 Eqs. 32-35) with diagonal M_d, D_d, K_d. Wall "
+               "mode: a desired position beyond the wall; cobot mode (:meth:`cobot`): ``k_d=0`` and a "
+               "constant desired position.\n" + _COMMON + """
+        m_d, d_d, k_d: the desired inertia [kg], damping [N s/m] and stiffness [N/m], a number or
+            one per coordinate.""")
 
     _kind = "admittance"
 
-    def __init__(self, robot: Robot, **settings: Any):
-        super().__init__(robot, **settings)
+    def __init__(self, robot: Robot, *, outputs: str | None = None, omega: float = 10.0, kp: PerCoordinate | None = None,
+                 kd: PerCoordinate | None = None, ki: PerCoordinate | None = None, f_min: float = 10.0,
+                 f_max: float | None = None,
+                 m_d: PerCoordinate = 1.0, d_d: PerCoordinate = 40.0, k_d: PerCoordinate = 100.0):
+        super().__init__(robot, dict(outputs=outputs, omega=omega, kp=kp, kd=kd, ki=ki, f_min=f_min, f_max=f_max,
+                                     m_d=m_d, d_d=d_d, k_d=k_d))
         params = self._native.admittance
         assert params is not None  # an admittance has them
         self.m_d, self.d_d, self.k_d = (np.asarray(v, dtype=float) for v in params)
         """M_d, D_d, K_d per coordinate, as the core resolved them."""
 
     @classmethod
-    def cobot(cls, robot: Robot, *, m_d: float | ArrayLike = 2.0, d_d: float | ArrayLike = 40.0,
+    def cobot(cls, robot: Robot, *, m_d: PerCoordinate = 2.0, d_d: PerCoordinate = 40.0,
               **settings: Any) -> Admittance:
         """Cobot mode (seed 000 §IV-B-2): K_d = 0, the end effector follows the user's force with
-        the desired inertia M_d and damping D_d (2 I and 40 I in seed 000 Fig. 8)."""
+        the desired inertia M_d and damping D_d (2 I and 40 I in seed 000 Fig. 8); the other
+        settings as for the constructor."""
         return cls(robot, m_d=m_d, d_d=d_d, k_d=0.0, **settings)
 
 
 class JointCtc(_Controller):
     """Joint-space CTC of the fully actuated robot (seed 003 Eqs. 59-66): the reference is the
-    desired joint motion. ``omega`` (default 11 rad/s) or ``kp``, ``kd``, ``ki`` per joint;
-    ``friction_compensation`` of the motor dry friction (default true, tests 2-3); ``coriolis``
-    terms (default false, Eq. 66); the friction-aware minimum tension of Eq. 65 with ``t_min``
-    (default 8.5 N); ``f_min`` (default 2 N) and the ``f_max`` clamp."""
+    desired joint motion.
+
+    Parameters (the keys of a scenario's ``[controller]`` table):
+        robot: the robot the law is computed on (its model).
+        omega: the PID from a triple pole at -omega [rad/s] (seed 003 §7: 11).
+        kp, kd, ki: explicit PID gains, one per joint (a number: the same for all).
+        f_min: the lowest cable tension [N] (seed 003 §6.2: 2).
+        f_max: the highest cable tension [N]; None: not clamped.
+        friction_compensation: compensate the motors' dry friction (seed 003 tests 2-3).
+        coriolis: the Coriolis terms in the computed torque (seed 003 Eq. 66).
+        t_min: t_min of the friction-aware minimum tension (seed 003 Eq. 64) [N]."""
 
     _kind = "joint-ctc"
 
+    def __init__(self, robot: Robot, *, omega: float = 11.0, kp: PerCoordinate | None = None, kd: PerCoordinate | None = None,
+                 ki: PerCoordinate | None = None,
+                 f_min: float = 2.0, f_max: float | None = None, friction_compensation: bool = True,
+                 coriolis: bool = False, t_min: float = 8.5):
+        super().__init__(robot, dict(omega=omega, kp=kp, kd=kd, ki=ki, f_min=f_min, f_max=f_max,
+                                     friction_compensation=friction_compensation, coriolis=coriolis, t_min=t_min))
 
-#: The controllers by kind, the one name each has in Python, scenario files and the command line.
-CONTROLLERS: dict[str, type[_Controller]] = {
+
+def controller_settings() -> list[dict[str, Any]]:
+    """The schema of a controller's settings, the core's (shared by these classes, the scenario
+    files' ``[controller]`` tables, the command line and the C ABI): one dict per setting with
+    ``name``, ``type`` ("number", "numbers": one or one per coordinate, "word", "flag"), ``doc``
+    and ``defaults`` (controller kind -> default: None is unset, "robot" for the outputs, which
+    follow the robot's cable count), for the kinds that take it.
+
+    >>> s = {d["name"]: d for d in controller_settings()}
+    >>> s["omega"]["defaults"]["phfmc"], s["f_min"]["defaults"]["joint-ctc"]
+    (12.0, 2.0)
+    """
+    return _native.controller_settings()
+
+
+#: The controllers by kind, the one name each has in Python, scenario files and the command line
+#: (each class takes its kind's settings as keywords).
+CONTROLLERS: dict[str, Callable[..., _Controller]] = {
     cls._kind: cls for cls in (TaskCtc, Pctc, Phfmc, Admittance, ContactSupervisor, JointCtc)
 }
 
-__all__ = ["Diagnostics", "TaskCtc", "Pctc", "Phfmc", "ContactSupervisor", "Admittance", "JointCtc", "CONTROLLERS"]
+__all__ = ["controller_settings", "Diagnostics", "PerCoordinate", "TaskCtc", "Pctc", "Phfmc", "ContactSupervisor",
+"Admittance", "JointCtc", "CONTROLLERS"]
