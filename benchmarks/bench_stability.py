@@ -33,7 +33,7 @@ def main() -> None:
         robot = xjoint.Robot.preset(name)
         axis = np.linspace(-90.0, 90.0, points)
         t0 = time.perf_counter()
-        m = xjoint.stability_map(robot, xjoint.Pctc(robot, outputs="xy", omega=10.0), [axis, axis])
+        m = xjoint.stability_map(robot, xjoint.Pctc(robot, outputs="xy", omega=10.0), axes=np.radians([axis, axis]))
         print(f"{name:>16}: {points}x{points} PCTC map with equilibria {time.perf_counter() - t0:8.3f} s "
               f"({100 * m.unstable_share:.2f} % unstable)")
 

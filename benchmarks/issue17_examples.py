@@ -58,7 +58,7 @@ EXAMPLES: list[tuple[str, str, object, bool]] = [
     ("200-joint equilibrium, Ctrl-C", "(no Ctrl-C in equilibria)",
      "xjoint.Robot.chain(200, 2).equilibrium({'x': 0.05})", True),
     ("10^7-point map, Ctrl-C", "runs on, no way out",
-     "xjoint.stability_map(r3, xjoint.Pctc(r3), [np.linspace(-90, 90, 3163)] * 2)", True),
+     "xjoint.stability_map(r3, xjoint.Pctc(r3), axes=np.radians([np.linspace(-90, 90, 3163)] * 2))", True),
     ("control period > duration", "0 rows, stopped=None; CLI 'completed'",
      "xjoint.simulate(r3, xjoint.Pctc(r3), hold3, duration=0.5, control_period=1.0, alpha0=eq3.alpha)", False),
     ("reference of the wrong size", "'stopped' at t = 0, exit 0",

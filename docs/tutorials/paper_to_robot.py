@@ -85,7 +85,7 @@ for name, ctrl in (("task-space CTC", xjoint.TaskCtc(robot, outputs="x")), ("PCT
 
 # --- 5. map its stability over the reduced angle of the metamodule -----------------------------------------------------
 axis = np.linspace(-80.0, 80.0, 81)
-maps = {name: xjoint.stability_map(robot, law, [axis]) for name, law in
+maps = {name: xjoint.stability_map(robot, law, axes=np.radians([axis])) for name, law in
         (("task-space CTC", xjoint.TaskCtc(robot, outputs="x")), ("PCTC", xjoint.Pctc(robot, outputs="x")))}
 fig, ax = plt.subplots(figsize=(7, 3.5))
 for name, smap in maps.items():

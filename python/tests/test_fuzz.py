@@ -217,7 +217,7 @@ def test_api_arguments(data: Any) -> None:
             assert _finite(run.alpha)
         elif what == "linearize":
             ctrl = xjoint.Pctc(robot) if name != "3x-fully-actuated" else xjoint.JointCtc(robot)
-            lin = xjoint.linearize(robot, ctrl, alpha, period=data.draw(st.sampled_from([None, 1e-3, 0.0, -1.0, math.nan])),
+            lin = xjoint.linearize(robot, ctrl, alpha, dt=data.draw(st.sampled_from([None, 1e-3, 0.0, -1.0, math.nan])),
                                    substeps=data.draw(st.integers(-2, 8)))
             assert _finite(lin.A)
         elif what == "map":
@@ -225,7 +225,8 @@ def test_api_arguments(data: Any) -> None:
                 return
             axis = data.draw(st.lists(FLOATS, min_size=0, max_size=4))
             groups = len(robot.metamodules()[0])
-            m = xjoint.stability_map(robot, xjoint.Pctc(robot), [axis] * data.draw(st.sampled_from([groups, groups + 1])),
+            m = xjoint.stability_map(robot, xjoint.Pctc(robot), axes=[np.radians(axis)] * data.draw(st.sampled_from([groups,
+                                     groups + 1])),
                                      f_min=data.draw(FLOATS), threads=1)
             assert m.max_real.shape[0] == len(axis)
         elif what == "workspace":

@@ -52,7 +52,7 @@ def test_ctrl_c_stops_a_rest_pose_an_equilibrium_and_linearisations():
         "rest pose": lambda p: big.rest_pose_info(progress=p),
         "equilibrium": lambda p: big.equilibrium({"x": 0.05}, progress=p),
         # 10^5 RK4 substeps for each of the sampled model's columns
-        "sampled linearisation": lambda p: xjoint.linearize(robot, ctrl, eq, period=1e-3, substeps=100_000, progress=p),
+        "sampled linearisation": lambda p: xjoint.linearize(robot, ctrl, eq, dt=1e-3, substeps=100_000, progress=p),
     }
     for name, call in calls.items():
         seen = interrupted(call)
@@ -60,7 +60,7 @@ def test_ctrl_c_stops_a_rest_pose_an_equilibrium_and_linearisations():
         done, total = seen[-1]
         assert 0 < done < total, f"{name}: stopped at {done} of {total}"
     # the objects still work
-    assert xjoint.linearize(robot, ctrl, eq, period=1e-3, substeps=4).stable
+    assert xjoint.linearize(robot, ctrl, eq, dt=1e-3, substeps=4).stable
     assert robot.rest_pose().shape == (3,)
 
 
@@ -69,7 +69,7 @@ def test_progress_reaches_the_total_and_takes_a_bar_or_a_callable(capfd):
     ctrl = xjoint.Pctc(robot)
     eq = robot.equilibrium({"x": -0.05, "y": 0.25}, f_min=10.0)
     seen = []
-    xjoint.stability_map(robot, ctrl, [np.linspace(-30, 30, 7)] * 2, progress=lambda d, t: seen.append((d, t)))
+    xjoint.stability_map(robot, ctrl, axes=np.radians([np.linspace(-30, 30, 7)] * 2), progress=lambda d, t: seen.append((d, t)))
     assert seen[-1] == (49, 49)
     seen.clear()
     traj = xjoint.trajectory.cycloidal(robot.end_effector(eq.alpha)[:2], [-0.05, 0.25], 0.5)
@@ -83,7 +83,7 @@ def test_progress_reaches_the_total_and_takes_a_bar_or_a_callable(capfd):
     xjoint.stability_path(xjoint.Robot.preset("2j2c"), xjoint.Pctc(xjoint.Robot.preset("2j2c"), outputs="x"), targets,
                           progress=lambda d, t: seen.append((d, t)))
     assert seen == [(1, 4), (2, 4), (3, 4), (4, 4)]
-    xjoint.stability_map(robot, ctrl, [np.linspace(-30, 30, 7)] * 2, progress=True)
+    xjoint.stability_map(robot, ctrl, axes=np.radians([np.linspace(-30, 30, 7)] * 2), progress=True)
     assert "stability map [########################################] 49/49" in capfd.readouterr().err
     with pytest.raises(xjoint.XjointError, match="progress: expected True, False, None or a callable"):
         robot.rest_pose_info(progress="yes")
@@ -96,7 +96,7 @@ def test_an_exception_of_the_progress_callable_stops_the_call():
         raise RuntimeError(f"stop at {done}")
 
     with pytest.raises(RuntimeError, match="stop at"):
-        xjoint.stability_map(robot, xjoint.Pctc(robot), [np.linspace(-90, 90, 301)] * 2, progress=fail)
+        xjoint.stability_map(robot, xjoint.Pctc(robot), axes=np.radians([np.linspace(-90, 90, 301)] * 2), progress=fail)
 
 
 def test_a_study_stops_on_ctrl_c(tmp_path):

@@ -32,7 +32,7 @@ def test_simulated_decay_matches_the_dominant_pole():
     eq = _eq(robot, 20.0)
     x = robot.end_effector(eq.alpha)[0]
     model = xjoint.linearize(robot, xjoint.Pctc(robot, outputs="x", omega=10.0), eq)
-    rate = model.poles.real.max()
+    rate = model.poles().real.max()
     run = xjoint.simulate(robot, xjoint.Pctc(robot, outputs="x", omega=10.0), trajectory.Trajectory([x]), duration=3.0,
                           alpha0=eq.alpha + [1e-4, -1e-4], control_period=1e-4, substeps=2)
     dev = np.linalg.norm(run.alpha - eq.alpha, axis=1)

@@ -19,7 +19,7 @@ def test_ctc_has_the_designed_poles_and_the_paper_instability():
     robot = xjoint.Robot.preset("2j2c")
     model = xjoint.linearize(robot, xjoint.TaskCtc(robot, outputs="x", omega=10.0), _eq(robot, 20.0))
     assert model.A.shape == (5, 5) and model.stable
-    assert np.sum(np.abs(model.poles + 10.0) < 0.05) == 3
+    assert np.sum(np.abs(model.poles() + 10.0) < 0.05) == 3
     assert not xjoint.linearize(robot, xjoint.TaskCtc(robot, outputs="x"), _eq(robot, 60.0)).stable
     assert xjoint.linearize(robot, xjoint.Pctc(robot, outputs="x"), _eq(robot, 60.0)).stable
     assert not xjoint.linearize(robot, xjoint.Pctc(robot, outputs="x"), _eq(robot, 74.0)).stable
@@ -42,19 +42,19 @@ def test_admittance_and_joint_ctc_linearise():
     robot = xjoint.Robot.preset("4j3c-force")
     eq = robot.equilibrium({"x": -0.12, "y": 0.33}, f_min=10.0)
     m = xjoint.linearize(robot, xjoint.Admittance(robot, m_d=1.0, d_d=40.0, k_d=100.0), eq)
-    assert m.A.shape == (14, 14) and np.all(np.isfinite(m.poles))
+    assert m.A.shape == (14, 14) and np.all(np.isfinite(m.poles()))
     robot = xjoint.Robot.preset("3x-fully-actuated")
     eq = robot.equilibrium({"alpha0": 0.3, "alpha1": -0.2, "alpha2": 0.4}, f_min=8.5)
     m = xjoint.linearize(robot, xjoint.JointCtc(robot, omega=11.0, friction_compensation=False), eq)
     assert m.stable, "the joint CTC of a fully actuated robot is stable"
-    assert np.sum(np.abs(m.poles + 11.0) < 0.1) >= 6
+    assert np.sum(np.abs(m.poles() + 11.0) < 0.1) >= 6
 
 
 def test_stability_map_of_the_degenerate_3j3c():
     robot = xjoint.Robot.preset("3j3c-degenerate")
     ax = np.linspace(-80, 80, 9)
-    ctc = xjoint.stability_map(robot, lambda r: xjoint.TaskCtc(r, outputs="xy", omega=10.0), [ax, ax])
-    pctc = xjoint.stability_map(robot, lambda r: xjoint.Pctc(r, outputs="xy", omega=10.0), [ax, ax])
+    ctc = xjoint.stability_map(robot, lambda r: xjoint.TaskCtc(r, outputs="xy", omega=10.0), axes=np.radians([ax, ax]))
+    pctc = xjoint.stability_map(robot, lambda r: xjoint.Pctc(r, outputs="xy", omega=10.0), axes=np.radians([ax, ax]))
     assert ctc.max_real.shape == (9, 9) and ctc.feasible.mean() > 0.95  # the straight pose is singular
     # seed 001 §3.3.2 and §4.3.2: CTC unstable on a large part, PCTC mostly stable
     assert ctc.unstable_share > 0.2 and pctc.unstable_share < 0.15
@@ -78,11 +78,11 @@ def test_sampled_model_at_the_control_period():
     eq = _eq(robot, 20.0)
     cont = xjoint.linearize(robot, xjoint.Pctc(robot, outputs="x"), eq)
     for period in (1e-3, 1e-4):
-        disc = xjoint.linearize(robot, xjoint.Pctc(robot, outputs="x"), eq, period=period)
+        disc = xjoint.linearize(robot, xjoint.Pctc(robot, outputs="x"), eq, dt=period)
         assert disc.stable and disc.max_modulus < 1.0
     assert abs(disc.max_real - cont.max_real) < 0.02 * abs(cont.max_real)
     # a coarse period destabilises the loop the continuous analysis calls stable
-    assert not xjoint.linearize(robot, xjoint.Pctc(robot, outputs="x", omega=10.0), eq, period=0.05).stable
+    assert not xjoint.linearize(robot, xjoint.Pctc(robot, outputs="x", omega=10.0), eq, dt=0.05).stable
 
 
 def _wall_equilibrium(robot, y, force=5.0):
@@ -113,7 +113,7 @@ def test_dc_gain_identities_of_seed000_at_random_equilibria():
         d_d = rng.uniform(5.0, 100.0, 2)
         cobot = xjoint.Admittance(robot, outputs="xy", m_d=2.0, d_d=d_d, k_d=0.0, omega=12.0)
         mc = xjoint.linearize(robot, cobot, eq, contact="cobot")
-        assert mc.structural_zeros == 2 and np.sort(np.abs(mc.poles))[1] < 1e-6
+        assert mc.structural_zeros == 2 and np.sort(np.abs(mc.poles()))[1] < 1e-6
         assert np.allclose(mc.dc_gain(["f_ext_x", "f_ext_y"], ["x_dot", "y_dot"]), np.diag(1.0 / d_d), atol=1e-6)
 
 
@@ -126,9 +126,9 @@ def test_poles_agree_with_python_control():
         for cls in (xjoint.TaskCtc, xjoint.Pctc):
             m = xjoint.linearize(robot, cls(robot, outputs="xy", omega=12.0), eq)
             sys = m.to_control()
-            assert sys.ninputs == len(m.input_names) and sys.noutputs == len(m.output_names)
+            assert sys.ninputs == len(m.input_labels) and sys.noutputs == len(m.output_labels)
             theirs = np.sort_complex(control.poles(sys))
-            assert np.allclose(np.sort_complex(m.poles), theirs, atol=1e-8 * (1 + np.abs(theirs).max()))
+            assert np.allclose(np.sort_complex(m.poles()), theirs, atol=1e-8 * (1 + np.abs(theirs).max()))
             assert np.allclose(control.evalfr(sys, 2.0j)[:3], m.transfer(2.0j, fold_reference=False)[:3], atol=1e-9)
 
 
@@ -158,7 +158,7 @@ def test_task_ctc_poles_are_the_designed_ones_plus_the_zeros_of_h_q():
         mass = np.block([[np.eye(2 * n), np.zeros((2 * n, 2))], [np.zeros((2, 2 * n + 2))]])
         w = eig(pencil, mass, right=False)
         zeros = w[np.abs(w) < 1e5]  # the infinite eigenvalues come out as huge or inf
-        got = model.poles
+        got = model.poles()
         assert len(zeros) == 2 and len(got) == 8
         for z in zeros:
             assert np.min(np.abs(got - z)) < 2e-4 * (1 + abs(z)), (z, got)
@@ -176,8 +176,8 @@ def test_map_closed_form_agrees_with_the_differenced_controller_and_python_contr
         robot = xjoint.Robot.preset(name)
         for cls in (xjoint.TaskCtc, xjoint.Pctc):
             ctrl = cls(robot, outputs="xy", omega=12.0)
-            fast = xjoint.stability_map(robot, ctrl, [ax, ax])
-            slow = xjoint.stability_map(robot, ctrl, [ax, ax], closed_form=False, threads=1)
+            fast = xjoint.stability_map(robot, ctrl, axes=np.radians([ax, ax]))
+            slow = xjoint.stability_map(robot, ctrl, axes=np.radians([ax, ax]), closed_form=False, threads=1)
             np.testing.assert_array_equal(fast.feasible, slow.feasible)
             np.testing.assert_array_equal(fast.status, slow.status)
             np.testing.assert_array_equal(fast.feasible, fast.status == 0)
@@ -209,7 +209,7 @@ def test_map_closed_form_agrees_with_the_differenced_controller_and_python_contr
     data = np.load(path)
     np.testing.assert_array_equal(data["feasible"], fast.feasible)
     np.testing.assert_array_equal(data["status"], fast.status)
-    assert data["alpha"].shape == (7, 7, 3) and np.allclose(data["axes_deg1"], ax)
+    assert data["alpha"].shape == (7, 7, 3) and np.allclose(data["axes1"], np.radians(ax))
 
 
 def test_pctc_needs_a_minimal_viscous_friction():
@@ -250,7 +250,7 @@ def test_sampled_cobot_sees_the_discrete_admittance_limit():
 
     def model(m_d, period):
         ctrl = xjoint.Admittance(robot, outputs="xy", m_d=m_d, d_d=40.0, k_d=0.0, omega=12.0)
-        return xjoint.linearize(robot, ctrl, eq, contact="cobot", period=period)
+        return xjoint.linearize(robot, ctrl, eq, contact="cobot", dt=period)
 
     assert model(0.1, None).stable and model(0.1, 1e-3).stable and not model(0.1, 1e-2).stable
     assert model(0.5, 1e-2).stable
@@ -272,19 +272,19 @@ def test_stability_map_rejects_bad_settings():
     robot = xjoint.Robot.preset("3j3c-degenerate")
     ax = np.linspace(-30, 30, 3)
     with pytest.raises(ValueError, match="outputs"):
-        xjoint.stability_map(robot, xjoint.Pctc(robot, outputs="xy"), [ax, ax], outputs="xg")
+        xjoint.stability_map(robot, xjoint.Pctc(robot, outputs="xy"), axes=np.radians([ax, ax]), outputs="xg")
     with pytest.raises(ValueError, match="f_min"):
-        xjoint.stability_map(robot, xjoint.Pctc(robot, outputs="xy"), [ax, ax], f_min=-1.0)
+        xjoint.stability_map(robot, xjoint.Pctc(robot, outputs="xy"), axes=np.radians([ax, ax]), f_min=-1.0)
     with pytest.raises(ValueError, match="axes"):
-        xjoint.stability_map(robot, xjoint.Pctc(robot, outputs="xy"), [ax])
+        xjoint.stability_map(robot, xjoint.Pctc(robot, outputs="xy"), axes=np.radians([ax]))
 
 
 def test_sampled_models_have_inputs_outputs_and_the_same_dc_gains():
     control = pytest.importorskip("control")
     robot = xjoint.Robot.preset("3j3c-prototype")
     eq = robot.equilibrium({"reduced0": 0.6, "reduced1": -0.5}, f_min=10.0)
-    m = xjoint.linearize(robot, xjoint.Pctc(robot, outputs="xy", omega=12.0), eq, period=1e-3)
-    assert m.stable and m.B.shape == (8, 8) and m.output_names[:2] == ["x", "y"]
+    m = xjoint.linearize(robot, xjoint.Pctc(robot, outputs="xy", omega=12.0), eq, dt=1e-3)
+    assert m.stable and m.B.shape == (8, 8) and m.output_labels[:2] == ["x", "y"]
     assert np.allclose(m.dc_gain(["q_d0", "q_d1"], ["x", "y"]), np.eye(2), atol=1e-6)
     sys = m.to_control()
     z = np.exp(2j * 1e-3)
@@ -292,14 +292,14 @@ def test_sampled_models_have_inputs_outputs_and_the_same_dc_gains():
     r4 = xjoint.Robot.preset("4j3c-force")
     eq4 = r4.equilibrium({"reduced0": 0.3, "reduced1": -0.4}, f_min=10.0)
     cobot = xjoint.Admittance(r4, outputs="xy", m_d=2.0, d_d=40.0, k_d=0.0, omega=12.0)
-    md = xjoint.linearize(r4, cobot, eq4, contact="cobot", period=1e-3)
+    md = xjoint.linearize(r4, cobot, eq4, contact="cobot", dt=1e-3)
     assert np.allclose(md.dc_gain(["f_ext_x", "f_ext_y"], ["x_dot", "y_dot"]), np.eye(2) / 40.0, atol=1e-5)
 
 
 def test_singular_points_are_not_stability_results():
     robot = xjoint.Robot.preset("3j3c-degenerate")
     ax = np.linspace(-20, 20, 5)  # the straight pose (0, 0) is a singularity of y
-    m = xjoint.stability_map(robot, xjoint.TaskCtc(robot, outputs="xy"), [ax, ax])
+    m = xjoint.stability_map(robot, xjoint.TaskCtc(robot, outputs="xy"), axes=np.radians([ax, ax]))
     assert not m.feasible[2, 2] and m.feasible.sum() == 24 and np.isnan(m.max_real[2, 2])
 
 
@@ -309,7 +309,7 @@ def test_linearisation_refuses_what_it_cannot_model():
     sup = xjoint.ContactSupervisor(robot, f_desired=5.0)
     for period in (None, 1e-3):  # its contact mode is hidden state: an error, not a wrong model or a panic
         with pytest.raises(xjoint.XjointError, match="supervisor"):
-            xjoint.linearize(robot, sup, eq, contact=None if period else "x", period=period)
+            xjoint.linearize(robot, sup, eq, contact=None if period else "x", dt=period)
     # not an equilibrium of the closed loop (a tangential force the PHFMC does not compensate)
     with pytest.raises(xjoint.XjointError, match="not at rest"):
         xjoint.linearize(robot, xjoint.Phfmc(robot, force_outputs="x", f_desired=5.0), eq, contact="x", f_ext=[5.0, 2.0])
@@ -320,7 +320,7 @@ def test_linearisation_refuses_what_it_cannot_model():
     with pytest.raises(ValueError, match="external force"):
         xjoint.linearize(robot, xjoint.Pctc(robot), free, closed_form=True)
     with pytest.raises(ValueError, match="motion controllers"):
-        xjoint.stability_map(robot, xjoint.Phfmc(robot, force_outputs="x"), [np.zeros(1), np.zeros(1)])
+        xjoint.stability_map(robot, xjoint.Phfmc(robot, force_outputs="x"), axes=np.radians([np.zeros(1), np.zeros(1)]))
 
 
 def test_linearisation_with_a_wrench_and_an_admittance_under_a_user_force():
@@ -350,7 +350,7 @@ def test_ctrl_c_stops_a_long_map_a_workspace_map_and_a_simulation(capfd):
     # shell without job control inherits SIGINT ignored, and interrupt_main then does nothing
     previous = signal.signal(signal.SIGINT, signal.default_int_handler)
     try:
-        for run in (lambda: xjoint.stability_map(robot, ctrl, big, progress=True),
+        for run in (lambda: xjoint.stability_map(robot, ctrl, axes=np.radians(big), progress=True),
                     lambda: xjoint.feasible_workspace(robot, big, f_max=60.0),
                     lambda: xjoint.simulate(robot, ctrl, long_run, duration=60.0, substeps=100, alpha0=eq.alpha)):
             timer = threading.Timer(0.2, lambda: _thread.interrupt_main(signal.SIGINT))
@@ -363,5 +363,5 @@ def test_ctrl_c_stops_a_long_map_a_workspace_map_and_a_simulation(capfd):
     counts = re.findall(r"(\d+)/(\d+)", capfd.readouterr().err)
     done, total = (int(v) for v in counts[-1])
     assert 0 < done < total, f"the map stopped at {done} of {total} points"
-    small = xjoint.stability_map(robot, ctrl, [np.linspace(-30, 30, 5)] * 2)
+    small = xjoint.stability_map(robot, ctrl, axes=np.radians([np.linspace(-30, 30, 5)] * 2))
     assert small.feasible.shape == (5, 5)

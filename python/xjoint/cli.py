@@ -155,7 +155,7 @@ def _stability_command(args: argparse.Namespace) -> None:
         ctrl = cls(robot, outputs=args.outputs, **given)
     map_kw = {} if args.f_min is None else {"f_min": args.f_min}
     axis = np.linspace(-90.0, 90.0, args.grid)
-    m = stability_map(robot, ctrl, [axis] * len(groups), progress=not args.quiet, **map_kw)
+    m = stability_map(robot, ctrl, axes=[np.radians(axis)] * len(groups), progress=not args.quiet, **map_kw)
     os.makedirs(args.output, exist_ok=True)
     stem = os.path.join(args.output, f"{robot.name}-{args.controller}-{args.outputs}")
     with output_file(stem + ".npz") as path:

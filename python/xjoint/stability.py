@@ -31,6 +31,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from . import _native
+from ._deprecation import warn_renamed
 from ._progress import Progress, reporter
 from .errors import PythonLayerError, count
 from .robot import Robot
@@ -40,10 +41,48 @@ from .statics import Equilibrium
 Array = NDArray[np.float64]
 
 
+class _PolesAttribute:
+    """The poles read as an attribute (``model.poles``, before ``poles()``): works as the array it
+    was, with a DeprecationWarning; calling it (``model.poles()``) is the new form."""
+
+    def __init__(self, poles: NDArray[np.complex128]):
+        self._poles = poles
+
+    def __call__(self) -> NDArray[np.complex128]:
+        return self._poles
+
+    def _old(self) -> NDArray[np.complex128]:
+        warn_renamed("LinearModel.poles as an attribute", "LinearModel.poles() (python-control's name)", stacklevel=4)
+        return self._poles
+
+    def __array__(self, dtype: Any = None, copy: Any = None) -> NDArray[Any]:
+        return np.asarray(self._old(), dtype=dtype)
+
+    def __getattr__(self, name: str) -> Any:
+        return getattr(self._old(), name)
+
+    def __getitem__(self, index: Any) -> Any:
+        return self._old()[index]
+
+    def __iter__(self) -> Any:
+        return iter(self._old())
+
+    def __len__(self) -> int:
+        return len(self._old())
+
+    def __add__(self, other: Any) -> Any:
+        return self._old() + other
+
+    def __sub__(self, other: Any) -> Any:
+        return self._old() - other
+
+
 @dataclass(frozen=True)
 class LinearModel:
-    """dx/dt = A x + B u, y = C x + D u (continuous time) or x_{k+1} = A x_k (sampled at
-    ``period``) around an equilibrium, in deviations.
+    """dx/dt = A x + B u, y = C x + D u (continuous time) or x_{k+1} = A x_k + B u_k (sampled,
+    ``dt`` the control period) around an equilibrium, in deviations; the names are
+    python-control's (``dt``, ``state_labels``, ``input_labels``, ``output_labels``,
+    ``poles()``) and :meth:`to_control` gives its ``StateSpace``.
 
     States: joint angles and rates (on a wall, the n - 1 tangent coordinates ``xi`` of the
     constraint manifold), then the controller state. Inputs: the reference ``q_d<i>`` and its
@@ -53,33 +92,66 @@ class LinearModel:
     contact force ``f_contact`` (on the robot, along the wall normal)."""
 
     A: Array
-    poles: NDArray[np.complex128]
-    state_names: list[str]
-    period: float | None = None
-    """None for continuous time; the control period of a sampled model."""
+    state_labels: list[str]
+    dt: float | None = None
+    """None for continuous time; the control period of a sampled model [s]."""
     B: Array | None = None
     C: Array | None = None
     D: Array | None = None
-    input_names: list[str] = field(default_factory=list)
-    output_names: list[str] = field(default_factory=list)
+    input_labels: list[str] = field(default_factory=list)
+    output_labels: list[str] = field(default_factory=list)
     structural_zeros: int = 0
     """Poles at 0 that belong to the setting, not to stability: in cobot mode (K_d = 0) the
     end-effector position is an integral of the user's force, one zero pole per coordinate."""
+    _poles: NDArray[np.complex128] = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "_poles", np.linalg.eigvals(self.A))
+
+    @property
+    def poles(self) -> _PolesAttribute:
+        """``poles()``: the eigenvalues of A (python-control's name). Read as an attribute it is
+        the array, deprecated."""
+        return _PolesAttribute(self._poles)
+
+    @property
+    def period(self) -> float | None:
+        """Deprecated: :attr:`dt`."""
+        warn_renamed("LinearModel.period", "LinearModel.dt")
+        return self.dt
+
+    @property
+    def state_names(self) -> list[str]:
+        """Deprecated: :attr:`state_labels`."""
+        warn_renamed("LinearModel.state_names", "LinearModel.state_labels")
+        return self.state_labels
+
+    @property
+    def input_names(self) -> list[str]:
+        """Deprecated: :attr:`input_labels`."""
+        warn_renamed("LinearModel.input_names", "LinearModel.input_labels")
+        return self.input_labels
+
+    @property
+    def output_names(self) -> list[str]:
+        """Deprecated: :attr:`output_labels`."""
+        warn_renamed("LinearModel.output_names", "LinearModel.output_labels")
+        return self.output_labels
 
     @property
     def _decisive_poles(self) -> NDArray[np.complex128]:
         if self.structural_zeros == 0:
-            return self.poles
-        order = np.argsort(np.abs(self.poles if self.period is None else self.poles - 1.0))
-        return self.poles[np.sort(order[self.structural_zeros:])]
+            return self._poles
+        order = np.argsort(np.abs(self._poles if self.dt is None else self._poles - 1.0))
+        return self._poles[np.sort(order[self.structural_zeros:])]
 
     @property
     def max_real(self) -> float:
         """Largest real part of the poles (continuous time), or ``log(max |pole|) / period`` (sampled),
         the structural zero poles excluded."""
-        if self.period is None:
+        if self.dt is None:
             return float(self._decisive_poles.real.max())
-        return float(np.log(self.max_modulus) / self.period)
+        return float(np.log(self.max_modulus) / self.dt)
 
     @property
     def max_modulus(self) -> float:
@@ -96,7 +168,7 @@ class LinearModel:
         """B and D columns of the named inputs; a reference ``q_d<i>`` carries its derivatives
         (s q_d, s^2 q_d), the way the papers write G(s) from Q^d."""
         assert self.B is not None and self.D is not None
-        names = self.input_names
+        names = self.input_labels
         if inputs is None:
             chosen = [n for n in names if not (fold and n.startswith(("q_dot_d", "q_ddot_d")))]
         else:
@@ -119,11 +191,11 @@ class LinearModel:
 
     def _rows(self, outputs: Sequence[str] | None) -> list[int]:
         if outputs is None:
-            return list(range(len(self.output_names)))
+            return list(range(len(self.output_labels)))
         for name in outputs:
-            if name not in self.output_names:
-                raise PythonLayerError(f"outputs: unknown output {name!r} (known: {', '.join(self.output_names)})")
-        return [self.output_names.index(n) for n in outputs]
+            if name not in self.output_labels:
+                raise PythonLayerError(f"outputs: unknown output {name!r} (known: {', '.join(self.output_labels)})")
+        return [self.output_labels.index(n) for n in outputs]
 
     def transfer(self, s: complex, inputs: Sequence[str] | None = None, outputs: Sequence[str] | None = None, *,
                  fold_reference: bool = True) -> NDArray[np.complex128]:
@@ -132,7 +204,7 @@ class LinearModel:
         input ``q_d<i>`` includes its derivatives (s q_d, s^2 q_d): the papers' G(s) from Q^d(s)."""
         if self.B is None or self.C is None:
             raise PythonLayerError("transfer: this model has no inputs and outputs (the closed-form model carries A only)")
-        if self.period is not None and fold_reference:
+        if self.dt is not None and fold_reference:
             fold_reference = False  # a sampled model takes the reference and its derivatives as held inputs
         b, d = self._columns(inputs, s, fold_reference)
         rows = self._rows(outputs)
@@ -146,10 +218,10 @@ class LinearModel:
         for outputs that do not see the zero modes (rates, forces): the cobot's velocity per unit force."""
         if self.B is None or self.C is None:
             raise PythonLayerError("dc_gain: this model has no inputs and outputs")
-        b, d = self._columns(inputs, 0.0, self.period is None)
+        b, d = self._columns(inputs, 0.0, self.dt is None)
         rows = self._rows(outputs)
         # steady state: A x + B u = 0 (continuous) or x = A x + B u (sampled, z = 1)
-        a = self.A if self.period is None else self.A - np.eye(len(self.A))
+        a = self.A if self.dt is None else self.A - np.eye(len(self.A))
         if self.structural_zeros == 0:
             inverse = np.linalg.inv(a)
         else:
@@ -171,9 +243,9 @@ class LinearModel:
 
         if self.B is None:
             return control.ss(self.A, np.zeros((len(self.A), 0)), np.zeros((0, len(self.A))), np.zeros((0, 0)),
-                              dt=self.period, states=self.state_names)
-        return control.ss(self.A, self.B, self.C, self.D, dt=0 if self.period is None else self.period,
-                          states=self.state_names, inputs=self.input_names, outputs=self.output_names)
+                              dt=self.dt, states=self.state_labels)
+        return control.ss(self.A, self.B, self.C, self.D, dt=0 if self.dt is None else self.dt,
+                          states=self.state_labels, inputs=self.input_labels, outputs=self.output_labels)
 
 
 def _contact_axis(contact: Any) -> int | None:
@@ -188,9 +260,9 @@ def _contact_axis(contact: Any) -> int | None:
 
 
 def linearize(robot: Robot, controller: Any, equilibrium: Equilibrium | ArrayLike, contact: Any = None,
-              period: float | None = None, *, reference: Any = None, f_ext: ArrayLike | None = None,
+              dt: float | None = None, *, reference: Any = None, f_ext: ArrayLike | None = None,
               eps: float | None = None, substeps: int = 4, closed_form: bool = False,
-              progress: Progress = None) -> LinearModel:
+              progress: Progress = None, period: float | None = None) -> LinearModel:
     """Linearises the closed loop of ``controller`` (any xjoint controller) on ``robot``
     around ``equilibrium`` (an :class:`Equilibrium` or joint angles) with zero velocity and
     zero controller state. The reference defaults to the end-effector coordinates of the
@@ -199,9 +271,10 @@ def linearize(robot: Robot, controller: Any, equilibrium: Equilibrium | ArrayLik
 
     ``contact``: None or ``"cobot"`` (free motion; the force on the end effector is an input),
     ``"x"`` / ``"y"`` or a :class:`xjoint.Wall` (a rigid wall holding that coordinate; the
-    contact force is measured and solved with the tensions). With ``period``, the sampled
-    closed loop over one control period (free motion): the controller's discrete step and the
-    plant integrated with the tensions held (zero-order hold).
+    contact force is measured and solved with the tensions). With ``dt`` (the control period
+    [s]; ``period=`` is its deprecated name), the sampled closed loop over one control period
+    (free motion): the controller's discrete step and the plant integrated with the tensions
+    held (zero-order hold).
 
     ``closed_form=True`` (task-space CTC and PCTC at an :class:`Equilibrium`, free motion): the
     state matrix from M, K, D, J, Z and P in closed form instead of differencing the controller
@@ -210,6 +283,9 @@ def linearize(robot: Robot, controller: Any, equilibrium: Equilibrium | ArrayLik
     Ctrl-C stops the differenced models (KeyboardInterrupt; a sampled one with many
     ``substeps`` takes long); ``progress`` (True for a bar on stderr, or ``progress(done,
     total)``) follows their differenced columns."""
+    if period is not None:
+        warn_renamed("linearize(period=...)", "linearize(dt=...) (python-control's name)")
+        dt = period if dt is None else dt
     if isinstance(equilibrium, Equilibrium):
         alpha0 = equilibrium.alpha
         if f_ext is None and equilibrium.f_ext is not None:
@@ -253,30 +329,30 @@ def linearize(robot: Robot, controller: Any, equilibrium: Equilibrium | ArrayLik
     n = robot.n_joints
     names = [f"alpha{i}" for i in range(n)] + [f"alpha_dot{i}" for i in range(n)] + [f"z{i}" for i in range(nat.n_state)]
     if closed_form:
-        if not isinstance(equilibrium, Equilibrium) or contact is not None or period is not None:
+        if not isinstance(equilibrium, Equilibrium) or contact is not None or dt is not None:
             raise PythonLayerError("closed_form: needs an Equilibrium, free motion and continuous time")
         if f_ext is not None and np.any(np.asarray(f_ext, dtype=float) != 0.0):
             raise PythonLayerError("closed_form: the closed form holds without external force; use the differenced model")
         A = np.asarray(nat.linearize_closed_form(robot._native, alpha0.tolist(), equilibrium.tensions.tolist()))
-        return LinearModel(A=A, poles=np.linalg.eigvals(A), state_names=names)
-    if period is None:
+        return LinearModel(A=A, state_labels=names)
+    if dt is None:
         with reporter(progress, "linearisation") as report:
             raw = nat.state_space(robot._native, alpha0.tolist(), state0, q, qd, qdd, force=force, f_ext=fe,
                                   wall_axis=axis, eps=1e-6 if eps is None else eps, progress=report)
         A = np.asarray(raw["a"])
-        return LinearModel(A=A, poles=np.linalg.eigvals(A), state_names=raw["states"], B=np.asarray(raw["b"]),
-                           C=np.asarray(raw["c"]), D=np.asarray(raw["d"]), input_names=raw["inputs"],
-                           output_names=raw["outputs"], structural_zeros=structural)
+        return LinearModel(A=A, state_labels=raw["states"], B=np.asarray(raw["b"]), C=np.asarray(raw["c"]),
+                           D=np.asarray(raw["d"]), input_labels=raw["inputs"], output_labels=raw["outputs"],
+                           structural_zeros=structural)
     if axis is not None:
-        raise PythonLayerError("period: the sampled model is built in free motion (and cobot mode) only")
+        raise PythonLayerError("dt: the sampled model is built in free motion (and cobot mode) only")
     with reporter(progress, "linearisation") as report:
         raw = nat.linearize_discrete(robot._native, alpha0.tolist(), state0, q, qd, qdd,
-                                     period=period, substeps=count("substeps", substeps, 1),
+                                     period=dt, substeps=count("substeps", substeps, 1),
                                      force=force, f_ext=fe, eps=1e-7 if eps is None else eps, progress=report)
     A = np.asarray(raw["a"])
-    return LinearModel(A=A, poles=np.linalg.eigvals(A), state_names=raw["states"], period=period, B=np.asarray(raw["b"]),
-                       C=np.asarray(raw["c"]), D=np.asarray(raw["d"]), input_names=raw["inputs"],
-                       output_names=raw["outputs"], structural_zeros=structural)
+    return LinearModel(A=A, state_labels=raw["states"], dt=dt, B=np.asarray(raw["b"]), C=np.asarray(raw["c"]),
+                       D=np.asarray(raw["d"]), input_labels=raw["inputs"], output_labels=raw["outputs"],
+                       structural_zeros=structural)
 
 
 def indicators(robot: Robot, alpha: ArrayLike, outputs: str = "x") -> dict[str, Array]:
@@ -311,8 +387,8 @@ STATUS_NAMES = tuple(_native.map_status_names())
 class StabilityMap:
     """Max real part of the closed-loop poles over a grid of reduced angles."""
 
-    axes_deg: list[Array]
-    """Grid values of each reduced angle [deg]."""
+    axes: list[Array]
+    """Grid values of each reduced angle [rad]."""
     max_real: Array
     """Largest real part of the poles at each grid point; NaN where ``feasible`` is False."""
     feasible: NDArray[np.bool_]
@@ -327,6 +403,12 @@ class StabilityMap:
     """Why each point is or is not feasible, a code of :data:`STATUS_NAMES`: 0 ok, 1 no equilibrium
     with tensions >= f_min, 2 singular controlled coordinates, 3 the controller cannot hold the
     equilibrium, 4 numerical failure."""
+
+    @property
+    def axes_deg(self) -> list[Array]:
+        """Deprecated: :attr:`axes`, in radians (degrees: ``np.degrees(m.axes[k])``)."""
+        warn_renamed("StabilityMap.axes_deg", "StabilityMap.axes (radians)")
+        return [np.degrees(a) for a in self.axes]
 
     @property
     def unstable_share(self) -> float:
@@ -346,9 +428,9 @@ class StabilityMap:
         return np.where(self.feasible, (self.max_real < -1e-9).astype(float), np.nan)
 
     def save(self, path: str) -> None:
-        """Writes the map as NPZ: axes_deg<k>, max_real, feasible, det_jc, alpha, status."""
+        """Writes the map as NPZ: axes<k> [rad], max_real, feasible, det_jc, alpha, status."""
         arrays: dict[str, Any] = {"max_real": self.max_real, "feasible": self.feasible, "det_jc": self.det_jc,
-                                  **{f"axes_deg{k}": a for k, a in enumerate(self.axes_deg)}}
+                                  **{f"axes{k}": a for k, a in enumerate(self.axes)}}
         if self.alpha is not None:
             arrays["alpha"] = self.alpha
         if self.status is not None:
@@ -367,12 +449,15 @@ class StabilityMap:
         return out.reshape(self.alpha.shape[:-1] + (2,))
 
 
-def stability_map(robot: Robot, controller: Any, axes_deg: list[ArrayLike], *, outputs: str | None = None,
-                  f_min: float = 10.0, progress: Progress = False, threads: int = 0,
-                  closed_form: bool = True) -> StabilityMap:
-    """Stability over a grid of reduced angles alpha_R (one axis per metamodule, degrees):
-    alpha = T alpha_R for degenerate robots; for others the first joint of each metamodule is
-    fixed and the rest comes from the statics (seed 001 Eq. 39, seed 000 Eq. 52).
+def stability_map(robot: Robot, controller: Any, *deprecated_axes_deg: list[ArrayLike],
+                  axes: Sequence[ArrayLike] | None = None, outputs: str | None = None, f_min: float = 10.0,
+                  progress: Progress = False, threads: int = 0, closed_form: bool = True,
+                  axes_deg: list[ArrayLike] | None = None) -> StabilityMap:
+    """Stability over a grid of reduced angles alpha_R (``axes``: the grid of each, one per
+    metamodule [rad]): alpha = T alpha_R for degenerate robots; for others the first joint of
+    each metamodule is fixed and the rest comes from the statics (seed 001 Eq. 39, seed 000
+    Eq. 52). The axes in degrees (given third without keyword, or ``axes_deg=``) are the former
+    form: deprecated.
 
     ``controller``: an xjoint controller (or ``make_controller(robot)`` returning one); each
     thread runs its own copy. The computation runs in the Rust core, in parallel over the
@@ -381,11 +466,18 @@ def stability_map(robot: Robot, controller: Any, axes_deg: list[ArrayLike], *, o
     points. Task-space CTC and PCTC use the closed-form linearisation
     (``closed_form=False``: central differences of the controller code, slower); an admittance
     controller with K_d = 0 (cobot, seed 000 Fig. 8) leaves its structural zero poles out."""
-    axes = [np.asarray(a, dtype=float) for a in axes_deg]
+    if deprecated_axes_deg or axes_deg is not None:
+        if axes is not None or len(deprecated_axes_deg) + (axes_deg is not None) != 1:
+            raise PythonLayerError("axes: give the grid once, as axes=[...] in radians")
+        warn_renamed("stability_map(robot, controller, axes_deg)", "stability_map(robot, controller, axes=...) in radians")
+        old = deprecated_axes_deg[0] if deprecated_axes_deg else axes_deg
+        assert old is not None
+        axes = [np.radians(np.asarray(a, dtype=float)) for a in old]
+    if axes is None:
+        raise PythonLayerError("axes: missing: the grid of each reduced angle [rad], one per metamodule")
+    grid = [np.asarray(a, dtype=float) for a in axes]
     ctrl = controller if hasattr(controller, "_native") else controller(robot)
-    from .control import JointCtc, Phfmc
-
-    if isinstance(ctrl, (Phfmc, JointCtc)):
+    if ctrl._kind in ("phfmc", "contact-supervisor", "joint-ctc"):
         raise PythonLayerError(f"controller: a map over reduced angles is for motion controllers in free motion, not "
                          f"{type(ctrl).__name__} (use stability_path with contact= for force control)")
     if outputs is not None and outputs != ctrl.outputs:
@@ -394,11 +486,11 @@ def stability_map(robot: Robot, controller: Any, axes_deg: list[ArrayLike], *, o
     k_d = getattr(ctrl, "k_d", None)
     structural = int(np.sum(np.asarray(k_d) == 0.0)) if k_d is not None else 0
     with reporter(progress, "stability map") as report:
-        raw = _native.stability_map(robot._native, ctrl._native, outputs, [np.radians(a).tolist() for a in axes],
+        raw = _native.stability_map(robot._native, ctrl._native, outputs, [a.tolist() for a in grid],
                                     f_min=f_min, threads=count("threads", threads), progress=report,
                                     structural_zeros=structural, closed_form=closed_form)
     shape = tuple(raw["shape"])
-    return StabilityMap(axes_deg=axes, max_real=np.asarray(raw["max_real"]).reshape(shape),
+    return StabilityMap(axes=grid, max_real=np.asarray(raw["max_real"]).reshape(shape),
                         feasible=np.asarray(raw["feasible"], dtype=bool).reshape(shape),
                         det_jc=np.asarray(raw["det_jc"]).reshape(shape),
                         alpha=np.asarray(raw["alpha"]).reshape(shape + (robot.n_joints,)),

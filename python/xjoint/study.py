@@ -145,7 +145,7 @@ def _stability_piece(robot_toml: str, kind: str, outputs: str, omega: float, f_m
 
     robot = Robot.from_toml_string(robot_toml)
     ctrl = CONTROLLERS[kind](robot, outputs=outputs, omega=omega, f_min=f_min)
-    m = stability_map(robot, ctrl, axes, f_min=f_min, threads=1)
+    m = stability_map(robot, ctrl, axes=[np.radians(a) for a in axes], f_min=f_min, threads=1)  # the study grid is in degrees
     return m.max_real, m.feasible
 
 

@@ -99,7 +99,8 @@ def cobot_maps(points: int = 100) -> dict[str, Any]:
     maps: dict[float, StabilityMap] = {}
     t0 = time.perf_counter()
     for d_d in COBOT_DAMPINGS:
-        maps[d_d] = stability_map(robot, cobot(robot, d_d=d_d), [grid, grid] if d_d == COBOT_DAMPINGS[0] else [coarse, coarse])
+        axis = grid if d_d == COBOT_DAMPINGS[0] else coarse
+        maps[d_d] = stability_map(robot, cobot(robot, d_d=d_d), axes=[np.radians(axis)] * 2)
     return {"grid": grid, "coarse": coarse, "maps": maps, "seconds": time.perf_counter() - t0}
 
 
@@ -145,7 +146,7 @@ def wall_unstable_poles(ys: np.ndarray, curves: dict[str, np.ndarray]) -> dict[s
             eq = robot.equilibrium({"x": WALL_X, "y": float(ys[i])}, f_min=10.0, f_ext=[WALL_FORCE, 0.0])
             x, y = robot.end_effector(eq.alpha)[:2]
             return linearize(robot, wall_admittance(robot, m_d), eq, contact="x",
-                             reference=[x - WALL_FORCE / 100.0, y]).poles
+                             reference=[x - WALL_FORCE / 100.0, y]).poles()
 
         edges = np.flatnonzero(np.diff(np.concatenate([[0], unstable.astype(int), [0]])))
         intervals = []

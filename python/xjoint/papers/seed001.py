@@ -205,7 +205,8 @@ def timed_maps(robot: Robot, laws: dict[str, Callable[..., Any]], axes: list[Any
                **kw: Any) -> tuple[dict[str, StabilityMap], float]:
     """One stability map per law over ``axes`` (reduced angles, degrees) and the seconds they took."""
     t0 = time.perf_counter()
-    maps = {law: stability_map(robot, make(robot), axes, outputs=outputs, **kw) for law, make in laws.items()}
+    grid = [np.radians(a) for a in axes]
+    maps = {law: stability_map(robot, make(robot), axes=grid, outputs=outputs, **kw) for law, make in laws.items()}
     return maps, time.perf_counter() - t0
 
 
@@ -219,7 +220,7 @@ def maps_3j3c(name: str, points: int = 181) -> tuple[dict[str, StabilityMap], fl
 def prototype_ctc_boundary(ctc: StabilityMap) -> dict[str, Any]:
     """Seed 001 §5.2's CTC instability point on our prototype CTC map: the largest real part
     there and the nearest unstable grid point [deg]."""
-    axis = ctc.axes_deg[0]
+    axis = np.degrees(ctc.axes[0])
     a1, a3 = PROTOTYPE_CTC_UNSTABLE_DEG
     g1, g2 = np.meshgrid(axis, axis, indexing="ij")
     bad = ctc.feasible & (ctc.max_real > -1e-9)
@@ -236,11 +237,12 @@ def gain_sensitivity_3j3c(points: int = 61) -> list[tuple[str, float, float]]:
     robot = Robot.preset("3j3c-degenerate")
     out = []
     for omega in (5.0, 10.0, 20.0):
-        ms = {law: stability_map(robot, make(robot, "xy", omega), [coarse, coarse]) for law, make in MAP_LAWS.items()}
+        ms = {law: stability_map(robot, make(robot, "xy", omega), axes=[np.radians(coarse)] * 2) for law,
+                                 make in MAP_LAWS.items()}
         out.append((f"omega = {omega:g}, f_v = 0.1", ms["CTC"].unstable_share, ms["PCTC"].unstable_share))
     for f_v in (0.02, 0.5):
         rv = robot.replace(f_v=f_v)
-        ms = {law: stability_map(rv, make(rv), [coarse, coarse]) for law, make in MAP_LAWS.items()}
+        ms = {law: stability_map(rv, make(rv), axes=[np.radians(coarse)] * 2) for law, make in MAP_LAWS.items()}
         out.append((f"omega = 10, f_v = {f_v:g}", ms["CTC"].unstable_share, ms["PCTC"].unstable_share))
     return out
 
