@@ -1,6 +1,6 @@
 """Real-time factor of the simulator on the 4J3C PHFMC wall scenario (seed 000 Fig. 11):
-30 s simulated, 1 kHz control, 10 kHz plant by RK4 and by semi-implicit Euler (issue 6 asks
->= 200x real time). Run: .venv/bin/python benchmarks/bench_sim.py [--ideal]  (--ideal: exact sensors)."""
+30 s simulated, 1 kHz control, 10 kHz plant by RK4 and by semi-implicit Euler (the goal set for
+the simulator: >= 200x real time). Run: .venv/bin/python benchmarks/bench_sim.py [--ideal]  (--ideal: exact sensors)."""
 
 import os
 import sys

@@ -1,7 +1,7 @@
 """Benchmark of the stability analysis through the Python API (make bench).
 
 One linearisation plus eigenvalues (differenced controller, closed form, the state-space model
-with B, C, D) on the degenerate 3J3C and 6J4C under PCTC, and the maps of issue 5: a 201 x 201
+with B, C, D) on the degenerate 3J3C and 6J4C under PCTC, and the full-size maps: a 201 x 201
 PCTC map of the degenerate 3J3C and a 181 x 181 PCTC map of the 3J3C prototype with its
 equilibria. Figures only, no assertion on time.
 """

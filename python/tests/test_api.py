@@ -160,7 +160,7 @@ def test_errors_carry_the_field_and_the_reason():
 
 
 def test_inputs_that_used_to_panic_or_pass_silently_are_named_errors():
-    """Issue 17's examples at the Python edge: a named XjointError, never a PanicException."""
+    """Inputs that used to panic, at the Python edge: a named XjointError, never a PanicException."""
     import pytest
 
     import xjoint

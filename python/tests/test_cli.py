@@ -94,7 +94,7 @@ def test_workspace_command_writes_the_map_and_its_figure(tmp_path, capsys):
 
 
 def test_bad_command_line_input_is_one_line_and_a_non_zero_exit(tmp_path, capsys):
-    """Issue 17: what used to end in a traceback, or write files from a bad grid."""
+    """What used to end in a traceback, or write files from a bad grid."""
     assert main(["equilibrium", "2j2c", "--x", "0.1", "--f-ext", "a,b"]) == 2
     assert "--f-ext: expected numbers separated by commas" in capsys.readouterr().err
     assert main(["draw", "2j2c", "--alpha-deg", "10,10", "-o", str(tmp_path / "robot.unknownext")]) == 2

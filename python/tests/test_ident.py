@@ -231,7 +231,7 @@ def test_the_motor_encoder_estimator_offline_equals_the_sensors_of_a_simulation(
 
 
 def test_a_force_of_1e300_is_named_not_taken_for_a_rank_deficiency(one_sequence, tmp_path, capsys):
-    """Issue 17: one 1e300 in a force column used to come back as "W has rank 1 < 2"."""
+    """One 1e300 in a force column used to come back as "W has rank 1 < 2"."""
     from xjoint.cli import main
 
     robot, result = one_sequence

@@ -1,4 +1,4 @@
-"""Issue 17: Ctrl-C and progress in every long call, the last-resort conversion of a panic of
+"""Ctrl-C and progress in every long call, the last-resort conversion of a panic of
 the core, and what a controller shared between threads gives. No timed assertion: each
 interrupted call's progress shows the core stopped short of its work."""
 

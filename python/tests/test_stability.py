@@ -333,7 +333,7 @@ def test_linearisation_with_a_wrench_and_an_admittance_under_a_user_force():
 
 
 def test_ctrl_c_stops_a_long_map_a_workspace_map_and_a_simulation(capfd):
-    """Issue 17: a map or a run goes on in the core without the GIL, yet a SIGINT (Ctrl-C)
+    """A map or a run goes on in the core without the GIL, yet a SIGINT (Ctrl-C)
     raises KeyboardInterrupt, the core stops (the map's progress bar ends short of its
     points), and the next call works."""
     import _thread

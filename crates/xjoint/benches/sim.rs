@@ -3,7 +3,7 @@
 //! sensors of the scenario file `examples/seed000-fig11-phfmc-wall.toml` (19-bit joint
 //! encoders, 30 Hz Butterworth filters on the velocities and the force, force noise) and with
 //! ideal sensors. The figure of merit is the real-time factor = 30 s / the time per iteration
-//! (issue 6 asks >= 200).
+//! (the goal set for the simulator: >= 200).
 use criterion::{criterion_group, criterion_main, Criterion};
 use xjoint::sim::plant::Integrator;
 use xjoint::sim::sensors::SensorOptions;

@@ -1,4 +1,4 @@
-//! Property tests (issue 17): mutated robot descriptions of the presets and adversarial
+//! Property tests: mutated robot descriptions of the presets and adversarial
 //! arguments to evaluate, the statics, the controllers, the tension distribution, the
 //! linearisations and short simulations. The promise: Ok with finite outputs, or a typed
 //! `Error` with a message; never a panic (proptest reports one as a failure), never an

@@ -1,7 +1,8 @@
-//! Inputs that used to panic, abort or be accepted silently (issue 17's examples) are
-//! clear errors naming the quantity: huge counts, runs whose log would not fit, a
-//! control period longer than the run, unbounded substeps, an infinite tolerance, a
-//! wall normal of NaN, a controller of another robot, a reference of the wrong size.
+//! Inputs that used to panic, abort or be accepted silently (see also
+//! benchmarks/bad_input_examples.py) are clear errors naming the quantity:
+//! huge counts, runs whose log would not fit, a control period longer than the
+//! run, unbounded substeps, an infinite tolerance, a wall normal of NaN, a
+//! controller of another robot, a reference of the wrong size.
 
 use xjoint::control::trajectory::Trajectory;
 use xjoint::sim::{simulate, SimOptions};
@@ -164,7 +165,7 @@ fn a_rest_pose_past_the_joint_range_is_refused() {
 
 #[test]
 fn a_motor_inertia_that_swamps_the_bars_is_named() {
-    // issue 17: motor_inertia = 1e30 came back as "mass matrix: not positive definite (check the masses)"
+    // motor_inertia = 1e30 used to come back as "mass matrix: not positive definite (check the masses)"
     let base = presets::text("3x-fully-actuated").unwrap();
     let text = base.replacen("motor_inertia = 1.0e-5", "motor_inertia = 1e30", 1);
     assert_ne!(text, base);

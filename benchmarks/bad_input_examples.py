@@ -1,8 +1,8 @@
-"""Issue 17's examples, each run in a subprocess of its own: what it gave when the issue was
-filed (from the issue's text) and what it gives now (the last line of its error or output, its
-exit status, or how long Ctrl-C took).
+"""Inputs that used to end in a panic, a traceback, a NaN or a hang, each run in a subprocess
+of its own: what it gave before the reliability work (recorded then) and what it gives now (the
+last line of its error or output, its exit status, or how long Ctrl-C took).
 
-    .venv/bin/python benchmarks/issue17_examples.py [--markdown]
+    .venv/bin/python benchmarks/bad_input_examples.py [--markdown]
 
 The hangs are run with a SIGINT one second in: "KeyboardInterrupt N s after Ctrl-C" is the
 time from the signal to the end of the process."""
@@ -192,7 +192,7 @@ def main() -> None:
         make_files(tmp)
         rows = [(name, before, run(code, sigint, tmp).replace(tmp, "TMP")) for name, before, code, sigint in EXAMPLES]
     if markdown:
-        print("| example | before (issue 17) | now |\n| --- | --- | --- |")
+        print("| example | before | now |\n| --- | --- | --- |")
         for name, before, now in rows:
             print(f"| {name} | {before} | {now.replace('|', '/')} |")
     else:
