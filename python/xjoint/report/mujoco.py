@@ -22,8 +22,9 @@ def mujoco_section(folder: str, quick: bool = False) -> str:
     plants, rendered frames); its figures go into ``folder``; a note when MuJoCo is missing."""
     try:
         from .. import mujoco as xmj
+        from ..mujoco.model import _mujoco
 
-        xmj._mujoco()
+        _mujoco()
     except Exception as e:  # MuJoCo is a test dependency; the report says when it is absent
         return f"<section id='mujoco'><h2>MuJoCo</h2><p>MuJoCo is not installed ({e}): this section is skipped.</p></section>"
     from .. import scenario

@@ -1,0 +1,432 @@
+"""The export of an xjoint robot as an MJCF model (:func:`to_mjcf`), and how the model is built.
+
+Every X-joint becomes three bodies with a hinge each, the closed loop of the
+anti-parallelogram an equality ``connect``:
+
+- ``j<i>_left``: the left diagonal bar A-D, hinged on the base bar at A;
+- ``j<i>_top``: the top bar C-D, a child of the left bar, hinged at D; its frame is
+  the frame of joint i + 1 (origin at the top-bar centre, x from C to D);
+- ``j<i>_right``: the right diagonal bar B-C, hinged on the base bar at B, joined to
+  the top bar at C by the ``connect`` (the fourth pivot).
+
+The model is written at the straight pose (qpos = 0 is alpha = 0); the state conversion
+between alpha and MuJoCo's qpos / qvel is :class:`xjoint.mujoco.MujocoRobot`'s
+(:mod:`xjoint.mujoco.model`).
+
+Springs are spatial tendons A-C and B-D with ``stiffness`` and ``springlength``; the joints'
+viscous friction f_v (2 phi'^2 + 2 psi'^2) is the damping of the three hinges plus a fixed
+tendon for the fourth pivot (rate q_left + q_top - q_right); the cables are spatial
+tendons through the bar tips (the pulley centres), each driven by a ``motor`` whose control
+is the tension [N] (``gear = -1``: a positive tension shortens the cable), clamped to
+[0, f_max]. Every cable site is on the base or on a top bar, so a cable's Jacobian lies on
+the chain left bar -> top bar -> ... and MuJoCo's tree-sparse mass matrix keeps the whole
+of a tendon's armature.
+
+Pulleys (r > 0, seed 003 Eqs. 3-6), ``pulleys="wrap"`` (the default): MuJoCo cannot wrap a
+cable from pulley to pulley (a wrapping geom must sit between two sites), so the law is
+split in two exact parts. The terms linear in the hinge angles (-r alpha of case c,
++r alpha of c', r (2 psi - alpha) = r (q_top - q_left) + const of d and d') are a fixed
+tendon driven by a second motor with the same tension; the attachment joint's wrapped side
+(cases a, b: sqrt(l^2 - r^2) - r atan(sqrt(l^2 - r^2) / r) -+ r alpha / 2) is a MuJoCo
+wrap around the pulley cylinder, from a site on the pulley's bar (below the pulley, so the
+wrapped arc stays in (0, pi) for ``|alpha| < 90`` deg) on the cable's side (``sidesite``).
+MuJoCo refuses armature on a wrapping tendon, and the armature of two tendons would miss
+their cross term, so with motor inertia each motor is a slide joint of its own (mass
+I_a (R / r_d)^2, sliding along z where gravity does nothing), its position
+x = -(l - l(0)) = (r_d / R) theta (seed 003 Eq. 20) tied to its cable by a tendon
+equality, and the motor drives that joint. ``pulleys="ignore"`` exports the r = 0 law.
+
+MuJoCo's equality constraints are soft: the export makes them as stiff as MuJoCo allows
+(``solref`` = (2 timestep, 1), ``solimp`` 0.9999, Newton to 1e-12), so the loops sag by
+O(timestep^2) under load and MuJoCo's trajectories converge to the rigid ones as the
+step shrinks (second order with RK4).
+
+>>> import xjoint
+>>> from xjoint.mujoco import to_mjcf
+>>> xml = to_mjcf(xjoint.Robot.preset("2j2c"))
+>>> xml.count('<connect '), xml.count('<motor ')
+(2, 2)
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Any
+from xml.sax.saxutils import quoteattr
+
+import numpy as np
+
+from ..errors import PythonLayerError
+from ..robot import Robot
+
+INTEGRATORS = ("RK4", "Euler", "implicit", "implicitfast")
+PULLEY_MODES = ("wrap", "ignore")
+_TINY = 1e-14
+"""Floor of a moving body's mass and rotary inertia (MuJoCo refuses zero, mjMINVAL = 1e-15)."""
+
+
+class MujocoError(PythonLayerError):
+    """A bad argument of the MuJoCo export or plant: ``field`` names it."""
+
+
+def _num(x: float) -> str:
+    """A float written so that MuJoCo's parser reads back the same double."""
+    return repr(float(x))
+
+
+def _vec(*xs: float) -> str:
+    return " ".join(_num(x) for x in xs)
+
+
+def _per(value: Any, n: int) -> list[float]:
+    return [float(v) for v in value] if isinstance(value, list) else [float(value)] * n
+
+
+@dataclass(frozen=True)
+class _Params:
+    n: int
+    L: float
+    b: float
+    r: float
+    h0: float
+    base_angle: float
+    gravity: tuple[float, float]
+    m_left: list[float]
+    m_right: list[float]
+    m_top: float
+    rod: bool
+    ee_offset: float
+    ee_mass: float
+    ee_inertia: float
+    k_left: list[float]
+    k_right: list[float]
+    free_left: list[float]
+    free_right: list[float]
+    f_v: float
+    armature: float
+    f_max: float | None
+
+
+def _params(robot: Robot) -> _Params:
+    if not isinstance(robot, Robot):
+        raise MujocoError(f"robot: expected an xjoint.Robot, got {type(robot).__name__}")
+    d = robot.description()
+    n = robot.n_joints
+    g, m, sp, act = d["geometry"], d["mass"], d["springs"], d["actuation"]
+    ee = d.get("end_effector", {})
+    base = g.get("base_angle")
+    if base is None:
+        base = math.radians(g.get("base_angle_deg", 0.0))
+    L, b = float(g["diagonal_length"]), float(g["short_length"])
+    free = sp["free_length"]
+    return _Params(
+        n=n, L=L, b=b, r=float(g.get("pulley_radius", 0.0)), h0=math.sqrt(L * L - b * b), base_angle=float(base),
+        gravity=(float(g["gravity"][0]), float(g["gravity"][1])),
+        m_left=_per(m["left_diagonal_bar"], n), m_right=_per(m["right_diagonal_bar"], n), m_top=float(m["short_bar"]),
+        rod=m.get("inertia", "rod") == "rod",
+        ee_offset=float(ee.get("offset", 0.0)), ee_mass=float(ee.get("mass", 0.0)), ee_inertia=float(ee.get("inertia", 0.0)),
+        k_left=_per(sp["k_left"], n), k_right=_per(sp["k_right"], n),
+        free_left=_per(sp.get("free_length_left", free), n), free_right=_per(sp.get("free_length_right", free), n),
+        f_v=float(d.get("friction", {}).get("f_v", 0.0)),
+        armature=float(act.get("motor_inertia", 0.0)) * (float(act.get("gear_ratio", 1.0)) / float(act["drum_radius"])) ** 2,
+        f_max=None if act.get("f_max") is None else float(act["f_max"]),
+    )
+
+
+def _wall_args(wall: Any) -> tuple[float, float, float, float, float] | None:
+    """(position, normal_sign, stiffness, damping, friction) of a wall given as a number or an xjoint Wall."""
+    if wall is None:
+        return None
+    if isinstance(wall, (int, float)) and not isinstance(wall, bool):
+        pos, sign, k, c, mu = float(wall), 1.0, 1e5, 100.0, 0.0
+    elif all(hasattr(wall, a) for a in ("position", "normal_sign", "stiffness", "damping", "friction")):
+        pos, sign, k, c, mu = (float(getattr(wall, a)) for a in ("position", "normal_sign", "stiffness", "damping", "friction"))
+    else:
+        raise MujocoError(f"wall: expected an x position [m] or an xjoint.Wall, got {type(wall).__name__}")
+    if not math.isfinite(pos):
+        raise MujocoError(f"wall.position: must be finite, got {pos}")
+    if sign not in (1.0, -1.0):
+        raise MujocoError(f"wall.normal_sign: must be +1 or -1, got {sign}")
+    if not (k > 0 and math.isfinite(k)) or not (c >= 0 and math.isfinite(c)):
+        raise MujocoError(f"wall.stiffness: stiffness must be > 0 and damping >= 0, got {k} and {c}")
+    return pos, sign, k, c, mu
+
+
+def _segment_sites(case: str, i: int) -> tuple[str, str] | None:
+    """The tips a cable joins across joint i (1-based): side A-C / B-D, diagonal B-C / A-D (as
+    :func:`xjoint.plots.cable_paths` draws them)."""
+    below, above = f"t{i - 1}", f"t{i}"
+    return {
+        "a": (f"{below}_left", f"{above}_left"),
+        "c": (f"{below}_left", f"{above}_left"),
+        "b": (f"{below}_right", f"{above}_right"),
+        "c'": (f"{below}_right", f"{above}_right"),
+        "d": (f"{below}_right", f"{above}_left"),
+        "d'": (f"{below}_left", f"{above}_right"),
+    }.get(case)
+
+
+def to_mjcf(
+    robot: Robot,
+    *,
+    timestep: float = 2e-4,
+    integrator: str = "RK4",
+    pulleys: str = "wrap",
+    wall: Any = None,
+    obstacle: Sequence[float] | None = None,
+    tolerance: float = 1e-12,
+    visual: bool = True,
+) -> str:
+    """The robot as an MJCF document (a string to give ``mujoco.MjModel.from_xml_string``).
+
+    ``timestep`` [s] and ``integrator`` ("RK4", "Euler", "implicit", "implicitfast") set
+    MuJoCo's step; the loop constraints are as stiff as MuJoCo allows: ``solref`` =
+    (2 timestep, 1), the smallest time constant MuJoCo accepts, and ``solimp`` = 0.9999,
+    its largest impedance, solved by Newton to ``tolerance``. ``pulleys``: "wrap" (seed 003
+    Eqs. 3-6) or "ignore" (the r = 0 law; see the module's notes). ``wall``: an x position [m] or an
+    :class:`xjoint.Wall` (a plane the end-effector sphere touches at the wall's
+    position, its stiffness and damping as MuJoCo's direct ``solref``). ``obstacle``:
+    (x, y, radius) [m] of a fixed round obstacle (a cylinder across the plane) that the bars
+    (capsules of radius 4 mm) and the end effector touch (seed 001 §5.3). ``visual``: capsules
+    for the bars (massless; they touch nothing but an obstacle).
+    """
+    p = _params(robot)
+    if not (isinstance(timestep, (int, float)) and math.isfinite(timestep) and timestep > 0):
+        raise MujocoError(f"timestep: must be a positive number of seconds, got {timestep!r}")
+    if integrator not in INTEGRATORS:
+        raise MujocoError(f"integrator: unknown integrator {integrator!r}; use one of {', '.join(INTEGRATORS)}")
+    if pulleys not in PULLEY_MODES:
+        raise MujocoError(f"pulleys: unknown mode {pulleys!r}; use one of {', '.join(PULLEY_MODES)}")
+    if robot.pulley_contact_model != "wrapped":
+        raise MujocoError(f"geometry.pulley_contact: the MuJoCo export models the papers' wrapped pulleys only, got "
+                          f"{robot.pulley_contact_model!r} (a taut cable's length couples the joints it crosses)")
+    if not (isinstance(tolerance, (int, float)) and tolerance > 0 and math.isfinite(tolerance)):
+        raise MujocoError(f"tolerance: must be a positive number, got {tolerance!r}")
+    wall_args = _wall_args(wall)
+    if obstacle is not None:
+        ob = np.asarray(obstacle, dtype=float)
+        if ob.shape != (3,) or not np.all(np.isfinite(ob)) or ob[2] <= 0:
+            raise MujocoError(f"obstacle: expected (x, y, radius) [m] with a radius > 0, got {obstacle!r}")
+    # the bars' capsules touch an obstacle only (contype 0, conaffinity 2 against the obstacle's contype 2)
+    bar_contact = f' size="{_num(0.004)}"' + (' contype="0" conaffinity="2"' if obstacle is not None else "")
+    drawn = visual or obstacle is not None
+    n, L, b, h0 = p.n, p.L, p.b, p.h0
+    cables = robot.cables
+    # with pulleys a cable is a spatial tendon with a wrap plus a fixed tendon of the terms linear in the hinges
+    wrap = pulleys == "wrap" and p.r > 0.0
+    # ... which cannot carry the motor's inertia as tendon armature: each motor is then a slide
+    # joint of its own, tied to its cable's length by an equality
+    motor_dofs = wrap and p.armature > 0.0
+    # the tips whose pulley a cable wraps at its attachment joint (cases a, b): (tip index k, side)
+    wraps = {(c.attach, "left" if c.cases[c.attach] == "a" else "right") for c in cables} if wrap else set()
+    bar = 0.004  # capsule radius of the drawn bars [m]
+    solref = f'solref="{_vec(2.0 * timestep, 1.0)}" solimp="0.9999 0.9999 0.001 0.5 2"'
+
+    def mass(m: float) -> str:
+        return _num(max(m, _TINY))
+
+    def inertia(m: float, length: float) -> str:
+        # only I_zz acts (every hinge is about z); MuJoCo needs three positive principal values
+        i = max(m * length * length / 12.0 if p.rod else 0.0, _TINY)
+        return _vec(i, i, i)
+
+    out: list[str] = []
+    w = out.append
+
+    def pulley_elements(k: int, ind: str) -> None:
+        """The pulleys of tip bar k (0: the base), and where a cable ends on one, its wrap sites."""
+        if p.r <= 0:
+            return
+        for side, x in (("left", -b / 2), ("right", b / 2)):
+            w(f'{ind}<geom name="p{k}_{side}" type="cylinder" pos="{_vec(x, 0, 0)}" size="{_vec(p.r, 0.002)}"'
+              f' rgba="0.7 0.6 0.2 1"/>')
+            if (k, side) in wraps:
+                # the cable leaves the pulley at its bottom point along the tangent (away from the
+                # pulley's side), and wraps it on the outer side: the arc stays within (0, pi) for |alpha| < 90 deg
+                out_dir = 1.0 if side == "left" else -1.0
+                w(f'{ind}<site name="p{k}_{side}_in" pos="{_vec(x + out_dir * 3 * p.r, -p.r, 0)}"/>')
+                w(f'{ind}<site name="p{k}_{side}_side" pos="{_vec(x - out_dir * 1.5 * p.r, -1.5 * p.r, 0)}"/>')
+
+    w(f"<mujoco model={quoteattr(robot.name)}>")
+    w(f"  <!-- exported by xjoint.mujoco.to_mjcf from {robot.name}: {n} X-joints, {robot.n_cables} cables;"
+      f" qpos = 0 is the straight pose alpha = 0 -->")
+    w('  <compiler angle="radian" inertiafromgeom="false" autolimits="true"/>')
+    w(f'  <option timestep="{_num(timestep)}" integrator="{integrator}" solver="Newton" tolerance="{_num(tolerance)}"'
+      f' iterations="100" ls_iterations="50" cone="elliptic" gravity="{_vec(p.gravity[0], p.gravity[1], 0.0)}">')
+    w('    <flag energy="enable"/>')
+    w("  </option>")
+    w("  <visual><global offwidth=\"800\" offheight=\"800\"/><headlight ambient=\"0.5 0.5 0.5\"/></visual>")
+    w("  <asset><texture type=\"skybox\" builtin=\"flat\" rgb1=\"1 1 1\" rgb2=\"1 1 1\" width=\"8\" height=\"8\"/></asset>")
+    w("  <default>")
+    w('    <geom contype="0" conaffinity="0" group="1" rgba="0.25 0.25 0.3 1"/>')
+    w('    <site size="0.002" rgba="0.8 0.2 0.2 1"/>')
+    w("  </default>")
+    w("  <worldbody>")
+    w('    <light pos="0 0 2" dir="0 0 -1" directional="true"/>')
+    if wall_args is not None:
+        pos, sign, k, c, mu = wall_args
+        # the plane is shifted by the contact sphere's radius, so that contact starts with the end-effector point at x = pos
+        w(f'    <geom name="wall" type="plane" size="0.5 0.5 0.01" pos="{_vec(pos - sign * 0.002, 0.0, 0.0)}"'
+          f' zaxis="{_vec(sign, 0.0, 0.0)}" contype="1" conaffinity="1" condim="{3 if mu > 0 else 1}"'
+          f' friction="{_vec(mu, 0.005, 0.0001)}" solref="{_vec(-k, -c)}" solimp="0.9999 0.9999 0.001 0.5 2"'
+          f' rgba="0.6 0.6 0.6 0.5"/>')
+    if obstacle is not None:
+        ox, oy, radius = (float(v) for v in obstacle)
+        w(f'    <geom name="obstacle" type="cylinder" pos="{_vec(ox, oy, 0.0)}" size="{_vec(radius, 0.05)}"'
+          f' contype="2" conaffinity="1" condim="1" solref="0.002 1.0" solimp="0.9999 0.9999 0.001 0.5 2"'
+          f' rgba="0.8 0.4 0.3 0.6"/>')
+    half = 0.5 * p.base_angle
+    w(f'    <body name="base" quat="{_vec(math.cos(half), 0.0, 0.0, math.sin(half))}">')
+    if visual:
+        w(f'      <geom type="capsule" fromto="{_vec(-b / 2, 0, 0, b / 2, 0, 0)}" size="{_num(bar)}"/>')
+    w(f'      <site name="t0_left" pos="{_vec(-b / 2, 0, 0)}"/>')
+    w(f'      <site name="t0_right" pos="{_vec(b / 2, 0, 0)}"/>')
+    pulley_elements(0, "      ")
+    damping = f' damping="{_num(p.f_v)}"' if p.f_v > 0 else ""
+    closing: list[str] = []
+    for i in range(1, n + 1):
+        ind = "      " + "    " * (i - 1)
+        k = i - 1
+        w(f'{ind}<body name="j{i}_right">')
+        w(f'{ind}  <joint name="j{i}_right" type="hinge" axis="0 0 1" pos="{_vec(b / 2, 0, 0)}"{damping}/>')
+        w(f'{ind}  <inertial pos="{_vec(0, h0 / 2, 0)}" mass="{mass(p.m_right[k])}" diaginertia="{inertia(p.m_right[k], L)}"/>')
+        if drawn:
+            w(f'{ind}  <geom type="capsule" fromto="{_vec(b / 2, 0, 0.006, -b / 2, h0, 0.006)}" {bar_contact}/>')
+        w(f"{ind}</body>")
+        w(f'{ind}<body name="j{i}_left">')
+        w(f'{ind}  <joint name="j{i}_left" type="hinge" axis="0 0 1" pos="{_vec(-b / 2, 0, 0)}"{damping}/>')
+        w(f'{ind}  <inertial pos="{_vec(0, h0 / 2, 0)}" mass="{mass(p.m_left[k])}" diaginertia="{inertia(p.m_left[k], L)}"/>')
+        if drawn:
+            w(f'{ind}  <geom type="capsule" fromto="{_vec(-b / 2, 0, -0.006, b / 2, h0, -0.006)}" {bar_contact}/>')
+        w(f'{ind}  <body name="j{i}_top" pos="{_vec(0, h0, 0)}">')
+        w(f'{ind}    <joint name="j{i}_top" type="hinge" axis="0 0 1" pos="{_vec(b / 2, 0, 0)}"{damping}/>')
+        m_top, com_y, i_top = p.m_top, 0.0, (p.m_top * b * b / 12.0 if p.rod else 0.0)
+        if i == n and (p.ee_mass > 0 or p.ee_inertia > 0):
+            # the end-effector body is lumped into the last top bar (exact: it is welded to it)
+            m_total = p.m_top + p.ee_mass
+            com_y = p.ee_mass * p.ee_offset / m_total if m_total > 0 else 0.0
+            i_top = i_top + p.m_top * com_y**2 + p.ee_inertia + p.ee_mass * (p.ee_offset - com_y) ** 2
+            m_top = m_total
+        i_top = max(i_top, _TINY)
+        w(f'{ind}    <inertial pos="{_vec(0, com_y, 0)}" mass="{mass(m_top)}" diaginertia="{_vec(i_top, i_top, i_top)}"/>')
+        if drawn:
+            w(f'{ind}    <geom type="capsule" fromto="{_vec(-b / 2, 0, 0, b / 2, 0, 0)}" {bar_contact}/>')
+        pulley_elements(i, ind + "    ")
+        w(f'{ind}    <site name="t{i}_left" pos="{_vec(-b / 2, 0, 0)}"/>')
+        w(f'{ind}    <site name="t{i}_right" pos="{_vec(b / 2, 0, 0)}"/>')
+        if i == n:
+            w(f'{ind}    <body name="end_effector" pos="{_vec(0, p.ee_offset, 0)}">')
+            w(f'{ind}      <site name="ee" pos="0 0 0" size="0.004" rgba="0.1 0.5 0.9 1"/>')
+            if wall_args is not None or obstacle is not None:
+                mu = 0.0 if wall_args is None else wall_args[4]
+                w(f'{ind}      <geom name="ee_contact" type="sphere" size="0.002" contype="1" conaffinity="1"'
+                  f' condim="{3 if mu > 0 else 1}" friction="{_vec(mu, 0.005, 0.0001)}" rgba="0.1 0.5 0.9 1"/>')
+            w(f"{ind}    </body>")
+        closing.append(f"{ind}  </body>\n{ind}</body>")
+    for tags in reversed(closing):
+        w(tags)
+    w("    </body>")
+    if motor_dofs:
+        for j in range(len(cables)):
+            # the motor of cable j, reflected to the cable: x = -(l - l(alpha = 0)) = (r_d / R) theta
+            # (seed 003 Eq. 20), mass I_a (R / r_d)^2; it slides along z from the origin, where
+            # gravity neither acts nor stores energy
+            w(f'    <body name="motor{j}">')
+            w(f'      <joint name="motor{j}" type="slide" axis="0 0 1"/>')
+            w(f'      <inertial pos="0 0 0" mass="{_num(p.armature)}" diaginertia="{_vec(*(3 * [p.armature]))}"/>')
+            w("    </body>")
+    w("  </worldbody>")
+    w("  <equality>")
+    for i in range(1, n + 1):
+        # C, the right bar's top tip, in the right bar's frame (= joint i's frame at qpos = 0)
+        w(f'    <connect name="j{i}_pivot_c" body1="j{i}_right" body2="j{i}_top" anchor="{_vec(-b / 2, h0, 0)}" {solref}/>')
+    if motor_dofs:
+        for j in range(len(cables)):
+            # (motor + pulley terms) - its value at qpos0 = -(spatial cable - its value at qpos0)
+            w(f'    <tendon name="cable{j}_drive" tendon1="cable{j}_motor" tendon2="cable{j}" polycoef="0 -1 0 0 0" {solref}/>')
+    w("  </equality>")
+    w("  <tendon>")
+    for i in range(1, n + 1):
+        k = i - 1
+        for side, kk, l0 in (("left", p.k_left[k], p.free_left[k]), ("right", p.k_right[k], p.free_right[k])):
+            if kk > 0:
+                w(f'    <spatial name="spring{i}_{side}" stiffness="{_num(kk)}" springlength="{_num(l0)}" width="0.001"'
+                  f' rgba="0.2 0.6 0.2 1">')
+                w(f'      <site site="t{k}_{side}"/><site site="t{i}_{side}"/>')
+                w("    </spatial>")
+        if p.f_v > 0:
+            w(f'    <fixed name="pivot{i}_c" damping="{_num(p.f_v)}">')
+            w(f'      <joint joint="j{i}_left" coef="1"/><joint joint="j{i}_top" coef="1"/><joint joint="j{i}_right" coef="-1"/>')
+            w("    </fixed>")
+    for j, cable in enumerate(cables):
+        sites: list[str] = []
+        for i, case in enumerate(cable.cases, start=1):
+            seg = _segment_sites(case, i)
+            if seg is None:
+                break
+            for s in seg:
+                if not sites or sites[-1] != s:
+                    sites.append(s)
+        path = [f'<site site="{s}"/>' for s in sites]
+        if wrap:
+            # seed 003 Eqs. 3-4 at the attachment joint: from a site fixed on the pulley's body, around
+            # the pulley on the cable's side, to the attachment tip (the arc holds -+ r alpha / 2 - r atan(t / r))
+            k, side = cable.attach, ("left" if cable.cases[cable.attach] == "a" else "right")
+            path = path[:-1] + [f'<site site="p{k}_{side}_in"/>',
+                                f'<geom geom="p{k}_{side}" sidesite="p{k}_{side}_side"/>', path[-1]]
+        arm = f' armature="{_num(p.armature)}"' if p.armature > 0 and not motor_dofs else ""
+        w(f"    <!-- cable {j}: {_comment(cable.name)}, route {' '.join(cable.route)} -->")
+        w(f'    <spatial name="cable{j}"{arm} width="0.001" rgba="0.2 0.3 0.9 1">')
+        w("      " + "".join(path))
+        w("    </spatial>")
+        if wrap:
+            terms = _pulley_terms(cable.cases, p.r)
+            if terms:
+                w(f'    <fixed name="cable{j}_pulleys">')
+                w("      " + "".join(f'<joint joint="{jn}" coef="{_num(cf)}"/>' for jn, cf in terms))
+                w("    </fixed>")
+            if motor_dofs:
+                w(f'    <fixed name="cable{j}_motor">')
+                w("      " + "".join(f'<joint joint="{jn}" coef="{_num(cf)}"/>' for jn, cf in terms + [(f"motor{j}", 1.0)]))
+                w("    </fixed>")
+    w("  </tendon>")
+    w("  <actuator>")
+    limit = f' ctrlrange="0 {_num(p.f_max)}"' if p.f_max is not None else ' ctrlrange="0 1e9"'
+    for j, cable in enumerate(cables):
+        if motor_dofs:  # the tension drives the motor, which pulls the cable through the equality
+            w(f'    <motor name="cable{j}" joint="motor{j}" gear="1"{limit}/>')
+            continue
+        w(f'    <motor name="cable{j}" tendon="cable{j}" gear="-1"{limit}/>')
+        if wrap and _pulley_terms(cable.cases, p.r):
+            w(f'    <motor name="cable{j}_pulleys" tendon="cable{j}_pulleys" gear="-1"{limit}/>')
+    w("  </actuator>")
+    w("  <sensor>")
+    w('    <force name="ee_force" site="ee"/>')
+    w('    <torque name="ee_torque" site="ee"/>')
+    w('    <framepos name="ee_pos" objtype="site" objname="ee"/>')
+    w("  </sensor>")
+    w("</mujoco>")
+    return "\n".join(out) + "\n"
+
+
+def _comment(text: str) -> str:
+    return text.replace("--", "- -")
+
+
+def _pulley_terms(cases: Sequence[str], r: float) -> list[tuple[str, float]]:
+    """(hinge, coefficient) of the fixed tendon of a cable's pulley terms linear in the hinges
+    (seed 003 Eqs. 5-6 and mirrors): -r alpha (case c) and +r alpha (c') with alpha = q_left + q_top;
+    r (2 psi - alpha) (d) and r (alpha - 2 phi) (d'), both r (q_top - q_left) + const since
+    psi = alpha + pi - phi. The attachment joint's terms (a, b) are in the spatial tendon's wrap."""
+    coefficients = {"c": (-r, -r), "c'": (r, r), "d": (-r, r), "d'": (-r, r)}
+    terms: list[tuple[str, float]] = []
+    for i, case in enumerate(cases, start=1):
+        if case in coefficients:
+            left, top = coefficients[case]
+            terms += [(f"j{i}_left", left), (f"j{i}_top", top)]
+    return terms
+
+
+__all__ = ["to_mjcf", "MujocoError", "INTEGRATORS", "PULLEY_MODES"]
