@@ -59,7 +59,7 @@ from xml.sax.saxutils import quoteattr
 import numpy as np
 
 from ..errors import PythonLayerError
-from ..robot import Robot
+from ..robot import Cable, Robot
 
 INTEGRATORS = ("RK4", "Euler", "implicit", "implicitfast")
 PULLEY_MODES = ("wrap", "ignore")
@@ -193,6 +193,19 @@ def to_mjcf(
     for the bars (massless; they touch nothing but an obstacle).
     """
     p = _params(robot)
+    wall_args = _checked_options(robot, timestep, integrator, pulleys, tolerance, wall, obstacle)
+    e = _Export.of(robot, p, timestep=timestep, pulleys=pulleys, wall=wall_args, obstacle=obstacle, visual=visual)
+    out = (_header(robot, p, timestep, integrator, tolerance)
+           + ["  <worldbody>", '    <light pos="0 0 2" dir="0 0 -1" directional="true"/>']
+           + _surroundings(wall_args, obstacle) + _bodies(e) + _motor_bodies(e) + ["  </worldbody>"]
+           + _equalities(e) + _tendons(e) + _actuators(e) + _sensors() + ["</mujoco>"])
+    return "\n".join(out) + "\n"
+
+
+def _checked_options(robot: Robot, timestep: float, integrator: str, pulleys: str, tolerance: float, wall: Any,
+                     obstacle: Sequence[float] | None) -> tuple[float, float, float, float, float] | None:
+    """The options of :func:`to_mjcf` checked, in the order of its signature; returns the wall's
+    (position, normal_sign, stiffness, damping, friction) or None."""
     if not (isinstance(timestep, (int, float)) and math.isfinite(timestep) and timestep > 0):
         raise MujocoError(f"timestep: must be a positive number of seconds, got {timestep!r}")
     if integrator not in INTEGRATORS:
@@ -209,81 +222,137 @@ def to_mjcf(
         ob = np.asarray(obstacle, dtype=float)
         if ob.shape != (3,) or not np.all(np.isfinite(ob)) or ob[2] <= 0:
             raise MujocoError(f"obstacle: expected (x, y, radius) [m] with a radius > 0, got {obstacle!r}")
-    # the bars' capsules touch an obstacle only (contype 0, conaffinity 2 against the obstacle's contype 2)
-    bar_contact = f' size="{_num(0.004)}"' + (' contype="0" conaffinity="2"' if obstacle is not None else "")
-    drawn = visual or obstacle is not None
-    n, L, b, h0 = p.n, p.L, p.b, p.h0
-    cables = robot.cables
-    # with pulleys a cable is a spatial tendon with a wrap plus a fixed tendon of the terms linear in the hinges
-    wrap = pulleys == "wrap" and p.r > 0.0
-    # ... which cannot carry the motor's inertia as tendon armature: each motor is then a slide
-    # joint of its own, tied to its cable's length by an equality
-    motor_dofs = wrap and p.armature > 0.0
-    # the tips whose pulley a cable wraps at its attachment joint (cases a, b): (tip index k, side)
-    wraps = {(c.attach, "left" if c.cases[c.attach] == "a" else "right") for c in cables} if wrap else set()
-    bar = 0.004  # capsule radius of the drawn bars [m]
-    solref = f'solref="{_vec(2.0 * timestep, 1.0)}" solimp="0.9999 0.9999 0.001 0.5 2"'
+    return wall_args
 
-    def mass(m: float) -> str:
-        return _num(max(m, _TINY))
 
-    def inertia(m: float, length: float) -> str:
-        # only I_zz acts (every hinge is about z); MuJoCo needs three positive principal values
-        i = max(m * length * length / 12.0 if p.rod else 0.0, _TINY)
-        return _vec(i, i, i)
+@dataclass(frozen=True)
+class _Export:
+    """What the steps of :func:`to_mjcf` share: the robot's parameters and cables, and what the
+    options make of them."""
 
-    out: list[str] = []
-    w = out.append
+    p: _Params
+    cables: list[Cable]
+    wall: tuple[float, float, float, float, float] | None
+    obstacle: bool
+    """A round obstacle is in the scene (the bars and the end effector then touch it)."""
+    visual: bool
+    drawn: bool
+    """The bars get capsules (to be seen, or to touch an obstacle)."""
+    bar_contact: str
+    """The attributes of a bar's capsule: its radius and what it touches."""
+    wrap: bool
+    """A cable is a spatial tendon with a wrap plus a fixed tendon of its pulley terms."""
+    motor_dofs: bool
+    """Each motor is a slide joint of its own, tied to its cable by an equality."""
+    wraps: set[tuple[int, str]]
+    """The tips whose pulley a cable wraps at its attachment joint: (tip index, side)."""
+    solref: str
+    """The loop and motor constraints' ``solref`` and ``solimp`` attributes."""
 
-    def pulley_elements(k: int, ind: str) -> None:
-        """The pulleys of tip bar k (0: the base), and where a cable ends on one, its wrap sites."""
-        if p.r <= 0:
-            return
-        for side, x in (("left", -b / 2), ("right", b / 2)):
-            w(f'{ind}<geom name="p{k}_{side}" type="cylinder" pos="{_vec(x, 0, 0)}" size="{_vec(p.r, 0.002)}"'
-              f' rgba="0.7 0.6 0.2 1"/>')
-            if (k, side) in wraps:
-                # the cable leaves the pulley at its bottom point along the tangent (away from the
-                # pulley's side), and wraps it on the outer side: the arc stays within (0, pi) for |alpha| < 90 deg
-                out_dir = 1.0 if side == "left" else -1.0
-                w(f'{ind}<site name="p{k}_{side}_in" pos="{_vec(x + out_dir * 3 * p.r, -p.r, 0)}"/>')
-                w(f'{ind}<site name="p{k}_{side}_side" pos="{_vec(x - out_dir * 1.5 * p.r, -1.5 * p.r, 0)}"/>')
+    @staticmethod
+    def of(robot: Robot, p: _Params, *, timestep: float, pulleys: str,
+           wall: tuple[float, float, float, float, float] | None, obstacle: Sequence[float] | None,
+           visual: bool) -> _Export:
+        cables = robot.cables
+        # with pulleys a cable is a spatial tendon with a wrap plus a fixed tendon of the terms linear in the hinges
+        wrap = pulleys == "wrap" and p.r > 0.0
+        return _Export(
+            p=p, cables=cables, wall=wall, obstacle=obstacle is not None, visual=visual,
+            drawn=visual or obstacle is not None,
+            # the bars' capsules touch an obstacle only (contype 0, conaffinity 2 against the obstacle's contype 2)
+            bar_contact=f' size="{_num(0.004)}"' + (' contype="0" conaffinity="2"' if obstacle is not None else ""),
+            wrap=wrap,
+            # ... which cannot carry the motor's inertia as tendon armature: each motor is then a slide
+            # joint of its own, tied to its cable's length by an equality
+            motor_dofs=wrap and p.armature > 0.0,
+            # the tips whose pulley a cable wraps at its attachment joint (cases a, b): (tip index k, side)
+            wraps={(c.attach, "left" if c.cases[c.attach] == "a" else "right") for c in cables} if wrap else set(),
+            solref=f'solref="{_vec(2.0 * timestep, 1.0)}" solimp="0.9999 0.9999 0.001 0.5 2"',
+        )
 
-    w(f"<mujoco model={quoteattr(robot.name)}>")
-    w(f"  <!-- exported by xjoint.mujoco.to_mjcf from {robot.name}: {n} X-joints, {robot.n_cables} cables;"
-      f" qpos = 0 is the straight pose alpha = 0 -->")
-    w('  <compiler angle="radian" inertiafromgeom="false" autolimits="true"/>')
-    w(f'  <option timestep="{_num(timestep)}" integrator="{integrator}" solver="Newton" tolerance="{_num(tolerance)}"'
-      f' iterations="100" ls_iterations="50" cone="elliptic" gravity="{_vec(p.gravity[0], p.gravity[1], 0.0)}">')
-    w('    <flag energy="enable"/>')
-    w("  </option>")
-    w("  <visual><global offwidth=\"800\" offheight=\"800\"/><headlight ambient=\"0.5 0.5 0.5\"/></visual>")
-    w("  <asset><texture type=\"skybox\" builtin=\"flat\" rgb1=\"1 1 1\" rgb2=\"1 1 1\" width=\"8\" height=\"8\"/></asset>")
-    w("  <default>")
-    w('    <geom contype="0" conaffinity="0" group="1" rgba="0.25 0.25 0.3 1"/>')
-    w('    <site size="0.002" rgba="0.8 0.2 0.2 1"/>')
-    w("  </default>")
-    w("  <worldbody>")
-    w('    <light pos="0 0 2" dir="0 0 -1" directional="true"/>')
-    if wall_args is not None:
-        pos, sign, k, c, mu = wall_args
+
+def _header(robot: Robot, p: _Params, timestep: float, integrator: str, tolerance: float) -> list[str]:
+    """The model's name, the compiler and the solver's options, the rendering defaults."""
+    return [
+        f"<mujoco model={quoteattr(robot.name)}>",
+        f"  <!-- exported by xjoint.mujoco.to_mjcf from {robot.name}: {p.n} X-joints, {robot.n_cables} cables;"
+        f" qpos = 0 is the straight pose alpha = 0 -->",
+        '  <compiler angle="radian" inertiafromgeom="false" autolimits="true"/>',
+        f'  <option timestep="{_num(timestep)}" integrator="{integrator}" solver="Newton" tolerance="{_num(tolerance)}"'
+        f' iterations="100" ls_iterations="50" cone="elliptic" gravity="{_vec(p.gravity[0], p.gravity[1], 0.0)}">',
+        '    <flag energy="enable"/>',
+        "  </option>",
+        "  <visual><global offwidth=\"800\" offheight=\"800\"/><headlight ambient=\"0.5 0.5 0.5\"/></visual>",
+        "  <asset><texture type=\"skybox\" builtin=\"flat\" rgb1=\"1 1 1\" rgb2=\"1 1 1\" width=\"8\" height=\"8\"/></asset>",
+        "  <default>",
+        '    <geom contype="0" conaffinity="0" group="1" rgba="0.25 0.25 0.3 1"/>',
+        '    <site size="0.002" rgba="0.8 0.2 0.2 1"/>',
+        "  </default>",
+    ]
+
+
+def _surroundings(wall: tuple[float, float, float, float, float] | None, obstacle: Sequence[float] | None) -> list[str]:
+    """The world's fixed geoms: the wall's plane and the round obstacle."""
+    out = []
+    if wall is not None:
+        pos, sign, k, c, mu = wall
         # the plane is shifted by the contact sphere's radius, so that contact starts with the end-effector point at x = pos
-        w(f'    <geom name="wall" type="plane" size="0.5 0.5 0.01" pos="{_vec(pos - sign * 0.002, 0.0, 0.0)}"'
-          f' zaxis="{_vec(sign, 0.0, 0.0)}" contype="1" conaffinity="1" condim="{3 if mu > 0 else 1}"'
-          f' friction="{_vec(mu, 0.005, 0.0001)}" solref="{_vec(-k, -c)}" solimp="0.9999 0.9999 0.001 0.5 2"'
-          f' rgba="0.6 0.6 0.6 0.5"/>')
+        out.append(f'    <geom name="wall" type="plane" size="0.5 0.5 0.01" pos="{_vec(pos - sign * 0.002, 0.0, 0.0)}"'
+                   f' zaxis="{_vec(sign, 0.0, 0.0)}" contype="1" conaffinity="1" condim="{3 if mu > 0 else 1}"'
+                   f' friction="{_vec(mu, 0.005, 0.0001)}" solref="{_vec(-k, -c)}" solimp="0.9999 0.9999 0.001 0.5 2"'
+                   f' rgba="0.6 0.6 0.6 0.5"/>')
     if obstacle is not None:
         ox, oy, radius = (float(v) for v in obstacle)
-        w(f'    <geom name="obstacle" type="cylinder" pos="{_vec(ox, oy, 0.0)}" size="{_vec(radius, 0.05)}"'
-          f' contype="2" conaffinity="1" condim="1" solref="0.002 1.0" solimp="0.9999 0.9999 0.001 0.5 2"'
-          f' rgba="0.8 0.4 0.3 0.6"/>')
+        out.append(f'    <geom name="obstacle" type="cylinder" pos="{_vec(ox, oy, 0.0)}" size="{_vec(radius, 0.05)}"'
+                   f' contype="2" conaffinity="1" condim="1" solref="0.002 1.0" solimp="0.9999 0.9999 0.001 0.5 2"'
+                   f' rgba="0.8 0.4 0.3 0.6"/>')
+    return out
+
+
+def _mass(m: float) -> str:
+    return _num(max(m, _TINY))
+
+
+def _inertia(p: _Params, m: float, length: float) -> str:
+    # only I_zz acts (every hinge is about z); MuJoCo needs three positive principal values
+    i = max(m * length * length / 12.0 if p.rod else 0.0, _TINY)
+    return _vec(i, i, i)
+
+
+def _pulley_elements(e: _Export, k: int, ind: str) -> list[str]:
+    """The pulleys of tip bar k (0: the base), and where a cable ends on one, its wrap sites."""
+    p, b = e.p, e.p.b
+    out: list[str] = []
+    if p.r <= 0:
+        return out
+    for side, x in (("left", -b / 2), ("right", b / 2)):
+        out.append(f'{ind}<geom name="p{k}_{side}" type="cylinder" pos="{_vec(x, 0, 0)}" size="{_vec(p.r, 0.002)}"'
+                   f' rgba="0.7 0.6 0.2 1"/>')
+        if (k, side) in e.wraps:
+            # the cable leaves the pulley at its bottom point along the tangent (away from the
+            # pulley's side), and wraps it on the outer side: the arc stays within (0, pi) for |alpha| < 90 deg
+            out_dir = 1.0 if side == "left" else -1.0
+            out.append(f'{ind}<site name="p{k}_{side}_in" pos="{_vec(x + out_dir * 3 * p.r, -p.r, 0)}"/>')
+            out.append(f'{ind}<site name="p{k}_{side}_side" pos="{_vec(x - out_dir * 1.5 * p.r, -1.5 * p.r, 0)}"/>')
+    return out
+
+
+def _bodies(e: _Export) -> list[str]:
+    """The base and the chain of bodies with their hinges, inertias, capsules, pulleys and tip
+    sites: per X-joint its right bar, its left bar and, inside it, its top bar, which holds the
+    next joint; the end effector on the last top bar."""
+    p = e.p
+    n, L, b, h0 = p.n, p.L, p.b, p.h0
+    bar = 0.004  # capsule radius of the drawn bars [m]
+    out: list[str] = []
+    w = out.append
     half = 0.5 * p.base_angle
     w(f'    <body name="base" quat="{_vec(math.cos(half), 0.0, 0.0, math.sin(half))}">')
-    if visual:
+    if e.visual:
         w(f'      <geom type="capsule" fromto="{_vec(-b / 2, 0, 0, b / 2, 0, 0)}" size="{_num(bar)}"/>')
     w(f'      <site name="t0_left" pos="{_vec(-b / 2, 0, 0)}"/>')
     w(f'      <site name="t0_right" pos="{_vec(b / 2, 0, 0)}"/>')
-    pulley_elements(0, "      ")
+    out += _pulley_elements(e, 0, "      ")
     damping = f' damping="{_num(p.f_v)}"' if p.f_v > 0 else ""
     closing: list[str] = []
     for i in range(1, n + 1):
@@ -291,15 +360,17 @@ def to_mjcf(
         k = i - 1
         w(f'{ind}<body name="j{i}_right">')
         w(f'{ind}  <joint name="j{i}_right" type="hinge" axis="0 0 1" pos="{_vec(b / 2, 0, 0)}"{damping}/>')
-        w(f'{ind}  <inertial pos="{_vec(0, h0 / 2, 0)}" mass="{mass(p.m_right[k])}" diaginertia="{inertia(p.m_right[k], L)}"/>')
-        if drawn:
-            w(f'{ind}  <geom type="capsule" fromto="{_vec(b / 2, 0, 0.006, -b / 2, h0, 0.006)}" {bar_contact}/>')
+        w(f'{ind}  <inertial pos="{_vec(0, h0 / 2, 0)}" mass="{_mass(p.m_right[k])}" '
+          f'diaginertia="{_inertia(p, p.m_right[k], L)}"/>')
+        if e.drawn:
+            w(f'{ind}  <geom type="capsule" fromto="{_vec(b / 2, 0, 0.006, -b / 2, h0, 0.006)}" {e.bar_contact}/>')
         w(f"{ind}</body>")
         w(f'{ind}<body name="j{i}_left">')
         w(f'{ind}  <joint name="j{i}_left" type="hinge" axis="0 0 1" pos="{_vec(-b / 2, 0, 0)}"{damping}/>')
-        w(f'{ind}  <inertial pos="{_vec(0, h0 / 2, 0)}" mass="{mass(p.m_left[k])}" diaginertia="{inertia(p.m_left[k], L)}"/>')
-        if drawn:
-            w(f'{ind}  <geom type="capsule" fromto="{_vec(-b / 2, 0, -0.006, b / 2, h0, -0.006)}" {bar_contact}/>')
+        w(f'{ind}  <inertial pos="{_vec(0, h0 / 2, 0)}" mass="{_mass(p.m_left[k])}" '
+          f'diaginertia="{_inertia(p, p.m_left[k], L)}"/>')
+        if e.drawn:
+            w(f'{ind}  <geom type="capsule" fromto="{_vec(-b / 2, 0, -0.006, b / 2, h0, -0.006)}" {e.bar_contact}/>')
         w(f'{ind}  <body name="j{i}_top" pos="{_vec(0, h0, 0)}">')
         w(f'{ind}    <joint name="j{i}_top" type="hinge" axis="0 0 1" pos="{_vec(b / 2, 0, 0)}"{damping}/>')
         m_top, com_y, i_top = p.m_top, 0.0, (p.m_top * b * b / 12.0 if p.rod else 0.0)
@@ -310,45 +381,76 @@ def to_mjcf(
             i_top = i_top + p.m_top * com_y**2 + p.ee_inertia + p.ee_mass * (p.ee_offset - com_y) ** 2
             m_top = m_total
         i_top = max(i_top, _TINY)
-        w(f'{ind}    <inertial pos="{_vec(0, com_y, 0)}" mass="{mass(m_top)}" diaginertia="{_vec(i_top, i_top, i_top)}"/>')
-        if drawn:
-            w(f'{ind}    <geom type="capsule" fromto="{_vec(-b / 2, 0, 0, b / 2, 0, 0)}" {bar_contact}/>')
-        pulley_elements(i, ind + "    ")
+        w(f'{ind}    <inertial pos="{_vec(0, com_y, 0)}" mass="{_mass(m_top)}" diaginertia="{_vec(i_top, i_top, i_top)}"/>')
+        if e.drawn:
+            w(f'{ind}    <geom type="capsule" fromto="{_vec(-b / 2, 0, 0, b / 2, 0, 0)}" {e.bar_contact}/>')
+        out += _pulley_elements(e, i, ind + "    ")
         w(f'{ind}    <site name="t{i}_left" pos="{_vec(-b / 2, 0, 0)}"/>')
         w(f'{ind}    <site name="t{i}_right" pos="{_vec(b / 2, 0, 0)}"/>')
         if i == n:
-            w(f'{ind}    <body name="end_effector" pos="{_vec(0, p.ee_offset, 0)}">')
-            w(f'{ind}      <site name="ee" pos="0 0 0" size="0.004" rgba="0.1 0.5 0.9 1"/>')
-            if wall_args is not None or obstacle is not None:
-                mu = 0.0 if wall_args is None else wall_args[4]
-                w(f'{ind}      <geom name="ee_contact" type="sphere" size="0.002" contype="1" conaffinity="1"'
-                  f' condim="{3 if mu > 0 else 1}" friction="{_vec(mu, 0.005, 0.0001)}" rgba="0.1 0.5 0.9 1"/>')
-            w(f"{ind}    </body>")
+            out += _end_effector(e, ind + "    ")
         closing.append(f"{ind}  </body>\n{ind}</body>")
     for tags in reversed(closing):
         w(tags)
     w("    </body>")
-    if motor_dofs:
-        for j in range(len(cables)):
-            # the motor of cable j, reflected to the cable: x = -(l - l(alpha = 0)) = (r_d / R) theta
-            # (seed 003 Eq. 20), mass I_a (R / r_d)^2; it slides along z from the origin, where
-            # gravity neither acts nor stores energy
-            w(f'    <body name="motor{j}">')
-            w(f'      <joint name="motor{j}" type="slide" axis="0 0 1"/>')
-            w(f'      <inertial pos="0 0 0" mass="{_num(p.armature)}" diaginertia="{_vec(*(3 * [p.armature]))}"/>')
-            w("    </body>")
-    w("  </worldbody>")
-    w("  <equality>")
-    for i in range(1, n + 1):
+    return out
+
+
+def _end_effector(e: _Export, ind: str) -> list[str]:
+    """The end-effector body on the last top bar: its site, and a contact sphere when there is a
+    wall or an obstacle to touch."""
+    out = [f'{ind}<body name="end_effector" pos="{_vec(0, e.p.ee_offset, 0)}">',
+           f'{ind}  <site name="ee" pos="0 0 0" size="0.004" rgba="0.1 0.5 0.9 1"/>']
+    if e.wall is not None or e.obstacle:
+        mu = 0.0 if e.wall is None else e.wall[4]
+        out.append(f'{ind}  <geom name="ee_contact" type="sphere" size="0.002" contype="1" conaffinity="1"'
+                   f' condim="{3 if mu > 0 else 1}" friction="{_vec(mu, 0.005, 0.0001)}" rgba="0.1 0.5 0.9 1"/>')
+    out.append(f"{ind}</body>")
+    return out
+
+
+def _motor_bodies(e: _Export) -> list[str]:
+    """With motor joints, one body per motor."""
+    out: list[str] = []
+    if not e.motor_dofs:
+        return out
+    for j in range(len(e.cables)):
+        # the motor of cable j, reflected to the cable: x = -(l - l(alpha = 0)) = (r_d / R) theta
+        # (seed 003 Eq. 20), mass I_a (R / r_d)^2; it slides along z from the origin, where
+        # gravity neither acts nor stores energy
+        out += [f'    <body name="motor{j}">',
+                f'      <joint name="motor{j}" type="slide" axis="0 0 1"/>',
+                f'      <inertial pos="0 0 0" mass="{_num(e.p.armature)}" diaginertia="{_vec(*(3 * [e.p.armature]))}"/>',
+                "    </body>"]
+    return out
+
+
+def _equalities(e: _Export) -> list[str]:
+    """The fourth pivot of every X-joint (a ``connect``) and, with motor joints, each motor tied
+    to its cable."""
+    b, h0 = e.p.b, e.p.h0
+    out = ["  <equality>"]
+    for i in range(1, e.p.n + 1):
         # C, the right bar's top tip, in the right bar's frame (= joint i's frame at qpos = 0)
-        w(f'    <connect name="j{i}_pivot_c" body1="j{i}_right" body2="j{i}_top" anchor="{_vec(-b / 2, h0, 0)}" {solref}/>')
-    if motor_dofs:
-        for j in range(len(cables)):
+        out.append(f'    <connect name="j{i}_pivot_c" body1="j{i}_right" body2="j{i}_top" anchor="{_vec(-b / 2, h0, 0)}" '
+                   f'{e.solref}/>')
+    if e.motor_dofs:
+        for j in range(len(e.cables)):
             # (motor + pulley terms) - its value at qpos0 = -(spatial cable - its value at qpos0)
-            w(f'    <tendon name="cable{j}_drive" tendon1="cable{j}_motor" tendon2="cable{j}" polycoef="0 -1 0 0 0" {solref}/>')
-    w("  </equality>")
-    w("  <tendon>")
-    for i in range(1, n + 1):
+            out.append(f'    <tendon name="cable{j}_drive" tendon1="cable{j}_motor" tendon2="cable{j}" polycoef="0 -1 0 0 0" '
+                       f'{e.solref}/>')
+    out.append("  </equality>")
+    return out
+
+
+def _tendons(e: _Export) -> list[str]:
+    """The springs (spatial tendons A-C and B-D), the fourth pivot's damping (a fixed tendon), and
+    per cable its spatial tendon through the tips (wrapping its attachment pulley), the fixed
+    tendon of its pulley terms and, with motor joints, the one that ties it to its motor."""
+    p = e.p
+    out = ["  <tendon>"]
+    w = out.append
+    for i in range(1, p.n + 1):
         k = i - 1
         for side, kk, l0 in (("left", p.k_left[k], p.free_left[k]), ("right", p.k_right[k], p.free_right[k])):
             if kk > 0:
@@ -360,55 +462,73 @@ def to_mjcf(
             w(f'    <fixed name="pivot{i}_c" damping="{_num(p.f_v)}">')
             w(f'      <joint joint="j{i}_left" coef="1"/><joint joint="j{i}_top" coef="1"/><joint joint="j{i}_right" coef="-1"/>')
             w("    </fixed>")
-    for j, cable in enumerate(cables):
-        sites: list[str] = []
-        for i, case in enumerate(cable.cases, start=1):
-            seg = _segment_sites(case, i)
-            if seg is None:
-                break
-            for s in seg:
-                if not sites or sites[-1] != s:
-                    sites.append(s)
-        path = [f'<site site="{s}"/>' for s in sites]
-        if wrap:
-            # seed 003 Eqs. 3-4 at the attachment joint: from a site fixed on the pulley's body, around
-            # the pulley on the cable's side, to the attachment tip (the arc holds -+ r alpha / 2 - r atan(t / r))
-            k, side = cable.attach, ("left" if cable.cases[cable.attach] == "a" else "right")
-            path = path[:-1] + [f'<site site="p{k}_{side}_in"/>',
-                                f'<geom geom="p{k}_{side}" sidesite="p{k}_{side}_side"/>', path[-1]]
-        arm = f' armature="{_num(p.armature)}"' if p.armature > 0 and not motor_dofs else ""
-        w(f"    <!-- cable {j}: {_comment(cable.name)}, route {' '.join(cable.route)} -->")
-        w(f'    <spatial name="cable{j}"{arm} width="0.001" rgba="0.2 0.3 0.9 1">')
-        w("      " + "".join(path))
-        w("    </spatial>")
-        if wrap:
-            terms = _pulley_terms(cable.cases, p.r)
-            if terms:
-                w(f'    <fixed name="cable{j}_pulleys">')
-                w("      " + "".join(f'<joint joint="{jn}" coef="{_num(cf)}"/>' for jn, cf in terms))
-                w("    </fixed>")
-            if motor_dofs:
-                w(f'    <fixed name="cable{j}_motor">')
-                w("      " + "".join(f'<joint joint="{jn}" coef="{_num(cf)}"/>' for jn, cf in terms + [(f"motor{j}", 1.0)]))
-                w("    </fixed>")
+    for j, cable in enumerate(e.cables):
+        out += _cable_tendons(e, j, cable)
     w("  </tendon>")
-    w("  <actuator>")
+    return out
+
+
+def _cable_tendons(e: _Export, j: int, cable: Cable) -> list[str]:
+    """Cable j's tendons: the spatial one through the tips its route joins, and with pulleys the
+    fixed ones of its pulley terms (and of its motor)."""
+    p = e.p
+    sites: list[str] = []
+    for i, case in enumerate(cable.cases, start=1):
+        seg = _segment_sites(case, i)
+        if seg is None:
+            break
+        for s in seg:
+            if not sites or sites[-1] != s:
+                sites.append(s)
+    path = [f'<site site="{s}"/>' for s in sites]
+    if e.wrap:
+        # seed 003 Eqs. 3-4 at the attachment joint: from a site fixed on the pulley's body, around
+        # the pulley on the cable's side, to the attachment tip (the arc holds -+ r alpha / 2 - r atan(t / r))
+        k, side = cable.attach, ("left" if cable.cases[cable.attach] == "a" else "right")
+        path = path[:-1] + [f'<site site="p{k}_{side}_in"/>',
+                            f'<geom geom="p{k}_{side}" sidesite="p{k}_{side}_side"/>', path[-1]]
+    arm = f' armature="{_num(p.armature)}"' if p.armature > 0 and not e.motor_dofs else ""
+    out = [f"    <!-- cable {j}: {_comment(cable.name)}, route {' '.join(cable.route)} -->",
+           f'    <spatial name="cable{j}"{arm} width="0.001" rgba="0.2 0.3 0.9 1">',
+           "      " + "".join(path),
+           "    </spatial>"]
+    if e.wrap:
+        terms = _pulley_terms(cable.cases, p.r)
+        if terms:
+            out += [f'    <fixed name="cable{j}_pulleys">',
+                    "      " + "".join(f'<joint joint="{jn}" coef="{_num(cf)}"/>' for jn, cf in terms),
+                    "    </fixed>"]
+        if e.motor_dofs:
+            out += [f'    <fixed name="cable{j}_motor">',
+                    "      " + "".join(f'<joint joint="{jn}" coef="{_num(cf)}"/>' for jn, cf in terms + [(f"motor{j}", 1.0)]),
+                    "    </fixed>"]
+    return out
+
+
+def _actuators(e: _Export) -> list[str]:
+    """Per cable the motor whose control is its tension, clamped to [0, f_max]: on the cable's
+    tendon (and its pulley tendon), or with motor joints on its motor."""
+    p = e.p
+    out = ["  <actuator>"]
     limit = f' ctrlrange="0 {_num(p.f_max)}"' if p.f_max is not None else ' ctrlrange="0 1e9"'
-    for j, cable in enumerate(cables):
-        if motor_dofs:  # the tension drives the motor, which pulls the cable through the equality
-            w(f'    <motor name="cable{j}" joint="motor{j}" gear="1"{limit}/>')
+    for j, cable in enumerate(e.cables):
+        if e.motor_dofs:  # the tension drives the motor, which pulls the cable through the equality
+            out.append(f'    <motor name="cable{j}" joint="motor{j}" gear="1"{limit}/>')
             continue
-        w(f'    <motor name="cable{j}" tendon="cable{j}" gear="-1"{limit}/>')
-        if wrap and _pulley_terms(cable.cases, p.r):
-            w(f'    <motor name="cable{j}_pulleys" tendon="cable{j}_pulleys" gear="-1"{limit}/>')
-    w("  </actuator>")
-    w("  <sensor>")
-    w('    <force name="ee_force" site="ee"/>')
-    w('    <torque name="ee_torque" site="ee"/>')
-    w('    <framepos name="ee_pos" objtype="site" objname="ee"/>')
-    w("  </sensor>")
-    w("</mujoco>")
-    return "\n".join(out) + "\n"
+        out.append(f'    <motor name="cable{j}" tendon="cable{j}" gear="-1"{limit}/>')
+        if e.wrap and _pulley_terms(cable.cases, p.r):
+            out.append(f'    <motor name="cable{j}_pulleys" tendon="cable{j}_pulleys" gear="-1"{limit}/>')
+    out.append("  </actuator>")
+    return out
+
+
+def _sensors() -> list[str]:
+    """The force, torque and position of the end-effector site."""
+    return ["  <sensor>",
+            '    <force name="ee_force" site="ee"/>',
+            '    <torque name="ee_torque" site="ee"/>',
+            '    <framepos name="ee_pos" objtype="site" objname="ee"/>',
+            "  </sensor>"]
 
 
 def _comment(text: str) -> str:
