@@ -23,11 +23,15 @@ import importlib.util
 import os
 import sys
 from collections.abc import Iterator, Sequence
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from . import InternalError, XjointError, __version__
 from .robot import Robot, presets
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
 
 EXIT_BAD_INPUT, EXIT_INTERNAL = 2, 70  # 70: EX_SOFTWARE of sysexits.h
 
@@ -71,6 +75,17 @@ def parse_numbers(option: str, text: str) -> list[float]:
     if not all(np.isfinite(values)):
         raise XjointError(f"{option}: expected finite numbers, got {text!r}")
     return values
+
+
+def _write_figure(fig: Figure, path: str, *, dpi: int, svg: bool = False) -> None:
+    """Writes a figure of :mod:`xjoint.plots` to ``path`` (and, with ``svg``, an SVG beside the
+    PNG), then closes it."""
+    import matplotlib.pyplot as plt
+
+    fig.savefig(path, dpi=dpi)
+    if svg and path.endswith(".png"):
+        fig.savefig(path[:-4] + ".svg")
+    plt.close(fig)
 
 
 def _check_picture_name(option: str, path: str) -> None:
@@ -138,7 +153,8 @@ def _stability_command(args: argparse.Namespace) -> None:
     matplotlib.use("Agg")
 
     from .control import Admittance, Pctc, TaskCtc
-    from .plots import map_figure, plot_map_line
+    from .papers import det_jc_at_equilibria
+    from .plots import map_figure, map_line_figure
     from .stability import stability_map
 
     robot = load_robot(args.robot)
@@ -162,11 +178,14 @@ def _stability_command(args: argparse.Namespace) -> None:
         m.save(path)
     picture = None
     if len(groups) == 1:
-        picture = plot_map_line(stem + ".png", axis, m, f"{robot.name}, {args.controller.upper()} on {args.outputs}: "
-                                f"{100 * m.unstable_share:.1f} % unstable")
+        picture = stem + ".png"
+        _write_figure(map_line_figure(m, title=f"{robot.name}, {args.controller.upper()} on {args.outputs}: "
+                                      f"{100 * m.unstable_share:.1f} % unstable"), picture, dpi=130)
     elif len(groups) == 2:
-        picture = map_figure(args.output, robot, {args.controller.upper(): m}, os.path.basename(stem) + ".png")
-        picture = os.path.join(args.output, picture)
+        picture = stem + ".png"
+        law = args.controller.upper()
+        fig = map_figure(robot, {law: m}, singular={law: det_jc_at_equilibria(robot, m, ctrl.outputs)})
+        _write_figure(fig, picture, dpi=110, svg=True)
     print(f"{robot.name}, {args.controller.upper()} on q = {args.outputs}: {100 * m.unstable_share:.2f} % of "
           f"{m.feasible.sum()} feasible points unstable ({(~m.feasible).sum()} without a taut equilibrium)")
     print(f"wrote {stem}.npz" + (f" and {picture}" if picture else ""))
@@ -179,7 +198,7 @@ def _workspace_command(args: argparse.Namespace) -> None:
     import matplotlib
 
     matplotlib.use("Agg")
-    from .plots import plot_workspace
+    from .plots import workspace_figure
     from .workspace import box_forces, feasible_workspace
 
     robot = load_robot(args.robot)
@@ -198,8 +217,10 @@ def _workspace_command(args: argparse.Namespace) -> None:
     stem = os.path.join(args.output, f"{robot.name}-{ws.kind}")
     with output_file(stem + ".npz") as path:
         ws.save(path)
-    picture = plot_workspace(stem + ".png", ws, f"{robot.name}, tensions in [{args.f_min:g}, {args.f_max:g}] N"
-                             + ("" if forces is None else f", forces in the box +-({args.force_box}) N"))
+    picture = stem + ".png"
+    _write_figure(workspace_figure(ws, title=f"{robot.name}, tensions in [{args.f_min:g}, {args.f_max:g}] N"
+                                   + ("" if forces is None else f", forces in the box +-({args.force_box}) N")),
+                  picture, dpi=110)
     area = "" if ws.area is None else f", {1e4 * ws.area:.2f} cm^2 in the (x, y) plane"
     print(f"{robot.name}: {ws.kind} workspace on {100 * ws.share:.1f} % of {ws.feasible.size} grid points{area}")
     print(f"wrote {stem}.npz and {picture}")
@@ -246,7 +267,10 @@ def _simulate_command(args: argparse.Namespace) -> None:
     """xjoint simulate SCENARIO -o OUT: one CSV per run and the scenario's figure."""
     import os
 
-    from .plots import plot_runs
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from .plots import runs_figure
     from .scenario import load
 
     sc = load(args.scenario)
@@ -258,8 +282,9 @@ def _simulate_command(args: argparse.Namespace) -> None:
             run.result.to_csv(tmp)
         stop = "completed" if run.result.stopped is None else f"stopped at {run.result.stopped[0]:.3f} s: {run.result.stopped[1]}"
         print(f"{run.label}: {stop}; wrote {path}")
-    fig = plot_runs(sc, runs, os.path.join(args.output, f"{sc.name}.png"))
-    print(f"wrote {fig}")
+    picture = os.path.join(args.output, f"{sc.name}.png")
+    _write_figure(runs_figure(sc, runs), picture, dpi=100, svg=True)
+    print(f"wrote {picture}")
 
 
 def _view_command(args: argparse.Namespace) -> None:
@@ -481,13 +506,13 @@ def main(argv: Sequence[str] | None = None) -> int:
             import matplotlib
 
             matplotlib.use("Agg")
-            from .plots import save_drawing
+            from .plots import robot_figure
 
             robot = load_robot(args.robot)
             alpha = parse_angles_deg(args.alpha_deg, robot.n_joints)
             _check_picture_name("-o", args.output)
             with output_file(args.output) as path:
-                save_drawing(robot, alpha, path)
+                _write_figure(robot_figure(robot, alpha), path, dpi=150)
             print(f"wrote {args.output}")
         elif args.command == "rest":
             robot = load_robot(args.robot)
@@ -510,10 +535,10 @@ def main(argv: Sequence[str] | None = None) -> int:
                 import matplotlib
 
                 matplotlib.use("Agg")
-                from .plots import save_drawing
+                from .plots import robot_figure
 
                 with output_file(args.plot, "--plot") as path:
-                    save_drawing(robot, eq.alpha, path)
+                    _write_figure(robot_figure(robot, eq.alpha), path, dpi=150)
                 print(f"wrote {args.plot}")
         elif args.command == "study":
             _study_command(args)

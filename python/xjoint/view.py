@@ -21,7 +21,7 @@ from typing import Any
 
 import numpy as np
 
-from .plots import _zigzag, cable_paths
+from .plots.robot import _zigzag, cable_paths
 from .robot import Robot
 
 #: the frames of a player: about this many, evenly spread over the run
@@ -285,7 +285,7 @@ def write_gif(path: str, robot: Robot, result: Any, *, title: str = "", frames: 
     import matplotlib.pyplot as plt
     from matplotlib.animation import FuncAnimation, PillowWriter
 
-    from .plots import draw_robot
+    from .plots import robot_figure
 
     track = result if isinstance(result, Track) else Track.of(result)
     idx = np.unique(np.linspace(0, len(track.t) - 1, min(frames, len(track.t))).round().astype(int))
@@ -297,7 +297,7 @@ def write_gif(path: str, robot: Robot, result: Any, *, title: str = "", frames: 
     def update(k: int) -> list[Any]:
         ax.clear()
         i = idx[k]
-        draw_robot(robot, track.alpha[i], ax=ax, title=f"{title}\nt = {track.t[i]:.2f} s")
+        robot_figure(robot, track.alpha[i], ax=ax, title=f"{title}\nt = {track.t[i]:.2f} s")
         if wall is not None:
             ax.axvline(wall, color="0.4", lw=4, alpha=0.6)
         f = track.f_ext[i]

@@ -3,7 +3,8 @@ index page: the summary of findings (:mod:`.document`), the sections of :mod:`.s
 :mod:`.stability`, :mod:`.sim`, :mod:`.ident` and :mod:`.study`, and an appendix with one
 part per preset (drawings, summary, routing table, Z in the straight configuration). The
 report only assembles: the studies are computed by :mod:`xjoint.papers` and drawn by
-:mod:`xjoint.plots`.
+:mod:`xjoint.plots` (the figures of the API's data) and :mod:`.figures` (those of the papers'
+items); the sections save them (:func:`._output.save_figure`: a PNG and an SVG beside it).
 """
 
 from __future__ import annotations
@@ -16,9 +17,10 @@ import numpy as np
 
 from ..errors import XjointError
 from ..papers.seed003 import IDENTIFICATION_SCENARIO
-from ..plots import save_drawing
+from ..plots import robot_figure
 from ..robot import Robot, presets
 from ..scenario import Run
+from ._output import save_figure
 from .c_abi import c_abi_section
 from .cables import cables_section
 from .discussion import discussion_section
@@ -79,8 +81,7 @@ def write_report(folder: str = "report", *, quick: bool = False, full: bool = Fa
         bent = np.radians(_EXAMPLE_DEG.get(name, [20.0] * robot.n_joints))
         files = []
         for tag, alpha in (("straight", straight), ("bent", bent)):
-            for ext in ("png", "svg"):
-                save_drawing(robot, alpha, os.path.join(folder, f"{name}-{tag}.{ext}"))
+            save_figure(robot_figure(robot, alpha), os.path.join(folder, f"{name}-{tag}.png"), dpi=150)
             files.append((f"{name}-{tag}.png", tag, alpha))
         z = robot.cable_matrix(straight)
         ee = robot.end_effector(bent)

@@ -2,7 +2,7 @@
 (``crates/xjoint-c``), measured by ``xjoint-rt-latency`` (``examples/c/rt_latency.c``), which
 ``make demo`` runs before the report (10^5 periods per case, into the report's folder as
 ``c-latency.csv`` and ``c-latency-hist.csv``; ``make bench-c`` runs 10^6); drawn by
-:func:`xjoint.plots.plot_latency`."""
+:func:`xjoint.plots.latency_figure`."""
 
 from __future__ import annotations
 
@@ -10,7 +10,8 @@ import csv
 import html
 import os
 
-from ..plots import plot_latency
+from ..plots import latency_figure
+from ._output import save_figure
 
 
 def c_abi_section(folder: str) -> str:
@@ -31,7 +32,8 @@ def c_abi_section(folder: str) -> str:
         + "".join(f"<td>{r[k] or '-'}</td>" for k in ("step_p50_us", "step_p99_us", "step_p999_us", "step_max_us",
                                                         "chain_p50_us", "chain_p99_us", "chain_p999_us", "chain_max_us"))
         + "</tr>" for r in rows)
-    picture = os.path.basename(plot_latency(hist_csv, os.path.join(folder, "c-latency-hist.png")))
+    picture = "c-latency-hist.png"
+    save_figure(latency_figure(hist_csv), os.path.join(folder, picture), dpi=110, svg=False)
     return (
         head + "<p>Latency of each control period, timed one by one with CLOCK_MONOTONIC in a closed loop against the "
         "C plant (the plant not timed), on this shared 2-core VM under normal scheduling [us]: the controller step alone, "

@@ -1,6 +1,6 @@
 """The report's cable-physics section: where the papers' pulley model (every cable in contact
 with every pulley on its route, seed 003 Eqs. 3-6) holds, computed by
-:mod:`xjoint.papers.pulley_contact` and drawn by :func:`xjoint.plots.plot_pulley_contact`."""
+:mod:`xjoint.papers.pulley_contact` and drawn by :func:`xjoint.report.figures.pulley_contact_figure`."""
 
 from __future__ import annotations
 
@@ -11,8 +11,9 @@ import numpy as np
 
 from ..papers import capstan, motor_friction
 from ..papers.pulley_contact import contact_map, contact_shares
-from ..plots import plot_capstan_hysteresis, plot_pulley_contact
 from ..robot import Robot, presets
+from ._output import save_figure
+from .figures import capstan_hysteresis_figure, pulley_contact_figure
 
 
 def cables_section(folder: str, *, quick: bool = False) -> str:
@@ -34,7 +35,8 @@ def cables_section(folder: str, *, quick: bool = False) -> str:
     robot = Robot.preset("3x-fully-actuated")
     points = 31 if quick else 81
     maps = [contact_map(robot, j, joints=(0, 1), points=points, bound=1.2) for j in range(robot.n_cables)]
-    picture = os.path.basename(plot_pulley_contact(folder, maps, "cables-contact-3x.png"))
+    picture = "cables-contact-3x.png"
+    save_figure(pulley_contact_figure(maps), os.path.join(folder, picture), dpi=110, bbox_inches="tight")
     return (
         "<section id='cables'><h2>Cable physics</h2><h3 id='cables-contact'>Pulley contact</h3>"
         "<p>Seed 003 (Eqs. 3-6) takes every cable in contact with every pulley on its route, for both bending "
@@ -75,8 +77,9 @@ def _capstan(folder: str, quick: bool) -> str:
     middle = int(np.argmin(np.abs(sweep["tension"] - f)))
     band = np.degrees(np.abs(sweep["reeling-in"][middle] - sweep["paying-out"][middle]))
     name = robot.cables[cable].name
-    picture = os.path.basename(plot_capstan_hysteresis(
-        folder, sweep, f"3-X robot, capstan friction mu = {mu} on every pulley", name))
+    picture = "cables-capstan-hysteresis.png"
+    save_figure(capstan_hysteresis_figure(sweep, f"3-X robot, capstan friction mu = {mu} on every pulley", name),
+                os.path.join(folder, picture), dpi=110)
     text = (
         "<h3 id='cables-capstan'>Capstan friction on the pulleys</h3><p>Not in the papers: a cable sliding over a pulley "
         "it wraps by theta loses tension as t_out = t_in exp(-mu theta) in the direction it slides "

@@ -1,19 +1,22 @@
 """Discussion section of the report: where our results disagree with the papers, what was tried
 and the best explanation we could test, each computed when the report is written (the studies in
-:mod:`xjoint.papers.seed000`, drawn by :mod:`xjoint.plots`). The third disagreement (seed 003
+:mod:`xjoint.papers.seed000`, drawn by :mod:`xjoint.report.figures`). The third disagreement (seed 003
 Fig. 8, cable model 2 against model 1) is discussed in the identification section, which holds
 the fits it needs."""
 
 from __future__ import annotations
 
-from .. import plots
+import os
+
 from ..papers import seed000
+from ._output import save_figure
 from .document import Findings
+from .figures import cobot_steps_figure, contact_spikes_figure
 
 
 def _spike_part(folder: str, findings: Findings) -> str:
     rows = seed000.contact_spike_study()
-    plots.plot_contact_spikes(folder, rows)
+    save_figure(contact_spikes_figure(rows), os.path.join(folder, "discussion-contact-spike.png"), dpi=110)
     by = {(r["law"], r["setting"]): r for r in rows}
     base = {law: next(r for r in rows if r["law"] == law) for law in seed000.WALL_SCENARIOS}
     same = {law: by[(law, "first move to x = -0.25 m in 1 s")] for law in seed000.WALL_SCENARIOS}
@@ -69,7 +72,7 @@ def _spike_part(folder: str, findings: Findings) -> str:
 
 def _oscillation_part(folder: str, findings: Findings) -> str:
     study = seed000.cobot_oscillation_study()
-    plots.plot_cobot_steps(folder, study["steps"])
+    save_figure(cobot_steps_figure(study["steps"]), os.path.join(folder, "discussion-cobot-oscillation.png"), dpi=110)
     rows = study["rows"]
     low, mid = rows[0], rows[1]
     findings.add("seed 000", "Figs. 15-17", "cobot: with low damping (D_d = 5) the end effector oscillates in the hand",

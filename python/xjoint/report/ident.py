@@ -2,19 +2,23 @@
 cable stiffness identified from a simulated run of the identification trajectory, beside the
 paper's values and the parameters the simulated plant really has, and the joint angles from
 the motor encoders with the identified cable models. Computed by :mod:`xjoint.papers.seed003`,
-drawn by :func:`xjoint.plots.plot_identification`."""
+drawn by :func:`xjoint.plots.identification_figure` and :func:`xjoint.report.figures.tension_error_figure`."""
 
 from __future__ import annotations
+
+import os
 
 import numpy as np
 
 from .. import ident
 from ..papers import seed003
 from ..papers.seed003 import CAMERA_NOISE_DEG, IDENTIFICATION_SCENARIO, PAPER_TABLE1, PAPER_TABLE2
-from ..plots import plot_identification, plot_tension_error
+from ..plots import identification_figure
 from ..robot import Robot
 from ..sim import SimResult
+from ._output import save_figure
 from .document import Findings
+from .figures import tension_error_figure
 
 
 def _cell(res: ident.Identification, name: str) -> str:
@@ -53,13 +57,20 @@ def ident_section(folder: str, robot: Robot, result: SimResult, findings: Findin
             rows2.append(f"<tr><td>{name} [{unit}]</td><td>{PAPER_TABLE2[key][j]:g}</td><td>{values[j]:g}</td>{ours}</tr>")
     # figure: seed 003 Figs. 4, 5 and 7 for the noisy camera
     noisy_camera = CAMERA_NOISE_DEG[-1]
-    plot_identification(folder, fits[noisy_camera][0], done["reconstructions"][noisy_camera], noisy_camera)
+    gm, grf, gr, lin, var = done["reconstructions"][noisy_camera]
+    fig = identification_figure(fits[noisy_camera][0], (gm, grf, gr), lin, var,
+                                title=f"seed 003 Fig. 4 style, camera noise {noisy_camera:g} deg")
+    fig.axes[1].set_title("Fig. 5 style: constant stiffness", fontsize=9)
+    fig.axes[2].set_title("Fig. 7 style: stiffness growing with tension", fontsize=9)
+    save_figure(fig, os.path.join(folder, "ident-3x.png"), dpi=110)
     # seed 003 Fig. 6: the constant-stiffness model's tension error grows with the tension
     lin_forces, lin_model = done["reconstructions"][noisy_camera][3]
     var_forces, var_model = done["reconstructions"][noisy_camera][4]
     by_t = seed003.tension_error_by_tension(lin_forces, lin_model)
     by_t2 = seed003.tension_error_by_tension(var_forces, var_model)
-    fig6 = plot_tension_error(folder, lin_forces, lin_model, var_model, [c.color for c in robot.cables])
+    fig6 = "ident-3x-fig6.png"
+    save_figure(tension_error_figure(lin_forces, lin_model, var_model, [c.color for c in robot.cables]),
+                os.path.join(folder, fig6), dpi=110)
     lo, hi = by_t["t_mid_low"], by_t["t_mid_high"]
     findings.add("seed 003", "Fig. 6", "tension reconstruction error of the constant-stiffness model against the "
                  "tension", "grows at high tension (hence model 2)",

@@ -1,7 +1,7 @@
 """The report's MuJoCo section: every preset exported to MJCF (:mod:`xjoint.mujoco`) and held to
 MuJoCo's own evaluation (the cross-validation table), the convergence of free trajectories as
 MuJoCo's step halves, and the seed 000 Fig. 11 wall scenario run with both plants (drawn by
-:func:`xjoint.plots.plot_two_plants`)."""
+:func:`xjoint.plots.two_plants_figure`)."""
 
 from __future__ import annotations
 
@@ -13,8 +13,9 @@ from typing import Any
 import numpy as np
 
 from ..papers import EXAMPLES
-from ..plots import plot_two_plants
+from ..plots import two_plants_figure
 from ..robot import Robot, presets
+from ._output import save_figure
 
 
 def mujoco_section(folder: str, quick: bool = False) -> str:
@@ -73,7 +74,8 @@ def mujoco_section(folder: str, quick: bool = False) -> str:
     mean_ours, mean_theirs = float(ours.f_ext[steady, 0].mean()), float(theirs.f_ext[steady, 0].mean())
     peaks = float(ours.f_ext[:, 0].max()), float(theirs.f_ext[:, 0].max())
     moved = 1e3 * float(np.hypot(*(theirs.ee[:, :2] - ours.ee[:, :2]).T).max())
-    picture = plot_two_plants(folder, ours, theirs)
+    picture = "mujoco-fig11-two-plants.png"
+    save_figure(two_plants_figure(ours, theirs), os.path.join(folder, picture), dpi=110)
     renders = _renders(folder, xmj, theirs, kw2["wall"])
     return (
         "<section id='mujoco'><h2>MuJoCo</h2>"

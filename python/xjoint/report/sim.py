@@ -1,5 +1,5 @@
 """Simulation section of the report: every scenario of ``examples/`` run, drawn (paper-style
-panels, :func:`xjoint.plots.plot_runs`) and logged as CSV, with the numbers the papers give
+panels, :func:`xjoint.plots.runs_figure`) and logged as CSV, with the numbers the papers give
 beside ours, and seed 003's Table 3 (computed by :mod:`xjoint.papers.seed003`)."""
 
 from __future__ import annotations
@@ -11,11 +11,13 @@ import time
 
 import numpy as np
 
-from .. import plots, view
+from .. import view
 from ..papers import EXAMPLES, seed000, seed001, seed003
-from ..plots import plot_runs
+from ..plots import configurations_figure, runs_figure
 from ..scenario import Run, Scenario, load
+from ._output import save_figure
 from .document import Findings
+from .figures import friction_error_figure
 
 
 def _summary(scenario: Scenario, run: Run) -> str:
@@ -179,7 +181,8 @@ def _extras(sc: Scenario, runs: list[Run], folder: str, findings: Findings, anch
         return ""
     if name == "seed000-fig12-13-admittance-wall":
         fe = seed000.friction_error(runs[0])
-        fig = plots.plot_friction_error(folder, fe)
+        fig = "sim-seed000-fig13.png"
+        save_figure(friction_error_figure(fe), os.path.join(folder, fig), dpi=110)
         ok = abs(fe["slope"] / fe["expected"] - 1.0) < 0.2 and fe["correlation"] < -0.8
         findings.add("seed 000", "Fig. 13", "admittance on the wall: the vertical error follows the friction force, "
                      "y_d - y_r = -f_y / K_d", "the error's variation follows f_y's", f"slope {1e3 * fe['slope']:.2f} "
@@ -204,9 +207,10 @@ def _extras(sc: Scenario, runs: list[Run], folder: str, findings: Findings, anch
         times = [0.0] + [float(t) for t, m in zip(ends, moves) if "to" in m]  # the hand's waypoints
         idx = [int(np.argmin(np.abs(r.t - t))) for t in times]
         poses = {f"{k + 1} (t = {r.t[i]:.1f} s)": r.alpha[i] for k, i in enumerate(idx)}
-        fig = plots.plot_configurations(folder, run.robot, poses, [], "sim-seed000-fig14.png",
-                                        f"{run.label}: the poses along the user's assumed path (seed 000 Fig. 14)",
-                                        trace=r.ee[:, :2], prefix="pose ")
+        fig = "sim-seed000-fig14.png"
+        save_figure(configurations_figure(
+            run.robot, poses, title=f"{run.label}: the poses along the user's assumed path (seed 000 Fig. 14)",
+            trace=r.ee[:, :2], prefix="pose "), os.path.join(folder, fig), dpi=110)
         findings.add("seed 000", "Fig. 14", "cobot: the trajectory the user imposes (configurations 1 to 6)",
                      "six configurations, drawn (no numbers)", f"{len(poses)} poses of our assumed hand path",
                      "-", "not reproducible", "Fig. 14 gives no numbers; our hand path is an assumption (scenario file)",
@@ -216,9 +220,11 @@ def _extras(sc: Scenario, runs: list[Run], folder: str, findings: Findings, anch
     if name == "seed001-fig20-23-3j3c":
         conf = seed001.prototype_configurations()
         configs = {k: c["alpha"] for k, c in conf["configurations"].items() if k != "5"}
-        fig = plots.plot_configurations(folder, conf["robot"], configs, conf["fig17_paths"], "sim-seed001-fig17.png",
-                                        "3J3C prototype: configurations 1-4 and the paths 1->2, 1->3, 3->4, 4->1 "
-                                        "(seed 001 Fig. 17)")
+        fig = "sim-seed001-fig17.png"
+        save_figure(configurations_figure(
+            conf["robot"], configs, paths=conf["fig17_paths"],
+            title="3J3C prototype: configurations 1-4 and the paths 1->2, 1->3, 3->4, 4->1 (seed 001 Fig. 17)"),
+            os.path.join(folder, fig), dpi=110)
         return (f"<img src='{fig}' alt='The 3J3C prototype at our configurations 1-4 (taut equilibria at the "
                 "scenario&#x27;s end-effector points) with the straight paths of seed 001 Fig. 17'>")
     if name == "seed001-fig26-obstacle-3j3c":
@@ -226,9 +232,11 @@ def _extras(sc: Scenario, runs: list[Run], folder: str, findings: Findings, anch
         configs = {k: conf["configurations"][k]["alpha"] for k in ("1", "5")}
         end = runs[0].result.alpha[-1]
         gap = float(1e3 * np.linalg.norm(conf["robot"].end_effector(end)[:2] - conf["configurations"]["5"]["ee"]))
-        fig = plots.plot_configurations(folder, conf["robot"], configs, conf["fig25_paths"], "sim-seed001-fig25.png",
-                                        "3J3C prototype: from configuration 1 to 5 (seed 001 Fig. 25)",
-                                        extra={"5:where the run ends (joint 1 on the obstacle)": end})
+        fig = "sim-seed001-fig25.png"
+        save_figure(configurations_figure(
+            conf["robot"], configs, paths=conf["fig25_paths"],
+            title="3J3C prototype: from configuration 1 to 5 (seed 001 Fig. 25)",
+            extra={"5:where the run ends (joint 1 on the obstacle)": end}), os.path.join(folder, fig), dpi=110)
         findings.add("seed 001", "Fig. 25", "3J3C prototype: the desired path 1 -> 5 into contact with an obstacle",
                      "drawn (no numbers)", f"configuration 5 (our choice) reached within {gap:.1f} mm with joint 1 held "
                      "by the obstacle", "-", "not reproducible",
@@ -249,9 +257,10 @@ def _extras(sc: Scenario, runs: list[Run], folder: str, findings: Findings, anch
         poses = {f"{k + 1} (t = {r.t[i]:g} s)": r.q_d[i] for k, i in enumerate(idx)}
         stated = np.radians([[0, 0, 0], [50, 50, 50], [0, 0, 0], [-30, -40, -50]])
         gap = float(np.degrees(np.abs(np.array(list(poses.values())) - stated)).max())
-        fig = plots.plot_configurations(folder, runs[0].robot, poses, [], "sim-seed003-fig10.png",
-                                        "3-X robot: the desired poses at 0, 4, 7 and 10 s (seed 003 Fig. 10)",
-                                        prefix="pose ")
+        fig = "sim-seed003-fig10.png"
+        save_figure(configurations_figure(
+            runs[0].robot, poses, title="3-X robot: the desired poses at 0, 4, 7 and 10 s (seed 003 Fig. 10)",
+            prefix="pose "), os.path.join(folder, fig), dpi=110)
         findings.add("seed 003", "Fig. 10", "3-X robot: the main configurations of the control test at 0, 4, 7, 10 s",
                      "straight, [50, 50, 50], straight, [-30, -40, -50] deg (§7 text)", f"alpha_d within {gap:.2f} deg "
                      "of those at those instants", f"{gap:.2f} deg", "reproduced" if gap < 0.5 else "differs",
@@ -279,7 +288,7 @@ def sim_section(folder: str, examples: str = EXAMPLES, runs_by_name: dict[str, l
         elapsed = time.perf_counter() - t0
         if runs_by_name is not None:
             runs_by_name[sc.name] = runs
-        fig = plot_runs(sc, runs, os.path.join(folder, f"sim-{sc.name}.png"))
+        fig = save_figure(runs_figure(sc, runs), os.path.join(folder, f"sim-{sc.name}.png"), dpi=100)
         for k, run in enumerate(runs):
             run.result.to_csv(os.path.join(folder, f"sim-{sc.name}-{k}.csv"))
         simulated = sum(float(r.result.t[-1]) if len(r.result.t) else 0.0 for r in runs)

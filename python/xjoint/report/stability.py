@@ -1,8 +1,9 @@
 """Stability section of the report: the 2J2C with q = x under CTC and PCTC (seed 001 §3.3.1,
 §4.3.1, Figs. 6-7 and 12-13), the stability maps of seed 001 (Figs. 9, 10, 14, 15, 18, 19)
 and the force control of the 4J3C (seed 000 Figs. 5, 7, 8 and its DC-gain identities).
-The studies are computed by :mod:`xjoint.papers` and drawn by :mod:`xjoint.plots`; this
-module writes their data files and assembles the HTML."""
+The studies are computed by :mod:`xjoint.papers` and drawn by :mod:`xjoint.plots` (the maps,
+the robot's poses) and :mod:`xjoint.report.figures` (the papers' sweeps); this module saves the
+figures, writes their data files and assembles the HTML."""
 
 from __future__ import annotations
 
@@ -12,11 +13,14 @@ from typing import Any
 
 import numpy as np
 
-from .. import plots
 from ..papers import det_jc_at_equilibria, seed000, seed001, unstable_near_singularity
 from ..papers.seed001 import PAPER_2J2C_DEG, unstable_interval
+from ..plots import MapStar, configurations_figure, map_figure, map_sections_figure
 from ..robot import Robot
+from ..stability import StabilityMap
+from ._output import save_figure
 from .document import Findings
+from .figures import friction_map_figure, sweep_2j2c_figure, wall_paths_figure
 
 
 def stability_section(folder: str, map_points: int = 181, quick: bool = False, findings: Findings | None = None) -> str:
@@ -45,13 +49,14 @@ def stability_section(folder: str, map_points: int = 181, quick: bool = False, f
                      "reproduced" if gap <= 0.5 else "differs",
                      f"{width}grid step {step:g} deg; omega = 10 (the analysis does not state its gains), f_v = 0.1; "
                      "the paper's interval and its printed share disagree (see the section)", "stability")
-    plots.plot_sweep_2j2c(folder, s, PAPER_2J2C_DEG)
+    save_figure(sweep_2j2c_figure(s, PAPER_2J2C_DEG), os.path.join(folder, "stability-2j2c.png"), dpi=120)
     np.savetxt(os.path.join(folder, "stability-2j2c.csv"), np.column_stack([s[k] for k in s]), delimiter=",",
                header=",".join(s), comments="", fmt="%.9g")
 
     fv = seed001.pctc_over_friction(step_deg=3.0 if quick else 0.5, n_friction=7 if quick else 41)
     unstable = (fv["max_real"] > -1e-9).astype(float)
-    plots.plot_friction_map(folder, fv, PAPER_2J2C_DEG["PCTC"])
+    save_figure(friction_map_figure(fv, PAPER_2J2C_DEG["PCTC"]), os.path.join(folder, "stability-2j2c-friction.png"),
+                dpi=120)
     arrays: dict[str, Any] = dict(fv)
     np.savez_compressed(os.path.join(folder, "stability-2j2c-friction.npz"), **arrays)
     share = unstable.mean(axis=1)
@@ -124,7 +129,12 @@ def stability_section(folder: str, map_points: int = 181, quick: bool = False, f
 
 
 
-def _star(label: str, angles_deg: Any, colour: str) -> plots.MapStar:
+def _at_equilibria(robot: Robot, maps: dict[str, StabilityMap], outputs: str = "xy") -> dict[str, np.ndarray]:
+    """det(J_c) at each map point's equilibrium, by map: the singularity curve the figures draw."""
+    return {law: det_jc_at_equilibria(robot, m, outputs) for law, m in maps.items()}
+
+
+def _star(label: str, angles_deg: Any, colour: str) -> MapStar:
     """A point marked on a map: its label, its two reduced angles [deg] and its colour."""
     first, second = angles_deg
     return (label, float(first), float(second), colour)
@@ -141,14 +151,16 @@ def maps_section(folder: str, points: int = 181, points_6j4c: int = 121, quick: 
         robot = Robot.preset(name)
         maps, seconds = seed001.maps_3j3c(name, points)
         shares[name] = {law: m.unstable_share for law, m in maps.items()}
-        stars: list[plots.MapStar] | None = None
+        stars: list[MapStar] | None = None
         if name == "3j3c-prototype":
             conf = seed001.prototype_configurations()
             stars = [_star(k, c["reduced_deg"], "red") for k, c in conf["configurations"].items() if k != "5"]
             stars.append(_star("rest", conf["rest_reduced_deg"], "black"))
             stars.append(_star("rest, seed 001", seed001.REST_3J3C_PAPER_DEG[[0, 2]], "white"))
             stars.append(_star("CTC onset, seed 001", seed001.PROTOTYPE_CTC_UNSTABLE_DEG, "limegreen"))
-        fig = plots.map_figure(folder, robot, maps, f"stability-{name}.png", stars=stars)
+        fig = f"stability-{name}.png"
+        save_figure(map_figure(robot, maps, singular=_at_equilibria(robot, maps), stars=stars), os.path.join(folder, fig),
+                    dpi=110)
         for law, m in maps.items():
             m.save(os.path.join(folder, f"stability-{name}-{law.lower()}.npz"))
         counts = maps["PCTC"].status_counts()
@@ -222,8 +234,8 @@ def maps_section(folder: str, points: int = 181, points_6j4c: int = 121, quick: 
     maps6, seconds6 = seed001.maps_6j4c([np.array(sections), axis6, axis6])
     cube = np.linspace(-90.0, 90.0, 13 if quick else 37)
     cube_maps, _ = seed001.maps_6j4c([cube, cube, cube])
-    plots.plot_map_sections(folder, axis6, maps6, sections, "stability-6j4c-sections.png",
-                            robot=Robot.preset("6j4c-degenerate"))
+    save_figure(map_sections_figure(maps6, singular=_at_equilibria(Robot.preset("6j4c-degenerate"), maps6, "xyg")),
+                os.path.join(folder, "stability-6j4c-sections.png"), dpi=100)
     for law, m in maps6.items():
         m.save(os.path.join(folder, f"stability-6j4c-sections-{law.lower()}.npz"))
     for law in ("CTC", "PCTC"):
@@ -275,7 +287,7 @@ def seed000_section(folder: str, quick: bool = False, findings: Findings | None 
     robot = Robot.preset("4j3c-force")
     wall = seed000.wall_paths(26 if quick else 500)
     ys, curves = wall["y"], wall["curves"]
-    plots.plot_wall_paths(folder, ys, curves, seed000.WALL_X)
+    save_figure(wall_paths_figure(ys, curves, seed000.WALL_X), os.path.join(folder, "stability-4j3c-wall.png"), dpi=110)
     np.savetxt(os.path.join(folder, "stability-4j3c-wall.csv"), np.column_stack([ys] + list(curves.values())),
                delimiter=",", header="y," + ",".join(_column(k) for k in curves), comments="", fmt="%.9g")
     rows = "".join(f"<tr><td>{k}</td><td>{seed000.PAPER_WALL[k]}</td><td>{seed000.wall_verdict(ys, v)}</td></tr>"
@@ -319,10 +331,11 @@ def seed000_section(folder: str, quick: bool = False, findings: Findings | None 
                      f"{len(ys)} equilibria on the wall, rigid-wall constraint manifold", "force-control-4j3c")
     # Fig. 4: the robot against the wall at both ends of the path
     ends = seed000.wall_end_poses()
-    end_fig = plots.plot_configurations(
-        folder, ends["robot"], {f"y_EE = {y:g} m": p["alpha"] for y, p in ends["poses"].items()}, [],
-        "stability-4j3c-wall-ends.png", "4J3C pressing the wall with 5 N at both ends of the path (seed 000 Fig. 4)",
-        wall_x=seed000.WALL_X, prefix="")
+    end_fig = "stability-4j3c-wall-ends.png"
+    save_figure(configurations_figure(
+        ends["robot"], {f"y_EE = {y:g} m": p["alpha"] for y, p in ends["poses"].items()},
+        title="4J3C pressing the wall with 5 N at both ends of the path (seed 000 Fig. 4)", wall_x=seed000.WALL_X,
+        prefix=""), os.path.join(folder, end_fig), dpi=110)
     end_text = "; ".join(f"y_EE = {y:g} m: alpha = [{', '.join(f'{v:.1f}' for v in np.degrees(p['alpha']))}] deg, "
                          f"tensions [{', '.join(f'{v:.1f}' for v in p['tensions'])}] N" for y, p in ends["poses"].items())
     top = max(float(p["tensions"].max()) for p in ends["poses"].values())
@@ -359,9 +372,11 @@ def seed000_section(folder: str, quick: bool = False, findings: Findings | None 
     # sampled at the control period (seed 000 §VI discusses 10 ms): what continuous time cannot see
     sampled_rows = [f"<tr><td>{m_d:g}</td>" + "".join(f"<td>{v:.2f}</td>" for v in rates) + "</tr>"
                     for m_d, rates in seed000.sampled_cobot(eq0)]
-    fig8 = plots.map_figure(folder, robot, {"cobot, M_d = 2, D_d = 40": cobot_maps[40.0]}, "stability-4j3c-cobot.png",
-                            labels=("alpha_1", "alpha_3"))
+    fig8 = "stability-4j3c-cobot.png"
     cobot_det = det_jc_at_equilibria(robot, cobot_maps[40.0])
+    save_figure(map_figure(robot, {"cobot, M_d = 2, D_d = 40": cobot_maps[40.0]},
+                           singular={"cobot, M_d = 2, D_d = 40": cobot_det}, labels=("alpha_1", "alpha_3")),
+                os.path.join(folder, fig8), dpi=110)
     cobot_step = float(grid[1] - grid[0])
     near_cells = max(1, int(round(5.0 / cobot_step)))  # about 5 deg of the reduced angles
     near = unstable_near_singularity(cobot_maps[40.0], cobot_det, near_cells)

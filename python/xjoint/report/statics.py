@@ -1,6 +1,6 @@
 """Statics section of the report: the rest poses of every preset, the 3J3C prototype at rest
 (seed 001 §5.1) and the 6J4C f_min sweep (seed 001 Figs. 3-4), computed by
-:mod:`xjoint.papers.seed001` and drawn by :mod:`xjoint.plots`."""
+:mod:`xjoint.papers.seed001` and drawn by :mod:`xjoint.report.figures`."""
 
 from __future__ import annotations
 
@@ -10,10 +10,11 @@ import os
 import numpy as np
 
 from ..papers.seed001 import fmin_sweep_6j4c, rest_pose_3j3c_study
-from ..plots import plot_fmin_sweep
 from ..robot import Robot, presets
 from ..statics import rest_poses
+from ._output import save_figure
 from .document import Findings
+from .figures import fmin_poses_figure, fmin_sweep_figure
 
 
 def _fmt(v: np.ndarray, digits: int = 2) -> str:
@@ -38,7 +39,9 @@ def statics_section(folder: str, findings: Findings | None = None) -> str:
     ex = study["explanation"]
     robot = Robot.preset("6j4c")
     sweep = fmin_sweep_6j4c(robot=robot)
-    figures = plot_fmin_sweep(folder, sweep, robot)
+    figures = ["statics-6j4c-angles.png", "statics-6j4c-poses.png"]
+    save_figure(fmin_sweep_figure(sweep, robot), os.path.join(folder, figures[0]), dpi=130)
+    save_figure(fmin_poses_figure(sweep, robot), os.path.join(folder, figures[1]), dpi=130)
     header = "f_min," + ",".join(f"alpha{i + 1}_deg" for i in range(6)) + "," + ",".join(
         f"f_{c.name}" for c in robot.cables) + ",sigma_min,sigma_ratio,min_cable"
     data = np.column_stack([sweep["f_min"], np.degrees(sweep["alpha"]), sweep["tensions"], sweep["sigma_min"],

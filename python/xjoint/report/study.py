@@ -17,8 +17,9 @@ from typing import Any
 
 from .. import study
 from ..papers import EXAMPLES, seed001, seed003
-from ..plots import plot_cable_count_study, plot_routing_study, plot_spring_study
+from ..plots import cable_count_study_figure, routing_study_figure, spring_study_figure
 from ..study import pareto_front
+from ._output import save_figure
 
 
 def study_section(folder: str, quick: bool = False, full: bool = False) -> str:
@@ -34,7 +35,8 @@ def _spring_study(folder: str, quick: bool, full: bool) -> str:
     rows = seed001.spring_study(os.path.join(folder, "study-3j3c-springs"), points=points, grid=grid, workers=2)
     seconds = time.perf_counter() - start
     ok = [r for r in rows if r["error"] is None]
-    picture = plot_spring_study(folder, rows)
+    picture = "study-3j3c-springs.png"
+    save_figure(spring_study_figure(rows), os.path.join(folder, picture), dpi=110)
     pctc = [100.0 * r["pctc_unstable_share"] for r in ok]
     ctc = [100.0 * r["ctc_unstable_share"] for r in ok]
     ws = [100.0 * r["workspace_share"] for r in ok]
@@ -72,7 +74,9 @@ def _routing_study(folder: str, quick: bool, full: bool) -> str:
     settings = study.load(os.path.join(EXAMPLES, "studies", "seed003-10j4c-routing.toml")).settings
     dx, dy, _ = settings["motion"]
     start_deg = ", ".join(f"{a:g}" for a in settings["motion_start_deg"])
-    picture = plot_routing_study(folder, rows, front)
+    picture = "study-10j4c-routing.png"
+    save_figure(routing_study_figure(rows, front, title="Ten X-joints, four cables: routing strategies and splits into "
+                                     "metamodules"), os.path.join(folder, picture), dpi=110)
     table = ["<table class='m'><tr><th>strategy</th><th>designs</th><th>tension-feasible share [%]</th>"
              "<th>PCTC unstable share [%]</th><th>motion completed</th><th>why the others did not</th></tr>"]
     for strategy in ("side-routed", "hybrid", "strut-routed"):
@@ -151,7 +155,9 @@ def _cable_count_study(folder: str, quick: bool, full: bool) -> str:
     start = time.perf_counter()
     rows = seed003.cable_count_study(os.path.join(folder, "study-3x-cables"), grid=grid, workers=2)
     seconds = time.perf_counter() - start
-    picture = plot_cable_count_study(folder, rows)
+    picture = "study-3x-cables.png"
+    save_figure(cable_count_study_figure(rows, title="The 3-X robot with 3 to 6 cables (tensions >= 2 N, a +-3 N force "
+                                         "box)"), os.path.join(folder, picture), dpi=110)
     share = {(json.loads(r["parameters"])["routing"]["name"].split()[0], json.loads(r["parameters"])["f_max"]):
              100 * (r["workspace_share"] or 0.0) for r in rows}
     return (
