@@ -13,7 +13,7 @@ import numpy as np  # noqa: E402
 
 import xjoint  # noqa: E402
 from xjoint import ident, trajectory  # noqa: E402
-from xjoint.plots import draw_robot  # noqa: E402
+from xjoint.plots import robot_figure  # noqa: E402
 
 # --- 1. the robot, in TOML ---------------------------------------------------------------------------------------------
 # Three X-joints of 10 cm diagonal bars, two cables: "blue" on the left of every joint, "red" on
@@ -64,8 +64,7 @@ summary = robot.summary()
 # --- 2. draw it --------------------------------------------------------------------------------------------------------
 fig, axes = plt.subplots(1, 2, figsize=(8, 4.5))
 for ax, deg in zip(axes, ([0, 0, 0], [20, 20, 20])):
-    draw_robot(robot, np.radians(deg), ax=ax)
-    ax.set_title(f"alpha = {deg} deg")
+    robot_figure(robot, np.radians(deg), ax=ax, title=f"alpha = {deg} deg")
 fig.tight_layout()
 fig.savefig("paper_to_robot-drawing.png", dpi=110)
 plt.close(fig)

@@ -16,13 +16,14 @@ import numpy as np  # noqa: E402
 
 from xjoint import scenario  # noqa: E402
 from xjoint.papers import EXAMPLES, seed001  # noqa: E402
-from xjoint.plots import plot_runs, plot_sweep_2j2c  # noqa: E402
+from xjoint.plots import runs_figure  # noqa: E402
+from xjoint.report.figures import sweep_2j2c_figure  # noqa: E402
 
 # --- Fig. 8: the scenario file, both variants (CTC, PCTC) --------------------------------------------------------------
 path = os.path.join(EXAMPLES, "seed001-fig8-2j2c.toml")
 sc = scenario.load(path)
 runs = sc.run()
-plot_runs(sc, runs, "seed001_figure-fig8.png")
+runs_figure(sc, runs).savefig("seed001_figure-fig8.png", dpi=100)
 lines = [f"{sc.name}: {sc.description}"]
 for run in runs:
     r = run.result
@@ -36,9 +37,7 @@ for run in runs:
 
 # --- Figs. 6-7: the linearised closed loop along alpha_1 = alpha_2 (0.5 deg steps) --------------------------------------
 sweep = seed001.sweep_2j2c(step_deg=0.5)
-plot_sweep_2j2c(".", sweep, seed001.PAPER_2J2C_DEG)  # writes stability-2j2c.png (and .svg)
-os.replace("stability-2j2c.png", "seed001_figure-sweep.png")
-os.remove("stability-2j2c.svg")
+sweep_2j2c_figure(sweep, seed001.PAPER_2J2C_DEG).savefig("seed001_figure-sweep.png", dpi=120)
 for name in ("CTC", "PCTC"):
     interval = seed001.unstable_interval(sweep["alpha_deg"], sweep[name])
     paper = seed001.PAPER_2J2C_DEG[name]

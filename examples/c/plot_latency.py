@@ -1,5 +1,5 @@
 """The latency histograms of ``xjoint-rt-latency --histogram FILE`` as a figure
-(:func:`xjoint.plots.plot_latency`, which the report uses too).
+(:func:`xjoint.plots.latency_figure`, which the report uses too).
 
     python examples/c/plot_latency.py target/c/latency_hist.csv target/c/latency_hist.png
 """
@@ -10,7 +10,8 @@ import matplotlib
 
 matplotlib.use("Agg")
 
-from xjoint.plots import plot_latency  # noqa: E402
+from xjoint.plots import latency_figure  # noqa: E402
 
 if __name__ == "__main__":
-    print(f"wrote {plot_latency(sys.argv[1], sys.argv[2])}")
+    latency_figure(sys.argv[1]).savefig(sys.argv[2], dpi=110)
+    print(f"wrote {sys.argv[2]}")
