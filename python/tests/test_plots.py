@@ -1,0 +1,197 @@
+"""The figures of xjoint.plots follow Matplotlib's conventions: every function returns the Figure,
+one that draws on given axes draws there and returns their figure; the package imports the API
+only (not the papers, not the report); the former names warn, naming their successor, and still
+write their files."""
+
+from __future__ import annotations
+
+import ast
+import glob
+import os
+import subprocess
+import sys
+from types import SimpleNamespace
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+import pytest  # noqa: E402
+from matplotlib.figure import Figure  # noqa: E402
+
+import xjoint  # noqa: E402
+from xjoint import plots, scenario  # noqa: E402
+from xjoint.workspace import feasible_workspace  # noqa: E402
+
+SCENARIO = """
+name = "t"
+[robot]
+preset = "2j2c"
+[controller]
+kind = "pctc"
+outputs = "x"
+[trajectory]
+moves = [{ to_pose_deg = [10.0, 10.0], duration = 0.2 }]
+[simulation]
+duration = 0.3
+"""
+
+
+@pytest.fixture(autouse=True)
+def _close_figures():
+    yield
+    plt.close("all")
+
+
+@pytest.fixture(scope="module")
+def map_2d():
+    robot = xjoint.Robot.preset("3j3c-degenerate")
+    axis = np.linspace(-60.0, 60.0, 7)
+    return robot, xjoint.stability_map(robot, xjoint.Pctc(robot, outputs="xy"), [axis, axis])
+
+
+@pytest.fixture(scope="module")
+def runs():
+    sc = scenario.loads(SCENARIO)
+    return sc, sc.run()
+
+
+def _workspace():
+    robot = xjoint.Robot.preset("3j3c-degenerate")
+    axis = np.linspace(-40.0, 40.0, 5)
+    return feasible_workspace(robot, [axis, axis], f_min=5.0, f_max=100.0)
+
+
+def _study_rows():
+    import json
+
+    springs = [{"parameters": json.dumps({"k_left": [kl] * 3, "k_right": [kr] * 3}), "error": None,
+                "pctc_unstable_share": 0.01 * kl / 100, "workspace_share": 0.5} for kl in (200.0, 600.0) for kr in (200.0, 600.0)]
+    routing = [{"parameters": json.dumps({"routing": {"strategy": s, "split": [2, 2, 6]}}), "workspace_share": w,
+                "pctc_unstable_share": u, "motion_max_tension": t}
+               for s, w, u, t in (("hybrid", 0.4, 0.2, 50.0), ("side-routed", 0.6, 0.5, None), ("strut-routed", 0.3, 0.1, None))]
+    counts = [{"parameters": json.dumps({"routing": {"name": f"{n} cables"}, "f_max": f}), "workspace_share": 0.1 * n}
+              for n in (3, 4) for f in (60.0, 100.0)]
+    return springs, routing, counts
+
+
+def _latency_csv(path):
+    rows = ["timing,case,bin_low_us,bin_high_us,count"]
+    for timing in ("step", "sensors+step"):
+        for k, count in enumerate((5, 50, 3)):
+            rows.append(f"{timing},pctc,{10 ** (k / 10):.4f},{10 ** ((k + 1) / 10):.4f},{count}")
+    path.write_text("\n".join(rows) + "\n")
+    return str(path)
+
+
+def test_every_figure_function_returns_a_figure(map_2d, runs, tmp_path):
+    robot, m = map_2d
+    sc, rs = runs
+    two = xjoint.Robot.preset("2j2c")
+    line = xjoint.stability_map(two, xjoint.Pctc(two, outputs="x"), [np.linspace(-60.0, 60.0, 9)])
+    six = xjoint.Robot.preset("6j4c-degenerate")
+    cube = np.linspace(-30.0, 30.0, 3)
+    sections = xjoint.stability_map(six, xjoint.Pctc(six, outputs="xyg"), [np.array([0.0, 20.0]), cube, cube])
+    springs, routing, counts = _study_rows()
+    n = 40
+    samples = SimpleNamespace(t=np.linspace(0.0, 1.0, n))
+    series = np.ones((n, 3))
+    run = SimpleNamespace(t=np.linspace(0, 1, 5), ee=np.zeros((5, 3)), f_ext=np.zeros((5, 2)))
+    figures = {
+        "robot_figure": plots.robot_figure(robot, [0.2, 0.1, -0.3]),
+        "configurations_figure": plots.configurations_figure(robot, {"1": np.zeros(3), "2": np.array([0.2, 0.2, -0.2])},
+                                                             paths=[("1", "2")], title="two", wall_x=-0.1),
+        "runs_figure": plots.runs_figure(sc, rs),
+        "two_plants_figure": plots.two_plants_figure(run, run),
+        "map_figure": plots.map_figure(robot, {"PCTC": m}, stars=[("rest", 0.0, 0.0, "black")]),
+        "map_line_figure": plots.map_line_figure(line, title="2J2C"),
+        "map_sections_figure": plots.map_sections_figure({"PCTC": sections}),
+        "workspace_figure": plots.workspace_figure(_workspace(), title="3J3C"),
+        "spring_study_figure": plots.spring_study_figure(springs),
+        "routing_study_figure": plots.routing_study_figure(routing, routing[:1], title="routings"),
+        "cable_count_study_figure": plots.cable_count_study_figure(counts, title="cables"),
+        "identification_figure": plots.identification_figure(samples, (series, series, series), (series, series),
+                                                             (series, series), title="identification"),
+        "latency_figure": plots.latency_figure(_latency_csv(tmp_path / "hist.csv")),
+    }
+    assert set(figures) == {n for n in plots.__all__ if n.endswith("_figure")}
+    for name, fig in figures.items():
+        assert isinstance(fig, Figure), name
+        assert fig.axes and any(ax.lines or ax.collections or ax.patches or ax.images for ax in fig.axes), name
+    assert len(figures["map_figure"].axes) == 2 and len(figures["map_sections_figure"].axes) == 2
+
+
+def test_given_axes_are_drawn_into_and_their_figure_returned(map_2d):
+    robot, m = map_2d
+    two = xjoint.Robot.preset("2j2c")
+    line = xjoint.stability_map(two, xjoint.Pctc(two, outputs="x"), [np.linspace(-60.0, 60.0, 9)])
+    _, routing, counts = _study_rows()
+    fig, axes = plt.subplots(2, 4)
+    drawn = [
+        (plots.robot_figure(robot, [0.2, 0.1, -0.3], ax=axes[0, 0]), [axes[0, 0]]),
+        (plots.map_line_figure(line, ax=axes[0, 1]), [axes[0, 1]]),
+        (plots.map_figure(robot, {"PCTC": m}, ax=[axes[0, 2], axes[0, 3]]), [axes[0, 2], axes[0, 3]]),
+        (plots.workspace_figure(_workspace(), title="given", ax=[axes[1, 0], axes[1, 1]]), [axes[1, 0], axes[1, 1]]),
+        (plots.routing_study_figure(routing, routing[:1], ax=axes[1, 2]), [axes[1, 2]]),
+        (plots.cable_count_study_figure(counts, ax=axes[1, 3]), [axes[1, 3]]),
+    ]
+    for returned, used in drawn:
+        assert returned is fig
+        for ax in used:
+            assert ax.lines or ax.collections or ax.patches, ax
+    assert plt.get_fignums() == [fig.number]  # no other figure was made
+    assert axes[0, 0].get_legend() is not None and "3j3c-degenerate" in axes[0, 0].get_title()
+    assert axes[1, 0].get_title().startswith("given")
+    with pytest.raises(xjoint.XjointError, match="ax: expected 2 axes"):
+        plots.map_figure(robot, {"PCTC": m}, ax=axes[0, 2])
+
+
+def test_plots_import_the_api_only():
+    code = ("import sys, xjoint.plots; "
+            "print(sorted(m for m in sys.modules if m.startswith(('xjoint.papers', 'xjoint.report', 'xjoint.cli'))))")
+    env = dict(os.environ, MPLBACKEND="Agg")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True, env=env).stdout
+    assert out.strip() == "[]"
+    # nor does any module of the package name them at its top level (the deprecated wrappers
+    # import the report or the papers when called)
+    for path in glob.glob(os.path.join(os.path.dirname(plots.__file__), "*.py")):
+        tree = ast.parse(open(path).read())
+        for node in tree.body:
+            if isinstance(node, ast.ImportFrom):
+                assert not (node.module or "").startswith(("papers", "report", "cli")), (path, node.module)
+                assert "xjoint.papers" not in (node.module or "") and "xjoint.report" not in (node.module or "")
+
+
+def test_former_names_warn_and_still_write(map_2d, runs, tmp_path):
+    robot, m = map_2d
+    sc, rs = runs
+    with pytest.warns(DeprecationWarning, match=r"save_drawing.*xjoint\.plots\.robot_figure"):
+        assert plots.save_drawing(robot, [0.1, 0.1, 0.1], str(tmp_path / "robot.png")) is None
+    assert (tmp_path / "robot.png").stat().st_size > 0
+    with pytest.warns(DeprecationWarning, match=r"draw_robot.*xjoint\.plots\.robot_figure"):
+        ax = plots.draw_robot(robot, [0.1, 0.1, 0.1])
+    assert ax.lines
+    with pytest.warns(DeprecationWarning, match=r"plot_runs.*xjoint\.plots\.runs_figure"):
+        path = plots.plot_runs(sc, rs, str(tmp_path / "runs.png"))
+    assert path == str(tmp_path / "runs.png") and os.path.exists(path) and os.path.exists(tmp_path / "runs.svg")
+    with pytest.warns(DeprecationWarning, match=r"map_figure\(folder, robot, maps, name, \.\.\.\).*map_figure\(robot, maps"):
+        name = plots.map_figure(str(tmp_path), robot, {"PCTC": m}, "map.png")
+    assert name == "map.png" and os.path.exists(tmp_path / "map.png") and os.path.exists(tmp_path / "map.svg")
+    # a figure of the papers' items: now the report's
+    steps = {5.0: (np.linspace(0, 1, 5), np.zeros(5), np.zeros(5))}
+    with pytest.warns(DeprecationWarning, match=r"plot_cobot_steps.*xjoint\.report\.figures\.cobot_steps_figure"):
+        name = plots.plot_cobot_steps(str(tmp_path), steps)
+    assert os.path.exists(tmp_path / name) and os.path.exists(tmp_path / name.replace(".png", ".svg"))
+    with pytest.warns(DeprecationWarning, match=r"xjoint\.papers\.det_jc_at_equilibria"):
+        det = plots.det_jc_at_equilibria(robot, m)
+    assert det.shape == m.max_real.shape
+    assert plt.get_fignums() == [ax.figure.number]  # every deprecated writer closed its figure
+
+
+def test_the_report_figures_return_figures():
+    from xjoint.report import figures
+
+    steps = {5.0: (np.linspace(0, 1, 5), np.zeros(5), np.zeros(5)), 40.0: (np.linspace(0, 1, 5), np.ones(5), np.zeros(5))}
+    fig = figures.cobot_steps_figure(steps)
+    assert isinstance(fig, Figure) and len(fig.axes[0].lines) == 3
