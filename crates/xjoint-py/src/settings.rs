@@ -6,6 +6,8 @@ use pyo3::types::PyDict;
 use xjoint::control::config::{SettingDefault, SettingType, SETTINGS};
 use xjoint::ControllerKind;
 
+use crate::guard;
+
 /// A default as Python data: a number, a word, a flag, None (unset), or "robot" (from the robot).
 fn default_value<'py>(py: Python<'py>, d: SettingDefault) -> PyResult<Bound<'py, PyAny>> {
     Ok(match d {
@@ -21,27 +23,29 @@ fn default_value<'py>(py: Python<'py>, d: SettingDefault) -> PyResult<Bound<'py,
 /// "word", "flag"), `doc` and `defaults` (kind name -> default, for the kinds that take it).
 #[pyfunction]
 pub(crate) fn controller_settings(py: Python<'_>) -> PyResult<Vec<Bound<'_, PyDict>>> {
-    SETTINGS
-        .iter()
-        .map(|s| {
-            let d = PyDict::new(py);
-            d.set_item("name", s.name)?;
-            let value = match s.value {
-                SettingType::Number => "number",
-                SettingType::Numbers => "numbers",
-                SettingType::Word => "word",
-                SettingType::Flag => "flag",
-            };
-            d.set_item("type", value)?;
-            d.set_item("doc", s.doc)?;
-            let defaults = PyDict::new(py);
-            for kind in ControllerKind::ALL {
-                if let Some(default) = s.default_for(kind) {
-                    defaults.set_item(kind.name(), default_value(py, default)?)?;
+    guard(|| {
+        SETTINGS
+            .iter()
+            .map(|s| {
+                let d = PyDict::new(py);
+                d.set_item("name", s.name)?;
+                let value = match s.value {
+                    SettingType::Number => "number",
+                    SettingType::Numbers => "numbers",
+                    SettingType::Word => "word",
+                    SettingType::Flag => "flag",
+                };
+                d.set_item("type", value)?;
+                d.set_item("doc", s.doc)?;
+                let defaults = PyDict::new(py);
+                for kind in ControllerKind::ALL {
+                    if let Some(default) = s.default_for(kind) {
+                        defaults.set_item(kind.name(), default_value(py, default)?)?;
+                    }
                 }
-            }
-            d.set_item("defaults", defaults)?;
-            Ok(d)
-        })
-        .collect()
+                d.set_item("defaults", defaults)?;
+                Ok(d)
+            })
+            .collect()
+    })
 }
