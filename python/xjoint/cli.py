@@ -22,8 +22,8 @@ import contextlib
 import importlib.util
 import os
 import sys
-from collections.abc import Iterator, Sequence
-from typing import TYPE_CHECKING
+from collections.abc import Callable, Iterator, Sequence
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -392,13 +392,8 @@ def _timestep(text: str) -> float:
     return value
 
 
-def main(argv: Sequence[str] | None = None) -> int:
-    """Runs the command line ``argv`` (default ``sys.argv[1:]``; ``xjoint --help`` lists the
-    commands, ``xjoint COMMAND --help`` their options) and returns the exit status: 0, or 2 for
-    bad input, whose message is printed on one line to stderr (``xjoint: error: ...``)."""
-    parser = argparse.ArgumentParser(prog="xjoint", description="Tendon-driven robots built from stacked X-joints.")
-    parser.add_argument("--version", action="version", version=f"xjoint {__version__}")
-    sub = parser.add_subparsers(dest="command", required=True)
+def _add_model_commands(sub: Any) -> None:
+    """presets, info, draw, rest, equilibrium: the robot and its statics."""
     sub.add_parser("presets", help="list the built-in robots")
     p_info = sub.add_parser("info", help="joints, springs, masses and the routing table of a robot")
     p_info.add_argument("robot", help="preset name or path of a .toml description")
@@ -420,6 +415,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     p_eq.add_argument("--f-min", type=float, default=10.0, help="lowest tension [N] (default 10)")
     p_eq.add_argument("--f-ext", default=None, help="end-effector force 'fx,fy' [N]")
     p_eq.add_argument("--plot", default=None, help="draw the pose into this picture file")
+
+
+def _add_analysis_commands(sub: Any) -> None:
+    """stability, workspace: maps over the reduced angles or the joints."""
     p_st = sub.add_parser("stability", help="stability map over the reduced angles (seed 001 Figs. 6, 9, 10, 14, 15)")
     p_st.add_argument("robot")
     p_st.add_argument("--controller", choices=["task-ctc", "pctc", "cobot"], default="pctc",
@@ -440,6 +439,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     p_ws.add_argument("--f-max", type=float, default=100.0, help="highest tension [N] (default 100)")
     p_ws.add_argument("--force-box", default=None, help="FX,FY: hold every end-effector force of the box +-FX, +-FY [N]")
     p_ws.add_argument("-o", "--output", default="workspace", help="output folder")
+
+
+def _add_design_commands(sub: Any) -> None:
+    """study, optimize: design studies and their optimisation on Dask."""
     p_study = sub.add_parser("study", help="a design study (examples/studies/*.toml) on Dask, results as Parquet")
     p_study.add_argument("study", help="path of a study .toml")
     p_study.add_argument("-o", "--output", default="study", help="output folder (a Parquet dataset; resumable)")
@@ -456,6 +459,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     p_opt.add_argument("--maxiter", type=int, default=20, help="generations (default 20)")
     p_opt.add_argument("--popsize", type=int, default=10, help="population per parameter (default 10)")
     p_opt.add_argument("--seed", type=int, default=0)
+
+
+def _add_run_commands(sub: Any) -> None:
+    """simulate, identify, export-mjcf, report, view: runs and what is made of them."""
     p_sim = sub.add_parser("simulate", help="run a scenario file (examples/*.toml): CSV logs and figures")
     p_sim.add_argument("scenario", help="path of a scenario .toml")
     p_sim.add_argument("-o", "--output", default="out", help="output folder (default out)")
@@ -493,72 +500,93 @@ def main(argv: Sequence[str] | None = None) -> int:
     p_view.add_argument("--gif", action="store_true", help="also an animated GIF of the robot beside each player")
     p_view.add_argument("-o", "--output", default=None,
                         help="the HTML file (a CSV; default RUN.html) or the folder (a scenario; default view/)")
-    args = parser.parse_args(argv)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The command line's parser: one sub-command per entry of :data:`COMMANDS`."""
+    parser = argparse.ArgumentParser(prog="xjoint", description="Tendon-driven robots built from stacked X-joints.")
+    parser.add_argument("--version", action="version", version=f"xjoint {__version__}")
+    sub = parser.add_subparsers(dest="command", required=True)
+    for add in (_add_model_commands, _add_analysis_commands, _add_design_commands, _add_run_commands):
+        add(sub)
+    return parser
+
+
+def _presets_command(args: argparse.Namespace) -> None:
+    for name in presets():
+        print(name)
+
+
+def _info_command(args: argparse.Namespace) -> None:
+    print(load_robot(args.robot).summary())
+
+
+def _draw_picture(robot: Robot, alpha: np.ndarray, picture: str, option: str) -> None:
+    """Draws the robot at ``alpha`` into the picture file given with ``option``."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from .plots import robot_figure
+
+    with output_file(picture, option) as path:
+        _write_figure(robot_figure(robot, alpha), path, dpi=150)
+    print(f"wrote {picture}")
+
+
+def _draw_command(args: argparse.Namespace) -> None:
+    robot = load_robot(args.robot)
+    alpha = parse_angles_deg(args.alpha_deg, robot.n_joints)
+    _check_picture_name("-o", args.output)
+    _draw_picture(robot, alpha, args.output, "-o")
+
+
+def _rest_command(args: argparse.Namespace) -> None:
+    robot = load_robot(args.robot)
+    start = None if args.start_deg is None else parse_angles_deg(args.start_deg, robot.n_joints)
+    info = robot.rest_pose_info(start)
+    print(f"rest pose of {robot.name}: alpha = {_deg_list(info.alpha)} deg")
+    print(f"residual {info.residual:.2e} N m, smallest stiffness {info.min_stiffness:.4f} N m/rad, "
+          f"{info.iterations} iterations")
+
+
+def _equilibrium_command(args: argparse.Namespace) -> None:
+    robot = load_robot(args.robot)
+    target = _target_from_args(args)
+    f_ext = None if args.f_ext is None else parse_numbers("--f-ext", args.f_ext)
+    eq = robot.equilibrium(target, f_min=args.f_min, f_ext=f_ext)
+    print(f"equilibrium of {robot.name} for {target}:")
+    print(f"alpha = {_deg_list(eq.alpha)} deg")
+    print("tensions = " + ", ".join(f"{c.name} {t:.3f} N" for c, t in zip(robot.cables, eq.tensions)))
+    print(f"cable at f_min: {robot.cables[eq.min_cable].name}; residual {eq.residual:.2e} N m; "
+          f"{eq.iterations} iterations")
+    if args.plot:
+        _draw_picture(robot, eq.alpha, args.plot, "--plot")
+
+
+def _report_command(args: argparse.Namespace) -> None:
+    from .report import write_report
+
+    index = write_report(args.output, quick=args.quick, full=args.full_studies, sections=args.section)
+    print(f"wrote {index}")
+
+
+#: What each sub-command runs.
+COMMANDS: dict[str, Callable[[argparse.Namespace], None]] = {
+    "presets": _presets_command, "info": _info_command, "draw": _draw_command, "rest": _rest_command,
+    "equilibrium": _equilibrium_command, "stability": _stability_command, "workspace": _workspace_command,
+    "study": _study_command, "optimize": _optimize_command, "simulate": _simulate_command,
+    "identify": _identify_command, "export-mjcf": _export_mjcf_command, "report": _report_command,
+    "view": _view_command,
+}
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Runs the command line ``argv`` (default ``sys.argv[1:]``; ``xjoint --help`` lists the
+    commands, ``xjoint COMMAND --help`` their options) and returns the exit status: 0, or 2 for
+    bad input, whose message is printed on one line to stderr (``xjoint: error: ...``)."""
+    args = build_parser().parse_args(argv)
     try:
-        if args.command == "view":
-            _view_command(args)
-        elif args.command == "presets":
-            for name in presets():
-                print(name)
-        elif args.command == "info":
-            print(load_robot(args.robot).summary())
-        elif args.command == "draw":
-            import matplotlib
-
-            matplotlib.use("Agg")
-            from .plots import robot_figure
-
-            robot = load_robot(args.robot)
-            alpha = parse_angles_deg(args.alpha_deg, robot.n_joints)
-            _check_picture_name("-o", args.output)
-            with output_file(args.output) as path:
-                _write_figure(robot_figure(robot, alpha), path, dpi=150)
-            print(f"wrote {args.output}")
-        elif args.command == "rest":
-            robot = load_robot(args.robot)
-            start = None if args.start_deg is None else parse_angles_deg(args.start_deg, robot.n_joints)
-            info = robot.rest_pose_info(start)
-            print(f"rest pose of {robot.name}: alpha = {_deg_list(info.alpha)} deg")
-            print(f"residual {info.residual:.2e} N m, smallest stiffness {info.min_stiffness:.4f} N m/rad, "
-                  f"{info.iterations} iterations")
-        elif args.command == "equilibrium":
-            robot = load_robot(args.robot)
-            target = _target_from_args(args)
-            f_ext = None if args.f_ext is None else parse_numbers("--f-ext", args.f_ext)
-            eq = robot.equilibrium(target, f_min=args.f_min, f_ext=f_ext)
-            print(f"equilibrium of {robot.name} for {target}:")
-            print(f"alpha = {_deg_list(eq.alpha)} deg")
-            print("tensions = " + ", ".join(f"{c.name} {t:.3f} N" for c, t in zip(robot.cables, eq.tensions)))
-            print(f"cable at f_min: {robot.cables[eq.min_cable].name}; residual {eq.residual:.2e} N m; "
-                  f"{eq.iterations} iterations")
-            if args.plot:
-                import matplotlib
-
-                matplotlib.use("Agg")
-                from .plots import robot_figure
-
-                with output_file(args.plot, "--plot") as path:
-                    _write_figure(robot_figure(robot, eq.alpha), path, dpi=150)
-                print(f"wrote {args.plot}")
-        elif args.command == "study":
-            _study_command(args)
-        elif args.command == "optimize":
-            _optimize_command(args)
-        elif args.command == "workspace":
-            _workspace_command(args)
-        elif args.command == "stability":
-            _stability_command(args)
-        elif args.command == "simulate":
-            _simulate_command(args)
-        elif args.command == "identify":
-            _identify_command(args)
-        elif args.command == "export-mjcf":
-            _export_mjcf_command(args)
-        elif args.command == "report":
-            from .report import write_report
-
-            index = write_report(args.output, quick=args.quick, full=args.full_studies, sections=args.section)
-            print(f"wrote {index}")
+        COMMANDS[args.command](args)
     except InternalError as e:  # a panic of the core: a bug, not the input
         print(f"xjoint: {e}", file=sys.stderr)
         return EXIT_INTERNAL
