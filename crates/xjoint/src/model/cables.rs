@@ -16,7 +16,9 @@ use crate::model::spec::CableSpec;
 /// Side of a joint.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Side {
+    /// The left side (tips A and C, the left spring).
     Left,
+    /// The right side (tips B and D, the right spring).
     Right,
 }
 

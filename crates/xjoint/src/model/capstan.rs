@@ -42,6 +42,7 @@ pub enum Sliding {
 }
 
 impl Sliding {
+    /// Parses "velocity", "reeling-in" (or "in") and "paying-out" (or "out"); errors on any other word.
     pub fn parse(word: &str) -> Result<Self> {
         match word {
             "velocity" => Ok(Sliding::Velocity),
@@ -158,9 +159,11 @@ impl Robot {
 /// The pose where motor tensions hold the robot with capstan friction: one end of the static hysteresis.
 #[derive(Clone, Debug, PartialEq)]
 pub struct FrictionEquilibrium {
+    /// Joint angles of the equilibrium [rad].
     pub alpha: Vec<f64>,
     /// Largest absolute torque residual of d(alpha, 0) - Z_mu f - J^T f_q [N m].
     pub residual: f64,
+    /// Newton iterations taken.
     pub iterations: usize,
 }
 

@@ -68,6 +68,7 @@ pub struct Data {
 }
 
 impl Data {
+    /// Buffers sized for `robot`, all zero: nothing evaluated yet.
     pub fn new(robot: &Robot) -> Self {
         let n = robot.n_joints();
         let nc = robot.n_cables();
@@ -157,10 +158,12 @@ impl Data {
         self.evaluated && self.alpha.len() == alpha.len() && self.alpha.iter().zip(alpha).all(|(a, b)| (a - b).abs() <= tol)
     }
 
+    /// Number of joints of the robot this `Data` is for.
     pub fn n_joints(&self) -> usize {
         self.n
     }
 
+    /// Number of cables of the robot this `Data` is for.
     pub fn n_cables(&self) -> usize {
         self.nc
     }

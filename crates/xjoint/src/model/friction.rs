@@ -31,6 +31,7 @@ pub enum MotorFrictionModel {
 /// The motors' friction parameters beyond seed 003 Eq. 37, one value per cable (its motor).
 #[derive(Clone, Debug, PartialEq)]
 pub struct MotorFriction {
+    /// Which law the motors' friction follows.
     pub model: MotorFrictionModel,
     /// Breakaway friction f_b at zero speed [N] (f_s, the Coulomb level, is `Robot::f_s`).
     pub f_breakaway: Vec<f64>,
@@ -40,6 +41,7 @@ pub struct MotorFriction {
     pub viscous: Vec<f64>,
     /// LuGre bristle stiffness sigma_0 [N/rad] and damping sigma_1 [N s/rad].
     pub sigma0: Vec<f64>,
+    /// LuGre bristle damping sigma_1 [N s/rad].
     pub sigma1: Vec<f64>,
 }
 

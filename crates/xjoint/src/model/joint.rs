@@ -25,8 +25,11 @@ use num_dual::{Dual2_64, DualNum};
 /// A scalar function of one joint angle: value, first and second derivative.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct D2 {
+    /// Value.
     pub v: f64,
+    /// First derivative with respect to alpha.
     pub d1: f64,
+    /// Second derivative with respect to alpha.
     pub d2: f64,
 }
 
@@ -39,7 +42,9 @@ impl From<Dual2_64> for D2 {
 /// A planar point depending on one joint angle, with its derivatives.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct P2 {
+    /// x coordinate [m].
     pub x: D2,
+    /// y coordinate [m].
     pub y: D2,
 }
 
@@ -61,9 +66,11 @@ pub struct JointGeometry {
     /// sin(alpha/2) and cos(alpha/2): u = (-sin(alpha/2), cos(alpha/2)) is the
     /// direction of the sides; the bar centres lie on it (see [`JointGeometry::along`]).
     pub sin_half: f64,
+    /// cos(alpha/2) (see `sin_half`).
     pub cos_half: f64,
     /// cos(alpha) and sin(alpha), from the half-angle values (to chain frames without trigonometry).
     pub cos_alpha: f64,
+    /// sin(alpha) (see `cos_alpha`).
     pub sin_alpha: f64,
 }
 

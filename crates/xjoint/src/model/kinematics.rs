@@ -10,9 +10,13 @@ use crate::model::robot::Robot;
 /// World coordinates of the bars of one joint: tips A, B (base bar), C, D (top bar).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct JointPoints {
+    /// Left tip A of the base bar [m].
     pub a: [f64; 2],
+    /// Right tip B of the base bar [m].
     pub b: [f64; 2],
+    /// Left tip C of the top bar [m].
     pub c: [f64; 2],
+    /// Right tip D of the top bar [m].
     pub d: [f64; 2],
 }
 
@@ -119,10 +123,12 @@ impl Outputs {
         &self.rows[..self.len]
     }
 
+    /// Number of coordinates selected (1 to 3).
     pub fn len(&self) -> usize {
         self.len
     }
 
+    /// Always false: a parsed `Outputs` has at least one coordinate.
     pub fn is_empty(&self) -> bool {
         self.len == 0
     }

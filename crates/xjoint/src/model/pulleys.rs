@@ -57,6 +57,7 @@ pub enum PulleyContact {
 }
 
 impl PulleyContact {
+    /// The word of the file format: "wrapped" or "taut".
     pub fn word(self) -> &'static str {
         match self {
             PulleyContact::Wrapped => "wrapped",

@@ -49,6 +49,7 @@ pub const REPLACEABLE: &[(&str, (&str, &str))] = &[
 /// A new value of a parameter.
 #[derive(Clone, Debug, PartialEq)]
 pub enum ParameterValue {
+    /// One number (a scalar parameter, or the same value for every joint or cable).
     Number(f64),
     /// One value per joint or cable, or a vector (gravity).
     List(Vec<f64>),

@@ -9,7 +9,9 @@ use crate::model::spec::{PerItem, RobotSpec};
 /// One cable, compiled: how it crosses each joint.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Cable {
+    /// Name of the cable, as in the description.
     pub name: String,
+    /// Colour used in drawings (the name unless the description gives one).
     pub color: String,
     /// One segment per joint (seed 003 §3.1 cases a-d and mirrors).
     pub segments: Vec<Segment>,
@@ -22,8 +24,11 @@ pub struct Cable {
 /// Elastic cable parameters (seed 003 Eqs. 39 and 54), one value per cable.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Elasticity {
+    /// Cable stiffness k [N/m] (seed 003 Eq. 39).
     pub k: Vec<f64>,
+    /// Tension dependence lambda of the stiffness [1/m] (seed 003 Eq. 54); 0 for linear cables.
     pub lambda: Vec<f64>,
+    /// Cable damping c_a [N s/m] (seed 003 Eq. 39).
     pub c_a: Vec<f64>,
 }
 
@@ -415,24 +420,31 @@ impl Robot {
         &self.spec
     }
 
+    /// Short name of the robot, from the description.
     pub fn name(&self) -> &str {
         &self.spec.name
     }
+    /// Number of X-joints n.
     pub fn n_joints(&self) -> usize {
         self.n_joints
     }
+    /// Number of cables.
     pub fn n_cables(&self) -> usize {
         self.cables.len()
     }
+    /// The compiled cables, in the order of the tension vector f.
     pub fn cables(&self) -> &[Cable] {
         &self.cables
     }
+    /// Diagonal bar length L [m].
     pub fn diagonal_length(&self) -> f64 {
         self.diagonal_length
     }
+    /// Short (base and top) bar length b [m].
     pub fn short_length(&self) -> f64 {
         self.short_length
     }
+    /// Radius r of the pulleys at the bar tips [m]; 0 for point routing.
     pub fn pulley_radius(&self) -> f64 {
         self.pulley_radius
     }
@@ -440,9 +452,11 @@ impl Robot {
     pub fn pulley_contact_model(&self) -> PulleyContact {
         self.pulley_contact
     }
+    /// Orientation of the base bar [rad], counter-clockwise from the x axis.
     pub fn base_angle(&self) -> f64 {
         self.base_angle
     }
+    /// Gravity vector [g_x, g_y] in the base frame [m/s^2].
     pub fn gravity(&self) -> [f64; 2] {
         self.gravity
     }
@@ -450,57 +464,75 @@ impl Robot {
     pub fn alpha_limit(&self) -> f64 {
         self.alpha_limit
     }
+    /// Offset h_o of the end-effector point along the normal of the last top bar [m].
     pub fn ee_offset(&self) -> f64 {
         self.ee_offset
     }
+    /// Point mass at the end-effector point [kg].
     pub fn ee_mass(&self) -> f64 {
         self.ee_mass
     }
+    /// Stiffness of the left spring of each joint [N/m].
     pub fn k_left(&self) -> &[f64] {
         &self.k_left
     }
+    /// Stiffness of the right spring of each joint [N/m].
     pub fn k_right(&self) -> &[f64] {
         &self.k_right
     }
+    /// Free length of the left spring of each joint [m].
     pub fn free_length_left(&self) -> &[f64] {
         &self.free_length_left
     }
+    /// Free length of the right spring of each joint [m].
     pub fn free_length_right(&self) -> &[f64] {
         &self.free_length_right
     }
+    /// Mass of one short bar (the top bar of each joint) [kg].
     pub fn short_bar_mass(&self) -> f64 {
         self.short_bar_mass
     }
+    /// Mass of the left diagonal bar (A-D) of each joint [kg].
     pub fn left_diagonal_mass(&self) -> &[f64] {
         &self.left_diagonal_mass
     }
+    /// Mass of the right diagonal bar (B-C) of each joint [kg].
     pub fn right_diagonal_mass(&self) -> &[f64] {
         &self.right_diagonal_mass
     }
+    /// How the rotary inertia of the bars is modelled.
     pub fn inertia_model(&self) -> InertiaModel {
         self.inertia_model
     }
+    /// Drum (winch) radius r_d [m].
     pub fn drum_radius(&self) -> f64 {
         self.drum_radius
     }
+    /// Gear ratio R between motor and drum.
     pub fn gear_ratio(&self) -> f64 {
         self.gear_ratio
     }
+    /// Inertia I_a of one motor at the motor shaft [kg m^2] (seed 003 Eq. 24).
     pub fn motor_inertia(&self) -> f64 {
         self.motor_inertia
     }
+    /// Lowest tension the controllers may ask for [N].
     pub fn f_min(&self) -> f64 {
         self.f_min
     }
+    /// Highest tension a motor can give [N]; `None`: unbounded.
     pub fn f_max(&self) -> Option<f64> {
         self.f_max
     }
+    /// Viscous friction constant of the X-joint pivots f_v [N m s/rad] (seed 001 §2.2).
     pub fn f_v(&self) -> f64 {
         self.f_v
     }
+    /// Dry friction f_s of each cable's motor [N] at the cable (seed 003 Eq. 37).
     pub fn f_s(&self) -> &[f64] {
         &self.f_s
     }
+    /// Slope c_s of the arctangent dry-friction model [s/rad] (seed 003 Eq. 37).
     pub fn c_s(&self) -> f64 {
         self.c_s
     }
@@ -516,6 +548,7 @@ impl Robot {
     pub fn has_capstan(&self) -> bool {
         self.capstan_mu.iter().any(|&mu| mu > 0.0)
     }
+    /// Elastic cable parameters; `None` for rigid cables.
     pub fn elasticity(&self) -> Option<&Elasticity> {
         self.elasticity.as_ref()
     }

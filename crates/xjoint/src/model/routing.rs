@@ -27,12 +27,16 @@ use crate::model::spec::CableSpec;
 /// How cables cross the joints below the ones they pull (see the module table).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum RoutingStrategy {
+    /// `side-routed`: below the joints it pulls, a right cable runs along the right sides, through the springs (case c').
     SideRouted,
+    /// `hybrid` (the 3-X robot, 3J3C, 6J4C): below the joints it pulls, a right cable is strut-routed along the diagonal bars (case d).
     Hybrid,
+    /// `strut-routed`: as `hybrid`, and the left cable is strut-routed below the top metamodule.
     StrutRouted,
 }
 
 impl RoutingStrategy {
+    /// Every strategy, in the order of the module table.
     pub const ALL: [RoutingStrategy; 3] = [RoutingStrategy::SideRouted, RoutingStrategy::Hybrid, RoutingStrategy::StrutRouted];
 
     /// The name used in study files and tables.

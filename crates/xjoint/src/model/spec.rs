@@ -11,7 +11,9 @@ use serde::{Deserialize, Serialize};
 #[derive(Clone, Debug, PartialEq, Serialize)]
 #[serde(untagged)]
 pub enum PerItem {
+    /// One value for every item.
     Same(f64),
+    /// One value per item, in order.
     Each(Vec<f64>),
 }
 
@@ -25,6 +27,7 @@ impl PerItem {
         }
     }
 
+    /// Number of values given as a list; `None` for a single value.
     pub fn len_given(&self) -> Option<usize> {
         match self {
             PerItem::Same(_) => None,
@@ -101,14 +104,20 @@ pub struct RobotSpec {
     pub source: String,
     /// Number of X-joints, from the base (joint 1) to the end effector.
     pub joints: usize,
+    /// Bar lengths, pulleys, base orientation, joint range and gravity.
     pub geometry: GeometrySpec,
+    /// Masses of the bars and their inertia model.
     pub mass: MassSpec,
+    /// End-effector point and body; absent means none (all zero).
     #[serde(default)]
     pub end_effector: EndEffectorSpec,
+    /// The springs on the sides of each joint.
     pub springs: SpringSpec,
     /// The cables, in the order of the tension vector f.
     pub cables: Vec<CableSpec>,
+    /// Drums, gears, motor inertia and tension limits.
     pub actuation: ActuationSpec,
+    /// Joint and motor friction; absent means none.
     #[serde(default)]
     pub friction: FrictionSpec,
     /// Elastic cables (seed 003 Eqs. 39, 54); absent means rigid cables.
@@ -116,6 +125,7 @@ pub struct RobotSpec {
     pub elasticity: Option<ElasticitySpec>,
 }
 
+/// `[geometry]`: the bars, pulleys, base orientation, joint range and gravity.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct GeometrySpec {
@@ -161,6 +171,7 @@ fn default_gravity() -> [f64; 2] {
     [0.0, -9.81]
 }
 
+/// `[mass]`: masses of the bars and their inertia model.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct MassSpec {
@@ -180,6 +191,7 @@ fn default_inertia() -> String {
     "rod".into()
 }
 
+/// `[end_effector]`: the end-effector point and the body carried there.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct EndEffectorSpec {
@@ -194,6 +206,7 @@ pub struct EndEffectorSpec {
     pub inertia: f64,
 }
 
+/// `[springs]`: the two springs of each joint, along its left and right sides.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SpringSpec {
@@ -203,12 +216,15 @@ pub struct SpringSpec {
     pub k_right: PerItem,
     /// Free length of the springs [m] (both sides unless overridden below).
     pub free_length: PerItem,
+    /// Free length of the left springs [m]; absent means `free_length`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub free_length_left: Option<PerItem>,
+    /// Free length of the right springs [m]; absent means `free_length`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub free_length_right: Option<PerItem>,
 }
 
+/// `[[cables]]`: one cable and its route.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct CableSpec {
@@ -227,6 +243,7 @@ pub struct CableSpec {
     pub attach_joint: Option<usize>,
 }
 
+/// `[actuation]`: the motors, their drums and the tension limits.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ActuationSpec {
@@ -250,6 +267,7 @@ fn one() -> f64 {
     1.0
 }
 
+/// `[friction]`: the joints' viscous friction, the motors' friction and the capstan friction on the pulleys.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct FrictionSpec {
@@ -286,6 +304,7 @@ pub struct FrictionSpec {
     /// LuGre: the bristles' stiffness sigma_0 [N/rad] and damping sigma_1 [N s/rad].
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub lugre_sigma0: Option<PerItem>,
+    /// LuGre: the bristles' damping sigma_1 [N s/rad] (default 0).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub lugre_sigma1: Option<PerItem>,
 }
@@ -312,6 +331,7 @@ fn default_c_s() -> f64 {
     0.5
 }
 
+/// `[elasticity]`: elastic cables (seed 003 Eqs. 39, 54).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ElasticitySpec {

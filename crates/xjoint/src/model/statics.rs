@@ -136,8 +136,11 @@ pub struct Metamodules {
 /// One target of an equilibrium: an end-effector coordinate or a joint angle.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Target {
+    /// End-effector x coordinate in the base frame [m].
     X(f64),
+    /// End-effector y coordinate in the base frame [m].
     Y(f64),
+    /// End-effector orientation gamma [rad].
     Gamma(f64),
     /// Angle of joint i (0-based).
     Joint(usize, f64),
@@ -155,7 +158,9 @@ pub struct EquilibriumOptions {
     pub f_ext: Option<Vec<f64>>,
     /// Start (warm start): joint angles, and optionally tensions and the cable held at f_min.
     pub start_alpha: Option<Vec<f64>>,
+    /// Start tensions [N], one per cable; by default fitted to the start pose.
     pub start_tensions: Option<Vec<f64>>,
+    /// The cable (0-based) to try first at f_min.
     pub start_min_cable: Option<usize>,
     /// Newton iterations per choice of the cable at f_min.
     pub max_iterations: usize,
@@ -184,7 +189,9 @@ impl Default for EquilibriumOptions {
 /// A static equilibrium.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Equilibrium {
+    /// Joint angles [rad].
     pub alpha: Vec<f64>,
+    /// Cable tensions [N], one per cable.
     pub tensions: Vec<f64>,
     /// The cable held at f_min.
     pub min_cable: usize,
@@ -200,9 +207,11 @@ const REST_POSE_ITERATIONS: usize = 300;
 /// The rest pose: all tensions zero.
 #[derive(Clone, Debug, PartialEq)]
 pub struct RestPose {
+    /// Joint angles of the rest pose [rad].
     pub alpha: Vec<f64>,
     /// Largest absolute torque residual [N m].
     pub residual: f64,
+    /// Newton iterations taken.
     pub iterations: usize,
     /// Smallest eigenvalue of the stiffness (> 0: a stable rest pose).
     pub min_stiffness: f64,
