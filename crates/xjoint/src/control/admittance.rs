@@ -26,6 +26,9 @@ pub struct Admittance {
 }
 
 impl Admittance {
+    /// The law on the coordinates `outputs`, with the PCTC's `gains` and, per coordinate, the
+    /// desired inertia `m_d` (> 0), damping `d_d` and stiffness `k_d` (>= 0) of seed 000 Eq. 33;
+    /// errors on a wrong length, a non-finite value or a wrong sign, and as [`TaskController::new`].
     pub fn new(
         robot: &Robot,
         outputs: Outputs,

@@ -26,6 +26,10 @@ pub struct ContactSupervisor {
 }
 
 impl ContactSupervisor {
+    /// Switches between `pctc` and `phfmc`, which must control the same coordinates of the same
+    /// robot, PHFMC exactly one by force (the wall normal): contact when the measured force along
+    /// the normal, times `normal_sign` (+1 or -1: the side of the wall the workspace is on),
+    /// exceeds `threshold` [N] (> 0). Errors otherwise.
     pub fn new(pctc: TaskController, phfmc: Phfmc, threshold: f64, normal_sign: f64) -> Result<Self> {
         if !(normal_sign == 1.0 || normal_sign == -1.0) {
             return Err(Error::input("wall_normal_sign", format!("must be +1 or -1, got {normal_sign}")));
@@ -53,6 +57,7 @@ impl ContactSupervisor {
         self.combined[a..].copy_from_slice(self.phfmc.state());
     }
 
+    /// True while the PHFMC is active (contact with the wall).
     pub fn in_contact(&self) -> bool {
         self.in_contact
     }

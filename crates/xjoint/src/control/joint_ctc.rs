@@ -54,6 +54,8 @@ pub struct JointCtc {
 }
 
 impl JointCtc {
+    /// The law for `robot`, with one gain per joint; errors unless the robot is fully actuated
+    /// (n_cables = n_joints + 1), on gains of the wrong length, bad limits or a negative `t_min`.
     pub fn new(robot: &Robot, gains: Gains, limits: TensionLimits, options: JointCtcOptions) -> Result<Self> {
         limits.check()?;
         let (n, nc) = (robot.n_joints(), robot.n_cables());

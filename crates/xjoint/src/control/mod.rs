@@ -19,8 +19,11 @@ use crate::model::{Data, Outputs, Robot, Wrench};
 /// PID gains, one value per controlled coordinate.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Gains {
+    /// Proportional gains K_p [1/s^2].
     pub kp: Vec<f64>,
+    /// Derivative gains K_d [1/s].
     pub kd: Vec<f64>,
+    /// Integral gains K_i [1/s^3].
     pub ki: Vec<f64>,
 }
 
@@ -50,7 +53,9 @@ impl Gains {
 /// What the controller measures.
 #[derive(Clone, Copy, Debug)]
 pub struct Measurement<'a> {
+    /// Measured joint angles [rad].
     pub alpha: &'a [f64],
+    /// Measured joint velocities [rad/s].
     pub alpha_dot: &'a [f64],
     /// Force applied on the robot at the end effector, [f_x, f_y] (or with m_z),
     /// as measured by the sensor in the base frame.
@@ -77,8 +82,11 @@ impl Measurement<'_> {
 /// CTC), and for force control the desired forces.
 #[derive(Clone, Copy, Debug)]
 pub struct Reference<'a> {
+    /// Desired positions of the controlled coordinates (x, y [m], gamma or joint angles [rad]).
     pub q: &'a [f64],
+    /// Desired velocities of the controlled coordinates [m/s or rad/s].
     pub q_dot: &'a [f64],
+    /// Desired accelerations of the controlled coordinates [m/s^2 or rad/s^2].
     pub q_ddot: &'a [f64],
     /// PHFMC: desired force on each force-controlled coordinate [N] (force on the robot).
     pub force: Option<&'a [f64]>,
@@ -120,6 +128,7 @@ impl Diagnostics {
 /// A boxed copy of a controller (one per thread in parallel maps), for every
 /// `Clone` law.
 pub trait BoxedClone {
+    /// A boxed copy of this controller, its state included.
     fn boxed_clone(&self) -> Box<dyn Controller + Send + Sync>;
 }
 
@@ -133,7 +142,9 @@ impl<T: Controller + Clone + Send + Sync + 'static> BoxedClone for T {
 pub trait Controller: BoxedClone {
     /// Size of the internal state.
     fn n_state(&self) -> usize;
+    /// The internal state (`n_state` values).
     fn state(&self) -> &[f64];
+    /// Sets the internal state; errors unless `state` has `n_state` finite values.
     fn set_state(&mut self, state: &[f64]) -> Result<()>;
     /// Zero integrators; the admittance reference restarts at the next reference.
     fn reset(&mut self);
@@ -143,6 +154,7 @@ pub trait Controller: BoxedClone {
     fn output(&mut self, m: &Measurement, r: &Reference) -> Result<&[f64]>;
     /// One control period: integrate the state over dt, then return the output.
     fn step(&mut self, m: &Measurement, r: &Reference, dt: f64) -> Result<&[f64]>;
+    /// What the last output computed.
     fn diagnostics(&self) -> &Diagnostics;
     /// The robot model the law was made for (its own model, which may differ
     /// from the plant's in its parameters, not in its sizes).
@@ -220,6 +232,7 @@ pub enum ControllerKind {
 }
 
 impl ControllerKind {
+    /// Every kind, in the order of the variants.
     pub const ALL: [ControllerKind; 6] = [
         ControllerKind::TaskCtc,
         ControllerKind::Pctc,
@@ -229,6 +242,7 @@ impl ControllerKind {
         ControllerKind::JointCtc,
     ];
 
+    /// The name of the law in scenario files, Python and the CLI, e.g. "task-ctc".
     pub fn name(self) -> &'static str {
         match self {
             ControllerKind::TaskCtc => "task-ctc",
@@ -278,7 +292,9 @@ pub(crate) fn check_controller_robot(ctrl: &dyn Controller, robot: &Robot) -> Re
 /// Tension bounds shared by the laws.
 #[derive(Clone, Debug, PartialEq)]
 pub struct TensionLimits {
+    /// Lowest tension a law returns [N].
     pub f_min: f64,
+    /// Highest tension [N]: the tensions are clamped there; `None`: unbounded.
     pub f_max: Option<f64>,
 }
 

@@ -27,6 +27,9 @@ pub struct TaskController {
 }
 
 impl TaskController {
+    /// `law` on the coordinates `outputs`, with one gain per coordinate; errors unless the robot has
+    /// n_cables = outputs + 1 cables and at least as many joints as outputs, on gains of the wrong
+    /// length or bad limits.
     pub fn new(robot: &Robot, law: TaskLaw, outputs: Outputs, gains: Gains, limits: TensionLimits) -> Result<Self> {
         let core = TaskCore::new(robot, outputs, limits)?;
         let m = outputs.len();

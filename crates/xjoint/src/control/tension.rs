@@ -130,6 +130,7 @@ pub enum UpperBound {
 /// A tension distribution.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Distribution {
+    /// Cable tensions [N], one per cable.
     pub tensions: DVector<f64>,
     /// Internal tension lambda along the null vector (closed form only).
     pub lambda: f64,

@@ -63,6 +63,7 @@ impl Trajectory {
         self.pieces.last().map_or(0.0, |p| p.t0 + p.duration)
     }
 
+    /// Number of coordinates.
     pub fn dim(&self) -> usize {
         self.start.len()
     }
