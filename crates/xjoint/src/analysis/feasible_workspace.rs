@@ -30,6 +30,7 @@ use crate::model::{EquilibriumOptions, Outputs, Robot, Target, Wrench};
 pub struct WorkspaceOptions {
     /// Tension bounds [N] (f_max finite).
     pub f_min: f64,
+    /// Highest tension [N] (finite).
     pub f_max: f64,
     /// The end-effector forces to hold at every point, [f_x, f_y] or [f_x, f_y, m_z]:
     /// the vertices of the force set (none: gravity and the springs only).
@@ -58,6 +59,7 @@ pub fn box_vertices(f_x: f64, f_y: f64) -> Vec<Vec<f64>> {
 /// A workspace map over a grid (row-major over the axes).
 #[derive(Clone, Debug, PartialEq)]
 pub struct WorkspaceMap {
+    /// Number of grid points along each axis.
     pub shape: Vec<usize>,
     /// Every force of the set is held with tensions in [f_min, f_max].
     pub feasible: Vec<bool>,
@@ -338,6 +340,7 @@ pub enum WorkspaceKind {
 }
 
 impl WorkspaceKind {
+    /// The kind's name: "wrench-feasible" or "tension-feasible".
     pub fn name(self) -> &'static str {
         match self {
             WorkspaceKind::WrenchFeasible => "wrench-feasible",

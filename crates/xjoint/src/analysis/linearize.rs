@@ -99,19 +99,29 @@ pub enum Contact {
     /// between it and the tensions is solved at every evaluation, and the model
     /// lives on the constraint manifold (n - 1 joint coordinates), so the
     /// constraint adds no spurious zero poles (seed 000 §III-C, §IV-B-1).
-    Wall { axis: usize },
+    Wall {
+        /// The end-effector coordinate held: 0 = x, 1 = y.
+        axis: usize,
+    },
 }
 
 /// A linear state-space model dx/dt = A x + B u, y = C x + D u (deviations
 /// around an equilibrium), with named states, inputs and outputs.
 #[derive(Clone, Debug, PartialEq)]
 pub struct StateSpace {
+    /// State matrix A (states x states).
     pub a: DMatrix<f64>,
+    /// Input matrix B (states x inputs).
     pub b: DMatrix<f64>,
+    /// Output matrix C (outputs x states).
     pub c: DMatrix<f64>,
+    /// Feedthrough matrix D (outputs x inputs).
     pub d: DMatrix<f64>,
+    /// Names of the states: "alpha{i}" ("xi{i}" on a wall), "alpha_dot{i}" ("xi_dot{i}"), then the controller state "z{i}".
     pub states: Vec<String>,
+    /// Names of the inputs: "q_d{i}", "q_dot_d{i}", "q_ddot_d{i}", the desired forces "f_d{i}", and in free motion "f_ext_x", "f_ext_y".
     pub inputs: Vec<String>,
+    /// Names of the outputs: "x", "y", "gamma", "x_dot", "y_dot", "gamma_dot", the tensions "f{j}", and on a wall "f_contact".
     pub outputs: Vec<String>,
 }
 

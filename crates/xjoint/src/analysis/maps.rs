@@ -106,6 +106,7 @@ impl PointStatus {
 /// A map over the grid, row-major (the last axis fastest).
 #[derive(Clone, Debug, PartialEq)]
 pub struct StabilityMap {
+    /// Number of grid points along each axis (one axis per metamodule).
     pub shape: Vec<usize>,
     /// Largest real part of the closed-loop poles; NaN where not feasible.
     pub max_real: Vec<f64>,
