@@ -83,6 +83,8 @@ pub struct JointAngleEstimator {
 }
 
 impl JointAngleEstimator {
+    /// The estimator for `robot`, at alpha = 0 until [`JointAngleEstimator::start`]; errors when the
+    /// robot has fewer cables than joints.
     pub fn new(robot: &Robot) -> Result<Self> {
         let (n, nc) = (robot.n_joints(), robot.n_cables());
         if nc < n {
@@ -179,7 +181,9 @@ pub fn predict_elongations(
 /// chain of a simulation and for a real robot's raw readings alike.
 #[derive(Clone, Debug)]
 pub struct MotorEncoderEstimate {
+    /// The joint-angle estimator (Eq. 35).
     pub estimator: JointAngleEstimator,
+    /// The elongation predictor (Eq. 58); `None`: x_c = 0.
     pub elongation: Option<ElongationPredictor>,
     theta_dot: Vec<f64>,
     x_c_prev: Vec<f64>,

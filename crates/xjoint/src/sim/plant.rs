@@ -87,11 +87,15 @@ pub enum CableModel {
 /// (an obstacle, seed 001 §5.3). `lower` / `upper` may be infinite.
 #[derive(Clone, Debug, PartialEq)]
 pub struct JointStop {
+    /// Index of the joint (0-based).
     pub joint: usize,
+    /// Lowest free angle [rad]; the stop pushes below it.
     pub lower: f64,
+    /// Highest free angle [rad]; the stop pushes above it.
     pub upper: f64,
     /// [N m/rad] and [N m s/rad].
     pub stiffness: f64,
+    /// Damping of the stop [N m s/rad].
     pub damping: f64,
 }
 
@@ -149,13 +153,16 @@ impl Integrator {
 /// Plant settings.
 #[derive(Clone, Debug, PartialEq, Default)]
 pub struct PlantOptions {
+    /// The integration method of a plant step.
     pub integrator: Integrator,
+    /// Rigid or elastic cables.
     pub cables: CableModel,
     /// Motor dry friction f_s, c_s of the robot (seed 003 Eq. 37).
     pub motor_friction: bool,
     /// Actuator limit: commands are clamped to [0, f_max] (None: only to >= 0;
     /// the robot's own limit is `Robot::f_max`).
     pub f_max: Option<f64>,
+    /// One-sided stops on joint angles (obstacles).
     pub joint_stops: Vec<JointStop>,
 }
 
@@ -368,6 +375,9 @@ pub struct Plant {
 }
 
 impl Plant {
+    /// The plant of `robot` with `options`, its state zero (alpha = 0, at rest) until [`Plant::set_rest`];
+    /// errors on invalid elastic-cable parameters, elastic cables without motor inertia, an
+    /// invalid joint stop or f_max <= 0.
     pub fn new(robot: &Robot, options: PlantOptions) -> Result<Self> {
         let (n, nc) = (robot.n_joints(), robot.n_cables());
         let elastic = match &options.cables {
@@ -446,6 +456,7 @@ impl Plant {
         &self.model.robot
     }
 
+    /// True for elastic cables (motor states in the plant state).
     pub fn is_elastic(&self) -> bool {
         self.model.elastic.is_some()
     }
@@ -519,9 +530,11 @@ impl Plant {
         Ok(Some((out[0], out[1].max(0.0).sqrt())))
     }
 
+    /// Joint angles [rad].
     pub fn alpha(&self) -> &[f64] {
         &self.x[..self.model.n]
     }
+    /// Joint velocities [rad/s].
     pub fn alpha_dot(&self) -> &[f64] {
         &self.x[self.model.n..2 * self.model.n]
     }
@@ -583,6 +596,7 @@ impl Plant {
         Ok(())
     }
 
+    /// Motor commands held [N], after clamping.
     pub fn commands(&self) -> &[f64] {
         &self.commands
     }

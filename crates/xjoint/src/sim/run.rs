@@ -25,10 +25,13 @@ use crate::sim::sensors::{SensorOptions, Sensors};
 /// `normal_sign` (+1: the robot is at x > position, the wall on its left).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Wall {
+    /// x coordinate of the wall in the base frame [m].
     pub position: f64,
+    /// +1 or -1: the side of the wall the workspace is on.
     pub normal_sign: f64,
     /// Contact stiffness [N/m] and damping [N s/m] (seed 000 §VI: finite stiffness).
     pub stiffness: f64,
+    /// Contact damping [N s/m].
     pub damping: f64,
     /// Coulomb friction coefficient along the wall, smoothed over 1 mm/s: a
     /// tangential damping of friction * normal force / (1 mm/s), which the
@@ -40,9 +43,11 @@ pub struct Wall {
 /// moving along `path` ([x, y] of the hand over time).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Hand {
+    /// The hand's position [x, y] [m] over time.
     pub path: Trajectory,
     /// [N/m] and [N s/m].
     pub stiffness: f64,
+    /// Damping of the hand's spring-damper [N s/m].
     pub damping: f64,
 }
 
@@ -55,11 +60,15 @@ pub struct SimOptions {
     pub substeps: usize,
     /// Simulated time [s].
     pub duration: f64,
+    /// A wall at the end effector; `None`: no wall.
     pub wall: Option<Wall>,
     /// Constant force on the end effector (a user's hand) [N].
     pub user_force: Option<[f64; 2]>,
+    /// A user's hand pulling the end effector; `None`: no hand.
     pub hand: Option<Hand>,
+    /// Plant settings.
     pub plant: PlantOptions,
+    /// Sensor settings.
     pub sensors: SensorOptions,
     /// The robot model the sensors estimate with (the motor-encoder estimate
     /// of seed 003 Eq. 35, the encoder inversion, the friction of Eq. 58);
@@ -94,19 +103,25 @@ impl Default for SimOptions {
 /// row-major array of `rows() x width`.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct SimLog {
+    /// Number of joints n.
     pub n_joints: usize,
+    /// Number of cables.
     pub n_cables: usize,
+    /// Time at the start of each control period [s].
     pub t: Vec<f64>,
     /// True joint angles and velocities (n per row).
     pub alpha: Vec<f64>,
+    /// True joint velocities [rad/s] (n per row).
     pub alpha_dot: Vec<f64>,
     /// What the controller was given (measured or estimated), n per row.
     pub alpha_measured: Vec<f64>,
+    /// Joint velocities the controller was given [rad/s], n per row.
     pub alpha_dot_measured: Vec<f64>,
     /// End-effector pose [x, y, gamma].
     pub ee: Vec<f64>,
     /// Reference position of the controlled coordinates (`q_dim` per row).
     pub q_d: Vec<f64>,
+    /// Number of controlled coordinates (the width of `q_d`).
     pub q_dim: usize,
     /// Motor commands from the controller (n_cables per row) [N].
     pub tensions: Vec<f64>,
@@ -114,6 +129,7 @@ pub struct SimLog {
     pub cable_tensions: Vec<f64>,
     /// Motor angles [rad] and cable elongations [m].
     pub theta: Vec<f64>,
+    /// Cable elongations [m] (n_cables per row; zero for rigid cables).
     pub elongation: Vec<f64>,
     /// True force on the end effector (wall + user) [N], 2 per row.
     pub f_ext: Vec<f64>,
@@ -123,15 +139,21 @@ pub struct SimLog {
     pub saturated: Vec<bool>,
     /// Some command clamped by the actuator limit.
     pub clamped: Vec<bool>,
+    /// The contact supervisor was in PHFMC mode during the step.
     pub in_contact: Vec<bool>,
     /// Controller diagnostics: lambda, min cable (-1: none), w and Gamma
     /// (`w_dim`, `gamma_dim` per row: the largest over the run; NaN where a
     /// mode of the contact supervisor has fewer).
     pub lambda: Vec<f64>,
+    /// The cable at its lower bound (-1: none).
     pub min_cable: Vec<i64>,
+    /// Corrected accelerations w, `w_dim` per row.
     pub w: Vec<f64>,
+    /// Width of a row of `w`.
     pub w_dim: usize,
+    /// Torque vectors Gamma given to the tension distribution, `gamma_dim` per row.
     pub gamma: Vec<f64>,
+    /// Width of a row of `gamma`.
     pub gamma_dim: usize,
     w_len: Vec<u8>,
     gamma_len: Vec<u8>,
@@ -140,6 +162,7 @@ pub struct SimLog {
 }
 
 impl SimLog {
+    /// Number of control periods logged.
     pub fn rows(&self) -> usize {
         self.t.len()
     }

@@ -14,7 +14,9 @@ use crate::sim::plant::ElasticCables;
 /// Coefficients of one second-order section (a0 = 1), direct form II transposed.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Biquad {
+    /// Numerator coefficients b0, b1, b2.
     pub b: [f64; 3],
+    /// Denominator coefficients a0 = 1, a1, a2.
     pub a: [f64; 3],
 }
 
@@ -23,12 +25,15 @@ pub struct Biquad {
 /// `scipy.signal.butter(3, cutoff, fs=...)`), over several channels.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Butterworth3 {
+    /// The second-order section, then the first-order one (b2 = a2 = 0).
     pub sections: [Biquad; 2],
     /// Per channel, per section, the two delay states.
     state: Vec<[[f64; 2]; 2]>,
 }
 
 impl Butterworth3 {
+    /// The filter of cutoff `cutoff_hz` [Hz] at `sample_rate_hz` [Hz] over `channels` channels, states zero;
+    /// errors unless the cutoff is in (0, sample_rate_hz / 2).
     pub fn new(cutoff_hz: f64, sample_rate_hz: f64, channels: usize) -> Result<Self> {
         if !(cutoff_hz > 0.0 && cutoff_hz.is_finite() && sample_rate_hz.is_finite() && cutoff_hz < sample_rate_hz / 2.0) {
             return Err(Error::input(
@@ -79,6 +84,7 @@ pub struct Noise {
 }
 
 impl Noise {
+    /// A generator seeded with `seed` (equal seeds give equal sequences).
     pub fn new(seed: u64) -> Self {
         Noise { state: seed, spare: None }
     }
@@ -121,12 +127,18 @@ pub enum JointSource {
     /// cable tension t_c = f - friction, as in Eq. 54, where the paper prints
     /// k + lambda f (not in the paper; closer to the plant when the friction is
     /// not small against k / lambda).
-    MotorEncoders { elastic: Option<ElasticCables>, stiffness_at_tension: bool },
+    MotorEncoders {
+        /// The cable parameters of Eq. 58; `None`: x_c = 0.
+        elastic: Option<ElasticCables>,
+        /// Eq. 58 with the stiffness at the cable tension t_c (see above).
+        stiffness_at_tension: bool,
+    },
 }
 
 /// Sensor settings. The default is ideal: exact angles, velocities and force.
 #[derive(Clone, Debug, PartialEq, Default)]
 pub struct SensorOptions {
+    /// Where the controller's joint angles come from.
     pub joints: JointSource,
     /// Joint encoder resolution [rad] (Heidenhain ECI 1119: 2 pi / 2^19).
     pub joint_resolution: f64,
@@ -139,6 +151,7 @@ pub struct SensorOptions {
     pub force_noise: f64,
     /// Low-pass on the measured force (None: unfiltered).
     pub force_filter_hz: Option<f64>,
+    /// Seed of the force-noise generator.
     pub seed: u64,
 }
 
@@ -163,6 +176,7 @@ pub struct Sensors {
     started: bool,
     /// Measured (estimated) joint angles and velocities.
     pub alpha: Vec<f64>,
+    /// Measured (estimated) joint velocities [rad/s].
     pub alpha_dot: Vec<f64>,
     previous: Vec<f64>,
     /// Measured force [f_x, f_y].
@@ -176,6 +190,9 @@ pub struct Sensors {
 }
 
 impl Sensors {
+    /// Sensors sampling every `period` [s], estimating with `robot`'s model; errors on a negative or
+    /// non-finite resolution or noise, a filter cutoff outside (0, half the sampling rate), or motor
+    /// encoders on a robot with fewer cables than joints or with cable parameters Eq. 58 rejects.
     pub fn new(robot: &Robot, options: SensorOptions, period: f64) -> Result<Self> {
         let (n, nc) = (robot.n_joints(), robot.n_cables());
         for (name, v) in [
