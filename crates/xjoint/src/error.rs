@@ -6,31 +6,62 @@
 pub enum Error {
     /// A robot description could not be read (TOML syntax, wrong type, unknown key).
     #[error("could not read robot description{}: {message}", origin_suffix(.origin))]
-    Parse { origin: String, message: String },
+    Parse {
+        /// The file (or text) read, as the caller named it; empty when unnamed.
+        origin: String,
+        /// What the TOML reader or the file system reported.
+        message: String,
+    },
 
     /// A robot description was read but one of its values is not acceptable.
     #[error("invalid robot description: {field}: {reason}")]
-    Invalid { field: String, reason: String },
+    Invalid {
+        /// The field as written in a file, e.g. `geometry.pulley_radius` or `friction.f_s[2]`.
+        field: String,
+        /// Why the value is not acceptable.
+        reason: String,
+    },
 
     /// A run-time input (joint angles, tensions, ...) has the wrong size or value.
     #[error("bad input: {quantity}: {reason}")]
-    Input { quantity: String, reason: String },
+    Input {
+        /// The input at fault, e.g. `alpha` or `tensions[3]`.
+        quantity: String,
+        /// What is wrong with it (size, value).
+        reason: String,
+    },
 
     /// A computation produced a non-finite number or met a singular matrix.
     #[error("numerical failure: {quantity}: {reason}")]
-    Numerical { quantity: String, reason: String },
+    Numerical {
+        /// The quantity being computed, e.g. `mass matrix`.
+        quantity: String,
+        /// What went wrong.
+        reason: String,
+    },
 
     /// No tensions satisfy the equations and the bounds.
     #[error("infeasible tensions: {reason}")]
-    Infeasible { reason: String },
+    Infeasible {
+        /// Why no tensions exist: the bound or the equation that cannot be met.
+        reason: String,
+    },
 
     /// A long computation was stopped by its caller ([`crate::Interrupt`]).
     #[error("interrupted: {what}")]
-    Interrupted { what: String },
+    Interrupted {
+        /// The computation that stopped, e.g. `simulation`.
+        what: String,
+    },
 
     /// No preset of that name is built in.
     #[error("unknown preset '{name}'; the presets are: {known}")]
-    UnknownPreset { name: String, known: String },
+    UnknownPreset {
+        /// The name asked for.
+        name: String,
+        /// The built-in presets' names, comma-separated.
+        known: String,
+    },
 }
 
 fn origin_suffix(origin: &str) -> String {

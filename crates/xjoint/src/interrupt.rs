@@ -22,6 +22,7 @@ struct Shared {
 pub struct Interrupt(Arc<Shared>);
 
 impl Interrupt {
+    /// A flag not set, with no progress.
     pub fn new() -> Self {
         Interrupt::default()
     }
@@ -37,6 +38,7 @@ impl Interrupt {
         self.0.stop.store(true, Ordering::Relaxed);
     }
 
+    /// True once [`Interrupt::interrupt`] was called or the deadline, if any, has passed.
     pub fn is_set(&self) -> bool {
         self.0.stop.load(Ordering::Relaxed) || self.0.deadline.is_some_and(|d| Instant::now() >= d)
     }
