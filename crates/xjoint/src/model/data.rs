@@ -68,7 +68,7 @@ pub struct Data {
 }
 
 impl Data {
-    /// Buffers sized for `robot`, all zero: nothing evaluated yet.
+    /// Buffers sized for `robot`; nothing evaluated yet.
     pub fn new(robot: &Robot) -> Self {
         let n = robot.n_joints();
         let nc = robot.n_cables();
