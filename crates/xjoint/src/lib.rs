@@ -15,6 +15,8 @@
 //! Conventions: SI units and radians; base frame x right, y up; positive
 //! alpha bends a joint to the left (-x); Z[i, j] = -d l_j / d alpha_i.
 
+#![warn(missing_docs)]
+
 /// Evaluates `$body` with the constant `$N` equal to the number of joints `$n`
 /// when the code is compiled for that size (2, 3, 4 or 6 joints, the presets'),
 /// else with `$N = 0`, the general loops (see `model::evaluate::joint_count`). With N
