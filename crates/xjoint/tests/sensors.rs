@@ -110,3 +110,14 @@ fn motor_encoders_give_the_joint_angles_at_first_order_in_the_step() {
     let order = (coarse / fine).log2();
     assert!((order - 1.0).abs() < 0.2, "errors {coarse} and {fine}: order {order}, not 1");
 }
+
+#[test]
+fn a_period_that_is_not_finite_and_positive_is_refused_by_name() {
+    let robot = presets::load("4j3c-force").unwrap();
+    for period in [0.0, -1e-3, f64::NAN, f64::INFINITY] {
+        match Sensors::new(&robot, SensorOptions::default(), period) {
+            Err(e) => assert_eq!(e.field(), "period", "{e}"),
+            Ok(_) => panic!("period {period} was accepted"),
+        }
+    }
+}

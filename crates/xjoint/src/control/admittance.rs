@@ -61,7 +61,8 @@ impl Admittance {
         })
     }
 
-    /// The admittance reference (q_r, q_r_dot).
+    /// The admittance reference position q_r (one value per controlled coordinate; its rate
+    /// q_r_dot follows it in the state).
     pub fn reference_position(&self) -> &[f64] {
         &self.reference_state[..self.m_d.len()]
     }

@@ -34,17 +34,14 @@ impl ContactSupervisor {
         if !(normal_sign == 1.0 || normal_sign == -1.0) {
             return Err(Error::input("wall_normal_sign", format!("must be +1 or -1, got {normal_sign}")));
         }
-        if !(threshold >= 0.0 && threshold.is_finite()) {
-            return Err(Error::input("contact_threshold", format!("must be finite and >= 0, got {threshold}")));
+        if !(threshold > 0.0 && threshold.is_finite()) {
+            return Err(Error::input("contact_threshold", format!("must be finite and > 0, got {threshold}")));
         }
         if phfmc.force.len() != 1 {
             return Err(Error::input("force_outputs", "the supervisor needs exactly one force-controlled coordinate"));
         }
         if pctc.core.outputs != phfmc.core.outputs || pctc.core.robot != phfmc.core.robot {
             return Err(Error::input("controller", "the supervisor's PCTC and PHFMC must control the same coordinates of the same robot"));
-        }
-        if !(threshold > 0.0) {
-            return Err(Error::input("contact_threshold", format!("must be > 0, got {threshold}")));
         }
         let normal = phfmc.force[0];
         let combined = vec![0.0; pctc.n_state() + phfmc.n_state()];

@@ -79,7 +79,7 @@ impl Robot {
         Ok(())
     }
 
-    /// [`Robot::capstan_transmission_into`], allocating (n x n_cables, row-major rows).
+    /// [`Robot::capstan_transmission_into`], allocating: an n x n_cables matrix, column j for cable j.
     pub fn capstan_transmission(&self, alpha: &[f64], alpha_dot: &[f64], sliding: Sliding) -> Result<nalgebra::DMatrix<f64>> {
         crate::error::check_vector("alpha_dot", alpha_dot, self.n_joints)?;
         let mut data = self.create_data();

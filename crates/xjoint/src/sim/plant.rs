@@ -538,7 +538,8 @@ impl Plant {
     pub fn alpha_dot(&self) -> &[f64] {
         &self.x[self.model.n..2 * self.model.n]
     }
-    /// The whole state [alpha, alpha_dot, (theta, theta_dot)].
+    /// The whole state [alpha, alpha_dot, (theta, theta_dot), (z)]: the motors of elastic
+    /// cables, LuGre's bristle deflections.
     pub fn state(&self) -> &[f64] {
         &self.x
     }

@@ -181,7 +181,7 @@ pub struct Sensors {
     previous: Vec<f64>,
     /// Measured force [f_x, f_y].
     pub force: [f64; 2],
-    /// Motor encoder readings and the estimator's elongations (Eq. 58).
+    /// Motor encoder readings [rad] (the estimator's elongations, Eq. 58, are its own).
     pub theta: Vec<f64>,
     theta_prev: Vec<f64>,
     d_theta: Vec<f64>,
@@ -190,7 +190,7 @@ pub struct Sensors {
 }
 
 impl Sensors {
-    /// Sensors sampling every `period` [s], estimating with `robot`'s model; errors on a negative or
+    /// Sensors sampling every `period` [s] (finite, > 0), estimating with `robot`'s model; errors on a negative or
     /// non-finite resolution or noise, a filter cutoff outside (0, half the sampling rate), or motor
     /// encoders on a robot with fewer cables than joints or with cable parameters Eq. 58 rejects.
     pub fn new(robot: &Robot, options: SensorOptions, period: f64) -> Result<Self> {
@@ -210,6 +210,9 @@ impl Sensors {
             }
             _ => None,
         };
+        if !(period > 0.0 && period.is_finite()) {
+            return Err(Error::input("period", format!("must be finite and > 0, got {period}")));
+        }
         let rate = 1.0 / period;
         let make = |fc: Option<f64>, ch: usize, field: &str| -> Result<Option<Butterworth3>> {
             fc.map(|f| {
