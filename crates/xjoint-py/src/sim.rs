@@ -7,7 +7,9 @@ use xjoint::sim::plant::{CableModel, ElasticCables, Integrator, JointStop, Plant
 use xjoint::sim::sensors::{JointSource, SensorOptions};
 use xjoint::sim::ElongationPredictor;
 
-use crate::{guard, input, to_py, PyController, PyRobot, PyTrajectory};
+use crate::control::{PyController, PyTrajectory};
+use crate::errors::{guard, input, interruptible, to_py};
+use crate::model::PyRobot;
 
 fn bytes<'py>(py: Python<'py>, v: &[f64]) -> Bound<'py, PyBytes> {
     let mut out = Vec::with_capacity(8 * v.len());
@@ -405,7 +407,7 @@ pub(crate) fn simulate<'py>(
         let mut inner = controller.write()?;
         let ctrl = inner.as_mut();
         let traj = &trajectory.inner;
-        let log = crate::interruptible(py, &interrupt, progress.as_ref(), || {
+        let log = interruptible(py, &interrupt, progress.as_ref(), || {
             xjoint::sim::simulate(r, ctrl, traj, force_reference.as_deref(), &alpha0, &options)
         })?;
         let out = PyDict::new(py);
