@@ -89,7 +89,7 @@ pub type Result<T> = std::result::Result<T, Error>;
 /// passing case is inlined (with a length known at the call, the test unrolls);
 /// the error is built out of line.
 #[inline(always)]
-pub(crate) fn check_vector(quantity: &str, values: &[f64], expected_len: usize) -> Result<()> {
+pub fn check_vector(quantity: &str, values: &[f64], expected_len: usize) -> Result<()> {
     if values.len() == expected_len && all_finite(values) {
         return Ok(());
     }

@@ -3,6 +3,7 @@
 //! reusable [`Data`] (the model/data split of Pinocchio and MuJoCo).
 //!
 //! - `spec`: the file format (serde), unknown keys rejected;
+//! - `parameters`: every resolved parameter of a robot, defaults applied ([`Robot::parameters`]);
 //! - `robot`: validation with field-naming messages, the immutable model;
 //! - `presets`: the papers' robots (compiled in from `robots/*.toml`) and generated chains;
 //! - `replace`: a modified copy of a robot ([`Robot::replace`]), validated again;
@@ -27,6 +28,7 @@ mod evaluate;
 pub mod friction;
 pub mod joint;
 pub mod kinematics;
+pub mod parameters;
 pub mod presets;
 pub mod pulleys;
 pub mod replace;
@@ -42,6 +44,7 @@ pub use data::Data;
 pub(crate) use evaluate::joint_count;
 pub use joint::{alpha_from_encoder, JointGeometry, D2};
 pub use kinematics::Outputs;
+pub use parameters::Parameters;
 pub use pulleys::{CableContact, CablePath, PulleyContact};
 pub use replace::{ParameterValue, REPLACEABLE};
 pub use robot::{Cable, Elasticity, InertiaModel, Robot, MAX_CABLES, MAX_JOINTS};

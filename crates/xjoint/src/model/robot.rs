@@ -456,6 +456,14 @@ impl Robot {
     pub fn ee_mass(&self) -> f64 {
         self.ee_mass
     }
+    pub fn ee_inertia(&self) -> f64 {
+        self.ee_inertia
+    }
+    /// A hash of the description, equal for equal robots (`==` compares it too): what a
+    /// hash table of robots may key on. Stable within a process, not across Rust versions.
+    pub fn fingerprint(&self) -> u64 {
+        self.fingerprint
+    }
     pub fn k_left(&self) -> &[f64] {
         &self.k_left
     }

@@ -329,9 +329,21 @@ fn zero_per_item() -> PerItem {
     PerItem::Same(0.0)
 }
 
+/// How many robot descriptions [`RobotSpec::from_toml_str`] has parsed in this process.
+static TOML_PARSES: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+
+/// How many robot descriptions have been parsed from TOML text in this process (every robot
+/// read from a file, a string or a preset): a test hook showing which calls parse and which
+/// reuse a validated robot (copies, pickles, `replace`).
+pub fn toml_parses() -> usize {
+    TOML_PARSES.load(std::sync::atomic::Ordering::Relaxed)
+}
+
 impl RobotSpec {
-    /// Reads a description from TOML text; `origin` names the file in messages.
+    /// Reads a description from TOML text; `origin` names the file in messages. The one
+    /// parser of robot descriptions (counted by [`toml_parses`]).
     pub fn from_toml_str(text: &str, origin: &str) -> crate::Result<Self> {
+        TOML_PARSES.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
         toml::from_str(text).map_err(|e| crate::Error::Parse { origin: origin.to_string(), message: e.to_string().trim_end().to_string() })
     }
 
