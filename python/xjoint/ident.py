@@ -313,7 +313,7 @@ def _smooth_sign(c_s: float, theta_dot: ArrayLike) -> Array:
     """(2/pi) atan(c_s theta'), the regressor of the dry friction (seed 003 Eq. 37), from the
     core's one friction law (``model/friction.rs``), in the shape of ``theta_dot``."""
     v = np.asarray(theta_dot, dtype=float)
-    return np.asarray(_native.dry_friction_sign(float(c_s), v.ravel().tolist()), dtype=float).reshape(v.shape)
+    return _native.dry_friction_sign(float(c_s), v.ravel()).reshape(v.shape)
 
 
 def _names(prefix: str, nc: int) -> list[str]:
@@ -452,7 +452,7 @@ def identify_motor_friction(robot: Robot, s: Samples, law: str = "stribeck", *,
         return robot.replace(motor_friction_model=law, stribeck_velocity=float(x[-1]), **groups)
 
     def residual(x: Array) -> Array:
-        friction = np.asarray(robot_of(x)._native.motor_friction_along(t.tolist(), rates.tolist()))
+        friction = robot_of(x)._native.motor_friction_along(t, rates)
         return (np.einsum("kij,kj->ki", z, friction) - y).reshape(-1)
 
     if law == "stribeck" or start is None:
@@ -476,7 +476,7 @@ def identify_motor_friction(robot: Robot, s: Samples, law: str = "stribeck", *,
 def _stribeck_residual(robot: Robot, z: Array, y: Array, t: Array, rates: Array, x: Array, nc: int) -> Array:
     groups = {key: x[k * nc:(k + 1) * nc].tolist() for k, key in enumerate(STRIBECK_PARAMETERS)}
     r = robot.replace(motor_friction_model="stribeck", stribeck_velocity=float(x[-1]), **groups)
-    friction = np.asarray(r._native.motor_friction_along(t.tolist(), rates.tolist()))
+    friction = r._native.motor_friction_along(t, rates)
     return (np.einsum("kij,kj->ki", z, friction) - y).reshape(-1)
 
 
@@ -486,8 +486,7 @@ def friction_reconstruction(robot: Robot, s: Samples, *, slow_below: float = 2.0
     alpha'' + c + g) [N m] over all samples, and over the slow ones, where some motor turns
     slower than ``slow_below`` [rad/s]."""
     z, y = _dynamics_rows(robot, s, with_elongation=False)
-    friction = np.asarray(robot._native.motor_friction_along(np.asarray(s.t, dtype=float).tolist(),
-                                                            np.asarray(s.theta_dot, dtype=float).tolist()))
+    friction = robot._native.motor_friction_along(s.t, s.theta_dot)
     error = np.linalg.norm(np.einsum("kij,kj->ki", z, friction) - y, axis=1)
     slow = np.abs(np.asarray(s.theta_dot)).min(axis=1) < slow_below
     if not slow.any():
@@ -580,9 +579,9 @@ def predicted_elongation(robot: Robot, t: ArrayLike, theta: ArrayLike, f: ArrayL
     if np.any(c_a <= 0.0):
         raise IdentificationError("c_a: Eq. 58 divides by the damping; every c_a must be > 0")
     # the estimator of the simulation's sensors (crates/xjoint/src/sim/estimator.rs), offline
-    x = _native.predict_elongations(robot._native, t.tolist(), theta.tolist(), f.tolist(), k=k.tolist(), lambda_=lam.tolist(),
-                                    c_a=c_a.tolist(), f_s=f_s.tolist(), stiffness_at_tension=stiffness_at_tension)
-    return np.asarray(x, dtype=float).reshape(len(t), nc)
+    x = _native.predict_elongations(robot._native, t, theta, f, k=k, lambda_=lam, c_a=c_a, f_s=f_s,
+                                    stiffness_at_tension=stiffness_at_tension)
+    return x.reshape(len(t), nc)
 
 
 def reconstruct_alpha(robot: Robot, theta: ArrayLike, x_c: ArrayLike | None = None, *, method: str = "pseudo-inverse",
@@ -610,8 +609,7 @@ def reconstruct_alpha(robot: Robot, theta: ArrayLike, x_c: ArrayLike | None = No
     out = np.empty((len(theta), n))
     if method == "pseudo-inverse":
         # the estimator of the simulation's sensors (crates/xjoint/src/sim/estimator.rs), offline
-        rows = _native.estimate_joint_angles(robot._native, start.tolist(), theta.tolist(), None if x_c is None else x.tolist())
-        return np.asarray(rows, dtype=float).reshape(len(theta), n)
+        return _native.estimate_joint_angles(robot._native, start, theta, None if x_c is None else x).reshape(len(theta), n)
     if method != "triangular":
         raise IdentificationError(f"method: expected 'pseudo-inverse' or 'triangular', got {method!r}")
     order = tuple(range(n)) if cables is None else tuple(cables)

@@ -26,16 +26,62 @@ from numpy.typing import ArrayLike, NDArray
 from . import _native
 from ._native import XjointError
 from ._progress import Progress, reporter
-from .errors import PythonLayerError, count
+from .errors import count
 from .statics import Equilibrium, Projection, RestPose, equilibrium_from_native, parse_target
 
 Array = NDArray[np.float64]
 
-def _vec(x: ArrayLike, name: str) -> list[float]:
-    a = np.asarray(x, dtype=float)
-    if a.ndim != 1:
-        raise PythonLayerError(f"{name}: expected a 1-D array, got shape {a.shape}")
-    return a.tolist()
+Evaluation = _native.Evaluation
+"""Everything one evaluation of the model gives at (alpha, alpha_dot) (see :meth:`Robot.evaluate`):
+``mass`` (M: bars, end effector and reflected motor inertia), ``bias`` (d in M alpha_ddot + d =
+Z f + J^T f_q: ``coriolis`` + ``potential_gradient`` + ``friction``), ``potential_energy``,
+``lengths``, ``z``, ``z_dot_t_alpha_dot``, ``ee``, ``jacobian`` (rows x, y, gamma) and
+``jacobian_dot_alpha_dot``, NumPy arrays made by the core's bindings; ``evaluate(..., out=ev)``
+writes a new evaluation into the same arrays."""
+
+
+@dataclass(frozen=True)
+class RobotParameters:
+    """Every parameter of a robot as the core resolved it (defaults applied), for exporters
+    (:meth:`Robot.parameters`). SI units and radians; the arrays are read-only, one value per
+    joint from the base (per cable for ``f_s`` and ``capstan_mu``)."""
+
+    n_joints: int
+    n_cables: int
+    diagonal_length: float
+    short_length: float
+    pulley_radius: float
+    base_angle: float
+    """Orientation of the base bar [rad] (from ``base_angle`` or ``base_angle_deg``; default 0)."""
+    gravity: Array
+    """[g_x, g_y] in the base frame [m/s^2]."""
+    alpha_limit: float
+    """Joint range |alpha| <= alpha_limit [rad]."""
+    left_diagonal_mass: Array
+    right_diagonal_mass: Array
+    short_bar_mass: float
+    inertia_model: str
+    """ "rod" (uniform slender bars) or "point" (masses at the bar centres)."""
+    ee_offset: float
+    ee_mass: float
+    ee_inertia: float
+    k_left: Array
+    k_right: Array
+    free_length_left: Array
+    free_length_right: Array
+    f_v: float
+    """Viscous friction of the pivots [N m s/rad]."""
+    motor_inertia: float
+    gear_ratio: float
+    drum_radius: float
+    reflected_inertia: float
+    """The motor inertia reflected on each cable, motor_inertia (gear_ratio / drum_radius)^2 [kg]."""
+    f_min: float
+    f_max: float | None
+    """The motors' tension limit [N]; None when unbounded."""
+    f_s: Array
+    c_s: float
+    capstan_mu: Array
 
 
 @dataclass(frozen=True)
@@ -71,27 +117,6 @@ class PulleyContact:
         return bool(self.touched.all())
 
 
-@dataclass(frozen=True)
-class Evaluation:
-    """Everything one evaluation of the model gives at (alpha, alpha_dot)."""
-
-    mass: Array
-    """Inertia matrix M (bars, end effector and reflected motor inertia)."""
-    bias: Array
-    """d in M alpha_ddot + d = Z f + J^T f_q: Coriolis + potential gradient + friction."""
-    coriolis: Array
-    potential_gradient: Array
-    friction: Array
-    potential_energy: float
-    lengths: Array
-    z: Array
-    z_dot_t_alpha_dot: Array
-    ee: Array
-    jacobian: Array
-    """Rows x, y, gamma."""
-    jacobian_dot_alpha_dot: Array
-
-
 def _plain(value: Any) -> Any:
     """Converts a replace() value to plain data for the core (NumPy to lists, numbers as floats)."""
     if isinstance(value, np.ndarray):
@@ -111,12 +136,32 @@ class Robot:
     Build one with :meth:`preset`, :meth:`from_toml` or :meth:`from_toml_string`;
     :meth:`replace` gives a modified copy. Angles are radians, lengths metres.
     Immutable, it may be shared between threads (its long calls release the GIL).
+    Two robots are ``==`` when every parameter is equal (the core's comparison), and hash
+    alike then: a robot may key a dict. A pickle holds the validated description (no TOML
+    text: unpickling validates it again, cheaply); copies are the robot itself.
     """
 
     __slots__ = ("_native",)
 
     def __init__(self, native: _native.Robot):
         self._native = native
+
+    def __eq__(self, other: object) -> bool:
+        if not isinstance(other, Robot):
+            return NotImplemented
+        return self._native == other._native
+
+    def __hash__(self) -> int:
+        return hash(self._native)
+
+    def __reduce__(self) -> tuple[Any, ...]:
+        return (Robot, (self._native,))
+
+    def __copy__(self) -> Robot:
+        return self
+
+    def __deepcopy__(self, memo: dict[int, Any]) -> Robot:
+        return self
 
     # ---- construction -------------------------------------------------
     @classmethod
@@ -158,6 +203,21 @@ class Robot:
     def description(self) -> dict[str, Any]:
         """The description as a nested dict (as read from TOML)."""
         return tomllib.loads(self._native.to_toml())
+
+    def parameters(self) -> RobotParameters:
+        """Every parameter the model computes with, defaults applied by the core (what an
+        exporter needs: geometry, masses, springs, friction, actuation), without reading the
+        description again.
+
+        >>> p = Robot.preset("2j2c").parameters()
+        >>> p.n_joints, p.k_left.shape
+        (2, (2,))
+        """
+        raw = self._native.parameters()
+        for value in raw.values():
+            if isinstance(value, np.ndarray):
+                value.flags.writeable = False
+        return RobotParameters(**raw)
 
     def replace(self, **changes: Any) -> Robot:
         """A modified copy, validated again. Keywords: ``f_v``, ``gravity``,
@@ -239,32 +299,31 @@ class Robot:
         return f"Robot({self.name!r}, n_joints={self.n_joints}, n_cables={self.n_cables})"
 
     # ---- evaluation ---------------------------------------------------
-    def _alpha(self, alpha: ArrayLike) -> list[float]:
-        return _vec(alpha, "alpha")
+    # Vectors go to the core as they are: a float64 array is read in place, a list or an array
+    # of another type is converted there; a wrong shape or length is an XjointError naming it.
+    # ``out=``: a C-contiguous float64 array of the result's shape, written and returned.
+    def evaluate(self, alpha: ArrayLike, alpha_dot: ArrayLike | None = None, *,
+                 out: Evaluation | None = None) -> Evaluation:
+        """Kinematics, cables and dynamics in one call (``alpha_dot`` None: at rest). With
+        ``out`` (an earlier :class:`Evaluation` of this robot) its arrays are rewritten in
+        place and it is returned: a loop allocates nothing."""
+        return self._native.evaluate(alpha, alpha_dot, out=out)
 
-    def evaluate(self, alpha: ArrayLike, alpha_dot: ArrayLike | None = None) -> Evaluation:
-        """Kinematics, cables and dynamics in one call."""
-        a = self._alpha(alpha)
-        v = [0.0] * len(a) if alpha_dot is None else _vec(alpha_dot, "alpha_dot")
-        raw = self._native.evaluate(a, v)
-        arrays: dict[str, Any] = {k: (val if isinstance(val, float) else np.asarray(val, dtype=float)) for k, val in raw.items()}
-        return Evaluation(**arrays)
-
-    def end_effector(self, alpha: ArrayLike) -> Array:
+    def end_effector(self, alpha: ArrayLike, *, out: Array | None = None) -> Array:
         """End-effector pose [x, y, gamma] (m, m, rad), offset h_o included."""
-        return np.asarray(self._native.end_effector(self._alpha(alpha)))
+        return self._native.end_effector(alpha, out=out)
 
-    def jacobian(self, alpha: ArrayLike, outputs: str = "xy") -> Array:
+    def jacobian(self, alpha: ArrayLike, outputs: str = "xy", *, out: Array | None = None) -> Array:
         """Jacobian of the chosen coordinates ("x", "y", "g" for gamma), rows in that order."""
-        return np.asarray(self._native.jacobian(self._alpha(alpha), outputs), dtype=float)
+        return self._native.jacobian(alpha, outputs, out=out)
 
     def jacobian_dot_times(self, alpha: ArrayLike, alpha_dot: ArrayLike, outputs: str = "xy") -> Array:
         """dJ/dt * alpha_dot for the chosen coordinates."""
-        return np.asarray(self._native.jacobian_dot_times(self._alpha(alpha), _vec(alpha_dot, "alpha_dot"), outputs), dtype=float)
+        return self._native.jacobian_dot_times(alpha, alpha_dot, outputs)
 
-    def cable_lengths(self, alpha: ArrayLike) -> Array:
+    def cable_lengths(self, alpha: ArrayLike, *, out: Array | None = None) -> Array:
         """Variable part of every cable length (m), seed 003 Eqs. 8-19."""
-        return np.asarray(self._native.cable_lengths(self._alpha(alpha)))
+        return self._native.cable_lengths(alpha, out=out)
 
     @property
     def pulley_contact_model(self) -> str:
@@ -285,9 +344,8 @@ class Robot:
         assumption is violated.
         """
         out = []
-        for cable, (pulleys, touched, wraps) in zip(self.cables, self._native.pulley_contact(self._alpha(alpha)), strict=True):
-            where = [(int(level), side) for level, side in pulleys]
-            out.append(PulleyContact(cable, where, np.asarray(touched, dtype=bool), np.asarray(wraps)))
+        for cable, (pulleys, touched, wraps) in zip(self.cables, self._native.pulley_contact(alpha), strict=True):
+            out.append(PulleyContact(cable, [(int(level), side) for level, side in pulleys], touched, wraps))
         return out
 
     def cable_matrix(self, alpha: ArrayLike) -> Array:
@@ -296,7 +354,7 @@ class Robot:
 
     def motor_angles(self, alpha: ArrayLike) -> Array:
         """Motor angles of inextensible cables, zero at alpha = 0 (seed 003 Eq. 20)."""
-        return np.asarray(self._native.motor_angles(self._alpha(alpha)))
+        return self._native.motor_angles(alpha)
 
     def mass_matrix(self, alpha: ArrayLike) -> Array:
         """Inertia matrix M(alpha), reflected motor inertia included (seed 003 Eq. 24)."""
@@ -308,34 +366,31 @@ class Robot:
 
     def potential_energy(self, alpha: ArrayLike) -> float:
         """Gravity and spring potential energy (J)."""
-        return self._native.potential_energy(self._alpha(alpha))
+        return self._native.potential_energy(alpha)
 
     def kinetic_energy(self, alpha: ArrayLike, alpha_dot: ArrayLike) -> float:
         """1/2 alpha_dot^T M alpha_dot, motors included (J)."""
-        return self._native.kinetic_energy(self._alpha(alpha), _vec(alpha_dot, "alpha_dot"))
+        return self._native.kinetic_energy(alpha, alpha_dot)
 
     def forward_dynamics(
-        self, alpha: ArrayLike, alpha_dot: ArrayLike, tensions: ArrayLike, f_ext: ArrayLike | None = None
+        self, alpha: ArrayLike, alpha_dot: ArrayLike, tensions: ArrayLike, f_ext: ArrayLike | None = None, *,
+        out: Array | None = None,
     ) -> Array:
         """alpha_ddot = M^-1 (Z f + J^T f_q - d); f_ext = [f_x, f_y] or [f_x, f_y, m_z] at the end effector."""
-        fe = None if f_ext is None else _vec(f_ext, "f_ext")
-        return np.asarray(
-            self._native.forward_dynamics(self._alpha(alpha), _vec(alpha_dot, "alpha_dot"), _vec(tensions, "tensions"), fe)
-        )
+        return self._native.forward_dynamics(alpha, alpha_dot, tensions, f_ext, out=out)
 
-    def inverse_dynamics(self, alpha: ArrayLike, alpha_dot: ArrayLike, alpha_ddot: ArrayLike) -> Array:
+    def inverse_dynamics(self, alpha: ArrayLike, alpha_dot: ArrayLike, alpha_ddot: ArrayLike, *,
+                         out: Array | None = None) -> Array:
         """Joint torques M alpha_ddot + d that the cables (and external force) must supply."""
-        return np.asarray(
-            self._native.inverse_dynamics(self._alpha(alpha), _vec(alpha_dot, "alpha_dot"), _vec(alpha_ddot, "alpha_ddot"))
-        )
+        return self._native.inverse_dynamics(alpha, alpha_dot, alpha_ddot, out=out)
 
     def joint_geometry(self, alpha: ArrayLike) -> list[dict[str, Array]]:
         """Per joint: h, l_left, l_right, phi, psi as arrays [value, d/dalpha, d2/dalpha2]."""
-        return [{k: np.asarray(v) for k, v in g.items()} for g in self._native.joint_geometry(self._alpha(alpha))]
+        return [{k: np.asarray(v) for k, v in g.items()} for g in self._native.joint_geometry(alpha)]
 
     def joint_points(self, alpha: ArrayLike) -> Array:
         """World coordinates of the bar tips, shape (n_joints, 4, 2): A, B (base), C, D (top)."""
-        return np.asarray(self._native.joint_points(self._alpha(alpha)))
+        return self._native.joint_points(alpha)
 
     # ---- statics ------------------------------------------------------
     def rest_pose(self, start: ArrayLike | None = None, *, progress: Progress = None) -> Array:
@@ -348,10 +403,9 @@ class Robot:
         Ctrl-C stops it (KeyboardInterrupt); ``progress`` (True for a bar on stderr, or
         ``progress(done, total)``) follows its iterations against their cap of 300, which
         it usually stops short of (a 200-joint chain takes about 0.15 s per iteration)."""
-        s = None if start is None else self._alpha(start)
         with reporter(progress, "rest pose") as report:
-            alpha, residual, iterations, kmin = self._native.rest_pose(s, progress=report)
-        return RestPose(np.asarray(alpha), residual, iterations, kmin)
+            alpha, residual, iterations, kmin = self._native.rest_pose(start, progress=report)
+        return RestPose(alpha, residual, iterations, kmin)
 
     def equilibrium(
         self,
@@ -379,16 +433,14 @@ class Robot:
         """
         kwargs: dict[str, object] = {}
         if isinstance(start, Equilibrium):
-            kwargs = dict(
-                start_alpha=start.alpha.tolist(), start_tensions=start.tensions.tolist(), start_min_cable=start.min_cable
-            )
+            kwargs = dict(start_alpha=start.alpha, start_tensions=start.tensions, start_min_cable=start.min_cable)
         elif start is not None:
-            kwargs = dict(start_alpha=self._alpha(start))
+            kwargs = dict(start_alpha=start)
         with reporter(progress, "equilibrium") as report:
             raw = self._native.equilibrium(
                 parse_target(target),
                 f_min=float(f_min),
-                f_ext=None if f_ext is None else _vec(f_ext, "f_ext"),
+                f_ext=f_ext,
                 max_iterations=max_iterations,
                 tolerance=tolerance,
                 progress=report,
@@ -402,25 +454,21 @@ class Robot:
     def projection(self, alpha: ArrayLike) -> Projection:
         """P (the N_c - 1 dominant left singular vectors of Z, as rows), PZ, n_PZ > 0 and
         the singular values of Z (seed 001 §4.1)."""
-        raw = self._native.projection(self._alpha(alpha))
-        return Projection(
-            np.asarray(raw["p"]), np.asarray(raw["pz"]), np.asarray(raw["n_pz"]), np.asarray(raw["singular_values"])
-        )
+        raw = self._native.projection(alpha)
+        return Projection(raw["p"], raw["pz"], raw["n_pz"], raw["singular_values"])
 
     def stiffness(self, alpha: ArrayLike, tensions: ArrayLike, f_ext: ArrayLike | None = None) -> Array:
         """Exact K = d/dalpha (d(alpha, 0) - Z f - J^T f_q) at constant f and f_q (seed 001 Eq. 12)."""
-        fe = None if f_ext is None else _vec(f_ext, "f_ext")
-        return np.asarray(self._native.stiffness(self._alpha(alpha), _vec(tensions, "tensions"), fe))
+        return self._native.stiffness(alpha, tensions, f_ext)
 
     def static_residual(self, alpha: ArrayLike, tensions: ArrayLike, f_ext: ArrayLike | None = None) -> Array:
         """d(alpha, 0) - Z f - J^T f_q [N m]."""
-        fe = None if f_ext is None else _vec(f_ext, "f_ext")
-        return np.asarray(self._native.static_residual(self._alpha(alpha), _vec(tensions, "tensions"), fe))
+        return self._native.static_residual(alpha, tensions, f_ext)
 
     @property
     def capstan_mu(self) -> Array:
         """Friction coefficient between each cable and its pulleys (``friction.capstan_mu``; 0: none)."""
-        return np.asarray(self._native.capstan_mu)
+        return self._native.capstan_mu
 
     def capstan_transmission(self, alpha: ArrayLike, alpha_dot: ArrayLike, sliding: str = "velocity") -> Array:
         """The transmission Z_mu with capstan friction on the pulleys, tau = Z_mu f for the
@@ -430,14 +478,13 @@ class Robot:
         direction the cable slides: ``"velocity"`` takes it from ``alpha_dot`` over each
         pulley (sign regularised by ``friction.capstan_velocity``, as in the simulation),
         ``"reeling-in"`` and ``"paying-out"`` fix it for every pulley (the statics)."""
-        return np.asarray(self._native.capstan_transmission(self._alpha(alpha), self._alpha(alpha_dot), sliding))
+        return self._native.capstan_transmission(alpha, alpha_dot, sliding)
 
     def static_residual_with_friction(self, alpha: ArrayLike, tensions: ArrayLike, sliding: str,
                                       f_ext: ArrayLike | None = None) -> Array:
         """d(alpha, 0) - Z_mu f - J^T f_q [N m], every cable sliding as ``sliding`` says
         (``"reeling-in"`` or ``"paying-out"``)."""
-        fe = None if f_ext is None else _vec(f_ext, "f_ext")
-        return np.asarray(self._native.static_residual_with_friction(self._alpha(alpha), _vec(tensions, "tensions"), sliding, fe))
+        return self._native.static_residual_with_friction(alpha, tensions, sliding, f_ext)
 
     def pose_under_tensions(self, tensions: ArrayLike, *, sliding: str = "reeling-in", f_ext: ArrayLike | None = None,
                             start: ArrayLike | None = None, tolerance: float = 1e-10,
@@ -446,22 +493,19 @@ class Robot:
         (with ``f_ext`` on the end effector). With capstan friction the pose depends on the
         direction the cables last slid: ``"reeling-in"`` and ``"paying-out"`` give the two
         ends of the static hysteresis. Newton's method from ``start`` (default straight)."""
-        fe = None if f_ext is None else _vec(f_ext, "f_ext")
-        s = None if start is None else self._alpha(start)
-        alpha, _, _ = self._native.pose_under_tensions(_vec(tensions, "tensions"), sliding, fe, s, tolerance,
+        alpha, _, _ = self._native.pose_under_tensions(tensions, sliding, f_ext, start, tolerance,
                                                        count("max_iterations", max_iterations, 1))
-        return np.asarray(alpha)
+        return alpha
 
     def metamodules(self) -> tuple[list[list[int]], Array]:
         """Groups of joints sharing the same side-routed cables, and T with alpha = T alpha_R (seed 001 Eq. 3)."""
-        groups, t = self._native.metamodules()
-        return groups, np.asarray(t)
+        return self._native.metamodules()
 
     def alpha_from_encoder(self, angle: float, *, on_left_bar: bool) -> float:
         """Joint angle from an encoder on a diagonal bar (seed 001 Eq. 38)."""
-        d = self.description()["geometry"]
+        p = self._native.parameters()
         return _native.alpha_from_encoder(
-            angle, on_left_bar=on_left_bar, diagonal_length=d["diagonal_length"], short_length=d["short_length"]
+            angle, on_left_bar=on_left_bar, diagonal_length=p["diagonal_length"], short_length=p["short_length"]
         )
 
 
@@ -491,5 +535,5 @@ def preset_toml(name: str) -> str:
     return _native.preset_toml(name)
 
 
-__all__: Sequence[str] = ["Robot", "Cable", "PulleyContact", "Evaluation", "presets", "preset_toml", "routing_strategies",
-                          "metamodule_splits"]
+__all__: Sequence[str] = ["Robot", "RobotParameters", "Cable", "PulleyContact", "Evaluation", "presets", "preset_toml",
+                          "routing_strategies", "metamodule_splits"]

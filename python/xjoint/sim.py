@@ -134,12 +134,12 @@ def simulate(robot: Robot, controller: Any, reference: Trajectory, *, duration: 
     run (KeyboardInterrupt); ``progress`` (True for a bar on stderr, or ``progress(done,
     total)``) follows its control periods."""
     a0 = np.zeros(robot.n_joints) if alpha0 is None else np.asarray(alpha0, dtype=float)
-    fr = getattr(controller, "_f_desired", None) if force_reference is None else np.atleast_1d(force_reference).tolist()
+    fr = getattr(controller, "_f_desired", None) if force_reference is None else np.atleast_1d(np.asarray(force_reference, float))
     uf = None if user_force is None else cast("tuple[float, float]", tuple(float(v) for v in np.ravel(user_force)))
     controller._freeze_last()  # the run steps the controller's own core
     with reporter(progress, "simulation") as report:
         raw = _native.simulate(
-            robot._native, controller._native, reference._native, a0.tolist(), duration=duration,
+            robot._native, controller._native, reference._native, a0, duration=duration,
             control_period=control_period, substeps=count("substeps", substeps, 1), integrator=integrator,
             force_reference=fr, wall=wall, user_force=uf,
             hand_path=None if hand is None else hand.path._native,
@@ -149,17 +149,16 @@ def simulate(robot: Robot, controller: Any, reference: Trajectory, *, duration: 
     n, nc, rows = robot.n_joints, robot.n_cables, int(raw["rows"])
 
     def arr(key: str, width: int) -> Array:
-        return np.frombuffer(raw[key], dtype="<f8").reshape(rows, width).astype(float)
+        return raw[key].reshape(rows, width)  # a view of the log the core wrote (no copy)
 
     return SimResult(
-        t=arr("t", 1)[:, 0], alpha=arr("alpha", n), alpha_dot=arr("alpha_dot", n),
+        t=raw["t"], alpha=arr("alpha", n), alpha_dot=arr("alpha_dot", n),
         alpha_measured=arr("alpha_measured", n), alpha_dot_measured=arr("alpha_dot_measured", n), ee=arr("ee", 3),
         q_d=arr("q_d", reference._native.dim), tensions=arr("tensions", nc), cable_tensions=arr("cable_tensions", nc),
         theta=arr("theta", nc), elongation=arr("elongation", nc), f_ext=arr("f_ext", 2),
         f_measured=arr("f_measured", 2),
-        saturated=np.asarray(raw["saturated"], dtype=bool), clamped=np.asarray(raw["clamped"], dtype=bool),
-        in_contact=np.asarray(raw["in_contact"], dtype=bool), lam=arr("lambda", 1)[:, 0],
-        min_cable=np.asarray(raw["min_cable"], dtype=np.int64), w=arr("w", int(raw["w_dim"])),
+        saturated=raw["saturated"], clamped=raw["clamped"], in_contact=raw["in_contact"], lam=raw["lambda"],
+        min_cable=raw["min_cable"], w=arr("w", int(raw["w_dim"])),
         gamma=arr("gamma", int(raw["gamma_dim"])),
         stopped=None if raw["stopped"] is None else (float(raw["stopped"][0]), str(raw["stopped"][1])),
     )

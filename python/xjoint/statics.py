@@ -98,13 +98,13 @@ class Distribution:
     method: str
 
 
-def _bounds(value: float | ArrayLike, n: int, name: str) -> list[float]:
+def _bounds(value: float | ArrayLike, n: int, name: str) -> Array:
     a = np.asarray(value, dtype=float)
     if a.ndim == 0:
-        return [float(a)] * n
+        return np.full(n, float(a))
     if a.shape != (n,):
         raise PythonLayerError(f"{name}: expected a scalar or {n} values, got shape {a.shape}")
-    return a.tolist()
+    return a
 
 
 def distribute_tensions(
@@ -135,24 +135,15 @@ def distribute_tensions(
         raise PythonLayerError(f"A: expected a 2-D matrix, got shape {a.shape}")
     nc = a.shape[1]
     up = None if upper is None else _bounds(upper, nc, "upper")
-    raw = _native.distribute_tensions(
-        a.tolist(), np.asarray(gamma, dtype=float).ravel().tolist(), _bounds(lower, nc, "lower"), up,
-        saturate=saturate, method=method,
-    )
-    return Distribution(
-        tensions=np.asarray(raw["tensions"]),
-        lam=raw["lam"],
-        min_cable=raw["min_cable"],
-        saturated=np.asarray(raw["saturated"], dtype=bool),
-        null_vector=np.asarray(raw["null_vector"]),
-        method=raw["method"],
-    )
+    raw = _native.distribute_tensions(a, np.ravel(gamma), _bounds(lower, nc, "lower"), up, saturate=saturate, method=method)
+    return Distribution(tensions=raw["tensions"], lam=raw["lam"], min_cable=raw["min_cable"], saturated=raw["saturated"],
+                        null_vector=raw["null_vector"], method=raw["method"])
 
 
 def equilibrium_from_native(raw: dict) -> Equilibrium:
     return Equilibrium(
-        alpha=np.asarray(raw["alpha"]),
-        tensions=np.asarray(raw["tensions"]),
+        alpha=raw["alpha"],
+        tensions=raw["tensions"],
         min_cable=int(raw["min_cable"]),
         residual=float(raw["residual"]),
         iterations=int(raw["iterations"]),

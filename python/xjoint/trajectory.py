@@ -25,12 +25,12 @@ class Trajectory:
     """A chain of motions; call it with a time (or an array of times) for (q, q_dot, q_ddot)."""
 
     def __init__(self, start: ArrayLike):
-        self._native = _native.Trajectory(np.atleast_1d(np.asarray(start, dtype=float)).tolist())
+        self._native = _native.Trajectory(np.atleast_1d(np.asarray(start, dtype=float)))
 
     def then(self, target: ArrayLike, duration: float, profile: str = "cycloidal") -> Trajectory:
         """A copy with a motion to ``target`` in ``duration`` seconds appended."""
         out = copy.deepcopy(self)
-        out._native.move_to(np.atleast_1d(np.asarray(target, dtype=float)).tolist(), float(duration), profile)
+        out._native.move_to(np.atleast_1d(np.asarray(target, dtype=float)), float(duration), profile)
         return out
 
     def pause(self, duration: float) -> Trajectory:
@@ -44,8 +44,7 @@ class Trajectory:
         return self._native.duration
 
     def __call__(self, t: float | ArrayLike) -> tuple[Array, Array, Array]:
-        times = np.atleast_1d(np.asarray(t, dtype=float))
-        q, qd, qdd = (np.asarray(x) for x in self._native.evaluate(times.tolist()))
+        q, qd, qdd = self._native.evaluate(np.atleast_1d(np.asarray(t, dtype=float)))
         if np.ndim(t) == 0:
             return q[0], qd[0], qdd[0]
         return q, qd, qdd

@@ -66,7 +66,7 @@ class FeasibleWorkspace:
 
 def box_forces(f_x: float, f_y: float) -> list[list[float]]:
     """The vertices of the force box [-f_x, f_x] x [-f_y, f_y] [N]: holding them holds the box."""
-    return _native.box_vertices(float(f_x), float(f_y))
+    return _native.box_vertices(float(f_x), float(f_y)).tolist()
 
 
 def feasible_workspace(robot: Robot, axes_deg: list[ArrayLike], *, f_min: float = 10.0, f_max: float = 100.0,
@@ -78,17 +78,12 @@ def feasible_workspace(robot: Robot, axes_deg: list[ArrayLike], *, f_min: float 
     vertices of a polytope, e.g. :func:`box_forces`); none: gravity and the springs only.
     Ctrl-C stops it; ``progress`` (True or ``progress(done, total)``) follows its grid points."""
     axes = [np.asarray(a, dtype=float) for a in axes_deg]
-    fs = [] if forces is None else [np.asarray(f, dtype=float).tolist() for f in forces]
     with reporter(progress, "workspace map") as report:
-        raw = _native.feasible_workspace(robot._native, [np.radians(a).tolist() for a in axes], f_min=f_min,
-                                         f_max=f_max, forces=fs, threads=count("threads", threads), progress=report)
-    shape = tuple(raw["shape"])
+        raw = _native.feasible_workspace(robot._native, [np.radians(a) for a in axes], f_min=f_min, f_max=f_max,
+                                         forces=forces, threads=count("threads", threads), progress=report)
     return FeasibleWorkspace(
-        kind=raw["kind"], axes_deg=axes, feasible=np.asarray(raw["feasible"], dtype=bool).reshape(shape),
-        margin=np.asarray(raw["margin"]).reshape(shape), max_tension=np.asarray(raw["max_tension"]).reshape(shape),
-        stiffness=np.asarray(raw["stiffness"]).reshape(shape),
-        alpha=np.asarray(raw["alpha"]).reshape(shape + (robot.n_joints,)), ee=np.asarray(raw["ee"]).reshape(shape + (3,)),
-        share=float(raw["share"]), area=raw["area"],
+        kind=raw["kind"], axes_deg=axes, feasible=raw["feasible"], margin=raw["margin"], max_tension=raw["max_tension"],
+        stiffness=raw["stiffness"], alpha=raw["alpha"], ee=raw["ee"], share=float(raw["share"]), area=raw["area"],
     )
 
 

@@ -1,17 +1,67 @@
-//! The controllers (`xjoint::Controller`) and the reference trajectories.
+//! The controllers (`xjoint::Controller`) and the reference trajectories: NumPy arrays in
+//! (or lists), NumPy arrays out, or written into a caller's `out=` array.
 
+use numpy::{PyArray1, PyArray2, PyArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-use crate::analysis::state_space_dict;
-use crate::convert::{matrix_rows, toml_table};
-use crate::errors::{guard, input, interruptible_short, to_py};
+use crate::analysis;
+use crate::convert::{array1, optional_vector, slice, toml_table, vector, vector_out, Vector};
+use crate::errors::{guard, input, to_py};
 use crate::model::PyRobot;
 
 /// An admittance's (M_d, D_d, K_d).
-type AdmittanceParameters = (Vec<f64>, Vec<f64>, Vec<f64>);
-/// (q, q_dot, q_ddot) of a trajectory at given times, each a list of rows.
-type TrajectorySamples = (Vec<Vec<f64>>, Vec<Vec<f64>>, Vec<Vec<f64>>);
+type AdmittanceParameters<'py> = (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>);
+/// (q, q_dot, q_ddot) of a trajectory at given times, each of shape (times, dim).
+type TrajectorySamples<'py> = (Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<f64>>);
+
+/// The reference of a step or a linearisation, converted.
+pub(crate) struct ReferenceInputs<'py> {
+    q: Vector<'py>,
+    q_dot: Vector<'py>,
+    q_ddot: Vector<'py>,
+    force: Option<Vector<'py>>,
+}
+
+impl<'py> ReferenceInputs<'py> {
+    pub(crate) fn new(
+        q: &Bound<'py, PyAny>,
+        q_dot: &Bound<'py, PyAny>,
+        q_ddot: &Bound<'py, PyAny>,
+        force: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Self> {
+        Ok(ReferenceInputs {
+            q: vector(q, "q")?,
+            q_dot: vector(q_dot, "q_dot")?,
+            q_ddot: vector(q_ddot, "q_ddot")?,
+            force: optional_vector(force, "force")?,
+        })
+    }
+
+    pub(crate) fn reference(&self) -> xjoint::Reference<'_> {
+        xjoint::Reference { q: self.q.as_slice(), q_dot: self.q_dot.as_slice(), q_ddot: self.q_ddot.as_slice(), force: slice(&self.force) }
+    }
+}
+
+/// A measurement and a reference, converted in the order of the arguments.
+#[allow(clippy::too_many_arguments)]
+fn step_inputs<'py>(
+    alpha: &Bound<'py, PyAny>,
+    alpha_dot: &Bound<'py, PyAny>,
+    q: &Bound<'py, PyAny>,
+    q_dot: &Bound<'py, PyAny>,
+    q_ddot: &Bound<'py, PyAny>,
+    force: Option<&Bound<'py, PyAny>>,
+    f_ext: Option<&Bound<'py, PyAny>>,
+) -> PyResult<(Vector<'py>, Vector<'py>, ReferenceInputs<'py>, Option<Vector<'py>>)> {
+    let (a, v) = (vector(alpha, "alpha")?, vector(alpha_dot, "alpha_dot")?);
+    let r = ReferenceInputs::new(q, q_dot, q_ddot, force)?;
+    Ok((a, v, r, optional_vector(f_ext, "f_ext")?))
+}
+
+fn measurement<'a>(alpha: &'a Vector<'_>, alpha_dot: &'a Vector<'_>, f_ext: &'a Option<Vector<'_>>) -> xjoint::Measurement<'a> {
+    xjoint::Measurement { alpha: alpha.as_slice(), alpha_dot: alpha_dot.as_slice(), f_ext: slice(f_ext) }
+}
 
 /// A controller of the core (task CTC, PCTC, PHFMC, admittance, supervisor, joint CTC).
 /// Its core is locked by each call: a call that changes it (a step, a simulation, a
@@ -87,8 +137,8 @@ impl PyController {
 
     /// An admittance's (M_d, D_d, K_d), one value per coordinate; None for the other laws.
     #[getter]
-    fn admittance(&self) -> PyResult<Option<AdmittanceParameters>> {
-        guard(|| Ok(self.admittance.as_ref().map(|[m, d, k]| (m.clone(), d.clone(), k.clone()))))
+    fn admittance<'py>(&self, py: Python<'py>) -> PyResult<Option<AdmittanceParameters<'py>>> {
+        guard(|| Ok(self.admittance.as_ref().map(|[m, d, k]| (array1(py, m), array1(py, d), array1(py, k)))))
     }
 
     #[getter]
@@ -96,12 +146,12 @@ impl PyController {
         guard(|| Ok(self.read()?.n_state()))
     }
 
-    fn state(&self) -> PyResult<Vec<f64>> {
-        guard(|| Ok(self.read()?.state().to_vec()))
+    fn state<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        guard(|| Ok(array1(py, self.read()?.state())))
     }
 
-    fn set_state(&self, state: Vec<f64>) -> PyResult<()> {
-        guard(|| self.write()?.set_state(&state).map_err(to_py))
+    fn set_state(&self, state: &Bound<'_, PyAny>) -> PyResult<()> {
+        guard(|| self.write()?.set_state(vector(state, "state")?.as_slice()).map_err(to_py))
     }
 
     fn reset(&self) -> PyResult<()> {
@@ -111,66 +161,74 @@ impl PyController {
         })
     }
 
-    /// One control period; returns the tensions.
-    #[pyo3(signature = (alpha, alpha_dot, q, q_dot, q_ddot, *, force = None, f_ext = None, dt = 1e-3))]
+    /// One control period; returns the tensions (written into `out` when given).
+    #[pyo3(signature = (alpha, alpha_dot, q, q_dot, q_ddot, *, force = None, f_ext = None, dt = 1e-3, out = None))]
     #[allow(clippy::too_many_arguments)]
-    fn step(
+    fn step<'py>(
         &self,
-        alpha: Vec<f64>,
-        alpha_dot: Vec<f64>,
-        q: Vec<f64>,
-        q_dot: Vec<f64>,
-        q_ddot: Vec<f64>,
-        force: Option<Vec<f64>>,
-        f_ext: Option<Vec<f64>>,
+        py: Python<'py>,
+        alpha: &Bound<'py, PyAny>,
+        alpha_dot: &Bound<'py, PyAny>,
+        q: &Bound<'py, PyAny>,
+        q_dot: &Bound<'py, PyAny>,
+        q_ddot: &Bound<'py, PyAny>,
+        force: Option<&Bound<'py, PyAny>>,
+        f_ext: Option<&Bound<'py, PyAny>>,
         dt: f64,
-    ) -> PyResult<Vec<f64>> {
+        out: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         guard(|| {
-            let m = xjoint::Measurement { alpha: &alpha, alpha_dot: &alpha_dot, f_ext: f_ext.as_deref() };
-            let r = xjoint::Reference { q: &q, q_dot: &q_dot, q_ddot: &q_ddot, force: force.as_deref() };
-            self.write()?.step(&m, &r, dt).map(|f| f.to_vec()).map_err(to_py)
+            let (a, v, r, fe) = step_inputs(alpha, alpha_dot, q, q_dot, q_ddot, force, f_ext)?;
+            let mut core = self.write()?;
+            let tensions = core.step(&measurement(&a, &v, &fe), &r.reference(), dt).map_err(to_py)?;
+            drop((a, v, r, fe));
+            vector_out(py, out, tensions)
         })
     }
 
-    /// Tensions from the current state (no integration).
-    #[pyo3(signature = (alpha, alpha_dot, q, q_dot, q_ddot, *, force = None, f_ext = None))]
+    /// Tensions from the current state (no integration), written into `out` when given.
+    #[pyo3(signature = (alpha, alpha_dot, q, q_dot, q_ddot, *, force = None, f_ext = None, out = None))]
     #[allow(clippy::too_many_arguments)]
-    fn output(
+    fn output<'py>(
         &self,
-        alpha: Vec<f64>,
-        alpha_dot: Vec<f64>,
-        q: Vec<f64>,
-        q_dot: Vec<f64>,
-        q_ddot: Vec<f64>,
-        force: Option<Vec<f64>>,
-        f_ext: Option<Vec<f64>>,
-    ) -> PyResult<Vec<f64>> {
+        py: Python<'py>,
+        alpha: &Bound<'py, PyAny>,
+        alpha_dot: &Bound<'py, PyAny>,
+        q: &Bound<'py, PyAny>,
+        q_dot: &Bound<'py, PyAny>,
+        q_ddot: &Bound<'py, PyAny>,
+        force: Option<&Bound<'py, PyAny>>,
+        f_ext: Option<&Bound<'py, PyAny>>,
+        out: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         guard(|| {
-            let m = xjoint::Measurement { alpha: &alpha, alpha_dot: &alpha_dot, f_ext: f_ext.as_deref() };
-            let r = xjoint::Reference { q: &q, q_dot: &q_dot, q_ddot: &q_ddot, force: force.as_deref() };
-            self.write()?.output(&m, &r).map(|f| f.to_vec()).map_err(to_py)
+            let (a, v, r, fe) = step_inputs(alpha, alpha_dot, q, q_dot, q_ddot, force, f_ext)?;
+            let mut core = self.write()?;
+            let tensions = core.output(&measurement(&a, &v, &fe), &r.reference()).map_err(to_py)?;
+            drop((a, v, r, fe));
+            vector_out(py, out, tensions)
         })
     }
 
     /// Continuous-time derivative of the state.
     #[pyo3(signature = (alpha, alpha_dot, q, q_dot, q_ddot, *, force = None, f_ext = None))]
     #[allow(clippy::too_many_arguments)]
-    fn state_derivative(
+    fn state_derivative<'py>(
         &self,
-        alpha: Vec<f64>,
-        alpha_dot: Vec<f64>,
-        q: Vec<f64>,
-        q_dot: Vec<f64>,
-        q_ddot: Vec<f64>,
-        force: Option<Vec<f64>>,
-        f_ext: Option<Vec<f64>>,
-    ) -> PyResult<Vec<f64>> {
+        py: Python<'py>,
+        alpha: &Bound<'py, PyAny>,
+        alpha_dot: &Bound<'py, PyAny>,
+        q: &Bound<'py, PyAny>,
+        q_dot: &Bound<'py, PyAny>,
+        q_ddot: &Bound<'py, PyAny>,
+        force: Option<&Bound<'py, PyAny>>,
+        f_ext: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         guard(|| {
-            let m = xjoint::Measurement { alpha: &alpha, alpha_dot: &alpha_dot, f_ext: f_ext.as_deref() };
-            let r = xjoint::Reference { q: &q, q_dot: &q_dot, q_ddot: &q_ddot, force: force.as_deref() };
+            let (a, v, r, fe) = step_inputs(alpha, alpha_dot, q, q_dot, q_ddot, force, f_ext)?;
             let mut out = vec![0.0; self.read()?.n_state()];
-            self.write()?.state_derivative(&m, &r, &mut out).map_err(to_py)?;
-            Ok(out)
+            self.write()?.state_derivative(&measurement(&a, &v, &fe), &r.reference(), &mut out).map_err(to_py)?;
+            Ok(PyArray1::from_vec(py, out))
         })
     }
 
@@ -184,39 +242,43 @@ impl PyController {
         &self,
         py: Python<'py>,
         robot: &PyRobot,
-        alpha0: Vec<f64>,
-        state0: Vec<f64>,
-        q: Vec<f64>,
-        q_dot: Vec<f64>,
-        q_ddot: Vec<f64>,
-        force: Option<Vec<f64>>,
-        f_ext: Option<Vec<f64>>,
+        alpha0: &Bound<'py, PyAny>,
+        state0: &Bound<'py, PyAny>,
+        q: &Bound<'py, PyAny>,
+        q_dot: &Bound<'py, PyAny>,
+        q_ddot: &Bound<'py, PyAny>,
+        force: Option<&Bound<'py, PyAny>>,
+        f_ext: Option<&Bound<'py, PyAny>>,
         wall_axis: Option<usize>,
         eps: f64,
         progress: Option<Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyDict>> {
         guard(|| {
-            let r = xjoint::Reference { q: &q, q_dot: &q_dot, q_ddot: &q_ddot, force: force.as_deref() };
+            let (a, s) = (vector(alpha0, "alpha0")?, vector(state0, "state0")?);
+            let r = ReferenceInputs::new(q, q_dot, q_ddot, force)?;
+            let fe = optional_vector(f_ext, "f_ext")?;
             let contact = match wall_axis {
                 None => xjoint::analysis::Contact::Free,
                 Some(axis) => xjoint::analysis::Contact::Wall { axis },
             };
-            let mut core = self.write()?;
-            let (robot, ctrl) = (&robot.inner, core.as_mut());
-            let ss = interruptible_short(py, progress.as_ref(), |i| {
-                xjoint::analysis::linearize_state_space(robot, &mut *ctrl, &alpha0, &state0, &r, f_ext.as_deref(), contact, eps, Some(i))
-            })?;
-            state_space_dict(py, &ss)
+            let point =
+                analysis::OperatingPoint { alpha0: a.as_slice(), state0: s.as_slice(), reference: r.reference(), f_ext: slice(&fe) };
+            analysis::state_space(py, &robot.inner, self.write()?.as_mut(), &point, contact, eps, progress.as_ref())
         })
     }
 
     /// Task-space CTC / PCTC: the closed-form state matrix at a model equilibrium
     /// (the controller must return its tensions there).
-    fn linearize_closed_form(&self, robot: &PyRobot, alpha0: Vec<f64>, tensions0: Vec<f64>) -> PyResult<Vec<Vec<f64>>> {
+    fn linearize_closed_form<'py>(
+        &self,
+        py: Python<'py>,
+        robot: &PyRobot,
+        alpha0: &Bound<'py, PyAny>,
+        tensions0: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
         guard(|| {
-            let a =
-                xjoint::analysis::linearize_task_controller(&robot.inner, self.write()?.as_mut(), &alpha0, &tensions0).map_err(to_py)?;
-            Ok(matrix_rows(&a))
+            let (a, f) = (vector(alpha0, "alpha0")?, vector(tensions0, "tensions0")?);
+            analysis::linearize_closed_form(py, &robot.inner, self.write()?.as_mut(), a.as_slice(), f.as_slice())
         })
     }
 
@@ -229,37 +291,25 @@ impl PyController {
         &self,
         py: Python<'py>,
         robot: &PyRobot,
-        alpha0: Vec<f64>,
-        state0: Vec<f64>,
-        q: Vec<f64>,
-        q_dot: Vec<f64>,
-        q_ddot: Vec<f64>,
+        alpha0: &Bound<'py, PyAny>,
+        state0: &Bound<'py, PyAny>,
+        q: &Bound<'py, PyAny>,
+        q_dot: &Bound<'py, PyAny>,
+        q_ddot: &Bound<'py, PyAny>,
         period: f64,
         substeps: usize,
-        force: Option<Vec<f64>>,
-        f_ext: Option<Vec<f64>>,
+        force: Option<&Bound<'py, PyAny>>,
+        f_ext: Option<&Bound<'py, PyAny>>,
         eps: f64,
         progress: Option<Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyDict>> {
         guard(|| {
-            let r = xjoint::Reference { q: &q, q_dot: &q_dot, q_ddot: &q_ddot, force: force.as_deref() };
-            let mut core = self.write()?;
-            let (robot, ctrl) = (&robot.inner, core.as_mut());
-            let ss = interruptible_short(py, progress.as_ref(), |i| {
-                xjoint::analysis::linearize_discrete_state_space(
-                    robot,
-                    &mut *ctrl,
-                    &alpha0,
-                    &state0,
-                    &r,
-                    f_ext.as_deref(),
-                    period,
-                    substeps,
-                    eps,
-                    Some(i),
-                )
-            })?;
-            state_space_dict(py, &ss)
+            let (a, s) = (vector(alpha0, "alpha0")?, vector(state0, "state0")?);
+            let r = ReferenceInputs::new(q, q_dot, q_ddot, force)?;
+            let fe = optional_vector(f_ext, "f_ext")?;
+            let point =
+                analysis::OperatingPoint { alpha0: a.as_slice(), state0: s.as_slice(), reference: r.reference(), f_ext: slice(&fe) };
+            analysis::linearize_discrete(py, &robot.inner, self.write()?.as_mut(), &point, period, substeps, eps, progress.as_ref())
         })
     }
 
@@ -268,12 +318,12 @@ impl PyController {
             let ctrl = self.read()?;
             let d = ctrl.diagnostics();
             let out = PyDict::new(py);
-            out.set_item("tensions", d.tensions.clone())?;
-            out.set_item("gamma", d.gamma.clone())?;
-            out.set_item("w", d.w.clone())?;
+            out.set_item("tensions", array1(py, &d.tensions))?;
+            out.set_item("gamma", array1(py, &d.gamma))?;
+            out.set_item("w", array1(py, &d.w))?;
             out.set_item("lam", d.lambda)?;
             out.set_item("min_cable", d.min_cable)?;
-            out.set_item("saturated", d.saturated.clone())?;
+            out.set_item("saturated", array1(py, &d.saturated))?;
             out.set_item("in_contact", d.in_contact)?;
             Ok(out)
         })
@@ -290,19 +340,23 @@ pub(crate) struct PyTrajectory {
 #[pymethods]
 impl PyTrajectory {
     #[new]
-    fn new(start: Vec<f64>) -> PyResult<Self> {
-        guard(|| xjoint::control::trajectory::Trajectory::new(&start).map(|inner| PyTrajectory { inner }).map_err(to_py))
+    fn new(start: &Bound<'_, PyAny>) -> PyResult<Self> {
+        guard(|| {
+            xjoint::control::trajectory::Trajectory::new(vector(start, "start")?.as_slice())
+                .map(|inner| PyTrajectory { inner })
+                .map_err(to_py)
+        })
     }
 
     /// Adds a motion ("cycloidal" or "quintic").
-    fn move_to(&mut self, target: Vec<f64>, duration: f64, profile: &str) -> PyResult<()> {
+    fn move_to(&mut self, target: &Bound<'_, PyAny>, duration: f64, profile: &str) -> PyResult<()> {
         guard(|| {
             let p = match profile {
                 "cycloidal" => xjoint::control::trajectory::Profile::Cycloidal,
                 "quintic" => xjoint::control::trajectory::Profile::Quintic,
                 other => return Err(to_py(input("profile", format!("unknown '{other}'; use cycloidal or quintic")))),
             };
-            self.inner.move_to(&target, duration, p).map(|_| ()).map_err(to_py)
+            self.inner.move_to(vector(target, "target")?.as_slice(), duration, p).map(|_| ()).map_err(to_py)
         })
     }
 
@@ -324,22 +378,21 @@ impl PyTrajectory {
         guard(|| Ok(self.inner.dim()))
     }
 
-    /// (q, q_dot, q_ddot) at every time of `t`, each a list of rows.
-    fn evaluate(&self, t: Vec<f64>) -> PyResult<TrajectorySamples> {
+    /// (q, q_dot, q_ddot) at every time of `t`, each of shape (len(t), dim).
+    fn evaluate<'py>(&self, py: Python<'py>, t: &Bound<'py, PyAny>) -> PyResult<TrajectorySamples<'py>> {
         guard(|| {
-            if let Some(bad) = t.iter().find(|v| !v.is_finite()) {
+            let t = vector(t, "t")?;
+            if let Some(bad) = t.as_slice().iter().find(|v| !v.is_finite()) {
                 return Err(to_py(input("t", format!("times must be finite, got {bad}"))));
             }
-            let n = self.inner.dim();
-            let (mut qs, mut vs, mut accs) = (Vec::with_capacity(t.len()), Vec::with_capacity(t.len()), Vec::with_capacity(t.len()));
-            for ti in t {
-                let (mut q, mut v, mut a) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
-                self.inner.eval_into(ti, &mut q, &mut v, &mut a);
-                qs.push(q);
-                vs.push(v);
-                accs.push(a);
+            let (k, n) = (t.as_slice().len(), self.inner.dim());
+            let (mut qs, mut vs, mut accs) = (vec![0.0; k * n], vec![0.0; k * n], vec![0.0; k * n]);
+            for (i, &ti) in t.as_slice().iter().enumerate() {
+                let span = i * n..(i + 1) * n;
+                self.inner.eval_into(ti, &mut qs[span.clone()], &mut vs[span.clone()], &mut accs[span]);
             }
-            Ok((qs, vs, accs))
+            let shaped = |v: Vec<f64>| PyArray1::from_vec(py, v).reshape([k, n]);
+            Ok((shaped(qs)?, shaped(vs)?, shaped(accs)?))
         })
     }
 }

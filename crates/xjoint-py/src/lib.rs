@@ -1,6 +1,8 @@
-//! Python bindings of the xjoint core: conversion and error mapping only, one file per area
-//! (`errors`, `convert`, `model`, `control`, `analysis`, `sim`). The public Python API
-//! (NumPy arrays, keyword options) lives in `python/xjoint`.
+//! Python bindings of the xjoint core: conversion and error mapping only, one file per area:
+//! `errors` (the error mapping, the GIL-free runners of long calls), `convert` (NumPy arrays,
+//! TOML values), `model` (the robot), `evaluation` (the arrays of one evaluation), `control`
+//! (controllers, trajectories), `analysis` (linearisations, maps, tension distribution), `sim`
+//! (simulation, sensors, estimators). The public Python API lives in `python/xjoint`.
 
 use pyo3::prelude::*;
 
@@ -8,6 +10,7 @@ mod analysis;
 mod control;
 mod convert;
 mod errors;
+mod evaluation;
 mod model;
 mod sim;
 
@@ -18,6 +21,9 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("InternalError", m.py().get_type::<errors::InternalError>())?;
     m.add_function(wrap_pyfunction!(errors::_debug_panic, m)?)?;
     m.add_class::<model::PyRobot>()?;
+    m.add_class::<evaluation::PyEvaluation>()?;
+    m.add_function(wrap_pyfunction!(model::_robot_from_state, m)?)?;
+    m.add_function(wrap_pyfunction!(model::_toml_parses, m)?)?;
     m.add_function(wrap_pyfunction!(model::presets, m)?)?;
     m.add_function(wrap_pyfunction!(model::preset_toml, m)?)?;
     m.add_function(wrap_pyfunction!(model::replaceable, m)?)?;

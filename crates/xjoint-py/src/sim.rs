@@ -1,23 +1,18 @@
-//! Bindings of the time-domain simulation (`xjoint::sim`): conversion only.
+//! Bindings of the time-domain simulation (`xjoint::sim`): conversion only. The log comes
+//! back as flat NumPy arrays that own the core's buffers (no copy).
 
+use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
-use pyo3::types::{PyBytes, PyDict};
+use pyo3::types::PyDict;
 
 use xjoint::sim::plant::{CableModel, ElasticCables, Integrator, JointStop, PlantOptions};
 use xjoint::sim::sensors::{JointSource, SensorOptions};
 use xjoint::sim::ElongationPredictor;
 
 use crate::control::{PyController, PyTrajectory};
+use crate::convert::{array_of_rows, optional_vector, rows, slice, vector};
 use crate::errors::{guard, input, interruptible, to_py};
 use crate::model::PyRobot;
-
-fn bytes<'py>(py: Python<'py>, v: &[f64]) -> Bound<'py, PyBytes> {
-    let mut out = Vec::with_capacity(8 * v.len());
-    for x in v {
-        out.extend_from_slice(&x.to_le_bytes());
-    }
-    PyBytes::new(py, &out)
-}
 
 fn elastic(
     robot: &xjoint::Robot,
@@ -314,7 +309,7 @@ impl PySensorOptions {
     }
 }
 
-/// Closed-loop simulation; returns the log as a dict (flat float64 arrays as bytes). Ctrl-C
+/// Closed-loop simulation; returns the log as a dict (flat NumPy arrays, row after row). Ctrl-C
 /// stops it; `progress(done, total)` counts the control periods.
 #[pyfunction]
 #[pyo3(signature = (robot, controller, trajectory, alpha0, *, duration, control_period = 1e-3, substeps = 10,
@@ -326,12 +321,12 @@ pub(crate) fn simulate<'py>(
     robot: &PyRobot,
     controller: &PyController,
     trajectory: &PyTrajectory,
-    alpha0: Vec<f64>,
+    alpha0: &Bound<'py, PyAny>,
     duration: f64,
     control_period: f64,
     substeps: usize,
     integrator: &str,
-    force_reference: Option<Vec<f64>>,
+    force_reference: Option<&Bound<'py, PyAny>>,
     wall: Option<PyRef<'py, PyWall>>,
     user_force: Option<(f64, f64)>,
     hand_path: Option<PyRef<'py, PyTrajectory>>,
@@ -344,6 +339,9 @@ pub(crate) fn simulate<'py>(
     progress: Option<Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     guard(|| {
+        let alpha0 = vector(alpha0, "alpha0")?;
+        let force_reference = optional_vector(force_reference, "force_reference")?;
+        let (alpha0, force_reference) = (alpha0.as_slice(), slice(&force_reference));
         let r = &robot.inner;
         let p = plant.as_deref().cloned().unwrap_or_default();
         let s = sensors.as_deref().cloned().unwrap_or_default();
@@ -407,51 +405,59 @@ pub(crate) fn simulate<'py>(
         let mut inner = controller.write()?;
         let ctrl = inner.as_mut();
         let traj = &trajectory.inner;
-        let log = interruptible(py, &interrupt, progress.as_ref(), || {
-            xjoint::sim::simulate(r, ctrl, traj, force_reference.as_deref(), &alpha0, &options)
-        })?;
+        let log =
+            interruptible(py, &interrupt, progress.as_ref(), || xjoint::sim::simulate(r, ctrl, traj, force_reference, alpha0, &options))?;
         let out = PyDict::new(py);
         out.set_item("rows", log.rows())?;
-        out.set_item("t", bytes(py, &log.t))?;
+        out.set_item("t", PyArray1::from_vec(py, log.t))?;
         for (name, v) in [
-            ("alpha", &log.alpha),
-            ("alpha_dot", &log.alpha_dot),
-            ("alpha_measured", &log.alpha_measured),
-            ("alpha_dot_measured", &log.alpha_dot_measured),
-            ("ee", &log.ee),
-            ("q_d", &log.q_d),
-            ("tensions", &log.tensions),
-            ("cable_tensions", &log.cable_tensions),
-            ("theta", &log.theta),
-            ("elongation", &log.elongation),
-            ("f_ext", &log.f_ext),
-            ("f_measured", &log.f_measured),
-            ("lambda", &log.lambda),
-            ("w", &log.w),
-            ("gamma", &log.gamma),
+            ("alpha", log.alpha),
+            ("alpha_dot", log.alpha_dot),
+            ("alpha_measured", log.alpha_measured),
+            ("alpha_dot_measured", log.alpha_dot_measured),
+            ("ee", log.ee),
+            ("q_d", log.q_d),
+            ("tensions", log.tensions),
+            ("cable_tensions", log.cable_tensions),
+            ("theta", log.theta),
+            ("elongation", log.elongation),
+            ("f_ext", log.f_ext),
+            ("f_measured", log.f_measured),
+            ("lambda", log.lambda),
+            ("w", log.w),
+            ("gamma", log.gamma),
         ] {
-            out.set_item(name, bytes(py, v))?;
+            out.set_item(name, PyArray1::from_vec(py, v))?;
         }
         out.set_item("w_dim", log.w_dim)?;
         out.set_item("gamma_dim", log.gamma_dim)?;
-        out.set_item("min_cable", log.min_cable)?;
-        out.set_item("saturated", log.saturated)?;
-        out.set_item("clamped", log.clamped)?;
-        out.set_item("in_contact", log.in_contact)?;
+        out.set_item("min_cable", PyArray1::from_vec(py, log.min_cable))?;
+        out.set_item("saturated", PyArray1::from_vec(py, log.saturated))?;
+        out.set_item("clamped", PyArray1::from_vec(py, log.clamped))?;
+        out.set_item("in_contact", PyArray1::from_vec(py, log.in_contact))?;
         out.set_item("stopped", log.stopped)?;
         Ok(out)
     })
 }
 
+/// The second-order sections of a filter (one per row) and the signal it filtered.
+type Filtered<'py> = (Bound<'py, PyArray2<f64>>, Bound<'py, PyArray1<f64>>);
+
 /// The third-order Butterworth low-pass of the sensors: its second-order
 /// sections [[b0, b1, b2, 1, a1, a2], ...] and `signal` filtered from rest.
 #[pyfunction]
-pub(crate) fn butterworth3(cutoff_hz: f64, sample_rate_hz: f64, signal: Vec<f64>) -> PyResult<(Vec<Vec<f64>>, Vec<f64>)> {
+pub(crate) fn butterworth3<'py>(
+    py: Python<'py>,
+    cutoff_hz: f64,
+    sample_rate_hz: f64,
+    signal: &Bound<'py, PyAny>,
+) -> PyResult<Filtered<'py>> {
     guard(|| {
+        let signal = vector(signal, "signal")?;
         let mut f = xjoint::sim::sensors::Butterworth3::new(cutoff_hz, sample_rate_hz, 1).map_err(to_py)?;
-        let sos = f.sections.iter().map(|s| vec![s.b[0], s.b[1], s.b[2], s.a[0], s.a[1], s.a[2]]).collect();
-        let out = signal.iter().map(|u| f.filter(0, *u)).collect();
-        Ok((sos, out))
+        let sos: Vec<Vec<f64>> = f.sections.iter().map(|s| vec![s.b[0], s.b[1], s.b[2], s.a[0], s.a[1], s.a[2]]).collect();
+        let out: Vec<f64> = signal.as_slice().iter().map(|u| f.filter(0, *u)).collect();
+        Ok((array_of_rows(py, &sos, 6)?, PyArray1::from_vec(py, out)))
     })
 }
 
@@ -460,22 +466,26 @@ pub(crate) fn butterworth3(cutoff_hz: f64, sample_rate_hz: f64, signal: Vec<f64>
 #[pyfunction]
 #[pyo3(signature = (robot, t, theta, forces, *, k, lambda_, c_a, f_s, stiffness_at_tension = false))]
 #[allow(clippy::too_many_arguments)]
-pub(crate) fn predict_elongations(
+pub(crate) fn predict_elongations<'py>(
+    py: Python<'py>,
     robot: &PyRobot,
-    t: Vec<f64>,
-    theta: Vec<Vec<f64>>,
-    forces: Vec<Vec<f64>>,
-    k: Vec<f64>,
-    lambda_: Vec<f64>,
-    c_a: Vec<f64>,
-    f_s: Vec<f64>,
+    t: &Bound<'py, PyAny>,
+    theta: &Bound<'py, PyAny>,
+    forces: &Bound<'py, PyAny>,
+    k: &Bound<'py, PyAny>,
+    lambda_: &Bound<'py, PyAny>,
+    c_a: &Bound<'py, PyAny>,
+    f_s: &Bound<'py, PyAny>,
     stiffness_at_tension: bool,
-) -> PyResult<Vec<Vec<f64>>> {
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
     guard(|| {
         let r = &robot.inner;
-        let cables = ElasticCables { k, lambda: lambda_, c_a };
-        let mut predictor = ElongationPredictor::new(cables, f_s, r.c_s(), stiffness_at_tension).map_err(to_py)?;
-        xjoint::sim::predict_elongations(&t, &theta, &forces, &mut predictor).map_err(to_py)
+        let (t, theta, forces) = (vector(t, "t")?, rows(theta, "theta")?, rows(forces, "forces")?);
+        let cables =
+            ElasticCables { k: vector(k, "k")?.to_vec(), lambda: vector(lambda_, "lambda_")?.to_vec(), c_a: vector(c_a, "c_a")?.to_vec() };
+        let mut predictor = ElongationPredictor::new(cables, vector(f_s, "f_s")?.to_vec(), r.c_s(), stiffness_at_tension).map_err(to_py)?;
+        let x = xjoint::sim::predict_elongations(t.as_slice(), &theta, &forces, &mut predictor).map_err(to_py)?;
+        array_of_rows(py, &x, x.first().map_or(r.n_cables(), Vec::len))
     })
 }
 
@@ -483,18 +493,30 @@ pub(crate) fn predict_elongations(
 /// the first, the motor angles and the elongations (None: inelastic cables).
 #[pyfunction]
 #[pyo3(signature = (robot, alpha0, theta, x_c = None))]
-pub(crate) fn estimate_joint_angles(
+pub(crate) fn estimate_joint_angles<'py>(
+    py: Python<'py>,
     robot: &PyRobot,
-    alpha0: Vec<f64>,
-    theta: Vec<Vec<f64>>,
-    x_c: Option<Vec<Vec<f64>>>,
-) -> PyResult<Vec<Vec<f64>>> {
-    guard(|| xjoint::sim::estimate_joint_angles(&robot.inner, &alpha0, &theta, x_c.as_deref()).map_err(to_py))
+    alpha0: &Bound<'py, PyAny>,
+    theta: &Bound<'py, PyAny>,
+    x_c: Option<&Bound<'py, PyAny>>,
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    guard(|| {
+        let (alpha0, theta) = (vector(alpha0, "alpha0")?, rows(theta, "theta")?);
+        let x_c = match x_c {
+            Some(x) if !x.is_none() => Some(rows(x, "x_c")?),
+            _ => None,
+        };
+        let alpha = xjoint::sim::estimate_joint_angles(&robot.inner, alpha0.as_slice(), &theta, x_c.as_deref()).map_err(to_py)?;
+        array_of_rows(py, &alpha, alpha.first().map_or(robot.inner.n_joints(), Vec::len))
+    })
 }
 
 /// Seed 003 Eq. 37 per unit static friction, (2 / pi) atan(c_s theta_dot), at every motor
 /// rate given (the regressor of the friction identification): `model::friction::dry_friction`.
 #[pyfunction]
-pub(crate) fn dry_friction_sign(c_s: f64, theta_dot: Vec<f64>) -> PyResult<Vec<f64>> {
-    guard(|| Ok(theta_dot.iter().map(|&v| xjoint::model::friction::dry_friction(1.0, c_s, v)).collect()))
+pub(crate) fn dry_friction_sign<'py>(py: Python<'py>, c_s: f64, theta_dot: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    guard(|| {
+        let v = vector(theta_dot, "theta_dot")?;
+        Ok(PyArray1::from_vec(py, v.as_slice().iter().map(|&v| xjoint::model::friction::dry_friction(1.0, c_s, v)).collect()))
+    })
 }
