@@ -1,10 +1,11 @@
 //! `Evaluation`: everything one evaluation of the model gives, as NumPy arrays: views into
-//! one buffer made once, rewritten in place by `Robot.evaluate(..., out=evaluation)` (one
-//! borrow of the buffer, one copy).
+//! one buffer (made when first read), rewritten in place by `Robot.evaluate(..., out=evaluation)`
+//! (one borrow of the buffer, one copy).
 
 use numpy::ndarray::{ArrayView1, ArrayView2};
 use numpy::{PyArray1, PyArray2, PyArrayMethods};
 use pyo3::prelude::*;
+use pyo3::sync::PyOnceLock;
 
 use crate::convert::{bad, fill_rows, write_into, Vector};
 use crate::errors::{guard, to_py};
@@ -15,40 +16,14 @@ use crate::errors::{guard, to_py};
 pub(crate) struct PyEvaluation {
     n_joints: usize,
     n_cables: usize,
-    /// Every result in one C-ordered buffer (the base of the arrays below).
+    /// Every result in one C-ordered buffer (the base of the arrays).
     buffer: Py<PyArray1<f64>>,
     /// The evaluation's potential energy (f64 bits).
     energy: std::sync::atomic::AtomicU64,
     /// The core's buffers for the evaluations written into this one (`out=`), made at the first.
     data: std::sync::Mutex<Option<xjoint::Data>>,
-    /// Inertia matrix M (bars, end effector and reflected motor inertia).
-    #[pyo3(get)]
-    mass: Py<PyArray2<f64>>,
-    /// d in M alpha_ddot + d = Z f + J^T f_q: Coriolis + potential gradient + friction.
-    #[pyo3(get)]
-    bias: Py<PyArray1<f64>>,
-    #[pyo3(get)]
-    coriolis: Py<PyArray1<f64>>,
-    #[pyo3(get)]
-    potential_gradient: Py<PyArray1<f64>>,
-    #[pyo3(get)]
-    friction: Py<PyArray1<f64>>,
-    /// Variable cable lengths [m].
-    #[pyo3(get)]
-    lengths: Py<PyArray1<f64>>,
-    /// Z[i, j] = -d l_j / d alpha_i.
-    #[pyo3(get)]
-    z: Py<PyArray2<f64>>,
-    #[pyo3(get)]
-    z_dot_t_alpha_dot: Py<PyArray1<f64>>,
-    /// End-effector pose [x, y, gamma].
-    #[pyo3(get)]
-    ee: Py<PyArray1<f64>>,
-    /// Rows x, y, gamma.
-    #[pyo3(get)]
-    jacobian: Py<PyArray2<f64>>,
-    #[pyo3(get)]
-    jacobian_dot_alpha_dot: Py<PyArray1<f64>>,
+    /// The arrays, views into `buffer` made when first read (in the order of [`shapes`]).
+    views: [PyOnceLock<Py<PyAny>>; 11],
 }
 
 /// The shapes of the results, in the order of the buffer.
@@ -95,47 +70,36 @@ impl PyEvaluation {
         // SAFETY: the buffer was just made here: nothing else refers to it
         let all = unsafe { buffer.as_slice_mut() }.map_err(|_| bad("evaluation", "a new array is not contiguous".into()))?;
         write_all(all, data);
-        let all: &[f64] = all;
-        let mut views1 = Vec::with_capacity(8);
-        let mut views2 = Vec::with_capacity(3);
-        let mut at = 0;
-        for (r, c) in shapes(n, nc) {
-            let part = &all[at..at + size((r, c))];
-            at += size((r, c));
-            // SAFETY: the views point into `buffer`, their base, which keeps the memory alive
-            // and is never reallocated (a NumPy array's data do not move)
-            if c == 0 {
-                views1.push(unsafe { PyArray1::borrow_from_array(&ArrayView1::from(part), buffer.clone().into_any()) }.unbind());
-            } else {
-                let view = ArrayView2::from_shape((r, c), part).map_err(|e| bad("evaluation", e.to_string()))?;
-                views2.push(unsafe { PyArray2::borrow_from_array(&view, buffer.clone().into_any()) }.unbind());
-            }
-        }
-        let mut v1 = views1.into_iter();
-        let mut v2 = views2.into_iter();
-        let mut one = || v1.next().ok_or_else(|| bad("evaluation", "missing vector".into()));
-        let (bias, coriolis, potential_gradient, friction, lengths) = (one()?, one()?, one()?, one()?, one()?);
-        let (z_dot_t_alpha_dot, ee, jacobian_dot_alpha_dot) = (one()?, one()?, one()?);
-        let mut two = || v2.next().ok_or_else(|| bad("evaluation", "missing matrix".into()));
-        let (mass, z, jacobian) = (two()?, two()?, two()?);
         Ok(PyEvaluation {
             n_joints: n,
             n_cables: nc,
             buffer: buffer.unbind(),
             energy: std::sync::atomic::AtomicU64::new(data.potential_energy.to_bits()),
             data: std::sync::Mutex::new(None),
-            mass,
-            bias,
-            coriolis,
-            potential_gradient,
-            friction,
-            lengths,
-            z,
-            z_dot_t_alpha_dot,
-            ee,
-            jacobian,
-            jacobian_dot_alpha_dot,
+            views: std::array::from_fn(|_| PyOnceLock::new()),
         })
+    }
+
+    /// Result `k` (in the order of [`shapes`]): a view into the buffer, made at the first read.
+    fn view(&self, py: Python<'_>, k: usize) -> PyResult<Py<PyAny>> {
+        let view = self.views[k].get_or_try_init(py, || -> PyResult<Py<PyAny>> {
+            let all_shapes = shapes(self.n_joints, self.n_cables);
+            let (r, c) = all_shapes[k];
+            let at: usize = all_shapes[..k].iter().map(|&s| size(s)).sum();
+            let buffer = self.buffer.bind(py);
+            // SAFETY: only the address and length of the data are taken here (nothing is read);
+            // the view keeps `buffer`, its base, alive, and a NumPy array's data never move
+            let all = unsafe { buffer.as_slice() }.map_err(|_| bad("evaluation", "the buffer is not contiguous".into()))?;
+            let part = &all[at..at + size((r, c))];
+            let base = buffer.clone().into_any();
+            Ok(if c == 0 {
+                unsafe { PyArray1::borrow_from_array(&ArrayView1::from(part), base) }.into_any().unbind()
+            } else {
+                let view = ArrayView2::from_shape((r, c), part).map_err(|e| bad("evaluation", e.to_string()))?;
+                unsafe { PyArray2::borrow_from_array(&view, base) }.into_any().unbind()
+            })
+        })?;
+        Ok(view.clone_ref(py))
     }
 
     /// Evaluates `robot` into this evaluation's buffers and arrays (the inputs are released
@@ -176,6 +140,67 @@ impl PyEvaluation {
 
 #[pymethods]
 impl PyEvaluation {
+    /// Inertia matrix M (bars, end effector and reflected motor inertia).
+    #[getter]
+    fn mass(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
+        guard(|| self.view(py, 0))
+    }
+
+    /// d in M alpha_ddot + d = Z f + J^T f_q: Coriolis + potential gradient + friction.
+    #[getter]
+    fn bias(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
+        guard(|| self.view(py, 1))
+    }
+
+    #[getter]
+    fn coriolis(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
+        guard(|| self.view(py, 2))
+    }
+
+    #[getter]
+    fn potential_gradient(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
+        guard(|| self.view(py, 3))
+    }
+
+    #[getter]
+    fn friction(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
+        guard(|| self.view(py, 4))
+    }
+
+    /// Variable cable lengths [m].
+    #[getter]
+    fn lengths(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
+        guard(|| self.view(py, 5))
+    }
+
+    /// Z[i, j] = -d l_j / d alpha_i.
+    #[getter]
+    fn z(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
+        guard(|| self.view(py, 6))
+    }
+
+    #[getter]
+    fn z_dot_t_alpha_dot(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
+        guard(|| self.view(py, 7))
+    }
+
+    /// End-effector pose [x, y, gamma].
+    #[getter]
+    fn ee(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
+        guard(|| self.view(py, 8))
+    }
+
+    /// Rows x, y, gamma.
+    #[getter]
+    fn jacobian(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
+        guard(|| self.view(py, 9))
+    }
+
+    #[getter]
+    fn jacobian_dot_alpha_dot(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
+        guard(|| self.view(py, 10))
+    }
+
     /// Gravity and spring potential energy [J].
     #[getter]
     fn potential_energy(&self) -> PyResult<f64> {
