@@ -6,7 +6,7 @@ use pyo3::types::PyDict;
 use xjoint::control::config::{SettingDefault, SettingType, SETTINGS};
 use xjoint::ControllerKind;
 
-use crate::guard;
+use crate::errors::guard;
 
 /// A default as Python data: a number, a word, a flag, None (unset), or "robot" (from the robot).
 fn default_value<'py>(py: Python<'py>, d: SettingDefault) -> PyResult<Bound<'py, PyAny>> {

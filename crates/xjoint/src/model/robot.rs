@@ -472,6 +472,15 @@ impl Robot {
     pub fn ee_mass(&self) -> f64 {
         self.ee_mass
     }
+    /// Rotational inertia of the end effector about its centre of mass [kg m^2].
+    pub fn ee_inertia(&self) -> f64 {
+        self.ee_inertia
+    }
+    /// A hash of the description, equal for equal robots (`==` compares it too): what a
+    /// hash table of robots may key on. Stable within a process, not across Rust versions.
+    pub fn fingerprint(&self) -> u64 {
+        self.fingerprint
+    }
     /// Stiffness of the left spring of each joint [N/m].
     pub fn k_left(&self) -> &[f64] {
         &self.k_left
