@@ -41,7 +41,7 @@ def cluster():
 def brute():
     """Every metric at 61 points of [200, 800] (every 10 N/m), evaluated serially here."""
     s = _study()
-    return [study.evaluate_design(s.base_toml(), {"k_left": float(k)}, METRICS, s.settings) for k in np.linspace(200, 800, 61)]
+    return [study.evaluate_design(s.base(), {"k_left": float(k)}, METRICS, s.settings) for k in np.linspace(200, 800, 61)]
 
 
 def _stored_once(out: str, result) -> None:
@@ -188,9 +188,9 @@ def test_the_decision_variables_and_the_arguments():
     gridded = study.Study(robot="2j2c", parameters=[study.Parameter("k_left", values=[300.0], per_joint=True),
                                                    study.Parameter("f_max", values=[70.0])], metrics=METRICS)
     assert changes_of(ranged, [300.0]) == gridded.designs()[0] == {"k_left": [300.0, 300.0], "f_max": 70.0}
-    row = study.evaluate_design(ranged.base_toml(), changes_of(ranged, [300.0]), METRICS, ranged.settings)
+    row = study.evaluate_design(ranged.base(), changes_of(ranged, [300.0]), METRICS, ranged.settings)
     assert row["error"] is None
-    assert row["design"] == study.design_key(gridded.base_toml(), gridded.designs()[0], METRICS, gridded.settings)
+    assert row["design"] == study.design_key(gridded.base(), gridded.designs()[0], METRICS, gridded.settings)
     # scores: a failure, a missing or non-finite metric, a violated constraint: +inf; "max" negates
     good = {"error": None, "rest_pose_max_deg": 5.0, "workspace_share": 0.5}
     assert score(good, ("rest_pose_max_deg", "min")) == 5.0 and score(good, ("workspace_share", "max")) == -0.5

@@ -36,7 +36,7 @@ def test_a_study_on_the_cluster_equals_a_serial_run_and_keeps_failures(cluster, 
     s = _study([200.0, 400.0, -50.0, 600.0])  # k_left < 0 is an invalid robot
     result = study.run(s, str(tmp_path / "out"), scheduler=cluster.scheduler_address)
     assert result.evaluated == 4 and len(result.rows) == 4
-    serial = [study.evaluate_design(s.base_toml(), d, s.metrics, s.settings) for d in s.designs()]
+    serial = [study.evaluate_design(s.base(), d, s.metrics, s.settings) for d in s.designs()]
     assert _by_design(result.rows) == _by_design(serial)
     failed = [r for r in result.rows if r["error"] is not None]
     assert len(failed) == 1 and "springs.k_left" in failed[0]["error"] and "must be >= 0" in failed[0]["error"]
@@ -81,7 +81,7 @@ def test_a_worker_killed_mid_study_loses_no_design(tmp_path):
         killer.join()
     assert killed and 1 <= killed[0] < 12, f"the worker was killed mid-study ({killed} designs stored then)"
     assert result.evaluated == 12 and len(result.rows) == 12
-    serial = [study.evaluate_design(s.base_toml(), d, s.metrics, s.settings) for d in s.designs()]
+    serial = [study.evaluate_design(s.base(), d, s.metrics, s.settings) for d in s.designs()]
     assert _by_design(result.rows) == _by_design(serial)
 
 
@@ -131,7 +131,7 @@ def test_routing_studies_from_their_files(cluster, tmp_path):
     assert all(sum(d["routing"]["split"]) == 10 and min(d["routing"]["split"]) >= 2 for d in designs)
     # the base file's own routing is the hybrid 3-3-4 design: same robot, same key
     base = routing.base()
-    hybrid = study.build_design(routing.base_toml(), {"routing": {"strategy": "hybrid", "split": [3, 3, 4]}})
+    hybrid = study.build_design(routing.base(), {"routing": {"strategy": "hybrid", "split": [3, 3, 4]}})
     assert [c.route for c in hybrid.cables] == [c.route for c in base.cables]
     cables = study.load(os.path.join(EXAMPLES, "seed003-3x-cables.toml"))
     counts = sorted({len(d["routing"]["cables"]) for d in cables.designs()})
@@ -142,7 +142,7 @@ def test_routing_studies_from_their_files(cluster, tmp_path):
     small = dataclasses.replace(routing, routings=routing.routings[::11], settings={**routing.settings, "grid": 3})
     run = study.run(small, str(tmp_path / "routing"), scheduler=cluster.scheduler_address)
     assert run.evaluated == len(small.designs()) == 5
-    serial = [study.evaluate_design(small.base_toml(), d, small.metrics, small.settings) for d in small.designs()]
+    serial = [study.evaluate_design(small.base(), d, small.metrics, small.settings) for d in small.designs()]
     assert _by_design(run.rows) == _by_design(serial)
     for row in run.rows:
         assert row["workspace_share"] is not None and 0.0 <= row["workspace_share"] <= 1.0
@@ -153,9 +153,9 @@ def test_routing_studies_from_their_files(cluster, tmp_path):
     # the wrench-feasible share grows (weakly) with the cables added to the 3-X robot
     shares = {}
     for d in cables.designs():
-        robot = study.build_design(cables.base_toml(), d)
+        robot = study.build_design(cables.base(), d)
         assert robot.workspace_kind() == "wrench-feasible"
-        row = study.evaluate_design(cables.base_toml(), d, cables.metrics, {**cables.settings, "grid": 5})
+        row = study.evaluate_design(cables.base(), d, cables.metrics, {**cables.settings, "grid": 5})
         shares[(robot.n_cables, d["f_max"])] = row["workspace_share"]
     for f_max in (60.0, 100.0):
         assert shares[(3, f_max)] == 0.0 < shares[(4, f_max)]
@@ -170,7 +170,7 @@ def test_the_motion_metric_follows_a_pctc_run():
 
     robot = Robot.preset("3j3c-prototype")
     settings = {**study.DEFAULT_SETTINGS, "motion": [0.1, -0.05, 0.0], "motion_start_deg": [35.0, -30.0]}
-    row = study.evaluate_design(robot.to_toml(), {}, ["motion_max_tension", "motion_max_error"], settings)
+    row = study.evaluate_design(robot, {}, ["motion_max_tension", "motion_max_error"], settings)
     assert row["error"] is None
     # the same run by hand: the start equilibrium, the out-and-back quintic, PCTC within the motors' bounds
     start, reference = study.motion_reference(robot, settings)
@@ -185,7 +185,7 @@ def test_the_motion_metric_follows_a_pctc_run():
     assert row["motion_max_tension"] == run.cable_tensions.max() <= 92.3
     assert row["motion_max_error"] == np.abs(run.ee[:, :2] - run.q_d).max()
     # a start the robot cannot hold fails the motion metrics alone, with the reason
-    bad = study.evaluate_design(robot.to_toml(), {}, ["motion_max_tension", "workspace_share"],
+    bad = study.evaluate_design(robot, {}, ["motion_max_tension", "workspace_share"],
                                 {**settings, "motion_start_deg": [85.0, 85.0], "grid": 3})
     assert bad["motion_max_tension"] is None and bad["workspace_share"] is not None
     assert bad["error"].startswith("motion_max_tension: ")
@@ -197,7 +197,7 @@ def test_bad_routings_are_named():
     with pytest.raises(study.StudyError, match=r"routing.strategies\[1\]"):
         study.generated_routings(["hybrid", "zigzag"], 4, 2)
     # a split the base robot's per-joint lists do not fit is a failed row, with the field named
-    row = study.evaluate_design(study.Robot.preset("3x-fully-actuated").to_toml(),
+    row = study.evaluate_design(study.Robot.preset("3x-fully-actuated"),
                                 {"routing": {"strategy": "hybrid", "split": [2, 2]}}, ["workspace_share"], study.DEFAULT_SETTINGS)
     assert row["workspace_share"] is None and "k_left" in row["error"]
 
@@ -219,7 +219,7 @@ def test_a_design_split_across_the_workers_gives_the_whole_maps(cluster, tmp_pat
     assert len(pieces) == 18, [t["key"] for t in stream]
     assert len({t["worker"] for t in pieces}) == 2
     # serially (outside a task) the pieces run here, with the same values
-    row = study.evaluate_design(s.base_toml(), {"f_v": 0.1}, s.metrics, s.settings, chunks=4)
+    row = study.evaluate_design(s.base(), {"f_v": 0.1}, s.metrics, s.settings, chunks=4)
     stored = [r for r in whole.rows if r["parameters"] == row["parameters"]][0]
     assert {m: row[m] for m in s.metrics} == {m: stored[m] for m in s.metrics}
     with pytest.raises(study.StudyError, match="chunks"):
@@ -251,11 +251,35 @@ def test_the_number_of_joints_as_a_design_parameter(tmp_path):
     designs = s.designs()
     assert [d["routing"]["split"] for d in designs] == [[2, 2], [2, 4], [3, 3], [4, 2]]
     assert [len(d["k_left"]) for d in designs] == [4, 6, 6, 6]
-    rows = [study.evaluate_design(s.base_toml(), d, s.metrics, s.settings) for d in designs]
+    rows = [study.evaluate_design(s.base(), d, s.metrics, s.settings) for d in designs]
     # the 3J3C prototype's k_right and diagonal-bar masses are per joint (3 values): the rows say which list does not fit
     assert all(r["workspace_share"] is None and "(one per joint), got 3" in r["error"] for r in rows), [r["error"] for r in rows]
     more = {"left_diagonal_mass": 0.026, "right_diagonal_mass": 0.026}
-    fixed = [study.evaluate_design(s.base_toml(), {**d, **more, "k_right": d["k_left"]}, s.metrics, s.settings) for d in designs]
+    fixed = [study.evaluate_design(s.base(), {**d, **more, "k_right": d["k_left"]}, s.metrics, s.settings) for d in designs]
     assert all(r["error"] is None and 0.0 < r["workspace_share"] <= 1.0 for r in fixed), [r["error"] for r in fixed]
-    robots = [study.build_design(s.base_toml(), {**d, **more, "k_right": d["k_left"]}) for d in designs]
+    robots = [study.build_design(s.base(), {**d, **more, "k_right": d["k_left"]}) for d in designs]
     assert [r.n_joints for r in robots] == [4, 6, 6, 6]
+
+
+def test_the_designs_travel_as_robots_not_toml(cluster, tmp_path, monkeypatch):
+    """24 designs on the cluster: the workers parse no robot TOML (each task gets the base robot
+    pickled as its validated description), and the client parses it a fixed number of times, not
+    once per design. Counted by the core's hook (_native._toml_parses) in every process."""
+    from xjoint import _native
+
+    s = _study(list(range(200, 680, 20)), grid=9)  # 24 designs
+    assert len(s.designs()) == 24
+    client = Client(cluster.scheduler_address)
+    try:
+        before_workers = client.run(_native._toml_parses)
+        before_client = _native._toml_parses()
+        result = study.run(s, str(tmp_path / "out"), scheduler=cluster.scheduler_address)
+        after_workers = client.run(_native._toml_parses)
+        after_client = _native._toml_parses()
+    finally:
+        client.close()
+    assert result.evaluated == 24 and all(r["error"] is None for r in result.rows)
+    worker_parses = sum(after_workers[w] - before_workers.get(w, 0) for w in after_workers)
+    assert worker_parses == 0, f"{worker_parses} TOML parses on the workers for 24 designs"
+    # the client reads the base preset a few times (Study.base, designs), never per design
+    assert after_client - before_client <= 4, after_client - before_client

@@ -174,7 +174,7 @@ class _Population:
         self.client, self.output, self.batch, self.progress = client, output, batch, progress
         self.objective, self.constraints = objective, constraints
         self.study = study
-        self.base_toml = study.base_toml()
+        self.base = study.base()
         self.n_joints = study.base().n_joints
         self.metrics, self.settings = list(study.metrics), dict(study.settings)
         self.rows: dict[str, dict[str, Any]] = {r["design"]: r for r in _study.read_results(output)}
@@ -188,7 +188,7 @@ class _Population:
         t = tuple(float(v) for v in np.atleast_1d(x))
         if t not in self.keys:
             changes = changes_of(self.study, t, self.n_joints)
-            self.keys[t] = (_study.design_key(self.base_toml, changes, self.metrics, self.settings), changes)
+            self.keys[t] = (_study.design_key(self.base, changes, self.metrics, self.settings), changes)
             self.x_of.setdefault(self.keys[t][0], list(t))
         return self.keys[t]
 
@@ -234,7 +234,7 @@ class _Population:
         if not todo:
             return
         submit = self.client.submit
-        futures = {submit(_study.evaluate_design, self.base_toml, changes, self.metrics, self.settings,
+        futures = {submit(_study.evaluate_design, self.base, changes, self.metrics, self.settings,
                           key=f"design-{key}", pure=False): key for key, changes in todo.items()}
         retries = dict.fromkeys(todo, 0)
         pending: list[dict[str, Any]] = []
@@ -247,7 +247,7 @@ class _Population:
                     retries[key] += 1
                     if retries[key] > 3:
                         raise StudyError(f"design {key}: lost 3 times on the cluster: {row!r}")
-                    again = submit(_study.evaluate_design, self.base_toml, todo[key], self.metrics, self.settings,
+                    again = submit(_study.evaluate_design, self.base, todo[key], self.metrics, self.settings,
                                    key=f"design-{key}-{retries[key]}", pure=False)
                     futures[again] = key
                     queue.add(again)

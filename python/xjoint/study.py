@@ -14,7 +14,7 @@ error message; the others complete.
 ...                 metrics=["workspace_share"], settings={"grid": 9, "f_max": 60.0})
 >>> [d["k_left"] for d in s.designs()]
 [300.0, 500.0]
->>> rows = [study.evaluate_design(s.base_toml(), d, s.metrics, s.settings) for d in s.designs()]
+>>> rows = [study.evaluate_design(s.base(), d, s.metrics, s.settings) for d in s.designs()]
 >>> [r["error"] for r in rows], all(0.0 <= r["workspace_share"] <= 1.0 for r in rows)
 ([None, None], True)
 """
@@ -34,6 +34,7 @@ from typing import Any
 
 import numpy as np
 
+from ._deprecation import warn_renamed
 from .errors import PythonLayerError
 from .robot import Robot
 
@@ -68,12 +69,15 @@ def _axes(robot: Robot, settings: dict[str, Any], fully_actuated: bool) -> list[
 
 def _f_min(robot: Robot, settings: dict[str, Any]) -> float:
     given = settings["f_min"]
-    return float(robot.description()["actuation"].get("f_min", 0.0) if given is None else given)
+    return float(robot.parameters().f_min if given is None else given)
 
 
 def _f_max(robot: Robot, settings: dict[str, Any]) -> float:
     given = settings["f_max"]
-    return float(robot.description()["actuation"].get("f_max", 100.0) if given is None else given)
+    if given is not None:
+        return float(given)
+    f_max = robot.parameters().f_max
+    return 100.0 if f_max is None else float(f_max)
 
 
 def _outputs(robot: Robot, settings: dict[str, Any]) -> str:
@@ -111,10 +115,11 @@ def _run_pieces(function: Callable[..., Any], arguments: list[tuple[Any, ...]]) 
     return [function(*a) for a in arguments]
 
 
-def _workspace_piece(robot_toml: str, axes: list[Any], f_min: float, f_max: float, forces: Any) -> tuple[Any, Any]:
+def _workspace_piece(robot: Robot, axes: list[Any], f_min: float, f_max: float, forces: Any) -> tuple[Any, Any]:
     from .workspace import feasible_workspace
 
-    ws = feasible_workspace(Robot.from_toml_string(robot_toml), axes, f_min=f_min, f_max=f_max, forces=forces, threads=1)
+    ws = feasible_workspace(robot, axes=[np.radians(a) for a in axes], f_min=f_min, f_max=f_max, forces=forces,
+                            threads=1)  # the study grid is in degrees
     return ws.feasible, ws.area
 
 
@@ -129,8 +134,7 @@ def _workspace(robot: Robot, settings: dict[str, Any], context: dict[str, Any]) 
         forces = None if settings["force_box"] is None else box_forces(*settings["force_box"])
         axes = _axes(robot, settings, robot.workspace_kind() == "wrench-feasible")
         pieces = _pieces(len(axes[0]), context.get("chunks", 1), overlap=1)
-        toml = robot.to_toml()
-        parts = _run_pieces(_workspace_piece, [(toml, [axes[0][lo:hi], *axes[1:]], _f_min(robot, settings),
+        parts = _run_pieces(_workspace_piece, [(robot, [axes[0][lo:hi], *axes[1:]], _f_min(robot, settings),
                                                 _f_max(robot, settings), forces) for lo, hi in pieces])
         feasible = np.concatenate([f[(1 if k else 0):] for k, (f, _) in enumerate(parts)])
         areas = [a for _, a in parts]
@@ -139,11 +143,10 @@ def _workspace(robot: Robot, settings: dict[str, Any], context: dict[str, Any]) 
     return context["workspace"]
 
 
-def _stability_piece(robot_toml: str, kind: str, outputs: str, omega: float, f_min: float, axes: list[Any]) -> tuple[Any, Any]:
+def _stability_piece(robot: Robot, kind: str, outputs: str, omega: float, f_min: float, axes: list[Any]) -> tuple[Any, Any]:
     from .control import CONTROLLERS
     from .stability import stability_map
 
-    robot = Robot.from_toml_string(robot_toml)
     ctrl = CONTROLLERS[kind](robot, outputs=outputs, omega=omega, f_min=f_min)
     m = stability_map(robot, ctrl, axes=[np.radians(a) for a in axes], f_min=f_min, threads=1)  # the study grid is in degrees
     return m.max_real, m.feasible
@@ -154,9 +157,9 @@ def _unstable_share(kind: str) -> Callable[[Robot, dict[str, Any], dict[str, Any
         from .stability import unstable_share
 
         axes = _axes(robot, settings, False)
-        toml, outputs, f_min = robot.to_toml(), _outputs(robot, settings), _f_min(robot, settings)
+        outputs, f_min = _outputs(robot, settings), _f_min(robot, settings)
         pieces = _pieces(len(axes[0]), context.get("chunks", 1)) if len(axes) > 1 else [(0, len(axes[0]))]
-        parts = _run_pieces(_stability_piece, [(toml, kind, outputs, settings["omega"], f_min, [axes[0][lo:hi], *axes[1:]])
+        parts = _run_pieces(_stability_piece, [(robot, kind, outputs, settings["omega"], f_min, [axes[0][lo:hi], *axes[1:]])
                                                for lo, hi in pieces])
         return unstable_share(np.concatenate([m for m, _ in parts]), np.concatenate([f for _, f in parts]))
 
@@ -351,10 +354,19 @@ def generated_routings(strategies: Sequence[str], n_joints: int, groups: int, mi
     return [{"strategy": str(name), "split": split} for name in strategies for split in chosen]
 
 
-def build_design(base_toml: str, changes: dict[str, Any]) -> Robot:
+def _base_robot(base: Robot | str) -> Robot:
+    """The base robot of a study: a :class:`Robot` as it is (it pickles to the workers without
+    TOML text); TOML text, the former form, is parsed (deprecated)."""
+    if isinstance(base, Robot):
+        return base
+    warn_renamed("the base robot as TOML text", "the Robot itself (Study.base())", stacklevel=4)
+    return Robot.from_toml_string(base)
+
+
+def build_design(base: Robot | str, changes: dict[str, Any]) -> Robot:
     """The robot of a design: the base with its routing (if any) and the other changes
     (:meth:`xjoint.Robot.replace`), validated once."""
-    robot = Robot.from_toml_string(base_toml)
+    robot = _base_robot(base)
     params = dict(changes)
     routing = params.pop("routing", None)
     if routing is None:
@@ -364,18 +376,18 @@ def build_design(base_toml: str, changes: dict[str, Any]) -> Robot:
     return robot.with_cables(routing["cables"], **params)
 
 
-def design_key(base_toml: str, changes: dict[str, Any], metrics: Sequence[str], settings: dict[str, Any]) -> str:
+def design_key(base: Robot | str, changes: dict[str, Any], metrics: Sequence[str], settings: dict[str, Any]) -> str:
     """The hash a design is stored under: its robot description (after the changes, validated)
     and the metric settings; an invalid design is keyed by its changes."""
     try:
-        description = build_design(base_toml, changes).to_toml()
+        description = build_design(base, changes).to_toml()
     except Exception as e:  # an invalid design: keyed by what was asked
         description = f"invalid: {json.dumps(changes, sort_keys=True)}: {e}"
     text = description + json.dumps({"metrics": list(metrics), "settings": settings}, sort_keys=True, default=str)
     return hashlib.sha256(text.encode()).hexdigest()[:24]
 
 
-def evaluate_design(base_toml: str, changes: dict[str, Any], metrics: Sequence[str], settings: dict[str, Any],
+def evaluate_design(base: Robot | str, changes: dict[str, Any], metrics: Sequence[str], settings: dict[str, Any],
                     chunks: int = 1) -> dict[str, Any]:
     """One design, as a row: its key, parameters (JSON), each metric, the error (None when
     every metric was computed; else the messages, each naming its metric, of the metrics left
@@ -385,13 +397,14 @@ def evaluate_design(base_toml: str, changes: dict[str, Any], metrics: Sequence[s
     pieces along its first axis, run as tasks of the cluster when this runs inside one (the
     values do not depend on it)."""
     start = time.perf_counter()
-    row: dict[str, Any] = {"design": design_key(base_toml, changes, metrics, settings), "parameters": json.dumps(changes),
+    base = _base_robot(base)
+    row: dict[str, Any] = {"design": design_key(base, changes, metrics, settings), "parameters": json.dumps(changes),
                            "error": None}
     for m in metrics:
         row[m] = None
     errors: list[str] = []
     try:
-        robot = build_design(base_toml, changes)
+        robot = build_design(base, changes)
     except Exception as e:
         errors.append(f"design: {type(e).__name__}: {e}")
     else:
@@ -478,19 +491,19 @@ def run(study: Study, output: str, *, scheduler: str | None = None, workers: int
     from distributed import as_completed
 
     os.makedirs(output, exist_ok=True)
-    base_toml = study.base_toml()
+    base = study.base()  # a Robot: each task gets it pickled (its validated description, no TOML text)
     metrics, settings = list(study.metrics), dict(study.settings)
     stored = {r["design"] for r in read_results(output)}
     todo: dict[str, dict[str, Any]] = {}
     for changes in study.designs():
-        key = design_key(base_toml, changes, metrics, settings)
+        key = design_key(base, changes, metrics, settings)
         if key not in stored:
             todo.setdefault(key, changes)
     with dask_client(scheduler, workers) as client:
         dashboard = client.dashboard_link
         if progress:
             print(f"study {study.name}: {len(todo)} designs to evaluate, {len(stored)} stored; dashboard {dashboard}")
-        futures = {client.submit(evaluate_design, base_toml, changes, metrics, settings, chunks, key=f"design-{key}",
+        futures = {client.submit(evaluate_design, base, changes, metrics, settings, chunks, key=f"design-{key}",
                                  pure=False): key
                    for key, changes in todo.items()}
         pending: list[dict[str, Any]] = []
@@ -503,7 +516,7 @@ def run(study: Study, output: str, *, scheduler: str | None = None, workers: int
                 retries[key] += 1
                 if retries[key] > 3:
                     raise StudyError(f"design {key}: lost 3 times on the cluster: {row!r}")
-                again = client.submit(evaluate_design, base_toml, todo[key], metrics, settings, chunks,
+                again = client.submit(evaluate_design, base, todo[key], metrics, settings, chunks,
                                       key=f"design-{key}-{retries[key]}", pure=False)
                 futures[again] = key
                 queue.add(again)
