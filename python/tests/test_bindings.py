@@ -44,24 +44,36 @@ def test_robot_equality_and_hash():
     assert len({a, b, changed}) == 2
 
 
-def test_the_parameters_are_those_the_mujoco_export_reads():
-    from xjoint.mujoco import _params
+def _per(value, n):
+    return [float(v) for v in value] if isinstance(value, list) else [float(value)] * n
 
+
+def test_the_parameters_are_the_descriptions_with_the_file_formats_defaults():
+    """Robot.parameters() (the core's resolved values, which the MuJoCo export reads) against an
+    independent reading of the TOML description with the defaults the file format documents."""
     for name in xjoint.presets():
         robot = xjoint.Robot.preset(name)
-        p, q = robot.parameters(), _params(robot)
-        assert p.n_joints == q.n
-        assert (p.diagonal_length, p.short_length, p.pulley_radius) == (q.L, q.b, q.r)
-        assert p.base_angle == pytest.approx(q.base_angle, abs=1e-15)
-        assert tuple(p.gravity) == q.gravity
-        assert list(p.left_diagonal_mass) == q.m_left and list(p.right_diagonal_mass) == q.m_right
-        assert p.short_bar_mass == q.m_top and (p.inertia_model == "rod") == q.rod
-        assert (p.ee_offset, p.ee_mass, p.ee_inertia) == (q.ee_offset, q.ee_mass, q.ee_inertia)
-        assert list(p.k_left) == q.k_left and list(p.k_right) == q.k_right
-        assert list(p.free_length_left) == q.free_left and list(p.free_length_right) == q.free_right
-        assert p.f_v == q.f_v and p.f_max == q.f_max
-        assert p.reflected_inertia == pytest.approx(q.armature, rel=1e-15, abs=0.0)
-        assert math.sqrt(p.diagonal_length**2 - p.short_length**2) == q.h0
+        p, d, n = robot.parameters(), robot.description(), robot.n_joints
+        g, m, sp, act = d["geometry"], d["mass"], d["springs"], d["actuation"]
+        ee = d.get("end_effector", {})
+        base = g.get("base_angle")
+        base = math.radians(g.get("base_angle_deg", 0.0)) if base is None else base
+        assert p.n_joints == n
+        assert (p.diagonal_length, p.short_length, p.pulley_radius) == (g["diagonal_length"], g["short_length"],
+                                                                         g.get("pulley_radius", 0.0))
+        assert p.base_angle == pytest.approx(base, abs=1e-15)
+        assert tuple(p.gravity) == tuple(g["gravity"])
+        assert list(p.left_diagonal_mass) == _per(m["left_diagonal_bar"], n)
+        assert list(p.right_diagonal_mass) == _per(m["right_diagonal_bar"], n)
+        assert p.short_bar_mass == m["short_bar"] and p.inertia_model == m.get("inertia", "rod")
+        assert (p.ee_offset, p.ee_mass, p.ee_inertia) == (ee.get("offset", 0.0), ee.get("mass", 0.0), ee.get("inertia", 0.0))
+        assert list(p.k_left) == _per(sp["k_left"], n) and list(p.k_right) == _per(sp["k_right"], n)
+        free = sp["free_length"]
+        assert list(p.free_length_left) == _per(sp.get("free_length_left", free), n)
+        assert list(p.free_length_right) == _per(sp.get("free_length_right", free), n)
+        assert p.f_v == d.get("friction", {}).get("f_v", 0.0) and p.f_max == act.get("f_max")
+        armature = act.get("motor_inertia", 0.0) * (act.get("gear_ratio", 1.0) / act["drum_radius"]) ** 2
+        assert p.reflected_inertia == pytest.approx(armature, rel=1e-15, abs=0.0)
         with pytest.raises(ValueError):
             p.k_left[0] = 1.0  # a read-only view
 

@@ -41,6 +41,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from . import _native
+from ._deprecation import warn_renamed
 from .errors import PythonLayerError
 from .robot import Robot
 from .sim import SimResult
@@ -194,16 +195,21 @@ def least_squares(w: ArrayLike, y: ArrayLike, names: tuple[str, ...] | list[str]
                           float(sv[0] / sv[-1]), r)
 
 
-def measurements_from_simulation(result: SimResult, *, camera_rate: float = 30.0, camera_noise_deg: float = 0.0,
-                                 motor_resolution_bits: int | None = 12, seed: int = 0) -> Measurements:
+def measurements_from_simulation(result: SimResult, *, camera_rate: float = 30.0, camera_noise: float = 0.0,
+                                 motor_resolution_bits: int | None = 12, seed: int = 0,
+                                 camera_noise_deg: float | None = None) -> Measurements:
     """The data the prototype would record during a simulated run: the commanded forces, the motor
     angles quantised by encoders of ``motor_resolution_bits`` per motor turn (None: exact), and
     the true joint angles sampled by a camera at ``camera_rate`` Hz with Gaussian noise of
-    ``camera_noise_deg`` (seed 003 §4.2: 30 frames per second, a precision of about 1 deg)."""
+    standard deviation ``camera_noise`` [rad] (seed 003 §4.2: 30 frames per second, a precision
+    of about 1 deg); ``camera_noise_deg`` is its former name, in degrees (deprecated)."""
+    if camera_noise_deg is not None:
+        warn_renamed("measurements_from_simulation(camera_noise_deg=...)", "camera_noise= in radians")
+        camera_noise = float(np.radians(camera_noise_deg))
     if not camera_rate > 0.0:
         raise IdentificationError(f"camera_rate must be > 0 Hz, got {camera_rate}")
-    if camera_noise_deg < 0.0:
-        raise IdentificationError(f"camera_noise_deg must be >= 0, got {camera_noise_deg}")
+    if not camera_noise >= 0.0:
+        raise IdentificationError(f"camera_noise must be >= 0 rad, got {camera_noise}")
     if np.any(result.clamped):
         raise IdentificationError("result: the plant clamped some commands at its f_max, so the logged forces are not the "
                          "applied ones; raise the plant's f_max")
@@ -214,7 +220,7 @@ def measurements_from_simulation(result: SimResult, *, camera_rate: float = 30.0
     t_camera = np.arange(result.t[0], result.t[-1], 1.0 / camera_rate)
     alpha_camera = np.column_stack([np.interp(t_camera, result.t, a) for a in result.alpha.T])
     rng = np.random.default_rng(seed)
-    alpha_camera = alpha_camera + np.radians(camera_noise_deg) * rng.standard_normal(alpha_camera.shape)
+    alpha_camera = alpha_camera + camera_noise * rng.standard_normal(alpha_camera.shape)
     return Measurements(np.array(result.t), theta, np.array(result.tensions), t_camera, alpha_camera)
 
 
@@ -304,9 +310,8 @@ def prepare(robot: Robot, data: Measurements, *, rate: float = 31.25, cutoff_hz:
 
 
 def _actuation(robot: Robot) -> tuple[float, float, float]:
-    d = robot.description()
-    a = d["actuation"]
-    return a["drum_radius"] / a["gear_ratio"], a["motor_inertia"], d["friction"]["c_s"]
+    p = robot.parameters()
+    return p.drum_radius / p.gear_ratio, p.motor_inertia, p.c_s
 
 
 def _smooth_sign(c_s: float, theta_dot: ArrayLike) -> Array:
@@ -620,7 +625,7 @@ def reconstruct_alpha(robot: Robot, theta: ArrayLike, x_c: ArrayLike | None = No
         if later or robot.cables[c].route[i] == "none":
             raise IdentificationError(f"cables: cable {c} ({robot.cables[c].name}) must cross joint {i + 1} and no joint "
                                       "above it (Eq. 33 solves the joints in turn)")
-    limit = np.radians(float(robot.description()["geometry"].get("joint_limit_deg", 90.0)))
+    limit = robot.parameters().alpha_limit
     for s_i in range(len(theta)):
         alpha = np.zeros(n)
         for i, c in enumerate(order):

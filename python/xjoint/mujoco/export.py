@@ -80,10 +80,6 @@ def _vec(*xs: float) -> str:
     return " ".join(_num(x) for x in xs)
 
 
-def _per(value: Any, n: int) -> list[float]:
-    return [float(v) for v in value] if isinstance(value, list) else [float(value)] * n
-
-
 @dataclass(frozen=True)
 class _Params:
     n: int
@@ -110,28 +106,20 @@ class _Params:
 
 
 def _params(robot: Robot) -> _Params:
+    """The parameters the export writes, read from the core (:meth:`xjoint.Robot.parameters`:
+    the values the model computes with, defaults applied there, not here)."""
     if not isinstance(robot, Robot):
         raise MujocoError(f"robot: expected an xjoint.Robot, got {type(robot).__name__}")
-    d = robot.description()
-    n = robot.n_joints
-    g, m, sp, act = d["geometry"], d["mass"], d["springs"], d["actuation"]
-    ee = d.get("end_effector", {})
-    base = g.get("base_angle")
-    if base is None:
-        base = math.radians(g.get("base_angle_deg", 0.0))
-    L, b = float(g["diagonal_length"]), float(g["short_length"])
-    free = sp["free_length"]
+    p = robot.parameters()
+    L, b = p.diagonal_length, p.short_length
     return _Params(
-        n=n, L=L, b=b, r=float(g.get("pulley_radius", 0.0)), h0=math.sqrt(L * L - b * b), base_angle=float(base),
-        gravity=(float(g["gravity"][0]), float(g["gravity"][1])),
-        m_left=_per(m["left_diagonal_bar"], n), m_right=_per(m["right_diagonal_bar"], n), m_top=float(m["short_bar"]),
-        rod=m.get("inertia", "rod") == "rod",
-        ee_offset=float(ee.get("offset", 0.0)), ee_mass=float(ee.get("mass", 0.0)), ee_inertia=float(ee.get("inertia", 0.0)),
-        k_left=_per(sp["k_left"], n), k_right=_per(sp["k_right"], n),
-        free_left=_per(sp.get("free_length_left", free), n), free_right=_per(sp.get("free_length_right", free), n),
-        f_v=float(d.get("friction", {}).get("f_v", 0.0)),
-        armature=float(act.get("motor_inertia", 0.0)) * (float(act.get("gear_ratio", 1.0)) / float(act["drum_radius"])) ** 2,
-        f_max=None if act.get("f_max") is None else float(act["f_max"]),
+        n=p.n_joints, L=L, b=b, r=p.pulley_radius, h0=math.sqrt(L * L - b * b), base_angle=p.base_angle,
+        gravity=(float(p.gravity[0]), float(p.gravity[1])),
+        m_left=p.left_diagonal_mass.tolist(), m_right=p.right_diagonal_mass.tolist(), m_top=p.short_bar_mass,
+        rod=p.inertia_model == "rod", ee_offset=p.ee_offset, ee_mass=p.ee_mass, ee_inertia=p.ee_inertia,
+        k_left=p.k_left.tolist(), k_right=p.k_right.tolist(),
+        free_left=p.free_length_left.tolist(), free_right=p.free_length_right.tolist(),
+        f_v=p.f_v, armature=p.reflected_inertia, f_max=p.f_max,
     )
 
 

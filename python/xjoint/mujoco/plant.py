@@ -165,7 +165,7 @@ def simulate(robot: Robot, controller: Any, reference: Any, *, duration: float, 
     if not callable(reference):
         raise MujocoError(f"reference: expected a trajectory (called at t for q, q_dot, q_ddot), got {type(reference).__name__}")
     plant = Plant(robot, **options) if plant is None else plant
-    if plant.robot is not robot and plant.robot.to_toml() != robot.to_toml():
+    if plant.robot != robot:
         raise MujocoError("plant: made for another robot")
     n = robot.n_joints
     plant.reset(np.zeros(n) if alpha0 is None else alpha0)

@@ -88,11 +88,12 @@ def identification(truth: tuple[float, ...] = (0.05, 0.1, 0.15, 0.2), noises: tu
     out: dict[str, Any] = {"truth": np.array(truth), "per_cable": {}, "shared": {}, "friction_alone": {}}
     run = _scenario(name, {"capstan_mu": list(truth)}, None, examples).run()[0]
     shared_run = _scenario(name, {"capstan_mu": truth[1]}, None, examples).run()[0]
-    out["f_s"] = np.asarray(run.robot.description()["friction"]["f_s"], dtype=float)
+    out["f_s"] = run.robot.parameters().f_s.copy()
     for noise in noises:
-        s = ident.prepare(run.robot, ident.measurements_from_simulation(run.result, camera_noise_deg=noise, seed=1))
+        s = ident.prepare(run.robot, ident.measurements_from_simulation(run.result, camera_noise=np.radians(noise), seed=1))
         out["per_cable"][noise] = ident.identify_capstan(run.robot, s)
         out["friction_alone"][noise] = ident.identify_friction(run.robot, s)
-        s = ident.prepare(shared_run.robot, ident.measurements_from_simulation(shared_run.result, camera_noise_deg=noise, seed=1))
+        shared = ident.measurements_from_simulation(shared_run.result, camera_noise=np.radians(noise), seed=1)
+        s = ident.prepare(shared_run.robot, shared)
         out["shared"][noise] = ident.identify_capstan(shared_run.robot, s, per_cable=False)
     return out

@@ -54,7 +54,7 @@ def rest_pose_3j3c_study() -> dict[str, Any]:
     def rest(**changes: Any) -> np.ndarray:
         return _rest_deg(robot.replace(**changes), start)
 
-    g = float(np.hypot(*robot.description()["geometry"]["gravity"]))
+    g = float(np.hypot(*robot.parameters().gravity))
     sensitivities = {
         "base lean +1 deg (counter-clockwise) [deg/deg]": (rest(base_angle=np.radians(1)) - rest(base_angle=np.radians(-1))) / 2,
         "spring free length +1 mm [deg/mm]": (rest(free_length=0.047) - rest(free_length=0.045)) / 2,

@@ -63,7 +63,7 @@ def identify_run(robot: Robot, result: SimResult) -> dict[str, Any]:
     reconstructions: dict[float, tuple[Any, ...]] = {}
     errors = []
     for noise in CAMERA_NOISE_DEG:
-        data = measured[noise] = ident.measurements_from_simulation(result, camera_noise_deg=noise, seed=1)
+        data = measured[noise] = ident.measurements_from_simulation(result, camera_noise=np.radians(noise), seed=1)
         s = ident.prepare(robot, data, cutoff_hz=CUTOFF_HZ)
         friction = ident.identify_friction(robot, s)
         linear = ident.identify_linear_cables(robot, s)
@@ -222,7 +222,7 @@ def pulley_coupling(samples: int = 2000, f_max: float = 60.0, seed: int = 0) -> 
     Percent."""
     robot = Robot.preset("3x-fully-actuated")
     flat = robot.replace(pulley_radius=0.0)
-    f_min = float(robot.description()["actuation"]["f_min"])
+    f_min = robot.parameters().f_min
     rng = np.random.default_rng(seed)
     torque, step = [], []
     for _ in range(samples):

@@ -82,7 +82,7 @@ def stability_section(folder: str, map_points: int = 181, quick: bool = False, f
         "poles over alpha_l and the joint viscous friction f_v (seed 001 Fig. 12)'>"
     )
     # the presets of seed 001 §3 have no motor inertia (decided); how the band moves with Table I's motors
-    table_i = Robot.preset("3j3c-prototype").description()["actuation"]["motor_inertia"]
+    table_i = Robot.preset("3j3c-prototype").parameters().motor_inertia
     with_motor = seed001.pctc_interval_2j2c(Robot.preset("2j2c").replace(motor_inertia=table_i), step_deg=0.5 if quick else 0.1)
     lo, hi = PAPER_2J2C_DEG["PCTC"]
     motor_text = (
