@@ -31,7 +31,7 @@ True
 
 from __future__ import annotations
 
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from typing import Any
 
@@ -88,36 +88,42 @@ class _Controller:
         self._native = _native.Controller(robot._native, config)
         self.outputs = self._native.outputs
         """The controlled coordinates ("" for the joint CTC, which controls the joints)."""
-        self._f_desired: list[float] | None = None
+        self._f_desired: Array | None = None
         self._last: Diagnostics | None = None
         self._last_stale = False
-        self._zeros = [0.0] * self._native.dim
+        self._zeros = np.zeros(self._native.dim)
 
-    def _reference(self, reference: ArrayLike | Sequence[ArrayLike] | Mapping[str, ArrayLike]) -> tuple:
-        dim = self._native.dim
+    @staticmethod
+    def _vector(x: ArrayLike) -> Array:
+        """A reference coordinate as a 1-D float array (an array is passed on as it is: the core
+        reads it in place)."""
+        a = np.asarray(x, dtype=float)
+        return a if a.ndim == 1 else a.ravel()
+
+    def _reference(self, reference: Any) -> tuple:
+        """(q, q_dot, q_ddot, force) of a reference: a position, a tuple of three, or a dict."""
         force = self._f_desired
         if isinstance(reference, Mapping):
-            q = np.asarray(reference["q"], dtype=float)
-            qd = np.asarray(reference.get("q_dot", np.zeros(dim)), dtype=float)
-            qdd = np.asarray(reference.get("q_ddot", np.zeros(dim)), dtype=float)
+            q = self._vector(reference["q"])
+            qd = self._vector(reference.get("q_dot", self._zeros))
+            qdd = self._vector(reference.get("q_ddot", self._zeros))
             if "force" in reference:
-                force = np.atleast_1d(np.asarray(reference["force"], dtype=float)).tolist()
-        elif isinstance(reference, tuple):
-            q, qd, qdd = (np.asarray(x, dtype=float) for x in reference)
-        else:  # a position held still: no arrays built for its zero rates
-            return np.asarray(reference, dtype=float).ravel().tolist(), self._zeros, self._zeros, force
-        return q.ravel().tolist(), qd.ravel().tolist(), qdd.ravel().tolist(), force
+                force = np.atleast_1d(np.asarray(reference["force"], dtype=float))
+            return q, qd, qdd, force
+        if isinstance(reference, tuple):
+            q, qd, qdd = (self._vector(x) for x in reference)
+            return q, qd, qdd, force
+        return self._vector(reference), self._zeros, self._zeros, force  # a position held still
 
     def step(self, alpha: ArrayLike, alpha_dot: ArrayLike, reference: Any, *, f_ext: ArrayLike | None = None,
-             dt: float = 1e-3) -> Array:
-        """One control period: integrates the internal state over dt and returns the tensions [N]."""
+             dt: float = 1e-3, out: Array | None = None) -> Array:
+        """One control period: integrates the internal state over dt and returns the tensions [N]
+        (written into ``out``, a float64 array of one value per cable, when given)."""
         q, qd, qdd, force = self._reference(reference)
-        fe = None if f_ext is None else np.asarray(f_ext, dtype=float).tolist()
         self._last, self._last_stale = None, False  # None if this step fails
-        f = self._native.step(np.asarray(alpha, float).tolist(), np.asarray(alpha_dot, float).tolist(), q, qd, qdd,
-                              force=force, f_ext=fe, dt=dt)
+        f = self._native.step(alpha, alpha_dot, q, qd, qdd, force=force, f_ext=f_ext, dt=dt, out=out)
         self._last_stale = True  # read from the core only when asked for (it costs more than the step)
-        return np.asarray(f)
+        return f
 
     @property
     def last(self) -> Diagnostics | None:
@@ -130,23 +136,19 @@ class _Controller:
         if self._last_stale:
             self._last, self._last_stale = self.diagnostics(), False
 
-    def output(self, alpha: ArrayLike, alpha_dot: ArrayLike, reference: Any, *, f_ext: ArrayLike | None = None) -> Array:
+    def output(self, alpha: ArrayLike, alpha_dot: ArrayLike, reference: Any, *, f_ext: ArrayLike | None = None,
+               out: Array | None = None) -> Array:
         """Tensions from the current state, without integrating it (used by the analysis)."""
         self._freeze_last()
         q, qd, qdd, force = self._reference(reference)
-        fe = None if f_ext is None else np.asarray(f_ext, dtype=float).tolist()
-        return np.asarray(self._native.output(np.asarray(alpha, float).tolist(), np.asarray(alpha_dot, float).tolist(),
-                                              q, qd, qdd, force=force, f_ext=fe))
+        return self._native.output(alpha, alpha_dot, q, qd, qdd, force=force, f_ext=f_ext, out=out)
 
     def state_derivative(self, alpha: ArrayLike, alpha_dot: ArrayLike, reference: Any, *,
                          f_ext: ArrayLike | None = None) -> Array:
         """Continuous-time derivative of the internal state."""
         self._freeze_last()
         q, qd, qdd, force = self._reference(reference)
-        fe = None if f_ext is None else np.asarray(f_ext, dtype=float).tolist()
-        return np.asarray(self._native.state_derivative(np.asarray(alpha, float).tolist(),
-                                                        np.asarray(alpha_dot, float).tolist(), q, qd, qdd,
-                                                        force=force, f_ext=fe))
+        return self._native.state_derivative(alpha, alpha_dot, q, qd, qdd, force=force, f_ext=f_ext)
 
     @property
     def state(self) -> Array:
@@ -156,7 +158,7 @@ class _Controller:
     @state.setter
     def state(self, value: ArrayLike) -> None:
         self._freeze_last()
-        self._native.set_state(np.asarray(value, dtype=float).tolist())
+        self._native.set_state(value)
 
     def reset(self) -> None:
         """Zero the integrators (and restart the admittance reference)."""
@@ -223,13 +225,13 @@ class _ForceController(_Controller):
         if f_desired is None:
             return
         f = np.atleast_1d(np.asarray(f_desired, dtype=float))
-        self._f_desired = (np.full(len(force_outputs), f[0]) if f.size == 1 else f).tolist()  # the core checked its size
+        self._f_desired = np.full(len(force_outputs), f[0]) if f.size == 1 else f  # the core checked its size
 
     @property
     def f_desired(self) -> Array | None:
         """The desired force along each force coordinate [N] of the steps whose reference gives
         none; None: each step's reference gives it."""
-        return None if self._f_desired is None else np.asarray(self._f_desired, dtype=float)
+        return None if self._f_desired is None else self._f_desired.copy()
 
 
 class Phfmc(_ForceController):
