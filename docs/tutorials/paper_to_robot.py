@@ -119,7 +119,7 @@ error = np.max(np.abs(run.ee[:, 0] - run.q_d[:, 0]))
 lines.append(f"simulation: {len(run.t)} control periods, stopped: {run.stopped}, largest tracking error {error * 1e3:.2f} mm")
 
 # --- 7. identify it: the motor dry friction f_s from the run, as seed 003 §5 does on the 3-X robot ---------------------
-data = ident.measurements_from_simulation(run, camera_noise_deg=0.0)
+data = ident.measurements_from_simulation(run, camera_noise=0.0)
 samples = ident.prepare(robot, data, alpha0=eq.alpha)
 fit = ident.identify_friction(robot, samples)
 for name, value, sigma, truth in zip(fit.names, fit.values, fit.sigma, [0.8, 0.6]):

@@ -72,7 +72,7 @@ def test_the_identification_recovers_mu_from_a_simulated_run():
     # friction and capstan friction, motor encoders of 12 bits, an exact camera
     truth = np.array([0.05, 0.1, 0.15, 0.2])
     run = _scenario("seed003-sec5-identification.toml", {"capstan_mu": truth.tolist()}).run()[0]
-    s = ident.prepare(run.robot, ident.measurements_from_simulation(run.result, camera_noise_deg=0.0, seed=1))
+    s = ident.prepare(run.robot, ident.measurements_from_simulation(run.result, camera_noise=0.0, seed=1))
     fit = ident.identify_capstan(run.robot, s)
     mu = fit.group("mu")
     # the blue cable wraps only its base pulley, by a few degrees: weakly excited, it is left out
@@ -84,6 +84,6 @@ def test_the_identification_recovers_mu_from_a_simulated_run():
     assert alone[2] > 1.3 * f_s[2]
     # one mu for all cables
     run = _scenario("seed003-sec5-identification.toml", {"capstan_mu": 0.1}).run()[0]
-    s = ident.prepare(run.robot, ident.measurements_from_simulation(run.result, camera_noise_deg=0.0, seed=1))
+    s = ident.prepare(run.robot, ident.measurements_from_simulation(run.result, camera_noise=0.0, seed=1))
     shared = ident.identify_capstan(run.robot, s, per_cable=False)
     assert shared.names[0] == "mu" and abs(shared["mu"] - 0.1) < 0.01

@@ -122,3 +122,16 @@ def test_stability_maps_take_and_give_radians_and_the_degrees_form_is_deprecated
         np.testing.assert_allclose(new.axes_deg[1], deg)
     with pytest.raises(ValueError, match="axes"):
         xjoint.stability_map(robot, ctrl)
+
+
+def test_workspace_maps_take_and_give_radians_and_the_degrees_form_is_deprecated():
+    robot = xjoint.Robot.preset("3j3c-prototype")
+    deg = np.linspace(-40.0, 40.0, 3)
+    new = xjoint.feasible_workspace(robot, axes=[np.radians(deg)] * 2, f_max=60.0)
+    np.testing.assert_allclose(new.axes[1], np.radians(deg))
+    with pytest.warns(DeprecationWarning, match="radians"):
+        old = xjoint.feasible_workspace(robot, [deg, deg], f_max=60.0)
+    np.testing.assert_array_equal(old.feasible, new.feasible)
+    np.testing.assert_array_equal(old.margin, new.margin)
+    with pytest.warns(DeprecationWarning, match="FeasibleWorkspace.axes"):
+        np.testing.assert_allclose(new.axes_deg[0], deg)

@@ -232,7 +232,8 @@ def test_api_arguments(data: Any) -> None:
         elif what == "workspace":
             axis = data.draw(st.lists(FLOATS, min_size=0, max_size=3))
             dims = n if robot.workspace_kind() == "wrench-feasible" else len(robot.metamodules()[0])
-            ws = xjoint.feasible_workspace(robot, [axis] * dims, f_min=data.draw(FLOATS), f_max=data.draw(FLOATS),
+            ws = xjoint.feasible_workspace(robot, axes=[np.radians(axis)] * dims, f_min=data.draw(FLOATS),
+                                           f_max=data.draw(FLOATS),
                                            forces=[data.draw(st.lists(FLOATS, min_size=0, max_size=4))], threads=1)
             assert 0.0 <= ws.share <= 1.0
         elif what == "trajectory":

@@ -84,8 +84,8 @@ def test_simulated_plant_parameters_are_found_again(one_sequence):
 
 def test_camera_and_encoders_of_the_measurements(one_sequence):
     _, result = one_sequence
-    a = ident.measurements_from_simulation(result, camera_rate=30.0, camera_noise_deg=1.0, seed=4)
-    b = ident.measurements_from_simulation(result, camera_rate=30.0, camera_noise_deg=1.0, seed=4)
+    a = ident.measurements_from_simulation(result, camera_rate=30.0, camera_noise=np.radians(1.0), seed=4)
+    b = ident.measurements_from_simulation(result, camera_rate=30.0, camera_noise=np.radians(1.0), seed=4)
     np.testing.assert_array_equal(a.alpha_camera, b.alpha_camera)
     assert abs(np.median(np.diff(a.t_camera)) - 1.0 / 30.0) < 1e-12
     error = np.degrees(a.alpha_camera - np.array([np.interp(a.t_camera, result.t, c) for c in result.alpha.T]).T)
@@ -137,7 +137,7 @@ def test_elongations_start_from_the_straight_pose_not_a_noisy_frame(one_sequence
     shift every elongation (on these runs it would by up to 1.2 mm, on elongations of 3-5 mm)."""
     robot, result = one_sequence
     for seed in range(1, 6):
-        s = ident.prepare(robot, ident.measurements_from_simulation(result, camera_noise_deg=1.0, seed=seed))
+        s = ident.prepare(robot, ident.measurements_from_simulation(result, camera_noise=np.radians(1.0), seed=seed))
         true = np.array([np.interp(s.t, result.t, c) for c in result.elongation.T]).T
         assert np.all(np.abs((s.x_c - true).mean(axis=0)) < 0.15e-3), f"seed {seed}"
 

@@ -48,7 +48,7 @@ def _close_figures():
 def map_2d():
     robot = xjoint.Robot.preset("3j3c-degenerate")
     axis = np.linspace(-60.0, 60.0, 7)
-    return robot, xjoint.stability_map(robot, xjoint.Pctc(robot, outputs="xy"), [axis, axis])
+    return robot, xjoint.stability_map(robot, xjoint.Pctc(robot, outputs="xy"), axes=np.radians([axis, axis]))
 
 
 @pytest.fixture(scope="module")
@@ -60,7 +60,7 @@ def runs():
 def _workspace():
     robot = xjoint.Robot.preset("3j3c-degenerate")
     axis = np.linspace(-40.0, 40.0, 5)
-    return feasible_workspace(robot, [axis, axis], f_min=5.0, f_max=100.0)
+    return feasible_workspace(robot, axes=np.radians([axis, axis]), f_min=5.0, f_max=100.0)
 
 
 def _study_rows():
@@ -89,10 +89,11 @@ def test_every_figure_function_returns_a_figure(map_2d, runs, tmp_path):
     robot, m = map_2d
     sc, rs = runs
     two = xjoint.Robot.preset("2j2c")
-    line = xjoint.stability_map(two, xjoint.Pctc(two, outputs="x"), [np.linspace(-60.0, 60.0, 9)])
+    line = xjoint.stability_map(two, xjoint.Pctc(two, outputs="x"), axes=np.radians([np.linspace(-60.0, 60.0, 9)]))
     six = xjoint.Robot.preset("6j4c-degenerate")
     cube = np.linspace(-30.0, 30.0, 3)
-    sections = xjoint.stability_map(six, xjoint.Pctc(six, outputs="xyg"), [np.array([0.0, 20.0]), cube, cube])
+    sections = xjoint.stability_map(six, xjoint.Pctc(six, outputs="xyg"),
+                                    axes=[np.radians(a) for a in (np.array([0.0, 20.0]), cube, cube)])
     springs, routing, counts = _study_rows()
     n = 40
     samples = SimpleNamespace(t=np.linspace(0.0, 1.0, n))
@@ -125,7 +126,7 @@ def test_every_figure_function_returns_a_figure(map_2d, runs, tmp_path):
 def test_given_axes_are_drawn_into_and_their_figure_returned(map_2d):
     robot, m = map_2d
     two = xjoint.Robot.preset("2j2c")
-    line = xjoint.stability_map(two, xjoint.Pctc(two, outputs="x"), [np.linspace(-60.0, 60.0, 9)])
+    line = xjoint.stability_map(two, xjoint.Pctc(two, outputs="x"), axes=np.radians([np.linspace(-60.0, 60.0, 9)]))
     _, routing, counts = _study_rows()
     fig, axes = plt.subplots(2, 4)
     drawn = [

@@ -76,7 +76,7 @@ def test_progress_reaches_the_total_and_takes_a_bar_or_a_callable(capfd):
     xjoint.simulate(robot, ctrl, traj, duration=0.5, alpha0=eq.alpha, progress=lambda d, t: seen.append((d, t)))
     assert seen[-1] == (500, 500)
     seen.clear()
-    xjoint.feasible_workspace(robot, [np.linspace(-30, 30, 5)] * 2, progress=lambda d, t: seen.append((d, t)))
+    xjoint.feasible_workspace(robot, axes=np.radians([np.linspace(-30, 30, 5)] * 2), progress=lambda d, t: seen.append((d, t)))
     assert seen[-1] == (25, 25)
     seen.clear()
     targets = [{"x": x} for x in np.linspace(-0.05, 0.05, 4)]

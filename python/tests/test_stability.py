@@ -351,7 +351,7 @@ def test_ctrl_c_stops_a_long_map_a_workspace_map_and_a_simulation(capfd):
     previous = signal.signal(signal.SIGINT, signal.default_int_handler)
     try:
         for run in (lambda: xjoint.stability_map(robot, ctrl, axes=np.radians(big), progress=True),
-                    lambda: xjoint.feasible_workspace(robot, big, f_max=60.0),
+                    lambda: xjoint.feasible_workspace(robot, axes=np.radians(big), f_max=60.0),
                     lambda: xjoint.simulate(robot, ctrl, long_run, duration=60.0, substeps=100, alpha0=eq.alpha)):
             timer = threading.Timer(0.2, lambda: _thread.interrupt_main(signal.SIGINT))
             timer.start()

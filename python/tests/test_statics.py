@@ -132,14 +132,16 @@ def test_feasible_workspace_in_python_matches_the_equilibria():
 
     robot = xjoint.Robot.preset("3j3c-prototype")
     axis = np.linspace(-60.0, 60.0, 5)
-    free = xjoint.feasible_workspace(robot, [axis, axis], f_min=10.0, f_max=40.0)
-    loaded = xjoint.feasible_workspace(robot, [axis, axis], f_min=10.0, f_max=40.0, forces=xjoint.box_forces(1.0, 1.0))
+    free = xjoint.feasible_workspace(robot, axes=np.radians([axis, axis]), f_min=10.0, f_max=40.0)
+    loaded = xjoint.feasible_workspace(robot, axes=np.radians([axis, axis]), f_min=10.0, f_max=40.0,
+                                       forces=xjoint.box_forces(1.0, 1.0))
     assert free.kind == "tension-feasible" and free.alpha.shape == (5, 5, 3) and free.ee.shape == (5, 5, 3)
     assert np.all(free.feasible >= loaded.feasible) and loaded.share <= free.share
     eq = robot.equilibrium({"reduced0": np.radians(axis[1]), "reduced1": np.radians(axis[3])}, f_min=10.0)
     if free.feasible[1, 3]:
         assert free.max_tension[1, 3] == pytest.approx(eq.tensions.max(), abs=1e-6)
         np.testing.assert_allclose(free.alpha[1, 3], eq.alpha, atol=1e-8)
-    full = xjoint.feasible_workspace(xjoint.Robot.preset("3x-fully-actuated"), [np.linspace(-30, 30, 3)] * 3, f_min=2.0,
+    full = xjoint.feasible_workspace(xjoint.Robot.preset("3x-fully-actuated"), axes=np.radians([np.linspace(-30, 30, 3)] * 3),
+                                     f_min=2.0,
                                      f_max=60.0)
     assert full.kind == "wrench-feasible" and full.feasible.shape == (3, 3, 3) and full.area is None

@@ -212,7 +212,7 @@ def _workspace_command(args: argparse.Namespace) -> None:
         except ValueError:
             raise XjointError(f"--force-box: expected FX,FY in N, got {args.force_box!r}") from None
         forces = box_forces(f_x, f_y)
-    ws = feasible_workspace(robot, [axis] * n_axes, f_min=args.f_min, f_max=args.f_max, forces=forces)
+    ws = feasible_workspace(robot, axes=[np.radians(axis)] * n_axes, f_min=args.f_min, f_max=args.f_max, forces=forces)
     os.makedirs(args.output, exist_ok=True)
     stem = os.path.join(args.output, f"{robot.name}-{ws.kind}")
     with output_file(stem + ".npz") as path:

@@ -31,7 +31,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from . import _native
-from ._deprecation import warn_renamed
+from ._deprecation import grid_in_radians, warn_renamed
 from ._progress import Progress, reporter
 from .errors import PythonLayerError, count
 from .robot import Robot
@@ -466,16 +466,7 @@ def stability_map(robot: Robot, controller: Any, *deprecated_axes_deg: list[Arra
     points. Task-space CTC and PCTC use the closed-form linearisation
     (``closed_form=False``: central differences of the controller code, slower); an admittance
     controller with K_d = 0 (cobot, seed 000 Fig. 8) leaves its structural zero poles out."""
-    if deprecated_axes_deg or axes_deg is not None:
-        if axes is not None or len(deprecated_axes_deg) + (axes_deg is not None) != 1:
-            raise PythonLayerError("axes: give the grid once, as axes=[...] in radians")
-        warn_renamed("stability_map(robot, controller, axes_deg)", "stability_map(robot, controller, axes=...) in radians")
-        old = deprecated_axes_deg[0] if deprecated_axes_deg else axes_deg
-        assert old is not None
-        axes = [np.radians(np.asarray(a, dtype=float)) for a in old]
-    if axes is None:
-        raise PythonLayerError("axes: missing: the grid of each reduced angle [rad], one per metamodule")
-    grid = [np.asarray(a, dtype=float) for a in axes]
+    grid = grid_in_radians("stability_map", deprecated_axes_deg, axes, axes_deg)
     ctrl = controller if hasattr(controller, "_native") else controller(robot)
     if ctrl._kind in ("phfmc", "contact-supervisor", "joint-ctc"):
         raise PythonLayerError(f"controller: a map over reduced angles is for motion controllers in free motion, not "

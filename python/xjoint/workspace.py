@@ -24,6 +24,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from . import _native
+from ._deprecation import grid_in_radians, warn_renamed
 from ._progress import Progress, reporter
 from .errors import count
 from .robot import Robot
@@ -33,12 +34,13 @@ Array = NDArray[np.float64]
 
 @dataclass(frozen=True)
 class FeasibleWorkspace:
-    """A workspace map over a grid (axes in degrees: the joint angles of a fully actuated
+    """A workspace map over a grid (axes in radians: the joint angles of a fully actuated
     robot, the reduced angles of an underactuated one)."""
 
     kind: str
     """ "wrench-feasible" (fully actuated) or "tension-feasible" (underactuated)."""
-    axes_deg: list[Array]
+    axes: list[Array]
+    """Grid values of each angle [rad]."""
     feasible: NDArray[np.bool_]
     margin: Array
     """Tension margin [N], the smallest over the force set (>= 0 where feasible): the largest t
@@ -57,9 +59,15 @@ class FeasibleWorkspace:
     area: float | None
     """Area [m^2] in the (x, y) plane of the feasible grid cells (two-dimensional grids)."""
 
+    @property
+    def axes_deg(self) -> list[Array]:
+        """Deprecated: :attr:`axes`, in radians (degrees: ``np.degrees(ws.axes[k])``)."""
+        warn_renamed("FeasibleWorkspace.axes_deg", "FeasibleWorkspace.axes (radians)")
+        return [np.degrees(a) for a in self.axes]
+
     def save(self, path: str) -> None:
-        """Writes every array (and the axes) to an NPZ file."""
-        arrays: dict[str, Any] = {f"axis{k}_deg": a for k, a in enumerate(self.axes_deg)}
+        """Writes every array and the axes (``axis<k>`` [rad]) to an NPZ file."""
+        arrays: dict[str, Any] = {f"axis{k}": a for k, a in enumerate(self.axes)}
         np.savez(path, kind=self.kind, feasible=self.feasible, margin=self.margin, max_tension=self.max_tension,
                  stiffness=self.stiffness, alpha=self.alpha, ee=self.ee, **arrays)
 
@@ -69,20 +77,23 @@ def box_forces(f_x: float, f_y: float) -> list[list[float]]:
     return _native.box_vertices(float(f_x), float(f_y)).tolist()
 
 
-def feasible_workspace(robot: Robot, axes_deg: list[ArrayLike], *, f_min: float = 10.0, f_max: float = 100.0,
-                       forces: Sequence[ArrayLike] | None = None, threads: int = 0,
-                       progress: Progress = None) -> FeasibleWorkspace:
+def feasible_workspace(robot: Robot, *deprecated_axes_deg: list[ArrayLike], axes: Sequence[ArrayLike] | None = None,
+                       f_min: float = 10.0, f_max: float = 100.0, forces: Sequence[ArrayLike] | None = None,
+                       threads: int = 0, progress: Progress = None,
+                       axes_deg: list[ArrayLike] | None = None) -> FeasibleWorkspace:
     """The wrench-feasible workspace (more cables than joints: one axis per joint) or the
-    tension-feasible workspace (one axis per metamodule, the reduced angles), axes in degrees.
+    tension-feasible workspace (one axis per metamodule, the reduced angles) over the grid
+    ``axes`` [rad]; the grid in degrees (the second argument without keyword, or ``axes_deg=``)
+    is the former form, deprecated.
     ``forces``: the end-effector forces to hold at every point ([f_x, f_y] or with m_z; the
     vertices of a polytope, e.g. :func:`box_forces`); none: gravity and the springs only.
     Ctrl-C stops it; ``progress`` (True or ``progress(done, total)``) follows its grid points."""
-    axes = [np.asarray(a, dtype=float) for a in axes_deg]
+    grid = grid_in_radians("feasible_workspace", deprecated_axes_deg, axes, axes_deg)
     with reporter(progress, "workspace map") as report:
-        raw = _native.feasible_workspace(robot._native, [np.radians(a) for a in axes], f_min=f_min, f_max=f_max,
+        raw = _native.feasible_workspace(robot._native, grid, f_min=f_min, f_max=f_max,
                                          forces=forces, threads=count("threads", threads), progress=report)
     return FeasibleWorkspace(
-        kind=raw["kind"], axes_deg=axes, feasible=raw["feasible"], margin=raw["margin"], max_tension=raw["max_tension"],
+        kind=raw["kind"], axes=grid, feasible=raw["feasible"], margin=raw["margin"], max_tension=raw["max_tension"],
         stiffness=raw["stiffness"], alpha=raw["alpha"], ee=raw["ee"], share=float(raw["share"]), area=raw["area"],
     )
 

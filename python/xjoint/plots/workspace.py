@@ -31,7 +31,7 @@ def workspace_figure(ws: FeasibleWorkspace, *, title: str | None = None,
     vmax = float(np.nanmax(margin)) if np.any(ws.feasible) else 1.0
     if two_d:
         ax0 = axes[0]
-        a1, a2 = ws.axes_deg
+        a1, a2 = (np.degrees(a) for a in ws.axes)
         ax0.pcolormesh(a1, a2, np.where(ws.feasible, 1.0, np.nan).T * 0.0, cmap="Greys", shading="nearest")
         mesh = ax0.pcolormesh(a1, a2, margin.T, cmap="viridis", vmin=0.0, vmax=vmax, shading="nearest")
         ax0.set_facecolor("0.85")
