@@ -103,6 +103,8 @@ class _Controller:
     def _reference(self, reference: Any) -> tuple:
         """(q, q_dot, q_ddot, force) of a reference: a position, a tuple of three, or a dict."""
         force = self._f_desired
+        if type(reference) is np.ndarray and reference.ndim == 1:  # a position held still, the loops' case
+            return reference, self._zeros, self._zeros, force
         if isinstance(reference, Mapping):
             q = self._vector(reference["q"])
             qd = self._vector(reference.get("q_dot", self._zeros))
