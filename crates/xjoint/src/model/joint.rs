@@ -95,7 +95,7 @@ impl<D: DualNum<Primitive = f64> + Copy> Shape<D> {
     }
 }
 
-#[inline] // into the hyper-dual Hessian of statics.rs: out of line the statics took 1.2-1.35x as long
+#[inline] // into the hyper-dual Hessian of statics/stiffness.rs: out of line the statics took 1.2-1.35x as long
 pub(crate) fn shape<D: DualNum<Primitive = f64> + Copy>(alpha: D, l: f64, b: f64) -> Shape<D> {
     let (s, c) = (alpha * 0.5).sin_cos();
     // seed 003 Eqs. 1-2: l_{l,r} = sqrt(L^2 - b^2 cos^2(alpha/2)) -/+ b sin(alpha/2)
