@@ -195,226 +195,374 @@ impl Robot {
 
     /// Validates a description and compiles it into a model.
     pub fn from_spec(spec: RobotSpec) -> Result<Self> {
-        let n = spec.joints;
-        if n == 0 {
-            return Err(Error::invalid("joints", "a robot needs at least one X-joint"));
-        }
-        // checked before anything is sized from the counts (an evaluation holds n x n matrices)
-        if n > MAX_JOINTS {
-            return Err(Error::invalid("joints", format!("at most {MAX_JOINTS} X-joints (xjoint::MAX_JOINTS), got {n}")));
-        }
-        if spec.cables.len() > MAX_CABLES {
-            return Err(Error::invalid("cables", format!("at most {MAX_CABLES} cables (xjoint::MAX_CABLES), got {}", spec.cables.len())));
-        }
-        if spec.name.trim().is_empty() {
-            return Err(Error::invalid("name", "must not be empty"));
-        }
-        let g = &spec.geometry;
-        let l = positive("geometry.diagonal_length", g.diagonal_length)?;
-        let b = positive("geometry.short_length", g.short_length)?;
-        if l <= b {
-            return Err(Error::invalid("geometry.diagonal_length", format!("an X-joint needs L > b, got L = {l} and b = {b}")));
-        }
-        let r = non_negative("geometry.pulley_radius", g.pulley_radius)?;
-        // The side lengths are shortest at |alpha| = 90 deg (the range the papers
-        // consider); a pulley must stay smaller than the side (seed 003 Eqs. 3-4).
-        let shortest_side = (l * l - b * b / 2.0).sqrt() - b / 2f64.sqrt();
-        if r >= shortest_side {
-            return Err(Error::invalid(
-                "geometry.pulley_radius",
-                format!("must be smaller than the shortest side length {shortest_side:.4} m, got {r}"),
-            ));
-        }
-        let base_angle = match (g.base_angle, g.base_angle_deg) {
-            (Some(_), Some(_)) => return Err(Error::invalid("geometry.base_angle_deg", "give base_angle or base_angle_deg, not both")),
-            (Some(a), None) => finite("geometry.base_angle", a)?,
-            (None, Some(a)) => finite("geometry.base_angle_deg", a)?.to_radians(),
-            (None, None) => 0.0,
-        };
-        let gravity = [finite("geometry.gravity[0]", g.gravity[0])?, finite("geometry.gravity[1]", g.gravity[1])?];
-        let limit = positive("geometry.joint_limit_deg", g.joint_limit_deg)?;
-        if limit >= 180.0 {
-            return Err(Error::invalid("geometry.joint_limit_deg", format!("must be < 180 deg, got {limit}")));
-        }
-        let alpha_limit = limit.to_radians();
-
-        let m = &spec.mass;
-        let short_bar_mass = non_negative("mass.short_bar", m.short_bar)?;
-        let left_diagonal_mass = per_item("mass.left_diagonal_bar", &m.left_diagonal_bar, n, "joint", non_negative)?;
-        let right_diagonal_mass = per_item("mass.right_diagonal_bar", &m.right_diagonal_bar, n, "joint", non_negative)?;
-        let inertia_model = match m.inertia.as_str() {
-            "rod" => InertiaModel::Rod,
-            "point" => InertiaModel::Point,
-            other => return Err(Error::invalid("mass.inertia", format!("unknown inertia model '{other}'; use \"rod\" or \"point\""))),
-        };
-        let ee = &spec.end_effector;
-        let ee_offset = finite("end_effector.offset", ee.offset)?;
-        let ee_mass = non_negative("end_effector.mass", ee.mass)?;
-        let ee_inertia = non_negative("end_effector.inertia", ee.inertia)?;
-
-        let s = &spec.springs;
-        let k_left = per_item("springs.k_left", &s.k_left, n, "joint", non_negative)?;
-        let k_right = per_item("springs.k_right", &s.k_right, n, "joint", non_negative)?;
-        let free = per_item("springs.free_length", &s.free_length, n, "joint", non_negative)?;
-        let free_length_left = match &s.free_length_left {
-            Some(v) => per_item("springs.free_length_left", v, n, "joint", non_negative)?,
-            None => free.clone(),
-        };
-        let free_length_right = match &s.free_length_right {
-            Some(v) => per_item("springs.free_length_right", v, n, "joint", non_negative)?,
-            None => free,
-        };
-
-        if spec.cables.is_empty() {
-            return Err(Error::invalid("cables", "a robot needs at least one cable"));
-        }
-        let mut cables = Vec::with_capacity(spec.cables.len());
-        for (j, c) in spec.cables.iter().enumerate() {
-            let field = format!("cables[{j}] ('{}')", c.name);
-            if c.name.trim().is_empty() {
-                return Err(Error::invalid(format!("cables[{j}].name"), "must not be empty"));
-            }
-            if spec.cables[..j].iter().any(|o| o.name == c.name) {
-                return Err(Error::invalid(format!("{field}.name"), "two cables have this name"));
-            }
-            cables.push(crate::model::cables::compile_route(&field, c, n)?);
-        }
+        // the steps in the order they check the description: the first error found is returned
+        let n = check_counts(&spec)?;
+        let geometry = compile_geometry(&spec.geometry)?;
+        let masses = compile_masses(&spec.mass, n)?;
+        let end_effector = compile_end_effector(&spec.end_effector)?;
+        let springs = compile_springs(&spec.springs, n)?;
+        let cables = compile_cables(&spec.cables, n)?;
         let nc = cables.len();
-        let pulley_contact = PulleyContact::from_word("geometry.pulley_contact", g.pulley_contact.as_deref())?;
-        let cable_paths: Vec<_> = cables.iter().map(cable_path).collect();
-        if pulley_contact == PulleyContact::Taut {
-            if let Some((j, why)) = cable_paths.iter().enumerate().find_map(|(j, p)| p.as_ref().err().map(|w| (j, w))) {
-                return Err(Error::invalid(
-                    format!("cables[{j}] ('{}').route", cables[j].name),
-                    format!("{why} (needed by geometry.pulley_contact = \"taut\")"),
-                ));
-            }
-        }
-        for i in 0..n {
-            let acting = cables.iter().any(|c| match c.segments[i] {
-                Segment::None => false,
-                Segment::DiagonalLeft | Segment::DiagonalRight => r > 0.0,
-                _ => true,
-            });
-            if !acting {
-                return Err(Error::invalid(
-                    format!("cables (joint {})", i + 1),
-                    "no cable acts on this joint: route at least one cable along one of its sides \
-                     (a diagonal routing gives no torque when pulley_radius = 0)",
-                ));
-            }
-        }
-
-        let a = &spec.actuation;
-        let drum_radius = positive("actuation.drum_radius", a.drum_radius)?;
-        let gear_ratio = positive("actuation.gear_ratio", a.gear_ratio)?;
-        let motor_inertia = non_negative("actuation.motor_inertia", a.motor_inertia)?;
-        // the motors' inertia enters the mass matrix reflected on the cables, J (G / r)^2 [kg]:
-        // beyond 1e8 times the bars' mass the bars' terms are lost in its rounding and the mass
-        // matrix no longer factors (seen as "not positive definite" before this check)
-        let bars = short_bar_mass * n as f64 + left_diagonal_mass.iter().sum::<f64>() + right_diagonal_mass.iter().sum::<f64>() + ee_mass;
-        let reflected = motor_inertia * (gear_ratio / drum_radius).powi(2);
-        if bars > 0.0 && !(reflected <= MAX_REFLECTED_INERTIA_RATIO * bars) {
-            return Err(Error::invalid(
-                "actuation.motor_inertia",
-                format!(
-                    "{motor_inertia:e} kg m^2 reflects {reflected:.3e} kg on each cable (motor_inertia (gear_ratio / drum_radius)^2), \
-                     more than {MAX_REFLECTED_INERTIA_RATIO:e} times the bars' {bars:.3} kg: the mass matrix would be too \
-                     ill-conditioned to factor (a motor's inertia is of the order of 1e-6 to 1e-3 kg m^2)"
-                ),
-            ));
-        }
-        let f_min = non_negative("actuation.f_min", a.f_min)?;
-        let f_max = match a.f_max {
-            Some(v) => {
-                positive("actuation.f_max", v)?;
-                if v <= f_min {
-                    return Err(Error::invalid("actuation.f_max", format!("must be > f_min = {f_min}, got {v}")));
-                }
-                Some(v)
-            }
-            None => None,
-        };
-
-        let fr = &spec.friction;
-        let f_v = non_negative("friction.f_v", fr.f_v)?;
-        let f_s = match &fr.f_s {
-            Some(v) => per_item("friction.f_s", v, nc, "cable", non_negative)?,
-            None => vec![0.0; nc],
-        };
-        let c_s = positive("friction.c_s", fr.c_s)?;
-        let capstan_mu = match &fr.capstan_mu {
-            Some(v) => per_item("friction.capstan_mu", v, nc, "cable", non_negative)?,
-            None => vec![0.0; nc],
-        };
-        if let Some((j, mu)) = capstan_mu.iter().enumerate().find(|(_, &mu)| mu > 2.0) {
-            return Err(Error::invalid(
-                format!("friction.capstan_mu[{j}]"),
-                format!("a cable-pulley friction coefficient is at most 2 (typically 0.05-0.3), got {mu}"),
-            ));
-        }
-        let capstan_velocity = positive("friction.capstan_velocity", fr.capstan_velocity.unwrap_or(1e-3))?;
-        let motor_friction = motor_friction(fr, &f_s, nc)?;
-
-        let elasticity = match &spec.elasticity {
-            Some(e) => Some(Elasticity {
-                k: per_item("elasticity.k", &e.k, nc, "cable", positive)?,
-                lambda: per_item("elasticity.lambda", &e.lambda, nc, "cable", non_negative)?,
-                c_a: per_item("elasticity.c_a", &e.c_a, nc, "cable", non_negative)?,
-            }),
-            None => None,
-        };
-
-        let mut robot = Robot {
-            n_joints: n,
-            diagonal_length: l,
-            short_length: b,
-            pulley_radius: r,
-            pulley_contact,
-            cable_paths,
-            base_angle,
-            base_trig: (base_angle.cos(), base_angle.sin()),
-            gravity,
-            alpha_limit,
-            short_bar_mass,
-            left_diagonal_mass,
-            right_diagonal_mass,
-            inertia_model,
-            ee_offset,
-            ee_mass,
-            ee_inertia,
-            k_left,
-            k_right,
-            free_length_left,
-            free_length_right,
-            cables,
-            drum_radius,
-            gear_ratio,
-            motor_inertia,
-            f_min,
-            f_max,
-            f_v,
-            f_s,
-            c_s,
-            capstan_mu,
-            capstan_velocity,
-            motor_friction,
-            elasticity,
-            lengths_at_zero: Vec::new(),
-            fingerprint: {
-                use std::hash::{Hash, Hasher};
-                // DefaultHasher::new() has fixed keys; Debug prints every f64 exactly
-                let mut hasher = std::collections::hash_map::DefaultHasher::new();
-                format!("{spec:?}").hash(&mut hasher);
-                hasher.finish()
-            },
-            spec,
-        };
-        let zero = vec![0.0; n];
-        robot.lengths_at_zero = robot.cable_lengths(&zero)?;
-        Ok(robot)
+        let pulleys = compile_pulleys(&spec.geometry, &cables)?;
+        check_every_joint_driven(&cables, n, geometry.pulley_radius)?;
+        let actuation = compile_actuation(&spec.actuation, &masses, &end_effector, n)?;
+        let friction = compile_friction(&spec.friction, nc)?;
+        let elasticity = compile_elasticity(spec.elasticity.as_ref(), nc)?;
+        assemble(spec, Parts { n, geometry, masses, end_effector, springs, cables, pulleys, actuation, friction, elasticity })
     }
+}
 
+// The steps of `Robot::from_spec`, each checking (with messages naming the field) and
+// compiling one part of the description.
+
+/// The checked `[geometry]`, its pulley contact model aside (see `compile_pulleys`).
+struct Geometry {
+    diagonal_length: f64,
+    short_length: f64,
+    pulley_radius: f64,
+    base_angle: f64,
+    gravity: [f64; 2],
+    alpha_limit: f64,
+}
+
+/// The checked `[mass]`.
+struct Masses {
+    short_bar_mass: f64,
+    left_diagonal_mass: Vec<f64>,
+    right_diagonal_mass: Vec<f64>,
+    inertia_model: InertiaModel,
+}
+
+/// The checked `[end_effector]`.
+struct EndEffector {
+    ee_offset: f64,
+    ee_mass: f64,
+    ee_inertia: f64,
+}
+
+/// The checked `[springs]`, the free lengths of both sides resolved.
+struct Springs {
+    k_left: Vec<f64>,
+    k_right: Vec<f64>,
+    free_length_left: Vec<f64>,
+    free_length_right: Vec<f64>,
+}
+
+/// The pulley contact model and the path of each cable over the pivots.
+struct Pulleys {
+    pulley_contact: PulleyContact,
+    cable_paths: Vec<std::result::Result<CablePath, String>>,
+}
+
+/// The checked `[actuation]`.
+struct Actuation {
+    drum_radius: f64,
+    gear_ratio: f64,
+    motor_inertia: f64,
+    f_min: f64,
+    f_max: Option<f64>,
+}
+
+/// The checked `[friction]`.
+struct Friction {
+    f_v: f64,
+    f_s: Vec<f64>,
+    c_s: f64,
+    capstan_mu: Vec<f64>,
+    capstan_velocity: f64,
+    motor_friction: MotorFriction,
+}
+
+/// Every checked part of a description, for `assemble`.
+struct Parts {
+    n: usize,
+    geometry: Geometry,
+    masses: Masses,
+    end_effector: EndEffector,
+    springs: Springs,
+    cables: Vec<Cable>,
+    pulleys: Pulleys,
+    actuation: Actuation,
+    friction: Friction,
+    elasticity: Option<Elasticity>,
+}
+
+/// The counts of joints and cables, and the name; the number of joints n.
+fn check_counts(spec: &RobotSpec) -> Result<usize> {
+    let n = spec.joints;
+    if n == 0 {
+        return Err(Error::invalid("joints", "a robot needs at least one X-joint"));
+    }
+    // checked before anything is sized from the counts (an evaluation holds n x n matrices)
+    if n > MAX_JOINTS {
+        return Err(Error::invalid("joints", format!("at most {MAX_JOINTS} X-joints (xjoint::MAX_JOINTS), got {n}")));
+    }
+    if spec.cables.len() > MAX_CABLES {
+        return Err(Error::invalid("cables", format!("at most {MAX_CABLES} cables (xjoint::MAX_CABLES), got {}", spec.cables.len())));
+    }
+    if spec.name.trim().is_empty() {
+        return Err(Error::invalid("name", "must not be empty"));
+    }
+    Ok(n)
+}
+
+/// The bars, pulley radius, base angle, gravity and joint range.
+fn compile_geometry(g: &crate::model::spec::GeometrySpec) -> Result<Geometry> {
+    let l = positive("geometry.diagonal_length", g.diagonal_length)?;
+    let b = positive("geometry.short_length", g.short_length)?;
+    if l <= b {
+        return Err(Error::invalid("geometry.diagonal_length", format!("an X-joint needs L > b, got L = {l} and b = {b}")));
+    }
+    let r = non_negative("geometry.pulley_radius", g.pulley_radius)?;
+    // The side lengths are shortest at |alpha| = 90 deg (the range the papers
+    // consider); a pulley must stay smaller than the side (seed 003 Eqs. 3-4).
+    let shortest_side = (l * l - b * b / 2.0).sqrt() - b / 2f64.sqrt();
+    if r >= shortest_side {
+        return Err(Error::invalid(
+            "geometry.pulley_radius",
+            format!("must be smaller than the shortest side length {shortest_side:.4} m, got {r}"),
+        ));
+    }
+    let base_angle = match (g.base_angle, g.base_angle_deg) {
+        (Some(_), Some(_)) => return Err(Error::invalid("geometry.base_angle_deg", "give base_angle or base_angle_deg, not both")),
+        (Some(a), None) => finite("geometry.base_angle", a)?,
+        (None, Some(a)) => finite("geometry.base_angle_deg", a)?.to_radians(),
+        (None, None) => 0.0,
+    };
+    let gravity = [finite("geometry.gravity[0]", g.gravity[0])?, finite("geometry.gravity[1]", g.gravity[1])?];
+    let limit = positive("geometry.joint_limit_deg", g.joint_limit_deg)?;
+    if limit >= 180.0 {
+        return Err(Error::invalid("geometry.joint_limit_deg", format!("must be < 180 deg, got {limit}")));
+    }
+    let alpha_limit = limit.to_radians();
+    Ok(Geometry { diagonal_length: l, short_length: b, pulley_radius: r, base_angle, gravity, alpha_limit })
+}
+
+/// The bar masses (one value or one per joint) and the inertia model.
+fn compile_masses(m: &crate::model::spec::MassSpec, n: usize) -> Result<Masses> {
+    let short_bar_mass = non_negative("mass.short_bar", m.short_bar)?;
+    let left_diagonal_mass = per_item("mass.left_diagonal_bar", &m.left_diagonal_bar, n, "joint", non_negative)?;
+    let right_diagonal_mass = per_item("mass.right_diagonal_bar", &m.right_diagonal_bar, n, "joint", non_negative)?;
+    let inertia_model = match m.inertia.as_str() {
+        "rod" => InertiaModel::Rod,
+        "point" => InertiaModel::Point,
+        other => return Err(Error::invalid("mass.inertia", format!("unknown inertia model '{other}'; use \"rod\" or \"point\""))),
+    };
+    Ok(Masses { short_bar_mass, left_diagonal_mass, right_diagonal_mass, inertia_model })
+}
+
+/// The end-effector point's offset, mass and inertia.
+fn compile_end_effector(ee: &crate::model::spec::EndEffectorSpec) -> Result<EndEffector> {
+    let ee_offset = finite("end_effector.offset", ee.offset)?;
+    let ee_mass = non_negative("end_effector.mass", ee.mass)?;
+    let ee_inertia = non_negative("end_effector.inertia", ee.inertia)?;
+    Ok(EndEffector { ee_offset, ee_mass, ee_inertia })
+}
+
+/// The springs' stiffnesses and free lengths, one value or one per joint.
+fn compile_springs(s: &crate::model::spec::SpringSpec, n: usize) -> Result<Springs> {
+    let k_left = per_item("springs.k_left", &s.k_left, n, "joint", non_negative)?;
+    let k_right = per_item("springs.k_right", &s.k_right, n, "joint", non_negative)?;
+    let free = per_item("springs.free_length", &s.free_length, n, "joint", non_negative)?;
+    let free_length_left = match &s.free_length_left {
+        Some(v) => per_item("springs.free_length_left", v, n, "joint", non_negative)?,
+        None => free.clone(),
+    };
+    let free_length_right = match &s.free_length_right {
+        Some(v) => per_item("springs.free_length_right", v, n, "joint", non_negative)?,
+        None => free,
+    };
+    Ok(Springs { k_left, k_right, free_length_left, free_length_right })
+}
+
+/// The cables: at least one, named and uniquely, each route compiled into segments.
+fn compile_cables(specs: &[crate::model::spec::CableSpec], n: usize) -> Result<Vec<Cable>> {
+    if specs.is_empty() {
+        return Err(Error::invalid("cables", "a robot needs at least one cable"));
+    }
+    let mut cables = Vec::with_capacity(specs.len());
+    for (j, c) in specs.iter().enumerate() {
+        let field = format!("cables[{j}] ('{}')", c.name);
+        if c.name.trim().is_empty() {
+            return Err(Error::invalid(format!("cables[{j}].name"), "must not be empty"));
+        }
+        if specs[..j].iter().any(|o| o.name == c.name) {
+            return Err(Error::invalid(format!("{field}.name"), "two cables have this name"));
+        }
+        cables.push(crate::model::cables::compile_route(&field, c, n)?);
+    }
+    Ok(cables)
+}
+
+/// The pulley contact model and each cable's path over the pivots (a continuous
+/// path for every cable when they are taut).
+fn compile_pulleys(g: &crate::model::spec::GeometrySpec, cables: &[Cable]) -> Result<Pulleys> {
+    let pulley_contact = PulleyContact::from_word("geometry.pulley_contact", g.pulley_contact.as_deref())?;
+    let cable_paths: Vec<_> = cables.iter().map(cable_path).collect();
+    if pulley_contact == PulleyContact::Taut {
+        if let Some((j, why)) = cable_paths.iter().enumerate().find_map(|(j, p)| p.as_ref().err().map(|w| (j, w))) {
+            return Err(Error::invalid(
+                format!("cables[{j}] ('{}').route", cables[j].name),
+                format!("{why} (needed by geometry.pulley_contact = \"taut\")"),
+            ));
+        }
+    }
+    Ok(Pulleys { pulley_contact, cable_paths })
+}
+
+/// Some cable acts on each of the n joints (pulley radius r).
+fn check_every_joint_driven(cables: &[Cable], n: usize, r: f64) -> Result<()> {
+    for i in 0..n {
+        let acting = cables.iter().any(|c| match c.segments[i] {
+            Segment::None => false,
+            Segment::DiagonalLeft | Segment::DiagonalRight => r > 0.0,
+            _ => true,
+        });
+        if !acting {
+            return Err(Error::invalid(
+                format!("cables (joint {})", i + 1),
+                "no cable acts on this joint: route at least one cable along one of its sides \
+                 (a diagonal routing gives no torque when pulley_radius = 0)",
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// The drums, gears, motor inertia (against the mass of the bars of n joints and the
+/// end effector) and tension limits.
+fn compile_actuation(a: &crate::model::spec::ActuationSpec, masses: &Masses, end_effector: &EndEffector, n: usize) -> Result<Actuation> {
+    let drum_radius = positive("actuation.drum_radius", a.drum_radius)?;
+    let gear_ratio = positive("actuation.gear_ratio", a.gear_ratio)?;
+    let motor_inertia = non_negative("actuation.motor_inertia", a.motor_inertia)?;
+    // the motors' inertia enters the mass matrix reflected on the cables, J (G / r)^2 [kg]:
+    // beyond 1e8 times the bars' mass the bars' terms are lost in its rounding and the mass
+    // matrix no longer factors (seen as "not positive definite" before this check)
+    let bars = masses.short_bar_mass * n as f64
+        + masses.left_diagonal_mass.iter().sum::<f64>()
+        + masses.right_diagonal_mass.iter().sum::<f64>()
+        + end_effector.ee_mass;
+    let reflected = motor_inertia * (gear_ratio / drum_radius).powi(2);
+    if bars > 0.0 && !(reflected <= MAX_REFLECTED_INERTIA_RATIO * bars) {
+        return Err(Error::invalid(
+            "actuation.motor_inertia",
+            format!(
+                "{motor_inertia:e} kg m^2 reflects {reflected:.3e} kg on each cable (motor_inertia (gear_ratio / drum_radius)^2), \
+                 more than {MAX_REFLECTED_INERTIA_RATIO:e} times the bars' {bars:.3} kg: the mass matrix would be too \
+                 ill-conditioned to factor (a motor's inertia is of the order of 1e-6 to 1e-3 kg m^2)"
+            ),
+        ));
+    }
+    let f_min = non_negative("actuation.f_min", a.f_min)?;
+    let f_max = match a.f_max {
+        Some(v) => {
+            positive("actuation.f_max", v)?;
+            if v <= f_min {
+                return Err(Error::invalid("actuation.f_max", format!("must be > f_min = {f_min}, got {v}")));
+            }
+            Some(v)
+        }
+        None => None,
+    };
+    Ok(Actuation { drum_radius, gear_ratio, motor_inertia, f_min, f_max })
+}
+
+/// The joints' viscous friction, the motors' friction and the capstan friction of nc cables.
+fn compile_friction(fr: &crate::model::spec::FrictionSpec, nc: usize) -> Result<Friction> {
+    let f_v = non_negative("friction.f_v", fr.f_v)?;
+    let f_s = match &fr.f_s {
+        Some(v) => per_item("friction.f_s", v, nc, "cable", non_negative)?,
+        None => vec![0.0; nc],
+    };
+    let c_s = positive("friction.c_s", fr.c_s)?;
+    let capstan_mu = match &fr.capstan_mu {
+        Some(v) => per_item("friction.capstan_mu", v, nc, "cable", non_negative)?,
+        None => vec![0.0; nc],
+    };
+    if let Some((j, mu)) = capstan_mu.iter().enumerate().find(|(_, &mu)| mu > 2.0) {
+        return Err(Error::invalid(
+            format!("friction.capstan_mu[{j}]"),
+            format!("a cable-pulley friction coefficient is at most 2 (typically 0.05-0.3), got {mu}"),
+        ));
+    }
+    let capstan_velocity = positive("friction.capstan_velocity", fr.capstan_velocity.unwrap_or(1e-3))?;
+    let motor_friction = motor_friction(fr, &f_s, nc)?;
+    Ok(Friction { f_v, f_s, c_s, capstan_mu, capstan_velocity, motor_friction })
+}
+
+/// The elastic cables' parameters (one value or one per cable), if any.
+fn compile_elasticity(e: Option<&crate::model::spec::ElasticitySpec>, nc: usize) -> Result<Option<Elasticity>> {
+    Ok(match e {
+        Some(e) => Some(Elasticity {
+            k: per_item("elasticity.k", &e.k, nc, "cable", positive)?,
+            lambda: per_item("elasticity.lambda", &e.lambda, nc, "cable", non_negative)?,
+            c_a: per_item("elasticity.c_a", &e.c_a, nc, "cable", non_negative)?,
+        }),
+        None => None,
+    })
+}
+
+/// The robot of the checked parts of `spec`, its fingerprint and its cable lengths at alpha = 0.
+fn assemble(spec: RobotSpec, parts: Parts) -> Result<Robot> {
+    let Parts { n, geometry, masses, end_effector, springs, cables, pulleys, actuation, friction, elasticity } = parts;
+    let Geometry { diagonal_length, short_length, pulley_radius, base_angle, gravity, alpha_limit } = geometry;
+    let Masses { short_bar_mass, left_diagonal_mass, right_diagonal_mass, inertia_model } = masses;
+    let EndEffector { ee_offset, ee_mass, ee_inertia } = end_effector;
+    let Springs { k_left, k_right, free_length_left, free_length_right } = springs;
+    let Pulleys { pulley_contact, cable_paths } = pulleys;
+    let Actuation { drum_radius, gear_ratio, motor_inertia, f_min, f_max } = actuation;
+    let Friction { f_v, f_s, c_s, capstan_mu, capstan_velocity, motor_friction } = friction;
+    let mut robot = Robot {
+        n_joints: n,
+        diagonal_length,
+        short_length,
+        pulley_radius,
+        pulley_contact,
+        cable_paths,
+        base_angle,
+        base_trig: (base_angle.cos(), base_angle.sin()),
+        gravity,
+        alpha_limit,
+        short_bar_mass,
+        left_diagonal_mass,
+        right_diagonal_mass,
+        inertia_model,
+        ee_offset,
+        ee_mass,
+        ee_inertia,
+        k_left,
+        k_right,
+        free_length_left,
+        free_length_right,
+        cables,
+        drum_radius,
+        gear_ratio,
+        motor_inertia,
+        f_min,
+        f_max,
+        f_v,
+        f_s,
+        c_s,
+        capstan_mu,
+        capstan_velocity,
+        motor_friction,
+        elasticity,
+        lengths_at_zero: Vec::new(),
+        fingerprint: {
+            use std::hash::{Hash, Hasher};
+            // DefaultHasher::new() has fixed keys; Debug prints every f64 exactly
+            let mut hasher = std::collections::hash_map::DefaultHasher::new();
+            format!("{spec:?}").hash(&mut hasher);
+            hasher.finish()
+        },
+        spec,
+    };
+    let zero = vec![0.0; n];
+    robot.lengths_at_zero = robot.cable_lengths(&zero)?;
+    Ok(robot)
+}
+
+impl Robot {
     /// The description this robot was built from (for `replace`-style edits).
     pub fn spec(&self) -> &RobotSpec {
         &self.spec
