@@ -177,7 +177,9 @@ class _Controller:
 
 
 _COMMON = """
-    Parameters (the keys of a scenario's ``[controller]`` table):
+    The keywords are the keys of a scenario's ``[controller]`` table.
+
+    Args:
         robot: the robot the law is computed on (its model).
         outputs: the controlled coordinates, letters among "x", "y", "g"; None: one fewer than the
             robot has cables ("x", "xy" or "xyg").
@@ -313,7 +315,9 @@ class JointCtc(_Controller):
     """Joint-space CTC of the fully actuated robot (seed 003 Eqs. 59-66): the reference is the
     desired joint motion.
 
-    Parameters (the keys of a scenario's ``[controller]`` table):
+    The keywords are the keys of a scenario's ``[controller]`` table.
+
+    Args:
         robot: the robot the law is computed on (its model).
         omega: the PID from a triple pole at -omega [rad/s] (seed 003 §7: 11).
         kp, kd, ki: explicit PID gains, one per joint (a number: the same for all).
