@@ -7,7 +7,7 @@ of a set, as CASPR defines it) and the tension-feasible workspace of underactuat
 
 >>> import numpy as np, xjoint
 >>> robot = xjoint.Robot.preset("3j3c-prototype")
->>> ws = xjoint.feasible_workspace(robot, [np.linspace(-60, 60, 5)] * 2, f_max=60.0)
+>>> ws = xjoint.feasible_workspace(robot, axes=[np.radians(np.linspace(-60, 60, 5))] * 2, f_max=60.0)
 >>> ws.kind, ws.feasible.shape
 ('tension-feasible', (5, 5))
 >>> bool(0.0 < ws.share <= 1.0)

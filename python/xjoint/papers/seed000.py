@@ -122,7 +122,7 @@ def sampled_cobot(eq: Equilibrium, masses: tuple[float, ...] = (0.05, 0.1, 0.5, 
     robot = Robot.preset("4j3c-force")
     out = []
     for m_d in masses:
-        out.append((m_d, [linearize(robot, cobot(robot, m_d=m_d), eq, contact="cobot", period=p).max_real for p in periods]))
+        out.append((m_d, [linearize(robot, cobot(robot, m_d=m_d), eq, contact="cobot", dt=p).max_real for p in periods]))
     return out
 
 

@@ -302,8 +302,7 @@ def pulley_contact_figure(maps: list[ContactMap]) -> Figure:
 
     most = max(len(m.pulleys) for m in maps)
     colours = ["#ffffff", "#fdd49e", "#fc8d59", "#d7301f", "#7f0000", "#3f007d", "#000000"][: most + 1]
-    cmap = ListedColormap(colours)
-    cmap.set_bad("#bbbbbb")
+    cmap = ListedColormap(colours).with_extremes(bad="#bbbbbb")
     norm = BoundaryNorm(np.arange(-0.5, len(colours) + 0.5), len(colours))
     fig, axes = plt.subplots(1, len(maps), figsize=(3.6 * len(maps) + 1.2, 3.8), squeeze=False)
     image = None
