@@ -376,15 +376,25 @@ def build_design(base: Robot | str, changes: dict[str, Any]) -> Robot:
     return robot.with_cables(routing["cables"], **params)
 
 
+def _built(base: Robot, changes: dict[str, Any]) -> tuple[Robot | None, str, str | None]:
+    """The design's robot (None if invalid), the description it is keyed by (the robot's, or for
+    an invalid design what was asked and why it failed) and the error of an invalid design."""
+    try:
+        robot = build_design(base, changes)
+    except Exception as e:  # an invalid design: keyed by what was asked
+        return None, f"invalid: {json.dumps(changes, sort_keys=True)}: {e}", f"{type(e).__name__}: {e}"
+    return robot, robot.to_toml(), None
+
+
+def _key(description: str, metrics: Sequence[str], settings: dict[str, Any]) -> str:
+    text = description + json.dumps({"metrics": list(metrics), "settings": settings}, sort_keys=True, default=str)
+    return hashlib.sha256(text.encode()).hexdigest()[:24]
+
+
 def design_key(base: Robot | str, changes: dict[str, Any], metrics: Sequence[str], settings: dict[str, Any]) -> str:
     """The hash a design is stored under: its robot description (after the changes, validated)
     and the metric settings; an invalid design is keyed by its changes."""
-    try:
-        description = build_design(base, changes).to_toml()
-    except Exception as e:  # an invalid design: keyed by what was asked
-        description = f"invalid: {json.dumps(changes, sort_keys=True)}: {e}"
-    text = description + json.dumps({"metrics": list(metrics), "settings": settings}, sort_keys=True, default=str)
-    return hashlib.sha256(text.encode()).hexdigest()[:24]
+    return _key(_built(_base_robot(base), changes)[1], metrics, settings)
 
 
 def evaluate_design(base: Robot | str, changes: dict[str, Any], metrics: Sequence[str], settings: dict[str, Any],
@@ -397,16 +407,14 @@ def evaluate_design(base: Robot | str, changes: dict[str, Any], metrics: Sequenc
     pieces along its first axis, run as tasks of the cluster when this runs inside one (the
     values do not depend on it)."""
     start = time.perf_counter()
-    base = _base_robot(base)
-    row: dict[str, Any] = {"design": design_key(base, changes, metrics, settings), "parameters": json.dumps(changes),
+    robot, description, invalid = _built(_base_robot(base), changes)  # built once, for the key and the metrics
+    row: dict[str, Any] = {"design": _key(description, metrics, settings), "parameters": json.dumps(changes),
                            "error": None}
     for m in metrics:
         row[m] = None
     errors: list[str] = []
-    try:
-        robot = build_design(base, changes)
-    except Exception as e:
-        errors.append(f"design: {type(e).__name__}: {e}")
+    if robot is None:
+        errors.append(f"design: {invalid}")
     else:
         context: dict[str, Any] = {"chunks": int(chunks)}
         for m in metrics:

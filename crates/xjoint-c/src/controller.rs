@@ -3,7 +3,7 @@
 
 use std::ffi::{c_char, c_int};
 
-use xjoint::{Controller, ControllerConfig, ControllerKind, Measurement, Outputs, Reference};
+use xjoint::{Controller, ControllerConfig, ControllerKind, Measurement, Reference};
 
 use crate::robot::{robot_ref, XjRobot};
 use crate::{
@@ -101,10 +101,7 @@ fn kind_code(kind: ControllerKind) -> XjControllerKind {
 fn build(robot: &xjoint::Robot, config: &ControllerConfig) -> Res<XjController> {
     let kind = config.kind()?;
     // the size and finiteness of the desired force as the ABI's statuses (the core checks them too)
-    let force_dim = match kind {
-        ControllerKind::Phfmc | ControllerKind::ContactSupervisor => Outputs::parse(config.force_outputs.as_deref().unwrap_or("x"))?.len(),
-        _ => 0,
-    };
+    let force_dim = config.force_dim()?;
     if let Some(given) = &config.f_desired {
         let values = given.expand(force_dim).ok_or(Fault::Size {
             what: "controller.f_desired",

@@ -384,6 +384,16 @@ impl ControllerConfig {
         Ok(self.task_outputs(robot)?.len())
     }
 
+    /// The number of force-controlled coordinates: those of `force_outputs` for PHFMC and the
+    /// supervisor (default "x"), 0 for the other kinds.
+    pub fn force_dim(&self) -> Result<usize> {
+        if FORCE.contains(&self.kind()?) {
+            Ok(self.force_outputs()?.len())
+        } else {
+            Ok(0)
+        }
+    }
+
     /// The force reference of the steps that give none (PHFMC, supervisor: `f_desired`, one per
     /// force coordinate; `None` when it is unset or the kind takes no force reference).
     pub fn desired_force(&self) -> Result<Option<Vec<f64>>> {
