@@ -68,7 +68,7 @@ pub use interrupt::Interrupt;
 pub use model::{
     alpha_from_encoder, metamodule_splits, presets, routing_cables, Cable, CableContact, CablePath, Data, Elasticity, Equilibrium,
     EquilibriumOptions, InertiaModel, JointGeometry, Metamodules, Outputs, ParameterValue, Parameters, PulleyContact, RestPose, Robot,
-    RobotSpec, RoutingStrategy, Segment, Side, Sliding, Target, D2, MAX_CABLES, MAX_JOINTS, REPLACEABLE,
+    RobotSpec, RoutingStrategy, Segment, Side, Sliding, SpatialData, SpatialRobot, Target, D2, MAX_CABLES, MAX_JOINTS, REPLACEABLE,
 };
 
 /// A counting global allocator for the unit tests that check a hot path

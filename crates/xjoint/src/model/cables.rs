@@ -23,7 +23,7 @@ pub enum Side {
 }
 
 /// How a cable crosses one joint (seed 003 Fig. 3 and Eqs. 3-6).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Segment {
     /// The cable does not reach this joint.
     None,
@@ -40,6 +40,10 @@ pub enum Segment {
     DiagonalRight,
     /// Mirror image of case (d) for left-side cables: r (alpha - 2 phi).
     DiagonalLeft,
+    /// A tendon around the axis, straight from a guide on the base bar to a guide on the top
+    /// bar at the in-plane coordinate u [m] of the joint's plane: h + 2 u sin(alpha / 2)
+    /// (docs/spatial.rst; u = -b/2 and b/2 give the sides l_l and l_r, seed 003 Eqs. 1-2).
+    Around(f64),
 }
 
 impl Segment {
@@ -51,6 +55,7 @@ impl Segment {
             Segment::EndRight | Segment::PassRight => "right",
             Segment::DiagonalRight => "diagonal-right",
             Segment::DiagonalLeft => "diagonal-left",
+            Segment::Around(_) => "around",
         }
     }
 
@@ -64,11 +69,12 @@ impl Segment {
             Segment::PassRight => "c'",
             Segment::DiagonalRight => "d",
             Segment::DiagonalLeft => "d'",
+            Segment::Around(_) => "around",
         }
     }
 }
 
-const ROUTE_WORDS: &str = "\"none\", \"left\", \"right\", \"diagonal\", \"diagonal-left\", \"diagonal-right\"";
+const ROUTE_WORDS: &str = "\"none\", \"left\", \"right\", \"diagonal\", \"diagonal-left\", \"diagonal-right\", \"around\"";
 
 enum Word {
     None,
@@ -77,10 +83,13 @@ enum Word {
     Diagonal,
     DiagonalLeft,
     DiagonalRight,
+    Around,
 }
 
-/// Compiles the route words of one cable into segments, with validation.
-pub(crate) fn compile_route(field: &str, spec: &CableSpec, n_joints: usize) -> Result<Cable> {
+/// Compiles the route words of one cable into segments, with validation. `planes` are the
+/// joints' plane angles phi_i [rad] (zeros for a planar robot): a tendon around the axis at
+/// angle theta and radius r crosses joint i at the in-plane coordinate r cos(theta - phi_i).
+pub(crate) fn compile_route(field: &str, spec: &CableSpec, n_joints: usize, planes: &[f64], short_length: f64) -> Result<Cable> {
     if spec.route.len() != n_joints {
         return Err(Error::invalid(
             format!("{field}.route"),
@@ -96,6 +105,7 @@ pub(crate) fn compile_route(field: &str, spec: &CableSpec, n_joints: usize) -> R
             "diagonal" => Word::Diagonal,
             "diagonal-left" => Word::DiagonalLeft,
             "diagonal-right" => Word::DiagonalRight,
+            "around" => Word::Around,
             _ => {
                 return Err(Error::invalid(format!("{field}.route[{i}]"), format!("unknown routing word '{w}'; use one of {ROUTE_WORDS}")))
             }
@@ -127,9 +137,13 @@ pub(crate) fn compile_route(field: &str, spec: &CableSpec, n_joints: usize) -> R
         }
         _ => last,
     };
+    let around = around_offsets(field, spec, &words, planes, short_length)?;
     let side = match words[attach] {
         Word::Left => Side::Left,
         Word::Right => Side::Right,
+        // drawings only: the side of the joint's plane the guide is on
+        Word::Around if around[attach] < 0.0 => Side::Left,
+        Word::Around => Side::Right,
         _ => {
             return Err(Error::invalid(
                 format!("{field}.route[{attach}]"),
@@ -159,18 +173,55 @@ pub(crate) fn compile_route(field: &str, spec: &CableSpec, n_joints: usize) -> R
             },
             (Word::DiagonalLeft, _) => Segment::DiagonalLeft,
             (Word::DiagonalRight, _) => Segment::DiagonalRight,
+            (Word::Around, _) => Segment::Around(around[i]),
         };
         segments.push(seg);
     }
     Ok(Cable { name: spec.name.clone(), color: spec.color.clone().unwrap_or_else(|| spec.name.clone()), segments, attach, side })
 }
 
-/// What a segment length depends on: side lengths and diagonal-bar angles.
+/// The in-plane coordinate u_i of a tendon around the axis in each joint (0 where it does not
+/// pass): r cos(theta - phi_i); checks that `around` and the "around" words come together.
+fn around_offsets(field: &str, spec: &CableSpec, words: &[Word], planes: &[f64], short_length: f64) -> Result<Vec<f64>> {
+    let uses_around = words.iter().any(|w| matches!(w, Word::Around));
+    let Some(around) = &spec.around else {
+        if uses_around {
+            return Err(Error::invalid(format!("{field}.around"), "the route says \"around\": give around = { angle_deg, radius }"));
+        }
+        return Ok(vec![0.0; words.len()]);
+    };
+    if let Some(i) = words.iter().position(|w| !matches!(w, Word::Around | Word::None)) {
+        return Err(Error::invalid(
+            format!("{field}.route[{i}]"),
+            "a tendon placed around the axis runs on its guides: its route words are \"around\" (then \"none\" above its attachment)",
+        ));
+    }
+    if !uses_around {
+        return Err(Error::invalid(format!("{field}.route"), "the cable has an `around` table but no route word is \"around\""));
+    }
+    if !around.angle_deg.is_finite() {
+        return Err(Error::invalid(format!("{field}.around.angle_deg"), format!("must be a finite angle, got {}", around.angle_deg)));
+    }
+    let r = around.radius;
+    if !(r.is_finite() && r > 0.0 && r <= short_length / 2.0) {
+        return Err(Error::invalid(
+            format!("{field}.around.radius"),
+            format!("the guides are on the bars: must be in (0, b/2 = {}] m, got {r}", short_length / 2.0),
+        ));
+    }
+    let theta = around.angle_deg.to_radians();
+    Ok(planes.iter().zip(words).map(|(phi, w)| if matches!(w, Word::Around) { r * (theta - phi).cos() } else { 0.0 }).collect())
+}
+
+/// What a segment length depends on: side lengths, diagonal-bar angles, and for tendons around
+/// the axis the centre distance h and sin(alpha / 2).
 pub(crate) struct SegmentInputs<D> {
     pub(crate) l_left: D,
     pub(crate) l_right: D,
     pub(crate) phi: D,
     pub(crate) psi: D,
+    pub(crate) h: D,
+    pub(crate) sin_half: D,
 }
 
 /// Seed 003 Eqs. 3-4: a side of length `side` ending on a pulley of radius r:
@@ -198,6 +249,7 @@ pub(crate) fn segment_length_generic<D: DualNum<Primitive = f64> + Copy>(seg: Se
         // Eq. 6: r (2 psi - alpha)
         Segment::DiagonalRight => (s.psi * 2.0 - alpha) * r,
         Segment::DiagonalLeft => (alpha - s.phi * 2.0) * r,
+        Segment::Around(u) => s.h + s.sin_half * (2.0 * u),
     }
 }
 
@@ -239,6 +291,8 @@ pub(crate) fn segment_length_parts(seg: Segment, g: &JointGeometry, alpha: f64, 
         Segment::PassRight => lin(g.l_right, r),
         Segment::DiagonalRight => D2 { v: r * (2.0 * g.psi.v - alpha), d1: r * (2.0 * g.psi.d1 - 1.0), d2: 2.0 * r * g.psi.d2 },
         Segment::DiagonalLeft => D2 { v: r * (alpha - 2.0 * g.phi.v), d1: r * (1.0 - 2.0 * g.phi.d1), d2: -2.0 * r * g.phi.d2 },
+        // h + 2 u sin(alpha/2): (sin(alpha/2))' = cos(alpha/2) / 2, (sin(alpha/2))'' = -sin(alpha/2) / 4
+        Segment::Around(u) => D2 { v: g.h.v + 2.0 * u * g.sin_half, d1: g.h.d1 + u * g.cos_half, d2: g.h.d2 - 0.5 * u * g.sin_half },
     }
 }
 
@@ -247,8 +301,16 @@ pub fn segment_length_dual(seg: Segment, g: &JointGeometry, alpha: f64, r: f64) 
     if seg == Segment::None {
         return D2::default();
     }
-    let inputs = SegmentInputs { l_left: dual(g.l_left), l_right: dual(g.l_right), phi: dual(g.phi), psi: dual(g.psi) };
-    segment_length_generic(seg, &inputs, Dual2_64::new(alpha, 1.0, 0.0), r).into()
+    let a = Dual2_64::new(alpha, 1.0, 0.0);
+    let inputs = SegmentInputs {
+        l_left: dual(g.l_left),
+        l_right: dual(g.l_right),
+        phi: dual(g.phi),
+        psi: dual(g.psi),
+        h: dual(g.h),
+        sin_half: (a * 0.5).sin(),
+    };
+    segment_length_generic(seg, &inputs, a, r).into()
 }
 
 impl Robot {
@@ -294,8 +356,16 @@ mod tests {
 
     #[test]
     fn closed_form_segments_match_dual_numbers() {
-        let segments =
-            [Segment::EndLeft, Segment::EndRight, Segment::PassLeft, Segment::PassRight, Segment::DiagonalLeft, Segment::DiagonalRight];
+        let segments = [
+            Segment::EndLeft,
+            Segment::EndRight,
+            Segment::PassLeft,
+            Segment::PassRight,
+            Segment::DiagonalLeft,
+            Segment::DiagonalRight,
+            Segment::Around(0.013),
+            Segment::Around(-0.02),
+        ];
         for k in -8..=8 {
             let a = 0.19 * k as f64 + 0.007;
             let g = JointGeometry::new(a, 0.1, 0.05);
@@ -307,6 +377,20 @@ mod tests {
                         "{seg:?}: {x:?} vs {y:?}"
                     );
                 }
+            }
+        }
+    }
+
+    /// A tendon around the axis at u = -b/2 or b/2 is the left or right side (r = 0).
+    #[test]
+    fn around_at_the_pivots_is_the_side() {
+        for k in -8..=8 {
+            let a = 0.19 * k as f64 + 0.007;
+            let g = JointGeometry::new(a, 0.1, 0.05);
+            let (left, right) = (segment_length(Segment::Around(-0.025), &g, a, 0.0), segment_length(Segment::Around(0.025), &g, a, 0.0));
+            let (pl, pr) = (segment_length(Segment::PassLeft, &g, a, 0.0), segment_length(Segment::PassRight, &g, a, 0.0));
+            for (x, y) in [(left, pl), (right, pr)] {
+                assert!((x.v - y.v).abs() < 1e-15 && (x.d1 - y.d1).abs() < 1e-14 && (x.d2 - y.d2).abs() < 1e-13, "{x:?} vs {y:?}");
             }
         }
     }

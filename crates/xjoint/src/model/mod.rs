@@ -18,7 +18,8 @@
 //! - `dynamics`: forward and inverse dynamics, energies;
 //! - `statics`: potential and exact stiffness, rest pose, metamodules, equilibrium with minimum tension;
 //! - `friction`: the joint viscous and motor dry friction laws;
-//! - `wrench`: the end-effector force f_q, checked once.
+//! - `wrench`: the end-effector force f_q, checked once;
+//! - `spatial`: spatial robots ([`SpatialRobot`]: joint planes, a revolute base, tendons around the axis) in 3D.
 
 pub mod cables;
 pub mod capstan;
@@ -34,6 +35,7 @@ pub mod pulleys;
 pub mod replace;
 pub mod robot;
 pub mod routing;
+pub mod spatial;
 pub mod spec;
 pub mod statics;
 pub mod wrench;
@@ -49,6 +51,7 @@ pub use pulleys::{CableContact, CablePath, PulleyContact};
 pub use replace::{ParameterValue, REPLACEABLE};
 pub use robot::{Cable, Elasticity, InertiaModel, Robot, MAX_CABLES, MAX_JOINTS};
 pub use routing::{metamodule_splits, routing_cables, RoutingStrategy};
+pub use spatial::{BaseJoint, RelativeEquilibrium, SpatialData, SpatialRobot, Tendon};
 pub use spec::RobotSpec;
 pub use statics::{Equilibrium, EquilibriumOptions, Metamodules, RestPose, Target};
 pub use wrench::Wrench;

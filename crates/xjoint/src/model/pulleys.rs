@@ -91,6 +91,12 @@ pub(crate) fn cable_path(cable: &Cable) -> std::result::Result<CablePath, String
     let mut pulleys = Vec::with_capacity(a + 1);
     for i in (0..=a).rev() {
         let start = match cable.segments[i] {
+            Segment::Around(_) => {
+                return Err(format!(
+                    "route[{i}] ('around'): a tendon around the axis runs on guides, over no pulley, \
+                     so the taut pulley model does not apply to it"
+                ))
+            }
             Segment::EndLeft | Segment::PassLeft if side == Side::Left => Side::Left,
             Segment::EndRight | Segment::PassRight if side == Side::Right => Side::Right,
             Segment::DiagonalLeft | Segment::DiagonalRight => opposite(side),

@@ -90,7 +90,7 @@ pub struct Robot {
     pub(crate) fingerprint: u64,
 }
 
-fn finite(field: &str, v: f64) -> Result<f64> {
+pub(crate) fn finite(field: &str, v: f64) -> Result<f64> {
     if v.is_finite() {
         Ok(v)
     } else {
@@ -98,7 +98,7 @@ fn finite(field: &str, v: f64) -> Result<f64> {
     }
 }
 
-fn positive(field: &str, v: f64) -> Result<f64> {
+pub(crate) fn positive(field: &str, v: f64) -> Result<f64> {
     finite(field, v)?;
     if v > 0.0 {
         Ok(v)
@@ -107,7 +107,7 @@ fn positive(field: &str, v: f64) -> Result<f64> {
     }
 }
 
-fn non_negative(field: &str, v: f64) -> Result<f64> {
+pub(crate) fn non_negative(field: &str, v: f64) -> Result<f64> {
     finite(field, v)?;
     if v >= 0.0 {
         Ok(v)
@@ -157,7 +157,7 @@ fn motor_friction(fr: &crate::model::spec::FrictionSpec, f_s: &[f64], nc: usize)
     Ok(MotorFriction { model, f_breakaway, stribeck_velocity, viscous, sigma0, sigma1 })
 }
 
-fn per_item(field: &str, value: &PerItem, n: usize, what: &str, check: fn(&str, f64) -> Result<f64>) -> Result<Vec<f64>> {
+pub(crate) fn per_item(field: &str, value: &PerItem, n: usize, what: &str, check: fn(&str, f64) -> Result<f64>) -> Result<Vec<f64>> {
     let values = value.expand(n).ok_or_else(|| {
         Error::invalid(field, format!("expected one value or {n} values (one per {what}), got {}", value.len_given().unwrap_or(1)))
     })?;
@@ -193,15 +193,31 @@ impl Robot {
         Robot::from_toml_str(&text, &path.display().to_string())
     }
 
-    /// Validates a description and compiles it into a model.
+    /// Validates a description and compiles it into a model. A spatial description (a
+    /// `[spatial]` table) is refused: it is a [`crate::SpatialRobot`].
     pub fn from_spec(spec: RobotSpec) -> Result<Self> {
+        if spec.spatial.is_some() {
+            return Err(Error::invalid(
+                "spatial",
+                "this robot is spatial (it has a [spatial] table): build it as a SpatialRobot \
+                 (xjoint.SpatialRobot in Python); the planar algorithms do not take spatial robots",
+            ));
+        }
+        let n = check_counts(&spec)?;
+        Self::compile(spec, &vec![0.0; n])
+    }
+
+    /// The validation and compilation of [`Robot::from_spec`] for joints bending in planes at
+    /// `planes` [rad] (docs/spatial.rst): the in-plane part of a spatial robot, whose tendons
+    /// around the axis cross each joint at r cos(theta - phi_i); zeros for planar robots.
+    pub(crate) fn compile(spec: RobotSpec, planes: &[f64]) -> Result<Self> {
         // the steps in the order they check the description: the first error found is returned
         let n = check_counts(&spec)?;
         let geometry = compile_geometry(&spec.geometry)?;
         let masses = compile_masses(&spec.mass, n)?;
         let end_effector = compile_end_effector(&spec.end_effector)?;
         let springs = compile_springs(&spec.springs, n)?;
-        let cables = compile_cables(&spec.cables, n)?;
+        let cables = compile_cables(&spec.cables, n, planes, geometry.short_length)?;
         let nc = cables.len();
         let pulleys = compile_pulleys(&spec.geometry, &cables)?;
         check_every_joint_driven(&cables, n, geometry.pulley_radius)?;
@@ -288,7 +304,7 @@ struct Parts {
 }
 
 /// The counts of joints and cables, and the name; the number of joints n.
-fn check_counts(spec: &RobotSpec) -> Result<usize> {
+pub(crate) fn check_counts(spec: &RobotSpec) -> Result<usize> {
     let n = spec.joints;
     if n == 0 {
         return Err(Error::invalid("joints", "a robot needs at least one X-joint"));
@@ -376,7 +392,7 @@ fn compile_springs(s: &crate::model::spec::SpringSpec, n: usize) -> Result<Sprin
 }
 
 /// The cables: at least one, named and uniquely, each route compiled into segments.
-fn compile_cables(specs: &[crate::model::spec::CableSpec], n: usize) -> Result<Vec<Cable>> {
+fn compile_cables(specs: &[crate::model::spec::CableSpec], n: usize, planes: &[f64], short_length: f64) -> Result<Vec<Cable>> {
     if specs.is_empty() {
         return Err(Error::invalid("cables", "a robot needs at least one cable"));
     }
@@ -389,7 +405,7 @@ fn compile_cables(specs: &[crate::model::spec::CableSpec], n: usize) -> Result<V
         if specs[..j].iter().any(|o| o.name == c.name) {
             return Err(Error::invalid(format!("{field}.name"), "two cables have this name"));
         }
-        cables.push(crate::model::cables::compile_route(&field, c, n)?);
+        cables.push(crate::model::cables::compile_route(&field, c, n, planes, short_length)?);
     }
     Ok(cables)
 }

@@ -88,7 +88,8 @@ pub fn routing_cables(strategy: RoutingStrategy, split: &[usize]) -> Result<Vec<
         })
         .map(String::from)
         .collect();
-    let mut cables = vec![CableSpec { name: "left".into(), color: Some("tab:blue".into()), route: left_route, attach_joint: None }];
+    let mut cables =
+        vec![CableSpec { name: "left".into(), color: Some("tab:blue".into()), route: left_route, attach_joint: None, around: None }];
     let mut start = 0;
     for (g, &size) in split.iter().enumerate() {
         let below = if strategy == RoutingStrategy::SideRouted { "right" } else { "diagonal" };
@@ -109,6 +110,7 @@ pub fn routing_cables(strategy: RoutingStrategy, split: &[usize]) -> Result<Vec<
             color: Some(PALETTE[g % PALETTE.len()].into()),
             route,
             attach_joint: None,
+            around: None,
         });
         start += size;
     }

@@ -123,6 +123,59 @@ pub struct RobotSpec {
     /// Elastic cables (seed 003 Eqs. 39, 54); absent means rigid cables.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub elasticity: Option<ElasticitySpec>,
+    /// A spatial robot (docs/spatial.rst): the joints' planes, a base revolute joint, gravity in
+    /// 3D; absent means a planar robot. Built by [`crate::SpatialRobot`], refused by
+    /// [`crate::Robot::from_spec`].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub spatial: Option<SpatialSpec>,
+}
+
+/// `[spatial]`: what makes a robot spatial (docs/spatial.rst).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SpatialSpec {
+    /// The bending plane of each joint, turned by phi_i about the chain's local axis [deg]
+    /// (one value or one per joint; 0: the planar robots' plane).
+    #[serde(default = "zero_per_item")]
+    pub joint_planes_deg: PerItem,
+    /// Gravity in the base frame [m/s^2], [g_x, g_y, g_z]; default: `[geometry] gravity` with g_z = 0.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub gravity: Option<Vec<f64>>,
+    /// The base revolute joint (angle psi, first in the state); absent means a fixed base.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub base: Option<BaseSpec>,
+}
+
+/// `[spatial.base]`: the base revolute joint and its motor.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BaseSpec {
+    /// Axis of the base joint in the base frame (normalised); default [0, 1, 0], vertical.
+    #[serde(default = "default_base_axis")]
+    pub axis: Vec<f64>,
+    /// Inertia about the axis of what turns below joint 1 (turntable, base bar, the motor's
+    /// rotor reflected through its gear) [kg m^2].
+    pub inertia: f64,
+    /// Viscous friction of the base joint and its motor [N m s/rad]; default 0.
+    #[serde(default)]
+    pub viscous: f64,
+    /// Torque limit of the base motor [N m]; absent means unlimited.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub torque_max: Option<f64>,
+}
+
+fn default_base_axis() -> Vec<f64> {
+    vec![0.0, 1.0, 0.0]
+}
+
+/// `around = { angle_deg, radius }` of a cable: a tendon placed around the chain's axis.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AroundSpec {
+    /// Angular position theta about the local axis [deg]: 0 on the right side (+x), 180 on the left.
+    pub angle_deg: f64,
+    /// Distance of the guides from the axis [m] (at most b / 2).
+    pub radius: f64,
 }
 
 /// `[geometry]`: the bars, pulleys, base orientation, joint range and gravity.
@@ -235,12 +288,17 @@ pub struct CableSpec {
     pub color: Option<String>,
     /// How the cable crosses each joint, from joint 1 to joint n: "none",
     /// "left", "right", "diagonal" (strut-routed along the diagonal bar of its
-    /// own side), "diagonal-left" or "diagonal-right" (seed 003 §3.1).
+    /// own side), "diagonal-left" or "diagonal-right" (seed 003 §3.1), or "around" for a
+    /// tendon placed around the axis (`around`).
     pub route: Vec<String>,
     /// Joint (1-based, as in the papers) whose top bar the cable is attached
     /// to; by default the last joint the cable crosses.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub attach_joint: Option<usize>,
+    /// A tendon around the chain's axis (docs/spatial.rst): its guides' angular position and
+    /// radius; its route words are "around", then "none" above its attachment joint.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub around: Option<AroundSpec>,
 }
 
 /// `[actuation]`: the motors, their drums and the tension limits.

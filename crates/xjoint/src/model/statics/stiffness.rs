@@ -40,7 +40,7 @@ fn potential<D: DualNum<Primitive = f64> + Copy>(robot: &Robot, alpha: &[D], f: 
             phi_total += sl * sl * (0.5 * robot.k_left[k]) + sr * sr * (0.5 * robot.k_right[k]);
             if robot.pulley_contact == PulleyContact::Wrapped {
                 let (phi, psi) = sh.bar_angles();
-                let inputs = SegmentInputs { l_left: sh.l_left, l_right: sh.l_right, phi, psi };
+                let inputs = SegmentInputs { l_left: sh.l_left, l_right: sh.l_right, phi, psi, h: sh.h, sin_half: sh.sin_half };
                 for (j, cable) in robot.cables.iter().enumerate() {
                     if cable.segments[k] != Segment::None && f[j] != 0.0 {
                         lengths_term += segment_length_generic(cable.segments[k], &inputs, a, r) * f[j];
