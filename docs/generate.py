@@ -35,7 +35,7 @@ ROOT = os.path.normpath(os.path.join(os.path.dirname(os.path.abspath(__file__)),
 
 #: the order of the API pages; every other public module of the package follows, alphabetically
 ORDER = [
-    "xjoint", "xjoint.robot", "xjoint.statics", "xjoint.control", "xjoint.stability", "xjoint.workspace",
+    "xjoint", "xjoint.robot", "xjoint.spatial", "xjoint.statics", "xjoint.control", "xjoint.stability", "xjoint.workspace",
     "xjoint.sim", "xjoint.trajectory", "xjoint.scenario", "xjoint.ident", "xjoint.study", "xjoint.optimize",
     "xjoint.mujoco", "xjoint.view", "xjoint.plots", "xjoint.errors", "xjoint.papers", "xjoint.report", "xjoint.cli",
 ]
@@ -161,7 +161,7 @@ def rust_default(text: str, function: str) -> str:
 
 
 TYPES = {"f64": "number", "usize": "integer", "String": "string", "PerItem": "number, or a list with one value per item",
-         "Vec<String>": "list of strings", "[f64; 2]": "[x, y]", "bool": "true or false"}
+         "Vec<String>": "list of strings", "[f64; 2]": "[x, y]", "bool": "true or false", "Vec<f64>": "[x, y, z]"}
 
 
 def write_robot(out: str) -> None:
@@ -194,40 +194,55 @@ def write_robot(out: str) -> None:
     title = f"Top-level keys (``RobotSpec``: {rst_text(structs['RobotSpec'][0])})"
     parts = [f"{title}\n{'-' * len(title)}\n\n" + table(header, rows_of("RobotSpec"))]
     documented = {"RobotSpec"}
-    for f in structs["RobotSpec"][1]:
-        typ = f["type"]
-        inner = re.sub(r"^(Option|Vec)<(.*)>$", r"\2", typ)
-        if inner not in structs:
-            continue
-        documented.add(inner)
-        heading = f"[[{f['name']}]]" if typ.startswith("Vec<") else f"[{f['name']}]"
-        if typ.startswith("Option<"):
-            presence = "optional table"
-        elif "default" in f["serde"]:
-            presence = "optional table (every key at its default)"
-        else:
-            presence = "**required** table" if not typ.startswith("Vec<") else "**required**: one table per cable"
-        doc = " ".join(x for x in (f["doc"], structs[inner][0]) if x)
-        title = f"``{heading}`` ({inner})"
-        parts.append(f"{title}\n{'-' * len(title)}\n\n{presence}. {rst_text(doc)}\n\n" + table(header, rows_of(inner)))
+    # keys[path] = the keys of the table at path ("" the top level, "spatial.base" a nested table)
+    keys: dict[str, set[str]] = {"": {f["name"] for f in structs["RobotSpec"][1]}}
+
+    def tables_of(struct: str, prefix: str) -> None:
+        """A section per table reached from `struct` (nested tables too, as [spatial.base])."""
+        for f in structs[struct][1]:
+            typ = f["type"]
+            inner = re.sub(r"^(Option|Vec)<(.*)>$", r"\2", typ)
+            if inner not in structs:
+                continue
+            documented.add(inner)
+            path = f"{prefix}{f['name']}"
+            keys[path] = {g["name"] for g in structs[inner][1]}
+            heading = f"[[{path}]]" if typ.startswith("Vec<") else f"[{path}]"
+            if typ.startswith("Option<"):
+                presence = "optional table"
+            elif "default" in f["serde"]:
+                presence = "optional table (every key at its default)"
+            else:
+                presence = "**required** table" if not typ.startswith("Vec<") else "**required**: one table per cable"
+            doc = " ".join(x for x in (f["doc"], structs[inner][0]) if x)
+            title = f"``{heading}`` ({inner})"
+            parts.append(f"{title}\n{'-' * len(title)}\n\n{presence}. {rst_text(doc)}\n\n" + table(header, rows_of(inner)))
+            tables_of(inner, f"{path}.")
+
+    tables_of("RobotSpec", "")
     missing = set(structs) - documented - {"RobotSpec"}
     if any(s.endswith("Spec") for s in missing):
         fail(f"spec.rs: structs not reached from RobotSpec: {sorted(missing)}")
+
     # every key of every preset is a documented key (the page is the format the presets use)
-    keys: dict[str, set[str]] = {"": {f["name"] for f in structs["RobotSpec"][1]}}
-    for f in structs["RobotSpec"][1]:
-        inner = re.sub(r"^(Option|Vec)<(.*)>$", r"\2", f["type"])
-        if inner in structs:
-            keys[f["name"]] = {g["name"] for g in structs[inner][1]}
+    def check_keys(preset: str, path: str, value: Any) -> None:
+        is_list = isinstance(value, list) and value and isinstance(value[0], dict)
+        items = value if is_list else [value] if isinstance(value, dict) else []
+        for item in items:
+            bad = set(item) - keys[path]
+            if bad:
+                fail(f"{preset}: [{path}] keys {sorted(bad)} are not in the page")
+            for k, v in item.items():
+                if f"{path}.{k}" in keys:
+                    check_keys(preset, f"{path}.{k}", v)
+
     for preset in glob.glob(os.path.join(ROOT, "robots", "*.toml")):
         data = tomllib.load(open(preset, "rb"))
         for k, v in data.items():
             if k not in keys[""]:
                 fail(f"{preset}: key {k} is not in the page")
-            for item in (v if isinstance(v, list) and v and isinstance(v[0], dict) else [v] if isinstance(v, dict) else []):
-                bad = set(item) - keys[k]
-                if bad:
-                    fail(f"{preset}: [{k}] keys {sorted(bad)} are not in the page")
+            if k in keys:
+                check_keys(preset, k, v)
     with open(os.path.join(out, "robot.rst.inc"), "w", encoding="utf-8") as fh:
         fh.write("\n".join(parts))
 

@@ -1,7 +1,8 @@
 """xjoint: model, simulate, control and identify tendon-driven manipulators
 built from stacked X-joints (anti-parallelogram tensegrity joints).
 
-The API is exported here: :class:`Robot` (model, statics, dynamics), the controllers
+The API is exported here: :class:`Robot` (model, statics, dynamics), :class:`SpatialRobot`
+(spatial robots, :mod:`xjoint.spatial`), the controllers
 (:mod:`xjoint.control`), :func:`linearize` and the maps (:mod:`xjoint.stability`),
 :func:`simulate` (:mod:`xjoint.sim`), scenario files (:mod:`xjoint.scenario`),
 :mod:`xjoint.trajectory` and :mod:`xjoint.ident`. Above it, in this order of imports:
@@ -22,12 +23,19 @@ from .control import Admittance, ContactSupervisor, Diagnostics, JointCtc, Pctc,
 from .errors import InternalError, XjointError
 from .robot import Cable, Evaluation, PulleyContact, Robot, metamodule_splits, preset_toml, presets, routing_strategies
 from .sim import Hand, JointStop, PlantOptions, SensorOptions, SimResult, Wall, simulate
+from .spatial import RelativeEquilibrium, SpatialEvaluation, SpatialParameters, SpatialRobot, spatial_preset_toml, spatial_presets
 from .stability import LinearModel, StabilityMap, StabilityPath, indicators, linearize, stability_map, stability_path
 from .statics import Distribution, Equilibrium, Projection, RestPose, distribute_tensions
 from .workspace import FeasibleWorkspace, box_forces, feasible_workspace
 
 __all__ = [
     "Robot",
+    "SpatialRobot",
+    "SpatialEvaluation",
+    "SpatialParameters",
+    "RelativeEquilibrium",
+    "spatial_presets",
+    "spatial_preset_toml",
     "Cable",
     "PulleyContact",
     "Evaluation",

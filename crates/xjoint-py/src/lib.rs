@@ -2,7 +2,7 @@
 //! `errors` (the error mapping, the GIL-free runners of long calls), `convert` (NumPy arrays,
 //! TOML values), `model` (the robot), `evaluation` (the arrays of one evaluation), `control`
 //! (controllers, trajectories), `analysis` (linearisations, maps, tension distribution), `sim`
-//! (simulation, sensors, estimators), `settings` (the controller settings schema). The public Python API lives in `python/xjoint`.
+//! (simulation, sensors, estimators), `spatial` (spatial robots), `settings` (the controller settings schema). The public Python API lives in `python/xjoint`.
 
 use pyo3::prelude::*;
 
@@ -14,6 +14,7 @@ mod evaluation;
 mod model;
 mod settings;
 mod sim;
+mod spatial;
 
 #[pymodule]
 fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
@@ -31,6 +32,10 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(model::metamodule_splits, m)?)?;
     m.add_function(wrap_pyfunction!(model::routing_strategies, m)?)?;
     m.add_function(wrap_pyfunction!(model::alpha_from_encoder, m)?)?;
+    m.add_class::<spatial::PySpatialRobot>()?;
+    m.add_function(wrap_pyfunction!(spatial::spatial_presets, m)?)?;
+    m.add_function(wrap_pyfunction!(spatial::spatial_preset_toml, m)?)?;
+    m.add_function(wrap_pyfunction!(spatial::_spatial_robot_from_state, m)?)?;
     m.add_class::<control::PyController>()?;
     m.add_function(wrap_pyfunction!(settings::controller_settings, m)?)?;
     m.add_class::<control::PyTrajectory>()?;

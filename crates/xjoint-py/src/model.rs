@@ -19,7 +19,7 @@ fn d2(x: xjoint::D2) -> (f64, f64, f64) {
 }
 
 /// A cable as Python sees it: (name, colour, side, attach (0-based), [segment case per joint], [route word per joint]).
-type CableRow = (String, String, String, usize, Vec<String>, Vec<String>);
+pub(crate) type CableRow = (String, String, String, usize, Vec<String>, Vec<String>);
 /// (groups of joint indices, T) of the metamodules.
 type Metamodules<'py> = (Vec<Vec<usize>>, Bound<'py, PyArray2<f64>>);
 /// Per cable: its pulleys as (level, side), whether a taut cable touches each, the wrap angles.
@@ -123,69 +123,12 @@ impl PyRobot {
 
     /// Every resolved parameter (the core's defaults applied), as a dict of numbers, words and arrays.
     fn parameters<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        guard(|| {
-            let p = self.inner.parameters();
-            let d = PyDict::new(py);
-            d.set_item("n_joints", p.n_joints)?;
-            d.set_item("n_cables", p.n_cables)?;
-            d.set_item("diagonal_length", p.diagonal_length)?;
-            d.set_item("short_length", p.short_length)?;
-            d.set_item("pulley_radius", p.pulley_radius)?;
-            d.set_item("base_angle", p.base_angle)?;
-            d.set_item("gravity", array1(py, &p.gravity))?;
-            d.set_item("alpha_limit", p.alpha_limit)?;
-            d.set_item("left_diagonal_mass", array1(py, &p.left_diagonal_mass))?;
-            d.set_item("right_diagonal_mass", array1(py, &p.right_diagonal_mass))?;
-            d.set_item("short_bar_mass", p.short_bar_mass)?;
-            let inertia = match p.inertia_model {
-                xjoint::InertiaModel::Rod => "rod",
-                xjoint::InertiaModel::Point => "point",
-            };
-            d.set_item("inertia_model", inertia)?;
-            d.set_item("ee_offset", p.ee_offset)?;
-            d.set_item("ee_mass", p.ee_mass)?;
-            d.set_item("ee_inertia", p.ee_inertia)?;
-            d.set_item("k_left", array1(py, &p.k_left))?;
-            d.set_item("k_right", array1(py, &p.k_right))?;
-            d.set_item("free_length_left", array1(py, &p.free_length_left))?;
-            d.set_item("free_length_right", array1(py, &p.free_length_right))?;
-            d.set_item("f_v", p.f_v)?;
-            d.set_item("motor_inertia", p.motor_inertia)?;
-            d.set_item("gear_ratio", p.gear_ratio)?;
-            d.set_item("drum_radius", p.drum_radius)?;
-            d.set_item("reflected_inertia", p.reflected_inertia)?;
-            d.set_item("f_min", p.f_min)?;
-            d.set_item("f_max", p.f_max)?;
-            d.set_item("f_s", array1(py, &p.f_s))?;
-            d.set_item("c_s", p.c_s)?;
-            d.set_item("capstan_mu", array1(py, &p.capstan_mu))?;
-            Ok(d)
-        })
+        guard(|| parameters_dict(py, &self.inner))
     }
 
     /// [(name, colour, side, attach (0-based), [segment case per joint], [route word per joint])]
     fn cables(&self) -> PyResult<Vec<CableRow>> {
-        guard(|| {
-            Ok(self
-                .inner
-                .cables()
-                .iter()
-                .map(|c| {
-                    let side = match c.side {
-                        xjoint::Side::Left => "left",
-                        xjoint::Side::Right => "right",
-                    };
-                    (
-                        c.name.clone(),
-                        c.color.clone(),
-                        side.to_string(),
-                        c.attach,
-                        c.segments.iter().map(|s| s.case().to_string()).collect(),
-                        c.segments.iter().map(|s| s.word().to_string()).collect(),
-                    )
-                })
-                .collect())
-        })
+        guard(|| Ok(cable_rows(&self.inner)))
     }
 
     /// End-effector pose [x, y, gamma], into `out` when given.
@@ -408,20 +351,7 @@ impl PyRobot {
 
     /// Per joint: dict of (value, d/dalpha, d2/dalpha2) for h, l_left, l_right, phi, psi.
     fn joint_geometry<'py>(&self, py: Python<'py>, alpha: &Bound<'py, PyAny>) -> PyResult<Vec<Bound<'py, PyDict>>> {
-        guard(|| {
-            let geos = self.inner.joint_geometries(vector(alpha, "alpha")?.as_slice()).map_err(to_py)?;
-            geos.iter()
-                .map(|g| {
-                    let d = PyDict::new(py);
-                    d.set_item("h", d2(g.h))?;
-                    d.set_item("l_left", d2(g.l_left))?;
-                    d.set_item("l_right", d2(g.l_right))?;
-                    d.set_item("phi", d2(g.phi))?;
-                    d.set_item("psi", d2(g.psi))?;
-                    Ok(d)
-                })
-                .collect()
-        })
+        guard(|| joint_geometry_dicts(py, &self.inner, vector(alpha, "alpha")?.as_slice()))
     }
 
     /// Per joint, world coordinates of the tips [A, B, C, D] (base left/right, top left/right),
@@ -678,6 +608,85 @@ impl PyRobot {
     fn __repr__(&self) -> PyResult<String> {
         guard(|| Ok(format!("Robot('{}', n_joints={}, n_cables={})", self.inner.name(), self.inner.n_joints(), self.inner.n_cables())))
     }
+}
+
+/// Every resolved parameter of `robot` as a dict (`Robot.parameters`; the in-plane part of a `SpatialRobot`).
+pub(crate) fn parameters_dict<'py>(py: Python<'py>, robot: &xjoint::Robot) -> PyResult<Bound<'py, PyDict>> {
+    let p = robot.parameters();
+    let d = PyDict::new(py);
+    d.set_item("n_joints", p.n_joints)?;
+    d.set_item("n_cables", p.n_cables)?;
+    d.set_item("diagonal_length", p.diagonal_length)?;
+    d.set_item("short_length", p.short_length)?;
+    d.set_item("pulley_radius", p.pulley_radius)?;
+    d.set_item("base_angle", p.base_angle)?;
+    d.set_item("gravity", array1(py, &p.gravity))?;
+    d.set_item("alpha_limit", p.alpha_limit)?;
+    d.set_item("left_diagonal_mass", array1(py, &p.left_diagonal_mass))?;
+    d.set_item("right_diagonal_mass", array1(py, &p.right_diagonal_mass))?;
+    d.set_item("short_bar_mass", p.short_bar_mass)?;
+    let inertia = match p.inertia_model {
+        xjoint::InertiaModel::Rod => "rod",
+        xjoint::InertiaModel::Point => "point",
+    };
+    d.set_item("inertia_model", inertia)?;
+    d.set_item("ee_offset", p.ee_offset)?;
+    d.set_item("ee_mass", p.ee_mass)?;
+    d.set_item("ee_inertia", p.ee_inertia)?;
+    d.set_item("k_left", array1(py, &p.k_left))?;
+    d.set_item("k_right", array1(py, &p.k_right))?;
+    d.set_item("free_length_left", array1(py, &p.free_length_left))?;
+    d.set_item("free_length_right", array1(py, &p.free_length_right))?;
+    d.set_item("f_v", p.f_v)?;
+    d.set_item("motor_inertia", p.motor_inertia)?;
+    d.set_item("gear_ratio", p.gear_ratio)?;
+    d.set_item("drum_radius", p.drum_radius)?;
+    d.set_item("reflected_inertia", p.reflected_inertia)?;
+    d.set_item("f_min", p.f_min)?;
+    d.set_item("f_max", p.f_max)?;
+    d.set_item("f_s", array1(py, &p.f_s))?;
+    d.set_item("c_s", p.c_s)?;
+    d.set_item("capstan_mu", array1(py, &p.capstan_mu))?;
+    Ok(d)
+}
+
+/// The cables of `robot` as rows (`Robot.cables`): a tendon around the axis has the side "around".
+pub(crate) fn cable_rows(robot: &xjoint::Robot) -> Vec<CableRow> {
+    robot
+        .cables()
+        .iter()
+        .map(|c| {
+            let side = match (c.segments[c.attach], c.side) {
+                (xjoint::Segment::Around(_), _) => "around",
+                (_, xjoint::Side::Left) => "left",
+                (_, xjoint::Side::Right) => "right",
+            };
+            (
+                c.name.clone(),
+                c.color.clone(),
+                side.to_string(),
+                c.attach,
+                c.segments.iter().map(|s| s.case().to_string()).collect(),
+                c.segments.iter().map(|s| s.word().to_string()).collect(),
+            )
+        })
+        .collect()
+}
+
+/// The joint geometry at `alpha` as dicts of (value, d1, d2) (`Robot.joint_geometry`).
+pub(crate) fn joint_geometry_dicts<'py>(py: Python<'py>, robot: &xjoint::Robot, alpha: &[f64]) -> PyResult<Vec<Bound<'py, PyDict>>> {
+    let geos = robot.joint_geometries(alpha).map_err(to_py)?;
+    geos.iter()
+        .map(|g| {
+            let d = PyDict::new(py);
+            d.set_item("h", d2(g.h))?;
+            d.set_item("l_left", d2(g.l_left))?;
+            d.set_item("l_right", d2(g.l_right))?;
+            d.set_item("phi", d2(g.phi))?;
+            d.set_item("psi", d2(g.psi))?;
+            Ok(d)
+        })
+        .collect()
 }
 
 /// Names of the built-in presets.

@@ -2,9 +2,12 @@
 //! Omega (psi_dot = Omega held by the base motor, alpha_dot = 0): the alpha rows of
 //! d(q, (Omega, 0)) vanish. They are the gradient of the amended potential
 //! V(alpha) - Omega^2 / 2 M_psi,psi(alpha) (the centrifugal load; docs/spatial.rst), so the
-//! solve is Newton on that gradient, its Hessian by central differences of the exact
-//! gradient, with a step halved until the gradient's norm decreases. At Omega = 0 this is the
-//! rest pose.
+//! solve minimises it, as the planar rest pose minimises V: Newton with a Levenberg-Marquardt
+//! shift that keeps the step a descent direction (its Hessian by central differences of the
+//! exact gradient) and a backtracking line search on the amended potential. The result is a
+//! stable relative equilibrium (a minimum); at Omega = 0 it is the rest pose.
+
+use nalgebra::{DMatrix, DVector};
 
 use crate::error::{Error, Result};
 use crate::model::spatial::{SpatialData, SpatialRobot};
@@ -35,6 +38,12 @@ impl SpatialRobot {
         Ok(data.bias.as_slice()[nb..].to_vec())
     }
 
+    /// The amended potential V - Omega^2 / 2 M_psi,psi at the evaluation in `data`.
+    fn amended_potential(&self, data: &SpatialData, omega: f64) -> f64 {
+        let m = if self.base.is_some() { data.mass[(0, 0)] } else { 0.0 };
+        data.potential_energy - 0.5 * omega * omega * m
+    }
+
     /// The tension-free relative equilibrium at base rate `omega` [rad/s] (the rest pose at 0),
     /// from `start` (default: straight), at base angle `psi` (the equilibrium does not depend on
     /// it when gravity is along the base axis). A robot without a base takes only omega = 0.
@@ -54,14 +63,15 @@ impl SpatialRobot {
             None => vec![0.0; n],
         };
         let mut data = self.create_data();
-        let norm = |v: &[f64]| v.iter().map(|x| x * x).sum::<f64>().sqrt();
-        let mut r = self.amended_gradient(&mut data, &alpha, omega, psi)?;
+        let max_abs = |v: &[f64]| v.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+        let mut gradient = self.amended_gradient(&mut data, &alpha, omega, psi)?;
+        let mut energy = self.amended_potential(&data, omega);
         let eps = 1e-7;
-        for iteration in 0..100 {
-            if norm(&r) < 1e-12 {
-                return Ok(RelativeEquilibrium { residual: r.iter().fold(0.0, |m, x| m.max(x.abs())), alpha, iterations: iteration });
+        for iteration in 0..200 {
+            if max_abs(&gradient) < 1e-11 {
+                return Ok(RelativeEquilibrium { residual: max_abs(&gradient), alpha, iterations: iteration });
             }
-            let mut hessian = nalgebra::DMatrix::zeros(n, n);
+            let mut hessian = DMatrix::zeros(n, n);
             for j in 0..n {
                 let mut a = alpha.clone();
                 a[j] += eps;
@@ -73,32 +83,46 @@ impl SpatialRobot {
                 }
             }
             let hessian = (&hessian + hessian.transpose()) * 0.5;
-            let step = hessian
-                .lu()
-                .solve(&nalgebra::DVector::from_column_slice(&r))
-                .ok_or_else(|| Error::numerical("relative_equilibrium", format!("singular stiffness at alpha = {alpha:?}")))?;
+            // the smallest shift that makes the Hessian positive definite: a descent step
+            let scale = hessian.diagonal().abs().max().max(1e-12);
+            let mut shift = 0.0;
+            let step = loop {
+                let shifted = &hessian + DMatrix::identity(n, n) * shift;
+                if let Some(c) = shifted.cholesky() {
+                    break c.solve(&DVector::from_column_slice(&gradient));
+                }
+                shift = if shift == 0.0 { 1e-8 * scale } else { shift * 10.0 };
+                if shift > 1e12 * scale {
+                    return Err(Error::numerical("relative_equilibrium", format!("no descent direction at alpha = {alpha:?}")));
+                }
+            };
+            let slope: f64 = -step.iter().zip(&gradient).map(|(s, g)| s * g).sum::<f64>();
             let mut t = 1.0;
             loop {
                 let trial: Vec<f64> = alpha.iter().zip(step.iter()).map(|(a, s)| a - t * s).collect();
-                if let Ok(rt) = self.amended_gradient(&mut data, &trial, omega, psi) {
-                    if norm(&rt) < norm(&r) || t < 1e-6 {
+                let inside = trial.iter().all(|a| a.abs() < self.planar.alpha_limit);
+                if inside {
+                    let g = self.amended_gradient(&mut data, &trial, omega, psi)?;
+                    let e = self.amended_potential(&data, omega);
+                    // Armijo, or (near the minimum, where V no longer resolves the decrease) a smaller gradient
+                    if e <= energy + 1e-4 * t * slope
+                        || (e - energy).abs() < 1e-14 * energy.abs().max(1.0) && max_abs(&g) < max_abs(&gradient)
+                    {
                         alpha = trial;
-                        r = rt;
+                        gradient = g;
+                        energy = e;
                         break;
                     }
                 }
                 t *= 0.5;
-                if t < 1e-9 {
-                    return Err(Error::numerical("relative_equilibrium", format!("no descent from alpha = {alpha:?}")));
+                if t < 1e-12 {
+                    return Err(Error::numerical(
+                        "relative_equilibrium",
+                        format!("no decrease of the amended potential from alpha = {alpha:?} (omega = {omega} rad/s)"),
+                    ));
                 }
             }
-            if alpha.iter().any(|a| a.abs() > self.planar.alpha_limit) {
-                return Err(Error::numerical(
-                    "relative_equilibrium",
-                    format!("left the joint range at omega = {omega} rad/s (alpha = {alpha:?}): the neck folds"),
-                ));
-            }
         }
-        Err(Error::numerical("relative_equilibrium", format!("no convergence in 100 Newton steps at omega = {omega} rad/s")))
+        Err(Error::numerical("relative_equilibrium", format!("no convergence in 200 Newton steps at omega = {omega} rad/s")))
     }
 }

@@ -296,6 +296,11 @@ fn relative_equilibrium_balances_the_centrifugal_load() {
         assert!(data.bias.as_slice()[1..].iter().all(|x| x.abs() < 1e-9));
         assert!(SpatialRobot::from_planar(&presets::load("2j2c").unwrap()).unwrap().relative_equilibrium(1.0, 0.0, None).is_err());
     }
+    // the 4J3C robot on its base, at rest: the planar robot's rest pose (a minimum of the same V)
+    let spatial = SpatialRobot::preset("4j3c-spatial").unwrap().relative_equilibrium(0.0, 0.0, None).unwrap();
+    let planar = presets::load("4j3c-force").unwrap().rest_pose(None).unwrap();
+    let gap = spatial.alpha.iter().zip(&planar.alpha).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+    assert!(gap < 1e-8, "{:?} vs {:?}", spatial.alpha, planar.alpha);
 }
 
 #[test]

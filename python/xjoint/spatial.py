@@ -1,0 +1,286 @@
+"""Spatial robots (:class:`SpatialRobot`): X-joints bending in planes turned about the chain's
+axis, an optional revolute base, tendons placed around the axis, in 3D. The conventions are
+on the docs' page "Spatial robots: conventions" (``docs/spatial.rst``): the state is
+q = (psi, alpha_1 .. alpha_n) with a base, q = alpha without; SI units and radians.
+
+Every computation runs in the Rust core; the planar laws (joint geometry, cable lengths and Z,
+springs, motors, friction) are shared with :class:`xjoint.Robot`, which is the special case
+(:meth:`SpatialRobot.from_planar`).
+
+>>> import numpy as np, xjoint
+>>> robot = xjoint.SpatialRobot.preset("neck-6j4c-spatial")
+>>> robot.n_dof, robot.n_cables, robot.has_base
+(7, 4, True)
+>>> ev = robot.evaluate(np.zeros(7))
+>>> ev.ee_position.round(4).tolist()
+[0.0, 0.519, 0.0]
+>>> ev.z[0].tolist()  # the base's row: cables do not turn the base
+[0.0, 0.0, 0.0, 0.0]
+"""
+
+from __future__ import annotations
+
+import os
+import tomllib
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from . import _native
+from ._native import XjointError
+from .robot import Cable, Robot, RobotParameters
+
+Array = NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class BaseJoint:
+    """The base revolute joint and its motor."""
+
+    axis: Array
+    """Unit axis in the base frame (through the base bar's centre)."""
+    inertia: float
+    """Inertia about the axis of what turns below joint 1 [kg m^2]."""
+    viscous: float
+    """Viscous friction [N m s/rad]."""
+    torque_max: float | None
+    """Torque limit of the base motor [N m] (None: unlimited)."""
+
+
+@dataclass(frozen=True)
+class Tendon:
+    """A tendon placed around the axis: its guides at ``radius`` [m] and ``angle`` [rad] (0: +x)."""
+
+    angle: float
+    radius: float
+
+
+@dataclass(frozen=True)
+class SpatialParameters:
+    """Every parameter of a spatial robot as the core resolved it (for exporters)."""
+
+    planar: RobotParameters
+    """The in-plane part's parameters (bars, masses, springs, motors), as :meth:`xjoint.Robot.parameters`."""
+    joint_planes: Array
+    """phi_i [rad]: joint i bends in the chain's local plane turned by phi_i about the local axis."""
+    gravity: Array
+    """[g_x, g_y, g_z] in the base frame [m/s^2]."""
+    base: BaseJoint | None
+    tendons: list[Tendon | None]
+    """Per cable: its place around the axis, or None for a side-routed cable."""
+
+
+@dataclass(frozen=True)
+class SpatialEvaluation:
+    """Everything one evaluation of a spatial robot gives at (q, q_dot)."""
+
+    mass: Array
+    """M (n_dof, n_dof): bars, end effector, motors reflected on the cables, the base."""
+    bias: Array
+    """d in M q_ddot + d = [tau_psi; Z f]: velocity products (centrifugal, gyroscopic), gravity, springs, friction."""
+    z: Array
+    """Z (n_dof, n_cables), Z[i, j] = -d l_j / d q_i; the base's row is zero."""
+    lengths: Array
+    """Variable cable lengths [m]."""
+    ee_position: Array
+    """End-effector position (3,) [m]."""
+    ee_rotation: Array
+    """Rotation of the last link (3, 3): the end effector's orientation."""
+    jacobian: Array
+    """(6, n_dof): linear velocity rows, then angular velocity rows."""
+    jacobian_dot_q_dot: Array
+    """J_dot q_dot (6,)."""
+    potential_energy: float
+    kinetic_energy: float
+
+
+@dataclass(frozen=True)
+class RelativeEquilibrium:
+    """The tension-free relative equilibrium under a steady base rotation (the rest pose at 0)."""
+
+    alpha: Array
+    omega: float
+    """The base rate [rad/s]."""
+    residual: float
+    """Largest residual torque [N m]."""
+    iterations: int
+
+
+class SpatialRobot:
+    """A validated, immutable spatial X-joint robot. ``==`` compares every parameter; a pickle
+    holds the validated description; copies are the robot itself."""
+
+    __slots__ = ("_native",)
+
+    def __init__(self, native: _native.SpatialRobot):
+        self._native = native
+
+    def __eq__(self, other: object) -> bool:
+        if not isinstance(other, SpatialRobot):
+            return NotImplemented
+        return self._native == other._native
+
+    def __hash__(self) -> int:
+        return hash(self._native)
+
+    def __reduce__(self) -> tuple[Any, ...]:
+        return (SpatialRobot, (self._native,))
+
+    def __copy__(self) -> SpatialRobot:
+        return self
+
+    def __deepcopy__(self, memo: dict[int, Any]) -> SpatialRobot:
+        return self
+
+    @classmethod
+    def preset(cls, name: str) -> SpatialRobot:
+        """A built-in spatial robot (see :func:`spatial_presets`)."""
+        return cls(_native.SpatialRobot.preset(name))
+
+    @classmethod
+    def from_toml(cls, path: str | os.PathLike[str]) -> SpatialRobot:
+        """Reads a robot description file with a ``[spatial]`` table; errors name the field."""
+        try:
+            with open(path, encoding="utf-8") as f:
+                text = f.read()
+        except UnicodeDecodeError as e:
+            reason = f"not UTF-8 text ({e.reason} at byte {e.start})"
+            raise XjointError(f"could not read robot description '{path}': {reason}") from None
+        return cls(_native.SpatialRobot.from_toml(text, str(path)))
+
+    @classmethod
+    def from_toml_string(cls, text: str, origin: str = "<string>") -> SpatialRobot:
+        """Reads a robot description from TOML text."""
+        return cls(_native.SpatialRobot.from_toml(text, origin))
+
+    @classmethod
+    def from_planar(cls, robot: Robot) -> SpatialRobot:
+        """A planar robot as the special case of a spatial one (every plane 0, no base)."""
+        return cls(_native.SpatialRobot.from_planar(robot._native))
+
+    def to_toml(self) -> str:
+        """The description as TOML text."""
+        return self._native.to_toml()
+
+    def description(self) -> dict[str, Any]:
+        """The description as a nested dict (as read from TOML)."""
+        return tomllib.loads(self._native.to_toml())
+
+    @property
+    def name(self) -> str:
+        return self._native.name
+
+    @property
+    def n_joints(self) -> int:
+        return self._native.n_joints
+
+    @property
+    def n_cables(self) -> int:
+        return self._native.n_cables
+
+    @property
+    def n_dof(self) -> int:
+        """Length of the state q: n_joints, plus 1 with a base (psi comes first)."""
+        return self._native.n_dof
+
+    @property
+    def has_base(self) -> bool:
+        return self._native.has_base
+
+    @property
+    def cables(self) -> list[Cable]:
+        """The cables (as :attr:`xjoint.Robot.cables`; a tendon around the axis has side "around")."""
+        return [Cable(n, c, s, a, tuple(cs), tuple(rt)) for (n, c, s, a, cs, rt) in self._native.cables()]
+
+    def parameters(self) -> SpatialParameters:
+        """Every parameter the model computes with, defaults applied by the core.
+
+        >>> p = SpatialRobot.preset("4j3c-spatial").parameters()
+        >>> p.base.axis.tolist(), p.planar.n_joints
+        ([0.0, 1.0, 0.0], 4)
+        """
+        raw = self._native.parameters()
+        planar = dict(raw["planar"])
+        for value in planar.values():
+            if isinstance(value, np.ndarray):
+                value.flags.writeable = False
+        base = raw["base"]
+        return SpatialParameters(
+            planar=RobotParameters(**planar),
+            joint_planes=raw["joint_planes"],
+            gravity=raw["gravity"],
+            base=None if base is None else BaseJoint(**base),
+            tendons=[None if t is None else Tendon(**t) for t in raw["tendons"]],
+        )
+
+    def joint_geometry(self, alpha: ArrayLike) -> list[dict[str, Array]]:
+        """Per joint, (value, d/dalpha, d2/dalpha2) of h, l_left, l_right, phi, psi (as :meth:`xjoint.Robot.joint_geometry`)."""
+        return [{k: np.array(v) for k, v in g.items()} for g in self._native.joint_geometry(alpha)]
+
+    def cable_lengths(self, alpha: ArrayLike) -> Array:
+        """The variable part of every cable length at the joint angles alpha [m] (no base angle: lengths do not depend on it)."""
+        return self._native.cable_lengths(alpha)
+
+    def evaluate(self, q: ArrayLike, q_dot: ArrayLike | None = None) -> SpatialEvaluation:
+        """M, d, Z, the end effector's pose, Jacobian and J_dot q_dot, the energies at (q, q_dot)
+        (q_dot None: at rest)."""
+        return SpatialEvaluation(**self._native.evaluate(q, q_dot))
+
+    def end_effector(self, q: ArrayLike) -> Array:
+        """End-effector position (3,) [m]."""
+        return self.evaluate(q).ee_position
+
+    def mass_matrix(self, q: ArrayLike) -> Array:
+        return self.evaluate(q).mass
+
+    def cable_matrix(self, q: ArrayLike) -> Array:
+        """Z (n_dof, n_cables)."""
+        return self.evaluate(q).z
+
+    def energy(self, q: ArrayLike, q_dot: ArrayLike) -> float:
+        """Kinetic plus potential energy [J]."""
+        ev = self.evaluate(q, q_dot)
+        return ev.kinetic_energy + ev.potential_energy
+
+    def forward_dynamics(self, q: ArrayLike, q_dot: ArrayLike, tensions: ArrayLike, base_torque: float = 0.0) -> Array:
+        """q_ddot under the cable tensions [N] and the base motor's torque [N m] (ignored without a base)."""
+        return self._native.forward_dynamics(q, q_dot, tensions, float(base_torque))
+
+    def link_frames(self, q: ArrayLike) -> Array:
+        """Homogeneous transforms (n_joints + 1, 4, 4) of the links in the base frame: link 0
+        is the base bar, link k the top bar of joint k (origin at the bar's centre, y along the
+        chain's local axis)."""
+        return self._native.link_frames(q)
+
+    def relative_equilibrium(
+        self, omega: float = 0.0, *, psi: float = 0.0, start: ArrayLike | None = None
+    ) -> RelativeEquilibrium:
+        """The tension-free relative equilibrium with the base turning steadily at ``omega``
+        [rad/s] (the centrifugal load balanced by the springs and gravity); at 0, the rest pose.
+
+        >>> robot = SpatialRobot.preset("4j3c-spatial")
+        >>> rest, spin = robot.relative_equilibrium(0.0), robot.relative_equilibrium(2.0)
+        >>> bool(spin.residual < 1e-9)
+        True
+        """
+        alpha, residual, iterations = self._native.relative_equilibrium(float(omega), float(psi), start)
+        return RelativeEquilibrium(alpha=alpha, omega=float(omega), residual=residual, iterations=iterations)
+
+    def rest_pose(self, start: ArrayLike | None = None) -> Array:
+        """The rest pose (no tension, base at rest)."""
+        return self.relative_equilibrium(0.0, start=start).alpha
+
+    def __repr__(self) -> str:
+        return self._native.__repr__()
+
+
+def spatial_presets() -> list[str]:
+    """Names of the built-in spatial robots."""
+    return _native.spatial_presets()
+
+
+def spatial_preset_toml(name: str) -> str:
+    """The TOML text of a built-in spatial robot."""
+    return _native.spatial_preset_toml(name)
