@@ -12,8 +12,8 @@ springs, motors, friction) are shared with :class:`xjoint.Robot`, which is the s
 >>> robot.n_dof, robot.n_cables, robot.has_base
 (7, 4, True)
 >>> ev = robot.evaluate(np.zeros(7))
->>> ev.ee_position.round(4).tolist()
-[0.0, 0.519, 0.0]
+>>> ev.ee_position.round(4).tolist()  # straight: six times sqrt(L^2 - b^2) up the axis
+[0.0, 0.5196, 0.0]
 >>> ev.z[0].tolist()  # the base's row: cables do not turn the base
 [0.0, 0.0, 0.0, 0.0]
 """
