@@ -152,7 +152,7 @@ pub fn linearize_spatial(
         s
     };
     // equations: the outputs on their targets (psi's dropped when fixed), q_ddot = 0
-    let mut residual = |lp: &mut Loop, x: &[f64]| -> Result<Vec<f64>> {
+    let residual = |lp: &mut Loop, x: &[f64]| -> Result<Vec<f64>> {
         let s = state_of(x);
         let f = lp.field(&s)?;
         let (y, _) = lp.controller.task_values(&s[..nd], &s[nd..2 * nd])?;
