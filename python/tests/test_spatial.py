@@ -152,3 +152,50 @@ def test_a_faster_spin_leans_the_neck_further_out() -> None:
         radii.append(np.hypot(p[0], p[2]))
         start = eq.alpha
     assert radii[0] < radii[1] < radii[2], radii
+
+
+def test_a_pick_and_place_in_3d_follows_within_the_tension_bounds() -> None:
+    """The 4J3C robot on its base picks 60 degrees around the axis, 3 cm lower, and places
+    back, under PCTC on (x, y, z) with the base motor."""
+    robot = SpatialRobot.preset("4j3c-spatial")
+    ctrl = xjoint.SpatialController(robot, outputs=("x", "y", "z"))
+    q0 = np.r_[0.0, robot.rest_pose()]
+    start = ctrl.task_values(q0, np.zeros(5))[0]
+    radius, angle = np.hypot(start[0], start[2]) - 0.02, np.arctan2(-start[2], start[0]) + np.radians(60)
+    pick = np.array([radius * np.cos(angle), start[1] - 0.03, -radius * np.sin(angle)])
+    traj = xjoint.trajectory.Trajectory(start).pause(0.5).then(pick, 1.5, "quintic").pause(0.5).then(start, 1.5, "quintic")
+    run = xjoint.simulate_spatial(robot, ctrl, traj, q0=q0)
+    p = robot.parameters().planar
+    assert run.tensions.min() >= p.f_min - 1e-9 and run.tensions.max() <= p.f_max
+    assert run.tracking_error[500:].max() < 2e-3
+    assert np.degrees(run.q[:, 0].max()) == pytest.approx(60.0, abs=0.5)
+    assert np.abs(run.ee[2000] - pick).max() < 1e-3  # at the pick: 2 s, the end of the first motion
+    with pytest.raises(XjointError, match="outputs"):
+        xjoint.SpatialController(robot, outputs=("x", "y"))
+
+
+def test_the_linearisation_in_steady_rotation_and_the_map_over_omega() -> None:
+    robot = SpatialRobot.preset("4j3c-spatial")
+    ctrl = xjoint.SpatialController(robot, outputs=("psi", "xl", "yl"))
+    q0 = np.r_[0.0, robot.rest_pose()]
+    y = ctrl.task_values(q0, np.zeros(5))[0]
+    targets = [0.0, y[1], y[2]]
+    at_rest = xjoint.linearize_spatial(robot, ctrl, targets)
+    assert at_rest.stable and at_rest.a.shape == (13, 13)
+    # python-control as the reference of the poles
+    import control
+
+    theirs = np.sort_complex(control.ss(at_rest.a, np.zeros((13, 1)), np.eye(13), 0).poles())
+    ours = np.sort_complex(at_rest.poles)
+    # psi's designed triple pole at -10 is defective: two eigensolvers place its copies within
+    # the cube root of the rounding (3e-4 here); every other pole agrees to rounding
+    apart = np.abs(ours + 10.0) > 0.1
+    np.testing.assert_allclose(theirs[apart], ours[apart], rtol=1e-9)
+    np.testing.assert_allclose(theirs[~apart], ours[~apart], atol=1e-3)
+    assert np.sum(~apart) >= 3
+    m = xjoint.omega_map(robot, ctrl, targets, [0.0, 1.0, 2.0, 4.0])
+    assert np.all(np.isfinite(m.max_real_part)) and m.reasons == [None] * 4
+    spin = m.models[2]
+    assert spin is not None and spin.omega == 2.0
+    with pytest.raises(XjointError, match="omega"):
+        xjoint.linearize_spatial(robot, xjoint.SpatialController(robot, outputs=("x", "y", "z")), y, 1.0)

@@ -23,7 +23,21 @@ from .control import Admittance, ContactSupervisor, Diagnostics, JointCtc, Pctc,
 from .errors import InternalError, XjointError
 from .robot import Cable, Evaluation, PulleyContact, Robot, metamodule_splits, preset_toml, presets, routing_strategies
 from .sim import Hand, JointStop, PlantOptions, SensorOptions, SimResult, Wall, simulate
-from .spatial import RelativeEquilibrium, SpatialEvaluation, SpatialParameters, SpatialRobot, spatial_preset_toml, spatial_presets
+from .spatial import (
+    OmegaMap,
+    RelativeEquilibrium,
+    SpatialController,
+    SpatialEvaluation,
+    SpatialLinearModel,
+    SpatialParameters,
+    SpatialRobot,
+    SpatialRun,
+    linearize_spatial,
+    omega_map,
+    simulate_spatial,
+    spatial_preset_toml,
+    spatial_presets,
+)
 from .stability import LinearModel, StabilityMap, StabilityPath, indicators, linearize, stability_map, stability_path
 from .statics import Distribution, Equilibrium, Projection, RestPose, distribute_tensions
 from .workspace import FeasibleWorkspace, box_forces, feasible_workspace
@@ -36,6 +50,13 @@ __all__ = [
     "RelativeEquilibrium",
     "spatial_presets",
     "spatial_preset_toml",
+    "SpatialController",
+    "SpatialRun",
+    "simulate_spatial",
+    "SpatialLinearModel",
+    "linearize_spatial",
+    "OmegaMap",
+    "omega_map",
     "Cable",
     "PulleyContact",
     "Evaluation",

@@ -163,6 +163,48 @@ class SpatialRobot:
         self, omega: float = 0.0, psi: float = 0.0, start: ArrayLike | None = None
     ) -> tuple[NDArray[np.float64], float, int]: ...
 
+class SpatialController:
+    def __init__(
+        self,
+        robot: SpatialRobot,
+        law: str,
+        outputs: list[str],
+        kp: list[float],
+        kd: list[float],
+        ki: list[float],
+        f_min: float,
+        f_max: float | None = None,
+    ) -> None: ...
+    @property
+    def outputs(self) -> list[str]: ...
+    @property
+    def state(self) -> NDArray[np.float64]: ...
+    @state.setter
+    def state(self, value: list[float]) -> None: ...
+    def task_values(self, q: ArrayLike, q_dot: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64]]: ...
+    def step(
+        self, q: ArrayLike, q_dot: ArrayLike, r_q: ArrayLike, r_q_dot: ArrayLike, r_q_ddot: ArrayLike, dt: float
+    ) -> tuple[NDArray[np.float64], float]: ...
+    def output(
+        self, q: ArrayLike, q_dot: ArrayLike, r_q: ArrayLike, r_q_dot: ArrayLike, r_q_ddot: ArrayLike
+    ) -> tuple[NDArray[np.float64], float]: ...
+
+def simulate_spatial(
+    robot: SpatialRobot,
+    controller: SpatialController,
+    trajectory: Trajectory,
+    q0: ArrayLike,
+    q_dot0: ArrayLike,
+    *,
+    duration: float,
+    control_period: float,
+    plant_step: float,
+    spin: float = 0.0,
+) -> dict[str, Any]: ...
+def linearize_spatial(
+    robot: SpatialRobot, controller: SpatialController, targets: ArrayLike, omega: float = 0.0, start: ArrayLike | None = None
+) -> dict[str, Any]: ...
+def omega_map(robot: SpatialRobot, controller: SpatialController, targets: ArrayLike, omegas: list[float]) -> list[Any]: ...
 def spatial_presets() -> list[str]: ...
 def spatial_preset_toml(name: str) -> str: ...
 def _spatial_robot_from_state(state: bytes) -> SpatialRobot: ...

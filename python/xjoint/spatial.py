@@ -1,5 +1,8 @@
 """Spatial robots (:class:`SpatialRobot`): X-joints bending in planes turned about the chain's
-axis, an optional revolute base, tendons placed around the axis, in 3D. The conventions are
+axis, an optional revolute base, tendons placed around the axis, in 3D; their task control
+(:class:`SpatialController`: PCTC and task CTC, the base motor as one more input), closed-loop
+simulation (:func:`simulate_spatial`) and stability at rest and in steady rotation
+(:func:`linearize_spatial`, :func:`omega_map`). The conventions are
 on the docs' page "Spatial robots: conventions" (``docs/spatial.rst``): the state is
 q = (psi, alpha_1 .. alpha_n) with a base, q = alpha without; SI units and radians.
 
@@ -31,6 +34,7 @@ from numpy.typing import ArrayLike, NDArray
 from . import _native
 from ._native import XjointError
 from .robot import Cable, Robot, RobotParameters
+from .trajectory import Trajectory
 
 Array = NDArray[np.float64]
 
@@ -284,3 +288,167 @@ def spatial_presets() -> list[str]:
 def spatial_preset_toml(name: str) -> str:
     """The TOML text of a built-in spatial robot."""
     return _native.spatial_preset_toml(name)
+
+
+SPATIAL_OUTPUTS = ("x", "y", "z", "psi", "xl", "yl", "zl")
+"""The coordinates a :class:`SpatialController` can control: the end effector's x, y, z in the
+base frame, the base angle psi, and xl, yl, zl, the end effector in the frame turning with the
+base (constant in a steady rotation)."""
+
+
+class SpatialController:
+    """Task-space PCTC (``law="pctc"``, seed 001 Eqs. 30-32) or CTC (``law="task-ctc"``, seed 001
+    Eq. 11) on a spatial robot, with a PID per output (K_p = 3 omega^2, K_d = 3 omega,
+    K_i = omega^3 unless given). The robot's base motor is one more input: the robot controls
+    n_cables outputs with a base (n_cables - 1 without). ``f_min``, ``f_max``: the tension limits
+    [N] (default: the robot's ``[actuation]``)."""
+
+    def __init__(self, robot: SpatialRobot, *, law: str = "pctc", outputs: tuple[str, ...] | list[str] = ("x", "y", "z"),
+                 omega: float = 10.0, kp: ArrayLike | None = None, kd: ArrayLike | None = None, ki: ArrayLike | None = None,
+                 f_min: float | None = None, f_max: float | None = None):
+        m = len(outputs)
+        p = robot.parameters().planar
+
+        def gain(value: ArrayLike | None, default: float) -> list[float]:
+            return [default] * m if value is None else np.broadcast_to(np.asarray(value, dtype=float), (m,)).tolist()
+
+        self.robot = robot
+        self._native = _native.SpatialController(
+            robot._native, law, list(outputs), gain(kp, 3 * omega**2), gain(kd, 3 * omega), gain(ki, omega**3),
+            p.f_min if f_min is None else float(f_min), p.f_max if f_max is None else f_max)
+
+    @property
+    def outputs(self) -> list[str]:
+        return self._native.outputs
+
+    @property
+    def state(self) -> Array:
+        """The integral of the task error."""
+        return self._native.state
+
+    @state.setter
+    def state(self, value: ArrayLike) -> None:
+        self._native.state = np.asarray(value, dtype=float).tolist()
+
+    def task_values(self, q: ArrayLike, q_dot: ArrayLike) -> tuple[Array, Array]:
+        """The outputs' values and rates at (q, q_dot)."""
+        return self._native.task_values(q, q_dot)
+
+    def step(self, q: ArrayLike, q_dot: ArrayLike, reference: tuple[ArrayLike, ArrayLike, ArrayLike],
+             dt: float = 1e-3) -> tuple[Array, float]:
+        """One control period: (tensions [N], base torque [N m]) for the reference (q, q_dot, q_ddot) of the outputs."""
+        r_q, r_qd, r_qdd = reference
+        return self._native.step(q, q_dot, r_q, r_qd, r_qdd, float(dt))
+
+
+@dataclass(frozen=True)
+class SpatialRun:
+    """A closed-loop run of a spatial robot, one row per control period."""
+
+    t: Array
+    q: Array
+    """(psi, alpha) [rad]."""
+    q_dot: Array
+    outputs: Array
+    """The controlled coordinates."""
+    reference: Array
+    tensions: Array
+    base_torque: Array
+    ee: Array
+    """End-effector position (x, y, z) [m]."""
+    saturated: NDArray[np.bool_]
+
+    @property
+    def tracking_error(self) -> Array:
+        """|outputs - reference| per row, over the position outputs (psi excluded)."""
+        return np.linalg.norm(self.outputs - self.reference, axis=1)
+
+
+def simulate_spatial(robot: SpatialRobot, controller: SpatialController, trajectory: Trajectory, *,
+                     q0: ArrayLike | None = None, q_dot0: ArrayLike | None = None, duration: float | None = None,
+                     control_period: float = 1e-3, plant_step: float = 2e-4, spin: float = 0.0) -> SpatialRun:
+    """The closed loop from (q0, q_dot0) (default: at rest in the rest pose, psi = 0) following
+    ``trajectory`` (one coordinate per output) for ``duration`` (default: the trajectory's):
+    the rigid-cable plant by RK4 at ``plant_step``, the controller every ``control_period``
+    (ideal sensors), ``spin`` [rad/s] a steady rotation added to psi's reference.
+
+    >>> import xjoint
+    >>> robot = xjoint.SpatialRobot.preset("4j3c-spatial")
+    >>> ctrl = SpatialController(robot, outputs=("x", "y", "z"))
+    >>> start = ctrl.task_values([0.0, *robot.rest_pose()], [0.0] * 5)[0]
+    >>> run = simulate_spatial(robot, ctrl, xjoint.trajectory.Trajectory(start).pause(0.2))
+    >>> bool(run.tracking_error.max() < 1e-3)
+    True
+    """
+    if q0 is None:
+        q0 = np.r_[[0.0] * int(robot.has_base), robot.rest_pose()]
+    q0 = np.asarray(q0, dtype=float)
+    q_dot0 = np.zeros_like(q0) if q_dot0 is None else np.asarray(q_dot0, dtype=float)
+    raw = _native.simulate_spatial(robot._native, controller._native, trajectory._native, q0, q_dot0,
+                                   duration=trajectory.duration if duration is None else float(duration),
+                                   control_period=float(control_period), plant_step=float(plant_step), spin=float(spin))
+    return SpatialRun(**raw)
+
+
+@dataclass(frozen=True)
+class SpatialLinearModel:
+    """The closed loop's equilibrium and its linearisation s_dot = A s, s = (q, q_dot, integral)."""
+
+    omega: float
+    """Base rate [rad/s] (0: at rest)."""
+    q: Array
+    integral: Array
+    tensions: Array
+    base_torque: float
+    a: Array
+    poles: NDArray[np.complex128]
+
+    @property
+    def max_real_part(self) -> float:
+        return float(self.poles.real.max())
+
+    @property
+    def stable(self) -> bool:
+        return self.max_real_part < 0.0
+
+
+def _linear_model(raw: dict[str, Any]) -> SpatialLinearModel:
+    poles = raw.pop("poles")
+    return SpatialLinearModel(poles=poles[:, 0] + 1j * poles[:, 1], **raw)
+
+
+def linearize_spatial(robot: SpatialRobot, controller: SpatialController, targets: ArrayLike, omega: float = 0.0, *,
+                      start: ArrayLike | None = None) -> SpatialLinearModel:
+    """The equilibrium of the closed loop holding its outputs at ``targets`` (psi's target 0)
+    with the base turning steadily at ``omega`` [rad/s], and its linearisation (in the
+    coordinates turning with the reference: steady rotation needs psi among the outputs, the
+    others among xl, yl, zl and y, and gravity along the base axis)."""
+    return _linear_model(_native.linearize_spatial(robot._native, controller._native, targets, float(omega), start))
+
+
+@dataclass(frozen=True)
+class OmegaMap:
+    """The closed loop's stability over the base rate (see :func:`omega_map`)."""
+
+    omegas: Array
+    max_real_part: Array
+    """NaN where no equilibrium was found."""
+    models: list[SpatialLinearModel | None]
+    reasons: list[str | None]
+    """Why no equilibrium was found (None where one was)."""
+
+    @property
+    def first_unstable(self) -> float | None:
+        """The smallest base rate of the map where the loop is unstable (None: stable throughout)."""
+        bad = [w for w, r in zip(self.omegas, self.max_real_part) if r >= 0.0]
+        return float(bad[0]) if bad else None
+
+
+def omega_map(robot: SpatialRobot, controller: SpatialController, targets: ArrayLike, omegas: ArrayLike) -> OmegaMap:
+    """The largest real part of the closed loop's poles at each base rate (warm-started from one
+    rate to the next), at the targets of :func:`linearize_spatial`."""
+    w = np.asarray(omegas, dtype=float)
+    raw = _native.omega_map(robot._native, controller._native, targets, w.tolist())
+    models = [None if isinstance(r, str) else _linear_model(r) for r in raw]
+    return OmegaMap(omegas=w, max_real_part=np.array([np.nan if m is None else m.max_real_part for m in models]),
+                    models=models, reasons=[r if isinstance(r, str) else None for r in raw])

@@ -36,6 +36,10 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(spatial::spatial_presets, m)?)?;
     m.add_function(wrap_pyfunction!(spatial::spatial_preset_toml, m)?)?;
     m.add_function(wrap_pyfunction!(spatial::_spatial_robot_from_state, m)?)?;
+    m.add_class::<spatial::PySpatialController>()?;
+    m.add_function(wrap_pyfunction!(spatial::simulate_spatial, m)?)?;
+    m.add_function(wrap_pyfunction!(spatial::linearize_spatial, m)?)?;
+    m.add_function(wrap_pyfunction!(spatial::omega_map, m)?)?;
     m.add_class::<control::PyController>()?;
     m.add_function(wrap_pyfunction!(settings::controller_settings, m)?)?;
     m.add_class::<control::PyTrajectory>()?;

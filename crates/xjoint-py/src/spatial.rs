@@ -1,5 +1,7 @@
 //! Spatial robots (`xjoint::SpatialRobot`): read and validated once, pickled as their validated
-//! description (JSON), evaluated from NumPy arrays into NumPy arrays.
+//! description (JSON), evaluated from NumPy arrays into NumPy arrays; their task controller
+//! (`SpatialController`), closed-loop simulation and stability (the linearisation at rest and in
+//! steady rotation, the map over the base rate).
 
 use numpy::{PyArray1, PyArrayMethods};
 use pyo3::prelude::*;
@@ -13,7 +15,7 @@ use crate::model::{cable_rows, joint_geometry_dicts, parameters_dict, CableRow};
 /// tendons around the axis. `==` is the core's, the hash its fingerprint.
 #[pyclass(frozen, eq, name = "SpatialRobot", module = "xjoint._native")]
 pub(crate) struct PySpatialRobot {
-    inner: xjoint::SpatialRobot,
+    pub(crate) inner: xjoint::SpatialRobot,
 }
 
 impl PartialEq for PySpatialRobot {
@@ -248,5 +250,222 @@ pub(crate) fn _spatial_robot_from_state(state: &[u8]) -> PyResult<PySpatialRobot
         let spec: xjoint::RobotSpec = serde_json::from_slice(state)
             .map_err(|e| crate::convert::bad("state", format!("not the state of a pickled spatial robot: {e}")))?;
         wrap(xjoint::SpatialRobot::from_spec(spec))
+    })
+}
+
+/// Task CTC or PCTC on a spatial robot (`xjoint::control::SpatialTaskController`).
+#[pyclass(name = "SpatialController", module = "xjoint._native")]
+pub(crate) struct PySpatialController {
+    pub(crate) inner: xjoint::control::SpatialTaskController,
+}
+
+/// (values, rates) of the outputs.
+type ValuesAndRates<'py> = (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>);
+
+fn reference<'a>(q: &'a [f64], q_dot: &'a [f64], q_ddot: &'a [f64]) -> xjoint::Reference<'a> {
+    xjoint::Reference { q, q_dot, q_ddot, force: None }
+}
+
+#[pymethods]
+impl PySpatialController {
+    /// `law` ("pctc" or "task-ctc") on `outputs` (names among x, y, z, psi, xl, yl, zl) with
+    /// the PID gains per output and the tension limits.
+    #[new]
+    #[pyo3(signature = (robot, law, outputs, kp, kd, ki, f_min, f_max = None))]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        robot: PyRef<'_, PySpatialRobot>,
+        law: &str,
+        outputs: Vec<String>,
+        kp: Vec<f64>,
+        kd: Vec<f64>,
+        ki: Vec<f64>,
+        f_min: f64,
+        f_max: Option<f64>,
+    ) -> PyResult<Self> {
+        guard(|| {
+            let law = match law {
+                "pctc" => xjoint::TaskLaw::Pctc,
+                "task-ctc" => xjoint::TaskLaw::Ctc,
+                other => return Err(crate::convert::bad("law", format!("unknown law '{other}'; use \"pctc\" or \"task-ctc\""))),
+            };
+            let outputs =
+                outputs.iter().map(|o| xjoint::control::SpatialOutput::parse(o)).collect::<xjoint::Result<Vec<_>>>().map_err(to_py)?;
+            let gains = xjoint::Gains { kp, kd, ki };
+            let limits = xjoint::TensionLimits { f_min, f_max };
+            xjoint::control::SpatialTaskController::new(&robot.inner, law, &outputs, gains, limits)
+                .map(|inner| PySpatialController { inner })
+                .map_err(to_py)
+        })
+    }
+
+    /// The controlled coordinates' names.
+    #[getter]
+    fn outputs(&self) -> PyResult<Vec<&'static str>> {
+        guard(|| Ok(self.inner.outputs().iter().map(|o| o.name()).collect()))
+    }
+
+    /// The integral of the task error.
+    #[getter]
+    fn get_state<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        guard(|| Ok(array1(py, self.inner.state())))
+    }
+
+    #[setter]
+    fn set_state(&mut self, state: Vec<f64>) -> PyResult<()> {
+        guard(|| self.inner.set_state(&state).map_err(to_py))
+    }
+
+    /// The outputs' values and rates at (q, q_dot).
+    fn task_values<'py>(&mut self, py: Python<'py>, q: &Bound<'py, PyAny>, q_dot: &Bound<'py, PyAny>) -> PyResult<ValuesAndRates<'py>> {
+        guard(|| {
+            let (q, v) = (vector(q, "q")?, vector(q_dot, "q_dot")?);
+            let (y, yd) = self.inner.task_values(q.as_slice(), v.as_slice()).map_err(to_py)?;
+            Ok((array1(py, y), array1(py, yd)))
+        })
+    }
+
+    /// One control period: (tensions [N], base torque [N m]).
+    #[pyo3(signature = (q, q_dot, r_q, r_q_dot, r_q_ddot, dt))]
+    #[allow(clippy::too_many_arguments)]
+    fn step<'py>(
+        &mut self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        q_dot: &Bound<'py, PyAny>,
+        r_q: &Bound<'py, PyAny>,
+        r_q_dot: &Bound<'py, PyAny>,
+        r_q_ddot: &Bound<'py, PyAny>,
+        dt: f64,
+    ) -> PyResult<(Bound<'py, PyArray1<f64>>, f64)> {
+        guard(|| {
+            let (q, v) = (vector(q, "q")?, vector(q_dot, "q_dot")?);
+            let (rq, rv, ra) = (vector(r_q, "reference q")?, vector(r_q_dot, "reference q_dot")?, vector(r_q_ddot, "reference q_ddot")?);
+            self.inner.step(q.as_slice(), v.as_slice(), &reference(rq.as_slice(), rv.as_slice(), ra.as_slice()), dt).map_err(to_py)?;
+            Ok((array1(py, self.inner.tensions()), self.inner.base_torque()))
+        })
+    }
+
+    /// The inputs without advancing the state: (tensions [N], base torque [N m]).
+    fn output<'py>(
+        &mut self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        q_dot: &Bound<'py, PyAny>,
+        r_q: &Bound<'py, PyAny>,
+        r_q_dot: &Bound<'py, PyAny>,
+        r_q_ddot: &Bound<'py, PyAny>,
+    ) -> PyResult<(Bound<'py, PyArray1<f64>>, f64)> {
+        guard(|| {
+            let (q, v) = (vector(q, "q")?, vector(q_dot, "q_dot")?);
+            let (rq, rv, ra) = (vector(r_q, "reference q")?, vector(r_q_dot, "reference q_dot")?, vector(r_q_ddot, "reference q_ddot")?);
+            self.inner.output(q.as_slice(), v.as_slice(), &reference(rq.as_slice(), rv.as_slice(), ra.as_slice())).map_err(to_py)?;
+            Ok((array1(py, self.inner.tensions()), self.inner.base_torque()))
+        })
+    }
+}
+
+fn rows_array<'py>(py: Python<'py>, rows: &[Vec<f64>]) -> PyResult<Bound<'py, PyAny>> {
+    let width = rows.first().map_or(0, |r| r.len());
+    Ok(crate::convert::array_of_rows(py, rows, width)?.into_any())
+}
+
+/// The closed loop of a spatial robot (`xjoint::sim::simulate_spatial`): a dict of arrays.
+#[pyfunction]
+#[pyo3(signature = (robot, controller, trajectory, q0, q_dot0, *, duration, control_period, plant_step, spin = 0.0))]
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn simulate_spatial<'py>(
+    py: Python<'py>,
+    robot: PyRef<'py, PySpatialRobot>,
+    mut controller: PyRefMut<'py, PySpatialController>,
+    trajectory: PyRef<'py, crate::control::PyTrajectory>,
+    q0: &Bound<'py, PyAny>,
+    q_dot0: &Bound<'py, PyAny>,
+    duration: f64,
+    control_period: f64,
+    plant_step: f64,
+    spin: f64,
+) -> PyResult<Bound<'py, PyDict>> {
+    guard(|| {
+        let (q0, v0) = (vector(q0, "q0")?.to_vec(), vector(q_dot0, "q_dot0")?.to_vec());
+        let options = xjoint::sim::SpatialSimOptions { duration, control_period, plant_step, spin };
+        let (robot_inner, traj) = (robot.inner.clone(), trajectory.inner.clone());
+        let ctrl = &mut controller.inner;
+        let log = py.detach(|| xjoint::sim::simulate_spatial(&robot_inner, ctrl, &traj, &q0, &v0, &options)).map_err(to_py)?;
+        let d = PyDict::new(py);
+        d.set_item("t", array1(py, &log.t))?;
+        d.set_item("q", rows_array(py, &log.q)?)?;
+        d.set_item("q_dot", rows_array(py, &log.q_dot)?)?;
+        d.set_item("outputs", rows_array(py, &log.outputs)?)?;
+        d.set_item("reference", rows_array(py, &log.reference)?)?;
+        d.set_item("tensions", rows_array(py, &log.tensions)?)?;
+        d.set_item("base_torque", array1(py, &log.base_torque))?;
+        let ee: Vec<Vec<f64>> = log.ee.iter().map(|p| p.to_vec()).collect();
+        d.set_item("ee", rows_array(py, &ee)?)?;
+        d.set_item("saturated", array1(py, &log.saturated))?;
+        Ok(d)
+    })
+}
+
+fn linearization_dict<'py>(py: Python<'py>, l: &xjoint::analysis::SpatialLinearization) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("omega", l.omega)?;
+    d.set_item("q", array1(py, &l.q))?;
+    d.set_item("integral", array1(py, &l.integral))?;
+    d.set_item("tensions", array1(py, &l.tensions))?;
+    d.set_item("base_torque", l.base_torque)?;
+    d.set_item("a", array2(py, &l.a))?;
+    let poles: Vec<f64> = l.poles.iter().flat_map(|p| [p.0, p.1]).collect();
+    d.set_item("poles", PyArray1::from_vec(py, poles).reshape([l.poles.len(), 2])?)?;
+    Ok(d)
+}
+
+/// The closed loop's equilibrium at `targets` with the base turning at `omega`, and its
+/// linearisation (`xjoint::analysis::linearize_spatial`), as a dict.
+#[pyfunction]
+#[pyo3(signature = (robot, controller, targets, omega = 0.0, start = None))]
+pub(crate) fn linearize_spatial<'py>(
+    py: Python<'py>,
+    robot: PyRef<'py, PySpatialRobot>,
+    controller: PyRef<'py, PySpatialController>,
+    targets: &Bound<'py, PyAny>,
+    omega: f64,
+    start: Option<&Bound<'py, PyAny>>,
+) -> PyResult<Bound<'py, PyDict>> {
+    guard(|| {
+        let targets = vector(targets, "targets")?;
+        let start = optional_vector(start, "start")?;
+        let l = xjoint::analysis::linearize_spatial(
+            &robot.inner,
+            &controller.inner,
+            targets.as_slice(),
+            omega,
+            start.as_ref().map(|s| s.as_slice()),
+        )
+        .map_err(to_py)?;
+        linearization_dict(py, &l)
+    })
+}
+
+/// Per base rate: the linearisation's dict, or the reason no equilibrium was found (a string).
+#[pyfunction]
+pub(crate) fn omega_map<'py>(
+    py: Python<'py>,
+    robot: PyRef<'py, PySpatialRobot>,
+    controller: PyRef<'py, PySpatialController>,
+    targets: &Bound<'py, PyAny>,
+    omegas: Vec<f64>,
+) -> PyResult<Vec<Bound<'py, PyAny>>> {
+    guard(|| {
+        let targets = vector(targets, "targets")?.to_vec();
+        let (r, c) = (robot.inner.clone(), controller.inner.clone());
+        let results = py.detach(|| xjoint::analysis::omega_map(&r, &c, &targets, &omegas));
+        results
+            .iter()
+            .map(|res| match res {
+                Ok(l) => Ok(linearization_dict(py, l)?.into_any()),
+                Err(e) => Ok(pyo3::types::PyString::new(py, &e.to_string()).into_any()),
+            })
+            .collect()
     })
 }

@@ -180,10 +180,9 @@ pub fn linearize_spatial(
                 jac[(i, j)] = (rp[i] - rm[i]) / (2.0 * h);
             }
         }
-        let step = jac
-            .lu()
-            .solve(&DVector::from_column_slice(&r))
-            .ok_or_else(|| Error::numerical("closed-loop equilibrium", "singular Jacobian (the targets cannot be held?)"))?;
+        let Some(step) = jac.lu().solve(&DVector::from_column_slice(&r)) else {
+            return Err(not_found(&mut lp, &state_of(&x), omega, "a singular Jacobian of the equilibrium's equations"));
+        };
         let mut t = 1.0;
         loop {
             let trial: Vec<f64> = x.iter().zip(step.iter()).map(|(a, s)| a - t * s).collect();
@@ -196,18 +195,12 @@ pub fn linearize_spatial(
             }
             t *= 0.5;
             if t < 1e-8 {
-                return Err(Error::numerical(
-                    "closed-loop equilibrium",
-                    format!("no descent at omega = {omega} rad/s (residual {:e})", norm(&r)),
-                ));
+                return Err(not_found(&mut lp, &state_of(&x), omega, &format!("no descent (residual {:e})", norm(&r))));
             }
         }
     }
     if !converged {
-        return Err(Error::numerical(
-            "closed-loop equilibrium",
-            format!("no convergence at omega = {omega} rad/s (residual {:e})", norm(&r)),
-        ));
+        return Err(not_found(&mut lp, &state_of(&x), omega, &format!("no convergence (residual {:e})", norm(&r))));
     }
     let s0 = state_of(&x);
     lp.field(&s0)?;
@@ -227,6 +220,25 @@ pub fn linearize_spatial(
     let eig = a.clone().complex_eigenvalues();
     let poles = eig.iter().map(|c| (c.re, c.im)).collect();
     Ok(SpatialLinearization { omega, q: s0[..nd].to_vec(), integral: s0[2 * nd..].to_vec(), tensions, base_torque, a, poles })
+}
+
+/// Why Newton's method found no equilibrium: the limits the inputs reached at its last iterate
+/// (the targets cannot be held within them), else the numerical reason.
+fn not_found(lp: &mut Loop, s: &[f64], omega: f64, why: &str) -> Error {
+    if lp.field(s).is_ok() {
+        let c = &lp.controller;
+        let at_max: Vec<String> =
+            c.saturated().iter().enumerate().filter(|(_, s)| **s).map(|(j, _)| lp.robot.planar().cables()[j].name.clone()).collect();
+        if !at_max.is_empty() || c.base_saturated() {
+            let what = if at_max.is_empty() {
+                "the base motor reaches its torque limit".to_string()
+            } else {
+                format!("cable(s) {} reach f_max", at_max.join(", "))
+            };
+            return Error::Infeasible { reason: format!("at omega = {omega} rad/s {what} before the targets are held ({why})") };
+        }
+    }
+    Error::numerical("closed-loop equilibrium", format!("{why} at omega = {omega} rad/s"))
 }
 
 /// The largest real part of the closed loop's poles at each base rate of `omegas` (warm-started
