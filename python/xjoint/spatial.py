@@ -23,6 +23,7 @@ springs, motors, friction) are shared with :class:`xjoint.Robot`, which is the s
 
 from __future__ import annotations
 
+import math
 import os
 import tomllib
 from dataclasses import dataclass
@@ -290,6 +291,11 @@ def spatial_preset_toml(name: str) -> str:
     return _native.spatial_preset_toml(name)
 
 
+def _upper(f_max: float | None) -> float | None:
+    """The core's f_max: None for no upper limit (math.inf or None)."""
+    return None if f_max is None or math.isinf(f_max) else float(f_max)
+
+
 SPATIAL_OUTPUTS = ("x", "y", "z", "psi", "xl", "yl", "zl")
 """The coordinates a :class:`SpatialController` can control: the end effector's x, y, z in the
 base frame, the base angle psi, and xl, yl, zl, the end effector in the frame turning with the
@@ -315,7 +321,7 @@ class SpatialController:
         self.robot = robot
         self._native = _native.SpatialController(
             robot._native, law, list(outputs), gain(kp, 3 * omega**2), gain(kd, 3 * omega), gain(ki, omega**3),
-            p.f_min if f_min is None else float(f_min), p.f_max if f_max is None else f_max)
+            p.f_min if f_min is None else float(f_min), _upper(p.f_max if f_max is None else f_max))
 
     @property
     def outputs(self) -> list[str]:

@@ -9,6 +9,8 @@ assembles them into the report.
   and stability maps.
 - :mod:`xjoint.papers.seed003`: Fasquelle et al. 2022, the 3-X robot: identification and the
   joint-space CTC with joint angles from the motor encoders.
+- :mod:`xjoint.papers.spatial`: the spatial motion seed 000 §VII plans (its 4J3C robot on a
+  revolute base): a 3D pick-and-place, and stability in steady rotation (no paper number).
 """
 
 from __future__ import annotations

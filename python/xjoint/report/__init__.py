@@ -1,6 +1,6 @@
 """The report written by ``make demo`` and ``xjoint report``: :func:`write_report` writes the
 index page: the summary of findings (:mod:`.document`), the sections of :mod:`.statics`,
-:mod:`.stability`, :mod:`.sim`, :mod:`.ident` and :mod:`.study`, and an appendix with one
+:mod:`.stability`, :mod:`.sim`, :mod:`.ident`, :mod:`.spatial` and :mod:`.study`, and an appendix with one
 part per preset (drawings, summary, routing table, Z in the straight configuration). The
 report only assembles: the studies are computed by :mod:`xjoint.papers` and drawn by
 :mod:`xjoint.plots` (the figures of the API's data) and :mod:`.figures` (those of the papers'
@@ -28,6 +28,7 @@ from .document import Findings, assemble
 from .ident import ident_section
 from .mujoco import mujoco_section
 from .sim import sim_section
+from .spatial import spatial_section
 from .stability import stability_section
 from .statics import statics_section
 from .study import study_section
@@ -52,7 +53,7 @@ def _matrix_html(m: np.ndarray) -> str:
 #: the sections of the report, in its order (``xjoint report --section NAME``); ``simulation``
 #: holds the identification too (it identifies the 3-X robot from that section's run), and the
 #: discussion links to it only when both are written
-SECTIONS = ("statics", "stability", "simulation", "discussion", "cables", "studies", "mujoco", "c-abi", "presets")
+SECTIONS = ("statics", "stability", "simulation", "discussion", "cables", "spatial", "studies", "mujoco", "c-abi", "presets")
 
 
 def write_report(folder: str = "report", *, quick: bool = False, full: bool = False,
@@ -114,6 +115,8 @@ def write_report(folder: str = "report", *, quick: bool = False, full: bool = Fa
         body += discussion_section(folder, findings, identification=identified)
     if "cables" in chosen:
         body += cables_section(folder, quick=quick)
+    if "spatial" in chosen:
+        body += spatial_section(folder, quick=quick)
     if "studies" in chosen:
         body += study_section(folder, quick=quick, full=full)
     if "mujoco" in chosen:
