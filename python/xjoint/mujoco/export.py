@@ -36,6 +36,23 @@ I_a (R / r_d)^2, sliding along z where gravity does nothing), its position
 x = -(l - l(0)) = (r_d / R) theta (seed 003 Eq. 20) tied to its cable by a tendon
 equality, and the motor drives that joint. ``pulleys="ignore"`` exports the r = 0 law.
 
+Spatial robots (:class:`xjoint.SpatialRobot`, conventions in ``docs/spatial.rst``): every
+X-joint is the planar one laid in its plane frame E_k = R_k R_y(phi_k): joint k + 1's bodies
+(and the tips and pulleys of link k it uses) are in a ``frame`` turned about y by the plane's
+twist, phi_0 on the base and phi_k - phi_{k-1} on the top bar of joint k (where it is not 0,
+link k's tips of joint k + 1's plane are ``t<k>_left_j<k+1>`` and so on; a side cable passes
+from one set to the other on the same bar, a constant length), so the hinges are about each
+plane's normal and the planar springs, pulleys, wraps and fixed tendons carry over unchanged.
+A site ``link<k>`` on each link has the link's (untwisted) frame; the end effector's site has
+the last link's. A base joint is a hinge ``base`` of the base body about the stated axis, its
+inertia ``base.inertia`` the hinge's armature, ``base.viscous`` its damping, its motor a
+``motor`` of gear 1 (control: the torque, within +-``torque_max``) after the cables' motors.
+A tendon around the axis is a spatial tendon through its guides ``cable<j>_guide<k>`` at
+r (cos theta, 0, -sin theta) in every link frame it passes, up to its attachment link (no
+pulley on its way). The bars are thin rods in 3D (m L^2 / 12 about the axes normal to the bar,
+a floor of 1e-14 about it), the end effector's inertia isotropic; gravity is the robot's
+3-vector (a motor joint then slides normal to it). A planar robot exports as before.
+
 MuJoCo's equality constraints are soft: the export makes them as stiff as MuJoCo allows
 (``solref`` = (2 timestep, 1), ``solimp`` 0.9999, Newton to 1e-12), so the loops sag by
 O(timestep^2) under load and MuJoCo's trajectories converge to the rigid ones as the
@@ -105,12 +122,31 @@ class _Params:
     f_max: float | None
 
 
-def _params(robot: Robot) -> _Params:
-    """The parameters the export writes, read from the core (:meth:`xjoint.Robot.parameters`:
-    the values the model computes with, defaults applied there, not here)."""
-    if not isinstance(robot, Robot):
-        raise MujocoError(f"robot: expected an xjoint.Robot, got {type(robot).__name__}")
+def _planar_parameters(robot: Any) -> Any:
+    """The planar parameters of a robot (:meth:`xjoint.Robot.parameters`, or a spatial robot's
+    ``parameters().planar``)."""
+    if isinstance(robot, Robot):
+        return robot.parameters()
+    spatial = _spatial_parameters(robot)
+    if spatial is None:
+        raise MujocoError(f"robot: expected an xjoint.Robot or an xjoint.SpatialRobot, got {type(robot).__name__}")
+    return spatial.planar
+
+
+def _spatial_parameters(robot: Any) -> Any:
+    """A spatial robot's ``parameters()`` (planes, base, gravity, tendons around the axis), or None
+    for anything else (a planar :class:`xjoint.Robot` included)."""
+    if isinstance(robot, Robot) or not callable(getattr(robot, "parameters", None)):
+        return None
     p = robot.parameters()
+    return p if all(hasattr(p, a) for a in ("planar", "joint_planes", "gravity", "base", "tendons")) else None
+
+
+def _params(robot: Any) -> _Params:
+    """The parameters the export writes, read from the core (:meth:`xjoint.Robot.parameters`,
+    or a spatial robot's ``parameters().planar``: the values the model computes with, defaults
+    applied there, not here)."""
+    p = _planar_parameters(robot)
     L, b = p.diagonal_length, p.short_length
     return _Params(
         n=p.n_joints, L=L, b=b, r=p.pulley_radius, h0=math.sqrt(L * L - b * b), base_angle=p.base_angle,
@@ -121,6 +157,68 @@ def _params(robot: Robot) -> _Params:
         free_left=p.free_length_left.tolist(), free_right=p.free_length_right.tolist(),
         f_v=p.f_v, armature=p.reflected_inertia, f_max=p.f_max,
     )
+
+
+@dataclass(frozen=True)
+class _Base:
+    axis: tuple[float, float, float]
+    """The unit axis of the base joint in the base frame."""
+    inertia: float
+    viscous: float
+    torque_max: float | None
+
+
+@dataclass(frozen=True)
+class _Spatial:
+    """What a spatial robot adds to the planar parameters."""
+
+    planes: list[float]
+    """phi_k [rad]: joint k + 1 bends in the plane of link k turned by phi_k about its y axis."""
+    gravity: tuple[float, float, float]
+    base: _Base | None
+    tendons: list[tuple[float, float] | None]
+    """Per cable (theta [rad], r [m]) of a tendon around the axis, None for a side-routed one."""
+
+    def twist(self, k: int) -> float:
+        """The turn of the joint plane at link k about its y axis: phi_0 at the base, phi_k -
+        phi_{k-1} between the planes of joints k and k + 1 (0 past the last joint)."""
+        if k >= len(self.planes):
+            return 0.0
+        return self.planes[0] if k == 0 else self.planes[k] - self.planes[k - 1]
+
+    def suffix(self, k: int) -> str:
+        """The suffix of the names of link k's tips and pulleys in the plane of joint k + 1 where
+        the plane turns there (link k >= 1: they are not the tips of joint k's top bar then)."""
+        return f"_j{k + 1}" if k >= 1 and self.twist(k) != 0.0 else ""
+
+
+def _spatial(robot: Any, n_joints: int, n_cables: int) -> _Spatial | None:
+    """The spatial parameters of a spatial robot, checked; None for a planar robot."""
+    s = _spatial_parameters(robot)
+    if s is None:
+        return None
+    planes = [float(v) for v in np.asarray(s.joint_planes, dtype=float).reshape(-1)]
+    gravity = np.asarray(s.gravity, dtype=float).reshape(-1)
+    if len(planes) != n_joints or gravity.shape != (3,):
+        raise MujocoError(f"robot: expected {n_joints} joint planes and a gravity of 3 values, got {len(planes)} and "
+                          f"{gravity.shape}")
+    base = None
+    if s.base is not None:
+        axis = np.asarray(s.base.axis, dtype=float).reshape(-1)
+        norm = float(np.linalg.norm(axis)) if axis.shape == (3,) else 0.0
+        if not norm > 0:
+            raise MujocoError(f"base.axis: expected a nonzero 3-vector, got {s.base.axis!r}")
+        t_max = getattr(s.base, "torque_max", None)
+        axis = axis / norm
+        base = _Base(axis=(float(axis[0]), float(axis[1]), float(axis[2])), inertia=float(s.base.inertia),
+                     viscous=float(s.base.viscous), torque_max=None if t_max is None else float(t_max))
+    tendons: list[tuple[float, float] | None] = []
+    for t in s.tendons:
+        tendons.append(None if t is None else (float(t.angle), float(t.radius)))
+    if len(tendons) != n_cables:
+        raise MujocoError(f"robot: expected a tendon entry per cable ({n_cables}), got {len(tendons)}")
+    return _Spatial(planes=planes, gravity=(float(gravity[0]), float(gravity[1]), float(gravity[2])), base=base,
+                    tendons=tendons)
 
 
 def _wall_args(wall: Any) -> tuple[float, float, float, float, float] | None:
@@ -142,22 +240,23 @@ def _wall_args(wall: Any) -> tuple[float, float, float, float, float] | None:
     return pos, sign, k, c, mu
 
 
-def _segment_sites(case: str, i: int) -> tuple[str, str] | None:
+def _segment_sites(case: str, i: int, below: str = "") -> tuple[str, str] | None:
     """The tips a cable joins across joint i (1-based): side A-C / B-D, diagonal B-C / A-D (as
-    :func:`xjoint.plots.cable_paths` draws them)."""
-    below, above = f"t{i - 1}", f"t{i}"
+    :func:`xjoint.plots.cable_paths` draws them); ``below``, the suffix of the base tips' names
+    (a spatial robot's plane turning at link i - 1: :meth:`_Spatial.suffix`)."""
+    lo, hi = f"t{i - 1}", f"t{i}"
     return {
-        "a": (f"{below}_left", f"{above}_left"),
-        "c": (f"{below}_left", f"{above}_left"),
-        "b": (f"{below}_right", f"{above}_right"),
-        "c'": (f"{below}_right", f"{above}_right"),
-        "d": (f"{below}_right", f"{above}_left"),
-        "d'": (f"{below}_left", f"{above}_right"),
+        "a": (f"{lo}_left{below}", f"{hi}_left"),
+        "c": (f"{lo}_left{below}", f"{hi}_left"),
+        "b": (f"{lo}_right{below}", f"{hi}_right"),
+        "c'": (f"{lo}_right{below}", f"{hi}_right"),
+        "d": (f"{lo}_right{below}", f"{hi}_left"),
+        "d'": (f"{lo}_left{below}", f"{hi}_right"),
     }.get(case)
 
 
 def to_mjcf(
-    robot: Robot,
+    robot: Any,
     *,
     timestep: float = 2e-4,
     integrator: str = "RK4",
@@ -167,7 +266,8 @@ def to_mjcf(
     tolerance: float = 1e-12,
     visual: bool = True,
 ) -> str:
-    """The robot as an MJCF document (a string to give ``mujoco.MjModel.from_xml_string``).
+    """The robot (an :class:`xjoint.Robot` or an :class:`xjoint.SpatialRobot`) as an MJCF
+    document (a string to give ``mujoco.MjModel.from_xml_string``).
 
     ``timestep`` [s] and ``integrator`` ("RK4", "Euler", "implicit", "implicitfast") set
     MuJoCo's step; the loop constraints are as stiff as MuJoCo allows: ``solref`` =
@@ -176,21 +276,21 @@ def to_mjcf(
     Eqs. 3-6) or "ignore" (the r = 0 law; see the module's notes). ``wall``: an x position [m] or an
     :class:`xjoint.Wall` (a plane the end-effector sphere touches at the wall's
     position, its stiffness and damping as MuJoCo's direct ``solref``). ``obstacle``:
-    (x, y, radius) [m] of a fixed round obstacle (a cylinder across the plane) that the bars
+    (x, y, radius) [m] of a fixed round obstacle (a cylinder along z) that the bars
     (capsules of radius 4 mm) and the end effector touch (seed 001 §5.3). ``visual``: capsules
     for the bars (massless; they touch nothing but an obstacle).
     """
     p = _params(robot)
     wall_args = _checked_options(robot, timestep, integrator, pulleys, tolerance, wall, obstacle)
     e = _Export.of(robot, p, timestep=timestep, pulleys=pulleys, wall=wall_args, obstacle=obstacle, visual=visual)
-    out = (_header(robot, p, timestep, integrator, tolerance)
+    out = (_header(robot, e, timestep, integrator, tolerance)
            + ["  <worldbody>", '    <light pos="0 0 2" dir="0 0 -1" directional="true"/>']
            + _surroundings(wall_args, obstacle) + _bodies(e) + _motor_bodies(e) + ["  </worldbody>"]
            + _equalities(e) + _tendons(e) + _actuators(e) + _sensors() + ["</mujoco>"])
     return "\n".join(out) + "\n"
 
 
-def _checked_options(robot: Robot, timestep: float, integrator: str, pulleys: str, tolerance: float, wall: Any,
+def _checked_options(robot: Any, timestep: float, integrator: str, pulleys: str, tolerance: float, wall: Any,
                      obstacle: Sequence[float] | None) -> tuple[float, float, float, float, float] | None:
     """The options of :func:`to_mjcf` checked, in the order of its signature; returns the wall's
     (position, normal_sign, stiffness, damping, friction) or None."""
@@ -200,9 +300,10 @@ def _checked_options(robot: Robot, timestep: float, integrator: str, pulleys: st
         raise MujocoError(f"integrator: unknown integrator {integrator!r}; use one of {', '.join(INTEGRATORS)}")
     if pulleys not in PULLEY_MODES:
         raise MujocoError(f"pulleys: unknown mode {pulleys!r}; use one of {', '.join(PULLEY_MODES)}")
-    if robot.pulley_contact_model != "wrapped":
+    contact = getattr(robot, "pulley_contact_model", "wrapped")
+    if contact != "wrapped":
         raise MujocoError(f"geometry.pulley_contact: the MuJoCo export models the papers' wrapped pulleys only, got "
-                          f"{robot.pulley_contact_model!r} (a taut cable's length couples the joints it crosses)")
+                          f"{contact!r} (a taut cable's length couples the joints it crosses)")
     if not (isinstance(tolerance, (int, float)) and tolerance > 0 and math.isfinite(tolerance)):
         raise MujocoError(f"tolerance: must be a positive number, got {tolerance!r}")
     wall_args = _wall_args(wall)
@@ -220,6 +321,8 @@ class _Export:
 
     p: _Params
     cables: list[Cable]
+    spatial: _Spatial | None
+    """A spatial robot's planes, base, gravity and tendons around the axis (None: planar)."""
     wall: tuple[float, float, float, float, float] | None
     obstacle: bool
     """A round obstacle is in the scene (the bars and the end effector then touch it)."""
@@ -238,14 +341,20 @@ class _Export:
     """The loop and motor constraints' ``solref`` and ``solimp`` attributes."""
 
     @staticmethod
-    def of(robot: Robot, p: _Params, *, timestep: float, pulleys: str,
+    def of(robot: Any, p: _Params, *, timestep: float, pulleys: str,
            wall: tuple[float, float, float, float, float] | None, obstacle: Sequence[float] | None,
            visual: bool) -> _Export:
         cables = robot.cables
+        spatial = _spatial(robot, p.n, len(cables))
+        around = [spatial is not None and spatial.tendons[j] is not None for j in range(len(cables))]
+        for j, cable in enumerate(cables):
+            if around[j] and any(word not in ("around", "none") for word in cable.route):
+                raise MujocoError(f"cables[{j}].route: a tendon around the axis is routed \"around\" only, got "
+                                  f"{' '.join(cable.route)}")
         # with pulleys a cable is a spatial tendon with a wrap plus a fixed tendon of the terms linear in the hinges
         wrap = pulleys == "wrap" and p.r > 0.0
         return _Export(
-            p=p, cables=cables, wall=wall, obstacle=obstacle is not None, visual=visual,
+            p=p, cables=cables, spatial=spatial, wall=wall, obstacle=obstacle is not None, visual=visual,
             drawn=visual or obstacle is not None,
             # the bars' capsules touch an obstacle only (contype 0, conaffinity 2 against the obstacle's contype 2)
             bar_contact=f' size="{_num(0.004)}"' + (' contype="0" conaffinity="2"' if obstacle is not None else ""),
@@ -253,21 +362,35 @@ class _Export:
             # ... which cannot carry the motor's inertia as tendon armature: each motor is then a slide
             # joint of its own, tied to its cable's length by an equality
             motor_dofs=wrap and p.armature > 0.0,
-            # the tips whose pulley a cable wraps at its attachment joint (cases a, b): (tip index k, side)
-            wraps={(c.attach, "left" if c.cases[c.attach] == "a" else "right") for c in cables} if wrap else set(),
+            # the tips whose pulley a side cable wraps at its attachment joint (cases a, b): (tip index k, side)
+            wraps={(c.attach, "left" if c.cases[c.attach] == "a" else "right")
+                   for j, c in enumerate(cables) if not around[j]} if wrap else set(),
             solref=f'solref="{_vec(2.0 * timestep, 1.0)}" solimp="0.9999 0.9999 0.001 0.5 2"',
         )
 
+    def around(self, j: int) -> tuple[float, float] | None:
+        """(theta, r) of cable j if it is a tendon around the axis."""
+        return None if self.spatial is None else self.spatial.tendons[j]
 
-def _header(robot: Robot, p: _Params, timestep: float, integrator: str, tolerance: float) -> list[str]:
+    def below(self, k: int) -> str:
+        """The suffix of the names of link k's tips and pulleys in the plane of joint k + 1."""
+        return "" if self.spatial is None else self.spatial.suffix(k)
+
+
+def _header(robot: Any, e: _Export, timestep: float, integrator: str, tolerance: float) -> list[str]:
     """The model's name, the compiler and the solver's options, the rendering defaults."""
+    p, s = e.p, e.spatial
+    name = str(getattr(robot, "name", "xjoint"))
+    gravity = (p.gravity[0], p.gravity[1], 0.0) if s is None else s.gravity
+    comment = "" if s is None else (" spatial" + (", with a base joint (qpos[0] = psi)" if s.base is not None else "")
+                                    + f", joint planes {_vec(*s.planes)} rad;")
     return [
-        f"<mujoco model={quoteattr(robot.name)}>",
-        f"  <!-- exported by xjoint.mujoco.to_mjcf from {robot.name}: {p.n} X-joints, {robot.n_cables} cables;"
-        f" qpos = 0 is the straight pose alpha = 0 -->",
+        f"<mujoco model={quoteattr(name)}>",
+        f"  <!-- exported by xjoint.mujoco.to_mjcf from {_comment(name)}: {p.n} X-joints, {len(e.cables)} cables;"
+        f"{comment} qpos = 0 is the straight pose alpha = 0 -->",
         '  <compiler angle="radian" inertiafromgeom="false" autolimits="true"/>',
         f'  <option timestep="{_num(timestep)}" integrator="{integrator}" solver="Newton" tolerance="{_num(tolerance)}"'
-        f' iterations="100" ls_iterations="50" cone="elliptic" gravity="{_vec(p.gravity[0], p.gravity[1], 0.0)}">',
+        f' iterations="100" ls_iterations="50" cone="elliptic" gravity="{_vec(*gravity)}">',
         '    <flag energy="enable"/>',
         "  </option>",
         "  <visual><global offwidth=\"800\" offheight=\"800\"/><headlight ambient=\"0.5 0.5 0.5\"/></visual>",
@@ -307,87 +430,192 @@ def _inertia(p: _Params, m: float, length: float) -> str:
     return _vec(i, i, i)
 
 
-def _pulley_elements(e: _Export, k: int, ind: str) -> list[str]:
-    """The pulleys of tip bar k (0: the base), and where a cable ends on one, its wrap sites."""
+def _quat_y(a: float) -> str:
+    """The quaternion of R_y(a), the rotation by a about y."""
+    return _vec(math.cos(0.5 * a), 0.0, math.sin(0.5 * a), 0.0)
+
+
+def _diagonal_inertial(e: _Export, m: float, x_bottom: float) -> str:
+    """The attributes of a diagonal bar's ``inertial`` (its centre at (0, h0 / 2) in the bar's
+    body frame at qpos = 0, from its bottom tip at (x_bottom, 0)): planar, isotropic (only I_zz
+    acts); spatial, the thin rod along the bar (m L^2 / 12 about the axes normal to it, a floor
+    about it)."""
+    p = e.p
+    head = f'pos="{_vec(0, p.h0 / 2, 0)}" mass="{_mass(m)}" '
+    if e.spatial is None:
+        return head + f'diaginertia="{_inertia(p, m, p.L)}"'
+    i = max(m * p.L * p.L / 12.0 if p.rod else 0.0, _TINY)
+    half = 0.5 * math.atan2(p.h0, -2.0 * x_bottom)  # the principal x axis along the bar, from the bottom tip up
+    return head + f'quat="{_vec(math.cos(half), 0.0, 0.0, math.sin(half))}" diaginertia="{_vec(_TINY, i, i)}"'
+
+
+def _top_inertial(e: _Export, last: bool) -> str:
+    """The ``inertial`` of a top bar, the end effector lumped into the last one (exact: it is
+    welded to it): planar isotropic with the in-plane I_zz; spatial, the thin rod along x plus the
+    point mass at h_o on y and the end effector's isotropic inertia."""
+    p = e.p
+    b = p.b
+    m_top, com_y, i_top = p.m_top, 0.0, (p.m_top * b * b / 12.0 if p.rod else 0.0)
+    i_x, i_ee = 0.0, 0.0  # about the rod (x), and the isotropic inertia of the end effector
+    if last and (p.ee_mass > 0 or p.ee_inertia > 0):
+        m_total = p.m_top + p.ee_mass
+        com_y = p.ee_mass * p.ee_offset / m_total if m_total > 0 else 0.0
+        shift = p.m_top * com_y**2 + p.ee_mass * (p.ee_offset - com_y) ** 2
+        i_x, i_ee = shift, p.ee_inertia
+        i_top = i_top + p.m_top * com_y**2 + p.ee_inertia + p.ee_mass * (p.ee_offset - com_y) ** 2
+        m_top = m_total
+    if e.spatial is None:
+        i_top = max(i_top, _TINY)
+        return f'pos="{_vec(0, com_y, 0)}" mass="{_mass(m_top)}" diaginertia="{_vec(i_top, i_top, i_top)}"'
+    i_rod = p.m_top * b * b / 12.0 if p.rod else 0.0
+    diag = (max(i_x + i_ee, _TINY), max(i_rod + i_ee, _TINY), max(i_top, _TINY))
+    return f'pos="{_vec(0, com_y, 0)}" mass="{_mass(m_top)}" diaginertia="{_vec(*diag)}"'
+
+
+def _pulley_elements(e: _Export, k: int, ind: str, suffix: str = "", wraps: bool = True) -> list[str]:
+    """The pulleys of tip bar k (0: the base), and where a cable ends on one, its wrap sites
+    (``wraps``: these are the pulleys of joint k + 1's plane, named with ``suffix``)."""
     p, b = e.p, e.p.b
     out: list[str] = []
     if p.r <= 0:
         return out
     for side, x in (("left", -b / 2), ("right", b / 2)):
-        out.append(f'{ind}<geom name="p{k}_{side}" type="cylinder" pos="{_vec(x, 0, 0)}" size="{_vec(p.r, 0.002)}"'
+        name = f"p{k}_{side}{suffix}"
+        out.append(f'{ind}<geom name="{name}" type="cylinder" pos="{_vec(x, 0, 0)}" size="{_vec(p.r, 0.002)}"'
                    f' rgba="0.7 0.6 0.2 1"/>')
-        if (k, side) in e.wraps:
+        if wraps and (k, side) in e.wraps:
             # the cable leaves the pulley at its bottom point along the tangent (away from the
             # pulley's side), and wraps it on the outer side: the arc stays within (0, pi) for |alpha| < 90 deg
             out_dir = 1.0 if side == "left" else -1.0
-            out.append(f'{ind}<site name="p{k}_{side}_in" pos="{_vec(x + out_dir * 3 * p.r, -p.r, 0)}"/>')
-            out.append(f'{ind}<site name="p{k}_{side}_side" pos="{_vec(x - out_dir * 1.5 * p.r, -1.5 * p.r, 0)}"/>')
+            out.append(f'{ind}<site name="{name}_in" pos="{_vec(x + out_dir * 3 * p.r, -p.r, 0)}"/>')
+            out.append(f'{ind}<site name="{name}_side" pos="{_vec(x - out_dir * 1.5 * p.r, -1.5 * p.r, 0)}"/>')
     return out
 
 
+def _link_sites(e: _Export, k: int, ind: str) -> list[str]:
+    """A spatial robot's sites on link k, in the body that carries it (the base, or joint k's top
+    bar, whose frame is the link's turned by phi_{k-1} about y): the link's frame, and the guide of
+    every tendon around the axis that passes it, at r (cos theta, 0, -sin theta) in that frame."""
+    s = e.spatial
+    if s is None:
+        return []
+    turn = 0.0 if k == 0 else s.planes[k - 1]
+    quat = f' quat="{_quat_y(-turn)}"' if turn != 0.0 else ""
+    out = [f'{ind}<site name="link{k}" pos="0 0 0"{quat} size="0.001"/>']
+    for j, cable in enumerate(e.cables):
+        t = s.tendons[j]
+        if t is None or k > _crossed(cable):
+            continue
+        theta, r = t
+        pos = _vec(r * math.cos(theta - turn), 0.0, -r * math.sin(theta - turn))
+        out.append(f'{ind}<site name="cable{j}_guide{k}" pos="{pos}" rgba="0.2 0.3 0.9 1"/>')
+    return out
+
+
+def _crossed(cable: Cable) -> int:
+    """The number of joints a cable crosses from the base (its attachment link's index)."""
+    return sum(1 for word in cable.route if word != "none")
+
+
 def _bodies(e: _Export) -> list[str]:
-    """The base and the chain of bodies with their hinges, inertias, capsules, pulleys and tip
-    sites: per X-joint its right bar, its left bar and, inside it, its top bar, which holds the
-    next joint; the end effector on the last top bar."""
-    p = e.p
-    n, L, b, h0 = p.n, p.L, p.b, p.h0
+    """The base (on a spatial robot's base joint) and the chain of bodies with their hinges,
+    inertias, capsules, pulleys and tip sites: per X-joint its right bar, its left bar and, inside
+    it, its top bar, which holds the next joint; the end effector on the last top bar. A spatial
+    robot's joint k + 1 is in a ``frame`` turned by its plane's twist about y."""
+    p, s = e.p, e.spatial
+    b = p.b
     bar = 0.004  # capsule radius of the drawn bars [m]
     out: list[str] = []
     w = out.append
     half = 0.5 * p.base_angle
     w(f'    <body name="base" quat="{_vec(math.cos(half), 0.0, 0.0, math.sin(half))}">')
+    ind = "      "
+    framed = False
+    if s is not None:
+        if s.base is not None:
+            # the base joint about the axis a (given in the base frame; the body is turned by the base angle)
+            c, si = math.cos(p.base_angle), math.sin(p.base_angle)
+            ax, ay, az = s.base.axis
+            damping = f' damping="{_num(s.base.viscous)}"' if s.base.viscous > 0 else ""
+            armature = f' armature="{_num(s.base.inertia)}"' if s.base.inertia > 0 else ""
+            w(f'{ind}<joint name="base" type="hinge" axis="{_vec(c * ax + si * ay, -si * ax + c * ay, az)}" pos="0 0 0"'
+              f'{damping}{armature}/>')
+            w(f'{ind}<inertial pos="0 0 0" mass="{_mass(0.0)}" diaginertia="{_vec(_TINY, _TINY, _TINY)}"/>')
+        out += _link_sites(e, 0, ind)
+        if s.twist(0) != 0.0:
+            w(f'{ind}<frame name="plane1" quat="{_quat_y(s.twist(0))}">')
+            ind += "  "
+            framed = True
     if e.visual:
-        w(f'      <geom type="capsule" fromto="{_vec(-b / 2, 0, 0, b / 2, 0, 0)}" size="{_num(bar)}"/>')
-    w(f'      <site name="t0_left" pos="{_vec(-b / 2, 0, 0)}"/>')
-    w(f'      <site name="t0_right" pos="{_vec(b / 2, 0, 0)}"/>')
-    out += _pulley_elements(e, 0, "      ")
-    damping = f' damping="{_num(p.f_v)}"' if p.f_v > 0 else ""
-    closing: list[str] = []
-    for i in range(1, n + 1):
-        ind = "      " + "    " * (i - 1)
-        k = i - 1
-        w(f'{ind}<body name="j{i}_right">')
-        w(f'{ind}  <joint name="j{i}_right" type="hinge" axis="0 0 1" pos="{_vec(b / 2, 0, 0)}"{damping}/>')
-        w(f'{ind}  <inertial pos="{_vec(0, h0 / 2, 0)}" mass="{_mass(p.m_right[k])}" '
-          f'diaginertia="{_inertia(p, p.m_right[k], L)}"/>')
-        if e.drawn:
-            w(f'{ind}  <geom type="capsule" fromto="{_vec(b / 2, 0, 0.006, -b / 2, h0, 0.006)}" {e.bar_contact}/>')
-        w(f"{ind}</body>")
-        w(f'{ind}<body name="j{i}_left">')
-        w(f'{ind}  <joint name="j{i}_left" type="hinge" axis="0 0 1" pos="{_vec(-b / 2, 0, 0)}"{damping}/>')
-        w(f'{ind}  <inertial pos="{_vec(0, h0 / 2, 0)}" mass="{_mass(p.m_left[k])}" '
-          f'diaginertia="{_inertia(p, p.m_left[k], L)}"/>')
-        if e.drawn:
-            w(f'{ind}  <geom type="capsule" fromto="{_vec(-b / 2, 0, -0.006, b / 2, h0, -0.006)}" {e.bar_contact}/>')
-        w(f'{ind}  <body name="j{i}_top" pos="{_vec(0, h0, 0)}">')
-        w(f'{ind}    <joint name="j{i}_top" type="hinge" axis="0 0 1" pos="{_vec(b / 2, 0, 0)}"{damping}/>')
-        m_top, com_y, i_top = p.m_top, 0.0, (p.m_top * b * b / 12.0 if p.rod else 0.0)
-        if i == n and (p.ee_mass > 0 or p.ee_inertia > 0):
-            # the end-effector body is lumped into the last top bar (exact: it is welded to it)
-            m_total = p.m_top + p.ee_mass
-            com_y = p.ee_mass * p.ee_offset / m_total if m_total > 0 else 0.0
-            i_top = i_top + p.m_top * com_y**2 + p.ee_inertia + p.ee_mass * (p.ee_offset - com_y) ** 2
-            m_top = m_total
-        i_top = max(i_top, _TINY)
-        w(f'{ind}    <inertial pos="{_vec(0, com_y, 0)}" mass="{_mass(m_top)}" diaginertia="{_vec(i_top, i_top, i_top)}"/>')
-        if e.drawn:
-            w(f'{ind}    <geom type="capsule" fromto="{_vec(-b / 2, 0, 0, b / 2, 0, 0)}" {e.bar_contact}/>')
-        out += _pulley_elements(e, i, ind + "    ")
-        w(f'{ind}    <site name="t{i}_left" pos="{_vec(-b / 2, 0, 0)}"/>')
-        w(f'{ind}    <site name="t{i}_right" pos="{_vec(b / 2, 0, 0)}"/>')
-        if i == n:
-            out += _end_effector(e, ind + "    ")
-        closing.append(f"{ind}  </body>\n{ind}</body>")
-    for tags in reversed(closing):
-        w(tags)
+        w(f'{ind}<geom type="capsule" fromto="{_vec(-b / 2, 0, 0, b / 2, 0, 0)}" size="{_num(bar)}"/>')
+    w(f'{ind}<site name="t0_left" pos="{_vec(-b / 2, 0, 0)}"/>')
+    w(f'{ind}<site name="t0_right" pos="{_vec(b / 2, 0, 0)}"/>')
+    out += _pulley_elements(e, 0, ind)
+    out += _joint_bodies(e, 1, ind)
+    if framed:
+        w(f"{ind[:-2]}</frame>")
     w("    </body>")
     return out
 
 
+def _joint_bodies(e: _Export, i: int, ind: str) -> list[str]:
+    """The bodies of X-joint i (1-based) in its plane, and inside its top bar those of the next."""
+    p, s = e.p, e.spatial
+    n, b, h0 = p.n, p.b, p.h0
+    k = i - 1
+    damping = f' damping="{_num(p.f_v)}"' if p.f_v > 0 else ""
+    out: list[str] = []
+    w = out.append
+    w(f'{ind}<body name="j{i}_right">')
+    w(f'{ind}  <joint name="j{i}_right" type="hinge" axis="0 0 1" pos="{_vec(b / 2, 0, 0)}"{damping}/>')
+    w(f'{ind}  <inertial {_diagonal_inertial(e, p.m_right[k], b / 2)}/>')
+    if e.drawn:
+        w(f'{ind}  <geom type="capsule" fromto="{_vec(b / 2, 0, 0.006, -b / 2, h0, 0.006)}" {e.bar_contact}/>')
+    w(f"{ind}</body>")
+    w(f'{ind}<body name="j{i}_left">')
+    w(f'{ind}  <joint name="j{i}_left" type="hinge" axis="0 0 1" pos="{_vec(-b / 2, 0, 0)}"{damping}/>')
+    w(f'{ind}  <inertial {_diagonal_inertial(e, p.m_left[k], -b / 2)}/>')
+    if e.drawn:
+        w(f'{ind}  <geom type="capsule" fromto="{_vec(-b / 2, 0, -0.006, b / 2, h0, -0.006)}" {e.bar_contact}/>')
+    w(f'{ind}  <body name="j{i}_top" pos="{_vec(0, h0, 0)}">')
+    top = ind + "    "
+    w(f'{top}<joint name="j{i}_top" type="hinge" axis="0 0 1" pos="{_vec(b / 2, 0, 0)}"{damping}/>')
+    w(f"{top}<inertial {_top_inertial(e, i == n)}/>")
+    if e.drawn:
+        w(f'{top}<geom type="capsule" fromto="{_vec(-b / 2, 0, 0, b / 2, 0, 0)}" {e.bar_contact}/>')
+    twisted = e.below(i) != ""
+    out += _pulley_elements(e, i, top, wraps=not twisted)
+    w(f'{top}<site name="t{i}_left" pos="{_vec(-b / 2, 0, 0)}"/>')
+    w(f'{top}<site name="t{i}_right" pos="{_vec(b / 2, 0, 0)}"/>')
+    out += _link_sites(e, i, top)
+    if i == n:
+        out += _end_effector(e, top)
+    else:
+        inner = top
+        if twisted:
+            # joint i + 1's plane: link i's frame (this body's turned by -phi_{i-1} about y) turned by phi_i
+            assert s is not None
+            w(f'{top}<frame name="plane{i + 1}" quat="{_quat_y(s.twist(i))}">')
+            inner = top + "  "
+            sfx = e.below(i)
+            w(f'{inner}<site name="t{i}_left{sfx}" pos="{_vec(-b / 2, 0, 0)}"/>')
+            w(f'{inner}<site name="t{i}_right{sfx}" pos="{_vec(b / 2, 0, 0)}"/>')
+            out += _pulley_elements(e, i, inner, suffix=sfx)
+        out += _joint_bodies(e, i + 1, inner)
+        if twisted:
+            w(f"{top}</frame>")
+    w(f"{ind}  </body>")
+    w(f"{ind}</body>")
+    return out
+
+
 def _end_effector(e: _Export, ind: str) -> list[str]:
-    """The end-effector body on the last top bar: its site, and a contact sphere when there is a
-    wall or an obstacle to touch."""
-    out = [f'{ind}<body name="end_effector" pos="{_vec(0, e.p.ee_offset, 0)}">',
+    """The end-effector body on the last top bar (a spatial robot's turned to the last link's
+    frame): its site, and a contact sphere when there is a wall or an obstacle to touch."""
+    s = e.spatial
+    turn = 0.0 if s is None else s.planes[-1]
+    quat = f' quat="{_quat_y(-turn)}"' if turn != 0.0 else ""
+    out = [f'{ind}<body name="end_effector" pos="{_vec(0, e.p.ee_offset, 0)}"{quat}>',
            f'{ind}  <site name="ee" pos="0 0 0" size="0.004" rgba="0.1 0.5 0.9 1"/>']
     if e.wall is not None or e.obstacle:
         mu = 0.0 if e.wall is None else e.wall[4]
@@ -397,17 +625,31 @@ def _end_effector(e: _Export, ind: str) -> list[str]:
     return out
 
 
+def _motor_axis(e: _Export) -> tuple[float, float, float]:
+    """The motors' slide axis: z, or for a spatial robot whose gravity has a z part, an axis
+    normal to gravity (the motors' potential energy stays 0)."""
+    g = (0.0, 0.0, 0.0) if e.spatial is None else e.spatial.gravity
+    if g[2] == 0.0:
+        return (0.0, 0.0, 1.0)
+    gv = np.asarray(g)
+    other = np.eye(3)[int(np.argmin(np.abs(gv)))]
+    axis = np.cross(gv, other)
+    axis /= np.linalg.norm(axis)
+    return (float(axis[0]), float(axis[1]), float(axis[2]))
+
+
 def _motor_bodies(e: _Export) -> list[str]:
     """With motor joints, one body per motor."""
     out: list[str] = []
     if not e.motor_dofs:
         return out
+    axis = "0 0 1" if _motor_axis(e) == (0.0, 0.0, 1.0) else _vec(*_motor_axis(e))
     for j in range(len(e.cables)):
         # the motor of cable j, reflected to the cable: x = -(l - l(alpha = 0)) = (r_d / R) theta
-        # (seed 003 Eq. 20), mass I_a (R / r_d)^2; it slides along z from the origin, where
-        # gravity neither acts nor stores energy
+        # (seed 003 Eq. 20), mass I_a (R / r_d)^2; it slides along z (normal to gravity) from the
+        # origin, where gravity neither acts nor stores energy
         out += [f'    <body name="motor{j}">',
-                f'      <joint name="motor{j}" type="slide" axis="0 0 1"/>',
+                f'      <joint name="motor{j}" type="slide" axis="{axis}"/>',
                 f'      <inertial pos="0 0 0" mass="{_num(e.p.armature)}" diaginertia="{_vec(*(3 * [e.p.armature]))}"/>',
                 "    </body>"]
     return out
@@ -444,7 +686,7 @@ def _tendons(e: _Export) -> list[str]:
             if kk > 0:
                 w(f'    <spatial name="spring{i}_{side}" stiffness="{_num(kk)}" springlength="{_num(l0)}" width="0.001"'
                   f' rgba="0.2 0.6 0.2 1">')
-                w(f'      <site site="t{k}_{side}"/><site site="t{i}_{side}"/>')
+                w(f'      <site site="t{k}_{side}{e.below(k)}"/><site site="t{i}_{side}"/>')
                 w("    </spatial>")
         if p.f_v > 0:
             w(f'    <fixed name="pivot{i}_c" damping="{_num(p.f_v)}">')
@@ -457,31 +699,35 @@ def _tendons(e: _Export) -> list[str]:
 
 
 def _cable_tendons(e: _Export, j: int, cable: Cable) -> list[str]:
-    """Cable j's tendons: the spatial one through the tips its route joins, and with pulleys the
-    fixed ones of its pulley terms (and of its motor)."""
+    """Cable j's tendons: the spatial one through the tips its route joins (a tendon around the
+    axis: through its guides on the links it passes), and with pulleys the fixed ones of its
+    pulley terms (and of its motor)."""
     p = e.p
+    around = e.around(j) is not None
     sites: list[str] = []
-    for i, case in enumerate(cable.cases, start=1):
-        seg = _segment_sites(case, i)
+    if around:
+        sites = [f"cable{j}_guide{k}" for k in range(_crossed(cable) + 1)]
+    for i, case in enumerate(() if around else cable.cases, start=1):
+        seg = _segment_sites(case, i, e.below(i - 1))
         if seg is None:
             break
         for s in seg:
             if not sites or sites[-1] != s:
                 sites.append(s)
     path = [f'<site site="{s}"/>' for s in sites]
-    if e.wrap:
+    if e.wrap and not around:
         # seed 003 Eqs. 3-4 at the attachment joint: from a site fixed on the pulley's body, around
         # the pulley on the cable's side, to the attachment tip (the arc holds -+ r alpha / 2 - r atan(t / r))
         k, side = cable.attach, ("left" if cable.cases[cable.attach] == "a" else "right")
-        path = path[:-1] + [f'<site site="p{k}_{side}_in"/>',
-                            f'<geom geom="p{k}_{side}" sidesite="p{k}_{side}_side"/>', path[-1]]
+        pulley = f"p{k}_{side}{e.below(k)}"
+        path = path[:-1] + [f'<site site="{pulley}_in"/>', f'<geom geom="{pulley}" sidesite="{pulley}_side"/>', path[-1]]
     arm = f' armature="{_num(p.armature)}"' if p.armature > 0 and not e.motor_dofs else ""
     out = [f"    <!-- cable {j}: {_comment(cable.name)}, route {' '.join(cable.route)} -->",
            f'    <spatial name="cable{j}"{arm} width="0.001" rgba="0.2 0.3 0.9 1">',
            "      " + "".join(path),
            "    </spatial>"]
     if e.wrap:
-        terms = _pulley_terms(cable.cases, p.r)
+        terms = [] if around else _pulley_terms(cable.cases, p.r)
         if terms:
             out += [f'    <fixed name="cable{j}_pulleys">',
                     "      " + "".join(f'<joint joint="{jn}" coef="{_num(cf)}"/>' for jn, cf in terms),
@@ -495,7 +741,8 @@ def _cable_tendons(e: _Export, j: int, cable: Cable) -> list[str]:
 
 def _actuators(e: _Export) -> list[str]:
     """Per cable the motor whose control is its tension, clamped to [0, f_max]: on the cable's
-    tendon (and its pulley tendon), or with motor joints on its motor."""
+    tendon (and its pulley tendon), or with motor joints on its motor; then a spatial robot's base
+    motor (control: its torque [N m], within +-torque_max when the robot states one)."""
     p = e.p
     out = ["  <actuator>"]
     limit = f' ctrlrange="0 {_num(p.f_max)}"' if p.f_max is not None else ' ctrlrange="0 1e9"'
@@ -504,8 +751,12 @@ def _actuators(e: _Export) -> list[str]:
             out.append(f'    <motor name="cable{j}" joint="motor{j}" gear="1"{limit}/>')
             continue
         out.append(f'    <motor name="cable{j}" tendon="cable{j}" gear="-1"{limit}/>')
-        if e.wrap and _pulley_terms(cable.cases, p.r):
+        if e.wrap and e.around(j) is None and _pulley_terms(cable.cases, p.r):
             out.append(f'    <motor name="cable{j}_pulleys" tendon="cable{j}_pulleys" gear="-1"{limit}/>')
+    if e.spatial is not None and e.spatial.base is not None:
+        t_max = e.spatial.base.torque_max
+        out.append('    <motor name="base" joint="base" gear="1"'
+                   + (f' ctrlrange="{_vec(-t_max, t_max)}"/>' if t_max is not None else ' ctrllimited="false"/>'))
     out.append("  </actuator>")
     return out
 
