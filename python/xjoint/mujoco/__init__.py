@@ -1,11 +1,12 @@
-"""MuJoCo interoperability: any xjoint robot as an MJCF model, the state conversion
+"""MuJoCo interoperability: any xjoint robot (planar or spatial) as an MJCF model, the state conversion
 between the joint angles alpha and MuJoCo's qpos / qvel, and MuJoCo as a plant for
 xjoint's controllers. Every name is importable from ``xjoint.mujoco``; the modules:
 
 - :mod:`xjoint.mujoco.export`: :func:`to_mjcf`, the robot as MJCF (how the X-joints, springs,
   cables and pulleys map to MuJoCo's bodies, tendons and motors is in its notes);
 - :mod:`xjoint.mujoco.model`: :class:`MujocoRobot` (the exported model loaded, the exact
-  alpha <-> qpos / qvel conversion, MuJoCo's model projected on the loop constraints) and
+  alpha <-> qpos / qvel conversion, MuJoCo's model projected on the loop constraints),
+  :class:`MujocoSpatialRobot` (the same for a spatial robot, its state q = (psi, alpha)) and
   :func:`forward_dynamics`;
 - :mod:`xjoint.mujoco.plant`: :class:`Plant` and :func:`simulate` (MuJoCo as the plant of a
   closed loop, stepped from Python), :class:`MujocoRun`;
@@ -24,10 +25,10 @@ MuJoCo itself is imported when a model is first loaded (offscreen EGL rendering 
 """
 
 from .export import INTEGRATORS, PULLEY_MODES, MujocoError, to_mjcf
-from .model import MujocoRobot, forward_dynamics
+from .model import MujocoRobot, MujocoSpatialRobot, forward_dynamics
 from .plant import MujocoRun, Plant, simulate
 from .rendering import render
 from .validation import Check, cross_validation, rigid_trajectory_end, trajectory_errors
 
-__all__ = ["to_mjcf", "MujocoRobot", "MujocoError", "forward_dynamics", "Plant", "MujocoRun", "simulate", "Check",
+__all__ = ["to_mjcf", "MujocoRobot", "MujocoSpatialRobot", "MujocoError", "forward_dynamics", "Plant", "MujocoRun", "simulate", "Check",
            "cross_validation", "rigid_trajectory_end", "trajectory_errors", "render", "INTEGRATORS", "PULLEY_MODES"]

@@ -125,7 +125,7 @@ class MujocoRobot:
         g[self._vadr[:, 1], idx] = 1.0 - d1
         g[self._vadr[:, 2], idx] = 1.0 - d1
         if self._motor_v.size:  # x_dot = Z^T alpha_dot
-            g[self._motor_v, :] = self.robot.cable_matrix(a).T
+            g[self._motor_v, :] = self._cable_matrix(a).T
         return g
 
     def qvel(self, alpha: ArrayLike, alpha_dot: ArrayLike) -> Array:
@@ -142,8 +142,16 @@ class MujocoRobot:
         out[self._vadr[:, 1]] = -d2
         out[self._vadr[:, 2]] = -d2
         if self._motor_v.size:  # x_ddot = Z^T alpha_ddot + Z_dot^T alpha_dot
-            out[self._motor_v] = self.robot.evaluate(a, v).z_dot_t_alpha_dot
+            out[self._motor_v] = self._z_dot_t(a, v)
         return out
+
+    def _cable_matrix(self, alpha: Array) -> Array:
+        """Z(alpha), shape (n, n_cables)."""
+        return np.asarray(self.robot.cable_matrix(alpha))
+
+    def _z_dot_t(self, alpha: Array, alpha_dot: Array) -> Array:
+        """Z_dot^T alpha_dot, shape (n_cables,)."""
+        return np.asarray(self.robot.evaluate(alpha, alpha_dot).z_dot_t_alpha_dot)
 
     def alpha(self, qpos: ArrayLike) -> Array:
         """Joint angles from qpos: the angle of each top bar on its base bar, q_left + q_top."""
@@ -230,6 +238,150 @@ class MujocoRobot:
         return g.T @ full @ g, tau
 
 
+class MujocoSpatialRobot(MujocoRobot):
+    """A spatial xjoint robot (:class:`xjoint.SpatialRobot`) and its MuJoCo model: the state is
+    q = (psi, alpha_1 .. alpha_n) with a base joint, q = alpha without one (``robot.n_dof``
+    values), psi MuJoCo's ``base`` hinge. Every joint's hinges are the planar ones in its plane,
+    so the conversion of alpha is :class:`MujocoRobot`'s; psi is the base hinge's qpos and qvel.
+
+    ``MujocoSpatialRobot(robot, **options)`` exports the robot with :func:`~xjoint.mujoco.to_mjcf`
+    (same keywords) and loads it. :meth:`qpos`, :meth:`qvel`, :meth:`tangent`,
+    :meth:`qacc_bias`, :meth:`make_data`, :meth:`set_state` and :meth:`reduced` take q and
+    q_dot; :meth:`alpha` and :meth:`alpha_dot` still give the joint angles and :meth:`q`,
+    :meth:`q_dot` the whole state.
+    """
+
+    def __init__(self, robot: Any, **options: Any):
+        super().__init__(robot, **options)
+        mujoco = _mujoco()
+        m = self.model
+        self.has_base = bool(robot.has_base)
+        self.n_dof = robot.n_joints + (1 if self.has_base else 0)
+        base = int(mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, "base"))
+        if self.has_base != (base >= 0):
+            raise MujocoError("robot: the exported model's base joint does not match robot.has_base")
+        self._base_q = int(m.jnt_qposadr[base]) if base >= 0 else -1
+        self._base_v = int(m.jnt_dofadr[base]) if base >= 0 else -1
+        actuator = int(mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_ACTUATOR, "base"))
+        self._base_actuator = actuator
+        self.link_sites = [int(mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SITE, f"link{k}"))
+                           for k in range(robot.n_joints + 1)]
+
+    # ---- state conversion ------------------------------------------------
+    def _q_checked(self, q: ArrayLike, name: str = "q") -> Array:
+        a = np.asarray(q, dtype=float)
+        if a.shape != (self.n_dof,):
+            raise MujocoError(f"{name}: expected {self.n_dof} values (psi, alpha...) , got shape {a.shape}"
+                              if self.has_base else f"{name}: expected {self.n_dof} values, got shape {a.shape}")
+        if not np.all(np.isfinite(a)):
+            raise MujocoError(f"{name}: must be finite")
+        return a
+
+    def _alphas(self, q: Array) -> Array:
+        return q[1:] if self.has_base else q
+
+    def _with_psi(self, alpha: Array) -> Array:
+        return np.concatenate([[0.0], alpha]) if self.has_base else alpha
+
+    def _cable_matrix(self, alpha: Array) -> Array:
+        z = np.asarray(self.robot.evaluate(self._with_psi(alpha), np.zeros(self.n_dof)).z)
+        return z[1:] if self.has_base else z
+
+    def _z_dot_t(self, alpha: Array, alpha_dot: Array) -> Array:
+        """Z_dot^T alpha_dot: the core's when its evaluation gives it, else a central difference
+        of Z^T alpha_dot along alpha_dot (Z depends on alpha alone; truncation and rounding
+        about 1e-11 relative at a step of 1e-5 rad)."""
+        ev = self.robot.evaluate(self._with_psi(alpha), self._with_psi(alpha_dot))
+        for name in ("z_dot_t_q_dot", "z_dot_t_alpha_dot"):
+            if hasattr(ev, name):
+                return np.asarray(getattr(ev, name))
+        speed = float(np.abs(alpha_dot).max())
+        if speed == 0.0:
+            return np.zeros(self.robot.n_cables)
+        h = 1e-5 / speed
+        up, down = self._cable_matrix(alpha + h * alpha_dot), self._cable_matrix(alpha - h * alpha_dot)
+        return np.asarray((up - down).T @ alpha_dot / (2.0 * h))
+
+    def qpos(self, q: ArrayLike) -> Array:
+        """MuJoCo's qpos at q: psi on the base hinge, every joint's hinges as :meth:`MujocoRobot.qpos`."""
+        v = self._q_checked(q)
+        out = super().qpos(self._alphas(v))
+        if self.has_base:
+            out[self._base_q] = v[0]
+        return out
+
+    def tangent(self, q: ArrayLike) -> Array:
+        """G = d qvel / d q_dot, shape (nv, n_dof): qvel = G q_dot on the loop constraints."""
+        v = self._q_checked(q)
+        g = super().tangent(self._alphas(v))
+        if not self.has_base:
+            return g
+        out = np.zeros((self.model.nv, self.n_dof))
+        out[:, 1:] = g
+        out[self._base_v, 0] = 1.0
+        return out
+
+    def qvel(self, q: ArrayLike, q_dot: ArrayLike) -> Array:
+        """MuJoCo's qvel at (q, q_dot)."""
+        return self.tangent(q) @ self._q_checked(q_dot, "q_dot")
+
+    def qacc_bias(self, q: ArrayLike, q_dot: ArrayLike) -> Array:
+        """G_dot q_dot: qacc = G q_ddot + G_dot q_dot on the loop constraints (psi enters linearly)."""
+        v, w = self._q_checked(q), self._q_checked(q_dot, "q_dot")
+        return super().qacc_bias(self._alphas(v), self._alphas(w))
+
+    def q(self, qpos: ArrayLike) -> Array:
+        """The state q from qpos: (psi, alpha) with a base, alpha without."""
+        a = self.alpha(qpos)
+        return np.concatenate([[float(np.asarray(qpos)[self._base_q])], a]) if self.has_base else a
+
+    def q_dot(self, qvel: ArrayLike) -> Array:
+        """q_dot from qvel."""
+        a = self.alpha_dot(qvel)
+        return np.concatenate([[float(np.asarray(qvel)[self._base_v])], a]) if self.has_base else a
+
+    # ---- data ------------------------------------------------------------
+    def make_data(self, q: ArrayLike | None = None, q_dot: ArrayLike | None = None) -> Any:
+        """A new ``mujoco.MjData`` at (q, q_dot) (default straight, at rest), forwarded."""
+        data = _mujoco().MjData(self.model)
+        zero = np.zeros(self.n_dof)
+        self.set_state(data, zero if q is None else q, zero if q_dot is None else q_dot)
+        return data
+
+    def set_state(self, data: Any, q: ArrayLike, q_dot: ArrayLike) -> None:
+        """Writes qpos, qvel of (q, q_dot) into ``data`` and runs ``mj_forward``."""
+        data.qpos[:] = self.qpos(q)
+        data.qvel[:] = self.qvel(q, q_dot)
+        _mujoco().mj_forward(self.model, data)
+
+    def set_tensions(self, data: Any, tensions: ArrayLike, base_torque: float = 0.0) -> None:
+        """The cable tensions [N] as the controls of the cables' motors, and the base torque [N m]
+        as the base motor's (MuJoCo clamps it to +-torque_max when the robot states one)."""
+        super().set_tensions(data, tensions)
+        if self._base_actuator >= 0:
+            data.ctrl[self._base_actuator] = float(base_torque)
+        elif base_torque != 0.0:
+            raise MujocoError("base_torque: the robot has no base joint")
+
+    def state(self, data: Any) -> tuple[Array, Array]:
+        """(q, q_dot) of ``data``."""
+        return self.q(data.qpos), self.q_dot(data.qvel)
+
+    def link_frames(self, data: Any) -> Array:
+        """The links' frames as MuJoCo places them, shape (n + 1, 4, 4) (as
+        ``SpatialRobot.link_frames``: link 0 the base bar, link k the top bar of joint k)."""
+        out = np.zeros((len(self.link_sites), 4, 4))
+        for k, site in enumerate(self.link_sites):
+            out[k, :3, :3] = np.asarray(data.site_xmat[site]).reshape(3, 3)
+            out[k, :3, 3] = data.site_xpos[site]
+            out[k, 3, 3] = 1.0
+        return out
+
+    def end_effector(self, data: Any) -> tuple[Array, Array]:  # type: ignore[override]
+        """(position (3,), rotation (3, 3)) of the end effector: its point and the last link's frame."""
+        return (np.array(data.site_xpos[self.ee_site]), np.asarray(data.site_xmat[self.ee_site]).reshape(3, 3).copy())
+
+
 def _tendon_jacobian(model: Any, data: Any) -> Array:
     """The tendon Jacobians as a dense (ntendon, nv) array (MuJoCo keeps them sparse, rows by model.ten_J_*)."""
     values = np.asarray(data.ten_J)
@@ -243,27 +395,42 @@ def _tendon_jacobian(model: Any, data: Any) -> Array:
 
 
 def forward_dynamics(mj: MujocoRobot, alpha: ArrayLike, alpha_dot: ArrayLike, tensions: ArrayLike,
-                     f_ext: ArrayLike | None = None) -> Array:
+                     f_ext: ArrayLike | None = None, *, base_torque: float = 0.0) -> Array:
     """alpha_ddot of MuJoCo's model with rigid loops (:meth:`MujocoRobot.reduced`), the
-    tensions on the cables' motors and ``f_ext`` = [f_x, f_y(, m_z)] on the end-effector site."""
+    tensions on the cables' motors and ``f_ext`` = [f_x, f_y(, m_z)] on the end-effector site.
+    With a :class:`MujocoSpatialRobot`, ``alpha`` and ``alpha_dot`` are its q and q_dot (psi
+    first with a base), the result q_ddot, ``base_torque`` [N m] the base motor's control and
+    ``f_ext`` = [f_x, f_y, f_z(, m_x, m_y, m_z)] in the world frame."""
     mujoco = _mujoco()
     data = mujoco.MjData(mj.model)
-    mj.set_tensions(data, tensions)
+    spatial = isinstance(mj, MujocoSpatialRobot)
+    if isinstance(mj, MujocoSpatialRobot):
+        mj.set_tensions(data, tensions, base_torque)
+    else:
+        if base_torque != 0.0:
+            raise MujocoError("base_torque: a planar robot has no base joint")
+        mj.set_tensions(data, tensions)
     if f_ext is not None:
         fe = np.asarray(f_ext, dtype=float)
-        if fe.shape not in ((2,), (3,)):
-            raise MujocoError(f"f_ext: expected [f_x, f_y] or [f_x, f_y, m_z], got shape {fe.shape}")
+        shapes = ((3,), (6,)) if spatial else ((2,), (3,))
+        if fe.shape not in shapes:
+            raise MujocoError("f_ext: expected [f_x, f_y, f_z] or [f_x, f_y, f_z, m_x, m_y, m_z], got shape "
+                              f"{fe.shape}" if spatial else
+                              f"f_ext: expected [f_x, f_y] or [f_x, f_y, m_z], got shape {fe.shape}")
+        if spatial:
+            force, torque = fe[:3], (fe[3:] if fe.shape == (6,) else np.zeros(3))
+        else:
+            force, torque = np.array([fe[0], fe[1], 0.0]), np.array([0.0, 0.0, fe[2] if fe.shape == (3,) else 0.0])
         data.qpos[:] = mj.qpos(alpha)
         mujoco.mj_kinematics(mj.model, data)
         mujoco.mj_comPos(mj.model, data)
         body = int(mj.model.site_bodyid[mj.ee_site])
-        torque = np.array([0.0, 0.0, fe[2] if fe.shape == (3,) else 0.0])
         qfrc = np.zeros(mj.model.nv)
-        mujoco.mj_applyFT(mj.model, data, np.array([fe[0], fe[1], 0.0]), torque, data.site_xpos[mj.ee_site], body, qfrc)
+        mujoco.mj_applyFT(mj.model, data, force, torque, data.site_xpos[mj.ee_site], body, qfrc)
         data.qfrc_applied[:] = qfrc
     mj.set_state(data, alpha, alpha_dot)
     m_a, tau = mj.reduced(data, alpha, alpha_dot)
     return np.asarray(np.linalg.solve(m_a, tau))
 
 
-__all__ = ["MujocoRobot", "forward_dynamics"]
+__all__ = ["MujocoRobot", "MujocoSpatialRobot", "forward_dynamics"]
