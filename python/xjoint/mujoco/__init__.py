@@ -30,5 +30,6 @@ from .plant import MujocoRun, Plant, simulate
 from .rendering import render
 from .validation import Check, cross_validation, rigid_trajectory_end, trajectory_errors
 
-__all__ = ["to_mjcf", "MujocoRobot", "MujocoSpatialRobot", "MujocoError", "forward_dynamics", "Plant", "MujocoRun", "simulate", "Check",
-           "cross_validation", "rigid_trajectory_end", "trajectory_errors", "render", "INTEGRATORS", "PULLEY_MODES"]
+__all__ = ["to_mjcf", "MujocoRobot", "MujocoSpatialRobot", "MujocoError", "forward_dynamics", "Plant", "MujocoRun",
+           "simulate", "Check", "cross_validation", "rigid_trajectory_end", "trajectory_errors", "render", "INTEGRATORS",
+           "PULLEY_MODES"]
