@@ -7,7 +7,7 @@ manifold: its M, bias, passive and actuator forces projected with G = d qvel / d
 (:meth:`xjoint.mujoco.MujocoSpatialRobot.reduced`), the loops as rigid constraints.
 
 ``python python/tests/test_mujoco_spatial.py [states]`` prints the largest differences over
-``states`` random states per preset (default 200), the figures the tests bound.
+``states`` random states per robot (default 200, as the tests), the figures the tests bound.
 """
 
 from __future__ import annotations
@@ -25,9 +25,52 @@ if not hasattr(xjoint, "SpatialRobot"):  # pragma: no cover - the core's spatial
 
 from xjoint.mujoco import MujocoError, MujocoSpatialRobot, forward_dynamics, to_mjcf  # noqa: E402
 
-SPATIAL = ["4j3c-spatial", "neck-6j4c-spatial"]
+SPATIAL = xjoint.spatial_presets()
+"""4j3c-spatial (pulleys and their wraps, side routes, motor joints, a vertical base) and
+neck-6j4c-spatial (planes at 0 and 90 deg, tendons around the axis)."""
+
+
+def _edited(preset: str, *changes: tuple[str, str]) -> str:
+    text = xjoint.spatial_preset_toml(preset)
+    for old, new in changes:
+        assert old in text, old
+        text = text.replace(old, new, 1)
+    return text
+
+
+VARIANTS = {
+    # the planes turned from joint to joint on the robot with pulleys and side routes (the cables'
+    # attachment pulleys in turned planes), a tilted base axis, a base angle, gravity with a z part,
+    # an end-effector inertia
+    "4j3c-twisted": lambda: _edited(
+        "4j3c-spatial",
+        ("joint_planes_deg = 0.0", "gravity = [1.0, -9.6, 1.5]\njoint_planes_deg = [20.0, 50.0, 95.0, -40.0]\n#"),
+        ("axis = [0.0, 1.0, 0.0]", "axis = [0.2, 1.0, 0.1]"),
+        ("short_length = 0.050", "short_length = 0.050\nbase_angle = 0.3"),
+        ("mass = 0.248", "mass = 0.248\ninertia = 1e-3")),
+    # springs three times stiffer (the preset's straight neck is a saddle of the potential: it would
+    # fall), the left ones 3-5 % softer: the neck leans at rest, in both of its planes, and further
+    # out when it spins
+    "neck-leaning": lambda: _edited(
+        "neck-6j4c-spatial",
+        ("k_left = [1000.0, 1000.0, 800.0, 800.0, 400.0, 400.0]", "k_left = [2850.0, 2900.0, 2300.0, 2300.0, 1150.0, 1150.0]"),
+        ("k_right = [1000.0, 1000.0, 800.0, 800.0, 400.0, 400.0]", "k_right = [3000.0, 3000.0, 2400.0, 2400.0, 1200.0, 1200.0]")),
+    # no base joint (q = alpha)
+    "neck-fixed": lambda: _edited(
+        "neck-6j4c-spatial",
+        ("[spatial.base]\naxis = [0.0, 1.0, 0.0]\ninertia = 5e-3\nviscous = 0.01\ntorque_max = 5.0", "")),
+}
+"""Robots that are not presets: built from a preset's TOML text."""
+
+ROBOTS = SPATIAL + list(VARIANTS)
 OMEGA = 2.0
 """The steady base rate [rad/s] of the relative equilibrium."""
+
+
+def robot_of(name: str):
+    if name in VARIANTS:
+        return xjoint.SpatialRobot.from_toml_string(VARIANTS[name](), origin=name)
+    return xjoint.SpatialRobot.preset(name)
 
 
 def rel(a: np.ndarray, b: np.ndarray) -> float:
@@ -70,9 +113,9 @@ _MODELS: dict[str, tuple] = {}
 
 
 def model(name: str):
-    """(robot, MujocoSpatialRobot) of a spatial preset, loaded once."""
+    """(robot, MujocoSpatialRobot) of a spatial preset or variant, loaded once."""
     if name not in _MODELS:
-        robot = xjoint.SpatialRobot.preset(name)
+        robot = robot_of(name)
         _MODELS[name] = (robot, MujocoSpatialRobot(robot))
     return _MODELS[name]
 
@@ -157,79 +200,62 @@ def _residual(mj: MujocoSpatialRobot, q: np.ndarray, q_dot: np.ndarray, torque: 
 
 def equilibrium_error(name: str, omega: float) -> tuple[float, float]:
     """(largest residual [N m], Newton step [rad]) of MuJoCo's model at xjoint's relative
-    equilibrium under a steady base rate omega (0: the rest pose): the residual's alpha rows
-    (and the base row, the base motor holding the rate against the base's viscous friction) and
-    the step to MuJoCo's own equilibrium, by MuJoCo's stiffness (central differences)."""
+    equilibrium under a steady base rate omega at psi = 0.4 (0: the rest pose), no tension: the
+    alpha rows of MuJoCo's generalised force on the loops (qfrc_passive + qfrc_actuator -
+    qfrc_bias, with qvel = the base rate; the base motor holds psi), and the step to MuJoCo's own
+    equilibrium by MuJoCo's stiffness (central differences of those rows)."""
     robot, mj = model(name)
-    alpha = np.asarray(robot.relative_equilibrium(omega), dtype=float)
+    psi = 0.4 if robot.has_base else 0.0
+    alpha = np.asarray(robot.relative_equilibrium(omega, psi=psi).alpha, dtype=float)
     n = robot.n_joints
-    if robot.has_base:
-        base = robot.parameters().base
-        torque = base.viscous * omega
-
-        def state(a: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-            return np.concatenate([[0.4], a]), np.concatenate([[omega], np.zeros(n)])
-    else:
-        assert omega == 0.0
-        torque = 0.0
-
-        def state(a: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-            return a, np.zeros(n)
+    assert robot.has_base or omega == 0.0
 
     def alpha_rows(a: np.ndarray) -> np.ndarray:
-        r = _residual(mj, *state(a), torque)
-        return r[1:] if robot.has_base else r
+        if robot.has_base:
+            q, q_dot = np.concatenate([[psi], a]), np.concatenate([[omega], np.zeros(n)])
+            return _residual(mj, q, q_dot, 0.0)[1:]
+        return _residual(mj, a, np.zeros(n), 0.0)
 
-    full = _residual(mj, *state(alpha), torque)
     h = 1e-6
     stiffness = np.column_stack([-(alpha_rows(alpha + h * e) - alpha_rows(alpha - h * e)) / (2 * h) for e in np.eye(n)])
-    step = np.linalg.solve(stiffness, alpha_rows(alpha))
-    return float(np.abs(full).max()), float(np.abs(step).max())
+    residual = alpha_rows(alpha)
+    step = np.linalg.solve(stiffness, residual)
+    return float(np.abs(residual).max()), float(np.abs(step).max())
 
 
 # ---- the tests -------------------------------------------------------------------------
-@pytest.mark.parametrize("name", SPATIAL)
+STATES = 200
+"""Random states per robot (all of them take about 0.4 s per robot: no test here is slow)."""
+
+
+@pytest.mark.parametrize("name", ROBOTS)
 def test_forward_dynamics(name):
-    worst = dynamics_errors(name, 8)
+    """q_ddot at 200 random states (psi_dot and the bending rates nonzero, tensions within
+    [f_min, f_max], a base torque within its limit), the loops rigid: xjoint's against MuJoCo's
+    to 1e-9, and M and the energies (measured: 3e-11, 2e-12 and 2e-15)."""
+    worst = dynamics_errors(name, STATES, seed=20)
+    assert worst["forward dynamics (relative)"] < 1e-9, worst
     assert worst["M (relative)"] < 1e-9, worst
     assert worst["kinetic energy (relative)"] < 1e-9, worst
     assert worst["potential energy [J] / max(1, |U|)"] < 1e-9, worst
-    assert worst["forward dynamics (relative)"] < 1e-9, worst
 
 
-@pytest.mark.slow
-@pytest.mark.parametrize("name", SPATIAL)
-def test_forward_dynamics_200_states(name):
-    """q_ddot at 200 random states (psi_dot and the bending rates nonzero, tensions within
-    [f_min, f_max], a base torque within its limit): xjoint's against MuJoCo's to 1e-9."""
-    worst = dynamics_errors(name, 200, seed=20)
-    assert worst["forward dynamics (relative)"] < 1e-9, worst
-    assert worst["M (relative)"] < 1e-9, worst
-
-
-@pytest.mark.parametrize("name", SPATIAL)
+@pytest.mark.parametrize("name", ROBOTS)
 def test_kinematics_lengths_and_z(name):
-    worst = kinematics_errors(name, 8)
+    """At 200 random poses: Z (xjoint's evaluate(q).z against MuJoCo's tendon Jacobians through
+    qvel = G q_dot; its base row zero), the cable and spring lengths, the link frames, the end
+    effector's pose, Jacobian and J_dot q_dot, the state conversion and the loops closed by it."""
+    worst = kinematics_errors(name, STATES, seed=21)
     for key, bound in [("q, q_dot round trip", 1e-14), ("loop constraints at qpos(q) [m]", 1e-12), ("link frames", 1e-12),
                        ("end-effector position [m]", 1e-12), ("end-effector rotation", 1e-12),
                        ("end-effector Jacobian (relative)", 1e-9), ("cable lengths [m]", 1e-12), ("Z (relative)", 1e-9),
                        ("Z's base row [m]", 1e-12), ("spring lengths [m]", 1e-12), ("J_dot q_dot (relative)", 1e-9)]:
         if key in worst:
             assert worst[key] < bound, (key, worst)
+    assert "Z (relative)" in worst and "J_dot q_dot (relative)" in worst
 
 
-@pytest.mark.slow
-@pytest.mark.parametrize("name", SPATIAL)
-def test_z_and_lengths_200_poses(name):
-    """Z (xjoint's evaluate(q).z against MuJoCo's tendon Jacobians through qvel = G q_dot) and the
-    cable lengths at 200 random poses."""
-    worst = kinematics_errors(name, 200, seed=21)
-    assert worst["Z (relative)"] < 1e-9, worst
-    assert worst["cable lengths [m]"] < 1e-12, worst
-    assert worst["link frames"] < 1e-12, worst
-
-
-@pytest.mark.parametrize("name", SPATIAL)
+@pytest.mark.parametrize("name", ROBOTS)
 def test_rest_pose(name):
     """MuJoCo's forces vanish at xjoint's rest pose (relative_equilibrium(0)): within 1e-6 rad of
     MuJoCo's own rest pose."""
@@ -238,7 +264,7 @@ def test_rest_pose(name):
     assert residual < 1e-9, (residual, step)
 
 
-@pytest.mark.parametrize("name", SPATIAL)
+@pytest.mark.parametrize("name", ROBOTS)
 def test_relative_equilibrium_under_a_steady_base_rotation(name):
     """At xjoint's relative equilibrium for psi_dot = 2 rad/s (the base motor holding the rate),
     MuJoCo's forces vanish: the centrifugal load is the same in both models; and it is not the
@@ -248,21 +274,28 @@ def test_relative_equilibrium_under_a_steady_base_rotation(name):
         pytest.skip("no base joint")
     residual, step = equilibrium_error(name, OMEGA)
     assert step < 1e-6, (residual, step)
-    rest = np.asarray(robot.relative_equilibrium(0.0))
-    spinning = np.asarray(robot.relative_equilibrium(OMEGA))
-    assert np.abs(spinning - rest).max() > 1e-4
+    assert residual < 1e-9, (residual, step)
+    rest = robot.relative_equilibrium(0.0, psi=0.4).alpha
+    spinning = robot.relative_equilibrium(OMEGA, psi=0.4).alpha
+    if name != "neck-6j4c-spatial":  # (its symmetric neck stands straight, spinning or not)
+        assert np.abs(spinning - rest).max() > 1e-3
 
 
 PLANAR_TWINS = ["2j2c", "4j3c-force", "3j3c-prototype"]
 
 
+@pytest.mark.parametrize("how", ["toml", "from_planar"])
 @pytest.mark.parametrize("preset", PLANAR_TWINS)
-def test_flat_spatial_robot_exports_the_planar_numbers(preset):
-    """A spatial robot with every plane at 0 and no base (a planar preset read as a spatial robot)
-    exports a model whose numbers are the planar robot's: its lengths, Z, M and forward dynamics
-    are the planar xjoint's, and those of the planar export."""
+def test_flat_spatial_robot_exports_the_planar_numbers(preset, how):
+    """A spatial robot with every plane at 0 and no base (a planar preset's TOML with a
+    ``[spatial]`` table of planes at 0, or SpatialRobot.from_planar) exports a model whose numbers
+    are the planar robot's: its lengths, Z, M and forward dynamics are the planar xjoint's, and
+    those of the planar export."""
     planar = xjoint.Robot.preset(preset)
-    spatial = xjoint.SpatialRobot.from_toml_string(xjoint.preset_toml(preset))
+    if how == "toml":
+        spatial = xjoint.SpatialRobot.from_toml_string(xjoint.preset_toml(preset) + "\n[spatial]\njoint_planes_deg = 0.0\n")
+    else:
+        spatial = xjoint.SpatialRobot.from_planar(planar)
     assert not spatial.has_base and spatial.n_dof == planar.n_joints
     assert np.all(np.asarray(spatial.parameters().joint_planes) == 0.0)
     mj, flat = MujocoSpatialRobot(spatial), xjoint.mujoco.MujocoRobot(planar)
@@ -286,11 +319,15 @@ def test_flat_spatial_robot_exports_the_planar_numbers(preset):
         (flat.model.nq, flat.model.nv, flat.model.neq, flat.model.nu, flat.model.ntendon)
 
 
-def test_export_structure():
-    """Each joint's bodies in its plane's frame, the base hinge with its armature, damping and motor,
-    a guide per link for each tendon around the axis."""
-    robot = xjoint.SpatialRobot.preset(SPATIAL[0])
+@pytest.mark.parametrize("name", ROBOTS)
+def test_export_structure(name):
+    """The hinges (three per joint, the base, the motors), the base hinge's armature, damping and
+    motor, the gravity, a guide per link for each tendon around the axis; each joint's bodies in a
+    frame turned by its plane's twist."""
+    robot = robot_of(name)
     xml = to_mjcf(robot)
+    planes = np.asarray(robot.parameters().joint_planes)
+    assert xml.count("<frame ") == int(planes[0] != 0.0) + int(np.count_nonzero(np.diff(planes)))
     m = mujoco.MjModel.from_xml_string(xml)
     assert m.nq == m.nv == 3 * robot.n_joints + (1 if robot.has_base else 0) + len(
         [j for j in range(m.njnt) if mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_JOINT, j).startswith("motor")])
@@ -322,8 +359,20 @@ def test_bad_state_arguments_name_the_field():
         flat.set_tensions(flat.make_data(), [1.0, 1.0], 0.5)
 
 
+def test_offscreen_pictures_of_a_spatial_robot():
+    """MuJoCo's offscreen renderer draws a spatial robot at its states q: not blank, the bent and
+    turned pose unlike the straight one."""
+    from xjoint.mujoco import render
+
+    robot = robot_of("neck-6j4c-spatial")
+    bent = np.r_[0.8, np.full(robot.n_joints, 0.35)]
+    straight, turned = render(robot, [np.zeros(robot.n_dof), bent], width=160, height=160)
+    assert straight.shape == turned.shape == (160, 160, 3) and straight.std() > 2.0 and turned.std() > 2.0
+    assert np.abs(straight.astype(int) - turned.astype(int)).mean() > 0.5
+
+
 def _report(count: int) -> None:  # pragma: no cover - a command, not a test
-    for name in SPATIAL:
+    for name in ROBOTS:
         rows = {**kinematics_errors(name, count, seed=21), **dynamics_errors(name, count, seed=20)}
         for omega in (0.0, OMEGA) if model(name)[0].has_base else (0.0,):
             residual, step = equilibrium_error(name, omega)

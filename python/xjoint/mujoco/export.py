@@ -77,6 +77,7 @@ import numpy as np
 
 from ..errors import PythonLayerError
 from ..robot import Cable, Robot
+from ..spatial import SpatialRobot
 
 INTEGRATORS = ("RK4", "Euler", "implicit", "implicitfast")
 PULLEY_MODES = ("wrap", "ignore")
@@ -135,7 +136,10 @@ def _planar_parameters(robot: Any) -> Any:
 
 def _spatial_parameters(robot: Any) -> Any:
     """A spatial robot's ``parameters()`` (planes, base, gravity, tendons around the axis), or None
-    for anything else (a planar :class:`xjoint.Robot` included)."""
+    for anything else (a planar :class:`xjoint.Robot` included). Any object whose ``parameters()``
+    has those fields is a spatial robot here, not only an :class:`xjoint.SpatialRobot`."""
+    if isinstance(robot, SpatialRobot):
+        return robot.parameters()
     if isinstance(robot, Robot) or not callable(getattr(robot, "parameters", None)):
         return None
     p = robot.parameters()
@@ -256,7 +260,7 @@ def _segment_sites(case: str, i: int, below: str = "") -> tuple[str, str] | None
 
 
 def to_mjcf(
-    robot: Any,
+    robot: Robot | SpatialRobot,
     *,
     timestep: float = 2e-4,
     integrator: str = "RK4",

@@ -19,6 +19,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ..robot import Robot
+from ..spatial import SpatialRobot
 from .export import MujocoError, _params, to_mjcf
 
 Array = NDArray[np.float64]
@@ -49,7 +50,7 @@ class MujocoRobot:
     True
     """
 
-    def __init__(self, robot: Robot, **options: Any):
+    def __init__(self, robot: Robot | SpatialRobot, **options: Any):
         mujoco = _mujoco()
         self.robot = robot
         self.options = dict(options)
@@ -151,7 +152,9 @@ class MujocoRobot:
 
     def _z_dot_t(self, alpha: Array, alpha_dot: Array) -> Array:
         """Z_dot^T alpha_dot, shape (n_cables,)."""
-        return np.asarray(self.robot.evaluate(alpha, alpha_dot).z_dot_t_alpha_dot)
+        robot = self.robot
+        assert isinstance(robot, Robot)  # (MujocoSpatialRobot has its own)
+        return np.asarray(robot.evaluate(alpha, alpha_dot).z_dot_t_alpha_dot)
 
     def alpha(self, qpos: ArrayLike) -> Array:
         """Joint angles from qpos: the angle of each top bar on its base bar, q_left + q_top."""
@@ -251,7 +254,7 @@ class MujocoSpatialRobot(MujocoRobot):
     :meth:`q_dot` the whole state.
     """
 
-    def __init__(self, robot: Any, **options: Any):
+    def __init__(self, robot: SpatialRobot, **options: Any):
         super().__init__(robot, **options)
         mujoco = _mujoco()
         m = self.model

@@ -9,29 +9,30 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ..robot import Robot
-from .export import MujocoError, _spatial_parameters
+from ..spatial import SpatialRobot
+from .export import MujocoError
 from .model import MujocoRobot, MujocoSpatialRobot, _mujoco
 
 
-def render(robot: Robot | Any, poses: Sequence[ArrayLike], *, width: int = 400, height: int = 400, wall: Any = None,
+def render(robot: Robot | SpatialRobot, poses: Sequence[ArrayLike], *, width: int = 400, height: int = 400, wall: Any = None,
            margin: float = 1.25) -> list[NDArray[np.uint8]]:
     """Pictures of the exported robot at each joint-angle vector of ``poses``, by MuJoCo's
     offscreen renderer (``MUJOCO_GL``, default EGL), viewed square-on to the plane of motion
     with every tendon drawn (springs and cables), the same framing for all; ``wall`` as in
     :func:`~xjoint.mujoco.to_mjcf`. Raises :class:`~xjoint.mujoco.MujocoError` when no offscreen OpenGL context can be made.
-    A spatial robot's poses are its states q (psi first with a base), viewed obliquely."""
+    A spatial robot (:class:`xjoint.SpatialRobot`): its poses are its states q (psi first with a
+    base), viewed obliquely from above the plane z = 0."""
     mujoco = _mujoco()
     options: dict[str, Any] = {"visual": True}
     if wall is not None:
         options["wall"] = wall
-    spatial = _spatial_parameters(robot) is not None
-    mj = MujocoSpatialRobot(robot, **options) if spatial else MujocoRobot(robot, **options)
+    mj = MujocoSpatialRobot(robot, **options) if isinstance(robot, SpatialRobot) else MujocoRobot(robot, **options)
     poses = [np.asarray(p, dtype=float) for p in poses]
     if not poses:
         raise MujocoError("poses: give at least one pose")
     cam = mujoco.MjvCamera()
     cam.type = mujoco.mjtCamera.mjCAMERA_FREE
-    if spatial:  # every site (the bar tips, the guides, the end effector) at every pose, seen from aside and above
+    if isinstance(robot, SpatialRobot):  # framed on every site (the bar tips, the guides, the end effector) at every pose
         sites = [mj.make_data(pose).site_xpos for pose in poses]
         points = np.array([pt for xpos in sites for pt in xpos])
         cam.lookat[:] = points.mean(axis=0)
