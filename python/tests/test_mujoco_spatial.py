@@ -23,7 +23,14 @@ mujoco = pytest.importorskip("mujoco")
 if not hasattr(xjoint, "SpatialRobot"):  # pragma: no cover - the core's spatial model is not built in
     pytest.skip("xjoint.SpatialRobot is not available", allow_module_level=True)
 
-from xjoint.mujoco import MujocoError, MujocoSpatialRobot, forward_dynamics, to_mjcf  # noqa: E402
+from xjoint.mujoco import (  # noqa: E402
+    MujocoError,
+    MujocoSpatialRobot,
+    forward_dynamics,
+    rigid_trajectory_end,
+    to_mjcf,
+    trajectory_errors,
+)
 
 SPATIAL = xjoint.spatial_presets()
 """4j3c-spatial (pulleys and their wraps, side routes, motor joints, a vertical base) and
@@ -279,6 +286,31 @@ def test_relative_equilibrium_under_a_steady_base_rotation(name):
     spinning = robot.relative_equilibrium(OMEGA, psi=0.4).alpha
     if name != "neck-6j4c-spatial":  # (its symmetric neck stands straight, spinning or not)
         assert np.abs(spinning - rest).max() > 1e-3
+
+
+@pytest.mark.parametrize("motion", ["free", "driven"])
+@pytest.mark.parametrize("name", ROBOTS)
+def test_trajectories_converge_as_the_step_halves(name, motion):
+    """MuJoCo's trajectory (RK4, the soft loops) from near the rest pose, the base spinning at
+    1.5 rad/s, converges to xjoint's rigid one (DOP853) at second order as the step halves:
+    free for 0.5 s, or for 0.25 s under tensions and a base torque held (measured: 4.0 times
+    smaller per halving, 4e-8 rad at 5e-5 s at most)."""
+    robot = robot_of(name)
+    rng = np.random.default_rng(11)
+    n = robot.n_joints
+    psi = 0.4 if robot.has_base else 0.0
+    alpha0 = robot.relative_equilibrium(0.0, psi=psi).alpha + rng.uniform(-0.2, 0.2, n)
+    alpha_dot0 = rng.uniform(-1.0, 1.0, n)
+    q0, q_dot0 = (np.r_[psi, alpha0], np.r_[1.5, alpha_dot0]) if robot.has_base else (alpha0, alpha_dot0)
+    tensions = np.zeros(robot.n_cables) if motion == "free" else rng.uniform(5.0, 20.0, robot.n_cables)
+    torque = 0.05 if robot.has_base and motion == "driven" else 0.0
+    duration = 0.5 if motion == "free" else 0.25
+    errors = trajectory_errors(robot, q0, q_dot0, tensions, duration, (2e-4, 1e-4, 5e-5), base_torque=torque)
+    end = rigid_trajectory_end(robot, q0, q_dot0, tensions, duration, base_torque=torque)
+    assert np.abs(end - q0).max() > 0.2  # it moved
+    for coarse, fine in zip(errors, errors[1:]):
+        assert fine < coarse / 3.5 or fine < 2e-8, errors
+    assert errors[-1] < 1e-7, errors
 
 
 PLANAR_TWINS = ["2j2c", "4j3c-force", "3j3c-prototype"]

@@ -11,7 +11,9 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from ..robot import Robot
-from .model import Array, MujocoRobot, _mujoco, forward_dynamics
+from ..spatial import SpatialRobot
+from .export import MujocoError
+from .model import Array, MujocoRobot, MujocoSpatialRobot, _mujoco, forward_dynamics
 
 
 @dataclass(frozen=True)
@@ -86,31 +88,51 @@ def cross_validation(robot: Robot, *, states: int = 5, seed: int = 0, timestep: 
             for key, value in worst.items()]
 
 
-def rigid_trajectory_end(robot: Robot, alpha0: ArrayLike, alpha_dot0: ArrayLike, tensions: ArrayLike,
-                         duration: float) -> Array:
+def rigid_trajectory_end(robot: Robot | SpatialRobot, alpha0: ArrayLike, alpha_dot0: ArrayLike, tensions: ArrayLike,
+                         duration: float, *, base_torque: float = 0.0) -> Array:
     """alpha at ``duration`` of xjoint's own dynamics (rigid loops, tensions held), integrated
-    by SciPy's DOP853 to rtol 1e-12."""
+    by SciPy's DOP853 to rtol 1e-12. A spatial robot: its q and q_dot (psi first with a base),
+    the base torque held too; the result is q."""
     from scipy.integrate import solve_ivp
 
-    n = robot.n_joints
     f = np.asarray(tensions, dtype=float)
+    if isinstance(robot, SpatialRobot):
+        spatial = robot
+        n = spatial.n_dof
 
-    def rhs(_t: float, y: Array) -> Array:
-        return np.concatenate([y[n:], robot.forward_dynamics(y[:n], y[n:], f)])
+        def rhs(_t: float, y: Array) -> Array:
+            return np.concatenate([y[n:], spatial.forward_dynamics(y[:n], y[n:], f, base_torque)])
+    else:
+        planar = robot
+        n = planar.n_joints
+        if base_torque != 0.0:
+            raise MujocoError("base_torque: a planar robot has no base joint")
+
+        def rhs(_t: float, y: Array) -> Array:
+            return np.concatenate([y[n:], planar.forward_dynamics(y[:n], y[n:], f)])
 
     y0 = np.concatenate([np.asarray(alpha0, dtype=float), np.asarray(alpha_dot0, dtype=float)])
     return np.asarray(solve_ivp(rhs, (0.0, duration), y0, method="DOP853", rtol=1e-12, atol=1e-13).y[:n, -1])
 
 
-def trajectory_errors(robot: Robot, alpha0: ArrayLike, alpha_dot0: ArrayLike, tensions: ArrayLike, duration: float,
-                      timesteps: Sequence[float] = (2e-4, 1e-4, 5e-5)) -> list[float]:
+def trajectory_errors(robot: Robot | SpatialRobot, alpha0: ArrayLike, alpha_dot0: ArrayLike, tensions: ArrayLike,
+                      duration: float, timesteps: Sequence[float] = (2e-4, 1e-4, 5e-5), *,
+                      base_torque: float = 0.0) -> list[float]:
     """The largest ``|alpha|`` difference at ``duration`` between MuJoCo (the exported model at each
-    of ``timesteps``, RK4, the tensions held) and :func:`rigid_trajectory_end`."""
+    of ``timesteps``, RK4, the tensions held) and :func:`rigid_trajectory_end`. A spatial robot:
+    ``|q|`` from q0 = ``alpha0``, q_dot0 = ``alpha_dot0``, the base torque held."""
     mujoco = _mujoco()
     f = np.asarray(tensions, dtype=float)
-    expected = rigid_trajectory_end(robot, alpha0, alpha_dot0, f, duration)
+    expected = rigid_trajectory_end(robot, alpha0, alpha_dot0, f, duration, base_torque=base_torque)
     errors = []
     for dt in timesteps:
+        if isinstance(robot, SpatialRobot):
+            ms = MujocoSpatialRobot(robot, timestep=dt, visual=False)
+            data = ms.make_data(alpha0, alpha_dot0)
+            ms.set_tensions(data, f, base_torque)
+            mujoco.mj_step(ms.model, data, int(round(duration / dt)))
+            errors.append(float(np.abs(ms.q(data.qpos) - expected).max()))
+            continue
         mj = MujocoRobot(robot, timestep=dt, visual=False)
         data = mj.make_data(alpha0, alpha_dot0)
         mj.set_tensions(data, f)
