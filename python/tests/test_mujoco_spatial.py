@@ -62,6 +62,8 @@ VARIANTS = {
         "neck-6j4c-spatial",
         ("k_left = [1000.0, 1000.0, 800.0, 800.0, 400.0, 400.0]", "k_left = [2850.0, 2900.0, 2300.0, 2300.0, 1150.0, 1150.0]"),
         ("k_right = [1000.0, 1000.0, 800.0, 800.0, 400.0, 400.0]", "k_right = [3000.0, 3000.0, 2400.0, 2400.0, 1200.0, 1200.0]")),
+    # point masses (no rotary inertia: MuJoCo's floor of 1e-14 kg m^2 instead) on turned planes
+    "4j3c-twisted-point": lambda: VARIANTS["4j3c-twisted"]().replace('inertia = "rod"', 'inertia = "point"', 1),
     # no base joint (q = alpha)
     "neck-fixed": lambda: _edited(
         "neck-6j4c-spatial",
