@@ -63,6 +63,9 @@ step shrinks (second order with RK4).
 >>> xml = to_mjcf(xjoint.Robot.preset("2j2c"))
 >>> xml.count('<connect '), xml.count('<motor ')
 (2, 2)
+>>> xml = to_mjcf(xjoint.SpatialRobot.preset("neck-6j4c-spatial"))  # planes 0, 90, 0, ... deg
+>>> xml.count('<frame '), xml.count('<joint name="base"'), xml.count('<motor ')
+(5, 1, 5)
 """
 
 from __future__ import annotations

@@ -6,7 +6,9 @@ Jacobians.
 With phi the angle of the left bar (``robot.joint_geometry``), the hinges of joint i are
 q_left = phi(alpha) - phi(0) and q_top = q_right = alpha - q_left, so alpha = q_left + q_top
 exactly, and qvel = G alpha_dot with G from phi' (:meth:`MujocoRobot.qpos`,
-:meth:`MujocoRobot.qvel`, :meth:`MujocoRobot.alpha`).
+:meth:`MujocoRobot.qvel`, :meth:`MujocoRobot.alpha`). A spatial robot's
+(:class:`MujocoSpatialRobot`) hinges are the same in each joint's plane, and psi is the base
+hinge's angle: q = (psi, alpha) <-> qpos / qvel.
 """
 
 from __future__ import annotations
@@ -252,6 +254,12 @@ class MujocoSpatialRobot(MujocoRobot):
     :meth:`qacc_bias`, :meth:`make_data`, :meth:`set_state` and :meth:`reduced` take q and
     q_dot; :meth:`alpha` and :meth:`alpha_dot` still give the joint angles and :meth:`q`,
     :meth:`q_dot` the whole state.
+
+    >>> import numpy as np, xjoint
+    >>> mj = MujocoSpatialRobot(xjoint.SpatialRobot.preset("neck-6j4c-spatial"))
+    >>> q = np.r_[0.5, np.full(6, 0.2)]
+    >>> bool(np.allclose(mj.q(mj.qpos(q)), q, atol=1e-15)), mj.tangent(q).shape == (mj.model.nv, 7)
+    (True, True)
     """
 
     def __init__(self, robot: SpatialRobot, **options: Any):
