@@ -315,6 +315,24 @@ def test_trajectories_converge_as_the_step_halves(name, motion):
     assert errors[-1] < 1e-7, errors
 
 
+@pytest.mark.parametrize("name", ROBOTS)
+def test_a_wrench_on_the_end_effector(name):
+    """forward_dynamics with f_ext = [f, m] (world frame) on the end effector: xjoint's q_ddot plus
+    M^-1 J^T w, J the end effector's Jacobian (linear rows, then angular)."""
+    robot, mj = model(name)
+    rng = np.random.default_rng(9)
+    for q, q_dot, tensions, torque in states(robot, 5, seed=8):
+        wrench = rng.uniform(-5.0, 5.0, 6)
+        ev = robot.evaluate(q, q_dot)
+        free = robot.forward_dynamics(q, q_dot, tensions, base_torque=torque)
+        expected = free + np.linalg.solve(ev.mass, ev.jacobian.T @ wrench)
+        assert rel(forward_dynamics(mj, q, q_dot, tensions, wrench, base_torque=torque), expected) < 1e-9
+        expected = free + np.linalg.solve(ev.mass, ev.jacobian[:3].T @ wrench[:3])
+        assert rel(forward_dynamics(mj, q, q_dot, tensions, wrench[:3], base_torque=torque), expected) < 1e-9
+    with pytest.raises(MujocoError, match="f_ext"):
+        forward_dynamics(mj, q, q_dot, tensions, wrench[:2])
+
+
 PLANAR_TWINS = ["2j2c", "4j3c-force", "3j3c-prototype"]
 
 
