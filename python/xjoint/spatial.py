@@ -89,6 +89,8 @@ class SpatialEvaluation:
     """Z (n_dof, n_cables), Z[i, j] = -d l_j / d q_i; the base's row is zero."""
     lengths: Array
     """Variable cable lengths [m]."""
+    z_dot_t_q_dot: Array
+    """Z_dot^T q_dot, the velocity part of the cable-length accelerations, negated."""
     ee_position: Array
     """End-effector position (3,) [m]."""
     ee_rotation: Array

@@ -163,6 +163,7 @@ impl PySpatialRobot {
             d.set_item("bias", array1(py, data.bias.as_slice()))?;
             d.set_item("z", array2(py, &data.z))?;
             d.set_item("lengths", array1(py, data.lengths.as_slice()))?;
+            d.set_item("z_dot_t_q_dot", array1(py, data.z_dot_t_q_dot.as_slice()))?;
             d.set_item("ee_position", array1(py, data.ee_position.as_slice()))?;
             d.set_item("ee_rotation", array2(py, &nalgebra::DMatrix::from_iterator(3, 3, data.ee_rotation.iter().copied())))?;
             d.set_item("jacobian", array2(py, &data.jacobian))?;

@@ -69,6 +69,8 @@ pub struct SpatialData {
     pub z: DMatrix<f64>,
     /// Variable cable lengths [m].
     pub lengths: DVector<f64>,
+    /// Z_dot^T q_dot (the cable-length accelerations' velocity part, negated).
+    pub z_dot_t_q_dot: DVector<f64>,
     /// End-effector position in the base frame [m].
     pub ee_position: Vector3<f64>,
     /// Rotation of the last link (the end effector's orientation).
@@ -100,6 +102,7 @@ impl SpatialData {
             bias: DVector::zeros(nd),
             z: DMatrix::zeros(nd, nc),
             lengths: DVector::zeros(nc),
+            z_dot_t_q_dot: DVector::zeros(nc),
             ee_position: Vector3::zeros(),
             ee_rotation: Matrix3::identity(),
             jacobian: DMatrix::zeros(6, nd),
@@ -266,6 +269,7 @@ impl SpatialRobot {
         data.z.fill(0.0);
         data.z.view_mut((nb, 0), (n, self.n_cables())).copy_from(&pl.z);
         data.lengths.copy_from(&pl.lengths);
+        data.z_dot_t_q_dot.copy_from(&pl.z_dot_t_alpha_dot);
         data.potential_energy = gravity_energy + pl.potential_energy;
         let v = DVector::from_column_slice(q_dot);
         data.kinetic_energy = 0.5 * v.dot(&(&data.mass * &v));

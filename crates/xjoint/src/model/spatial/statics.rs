@@ -68,9 +68,6 @@ impl SpatialRobot {
         let mut energy = self.amended_potential(&data, omega);
         let eps = 1e-7;
         for iteration in 0..200 {
-            if max_abs(&gradient) < 1e-11 {
-                return Ok(RelativeEquilibrium { residual: max_abs(&gradient), alpha, iterations: iteration });
-            }
             let mut hessian = DMatrix::zeros(n, n);
             for j in 0..n {
                 let mut a = alpha.clone();
@@ -83,6 +80,38 @@ impl SpatialRobot {
                 }
             }
             let hessian = (&hessian + hessian.transpose()) * 0.5;
+            let mut escape = None;
+            if max_abs(&gradient) < 1e-11 {
+                // stationary: a minimum, or a saddle to leave along its most negative curvature
+                // (a straight symmetric neck that buckles has a zero gradient there)
+                let eig = hessian.clone().symmetric_eigen();
+                let (k, lowest) =
+                    eig.eigenvalues.iter().enumerate().fold((0, f64::INFINITY), |b, (i, v)| if *v < b.1 { (i, *v) } else { b });
+                if lowest > -1e-9 * eig.eigenvalues.amax().max(1e-12) {
+                    return Ok(RelativeEquilibrium { residual: max_abs(&gradient), alpha, iterations: iteration });
+                }
+                escape = Some(eig.eigenvectors.column(k) * 0.05);
+            }
+            if let Some(step) = escape {
+                let e0 = energy;
+                let mut moved = false;
+                for sign in [1.0, -1.0] {
+                    let trial: Vec<f64> = alpha.iter().zip(step.iter()).map(|(a, s)| a + sign * s).collect();
+                    let g = self.amended_gradient(&mut data, &trial, omega, psi)?;
+                    let e = self.amended_potential(&data, omega);
+                    if e < e0 {
+                        (alpha, gradient, energy, moved) = (trial, g, e, true);
+                        break;
+                    }
+                }
+                if !moved {
+                    return Err(Error::numerical(
+                        "relative_equilibrium",
+                        format!("a saddle at alpha = {alpha:?} that no step along its negative curvature leaves"),
+                    ));
+                }
+                continue;
+            }
             // the smallest shift that makes the Hessian positive definite: a descent step
             let scale = hessian.diagonal().abs().max().max(1e-12);
             let mut shift = 0.0;
@@ -98,9 +127,11 @@ impl SpatialRobot {
             };
             let slope: f64 = -step.iter().zip(&gradient).map(|(s, g)| s * g).sum::<f64>();
             let mut t = 1.0;
+            let mut left_the_range = false;
             loop {
                 let trial: Vec<f64> = alpha.iter().zip(step.iter()).map(|(a, s)| a - t * s).collect();
                 let inside = trial.iter().all(|a| a.abs() < self.planar.alpha_limit);
+                left_the_range |= !inside;
                 if inside {
                     let g = self.amended_gradient(&mut data, &trial, omega, psi)?;
                     let e = self.amended_potential(&data, omega);
@@ -115,6 +146,16 @@ impl SpatialRobot {
                     }
                 }
                 t *= 0.5;
+                if t < 1e-12 && left_the_range {
+                    return Err(Error::numerical(
+                        "relative_equilibrium",
+                        format!(
+                            "the potential keeps decreasing towards the joint limits (|alpha| < {:.1} deg) from alpha = {alpha:?}: \
+                             the neck folds onto its stops (omega = {omega} rad/s)",
+                            self.planar.alpha_limit.to_degrees()
+                        ),
+                    ));
+                }
                 if t < 1e-12 {
                     return Err(Error::numerical(
                         "relative_equilibrium",

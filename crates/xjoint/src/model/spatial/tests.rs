@@ -327,3 +327,31 @@ fn bad_spatial_descriptions_name_the_field() {
     let err = crate::Robot::from_toml_str(text, "test").unwrap_err().to_string();
     assert!(err.contains("SpatialRobot"), "{err}");
 }
+
+/// A neck a little too soft for its weight (twice seed 001's 6J4C springs, upright): the
+/// straight pose is a saddle of the potential with a zero gradient; the rest pose leaves it
+/// along its negative curvature and ends at a minimum (lower energy). With 6J4C's springs the
+/// neck folds onto its joint limits, and the error says so.
+#[test]
+fn a_buckling_neck_rests_leaning_not_on_the_saddle() {
+    let text = SpatialRobot::preset_text("neck-6j4c-spatial")
+        .unwrap()
+        .replace("3000.0, 3000.0, 2400.0, 2400.0, 1200.0, 1200.0", "2000.0, 2000.0, 1600.0, 1600.0, 800.0, 800.0");
+    let robot = SpatialRobot::from_toml_str(&text, "soft neck").unwrap();
+    let softer = text.replace("2000.0, 2000.0, 1600.0, 1600.0, 800.0, 800.0", "1000.0, 1000.0, 800.0, 800.0, 400.0, 400.0");
+    let err = SpatialRobot::from_toml_str(&softer, "softer").unwrap().relative_equilibrium(0.0, 0.0, None).unwrap_err().to_string();
+    assert!(err.contains("folds onto its stops"), "{err}");
+    let rest = robot.relative_equilibrium(0.0, 0.0, None).unwrap();
+    assert!(rest.alpha.iter().any(|a| a.abs() > 0.05), "{:?}", rest.alpha);
+    let mut data = robot.create_data();
+    let energy = |data: &mut super::SpatialData, alpha: &[f64]| {
+        let mut q = vec![0.0];
+        q.extend(alpha);
+        robot.evaluate(data, &q, &[0.0; 7]).unwrap();
+        data.potential_energy
+    };
+    assert!(energy(&mut data, &rest.alpha) < energy(&mut data, &[0.0; 6]));
+    // and the preset's own springs keep it upright: its rest pose is straight
+    let upright = SpatialRobot::preset("neck-6j4c-spatial").unwrap().relative_equilibrium(0.0, 0.0, None).unwrap();
+    assert!(upright.alpha.iter().all(|a| a.abs() < 1e-9));
+}
