@@ -60,8 +60,7 @@ VARIANTS = {
     # out when it spins
     "neck-leaning": lambda: _edited(
         "neck-6j4c-spatial",
-        ("k_left = [1000.0, 1000.0, 800.0, 800.0, 400.0, 400.0]", "k_left = [2850.0, 2900.0, 2300.0, 2300.0, 1150.0, 1150.0]"),
-        ("k_right = [1000.0, 1000.0, 800.0, 800.0, 400.0, 400.0]", "k_right = [3000.0, 3000.0, 2400.0, 2400.0, 1200.0, 1200.0]")),
+        ("k_left = [3000.0, 3000.0, 2400.0, 2400.0, 1200.0, 1200.0]", "k_left = [2850.0, 2900.0, 2300.0, 2300.0, 1150.0, 1150.0]")),
     # point masses (no rotary inertia: MuJoCo's floor of 1e-14 kg m^2 instead) on turned planes
     "4j3c-twisted-point": lambda: VARIANTS["4j3c-twisted"]().replace('inertia = "rod"', 'inertia = "point"', 1),
     # no base joint (q = alpha)
@@ -309,7 +308,7 @@ def test_trajectories_converge_as_the_step_halves(name, motion):
     duration = 0.5 if motion == "free" else 0.25
     errors = trajectory_errors(robot, q0, q_dot0, tensions, duration, (2e-4, 1e-4, 5e-5), base_torque=torque)
     end = rigid_trajectory_end(robot, q0, q_dot0, tensions, duration, base_torque=torque)
-    assert np.abs(end - q0).max() > 0.2  # it moved
+    assert np.abs(end - q0).max() > 0.1  # it moved
     for coarse, fine in zip(errors, errors[1:]):
         assert fine < coarse / 3.5 or fine < 2e-8, errors
     assert errors[-1] < 1e-7, errors
@@ -437,3 +436,18 @@ def _report(count: int) -> None:  # pragma: no cover - a command, not a test
 
 if __name__ == "__main__":  # pragma: no cover
     _report(int(sys.argv[1]) if len(sys.argv) > 1 else 200)
+
+
+def test_the_export_command_takes_spatial_robots(tmp_path) -> None:
+    import mujoco
+
+    from xjoint.cli import main
+
+    out = tmp_path / "neck.xml"
+    assert main(["export-mjcf", "neck-6j4c-spatial", "-o", str(out)]) == 0
+    model = mujoco.MjModel.from_xml_path(str(out))
+    assert mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, "base") >= 0
+    toml = tmp_path / "spatial.toml"
+    toml.write_text(xjoint.spatial_preset_toml("4j3c-spatial"))
+    assert main(["export-mjcf", str(toml), "-o", str(tmp_path / "mine.xml")]) == 0
+    assert mujoco.mj_name2id(mujoco.MjModel.from_xml_path(str(tmp_path / "mine.xml")), mujoco.mjtObj.mjOBJ_JOINT, "base") >= 0

@@ -85,6 +85,21 @@ def _latency_csv(path):
     return str(path)
 
 
+def _spatial_figures() -> dict[str, Figure]:
+    robot = xjoint.SpatialRobot.preset("4j3c-spatial")
+    ctrl = xjoint.SpatialController(robot, outputs=("x", "y", "z"))
+    q0 = np.r_[0.0, robot.rest_pose()]
+    start = ctrl.task_values(q0, np.zeros(5))[0]
+    run = xjoint.simulate_spatial(robot, ctrl, xjoint.trajectory.cycloidal(start, start + [0.01, 0.0, -0.02], 0.2))
+    turning = xjoint.SpatialController(robot, outputs=("psi", "xl", "yl"))
+    y = turning.task_values(q0, np.zeros(5))[0]
+    return {
+        "spatial_robot_figure": plots.spatial_robot_figure(robot, np.r_[0.3, robot.rest_pose()]),
+        "spatial_run_figure": plots.spatial_run_figure(run),
+        "omega_map_figure": plots.omega_map_figure(xjoint.omega_map(robot, turning, [0.0, y[1], y[2]], [0.0, 2.0, 4.0])),
+    }
+
+
 def test_every_figure_function_returns_a_figure(map_2d, runs, tmp_path):
     robot, m = map_2d
     sc, rs = runs
@@ -115,6 +130,7 @@ def test_every_figure_function_returns_a_figure(map_2d, runs, tmp_path):
         "identification_figure": plots.identification_figure(samples, (series, series, series), (series, series),
                                                              (series, series), title="identification"),
         "latency_figure": plots.latency_figure(_latency_csv(tmp_path / "hist.csv")),
+        **_spatial_figures(),
     }
     assert set(figures) == {n for n in plots.__all__ if n.endswith("_figure")}
     for name, fig in figures.items():

@@ -22,6 +22,7 @@ import contextlib
 import importlib.util
 import os
 import sys
+import tomllib
 from collections.abc import Callable, Iterator, Sequence
 from typing import TYPE_CHECKING, Any
 
@@ -29,6 +30,7 @@ import numpy as np
 
 from . import InternalError, XjointError, __version__
 from .robot import Robot, presets
+from .spatial import SpatialRobot, spatial_presets
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
@@ -64,6 +66,26 @@ def load_robot(name_or_path: str) -> Robot:
     if name_or_path.endswith(".toml"):
         return Robot.from_toml(name_or_path)
     raise XjointError(f"'{name_or_path}' is neither a preset ({', '.join(presets())}) nor a .toml file")
+
+
+def load_robot_or_spatial(name_or_path: str) -> Robot | SpatialRobot:
+    """A preset name (planar or spatial) or the path of a TOML description (spatial when it has
+    a ``[spatial]`` table)."""
+    if name_or_path in spatial_presets():
+        return SpatialRobot.preset(name_or_path)
+    if name_or_path.endswith(".toml"):
+        with open(name_or_path, "rb") as f:
+            try:
+                spatial = "spatial" in tomllib.load(f)
+            except tomllib.TOMLDecodeError:
+                spatial = False  # the robot's own reader says what is wrong
+        if spatial:
+            return SpatialRobot.from_toml(name_or_path)
+    try:
+        return load_robot(name_or_path)
+    except XjointError:
+        raise XjointError(f"'{name_or_path}' is neither a preset ({', '.join(presets() + spatial_presets())}) "
+                          "nor a .toml file") from None
 
 
 def parse_numbers(option: str, text: str) -> list[float]:
@@ -355,7 +377,7 @@ def _export_mjcf_command(args: argparse.Namespace) -> None:
 
     if not args.output.lower().endswith(".xml"):
         raise XjointError(f"-o: an MJCF model is written as a .xml file, got '{args.output}'")
-    robot = load_robot(args.robot)
+    robot = load_robot_or_spatial(args.robot)
     wall = None
     if args.wall is not None:
         values = parse_numbers("--wall", args.wall)
@@ -473,7 +495,7 @@ def _add_run_commands(sub: Any) -> None:
     p_id.add_argument("--cutoff-hz", type=float, default=None, help="low-pass cutoff [Hz] (default 3)")
     p_id.add_argument("-o", "--output", default="identification.json", help="JSON file of the results")
     p_mj = sub.add_parser("export-mjcf", help="the robot as a MuJoCo model (MJCF): bars, loop constraints, springs, cables")
-    p_mj.add_argument("robot", help="preset name or path of a .toml description")
+    p_mj.add_argument("robot", help="preset name (planar or spatial) or path of a .toml description")
     p_mj.add_argument("-o", "--output", default="robot.xml", help="MJCF file (.xml, default robot.xml)")
     p_mj.add_argument("--timestep", type=_timestep, default=2e-4, help="MuJoCo's time step [s] (default 2e-4)")
     p_mj.add_argument("--integrator", choices=["RK4", "Euler", "implicit", "implicitfast"], default="RK4",
@@ -490,7 +512,7 @@ def _add_run_commands(sub: Any) -> None:
                        help="the design studies at full size (the seed 001 spring study at 20 x 20 designs with 101 x 101 maps)")
     p_rep.add_argument("--section", action="append", default=None, metavar="NAME",
                        help="write only this section (repeatable; default all): statics, stability, simulation "
-                            "(with the identification), discussion, cables, studies, mujoco, c-abi, presets")
+                            "(with the identification), discussion, cables, spatial, studies, mujoco, c-abi, presets")
     p_view = sub.add_parser("view", help="an animation player (self-contained HTML) of a run: a CSV of xjoint simulate "
                             "(with --robot) or a scenario file (one player per run)")
     p_view.add_argument("source", help="RUN.csv (written by xjoint simulate) or SCENARIO.toml")
