@@ -55,12 +55,12 @@ VARIANTS = {
         ("axis = [0.0, 1.0, 0.0]", "axis = [0.2, 1.0, 0.1]"),
         ("short_length = 0.050", "short_length = 0.050\nbase_angle = 0.3"),
         ("mass = 0.248", "mass = 0.248\ninertia = 1e-3")),
-    # springs three times stiffer (the preset's straight neck is a saddle of the potential: it would
-    # fall), the left ones 3-5 % softer: the neck leans at rest, in both of its planes, and further
-    # out when it spins
+    # the left springs 3-5 % softer than the right ones: the neck leans at rest, in both of its
+    # planes, and further out when it spins
     "neck-leaning": lambda: _edited(
         "neck-6j4c-spatial",
-        ("k_left = [3000.0, 3000.0, 2400.0, 2400.0, 1200.0, 1200.0]", "k_left = [2850.0, 2900.0, 2300.0, 2300.0, 1150.0, 1150.0]")),
+        ("k_left = [3000.0, 3000.0, 2400.0, 2400.0, 1200.0, 1200.0]",
+         "k_left = [2850.0, 2900.0, 2300.0, 2300.0, 1150.0, 1150.0]")),
     # point masses (no rotary inertia: MuJoCo's floor of 1e-14 kg m^2 instead) on turned planes
     "4j3c-twisted-point": lambda: VARIANTS["4j3c-twisted"]().replace('inertia = "rod"', 'inertia = "point"', 1),
     # no base joint (q = alpha)
