@@ -134,7 +134,7 @@ test: lock-check lint test-rust test-python test-c docs  ## every test (the lock
 C_FLAGS := -std=c11 -D_DEFAULT_SOURCE -Wall -Wextra -Werror -O1 -g -fsanitize=address,undefined \
 	-fno-sanitize-recover=all -fno-omit-frame-pointer -Icrates/xjoint-c/include
 C_LIBS := target/release/libxjoint_c.a -lm -lpthread -ldl
-C_TESTS := abi_errors fig11_loop
+C_TESTS := abi_errors fig11_loop spatial_pick_place
 CXX_TESTS := ros2_control_skeleton twincat_cyclic
 
 test-c: build $(RUST_STAMP)  ## the C ABI: C examples under ASan + UBSan, the C loop against simulate bit for bit (its cargo tests: test-rust)
@@ -147,6 +147,7 @@ test-c: build $(RUST_STAMP)  ## the C ABI: C examples under ASan + UBSan, the C 
 	./target/c/fig11_loop examples/seed000-fig11-phfmc-wall.toml target/c/fig11.csv
 	$(PY) examples/c/compare_fig11.py target/c/fig11.csv
 	$(PY) examples/c/compare_python_step.py target/release/libxjoint_c.so
+	$(PY) examples/c/compare_spatial.py target/c/spatial_pick_place target/c/spatial.csv
 	./target/c/ros2_control_skeleton
 	./target/c/twincat_cyclic
 

@@ -505,6 +505,37 @@ int main(void) {
     EXPECT(xj_sensors_free(other_sensors), XJ_OK);
     EXPECT(xj_robot_free(other), XJ_OK);
 
+    /* spatial robots: bad names, sizes, outputs and limits */
+    XjSpatialRobot *sr = NULL;
+    XjSpatialController *sc = NULL;
+    EXPECT(xj_spatial_robot_from_preset("4j3c-force", &sr), XJ_ERR_INVALID); /* a planar preset */
+    TRUE(sr == NULL);
+    EXPECT(xj_spatial_robot_from_toml("joints = 1", &sr), XJ_ERR_INVALID);
+    EXPECT(xj_spatial_robot_from_preset("4j3c-spatial", &sr), XJ_OK);
+    size_t snd, snj, snc;
+    EXPECT(xj_spatial_robot_sizes(sr, &snd, &snj, &snc), XJ_OK);
+    TRUE(snd == 5 && snj == 4 && snc == 3);
+    double sq[5] = {0}, sv[5] = {0}, sa_[5], see[3], sf3[3] = {10, 10, 10};
+    EXPECT(xj_spatial_robot_evaluate(sr, sq, 4, sv, 5, see, 3, NULL, 0), XJ_ERR_SIZE);
+    TRUE(message_has("q") && message_has("expected 5"));
+    EXPECT(xj_spatial_robot_evaluate(sr, sq, 5, sv, 5, see, 3, NULL, 0), XJ_OK);
+    EXPECT(xj_spatial_robot_forward_dynamics(sr, sq, 5, sv, 5, sf3, 2, 0.0, sa_, 5), XJ_ERR_SIZE);
+    EXPECT(xj_spatial_robot_forward_dynamics(sr, sq, 5, sv, 5, sf3, 3, NAN, sa_, 5), XJ_ERR_NON_FINITE);
+    EXPECT(xj_spatial_robot_rk4_step(sr, sq, 5, sv, 5, sf3, 3, 0.0, -1e-3), XJ_ERR_INVALID);
+    EXPECT(xj_spatial_controller_new(sr, "pctc", "x,y", 10.0, 10.0, 92.3, &sc), XJ_ERR_INVALID); /* 3 outputs needed */
+    TRUE(message_has("outputs"));
+    EXPECT(xj_spatial_controller_new(sr, "pctc", "x,y,w", 10.0, 10.0, 92.3, &sc), XJ_ERR_INVALID);
+    EXPECT(xj_spatial_controller_new(sr, "admittance", "x,y,z", 10.0, 10.0, 92.3, &sc), XJ_ERR_INVALID);
+    EXPECT(xj_spatial_controller_new(sr, "pctc", "x,y,z", 10.0, 10.0, NAN, &sc), XJ_ERR_INVALID);
+    EXPECT(xj_spatial_controller_new(NULL, "pctc", "x,y,z", 10.0, 10.0, 92.3, &sc), XJ_ERR_NULL);
+    EXPECT(xj_spatial_controller_new(sr, "pctc", "psi,xl,yl", 10.0, 10.0, INFINITY, &sc), XJ_OK);
+    double sr3[3] = {0}, sf_out[3], stau;
+    EXPECT(xj_spatial_controller_step(sc, sq, 5, sv, 5, sr3, sr3, sr3, 2, 1e-3, sf_out, 3, &stau), XJ_ERR_SIZE);
+    EXPECT(xj_spatial_controller_step(sc, sq, 5, sv, 5, sr3, sr3, sr3, 3, 1e-3, sf_out, 3, NULL), XJ_ERR_NULL);
+    EXPECT(xj_spatial_controller_free(sc), XJ_OK);
+    EXPECT(xj_spatial_controller_free(NULL), XJ_OK);
+    EXPECT(xj_spatial_robot_free(sr), XJ_OK);
+
     /* the handles still work after all these errors; free them */
     EXPECT(STEP(ctrl, sa, 4, sad, 4, sf, 2, q, qd, qdd, 2, NULL, 0, 1e-3, f, 3), XJ_OK);
     EXPECT(xj_sensors_free(sensors), XJ_OK);

@@ -138,6 +138,12 @@ typedef struct XjRobot XjRobot;
 // The sensor chain (opaque).
 typedef struct XjSensors XjSensors;
 
+// A task controller of a spatial robot (opaque).
+typedef struct XjSpatialController XjSpatialController;
+
+// A spatial robot and the buffers of one evaluation (opaque).
+typedef struct XjSpatialRobot XjSpatialRobot;
+
 // A reference trajectory (opaque).
 typedef struct XjTrajectory XjTrajectory;
 
@@ -596,6 +602,122 @@ int xj_sensors_measure_raw(struct XjSensors *sensors,
                            size_t n_alpha_dot,
                            double *force_out,
                            size_t n_force_out);
+
+// A built-in spatial robot by preset name ("4j3c-spatial", "neck-6j4c-spatial") into `*out`.
+// Allocates: yes. Real-time: no.
+int xj_spatial_robot_from_preset(const char *name, struct XjSpatialRobot **out);
+
+// A spatial robot from the text of a robot description with a `[spatial]` table (TOML,
+// NUL-terminated) into `*out`.
+// Allocates: yes. Real-time: no.
+int xj_spatial_robot_from_toml(const char *toml_text, struct XjSpatialRobot **out);
+
+// Frees a spatial robot (NULL: nothing to do); controllers made from it keep their own copy.
+// Allocates: no (frees). Real-time: no.
+int xj_spatial_robot_free(struct XjSpatialRobot *robot);
+
+// The last error message of this handle (NUL-terminated, truncated to `cap` bytes).
+// Allocates: no. Real-time: yes.
+int xj_spatial_robot_last_error(struct XjSpatialRobot *robot, char *buf, size_t cap);
+
+// The state length n_dof (n_joints, plus 1 with a base: psi first), the joints and the cables.
+// Allocates: no. Real-time: yes.
+int xj_spatial_robot_sizes(struct XjSpatialRobot *robot,
+                           size_t *n_dof,
+                           size_t *n_joints,
+                           size_t *n_cables);
+
+// Evaluates the model at (q, q_dot) (n_dof each) and writes the end-effector position (3
+// values, `ee`) and the mass matrix (n_dof x n_dof row-major, `mass`, optional: NULL, 0).
+// Allocates: yes (the spatial evaluation is not allocation-free yet). Real-time: no.
+int xj_spatial_robot_evaluate(struct XjSpatialRobot *robot,
+                              const double *q,
+                              size_t n_q,
+                              const double *q_dot,
+                              size_t n_q_dot,
+                              double *ee,
+                              size_t n_ee,
+                              double *mass,
+                              size_t n_mass);
+
+// q_ddot (n_dof) at (q, q_dot) under the cable tensions (n_cables) [N] and the base torque [N m].
+// Allocates: yes. Real-time: no.
+int xj_spatial_robot_forward_dynamics(struct XjSpatialRobot *robot,
+                                      const double *q,
+                                      size_t n_q,
+                                      const double *q_dot,
+                                      size_t n_q_dot,
+                                      const double *tensions,
+                                      size_t n_tensions,
+                                      double base_torque,
+                                      double *q_ddot,
+                                      size_t n_q_ddot);
+
+// The rest pose (n_joints joint angles, no tension, the base at rest) into `alpha`.
+// Allocates: yes. Real-time: no.
+int xj_spatial_robot_rest_pose(struct XjSpatialRobot *robot, double *alpha, size_t n_alpha);
+
+// One RK4 step of `h` [s] of the rigid-cable plant under constant tensions and base torque:
+// (q, q_dot) (n_dof each) are advanced in place (the step of `simulate_spatial`).
+// Allocates: yes. Real-time: no.
+int xj_spatial_robot_rk4_step(struct XjSpatialRobot *robot,
+                              double *q,
+                              size_t n_q,
+                              double *q_dot,
+                              size_t n_q_dot,
+                              const double *tensions,
+                              size_t n_tensions,
+                              double base_torque,
+                              double h);
+
+// A task controller of `robot` into `*out`: `law` "pctc" or "task-ctc"; `outputs` the
+// controlled coordinates separated by commas among x, y, z, psi, xl, yl, zl (n_cables of them
+// with a base, n_cables - 1 without); PID gains K_p = 3 omega^2, K_d = 3 omega, K_i = omega^3;
+// tensions in [f_min, f_max] (f_max infinite: no upper limit).
+// Allocates: yes. Real-time: no.
+int xj_spatial_controller_new(const struct XjSpatialRobot *robot,
+                              const char *law,
+                              const char *outputs,
+                              double omega,
+                              double f_min,
+                              double f_max,
+                              struct XjSpatialController **out);
+
+// Frees a spatial controller (NULL: nothing to do).
+// Allocates: no (frees). Real-time: no.
+int xj_spatial_controller_free(struct XjSpatialController *controller);
+
+// The last error message of this handle (NUL-terminated, truncated to `cap` bytes).
+// Allocates: no. Real-time: yes.
+int xj_spatial_controller_last_error(struct XjSpatialController *controller, char *buf, size_t cap);
+
+// One control period of `dt` [s] at the measured (q, q_dot) (n_dof each) for the reference
+// (r_q, r_q_dot, r_q_ddot) of the outputs (m each): the tensions (n_cables) [N] into `tensions`
+// and the base torque [N m] into `*base_torque`.
+// Allocates: yes. Real-time: no.
+int xj_spatial_controller_step(struct XjSpatialController *controller,
+                               const double *q,
+                               size_t n_q,
+                               const double *q_dot,
+                               size_t n_q_dot,
+                               const double *r_q,
+                               const double *r_q_dot,
+                               const double *r_q_ddot,
+                               size_t m,
+                               double dt,
+                               double *tensions,
+                               size_t n_tensions,
+                               double *base_torque);
+
+// The controlled coordinates' values (m) at (q, q_dot) into `values`.
+// Allocates: yes. Real-time: no.
+int xj_spatial_controller_task_values(struct XjSpatialController *controller,
+                                      const double *q,
+                                      size_t n_q,
+                                      const double *q_dot,
+                                      size_t n_q_dot,
+                                      double *values,
+                                      size_t n_values);
 
 // A trajectory that starts (and stays, until a motion is added) at `start` (`dim` values) into `*out`.
 // Allocates: yes. Real-time: no.

@@ -1,4 +1,5 @@
-//! The C ABI of xjoint: robots, controllers, the sensor chain and the plant
+//! The C ABI of xjoint: robots, controllers, the sensor chain and the plant, and spatial robots
+//! with their task controller and plant step (`spatial.rs`),
 //! behind opaque handles, for control loops written in C or C++ (a TwinCAT
 //! module, a ros2_control hardware interface, a microcontroller's main loop).
 //! The header `include/xjoint.h` is generated from this crate by cbindgen
@@ -42,12 +43,14 @@ mod controller;
 mod plant;
 mod robot;
 mod sensors;
+mod spatial;
 mod trajectory;
 
 pub use controller::*;
 pub use plant::*;
 pub use robot::*;
 pub use sensors::*;
+pub use spatial::*;
 pub use trajectory::*;
 
 /// The status every function returns: `XJ_OK` or one of the negative codes.
