@@ -21,64 +21,14 @@
 //! (p_l = R^T p, R the base rotation): in steady rotation about a vertical axis these are
 //! constant, so a relative equilibrium is an equilibrium of the closed loop.
 
-use nalgebra::{DMatrix, DVector, Rotation3, Unit, Vector3};
+use nalgebra::{DMatrix, DVector};
 
 use super::tension::{Tda, UpperBound};
 use super::{check_dt, check_reference, solve_spd, Gains, Reference, TaskLaw, TensionLimits};
 use crate::error::{check_vector, Error, Result};
 use crate::math::DominantSubspace;
-use crate::model::spatial::{SpatialData, SpatialRobot};
-
-/// A coordinate a spatial task controller can control.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum SpatialOutput {
-    /// End-effector x in the base frame [m].
-    X,
-    /// End-effector y [m].
-    Y,
-    /// End-effector z [m].
-    Z,
-    /// The base angle psi [rad].
-    Psi,
-    /// End-effector x in the frame turning with the base [m].
-    LocalX,
-    /// End-effector y in the frame turning with the base [m].
-    LocalY,
-    /// End-effector z in the frame turning with the base [m].
-    LocalZ,
-}
-
-/// The names of the outputs, as in scenario files and Python.
-pub const SPATIAL_OUTPUT_NAMES: &str = "x, y, z, psi, xl, yl, zl";
-
-impl SpatialOutput {
-    /// Reads a name ("x", "y", "z", "psi", "xl", "yl", "zl").
-    pub fn parse(word: &str) -> Result<Self> {
-        Ok(match word.trim().to_ascii_lowercase().as_str() {
-            "x" => SpatialOutput::X,
-            "y" => SpatialOutput::Y,
-            "z" => SpatialOutput::Z,
-            "psi" => SpatialOutput::Psi,
-            "xl" => SpatialOutput::LocalX,
-            "yl" => SpatialOutput::LocalY,
-            "zl" => SpatialOutput::LocalZ,
-            other => return Err(Error::input("outputs", format!("unknown coordinate '{other}'; use {SPATIAL_OUTPUT_NAMES}"))),
-        })
-    }
-
-    /// Its name.
-    pub fn name(self) -> &'static str {
-        match self {
-            SpatialOutput::X => "x",
-            SpatialOutput::Y => "y",
-            SpatialOutput::Z => "z",
-            SpatialOutput::Psi => "psi",
-            SpatialOutput::LocalX => "xl",
-            SpatialOutput::LocalY => "yl",
-            SpatialOutput::LocalZ => "zl",
-        }
-    }
-}
+use crate::model::spatial::{OutputKinematics, SpatialData, SpatialRobot};
+pub use crate::model::spatial::{SpatialOutput, SPATIAL_OUTPUT_NAMES};
 
 /// Task CTC or PCTC on a spatial robot (see the module's text).
 #[derive(Clone, Debug)]
@@ -243,44 +193,9 @@ impl SpatialTaskController {
 
     /// q, q_dot, J and J_dot q_dot of the outputs from the evaluation in `data`.
     fn task_quantities(&mut self, q: &[f64], q_dot: &[f64]) {
-        let d = &self.data;
-        let nd = q.len();
-        let p = d.ee_position;
-        let jv = d.jacobian.rows(0, 3).into_owned();
-        let v = &jv * DVector::from_column_slice(q_dot);
-        let p_dot = Vector3::new(v[0], v[1], v[2]);
-        let jdot_v = Vector3::new(d.jacobian_dot_q_dot[0], d.jacobian_dot_q_dot[1], d.jacobian_dot_q_dot[2]);
-        // the frame turning with the base: p_l = R^T p, J_l = R^T (J_v - (a x p) e_psi^T),
-        // J_l_dot q_dot = R^T (J_v_dot q_dot - 2 psi_dot a x p_dot + psi_dot^2 a x (a x p))
-        let local = self.robot.base().map(|b| {
-            let r_t = Rotation3::from_axis_angle(&Unit::new_unchecked(b.axis), -q[0]).into_inner();
-            let a = b.axis;
-            let mut jl = r_t * &jv;
-            let axp = r_t * a.cross(&p);
-            for i in 0..3 {
-                jl[(i, 0)] -= axp[i];
-            }
-            let w = q_dot[0];
-            let jl_dot = r_t * (jdot_v - 2.0 * w * a.cross(&p_dot) + w * w * a.cross(&a.cross(&p)));
-            (r_t * p, jl, jl_dot)
-        });
+        let kinematics = OutputKinematics::new(&self.robot, &self.data, q, q_dot);
         for (k, o) in self.outputs.iter().enumerate() {
-            let (value, row, bias): (f64, Vec<f64>, f64) = match o {
-                SpatialOutput::X | SpatialOutput::Y | SpatialOutput::Z => {
-                    let i = *o as usize; // X, Y, Z are 0, 1, 2
-                    (p[i], jv.row(i).iter().copied().collect(), jdot_v[i])
-                }
-                SpatialOutput::Psi => {
-                    let mut row = vec![0.0; nd];
-                    row[0] = 1.0;
-                    (q[0], row, 0.0)
-                }
-                SpatialOutput::LocalX | SpatialOutput::LocalY | SpatialOutput::LocalZ => {
-                    let i = *o as usize - SpatialOutput::LocalX as usize;
-                    let (pl, jl, jl_dot) = local.as_ref().expect("local coordinates need a base (checked in new)");
-                    (pl[i], jl.row(i).iter().copied().collect(), jl_dot[i])
-                }
-            };
+            let (value, row, bias) = kinematics.of(*o);
             self.q[k] = value;
             self.jdot[k] = bias;
             let mut rate = 0.0;

@@ -12,14 +12,21 @@
 //! - `robot`: [`SpatialRobot`], the validation of `[spatial]`;
 //! - `evaluate`: [`SpatialData`], the 3D kinematics (link frames, end-effector pose and its
 //!   Jacobian), M and d from the bodies, forward dynamics and energies;
+//! - `outputs`: the coordinates controllers and statics hold (x, y, z, psi, xl, yl, zl) and their kinematics;
+//! - `equilibrium`: the equilibrium with minimum tension at targets, for any redundancy (SQP, Clarabel);
 //! - `statics`: the tension-free relative equilibrium under a steady base rotation (the rest
 //!   pose at zero rate).
 
+mod equilibrium;
 mod evaluate;
+mod outputs;
 mod robot;
 mod statics;
 
+pub use equilibrium::{SpatialEquilibrium, SpatialEquilibriumOptions};
 pub use evaluate::SpatialData;
+pub(crate) use outputs::OutputKinematics;
+pub use outputs::{SpatialOutput, SPATIAL_OUTPUT_NAMES};
 pub use robot::{BaseJoint, SpatialRobot, Tendon, SPATIAL_PRESETS};
 pub use statics::RelativeEquilibrium;
 
