@@ -199,3 +199,22 @@ def test_the_linearisation_in_steady_rotation_and_the_map_over_omega() -> None:
     assert spin is not None and spin.omega == 2.0
     with pytest.raises(XjointError, match="omega"):
         xjoint.linearize_spatial(robot, xjoint.SpatialController(robot, outputs=("x", "y", "z")), y, 1.0)
+
+
+def test_the_equilibrium_with_minimum_tension_for_any_redundancy() -> None:
+    """Redundancy 1 (4J3C on its base, targets xl, yl): the planar robot's equilibrium; redundancy 2
+    (the neck's 4 tendons, 2 targets): two cables at f_min, the torques balanced."""
+    spatial = SpatialRobot.preset("4j3c-spatial")
+    ours = spatial.equilibrium({"xl": -0.19, "yl": 0.34})
+    planar = xjoint.Robot.preset("4j3c-force").equilibrium({"x": -0.19, "y": 0.34})
+    np.testing.assert_allclose(ours.q[1:], planar.alpha, atol=1e-7)
+    np.testing.assert_allclose(ours.tensions, planar.tensions, atol=1e-5)
+    neck = SpatialRobot.preset("neck-6j4c-spatial")
+    eq = neck.equilibrium({"xl": 0.06, "zl": -0.04}, f_max=np.inf)
+    assert np.sum(np.abs(eq.tensions - 10.0) < 1e-6) >= 2
+    ev = neck.evaluate(eq.q)
+    np.testing.assert_allclose(ev.z[1:] @ eq.tensions, ev.bias[1:], atol=1e-8)
+    with pytest.raises(XjointError, match="twice|targets"):
+        neck.equilibrium({"xl": 0.06, "XL": 0.06})
+    with pytest.raises(XjointError):
+        spatial.equilibrium({"xl": 2.0, "yl": 0.3})

@@ -131,6 +131,7 @@ class Robot:
 
 def _toml_parses() -> int: ...
 def _robot_from_state(state: bytes) -> Robot: ...
+@final
 class SpatialRobot:
     @staticmethod
     def from_toml(text: str, origin: str = "<string>") -> SpatialRobot: ...
@@ -162,10 +163,19 @@ class SpatialRobot:
     def relative_equilibrium(
         self, omega: float = 0.0, psi: float = 0.0, start: ArrayLike | None = None
     ) -> tuple[NDArray[np.float64], float, int]: ...
-
-class SpatialController:
-    def __init__(
+    def equilibrium(
         self,
+        targets: list[tuple[str, float]],
+        f_min: float,
+        f_max: float | None = None,
+        omega: float = 0.0,
+        start: ArrayLike | None = None,
+    ) -> dict[str, Any]: ...
+
+@final
+class SpatialController:
+    def __new__(
+        cls,
         robot: SpatialRobot,
         law: str,
         outputs: list[str],
@@ -174,7 +184,7 @@ class SpatialController:
         ki: list[float],
         f_min: float,
         f_max: float | None = None,
-    ) -> None: ...
+    ) -> SpatialController: ...
     @property
     def outputs(self) -> list[str]: ...
     @property

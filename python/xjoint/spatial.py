@@ -115,6 +115,20 @@ class RelativeEquilibrium:
     iterations: int
 
 
+@dataclass(frozen=True)
+class SpatialEquilibrium:
+    """An equilibrium with minimum total tension (see :meth:`SpatialRobot.equilibrium`)."""
+
+    q: Array
+    """(psi, alpha) [rad]."""
+    tensions: Array
+    """[N]."""
+    base_torque: float
+    """The base motor's torque holding psi [N m]."""
+    residual: float
+    iterations: int
+
+
 class SpatialRobot:
     """A validated, immutable spatial X-joint robot. ``==`` compares every parameter; a pickle
     holds the validated description; copies are the robot itself."""
@@ -274,6 +288,24 @@ class SpatialRobot:
         """
         alpha, residual, iterations = self._native.relative_equilibrium(float(omega), float(psi), start)
         return RelativeEquilibrium(alpha=alpha, omega=float(omega), residual=residual, iterations=iterations)
+
+    def equilibrium(self, targets: dict[str, float], *, f_min: float | None = None, f_max: float | None = None,
+                    omega: float = 0.0, start: ArrayLike | None = None) -> SpatialEquilibrium:
+        """The equilibrium with the least total tension that holds ``targets`` (outputs of
+        :data:`SPATIAL_OUTPUTS` and their values), tensions in [f_min, f_max] (default: the
+        robot's limits; ``f_max=math.inf``: unbounded), at rest or with the base turning at
+        ``omega``, for any number of free tensions (several cables may end at a bound).
+
+        >>> robot = SpatialRobot.preset("neck-6j4c-spatial")
+        >>> eq = robot.equilibrium({"xl": 0.06, "zl": -0.04}, f_max=math.inf)
+        >>> int((abs(eq.tensions - 10.0) < 1e-6).sum()) >= 2  # two free tensions: two cables at f_min
+        True
+        """
+        p = self.parameters().planar
+        raw = self._native.equilibrium([(k, float(v)) for k, v in targets.items()],
+                                       p.f_min if f_min is None else float(f_min), _upper(p.f_max if f_max is None else f_max),
+                                       float(omega), start)
+        return SpatialEquilibrium(**raw)
 
     def rest_pose(self, start: ArrayLike | None = None) -> Array:
         """The rest pose (no tension, base at rest)."""

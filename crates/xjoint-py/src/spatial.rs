@@ -219,6 +219,38 @@ impl PySpatialRobot {
         })
     }
 
+    /// The equilibrium with minimum total tension holding `targets` ({output name: value}),
+    /// tensions in [f_min, f_max] (f_max None: unbounded), the base turning at `omega`: a dict
+    /// (q, tensions, base_torque, residual, iterations).
+    #[pyo3(signature = (targets, f_min, f_max = None, omega = 0.0, start = None))]
+    fn equilibrium<'py>(
+        &self,
+        py: Python<'py>,
+        targets: Vec<(String, f64)>,
+        f_min: f64,
+        f_max: Option<f64>,
+        omega: f64,
+        start: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        guard(|| {
+            let targets = targets
+                .iter()
+                .map(|(name, v)| xjoint::control::SpatialOutput::parse(name).map(|o| (o, *v)))
+                .collect::<xjoint::Result<Vec<_>>>()
+                .map_err(to_py)?;
+            let start = optional_vector(start, "start")?.map(|s| s.to_vec());
+            let options = xjoint::model::spatial::SpatialEquilibriumOptions { f_min, f_max, omega, start };
+            let e = py.detach(|| self.inner.equilibrium(&targets, &options)).map_err(to_py)?;
+            let d = PyDict::new(py);
+            d.set_item("q", array1(py, &e.q))?;
+            d.set_item("tensions", array1(py, &e.tensions))?;
+            d.set_item("base_torque", e.base_torque)?;
+            d.set_item("residual", e.residual)?;
+            d.set_item("iterations", e.iterations)?;
+            Ok(d)
+        })
+    }
+
     fn __repr__(&self) -> PyResult<String> {
         guard(|| {
             Ok(format!(
