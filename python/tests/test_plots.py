@@ -97,6 +97,9 @@ def _spatial_figures() -> dict[str, Figure]:
         "spatial_robot_figure": plots.spatial_robot_figure(robot, np.r_[0.3, robot.rest_pose()]),
         "spatial_run_figure": plots.spatial_run_figure(run),
         "omega_map_figure": plots.omega_map_figure(xjoint.omega_map(robot, turning, [0.0, y[1], y[2]], [0.0, 2.0, 4.0])),
+        "target_map_figure": plots.target_map_figure(xjoint.target_map(robot, turning, [0.0, y[1], y[2]],
+                                                                       {"xl": y[1] + np.array([-0.01, 0.0, 0.01]),
+                                                                        "yl": y[2] + np.array([0.0, 0.01])})),
     }
 
 

@@ -33,11 +33,13 @@ from .spatial import (
     SpatialParameters,
     SpatialRobot,
     SpatialRun,
+    TargetMap,
     linearize_spatial,
     omega_map,
     simulate_spatial,
     spatial_preset_toml,
     spatial_presets,
+    target_map,
 )
 from .stability import LinearModel, StabilityMap, StabilityPath, indicators, linearize, stability_map, stability_path
 from .statics import Distribution, Equilibrium, Projection, RestPose, distribute_tensions
@@ -59,6 +61,8 @@ __all__ = [
     "linearize_spatial",
     "OmegaMap",
     "omega_map",
+    "TargetMap",
+    "target_map",
     "Cable",
     "PulleyContact",
     "Evaluation",

@@ -34,6 +34,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from . import _native
 from ._native import XjointError
+from .errors import PythonLayerError
 from .robot import Cable, Robot, RobotParameters
 from .trajectory import Trajectory
 
@@ -492,3 +493,49 @@ def omega_map(robot: SpatialRobot, controller: SpatialController, targets: Array
     models = [None if isinstance(r, str) else _linear_model(r) for r in raw]
     return OmegaMap(omegas=w, max_real_part=np.array([np.nan if m is None else m.max_real_part for m in models]),
                     models=models, reasons=[r if isinstance(r, str) else None for r in raw])
+
+
+@dataclass(frozen=True)
+class TargetMap:
+    """The closed loop's stability over a grid of two outputs' targets (see :func:`target_map`)."""
+
+    names: tuple[str, str]
+    """The two outputs of the axes."""
+    axes: tuple[Array, Array]
+    max_real_part: Array
+    """(len(first axis), len(second axis)); NaN where no equilibrium was found."""
+    reasons: list[list[str | None]]
+    omega: float
+
+    @property
+    def stable_share(self) -> float:
+        """The share of the grid's cells with a stable equilibrium."""
+        return float(np.mean(self.max_real_part < 0.0))
+
+
+def target_map(robot: SpatialRobot, controller: SpatialController, targets: ArrayLike, axes: dict[str, ArrayLike],
+               omega: float = 0.0) -> TargetMap:
+    """The largest real part of the closed loop's poles over a grid of the targets of two of the
+    controller's outputs (``axes``: {output: values}, two entries), the other outputs held at
+    ``targets``, the base turning at ``omega``: the task-space stability map of a spatial robot.
+
+    >>> import numpy as np
+    >>> robot = SpatialRobot.preset("4j3c-spatial")
+    >>> ctrl = SpatialController(robot, outputs=("psi", "xl", "yl"))
+    >>> y = ctrl.task_values(np.r_[0.0, robot.rest_pose()], np.zeros(5))[0]
+    >>> m = target_map(robot, ctrl, [0.0, y[1], y[2]], {"xl": y[1] + np.array([-0.01, 0.01]), "yl": [y[2]]})
+    >>> m.max_real_part.shape, m.stable_share
+    ((2, 1), 1.0)
+    """
+    if len(axes) != 2:
+        raise PythonLayerError(f"axes: expected two outputs with their values, got {list(axes)}")
+    names = tuple(axes)
+    index = [controller.outputs.index(n) if n in controller.outputs else -1 for n in names]
+    if min(index) < 0:
+        raise PythonLayerError(f"axes: {names} must be among the controller's outputs {controller.outputs}")
+    values = [np.asarray(axes[n], dtype=float) for n in names]
+    rows = _native.target_map(robot._native, controller._native, targets, index[0], values[0].tolist(), index[1],
+                              values[1].tolist(), float(omega))
+    grid = np.array([[c if isinstance(c, float) else np.nan for c in row] for row in rows], dtype=float)
+    return TargetMap(names=(names[0], names[1]), axes=(values[0], values[1]), max_real_part=grid,
+                     reasons=[[c if isinstance(c, str) else None for c in row] for row in rows], omega=float(omega))

@@ -40,6 +40,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(spatial::simulate_spatial, m)?)?;
     m.add_function(wrap_pyfunction!(spatial::linearize_spatial, m)?)?;
     m.add_function(wrap_pyfunction!(spatial::omega_map, m)?)?;
+    m.add_function(wrap_pyfunction!(spatial::target_map, m)?)?;
     m.add_class::<control::PyController>()?;
     m.add_function(wrap_pyfunction!(settings::controller_settings, m)?)?;
     m.add_class::<control::PyTrajectory>()?;

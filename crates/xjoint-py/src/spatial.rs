@@ -502,3 +502,38 @@ pub(crate) fn omega_map<'py>(
             .collect()
     })
 }
+
+/// The largest real part over a grid of two outputs' targets (`xjoint::analysis::target_map`):
+/// rows of cells, each a number or the reason no equilibrium was found (a string).
+#[pyfunction]
+#[pyo3(signature = (robot, controller, targets, first, first_values, second, second_values, omega = 0.0))]
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn target_map<'py>(
+    py: Python<'py>,
+    robot: PyRef<'py, PySpatialRobot>,
+    controller: PyRef<'py, PySpatialController>,
+    targets: &Bound<'py, PyAny>,
+    first: usize,
+    first_values: Vec<f64>,
+    second: usize,
+    second_values: Vec<f64>,
+    omega: f64,
+) -> PyResult<Vec<Vec<Bound<'py, PyAny>>>> {
+    guard(|| {
+        let targets = vector(targets, "targets")?.to_vec();
+        let (r, c) = (robot.inner.clone(), controller.inner.clone());
+        let rows = py
+            .detach(|| xjoint::analysis::target_map(&r, &c, &targets, (first, &first_values), (second, &second_values), omega))
+            .map_err(to_py)?;
+        rows.iter()
+            .map(|row| {
+                row.iter()
+                    .map(|cell| match cell {
+                        Ok(v) => Ok(pyo3::types::PyFloat::new(py, *v).into_any()),
+                        Err(e) => Ok(pyo3::types::PyString::new(py, &e.to_string()).into_any()),
+                    })
+                    .collect()
+            })
+            .collect()
+    })
+}

@@ -7,7 +7,9 @@ give no number to compare with; these are xjoint's own results, computed here an
 - :func:`pick_and_place`: a pick-and-place in 3D under PCTC on (x, y, z) with the base motor;
 - :func:`rotation_stability`: the closed loop holding a point in the turning frame (outputs
   psi, xl, yl) while the base turns steadily, over the base rate, with the robot's tension
-  limits and with them lifted.
+  limits and with them lifted;
+- :func:`task_space_maps`: the same loop's stability over a grid of the point's targets (xl, yl)
+  at a few base rates.
 """
 
 from __future__ import annotations
@@ -17,7 +19,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..spatial import OmegaMap, SpatialController, SpatialRobot, SpatialRun, omega_map, simulate_spatial
+from ..spatial import OmegaMap, SpatialController, SpatialRobot, SpatialRun, TargetMap, omega_map, simulate_spatial, target_map
 from ..trajectory import Trajectory
 
 PRESET = "4j3c-spatial"
@@ -100,3 +102,14 @@ def rotation_stability(omegas: np.ndarray | None = None) -> RotationStability:
     unlimited = SpatialController(robot, outputs=outputs, f_max=math.inf)
     return RotationStability(limited=omega_map(robot, ctrl, targets, w), unlimited=omega_map(robot, unlimited, targets, w),
                              targets=targets)
+
+
+def task_space_maps(omegas: tuple[float, ...] = (0.0, 6.0), points: int = 25) -> list[TargetMap]:
+    """PCTC on (psi, xl, yl): stability over a grid of (xl, yl) targets, 12 cm by 10 cm around
+    the rest pose's end effector (``points`` by about 0.85 ``points``), at each base rate of
+    ``omegas``, within the preset's tension limits."""
+    robot = SpatialRobot.preset(PRESET)
+    ctrl = SpatialController(robot, outputs=("psi", "xl", "yl"))
+    y = ctrl.task_values(np.r_[0.0, robot.rest_pose()], np.zeros(robot.n_dof))[0]
+    axes = {"xl": y[1] + np.linspace(-0.06, 0.06, points), "yl": y[2] + np.linspace(-0.06, 0.04, max(3, int(0.85 * points)))}
+    return [target_map(robot, ctrl, [0.0, y[1], y[2]], axes, omega=w) for w in omegas]

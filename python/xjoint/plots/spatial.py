@@ -1,7 +1,8 @@
 """Spatial robots drawn: :func:`spatial_robot_figure` (the links and bars of a pose in two
 projections), :func:`spatial_run_figure` (a run: the end effector's path in two projections
-against the reference, tensions and base torque) and :func:`omega_map_figure` (the closed loop's
-largest real part over the base rate)."""
+against the reference, tensions and base torque), :func:`omega_map_figure` (the closed loop's
+largest real part over the base rate) and :func:`target_map_figure` (stability over two
+outputs' targets, the task space)."""
 
 from __future__ import annotations
 
@@ -17,7 +18,7 @@ if TYPE_CHECKING:
     from matplotlib.axes import Axes
     from matplotlib.figure import Figure
 
-    from ..spatial import OmegaMap, SpatialRobot, SpatialRun
+    from ..spatial import OmegaMap, SpatialRobot, SpatialRun, TargetMap
 
 #: the two projections: (horizontal axis, vertical axis, title) as indices of (x, y, z)
 PROJECTIONS = ((0, 1, "front (x, y)"), (0, 2, "top (x, z)"))
@@ -93,6 +94,29 @@ def omega_map_figure(omega_map: OmegaMap, ax: Axes | None = None, label: str | N
     a.set_title("closed loop in steady rotation")
     if label is not None or first is not None:
         a.legend(fontsize=8)
+    if new:
+        fig.tight_layout()
+    return fig
+
+
+def target_map_figure(target_map: TargetMap, ax: Axes | None = None, title: str | None = None) -> Figure:
+    """Stable (yellow) and unstable (dark blue) targets of a :class:`xjoint.spatial.TargetMap`
+    (white: no equilibrium within the limits), the axes in millimetres for positions."""
+    from matplotlib.colors import ListedColormap
+
+    from .maps import STABLE, UNSTABLE
+
+    fig, a, new = axes_or_new(ax, (5.0, 4.2))
+    grid = np.where(np.isnan(target_map.max_real_part), np.nan, (target_map.max_real_part < 0.0).astype(float))
+    scale = [1.0 if n == "psi" else 1e3 for n in target_map.names]
+    x, y = (target_map.axes[0] * scale[0], target_map.axes[1] * scale[1])
+    a.pcolormesh(x, y, grid.T, cmap=ListedColormap([UNSTABLE, STABLE]).with_extremes(bad="white"), vmin=0, vmax=1,
+                 shading="nearest")
+    units = ["rad" if n == "psi" else "mm" for n in target_map.names]
+    a.set_xlabel(f"{target_map.names[0]} [{units[0]}]")
+    a.set_ylabel(f"{target_map.names[1]} [{units[1]}]")
+    a.set_title(title or f"Omega = {target_map.omega:g} rad/s: stable share {target_map.stable_share:.0%}")
+    a.set_aspect("equal", adjustable="box")
     if new:
         fig.tight_layout()
     return fig

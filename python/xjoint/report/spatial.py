@@ -11,7 +11,7 @@ import os
 import numpy as np
 
 from ..papers import spatial as study
-from ..plots import omega_map_figure, spatial_robot_figure, spatial_run_figure
+from ..plots import omega_map_figure, spatial_robot_figure, spatial_run_figure, target_map_figure
 from ..spatial import SpatialRobot, spatial_presets
 from ._output import save_figure
 
@@ -84,5 +84,20 @@ def spatial_section(folder: str, quick: bool = False) -> str:
         f"<li>with f_max lifted the loop becomes unstable from {unstable_text}{lost_text}.</li></ul>"
         f"<figure><img src='{picture}' alt='largest real part over the base rate'><figcaption>The closed loop's largest "
         "real part over the base rate, with and without the tension limit (missing points: no equilibrium)."
+        "</figcaption></figure>")
+    maps = study.task_space_maps(points=9 if quick else 25)
+    fig, axes = plt.subplots(1, len(maps), figsize=(5.0 * len(maps), 4.2))
+    for a, tm in zip(np.atleast_1d(axes), maps):
+        target_map_figure(tm, ax=a)
+    fig.tight_layout()
+    picture = "spatial-task-maps.png"
+    save_figure(fig, os.path.join(folder, picture), dpi=110)
+    shares = ", ".join(f"{tm.stable_share:.0%} at {tm.omega:g} rad/s" for tm in maps)
+    parts.append(
+        "<p>Over the task space: the same loop holding targets (xl, yl) on a grid around the rest pose's point, within "
+        f"the tension limits, stable at {shares} of the grid (white: no equilibrium within the limits; dark: "
+        "unstable).</p>"
+        f"<figure><img src='{picture}' alt='stability over the targets (xl, yl) at two base rates'><figcaption>Stable "
+        "(yellow) and unstable (dark blue) targets of PCTC on (psi, xl, yl) at rest and in steady rotation."
         "</figcaption></figure></section>")
     return "".join(parts)

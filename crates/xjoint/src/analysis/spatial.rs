@@ -1,6 +1,7 @@
 //! Stability of a spatial robot under task control, at rest and in steady rotation
-//! (docs/spatial.rst): the closed loop's equilibrium, its linearisation and poles, and the map
-//! of the largest real part over the base rate Omega.
+//! (docs/spatial.rst): the closed loop's equilibrium, its linearisation and poles, and the maps
+//! of the largest real part over the base rate Omega ([`omega_map`]) and over two outputs'
+//! targets ([`target_map`], the task space).
 //!
 //! The closed loop: state s = (q, q_dot, z) with z the controller's integral, q_ddot from the
 //! rigid-cable model under the controller's continuous output (no sampling), z_dot = r - y.
@@ -263,6 +264,57 @@ pub fn omega_map(
         .collect()
 }
 
+/// The largest real part of the closed loop's poles over a grid of two of the outputs'
+/// targets (task space), the others held at `targets`, with the base turning at `omega`:
+/// `first` = (output index, values), `second` likewise; rows follow the first axis, each row
+/// warm-started from its neighbour. `Err` cells say why no equilibrium was found there.
+pub fn target_map(
+    robot: &SpatialRobot,
+    controller: &SpatialTaskController,
+    targets: &[f64],
+    first: (usize, &[f64]),
+    second: (usize, &[f64]),
+    omega: f64,
+) -> Result<Vec<Vec<Result<f64>>>> {
+    let m = controller.outputs().len();
+    check_vector("targets", targets, m)?;
+    for (k, values) in [first, second] {
+        if k >= m {
+            return Err(Error::input("axes", format!("output index {k} for {m} outputs")));
+        }
+        check_vector("axes", values, values.len())?;
+    }
+    if first.0 == second.0 {
+        return Err(Error::input("axes", "the two axes must be two different outputs"));
+    }
+    let nb = robot.base_dof();
+    let mut row_start: Option<Vec<f64>> = None;
+    let mut rows = Vec::with_capacity(first.1.len());
+    for &a in first.1 {
+        let mut start = row_start.clone();
+        let mut row = Vec::with_capacity(second.1.len());
+        for (j, &b) in second.1.iter().enumerate() {
+            let mut t = targets.to_vec();
+            t[first.0] = a;
+            t[second.0] = b;
+            let lin = linearize_spatial(robot, controller, &t, omega, start.as_deref());
+            let lin = match lin {
+                Err(_) if start.is_some() => linearize_spatial(robot, controller, &t, omega, None),
+                other => other,
+            };
+            row.push(lin.map(|l| {
+                start = Some(l.q[nb..].to_vec());
+                if j == 0 {
+                    row_start = start.clone();
+                }
+                l.max_real_part()
+            }));
+        }
+        rows.push(row);
+    }
+    Ok(rows)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -314,6 +366,28 @@ mod tests {
             let (eq, ev) = (qt[i] - lin.q[i] - predicted[i], vt[i] - predicted[nd + i]);
             assert!(eq.abs() < 0.02 * scale && ev.abs() < 0.05 * scale, "state {i}: {eq:e} {ev:e} (scale {scale:e})");
         }
+    }
+
+    /// The map over two targets: finite cells around the rest pose's point agree with the
+    /// single linearisation there, and a target out of reach is an `Err` cell.
+    #[test]
+    fn the_target_map_is_the_linearisation_cell_by_cell() {
+        let robot = SpatialRobot::preset("4j3c-spatial").unwrap();
+        let outputs = [SpatialOutput::Psi, SpatialOutput::LocalX, SpatialOutput::LocalY];
+        let mut c = controller(&robot, &outputs);
+        let rest = robot.relative_equilibrium(0.0, 0.0, None).unwrap().alpha;
+        let mut q = vec![0.0];
+        q.extend(&rest);
+        let y = c.task_values(&q, &[0.0; 5]).unwrap().0.to_vec();
+        let targets = [0.0, y[1], y[2]];
+        let xs = [y[1] - 0.01, y[1], y[1] + 0.01, 2.0];
+        let ys = [y[2] - 0.01, y[2]];
+        let map = target_map(&robot, &c, &targets, (1, &xs), (2, &ys), 0.0).unwrap();
+        let single = linearize_spatial(&robot, &c, &targets, 0.0, None).unwrap().max_real_part();
+        assert!((map[1][1].as_ref().unwrap() - single).abs() < 1e-6, "{:?} vs {single}", map[1][1]);
+        assert!(map[..3].iter().flatten().all(|c| c.as_ref().is_ok_and(|v| *v < 0.0)), "{map:?}");
+        assert!(map[3].iter().all(|c| c.is_err()));
+        assert!(target_map(&robot, &c, &targets, (1, &xs), (1, &ys), 0.0).is_err());
     }
 
     /// In steady rotation the equilibrium is a relative one: the outputs in the turning frame
