@@ -145,3 +145,16 @@ def test_feasible_workspace_in_python_matches_the_equilibria():
                                      f_min=2.0,
                                      f_max=60.0)
     assert full.kind == "wrench-feasible" and full.feasible.shape == (3, 3, 3) and full.area is None
+
+
+def test_one_coordinate_under_two_names_and_crossed_bounds_are_refused():
+    robot = xjoint.Robot.preset("4j3c-force")
+    with pytest.raises(xjoint.XjointError, match="name the same coordinate"):
+        robot.equilibrium({"x": -0.19, "g": 0.1, "gamma": 0.1})
+    with pytest.raises(xjoint.XjointError, match="name the same coordinate"):
+        robot.equilibrium({"alpha1": 0.1, "alpha01": 0.1})
+    alpha = robot.rest_pose()
+    with pytest.raises(xjoint.XjointError, match="upper bounds"):
+        xjoint.distribute_tensions(np.array([[1.0, -1.0, 0.5], [0.0, 1.0, -1.0]]), [0.1, 0.2], lower=10.0, upper=5.0)
+    with pytest.raises(xjoint.XjointError, match="can only pull"):
+        robot.forward_dynamics(alpha, np.zeros(4), [-20.0, 15.0, 12.0])

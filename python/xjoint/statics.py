@@ -41,11 +41,16 @@ def parse_target(target: Mapping[str, float]) -> list[tuple[str, int, float]]:
                 f"target: unknown key {key!r}; use 'x', 'y', 'g' (gamma), 'alpha<i>' (joint i, 0-based) or 'reduced<i>'"
             )
         if m.group(2) is not None:
-            out.append(("alpha", int(m.group(2)), float(value)))
+            row = ("alpha", int(m.group(2)))
         elif m.group(3) is not None:
-            out.append(("reduced", int(m.group(3)), float(value)))
+            row = ("reduced", int(m.group(3)))
         else:
-            out.append(("gamma" if key in ("g", "gamma") else key, 0, float(value)))
+            row = ("gamma" if key in ("g", "gamma") else key, 0)
+        # one coordinate under two names ("g" and "gamma", "alpha1" and "alpha01"): which value holds?
+        same = [k for k, (name, index, _) in zip(target, out) if (name, index) == row]
+        if same:
+            raise PythonLayerError(f"target: {key!r} and {same[0]!r} name the same coordinate; give it once")
+        out.append((row[0], row[1], float(value)))
     return out
 
 

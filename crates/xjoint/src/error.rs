@@ -127,6 +127,15 @@ pub fn check_vector(quantity: &str, values: &[f64], expected_len: usize) -> Resu
     vector_error(quantity, values, expected_len)
 }
 
+/// Cable tensions: `check_vector` and every value >= 0 (a cable can only pull).
+pub fn check_tensions(quantity: &str, tensions: &[f64], expected_len: usize) -> Result<()> {
+    check_vector(quantity, tensions, expected_len)?;
+    match tensions.iter().position(|f| *f < 0.0) {
+        Some(j) => Err(Error::input(format!("{quantity}[{j}]"), format!("a cable can only pull: must be >= 0 N, got {}", tensions[j]))),
+        None => Ok(()),
+    }
+}
+
 /// The error of a failed [`check_vector`].
 #[cold]
 #[inline(never)]

@@ -152,3 +152,23 @@ fn unknown_preset() {
     let err = presets::load("9j9c").unwrap_err();
     assert!(err.to_string().contains("unknown preset '9j9c'") && err.to_string().contains("3j3c-prototype"));
 }
+
+/// Physically impossible inputs are refused with the quantity named: a cable that pushes (a
+/// negative tension, in the planar and the spatial dynamics), and tension bounds in the wrong
+/// order (both tension distributions).
+#[test]
+fn pushing_cables_and_crossed_bounds_are_refused() {
+    let robot = xjoint::presets::load("4j3c-force").unwrap();
+    let err = robot.forward_dynamics(&[0.1; 4], &[0.0; 4], &[-20.0, 15.0, 12.0], None).unwrap_err().to_string();
+    assert!(err.contains("tensions[0]") && err.contains("can only pull"), "{err}");
+    let spatial = xjoint::SpatialRobot::preset("4j3c-spatial").unwrap();
+    let mut data = spatial.create_data();
+    let err = spatial.forward_dynamics(&mut data, &[0.0; 5], &[0.0; 5], &[10.0, -1e-3, 10.0], 0.0).unwrap_err().to_string();
+    assert!(err.contains("tensions[1]"), "{err}");
+    let a = nalgebra::DMatrix::from_row_slice(2, 3, &[1.0, -1.0, 0.5, 0.0, 1.0, -1.0]);
+    let mut tda = xjoint::Tda::new(3);
+    let err = tda.solve(&a, &[0.1, 0.2], &[10.0; 3], Some(&[5.0; 3]), xjoint::UpperBound::Saturate).unwrap_err().to_string();
+    assert!(err.contains("upper bounds[0]") && err.contains(">= the lower bound"), "{err}");
+    let mut qp = xjoint::QpTda::new(2, 3, true).unwrap();
+    assert!(qp.solve(&a, &[0.1, 0.2], &[10.0; 3], Some(&[5.0; 3])).unwrap_err().to_string().contains("upper bounds[0]"));
+}

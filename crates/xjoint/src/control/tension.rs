@@ -127,6 +127,19 @@ pub enum UpperBound {
     Saturate,
 }
 
+/// The bounds of a tension distribution: finite, one per cable, lower <= upper cable by cable
+/// (a cable with lower > upper has no tension to take).
+fn check_bounds(lower: &[f64], upper: Option<&[f64]>, nc: usize) -> Result<()> {
+    check_vector("lower bounds", lower, nc)?;
+    if let Some(u) = upper {
+        check_vector("upper bounds", u, nc)?;
+        if let Some(j) = (0..nc).find(|&j| !(lower[j] <= u[j])) {
+            return Err(Error::input(format!("upper bounds[{j}]"), format!("must be >= the lower bound {} N, got {} N", lower[j], u[j])));
+        }
+    }
+    Ok(())
+}
+
 /// A tension distribution.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Distribution {
@@ -187,10 +200,7 @@ impl Tda {
         }
         check_vector("A", a.as_slice(), m * nc)?;
         check_vector("Gamma", gamma, m)?;
-        check_vector("lower bounds", lower, nc)?;
-        if let Some(u) = upper {
-            check_vector("upper bounds", u, nc)?;
-        }
+        check_bounds(lower, upper, nc)?;
         // f0 = A^T (A A^T)^-1 Gamma, the least-norm solution
         for i in 0..m {
             for k in 0..=i {
@@ -328,7 +338,7 @@ impl QpTda {
         }
         check_vector("A", a.as_slice(), m * nc)?;
         check_vector("Gamma", gamma, m)?;
-        check_vector("lower bounds", lower, nc)?;
+        check_bounds(lower, upper, nc)?;
         if upper.is_some() != self.has_upper {
             return Err(Error::input("upper bounds", "given or absent unlike when the solver was built"));
         }

@@ -24,7 +24,7 @@ impl Robot {
     /// already evaluated in `data` by [`Robot::evaluate`]. Writes into `out`;
     /// allocates nothing.
     pub fn forward_dynamics_into(&self, data: &mut Data, tensions: &[f64], f_ext: Option<&[f64]>, out: &mut [f64]) -> Result<()> {
-        check_vector("tensions", tensions, self.n_cables())?;
+        crate::error::check_tensions("tensions", tensions, self.n_cables())?;
         check_vector("alpha_ddot (output)", out, self.n_joints())?;
         for i in 0..self.n_joints() {
             let mut v = -data.bias[i];

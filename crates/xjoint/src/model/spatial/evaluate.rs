@@ -290,7 +290,7 @@ impl SpatialRobot {
         tensions: &[f64],
         base_torque: f64,
     ) -> Result<Vec<f64>> {
-        crate::error::check_vector("tensions", tensions, self.n_cables())?;
+        crate::error::check_tensions("tensions", tensions, self.n_cables())?;
         if !base_torque.is_finite() {
             return Err(Error::input("base_torque", format!("must be finite, got {base_torque}")));
         }
