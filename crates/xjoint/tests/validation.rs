@@ -172,3 +172,21 @@ fn pushing_cables_and_crossed_bounds_are_refused() {
     let mut qp = xjoint::QpTda::new(2, 3, true).unwrap();
     assert!(qp.solve(&a, &[0.1, 0.2], &[10.0; 3], Some(&[5.0; 3])).unwrap_err().to_string().contains("upper bounds[0]"));
 }
+
+/// An array where a table is expected is refused (serde would read it positionally as the
+/// table's fields): a top-level table, an array of tables, a nested table.
+#[test]
+fn an_array_is_not_a_table() {
+    let text = base();
+    let start = text.find("[actuation]").unwrap();
+    let end = text[start + 1..].find("\n[").map_or(text.len(), |i| start + 1 + i);
+    let edited = format!("actuation = [0.013, 1.0, 52e-6, 10.0, 100.0]\n{}{}", &text[..start], &text[end..]);
+    let message = rejected(&edited);
+    assert!(message.contains("a table") && message.contains("actuation"), "{message}");
+    let spatial = xjoint::SpatialRobot::preset_text("4j3c-spatial").unwrap();
+    let edited = spatial
+        .replace("[spatial.base]\naxis = [0.0, 1.0, 0.0]\ninertia = 5e-3\nviscous = 0.01\ntorque_max = 5.0", "")
+        .replace("\n[spatial]\n", "\n[spatial]\nbase = [[0.0, 1.0, 0.0], 5e-3]\n");
+    let message = xjoint::SpatialRobot::from_toml_str(&edited, "test.toml").unwrap_err().to_string();
+    assert!(message.contains("a table"), "{message}");
+}

@@ -90,6 +90,38 @@ impl<'de> Deserialize<'de> for Number {
     }
 }
 
+/// A table of the description, and only a table: serde would otherwise read an array
+/// positionally as the table's fields (`actuation = [0.013, 1.0]`).
+fn table<'de, D: serde::Deserializer<'de>, T: Deserialize<'de>>(d: D) -> Result<T, D::Error> {
+    struct TableVisitor<T>(std::marker::PhantomData<T>);
+    impl<'de, T: Deserialize<'de>> serde::de::Visitor<'de> for TableVisitor<T> {
+        type Value = T;
+        fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+            f.write_str("a table")
+        }
+        fn visit_map<A: serde::de::MapAccess<'de>>(self, map: A) -> Result<T, A::Error> {
+            T::deserialize(serde::de::value::MapAccessDeserializer::new(map))
+        }
+    }
+    d.deserialize_map(TableVisitor(std::marker::PhantomData))
+}
+
+/// [`table`] of an optional table.
+fn optional_table<'de, D: serde::Deserializer<'de>, T: Deserialize<'de>>(d: D) -> Result<Option<T>, D::Error> {
+    table(d).map(Some)
+}
+
+/// An array of tables (`[[cables]]`), each only a table.
+fn tables<'de, D: serde::Deserializer<'de>, T: Deserialize<'de>>(d: D) -> Result<Vec<T>, D::Error> {
+    struct Table<T>(T);
+    impl<'de, T: Deserialize<'de>> Deserialize<'de> for Table<T> {
+        fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+            table(d).map(Table)
+        }
+    }
+    Vec::<Table<T>>::deserialize(d).map(|v| v.into_iter().map(|t| t.0).collect())
+}
+
 /// The whole description of a robot.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -105,28 +137,33 @@ pub struct RobotSpec {
     /// Number of X-joints, from the base (joint 1) to the end effector.
     pub joints: usize,
     /// Bar lengths, pulleys, base orientation, joint range and gravity.
+    #[serde(deserialize_with = "table")]
     pub geometry: GeometrySpec,
     /// Masses of the bars and their inertia model.
+    #[serde(deserialize_with = "table")]
     pub mass: MassSpec,
     /// End-effector point and body; absent means none (all zero).
-    #[serde(default)]
+    #[serde(default, deserialize_with = "table")]
     pub end_effector: EndEffectorSpec,
     /// The springs on the sides of each joint.
+    #[serde(deserialize_with = "table")]
     pub springs: SpringSpec,
     /// The cables, in the order of the tension vector f.
+    #[serde(deserialize_with = "tables")]
     pub cables: Vec<CableSpec>,
     /// Drums, gears, motor inertia and tension limits.
+    #[serde(deserialize_with = "table")]
     pub actuation: ActuationSpec,
     /// Joint and motor friction; absent means none.
-    #[serde(default)]
+    #[serde(default, deserialize_with = "table")]
     pub friction: FrictionSpec,
     /// Elastic cables (seed 003 Eqs. 39, 54); absent means rigid cables.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(default, skip_serializing_if = "Option::is_none", deserialize_with = "optional_table")]
     pub elasticity: Option<ElasticitySpec>,
     /// A spatial robot (docs/spatial.rst): the joints' planes, a base revolute joint, gravity in
     /// 3D; absent means a planar robot. Built by [`crate::SpatialRobot`], refused by
     /// [`crate::Robot::from_spec`].
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(default, skip_serializing_if = "Option::is_none", deserialize_with = "optional_table")]
     pub spatial: Option<SpatialSpec>,
 }
 
@@ -142,7 +179,7 @@ pub struct SpatialSpec {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub gravity: Option<Vec<f64>>,
     /// The base revolute joint (angle psi, first in the state); absent means a fixed base.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(default, skip_serializing_if = "Option::is_none", deserialize_with = "optional_table")]
     pub base: Option<BaseSpec>,
 }
 
@@ -297,7 +334,7 @@ pub struct CableSpec {
     pub attach_joint: Option<usize>,
     /// A tendon around the chain's axis (docs/spatial.rst): its guides' angular position and
     /// radius; its route words are "around", then "none" above its attachment joint.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(default, skip_serializing_if = "Option::is_none", deserialize_with = "optional_table")]
     pub around: Option<AroundSpec>,
 }
 
