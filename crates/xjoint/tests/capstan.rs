@@ -181,3 +181,31 @@ fn bad_friction_coefficients_are_named() {
     let err = robot.replace(&[("capstan_velocity", ParameterValue::Number(0.0))]).unwrap_err().to_string();
     assert!(err.contains("friction.capstan_velocity"), "{err}");
 }
+
+/// The power balance of every cable: its friction takes alpha_dot^T (Z - Z_mu) e_j >= 0 per
+/// unit tension, at 2,000 random states per preset and contact model (before the sliding speed
+/// had the tangent point's motion on its turning pulley, 1-2 % of the states injected power).
+#[test]
+fn capstan_friction_dissipates_on_every_cable_at_thousands_of_states() {
+    let mut rng = StdRng::seed_from_u64(7);
+    for robot in all_presets() {
+        for contact in ["wrapped", "taut"] {
+            let r = with(&robot, &[mu(0.3), ("pulley_contact", ParameterValue::Word(contact.into()))]);
+            let (mut tried, mut worst) = (0, 0.0f64);
+            for _ in 0..2000 {
+                let alpha = random_vector(r.n_joints(), 1.0, &mut rng);
+                let alpha_dot = random_vector(r.n_joints(), 3.0, &mut rng);
+                let Ok(z_mu) = r.capstan_transmission(&alpha, &alpha_dot, Sliding::Velocity) else { continue };
+                let z = z_of(&r, &alpha, &alpha_dot);
+                tried += 1;
+                for j in 0..r.n_cables() {
+                    let loss: f64 = (0..r.n_joints()).map(|i| alpha_dot[i] * (z[(i, j)] - z_mu[(i, j)])).sum();
+                    worst = worst.min(loss);
+                }
+            }
+            eprintln!("{} ({contact}): {tried} states, worst friction power per unit tension {worst:e} W/N", r.name());
+            assert!(tried > 1000, "{} ({contact}): only {tried} states evaluated", r.name());
+            assert!(worst > -1e-12, "{} ({contact}): friction injects {worst:e} W per newton", r.name());
+        }
+    }
+}

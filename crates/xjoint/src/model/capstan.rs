@@ -111,7 +111,21 @@ impl Robot {
         let mut sign = vec![0.0; m];
         for k in (0..m).rev() {
             beyond += contacts[k].segment;
-            let v = -beyond.eps; // sliding speed towards the motor over contact k
+            // The cable's speed towards the motor relative to pulley k, at its leaving tangent
+            // point: the free length beyond that point changes by material passing it and by the
+            // point moving along the pulley (r times the rate of its angle on the pulley's bar,
+            // in the wrapping sense s): v = -(d beyond/dt + s r (d angle(leave)/dt - omega_bar)).
+            // Without the second term the friction's direction is wrong at slow sliding and can
+            // inject power (reel power below joint power).
+            let along_pulley = if k + 1 < m {
+                let (lx, ly) = contacts[k].leave;
+                let turn_rate = (lx.re * ly.eps - ly.re * lx.eps) / (lx.re * lx.re + ly.re * ly.re);
+                let bar_rate: f64 = alpha_dot[..places[k].0].iter().sum();
+                at[k].1 * r * (turn_rate - bar_rate)
+            } else {
+                0.0
+            };
+            let v = -(beyond.eps + along_pulley); // sliding speed towards the motor over contact k
             sign[k] = match sliding {
                 Sliding::Velocity => (v / self.capstan_velocity).tanh(),
                 Sliding::ReelingIn => 1.0,
