@@ -117,6 +117,16 @@ class PulleyContact:
         return bool(self.touched.all())
 
 
+def read_description(path: str | os.PathLike[str]) -> str:
+    """The text of a robot description file, or an error saying why it cannot be read as text."""
+    try:
+        with open(path, encoding="utf-8") as f:
+            return f.read()
+    except UnicodeDecodeError as e:
+        reason = f"not UTF-8 text ({e.reason} at byte {e.start})"
+        raise XjointError(f"could not read robot description '{path}': {reason}") from None
+
+
 def _plain(value: Any) -> Any:
     """Converts a replace() value to plain data for the core (NumPy to lists, numbers as floats)."""
     if isinstance(value, np.ndarray):
@@ -183,13 +193,7 @@ class Robot:
     @classmethod
     def from_toml(cls, path: str | os.PathLike[str]) -> Robot:
         """Reads a robot description file (TOML); errors name the field and the reason."""
-        try:
-            with open(path, encoding="utf-8") as f:
-                text = f.read()
-        except UnicodeDecodeError as e:
-            reason = f"not UTF-8 text ({e.reason} at byte {e.start})"
-            raise XjointError(f"could not read robot description '{path}': {reason}") from None
-        return cls(_native.Robot.from_toml(text, str(path)))
+        return cls(_native.Robot.from_toml(read_description(path), str(path)))
 
     @classmethod
     def from_toml_string(cls, text: str, origin: str = "<string>") -> Robot:

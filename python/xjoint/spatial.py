@@ -33,9 +33,8 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from . import _native
-from ._native import XjointError
 from .errors import PythonLayerError
-from .robot import Cable, Robot, RobotParameters
+from .robot import Cable, Robot, RobotParameters, read_description
 from .trajectory import Trajectory
 
 Array = NDArray[np.float64]
@@ -164,13 +163,7 @@ class SpatialRobot:
     @classmethod
     def from_toml(cls, path: str | os.PathLike[str]) -> SpatialRobot:
         """Reads a robot description file with a ``[spatial]`` table; errors name the field."""
-        try:
-            with open(path, encoding="utf-8") as f:
-                text = f.read()
-        except UnicodeDecodeError as e:
-            reason = f"not UTF-8 text ({e.reason} at byte {e.start})"
-            raise XjointError(f"could not read robot description '{path}': {reason}") from None
-        return cls(_native.SpatialRobot.from_toml(text, str(path)))
+        return cls(_native.SpatialRobot.from_toml(read_description(path), str(path)))
 
     @classmethod
     def from_toml_string(cls, text: str, origin: str = "<string>") -> SpatialRobot:

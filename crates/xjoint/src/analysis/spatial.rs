@@ -325,6 +325,15 @@ mod tests {
         SpatialTaskController::new(robot, TaskLaw::Pctc, outputs, Gains::from_omega(10.0, outputs.len()), limits).unwrap()
     }
 
+    /// (psi, xl, yl) of the rest pose's end effector: the targets of the loops below.
+    fn rest_point(robot: &SpatialRobot, c: &mut SpatialTaskController) -> [f64; 3] {
+        let rest = robot.relative_equilibrium(0.0, 0.0, None).unwrap().alpha;
+        let mut q = vec![0.0];
+        q.extend(&rest);
+        let y = c.task_values(&q, &[0.0; 5]).unwrap().0.to_vec();
+        [0.0, y[1], y[2]]
+    }
+
     /// At rest, the PCTC of the 4J3C robot on its base holding (psi, xl, yl) at its rest pose's
     /// point: the equilibrium holds with every cable taut, psi's designed triple pole at -omega
     /// is among the closed loop's poles (the base decouples from the bending in the chain's
@@ -337,11 +346,7 @@ mod tests {
         let robot = SpatialRobot::preset("4j3c-spatial").unwrap();
         let outputs = [SpatialOutput::Psi, SpatialOutput::LocalX, SpatialOutput::LocalY];
         let mut c = controller(&robot, &outputs);
-        let rest = robot.relative_equilibrium(0.0, 0.0, None).unwrap().alpha;
-        let mut q = vec![0.0];
-        q.extend(&rest);
-        let y = c.task_values(&q, &[0.0; 5]).unwrap().0.to_vec();
-        let targets = [0.0, y[1], y[2]];
+        let targets = rest_point(&robot, &mut c);
         let lin = linearize_spatial(&robot, &c, &targets, 0.0, None).unwrap();
         assert!(lin.tensions.iter().all(|f| *f >= 10.0 - 1e-9));
         let designed = lin.poles.iter().filter(|p| (p.0 + 10.0).abs() < 0.05 && p.1.abs() < 0.05).count();
@@ -375,13 +380,9 @@ mod tests {
         let robot = SpatialRobot::preset("4j3c-spatial").unwrap();
         let outputs = [SpatialOutput::Psi, SpatialOutput::LocalX, SpatialOutput::LocalY];
         let mut c = controller(&robot, &outputs);
-        let rest = robot.relative_equilibrium(0.0, 0.0, None).unwrap().alpha;
-        let mut q = vec![0.0];
-        q.extend(&rest);
-        let y = c.task_values(&q, &[0.0; 5]).unwrap().0.to_vec();
-        let targets = [0.0, y[1], y[2]];
-        let xs = [y[1] - 0.01, y[1], y[1] + 0.01, 2.0];
-        let ys = [y[2] - 0.01, y[2]];
+        let targets = rest_point(&robot, &mut c);
+        let xs = [targets[1] - 0.01, targets[1], targets[1] + 0.01, 2.0];
+        let ys = [targets[2] - 0.01, targets[2]];
         let map = target_map(&robot, &c, &targets, (1, &xs), (2, &ys), 0.0).unwrap();
         let single = linearize_spatial(&robot, &c, &targets, 0.0, None).unwrap().max_real_part();
         assert!((map[1][1].as_ref().unwrap() - single).abs() < 1e-6, "{:?} vs {single}", map[1][1]);
@@ -400,11 +401,7 @@ mod tests {
         let robot = SpatialRobot::preset("4j3c-spatial").unwrap();
         let outputs = [SpatialOutput::Psi, SpatialOutput::LocalX, SpatialOutput::LocalY];
         let mut c = controller(&robot, &outputs);
-        let rest = robot.relative_equilibrium(0.0, 0.0, None).unwrap().alpha;
-        let mut q = vec![0.0];
-        q.extend(&rest);
-        let y = c.task_values(&q, &[0.0; 5]).unwrap().0.to_vec();
-        let targets = [0.0, y[1], y[2]];
+        let targets = rest_point(&robot, &mut c);
         let map = omega_map(&robot, &c, &targets, &[0.0, 1.0, 2.0]);
         let at_two = map[2].as_ref().unwrap();
         // simulate from that state: it stays (the closed loop with the controller sampled at 1 ms)
