@@ -33,7 +33,7 @@ _TARGET = re.compile(r"^(x|y|g|gamma|alpha(\d+)|reduced(\d+))$")
 
 def parse_target(target: Mapping[str, float]) -> list[tuple[str, int, float]]:
     """{"x": .., "y": .., "g": .., "alpha0": .., "reduced1": ..} -> native target triples."""
-    out = []
+    out: list[tuple[str, int, float]] = []
     for key, value in target.items():
         m = _TARGET.match(key)
         if m is None:
