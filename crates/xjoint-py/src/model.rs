@@ -78,13 +78,8 @@ impl PyRobot {
     }
 
     /// Pickles as (_robot_from_state, (the validated description as JSON,)): no TOML text.
-    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<(Bound<'py, PyAny>, (Bound<'py, PyBytes>,))> {
-        guard(|| {
-            let state = serde_json::to_vec(self.inner.spec()).map_err(|e| {
-                to_py(xjoint::Error::Numerical { quantity: "state".into(), reason: format!("the description did not serialise: {e}") })
-            })?;
-            Ok((py.import("xjoint._native")?.getattr("_robot_from_state")?, (PyBytes::new(py, &state),)))
-        })
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<Pickled<'py>> {
+        guard(|| pickled(py, self.inner.spec(), "_robot_from_state"))
     }
 
     /// The core's fingerprint of the description: equal robots have equal hashes.
@@ -610,6 +605,22 @@ impl PyRobot {
     }
 }
 
+/// A pickle of a robot as (`constructor` of `xjoint._native`, (its validated description as JSON,)).
+pub(crate) type Pickled<'py> = (Bound<'py, PyAny>, (Bound<'py, PyBytes>,));
+
+/// [`Pickled`] of a description: no TOML text, the spec's serde form.
+pub(crate) fn pickled<'py>(py: Python<'py>, spec: &xjoint::RobotSpec, constructor: &str) -> PyResult<Pickled<'py>> {
+    let state = serde_json::to_vec(spec).map_err(|e| {
+        to_py(xjoint::Error::Numerical { quantity: "state".into(), reason: format!("the description did not serialise: {e}") })
+    })?;
+    Ok((py.import("xjoint._native")?.getattr(constructor)?, (PyBytes::new(py, &state),)))
+}
+
+/// The description in the state of a pickled robot (`what`: "robot", "spatial robot").
+pub(crate) fn spec_of_state(state: &[u8], what: &str) -> PyResult<xjoint::RobotSpec> {
+    serde_json::from_slice(state).map_err(|e| bad("state", format!("not the state of a pickled {what}: {e}")))
+}
+
 /// Every resolved parameter of `robot` as a dict (`Robot.parameters`; the in-plane part of a `SpatialRobot`).
 pub(crate) fn parameters_dict<'py>(py: Python<'py>, robot: &xjoint::Robot) -> PyResult<Bound<'py, PyDict>> {
     let p = robot.parameters();
@@ -731,11 +742,7 @@ pub(crate) fn replaceable() -> PyResult<Vec<&'static str>> {
 /// with the core's constructor and validated again (no TOML is parsed).
 #[pyfunction]
 pub(crate) fn _robot_from_state(state: &[u8]) -> PyResult<PyRobot> {
-    guard(|| {
-        let spec: xjoint::RobotSpec =
-            serde_json::from_slice(state).map_err(|e| bad("state", format!("not the state of a pickled robot: {e}")))?;
-        xjoint::Robot::from_spec(spec).map(PyRobot::new).map_err(to_py)
-    })
+    guard(|| xjoint::Robot::from_spec(spec_of_state(state, "robot")?).map(PyRobot::new).map_err(to_py))
 }
 
 /// A test hook: how many robot descriptions the core has parsed from TOML text in this

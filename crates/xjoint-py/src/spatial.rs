@@ -5,11 +5,11 @@
 
 use numpy::{PyArray1, PyArrayMethods};
 use pyo3::prelude::*;
-use pyo3::types::{PyBytes, PyDict};
+use pyo3::types::PyDict;
 
 use crate::convert::{array1, array2, optional_vector, vector};
 use crate::errors::{guard, to_py};
-use crate::model::{cable_rows, joint_geometry_dicts, parameters_dict, CableRow};
+use crate::model::{cable_rows, joint_geometry_dicts, parameters_dict, pickled, spec_of_state, CableRow, Pickled};
 
 /// A validated spatial X-joint robot (immutable): joint planes, an optional revolute base,
 /// tendons around the axis. `==` is the core's, the hash its fingerprint.
@@ -50,13 +50,8 @@ impl PySpatialRobot {
     }
 
     /// Pickles as (_spatial_robot_from_state, (the validated description as JSON,)).
-    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<(Bound<'py, PyAny>, (Bound<'py, PyBytes>,))> {
-        guard(|| {
-            let state = serde_json::to_vec(self.inner.spec()).map_err(|e| {
-                to_py(xjoint::Error::Numerical { quantity: "state".into(), reason: format!("the description did not serialise: {e}") })
-            })?;
-            Ok((py.import("xjoint._native")?.getattr("_spatial_robot_from_state")?, (PyBytes::new(py, &state),)))
-        })
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<Pickled<'py>> {
+        guard(|| pickled(py, self.inner.spec(), "_spatial_robot_from_state"))
     }
 
     fn __hash__(&self) -> PyResult<u64> {
@@ -279,11 +274,7 @@ pub(crate) fn spatial_preset_toml(name: &str) -> PyResult<&'static str> {
 /// Unpickles a spatial robot (see `SpatialRobot.__reduce__`).
 #[pyfunction]
 pub(crate) fn _spatial_robot_from_state(state: &[u8]) -> PyResult<PySpatialRobot> {
-    guard(|| {
-        let spec: xjoint::RobotSpec = serde_json::from_slice(state)
-            .map_err(|e| crate::convert::bad("state", format!("not the state of a pickled spatial robot: {e}")))?;
-        wrap(xjoint::SpatialRobot::from_spec(spec))
-    })
+    guard(|| wrap(xjoint::SpatialRobot::from_spec(spec_of_state(state, "spatial robot")?)))
 }
 
 /// Task CTC or PCTC on a spatial robot (`xjoint::control::SpatialTaskController`).

@@ -18,6 +18,8 @@
 
 use nalgebra::{DMatrix, DVector};
 
+use crate::math::central_differences;
+
 use crate::control::{Reference, SpatialOutput, SpatialTaskController};
 use crate::error::{check_vector, Error, Result};
 use crate::model::spatial::{SpatialData, SpatialRobot};
@@ -169,18 +171,10 @@ pub fn linearize_spatial(
             converged = true;
             break;
         }
-        let k = x.len();
-        let mut jac = DMatrix::zeros(r.len(), k);
-        for j in 0..k {
-            let h = 1e-7 * x[j].abs().max(1.0);
-            let (mut xp, mut xm) = (x.clone(), x.clone());
-            xp[j] += h;
-            xm[j] -= h;
-            let (rp, rm) = (residual(&mut lp, &xp)?, residual(&mut lp, &xm)?);
-            for i in 0..r.len() {
-                jac[(i, j)] = (rp[i] - rm[i]) / (2.0 * h);
-            }
-        }
+        let jac = central_differences(&x, r.len(), 1e-7, None, |x, out| {
+            out.copy_from_slice(&residual(&mut lp, x)?);
+            Ok(())
+        })?;
         let Some(step) = jac.lu().solve(&DVector::from_column_slice(&r)) else {
             return Err(not_found(&mut lp, &state_of(&x), omega, "a singular Jacobian of the equilibrium's equations"));
         };
@@ -206,18 +200,10 @@ pub fn linearize_spatial(
     let s0 = state_of(&x);
     lp.field(&s0)?;
     let (tensions, base_torque) = (lp.controller.tensions().to_vec(), lp.controller.base_torque());
-    let ns = s0.len();
-    let mut a = DMatrix::zeros(ns, ns);
-    for j in 0..ns {
-        let h = 1e-6 * s0[j].abs().max(1.0);
-        let (mut sp, mut sm) = (s0.clone(), s0.clone());
-        sp[j] += h;
-        sm[j] -= h;
-        let (fp, fm) = (lp.field(&sp)?, lp.field(&sm)?);
-        for i in 0..ns {
-            a[(i, j)] = (fp[i] - fm[i]) / (2.0 * h);
-        }
-    }
+    let a = central_differences(&s0, s0.len(), 1e-6, None, |s, out| {
+        out.copy_from_slice(&lp.field(s)?);
+        Ok(())
+    })?;
     let eig = a.clone().complex_eigenvalues();
     let poles = eig.iter().map(|c| (c.re, c.im)).collect();
     Ok(SpatialLinearization { omega, q: s0[..nd].to_vec(), integral: s0[2 * nd..].to_vec(), tensions, base_torque, a, poles })

@@ -26,7 +26,7 @@ use nalgebra::{DMatrix, DVector};
 use super::tension::{Tda, UpperBound};
 use super::{check_dt, check_reference, solve_spd, Gains, Reference, TaskLaw, TensionLimits};
 use crate::error::{check_vector, Error, Result};
-use crate::math::DominantSubspace;
+use crate::math::{complement_basis, DominantSubspace};
 use crate::model::spatial::{OutputKinematics, SpatialData, SpatialRobot};
 pub use crate::model::spatial::{SpatialOutput, SPATIAL_OUTPUT_NAMES};
 
@@ -55,8 +55,8 @@ pub struct SpatialTaskController {
     base_torque: f64,
     base_saturated: bool,
     saturated: Vec<bool>,
-    /// The evaluation in `data` is at the last measurement (and the task quantities with it).
-    evaluated_at: Option<(Vec<f64>, Vec<f64>)>,
+    /// `data` holds a complete evaluation at data.q, data.q_dot (and the task quantities with it).
+    evaluated: bool,
 }
 
 impl SpatialTaskController {
@@ -114,7 +114,7 @@ impl SpatialTaskController {
             base_torque: 0.0,
             base_saturated: false,
             saturated: vec![false; nc],
-            evaluated_at: None,
+            evaluated: false,
             limits,
             robot: robot.clone(),
         })
@@ -179,15 +179,13 @@ impl SpatialTaskController {
     }
 
     fn evaluate(&mut self, q: &[f64], q_dot: &[f64]) -> Result<()> {
-        if let Some((eq, ev)) = &self.evaluated_at {
-            if eq.as_slice() == q && ev.as_slice() == q_dot {
-                return Ok(());
-            }
+        if self.evaluated && self.data.q.as_slice() == q && self.data.q_dot.as_slice() == q_dot {
+            return Ok(());
         }
-        self.evaluated_at = None;
+        self.evaluated = false;
         self.robot.evaluate(&mut self.data, q, q_dot)?;
         self.task_quantities(q, q_dot);
-        self.evaluated_at = Some((q.to_vec(), q_dot.to_vec()));
+        self.evaluated = true;
         Ok(())
     }
 
@@ -266,7 +264,13 @@ impl SpatialTaskController {
                     let mut e0 = DVector::zeros(d.mass.nrows());
                     e0[0] = 1.0;
                     let a_tau = &self.jq * chol.solve(&e0);
-                    let h = complement_basis(&a_tau)?;
+                    // an orthonormal basis of the complement of a (its m - 1 rows)
+                    let (m, rows) = (a_tau.len(), DMatrix::from_row_slice(1, a_tau.len(), a_tau.as_slice()));
+                    let (mut basis, mut work) = (DMatrix::zeros(m, m - 1), DMatrix::zeros(m, 1));
+                    if !complement_basis(&rows, &mut basis, &mut work) {
+                        return Err(Error::numerical("J M^-1 e_psi", "zero: the outputs do not see the base"));
+                    }
+                    let h = basis.transpose();
                     (&h * &a_f, &h * &gamma, BaseTorque::Eliminated { a_tau, a_f, gamma })
                 } else {
                     (a_f, gamma, BaseTorque::None)
@@ -298,24 +302,6 @@ impl SpatialTaskController {
         }
         Ok(())
     }
-}
-
-/// An orthonormal basis of the complement of `a` (m - 1 rows): the rows 2..m of the Householder
-/// reflector that maps a to |a| e_1.
-fn complement_basis(a: &DVector<f64>) -> Result<DMatrix<f64>> {
-    let m = a.len();
-    let norm = a.norm();
-    if !(norm > 0.0) {
-        return Err(Error::numerical("J M^-1 e_psi", "zero: the outputs do not see the base"));
-    }
-    let mut v = a / norm;
-    v[0] -= 1.0;
-    let vv = v.norm_squared();
-    let mut h = DMatrix::identity(m, m);
-    if vv > 1e-30 {
-        h -= (&v * v.transpose()) * (2.0 / vv);
-    }
-    Ok(h.rows(1, m - 1).into_owned())
 }
 
 /// How a law gives the base torque.

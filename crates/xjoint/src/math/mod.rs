@@ -5,6 +5,7 @@
 //! sizes (2 to 26 joints); the tests (`tests.rs`) hold every routine to
 //! nalgebra's.
 //!
+//! - `differences`: Jacobians by central differences (allocating; the linearisations and Newton steps);
 //! - `ldlt`: L D L^T (square-root-free Cholesky) factorisation and solve of the
 //!   mass matrix and the small SPD systems of the pseudo-inverses;
 //! - `elimination`: Gaussian elimination with partial pivoting (determinant, solve);
@@ -15,6 +16,7 @@
 //! - `eigenvalues`: eigenvalues of a general matrix (balancing, Hessenberg,
 //!   Francis double-shift QR with optional shift hints), for the closed-loop poles.
 
+mod differences;
 mod eigenvalues;
 mod elimination;
 mod ldlt;
@@ -24,6 +26,7 @@ mod symmetric_eigen;
 #[cfg(test)]
 mod tests;
 
+pub(crate) use differences::central_differences;
 pub(crate) use eigenvalues::{eigenvalues_in_place, eigenvalues_with_shifts};
 pub(crate) use elimination::{determinant_in_place, solve_in_place};
 pub(crate) use ldlt::{ldlt_in_place, ldlt_solve};

@@ -119,18 +119,12 @@ impl SpatialRobot {
         for iteration in 0..100 {
             let (z, residual) = self.statics_residual(&mut data, &q, &f, omega, targets)?;
             // d residual / d q (free coordinates) with the tensions held
-            let mut jac = vec![vec![0.0; k]; neq];
-            for j in 0..k {
-                let h = 1e-7 * q[first + j].abs().max(1.0);
-                let (mut qp, mut qm) = (q.clone(), q.clone());
-                qp[first + j] += h;
-                qm[first + j] -= h;
-                let (_, rp) = self.statics_residual(&mut data, &qp, &f, omega, targets)?;
-                let (_, rm) = self.statics_residual(&mut data, &qm, &f, omega, targets)?;
-                for i in 0..neq {
-                    jac[i][j] = (rp[i] - rm[i]) / (2.0 * h);
-                }
-            }
+            let mut trial = q.clone();
+            let jac = crate::math::central_differences(&q[first..], neq, 1e-7, None, |free, out| {
+                trial[first..].copy_from_slice(free);
+                out.copy_from_slice(&self.statics_residual(&mut data, &trial, &f, omega, targets)?.1);
+                Ok(())
+            })?;
             // QP in (dq, f, s+, s-): min sum f + mu sum (s+ + s-) + rho/2 |dq|^2 + eps/2 |f - f_k|^2,
             //   residual + J dq + Z (f - f_k) + s+ - s- = 0 (Z in the joints' rows only),
             //   f_min <= f <= f_max, |dq| <= trust, s >= 0
@@ -163,7 +157,7 @@ impl SpatialRobot {
             let a = csc(neq + bound_rows, nv, |i, j| {
                 if i < neq {
                     return if j < k {
-                        jac[i][j]
+                        jac[(i, j)]
                     } else if j < k + nc {
                         if i < n {
                             z[i][j - k]

@@ -68,17 +68,10 @@ impl SpatialRobot {
         let mut energy = self.amended_potential(&data, omega);
         let eps = 1e-7;
         for iteration in 0..200 {
-            let mut hessian = DMatrix::zeros(n, n);
-            for j in 0..n {
-                let mut a = alpha.clone();
-                a[j] += eps;
-                let up = self.amended_gradient(&mut data, &a, omega, psi)?;
-                a[j] -= 2.0 * eps;
-                let down = self.amended_gradient(&mut data, &a, omega, psi)?;
-                for i in 0..n {
-                    hessian[(i, j)] = (up[i] - down[i]) / (2.0 * eps);
-                }
-            }
+            let hessian = crate::math::central_differences(&alpha, n, eps, None, |a, out| {
+                out.copy_from_slice(&self.amended_gradient(&mut data, a, omega, psi)?);
+                Ok(())
+            })?;
             let hessian = (&hessian + hessian.transpose()) * 0.5;
             let mut escape = None;
             if max_abs(&gradient) < 1e-11 {
