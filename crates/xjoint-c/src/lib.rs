@@ -3,7 +3,7 @@
 //! behind opaque handles, for control loops written in C or C++ (a TwinCAT
 //! module, a ros2_control hardware interface, a microcontroller's main loop).
 //! The header `include/xjoint.h` is generated from this crate by cbindgen
-//! (`tests/header.rs` fails when it is stale).
+//! (`tests/integration/header.rs` fails when it is stale).
 //!
 //! Rules of every function:
 //! - it returns an `int` status: `XJ_OK` (0) or a negative `XjStatus`;

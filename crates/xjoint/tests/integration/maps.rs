@@ -4,8 +4,7 @@
 //! the one of a fresh equilibrium solve, the differenced controller and
 //! nalgebra's eigenvalues; and the map is the same with one or two threads.
 
-mod support;
-use support::linspace;
+use crate::support::linspace;
 
 use xjoint::analysis::linearize;
 use xjoint::analysis::maps::{reduced_angle_map, MapOptions, PointStatus, StabilityMap};

@@ -1,5 +1,4 @@
-//! Helpers shared by the integration tests (`mod support;` in each test file).
-#![allow(dead_code)] // each test binary uses some of them
+//! Helpers shared by the integration tests (`crate::support` in each module).
 
 use rand::{rngs::StdRng, Rng};
 use xjoint::{presets, Data, Robot};

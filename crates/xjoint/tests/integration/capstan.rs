@@ -2,8 +2,7 @@
 //! friction; friction only dissipates; the static hysteresis of one joint
 //! against its closed form; mu = 0 leaves everything to the last bit.
 
-mod support;
-use support::{all_presets, random_vector};
+use crate::support::{all_presets, random_vector};
 
 use rand::{rngs::StdRng, SeedableRng};
 use xjoint::{presets, ParameterValue, Robot, Sliding};

@@ -2,8 +2,7 @@
 //! §3.3) against the rigid-cable model, energy balance, joint stops, and the
 //! rigid plant against the RK4 step the sampled linearisation uses.
 
-mod support;
-use support::no_force;
+use crate::support::no_force;
 
 use xjoint::control::{Controller, Measurement, Reference};
 use xjoint::sim::plant::{CableModel, ElasticCables, JointStop, Plant, PlantOptions};

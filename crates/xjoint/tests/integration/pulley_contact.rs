@@ -4,8 +4,7 @@
 //! on both sides of a contact switch; the stiffness of taut cables; the
 //! papers' model untouched by default.
 
-mod support;
-use support::{all_presets, random_vector};
+use crate::support::{all_presets, random_vector};
 
 use rand::{rngs::StdRng, SeedableRng};
 use xjoint::{presets, Data, ParameterValue, PulleyContact, Robot};

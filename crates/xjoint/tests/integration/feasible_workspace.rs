@@ -4,10 +4,8 @@
 //! sampled poses and forces, and the tension-feasible workspace against the
 //! equilibrium solver point by point.
 
-mod support;
-
+use crate::support::linspace;
 use rand::{rngs::StdRng, Rng, SeedableRng};
-use support::linspace;
 use xjoint::analysis::{
     box_vertices, feasible_workspace_map, tension_feasible_map, workspace_kind, wrench_feasible_map, WorkspaceKind, WorkspaceOptions,
 };

@@ -1,7 +1,6 @@
 //! Projection and tension distribution: properties on random torques and the presets' Z.
 
-mod support;
-use support::random_vector;
+use crate::support::random_vector;
 
 use nalgebra::{DMatrix, DVector};
 use rand::{rngs::StdRng, Rng, SeedableRng};

@@ -1,8 +1,7 @@
 //! Exact derivatives against central finite differences, for every preset at
 //! random configurations; M symmetric positive definite; energy conservation.
 
-mod support;
-use support::{all_presets, random_vector};
+use crate::support::{all_presets, random_vector};
 
 use nalgebra::{DMatrix, DVector};
 use rand::{rngs::StdRng, SeedableRng};

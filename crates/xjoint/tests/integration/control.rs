@@ -1,8 +1,7 @@
 //! Controllers: equilibrium tensions at zero error, the equations each law
 //! enforces, tension bounds.
 
-mod support;
-use support::{assert_close, random_vector};
+use crate::support::{assert_close, random_vector};
 
 use nalgebra::{DMatrix, DVector};
 use rand::{rngs::StdRng, Rng, SeedableRng};

@@ -1,6 +1,6 @@
 //! The checked-in header `include/xjoint.h` is the one cbindgen generates from
 //! the crate now; refresh it with
-//! `XJOINT_WRITE_HEADER=1 cargo test --release -p xjoint-c --test header`.
+//! `XJOINT_WRITE_HEADER=1 cargo test --release -p xjoint-c --test integration header::`.
 
 use std::path::Path;
 
@@ -34,7 +34,7 @@ fn header_is_current() {
     assert!(
         current == fresh,
         "crates/xjoint-c/include/xjoint.h is stale (or missing): refresh it with\n  \
-         XJOINT_WRITE_HEADER=1 cargo test --release -p xjoint-c --test header"
+         XJOINT_WRITE_HEADER=1 cargo test --release -p xjoint-c --test integration header::"
     );
 }
 

@@ -1,0 +1,23 @@
+//! The core's integration tests, one module per area, built as one test binary: every
+//! test binary is linked with (thin) LTO, and one link instead of fifteen saves minutes
+//! of a fresh `make test`. Run one area with a filter: `cargo test --release --test
+//! integration capstan::`. (`tests/no_alloc.rs` stays a binary of its own: it installs
+//! a counting global allocator.)
+
+mod support;
+
+mod capstan;
+mod control;
+mod derivatives;
+mod feasible_workspace;
+mod fuzz;
+mod limits;
+mod maps;
+mod pulley_contact;
+mod sensors;
+mod sim_plant;
+mod stability;
+mod statics;
+mod structure;
+mod tension;
+mod validation;
