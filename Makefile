@@ -106,9 +106,11 @@ test-rust: $(RUST_STAMP)  ## cargo tests of the core and of the C ABI's crate
 
 # python/tests, and the docstring examples of the installed package (--pyargs xjoint: the
 # wheel's modules in .venv, not python/xjoint, which has no extension in a clean checkout).
+# pytest-xdist runs them on PYTEST_WORKERS processes (the two Dask modules share one: xdist_group).
+PYTEST_WORKERS ?= 2
 test-python: install  ## pytest against the installed wheel (API, CLI, docstrings, report, wheel in a fresh venv), type stub
 	$(SYSTEM_PACKAGES) test
-	$(PY) -m pytest -q python/tests --pyargs xjoint
+	$(PY) -m pytest -q -n $(PYTEST_WORKERS) --dist loadgroup --maxschedchunk 2 --durations=12 python/tests --pyargs xjoint
 	$(PY) -m mypy.stubtest xjoint._native --ignore-missing-stub
 
 test-wheel: install  ## the wheel's file list, and the wheel in a fresh venv without Rust (smoke script)

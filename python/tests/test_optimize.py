@@ -19,6 +19,11 @@ from xjoint.optimize import changes_of, optimize, score
 pytest.importorskip("distributed")
 from distributed import Client, LocalCluster  # noqa: E402
 
+# Both Dask modules run in one pytest-xdist worker, one after the other (in file order): each starts
+# a LocalCluster of two processes, and test_optimize was seen to stall in a process where
+# test_study's cluster ran first (optimize first, as in a serial run, passes).
+pytestmark = pytest.mark.xdist_group("dask-clusters")
+
 # 2J2C with the left springs in [200, 800]: the rest pose is straight (0 deg) only at
 # k_left = 400 = k_right, and bends more on either side (22 deg at both ends); the workspace
 # share on a 7-point axis is a step function (0.71 on [200, 234) and [344, 410), else 0.57 or 0.43)

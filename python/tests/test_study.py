@@ -14,6 +14,11 @@ from xjoint import study
 pytest.importorskip("distributed")
 from distributed import Client, LocalCluster  # noqa: E402
 
+# Both Dask modules run in one pytest-xdist worker, one after the other (in file order): each starts
+# a LocalCluster of two processes, and test_optimize was seen to stall in a process where
+# test_study's cluster ran first (optimize first, as in a serial run, passes).
+pytestmark = pytest.mark.xdist_group("dask-clusters")
+
 
 def _study(values: list[float], grid: int = 15) -> study.Study:
     # 2J2C: a one-axis map per design, a fraction of a second each
