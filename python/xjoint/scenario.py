@@ -33,8 +33,8 @@ from typing import Any
 
 import numpy as np
 
-from . import control, trajectory
-from .errors import PythonLayerError
+from . import _native, control, trajectory
+from .errors import PythonLayerError, XjointError
 from .robot import Robot
 from .sim import Hand, JointStop, PlantOptions, SensorOptions, SimResult, Wall, simulate
 
@@ -239,26 +239,25 @@ class Scenario:
             raise top.fail(bad[0], "unknown key")
         for key in ("name", "description", "source", "output", "paper"):
             top.get(key)
-        # robot and start pose
+        # the plant's robot ([robot]: preset or file, with its changes of Robot.replaceable()
+        # parameters, e.g. the pulleys' capstan_mu) and the controller's own model of it
+        # ([controller.model]; seed 003 Table 3: no pulleys), which its sensors estimate with too
+        # (simulate's default): read by the core's scenario reader, the one of the C ABI
         rt = top.table("robot")
-        if rt.has("preset") == rt.has("file"):
-            raise rt.fail("preset", "give exactly one of preset or file")
+        ct = top.table("controller")
+        if isinstance(ct.get("kind"), str) and ct.get("kind") in _RENAMED_KINDS:
+            old = ct.get("kind")
+            raise ct.fail("kind", f"'{old}' is now called '{_RENAMED_KINDS[old]}': write kind = \"{_RENAMED_KINDS[old]}\"")
+        kind = ct.string("kind", choices=control.CONTROLLERS)
         try:
-            if rt.has("preset"):
-                robot = Robot.preset(rt.string("preset"))
-            else:
-                robot = Robot.from_toml(os.path.join(self.base_dir, rt.string("file")))
-        except ScenarioError:
-            raise
-        except Exception as e:  # the core names the problem
-            raise rt.fail("preset" if rt.has("preset") else "file", str(e)) from None
-        # parameters of the robot changed for this scenario (keys of Robot.replaceable(), e.g. the
-        # pulleys' capstan_mu): the plant's robot, and the controller's model unless it says otherwise
-        if rt.has("changes"):
-            try:
-                robot = robot.replace(**dict(rt.table("changes").data))
-            except Exception as e:
-                raise rt.fail("changes", str(e)) from None
+            native_robot, native_model = _native.scenario_robots({"robot": rt.data, "controller": ct.data}, self.base_dir)
+        except XjointError as e:
+            field = getattr(e, "field", "robot")
+            raise ScenarioError(f"{self.origin}: {field}: {getattr(e, 'reason', str(e))}", field=field,
+                                reason=getattr(e, "reason", str(e))) from None
+        robot, model_robot = Robot(native_robot), Robot(native_model)
+        for key in ("preset", "file", "changes"):
+            rt.get(key)
         n = robot.n_joints
         alpha0 = _degrees(rt, "alpha0", n)
         start_f_min = rt.number("start_f_min", 10.0, non_negative=True)
@@ -280,22 +279,8 @@ class Scenario:
             alpha0 = [0.0] * n
         rt.done()
         # controller
-        ct = top.table("controller")
-        if isinstance(ct.get("kind"), str) and ct.get("kind") in _RENAMED_KINDS:
-            old = ct.get("kind")
-            raise ct.fail("kind", f"'{old}' is now called '{_RENAMED_KINDS[old]}': write kind = \"{_RENAMED_KINDS[old]}\"")
-        kind = ct.string("kind", choices=control.CONTROLLERS)
         joint_space = kind == "joint-ctc"
-        # the controller's own model of the robot (seed 003 Table 3: no pulleys), which its
-        # sensors estimate with too (simulate's default); the plant stays the [robot]
-        model_robot = robot
-        if ct.has("model"):
-            mt = ct.table("model")
-            changes = dict(mt.data)
-            try:
-                model_robot = robot.replace(**changes)
-            except Exception as e:
-                raise ct.fail("model", str(e)) from None
+        ct.get("model")
         # the rest of the table goes to the core's parser (xjoint::ControllerConfig), which
         # checks every key and holds the defaults
         settings = {key: ct.get(key) for key in ct.data if key not in ("kind", "model")}

@@ -27,6 +27,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(model::_robot_from_state, m)?)?;
     m.add_function(wrap_pyfunction!(model::_toml_parses, m)?)?;
     m.add_function(wrap_pyfunction!(model::presets, m)?)?;
+    m.add_function(wrap_pyfunction!(model::scenario_robots, m)?)?;
     m.add_function(wrap_pyfunction!(model::preset_toml, m)?)?;
     m.add_function(wrap_pyfunction!(model::replaceable, m)?)?;
     m.add_function(wrap_pyfunction!(model::metamodule_splits, m)?)?;

@@ -700,6 +700,19 @@ pub(crate) fn joint_geometry_dicts<'py>(py: Python<'py>, robot: &xjoint::Robot, 
         .collect()
 }
 
+/// The plant's robot and the controller's model of a scenario, from its `[robot]` and
+/// `[controller]` tables (a dict of the scenario's tables), read by the core's scenario reader
+/// (`xjoint::scenario`), the one the C ABI's `xj_controller_from_file` uses. A robot `file` is
+/// relative to `base_dir`.
+#[pyfunction]
+pub(crate) fn scenario_robots(tables: &Bound<'_, PyDict>, base_dir: &str) -> PyResult<(PyRobot, PyRobot)> {
+    guard(|| {
+        let top = toml_table(tables)?;
+        let read = xjoint::scenario::RobotAndController::from_tables(&top, std::path::Path::new(base_dir)).map_err(to_py)?;
+        Ok((PyRobot::new(read.robot), PyRobot::new(read.model)))
+    })
+}
+
 /// Names of the built-in presets.
 #[pyfunction]
 pub(crate) fn presets() -> PyResult<Vec<&'static str>> {

@@ -2,8 +2,9 @@
 //! and `changes` of [`REPLACEABLE`](crate::REPLACEABLE) parameters) and its `[controller]`
 //! table (a [`ControllerConfig`], with the controller's own model of the robot in
 //! `[controller.model]`). Read here once for every front end that builds a controller from a
-//! scenario: the C ABI's `xj_controller_from_file`, and the Python scenarios, which read the
-//! other tables (start pose, trajectory, environment, plant, sensors) themselves.
+//! scenario: the C ABI's `xj_controller_from_file`, and the Python scenarios
+//! (`xjoint.scenario`, through [`RobotAndController::from_tables`]), which read the other
+//! tables (start pose, trajectory, environment, plant, sensors) themselves.
 //!
 //! ```
 //! let text = "[robot]\npreset = \"4j3c-force\"\n[controller]\nkind = \"pctc\"\nomega = 12.0\n";
@@ -79,10 +80,20 @@ impl RobotAndController {
     pub fn from_toml_str(text: &str, origin: &str, base_dir: &Path) -> Result<Self> {
         let top: toml::Table =
             toml::from_str(text).map_err(|e: toml::de::Error| Error::Parse { origin: origin.into(), message: e.message().into() })?;
-        let robot_table = table(&top, "robot", "robot")?;
+        Self::from_tables(&top, base_dir)
+    }
+
+    /// Reads the `[robot]` and `[controller]` tables of a scenario already parsed (the Python
+    /// scenarios pass their tables after merging a variant's changes); other tables and the
+    /// keys of `[robot]` other than `preset`, `file` and `changes` are left to the caller.
+    pub fn from_tables(top: &toml::Table, base_dir: &Path) -> Result<Self> {
+        let robot_table = table(top, "robot", "robot")?;
         let robot = match (robot_table.get("preset"), robot_table.get("file")) {
-            (Some(toml::Value::String(name)), None) => presets::load(name)?,
-            (None, Some(toml::Value::String(file))) => Robot::from_toml_file(&base_dir.join(file))?,
+            // the field is the scenario's key; the reason, the core's whole message
+            (Some(toml::Value::String(name)), None) => presets::load(name).map_err(|e| Error::input("robot.preset", e.reason()))?,
+            (None, Some(toml::Value::String(file))) => {
+                Robot::from_toml_file(&base_dir.join(file)).map_err(|e| Error::input("robot.file", e.to_string()))?
+            }
             (Some(_), Some(_)) | (None, None) => return Err(Error::input("robot.preset", "give exactly one of preset or file")),
             (Some(v), None) | (None, Some(v)) => {
                 return Err(Error::input("robot", format!("preset or file: expected a word in quotes, got {v}")))
@@ -92,7 +103,7 @@ impl RobotAndController {
             Some(_) => replaced(&robot, "robot.changes", table(robot_table, "changes", "robot.changes")?)?,
             None => robot,
         };
-        let mut controller = table(&top, "controller", "controller")?.clone();
+        let mut controller = table(top, "controller", "controller")?.clone();
         let model = match controller.remove("model") {
             Some(toml::Value::Table(t)) => replaced(&robot, "controller.model", &t)?,
             Some(other) => return Err(Error::input("controller.model", format!("expected a table of parameter changes, got {other}"))),
@@ -129,6 +140,11 @@ mod tests {
         assert_eq!(e.field(), "robot.preset");
         let e = read("[robot]\npreset = \"4j3c-force\"\n").unwrap_err();
         assert_eq!(e.field(), "controller");
+        let e = read("[robot]\npreset = \"nope\"\n[controller]\nkind = \"pctc\"\n").unwrap_err();
+        assert_eq!(e.field(), "robot.preset");
+        assert!(e.reason().contains("unknown preset 'nope'"), "{e}");
+        let e = read("[robot]\nfile = \"no-such-robot.toml\"\n[controller]\nkind = \"pctc\"\n").unwrap_err();
+        assert_eq!(e.field(), "robot.file");
         let e = read("[robot]\npreset = \"4j3c-force\"\n[controller]\nkind = \"pctc\"\nmodel = { no_such = 1.0 }\n").unwrap_err();
         assert!(e.field().starts_with("controller.model"), "{e}");
         let e = read("[robot]\npreset = \"4j3c-force\"\n[controller]\nkind = \"pctc\"\nomega = \"fast\"\n").unwrap_err();
