@@ -288,3 +288,57 @@ def test_the_designs_travel_as_robots_not_toml(cluster, tmp_path, monkeypatch):
     assert worker_parses == 0, f"{worker_parses} TOML parses on the workers for 24 designs"
     # the client reads the base preset a few times (Study.base, designs), never per design
     assert after_client - before_client <= 4, after_client - before_client
+
+
+_INTERRUPTED_STUDY = """name = "interrupted"
+robot = "2j2c"
+[[parameters]]
+name = "k_left"
+values = [{values}]
+[metrics]
+names = ["workspace_share", "pctc_unstable_share"]
+grid = 121
+f_max = 60.0
+outputs = "x"
+"""
+
+
+@pytest.mark.parametrize("stop", [signal.SIGINT, signal.SIGTERM])
+def test_a_study_stopped_keeps_every_design_it_reported_and_resumes(tmp_path, stop):
+    """`xjoint study` stopped by Ctrl-C (SIGINT to the process group, as a terminal sends it) or
+    SIGTERM after some designs are reported done: each of them is on disk, the message says how
+    many and how to resume, with no traceback; the same command again evaluates only the others."""
+    import subprocess
+    import sys
+
+    values = [100.0 + 25.0 * k for k in range(16)]
+    path = tmp_path / "interrupted.toml"
+    path.write_text(_INTERRUPTED_STUDY.format(values=", ".join(map(str, values))))
+    out = tmp_path / "out"
+    command = [sys.executable, "-m", "xjoint.cli", "study", str(path), "-o", str(out), "--workers", "1"]
+    proc = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, start_new_session=True)
+    seen, reported = b"", 0
+    deadline = time.time() + 120.0
+    while reported < 3 and time.time() < deadline and proc.poll() is None:
+        seen += os.read(proc.stdout.fileno(), 4096)
+        counts = [int(c.split(b"/")[0]) for c in seen.replace(b"\n", b"\r").split(b"\r") if c.endswith(b"designs")
+                  and c.split(b"/")[0].isdigit()]
+        reported = max(counts, default=0)
+    assert 3 <= reported < len(values), f"the study did not report 3 designs done in time: {seen!r}"
+    if stop == signal.SIGINT:
+        os.killpg(proc.pid, signal.SIGINT)
+    else:
+        proc.send_signal(signal.SIGTERM)
+    rest, err = proc.communicate(timeout=60)
+    err_text = err.decode()
+    assert proc.returncode == 130, err_text
+    assert "Traceback" not in err_text, err_text
+    stored = study.read_results(str(out))
+    assert len(stored) >= reported and len({r["design"] for r in stored}) == len(stored)
+    assert f"{len(stored)} of {len(values)} designs are stored in {out}" in err_text, err_text
+    # the same command again: only the designs not stored, and no design twice
+    again = subprocess.run(command, capture_output=True, text=True, timeout=300)
+    assert again.returncode == 0, again.stderr
+    assert f"({len(values) - len(stored)} evaluated now" in again.stdout, again.stdout
+    rows = study.read_results(str(out))
+    assert len(rows) == len(values) == len({r["design"] for r in rows})

@@ -7,8 +7,10 @@
 Bad input (an :class:`xjoint.XjointError`, scenario and identification errors included, or a
 file that cannot be read or written) is printed on one line and exits with status 2; an
 internal error (a bug: :class:`xjoint.InternalError` or any other exception) on one line too,
-with status 70. Output files are written through a temporary file renamed over them, so a
-failed write leaves no partial file.
+with status 70. Ctrl-C or SIGTERM stops a command with status 130 and no traceback, keeping
+what it finished (a study's or an optimisation's rows are on disk, and the message says how
+many and how to resume). Output files are written through a temporary file renamed over them,
+so a failed write leaves no partial file.
 
 Angles on the command line are in degrees (``--alpha-deg``); everything
 inside is SI and radians. Options left out take the defaults of the API (the
@@ -21,7 +23,9 @@ import argparse
 import contextlib
 import importlib.util
 import os
+import signal
 import sys
+import threading
 import tomllib
 from collections.abc import Callable, Iterator, Sequence
 from typing import TYPE_CHECKING, Any
@@ -36,6 +40,7 @@ if TYPE_CHECKING:
     from matplotlib.figure import Figure
 
 EXIT_BAD_INPUT, EXIT_INTERNAL = 2, 70  # 70: EX_SOFTWARE of sysexits.h
+EXIT_INTERRUPTED = 130  # 128 + SIGINT, as a shell reports a command stopped by Ctrl-C
 
 
 @contextlib.contextmanager
@@ -602,23 +607,42 @@ COMMANDS: dict[str, Callable[[argparse.Namespace], None]] = {
 }
 
 
+def _terminated(signum: int, frame: Any) -> None:
+    raise KeyboardInterrupt(f"signal {signal.Signals(signum).name}")
+
+
+def _with_notes(message: str, error: BaseException) -> str:
+    """The message and what the command added to the error (``add_note``: e.g. how many designs
+    of a study are stored and how to resume)."""
+    return "\n".join([message, *(f"xjoint: {note}" for note in getattr(error, "__notes__", []))])
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Runs the command line ``argv`` (default ``sys.argv[1:]``; ``xjoint --help`` lists the
-    commands, ``xjoint COMMAND --help`` their options) and returns the exit status: 0, or 2 for
-    bad input, whose message is printed on one line to stderr (``xjoint: error: ...``)."""
+    commands, ``xjoint COMMAND --help`` their options) and returns the exit status: 0, 2 for
+    bad input, whose message is printed on one line to stderr (``xjoint: error: ...``), 70 for
+    an internal error, 130 when stopped by Ctrl-C or SIGTERM."""
     args = build_parser().parse_args(argv)
+    in_main_thread = threading.current_thread() is threading.main_thread()
+    if in_main_thread:  # SIGTERM stops a command as Ctrl-C does: what is done is kept (a study's rows)
+        previous = signal.signal(signal.SIGTERM, _terminated)
     try:
         COMMANDS[args.command](args)
+    except KeyboardInterrupt as e:
+        print(_with_notes("xjoint: interrupted", e), file=sys.stderr)
+        return EXIT_INTERRUPTED
     except InternalError as e:  # a panic of the core: a bug, not the input
-        print(f"xjoint: {e}", file=sys.stderr)
+        print(_with_notes(f"xjoint: {e}", e), file=sys.stderr)
         return EXIT_INTERNAL
     except (XjointError, OSError) as e:  # bad input (scenario and identification errors too): named, no traceback
-        print(f"xjoint: error: {e}", file=sys.stderr)
+        print(_with_notes(f"xjoint: error: {e}", e), file=sys.stderr)
         return EXIT_BAD_INPUT
     except Exception as e:  # noqa: BLE001 - a bug of the Python layers: one line, no traceback
-        print(f"xjoint: internal error, please report: {type(e).__name__}: {e}", file=sys.stderr)
+        print(_with_notes(f"xjoint: internal error, please report: {type(e).__name__}: {e}", e), file=sys.stderr)
         return EXIT_INTERNAL
     finally:
+        if in_main_thread:
+            signal.signal(signal.SIGTERM, previous)
         if "matplotlib.pyplot" in sys.modules:  # a figure left open by a command that failed half-way
             sys.modules["matplotlib.pyplot"].close("all")
     return 0

@@ -229,38 +229,12 @@ class _Population:
         """The designs of ``todo`` on the cluster, as :func:`xjoint.study.run` evaluates them:
         a design lost with a worker runs again (three times at most); rows are written in
         parts of ``batch`` rows as they come, and what came is written if interrupted."""
-        from distributed import as_completed
+        def keep(key: str, row: dict[str, Any]) -> None:
+            self.rows[key] = row
+            self.evaluated += 1
 
-        if not todo:
-            return
-        submit = self.client.submit
-        futures = {submit(_study.evaluate_design, self.base, changes, self.metrics, self.settings,
-                          key=f"design-{key}", pure=False): key for key, changes in todo.items()}
-        retries = dict.fromkeys(todo, 0)
-        pending: list[dict[str, Any]] = []
-        try:
-            queue = as_completed(futures, with_results=True, raise_errors=False)
-            for future, row in queue:
-                key = futures.pop(future)
-                if not isinstance(row, dict):
-                    # the task or its result was lost (a worker died while holding it): run it again
-                    retries[key] += 1
-                    if retries[key] > 3:
-                        raise StudyError(f"design {key}: lost 3 times on the cluster: {row!r}")
-                    again = submit(_study.evaluate_design, self.base, todo[key], self.metrics, self.settings,
-                                   key=f"design-{key}-{retries[key]}", pure=False)
-                    futures[again] = key
-                    queue.add(again)
-                    continue
-                self.rows[key] = row
-                self.evaluated += 1
-                pending.append(row)
-                if len(pending) >= self.batch:
-                    _study._write_part(self.output, pending, self.metrics)
-                    pending = []
-        finally:
-            if pending:
-                _study._write_part(self.output, pending, self.metrics)
+        _study.evaluate_on_cluster(self.client, self.base, todo, self.metrics, self.settings, self.output, on_row=keep,
+                                   batch=self.batch)
 
 
 def _rng_keyword() -> str:

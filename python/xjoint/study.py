@@ -454,6 +454,47 @@ def _write_part(output: str, rows: list[dict[str, Any]], metrics: Sequence[str])
     os.replace(os.path.join(output, name + ".tmp"), os.path.join(output, name))  # a part is whole or absent
 
 
+def evaluate_on_cluster(client: Any, base: Robot, todo: dict[str, dict[str, Any]], metrics: Sequence[str],
+                        settings: dict[str, Any], output: str, *, on_row: Callable[[str, dict[str, Any]], None],
+                        chunks: int = 1, batch: int = 8) -> None:
+    """Evaluates the designs of ``todo`` (key -> changes of ``base``) on the cluster of ``client``
+    and streams their rows into the Parquet dataset ``output`` in parts of ``batch`` rows,
+    calling ``on_row(key, row)`` as each design finishes. A design lost with a worker runs again
+    (three times at most). However the loop ends (the last design, Ctrl-C, a SIGTERM turned into
+    an exception, a lost scheduler, an error), every row that came is on disk before it returns
+    or the exception goes on, so a run on the same output resumes with the designs not stored."""
+    from distributed import as_completed
+
+    if not todo:
+        return
+    futures = {client.submit(evaluate_design, base, changes, metrics, settings, chunks, key=f"design-{key}",
+                             pure=False): key for key, changes in todo.items()}
+    retries = dict.fromkeys(todo, 0)
+    pending: list[dict[str, Any]] = []
+    try:
+        queue = as_completed(futures, with_results=True, raise_errors=False)
+        for future, row in queue:
+            key = futures.pop(future)
+            if not isinstance(row, dict):
+                # the task or its result was lost (a worker died while holding it): run it again
+                retries[key] += 1
+                if retries[key] > 3:
+                    raise StudyError(f"design {key}: lost 3 times on the cluster: {row!r}")
+                again = client.submit(evaluate_design, base, todo[key], metrics, settings, chunks,
+                                      key=f"design-{key}-{retries[key]}", pure=False)
+                futures[again] = key
+                queue.add(again)
+                continue
+            pending.append(row)
+            if len(pending) >= batch:
+                _write_part(output, pending, metrics)
+                pending = []
+            on_row(key, row)
+    finally:
+        if pending:
+            _write_part(output, pending, metrics)
+
+
 @dataclass(frozen=True)
 class StudyRun:
     """What :func:`run` did: the rows of the study (stored and new) and the number of designs
@@ -465,6 +506,25 @@ class StudyRun:
 
 
 @contextlib.contextmanager
+def _workers_ignore_ctrl_c() -> Iterator[None]:
+    """The worker processes started inside ignore SIGINT: Ctrl-C in a terminal reaches every
+    process of the group, and it is this process that stops the study (keeping its rows) and
+    then closes the cluster, instead of each worker dying with a traceback of its own. (An
+    ignored signal stays ignored in a child process, and Python then installs no handler.)"""
+    import signal
+    import threading
+
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, previous)
+
+
+@contextlib.contextmanager
 def dask_client(scheduler: str | None, workers: int | None) -> Iterator[Any]:
     """A Dask client of the cluster at ``scheduler`` ("tcp://host:8786"), else of a new
     :class:`distributed.LocalCluster` of ``workers`` worker processes (default one per core) of
@@ -473,8 +533,9 @@ def dask_client(scheduler: str | None, workers: int | None) -> Iterator[Any]:
 
     cluster = None
     if scheduler is None:
-        cluster = LocalCluster(n_workers=workers or os.cpu_count() or 1, threads_per_worker=1, processes=True,
-                               dashboard_address=":0")
+        with _workers_ignore_ctrl_c():
+            cluster = LocalCluster(n_workers=workers or os.cpu_count() or 1, threads_per_worker=1, processes=True,
+                                   dashboard_address=":0")
         client = Client(cluster)
     else:
         client = Client(scheduler)
@@ -496,8 +557,6 @@ def run(study: Study, output: str, *, scheduler: str | None = None, workers: int
     with large maps: the values are the same)."""
     if not isinstance(chunks, int) or chunks < 1:
         raise StudyError(f"chunks: must be an integer >= 1, got {chunks!r}")
-    from distributed import as_completed
-
     os.makedirs(output, exist_ok=True)
     base = study.base()  # a Robot: each task gets it pickled (its validated description, no TOML text)
     metrics, settings = list(study.metrics), dict(study.settings)
@@ -511,33 +570,23 @@ def run(study: Study, output: str, *, scheduler: str | None = None, workers: int
         dashboard = client.dashboard_link
         if progress:
             print(f"study {study.name}: {len(todo)} designs to evaluate, {len(stored)} stored; dashboard {dashboard}")
-        futures = {client.submit(evaluate_design, base, changes, metrics, settings, chunks, key=f"design-{key}",
-                                 pure=False): key
-                   for key, changes in todo.items()}
-        pending: list[dict[str, Any]] = []
-        done, retries = 0, dict.fromkeys(todo, 0)
-        queue = as_completed(futures, with_results=True, raise_errors=False)
-        for future, row in queue:
-            key = futures[future]
-            if not isinstance(row, dict):
-                # the task or its result was lost (a worker died while holding it): run it again
-                retries[key] += 1
-                if retries[key] > 3:
-                    raise StudyError(f"design {key}: lost 3 times on the cluster: {row!r}")
-                again = client.submit(evaluate_design, base, todo[key], metrics, settings, chunks,
-                                      key=f"design-{key}-{retries[key]}", pure=False)
-                futures[again] = key
-                queue.add(again)
-                continue
-            pending.append(row)
+        done = 0
+
+        def show(key: str, row: dict[str, Any]) -> None:
+            nonlocal done
             done += 1
-            if len(pending) >= batch:
-                _write_part(output, pending, metrics)
-                pending = []
             if progress:
                 print(f"\r{done}/{len(todo)} designs", end="", flush=True)
-        if pending:
-            _write_part(output, pending, metrics)
+
+        try:
+            evaluate_on_cluster(client, base, todo, metrics, settings, output, on_row=show, chunks=chunks, batch=batch)
+        except BaseException as stop:  # Ctrl-C, SIGTERM (the CLI turns it into KeyboardInterrupt), a lost scheduler
+            if progress:
+                print()
+            now = len({r["design"] for r in read_results(output)} - stored)
+            stop.add_note(f"{len(stored) + now} of {len(stored) + len(todo)} designs are stored in {output} ({now} from this "
+                          f"run); the same command again evaluates only the {len(todo) - now} others")
+            raise
         if progress:
             print()
     return StudyRun(rows=read_results(output), evaluated=len(todo), dashboard=dashboard)
