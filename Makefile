@@ -14,7 +14,7 @@ INSTALLED := $(VENV)/.wheel-installed
 
 SYSTEM_PACKAGES := tools/system-packages.sh
 
-.PHONY: lock lock-check help demo test check test-rust test-python test-c test-wheel lint bench bench-c build dev wheel install docs clean
+.PHONY: lock lock-check help demo test check test-rust test-python test-c test-wheel lint bench bench-c build dev wheel install docs clean vendor
 
 help:  ## list the targets
 	@grep -E '^[a-z-]+:.*## ' Makefile | sed 's/:.*## /\t/'
@@ -58,15 +58,36 @@ $(RUST_STAMP): rust-toolchain.toml
 	tools/rust-toolchain.sh
 	mkdir -p target && touch $@
 
+# The 3D player's JavaScript, vendored at build time: three.js and its OrbitControls at the exact
+# versions and integrity hashes of web/package-lock.json, installed by `npm ci` (no install
+# scripts) into target/web/ and bundled by esbuild (pinned in the same lock) into one classic
+# script, XJOINT_THREE, that the player inlines (only the names web/three-entry.js exports). In a
+# checkout xjoint.view3d reads it from target/web/; the wheel carries it (below).
+WEB := target/web
+PLAYER_JS := $(WEB)/xjoint-three.js
+$(PLAYER_JS): web/package.json web/package-lock.json web/three-entry.js
+	$(SYSTEM_PACKAGES) web
+	rm -rf $(WEB) && mkdir -p $(WEB)
+	cp web/package.json web/package-lock.json web/three-entry.js $(WEB)/
+	cd $(WEB) && npm ci --ignore-scripts --no-audit --no-fund --loglevel=error
+	cd $(WEB) && node_modules/.bin/esbuild three-entry.js --bundle --minify --format=iife --global-name=XJOINT_THREE \
+	  --legal-comments=eof --target=es2020 --log-level=warning --outfile=xjoint-three.js.tmp
+	cp $(WEB)/node_modules/three/LICENSE $(WEB)/three-LICENSE
+	mv $(WEB)/xjoint-three.js.tmp $@
+
+vendor: $(PLAYER_JS)  ## the 3D player's three.js bundle into target/web/ (npm ci from web/package-lock.json, esbuild)
+
 # The wheel (abi3: one file for every CPython >= 3.11) and the sdist, into dist/. The scenario
-# and study files go into the package (xjoint/examples/) for the time of the build only.
-$(WHEEL_STAMP): $(WHEEL_SOURCES) $(RUST_STAMP) | $(STAMP)
-	rm -rf dist python/xjoint/examples
-	mkdir -p python/xjoint/examples/studies
+# and study files go into the package (xjoint/examples/), the 3D player's script and three.js's
+# licence into xjoint/_vendor/, for the time of the build only.
+$(WHEEL_STAMP): $(WHEEL_SOURCES) $(PLAYER_JS) $(RUST_STAMP) | $(STAMP)
+	rm -rf dist python/xjoint/examples python/xjoint/_vendor
+	mkdir -p python/xjoint/examples/studies python/xjoint/_vendor
 	cp examples/*.toml python/xjoint/examples/
 	cp examples/studies/*.toml python/xjoint/examples/studies/
+	cp $(PLAYER_JS) $(WEB)/three-LICENSE python/xjoint/_vendor/
 	$(MATURIN) build --release --locked --out dist && $(MATURIN) sdist --out dist; \
-	  status=$$?; rm -rf python/xjoint/examples; exit $$status
+	  status=$$?; rm -rf python/xjoint/examples python/xjoint/_vendor; exit $$status
 	touch $(WHEEL_STAMP)
 
 wheel: $(WHEEL_STAMP)  ## build the wheel and the sdist into dist/
@@ -81,7 +102,7 @@ install: $(INSTALLED)  ## install the built wheel into .venv
 
 build: install
 
-dev: $(STAMP)  ## developers: an editable build into .venv (maturin develop; make install goes back to the wheel)
+dev: $(STAMP) $(PLAYER_JS)  ## developers: an editable build into .venv (maturin develop; make install goes back to the wheel)
 	rm -f $(INSTALLED)
 	$(MATURIN) develop --release --quiet
 

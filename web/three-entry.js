@@ -1,0 +1,9 @@
+// What xjoint's 3D player (python/xjoint/view3d.py) uses of three.js, bundled by esbuild into
+// one classic script (`make vendor`) that defines the global XJOINT_THREE; only these names
+// (and what they need) are kept, so the player stays small.
+export {
+  AxesHelper, BufferGeometry, Color, CylinderGeometry, Float32BufferAttribute, GridHelper, Group, Line, LineBasicMaterial,
+  LineSegments, Mesh, MeshBasicMaterial, PerspectiveCamera, Quaternion, Scene, SphereGeometry, Vector3, WebGLRenderer,
+  ArrowHelper, AmbientLight, DirectionalLight, MeshLambertMaterial,
+} from 'three';
+export { OrbitControls } from 'three/examples/jsm/controls/OrbitControls.js';
