@@ -2,8 +2,8 @@
 // one classic script (`make vendor`) that defines the global XJOINT_THREE; only these names
 // (and what they need) are kept, so the player stays small.
 export {
-  AxesHelper, BufferGeometry, Color, CylinderGeometry, Float32BufferAttribute, GridHelper, Group, Line, LineBasicMaterial,
-  LineSegments, Mesh, MeshBasicMaterial, PerspectiveCamera, Quaternion, Scene, SphereGeometry, Vector3, WebGLRenderer,
-  ArrowHelper, AmbientLight, DirectionalLight, MeshLambertMaterial,
+  AmbientLight, ArrowHelper, AxesHelper, BufferGeometry, Color, CylinderGeometry, DirectionalLight, Float32BufferAttribute,
+  GridHelper, Line, LineBasicMaterial, Matrix4, Mesh, MeshLambertMaterial, PerspectiveCamera, Quaternion, Scene,
+  SphereGeometry, Vector3, WebGLRenderer,
 } from 'three';
 export { OrbitControls } from 'three/examples/jsm/controls/OrbitControls.js';
