@@ -37,7 +37,8 @@ ROOT = os.path.normpath(os.path.join(os.path.dirname(os.path.abspath(__file__)),
 ORDER = [
     "xjoint", "xjoint.robot", "xjoint.spatial", "xjoint.statics", "xjoint.control", "xjoint.stability", "xjoint.workspace",
     "xjoint.sim", "xjoint.trajectory", "xjoint.scenario", "xjoint.ident", "xjoint.study", "xjoint.optimize",
-    "xjoint.mujoco", "xjoint.view", "xjoint.plots", "xjoint.errors", "xjoint.papers", "xjoint.report", "xjoint.cli",
+    "xjoint.mujoco", "xjoint.view", "xjoint.view3d", "xjoint.plots", "xjoint.errors", "xjoint.papers", "xjoint.report",
+    "xjoint.cli",
 ]
 
 

@@ -1,7 +1,8 @@
 """The wheel as a user gets it (``make wheel`` builds it into ``dist/``; ``make test`` builds it
-first): its file list is the package, the extension and the scenario and study files, and
-nothing else from the repository; installed into a fresh virtual environment with no Rust
-toolchain on the PATH, it imports, computes and writes a report section (``wheel/smoke.py``)."""
+first): its file list is the package, the extension, the scenario and study files and the 3D
+player's three.js bundle with its licence, and nothing else from the repository; installed into
+a fresh virtual environment with no Rust toolchain on the PATH, it imports, computes, writes a
+3D player and a report section (``wheel/smoke.py``)."""
 
 import glob
 import os
@@ -35,6 +36,7 @@ def _expected_package_files() -> set[str]:
     for pattern in ("*.toml", "studies/*.toml"):
         for path in glob.glob(os.path.join(ROOT, "examples", pattern)):
             names.add("xjoint/examples/" + os.path.relpath(path, os.path.join(ROOT, "examples")))
+    names |= {"xjoint/_vendor/xjoint-three.js", "xjoint/_vendor/three-LICENSE"}  # the 3D player's three.js (make vendor)
     return names
 
 
@@ -78,5 +80,5 @@ def test_the_wheel_runs_in_a_fresh_environment_without_rust(tmp_path):
     assert smoke.returncode == 0, smoke.stdout + smoke.stderr
     lines = smoke.stdout.splitlines()
     assert [line.split(":")[0] for line in lines if not line.startswith("wrote ")] == [
-        "import", "examples", "preset", "equilibrium", "controller step", "simulation", "report"], smoke.stdout
+        "import", "examples", "preset", "equilibrium", "controller step", "simulation", "3d player", "report"], smoke.stdout
     assert str(venv) in lines[0]

@@ -50,6 +50,18 @@ err = np.max(np.abs(run.ee[-1, :2] - [-0.22, 0.25]))
 assert err < 2e-3, err
 print(f"simulation: {len(run.t)} periods, final error {err * 1e3:.3f} mm")
 
+# the 3D player's three.js comes with the wheel (no npm, no checkout): a spatial run's page
+from xjoint import view3d  # noqa: E402
+
+spatial = xjoint.SpatialRobot.preset("4j3c-spatial")
+spatial_ctrl = xjoint.SpatialController(spatial, outputs=("x", "y", "z"))
+q0 = np.r_[0.0, spatial.rest_pose()]
+spatial_start = spatial_ctrl.task_values(q0, np.zeros(spatial.n_dof))[0]
+spatial_run = xjoint.simulate_spatial(spatial, spatial_ctrl, trajectory.Trajectory(spatial_start).pause(0.2), q0=q0)
+page = view3d.spatial_player_html(spatial, spatial_run, title="smoke")
+assert os.path.isfile(os.path.join(package, "_vendor", view3d.SCRIPT_NAME)) and "XJOINT_THREE" in page
+print(f"3d player: {len(page)} characters, three.js from {os.path.join(package, '_vendor')}")
+
 out = os.path.join(sys.argv[1] if len(sys.argv) > 1 else ".", "report")
 xjoint_cli = os.path.join(os.path.dirname(sys.executable), "xjoint")
 subprocess.run([xjoint_cli, "report", "--section", "statics", "-o", out], check=True)
