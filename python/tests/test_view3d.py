@@ -191,6 +191,12 @@ def test_the_player_in_a_browser(browser, page, tmp_path):
     red = np.mean((start[:, :, 0] > 170) & (start[:, :, 1] < 80) & (start[:, :, 2] < 100))
     assert dark > 1e-3 and red > 1e-5, (dark, red)
     ee0 = browser.execute_script("return window.xjointPlayer3d.ee();")
+    # upright: the end effector (18 cm above the base) is drawn above the base, on the canvas
+    base, tip = (browser.execute_script("return window.xjointPlayer3d.project(arguments[0]);", p) for p in ([0, 0, 0], ee0))
+    assert 0 < base[1] < 600 and 0 < tip[1] < base[1] - 100, (base, tip)
+    # the end effector is where the run says, on the canvas: a red ball there
+    column, row = (int(round(v)) for v in tip)
+    assert start[row - 2:row + 3, column - 2:column + 3, 0].min() > 150 > start[row, column, 1], start[row, column]
     # the slider moves the robot: the end effector 60 degrees around the axis at 3 s
     browser.execute_script("const s = document.getElementById('slider'); s.value = 60; s.dispatchEvent(new Event('input'));")
     assert browser.find_element("id", "time").text == "t = 3.02 s"

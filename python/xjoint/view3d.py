@@ -288,8 +288,12 @@ _SCRIPT = r"""
   slider.addEventListener('input', () => show(+slider.value));
   button.addEventListener('click', play);
   document.getElementById('reset').addEventListener('click', () => { controls.reset(); render(); });
+  function project(point) {  // a world point [m] on the canvas [px from the top left]
+    const p = new T.Vector3().fromArray(point).project(camera);
+    return [(p.x + 1) / 2 * canvas.clientWidth, (1 - p.y) / 2 * canvas.clientHeight];
+  }
   window.xjointPlayer3d = { show: show, frames: D.frames.length, ee: () => ee.position.toArray(),
-                            camera: () => camera.position.toArray() };
+                            camera: () => camera.position.toArray(), project: project };
   show(0);
 })();
 """
