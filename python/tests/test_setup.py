@@ -72,3 +72,22 @@ def test_every_cargo_call_is_locked_to_cargo_lock():
                 assert "--locked" in call.group(0), f"{name}: {line.strip()}"
     assert len(calls) >= 5, calls
     assert "--locked" in open(os.path.join(ROOT, "Makefile")).read().split("$(MATURIN) build")[1].splitlines()[0]
+
+
+def test_the_players_javascript_is_pinned_by_its_lock():
+    """web/: three.js and esbuild at exact versions, each with its integrity hash in the committed
+    lock, installed by `npm ci` (the lock as it is, no install scripts) into an ignored folder."""
+    import json
+
+    with open(os.path.join(ROOT, "web", "package.json")) as f:
+        wanted = json.load(f)["devDependencies"]
+    with open(os.path.join(ROOT, "web", "package-lock.json")) as f:
+        packages = json.load(f)["packages"]
+    assert set(wanted) == {"three", "esbuild"} and all(re.fullmatch(r"\d+\.\d+\.\d+", v) for v in wanted.values()), wanted
+    for name, version in wanted.items():
+        assert packages[f"node_modules/{name}"]["version"] == version
+    assert all(p["integrity"].startswith("sha512-") for key, p in packages.items() if key), "a package without its hash"
+    makefile = open(os.path.join(ROOT, "Makefile")).read()
+    npm = [line for line in makefile.splitlines() if line.startswith("\t") and re.search(r"\bnpm\b", line)]
+    assert npm and all("cd $(WEB) && npm ci --ignore-scripts" in line for line in npm), npm
+    assert "\nWEB := target/web\n" in makefile  # under target/, which git ignores
