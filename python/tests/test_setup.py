@@ -1,6 +1,7 @@
 """The set-up a fresh clone runs: the Python lock agrees with pyproject.toml (and says so clearly
 when it does not), the README's table of pins is the lock's, and every cargo call of the Makefile
-and of CI runs the pinned toolchain with Cargo.lock as committed (--locked)."""
+and of CI runs the pinned toolchain with Cargo.lock as committed (--locked), and the 3D player's
+JavaScript comes from its npm lock (web/package-lock.json)."""
 
 import os
 import re
