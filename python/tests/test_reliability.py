@@ -99,6 +99,7 @@ def test_an_exception_of_the_progress_callable_stops_the_call():
         xjoint.stability_map(robot, xjoint.Pctc(robot), axes=np.radians([np.linspace(-90, 90, 301)] * 2), progress=fail)
 
 
+@pytest.mark.xdist_group("dask-clusters")  # a LocalCluster: in the worker of the Dask modules
 def test_a_study_stops_on_ctrl_c(tmp_path):
     """The study's loop waits in Python (Dask futures): a SIGINT once the first design is
     stored raises KeyboardInterrupt, the local cluster is closed on the way out, and the
@@ -233,3 +234,24 @@ def test_a_failed_write_is_one_line_and_leaves_no_partial_file(tmp_path, capsys)
     with cli.output_file(str(target)) as path:
         pathlib.Path(path).write_text("t\n0\n")
     assert target.read_text() == "t\n0\n" and sorted(p.name for p in tmp_path.iterdir()) == ["full.png", "out.csv"]
+
+
+def test_an_equilibrium_the_motors_cannot_hold_is_flagged_and_every_caller_says_so(tmp_path, capsys):
+    """4J3C, f_max = 92.3 N: the equilibrium at (-0.05, 0.25) m needs 222 N on the red cable.
+    The result names the cable, its tension and the limit; the CLI warns; a scenario refuses to
+    start there; a pose within the limit is not flagged."""
+    robot = xjoint.Robot.preset("4j3c-force")
+    f_max = robot.parameters().f_max
+    eq = robot.equilibrium({"x": -0.05, "y": 0.25}, f_min=10.0)
+    assert eq.over_f_max is not None and eq.over_f_max.f_max == f_max
+    assert eq.over_f_max.tension == eq.tensions.max() > f_max and eq.over_f_max.cable == int(eq.tensions.argmax())
+    within = robot.equilibrium({"x": -0.25, "y": 0.25}, f_min=10.0)
+    assert within.over_f_max is None and within.tensions.max() <= f_max
+    from xjoint import cli, scenario
+    assert cli.main(["equilibrium", "4j3c-force", "--x", "-0.05", "--y", "0.25"]) == 0
+    err = capsys.readouterr().err
+    assert "warning: cable red needs 222" in err and "f_max = 92.3 N" in err, err
+    text = ('[robot]\npreset = "4j3c-force"\nstart = { x = -0.05, y = 0.25 }\n[controller]\nkind = "pctc"\n'
+            '[trajectory]\nkind = "hold"\n')
+    with pytest.raises(scenario.ScenarioError, match=r"robot.start: the equilibrium needs 222.\d N on cable red, above"):
+        scenario.loads(text, origin="s.toml").run()

@@ -42,7 +42,7 @@ from .spatial import (
     target_map,
 )
 from .stability import LinearModel, StabilityMap, StabilityPath, indicators, linearize, stability_map, stability_path
-from .statics import Distribution, Equilibrium, Projection, RestPose, distribute_tensions
+from .statics import Distribution, Equilibrium, OverLimit, Projection, RestPose, distribute_tensions
 from .workspace import FeasibleWorkspace, box_forces, feasible_workspace
 
 __all__ = [
@@ -67,6 +67,7 @@ __all__ = [
     "PulleyContact",
     "Evaluation",
     "Equilibrium",
+    "OverLimit",
     "RestPose",
     "Projection",
     "Distribution",

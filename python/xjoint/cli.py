@@ -586,6 +586,11 @@ def _equilibrium_command(args: argparse.Namespace) -> None:
     print("tensions = " + ", ".join(f"{c.name} {t:.3f} N" for c, t in zip(robot.cables, eq.tensions)))
     print(f"cable at f_min: {robot.cables[eq.min_cable].name}; residual {eq.residual:.2e} N m; "
           f"{eq.iterations} iterations")
+    if eq.over_f_max is not None:
+        over = eq.over_f_max
+        print(f"xjoint: warning: cable {robot.cables[over.cable].name} needs {over.tension:.1f} N, above the motors' "
+              f"f_max = {over.f_max:.1f} N: the model has this equilibrium, the robot's motors cannot hold it",
+              file=sys.stderr)
     if args.plot:
         _draw_picture(robot, eq.alpha, args.plot, "--plot")
 

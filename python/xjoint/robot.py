@@ -431,7 +431,10 @@ class Robot:
         ``f_ext`` = [f_x, f_y] (or with m_z) acts at the end effector.
         ``start``: joint angles, or a previous :class:`Equilibrium` (warm start,
         for maps and trajectories). Raises :class:`xjoint.XjointError` when the
-        target cannot be reached with tensions >= f_min. Ctrl-C stops it; ``progress``
+        target cannot be reached with tensions >= f_min. An equilibrium whose highest
+        tension is above the robot's motor limit ``f_max`` is returned with
+        ``over_f_max`` set (the cable, its tension, the limit): check it before using the
+        pose on these motors. Ctrl-C stops it; ``progress``
         (True or ``progress(done, total)``) follows its Newton iterations against their cap,
         n_cables x ``max_iterations``.
         """

@@ -272,9 +272,14 @@ class Scenario:
             targets = {k: st.number(k) for k in list(st.data)}
             st.done()
             try:
-                alpha0 = robot.equilibrium(targets, f_min=start_f_min).alpha.tolist()
+                start = robot.equilibrium(targets, f_min=start_f_min)
             except Exception as e:
                 raise rt.fail("start", f"no equilibrium: {e}") from None
+            if start.over_f_max is not None:
+                over = start.over_f_max
+                raise rt.fail("start", f"the equilibrium needs {over.tension:.1f} N on cable {robot.cables[over.cable].name}, "
+                                       f"above the robot's f_max = {over.f_max:.1f} N")
+            alpha0 = start.alpha.tolist()
         if alpha0 is None:
             alpha0 = [0.0] * n
         rt.done()

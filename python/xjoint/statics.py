@@ -69,6 +69,22 @@ class Equilibrium:
     iterations: int
     f_ext: Array | None = None
     """The force on the end effector the equilibrium was solved with [N], if any."""
+    over_f_max: OverLimit | None = None
+    """The most loaded cable when its tension is above the robot's motor limit ``f_max``: an
+    equilibrium of the model that these motors cannot hold. ``None`` when every tension is
+    within ``f_max`` (or the robot states none)."""
+
+
+@dataclass(frozen=True)
+class OverLimit:
+    """A cable whose tension exceeds the motors' limit."""
+
+    cable: int
+    """The cable (0-based)."""
+    tension: float
+    """Its tension [N]."""
+    f_max: float
+    """The limit it exceeds [N]."""
 
 
 @dataclass(frozen=True)
@@ -152,6 +168,7 @@ def equilibrium_from_native(raw: dict) -> Equilibrium:
         min_cable=int(raw["min_cable"]),
         residual=float(raw["residual"]),
         iterations=int(raw["iterations"]),
+        over_f_max=None if raw.get("over_f_max") is None else OverLimit(*raw["over_f_max"]),
     )
 
 
@@ -166,5 +183,5 @@ def rest_poses(robot: Robot) -> list[Array]:
     return poses
 
 
-__all__: Sequence[str] = ["Equilibrium", "RestPose", "Projection", "Distribution", "distribute_tensions", "parse_target",
+__all__: Sequence[str] = ["Equilibrium", "OverLimit", "RestPose", "Projection", "Distribution", "distribute_tensions", "parse_target",
                           "rest_poses"]

@@ -184,6 +184,10 @@ def motion_reference(robot: Robot, settings: dict[str, Any]) -> tuple[Any, Any]:
         raise StudyError(f"metrics.motion_start_deg: {len(start_deg)} angles for a robot of {n_groups} metamodules")
     targets = {f"reduced{g}": float(np.radians(a)) for g, a in enumerate(start_deg)}
     start = robot.equilibrium(targets, f_min=_f_min(robot, settings))
+    f_max, highest = _f_max(robot, settings), int(np.argmax(start.tensions))
+    if start.tensions[highest] > f_max:  # the motors of the study cannot hold the start pose
+        raise StudyError(f"metrics.motion_start_deg: the start pose needs {start.tensions[highest]:.1f} N on cable "
+                         f"{robot.cables[highest].name}, above f_max = {f_max:.1f} N")
     ee0 = robot.end_effector(start.alpha)
     length = float(np.hypot(*robot.end_effector(np.zeros(robot.n_joints))[:2]))  # the straight neck, from the base
     dx, dy, dgamma_deg = (float(v) for v in settings["motion"])

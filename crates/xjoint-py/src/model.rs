@@ -428,6 +428,7 @@ impl PyRobot {
             out.set_item("min_cable", e.min_cable)?;
             out.set_item("residual", e.residual)?;
             out.set_item("iterations", e.iterations)?;
+            out.set_item("over_f_max", e.over_f_max.map(|o| (o.cable, o.tension, o.f_max)))?;
             Ok(out)
         })
     }

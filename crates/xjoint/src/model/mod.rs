@@ -53,5 +53,5 @@ pub use robot::{Cable, Elasticity, InertiaModel, Robot, MAX_CABLES, MAX_JOINTS};
 pub use routing::{metamodule_splits, routing_cables, RoutingStrategy};
 pub use spatial::{BaseJoint, RelativeEquilibrium, SpatialData, SpatialRobot, Tendon};
 pub use spec::RobotSpec;
-pub use statics::{Equilibrium, EquilibriumOptions, Metamodules, RestPose, Target};
+pub use statics::{Equilibrium, EquilibriumOptions, Metamodules, OverLimit, RestPose, Target};
 pub use wrench::Wrench;

@@ -152,3 +152,36 @@ fn warm_start_converges_in_few_iterations() {
     assert!(warm.iterations <= 6, "warm start took {} iterations", warm.iterations);
     assert!(cold.iterations > warm.iterations);
 }
+
+#[test]
+fn an_equilibrium_above_the_motor_limit_says_which_cable_and_by_how_much() {
+    // 4J3C (f_max = 92.3 N): a sweep of targets along y = 0.25 m; the flag is set exactly
+    // where the highest tension is above f_max, and names that cable
+    let robot = presets::load("4j3c-force").unwrap();
+    let f_max = robot.f_max().unwrap();
+    let (mut over, mut within) = (0, 0);
+    for k in 0..=24 {
+        let x = -0.30 + 0.025 * k as f64;
+        let Ok(eq) = robot.equilibrium(&[Target::X(x), Target::Y(0.25)], &EquilibriumOptions { f_min: 10.0, ..Default::default() })
+        else {
+            continue;
+        };
+        let (highest, &tension) = eq.tensions.iter().enumerate().max_by(|a, b| a.1.total_cmp(b.1)).unwrap();
+        match eq.over_f_max {
+            Some(o) => {
+                assert!(tension > f_max && o.cable == highest && o.tension == tension && o.f_max == f_max, "x = {x}: {o:?}");
+                over += 1;
+            }
+            None => {
+                assert!(tension <= f_max, "x = {x}: {tension} N not flagged");
+                within += 1;
+            }
+        }
+    }
+    assert!(over > 0 && within > 0, "the sweep should cross the limit: {over} over, {within} within");
+    // a robot that states no f_max flags nothing
+    let unbounded = robot.replace(&[("f_max", xjoint::ParameterValue::Default)]).unwrap();
+    assert_eq!(unbounded.f_max(), None);
+    let eq = equilibrium(&unbounded, &[Target::X(-0.05), Target::Y(0.25)], 10.0);
+    assert!(eq.over_f_max.is_none() && eq.tensions.iter().any(|&t| t > f_max));
+}

@@ -75,6 +75,30 @@ pub struct Equilibrium {
     pub residual: f64,
     /// Newton iterations (all choices of the cable at f_min tried included).
     pub iterations: usize,
+    /// The most loaded cable when its tension exceeds the robot's motor limit `f_max`: the
+    /// pose is an equilibrium of the model, but these motors cannot hold it. `None` when
+    /// every tension is within `f_max` (or the robot states no `f_max`).
+    pub over_f_max: Option<OverLimit>,
+}
+
+/// A cable whose tension exceeds the motors' limit.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct OverLimit {
+    /// The cable (0-based).
+    pub cable: usize,
+    /// Its tension [N].
+    pub tension: f64,
+    /// The limit it exceeds [N].
+    pub f_max: f64,
+}
+
+impl OverLimit {
+    /// The most loaded of `tensions` when it is above `f_max`.
+    pub fn of(tensions: &[f64], f_max: Option<f64>) -> Option<OverLimit> {
+        let f_max = f_max?;
+        let (cable, &tension) = tensions.iter().enumerate().max_by(|a, b| a.1.total_cmp(b.1))?;
+        (tension > f_max).then_some(OverLimit { cable, tension, f_max })
+    }
 }
 
 impl Robot {
@@ -87,6 +111,7 @@ impl Robot {
         let mut solver = EquilibriumSolver::new(self);
         let solved = self.equilibrium_with(&mut self.create_data(), &mut solver, targets, options)?;
         Ok(Equilibrium {
+            over_f_max: OverLimit::of(&solver.tensions, self.f_max()),
             alpha: solver.alpha,
             tensions: solver.tensions,
             min_cable: solved.min_cable,

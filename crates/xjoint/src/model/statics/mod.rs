@@ -21,7 +21,7 @@ mod rest_pose;
 mod stiffness;
 
 pub(crate) use equilibrium::EquilibriumSolver;
-pub use equilibrium::{Equilibrium, EquilibriumOptions, Target};
+pub use equilibrium::{Equilibrium, EquilibriumOptions, OverLimit, Target};
 pub use metamodules::Metamodules;
 pub use rest_pose::RestPose;
 pub(crate) use stiffness::{static_residual_through, wrench};
