@@ -67,8 +67,8 @@ pub use error::{Error, Result};
 pub use interrupt::Interrupt;
 pub use model::{
     alpha_from_encoder, metamodule_splits, presets, routing_cables, Cable, CableContact, CablePath, Data, Elasticity, Equilibrium,
-    EquilibriumOptions, InertiaModel, JointGeometry, Metamodules, OverLimit, Outputs, ParameterValue, Parameters, PulleyContact, RestPose, Robot,
-    RobotSpec, RoutingStrategy, Segment, Side, Sliding, SpatialData, SpatialRobot, Target, D2, MAX_CABLES, MAX_JOINTS, REPLACEABLE,
+    EquilibriumOptions, InertiaModel, JointGeometry, Metamodules, Outputs, OverLimit, ParameterValue, Parameters, PulleyContact, RestPose,
+    Robot, RobotSpec, RoutingStrategy, Segment, Side, Sliding, SpatialData, SpatialRobot, Target, D2, MAX_CABLES, MAX_JOINTS, REPLACEABLE,
 };
 
 /// A counting global allocator for the unit tests that check a hot path

@@ -162,8 +162,7 @@ fn an_equilibrium_above_the_motor_limit_says_which_cable_and_by_how_much() {
     let (mut over, mut within) = (0, 0);
     for k in 0..=24 {
         let x = -0.30 + 0.025 * k as f64;
-        let Ok(eq) = robot.equilibrium(&[Target::X(x), Target::Y(0.25)], &EquilibriumOptions { f_min: 10.0, ..Default::default() })
-        else {
+        let Ok(eq) = robot.equilibrium(&[Target::X(x), Target::Y(0.25)], &EquilibriumOptions { f_min: 10.0, ..Default::default() }) else {
             continue;
         };
         let (highest, &tension) = eq.tensions.iter().enumerate().max_by(|a, b| a.1.total_cmp(b.1)).unwrap();
