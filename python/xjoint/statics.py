@@ -183,5 +183,5 @@ def rest_poses(robot: Robot) -> list[Array]:
     return poses
 
 
-__all__: Sequence[str] = ["Equilibrium", "OverLimit", "RestPose", "Projection", "Distribution", "distribute_tensions", "parse_target",
-                          "rest_poses"]
+__all__: Sequence[str] = ["Equilibrium", "OverLimit", "RestPose", "Projection", "Distribution", "distribute_tensions",
+                          "parse_target", "rest_poses"]
