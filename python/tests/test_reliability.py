@@ -255,3 +255,99 @@ def test_an_equilibrium_the_motors_cannot_hold_is_flagged_and_every_caller_says_
             '[trajectory]\nkind = "hold"\n')
     with pytest.raises(scenario.ScenarioError, match=r"robot.start: the equilibrium needs 222.\d N on cable red, above"):
         scenario.loads(text, origin="s.toml").run()
+
+
+_STUDY = """name = "t"
+robot = "2j2c"
+[[parameters]]
+name = "k_left"
+values = [200.0, 400.0]
+[metrics]
+names = ["workspace_share"]
+grid = 9
+"""
+
+
+def _top(line: str, text: str) -> str:
+    """``text`` with a top-level ``line`` (before its first table)."""
+    return text.replace('robot = "2j2c"', 'robot = "2j2c"\n' + line)
+
+
+_LHS = _STUDY.replace('values = [200.0, 400.0]', 'low = 200.0\nhigh = 400.0') + '[sampling]\nmethod = "lhs"\nsamples = 4\n'
+
+
+@pytest.mark.parametrize("text, field", [
+    (_top('metrics = ["x"]', _STUDY.replace('[metrics]\nnames = ["workspace_share"]\ngrid = 9', '')),
+     "metrics: expected a table"),
+    (_STUDY.replace('robot = "2j2c"', 'robot = ["2j2c"]'), "robot:"),
+    (_STUDY.replace('robot = "2j2c"', 'robot = 5'), "robot:"),
+    (_STUDY + '[routings]\nname = "a"\n', "routings:"),
+    (_top("parameters = 3", _STUDY.replace('[[parameters]]\nname = "k_left"\nvalues = [200.0, 400.0]\n', '')),
+     "parameters: expected an array of tables"),
+    (_LHS.replace("low = 200.0", 'low = "abc"'), "parameters[0].low:"),
+    (_LHS.replace("low = 200.0", "low = 500.0"), "parameters[0]: low must be below high"),
+    (_LHS.replace("samples = 4", "samples = 0"), "sampling.samples:"),
+    (_LHS.replace("samples = 4", "samples = 1.5"), "sampling.samples:"),
+    (_LHS.replace("high = 400.0", "high = inf"), "parameters[0].high:"),
+    (_STUDY.replace("grid = 9", 'grid = "x"'), "metrics.grid:"),
+    (_STUDY.replace("grid = 9", "grid = 2.5"), "metrics.grid:"),
+    (_STUDY.replace("grid = 9", "grid = 9\nrange_deg = 0"), "metrics.range_deg:"),
+    (_STUDY.replace("grid = 9", "grid = 9\nrange_deg = -90"), "metrics.range_deg:"),
+    (_STUDY.replace("grid = 9", "grid = 9\nrange_deg = 1e6"), "metrics.range_deg:"),
+    (_STUDY.replace("grid = 9", "grid = 9\nf_min = 80.0\nf_max = 60.0"), "metrics.f_min: must be below"),
+    (_STUDY.replace("grid = 9", "grid = 9\nomega = -1.0"), "metrics.omega:"),
+    (_STUDY.replace("values = [200.0, 400.0]", 'values = [200.0, 400.0]\nper_joint = "yes"'), "parameters[0].per_joint:"),
+    (_STUDY.replace("values = [200.0, 400.0]", 'values = [200.0, "a"]'), "parameters[0].values[1]:"),
+    (_STUDY + '[[parameters]]\nname = "k_left"\nvalues = [1.0]\n', "parameters[1].name: 'k_left' is given twice"),
+    (_STUDY.replace('names = ["workspace_share"]', 'names = ["workspace_share", "workspace_share"]'),
+     "metrics.names: 'workspace_share' is given twice"),
+    (b"name = \"t\xff\"\n", "not UTF-8"),
+])
+def test_a_malformed_study_file_is_refused_at_load_by_its_field(tmp_path, capsys, text, field):
+    """Each class of malformed study file found by the fuzzing: `xjoint study` exits 2 with the
+    field's path in the message, before any design runs (not 70, "internal error")."""
+    from xjoint import cli
+
+    path = tmp_path / "s.toml"
+    path.write_bytes(text if isinstance(text, bytes) else text.encode())
+    assert cli.main(["study", str(path), "-o", str(tmp_path / "out")]) == 2
+    err = capsys.readouterr().err
+    assert field in err and "internal error" not in err, err
+    assert not (tmp_path / "out").exists() or not any((tmp_path / "out").iterdir())
+
+
+@pytest.mark.parametrize("argv, field", [
+    (["study", "{study}", "--workers", "-1"], "workers: expected an integer >= 1"),
+    (["optimize", "{lhs}", "--objective", "workspace_share:max", "--workers", "-2"], "workers: expected an integer >= 1"),
+    (["optimize", "{lhs}", "--objective", "workspace_share:max", "--maxiter", "-1"], "maxiter: expected an integer >= 1"),
+    (["optimize", "{lhs}", "--objective", "workspace_share:max", "--seed", "-1"], "seed: expected an integer >= 0"),
+    (["study", "{study}", "--scheduler", "tcp://127.0.0.1:9"], "scheduler: cannot reach"),
+])
+def test_bad_cluster_options_are_refused_by_name_without_hanging(tmp_path, capsys, argv, field):
+    """--workers -1 used to hang, an unreachable scheduler waited 30 s without a word."""
+    from xjoint import cli
+
+    (tmp_path / "s.toml").write_text(_STUDY)
+    (tmp_path / "l.toml").write_text(_LHS)
+    argv = [a.format(study=tmp_path / "s.toml", lhs=tmp_path / "l.toml") for a in argv] + ["-o", str(tmp_path / "out")]
+    assert cli.main(argv) == 2
+    err = capsys.readouterr().err
+    assert field in err, err
+
+
+def test_a_robot_file_that_is_not_a_path_or_not_a_regular_file_is_refused(tmp_path):
+    """An integer was taken by open() for a file descriptor (read and closed); a FIFO blocked."""
+    import os
+
+    with pytest.raises(xjoint.XjointError, match="expected a path"):
+        xjoint.Robot.from_toml(5)  # type: ignore[arg-type]
+    fifo = tmp_path / "robot.toml"
+    os.mkfifo(fifo)
+    with pytest.raises(xjoint.XjointError, match="not a regular file"):
+        xjoint.Robot.from_toml(fifo)
+    from xjoint import scenario
+    with pytest.raises(scenario.ScenarioError, match="not a regular file"):
+        scenario.load(str(fifo))
+    (tmp_path / "latin1.toml").write_bytes(b'[robot]\npreset = "2j2c\xe9"\n')
+    with pytest.raises(scenario.ScenarioError, match="not UTF-8"):
+        scenario.load(str(tmp_path / "latin1.toml"))

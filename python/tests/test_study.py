@@ -99,7 +99,7 @@ def test_study_files_and_errors(tmp_path):
     assert len(designs) == 4 and all(200.0 <= d["k_left"] <= 600.0 for d in designs)
     with pytest.raises(study.StudyError, match="parameters\\[0\\].name: 'spring'"):
         study.Study(robot="2j2c", parameters=[study.Parameter("spring", values=[1.0])], metrics=["workspace_share"])
-    with pytest.raises(study.StudyError, match="metrics: unknown 'speed'"):
+    with pytest.raises(study.StudyError, match="metrics.names: unknown 'speed'"):
         study.Study(robot="2j2c", parameters=[], metrics=["speed"])
     rows = [{"design": "a", "x": 1.0, "y": 1.0, "error": None}, {"design": "b", "x": 2.0, "y": 0.5, "error": None},
             {"design": "c", "x": 0.5, "y": 0.5, "error": None}]

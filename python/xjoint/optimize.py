@@ -265,6 +265,10 @@ def optimize(study: Study, objective: tuple[str, str], *, constraints: Sequence[
     dashboard address and a line per generation (the initial population is generation 1)."""
     from scipy.optimize import differential_evolution
 
+    for name, value, low in (("maxiter", maxiter, 1), ("popsize", popsize, 1), ("seed", seed, 0), ("batch", batch, 1)):
+        _study._integer(name, value, low)
+    if isinstance(tol, bool) or not isinstance(tol, (int, float)) or not tol > 0.0:
+        raise StudyError(f"tol: expected a number > 0, got {tol!r}")
     checked = _check(study, objective, constraints)
     variables = _variables(study.parameters)
     bounds = [(float(p.low), float(p.high)) for p in variables]  # type: ignore[arg-type]

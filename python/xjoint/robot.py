@@ -118,7 +118,13 @@ class PulleyContact:
 
 
 def read_description(path: str | os.PathLike[str]) -> str:
-    """The text of a robot description file, or an error saying why it cannot be read as text."""
+    """The text of a robot description file, or an error saying why it cannot be read as text
+    (a path that is not a string or a path object, such as an integer that ``open`` would take
+    for a file descriptor, and a device or a FIFO, which would block, are refused)."""
+    if not isinstance(path, (str, os.PathLike)):
+        raise XjointError(f"robot file: expected a path (str or os.PathLike), got {type(path).__name__} {path!r}")
+    if os.path.exists(path) and not os.path.isfile(path):
+        raise XjointError(f"could not read robot description '{path}': not a regular file")
     try:
         with open(path, encoding="utf-8") as f:
             return f.read()

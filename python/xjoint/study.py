@@ -25,6 +25,7 @@ import contextlib
 import hashlib
 import itertools
 import json
+import math
 import os
 import time
 import tomllib
@@ -243,6 +244,54 @@ METRICS: dict[str, Callable[[Robot, dict[str, Any], dict[str, Any]], Any]] = {
 }
 
 
+def _number(field: str, value: Any) -> float:
+    """A finite number (not a bool), else an error naming the field."""
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+        raise StudyError(f"{field}: expected a finite number, got {value!r}")
+    return float(value)
+
+
+def _integer(field: str, value: Any, low: int) -> int:
+    """An integer >= low (not a bool, not 2.5), else an error naming the field."""
+    if isinstance(value, bool) or not isinstance(value, int) or value < low:
+        raise StudyError(f"{field}: expected an integer >= {low}, got {value!r}")
+    return value
+
+
+def _check_settings(settings: dict[str, Any]) -> None:
+    """The metric settings checked once at load, each by its field (``metrics.<key>``), instead
+    of failing in every design's row."""
+    def numbers(key: str, count: int | None) -> None:
+        v = settings[key]
+        if isinstance(v, (str, bytes)) or not isinstance(v, Sequence) or (count is not None and len(v) != count):
+            raise StudyError(f"metrics.{key}: expected {count or 'a list of'} numbers, got {v!r}")
+        for i, x in enumerate(v):
+            _number(f"metrics.{key}[{i}]", x)
+
+    _integer("metrics.grid", settings["grid"], 2)
+    range_deg = _number("metrics.range_deg", settings["range_deg"])
+    if not 0.0 < range_deg <= 180.0:
+        raise StudyError(f"metrics.range_deg: each axis spans [-range_deg, range_deg]: expected 0 < range_deg <= 180, "
+                         f"got {range_deg}")
+    for key in ("f_min", "f_max"):
+        if settings[key] is not None and _number(f"metrics.{key}", settings[key]) < 0.0:
+            raise StudyError(f"metrics.{key}: a tension bound must be >= 0 N, got {settings[key]}")
+    if settings["f_min"] is not None and settings["f_max"] is not None and not settings["f_min"] < settings["f_max"]:
+        raise StudyError(f"metrics.f_min: must be below metrics.f_max, got f_min = {settings['f_min']}, "
+                         f"f_max = {settings['f_max']}")
+    if settings["force_box"] is not None:
+        numbers("force_box", 2)
+    if not isinstance(settings["outputs"], str) or not settings["outputs"]:
+        raise StudyError(f"metrics.outputs: expected 'auto' or controlled coordinates such as 'xy', got {settings['outputs']!r}")
+    if not _number("metrics.omega", settings["omega"]) > 0.0:
+        raise StudyError(f"metrics.omega: must be > 0, got {settings['omega']}")
+    numbers("motion", 3)
+    if settings["motion_start_deg"] is not None:
+        numbers("motion_start_deg", None)
+    if not _number("metrics.motion_duration", settings["motion_duration"]) > 0.0:
+        raise StudyError(f"metrics.motion_duration: must be > 0 s, got {settings['motion_duration']}")
+
+
 @dataclass(frozen=True)
 class Parameter:
     """A design parameter: a :meth:`xjoint.Robot.replaceable` key, with explicit ``values``,
@@ -279,25 +328,57 @@ class Study:
     :meth:`xjoint.Robot.with_cables`); see :func:`generated_routings`."""
 
     def __post_init__(self) -> None:
+        if not isinstance(self.robot, (str, os.PathLike)) or not str(self.robot):
+            raise StudyError(f"robot: expected a preset name or the path of a robot file, got {self.robot!r}")
+        if isinstance(self.metrics, str) or not isinstance(self.metrics, Sequence) or not self.metrics:
+            raise StudyError(f"metrics.names: expected a list of metric names, got {self.metrics!r}")
         unknown = [m for m in self.metrics if m not in METRICS]
         if unknown:
-            raise StudyError(f"metrics: unknown {unknown[0]!r}; known: {', '.join(METRICS)}")
+            raise StudyError(f"metrics.names: unknown {unknown[0]!r}; known: {', '.join(METRICS)}")
+        twice = sorted({m for m in self.metrics if list(self.metrics).count(m) > 1})
+        if twice:
+            raise StudyError(f"metrics.names: {twice[0]!r} is given twice")
+        if not isinstance(self.settings, dict):
+            raise StudyError(f"metrics: expected a table of settings, got {self.settings!r}")
         bad = sorted(set(self.settings) - set(DEFAULT_SETTINGS))
         if bad:
             raise StudyError(f"metrics.{bad[0]}: unknown setting; known: {', '.join(DEFAULT_SETTINGS)}")
         if self.sampling not in ("grid", "lhs", "sobol"):
             raise StudyError(f"sampling.method: expected 'grid', 'lhs' or 'sobol', got {self.sampling!r}")
+        _integer("sampling.samples", self.samples, 1)
+        _integer("sampling.seed", self.seed, 0)
         known = set(Robot.replaceable())
+        names: set[str] = set()
         for k, p in enumerate(self.parameters):
+            where = f"parameters[{k}]"
+            if not isinstance(p, Parameter):
+                raise StudyError(f"{where}: expected a parameter (name with values, or low and high), got {p!r}")
             if p.name not in known:
-                raise StudyError(f"parameters[{k}].name: {p.name!r} is not a replaceable parameter; "
+                raise StudyError(f"{where}.name: {p.name!r} is not a replaceable parameter; "
                                  f"known: {', '.join(sorted(known))}")
-            if p.values is None and (p.low is None or p.high is None):
-                raise StudyError(f"parameters[{k}]: give values, or low and high")
+            if p.name in names:
+                raise StudyError(f"{where}.name: {p.name!r} is given twice (one [[parameters]] block per parameter)")
+            names.add(p.name)
+            if not isinstance(p.per_joint, bool):
+                raise StudyError(f"{where}.per_joint: expected true or false, got {p.per_joint!r}")
+            if p.values is not None:
+                if isinstance(p.values, (str, bytes)) or not isinstance(p.values, Sequence) or not p.values:
+                    raise StudyError(f"{where}.values: expected a list of numbers, got {p.values!r}")
+                for i, v in enumerate(p.values):
+                    _number(f"{where}.values[{i}]", v)
+            elif p.low is None or p.high is None:
+                raise StudyError(f"{where}: give values, or low and high")
+            else:
+                low, high = _number(f"{where}.low", p.low), _number(f"{where}.high", p.high)
+                if not low < high:
+                    raise StudyError(f"{where}: low must be below high, got low = {low}, high = {high}")
+                _integer(f"{where}.count", p.count, 1)
         for k, r in enumerate(self.routings):
             if not isinstance(r, dict) or not ({"strategy", "split"} == set(r) or {"name", "cables"} == set(r)):
                 raise StudyError(f"routings[{k}]: give strategy and split, or name and cables; got {r!r}")
-        object.__setattr__(self, "settings", {**DEFAULT_SETTINGS, **self.settings})
+        settings = {**DEFAULT_SETTINGS, **self.settings}
+        _check_settings(settings)
+        object.__setattr__(self, "settings", settings)
 
     def base(self) -> Robot:
         if os.path.exists(self.robot):
@@ -528,6 +609,10 @@ def _workers_ignore_ctrl_c() -> Iterator[None]:
         signal.signal(signal.SIGINT, previous)
 
 
+#: How long a client waits for an existing scheduler [s] before saying it cannot reach it.
+SCHEDULER_TIMEOUT = 10
+
+
 @contextlib.contextmanager
 def dask_client(scheduler: str | None, workers: int | None) -> Iterator[Any]:
     """A Dask client of the cluster at ``scheduler`` ("tcp://host:8786"), else of a new
@@ -535,6 +620,8 @@ def dask_client(scheduler: str | None, workers: int | None) -> Iterator[Any]:
     one thread each; closed (and the local cluster with it) on leaving."""
     from distributed import Client, LocalCluster
 
+    if workers is not None:
+        _integer("workers", workers, 1)
     cluster = None
     if scheduler is None:
         with _workers_ignore_ctrl_c():
@@ -542,7 +629,13 @@ def dask_client(scheduler: str | None, workers: int | None) -> Iterator[Any]:
                                    dashboard_address=":0")
         client = Client(cluster)
     else:
-        client = Client(scheduler)
+        if workers is not None:
+            raise StudyError("workers: give workers for a local cluster, or the scheduler of an existing one, not both")
+        try:
+            client = Client(scheduler, timeout=SCHEDULER_TIMEOUT)
+        except (OSError, TimeoutError, ValueError) as e:
+            raise StudyError(f"scheduler: cannot reach {scheduler!r} within {SCHEDULER_TIMEOUT} s "
+                             f"({type(e).__name__}: {e})") from None
     try:
         yield client
     finally:
@@ -559,8 +652,8 @@ def run(study: Study, output: str, *, scheduler: str | None = None, workers: int
     of one thread each. Designs already stored in ``output`` are not evaluated again.
     ``chunks`` > 1 splits each design's maps into that many tasks (for studies of few designs
     with large maps: the values are the same)."""
-    if not isinstance(chunks, int) or chunks < 1:
-        raise StudyError(f"chunks: must be an integer >= 1, got {chunks!r}")
+    _integer("chunks", chunks, 1)
+    _integer("batch", batch, 1)
     os.makedirs(output, exist_ok=True)
     base = study.base()  # a Robot: each task gets it pickled (its validated description, no TOML text)
     metrics, settings = list(study.metrics), dict(study.settings)
@@ -596,11 +689,25 @@ def run(study: Study, output: str, *, scheduler: str | None = None, workers: int
     return StudyRun(rows=read_results(output), evaluated=len(todo), dashboard=dashboard)
 
 
+def _tables(data: dict[str, Any], key: str) -> list[dict[str, Any]]:
+    """An array of tables (``[[key]]``), else an error naming the key."""
+    items = data.get(key, [])
+    if not isinstance(items, list) or not all(isinstance(t, dict) for t in items):
+        raise StudyError(f"{key}: expected an array of tables ([[{key}]] blocks), got {items!r}")
+    return items
+
+
 def load(path: str) -> Study:
     """A study from its TOML file (see ``examples/studies/``)."""
+    if not isinstance(path, (str, os.PathLike)):
+        raise StudyError(f"study: expected a path (str or os.PathLike), got {type(path).__name__} {path!r}")
+    if os.path.exists(path) and not os.path.isfile(path):
+        raise StudyError(f"{path}: not a regular file")
     try:
         with open(path, "rb") as fh:
             data = tomllib.load(fh)
+    except UnicodeDecodeError as e:
+        raise StudyError(f"{path}: not UTF-8 text ({e.reason} at byte {e.start})") from None
     except (OSError, tomllib.TOMLDecodeError) as e:
         raise StudyError(f"{path}: {e}") from None
     known = {"name", "robot", "parameters", "metrics", "sampling", "routing", "routings"}
@@ -610,20 +717,26 @@ def load(path: str) -> Study:
     if "robot" not in data:
         raise StudyError("robot: missing: a preset name or a robot file")
     robot = data["robot"]
-    if isinstance(robot, str) and robot.endswith(".toml") and not os.path.isabs(robot):
+    if not isinstance(robot, str):
+        raise StudyError(f"robot: expected a preset name or a robot file in quotes, got {robot!r}")
+    if robot.endswith(".toml") and not os.path.isabs(robot):
         robot = os.path.join(os.path.dirname(os.path.abspath(path)), robot)
     parameters = []
-    for k, p in enumerate(data.get("parameters", [])):
+    for k, p in enumerate(_tables(data, "parameters")):
         try:
             parameters.append(Parameter(**p))
         except TypeError as e:
             raise StudyError(f"parameters[{k}]: {e}") from None
+    if not isinstance(data.get("metrics", {}), dict):
+        raise StudyError(f"metrics: expected a table ([metrics] with names = [...]), got {data['metrics']!r}")
     metrics = dict(data.get("metrics", {}))
     names = metrics.pop("names", None)
     if not names:
         raise StudyError("metrics.names: give the metrics to compute")
-    routings = [dict(r) for r in data.get("routings", [])]
+    routings = [dict(r) for r in _tables(data, "routings")]
     if "routing" in data:
+        if not isinstance(data["routing"], dict):
+            raise StudyError(f"routing: expected a table ([routing]), got {data['routing']!r}")
         spec = dict(data["routing"])
         extra = sorted(set(spec) - {"strategies", "groups", "min_size", "joints", "splits"})
         if extra:
@@ -632,15 +745,18 @@ def load(path: str) -> Study:
             raise StudyError("routing: give strategies, and groups (with min_size, joints) or splits")
         joints = spec.get("joints", Study(robot=robot, parameters=[], metrics=["rest_pose_max_deg"]).base().n_joints)
         for n in (joints if isinstance(joints, list) else [joints]):  # one count, or several
-            routings += generated_routings(spec["strategies"], int(n), int(spec.get("groups", 1)),
-                                           int(spec.get("min_size", 1)), spec.get("splits"))
+            routings += generated_routings(spec["strategies"], _integer("routing.joints", n, 1),
+                                           _integer("routing.groups", spec.get("groups", 1), 1),
+                                           _integer("routing.min_size", spec.get("min_size", 1), 1), spec.get("splits"))
+    if not isinstance(data.get("sampling", {}), dict):
+        raise StudyError(f"sampling: expected a table ([sampling]), got {data['sampling']!r}")
     sampling = dict(data.get("sampling", {}))
     extra = sorted(set(sampling) - {"method", "samples", "seed"})
     if extra:
         raise StudyError(f"sampling.{extra[0]}: unknown key")
     return Study(robot=robot, parameters=parameters, metrics=names, settings=metrics,
-                 sampling=sampling.get("method", "grid"), samples=int(sampling.get("samples", 16)),
-                 seed=int(sampling.get("seed", 0)), name=str(data.get("name", os.path.splitext(os.path.basename(path))[0])),
+                 sampling=sampling.get("method", "grid"), samples=sampling.get("samples", 16),
+                 seed=sampling.get("seed", 0), name=str(data.get("name", os.path.splitext(os.path.basename(path))[0])),
                  routings=routings)
 
 
