@@ -351,3 +351,33 @@ def test_a_robot_file_that_is_not_a_path_or_not_a_regular_file_is_refused(tmp_pa
     (tmp_path / "latin1.toml").write_bytes(b'[robot]\npreset = "2j2c\xe9"\n')
     with pytest.raises(scenario.ScenarioError, match="not UTF-8"):
         scenario.load(str(tmp_path / "latin1.toml"))
+
+
+def test_command_line_numbers_and_files_of_the_wrong_kind_are_bad_input_not_internal_errors(tmp_path, capsys):
+    """Non-numbers and non-finite numbers in options, a run viewed with outputs it does not
+    have, a UTF-16 identification file: exit 2 naming the option or the file (they were
+    exit 70, "internal error")."""
+    from xjoint import cli
+
+    run = tmp_path / "run"
+    examples = pathlib.Path(__file__).resolve().parents[2] / "examples"
+    assert cli.main(["simulate", str(examples / "seed001-fig8-2j2c.toml"), "-o", str(run)]) == 0
+    csv = sorted(run.glob("*.csv"))[0]
+    (tmp_path / "u16.csv").write_bytes(csv.read_text().encode("utf-16"))
+    (tmp_path / "s.toml").write_text(_LHS)
+    cases = [
+        (["equilibrium", "2j2c", "--joint-deg", "0=abc"], "--joint-deg: expected I=DEG, got 'abc'"),
+        (["equilibrium", "2j2c", "--x", "nan"], "--x: expected a finite number"),
+        (["workspace", "3x-fully-actuated", "--force-box", "1,x", "--grid", "3"], "--force-box: expected numbers"),
+        (["optimize", str(tmp_path / "s.toml"), "--objective", "workspace_share:max", "--constraint", "rest_pose_max_deg>=1e",
+          "-o", str(tmp_path / "o")], "--constraint: expected METRIC>=VALUE"),
+        (["view", str(csv), "--robot", "2j2c", "--outputs", "xyg", "-o", str(tmp_path / "v.html")], "outputs: 'xyg' names 3"),
+        (["identify", "2j2c", str(tmp_path / "u16.csv")], "not UTF-8"),
+    ]
+    for argv, message in cases:
+        try:
+            code = cli.main(argv)
+        except SystemExit as e:  # argparse's own refusal of an option's type: exit 2 too
+            code = e.code
+        err = capsys.readouterr().err
+        assert code == 2 and message in err and "internal error" not in err, (argv, code, err)

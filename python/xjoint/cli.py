@@ -166,7 +166,8 @@ def _target_from_args(args: argparse.Namespace) -> dict[str, float]:
             index, sep, value = item.partition("=")
             if not sep or not index.strip().isdigit():
                 raise XjointError(f"--{prefix.replace('alpha', 'joint')}-deg: expected I=DEG, got {item!r}")
-            target[f"{prefix}{int(index)}"] = float(np.radians(float(value)))
+            option_name = f"--{prefix.replace('alpha', 'joint')}-deg"
+            target[f"{prefix}{int(index)}"] = float(np.radians(_option_number(option_name, value, "I=DEG")))
     if not target:
         raise XjointError("give a target: --x, --y, --gamma-deg, --joint-deg I=DEG or --reduced-deg I=DEG")
     return target
@@ -234,11 +235,10 @@ def _workspace_command(args: argparse.Namespace) -> None:
     axis = np.linspace(-args.range_deg, args.range_deg, args.grid)
     forces = None
     if args.force_box is not None:
-        try:
-            f_x, f_y = (float(v) for v in args.force_box.split(","))
-        except ValueError:
-            raise XjointError(f"--force-box: expected FX,FY in N, got {args.force_box!r}") from None
-        forces = box_forces(f_x, f_y)
+        values = parse_numbers("--force-box", args.force_box)
+        if len(values) != 2:
+            raise XjointError(f"--force-box: expected FX,FY in N, got {args.force_box!r}")
+        forces = box_forces(values[0], values[1])
     ws = feasible_workspace(robot, axes=[np.radians(axis)] * n_axes, f_min=args.f_min, f_max=args.f_max, forces=forces)
     os.makedirs(args.output, exist_ok=True)
     stem = os.path.join(args.output, f"{robot.name}-{ws.kind}")
@@ -280,7 +280,7 @@ def _optimize_command(args: argparse.Namespace) -> None:
         m = re.fullmatch(r"\s*(\w+)\s*(>=|<=)\s*([-+0-9.eE]+)\s*", text)
         if m is None:
             raise study.StudyError(f"--constraint: expected METRIC>=VALUE or METRIC<=VALUE, got {text!r}")
-        constraints.append((m.group(1), m.group(2), float(m.group(3))))
+        constraints.append((m.group(1), m.group(2), _option_number("--constraint", m.group(3), "METRIC>=VALUE or METRIC<=VALUE")))
     result = optimize(s, (name, sense), constraints=constraints, output=args.output, scheduler=args.scheduler,
                       workers=args.workers, maxiter=args.maxiter, popsize=args.popsize, seed=args.seed, progress=True)
     print(f"optimize {s.name}: {len(result.history)} designs ({result.evaluated} evaluated now, {result.reused} stored)")
@@ -408,6 +408,28 @@ def _export_mjcf_command(args: argparse.Namespace) -> None:
     print(f"wrote {args.output}{loaded}")
 
 
+def _finite(text: str) -> float:
+    """An argparse type: a finite number (argparse's float takes "nan" and "inf")."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+    if not np.isfinite(value):
+        raise argparse.ArgumentTypeError(f"expected a finite number, got {text!r}")
+    return value
+
+
+def _option_number(option: str, text: str, what: str) -> float:
+    """A finite number in the text of ``option`` (``what`` says what was expected), or an error naming it."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise XjointError(f"{option}: expected {what}, got {text!r}") from None
+    if not np.isfinite(value):
+        raise XjointError(f"{option}: expected {what} (a finite number), got {text!r}")
+    return value
+
+
 def _timestep(text: str) -> float:
     """An argparse type: a positive, finite time step [s]."""
     try:
@@ -433,13 +455,13 @@ def _add_model_commands(sub: Any) -> None:
     p_rest.add_argument("--start-deg", default=None, help="start angles in degrees (default straight)")
     p_eq = sub.add_parser("equilibrium", help="static equilibrium with minimum tension for a target")
     p_eq.add_argument("robot")
-    p_eq.add_argument("--x", type=float, help="end-effector x [m]")
-    p_eq.add_argument("--y", type=float, help="end-effector y [m]")
-    p_eq.add_argument("--gamma-deg", type=float, help="end-effector orientation [deg]")
+    p_eq.add_argument("--x", type=_finite, help="end-effector x [m]")
+    p_eq.add_argument("--y", type=_finite, help="end-effector y [m]")
+    p_eq.add_argument("--gamma-deg", type=_finite, help="end-effector orientation [deg]")
     p_eq.add_argument("--joint-deg", action="append", default=[], metavar="I=DEG", help="joint I (0-based) angle, repeatable")
     p_eq.add_argument("--reduced-deg", action="append", default=[], metavar="I=DEG",
                       help="reduced angle of metamodule I, repeatable")
-    p_eq.add_argument("--f-min", type=float, default=10.0, help="lowest tension [N] (default 10)")
+    p_eq.add_argument("--f-min", type=_finite, default=10.0, help="lowest tension [N] (default 10)")
     p_eq.add_argument("--f-ext", default=None, help="end-effector force 'fx,fy' [N]")
     p_eq.add_argument("--plot", default=None, help="draw the pose into this picture file")
 
@@ -452,18 +474,18 @@ def _add_analysis_commands(sub: Any) -> None:
                       help="task-space CTC, PCTC, or the admittance on PCTC in cobot mode, K_d = 0 (seed 000 Fig. 8)")
     p_st.add_argument("--outputs", default="xy", help="controlled coordinates among x, y, g (default xy)")
     p_st.add_argument("--grid", type=_grid_points, default=181, help="points per reduced angle over [-90, 90] deg (default 181)")
-    p_st.add_argument("--omega", type=float, default=None, help="gain [rad/s] (default: the controller's)")
-    p_st.add_argument("--f-min", type=float, default=None, help="lowest tension [N] (default: the controller's)")
-    p_st.add_argument("--m-d", type=float, default=None, help="cobot: desired inertia M_d (default: Admittance.cobot's, 2)")
-    p_st.add_argument("--d-d", type=float, default=None, help="cobot: desired damping D_d (default: Admittance.cobot's, 40)")
+    p_st.add_argument("--omega", type=_finite, default=None, help="gain [rad/s] (default: the controller's)")
+    p_st.add_argument("--f-min", type=_finite, default=None, help="lowest tension [N] (default: the controller's)")
+    p_st.add_argument("--m-d", type=_finite, default=None, help="cobot: desired inertia M_d (default: Admittance.cobot's, 2)")
+    p_st.add_argument("--d-d", type=_finite, default=None, help="cobot: desired damping D_d (default: Admittance.cobot's, 40)")
     p_st.add_argument("--quiet", action="store_true", help="no progress bar")
     p_st.add_argument("-o", "--output", default="stability", help="output folder")
     p_ws = sub.add_parser("workspace", help="wrench-feasible (fully actuated) or tension-feasible workspace of a robot")
     p_ws.add_argument("robot")
     p_ws.add_argument("--grid", type=_grid_points, default=61, help="points per axis (joints, or reduced angles; default 61)")
-    p_ws.add_argument("--range-deg", type=float, default=90.0, help="each axis over [-R, R] deg (default 90)")
-    p_ws.add_argument("--f-min", type=float, default=10.0, help="lowest tension [N] (default 10)")
-    p_ws.add_argument("--f-max", type=float, default=100.0, help="highest tension [N] (default 100)")
+    p_ws.add_argument("--range-deg", type=_finite, default=90.0, help="each axis over [-R, R] deg (default 90)")
+    p_ws.add_argument("--f-min", type=_finite, default=10.0, help="lowest tension [N] (default 10)")
+    p_ws.add_argument("--f-max", type=_finite, default=100.0, help="highest tension [N] (default 100)")
     p_ws.add_argument("--force-box", default=None, help="FX,FY: hold every end-effector force of the box +-FX, +-FY [N]")
     p_ws.add_argument("-o", "--output", default="workspace", help="output folder")
 
@@ -497,7 +519,7 @@ def _add_run_commands(sub: Any) -> None:
     p_id.add_argument("robot")
     p_id.add_argument("data", help="CSV with columns t, theta0.., f0.. (and alpha0..), e.g. from xjoint simulate")
     p_id.add_argument("--camera", default=None, help="CSV with the camera's t, alpha0.. (default: the alpha columns of DATA)")
-    p_id.add_argument("--cutoff-hz", type=float, default=None, help="low-pass cutoff [Hz] (default 3)")
+    p_id.add_argument("--cutoff-hz", type=_finite, default=None, help="low-pass cutoff [Hz] (default 3)")
     p_id.add_argument("-o", "--output", default="identification.json", help="JSON file of the results")
     p_mj = sub.add_parser("export-mjcf", help="the robot as a MuJoCo model (MJCF): bars, loop constraints, springs, cables")
     p_mj.add_argument("robot", help="preset name (planar or spatial) or path of a .toml description")
@@ -523,7 +545,7 @@ def _add_run_commands(sub: Any) -> None:
     p_view.add_argument("source", help="RUN.csv (written by xjoint simulate) or SCENARIO.toml")
     p_view.add_argument("--robot", default=None, help="the robot of a CSV: a preset name or a .toml file")
     p_view.add_argument("--outputs", default="", help="the controlled coordinates of the CSV's q_d columns (e.g. xy)")
-    p_view.add_argument("--wall", default=None, type=float, metavar="X", help="draw a wall at x = X [m] (a CSV)")
+    p_view.add_argument("--wall", default=None, type=_finite, metavar="X", help="draw a wall at x = X [m] (a CSV)")
     p_view.add_argument("--gif", action="store_true", help="also an animated GIF of the robot beside each player")
     p_view.add_argument("-o", "--output", default=None,
                         help="the HTML file (a CSV; default RUN.html) or the folder (a scenario; default view/)")

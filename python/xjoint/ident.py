@@ -124,15 +124,18 @@ def read_csv(path: str, n_cables: int, n_joints: int, camera: str | None = None)
     come from ``camera`` if given, else from the ``alpha`` columns of the same file."""
 
     def table(file: str) -> dict[str, Array]:
-        with open(file, encoding="utf-8") as fh:
-            names = [n.strip().strip('"') for n in fh.readline().strip().split(",")]
+        try:
+            with open(file, encoding="utf-8") as fh:
+                names = [n.strip().strip('"') for n in fh.readline().strip().split(",")]
+        except UnicodeDecodeError as e:
+            raise IdentificationError(f"{file}: not UTF-8 text ({e.reason} at byte {e.start})") from None
         import warnings
 
         try:
             with warnings.catch_warnings():
                 warnings.simplefilter("ignore", UserWarning)  # an empty table: said below
                 values = np.loadtxt(file, delimiter=",", skiprows=1, ndmin=2)
-        except ValueError as e:
+        except (ValueError, UnicodeDecodeError) as e:
             raise IdentificationError(f"{file}: not a table of numbers after its header line ({e})") from None
         if values.size == 0:
             raise IdentificationError(f"{file}: no rows of data after its header line")

@@ -21,6 +21,7 @@ from typing import Any
 
 import numpy as np
 
+from .errors import PythonLayerError
 from .plots.robot import _zigzag, cable_paths
 from .robot import Robot
 
@@ -57,9 +58,12 @@ class Track:
     def read_csv(cls, path: str, robot: Robot, outputs: str = "") -> Track:
         """From a CSV of ``xjoint simulate`` (:meth:`xjoint.SimResult.to_csv`); ``outputs``: the
         controlled coordinates of its ``q_d`` columns (guessed from their number when left out)."""
-        with open(path) as f:
-            names = f.readline().strip().split(",")
-        table = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
+        try:
+            with open(path, encoding="utf-8") as f:
+                names = f.readline().strip().split(",")
+            table = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
+        except (UnicodeDecodeError, ValueError) as e:
+            raise PythonLayerError(f"{path}: not a CSV of numbers written by xjoint simulate ({e})") from None
 
         def cols(prefix: str, count: int | None = None) -> np.ndarray:
             idx = [i for i, n in enumerate(names) if n.startswith(prefix) and n[len(prefix):].isdigit()]
@@ -67,13 +71,18 @@ class Track:
 
         missing = [n for n in ("t", "x", "y", "f_ext_x", "f_ext_y") if n not in names]
         if missing:
-            raise ValueError(f"{path}: not a run of xjoint simulate (no column {missing[0]!r})")
+            raise PythonLayerError(f"{path}: not a run of xjoint simulate (no column {missing[0]!r})")
+        if len(table) == 0 or table.shape[1] != len(names):
+            raise PythonLayerError(f"{path}: {len(table)} rows of {table.shape[1]} values under {len(names)} column names")
         alpha = cols("alpha", robot.n_joints)
         if alpha.shape[1] != robot.n_joints:
-            raise ValueError(f"{path}: {alpha.shape[1]} joint-angle columns, the robot {robot.name} has {robot.n_joints}")
+            raise PythonLayerError(f"{path}: {alpha.shape[1]} joint-angle columns, the robot {robot.name} has {robot.n_joints}")
         q_d = cols("q_d")
         if not outputs:
             outputs = {1: "x", 2: "xy", 3: "xyg"}.get(q_d.shape[1], "")
+        elif len(outputs) != q_d.shape[1]:
+            raise PythonLayerError(f"outputs: {outputs!r} names {len(outputs)} coordinates, the run {path} has "
+                                   f"{q_d.shape[1]} reference column(s) q_d", field="outputs")
         t = table[:, names.index("t")]
         ee = table[:, [names.index("x"), names.index("y")]]
         f_ext = table[:, [names.index("f_ext_x"), names.index("f_ext_y")]]
