@@ -204,7 +204,44 @@ impl Robot {
             ));
         }
         let n = check_counts(&spec)?;
-        Self::compile(spec, &vec![0.0; n])
+        let robot = Self::compile(spec, &vec![0.0; n])?;
+        robot.check_finite_model()?;
+        Ok(robot)
+    }
+
+    /// Every quantity of the model finite at the straight pose and at +-60 degrees: each
+    /// parameter is finite, but magnitudes such as `diagonal_length = 1e300` overflow the
+    /// model's squares and products (an end effector at [nan, inf]); refused here, once, by
+    /// the quantity that overflows, rather than later by whatever meets the NaN.
+    fn check_finite_model(&self) -> Result<()> {
+        let mut data = self.create_data();
+        let overflow = "a parameter's magnitude overflows the model (lengths in m, masses in kg, stiffnesses in N m/rad: \
+                        check the description's values)";
+        for angle in [0.0, 60f64.to_radians(), -60f64.to_radians()] {
+            if let Err(e) = self.evaluate(&mut data, &vec![angle; self.n_joints], &vec![1.0; self.n_joints]) {
+                return Err(Error::invalid("robot", format!("{e}: {overflow}")));
+            }
+            let quantities: [(&str, &[f64]); 8] = [
+                ("the mass matrix", data.mass.as_slice()),
+                ("the Coriolis and gravity terms", data.bias.as_slice()),
+                ("the potential's gradient (gravity, springs)", data.potential_gradient.as_slice()),
+                ("the friction", data.friction.as_slice()),
+                ("the cable lengths", data.lengths.as_slice()),
+                ("the cable matrix Z", data.z.as_slice()),
+                ("the end effector", data.ee.as_slice()),
+                ("the Jacobian", data.jacobian.as_slice()),
+            ];
+            if let Some((name, _)) = quantities.iter().find(|(_, v)| !v.iter().all(|x| x.is_finite())) {
+                return Err(Error::invalid(
+                    "robot",
+                    format!(
+                        "{name} is not finite at alpha = {:.0} deg for every joint: a parameter's magnitude overflows                          the model (lengths in m, masses in kg, stiffnesses in N m/rad: check the description's values)",
+                        angle.to_degrees()
+                    ),
+                ));
+            }
+        }
+        Ok(())
     }
 
     /// The validation and compilation of [`Robot::from_spec`] for joints bending in planes at
@@ -726,7 +763,16 @@ impl Robot {
         self.elasticity.as_ref()
     }
 
+    /// Joint angles given to the model: n finite values in (-pi, pi), the range of an X-joint
+    /// (at +-pi its bars fold onto each other; beyond, the formulas would repeat themselves).
     pub(crate) fn check_alpha(&self, alpha: &[f64]) -> Result<()> {
-        crate::error::check_vector("alpha", alpha, self.n_joints)
+        crate::error::check_vector("alpha", alpha, self.n_joints)?;
+        match alpha.iter().position(|a| a.abs() >= std::f64::consts::PI) {
+            Some(i) => Err(Error::input(
+                format!("alpha[{i}]"),
+                format!("an X-joint's angle is in (-pi, pi) rad, got {} rad ({:.1} deg)", alpha[i], alpha[i].to_degrees()),
+            )),
+            None => Ok(()),
+        }
     }
 }

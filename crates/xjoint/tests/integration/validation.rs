@@ -190,3 +190,24 @@ fn an_array_is_not_a_table() {
     let message = xjoint::SpatialRobot::from_toml_str(&edited, "test.toml").unwrap_err().to_string();
     assert!(message.contains("a table"), "{message}");
 }
+
+#[test]
+fn magnitudes_that_overflow_the_model_are_refused_by_the_quantity_that_overflows() {
+    // every value finite, but L = 1e300 m: the squares of the model overflow (the end
+    // effector was [nan, inf]); refused at construction, naming what is not finite
+    let text = base();
+    let line = text.lines().find(|l| l.trim_start().starts_with("diagonal_length")).unwrap().to_string();
+    let message = rejected(&text.replacen(&line, "diagonal_length = 1e300", 1));
+    assert!(message.contains("robot: ") && message.contains("finite") && message.contains("overflows"), "{message}");
+}
+
+#[test]
+fn joint_angles_outside_the_range_of_an_x_joint_are_refused_by_index() {
+    let robot = presets::load("3j3c-prototype").unwrap();
+    for bad in [100.0, -std::f64::consts::PI, 1e300] {
+        let e = robot.end_effector(&[0.1, bad, 0.0]).unwrap_err();
+        assert_eq!(e.field(), "alpha[1]", "{e}");
+        assert!(e.reason().contains("(-pi, pi)"), "{e}");
+    }
+    assert!(robot.end_effector(&[0.1, 3.0, -3.0]).is_ok());
+}

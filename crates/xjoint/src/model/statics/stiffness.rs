@@ -131,7 +131,9 @@ impl Robot {
         wr: &[f64; 3],
         interrupt: Option<&Interrupt>,
     ) -> Result<()> {
-        self.check_alpha(alpha)?;
+        // finite values only: a Newton iterate may pass the joint range on its way (the rest
+        // pose then says where its minimum lies)
+        check_vector("alpha", alpha, self.n_joints())?;
         check_vector("tensions", tensions, self.n_cables())?;
         let wr = *wr;
         k.fill(0.0);
