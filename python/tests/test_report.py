@@ -12,6 +12,20 @@ import pytest
 
 import xjoint
 from xjoint.cli import main
+from xjoint.report.document import (
+    TOLERANCE_KINDS,
+    VERDICTS,
+    Findings,
+    Tolerance,
+    assemble,
+    decide,
+    fact,
+    findings_tables,
+    grid,
+    own,
+    printed,
+    summary_table,
+)
 
 
 @pytest.fixture(scope="module")
@@ -37,39 +51,189 @@ def test_report_has_every_preset_and_a_summary(report):
         with open(path) as fh:
             rows = list(csv.reader(fh))
         assert len(rows) > 1 and all(len(r) == len(rows[0]) for r in rows), path.name
+    # the runs' logs: Parquet (pyarrow is installed with the test extras), every 5th control period
+    import pyarrow.parquet as pq
+
+    logs = sorted(report.glob("sim-*.parquet"))
+    assert len(logs) >= 10 and not list(report.glob("sim-*.csv"))
+    fig11 = pq.read_table(report / "sim-seed000-fig11-phfmc-wall-0.parquet")
+    t = fig11.column("t").to_numpy()
+    assert fig11.num_rows > 100 and abs((t[1] - t[0]) - 0.005) < 1e-9
+    assert {"alpha0", "x", "y", "f0", "saturated"} <= set(fig11.column_names)
+    # SVG only where the section asks (the maps), not beside every PNG
+    assert os.path.exists(report / "stability-2j2c.svg") and not os.path.exists(report / "sim-seed000-fig13.svg")
+    assert not os.path.exists(report / "2j2c-bent.svg")
     # MuJoCo: the cross-validation table holds on every preset
     mujoco = index[index.index("id='mujoco'"):]
     assert "Every difference is within its tolerance: yes" in mujoco and ">NO<" not in mujoco
-    # the summary comes first, names the three papers, and each of its rows links to an existing anchor
-    assert index.index("id='summary'") < index.index("id='statics'") < index.index("id='appendix'")
+    # the summary comes first (one screen: the counts per paper, the rules), links to each paper's findings,
+    # which name the three papers; each row links to an existing anchor
+    assert index.index("id='summary'") < index.index("id='findings'") < index.index("id='statics'") \
+        < index.index("id='appendix'")
+    top = index[index.index("id='summary'"):index.index("</section>", index.index("id='summary'"))]
+    assert len(re.sub(r"<[^>]+>", "", top)) < 2500 and "<tr class='finding'" not in top
+    for key in ("seed-000", "seed-001", "seed-003"):
+        assert f"href='#findings-{key}'" in top and f"id='findings-{key}'" in index
     for title in ("Force Control of an Underactuated Tendon-Driven", "Control analysis of an underactuated bio-inspired",
                   "Identification and Control of a 3-X Cable-Driven"):
         assert title in index
-    summary = index[index.index("id='summary'"):index.index("</section>", index.index("id='summary'"))]
-    rows = re.findall(r"<tr><td>seed \d{3}</td>", summary)
-    assert len(rows) >= 20
+    summary = index[index.index("id='findings'"):index.index("</section>", index.index("id='findings'"))]
+    rows = re.findall(r"<tr class='finding'[^>]*>.*?</tr>", summary, re.S)
+    assert len(rows) >= 40
+    # every row's verdict follows its rule (checked here again from the values the row carries), and the
+    # summary's counts are the rows'
+    verdicts = [_check_verdict(row) for row in rows]
+    totals = re.findall(r"<td>(\d+)</td>", re.search(r"<tr><td>all</td>((?:<td>\d+</td>)+)</tr>", top).group(1))
+    assert [int(n) for n in totals] == [sum(v == verdict for v in verdicts) for verdict in VERDICTS] + [len(rows)]
+    # the items of the issue: the seeds' shares, 'not printed' for the prototype's, the experiments' errors
+    assert re.search(r"<td>Figs\. 9 and 14</td><td>[^<]*CTC[^<]*</td><td>41\.8 %</td>", summary)
+    assert re.search(r"<td>Figs\. 10 and 15</td><td>[^<]*PCTC[^<]*</td><td>6\.7 %</td>", summary)
+    assert re.search(r"<td>Figs\. 18 and 19</td><td>[^<]*</td><td>not printed", summary)
+    assert "0.4 / 2.0 mm (experiment)" in summary and "0.5 / 1.9 mm (experiment)" in summary
+    assert "0.18, 0.55" in summary and "held out" not in index
+    # seed 001 Fig. 8: the explanation's numbers are the run's
+    fig8 = re.search(r"<td>Fig\. 8</td><td>2J2C, q = x: where the CTC.*?</tr>", summary, re.S).group(0)
+    sat = re.search(r"our run saturates at ([\d.]+) deg, ([\d.]+) deg before the continuous-time boundary \(([\d.]+) deg\)",
+                    fig8)
+    assert sat and abs(float(sat.group(3)) - float(sat.group(1)) - float(sat.group(2))) < 0.11
+    assert f"[{sat.group(1)}, " in fig8
     ids = set(re.findall(r"id='([^']+)'", index))
     targets = re.findall(r"href='#([^']+)'", index)
     assert targets and all(t in ids for t in targets), sorted(set(targets) - ids)
-    # figures numbered 1, 2, ... in order, each with a caption
+    # figures numbered 1, 2, ... in order, each with a caption, none inside another
     numbers = [int(n) for n in re.findall(r"<b>Figure (\d+)\.</b>", index)]
     assert numbers == list(range(1, len(numbers) + 1)) and len(numbers) >= 30
     assert "<img" not in re.sub(r"<figure id='figure-\d+'><img", "", index)  # every picture is a numbered figure
-    # the figures of the papers' items, each with its SVG where the style asks for one
+    assert "<figure><figure" not in index and index.count("<figure") == index.count("</figure>")
+    prototype = re.search(r"<img src='stability-3j3c-prototype.png' alt='([^']*)'>", index).group(1)
+    assert "1 -&gt; 3" in prototype and "stars" in prototype  # the whole caption, its arrow escaped
+    # the figures of the papers' items, each with its SVG where the section asks for one
     for name in ("stability-2j2c", "stability-4j3c-wall", "stability-3j3c-prototype", "stability-4j3c-cobot",
                  "stability-6j4c-sections", "stability-4j3c-wall-ends", "sim-seed001-fig17", "sim-seed001-fig25",
                  "sim-seed000-fig13", "sim-seed000-fig14", "sim-seed003-fig10", "ident-3x-fig6",
                  "discussion-contact-spike", "discussion-cobot-oscillation", "sim-seed000-fig11-phfmc-wall"):
-        assert os.path.exists(report / f"{name}.png") and os.path.exists(report / f"{name}.svg"), name
+        assert os.path.exists(report / f"{name}.png"), name
+        assert os.path.exists(report / f"{name}.svg") == name.startswith("stability-"), name
     # the items that were missing have their rows, and the disagreements their discussion
     for item in ("Fig. 4", "Fig. 13", "Fig. 14", "§VI", "Figs. 17-19", "Fig. 25", "Fig. 6", "Fig. 10", "§5.6",
-                 "Figs. 11-12", "Figs. 15-17"):
+                 "Figs. 11-12", "Figs. 15-17", "§5.2", "§5.3", "§5.4"):
         assert f"<td>{item}</td>" in summary, item
     assert "id='discussion'" in index and "id='alpha-hat-discussion'" in index
     # no hard-coded number hides in the discussion: its shares and spikes are the rows' numbers
     discussion = index[index.index("id='discussion'"):index.index("</section>", index.index("id='discussion'"))]
     spike = re.search(r"Our scenarios give the opposite: ([\d.]+) N for the admittance against ([\d.]+) N", discussion)
     assert spike and f"spike {spike.group(1)} N (admittance) vs {spike.group(2)} N (PHFMC)" in summary
+
+
+def _check_verdict(row: str) -> str:
+    """A row of the findings: its verdict against the rules of document.VERDICTS, applied here to the
+    values the row carries (data attributes), independently of document.decide; returns the verdict."""
+    import html
+    import json
+
+    import numpy as np
+
+    attrs = {k: html.unescape(v) for k, v in re.findall(r"data-([a-z]+)='([^']*)'", row)}
+    paper, ours = json.loads(attrs["paper"]), json.loads(attrs["ours"])
+    tolerance, kinds = float(attrs["tolerance"]), json.loads(attrs["kinds"])
+    explained, verdict = attrs["explained"] == "1", attrs["verdict"]
+    assert kinds and all(k in TOLERANCE_KINDS for k in kinds), row
+    if paper is None or ours is None:
+        within = False
+    elif isinstance(paper, bool) or isinstance(ours, bool):
+        within = paper is ours
+    else:
+        p, o = np.array(paper), np.array(ours)
+        within = p.shape == o.shape and bool(np.all(np.abs(o - p) <= tolerance * (1 + 1e-9) + 1e-9 * max(1.0, np.abs(p).max())))
+    if "own equations" in kinds:
+        expected = "consistency check" if within else "not reproduced"
+    elif paper is None:
+        expected = "not printed"
+    elif ours is None:
+        expected = "not reproduced"
+    else:
+        expected = "reproduced" if within else ("differs" if explained else "not reproduced")
+    assert verdict == expected, (row, expected)
+    shown = re.search(r"<td class='[a-z-]+'>([^<]*)</td>", row).group(1)
+    assert shown.startswith(verdict) and (verdict != "differs" or "(explained: " in shown), row
+    tolerance_cell = re.findall(r"<td>([^<]*)</td>", row)[5]
+    assert verdict == "not printed" or tolerance_cell.startswith(("+-", "the same fact")), row
+    return verdict
+
+
+def test_verdicts_follow_their_rules():
+    """decide: within the tolerance is reproduced, outside it differs with an explanation and not
+    reproduced without; the paper's value missing: not printed; our own equations: a consistency
+    check, or not reproduced when it fails; ours missing: not reproduced."""
+    tol = printed(1) + grid(0.1, "step")
+    assert abs(tol.value - 0.15) < 1e-12 and tol.kinds == ("printed precision", "grid resolution")
+    assert decide((45.8, 73.4), (45.9, 73.3), tol) == "reproduced"
+    assert decide((45.8, 73.4), (46.0, 73.2), tol) == "not reproduced"
+    assert decide((45.8, 73.4), (46.0, 73.2), tol, explained="the inertia is assumed") == "differs"
+    assert decide(-0.30, -0.32, printed(2)) == "not reproduced"  # one rule for both cells of seed 003 Table 3
+    assert decide(None, 41.8, printed(1)) == "not printed"
+    assert decide(16.0, None, printed(0), explained="x") == "not reproduced"
+    assert decide(True, True, fact()) == "reproduced" and decide(True, False, fact()) == "not reproduced"
+    assert decide([1.0, 0.0], [1.0, 1e-9], own(1e-6, "numerical")) == "consistency check"
+    assert decide([1.0, 0.0], [1.0, 1e-3], own(1e-6, "numerical")) == "not reproduced"
+    assert decide(True, True, own(0.0, "by construction")) == "consistency check"
+    assert decide((1.0, 2.0), (1.0,), printed(1)) == "not reproduced"  # not the same quantity
+    with pytest.raises(ValueError):
+        Tolerance((("a hunch", 1.0, ""),))
+    findings = Findings()
+    findings.add("seed 001", "Fig. 1", "a", 41.8, 41.0, printed(1), anchor="x", explained="grid")
+    findings.add("seed 003", "Fig. 2", "b", None, 3.0, printed(1), anchor="x")
+    assert [f.verdict for f in findings.rows] == ["differs", "not printed"]
+    top = summary_table(findings)
+    assert "href='#findings-seed-001'" in top and "<tr><td>all</td><td>0</td><td>1</td><td>0</td><td>0</td><td>1</td>" in top
+    table = findings_tables(findings)
+    assert "differs (explained: grid)" in table and "+-0.05 (printed precision" in table
+    assert [_check_verdict(r) for r in re.findall(r"<tr class='finding'[^>]*>.*?</tr>", table, re.S)] == \
+        ["differs", "not printed"]
+
+
+def test_figures_are_numbered_whole_and_not_nested():
+    """An alt text with '->' keeps its whole caption; a hand-written <figure> around an <img> gives
+    one numbered figure with its own caption, not a figure in a figure."""
+    body = ("<p>a</p><img src='a.png' alt='the way 1 -> 3 (green)'><p>b</p>"
+            "<figure><img src='b.png' alt='b'><figcaption>the caption of b</figcaption></figure>"
+            "<figure><img src='c.png' alt='c, no caption'></figure>")
+    page = assemble("t", "", body, Findings(), "")
+    assert page.count("<figure") == page.count("</figure>") == 3 and "<figure><figure" not in page
+    assert "<b>Figure 1.</b> the way 1 -&gt; 3 (green) (" in page and "</figure> 3 (green)" not in page
+    assert "<b>Figure 2.</b> the caption of b (" in page and "<b>Figure 3.</b> c, no caption (" in page
+
+
+def test_logs_are_parquet_at_a_fifth_of_the_rate(tmp_path):
+    """write_log: the run's columns, every 5th control period, float32 but for t; without pyarrow a
+    gzip-compressed CSV with the same rows."""
+    import gzip
+
+    import numpy as np
+    import pyarrow.parquet as pq
+
+    from xjoint.report import _output
+
+    robot = xjoint.Robot.preset("2j2c")
+    ctrl = xjoint.Pctc(robot, outputs="x", omega=10.0)
+    ref = xjoint.trajectory.quintic([robot.end_effector([0.0, 0.0])[0]], [robot.end_effector(np.radians([20, 20]))[0]],
+                                    1.0)
+    result = xjoint.simulate(robot, ctrl, ref, duration=0.5)
+    name = _output.write_log(str(tmp_path), "run", result)
+    table = pq.read_table(tmp_path / name)
+    names, full = result.columns()
+    assert name == "run.parquet" and table.column_names == names and table.num_rows == len(full[::5])
+    assert np.allclose(table.column("alpha0").to_numpy(), full[::5, names.index("alpha0")], rtol=1e-6, atol=1e-7)
+    assert str(table.schema.field("t").type) == "double" and str(table.schema.field("x").type) == "float"
+    original = _output.has_pyarrow
+    _output.has_pyarrow = lambda: False
+    try:
+        name = _output.write_log(str(tmp_path), "run", result)
+    finally:
+        _output.has_pyarrow = original
+    with gzip.open(tmp_path / name, "rt") as f:
+        lines = f.read().splitlines()
+    assert name == "run.csv.gz" and lines[0].split(",") == names and len(lines) == 1 + len(full[::5])
 
 
 @pytest.mark.slow

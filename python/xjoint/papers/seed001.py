@@ -116,6 +116,62 @@ def fmin_sweep_6j4c(f_min: np.ndarray | None = None, *, robot: Robot | None = No
 
 #: seed 001 §3.3.1 and §4.3.1: unstable intervals of alpha_l for q = x [deg]
 PAPER_2J2C_DEG = {"CTC": (45.8, 73.4), "PCTC": (71.6, 77.1)}
+#: seed 001 §3.3.1: the angles at which the CTC's tensions diverge in Fig. 8 ("approximately") [deg]
+PAPER_FIG8_DIVERGENCE_DEG = (47.2, 47.1)
+#: seed 001 §4.3.2-4.3.3: the unstable shares of the joint space [%] of the 3J3C (q = [x, y], Figs. 9a
+#: and 14) and of the 6J4C (q = [x, y, gamma], Figs. 10 and 15, "approximately"), printed to 0.1 %;
+#: the prototype's maps (Figs. 18-19) have no printed share
+PAPER_SHARES = {"3J3C": {"CTC": 41.8, "PCTC": 3.1}, "6J4C": {"CTC": 94.2, "PCTC": 6.7}}
+#: seed 001 §5.2: mean and maximum end-effector position errors [mm] of the experiments from
+#: configuration 1 to 2, CTC (Fig. 20) and PCTC (Fig. 22), printed as 4.0e-4 and 2.0e-3 m, 5.0e-4 and 1.9e-3 m
+PAPER_EE_ERRORS_MM = {"CTC": (0.4, 2.0), "PCTC": (0.5, 1.9)}
+
+
+def fig8_divergence(result: Any) -> dict[str, Any] | None:
+    """How the CTC run of seed 001 Fig. 8 ends, from its log: the first saturation (time, alpha
+    [deg], index) and, before it, the alternation of the tensions from one control period to the
+    next (a divergence at half the control frequency): where it starts (the longest run of
+    step-to-step changes of alternating sign ending at the saturation, on the cable that
+    saturates), the tension there and the growth of the swing per period. None if it never
+    saturates."""
+    if not result.saturated.any():
+        return None
+    i = int(np.argmax(result.saturated))
+    cable = int(np.argmax(result.tensions[i]))
+    f = result.tensions[: i + 1, cable]
+    d = np.diff(f)
+    k = len(d) - 1
+    while k > 0 and d[k] * d[k - 1] < 0:
+        k -= 1
+    start = k  # d[start:] alternate in sign: f[start] is the last value before the swing
+    swings = np.abs(d[start:])
+    periods = len(swings)
+    growth = float((swings[-1] / swings[0]) ** (1.0 / max(periods - 1, 1))) if periods > 1 and swings[0] > 0 else float("nan")
+    return {"t": float(result.t[i]), "alpha_deg": np.degrees(result.alpha[i]), "index": i, "cable": cable,
+            "t_start": float(result.t[start]), "alpha_start_deg": np.degrees(result.alpha[start]),
+            "f_start": float(f[start]), "f_end": float(f[-1]), "periods": periods, "growth": growth}
+
+
+def ee_errors_mm(result: Any) -> tuple[float, float]:
+    """Mean and maximum end-effector position error [mm] of a run controlling q = [x, y]: the
+    distance from (x, y) to (x_d, y_d) over the run."""
+    gap = np.hypot(result.ee[:, 0] - result.q_d[:, 0], result.ee[:, 1] - result.q_d[:, 1])
+    return float(1e3 * gap.mean()), float(1e3 * gap.max())
+
+
+def fig8_control_periods(scenario: Any, periods: tuple[float, ...] = (2e-3, 1e-3, 0.5e-3, 0.25e-3, 0.1e-3)
+                         ) -> list[tuple[float, np.ndarray | None]]:
+    """The CTC run of seed 001 Fig. 8 (the scenario's first variant) at other control periods
+    [s]: alpha [deg] at its first saturation (None: none), per period."""
+    from ..sim import simulate
+
+    _, data = scenario.variants()[0]
+    out: list[tuple[float, np.ndarray | None]] = []
+    for period in periods:
+        robot, ctrl, ref, kw = scenario.build(data)
+        r = simulate(robot, ctrl, ref, **{**kw, "control_period": period})
+        out.append((period, np.degrees(r.alpha[int(np.argmax(r.saturated))]) if r.saturated.any() else None))
+    return out
 
 
 def sweep_2j2c(step_deg: float = 0.1, omega: float = 10.0, robot: Robot | None = None) -> dict[str, np.ndarray]:

@@ -34,6 +34,11 @@ PAPER_FIG8 = {"inelastic (x_c = 0)": (7.87, 2.79), "model 1 (k of Table 1 style,
 # identification trajectory with the rigid and the identified cable model
 PAPER_TABLE3 = {("with pulleys", "rigid"): (0.35, 0.08), ("with pulleys", "elastic"): (1.68, 0.11),
                 ("without pulleys", "rigid"): (2.00, 0.21), ("without pulleys", "elastic"): (2.88, 0.26)}
+#: seed 003 §5.3: the mean torque reconstruction error with and without the friction model (printed
+#: "0.18 Nm rad^-1" and "0.55": read as N m)
+PAPER_TORQUE_ERROR = (0.18, 0.55)
+#: seed 003 §5.4: the mean tension reconstruction error with constant stiffness and with model 2 [N]
+PAPER_TENSION_ERROR = (6.88, 4.75)
 #: the scenario of examples/ whose run is identified
 IDENTIFICATION_SCENARIO = "seed003-sec5-identification"
 #: the camera of the identification: exact, then with Gaussian noise [deg]

@@ -4,7 +4,10 @@ index page: the summary of findings (:mod:`.document`), the sections of :mod:`.s
 part per preset (drawings, summary, routing table, Z in the straight configuration). The
 report only assembles: the studies are computed by :mod:`xjoint.papers` and drawn by
 :mod:`xjoint.plots` (the figures of the API's data) and :mod:`.figures` (those of the papers'
-items); the sections save them (:func:`._output.save_figure`: a PNG and an SVG beside it).
+items); the sections save them (:func:`._output.save_figure`: a PNG, and an SVG beside it where
+the section asks for one or everywhere with ``svg=True``) and the runs' logs
+(:func:`._output.write_log`: Parquet, every 5th control period), so that ``make demo``'s report
+stays under 25 MB.
 """
 
 from __future__ import annotations
@@ -20,7 +23,7 @@ from ..papers.seed003 import IDENTIFICATION_SCENARIO
 from ..plots import robot_figure
 from ..robot import Robot, presets
 from ..scenario import Run
-from ._output import save_figure
+from ._output import save_figure, svg_everywhere
 from .c_abi import c_abi_section
 from .cables import cables_section
 from .discussion import discussion_section
@@ -57,11 +60,12 @@ SECTIONS = ("statics", "stability", "simulation", "discussion", "cables", "spati
 
 
 def write_report(folder: str = "report", *, quick: bool = False, full: bool = False,
-                 sections: Sequence[str] | None = None) -> str:
+                 sections: Sequence[str] | None = None, svg: bool = False) -> str:
     """Writes the report into ``folder`` and returns the path of its index page.
     ``quick`` uses coarse stability grids (for tests); ``full`` runs the design studies at
     full size (hours on two cores: see ``examples/studies/``); ``sections`` (names of
-    :data:`SECTIONS`, default all) writes only those, and the summary of their findings.
+    :data:`SECTIONS`, default all) writes only those, and the summary of their findings;
+    ``svg``: an SVG beside every figure (default: beside the stability maps and sweeps only).
 
     Raises:
         XjointError: a name in ``sections`` that is not one of :data:`SECTIONS`.
@@ -74,6 +78,11 @@ def write_report(folder: str = "report", *, quick: bool = False, full: bool = Fa
 
     matplotlib.use("Agg")
     os.makedirs(folder, exist_ok=True)
+    with svg_everywhere(svg):
+        return _write(folder, quick=quick, full=full, chosen=chosen, all_sections=sections is None)
+
+
+def _write(folder: str, *, quick: bool, full: bool, chosen: Sequence[str], all_sections: bool) -> str:
     findings = Findings()
     appendix = []
     for name in presets() if "presets" in chosen else []:
@@ -127,7 +136,7 @@ def write_report(folder: str = "report", *, quick: bool = False, full: bool = Fa
         "<p>What xjoint reproduces of the three papers it implements, computed by <code>make demo</code> "
         "(<code>xjoint report</code>"
         + (", quick grids" if quick else "") + (", the design studies at full size" if full else "")
-        + ("" if sections is None else ", sections " + ", ".join(chosen))
+        + ("" if all_sections else ", sections " + ", ".join(chosen))
         + ") from the built-in robots (<code>robots/*.toml</code>, described in the appendix) and the scenario and "
         "study files of <code>examples/</code>. Every number below is computed when the report is written; the "
         "papers' values are quoted from them.</p>"

@@ -10,7 +10,7 @@ import os
 
 from ..papers import seed000
 from ._output import save_figure
-from .document import Findings
+from .document import Findings, fact
 from .figures import cobot_steps_figure, contact_spikes_figure
 
 
@@ -28,11 +28,11 @@ def _spike_part(folder: str, findings: Findings) -> str:
     per_speed = [r["spike"] / r["speed"] for r in rows if "duration" in r]
     wall_text = ", ".join(f"{r['spike']:.1f} N at {r['setting'][15:]}" for r in walls["PHFMC"])
     findings.add("seed 000", "Figs. 11-12", "contact with the wall: the admittance makes it with less impact than PHFMC",
-                 "less impact (force and tensions)",
-                 f"spike {ad['spike']:.1f} N (admittance) vs {ph['spike']:.1f} N (PHFMC); with the same approach "
+                 True, bool(ad["spike"] < ph["spike"]), fact("ours: the admittance's contact force spike the lower"),
+                 anchor="discussion-spike", paper_text="less impact (force and tensions)",
+                 ours_text=f"spike {ad['spike']:.1f} N (admittance) vs {ph['spike']:.1f} N (PHFMC); with the same approach "
                  f"{same['admittance']['spike']:.1f} vs {same['PHFMC']['spike']:.1f} N",
-                 f"{ad['spike'] - ph['spike']:+.1f} N", "differs",
-                 "in our plant the spike is set by the approach speed (assumed paths), not by the law", "discussion-spike")
+                 explained="in our plant the spike is set by the approach speed (assumed paths), not by the law")
     table = "".join(
         f"<tr><td>{r['law']}</td><td>{r['setting']}</td><td>{r['speed']:.3f}</td><td>{r['spike']:.1f}</td>"
         f"<td>{r['tension_swing']:.1f}</td></tr>" for r in rows)
@@ -75,14 +75,16 @@ def _oscillation_part(folder: str, findings: Findings) -> str:
     save_figure(cobot_steps_figure(study["steps"]), os.path.join(folder, "discussion-cobot-oscillation.png"), dpi=110)
     rows = study["rows"]
     low, mid = rows[0], rows[1]
-    findings.add("seed 000", "Figs. 15-17", "cobot: with low damping (D_d = 5) the end effector oscillates in the hand",
-                 "oscillates significantly with D_d = 5, not with 40 or 100",
-                 f"on our assumed smooth hand path no oscillation (within {low['path_gap_mm']:.1f} mm of the hand); a "
-                 f"2 cm hand move in 0.15 s: overshoot {low['overshoot_mm']:.1f} mm, {low['swings']} half-swings "
+    findings.add("seed 000", "Figs. 15-17", "cobot: with low damping (D_d = 5) the end effector oscillates in the hand, "
+                 "on the scenario's hand path", True, bool(low["path_gap_mm"] > mid["path_gap_mm"] + 1.0),
+                 fact("ours: with D_d = 5 the end effector strays over 1 mm further from the hand than with D_d = 40 "
+                      "(our threshold)"), anchor="discussion-cobot",
+                 paper_text="oscillates significantly with D_d = 5, not with 40 or 100",
+                 ours_text=f"on our assumed smooth hand path no oscillation (within {low['path_gap_mm']:.1f} mm of the "
+                 f"hand); a 2 cm hand move in 0.15 s: overshoot {low['overshoot_mm']:.1f} mm, {low['swings']} half-swings "
                  f"(D_d = {low['d_d']:g}) vs {mid['overshoot_mm']:.1f} mm, {mid['swings']} (D_d = {mid['d_d']:g})",
-                 "-", "not reproducible",
-                 "the hand's motion and its stiffness are not given; with a quick hand move the trend of the paper appears",
-                 "discussion-cobot")
+                 explained="the hand's motion and its stiffness are not given: our smooth hand path does not excite the "
+                 "oscillation, a quick hand move does (the section)")
     table = "".join(
         f"<tr><td>{r['d_d']:g}</td><td>{r['zeta']:.2f}</td><td>{r['path_gap_mm']:.1f}</td><td>{r['overshoot_mm']:.1f}"
         f"</td><td>{r['swings']}</td><td>{r['overshoot_mm_stiff']:.1f}</td><td>{r['swings_stiff']}</td></tr>"

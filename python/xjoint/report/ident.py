@@ -17,7 +17,7 @@ from ..plots import identification_figure
 from ..robot import Robot
 from ..sim import SimResult
 from ._output import save_figure
-from .document import Findings
+from .document import Findings, fact, own, printed
 from .figures import tension_error_figure
 
 
@@ -73,12 +73,14 @@ def ident_section(folder: str, robot: Robot, result: SimResult, findings: Findin
                 os.path.join(folder, fig6), dpi=110)
     lo, hi = by_t["t_mid_low"], by_t["t_mid_high"]
     findings.add("seed 003", "Fig. 6", "tension reconstruction error of the constant-stiffness model against the "
-                 "tension", "grows at high tension (hence model 2)",
-                 f"mean |error| {by_t['mid']:.2f} N for the middle half of the tensions ({lo:.0f}-{hi:.0f} N), "
+                 "tension: grows at high tension (hence model 2)", True,
+                 bool(by_t["high"] > 1.5 * by_t["mid"] and by_t2["high"] < by_t["high"]),
+                 own(0.0, "our plant's cables follow model 2, so a constant k must fail at high tension; ours: the top "
+                     "tenth's error over 1.5 x the middle half's, model 2 below it"), anchor="identification",
+                 paper_text="grows at high tension (hence model 2)",
+                 ours_text=f"mean |error| {by_t['mid']:.2f} N for the middle half of the tensions ({lo:.0f}-{hi:.0f} N), "
                  f"{by_t['high']:.2f} N above {by_t['t_high']:.0f} N (model 2: {by_t2['mid']:.2f}, {by_t2['high']:.2f} N)",
-                 f"x{by_t['high'] / by_t['mid']:.1f} from the middle to the top", "reproduced"
-                 if by_t["high"] > 1.5 * by_t["mid"] and by_t2["high"] < by_t["high"] else "differs",
-                 f"our plant's cables follow model 2; camera noise {noisy_camera:g} deg", "identification")
+                 note=f"camera noise {noisy_camera:g} deg")
     fig6_text = (f"<p>Seed 003 Fig. 6: the constant-stiffness model's tension error against the tension (from the "
                  f"forces), all cables: mean |error| {by_t['low']:.2f} N over the lowest tenth of the tensions (below "
                  f"{by_t['t_low']:.0f} N), {by_t['mid']:.2f} N over the middle half ({lo:.0f}-{hi:.0f} N), "
@@ -96,28 +98,38 @@ def ident_section(folder: str, robot: Robot, result: SimResult, findings: Findin
                             ("Table 2", "k", "cable stiffness k of model 2 (Eqs. 54-57)"),
                             ("Table 2", "lambda", "tension dependence lambda of model 2")):
         findings.add("seed 003", item, f"identification of the {what}: the method on a simulated plant with the "
-                     "paper's values", "(the paper's values are the plant's)",
-                     f"within {exact[key]:.1f} % (exact camera), {noisy[key]:.1f} % ({CAMERA_NOISE_DEG[-1]:g} deg noise)", "-",
-                     "reproduced" if exact[key] < 5.0 else "differs",
-                     "the method recovers the plant with an exact camera"
-                     + (f"; 1 deg of camera noise biases it by {noisy[key]:.0f} % (errors in variables, see the section)"
-                        if noisy[key] > 10.0 else "") + "; the trajectory's timing and the filter are assumptions",
-                     "identification")
+                     "paper's values: largest error against the plant [%]", 0.0, exact[key],
+                     own(5.0, "the method recovers the plant it is given within 5 % with an exact camera (our threshold)"),
+                     anchor="identification", unit="%", digits=1, paper_text="0 (the paper's values are the plant's)",
+                     ours_text=f"{exact[key]:.1f} % (exact camera), {noisy[key]:.1f} % ({CAMERA_NOISE_DEG[-1]:g} deg noise)",
+                     note=(f"1 deg of camera noise biases it by {noisy[key]:.0f} % (errors in variables, see the section); "
+                           if noisy[key] > 10.0 else "") + "the trajectory's timing and the filter are assumptions")
     # Table 1's two f_s columns: the joint fit with a constant stiffness (Eqs. 44-45) against friction alone
     paper_joint, paper_alone = (np.asarray(v) for v in PAPER_TABLE1["f_s"])
     paper_gap = float(100 * np.max(np.abs(paper_joint - paper_alone) / paper_alone))
     ours_gap = {n: float(100 * np.max(np.abs(fits[n][2].group("f_s") - fits[n][1].group("f_s")) / fits[n][1].group("f_s")))
                 for n in CAMERA_NOISE_DEG}
     findings.add("seed 003", "Table 1", "f_s from the joint fit with constant cable stiffness (Eqs. 44-45) against "
-                 "the friction-alone fit (Eqs. 46-47): 'similar' (§5.3)", f"within {paper_gap:.1f} %",
-                 f"within {ours_gap[CAMERA_NOISE_DEG[0]]:.1f} % (exact camera), {ours_gap[CAMERA_NOISE_DEG[-1]]:.1f} % "
-                 f"({CAMERA_NOISE_DEG[-1]:g} deg noise); the joint fit is {exact['f_s_joint']:.1f} % "
-                 f"({noisy['f_s_joint']:.1f} %) "
-                 "off the plant",
-                 f"{ours_gap[CAMERA_NOISE_DEG[0]] - paper_gap:+.1f} points",
-                 "reproduced" if ours_gap[CAMERA_NOISE_DEG[0]] < 5.0 else "differs",
-                 "our plant's cables follow model 2, so the constant-stiffness model is the wrong one and biases its f_s "
-                 "(the friction-alone fit is the row above)", "identification")
+                 "the friction-alone fit (Eqs. 46-47): 'similar' (§5.3)", True, bool(ours_gap[CAMERA_NOISE_DEG[0]] < 5.0),
+                 fact(f"ours: within 5 % of each other (our threshold); the paper's two columns are within {paper_gap:.1f} %"),
+                 anchor="identification", paper_text=f"similar: within {paper_gap:.1f} % (Table 1's columns)",
+                 ours_text=f"within {ours_gap[CAMERA_NOISE_DEG[0]]:.1f} % (exact camera), "
+                 f"{ours_gap[CAMERA_NOISE_DEG[-1]]:.1f} % ({CAMERA_NOISE_DEG[-1]:g} deg noise); the joint fit is "
+                 f"{exact['f_s_joint']:.1f} % ({noisy['f_s_joint']:.1f} %) off the plant",
+                 note="our plant's cables follow model 2, so the constant-stiffness model is the wrong one and biases its "
+                 "f_s (the friction-alone fit is the row above)")
+    # seed 003 §5.3-5.4: the mean reconstruction errors, the paper's robot against our simulated plant
+    noisy_errors = next(e for e in errors if e[0] == noisy_camera)
+    ideal = (f"ideal plant: ours is the model being identified (its friction and cable model 2 exactly), with "
+             f"{noisy_camera:g} deg of camera noise; the paper's is the real robot")
+    findings.add("seed 003", "§5.3", "mean torque reconstruction error Z f against the model, with and without the "
+                 "friction [N m]", seed003.PAPER_TORQUE_ERROR, noisy_errors[1:3], printed(2, "printed to 0.01"),
+                 anchor="identification", unit="N m", digits=3,
+                 paper_text=f"{seed003.PAPER_TORQUE_ERROR[0]:.2f}, {seed003.PAPER_TORQUE_ERROR[1]:.2f} "
+                 "(printed 'Nm rad^-1')", explained=ideal, note="the friction-alone fit (Eqs. 46-47)")
+    findings.add("seed 003", "§5.4", "mean tension reconstruction error, constant stiffness and model 2 [N]",
+                 seed003.PAPER_TENSION_ERROR, noisy_errors[3:5], printed(2, "printed to 0.01 N"),
+                 anchor="identification", unit="N", explained=ideal, note="Eqs. 43-45 and 54-57")
     # seed 003 §5.5, Fig. 8: alpha from the motor encoders, the elongations predicted by Eq. 58 from the
     # forces with the models just identified (c_a = 3000 N s/m for all, §5.3), against the camera
     rec_rows = []
@@ -126,12 +138,10 @@ def ident_section(folder: str, robot: Robot, result: SimResult, findings: Findin
         p33, p35 = (f"{v:.2f}" for v in seed003.PAPER_FIG8[label]) if label in seed003.PAPER_FIG8 else ("-", "-")
         if label in seed003.PAPER_FIG8:
             w33, w35 = seed003.PAPER_FIG8[label]
-            close = abs(e35 - w35) <= 0.5 * w35
-            findings.add("seed 003", "Fig. 8", f"mean |alpha_hat - alpha_camera| from the motor encoders, {label} [deg]",
-                         f"Eq. 33: {w33:.2f}, Eq. 35: {w35:.2f}", f"Eq. 33: {e33:.2f}, Eq. 35: {e35:.2f}",
-                         f"Eq. 35: {e35 - w35:+.2f}", "reproduced" if close else "differs",
-                         "a simulated plant with 1 deg of camera noise replaces the prototype and its camera",
-                         "identification")
+            findings.add("seed 003", "Fig. 8", f"mean |alpha_hat - alpha_camera| from the motor encoders, {label}: "
+                         "Eq. 33, Eq. 35 [deg]", (w33, w35), (e33, e35), printed(2, "printed to 0.01 deg"),
+                         anchor="identification", unit="deg",
+                         explained="a simulated plant with 1 deg of camera noise replaces the prototype and its camera")
         rec_rows.append(f"<tr><td>{label}</td><td>{e33:.2f} (true {t33:.2f})</td><td>{p33}</td>"
                         f"<td>{e35:.2f} (true {t35:.2f})</td><td>{p35}</td></tr>")
     by_model = {label: e35 for label, _, _, e35, _ in estimates}
@@ -140,11 +150,12 @@ def ident_section(folder: str, robot: Robot, result: SimResult, findings: Findin
         paper_better = seed003.PAPER_FIG8[two][1] < seed003.PAPER_FIG8[one][1]
         ours_better = by_model[two] < by_model[one]
         findings.add("seed 003", "Fig. 8", "is cable model 2 better than model 1 for alpha_hat (Eq. 35)?",
-                     f"{'yes' if paper_better else 'no'} ({seed003.PAPER_FIG8[two][1]:.2f} vs {seed003.PAPER_FIG8[one][1]:.2f})",
-                     f"{'yes' if ours_better else 'no'} ({by_model[two]:.2f} vs {by_model[one]:.2f})", "-",
-                     "reproduced" if paper_better == ours_better else "differs",
-                     "Eq. 58 takes the stiffness at the motor force; at the cable tension model 2 follows the plant (last "
-                     "row of the section's table)", "identification")
+                     bool(paper_better), bool(ours_better), fact(), anchor="identification",
+                     paper_text=f"{'yes' if paper_better else 'no'} ({seed003.PAPER_FIG8[two][1]:.2f} vs "
+                     f"{seed003.PAPER_FIG8[one][1]:.2f})",
+                     ours_text=f"{'yes' if ours_better else 'no'} ({by_model[two]:.2f} vs {by_model[one]:.2f})",
+                     explained="Eq. 58 takes the stiffness at the motor force, our plant stretches its cables by the "
+                     "cable tension; taken at the tension, model 2 follows the plant (the section's discussion)")
     # why model 2 is no better here: the same estimate with the exact camera's fits (model 2 within 1 % of the plant)
     exact_camera = CAMERA_NOISE_DEG[0]
     exact_est = {label: e35 for label, _, _, e35, _ in
@@ -198,8 +209,10 @@ def ident_section(folder: str, robot: Robot, result: SimResult, findings: Findin
         "<h3>Table 2 style: stiffness growing with tension (Eqs. 54-57, f_s from the friction-alone fit)</h3>"
         f"<table border='1' cellpadding='3'><tr><th>parameter</th><th>seed 003 (experiment)</th>"
         f"<th>simulated plant</th>{heads}</tr>{''.join(rows2)}</table>"
-        "<p>Mean reconstruction errors (seed 003 §5.3-5.4: torques 0.18 N m with friction and 0.55 without; "
-        "tensions 6.88 N with constant stiffness and 4.75 N with model 2):</p>"
+        f"<p>Mean reconstruction errors (seed 003 §5.3-5.4: torques {seed003.PAPER_TORQUE_ERROR[0]:.2f} with friction and "
+        f"{seed003.PAPER_TORQUE_ERROR[1]:.2f} without, printed in 'Nm rad^-1'; tensions {seed003.PAPER_TENSION_ERROR[0]:.2f} N "
+        f"with constant stiffness and {seed003.PAPER_TENSION_ERROR[1]:.2f} N with model 2; the paper's robot against our "
+        "ideal simulated plant):</p>"
         "<table border='1' cellpadding='3'><tr><th>camera noise [deg]</th><th>torque, with friction [N m]</th>"
         "<th>torque, without [N m]</th><th>tension, constant stiffness [N]</th><th>tension, model 2 [N]</th></tr>"
         f"{err_rows}</table>"

@@ -15,8 +15,8 @@ from .. import view
 from ..papers import EXAMPLES, seed000, seed001, seed003
 from ..plots import configurations_figure, runs_figure
 from ..scenario import Run, Scenario, load
-from ._output import save_figure
-from .document import Findings
+from ._output import LOG_STRIDE, has_pyarrow, save_figure, write_log
+from .document import Findings, Tolerance, fact, own, printed
 from .figures import friction_error_figure
 
 
@@ -88,28 +88,30 @@ def _table3_identification_trajectory(examples: str, findings: Findings) -> str:
     cells = {key: f"{e_alpha:.2f}, {e:.2f}" + (" (stopped)" if stopped else "")
              for key, (e_alpha, e, stopped) in computed.items()}
     paper = seed003.PAPER_TABLE3
+    assumed = "the trajectory's timing and f_max are ours (the paper gives neither)"
     for (model, plant), (e_alpha, e, stopped) in computed.items():
-        pa, pe = paper[(model, plant)]
-        # the paper's point: pulleys in the control model lower both errors; compare that, cell by cell
-        other = computed[("without pulleys" if model == "with pulleys" else "with pulleys", plant)]
-        ours_better = (e_alpha < other[0]) == (model == "with pulleys")
         findings.add("seed 003", "Table 3", f"joint CTC {model} in its model, {plant}-cable plant: e_alpha, e [deg]",
-                     f"{pa:.2f}, {pe:.2f}", f"{e_alpha:.2f}, {e:.2f}" + (" (stopped)" if stopped else ""),
-                     f"{e_alpha - pa:+.2f}, {e - pe:+.2f}", "reproduced" if ours_better and not stopped and
-                     abs(e_alpha - pa) <= 0.5 * pa else "differs",
-                     "the trajectory's timing and f_max are assumptions; the trend (pulleys help) is "
-                     + ("ours too" if ours_better else "not ours"), "seed-003-table-3")
+                     paper[(model, plant)], None if stopped else (e_alpha, e), printed(2, "printed to 0.01 deg"),
+                     anchor="seed-003-table-3", unit="deg",
+                     ours_text=f"{e_alpha:.2f}, {e:.2f}" + (" (stopped)" if stopped else ""),
+                     explained=assumed, note="the identification trajectory under the joint CTC, alpha from Eq. 35")
+    if all(not computed[k][2] for k in computed):
+        helps = {plant: computed[("with pulleys", plant)][0] < computed[("without pulleys", plant)][0]
+                 for plant in ("rigid", "elastic")}
+        findings.add("seed 003", "Table 3", "pulleys in the control's model lower e_alpha, on both plants",
+                     all(paper[("with pulleys", p)][0] < paper[("without pulleys", p)][0] for p in ("rigid", "elastic")),
+                     all(helps.values()), fact(), anchor="seed-003-table-3", explained=assumed,
+                     note=", ".join(f"{p}: {'yes' if h else 'no'}" for p, h in helps.items()))
     coupling = seed003.pulley_coupling()
     for key, what in (("torque", "joint torques Z f with and without the pulleys: mean relative difference"),
                       ("alpha_step", "Eq. 35's step alpha(t + dt) - alpha(t) for a motor displacement, with and "
                        "without the pulleys: mean relative difference")):
         want, got = seed003.PAPER_PULLEY_COUPLING[key], coupling[key]
-        findings.add("seed 003", "§5.6", f"pulley coupling: {what} [%]", f"{want:g} %", f"{got:.1f} %",
-                     f"{got - want:+.1f} points", "reproduced" if abs(got - want) <= 0.25 * want else "differs",
-                     f"{coupling['samples']:.0f} random poses in (-90, 90) deg"
-                     + (f", forces uniform in [{coupling['f_min']:g}, {coupling['f_max']:g}] N (f_max assumed)"
-                        if key == "torque" else ", normal motor displacements (their law is not stated)"),
-                     "seed-003-table-3")
+        findings.add("seed 003", "§5.6", f"pulley coupling: {what} [%]", want, got, printed(0, "printed as 16 % and 13 %"),
+                     anchor="seed-003-table-3", unit="%", digits=1,
+                     note=f"{coupling['samples']:.0f} random poses in (-90, 90) deg",
+                     explained=(f"forces uniform in [{coupling['f_min']:g}, {coupling['f_max']:g}] N: the paper gives no f_max"
+                                if key == "torque" else "the law of the motor displacements is not stated (ours: normal)"))
     coupling_text = (
         "<p>Seed 003 §5.6's first two indicators of the pulleys, computed on the preset against the same robot "
         f"with r = 0 over {coupling['samples']:.0f} random poses in (-90, 90) deg: the joint torques Z f differ by "
@@ -141,36 +143,82 @@ def _table3_identification_trajectory(examples: str, findings: Findings) -> str:
             f"<th>seed 003</th><th>identified cable model: xjoint</th><th>seed 003</th></tr>{rows}</table>")
 
 
+#: the frames of the robot in the report's players (``xjoint view`` keeps :data:`xjoint.view.MAX_FRAMES`)
+PLAYER_FRAMES = 100
+_LOG_FORMAT = (f"every {LOG_STRIDE}th control period; " + ("Parquet, float32" if has_pyarrow() else
+               "gzip-compressed CSV: pyarrow, of the 'study' extra, is not installed")
+               + "; the full log: <code>xjoint simulate examples/NAME.toml -o out/</code>")
+
+
+def _players(folder: str, name: str, runs: list[Run]) -> list[tuple[str, str]]:
+    """One player per run (``anim-NAME-K.html``), as :func:`xjoint.view.write_run_players` writes
+    them but with :data:`PLAYER_FRAMES` frames; (file, label) each."""
+    out = []
+    for k, run in enumerate(runs):
+        wall = run.settings.get("wall")
+        k_d = getattr(run.controller, "k_d", None)
+        cobot = k_d is not None and bool(np.all(np.asarray(k_d) == 0.0))  # no reference to show
+        file = f"anim-{name}-{k}.html"
+        view.write_player(os.path.join(folder, file), run.robot, run.result,
+                          title=name if run.label == name else f"{name}: {run.label}",
+                          outputs="" if cobot else getattr(run.controller, "outputs", ""),
+                          wall=None if wall is None else wall.position, hand=run.settings.get("hand"),
+                          stops=getattr(run.settings.get("plant"), "joint_stops", None), max_frames=PLAYER_FRAMES)
+        out.append((file, run.label))
+    return out
+
+
 def _slug(name: str) -> str:
     return "sim-" + name
 
 
-# seed 001 §3.3.1: the angles at which the CTC's tensions diverge in Fig. 8
-PAPER_FIG8_DIVERGENCE_DEG = (47.2, 47.1)
-
-
-def _fig8_finding(runs: list[Run], findings: Findings, anchor: str) -> None:
+def _fig8_finding(sc: Scenario, runs: list[Run], findings: Findings, anchor: str) -> str:
     """Seed 001 Fig. 8: where the CTC run first saturates (its tensions diverge) against the paper's
-    angles, and whether the PCTC run stays unsaturated."""
-    ctc = next((r.result for r in runs if r.label == "CTC"), None)
-    pctc = next((r.result for r in runs if r.label == "PCTC"), None)
+    angles, how it gets there (from its log), the continuous-time boundary and the same run at
+    other control periods; the PCTC run should stay unsaturated. Returns the section's text."""
+    ctc = next((r for r in runs if r.label == "CTC"), None)
+    pctc = next((r for r in runs if r.label == "PCTC"), None)
     if ctc is None or pctc is None:
-        return
-    paper = "[" + ", ".join(f"{a:.1f}" for a in PAPER_FIG8_DIVERGENCE_DEG) + "]"
-    if ctc.saturated.any():
-        at = np.degrees(ctc.alpha[int(np.argmax(ctc.saturated))])
-        gap = float(np.abs(at - np.array(PAPER_FIG8_DIVERGENCE_DEG)).max())
-        ours = "[" + ", ".join(f"{a:.1f}" for a in at) + "]"
-        verdict = "reproduced" if gap <= 2.0 and not pctc.saturated.any() else "differs"
-        findings.add("seed 001", "Fig. 8", "2J2C, q = x: where the CTC's tensions diverge (first saturation) [deg]",
-                     paper, ours, f"{gap:.1f} deg", verdict,
-                     "where the growing tensions reach the 140 N saturation depends on the path's timing, which the "
-                     "paper does not give (ours is assumed, see the scenario file); the linearised limit is 45.8 deg in the "
-                     "paper (Figs. 6-7; ours in the stability section); the PCTC run "
-                     + ("saturates too" if pctc.saturated.any() else "never saturates"), anchor)
-    else:
-        findings.add("seed 001", "Fig. 8", "2J2C, q = x: where the CTC's tensions diverge [deg]", paper,
-                     "no divergence", "-", "differs", "the CTC run stayed below the saturation", anchor)
+        return ""
+    paper = seed001.PAPER_FIG8_DIVERGENCE_DEG
+    tol = printed(1, "printed to 0.1 deg, 'approximately'")
+    what = "2J2C, q = x: where the CTC's tensions diverge (first saturation) [deg]"
+    end = seed001.fig8_divergence(ctc.result)
+    if end is None:
+        findings.add("seed 001", "Fig. 8", what, paper, None, tol, anchor=anchor, unit="deg", digits=1,
+                     ours_text="no saturation", note="the CTC run stayed below the saturation")
+        return ""
+    s = seed001.sweep_2j2c(step_deg=0.1)
+    interval = seed001.unstable_interval(s["alpha_deg"], s["CTC"])
+    boundary = interval[0] if interval else float("nan")
+    period = float(ctc.settings.get("control_period", 1e-3))
+    others = seed001.fig8_control_periods(sc)
+    at = end["alpha_deg"]
+    finest = min((p, a) for p, a in others if a is not None) if any(a is not None for _, a in others) else None
+    explained = (f"our run saturates at {at[0]:.1f} deg, {boundary - at[0]:.1f} deg before the continuous-time boundary "
+                 f"({boundary:.1f} deg): its tensions alternate from one {1e3 * period:g} ms control period to the next "
+                 f"from {end['alpha_start_deg'][0]:.1f} deg on, a divergence of the sampled loop"
+                 + (f" (at {1e3 * finest[0]:g} ms it saturates at {finest[1][0]:.1f} deg)" if finest else "")
+                 + "; saturation ends the run")
+    findings.add("seed 001", "Fig. 8", what, paper, at, tol, anchor=anchor, unit="deg", digits=1, explained=explained,
+                 note="the path's timing is assumed (scenario file); the PCTC run "
+                 + ("saturates too" if pctc.result.saturated.any() else "never saturates"))
+    rows = "".join(f"<tr><td>{1e3 * p:g}</td><td>" + ("no saturation" if a is None else
+                   ", ".join(f"{v:.2f}" for v in a)) + "</td></tr>" for p, a in others)
+    return (
+        f"<p>Seed 001 Fig. 8, how our CTC run ends (from its log): the tension of cable {end['cable'] + 1} is "
+        f"{end['f_start']:.1f} N at t = {end['t_start']:.3f} s (alpha_1 = {end['alpha_start_deg'][0]:.2f} deg); from there "
+        f"it changes sign from one control period ({1e3 * period:g} ms) to the next, the swing growing by a factor "
+        f"{end['growth']:.2f} per period, and reaches the {end['f_end']:.0f} N saturation {end['periods']} periods later, "
+        f"at t = {end['t']:.3f} s, alpha = [{', '.join(f'{v:.2f}' for v in at)}] deg. The linearised continuous-time "
+        f"loop (stability section) is unstable from {boundary:.1f} deg on, {boundary - at[0]:.1f} deg further: the run "
+        "is stopped by the saturation of an oscillation at half the control frequency, which the continuous-time "
+        "analysis cannot see (our reading: a divergence of the sampled loop as B_q, and with it the loop's "
+        "high-frequency gain, approaches its zero). The same run at other control periods, alpha at the first "
+        "saturation [deg]:</p><table><tr><th>control period [ms]</th><th>alpha at the first saturation [deg]</th></tr>"
+        f"{rows}</table><p>The shorter the period, the closer the divergence to the continuous-time boundary. Seed 001 "
+        f"reads its divergence at [{paper[0]}, {paper[1]}] deg, past its boundary (45.8 deg), as the linear instability "
+        "delayed by dynamic effects; it does not give its control period.</p>")
 
 
 def _extras(sc: Scenario, runs: list[Run], folder: str, findings: Findings, anchor: str) -> str:
@@ -183,13 +231,13 @@ def _extras(sc: Scenario, runs: list[Run], folder: str, findings: Findings, anch
         fe = seed000.friction_error(runs[0])
         fig = "sim-seed000-fig13.png"
         save_figure(friction_error_figure(fe), os.path.join(folder, fig), dpi=110)
-        ok = abs(fe["slope"] / fe["expected"] - 1.0) < 0.2 and fe["correlation"] < -0.8
         findings.add("seed 000", "Fig. 13", "admittance on the wall: the vertical error follows the friction force, "
-                     "y_d - y_r = -f_y / K_d", "the error's variation follows f_y's", f"slope {1e3 * fe['slope']:.2f} "
-                     f"mm/N against -1/K_d = {1e3 * fe['expected']:.1f} mm/N, correlation {fe['correlation']:.2f}",
-                     f"{100 * (fe['slope'] / fe['expected'] - 1):+.0f} % on the slope", "reproduced" if ok else "differs",
-                     "over the contact, the end effector's y for the admittance's y_r (PCTC tracks it); our wall's "
-                     "Coulomb friction 0.1 is assumed", anchor)
+                     "y_d - y_r = -f_y / K_d: the slope of y_d - y against f_y [mm/N]", 1e3 * fe["expected"],
+                     1e3 * fe["slope"], own(0.2 * abs(1e3 * fe["expected"]), "20 % of 1/K_d, our threshold: y carries "
+                                            "PCTC's tracking error"), anchor=anchor, unit="mm/N",
+                     paper_text=f"-1/K_d = {1e3 * fe['expected']:.1f} mm/N (the admittance's own equation)",
+                     note=f"correlation {fe['correlation']:.2f} over the contact; our wall's Coulomb friction 0.1 is "
+                     "assumed; the paper's figure shows the relation, no number")
         return (f"<p>Seed 000 Fig. 13: over the contact, y_d - y against the sensor's f_y: least-squares slope "
                 f"{1e3 * fe['slope']:.2f} mm/N against -1/K_d = {1e3 * fe['expected']:.1f} mm/N (correlation "
                 f"{fe['correlation']:.2f}). y is the end effector's: the admittance's own reference y_r, which PCTC "
@@ -212,12 +260,28 @@ def _extras(sc: Scenario, runs: list[Run], folder: str, findings: Findings, anch
             run.robot, poses, title=f"{run.label}: the poses along the user's assumed path (seed 000 Fig. 14)",
             trace=r.ee[:, :2], prefix="pose "), os.path.join(folder, fig), dpi=110)
         findings.add("seed 000", "Fig. 14", "cobot: the trajectory the user imposes (configurations 1 to 6)",
-                     "six configurations, drawn (no numbers)", f"{len(poses)} poses of our assumed hand path",
-                     "-", "not reproducible", "Fig. 14 gives no numbers; our hand path is an assumption (scenario file)",
-                     anchor)
+                     None, None, fact(), anchor=anchor, paper_text="not printed (six configurations drawn)",
+                     ours_text=f"{len(poses)} poses of our assumed hand path",
+                     note="our hand path is an assumption (scenario file)")
         return (f"<img src='{fig}' alt='The cobot at {len(poses)} instants of the run with D_d = 40 and its "
                 "end-effector path: our assumed stand-in for the user&#x27;s trajectory of seed 000 Fig. 14'>")
     if name == "seed001-fig20-23-3j3c":
+        for law, label in (("CTC", "Fig. 20: CTC 1 -> 2"), ("PCTC", "Fig. 22: PCTC 1 -> 2")):
+            law_run = next((r for r in runs if r.label == label), None)
+            if law_run is None:
+                continue
+            mean, top = seed001.ee_errors_mm(law_run.result)
+            want = seed001.PAPER_EE_ERRORS_MM[law]
+            findings.add("seed 001", "§5.2", f"{law} from configuration 1 to 2 ({label.split(':')[0]}): mean and maximum "
+                         "end-effector position error [mm]", want, None if law_run.result.stopped else (mean, top),
+                         Tolerance((("printed precision", 0.05, "printed as 4.0e-4, 2.0e-3, 5.0e-4, 1.9e-3 m: half of "
+                                     "the coarser digit, 1e-4 m"),)),
+                         anchor=anchor, unit="mm", paper_text=f"{want[0]:.1f} / {want[1]:.1f} mm (experiment)",
+                         ours_text=f"{mean:.2f} / {top:.2f} mm (simulation)",
+                         explained="ideal plant: no dry friction in the motors and joints, which the paper holds "
+                         "responsible for its oscillations, and the controller's model is the plant; omega = 10 is "
+                         "ours (the paper tuned omega on the prototype)",
+                         note="the distance from (x, y) to (x_d, y_d) over the run")
         conf = seed001.prototype_configurations()
         configs = {k: c["alpha"] for k, c in conf["configurations"].items() if k != "5"}
         fig = "sim-seed001-fig17.png"
@@ -238,18 +302,19 @@ def _extras(sc: Scenario, runs: list[Run], folder: str, findings: Findings, anch
             title="3J3C prototype: from configuration 1 to 5 (seed 001 Fig. 25)",
             extra={"5:where the run ends (joint 1 on the obstacle)": end}), os.path.join(folder, fig), dpi=110)
         findings.add("seed 001", "Fig. 25", "3J3C prototype: the desired path 1 -> 5 into contact with an obstacle",
-                     "drawn (no numbers)", f"configuration 5 (our choice) reached within {gap:.1f} mm with joint 1 held "
-                     "by the obstacle", "-", "not reproducible",
-                     "Fig. 25 gives no numbers: configuration 5 and the obstacle are ours (scenario file)", anchor)
+                     None, None, fact(), anchor=anchor, paper_text="not printed (drawn)",
+                     ours_text=f"configuration 5 (our choice) reached within {gap:.1f} mm with joint 1 held by the obstacle",
+                     note="configuration 5 and the obstacle are ours (scenario file)")
         return (f"<img src='{fig}' alt='The 3J3C prototype at configurations 1 and 5 with the path of seed 001 Fig. 25, "
                 "and (dashed) where the run ends with joint 1 on the obstacle'>")
     if name == "seed003-sec5-identification":
         r = runs[0].result
         findings.add("seed 003", "Fig. 9", "the motor forces of the identification run, experiment against simulation "
-                     "(with the identified friction and cables)", "the models bring the simulated force peaks closer",
-                     f"simulation only: forces {r.tensions.min():.1f}-{r.tensions.max():.1f} N over the run", "-",
-                     "not reproducible", "needs the prototype's measured forces, which the paper does not publish; "
-                     "our plant is the identified model itself", anchor)
+                     "(with the identified friction and cables)", True, None, fact(), anchor=anchor,
+                     paper_text="the models bring the simulated force peaks closer to the measured ones",
+                     ours_text=f"simulation only: forces {r.tensions.min():.1f}-{r.tensions.max():.1f} N over the run",
+                     note="needs the prototype's measured forces, which the paper does not publish; our plant is the "
+                     "identified model itself")
         return ""
     if name == "seed003-sec7-3x-joint-ctc":
         r = runs[0].result
@@ -261,11 +326,13 @@ def _extras(sc: Scenario, runs: list[Run], folder: str, findings: Findings, anch
         save_figure(configurations_figure(
             runs[0].robot, poses, title="3-X robot: the desired poses at 0, 4, 7 and 10 s (seed 003 Fig. 10)",
             prefix="pose "), os.path.join(folder, fig), dpi=110)
-        findings.add("seed 003", "Fig. 10", "3-X robot: the main configurations of the control test at 0, 4, 7, 10 s",
-                     "straight, [50, 50, 50], straight, [-30, -40, -50] deg (§7 text)", f"alpha_d within {gap:.2f} deg "
-                     "of those at those instants", f"{gap:.2f} deg", "reproduced" if gap < 0.5 else "differs",
-                     "the configurations are the paper's; the timing (2.5 s moves, 1 s pauses) is assumed to meet "
-                     "Fig. 10's instants", anchor)
+        findings.add("seed 003", "Fig. 10", "3-X robot: the main configurations of the control test at 0, 4, 7, 10 s "
+                     "[deg]", np.degrees(stated).ravel(), np.degrees(np.array(list(poses.values()))).ravel(),
+                     own(0.01, "our trajectory was written to pass these configurations at these instants"),
+                     anchor=anchor, unit="deg", paper_text="straight, [50, 50, 50], straight, [-30, -40, -50] deg (§7 text)",
+                     ours_text=f"alpha_d within {gap:.2f} deg of those at those instants",
+                     note="the configurations are the paper's, put into our scenario file with an assumed timing "
+                     "(2.5 s moves, 1 s pauses): it checks the trajectory, not the paper")
         return (f"<img src='{fig}' alt='The 3-X robot at the desired configurations of the control test at 0, 4, 7 and "
                 "10 s (seed 003 Fig. 10)'>")
     return ""
@@ -289,8 +356,7 @@ def sim_section(folder: str, examples: str = EXAMPLES, runs_by_name: dict[str, l
         if runs_by_name is not None:
             runs_by_name[sc.name] = runs
         fig = save_figure(runs_figure(sc, runs), os.path.join(folder, f"sim-{sc.name}.png"), dpi=100)
-        for k, run in enumerate(runs):
-            run.result.to_csv(os.path.join(folder, f"sim-{sc.name}-{k}.csv"))
+        logs = [write_log(folder, f"sim-{sc.name}-{k}", run.result) for k, run in enumerate(runs)]
         simulated = sum(float(r.result.t[-1]) if len(r.result.t) else 0.0 for r in runs)
         kw0 = runs[0].settings if runs else {}
         timing = (f"{simulated:.0f} s simulated in {elapsed:.1f} s, {simulated / max(elapsed, 1e-9):.0f}x real time for "
@@ -299,14 +365,16 @@ def sim_section(folder: str, examples: str = EXAMPLES, runs_by_name: dict[str, l
                   "the scenario's sensors, from Python (the loop in the core), once, on the report's 2-core shared "
                   "host; the README's table times the Fig. 11 path for 30 s with each integrator, best of "
                   "several runs")
-        if sc.name == "seed001-fig8-2j2c":
-            _fig8_finding(runs, findings, _slug(sc.name))
         items = "".join(f"<li>{html.escape(r.label)}: {_summary(sc, r)}</li>" for r in runs)
-        extra = _extras(sc, runs, folder, findings, _slug(sc.name))
-        players = view.write_run_players(folder, sc.name, runs)
+        extra = _fig8_finding(sc, runs, findings, _slug(sc.name)) if sc.name == "seed001-fig8-2j2c" else ""
+        extra += _extras(sc, runs, folder, findings, _slug(sc.name))
+        players = _players(folder, sc.name, runs)
         extra += ("<p>Animations (the robot with its cables, springs, wall and force, beside the time plots; play/pause "
-                  "and a time slider; <code>xjoint view</code> writes the same for any run): "
-                  + ", ".join(f"<a href='{f}'>{html.escape(label)}</a>" for f, label in players) + ".</p>")
+                  f"and a time slider; {PLAYER_FRAMES} frames of the robot; <code>xjoint view</code> writes the same for "
+                  "any run, with more): "
+                  + ", ".join(f"<a href='{f}'>{html.escape(label)}</a>" for f, label in players) + ". Logs ("
+                  + _LOG_FORMAT + "): " + ", ".join(f"<a href='{f}'>{html.escape(r.label)}</a>" for f, r in zip(logs, runs))
+                  + ".</p>")
         if sc.name == "seed000-fig11-phfmc-wall" and runs:
             wall = runs[0].settings.get("wall")
             gif = f"anim-{sc.name}-0.gif"

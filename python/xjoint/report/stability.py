@@ -19,7 +19,7 @@ from ..plots import MapStar, configurations_figure, map_figure, map_sections_fig
 from ..robot import Robot
 from ..stability import StabilityMap
 from ._output import save_figure
-from .document import Findings
+from .document import Findings, fact, grid, own, printed
 from .figures import friction_map_figure, sweep_2j2c_figure, wall_paths_figure
 
 
@@ -42,30 +42,34 @@ def stability_section(folder: str, map_points: int = 181, quick: bool = False, f
         ours = unstable_interval(a, s[name])
         rows.append(f"<tr><td>{name}</td><td>[{lo}, {hi}]</td><td>"
                     + (f"[{ours[0]:.1f}, {ours[1]:.1f}]" if ours else "none") + "</td></tr>")
-        gap = max(abs(ours[0] - lo), abs(ours[1] - hi)) if ours else float("inf")
         width = f"width {ours[1] - ours[0]:.1f} deg against {hi - lo:.1f}; " if ours else ""
-        findings.add("seed 001", fig, f"2J2C, q = x: unstable interval of alpha_l under {name} [deg]", f"[{lo}, {hi}]",
-                     f"[{ours[0]:.1f}, {ours[1]:.1f}]" if ours else "none", f"ends within {gap:.1f} deg",
-                     "reproduced" if gap <= 0.5 else "differs",
-                     f"{width}grid step {step:g} deg; omega = 10 (the analysis does not state its gains), f_v = 0.1; "
-                     "the paper's interval and its printed share disagree (see the section)", "stability")
-    save_figure(sweep_2j2c_figure(s, PAPER_2J2C_DEG), os.path.join(folder, "stability-2j2c.png"), dpi=120)
+        why = ("where B_q changes sign (ours at " + zeros(s["B_q"]) + " deg), which depends on the bars' inertia: ours "
+               "are uniform slender rods (assumed; the paper gives their masses only)") if name == "CTC" else (
+               f"the paper's own interval ({hi - lo:.1f} deg, {100 * (hi - lo) / 90:.1f} % of 0-90 deg) disagrees with "
+               "the 5.1 % it prints; omega and f_v are ours (the analysis does not state them); the bars' inertia is "
+               "assumed")
+        findings.add("seed 001", fig, f"2J2C, q = x: unstable interval of alpha_l under {name} [deg]", (lo, hi),
+                     ours, printed(1, "printed to 0.1 deg") + grid(step, f"our sweep's step {step:g} deg"),
+                     anchor="stability", unit="deg", digits=1, explained=why,
+                     note=f"{width}omega = 10, f_v = 0.1")
+    save_figure(sweep_2j2c_figure(s, PAPER_2J2C_DEG), os.path.join(folder, "stability-2j2c.png"), dpi=120, svg=True)
     np.savetxt(os.path.join(folder, "stability-2j2c.csv"), np.column_stack([s[k] for k in s]), delimiter=",",
                header=",".join(s), comments="", fmt="%.9g")
 
     fv = seed001.pctc_over_friction(step_deg=3.0 if quick else 0.5, n_friction=7 if quick else 41)
     unstable = (fv["max_real"] > -1e-9).astype(float)
     save_figure(friction_map_figure(fv, PAPER_2J2C_DEG["PCTC"]), os.path.join(folder, "stability-2j2c-friction.png"),
-                dpi=120)
+                dpi=120, svg=True)
     arrays: dict[str, Any] = dict(fv)
     np.savez_compressed(os.path.join(folder, "stability-2j2c-friction.npz"), **arrays)
     share = unstable.mean(axis=1)
     threshold = next((f for f, u in zip(fv["f_v"], share) if u <= share[-1] + 1e-12), float("nan"))
     findings.add("seed 001", "Fig. 12", "2J2C PCTC over (alpha, f_v): a minimal viscous friction is needed",
-                 "unstable without friction, stable but for a band with it", f"{100 * share[0]:.0f} % unstable at "
-                 f"f_v = {fv['f_v'][0]:.0e}, {100 * share[-1]:.1f} % from f_v = {threshold:.3g}", "-",
-                 "reproduced" if share[0] > 2 * share[-1] else "differs", "the threshold is not printed in the paper",
-                 "stability")
+                 True, bool(share[0] > 2 * share[-1]), fact("ours: the unstable share at the lowest f_v more than twice "
+                                                          "the one at the highest"), anchor="stability",
+                 paper_text="unstable without friction, stable but for a band with it",
+                 ours_text=f"{100 * share[0]:.0f} % unstable at f_v = {fv['f_v'][0]:.0e}, {100 * share[-1]:.1f} % from "
+                 f"f_v = {threshold:.3g}", note="the threshold is not printed in the paper")
     pctc_fine = unstable_interval(a, s["PCTC"])
     fine_share = 100 * float(np.mean(s["PCTC"] > -1e-9))
     fv_step = float(fv["alpha_deg"][1] - fv["alpha_deg"][0])
@@ -160,7 +164,7 @@ def maps_section(folder: str, points: int = 181, points_6j4c: int = 121, quick: 
             stars.append(_star("CTC onset, seed 001", seed001.PROTOTYPE_CTC_UNSTABLE_DEG, "limegreen"))
         fig = f"stability-{name}.png"
         save_figure(map_figure(robot, maps, singular=_at_equilibria(robot, maps), stars=stars), os.path.join(folder, fig),
-                    dpi=110)
+                    dpi=110, svg=True)
         for law, m in maps.items():
             m.save(os.path.join(folder, f"stability-{name}-{law.lower()}.npz"))
         counts = maps["PCTC"].status_counts()
@@ -173,10 +177,12 @@ def maps_section(folder: str, points: int = 181, points_6j4c: int = 121, quick: 
             b = seed001.prototype_ctc_boundary(maps["CTC"])
             (a1, a3), (n1, n3) = seed001.PROTOTYPE_CTC_UNSTABLE_DEG, b["nearest_unstable_deg"]
             stated = (f" Seed 001 §5.2 reports the CTC becoming unstable at (alpha_1, alpha_3) = ({a1}, {a3}) deg on "
-                      f"the way from configuration 1 to 3; our CTC map gives {b['max_real']:.2f} 1/s there "
-                      f"(stable), its nearest unstable point being ({n1:.0f}, {n3:.0f}) deg: this stated "
-                      "boundary does not reproduce with our preset, whose statics also differ from the paper's rest "
-                      "pose (see the statics section).")
+                      "the way from configuration 1 to 3, and notes that this point is 'not yet within the unstable "
+                      "zone' of its map (it blames dynamic effects and friction, and alpha_2 = 19.4 deg measured "
+                      f"against 26.7 deg from the statics); our CTC map gives {b['max_real']:.2f} 1/s there ("
+                      + ("stable, as the paper's" if b["max_real"] < -1e-9 else "unstable, unlike the paper's")
+                      + f"), its nearest unstable point being ({n1:.0f}, {n3:.0f}) deg. Our preset's statics differ "
+                      "from the paper's rest pose (see the statics section).")
         if name == "3j3c-prototype":
             def at(m: Any, deg: tuple[float, float]) -> str:
                 i = int(np.argmin(np.abs(np.degrees(m.axes[0]) - deg[0])))
@@ -190,18 +196,32 @@ def maps_section(folder: str, points: int = 181, points_6j4c: int = 121, quick: 
             meets = all(p == "stable" for _, p in looked.values()) and looked["1"][0] == looked["2"][0] == "stable" \
                 and looked["3"][0] == looked["4"][0] == "unstable"
             findings.add("seed 001", "Figs. 17-19", "3J3C prototype: the numbered configurations (stars) on the maps",
-                         "1, 2 stable under both laws; 3, 4 unstable under CTC; all stable under PCTC", ours_stars,
-                         "meets the stated facts" if meets else "does not meet them", "not reproducible",
-                         "Fig. 17 gives no numbers: our configurations were chosen on this map to meet the stated "
-                         "facts (scenario file), so agreement is by construction, not a result", f"maps-{name}")
-            findings.add("seed 001", "§5.2", "3J3C prototype: where the CTC became unstable on the way 1 -> 3 [deg]",
-                         f"({a1}, {a3})", f"stable there ({b['max_real']:.2f} 1/s); nearest unstable ({n1:.0f}, {n3:.0f})",
-                         f"{np.hypot(n1 - a1, n3 - a3):.0f} deg away", "differs",
-                         "our preset's statics differ from the paper's (its rest pose, §5.1)", f"maps-{name}")
+                         True, meets, own(0.0, "Fig. 17 gives no numbers: our configurations were chosen on this map "
+                                          "to meet the stated facts (scenario file)"), anchor=f"maps-{name}",
+                         paper_text="1, 2 stable under both laws; 3, 4 unstable under CTC; all stable under PCTC",
+                         ours_text=ours_stars, note="agreement by construction, not a result")
+            findings.add("seed 001", "§5.2", f"3J3C prototype: the point ({a1}, {a3}) deg where the CTC became unstable on "
+                         "the way 1 -> 3 lies in the stable zone of the CTC map", True, bool(b["max_real"] < -1e-9),
+                         fact(), anchor=f"maps-{name}",
+                         paper_text="yes: 'not yet within the unstable zone on the graph' (dynamic effects and friction)",
+                         ours_text=f"yes: {b['max_real']:.2f} 1/s there; nearest unstable point ({n1:.0f}, {n3:.0f}) deg, "
+                         f"{np.hypot(n1 - a1, n3 - a3):.0f} deg away" if b["max_real"] < -1e-9 else
+                         f"no: {b['max_real']:.2f} 1/s there",
+                         note="our map of our preset, whose statics differ from the paper's (its rest pose, §5.1)")
+        coarse_points = (points + 1) // 2
+        coarse_maps, _ = seed001.maps_3j3c(name, coarse_points)  # the grid's effect on the shares
         for law in ("CTC", "PCTC"):
-            findings.add("seed 001", figs, f"{robot.name}: unstable share of the feasible map under {law}", "held out",
-                         f"{100 * shares[name][law]:.1f} %", "-", "held out", f"{points} x {points} grid, omega = 10",
-                         f"maps-{name}")
+            printed_share = seed001.PAPER_SHARES["3J3C"][law] if name == "3j3c-degenerate" else None
+            grid_change = 100 * abs(shares[name][law] - coarse_maps[law].unstable_share)
+            findings.add("seed 001", figs, f"{robot.name}: unstable share of the feasible map under {law} [%]",
+                         printed_share, 100 * shares[name][law],
+                         printed(1, "printed to 0.1 %") + grid(grid_change, f"the share's change from the "
+                                                               f"{coarse_points}^2 to the {points}^2 grid"),
+                         anchor=f"maps-{name}", unit="%", digits=1,
+                         paper_text="" if printed_share is not None else "not printed (the maps only)",
+                         explained="omega and f_v are ours for the CTC (the paper states f_v = 0.1 for the PCTC only, "
+                         "no omega); the bars' inertia is assumed",
+                         note=f"{points} x {points} grid, omega = 10, f_v = 0.1")
         html_parts.append(
             f"<h4 id='maps-{name}'>3J3C {label} (seed 001 {figs})</h4>"
             f"<p>{points} x {points} grid of (alpha_I, alpha_II) in [-90, 90] "
@@ -234,17 +254,25 @@ def maps_section(folder: str, points: int = 181, points_6j4c: int = 121, quick: 
     maps6, seconds6 = seed001.maps_6j4c([np.array(sections), axis6, axis6])
     cube = np.linspace(-90.0, 90.0, 13 if quick else 37)
     cube_maps, _ = seed001.maps_6j4c([cube, cube, cube])
+    coarse_cube = np.linspace(-90.0, 90.0, (len(cube) + 1) // 2)
+    coarse_cube_maps, _ = seed001.maps_6j4c([coarse_cube, coarse_cube, coarse_cube])  # the grid's effect on the shares
     save_figure(map_sections_figure(maps6, singular=_at_equilibria(Robot.preset("6j4c-degenerate"), maps6, "xyg")),
-                os.path.join(folder, "stability-6j4c-sections.png"), dpi=100)
+                os.path.join(folder, "stability-6j4c-sections.png"), dpi=100, svg=True)
     for law, m in maps6.items():
         m.save(os.path.join(folder, f"stability-6j4c-sections-{law.lower()}.npz"))
     for law in ("CTC", "PCTC"):
-        findings.add("seed 001", "Figs. 10 and 15", f"6J4C degenerate: unstable share under {law}", "held out",
-                     f"{100 * cube_maps[law].unstable_share:.1f} %", "-", "held out", f"{len(cube)}^3 grid, omega = 10",
-                     "6j4c-sections")
+        findings.add("seed 001", "Figs. 10 and 15", f"6J4C degenerate: unstable share of the joint space under {law} [%]",
+                     seed001.PAPER_SHARES["6J4C"][law], 100 * cube_maps[law].unstable_share,
+                     printed(1, "'approximately', printed to 0.1 %") + grid(
+                         100 * abs(cube_maps[law].unstable_share - coarse_cube_maps[law].unstable_share),
+                         f"the share's change from the {len(coarse_cube)}^3 to the {len(cube)}^3 grid"),
+                     anchor="6j4c-sections", unit="%", digits=1,
+                     explained="omega = 10 and f_v = 0.1 are ours (not stated for these maps); the bars' inertia is "
+                     "assumed", note=f"{len(cube)}^3 grid of (alpha_I, alpha_II, alpha_III), omega = 10")
+    paper_shares = seed001.PAPER_SHARES
     rows = "".join(
-        f"<tr><td>{law}</td><td>held out</td><td>{100 * shares['3j3c-degenerate'][law]:.1f} %</td>"
-        f"<td>{100 * shares['3j3c-prototype'][law]:.1f} %</td><td>held out</td>"
+        f"<tr><td>{law}</td><td>{paper_shares['3J3C'][law]:.1f} %</td><td>{100 * shares['3j3c-degenerate'][law]:.1f} %</td>"
+        f"<td>not printed</td><td>{100 * shares['3j3c-prototype'][law]:.1f} %</td><td>{paper_shares['6J4C'][law]:.1f} %</td>"
         f"<td>{100 * cube_maps[law].unstable_share:.1f} %</td></tr>" for law in ("CTC", "PCTC"))
     return (
         "<h3>Stability maps (seed 001 Figs. 9, 14, 18, 19, 10, 15)</h3>"
@@ -255,8 +283,9 @@ def maps_section(folder: str, points: int = 181, points_6j4c: int = 121, quick: 
         "); yellow: stable, dark blue: unstable, white: no result. "
         "The maps run in the Rust core, in parallel, with the closed-form linearisation "
         "(checked against the differenced controller code in the tests). Unstable share of the feasible "
-        "points, the paper's beside ours (its values are held out of our copy):</p>"
-        "<table><tr><th>law</th><th>seed 001, 3J3C</th><th>xjoint, 3J3C degenerate</th><th>xjoint, 3J3C prototype"
+        "points, the paper's (§4.3.2-4.3.3; the prototype's maps, Figs. 18-19, have no printed share) beside ours:</p>"
+        "<table><tr><th>law</th><th>seed 001, 3J3C</th><th>xjoint, 3J3C degenerate</th><th>seed 001, prototype</th>"
+        "<th>xjoint, 3J3C prototype"
         f"</th><th>seed 001, 6J4C</th><th>xjoint, 6J4C ({len(cube)}^3 grid)</th></tr>{rows}</table>"
         + "".join(html_parts)
         + "<h4>Sensitivity to the unstated gains (3J3C degenerate, "
@@ -287,7 +316,7 @@ def seed000_section(folder: str, quick: bool = False, findings: Findings | None 
     robot = Robot.preset("4j3c-force")
     wall = seed000.wall_paths(26 if quick else 500)
     ys, curves = wall["y"], wall["curves"]
-    save_figure(wall_paths_figure(ys, curves, seed000.WALL_X), os.path.join(folder, "stability-4j3c-wall.png"), dpi=110)
+    save_figure(wall_paths_figure(ys, curves, seed000.WALL_X), os.path.join(folder, "stability-4j3c-wall.png"), dpi=110, svg=True)
     np.savetxt(os.path.join(folder, "stability-4j3c-wall.csv"), np.column_stack([ys] + list(curves.values())),
                delimiter=",", header="y," + ",".join(_column(k) for k in curves), comments="", fmt="%.9g")
     rows = "".join(f"<tr><td>{k}</td><td>{seed000.PAPER_WALL[k]}</td><td>{seed000.wall_verdict(ys, v)}</td></tr>"
@@ -325,34 +354,35 @@ def seed000_section(folder: str, quick: bool = False, findings: Findings | None 
         "compared.</p>" if jump else ". Seed 000 plots the sign only, so the magnitudes are not compared.</p>"))
     for k, v in curves.items():
         ours = seed000.wall_verdict(ys, v)
-        agree = seed000.PAPER_WALL[k].startswith("stable") == (ours == "stable everywhere")
-        findings.add("seed 000", k.split("(")[-1].rstrip(")"), f"4J3C along the wall: {k.split(' (')[0]}",
-                     seed000.PAPER_WALL[k], ours, "-", "reproduced" if agree else "differs",
-                     f"{len(ys)} equilibria on the wall, rigid-wall constraint manifold", "force-control-4j3c")
+        findings.add("seed 000", k.split("(")[-1].rstrip(")"), f"4J3C along the wall: {k.split(' (')[0]}: stable "
+                     "everywhere?", seed000.PAPER_WALL[k].startswith("stable"), ours == "stable everywhere", fact(),
+                     anchor="force-control-4j3c", paper_text=seed000.PAPER_WALL[k], ours_text=ours,
+                     note=f"{len(ys)} equilibria on the wall, rigid-wall constraint manifold")
     # Fig. 4: the robot against the wall at both ends of the path
     ends = seed000.wall_end_poses()
     end_fig = "stability-4j3c-wall-ends.png"
     save_figure(configurations_figure(
         ends["robot"], {f"y_EE = {y:g} m": p["alpha"] for y, p in ends["poses"].items()},
         title="4J3C pressing the wall with 5 N at both ends of the path (seed 000 Fig. 4)", wall_x=seed000.WALL_X,
-        prefix=""), os.path.join(folder, end_fig), dpi=110)
+        prefix=""), os.path.join(folder, end_fig), dpi=110, svg=True)
     end_text = "; ".join(f"y_EE = {y:g} m: alpha = [{', '.join(f'{v:.1f}' for v in np.degrees(p['alpha']))}] deg, "
                          f"tensions [{', '.join(f'{v:.1f}' for v in p['tensions'])}] N" for y, p in ends["poses"].items())
     top = max(float(p["tensions"].max()) for p in ends["poses"].values())
-    findings.add("seed 000", "Fig. 4", "4J3C in contact with the wall at y_EE = 0.1 and 0.35 m",
-                 "two poses, drawn (no numbers)", f"both equilibria exist (Eq. 29, f_min = 10 N); largest tension "
-                 f"{top:.1f} N", "-", "reproduced", "the paper draws the poses and gives no angles: ours are drawn "
-                 "beside them", "force-control-4j3c")
+    findings.add("seed 000", "Fig. 4", "4J3C in contact with the wall at y_EE = 0.1 and 0.35 m", None, None, fact(),
+                 anchor="force-control-4j3c", paper_text="not printed (two poses drawn)",
+                 ours_text=f"both equilibria exist (Eq. 29, f_min = 10 N); largest tension {top:.1f} N",
+                 note="the paper draws the poses and gives no angles: ours are drawn beside them")
     # §VI: the computation time of a control step
     timings = seed000.step_timings()
     paper_us = seed000.PAPER_STEP_US
-    findings.add("seed 000", "§VI", "computation time of a control step: PHFMC, admittance, the dynamic terms [us]",
-                 ", ".join(f"{paper_us[k]:g}" for k in paper_us) + " (MATLAB, Core Ultra 7 165H)",
-                 ", ".join(f"{timings[k]:.1f}" for k in paper_us) + " (from Python, this host)",
-                 f"x{paper_us['PHFMC'] / timings['PHFMC']:.0f} faster", "reproduced"
-                 if max(timings["PHFMC"], timings["admittance"]) < paper_us["PHFMC"] else "differs",
-                 "the claim is a low cost against the 1 ms period; different language and machine, so only the order "
-                 "compares; the README gives the Rust step alone", "force-control-4j3c")
+    findings.add("seed 000", "§VI", "computation time of a control step: PHFMC, admittance, the dynamic terms [us]: "
+                 "a low cost against the 1 ms period", True,
+                 bool(timings["PHFMC"] <= paper_us["PHFMC"] and timings["admittance"] <= paper_us["admittance"]),
+                 fact("ours no slower than the paper's 40 and 60 us; different language and machine, so only the "
+                      "order compares"), anchor="force-control-4j3c",
+                 paper_text=", ".join(f"{paper_us[k]:g}" for k in paper_us) + " us (MATLAB, Core Ultra 7 165H)",
+                 ours_text=", ".join(f"{timings[k]:.1f}" for k in paper_us) + " us (from Python, this host)",
+                 note="the README gives the Rust step alone")
     timing_text = (
         "<p>Computation time (seed 000 §VI: 'the PHFMC is computed in approximately 40 us and the admittance control "
         "in 60 us, including about 30 us required for the computation of the dynamic terms', MATLAB on a Core Ultra 7 "
@@ -376,7 +406,7 @@ def seed000_section(folder: str, quick: bool = False, findings: Findings | None 
     cobot_det = det_jc_at_equilibria(robot, cobot_maps[40.0])
     save_figure(map_figure(robot, {"cobot, M_d = 2, D_d = 40": cobot_maps[40.0]},
                            singular={"cobot, M_d = 2, D_d = 40": cobot_det}, labels=("alpha_1", "alpha_3")),
-                os.path.join(folder, fig8), dpi=110)
+                os.path.join(folder, fig8), dpi=110, svg=True)
     cobot_step = float(grid[1] - grid[0])
     near_cells = max(1, int(round(5.0 / cobot_step)))  # about 5 deg of the reduced angles
     near = unstable_near_singularity(cobot_maps[40.0], cobot_det, near_cells)
@@ -388,16 +418,19 @@ def seed000_section(folder: str, quick: bool = False, findings: Findings | None 
     for item, (got, want) in expected.items():
         err = float(np.abs(np.asarray(got) - want).max())
         findings.add("seed 000", item, "DC gain of the closed loop (an identity of the paper)",
-                     _matrix(want), _matrix(np.asarray(got)), f"{err:.1e}",
-                     "reproduced" if err < 1e-6 else "differs", "from the linearised closed loop at the wall's middle",
-                     "force-control-4j3c")
+                     np.asarray(want, dtype=float).ravel(), np.asarray(got, dtype=float).ravel(),
+                     own(1e-6, "numerical: the controller is built to have this gain"), anchor="force-control-4j3c",
+                     paper_text=_matrix(want), ours_text=_matrix(np.asarray(got)),
+                     note=f"largest error {err:.1e}, from the linearised closed loop at the wall's middle")
     cobot_share = cobot_maps[40.0].unstable_share
-    findings.add("seed 000", "Fig. 8", "cobot (admittance, K_d = 0): unstable configurations",
-                 "'a few', near the singularities", f"{100 * cobot_share:.1f} % of the feasible map (D_d = 40); "
-                 f"{100 * near:.0f} % of them within {near_deg:.1f} deg of det(J_c) = 0", "-",
-                 "reproduced" if cobot_share < 0.05 and near > 0.8 else "differs",
-                 "the caption's M_q = 2I, 40I read as M_d = 2, D_d = 40; the singularity curve at the equilibria "
-                 "(alpha_2, alpha_4 from Eq. 52)", "force-control-4j3c")
+    findings.add("seed 000", "Fig. 8", "cobot (admittance, K_d = 0): 'a few' unstable configurations, near the "
+                 "singularities", True, bool(cobot_share < 0.05 and near > 0.8),
+                 fact(f"ours: under 5 % of the feasible map, over 80 % of them within {near_deg:.1f} deg of det(J_c) = 0"),
+                 anchor="force-control-4j3c", paper_text="'a few', near the singularities",
+                 ours_text=f"{100 * cobot_share:.1f} % of the feasible map (D_d = 40); {100 * near:.0f} % of them within "
+                 f"{near_deg:.1f} deg of det(J_c) = 0",
+                 note="the caption's M_q = 2I, 40I read as M_d = 2, D_d = 40; the singularity curve at the equilibria "
+                 "(alpha_2, alpha_4 from Eq. 52)")
 
     def fmt(g: np.ndarray) -> str:
         return "[" + "; ".join(", ".join(f"{v:.6g}" for v in row) for row in g) + "]"

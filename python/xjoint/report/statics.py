@@ -13,7 +13,7 @@ from ..papers.seed001 import fmin_sweep_6j4c, rest_pose_3j3c_study
 from ..robot import Robot, presets
 from ..statics import rest_poses
 from ._output import save_figure
-from .document import Findings
+from .document import Findings, fact, printed
 from .figures import fmin_poses_figure, fmin_sweep_figure
 
 
@@ -40,7 +40,7 @@ def statics_section(folder: str, findings: Findings | None = None) -> str:
     robot = Robot.preset("6j4c")
     sweep = fmin_sweep_6j4c(robot=robot)
     figures = ["statics-6j4c-angles.png", "statics-6j4c-poses.png"]
-    save_figure(fmin_sweep_figure(sweep, robot), os.path.join(folder, figures[0]), dpi=130)
+    save_figure(fmin_sweep_figure(sweep, robot), os.path.join(folder, figures[0]), dpi=130, svg=True)
     save_figure(fmin_poses_figure(sweep, robot), os.path.join(folder, figures[1]), dpi=130)
     header = "f_min," + ",".join(f"alpha{i + 1}_deg" for i in range(6)) + "," + ",".join(
         f"f_{c.name}" for c in robot.cables) + ",sigma_min,sigma_ratio,min_cable"
@@ -50,16 +50,19 @@ def statics_section(folder: str, findings: Findings | None = None) -> str:
     first, last = np.degrees(sweep["alpha"][0]), np.degrees(sweep["alpha"][-1])
     drift = np.degrees(np.abs(sweep["alpha"][-1] - sweep["alpha"][-11]))
     gap = np.abs(np.asarray(study["difference_deg"])).max()
-    findings.add("seed 001", "§5.1", "3J3C prototype rest pose [deg]", _fmt(study["paper_deg"]), _fmt(study["ours_deg"]),
-                 f"up to {gap:.2f} deg", "reproduced" if gap < 0.5 else "differs",
-                 f"with a base lean of {ex['base_lean_deg']:.2f} deg and a {1000 * ex['free_length_m']:.0f} mm effective spring "
-                 f"free length (both unstated) it is {ex['error_deg']:.2f} deg off", "3j3c-prototype-at-rest")
+    findings.add("seed 001", "§5.1", "3J3C prototype rest pose [deg]", study["paper_deg"], study["ours_deg"],
+                 printed(1, "printed to 0.1 deg"), anchor="3j3c-prototype-at-rest", unit="deg",
+                 explained=f"a base lean and the springs' effective free length are not stated: with a lean of "
+                 f"{ex['base_lean_deg']:.2f} deg and {1000 * ex['free_length_m']:.0f} mm it is {ex['error_deg']:.2f} deg off",
+                 note=f"the preset as stated, not tuned; up to {gap:.2f} deg off")
     converges = drift.max() < 0.5 and sweep["sigma_ratio"][-1] < 0.1 * sweep["sigma_ratio"][0]
-    findings.add("seed 001", "Figs. 3-4", "6J4C angles and rank of Z as f_min grows to 1000 N",
-                 "angles converge; Z loses rank", f"last 100 N move the angles <= {drift.max():.2f} deg; "
-                 f"sigma ratio {sweep['sigma_ratio'][0]:.1e} -> {sweep['sigma_ratio'][-1]:.1e}", "-",
-                 "reproduced" if converges else "differs", "the paper's curves are not digitised: the trend is compared",
-                 "6j4c-equilibria-against-f-min")
+    findings.add("seed 001", "Figs. 3-4", "6J4C angles and rank of Z as f_min grows to 1000 N: the angles converge, "
+                 "Z loses rank", True, bool(converges),
+                 fact("ours: the last 100 N move the angles by under 0.5 deg, sigma_min / sigma_max falls tenfold"),
+                 anchor="6j4c-equilibria-against-f-min", paper_text="angles converge; Z loses rank",
+                 ours_text=f"last 100 N move the angles <= {drift.max():.2f} deg; sigma ratio "
+                 f"{sweep['sigma_ratio'][0]:.1e} -> {sweep['sigma_ratio'][-1]:.1e}",
+                 note="the paper's curves are not digitised: the trend is compared")
     return (
         "<section id='statics'><h2>Statics</h2>"
         "<h3>Rest poses (no tension)</h3><p>Stable rest poses reached from the straight pose and from uniform "
