@@ -283,7 +283,7 @@ def test_the_report_in_a_browser(report):
         driver.get((report / "anim-seed000-fig11-phfmc-wall-0.html").as_uri())
         first = driver.execute_script("return document.getElementById('robot').dataset.ee;")
         frames = driver.execute_script("return window.xjointPlayer.frames;")
-        assert frames >= 100
+        assert frames >= 60  # the report's players keep fewer frames than xjoint view's
         driver.execute_script("const s = document.getElementById('slider'); s.value = Math.floor(arguments[0] / 2);"
                               "s.dispatchEvent(new Event('input'));", frames)
         middle = driver.execute_script("return document.getElementById('robot').dataset.ee;")
@@ -335,3 +335,37 @@ def test_view_writes_a_player_of_a_csv_and_of_a_scenario(tmp_path, capsys):
     bad.write_text("a,b\n1,2\n")
     assert main(["view", str(bad), "--robot", "3j3c-prototype"]) == 2
     assert "not a run of xjoint simulate" in capsys.readouterr().err
+
+
+def test_figures_of_the_papers_read_at_printed_size():
+    """The figures this report draws for seed 001 Figs. 6-7, 12-13 and seed 000 Figs. 5, 7: every
+    text at least 9 pt as the page shows them (at their dpi, shrunk to the page's width), and
+    their legends beside the panels, not over them."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    import numpy as np
+
+    from xjoint.report._output import printed_font_sizes
+    from xjoint.report.figures import friction_map_figure, sweep_2j2c_figure, wall_paths_figure
+
+    a = np.arange(0.5, 90.0, 0.5)
+    sweep = {"alpha_deg": a, "CTC": np.where((a > 46) & (a < 73), 50.0, -3.0), "PCTC": np.where(a > 72, 1.0, -2.0),
+             "B_q": np.cos(np.radians(2 * a)), "K_q": np.sin(np.radians(a)) - 0.5, "B_q_prime": 1.0 / (a - 74.25)}
+    f_v = np.logspace(-4, 1, 7)
+    friction = {"alpha_deg": a, "f_v": f_v, "max_real": np.where(a[None, :] > 70 + 0 * f_v[:, None], 1.0, -1.0)}
+    ys = np.linspace(0.1, 0.35, 26)
+    curves = {"PHFMC (Fig. 5)": -np.ones(26), "admittance, M_d = 0.1 (Fig. 7)": np.where(ys < 0.2, 30.0, -1.0),
+              "admittance, M_d = 1 (Fig. 7)": -2 * np.ones(26), "admittance, M_d = 10 (Fig. 7)": np.where(ys > 0.3, 2.0, -1.0)}
+    for fig, dpi in ((sweep_2j2c_figure(sweep, {"CTC": (45.8, 73.4), "PCTC": (71.6, 77.1)}), 120),
+                     (friction_map_figure(friction, (71.6, 77.1)), 120), (wall_paths_figure(ys, curves, -0.22), 110)):
+        sizes = printed_font_sizes(fig, dpi)
+        assert sizes and min(sizes) >= 9.0, (fig.axes[0].get_title(), min(sizes))
+        renderer = fig.canvas.get_renderer()
+        assert fig.legends and all(ax.get_legend() is None for ax in fig.axes)
+        for legend in fig.legends:
+            box = legend.get_window_extent(renderer)
+            assert not any(box.overlaps(ax.get_window_extent(renderer)) for ax in fig.axes if ax.get_visible())
+            assert not any(box.overlaps(t.get_window_extent(renderer)) for t in fig.texts)
+        plt.close(fig)

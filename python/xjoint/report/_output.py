@@ -54,6 +54,20 @@ def save_figure(fig: Figure, path: str, *, dpi: int, svg: bool | None = None, **
     return path
 
 
+#: the width the report's page gives a figure [CSS px] (document.STYLE: 1100 px less the padding)
+PAGE_PX = 1076
+
+
+def printed_font_sizes(fig: Figure, dpi: float) -> list[float]:
+    """The sizes [pt] of a figure's texts as the report shows it: its PNG at ``dpi`` drawn at its
+    pixel size (96 px an inch), or shrunk to the page's width when wider."""
+    from matplotlib.text import Text
+
+    fig.canvas.draw()
+    scale = min(float(dpi), PAGE_PX / fig.get_figwidth()) / 96.0
+    return [float(t.get_fontsize()) * scale for t in fig.findobj(Text) if t.get_visible() and t.get_text().strip()]
+
+
 def has_pyarrow() -> bool:
     try:
         import pyarrow.parquet  # noqa: F401

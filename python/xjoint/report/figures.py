@@ -77,7 +77,7 @@ def sweep_2j2c_figure(s: dict[str, np.ndarray], paper_deg: dict[str, tuple[float
     import matplotlib.pyplot as plt
 
     a = s["alpha_deg"]
-    fig = plt.figure(figsize=(12, 5.6))
+    fig = plt.figure(figsize=(9.0, 6.4))  # 1080 px at the report's 120 dpi: shown at its size, 9 pt stays 9 pt
     grid = fig.add_gridspec(3, 2, width_ratios=(1.25, 1.0))
     ax1 = fig.add_subplot(grid[:, 0])
     notes = []
@@ -94,11 +94,7 @@ def sweep_2j2c_figure(s: dict[str, np.ndarray], paper_deg: dict[str, tuple[float
     ax1.set_ylim(-clip * 1.05, clip * 1.05)
     ax1.set_xlabel("alpha_1 = alpha_2 [deg]")
     ax1.set_ylabel("largest real part of the poles [1/s]")
-    ax1.set_title("2J2C, q = x, omega = 10 (seed 001 Figs. 6 and 12)", fontsize=10)
-    if notes:
-        ax1.text(0.02, 0.02, "\n".join(notes) + "\n(dots: drawn at the axis edge)", transform=ax1.transAxes,
-                 fontsize=9, va="bottom")
-    ax1.legend(fontsize=9, loc="upper left")
+    ax1.set_title("2J2C, q = x, omega = 10\n(seed 001 Figs. 6 and 12)", fontsize=10)
     ax1.grid(alpha=0.3)
     units = {"B_q": ("B_q = J_q M^-1 T", "[1/(kg m)]", "tab:red"), "K_q": ("K_q = J_q K^-1 T", "[1/N]", "black"),
              "B_q_prime": ("B_q' = (P M J_q^+)^-1 P T", "[1/(kg m)]", "tab:blue")}
@@ -106,23 +102,28 @@ def sweep_2j2c_figure(s: dict[str, np.ndarray], paper_deg: dict[str, tuple[float
         ax = fig.add_subplot(grid[row, 1])
         v = s[k]
         lim = 4.0 * float(np.median(np.abs(v))) if k == "B_q_prime" else 1.1 * float(np.nanmax(np.abs(v)))
-        ax.plot(a, np.clip(v, -lim, lim), color=color, label=label)
+        ax.plot(a, np.clip(v, -lim, lim), color=color)
         off = np.abs(v) > lim
         if off.any():
-            ax.plot(a[off], np.clip(v[off], -lim, lim), ".", color=color, ms=2, label=f"beyond +-{lim:.3g} (a pole)")
+            notes.append(f"{label.split(' =')[0]} beyond +-{lim:.3g} (a pole) on {100 * off.mean():.0f} % of the axis")
+            ax.plot(a[off], np.clip(v[off], -lim, lim), ".", color=color, ms=2)
         for i in np.flatnonzero(np.diff(np.sign(v))):
             if abs(v[i]) < lim and abs(v[i + 1]) < lim:
                 ax.axvline(a[i], color=color, ls=":", lw=0.9)
         ax.axhline(0.0, color="black", lw=0.6)
         ax.set_ylim(-lim * 1.05, lim * 1.05)
         ax.set_ylabel(unit)
-        ax.legend(fontsize=9, loc="upper left")
+        ax.set_title(label, fontsize=9, loc="left")  # a title, not a legend over the curve
         ax.grid(alpha=0.3)
-        if row == 0:
-            ax.set_title("indicators (seed 001 Figs. 7 and 13; dotted: sign changes)", fontsize=10)
         if row == 2:
             ax.set_xlabel("alpha_1 = alpha_2 [deg]")
-    fig.tight_layout()
+    # the legend and the notes below the panels, not over the curves
+    handles, labels = ax1.get_legend_handles_labels()
+    fig.legend(handles, labels, fontsize=9, loc="lower center", ncol=4, bbox_to_anchor=(0.5, 0.0))
+    text = ["right: the indicators of seed 001 Figs. 7 and 13, their sign changes dotted"] + [
+        n + " (dots: drawn at the axis edge)" for n in notes]
+    fig.text(0.01, 0.06, "\n".join(text), fontsize=9, ha="left", va="bottom")
+    fig.tight_layout(rect=(0.0, 0.06 + 0.035 * len(text), 1.0, 1.0))
     return fig
 
 
@@ -134,19 +135,20 @@ def friction_map_figure(fv: dict[str, np.ndarray], paper_deg: tuple[float, float
     from matplotlib.lines import Line2D
     from matplotlib.patches import Patch
 
-    fig, ax = plt.subplots(figsize=(6.5, 4.4))
+    fig, ax = plt.subplots(figsize=(6.5, 4.6))
     unstable = (fv["max_real"] > -1e-9).astype(float)
     ax.pcolormesh(fv["alpha_deg"], fv["f_v"], 1.0 - unstable, cmap=ListedColormap([UNSTABLE, STABLE]), vmin=0, vmax=1,
                   shading="nearest", rasterized=True)
-    ax.legend(handles=[Patch(color=STABLE, label="stable"), Patch(color=UNSTABLE, label="unstable"),
-                       Line2D([], [], color="red", lw=0.8, label="seed 001's interval")], fontsize=9, loc="lower left")
+    fig.legend(handles=[Patch(color=STABLE, label="stable"), Patch(color=UNSTABLE, label="unstable"),
+                        Line2D([], [], color="red", lw=0.8, label="seed 001's interval")], fontsize=9, loc="lower center",
+               ncol=3)  # below the map, not over it
     ax.set_yscale("log")
     ax.axvline(paper_deg[0], color="red", lw=0.8)
     ax.axvline(paper_deg[1], color="red", lw=0.8)
     ax.set_xlabel("alpha_1 = alpha_2 [deg]")
     ax.set_ylabel("f_v [N m s/rad]")
     ax.set_title("2J2C, PCTC on q = x over alpha and f_v (seed 001 Fig. 12)", fontsize=10)
-    fig.tight_layout()
+    fig.tight_layout(rect=(0.0, 0.07, 1.0, 1.0))
     return fig
 
 
@@ -158,8 +160,11 @@ def wall_paths_figure(ys: np.ndarray, curves: dict[str, np.ndarray], wall_x: flo
     :func:`xjoint.papers.seed000.wall_paths`."""
     import matplotlib.pyplot as plt
 
-    fig, axes = plt.subplots(1, len(curves), figsize=(4.2 * len(curves), 3.9), squeeze=False, sharey=True)
-    for ax, (label, v) in zip(axes[0], curves.items()):
+    columns = min(2, len(curves))
+    rows = -(-len(curves) // columns)
+    # at most two panels a row: 1100 px at the report's 110 dpi, shown at its size (9 pt stays 9 pt)
+    fig, axes = plt.subplots(rows, columns, figsize=(10.0, 3.3 * rows + 0.5), squeeze=False, sharey=True, sharex=True)
+    for ax, (label, v) in zip(axes.ravel(), curves.items()):
         v = np.asarray(v, dtype=float)
         unstable = np.isfinite(v) & (v > -1e-9)
         edges = np.flatnonzero(np.diff(np.concatenate([[0], unstable.astype(int), [0]])))
@@ -170,16 +175,23 @@ def wall_paths_figure(ys: np.ndarray, curves: dict[str, np.ndarray], wall_x: flo
         if off.any():
             ax.plot(ys[off], np.clip(v[off], -clip, clip), ".", color="tab:red", ms=3, label=f"beyond +-{clip:g} 1/s")
             top = float(np.nanmax(np.abs(v[off])))
-            ax.annotate(f"up to {np.sign(v[off][np.argmax(np.abs(v[off]))]) * top:+.2g} 1/s", (0.03, 0.93),
-                        xycoords="axes fraction", fontsize=9, color="tab:red")
+            label += f"; beyond the axis up to {np.sign(v[off][np.argmax(np.abs(v[off]))]) * top:+.2g} 1/s"
         ax.axhline(0.0, color="black", lw=0.8)
         ax.set_ylim(-clip * 1.05, clip * 1.05)
-        ax.set_xlabel(f"y_EE [m] on the wall x = {wall_x:g} m")
-        ax.set_title(label, fontsize=10)
+        ax.set_title(label, fontsize=10)  # the largest value in the title, not over the curve
         ax.grid(alpha=0.3)
-        ax.legend(fontsize=9, loc="lower right")
-    axes[0][0].set_ylabel("largest real part of the poles [1/s]")
-    fig.tight_layout()
+    for ax in axes[-1]:
+        ax.set_xlabel(f"y_EE [m] on the wall x = {wall_x:g} m")
+    for ax in axes[:, 0]:
+        ax.set_ylabel("max Re(pole) [1/s]")
+    for ax in axes.ravel()[len(curves):]:
+        ax.set_visible(False)
+    legend: dict[str, Any] = {}
+    for ax in axes.ravel():
+        for handle, text in zip(*ax.get_legend_handles_labels()):
+            legend.setdefault(text, handle)
+    fig.legend(list(legend.values()), list(legend.keys()), fontsize=9, loc="lower center", ncol=len(legend))
+    fig.tight_layout(rect=(0.0, 0.06, 1.0, 1.0))
     return fig
 
 

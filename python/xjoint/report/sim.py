@@ -8,6 +8,7 @@ import glob
 import html
 import os
 import time
+from typing import Any
 
 import numpy as np
 
@@ -92,7 +93,7 @@ def _table3_identification_trajectory(examples: str, findings: Findings) -> str:
     for (model, plant), (e_alpha, e, stopped) in computed.items():
         findings.add("seed 003", "Table 3", f"joint CTC {model} in its model, {plant}-cable plant: e_alpha, e [deg]",
                      paper[(model, plant)], None if stopped else (e_alpha, e), printed(2, "printed to 0.01 deg"),
-                     anchor="seed-003-table-3", unit="deg",
+                     anchor="seed-003-table-3", unit="deg", paper_text=", ".join(f"{v:.2f}" for v in paper[(model, plant)]),
                      ours_text=f"{e_alpha:.2f}, {e:.2f}" + (" (stopped)" if stopped else ""),
                      explained=assumed, note="the identification trajectory under the joint CTC, alpha from Eq. 35")
     if all(not computed[k][2] for k in computed):
@@ -144,7 +145,7 @@ def _table3_identification_trajectory(examples: str, findings: Findings) -> str:
 
 
 #: the frames of the robot in the report's players (``xjoint view`` keeps :data:`xjoint.view.MAX_FRAMES`)
-PLAYER_FRAMES = 100
+PLAYER_FRAMES = 80
 _LOG_FORMAT = (f"every {LOG_STRIDE}th control period; " + ("Parquet, float32" if has_pyarrow() else
                "gzip-compressed CSV: pyarrow, of the 'study' extra, is not installed")
                + "; the full log: <code>xjoint simulate examples/NAME.toml -o out/</code>")
@@ -219,6 +220,29 @@ def _fig8_finding(sc: Scenario, runs: list[Run], findings: Findings, anchor: str
         f"{rows}</table><p>The shorter the period, the closer the divergence to the continuous-time boundary. Seed 001 "
         f"reads its divergence at [{paper[0]}, {paper[1]}] deg, past its boundary (45.8 deg), as the linear instability "
         "delayed by dynamic effects; it does not give its control period.</p>")
+
+
+def _draw_stop(ax: Any, robot: Any, stop: Any, beyond_deg: float = 40.0) -> None:
+    """The obstacle of a joint stop (the plant's model of seed 001 Fig. 24's obstacle): hatched, the
+    region the joint's top bar would sweep beyond the stop (``beyond_deg`` past it)."""
+    from matplotlib.patches import Polygon
+
+    limit = stop.upper if np.isfinite(stop.upper) else stop.lower
+    if not np.isfinite(limit):
+        return
+    side = 1.0 if np.isfinite(stop.upper) else -1.0
+    alpha = np.zeros(robot.n_joints)
+    tops = []
+    for a in np.linspace(limit, limit + side * np.radians(beyond_deg), 8):
+        alpha[stop.joint] = a
+        tops.append(robot.joint_points(alpha)[stop.joint][2:])
+    edge_c = [t[0] for t in tops]
+    edge_d = [t[1] for t in tops]
+    ax.add_patch(Polygon(np.array(edge_c + edge_d[::-1]), closed=True, facecolor="0.7", edgecolor="0.2", hatch="xx",
+                         lw=0.8, zorder=1.5, alpha=0.8, label=f"obstacle: joint {stop.joint + 1} stops at "
+                         f"{np.degrees(limit):.0f} deg"))
+    # the legend below the drawing, not over it
+    ax.legend(fontsize=9, loc="upper center", bbox_to_anchor=(0.5, -0.2), frameon=False)
 
 
 def _extras(sc: Scenario, runs: list[Run], folder: str, findings: Findings, anchor: str) -> str:
@@ -297,10 +321,16 @@ def _extras(sc: Scenario, runs: list[Run], folder: str, findings: Findings, anch
         end = runs[0].result.alpha[-1]
         gap = float(1e3 * np.linalg.norm(conf["robot"].end_effector(end)[:2] - conf["configurations"]["5"]["ee"]))
         fig = "sim-seed001-fig25.png"
-        save_figure(configurations_figure(
+        figure = configurations_figure(
             conf["robot"], configs, paths=conf["fig25_paths"],
             title="3J3C prototype: from configuration 1 to 5 (seed 001 Fig. 25)",
-            extra={"5:where the run ends (joint 1 on the obstacle)": end}), os.path.join(folder, fig), dpi=110)
+            extra={"5:where the run ends (joint 1 on the obstacle)": end})
+        stops = getattr(runs[0].settings.get("plant"), "joint_stops", None) or ()
+        for ax in figure.axes:
+            for st in stops:
+                _draw_stop(ax, conf["robot"], st)
+        figure.tight_layout()
+        save_figure(figure, os.path.join(folder, fig), dpi=110)
         findings.add("seed 001", "Fig. 25", "3J3C prototype: the desired path 1 -> 5 into contact with an obstacle",
                      None, None, fact(), anchor=anchor, paper_text="not printed (drawn)",
                      ours_text=f"configuration 5 (our choice) reached within {gap:.1f} mm with joint 1 held by the obstacle",
