@@ -271,7 +271,10 @@ def test_the_report_in_a_browser(report):
                 assert os.path.exists(report / href), href
         errors = [e for e in driver.get_log("browser") if e["level"] == "SEVERE"]
         assert errors == []
-        assert driver.find_element("css selector", "#summary table.summary").is_displayed()
+        assert driver.find_element("css selector", "#summary table.tally").is_displayed()
+        # the summary is one screen: it ends within the first 1000 px of the page
+        bottom = driver.execute_script("return document.getElementById('summary').getBoundingClientRect().bottom;")
+        assert bottom <= 1000, bottom
         driver.save_screenshot(str(report / "screenshot-summary.png"))
         driver.execute_script("document.getElementById('studies').scrollIntoView();")
         driver.save_screenshot(str(report / "screenshot-studies.png"))

@@ -400,7 +400,7 @@ def findings_tables(findings: Findings) -> str:
                 f"<td class='{_css(verdict)}'>{shown}</td>"
                 f"<td>{html.escape(f.note)}</td><td><a href='#{f.anchor}'>section</a></td></tr>")
         parts.append(
-            f"<h3 id='findings-{_css(key)}'>{key}: {citation}</h3>"
+            f"<h3 id='findings-{_css(key)}'>{key}: {SHORT.get(key, '')}</h3><p>{citation}.</p>"
             "<table class='findings'><tr><th>item</th><th>what it shows</th><th>paper</th><th>xjoint</th>"
             f"<th>difference</th><th>tolerance</th><th>verdict</th><th>how</th><th></th></tr>{''.join(rows)}</table>")
     parts.append("</section>")
