@@ -204,6 +204,10 @@ def _fig8_finding(sc: Scenario, runs: list[Run], findings: Findings, anchor: str
     findings.add("seed 001", "Fig. 8", what, paper, at, tol, anchor=anchor, unit="deg", digits=1, explained=explained,
                  note="the path's timing is assumed (scenario file); the PCTC run "
                  + ("saturates too" if pctc.result.saturated.any() else "never saturates"))
+    ends = [a[0] for _, a in sorted(others, reverse=True) if a is not None]  # from the longest period down
+    trend = ("The shorter the period, the closer the divergence to the continuous-time boundary." if len(ends) > 1 and
+             all(b > a for a, b in zip(ends, ends[1:])) and ends[-1] < boundary else
+             "The divergence does not move steadily toward the continuous-time boundary as the period shrinks.")
     rows = "".join(f"<tr><td>{1e3 * p:g}</td><td>" + ("no saturation" if a is None else
                    ", ".join(f"{v:.2f}" for v in a)) + "</td></tr>" for p, a in others)
     return (
@@ -217,7 +221,7 @@ def _fig8_finding(sc: Scenario, runs: list[Run], findings: Findings, anchor: str
         "analysis cannot see (our reading: a divergence of the sampled loop as B_q, and with it the loop's "
         "high-frequency gain, approaches its zero). The same run at other control periods, alpha at the first "
         "saturation [deg]:</p><table><tr><th>control period [ms]</th><th>alpha at the first saturation [deg]</th></tr>"
-        f"{rows}</table><p>The shorter the period, the closer the divergence to the continuous-time boundary. Seed 001 "
+        f"{rows}</table><p>{trend} Seed 001 "
         f"reads its divergence at [{paper[0]}, {paper[1]}] deg, past its boundary (45.8 deg), as the linear instability "
         "delayed by dynamic effects; it does not give its control period.</p>")
 

@@ -219,8 +219,10 @@ def maps_section(folder: str, points: int = 181, points_6j4c: int = 121, quick: 
                                                                f"{coarse_points}^2 to the {points}^2 grid"),
                          anchor=f"maps-{name}", unit="%", digits=1,
                          paper_text="" if printed_share is not None else "not printed (the maps only)",
-                         explained="omega and f_v are ours for the CTC (the paper states f_v = 0.1 for the PCTC only, "
-                         "no omega); the bars' inertia is assumed",
+                         explained=("omega and f_v are ours (10 and 0.1: the paper states neither for the CTC's "
+                                    "maps)" if law == "CTC" else "omega is ours (10: not stated; f_v = 0.1 as stated)")
+                         + "; the bars' inertia is assumed (uniform slender rods); the section shows how the shares move "
+                         "with omega and f_v",
                          note=f"{points} x {points} grid, omega = 10, f_v = 0.1")
         html_parts.append(
             f"<h4 id='maps-{name}'>3J3C {label} (seed 001 {figs})</h4>"
