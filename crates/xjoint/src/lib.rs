@@ -54,6 +54,7 @@ pub mod error;
 mod interrupt;
 mod math;
 pub mod model;
+pub mod plan;
 pub mod scenario;
 pub mod sim;
 
