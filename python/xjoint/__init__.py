@@ -5,7 +5,7 @@ The API is exported here: :class:`Robot` (model, statics, dynamics), :class:`Spa
 (spatial robots, :mod:`xjoint.spatial`), the controllers
 (:mod:`xjoint.control`), :func:`linearize` and the maps (:mod:`xjoint.stability`),
 :func:`simulate` (:mod:`xjoint.sim`), scenario files (:mod:`xjoint.scenario`),
-:mod:`xjoint.trajectory` and :mod:`xjoint.ident`. Above it, in this order of imports:
+:mod:`xjoint.trajectory`, :mod:`xjoint.ident` and :func:`time_optimal` (:mod:`xjoint.plan`). Above it, in this order of imports:
 :mod:`xjoint.papers` (the papers' studies) and :mod:`xjoint.plots` (figures), then
 :mod:`xjoint.report`, then :mod:`xjoint.cli`.
 
@@ -21,6 +21,7 @@ from . import ident, study, trajectory
 from ._native import __version__  # the workspace Cargo.toml's version, compiled into the extension
 from .control import Admittance, ContactSupervisor, Diagnostics, JointCtc, Pctc, Phfmc, TaskCtc, controller_settings
 from .errors import InternalError, XjointError
+from .plan import JointPath, TimeOptimal, time_optimal
 from .robot import Cable, Evaluation, PulleyContact, Robot, metamodule_splits, preset_toml, presets, routing_strategies
 from .sim import Hand, JointStop, PlantOptions, SensorOptions, SimResult, Wall, simulate
 from .spatial import (
@@ -105,5 +106,8 @@ __all__ = [
     "feasible_workspace",
     "FeasibleWorkspace",
     "box_forces",
+    "JointPath",
+    "TimeOptimal",
+    "time_optimal",
     "__version__",
 ]

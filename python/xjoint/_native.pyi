@@ -389,6 +389,19 @@ def feasible_workspace(
     progress: _Progress = None,
 ) -> dict[str, Any]: ...
 def dry_friction_sign(c_s: float, theta_dot: ArrayLike) -> _Array: ...
+def spline_path(waypoints: ArrayLike, grid: ArrayLike, knots: ArrayLike | None = None) -> list[_Array]: ...
+def time_optimal(
+    robot: Robot,
+    s: ArrayLike,
+    q: ArrayLike,
+    q_s: ArrayLike,
+    q_ss: ArrayLike,
+    *,
+    t_min: ArrayLike,
+    t_max: ArrayLike,
+    velocity_limit: ArrayLike | None = None,
+    motor_speed_limit: ArrayLike | None = None,
+) -> dict[str, Any]: ...
 def alpha_from_encoder(angle: float, *, on_left_bar: bool, diagonal_length: float, short_length: float) -> float: ...
 def predict_elongations(
     robot: Robot,

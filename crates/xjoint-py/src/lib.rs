@@ -2,7 +2,7 @@
 //! `errors` (the error mapping, the GIL-free runners of long calls), `convert` (NumPy arrays,
 //! TOML values), `model` (the robot), `evaluation` (the arrays of one evaluation), `control`
 //! (controllers, trajectories), `analysis` (linearisations, maps, tension distribution), `sim`
-//! (simulation, sensors, estimators), `spatial` (spatial robots), `settings` (the controller settings schema). The public Python API lives in `python/xjoint`.
+//! (simulation, sensors, estimators), `spatial` (spatial robots), `settings` (the controller settings schema), `plan` (time-optimal path parameterisation). The public Python API lives in `python/xjoint`.
 
 use pyo3::prelude::*;
 
@@ -12,6 +12,7 @@ mod convert;
 mod errors;
 mod evaluation;
 mod model;
+mod plan;
 mod settings;
 mod sim;
 mod spatial;
@@ -59,5 +60,6 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(sim::predict_elongations, m)?)?;
     m.add_function(wrap_pyfunction!(sim::estimate_joint_angles, m)?)?;
     m.add_function(wrap_pyfunction!(sim::dry_friction_sign, m)?)?;
+    plan::register(m)?;
     Ok(())
 }

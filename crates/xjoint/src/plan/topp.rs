@@ -66,7 +66,7 @@ impl JointPath {
     /// The natural cubic spline through `waypoints` (row-major, K x n) at the knots `knots`
     /// (K values, strictly increasing; None: 0, 1, ..., normalised to [0, 1]), sampled at `grid`.
     pub fn from_waypoints(n: usize, waypoints: &[f64], knots: Option<&[f64]>, grid: &[f64]) -> Result<Self> {
-        if n == 0 || waypoints.len() % n != 0 {
+        if n == 0 || !waypoints.len().is_multiple_of(n) {
             return Err(Error::input("waypoints", format!("expected rows of {n} joint angles, got {} values", waypoints.len())));
         }
         let k = waypoints.len() / n;
@@ -222,7 +222,7 @@ impl Robot {
         for i in 0..np {
             let (q, q_s, q_ss) = (path.row(&path.q, i), path.row(&path.q_s, i), path.row(&path.q_ss, i));
             // at alpha_dot = q' the Coriolis vector is C(q, q') q' (quadratic in the rates)
-            self.evaluate(&mut data, q, q_s).map_err(|e| at_point(e, i, path.s[i]))?;
+            self.evaluate_for_control(&mut data, q, q_s).map_err(|e| at_point(e, i, path.s[i]))?;
             let coef = &mut abc[i * 3 * n..(i + 1) * 3 * n];
             for r in 0..n {
                 let (mut a, mut b) = (0.0, data.coriolis[r]);

@@ -93,7 +93,7 @@ impl Zonotope {
             return Err(Error::numerical("Z", "zero or non-finite transmission matrix"));
         }
         let width = |j: usize| upper[j] - lower[j];
-        let count = if k == 0 { 1 } else { self.subsets.len() / k };
+        let count = self.subsets.len().checked_div(k).unwrap_or(1); // one empty subset when n = 1
         let mut spans = false;
         for s in 0..count {
             let subset = &self.subsets[s * k..(s + 1) * k];
@@ -108,18 +108,25 @@ impl Zonotope {
             if !(bound > 0.0) {
                 continue;
             }
-            for r in 0..n {
-                let nu = if k == 0 {
-                    1.0
-                } else {
-                    for (c, &j) in subset.iter().enumerate() {
-                        for (rr, row) in (0..n).filter(|&row| row != r).enumerate() {
-                            self.minor[(rr, c)] = z[(row, j)];
+            match n {
+                1 => self.nu[0] = 1.0,
+                // the 2D and 3D cross products, in closed form (the 3-X robot's case, per grid point)
+                2 => self.nu.copy_from_slice(&[z[(1, subset[0])], -z[(0, subset[0])]]),
+                3 => {
+                    let (p, q) = (z.column(subset[0]), z.column(subset[1]));
+                    self.nu.copy_from_slice(&[p[1] * q[2] - p[2] * q[1], p[2] * q[0] - p[0] * q[2], p[0] * q[1] - p[1] * q[0]]);
+                }
+                _ => {
+                    for r in 0..n {
+                        for (c, &j) in subset.iter().enumerate() {
+                            for (rr, row) in (0..n).filter(|&row| row != r).enumerate() {
+                                self.minor[(rr, c)] = z[(row, j)];
+                            }
                         }
+                        let det = crate::math::determinant_in_place(&mut self.minor);
+                        self.nu[r] = if r % 2 == 0 { det } else { -det };
                     }
-                    crate::math::determinant_in_place(&mut self.minor)
-                };
-                self.nu[r] = if r % 2 == 0 { nu } else { -nu };
+                }
             }
             let norm = self.nu.iter().map(|v| v * v).sum::<f64>().sqrt();
             // dependent columns: |nu| far below Hadamard's bound prod |Z_j|

@@ -1,0 +1,208 @@
+"""The time-optimal path parameterisation (xjoint.time_optimal, TOPP-RA in the core) against
+toppra 0.6.10 on three paths of the 3-X robot (seed 003), toppra fed only by xjoint's public
+inverse dynamics and cable matrix: the tension zonotope's facets are built here, independently of
+the core's, and given to toppra as F tau <= g. Every grid point's tensions are then checked by an
+independent tension distribution (scipy's linprog)."""
+
+from __future__ import annotations
+
+import itertools
+
+import numpy as np
+import pytest
+from scipy.optimize import linprog
+
+import xjoint
+from xjoint.plan import JointPath
+
+toppra = pytest.importorskip("toppra")
+
+ROBOT = xjoint.Robot.preset("3x-fully-actuated")
+T_MIN, T_MAX = 2.0, 60.0
+N_GRID = 1000
+
+
+def facets(z: np.ndarray, lower: np.ndarray, upper: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Z [lower, upper]^m as F tau <= g: per (n - 1)-subset of the columns the normal orthogonal to
+    them (cofactors), both signs, offsets from the support function."""
+    n, m = z.shape
+    centre, half = z @ (0.5 * (lower + upper)), z * (0.5 * (upper - lower))
+    rows, offsets = [], []
+    for subset in itertools.combinations(range(m), n - 1):
+        g = z[:, subset]
+        nu = np.array([(-1) ** r * np.linalg.det(np.delete(g, r, axis=0)) for r in range(n)])
+        if np.linalg.norm(nu) < 1e-12:
+            continue
+        nu /= np.linalg.norm(nu)
+        for sign in (1.0, -1.0):
+            rows.append(sign * nu)
+            offsets.append(sign * nu @ centre + np.abs(sign * nu @ half).sum())
+    return np.array(rows), np.array(offsets)
+
+
+class GivenPath(toppra.interpolator.AbstractGeometricPath):
+    """A path known only at the grid points (q, q', q'' given), for toppra."""
+
+    def __init__(self, path: JointPath):
+        self.p = path
+
+    def __call__(self, s, order=0):
+        i = np.searchsorted(self.p.s, s)
+        return [self.p.q, self.p.q_s, self.p.q_ss][order][i]
+
+    @property
+    def dof(self):
+        return ROBOT.n_joints
+
+    @property
+    def path_interval(self):
+        return np.array([self.p.s[0], self.p.s[-1]])
+
+
+def toppra_duration(path: JointPath, velocity_limit: float | None = None) -> float | None:
+    """toppra's optimal duration on the same grid and constraints (collocation, as the core)."""
+    lower, upper = np.full(ROBOT.n_cables, T_MIN), np.full(ROBOT.n_cables, T_MAX)
+    tension = toppra.constraint.SecondOrderConstraint(
+        lambda q, qd, qdd: ROBOT.inverse_dynamics(q, qd, qdd),
+        lambda q: facets(ROBOT.cable_matrix(q), lower, upper)[0],
+        lambda q: facets(ROBOT.cable_matrix(q), lower, upper)[1],
+        dof=ROBOT.n_joints,
+        discretization_scheme=toppra.constraint.DiscretizationType.Collocation,
+    )
+    constraints = [tension]
+    if velocity_limit is not None:
+        vlim = np.tile([-velocity_limit, velocity_limit], (ROBOT.n_joints, 1))
+        constraints.append(toppra.constraint.JointVelocityConstraint(vlim))
+    algo = toppra.algorithm.TOPPRA(constraints, GivenPath(path), gridpoints=path.s, solver_wrapper="seidel")
+    _, sd, _ = algo.compute_parameterization(0.0, 0.0)
+    if sd is None:
+        return None
+    return float(np.sum(2.0 * np.diff(path.s) / (sd[:-1] + sd[1:])))
+
+
+def task_line_path(n: int) -> JointPath:
+    """The end effector on a straight line (x, y, gamma linear in s) between the poses of two
+    joint configurations, converted to joint space by Newton's method on the pose (the robot has
+    3 joints for 3 outputs): q(s), q' = J^-1 x', q'' = -J^-1 (J_dot q') (x'' = 0)."""
+    qa, qb = np.array([0.15, -0.1, 0.2]), np.array([-0.2, 0.2, -0.1])
+    xa, xb = ROBOT.end_effector(qa), ROBOT.end_effector(qb)
+    s = np.linspace(0.0, 1.0, n)
+    q, q_s, q_ss = np.zeros((n, 3)), np.zeros((n, 3)), np.zeros((n, 3))
+    guess = qa.copy()
+    for i, si in enumerate(s):
+        target = xa + si * (xb - xa)
+        for _ in range(20):
+            err = target - ROBOT.end_effector(guess)
+            if np.abs(err).max() < 1e-13:
+                break
+            guess = guess + np.linalg.solve(ROBOT.jacobian(guess, "xyg"), err)
+        j = ROBOT.jacobian(guess, "xyg")
+        q[i] = guess
+        q_s[i] = np.linalg.solve(j, xb - xa)
+        q_ss[i] = np.linalg.solve(j, -ROBOT.jacobian_dot_times(guess, q_s[i], "xyg"))
+    assert np.abs(ROBOT.end_effector(q[-1]) - xb).max() < 1e-10
+    return JointPath.given(s, q, q_s, q_ss)
+
+
+PATHS = {
+    "joint line": lambda: JointPath.from_waypoints([[0.2, -0.1, 0.15], [-0.25, 0.2, -0.2]], N_GRID),
+    "curved joint path": lambda: JointPath.from_waypoints(
+        [[0.0, 0.0, 0.0], [0.3, -0.2, 0.1], [0.1, 0.25, -0.2], [-0.2, 0.1, 0.2]], N_GRID),
+    "task-space line": lambda: task_line_path(N_GRID),
+}
+
+
+def independent_tda_margin(z: np.ndarray, tau: np.ndarray) -> float:
+    """The largest d with Z t = tau, T_MIN + d <= t <= T_MAX - d (linprog); >= 0 when tensions
+    within the bounds exist, its negative the least violation of the bounds otherwise."""
+    m = z.shape[1]
+    # variables (t, d): max d s.t. Z t = tau, -t + d <= -T_MIN, t + d <= T_MAX
+    a_ub = np.block([[-np.eye(m), np.ones((m, 1))], [np.eye(m), np.ones((m, 1))]])
+    b_ub = np.concatenate([np.full(m, -T_MIN), np.full(m, T_MAX)])
+    res = linprog(np.r_[np.zeros(m), -1.0], A_ub=a_ub, b_ub=b_ub, A_eq=np.c_[z, np.zeros(3)], b_eq=tau,
+                  bounds=[(None, None)] * (m + 1), method="highs")
+    assert res.status == 0, res.message
+    return -res.fun
+
+
+@pytest.mark.parametrize("name", list(PATHS))
+def test_duration_matches_toppra_and_tensions_hold(name: str) -> None:
+    path = PATHS[name]()
+    plan = xjoint.time_optimal(ROBOT, path, t_min=T_MIN, t_max=T_MAX)
+    reference = toppra_duration(path)
+    assert reference is not None
+    assert abs(plan.duration - reference) <= 0.005 * reference, f"{name}: {plan.duration} s vs toppra {reference} s"
+    # rest to rest, increasing time stamps summing to the duration
+    assert plan.s_dot[0] == 0.0 and plan.s_dot[-1] == 0.0
+    assert np.all(np.diff(plan.t) > 0.0) and plan.t[-1] == plan.duration
+    np.testing.assert_allclose(plan.q_dot, path.q_s * plan.s_dot[:, None], atol=1e-12)
+    # every grid point: the returned tensions within bounds and giving the motion's forces, and an
+    # independent distribution of the inverse dynamics finds tensions within the bounds
+    margins = []
+    for i in range(len(plan.s)):
+        z = ROBOT.cable_matrix(plan.q[i])
+        tau = ROBOT.inverse_dynamics(plan.q[i], plan.q_dot[i], plan.q_ddot[i])
+        t = plan.tensions[i]
+        assert np.all(t >= T_MIN) and np.all(t <= T_MAX), f"{name} point {i}: {t}"
+        np.testing.assert_allclose(z @ t, tau, atol=1e-6 * (1.0 + np.abs(tau).max()))
+        margins.append(independent_tda_margin(z, tau))
+    # time-optimal: the bounds are reached (margin ~0) and never exceeded beyond rounding
+    assert min(margins) > -1e-6, f"{name}: linprog needs the bounds violated by {-min(margins)} N"
+    assert np.median(margins) < 1e-3, f"{name}: median margin {np.median(margins)} N: not at the limits"
+
+
+def test_velocity_limits_match_toppra() -> None:
+    path = PATHS["curved joint path"]()
+    plan = xjoint.time_optimal(ROBOT, path, t_min=T_MIN, t_max=T_MAX, velocity_limit=2.0)
+    reference = toppra_duration(path, velocity_limit=2.0)
+    assert reference is not None
+    assert abs(plan.duration - reference) <= 0.005 * reference
+    assert np.abs(plan.q_dot).max() <= 2.0 * (1 + 1e-9)
+    assert plan.duration > xjoint.time_optimal(ROBOT, path, t_min=T_MIN, t_max=T_MAX).duration * 1.05
+
+
+def test_the_spline_is_scipys_natural_spline_as_toppra_uses_it() -> None:
+    waypoints = np.array([[0.0, 0.0, 0.0], [0.3, -0.2, 0.1], [0.1, 0.25, -0.2], [-0.2, 0.1, 0.2]])
+    knots = np.array([0.0, 0.2, 0.7, 1.5])
+    path = JointPath.from_waypoints(waypoints, 301, knots=knots)
+    spline = toppra.SplineInterpolator(knots, waypoints, bc_type="natural")
+    for order, ours in enumerate([path.q, path.q_s, path.q_ss]):
+        np.testing.assert_allclose(ours, spline(path.s, order), atol=1e-11)
+
+
+def test_an_infeasible_path_names_the_grid_points_and_the_binding_cables() -> None:
+    path = JointPath.from_waypoints([[0.0, 0.0, 0.0], [0.5, 0.5, 0.5]], 101)
+    with pytest.raises(xjoint.XjointError) as info:
+        xjoint.time_optimal(ROBOT, path, t_min=T_MIN, t_max=5.0)
+    assert info.value.field == "path"
+    reason = info.value.reason
+    assert "even at rest at grid points" in reason and "tension facet" in reason and "at t_max" in reason, reason
+    # toppra agrees that it is infeasible
+    lower, upper = np.full(4, T_MIN), np.full(4, 5.0)
+    tension = toppra.constraint.SecondOrderConstraint(
+        ROBOT.inverse_dynamics, lambda q: facets(ROBOT.cable_matrix(q), lower, upper)[0],
+        lambda q: facets(ROBOT.cable_matrix(q), lower, upper)[1], dof=3,
+        discretization_scheme=toppra.constraint.DiscretizationType.Collocation)
+    _, sd, _ = toppra.algorithm.TOPPRA([tension], GivenPath(path), gridpoints=path.s,
+                                       solver_wrapper="seidel").compute_parameterization(0.0, 0.0)
+    assert sd is None
+
+
+def test_bad_inputs_are_named() -> None:
+    with pytest.raises(xjoint.XjointError, match="joint 1 reaches"):
+        xjoint.time_optimal(ROBOT, [[0.0, 0.0, 0.0], [0.1, 3.0, 0.0]], t_max=T_MAX, grid=11)
+    with pytest.raises(xjoint.XjointError) as info:
+        xjoint.time_optimal(ROBOT, [[0.0, 0.0, 0.0], [0.1, 0.1, 0.0]], grid=11)
+    assert info.value.field == "t_max"  # the preset has no f_max
+    with pytest.raises(xjoint.XjointError) as info:
+        xjoint.time_optimal(ROBOT, [[0.0, 0.0, 0.0], [0.1, 0.1, 0.0]], t_max=[60.0, 60.0], grid=11)
+    assert info.value.field == "t_max"
+    with pytest.raises(xjoint.XjointError) as info:
+        xjoint.time_optimal(ROBOT, [[0.0, 0.0], [0.1, 0.1]], t_max=T_MAX, grid=11)
+    assert info.value.field == "path.q" and "rows of 3 values" in info.value.reason
+    with pytest.raises(xjoint.XjointError) as info:
+        xjoint.time_optimal(ROBOT, [[0.0, 0.0, 0.0], [0.1, 0.1, 0.0]], t_max=T_MAX, velocity_limit=-1.0, grid=11)
+    assert info.value.field == "velocity_limit[0]"
+    result = xjoint.time_optimal(ROBOT, [[0.0, 0.0, 0.0], [0.1, 0.1, 0.0]], t_max=T_MAX, grid=11)
+    with pytest.raises(AttributeError):
+        result.duration = 0.0  # type: ignore[misc]
