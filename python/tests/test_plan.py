@@ -161,6 +161,33 @@ def test_velocity_limits_match_toppra() -> None:
     assert plan.duration > xjoint.time_optimal(ROBOT, path, t_min=T_MIN, t_max=T_MAX).duration * 1.05
 
 
+def test_a_fifth_cable_parallel_to_another_matches_toppra() -> None:
+    # the 3-X robot with the green cable doubled: parallel generators (pairs that repeat a normal,
+    # a dependent pair) and two degrees of redundancy (the tensions from the QP distribution)
+    text = xjoint.preset_toml("3x-fully-actuated")
+    text = text[: text.index("[elasticity]")].replace("16.18]", "16.18, 16.18]")  # f_s, one per cable
+    green2 = '[[cables]]\nname = "green2"\nroute = ["left", "left", "left"]\n\n'
+    text = text.replace("[actuation]", green2 + "[actuation]")
+    robot = xjoint.Robot.from_toml_string(text)
+    assert robot.n_cables == 5
+    path = PATHS["joint line"]()
+    plan = xjoint.time_optimal(robot, path, t_min=T_MIN, t_max=T_MAX)
+    lower, upper = np.full(5, T_MIN), np.full(5, T_MAX)
+    tension = toppra.constraint.SecondOrderConstraint(
+        robot.inverse_dynamics, lambda q: facets(robot.cable_matrix(q), lower, upper)[0],
+        lambda q: facets(robot.cable_matrix(q), lower, upper)[1], dof=3,
+        discretization_scheme=toppra.constraint.DiscretizationType.Collocation)
+    _, sd, _ = toppra.algorithm.TOPPRA([tension], GivenPath(path), gridpoints=path.s,
+                                       solver_wrapper="seidel").compute_parameterization(0.0, 0.0)
+    reference = float(np.sum(2.0 * np.diff(path.s) / (sd[:-1] + sd[1:])))
+    assert abs(plan.duration - reference) <= 0.005 * reference, f"{plan.duration} s vs toppra {reference} s"
+    for i in range(0, len(plan.s), 10):
+        t = plan.tensions[i]
+        assert np.all(t >= T_MIN) and np.all(t <= T_MAX), f"point {i}: {t}"
+        tau = robot.inverse_dynamics(plan.q[i], plan.q_dot[i], plan.q_ddot[i])
+        np.testing.assert_allclose(robot.cable_matrix(plan.q[i]) @ t, tau, atol=1e-6 * (1.0 + np.abs(tau).max()))
+
+
 def test_the_spline_is_scipys_natural_spline_as_toppra_uses_it() -> None:
     waypoints = np.array([[0.0, 0.0, 0.0], [0.3, -0.2, 0.1], [0.1, 0.25, -0.2], [-0.2, 0.1, 0.2]])
     knots = np.array([0.0, 0.2, 0.7, 1.5])

@@ -41,7 +41,7 @@ pub(crate) fn spline_path<'py>(
         let grid = vector(grid, "grid")?;
         let knots = optional_vector(knots, "s (waypoints)")?;
         let path = xjoint::plan::JointPath::from_waypoints(n, &w, slice(&knots), grid.as_slice()).map_err(to_py)?;
-        Ok([table(py, path.q, n)?, table(py, path.q_s, n)?, table(py, path.q_ss, n)?])
+        Ok([table(py, path.q().to_vec(), n)?, table(py, path.q_s().to_vec(), n)?, table(py, path.q_ss().to_vec(), n)?])
     })
 }
 

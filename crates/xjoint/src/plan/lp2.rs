@@ -1,16 +1,16 @@
 //! Linear programmes in two variables: max c . p over {p = (u, x) : a_k u + b_k x <= r_k} inside
 //! a box, by Seidel's incremental algorithm (Seidel 1991; de Berg et al., *Computational
-//! Geometry*, §4.3), taken in the given order.
+//! Geometry*, ch. 4), taken in the given order.
 //!
-//! Why by hand: each stage of TOPP-RA solves two of these (Pham & Pham 2018, Eq. 17), with
-//! about twenty rows (the 12 facets of the 3-X robot's zonotope, the velocity bounds and the
-//! next stage's controllable set). An interior-point solver (Clarabel) spends tens of
-//! microseconds on its set-up and iterations for such a problem and allocates; the incremental
-//! algorithm needs a few hundred flops and no memory: when the optimum so far violates row i,
-//! the new optimum lies on row i's line (the segment from the old optimum to any better point
-//! crosses it), where it is a 1D programme over the rows before i, an interval clipped row by
-//! row. The worst case is O(k^2) in the given order (O(k) expected in a random one); with
-//! k ~ 20 both are below the cost of evaluating the model at the stage.
+//! Why by hand: each stage of TOPP-RA's backward pass solves two of these (Pham & Pham 2018),
+//! with about twenty rows (the 12 facets of the 3-X robot's zonotope, the velocity bound and the
+//! next stage's controllable set). An interior-point solver such as Clarabel sets up, factors
+//! and iterates on a sparse system and allocates on each solve; the incremental algorithm does a
+//! few hundred flops and allocates nothing. When the optimum so far violates row i, the new
+//! optimum lies on row i's line (the segment from the old optimum to any better point crosses
+//! it), where it is a 1D programme over the rows before i: an interval clipped row by row. The
+//! worst case is O(k^2) in the given order (O(k) expected in a random one). The unit tests
+//! compare it with Clarabel; `benchmarks/bench_topp.py` times the whole parameterisation.
 
 /// A row a u + b x <= r.
 pub(crate) type Row = [f64; 3];

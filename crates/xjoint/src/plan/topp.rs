@@ -1,23 +1,25 @@
 //! Time-optimal path parameterisation by reachability analysis (TOPP-RA: Pham & Pham 2018,
 //! *A new approach to time-optimal path parameterization based on reachability analysis*,
-//! IEEE T-RO 34(3)), for fully actuated robots under cable-tension limits.
+//! IEEE T-RO 34(3)), for fully actuated robots under cable-tension limits. Equation numbers are
+//! not cited for that paper: its steps are named as it names them.
 //!
 //! Along a path q(s), s in [s_0, s_N], with u = s_ddot and x = s_dot^2, the dynamics
-//! M q_ddot + d = Z t (seed 000 Eq. 5) need the generalised forces
-//! tau(s) = a(s) u + b(s) x + c(s), a = M q', b = M q'' + C(q, q') q', c = grad U (Pham & Pham
-//! Eq. 3): M and the Coriolis terms include the motors' reflected inertia (seed 003 Eqs. 24,
-//! 26), c holds gravity and the springs. The tensions are admissible when tau lies in the
-//! zonotope Z [t_min, t_max]^m, {tau : N tau <= h} (`zonotope.rs`): linear in (u, x) per grid
-//! point, Pham & Pham Eq. 7. Velocity limits bound x alone. The grid s_0 < ... < s_N holds
-//! stage i from s_i to s_{i+1} with u_i constant: x_{i+1} = x_i + 2 Delta_i u_i (Eq. 9). The
-//! constraints are collocated: (u_i, x_i) admissible at s_i (Eq. 10).
+//! M q_ddot + d = Z t (seed 000 Eq. 5) with q_dot = q' s_dot, q_ddot = q' u + q'' x need the
+//! generalised forces tau(s) = a(s) u + b(s) x + c(s), a = M q', b = M q'' + C(q, q') q',
+//! c = grad U (the Coriolis vector is quadratic in the rates, so C(q, q' s_dot) q' s_dot =
+//! C(q, q') q' x). M and the Coriolis terms include the motors' reflected inertia (seed 003
+//! Eqs. 24, 26), c holds gravity and the springs. The tensions are admissible when tau lies in
+//! the zonotope Z [t_min, t_max]^m, {tau : N tau <= h} (`zonotope.rs`): per grid point linear
+//! inequalities in (u, x). Velocity limits bound x alone. Stage i runs from s_i to s_{i+1} with
+//! u_i constant, so x_{i+1} = x_i + 2 Delta_i u_i; the constraints are collocated: (u_i, x_i)
+//! admissible at s_i.
 //!
-//! Backward pass: the controllable sets K_i = [lo_i, hi_i] of x from which the robot can
-//! reach rest at s_N, K_N = {0} and K_i = {x : exists u, (u, x) admissible at i,
-//! x + 2 Delta_i u in K_{i+1}} (Eq. 15), two 2-variable LPs per stage (`lp2.rs`). Forward
-//! pass: x_0 = 0 and the greedy u_i = max{u : (u, x_i) admissible, x_i + 2 Delta_i u in
-//! K_{i+1}} (Eq. 18), which is time-optimal (Theorem 1). Times: t_{i+1} - t_i =
-//! 2 Delta_i / (s_dot_i + s_dot_{i+1}) (constant s_ddot on each stage).
+//! Backward pass: the controllable sets K_i = [lo_i, hi_i] of the x from which the robot can
+//! still reach rest at s_N: K_N = {0} and K_i = {x : exists u, (u, x) admissible at i,
+//! x + 2 Delta_i u in K_{i+1}}, two 2-variable LPs per stage (`lp2.rs`). Forward pass: x_0 = 0
+//! and the greedy u_i = max{u : (u, x_i) admissible, x_i + 2 Delta_i u in K_{i+1}}, which the
+//! paper proves time-optimal. Times: t_{i+1} - t_i = 2 Delta_i / (s_dot_i + s_dot_{i+1})
+//! (constant s_ddot on each stage).
 
 use nalgebra::DMatrix;
 
@@ -32,18 +34,14 @@ use crate::{QpTda, Tda, UpperBound};
 const X_BIG: f64 = 1e8;
 
 /// A joint path sampled on a grid: s, and q, dq/ds, d2q/ds2 at each grid point (row-major,
-/// one row of n values per point).
+/// one row of n values per point). Checked when made, read-only after.
 #[derive(Clone, Debug, PartialEq)]
 pub struct JointPath {
     n: usize,
-    /// Path parameter at the grid points, strictly increasing.
-    pub s: Vec<f64>,
-    /// Joint angles q(s_i) [rad].
-    pub q: Vec<f64>,
-    /// dq/ds at s_i [rad per unit of s].
-    pub q_s: Vec<f64>,
-    /// d2q/ds2 at s_i.
-    pub q_ss: Vec<f64>,
+    s: Vec<f64>,
+    q: Vec<f64>,
+    q_s: Vec<f64>,
+    q_ss: Vec<f64>,
 }
 
 impl JointPath {
@@ -74,6 +72,26 @@ impl JointPath {
         let knots = knots.unwrap_or(&uniform);
         let [q, q_s, q_ss] = super::spline::natural_cubic(knots, waypoints, n, grid)?;
         JointPath::new(n, grid.to_vec(), q, q_s, q_ss)
+    }
+
+    /// Path parameter at the grid points, strictly increasing.
+    pub fn s(&self) -> &[f64] {
+        &self.s
+    }
+
+    /// Joint angles q(s_i) [rad], row-major.
+    pub fn q(&self) -> &[f64] {
+        &self.q
+    }
+
+    /// dq/ds at s_i [rad per unit of s], row-major.
+    pub fn q_s(&self) -> &[f64] {
+        &self.q_s
+    }
+
+    /// d2q/ds2 at s_i, row-major.
+    pub fn q_ss(&self) -> &[f64] {
+        &self.q_ss
     }
 
     /// Number of joints.
@@ -444,7 +462,7 @@ pub(super) enum Failure {
 pub(super) fn reachability(s: &[f64], rows: &[Row], stages: &[Stage]) -> std::result::Result<(Vec<f64>, Vec<f64>), Failure> {
     let np = s.len();
     let last = np - 1;
-    // backward pass: the controllable sets K_i (Pham & Pham Eq. 15)
+    // backward pass: the controllable sets K_i
     let mut k_lo = vec![0.0; np];
     let mut k_hi = vec![0.0; np];
     // K_N: rest, if some u holds the robot there
@@ -477,7 +495,7 @@ pub(super) fn reachability(s: &[f64], rows: &[Row], stages: &[Stage]) -> std::re
     if k_lo[0] > 1e-9 * (1.0 + k_hi[0]) {
         return Err(Failure::NotAtRest(k_lo[0], k_hi[0]));
     }
-    // forward pass: the greedy largest u (Pham & Pham Eq. 18)
+    // forward pass: the greedy largest u
     let mut x = vec![0.0; np];
     let mut u = vec![0.0; np];
     for i in 0..last {

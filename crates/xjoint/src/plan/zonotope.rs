@@ -5,7 +5,7 @@
 //! generators g_j = Z_j (t_max_j - t_min_j) / 2 (Z_j the j-th column). For n joints each facet
 //! is parallel to n - 1 linearly independent generators, so its normal nu is orthogonal to them:
 //! the generalised cross product nu_k = (-1)^k det(G without row k) of those n - 1 columns
-//! (Ziegler, *Lectures on Polytopes*, §7.3; Bouchard, Gosselin & Moore 2010 on the wrench
+//! (Ziegler, *Lectures on Polytopes*, on zonotopes; Bouchard, Gosselin & Moore 2010, the
 //! zonotope of cable robots). Its two facets are nu . tau <= nu . c + sum_j |nu . g_j| and the
 //! same for -nu (the support function of the zonotope). With 4 cables on 3 joints that is
 //! C(4, 2) = 6 normals, 12 facets; with m = n a parallelepiped, 2 n facets.
