@@ -126,7 +126,7 @@ def main() -> None:
     )
     print(f"3x-fully-actuated, {N_GRID} grid points, tensions in [{T_MIN}, {T_MAX}] N, {args.rounds} rounds, medians")
     print(f"{'path':<18} {'xjoint [ms]':>12} {'toppra [ms]':>12} {'speed-up':>9} "
-          f"{'T xjoint [s]':>13} {'T toppra [s]':>13} {'diff':>9}")
+          f"{'T xjoint [s]':>13} {'T toppra [s]':>13} {'rel. diff':>9}")
     for name, (ours, theirs) in cases.items():
         times: dict[str, list[float]] = {"xjoint": [], "toppra": []}
         durations = {}
@@ -138,7 +138,7 @@ def main() -> None:
         a, b = statistics.median(times["xjoint"]), statistics.median(times["toppra"])
         rel = (durations["xjoint"] - durations["toppra"]) / durations["toppra"]
         print(f"{name:<18} {a * 1e3:12.3f} {b * 1e3:12.2f} {b / a:8.1f}x {durations['xjoint']:13.6f} "
-              f"{durations['toppra']:13.6f} {rel * 100:8.4f}%")
+              f"{durations['toppra']:13.6f} {rel:+9.1e}")
 
 
 if __name__ == "__main__":
