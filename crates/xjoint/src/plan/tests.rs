@@ -148,3 +148,37 @@ fn infeasible_paths_and_bad_inputs_are_named() {
     // no f_max on the robot and none given
     assert_eq!(PathLimits::of_robot(&robot).unwrap_err().field(), "t_max");
 }
+
+#[test]
+fn random_paths_give_a_checked_plan_or_a_named_error() {
+    use rand::rngs::StdRng;
+    use rand::{Rng, SeedableRng};
+    let robot = presets::load("3x-fully-actuated").unwrap();
+    let mut rng = StdRng::seed_from_u64(30);
+    let (mut solved, mut refused) = (0, 0);
+    for case in 0..40 {
+        let k = rng.random_range(2..6);
+        let waypoints: Vec<f64> = (0..3 * k).map(|_| rng.random_range(-1.0..1.0)).collect();
+        let np = rng.random_range(2..200);
+        let Ok(path) = JointPath::from_waypoints(3, &waypoints, None, &grid(np)) else { panic!("case {case}: the spline") };
+        let mut lim = limits(rng.random_range(4.0..100.0));
+        if case % 3 == 0 {
+            lim.joint_velocity = Some(vec![rng.random_range(0.1..5.0); 3]);
+        }
+        match robot.time_optimal(&path, &lim) {
+            Ok(plan) => {
+                solved += 1;
+                assert!(plan.duration.is_finite() && plan.duration > 0.0, "case {case}");
+                let all = [&plan.s_dot, &plan.s_ddot, &plan.t, &plan.tensions, &plan.q_dot, &plan.q_ddot];
+                assert!(all.iter().all(|v| v.iter().all(|x| x.is_finite())), "case {case}: a non-finite value");
+                assert!(plan.tensions.iter().all(|t| (2.0..=lim.t_max[0]).contains(t)), "case {case}");
+            }
+            Err(e) => {
+                refused += 1;
+                assert_eq!(e.field(), "path", "case {case}: {e}");
+                assert!(e.reason().contains("grid point"), "case {case}: {e}");
+            }
+        }
+    }
+    assert!(solved > 5 && refused > 5, "{solved} solved, {refused} refused");
+}
