@@ -12,8 +12,10 @@ import numpy as np
 
 from ..papers import spatial as study
 from ..plots import omega_map_figure, spatial_robot_figure, spatial_run_figure, target_map_figure
+from .. import view3d
 from ..spatial import SpatialRobot, spatial_presets
 from ._output import save_figure
+from .sim import PLAYER_FRAMES
 
 #: a bent pose per spatial preset for the drawings (degrees: psi, then alpha)
 _BENT_DEG = {"4j3c-spatial": [30, 15, 15, 20, 20], "neck-6j4c-spatial": [0, 20, 20, -15, 25, 20, -20]}
@@ -40,6 +42,9 @@ def spatial_section(folder: str, quick: bool = False) -> str:
     pp = study.pick_and_place()
     picture = "spatial-pick-and-place.png"
     save_figure(spatial_run_figure(pp.run), os.path.join(folder, picture), dpi=110)
+    player = "anim-spatial-pick-and-place.html"
+    view3d.write_spatial_player(os.path.join(folder, player), SpatialRobot.preset(study.PRESET), pp.run,
+                                title="4j3c-spatial: a pick-and-place in 3D (PCTC on x, y, z)", frames=PLAYER_FRAMES)
     f_min, f_max = pp.limits
     parts.append(
         "<h3>A pick-and-place in 3D</h3><p>4j3c-spatial from its rest pose to a point 60 deg around the axis, 3 cm "
@@ -53,7 +58,7 @@ def spatial_section(folder: str, quick: bool = False) -> str:
         f"<tr><th>base turn</th><td>{np.degrees(pp.turn):.1f} deg</td></tr></table>"
         f"<figure><img src='{picture}' alt='the pick-and-place: paths in two projections, tensions, base torque'>"
         "<figcaption>The end effector's path against the reference (front and top views), the tensions and the base "
-        "motor's torque.</figcaption></figure>")
+        f"motor's torque. In 3D, with a camera to turn: <a href='{player}'>the player</a> (three.js).</figcaption></figure>")
     rs = study.rotation_stability(np.arange(0.0, 40.0 + 1e-9, 2.0 if quick else 0.5))
     picture = "spatial-omega-map.png"
     import matplotlib.pyplot as plt
