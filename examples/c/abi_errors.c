@@ -536,6 +536,19 @@ int main(void) {
     EXPECT(xj_spatial_controller_free(NULL), XJ_OK);
     EXPECT(xj_spatial_robot_free(sr), XJ_OK);
 
+    /* ---- handles that are not live: freed, freed twice, of another kind (XJ_ERR_HANDLE, no UB) ---- */
+    XjRobot *gone = NULL;
+    EXPECT(xj_robot_chain(3, 3, &gone), XJ_OK);
+    EXPECT(xj_robot_free(gone), XJ_OK);
+    EXPECT(xj_robot_free(gone), XJ_ERR_HANDLE); /* a double free */
+    TRUE(message_has("not a live handle"));
+    EXPECT(xj_robot_sizes(gone, &n, &nc, &no), XJ_ERR_HANDLE); /* a use after free */
+    EXPECT(xj_robot_last_error(gone, buf, sizeof buf), XJ_ERR_HANDLE);
+    EXPECT(xj_plant_free((XjPlant *)robot), XJ_ERR_HANDLE); /* a robot freed as a plant: not freed */
+    TRUE(message_has("another kind"));
+    EXPECT(xj_robot_sizes((XjRobot *)plant, &n, &nc, &no), XJ_ERR_HANDLE); /* a plant used as a robot */
+    EXPECT(xj_robot_sizes(robot, &n, &nc, &no), XJ_OK);                     /* both untouched */
+
     /* the handles still work after all these errors; free them */
     EXPECT(STEP(ctrl, sa, 4, sad, 4, sf, 2, q, qd, qdd, 2, NULL, 0, 1e-3, f, 3), XJ_OK);
     EXPECT(xj_sensors_free(sensors), XJ_OK);

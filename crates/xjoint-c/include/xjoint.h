@@ -58,6 +58,9 @@ typedef enum XjStatus {
   XJ_ERR_STATE = -8,
   // A Rust panic was caught (a bug: please report it); the handle is unusable but can be freed.
   XJ_ERR_PANIC = -9,
+  // A handle that is not live: freed already (a use after free, a double free), never made by
+  // this library, or a handle of another kind (a robot passed as a plant).
+  XJ_ERR_HANDLE = -10,
 } XjStatus;
 
 // The kind of an equilibrium target.

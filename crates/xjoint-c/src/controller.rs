@@ -175,8 +175,8 @@ pub unsafe extern "C" fn xj_controller_from_file(path: *const c_char, robot: *mu
         let r = XjRobot::new(scenario.robot);
         // SAFETY: as above
         unsafe {
-            robot.write(Box::into_raw(Box::new(r)));
-            ctrl.write(Box::into_raw(Box::new(c)));
+            robot.write(crate::new_handle(r));
+            ctrl.write(crate::new_handle(c));
         }
         Ok(())
     })

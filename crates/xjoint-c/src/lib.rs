@@ -79,6 +79,9 @@ pub enum XjStatus {
     XJ_ERR_STATE = -8,
     /// A Rust panic was caught (a bug: please report it); the handle is unusable but can be freed.
     XJ_ERR_PANIC = -9,
+    /// A handle that is not live: freed already (a use after free, a double free), never made by
+    /// this library, or a handle of another kind (a robot passed as a plant).
+    XJ_ERR_HANDLE = -10,
 }
 
 pub(crate) const OK: c_int = XjStatus::XJ_OK as c_int;
@@ -142,14 +145,29 @@ thread_local! {
 #[derive(Debug)]
 pub(crate) enum Fault {
     Null(&'static str),
-    Size { what: &'static str, expected: usize, got: usize },
-    TooSmall { what: &'static str, needed: usize, got: usize },
-    NonFinite { what: &'static str, index: usize },
+    Size {
+        what: &'static str,
+        expected: usize,
+        got: usize,
+    },
+    TooSmall {
+        what: &'static str,
+        needed: usize,
+        got: usize,
+    },
+    NonFinite {
+        what: &'static str,
+        index: usize,
+    },
     Invalid(&'static str, &'static str),
     Utf8(&'static str),
     State(&'static str),
     Poisoned,
     Panic,
+    /// Not a live handle of the kind the argument names.
+    NotLive(&'static str),
+    /// A live handle of another kind.
+    WrongKind(&'static str),
     Core(xjoint::Error),
 }
 
@@ -164,6 +182,7 @@ impl Fault {
             Fault::Utf8(_) => XjStatus::XJ_ERR_UTF8,
             Fault::State(_) => XjStatus::XJ_ERR_STATE,
             Fault::Poisoned | Fault::Panic => XjStatus::XJ_ERR_PANIC,
+            Fault::NotLive(_) | Fault::WrongKind(_) => XjStatus::XJ_ERR_HANDLE,
             Fault::Core(e) => match e {
                 E::Parse { .. } | E::Invalid { .. } | E::Input { .. } | E::UnknownPreset { .. } | E::Interrupted { .. } => {
                     XjStatus::XJ_ERR_INVALID
@@ -187,6 +206,10 @@ impl std::fmt::Display for Fault {
             Fault::State(reason) => f.write_str(reason),
             Fault::Poisoned => f.write_str("this handle caught a panic earlier and is unusable: free it"),
             Fault::Panic => f.write_str("internal error: a Rust panic was caught at the C boundary (please report it)"),
+            Fault::NotLive(what) => {
+                write!(f, "{what}: not a live handle (freed already, or not made by this library)")
+            }
+            Fault::WrongKind(what) => write!(f, "{what}: a handle of another kind"),
             Fault::Core(e) => write!(f, "{e}"),
         }
     }
@@ -242,11 +265,33 @@ pub(crate) fn guard(f: impl FnOnce() -> Res<()>) -> c_int {
     fault.status() as c_int
 }
 
-/// Runs `f` on the handle behind `h`: NULL check, panic guard, the error into
-/// the handle and the thread. A panic poisons the handle.
-pub(crate) fn with_handle<H: Handle>(h: *mut H, name: &'static str, f: impl FnOnce(&mut H) -> Res<()>) -> c_int {
-    if h.is_null() {
-        let fault = Fault::Null(name);
+/// The live handles: address -> kind. Every call checks its handles here before it reads
+/// them, so that a freed handle, a double free or a handle of another kind (a cast pointer)
+/// ends in `XJ_ERR_HANDLE` instead of undefined behaviour. A check takes the lock and looks
+/// up without allocating (the real-time calls stay allocation-free); only making a handle
+/// inserts. As with malloc, a later handle of the same kind may reuse a freed address.
+static LIVE: std::sync::LazyLock<std::sync::Mutex<std::collections::HashMap<usize, std::any::TypeId>>> =
+    std::sync::LazyLock::new(Default::default);
+
+fn live() -> std::sync::MutexGuard<'static, std::collections::HashMap<usize, std::any::TypeId>> {
+    // a panic while the lock was held cannot leave the map half-written (insert and remove are whole)
+    LIVE.lock().unwrap_or_else(|poisoned| poisoned.into_inner())
+}
+
+/// `h` (non-NULL) is a live handle of kind `H`, else the fault naming the argument `name`.
+pub(crate) fn check_live<H: 'static>(h: *const H, name: &'static str) -> Res<()> {
+    match live().get(&(h as usize)) {
+        Some(kind) if *kind == std::any::TypeId::of::<H>() => Ok(()),
+        Some(_) => Err(Fault::WrongKind(name)),
+        None => Err(Fault::NotLive(name)),
+    }
+}
+
+/// Runs `f` on the handle behind `h`: NULL and liveness checks, panic guard, the error
+/// into the handle and the thread. A panic poisons the handle.
+pub(crate) fn with_handle<H: Handle + 'static>(h: *mut H, name: &'static str, f: impl FnOnce(&mut H) -> Res<()>) -> c_int {
+    let checked = if h.is_null() { Err(Fault::Null(name)) } else { check_live(h, name) };
+    if let Err(fault) = checked {
         set_thread_error(&fault);
         return fault.status() as c_int;
     }
@@ -272,9 +317,12 @@ pub(crate) fn with_handle<H: Handle>(h: *mut H, name: &'static str, f: impl FnOn
 }
 
 /// Copies a handle's last error message (NUL-terminated, truncated to `cap` bytes).
-pub(crate) unsafe fn copy_last_error<H: Handle>(h: *mut H, buf: *mut c_char, cap: usize) -> c_int {
+pub(crate) unsafe fn copy_last_error<H: Handle + 'static>(h: *mut H, buf: *mut c_char, cap: usize) -> c_int {
     if h.is_null() {
         return XjStatus::XJ_ERR_NULL as c_int;
+    }
+    if let Err(fault) = check_live(h, "handle") {
+        return fault.status() as c_int;
     }
     match catch_unwind(AssertUnwindSafe(|| unsafe { (*h).slot().message.copy_to(buf, cap) })) {
         Ok(s) => s,
@@ -362,7 +410,7 @@ pub(crate) unsafe fn text<'a>(p: *const c_char, what: &'static str) -> Res<&'a s
 }
 
 /// Puts a new handle in `*out` (set to NULL first, so it is NULL on any error).
-pub(crate) unsafe fn make_handle<H>(out: *mut *mut H, f: impl FnOnce() -> Res<H>) -> c_int {
+pub(crate) unsafe fn make_handle<H: 'static>(out: *mut *mut H, f: impl FnOnce() -> Res<H>) -> c_int {
     if out.is_null() {
         let fault = Fault::Null("out");
         set_thread_error(&fault);
@@ -371,19 +419,41 @@ pub(crate) unsafe fn make_handle<H>(out: *mut *mut H, f: impl FnOnce() -> Res<H>
     // SAFETY: non-NULL, the caller's contract
     unsafe { out.write(std::ptr::null_mut()) };
     guard(|| {
-        let h = f()?;
+        let h = new_handle(f()?);
         // SAFETY: as above
-        unsafe { out.write(Box::into_raw(Box::new(h))) };
+        unsafe { out.write(h) };
         Ok(())
     })
 }
 
+/// A new handle on the heap, registered live (the one way handles are made).
+pub(crate) fn new_handle<H: 'static>(value: H) -> *mut H {
+    let h = Box::into_raw(Box::new(value));
+    live().insert(h as usize, std::any::TypeId::of::<H>());
+    h
+}
+
 /// Frees a handle made by [`make_handle`]; NULL is accepted and does nothing, as free(NULL).
-pub(crate) unsafe fn free_handle<H>(h: *mut H) -> c_int {
+/// A handle that is not live (a double free) or of another kind is not touched: `XJ_ERR_HANDLE`.
+pub(crate) unsafe fn free_handle<H: 'static>(h: *mut H) -> c_int {
     if h.is_null() {
         return OK;
     }
-    // SAFETY: a handle made by Box::into_raw in this library, freed once (the caller's contract)
+    {
+        let mut handles = live();
+        let kind = handles.get(&(h as usize)).copied();
+        let fault = match kind {
+            Some(k) if k == std::any::TypeId::of::<H>() => None,
+            Some(_) => Some(Fault::WrongKind("handle")),
+            None => Some(Fault::NotLive("handle")),
+        };
+        if let Some(fault) = fault {
+            set_thread_error(&fault);
+            return fault.status() as c_int;
+        }
+        handles.remove(&(h as usize));
+    }
+    // SAFETY: a live handle made by Box::into_raw in this library, now out of the live set
     match catch_unwind(AssertUnwindSafe(|| drop(unsafe { Box::from_raw(h) }))) {
         Ok(()) => OK,
         Err(_) => XjStatus::XJ_ERR_PANIC as c_int,
@@ -430,16 +500,21 @@ mod tests {
                 &mut self.0
             }
         }
-        let mut h = H(ErrorSlot::new());
+        let mut on_stack = H(ErrorSlot::new());
+        assert_eq!(with_handle(&mut on_stack, "h", |_| Ok(())), XjStatus::XJ_ERR_HANDLE as c_int, "not made by the library");
+        let h = new_handle(H(ErrorSlot::new()));
         let prev = std::panic::take_hook();
         std::panic::set_hook(Box::new(|_| {}));
-        let s = with_handle(&mut h, "h", |_| panic!("boom"));
+        let s = with_handle(h, "h", |_| panic!("boom"));
         std::panic::set_hook(prev);
         assert_eq!(s, XjStatus::XJ_ERR_PANIC as c_int);
-        assert!(h.0.poisoned);
-        let s = with_handle(&mut h, "h", |_| Ok(()));
+        assert!(unsafe { &*h }.0.poisoned);
+        let s = with_handle(h, "h", |_| Ok(()));
         assert_eq!(s, XjStatus::XJ_ERR_PANIC as c_int, "a poisoned handle refuses calls");
         assert_eq!(guard(|| panic!("boom")), XjStatus::XJ_ERR_PANIC as c_int);
+        assert_eq!(unsafe { free_handle(h) }, OK, "a poisoned handle can be freed");
+        assert_eq!(unsafe { free_handle(h) }, XjStatus::XJ_ERR_HANDLE as c_int, "once");
+        assert_eq!(with_handle(h, "h", |_| Ok(())), XjStatus::XJ_ERR_HANDLE as c_int, "and not used after");
     }
 
     #[test]

@@ -43,7 +43,8 @@ pub(crate) unsafe fn robot_ref<'a>(r: *const XjRobot) -> Res<&'a Robot> {
     if r.is_null() {
         return Err(Fault::Null("robot"));
     }
-    // SAFETY: a handle made by this library
+    crate::check_live(r, "robot")?;
+    // SAFETY: a live robot handle made by this library
     Ok(unsafe { &(*r).robot })
 }
 

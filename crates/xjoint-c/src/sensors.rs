@@ -312,7 +312,8 @@ pub unsafe extern "C" fn xj_sensors_measure(
         if plant.is_null() {
             return Err(Fault::Null("plant"));
         }
-        // SAFETY: a plant handle made by this library, not the sensors' own memory
+        crate::check_live(plant, "plant")?;
+        // SAFETY: a live plant handle made by this library, not the sensors' own memory
         let p = unsafe { &mut *plant };
         if p.slot().poisoned_flag() {
             return Err(Fault::Poisoned);

@@ -222,7 +222,8 @@ pub unsafe extern "C" fn xj_spatial_controller_new(
             if robot.is_null() {
                 return Err(Fault::Null("robot"));
             }
-            // SAFETY: a handle made by this library
+            crate::check_live(robot, "robot")?;
+            // SAFETY: a live spatial robot handle made by this library
             let robot = &(*robot).robot;
             let law = match text(law, "law")? {
                 "pctc" => TaskLaw::Pctc,
