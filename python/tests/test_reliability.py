@@ -381,3 +381,18 @@ def test_command_line_numbers_and_files_of_the_wrong_kind_are_bad_input_not_inte
             code = e.code
         err = capsys.readouterr().err
         assert code == 2 and message in err and "internal error" not in err, (argv, code, err)
+
+
+def test_the_stability_command_counts_the_points_without_a_result_as_the_map_does(tmp_path, capsys):
+    """`xjoint stability` printed every point without a result as "without a taut equilibrium",
+    whatever the map's reason; it now gives the map's own counts by status."""
+    from xjoint import cli
+
+    assert cli.main(["stability", "4j3c-force", "--grid", "11", "-o", str(tmp_path)]) == 0
+    out = capsys.readouterr().out
+    data = np.load(next(tmp_path.glob("*.npz")))
+    counts = np.bincount(data["status"].ravel(), minlength=len(xjoint.stability.STATUS_NAMES))
+    without = int((~data["feasible"]).sum())
+    assert f"({without} points without a result" in out, out
+    for name, count in zip(xjoint.stability.STATUS_NAMES[1:], counts[1:]):
+        assert (f"{count} {name}" in out) == (count > 0), (name, count, out)

@@ -214,8 +214,11 @@ def _stability_command(args: argparse.Namespace) -> None:
         law = args.controller.upper()
         fig = map_figure(robot, {law: m}, singular={law: det_jc_at_equilibria(robot, m, ctrl.outputs)})
         _write_figure(fig, picture, dpi=110, svg=True)
+    # the points without a result, by the map's own reasons (the status of each point)
+    reasons = ", ".join(f"{count} {name}" for name, count in m.status_counts().items() if name != "ok" and count)
     print(f"{robot.name}, {args.controller.upper()} on q = {args.outputs}: {100 * m.unstable_share:.2f} % of "
-          f"{m.feasible.sum()} feasible points unstable ({(~m.feasible).sum()} without a taut equilibrium)")
+          f"{m.feasible.sum()} feasible points unstable ({(~m.feasible).sum()} points without a result"
+          f"{': ' + reasons if reasons else ''})")
     print(f"wrote {stem}.npz" + (f" and {picture}" if picture else ""))
 
 

@@ -10,9 +10,9 @@ import os
 
 import numpy as np
 
+from .. import view3d
 from ..papers import spatial as study
 from ..plots import omega_map_figure, spatial_robot_figure, spatial_run_figure, target_map_figure
-from .. import view3d
 from ..spatial import SpatialRobot, spatial_presets
 from ._output import save_figure
 from .sim import PLAYER_FRAMES
