@@ -67,5 +67,5 @@ xjoint_cli = os.path.join(os.path.dirname(sys.executable), "xjoint")
 subprocess.run([xjoint_cli, "report", "--section", "statics", "-o", out], check=True)
 index = open(os.path.join(out, "index.html"), encoding="utf-8").read()
 assert "id='statics'" in index and "id='simulation'" not in index and "id='appendix'" not in index
-assert "<td>seed 001</td>" in index  # the section's findings in the summary
+assert "<a href='#findings-seed-001'>seed 001</a>" in index  # the section's findings in the summary
 print(f"report: {out}/index.html, {len(os.listdir(out))} files")
