@@ -316,7 +316,9 @@ def test_a_study_stopped_keeps_every_design_it_reported_and_resumes(tmp_path, st
     path.write_text(_INTERRUPTED_STUDY.format(values=", ".join(map(str, values))))
     out = tmp_path / "out"
     command = [sys.executable, "-m", "xjoint.cli", "study", str(path), "-o", str(out), "--workers", "1"]
-    proc = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, start_new_session=True)
+    # SIGINT as a terminal leaves it (a pytest-xdist worker ignores it, and children inherit that)
+    proc = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, start_new_session=True,
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     seen, reported = b"", 0
     deadline = time.time() + 120.0
     while reported < 3 and time.time() < deadline and proc.poll() is None:

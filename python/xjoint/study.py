@@ -609,6 +609,19 @@ def _workers_ignore_ctrl_c() -> Iterator[None]:
         signal.signal(signal.SIGINT, previous)
 
 
+@contextlib.contextmanager
+def _quiet_logger(name: str) -> Iterator[None]:
+    import logging
+
+    logger = logging.getLogger(name)
+    level = logger.level
+    logger.setLevel(logging.CRITICAL + 1)
+    try:
+        yield
+    finally:
+        logger.setLevel(level)
+
+
 #: How long a client waits for an existing scheduler [s] before saying it cannot reach it.
 SCHEDULER_TIMEOUT = 10
 
@@ -636,12 +649,22 @@ def dask_client(scheduler: str | None, workers: int | None) -> Iterator[Any]:
         except (OSError, TimeoutError, ValueError) as e:
             raise StudyError(f"scheduler: cannot reach {scheduler!r} within {SCHEDULER_TIMEOUT} s "
                              f"({type(e).__name__}: {e})") from None
+    stopped = False
     try:
         yield client
+    except BaseException:
+        stopped = True
+        raise
     finally:
-        client.close()
-        if cluster is not None:
-            cluster.close()
+        # after a stop (Ctrl-C, SIGTERM, an error), closing logs the connections it cuts, with
+        # tracebacks that say nothing to the user: quiet while it closes
+        quiet = contextlib.ExitStack()
+        if stopped:
+            quiet.enter_context(_quiet_logger("distributed"))
+        with quiet:
+            client.close()
+            if cluster is not None:
+                cluster.close()
 
 
 def run(study: Study, output: str, *, scheduler: str | None = None, workers: int | None = None,
