@@ -22,6 +22,7 @@ from ._native import __version__  # the workspace Cargo.toml's version, compiled
 from .control import Admittance, ContactSupervisor, Diagnostics, JointCtc, Pctc, Phfmc, TaskCtc, controller_settings
 from .errors import InternalError, XjointError
 from .plan import JointPath, TimeOptimal, time_optimal
+from .strike import Plan, Tracking, min_time
 from .robot import Cable, Evaluation, PulleyContact, Robot, metamodule_splits, preset_toml, presets, routing_strategies
 from .sim import Hand, JointStop, PlantOptions, SensorOptions, SimResult, Wall, simulate
 from .spatial import (
@@ -110,5 +111,8 @@ __all__ = [
     "JointPath",
     "TimeOptimal",
     "time_optimal",
+    "Plan",
+    "Tracking",
+    "min_time",
     "__version__",
 ]
