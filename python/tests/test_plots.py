@@ -103,6 +103,30 @@ def _spatial_figures() -> dict[str, Figure]:
     }
 
 
+def _plan_figures() -> dict[str, Figure]:
+    """The planning figures on a made-up plan and run (arrays of the right shapes; no solver)."""
+    from xjoint.strike import Plan, Tracking
+
+    robot = xjoint.Robot.preset("4j3c-force")
+    t = np.linspace(0.0, 0.2, 9)
+    alpha = np.outer(t, [0.1, 0.1, -0.1, 0.2])
+    ee = np.array([robot.end_effector(a) for a in alpha])
+    plan = Plan(t=t, alpha=alpha, alpha_dot=np.zeros_like(alpha), alpha_ddot=np.zeros_like(alpha),
+                tensions=np.full((9, 3), 20.0), ee=ee, ee_velocity=np.ones((9, 2)), duration=0.2, phase_ends=(0.1, 0.2),
+                hit=4, robot=robot, t_bounds=(np.full(3, 10.0), np.full(3, 90.0)))
+    run = Tracking(t=t, alpha=alpha, alpha_dot=alpha, ee=ee, ee_velocity=np.ones((9, 2)), q_d=ee[:, :2],
+                   tensions=np.full((9, 3), 25.0), state=np.zeros((9, 2)), error=np.zeros(9),
+                   saturated=np.zeros(9, dtype=bool))
+    topp = xjoint.time_optimal(xjoint.Robot.preset("3x-fully-actuated"), [[0.0, 0.0, 0.0], [0.2, -0.1, 0.1]],
+                               t_max=60.0, grid=50)
+    return {
+        "velocity_profile_figure": plots.velocity_profile_figure({"3-X": topp}),
+        "strike_figure": plots.strike_figure(plan, {"PCTC": run}),
+        "tracking_tensions_figure": plots.tracking_tensions_figure(plan, {"PCTC": run}),
+        "stability_along_figure": plots.stability_along_figure({"PCTC": (t, -t, -10.0)}, plan.phase_ends),
+    }
+
+
 def test_every_figure_function_returns_a_figure(map_2d, runs, tmp_path):
     robot, m = map_2d
     sc, rs = runs
@@ -134,6 +158,7 @@ def test_every_figure_function_returns_a_figure(map_2d, runs, tmp_path):
                                                              (series, series), title="identification"),
         "latency_figure": plots.latency_figure(_latency_csv(tmp_path / "hist.csv")),
         **_spatial_figures(),
+        **_plan_figures(),
     }
     assert set(figures) == {n for n in plots.__all__ if n.endswith("_figure")}
     for name, fig in figures.items():

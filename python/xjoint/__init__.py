@@ -22,7 +22,6 @@ from ._native import __version__  # the workspace Cargo.toml's version, compiled
 from .control import Admittance, ContactSupervisor, Diagnostics, JointCtc, Pctc, Phfmc, TaskCtc, controller_settings
 from .errors import InternalError, XjointError
 from .plan import JointPath, TimeOptimal, time_optimal
-from .strike import Plan, Tracking, min_time
 from .robot import Cable, Evaluation, PulleyContact, Robot, metamodule_splits, preset_toml, presets, routing_strategies
 from .sim import Hand, JointStop, PlantOptions, SensorOptions, SimResult, Wall, simulate
 from .spatial import (
@@ -45,6 +44,7 @@ from .spatial import (
 )
 from .stability import LinearModel, StabilityMap, StabilityPath, indicators, linearize, stability_map, stability_path
 from .statics import Distribution, Equilibrium, OverLimit, Projection, RestPose, distribute_tensions
+from .strike import Plan, Tracking, min_time
 from .workspace import FeasibleWorkspace, box_forces, feasible_workspace
 
 __all__ = [

@@ -18,7 +18,8 @@ Richardson-extrapolated reference).
 Variables: the joint states (alpha, alpha_dot) at the nodes and the interval midpoints, the
 cable tensions there (bounded [t_min, t_max]), and the durations. The tensions are piecewise
 linear between the nodes (the midpoint tension is held at the mean of the nodes'), so that
-bounds at the nodes hold at every instant; a bang-bang switch then takes one interval. Joint angles are bounded by the robot's alpha_limit.
+bounds at the nodes hold at every instant; a bang-bang switch then takes one interval. Joint
+angles are bounded by the robot's alpha_limit.
 """
 
 from __future__ import annotations
@@ -63,7 +64,7 @@ def _callback(name: str, fun: Callable[[Array], Array], n_in: int, n_out: int) -
     """A CasADi function of one dense input calling ``fun`` (NumPy), with a central-difference Jacobian."""
     ca = _casadi()
 
-    class _Jac(ca.Callback):  # type: ignore[misc]
+    class _Jac(ca.Callback):  # type: ignore[name-defined]
         def __init__(self) -> None:
             ca.Callback.__init__(self)
             self.construct(name + "_jac", {})
@@ -83,7 +84,7 @@ def _callback(name: str, fun: Callable[[Array], Array], n_in: int, n_out: int) -
         def eval(self, arg: list[Any]) -> list[Any]:
             return [_fd_jacobian(fun, np.asarray(arg[0], dtype=float).ravel())]
 
-    class _Fun(ca.Callback):  # type: ignore[misc]
+    class _Fun(ca.Callback):  # type: ignore[name-defined]
         def __init__(self) -> None:
             ca.Callback.__init__(self)
             self._jacs: list[Any] = []
@@ -490,7 +491,8 @@ def min_time(robot: Robot, start: Any, goal: Any, *, t_min: float | ArrayLike | 
 def strike(robot: Robot, start_target: Any, strike_target: Any, *, t_min: float | ArrayLike | None = None,
            t_max: float | ArrayLike | None = None, nodes: tuple[int, int] = (16, 16),
            duration_bounds: tuple[tuple[float, float], tuple[float, float]] = ((0.05, 2.0), (0.05, 2.0)),
-           guess: tuple[float, float] = (0.3, 0.3), direction: ArrayLike | None = None, velocity_limit: float | None = None, f_min: float | None = None,
+           guess: tuple[float, float] = (0.3, 0.3), direction: ArrayLike | None = None,
+           velocity_limit: float | None = None, f_min: float | None = None,
            ipopt: dict[str, Any] | None = None) -> Plan:
     """The strike: from rest at ``start_target`` through ``strike_target`` with the largest
     end-effector speed there (any direction), then to rest (anywhere: zero rates, zero
@@ -616,7 +618,7 @@ def track(robot: Robot, controller: Any, plan: Plan, *, duration: float | None =
             break
         fp = np.maximum(f, 0.0)
 
-        def dyn(x: Array) -> Array:
+        def dyn(x: Array, fp: Array = fp) -> Array:
             return np.concatenate([x[n:], robot.forward_dynamics(x[:n], x[n:], fp)])
 
         for _ in range(substeps):

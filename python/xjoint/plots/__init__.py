@@ -16,7 +16,9 @@ axes, or on a known number of them, takes ``ax=`` (the caller's axes, and then r
 - :mod:`xjoint.plots.ident`: :func:`identification_figure`;
 - :mod:`xjoint.plots.latency`: :func:`latency_figure` (the C ABI's latency histograms);
 - :mod:`xjoint.plots.spatial`: :func:`spatial_robot_figure`, :func:`spatial_run_figure` (two
-  projections), :func:`omega_map_figure` (stability over the base rate), :func:`target_map_figure` (over two targets).
+  projections), :func:`omega_map_figure` (stability over the base rate), :func:`target_map_figure` (over two targets);
+- :mod:`xjoint.plots.plan`: :func:`velocity_profile_figure`, :func:`strike_figure`,
+  :func:`tracking_tensions_figure`, :func:`stability_along_figure` (planned fast motions).
 
 The figures of the papers' items are the report's (:mod:`xjoint.report.figures`); this package
 imports the API only. The former names (``draw_robot``, ``save_drawing``, the ``plot_*``
@@ -57,6 +59,7 @@ from ._deprecated import (
 from .ident import identification_figure
 from .latency import latency_figure
 from .maps import MapStar, map_figure, map_line_figure, map_sections_figure
+from .plan import stability_along_figure, strike_figure, tracking_tensions_figure, velocity_profile_figure
 from .robot import cable_paths, configurations_figure, robot_figure
 from .runs import runs_figure, two_plants_figure
 from .spatial import omega_map_figure, spatial_robot_figure, spatial_run_figure, target_map_figure
@@ -67,7 +70,8 @@ __all__ = [
     "robot_figure", "configurations_figure", "cable_paths", "runs_figure", "two_plants_figure", "map_figure",
     "map_line_figure", "map_sections_figure", "MapStar", "workspace_figure", "spring_study_figure",
     "routing_study_figure", "cable_count_study_figure", "identification_figure", "latency_figure", "spatial_robot_figure",
-    "spatial_run_figure", "omega_map_figure", "target_map_figure",
+    "spatial_run_figure", "omega_map_figure", "target_map_figure", "velocity_profile_figure", "strike_figure",
+    "tracking_tensions_figure", "stability_along_figure",
     # deprecated, for one release
     "draw_robot", "save_drawing", "plot_runs", "plot_map_line", "plot_map_sections", "plot_workspace",
     "plot_identification", "plot_latency", "plot_configurations", "plot_two_plants", "plot_spring_study",

@@ -30,6 +30,7 @@ from .discussion import discussion_section
 from .document import Findings, assemble
 from .ident import ident_section
 from .mujoco import mujoco_section
+from .plan import plan_section
 from .sim import sim_section
 from .spatial import spatial_section
 from .stability import stability_section
@@ -56,7 +57,8 @@ def _matrix_html(m: np.ndarray) -> str:
 #: the sections of the report, in its order (``xjoint report --section NAME``); ``simulation``
 #: holds the identification too (it identifies the 3-X robot from that section's run), and the
 #: discussion links to it only when both are written
-SECTIONS = ("statics", "stability", "simulation", "discussion", "cables", "spatial", "studies", "mujoco", "c-abi", "presets")
+SECTIONS = ("statics", "stability", "simulation", "discussion", "cables", "spatial", "plan", "studies", "mujoco", "c-abi",
+            "presets")
 
 
 def write_report(folder: str = "report", *, quick: bool = False, full: bool = False,
@@ -126,6 +128,8 @@ def _write(folder: str, *, quick: bool, full: bool, chosen: Sequence[str], all_s
         body += cables_section(folder, quick=quick)
     if "spatial" in chosen:
         body += spatial_section(folder, quick=quick)
+    if "plan" in chosen:
+        body += plan_section(folder, quick=quick)
     if "studies" in chosen:
         body += study_section(folder, quick=quick, full=full)
     if "mujoco" in chosen:
