@@ -112,15 +112,21 @@ def _windows(t: np.ndarray, re: np.ndarray) -> list[tuple[float, float]]:
     return out
 
 
-def _windows_text(runs: list[StrikeRun]) -> str:
+def _windows_text(runs: list[StrikeRun], plan: planner.Plan) -> str:
     parts = []
     for r in runs:
+        rows = np.searchsorted(r.run.t, r.t_poles)
+        positive = r.max_real > 1e-6
+        clamped = int(np.sum(positive & r.run.saturated[rows]))
         w = _windows(r.t_poles, r.max_real)
         where = ", ".join(f"{a:.2f}-{b:.2f} s" for a, b in w[:6]) + (" ..." if len(w) > 6 else "")
         peak = int(np.argmax(r.max_real))
         parts.append(f"with omega {r.omega:g}, stable at rest ({r.at_rest:+.1f} 1/s, equal to <code>xjoint.linearize"
                      f"</code>), the frozen loop has right-half-plane eigenvalues at {where or 'no sample'}, the largest "
-                     f"{r.max_real[peak]:+.0f} 1/s at t = {r.t_poles[peak]:.2f} s")
+                     f"{r.max_real[peak]:+.0f} 1/s at t = {r.t_poles[peak]:.2f} s, where the planned end-effector "
+                     f"speed is {np.linalg.norm(plan.reference('xy')(r.t_poles[peak])[1]):.2f} m/s (its largest: "
+                     f"{np.linalg.norm(plan.ee_velocity, axis=1).max():.2f} m/s); {clamped} of its "
+                     f"{int(positive.sum())} positive samples have a tension clamped")
     return "; ".join(parts) + "."
 
 
@@ -188,9 +194,11 @@ def plan_section(folder: str, quick: bool = False) -> str:
         f"<figure><img src='{stab}' alt='largest real part along the strike'><figcaption>Stability along the strike: "
         "the largest real part of the closed loop linearised at the run's state with the reference frozen at that "
         "time (dotted: at rest at the start; dashed: the hit and the stop).</figcaption></figure>"
-        f"<p>What it says: {_windows_text(study.runs)} A frozen-time eigenvalue is a local indication, not a proof "
+        f"<p>What it says: {_windows_text(study.runs, p)} A frozen-time eigenvalue is a local indication, not a proof "
         "for a time-varying loop (nor is a stable frozen spectrum a proof of stability): the tracking error says what "
         "the loop actually does. Zero real parts mark steps where a tension is clamped (that cable then gives no "
-        "feedback). The stop phase took its whole bound (its duration is free and nothing is asked of it but to end at "
-        "rest).</p></section>")
+        "feedback)."
+        + (" The stop phase took its whole bound (its duration is free and nothing is asked of it but to end at rest)."
+           if p.phase_ends[1] - p.phase_ends[0] > PHASE_BOUNDS[1][1] - 1e-3 else "")
+        + "</p></section>")
     return "".join(parts)
