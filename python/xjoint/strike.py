@@ -32,6 +32,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from ._native import XjointError
 from .errors import PythonLayerError, count
 from .robot import Robot
 from .statics import Equilibrium
@@ -582,6 +583,9 @@ class Tracking:
     """|q - q_d| of the controlled coordinates (Euclidean) [m]."""
     saturated: NDArray[np.bool_]
     """Some tension clamped by the controller (at f_min or f_max) at that step."""
+    stopped: tuple[float, str] | None = None
+    """(time, reason) when the run stopped early (the controller or the model refused the state:
+    a diverging loop), else None; the rows end there."""
 
 
 def track(robot: Robot, controller: Any, plan: Plan, *, duration: float | None = None, control_period: float = 1e-3,
@@ -593,7 +597,9 @@ def track(robot: Robot, controller: Any, plan: Plan, *, duration: float | None =
     the commands held over the period. :func:`xjoint.simulate` takes only the core's
     trajectories (cycloidal and quintic segments), not a sampled motion, hence this loop; the
     tests check that it reproduces :func:`xjoint.simulate` on a cycloidal reference. The
-    reference is :meth:`Plan.reference` in the controller's coordinates."""
+    reference is :meth:`Plan.reference` in the controller's coordinates. A run whose state leaves
+    the model (a joint angle beyond +-pi, a refused step: a diverging loop) stops there, with
+    ``stopped`` set, as :func:`xjoint.simulate` does."""
     ref = plan.reference(controller.outputs)
     n = robot.n_joints
     T = plan.duration + 0.2 if duration is None else float(duration)
@@ -603,10 +609,15 @@ def track(robot: Robot, controller: Any, plan: Plan, *, duration: float | None =
     rows: dict[str, list[Array]] = {k: [] for k in ("t", "alpha", "alpha_dot", "ee", "eev", "q_d", "f", "z", "err", "sat")}
     rows_ = ["xyg".index(c) for c in controller.outputs]
     controller.reset()
+    stopped: tuple[float, str] | None = None
     for i in range(steps + 1):
         t = i * control_period
         q, qd, qdd = ref(t)
-        f = np.array(controller.step(x[:n], x[n:], (q, qd, qdd), dt=control_period), dtype=float)
+        try:
+            f = np.array(controller.step(x[:n], x[n:], (q, qd, qdd), dt=control_period), dtype=float)
+        except XjointError as e:
+            stopped = (t, str(e))
+            break
         ee = robot.end_effector(x[:n])
         now = ee[rows_] if rows_ else x[:n]
         for key, val in (("t", np.array([t])), ("alpha", x[:n].copy()), ("alpha_dot", x[n:].copy()), ("ee", ee),
@@ -621,17 +632,22 @@ def track(robot: Robot, controller: Any, plan: Plan, *, duration: float | None =
         def dyn(x: Array, fp: Array = fp) -> Array:
             return np.concatenate([x[n:], robot.forward_dynamics(x[:n], x[n:], fp)])
 
-        for _ in range(substeps):
-            k1 = dyn(x)
-            k2 = dyn(x + h / 2 * k1)
-            k3 = dyn(x + h / 2 * k2)
-            k4 = dyn(x + h * k3)
-            x = x + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
-        if not np.all(np.isfinite(x)):
-            raise PythonLayerError(f"track: the closed loop diverged at t = {t:.3f} s")
+        try:
+            for _ in range(substeps):
+                k1 = dyn(x)
+                k2 = dyn(x + h / 2 * k1)
+                k3 = dyn(x + h / 2 * k2)
+                k4 = dyn(x + h * k3)
+                x = x + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+            if not np.all(np.isfinite(x)) or np.abs(x[:n]).max() >= np.pi:
+                raise XjointError(f"the state left the model (alpha = {np.round(x[:n], 3).tolist()} rad)")
+        except XjointError as e:
+            stopped = (t + control_period, f"the closed loop diverged: {e}")
+            break
     r = {k: np.array(v) for k, v in rows.items()}
     return Tracking(t=r["t"].ravel(), alpha=r["alpha"], alpha_dot=r["alpha_dot"], ee=r["ee"], ee_velocity=r["eev"],
-                    q_d=r["q_d"], tensions=r["f"], state=r["z"], error=r["err"].ravel(), saturated=r["sat"].ravel().astype(bool))
+                    q_d=r["q_d"], tensions=r["f"], state=r["z"], error=r["err"].ravel(),
+                    saturated=r["sat"].ravel().astype(bool), stopped=stopped)
 
 
 def closed_loop_matrix(robot: Robot, controller: Any, alpha: Array, alpha_dot: Array, z: Array,

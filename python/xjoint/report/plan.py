@@ -28,6 +28,8 @@ START, TARGET = (-0.19, 0.34), (-0.26, 0.28)
 PLAN_BOUNDS = (15.0, 85.0)
 #: each phase's duration bound [s] (an assumption: the strike's speed depends on it)
 PHASE_BOUNDS = ((0.05, 0.5), (0.05, 0.5))
+#: collocation intervals per phase (the quick report: half; the 10 + 10 plan stops at IPOPT's cap)
+NODES = (20, 20)
 #: PCTC's triple pole [rad/s]: seed 000's 12, and a faster loop
 OMEGAS = (12.0, 30.0)
 
@@ -70,7 +72,8 @@ class StrikeStudy:
                          f"error mean/max {r.mean_error * 1e3:.2f}/{r.max_error * 1e3:.2f} mm, tensions "
                          f"{r.tension_range[0]:.1f}..{r.tension_range[1]:.1f} N, saturated {r.saturated_share:.0%}, "
                          f"largest real part at rest {r.at_rest:+.2f}, along the run max {r.max_real.max():+.1f} 1/s "
-                         f"(positive over {np.mean(r.max_real > 1e-6):.0%} of the samples)")
+                         f"(positive over {np.mean(r.max_real > 1e-6):.0%} of the samples)"
+                         + ("" if r.run.stopped is None else f"; stopped at {r.run.stopped[0]:.3f} s: {r.run.stopped[1]}"))
         return "\n".join(lines)
 
 
@@ -80,9 +83,10 @@ def strike_study(quick: bool = False) -> StrikeStudy:
     robot = Robot.preset(PRESET)
     params = robot.parameters()
     iters = {"max_iter": 150 if quick else 400}
-    plan = planner.strike(robot, START, TARGET, t_min=PLAN_BOUNDS[0], t_max=PLAN_BOUNDS[1], nodes=(10, 10),
+    nodes = (NODES[0] // 2, NODES[1] // 2) if quick else NODES
+    plan = planner.strike(robot, START, TARGET, t_min=PLAN_BOUNDS[0], t_max=PLAN_BOUNDS[1], nodes=nodes,
                           duration_bounds=PHASE_BOUNDS, ipopt=iters)
-    full = planner.strike(robot, START, TARGET, nodes=(10, 10), duration_bounds=PHASE_BOUNDS, ipopt=iters)
+    full = planner.strike(robot, START, TARGET, nodes=nodes, duration_bounds=PHASE_BOUNDS, ipopt=iters)
     eq = robot.equilibrium({"x": START[0], "y": START[1]}, f_min=params.f_min)
     runs = []
     hit_row = int(round(plan.phase_ends[0] / 1e-3))
@@ -92,13 +96,21 @@ def strike_study(quick: bool = False) -> StrikeStudy:
         t, re = planner.frozen_time_poles(robot, ctrl, run, plan, every=20 if quick else 10)
         rest = float(linearize(robot, Pctc(robot, outputs="xy", omega=omega, f_min=params.f_min, f_max=params.f_max),
                                eq).poles().real.max())
+        at = min(hit_row, len(run.t) - 1)  # a run stopped before the hit: its last row
         runs.append(StrikeRun(
-            omega=omega, run=run, hit_speed=float(np.linalg.norm(run.ee_velocity[hit_row])),
-            miss=float(np.linalg.norm(run.ee[hit_row, :2] - np.asarray(TARGET))),
+            omega=omega, run=run, hit_speed=float(np.linalg.norm(run.ee_velocity[at])),
+            miss=float(np.linalg.norm(run.ee[at, :2] - np.asarray(TARGET))),
             mean_error=float(run.error.mean()), max_error=float(run.error.max()),
             tension_range=(float(run.tensions.min()), float(run.tensions.max())),
             saturated_share=float(run.saturated.mean()), t_poles=t, max_real=re, at_rest=rest))
     return StrikeStudy(plan=plan, full_range=full, rk4_error=planner.rk4_check(plan), runs=runs)
+
+
+def _at_bounds(plan: planner.Plan) -> float:
+    """The share of the plan's node tensions at one of its bounds (within 0.1 N)."""
+    lo, hi = plan.t_bounds
+    f = plan.tensions[::2]
+    return float(np.mean((np.abs(f - lo) < 0.1) | (np.abs(f - hi) < 0.1)))
 
 
 def _windows(t: np.ndarray, re: np.ndarray) -> list[tuple[float, float]]:
@@ -164,19 +176,27 @@ def plan_section(folder: str, quick: bool = False) -> str:
         f"<tr><td>{r.omega:g}</td><td>{r.hit_speed:.2f}</td><td>{r.miss * 1e3:.1f}</td>"
         f"<td>{r.mean_error * 1e3:.1f} / {r.max_error * 1e3:.1f}</td><td>{r.tension_range[0]:.1f} to "
         f"{r.tension_range[1]:.1f}</td><td>{r.saturated_share:.0%}</td><td>{r.at_rest:+.1f}</td>"
-        f"<td>{r.max_real.max():+.1f} ({np.mean(r.max_real > 1e-6):.0%})</td></tr>" for r in study.runs)
+        f"<td>{r.max_real.max():+.1f} ({np.mean(r.max_real > 1e-6):.0%})"
+        + ("" if r.run.stopped is None else f"; stopped at {r.run.stopped[0]:.3f} s: {html.escape(r.run.stopped[1])}")
+        + "</td></tr>" for r in study.runs)
+    assert p.hit is not None  # a strike
     status = "a local optimum" if p.converged else f"not proven optimal (IPOPT: {html.escape(p.status)})"
     parts.append(
         "<h3>A strike of the 4J3C robot, planned on the full dynamics</h3>"
         f"<p>{PRESET} from rest at the equilibrium of seed 000 Fig. 11's start ({START[0]}, {START[1]}) m through "
         f"({TARGET[0]}, {TARGET[1]}) m with the largest end-effector speed there along the start-to-target direction, "
-        "then to rest anywhere. Hermite-Simpson collocation on 10 + 10 intervals (CasADi + IPOPT, the core's forward "
+        f"then to rest anywhere. Hermite-Simpson collocation on {p.hit // 2} + {(len(p.t) - 1) // 2 - p.hit // 2} "
+        "intervals (run-up + stop; CasADi + IPOPT, the core's forward "
         "dynamics with central-difference Jacobians, L-BFGS Hessian), tensions piecewise linear in "
         f"[{PLAN_BOUNDS[0]:g}, {PLAN_BOUNDS[1]:g}] N (a margin inside the motors' [10, 92.3] N for the feedback), each "
         f"phase at most {PHASE_BOUNDS[0][1]:g} s; warm start: the equilibria along the segment.</p>"
         f"<ul><li>Planned: {p.hit_speed:.2f} m/s at the target at t = {p.phase_ends[0]:.3f} s, at rest at "
         f"{p.duration:.3f} s; {status}, {p.iterations} iterations, {p.solve_time:.1f} s. On the whole range [10, "
-        f"92.3] N: {study.full_range.hit_speed:.2f} m/s.</li>"
+        f"92.3] N: {study.full_range.hit_speed:.2f} m/s"
+        + f"; {_at_bounds(p):.0%} of the planned node tensions are at a bound of the plan"
+        + ("" if study.full_range.converged else f" (not proven optimal: {html.escape(study.full_range.status)})")
+        + "." + (f" The run-up took its whole bound ({PHASE_BOUNDS[0][1]:g} s): a longer one may be faster."
+                 if p.phase_ends[0] > PHASE_BOUNDS[0][1] - 1e-3 else "") + "</li>"
         f"<li>Independent check: RK4 (0.2 ms steps) of the core's dynamics with the planned tensions from each node "
         f"lands within {study.rk4_error[:, 0].max() * 1e3:.2f} mrad and {study.rk4_error[:, 1].max():.2f} rad/s of "
         "the next node (the collocation's error on this stiff robot, whose fastest open-loop mode is near -1000 1/s: "
