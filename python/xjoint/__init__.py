@@ -44,6 +44,7 @@ from .spatial import (
 )
 from .stability import LinearModel, StabilityMap, StabilityPath, indicators, linearize, stability_map, stability_path
 from .statics import Distribution, Equilibrium, OverLimit, Projection, RestPose, distribute_tensions
+from .strike import Plan, Tracking, min_time
 from .workspace import FeasibleWorkspace, box_forces, feasible_workspace
 
 __all__ = [
@@ -110,5 +111,8 @@ __all__ = [
     "JointPath",
     "TimeOptimal",
     "time_optimal",
+    "Plan",
+    "Tracking",
+    "min_time",
     "__version__",
 ]
