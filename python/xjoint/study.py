@@ -610,16 +610,16 @@ def _workers_ignore_ctrl_c() -> Iterator[None]:
 
 
 @contextlib.contextmanager
-def _quiet_logger(name: str) -> Iterator[None]:
+def _quiet_logging() -> Iterator[None]:
+    """No log records while inside (distributed sets levels per logger, asyncio logs lost tasks)."""
     import logging
 
-    logger = logging.getLogger(name)
-    level = logger.level
-    logger.setLevel(logging.CRITICAL + 1)
+    previous = logging.root.manager.disable
+    logging.disable(logging.CRITICAL)
     try:
         yield
     finally:
-        logger.setLevel(level)
+        logging.disable(previous)
 
 
 #: How long a client waits for an existing scheduler [s] before saying it cannot reach it.
@@ -660,7 +660,7 @@ def dask_client(scheduler: str | None, workers: int | None) -> Iterator[Any]:
         # tracebacks that say nothing to the user: quiet while it closes
         quiet = contextlib.ExitStack()
         if stopped:
-            quiet.enter_context(_quiet_logger("distributed"))
+            quiet.enter_context(_quiet_logging())
         with quiet:
             client.close()
             if cluster is not None:
