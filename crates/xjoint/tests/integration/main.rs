@@ -11,6 +11,7 @@ mod control;
 mod derivatives;
 mod feasible_workspace;
 mod fuzz;
+mod invariants;
 mod limits;
 mod maps;
 mod pulley_contact;
