@@ -19,10 +19,12 @@
 //! - `statics`: potential and exact stiffness, rest pose, metamodules, equilibrium with minimum tension;
 //! - `friction`: the joint viscous and motor dry friction laws;
 //! - `wrench`: the end-effector force f_q, checked once;
+//! - `contact`: obstacles, the bodies as capsules, distances, contact points and Jacobians, the contact law, statics on supports;
 //! - `spatial`: spatial robots ([`SpatialRobot`]: joint planes, a revolute base, tendons around the axis) in 3D.
 
 pub mod cables;
 pub mod capstan;
+pub mod contact;
 pub mod data;
 pub mod dynamics;
 mod evaluate;

@@ -204,6 +204,7 @@ impl Robot {
             ));
         }
         let n = check_counts(&spec)?;
+        crate::model::contact::compile_obstacles(&spec.obstacles)?;
         Self::compile(spec, &vec![0.0; n])
     }
 

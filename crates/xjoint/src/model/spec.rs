@@ -165,6 +165,10 @@ pub struct RobotSpec {
     /// [`crate::Robot::from_spec`].
     #[serde(default, skip_serializing_if = "Option::is_none", deserialize_with = "optional_table")]
     pub spatial: Option<SpatialSpec>,
+    /// Fixed obstacles in the robot's plane (`[[obstacles]]`, docs/contact.rst): half-planes,
+    /// circles, capsules, segments, boxes; absent means none.
+    #[serde(default, skip_serializing_if = "Vec::is_empty", deserialize_with = "tables")]
+    pub obstacles: Vec<crate::model::contact::ObstacleSpec>,
 }
 
 /// `[spatial]`: what makes a robot spatial (docs/spatial.rst).

@@ -19,6 +19,7 @@
 use nalgebra::DVector;
 
 use crate::error::{all_finite, check_vector, Error, Result};
+use crate::model::contact::{ContactModel, ContactSet};
 use crate::model::friction::{dry_friction, MotorFrictionModel};
 use crate::model::robot::Robot;
 use crate::model::{joint_count, Data, Sliding};
@@ -182,6 +183,8 @@ struct PlantModel {
     motor_inertia: f64,
     /// Cable lengths at alpha = 0 (l_c0 of seed 003 Eq. 27).
     l0: Vec<f64>,
+    /// Contacts of the bodies with obstacles (`model::contact`), when set.
+    contacts: Option<ContactModel>,
 }
 
 /// External wrench [f_x, f_y, m_z] at the end effector from the evaluated
@@ -205,6 +208,8 @@ struct Eval {
     elongation: Vec<f64>,
     /// Z_mu of capstan friction (n x n_cables, column-major), when the cables have it.
     z_mu: Vec<f64>,
+    /// The body contacts of the last derivative.
+    contact: ContactSet,
 }
 
 impl Eval {
@@ -346,6 +351,11 @@ impl PlantModel {
             };
             e.rhs[stop.joint] += tau;
         }
+        if let Some(contacts) = &self.contacts {
+            // contact forces on any body: J_c^T (f_n n + f_t t) (model::contact)
+            contacts.contacts_into(data, v, 0.0, &mut e.contact)?;
+            ContactModel::add_torques(&e.contact, &mut e.rhs.as_mut_slice()[..n]);
+        }
         data.solve_factored_vector(&mut e.rhs)?;
         out[..n].copy_from_slice(v);
         out[n..2 * n].copy_from_slice(&e.rhs.as_slice()[..n]);
@@ -372,6 +382,10 @@ pub struct Plant {
     elongation: Vec<f64>,
     /// Some command was clamped at the last `set_commands`.
     pub clamped: bool,
+    /// The body contacts at the start of the last step.
+    contacts_at_start: ContactSet,
+    /// Plant substeps the last step took (more than one with body contacts in motion).
+    substeps: usize,
 }
 
 impl Plant {
@@ -427,6 +441,7 @@ impl Plant {
             robot: model_robot,
             options,
             elastic,
+            contacts: None,
         };
         Ok(Plant {
             eval: Eval {
@@ -437,6 +452,7 @@ impl Plant {
                 tensions: vec![0.0; nc],
                 elongation: vec![0.0; nc],
                 z_mu: vec![0.0; n * nc],
+                contact: ContactSet::default(),
             },
             model,
             f_max,
@@ -447,6 +463,8 @@ impl Plant {
             tensions: vec![0.0; nc],
             elongation: vec![0.0; nc],
             clamped: false,
+            contacts_at_start: ContactSet::default(),
+            substeps: 1,
         })
     }
 
@@ -602,15 +620,147 @@ impl Plant {
         &self.commands
     }
 
+    /// Contacts of the robot's bodies with obstacles (`model::contact`), or none.
+    /// With contacts, [`Plant::step`] splits its step so that no body point moves
+    /// more than a fifth of the thinnest obstacle-plus-body thickness, and the
+    /// stiffest touching contact's spring-damper stays well inside the
+    /// integrator's stability region ([`Plant::contact_substeps`]).
+    pub fn set_contacts(&mut self, contacts: Option<ContactModel>) -> Result<()> {
+        if let Some(c) = &contacts {
+            if c.n_joints() != self.model.n {
+                return Err(Error::input(
+                    "contacts",
+                    format!("the contact model is for {} joints, the plant has {}", c.n_joints(), self.model.n),
+                ));
+            }
+            self.eval.contact = c.create_set();
+            self.contacts_at_start = c.create_set();
+        }
+        self.model.contacts = contacts;
+        self.eval.fresh = false;
+        Ok(())
+    }
+
+    /// The contact model, if set.
+    pub fn contact_model(&self) -> Option<&ContactModel> {
+        self.model.contacts.as_ref()
+    }
+
+    /// The body contacts (penetrating ones, with their forces) at the start of the last step.
+    pub fn contacts(&self) -> &ContactSet {
+        &self.contacts_at_start
+    }
+
+    /// Substeps the last [`Plant::step`] took.
+    pub fn last_substeps(&self) -> usize {
+        self.substeps
+    }
+
+    /// The number of substeps a step of length h takes with body contacts: the
+    /// larger of (i) the travel bound, the fastest body point's speed bound times h
+    /// over a fifth of the thinnest obstacle-plus-body radius (so that a body cannot
+    /// cross a thin obstacle between two force evaluations), and (ii) the contact
+    /// bound, h over the stable step of the stiffest contact within the travel of one
+    /// step ([`Integrator::stable_step`] halved) for the frequency sqrt(k w_n) and the
+    /// rate c w_n + mu f_n w_t / v_eps (the regularised friction is a viscous damping
+    /// mu f_n / v_eps at low sliding speed), with w_n, w_t the inverse masses
+    /// b M^-1 b^T along the normal and the tangent and f_n the force the contact may
+    /// reach within one substep (its penetration grown by the travel bound). [`Plant::step`]
+    /// takes the count again before each substep. Allocates nothing.
+    pub fn contact_substeps(&mut self, h: f64) -> Result<usize> {
+        let n = self.model.n;
+        let Some(contacts) = &self.model.contacts else { return Ok(1) };
+        self.eval.evaluate(&self.model.robot, &self.x[..n], &self.x[n..2 * n], false)?;
+        let data = &mut self.eval.data;
+        let v = &self.x[n..2 * n];
+        let speed = contacts.max_point_speed(data, v);
+        let travel = 0.2 * contacts.thinnest();
+        let mut count = (h * speed / travel).ceil().max(1.0);
+        // the contacts a body may reach within this step
+        contacts.contacts_into(data, v, speed * h + 1e-9, &mut self.eval.contact)?;
+        if !self.eval.contact.points.is_empty() {
+            data.factor_mass()?;
+            let p = contacts.params();
+            let (mut rate, mut omega): (f64, f64) = (0.0, 0.0);
+            let set = &self.eval.contact;
+            for i in 0..set.points.len() {
+                let c = &set.points[i];
+                // inverse masses along the normal and the tangent: w = b M^-1 b^T
+                let (jx, jy) = set.jacobian(i);
+                let t = [-c.normal[1], c.normal[0]];
+                let mut w = [0.0; 2];
+                for (slot, dir) in [(0, c.normal), (1, t)] {
+                    let b = &mut self.eval.rhs.as_mut_slice()[..n];
+                    for j in 0..n {
+                        b[j] = dir[0] * jx[j] + dir[1] * jy[j];
+                    }
+                    data.solve_factored_vector(&mut self.eval.rhs)?;
+                    w[slot] = (0..n).map(|j| (dir[0] * jx[j] + dir[1] * jy[j]) * self.eval.rhs[j]).sum();
+                }
+                // the normal force this step may reach, and the regularised friction's
+                // viscous slope mu f_n / v_eps (the stiffest term when sliding slowly)
+                let f_n = p.stiffness * ((-c.gap).max(0.0) + travel) + p.damping * c.normal_velocity.abs();
+                rate = rate.max(p.damping * w[0] + p.friction * f_n / p.slip_velocity * w[1]);
+                omega = omega.max((p.stiffness * w[0]).sqrt());
+            }
+            if rate > 0.0 || omega > 0.0 {
+                let stable = 0.5 * self.model.options.integrator.stable_step(rate, omega);
+                count = count.max((h / stable).ceil());
+            }
+        }
+        if !(count <= crate::sim::MAX_SUBSTEPS as f64) {
+            return Err(Error::numerical(
+                "contact substeps",
+                format!("a step of {h:e} s needs {count:e} substeps (body speed {speed:.3e} m/s), more than {}", crate::sim::MAX_SUBSTEPS),
+            ));
+        }
+        self.eval.fresh = false; // the contact buffers were used at another margin
+        Ok(count as usize)
+    }
+
     /// One step of length h with the commands held, by the integrator of the
-    /// options; returns the external wrench at the start of the step.
+    /// options; returns the external wrench at the start of the step. With
+    /// body contacts the step is split as [`Plant::contact_substeps`] says.
     /// Allocates nothing.
     pub fn step(&mut self, h: f64, external: &mut External) -> Result<[f64; 3]> {
+        if self.model.contacts.is_none() {
+            return self.step_once(h, external, false);
+        }
+        // the substep count is taken again before each substep (the contacts deepen within a step)
+        let (mut remaining, mut taken, mut fe) = (h, 0, [0.0; 3]);
+        loop {
+            let count = self.contact_substeps(remaining)?;
+            let dt = remaining / count as f64;
+            let f = self.step_once(dt, external, taken == 0)?;
+            if taken == 0 {
+                fe = f;
+            }
+            taken += 1;
+            if count == 1 {
+                break;
+            }
+            remaining -= dt;
+            if taken >= crate::sim::MAX_SUBSTEPS {
+                return Err(Error::numerical(
+                    "contact substeps",
+                    format!("a step of {h:e} s took more than {} substeps", crate::sim::MAX_SUBSTEPS),
+                ));
+            }
+        }
+        self.substeps = taken;
+        Ok(fe)
+    }
+
+    /// One integrator step; `record`: keep the body contacts at its start.
+    fn step_once(&mut self, h: f64, external: &mut External, record: bool) -> Result<[f64; 3]> {
         let len = self.x.len();
         let (n, nc) = (self.model.n, self.model.nc);
-        let Plant { model, eval, x, k, stage, commands, tensions, elongation, .. } = self;
+        let Plant { model, eval, x, k, stage, commands, tensions, elongation, contacts_at_start, .. } = self;
         let [k0, k1, k2, k3] = k;
         let fe = model.derivative(eval, commands, x, external, k0)?;
+        if record {
+            contacts_at_start.copy_from(&eval.contact);
+        }
         tensions.copy_from_slice(&eval.tensions);
         elongation.copy_from_slice(&eval.elongation);
         if model.options.integrator == Integrator::SemiImplicitEuler {
