@@ -17,7 +17,7 @@ True
 [0.0, 0.4384, 0.0]
 """
 
-from . import ident, study, trajectory
+from . import contact, ident, study, trajectory
 from ._native import __version__  # the workspace Cargo.toml's version, compiled into the extension
 from .control import Admittance, ContactSupervisor, Diagnostics, JointCtc, Pctc, Phfmc, TaskCtc, controller_settings
 from .errors import InternalError, XjointError
@@ -82,6 +82,7 @@ __all__ = [
     "Diagnostics",
     "controller_settings",
     "trajectory",
+    "contact",
     "ident",
     "study",
     "linearize",

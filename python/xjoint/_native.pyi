@@ -500,3 +500,44 @@ class Trajectory:
     def dim(self) -> int: ...
     def copy(self) -> Trajectory: ...
     def evaluate(self, t: ArrayLike) -> tuple[_Array, _Array, _Array]: ...
+def contact_bodies(robot: Robot, *, contact: dict[str, Any] | None = None) -> list[dict[str, Any]]: ...
+def contact_points(
+    robot: Robot,
+    alpha: ArrayLike,
+    alpha_dot: ArrayLike | None = None,
+    *,
+    obstacles: list[dict[str, Any]] | None = None,
+    contact: dict[str, Any] | None = None,
+    margin: float = 0.0,
+) -> list[dict[str, Any]]: ...
+def supported_pose(
+    robot: Robot,
+    tensions: ArrayLike | None = None,
+    start: ArrayLike | None = None,
+    *,
+    obstacles: list[dict[str, Any]] | None = None,
+    contact: dict[str, Any] | None = None,
+    margin: float | None = None,
+) -> dict[str, Any]: ...
+def supported_tensions(
+    robot: Robot,
+    alpha: ArrayLike,
+    pushes: list[tuple[int, int, float]] = ...,
+    *,
+    obstacles: list[dict[str, Any]] | None = None,
+    contact: dict[str, Any] | None = None,
+    f_min: float | None = None,
+    f_max: float | None = None,
+    touch_tolerance: float | None = None,
+) -> dict[str, Any]: ...
+def simulate_contact(
+    robot: Robot,
+    alpha0: ArrayLike,
+    alpha_dot0: ArrayLike | None = None,
+    tensions: ArrayLike | None = None,
+    *,
+    duration: float,
+    step: float = 0.001,
+    obstacles: list[dict[str, Any]] | None = None,
+    contact: dict[str, Any] | None = None,
+) -> dict[str, Any]: ...

@@ -2,11 +2,12 @@
 //! `errors` (the error mapping, the GIL-free runners of long calls), `convert` (NumPy arrays,
 //! TOML values), `model` (the robot), `evaluation` (the arrays of one evaluation), `control`
 //! (controllers, trajectories), `analysis` (linearisations, maps, tension distribution), `sim`
-//! (simulation, sensors, estimators), `spatial` (spatial robots), `settings` (the controller settings schema). The public Python API lives in `python/xjoint`.
+//! (simulation, sensors, estimators), `spatial` (spatial robots), `contact` (contact along the body), `settings` (the controller settings schema). The public Python API lives in `python/xjoint`.
 
 use pyo3::prelude::*;
 
 mod analysis;
+mod contact;
 mod control;
 mod convert;
 mod errors;
@@ -23,6 +24,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("InternalError", m.py().get_type::<errors::InternalError>())?;
     m.add_function(wrap_pyfunction!(errors::_debug_panic, m)?)?;
     m.add_class::<model::PyRobot>()?;
+    contact::register(m)?;
     m.add_class::<evaluation::PyEvaluation>()?;
     m.add_function(wrap_pyfunction!(model::_robot_from_state, m)?)?;
     m.add_function(wrap_pyfunction!(model::_toml_parses, m)?)?;

@@ -1,0 +1,245 @@
+"""Contact along the body: obstacles, the robot's bodies as capsules, the contacts of a pose
+(gaps, points, normals, Jacobians, the compliant law's forces), the rest pose with bodies
+resting on obstacles, the minimum tensions with supports, and a passive plant run that logs
+the contact forces. The model and its limits are on the docs' page ``contact``.
+
+Obstacles are the ``[[obstacles]]`` tables of a robot file, or the same tables as dicts:
+``{"shape": "circle", "center": [x, y], "radius": r}``, ``"half-plane"`` (``point``,
+``normal``), ``"capsule"`` (``a``, ``b``, ``radius``), ``"segment"`` (``a``, ``b``), ``"box"``
+(``center``, ``half_extents``, ``angle_deg``).
+
+>>> import xjoint
+>>> from xjoint import contact
+>>> robot = xjoint.Robot.preset("2j2c")
+>>> disc = [{"shape": "circle", "center": [0.05, 0.05], "radius": 0.01}]
+>>> pose = contact.supported_pose(robot, obstacles=disc)
+>>> bool(pose.residual < 1e-9 and pose.min_gap > -1e-12)
+True
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from dataclasses import asdict, dataclass
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from . import _native
+
+if TYPE_CHECKING:
+    from .robot import Robot
+
+Array = NDArray[np.float64]
+Obstacles = Sequence[Mapping[str, Any]] | None
+
+
+@dataclass(frozen=True)
+class ContactParams:
+    """The contact law and the bodies' shapes. Per contact of gap g < 0, normal velocity
+    v_n and tangential velocity v_t: f_n = max(0, k (-g) - c v_n), f_t = -mu f_n tanh(v_t / v_eps)."""
+
+    stiffness: float = 2e4
+    """Normal stiffness k [N/m]."""
+    damping: float = 20.0
+    """Normal damping c [N s/m]."""
+    friction: float = 0.3
+    """Coulomb coefficient mu."""
+    slip_velocity: float = 1e-3
+    """v_eps [m/s]: below it friction is a viscous damping mu f_n / v_eps (it holds nothing still)."""
+    bar_radius: float = 0.004
+    """Radius of the bars' capsules [m]."""
+    ee_radius: float = 0.01
+    """Radius of the end effector's circle [m] (0: none)."""
+    pulleys: bool = True
+    """The top-bar pulleys as circles of the robot's pulley radius."""
+
+
+def _params(params: ContactParams | None) -> dict[str, Any] | None:
+    return None if params is None else asdict(params)
+
+
+def _obstacles(obstacles: Obstacles) -> list[dict[str, Any]] | None:
+    return None if obstacles is None else [dict(o) for o in obstacles]
+
+
+@dataclass(frozen=True)
+class Contact:
+    """One contact (or near contact) of a body with an obstacle."""
+
+    body: int
+    label: str
+    obstacle: int
+    feature: int
+    gap: float
+    normal: Array
+    point: Array
+    normal_velocity: float
+    tangential_velocity: float
+    normal_force: float
+    tangential_force: float
+    force: Array
+    jacobian: Array
+    """2 x n: the Jacobian of the contact point on the body's surface."""
+    normal_jacobian: Array
+    """n: the gradient of the gap in alpha (n^T J)."""
+
+
+@dataclass(frozen=True)
+class Support:
+    """The normal force of one support on the robot."""
+
+    body: int
+    label: str
+    obstacle: int
+    feature: int
+    gap: float
+    point: Array
+    normal: Array
+    force: float
+
+
+@dataclass(frozen=True)
+class SupportedPose:
+    """A rest pose on supports: the pose, the candidate contacts with their forces, the force
+    balance residual [N m], the complementarity max |lambda g| and the smallest gap [m]."""
+
+    alpha: Array
+    supports: list[Support]
+    residual: float
+    complementarity: float
+    min_gap: float
+    iterations: int
+
+
+@dataclass(frozen=True)
+class SupportedTensions:
+    """The minimum tensions holding a supported pose, the supports' forces and the residual [N m]."""
+
+    tensions: Array
+    supports: list[Support]
+    residual: float
+
+
+@dataclass(frozen=True)
+class ContactRun:
+    """A passive plant run with body contacts: per logged step the time, the joint angles and
+    rates, the force of each obstacle on the robot (f_x, f_y per obstacle), the number of
+    penetrating contacts and the plant substeps taken; ``stopped``: why it stopped early."""
+
+    t: Array
+    alpha: Array
+    alpha_dot: Array
+    obstacle_forces: Array
+    contacts: NDArray[np.int64]
+    substeps: NDArray[np.int64]
+    stopped: str | None
+
+
+def bodies(robot: Robot, params: ContactParams | None = None) -> list[dict[str, Any]]:
+    """The robot's bodies for contact, in the order contacts name them: label, radius, circle."""
+    return _native.contact_bodies(robot._native, contact=_params(params))
+
+
+def contacts(
+    robot: Robot,
+    alpha: ArrayLike,
+    alpha_dot: ArrayLike | None = None,
+    *,
+    obstacles: Obstacles = None,
+    params: ContactParams | None = None,
+    margin: float = 0.0,
+) -> list[Contact]:
+    """The contacts with a gap below ``margin`` [m] at (alpha, alpha_dot); ``obstacles``:
+    the robot's ``[[obstacles]]`` when None."""
+    raw = _native.contact_points(
+        robot._native, alpha, alpha_dot, obstacles=_obstacles(obstacles), contact=_params(params), margin=margin
+    )
+    return [Contact(**c) for c in raw]
+
+
+def supported_pose(
+    robot: Robot,
+    tensions: ArrayLike | None = None,
+    start: ArrayLike | None = None,
+    *,
+    obstacles: Obstacles = None,
+    params: ContactParams | None = None,
+    margin: float | None = None,
+) -> SupportedPose:
+    """The rest pose under constant tensions (default none) with bodies resting on the
+    obstacles: min Phi subject to every gap >= 0, the supports' forces its multipliers."""
+    raw = _native.supported_pose(
+        robot._native, tensions, start, obstacles=_obstacles(obstacles), contact=_params(params), margin=margin
+    )
+    raw["supports"] = [Support(**s) for s in raw["supports"]]
+    return SupportedPose(**raw)
+
+
+def supported_tensions(
+    robot: Robot,
+    alpha: ArrayLike,
+    pushes: Sequence[tuple[int, int, float]] = (),
+    *,
+    obstacles: Obstacles = None,
+    params: ContactParams | None = None,
+    f_min: float | None = None,
+    f_max: float | None = None,
+    touch_tolerance: float | None = None,
+) -> SupportedTensions:
+    """The minimum tensions (least squares) holding ``alpha`` with the touching contacts as
+    supports; ``pushes``: (body, obstacle, normal force [N]) set on some contacts."""
+    raw = _native.supported_tensions(
+        robot._native,
+        alpha,
+        list(pushes),
+        obstacles=_obstacles(obstacles),
+        contact=_params(params),
+        f_min=f_min,
+        f_max=f_max,
+        touch_tolerance=touch_tolerance,
+    )
+    raw["supports"] = [Support(**s) for s in raw["supports"]]
+    return SupportedTensions(**raw)
+
+
+def simulate_contact(
+    robot: Robot,
+    alpha0: ArrayLike,
+    alpha_dot0: ArrayLike | None = None,
+    tensions: ArrayLike | None = None,
+    *,
+    duration: float,
+    step: float = 1e-3,
+    obstacles: Obstacles = None,
+    params: ContactParams | None = None,
+) -> ContactRun:
+    """The rigid-cable plant (RK4 with the contact step control) from (alpha0, alpha_dot0)
+    under constant tensions, logged every ``step`` [s]."""
+    raw = _native.simulate_contact(
+        robot._native,
+        alpha0,
+        alpha_dot0,
+        tensions,
+        duration=duration,
+        step=step,
+        obstacles=_obstacles(obstacles),
+        contact=_params(params),
+    )
+    return ContactRun(**raw)
+
+
+__all__: Sequence[str] = [
+    "ContactParams",
+    "Contact",
+    "Support",
+    "SupportedPose",
+    "SupportedTensions",
+    "ContactRun",
+    "bodies",
+    "contacts",
+    "supported_pose",
+    "supported_tensions",
+    "simulate_contact",
+]
