@@ -665,7 +665,7 @@ impl Plant {
     /// rate c w_n + mu f_n w_t / v_eps (the regularised friction is a viscous damping
     /// mu f_n / v_eps at low sliding speed), with w_n, w_t the inverse masses
     /// b M^-1 b^T along the normal and the tangent and f_n the force the contact may
-    /// reach within one substep (its penetration grown by the travel bound). [`Plant::step`]
+    /// reach within one substep (its penetration grown by the fastest point's travel in it). [`Plant::step`]
     /// takes the count again before each substep. Allocates nothing.
     pub fn contact_substeps(&mut self, h: f64) -> Result<usize> {
         let n = self.model.n;
@@ -676,6 +676,8 @@ impl Plant {
         let speed = contacts.max_point_speed(data, v);
         let travel = 0.2 * contacts.thinnest();
         let mut count = (h * speed / travel).ceil().max(1.0);
+        // how much deeper a contact may get within one such substep (at most `travel`)
+        let reach = speed * h / count;
         // the contacts a body may reach within this step
         contacts.contacts_into(data, v, speed * h + 1e-9, &mut self.eval.contact)?;
         if !self.eval.contact.points.is_empty() {
@@ -699,7 +701,7 @@ impl Plant {
                 }
                 // the normal force this step may reach, and the regularised friction's
                 // viscous slope mu f_n / v_eps (the stiffest term when sliding slowly)
-                let f_n = p.stiffness * ((-c.gap).max(0.0) + travel) + p.damping * c.normal_velocity.abs();
+                let f_n = p.stiffness * ((-c.gap).max(0.0) + reach) + p.damping * c.normal_velocity.abs();
                 rate = rate.max(p.damping * w[0] + p.friction * f_n / p.slip_velocity * w[1]);
                 omega = omega.max((p.stiffness * w[0]).sqrt());
             }
