@@ -448,3 +448,46 @@ fn minimum_tensions_with_a_supported_middle_link_hold_a_set_push() {
     assert!(cost(&free.tensions) <= cost(&alone.tensions) + 1e-6, "a support raised the tension");
     eprintln!("no push: tensions {:?} N with the support, {:?} N without", free.tensions, alone.tensions);
 }
+
+/// The 3-X robot's middle link pushes a box with a set force: the minimum tensions of the
+/// supported statics for a 5 N push, held constant on the compliant plant (open loop), bring it
+/// to rest at the pose with the force of the statics (within 5 %).
+#[test]
+fn a_middle_link_pushes_a_box_and_holds_the_set_force_under_the_minimum_tensions() {
+    let robot = robot("3x-fully-actuated");
+    let alpha = vec![0.2, -0.1, 0.15];
+    let data = evaluated(&robot, &alpha);
+    let params = ContactParams { stiffness: 1e5, damping: 100.0, pulleys: false, ..Default::default() };
+    let (c, s) = data.frame_trig[2];
+    let o = data.frame_origin(2);
+    let half = 0.5 * robot.short_length();
+    let tip = [o[0] + c * half, o[1] + s * half];
+    let half_box = [0.01, 0.03];
+    let centre = [tip[0] + params.bar_radius + half_box[0], tip[1]];
+    let spec = ObstacleSpec::Box { center: centre, half_extents: half_box, angle_deg: 0.0 };
+    let model = ContactModel::new(&robot, obstacles(&[spec]), params).unwrap();
+    let options = SupportOptions { touch_tolerance: 1e-6, tension_bounds: Some((2.0, Some(200.0))), ..Default::default() };
+    let body = model.bodies().iter().position(|b| b.kind == BodyKind::TopBar(1)).unwrap();
+    let set_force = 5.0;
+    let held = supported_tensions(&robot, &model, &alpha, &[Push { body, obstacle: 0, force: set_force }], &options).unwrap();
+    let statics_total: f64 = held.supports.iter().map(|s| s.force).sum();
+    let mut plant = Plant::new(&robot, PlantOptions::default()).unwrap();
+    plant.set_contacts(Some(model.clone())).unwrap();
+    plant.set_rest(&alpha).unwrap();
+    plant.set_commands(&held.tensions).unwrap();
+    let mut forces = Vec::new();
+    for step in 0..20000 {
+        plant.step(1e-4, &mut |_: &crate::Data, _: &[f64]| [0.0; 3]).unwrap();
+        if step >= 15000 {
+            forces.push(plant.contacts().points.iter().map(|c| c.normal_force).sum::<f64>());
+        }
+    }
+    let (lo, hi) = forces.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), f| (a.min(*f), b.max(*f)));
+    let moved = plant.alpha().iter().zip(&alpha).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+    assert!((lo - statics_total).abs() < 0.05 * statics_total && (hi - statics_total).abs() < 0.05 * statics_total);
+    assert!(moved < 1e-3, "the pose moved by {moved:.3e} rad");
+    eprintln!(
+        "push: set {set_force} N on joint 2's top bar (statics total {statics_total:.4} N over {} supports), plant over 1.5-2 s {lo:.4}..{hi:.4} N, pose moved {moved:.2e} rad",
+        held.supports.len()
+    );
+}
