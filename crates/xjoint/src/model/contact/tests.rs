@@ -491,3 +491,84 @@ fn a_middle_link_pushes_a_box_and_holds_the_set_force_under_the_minimum_tensions
         held.supports.len()
     );
 }
+
+/// Stability of the supported equilibrium of the push above, linearised: the plant's step
+/// map x -> x+ (1 ms, constant tensions, compliant contacts) differenced about the rest state.
+/// With the contact's friction (0.3) every eigenvalue is inside the unit circle (the slowest,
+/// the sliding along the box face, decays in seconds: the regularised friction is a viscous
+/// damping); without it that mode is less damped (the 3-X robot has no joint friction and the
+/// contact damps the normal only). And
+/// without the box the same tensions do not hold the pose (the box carries the push).
+#[test]
+fn the_supported_push_equilibrium_is_stable_when_linearised() {
+    let robot = robot("3x-fully-actuated");
+    let n = robot.n_joints();
+    let alpha = vec![0.2, -0.1, 0.15];
+    let data = evaluated(&robot, &alpha);
+    let (c, s) = data.frame_trig[2];
+    let o = data.frame_origin(2);
+    let half = 0.5 * robot.short_length();
+    let tip = [o[0] + c * half, o[1] + s * half];
+    let mut radii = Vec::new();
+    let mut rest_state = Vec::new();
+    for friction in [0.3, 0.0] {
+        let params = ContactParams { stiffness: 1e5, damping: 100.0, friction, pulleys: false, ..Default::default() };
+        let centre = [tip[0] + params.bar_radius + 0.01, tip[1]];
+        let model = ContactModel::new(
+            &robot,
+            obstacles(&[ObstacleSpec::Box { center: centre, half_extents: [0.01, 0.03], angle_deg: 0.0 }]),
+            params,
+        )
+        .unwrap();
+        let options = SupportOptions { touch_tolerance: 1e-6, tension_bounds: Some((2.0, Some(200.0))), ..Default::default() };
+        let body = model.bodies().iter().position(|b| b.kind == BodyKind::TopBar(1)).unwrap();
+        let held = supported_tensions(&robot, &model, &alpha, &[Push { body, obstacle: 0, force: 5.0 }], &options).unwrap();
+        let run = |x: &[f64], steps: usize| {
+            let mut p = Plant::new(&robot, PlantOptions::default()).unwrap();
+            p.set_contacts(Some(model.clone())).unwrap();
+            p.set_joint_state(&x[..n], &x[n..]).unwrap();
+            p.set_commands(&held.tensions).unwrap();
+            for _ in 0..steps {
+                p.step(1e-4, &mut |_: &crate::Data, _: &[f64]| [0.0; 3]).unwrap();
+            }
+            [p.alpha(), p.alpha_dot()].concat()
+        };
+        // the compliant rest state (with friction; the frictionless one is linearised at the same state)
+        let start: Vec<f64> = alpha.iter().copied().chain(std::iter::repeat_n(0.0, n)).collect();
+        if friction > 0.0 {
+            rest_state = run(&start, 30000);
+            // nearly at rest: the last sliding creeps slowly under the regularised friction
+            let rate = rest_state[n..].iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+            assert!(rate < 1e-3, "not at rest: {rate:.3e} rad/s");
+        }
+        let x0 = rest_state.clone();
+        let h = 1e-7;
+        let a = nalgebra::DMatrix::from_fn(2 * n, 2 * n, |i, j| {
+            let (mut up, mut down) = (x0.clone(), x0.clone());
+            up[j] += h;
+            down[j] -= h;
+            (run(&up, 10)[i] - run(&down, 10)[i]) / (2.0 * h)
+        });
+        radii.push(a.complex_eigenvalues().iter().map(|v| v.norm()).fold(0.0, f64::max));
+        if friction > 0.0 {
+            // without the box the same tensions do not hold the pose
+            let mut free = Plant::new(&robot, PlantOptions::default()).unwrap();
+            free.set_rest(&alpha).unwrap();
+            free.set_commands(&held.tensions).unwrap();
+            for _ in 0..1000 {
+                free.step(1e-4, &mut |_: &crate::Data, _: &[f64]| [0.0; 3]).unwrap();
+            }
+            let drift = free.alpha().iter().zip(&alpha).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+            assert!(drift > 1e-3, "the pose holds without its support ({drift:.2e} rad)");
+        }
+    }
+    // with friction the slowest mode (the sliding along the face) decays, in 1 / -ln|lambda| ms
+    assert!(radii[0] < 0.99995, "with friction: spectral radius {}", radii[0]);
+    assert!(radii[1] > radii[0] && radii[1] < 1.0 + 1e-6, "without friction: spectral radius {}", radii[1]);
+    eprintln!(
+        "supported push equilibrium: spectral radius of the 1 ms step map {:.6} with friction 0.3 (slowest time constant {:.2} s), {:.8} without",
+        radii[0],
+        -1e-3 / radii[0].ln(),
+        radii[1]
+    );
+}
