@@ -103,7 +103,7 @@ class Support:
 @dataclass(frozen=True)
 class SupportedPose:
     """A rest pose on supports: the pose, the candidate contacts with their forces, the force
-    balance residual [N m], the complementarity max |lambda g| and the smallest gap [m]."""
+    balance residual [N m], the complementarity ``max |lambda g|`` and the smallest gap [m]."""
 
     alpha: Array
     supports: list[Support]
