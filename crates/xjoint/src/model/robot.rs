@@ -204,6 +204,7 @@ impl Robot {
             ));
         }
         let n = check_counts(&spec)?;
+        crate::model::contact::compile_obstacles(&spec.obstacles)?;
         let robot = Self::compile(spec, &vec![0.0; n])?;
         robot.check_finite_model()?;
         Ok(robot)
@@ -234,10 +235,7 @@ impl Robot {
             if let Some((name, _)) = quantities.iter().find(|(_, v)| !v.iter().all(|x| x.is_finite())) {
                 return Err(Error::invalid(
                     "robot",
-                    format!(
-                        "{name} is not finite at alpha = {:.0} deg for every joint: a parameter's magnitude overflows                          the model (lengths in m, masses in kg, stiffnesses in N m/rad: check the description's values)",
-                        angle.to_degrees()
-                    ),
+                    format!("{name} is not finite at alpha = {:.0} deg for every joint: {overflow}", angle.to_degrees()),
                 ));
             }
         }
