@@ -136,7 +136,7 @@ class Plan:
     """End-effector velocity [x_dot, y_dot] [m/s]."""
     duration: float
     phase_ends: tuple[float, ...]
-    """End time of each phase [s] (a strike: the hit, then the stop)."""
+    """End time of each phase [s] (for a strike, the hit and then the stop)."""
     hit: int | None
     """Index of the strike's target point in ``t`` (None for a point-to-point motion)."""
     robot: Robot = field(repr=False)

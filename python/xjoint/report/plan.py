@@ -26,7 +26,7 @@ PRESET = "4j3c-force"
 START, TARGET = (-0.19, 0.34), (-0.26, 0.28)
 #: the plan's tension bounds [N]: inside the robot's [10, 92.3] N, leaving the controller a margin
 PLAN_BOUNDS = (15.0, 85.0)
-#: each phase's duration bound [s] (an assumption: the strike's speed depends on it)
+#: each phase's duration bound [s] (an assumption; the strike's speed depends on it)
 PHASE_BOUNDS = ((0.05, 0.5), (0.05, 0.5))
 #: collocation intervals per phase (the quick report: half; the 10 + 10 plan stops at IPOPT's cap)
 NODES = (20, 20)
