@@ -15,6 +15,8 @@ of the Rust core caught at the binding boundary, "internal error, please report:
 
 from __future__ import annotations
 
+import os
+
 import numpy as np
 
 from ._native import InternalError, XjointError
@@ -44,4 +46,20 @@ def count(name: str, value: object, low: int = 0) -> int:
     return int(value)
 
 
-__all__ = ["XjointError", "InternalError", "PythonLayerError", "count"]
+__all__ = ["XjointError", "InternalError", "PythonLayerError", "count", "read_text_file"]
+
+
+def read_text_file(path: object, what: str, error: type[XjointError] = XjointError) -> str:
+    """The UTF-8 text of the file at ``path`` (a robot description, a scenario, a study), or an
+    ``error`` naming ``what`` and why it cannot be read: a path that is not a string or a path
+    object (an integer, which ``open`` would take for a file descriptor), a device or a FIFO
+    (which would block), text that is not UTF-8."""
+    if not isinstance(path, (str, os.PathLike)):
+        raise error(f"{what}: expected a path (str or os.PathLike), got {type(path).__name__} {path!r}")
+    if os.path.exists(path) and not os.path.isfile(path):
+        raise error(f"could not read {what} '{path}': not a regular file")
+    try:
+        with open(path, encoding="utf-8") as f:
+            return f.read()
+    except UnicodeDecodeError as e:
+        raise error(f"could not read {what} '{path}': not UTF-8 text ({e.reason} at byte {e.start})") from None

@@ -24,9 +24,8 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from . import _native
-from ._native import XjointError
 from ._progress import Progress, reporter
-from .errors import count
+from .errors import count, read_text_file
 from .statics import Equilibrium, Projection, RestPose, equilibrium_from_native, parse_target
 
 Array = NDArray[np.float64]
@@ -119,18 +118,8 @@ class PulleyContact:
 
 def read_description(path: str | os.PathLike[str]) -> str:
     """The text of a robot description file, or an error saying why it cannot be read as text
-    (a path that is not a string or a path object, such as an integer that ``open`` would take
-    for a file descriptor, and a device or a FIFO, which would block, are refused)."""
-    if not isinstance(path, (str, os.PathLike)):
-        raise XjointError(f"robot file: expected a path (str or os.PathLike), got {type(path).__name__} {path!r}")
-    if os.path.exists(path) and not os.path.isfile(path):
-        raise XjointError(f"could not read robot description '{path}': not a regular file")
-    try:
-        with open(path, encoding="utf-8") as f:
-            return f.read()
-    except UnicodeDecodeError as e:
-        reason = f"not UTF-8 text ({e.reason} at byte {e.start})"
-        raise XjointError(f"could not read robot description '{path}': {reason}") from None
+    (:func:`xjoint.errors.read_text_file`)."""
+    return read_text_file(path, "robot description")
 
 
 def _plain(value: Any) -> Any:

@@ -34,7 +34,7 @@ from typing import Any
 import numpy as np
 
 from . import _native, control, trajectory
-from .errors import PythonLayerError, XjointError
+from .errors import PythonLayerError, XjointError, read_text_file
 from .robot import Robot
 from .sim import Hand, JointStop, PlantOptions, SensorOptions, SimResult, Wall, simulate
 
@@ -466,21 +466,9 @@ def loads(text: str, origin: str = "<string>", base_dir: str = ".") -> Scenario:
     return s
 
 
-def _read_text(path: str) -> str:
-    if not isinstance(path, (str, os.PathLike)):
-        raise ScenarioError(f"scenario: expected a path (str or os.PathLike), got {type(path).__name__} {path!r}")
-    if os.path.exists(path) and not os.path.isfile(path):
-        raise ScenarioError(f"{path}: not a regular file")
-    try:
-        with open(path, encoding="utf-8") as f:
-            return f.read()
-    except UnicodeDecodeError as e:
-        raise ScenarioError(f"{path}: not UTF-8 text ({e.reason} at byte {e.start})") from None
-
-
 def load(path: str) -> Scenario:
     """Reads a scenario file (UTF-8 text, a regular file: the rules of robot files)."""
-    text = _read_text(path)
+    text = read_text_file(path, "scenario", ScenarioError)
     return loads(text, origin=path, base_dir=os.path.dirname(os.path.abspath(path)))
 
 

@@ -36,7 +36,7 @@ from typing import Any
 import numpy as np
 
 from ._deprecation import warn_renamed
-from .errors import PythonLayerError
+from .errors import PythonLayerError, read_text_file
 from .robot import Robot
 
 
@@ -722,15 +722,8 @@ def _tables(data: dict[str, Any], key: str) -> list[dict[str, Any]]:
 
 def load(path: str) -> Study:
     """A study from its TOML file (see ``examples/studies/``)."""
-    if not isinstance(path, (str, os.PathLike)):
-        raise StudyError(f"study: expected a path (str or os.PathLike), got {type(path).__name__} {path!r}")
-    if os.path.exists(path) and not os.path.isfile(path):
-        raise StudyError(f"{path}: not a regular file")
     try:
-        with open(path, "rb") as fh:
-            data = tomllib.load(fh)
-    except UnicodeDecodeError as e:
-        raise StudyError(f"{path}: not UTF-8 text ({e.reason} at byte {e.start})") from None
+        data = tomllib.loads(read_text_file(path, "study", StudyError))
     except (OSError, tomllib.TOMLDecodeError) as e:
         raise StudyError(f"{path}: {e}") from None
     known = {"name", "robot", "parameters", "metrics", "sampling", "routing", "routings"}
