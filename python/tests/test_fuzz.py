@@ -295,3 +295,135 @@ def test_command_lines(tmp_path_factory: Any, data: Any) -> None:
     finally:
         os.chdir(here)
     assert code in (0, 2), argv
+
+
+STUDY_DIR = os.path.join(EXAMPLE_DIR, "studies")
+STUDIES = {f: tomllib.load(open(os.path.join(STUDY_DIR, f), "rb")) for f in sorted(os.listdir(STUDY_DIR)) if f.endswith(".toml")}
+
+
+class _ClusterReached(Exception):
+    """Raised instead of starting Dask: the inputs were all accepted up to the cluster."""
+
+
+@contextlib.contextmanager
+def _no_cluster(scheduler: Any, workers: Any) -> Any:
+    raise _ClusterReached
+    yield  # pragma: no cover
+
+
+@FUZZ
+@given(data=st.data())
+def test_study_and_optimiser_files(tmp_path_factory: Any, monkeypatch: Any, data: Any) -> None:
+    """A mutated study file: loaded, its designs listed and the first ones built, then given to
+    the optimiser with fuzzed settings up to the point where it would start a cluster."""
+    from xjoint import optimize as optimise_module
+    from xjoint import study
+
+    monkeypatch.setattr(study, "dask_client", _no_cluster)
+    name = data.draw(st.sampled_from(sorted(STUDIES)))
+    text = _toml(data.draw(mutated(STUDIES[name])))
+    if text is None:
+        return
+    folder = tmp_path_factory.mktemp("study")
+    path = folder / name
+    path.write_text(text, encoding="utf-8")
+    try:
+        s = study.load(str(path))
+        designs = s.designs()
+        base = s.base()
+        for changes in designs[:2]:
+            robot = study.build_design(base, changes)
+            assert robot.n_joints >= 1
+    except xjoint.XjointError as e:
+        assert str(e)
+        return
+    metric = data.draw(st.one_of(st.sampled_from(list(s.metrics)), st.text(max_size=6)))
+    sense = data.draw(st.sampled_from(["min", "max", "up", ""]))
+    constraints = data.draw(st.lists(st.tuples(st.one_of(st.sampled_from(list(s.metrics)), st.text(max_size=4)),
+                                               st.sampled_from([">=", "<=", "=="]), FLOATS), max_size=2))
+    settings = {key: data.draw(st.one_of(st.integers(-3, 40), FLOATS, st.text(max_size=3)))
+                for key in data.draw(st.lists(st.sampled_from(["maxiter", "popsize", "seed", "batch", "tol"]),
+                                              max_size=3, unique=True))}
+    try:
+        optimise_module.optimize(s, (metric, sense), constraints=constraints, output=str(folder / "out"), **settings)
+    except _ClusterReached:
+        pass
+    except xjoint.XjointError as e:
+        assert str(e)
+
+
+EXPORTED = {name: PRESET_DOCS[name] for name in ("2j2c", "3j3c-prototype", "4j3c-force", "3x-fully-actuated")}
+
+
+@FUZZ
+@given(data=st.data())
+def test_mujoco_export(data: Any) -> None:
+    """A mutated robot that loads is exported to MJCF that MuJoCo accepts, with finite numbers,
+    or refused by an XjointError; wrong export options are refused by name."""
+    mujoco = pytest.importorskip("mujoco")
+    from xjoint.mujoco import to_mjcf
+
+    name = data.draw(st.sampled_from(sorted(EXPORTED)))
+    text = _toml(data.draw(mutated(EXPORTED[name])))
+    if text is None:
+        return
+    try:
+        robot = xjoint.Robot.from_toml_string(text)
+    except xjoint.XjointError:
+        return
+    options: dict[str, Any] = {}
+    if data.draw(st.booleans()):
+        options["timestep"] = data.draw(FLOATS)
+    if data.draw(st.booleans()):
+        options["integrator"] = data.draw(st.sampled_from(["RK4", "Euler", "implicitfast", "rk5", ""]))
+    if data.draw(st.booleans()):
+        options["pulleys"] = data.draw(st.sampled_from(["wrap", "taut", "none", ""]))
+    if data.draw(st.booleans()):
+        options["wall"] = data.draw(FLOATS)
+    if data.draw(st.booleans()):
+        options["obstacle"] = data.draw(st.lists(FLOATS, max_size=4))
+    try:
+        xml = to_mjcf(robot, **options)
+    except xjoint.XjointError as e:
+        assert str(e)
+        return
+    assert "nan" not in xml.lower() and "inf" not in xml.lower().replace("inertia", "").replace("info", "")
+    model = mujoco.MjModel.from_xml_string(xml)
+    assert model.nq >= robot.n_joints
+
+
+RUN_COLUMNS = ["t", "x", "y", "f_ext_x", "f_ext_y", "alpha0", "alpha1", "alpha2", "f0", "f1", "f2", "q_d0", "q_d1", "junk"]
+
+
+@FUZZ
+@given(rows=st.integers(0, 12), columns=st.lists(st.sampled_from(RUN_COLUMNS), max_size=14),
+       fill=st.sampled_from(["number", "nan", "text", "huge", "ragged"]),
+       robot=st.sampled_from(["3j3c-prototype", "2j2c"]), outputs=st.sampled_from(["", "xy", "x", "xyg", "q"]),
+       wall=st.sampled_from([None, "0.1", "nan", "x"]))
+def test_player_from_csv(tmp_path_factory: Any, rows: int, columns: list[str], fill: str, robot: str, outputs: str,
+                         wall: str | None) -> None:
+    """``xjoint view RUN.csv``: a CSV of any columns and cells ends in a page or exit 2, and a page
+    holds no NaN or Infinity (they are not JSON)."""
+    from xjoint.cli import main
+
+    folder = tmp_path_factory.mktemp("view")
+    rng = np.random.default_rng(rows + len(columns))
+    cell = {"number": lambda: f"{0.1 * rng.normal():.6g}", "nan": lambda: "nan", "text": lambda: "abc",
+            "huge": lambda: "1e300", "ragged": lambda: "0.1,0.2"}[fill]
+    csv = folder / "run.csv"
+    csv.write_text(",".join(columns) + "\n" + "".join(",".join(
+        (f"{0.01 * k:.3f}" if c == "t" and fill != "text" else cell()) for c in columns) + "\n" for k in range(rows)))
+    args = ["view", str(csv), "--robot", robot, "-o", str(folder / "run.html")]
+    if outputs:
+        args += ["--outputs", outputs]
+    if wall is not None:
+        args += ["--wall", wall]
+    with contextlib.redirect_stdout(io.StringIO()), contextlib.redirect_stderr(io.StringIO()):
+        try:
+            code = main(args)
+        except SystemExit as e:
+            code = e.code
+    assert code in (0, 2), args
+    if code == 0:
+        page = (folder / "run.html").read_text(encoding="utf-8")
+        assert "NaN" not in page and "Infinity" not in page

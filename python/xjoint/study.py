@@ -332,7 +332,7 @@ class Study:
             raise StudyError(f"robot: expected a preset name or the path of a robot file, got {self.robot!r}")
         if isinstance(self.metrics, str) or not isinstance(self.metrics, Sequence) or not self.metrics:
             raise StudyError(f"metrics.names: expected a list of metric names, got {self.metrics!r}")
-        unknown = [m for m in self.metrics if m not in METRICS]
+        unknown = [m for m in self.metrics if not isinstance(m, str) or m not in METRICS]
         if unknown:
             raise StudyError(f"metrics.names: unknown {unknown[0]!r}; known: {', '.join(METRICS)}")
         twice = sorted({m for m in self.metrics if list(self.metrics).count(m) > 1})
@@ -353,7 +353,7 @@ class Study:
             where = f"parameters[{k}]"
             if not isinstance(p, Parameter):
                 raise StudyError(f"{where}: expected a parameter (name with values, or low and high), got {p!r}")
-            if p.name not in known:
+            if not isinstance(p.name, str) or p.name not in known:
                 raise StudyError(f"{where}.name: {p.name!r} is not a replaceable parameter; "
                                  f"known: {', '.join(sorted(known))}")
             if p.name in names:

@@ -301,8 +301,8 @@ def _checked_options(robot: Any, timestep: float, integrator: str, pulleys: str,
                      obstacle: Sequence[float] | None) -> tuple[float, float, float, float, float] | None:
     """The options of :func:`to_mjcf` checked, in the order of its signature; returns the wall's
     (position, normal_sign, stiffness, damping, friction) or None."""
-    if not (isinstance(timestep, (int, float)) and math.isfinite(timestep) and timestep > 0):
-        raise MujocoError(f"timestep: must be a positive number of seconds, got {timestep!r}")
+    if not (isinstance(timestep, (int, float)) and math.isfinite(timestep) and 0 < timestep <= 1.0):
+        raise MujocoError(f"timestep: must be a number of seconds in (0, 1], got {timestep!r}")
     if integrator not in INTEGRATORS:
         raise MujocoError(f"integrator: unknown integrator {integrator!r}; use one of {', '.join(INTEGRATORS)}")
     if pulleys not in PULLEY_MODES:
