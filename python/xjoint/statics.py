@@ -144,8 +144,12 @@ def distribute_tensions(
     one cable ends exactly at its lower bound. ``lower`` may be a vector, e.g.
     the friction-aware bound of seed 003 Eq. 65. Above ``upper`` the closed form
     raises :class:`xjoint.XjointError` naming the cable, or clamps and flags the
-    cable when ``saturate=True``. With more redundancy (or ``method="qp"``) a
-    quadratic programme is solved.
+    cable when ``saturate=True``. With more redundancy, with a null vector of
+    mixed signs (internal tension cannot tighten every cable, yet tensions
+    within bounds may exist for this ``gamma``), or with ``method="qp"``, a
+    quadratic programme is solved (Clarabel); its tensions are projected onto
+    the bounds, so that every one is within them exactly. The controllers keep
+    seed 000's closed form, which refuses a null vector of mixed signs.
 
     >>> d = distribute_tensions([[0.03, -0.03, 0.0], [0.03, 0.0, -0.03]], [0.1, -0.2], lower=10.0)
     >>> float(d.tensions.min())

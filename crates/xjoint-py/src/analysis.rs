@@ -102,7 +102,8 @@ pub(crate) fn linearize_discrete<'py>(
 }
 
 /// Tension distribution for A f = Gamma with bounds: closed form for one degree
-/// of redundancy ("closed-form"), a QP otherwise ("qp"). Returns a dict.
+/// of redundancy and a null vector of one sign ("closed-form"), a QP otherwise ("qp").
+/// Returns a dict.
 #[pyfunction]
 #[pyo3(signature = (a, gamma, lower, upper = None, *, saturate = false, method = "auto"))]
 pub(crate) fn distribute_tensions<'py>(
@@ -124,7 +125,12 @@ pub(crate) fn distribute_tensions<'py>(
         };
         let (m, nc) = a.shape();
         let closed = match method {
-            "auto" => m + 1 == nc && a.clone().svd(false, false).singular_values.min() > 1e-12 * a.amax(),
+            // the closed form where it applies: one degree of redundancy, a null vector of one sign
+            "auto" => {
+                m + 1 == nc
+                    && a.clone().svd(false, false).singular_values.min() > 1e-12 * a.amax()
+                    && xjoint::null_vector_of_one_sign(&a).map_err(to_py)?
+            }
             "closed-form" => true,
             "qp" => false,
             other => return Err(bad("method", format!("unknown '{other}'; use auto, closed-form or qp"))),

@@ -98,6 +98,20 @@ fn cofactors(a: &DMatrix<f64>, buffer: &mut DMatrix<f64>, out: &mut DVector<f64>
     }
 }
 
+/// Whether the null vector of `a` ((N_c - 1) x N_c, full row rank) has every component of one
+/// sign, so that the closed form of seed 000 Eq. 11 applies (every cable tightens together).
+/// With mixed signs the cables cannot all be tightened by internal tension, yet tensions within
+/// bounds may still exist for a given Gamma: the QP (`QpTda`) finds them.
+pub fn null_vector_of_one_sign(a: &DMatrix<f64>) -> Result<bool> {
+    let (k, nc) = a.shape();
+    if k + 1 != nc {
+        return Err(Error::input("A", format!("expected N_c - 1 rows for N_c = {nc} columns, got {k}")));
+    }
+    let mut n = DVector::zeros(nc);
+    null_vector(a, &mut DMatrix::zeros(k, k), &mut n)?;
+    Ok(orient_positive(&mut n).is_ok())
+}
+
 /// Gives the null vector the sign that makes it positive; an error if its
 /// components do not all have the same sign (the cables cannot all be
 /// tightened together).
@@ -359,14 +373,28 @@ impl QpTda {
         self.solver.update_A(&self.a_values).map_err(|e| Error::numerical("QP update", format!("{e:?}")))?;
         self.solver.update_b(&self.b).map_err(|e| Error::numerical("QP update", format!("{e:?}")))?;
         self.solver.solve();
-        match self.solver.solution.status {
-            SolverStatus::Solved | SolverStatus::AlmostSolved => {
-                self.tensions.copy_from_slice(&self.solver.solution.x);
-                Ok(&self.tensions)
+        let status = self.solver.solution.status;
+        let finished = matches!(
+            status,
+            SolverStatus::Solved | SolverStatus::AlmostSolved | SolverStatus::MaxIterations | SolverStatus::InsufficientProgress
+        );
+        if finished {
+            // the interior point ends within its tolerance of the bounds (1e-8 N seen): project onto
+            // them, so that every tension returned is within its bounds exactly
+            for j in 0..nc {
+                let x = self.solver.solution.x[j].max(lower[j]);
+                self.tensions[j] = upper.map_or(x, |u| x.min(u[j]));
             }
-            status => Err(Error::Infeasible {
-                reason: format!("no tensions satisfy A f = Gamma with bounds lower = {lower:?}, upper = {upper:?} (QP status {status:?})"),
-            }),
+            // accepted when the projected tensions meet A f = Gamma (a solver stopped at its
+            // iteration limit on a feasible problem too)
+            let residual = (0..m).map(|i| (a.row(i).transpose().dot(&self.tensions) - gamma[i]).abs()).fold(0.0, f64::max);
+            let scale = 1.0 + gamma.iter().fold(0.0f64, |s, g| s.max(g.abs())) + a.amax() * self.tensions.amax();
+            if residual <= 1e-7 * scale && self.tensions.iter().all(|v| v.is_finite()) {
+                return Ok(&self.tensions);
+            }
         }
+        Err(Error::Infeasible {
+            reason: format!("no tensions satisfy A f = Gamma with bounds lower = {lower:?}, upper = {upper:?} (QP status {status:?})"),
+        })
     }
 }

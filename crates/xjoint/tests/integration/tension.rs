@@ -4,7 +4,7 @@ use crate::support::random_vector;
 
 use nalgebra::{DMatrix, DVector};
 use rand::{rngs::StdRng, Rng, SeedableRng};
-use xjoint::{presets, projection, Error, QpTda, Tda, UpperBound};
+use xjoint::{null_vector_of_one_sign, presets, projection, Error, QpTda, Tda, UpperBound};
 
 fn random_alpha(n: usize, rng: &mut StdRng) -> Vec<f64> {
     random_vector(n, 1.2, rng)
@@ -149,4 +149,30 @@ fn qp_handles_more_redundancy_and_reports_infeasibility() {
     assert!(f.norm() <= best + 1e-6, "QP optimum {} vs grid {best}", f.norm());
     let err = qp.solve(&z, &[50.0, -0.1], &lower, Some(&upper)).unwrap_err();
     assert!(matches!(err, Error::Infeasible { .. }), "{err}");
+}
+
+#[test]
+fn null_vector_sign_decides_and_the_qp_keeps_its_bounds_exactly() {
+    // the same Z as above: mixed signs, then one sign; a wrong shape is a named error
+    let mixed = DMatrix::from_row_slice(2, 3, &[0.03, -0.03, -0.001, 0.03, -0.028, 0.0]);
+    let one_sign = DMatrix::from_row_slice(2, 3, &[0.03, -0.03, 0.0, 0.03, 0.0, -0.03]);
+    assert!(!null_vector_of_one_sign(&mixed).unwrap());
+    assert!(null_vector_of_one_sign(&one_sign).unwrap());
+    let err = null_vector_of_one_sign(&DMatrix::zeros(2, 2)).unwrap_err();
+    assert!(err.to_string().contains("N_c - 1 rows"), "{err}");
+    // a mixed-sign Z still has tensions within bounds for some Gamma: the QP finds them, each
+    // within its bounds exactly (projected), meeting A f = Gamma
+    let mut rng = StdRng::seed_from_u64(29);
+    let mut qp = QpTda::new(2, 3, true).unwrap();
+    let (lower, upper) = ([10.0; 3], [60.0; 3]);
+    let mut solved = 0;
+    for _ in 0..300 {
+        let f0 = DVector::from_iterator(3, (0..3).map(|_| rng.random_range(10.0..60.0)));
+        let gamma = &mixed * &f0;
+        let f = qp.solve(&mixed, gamma.as_slice(), &lower, Some(&upper)).unwrap().clone();
+        assert!(f.iter().all(|v| (10.0..=60.0).contains(v)), "{f}");
+        assert!((&mixed * &f - &gamma).amax() < 1e-7 * (1.0 + gamma.amax() + 0.03 * 60.0));
+        solved += 1;
+    }
+    assert_eq!(solved, 300);
 }
