@@ -117,3 +117,8 @@ __all__ = [
     "min_time",
     "__version__",
 ]
+
+# spatial robots' stability maps over targets or joint angles (the maps section of spatial.py)
+from .spatial import SPATIAL_MAP_STATUS, SpatialStabilityMap, spatial_stability_map  # noqa: E402
+
+__all__ += ["SpatialStabilityMap", "spatial_stability_map", "SPATIAL_MAP_STATUS"]

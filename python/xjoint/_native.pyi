@@ -225,6 +225,21 @@ def target_map(
     second_values: list[float],
     omega: float = 0.0,
 ) -> list[list[Any]]: ...
+def spatial_stability_map(
+    robot: SpatialRobot,
+    controller: SpatialController,
+    kind: str,
+    base: ArrayLike,
+    first: int,
+    first_values: ArrayLike,
+    second: int,
+    second_values: ArrayLike,
+    *,
+    omega: float = 0.0,
+    threads: int = 0,
+    progress: Any | None = None,
+) -> dict[str, Any]: ...
+def spatial_map_status_names() -> list[str]: ...
 def spatial_presets() -> list[str]: ...
 def spatial_preset_toml(name: str) -> str: ...
 def _spatial_robot_from_state(state: bytes) -> SpatialRobot: ...

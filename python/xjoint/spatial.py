@@ -33,7 +33,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from . import _native
-from .errors import PythonLayerError
+from .errors import PythonLayerError, count
 from .robot import Cable, Robot, RobotParameters, read_description
 from .trajectory import Trajectory
 
@@ -532,3 +532,102 @@ def target_map(robot: SpatialRobot, controller: SpatialController, targets: Arra
     grid = np.array([[c if isinstance(c, float) else np.nan for c in row] for row in rows], dtype=float)
     return TargetMap(names=(names[0], names[1]), axes=(values[0], values[1]), max_real_part=grid,
                      reasons=[[c if isinstance(c, str) else None for c in row] for row in rows], omega=float(omega))
+
+
+# --- maps: the closed loop's stability over a grid of targets or joint angles, in parallel -----
+
+SPATIAL_MAP_STATUS: tuple[str, ...] = tuple(_native.spatial_map_status_names())
+"""The names of :attr:`SpatialStabilityMap.status`'s codes, in the order of the codes."""
+
+
+@dataclass(frozen=True)
+class SpatialStabilityMap:
+    """The closed loop's stability over a grid (see :func:`spatial_stability_map`): cell (i, j)
+    is :func:`linearize_spatial` at the i-th value of the first axis and the j-th of the second."""
+
+    kind: str
+    """"targets" (two outputs' targets) or "joints" (two joint angles)."""
+    names: tuple[str, str]
+    """The axes: two outputs, or two of alpha0 .. alpha(n-1) (0-based joints)."""
+    axes: tuple[Array, Array]
+    omega: float
+    """The base rate [rad/s]."""
+    max_real_part: Array
+    """(len(first axis), len(second axis)); NaN where the cell has no result."""
+    targets: Array
+    """(..., n_outputs): the targets of every output at each cell."""
+    q: Array
+    """(..., n_dof): the equilibrium (psi, alpha) at each cell (NaN without one)."""
+    tensions: Array
+    """(..., n_cables) [N] (NaN without an equilibrium)."""
+    status: NDArray[np.uint8]
+    """Codes into :data:`SPATIAL_MAP_STATUS` (0: a result)."""
+    reasons: list[list[str | None]]
+    """Why a cell has no result (None where it has one)."""
+
+    @property
+    def has_result(self) -> NDArray[np.bool_]:
+        return np.asarray(self.status == 0)
+
+    @property
+    def unstable_share(self) -> float:
+        """The share of the cells with a result whose largest real part is > -1e-9 (NaN: no result at all)."""
+        ok = self.max_real_part[self.has_result]
+        return float(np.mean(ok > -1e-9)) if ok.size else math.nan
+
+    def status_counts(self) -> dict[str, int]:
+        """How many cells have each status."""
+        return {name: int((self.status == k).sum()) for k, name in enumerate(SPATIAL_MAP_STATUS)}
+
+
+def spatial_stability_map(robot: SpatialRobot, controller: SpatialController, axes: dict[str, ArrayLike], *,
+                          targets: ArrayLike | None = None, alpha: ArrayLike | None = None, omega: float = 0.0,
+                          threads: int = 0) -> SpatialStabilityMap:
+    """The largest real part of the closed loop's poles over a grid, in parallel over rows
+    (``threads``: 0, one per core), at rest or with the base turning at ``omega`` [rad/s].
+
+    ``axes`` has two entries, either two of the controller's outputs with their target values
+    (the other outputs held at ``targets``: the task-space map), or two joints ``"alpha0"`` ..
+    (0-based) with their angles [rad] (the other joints at ``alpha``, default the rest pose;
+    each cell's targets are the outputs at that pose, psi = 0, and the search starts from it).
+
+    >>> import numpy as np
+    >>> robot = SpatialRobot.preset("4j3c-spatial")
+    >>> ctrl = SpatialController(robot, outputs=("psi", "xl", "yl"))
+    >>> rest = robot.rest_pose()
+    >>> m = spatial_stability_map(robot, ctrl, {"alpha0": rest[0] + np.array([-0.1, 0.1]), "alpha2": [rest[2]]})
+    >>> m.max_real_part.shape, m.status_counts()["ok"]
+    ((2, 1), 2)
+    """
+    if len(axes) != 2:
+        raise PythonLayerError(f"axes: expected two entries (outputs or alpha0 ..), got {list(axes)}")
+    names = tuple(str(n) for n in axes)
+    joints = [n.startswith("alpha") and n[5:].isdigit() for n in names]
+    values = [np.asarray(axes[n], dtype=float).ravel() for n in names]
+    if all(joints):
+        kind = "joints"
+        index = [int(n[5:]) for n in names]
+        if targets is not None:
+            raise PythonLayerError("targets: not used by a map over joint angles (give alpha)")
+        base = robot.rest_pose() if alpha is None else np.asarray(alpha, dtype=float)
+    elif not any(joints):
+        kind = "targets"
+        outputs = controller.outputs
+        unknown = [n for n in names if n not in outputs]
+        if unknown:
+            raise PythonLayerError(f"axes: {unknown[0]!r} is not among the controller's outputs {outputs} (nor alpha0 ..)")
+        index = [outputs.index(n) for n in names]
+        if targets is None:
+            raise PythonLayerError("targets: a map over targets needs the targets of every output")
+        base = np.asarray(targets, dtype=float)
+    else:
+        raise PythonLayerError(f"axes: two outputs or two joints, not one of each: {list(names)}")
+    raw = _native.spatial_stability_map(robot._native, controller._native, kind, base, index[0], values[0], index[1],
+                                        values[1], omega=float(omega), threads=count("threads", threads))
+    shape = tuple(raw["shape"])
+    reasons = list(raw["reasons"])
+    return SpatialStabilityMap(
+        kind=kind, names=(names[0], names[1]), axes=(values[0], values[1]), omega=float(raw["omega"]),
+        max_real_part=raw["max_real"].reshape(shape), targets=raw["targets"].reshape(*shape, -1),
+        q=raw["q"].reshape(*shape, robot.n_dof), tensions=raw["tensions"].reshape(*shape, robot.n_cables),
+        status=raw["status"].reshape(shape), reasons=[reasons[i * shape[1]:(i + 1) * shape[1]] for i in range(shape[0])])

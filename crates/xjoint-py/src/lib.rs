@@ -2,7 +2,7 @@
 //! `errors` (the error mapping, the GIL-free runners of long calls), `convert` (NumPy arrays,
 //! TOML values), `model` (the robot), `evaluation` (the arrays of one evaluation), `control`
 //! (controllers, trajectories), `analysis` (linearisations, maps, tension distribution), `sim`
-//! (simulation, sensors, estimators), `spatial` (spatial robots), `contact` (contact along the body), `settings` (the controller settings schema), `plan` (time-optimal path parameterisation). The public Python API lives in `python/xjoint`.
+//! (simulation, sensors, estimators), `spatial` (spatial robots), `spatial_maps` (their stability maps), `contact` (contact along the body), `settings` (the controller settings schema), `plan` (time-optimal path parameterisation). The public Python API lives in `python/xjoint`.
 
 use pyo3::prelude::*;
 
@@ -17,6 +17,7 @@ mod plan;
 mod settings;
 mod sim;
 mod spatial;
+mod spatial_maps;
 
 #[pymodule]
 fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
@@ -64,5 +65,6 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(sim::estimate_joint_angles, m)?)?;
     m.add_function(wrap_pyfunction!(sim::dry_friction_sign, m)?)?;
     plan::register(m)?;
+    spatial_maps::register(m)?;
     Ok(())
 }

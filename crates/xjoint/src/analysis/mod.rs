@@ -12,6 +12,7 @@
 //! - `poles`: largest real part / modulus of the eigenvalues, the designed
 //!   poles of a PID as QR shifts;
 //! - `maps`: stability maps over a grid of reduced angles (parallel);
+//! - `spatial_maps`: the same for spatial robots, over two outputs' targets or two joint angles (parallel);
 //! - `feasible_workspace`: the wrench-feasible (fully actuated) and tension-feasible
 //!   (underactuated) workspaces over a grid, with margins, peak tensions and stiffness.
 
@@ -21,6 +22,7 @@ pub mod maps;
 pub mod poles;
 pub mod sampled;
 pub mod spatial;
+pub mod spatial_maps;
 pub mod task_law;
 
 pub use feasible_workspace::{
@@ -32,4 +34,5 @@ pub use maps::{reduced_angle_map, MapOptions, PointStatus, StabilityMap};
 pub use poles::{max_modulus, max_real_excluding, max_real_part};
 pub use sampled::{linearize_discrete, linearize_discrete_state_space};
 pub use spatial::{linearize_spatial, omega_map, target_map, SpatialLinearization};
+pub use spatial_maps::{spatial_stability_map, SpatialGrid, SpatialMapOptions, SpatialPointStatus, SpatialStabilityMap};
 pub use task_law::{linearize_task_controller, linearize_task_law};
