@@ -1,7 +1,8 @@
 """The ``xjoint`` command line: ``presets``, ``info`` (:meth:`xjoint.Robot.summary`),
 ``draw``, ``rest``, ``equilibrium``, ``stability`` (a map over the reduced angles), ``workspace``
 (the wrench- or tension-feasible workspace), ``study`` (a design study on Dask),
-``simulate`` (a scenario file), ``identify`` (seed 003 §5 from CSV measurements),
+``simulate`` (a scenario file, planar or spatial: for a spatial robot its logs, figures, 3D
+players and a summary), ``identify`` (seed 003 §5 from CSV measurements),
 ``export-mjcf`` (the robot as a MuJoCo model, :func:`xjoint.mujoco.to_mjcf`), ``report`` and
 ``view`` (an animation player of a run, :mod:`xjoint.view`).
 Bad input (an :class:`xjoint.XjointError`, scenario and identification errors included, or a
@@ -38,6 +39,8 @@ from .spatial import SpatialRobot, spatial_presets
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
+
+    from .scenario import Scenario, SpatialScenarioRun
 
 EXIT_BAD_INPUT, EXIT_INTERNAL = 2, 70  # 70: EX_SOFTWARE of sysexits.h
 EXIT_INTERRUPTED = 130  # 128 + SIGINT, as a shell reports a command stopped by Ctrl-C
@@ -305,6 +308,9 @@ def _simulate_command(args: argparse.Namespace) -> None:
 
     sc = load(args.scenario)
     os.makedirs(args.output, exist_ok=True)
+    if sc.spatial:
+        _simulate_spatial(sc, args.output)
+        return
     runs = sc.run()
     for k, run in enumerate(runs):
         path = os.path.join(args.output, f"{sc.name}-{k}.csv")
@@ -317,6 +323,51 @@ def _simulate_command(args: argparse.Namespace) -> None:
     print(f"wrote {picture}")
 
 
+def _spatial_players(folder: str, name: str, runs: list[SpatialScenarioRun]) -> None:
+    """One 3D player page per run of a spatial scenario into ``folder`` (a warning when the
+    player's three.js bundle is missing: a checkout without ``make vendor``)."""
+    from .view3d import PlayerScriptMissing, three_script, write_spatial_player
+
+    try:
+        three_script()
+    except PlayerScriptMissing as e:
+        print(f"xjoint: warning: no 3D player written: {e}", file=sys.stderr)
+        return
+    for k, run in enumerate(runs):
+        page = os.path.join(folder, f"{name}-{k}.html")
+        with output_file(page) as tmp:
+            write_spatial_player(tmp, run.robot, run.result, title=f"{name}: {run.label}")
+        print(f"{run.label}: wrote {page}")
+
+
+def _simulate_spatial(sc: Scenario, folder: str) -> None:
+    """A spatial robot's scenario: per run its log (CSV), its figure (PNG) and its 3D player
+    (HTML); the summary of every run (JSON) and one line per run on stdout."""
+    import json
+
+    from .plots import spatial_run_figure
+
+    runs = sc.run_spatial()
+    summaries = []
+    for k, run in enumerate(runs):
+        log = os.path.join(folder, f"{sc.name}-{k}.csv")
+        with output_file(log) as tmp:
+            run.to_csv(tmp)
+        picture = os.path.join(folder, f"{sc.name}-{k}.png")
+        _write_figure(spatial_run_figure(run.result), picture, dpi=100)
+        s = run.summary()
+        summaries.append(s)
+        limit = "none" if s["f_max"] is None else f"{s['f_max']:g}"
+        print(f"{run.label}: tracking error mean {1e3 * s['tracking_error_mean']:.3f}, max {1e3 * s['tracking_error_max']:.3f} "
+              f"(x1e-3 of the outputs' units); tensions in [{s['tension_min']:.2f}, {s['tension_max']:.2f}] N (limits "
+              f"[{s['f_min']:g}, {limit}] N); base torque up to {s['base_torque_max']:.3f} N m; wrote {log} and {picture}")
+    _spatial_players(folder, sc.name, runs)
+    summary = os.path.join(folder, f"{sc.name}-summary.json")
+    with output_file(summary) as tmp, open(tmp, "w", encoding="utf-8") as fh:
+        json.dump({"scenario": sc.name, "runs": summaries}, fh, indent=1)
+    print(f"wrote {summary}")
+
+
 def _view_command(args: argparse.Namespace) -> None:
     """xjoint view RUN.csv --robot NAME [-o RUN.html] | xjoint view SCENARIO.toml [-o FOLDER]."""
     from . import view
@@ -327,6 +378,11 @@ def _view_command(args: argparse.Namespace) -> None:
         sc = load(args.source)
         folder = args.output or "view"
         os.makedirs(folder, exist_ok=True)
+        if sc.spatial:
+            if args.gif:
+                raise XjointError("--gif: not available for spatial robots (their player is 3D, in the page)")
+            _spatial_players(folder, sc.name, sc.run_spatial())
+            return
         runs = sc.run()
         for (file, label), run in zip(view.write_run_players(folder, sc.name, runs), runs):
             print(f"{label}: wrote {os.path.join(folder, file)}")
@@ -338,7 +394,20 @@ def _view_command(args: argparse.Namespace) -> None:
         return
     if args.robot is None:
         raise XjointError("view: a CSV needs --robot (the preset or .toml it was simulated with)")
-    robot = load_robot(args.robot)
+    any_robot = load_robot_or_spatial(args.robot)
+    if isinstance(any_robot, SpatialRobot):  # a spatial run's log: the 3D player
+        from .scenario import read_spatial_csv
+        from .view3d import write_spatial_player
+
+        if args.gif or args.wall is not None or args.outputs:
+            raise XjointError("--gif, --wall, --outputs: not for a spatial robot's log (its outputs are in its columns)")
+        spatial_run, _ = read_spatial_csv(args.source, any_robot)
+        out = args.output or os.path.splitext(args.source)[0] + ".html"
+        with output_file(out) as tmp:
+            write_spatial_player(tmp, any_robot, spatial_run, title=os.path.basename(args.source))
+        print(f"wrote {out}")
+        return
+    robot = any_robot
     try:
         track = view.Track.read_csv(args.source, robot, args.outputs)
     except ValueError as e:

@@ -36,6 +36,7 @@ import numpy as np
 from . import _native, control, trajectory
 from .errors import PythonLayerError, XjointError, read_text_file
 from .robot import Robot
+from .spatial import SPATIAL_OUTPUTS, SpatialController, SpatialRobot, SpatialRun, simulate_spatial, spatial_presets
 from .sim import Hand, JointStop, PlantOptions, SensorOptions, SimResult, Wall, simulate
 
 
@@ -212,6 +213,13 @@ class Scenario:
     def paper(self) -> dict[str, Any]:
         return dict(self.data.get("paper", {}))
 
+    @property
+    def spatial(self) -> bool:
+        """Whether the robot is spatial (a spatial preset, or a robot file with a ``[spatial]``
+        table): :meth:`run_spatial` runs it."""
+        robot = self.data.get("robot")
+        return isinstance(robot, dict) and self._spatial_robot(_Table(robot, "robot", self.origin)) is not None
+
     def variants(self) -> list[tuple[str, dict[str, Any]]]:
         base = {k: v for k, v in self.data.items() if k != "variants"}
         var = self.data.get("variants")
@@ -231,8 +239,10 @@ class Scenario:
             out.append((str(label), _merge(base, v)))
         return out
 
-    def build(self, data: dict[str, Any]) -> tuple[Robot, Any, trajectory.Trajectory, dict[str, Any]]:
-        """Robot, controller, reference and the keyword arguments of :func:`xjoint.simulate`."""
+    def build(self, data: dict[str, Any]) -> tuple[Any, Any, trajectory.Trajectory, dict[str, Any]]:
+        """Robot, controller, reference and the keyword arguments of :func:`xjoint.simulate`;
+        for a spatial robot (:attr:`spatial`), a :class:`xjoint.SpatialRobot`, a
+        :class:`xjoint.SpatialController` and those of :func:`xjoint.simulate_spatial`."""
         top = _Table(data, "", self.origin)
         bad = sorted(set(data) - _SECTIONS)
         if bad:
@@ -245,6 +255,9 @@ class Scenario:
         # (simulate's default): read by the core's scenario reader, the one of the C ABI
         rt = top.table("robot")
         ct = top.table("controller")
+        spatial_robot = self._spatial_robot(rt)
+        if spatial_robot is not None:  # a spatial robot: its own controller, trajectory and plant
+            return self._build_spatial(top, rt, ct, spatial_robot)
         if isinstance(ct.get("kind"), str) and ct.get("kind") in _RENAMED_KINDS:
             old = ct.get("kind")
             raise ct.fail("kind", f"'{old}' is now called '{_RENAMED_KINDS[old]}': write kind = \"{_RENAMED_KINDS[old]}\"")
@@ -433,11 +446,189 @@ class Scenario:
         s.done()
         return opts
 
+    # --- spatial robots: a spatial preset or a robot file with a [spatial] table ---------------------------------
+
+    def _spatial_robot(self, rt: _Table) -> SpatialRobot | None:
+        """The spatial robot of ``[robot]``, or None for a planar one (whose reader names what is wrong)."""
+        preset, file = rt.data.get("preset"), rt.data.get("file")
+        if isinstance(preset, str) and file is None:
+            return SpatialRobot.preset(preset) if preset in spatial_presets() else None
+        if isinstance(file, str) and preset is None:
+            path = os.path.join(self.base_dir, file)
+            try:
+                text = read_text_file(path, "robot.file", ScenarioError)
+                spatial = isinstance(tomllib.loads(text).get("spatial"), dict)
+            except (XjointError, tomllib.TOMLDecodeError):
+                return None
+            if spatial:
+                try:
+                    return SpatialRobot.from_toml_string(text, origin=path)
+                except XjointError as e:
+                    raise rt.fail("file", str(e)) from None
+        return None
+
+    def _build_spatial(self, top: _Table, rt: _Table, ct: _Table,
+                       robot: SpatialRobot) -> tuple[SpatialRobot, SpatialController, trajectory.Trajectory, dict[str, Any]]:
+        for key in ("preset", "file"):
+            rt.get(key)
+        if rt.has("changes"):
+            raise rt.fail("changes", "parameter changes are for planar robots; for a spatial robot, edit its file")
+        q0 = self._spatial_start(rt, robot)
+        rt.done()
+        ctrl = self._spatial_controller(ct, robot)
+        reference = self._spatial_trajectory(top.table("trajectory"), robot, ctrl, q0)
+        for section, why in (("environment", "the spatial plant has no wall, user force or hand"),
+                             ("plant", "the spatial plant has rigid cables (RK4 at simulation.plant_step)"),
+                             ("sensors", "the spatial plant has ideal sensors")):
+            table = top.table(section)
+            for key in table.data:
+                raise table.fail(key, f"not available for spatial robots ({why})")
+        st = top.table("simulation")
+        for key in ("substeps", "integrator", "max_saturated_time"):
+            if st.has(key):
+                raise st.fail(key, "not available for spatial robots (their plant: RK4 at plant_step, no saturation stop)")
+        kw: dict[str, Any] = {
+            "q0": q0,
+            "duration": st.number("duration", reference.duration + 0.5, positive=True),
+            "control_period": st.number("control_period", 1e-3, positive=True),
+            "plant_step": st.number("plant_step", 2e-4, positive=True),
+            "spin": st.number("spin", 0.0),
+        }
+        if kw["plant_step"] > kw["control_period"]:
+            raise st.fail("plant_step", f"must be <= control_period ({kw['control_period']} s), got {kw['plant_step']}")
+        if kw["spin"] != 0.0 and not robot.has_base:
+            raise st.fail("spin", "this robot has no base joint to turn")
+        st.done()
+        top.done()
+        return robot, ctrl, reference, kw
+
+    def _spatial_start(self, rt: _Table, robot: SpatialRobot) -> list[float]:
+        """q0 = (psi, alpha) (alpha without a base): ``alpha0`` and ``psi0``, the ``start`` of
+        targets (the equilibrium with minimum total tension), or the rest pose (default)."""
+        n, base = robot.n_joints, robot.has_base
+        alpha0 = _degrees(rt, "alpha0", n)
+        psi = _degrees(rt, "psi0", 1)
+        if psi is not None and not base:
+            raise rt.fail("psi0", "this robot has no base joint")
+        start_f_min = rt.opt_number("start_f_min", non_negative=True)
+        start = rt.get("start")
+        if start is not None and alpha0 is not None:
+            raise rt.fail("start", "give alpha0 or start, not both")
+        if isinstance(start, dict):
+            st = rt.table("start")
+            targets = {k: st.number(k) for k in list(st.data)}
+            st.done()
+            bad = sorted(set(targets) - set(SPATIAL_OUTPUTS))
+            if bad:
+                raise st.fail(bad[0], f"not a spatial output (one of {', '.join(SPATIAL_OUTPUTS)})")
+            if psi is not None and "psi" in targets:
+                raise rt.fail("psi0", "give psi0 or start.psi, not both")
+            if psi is not None:
+                targets["psi"] = psi[0]
+            try:
+                eq = robot.equilibrium(targets, f_min=start_f_min)
+            except XjointError as e:
+                raise rt.fail("start", f"no equilibrium: {e}") from None
+            return eq.q.tolist()
+        if start is not None and start != "rest":
+            raise rt.fail("start", f"must be \"rest\" or a table of targets, got {start!r}")
+        if alpha0 is None:
+            alpha0 = robot.rest_pose().tolist()
+        return ([psi[0] if psi is not None else 0.0] if base else []) + alpha0
+
+    def _spatial_controller(self, ct: _Table, robot: SpatialRobot) -> SpatialController:
+        """``[controller]`` of a spatial robot: kind (the law), outputs, omega or kp, kd, ki, f_min, f_max."""
+        kind = ct.get("kind")
+        if kind not in SPATIAL_KINDS:
+            raise ct.fail("kind", f"a spatial robot takes one of {', '.join(SPATIAL_KINDS)}, got {kind!r}")
+        outputs = ct.get("outputs", ["x", "y", "z"])
+        if not isinstance(outputs, list) or not all(isinstance(o, str) for o in outputs):
+            raise ct.fail("outputs", f"must be a list of output names (among {', '.join(SPATIAL_OUTPUTS)}), got {outputs!r}")
+        unknown = [o for o in outputs if o not in SPATIAL_OUTPUTS]
+        if unknown:
+            raise ct.fail("outputs", f"{unknown[0]!r} is not a spatial output (one of {', '.join(SPATIAL_OUTPUTS)})")
+        settings: dict[str, Any] = {"omega": ct.number("omega", 10.0, positive=True)}
+        for key in ("kp", "kd", "ki"):
+            if ct.has(key):
+                settings[key] = ct.vector(key)
+        settings["f_min"] = ct.opt_number("f_min", non_negative=True)
+        settings["f_max"] = ct.opt_number("f_max", positive=True)
+        for key in sorted(set(ct.data) - ct.used):
+            planar = key == "model" or key in {s["name"] for s in control.controller_settings()}
+            raise ct.fail(key, "a setting of the planar controllers, not of spatial ones (they take kind, outputs, "
+                               "omega, kp, kd, ki, f_min, f_max)" if planar else "unknown key")
+        try:
+            return SpatialController(robot, law=kind, outputs=outputs, **settings)
+        except XjointError as e:
+            field = str(getattr(e, "field", "outputs") or "outputs").removeprefix("controller.")
+            raise ct.fail(field if field in ct.data or field in ("outputs", "kind") else "outputs",
+                          str(getattr(e, "reason", e))) from None
+
+    def _spatial_trajectory(self, t: _Table, robot: SpatialRobot, ctrl: SpatialController,
+                            q0: list[float]) -> trajectory.Trajectory:
+        """The reference of the controller's outputs: ``start`` (default: their values at q0),
+        ``moves`` to output values (``to``), to a pose q (``to_pose``: psi first with a base), pauses."""
+        outputs, dim = ctrl.outputs, len(ctrl.outputs)
+
+        def coords(q: list[float]) -> list[float]:
+            return ctrl.task_values(q, np.zeros(robot.n_dof))[0].tolist()
+
+        def values(table: _Table, key: str) -> list[float] | None:
+            if table.has(key + "_deg") and any(o != "psi" for o in outputs):
+                raise table.fail(key + "_deg", f"the outputs {outputs} are not all angles: give {key} in m and rad")
+            return _degrees(table, key, dim)
+
+        start = values(t, "start")
+        tr = trajectory.Trajectory(coords(q0) if start is None else start)
+        moves = t.get("moves", [])
+        if not isinstance(moves, list):
+            raise t.fail("moves", "must be an array of tables")
+        for i, m in enumerate(moves):
+            mt = _Table(m, f"{t.path}.moves[{i}]", self.origin)
+            if mt.has("pause"):
+                tr = tr.pause(mt.number("pause", positive=True))
+                mt.done()
+                continue
+            pose = _degrees(mt, "to_pose", robot.n_dof)
+            target = values(mt, "to")
+            if (pose is None) == (target is None):
+                raise mt.fail("to", "give one of to, to_pose, to_pose_deg (or pause)")
+            if pose is not None:
+                target = coords(pose)
+            assert target is not None
+            profile = mt.string("profile", "cycloidal", choices={"cycloidal", "quintic"})
+            tr = tr.then(target, mt.number("duration", positive=True), profile)
+            mt.done()
+        t.done()
+        return tr
+
+    def run_spatial(self) -> list[SpatialScenarioRun]:
+        """Simulates every variant of a spatial robot's scenario (in order) with
+        :func:`xjoint.simulate_spatial`."""
+        runs = []
+        for i, (label, data) in enumerate(self.variants()):
+            robot, ctrl, ref, kw = self.build(data)
+            if not isinstance(robot, SpatialRobot):
+                where = "robot" if "variants" not in self.data else f"variants[{i}].robot"
+                raise ScenarioError(f"{self.origin}: {where}: a planar robot: run it with Scenario.run()")
+            try:
+                result = simulate_spatial(robot, ctrl, ref, **kw)
+            except Exception as e:
+                raise ScenarioError(f"{self.origin}: {label}: {e}") from None
+            runs.append(SpatialScenarioRun(label, robot, ctrl, ref, result, kw))
+        return runs
+
     def run(self) -> list[Run]:
-        """Simulates every variant (in order), on the plant of its ``[plant] engine``."""
+        """Simulates every variant (in order), on the plant of its ``[plant] engine`` (a spatial
+        robot's scenario: :meth:`run_spatial`)."""
+        if self.spatial:
+            raise ScenarioError(f"{self.origin}: robot: a spatial robot: run it with Scenario.run_spatial()",
+                                field="robot", reason="a spatial robot: run it with Scenario.run_spatial()")
         runs = []
         for label, data in self.variants():
             robot, ctrl, ref, kw = self.build(data)
+            if isinstance(robot, SpatialRobot):
+                raise ScenarioError(f"{self.origin}: {label}: robot: a spatial robot in a planar scenario's variant")
             try:
                 if self.engine(data) == "mujoco":
                     from . import mujoco
@@ -452,6 +643,98 @@ class Scenario:
                 raise ScenarioError(f"{self.origin}: {label}: {e}") from None
             runs.append(Run(label, robot, ctrl, ref, result, kw))
         return runs
+
+
+#: The controllers of spatial robots (``[controller] kind``): the laws of :class:`xjoint.SpatialController`.
+SPATIAL_KINDS = ("pctc", "task-ctc")
+
+
+@dataclass
+class SpatialScenarioRun:
+    """One run of a spatial robot's scenario (a variant)."""
+
+    label: str
+    robot: SpatialRobot
+    controller: SpatialController
+    reference: trajectory.Trajectory
+    result: SpatialRun
+    settings: dict[str, Any] = field(default_factory=dict)
+
+    def summary(self) -> dict[str, Any]:
+        """The run in numbers: the tracking error (the norm of outputs - reference over the
+        outputs, mean and max, and each output's largest |error|), the tension range against
+        the robot's limits, the base torque's largest |value|, the share of saturated periods."""
+        r = self.result
+        err = r.outputs - r.reference
+        norm = np.linalg.norm(err, axis=1)
+        p = self.robot.parameters()
+        return {
+            "label": self.label,
+            "outputs": list(self.controller.outputs),
+            "duration": float(r.t[-1]) if len(r.t) else 0.0,
+            "tracking_error_mean": float(norm.mean()),
+            "tracking_error_max": float(norm.max()),
+            "output_error_max": {o: float(np.abs(err[:, k]).max()) for k, o in enumerate(self.controller.outputs)},
+            "tension_min": float(r.tensions.min()),
+            "tension_max": float(r.tensions.max()),
+            "f_min": p.planar.f_min,
+            "f_max": p.planar.f_max,
+            "base_torque_max": float(np.abs(r.base_torque).max()),
+            "saturated_share": float(np.mean(r.saturated)),
+        }
+
+    def columns(self) -> tuple[list[str], np.ndarray]:
+        """Column names and the table written by :meth:`to_csv`: t, q (psi, alpha0 ..), q_dot,
+        each output (``out_NAME``) and its reference (``ref_NAME``), the tensions f0 .., the base
+        torque, the end effector (ee_x, ee_y, ee_z), saturated (1 or 0)."""
+        return spatial_run_columns(self.robot, self.controller.outputs, self.result)
+
+    def to_csv(self, path: str) -> None:
+        """Writes the log as CSV (one row per control period, a header line of column names)."""
+        names, table = self.columns()
+        np.savetxt(path, table, delimiter=",", header=",".join(names), comments="", fmt="%.17g")
+
+
+def spatial_run_columns(robot: SpatialRobot, outputs: list[str], run: SpatialRun) -> tuple[list[str], np.ndarray]:
+    """The columns of a spatial run's log (see :meth:`SpatialScenarioRun.columns`)."""
+    joints = [f"alpha{i}" for i in range(robot.n_joints)]
+    q = (["psi"] if robot.has_base else []) + joints
+    names = (["t"] + q + [f"{c}_dot" for c in q] + [f"out_{o}" for o in outputs] + [f"ref_{o}" for o in outputs]
+             + [f"f{j}" for j in range(robot.n_cables)] + ["base_torque", "ee_x", "ee_y", "ee_z", "saturated"])
+    table = np.hstack([run.t[:, None], run.q, run.q_dot, run.outputs, run.reference, run.tensions,
+                       run.base_torque[:, None], run.ee, run.saturated[:, None].astype(float)])
+    return names, table
+
+
+def read_spatial_csv(path: str, robot: SpatialRobot) -> tuple[SpatialRun, list[str]]:
+    """A spatial run's log written by :meth:`SpatialScenarioRun.to_csv` (``xjoint simulate``)
+    read back for ``robot``: the run and its outputs' names. A file of another robot, or not
+    such a log, is a :class:`ScenarioError` naming the column."""
+    text = read_text_file(path, "run", ScenarioError)
+    header = text.splitlines()[0].split(",") if text else []
+    col = {name: k for k, name in enumerate(header)}
+    joints = (["psi"] if robot.has_base else []) + [f"alpha{i}" for i in range(robot.n_joints)]
+    needed = ["t", *joints, *(f"{c}_dot" for c in joints), *(f"f{j}" for j in range(robot.n_cables)),
+              "base_torque", "ee_x", "ee_y", "ee_z", "saturated"]
+    missing = [c for c in needed if c not in col]
+    if missing:
+        raise ScenarioError(f"{path}: column {missing[0]}: missing (not the log of a spatial run of {robot.name})")
+    outputs = [h[4:] for h in header if h.startswith("out_")]
+    try:
+        table = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
+    except ValueError as e:
+        raise ScenarioError(f"{path}: not a table of numbers: {e}") from None
+    if table.shape[1] != len(header) or not np.isfinite(table).all():
+        raise ScenarioError(f"{path}: rows must have {len(header)} finite numbers")
+
+    def cols(names: list[str]) -> np.ndarray:
+        return table[:, [col[c] for c in names]]
+
+    run = SpatialRun(t=table[:, col["t"]], q=cols(joints), q_dot=cols([f"{c}_dot" for c in joints]),
+                     outputs=cols([f"out_{o}" for o in outputs]), reference=cols([f"ref_{o}" for o in outputs]),
+                     tensions=cols([f"f{j}" for j in range(robot.n_cables)]), base_torque=table[:, col["base_torque"]],
+                     ee=cols(["ee_x", "ee_y", "ee_z"]), saturated=table[:, col["saturated"]] != 0.0)
+    return run, outputs
 
 
 def loads(text: str, origin: str = "<string>", base_dir: str = ".") -> Scenario:
@@ -472,4 +755,5 @@ def load(path: str) -> Scenario:
     return loads(text, origin=path, base_dir=os.path.dirname(os.path.abspath(path)))
 
 
-__all__ = ["Scenario", "ScenarioError", "Run", "load", "loads"]
+__all__ = ["Scenario", "ScenarioError", "Run", "SpatialScenarioRun", "SPATIAL_KINDS", "load", "loads", "read_spatial_csv",
+           "spatial_run_columns"]

@@ -384,6 +384,8 @@ def sim_section(folder: str, examples: str = EXAMPLES, runs_by_name: dict[str, l
              "the scenario's substeps, controller at its period with zero-order hold.</p>"]
     for path in sorted(glob.glob(os.path.join(examples, "*.toml"))):
         sc = load(path)
+        if sc.spatial:  # spatial robots' scenarios (examples/spatial-*.toml): run by `xjoint simulate`, not this section
+            continue
         t0 = time.perf_counter()
         runs = sc.run()
         elapsed = time.perf_counter() - t0
