@@ -479,12 +479,12 @@ def write_study(out: str) -> None:
         + " (generated routings, :func:`xjoint.study.generated_routings`); ``[[routings]]``: routings written out "
         "(:attr:`xjoint.study.Study.routings`).\n"
     )
-    from xjoint import Robot
+    from xjoint import Robot, SpatialRobot
 
     for path in sorted(glob.glob(os.path.join(ROOT, "examples", "studies", "*.toml"))):
         data = tomllib.load(open(path, "rb"))
-        if "joints" in data:  # a base robot of a study (a robot description)
-            Robot.from_toml(path)
+        if "joints" in data:  # a base robot of a study (a robot description; spatial with a [spatial] table)
+            (SpatialRobot if "spatial" in data else Robot).from_toml(path)
             continue
         if set(data) - set(top):
             fail(f"{path}: keys {sorted(set(data) - set(top))} are not in the page")

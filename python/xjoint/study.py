@@ -36,8 +36,9 @@ from typing import Any
 import numpy as np
 
 from ._deprecation import warn_renamed
-from .errors import PythonLayerError, read_text_file
+from .errors import PythonLayerError, XjointError, read_text_file
 from .robot import Robot
+from .spatial import SPATIAL_OUTPUTS, SpatialController, SpatialRobot, spatial_presets
 
 
 class StudyError(PythonLayerError):
@@ -59,6 +60,17 @@ DEFAULT_SETTINGS: dict[str, Any] = {
     "motion": [0.25, -0.15, 0.0],
     "motion_start_deg": None,  # the reduced angles of the start [deg] (default all 0: the straight pose)
     "motion_duration": 1.0,
+    # spatial robots (metrics spatial_*): the controller's law and outputs ("auto": psi and the
+    # end effector in the turning frame, xl, yl, zl, as many as the robot controls with its base
+    # motor; x, y, z without a base), held at the targets of their values at rest_targets
+    "spatial_law": "pctc",
+    "spatial_outputs": "auto",
+    # the pose whose end effector the loop holds, as targets of SpatialRobot.equilibrium ({} : the rest pose)
+    "rest_targets": {},
+    # the map over targets spans +-spatial_target_range [m] about that point along the first two position outputs
+    "spatial_target_range": 0.02,
+    # the map over the base rate: grid rates in [0, spatial_omega_max] rad/s
+    "spatial_omega_max": 20.0,
 }
 
 
@@ -233,7 +245,7 @@ def _motion_max_error(robot: Robot, settings: dict[str, Any], context: dict[str,
 
 #: The metrics a study can ask for: name -> (robot, settings, context) -> value; the context (one
 #: per design) holds the run's ``chunks`` and what several metrics share (the workspace, the motion's run).
-METRICS: dict[str, Callable[[Robot, dict[str, Any], dict[str, Any]], Any]] = {
+METRICS: dict[str, Callable[[Any, dict[str, Any], dict[str, Any]], Any]] = {
     "workspace_share": lambda robot, settings, context: _workspace(robot, settings, context)["share"],
     "workspace_area": lambda robot, settings, context: _workspace(robot, settings, context)["area"],
     "pctc_unstable_share": _unstable_share("pctc"),
@@ -242,6 +254,177 @@ METRICS: dict[str, Callable[[Robot, dict[str, Any], dict[str, Any]], Any]] = {
     "motion_max_tension": _motion_max_tension,  # [N], the largest cable tension of the motion
     "motion_max_error": _motion_max_error,  # [m], the largest position error of the motion
 }
+
+#: The metrics of spatial robots' designs (a study whose robot is spatial takes these only).
+SPATIAL_METRICS: dict[str, Callable[[Any, dict[str, Any], dict[str, Any]], Any]] = {
+    # [N], f_max minus the largest tension of the closed loop's equilibrium holding the point
+    "spatial_tension_margin": lambda robot, settings, context: _spatial_hold(robot, settings, context)["margin"],
+    # the largest real part of its poles there, at rest
+    "spatial_max_real_part": lambda robot, settings, context: _spatial_hold(robot, settings, context)["max_real"],
+    # the unstable share of the map over the targets about the point (grid x grid, at rest)
+    "spatial_target_unstable_share": lambda robot, settings, context: _spatial_target_share(robot, settings, context),
+    # the unstable share of the base rates in [0, spatial_omega_max] (grid rates), the point held in the turning frame
+    "spatial_omega_unstable_share": lambda robot, settings, context: _spatial_omega(robot, settings, context)[0],
+    # [rad/s], the smallest of those rates where the loop is unstable or cannot hold the point (None: none)
+    "spatial_first_unstable_omega": lambda robot, settings, context: _spatial_omega(robot, settings, context)[1],
+}
+METRICS.update(SPATIAL_METRICS)
+
+
+
+# --- spatial robots: their designs (joint planes, tendons) and metrics ---------------------------------------------
+
+#: The parameters of a spatial robot's designs: the joint planes phi_i = i step (a helix; 0: every
+#: joint in one plane) plus ``joint_plane_alternate_deg`` on every other joint (90: alternating
+#: 0 / 90 degrees), every tendon turned about the axis by ``tendon_angle_offset_deg``, every
+#: tendon's radius [m] (``tendon_radius``).
+SPATIAL_PARAMETERS = ("joint_plane_step_deg", "joint_plane_alternate_deg", "tendon_angle_offset_deg", "tendon_radius")
+
+#: The settings only the spatial metrics read (left out of the key of a planar study's designs).
+_SPATIAL_SETTINGS = ("spatial_law", "spatial_outputs", "rest_targets", "spatial_target_range", "spatial_omega_max")
+
+
+def is_spatial(robot: str | os.PathLike[str]) -> bool:
+    """Whether a study's ``robot`` (a preset name or a robot file) is a spatial robot (a spatial
+    preset, or a file with a ``[spatial]`` table)."""
+    if os.path.exists(robot):
+        try:
+            return isinstance(tomllib.loads(read_text_file(robot, "robot", StudyError)).get("spatial"), dict)
+        except tomllib.TOMLDecodeError:
+            return False  # the robot's reader says what is wrong
+    return str(robot) in spatial_presets()
+
+
+def spatial_design(base: SpatialRobot, changes: dict[str, Any]) -> SpatialRobot:
+    """The spatial robot of a design: ``base`` with the changes of :data:`SPATIAL_PARAMETERS`
+    applied to its description, validated again by the core (errors name the field)."""
+    from . import _native
+
+    unknown = sorted(set(changes) - set(SPATIAL_PARAMETERS))
+    if unknown:
+        raise StudyError(f"{unknown[0]}: not a parameter of spatial designs (one of {', '.join(SPATIAL_PARAMETERS)})")
+    d = base.description()
+    n = base.n_joints
+    if "joint_plane_step_deg" in changes or "joint_plane_alternate_deg" in changes:
+        step = float(changes.get("joint_plane_step_deg", 0.0))
+        alternate = float(changes.get("joint_plane_alternate_deg", 0.0))
+        d.setdefault("spatial", {})["joint_planes_deg"] = [i * step + (alternate if i % 2 else 0.0) for i in range(n)]
+    tendons = [c for c in d["cables"] if "around" in c]
+    if ("tendon_angle_offset_deg" in changes or "tendon_radius" in changes) and not tendons:
+        raise StudyError("tendon_angle_offset_deg, tendon_radius: this robot has no tendon around its axis")
+    for c in tendons:
+        c["around"]["angle_deg"] = float(c["around"]["angle_deg"]) + float(changes.get("tendon_angle_offset_deg", 0.0))
+        if "tendon_radius" in changes:
+            c["around"]["radius"] = float(changes["tendon_radius"])
+    return SpatialRobot(_native._spatial_robot_from_state(json.dumps(d).encode()))
+
+
+def _spatial_outputs(robot: SpatialRobot, settings: dict[str, Any]) -> list[str]:
+    """As given, or "auto": psi and xl, yl, zl (x, y, z without a base), as many as the robot controls."""
+    if settings["spatial_outputs"] != "auto":
+        return list(settings["spatial_outputs"])
+    k = robot.n_cables - (0 if robot.has_base else 1)
+    # a chain bending in one plane moves its end in that plane (x, y); else the horizontal x, z first
+    planes = robot.parameters().joint_planes
+    positions = ["x", "y", "z"] if np.ptp(planes) == 0.0 else ["x", "z", "y"]
+    chosen = ["psi", *(p + "l" for p in positions)] if robot.has_base else positions
+    if not 1 <= k <= len(chosen):
+        raise StudyError(f"metrics.spatial_outputs: 'auto' cannot choose {k} outputs for this robot; give them")
+    return chosen[:k]
+
+
+def _spatial_controller(robot: SpatialRobot, settings: dict[str, Any]) -> SpatialController:
+    f_min, f_max = settings["f_min"], settings["f_max"]
+    return SpatialController(robot, law=settings["spatial_law"], outputs=_spatial_outputs(robot, settings),
+                             omega=float(settings["omega"]), f_min=None if f_min is None else float(f_min),
+                             f_max=None if f_max is None else float(f_max))
+
+
+def _infeasible(robot: SpatialRobot, law: str, error: Exception) -> StudyError:
+    """The error of a design the controller cannot hold, naming it and the law."""
+    return StudyError(f"infeasible for {law}: design {robot.name}: {error}")
+
+
+def _spatial_point(robot: SpatialRobot, settings: dict[str, Any], context: dict[str, Any]) -> dict[str, Any]:
+    """The held point (computed once per design): the controller, the pose (the equilibrium of
+    ``rest_targets``, or the rest pose) and the outputs' targets there (psi's: 0)."""
+    if "spatial_point" not in context:
+        ctrl = _spatial_controller(robot, settings)
+        if settings["rest_targets"]:
+            try:
+                q = robot.equilibrium(dict(settings["rest_targets"])).q
+            except XjointError as e:
+                raise StudyError(f"metrics.rest_targets: no equilibrium of design {robot.name} holds them: {e}") from None
+        else:
+            q = np.r_[[0.0] * int(robot.has_base), robot.rest_pose()]
+        targets = ctrl.task_values(q, np.zeros(robot.n_dof))[0]
+        targets[[k for k, o in enumerate(ctrl.outputs) if o == "psi"]] = 0.0
+        context["spatial_point"] = {"controller": ctrl, "q": q, "targets": targets}
+    return context["spatial_point"]
+
+
+def _spatial_hold(robot: SpatialRobot, settings: dict[str, Any], context: dict[str, Any]) -> dict[str, float]:
+    """The closed loop's equilibrium at the point, at rest: its tension margin and largest real part."""
+    from .spatial import linearize_spatial
+
+    if "spatial_hold" not in context:
+        point = _spatial_point(robot, settings, context)
+        nb = int(robot.has_base)
+        try:
+            lin = linearize_spatial(robot, point["controller"], point["targets"], start=point["q"][nb:])
+        except XjointError as e:
+            raise _infeasible(robot, settings["spatial_law"], e) from None
+        f_max = _spatial_f_max(robot, settings)
+        context["spatial_hold"] = {"margin": float(f_max - lin.tensions.max()), "max_real": lin.max_real_part}
+    return context["spatial_hold"]
+
+
+def _spatial_f_max(robot: SpatialRobot, settings: dict[str, Any]) -> float:
+    given = settings["f_max"]
+    if given is not None:
+        return float(given)
+    f_max = robot.parameters().planar.f_max
+    return 100.0 if f_max is None else float(f_max)
+
+
+def _spatial_target_share(robot: SpatialRobot, settings: dict[str, Any], context: dict[str, Any]) -> float:
+    """The unstable share of the map over the first two position outputs' targets about the point."""
+    from .spatial import spatial_stability_map
+
+    point = _spatial_point(robot, settings, context)
+    ctrl, targets = point["controller"], point["targets"]
+    positions = [k for k, o in enumerate(ctrl.outputs) if o != "psi"][:2]
+    if len(positions) < 2:
+        raise StudyError(f"metrics.spatial_outputs: a map over targets needs two position outputs, got {ctrl.outputs}")
+    span = float(settings["spatial_target_range"]) * np.linspace(-1.0, 1.0, int(settings["grid"]))
+    axes = {ctrl.outputs[k]: targets[k] + span for k in positions}
+    m = spatial_stability_map(robot, ctrl, axes, targets=targets, threads=1)
+    if not m.has_result.any():
+        raise _infeasible(robot, settings["spatial_law"], XjointError(f"no cell of the map has an equilibrium: "
+                                                                       f"{m.reasons[0][0]}"))
+    return m.unstable_share
+
+
+def _spatial_omega(robot: SpatialRobot, settings: dict[str, Any], context: dict[str, Any]) -> tuple[float, float | None]:
+    """Over grid base rates in [0, spatial_omega_max]: the unstable share (of the rates with an
+    equilibrium) and the first rate unstable or without an equilibrium (None: none)."""
+    from .spatial import omega_map
+
+    if "spatial_omega" not in context:
+        if not robot.has_base:
+            raise StudyError(f"design {robot.name}: no base joint: no map over the base rate")
+        point = _spatial_point(robot, settings, context)
+        omegas = np.linspace(0.0, float(settings["spatial_omega_max"]), int(settings["grid"]))
+        try:
+            m = omega_map(robot, point["controller"], point["targets"], omegas)
+        except XjointError as e:
+            raise _infeasible(robot, settings["spatial_law"], e) from None
+        ok = ~np.isnan(m.max_real_part)
+        if not ok[0]:
+            raise _infeasible(robot, settings["spatial_law"], XjointError(f"at rest: {m.reasons[0]}"))
+        bad = [w for w, r in zip(m.omegas, m.max_real_part) if not r < -1e-9]  # unstable, or NaN: no equilibrium
+        context["spatial_omega"] = (float(np.mean(m.max_real_part[ok] > -1e-9)), float(bad[0]) if bad else None)
+    return context["spatial_omega"]
 
 
 def _number(field: str, value: Any) -> float:
@@ -290,6 +473,20 @@ def _check_settings(settings: dict[str, Any]) -> None:
         numbers("motion_start_deg", None)
     if not _number("metrics.motion_duration", settings["motion_duration"]) > 0.0:
         raise StudyError(f"metrics.motion_duration: must be > 0 s, got {settings['motion_duration']}")
+    if settings["spatial_law"] not in ("pctc", "task-ctc"):
+        raise StudyError(f"metrics.spatial_law: expected 'pctc' or 'task-ctc', got {settings['spatial_law']!r}")
+    outputs = settings["spatial_outputs"]
+    if outputs != "auto" and (not isinstance(outputs, list) or not all(o in SPATIAL_OUTPUTS for o in outputs)):
+        raise StudyError(f"metrics.spatial_outputs: expected 'auto' or a list of {', '.join(SPATIAL_OUTPUTS)}, got {outputs!r}")
+    if not isinstance(settings["rest_targets"], dict):
+        raise StudyError(f"metrics.rest_targets: expected a table of targets, got {settings['rest_targets']!r}")
+    for key, value in settings["rest_targets"].items():
+        if key not in SPATIAL_OUTPUTS:
+            raise StudyError(f"metrics.rest_targets.{key}: not a spatial output (one of {', '.join(SPATIAL_OUTPUTS)})")
+        _number(f"metrics.rest_targets.{key}", value)
+    for key in ("spatial_target_range", "spatial_omega_max"):
+        if not _number(f"metrics.{key}", settings[key]) > 0.0:
+            raise StudyError(f"metrics.{key}: must be > 0, got {settings[key]}")
 
 
 @dataclass(frozen=True)
@@ -347,15 +544,24 @@ class Study:
             raise StudyError(f"sampling.method: expected 'grid', 'lhs' or 'sobol', got {self.sampling!r}")
         _integer("sampling.samples", self.samples, 1)
         _integer("sampling.seed", self.seed, 0)
-        known = set(Robot.replaceable())
+        spatial = is_spatial(self.robot)
+        wrong = [m for m in self.metrics if (m in SPATIAL_METRICS) != spatial]
+        if wrong:
+            kind, takes = ("a spatial", SPATIAL_METRICS) if spatial else ("a planar", [m for m in METRICS if m not in SPATIAL_METRICS])
+            raise StudyError(f"metrics.names: {wrong[0]!r} is not a metric of {kind} robot; it takes: {', '.join(takes)}")
+        if spatial and self.routings:
+            raise StudyError("routings: generated routings are for planar robots (a spatial design varies its tendons)")
+        known = set(SPATIAL_PARAMETERS) if spatial else set(Robot.replaceable())
         names: set[str] = set()
         for k, p in enumerate(self.parameters):
             where = f"parameters[{k}]"
             if not isinstance(p, Parameter):
                 raise StudyError(f"{where}: expected a parameter (name with values, or low and high), got {p!r}")
             if p.name not in known:
-                raise StudyError(f"{where}.name: {p.name!r} is not a replaceable parameter; "
-                                 f"known: {', '.join(sorted(known))}")
+                what = "a parameter of spatial designs" if spatial else "a replaceable parameter"
+                raise StudyError(f"{where}.name: {p.name!r} is not {what}; known: {', '.join(sorted(known))}")
+            if spatial and p.per_joint:
+                raise StudyError(f"{where}.per_joint: the parameters of spatial designs are single numbers")
             if p.name in names:
                 raise StudyError(f"{where}.name: {p.name!r} is given twice (one [[parameters]] block per parameter)")
             names.add(p.name)
@@ -380,7 +586,10 @@ class Study:
         _check_settings(settings)
         object.__setattr__(self, "settings", settings)
 
-    def base(self) -> Robot:
+    def base(self) -> Robot | SpatialRobot:
+        """The base robot: a :class:`xjoint.Robot`, or a :class:`xjoint.SpatialRobot` (:func:`is_spatial`)."""
+        if is_spatial(self.robot):
+            return SpatialRobot.from_toml(self.robot) if os.path.exists(self.robot) else SpatialRobot.preset(self.robot)
         if os.path.exists(self.robot):
             return Robot.from_toml(self.robot)
         return Robot.preset(self.robot)
@@ -439,19 +648,21 @@ def generated_routings(strategies: Sequence[str], n_joints: int, groups: int, mi
     return [{"strategy": str(name), "split": split} for name in strategies for split in chosen]
 
 
-def _base_robot(base: Robot | str) -> Robot:
-    """The base robot of a study: a :class:`Robot` as it is (it pickles to the workers without
-    TOML text); TOML text, the former form, is parsed (deprecated)."""
-    if isinstance(base, Robot):
+def _base_robot(base: Robot | SpatialRobot | str) -> Robot | SpatialRobot:
+    """The base robot of a study: a :class:`Robot` or :class:`SpatialRobot` as it is (it pickles
+    to the workers without TOML text); TOML text, the former form, is parsed (deprecated)."""
+    if isinstance(base, (Robot, SpatialRobot)):
         return base
     warn_renamed("the base robot as TOML text", "the Robot itself (Study.base())", stacklevel=4)
     return Robot.from_toml_string(base)
 
 
-def build_design(base: Robot | str, changes: dict[str, Any]) -> Robot:
+def build_design(base: Robot | SpatialRobot | str, changes: dict[str, Any]) -> Robot | SpatialRobot:
     """The robot of a design: the base with its routing (if any) and the other changes
-    (:meth:`xjoint.Robot.replace`), validated once."""
+    (:meth:`xjoint.Robot.replace`; a spatial robot's: :func:`spatial_design`), validated once."""
     robot = _base_robot(base)
+    if isinstance(robot, SpatialRobot):
+        return spatial_design(robot, changes)
     params = dict(changes)
     routing = params.pop("routing", None)
     if routing is None:
@@ -461,7 +672,7 @@ def build_design(base: Robot | str, changes: dict[str, Any]) -> Robot:
     return robot.with_cables(routing["cables"], **params)
 
 
-def _built(base: Robot, changes: dict[str, Any]) -> tuple[Robot | None, str, str | None]:
+def _built(base: Robot | SpatialRobot, changes: dict[str, Any]) -> tuple[Robot | SpatialRobot | None, str, str | None]:
     """The design's robot (None if invalid), the description it is keyed by (the robot's, or for
     an invalid design what was asked and why it failed) and the error of an invalid design."""
     try:
@@ -472,17 +683,19 @@ def _built(base: Robot, changes: dict[str, Any]) -> tuple[Robot | None, str, str
 
 
 def _key(description: str, metrics: Sequence[str], settings: dict[str, Any]) -> str:
+    if not any(m in SPATIAL_METRICS for m in metrics):  # a planar study's keys as before the spatial settings
+        settings = {k: v for k, v in settings.items() if k not in _SPATIAL_SETTINGS}
     text = description + json.dumps({"metrics": list(metrics), "settings": settings}, sort_keys=True, default=str)
     return hashlib.sha256(text.encode()).hexdigest()[:24]
 
 
-def design_key(base: Robot | str, changes: dict[str, Any], metrics: Sequence[str], settings: dict[str, Any]) -> str:
+def design_key(base: Robot | SpatialRobot | str, changes: dict[str, Any], metrics: Sequence[str], settings: dict[str, Any]) -> str:
     """The hash a design is stored under: its robot description (after the changes, validated)
     and the metric settings; an invalid design is keyed by its changes."""
     return _key(_built(_base_robot(base), changes)[1], metrics, settings)
 
 
-def evaluate_design(base: Robot | str, changes: dict[str, Any], metrics: Sequence[str], settings: dict[str, Any],
+def evaluate_design(base: Robot | SpatialRobot | str, changes: dict[str, Any], metrics: Sequence[str], settings: dict[str, Any],
                     chunks: int = 1) -> dict[str, Any]:
     """One design, as a row: its key, parameters (JSON), each metric, the error (None when
     every metric was computed; else the messages, each naming its metric, of the metrics left
@@ -539,7 +752,7 @@ def _write_part(output: str, rows: list[dict[str, Any]], metrics: Sequence[str])
     os.replace(os.path.join(output, name + ".tmp"), os.path.join(output, name))  # a part is whole or absent
 
 
-def evaluate_on_cluster(client: Any, base: Robot, todo: dict[str, dict[str, Any]], metrics: Sequence[str],
+def evaluate_on_cluster(client: Any, base: Robot | SpatialRobot, todo: dict[str, dict[str, Any]], metrics: Sequence[str],
                         settings: dict[str, Any], output: str, *, on_row: Callable[[str, dict[str, Any]], None],
                         chunks: int = 1, batch: int = 8) -> None:
     """Evaluates the designs of ``todo`` (key -> changes of ``base``) on the cluster of ``client``
@@ -678,7 +891,7 @@ def run(study: Study, output: str, *, scheduler: str | None = None, workers: int
     _integer("chunks", chunks, 1)
     _integer("batch", batch, 1)
     os.makedirs(output, exist_ok=True)
-    base = study.base()  # a Robot: each task gets it pickled (its validated description, no TOML text)
+    base = study.base()  # a Robot or SpatialRobot: each task gets it pickled (its validated description, no TOML text)
     metrics, settings = list(study.metrics), dict(study.settings)
     stored = {r["design"] for r in read_results(output)}
     todo: dict[str, dict[str, Any]] = {}
@@ -790,6 +1003,7 @@ def pareto_front(rows: Iterable[dict[str, Any]], objectives: dict[str, str]) -> 
     return [r for r in ok if not any(dominates(o, r) for o in ok)]
 
 
-__all__ = ["StudyError", "Parameter", "Study", "StudyRun", "METRICS", "DEFAULT_SETTINGS", "design_key", "evaluate_design",
+__all__ = ["StudyError", "Parameter", "Study", "StudyRun", "METRICS", "SPATIAL_METRICS", "SPATIAL_PARAMETERS", "DEFAULT_SETTINGS",
+           "design_key", "evaluate_design", "is_spatial", "spatial_design",
            "build_design", "generated_routings", "motion_reference", "dask_client",
            "run", "read_results", "load", "pareto_front"]
