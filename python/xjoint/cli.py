@@ -615,7 +615,8 @@ def _add_run_commands(sub: Any) -> None:
     p_view = sub.add_parser("view", help="an animation player (self-contained HTML) of a run: a CSV of xjoint simulate "
                             "(with --robot) or a scenario file (one player per run)")
     p_view.add_argument("source", help="RUN.csv (written by xjoint simulate) or SCENARIO.toml")
-    p_view.add_argument("--robot", default=None, help="the robot of a CSV: a preset name or a .toml file")
+    p_view.add_argument("--robot", default=None, help="the robot of a CSV: a preset name or a .toml file (a spatial "
+                        "robot's log: the 3D player)")
     p_view.add_argument("--outputs", default="", help="the controlled coordinates of the CSV's q_d columns (e.g. xy)")
     p_view.add_argument("--wall", default=None, type=_finite, metavar="X", help="draw a wall at x = X [m] (a CSV)")
     p_view.add_argument("--gif", action="store_true", help="also an animated GIF of the robot beside each player")

@@ -3,6 +3,9 @@ controller (``kind``: one of :data:`xjoint.control.CONTROLLERS`) and gains, traj
 environment (wall, user force, user's hand), plant, sensors, duration, and optional
 variants (overrides, one run each). :func:`load` / :func:`loads` parse and check a file
 (:class:`ScenarioError` names the field), :meth:`Scenario.run` simulates every variant.
+A spatial robot's scenario (:attr:`Scenario.spatial`: a spatial preset or a robot file with a
+``[spatial]`` table; ``examples/spatial-*.toml``) runs with :meth:`Scenario.run_spatial`
+(:func:`xjoint.simulate_spatial`, one :class:`SpatialScenarioRun` per variant).
 
 >>> import xjoint.scenario as sc
 >>> s = sc.loads('''
@@ -79,6 +82,20 @@ def _finite_number(v: int | float) -> bool:
 
 
 _RENAMED_KINDS = {"ctc": "task-ctc", "supervisor": "contact-supervisor"}
+
+
+def _check_integers(value: Any, path: str, origin: str) -> None:
+    """Whole numbers the core's TOML values hold (64 bits), else an error naming the field
+    (TOML's integers are 64-bit; Python's reader takes any size)."""
+    if isinstance(value, dict):
+        for k, v in value.items():
+            _check_integers(v, f"{path}.{k}", origin)
+    elif isinstance(value, list):
+        for i, v in enumerate(value):
+            _check_integers(v, f"{path}[{i}]", origin)
+    elif isinstance(value, int) and not isinstance(value, bool) and not -(2**63) <= value < 2**63:
+        raise ScenarioError(f"{origin}: {path}: {value} is beyond the 64-bit integers of TOML", field=path,
+                            reason=f"{value} is beyond the 64-bit integers of TOML")
 
 
 class _Table:
@@ -262,6 +279,8 @@ class Scenario:
             old = ct.get("kind")
             raise ct.fail("kind", f"'{old}' is now called '{_RENAMED_KINDS[old]}': write kind = \"{_RENAMED_KINDS[old]}\"")
         kind = ct.string("kind", choices=control.CONTROLLERS)
+        _check_integers(rt.data, "robot", self.origin)
+        _check_integers(ct.data, "controller", self.origin)
         try:
             native_robot, native_model = _native.scenario_robots({"robot": rt.data, "controller": ct.data}, self.base_dir)
         except XjointError as e:
@@ -550,7 +569,10 @@ class Scenario:
         settings: dict[str, Any] = {"omega": ct.number("omega", 10.0, positive=True)}
         for key in ("kp", "kd", "ki"):
             if ct.has(key):
-                settings[key] = ct.vector(key)
+                gains = ct.vector(key)
+                if len(gains) not in (1, len(outputs)):
+                    raise ct.fail(key, f"one gain, or one per output ({len(outputs)}), got {len(gains)}")
+                settings[key] = gains
         settings["f_min"] = ct.opt_number("f_min", non_negative=True)
         settings["f_max"] = ct.opt_number("f_max", positive=True)
         for key in sorted(set(ct.data) - ct.used):
@@ -570,8 +592,11 @@ class Scenario:
         ``moves`` to output values (``to``), to a pose q (``to_pose``: psi first with a base), pauses."""
         outputs, dim = ctrl.outputs, len(ctrl.outputs)
 
-        def coords(q: list[float]) -> list[float]:
-            return ctrl.task_values(q, np.zeros(robot.n_dof))[0].tolist()
+        def coords(q: list[float], where: _Table = t, key: str = "start") -> list[float]:
+            try:
+                return ctrl.task_values(q, np.zeros(robot.n_dof))[0].tolist()
+            except XjointError as e:
+                raise where.fail(key, f"the outputs at q = {q}: {getattr(e, 'reason', e)}") from None
 
         def values(table: _Table, key: str) -> list[float] | None:
             if table.has(key + "_deg") and any(o != "psi" for o in outputs):
@@ -594,7 +619,7 @@ class Scenario:
             if (pose is None) == (target is None):
                 raise mt.fail("to", "give one of to, to_pose, to_pose_deg (or pause)")
             if pose is not None:
-                target = coords(pose)
+                target = coords(pose, mt, "to_pose")
             assert target is not None
             profile = mt.string("profile", "cycloidal", choices={"cycloidal", "quintic"})
             tr = tr.then(target, mt.number("duration", positive=True), profile)

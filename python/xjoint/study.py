@@ -2,7 +2,9 @@
 (:meth:`xjoint.Robot.replace` over any of :meth:`xjoint.Robot.replaceable`), evaluated by a
 list of metrics on the workers of a Dask cluster (a :class:`distributed.LocalCluster` with one
 worker process per core by default, or an existing cluster by its scheduler address), the
-results streamed into a Parquet dataset, one row per design.
+results streamed into a Parquet dataset, one row per design. A spatial base robot
+(:func:`is_spatial`) varies its joint planes and tendons (:data:`SPATIAL_PARAMETERS`,
+:func:`spatial_design`) and is scored by :data:`SPATIAL_METRICS`.
 
 A study is resumable: each design is keyed by a hash of its robot description and of the
 metric settings, and a study restarted on the same output evaluates only the designs not

@@ -351,7 +351,7 @@ mod tests {
     #[test]
     fn each_target_cell_is_the_linearisation_at_its_targets() {
         let robot = SpatialRobot::preset("4j3c-spatial").unwrap();
-        let mut c = controller(&robot, TaskLaw::TaskCtc, &[SpatialOutput::Psi, SpatialOutput::LocalX, SpatialOutput::LocalY]);
+        let mut c = controller(&robot, TaskLaw::Ctc, &[SpatialOutput::Psi, SpatialOutput::LocalX, SpatialOutput::LocalY]);
         let rest = robot.relative_equilibrium(0.0, 0.0, None).unwrap().alpha;
         let t0 = targets_at_pose(&robot, &mut c, &rest).unwrap();
         let xs = vec![t0[1] - 0.01, t0[1], 2.0];
