@@ -8,6 +8,7 @@ pub const PRESETS: &[(&str, &str)] = &[
     ("2j2c", include_str!("../../../../robots/2j2c.toml")),
     ("3j3c-degenerate", include_str!("../../../../robots/3j3c-degenerate.toml")),
     ("3j3c-prototype", include_str!("../../../../robots/3j3c-prototype.toml")),
+    ("3j3c-prototype-calibrated", include_str!("../../../../robots/3j3c-prototype-calibrated.toml")),
     ("6j4c", include_str!("../../../../robots/6j4c.toml")),
     ("6j4c-degenerate", include_str!("../../../../robots/6j4c-degenerate.toml")),
     ("4j3c-force", include_str!("../../../../robots/4j3c-force.toml")),
