@@ -372,3 +372,71 @@ def test_figures_of_the_papers_read_at_printed_size():
             assert not any(box.overlaps(ax.get_window_extent(renderer)) for ax in fig.axes if ax.get_visible())
             assert not any(box.overlaps(t.get_window_extent(renderer)) for t in fig.texts)
         plt.close(fig)
+
+
+def test_maps_and_robot_drawings_read_at_printed_size_with_keys_off_the_drawings():
+    """The stability maps (seed 001 Figs. 9-19, seed 000 Fig. 8) at the report's dpi: every text at
+    least 9 pt as the page shows them; the robot drawings' and the configuration figures' keys do not
+    cover a panel."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    import numpy as np
+
+    from xjoint import plots
+    from xjoint.report._output import printed_font_sizes
+
+    robot = xjoint.Robot.preset("3j3c-degenerate")
+    axis = np.radians(np.linspace(-60.0, 60.0, 5))
+    maps = {law: xjoint.stability_map(robot, cls(robot, outputs="xy", omega=10.0), axes=[axis, axis])
+            for law, cls in (("CTC", xjoint.TaskCtc), ("PCTC", xjoint.Pctc))}
+    for fig, dpi in ((plots.map_figure(robot, maps, stars=[("rest", 0.0, 0.0, "black")]), 110),
+                     (plots.map_figure(robot, {"PCTC": maps["PCTC"]}), 110)):
+        sizes = printed_font_sizes(fig, dpi)
+        assert sizes and min(sizes) >= 9.0, min(sizes)
+        plt.close(fig)
+    renderer_of = (lambda f: (f.canvas.draw(), f.canvas.get_renderer())[1])
+    drawing = plots.robot_figure(xjoint.Robot.preset("3j3c-prototype"), [0.3, 0.2, -0.5])
+    renderer = renderer_of(drawing)
+    ax = drawing.axes[0]
+    legend = ax.get_legend()
+    assert legend is not None and not legend.get_window_extent(renderer).overlaps(ax.get_window_extent(renderer))
+    plt.close(drawing)
+    proto = xjoint.Robot.preset("3j3c-prototype")
+    conf = plots.configurations_figure(proto, {"1": [0.3, 0.2, -0.5], "2": [-0.2, 0.1, 0.4]}, paths=[("1", "2")],
+                                       title="two configurations", extra={"2:where it ends": [-0.1, 0.1, 0.3]})
+    renderer = renderer_of(conf)
+    assert len(conf.legends) == 1 and all(a.get_legend() is None for a in conf.axes)
+    box = conf.legends[0].get_window_extent(renderer)
+    assert not any(box.overlaps(a.get_window_extent(renderer)) for a in conf.axes)
+    labels = [t.get_text() for t in conf.legends[0].get_texts()]
+    assert "where it ends" in labels and len(labels) == len(set(labels))
+    plt.close(conf)
+
+
+def test_a_player_opens_at_the_moment_that_matters(tmp_path):
+    """view.key_moment: the first contact of a wall run, the first saturation of a diverging run; the
+    player starts there and its still is written."""
+    import json
+
+    import numpy as np
+
+    from xjoint import view
+    from xjoint.scenario import load
+
+    examples = os.path.join(os.path.dirname(__file__), "..", "..", "examples")
+    run = load(os.path.join(examples, "seed001-fig8-2j2c.toml")).run()[0]  # the CTC: it diverges
+    k, what = view.key_moment(run.result)
+    assert "saturation" in what and run.result.saturated[k] and not run.result.saturated[:k].any()
+    path = view.write_player(str(tmp_path / "p.html"), run.robot, run.result, title="fig 8", outputs="x")
+    data = json.loads(re.search(r"id='xjoint-data'>(.*?)</script>", open(path).read(), re.S).group(1)
+                      .replace("<\\/", "</"))
+    assert data["start"] > 0 and abs(data["t"][data["start"]] - run.result.t[k]) <= 2 * (data["t"][1] - data["t"][0])
+    still, t, what_still = view.write_still(str(tmp_path / "p.png"), run.robot, run.result, title="fig 8")
+    assert os.path.getsize(still) > 5_000 and t == pytest.approx(run.result.t[k]) and what_still == what
+    track = view.Track.of(run.result)
+    touching = np.zeros_like(track.f_ext)
+    touching[30:, 0] = 2.0
+    k2, what2 = view.key_moment(view.Track(track.t, track.alpha, track.ee, track.q_d, "", track.tensions, touching))
+    assert (k2, what2) == (30, "the first contact")

@@ -645,9 +645,135 @@ def reconstruct_alpha(robot: Robot, theta: ArrayLike, x_c: ArrayLike | None = No
     return out
 
 
+
+@dataclass(frozen=True)
+class RestPoseFit:
+    """Parameters of a robot identified from a measured rest pose (:func:`fit_rest_pose`):
+    ``values`` [SI: rad, m, ...] in the order of ``names``, their standard deviations ``sigma``
+    and ``covariance`` (the linearisation at the solution, with the angles' noise ``noise``),
+    the data ``measured`` and the calibrated robot's rest pose ``fitted`` [rad], their difference
+    ``residual`` [rad], and the calibrated robot itself."""
+
+    names: tuple[str, ...]
+    values: Array
+    sigma: Array
+    covariance: Array
+    start: Array
+    """The values the fit started from (the robot's own)."""
+    measured: Array
+    fitted: Array
+    residual: Array
+    noise: float
+    """The standard deviation of each measured angle [rad] the covariance assumes."""
+    noise_source: str
+    """Where ``noise`` comes from: ``"assumed"`` (given) or ``"residual"`` (``|residual| / sqrt(dof)``)."""
+    residual_noise: float | None
+    """``|residual| / sqrt(n_angles - n_parameters)`` [rad], None without a spare angle."""
+    condition: float
+    """Condition number of the fit's Jacobian (each parameter scaled by its bounds' width)."""
+    robot: Robot
+
+    def __getitem__(self, name: str) -> float:
+        return float(self.values[self.names.index(name)])
+
+    @property
+    def correlation(self) -> Array:
+        """The covariance scaled to unit diagonal."""
+        return self.covariance / np.outer(self.sigma, self.sigma)
+
+
+def _current_value(robot: Robot, name: str) -> float:
+    p = robot.parameters()
+    if name == "free_length":
+        left, right = np.atleast_1d(p.free_length_left), np.atleast_1d(p.free_length_right)
+        if np.ptp(np.concatenate([left, right])) == 0.0:
+            return float(left[0])
+    value = getattr(p, name, None)
+    if value is not None and np.ndim(value) == 0:
+        return float(value)
+    raise IdentificationError(f"start: give the starting value of '{name}' (the robot has no single value of it)")
+
+
+def fit_rest_pose(robot: Robot, measured: ArrayLike, parameters: dict[str, tuple[float, float]], *,
+                  start: dict[str, float] | None = None, noise: float | None = None) -> RestPoseFit:
+    """Identifies ``parameters`` (names of :meth:`Robot.replaceable`, each with its bounds
+    (low, high) in SI units) so that the robot's rest pose (no tension, :meth:`Robot.rest_pose`,
+    started from the measurement) matches ``measured`` [rad, one angle per joint]: SciPy's
+    bounded ``least_squares`` on the angles' differences weighted by ``1 / noise``, from
+    ``start`` (default: the robot's own values). The covariance is the linearisation at the
+    solution, ``noise^2 (J^T J)^-1`` (seed 003 Eq. 50 with the Jacobian J of the rest pose in
+    place of W); ``noise`` [rad] is the standard deviation of one measured angle, or, if None,
+    estimated from the residual, which needs more angles than parameters.
+
+    Raises:
+        IdentificationError: ``measured`` not finite or of the wrong length, bounds not finite or
+            empty, a start outside its bounds, ``noise`` not positive, too few angles, or no rest
+            pose at some parameters."""
+    from scipy.optimize import least_squares as nonlinear_least_squares
+
+    from .errors import XjointError
+
+    y = np.asarray(measured, dtype=float)
+    n = robot.n_joints
+    if y.shape != (n,) or not np.all(np.isfinite(y)):
+        raise IdentificationError(f"measured: expected {n} finite joint angles [rad], got {np.asarray(measured)!r}")
+    names = tuple(parameters)
+    if not names:
+        raise IdentificationError("parameters: give at least one parameter to fit")
+    lo = np.array([float(parameters[k][0]) for k in names])
+    hi = np.array([float(parameters[k][1]) for k in names])
+    for k, a, b in zip(names, lo, hi):
+        if not (np.isfinite(a) and np.isfinite(b) and a < b):
+            raise IdentificationError(f"parameters.{k}: expected finite bounds low < high, got ({a}, {b})")
+    given = start or {}
+    unknown = sorted(set(given) - set(names))
+    if unknown:
+        raise IdentificationError(f"start.{unknown[0]}: not one of the fitted parameters ({', '.join(names)})")
+    x0 = np.array([float(given[k]) if k in given else _current_value(robot, k) for k in names])
+    for k, v, a, b in zip(names, x0, lo, hi):
+        if not (np.isfinite(v) and a <= v <= b):
+            raise IdentificationError(f"start.{k}: {v} is not within its bounds [{a}, {b}]")
+    dof = n - len(names)
+    if noise is None and dof <= 0:
+        raise IdentificationError(f"noise: {n} angles for {len(names)} parameters leave no residual to estimate the "
+                                  "noise from: give the measurement's noise")
+    if dof < 0:
+        raise IdentificationError(f"parameters: {len(names)} parameters for {n} measured angles")
+    if noise is not None and not (np.isfinite(noise) and noise > 0.0):
+        raise IdentificationError(f"noise: expected a positive standard deviation [rad], got {noise}")
+    width = hi - lo
+    weight = 1.0 / (noise if noise is not None else 1.0)
+
+    def calibrated(u: Array) -> Robot:
+        return robot.replace(**{k: float(v) for k, v in zip(names, lo + width * u)})
+
+    def residual(u: Array) -> Array:
+        try:
+            return weight * (calibrated(u).rest_pose(y) - y)
+        except XjointError as e:
+            values = ", ".join(f"{k} = {v:.6g}" for k, v in zip(names, lo + width * u))
+            raise IdentificationError(f"no rest pose at {values}: {e}") from None
+
+    solution = nonlinear_least_squares(residual, (x0 - lo) / width, bounds=(0.0, 1.0), diff_step=1e-7,
+                                       xtol=1e-12, ftol=1e-12, gtol=1e-12)
+    values = lo + width * solution.x
+    robot_fit = calibrated(solution.x)
+    fitted = robot_fit.rest_pose(y)
+    r = fitted - y
+    jac = solution.jac / weight  # d(rest pose) / du [rad]
+    residual_noise = float(np.sqrt(r @ r / dof)) if dof > 0 else None
+    sigma_y, source = (float(noise), "assumed") if noise is not None else (float(residual_noise or 0.0), "residual")
+    sv = np.linalg.svd(jac, compute_uv=False)
+    if sv[-1] <= 1e-12 * sv[0]:
+        raise IdentificationError(f"the rest pose does not separate {', '.join(names)} (its Jacobian has rank < "
+                                  f"{len(names)})")
+    covariance = sigma_y**2 * np.outer(width, width) * np.linalg.inv(jac.T @ jac)
+    return RestPoseFit(names, values, np.sqrt(np.diag(covariance)), covariance, x0, y, fitted, r, sigma_y, source,
+                       residual_noise, float(sv[0] / sv[-1]), robot_fit)
+
 __all__ = ["IdentificationError", "Measurements", "Samples", "read_csv", "Identification", "DYNAMICS_WEIGHT", "least_squares",
            "measurements_from_simulation", "prepare", "identify_friction", "identify_capstan",
            "identify_motor_friction", "with_motor_friction",
            "friction_reconstruction", "STRIBECK_PARAMETERS", "LUGRE_PARAMETERS", "identify_linear_cables",
            "identify_variable_stiffness", "torque_reconstruction", "tension_reconstruction",
-           "predicted_elongation", "reconstruct_alpha"]
+           "predicted_elongation", "reconstruct_alpha", "RestPoseFit", "fit_rest_pose"]

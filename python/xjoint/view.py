@@ -35,7 +35,8 @@ PLOT_SAMPLES = 1200
 class Track:
     """What a player shows of a run: time [s], joint angles [rad] (N x n), end effector [m]
     (N x 2), the reference of the controlled coordinates (N x k, may be empty) and their names,
-    tensions [N] (N x m), the force on the end effector [N] (N x 2)."""
+    tensions [N] (N x m), the force on the end effector [N] (N x 2); where known (a run, not a
+    CSV), whether a tension is saturated (N) and where and why the run stopped."""
 
     t: np.ndarray
     alpha: np.ndarray
@@ -44,6 +45,8 @@ class Track:
     outputs: str
     tensions: np.ndarray
     f_ext: np.ndarray
+    saturated: np.ndarray | None = None
+    stopped: tuple[float, str] | None = None
 
     @classmethod
     def of(cls, result: Any, outputs: str = "") -> Track:
@@ -52,7 +55,7 @@ class Track:
         keep = q_d.ndim == 2 and bool(outputs) and q_d.shape[1] == len(outputs)
         return cls(np.asarray(result.t), np.asarray(result.alpha), np.asarray(result.ee)[:, :2],
                    q_d if keep else np.zeros((len(result.t), 0)), outputs if keep else "", np.asarray(result.tensions),
-                   np.asarray(result.f_ext))
+                   np.asarray(result.f_ext), np.asarray(result.saturated, dtype=bool), result.stopped)
 
     @classmethod
     def read_csv(cls, path: str, robot: Robot, outputs: str = "") -> Track:
@@ -162,13 +165,17 @@ _SCRIPT = r"""
     c.fillStyle = 'crimson'; c.beginPath(); c.arc(X(f.ee[0]), Y(f.ee[1]), 6, 0, 7); c.fill();
     const fn = Math.hypot(f.f[0], f.f[1]);
     if (fn > 1e-6) {
-      const tip = [f.ee[0] + D.fscale * f.f[0], f.ee[1] + D.fscale * f.f[1]];
-      poly(c, [f.ee, tip], '#d62728', 3);
-      const a = Math.atan2(Y(tip[1]) - Y(f.ee[1]), X(tip[0]) - X(f.ee[0]));
-      c.beginPath(); c.fillStyle = '#d62728'; c.moveTo(X(tip[0]), Y(tip[1]));
-      c.lineTo(X(tip[0]) - 10 * Math.cos(a - 0.4), Y(tip[1]) - 10 * Math.sin(a - 0.4));
-      c.lineTo(X(tip[0]) - 10 * Math.cos(a + 0.4), Y(tip[1]) - 10 * Math.sin(a + 0.4)); c.fill();
-      c.fillStyle = '#d62728'; c.font = '13px sans-serif'; c.fillText(fn.toFixed(1) + ' N', X(tip[0]) + 6, Y(tip[1]));
+      // length in pixels proportional to the force, at least 30 px: a small force stays readable
+      const x0 = X(f.ee[0]), y0 = Y(f.ee[1]), ux = f.f[0] / fn, uy = -f.f[1] / fn;
+      const len = Math.max(30, s * D.fscale * fn), x1 = x0 + len * ux, y1 = y0 + len * uy;
+      [['#ffffff', 8], ['#d62728', 4]].forEach(([col, w]) => { c.beginPath(); c.strokeStyle = col; c.lineWidth = w;
+        c.moveTo(x0, y0); c.lineTo(x1 - 8 * ux, y1 - 8 * uy); c.stroke(); });
+      const a = Math.atan2(uy, ux);
+      c.beginPath(); c.fillStyle = '#d62728'; c.strokeStyle = '#ffffff'; c.lineWidth = 2; c.moveTo(x1, y1);
+      c.lineTo(x1 - 16 * Math.cos(a - 0.45), y1 - 16 * Math.sin(a - 0.45));
+      c.lineTo(x1 - 16 * Math.cos(a + 0.45), y1 - 16 * Math.sin(a + 0.45)); c.closePath(); c.stroke(); c.fill();
+      c.font = 'bold 15px sans-serif'; c.lineWidth = 4; c.strokeStyle = '#ffffff';
+      c.strokeText(fn.toFixed(1) + ' N', x1 + 8, y1 + 5); c.fillStyle = '#d62728'; c.fillText(fn.toFixed(1) + ' N', x1 + 8, y1 + 5);
     }
     f.held.forEach((p) => { c.fillStyle = '#ff7f0e'; c.fillRect(X(p[0]) - 7, Y(p[1]) - 7, 14, 14);
       c.fillText('obstacle', X(p[0]) + 10, Y(p[1]) + 4); });
@@ -208,8 +215,8 @@ _SCRIPT = r"""
   slider.max = D.frames.length - 1;
   slider.addEventListener('input', () => show(+slider.value));
   button.addEventListener('click', play);
-  window.xjointPlayer = { show: show, frames: D.frames.length };
-  show(0);
+  window.xjointPlayer = { show: show, frames: D.frames.length, start: D.start };
+  show(D.start);
 })();
 """
 
@@ -221,6 +228,7 @@ def player_html(robot: Robot, track: Track, *, title: str, wall: float | None = 
     (N x 2) [m]; ``stops``: (joint, lower, upper [rad]) of the joint stops (an obstacle), a joint
     held by one is marked."""
     idx, frames = _frames(robot, track, max_frames, stops)
+    key, what = key_moment(track)
     pts = np.array([p for f in frames for j in f["bars"] for p in j] + [f["ee"] for f in frames])
     lo, hi = pts.min(axis=0), pts.max(axis=0)
     if wall is not None:
@@ -235,6 +243,7 @@ def player_html(robot: Robot, track: Track, *, title: str, wall: float | None = 
         "hand": None if hand is None else [[float(v) for v in hand[i]] for i in idx],
         "dt": float((track.t[idx[-1]] - track.t[idx[0]]) / max(len(idx) - 1, 1)),
         "series": _series(track, robot, hand),
+        "start": int(np.argmin(np.abs(idx - key))),
     }
     payload = json.dumps(data, separators=(",", ":")).replace("</", "<\\/")
     return (
@@ -246,6 +255,7 @@ def player_html(robot: Robot, track: Track, *, title: str, wall: float | None = 
         "<input id='slider' type='range' min='0' value='0' step='1'> <span id='time'></span></div>"
         "<div id='wrap'><canvas id='robot' width='520' height='560'></canvas>"
         "<canvas id='plots' width='560' height='640'></canvas></div>"
+        f"<p>The player opens at the moment that matters: {html.escape(what)} (t = {track.t[key]:.2f} s).</p>"
         "<p>Bars (black), diagonal bars (grey), springs (gold), cables in their colours, the end effector (red dot), "
         "the force on it (red arrow), the wall (grey), the user's hand (green) and a joint held by an obstacle "
         "(orange) where there are. Written by "
@@ -284,6 +294,90 @@ def write_run_players(folder: str, name: str, runs: list[Any]) -> list[tuple[str
     return out
 
 
+def key_moment(result: Any, outputs: str = "") -> tuple[int, str]:
+    """The moment of a run that matters, as (log row, what happens): the first contact (a wall
+    or a user's force), else the first saturation of a tension (a divergence), else where the run
+    stopped, else the largest tracking error of the controlled coordinates ``outputs`` (of a
+    :class:`xjoint.SimResult`; a :class:`Track` has its own), else the end."""
+    track = result if isinstance(result, Track) else Track.of(result, outputs)
+    n = len(track.t)
+    if n == 0:
+        raise PythonLayerError("result: the run has no rows")
+    contact = np.hypot(track.f_ext[:, 0], track.f_ext[:, 1]) > 1e-9
+    if contact.any():
+        return int(np.argmax(contact)), "the first contact"
+    saturated, stopped = track.saturated, track.stopped
+    if saturated is not None and saturated.any():
+        return int(np.argmax(saturated)), "the first saturation of a tension (the divergence)"
+    if stopped is not None:
+        return int(np.argmin(np.abs(track.t - stopped[0]))), f"where the run stopped ({stopped[1][:80]})"
+    if track.q_d.size and track.outputs and track.q_d.shape[1] == len(track.outputs):
+        cols = ["xyg".index(c) for c in track.outputs]
+        err = np.abs(track.ee[:, cols] - track.q_d).max(axis=1)
+        if np.isfinite(err).any() and err.max() > 0.0:
+            return int(np.nanargmax(err)), "the largest tracking error"
+    return n - 1, "the end of the run"
+
+
+def _draw_frame(ax: Any, robot: Robot, track: Track, i: int, *, title: str, wall: float | None,
+                bounds: tuple[np.ndarray, np.ndarray], fmax: float) -> None:
+    """The robot at log row ``i`` on ``ax``: the drawing of :func:`xjoint.plots.robot_figure`
+    without its key, the wall, and the force on the end effector as a red arrow (at least a tenth
+    of the view long) with its value."""
+    from .plots import robot_figure
+
+    lo, hi = bounds
+    robot_figure(robot, track.alpha[i], ax=ax, title=f"{title}\nt = {track.t[i]:.2f} s")
+    if wall is not None:
+        ax.axvline(wall, color="0.4", lw=4, alpha=0.6)
+    f = track.f_ext[i]
+    fn = float(np.hypot(*f))
+    if fn > 1e-6:
+        e = track.ee[i]
+        span = float(max(hi - lo))
+        length = max(0.1 * span, 0.2 * span * fn / fmax)
+        tip = (e[0] + length * f[0] / fn, e[1] + length * f[1] / fn)
+        ax.annotate("", tip, (e[0], e[1]), arrowprops={"arrowstyle": "-|>,head_width=0.35,head_length=0.7",
+                                                       "color": "#d62728", "lw": 2.5}, zorder=8)
+        ax.annotate(f"{fn:.1f} N", tip, textcoords="offset points", xytext=(5, 3), color="#d62728", fontsize=10,
+                    fontweight="bold", zorder=8)
+    ax.set_xlim(lo[0], hi[0])
+    ax.set_ylim(lo[1], hi[1])
+    legend = ax.get_legend()
+    if legend is not None:
+        legend.remove()
+
+
+def _view_bounds(robot: Robot, track: Track, idx: np.ndarray, wall: float | None) -> tuple[np.ndarray, np.ndarray]:
+    pts = np.array([p for i in idx for j in robot.joint_points(track.alpha[i]) for p in j])
+    lo, hi = pts.min(axis=0) - 0.05, pts.max(axis=0) + 0.05
+    if wall is not None:
+        lo[0], hi[0] = min(lo[0], wall - 0.02), max(hi[0], wall + 0.02)
+    return lo, hi
+
+
+def write_still(path: str, robot: Robot, result: Any, *, title: str = "", outputs: str = "",
+                wall: float | None = None, dpi: int = 90) -> tuple[str, float, str]:
+    """A PNG of the robot at the run's :func:`key_moment` (the wall and the force arrow drawn):
+    the still beside a player. Returns (``path``, the moment's time [s], what happens then)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    track = result if isinstance(result, Track) else Track.of(result, outputs)
+    key, what = key_moment(track)
+    idx = np.unique(np.linspace(0, len(track.t) - 1, min(80, len(track.t))).round().astype(int))
+    fig, ax = plt.subplots(figsize=(4.2, 4.6))
+    _draw_frame(ax, robot, track, key, title=f"{title}: {what}" if title else what, wall=wall,
+                bounds=_view_bounds(robot, track, idx, wall), fmax=float(np.abs(track.f_ext).max()) or 1.0)
+    ax.title.set_fontsize(9)
+    fig.tight_layout()
+    fig.savefig(path, dpi=dpi)
+    plt.close(fig)
+    return path, float(track.t[key]), what
+
+
 def write_gif(path: str, robot: Robot, result: Any, *, title: str = "", frames: int = 60, fps: int = 12,
               wall: float | None = None) -> str:
     """The robot of a run as an animated GIF (matplotlib's Pillow writer): ``frames`` poses evenly
@@ -294,32 +388,15 @@ def write_gif(path: str, robot: Robot, result: Any, *, title: str = "", frames: 
     import matplotlib.pyplot as plt
     from matplotlib.animation import FuncAnimation, PillowWriter
 
-    from .plots import robot_figure
-
     track = result if isinstance(result, Track) else Track.of(result)
     idx = np.unique(np.linspace(0, len(track.t) - 1, min(frames, len(track.t))).round().astype(int))
-    pts = np.array([p for i in idx for j in robot.joint_points(track.alpha[i]) for p in j])
-    lo, hi = pts.min(axis=0) - 0.05, pts.max(axis=0) + 0.05
+    bounds = _view_bounds(robot, track, idx, wall)
     fig, ax = plt.subplots(figsize=(4.5, 5.0))
     fmax = float(np.abs(track.f_ext).max()) or 1.0
 
     def update(k: int) -> list[Any]:
         ax.clear()
-        i = idx[k]
-        robot_figure(robot, track.alpha[i], ax=ax, title=f"{title}\nt = {track.t[i]:.2f} s")
-        if wall is not None:
-            ax.axvline(wall, color="0.4", lw=4, alpha=0.6)
-        f = track.f_ext[i]
-        if np.hypot(*f) > 1e-6:
-            e = track.ee[i]
-            scale = 0.2 * float(max(hi - lo)) / fmax
-            ax.annotate("", (e[0] + scale * f[0], e[1] + scale * f[1]), e, arrowprops={"arrowstyle": "->", "color": "red",
-                                                                                    "lw": 2})
-        ax.set_xlim(lo[0], hi[0])
-        ax.set_ylim(lo[1], hi[1])
-        legend = ax.get_legend()
-        if legend is not None:
-            legend.remove()
+        _draw_frame(ax, robot, track, int(idx[k]), title=title, wall=wall, bounds=bounds, fmax=fmax)
         return []
 
     anim = FuncAnimation(fig, update, frames=len(idx))
@@ -328,4 +405,5 @@ def write_gif(path: str, robot: Robot, result: Any, *, title: str = "", frames: 
     return path
 
 
-__all__ = ["Track", "player_html", "write_player", "write_run_players", "write_gif", "MAX_FRAMES"]
+__all__ = ["Track", "player_html", "write_player", "write_run_players", "write_gif", "write_still", "key_moment",
+           "MAX_FRAMES"]

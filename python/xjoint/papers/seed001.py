@@ -18,6 +18,7 @@ from typing import Any
 import numpy as np
 
 from ..control import Pctc, TaskCtc
+from ..ident import RestPoseFit, fit_rest_pose
 from ..robot import Robot
 from ..stability import StabilityMap, indicators, linearize, stability_map
 
@@ -70,22 +71,60 @@ def rest_pose_3j3c_study() -> dict[str, Any]:
         "every cable at 5 N": _with_tensions_deg(robot, np.full(3, 5.0), start),
         "every cable at 10 N": _with_tensions_deg(robot, np.full(3, 10.0), start),
     }
-    # two unstated parameters (base lean, spring free length) that reproduce the paper's pose
-    best = (np.inf, 0.0, 0.0, ours)
-    for lean in np.arange(0.0, 6.01, 0.25):
-        for l0 in np.arange(0.040, 0.0701, 0.001):
-            a = rest(base_angle=np.radians(lean), free_length=l0)
-            err = float(np.linalg.norm(a - REST_3J3C_PAPER_DEG))
-            if err < best[0]:
-                best = (err, float(lean), float(l0), a)
+    # two unstated parameters (base lean, spring free length) that reproduce the paper's pose: the fit
+    fit = calibrate_prototype()
+    calibrated = Robot.preset(CALIBRATED_PRESET)
     return {
         "paper_deg": REST_3J3C_PAPER_DEG,
         "ours_deg": ours,
         "difference_deg": ours - REST_3J3C_PAPER_DEG,
         "sensitivities": sensitivities,
         "cases": cases,
-        "explanation": {"base_lean_deg": best[1], "free_length_m": best[2], "alpha_deg": best[3], "error_deg": best[0]},
+        "fit": fit,
+        "calibrated_deg": _rest_deg(calibrated, np.radians(REST_3J3C_PAPER_DEG)),
+        "explanation": {"base_lean_deg": float(np.degrees(fit["base_angle"])), "free_length_m": fit["free_length"],
+                        "alpha_deg": np.degrees(fit.fitted), "error_deg": float(np.degrees(np.linalg.norm(fit.residual)))},
     }
+
+
+#: the calibrated prototype (``robots/3j3c-prototype-calibrated.toml``): :func:`calibrate_prototype`'s values
+CALIBRATED_PRESET = "3j3c-prototype-calibrated"
+#: the noise of one angle of seed 001 §5.1's rest pose assumed by the calibration [deg]: the pose is printed to
+#: 0.1 deg, a uniform rounding error of standard deviation 0.1 / sqrt(12)
+REST_NOISE_DEG = 0.1 / np.sqrt(12.0)
+#: the parameters the calibration fits and their bounds (SI): the base bar's lean within +-10 deg, the
+#: springs' effective free length within 30-80 mm
+CALIBRATION_BOUNDS = {"base_angle": (np.radians(-10.0), np.radians(10.0)), "free_length": (0.030, 0.080)}
+
+
+def calibrate_prototype() -> RestPoseFit:
+    """The calibrated prototype: the base lean and the springs' free length of ``3j3c-prototype``
+    (the preset as seed 001 states it) fitted to the measured rest pose of §5.1 by
+    :func:`xjoint.ident.fit_rest_pose`, the noise of each angle :data:`REST_NOISE_DEG`.
+    ``robots/3j3c-prototype-calibrated.toml`` holds its values (:func:`calibration_text` prints them)."""
+    return fit_rest_pose(Robot.preset("3j3c-prototype"), np.radians(REST_3J3C_PAPER_DEG), CALIBRATION_BOUNDS,
+                         noise=float(np.radians(REST_NOISE_DEG)))
+
+
+def calibration_text(fit: RestPoseFit | None = None) -> str:
+    """The calibration as text: the data, the fitted values with their standard deviations, the
+    correlation and the residual, and the two lines of ``robots/3j3c-prototype-calibrated.toml``
+    that hold the values (``python -c "import xjoint.papers.seed001 as s; print(s.calibration_text())"``)."""
+    fit = fit or calibrate_prototype()
+    lean, l0 = fit["base_angle"], fit["free_length"]
+    s_lean, s_l0 = fit.sigma
+    return "\n".join([
+        f"data: seed 001 §5.1 rest pose {REST_3J3C_PAPER_DEG.tolist()} deg, noise {REST_NOISE_DEG:.4f} deg per angle "
+        "(printed precision)",
+        f"base_angle = {np.degrees(lean):.6f} +- {np.degrees(s_lean):.6f} deg",
+        f"free_length = {1e3 * l0:.5f} +- {1e3 * s_l0:.5f} mm",
+        f"correlation = {fit.correlation[0, 1]:+.4f}",
+        f"fitted rest pose = {np.round(np.degrees(fit.fitted), 4).tolist()} deg, residual "
+        f"{np.round(np.degrees(fit.residual), 4).tolist()} deg",
+        "# robots/3j3c-prototype-calibrated.toml:",
+        f"base_angle_deg = {np.degrees(lean):.6f}",
+        f"free_length = {l0:.8f}",
+    ])
 
 
 def fmin_sweep_6j4c(f_min: np.ndarray | None = None, *, robot: Robot | None = None) -> dict[str, np.ndarray]:
@@ -327,21 +366,36 @@ def spring_study(output: str, *, points: int = 5, grid: int = 61, f_max: float =
     return study.run(s, output, workers=workers).rows
 
 
-def prototype_configurations(examples: str | None = None) -> dict[str, Any]:
+def rest_near_singularity(robot: Robot, within_deg: float = 2.0) -> tuple[float, bool]:
+    """det(J_c) = det(J_xy(alpha) T) [m^2] at the robot's rest pose, and whether it changes sign within
+    ``within_deg`` of it in the reduced angles (alpha = rest + T d, each |d_i| <= within_deg): the rest pose
+    on the singularity curve of the maps (seed 001 §4.3.2)."""
+    rest = robot.rest_pose()
+    _, T = robot.metamodules()
+    det0 = float(np.linalg.det(robot.jacobian(rest, "xy") @ T))
+    h = np.radians(within_deg)
+    signs = {np.sign(np.linalg.det(robot.jacobian(rest + T @ np.array([u, v]), "xy") @ T))
+             for u in (-h, 0.0, h) for v in (-h, 0.0, h)}
+    return det0, len(signs - {0.0}) > 1
+
+
+def prototype_configurations(examples: str | None = None, preset: str = "3j3c-prototype") -> dict[str, Any]:
     """The numbered configurations of seed 001 Figs. 17 and 25 as our scenario files state them
     (Fig. 17 gives no numbers; the files say how they were chosen): configuration 1 is the start of
     ``seed001-fig20-23-3j3c.toml``, 2 the target of its Fig. 20 run, 3 and 4 the first two targets
     of its Fig. 23 run, 5 the target of ``seed001-fig26-obstacle-3j3c.toml``. Each target is an
     end-effector point; its joint angles are the taut equilibrium there (f_min = 10 N, Eq. 39),
     started from configuration 1. Returns, per configuration, ``alpha`` [rad], ``reduced_deg``
-    (alpha_1, alpha_3), ``ee`` [m]; ``rest`` (the rest pose, the black star of Figs. 18-19); and
-    the straight task-space paths of Fig. 17 (1->2, 1->3, 3->4, 4->1) and of Fig. 25 (1->5)."""
+    (alpha_1, alpha_3), ``ee`` [m]; ``rest`` (the rest pose, the black star of Figs. 18-19), with
+    ``rest_det_jc`` and ``rest_on_singularity`` (:func:`rest_near_singularity`); and the straight
+    task-space paths of Fig. 17 (1->2, 1->3, 3->4, 4->1) and of Fig. 25 (1->5). ``preset``: the
+    robot (the same scenario points on the calibrated prototype)."""
     import tomllib
 
     from . import EXAMPLES
 
     folder = examples or EXAMPLES
-    robot = Robot.preset("3j3c-prototype")
+    robot = Robot.preset(preset)
     with open(os.path.join(folder, "seed001-fig20-23-3j3c.toml"), "rb") as f:
         sc = tomllib.load(f)
     with open(os.path.join(folder, "seed001-fig26-obstacle-3j3c.toml"), "rb") as f:
@@ -359,6 +413,121 @@ def prototype_configurations(examples: str | None = None) -> dict[str, Any]:
         c["reduced_deg"] = (float(np.degrees(c["alpha"][0])), float(np.degrees(c["alpha"][2])))
         c["ee"] = robot.end_effector(c["alpha"])[:2]
     rest = robot.rest_pose()
-    return {"robot": robot, "configurations": configs, "rest": rest,
+    det_rest, on_curve = rest_near_singularity(robot)
+    return {"robot": robot, "configurations": configs, "rest": rest, "rest_det_jc": det_rest,
+            "rest_on_singularity": on_curve,
             "rest_reduced_deg": (float(np.degrees(rest[0])), float(np.degrees(rest[2]))),
             "fig17_paths": [("1", "2"), ("1", "3"), ("3", "4"), ("4", "1")], "fig25_paths": [("1", "5")]}
+
+
+# --- the experiments of §5.2 on a plant with what a real robot adds ------------------------------
+
+#: the control period of the ideal plant of :func:`experiment_effects` [s]: 5 kHz, five times the prototype's
+IDEAL_CONTROL_PERIOD = 2e-4
+#: the plant's step where the cables are elastic [s] (their damping sets the RK4 stability limit, 3.3e-5 s)
+ELASTIC_STEP = 2e-5
+_EXACT = {"joints": "exact"}
+
+
+def _merged(data: dict[str, Any], over: dict[str, Any]) -> dict[str, Any]:
+    """A scenario's data with the tables of ``over`` merged into its own, one level deep."""
+    out = {k: (dict(v) if isinstance(v, dict) else v) for k, v in data.items()}
+    for key, table in over.items():
+        out[key] = {**out.get(key, {}), **table}
+    return out
+
+
+def real_robot_effects() -> dict[str, dict[str, Any]]:
+    """The effects a real robot adds to the plant of seed 001 §5.2's runs, each alone on the
+    ideal plant, then together: per effect, ``source`` (where its parameters come from, or
+    "assumption"), ``changes`` (the scenario tables it sets) and ``modelled`` (False: the plant
+    has no such option, the row says so). Seed 001 gives the encoders' model (Table I: Heidenhain
+    ECI 1119) and the 1 kHz control; the cables' stiffness and the motors' dry friction are
+    seed 003's, identified on the 3-X robot of the same laboratory (other motors: geared Maxon,
+    where the prototype's are gearless), so they are assumptions for this robot."""
+    from .seed003 import PAPER_TABLE1
+
+    elastic = {"cables": "elastic-constant", "k": PAPER_TABLE1["k"][:3], "c_a": [3000.0] * 3}
+    friction_changes = {"f_s": PAPER_TABLE1["f_s"][0][:3], "c_s": 0.5}
+    fine = {"control_period": IDEAL_CONTROL_PERIOD, "substeps": 1}
+    return {
+        "ideal plant": {"source": f"rigid cables, no dry friction, exact joint angles and velocities, control at "
+                        f"{1 / IDEAL_CONTROL_PERIOD:.0f} Hz", "changes": {"sensors": _EXACT, "simulation": fine},
+                        "modelled": True},
+        "1 kHz sampling": {"source": "stated: 1 kHz control (seed 001 §5, seed 000 §V-A), zero-order hold",
+                           "changes": {"sensors": _EXACT}, "modelled": True},
+        "encoders": {"source": "19-bit joint encoders (assumption: the ECI 1119's single-turn resolution; seed 001 "
+                     "Table I names the model, not the resolution), velocities differentiated and filtered by a "
+                     "third-order Butterworth at 30 Hz (seed 000 §V-A, same laboratory)",
+                     "changes": {"simulation": fine}, "modelled": True},
+        "cable elasticity": {"source": "constant stiffness of seed 003 Table 1 (cable model 1, its first three cables: "
+                             f"{', '.join(f'{k:g}' for k in elastic['k'])} N/m) and damping 3000 N s/m (seed 003 "
+                             "§5.3): the 3-X robot's cables, assumed alike",
+                             "changes": {"sensors": _EXACT, "plant": elastic,
+                                         "simulation": {"control_period": IDEAL_CONTROL_PERIOD,
+                                                        "substeps": int(round(IDEAL_CONTROL_PERIOD / ELASTIC_STEP))}},
+                             "modelled": True},
+        "motor dry friction": {"source": "seed 003 Eq. 37 with Table 1's f_s (its first three motors: "
+                               f"{', '.join(f'{f:g}' for f in friction_changes['f_s'])} N) and c_s = 0.5 (§5.1.1): "
+                               "the 3-X robot's geared motors, assumed for the prototype's gearless ones (not "
+                               "compensated by CTC or PCTC)",
+                               "changes": {"sensors": _EXACT, "plant": {"motor_friction": True},
+                                           "simulation": fine},
+                               "robot_changes": friction_changes, "modelled": True},
+        "sensor noise": {"source": "not in the plant: the core's joint sensors have no noise beyond the encoders' "
+                         "quantisation (force noise only, which CTC and PCTC do not read)", "changes": {},
+                         "modelled": False},
+        "control delay": {"source": "not in the plant: the simulated controller acts within its control period "
+                          "(zero-order hold, no computation or bus delay)", "changes": {}, "modelled": False},
+        "all together": {"source": "1 kHz, encoders, cable elasticity and motor dry friction at once",
+                         "changes": {"plant": {**elastic, "motor_friction": True},
+                                     "simulation": {"substeps": int(round(1e-3 / ELASTIC_STEP))}},
+                         "robot_changes": friction_changes, "modelled": True},
+    }
+
+
+def experiment_runs(preset: str = CALIBRATED_PRESET, labels: tuple[str, ...] = ("Fig. 20: CTC 1 -> 2",
+                    "Fig. 22: PCTC 1 -> 2"), over: dict[str, Any] | None = None,
+                    robot_changes: dict[str, Any] | None = None, examples: str | None = None) -> dict[str, Any]:
+    """The runs ``labels`` of ``seed001-fig20-23-3j3c.toml`` on the robot ``preset`` (the scenario's
+    start and targets, end-effector points, unchanged), with the scenario tables ``over`` merged
+    in and ``robot_changes`` (replaceable parameters) on the robot: per label, its
+    :class:`xjoint.scenario.Run`."""
+    from ..scenario import Scenario, load
+    from . import EXAMPLES
+
+    folder = examples or EXAMPLES
+    sc = load(os.path.join(folder, "seed001-fig20-23-3j3c.toml"))
+    data = {k: v for k, v in sc.data.items() if k != "variants"}
+    data["robot"] = {**data["robot"], "preset": preset, **({"changes": robot_changes} if robot_changes else {})}
+    data = _merged(data, over or {})
+    data["variants"] = [v for v in sc.data["variants"] if v["label"] in labels]
+    out: dict[str, Any] = {}
+    for run in Scenario(data, sc.origin, sc.base_dir).run():
+        out[run.label] = run
+    return out
+
+
+def experiment_effects(preset: str = CALIBRATED_PRESET, examples: str | None = None, *,
+                       laws: tuple[str, ...] = ("CTC", "PCTC"), only: tuple[str, ...] | None = None) -> dict[str, Any]:
+    """Seed 001 §5.2's runs from configuration 1 to 2 (Fig. 20: CTC, Fig. 22: PCTC; ``laws``) on
+    ``preset`` with each effect of :func:`real_robot_effects` alone, then all together (``only``:
+    those effects): ``rows`` (effect -> {law: (mean, max) end-effector error [mm] or None if the
+    run stopped, "stopped": the reasons}), ``effects`` (their descriptions) and ``paper``
+    (:data:`PAPER_EE_ERRORS_MM`)."""
+    effects = real_robot_effects()
+    labels = {law: label for law, label in (("CTC", "Fig. 20: CTC 1 -> 2"), ("PCTC", "Fig. 22: PCTC 1 -> 2"))
+              if law in laws}
+    rows: dict[str, dict[str, Any]] = {}
+    for name, e in effects.items():
+        if not e["modelled"] or (only is not None and name not in only):
+            continue
+        runs = experiment_runs(preset, tuple(labels.values()), e["changes"], e.get("robot_changes"), examples)
+        row: dict[str, Any] = {"stopped": {}}
+        for law, label in labels.items():
+            r = runs[label].result
+            row[law] = None if r.stopped else ee_errors_mm(r)
+            if r.stopped:
+                row["stopped"][law] = r.stopped
+        rows[name] = row
+    return {"rows": rows, "effects": effects, "paper": PAPER_EE_ERRORS_MM}

@@ -253,7 +253,59 @@ def tension_error_by_tension(forces: np.ndarray, model: np.ndarray) -> dict[str,
             "high": float(e[t >= q90].mean()), "t_low": float(q10), "t_mid_low": float(q25),
             "t_mid_high": float(q75), "t_high": float(q90)}
 
+
+#: the §7 test the effects of :func:`sec7_effects` are run on (the control with no friction or elasticity in it)
+SEC7_TEST = "test 1: no friction, no elasticity in the control"
+
+
+def sec7_effects(examples: str = EXAMPLES, *, all_together: Any = None, elastic_alone: bool = True) -> dict[str, Any] | None:
+    """Seed 003 §7's test 1 (:data:`SEC7_TEST`) on the ideal plant (rigid cables, no motor friction,
+    exact motor encoders), with each effect the scenario's plant has alone (the encoders'
+    quantisation, the motor dry friction of Table 1, the elastic cables of Table 2), then all
+    together (the scenario itself; ``all_together``: its run, if already computed).
+    ``elastic_alone``: also the elastic cables alone (the costly run: the scenario's 9.1e-6 s RK4 step).
+    Returns ``rows`` (effect -> (e_alpha, e) [deg] by :func:`estimation_and_tracking`, None if the
+    run stopped), ``sources`` (effect -> where its parameters come from) and ``paper`` (test 1's
+    experiment: (estimation, tracking) [deg]); None without the scenario file."""
+    path = os.path.join(examples, "seed003-sec7-3x-joint-ctc.toml")
+    if not os.path.exists(path):
+        return None
+    sc = load(path)
+    variant = next(v for v in sc.data["variants"] if v["label"] == SEC7_TEST)
+    base = {k: v for k, v in sc.data.items() if k != "variants"}
+    sensors = {"joints": "motor-encoders", "estimator_elastic": False}
+    rigid = {"cables": "rigid", "motor_friction": False, "f_max": base["plant"]["f_max"]}
+    sim = {**base["simulation"], "substeps": 10}
+    bits = base["sensors"]["motor_resolution_bits"]
+    cases: dict[str, tuple[str, dict[str, Any]]] = {
+        "ideal plant": ("rigid cables, no motor friction, exact motor encoders; control at 500 Hz (stated, §2)",
+                        {"plant": rigid, "sensors": sensors, "simulation": sim}),
+        "motor encoders": (f"{2 ** bits} counts per motor turn (assumption of the scenario file: not stated)",
+                           {"plant": rigid, "sensors": {**sensors, "motor_resolution_bits": bits}, "simulation": sim}),
+        "motor dry friction": ("Eq. 37 with Table 1's f_s and c_s = 0.5 (§5.1.1), not compensated by test 1",
+                               {"plant": {**rigid, "motor_friction": True}, "sensors": sensors, "simulation": sim}),
+    }
+    if elastic_alone:
+        cases["cable elasticity"] = ("Table 2's cable model 2 (Eq. 54) with c_a = 3000 N s/m (§5.3)",
+                                     {"plant": {**rigid, "cables": "elastic"}, "sensors": sensors,
+                                      "simulation": base["simulation"]})
+    rows: dict[str, tuple[float, float] | None] = {}
+    sources = {k: v[0] for k, v in cases.items()}
+    for name, (_, tables) in cases.items():
+        data = {**base, **tables, "controller": {**base["controller"], **variant.get("controller", {})}}
+        data.pop("variants", None)
+        run = Scenario(data, sc.origin, sc.base_dir).run()[0]
+        rows[name] = None if run.result.stopped else estimation_and_tracking(run.result)
+    if all_together is None:
+        data = {**base, "variants": [variant]}
+        all_together = Scenario(data, sc.origin, sc.base_dir).run()[0]
+    rows["all together"] = None if all_together.result.stopped else estimation_and_tracking(all_together.result)
+    sources["all together"] = "the scenario's plant: the three effects at once (elastic cables at a 9.1e-6 s step)"
+    k = [v["label"] for v in sc.data["variants"]].index(SEC7_TEST)
+    paper = (sc.paper["estimation_deg"][k], sc.paper["tracking_deg"][k])
+    return {"rows": rows, "sources": sources, "paper": paper}
+
 __all__ = ["pulley_coupling", "PAPER_PULLEY_COUPLING", "tension_error_by_tension", "routing_study", "cable_count_study",
            "PAPER_TABLE1", "PAPER_TABLE2", "PAPER_TABLE3", "PAPER_FIG8", "IDENTIFICATION_SCENARIO", "CAMERA_NOISE_DEG",
            "CUTOFF_HZ", "plant_parameters", "identify_run", "recovery", "encoder_estimates", "estimation_and_tracking",
-           "table3_tests", "table3_identification_trajectory"]
+           "table3_tests", "table3_identification_trajectory", "SEC7_TEST", "sec7_effects"]

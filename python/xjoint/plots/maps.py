@@ -70,8 +70,16 @@ def _stability_map_figure(robot: Robot, maps: Mapping[str, StabilityMap], *,
     from matplotlib.colors import ListedColormap
     from scipy.interpolate import RegularGridInterpolator
 
-    fig, axes, new = panels_or_new(ax, 2 * len(maps), (5.0 * 2 * len(maps), 4.9),
-                                   "two per map: its joint-space and its task-space panel")
+    if ax is None:
+        # one row per map (joint space, task space), 10 in wide: shown at the report's 1100 px column
+        # (110 dpi) without shrinking, so that its 9-10 pt fonts print at their size
+        import matplotlib.pyplot as plt
+
+        fig, grid_axes = plt.subplots(len(maps), 2, figsize=(10.0, 4.5 * len(maps) + 0.5), squeeze=False)
+        axes, new = list(grid_axes.ravel()), True
+    else:
+        fig, axes, new = panels_or_new(ax, 2 * len(maps), (10.0, 4.9),
+                                       "two per map: its joint-space and its task-space panel")
     any_curve = False
     for col, (law, m) in enumerate(maps.items()):
         a1, a2 = (np.degrees(a) for a in m.axes)
@@ -111,10 +119,10 @@ def _stability_map_figure(robot: Robot, maps: Mapping[str, StabilityMap], *,
         ax2.grid(alpha=0.3)
         any_curve = any_curve or bool(segs)
     if new:
-        fig.tight_layout(rect=(0, 0.07, 1, 1))
+        fig.tight_layout(rect=(0, 0.5 / fig.get_figheight(), 1, 1))
         _map_key(fig, singular=any_curve)
     elif axes:
-        axes[0].legend(handles=_key_handles(any_curve), fontsize=8, loc="best")
+        axes[0].legend(handles=_key_handles(any_curve), fontsize=9, loc="best")
     return fig
 
 
@@ -180,13 +188,15 @@ def map_sections_figure(maps: Mapping[str, StabilityMap], *, singular: Mapping[s
     import matplotlib.pyplot as plt
 
     first = np.degrees(next(iter(maps.values())).axes[0])
-    fig, axes = plt.subplots(len(maps), len(first), figsize=(3.4 * len(first), 3.3 * len(maps) + 0.5), squeeze=False)
+    # one column per map, one row per section: about 8 in wide, shown unshrunk in the report (9 pt fonts)
+    fig, axes = plt.subplots(len(first), len(maps), figsize=(3.9 * len(maps) + 0.2, 3.2 * len(first) + 0.5),
+                             squeeze=False)
     any_curve = False
-    for row, (law, m) in enumerate(maps.items()):
+    for col_map, (law, m) in enumerate(maps.items()):
         sections, a2, a3 = (np.degrees(a) for a in m.axes)
         det = _singular(m, law, singular)
         for col, sec in enumerate(sections):
-            ax = axes[row, col]
+            ax = axes[col, col_map]
             _stable_mesh(ax, a2, a3, m.stable[col])
             if det is not None and np.nanmin(det[col]) < 0 < np.nanmax(det[col]):
                 ax.contour(a2, a3, det[col].T, levels=[0.0], colors="red", linewidths=1.1)
@@ -195,7 +205,7 @@ def map_sections_figure(maps: Mapping[str, StabilityMap], *, singular: Mapping[s
             ax.set_title(f"{law}, {labels[0]} = {sec:g} deg: {100 * share:.0f} % unstable", fontsize=9)
             ax.set_xlabel(f"{labels[1]} [deg]")
             ax.set_ylabel(f"{labels[2]} [deg]")
-    fig.tight_layout(rect=(0, 0.06, 1, 1))
+    fig.tight_layout(rect=(0, 0.5 / fig.get_figheight(), 1, 1))
     _map_key(fig, singular=any_curve)
     return fig
 

@@ -6,7 +6,7 @@ which the drawings and the players of :mod:`xjoint.view` share)."""
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -115,7 +115,9 @@ def _draw(ax: Axes, robot: Robot, alpha: np.ndarray, title: str | None, show_spr
     ax.grid(alpha=0.25)
     deg = ", ".join(f"{v:.1f}" for v in np.degrees(alpha))
     ax.set_title(title if title is not None else f"{robot.name}\nalpha = [{deg}] deg", fontsize=10)
-    ax.legend(fontsize=9, loc="best", frameon=False)
+    # the key under the drawing, never over it
+    n = len(ax.get_legend_handles_labels()[0])
+    ax.legend(fontsize=9, loc="upper center", bbox_to_anchor=(0.5, -0.13), ncol=min(n, 3), frameon=False)
 
 
 def robot_figure(robot: Robot, alpha: ArrayLike, *, title: str | None = None, show_springs: bool = True,
@@ -177,20 +179,28 @@ def configurations_figure(robot: Robot, configurations: Mapping[str, ArrayLike],
                 continue
             ax.plot(*e, "*", color="red" if j != k else "crimson", ms=9, mec="black", mew=0.5)
             ax.annotate(j, tuple(e), textcoords="offset points", xytext=(4, 3), fontsize=9, fontweight="bold")
-        if ax is axes[0][0]:
-            ax.legend(fontsize=9, loc="lower left", frameon=False)
-        elif any(n.startswith(k + ":") for n in others):
-            handles = [h for h in ax.get_legend_handles_labels()[0] if h.get_label().startswith("where")
-                       or h.get_label() in {n.split(":", 1)[1] for n in others}]
-            ax.legend(handles=handles, fontsize=9, loc="lower left", frameon=False)
-        else:
-            legend = ax.get_legend()
-            if legend is not None:
-                legend.remove()
     if title is not None:
         fig.suptitle(title, fontsize=11)
-    fig.tight_layout(rect=(0, 0, 1, 0.95))
+    _figure_legend(fig)
     return fig
+
+
+def _figure_legend(fig: Figure) -> None:
+    """One key for every panel of ``fig``, under the panels (not over a drawing): each label once,
+    the panels' own legends removed; lays the figure out again. Call it again after drawing more."""
+    handles: dict[str, Any] = {}
+    for ax in fig.axes:
+        for h, label in zip(*ax.get_legend_handles_labels()):
+            handles.setdefault(label, h)
+        if ax.get_legend() is not None:
+            ax.get_legend().remove()
+    for old in list(fig.legends):
+        old.remove()
+    rows = -(-len(handles) // 4)
+    bottom = (0.15 + 0.22 * rows) / fig.get_figheight()
+    fig.legend(list(handles.values()), list(handles), fontsize=9, loc="lower center", ncol=min(len(handles), 4),
+               frameon=False)
+    fig.tight_layout(rect=(0, bottom, 1, 0.95 if fig.get_suptitle() else 1))
 
 
 __all__ = ["robot_figure", "configurations_figure", "cable_paths"]

@@ -42,6 +42,7 @@ _EXAMPLE_DEG = {
     "2j2c": [30, 30],
     "3j3c-degenerate": [25, 25, -35],
     "3j3c-prototype": [20, 10, -30],
+    "3j3c-prototype-calibrated": [20, 10, -30],
     "6j4c": [15, 15, -20, -20, 25, 25],
     "6j4c-degenerate": [15, 15, -20, -20, 25, 25],
     "4j3c-force": [15, 15, 20, 20],
@@ -117,7 +118,7 @@ def _write(folder: str, *, quick: bool, full: bool, chosen: Sequence[str], all_s
     identified = False
     if "simulation" in chosen:
         runs_by_name: dict[str, list[Run]] = {}
-        body += sim_section(folder, runs_by_name=runs_by_name, findings=findings)
+        body += sim_section(folder, runs_by_name=runs_by_name, findings=findings, quick=quick)
         ident_runs = runs_by_name.get(IDENTIFICATION_SCENARIO, [])
         identified = bool(ident_runs) and ident_runs[0].result.stopped is None
         if identified:

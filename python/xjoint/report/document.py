@@ -261,6 +261,7 @@ STYLE = (
     ".reproduced{color:#106010}.differs{color:#a05000}.not-reproduced{color:#a00000}"
     ".consistency-check{color:#204080}.not-printed{color:#555}nav ul ul{font-size:0.92em}"
     "#summary ul.rules{margin:4px 0;font-size:0.92em}"
+    "div.stills{display:flex;flex-wrap:wrap;gap:8px}div.stills figure{margin:4px 0;width:340px}"
 )
 
 

@@ -15,10 +15,12 @@ import numpy as np
 from .. import view
 from ..papers import EXAMPLES, seed000, seed001, seed003
 from ..plots import configurations_figure, runs_figure
+from ..plots.robot import _figure_legend
 from ..scenario import Run, Scenario, load
 from ._output import LOG_STRIDE, has_pyarrow, save_figure, write_log
 from .document import Findings, Tolerance, fact, own, printed
 from .figures import friction_error_figure
+from .real_plant import real_plant_section
 
 
 def _summary(scenario: Scenario, run: Run) -> str:
@@ -151,9 +153,10 @@ _LOG_FORMAT = (f"every {LOG_STRIDE}th control period; " + ("Parquet, float32" if
                + "; the full log: <code>xjoint simulate examples/NAME.toml -o out/</code>")
 
 
-def _players(folder: str, name: str, runs: list[Run]) -> list[tuple[str, str]]:
+def _players(folder: str, name: str, runs: list[Run]) -> list[tuple[str, str, str, float, str]]:
     """One player per run (``anim-NAME-K.html``), as :func:`xjoint.view.write_run_players` writes
-    them but with :data:`PLAYER_FRAMES` frames; (file, label) each."""
+    them but with :data:`PLAYER_FRAMES` frames, and its still at the moment that matters
+    (``anim-NAME-K.png``, :func:`xjoint.view.write_still`); (file, label, still, its time, what) each."""
     out = []
     for k, run in enumerate(runs):
         wall = run.settings.get("wall")
@@ -165,7 +168,11 @@ def _players(folder: str, name: str, runs: list[Run]) -> list[tuple[str, str]]:
                           outputs="" if cobot else getattr(run.controller, "outputs", ""),
                           wall=None if wall is None else wall.position, hand=run.settings.get("hand"),
                           stops=getattr(run.settings.get("plant"), "joint_stops", None), max_frames=PLAYER_FRAMES)
-        out.append((file, run.label))
+        still = f"anim-{name}-{k}.png"
+        _, t, what = view.write_still(os.path.join(folder, still), run.robot, run.result,
+                                      title=run.label, outputs="" if cobot else getattr(run.controller, "outputs", ""),
+                                      wall=None if wall is None else wall.position, dpi=80)
+        out.append((file, run.label, still, t, what))
     return out
 
 
@@ -245,8 +252,7 @@ def _draw_stop(ax: Any, robot: Any, stop: Any, beyond_deg: float = 40.0) -> None
     ax.add_patch(Polygon(np.array(edge_c + edge_d[::-1]), closed=True, facecolor="0.7", edgecolor="0.2", hatch="xx",
                          lw=0.8, zorder=1.5, alpha=0.8, label=f"obstacle: joint {stop.joint + 1} stops at "
                          f"{np.degrees(limit):.0f} deg"))
-    # the legend below the drawing, not over it
-    ax.legend(fontsize=9, loc="upper center", bbox_to_anchor=(0.5, -0.2), frameon=False)
+
 
 
 def _extras(sc: Scenario, runs: list[Run], folder: str, findings: Findings, anchor: str) -> str:
@@ -333,7 +339,7 @@ def _extras(sc: Scenario, runs: list[Run], folder: str, findings: Findings, anch
         for ax in figure.axes:
             for st in stops:
                 _draw_stop(ax, conf["robot"], st)
-        figure.tight_layout()
+        _figure_legend(figure)  # the key under the panels, with the obstacle
         save_figure(figure, os.path.join(folder, fig), dpi=110)
         findings.add("seed 001", "Fig. 25", "3J3C prototype: the desired path 1 -> 5 into contact with an obstacle",
                      None, None, fact(), anchor=anchor, paper_text="not printed (drawn)",
@@ -373,11 +379,13 @@ def _extras(sc: Scenario, runs: list[Run], folder: str, findings: Findings, anch
 
 
 def sim_section(folder: str, examples: str = EXAMPLES, runs_by_name: dict[str, list[Run]] | None = None,
-                findings: Findings | None = None) -> str:
+                findings: Findings | None = None, quick: bool = False) -> str:
     """Runs every scenario of ``examples`` and writes its figure and CSV logs into ``folder``;
     ``runs_by_name`` (if given) receives the runs of each scenario, by its name; its rows of the
-    summary go to ``findings``."""
+    summary go to ``findings``. Then the experiments on the calibrated prototype and the
+    ablations of :mod:`.real_plant` (``quick``: fewer of their runs)."""
     findings = Findings() if findings is None else findings
+    runs_by_name = {} if runs_by_name is None else runs_by_name
     os.makedirs(folder, exist_ok=True)
     parts = ["<section id='simulation'><h2>Simulation</h2><p>Every scenario file of <code>examples/</code> "
              "(reproduce one with <code>xjoint simulate examples/NAME.toml -o out/</code>). Plant RK4 at "
@@ -387,8 +395,7 @@ def sim_section(folder: str, examples: str = EXAMPLES, runs_by_name: dict[str, l
         t0 = time.perf_counter()
         runs = sc.run()
         elapsed = time.perf_counter() - t0
-        if runs_by_name is not None:
-            runs_by_name[sc.name] = runs
+        runs_by_name[sc.name] = runs
         fig = save_figure(runs_figure(sc, runs), os.path.join(folder, f"sim-{sc.name}.png"), dpi=100)
         logs = [write_log(folder, f"sim-{sc.name}-{k}", run.result) for k, run in enumerate(runs)]
         simulated = sum(float(r.result.t[-1]) if len(r.result.t) else 0.0 for r in runs)
@@ -406,9 +413,12 @@ def sim_section(folder: str, examples: str = EXAMPLES, runs_by_name: dict[str, l
         extra += ("<p>Animations (the robot with its cables, springs, wall and force, beside the time plots; play/pause "
                   f"and a time slider; {PLAYER_FRAMES} frames of the robot; <code>xjoint view</code> writes the same for "
                   "any run, with more): "
-                  + ", ".join(f"<a href='{f}'>{html.escape(label)}</a>" for f, label in players) + ". Logs ("
+                  + ", ".join(f"<a href='{f}'>{html.escape(label)}</a>" for f, label, *_ in players) + ". Logs ("
                   + _LOG_FORMAT + "): " + ", ".join(f"<a href='{f}'>{html.escape(r.label)}</a>" for f, r in zip(logs, runs))
-                  + ".</p>")
+                  + ".</p><div class='stills'>"
+                  + "".join(f"<img src='{still}' alt='{html.escape(label, quote=True)}: the robot at "
+                            f"{html.escape(what, quote=True)}, t = {t:.2f} s (the still of its player, which opens "
+                            "there)'>" for _, label, still, t, what in players) + "</div>")
         if sc.name == "seed000-fig11-phfmc-wall" and runs:
             wall = runs[0].settings.get("wall")
             gif = f"anim-{sc.name}-0.gif"
@@ -423,5 +433,7 @@ def sim_section(folder: str, examples: str = EXAMPLES, runs_by_name: dict[str, l
                      f"alt='{html.escape(sc.name + ': ' + sc.description, quote=True)}'>" + extra)
     parts.append(_table3())
     parts.append(_table3_identification_trajectory(examples, findings))
+    if examples == EXAMPLES:
+        parts.append(real_plant_section(findings, runs_by_name, quick=quick))
     parts.append("</section>")
     return "".join(parts)

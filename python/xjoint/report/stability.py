@@ -151,13 +151,17 @@ def maps_section(folder: str, points: int = 181, points_6j4c: int = 121, quick: 
     html_parts = []
     shares: dict[str, dict[str, float]] = {}
     for name, figs, label in (("3j3c-degenerate", "Figs. 9 and 14", "degenerate: no gravity, r = 0"),
-                              ("3j3c-prototype", "Figs. 18 and 19", "prototype: gravity, Table I springs and pulleys")):
+                              ("3j3c-prototype", "Figs. 18 and 19", "prototype: gravity, Table I springs and pulleys"),
+                              (seed001.CALIBRATED_PRESET, "Figs. 18 and 19", "prototype, calibrated: the base lean and "
+                               "the springs' free length fitted to the paper's rest pose (statics section)")):
+        prototype = name.startswith("3j3c-prototype")
+        who = "3J3C prototype" + (", calibrated" if name == seed001.CALIBRATED_PRESET else "")
         robot = Robot.preset(name)
         maps, seconds = seed001.maps_3j3c(name, points)
         shares[name] = {law: m.unstable_share for law, m in maps.items()}
         stars: list[MapStar] | None = None
-        if name == "3j3c-prototype":
-            conf = seed001.prototype_configurations()
+        if prototype:
+            conf = seed001.prototype_configurations(preset=name)
             stars = [_star(k, c["reduced_deg"], "red") for k, c in conf["configurations"].items() if k != "5"]
             stars.append(_star("rest", conf["rest_reduced_deg"], "black"))
             stars.append(_star("rest, seed 001", seed001.REST_3J3C_PAPER_DEG[[0, 2]], "white"))
@@ -173,7 +177,7 @@ def maps_section(folder: str, points: int = 181, points_6j4c: int = 121, quick: 
         if counts["no equilibrium"]:
             why += " (no taut equilibrium within the joint limits)"
         stated = ""
-        if name == "3j3c-prototype":
+        if prototype:
             b = seed001.prototype_ctc_boundary(maps["CTC"])
             (a1, a3), (n1, n3) = seed001.PROTOTYPE_CTC_UNSTABLE_DEG, b["nearest_unstable_deg"]
             stated = (f" Seed 001 §5.2 reports the CTC becoming unstable at (alpha_1, alpha_3) = ({a1}, {a3}) deg on "
@@ -181,9 +185,12 @@ def maps_section(folder: str, points: int = 181, points_6j4c: int = 121, quick: 
                       "zone' of its map (it blames dynamic effects and friction, and alpha_2 = 19.4 deg measured "
                       f"against 26.7 deg from the statics); our CTC map gives {b['max_real']:.2f} 1/s there ("
                       + ("stable, as the paper's" if b["max_real"] < -1e-9 else "unstable, unlike the paper's")
-                      + f"), its nearest unstable point being ({n1:.0f}, {n3:.0f}) deg. Our preset's statics differ "
-                      "from the paper's rest pose (see the statics section).")
-        if name == "3j3c-prototype":
+                      + f"), its nearest unstable point being ({n1:.0f}, {n3:.0f}) deg. "
+                      + ("Our preset's statics differ from the paper's rest pose (see the statics section)."
+                         if name == "3j3c-prototype" else "This robot's rest pose is the paper's (the fit).")
+                      + f" At the rest pose (black star) det(J_c) = {conf['rest_det_jc']:+.2e} m^2 (on the "
+                      "singularity curve: " + ("yes" if conf["rest_on_singularity"] else "no") + ").")
+        if prototype:
             def at(m: Any, deg: tuple[float, float]) -> str:
                 i = int(np.argmin(np.abs(np.degrees(m.axes[0]) - deg[0])))
                 j = int(np.argmin(np.abs(np.degrees(m.axes[1]) - deg[1])))
@@ -195,25 +202,37 @@ def maps_section(folder: str, points: int = 181, points_6j4c: int = 121, quick: 
             ours_stars = "; ".join(f"{k}: CTC {c}, PCTC {p}" for k, (c, p) in looked.items())
             meets = all(p == "stable" for _, p in looked.values()) and looked["1"][0] == looked["2"][0] == "stable" \
                 and looked["3"][0] == looked["4"][0] == "unstable"
-            findings.add("seed 001", "Figs. 17-19", "3J3C prototype: the numbered configurations (stars) on the maps",
+            chosen_here = name == "3j3c-prototype"
+            findings.add("seed 001", "Figs. 17-19", f"{who}: the numbered configurations (stars) on the maps",
                          True, meets, own(0.0, "Fig. 17 gives no numbers: our configurations were chosen on this map "
-                                          "to meet the stated facts (scenario file)"), anchor=f"maps-{name}",
+                                          "to meet the stated facts (scenario file)") if chosen_here else
+                         fact("the scenario's end-effector points, chosen on the stated preset's map, on this robot"),
+                         anchor=f"maps-{name}",
                          paper_text="1, 2 stable under both laws; 3, 4 unstable under CTC; all stable under PCTC",
-                         ours_text=ours_stars, note="agreement by construction, not a result")
-            findings.add("seed 001", "§5.2", f"3J3C prototype: the point ({a1}, {a3}) deg where the CTC became unstable on "
+                         ours_text=ours_stars, note="agreement by construction, not a result" if chosen_here else
+                         "the same end-effector points as on the stated preset; configuration 1 from the same reduced "
+                         "angles (35, -30) deg",
+                         explained=None if meets or chosen_here else "configurations 1-4 were chosen on the stated "
+                         "preset's map (Fig. 17 gives no numbers)")
+            findings.add("seed 001", "§5.2", f"{who}: the point ({a1}, {a3}) deg where the CTC became unstable on "
                          "the way 1 -> 3 lies in the stable zone of the CTC map", True, bool(b["max_real"] < -1e-9),
                          fact(), anchor=f"maps-{name}",
                          paper_text="yes: 'not yet within the unstable zone on the graph' (dynamic effects and friction)",
                          ours_text=f"yes: {b['max_real']:.2f} 1/s there; nearest unstable point ({n1:.0f}, {n3:.0f}) deg, "
                          f"{np.hypot(n1 - a1, n3 - a3):.0f} deg away" if b["max_real"] < -1e-9 else
                          f"no: {b['max_real']:.2f} 1/s there",
-                         note="our map of our preset, whose statics differ from the paper's (its rest pose, §5.1)")
+                         explained=None if b["max_real"] < -1e-9 else "the paper blames dynamic effects and friction "
+                         "for its own CTC going unstable here, and measures alpha_2 = 19.4 deg where its statics give "
+                         "26.7 deg",
+                         note="our map of our preset, whose statics differ from the paper's (its rest pose, §5.1)"
+                         if name == "3j3c-prototype" else "our map of the calibrated preset, whose rest pose is the "
+                         "paper's")
         coarse_points = (points + 1) // 2
         coarse_maps, _ = seed001.maps_3j3c(name, coarse_points)  # the grid's effect on the shares
         for law in ("CTC", "PCTC"):
             printed_share = seed001.PAPER_SHARES["3J3C"][law] if name == "3j3c-degenerate" else None
             grid_change = 100 * abs(shares[name][law] - coarse_maps[law].unstable_share)
-            findings.add("seed 001", figs, f"{robot.name}: unstable share of the feasible map under {law} [%]",
+            findings.add("seed 001", figs, f"{name}: unstable share of the feasible map under {law} [%]",
                          printed_share, 100 * shares[name][law],
                          printed(1, "printed to 0.1 %") + grid(grid_change, f"the share's change from the "
                                                                f"{coarse_points}^2 to the {points}^2 grid"),
@@ -274,7 +293,8 @@ def maps_section(folder: str, points: int = 181, points_6j4c: int = 121, quick: 
     paper_shares = seed001.PAPER_SHARES
     rows = "".join(
         f"<tr><td>{law}</td><td>{paper_shares['3J3C'][law]:.1f} %</td><td>{100 * shares['3j3c-degenerate'][law]:.1f} %</td>"
-        f"<td>not printed</td><td>{100 * shares['3j3c-prototype'][law]:.1f} %</td><td>{paper_shares['6J4C'][law]:.1f} %</td>"
+        f"<td>not printed</td><td>{100 * shares['3j3c-prototype'][law]:.1f} %</td>"
+        f"<td>{100 * shares[seed001.CALIBRATED_PRESET][law]:.1f} %</td><td>{paper_shares['6J4C'][law]:.1f} %</td>"
         f"<td>{100 * cube_maps[law].unstable_share:.1f} %</td></tr>" for law in ("CTC", "PCTC"))
     return (
         "<h3>Stability maps (seed 001 Figs. 9, 14, 18, 19, 10, 15)</h3>"
@@ -287,7 +307,7 @@ def maps_section(folder: str, points: int = 181, points_6j4c: int = 121, quick: 
         "(checked against the differenced controller code in the tests). Unstable share of the feasible "
         "points, the paper's (§4.3.2-4.3.3; the prototype's maps, Figs. 18-19, have no printed share) beside ours:</p>"
         "<table><tr><th>law</th><th>seed 001, 3J3C</th><th>xjoint, 3J3C degenerate</th><th>seed 001, prototype</th>"
-        "<th>xjoint, 3J3C prototype"
+        "<th>xjoint, 3J3C prototype</th><th>xjoint, 3J3C prototype calibrated"
         f"</th><th>seed 001, 6J4C</th><th>xjoint, 6J4C ({len(cube)}^3 grid)</th></tr>{rows}</table>"
         + "".join(html_parts)
         + "<h4>Sensitivity to the unstated gains (3J3C degenerate, "
