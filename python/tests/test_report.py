@@ -396,7 +396,11 @@ def test_maps_and_robot_drawings_read_at_printed_size_with_keys_off_the_drawings
         sizes = printed_font_sizes(fig, dpi)
         assert sizes and min(sizes) >= 9.0, min(sizes)
         plt.close(fig)
-    renderer_of = (lambda f: (f.canvas.draw(), f.canvas.get_renderer())[1])
+
+    def renderer_of(f):
+        f.canvas.draw()
+        return f.canvas.get_renderer()
+
     drawing = plots.robot_figure(xjoint.Robot.preset("3j3c-prototype"), [0.3, 0.2, -0.5])
     renderer = renderer_of(drawing)
     ax = drawing.axes[0]

@@ -175,7 +175,8 @@ _SCRIPT = r"""
       c.lineTo(x1 - 16 * Math.cos(a - 0.45), y1 - 16 * Math.sin(a - 0.45));
       c.lineTo(x1 - 16 * Math.cos(a + 0.45), y1 - 16 * Math.sin(a + 0.45)); c.closePath(); c.stroke(); c.fill();
       c.font = 'bold 15px sans-serif'; c.lineWidth = 4; c.strokeStyle = '#ffffff';
-      c.strokeText(fn.toFixed(1) + ' N', x1 + 8, y1 + 5); c.fillStyle = '#d62728'; c.fillText(fn.toFixed(1) + ' N', x1 + 8, y1 + 5);
+      c.strokeText(fn.toFixed(1) + ' N', x1 + 8, y1 + 5);
+      c.fillStyle = '#d62728'; c.fillText(fn.toFixed(1) + ' N', x1 + 8, y1 + 5);
     }
     f.held.forEach((p) => { c.fillStyle = '#ff7f0e'; c.fillRect(X(p[0]) - 7, Y(p[1]) - 7, 14, 14);
       c.fillText('obstacle', X(p[0]) + 10, Y(p[1]) + 4); });

@@ -192,8 +192,9 @@ def _figure_legend(fig: Figure) -> None:
     for ax in fig.axes:
         for h, label in zip(*ax.get_legend_handles_labels()):
             handles.setdefault(label, h)
-        if ax.get_legend() is not None:
-            ax.get_legend().remove()
+        legend = ax.get_legend()
+        if legend is not None:
+            legend.remove()
     for old in list(fig.legends):
         old.remove()
     rows = -(-len(handles) // 4)

@@ -7,7 +7,6 @@ all together, beside the papers' measured errors. Computed by :mod:`xjoint.paper
 from __future__ import annotations
 
 import html
-from typing import Any
 
 import numpy as np
 

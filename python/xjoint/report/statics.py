@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import html
 import os
+from typing import Any
 
 import numpy as np
 
@@ -21,15 +22,15 @@ def _fmt(v: np.ndarray, digits: int = 2) -> str:
     return "[" + ", ".join(f"{x:.{digits}f}" for x in np.atleast_1d(v)) + "]"
 
 
-def _calibration_html(study: dict) -> str:
+def _calibration_html(study: dict[str, Any]) -> str:
     """The calibrated prototype: the data, the two fitted parameters with their standard deviations and
     correlation, the residual, and where the values are kept."""
     fit = study["fit"]
     stated = {"base_angle": "0 deg (base bar horizontal, assumed)", "free_length": "46 mm (Table I)"}
-    shown = {"base_angle": (np.degrees, "deg", 3), "free_length": (lambda v: 1000 * v, "mm", 2)}
+    scale = {"base_angle": (180.0 / np.pi, "deg", 3), "free_length": (1000.0, "mm", 2)}
     rows = "".join(
-        f"<tr><td>{k}</td><td>{stated[k]}</td><td>{shown[k][0](v):.{shown[k][2]}f} {shown[k][1]}</td>"
-        f"<td>{shown[k][0](sd):.{shown[k][2] + 1}f} {shown[k][1]}</td></tr>"
+        f"<tr><td>{k}</td><td>{stated[k]}</td><td>{scale[k][0] * v:.{scale[k][2]}f} {scale[k][1]}</td>"
+        f"<td>{scale[k][0] * sd:.{scale[k][2] + 1}f} {scale[k][1]}</td></tr>"
         for k, v, sd in zip(fit.names, fit.values, fit.sigma))
     res = np.degrees(fit.residual)
     spare = ("" if fit.residual_noise is None else
