@@ -14,7 +14,7 @@ INSTALLED := $(VENV)/.wheel-installed
 
 SYSTEM_PACKAGES := tools/system-packages.sh
 
-.PHONY: lock lock-check help demo test check test-rust test-python test-c test-wheel lint bench bench-c build dev wheel install docs clean vendor bench-mujoco
+.PHONY: lock lock-check help demo test check test-rust test-python test-c test-wheel lint bench bench-c build dev wheel install docs clean vendor
 
 help:  ## list the targets
 	@grep -E '^[a-z-]+:.*## ' Makefile | sed 's/:.*## /\t/'
@@ -218,6 +218,7 @@ clean:  ## remove everything make wrote (.venv, target/, dist/, report/)
 	rm -rf $(VENV) target report dist
 
 # Performance against the engine users would pick instead, and the instruction-count guard.
+.PHONY: bench-mujoco
 bench-mujoco: install $(RUST_STAMP)  ## xjoint's plant (C ABI) against MuJoCo's mj_step on the to_mjcf export: steps/s and accuracy per planar preset
 	cargo build --release --locked -p xjoint-c
 	$(PY) benchmarks/bench_mujoco.py --lib target/release/libxjoint_c.so --markdown
