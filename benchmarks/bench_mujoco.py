@@ -1,7 +1,8 @@
 """xjoint's plant against MuJoCo on the same robots, in the same run: speed and accuracy.
 
-Every planar preset, made frictionless (f_v = 0, no dry friction), is released at rest from the
-pose alpha_i = 0.4 sin(1.3 i) with zero tensions (a passive swing under gravity and the springs)
+Every planar preset, made frictionless (f_v = 0, no dry friction), is released at rest from its
+rest pose offset by 0.3 sin(1.3 i + 0.5) rad on joint i, with zero tensions (a passive swing under
+gravity and the springs)
 and integrated for ``--duration`` seconds (10 s) at the same time step ``--dt`` (0.2 ms):
 
 - xjoint: the core's rigid plant through the C ABI (``libxjoint_c.so``, ``xj_plant_step(h, k)``:
@@ -12,7 +13,8 @@ and integrated for ``--duration`` seconds (10 s) at the same time step ``--dt`` 
 
 Both are stepped in chunks of 0.1 s; only the stepping calls are timed, the samples between the
 chunks are not. The engines alternate chunk by chunk, so that a change of the machine's load hits
-both. Accuracy, over the run, each engine's state read back as joint angles:
+both, and the rate is that of the median chunk (robust to the moments another process takes the
+core). Accuracy, over the run, each engine's state read back as joint angles:
 
 - ``loop``: the largest violation of the closed chains [m]: MuJoCo's equality residuals
   (``efc_pos`` of its connect constraints); xjoint integrates the joint angles themselves
@@ -52,6 +54,7 @@ PLANAR = ["2j2c", "3j3c-degenerate", "3j3c-prototype", "3x-fully-actuated", "4j3
 P = C.POINTER(C.c_double)
 S = C.c_size_t
 CHUNK = 0.1  # [s] stepped per call, between two samples
+AMPLITUDE = 0.3  # [rad] of the start's offset from the rest pose
 
 
 class PlantOptions(C.Structure):
@@ -80,7 +83,7 @@ def check(lib: C.CDLL, status: int, what: str) -> None:
         raise RuntimeError(f"{what}: status {status}: {buf.value.decode()}")
 
 
-def ptr(a: np.ndarray) -> "C._Pointer[C.c_double]":
+def ptr(a: np.ndarray) -> C._Pointer[C.c_double]:
     return a.ctypes.data_as(P)
 
 
@@ -89,7 +92,7 @@ class Run:
     """One engine on one robot: its stepping time and its samples."""
 
     engine: str
-    seconds: float = 0.0
+    chunks: list[float] = field(default_factory=list)  # [s] per chunk of steps
     steps: int = 0
     alpha: list[np.ndarray] = field(default_factory=list)
     alpha_dot: list[np.ndarray] = field(default_factory=list)
@@ -186,7 +189,8 @@ def reference(lib: C.CDLL, robot: xjoint.Robot, alpha0: np.ndarray, dt: float, c
 def bench_robot(lib: C.CDLL, name: str, duration: float, dt: float) -> tuple[xjoint.Robot, list[Run]]:
     robot = xjoint.Robot.preset(name).replace(f_v=0.0, f_s=None)
     n = robot.n_joints
-    alpha0 = np.array([0.4 * math.sin(1.3 * i) for i in range(n)])
+    # a swing about the rest pose (the stable equilibrium of the springs and gravity)
+    alpha0 = robot.rest_pose() + np.array([AMPLITUDE * math.sin(1.3 * i + 0.5) for i in range(n)])
     k = round(CHUNK / dt)
     chunks = round(duration / CHUNK)
     engines: list[tuple[Run, XjointEngine | MujocoEngine]] = [
@@ -210,7 +214,7 @@ def bench_robot(lib: C.CDLL, name: str, duration: float, dt: float) -> tuple[xjo
                 print(f"  {name} {run.engine}: stopped: {e}", file=sys.stderr)
                 failed.add(run.engine)
                 continue
-            run.seconds += time.perf_counter() - t0
+            run.chunks.append(time.perf_counter() - t0)
             run.steps += k
             eng.sample(run)
     for _, eng in engines:
@@ -243,7 +247,9 @@ def main() -> None:
     for name in args.presets.split(","):
         robot, runs = bench_robot(lib, name, args.duration, args.dt)
         for run in runs:
-            rate = run.steps / run.seconds if run.seconds > 0 else float("nan")
+            # the median chunk: robust to the moments another process takes the core
+            k = run.steps / max(len(run.chunks), 1)
+            rate = k / float(np.median(run.chunks)) if run.chunks else float("nan")
             drift = energy_drift(robot, run) if run.steps else float("nan")
             own = own_drift(robot, run) if run.engine.startswith("MuJoCo") and run.steps else float("nan")
             rows.append((name, run.engine, rate, 1e6 / rate if rate == rate else float("nan"), run.loop, drift, own,
