@@ -41,11 +41,15 @@ pub struct WorkspaceOptions {
     pub max_iterations: usize,
     /// Set from another thread to stop the map between rows (the result is then `Error::Interrupted`).
     pub interrupt: Option<crate::Interrupt>,
+    /// Adaptive refinement ([`crate::analysis::refine`]): `Some(step)` evaluates a coarse
+    /// grid of every `step`-th point (step >= 2) and refines only the cells whose points
+    /// disagree (feasible or not); `None`: every grid point.
+    pub refine: Option<usize>,
 }
 
 impl Default for WorkspaceOptions {
     fn default() -> Self {
-        WorkspaceOptions { f_min: 10.0, f_max: 100.0, forces: Vec::new(), threads: 0, max_iterations: 30, interrupt: None }
+        WorkspaceOptions { f_min: 10.0, f_max: 100.0, forces: Vec::new(), threads: 0, max_iterations: 30, interrupt: None, refine: None }
     }
 }
 
@@ -79,6 +83,11 @@ pub struct WorkspaceMap {
     pub alpha: Vec<f64>,
     /// End-effector pose [x, y, gamma] at each point (NaN where no equilibrium).
     pub ee: Vec<f64>,
+    /// True at the points evaluated; false at those an adaptive map
+    /// ([`WorkspaceOptions::refine`]) filled from the agreeing corners of their cell
+    /// (`feasible` theirs; margin, peak tension, stiffness and angles interpolated, the pose
+    /// at those angles).
+    pub evaluated: Vec<bool>,
 }
 
 impl WorkspaceMap {
@@ -240,7 +249,125 @@ where
     Ok(rows.into_iter().flat_map(|(_, r)| r).collect())
 }
 
-fn assemble(shape: Vec<usize>, n: usize, points: Vec<PointResult>, robot: &Robot) -> WorkspaceMap {
+/// Every point of the grid ([`run_rows`]) or, with `refine`, those of the adaptive
+/// refinement ([`run_refined`]); the points and which were evaluated.
+#[allow(clippy::too_many_arguments)]
+fn run_grid<S, F>(
+    axes: &[Vec<f64>],
+    shape: &[usize],
+    threads: usize,
+    interrupt: &Option<crate::Interrupt>,
+    refine: Option<usize>,
+    n: usize,
+    make: impl FnMut() -> Result<S>,
+    point: F,
+) -> Result<(Vec<PointResult>, Vec<bool>)>
+where
+    S: Send,
+    F: Fn(&mut S, usize, &mut Option<Vec<f64>>) -> PointResult + Sync,
+{
+    match refine {
+        None => Ok((run_rows(shape, threads, interrupt, make, point)?, vec![true; shape.iter().product()])),
+        Some(step) => run_refined(axes, shape, threads, interrupt, step, n, make, point),
+    }
+}
+
+/// The adaptive map: each round's points in parallel, each solved without a warm start (its
+/// result does not depend on the order), the others filled from their agreeing cell.
+#[allow(clippy::too_many_arguments)]
+fn run_refined<S, F>(
+    axes: &[Vec<f64>],
+    shape: &[usize],
+    threads: usize,
+    interrupt: &Option<crate::Interrupt>,
+    step: usize,
+    n: usize,
+    mut make: impl FnMut() -> Result<S>,
+    point: F,
+) -> Result<(Vec<PointResult>, Vec<bool>)>
+where
+    S: Send,
+    F: Fn(&mut S, usize, &mut Option<Vec<f64>>) -> PointResult + Sync,
+{
+    const CHUNK: usize = 4;
+    crate::analysis::refine::check_step(step)?;
+    let total: usize = shape.iter().product();
+    let threads = match threads {
+        0 => std::thread::available_parallelism().map_or(1, |c| c.get()),
+        t => t,
+    }
+    .max(1);
+    let mut states: Vec<S> = (0..threads).map(|_| make()).collect::<Result<_>>()?;
+    if let Some(i) = interrupt {
+        i.begin(total as u64);
+    }
+    let mut points: Vec<Option<PointResult>> = (0..total).map(|_| None).collect();
+    let refinement = crate::analysis::refine::refine(shape, step, |batch| {
+        let next = AtomicUsize::new(0);
+        let parts: Vec<Vec<(usize, PointResult)>> = std::thread::scope(|scope| {
+            let workers: Vec<_> = states
+                .iter_mut()
+                .map(|state| {
+                    let (next, point) = (&next, &point);
+                    scope.spawn(move || {
+                        let mut mine = Vec::new();
+                        loop {
+                            let start = next.fetch_add(CHUNK, Ordering::Relaxed);
+                            if start >= batch.len() || crate::interrupt::requested(interrupt) {
+                                return mine;
+                            }
+                            for &p in &batch[start..(start + CHUNK).min(batch.len())] {
+                                mine.push((p, point(state, p, &mut None)));
+                                if let Some(i) = interrupt {
+                                    i.advance(1);
+                                }
+                            }
+                        }
+                    })
+                })
+                .collect();
+            workers.into_iter().map(|w| w.join().expect("a workspace worker panicked")).collect()
+        });
+        if crate::interrupt::requested(interrupt) {
+            return Err(Error::Interrupted { what: "workspace map".into() });
+        }
+        let mut classes = Vec::with_capacity(batch.len());
+        for (p, r) in parts.into_iter().flatten() {
+            points[p] = Some(r);
+        }
+        for &p in batch {
+            classes.push(points[p].as_ref().ok_or_else(|| Error::numerical("workspace map", "a point was not solved (a bug)"))?.0.feasible);
+        }
+        Ok(classes)
+    })?;
+    // the filled points: feasibility from their cell, the values interpolated from its corners
+    let column = |f: &dyn Fn(&PointResult) -> f64| -> Vec<f64> { points.iter().map(|p| p.as_ref().map_or(f64::NAN, f)).collect() };
+    let (mut margin, mut peak, mut stiffness) = (column(&|p| p.0.margin), column(&|p| p.0.max_tension), column(&|p| p.0.stiffness));
+    let mut alpha: Vec<f64> = points.iter().flat_map(|p| p.as_ref().map_or(vec![f64::NAN; n], |p| p.1.clone())).collect();
+    refinement.fill(axes, &mut margin);
+    refinement.fill(axes, &mut peak);
+    refinement.fill(axes, &mut stiffness);
+    refinement.fill_rows(axes, &mut alpha, n);
+    let mut out = Vec::with_capacity(total);
+    let mut filled = 0u64;
+    for p in 0..total {
+        let feasible = match &points[p] {
+            Some(r) => r.0.feasible,
+            None => {
+                filled += 1;
+                points[refinement.class_source(p)].as_ref().is_some_and(|r| r.0.feasible)
+            }
+        };
+        let result = Point { feasible, margin: margin[p], max_tension: peak[p], stiffness: stiffness[p] };
+        out.push((result, alpha[p * n..(p + 1) * n].to_vec()));
+    }
+    if let Some(i) = interrupt {
+        i.advance(filled);
+    }
+    Ok((out, refinement.evaluated))
+}
+
+fn assemble(shape: Vec<usize>, n: usize, (points, evaluated): (Vec<PointResult>, Vec<bool>), robot: &Robot) -> WorkspaceMap {
     let len = points.len();
     let mut map = WorkspaceMap {
         shape,
@@ -250,6 +377,7 @@ fn assemble(shape: Vec<usize>, n: usize, points: Vec<PointResult>, robot: &Robot
         stiffness: Vec::with_capacity(len),
         alpha: Vec::with_capacity(len * n),
         ee: Vec::with_capacity(len * 3),
+        evaluated,
     };
     for (p, alpha) in points {
         map.feasible.push(p.feasible);
@@ -384,10 +512,13 @@ pub fn wrench_feasible_map(robot: &Robot, axes: &[Vec<f64>], options: &Workspace
     let shape = check_axes(axes, n, "one per joint")?;
     let forces = check_options(options)?;
     let (f_min, f_max) = (options.f_min, options.f_max);
-    let points = run_rows(
+    let points = run_grid(
+        axes,
         &shape,
         options.threads,
         &options.interrupt,
+        options.refine,
+        n,
         || {
             let margin = TensionLp::new(n, nc, (1.0, 1.0), (f_min, f_max), true)?;
             let peak = TensionLp::new(n, nc, (0.0, -1.0), (f_min, 0.0), false)?;
@@ -438,10 +569,13 @@ pub fn tension_feasible_map(robot: &Robot, axes: &[Vec<f64>], options: &Workspac
         forces.insert(0, [0.0; 3]);
     }
     let (f_min, f_max) = (options.f_min, options.f_max);
-    let points = run_rows(
+    let points = run_grid(
+        axes,
         &shape,
         options.threads,
         &options.interrupt,
+        options.refine,
+        n,
         || Ok(vec![0.0; groups]),
         |reduced, flat, warm| {
             grid_point(axes, &shape, flat, reduced);

@@ -44,6 +44,10 @@ pub struct MapOptions {
     /// f_min): warm-started solves converge in a few; where no taut
     /// equilibrium exists, a low cap keeps the map fast.
     pub max_iterations: usize,
+    /// Adaptive refinement ([`crate::analysis::refine`]): `Some(step)` evaluates a coarse
+    /// grid of every `step`-th point (step >= 2) and refines only the cells whose points
+    /// disagree (status, stable or not); `None`: every grid point.
+    pub refine: Option<usize>,
 }
 
 impl Default for MapOptions {
@@ -57,6 +61,7 @@ impl Default for MapOptions {
             closed_form: true,
             interrupt: None,
             max_iterations: 15,
+            refine: None,
         }
     }
 }
@@ -123,6 +128,10 @@ pub struct StabilityMap {
     pub alpha: Vec<f64>,
     /// Why each point is or is not feasible (`feasible` is `status == Ok`).
     pub status: Vec<PointStatus>,
+    /// True at the points evaluated; false at those an adaptive map
+    /// ([`MapOptions::refine`]) filled from the agreeing corners of their cell
+    /// (their status; `max_real`, `det_jc` and `alpha` interpolated).
+    pub evaluated: Vec<bool>,
 }
 
 impl StabilityMap {
@@ -174,6 +183,51 @@ struct PointSolver<'a> {
     shifts: Vec<(f64, f64)>,
     /// the first joint of each metamodule
     first_joints: Vec<usize>,
+}
+
+impl<'a> PointSolver<'a> {
+    /// A solver of one worker: its own copy of the controller, data and buffers.
+    fn new(robot: &'a Robot, ctrl: &dyn Controller, outputs: Outputs, options: &'a MapOptions) -> Self {
+        let meta = robot.metamodules();
+        let n = robot.n_joints();
+        let linearizer = match ctrl.task_law() {
+            Some((law, own, gains)) if options.closed_form && options.structural_zeros == 0 => {
+                crate::analysis::task_law::TaskLawLinearizer::new(robot, law, own, gains).ok()
+            }
+            _ => None,
+        };
+        let m = outputs.len();
+        PointSolver {
+            robot,
+            ctrl: ctrl.boxed_clone(),
+            outputs,
+            t: meta.t.clone(),
+            options,
+            data: robot.create_data(),
+            eq: crate::model::statics::EquilibriumSolver::new(robot),
+            eq_options: EquilibriumOptions {
+                f_min: options.f_min,
+                max_iterations: options.max_iterations,
+                start_alpha: Some(vec![0.0; n]),
+                ..Default::default()
+            },
+            targets: vec![Target::Joint(0, 0.0); meta.groups.len()],
+            start: vec![0.0; n],
+            warm: false,
+            warm_cable: 0,
+            warm_reduced: vec![0.0; meta.groups.len()],
+            re: vec![0.0; 2 * n + m + ctrl.n_state()],
+            im: vec![0.0; 2 * n + m + ctrl.n_state()],
+            linearizer,
+            jq: nalgebra::DMatrix::zeros(m, n),
+            jc: nalgebra::DMatrix::zeros(m, meta.t.ncols()),
+            scratch: nalgebra::DMatrix::zeros(m, n),
+            q: vec![0.0; m],
+            zeros: vec![0.0; (2 * n + m).max(ctrl.n_state())],
+            first_joints: meta.groups.iter().map(|g| g[0]).collect(),
+            shifts: ctrl.task_law().map(|(_, _, gains)| crate::analysis::poles::designed_shifts(gains)).unwrap_or_default(),
+        }
+    }
 }
 
 impl PointSolver<'_> {
@@ -333,6 +387,9 @@ pub fn reduced_angle_map(
         }
     }
     let shape: Vec<usize> = axes.iter().map(Vec::len).collect();
+    if let Some(step) = options.refine {
+        return refined_map(robot, ctrl, outputs, axes, options, step, shape);
+    }
     let total: usize = shape.iter().product();
     let row_len = *shape.last().unwrap_or(&1);
     let n_rows = total / row_len;
@@ -353,43 +410,7 @@ pub fn reduced_angle_map(
     let mut rows: Vec<Row> = std::thread::scope(|scope| {
         let workers: Vec<_> = (0..threads)
             .map(|_| {
-                let linearizer = match ctrl.task_law() {
-                    Some((law, own, gains)) if options.closed_form && options.structural_zeros == 0 => {
-                        crate::analysis::task_law::TaskLawLinearizer::new(robot, law, own, gains).ok()
-                    }
-                    _ => None,
-                };
-                let m = outputs.len();
-                let mut solver = PointSolver {
-                    robot,
-                    ctrl: ctrl.boxed_clone(),
-                    outputs,
-                    t: meta.t.clone(),
-                    options,
-                    data: robot.create_data(),
-                    eq: crate::model::statics::EquilibriumSolver::new(robot),
-                    eq_options: EquilibriumOptions {
-                        f_min: options.f_min,
-                        max_iterations: options.max_iterations,
-                        start_alpha: Some(vec![0.0; n]),
-                        ..Default::default()
-                    },
-                    targets: vec![Target::Joint(0, 0.0); meta.groups.len()],
-                    start: vec![0.0; n],
-                    warm: false,
-                    warm_cable: 0,
-                    warm_reduced: vec![0.0; meta.groups.len()],
-                    re: vec![0.0; 2 * n + m + ctrl.n_state()],
-                    im: vec![0.0; 2 * n + m + ctrl.n_state()],
-                    linearizer,
-                    jq: nalgebra::DMatrix::zeros(m, n),
-                    jc: nalgebra::DMatrix::zeros(m, meta.t.ncols()),
-                    scratch: nalgebra::DMatrix::zeros(m, n),
-                    q: vec![0.0; m],
-                    zeros: vec![0.0; (2 * n + m).max(ctrl.n_state())],
-                    first_joints: meta.groups.iter().map(|g| g[0]).collect(),
-                    shifts: ctrl.task_law().map(|(_, _, gains)| crate::analysis::poles::designed_shifts(gains)).unwrap_or_default(),
-                };
+                let mut solver = PointSolver::new(robot, ctrl, outputs, options);
                 let (done, next_row, shape) = (&done, &next_row, &shape);
                 scope.spawn(move || {
                     let mut mine = Vec::new();
@@ -453,6 +474,7 @@ pub fn reduced_angle_map(
         det_jc: Vec::with_capacity(total),
         alpha: Vec::with_capacity(total * n),
         status: Vec::with_capacity(total),
+        evaluated: vec![true; total],
     };
     for (_, results) in rows {
         map.feasible.extend(results.status.iter().map(|s| *s == PointStatus::Ok));
@@ -462,6 +484,128 @@ pub fn reduced_angle_map(
         map.alpha.extend(results.alpha);
     }
     Ok(map)
+}
+
+/// The class of a point for the adaptive refinement: its status, and for a result stable or not
+/// (the threshold of [`StabilityMap::unstable_share`]).
+fn point_class(status: PointStatus, max_real: f64) -> u8 {
+    2 * status as u8 + u8::from(status == PointStatus::Ok && max_real > -1e-9)
+}
+
+/// A point's results: status, largest real part, det J_c, equilibrium angles.
+type PointResults = (PointStatus, f64, f64, Vec<f64>);
+
+/// The adaptive map ([`MapOptions::refine`]): the points of the refinement solved from
+/// alpha = T alpha_R (no warm start: a point's result does not depend on the order), in
+/// parallel over each round's points, the others filled from their cell.
+fn refined_map(
+    robot: &Robot,
+    ctrl: &dyn Controller,
+    outputs: Outputs,
+    axes: &[Vec<f64>],
+    options: &MapOptions,
+    step: usize,
+    shape: Vec<usize>,
+) -> Result<StabilityMap> {
+    crate::analysis::refine::check_step(step)?;
+    let total: usize = shape.iter().product();
+    let n = robot.n_joints();
+    let threads = match options.threads {
+        0 => std::thread::available_parallelism().map_or(1, |c| c.get()),
+        t => t,
+    }
+    .max(1);
+    let mut solvers: Vec<PointSolver> = (0..threads).map(|_| PointSolver::new(robot, ctrl, outputs, options)).collect();
+    let mut map = StabilityMap {
+        shape: shape.clone(),
+        max_real: vec![f64::NAN; total],
+        feasible: Vec::new(),
+        det_jc: vec![f64::NAN; total],
+        alpha: vec![f64::NAN; total * n],
+        status: vec![PointStatus::Numerical; total],
+        evaluated: Vec::new(),
+    };
+    if let Some(i) = &options.interrupt {
+        i.begin(total as u64);
+    }
+    let refinement = crate::analysis::refine::refine(&shape, step, |batch| {
+        let results = solve_points(&mut solvers, axes, &shape, batch, options)?;
+        let mut classes = Vec::with_capacity(batch.len());
+        for (&p, (status, v, det, alpha)) in batch.iter().zip(results) {
+            (map.status[p], map.max_real[p], map.det_jc[p]) = (status, v, det);
+            map.alpha[p * n..(p + 1) * n].copy_from_slice(&alpha);
+            classes.push(point_class(status, v));
+        }
+        Ok(classes)
+    })?;
+    let mut filled = 0u64;
+    for p in 0..total {
+        if !refinement.evaluated[p] {
+            map.status[p] = map.status[refinement.class_source(p)];
+            filled += 1;
+        }
+    }
+    refinement.fill(axes, &mut map.max_real);
+    refinement.fill(axes, &mut map.det_jc);
+    refinement.fill_rows(axes, &mut map.alpha, n);
+    if let Some(i) = &options.interrupt {
+        i.advance(filled);
+    }
+    map.feasible = map.status.iter().map(|s| *s == PointStatus::Ok).collect();
+    map.evaluated = refinement.evaluated;
+    Ok(map)
+}
+
+/// Solves the points `batch` (flat indices), one solver per thread; results in the batch's order.
+fn solve_points(
+    solvers: &mut [PointSolver],
+    axes: &[Vec<f64>],
+    shape: &[usize],
+    batch: &[usize],
+    options: &MapOptions,
+) -> Result<Vec<PointResults>> {
+    const CHUNK: usize = 4;
+    let next = AtomicUsize::new(0);
+    let n_axes = axes.len();
+    let parts: Option<Vec<Vec<(usize, PointResults)>>> = std::thread::scope(|scope| {
+        let workers: Vec<_> = solvers
+            .iter_mut()
+            .map(|solver| {
+                let next = &next;
+                scope.spawn(move || {
+                    let n = solver.robot.n_joints();
+                    let mut mine = Vec::new();
+                    let mut reduced = vec![0.0; n_axes];
+                    loop {
+                        let start = next.fetch_add(CHUNK, Ordering::Relaxed);
+                        if start >= batch.len() || crate::interrupt::requested(&options.interrupt) {
+                            return mine;
+                        }
+                        for (k, &p) in batch.iter().enumerate().take((start + CHUNK).min(batch.len())).skip(start) {
+                            grid_point(axes, shape, p, &mut reduced);
+                            solver.warm = false;
+                            let mut alpha = vec![0.0; n];
+                            let (status, v, det) = solver.solve(&reduced, &mut alpha);
+                            mine.push((k, (status, v, det, alpha)));
+                            if let Some(i) = &options.interrupt {
+                                i.advance(1);
+                            }
+                        }
+                    }
+                })
+            })
+            .collect();
+        workers.into_iter().map(|w| w.join().ok()).collect()
+    });
+    let parts = parts.ok_or_else(|| Error::numerical("stability map", "a worker thread failed (a bug: please report it)"))?;
+    if crate::interrupt::requested(&options.interrupt) {
+        return Err(Error::Interrupted { what: "stability map".into() });
+    }
+    let mut out: Vec<Option<PointResults>> = (0..batch.len()).map(|_| None).collect();
+    for (k, r) in parts.into_iter().flatten() {
+        out[k] = Some(r);
+    }
+    out.into_iter().map(|r| r.ok_or_else(|| Error::numerical("stability map", "a point was not solved (a bug)"))).collect()
 }
 
 /// The coordinates of grid point `flat` (row-major over the axes) into `out`.

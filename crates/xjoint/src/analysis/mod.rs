@@ -19,6 +19,7 @@ pub mod feasible_workspace;
 pub mod linearize;
 pub mod maps;
 pub mod poles;
+pub(crate) mod refine;
 pub mod sampled;
 pub mod spatial;
 pub mod task_law;

@@ -6,6 +6,7 @@
 
 mod support;
 
+mod adaptive_maps;
 mod capstan;
 mod control;
 mod derivatives;
