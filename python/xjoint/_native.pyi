@@ -245,6 +245,7 @@ def stability_map(
     progress: _Progress = None,
     structural_zeros: int = 0,
     closed_form: bool = True,
+    refine: int | None = None,
 ) -> dict[str, Any]: ...
 def distribute_tensions(
     a: ArrayLike,
@@ -388,6 +389,7 @@ def feasible_workspace(
     forces: Sequence[ArrayLike] | None = None,
     threads: int = 0,
     progress: _Progress = None,
+    refine: int | None = None,
 ) -> dict[str, Any]: ...
 def dry_friction_sign(c_s: float, theta_dot: ArrayLike) -> _Array: ...
 def spline_path(waypoints: ArrayLike, grid: ArrayLike, knots: ArrayLike | None = None) -> list[_Array]: ...

@@ -403,6 +403,10 @@ class StabilityMap:
     """Why each point is or is not feasible, a code of :data:`STATUS_NAMES`: 0 ok, 1 no equilibrium
     with tensions >= f_min, 2 singular controlled coordinates, 3 the controller cannot hold the
     equilibrium, 4 numerical failure."""
+    evaluated: NDArray[np.bool_] | None = None
+    """True at the grid points computed; False at those an adaptive map (``refine=``) filled from
+    the agreeing corners of their cell (their status and stability; ``max_real``, ``det_jc`` and
+    ``alpha`` interpolated between the corners)."""
 
     @property
     def axes_deg(self) -> list[Array]:
@@ -452,7 +456,7 @@ class StabilityMap:
 def stability_map(robot: Robot, controller: Any, *deprecated_axes_deg: list[ArrayLike],
                   axes: Sequence[ArrayLike] | None = None, outputs: str | None = None, f_min: float = 10.0,
                   progress: Progress = False, threads: int = 0, closed_form: bool = True,
-                  axes_deg: list[ArrayLike] | None = None) -> StabilityMap:
+                  axes_deg: list[ArrayLike] | None = None, refine: int | None = None) -> StabilityMap:
     """Stability over a grid of reduced angles alpha_R (``axes``: the grid of each, one per
     metamodule [rad]): alpha = T alpha_R for degenerate robots; for others the first joint of
     each metamodule is fixed and the rest comes from the statics (seed 001 Eq. 39, seed 000
@@ -465,8 +469,18 @@ def stability_map(robot: Robot, controller: Any, *deprecated_axes_deg: list[Arra
     ``progress`` (True for a bar on stderr, or ``progress(done, total)``) follows its grid
     points. Task-space CTC and PCTC use the closed-form linearisation
     (``closed_form=False``: central differences of the controller code, slower); an admittance
-    controller with K_d = 0 (cobot, seed 000 Fig. 8) leaves its structural zero poles out."""
+    controller with K_d = 0 (cobot, seed 000 Fig. 8) leaves its structural zero poles out.
+
+    ``refine=step`` (an integer >= 2) computes the map adaptively: a coarse grid of every
+    ``step``-th point of each axis (and the last) first, then, round by round, only the cells whose
+    computed points disagree (status, stable or not) are bisected, as marching squares / cubes
+    locate a boundary, each point solved from alpha = T alpha_R; the other points take the class of
+    their cell (``evaluated`` says which). Every point it computes is classified as on the full
+    grid; what can differ is a region that crosses no computed point of a cell (smaller than
+    ``step`` grid steps, between a coarse cell's corners): it is not seen. ``None``: every point."""
     grid = grid_in_radians("stability_map", deprecated_axes_deg, axes, axes_deg)
+    if refine is not None:
+        refine = count("refine", refine, 2)
     ctrl = controller if hasattr(controller, "_native") else controller(robot)
     if ctrl._kind in ("phfmc", "contact-supervisor", "joint-ctc"):
         raise PythonLayerError(f"controller: a map over reduced angles is for motion controllers in free motion, not "
@@ -479,13 +493,14 @@ def stability_map(robot: Robot, controller: Any, *deprecated_axes_deg: list[Arra
     with reporter(progress, "stability map") as report:
         raw = _native.stability_map(robot._native, ctrl._native, outputs, [a.tolist() for a in grid],
                                     f_min=f_min, threads=count("threads", threads), progress=report,
-                                    structural_zeros=structural, closed_form=closed_form)
+                                    structural_zeros=structural, closed_form=closed_form, refine=refine)
     shape = tuple(raw["shape"])
     return StabilityMap(axes=grid, max_real=np.asarray(raw["max_real"]).reshape(shape),
                         feasible=np.asarray(raw["feasible"], dtype=bool).reshape(shape),
                         det_jc=np.asarray(raw["det_jc"]).reshape(shape),
                         alpha=np.asarray(raw["alpha"]).reshape(shape + (robot.n_joints,)),
-                        status=np.frombuffer(raw["status"], dtype=np.uint8).reshape(shape).copy())
+                        status=np.frombuffer(raw["status"], dtype=np.uint8).reshape(shape).copy(),
+                        evaluated=np.asarray(raw["evaluated"], dtype=bool).reshape(shape))
 
 
 @dataclass(frozen=True)

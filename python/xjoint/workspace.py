@@ -58,6 +58,10 @@ class FeasibleWorkspace:
     """Share of the grid points that are feasible."""
     area: float | None
     """Area [m^2] in the (x, y) plane of the feasible grid cells (two-dimensional grids)."""
+    evaluated: NDArray[np.bool_] | None = None
+    """True at the grid points computed; False at those an adaptive map (``refine=``) filled from
+    the agreeing corners of their cell (feasible or not; margin, peak tension, stiffness and angles
+    interpolated between the corners, the pose at those angles)."""
 
     @property
     def axes_deg(self) -> list[Array]:
@@ -80,21 +84,30 @@ def box_forces(f_x: float, f_y: float) -> list[list[float]]:
 def feasible_workspace(robot: Robot, *deprecated_axes_deg: list[ArrayLike], axes: Sequence[ArrayLike] | None = None,
                        f_min: float = 10.0, f_max: float = 100.0, forces: Sequence[ArrayLike] | None = None,
                        threads: int = 0, progress: Progress = None,
-                       axes_deg: list[ArrayLike] | None = None) -> FeasibleWorkspace:
+                       axes_deg: list[ArrayLike] | None = None, refine: int | None = None) -> FeasibleWorkspace:
     """The wrench-feasible workspace (more cables than joints: one axis per joint) or the
     tension-feasible workspace (one axis per metamodule, the reduced angles) over the grid
     ``axes`` [rad]; the grid in degrees (the second argument without keyword, or ``axes_deg=``)
     is the former form, deprecated.
     ``forces``: the end-effector forces to hold at every point ([f_x, f_y] or with m_z; the
     vertices of a polytope, e.g. :func:`box_forces`); none: gravity and the springs only.
-    Ctrl-C stops it; ``progress`` (True or ``progress(done, total)``) follows its grid points."""
+    Ctrl-C stops it; ``progress`` (True or ``progress(done, total)``) follows its grid points.
+    ``refine=step`` (>= 2): adaptive, as :func:`xjoint.stability_map` (a coarse grid of every
+    ``step``-th point, then only the cells whose computed points disagree on feasibility are
+    bisected; each point solved without a warm start; ``evaluated`` says which were computed).
+    A feasible or infeasible region that crosses no computed point of a cell, smaller than
+    ``step`` grid steps, is not seen; ``None``: every point."""
     grid = grid_in_radians("feasible_workspace", deprecated_axes_deg, axes, axes_deg)
+    if refine is not None:
+        refine = count("refine", refine, 2)
     with reporter(progress, "workspace map") as report:
         raw = _native.feasible_workspace(robot._native, grid, f_min=f_min, f_max=f_max,
-                                         forces=forces, threads=count("threads", threads), progress=report)
+                                         forces=forces, threads=count("threads", threads), progress=report,
+                                         refine=refine)
     return FeasibleWorkspace(
         kind=raw["kind"], axes=grid, feasible=raw["feasible"], margin=raw["margin"], max_tension=raw["max_tension"],
         stiffness=raw["stiffness"], alpha=raw["alpha"], ee=raw["ee"], share=float(raw["share"]), area=raw["area"],
+        evaluated=raw["evaluated"],
     )
 
 

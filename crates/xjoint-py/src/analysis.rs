@@ -165,7 +165,7 @@ pub(crate) fn distribute_tensions<'py>(
 /// the grid's shape. Ctrl-C stops it; `progress(done, total)` counts the grid points.
 #[pyfunction]
 #[pyo3(signature = (robot, controller, outputs, axes, *, f_min = 10.0, threads = 0, progress = None,
-                    structural_zeros = 0, closed_form = true))]
+                    structural_zeros = 0, closed_form = true, refine = None))]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn stability_map<'py>(
     py: Python<'py>,
@@ -178,6 +178,7 @@ pub(crate) fn stability_map<'py>(
     progress: Option<Bound<'py, PyAny>>,
     structural_zeros: usize,
     closed_form: bool,
+    refine: Option<usize>,
 ) -> PyResult<Bound<'py, PyDict>> {
     guard(|| {
         let out = self::outputs(outputs)?;
@@ -189,6 +190,7 @@ pub(crate) fn stability_map<'py>(
             structural_zeros,
             closed_form,
             interrupt: Some(interrupt.clone()),
+            refine,
             ..Default::default()
         };
         let ctrl_guard = controller.read()?;
@@ -204,6 +206,7 @@ pub(crate) fn stability_map<'py>(
         d.set_item("det_jc", grid_array(py, map.det_jc, &shape, &[])?)?;
         d.set_item("alpha", grid_array(py, map.alpha, &shape, &[robot.n_joints()])?)?;
         d.set_item("status", grid_array(py, map.status.iter().map(|s| *s as u8).collect(), &shape, &[])?)?;
+        d.set_item("evaluated", grid_array(py, map.evaluated, &shape, &[])?)?;
         Ok(d)
     })
 }
@@ -212,7 +215,7 @@ pub(crate) fn stability_map<'py>(
 /// the tension-feasible workspace (underactuated, axes over the reduced angles), as arrays
 /// of the grid's shape. Ctrl-C stops it; `progress(done, total)` counts the grid points.
 #[pyfunction]
-#[pyo3(signature = (robot, axes, *, f_min = 10.0, f_max = 100.0, forces = None, threads = 0, progress = None))]
+#[pyo3(signature = (robot, axes, *, f_min = 10.0, f_max = 100.0, forces = None, threads = 0, progress = None, refine = None))]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn feasible_workspace<'py>(
     py: Python<'py>,
@@ -223,6 +226,7 @@ pub(crate) fn feasible_workspace<'py>(
     forces: Option<&Bound<'py, PyAny>>,
     threads: usize,
     progress: Option<Bound<'py, PyAny>>,
+    refine: Option<usize>,
 ) -> PyResult<Bound<'py, PyDict>> {
     guard(|| {
         let axes = vectors(axes, "axes")?;
@@ -231,8 +235,15 @@ pub(crate) fn feasible_workspace<'py>(
             _ => Vec::new(),
         };
         let interrupt = xjoint::Interrupt::new();
-        let options =
-            xjoint::analysis::WorkspaceOptions { f_min, f_max, forces, threads, interrupt: Some(interrupt.clone()), ..Default::default() };
+        let options = xjoint::analysis::WorkspaceOptions {
+            f_min,
+            f_max,
+            forces,
+            threads,
+            interrupt: Some(interrupt.clone()),
+            refine,
+            ..Default::default()
+        };
         let r = &robot.inner;
         let (kind, map) =
             interruptible(py, &interrupt, progress.as_ref(), || xjoint::analysis::feasible_workspace_map(r, &axes, &options))?;
@@ -248,6 +259,7 @@ pub(crate) fn feasible_workspace<'py>(
         d.set_item("stiffness", grid_array(py, map.stiffness, &shape, &[])?)?;
         d.set_item("alpha", grid_array(py, map.alpha, &shape, &[r.n_joints()])?)?;
         d.set_item("ee", grid_array(py, map.ee, &shape, &[3])?)?;
+        d.set_item("evaluated", grid_array(py, map.evaluated, &shape, &[])?)?;
         Ok(d)
     })
 }
