@@ -150,7 +150,7 @@ lint: $(STAMP) $(RUST_STAMP)  ## house rules: rustfmt, clippy (warnings are erro
 	$(PY) -m ruff check python benchmarks docs tools
 	$(PY) -m mypy
 
-test: lock-check lint test-rust test-python test-c docs  ## every test (the lock first, house rules next; the docs and their tutorials last)
+test: lock-check lint test-rust test-python test-c docs bench-guard  ## every test (the lock first, house rules next; the docs and their tutorials last)
 
 # The C examples: compiled with the system's gcc against the static library, run under
 # AddressSanitizer and UndefinedBehaviorSanitizer (any report fails them).
@@ -222,3 +222,19 @@ clean:  ## remove everything make wrote (.venv, target/, dist/, report/)
 bench-mujoco: install $(RUST_STAMP)  ## xjoint's plant (C ABI) against MuJoCo's mj_step on the to_mjcf export: steps/s and accuracy per planar preset
 	cargo build --release --locked -p xjoint-c
 	$(PY) benchmarks/bench_mujoco.py --lib target/release/libxjoint_c.so --markdown
+
+# The instruction-count guard (benchmarks/instruction_counts.py): the model evaluation, a PCTC
+# step, a plant step and a 21 x 21 map counted by valgrind's callgrind against the committed
+# baseline benchmarks/instruction_counts.json; more than 5 % more instructions fails.
+# `make bench-baseline` rewrites the baseline, deliberately (commit it with the change).
+.PHONY: bench-guard bench-baseline
+ICOUNT_BIN := target/release/examples/instruction_counts
+bench-guard: $(STAMP) $(RUST_STAMP)  ## instruction counts of the hot paths against benchmarks/instruction_counts.json (fails above +5 %)
+	$(SYSTEM_PACKAGES) guard
+	cargo build --release --locked -p xjoint --example instruction_counts
+	$(PY) benchmarks/instruction_counts.py --binary $(ICOUNT_BIN)
+
+bench-baseline: $(STAMP) $(RUST_STAMP)  ## rewrite benchmarks/instruction_counts.json from this machine's counts (a deliberate change)
+	$(SYSTEM_PACKAGES) guard
+	cargo build --release --locked -p xjoint --example instruction_counts
+	$(PY) benchmarks/instruction_counts.py --binary $(ICOUNT_BIN) --update

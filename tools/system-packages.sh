@@ -4,6 +4,7 @@
 #   tools/system-packages.sh demo   what `make demo` needs: the C compiler; Mesa's EGL if it can be
 #                                   installed (MuJoCo's pictures in the report; without it the
 #                                   report says why they are left out, and nothing needs root)
+#   tools/system-packages.sh guard  what `make bench-guard` needs: valgrind (callgrind counts instructions)
 #   tools/system-packages.sh web    what `make vendor` (and so `make wheel`) needs: Node.js and npm,
 #                                   to install three.js from web/package-lock.json and bundle it
 # Installed with apt-get when missing and run as root; otherwise an error (or, for what the demo
@@ -14,6 +15,9 @@ CC_PACKAGES="gcc g++"                                  # the C ABI's examples un
 BROWSER_PACKAGES="chromium chromium-driver"            # the report's, the player's and the docs' browser tests
 EGL_PACKAGES="libegl1 libegl-mesa0 libgl1-mesa-dri"    # MuJoCo's offscreen renderer without a display
 WEB_PACKAGES="nodejs npm"                              # the 3D player's three.js, vendored at build time
+# the instruction-count guard (make bench-guard, run by make test)
+GUARD_PACKAGES="valgrind"
+have_valgrind() { command -v valgrind >/dev/null; }
 
 have_cc() { command -v gcc >/dev/null && command -v g++ >/dev/null; }
 have_browser() { command -v chromium >/dev/null && command -v chromedriver >/dev/null; }
@@ -51,11 +55,14 @@ case "${1:-}" in
     need have_cc "$CC_PACKAGES" "the C ABI's latency measurement"
     want have_egl "$EGL_PACKAGES" "MuJoCo's pictures in the report"
     ;;
+  guard)
+    need have_valgrind "$GUARD_PACKAGES" "the instruction-count guard (callgrind)"
+    ;;
   web)
     need have_node "$WEB_PACKAGES" "the 3D player's three.js (npm ci and esbuild at build time)"
     ;;
   *)
-    echo "usage: tools/system-packages.sh test|demo|web" >&2
+    echo "usage: tools/system-packages.sh test|demo|web|guard" >&2
     exit 2
     ;;
 esac
