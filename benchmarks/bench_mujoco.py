@@ -12,9 +12,9 @@ and integrated for ``--duration`` seconds (10 s) at the same time step ``--dt`` 
   MuJoCo's RK4, Euler and implicitfast.
 
 Both are stepped in chunks of 0.1 s; only the stepping calls are timed, the samples between the
-chunks are not. The engines alternate chunk by chunk, so that a change of the machine's load hits
-both, and the rate is that of the median chunk (robust to the moments another process takes the
-core). Accuracy, over the run, each engine's state read back as joint angles:
+chunks are not, and in CPU time of the calling thread (``time.thread_time``: the time another
+process takes the core is not counted, so a loaded machine slows both engines alike, through
+its caches only). The engines alternate chunk by chunk. Accuracy, over the run, each engine's state read back as joint angles:
 
 - ``loop``: the largest violation of the closed chains [m]: MuJoCo's equality residuals
   (``efc_pos`` of its connect constraints); xjoint integrates the joint angles themselves
@@ -207,14 +207,14 @@ def bench_robot(lib: C.CDLL, name: str, duration: float, dt: float) -> tuple[xjo
         for run, eng in engines:
             if run.engine in failed:
                 continue
-            t0 = time.perf_counter()
+            t0 = time.thread_time()
             try:
                 eng.step(k)
             except Exception as e:  # a diverging run: reported, the others go on
                 print(f"  {name} {run.engine}: stopped: {e}", file=sys.stderr)
                 failed.add(run.engine)
                 continue
-            run.chunks.append(time.perf_counter() - t0)
+            run.chunks.append(time.thread_time() - t0)
             run.steps += k
             eng.sample(run)
     for _, eng in engines:
@@ -247,9 +247,7 @@ def main() -> None:
     for name in args.presets.split(","):
         robot, runs = bench_robot(lib, name, args.duration, args.dt)
         for run in runs:
-            # the median chunk: robust to the moments another process takes the core
-            k = run.steps / max(len(run.chunks), 1)
-            rate = k / float(np.median(run.chunks)) if run.chunks else float("nan")
+            rate = run.steps / sum(run.chunks) if run.chunks else float("nan")
             drift = energy_drift(robot, run) if run.steps else float("nan")
             own = own_drift(robot, run) if run.engine.startswith("MuJoCo") and run.steps else float("nan")
             rows.append((name, run.engine, rate, 1e6 / rate if rate == rate else float("nan"), run.loop, drift, own,
