@@ -41,7 +41,7 @@ def alternate(label: str, run, repeat: int) -> tuple[float, float]:  # type: ign
     best = {1: float("inf"), 2: float("inf")}
     for _ in range(repeat):
         for threads in (1, 2):
-            t, _ = timed(lambda: run(threads))
+            t, _ = timed(lambda threads=threads: run(threads))
             best[threads] = min(best[threads], t)
     t1, t2 = best[1], best[2]
     print(f"{label:58s} 1 thread {t1:8.3f} s   2 threads {t2:8.3f} s   speed-up {t1 / t2:4.2f}   "

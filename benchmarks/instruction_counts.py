@@ -7,8 +7,8 @@ twice under callgrind, with its repetitions and with none; the difference divide
 repetitions is the count per repetition (the set-up left out). Instruction counts do not depend
 on the machine's load or on timing: the workloads are single-threaded and deterministic, the
 toolchain is pinned by rust-toolchain.toml. They do depend on the CPU's features (the model
-evaluation has an AVX2 copy chosen at run time), so the baseline records them and a baseline of
-another kind of CPU is refused (update it there).
+evaluation has an AVX2 copy chosen at run time), so the baseline records them, and on another
+kind of CPU the guard says so and skips (``make bench-baseline`` there writes a baseline for it).
 
     python benchmarks/instruction_counts.py [--binary PATH] [--update] [--tolerance 0.05]
 
@@ -93,11 +93,15 @@ def main() -> int:
         return 0
     with open(args.baseline, encoding="utf-8") as f:
         base = json.load(f)
-    for key in ("toolchain", "cpu_features", "machine"):
-        if base.get(key) != meta[key]:
-            print(f"error: the baseline was counted with {key} = {base.get(key)!r}, this run has {meta[key]!r}: "
-                  "counts are not comparable (make bench-baseline writes one for this setting)", file=sys.stderr)
-            return 1
+    if base.get("toolchain") != meta["toolchain"]:  # the pinned toolchain moved: the baseline moves with it
+        print(f"error: the baseline was counted with toolchain {base.get('toolchain')!r}, rust-toolchain.toml pins "
+              f"{meta['toolchain']!r}: make bench-baseline, and commit it with the upgrade", file=sys.stderr)
+        return 1
+    for key in ("cpu_features", "machine"):
+        if base.get(key) != meta[key]:  # another kind of CPU runs other code paths: not comparable, not a regression
+            print(f"instruction-count guard skipped: the baseline was counted with {key} = {base.get(key)!r}, this "
+                  f"machine has {meta[key]!r} (make bench-baseline writes one for it)")
+            return 0
     failed = []
     for case, ir in counts.items():
         ref = base["instructions"].get(case)

@@ -39,8 +39,8 @@ import numpy as np
 from . import _native, control, trajectory
 from .errors import PythonLayerError, XjointError, read_text_file
 from .robot import Robot
-from .spatial import SPATIAL_OUTPUTS, SpatialController, SpatialRobot, SpatialRun, simulate_spatial, spatial_presets
 from .sim import Hand, JointStop, PlantOptions, SensorOptions, SimResult, Wall, simulate
+from .spatial import SPATIAL_OUTPUTS, SpatialController, SpatialRobot, SpatialRun, simulate_spatial, spatial_presets
 
 
 class ScenarioError(PythonLayerError):

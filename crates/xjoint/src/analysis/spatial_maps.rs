@@ -37,8 +37,11 @@ pub enum SpatialGrid {
     },
 }
 
+/// One axis of a grid: (index of an output or a joint, its values).
+type Axis = (usize, Vec<f64>);
+
 impl SpatialGrid {
-    fn axes(&self) -> (&(usize, Vec<f64>), &(usize, Vec<f64>)) {
+    fn axes(&self) -> (&Axis, &Axis) {
         match self {
             SpatialGrid::Targets { first, second, .. } | SpatialGrid::Joints { first, second, .. } => (first, second),
         }
@@ -107,8 +110,7 @@ impl SpatialStabilityMap {
     /// The share of the cells with a result that are unstable (largest real part > -1e-9);
     /// NaN when no cell has a result.
     pub fn unstable_share(&self) -> f64 {
-        let ok: Vec<f64> =
-            self.max_real.iter().zip(&self.status).filter(|(_, s)| **s == SpatialPointStatus::Ok).map(|(v, _)| *v).collect();
+        let ok: Vec<f64> = self.max_real.iter().zip(&self.status).filter(|(_, s)| **s == SpatialPointStatus::Ok).map(|(v, _)| *v).collect();
         ok.iter().filter(|v| **v > -1e-9).count() as f64 / ok.len() as f64
     }
 }
@@ -318,11 +320,17 @@ mod tests {
         let robot = SpatialRobot::preset("4j3c-spatial").unwrap();
         let mut c = controller(&robot, TaskLaw::Pctc, &[SpatialOutput::Psi, SpatialOutput::LocalX, SpatialOutput::LocalY]);
         let rest = robot.relative_equilibrium(0.0, 0.0, None).unwrap().alpha;
-        let grid =
-            SpatialGrid::Joints { alpha: rest.clone(), first: (0, vec![rest[0] - 0.1, rest[0], rest[0] + 0.1]), second: (2, vec![rest[2], 0.2]) };
+        let grid = SpatialGrid::Joints {
+            alpha: rest.clone(),
+            first: (0, vec![rest[0] - 0.1, rest[0], rest[0] + 0.1]),
+            second: (2, vec![rest[2], 0.2]),
+        };
         let one = spatial_stability_map(&robot, &c, &grid, &SpatialMapOptions { threads: 1, ..Default::default() }).unwrap();
         let two = spatial_stability_map(&robot, &c, &grid, &SpatialMapOptions { threads: 2, ..Default::default() }).unwrap();
-        assert_eq!(one.max_real.iter().map(|v| v.to_bits()).collect::<Vec<_>>(), two.max_real.iter().map(|v| v.to_bits()).collect::<Vec<_>>());
+        assert_eq!(
+            one.max_real.iter().map(|v| v.to_bits()).collect::<Vec<_>>(),
+            two.max_real.iter().map(|v| v.to_bits()).collect::<Vec<_>>()
+        );
         let SpatialGrid::Joints { first, second, .. } = &grid else { unreachable!() };
         let mut ok = 0;
         for (i, a) in first.1.iter().enumerate() {
@@ -363,15 +371,25 @@ mod tests {
                 let k = i * ys.len() + j;
                 let single = linearize_spatial(&robot, &c, &[0.0, *x, *y], 0.0, None);
                 match single {
-                    Ok(l) => assert!((map.max_real[k] - l.max_real_part()).abs() < 1e-6, "cell {k}: {} vs {}", map.max_real[k], l.max_real_part()),
+                    Ok(l) => assert!(
+                        (map.max_real[k] - l.max_real_part()).abs() < 1e-6,
+                        "cell {k}: {} vs {}",
+                        map.max_real[k],
+                        l.max_real_part()
+                    ),
                     Err(_) => assert_ne!(map.status[k], SpatialPointStatus::Ok),
                 }
             }
         }
         assert!(map.status[..4].iter().all(|s| *s == SpatialPointStatus::Ok), "{map:?}");
         assert!(map.status[4..].iter().all(|s| *s != SpatialPointStatus::Ok) && map.reasons[4].is_some());
-        let e = spatial_stability_map(&robot, &c, &SpatialGrid::Targets { targets: t0.clone(), first: (0, xs), second: (2, ys) }, &SpatialMapOptions::default())
-            .unwrap_err();
+        let e = spatial_stability_map(
+            &robot,
+            &c,
+            &SpatialGrid::Targets { targets: t0.clone(), first: (0, xs), second: (2, ys) },
+            &SpatialMapOptions::default(),
+        )
+        .unwrap_err();
         assert_eq!(e.field(), "axes.first");
         let e = spatial_stability_map(&robot, &c, &grid, &SpatialMapOptions { omega: f64::NAN, ..Default::default() }).unwrap_err();
         assert_eq!(e.field(), "omega");

@@ -45,7 +45,11 @@ fn an_adaptive_stability_map_classifies_as_the_full_grid() {
             let same_class = full.status[p] == fast.status[p] && unstable(&full, p) == unstable(&fast, p);
             if fast.evaluated[p] {
                 evaluated += 1;
-                assert!(same_class, "{name} point {p}: {:?} {} vs full {:?} {}", fast.status[p], fast.max_real[p], full.status[p], full.max_real[p]);
+                assert!(
+                    same_class,
+                    "{name} point {p}: {:?} {} vs full {:?} {}",
+                    fast.status[p], fast.max_real[p], full.status[p], full.max_real[p]
+                );
                 assert!(close(fast.max_real[p], full.max_real[p], 1e-6), "{name} point {p}: {} vs {}", fast.max_real[p], full.max_real[p]);
                 assert!(close(fast.det_jc[p], full.det_jc[p], 1e-9));
                 for (a, b) in fast.alpha[p * n..(p + 1) * n].iter().zip(&full.alpha[p * n..(p + 1) * n]) {
