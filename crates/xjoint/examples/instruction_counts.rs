@@ -40,7 +40,8 @@ fn main() {
             let ee = robot.end_effector(&alpha).expect("a pose");
             let q = [ee[0] + 0.005, ee[1]];
             let v = [0.1, -0.1, 0.2, 0.0];
-            let ms = [Measurement { alpha: &alpha, alpha_dot: &v, f_ext: None }, Measurement { alpha: &alpha2, alpha_dot: &v, f_ext: None }];
+            let ms =
+                [Measurement { alpha: &alpha, alpha_dot: &v, f_ext: None }, Measurement { alpha: &alpha2, alpha_dot: &v, f_ext: None }];
             let r = Reference { q: &q, q_dot: &[0.0; 2], q_ddot: &[0.0; 2], force: None };
             let mut s = 0.0;
             for k in 0..reps {

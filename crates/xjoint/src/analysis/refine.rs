@@ -159,7 +159,11 @@ pub(crate) fn check_step(step: usize) -> Result<()> {
 /// Refines adaptively over a grid of `shape` (row-major) from a coarse grid of every
 /// `step`-th index: `evaluate(batch)` returns the class of each flat index of the batch
 /// (sorted, each index once over the whole refinement); the caller keeps their values.
-pub(crate) fn refine<C: Copy + Eq>(shape: &[usize], step: usize, mut evaluate: impl FnMut(&[usize]) -> Result<Vec<C>>) -> Result<Refinement> {
+pub(crate) fn refine<C: Copy + Eq>(
+    shape: &[usize],
+    step: usize,
+    mut evaluate: impl FnMut(&[usize]) -> Result<Vec<C>>,
+) -> Result<Refinement> {
     check_step(step)?;
     let d = shape.len();
     let total: usize = shape.iter().product();
