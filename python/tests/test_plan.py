@@ -7,6 +7,7 @@ independent tension distribution (scipy's linprog)."""
 from __future__ import annotations
 
 import itertools
+import json
 
 import numpy as np
 import pytest
@@ -233,3 +234,46 @@ def test_bad_inputs_are_named() -> None:
     result = xjoint.time_optimal(ROBOT, [[0.0, 0.0, 0.0], [0.1, 0.1, 0.0]], t_max=T_MAX, grid=11)
     with pytest.raises(AttributeError):
         result.duration = 0.0  # type: ignore[misc]
+
+
+def test_the_cli_writes_the_plan_that_the_api_gives_and_the_player_reads_it(tmp_path) -> None:  # type: ignore[no-untyped-def]
+    from xjoint.cli import main
+    from xjoint.view import Track
+
+    out = tmp_path / "plan"
+    waypoints = "0,0,0;17,-11,14"
+    assert main(["plan", "path", "3x-fully-actuated", "--waypoints-deg", waypoints, "--t-min", "2", "--t-max", "60",
+                 "--grid", "300", "-o", str(out)]) == 0
+    summary = json.loads((out / "summary.json").read_text())
+    api = xjoint.time_optimal(ROBOT, np.radians([[0, 0, 0], [17, -11, 14]]), t_min=T_MIN, t_max=T_MAX, grid=300)
+    assert summary["duration"] == api.duration and summary["kind"] == "time-optimal path"
+    track = Track.read_csv(str(out / "plan.csv"), ROBOT)
+    np.testing.assert_allclose(track.t, api.t, rtol=1e-9, atol=1e-12)
+    np.testing.assert_allclose(track.alpha, api.q, rtol=1e-9, atol=1e-12)
+    assert track.tensions.shape == (300, 4) and track.tensions.min() >= T_MIN and track.tensions.max() <= T_MAX
+    assert (out / "plan.png").stat().st_size > 1000
+    # bad input: named, exit 2
+    for argv in (["--waypoints-deg", "0,0,0"], ["--waypoints-deg", "0,0,0;1,2"], ["--waypoints-deg", "0,0;1,2"],
+                 ["--waypoints-deg", "0,0,0;1,x,2"], ["--waypoints-deg", "0,0,0;90,0,0", "--t-max", "3"]):
+        assert main(["plan", "path", "3x-fully-actuated", *argv, "-o", str(tmp_path / "bad")]) == 2, argv
+
+
+def test_the_strike_time_metric_is_the_time_optimal_duration_of_the_motions_first_leg() -> None:
+    from xjoint import study
+
+    settings = {**study.DEFAULT_SETTINGS, "f_min": T_MIN, "f_max": T_MAX, "motion": [-0.1, -0.05, 5.0],
+                "motion_start_deg": [10.0, 10.0, 10.0]}
+    value = study.METRICS["strike_time"](ROBOT, settings, {})
+    # by hand: the same start, the equilibrium at the target, the same TOPP
+    start, reference = study.motion_reference(ROBOT, settings)
+    q1 = reference(settings["motion_duration"])[0]
+    goal = ROBOT.equilibrium(dict(zip("xyg", q1)), f_min=T_MIN, start=start.alpha)
+    np.testing.assert_allclose(ROBOT.end_effector(goal.alpha), q1, atol=1e-9)
+    plan = xjoint.time_optimal(ROBOT, [start.alpha, goal.alpha], t_min=T_MIN, t_max=T_MAX, grid=400)
+    assert value == plan.duration and 0.0 < value < 1.0
+    # stronger motors strike faster
+    faster = study.METRICS["strike_time"](ROBOT, {**settings, "f_max": 2 * T_MAX}, {})
+    assert faster < value
+    # an underactuated design: named
+    with pytest.raises(study.StudyError, match="strike_time.*not fully actuated"):
+        study.METRICS["strike_time"](xjoint.Robot.preset("4j3c-force"), settings, {})

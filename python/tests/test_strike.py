@@ -137,3 +137,20 @@ def test_plan_interpolation(p2p: strike.Plan) -> None:
     q, qd, _ = p2p.reference("xy")(p2p.duration + 1.0)
     np.testing.assert_allclose(q, p2p.ee[-1, :2], atol=1e-12)
     assert np.abs(qd).max() < 1e-12
+
+
+def test_the_cli_plans_a_minimum_time_motion_as_the_api_does(tmp_path, robot: xjoint.Robot,  # type: ignore[no-untyped-def]
+                                                              p2p: strike.Plan) -> None:
+    import json
+
+    from xjoint.cli import main
+
+    out = tmp_path / "p2p"
+    assert main(["plan", "min-time", "4j3c-force", "--start=-0.19,0.34", "--goal=-0.22,0.31", "--nodes", "8",
+                 "-o", str(out)]) == 0
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["kind"] == "min-time" and summary["duration"] == pytest.approx(p2p.duration, rel=1e-9)
+    table = np.loadtxt(out / "plan.csv", delimiter=",", skiprows=1)
+    assert table.shape[0] == len(p2p.t)
+    assert main(["plan", "strike", "4j3c-force", "--start=-0.19", "--target=-0.22,0.31",
+                 "-o", str(tmp_path / "bad")]) == 2

@@ -3,8 +3,10 @@
 (the wrench- or tension-feasible workspace), ``study`` (a design study on Dask),
 ``simulate`` (a scenario file, planar or spatial: for a spatial robot its logs, figures, 3D
 players and a summary), ``identify`` (seed 003 §5 from CSV measurements),
-``export-mjcf`` (the robot as a MuJoCo model, :func:`xjoint.mujoco.to_mjcf`), ``report`` and
-``view`` (an animation player of a run, :mod:`xjoint.view`).
+``export-mjcf`` (the robot as a MuJoCo model, :func:`xjoint.mujoco.to_mjcf`), ``report``,
+``view`` (an animation player of a run, :mod:`xjoint.view`) and ``plan`` (fast motions: the
+time-optimal motion along a joint path, the minimum-time motion, the strike; :mod:`xjoint.plan`,
+:mod:`xjoint.strike`).
 Bad input (an :class:`xjoint.XjointError`, scenario and identification errors included, or a
 file that cannot be read or written) is printed on one line and exits with status 2; an
 internal error (a bug: :class:`xjoint.InternalError` or any other exception) on one line too,
@@ -624,12 +626,47 @@ def _add_run_commands(sub: Any) -> None:
                         help="the HTML file (a CSV; default RUN.html) or the folder (a scenario; default view/)")
 
 
+def _add_plan_commands(sub: Any) -> None:
+    """plan: fast motions within the tension bounds (time-optimal path, minimum time, strike)."""
+    p_plan = sub.add_parser("plan", help="fast motions within the tension bounds: the time-optimal motion along a "
+                            "joint path (fully actuated robots), the minimum-time motion or the strike (any robot)")
+    kinds = p_plan.add_subparsers(dest="plan_kind", required=True)
+    p_path = kinds.add_parser("path", help="the fastest rest-to-rest motion along a joint path (TOPP-RA in the core; "
+                              "fully actuated robots)")
+    p_path.add_argument("robot")
+    p_path.add_argument("--waypoints-deg", required=True, metavar="A;B;...",
+                        help="joint waypoints [deg], one pose per ';' with comma-separated angles, joined by the "
+                             "natural cubic spline (two waypoints: the straight line)")
+    p_path.add_argument("--grid", type=_grid_points, default=1000, help="grid points along the path (default 1000)")
+    p_path.add_argument("--velocity-limit", type=_finite, default=None, help="joint rate limit [rad/s] (default none)")
+    p_path.add_argument("--motor-speed-limit", type=_finite, default=None,
+                        help="motor shaft speed limit [rad/s] (default none)")
+    for name, helps in (("min-time", "the shortest rest-to-rest motion between two end-effector points "
+                         "(collocation on the full dynamics; needs the extra 'plan': CasADi)"),
+                        ("strike", "the largest end-effector speed through a target point, from rest and back "
+                         "to rest (collocation on the full dynamics; needs the extra 'plan': CasADi)")):
+        p = kinds.add_parser(name, help=helps)
+        p.add_argument("robot")
+        p.add_argument("--start", required=True, metavar="X,Y", help="start point of the end effector [m] (at rest)")
+        p.add_argument("--goal" if name == "min-time" else "--target", required=True, metavar="X,Y",
+                       help="goal point [m] (at rest)" if name == "min-time" else "point the end effector strikes [m]")
+        p.add_argument("--nodes", type=_grid_points, default=20 if name == "min-time" else 16,
+                       help="collocation intervals (per phase for the strike; default %(default)s)")
+        p.add_argument("--velocity-limit", type=_finite, default=None, help="joint rate limit [rad/s] (default none)")
+    for p in (p_path, *(kinds.choices[k] for k in ("min-time", "strike"))):
+        p.add_argument("--t-min", type=_finite, default=None, help="lowest tension [N] (default: the robot's f_min)")
+        p.add_argument("--t-max", type=_finite, default=None, help="highest tension [N] (default: the robot's f_max)")
+        p.add_argument("-o", "--output", default="plan", help="output folder: plan.csv, plan.png, summary.json "
+                       "(default plan)")
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The command line's parser: one sub-command per entry of :data:`COMMANDS`."""
     parser = argparse.ArgumentParser(prog="xjoint", description="Tendon-driven robots built from stacked X-joints.")
     parser.add_argument("--version", action="version", version=f"xjoint {__version__}")
     sub = parser.add_subparsers(dest="command", required=True)
-    for add in (_add_model_commands, _add_analysis_commands, _add_design_commands, _add_run_commands):
+    for add in (_add_model_commands, _add_analysis_commands, _add_design_commands, _add_plan_commands,
+                _add_run_commands):
         add(sub)
     return parser
 
@@ -690,6 +727,74 @@ def _equilibrium_command(args: argparse.Namespace) -> None:
         _draw_picture(robot, eq.alpha, args.plot, "--plot")
 
 
+def _plan_command(args: argparse.Namespace) -> None:
+    """xjoint plan path|min-time|strike: the plan, its CSV (a run that ``xjoint view --robot`` plays),
+    its figure and a JSON summary."""
+    import json
+
+    import matplotlib
+
+    matplotlib.use("Agg")
+    robot = load_robot(args.robot)
+    t_bounds = {"t_min": args.t_min, "t_max": args.t_max}
+    os.makedirs(args.output, exist_ok=True)
+    if args.plan_kind == "path":
+        from .plan import time_optimal
+        from .plots import velocity_profile_figure
+
+        poses = [p for p in args.waypoints_deg.split(";") if p.strip()]
+        if len(poses) < 2:
+            raise XjointError(f"--waypoints-deg: expected at least two poses separated by ';', got {args.waypoints_deg!r}")
+        rows = [parse_numbers("--waypoints-deg", p) for p in poses]
+        if len({len(r) for r in rows}) != 1:
+            raise XjointError(f"--waypoints-deg: every pose needs the same number of angles, got {[len(r) for r in rows]}")
+        waypoints = np.radians(np.array(rows))
+        if waypoints.shape[1] != robot.n_joints:
+            raise XjointError(f"--waypoints-deg: the robot {robot.name} has {robot.n_joints} joints, "
+                              f"the poses have {waypoints.shape[1]} angles")
+        topp = time_optimal(robot, waypoints, grid=args.grid, velocity_limit=args.velocity_limit,
+                            motor_speed_limit=args.motor_speed_limit, **t_bounds)
+        t, alpha, alpha_dot, tensions = topp.t, topp.q, topp.q_dot, topp.tensions
+        summary = {"kind": "time-optimal path", "duration": topp.duration, "grid": len(topp.s)}
+        fig = velocity_profile_figure({robot.name: topp})
+    else:
+        from . import strike as planner
+        from .plots import strike_figure
+
+        start = parse_numbers("--start", args.start)
+        end = parse_numbers("--goal" if args.plan_kind == "min-time" else "--target",
+                            args.goal if args.plan_kind == "min-time" else args.target)
+        for option, point in (("--start", start), ("--goal" if args.plan_kind == "min-time" else "--target", end)):
+            if len(point) != 2:
+                raise XjointError(f"{option}: expected an end-effector point X,Y [m], got {len(point)} numbers")
+        if args.plan_kind == "min-time":
+            plan = planner.min_time(robot, start, end, nodes=args.nodes, velocity_limit=args.velocity_limit, **t_bounds)
+        else:
+            plan = planner.strike(robot, start, end, nodes=(args.nodes, args.nodes), velocity_limit=args.velocity_limit,
+                                  **t_bounds)
+        t, alpha, alpha_dot, tensions = plan.t, plan.alpha, plan.alpha_dot, plan.tensions
+        summary = {"kind": args.plan_kind, "duration": plan.duration, "phase_ends": list(plan.phase_ends),
+                   "hit_speed": plan.hit_speed, "converged": plan.converged, "ipopt_status": plan.status,
+                   "iterations": plan.iterations}
+        fig = strike_figure(plan)
+    ee = np.array([robot.end_effector(a)[:2] for a in alpha])
+    summary.update({"robot": robot.name, "tension_min": float(tensions.min()), "tension_max": float(tensions.max())})
+    names = (["t", *(f"alpha{i}" for i in range(robot.n_joints)), *(f"alpha_dot{i}" for i in range(robot.n_joints)),
+              "x", "y", "f_ext_x", "f_ext_y", *(f"f{j}" for j in range(robot.n_cables))])
+    table = np.column_stack([t, alpha, alpha_dot, ee, np.zeros((len(t), 2)), tensions])
+    with output_file(os.path.join(args.output, "plan.csv"), "-o") as path:
+        np.savetxt(path, table, delimiter=",", header=",".join(names), comments="", fmt="%.10g")
+    with output_file(os.path.join(args.output, "plan.png"), "-o") as path:
+        _write_figure(fig, path, dpi=120)
+    with output_file(os.path.join(args.output, "summary.json"), "-o") as path, open(path, "w", encoding="utf-8") as f:
+        json.dump(summary, f, indent=2)
+    extra = f", {summary['hit_speed']:.3f} m/s at the target" if args.plan_kind == "strike" else ""
+    print(f"{summary['kind']} of {robot.name}: {summary['duration']:.4f} s{extra}; tensions "
+          f"{summary['tension_min']:.2f} to {summary['tension_max']:.2f} N")
+    print(f"wrote {args.output}/plan.csv, plan.png and summary.json (play it: xjoint view {args.output}/plan.csv "
+          f"--robot {args.robot})")
+
+
 def _report_command(args: argparse.Namespace) -> None:
     from .report import write_report
 
@@ -703,7 +808,7 @@ COMMANDS: dict[str, Callable[[argparse.Namespace], None]] = {
     "equilibrium": _equilibrium_command, "stability": _stability_command, "workspace": _workspace_command,
     "study": _study_command, "optimize": _optimize_command, "simulate": _simulate_command,
     "identify": _identify_command, "export-mjcf": _export_mjcf_command, "report": _report_command,
-    "view": _view_command,
+    "view": _view_command, "plan": _plan_command,
 }
 
 

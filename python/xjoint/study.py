@@ -62,6 +62,7 @@ DEFAULT_SETTINGS: dict[str, Any] = {
     "motion": [0.25, -0.15, 0.0],
     "motion_start_deg": None,  # the reduced angles of the start [deg] (default all 0: the straight pose)
     "motion_duration": 1.0,
+    "strike_grid": 400,  # grid points of the strike_time metric's time-optimal path
     # spatial robots (metrics spatial_*): the controller's law and outputs ("auto": psi and the
     # end effector in the turning frame, xl, yl, zl, as many as the robot controls with its base
     # motor; x, y, z without a base), held at the targets of their values at rest_targets
@@ -245,6 +246,34 @@ def _motion_max_error(robot: Robot, settings: dict[str, Any], context: dict[str,
     return float(np.max(errors))
 
 
+def _strike_time(robot: Robot, settings: dict[str, Any], context: dict[str, Any]) -> float:
+    """[s] How fast the design strikes: the time-optimal duration (TOPP-RA in the core, tensions
+    in [f_min, f_max], from rest to rest) of the straight joint path from the motion's start to
+    the pose that puts the end effector at the motion's target (its first leg). Fully actuated
+    designs only (a cable-driven robot's free coordinates cannot follow a given path); the
+    strike of an underactuated one is :func:`xjoint.strike.strike`, too slow for a study."""
+    from .errors import XjointError
+    from .plan import time_optimal
+
+    if robot.workspace_kind() != "wrench-feasible":
+        raise StudyError(f"metrics.strike_time: the design ({robot.n_joints} joints, {robot.n_cables} cables) is not fully "
+                         "actuated: its free coordinates cannot follow a given path (xjoint.strike.strike plans its strike)")
+    start, reference = motion_reference(robot, settings)
+    q1, _, _ = reference(float(settings["motion_duration"]))
+    outputs = _outputs(robot, settings)
+    targets = {c: float(v) for c, v in zip(outputs, np.atleast_1d(q1))}
+    try:
+        goal = robot.equilibrium(targets, f_min=_f_min(robot, settings), start=start.alpha)
+    except XjointError as e:
+        raise StudyError(f"metrics.strike_time: no equilibrium at the motion's target {targets}: {e}") from None
+    try:
+        plan = time_optimal(robot, [start.alpha, goal.alpha], t_min=_f_min(robot, settings),
+                            t_max=_f_max(robot, settings), grid=int(settings["strike_grid"]))
+    except XjointError as e:
+        raise StudyError(f"metrics.strike_time: {e}") from None
+    return float(plan.duration)
+
+
 #: The metrics a study can ask for: name -> (robot, settings, context) -> value; the context (one
 #: per design) holds the run's ``chunks`` and what several metrics share (the workspace, the motion's run).
 METRICS: dict[str, Callable[[Any, dict[str, Any], dict[str, Any]], Any]] = {
@@ -255,6 +284,7 @@ METRICS: dict[str, Callable[[Any, dict[str, Any], dict[str, Any]], Any]] = {
     "rest_pose_max_deg": _rest_pose_max_deg,
     "motion_max_tension": _motion_max_tension,  # [N], the largest cable tension of the motion
     "motion_max_error": _motion_max_error,  # [m], the largest position error of the motion
+    "strike_time": _strike_time,  # [s], the time-optimal duration of the motion's first leg (fully actuated)
 }
 
 #: The metrics of spatial robots' designs (a study whose robot is spatial takes these only).
@@ -475,6 +505,7 @@ def _check_settings(settings: dict[str, Any]) -> None:
         numbers("motion_start_deg", None)
     if not _number("metrics.motion_duration", settings["motion_duration"]) > 0.0:
         raise StudyError(f"metrics.motion_duration: must be > 0 s, got {settings['motion_duration']}")
+    _integer("metrics.strike_grid", settings["strike_grid"], 2)
     if settings["spatial_law"] not in ("pctc", "task-ctc"):
         raise StudyError(f"metrics.spatial_law: expected 'pctc' or 'task-ctc', got {settings['spatial_law']!r}")
     outputs = settings["spatial_outputs"]
@@ -549,7 +580,8 @@ class Study:
         spatial = is_spatial(self.robot)
         wrong = [m for m in self.metrics if (m in SPATIAL_METRICS) != spatial]
         if wrong:
-            kind, takes = ("a spatial", SPATIAL_METRICS) if spatial else ("a planar", [m for m in METRICS if m not in SPATIAL_METRICS])
+            planar = [m for m in METRICS if m not in SPATIAL_METRICS]
+            kind, takes = ("a spatial", list(SPATIAL_METRICS)) if spatial else ("a planar", planar)
             raise StudyError(f"metrics.names: {wrong[0]!r} is not a metric of {kind} robot; it takes: {', '.join(takes)}")
         if spatial and self.routings:
             raise StudyError("routings: generated routings are for planar robots (a spatial design varies its tendons)")
@@ -687,11 +719,14 @@ def _built(base: Robot | SpatialRobot, changes: dict[str, Any]) -> tuple[Robot |
 def _key(description: str, metrics: Sequence[str], settings: dict[str, Any]) -> str:
     if not any(m in SPATIAL_METRICS for m in metrics):  # a planar study's keys as before the spatial settings
         settings = {k: v for k, v in settings.items() if k not in _SPATIAL_SETTINGS}
+    if "strike_time" not in metrics:  # the same keys as before that metric existed
+        settings = {k: v for k, v in settings.items() if k != "strike_grid"}
     text = description + json.dumps({"metrics": list(metrics), "settings": settings}, sort_keys=True, default=str)
     return hashlib.sha256(text.encode()).hexdigest()[:24]
 
 
-def design_key(base: Robot | SpatialRobot | str, changes: dict[str, Any], metrics: Sequence[str], settings: dict[str, Any]) -> str:
+def design_key(base: Robot | SpatialRobot | str, changes: dict[str, Any], metrics: Sequence[str],
+               settings: dict[str, Any]) -> str:
     """The hash a design is stored under: its robot description (after the changes, validated)
     and the metric settings; an invalid design is keyed by its changes."""
     return _key(_built(_base_robot(base), changes)[1], metrics, settings)

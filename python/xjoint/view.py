@@ -16,6 +16,7 @@ from __future__ import annotations
 import html
 import json
 import os
+import warnings
 from dataclasses import dataclass
 from typing import Any
 
@@ -64,7 +65,9 @@ class Track:
         try:
             with open(path, encoding="utf-8") as f:
                 names = f.readline().strip().split(",")
-            table = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
+            with warnings.catch_warnings():  # an empty file is refused below, by name, not warned about
+                warnings.simplefilter("ignore", UserWarning)
+                table = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
         except (UnicodeDecodeError, ValueError) as e:
             raise PythonLayerError(f"{path}: not a CSV of numbers written by xjoint simulate ({e})") from None
 
