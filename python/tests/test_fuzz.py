@@ -5,14 +5,20 @@ examples. The promise held for every input: a result that is finite, or an
 panic, an abort (which would end the test process) or a call longer than Hypothesis's deadline.
 
 Seeded (``derandomize``) and short in ``make test``: ``XJOINT_FUZZ_EXAMPLES`` examples per target
-(default 60); ``XJOINT_FUZZ_EXAMPLES=10000`` is the long run.
+(default 60); ``XJOINT_FUZZ_EXAMPLES=10000`` is the long run. Each input's outcome is tallied per
+surface (a clear error, or fine: a finite result; inputs that are not TOML apart) and, with
+``XJOINT_FUZZ_COUNTS=FILE``, written to FILE as JSON when the module ends (run with ``-p no:xdist``
+for one file of every surface).
 """
 
 from __future__ import annotations
 
+import collections
 import contextlib
 import copy
+import functools
 import io
+import json
 import math
 import os
 import tomllib
@@ -33,6 +39,33 @@ from hypothesis import strategies as st  # noqa: E402
 EXAMPLES = int(os.environ.get("XJOINT_FUZZ_EXAMPLES", "60"))
 FUZZ = settings(max_examples=EXAMPLES, derandomize=True, deadline=timedelta(seconds=30), database=None,
                 suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large, HealthCheck.function_scoped_fixture])
+
+#: per surface, how many inputs ended how ("clear error", "fine", "not TOML")
+TALLY: dict[str, collections.Counter[str]] = collections.defaultdict(collections.Counter)
+
+
+def tallied(surface: str) -> Any:
+    """Counts the outcome the test body returns under ``surface`` (inside ``@given``, which wants
+    a test that returns None)."""
+    def wrap(test: Any) -> Any:
+        @functools.wraps(test)
+        def run(*args: Any, **kwargs: Any) -> None:
+            TALLY[surface][test(*args, **kwargs)] += 1
+        return run
+    return wrap
+
+
+@pytest.fixture(scope="module", autouse=True)
+def _write_tally() -> Any:
+    yield
+    path = os.environ.get("XJOINT_FUZZ_COUNTS")
+    if path:
+        rows = {k: {"tried": sum(c.values()), **dict(c)} for k, c in sorted(TALLY.items())}
+        with open(path, "w", encoding="utf-8") as f:
+            json.dump(rows, f, indent=2)
+
+
+CLI_OUTCOME = {0: "fine", 2: "clear error"}
 HERE = os.path.dirname(__file__)
 EXAMPLE_DIR = os.path.join(HERE, "..", "..", "examples")
 
@@ -101,16 +134,17 @@ PRESET_DOCS = {name: tomllib.loads(xjoint.preset_toml(name)) for name in xjoint.
 
 @FUZZ
 @given(data=st.data())
-def test_robot_descriptions(data: Any) -> None:
+@tallied("robot descriptions")
+def test_robot_descriptions(data: Any) -> str:
     name = data.draw(st.sampled_from(sorted(PRESET_DOCS)))
     text = _toml(data.draw(mutated(PRESET_DOCS[name])))
     if text is None:
-        return
+        return "not TOML"
     try:
         robot = xjoint.Robot.from_toml_string(text)
     except xjoint.XjointError as e:
         assert str(e)
-        return
+        return "clear error"
     n = robot.n_joints
     alpha = np.full(n, 0.1)
     try:
@@ -126,6 +160,7 @@ def test_robot_descriptions(data: Any) -> None:
                 assert _finite(result.alpha)
             except xjoint.XjointError:
                 pass
+    return "fine"
 
 
 SCENARIOS = {os.path.basename(p): tomllib.load(open(p, "rb")) for p in sorted(
@@ -134,11 +169,12 @@ SCENARIOS = {os.path.basename(p): tomllib.load(open(p, "rb")) for p in sorted(
 
 @FUZZ
 @given(data=st.data())
-def test_scenario_files(data: Any) -> None:
+@tallied("scenario files")
+def test_scenario_files(data: Any) -> str:
     name = data.draw(st.sampled_from(sorted(SCENARIOS)))
     text = _toml(data.draw(mutated(SCENARIOS[name])))
     if text is None:
-        return
+        return "not TOML"
     try:
         sc = scenario.loads(text, origin=name, base_dir=EXAMPLE_DIR)
         for _, variant in sc.variants():
@@ -146,6 +182,8 @@ def test_scenario_files(data: Any) -> None:
             assert robot.n_joints >= 1 and callable(ref)
     except xjoint.XjointError as e:
         assert str(e)
+        return "clear error"
+    return "fine"
 
 
 @FUZZ
@@ -153,7 +191,8 @@ def test_scenario_files(data: Any) -> None:
     ["t", "theta0", "theta1", "theta2", "theta3", "f0", "f1", "f2", "f3", "alpha0", "alpha1", "alpha2", "junk"]),
     max_size=14), fill=st.one_of(st.just("number"), st.just("nan"), st.just("text"), st.just("huge")),
     camera_rows=st.integers(0, 5))
-def test_identification_csvs(tmp_path_factory: Any, rows: int, columns: list[str], fill: str, camera_rows: int) -> None:
+@tallied("identification CSVs (CLI)")
+def test_identification_csvs(tmp_path_factory: Any, rows: int, columns: list[str], fill: str, camera_rows: int) -> str:
     from xjoint.cli import main
 
     folder = tmp_path_factory.mktemp("ident")
@@ -170,15 +209,16 @@ def test_identification_csvs(tmp_path_factory: Any, rows: int, columns: list[str
     with contextlib.redirect_stdout(io.StringIO()), contextlib.redirect_stderr(io.StringIO()):
         code = main(args)
     assert code in (0, 2)
+    return CLI_OUTCOME[code]
 
 
 ROBOTS = {name: xjoint.Robot.preset(name) for name in ("2j2c", "3j3c-prototype", "4j3c-force", "3x-fully-actuated")}
 FLOATS = st.one_of(st.floats(allow_nan=True, allow_infinity=True, width=64), st.sampled_from([0.0, 1e300, -1e300, 1e-320]))
 
-
 @FUZZ
 @given(data=st.data())
-def test_api_arguments(data: Any) -> None:
+@tallied("API arguments")
+def test_api_arguments(data: Any) -> str:
     name = data.draw(st.sampled_from(sorted(ROBOTS)))
     robot = ROBOTS[name]
     n, nc = robot.n_joints, robot.n_cables
@@ -222,7 +262,7 @@ def test_api_arguments(data: Any) -> None:
             assert _finite(lin.A)
         elif what == "map":
             if name == "3x-fully-actuated":
-                return
+                return "not applicable"
             axis = data.draw(st.lists(FLOATS, min_size=0, max_size=4))
             groups = len(robot.metamodules()[0])
             m = xjoint.stability_map(robot, xjoint.Pctc(robot), axes=[np.radians(axis)] * data.draw(st.sampled_from([groups,
@@ -246,6 +286,8 @@ def test_api_arguments(data: Any) -> None:
             assert r.n_joints == n
     except xjoint.XjointError as e:
         assert str(e)
+        return "clear error"
+    return "fine"
 
 
 COMMANDS = {
@@ -258,12 +300,15 @@ COMMANDS = {
     "workspace": [["ROBOT"], ["--f-min", "NUM"], ["--f-max", "NUM"], ["--grid", "INT"], ["--force-box", "LIST"],
                   ["--range-deg", "NUM"], ["-o", "OUT"]],
     "export-mjcf": [["ROBOT"], ["-o", "OUT"], ["--timestep", "NUM"], ["--wall", "NUM"]],
+    "plan path": [["FULLY"], ["--waypoints-deg", "POSES"], ["--t-min", "NUM"], ["--t-max", "NUM"], ["--grid", "INT"],
+                  ["--velocity-limit", "NUM"], ["-o", "OUT"]],
 }
 
 
 @FUZZ
 @given(data=st.data())
-def test_command_lines(tmp_path_factory: Any, data: Any) -> None:
+@tallied("command lines")
+def test_command_lines(tmp_path_factory: Any, data: Any) -> str:
     from xjoint.cli import main
 
     folder = tmp_path_factory.mktemp("cli")
@@ -275,13 +320,16 @@ def test_command_lines(tmp_path_factory: Any, data: Any) -> None:
         "NUM": st.sampled_from(["0", "1", "-1", "nan", "inf", "1e300", "abc", "-0.2", "0.05"]),
         "INT": st.sampled_from(["-1", "0", "1", "3", "5", "99999999999999999999", "x"]),
         "PAIR": st.sampled_from(["0=10", "5=1", "x=1", "0=nan", "=", "0"]),
+        "FULLY": st.sampled_from(["3x-fully-actuated", "2j2c", "nope"]),
+        "POSES": st.sampled_from(["0,0,0;10,-5,5", "0,0,0;10,-5,5;-5,5,0", "0,0;1,1", "0,0,0", "x", "0,0,0;nan,0,0",
+                                  "0,0,0;170,0,0", ";;", ""]),
         "WORD": st.one_of(st.sampled_from(["pctc", "task-ctc", "xy", "x", "g"]), word),
         "OUT": st.sampled_from([str(folder / "out.png"), str(folder / "out.xml"), str(folder / "out.unknown"), str(folder),
                                 "/dev/full", str(folder / "no" / "such" / "dir" / "f.png")]),
     }
-    argv = [command]
+    argv = command.split()
     for option in COMMANDS[command]:
-        if option[0] == "ROBOT" or data.draw(st.booleans()):
+        if option[0] in ("ROBOT", "FULLY") or data.draw(st.booleans()):
             values = [data.draw(fill[a]) if a in fill else a for a in option]
             argv += values
     here = os.getcwd()
@@ -295,6 +343,7 @@ def test_command_lines(tmp_path_factory: Any, data: Any) -> None:
     finally:
         os.chdir(here)
     assert code in (0, 2), argv
+    return CLI_OUTCOME[code]
 
 
 STUDY_DIR = os.path.join(EXAMPLE_DIR, "studies")
@@ -313,7 +362,8 @@ def _no_cluster(scheduler: Any, workers: Any) -> Any:
 
 @FUZZ
 @given(data=st.data())
-def test_study_and_optimiser_files(tmp_path_factory: Any, monkeypatch: Any, data: Any) -> None:
+@tallied("study and optimiser files")
+def test_study_and_optimiser_files(tmp_path_factory: Any, monkeypatch: Any, data: Any) -> str:
     """A mutated study file: loaded, its designs listed and the first ones built, then given to
     the optimiser with fuzzed settings up to the point where it would start a cluster."""
     from xjoint import optimize as optimise_module
@@ -323,7 +373,7 @@ def test_study_and_optimiser_files(tmp_path_factory: Any, monkeypatch: Any, data
     name = data.draw(st.sampled_from(sorted(STUDIES)))
     text = _toml(data.draw(mutated(STUDIES[name])))
     if text is None:
-        return
+        return "not TOML"
     folder = tmp_path_factory.mktemp("study")
     path = folder / name
     path.write_text(text, encoding="utf-8")
@@ -336,7 +386,7 @@ def test_study_and_optimiser_files(tmp_path_factory: Any, monkeypatch: Any, data
             assert robot.n_joints >= 1
     except xjoint.XjointError as e:
         assert str(e)
-        return
+        return "clear error"
     metric = data.draw(st.one_of(st.sampled_from(list(s.metrics)), st.text(max_size=6)))
     sense = data.draw(st.sampled_from(["min", "max", "up", ""]))
     constraints = data.draw(st.lists(st.tuples(st.one_of(st.sampled_from(list(s.metrics)), st.text(max_size=4)),
@@ -347,9 +397,11 @@ def test_study_and_optimiser_files(tmp_path_factory: Any, monkeypatch: Any, data
     try:
         optimise_module.optimize(s, (metric, sense), constraints=constraints, output=str(folder / "out"), **settings)
     except _ClusterReached:
-        pass
+        return "fine"  # every input accepted, up to the cluster
     except xjoint.XjointError as e:
         assert str(e)
+        return "clear error (optimiser)"
+    return "fine"
 
 
 EXPORTED = {name: PRESET_DOCS[name] for name in ("2j2c", "3j3c-prototype", "4j3c-force", "3x-fully-actuated")}
@@ -357,7 +409,8 @@ EXPORTED = {name: PRESET_DOCS[name] for name in ("2j2c", "3j3c-prototype", "4j3c
 
 @FUZZ
 @given(data=st.data())
-def test_mujoco_export(data: Any) -> None:
+@tallied("MuJoCo export")
+def test_mujoco_export(data: Any) -> str:
     """A mutated robot that loads is exported to MJCF that MuJoCo accepts, with finite numbers,
     or refused by an XjointError; wrong export options are refused by name."""
     mujoco = pytest.importorskip("mujoco")
@@ -366,11 +419,11 @@ def test_mujoco_export(data: Any) -> None:
     name = data.draw(st.sampled_from(sorted(EXPORTED)))
     text = _toml(data.draw(mutated(EXPORTED[name])))
     if text is None:
-        return
+        return "not TOML"
     try:
         robot = xjoint.Robot.from_toml_string(text)
     except xjoint.XjointError:
-        return
+        return "robot refused"
     options: dict[str, Any] = {}
     if data.draw(st.booleans()):
         options["timestep"] = data.draw(FLOATS)
@@ -386,10 +439,11 @@ def test_mujoco_export(data: Any) -> None:
         xml = to_mjcf(robot, **options)
     except xjoint.XjointError as e:
         assert str(e)
-        return
+        return "clear error"
     assert "nan" not in xml.lower() and "inf" not in xml.lower().replace("inertia", "").replace("info", "")
     model = mujoco.MjModel.from_xml_string(xml)
     assert model.nq >= robot.n_joints
+    return "fine"
 
 
 RUN_COLUMNS = ["t", "x", "y", "f_ext_x", "f_ext_y", "alpha0", "alpha1", "alpha2", "f0", "f1", "f2", "q_d0", "q_d1", "junk"]
@@ -400,8 +454,9 @@ RUN_COLUMNS = ["t", "x", "y", "f_ext_x", "f_ext_y", "alpha0", "alpha1", "alpha2"
        fill=st.sampled_from(["number", "nan", "text", "huge", "ragged"]),
        robot=st.sampled_from(["3j3c-prototype", "2j2c"]), outputs=st.sampled_from(["", "xy", "x", "xyg", "q"]),
        wall=st.sampled_from([None, "0.1", "nan", "x"]))
+@tallied("player from a CSV (CLI)")
 def test_player_from_csv(tmp_path_factory: Any, rows: int, columns: list[str], fill: str, robot: str, outputs: str,
-                         wall: str | None) -> None:
+                         wall: str | None) -> str:
     """``xjoint view RUN.csv``: a CSV of any columns and cells ends in a page or exit 2, and a page
     holds no NaN or Infinity (they are not JSON)."""
     from xjoint.cli import main
@@ -427,3 +482,4 @@ def test_player_from_csv(tmp_path_factory: Any, rows: int, columns: list[str], f
     if code == 0:
         page = (folder / "run.html").read_text(encoding="utf-8")
         assert "NaN" not in page and "Infinity" not in page
+    return CLI_OUTCOME[code]
