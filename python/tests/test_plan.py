@@ -1,12 +1,11 @@
 """The time-optimal path parameterisation (xjoint.time_optimal, TOPP-RA in the core) against
 toppra 0.6.10 on three paths of the 3-X robot (seed 003), toppra fed only by xjoint's public
-inverse dynamics and cable matrix: the tension zonotope's facets are built here, independently of
-the core's, and given to toppra as F tau <= g. Every grid point's tensions are then checked by an
-independent tension distribution (scipy's linprog)."""
+inverse dynamics and cable matrix (``xjoint.plan.toppra_reference``: the tension zonotope's facets
+built in NumPy, independently of the core's, and given to toppra as F tau <= g). Every grid
+point's tensions are then checked by an independent tension distribution (scipy's linprog)."""
 
 from __future__ import annotations
 
-import itertools
 import json
 
 import numpy as np
@@ -23,62 +22,10 @@ T_MIN, T_MAX = 2.0, 60.0
 N_GRID = 1000
 
 
-def facets(z: np.ndarray, lower: np.ndarray, upper: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Z [lower, upper]^m as F tau <= g: per (n - 1)-subset of the columns the normal orthogonal to
-    them (cofactors), both signs, offsets from the support function."""
-    n, m = z.shape
-    centre, half = z @ (0.5 * (lower + upper)), z * (0.5 * (upper - lower))
-    rows, offsets = [], []
-    for subset in itertools.combinations(range(m), n - 1):
-        g = z[:, subset]
-        nu = np.array([(-1) ** r * np.linalg.det(np.delete(g, r, axis=0)) for r in range(n)])
-        if np.linalg.norm(nu) < 1e-12:
-            continue
-        nu /= np.linalg.norm(nu)
-        for sign in (1.0, -1.0):
-            rows.append(sign * nu)
-            offsets.append(sign * nu @ centre + np.abs(sign * nu @ half).sum())
-    return np.array(rows), np.array(offsets)
-
-
-class GivenPath(toppra.interpolator.AbstractGeometricPath):
-    """A path known only at the grid points (q, q', q'' given), for toppra."""
-
-    def __init__(self, path: JointPath):
-        self.p = path
-
-    def __call__(self, s, order=0):
-        i = np.searchsorted(self.p.s, s)
-        return [self.p.q, self.p.q_s, self.p.q_ss][order][i]
-
-    @property
-    def dof(self):
-        return ROBOT.n_joints
-
-    @property
-    def path_interval(self):
-        return np.array([self.p.s[0], self.p.s[-1]])
-
-
 def toppra_duration(path: JointPath, velocity_limit: float | None = None) -> float | None:
     """toppra's optimal duration on the same grid and constraints (collocation, as the core)."""
-    lower, upper = np.full(ROBOT.n_cables, T_MIN), np.full(ROBOT.n_cables, T_MAX)
-    tension = toppra.constraint.SecondOrderConstraint(
-        lambda q, qd, qdd: ROBOT.inverse_dynamics(q, qd, qdd),
-        lambda q: facets(ROBOT.cable_matrix(q), lower, upper)[0],
-        lambda q: facets(ROBOT.cable_matrix(q), lower, upper)[1],
-        dof=ROBOT.n_joints,
-        discretization_scheme=toppra.constraint.DiscretizationType.Collocation,
-    )
-    constraints = [tension]
-    if velocity_limit is not None:
-        vlim = np.tile([-velocity_limit, velocity_limit], (ROBOT.n_joints, 1))
-        constraints.append(toppra.constraint.JointVelocityConstraint(vlim))
-    algo = toppra.algorithm.TOPPRA(constraints, GivenPath(path), gridpoints=path.s, solver_wrapper="seidel")
-    _, sd, _ = algo.compute_parameterization(0.0, 0.0)
-    if sd is None:
-        return None
-    return float(np.sum(2.0 * np.diff(path.s) / (sd[:-1] + sd[1:])))
+    out = xjoint.plan.toppra_reference(ROBOT, path, t_min=T_MIN, t_max=T_MAX, velocity_limit=velocity_limit)
+    return None if out is None else out[1]
 
 
 def task_line_path(n: int) -> JointPath:
@@ -173,14 +120,9 @@ def test_a_fifth_cable_parallel_to_another_matches_toppra() -> None:
     assert robot.n_cables == 5
     path = PATHS["joint line"]()
     plan = xjoint.time_optimal(robot, path, t_min=T_MIN, t_max=T_MAX)
-    lower, upper = np.full(5, T_MIN), np.full(5, T_MAX)
-    tension = toppra.constraint.SecondOrderConstraint(
-        robot.inverse_dynamics, lambda q: facets(robot.cable_matrix(q), lower, upper)[0],
-        lambda q: facets(robot.cable_matrix(q), lower, upper)[1], dof=3,
-        discretization_scheme=toppra.constraint.DiscretizationType.Collocation)
-    _, sd, _ = toppra.algorithm.TOPPRA([tension], GivenPath(path), gridpoints=path.s,
-                                       solver_wrapper="seidel").compute_parameterization(0.0, 0.0)
-    reference = float(np.sum(2.0 * np.diff(path.s) / (sd[:-1] + sd[1:])))
+    out = xjoint.plan.toppra_reference(robot, path, t_min=T_MIN, t_max=T_MAX)
+    assert out is not None
+    reference = out[1]
     assert abs(plan.duration - reference) <= 0.005 * reference, f"{plan.duration} s vs toppra {reference} s"
     for i in range(0, len(plan.s), 10):
         t = plan.tensions[i]
@@ -206,14 +148,7 @@ def test_an_infeasible_path_names_the_grid_points_and_the_binding_cables() -> No
     reason = info.value.reason
     assert "even at rest at grid points" in reason and "tension facet" in reason and "at t_max" in reason, reason
     # toppra agrees that it is infeasible
-    lower, upper = np.full(4, T_MIN), np.full(4, 5.0)
-    tension = toppra.constraint.SecondOrderConstraint(
-        ROBOT.inverse_dynamics, lambda q: facets(ROBOT.cable_matrix(q), lower, upper)[0],
-        lambda q: facets(ROBOT.cable_matrix(q), lower, upper)[1], dof=3,
-        discretization_scheme=toppra.constraint.DiscretizationType.Collocation)
-    _, sd, _ = toppra.algorithm.TOPPRA([tension], GivenPath(path), gridpoints=path.s,
-                                       solver_wrapper="seidel").compute_parameterization(0.0, 0.0)
-    assert sd is None
+    assert xjoint.plan.toppra_reference(ROBOT, path, t_min=T_MIN, t_max=5.0) is None
 
 
 def test_bad_inputs_are_named() -> None:

@@ -16,7 +16,9 @@ True
 
 from __future__ import annotations
 
+import itertools
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -135,4 +137,67 @@ def time_optimal(robot: Robot, path: JointPath | ArrayLike, *, t_min: float | Ar
                        tensions=raw["tensions"], q=raw["q"], q_dot=raw["q_dot"], q_ddot=raw["q_ddot"])
 
 
-__all__ = ["JointPath", "TimeOptimal", "time_optimal"]
+def tension_facets(z: ArrayLike, lower: ArrayLike, upper: ArrayLike) -> tuple[Array, Array]:
+    """The zonotope Z [lower, upper]^m of the generalised forces as facets F tau <= g, computed
+    in NumPy apart from the core's solver (an independent reference): per (n - 1)-subset of Z's
+    columns the normal orthogonal to them (cofactors), both signs, the offsets from the support
+    function. Subsets of dependent columns give no facet."""
+    z, lo, hi = (np.asarray(v, dtype=float) for v in (z, lower, upper))
+    n, m = z.shape
+    centre, half = z @ (0.5 * (lo + hi)), z * (0.5 * (hi - lo))
+    rows, offsets = [], []
+    for subset in itertools.combinations(range(m), n - 1):
+        g = z[:, subset]
+        nu = np.array([(-1) ** r * np.linalg.det(np.delete(g, r, axis=0)) for r in range(n)])
+        if np.linalg.norm(nu) < 1e-12:
+            continue
+        nu /= np.linalg.norm(nu)
+        for sign in (1.0, -1.0):
+            rows.append(sign * nu)
+            offsets.append(sign * nu @ centre + np.abs(sign * nu @ half).sum())
+    return np.array(rows), np.array(offsets)
+
+
+def toppra_reference(robot: Robot, path: JointPath, *, t_min: float, t_max: float,
+                     velocity_limit: float | None = None) -> tuple[Array, float] | None:
+    """toppra's solution of the same problem, for comparison (needs ``toppra``, the extra
+    ``plan``): s_dot at the path's grid points and the duration, or None when toppra finds no
+    parameterisation. Built from the public API only: the inverse dynamics
+    (:meth:`Robot.inverse_dynamics`), the facets of :func:`tension_facets` from
+    :meth:`Robot.cable_matrix`, collocated constraints at the same grid points, toppra's Seidel
+    solver; rest to rest."""
+    import toppra  # type: ignore[import-untyped]
+
+    m, n = robot.n_cables, robot.n_joints
+    lower, upper = np.full(m, float(t_min)), np.full(m, float(t_max))
+
+    class GivenPath(toppra.interpolator.AbstractGeometricPath):
+        """The path known at its grid points only (q, q', q'' given)."""
+
+        def __call__(self, s: Any, order: int = 0) -> Any:
+            return [path.q, path.q_s, path.q_ss][order][np.searchsorted(path.s, s)]
+
+        @property
+        def dof(self) -> int:
+            return n
+
+        @property
+        def path_interval(self) -> Array:
+            return np.array([path.s[0], path.s[-1]])
+
+    tension = toppra.constraint.SecondOrderConstraint(
+        lambda q, qd, qdd: robot.inverse_dynamics(q, qd, qdd),
+        lambda q: tension_facets(robot.cable_matrix(q), lower, upper)[0],
+        lambda q: tension_facets(robot.cable_matrix(q), lower, upper)[1],
+        dof=n, discretization_scheme=toppra.constraint.DiscretizationType.Collocation)
+    constraints = [tension]
+    if velocity_limit is not None:
+        constraints.append(toppra.constraint.JointVelocityConstraint(np.tile([-velocity_limit, velocity_limit], (n, 1))))
+    algo = toppra.algorithm.TOPPRA(constraints, GivenPath(), gridpoints=path.s, solver_wrapper="seidel")
+    _, sd, _ = algo.compute_parameterization(0.0, 0.0)
+    if sd is None:
+        return None
+    return np.asarray(sd, dtype=float), float(np.sum(2.0 * np.diff(path.s) / (sd[:-1] + sd[1:])))
+
+
+__all__ = ["JointPath", "TimeOptimal", "time_optimal", "tension_facets", "toppra_reference"]

@@ -15,7 +15,7 @@ import numpy as np
 
 from .. import strike as planner
 from ..control import Pctc
-from ..plan import TimeOptimal, time_optimal
+from ..plan import JointPath, TimeOptimal, time_optimal, toppra_reference
 from ..plots import stability_along_figure, strike_figure, tracking_tensions_figure, velocity_profile_figure
 from ..robot import Robot
 from ..stability import linearize
@@ -142,26 +142,53 @@ def _windows_text(runs: list[StrikeRun], plan: planner.Plan) -> str:
     return "; ".join(parts) + "."
 
 
-def _topp_profiles() -> dict[str, TimeOptimal]:
+def _topp_profiles() -> tuple[dict[str, TimeOptimal], dict[str, tuple[np.ndarray, np.ndarray, float] | None]]:
+    """The core's time-optimal profiles of the 3-X path for two tension limits, and toppra's on
+    the same grid and constraints (s, s_dot, duration; None without toppra or when it fails)."""
     robot = Robot.preset("3x-fully-actuated")
-    path = [[0.0, 0.0, 0.0], [0.3, -0.2, 0.25]]
-    return {f"t_max {hi:g} N": time_optimal(robot, path, t_min=2.0, t_max=hi, grid=400) for hi in (30.0, 60.0)}
+    path = JointPath.from_waypoints([[0.0, 0.0, 0.0], [0.3, -0.2, 0.25]], 400)
+    ours = {f"t_max {hi:g} N": time_optimal(robot, path, t_min=2.0, t_max=hi) for hi in (30.0, 60.0)}
+    theirs: dict[str, tuple[np.ndarray, np.ndarray, float] | None] = {}
+    for hi in (30.0, 60.0):
+        try:
+            out = toppra_reference(robot, path, t_min=2.0, t_max=hi)
+        except ImportError:  # toppra is in the extra 'plan'
+            out = None
+        theirs[f"t_max {hi:g} N"] = None if out is None else (path.s, out[0], out[1])
+    return ours, theirs
 
 
 def plan_section(folder: str, quick: bool = False) -> str:
     """The planning section's HTML; its figures go into ``folder``."""
     parts = ["<section id='plan'><h2>Fast motions (seed 003 §8: explosive motions; seed 000 §VI: stability at high "
              "velocities)</h2>"]
-    profiles = _topp_profiles()
+    profiles, references = _topp_profiles()
     picture = "plan-topp-3x.png"
-    save_figure(velocity_profile_figure(profiles), os.path.join(folder, picture), dpi=110)
+    fig = velocity_profile_figure(profiles)
+    ax = fig.axes[0]
+    for label, ref in references.items():
+        if ref is not None:
+            ax.plot(ref[0][::8], ref[1][::8], "k.", ms=3,
+                    label="toppra" if label == next(iter(references)) else None)
+    ax.legend(fontsize=9)
+    save_figure(fig, os.path.join(folder, picture), dpi=110)
+    rows = ""
+    for label, topp in profiles.items():
+        ref = references[label]
+        theirs = ("<td>toppra not installed or no solution</td><td></td>" if ref is None else
+                  f"<td>{ref[2]:.6f}</td><td>{topp.duration / ref[2] - 1:+.1e}</td>")
+        rows += f"<tr><td>{html.escape(label)}</td><td>{topp.duration:.6f}</td>{theirs}</tr>"
     parts.append(
         "<h3>The time-optimal path of the fully actuated 3-X robot</h3><p>TOPP-RA in the core along the straight joint "
-        "path from the straight pose to (0.3, -0.2, 0.25) rad, rest to rest, tensions in [2, t_max] N (no rate "
-        "limits). <code>python/tests/test_plan.py</code> checks the same solver against toppra 0.6.10 fed with "
-        "independently built tension facets.</p>"
-        f"<figure><img src='{picture}' alt='ds/dt over s for two tension limits'><figcaption>ds/dt over s; the "
-        "durations in the legend.</figcaption></figure>")
+        "path from the straight pose to (0.3, -0.2, 0.25) rad on 400 grid points, rest to rest, tensions in "
+        "[2, t_max] N (no rate limits), beside toppra on the same grid and constraints, fed only by xjoint's public "
+        "inverse dynamics and cable matrix with tension facets built in NumPy (<code>xjoint.plan.toppra_reference"
+        "</code>; <code>python/tests/test_plan.py</code> asserts the agreement on three paths at 1,000 points).</p>"
+        "<table><tr><th>tension limit</th><th>xjoint [s]</th><th>toppra [s]</th><th>relative difference</th></tr>"
+        f"{rows}</table>"
+        f"<figure><img src='{picture}' alt='ds/dt over s for two tension limits, xjoint and toppra'><figcaption>ds/dt "
+        "over s: xjoint's lines, toppra's dots (every 8th grid point); the durations in the legend.</figcaption>"
+        "</figure>")
     study = strike_study(quick=quick)
     p = study.plan
     runs = {f"PCTC omega {r.omega:g}": r.run for r in study.runs}
