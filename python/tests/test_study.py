@@ -344,3 +344,22 @@ def test_a_study_stopped_keeps_every_design_it_reported_and_resumes(tmp_path, st
     assert f"({len(values) - len(stored)} evaluated now" in again.stdout, again.stdout
     rows = study.read_results(str(out))
     assert len(rows) == len(values) == len({r["design"] for r in rows})
+
+
+def test_results_as_a_flat_table_one_column_per_parameter(tmp_path):
+    s = study.Study(robot="2j2c", parameters=[study.Parameter("k_left", values=[200.0, 400.0], per_joint=True),
+                                             study.Parameter("k_right", values=[300.0])],
+                    metrics=["workspace_share"], settings={"grid": 11, "f_max": 60.0, "outputs": "x"}, name="flat")
+    out = tmp_path / "out"
+    out.mkdir()
+    rows = [study.evaluate_design(s.base(), d, s.metrics, s.settings) for d in s.designs()]
+    study._write_part(str(out), rows, s.metrics)
+    table = study.results_table(str(out))
+    n = study.build_design(s.base(), s.designs()[0]).n_joints
+    columns = ["design", *(f"k_left[{i}]" for i in range(n)), "k_right", "workspace_share", "error", "seconds"]
+    assert table.column_names == columns, table.column_names
+    frame = table.to_pylist()
+    assert sorted(r["k_left[0]"] for r in frame) == [200.0, 400.0] and all(r["k_right"] == 300.0 for r in frame)
+    by_design = {r["design"]: r for r in rows}
+    assert all(r["workspace_share"] == by_design[r["design"]]["workspace_share"] for r in frame)
+    assert study.results_table(str(tmp_path / "none")).num_rows == 0

@@ -768,12 +768,49 @@ def _columns(metrics: Sequence[str]) -> list[str]:
 
 
 def read_results(output: str) -> list[dict[str, Any]]:
-    """The rows stored in a study's Parquet dataset (empty if there is none)."""
+    """The rows stored in a study's Parquet dataset (empty if there is none), as written: per
+    design its ``design`` key, its ``parameters`` (the changes of the base robot, JSON text),
+    every metric (None where it failed), the ``error`` (None, or the failed metrics' messages)
+    and the ``seconds`` it took. :func:`results_table` gives the same rows with one column per
+    parameter."""
     import pyarrow.parquet as pq
 
     if not os.path.isdir(output) or not any(f.endswith(".parquet") for f in os.listdir(output)):
         return []
     return pq.read_table(output).to_pylist()
+
+
+def _flat_parameters(changes: dict[str, Any], prefix: str = "") -> dict[str, Any]:
+    """{"k_left": [200.0, 300.0], "routing": {"name": "hybrid"}} -> {"k_left[0]": 200.0,
+    "k_left[1]": 300.0, "routing.name": "hybrid"}."""
+    flat: dict[str, Any] = {}
+    for key, value in changes.items():
+        name = f"{prefix}{key}"
+        if isinstance(value, dict):
+            flat.update(_flat_parameters(value, name + "."))
+        elif isinstance(value, list) and all(isinstance(v, int | float | str | bool) for v in value):
+            flat.update({f"{name}[{i}]": v for i, v in enumerate(value)})
+        elif isinstance(value, list):
+            flat[name] = json.dumps(value)
+        else:
+            flat[name] = value
+    return flat
+
+
+def results_table(output: str) -> Any:
+    """A study's results as a flat ``pyarrow.Table`` (``.to_pandas()`` for a DataFrame): one row
+    per design, the columns ``design``, one per parameter (a per-joint parameter one per joint,
+    ``k_left[0]``, ``k_left[1]``, ...; a table's fields ``name.field``), every metric, ``error``
+    and ``seconds``. A parameter a design does not change is null in its row."""
+    import pyarrow as pa
+
+    rows = read_results(output)
+    flat = [{"design": r["design"], **_flat_parameters(json.loads(r["parameters"] or "{}")),
+             **{k: v for k, v in r.items() if k not in ("design", "parameters")}} for r in rows]
+    if not flat:
+        return pa.table({})
+    names = list(dict.fromkeys(k for row in flat for k in row))
+    return pa.Table.from_pylist([{k: row.get(k) for k in names} for row in flat])
 
 
 def _write_part(output: str, rows: list[dict[str, Any]], metrics: Sequence[str]) -> None:
@@ -1040,7 +1077,7 @@ def pareto_front(rows: Iterable[dict[str, Any]], objectives: dict[str, str]) -> 
     return [r for r in ok if not any(dominates(o, r) for o in ok)]
 
 
-__all__ = ["StudyError", "Parameter", "Study", "StudyRun", "METRICS", "SPATIAL_METRICS", "SPATIAL_PARAMETERS", "DEFAULT_SETTINGS",
-           "design_key", "evaluate_design", "is_spatial", "spatial_design",
+__all__ = ["StudyError", "Parameter", "Study", "StudyRun", "METRICS", "SPATIAL_METRICS", "SPATIAL_PARAMETERS",
+           "DEFAULT_SETTINGS", "design_key", "evaluate_design", "is_spatial", "spatial_design",
            "build_design", "generated_routings", "motion_reference", "dask_client",
-           "run", "read_results", "load", "pareto_front"]
+           "run", "read_results", "results_table", "load", "pareto_front"]
