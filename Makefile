@@ -205,7 +205,8 @@ docs: install $(RUST_STAMP)  ## the HTML documentation into target/docs/html (ru
 	cp -r docs $(DOCS)/src
 	mkdir -p $(DOCS)/src/_generated/tutorials
 	cd $(DOCS)/src/_generated/tutorials && for t in $(abspath docs/tutorials)/*.py; do \
-	  echo "tutorial $$t"; MPLBACKEND=Agg $(abspath $(PY)) $$t || exit 1; done
+	  echo "tutorial $$t"; MPLBACKEND=Agg $(abspath $(PY)) $$t > $$(basename $$t .py)-stdout.txt || \
+	  { cat $$(basename $$t .py)-stdout.txt; exit 1; }; done
 	$(PY) docs/generate.py $(DOCS)/src/_generated
 	cargo doc --release --locked --no-deps -p xjoint
 	$(PY) -m sphinx -W --keep-going -q -b html $(DOCS)/src $(DOCS)/html

@@ -14,7 +14,7 @@ copyright = "the xjoint authors, MIT OR Apache-2.0"
 release = version = xjoint.__version__
 
 extensions = ["sphinx.ext.autodoc", "sphinx.ext.napoleon", "sphinx.ext.mathjax"]
-exclude_patterns = ["_build", "tutorials/*.py", "**/*.rst.inc"]
+exclude_patterns = ["_build", "tutorials/*.py", "**/*.rst.inc", "formats/generated/*"]
 templates_path: list[str] = []
 
 autodoc_default_options = {"members": True, "show-inheritance": True, "member-order": "bysource"}

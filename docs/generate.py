@@ -1,5 +1,8 @@
 """Writes the generated parts of the documentation into OUT (``make docs``: ``target/docs/src/_generated``,
-in the copy of ``docs/`` that Sphinx builds from, so that nothing is written into the checkout):
+in the copy of ``docs/`` that Sphinx builds from, so that nothing is written into the checkout; the
+four format tables are also kept in the checkout, ``docs/formats/generated/*.rst``, so that they
+read in the repository: the build fails when those copies are stale, and ``generate.py --formats``
+rewrites them):
 
 - ``api/*.rst``: one page per public module of the installed ``xjoint`` (autodoc), and
   ``api/exports.rst.inc``, the table of what ``import xjoint`` exports and where it is documented;
@@ -380,8 +383,9 @@ def write_scenario(out: str) -> None:
     named |= {k + "_bits" for k in re.findall(r"res\(\"(\w+)\"\)", source)}
     recorded = {key for (_path, key) in recorder.keys} | {key.removesuffix("_deg") for (_p, key) in recorder.keys}
     # not keys of the tables below: [controller] kind and model (controller.rst.inc), the robot
-    # description's [actuation] (read for [plant] f_max = "robot"), variants (Scenario.variants)
-    missing = sorted(named - recorded - {"kind", "model", "actuation", "variants"})
+    # description's [actuation] (read for [plant] f_max = "robot") and [spatial] (read to tell a
+    # spatial robot file), variants (Scenario.variants)
+    missing = sorted(named - recorded - {"kind", "model", "actuation", "spatial", "variants"})
     if missing:
         fail(f"scenario keys the reader names but no example or snippet reads: {missing} (add a snippet)")
     by_table: dict[str, list[list[str]]] = {}
@@ -519,12 +523,47 @@ def check_site(html: str) -> int:
     return 0
 
 
+#: the file-format tables, kept in the checkout (``docs/formats/generated/``) so that they read in
+#: the repository too; a build whose tables differ from the checkout's fails (``--formats`` writes them)
+FORMATS = os.path.join(ROOT, "docs", "formats", "generated")
+FORMAT_PAGES = ["robot", "controller", "scenario", "study"]
+
+
+def compare_formats(out: str, update: bool) -> None:
+    """The format tables just generated into ``out`` against the checkout's copies: written
+    there with ``update``, else a stale copy fails the build, naming the command that mends it."""
+    for name in FORMAT_PAGES:
+        with open(os.path.join(out, f"{name}.rst.inc"), encoding="utf-8") as fh:
+            text = fh.read()
+        kept = os.path.join(FORMATS, f"{name}.rst")
+        if update:
+            os.makedirs(FORMATS, exist_ok=True)
+            with open(kept, "w", encoding="utf-8") as fh:
+                fh.write(text)
+            continue
+        old = open(kept, encoding="utf-8").read() if os.path.exists(kept) else None
+        if old != text:
+            fail(f"docs/formats/generated/{name}.rst is not what the code says now: run "
+                 "`.venv/bin/python docs/generate.py --formats` and commit it")
+
+
 def main(argv: list[str]) -> int:
     if len(argv) > 2 and argv[1] == "--check":
         return check_site(argv[2])
+    update = len(argv) == 2 and argv[1] == "--formats"
     if len(argv) != 2:
-        print("usage: generate.py OUT (the _generated folder of a copy of docs/) | generate.py --check HTML", file=sys.stderr)
+        print("usage: generate.py OUT (the _generated folder of a copy of docs/) | generate.py --formats "
+              "(the format tables into docs/formats/generated/) | generate.py --check HTML", file=sys.stderr)
         return 2
+    if update:
+        import tempfile
+
+        with tempfile.TemporaryDirectory() as out:
+            for write in (write_robot, write_controller, write_scenario, write_study):
+                write(out)
+            compare_formats(out, update=True)
+        print(f"wrote {len(FORMAT_PAGES)} format tables into {FORMATS}")
+        return 0
     out = argv[1]
     os.makedirs(out, exist_ok=True)
     write_api(out)
@@ -532,6 +571,7 @@ def main(argv: list[str]) -> int:
     write_controller(out)
     write_scenario(out)
     write_study(out)
+    compare_formats(out, update=False)
     print(f"generated {len(MODULES)} API pages and 4 format pages into {out}")
     return 0
 
