@@ -98,7 +98,8 @@ def studies() -> None:
                 todo = {study.design_key(base, c, list(s.metrics), {**study.DEFAULT_SETTINGS, **s.settings}): c
                         for c in designs}
                 t1 = time.perf_counter()
-                study.evaluate_on_cluster(client, base, todo, list(s.metrics), {**study.DEFAULT_SETTINGS, **s.settings}, out)
+                study.evaluate_on_cluster(client, base, todo, list(s.metrics), {**study.DEFAULT_SETTINGS, **s.settings}, out,
+                                          on_row=lambda key, row: None)
                 wall = time.perf_counter() - t1
             rows = study.read_results(out)
             assert len(rows) == 24, len(rows)
