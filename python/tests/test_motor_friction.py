@@ -85,3 +85,28 @@ def test_a_lugre_plant_is_identified_from_fast_data_and_reconstructed_better_at_
     for key, tolerance in (("f_s", 0.05), ("f_breakaway", 0.05), ("lugre_sigma0", 0.10)):
         truth = np.broadcast_to(np.asarray(f[key], dtype=float), (4,))
         assert np.all(np.abs(fit.group(key) - truth) / truth < tolerance), (key, fit.group(key))
+
+
+@pytest.mark.parametrize("law", ["atan", "stribeck", "lugre"])
+def test_motor_friction_never_gives_power(law: str) -> None:
+    """Dissipation of every motor friction law through the public call: a static law's force has
+    the sign of the rate at every random rate (f v >= 0); LuGre's, over whole periods of random
+    sinusoidal motions, takes energy (the work of f over a cycle, where the bristles' stored energy
+    returns to its value, is >= 0)."""
+    robot = xjoint.Robot.preset("3x-fully-actuated")
+    if law != "atan":
+        robot = robot.replace(**(STRIBECK if law == "stribeck" else LUGRE))
+    rng = np.random.default_rng(11)
+    if law != "lugre":
+        rates = rng.normal(scale=rng.choice([0.1, 1.0, 10.0], size=(2000, 1)), size=(2000, 4))
+        f = robot.motor_friction(np.zeros(2000), rates)
+        assert np.all(f * rates >= 0.0), (f * rates).min()
+        return
+    for _ in range(20):
+        omega, amplitude = rng.uniform(1.0, 20.0), rng.uniform(0.05, 20.0)
+        t = np.linspace(0.0, 6 * 2 * np.pi / omega, 6001)
+        rates = amplitude * np.sin(omega * t[:, None] + rng.uniform(0, 2 * np.pi, size=4))
+        f = robot.motor_friction(t, rates)
+        last = t >= t[-1] - 2 * np.pi / omega  # the last period, past the start from rest
+        work = np.trapezoid((f * rates)[last], t[last], axis=0)
+        assert np.all(work >= -1e-6 * np.abs(f * rates)[last].max()), work

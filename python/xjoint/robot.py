@@ -482,6 +482,17 @@ class Robot:
         ``"reeling-in"`` and ``"paying-out"`` fix it for every pulley (the statics)."""
         return self._native.capstan_transmission(alpha, alpha_dot, sliding)
 
+    def motor_friction(self, t: ArrayLike, theta_dot: ArrayLike) -> Array:
+        """The motors' friction forces [N] along a motion, as the plant applies them
+        (``friction.motor_model``: seed 003 Eq. 37's atan law, Stribeck or LuGre): ``t`` [s]
+        (K non-decreasing times) and ``theta_dot`` [rad/s at the motor] (K x n_cables); returns
+        K x n_cables forces, signed with the rate (the force the motor loses to friction). The
+        static laws depend on the rate alone (a constant-rate sweep gives the steady curve);
+        LuGre's bristles are integrated along the times from rest. To plot the Stribeck curve:
+        ``robot.motor_friction(np.zeros(k), rates[:, None] * np.ones(robot.n_cables))``."""
+        return np.asarray(self._native.motor_friction_along(np.asarray(t, dtype=float).tolist(),
+                                                            np.asarray(theta_dot, dtype=float).tolist()))
+
     def static_residual_with_friction(self, alpha: ArrayLike, tensions: ArrayLike, sliding: str,
                                       f_ext: ArrayLike | None = None) -> Array:
         """d(alpha, 0) - Z_mu f - J^T f_q [N m], every cable sliding as ``sliding`` says
