@@ -536,6 +536,159 @@ int main(void) {
     EXPECT(xj_spatial_controller_free(NULL), XJ_OK);
     EXPECT(xj_spatial_robot_free(sr), XJ_OK);
 
+    /* ---- analyses and the closed-loop run (the entries the MEX gateway uses) ---- */
+    {
+        double fa[4] = {0.1, -0.1, 0.2, 0.0}, fv[4] = {0.3, 0.0, -0.2, 0.1}, ften[3] = {20.0, 30.0, 25.0};
+        double fnan[3] = {20.0, NAN, 25.0}, fneg[3] = {20.0, -1.0, 25.0}, acc[4], m16[16], z12[12], d4[4];
+        EXPECT(xj_robot_forward_dynamics(robot, fa, 4, fv, 4, ften, 3, NULL, 0, acc, 4), XJ_OK);
+        /* against the getters of the same evaluation: M alpha_ddot + d = Z f */
+        EXPECT(xj_robot_mass_matrix(robot, m16, 16), XJ_OK);
+        EXPECT(xj_robot_cable_matrix(robot, z12, 12), XJ_OK);
+        EXPECT(xj_robot_bias(robot, d4, 4), XJ_OK);
+        double worst = 0.0;
+        for (int i = 0; i < 4; i++) {
+            double r = d4[i];
+            for (int j = 0; j < 4; j++) r += m16[4 * i + j] * acc[j];
+            for (int k = 0; k < 3; k++) r -= z12[3 * i + k] * ften[k];
+            if (fabs(r) > worst) worst = fabs(r);
+        }
+        TRUE(worst < 1e-9);
+        EXPECT(xj_robot_forward_dynamics(robot, fa, 4, fv, 4, fnan, 3, NULL, 0, acc, 4), XJ_ERR_NON_FINITE);
+        EXPECT(xj_robot_forward_dynamics(robot, fa, 4, fv, 4, fneg, 3, NULL, 0, acc, 4), XJ_ERR_INVALID);
+        EXPECT(xj_robot_forward_dynamics(robot, fa, 4, fv, 4, ften, 2, NULL, 0, acc, 4), XJ_ERR_SIZE);
+        EXPECT(xj_robot_forward_dynamics(robot, fa, 4, fv, 4, ften, 3, ften, 1, acc, 4), XJ_ERR_SIZE);
+        EXPECT(xj_robot_forward_dynamics(robot, fa, 4, fv, 4, ften, 3, NULL, 0, NULL, 4), XJ_ERR_NULL);
+
+        /* the rest pose: no tension, the bias (springs, gravity) vanishes there */
+        double rest[4], rest_residual = -1.0, zero4[4] = {0};
+        EXPECT(xj_robot_rest_pose(robot, NULL, 0, rest, 4, &rest_residual), XJ_OK);
+        EXPECT(xj_robot_evaluate(robot, rest, 4, zero4, 4), XJ_OK);
+        EXPECT(xj_robot_bias(robot, d4, 4), XJ_OK);
+        TRUE(rest_residual >= 0.0 && rest_residual < 1e-8 && fabs(d4[0]) < 1e-8 && fabs(d4[3]) < 1e-8);
+        EXPECT(xj_robot_rest_pose(robot, fa, 3, rest, 4, NULL), XJ_ERR_SIZE);
+        EXPECT(xj_robot_rest_pose(robot, bad, 4, rest, 4, NULL), XJ_ERR_NON_FINITE);
+        EXPECT(xj_robot_rest_pose(robot, NULL, 0, rest, 3, NULL), XJ_ERR_SIZE);
+
+        /* the tension distribution: A f = gamma, the lowest cable at its bound */
+        double ta[6] = {1.0, -1.0, 0.0, 0.0, 1.0, -1.0}, tg[2] = {0.5, -0.2}, tl[3] = {10.0, 10.0, 10.0}, tu[3] = {10.3, 10.3, 10.3};
+        double tf[3], lam = 0.0;
+        int32_t tmin = -7;
+        EXPECT(xj_distribute_tensions(ta, 6, 2, 3, tg, 2, tl, 3, NULL, 0, 0, XJ_TDA_CLOSED_FORM, tf, 3, &lam, &tmin), XJ_OK);
+        TRUE(fabs(tf[0] - tf[1] - 0.5) < 1e-12 && fabs(tf[1] - tf[2] + 0.2) < 1e-12);
+        TRUE(tmin >= 0 && tmin < 3 && fabs(tf[tmin] - 10.0) < 1e-9 && tf[0] >= 10.0 - 1e-9 && tf[1] >= 10.0 - 1e-9 && tf[2] >= 10.0 - 1e-9);
+        EXPECT(xj_distribute_tensions(ta, 6, 2, 3, tg, 2, tl, 3, NULL, 0, 0, XJ_TDA_QP, tf, 3, &lam, &tmin), XJ_OK);
+        TRUE(isnan(lam) && fabs(tf[0] - tf[1] - 0.5) < 1e-6);
+        EXPECT(xj_distribute_tensions(ta, 6, 2, 3, tg, 2, tl, 3, tu, 3, 0, XJ_TDA_AUTO, tf, 3, &lam, &tmin), XJ_ERR_INFEASIBLE);
+        EXPECT(xj_distribute_tensions(ta, 6, 2, 3, tg, 2, tl, 3, NULL, 0, 0, 7, tf, 3, &lam, &tmin), XJ_ERR_INVALID);
+        EXPECT(xj_distribute_tensions(ta, 6, 2, 3, tg, 2, tl, 3, NULL, 0, 1, XJ_TDA_QP, tf, 3, &lam, &tmin), XJ_ERR_INVALID);
+        EXPECT(xj_distribute_tensions(ta, 5, 2, 3, tg, 2, tl, 3, NULL, 0, 0, XJ_TDA_AUTO, tf, 3, &lam, &tmin), XJ_ERR_SIZE);
+        EXPECT(xj_distribute_tensions(ta, 0, 0, 3, tg, 2, tl, 3, NULL, 0, 0, XJ_TDA_AUTO, tf, 3, &lam, &tmin), XJ_ERR_INVALID);
+        EXPECT(xj_distribute_tensions(ta, 6, 2, 3, nan2, 2, tl, 3, NULL, 0, 0, XJ_TDA_AUTO, tf, 3, NULL, NULL), XJ_ERR_NON_FINITE);
+
+        /* a PCTC at an equilibrium: its outputs, the linearised loop, the closed form */
+        XjController *lc = NULL;
+        EXPECT(xj_controller_from_toml(robot, "kind = \"pctc\"\noutputs = \"xy\"\nomega = 12.0", &lc), XJ_OK);
+        char outs[8];
+        EXPECT(xj_controller_outputs(lc, outs, sizeof outs), XJ_OK);
+        TRUE(strcmp(outs, "xy") == 0);
+        EXPECT(xj_controller_outputs(lc, outs, 2), XJ_ERR_SIZE);
+        EXPECT(xj_controller_outputs(lc, NULL, 8), XJ_ERR_NULL);
+        XjTarget lt[2] = {{XJ_TARGET_X, 0, -0.2}, {XJ_TARGET_Y, 0, 0.25}};
+        double la[4], lf[3], lres, lq[2] = {-0.2, 0.25}, lz[2] = {0.0, 0.0}, ls[2] = {0.0, 0.0};
+        uint32_t lmin;
+        EXPECT(xj_robot_equilibrium(robot, lt, 2, 10.0, NULL, 0, NULL, 0, la, 4, lf, 3, &lmin, &lres), XJ_OK);
+        XjControllerSizes lsz;
+        EXPECT(xj_controller_sizes(lc, &lsz), XJ_OK);
+        TRUE(lsz.n_state == 2);
+        enum { NX = 10 };
+        double A[NX * NX], Ac[NX * NX];
+        EXPECT(xj_controller_linearize(lc, robot, la, 4, ls, 2, lq, lz, lz, 2, NULL, 0, NULL, 0, 1e-6, A, NX * NX), XJ_OK);
+        EXPECT(xj_controller_linearize_closed_form(lc, robot, la, 4, lf, 3, Ac, NX * NX), XJ_OK);
+        /* the kinematic rows (d alpha / dt = alpha_dot) and the two linearisations agree */
+        double kin = 0.0, gap = 0.0, scale = 0.0;
+        for (int i = 0; i < 4; i++)
+            for (int j = 0; j < NX; j++) kin = fmax(kin, fabs(A[i * NX + j] - (j == 4 + i ? 1.0 : 0.0)));
+        for (int k = 0; k < NX * NX; k++) {
+            gap = fmax(gap, fabs(A[k] - Ac[k]));
+            scale = fmax(scale, fabs(Ac[k]));
+        }
+        TRUE(kin < 1e-6 && gap < 1e-4 * scale);
+        EXPECT(xj_controller_linearize(lc, robot, la, 4, ls, 2, lq, lz, lz, 2, NULL, 0, NULL, 0, 0.0, A, NX * NX), XJ_ERR_INVALID);
+        EXPECT(xj_controller_linearize(lc, robot, la, 4, ls, 1, lq, lz, lz, 2, NULL, 0, NULL, 0, 1e-6, A, NX * NX), XJ_ERR_SIZE);
+        EXPECT(xj_controller_linearize(lc, robot, la, 4, ls, 2, lq, lz, lz, 2, NULL, 0, NULL, 0, 1e-6, A, 99), XJ_ERR_SIZE);
+        EXPECT(xj_controller_linearize(lc, robot, alpha, 4, ls, 2, lq, lz, lz, 2, NULL, 0, NULL, 0, 1e-6, A, NX * NX),
+               XJ_ERR_INVALID); /* not an equilibrium of the loop */
+        EXPECT(xj_controller_linearize(lc, (XjRobot *)lc, la, 4, ls, 2, lq, lz, lz, 2, NULL, 0, NULL, 0, 1e-6, A, NX * NX),
+               XJ_ERR_HANDLE);
+        EXPECT(xj_controller_linearize_closed_form(lc, robot, la, 4, lf, 2, Ac, NX * NX), XJ_ERR_SIZE);
+
+        /* a stability map over the two metamodules' reduced angles */
+        double axv[5] = {-0.3, 0.0, 0.3, -0.2, 0.2}, mr[6], dj[6], mal[24];
+        size_t axl[2] = {3, 2}, axl1[1] = {5};
+        uint8_t mf[6], mst[6];
+        EXPECT(xj_stability_map(robot, lc, axv, 5, axl, 2, 10.0, 1, 1, 0, mr, mf, dj, mst, 6, mal, 24), XJ_OK);
+        int consistent = 1;
+        for (int k = 0; k < 6; k++) consistent &= mst[k] <= 4 && (mf[k] == (mst[k] == 0)) && (isnan(mr[k]) == !mf[k]);
+        TRUE(consistent);
+        EXPECT(xj_stability_map(robot, lc, axv, 5, axl1, 1, 10.0, 1, 1, 0, mr, mf, dj, mst, 5, mal, 20), XJ_ERR_INVALID);
+        EXPECT(xj_stability_map(robot, lc, axv, 5, axl, 2, 10.0, 1, 1, 0, mr, mf, dj, mst, 5, mal, 24), XJ_ERR_SIZE);
+        EXPECT(xj_stability_map(robot, lc, axv, 4, axl, 2, 10.0, 1, 1, 0, mr, mf, dj, mst, 6, mal, 24), XJ_ERR_SIZE);
+        EXPECT(xj_stability_map(robot, lc, axv, 5, NULL, 2, 10.0, 1, 1, 0, mr, mf, dj, mst, 6, mal, 24), XJ_ERR_NULL);
+        EXPECT(xj_stability_map(robot, lc, axv, 5, axl, 2, nan, 1, 1, 0, mr, mf, dj, mst, 6, mal, 24), XJ_ERR_NON_FINITE);
+
+        /* the closed-loop run: 0.2 s holding the equilibrium */
+        double ee0[3];
+        EXPECT(xj_robot_evaluate(robot, la, 4, zero4, 4), XJ_OK);
+        EXPECT(xj_robot_end_effector(robot, ee0, 3), XJ_OK);
+        XjTrajectory *lt_hold = NULL;
+        EXPECT(xj_trajectory_new(ee0, 2, &lt_hold), XJ_OK);
+        XjSimOptions so;
+        EXPECT(xj_sim_options_default(NULL), XJ_ERR_NULL);
+        EXPECT(xj_sim_options_default(&so), XJ_OK);
+        TRUE(so.control_period == 1e-3 && so.substeps == 10 && so.wall == NULL && so.has_user_force == 0);
+        so.duration = 0.2;
+        XjRun *run = (XjRun *)&buf;
+        EXPECT(xj_simulate(robot, lc, lt_hold, NULL, 0, la, 4, &so, NULL), XJ_ERR_NULL);
+        EXPECT(xj_simulate(robot, lc, lt_hold, NULL, 0, la, 3, &so, &run), XJ_ERR_SIZE);
+        TRUE(run == NULL);
+        EXPECT(xj_simulate(robot, lc, NULL, NULL, 0, la, 4, &so, &run), XJ_ERR_NULL);
+        EXPECT(xj_simulate(robot, lc, (XjTrajectory *)robot, NULL, 0, la, 4, &so, &run), XJ_ERR_HANDLE);
+        EXPECT(xj_simulate(robot, lc, lt_hold, NULL, 0, la, 4, NULL, &run), XJ_ERR_NULL);
+        so.duration = nan;
+        EXPECT(xj_simulate(robot, lc, lt_hold, NULL, 0, la, 4, &so, &run), XJ_ERR_NON_FINITE);
+        so.duration = 0.2;
+        so.substeps = 0;
+        EXPECT(xj_simulate(robot, lc, lt_hold, NULL, 0, la, 4, &so, &run), XJ_ERR_INVALID);
+        so.substeps = 10;
+        so.plant.cables = 9;
+        EXPECT(xj_simulate(robot, lc, lt_hold, NULL, 0, la, 4, &so, &run), XJ_ERR_INVALID);
+        so.plant.cables = XJ_CABLES_RIGID;
+        EXPECT(xj_simulate(robot, lc, lt_hold, NULL, 0, la, 4, &so, &run), XJ_OK);
+        size_t rows = 0, width = 0;
+        int32_t stopped = -1;
+        EXPECT(xj_run_rows(run, &rows, &stopped, NULL, NULL, 0), XJ_OK);
+        TRUE(rows == 200 && stopped == 0);
+        EXPECT(xj_run_width(run, "alpha", &width), XJ_OK);
+        TRUE(width == 4);
+        static double series[800];
+        EXPECT(xj_run_series(run, "alpha", series, 800), XJ_OK);
+        double drift = 0.0;
+        for (size_t k = 0; k < rows; k++)
+            for (int i = 0; i < 4; i++) drift = fmax(drift, fabs(series[4 * k + i] - la[i]));
+        TRUE(drift < 1e-6); /* held at the equilibrium */
+        EXPECT(xj_run_series(run, "t", series, 200), XJ_OK);
+        TRUE(series[0] == 0.0 && fabs(series[199] - 0.199) < 1e-12);
+        EXPECT(xj_run_series(run, "alpha", series, 799), XJ_ERR_SIZE);
+        EXPECT(xj_run_series(run, "no_such_series", series, 200), XJ_ERR_INVALID);
+        EXPECT(xj_run_width(run, NULL, &width), XJ_ERR_NULL);
+        EXPECT(xj_run_free(run), XJ_OK);
+        EXPECT(xj_run_free(run), XJ_ERR_HANDLE);
+        EXPECT(xj_run_rows(run, &rows, NULL, NULL, NULL, 0), XJ_ERR_HANDLE);
+        EXPECT(xj_run_free(NULL), XJ_OK);
+        EXPECT(xj_trajectory_free(lt_hold), XJ_OK);
+        EXPECT(xj_controller_free(lc), XJ_OK);
+    }
+
     /* ---- handles that are not live: freed, freed twice, of another kind (XJ_ERR_HANDLE, no UB) ---- */
     XjRobot *gone = NULL;
     EXPECT(xj_robot_chain(3, 3, &gone), XJ_OK);

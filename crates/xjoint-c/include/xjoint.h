@@ -129,6 +129,16 @@ typedef enum XjProfile {
   XJ_QUINTIC = 1,
 } XjProfile;
 
+// How `xj_distribute_tensions` solves.
+typedef enum XjTdaMethod {
+  // The closed form when A has one row fewer than columns and full rank, else the QP.
+  XJ_TDA_AUTO = 0,
+  // f = A^+ gamma + lambda n_A (seed 000 Eq. 11): one degree of redundancy.
+  XJ_TDA_CLOSED_FORM = 1,
+  // The least-norm QP with bounds (any redundancy).
+  XJ_TDA_QP = 2,
+} XjTdaMethod;
+
 // A controller (opaque): one of the six laws with its state and diagnostics.
 typedef struct XjController XjController;
 
@@ -137,6 +147,9 @@ typedef struct XjPlant XjPlant;
 
 // A robot model and the buffers of one evaluation (opaque).
 typedef struct XjRobot XjRobot;
+
+// A finished run (opaque): its log, read by series name.
+typedef struct XjRun XjRun;
 
 // The sensor chain (opaque).
 typedef struct XjSensors XjSensors;
@@ -254,6 +267,29 @@ typedef struct XjSensorOptions {
   int32_t estimator_stiffness_at_tension;
 } XjSensorOptions;
 
+// Settings of a closed-loop run (`xj_sim_options_default` fills the defaults of
+// `xjoint.simulate`: 1 ms control period, 10 plant steps per period, rigid cables, RK4,
+// ideal sensors, no wall, no user force).
+typedef struct XjSimOptions {
+  // Simulated time [s].
+  double duration;
+  // Controller period [s].
+  double control_period;
+  // Plant steps per control period.
+  size_t substeps;
+  // The plant (cables, integrator, motor friction, actuator limit, joint stops).
+  struct XjPlantOptions plant;
+  // The sensors (their estimator uses the controller's model, as `xjoint.simulate`).
+  struct XjSensorOptions sensors;
+  // A wall at the end effector, or NULL.
+  const struct XjWall *wall;
+  // A constant user force [f_x, f_y] [N] on the end effector: `has_user_force` 1 applies it.
+  double user_force[2];
+  int32_t has_user_force;
+  // Stop when some cable stays at f_max longer than this [s]; 0: never.
+  double max_saturated_time;
+} XjSimOptions;
+
 #ifdef __cplusplus
 extern "C" {
 #endif // __cplusplus
@@ -268,6 +304,102 @@ int xj_last_error(char *buf, size_t cap);
 // to compare with the header a program was compiled against.
 // Allocates: no. Real-time: yes.
 int xj_abi_version(uint32_t *out);
+
+// Tensions f with A f = gamma and lower <= f (<= upper) of least norm, as
+// `xjoint.distribute_tensions`: `a` is A (`rows` x `cols` = n_cables, row-major, `n_a` =
+// rows cols values), `gamma` (rows), `lower` (cols) and the optional `upper` ((NULL, 0) or
+// cols) [N]; `saturate` (closed form only) clamps at upper instead of failing; `method` an
+// `XjTdaMethod` code. Writes the tensions into `tensions` (cols), the internal tension along
+// the null vector into `*lambda` (NaN for the QP, which has none; may be NULL) and the cable
+// nearest its lower bound (from 0) into `*min_cable` (may be NULL). Infeasible bounds are
+// XJ_ERR_INFEASIBLE.
+// Allocates: yes. Real-time: no.
+int xj_distribute_tensions(const double *a,
+                           size_t n_a,
+                           size_t rows,
+                           size_t cols,
+                           const double *gamma,
+                           size_t n_gamma,
+                           const double *lower,
+                           size_t n_lower,
+                           const double *upper,
+                           size_t n_upper,
+                           int32_t saturate,
+                           int32_t method,
+                           double *tensions,
+                           size_t n_tensions,
+                           double *lambda,
+                           int32_t *min_cable);
+
+// The continuous-time closed loop of `ctrl` on the plant `robot` (free motion) linearised
+// by central differences of step `eps` (1e-6 in the Python API) around the joint angles
+// `alpha0` (n_joints, at rest) with the controller state `state0` (n_state), the reference
+// `q`, `q_dot`, `q_ddot` (n_reference each), the desired force `f_desired` ((NULL, 0): the
+// table's) and the optional force on the end effector `f_ext` ((NULL, 0), 2 or 3 values), as
+// `xjoint.linearize`: the state matrix A (n_x x n_x, row-major, n_x = 2 n_joints + n_state:
+// the joint angles, their rates, the controller state) into `a` (`n_a` = n_x^2 values). The
+// poles are its eigenvalues. A point that is not an equilibrium of the loop is XJ_ERR_INVALID.
+// Allocates: yes. Real-time: no.
+int xj_controller_linearize(struct XjController *ctrl,
+                            const struct XjRobot *robot,
+                            const double *alpha0,
+                            size_t n_alpha0,
+                            const double *state0,
+                            size_t n_state0,
+                            const double *q,
+                            const double *q_dot,
+                            const double *q_ddot,
+                            size_t n_reference,
+                            const double *f_desired,
+                            size_t n_f_desired,
+                            const double *f_ext,
+                            size_t n_f_ext,
+                            double eps,
+                            double *a,
+                            size_t n_a);
+
+// The closed-form state matrix of a task-space CTC or PCTC (`ctrl`) on `robot` at a model
+// equilibrium: the joint angles `alpha0` (n_joints) and its tensions `tensions0` (n_cables)
+// (seed 001 Eqs. 20-25, 33-36; what the stability maps use; `xjoint.linearize(...,
+// closed_form=True)`), into `a` (n_x x n_x row-major, n_x = 2 n_joints + n_state).
+// Allocates: yes. Real-time: no.
+int xj_controller_linearize_closed_form(struct XjController *ctrl,
+                                        const struct XjRobot *robot,
+                                        const double *alpha0,
+                                        size_t n_alpha0,
+                                        const double *tensions0,
+                                        size_t n_tensions0,
+                                        double *a,
+                                        size_t n_a);
+
+// The stability map of a motion controller `ctrl` (task-ctc, pctc, admittance) on `robot`
+// over the grid of reduced angles [rad]: `n_axes` axes (one per metamodule), axis k of
+// `axis_lengths[k]` values, all of them one after the other in `axis_values` (`n_values` in
+// all). Equilibria with minimum tension `f_min` [N], `threads` workers (0: every core), the
+// closed-form linearisation (`closed_form` 1, task-space CTC / PCTC) or central differences
+// (0); `structural_zeros` poles at 0 left out (cobot). The grid is row-major, the last axis
+// fastest: `n_points` = the product of the lengths values into `max_real` (NaN where not
+// feasible), `feasible` (1 or 0), `det_jc`, `status` (0 ok, 1 no equilibrium, 2 singular
+// coordinates, 3 controller cannot hold, 4 numerical failure) and n_joints angles per point
+// into `alpha` (`n_alpha` = n_points n_joints). As `xjoint.stability_map`.
+// Allocates: yes. Real-time: no.
+int xj_stability_map(const struct XjRobot *robot,
+                     struct XjController *ctrl,
+                     const double *axis_values,
+                     size_t n_values,
+                     const size_t *axis_lengths,
+                     size_t n_axes,
+                     double f_min,
+                     size_t threads,
+                     int32_t closed_form,
+                     size_t structural_zeros,
+                     double *max_real,
+                     uint8_t *feasible,
+                     double *det_jc,
+                     uint8_t *status,
+                     size_t n_points,
+                     double *alpha,
+                     size_t n_alpha);
 
 // A controller for `robot` from the text of a `[controller]` table (its keys,
 // without the header, NUL-terminated), as in a scenario file: `kind` and the
@@ -301,6 +433,12 @@ int xj_controller_last_error(struct XjController *ctrl, char *buf, size_t cap);
 // The controller's kind, an `XjControllerKind` code.
 // Allocates: no. Real-time: yes.
 int xj_controller_kind(struct XjController *ctrl, int32_t *kind);
+
+// The controlled coordinates as a NUL-terminated text into `buf` (room for `cap` bytes):
+// letters among x, y, g (gamma) in the order of the reference, "" for joint-ctc (its
+// reference is the joint angles).
+// Allocates: no. Real-time: yes.
+int xj_controller_outputs(struct XjController *ctrl, char *buf, size_t cap);
 
 // The sizes of the controller's buffers.
 // Allocates: no. Real-time: yes.
@@ -488,6 +626,16 @@ int xj_robot_evaluate(struct XjRobot *robot,
 // Allocates: no. Real-time: yes.
 int xj_robot_end_effector(struct XjRobot *robot, double *out, size_t len);
 
+// The end-effector pose [x, y, gamma] [m, m, rad] at the joint angles `alpha` (n_joints) by
+// the closed-form kinematics, without an evaluation (the Python API's `Robot.end_effector`;
+// the evaluation's pose, `xj_robot_end_effector`, is the same to rounding), into `out` (3).
+// Allocates: no. Real-time: yes.
+int xj_robot_end_effector_at(struct XjRobot *robot,
+                             const double *alpha,
+                             size_t n_alpha,
+                             double *out,
+                             size_t len);
+
 // The end-effector Jacobian J (3 x n_joints, row-major, rows x, y, gamma) of
 // the last evaluation (`len` = 3 n_joints).
 // Allocates: no. Real-time: yes.
@@ -528,6 +676,35 @@ int xj_robot_equilibrium(struct XjRobot *robot,
                          size_t n_tensions_out,
                          uint32_t *min_cable,
                          double *residual);
+
+// The forward dynamics alpha_ddot = M^-1 (Z f + J^T f_q - d) [rad/s^2] (n_joints) at the
+// joint angles `alpha` and velocities `alpha_dot` (n_joints each) under the tensions
+// `tensions` [N] (n_cables, each >= 0) and the optional force on the end effector `f_ext`
+// ((NULL, 0), or 2 or 3 values [N, N, N m]), into `alpha_ddot`. The model is evaluated into
+// the handle on the way (the getters then read this evaluation).
+// Allocates: no. Real-time: yes.
+int xj_robot_forward_dynamics(struct XjRobot *robot,
+                              const double *alpha,
+                              size_t n_alpha,
+                              const double *alpha_dot,
+                              size_t n_alpha_dot,
+                              const double *tensions,
+                              size_t n_tensions,
+                              const double *f_ext,
+                              size_t n_f_ext,
+                              double *alpha_ddot,
+                              size_t n_alpha_ddot);
+
+// The rest pose (no tension: springs and gravity only), a stable equilibrium reached from
+// the optional `start` ((NULL, 0): straight, or n_joints angles [rad]): the joint angles into
+// `alpha_out` (n_joints) and the largest torque residual [N m] into `*residual` (may be NULL).
+// Allocates: yes. Real-time: no.
+int xj_robot_rest_pose(struct XjRobot *robot,
+                       const double *start,
+                       size_t n_start,
+                       double *alpha_out,
+                       size_t n_alpha_out,
+                       double *residual);
 
 // The ideal sensors: exact angles, velocities and force.
 // Allocates: no. Real-time: yes.
@@ -605,6 +782,61 @@ int xj_sensors_measure_raw(struct XjSensors *sensors,
                            size_t n_alpha_dot,
                            double *force_out,
                            size_t n_force_out);
+
+// The defaults of `xjoint.simulate` (duration 1 s).
+// Allocates: no. Real-time: yes.
+int xj_sim_options_default(struct XjSimOptions *options);
+
+// Runs `ctrl` on the plant of `robot` following `trajectory` (of the controlled coordinates,
+// or of the joints for joint-ctc) from `alpha0` (n_joints) [rad] at rest, with the desired
+// forces `force_reference` ((NULL, 0): the controller table's `f_desired`), as
+// `xjoint.simulate` (the sensors estimate with the controller's own model). The log into
+// `*out` (free it with `xj_run_free`); a run that diverged is returned too, with the time
+// and reason in `xj_run_stopped`. The controller's state is advanced by the run.
+// Allocates: yes. Real-time: no.
+int xj_simulate(const struct XjRobot *robot,
+                struct XjController *ctrl,
+                const struct XjTrajectory *trajectory,
+                const double *force_reference,
+                size_t n_force_reference,
+                const double *alpha0,
+                size_t n_alpha0,
+                const struct XjSimOptions *options,
+                struct XjRun **out);
+
+// Frees a run (NULL: nothing to do).
+// Allocates: no (frees). Real-time: no.
+int xj_run_free(struct XjRun *run);
+
+// The last error message of this run (NUL-terminated, truncated to `cap` bytes).
+// Allocates: no. Real-time: yes.
+int xj_run_last_error(struct XjRun *run, char *buf, size_t cap);
+
+// The number of control periods logged into `*rows`; `*stopped` (may be NULL) 1 when the
+// run stopped early (diverged), with the time [s] into `*time` (may be NULL) and the reason
+// into `reason` (NUL-terminated, truncated to `cap` bytes; (NULL, 0) skips it).
+// Allocates: no. Real-time: yes.
+int xj_run_rows(struct XjRun *run,
+                size_t *rows,
+                int32_t *stopped,
+                double *time,
+                char *reason,
+                size_t cap);
+
+// The width of series `name` (values per control period) into `*width`.
+// Allocates: no. Real-time: yes.
+int xj_run_width(struct XjRun *run, const char *name, size_t *width);
+
+// Series `name` of the log into `out` (`len` = rows x width values, row-major: the values of
+// one control period together): the times `t` [s]; the true joint angles `alpha` and rates
+// `alpha_dot`, those the controller was given `alpha_measured`, `alpha_dot_measured`
+// (n_joints); the end-effector pose `ee` [x, y, gamma]; the reference `q_d`; the motor
+// commands `tensions` and the plant's `cable_tensions`, the motor angles `theta` and the
+// elongations `elongation` (n_cables); the true force on the end effector `f_ext` and the
+// measured one `f_measured` (2); `lambda`, `w`, `gamma` (NaN where a mode has fewer); and as
+// 0 / 1 (or the cable, -1 for none) `min_cable`, `saturated`, `clamped`, `in_contact`.
+// Allocates: no. Real-time: yes.
+int xj_run_series(struct XjRun *run, const char *name, double *out, size_t len);
 
 // A built-in spatial robot by preset name ("4j3c-spatial", "neck-6j4c-spatial") into `*out`.
 // Allocates: yes. Real-time: no.

@@ -13,14 +13,16 @@ use crate::{
 
 /// A controller (opaque): one of the six laws with its state and diagnostics.
 pub struct XjController {
-    ctrl: Box<dyn Controller + Send + Sync>,
+    pub(crate) ctrl: Box<dyn Controller + Send + Sync>,
     kind: ControllerKind,
-    n: usize,
-    nc: usize,
-    reference_dim: usize,
-    force_dim: usize,
+    pub(crate) n: usize,
+    pub(crate) nc: usize,
+    pub(crate) reference_dim: usize,
+    pub(crate) force_dim: usize,
     /// The table's `f_desired` (empty if it has none), used when a step gives no force reference.
-    f_desired: Vec<f64>,
+    pub(crate) f_desired: Vec<f64>,
+    /// The controlled coordinates ("xy", ...; "" for joint-ctc), as the configuration resolved them.
+    pub(crate) outputs: String,
     stepped: bool,
     slot: ErrorSlot,
 }
@@ -111,6 +113,7 @@ fn build(robot: &xjoint::Robot, config: &ControllerConfig) -> Res<XjController> 
         crate::finite(&values, "controller.f_desired")?;
     }
     let f_desired = config.desired_force()?.unwrap_or_default();
+    let outputs = config.outputs_text(robot)?;
     let ctrl = config.build(robot)?;
     let (n, nc) = (robot.n_joints(), robot.n_cables());
     Ok(XjController {
@@ -121,6 +124,7 @@ fn build(robot: &xjoint::Robot, config: &ControllerConfig) -> Res<XjController> 
         nc,
         force_dim,
         f_desired,
+        outputs,
         stepped: false,
         slot: ErrorSlot::new(),
     })
@@ -201,6 +205,29 @@ pub unsafe extern "C" fn xj_controller_last_error(ctrl: *mut XjController, buf: 
 #[no_mangle]
 pub unsafe extern "C" fn xj_controller_kind(ctrl: *mut XjController, kind: *mut i32) -> c_int {
     with_handle(ctrl, "ctrl", |c| unsafe { write_scalar(kind, kind_code(c.kind) as i32, "kind") })
+}
+
+/// The controlled coordinates as a NUL-terminated text into `buf` (room for `cap` bytes):
+/// letters among x, y, g (gamma) in the order of the reference, "" for joint-ctc (its
+/// reference is the joint angles).
+/// Allocates: no. Real-time: yes.
+#[no_mangle]
+pub unsafe extern "C" fn xj_controller_outputs(ctrl: *mut XjController, buf: *mut c_char, cap: usize) -> c_int {
+    with_handle(ctrl, "ctrl", |c| {
+        if buf.is_null() {
+            return Err(Fault::Null("buf"));
+        }
+        let bytes = c.outputs.as_bytes();
+        if cap < bytes.len() + 1 {
+            return Err(Fault::TooSmall { what: "buf", needed: bytes.len() + 1, got: cap });
+        }
+        // SAFETY: room for cap >= len + 1 bytes
+        unsafe {
+            std::ptr::copy_nonoverlapping(bytes.as_ptr(), buf.cast::<u8>(), bytes.len());
+            *buf.add(bytes.len()) = 0;
+        }
+        Ok(())
+    })
 }
 
 /// The sizes of the controller's buffers.

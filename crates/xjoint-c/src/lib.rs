@@ -1,5 +1,6 @@
-//! The C ABI of xjoint: robots, controllers, the sensor chain and the plant, and spatial robots
-//! with their task controller and plant step (`spatial.rs`),
+//! The C ABI of xjoint: robots, controllers, the sensor chain and the plant, the analyses
+//! (tension distribution, linearisation, stability map: `analysis.rs`), the closed-loop run
+//! (`sim.rs`), and spatial robots with their task controller and plant step (`spatial.rs`),
 //! behind opaque handles, for control loops written in C or C++ (a TwinCAT
 //! module, a ros2_control hardware interface, a microcontroller's main loop).
 //! The header `include/xjoint.h` is generated from this crate by cbindgen
@@ -39,17 +40,21 @@ use std::ffi::{c_char, c_int};
 use std::fmt::Write as _;
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
+mod analysis;
 mod controller;
 mod plant;
 mod robot;
 mod sensors;
+mod sim;
 mod spatial;
 mod trajectory;
 
+pub use analysis::*;
 pub use controller::*;
 pub use plant::*;
 pub use robot::*;
 pub use sensors::*;
+pub use sim::*;
 pub use spatial::*;
 pub use trajectory::*;
 

@@ -128,7 +128,8 @@ pub unsafe extern "C" fn xj_plant_options_default(options: *mut XjPlantOptions) 
     crate::guard(|| unsafe { write_scalar(options, XjPlantOptions::DEFAULT, "options") })
 }
 
-fn make(robot: &xjoint::Robot, o: &XjPlantOptions) -> Res<XjPlant> {
+/// The core's plant options of `o` for `robot` (its `[elasticity]` for elastic cables).
+pub(crate) fn plant_options(robot: &xjoint::Robot, o: &XjPlantOptions) -> Res<PlantOptions> {
     let cables = match o.cables {
         0 => CableModel::Rigid,
         1 => CableModel::Elastic(ElasticCables::from_robot(robot, false)?),
@@ -162,7 +163,11 @@ fn make(robot: &xjoint::Robot, o: &XjPlantOptions) -> Res<XjPlant> {
         .map(|s| JointStop { joint: s.joint as usize, lower: s.lower, upper: s.upper, stiffness: s.stiffness, damping: s.damping })
         .collect();
     // the core checks each stop (joint index, lower < upper, NaN, stiffness > 0, damping >= 0)
-    let options = PlantOptions { integrator, cables, motor_friction: o.motor_friction != 0, f_max, joint_stops };
+    Ok(PlantOptions { integrator, cables, motor_friction: o.motor_friction != 0, f_max, joint_stops })
+}
+
+fn make(robot: &xjoint::Robot, o: &XjPlantOptions) -> Res<XjPlant> {
+    let options = plant_options(robot, o)?;
     let plant = Plant::new(robot, options)?;
     let (n, nc) = (robot.n_joints(), robot.n_cables());
     let mut p = XjPlant {

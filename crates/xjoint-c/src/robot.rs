@@ -157,6 +157,27 @@ pub unsafe extern "C" fn xj_robot_end_effector(robot: *mut XjRobot, out: *mut f6
     })
 }
 
+/// The end-effector pose [x, y, gamma] [m, m, rad] at the joint angles `alpha` (n_joints) by
+/// the closed-form kinematics, without an evaluation (the Python API's `Robot.end_effector`;
+/// the evaluation's pose, `xj_robot_end_effector`, is the same to rounding), into `out` (3).
+/// Allocates: no. Real-time: yes.
+#[no_mangle]
+pub unsafe extern "C" fn xj_robot_end_effector_at(
+    robot: *mut XjRobot,
+    alpha: *const f64,
+    n_alpha: usize,
+    out: *mut f64,
+    len: usize,
+) -> c_int {
+    with_handle(robot, "robot", |r| {
+        let a = unsafe { input(alpha, n_alpha, r.robot.n_joints(), "alpha")? };
+        check_output(out, len, 3, "out")?;
+        let ee = r.robot.end_effector(a)?;
+        unsafe { write_output(out, &ee[..]) };
+        Ok(())
+    })
+}
+
 /// Writes an n_rows x n_cols matrix (column-major in the core) row-major into `out`.
 fn write_row_major(m: &nalgebra::DMatrix<f64>, out: *mut f64) {
     let (rows, cols) = m.shape();
@@ -286,6 +307,71 @@ pub unsafe extern "C" fn xj_robot_equilibrium(
             write_output(tensions_out, &eq.tensions);
             min_cable.write(eq.min_cable as u32);
             residual.write(eq.residual);
+        }
+        Ok(())
+    })
+}
+
+/// The forward dynamics alpha_ddot = M^-1 (Z f + J^T f_q - d) [rad/s^2] (n_joints) at the
+/// joint angles `alpha` and velocities `alpha_dot` (n_joints each) under the tensions
+/// `tensions` [N] (n_cables, each >= 0) and the optional force on the end effector `f_ext`
+/// ((NULL, 0), or 2 or 3 values [N, N, N m]), into `alpha_ddot`. The model is evaluated into
+/// the handle on the way (the getters then read this evaluation).
+/// Allocates: no. Real-time: yes.
+#[no_mangle]
+pub unsafe extern "C" fn xj_robot_forward_dynamics(
+    robot: *mut XjRobot,
+    alpha: *const f64,
+    n_alpha: usize,
+    alpha_dot: *const f64,
+    n_alpha_dot: usize,
+    tensions: *const f64,
+    n_tensions: usize,
+    f_ext: *const f64,
+    n_f_ext: usize,
+    alpha_ddot: *mut f64,
+    n_alpha_ddot: usize,
+) -> c_int {
+    with_handle(robot, "robot", |r| {
+        let (n, nc) = (r.robot.n_joints(), r.robot.n_cables());
+        let a = unsafe { input(alpha, n_alpha, n, "alpha")? };
+        let ad = unsafe { input(alpha_dot, n_alpha_dot, n, "alpha_dot")? };
+        let f = unsafe { input(tensions, n_tensions, nc, "tensions")? };
+        let fe = unsafe { optional_input(f_ext, n_f_ext, &[2, 3], "f_ext")? };
+        check_output(alpha_ddot, n_alpha_ddot, n, "alpha_ddot")?;
+        // SAFETY: checked for n values
+        let out = unsafe { std::slice::from_raw_parts_mut(alpha_ddot, n) };
+        r.evaluated = false;
+        r.robot.evaluate(&mut r.data, a, ad)?;
+        r.evaluated = true;
+        r.robot.forward_dynamics_into(&mut r.data, f, fe, out)?;
+        Ok(())
+    })
+}
+
+/// The rest pose (no tension: springs and gravity only), a stable equilibrium reached from
+/// the optional `start` ((NULL, 0): straight, or n_joints angles [rad]): the joint angles into
+/// `alpha_out` (n_joints) and the largest torque residual [N m] into `*residual` (may be NULL).
+/// Allocates: yes. Real-time: no.
+#[no_mangle]
+pub unsafe extern "C" fn xj_robot_rest_pose(
+    robot: *mut XjRobot,
+    start: *const f64,
+    n_start: usize,
+    alpha_out: *mut f64,
+    n_alpha_out: usize,
+    residual: *mut f64,
+) -> c_int {
+    with_handle(robot, "robot", |r| {
+        let n = r.robot.n_joints();
+        let start = unsafe { optional_input(start, n_start, &[n], "start")? };
+        check_output(alpha_out, n_alpha_out, n, "alpha_out")?;
+        let rest = r.robot.rest_pose(start)?;
+        unsafe {
+            write_output(alpha_out, &rest.alpha);
+            if !residual.is_null() {
+                residual.write(rest.residual);
+            }
         }
         Ok(())
     })

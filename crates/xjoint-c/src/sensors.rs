@@ -192,12 +192,9 @@ fn cutoff(v: f64, what: &'static str) -> Res<Option<f64>> {
     }
 }
 
-fn make(robot: &Robot, o: &XjSensorOptions, period: f64) -> Res<XjSensors> {
+/// The core's sensor options of `o`, the motor-encoder estimator on `robot`'s `[elasticity]`.
+pub(crate) fn sensor_options(robot: &Robot, o: &XjSensorOptions) -> Res<SensorOptions> {
     finite(&[o.joint_resolution, o.motor_resolution, o.velocity_filter_hz, o.force_noise, o.force_filter_hz], "options")?;
-    finite(&[period], "period")?;
-    if period <= 0.0 {
-        return Err(Fault::Invalid("period", "must be > 0"));
-    }
     let joints = match o.joints {
         0 => JointSource::Exact,
         1 => JointSource::JointEncoders,
@@ -207,7 +204,7 @@ fn make(robot: &Robot, o: &XjSensorOptions, period: f64) -> Res<XjSensors> {
         },
         _ => return Err(Fault::Invalid("options.joints", "not an XjJointSource code (0 to 2)")),
     };
-    let options = SensorOptions {
+    Ok(SensorOptions {
         joints,
         joint_resolution: o.joint_resolution,
         motor_resolution: o.motor_resolution,
@@ -215,7 +212,15 @@ fn make(robot: &Robot, o: &XjSensorOptions, period: f64) -> Res<XjSensors> {
         force_noise: o.force_noise,
         force_filter_hz: cutoff(o.force_filter_hz, "options.force_filter_hz")?,
         seed: o.seed,
-    };
+    })
+}
+
+fn make(robot: &Robot, o: &XjSensorOptions, period: f64) -> Res<XjSensors> {
+    finite(&[period], "period")?;
+    if period <= 0.0 {
+        return Err(Fault::Invalid("period", "must be > 0"));
+    }
+    let options = sensor_options(robot, o)?;
     let (n, nc) = (robot.n_joints(), robot.n_cables());
     let motor = match &options.joints {
         JointSource::MotorEncoders { elastic, stiffness_at_tension } => {

@@ -9,7 +9,7 @@ use crate::{check_output, copy_last_error, finite, free_handle, input, make_hand
 
 /// A reference trajectory (opaque).
 pub struct XjTrajectory {
-    trajectory: Trajectory,
+    pub(crate) trajectory: Trajectory,
     slot: ErrorSlot,
 }
 

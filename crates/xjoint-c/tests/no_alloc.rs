@@ -266,6 +266,7 @@ fn evaluation_and_getters_allocate_nothing() {
     let alpha = [0.1, 0.2, -0.1, 0.3, 0.2, -0.2];
     let alpha_dot = [0.1; 6];
     let (mut ee, mut j, mut z, mut m, mut d) = ([0.0; 3], vec![0.0; 3 * n], vec![0.0; n * nc], vec![0.0; n * n], vec![0.0; n]);
+    let (tensions, f_ext, mut acc) = ([20.0, 25.0, 30.0, 22.0], [1.0, -0.5], vec![0.0; n]);
     let before = allocations();
     for _ in 0..10 {
         unsafe {
@@ -275,6 +276,21 @@ fn evaluation_and_getters_allocate_nothing() {
             assert_eq!(xj_robot_cable_matrix(r, z.as_mut_ptr(), n * nc), OK);
             assert_eq!(xj_robot_mass_matrix(r, m.as_mut_ptr(), n * n), OK);
             assert_eq!(xj_robot_bias(r, d.as_mut_ptr(), n), OK);
+            assert_eq!(xj_robot_end_effector_at(r, alpha.as_ptr(), n, ee.as_mut_ptr(), 3), OK);
+            let status = xj_robot_forward_dynamics(
+                r,
+                alpha.as_ptr(),
+                n,
+                alpha_dot.as_ptr(),
+                n,
+                tensions.as_ptr(),
+                nc,
+                f_ext.as_ptr(),
+                2,
+                acc.as_mut_ptr(),
+                n,
+            );
+            assert_eq!(status, OK);
             // the ABI's own errors do not allocate either
             assert_eq!(xj_robot_evaluate(r, alpha.as_ptr(), n - 1, alpha_dot.as_ptr(), n), XjStatus::XJ_ERR_SIZE as i32);
             assert_eq!(xj_robot_bias(r, std::ptr::null_mut(), n), XjStatus::XJ_ERR_NULL as i32);
