@@ -139,7 +139,7 @@ test-wheel: install  ## the wheel's file list, and the wheel in a fresh venv wit
 
 check: install $(RUST_STAMP)  ## a fast subset while iterating: rustfmt, ruff, mypy, the core's unit tests, pytest without the slow and wheel tests
 	cargo fmt --all -- --check
-	$(PY) -m ruff check python benchmarks docs tools
+	$(PY) -m ruff check python benchmarks docs tools matlab
 	$(PY) -m mypy
 	cargo test --release --locked -p xjoint --lib
 	$(PY) -m pytest -q -x -m "not slow and not wheel" --ignore=python/tests/test_fuzz.py python/tests --pyargs xjoint
@@ -147,10 +147,10 @@ check: install $(RUST_STAMP)  ## a fast subset while iterating: rustfmt, ruff, m
 lint: $(STAMP) $(RUST_STAMP)  ## house rules: rustfmt, clippy (warnings are errors), ruff, mypy
 	cargo fmt --all -- --check
 	cargo clippy --release --locked -p xjoint -p xjoint-py -p xjoint-c --all-targets -- -D warnings
-	$(PY) -m ruff check python benchmarks docs tools
+	$(PY) -m ruff check python benchmarks docs tools matlab
 	$(PY) -m mypy
 
-test: lock-check lint test-rust test-python test-c docs  ## every test (the lock first, house rules next; the docs and their tutorials last)
+test: lock-check lint test-rust test-python test-c test-matlab docs  ## every test (the lock first, house rules next; the docs and their tutorials last)
 
 # The C examples: compiled with the system's gcc against the static library, run under
 # AddressSanitizer and UndefinedBehaviorSanitizer (any report fails them).
@@ -173,6 +173,54 @@ test-c: build $(RUST_STAMP)  ## the C ABI: C examples under ASan + UBSan, the C 
 	$(PY) examples/c/compare_spatial.py target/c/spatial_pick_place target/c/spatial.csv
 	./target/c/ros2_control_skeleton
 	./target/c/twincat_cyclic
+
+# MATLAB and Octave: the MEX gateway (matlab/xjoint_mex.c, one C source over the C ABI's static
+# library) and the +xjoint package. `make matlab` assembles the download folder target/matlab/xjoint/
+# (the gateway built for Octave on Linux x86-64, +xjoint/, the examples, the C source, header and
+# static library with build_mex.m for MATLAB's mex, a README) and its archive, also copied into
+# dist/ beside the wheel. `make test-matlab` compares it with the Python API bit for bit on the
+# cases matlab/tests/make_cases.py writes, tries bad inputs, and runs the examples in Octave.
+MATLAB_DIR := target/matlab/xjoint
+MATLAB_ARCHIVE := target/matlab/xjoint-matlab-linux-x86_64.tar.gz
+MEX_SOURCES := matlab/xjoint_mex.c crates/xjoint-c/include/xjoint.h $(wildcard matlab/+xjoint/*.m) $(wildcard examples/matlab/*.m)
+OCTAVE := octave-cli --no-gui --norc --no-history --quiet
+# The gateway's allocation counter (test_no_alloc.m): the C allocator's entry points wrapped at link time.
+MEX_COUNTER := -DXJOINT_MEX_COUNT_ALLOCATIONS \
+  -Wl,--wrap=malloc,--wrap=calloc,--wrap=realloc,--wrap=posix_memalign,--wrap=aligned_alloc
+.PHONY: matlab test-matlab bench-matlab
+matlab: $(RUST_STAMP)  ## the MATLAB / Octave download: target/matlab/xjoint/ and its .tar.gz (also into dist/)
+	$(SYSTEM_PACKAGES) octave
+	cargo build --release --locked -p xjoint-c
+	rm -rf $(MATLAB_DIR) && mkdir -p $(MATLAB_DIR)/examples $(MATLAB_DIR)/src
+	mkoctfile --mex -O2 -Wall -Wextra -Icrates/xjoint-c/include $(MEX_COUNTER) matlab/xjoint_mex.c target/release/libxjoint_c.a \
+	  -lm -lpthread -ldl -o $(MATLAB_DIR)/xjoint_mex.mex
+	rm -f xjoint_mex.o
+	cp -r matlab/+xjoint matlab/README.md matlab/build_mex.m $(MATLAB_DIR)/
+	cp examples/matlab/*.m $(MATLAB_DIR)/examples/ && cp examples/seed000-fig11-phfmc-wall.toml $(MATLAB_DIR)/
+	cp matlab/xjoint_mex.c crates/xjoint-c/include/xjoint.h target/release/libxjoint_c.a LICENSE-MIT LICENSE-APACHE $(MATLAB_DIR)/src/
+	tar -C target/matlab -czf $(MATLAB_ARCHIVE) xjoint
+	mkdir -p dist && cp $(MATLAB_ARCHIVE) dist/
+	@echo "MATLAB / Octave download: $(MATLAB_DIR) ($(MATLAB_ARCHIVE))"
+
+test-matlab: install matlab  ## the MEX gateway in Octave: bit for bit against the Python API, bad inputs (also under ASan + UBSan), no allocation in the step, the examples
+	$(PY) matlab/tests/make_cases.py target/matlab/cases
+	rm -rf target/matlab/figures && mkdir -p target/matlab/figures
+	cd target/matlab && $(OCTAVE) --eval "warning('off', 'all'); graphics_toolkit('gnuplot'); addpath('$(abspath $(MATLAB_DIR))', \
+	  '$(abspath matlab/tests)', '$(abspath examples/matlab)'); test_gateway('cases', 'figures'); test_no_alloc(1000); test_step_time(10000);"
+	test -s target/matlab/figures/seed001_fig8.png && test -s target/matlab/figures/seed000_fig11.png
+	@echo "the bad inputs again, the gateway built with AddressSanitizer and UndefinedBehaviorSanitizer (any report fails them)"
+	rm -rf target/matlab/sanitized && mkdir -p target/matlab/sanitized
+	CFLAGS="-O1 -g -fno-omit-frame-pointer -fsanitize=address,undefined -fno-sanitize-recover=all" \
+	  LDFLAGS="-fsanitize=address,undefined" mkoctfile --mex -Icrates/xjoint-c/include matlab/xjoint_mex.c \
+	  target/release/libxjoint_c.a -lm -lpthread -ldl -o target/matlab/sanitized/xjoint_mex.mex
+	rm -f xjoint_mex.o
+	cd target/matlab && LD_PRELOAD=$$(gcc -print-file-name=libasan.so) ASAN_OPTIONS=detect_leaks=0:abort_on_error=1 \
+	  UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 $(OCTAVE) --eval "addpath('$(abspath target/matlab/sanitized)', \
+	  '$(abspath $(MATLAB_DIR))', '$(abspath matlab/tests)'); test_gateway('');"
+
+bench-matlab: matlab install  ## one controller step from Octave, Python and C (10^4 steps each)
+	cd target/matlab && $(OCTAVE) --eval "addpath('$(abspath $(MATLAB_DIR))', '$(abspath matlab/tests)'); test_step_time(10000);"
+	$(PY) matlab/tests/step_time.py 10000
 
 bench-c: $(STAMP) $(RUST_STAMP)  ## xjoint-rt-latency: 10^6 timed steps per controller through the C ABI, plain and with mlockall + SCHED_FIFO
 	cargo build --release --locked -p xjoint-c
