@@ -15,8 +15,13 @@ function [run, numbers] = seed000_fig11(outdir)
   eq = r.equilibrium(struct('x', -0.19, 'y', 0.34), 'f_min', 10);
   ee0 = r.end_effector(eq.alpha);
   route = xjoint.Trajectory(ee0(1:2));
-  route.move_to([-0.23; 0.34], 1.0).pause(1.0).move_to([-0.23; 0.29], 3.0).pause(1.0);
-  route.move_to([-0.23; 0.34], 3.0).pause(1.0).move_to([-0.19; 0.34], 1.0);
+  route.move_to([-0.23; 0.34], 1.0);   % the [trajectory] moves of the scenario file
+  route.pause(1.0);
+  route.move_to([-0.23; 0.29], 3.0);
+  route.pause(1.0);
+  route.move_to([-0.23; 0.34], 3.0);
+  route.pause(1.0);
+  route.move_to([-0.19; 0.34], 1.0);
   sensors = struct('joints', 'encoders', 'joint_resolution', 2 * pi / 2^19, 'velocity_filter_hz', 30, ...
                    'force_noise', 0.05, 'force_filter_hz', 30, 'seed', 11);
   wall = struct('position', -0.22, 'normal_sign', 1, 'stiffness', 1e5, 'damping', 200, 'friction', 0.1);
