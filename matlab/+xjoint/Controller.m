@@ -111,7 +111,8 @@ classdef Controller < handle
       % A = c.linearize(robot, eq, "reference", q, "f_ext", f, "eps", 1e-6, "closed_form", false):
       % the state matrix of the continuous-time closed loop (free motion) on the plant robot
       % around eq (an equilibrium struct of Robot.equilibrium, or joint angles) at rest with
-      % zero controller state: states alpha, alpha_dot, then the controller state. The
+      % zero controller state (the admittance's reference at the end effector, at rest), as
+      % xjoint.linearize: states alpha, alpha_dot, then the controller state. The
       % reference defaults to the end-effector coordinates of eq (its joint angles for
       % joint-ctc), f_ext to the force eq was solved with. "closed_form", true (task-ctc and
       % pctc at an equilibrium struct, no force): seed 001 Eqs. 20-25, 33-36 in closed form.
@@ -132,16 +133,34 @@ classdef Controller < handle
         return
       end
       q = o.reference;
+      rows = arrayfun(@(ch) find('xyg' == ch), self.outputs);
+      ee = robot.end_effector(alpha0);
       if isempty(q)
         if isempty(self.outputs)
           q = alpha0(:);
         else
-          ee = robot.end_effector(alpha0);
-          q = ee(arrayfun(@(ch) find('xyg' == ch), self.outputs));
+          q = ee(rows);
+          if strcmp(self.kind, 'admittance') && ~isempty(o.f_ext)
+            % the admittance at rest: K_d (q_r - q_d) = f_q with q_r = q (seed 000 Eq. 32)
+            if ~isstruct(self.settings) || ~isfield(self.settings, 'k_d')
+              error('xjoint:input', 'linearize: an admittance under f_ext needs its k_d in the settings struct, or a "reference"');
+            end
+            fq = zeros(3, 1);
+            fq(1:numel(o.f_ext)) = o.f_ext(:);
+            kd = double(self.settings.k_d(:)) .* ones(numel(rows), 1);
+            shift = zeros(numel(rows), 1);
+            shift(kd > 0) = fq(rows(kd > 0)) ./ kd(kd > 0);
+            q = q - shift;
+          end
         end
       end
+      state0 = zeros(self.n_state, 1);
+      if strcmp(self.kind, 'admittance')
+        % the admittance reference at rest, q_r = q, and its rates 0 (as xjoint.linearize)
+        state0(1:numel(rows)) = ee(rows);
+      end
       z = zeros(size(q));
-      A = xjoint_mex('linearize', self.h, robot.h, alpha0, zeros(self.n_state, 1), q, z, z, [], o.f_ext, o.eps);
+      A = xjoint_mex('linearize', self.h, robot.h, alpha0, state0, q, z, z, [], o.f_ext, o.eps);
     end
 
     function p = poles(self, robot, eq, varargin)

@@ -171,14 +171,17 @@ def main(out: str) -> int:
     # linearisations at an equilibrium: differenced (pctc, task-ctc, admittance) and closed form
     r = Robot.preset("4j3c-force")
     eq = r.equilibrium({"x": -0.2, "y": 0.25}, f_min=10.0)
-    for settings in [{"kind": "pctc", "outputs": "xy", "omega": 12.0, "f_min": 10.0}, CONTROLLERS[1][1]]:
+    pushed = r.equilibrium({"x": -0.2, "y": 0.25}, f_min=10.0, f_ext=[0.5, -1.0])
+    for settings, at, f_ext in [({"kind": "pctc", "outputs": "xy", "omega": 12.0, "f_min": 10.0}, eq, []),
+                                (CONTROLLERS[1][1], eq, []), (CONTROLLERS[4][1], eq, []),
+                                (CONTROLLERS[4][1], pushed, [0.5, -1.0])]:
         kind = settings["kind"]
         c = LAWS[kind](r, **{k: v for k, v in settings.items() if k != "kind"})
         words, numbers = settings_fields(settings)
-        lin = xjoint.linearize(r, c, eq)
-        closed = xjoint.linearize(r, c, eq, closed_form=True)
-        w.add(op="linearize", robot="4j3c-force", target={"x": arr(-0.2), "y": arr(0.25)}, words=words, numbers=numbers,
-              A=arr(lin.A), A_closed=arr(closed.A), poles_real=arr(np.sort(lin.poles().real)))
+        lin = xjoint.linearize(r, c, at)
+        closed = xjoint.linearize(r, c, at, closed_form=True).A if kind != "admittance" else []
+        w.add(op="linearize", robot="4j3c-force", target={"x": arr(-0.2), "y": arr(0.25)}, f_ext=arr(f_ext), words=words,
+              numbers=numbers, A=arr(lin.A), A_closed=arr(closed), poles_real=arr(np.sort(lin.poles().real)))
     # stability maps (2J2C: one metamodule; 4J3C: two)
     for name, settings, axes in [("2j2c", {"kind": "task-ctc", "outputs": "x", "omega": 10.0, "f_min": 10.0},
                                   [np.linspace(-1.2, 1.2, 13)]),

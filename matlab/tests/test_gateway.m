@@ -70,10 +70,12 @@ function test_gateway(cases, figures)
       case "linearize"
         r = preset(c.robot);
         ctrl = xjoint.Controller(r, settings(c));
-        eq = r.equilibrium(structfun(@H, c.target, "UniformOutput", false));
+        eq = r.equilibrium(structfun(@H, c.target, "UniformOutput", false), "f_ext", H(c.f_ext));
         A = ctrl.linearize(r, eq);
         same(c, "A", A, H(c.A));
-        same(c, "A (closed form)", ctrl.linearize(r, eq, "closed_form", true), H(c.A_closed));
+        if ~isempty(c.A_closed.hex)
+          same(c, "A (closed form)", ctrl.linearize(r, eq, "closed_form", true), H(c.A_closed));
+        end
         % the poles: eig (LAPACK) against numpy's eigvals, to rounding
         p = sort(real(eig(A)));
         want = H(c.poles_real);
