@@ -585,6 +585,21 @@ int main(void) {
         EXPECT(xj_distribute_tensions(ta, 0, 0, 3, tg, 2, tl, 3, NULL, 0, 0, XJ_TDA_AUTO, tf, 3, &lam, &tmin), XJ_ERR_INVALID);
         EXPECT(xj_distribute_tensions(ta, 6, 2, 3, nan2, 2, tl, 3, NULL, 0, 0, XJ_TDA_AUTO, tf, 3, NULL, NULL), XJ_ERR_NON_FINITE);
 
+        /* the time-optimal path: this robot has joint viscous friction (refused by name); NULLs */
+        double wp[8] = {0.0, 0.0, 0.0, 0.0, 0.1, -0.1, 0.1, 0.0}, tlo[3] = {10.0, 10.0, 10.0}, thi[3] = {90.0, 90.0, 90.0};
+        double dur = -1.0, tt[50];
+        EXPECT(xj_time_optimal(robot, wp, 8, NULL, 0, 50, tlo, 3, thi, 3, NULL, 0, NULL, 0, &dur, tt, 50, NULL, 0, NULL, 0, NULL, 0),
+               XJ_ERR_INVALID);
+        EXPECT(xj_time_optimal(NULL, wp, 8, NULL, 0, 50, tlo, 3, thi, 3, NULL, 0, NULL, 0, &dur, tt, 50, NULL, 0, NULL, 0, NULL, 0),
+               XJ_ERR_NULL);
+        EXPECT(xj_time_optimal(robot, wp, 8, NULL, 0, 50, tlo, 3, thi, 3, NULL, 0, NULL, 0, NULL, tt, 50, NULL, 0, NULL, 0, NULL, 0),
+               XJ_ERR_NULL);
+        EXPECT(xj_time_optimal(robot, wp, 7, NULL, 0, 50, tlo, 3, thi, 3, NULL, 0, NULL, 0, &dur, tt, 50, NULL, 0, NULL, 0, NULL, 0),
+               XJ_ERR_INVALID);
+        EXPECT(xj_time_optimal(robot, wp, 8, NULL, 0, 50, tlo, 3, thi, 3, NULL, 0, NULL, 0, &dur, tt, 49, NULL, 0, NULL, 0, NULL, 0),
+               XJ_ERR_SIZE);
+        TRUE(dur == -1.0);
+
         /* a PCTC at an equilibrium: its outputs, the linearised loop, the closed form */
         XjController *lc = NULL;
         EXPECT(xj_controller_from_toml(robot, "kind = \"pctc\"\noutputs = \"xy\"\nomega = 12.0", &lc), XJ_OK);

@@ -500,6 +500,43 @@ int xj_controller_diagnostics(struct XjController *ctrl,
                               uint8_t *saturated,
                               size_t n_saturated);
 
+// The fastest rest-to-rest motion along the joint path through `waypoints` (`k` poses of
+// n_joints angles [rad], row-major, `n_waypoints` = k n_joints values, k >= 2) joined by the
+// natural cubic spline over the `knots` ((NULL, 0): uniform on [0, 1], or k increasing
+// values), sampled at `grid` uniform points over the knots (grid >= 2), as
+// `xjoint.time_optimal`: tensions in [`t_min`, `t_max`] (n_cables values each [N]), the
+// optional joint-rate limits `velocity_limit` ((NULL, 0) or n_joints values [rad/s]) and
+// motor-speed limits `motor_speed_limit` ((NULL, 0) or n_cables values [rad/s]). Writes the
+// duration [s] into `*duration` and, each optional ((NULL, 0) leaves it out), the time stamps
+// into `t` (grid values), ds/dt into `s_dot` (grid), the tensions into `tensions` (grid
+// n_cables, row-major) and the joint angles into `q` (grid n_joints, row-major). An infeasible
+// path is XJ_ERR_INVALID with the grid points and the binding tension facet in the message; a
+// robot that is not fully actuated, or has joint viscous friction, is XJ_ERR_INVALID too.
+// Allocates: yes. Real-time: no.
+int xj_time_optimal(struct XjRobot *robot,
+                    const double *waypoints,
+                    size_t n_waypoints,
+                    const double *knots,
+                    size_t n_knots,
+                    size_t grid,
+                    const double *t_min,
+                    size_t n_t_min,
+                    const double *t_max,
+                    size_t n_t_max,
+                    const double *velocity_limit,
+                    size_t n_velocity_limit,
+                    const double *motor_speed_limit,
+                    size_t n_motor_speed_limit,
+                    double *duration,
+                    double *t,
+                    size_t n_t,
+                    double *s_dot,
+                    size_t n_s_dot,
+                    double *tensions,
+                    size_t n_tensions,
+                    double *q,
+                    size_t n_q);
+
 // The default plant options: rigid cables, RK4, no motor friction, no actuator limit.
 // Allocates: no. Real-time: yes.
 int xj_plant_options_default(struct XjPlantOptions *options);

@@ -42,6 +42,7 @@ use std::panic::{catch_unwind, AssertUnwindSafe};
 
 mod analysis;
 mod controller;
+mod plan;
 mod plant;
 mod robot;
 mod sensors;
@@ -51,6 +52,7 @@ mod trajectory;
 
 pub use analysis::*;
 pub use controller::*;
+pub use plan::*;
 pub use plant::*;
 pub use robot::*;
 pub use sensors::*;

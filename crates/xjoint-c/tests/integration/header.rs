@@ -41,7 +41,7 @@ fn header_is_current() {
 #[test]
 fn header_has_every_function_and_says_how_it_may_be_called() {
     let header = generate();
-    let src: String = ["lib", "robot", "controller", "sensors", "plant", "spatial", "trajectory", "analysis", "sim"]
+    let src: String = ["lib", "robot", "controller", "sensors", "plant", "spatial", "trajectory", "analysis", "sim", "plan"]
         .iter()
         .map(|m| std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("src/{m}.rs"))).unwrap())
         .collect();

@@ -7,3 +7,4 @@ mod header;
 mod plant;
 mod raw_sensors;
 mod simulate_equality;
+mod time_optimal;
