@@ -46,6 +46,7 @@ _EXAMPLE_DEG = {
     "6j4c-degenerate": [15, 15, -20, -20, 25, 25],
     "4j3c-force": [15, 15, 20, 20],
     "3x-fully-actuated": [30, 20, -25],
+    "4j4c-orientation": [5, 5, 30, 20],
 }
 
 

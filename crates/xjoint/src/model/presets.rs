@@ -12,6 +12,7 @@ pub const PRESETS: &[(&str, &str)] = &[
     ("6j4c-degenerate", include_str!("../../../../robots/6j4c-degenerate.toml")),
     ("4j3c-force", include_str!("../../../../robots/4j3c-force.toml")),
     ("3x-fully-actuated", include_str!("../../../../robots/3x-fully-actuated.toml")),
+    ("4j4c-orientation", include_str!("../../../../robots/4j4c-orientation.toml")),
 ];
 
 /// Names of the built-in presets.
