@@ -30,6 +30,7 @@ from .discussion import discussion_section
 from .document import Findings, assemble
 from .ident import ident_section
 from .mujoco import mujoco_section
+from .orientation import orientation_section
 from .plan import plan_section
 from .sim import sim_section
 from .spatial import spatial_section
@@ -59,7 +60,7 @@ def _matrix_html(m: np.ndarray) -> str:
 #: holds the identification too (it identifies the 3-X robot from that section's run), and the
 #: discussion links to it only when both are written
 SECTIONS = ("statics", "stability", "simulation", "discussion", "cables", "spatial", "plan", "studies", "mujoco", "c-abi",
-            "presets")
+            "orientation", "presets")
 
 
 def write_report(folder: str = "report", *, quick: bool = False, full: bool = False,
@@ -129,6 +130,8 @@ def _write(folder: str, *, quick: bool, full: bool, chosen: Sequence[str], all_s
         body += cables_section(folder, quick=quick)
     if "spatial" in chosen:
         body += spatial_section(folder, quick=quick)
+    if "orientation" in chosen:
+        body += orientation_section(folder, quick=quick)
     if "plan" in chosen:
         body += plan_section(folder, quick=quick)
     if "studies" in chosen:
