@@ -14,6 +14,7 @@ mod fuzz;
 mod invariants;
 mod limits;
 mod maps;
+mod orientation;
 mod pulley_contact;
 mod sensors;
 mod sim_plant;
