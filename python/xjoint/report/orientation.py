@@ -155,11 +155,11 @@ class PushMetrics:
     window: tuple[float, float]
     """[s]"""
     force_error: float
-    """Largest |f - f_d| / f_d of the true contact force over the window."""
+    """Largest abs(f - f_d) / f_d of the true contact force over the window."""
     force_error_measured: float
     """The same of the measured (noisy, filtered) force."""
     tracking_error: dict[str, float]
-    """Largest |q_d - q| of each position-controlled coordinate over the window [m, rad]."""
+    """Largest abs(q_d - q) of each position-controlled coordinate over the window [m, rad]."""
     tension_range: tuple[float, float]
     """Lowest and highest motor tension over the whole run [N]."""
 
