@@ -542,7 +542,8 @@ def _add_run_commands(sub: Any) -> None:
                        help="the design studies at full size (the seed 001 spring study at 20 x 20 designs with 101 x 101 maps)")
     p_rep.add_argument("--section", action="append", default=None, metavar="NAME",
                        help="write only this section (repeatable; default all): statics, stability, simulation "
-                            "(with the identification), discussion, cables, spatial, plan, studies, mujoco, c-abi, orientation, presets")
+                            "(with the identification), discussion, cables, spatial, plan, studies, mujoco, c-abi, "
+                            "orientation, presets")
     p_view = sub.add_parser("view", help="an animation player (self-contained HTML) of a run: a CSV of xjoint simulate "
                             "(with --robot) or a scenario file (one player per run)")
     p_view.add_argument("source", help="RUN.csv (written by xjoint simulate) or SCENARIO.toml")

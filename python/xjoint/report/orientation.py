@@ -201,8 +201,8 @@ def next_to_sign_change(values: np.ndarray) -> np.ndarray:
 
 
 def _wall_map_figure(m: WallMap, path: tuple[np.ndarray, np.ndarray] | None, title: str) -> Any:
-    """The wall map: the largest real part of the poles (stable: yellow shades, the scale's
-    colour bar), unstable cells dark blue, cells over f_max hatched, white without equilibrium;
+    """The wall map: stable cells yellow, unstable dark blue (the maps' colours), grey levels of
+    the largest real part of the poles, cells over f_max hatched, white without equilibrium;
     ``path``: the scenario's (y, gamma) reference while it pushes."""
     import matplotlib.pyplot as plt
     from matplotlib.colors import ListedColormap
@@ -212,7 +212,8 @@ def _wall_map_figure(m: WallMap, path: tuple[np.ndarray, np.ndarray] | None, tit
     stable = np.where(m.feasible, (m.max_real < -1e-9).astype(float), np.nan)
     ax.pcolormesh(g, y, stable, cmap=ListedColormap([UNSTABLE, STABLE]).with_extremes(bad="white"), vmin=0, vmax=1,
                   shading="nearest", rasterized=True)
-    levels = np.unique(np.round(np.nanpercentile(m.max_real, [10, 50, 90]), 1)) if m.feasible.any() else []
+    levels: np.ndarray = (np.unique(np.round(np.nanpercentile(m.max_real, [10, 50, 90]), 1)) if m.feasible.any()
+                          else np.zeros(0))
     if len(levels):
         lines = ax.contour(g, y, np.where(m.feasible, m.max_real, np.nan), levels=levels, colors="0.3", linewidths=0.8)
         ax.clabel(lines, fontsize=9, fmt="%.1f")
@@ -315,8 +316,8 @@ def orientation_section(folder: str, quick: bool = False) -> str:
         "solved with the tensions) at the equilibria pushing it with the desired force, over a grid of (y, gamma) "
         f"targets ({count} x {count}): {int(wm.feasible.sum())} points with an equilibrium with tensions &gt;= f_min, "
         f"{int(held.sum())} of them within f_max. Unstable: {unstable_feasible} of the {int(wm.feasible.sum())}, "
-        f"{unstable_held} of the {int(held.sum())} held (their largest real part {worst:.2f} 1/s). The band of held equilibria is narrow in gamma at a fixed y (the stiff springs): the "
-        "scenario's push runs along it.</p>"
+        f"{unstable_held} of the {int(held.sum())} held (their largest real part {worst:.2f} 1/s). The band of held "
+        "equilibria is narrow in gamma at a fixed y (the stiff springs): the scenario's push runs along it.</p>"
         f"<figure><img src='{picture}' alt='PHFMC stability over the wall (y, gamma)'><figcaption>PHFMC on the wall: "
         "yellow stable, dark blue unstable, white no equilibrium with tensions &gt;= f_min, hatched above f_max; the "
         "grey lines are levels of the largest real part [1/s]; red: the scenario's reference while it pushes."
