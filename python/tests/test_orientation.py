@@ -117,3 +117,16 @@ def test_the_quick_section_writes_its_figures_and_the_runs_numbers(tmp_path, run
     # the routing table: every grid point of the chosen routing has an equilibrium, the alternative not
     assert "<th>4j4c-orientation</th><td>125 of 125</td>" in body
     assert not re.search(r"\bnan\b", body, re.IGNORECASE), "no NaN printed"
+    # the PCTC map's shares as printed, from the map rebuilt here; det(J_c) = det(J_q T) at
+    # alpha = T alpha_R (the maps' singularity curve, at the grid's reduced angles)
+    pctc = xjoint.Pctc(run.robot, outputs="xyg", omega=12.0)
+    axis = np.radians(np.linspace(-40.0, 40.0, 9))
+    pm = xjoint.stability_map(run.robot, pctc, axes=[np.radians([-20.0, 0.0, 20.0]), axis, axis])
+    assert f"{100 * pm.unstable_share:.1f} % of the feasible points unstable" in body
+    unstable = pm.feasible & (pm.stable == 0.0)
+    near = orientation.next_to_sign_change(pm.det_jc)
+    assert f"{int(np.sum(unstable & near))} of the {int(unstable.sum())} unstable points" in body
+    _, T = run.robot.metamodules()
+    for idx in list(zip(*np.nonzero(unstable)))[:5]:
+        alpha = T @ np.array([pm.axes[k][i] for k, i in enumerate(idx)])
+        assert np.isclose(np.linalg.det(run.robot.jacobian(alpha, "xyg") @ T), pm.det_jc[idx], rtol=1e-8, atol=1e-14)

@@ -340,8 +340,8 @@ def orientation_section(folder: str, quick: bool = False) -> str:
         f"({', '.join(f'{k}: {v}' for k, v in counts.items() if v)}), stable on "
         f"{100 * (1 - pm_map.unstable_share):.1f} %. {near} of the {unstable} unstable points have det(J_c) (J_c = "
         "J_q T, seed 001 §4.3.2) changing sign between them and a grid neighbour"
-        + (": the instability follows the singularity curve, as on seed 001's robots." if unstable and near == unstable
-           else ".") + "</p>"
+        + (f": the instability lies {'mostly ' if near < unstable else ''}along the singularity curve, as seed 001 "
+           "§4.3.2 finds on its robots." if unstable and near >= 0.75 * unstable else ".") + "</p>"
         f"<figure><img src='{picture}' alt='PCTC stability map of the 4J4C over its reduced angles'><figcaption>PCTC "
         "on (x, y, gamma) of the 4J4C: sections of its map over (alpha_I, alpha_II, alpha_III).</figcaption></figure>"
         "</section>")
