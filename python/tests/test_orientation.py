@@ -103,7 +103,7 @@ def test_next_to_sign_change_marks_the_cells_a_zero_level_crosses():
 
 
 def test_the_quick_section_writes_its_figures_and_the_runs_numbers(tmp_path, run):
-    body = orientation.orientation_section(str(tmp_path), quick=True)
+    body = orientation.orientation_section(str(tmp_path), quick=True, runs=[run])  # the run of the fixture, drawn here
     for name in ("orientation-run.png", "orientation-wall-map.png", "orientation-wall-map.svg",
                  "orientation-pctc-map.png"):
         assert (tmp_path / name).stat().st_size > 1000, name

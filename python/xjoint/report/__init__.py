@@ -30,6 +30,7 @@ from .discussion import discussion_section
 from .document import Findings, assemble
 from .ident import ident_section
 from .mujoco import mujoco_section
+from .orientation import SCENARIO as ORIENTATION_SCENARIO
 from .orientation import orientation_section
 from .plan import plan_section
 from .sim import sim_section
@@ -117,8 +118,8 @@ def _write(folder: str, *, quick: bool, full: bool, chosen: Sequence[str], all_s
     if "stability" in chosen:
         body += stability_section(folder, map_points=31 if quick else 181, quick=quick, findings=findings)
     identified = False
+    runs_by_name: dict[str, list[Run]] = {}
     if "simulation" in chosen:
-        runs_by_name: dict[str, list[Run]] = {}
         body += sim_section(folder, runs_by_name=runs_by_name, findings=findings)
         ident_runs = runs_by_name.get(IDENTIFICATION_SCENARIO, [])
         identified = bool(ident_runs) and ident_runs[0].result.stopped is None
@@ -131,7 +132,12 @@ def _write(folder: str, *, quick: bool, full: bool, chosen: Sequence[str], all_s
     if "spatial" in chosen:
         body += spatial_section(folder, quick=quick)
     if "orientation" in chosen:
-        body += orientation_section(folder, quick=quick)
+        # the simulation section's run of the scenario and its figure, when it has them
+        name = os.path.splitext(ORIENTATION_SCENARIO)[0]
+        picture = f"sim-{name}.png"
+        reused = runs_by_name.get(name)
+        body += orientation_section(folder, quick=quick, runs=reused,
+                                    run_picture=picture if reused and os.path.exists(os.path.join(folder, picture)) else None)
     if "plan" in chosen:
         body += plan_section(folder, quick=quick)
     if "studies" in chosen:

@@ -239,8 +239,11 @@ def _check_row(name: str, c: RoutingCheck) -> str:
             f"<td>{share(c.regular)} (ratio &gt;= {c.jacobian_ratio:.1e})</td><td>{share(c.static_within)}</td></tr>")
 
 
-def orientation_section(folder: str, quick: bool = False) -> str:
-    """The orientation section's HTML; its figures go into ``folder``."""
+def orientation_section(folder: str, quick: bool = False, runs: list[scenario.Run] | None = None,
+                        run_picture: str | None = None) -> str:
+    """The orientation section's HTML; its figures go into ``folder``. ``runs``: the scenario's
+    runs if the simulation section has them (else it is run here), ``run_picture``: that
+    section's figure of them, a file in ``folder`` (else it is drawn here)."""
     robot = Robot.preset(PRESET)
     f_max = robot.parameters().f_max
     per_axis = 5 if quick else 9
@@ -264,14 +267,15 @@ def orientation_section(folder: str, quick: bool = False) -> str:
         f"<p>f_max = {f_max} N (seed 000 §V-A). The last column is the share of the grid this robot's motors hold at "
         "rest: its stiff springs (seed 000 §III-C) make the rest of the grid need more.</p>"]
     sc = scenario.load(os.path.join(EXAMPLES, SCENARIO))
-    runs = sc.run()
+    runs = sc.run() if runs is None else runs
     run = runs[0]
     ctrl_table = sc.data["controller"]
     outputs, force_outputs = ctrl_table["outputs"], ctrl_table["force_outputs"]
     f_d = float(ctrl_table["f_desired"][0])
     pm = push_metrics(run, outputs, force_outputs, f_d)
-    picture = "orientation-run.png"
-    save_figure(runs_figure(sc, runs), os.path.join(folder, picture), dpi=90)
+    picture = run_picture if run_picture is not None else "orientation-run.png"
+    if run_picture is None:
+        save_figure(runs_figure(sc, runs), os.path.join(folder, picture), dpi=90)
     wall = sc.data["environment"]["wall"]
     tracking = ", ".join(f"{c}: {v * 1e3:.2f} mm" if c != "g" else f"gamma: {np.degrees(v):.2f} deg"
                          for c, v in pm.tracking_error.items())
