@@ -30,6 +30,8 @@ from .discussion import discussion_section
 from .document import Findings, assemble
 from .ident import ident_section
 from .mujoco import mujoco_section
+from .orientation import SCENARIO as ORIENTATION_SCENARIO
+from .orientation import orientation_section
 from .plan import plan_section
 from .sim import sim_section
 from .spatial import spatial_section
@@ -47,6 +49,7 @@ _EXAMPLE_DEG = {
     "6j4c-degenerate": [15, 15, -20, -20, 25, 25],
     "4j3c-force": [15, 15, 20, 20],
     "3x-fully-actuated": [30, 20, -25],
+    "4j4c-orientation": [5, 5, 30, 20],
 }
 
 
@@ -59,7 +62,7 @@ def _matrix_html(m: np.ndarray) -> str:
 #: holds the identification too (it identifies the 3-X robot from that section's run), and the
 #: discussion links to it only when both are written
 SECTIONS = ("statics", "stability", "simulation", "discussion", "cables", "spatial", "plan", "studies", "mujoco", "c-abi",
-            "presets")
+            "orientation", "presets")
 
 
 def write_report(folder: str = "report", *, quick: bool = False, full: bool = False,
@@ -116,8 +119,8 @@ def _write(folder: str, *, quick: bool, full: bool, chosen: Sequence[str], all_s
     if "stability" in chosen:
         body += stability_section(folder, map_points=31 if quick else 181, quick=quick, findings=findings)
     identified = False
+    runs_by_name: dict[str, list[Run]] = {}
     if "simulation" in chosen:
-        runs_by_name: dict[str, list[Run]] = {}
         body += sim_section(folder, runs_by_name=runs_by_name, findings=findings, quick=quick)
         ident_runs = runs_by_name.get(IDENTIFICATION_SCENARIO, [])
         identified = bool(ident_runs) and ident_runs[0].result.stopped is None
@@ -129,6 +132,13 @@ def _write(folder: str, *, quick: bool, full: bool, chosen: Sequence[str], all_s
         body += cables_section(folder, quick=quick)
     if "spatial" in chosen:
         body += spatial_section(folder, quick=quick)
+    if "orientation" in chosen:
+        # the simulation section's run of the scenario and its figure, when it has them
+        name = os.path.splitext(ORIENTATION_SCENARIO)[0]
+        picture = f"sim-{name}.png"
+        reused = runs_by_name.get(name)
+        body += orientation_section(folder, quick=quick, runs=reused,
+                                    run_picture=picture if reused and os.path.exists(os.path.join(folder, picture)) else None)
     if "plan" in chosen:
         body += plan_section(folder, quick=quick)
     if "studies" in chosen:
