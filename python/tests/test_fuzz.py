@@ -186,10 +186,12 @@ def test_scenario_files(data: Any) -> str:
     return "fine"
 
 
+IDENT_COLUMNS = ["t", "theta0", "theta1", "theta2", "theta3", "f0", "f1", "f2", "f3", "alpha0", "alpha1", "alpha2"]
+
+
 @FUZZ
-@given(rows=st.integers(0, 40), columns=st.lists(st.sampled_from(
-    ["t", "theta0", "theta1", "theta2", "theta3", "f0", "f1", "f2", "f3", "alpha0", "alpha1", "alpha2", "junk"]),
-    max_size=14), fill=st.one_of(st.just("number"), st.just("nan"), st.just("text"), st.just("huge")),
+@given(rows=st.integers(0, 40), columns=st.one_of(st.just(IDENT_COLUMNS), st.lists(st.sampled_from(
+    [*IDENT_COLUMNS, "junk"]), max_size=14)), fill=st.one_of(st.just("number"), st.just("nan"), st.just("text"), st.just("huge")),
     camera_rows=st.integers(0, 5))
 @tallied("identification CSVs (CLI)")
 def test_identification_csvs(tmp_path_factory: Any, rows: int, columns: list[str], fill: str, camera_rows: int) -> str:
@@ -214,6 +216,7 @@ def test_identification_csvs(tmp_path_factory: Any, rows: int, columns: list[str
 
 ROBOTS = {name: xjoint.Robot.preset(name) for name in ("2j2c", "3j3c-prototype", "4j3c-force", "3x-fully-actuated")}
 FLOATS = st.one_of(st.floats(allow_nan=True, allow_infinity=True, width=64), st.sampled_from([0.0, 1e300, -1e300, 1e-320]))
+
 
 @FUZZ
 @given(data=st.data())
@@ -450,7 +453,7 @@ RUN_COLUMNS = ["t", "x", "y", "f_ext_x", "f_ext_y", "alpha0", "alpha1", "alpha2"
 
 
 @FUZZ
-@given(rows=st.integers(0, 12), columns=st.lists(st.sampled_from(RUN_COLUMNS), max_size=14),
+@given(rows=st.integers(0, 12), columns=st.one_of(st.just(RUN_COLUMNS[:-1]), st.lists(st.sampled_from(RUN_COLUMNS), max_size=14)),
        fill=st.sampled_from(["number", "nan", "text", "huge", "ragged"]),
        robot=st.sampled_from(["3j3c-prototype", "2j2c"]), outputs=st.sampled_from(["", "xy", "x", "xyg", "q"]),
        wall=st.sampled_from([None, "0.1", "nan", "x"]))
@@ -481,5 +484,9 @@ def test_player_from_csv(tmp_path_factory: Any, rows: int, columns: list[str], f
     assert code in (0, 2), args
     if code == 0:
         page = (folder / "run.html").read_text(encoding="utf-8")
-        assert "NaN" not in page and "Infinity" not in page
+        payload = page.split("id='xjoint-data'>", 1)[1].split("</script>", 1)[0]
+
+        def refuse(name: str) -> None:
+            raise AssertionError(f"{name} in the player's data")
+        json.loads(payload.replace("<\\/", "</"), parse_constant=refuse)  # NaN and Infinity are not JSON
     return CLI_OUTCOME[code]

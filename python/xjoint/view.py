@@ -249,7 +249,11 @@ def player_html(robot: Robot, track: Track, *, title: str, wall: float | None = 
         "series": _series(track, robot, hand),
         "start": int(np.argmin(np.abs(idx - key))),
     }
-    payload = json.dumps(data, separators=(",", ":")).replace("</", "<\\/")
+    try:  # JSON has no NaN: a value the run does not have is refused here, never written
+        payload = json.dumps(data, separators=(",", ":"), allow_nan=False).replace("</", "<\\/")
+    except ValueError:
+        raise PythonLayerError(f"{title}: the run has values that are not finite (NaN or infinite): no player is "
+                               "written for it") from None
     return (
         "<!doctype html><html><head><meta charset='utf-8'>"
         f"<title>{html.escape(title)}</title><style>body{{font-family:sans-serif;margin:12px}}"
