@@ -31,5 +31,5 @@ pub use linearize::{linearize, linearize_state_space, Contact, StateSpace};
 pub use maps::{reduced_angle_map, MapOptions, PointStatus, StabilityMap};
 pub use poles::{max_modulus, max_real_excluding, max_real_part};
 pub use sampled::{linearize_discrete, linearize_discrete_state_space};
-pub use spatial::{linearize_spatial, omega_map, target_map, SpatialLinearization};
+pub use spatial::{linearize_spatial, linearize_spatial_contact, omega_map, target_map, SpatialLinearization};
 pub use task_law::{linearize_task_controller, linearize_task_law};

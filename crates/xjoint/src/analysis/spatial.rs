@@ -20,9 +20,18 @@ use nalgebra::{DMatrix, DVector};
 
 use crate::math::central_differences;
 
-use crate::control::{Reference, SpatialOutput, SpatialTaskController};
+use crate::control::{Reference, SpatialLaw, SpatialMeasurement};
 use crate::error::{check_vector, Error, Result};
 use crate::model::spatial::{SpatialData, SpatialRobot};
+use crate::sim::SpatialWall;
+
+/// The wall's force on the end effector at (q, q_dot), what the 3D force sensor measures.
+fn wall_force(robot: &SpatialRobot, data: &mut SpatialData, wall: &SpatialWall, q: &[f64], v: &[f64]) -> Result<[f64; 3]> {
+    robot.evaluate(data, q, v)?;
+    let (p, p_dot) = crate::sim::spatial::end_effector_motion(data, v);
+    let f = wall.force(&p, &p_dot);
+    Ok([f.x, f.y, f.z])
+}
 
 /// The closed loop's equilibrium and its linearisation.
 #[derive(Clone, Debug)]
@@ -54,10 +63,14 @@ impl SpatialLinearization {
 struct Loop<'a> {
     robot: &'a SpatialRobot,
     data: SpatialData,
-    controller: SpatialTaskController,
+    controller: Box<dyn SpatialLaw + Send + Sync>,
     targets: Vec<f64>,
     omega: f64,
     psi_output: Option<usize>,
+    /// A wall at the end effector (its force on the plant and on the force sensor) and the
+    /// desired forces of a force law.
+    wall: Option<SpatialWall>,
+    desired_force: Vec<f64>,
 }
 
 impl Loop<'_> {
@@ -69,13 +82,19 @@ impl Loop<'_> {
         if let Some(k) = self.psi_output {
             r_dot[k] = self.omega;
         }
-        self.controller.set_state(z)?;
-        let r = Reference { q: &self.targets, q_dot: &r_dot, q_ddot: &vec![0.0; m], force: None };
-        self.controller.output(q, v, &r)?;
+        self.controller.law_set_state(z)?;
+        let force_reference = if self.controller.force_dim() > 0 { Some(&self.desired_force[..]) } else { None };
+        let r = Reference { q: &self.targets, q_dot: &r_dot, q_ddot: &vec![0.0; m], force: force_reference };
+        let sensed = match &self.wall {
+            Some(w) => Some(wall_force(self.robot, &mut self.data, w, q, v)?),
+            None => None,
+        };
+        let measurement = SpatialMeasurement { q, q_dot: v, force: sensed };
+        self.controller.law_output(&measurement, &r)?;
         let (f, tau) = (self.controller.tensions().to_vec(), self.controller.base_torque());
-        let a = self.robot.forward_dynamics(&mut self.data, q, v, &f, tau)?;
-        let mut z_dot = vec![0.0; m];
-        self.controller.state_derivative(q, v, &r, &mut z_dot)?;
+        let a = crate::sim::spatial::acceleration(self.robot, &mut self.data, q, v, &f, tau, self.wall.as_ref())?;
+        let mut z_dot = vec![0.0; z.len()];
+        self.controller.law_state_derivative(&measurement, &r, &mut z_dot)?;
         let mut out = v.to_vec();
         if self.psi_output.is_some() {
             // in the coordinates turning with the reference: (psi - omega t)' = psi_dot - omega
@@ -92,20 +111,23 @@ impl Loop<'_> {
 /// alpha (default: the tension-free relative equilibrium at omega).
 pub fn linearize_spatial(
     robot: &SpatialRobot,
-    controller: &SpatialTaskController,
+    controller: &dyn SpatialLaw,
     targets: &[f64],
     omega: f64,
     start: Option<&[f64]>,
 ) -> Result<SpatialLinearization> {
-    if controller.robot() != robot {
+    if controller.law_robot() != robot {
         return Err(Error::input("controller", "its model is another robot than this one"));
     }
-    let (nd, nb, m) = (robot.n_dof(), robot.base_dof(), controller.outputs().len());
+    if controller.force_dim() > 0 {
+        return Err(Error::input("controller", "a force law's loop needs its wall: not linearised here"));
+    }
+    let (nd, nb, m, ns) = (robot.n_dof(), robot.base_dof(), controller.reference_dim(), controller.law_state().len());
     check_vector("targets", targets, m)?;
     if !omega.is_finite() {
         return Err(Error::input("omega", format!("must be finite, got {omega}")));
     }
-    let psi_output = controller.outputs().iter().position(|o| *o == SpatialOutput::Psi);
+    let psi_output = controller.psi_index();
     if let Some(k) = psi_output {
         if targets[k] != 0.0 {
             return Err(Error::input("targets", "the target of psi is 0 (the equilibrium is taken at psi = 0)"));
@@ -121,11 +143,11 @@ pub fn linearize_spatial(
         if base.axis.cross(&robot.gravity()).norm() > 1e-12 * robot.gravity().norm().max(1.0) {
             return Err(Error::input("omega", "the base axis is not along gravity: a steady rotation is not a relative equilibrium"));
         }
-        if controller.outputs().iter().any(|o| matches!(o, SpatialOutput::X | SpatialOutput::Z)) {
+        if !controller.turns_with_base() {
             return Err(Error::input("omega", "x and z turn with the base in steady rotation: use xl, yl, zl"));
         }
     }
-    let mut lp = Loop { robot, data: robot.create_data(), controller: controller.clone(), targets: targets.to_vec(), omega, psi_output };
+    let mut lp = Loop { robot, data: robot.create_data(), controller: controller.boxed_law(), targets: targets.to_vec(), omega, psi_output, wall: None, desired_force: Vec::new() };
     let alpha0 = match start {
         Some(s) => {
             check_vector("start", s, robot.n_joints())?;
@@ -141,7 +163,7 @@ pub fn linearize_spatial(
         x.push(0.0);
     }
     x.extend(&alpha0);
-    x.extend(vec![0.0; m]);
+    x.extend(vec![0.0; ns]);
     let state_of = |x: &[f64]| -> Vec<f64> {
         let mut q = vec![0.0; nd];
         q[first..].copy_from_slice(&x[..nd - first]);
@@ -158,7 +180,7 @@ pub fn linearize_spatial(
     let residual = |lp: &mut Loop, x: &[f64]| -> Result<Vec<f64>> {
         let s = state_of(x);
         let f = lp.field(&s)?;
-        let (y, _) = lp.controller.task_values(&s[..nd], &s[nd..2 * nd])?;
+        let y = lp.controller.reference_values(&s[..nd], &s[nd..2 * nd])?;
         let mut out: Vec<f64> = (0..m).filter(|k| Some(*k) != psi_output).map(|k| y[k] - lp.targets[k]).collect();
         out.extend(&f[nd..2 * nd]);
         Ok(out)
@@ -209,14 +231,101 @@ pub fn linearize_spatial(
     Ok(SpatialLinearization { omega, q: s0[..nd].to_vec(), integral: s0[2 * nd..].to_vec(), tensions, base_torque, a, poles })
 }
 
+/// The equilibrium of the closed loop of `controller` against `wall` (the wall's force on the
+/// plant and on the 3D force sensor) holding the reference `targets` with the desired forces
+/// `desired_force` (the base at rest), and its linearisation: a force law's loop (PHFMC,
+/// admittance) in contact. `start`: a state s = (q, q_dot, z) near the equilibrium (the end of a
+/// run, say). The equilibrium: Newton's method on the whole vector field s_dot(s) = 0 (its
+/// Jacobian by central differences), which is regular where no pole is at 0; the poles: the
+/// eigenvalues of that Jacobian, A, at the root. In contact the wall's spring-damper is smooth
+/// (the contact force > 0), so A is the loop's linearisation there.
+pub fn linearize_spatial_contact(
+    robot: &SpatialRobot,
+    controller: &dyn SpatialLaw,
+    wall: &SpatialWall,
+    targets: &[f64],
+    desired_force: &[f64],
+    start: &[f64],
+) -> Result<SpatialLinearization> {
+    if controller.law_robot() != robot {
+        return Err(Error::input("controller", "its model is another robot than this one"));
+    }
+    let (nd, m, ns) = (robot.n_dof(), controller.reference_dim(), controller.law_state().len());
+    check_vector("targets", targets, m)?;
+    check_vector("desired_force", desired_force, controller.force_dim())?;
+    check_vector("start", start, 2 * nd + ns)?;
+    let mut lp = Loop {
+        robot,
+        data: robot.create_data(),
+        controller: controller.boxed_law(),
+        targets: targets.to_vec(),
+        omega: 0.0,
+        psi_output: None,
+        wall: Some(wall.clone()),
+        desired_force: desired_force.to_vec(),
+    };
+    let norm = |v: &[f64]| v.iter().map(|x| x * x).sum::<f64>().sqrt();
+    let mut x = start.to_vec();
+    let mut r = lp.field(&x)?;
+    let mut converged = false;
+    for _ in 0..60 {
+        if norm(&r) < 1e-9 {
+            converged = true;
+            break;
+        }
+        let jac = central_differences(&x, r.len(), 1e-7, None, |x, out| {
+            out.copy_from_slice(&lp.field(x)?);
+            Ok(())
+        })?;
+        let Some(step) = jac.lu().solve(&DVector::from_column_slice(&r)) else {
+            return Err(not_found(&mut lp, &x, 0.0, "a singular Jacobian of the closed loop in contact"));
+        };
+        let mut t = 1.0;
+        loop {
+            let trial: Vec<f64> = x.iter().zip(step.iter()).map(|(a, s)| a - t * s).collect();
+            if let Ok(rt) = lp.field(&trial) {
+                if norm(&rt) < norm(&r) {
+                    x = trial;
+                    r = rt;
+                    break;
+                }
+            }
+            t *= 0.5;
+            if t < 1e-8 {
+                return Err(not_found(&mut lp, &x, 0.0, &format!("no descent (residual {:e})", norm(&r))));
+            }
+        }
+    }
+    if !converged {
+        return Err(not_found(&mut lp, &x, 0.0, &format!("no convergence (residual {:e})", norm(&r))));
+    }
+    let (p, _) = {
+        robot.evaluate(&mut lp.data, &x[..nd], &x[nd..2 * nd])?;
+        crate::sim::spatial::end_effector_motion(&lp.data, &x[nd..2 * nd])
+    };
+    if wall.penetration(&p) <= 0.0 {
+        return Err(Error::numerical("closed-loop equilibrium", "the equilibrium found is off the wall (no contact)"));
+    }
+    lp.field(&x)?;
+    let (tensions, base_torque) = (lp.controller.tensions().to_vec(), lp.controller.base_torque());
+    let a = central_differences(&x, x.len(), 1e-6, None, |s, out| {
+        out.copy_from_slice(&lp.field(s)?);
+        Ok(())
+    })?;
+    let eig = a.clone().complex_eigenvalues();
+    let poles = eig.iter().map(|c| (c.re, c.im)).collect();
+    Ok(SpatialLinearization { omega: 0.0, q: x[..nd].to_vec(), integral: x[2 * nd..].to_vec(), tensions, base_torque, a, poles })
+}
+
 /// Why Newton's method found no equilibrium: the limits the inputs reached at its last iterate
 /// (the targets cannot be held within them), else the numerical reason.
 fn not_found(lp: &mut Loop, s: &[f64], omega: f64, why: &str) -> Error {
     if lp.field(s).is_ok() {
         let c = &lp.controller;
+        let (cables, base) = c.saturation();
         let at_max: Vec<String> =
-            c.saturated().iter().enumerate().filter(|(_, s)| **s).map(|(j, _)| lp.robot.planar().cables()[j].name.clone()).collect();
-        if !at_max.is_empty() || c.base_saturated() {
+            cables.iter().enumerate().filter(|(_, s)| **s).map(|(j, _)| lp.robot.planar().cables()[j].name.clone()).collect();
+        if !at_max.is_empty() || base {
             let what = if at_max.is_empty() {
                 "the base motor reaches its torque limit".to_string()
             } else {
@@ -232,7 +341,7 @@ fn not_found(lp: &mut Loop, s: &[f64], omega: f64, why: &str) -> Error {
 /// from one rate to the next); `Err` entries where no equilibrium was found, with the reason.
 pub fn omega_map(
     robot: &SpatialRobot,
-    controller: &SpatialTaskController,
+    controller: &dyn SpatialLaw,
     targets: &[f64],
     omegas: &[f64],
 ) -> Vec<Result<SpatialLinearization>> {
@@ -256,13 +365,13 @@ pub fn omega_map(
 /// warm-started from its neighbour. `Err` cells say why no equilibrium was found there.
 pub fn target_map(
     robot: &SpatialRobot,
-    controller: &SpatialTaskController,
+    controller: &dyn SpatialLaw,
     targets: &[f64],
     first: (usize, &[f64]),
     second: (usize, &[f64]),
     omega: f64,
 ) -> Result<Vec<Vec<Result<f64>>>> {
-    let m = controller.outputs().len();
+    let m = controller.reference_dim();
     check_vector("targets", targets, m)?;
     for (k, values) in [first, second] {
         if k >= m {
@@ -304,7 +413,7 @@ pub fn target_map(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::control::{Gains, TaskLaw, TensionLimits};
+    use crate::control::{Gains, SpatialOutput, SpatialTaskController, TaskLaw, TensionLimits};
 
     fn controller(robot: &SpatialRobot, outputs: &[SpatialOutput]) -> SpatialTaskController {
         let limits = TensionLimits { f_min: 10.0, f_max: Some(92.3) };

@@ -36,20 +36,13 @@ impl Default for JointCtcOptions {
 pub struct JointCtc {
     robot: Robot,
     data: Data,
-    desired_data: Data,
     gains: Gains,
     limits: TensionLimits,
     options: JointCtcOptions,
-    tda: Tda,
+    cables: CableSide,
     integral: Vec<f64>,
     gamma: DVector<f64>,
     tmp: DVector<f64>,
-    theta_dot: Vec<f64>,
-    theta_ddot: Vec<f64>,
-    lower: Vec<f64>,
-    upper: Vec<f64>,
-    /// Z_mu of the model's capstan friction at the measured pose and the desired velocities.
-    z_mu: nalgebra::DMatrix<f64>,
     diag: Diagnostics,
 }
 
@@ -72,39 +65,20 @@ impl JointCtc {
         Ok(JointCtc {
             robot: robot.clone(),
             data: robot.create_data(),
-            desired_data: robot.create_data(),
             gains,
             options,
-            tda: Tda::new(nc),
+            cables: CableSide::new(robot, &limits),
             integral: vec![0.0; n],
             gamma: DVector::zeros(n),
             tmp: DVector::zeros(n),
-            theta_dot: vec![0.0; nc],
-            theta_ddot: vec![0.0; nc],
-            lower: vec![0.0; nc],
-            upper: vec![limits.f_max.unwrap_or(f64::INFINITY); nc],
-            z_mu: nalgebra::DMatrix::zeros(n, nc),
             limits,
             diag: Diagnostics::new(nc, n, n),
         })
     }
 
     fn compute_output(&mut self, m: &Measurement, r: &Reference) -> Result<()> {
-        let (n, nc) = (self.robot.n_joints(), self.robot.n_cables());
-        // desired motor velocities and accelerations from the desired joint motion
-        // (seed 003 §6.2: theta_d replaces the noisy measurement), Eq. 21 and its derivative
-        self.robot.evaluate(&mut self.desired_data, r.q, r.q_dot)?;
-        let k = self.robot.gear_ratio / self.robot.drum_radius;
-        for j in 0..nc {
-            let (mut v, mut a) = (0.0, self.desired_data.z_dot_t_alpha_dot[j]);
-            for i in 0..n {
-                v += self.desired_data.z[(i, j)] * r.q_dot[i];
-                a += self.desired_data.z[(i, j)] * r.q_ddot[i];
-            }
-            self.theta_dot[j] = k * v;
-            self.theta_ddot[j] = k * a;
-        }
-        // w (Eq. 59) and Gamma = M w + g (+ c) + Z f_friction (Eqs. 61, 66)
+        let n = self.robot.n_joints();
+        // w (Eq. 59) and Gamma = M w + g (+ c) (Eqs. 61, 66)
         for i in 0..n {
             let e = r.q[i] - m.alpha[i];
             let ed = r.q_dot[i] - m.alpha_dot[i];
@@ -118,33 +92,105 @@ impl JointCtc {
                 self.gamma[i] += self.data.coriolis[i];
             }
         }
+        let joints = JointReference { alpha: m.alpha, q: r.q, q_dot: r.q_dot, q_ddot: r.q_ddot };
+        self.cables.distribute(&self.robot, &self.data, &self.options, &self.limits, joints, &mut self.gamma, &mut self.diag)
+    }
+}
+
+/// The measured joint angles and the desired joint motion, for the cable side.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct JointReference<'a> {
+    /// measured
+    pub(crate) alpha: &'a [f64],
+    /// desired
+    pub(crate) q: &'a [f64],
+    pub(crate) q_dot: &'a [f64],
+    pub(crate) q_ddot: &'a [f64],
+}
+
+/// The cable side of the joint-space CTC (seed 003 Eqs. 21, 64-66), shared by the planar law and
+/// the spatial one (`spatial_joint_ctc.rs`): the desired motor rates from the desired joint
+/// motion, the motors' dry-friction compensation added to Gamma, the Eq. 65 lower bounds, and
+/// the tension distribution of Gamma on Z (Z_mu with capstan friction), f_max clamped.
+#[derive(Clone, Debug)]
+pub(crate) struct CableSide {
+    desired_data: Data,
+    tda: Tda,
+    theta_dot: Vec<f64>,
+    theta_ddot: Vec<f64>,
+    lower: Vec<f64>,
+    upper: Vec<f64>,
+    /// Z_mu of the model's capstan friction at the measured pose and the desired velocities.
+    z_mu: nalgebra::DMatrix<f64>,
+}
+
+impl CableSide {
+    pub(crate) fn new(robot: &Robot, limits: &TensionLimits) -> Self {
+        let (n, nc) = (robot.n_joints(), robot.n_cables());
+        CableSide {
+            desired_data: robot.create_data(),
+            tda: Tda::new(nc),
+            theta_dot: vec![0.0; nc],
+            theta_ddot: vec![0.0; nc],
+            lower: vec![0.0; nc],
+            upper: vec![limits.f_max.unwrap_or(f64::INFINITY); nc],
+            z_mu: nalgebra::DMatrix::zeros(n, nc),
+        }
+    }
+
+    /// The tensions that give the joint torques `gamma` (the friction compensation added to
+    /// it) into `diag`; `data`: the robot's evaluation at the measured pose.
+    pub(crate) fn distribute(
+        &mut self,
+        robot: &Robot,
+        data: &Data,
+        options: &JointCtcOptions,
+        limits: &TensionLimits,
+        joints: JointReference,
+        gamma: &mut DVector<f64>,
+        diag: &mut Diagnostics,
+    ) -> Result<()> {
+        let (n, nc) = (robot.n_joints(), robot.n_cables());
+        // desired motor velocities and accelerations from the desired joint motion
+        // (seed 003 §6.2: theta_d replaces the noisy measurement), Eq. 21 and its derivative.
+        robot.evaluate(&mut self.desired_data, joints.q, joints.q_dot)?;
+        let k = robot.gear_ratio / robot.drum_radius;
+        for j in 0..nc {
+            let (mut v, mut a) = (0.0, self.desired_data.z_dot_t_alpha_dot[j]);
+            for i in 0..n {
+                v += self.desired_data.z[(i, j)] * joints.q_dot[i];
+                a += self.desired_data.z[(i, j)] * joints.q_ddot[i];
+            }
+            self.theta_dot[j] = k * v;
+            self.theta_ddot[j] = k * a;
+        }
         // a model with capstan friction on the pulleys transmits the tensions through Z_mu
         // (model::capstan), the sliding taken from the desired motion as the motor friction is
-        let z = if self.robot.has_capstan() {
-            self.robot.capstan_transmission_into(self.z_mu.as_mut_slice(), self.data.z.as_slice(), m.alpha, r.q_dot, Sliding::Velocity)?;
+        let z = if robot.has_capstan() {
+            robot.capstan_transmission_into(self.z_mu.as_mut_slice(), data.z.as_slice(), joints.alpha, joints.q_dot, Sliding::Velocity)?;
             &self.z_mu
         } else {
-            &self.data.z
+            &data.z
         };
-        let (f_s, c_s) = (&self.robot.f_s, self.robot.c_s);
+        let (f_s, c_s) = (&robot.f_s, robot.c_s);
         for j in 0..nc {
-            let friction = if self.options.friction_compensation { dry_friction(f_s[j], c_s, self.theta_dot[j]) } else { 0.0 };
+            let friction = if options.friction_compensation { dry_friction(f_s[j], c_s, self.theta_dot[j]) } else { 0.0 };
             if friction != 0.0 {
                 for i in 0..n {
-                    self.gamma[i] += z[(i, j)] * friction;
+                    gamma[i] += z[(i, j)] * friction;
                 }
             }
             // Eq. 65: f_j >= max(t_min + friction + (R/r_d) I_a theta_ddot, f_min)
-            let inertial = k * self.robot.motor_inertia * self.theta_ddot[j];
-            self.lower[j] = (self.options.t_min + friction + inertial).max(self.limits.f_min);
+            let inertial = k * robot.motor_inertia * self.theta_ddot[j];
+            self.lower[j] = (options.t_min + friction + inertial).max(limits.f_min);
         }
-        let upper = if self.limits.f_max.is_some() { Some(&self.upper[..]) } else { None };
-        let d = self.tda.solve(z, self.gamma.as_slice(), &self.lower, upper, UpperBound::Saturate)?;
-        self.diag.tensions.copy_from_slice(d.tensions.as_slice());
-        self.diag.gamma.copy_from_slice(self.gamma.as_slice());
-        self.diag.lambda = d.lambda;
-        self.diag.min_cable = d.min_cable;
-        self.diag.saturated.copy_from_slice(&d.saturated);
+        let upper = if limits.f_max.is_some() { Some(&self.upper[..]) } else { None };
+        let d = self.tda.solve(z, gamma.as_slice(), &self.lower, upper, UpperBound::Saturate)?;
+        diag.tensions.copy_from_slice(d.tensions.as_slice());
+        diag.gamma.copy_from_slice(gamma.as_slice());
+        diag.lambda = d.lambda;
+        diag.min_cable = d.min_cable;
+        diag.saturated.copy_from_slice(&d.saturated);
         Ok(())
     }
 }

@@ -241,6 +241,20 @@ impl SpatialTaskController {
             let ed = r.q_dot[k] - self.q_dot[k];
             self.w[k] = self.gains.corrected_acceleration(k, r.q_ddot[k], e, ed, self.integral[k]);
         }
+        self.distribute(None)
+    }
+
+    /// The PCTC with a given corrected acceleration `w` and a force `force` on the outputs that
+    /// the robot should feel: tau_d = M J^+ (w - J_dot q_dot) + d - J^T force (seed 000 Eq. 12,
+    /// the force laws of `spatial_force.rs`), at (q, q_dot).
+    pub(crate) fn pctc_with_force(&mut self, q: &[f64], q_dot: &[f64], w: &[f64], force: &[f64]) -> Result<()> {
+        debug_assert_eq!(self.law, TaskLaw::Pctc);
+        self.evaluate(q, q_dot)?;
+        self.w.copy_from_slice(w);
+        self.distribute(Some(force))
+    }
+
+    fn distribute(&mut self, force: Option<&[f64]>) -> Result<()> {
         let has_base = self.robot.base().is_some();
         let d = &self.data;
         let (a, gamma, base) = match self.law {
@@ -249,7 +263,10 @@ impl SpatialTaskController {
                 let mut v = &self.w - &self.jdot;
                 let mut jjt = &self.jq * self.jq.transpose();
                 solve_spd(&mut jjt, &mut v, "J J^T")?;
-                let tau = &d.mass * (self.jq.transpose() * v) + &d.bias;
+                let mut tau = &d.mass * (self.jq.transpose() * v) + &d.bias;
+                if let Some(f) = force {
+                    tau -= self.jq.transpose() * DVector::from_column_slice(f);
+                }
                 self.subspace.compute(&d.z, &mut self.p)?;
                 self.pz.gemm(1.0, &self.p, &d.z, 0.0);
                 let gamma = &self.p * &tau;

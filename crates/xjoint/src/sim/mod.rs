@@ -15,4 +15,4 @@ pub use estimator::{estimate_joint_angles, predict_elongations, ElongationPredic
 pub use plant::{CableModel, ElasticCables, Integrator, JointStop, Plant, PlantOptions};
 pub use run::{environment_force, simulate, Hand, SimLog, SimOptions, Wall, MAX_LOG_ROWS, MAX_SUBSTEPS};
 pub use sensors::{JointSource, SensorOptions, Sensors};
-pub use spatial::{simulate_spatial, SpatialLog, SpatialSimOptions};
+pub use spatial::{simulate_spatial, simulate_spatial_with, SpatialLog, SpatialSimOptions, SpatialWall};

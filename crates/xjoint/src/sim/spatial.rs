@@ -1,15 +1,27 @@
-//! The closed loop of a spatial robot ([`simulate_spatial`]): the rigid-cable plant (q_ddot from
-//! the spatial model's forward dynamics, the motors' inertia reflected in M, the pivots' and the
-//! base's viscous friction in d), a [`SpatialTaskController`] sampled every control period with
-//! its inputs held (zero-order hold), classical RK4 steps in between; ideal sensors (the
-//! controller measures q and q_dot).
+//! The closed loop of a spatial robot ([`simulate_spatial`], [`simulate_spatial_with`]): the
+//! rigid-cable plant (q_ddot from the spatial model's forward dynamics, the motors' inertia
+//! reflected in M, the pivots' and the base's viscous friction in d), a controller
+//! ([`SpatialLaw`]: task CTC, PCTC, joint CTC, PHFMC, admittance) sampled every control period
+//! with its inputs held (zero-order hold), classical RK4 steps in between; ideal sensors (the
+//! controller measures q, q_dot and, with a wall, the force on the end effector: a 3D force
+//! sensor).
+//!
+//! The wall ([`SpatialWall`]): a compliant plane of any orientation, a spring-damper along its
+//! normal n acting on the end effector where it is behind the plane, penetration
+//! e = (o - p) . n > 0: F = max(k e - c p_dot . n, 0) n (it pushes, never pulls; frictionless).
+//! M q_dd + d = [tau_psi; Z f] + J_v^T F. The wall is passive: with E_w = k e^2 / 2 its stored
+//! energy, F . p_dot + dE_w/dt = -c (p_dot . n)^2 in contact (the damping dissipates) and
+//! -k e (p_dot . n) < 0 where the force is clamped at zero (leaving faster than the spring
+//! relaxes), so the wall never gives the robot more energy than it stored.
 //!
 //! What the planar plant has and this one does not yet: elastic cables, motor dry friction
-//! and its other laws, capstan friction, joint stops, quantised and filtered sensors, the
-//! wall, the hand and obstacles (issue 29 lists them; `sim/plant.rs` is the planar plant).
+//! and its other laws, capstan friction, joint stops, quantised and filtered sensors, wall
+//! friction, the hand and obstacles (issue 29 lists them; `sim/plant.rs` is the planar plant).
+
+use nalgebra::{DVector, Vector3};
 
 use crate::control::trajectory::Trajectory;
-use crate::control::{Reference, SpatialOutput, SpatialTaskController};
+use crate::control::{Reference, SpatialLaw, SpatialMeasurement, WallFrame};
 use crate::error::{check_vector, Error, Result};
 use crate::model::spatial::{SpatialData, SpatialRobot};
 
@@ -25,6 +37,49 @@ pub struct SpatialSimOptions {
     /// A steady base rotation added to the reference of the `psi` output: psi_d + spin t,
     /// psi_dot_d + spin [rad/s].
     pub spin: f64,
+}
+
+/// A compliant plane wall at the end effector (see the module's text).
+#[derive(Clone, Debug, PartialEq)]
+pub struct SpatialWall {
+    /// The plane: a point on it, its normal (out of the wall, towards the robot), tangents.
+    pub frame: WallFrame,
+    /// Contact stiffness [N/m].
+    pub stiffness: f64,
+    /// Contact damping [N s/m].
+    pub damping: f64,
+}
+
+impl SpatialWall {
+    /// A wall through `frame`'s plane; errors on a negative or non-finite stiffness or damping.
+    pub fn new(frame: WallFrame, stiffness: f64, damping: f64) -> Result<Self> {
+        for (name, v) in [("wall.stiffness", stiffness), ("wall.damping", damping)] {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(Error::input(name, format!("must be finite and >= 0, got {v}")));
+            }
+        }
+        Ok(SpatialWall { frame, stiffness, damping })
+    }
+
+    /// The penetration e = (o - p) . n of the point p behind the plane [m] (negative in front).
+    pub fn penetration(&self, p: &Vector3<f64>) -> f64 {
+        (self.frame.point - p).dot(&self.frame.normal())
+    }
+
+    /// The wall's force on the end effector at p moving at p_dot [N], base frame.
+    pub fn force(&self, p: &Vector3<f64>, p_dot: &Vector3<f64>) -> Vector3<f64> {
+        let e = self.penetration(p);
+        if e <= 0.0 {
+            return Vector3::zeros();
+        }
+        let n = self.frame.normal();
+        n * (self.stiffness * e - self.damping * p_dot.dot(&n)).max(0.0)
+    }
+
+    /// The energy its spring stores at p [J].
+    pub fn stored_energy(&self, p: &Vector3<f64>) -> f64 {
+        0.5 * self.stiffness * self.penetration(p).max(0.0).powi(2)
+    }
 }
 
 /// What a spatial run records, once per control period.
@@ -46,28 +101,49 @@ pub struct SpatialLog {
     pub base_torque: Vec<f64>,
     /// End-effector position [m].
     pub ee: Vec<[f64; 3]>,
+    /// End-effector velocity [m/s].
+    pub ee_velocity: Vec<[f64; 3]>,
+    /// The force on the end effector (the 3D force sensor), base frame [N]; zero without a wall.
+    pub force: Vec<[f64; 3]>,
     /// Some input was clamped at its limit (a tension at f_max or the base torque).
     pub saturated: Vec<bool>,
 }
 
-/// Runs the closed loop from (q0, q_dot0) following `trajectory` (one coordinate per output of
-/// the controller; held at its end).
+/// Runs the closed loop from (q0, q_dot0) following `trajectory` (one coordinate per reference
+/// coordinate of the controller; held at its end), without a wall.
 pub fn simulate_spatial(
     robot: &SpatialRobot,
-    controller: &mut SpatialTaskController,
+    controller: &mut dyn SpatialLaw,
     trajectory: &Trajectory,
     q0: &[f64],
     q_dot0: &[f64],
     options: &SpatialSimOptions,
 ) -> Result<SpatialLog> {
-    if controller.robot() != robot {
+    simulate_spatial_with(robot, controller, trajectory, q0, q_dot0, options, None, &[])
+}
+
+/// [`simulate_spatial`] with a wall at the end effector and the desired forces of a force law
+/// (`desired_force`: `controller.force_dim()` values, held over the run; the PHFMC's normal force).
+#[allow(clippy::too_many_arguments)]
+pub fn simulate_spatial_with(
+    robot: &SpatialRobot,
+    controller: &mut dyn SpatialLaw,
+    trajectory: &Trajectory,
+    q0: &[f64],
+    q_dot0: &[f64],
+    options: &SpatialSimOptions,
+    wall: Option<&SpatialWall>,
+    desired_force: &[f64],
+) -> Result<SpatialLog> {
+    if controller.law_robot() != robot {
         return Err(Error::input("controller", "its model is another robot than the simulated one"));
     }
-    let (nd, m) = (robot.n_dof(), controller.outputs().len());
+    let (nd, m) = (robot.n_dof(), controller.reference_dim());
     check_vector("q0", q0, nd)?;
     check_vector("q_dot0", q_dot0, nd)?;
+    check_vector("desired_force", desired_force, controller.force_dim())?;
     if trajectory.dim() != m {
-        return Err(Error::input("trajectory", format!("has {} coordinates; the controller controls {m}", trajectory.dim())));
+        return Err(Error::input("trajectory", format!("has {} coordinates; the controller follows {m}", trajectory.dim())));
     }
     let SpatialSimOptions { duration, control_period, plant_step, spin } = *options;
     for (name, v) in [("duration", duration), ("control_period", control_period), ("plant_step", plant_step)] {
@@ -78,7 +154,7 @@ pub fn simulate_spatial(
     if !spin.is_finite() {
         return Err(Error::input("spin", format!("must be finite, got {spin}")));
     }
-    let psi_output = controller.outputs().iter().position(|o| *o == SpatialOutput::Psi);
+    let psi_output = controller.psi_index();
     if spin != 0.0 && psi_output.is_none() {
         return Err(Error::input("spin", "a steady rotation needs 'psi' among the controller's outputs"));
     }
@@ -94,10 +170,14 @@ pub fn simulate_spatial(
         return Err(Error::input("duration", format!("{ticks} control periods exceed the log's {} rows", crate::sim::MAX_LOG_ROWS)));
     }
     let h = control_period / substeps as f64;
+    let mut data = robot.create_data();
+    if let Some(w) = wall {
+        check_wall_step(robot, &mut data, w, q0, h)?;
+    }
     let (mut q, mut v) = (q0.to_vec(), q_dot0.to_vec());
     let (mut r_q, mut r_qd, mut r_qdd) = (vec![0.0; m], vec![0.0; m], vec![0.0; m]);
-    let mut data = robot.create_data();
     let mut log = SpatialLog::default();
+    let force_reference = if controller.force_dim() > 0 { Some(desired_force) } else { None };
     for tick in 0..=ticks {
         let t = tick as f64 * control_period;
         trajectory.eval_into(t, &mut r_q, &mut r_qd, &mut r_qdd);
@@ -105,28 +185,64 @@ pub fn simulate_spatial(
             r_q[k] += spin * t;
             r_qd[k] += spin;
         }
-        let r = Reference { q: &r_q, q_dot: &r_qd, q_ddot: &r_qdd, force: None };
-        controller.step(&q, &v, &r, control_period)?;
+        // the sensors: the state and the force on the end effector
+        robot.evaluate(&mut data, &q, &v)?;
+        let (p, p_dot) = end_effector_motion(&data, &v);
+        let force = wall.map(|w| w.force(&p, &p_dot));
+        let r = Reference { q: &r_q, q_dot: &r_qd, q_ddot: &r_qdd, force: force_reference };
+        let measurement = SpatialMeasurement { q: &q, q_dot: &v, force: force.map(|f| [f.x, f.y, f.z]) };
+        controller.law_step(&measurement, &r, control_period)?;
         let (tensions, base_torque) = (controller.tensions().to_vec(), controller.base_torque());
-        let (values, _) = controller.task_values(&q, &v)?;
         log.t.push(t);
         log.q.push(q.clone());
         log.q_dot.push(v.clone());
-        log.outputs.push(values.to_vec());
+        log.outputs.push(controller.reference_values(&q, &v)?);
         log.reference.push(r_q.clone());
         log.tensions.push(tensions.clone());
         log.base_torque.push(base_torque);
-        log.saturated.push(controller.base_saturated() || controller.saturated().iter().any(|s| *s));
-        robot.evaluate(&mut data, &q, &v)?;
-        log.ee.push([data.ee_position.x, data.ee_position.y, data.ee_position.z]);
+        log.saturated.push(controller.any_saturated());
+        log.ee.push([p.x, p.y, p.z]);
+        log.ee_velocity.push([p_dot.x, p_dot.y, p_dot.z]);
+        log.force.push(force.map_or([0.0; 3], |f| [f.x, f.y, f.z]));
         if tick == ticks {
             break;
         }
         for _ in 0..substeps {
-            rk4_step(robot, &mut data, &mut q, &mut v, &tensions, base_torque, h)?;
+            rk4_step_with_wall(robot, &mut data, &mut q, &mut v, &tensions, base_torque, h, wall)?;
         }
     }
     Ok(log)
+}
+
+/// The end effector's position and velocity J_v q_dot from an evaluation.
+pub(crate) fn end_effector_motion(data: &SpatialData, q_dot: &[f64]) -> (Vector3<f64>, Vector3<f64>) {
+    let mut p_dot = Vector3::zeros();
+    for (j, qd) in q_dot.iter().enumerate() {
+        p_dot += data.jacobian.fixed_view::<3, 1>(0, j) * *qd;
+    }
+    (data.ee_position, p_dot)
+}
+
+/// The RK4 step must resolve the contact: the spring-damper on the end effector's inverse mass
+/// along the normal at the start pose, w_n = n^T J_v M^-1 J_v^T n (frequency sqrt(k w_n), rate
+/// c w_n), within [`crate::sim::Integrator::stable_step`].
+fn check_wall_step(robot: &SpatialRobot, data: &mut SpatialData, wall: &SpatialWall, q0: &[f64], h: f64) -> Result<()> {
+    robot.evaluate(data, q0, &vec![0.0; robot.n_dof()])?;
+    let jn = data.jacobian.fixed_rows::<3>(0).transpose() * wall.frame.normal();
+    let chol = data.mass.clone().cholesky().ok_or_else(|| Error::numerical("mass matrix", "not positive definite at q0"))?;
+    let inverse_mass = jn.dot(&chol.solve(&jn));
+    let (rate, omega) = (wall.damping * inverse_mass, (wall.stiffness * inverse_mass).sqrt());
+    let limit = crate::sim::Integrator::Rk4.stable_step(rate, omega);
+    if h > limit {
+        return Err(Error::input(
+            "plant_step",
+            format!(
+                "the plant step {h:.2e} s is above the RK4 stability limit {limit:.2e} s of the wall contact \
+                 (damping rate {rate:.0} 1/s, frequency {omega:.0} rad/s at the start pose)"
+            ),
+        ));
+    }
+    Ok(())
 }
 
 /// One classical RK4 step of the rigid-cable plant under constant inputs.
@@ -139,14 +255,55 @@ pub fn rk4_step(
     base_torque: f64,
     h: f64,
 ) -> Result<()> {
+    rk4_step_with_wall(robot, data, q, v, tensions, base_torque, h, None)
+}
+
+/// q_ddot with the wall's force on the end effector: M q_dd = [tau; Z f] - d + J_v^T F.
+pub(crate) fn acceleration(
+    robot: &SpatialRobot,
+    data: &mut SpatialData,
+    q: &[f64],
+    v: &[f64],
+    tensions: &[f64],
+    base_torque: f64,
+    wall: Option<&SpatialWall>,
+) -> Result<Vec<f64>> {
+    let mut a = robot.forward_dynamics(data, q, v, tensions, base_torque)?;
+    if let Some(w) = wall {
+        let (p, p_dot) = end_effector_motion(data, v);
+        let f = w.force(&p, &p_dot);
+        if f != Vector3::zeros() {
+            let generalised: DVector<f64> = data.jacobian.fixed_rows::<3>(0).transpose() * f;
+            let chol = data.mass.clone().cholesky().ok_or_else(|| Error::numerical("mass matrix", format!("not positive definite at q = {q:?}")))?;
+            let extra = chol.solve(&generalised);
+            for (ai, e) in a.iter_mut().zip(extra.iter()) {
+                *ai += e;
+            }
+        }
+    }
+    Ok(a)
+}
+
+/// One classical RK4 step under constant inputs, with a wall at the end effector.
+#[allow(clippy::too_many_arguments)]
+pub fn rk4_step_with_wall(
+    robot: &SpatialRobot,
+    data: &mut SpatialData,
+    q: &mut [f64],
+    v: &mut [f64],
+    tensions: &[f64],
+    base_torque: f64,
+    h: f64,
+    wall: Option<&SpatialWall>,
+) -> Result<()> {
     let axpy = |x: &[f64], a: f64, y: &[f64]| -> Vec<f64> { x.iter().zip(y).map(|(x, y)| x + a * y).collect() };
-    let a1 = robot.forward_dynamics(data, q, v, tensions, base_torque)?;
+    let a1 = acceleration(robot, data, q, v, tensions, base_torque, wall)?;
     let (q2, v2) = (axpy(q, h / 2.0, v), axpy(v, h / 2.0, &a1));
-    let a2 = robot.forward_dynamics(data, &q2, &v2, tensions, base_torque)?;
+    let a2 = acceleration(robot, data, &q2, &v2, tensions, base_torque, wall)?;
     let (q3, v3) = (axpy(q, h / 2.0, &v2), axpy(v, h / 2.0, &a2));
-    let a3 = robot.forward_dynamics(data, &q3, &v3, tensions, base_torque)?;
+    let a3 = acceleration(robot, data, &q3, &v3, tensions, base_torque, wall)?;
     let (q4, v4) = (axpy(q, h, &v3), axpy(v, h, &a3));
-    let a4 = robot.forward_dynamics(data, &q4, &v4, tensions, base_torque)?;
+    let a4 = acceleration(robot, data, &q4, &v4, tensions, base_torque, wall)?;
     for i in 0..q.len() {
         q[i] += h / 6.0 * (v[i] + 2.0 * v2[i] + 2.0 * v3[i] + v4[i]);
         v[i] += h / 6.0 * (a1[i] + 2.0 * a2[i] + 2.0 * a3[i] + a4[i]);
