@@ -199,9 +199,88 @@ class SpatialController:
         self, q: ArrayLike, q_dot: ArrayLike, r_q: ArrayLike, r_q_dot: ArrayLike, r_q_ddot: ArrayLike
     ) -> tuple[NDArray[np.float64], float]: ...
 
+@final
+class SpatialWall:
+    def __new__(cls, point: ArrayLike, normal: ArrayLike, tangent: ArrayLike, stiffness: float, damping: float) -> SpatialWall: ...
+    @property
+    def point(self) -> NDArray[np.float64]: ...
+    @property
+    def rotation(self) -> NDArray[np.float64]: ...
+    @property
+    def stiffness(self) -> float: ...
+    @property
+    def damping(self) -> float: ...
+    def penetration(self, p: ArrayLike) -> float: ...
+    def force(self, p: ArrayLike, p_dot: ArrayLike) -> NDArray[np.float64]: ...
+
+@final
+class SpatialJointController:
+    def __new__(
+        cls,
+        robot: SpatialRobot,
+        kp: list[float],
+        kd: list[float],
+        ki: list[float],
+        f_min: float,
+        f_max: float | None = None,
+        *,
+        friction_compensation: bool = False,
+        coriolis: bool = False,
+        t_min: float = 0.0,
+    ) -> SpatialJointController: ...
+    @property
+    def state(self) -> NDArray[np.float64]: ...
+    @state.setter
+    def state(self, value: list[float]) -> None: ...
+    def designed_state_matrix(self) -> NDArray[np.float64]: ...
+    def step(
+        self, q: ArrayLike, q_dot: ArrayLike, r_q: ArrayLike, r_q_dot: ArrayLike, r_q_ddot: ArrayLike, dt: float
+    ) -> tuple[NDArray[np.float64], float]: ...
+
+@final
+class SpatialForceController:
+    def __new__(
+        cls,
+        robot: SpatialRobot,
+        kind: str,
+        wall: SpatialWall,
+        extra: list[str],
+        kp: list[float],
+        kd: list[float],
+        ki: list[float],
+        f_min: float,
+        f_max: float | None = None,
+        *,
+        kp_force: float = 0.0,
+        ki_force: float = 0.0,
+        tangential_force: bool = False,
+        m_d: list[float] | None = None,
+        d_d: list[float] | None = None,
+        k_d: list[float] | None = None,
+    ) -> SpatialForceController: ...
+    @property
+    def kind(self) -> str: ...
+    @property
+    def state(self) -> NDArray[np.float64]: ...
+    @state.setter
+    def state(self, value: list[float]) -> None: ...
+    def coordinates(self, q: ArrayLike, q_dot: ArrayLike) -> NDArray[np.float64]: ...
+    def step(
+        self,
+        q: ArrayLike,
+        q_dot: ArrayLike,
+        r_q: ArrayLike,
+        r_q_dot: ArrayLike,
+        r_q_ddot: ArrayLike,
+        dt: float,
+        *,
+        force: ArrayLike | None = None,
+        desired_force: list[float] | None = None,
+    ) -> tuple[NDArray[np.float64], float]: ...
+
 def simulate_spatial(
     robot: SpatialRobot,
-    controller: SpatialController,
+    controller: SpatialController | SpatialJointController | SpatialForceController,
     trajectory: Trajectory,
     q0: ArrayLike,
     q_dot0: ArrayLike,
@@ -210,9 +289,23 @@ def simulate_spatial(
     control_period: float,
     plant_step: float,
     spin: float = 0.0,
+    wall: SpatialWall | None = None,
+    desired_force: list[float] | None = None,
 ) -> dict[str, Any]: ...
 def linearize_spatial(
-    robot: SpatialRobot, controller: SpatialController, targets: ArrayLike, omega: float = 0.0, start: ArrayLike | None = None
+    robot: SpatialRobot,
+    controller: SpatialController | SpatialJointController | SpatialForceController,
+    targets: ArrayLike,
+    omega: float = 0.0,
+    start: ArrayLike | None = None,
+) -> dict[str, Any]: ...
+def linearize_spatial_contact(
+    robot: SpatialRobot,
+    controller: SpatialController | SpatialJointController | SpatialForceController,
+    wall: SpatialWall,
+    targets: ArrayLike,
+    desired_force: list[float],
+    start: ArrayLike,
 ) -> dict[str, Any]: ...
 def omega_map(robot: SpatialRobot, controller: SpatialController, targets: ArrayLike, omegas: list[float]) -> list[Any]: ...
 def target_map(

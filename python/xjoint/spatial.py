@@ -1,8 +1,11 @@
 """Spatial robots (:class:`SpatialRobot`): X-joints bending in planes turned about the chain's
 axis, an optional revolute base, tendons placed around the axis, in 3D; their task control
-(:class:`SpatialController`: PCTC and task CTC, the base motor as one more input), closed-loop
-simulation (:func:`simulate_spatial`) and stability at rest and in steady rotation
-(:func:`linearize_spatial`, :func:`omega_map`). The conventions are
+(:class:`SpatialController`: PCTC and task CTC, the base motor as one more input), joint control
+(:class:`SpatialJointController`: the joint CTC with the base motor), force control against a
+plane of any orientation with a 3D force sensor (:class:`SpatialPhfmc`, :class:`SpatialAdmittance`,
+:class:`SpatialWall`), closed-loop simulation (:func:`simulate_spatial`) and stability at rest, in
+steady rotation (:func:`linearize_spatial`, :func:`omega_map`) and in contact
+(:func:`linearize_spatial_contact`). The conventions are
 on the docs' page "Spatial robots: conventions" (``docs/spatial.rst``): the state is
 q = (psi, alpha_1 .. alpha_n) with a base, q = alpha without; SI units and radians.
 
@@ -26,7 +29,7 @@ from __future__ import annotations
 import math
 import os
 import tomllib
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
@@ -375,6 +378,187 @@ class SpatialController:
         return self._native.step(q, q_dot, r_q, r_qd, r_qdd, float(dt))
 
 
+def _gains(m: int, omega: float, kp: ArrayLike | None, kd: ArrayLike | None,
+           ki: ArrayLike | None) -> tuple[list[float], list[float], list[float]]:
+    """PID gains per coordinate: K_p = 3 omega^2, K_d = 3 omega, K_i = omega^3 unless given."""
+
+    def gain(value: ArrayLike | None, default: float) -> list[float]:
+        return [default] * m if value is None else np.broadcast_to(np.asarray(value, dtype=float), (m,)).tolist()
+
+    return gain(kp, 3 * omega**2), gain(kd, 3 * omega), gain(ki, omega**3)
+
+
+class SpatialJointController:
+    """Joint-space CTC on a fully actuated spatial robot (n_cables = n_joints + 1): a PID per
+    coordinate of q = (psi, alpha) (seed 003 Eq. 59), Gamma = M w + d with the spatial model's M
+    and d (Eq. 66; ``coriolis``: Eq. 61), the base row given by the base motor, the joint rows
+    by the cables as the planar :class:`xjoint.JointCtc` (``friction_compensation`` of the
+    motors' dry friction, ``t_min`` of Eq. 64 [N]). ``f_min``, ``f_max``: the tension limits [N]
+    (default: the robot's ``[actuation]``)."""
+
+    def __init__(self, robot: SpatialRobot, *, omega: float = 10.0, kp: ArrayLike | None = None,
+                 kd: ArrayLike | None = None, ki: ArrayLike | None = None, f_min: float | None = None,
+                 f_max: float | None = None, friction_compensation: bool = False, coriolis: bool = False,
+                 t_min: float = 0.0):
+        p = robot.parameters().planar
+        self.robot = robot
+        self._native = _native.SpatialJointController(
+            robot._native, *_gains(robot.n_dof, omega, kp, kd, ki), p.f_min if f_min is None else float(f_min),
+            _upper(p.f_max if f_max is None else f_max), friction_compensation=bool(friction_compensation),
+            coriolis=bool(coriolis), t_min=float(t_min))
+
+    @property
+    def state(self) -> Array:
+        """The integral of the joint errors."""
+        return self._native.state
+
+    @state.setter
+    def state(self, value: ArrayLike) -> None:
+        self._native.state = np.asarray(value, dtype=float).tolist()
+
+    def designed_poles(self) -> NDArray[np.complex128]:
+        """The poles the gains design (q_dd = w on every coordinate: the roots of
+        s^3 + K_d s^2 + K_p s + K_i), with which the loop's on the exact model agree."""
+        return np.linalg.eigvals(self._native.designed_state_matrix())
+
+    def step(self, q: ArrayLike, q_dot: ArrayLike, reference: tuple[ArrayLike, ArrayLike, ArrayLike],
+             dt: float = 1e-3) -> tuple[Array, float]:
+        """One control period: (tensions [N], base torque [N m]) for the reference (q, q_dot, q_ddot) of q."""
+        r_q, r_qd, r_qdd = reference
+        return self._native.step(q, q_dot, r_q, r_qd, r_qdd, float(dt))
+
+
+class SpatialWall:
+    """A compliant plane wall at the end effector: through ``point``, its ``normal`` pointing out
+    of the wall towards the robot; ``tangent`` gives the frame's first tangent t1 (its part in
+    the plane; default: the part of the base axis y, or of x when y is along the normal), t2 =
+    n x t1. The wall pushes along n with max(k e - c p_dot . n, 0) where the end effector is a
+    distance e behind the plane (frictionless; ``stiffness`` k [N/m], ``damping`` c [N s/m])."""
+
+    def __init__(self, point: ArrayLike, normal: ArrayLike, *, tangent: ArrayLike | None = None,
+                 stiffness: float = 1e5, damping: float = 200.0):
+        n = np.asarray(normal, dtype=float)
+        if tangent is None:
+            unit = n / np.linalg.norm(n) if np.linalg.norm(n) > 0 else n
+            tangent = [0.0, 1.0, 0.0] if abs(unit[1]) < 0.9 else [1.0, 0.0, 0.0]
+        self._native = _native.SpatialWall(np.asarray(point, dtype=float), n, np.asarray(tangent, dtype=float),
+                                           float(stiffness), float(damping))
+
+    @property
+    def point(self) -> Array:
+        return self._native.point
+
+    @property
+    def rotation(self) -> Array:
+        """Columns t1, t2, n."""
+        return self._native.rotation
+
+    @property
+    def normal(self) -> Array:
+        return self._native.rotation[:, 2]
+
+    @property
+    def stiffness(self) -> float:
+        return self._native.stiffness
+
+    @property
+    def damping(self) -> float:
+        return self._native.damping
+
+    def penetration(self, p: ArrayLike) -> float:
+        """How far the point p is behind the plane [m] (negative in front)."""
+        return self._native.penetration(np.asarray(p, dtype=float))
+
+    def force(self, p: ArrayLike, p_dot: ArrayLike) -> Array:
+        """The wall's force on the end effector at p moving at p_dot [N]."""
+        return self._native.force(np.asarray(p, dtype=float), np.asarray(p_dot, dtype=float))
+
+
+class _SpatialForceLaw:
+    """What the spatial force laws share: the wall, the state, the coordinates in the wall's frame."""
+
+    _native: _native.SpatialForceController
+
+    def __init__(self, robot: SpatialRobot, wall: SpatialWall, extra: tuple[str, ...] | list[str]):
+        self.robot = robot
+        self.wall = wall
+        self.extra = tuple(extra)
+
+    @property
+    def state(self) -> Array:
+        return self._native.state
+
+    @state.setter
+    def state(self, value: ArrayLike) -> None:
+        self._native.state = np.asarray(value, dtype=float).tolist()
+
+    def coordinates(self, q: ArrayLike, q_dot: ArrayLike | None = None) -> Array:
+        """The end effector in the wall's frame (s_1, s_2 along the tangents, s_3 the distance
+        from the plane), then the extra outputs: the coordinates its reference gives."""
+        q = np.asarray(q, dtype=float)
+        return self._native.coordinates(q, np.zeros_like(q) if q_dot is None else q_dot)
+
+    def step(self, q: ArrayLike, q_dot: ArrayLike, reference: tuple[ArrayLike, ArrayLike, ArrayLike],
+             dt: float = 1e-3, *, force: ArrayLike | None = None,
+             desired_force: float | None = None) -> tuple[Array, float]:
+        """One control period with the 3D sensor's ``force`` (on the end effector, base frame [N]):
+        (tensions [N], base torque [N m])."""
+        r_q, r_qd, r_qdd = reference
+        f = None if force is None else np.asarray(force, dtype=float)
+        fd = None if desired_force is None else [float(desired_force)]
+        return self._native.step(q, q_dot, r_q, r_qd, r_qdd, float(dt), force=f, desired_force=fd)
+
+
+class SpatialPhfmc(_SpatialForceLaw):
+    """Pseudo hybrid force/motion control against a plane of any orientation (seed 000 Eqs. 7-12
+    with a 3D force sensor): the end effector's coordinates s_1, s_2 in the wall's plane and the
+    ``extra`` outputs under PID (``omega`` or ``kp``, ``kd``, ``ki``: len(extra) + 2 values), the
+    force along the normal under the PI of Eq. 9 (``kp_force``, ``ki_force``, seed 000 Fig. 11's
+    0.1 and 10 by default), on the spatial PCTC. ``tangential_force``: feed the measured
+    tangential force forward (friction along the wall). The desired normal force is
+    ``desired_force`` of :func:`simulate_spatial`."""
+
+    def __init__(self, robot: SpatialRobot, wall: SpatialWall, *, extra: tuple[str, ...] | list[str] = (),
+                 omega: float = 12.0, kp: ArrayLike | None = None, kd: ArrayLike | None = None,
+                 ki: ArrayLike | None = None, kp_force: float = 0.1, ki_force: float = 10.0,
+                 tangential_force: bool = False, f_min: float | None = None, f_max: float | None = None):
+        super().__init__(robot, wall, extra)
+        p = robot.parameters().planar
+        self._native = _native.SpatialForceController(
+            robot._native, "phfmc", wall._native, list(extra), *_gains(len(extra) + 2, omega, kp, kd, ki),
+            p.f_min if f_min is None else float(f_min), _upper(p.f_max if f_max is None else f_max),
+            kp_force=float(kp_force), ki_force=float(ki_force), tangential_force=bool(tangential_force))
+
+
+class SpatialAdmittance(_SpatialForceLaw):
+    """Admittance control on the spatial PCTC against a plane of any orientation (seed 000
+    Eqs. 32-35 with a 3D force sensor): the PCTC (``omega`` or ``kp``, ``kd``, ``ki`` on x, y, z
+    and the ``extra`` outputs) follows q_r, driven by the measured force in the wall's frame
+    through M_d (q_r'' - q_d'') + D_d (q_r' - q_d') + K_d (q_r - q_d) = f per coordinate (s_1,
+    s_2, s_3, extras; ``m_d``, ``d_d``, ``k_d`` scalars or one per coordinate). A desired point a
+    distance delta behind the wall presses with about K_d delta."""
+
+    def __init__(self, robot: SpatialRobot, wall: SpatialWall, *, extra: tuple[str, ...] | list[str] = (),
+                 omega: float = 12.0, kp: ArrayLike | None = None, kd: ArrayLike | None = None,
+                 ki: ArrayLike | None = None, m_d: ArrayLike = 2.0, d_d: ArrayLike = 20.0, k_d: ArrayLike = 100.0,
+                 f_min: float | None = None, f_max: float | None = None):
+        super().__init__(robot, wall, extra)
+        m = 3 + len(extra)
+        p = robot.parameters().planar
+
+        def per_coordinate(v: ArrayLike) -> list[float]:
+            return np.broadcast_to(np.asarray(v, dtype=float), (m,)).tolist()
+
+        self._native = _native.SpatialForceController(
+            robot._native, "admittance", wall._native, list(extra), *_gains(m, omega, kp, kd, ki),
+            p.f_min if f_min is None else float(f_min), _upper(p.f_max if f_max is None else f_max),
+            m_d=per_coordinate(m_d), d_d=per_coordinate(d_d), k_d=per_coordinate(k_d))
+
+
+AnySpatialController = SpatialController | SpatialJointController | SpatialPhfmc | SpatialAdmittance
+"""Every controller :func:`simulate_spatial` runs."""
+
+
 @dataclass(frozen=True)
 class SpatialRun:
     """A closed-loop run of a spatial robot, one row per control period."""
@@ -391,6 +575,10 @@ class SpatialRun:
     ee: Array
     """End-effector position (x, y, z) [m]."""
     saturated: NDArray[np.bool_]
+    ee_velocity: Array = field(default_factory=lambda: np.zeros((0, 3)))
+    """End-effector velocity [m/s]."""
+    force: Array = field(default_factory=lambda: np.zeros((0, 3)))
+    """The wall's force on the end effector (the 3D force sensor), base frame [N]; zero without a wall."""
 
     @property
     def tracking_error(self) -> Array:
@@ -398,13 +586,17 @@ class SpatialRun:
         return np.linalg.norm(self.outputs - self.reference, axis=1)
 
 
-def simulate_spatial(robot: SpatialRobot, controller: SpatialController, trajectory: Trajectory, *,
+def simulate_spatial(robot: SpatialRobot, controller: AnySpatialController, trajectory: Trajectory, *,
                      q0: ArrayLike | None = None, q_dot0: ArrayLike | None = None, duration: float | None = None,
-                     control_period: float = 1e-3, plant_step: float = 2e-4, spin: float = 0.0) -> SpatialRun:
+                     control_period: float = 1e-3, plant_step: float = 2e-4, spin: float = 0.0,
+                     wall: SpatialWall | None = None, desired_force: float | None = None) -> SpatialRun:
     """The closed loop from (q0, q_dot0) (default: at rest in the rest pose, psi = 0) following
-    ``trajectory`` (one coordinate per output) for ``duration`` (default: the trajectory's):
-    the rigid-cable plant by RK4 at ``plant_step``, the controller every ``control_period``
-    (ideal sensors), ``spin`` [rad/s] a steady rotation added to psi's reference.
+    ``trajectory`` (one coordinate per controlled coordinate: the outputs, q for the joint
+    controller, the wall's frame then the extras for the force laws) for ``duration`` (default:
+    the trajectory's): the rigid-cable plant by RK4 at ``plant_step``, the controller every
+    ``control_period`` (ideal sensors), ``spin`` [rad/s] a steady rotation added to psi's
+    reference. ``wall``: a plane at the end effector, whose force the 3D force sensor reads;
+    ``desired_force``: the :class:`SpatialPhfmc`'s normal force [N].
 
     >>> import xjoint
     >>> robot = xjoint.SpatialRobot.preset("4j3c-spatial")
@@ -420,7 +612,9 @@ def simulate_spatial(robot: SpatialRobot, controller: SpatialController, traject
     q_dot0 = np.zeros_like(q0) if q_dot0 is None else np.asarray(q_dot0, dtype=float)
     raw = _native.simulate_spatial(robot._native, controller._native, trajectory._native, q0, q_dot0,
                                    duration=trajectory.duration if duration is None else float(duration),
-                                   control_period=float(control_period), plant_step=float(plant_step), spin=float(spin))
+                                   control_period=float(control_period), plant_step=float(plant_step), spin=float(spin),
+                                   wall=None if wall is None else wall._native,
+                                   desired_force=None if desired_force is None else [float(desired_force)])
     return SpatialRun(**raw)
 
 
@@ -451,13 +645,26 @@ def _linear_model(raw: dict[str, Any]) -> SpatialLinearModel:
     return SpatialLinearModel(poles=poles[:, 0] + 1j * poles[:, 1], **raw)
 
 
-def linearize_spatial(robot: SpatialRobot, controller: SpatialController, targets: ArrayLike, omega: float = 0.0, *,
-                      start: ArrayLike | None = None) -> SpatialLinearModel:
+def linearize_spatial(robot: SpatialRobot, controller: SpatialController | SpatialJointController, targets: ArrayLike,
+                      omega: float = 0.0, *, start: ArrayLike | None = None) -> SpatialLinearModel:
     """The equilibrium of the closed loop holding its outputs at ``targets`` (psi's target 0)
     with the base turning steadily at ``omega`` [rad/s], and its linearisation (in the
     coordinates turning with the reference: steady rotation needs psi among the outputs, the
     others among xl, yl, zl and y, and gravity along the base axis)."""
     return _linear_model(_native.linearize_spatial(robot._native, controller._native, targets, float(omega), start))
+
+
+def linearize_spatial_contact(robot: SpatialRobot, controller: SpatialPhfmc | SpatialAdmittance, wall: SpatialWall,
+                              targets: ArrayLike, start: ArrayLike, *,
+                              desired_force: float | None = None) -> SpatialLinearModel:
+    """The equilibrium of a force law's loop against ``wall`` (the reference ``targets`` in the
+    wall's frame, the PHFMC's ``desired_force`` [N]) found by Newton's method on the whole
+    closed-loop vector field from ``start`` = (q, q_dot, the controller's state), the end of a
+    run say, and its linearisation there (the contact's spring-damper in it)."""
+    fd = [] if desired_force is None else [float(desired_force)]
+    raw = _native.linearize_spatial_contact(robot._native, controller._native, wall._native,
+                                            np.asarray(targets, dtype=float), fd, np.asarray(start, dtype=float))
+    return _linear_model(raw)
 
 
 @dataclass(frozen=True)

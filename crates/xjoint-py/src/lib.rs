@@ -43,6 +43,10 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<spatial::PySpatialController>()?;
     m.add_function(wrap_pyfunction!(spatial::simulate_spatial, m)?)?;
     m.add_function(wrap_pyfunction!(spatial::linearize_spatial, m)?)?;
+    m.add_function(wrap_pyfunction!(spatial::linearize_spatial_contact, m)?)?;
+    m.add_class::<spatial::PySpatialWall>()?;
+    m.add_class::<spatial::PySpatialJointController>()?;
+    m.add_class::<spatial::PySpatialForceController>()?;
     m.add_function(wrap_pyfunction!(spatial::omega_map, m)?)?;
     m.add_function(wrap_pyfunction!(spatial::target_map, m)?)?;
     m.add_class::<control::PyController>()?;

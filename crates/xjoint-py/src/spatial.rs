@@ -394,14 +394,48 @@ fn rows_array<'py>(py: Python<'py>, rows: &[Vec<f64>]) -> PyResult<Bound<'py, Py
     Ok(crate::convert::array_of_rows(py, rows, width)?.into_any())
 }
 
-/// The closed loop of a spatial robot (`xjoint::sim::simulate_spatial`): a dict of arrays.
+/// A borrowed spatial controller of any kind, as the core's [`xjoint::control::SpatialLaw`].
+enum LawRef<'py> {
+    Task(PyRefMut<'py, PySpatialController>),
+    Joint(PyRefMut<'py, PySpatialJointController>),
+    Force(PyRefMut<'py, PySpatialForceController>),
+}
+
+impl LawRef<'_> {
+    fn of<'py>(ob: &Bound<'py, PyAny>) -> PyResult<LawRef<'py>> {
+        if let Ok(c) = ob.cast::<PySpatialController>() {
+            return Ok(LawRef::Task(c.try_borrow_mut()?));
+        }
+        if let Ok(c) = ob.cast::<PySpatialJointController>() {
+            return Ok(LawRef::Joint(c.try_borrow_mut()?));
+        }
+        if let Ok(c) = ob.cast::<PySpatialForceController>() {
+            return Ok(LawRef::Force(c.try_borrow_mut()?));
+        }
+        Err(crate::convert::bad(
+            "controller",
+            format!("expected a SpatialController, SpatialJointController or SpatialForceController, got {}", ob.get_type().name()?),
+        ))
+    }
+
+    fn law(&mut self) -> &mut (dyn xjoint::control::SpatialLaw + Send + Sync) {
+        match self {
+            LawRef::Task(c) => &mut c.inner,
+            LawRef::Joint(c) => &mut c.inner,
+            LawRef::Force(c) => c.inner.law_mut(),
+        }
+    }
+}
+
+/// The closed loop of a spatial robot (`xjoint::sim::simulate_spatial_with`), with a wall at the
+/// end effector and the desired forces of a force law: a dict of arrays.
 #[pyfunction]
-#[pyo3(signature = (robot, controller, trajectory, q0, q_dot0, *, duration, control_period, plant_step, spin = 0.0))]
+#[pyo3(signature = (robot, controller, trajectory, q0, q_dot0, *, duration, control_period, plant_step, spin = 0.0, wall = None, desired_force = None))]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn simulate_spatial<'py>(
     py: Python<'py>,
     robot: PyRef<'py, PySpatialRobot>,
-    mut controller: PyRefMut<'py, PySpatialController>,
+    controller: &Bound<'py, PyAny>,
     trajectory: PyRef<'py, crate::control::PyTrajectory>,
     q0: &Bound<'py, PyAny>,
     q_dot0: &Bound<'py, PyAny>,
@@ -409,13 +443,20 @@ pub(crate) fn simulate_spatial<'py>(
     control_period: f64,
     plant_step: f64,
     spin: f64,
+    wall: Option<PyRef<'py, PySpatialWall>>,
+    desired_force: Option<Vec<f64>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     guard(|| {
         let (q0, v0) = (vector(q0, "q0")?.to_vec(), vector(q_dot0, "q_dot0")?.to_vec());
         let options = xjoint::sim::SpatialSimOptions { duration, control_period, plant_step, spin };
         let (robot_inner, traj) = (robot.inner.clone(), trajectory.inner.clone());
-        let ctrl = &mut controller.inner;
-        let log = py.detach(|| xjoint::sim::simulate_spatial(&robot_inner, ctrl, &traj, &q0, &v0, &options)).map_err(to_py)?;
+        let wall = wall.map(|w| w.inner.clone());
+        let desired_force = desired_force.unwrap_or_default();
+        let mut law = LawRef::of(controller)?;
+        let ctrl = law.law();
+        let log = py
+            .detach(|| xjoint::sim::simulate_spatial_with(&robot_inner, ctrl, &traj, &q0, &v0, &options, wall.as_ref(), &desired_force))
+            .map_err(to_py)?;
         let d = PyDict::new(py);
         d.set_item("t", array1(py, &log.t))?;
         d.set_item("q", rows_array(py, &log.q)?)?;
@@ -424,8 +465,10 @@ pub(crate) fn simulate_spatial<'py>(
         d.set_item("reference", rows_array(py, &log.reference)?)?;
         d.set_item("tensions", rows_array(py, &log.tensions)?)?;
         d.set_item("base_torque", array1(py, &log.base_torque))?;
-        let ee: Vec<Vec<f64>> = log.ee.iter().map(|p| p.to_vec()).collect();
-        d.set_item("ee", rows_array(py, &ee)?)?;
+        let rows3 = |v: &[[f64; 3]]| -> Vec<Vec<f64>> { v.iter().map(|p| p.to_vec()).collect() };
+        d.set_item("ee", rows_array(py, &rows3(&log.ee))?)?;
+        d.set_item("ee_velocity", rows_array(py, &rows3(&log.ee_velocity))?)?;
+        d.set_item("force", rows_array(py, &rows3(&log.force))?)?;
         d.set_item("saturated", array1(py, &log.saturated))?;
         Ok(d)
     })
@@ -451,7 +494,7 @@ fn linearization_dict<'py>(py: Python<'py>, l: &xjoint::analysis::SpatialLineari
 pub(crate) fn linearize_spatial<'py>(
     py: Python<'py>,
     robot: PyRef<'py, PySpatialRobot>,
-    controller: PyRef<'py, PySpatialController>,
+    controller: &Bound<'py, PyAny>,
     targets: &Bound<'py, PyAny>,
     omega: f64,
     start: Option<&Bound<'py, PyAny>>,
@@ -459,9 +502,10 @@ pub(crate) fn linearize_spatial<'py>(
     guard(|| {
         let targets = vector(targets, "targets")?;
         let start = optional_vector(start, "start")?;
+        let mut law = LawRef::of(controller)?;
         let l = xjoint::analysis::linearize_spatial(
             &robot.inner,
-            &controller.inner,
+            law.law(),
             targets.as_slice(),
             omega,
             start.as_ref().map(|s| s.as_slice()),
@@ -527,4 +571,327 @@ pub(crate) fn target_map<'py>(
             })
             .collect()
     })
+}
+
+/// The equilibrium of a force law's loop against `wall` near the state `start` (q, q_dot, the
+/// controller's state) and its linearisation (`xjoint::analysis::linearize_spatial_contact`).
+#[pyfunction]
+#[pyo3(signature = (robot, controller, wall, targets, desired_force, start))]
+pub(crate) fn linearize_spatial_contact<'py>(
+    py: Python<'py>,
+    robot: PyRef<'py, PySpatialRobot>,
+    controller: &Bound<'py, PyAny>,
+    wall: PyRef<'py, PySpatialWall>,
+    targets: &Bound<'py, PyAny>,
+    desired_force: Vec<f64>,
+    start: &Bound<'py, PyAny>,
+) -> PyResult<Bound<'py, PyDict>> {
+    guard(|| {
+        let (targets, start) = (vector(targets, "targets")?, vector(start, "start")?);
+        let mut law = LawRef::of(controller)?;
+        let l = xjoint::analysis::linearize_spatial_contact(
+            &robot.inner,
+            law.law(),
+            &wall.inner,
+            targets.as_slice(),
+            &desired_force,
+            start.as_slice(),
+        )
+        .map_err(to_py)?;
+        linearization_dict(py, &l)
+    })
+}
+
+/// A compliant plane wall at the end effector (`xjoint::sim::SpatialWall`): a point on it, its
+/// normal (towards the robot), a tangent (t1 its part in the plane, t2 = n x t1), the contact's
+/// stiffness [N/m] and damping [N s/m].
+#[pyclass(frozen, name = "SpatialWall", module = "xjoint._native")]
+pub(crate) struct PySpatialWall {
+    pub(crate) inner: xjoint::sim::SpatialWall,
+}
+
+fn vector3(ob: &Bound<'_, PyAny>, name: &str) -> PyResult<[f64; 3]> {
+    let v = vector(ob, name)?;
+    let s = v.as_slice();
+    if s.len() != 3 {
+        return Err(crate::convert::bad(name, format!("expected 3 values [x, y, z], got {}", s.len())));
+    }
+    Ok([s[0], s[1], s[2]])
+}
+
+#[pymethods]
+impl PySpatialWall {
+    #[new]
+    #[pyo3(signature = (point, normal, tangent, stiffness, damping))]
+    fn new(point: &Bound<'_, PyAny>, normal: &Bound<'_, PyAny>, tangent: &Bound<'_, PyAny>, stiffness: f64, damping: f64) -> PyResult<Self> {
+        guard(|| {
+            let frame = xjoint::control::WallFrame::new(
+                vector3(point, "wall.point")?,
+                vector3(normal, "wall.normal")?,
+                vector3(tangent, "wall.tangent")?,
+            )
+            .map_err(to_py)?;
+            xjoint::sim::SpatialWall::new(frame, stiffness, damping).map(|inner| PySpatialWall { inner }).map_err(to_py)
+        })
+    }
+
+    /// The point of the plane [m].
+    #[getter]
+    fn point<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        guard(|| Ok(array1(py, self.inner.frame.point.as_slice())))
+    }
+
+    /// The frame's rotation: columns t1, t2, n.
+    #[getter]
+    fn rotation<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        guard(|| {
+            let r = self.inner.frame.rotation;
+            Ok(array2(py, &nalgebra::DMatrix::from_iterator(3, 3, r.iter().copied())).into_any())
+        })
+    }
+
+    #[getter]
+    fn stiffness(&self) -> PyResult<f64> {
+        guard(|| Ok(self.inner.stiffness))
+    }
+
+    #[getter]
+    fn damping(&self) -> PyResult<f64> {
+        guard(|| Ok(self.inner.damping))
+    }
+
+    /// The penetration of the point p behind the plane [m] (negative in front).
+    fn penetration(&self, p: &Bound<'_, PyAny>) -> PyResult<f64> {
+        guard(|| Ok(self.inner.penetration(&nalgebra::Vector3::from(vector3(p, "p")?))))
+    }
+
+    /// The wall's force on the end effector at p moving at p_dot [N].
+    fn force<'py>(&self, py: Python<'py>, p: &Bound<'py, PyAny>, p_dot: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        guard(|| {
+            let f = self.inner.force(&nalgebra::Vector3::from(vector3(p, "p")?), &nalgebra::Vector3::from(vector3(p_dot, "p_dot")?));
+            Ok(array1(py, f.as_slice()))
+        })
+    }
+}
+
+/// Joint-space CTC with the base motor on a fully actuated spatial robot
+/// (`xjoint::control::SpatialJointCtc`).
+#[pyclass(name = "SpatialJointController", module = "xjoint._native")]
+pub(crate) struct PySpatialJointController {
+    pub(crate) inner: xjoint::control::SpatialJointCtc,
+}
+
+/// The inputs of a spatial law's last output: (tensions [N], base torque [N m]).
+fn inputs<'py>(py: Python<'py>, law: &dyn xjoint::control::SpatialLaw) -> (Bound<'py, PyArray1<f64>>, f64) {
+    (array1(py, law.tensions()), law.base_torque())
+}
+
+/// One control period of a spatial law (`force`: the 3D sensor's reading, `desired_force`: the
+/// force law's desired forces).
+#[allow(clippy::too_many_arguments)]
+fn law_step<'py>(
+    py: Python<'py>,
+    law: &mut dyn xjoint::control::SpatialLaw,
+    q: &Bound<'py, PyAny>,
+    q_dot: &Bound<'py, PyAny>,
+    reference: (&Bound<'py, PyAny>, &Bound<'py, PyAny>, &Bound<'py, PyAny>),
+    force: Option<&Bound<'py, PyAny>>,
+    desired_force: Option<Vec<f64>>,
+    dt: f64,
+) -> PyResult<(Bound<'py, PyArray1<f64>>, f64)> {
+    let (q, v) = (vector(q, "q")?, vector(q_dot, "q_dot")?);
+    let (rq, rv, ra) = (vector(reference.0, "reference q")?, vector(reference.1, "reference q_dot")?, vector(reference.2, "reference q_ddot")?);
+    let force = force.map(|f| vector3(f, "force")).transpose()?;
+    let r = xjoint::Reference { q: rq.as_slice(), q_dot: rv.as_slice(), q_ddot: ra.as_slice(), force: desired_force.as_deref() };
+    let m = xjoint::control::SpatialMeasurement { q: q.as_slice(), q_dot: v.as_slice(), force };
+    law.law_step(&m, &r, dt).map_err(to_py)?;
+    Ok(inputs(py, law))
+}
+
+#[pymethods]
+impl PySpatialJointController {
+    /// The PID gains per coordinate of q (psi first), the tension limits, the options of the
+    /// planar joint CTC (motor dry-friction compensation, Coriolis terms, t_min [N]).
+    #[new]
+    #[pyo3(signature = (robot, kp, kd, ki, f_min, f_max = None, *, friction_compensation = false, coriolis = false, t_min = 0.0))]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        robot: PyRef<'_, PySpatialRobot>,
+        kp: Vec<f64>,
+        kd: Vec<f64>,
+        ki: Vec<f64>,
+        f_min: f64,
+        f_max: Option<f64>,
+        friction_compensation: bool,
+        coriolis: bool,
+        t_min: f64,
+    ) -> PyResult<Self> {
+        guard(|| {
+            let options = xjoint::JointCtcOptions { friction_compensation, coriolis, t_min };
+            xjoint::control::SpatialJointCtc::new(&robot.inner, xjoint::Gains { kp, kd, ki }, xjoint::TensionLimits { f_min, f_max }, options)
+                .map(|inner| PySpatialJointController { inner })
+                .map_err(to_py)
+        })
+    }
+
+    /// The integral of the joint errors.
+    #[getter]
+    fn get_state<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        guard(|| Ok(array1(py, xjoint::control::SpatialLaw::law_state(&self.inner))))
+    }
+
+    #[setter]
+    fn set_state(&mut self, state: Vec<f64>) -> PyResult<()> {
+        guard(|| xjoint::control::SpatialLaw::law_set_state(&mut self.inner, &state).map_err(to_py))
+    }
+
+    /// The designed closed loop's A (q_dd = w on every coordinate).
+    fn designed_state_matrix<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        guard(|| Ok(array2(py, &self.inner.designed_state_matrix()).into_any()))
+    }
+
+    /// One control period: (tensions [N], base torque [N m]).
+    #[pyo3(signature = (q, q_dot, r_q, r_q_dot, r_q_ddot, dt))]
+    #[allow(clippy::too_many_arguments)]
+    fn step<'py>(
+        &mut self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        q_dot: &Bound<'py, PyAny>,
+        r_q: &Bound<'py, PyAny>,
+        r_q_dot: &Bound<'py, PyAny>,
+        r_q_ddot: &Bound<'py, PyAny>,
+        dt: f64,
+    ) -> PyResult<(Bound<'py, PyArray1<f64>>, f64)> {
+        guard(|| law_step(py, &mut self.inner, q, q_dot, (r_q, r_q_dot, r_q_ddot), None, None, dt))
+    }
+}
+
+/// The PHFMC or the admittance against a plane.
+#[derive(Clone, Debug)]
+pub(crate) enum ForceLaw {
+    Phfmc(xjoint::control::SpatialPhfmc),
+    Admittance(xjoint::control::SpatialAdmittance),
+}
+
+impl ForceLaw {
+    fn law(&self) -> &dyn xjoint::control::SpatialLaw {
+        match self {
+            ForceLaw::Phfmc(c) => c,
+            ForceLaw::Admittance(c) => c,
+        }
+    }
+
+    fn law_mut(&mut self) -> &mut (dyn xjoint::control::SpatialLaw + Send + Sync) {
+        match self {
+            ForceLaw::Phfmc(c) => c,
+            ForceLaw::Admittance(c) => c,
+        }
+    }
+}
+
+/// Force control of a spatial robot against a plane with a 3D force sensor:
+/// `xjoint::control::SpatialPhfmc` (kind "phfmc") or `SpatialAdmittance` (kind "admittance").
+#[pyclass(name = "SpatialForceController", module = "xjoint._native")]
+pub(crate) struct PySpatialForceController {
+    pub(crate) inner: ForceLaw,
+}
+
+#[pymethods]
+impl PySpatialForceController {
+    /// `kind` against the plane of `wall`, controlling its frame's s_1, s_2, s_3 and the
+    /// `extra` outputs. PHFMC: `kp`, `kd`, `ki` for s_1, s_2 and the extras, the force gains;
+    /// admittance: `kp`, `kd`, `ki` of the PCTC on x, y, z and the extras, and M_d, D_d, K_d
+    /// per coordinate (s_1, s_2, s_3, extras).
+    #[new]
+    #[pyo3(signature = (robot, kind, wall, extra, kp, kd, ki, f_min, f_max = None, *, kp_force = 0.0, ki_force = 0.0, tangential_force = false, m_d = None, d_d = None, k_d = None))]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        robot: PyRef<'_, PySpatialRobot>,
+        kind: &str,
+        wall: PyRef<'_, PySpatialWall>,
+        extra: Vec<String>,
+        kp: Vec<f64>,
+        kd: Vec<f64>,
+        ki: Vec<f64>,
+        f_min: f64,
+        f_max: Option<f64>,
+        kp_force: f64,
+        ki_force: f64,
+        tangential_force: bool,
+        m_d: Option<Vec<f64>>,
+        d_d: Option<Vec<f64>>,
+        k_d: Option<Vec<f64>>,
+    ) -> PyResult<Self> {
+        guard(|| {
+            let extra = extra.iter().map(|o| xjoint::control::SpatialOutput::parse(o)).collect::<xjoint::Result<Vec<_>>>().map_err(to_py)?;
+            let (gains, limits, frame) = (xjoint::Gains { kp, kd, ki }, xjoint::TensionLimits { f_min, f_max }, wall.inner.frame.clone());
+            let inner = match kind {
+                "phfmc" => ForceLaw::Phfmc(
+                    xjoint::control::SpatialPhfmc::new(&robot.inner, frame, &extra, gains, kp_force, ki_force, tangential_force, limits)
+                        .map_err(to_py)?,
+                ),
+                "admittance" => {
+                    let m = 3 + extra.len();
+                    let need = |v: Option<Vec<f64>>, name: &str| {
+                        v.ok_or_else(|| crate::convert::bad(name, format!("the admittance needs {m} values (s_1, s_2, s_3, extras)")))
+                    };
+                    let (m_d, d_d, k_d) = (need(m_d, "m_d")?, need(d_d, "d_d")?, need(k_d, "k_d")?);
+                    ForceLaw::Admittance(
+                        xjoint::control::SpatialAdmittance::new(&robot.inner, frame, &extra, gains, m_d, d_d, k_d, limits).map_err(to_py)?,
+                    )
+                }
+                other => return Err(crate::convert::bad("kind", format!("unknown force law '{other}'; use \"phfmc\" or \"admittance\""))),
+            };
+            Ok(PySpatialForceController { inner })
+        })
+    }
+
+    /// "phfmc" or "admittance".
+    #[getter]
+    fn kind(&self) -> PyResult<&'static str> {
+        guard(|| Ok(match self.inner {
+            ForceLaw::Phfmc(_) => "phfmc",
+            ForceLaw::Admittance(_) => "admittance",
+        }))
+    }
+
+    /// The controller's state (PHFMC: the position and force error integrals; admittance: q_r,
+    /// q_r' in the wall's frame and the PCTC's integral).
+    #[getter]
+    fn get_state<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        guard(|| Ok(array1(py, self.inner.law().law_state())))
+    }
+
+    #[setter]
+    fn set_state(&mut self, state: Vec<f64>) -> PyResult<()> {
+        guard(|| self.inner.law_mut().law_set_state(&state).map_err(to_py))
+    }
+
+    /// The end effector in the wall's frame (s_1, s_2, s_3), then the extras, at (q, q_dot).
+    fn coordinates<'py>(&mut self, py: Python<'py>, q: &Bound<'py, PyAny>, q_dot: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        guard(|| {
+            let (q, v) = (vector(q, "q")?, vector(q_dot, "q_dot")?);
+            Ok(array1(py, &self.inner.law_mut().reference_values(q.as_slice(), v.as_slice()).map_err(to_py)?))
+        })
+    }
+
+    /// One control period with the 3D sensor's `force` (on the end effector, base frame [N]) and
+    /// the PHFMC's desired normal force: (tensions [N], base torque [N m]).
+    #[pyo3(signature = (q, q_dot, r_q, r_q_dot, r_q_ddot, dt, *, force = None, desired_force = None))]
+    #[allow(clippy::too_many_arguments)]
+    fn step<'py>(
+        &mut self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        q_dot: &Bound<'py, PyAny>,
+        r_q: &Bound<'py, PyAny>,
+        r_q_dot: &Bound<'py, PyAny>,
+        r_q_ddot: &Bound<'py, PyAny>,
+        dt: f64,
+        force: Option<&Bound<'py, PyAny>>,
+        desired_force: Option<Vec<f64>>,
+    ) -> PyResult<(Bound<'py, PyArray1<f64>>, f64)> {
+        guard(|| law_step(py, self.inner.law_mut(), q, q_dot, (r_q, r_q_dot, r_q_ddot), force, desired_force, dt))
+    }
 }
