@@ -419,7 +419,7 @@ class SpatialJointController:
     def designed_poles(self) -> NDArray[np.complex128]:
         """The poles the gains design (q_dd = w on every coordinate: the roots of
         s^3 + K_d s^2 + K_p s + K_i), with which the loop's on the exact model agree."""
-        return np.linalg.eigvals(self._native.designed_state_matrix())
+        return np.linalg.eigvals(self._native.designed_state_matrix()).astype(np.complex128)
 
     def step(self, q: ArrayLike, q_dot: ArrayLike, reference: tuple[ArrayLike, ArrayLike, ArrayLike],
              dt: float = 1e-3) -> tuple[Array, float]:

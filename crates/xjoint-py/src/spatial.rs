@@ -503,14 +503,9 @@ pub(crate) fn linearize_spatial<'py>(
         let targets = vector(targets, "targets")?;
         let start = optional_vector(start, "start")?;
         let mut law = LawRef::of(controller)?;
-        let l = xjoint::analysis::linearize_spatial(
-            &robot.inner,
-            law.law(),
-            targets.as_slice(),
-            omega,
-            start.as_ref().map(|s| s.as_slice()),
-        )
-        .map_err(to_py)?;
+        let l =
+            xjoint::analysis::linearize_spatial(&robot.inner, law.law(), targets.as_slice(), omega, start.as_ref().map(|s| s.as_slice()))
+                .map_err(to_py)?;
         linearization_dict(py, &l)
     })
 }
@@ -623,7 +618,13 @@ fn vector3(ob: &Bound<'_, PyAny>, name: &str) -> PyResult<[f64; 3]> {
 impl PySpatialWall {
     #[new]
     #[pyo3(signature = (point, normal, tangent, stiffness, damping))]
-    fn new(point: &Bound<'_, PyAny>, normal: &Bound<'_, PyAny>, tangent: &Bound<'_, PyAny>, stiffness: f64, damping: f64) -> PyResult<Self> {
+    fn new(
+        point: &Bound<'_, PyAny>,
+        normal: &Bound<'_, PyAny>,
+        tangent: &Bound<'_, PyAny>,
+        stiffness: f64,
+        damping: f64,
+    ) -> PyResult<Self> {
         guard(|| {
             let frame = xjoint::control::WallFrame::new(
                 vector3(point, "wall.point")?,
@@ -700,7 +701,8 @@ fn law_step<'py>(
     dt: f64,
 ) -> PyResult<(Bound<'py, PyArray1<f64>>, f64)> {
     let (q, v) = (vector(q, "q")?, vector(q_dot, "q_dot")?);
-    let (rq, rv, ra) = (vector(reference.0, "reference q")?, vector(reference.1, "reference q_dot")?, vector(reference.2, "reference q_ddot")?);
+    let (rq, rv, ra) =
+        (vector(reference.0, "reference q")?, vector(reference.1, "reference q_dot")?, vector(reference.2, "reference q_ddot")?);
     let force = force.map(|f| vector3(f, "force")).transpose()?;
     let r = xjoint::Reference { q: rq.as_slice(), q_dot: rv.as_slice(), q_ddot: ra.as_slice(), force: desired_force.as_deref() };
     let m = xjoint::control::SpatialMeasurement { q: q.as_slice(), q_dot: v.as_slice(), force };
@@ -728,9 +730,14 @@ impl PySpatialJointController {
     ) -> PyResult<Self> {
         guard(|| {
             let options = xjoint::JointCtcOptions { friction_compensation, coriolis, t_min };
-            xjoint::control::SpatialJointCtc::new(&robot.inner, xjoint::Gains { kp, kd, ki }, xjoint::TensionLimits { f_min, f_max }, options)
-                .map(|inner| PySpatialJointController { inner })
-                .map_err(to_py)
+            xjoint::control::SpatialJointCtc::new(
+                &robot.inner,
+                xjoint::Gains { kp, kd, ki },
+                xjoint::TensionLimits { f_min, f_max },
+                options,
+            )
+            .map(|inner| PySpatialJointController { inner })
+            .map_err(to_py)
         })
     }
 
@@ -824,7 +831,8 @@ impl PySpatialForceController {
         k_d: Option<Vec<f64>>,
     ) -> PyResult<Self> {
         guard(|| {
-            let extra = extra.iter().map(|o| xjoint::control::SpatialOutput::parse(o)).collect::<xjoint::Result<Vec<_>>>().map_err(to_py)?;
+            let extra =
+                extra.iter().map(|o| xjoint::control::SpatialOutput::parse(o)).collect::<xjoint::Result<Vec<_>>>().map_err(to_py)?;
             let (gains, limits, frame) = (xjoint::Gains { kp, kd, ki }, xjoint::TensionLimits { f_min, f_max }, wall.inner.frame.clone());
             let inner = match kind {
                 "phfmc" => ForceLaw::Phfmc(
@@ -838,7 +846,8 @@ impl PySpatialForceController {
                     };
                     let (m_d, d_d, k_d) = (need(m_d, "m_d")?, need(d_d, "d_d")?, need(k_d, "k_d")?);
                     ForceLaw::Admittance(
-                        xjoint::control::SpatialAdmittance::new(&robot.inner, frame, &extra, gains, m_d, d_d, k_d, limits).map_err(to_py)?,
+                        xjoint::control::SpatialAdmittance::new(&robot.inner, frame, &extra, gains, m_d, d_d, k_d, limits)
+                            .map_err(to_py)?,
                     )
                 }
                 other => return Err(crate::convert::bad("kind", format!("unknown force law '{other}'; use \"phfmc\" or \"admittance\""))),
@@ -850,10 +859,12 @@ impl PySpatialForceController {
     /// "phfmc" or "admittance".
     #[getter]
     fn kind(&self) -> PyResult<&'static str> {
-        guard(|| Ok(match self.inner {
-            ForceLaw::Phfmc(_) => "phfmc",
-            ForceLaw::Admittance(_) => "admittance",
-        }))
+        guard(|| {
+            Ok(match self.inner {
+                ForceLaw::Phfmc(_) => "phfmc",
+                ForceLaw::Admittance(_) => "admittance",
+            })
+        })
     }
 
     /// The controller's state (PHFMC: the position and force error integrals; admittance: q_r,
@@ -869,7 +880,12 @@ impl PySpatialForceController {
     }
 
     /// The end effector in the wall's frame (s_1, s_2, s_3), then the extras, at (q, q_dot).
-    fn coordinates<'py>(&mut self, py: Python<'py>, q: &Bound<'py, PyAny>, q_dot: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    fn coordinates<'py>(
+        &mut self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        q_dot: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         guard(|| {
             let (q, v) = (vector(q, "q")?, vector(q_dot, "q_dot")?);
             Ok(array1(py, &self.inner.law_mut().reference_values(q.as_slice(), v.as_slice()).map_err(to_py)?))

@@ -147,7 +147,16 @@ pub fn linearize_spatial(
             return Err(Error::input("omega", "x and z turn with the base in steady rotation: use xl, yl, zl"));
         }
     }
-    let mut lp = Loop { robot, data: robot.create_data(), controller: controller.boxed_law(), targets: targets.to_vec(), omega, psi_output, wall: None, desired_force: Vec::new() };
+    let mut lp = Loop {
+        robot,
+        data: robot.create_data(),
+        controller: controller.boxed_law(),
+        targets: targets.to_vec(),
+        omega,
+        psi_output,
+        wall: None,
+        desired_force: Vec::new(),
+    };
     let alpha0 = match start {
         Some(s) => {
             check_vector("start", s, robot.n_joints())?;
@@ -339,12 +348,7 @@ fn not_found(lp: &mut Loop, s: &[f64], omega: f64, why: &str) -> Error {
 
 /// The largest real part of the closed loop's poles at each base rate of `omegas` (warm-started
 /// from one rate to the next); `Err` entries where no equilibrium was found, with the reason.
-pub fn omega_map(
-    robot: &SpatialRobot,
-    controller: &dyn SpatialLaw,
-    targets: &[f64],
-    omegas: &[f64],
-) -> Vec<Result<SpatialLinearization>> {
+pub fn omega_map(robot: &SpatialRobot, controller: &dyn SpatialLaw, targets: &[f64], omegas: &[f64]) -> Vec<Result<SpatialLinearization>> {
     let mut start: Option<Vec<f64>> = None;
     let nb = robot.base_dof();
     omegas

@@ -416,7 +416,6 @@ impl SpatialAdmittance {
         to_base(&self.frame, qd);
         to_base(&self.frame, qdd);
     }
-
 }
 
 impl SpatialLaw for SpatialAdmittance {

@@ -160,7 +160,15 @@ impl SpatialJointCtc {
         // the alpha rows: the planar law's cable side on Z (the in-plane part's)
         self.gamma_alpha.copy_from(&self.gamma.rows(nb, nd - nb));
         let joints = JointReference { alpha: &m.q[nb..], q: &r.q[nb..], q_dot: &r.q_dot[nb..], q_ddot: &r.q_ddot[nb..] };
-        self.cables.distribute(&self.robot.drive, &self.data.planar, &self.options, &self.limits, joints, &mut self.gamma_alpha, &mut self.diag)
+        self.cables.distribute(
+            &self.robot.drive,
+            &self.data.planar,
+            &self.options,
+            &self.limits,
+            joints,
+            &mut self.gamma_alpha,
+            &mut self.diag,
+        )
     }
 }
 

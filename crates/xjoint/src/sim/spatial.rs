@@ -274,7 +274,11 @@ pub(crate) fn acceleration(
         let f = w.force(&p, &p_dot);
         if f != Vector3::zeros() {
             let generalised: DVector<f64> = data.jacobian.fixed_rows::<3>(0).transpose() * f;
-            let chol = data.mass.clone().cholesky().ok_or_else(|| Error::numerical("mass matrix", format!("not positive definite at q = {q:?}")))?;
+            let chol = data
+                .mass
+                .clone()
+                .cholesky()
+                .ok_or_else(|| Error::numerical("mass matrix", format!("not positive definite at q = {q:?}")))?;
             let extra = chol.solve(&generalised);
             for (ai, e) in a.iter_mut().zip(extra.iter()) {
                 *ai += e;

@@ -17,6 +17,7 @@ mod maps;
 mod pulley_contact;
 mod sensors;
 mod sim_plant;
+mod spatial_control;
 mod stability;
 mod statics;
 mod structure;
