@@ -7,6 +7,25 @@ use super::{check_dt, check_reference, Controller, Diagnostics, Gains, Measureme
 use crate::error::{check_vector, Error, Result};
 use crate::model::{Data, Outputs, Robot};
 
+/// Seed 000 Eq. 33 along coordinate `k`, M_d (q_r'' - q_d'') + D_d (q_r' - q_d') + K_d (q_r - q_d) = f,
+/// solved for q_r'': `reference_state` is [q_r (n), q_r' (n)], `r` the desired motion q_d, `f`
+/// the measured force along the coordinate. The planar law and the spatial one
+/// (`spatial_force.rs`) share it.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn admittance_acceleration(
+    m_d: f64,
+    d_d: f64,
+    k_d: f64,
+    reference_state: &[f64],
+    n: usize,
+    k: usize,
+    r: &Reference,
+    f: f64,
+) -> f64 {
+    let (qr, qrd) = (reference_state[k], reference_state[n + k]);
+    r.q_ddot[k] + (f - d_d * (qrd - r.q_dot[k]) - k_d * (qr - r.q[k])) / m_d
+}
+
 /// Admittance control on top of the PCTC (seed 000 Eqs. 32-35): the PCTC
 /// follows a reference q^r driven by the measured force through
 /// M_d (q_r'' - q_d'') + D_d (q_r' - q_d') + K_d (q_r - q_d) = f_q.
@@ -72,13 +91,12 @@ impl Admittance {
         m.force(row)
     }
 
-    /// q_r'' from Eq. 32 at the current reference state.
+    /// q_r'' from Eq. 33 at the current reference state.
     fn reference_acceleration(&mut self, m: &Measurement, r: &Reference) {
         let n = self.m_d.len();
         for k in 0..n {
-            let (qr, qrd) = (self.reference_state[k], self.reference_state[n + k]);
             let f = self.force_on(m, k);
-            self.q_r_ddot[k] = r.q_ddot[k] + (f - self.d_d[k] * (qrd - r.q_dot[k]) - self.k_d[k] * (qr - r.q[k])) / self.m_d[k];
+            self.q_r_ddot[k] = admittance_acceleration(self.m_d[k], self.d_d[k], self.k_d[k], &self.reference_state, n, k, r, f);
         }
     }
 

@@ -7,6 +7,13 @@ use super::{check_dt, check_reference, Controller, Diagnostics, Gains, Measureme
 use crate::error::{check_vector, Error, Result};
 use crate::model::{Data, Outputs, Robot};
 
+/// The force law of seed 000 Eq. 9, h = f_d + K_p2 (f_d - f) + K_i2 int (f_d - f), from the
+/// desired and measured forces and the error's integral; the planar PHFMC and the spatial one
+/// (`spatial_force.rs`) share it.
+pub(crate) fn force_command(desired: f64, kp: f64, ki: f64, measured: f64, integral: f64) -> f64 {
+    desired + kp * (desired - measured) + ki * integral
+}
+
 /// Pseudo hybrid force/motion control (seed 000 Eqs. 7-12).
 #[derive(Clone, Debug)]
 pub struct Phfmc {
@@ -105,7 +112,7 @@ impl Phfmc {
         for (i, &k) in self.force.iter().enumerate() {
             let row = c.outputs.rows()[k];
             let measured = m.force(row);
-            force[row] = fd[i] + self.kp_force[i] * (fd[i] - measured) + self.ki_force[i] * self.state[np + i];
+            force[row] = force_command(fd[i], self.kp_force[i], self.ki_force[i], measured, self.state[np + i]);
         }
         if self.tangential_force {
             for &k in &self.position {

@@ -28,6 +28,8 @@
 
 use nalgebra::{Matrix3, Vector3};
 
+use super::admittance::admittance_acceleration;
+use super::phfmc::force_command;
 use super::spatial_law::{SpatialLaw, SpatialMeasurement};
 use super::{check_dt, check_reference, Gains, Reference, SpatialOutput, SpatialTaskController, TaskLaw, TensionLimits};
 use crate::error::{check_vector, Error, Result};
@@ -227,7 +229,7 @@ impl SpatialPhfmc {
         // f = E_f h + E_p f_p in the wall's frame (the extras feel no force)
         let measured = measured_in_wall(&self.frame, m);
         self.force.fill(0.0);
-        self.force[2] = f_d + self.kp_force * (f_d - measured[2]) + self.ki_force * self.state[np];
+        self.force[2] = force_command(f_d, self.kp_force, self.ki_force, measured[2], self.state[np]);
         if self.tangential_force {
             self.force[0] = measured[0];
             self.force[1] = measured[1];
@@ -398,9 +400,8 @@ impl SpatialAdmittance {
         let n = self.m_d.len();
         let f = measured_in_wall(&self.frame, m);
         for k in 0..n {
-            let (qr, qrd) = (self.reference_state[k], self.reference_state[n + k]);
             let force = if k < 3 { f[k] } else { 0.0 };
-            self.q_r_ddot[k] = r.q_ddot[k] + (force - self.d_d[k] * (qrd - r.q_dot[k]) - self.k_d[k] * (qr - r.q[k])) / self.m_d[k];
+            self.q_r_ddot[k] = admittance_acceleration(self.m_d[k], self.d_d[k], self.k_d[k], &self.reference_state, n, k, r, force);
         }
     }
 

@@ -319,7 +319,31 @@ pub fn rk4_step_with_wall(
 mod tests {
     use super::*;
     use crate::control::trajectory::Profile;
-    use crate::control::{Gains, TaskLaw, TensionLimits};
+    use crate::control::{Gains, SpatialOutput, SpatialTaskController, TaskLaw, TensionLimits};
+
+    /// The wall's spring is the negative gradient of its stored energy (central differences),
+    /// zero in front of the plane, and its damping only ever reduces the push, never pulls.
+    #[test]
+    fn the_wall_force_is_its_energy_gradient_and_never_pulls() {
+        let frame = WallFrame::new([0.1, 0.2, -0.3], [0.3, -1.0, 0.4], [1.0, 0.0, 0.0]).unwrap();
+        let spring = SpatialWall::new(frame.clone(), 2e4, 0.0).unwrap();
+        let n = frame.normal();
+        let behind = frame.point - 3e-3 * n + Vector3::new(0.02, 0.0, -0.01).cross(&n);
+        let h = 1e-7;
+        let f = spring.force(&behind, &Vector3::zeros());
+        for k in 0..3 {
+            let mut e = Vector3::zeros();
+            e[k] = h;
+            let grad = (spring.stored_energy(&(behind + e)) - spring.stored_energy(&(behind - e))) / (2.0 * h);
+            assert!((f[k] + grad).abs() < 1e-6 * f.norm(), "force {f:?}, energy gradient {grad} along {k}");
+        }
+        assert_eq!(spring.force(&(frame.point + 1e-3 * n), &Vector3::zeros()), Vector3::zeros());
+        let damped = SpatialWall::new(frame, 2e4, 1e3).unwrap();
+        let leaving = damped.force(&behind, &(10.0 * n));
+        assert_eq!(leaving, Vector3::zeros(), "leaving fast: clamped at zero, not pulling");
+        let entering = damped.force(&behind, &(-0.01 * n));
+        assert!((entering - f).dot(&n) > 0.0 && entering.cross(&n).norm() < 1e-12);
+    }
 
     fn pick_and_place(law: TaskLaw, lower: f64, closer: f64) -> (SpatialLog, Vec<f64>) {
         let robot = SpatialRobot::preset("4j3c-spatial").unwrap();
