@@ -37,7 +37,6 @@ pub struct JointCtc {
     robot: Robot,
     data: Data,
     gains: Gains,
-    limits: TensionLimits,
     options: JointCtcOptions,
     cables: CableSide,
     integral: Vec<f64>,
@@ -65,13 +64,12 @@ impl JointCtc {
         Ok(JointCtc {
             robot: robot.clone(),
             data: robot.create_data(),
+            cables: CableSide::new(robot, &limits, &options),
             gains,
             options,
-            cables: CableSide::new(robot, &limits),
             integral: vec![0.0; n],
             gamma: DVector::zeros(n),
             tmp: DVector::zeros(n),
-            limits,
             diag: Diagnostics::new(nc, n, n),
         })
     }
@@ -93,7 +91,7 @@ impl JointCtc {
             }
         }
         let joints = JointReference { alpha: m.alpha, q: r.q, q_dot: r.q_dot, q_ddot: r.q_ddot };
-        self.cables.distribute(&self.robot, &self.data, &self.options, &self.limits, joints, &mut self.gamma, &mut self.diag)
+        self.cables.distribute(&self.robot, &self.data, joints, &mut self.gamma, &mut self.diag)
     }
 }
 
@@ -122,10 +120,15 @@ pub(crate) struct CableSide {
     upper: Vec<f64>,
     /// Z_mu of the model's capstan friction at the measured pose and the desired velocities.
     z_mu: nalgebra::DMatrix<f64>,
+    /// The friction compensation and t_min of the law's options, f_min and f_max of its limits.
+    friction_compensation: bool,
+    t_min: f64,
+    f_min: f64,
+    bounded: bool,
 }
 
 impl CableSide {
-    pub(crate) fn new(robot: &Robot, limits: &TensionLimits) -> Self {
+    pub(crate) fn new(robot: &Robot, limits: &TensionLimits, options: &JointCtcOptions) -> Self {
         let (n, nc) = (robot.n_joints(), robot.n_cables());
         CableSide {
             desired_data: robot.create_data(),
@@ -135,6 +138,10 @@ impl CableSide {
             lower: vec![0.0; nc],
             upper: vec![limits.f_max.unwrap_or(f64::INFINITY); nc],
             z_mu: nalgebra::DMatrix::zeros(n, nc),
+            friction_compensation: options.friction_compensation,
+            t_min: options.t_min,
+            f_min: limits.f_min,
+            bounded: limits.f_max.is_some(),
         }
     }
 
@@ -144,8 +151,6 @@ impl CableSide {
         &mut self,
         robot: &Robot,
         data: &Data,
-        options: &JointCtcOptions,
-        limits: &TensionLimits,
         joints: JointReference,
         gamma: &mut DVector<f64>,
         diag: &mut Diagnostics,
@@ -174,7 +179,7 @@ impl CableSide {
         };
         let (f_s, c_s) = (&robot.f_s, robot.c_s);
         for j in 0..nc {
-            let friction = if options.friction_compensation { dry_friction(f_s[j], c_s, self.theta_dot[j]) } else { 0.0 };
+            let friction = if self.friction_compensation { dry_friction(f_s[j], c_s, self.theta_dot[j]) } else { 0.0 };
             if friction != 0.0 {
                 for i in 0..n {
                     gamma[i] += z[(i, j)] * friction;
@@ -182,9 +187,9 @@ impl CableSide {
             }
             // Eq. 65: f_j >= max(t_min + friction + (R/r_d) I_a theta_ddot, f_min)
             let inertial = k * robot.motor_inertia * self.theta_ddot[j];
-            self.lower[j] = (options.t_min + friction + inertial).max(limits.f_min);
+            self.lower[j] = (self.t_min + friction + inertial).max(self.f_min);
         }
-        let upper = if limits.f_max.is_some() { Some(&self.upper[..]) } else { None };
+        let upper = if self.bounded { Some(&self.upper[..]) } else { None };
         let d = self.tda.solve(z, gamma.as_slice(), &self.lower, upper, UpperBound::Saturate)?;
         diag.tensions.copy_from_slice(d.tensions.as_slice());
         diag.gamma.copy_from_slice(gamma.as_slice());

@@ -27,7 +27,6 @@ pub struct SpatialJointCtc {
     /// The evaluation at (q, 0): gravity and springs without the velocity products.
     static_data: SpatialData,
     gains: Gains,
-    limits: TensionLimits,
     options: JointCtcOptions,
     cables: CableSide,
     integral: Vec<f64>,
@@ -60,9 +59,8 @@ impl SpatialJointCtc {
         Ok(SpatialJointCtc {
             data: robot.create_data(),
             static_data: robot.create_data(),
-            cables: CableSide::new(&robot.drive, &limits),
+            cables: CableSide::new(&robot.drive, &limits, &options),
             gains,
-            limits,
             options,
             integral: vec![0.0; nd],
             gamma: DVector::zeros(nd),
@@ -160,15 +158,7 @@ impl SpatialJointCtc {
         // the alpha rows: the planar law's cable side on Z (the in-plane part's)
         self.gamma_alpha.copy_from(&self.gamma.rows(nb, nd - nb));
         let joints = JointReference { alpha: &m.q[nb..], q: &r.q[nb..], q_dot: &r.q_dot[nb..], q_ddot: &r.q_ddot[nb..] };
-        self.cables.distribute(
-            &self.robot.drive,
-            &self.data.planar,
-            &self.options,
-            &self.limits,
-            joints,
-            &mut self.gamma_alpha,
-            &mut self.diag,
-        )
+        self.cables.distribute(&self.robot.drive, &self.data.planar, joints, &mut self.gamma_alpha, &mut self.diag)
     }
 }
 
