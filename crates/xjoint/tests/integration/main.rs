@@ -19,6 +19,7 @@ mod orientation;
 mod pulley_contact;
 mod sensors;
 mod sim_plant;
+mod spatial_control;
 mod stability;
 mod statics;
 mod structure;
