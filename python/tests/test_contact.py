@@ -150,3 +150,46 @@ def test_supported_rest_pose_agrees_with_mujoco(name, joint):
     # MuJoCo's contact is soft (solref 2 ms): its penetration turns the pose by a little
     assert gap_deg < 0.5, f"{name}: MuJoCo rests {gap_deg:.3f} deg from the supported pose"
     print(f"{name}: MuJoCo at rest {gap_deg:.4f} deg from the supported pose ({len(pose.supports)} candidates)")
+
+
+def test_a_middle_link_holds_a_set_push_in_a_closed_loop_run():
+    """The link admittance on joint 2's top bar of the 3-X robot pushes a box with 5 N through
+    ``xjoint.simulate`` with body contacts, the force sensor on that bar: the logged contacts,
+    the obstacle's force and the measured force agree, and the push is held within 5 %.
+    The bar's tip D is also the end of joint 2's diagonal A-D and of joint 3's B-C: three
+    bodies touch the box there, and the box's sensor counts their push once."""
+    robot = xjoint.Robot.preset("3x-fully-actuated")
+    alpha = np.array([0.2, -0.1, 0.15])
+    params = contact.ContactParams(pulleys=False)
+    _, d = _top_tips(robot, alpha, 1)
+    half = np.array([0.01, 0.03])
+    centre = d + np.array([params.bar_radius + half[0], 0.0])
+    box = [{"shape": "box", "center": centre.tolist(), "half_extents": half.tolist()}]
+    top = [b["label"] for b in contact.bodies(robot, params)].index("joint 2 top bar")
+    law = contact.LinkAdmittance(robot, top, (-1.0, 0.0), f_min=2.0, f_max=200.0, f_desired=5.0, params=params)
+    run = xjoint.simulate(robot, law, xjoint.trajectory.quintic(alpha, alpha, 3.0), alpha0=alpha, duration=3.0,
+                          obstacles=box, contact=params, obstacle_sensor=0)
+    assert run.stopped is None
+    assert run.contacts is not None and run.obstacle_forces is not None and run.contact_power is not None
+    rows = len(run.t)
+    assert run.obstacle_forces.shape == (rows, 2)
+    pushed = -run.obstacle_forces[:, 0]  # along the normal (-1, 0) from the box to the bar
+    assert np.all(np.abs(pushed[-1000:] - 5.0) < 0.05 * 5.0)
+    assert set(run.contacts.body[run.contacts.on_row(rows - 1)]) >= {top}
+    # the box's force on the robot is the sum of its contacts' forces, and the sensor measured it
+    last = run.contacts.on_row(rows - 1)
+    np.testing.assert_allclose(run.obstacle_forces[-1], run.contacts.force()[last].sum(axis=0), atol=1e-12)
+    np.testing.assert_allclose(run.f_measured[-1], run.obstacle_forces[-1], atol=1e-12)
+    assert np.all(run.contact_power <= 1e-12)
+    assert np.all((run.cable_tensions >= 2.0 - 1e-9) & (run.cable_tensions <= 200.0 + 1e-9))
+    names, table = run.columns()
+    assert "f_obs0_x" in names and "contact_power" in names and table.shape == (rows, len(names))
+    # without body contacts the log has none
+    plain = xjoint.simulate(robot, xjoint.JointCtc(robot), xjoint.trajectory.quintic(alpha, alpha, 0.1), alpha0=alpha,
+                            duration=0.1)
+    assert plain.contacts is None and "contact_power" not in plain.columns()[0]
+    with pytest.raises(xjoint.XjointError) as err:
+        xjoint.simulate(robot, law, xjoint.trajectory.quintic(alpha, alpha, 0.1), alpha0=alpha, duration=0.1,
+                        obstacle_sensor=0)
+    assert err.value.field == "force_sensor"
+

@@ -372,6 +372,10 @@ def simulate(
     max_saturated_time: float | None = None,
     sensor_model: Robot | None = None,
     progress: _Progress = None,
+    obstacles: list[dict[str, Any]] | None = None,
+    contact: dict[str, Any] | None = None,
+    force_sensor: list[int] | None = None,
+    obstacle_sensor: int | None = None,
 ) -> dict[str, Any]: ...
 def butterworth3(cutoff_hz: float, sample_rate_hz: float, signal: ArrayLike) -> tuple[_Array, _Array]: ...
 def replaceable() -> list[str]: ...
@@ -554,3 +558,20 @@ def simulate_contact(
     obstacles: list[dict[str, Any]] | None = None,
     contact: dict[str, Any] | None = None,
 ) -> dict[str, Any]: ...
+def link_admittance(
+    robot: Robot,
+    body: int,
+    normal: tuple[float, float],
+    *,
+    s: float = 1.0,
+    m_d: float = 5.0,
+    d_d: float = 400.0,
+    k_d: float = 0.0,
+    omega: float = 30.0,
+    f_min: float = 2.0,
+    f_max: float | None = None,
+    t_min: float = 0.0,
+    friction_compensation: bool = False,
+    coriolis: bool = True,
+    contact: dict[str, Any] | None = None,
+) -> Controller: ...

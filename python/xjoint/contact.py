@@ -27,6 +27,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from . import _native
+from .control import _Controller
 
 if TYPE_CHECKING:
     from .robot import Robot
@@ -230,7 +231,49 @@ def simulate_contact(
     return ContactRun(**raw)
 
 
+class LinkAdmittance(_Controller):
+    """Admittance control of a link's contact force (seed 000 Eq. 33 along the contact normal)
+    on top of the joint-space CTC of a fully actuated robot (seed 003 Eqs. 59-66): the link
+    pushes an obstacle with a set force. Core: ``xjoint::control::LinkAdmittance``.
+
+    The coordinate is u = n . p(alpha), p the point at ``s`` along the core segment of ``body``
+    (an index into :func:`bodies`) and n the contact ``normal`` from the obstacle to the link.
+    The reference of :func:`xjoint.simulate` is the desired joint motion alpha_d; its
+    ``force_reference`` (or ``f_desired``) the desired force [N] of the obstacle on the link
+    along n (the push). The admittance offset e of u follows M_d e'' + D_d e' + K_d e =
+    n . f - f_d, f the measured force on the link (run with ``obstacle_sensor=k``, the pushed
+    obstacle's force on the robot, or ``force_sensor=[body, ...]``), and moves the joint reference
+    by J_u^+ e; with ``k_d=0`` a rest holds n . f = f_d.
+
+    Args:
+        robot: a fully actuated robot (n_cables = n_joints + 1).
+        body, s, normal: the link point and the direction the obstacle pushes it.
+        m_d, d_d, k_d: the admittance's inertia [kg], damping [N s/m], stiffness [N/m].
+        omega: the joint CTC's PID from a triple pole at -omega [rad/s].
+        f_min, f_max, t_min: the tension bounds of the joint CTC [N].
+        f_desired: the set push [N] used when the run gives no ``force_reference``.
+        params: the bodies' shapes (:class:`ContactParams`), as in the run's contact model."""
+
+    def __init__(self, robot: Robot, body: int, normal: ArrayLike, *, s: float = 1.0, m_d: float = 5.0,
+                 d_d: float = 400.0, k_d: float = 0.0, omega: float = 30.0, f_min: float = 2.0,
+                 f_max: float | None = None, t_min: float = 0.0, coriolis: bool = True,
+                 friction_compensation: bool = False, f_desired: float | None = None,
+                 params: ContactParams | None = None):
+        nx, ny = (float(v) for v in np.ravel(np.asarray(normal, dtype=float)))
+        self.robot = robot
+        self._native = _native.link_admittance(
+            robot._native, int(body), (nx, ny), s=s, m_d=m_d, d_d=d_d, k_d=k_d, omega=omega, f_min=f_min,
+            f_max=f_max, t_min=t_min, friction_compensation=friction_compensation, coriolis=coriolis,
+            contact=_params(params))
+        self.outputs = ""
+        self._f_desired = None if f_desired is None else np.array([float(f_desired)])
+        self._last = None
+        self._last_stale = False
+        self._zeros = np.zeros(self._native.dim)
+
+
 __all__: Sequence[str] = [
+    "LinkAdmittance",
     "ContactParams",
     "Contact",
     "Support",

@@ -2,9 +2,10 @@
 elastic cables with motor dynamics, seed 003 §3.3; RK4 at a fine step), the
 sensors (encoders, filtered differentiation, force noise, joint angles from
 the motor encoders), the controller at its own period with zero-order hold, a
-reference trajectory, a wall, a user's force or hand, joint stops: :func:`simulate`
+reference trajectory, a wall, a user's force or hand, joint stops, body contacts with
+obstacles (``obstacles=``, ``contact=``: docs' page ``contact``): :func:`simulate`
 with its options (:class:`Wall`, :class:`Hand`, :class:`JointStop`, :class:`PlantOptions`,
-:class:`SensorOptions`) and its log (:class:`SimResult`).
+:class:`SensorOptions`) and its log (:class:`SimResult`, the contacts in :class:`ContactLog`).
 
 >>> import numpy as np, xjoint
 >>> from xjoint import trajectory
@@ -18,8 +19,9 @@ with its options (:class:`Wall`, :class:`Hand`, :class:`JointStop`, :class:`Plan
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-from typing import Any, cast
+from collections.abc import Mapping, Sequence
+from dataclasses import asdict, dataclass
+from typing import TYPE_CHECKING, Any, cast
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -31,7 +33,41 @@ from .errors import count
 from .robot import Robot
 from .trajectory import Trajectory
 
+if TYPE_CHECKING:
+    from .contact import ContactParams
+
 Array = NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class ContactLog:
+    """Every penetrating body contact at each control instant of a run, one entry per contact
+    (``row``: its control period); forces on the robot, normal from the obstacle to the body."""
+
+    row: NDArray[np.int64]
+    body: NDArray[np.int64]
+    """The body, an index into the list ``xjoint.contact.bodies`` returns."""
+    obstacle: NDArray[np.int64]
+    feature: NDArray[np.int64]
+    point: Array
+    """Contact points on the bodies' surfaces [m], one row [x, y] per contact."""
+    normal: Array
+    gap: Array
+    normal_velocity: Array
+    tangential_velocity: Array
+    normal_force: Array
+    """f_n >= 0 [N]."""
+    tangential_force: Array
+    """f_t along t = S n (n turned by +90 degrees) [N]."""
+
+    def force(self) -> Array:
+        """The force of each contact on its body [f_x, f_y] [N]: f_n n + f_t S n."""
+        t = np.column_stack([-self.normal[:, 1], self.normal[:, 0]])
+        return self.normal_force[:, None] * self.normal + self.tangential_force[:, None] * t
+
+    def on_row(self, row: int) -> np.ndarray:
+        """Indices of the contacts of control period ``row``."""
+        return np.flatnonzero(self.row == row)
 
 
 @dataclass(frozen=True)
@@ -83,6 +119,12 @@ class SimResult:
     """Torques Gamma given to the tension distribution."""
     stopped: tuple[float, str] | None
     """(time, reason) when the run stopped early (divergence), else None."""
+    obstacle_forces: Array | None = None
+    """The force of each obstacle on the robot, [f_x, f_y] per obstacle per row (None without body contacts)."""
+    contact_power: Array | None = None
+    """The power the body contacts dissipate [W] at each control instant, never positive (None without them)."""
+    contacts: ContactLog | None = None
+    """Every body contact at each control instant (None without body contacts)."""
 
     def columns(self) -> tuple[list[str], Array]:
         """Column names and the table (one row per control period) written by :meth:`to_csv`."""
@@ -96,12 +138,18 @@ class SimResult:
             ("in_contact", self.in_contact[:, None].astype(float)), ("lambda", self.lam[:, None]),
             ("min_cable", self.min_cable[:, None].astype(float)), ("w", self.w), ("Gamma", self.gamma),
         ]
+        if self.obstacle_forces is not None and self.contact_power is not None:
+            blocks += [("f_obs", self.obstacle_forces), ("contact_power", self.contact_power[:, None])]
         names: list[str] = []
         for prefix, block in blocks:
             if prefix == "":
                 names += ["x", "y", "gamma"]
             elif prefix in ("f_ext_", "f_meas_"):
                 names += [prefix + "x", prefix + "y"]
+            elif prefix == "f_obs":
+                names += [f"f_obs{i // 2}_{'xy'[i % 2]}" for i in range(block.shape[1])]
+            elif prefix == "contact_power":
+                names.append(prefix)
             elif block.shape[1] == 1 and prefix in ("t", "saturated", "clamped", "in_contact", "lambda", "min_cable"):
                 names.append(prefix)
             else:
@@ -121,7 +169,9 @@ def simulate(robot: Robot, controller: Any, reference: Trajectory, *, duration: 
              wall: Wall | None = None, user_force: ArrayLike | None = None, hand: Hand | None = None,
              plant: PlantOptions | None = None, sensors: SensorOptions | None = None,
              max_saturated_time: float | None = None, sensor_model: Robot | None = None,
-             progress: Progress = None) -> SimResult:
+             progress: Progress = None, obstacles: Sequence[Mapping[str, Any]] | None = None,
+             contact: ContactParams | None = None, force_sensor: Sequence[int] | None = None,
+             obstacle_sensor: int | None = None) -> SimResult:
     """Runs ``controller`` on ``robot`` following ``reference`` (controlled coordinates,
     or joint angles for :class:`xjoint.JointCtc`) from ``alpha0`` at rest (default straight).
     The plant takes ``substeps`` steps per control period with ``integrator`` "rk4" (four model
@@ -132,7 +182,13 @@ def simulate(robot: Robot, controller: Any, reference: Trajectory, *, duration: 
     Eq. 35), default the controller's own model (``controller.robot``): seed 003 Table 3 runs a
     control without pulleys, estimator included, on the robot with pulleys. Ctrl-C stops the
     run (KeyboardInterrupt); ``progress`` (True for a bar on stderr, or ``progress(done,
-    total)``) follows its control periods."""
+    total)``) follows its control periods. Body contacts (docs' page ``contact``): ``obstacles``
+    (``[[obstacles]]`` tables as dicts) and ``contact`` (:class:`xjoint.contact.ContactParams`);
+    either one turns them on (only ``contact``: the robot's own ``[[obstacles]]``); the log then
+    has :attr:`SimResult.contacts`. The force sensor measures the end effector's force, or with
+    ``obstacle_sensor`` (an obstacle's index) that obstacle's force on the robot (a load cell
+    holding it: every body's contacts with it, counted once), or with ``force_sensor`` (body
+    indices, :func:`xjoint.contact.bodies`) the contact force on those bodies."""
     a0 = np.zeros(robot.n_joints) if alpha0 is None else np.asarray(alpha0, dtype=float)
     fr = getattr(controller, "_f_desired", None) if force_reference is None else np.atleast_1d(np.asarray(force_reference, float))
     uf = None if user_force is None else cast("tuple[float, float]", tuple(float(v) for v in np.ravel(user_force)))
@@ -145,7 +201,11 @@ def simulate(robot: Robot, controller: Any, reference: Trajectory, *, duration: 
             hand_path=None if hand is None else hand.path._native,
             hand_stiffness=0.0 if hand is None else hand.stiffness, hand_damping=0.0 if hand is None else hand.damping,
             plant=plant, sensors=sensors, max_saturated_time=max_saturated_time,
-            sensor_model=(sensor_model or controller.robot)._native, progress=report)
+            sensor_model=(sensor_model or controller.robot)._native, progress=report,
+            obstacles=None if obstacles is None else [dict(o) for o in obstacles],
+            contact=None if contact is None else asdict(contact),
+            force_sensor=None if force_sensor is None else [int(b) for b in force_sensor],
+            obstacle_sensor=None if obstacle_sensor is None else int(obstacle_sensor))
     n, nc, rows = robot.n_joints, robot.n_cables, int(raw["rows"])
 
     def arr(key: str, width: int) -> Array:
@@ -161,7 +221,23 @@ def simulate(robot: Robot, controller: Any, reference: Trajectory, *, duration: 
         min_cable=raw["min_cable"], w=arr("w", int(raw["w_dim"])),
         gamma=arr("gamma", int(raw["gamma_dim"])),
         stopped=None if raw["stopped"] is None else (float(raw["stopped"][0]), str(raw["stopped"][1])),
+        **_contact_fields(raw, rows, contacts_on=obstacles is not None or contact is not None),
     )
 
 
-__all__ = ["Wall", "Hand", "JointStop", "PlantOptions", "SensorOptions", "SimResult", "simulate"]
+def _contact_fields(raw: dict[str, Any], rows: int, *, contacts_on: bool) -> dict[str, Any]:
+    """The contact columns of a run's raw log (none when the run had no body contacts)."""
+    if not contacts_on:
+        return {}
+    k = len(raw["contact_row"])
+    log = ContactLog(
+        row=raw["contact_row"], body=raw["contact_body"], obstacle=raw["contact_obstacle"],
+        feature=raw["contact_feature"], point=raw["contact_point"].reshape(k, 2),
+        normal=raw["contact_normal"].reshape(k, 2), gap=raw["contact_gap"],
+        normal_velocity=raw["contact_normal_velocity"], tangential_velocity=raw["contact_tangential_velocity"],
+        normal_force=raw["contact_normal_force"], tangential_force=raw["contact_tangential_force"])
+    return {"obstacle_forces": raw["obstacle_forces"].reshape(rows, 2 * int(raw["n_obstacles"])),
+            "contact_power": raw["contact_power"], "contacts": log}
+
+
+__all__ = ["Wall", "Hand", "JointStop", "PlantOptions", "SensorOptions", "SimResult", "ContactLog", "simulate"]

@@ -20,11 +20,12 @@ pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(supported_pose, m)?)?;
     m.add_function(wrap_pyfunction!(supported_tensions, m)?)?;
     m.add_function(wrap_pyfunction!(simulate_contact, m)?)?;
+    m.add_function(wrap_pyfunction!(link_admittance, m)?)?;
     Ok(())
 }
 
 /// The contact model: the robot's `[[obstacles]]` or the given list of tables, and the law's parameters.
-fn contact_model(
+pub(crate) fn contact_model(
     robot: &xjoint::Robot,
     obstacles: Option<&Bound<'_, PyList>>,
     params: Option<&Bound<'_, PyDict>>,
@@ -306,5 +307,53 @@ pub(crate) fn simulate_contact<'py>(
         d.set_item("substeps", array1(py, &substeps.iter().map(|c| *c as i64).collect::<Vec<i64>>()))?;
         d.set_item("stopped", stopped)?;
         Ok(d)
+    })
+}
+
+/// The link admittance (`xjoint::control::LinkAdmittance`) on the point at `s` of body `body`
+/// along `normal`, over the joint CTC with a triple pole at -omega.
+#[pyfunction]
+#[pyo3(signature = (robot, body, normal, *, s = 1.0, m_d = 5.0, d_d = 400.0, k_d = 0.0, omega = 30.0, f_min = 2.0,
+                    f_max = None, t_min = 0.0, friction_compensation = false, coriolis = true, contact = None))]
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn link_admittance<'py>(
+    py: Python<'py>,
+    robot: &PyRobot,
+    body: usize,
+    normal: (f64, f64),
+    s: f64,
+    m_d: f64,
+    d_d: f64,
+    k_d: f64,
+    omega: f64,
+    f_min: f64,
+    f_max: Option<f64>,
+    t_min: f64,
+    friction_compensation: bool,
+    coriolis: bool,
+    contact: Option<&Bound<'py, PyDict>>,
+) -> PyResult<crate::control::PyController> {
+    guard(|| {
+        let r = &robot.inner;
+        let model = contact_model(r, Some(&PyList::empty(py)), contact)?;
+        let Some(b) = model.bodies().get(body) else {
+            return Err(bad("body", format!("{body} does not exist: the robot has {} bodies (xjoint.contact.bodies)", model.bodies().len())));
+        };
+        if !(omega > 0.0 && omega.is_finite()) {
+            return Err(bad("omega", format!("must be finite and > 0, got {omega}")));
+        }
+        let law = xjoint::control::LinkAdmittance::new(
+            r,
+            xjoint::control::LinkPoint { body: *b, s },
+            [normal.0, normal.1],
+            m_d,
+            d_d,
+            k_d,
+            xjoint::Gains::from_omega(omega, r.n_joints()),
+            xjoint::TensionLimits { f_min, f_max },
+            xjoint::JointCtcOptions { friction_compensation, coriolis, t_min },
+        )
+        .map_err(to_py)?;
+        Ok(crate::control::PyController::from_core(Box::new(law), r.n_joints()))
     })
 }

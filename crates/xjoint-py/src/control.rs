@@ -87,6 +87,12 @@ impl PyController {
         }
     }
 
+    /// A controller built in Rust by another module (the link admittance of `contact.rs`),
+    /// following a reference of `dim` coordinates.
+    pub(crate) fn from_core(inner: Box<dyn xjoint::Controller + Send + Sync>, dim: usize) -> Self {
+        PyController { inner: std::sync::RwLock::new(inner), outputs: String::new(), admittance: None, dim }
+    }
+
     /// The core for a call that only reads it (a map: each of its threads runs a copy).
     pub(crate) fn read(&self) -> PyResult<std::sync::RwLockReadGuard<'_, Box<dyn xjoint::Controller + Send + Sync>>> {
         match self.inner.try_read() {

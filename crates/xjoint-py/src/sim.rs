@@ -3,14 +3,16 @@
 
 use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
-use pyo3::types::PyDict;
+use pyo3::types::{PyDict, PyList};
+use xjoint::model::contact::ContactPoint;
+use xjoint::sim::ForceSensor;
 
 use xjoint::sim::plant::{CableModel, ElasticCables, Integrator, JointStop, PlantOptions};
 use xjoint::sim::sensors::{JointSource, SensorOptions};
 use xjoint::sim::ElongationPredictor;
 
 use crate::control::{PyController, PyTrajectory};
-use crate::convert::{array_of_rows, optional_vector, rows, slice, vector};
+use crate::convert::{array_of_rows, bad, optional_vector, rows, slice, vector};
 use crate::errors::{guard, input, interruptible, to_py};
 use crate::model::PyRobot;
 
@@ -314,7 +316,8 @@ impl PySensorOptions {
 #[pyfunction]
 #[pyo3(signature = (robot, controller, trajectory, alpha0, *, duration, control_period = 1e-3, substeps = 10,
                     integrator = "rk4", force_reference = None, wall = None, user_force = None, hand_path = None, hand_stiffness = 0.0,
-                    hand_damping = 0.0, plant = None, sensors = None, max_saturated_time = None, sensor_model = None, progress = None))]
+                    hand_damping = 0.0, plant = None, sensors = None, max_saturated_time = None, sensor_model = None, progress = None,
+                    obstacles = None, contact = None, force_sensor = None, obstacle_sensor = None))]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn simulate<'py>(
     py: Python<'py>,
@@ -337,6 +340,10 @@ pub(crate) fn simulate<'py>(
     max_saturated_time: Option<f64>,
     sensor_model: Option<PyRef<'py, PyRobot>>,
     progress: Option<Bound<'py, PyAny>>,
+    obstacles: Option<&Bound<'py, PyList>>,
+    contact: Option<&Bound<'py, PyDict>>,
+    force_sensor: Option<Vec<usize>>,
+    obstacle_sensor: Option<usize>,
 ) -> PyResult<Bound<'py, PyDict>> {
     guard(|| {
         let alpha0 = vector(alpha0, "alpha0")?;
@@ -401,43 +408,82 @@ pub(crate) fn simulate<'py>(
             sensor_model: sensor_model.map(|m| m.inner.clone()),
             max_saturated_time,
             interrupt: Some(interrupt.clone()),
+            // body contacts when obstacles or the contact law are given (the robot's own
+            // [[obstacles]] when only the law is)
+            contacts: if obstacles.is_some() || contact.is_some() {
+                Some(crate::contact::contact_model(r, obstacles, contact)?)
+            } else {
+                None
+            },
+            force_sensor: match (force_sensor, obstacle_sensor) {
+                (Some(_), Some(_)) => {
+                    return Err(bad("force_sensor", "give either force_sensor (bodies) or obstacle_sensor (an obstacle), not both".into()))
+                }
+                (Some(bodies), None) => ForceSensor::Bodies(bodies),
+                (None, Some(k)) => ForceSensor::Obstacle(k),
+                (None, None) => ForceSensor::EndEffector,
+            },
         };
         let mut inner = controller.write()?;
         let ctrl = inner.as_mut();
         let traj = &trajectory.inner;
         let log =
             interruptible(py, &interrupt, progress.as_ref(), || xjoint::sim::simulate(r, ctrl, traj, force_reference, alpha0, &options))?;
-        let out = PyDict::new(py);
-        out.set_item("rows", log.rows())?;
-        out.set_item("t", PyArray1::from_vec(py, log.t))?;
-        for (name, v) in [
-            ("alpha", log.alpha),
-            ("alpha_dot", log.alpha_dot),
-            ("alpha_measured", log.alpha_measured),
-            ("alpha_dot_measured", log.alpha_dot_measured),
-            ("ee", log.ee),
-            ("q_d", log.q_d),
-            ("tensions", log.tensions),
-            ("cable_tensions", log.cable_tensions),
-            ("theta", log.theta),
-            ("elongation", log.elongation),
-            ("f_ext", log.f_ext),
-            ("f_measured", log.f_measured),
-            ("lambda", log.lambda),
-            ("w", log.w),
-            ("gamma", log.gamma),
-        ] {
-            out.set_item(name, PyArray1::from_vec(py, v))?;
-        }
-        out.set_item("w_dim", log.w_dim)?;
-        out.set_item("gamma_dim", log.gamma_dim)?;
-        out.set_item("min_cable", PyArray1::from_vec(py, log.min_cable))?;
-        out.set_item("saturated", PyArray1::from_vec(py, log.saturated))?;
-        out.set_item("clamped", PyArray1::from_vec(py, log.clamped))?;
-        out.set_item("in_contact", PyArray1::from_vec(py, log.in_contact))?;
-        out.set_item("stopped", log.stopped)?;
-        Ok(out)
+        log_dict(py, log)
     })
+}
+
+/// The log of a run as a dict of flat arrays (`xjoint.sim.SimResult` shapes them).
+fn log_dict(py: Python<'_>, log: xjoint::sim::SimLog) -> PyResult<Bound<'_, PyDict>> {
+    let out = PyDict::new(py);
+    out.set_item("rows", log.rows())?;
+    out.set_item("n_obstacles", log.n_obstacles)?;
+    out.set_item("obstacle_forces", PyArray1::from_vec(py, log.obstacle_forces))?;
+    out.set_item("contact_power", PyArray1::from_vec(py, log.contact_power))?;
+    let c = &log.contacts;
+    out.set_item("contact_row", PyArray1::from_vec(py, log.contact_rows.iter().map(|r| *r as i64).collect()))?;
+    out.set_item("contact_body", PyArray1::from_vec(py, c.iter().map(|c| c.body as i64).collect()))?;
+    out.set_item("contact_obstacle", PyArray1::from_vec(py, c.iter().map(|c| c.obstacle as i64).collect()))?;
+    out.set_item("contact_feature", PyArray1::from_vec(py, c.iter().map(|c| c.feature as i64).collect()))?;
+    out.set_item("contact_point", PyArray1::from_vec(py, c.iter().flat_map(|c| c.point).collect()))?;
+    out.set_item("contact_normal", PyArray1::from_vec(py, c.iter().flat_map(|c| c.normal).collect()))?;
+    for (name, f) in [
+        ("contact_gap", (|c: &ContactPoint| c.gap) as fn(&ContactPoint) -> f64),
+        ("contact_normal_velocity", |c| c.normal_velocity),
+        ("contact_tangential_velocity", |c| c.tangential_velocity),
+        ("contact_normal_force", |c| c.normal_force),
+        ("contact_tangential_force", |c| c.tangential_force),
+    ] {
+        out.set_item(name, PyArray1::from_vec(py, c.iter().map(f).collect()))?;
+    }
+    out.set_item("t", PyArray1::from_vec(py, log.t))?;
+    for (name, v) in [
+        ("alpha", log.alpha),
+        ("alpha_dot", log.alpha_dot),
+        ("alpha_measured", log.alpha_measured),
+        ("alpha_dot_measured", log.alpha_dot_measured),
+        ("ee", log.ee),
+        ("q_d", log.q_d),
+        ("tensions", log.tensions),
+        ("cable_tensions", log.cable_tensions),
+        ("theta", log.theta),
+        ("elongation", log.elongation),
+        ("f_ext", log.f_ext),
+        ("f_measured", log.f_measured),
+        ("lambda", log.lambda),
+        ("w", log.w),
+        ("gamma", log.gamma),
+    ] {
+        out.set_item(name, PyArray1::from_vec(py, v))?;
+    }
+    out.set_item("w_dim", log.w_dim)?;
+    out.set_item("gamma_dim", log.gamma_dim)?;
+    out.set_item("min_cable", PyArray1::from_vec(py, log.min_cable))?;
+    out.set_item("saturated", PyArray1::from_vec(py, log.saturated))?;
+    out.set_item("clamped", PyArray1::from_vec(py, log.clamped))?;
+    out.set_item("in_contact", PyArray1::from_vec(py, log.in_contact))?;
+    out.set_item("stopped", log.stopped)?;
+    Ok(out)
 }
 
 /// The second-order sections of a filter (one per row) and the signal it filtered.

@@ -368,7 +368,7 @@ mod task_core;
 pub mod tension;
 pub mod trajectory;
 
-pub use admittance::Admittance;
+pub use admittance::{admittance_offset_acceleration, Admittance, LinkAdmittance, LinkPoint};
 pub use config::ControllerConfig;
 pub use contact_supervisor::ContactSupervisor;
 pub use joint_ctc::{JointCtc, JointCtcOptions};

@@ -13,6 +13,6 @@ pub mod spatial;
 
 pub use estimator::{estimate_joint_angles, predict_elongations, ElongationPredictor, JointAngleEstimator, MotorEncoderEstimate};
 pub use plant::{CableModel, ElasticCables, Integrator, JointStop, Plant, PlantOptions};
-pub use run::{environment_force, simulate, Hand, SimLog, SimOptions, Wall, MAX_LOG_ROWS, MAX_SUBSTEPS};
+pub use run::{environment_force, simulate, ForceSensor, Hand, SimLog, SimOptions, Wall, MAX_LOG_ROWS, MAX_SUBSTEPS};
 pub use sensors::{JointSource, SensorOptions, Sensors};
 pub use spatial::{simulate_spatial, SpatialLog, SpatialSimOptions};

@@ -6,7 +6,9 @@
 //! hold (the same code the stability analysis linearises); a reference
 //! trajectory; a wall at the end effector (spring-damper with Coulomb
 //! friction), a constant user force or a user's hand (spring-damper pulling
-//! the end effector along a path).
+//! the end effector along a path); body contacts with obstacles
+//! (`model::contact`: any body of the robot on any obstacle, the compliant law
+//! in the plant), logged per contact, and a force sensor on chosen bodies.
 //!
 //! Divergence (a non-finite state, a joint beyond pi, an infinite elastic
 //! tension, tensions saturated for too long, a controller failure) stops the
@@ -16,6 +18,7 @@
 use crate::control::trajectory::Trajectory;
 use crate::control::{Controller, Measurement, Reference};
 use crate::error::{check_vector, Error, Result};
+use crate::model::contact::{ContactModel, ContactPoint, ContactSet};
 use crate::model::robot::Robot;
 use crate::model::Data;
 use crate::sim::plant::{Plant, PlantOptions};
@@ -51,6 +54,22 @@ pub struct Hand {
     pub damping: f64,
 }
 
+/// What the force sensor of the controller measures.
+#[derive(Clone, Debug, PartialEq, Default)]
+pub enum ForceSensor {
+    /// The environment's force on the end effector (wall, user, hand) [f_x, f_y] (default).
+    #[default]
+    EndEffector,
+    /// The total force [f_x, f_y] of the body contacts on these bodies (indices into
+    /// [`ContactModel::bodies`]): a link's contact force, for a law that controls it.
+    Bodies(Vec<usize>),
+    /// The total force [f_x, f_y] of one obstacle (an index into [`ContactModel::obstacles`])
+    /// on the robot, every body's contacts with it: a load cell holding the pushed object.
+    /// A link's tip is the end of several bars (its top bar and the diagonals pivoted there),
+    /// each a body with its own contact: this counts the obstacle's push once.
+    Obstacle(usize),
+}
+
 /// Simulation settings.
 #[derive(Clone, Debug, PartialEq)]
 pub struct SimOptions {
@@ -79,6 +98,11 @@ pub struct SimOptions {
     pub max_saturated_time: Option<f64>,
     /// Set from another thread to stop the run (checked every control period; `Error::Interrupted`).
     pub interrupt: Option<crate::Interrupt>,
+    /// Contacts of the robot's bodies with obstacles in the plant (`Plant::set_contacts`);
+    /// the log then holds every contact at each control instant.
+    pub contacts: Option<ContactModel>,
+    /// What the force sensor measures (the end effector's force, or the contacts' on some bodies).
+    pub force_sensor: ForceSensor,
 }
 
 impl Default for SimOptions {
@@ -95,6 +119,8 @@ impl Default for SimOptions {
             sensor_model: None,
             max_saturated_time: None,
             interrupt: None,
+            contacts: None,
+            force_sensor: ForceSensor::EndEffector,
         }
     }
 }
@@ -157,6 +183,18 @@ pub struct SimLog {
     pub gamma_dim: usize,
     w_len: Vec<u8>,
     gamma_len: Vec<u8>,
+    /// Number of obstacles of the contact model (0 without one).
+    pub n_obstacles: usize,
+    /// Force of each obstacle on the robot [f_x, f_y] at each control instant, 2 per obstacle per row.
+    pub obstacle_forces: Vec<f64>,
+    /// Power the body contacts dissipate at each control instant [W] (never positive,
+    /// [`ContactModel::dissipated_power`]), 1 per row (none without contacts).
+    pub contact_power: Vec<f64>,
+    /// Every penetrating body contact at each control instant: body, obstacle, point,
+    /// normal, gap, velocities and forces; `contact_rows` gives each one's row.
+    pub contacts: Vec<ContactPoint>,
+    /// The row (control period) of each entry of `contacts`.
+    pub contact_rows: Vec<usize>,
     /// Why the run stopped early, if it did (time and reason).
     pub stopped: Option<(f64, String)>,
 }
@@ -318,6 +356,36 @@ fn check_options(robot: &Robot, options: &SimOptions) -> Result<()> {
             return Err(Error::input("max_saturated_time", format!("must be > 0, got {t}")));
         }
     }
+    if let Some(c) = &options.contacts {
+        if c.n_joints() != robot.n_joints() {
+            return Err(Error::input(
+                "contacts",
+                format!("the contact model is for {} joints, the robot has {}", c.n_joints(), robot.n_joints()),
+            ));
+        }
+    }
+    if let ForceSensor::Bodies(bodies) = &options.force_sensor {
+        let Some(model) = &options.contacts else {
+            return Err(Error::input("force_sensor", "measures the contacts of bodies: the run needs a contact model (contacts)"));
+        };
+        if bodies.is_empty() {
+            return Err(Error::input("force_sensor", "give at least one body"));
+        }
+        if let Some(b) = bodies.iter().find(|b| **b >= model.bodies().len()) {
+            return Err(Error::input("force_sensor", format!("body {b} does not exist: the contact model has {} bodies", model.bodies().len())));
+        }
+    }
+    if let ForceSensor::Obstacle(k) = &options.force_sensor {
+        let Some(model) = &options.contacts else {
+            return Err(Error::input("force_sensor", "measures an obstacle's force: the run needs a contact model (contacts)"));
+        };
+        if *k >= model.obstacles().len() {
+            return Err(Error::input(
+                "force_sensor",
+                format!("obstacle {k} does not exist: the contact model has {} obstacles", model.obstacles().len()),
+            ));
+        }
+    }
     if let Some(m) = &options.sensor_model {
         if m.n_joints() != robot.n_joints() || m.n_cables() != robot.n_cables() {
             return Err(Error::input(
@@ -362,7 +430,9 @@ pub fn simulate(
     }
     let period = options.control_period;
     let mut plant = Plant::new(robot, options.plant.clone())?;
+    plant.set_contacts(options.contacts.clone())?;
     plant.set_rest(alpha0)?;
+    let mut contact_set = options.contacts.as_ref().map_or_else(ContactSet::default, |c| c.create_set());
     let h = period / options.substeps as f64;
     // explicit steps on stiff modes: the elastic cables (c_a Z^2 / M_m is large, seed 003
     // c_a = 3000 N s/m) and the wall contact
@@ -401,6 +471,11 @@ pub fn simulate(
     let steps = (options.duration / period).round() as usize;
     let mut log = SimLog { q_dim: dim, ..Default::default() };
     log.reserve(steps, n, nc);
+    if let Some(c) = &options.contacts {
+        log.n_obstacles = c.obstacles().len();
+        log.obstacle_forces.reserve(steps * 2 * log.n_obstacles);
+        log.contact_power.reserve(steps);
+    }
     let mut saturated_since: Option<f64> = None;
     let hand_at = |t: f64, buf: &mut ([f64; 2], [f64; 2], [f64; 2])| -> Option<([f64; 2], [f64; 2])> {
         options.hand.as_ref().map(|hd| {
@@ -424,8 +499,20 @@ pub fn simulate(
         }
         let hand_now = hand_at(t, &mut hand_buf);
         let fe = environment_force(options, hand_now, plant.data(), plant.alpha_dot());
+        if let Some(model) = &options.contacts {
+            // the body contacts at this control instant (penetrating ones, with the law's forces)
+            if let Err(e) = model.contacts_into(plant.data(), plant.alpha_dot(), 0.0, &mut contact_set) {
+                log.stopped = Some((t, format!("contacts: {e}")));
+                break;
+            }
+        }
+        let sensed = match &options.force_sensor {
+            ForceSensor::EndEffector => [fe[0], fe[1]],
+            ForceSensor::Bodies(bodies) => contact_set.force_on_bodies(bodies),
+            ForceSensor::Obstacle(k) => contact_set.force_of_obstacle(*k),
+        };
         plant.motors(&mut theta, &mut theta_dot);
-        if let Err(e) = sensors.measure(sensor_model, plant.data(), plant.alpha_dot(), &theta, [fe[0], fe[1]], &commands) {
+        if let Err(e) = sensors.measure(sensor_model, plant.data(), plant.alpha_dot(), &theta, sensed, &commands) {
             log.stopped = Some((t, format!("sensors: {e}")));
             break;
         }
@@ -475,6 +562,14 @@ pub fn simulate(
         log.gamma.extend_from_slice(&d.gamma);
         log.w_len.push(d.w.len() as u8);
         log.gamma_len.push(d.gamma.len() as u8);
+        if let Some(model) = &options.contacts {
+            let start = log.obstacle_forces.len();
+            log.obstacle_forces.resize(start + 2 * log.n_obstacles, 0.0);
+            contact_set.forces_per_obstacle(&mut log.obstacle_forces[start..]);
+            log.contact_power.push(model.dissipated_power(&contact_set));
+            log.contacts.extend_from_slice(&contact_set.points);
+            log.contact_rows.extend(std::iter::repeat_n(step, contact_set.points.len()));
+        }
         // plant: substeps over the control period with the commands held (zero-order hold)
         let mut failure = None;
         for sub in 0..options.substeps {

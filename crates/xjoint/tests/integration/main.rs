@@ -7,6 +7,7 @@
 mod support;
 
 mod capstan;
+mod contact_sim;
 mod control;
 mod derivatives;
 mod feasible_workspace;

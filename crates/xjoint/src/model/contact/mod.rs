@@ -183,6 +183,25 @@ impl ContactSet {
         let j = &self.jacobians[2 * i * self.n..2 * (i + 1) * self.n];
         j.split_at(self.n)
     }
+    /// Total force [f_x, f_y] of the contacts on the bodies listed in `bodies` (indices into
+    /// [`ContactModel::bodies`]): what a force sensor on those bodies measures.
+    pub fn force_on_bodies(&self, bodies: &[usize]) -> V2 {
+        let mut f = [0.0; 2];
+        for c in self.points.iter().filter(|c| bodies.contains(&c.body)) {
+            let fc = c.force();
+            f = [f[0] + fc[0], f[1] + fc[1]];
+        }
+        f
+    }
+    /// Total force [f_x, f_y] of obstacle `obstacle` on the robot (all its contacts).
+    pub fn force_of_obstacle(&self, obstacle: usize) -> V2 {
+        let mut f = [0.0; 2];
+        for c in self.points.iter().filter(|c| c.obstacle == obstacle) {
+            let fc = c.force();
+            f = [f[0] + fc[0], f[1] + fc[1]];
+        }
+        f
+    }
     /// Total force of every contact on each obstacle's bodies, [f_x, f_y] per obstacle
     /// (the force the robot feels from it) into `out` (2 per obstacle).
     pub fn forces_per_obstacle(&self, out: &mut [f64]) {
@@ -386,6 +405,19 @@ impl ContactModel {
                 out[k] += jx[k] * f[0] + jy[k] * f[1];
             }
         }
+    }
+
+    /// The power the contacts dissipate [W]: their forces' power less the springs'
+    /// (conservative) part, sum (f_n - k (-g)) v_n + f_t v_t over g < 0. Never positive: the
+    /// normal force is k (-g) - c v_n (power -c v_n^2) or 0 when the damper would pull (then
+    /// v_n > 0 and -k (-g) v_n < 0), and friction opposes sliding (f_t v_t <= 0).
+    pub fn dissipated_power(&self, set: &ContactSet) -> f64 {
+        let k = self.params.stiffness;
+        set.points
+            .iter()
+            .filter(|c| c.gap < 0.0)
+            .map(|c| (c.normal_force - k * (-c.gap)) * c.normal_velocity + c.tangential_force * c.tangential_velocity)
+            .sum()
     }
 
     /// The elastic energy stored in the contacts' normal springs, sum k g^2 / 2 over g < 0 [J].
