@@ -3,12 +3,16 @@
 //! statics, the contacts' power never positive, and a middle link pushing an object with
 //! a set force under the link admittance.
 
-use xjoint::control::trajectory::Trajectory;
+use rand::rngs::StdRng;
+use rand::{Rng, SeedableRng};
+use xjoint::control::trajectory::{Profile, Trajectory};
 use xjoint::control::{LinkAdmittance, LinkPoint};
 use xjoint::model::contact::statics::supported_pose;
-use xjoint::model::contact::{compile_obstacles, BodyKind, ContactModel, ContactParams, ObstacleSpec, SupportOptions};
-use xjoint::sim::{simulate, ForceSensor, SimLog, SimOptions};
-use xjoint::{presets, Gains, JointCtc, JointCtcOptions, Robot, TensionLimits};
+use xjoint::model::contact::{compile_obstacles, BodyKind, ContactModel, ContactParams, ContactSet, Core, ObstacleSpec, SupportOptions};
+use xjoint::sim::{simulate, ForceSensor, Plant, PlantOptions, SimLog, SimOptions};
+use xjoint::{presets, Controller, Gains, JointCtc, JointCtcOptions, Measurement, Reference, Robot, TensionLimits};
+
+use crate::support;
 
 /// The 3-X robot at a middle pose and a box touching the right tip of joint 2's top bar
 /// from the right (the scene of the supported statics' push tests).
@@ -210,3 +214,128 @@ fn a_force_sensor_on_bodies_needs_a_contact_model_and_existing_bodies() {
     assert!(e.contains("contacts"), "{e}");
 }
 
+/// The deepest penetration of the contacts in `set`, as a share of the body's plus the
+/// obstacle's thinnest half width (1: the cores meet, which a body must pass to cross a thin
+/// obstacle), and in metres.
+fn deepest(model: &ContactModel, set: &ContactSet) -> (f64, f64) {
+    let mut most = (0.0_f64, 0.0_f64);
+    for c in &set.points {
+        let reach = model.bodies()[c.body].radius
+            + match model.obstacles()[c.obstacle].core {
+                Core::Rounded { radius, core } => radius + core.half[0].min(core.half[1]),
+                Core::HalfPlane { .. } => f64::INFINITY,
+            };
+        most = (most.0.max(-c.gap / reach), most.1.max(-c.gap));
+    }
+    most
+}
+
+/// No missed contact: 1,000 fast closed-loop motions of the 3-X robot (a joint CTC with poles at
+/// -60 rad/s and tensions within [2, 200] N, on gearless motors, tracking a quintic move of up to 1.2 rad per joint in 40 ms, body points up to
+/// several m/s) against a thin obstacle (a segment of radius 0.5 mm, or a disc of 1 mm, one run
+/// in four) put at a random point of a random body at the move's middle pose, so that it lies in
+/// the robot's path. The controller runs every 2 ms and the plant takes 2 ms steps, in which the
+/// fastest body travels several times the thinnest obstacle-plus-body radius: only the plant's
+/// step control keeps it from crossing. The plant's substeps are observed one by one; the
+/// penetration stays under half of the body's plus the obstacle's radius (the bound asserted;
+/// a crossing needs 1).
+#[test]
+fn no_missed_contact_in_1000_fast_closed_loop_motions_against_thin_obstacles() {
+    // gearless motors: through the 25:1 gears the motors' reflected inertia (15.6 kg per cable)
+    // makes an impact at 5 m/s sink v sqrt(m / k) ~ 2 mm into the contact's spring, whatever the
+    // step (docs/contact.rst); the step control is what this test is about
+    let mut spec = presets::load("3x-fully-actuated").unwrap().spec().clone();
+    spec.actuation.gear_ratio = 1.0;
+    let robot = Robot::from_spec(spec).unwrap();
+    let n = robot.n_joints();
+    // frictionless: at this stiffness the regularised friction's slope would need ~1e5 substeps
+    // per step (as the plant's own fuzz test)
+    let params = ContactParams {
+        stiffness: 1e8,
+        damping: 300.0,
+        friction: 0.0,
+        bar_radius: 0.002,
+        ee_radius: 0.004,
+        pulleys: true,
+        ..Default::default()
+    };
+    let bound = 0.5;
+    let (period, move_time, steps) = (2e-3, 0.04, 25);
+    let options = JointCtcOptions { friction_compensation: false, coriolis: true, t_min: 0.0 };
+    let mut rng = StdRng::seed_from_u64(31);
+    let (mut worst, mut worst_m, mut runs, mut touched, mut fastest, mut needed) = (0.0_f64, 0.0_f64, 0, 0, 0.0_f64, 0);
+    let mut set = ContactModel::new(&robot, vec![], params.clone()).unwrap().create_set();
+    let zeros = vec![0.0; n];
+    while runs < 1000 {
+        let alpha0: Vec<f64> = (0..n).map(|_| rng.random_range(-0.3..0.3)).collect();
+        let target: Vec<f64> = alpha0.iter().map(|a| (a + rng.random_range(-1.0..1.0_f64)).clamp(-1.2, 1.2)).collect();
+        let mut trajectory = Trajectory::new(&alpha0).unwrap();
+        trajectory.move_to(&target, move_time, Profile::Quintic).unwrap();
+        trajectory.pause(1.0).unwrap();
+        // a thin obstacle at a body's point at the middle of the move
+        let middle: Vec<f64> = alpha0.iter().zip(&target).map(|(a, b)| 0.5 * (a + b)).collect();
+        let mut data = robot.create_data();
+        robot.evaluate(&mut data, &middle, &zeros).unwrap();
+        let bare = ContactModel::new(&robot, vec![], params.clone()).unwrap();
+        let body = bare.bodies()[rng.random_range(0..bare.bodies().len())];
+        let (a, b) = body.ends(&data);
+        let s = rng.random_range(0.0..1.0);
+        let centre = [a[0] + s * (b[0] - a[0]), a[1] + s * (b[1] - a[1])];
+        let th = rng.random_range(-std::f64::consts::PI..std::f64::consts::PI);
+        let spec = if runs % 4 == 3 {
+            ObstacleSpec::Circle { center: centre, radius: 0.001 }
+        } else {
+            let d = [0.05 * th.cos(), 0.05 * th.sin()];
+            ObstacleSpec::Capsule { a: [centre[0] - d[0], centre[1] - d[1]], b: [centre[0] + d[0], centre[1] + d[1]], radius: 0.0005 }
+        };
+        let model = ContactModel::new(&robot, compile_obstacles(&[spec]).unwrap(), params.clone()).unwrap();
+        robot.evaluate(&mut data, &alpha0, &zeros).unwrap();
+        model.contacts_into(&data, &zeros, f64::INFINITY, &mut set).unwrap();
+        if set.points.iter().any(|c| c.gap < 1e-3) {
+            continue; // starts in contact: draw again
+        }
+        let mut plant = Plant::new(&robot, PlantOptions::default()).unwrap();
+        plant.set_contacts(Some(model.clone())).unwrap();
+        plant.set_rest(&alpha0).unwrap();
+        let limits = TensionLimits { f_min: 2.0, f_max: Some(200.0) };
+        let mut ctrl = JointCtc::new(&robot, Gains::from_omega(60.0, n), limits, options.clone()).unwrap();
+        let (mut q, mut qd, mut qdd) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+        let mut run_worst: f64 = 0.0;
+        'run: for step in 0..steps {
+            plant.evaluate().unwrap();
+            fastest = fastest.max(model.max_point_speed(plant.data(), plant.alpha_dot()));
+            trajectory.eval_into(step as f64 * period, &mut q, &mut qd, &mut qdd);
+            let (alpha, alpha_dot) = (plant.alpha().to_vec(), plant.alpha_dot().to_vec());
+            let m = Measurement { alpha: &alpha, alpha_dot: &alpha_dot, f_ext: None };
+            let r = Reference { q: &q, q_dot: &qd, q_ddot: &qdd, force: None };
+            let tensions = ctrl.step(&m, &r, period).unwrap().to_vec();
+            plant.set_commands(&tensions).unwrap();
+            // the plant's own substeps, observed one by one
+            let count = plant.contact_substeps(period).unwrap();
+            needed = needed.max(count);
+            for _ in 0..count {
+                plant.step(period / count as f64, &mut support::no_force).unwrap();
+                if plant.alpha().iter().any(|a| a.abs() > 2.5) {
+                    break 'run; // folded past the bars' range: the geometry ends there
+                }
+                // the contacts at the start of that substep (the plant's own evaluation)
+                let (share, depth) = deepest(&model, plant.contacts());
+                run_worst = run_worst.max(share);
+                worst_m = worst_m.max(depth);
+            }
+        }
+        touched += usize::from(run_worst > 0.0);
+        worst = worst.max(run_worst);
+        runs += 1;
+    }
+    let thinnest = params.bar_radius.min(params.ee_radius) + 0.0005;
+    assert!(touched > 300, "only {touched} runs touched their obstacle");
+    assert!(fastest * period > 2.0 * thinnest, "no motion fast enough to cross the thinnest obstacle in one step ({fastest} m/s)");
+    assert!(needed > 4, "the step control never split a step ({needed})");
+    assert!(worst < bound, "penetration reached {worst:.3} of the radii (bound {bound}; fastest point {fastest:.2} m/s)");
+    eprintln!(
+        "closed-loop fuzz: 1000 fast motions (fastest point {fastest:.2} m/s, {:.1} thinnest radii per 2 ms step), {touched} touching, \
+         deepest penetration {worst_m:.3e} m = {worst:.3} of the body-plus-obstacle radius (bound {bound}), up to {needed} substeps per step",
+        fastest * period / thinnest
+    );
+}
