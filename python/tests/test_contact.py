@@ -193,3 +193,79 @@ def test_a_middle_link_holds_a_set_push_in_a_closed_loop_run():
                         obstacle_sensor=0)
     assert err.value.field == "force_sensor"
 
+
+def _box_at_middle_link(robot: xjoint.Robot, joint: int, overlap: float = 0.003) -> list[dict]:
+    """A box beyond the right tip of joint `joint`'s top bar, a face across the bar, overlapping it."""
+    tips = _top_tips(robot, robot.rest_pose(), joint)
+    d = tips[1] - tips[0]
+    u = d / np.linalg.norm(d)
+    half = np.array([0.01, 0.02])
+    centre = tips[1] + u * (half[0] + contact.ContactParams().bar_radius - overlap)
+    angle = float(np.degrees(np.arctan2(u[1], u[0])))
+    return [{"shape": "box", "center": centre.tolist(), "half_extents": half.tolist(), "angle_deg": angle}]
+
+
+@pytest.mark.parametrize("name, joint", [("2j2c", 0), ("3j3c-prototype", 1)])
+def test_supported_rest_pose_on_a_box_agrees_with_mujoco(name, joint):
+    """A second shape exported by to_mjcf(obstacles=...): a turned box pressed by the middle
+    link's tip, in MuJoCo at rest within 0.5 deg per joint of the supported pose."""
+    pytest.importorskip("mujoco")
+    from xjoint.mujoco import Plant
+
+    robot = xjoint.Robot.preset(name)
+    box = _box_at_middle_link(robot, joint)
+    params = contact.ContactParams(bar_radius=0.004, ee_radius=0.002, pulleys=False)
+    free = robot.rest_pose()
+    pose = contact.supported_pose(robot, start=free, obstacles=box, params=params)
+    assert max(s.force for s in pose.supports) > 0.0
+    plant = Plant(robot, obstacles=box)
+    plant.reset(free)
+    plant.step(np.zeros(robot.n_cables), 3.0)
+    assert plant.data.ncon > 0 and np.max(np.abs(plant.alpha_dot)) < 1e-3
+    gap_deg = np.degrees(np.max(np.abs(plant.alpha - pose.alpha)))
+    moved_deg = np.degrees(np.max(np.abs(pose.alpha - free)))
+    assert moved_deg > 5 * gap_deg, f"{name}: the box moves the pose by {moved_deg:.3f} deg only"
+    assert gap_deg < 0.5, f"{name}: MuJoCo rests {gap_deg:.3f} deg from the supported pose"
+    print(f"{name}: box, MuJoCo at rest {gap_deg:.4f} deg from the supported pose (moved {moved_deg:.3f} deg)")
+
+
+def test_every_obstacle_shape_is_exported_as_mujoco_geoms():
+    """to_mjcf's obstacles: a half-plane is a plane along its normal, a circle a cylinder, a box a
+    turned box, a capsule or a segment a box between two cylinders; a bad table names its field."""
+    mujoco = pytest.importorskip("mujoco")
+    from xjoint.mujoco import to_mjcf
+
+    robot = xjoint.Robot.preset("2j2c")
+    tables = [
+        {"shape": "half-plane", "point": [0.0, -0.01], "normal": [0.0, 2.0]},
+        {"shape": "circle", "center": [-0.08, 0.09], "radius": 0.01},
+        {"shape": "capsule", "a": [-0.1, 0.2], "b": [0.1, 0.2], "radius": 0.002},
+        {"shape": "segment", "a": [0.1, 0.0], "b": [0.1, 0.1]},
+        {"shape": "box", "center": [0.1, 0.1], "half_extents": [0.02, 0.05], "angle_deg": 90.0},
+    ]
+    model = mujoco.MjModel.from_xml_string(to_mjcf(robot, obstacles=tables))
+    data = mujoco.MjData(model)
+    mujoco.mj_forward(model, data)
+
+    def geom(name: str) -> int:
+        g = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, name)
+        assert g >= 0, name
+        return g
+
+    kinds = mujoco.mjtGeom
+    assert model.geom_type[geom("obstacle0")] == kinds.mjGEOM_PLANE
+    np.testing.assert_allclose(data.geom_xmat[geom("obstacle0")].reshape(3, 3)[:, 2], [0.0, 1.0, 0.0], atol=1e-12)
+    assert model.geom_type[geom("obstacle1")] == kinds.mjGEOM_CYLINDER
+    np.testing.assert_allclose(model.geom_size[geom("obstacle1")][0], 0.01)
+    for name, radius, length in (("obstacle2", 0.002, 0.2), ("obstacle3", 1e-4, 0.1)):
+        assert model.geom_type[geom(name)] == kinds.mjGEOM_BOX
+        np.testing.assert_allclose(model.geom_size[geom(name)][:2], [length / 2, radius])
+        for end in ("a", "b"):
+            assert model.geom_type[geom(f"{name}_{end}")] == kinds.mjGEOM_CYLINDER
+    np.testing.assert_allclose(data.geom_xpos[geom("obstacle3_b")][:2], [0.1, 0.1], atol=1e-12)
+    box = geom("obstacle4")
+    # turned by 90 degrees: the box's own x axis along the world's y
+    np.testing.assert_allclose(data.geom_xmat[box].reshape(3, 3)[:, 0], [0.0, 1.0, 0.0], atol=1e-12)
+    with pytest.raises(xjoint.XjointError) as err:
+        to_mjcf(robot, obstacles=[{"shape": "circle", "center": [0.0, 0.1], "radius": -1.0}])
+    assert "obstacles[0].radius" in str(err.value)

@@ -71,7 +71,7 @@ step shrinks (second order with RK4).
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 from xml.sax.saxutils import quoteattr
@@ -272,6 +272,7 @@ def to_mjcf(
     obstacle: Sequence[float] | None = None,
     tolerance: float = 1e-12,
     visual: bool = True,
+    obstacles: Sequence[Mapping[str, Any]] | None = None,
 ) -> str:
     """The robot (an :class:`xjoint.Robot` or an :class:`xjoint.SpatialRobot`) as an MJCF
     document (a string to give ``mujoco.MjModel.from_xml_string``).
@@ -285,14 +286,24 @@ def to_mjcf(
     position, its stiffness and damping as MuJoCo's direct ``solref``). ``obstacle``:
     (x, y, radius) [m] of a fixed round obstacle (a cylinder along z) that the bars
     (capsules of radius 4 mm) and the end effector touch (seed 001 §5.3). ``visual``: capsules
-    for the bars (massless; they touch nothing but an obstacle).
+    for the bars (massless; they touch nothing but an obstacle). ``obstacles``: ``[[obstacles]]``
+    tables as dicts (docs' page ``contact``; a planar robot), each fixed geoms that the bars and
+    the end effector touch, frictionless and stiff as the round obstacle: a half-plane is a
+    plane, a circle a cylinder along z, a box a box, a capsule a box between two cylinders (its
+    2D shape extruded along z: the diagonal bars lie 6 mm off the plane, where a capsule in the
+    plane would miss them), a segment the same with a radius of 0.1 mm (MuJoCo's geoms need a
+    size > 0).
     """
     p = _params(robot)
     wall_args = _checked_options(robot, timestep, integrator, pulleys, tolerance, wall, obstacle)
-    e = _Export.of(robot, p, timestep=timestep, pulleys=pulleys, wall=wall_args, obstacle=obstacle, visual=visual)
+    shapes = _obstacle_shapes(robot, obstacles)
+    if obstacle is not None:
+        shapes.insert(0, ("obstacle", {"shape": "circle", "center": [float(obstacle[0]), float(obstacle[1])],
+                                       "radius": float(obstacle[2])}))
+    e = _Export.of(robot, p, timestep=timestep, pulleys=pulleys, wall=wall_args, obstacle=shapes or None, visual=visual)
     out = (_header(robot, e, timestep, integrator, tolerance)
            + ["  <worldbody>", '    <light pos="0 0 2" dir="0 0 -1" directional="true"/>']
-           + _surroundings(wall_args, obstacle) + _bodies(e) + _motor_bodies(e) + ["  </worldbody>"]
+           + _surroundings(wall_args, shapes) + _bodies(e) + _motor_bodies(e) + ["  </worldbody>"]
            + _equalities(e) + _tendons(e) + _actuators(e) + _sensors() + ["</mujoco>"])
     return "\n".join(out) + "\n"
 
@@ -332,7 +343,7 @@ class _Export:
     """A spatial robot's planes, base, gravity and tendons around the axis (None: planar)."""
     wall: tuple[float, float, float, float, float] | None
     obstacle: bool
-    """A round obstacle is in the scene (the bars and the end effector then touch it)."""
+    """Obstacles are in the scene (the bars and the end effector then touch them)."""
     visual: bool
     drawn: bool
     """The bars get capsules (to be seen, or to touch an obstacle)."""
@@ -349,7 +360,7 @@ class _Export:
 
     @staticmethod
     def of(robot: Any, p: _Params, *, timestep: float, pulleys: str,
-           wall: tuple[float, float, float, float, float] | None, obstacle: Sequence[float] | None,
+           wall: tuple[float, float, float, float, float] | None, obstacle: Sequence[Any] | None,
            visual: bool) -> _Export:
         cables = robot.cables
         spatial = _spatial(robot, p.n, len(cables))
@@ -409,8 +420,63 @@ def _header(robot: Any, e: _Export, timestep: float, integrator: str, tolerance:
     ]
 
 
-def _surroundings(wall: tuple[float, float, float, float, float] | None, obstacle: Sequence[float] | None) -> list[str]:
-    """The world's fixed geoms: the wall's plane and the round obstacle."""
+def _obstacle_shapes(robot: Any, obstacles: Sequence[Mapping[str, Any]] | None) -> list[tuple[str, dict[str, Any]]]:
+    """The ``[[obstacles]]`` tables of :func:`to_mjcf` checked by the core (an error names the
+    table and the field) and named ``obstacle<i>``."""
+    if obstacles is None:
+        return []
+    if isinstance(robot, SpatialRobot):
+        raise MujocoError("obstacles: body contacts are planar; a spatial robot takes none")
+    tables = [dict(o) for o in obstacles]
+    from .. import contact  # the core's reading of the tables (not at import: contact imports the bindings)
+
+    contact.contacts(robot, np.zeros(robot.n_joints), obstacles=tables, margin=0.0)
+    return [(f"obstacle{i}", t) for i, t in enumerate(tables)]
+
+
+# Every obstacle geom: frictionless (condim 1), touched by the bars (conaffinity 2) and the end
+# effector (contype 1), stiff (solref 2 ms) and hard (solimp as the loop constraints').
+_OBSTACLE = ' contype="2" conaffinity="1" condim="1" solref="0.002 1.0" solimp="0.9999 0.9999 0.001 0.5 2" rgba="0.8 0.4 0.3 0.6"'
+_SEGMENT_RADIUS = 1e-4  # [m]: a segment (radius 0) as MuJoCo geoms, which need a size > 0
+_DEPTH = 0.05  # half depth along z of the extruded obstacles [m]
+
+
+def _obstacle_geoms(name: str, table: Mapping[str, Any]) -> list[str]:
+    """The fixed geoms of one obstacle (the 2D shape extruded along z; docstring of :func:`to_mjcf`)."""
+    shape = table["shape"]
+    if shape == "half-plane":
+        (px, py), (nx, ny) = table["point"], table["normal"]
+        norm = math.hypot(nx, ny)
+        # a plane's solid side is behind its z axis, as a half-plane's behind its normal
+        return [f'    <geom name={quoteattr(name)} type="plane" size="1 1 0.01" pos="{_vec(px, py, 0.0)}"'
+                f' zaxis="{_vec(nx / norm, ny / norm, 0.0)}"{_OBSTACLE}/>']
+    if shape == "circle":
+        (cx, cy), radius = table["center"], float(table["radius"])
+        return [f'    <geom name={quoteattr(name)} type="cylinder" pos="{_vec(cx, cy, 0.0)}"'
+                f' size="{_vec(radius, _DEPTH)}"{_OBSTACLE}/>']
+    if shape == "box":
+        (cx, cy), (hx, hy) = table["center"], table["half_extents"]
+        half_angle = math.radians(float(table.get("angle_deg", 0.0))) / 2
+        return [f'    <geom name={quoteattr(name)} type="box" pos="{_vec(cx, cy, 0.0)}" size="{_vec(hx, hy, _DEPTH)}"'
+                f' quat="{_vec(math.cos(half_angle), 0.0, 0.0, math.sin(half_angle))}"{_OBSTACLE}/>']
+    # capsule or segment: a box along a-b, as wide as the diameter, between two cylinders at a and b
+    (ax, ay), (bx, by) = table["a"], table["b"]
+    radius = float(table["radius"]) if shape == "capsule" else _SEGMENT_RADIUS
+    radius = max(radius, _SEGMENT_RADIUS)
+    out = [f'    <geom name={quoteattr(f"{name}_{end}")} type="cylinder" pos="{_vec(x, y, 0.0)}"'
+           f' size="{_vec(radius, _DEPTH)}"{_OBSTACLE}/>' for end, (x, y) in (("a", (ax, ay)), ("b", (bx, by)))]
+    length = math.hypot(bx - ax, by - ay)
+    if length > 0.0:
+        half_angle = math.atan2(by - ay, bx - ax) / 2
+        out.insert(0, f'    <geom name={quoteattr(name)} type="box" pos="{_vec((ax + bx) / 2, (ay + by) / 2, 0.0)}"'
+                      f' size="{_vec(length / 2, radius, _DEPTH)}"'
+                      f' quat="{_vec(math.cos(half_angle), 0.0, 0.0, math.sin(half_angle))}"{_OBSTACLE}/>')
+    return out
+
+
+def _surroundings(wall: tuple[float, float, float, float, float] | None,
+                  obstacles: Sequence[tuple[str, Mapping[str, Any]]]) -> list[str]:
+    """The world's fixed geoms: the wall's plane and the obstacles."""
     out = []
     if wall is not None:
         pos, sign, k, c, mu = wall
@@ -419,11 +485,8 @@ def _surroundings(wall: tuple[float, float, float, float, float] | None, obstacl
                    f' zaxis="{_vec(sign, 0.0, 0.0)}" contype="1" conaffinity="1" condim="{3 if mu > 0 else 1}"'
                    f' friction="{_vec(mu, 0.005, 0.0001)}" solref="{_vec(-k, -c)}" solimp="0.9999 0.9999 0.001 0.5 2"'
                    f' rgba="0.6 0.6 0.6 0.5"/>')
-    if obstacle is not None:
-        ox, oy, radius = (float(v) for v in obstacle)
-        out.append(f'    <geom name="obstacle" type="cylinder" pos="{_vec(ox, oy, 0.0)}" size="{_vec(radius, 0.05)}"'
-                   f' contype="2" conaffinity="1" condim="1" solref="0.002 1.0" solimp="0.9999 0.9999 0.001 0.5 2"'
-                   f' rgba="0.8 0.4 0.3 0.6"/>')
+    for name, table in obstacles:
+        out += _obstacle_geoms(name, table)
     return out
 
 
