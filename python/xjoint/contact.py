@@ -251,6 +251,7 @@ class LinkAdmittance(_Controller):
         m_d, d_d, k_d: the admittance's inertia [kg], damping [N s/m], stiffness [N/m].
         omega: the joint CTC's PID from a triple pole at -omega [rad/s].
         f_min, f_max, t_min: the tension bounds of the joint CTC [N].
+        coriolis, friction_compensation: the joint CTC's Coriolis and friction terms.
         f_desired: the set push [N] used when the run gives no ``force_reference``.
         params: the bodies' shapes (:class:`ContactParams`), as in the run's contact model."""
 

@@ -337,7 +337,10 @@ pub(crate) fn link_admittance<'py>(
         let r = &robot.inner;
         let model = contact_model(r, Some(&PyList::empty(py)), contact)?;
         let Some(b) = model.bodies().get(body) else {
-            return Err(bad("body", format!("{body} does not exist: the robot has {} bodies (xjoint.contact.bodies)", model.bodies().len())));
+            return Err(bad(
+                "body",
+                format!("{body} does not exist: the robot has {} bodies (xjoint.contact.bodies)", model.bodies().len()),
+            ));
         };
         if !(omega > 0.0 && omega.is_finite()) {
             return Err(bad("omega", format!("must be finite and > 0, got {omega}")));

@@ -362,7 +362,9 @@ impl LinkAdmittance {
         let f_d = match r.force {
             None => 0.0,
             Some([f_d]) if f_d.is_finite() => *f_d,
-            Some(other) => return Err(Error::input("force reference", format!("expected one finite force [N] along the normal, got {other:?}"))),
+            Some(other) => {
+                return Err(Error::input("force reference", format!("expected one finite force [N] along the normal, got {other:?}")))
+            }
         };
         Ok(f - f_d)
     }

@@ -372,7 +372,10 @@ fn check_options(robot: &Robot, options: &SimOptions) -> Result<()> {
             return Err(Error::input("force_sensor", "give at least one body"));
         }
         if let Some(b) = bodies.iter().find(|b| **b >= model.bodies().len()) {
-            return Err(Error::input("force_sensor", format!("body {b} does not exist: the contact model has {} bodies", model.bodies().len())));
+            return Err(Error::input(
+                "force_sensor",
+                format!("body {b} does not exist: the contact model has {} bodies", model.bodies().len()),
+            ));
         }
     }
     if let ForceSensor::Obstacle(k) = &options.force_sensor {

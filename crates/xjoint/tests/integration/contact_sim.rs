@@ -153,12 +153,7 @@ fn a_middle_link_holds_a_set_push_under_the_link_admittance() {
     let limits = TensionLimits { f_min: 2.0, f_max: Some(200.0) };
     let options = JointCtcOptions { friction_compensation: false, coriolis: true, t_min: 0.0 };
     let duration = 3.0;
-    let sim = SimOptions {
-        duration,
-        contacts: Some(model.clone()),
-        force_sensor: ForceSensor::Obstacle(0),
-        ..Default::default()
-    };
+    let sim = SimOptions { duration, contacts: Some(model.clone()), force_sensor: ForceSensor::Obstacle(0), ..Default::default() };
     for set_force in [5.0, 8.0] {
         let mut ctrl =
             LinkAdmittance::new(&robot, point, [-1.0, 0.0], 5.0, 400.0, 0.0, Gains::from_omega(30.0, n), limits.clone(), options.clone())
@@ -191,17 +186,13 @@ fn a_middle_link_holds_a_set_push_under_the_link_admittance() {
 #[test]
 fn a_force_sensor_on_bodies_needs_a_contact_model_and_existing_bodies() {
     let (robot, alpha, model, _) = scene(ContactParams::default());
-    let mut ctrl = JointCtc::new(
-        &robot,
-        Gains::from_omega(11.0, 3),
-        TensionLimits { f_min: 2.0, f_max: None },
-        JointCtcOptions::default(),
-    )
-    .unwrap();
+    let mut ctrl =
+        JointCtc::new(&robot, Gains::from_omega(11.0, 3), TensionLimits { f_min: 2.0, f_max: None }, JointCtcOptions::default()).unwrap();
     let no_model = SimOptions { duration: 0.01, force_sensor: ForceSensor::Bodies(vec![0]), ..Default::default() };
     let e = simulate(&robot, &mut ctrl, &hold(&alpha, 0.01), None, &alpha, &no_model).unwrap_err().to_string();
     assert!(e.contains("force_sensor") && e.contains("contact model"), "{e}");
-    let far = SimOptions { duration: 0.01, contacts: Some(model.clone()), force_sensor: ForceSensor::Bodies(vec![999]), ..Default::default() };
+    let far =
+        SimOptions { duration: 0.01, contacts: Some(model.clone()), force_sensor: ForceSensor::Bodies(vec![999]), ..Default::default() };
     let e = simulate(&robot, &mut ctrl, &hold(&alpha, 0.01), None, &alpha, &far).unwrap_err().to_string();
     assert!(e.contains("force_sensor") && e.contains("999"), "{e}");
     let no_box = SimOptions { duration: 0.01, contacts: Some(model), force_sensor: ForceSensor::Obstacle(1), ..Default::default() };
