@@ -1,6 +1,7 @@
 //! Closed-loop runs with body contacts (`simulate` with a contact model): the contacts
 //! logged per control instant, the force balance at a steady state against the supported
-//! statics, the contacts' power never positive, and a middle link pushing an object with
+//! statics, the energy balance of a strike (the loss is the contacts' dissipation), no missed
+//! contact in fuzzed fast motions, and a middle link pushing an object with
 //! a set force under the link admittance.
 
 use rand::rngs::StdRng;
@@ -328,5 +329,75 @@ fn no_missed_contact_in_1000_fast_closed_loop_motions_against_thin_obstacles() {
         "closed-loop fuzz: 1000 fast motions (fastest point {fastest:.2} m/s, {:.1} thinnest radii per 2 ms step), {touched} touching, \
          deepest penetration {worst_m:.3e} m = {worst:.3} of the body-plus-obstacle radius (bound {bound}), up to {needed} substeps per step",
         fastest * period / thinnest
+    );
+}
+
+/// The energy balance of a closed-loop strike on the box: the 3-X robot (no joint friction, the
+/// plant without motor friction) under a joint CTC swings joint 2's top bar into the box in
+/// 0.15 s (a quintic move 5 mm past the face) and presses there. Over each control period the
+/// tensions t are held, so their work is a potential, t . l(alpha) (Z = -(dl/dalpha)^T); the
+/// total E = T + V + U_c + t . l (U_c the contacts' springs) changes by the contacts'
+/// non-conservative work only. Each period's change is never positive beyond the
+/// integrator's error, and summed over the run it is the integral of the logged dissipated
+/// power (trapezoids over the 0.1 ms control instants) within 5 %.
+#[test]
+fn a_closed_loop_strike_on_a_box_loses_exactly_the_energy_its_contacts_dissipate() {
+    // frictionless: the regularised friction's power swings within microseconds as the
+    // sliding reverses, which samples 1 ms apart do not integrate (its energy is the plant's
+    // own test)
+    let params = ContactParams { stiffness: 1e5, damping: 100.0, friction: 0.0, pulleys: false, ..Default::default() };
+    let (robot, alpha, model, body) = scene(params);
+    let n = robot.n_joints();
+    let mut data = robot.create_data();
+    robot.evaluate(&mut data, &alpha, &[0.0; 3]).unwrap();
+    let mut set = model.create_set();
+    model.contacts_into(&data, &[0.0; 3], 1e-3, &mut set).unwrap();
+    let k = set.points.iter().position(|c| c.body == body).expect("the tip touches the box");
+    let a = set.normal_jacobian(k).to_vec();
+    let aa: f64 = a.iter().map(|v| v * v).sum();
+    // start 2 cm away from the box (along the gap's gradient), end 5 mm into it
+    let start: Vec<f64> = (0..n).map(|i| alpha[i] + 0.02 * a[i] / aa).collect();
+    let target: Vec<f64> = (0..n).map(|i| alpha[i] - 5e-3 * a[i] / aa).collect();
+    let mut trajectory = Trajectory::new(&start).unwrap();
+    trajectory.move_to(&target, 0.15, Profile::Quintic).unwrap();
+    trajectory.pause(1.0).unwrap();
+    let mut gains = Gains::from_omega(20.0, n);
+    gains.ki = vec![0.0; n];
+    let options = JointCtcOptions { friction_compensation: false, coriolis: true, t_min: 0.0 };
+    let mut ctrl = JointCtc::new(&robot, gains, TensionLimits { f_min: 2.0, f_max: None }, options).unwrap();
+    // 0.1 ms control periods: the power jumps when a contact starts (-c v_n^2 at g = 0), which
+    // trapezoids integrate to first order only (at 1 ms they are 18 % off, at 0.2 ms 5 %)
+    let (period, duration) = (1e-4, 0.4);
+    let sim = SimOptions { duration, control_period: period, substeps: 1, contacts: Some(model.clone()), ..Default::default() };
+    let log = simulate(&robot, &mut ctrl, &trajectory, None, &start, &sim).unwrap();
+    assert!(log.stopped.is_none(), "{:?}", log.stopped);
+    let nc = robot.n_cables();
+    let energy = |row: usize, tensions: &[f64]| -> f64 {
+        let (q, v) = (&log.alpha[row * n..(row + 1) * n], &log.alpha_dot[row * n..(row + 1) * n]);
+        let mut d = robot.create_data();
+        robot.evaluate(&mut d, q, &vec![0.0; n]).unwrap();
+        let mut s = model.create_set();
+        model.contacts_into(&d, &vec![0.0; n], 0.0, &mut s).unwrap();
+        let cables: f64 = robot.cable_lengths(q).unwrap().iter().zip(tensions).map(|(l, t)| l * t).sum();
+        robot.kinetic_energy(q, v).unwrap() + robot.potential_energy(q).unwrap() + model.potential(&s) + cables
+    };
+    let (mut lost, mut dissipated, mut rise, mut scale) = (0.0, 0.0, f64::NEG_INFINITY, 0.0_f64);
+    for row in 0..log.rows() - 1 {
+        let t = &log.cable_tensions[row * nc..(row + 1) * nc];
+        let change = energy(row + 1, t) - energy(row, t);
+        lost += change;
+        rise = rise.max(change);
+        dissipated += 0.5 * period * (log.contact_power[row] + log.contact_power[row + 1]);
+        let v = &log.alpha_dot[row * n..(row + 1) * n];
+        scale = scale.max(robot.kinetic_energy(&log.alpha[row * n..(row + 1) * n], v).unwrap());
+    }
+    let touching = (0..log.rows()).filter(|r| log.contact_rows.contains(r)).count();
+    assert!(touching > 1000, "the bar touched the box on {touching} control periods only");
+    assert!(dissipated < -1e-4 * scale, "the strike dissipated {dissipated:e} J only (kinetic energy up to {scale:e} J)");
+    assert!(rise < 1e-6 * scale, "the energy rose by {rise:e} J over a period (kinetic energy up to {scale:e} J)");
+    assert!((lost - dissipated).abs() < 0.05 * dissipated.abs(), "energy lost {lost:e} J, dissipated {dissipated:e} J");
+    eprintln!(
+        "closed-loop strike: kinetic energy up to {scale:.3e} J, energy lost {lost:.4e} J, contacts dissipated {dissipated:.4e} J \
+         (trapezoids), largest rise over a period {rise:.1e} J, {touching} periods touching"
     );
 }
