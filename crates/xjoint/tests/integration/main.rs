@@ -8,6 +8,7 @@ mod support;
 
 mod adaptive_maps;
 mod capstan;
+mod contact_sim;
 mod control;
 mod derivatives;
 mod feasible_workspace;
