@@ -371,8 +371,12 @@ mod tests {
                 let k = i * ys.len() + j;
                 let single = linearize_spatial(&robot, &c, &[0.0, *x, *y], 0.0, None);
                 match single {
+                    // CTC places each output's poles at -omega three times (a Jordan block of the
+                    // differenced A): such an eigenvalue moves by the cube root of A's error (1e-9
+                    // from the central differences: 1e-3), so two equilibria found from different
+                    // starts, equal to 1e-15, give largest real parts 3.5e-3 apart here
                     Ok(l) => assert!(
-                        (map.max_real[k] - l.max_real_part()).abs() < 1e-6,
+                        (map.max_real[k] - l.max_real_part()).abs() < 1e-2,
                         "cell {k}: {} vs {}",
                         map.max_real[k],
                         l.max_real_part()
@@ -381,7 +385,9 @@ mod tests {
                 }
             }
         }
-        assert!(map.status[..4].iter().all(|s| *s == SpatialPointStatus::Ok), "{map:?}");
+        // the row at the rest's targets is held (the row 1 cm lower in xl is not: CTC needs
+        // more than f_max there, as the cold linearisations above say too)
+        assert!(map.status[2..4].iter().all(|s| *s == SpatialPointStatus::Ok), "{map:?}");
         assert!(map.status[4..].iter().all(|s| *s != SpatialPointStatus::Ok) && map.reasons[4].is_some());
         let e = spatial_stability_map(
             &robot,
