@@ -156,6 +156,8 @@ pub unsafe extern "C" fn xj_simulate(
             sensor_model: Some(model),
             max_saturated_time: (o.max_saturated_time > 0.0).then_some(o.max_saturated_time),
             interrupt: None,
+            // body contacts are not in the C ABI's options yet: the end effector's force sensor
+            ..SimOptions::default()
         };
         log = Some(xjoint::sim::simulate(robot, c.ctrl.as_mut(), traj, force, alpha0, &options)?);
         Ok(())
