@@ -31,6 +31,7 @@ import copy
 import math
 import os
 import tomllib
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -365,7 +366,17 @@ class Scenario:
 
         dim = robot.n_joints if joint_space else len(outputs)
         start = _degrees(t, "start", dim)
-        tr = trajectory.Trajectory(coords(alpha0) if start is None else start)
+        return self._moves(t, coords(alpha0) if start is None else start, robot.n_joints,
+                           lambda pose, _table, _key: coords(pose), lambda table, key: _degrees(table, key, dim),
+                           "to, to_deg, to_pose, to_pose_deg")
+
+    def _moves(self, t: _Table, start: list[float], pose_size: int,
+               coords: Callable[[list[float], _Table, str], list[float]],
+               values: Callable[[_Table, str], list[float] | None], keys: str) -> trajectory.Trajectory:
+        """The reference from ``start`` through the ``moves`` of ``t`` (planar and spatial
+        scenarios alike): to values of the coordinates (``to``, read by ``values``), to a pose
+        (``to_pose``, ``pose_size`` angles, turned into coordinates by ``coords``), pauses."""
+        tr = trajectory.Trajectory(start)
         moves = t.get("moves", [])
         if not isinstance(moves, list):
             raise t.fail("moves", "must be an array of tables")
@@ -375,12 +386,12 @@ class Scenario:
                 tr = tr.pause(mt.number("pause", positive=True))
                 mt.done()
                 continue
-            pose = _degrees(mt, "to_pose", robot.n_joints)
-            target = _degrees(mt, "to", dim)
+            pose = _degrees(mt, "to_pose", pose_size)
+            target = values(mt, "to")
             if (pose is None) == (target is None):
-                raise mt.fail("to", "give one of to, to_deg, to_pose, to_pose_deg (or pause)")
+                raise mt.fail("to", f"give one of {keys} (or pause)")
             if pose is not None:
-                target = coords(pose)
+                target = coords(pose, mt, "to_pose")
             assert target is not None
             profile = mt.string("profile", "cycloidal", choices={"cycloidal", "quintic"})
             tr = tr.then(target, mt.number("duration", positive=True), profile)
@@ -604,28 +615,8 @@ class Scenario:
             return _degrees(table, key, dim)
 
         start = values(t, "start")
-        tr = trajectory.Trajectory(coords(q0) if start is None else start)
-        moves = t.get("moves", [])
-        if not isinstance(moves, list):
-            raise t.fail("moves", "must be an array of tables")
-        for i, m in enumerate(moves):
-            mt = _Table(m, f"{t.path}.moves[{i}]", self.origin)
-            if mt.has("pause"):
-                tr = tr.pause(mt.number("pause", positive=True))
-                mt.done()
-                continue
-            pose = _degrees(mt, "to_pose", robot.n_dof)
-            target = values(mt, "to")
-            if (pose is None) == (target is None):
-                raise mt.fail("to", "give one of to, to_pose, to_pose_deg (or pause)")
-            if pose is not None:
-                target = coords(pose, mt, "to_pose")
-            assert target is not None
-            profile = mt.string("profile", "cycloidal", choices={"cycloidal", "quintic"})
-            tr = tr.then(target, mt.number("duration", positive=True), profile)
-            mt.done()
-        t.done()
-        return tr
+        return self._moves(t, coords(q0) if start is None else start, robot.n_dof, coords, values,
+                           "to, to_pose, to_pose_deg")
 
     def run_spatial(self) -> list[SpatialScenarioRun]:
         """Simulates every variant of a spatial robot's scenario (in order) with
