@@ -3,8 +3,9 @@
 //! Eq. 37), in the elastic-cable plant, the sensors' joint-angle estimator and
 //! the joint-space CTC's compensation (seed 003 Eq. 66). Seed 003 §5 finds Eq. 37
 //! "not efficient" at low velocities; the plant may instead take a Stribeck law
-//! (a breakaway level above f_s at low speed) or the LuGre model (Canudas de Wit
-//! et al. 1995: bristles of deflection z, so that friction has a state).
+//! (a breakaway level above f_s at low speed, its peak at low speed) or the LuGre
+//! model (Canudas de Wit et al. 1995: bristles of deflection z, so that friction has
+//! a state), whose steady state at constant speed is the Stribeck law's curve.
 
 use super::joint::JointGeometry;
 use super::robot::Robot;
@@ -22,7 +23,11 @@ pub enum MotorFrictionModel {
     /// Seed 003 Eq. 37: f_s (2 / pi) atan(c_s theta_dot).
     #[default]
     Atan,
-    /// g(v) (2 / pi) atan(c_s v) + f_visc v with the Stribeck level g(v) = f_s + (f_b - f_s) exp(-(v / v_s)^2).
+    /// Stribeck: g(v) tanh(v / v_eps) + f_visc v with the Stribeck level
+    /// g(v) = f_s + (f_b - f_s) exp(-(v / v_s)^2) and the sign regularised over v_eps
+    /// (`stribeck_regularisation`, well below v_s): for |v| >= 10 v_eps it is LuGre's
+    /// steady state g(v) sign(v) + f_visc v (to a relative 1e-8), the force peaking near f_b
+    /// at a few v_eps. Eq. 37's c_s is not used.
     Stribeck,
     /// LuGre: z' = v - sigma_0 |v| z / g(v), force sigma_0 z + sigma_1 z' + f_visc v (one state per motor).
     LuGre,
@@ -37,6 +42,9 @@ pub struct MotorFriction {
     pub f_breakaway: Vec<f64>,
     /// Stribeck speed v_s [rad/s at the motor].
     pub stribeck_velocity: f64,
+    /// The Stribeck law's regularisation speed v_eps [rad/s at the motor]: its sign is
+    /// tanh(v / v_eps); the slope g(0) / v_eps at rest acts as a viscous term on the motor.
+    pub stribeck_regularisation: f64,
     /// Viscous friction f_visc [N s/rad].
     pub viscous: Vec<f64>,
     /// LuGre bristle stiffness sigma_0 [N/rad] and damping sigma_1 [N s/rad].
@@ -53,6 +61,15 @@ pub fn stribeck_level(f_c: f64, f_b: f64, v_s: f64, v: f64) -> f64 {
     f_c + (f_b - f_c) * (-x * x).exp()
 }
 
+/// The fraction of the Stribeck speed v_s that the Stribeck law's regularisation speed
+/// v_eps takes by default (`friction.stribeck_regularisation`): v_eps = v_s / 100, two
+/// decades below the speed over which g falls from f_b to f_s, so that the curve is
+/// g(v) sign(v) + f_visc v (LuGre's steady state) from v_s / 10 on and its peak is f_b
+/// to 0.1 % of (f_b - f_s). Its cost is the slope g(0) / v_eps = 100 f_b / v_s at rest,
+/// a viscous term on the motor: a rigid-cable plant needs short steps (a simulation
+/// refuses a step too long for it, [`MotorFriction::max_slope`]).
+pub const STRIBECK_REGULARISATION_FRACTION: f64 = 0.01;
+
 impl MotorFriction {
     /// The friction force of motor j at rate v [rad/s] and, for LuGre, bristle deflection z
     /// [rad], with z' (0 for the static laws); `f_s`, `c_s` those of Eq. 37.
@@ -62,7 +79,7 @@ impl MotorFriction {
             MotorFrictionModel::Atan => (dry_friction(f_s, c_s, v), 0.0),
             MotorFrictionModel::Stribeck => {
                 let g = stribeck_level(f_s, self.f_breakaway[j], self.stribeck_velocity, v);
-                (dry_friction(g, c_s, v) + self.viscous[j] * v, 0.0)
+                (g * (v / self.stribeck_regularisation).tanh() + self.viscous[j] * v, 0.0)
             }
             MotorFrictionModel::LuGre => {
                 let g = stribeck_level(f_s, self.f_breakaway[j], self.stribeck_velocity, v);
@@ -88,6 +105,24 @@ impl MotorFriction {
                 z = steady + (z - steady) * (-a * (t[k] - t[k - 1])).exp();
             }
             out[k] = self.force(j, f_s, c_s, v[k], z).0;
+        }
+    }
+
+    /// An upper bound of the slope d f / d v of motor j's static law over all rates
+    /// [N s/rad]: the viscous term it can put on the motor at rest, which an explicit
+    /// plant step must resolve. Stribeck: the slope of g(v) tanh(v / v_eps) is
+    /// g' tanh(v / v_eps) plus g sech^2(v / v_eps) / v_eps, with g <= max(f_s, f_b) and
+    /// |g'| <= |f_b - f_s| sqrt(2 / e) / v_s. None for LuGre (a state, not a static law).
+    pub fn max_slope(&self, j: usize, f_s: f64, c_s: f64) -> Option<f64> {
+        match self.model {
+            MotorFrictionModel::Atan => Some(std::f64::consts::FRAC_2_PI * c_s * f_s.abs()),
+            MotorFrictionModel::Stribeck => {
+                let f_b = self.f_breakaway[j];
+                let level = f_s.max(f_b) / self.stribeck_regularisation;
+                let fall = (f_b - f_s).abs() * (2.0 / std::f64::consts::E).sqrt() / self.stribeck_velocity;
+                Some(level + fall + self.viscous[j])
+            }
+            MotorFrictionModel::LuGre => None,
         }
     }
 
@@ -119,6 +154,7 @@ mod tests {
             model,
             f_breakaway: vec![f_b],
             stribeck_velocity: 0.5,
+            stribeck_regularisation: 0.005,
             viscous: vec![visc],
             sigma0: vec![2000.0],
             sigma1: vec![3.0],
@@ -126,16 +162,49 @@ mod tests {
     }
 
     #[test]
-    fn stribeck_without_a_breakaway_peak_is_seed_003_eq_37() {
-        let s = law(MotorFrictionModel::Stribeck, 15.0, 0.0);
-        for v in [-3.0, -0.2, 0.0, 1e-3, 0.7, 12.0] {
-            assert_eq!(s.force(0, 15.0, 0.5, v, 0.0).0, dry_friction(15.0, 0.5, v));
-        }
-        // with a peak: f_b at low speed, f_s at high speed, the viscous term added
+    fn stribeck_is_lugres_steady_state_away_from_its_regularisation() {
+        // v_eps = 0.005 (v_s / 100, the default): at |v| >= 10 v_eps g(v) tanh(v / v_eps) + f_visc v is
+        // g(v) sign(v) + f_visc v to 1 - tanh(10) = 4e-9 of g
         let p = law(MotorFrictionModel::Stribeck, 20.0, 0.3);
-        let sign = |v: f64| std::f64::consts::FRAC_2_PI * (0.5 * v).atan();
-        assert!((p.force(0, 15.0, 0.5, 1e-4, 0.0).0 - (20.0 * sign(1e-4) + 0.3e-4)).abs() < 1e-9);
-        assert!((p.force(0, 15.0, 0.5, 10.0, 0.0).0 - (15.0 * sign(10.0) + 3.0)).abs() < 1e-9);
+        for v in [-30.0, -2.0, -0.05, 0.05, 0.7, 3.0, 12.0] {
+            let steady = stribeck_level(15.0, 20.0, 0.5, v) * v.signum() + 0.3 * v;
+            assert!((p.force(0, 15.0, 0.5, v, 0.0).0 - steady).abs() < 1e-8 * 20.0, "v = {v}");
+        }
+        // odd, zero at rest, and Eq. 37's c_s plays no part
+        assert_eq!(p.force(0, 15.0, 0.5, 0.0, 0.0).0, 0.0);
+        assert_eq!(p.force(0, 15.0, 0.5, -0.01, 0.0).0, -p.force(0, 15.0, 7.0, 0.01, 0.0).0);
+        // the breakaway peak: within 1 % of (f_b - f_s) of f_b, at a few v_eps, below v_s / 10
+        let (mut peak, mut at) = (0.0, 0.0);
+        for k in 0..20_000 {
+            let v = 1e-5 * f64::from(k);
+            let f = p.force(0, 15.0, 0.5, v, 0.0).0;
+            if f > peak {
+                (peak, at) = (f, v);
+            }
+        }
+        assert!(peak > 20.0 - 0.01 * 5.0 && peak < 20.0 && at > 0.005 && at < 0.05, "peak {peak} N at {at} rad/s");
+        // without a peak (f_b = f_s, no viscous term) it is a regularised Coulomb law f_s tanh(v / v_eps)
+        let c = law(MotorFrictionModel::Stribeck, 15.0, 0.0);
+        assert_eq!(c.force(0, 15.0, 0.5, 0.01, 0.0).0, 15.0 * (0.01f64 / 0.005).tanh());
+    }
+
+    #[test]
+    fn the_steepest_slope_bounds_every_static_laws_slope() {
+        for (model, f_b) in [(MotorFrictionModel::Atan, 15.0), (MotorFrictionModel::Stribeck, 20.0), (MotorFrictionModel::Stribeck, 9.0)] {
+            let p = law(model, f_b, 0.3);
+            let bound = p.max_slope(0, 15.0, 0.5).unwrap();
+            let mut steepest = 0.0f64;
+            for k in -40_000..40_000 {
+                let v = 2e-5 * f64::from(k);
+                let h = 1e-8;
+                let slope = (p.force(0, 15.0, 0.5, v + h, 0.0).0 - p.force(0, 15.0, 0.5, v - h, 0.0).0) / (2.0 * h);
+                steepest = steepest.max(slope.abs());
+            }
+            // tight unless f_b < f_s (the bound takes the larger level at rest)
+            let tight = if f_b >= 15.0 { 0.9 } else { 0.5 };
+            assert!(steepest <= bound && steepest > tight * bound, "{model:?}, f_b = {f_b}: {steepest} vs {bound}");
+        }
+        assert_eq!(law(MotorFrictionModel::LuGre, 20.0, 0.3).max_slope(0, 15.0, 0.5), None);
     }
 
     #[test]

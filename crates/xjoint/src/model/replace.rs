@@ -43,6 +43,7 @@ pub const REPLACEABLE: &[(&str, (&str, &str))] = &[
     ("right_diagonal_mass", ("mass", "right_diagonal_bar")),
     ("short_bar_mass", ("mass", "short_bar")),
     ("short_length", ("geometry", "short_length")),
+    ("stribeck_regularisation", ("friction", "stribeck_regularisation")),
     ("stribeck_velocity", ("friction", "stribeck_velocity")),
 ];
 

@@ -2,7 +2,7 @@
 
 use crate::error::{Error, Result};
 use crate::model::cables::{Segment, Side};
-use crate::model::friction::{MotorFriction, MotorFrictionModel};
+use crate::model::friction::{MotorFriction, MotorFrictionModel, STRIBECK_REGULARISATION_FRACTION};
 use crate::model::pulleys::{cable_path, CablePath, PulleyContact};
 use crate::model::spec::{PerItem, RobotSpec};
 
@@ -145,6 +145,10 @@ fn motor_friction(fr: &crate::model::spec::FrictionSpec, f_s: &[f64], nc: usize)
         (None, _) => zeros.clone(),
     };
     let stribeck_velocity = positive("friction.stribeck_velocity", fr.stribeck_velocity.unwrap_or(1.0))?;
+    let stribeck_regularisation = positive(
+        "friction.stribeck_regularisation",
+        fr.stribeck_regularisation.unwrap_or(STRIBECK_REGULARISATION_FRACTION * stribeck_velocity),
+    )?;
     if model == MotorFrictionModel::LuGre {
         // the bristle law divides by the Stribeck level g(v), between f_s and f_b
         if let Some(j) = (0..nc).find(|&j| f_s[j].min(f_breakaway[j]) <= 0.0) {
@@ -154,7 +158,7 @@ fn motor_friction(fr: &crate::model::spec::FrictionSpec, f_s: &[f64], nc: usize)
             ));
         }
     }
-    Ok(MotorFriction { model, f_breakaway, stribeck_velocity, viscous, sigma0, sigma1 })
+    Ok(MotorFriction { model, f_breakaway, stribeck_velocity, stribeck_regularisation, viscous, sigma0, sigma1 })
 }
 
 pub(crate) fn per_item(field: &str, value: &PerItem, n: usize, what: &str, check: fn(&str, f64) -> Result<f64>) -> Result<Vec<f64>> {

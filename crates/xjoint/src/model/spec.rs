@@ -387,8 +387,11 @@ pub struct FrictionSpec {
     /// in the dynamics; default 1e-3.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub capstan_velocity: Option<f64>,
-    /// Law of the motors' friction: "atan" (default, seed 003 Eq. 37), "stribeck" (a
-    /// breakaway level above f_s at low speed) or "lugre" (with bristle dynamics).
+    /// Law of the motors' friction: "atan" (default, seed 003 Eq. 37), "stribeck"
+    /// (g(v) tanh(v / v_eps) + f_visc v, the Stribeck level g(v) = f_s + (f_b - f_s)
+    /// exp(-(v / v_s)^2): a breakaway level f_b at low speed falling to f_s) or "lugre"
+    /// (with bristle dynamics; its steady state at constant speed g(v) sign(v) + f_visc v
+    /// is the Stribeck law's curve for |v| >= 10 v_eps).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub motor_model: Option<String>,
     /// Stribeck and LuGre: the breakaway friction f_b [N] at zero speed (default f_s), per cable or one.
@@ -397,6 +400,12 @@ pub struct FrictionSpec {
     /// Stribeck and LuGre: the Stribeck speed v_s of the motors [rad/s] (default 1).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub stribeck_velocity: Option<f64>,
+    /// Stribeck: the speed v_eps [rad/s at the motor] over which the law's sign is
+    /// regularised, tanh(v / v_eps) (default stribeck_velocity / 100). The slope f_b / v_eps
+    /// at rest acts as viscous friction on the motor: a simulation refuses a plant step
+    /// too long for it and names the substeps it needs.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub stribeck_regularisation: Option<f64>,
     /// Stribeck and LuGre: the motors' viscous friction [N s/rad] at the cable (default 0).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub motor_viscous: Option<PerItem>,
@@ -419,6 +428,7 @@ impl Default for FrictionSpec {
             motor_model: None,
             f_breakaway: None,
             stribeck_velocity: None,
+            stribeck_regularisation: None,
             motor_viscous: None,
             lugre_sigma0: None,
             lugre_sigma1: None,
