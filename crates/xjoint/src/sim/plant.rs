@@ -548,6 +548,46 @@ impl Plant {
         Ok(Some((out[0], out[1].max(0.0).sqrt())))
     }
 
+    /// An upper bound of the damping rate [1/s] that the motors' static friction law puts
+    /// on the plant through its steepest slope c_j ([`MotorFriction::max_slope`], the
+    /// Stribeck law's g(0) / v_eps at rest): with elastic cables on each motor,
+    /// (r_d / R) c_j / I_a; with rigid cables on the robot at the current pose,
+    /// lambda_max(M^-1 Z diag(c_j R / r_d) Z^T) (theta_dot = (R / r_d) Z^T alpha_dot).
+    /// [`Integrator::stable_step`] gives the step it allows. None without motor friction
+    /// or with LuGre (its bristles are a state).
+    ///
+    /// [`MotorFriction::max_slope`]: crate::model::friction::MotorFriction::max_slope
+    pub fn motor_friction_rate(&mut self) -> Result<Option<f64>> {
+        if !self.model.options.motor_friction {
+            return Ok(None);
+        }
+        let robot = &self.model.robot;
+        let friction = robot.motor_friction();
+        let (n, nc, ratio) = (self.model.n, self.model.nc, self.model.ratio);
+        let mut slope = vec![0.0; nc];
+        for (j, c) in slope.iter_mut().enumerate() {
+            match friction.max_slope(j, robot.f_s()[j], robot.c_s()) {
+                Some(v) => *c = v,
+                None => return Ok(None),
+            }
+        }
+        if self.model.elastic.is_some() {
+            return Ok(Some(slope.iter().map(|c| ratio * c / self.model.motor_inertia).fold(0.0, f64::max)));
+        }
+        self.evaluate()?;
+        let data = &mut self.eval.data;
+        data.factor_mass()?;
+        let mut c = nalgebra::DMatrix::zeros(n, n);
+        for i in 0..n {
+            for k in 0..n {
+                c[(i, k)] = (0..nc).map(|j| data.z[(i, j)] * slope[j] / ratio * data.z[(k, j)]).sum::<f64>();
+            }
+        }
+        data.solve_factored_matrix(&mut c)?;
+        // M^-1 Z C Z^T is similar to a symmetric positive semi-definite matrix: real eigenvalues
+        Ok(Some(c.complex_eigenvalues().iter().map(|v| v.norm()).fold(0.0, f64::max)))
+    }
+
     /// Joint angles [rad].
     pub fn alpha(&self) -> &[f64] {
         &self.x[..self.model.n]

@@ -458,6 +458,9 @@ pub fn simulate(
     if let Some((rate, omega)) = plant.fast_rates()? {
         check("the elastic cables", rate, omega)?;
     }
+    if let Some(rate) = plant.motor_friction_rate()? {
+        check("the motors' friction (its steepest slope: for the Stribeck law f_b / friction.stribeck_regularisation)", rate, 0.0)?;
+    }
     if let Some(wall) = &options.wall {
         // the plant's model: for elastic cables the motors are not part of the robot's inertia
         let inverse_mass = normal_inverse_mass(plant.model_robot(), alpha0)?;
