@@ -438,11 +438,14 @@ def with_motor_friction(robot: Robot, law: str, values: Identification) -> Robot
 def identify_motor_friction(robot: Robot, s: Samples, law: str = "stribeck", *,
                             start: Identification | None = None) -> Identification:
     """The motors' friction with a low-velocity law, rigid cables (seed 003 Eq. 38 with x_c = 0,
-    as :func:`identify_friction`): ``"stribeck"``, f = g(v) (2/pi) atan(c_s v) + f_visc v with
-    g(v) = f_s + (f_b - f_s) exp(-(v / v_s)^2); ``"lugre"``, the same steady state with bristles
-    of stiffness sigma_0 and damping sigma_1 (``model/friction.rs``), simulated along the
-    samples' motor rates (held between samples). Per cable f_s, f_breakaway, motor_viscous (and
-    lugre_sigma0, lugre_sigma1), one stribeck_velocity v_s for all; by bounded nonlinear least
+    as :func:`identify_friction`): ``"stribeck"``, f = g(v) tanh(v / v_eps) + f_visc v with
+    g(v) = f_s + (f_b - f_s) exp(-(v / v_s)^2) and the regularisation speed v_eps of
+    ``friction.stribeck_regularisation`` (not fitted; by default v_s / 100, following the fitted
+    v_s); ``"lugre"``, with bristles of stiffness sigma_0 and damping sigma_1, whose steady state
+    g(v) sign(v) + f_visc v is that curve for |v| >= 10 v_eps, simulated along the samples' motor
+    rates (held between samples). Both are the core's law (``model/friction.rs``, as
+    :meth:`Robot.motor_friction` and the plant apply it). Per cable f_s, f_breakaway,
+    motor_viscous (and lugre_sigma0, lugre_sigma1), one stribeck_velocity v_s for all; by bounded nonlinear least
     squares (``start``: a Stribeck fit to start LuGre from, else one is made). LuGre's bristle
     dynamics are fast (g / (sigma_0 |v|)): samples at seed 003's 31.25 Hz barely see them."""
     if law not in ("stribeck", "lugre"):

@@ -487,8 +487,10 @@ class Robot:
         (``friction.motor_model``: seed 003 Eq. 37's atan law, Stribeck or LuGre): ``t`` [s]
         (K non-decreasing times) and ``theta_dot`` [rad/s at the motor] (K x n_cables); returns
         K x n_cables forces, signed with the rate (the force the motor loses to friction). The
-        static laws depend on the rate alone (a constant-rate sweep gives the steady curve);
-        LuGre's bristles are integrated along the times from rest. To plot the Stribeck curve:
+        static laws depend on the rate alone (a constant-rate sweep gives the steady curve; the
+        Stribeck law's, g(v) tanh(v / v_eps) + f_visc v, is LuGre's steady state g(v) sign(v) +
+        f_visc v for |v| >= 10 v_eps, ``friction.stribeck_regularisation``); LuGre's bristles
+        are integrated along the times from rest. To plot the Stribeck curve:
         ``robot.motor_friction(np.zeros(k), rates[:, None] * np.ones(robot.n_cables))``."""
         return np.asarray(self._native.motor_friction_along(np.asarray(t, dtype=float).tolist(),
                                                             np.asarray(theta_dot, dtype=float).tolist()))
