@@ -147,9 +147,11 @@ def _motor_friction(quick: bool) -> str:
                     for label, all_, slow in study["rows"])
     text = (
         "<h3 id='cables-motor-friction'>Motor friction at low velocity</h3><p>Seed 003 §5 finds its motor friction law "
-        "(Eq. 37, f_s (2/pi) atan(c_s theta')) \"not efficient\" at low velocities. The plant may take a Stribeck law (a "
-        "breakaway level f_b above f_s at low speed) or LuGre (bristles of stiffness sigma_0 and damping sigma_1: friction "
-        "with a state; <code>friction.motor_model</code>), and <code>ident.identify_motor_friction</code> fits either. "
+        "(Eq. 37, f_s (2/pi) atan(c_s theta')) \"not efficient\" at low velocities. The plant may take a Stribeck "
+        "law (a breakaway level f_b above f_s at low speed, its sign regularised over v_s / 100: LuGre's steady state "
+        "beyond it, so what it misses at low speed is the bristles' state) or LuGre (bristles of stiffness sigma_0 "
+        "and damping sigma_1: friction with a state; <code>friction.motor_model</code>), and "
+        "<code>ident.identify_motor_friction</code> fits either. "
         "Below, seed 003 §5's identification rerun on a rigid-cable plant whose motors follow LuGre with the preset's f_s "
         f"and assumed f_b = {truth['f_breakaway']} N, v_s = {truth['stribeck_velocity']} rad/s, sigma_0 = "
         f"{truth['lugre_sigma0']} N/rad, sigma_1 = {truth['lugre_sigma1']} N s/rad, viscous {truth['motor_viscous']} N s/rad: "
