@@ -28,8 +28,8 @@ pub(crate) fn spatial_stability_map<'py>(
     threads: usize,
     progress: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    use xjoint::analysis::{SpatialGrid, SpatialMapOptions};
     guard(|| {
+        use xjoint::analysis::{SpatialGrid, SpatialMapOptions};
         let base = vector(base, "base")?.to_vec();
         let first = (first, vector(first_values, "axes.first")?.to_vec());
         let second = (second, vector(second_values, "axes.second")?.to_vec());
@@ -58,8 +58,8 @@ pub(crate) fn spatial_stability_map<'py>(
 
 /// The names of the cells' status codes, in the order of their codes.
 #[pyfunction]
-pub(crate) fn spatial_map_status_names() -> Vec<&'static str> {
-    xjoint::analysis::SpatialPointStatus::ALL.iter().map(|s| s.name()).collect()
+pub(crate) fn spatial_map_status_names() -> PyResult<Vec<&'static str>> {
+    guard(|| Ok(xjoint::analysis::SpatialPointStatus::ALL.iter().map(|s| s.name()).collect()))
 }
 
 pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
