@@ -16,7 +16,8 @@ use crate::{check_output, finite_scalar, input, optional_input, with_handle, wri
 #[repr(C)]
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum XjTdaMethod {
-    /// The closed form when A has one row fewer than columns and full rank, else the QP.
+    /// The closed form when it applies (one row fewer than columns, full rank, a null vector of
+    /// one sign: `xjoint::closed_form_applies`), else the QP.
     XJ_TDA_AUTO = 0,
     /// f = A^+ gamma + lambda n_A (seed 000 Eq. 11): one degree of redundancy.
     XJ_TDA_CLOSED_FORM = 1,
@@ -81,7 +82,7 @@ pub unsafe extern "C" fn xj_distribute_tensions(
         let upper = unsafe { optional_input(upper, n_upper, &[cols], "upper")? };
         check_output(tensions, n_tensions, cols, "tensions")?;
         let closed = match method {
-            0 => rows + 1 == cols && a.clone().svd(false, false).singular_values.min() > 1e-12 * a.amax(),
+            0 => xjoint::closed_form_applies(&a)?,
             1 => true,
             2 => false,
             _ => return Err(Fault::Invalid("method", "not an XjTdaMethod code (0 to 2)")),

@@ -125,12 +125,7 @@ pub(crate) fn distribute_tensions<'py>(
         };
         let (m, nc) = a.shape();
         let closed = match method {
-            // the closed form where it applies: one degree of redundancy, a null vector of one sign
-            "auto" => {
-                m + 1 == nc
-                    && a.clone().svd(false, false).singular_values.min() > 1e-12 * a.amax()
-                    && xjoint::null_vector_of_one_sign(&a).map_err(to_py)?
-            }
+            "auto" => xjoint::closed_form_applies(&a).map_err(to_py)?,
             "closed-form" => true,
             "qp" => false,
             other => return Err(bad("method", format!("unknown '{other}'; use auto, closed-form or qp"))),

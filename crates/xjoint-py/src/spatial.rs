@@ -362,12 +362,7 @@ impl PySpatialController {
         r_q_ddot: &Bound<'py, PyAny>,
         dt: f64,
     ) -> PyResult<(Bound<'py, PyArray1<f64>>, f64)> {
-        guard(|| {
-            let (q, v) = (vector(q, "q")?, vector(q_dot, "q_dot")?);
-            let (rq, rv, ra) = (vector(r_q, "reference q")?, vector(r_q_dot, "reference q_dot")?, vector(r_q_ddot, "reference q_ddot")?);
-            self.inner.step(q.as_slice(), v.as_slice(), &reference(rq.as_slice(), rv.as_slice(), ra.as_slice()), dt).map_err(to_py)?;
-            Ok((array1(py, self.inner.tensions()), self.inner.base_torque()))
-        })
+        guard(|| law_step(py, &mut self.inner, q, q_dot, (r_q, r_q_dot, r_q_ddot), None, None, dt))
     }
 
     /// The inputs without advancing the state: (tensions [N], base torque [N m]).

@@ -59,7 +59,7 @@ pub mod scenario;
 pub mod sim;
 
 pub use analysis::{Contact, StateSpace};
-pub use control::tension::{null_vector_of_one_sign, projection, Distribution, Projection, QpTda, Tda, UpperBound};
+pub use control::tension::{closed_form_applies, null_vector_of_one_sign, projection, Distribution, Projection, QpTda, Tda, UpperBound};
 pub use control::{
     Admittance, ContactSupervisor, Controller, ControllerConfig, ControllerKind, Diagnostics, Gains, JointCtc, JointCtcOptions,
     Measurement, Phfmc, Reference, TaskController, TaskLaw, TensionLimits,

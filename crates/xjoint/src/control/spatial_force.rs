@@ -295,14 +295,19 @@ impl SpatialLaw for SpatialPhfmc {
         SpatialLaw::saturation(&self.pctc)
     }
     fn reference_values(&mut self, q: &[f64], q_dot: &[f64]) -> Result<Vec<f64>> {
-        let (y, y_dot) = self.pctc.task_values(q, q_dot)?;
-        let (mut s, mut s_dot) = (vec![0.0; y.len()], vec![0.0; y.len()]);
-        wall_coordinates(&self.frame, y, y_dot, &mut s, &mut s_dot);
-        Ok(s)
+        wall_reference_values(&mut self.pctc, &self.frame, q, q_dot)
     }
     fn boxed_law(&self) -> Box<dyn SpatialLaw + Send + Sync> {
         Box::new(self.clone())
     }
+}
+
+/// The outputs at (q, q_dot) in the wall's frame: what a force law's log records (both laws).
+fn wall_reference_values(pctc: &mut SpatialTaskController, frame: &WallFrame, q: &[f64], q_dot: &[f64]) -> Result<Vec<f64>> {
+    let (y, y_dot) = pctc.task_values(q, q_dot)?;
+    let (mut s, mut s_dot) = (vec![0.0; y.len()], vec![0.0; y.len()]);
+    wall_coordinates(frame, y, y_dot, &mut s, &mut s_dot);
+    Ok(s)
 }
 
 /// Admittance control on top of the spatial PCTC against a plane (see the module's text).
@@ -502,10 +507,7 @@ impl SpatialLaw for SpatialAdmittance {
         SpatialLaw::saturation(&self.pctc)
     }
     fn reference_values(&mut self, q: &[f64], q_dot: &[f64]) -> Result<Vec<f64>> {
-        let (y, y_dot) = self.pctc.task_values(q, q_dot)?;
-        let (mut s, mut s_dot) = (vec![0.0; y.len()], vec![0.0; y.len()]);
-        wall_coordinates(&self.frame, y, y_dot, &mut s, &mut s_dot);
-        Ok(s)
+        wall_reference_values(&mut self.pctc, &self.frame, q, q_dot)
     }
     fn boxed_law(&self) -> Box<dyn SpatialLaw + Send + Sync> {
         Box::new(self.clone())

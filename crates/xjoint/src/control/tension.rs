@@ -112,6 +112,17 @@ pub fn null_vector_of_one_sign(a: &DMatrix<f64>) -> Result<bool> {
     Ok(orient_positive(&mut n).is_ok())
 }
 
+/// Whether the closed form of seed 000 Eq. 11 applies to `a`: one degree of redundancy (one row
+/// fewer than columns), full rank and a null vector of one sign. The tension distributions'
+/// "auto" choice (Python and C ABI) takes the closed form then, the QP otherwise.
+pub fn closed_form_applies(a: &DMatrix<f64>) -> Result<bool> {
+    let (k, nc) = a.shape();
+    if k + 1 != nc || a.amax() == 0.0 || a.clone().svd(false, false).singular_values.min() <= 1e-12 * a.amax() {
+        return Ok(false);
+    }
+    null_vector_of_one_sign(a)
+}
+
 /// Gives the null vector the sign that makes it positive; an error if its
 /// components do not all have the same sign (the cables cannot all be
 /// tightened together).

@@ -4,7 +4,7 @@ use crate::support::random_vector;
 
 use nalgebra::{DMatrix, DVector};
 use rand::{rngs::StdRng, Rng, SeedableRng};
-use xjoint::{null_vector_of_one_sign, presets, projection, Error, QpTda, Tda, UpperBound};
+use xjoint::{closed_form_applies, null_vector_of_one_sign, presets, projection, Error, QpTda, Tda, UpperBound};
 
 fn random_alpha(n: usize, rng: &mut StdRng) -> Vec<f64> {
     random_vector(n, 1.2, rng)
@@ -160,6 +160,9 @@ fn null_vector_sign_decides_and_the_qp_keeps_its_bounds_exactly() {
     assert!(null_vector_of_one_sign(&one_sign).unwrap());
     let err = null_vector_of_one_sign(&DMatrix::zeros(2, 2)).unwrap_err();
     assert!(err.to_string().contains("N_c - 1 rows"), "{err}");
+    // the "auto" choice of the bindings: the closed form for the one-sign Z only
+    assert!(closed_form_applies(&one_sign).unwrap() && !closed_form_applies(&mixed).unwrap());
+    assert!(!closed_form_applies(&DMatrix::zeros(2, 3)).unwrap() && !closed_form_applies(&DMatrix::zeros(2, 2)).unwrap());
     // a mixed-sign Z still has tensions within bounds for some Gamma: the QP finds them, each
     // within its bounds exactly (projected), meeting A f = Gamma
     let mut rng = StdRng::seed_from_u64(29);
