@@ -131,7 +131,8 @@ typedef enum XjProfile {
 
 // How `xj_distribute_tensions` solves.
 typedef enum XjTdaMethod {
-  // The closed form when A has one row fewer than columns and full rank, else the QP.
+  // The closed form when it applies (one row fewer than columns, full rank, a null vector of
+  // one sign: `xjoint::closed_form_applies`), else the QP.
   XJ_TDA_AUTO = 0,
   // f = A^+ gamma + lambda n_A (seed 000 Eq. 11): one degree of redundancy.
   XJ_TDA_CLOSED_FORM = 1,
