@@ -654,6 +654,19 @@ def _add_plan_commands(sub: Any) -> None:
         p.add_argument("--nodes", type=_grid_points, default=20 if name == "min-time" else 16,
                        help="collocation intervals (per phase for the strike; default %(default)s)")
         p.add_argument("--velocity-limit", type=_finite, default=None, help="joint rate limit [rad/s] (default none)")
+    p_strike = kinds.choices["strike"]
+    p_strike.add_argument("--shortest-time", action="store_true",
+                          help="the earliest hit instead of the fastest (with at least --speed there), then to rest")
+    p_strike.add_argument("--speed", type=_finite, default=None, metavar="V",
+                          help="with --shortest-time: the least speed [m/s] at the target along the start-to-target "
+                               "direction (default 0: any)")
+    p_strike.add_argument("--tension-rate", type=_finite, default=None, metavar="R",
+                          help="tension rate limit |df/dt| <= R [N/s] on every cable (default none)")
+    p_strike.add_argument("--refine", type=_finite, default=None, metavar="TOL",
+                          help="double the intervals until the hit speed (the hit time with --shortest-time) changes "
+                               "by at most TOL relative (default: one mesh)")
+    p_strike.add_argument("--max-nodes", type=_grid_points, default=160,
+                          help="with --refine: the most intervals in all (default %(default)s)")
     for p in (p_path, *(kinds.choices[k] for k in ("min-time", "strike"))):
         p.add_argument("--t-min", type=_finite, default=None, help="lowest tension [N] (default: the robot's f_min)")
         p.add_argument("--t-max", type=_finite, default=None, help="highest tension [N] (default: the robot's f_max)")
@@ -771,12 +784,22 @@ def _plan_command(args: argparse.Namespace) -> None:
         if args.plan_kind == "min-time":
             plan = planner.min_time(robot, start, end, nodes=args.nodes, velocity_limit=args.velocity_limit, **t_bounds)
         else:
+            if args.speed is not None and not args.shortest_time:
+                raise XjointError("--speed: only with --shortest-time (the fastest strike has no speed to reach)")
+            speed = (0.0 if args.speed is None else args.speed) if args.shortest_time else None
             plan = planner.strike(robot, start, end, nodes=(args.nodes, args.nodes), velocity_limit=args.velocity_limit,
-                                  **t_bounds)
+                                  speed=speed, tension_rate=args.tension_rate, refine=args.refine,
+                                  max_nodes=args.max_nodes, **t_bounds)
         t, alpha, alpha_dot, tensions = plan.t, plan.alpha, plan.alpha_dot, plan.tensions
         summary = {"kind": args.plan_kind, "duration": plan.duration, "phase_ends": list(plan.phase_ends),
                    "hit_speed": plan.hit_speed, "converged": plan.converged, "ipopt_status": plan.status,
                    "iterations": plan.iterations}
+        if args.plan_kind == "strike":
+            summary["objective"] = "shortest time" if args.shortest_time else "largest speed"
+        if plan.mesh:
+            summary["mesh"] = [{"nodes": list(m.nodes), "value": m.value, "change": m.change,
+                                "rk4_error": list(m.rk4_error), "ipopt_status": m.status} for m in plan.mesh]
+            summary["mesh_converged"] = plan.mesh_converged
         fig = strike_figure(plan)
     ee = np.array([robot.end_effector(a)[:2] for a in alpha])
     summary.update({"robot": robot.name, "tension_min": float(tensions.min()), "tension_max": float(tensions.max())})
@@ -789,7 +812,8 @@ def _plan_command(args: argparse.Namespace) -> None:
         _write_figure(fig, path, dpi=120)
     with output_file(os.path.join(args.output, "summary.json"), "-o") as path, open(path, "w", encoding="utf-8") as f:
         json.dump(summary, f, indent=2)
-    extra = f", {summary['hit_speed']:.3f} m/s at the target" if args.plan_kind == "strike" else ""
+    extra = (f", {summary['hit_speed']:.3f} m/s at the target at {summary['phase_ends'][0]:.4f} s"
+             if args.plan_kind == "strike" else "")
     print(f"{summary['kind']} of {robot.name}: {summary['duration']:.4f} s{extra}; tensions "
           f"{summary['tension_min']:.2f} to {summary['tension_max']:.2f} N")
     print(f"wrote {args.output}/plan.csv, plan.png and summary.json (play it: xjoint view {args.output}/plan.csv "

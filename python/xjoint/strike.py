@@ -26,7 +26,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
@@ -152,6 +152,10 @@ class Plan:
     """Wall-clock time of IPOPT [s]."""
     warm_start: dict[str, Array] = field(default_factory=dict, repr=False)
     """The quasi-static warm start (``t``, ``alpha``, ``tensions`` at the collocation points)."""
+    mesh: tuple[MeshStep, ...] = ()
+    """A refined strike's meshes, coarsest first (this plan is the last); empty without ``refine``."""
+    mesh_converged: bool = False
+    """The refined strike met its tolerance (False without ``refine``)."""
 
     @property
     def hit_speed(self) -> float:
@@ -235,7 +239,8 @@ class _Problem:
     """Hermite-Simpson collocation over phases sharing their boundary nodes."""
 
     def __init__(self, robot: Robot, intervals: list[int], t_min: Array, t_max: Array,
-                 duration_bounds: list[tuple[float, float]], velocity_limit: float | None):
+                 duration_bounds: list[tuple[float, float]], velocity_limit: float | None,
+                 tension_rate: Array | None = None):
         ca = _casadi()
         self.ca, self.robot = ca, robot
         n, m = robot.n_joints, robot.n_cables
@@ -279,6 +284,8 @@ class _Problem:
         self.families: list[tuple[str, int, int]] = []  # (name, start, stop) in g
         self._size = 0
         self._collocation()
+        if tension_rate is not None:
+            self._rate_limit(tension_rate)
 
     def _x(self, p: int) -> slice:
         b = p * (2 * self.n + self.m)
@@ -330,6 +337,21 @@ class _Problem:
         # piecewise-linear tensions: within the bounds at the nodes, within them everywhere
         self.add("tensions piecewise linear", ca.vertcat(*[self.U(2 * k + 1) - (self.U(2 * k) + self.U(2 * k + 2)) / 2
                                                            for k in range(self.K)]))
+
+    def _rate_limit(self, rate: Array) -> None:
+        """|df/dt| <= rate on every interval: the tensions are linear over an interval, so
+        -rate h <= f(t_k+1) - f(t_k) <= rate h (linear in the variables, h the interval's duration)."""
+        ca = self.ca
+        ups, downs = [], []
+        for k in range(self.K):
+            ph = self.phase_of(k)
+            h = self.w[self._T(ph)] / self.intervals[ph]
+            step = self.U(2 * k + 2) - self.U(2 * k)
+            ups.append(step - rate * h)
+            downs.append(step + rate * h)
+        self.add("tension rate |df/dt| <= tension_rate", ca.vertcat(*ups, *downs),
+                 np.concatenate([np.full(self.K * self.m, -np.inf), np.zeros(self.K * self.m)]),
+                 np.concatenate([np.zeros(self.K * self.m), np.full(self.K * self.m, np.inf)]))
 
     def node(self, k: int) -> int:
         """Collocation point index of node k (0..K)."""
@@ -489,48 +511,156 @@ def min_time(robot: Robot, start: Any, goal: Any, *, t_min: float | ArrayLike | 
     return pr.plan(w, stats, elapsed, None, {"t": t_guess, "alpha": alphas, "tensions": tens})
 
 
+@dataclass(frozen=True)
+class MeshStep:
+    """One mesh of a refined strike (:func:`strike` with ``refine``)."""
+
+    nodes: tuple[int, int]
+    """Collocation intervals (run-up, stop)."""
+    value: float
+    """The objective's quantity on this mesh: the hit speed [m/s], or the hit time [s] for the
+    shortest-time strike."""
+    change: float
+    """|value - the previous mesh's value| / |value| (inf for the first mesh)."""
+    rk4_error: tuple[float, float]
+    """:func:`rk4_check`'s largest error over the intervals: [rad], [rad/s]."""
+    status: str
+    iterations: int
+    solve_time: float
+
+
 def strike(robot: Robot, start_target: Any, strike_target: Any, *, t_min: float | ArrayLike | None = None,
            t_max: float | ArrayLike | None = None, nodes: tuple[int, int] = (16, 16),
            duration_bounds: tuple[tuple[float, float], tuple[float, float]] = ((0.05, 2.0), (0.05, 2.0)),
            guess: tuple[float, float] = (0.3, 0.3), direction: ArrayLike | None = None,
-           velocity_limit: float | None = None, f_min: float | None = None,
+           velocity_limit: float | None = None, tension_rate: float | ArrayLike | None = None,
+           speed: float | None = None, refine: float | None = None, max_nodes: int = 160,
+           warm_start: Plan | None = None, f_min: float | None = None,
            ipopt: dict[str, Any] | None = None) -> Plan:
     """The strike: from rest at ``start_target`` through ``strike_target`` with the largest
-    end-effector speed there (any direction), then to rest (anywhere: zero rates, zero
+    end-effector speed there along ``direction``, then to rest (anywhere: zero rates, zero
     acceleration), in two phases of ``nodes`` intervals each (the hit at their common node).
 
     ``start_target``: an end-effector point [x, y] (its minimum-tension equilibrium) or an
-    :class:`Equilibrium`; ``strike_target``: the point [x, y] [m]. The objective is the
-    squared speed at the hit, nothing else (the durations are free within
-    ``duration_bounds``). Warm start: the quasi-static path to the target at a uniform pace
-    over ``guess[0]``, then held there. The other keywords as for :func:`min_time`."""
+    :class:`Equilibrium`; ``strike_target``: the point [x, y] [m]; ``direction``: default from
+    the start point to the target. The objective is the speed along ``direction`` at the hit,
+    nothing else (the durations are free within ``duration_bounds``).
+
+    ``speed`` [m/s]: the shortest-time strike instead: the earliest hit, with a speed along
+    ``direction`` of at least ``speed`` there (0: any speed), then to rest.
+    ``tension_rate`` [N/s] (one value or one per cable): |df/dt| <= tension_rate on every
+    interval (the tensions are piecewise linear, so at every instant).
+
+    ``refine``: a relative tolerance: after the first solve the intervals of both phases are
+    doubled, warm-started from the previous plan, until the objective's quantity (the hit speed,
+    or the hit time) changes by at most ``refine`` relative, or the next mesh would exceed
+    ``max_nodes`` intervals in all; :attr:`Plan.mesh` holds each mesh's value and
+    :func:`rk4_check` error, :attr:`Plan.mesh_converged` whether the tolerance was met.
+
+    Warm start: ``warm_start`` (a plan of the same robot, re-sampled on this mesh), else the
+    quasi-static path to the target at a uniform pace over ``guess[0]``, then held there. The
+    other keywords as for :func:`min_time`."""
     lo, hi = _bounds(robot, t_min, t_max)
     fm = float(lo.min()) if f_min is None else float(f_min)
     a = _point(robot, start_target, fm)
     target = np.asarray(strike_target, dtype=float).ravel()
-    if target.shape != (2,):
-        raise PythonLayerError(f"strike_target: expected an end-effector point [x, y], got {strike_target!r}")
-    b = _point(robot, target, fm, start=a.alpha)
-    K1, K2 = (count("nodes", k, 2) for k in nodes)
-    pr = _Problem(robot, [K1, K2], lo, hi, list(duration_bounds), velocity_limit)
-    _start_rest(pr, a, lo, hi, "strike")
-    _end_rest(pr, K1 + K2)
-    hit = pr.node(K1)
-    pr.add("strike target point", pr.ee(pr.X(hit)[: pr.n]) - target)
-    v = pr.eev(pr.X(hit))
-    q1, t1 = _quasi_static(robot, a, b, 2 * K1 + 1, fm)
-    alphas = np.vstack([q1, np.repeat(q1[-1:], 2 * K2, axis=0)])
-    tens = np.vstack([t1, np.repeat(t1[-1:], 2 * K2, axis=0)])
-    t_guess = np.concatenate([np.linspace(0, guess[0], 2 * K1 + 1), guess[0] + np.linspace(0, guess[1], 2 * K2 + 1)[1:]])
-    w0 = _warm(pr, alphas, tens, t_guess, list(guess))
+    if target.shape != (2,) or not np.all(np.isfinite(target)):
+        raise PythonLayerError(f"strike_target: expected a finite end-effector point [x, y], got {strike_target!r}")
     pa = robot.end_effector(a.alpha)[:2]
     d = (target - pa) if direction is None else np.asarray(direction, dtype=float).ravel()
-    if d.shape != (2,) or not np.linalg.norm(d) > 0:
-        raise PythonLayerError(f"direction: expected a non-zero [d_x, d_y], got {direction!r}")
+    if d.shape != (2,) or not np.linalg.norm(d) > 0 or not np.all(np.isfinite(d)):
+        raise PythonLayerError(f"direction: expected a finite non-zero [d_x, d_y], got {direction!r}")
     d = d / np.linalg.norm(d)
-    w, stats, elapsed = pr.solve(-pr.ca.dot(v, d), w0, ipopt or {})
-    pr.check(w, stats, "strike")
-    return pr.plan(w, stats, elapsed, hit, {"t": t_guess, "alpha": alphas, "tensions": tens})
+    rate = None if tension_rate is None else _positive_per_cable(robot, "tension_rate", tension_rate)
+    if speed is not None and not (np.isfinite(speed) and speed >= 0.0):
+        raise PythonLayerError(f"speed: expected a finite speed >= 0 [m/s], got {speed!r}")
+    if refine is not None and not (np.isfinite(refine) and refine > 0.0):
+        raise PythonLayerError(f"refine: expected a relative tolerance > 0, got {refine!r}")
+    if warm_start is not None and (warm_start.hit is None or warm_start.robot.n_joints != robot.n_joints
+                                   or warm_start.robot.n_cables != robot.n_cables):
+        raise PythonLayerError("warm_start: expected a strike plan of a robot with the same joints and cables")
+    b = _point(robot, target, fm, start=a.alpha)
+    K = tuple(count("nodes", k, 2) for k in nodes)
+    limit = count("max_nodes", max_nodes, 4)
+    if sum(K) > limit:
+        raise PythonLayerError(f"max_nodes: {limit} is fewer than the first mesh's {sum(K)} intervals")
+
+    def solve(K: tuple[int, int], warm: Plan | None) -> Plan:
+        pr = _Problem(robot, list(K), lo, hi, list(duration_bounds), velocity_limit, rate)
+        _start_rest(pr, a, lo, hi, "strike")
+        _end_rest(pr, K[0] + K[1])
+        hit = pr.node(K[0])
+        pr.add("strike target point", pr.ee(pr.X(hit)[: pr.n]) - target)
+        along = pr.ca.dot(pr.eev(pr.X(hit)), d)
+        if speed is not None:
+            pr.add("strike speed at the target >= speed", along, speed, np.inf)
+        q1, t1 = _quasi_static(robot, a, b, 2 * K[0] + 1, fm)
+        quasi = {"t": np.concatenate([np.linspace(0, guess[0], 2 * K[0] + 1),
+                                      guess[0] + np.linspace(0, guess[1], 2 * K[1] + 1)[1:]]),
+                 "alpha": np.vstack([q1, np.repeat(q1[-1:], 2 * K[1], axis=0)]),
+                 "tensions": np.vstack([t1, np.repeat(t1[-1:], 2 * K[1], axis=0)])}
+        if warm is None:
+            w0 = _warm(pr, quasi["alpha"], quasi["tensions"], quasi["t"], list(guess))
+        else:
+            w0 = _warm_from_plan(pr, warm)
+        objective = pr.w[pr._T(0)] if speed is not None else -along
+        w, stats, elapsed = pr.solve(objective, w0, ipopt or {})
+        pr.check(w, stats, "strike")
+        return pr.plan(w, stats, elapsed, hit, quasi)
+
+    def value(p: Plan) -> float:
+        return p.phase_ends[0] if speed is not None else float(p.ee_velocity[p.hit] @ d)
+
+    def step(p: Plan, K: tuple[int, int], previous: float | None) -> MeshStep:
+        err = rk4_check(p).max(axis=0)
+        v = value(p)
+        change = np.inf if previous is None else abs(v - previous) / max(abs(v), 1e-12)
+        return MeshStep(nodes=K, value=v, change=float(change), rk4_error=(float(err[0]), float(err[1])),
+                        status=p.status, iterations=p.iterations, solve_time=p.solve_time)
+
+    plan = solve(K, warm_start)
+    if refine is None:
+        return plan
+    history = [step(plan, K, None)]
+    while history[-1].change > refine and 2 * sum(K) <= limit:
+        K = (2 * K[0], 2 * K[1])
+        plan = solve(K, plan)
+        history.append(step(plan, K, history[-1].value))
+    return replace(plan, mesh=tuple(history), mesh_converged=history[-1].change <= refine)
+
+
+def _positive_per_cable(robot: Robot, name: str, value: float | ArrayLike) -> Array:
+    """A bound per cable (one value or one per cable), each finite and > 0, else an error naming ``name``."""
+    v = np.asarray(value, dtype=float).ravel()
+    if v.size not in (1, robot.n_cables):
+        raise PythonLayerError(f"{name}: expected one value or one per cable ({robot.n_cables}), got {v.size}")
+    v = np.broadcast_to(v, (robot.n_cables,)).copy()
+    if not np.all(np.isfinite(v)) or np.any(v <= 0.0):
+        raise PythonLayerError(f"{name}: every value must be finite and > 0, got {v.tolist()}")
+    return v
+
+
+def _warm_from_plan(pr: _Problem, plan: Plan) -> Array:
+    """The initial guess from another plan of the same phases: its phase durations, its motion
+    (:meth:`Plan.state`) and tensions (:meth:`Plan.tension`) sampled at this mesh's points."""
+    ends = np.asarray(plan.phase_ends, dtype=float)
+    if ends.size != len(pr.intervals):
+        raise PythonLayerError(f"warm_start: a plan of {ends.size} phases for a problem of {len(pr.intervals)}")
+    durations = np.diff(np.concatenate([[0.0], ends]))
+    t, start = [0.0], 0.0
+    for dur, k in zip(durations, pr.intervals):
+        t += list(start + dur * np.arange(1, 2 * k + 1) / (2 * k))
+        start += dur
+    t_arr = np.minimum(np.array(t), plan.t[-1])
+    alpha, alpha_dot, _ = plan.state(t_arr)
+    tens = plan.tension(t_arr)
+    w0 = np.zeros(pr.nv)
+    for p in range(pr.P):
+        w0[pr._x(p)] = np.concatenate([alpha[p], alpha_dot[p]])
+        w0[pr._u(p)] = tens[p]
+    for i, dur in enumerate(durations):
+        w0[pr._T(i)] = dur
+    return w0
 
 
 def rk4_check(plan: Plan, max_step: float = 2e-4) -> Array:
@@ -689,4 +819,4 @@ def frozen_time_poles(robot: Robot, controller: Any, run: Tracking, plan: Plan, 
     return run.t[idx], np.array(reals)
 
 
-__all__ = ["Plan", "Tracking", "min_time", "strike", "rk4_check", "track", "closed_loop_matrix", "frozen_time_poles"]
+__all__ = ["Plan", "MeshStep", "Tracking", "min_time", "strike", "rk4_check", "track", "closed_loop_matrix", "frozen_time_poles"]
