@@ -208,25 +208,37 @@ class Plan:
         return ref
 
 
+def _targets(robot: Robot, xy: Array, gamma: float) -> dict[str, float]:
+    """The equilibrium's targets at the end-effector point ``xy``: (x, y), and the orientation
+    ``gamma`` too when the robot needs n_cables - 1 = 3 targets (the 10j4c neck: the head keeps
+    the start's orientation)."""
+    out = {"x": float(xy[0]), "y": float(xy[1])}
+    if robot.n_cables - 1 == 3:
+        out["g"] = float(gamma)
+    return out
+
+
 def _point(robot: Robot, target: Any, f_min: float, start: Any = None) -> Equilibrium:
-    """The minimum-tension equilibrium at an end-effector point (x, y) or a given Equilibrium."""
+    """The minimum-tension equilibrium at an end-effector point (x, y) (with the start pose's
+    orientation where the robot needs it) or a given Equilibrium."""
     if isinstance(target, Equilibrium):
         return target
     xy = np.asarray(target, dtype=float).ravel()
     if xy.shape != (2,):
         raise PythonLayerError(f"target: expected an end-effector point [x, y] or an Equilibrium, got {target!r}")
-    return robot.equilibrium({"x": float(xy[0]), "y": float(xy[1])}, f_min=f_min, start=start)
+    gamma = 0.0 if start is None else float(robot.end_effector(np.asarray(start, dtype=float))[2])
+    return robot.equilibrium(_targets(robot, xy, gamma), f_min=f_min, start=start)
 
 
 def _quasi_static(robot: Robot, a: Equilibrium, b: Equilibrium, count_: int, f_min: float) -> tuple[Array, Array]:
     """Equilibria at ``count_`` end-effector points on the segment from a to b (the warm start)."""
-    pa, pb = robot.end_effector(a.alpha)[:2], robot.end_effector(b.alpha)[:2]
+    pa, pb = robot.end_effector(a.alpha), robot.end_effector(b.alpha)
     alphas, tens = [], []
     prev: Any = a
     for s in np.linspace(0.0, 1.0, count_):
         p = (1 - s) * pa + s * pb
         try:
-            prev = robot.equilibrium({"x": float(p[0]), "y": float(p[1])}, f_min=f_min, start=prev)
+            prev = robot.equilibrium(_targets(robot, p[:2], p[2]), f_min=f_min, start=prev)
             alphas.append(prev.alpha)
             tens.append(prev.tensions)
         except Exception:  # a point off the equilibrium set: interpolate the joints there
@@ -663,6 +675,38 @@ def _warm_from_plan(pr: _Problem, plan: Plan) -> Array:
     return w0
 
 
+@dataclass(frozen=True)
+class Margins:
+    """Planning margins that leave a feedback controller room (:func:`tracking_margins`)."""
+
+    t_min: Array
+    t_max: Array
+    tension_rate: Array
+    """|df/dt| bound [N/s] per cable."""
+
+    def as_kwargs(self) -> dict[str, Array]:
+        """The keywords of :func:`strike` and :func:`min_time`: ``t_min``, ``t_max``, ``tension_rate``."""
+        return {"t_min": self.t_min, "t_max": self.t_max, "tension_rate": self.tension_rate}
+
+
+def tracking_margins(robot: Robot, omega: float, share: float = 0.1, *, f_min: float | ArrayLike | None = None,
+                     f_max: float | ArrayLike | None = None) -> Margins:
+    """The rule for a plan a controller of closed-loop pole ``omega`` [rad/s] can follow: of the
+    motors' range D = f_max - f_min (default the robot's), a ``share`` on each side is left to
+    the feedback (the plan's bounds [f_min + share D, f_max - share D]), and within one
+    closed-loop time constant 1 / omega the planned tension moves by at most that margin:
+    |df/dt| <= share D omega. A controller lagging the plan by about 1 / omega then commands
+    tensions within the motors' range. The rule is a design choice, not a guarantee: the
+    tracking run (:func:`track`) says whether it holds."""
+    if not (np.isfinite(omega) and omega > 0.0):
+        raise PythonLayerError(f"omega: expected a finite pole > 0 [rad/s], got {omega!r}")
+    if not (np.isfinite(share) and 0.0 < share < 0.5):
+        raise PythonLayerError(f"share: expected a share of the tension range in (0, 0.5), got {share!r}")
+    lo, hi = _bounds(robot, f_min, f_max)
+    span = hi - lo
+    return Margins(t_min=lo + share * span, t_max=hi - share * span, tension_rate=share * span * omega)
+
+
 def rk4_check(plan: Plan, max_step: float = 2e-4) -> Array:
     """An independent check of the dynamics: the core's forward dynamics integrated by RK4
     (steps of at most ``max_step`` [s]: the 4J3C robot's fastest open-loop mode, about
@@ -819,4 +863,4 @@ def frozen_time_poles(robot: Robot, controller: Any, run: Tracking, plan: Plan, 
     return run.t[idx], np.array(reals)
 
 
-__all__ = ["Plan", "MeshStep", "Tracking", "min_time", "strike", "rk4_check", "track", "closed_loop_matrix", "frozen_time_poles"]
+__all__ = ["Plan", "MeshStep", "Margins", "tracking_margins", "Tracking", "min_time", "strike", "rk4_check", "track", "closed_loop_matrix", "frozen_time_poles"]
