@@ -6,6 +6,7 @@ strike, and the errors of the new options."""
 from __future__ import annotations
 
 import json
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -99,6 +100,7 @@ def test_pctc_tracks_the_margin_plan(robot: xjoint.Robot, refined: strike.Plan) 
     miss = float(np.linalg.norm(run.ee[at, :2] - np.asarray(TARGET)))
     assert miss < 2e-3, miss
     assert not run.saturated.any()
+    assert p.f_max is not None
     assert run.tensions.min() >= p.f_min - 1e-9 and run.tensions.max() <= p.f_max + 1e-9
     assert np.linalg.norm(run.ee_velocity[at]) == pytest.approx(refined.hit_speed, rel=0.02)
 
@@ -134,7 +136,7 @@ def test_the_new_options_refuse_bad_values(robot: xjoint.Robot) -> None:
     for kwargs, name in (({"speed": -1.0}, "speed"), ({"speed": float("nan")}, "speed"), ({"refine": 0.0}, "refine"),
                          ({"max_nodes": 10}, "max_nodes"), ({"direction": [0.0, 0.0]}, "direction")):
         with pytest.raises(xjoint.XjointError, match=name) as e:
-            strike.strike(robot, START, TARGET, **kwargs)  # type: ignore[arg-type]
+            strike.strike(robot, START, TARGET, **kwargs)
         assert e.value.field == name
     with pytest.raises(xjoint.XjointError, match="share"):
         strike.tracking_margins(robot, OMEGA, 0.5)
@@ -149,8 +151,7 @@ def test_an_unreachable_speed_names_the_binding_constraint(robot: xjoint.Robot, 
     assert "no feasible motion found" in str(e.value)
 
 
-def test_the_cli_plans_the_shortest_time_strike(tmp_path, robot: xjoint.Robot,  # type: ignore[no-untyped-def]
-                                                margins: strike.Margins) -> None:
+def test_the_cli_plans_the_shortest_time_strike(tmp_path: Path, robot: xjoint.Robot, margins: strike.Margins) -> None:
     from xjoint.cli import main
 
     out = tmp_path / "quick"

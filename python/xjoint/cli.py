@@ -812,7 +812,7 @@ def _plan_command(args: argparse.Namespace) -> None:
         _write_figure(fig, path, dpi=120)
     with output_file(os.path.join(args.output, "summary.json"), "-o") as path, open(path, "w", encoding="utf-8") as f:
         json.dump(summary, f, indent=2)
-    extra = (f", {summary['hit_speed']:.3f} m/s at the target at {summary['phase_ends'][0]:.4f} s"
+    extra = (f", {summary['hit_speed']:.3f} m/s at the target at {plan.phase_ends[0]:.4f} s"
              if args.plan_kind == "strike" else "")
     print(f"{summary['kind']} of {robot.name}: {summary['duration']:.4f} s{extra}; tensions "
           f"{summary['tension_min']:.2f} to {summary['tension_max']:.2f} N")

@@ -592,7 +592,9 @@ def strike(robot: Robot, start_target: Any, strike_target: Any, *, t_min: float 
                                    or warm_start.robot.n_cables != robot.n_cables):
         raise PythonLayerError("warm_start: expected a strike plan of a robot with the same joints and cables")
     b = _point(robot, target, fm, start=a.alpha)
-    K = tuple(count("nodes", k, 2) for k in nodes)
+    if len(nodes) != 2:
+        raise PythonLayerError(f"nodes: expected the intervals of the two phases (run-up, stop), got {nodes!r}")
+    K = (count("nodes", nodes[0], 2), count("nodes", nodes[1], 2))
     limit = count("max_nodes", max_nodes, 4)
     if sum(K) > limit:
         raise PythonLayerError(f"max_nodes: {limit} is fewer than the first mesh's {sum(K)} intervals")
@@ -684,7 +686,7 @@ class Margins:
     tension_rate: Array
     """|df/dt| bound [N/s] per cable."""
 
-    def as_kwargs(self) -> dict[str, Array]:
+    def as_kwargs(self) -> dict[str, Any]:
         """The keywords of :func:`strike` and :func:`min_time`: ``t_min``, ``t_max``, ``tension_rate``."""
         return {"t_min": self.t_min, "t_max": self.t_max, "tension_rate": self.tension_rate}
 
@@ -863,4 +865,5 @@ def frozen_time_poles(robot: Robot, controller: Any, run: Tracking, plan: Plan, 
     return run.t[idx], np.array(reals)
 
 
-__all__ = ["Plan", "MeshStep", "Margins", "tracking_margins", "Tracking", "min_time", "strike", "rk4_check", "track", "closed_loop_matrix", "frozen_time_poles"]
+__all__ = ["Plan", "MeshStep", "Margins", "tracking_margins", "Tracking", "min_time", "strike", "rk4_check", "track",
+           "closed_loop_matrix", "frozen_time_poles"]

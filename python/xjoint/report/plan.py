@@ -15,6 +15,7 @@ import numpy as np
 
 from .. import strike as planner
 from ..control import Pctc
+from ..errors import XjointError
 from ..plan import JointPath, TimeOptimal, time_optimal, toppra_reference
 from ..plots import stability_along_figure, strike_figure, tracking_tensions_figure, velocity_profile_figure
 from ..robot import Robot
@@ -24,13 +25,19 @@ from ._output import save_figure
 PRESET = "4j3c-force"
 #: seed 000 Fig. 11's start (x, y) [m], and the strike's target: 9 cm away, forward and down
 START, TARGET = (-0.19, 0.34), (-0.26, 0.28)
-#: the plan's tension bounds [N]: inside the robot's [10, 92.3] N, leaving the controller a margin
-PLAN_BOUNDS = (15.0, 85.0)
+#: the planning margins (xjoint.strike.tracking_margins): the share of the motors' tension range
+#: left to the feedback on each side, and the PCTC pole the tension-rate limit is derived for
+MARGIN_SHARE, MARGIN_OMEGA = 0.1, 30.0
+#: the trade-off table's other shares (the full report only)
+OTHER_SHARES = (0.05, 0.15)
 #: each phase's duration bound [s] (an assumption; the strike's speed depends on it)
 PHASE_BOUNDS = ((0.05, 0.5), (0.05, 0.5))
-#: collocation intervals per phase (the quick report: half; the 10 + 10 plan stops at IPOPT's cap)
-NODES = (20, 20)
-#: PCTC's triple pole [rad/s]: seed 000's 12, and a faster loop
+#: the first mesh (intervals per phase), refined by interval doubling to REFINE (relative change
+#: of the hit speed) within MAX_NODES intervals in all (the quick report: the first mesh only)
+NODES, REFINE, MAX_NODES = (10, 10), 0.02, 80
+#: the plan without margins (the full report only): the motors' whole range, no rate limit
+UNLIMITED_NODES = (20, 20)
+#: PCTC's triple pole [rad/s]: seed 000's 12, and the pole the margins are planned for
 OMEGAS = (12.0, 30.0)
 
 
@@ -55,55 +62,93 @@ class StrikeRun:
 @dataclass(frozen=True)
 class StrikeStudy:
     plan: planner.Plan
-    full_range: planner.Plan
-    """The same strike planned on the robot's whole tension range [f_min, f_max]."""
+    """The strike within the tracking margins, refined (the quick report: the first mesh)."""
     rk4_error: np.ndarray
     runs: list[StrikeRun]
+    """PCTC at each of OMEGAS on ``plan``, with the frozen-time poles along the run."""
+    unlimited: planner.Plan | None
+    """The same strike on the motors' whole range without a rate limit (None in the quick report)."""
+    unlimited_runs: list[StrikeRun]
+    trade_off: list[tuple[float, planner.Plan | str, StrikeRun | None]]
+    """(share, the refined plan or the error that refused it, PCTC at MARGIN_OMEGA) for OTHER_SHARES."""
 
     def summary(self) -> str:
         p = self.plan
         lines = [f"plan: hit speed {p.hit_speed:.3f} m/s at t = {p.phase_ends[0]:.3f} s, at rest at {p.duration:.3f} s, "
                  f"tensions {p.tensions.min():.1f}..{p.tensions.max():.1f} N, IPOPT {p.status} ({p.iterations} it, "
                  f"{p.solve_time:.1f} s); RK4 check per interval: {self.rk4_error[:, 0].max():.2e} rad, "
-                 f"{self.rk4_error[:, 1].max():.2e} rad/s",
-                 f"full range: hit speed {self.full_range.hit_speed:.3f} m/s ({self.full_range.status})"]
-        for r in self.runs:
-            lines.append(f"PCTC omega {r.omega:g}: speed at the hit {r.hit_speed:.3f} m/s, miss {r.miss * 1e3:.1f} mm, "
-                         f"error mean/max {r.mean_error * 1e3:.2f}/{r.max_error * 1e3:.2f} mm, tensions "
-                         f"{r.tension_range[0]:.1f}..{r.tension_range[1]:.1f} N, saturated {r.saturated_share:.0%}, "
-                         f"largest real part at rest {r.at_rest:+.2f}, along the run max {r.max_real.max():+.1f} 1/s "
-                         f"(positive over {np.mean(r.max_real > 1e-6):.0%} of the samples)"
-                         + ("" if r.run.stopped is None else f"; stopped at {r.run.stopped[0]:.3f} s: {r.run.stopped[1]}"))
+                 f"{self.rk4_error[:, 1].max():.2e} rad/s"]
+        lines += [f"  mesh {m.nodes[0]} + {m.nodes[1]}: {m.value:.4f} m/s along the strike (change {m.change:.2%}), "
+                  f"RK4 {m.rk4_error[0]:.2e} rad, {m.rk4_error[1]:.2e} rad/s, {m.status}" for m in p.mesh]
+        lines += [_run_line(r) for r in self.runs]
+        if self.unlimited is not None:
+            lines.append(f"without margins: hit speed {self.unlimited.hit_speed:.3f} m/s ({self.unlimited.status})")
+            lines += ["  " + _run_line(r) for r in self.unlimited_runs]
+        for share, plan, run in self.trade_off:
+            lines.append(f"share {share:g}: " + (plan if isinstance(plan, str) else
+                                                 f"hit speed {plan.hit_speed:.3f} m/s; " + _run_line(run)))
         return "\n".join(lines)
 
 
-def strike_study(quick: bool = False) -> StrikeStudy:
-    """The strike of 4j3c-force from START through TARGET, planned within PLAN_BOUNDS and run with
-    PCTC (outputs x, y; limits the robot's [f_min, f_max]) at each of OMEGAS."""
-    robot = Robot.preset(PRESET)
+def _run_line(r: StrikeRun | None) -> str:
+    if r is None:
+        return ""
+    return (f"PCTC omega {r.omega:g}: speed at the hit {r.hit_speed:.3f} m/s, miss {r.miss * 1e3:.1f} mm, "
+            f"error mean/max {r.mean_error * 1e3:.2f}/{r.max_error * 1e3:.2f} mm, tensions "
+            f"{r.tension_range[0]:.1f}..{r.tension_range[1]:.1f} N, saturated {r.saturated_share:.0%}"
+            + ("" if not r.t_poles.size else f", largest real part at rest {r.at_rest:+.2f}, along the run max "
+               f"{r.max_real.max():+.1f} 1/s (positive over {np.mean(r.max_real > 1e-6):.0%} of the samples)")
+            + ("" if r.run.stopped is None else f"; stopped at {r.run.stopped[0]:.3f} s: {r.run.stopped[1]}"))
+
+
+def _pctc_run(robot: Robot, plan: planner.Plan, omega: float, poles_every: int | None) -> StrikeRun:
+    """PCTC on (x, y) with the motors' limits along ``plan``, and (``poles_every``) the frozen-time
+    poles at every that many rows of the run."""
     params = robot.parameters()
-    iters = {"max_iter": 150 if quick else 400}
-    nodes = (NODES[0] // 2, NODES[1] // 2) if quick else NODES
-    plan = planner.strike(robot, START, TARGET, t_min=PLAN_BOUNDS[0], t_max=PLAN_BOUNDS[1], nodes=nodes,
-                          duration_bounds=PHASE_BOUNDS, ipopt=iters)
-    full = planner.strike(robot, START, TARGET, nodes=nodes, duration_bounds=PHASE_BOUNDS, ipopt=iters)
+    ctrl = Pctc(robot, outputs="xy", omega=omega, f_min=params.f_min, f_max=params.f_max)
+    run = planner.track(robot, ctrl, plan)
+    t, re = (np.zeros(0), np.zeros(0)) if poles_every is None else planner.frozen_time_poles(robot, ctrl, run, plan,
+                                                                                            every=poles_every)
     eq = robot.equilibrium({"x": START[0], "y": START[1]}, f_min=params.f_min)
-    runs = []
-    hit_row = int(round(plan.phase_ends[0] / 1e-3))
-    for omega in OMEGAS:
-        ctrl = Pctc(robot, outputs="xy", omega=omega, f_min=params.f_min, f_max=params.f_max)
-        run = planner.track(robot, ctrl, plan)
-        t, re = planner.frozen_time_poles(robot, ctrl, run, plan, every=20 if quick else 10)
-        rest = float(linearize(robot, Pctc(robot, outputs="xy", omega=omega, f_min=params.f_min, f_max=params.f_max),
-                               eq).poles().real.max())
-        at = min(hit_row, len(run.t) - 1)  # a run stopped before the hit: its last row
-        runs.append(StrikeRun(
-            omega=omega, run=run, hit_speed=float(np.linalg.norm(run.ee_velocity[at])),
-            miss=float(np.linalg.norm(run.ee[at, :2] - np.asarray(TARGET))),
-            mean_error=float(run.error.mean()), max_error=float(run.error.max()),
-            tension_range=(float(run.tensions.min()), float(run.tensions.max())),
-            saturated_share=float(run.saturated.mean()), t_poles=t, max_real=re, at_rest=rest))
-    return StrikeStudy(plan=plan, full_range=full, rk4_error=planner.rk4_check(plan), runs=runs)
+    rest = float(linearize(robot, Pctc(robot, outputs="xy", omega=omega, f_min=params.f_min, f_max=params.f_max),
+                           eq).poles().real.max())
+    at = min(int(round(plan.phase_ends[0] / 1e-3)), len(run.t) - 1)  # a run stopped before the hit: its last row
+    return StrikeRun(omega=omega, run=run, hit_speed=float(np.linalg.norm(run.ee_velocity[at])),
+                     miss=float(np.linalg.norm(run.ee[at, :2] - np.asarray(TARGET))),
+                     mean_error=float(run.error.mean()), max_error=float(run.error.max()),
+                     tension_range=(float(run.tensions.min()), float(run.tensions.max())),
+                     saturated_share=float(run.saturated.mean()), t_poles=t, max_real=re, at_rest=rest)
+
+
+def _margin_plan(robot: Robot, share: float, quick: bool) -> planner.Plan:
+    margins = planner.tracking_margins(robot, MARGIN_OMEGA, share)
+    return planner.strike(robot, START, TARGET, nodes=NODES, duration_bounds=PHASE_BOUNDS,
+                          refine=None if quick else REFINE, max_nodes=MAX_NODES, **margins.as_kwargs())
+
+
+def strike_study(quick: bool = False) -> StrikeStudy:
+    """The strike of 4j3c-force from START through TARGET planned within the tracking margins
+    (MARGIN_SHARE, MARGIN_OMEGA), refined, and run with PCTC (outputs x, y; limits the robot's
+    [f_min, f_max]) at each of OMEGAS; the full report adds the plan without margins and the
+    trade-off over OTHER_SHARES."""
+    robot = Robot.preset(PRESET)
+    plan = _margin_plan(robot, MARGIN_SHARE, quick)
+    runs = [_pctc_run(robot, plan, omega, 20 if quick else 10) for omega in OMEGAS]
+    unlimited, unlimited_runs = None, []
+    trade_off: list[tuple[float, planner.Plan | str, StrikeRun | None]] = []
+    if not quick:
+        unlimited = planner.strike(robot, START, TARGET, nodes=UNLIMITED_NODES, duration_bounds=PHASE_BOUNDS,
+                                   ipopt={"max_iter": 400})
+        unlimited_runs = [_pctc_run(robot, unlimited, omega, None) for omega in OMEGAS]
+        for share in OTHER_SHARES:
+            try:
+                other = _margin_plan(robot, share, quick)
+            except XjointError as e:  # the margins leave no feasible strike: the error names the constraint
+                trade_off.append((share, str(e), None))
+                continue
+            trade_off.append((share, other, _pctc_run(robot, other, MARGIN_OMEGA, None)))
+    return StrikeStudy(plan=plan, rk4_error=planner.rk4_check(plan), runs=runs, unlimited=unlimited,
+                       unlimited_runs=unlimited_runs, trade_off=trade_off)
 
 
 def _at_bounds(plan: planner.Plan) -> float:
@@ -199,42 +244,47 @@ def plan_section(folder: str, quick: bool = False) -> str:
     stab = "plan-strike-stability.png"
     save_figure(stability_along_figure({f"PCTC omega {r.omega:g}": (r.t_poles, r.max_real, r.at_rest)
                                         for r in study.runs}, p.phase_ends), os.path.join(folder, stab), dpi=110)
-    rows = "".join(
-        f"<tr><td>{r.omega:g}</td><td>{r.hit_speed:.2f}</td><td>{r.miss * 1e3:.1f}</td>"
-        f"<td>{r.mean_error * 1e3:.1f} / {r.max_error * 1e3:.1f}</td><td>{r.tension_range[0]:.1f} to "
-        f"{r.tension_range[1]:.1f}</td><td>{r.saturated_share:.0%}</td><td>{r.at_rest:+.1f}</td>"
-        f"<td>{r.max_real.max():+.1f} ({np.mean(r.max_real > 1e-6):.0%})"
-        + ("" if r.run.stopped is None else f"; stopped at {r.run.stopped[0]:.3f} s: {html.escape(r.run.stopped[1])}")
-        + "</td></tr>" for r in study.runs)
     assert p.hit is not None  # a strike
+    lo, hi = p.t_bounds
+    rate = planner.tracking_margins(p.robot, MARGIN_OMEGA, MARGIN_SHARE).tension_rate[0]
     status = "a local optimum" if p.converged else f"not proven optimal (IPOPT: {html.escape(p.status)})"
+    mesh_rows = "".join(
+        f"<tr><td>{m.nodes[0]} + {m.nodes[1]}</td><td>{m.value:.3f}</td><td>"
+        + ("" if not np.isfinite(m.change) else f"{m.change:.1%}")
+        + f"</td><td>{m.rk4_error[0] * 1e3:.3f}</td><td>{m.rk4_error[1]:.3f}</td><td>{html.escape(m.status)}, "
+        f"{m.iterations} it, {m.solve_time:.1f} s</td></tr>" for m in p.mesh)
+    mesh = ("<p>The quick report solves the first mesh only ({p.hit // 2} + {(len(p.t) - 1) // 2 - p.hit // 2} "
+            "intervals).</p>" if not p.mesh else
+            "<table><tr><th>intervals (run-up + stop)</th><th>speed along the strike [m/s]</th><th>change</th>"
+            "<th>RK4 check, largest per interval [mrad]</th><th>[rad/s]</th><th>IPOPT</th></tr>"
+            f"{mesh_rows}</table>")
     parts.append(
         "<h3>A strike of the 4J3C robot, planned on the full dynamics</h3>"
         f"<p>{PRESET} from rest at the equilibrium of seed 000 Fig. 11's start ({START[0]}, {START[1]}) m through "
         f"({TARGET[0]}, {TARGET[1]}) m with the largest end-effector speed there along the start-to-target direction, "
-        f"then to rest anywhere. Hermite-Simpson collocation on {p.hit // 2} + {(len(p.t) - 1) // 2 - p.hit // 2} "
-        "intervals (run-up + stop; CasADi + IPOPT, the core's forward "
-        "dynamics with central-difference Jacobians, L-BFGS Hessian), tensions piecewise linear in "
-        f"[{PLAN_BOUNDS[0]:g}, {PLAN_BOUNDS[1]:g}] N (a margin inside the motors' [10, 92.3] N for the feedback), each "
-        f"phase at most {PHASE_BOUNDS[0][1]:g} s; warm start: the equilibria along the segment.</p>"
+        "then to rest anywhere, each phase at most "
+        f"{PHASE_BOUNDS[0][1]:g} s. Hermite-Simpson collocation (CasADi + IPOPT, the core's forward dynamics with "
+        "central-difference Jacobians, L-BFGS Hessian), tensions piecewise linear, warm start: the equilibria along "
+        "the segment. The plan leaves PCTC room by the rule of <code>xjoint.strike.tracking_margins</code>: "
+        f"{MARGIN_SHARE:.0%} of the motors' range on each side (tensions in [{lo[0]:.1f}, {hi[0]:.1f}] N of [10, "
+        f"92.3] N) and, within one time constant 1/omega of the loop it is planned for (omega {MARGIN_OMEGA:g} rad/s), "
+        f"no more change than that margin: |df/dt| &lt;= {rate:.0f} N/s. The mesh is refined by doubling the "
+        f"intervals (each solve warm-started from the previous plan) until the hit speed changes by at most "
+        f"{REFINE:.0%}; each mesh's plan is checked by an independent RK4 integration (0.2 ms steps) of the core's "
+        "dynamics with the planned tensions from each node to the next.</p>"
+        f"{mesh}"
         f"<ul><li>Planned: {p.hit_speed:.2f} m/s at the target at t = {p.phase_ends[0]:.3f} s, at rest at "
-        f"{p.duration:.3f} s; {status}, {p.iterations} iterations, {p.solve_time:.1f} s. On the whole range [10, "
-        f"92.3] N: {study.full_range.hit_speed:.2f} m/s"
-        + f"; {_at_bounds(p):.0%} of the planned node tensions are at a bound of the plan"
-        + ("" if study.full_range.converged else f" (not proven optimal: {html.escape(study.full_range.status)})")
-        + "." + (f" The run-up took its whole bound ({PHASE_BOUNDS[0][1]:g} s): a longer one may be faster."
-                 if p.phase_ends[0] > PHASE_BOUNDS[0][1] - 1e-3 else "") + "</li>"
-        f"<li>Independent check: RK4 (0.2 ms steps) of the core's dynamics with the planned tensions from each node "
-        f"lands within {study.rk4_error[:, 0].max() * 1e3:.2f} mrad and {study.rk4_error[:, 1].max():.2f} rad/s of "
-        "the next node (the collocation's error on this stiff robot, whose fastest open-loop mode is near -1000 1/s: "
-        "more intervals reduce it).</li></ul>"
+        f"{p.duration:.3f} s; {status}; {_at_bounds(p):.0%} of the planned node tensions at a bound of the plan; RK4 "
+        f"check within {study.rk4_error[:, 0].max() * 1e3:.3f} mrad and {study.rk4_error[:, 1].max():.3f} rad/s."
+        + (f" The run-up took its whole bound ({PHASE_BOUNDS[0][1]:g} s): a longer one may be faster."
+           if p.phase_ends[0] > PHASE_BOUNDS[0][1] - 1e-3 else "") + "</li>"
+        + _unlimited_text(study) + "</ul>"
         "<p>Run in closed loop: PCTC on (x, y), limits [10, 92.3] N, following the plan's end-effector motion (position, "
         "velocity, acceleration), the rigid plant of <code>xjoint.simulate</code> (RK4 at 0.1 ms, control at 1 ms, "
         "exact sensors).</p>"
-        "<table><tr><th>omega [rad/s]</th><th>speed at the hit [m/s]</th><th>miss [mm]</th><th>tracking error mean / "
-        "max [mm]</th><th>tensions [N]</th><th>time saturated</th><th>largest real part at rest [1/s]</th><th>along the "
-        f"run: largest (share positive)</th></tr>{rows}</table>"
-        f"<figure><img src='{picture}' alt='the strike: path and speed, planned and tracked'><figcaption>The strike: "
+        + _runs_table(study.runs, poles=True)
+        + _trade_off_table(study)
+        + f"<figure><img src='{picture}' alt='the strike: path and speed, planned and tracked'><figcaption>The strike: "
         "end-effector path (the target crossed) and speed, planned and in closed loop.</figcaption></figure>"
         f"<figure><img src='{tensions}' alt='tensions planned and commanded'><figcaption>Tensions: planned (bounds "
         "dashed) and commanded by PCTC.</figcaption></figure>"
@@ -249,3 +299,54 @@ def plan_section(folder: str, quick: bool = False) -> str:
            if p.phase_ends[1] - p.phase_ends[0] > PHASE_BOUNDS[1][1] - 1e-3 else "")
         + "</p></section>")
     return "".join(parts)
+
+
+def _runs_table(runs: list[StrikeRun], poles: bool) -> str:
+    head = ("<table><tr><th>omega [rad/s]</th><th>speed at the hit [m/s]</th><th>miss [mm]</th><th>tracking error "
+            "mean / max [mm]</th><th>tensions [N]</th><th>time saturated</th>"
+            + ("<th>largest real part at rest [1/s]</th><th>along the run: largest (share positive)</th>" if poles
+               else "") + "</tr>")
+    rows = "".join(
+        f"<tr><td>{r.omega:g}</td><td>{r.hit_speed:.2f}</td><td>{r.miss * 1e3:.1f}</td>"
+        f"<td>{r.mean_error * 1e3:.1f} / {r.max_error * 1e3:.1f}</td><td>{r.tension_range[0]:.1f} to "
+        f"{r.tension_range[1]:.1f}</td><td>{r.saturated_share:.0%}"
+        + ("" if r.run.stopped is None else f"; stopped at {r.run.stopped[0]:.3f} s: {html.escape(r.run.stopped[1])}")
+        + "</td>"
+        + (f"<td>{r.at_rest:+.1f}</td><td>{r.max_real.max():+.1f} ({np.mean(r.max_real > 1e-6):.0%})</td>" if poles
+           else "") + "</tr>" for r in runs)
+    return head + rows + "</table>"
+
+
+def _unlimited_text(study: StrikeStudy) -> str:
+    u = study.unlimited
+    if u is None:
+        return ""
+    worst = max(study.unlimited_runs, key=lambda r: r.miss)
+    return (f"<li>Without margins (the motors' whole range, no rate limit, {UNLIMITED_NODES[0]} + "
+            f"{UNLIMITED_NODES[1]} intervals): {u.hit_speed:.2f} m/s planned ({html.escape(u.status)}); PCTC "
+            + ", ".join(f"at omega {r.omega:g} misses by {r.miss * 1e3:.0f} mm, saturated {r.saturated_share:.0%}"
+                        + ("" if r.run.stopped is None else f" (stopped at {r.run.stopped[0]:.2f} s)")
+                        for r in study.unlimited_runs)
+            + f": a plan at the motors' limits leaves the feedback nothing (the worst miss {worst.miss * 1e3:.0f} mm)."
+            "</li>")
+
+
+def _trade_off_table(study: StrikeStudy) -> str:
+    if not study.trade_off:
+        return ""
+    rows = []
+    main = next(r for r in study.runs if r.omega == MARGIN_OMEGA)
+    entries: list[tuple[float, planner.Plan | str, StrikeRun | None]] = [*study.trade_off,
+                                                                       (MARGIN_SHARE, study.plan, main)]
+    for share, plan, run in sorted(entries, key=lambda e: e[0]):
+        if isinstance(plan, str) or run is None:
+            rows.append(f"<tr><td>{share:.0%}</td><td colspan='6'>no strike: {html.escape(str(plan))}</td></tr>")
+            continue
+        m = planner.tracking_margins(plan.robot, MARGIN_OMEGA, share)
+        rows.append(f"<tr><td>{share:.0%}</td><td>{m.t_min[0]:.1f} to {m.t_max[0]:.1f}</td>"
+                    f"<td>{m.tension_rate[0]:.0f}</td><td>{plan.hit_speed:.2f}</td><td>{run.hit_speed:.2f}</td>"
+                    f"<td>{run.miss * 1e3:.1f}</td><td>{run.max_error * 1e3:.1f}</td></tr>")
+    return ("<p>The trade-off: the hit speed against the margin (the same rule, refined the same way, PCTC at omega "
+            f"{MARGIN_OMEGA:g}).</p><table><tr><th>share</th><th>plan's tensions [N]</th><th>|df/dt| limit [N/s]</th>"
+            "<th>planned speed [m/s]</th><th>PCTC: speed at the hit [m/s]</th><th>miss [mm]</th><th>largest error "
+            "[mm]</th></tr>" + "".join(rows) + "</table>")
