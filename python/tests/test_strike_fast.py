@@ -164,3 +164,21 @@ def test_the_cli_plans_the_shortest_time_strike(tmp_path: Path, robot: xjoint.Ro
     api = strike.strike(robot, START, TARGET, nodes=(6, 6), speed=1.0, **margins.as_kwargs())
     assert summary["phase_ends"][0] == pytest.approx(api.phase_ends[0], rel=1e-9)
     assert main([*args, "--speed", "1.0", "-o", str(tmp_path / "bad")]) == 2
+
+
+def test_a_four_cable_robot_keeps_the_start_orientation_at_the_target() -> None:
+    """The 10j4c neck needs three targets for an equilibrium (n_cables - 1): the strike's target
+    pose keeps the start's head orientation gamma, and holds the end effector at the point."""
+    import os
+
+    from xjoint.cli import load_robot
+
+    neck = load_robot(os.path.join(os.path.dirname(__file__), "..", "..", "examples", "studies", "10j4c-neck.toml"))
+    start = neck.equilibrium({f"reduced{g}": float(np.radians(a)) for g, a in enumerate((15.0, 0.0, 30.0))}, f_min=2.0)
+    ee0 = neck.end_effector(start.alpha)
+    point = ee0[:2] + [0.03, -0.02]
+    target = strike._point(neck, point, 2.0, start=start.alpha)
+    ee = neck.end_effector(target.alpha)
+    np.testing.assert_allclose(ee[:2], point, atol=1e-7)
+    assert ee[2] == pytest.approx(ee0[2], abs=1e-7)
+    assert target.tensions.min() == pytest.approx(2.0, abs=1e-6)
