@@ -539,6 +539,8 @@ class MeshStep:
     status: str
     iterations: int
     solve_time: float
+    plan: Plan = field(repr=False, compare=False)
+    """This mesh's plan."""
 
 
 def strike(robot: Robot, start_target: Any, strike_target: Any, *, t_min: float | ArrayLike | None = None,
@@ -630,7 +632,7 @@ def strike(robot: Robot, start_target: Any, strike_target: Any, *, t_min: float 
         v = value(p)
         change = np.inf if previous is None else abs(v - previous) / max(abs(v), 1e-12)
         return MeshStep(nodes=K, value=v, change=float(change), rk4_error=(float(err[0]), float(err[1])),
-                        status=p.status, iterations=p.iterations, solve_time=p.solve_time)
+                        status=p.status, iterations=p.iterations, solve_time=p.solve_time, plan=p)
 
     plan = solve(K, warm_start)
     if refine is None:

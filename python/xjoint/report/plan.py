@@ -33,8 +33,10 @@ OTHER_SHARES = (0.05, 0.15)
 #: each phase's duration bound [s] (an assumption; the strike's speed depends on it)
 PHASE_BOUNDS = ((0.05, 0.5), (0.05, 0.5))
 #: the first mesh (intervals per phase), refined by interval doubling to REFINE (relative change
-#: of the hit speed) within MAX_NODES intervals in all (the quick report: the first mesh only)
-NODES, REFINE, MAX_NODES = (10, 10), 0.02, 80
+#: of the hit speed) within MAX_NODES intervals in all
+NODES, REFINE, MAX_NODES = (10, 10), 0.005, 160
+#: the quick report's single mesh (the first mesh's plan is too coarse for PCTC to follow)
+QUICK_NODES = (20, 20)
 #: the plan without margins (the full report only): the motors' whole range, no rate limit
 UNLIMITED_NODES = (20, 20)
 #: PCTC's triple pole [rad/s]: seed 000's 12, and the pole the margins are planned for
@@ -71,6 +73,8 @@ class StrikeStudy:
     unlimited_runs: list[StrikeRun]
     trade_off: list[tuple[float, planner.Plan | str, StrikeRun | None]]
     """(share, the refined plan or the error that refused it, PCTC at MARGIN_OMEGA) for OTHER_SHARES."""
+    mesh_miss: list[float]
+    """PCTC's miss [m] at MARGIN_OMEGA on each mesh's plan of the refinement (empty in the quick report)."""
 
     def summary(self) -> str:
         p = self.plan
@@ -79,7 +83,8 @@ class StrikeStudy:
                  f"{p.solve_time:.1f} s); RK4 check per interval: {self.rk4_error[:, 0].max():.2e} rad, "
                  f"{self.rk4_error[:, 1].max():.2e} rad/s"]
         lines += [f"  mesh {m.nodes[0]} + {m.nodes[1]}: {m.value:.4f} m/s along the strike (change {m.change:.2%}), "
-                  f"RK4 {m.rk4_error[0]:.2e} rad, {m.rk4_error[1]:.2e} rad/s, {m.status}" for m in p.mesh]
+                  f"RK4 {m.rk4_error[0]:.2e} rad, {m.rk4_error[1]:.2e} rad/s, {m.status}; PCTC omega {MARGIN_OMEGA:g} "
+                  f"misses by {miss * 1e3:.2f} mm" for m, miss in zip(p.mesh, self.mesh_miss)]
         lines += [_run_line(r) for r in self.runs]
         if self.unlimited is not None:
             lines.append(f"without margins: hit speed {self.unlimited.hit_speed:.3f} m/s ({self.unlimited.status})")
@@ -122,7 +127,7 @@ def _pctc_run(robot: Robot, plan: planner.Plan, omega: float, poles_every: int |
 
 def _margin_plan(robot: Robot, share: float, quick: bool) -> planner.Plan:
     margins = planner.tracking_margins(robot, MARGIN_OMEGA, share)
-    return planner.strike(robot, START, TARGET, nodes=NODES, duration_bounds=PHASE_BOUNDS,
+    return planner.strike(robot, START, TARGET, nodes=QUICK_NODES if quick else NODES, duration_bounds=PHASE_BOUNDS,
                           refine=None if quick else REFINE, max_nodes=MAX_NODES, **margins.as_kwargs())
 
 
@@ -147,8 +152,10 @@ def strike_study(quick: bool = False) -> StrikeStudy:
                 trade_off.append((share, str(e), None))
                 continue
             trade_off.append((share, other, _pctc_run(robot, other, MARGIN_OMEGA, None)))
+    main = next(r for r in runs if r.omega == MARGIN_OMEGA)
+    mesh_miss = [main.miss if m.plan is plan else _pctc_run(robot, m.plan, MARGIN_OMEGA, None).miss for m in plan.mesh]
     return StrikeStudy(plan=plan, rk4_error=planner.rk4_check(plan), runs=runs, unlimited=unlimited,
-                       unlimited_runs=unlimited_runs, trade_off=trade_off)
+                       unlimited_runs=unlimited_runs, trade_off=trade_off, mesh_miss=mesh_miss)
 
 
 def _at_bounds(plan: planner.Plan) -> float:
@@ -252,11 +259,13 @@ def plan_section(folder: str, quick: bool = False) -> str:
         f"<tr><td>{m.nodes[0]} + {m.nodes[1]}</td><td>{m.value:.3f}</td><td>"
         + ("" if not np.isfinite(m.change) else f"{m.change:.1%}")
         + f"</td><td>{m.rk4_error[0] * 1e3:.3f}</td><td>{m.rk4_error[1]:.3f}</td><td>{html.escape(m.status)}, "
-        f"{m.iterations} it, {m.solve_time:.1f} s</td></tr>" for m in p.mesh)
-    mesh = ("<p>The quick report solves the first mesh only ({p.hit // 2} + {(len(p.t) - 1) // 2 - p.hit // 2} "
-            "intervals).</p>" if not p.mesh else
+        f"{m.iterations} it, {m.solve_time:.1f} s</td><td>{miss * 1e3:.1f}</td></tr>"
+        for m, miss in zip(p.mesh, study.mesh_miss))
+    mesh = (f"<p>The quick report solves one mesh ({p.hit // 2} + {(len(p.t) - 1) // 2 - p.hit // 2} "
+            "intervals), not refined.</p>" if not p.mesh else
             "<table><tr><th>intervals (run-up + stop)</th><th>speed along the strike [m/s]</th><th>change</th>"
-            "<th>RK4 check, largest per interval [mrad]</th><th>[rad/s]</th><th>IPOPT</th></tr>"
+            "<th>RK4 check, largest per interval [mrad]</th><th>[rad/s]</th><th>IPOPT</th>"
+            f"<th>PCTC omega {MARGIN_OMEGA:g}: miss [mm]</th></tr>"
             f"{mesh_rows}</table>")
     parts.append(
         "<h3>A strike of the 4J3C robot, planned on the full dynamics</h3>"
