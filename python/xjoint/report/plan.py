@@ -28,8 +28,8 @@ START, TARGET = (-0.19, 0.34), (-0.26, 0.28)
 #: the planning margins (xjoint.strike.tracking_margins): the share of the motors' tension range
 #: left to the feedback on each side, and the PCTC pole the tension-rate limit is derived for
 MARGIN_SHARE, MARGIN_OMEGA = 0.1, 30.0
-#: the trade-off table's other shares (the full report only)
-OTHER_SHARES = (0.05, 0.15)
+#: the trade-off table's other margins (share, omega [rad/s]; the full report only)
+OTHER_MARGINS = ((0.05, 30.0), (0.1, 12.0), (0.15, 30.0))
 #: each phase's duration bound [s] (an assumption; the strike's speed depends on it)
 PHASE_BOUNDS = ((0.05, 0.5), (0.05, 0.5))
 #: the first mesh (intervals per phase), refined by interval doubling to REFINE (relative change
@@ -71,8 +71,8 @@ class StrikeStudy:
     unlimited: planner.Plan | None
     """The same strike on the motors' whole range without a rate limit (None in the quick report)."""
     unlimited_runs: list[StrikeRun]
-    trade_off: list[tuple[float, planner.Plan | str, StrikeRun | None]]
-    """(share, the refined plan or the error that refused it, PCTC at MARGIN_OMEGA) for OTHER_SHARES."""
+    trade_off: list[tuple[float, float, planner.Plan | str, StrikeRun | None]]
+    """(share, omega, the refined plan or the error that refused it, PCTC at that omega) for OTHER_MARGINS."""
     mesh_miss: list[float]
     """PCTC's miss [m] at MARGIN_OMEGA on each mesh's plan of the refinement (empty in the quick report)."""
 
@@ -89,9 +89,9 @@ class StrikeStudy:
         if self.unlimited is not None:
             lines.append(f"without margins: hit speed {self.unlimited.hit_speed:.3f} m/s ({self.unlimited.status})")
             lines += ["  " + _run_line(r) for r in self.unlimited_runs]
-        for share, plan, run in self.trade_off:
-            lines.append(f"share {share:g}: " + (plan if isinstance(plan, str) else
-                                                 f"hit speed {plan.hit_speed:.3f} m/s; " + _run_line(run)))
+        for share, omega, plan, run in self.trade_off:
+            lines.append(f"share {share:g}, omega {omega:g}: " + (plan if isinstance(plan, str) else
+                                                                  f"hit speed {plan.hit_speed:.3f} m/s; " + _run_line(run)))
         return "\n".join(lines)
 
 
@@ -125,8 +125,8 @@ def _pctc_run(robot: Robot, plan: planner.Plan, omega: float, poles_every: int |
                      saturated_share=float(run.saturated.mean()), t_poles=t, max_real=re, at_rest=rest)
 
 
-def _margin_plan(robot: Robot, share: float, quick: bool) -> planner.Plan:
-    margins = planner.tracking_margins(robot, MARGIN_OMEGA, share)
+def _margin_plan(robot: Robot, share: float, omega: float, quick: bool) -> planner.Plan:
+    margins = planner.tracking_margins(robot, omega, share)
     return planner.strike(robot, START, TARGET, nodes=QUICK_NODES if quick else NODES, duration_bounds=PHASE_BOUNDS,
                           refine=None if quick else REFINE, max_nodes=MAX_NODES, **margins.as_kwargs())
 
@@ -137,21 +137,21 @@ def strike_study(quick: bool = False) -> StrikeStudy:
     [f_min, f_max]) at each of OMEGAS; the full report adds the plan without margins and the
     trade-off over OTHER_SHARES."""
     robot = Robot.preset(PRESET)
-    plan = _margin_plan(robot, MARGIN_SHARE, quick)
+    plan = _margin_plan(robot, MARGIN_SHARE, MARGIN_OMEGA, quick)
     runs = [_pctc_run(robot, plan, omega, 20 if quick else 10) for omega in OMEGAS]
     unlimited, unlimited_runs = None, []
-    trade_off: list[tuple[float, planner.Plan | str, StrikeRun | None]] = []
+    trade_off: list[tuple[float, float, planner.Plan | str, StrikeRun | None]] = []
     if not quick:
         unlimited = planner.strike(robot, START, TARGET, nodes=UNLIMITED_NODES, duration_bounds=PHASE_BOUNDS,
                                    ipopt={"max_iter": 400})
         unlimited_runs = [_pctc_run(robot, unlimited, omega, None) for omega in OMEGAS]
-        for share in OTHER_SHARES:
+        for share, omega in OTHER_MARGINS:
             try:
-                other = _margin_plan(robot, share, quick)
+                other = _margin_plan(robot, share, omega, quick)
             except XjointError as e:  # the margins leave no feasible strike: the error names the constraint
-                trade_off.append((share, str(e), None))
+                trade_off.append((share, omega, str(e), None))
                 continue
-            trade_off.append((share, other, _pctc_run(robot, other, MARGIN_OMEGA, None)))
+            trade_off.append((share, omega, other, _pctc_run(robot, other, omega, None)))
     main = next(r for r in runs if r.omega == MARGIN_OMEGA)
     mesh_miss = [main.miss if m.plan is plan else _pctc_run(robot, m.plan, MARGIN_OMEGA, None).miss for m in plan.mesh]
     return StrikeStudy(plan=plan, rk4_error=planner.rk4_check(plan), runs=runs, unlimited=unlimited,
@@ -345,17 +345,21 @@ def _trade_off_table(study: StrikeStudy) -> str:
         return ""
     rows = []
     main = next(r for r in study.runs if r.omega == MARGIN_OMEGA)
-    entries: list[tuple[float, planner.Plan | str, StrikeRun | None]] = [*study.trade_off,
-                                                                       (MARGIN_SHARE, study.plan, main)]
-    for share, plan, run in sorted(entries, key=lambda e: e[0]):
+    entries: list[tuple[float, float, planner.Plan | str, StrikeRun | None]] = [
+        *study.trade_off, (MARGIN_SHARE, MARGIN_OMEGA, study.plan, main)]
+    for share, omega, plan, run in sorted(entries, key=lambda e: (e[0], e[1])):
         if isinstance(plan, str) or run is None:
-            rows.append(f"<tr><td>{share:.0%}</td><td colspan='6'>no strike: {html.escape(str(plan))}</td></tr>")
+            rows.append(f"<tr><td>{share:.0%}</td><td>{omega:g}</td><td colspan='6'>no strike: "
+                        f"{html.escape(str(plan))}</td></tr>")
             continue
-        m = planner.tracking_margins(plan.robot, MARGIN_OMEGA, share)
-        rows.append(f"<tr><td>{share:.0%}</td><td>{m.t_min[0]:.1f} to {m.t_max[0]:.1f}</td>"
+        m = planner.tracking_margins(plan.robot, omega, share)
+        rows.append(f"<tr><td>{share:.0%}</td><td>{omega:g}</td><td>{m.t_min[0]:.1f} to {m.t_max[0]:.1f}</td>"
                     f"<td>{m.tension_rate[0]:.0f}</td><td>{plan.hit_speed:.2f}</td><td>{run.hit_speed:.2f}</td>"
                     f"<td>{run.miss * 1e3:.1f}</td><td>{run.max_error * 1e3:.1f}</td></tr>")
-    return ("<p>The trade-off: the hit speed against the margin (the same rule, refined the same way, PCTC at omega "
-            f"{MARGIN_OMEGA:g}).</p><table><tr><th>share</th><th>plan's tensions [N]</th><th>|df/dt| limit [N/s]</th>"
+    return ("<p>The trade-off: the hit speed against the margin (the same rule, refined the same way, PCTC at the "
+            "rule's omega). Under this rule a larger share also allows a faster change (share D omega) and a slower "
+            "loop a slower one; the hit speed follows the rate limit. The start pose needs nearly the motors' whole "
+            "range, which bounds the share.</p><table><tr><th>share</th><th>omega [rad/s]</th>"
+            "<th>plan's tensions [N]</th><th>|df/dt| limit [N/s]</th>"
             "<th>planned speed [m/s]</th><th>PCTC: speed at the hit [m/s]</th><th>miss [mm]</th><th>largest error "
             "[mm]</th></tr>" + "".join(rows) + "</table>")
