@@ -185,12 +185,17 @@ def _windows_text(runs: list[StrikeRun], plan: planner.Plan) -> str:
         w = _windows(r.t_poles, r.max_real)
         where = ", ".join(f"{a:.2f}-{b:.2f} s" for a, b in w[:6]) + (" ..." if len(w) > 6 else "")
         peak = int(np.argmax(r.max_real))
-        parts.append(f"with omega {r.omega:g}, stable at rest ({r.at_rest:+.1f} 1/s, equal to <code>xjoint.linearize"
-                     f"</code>), the frozen loop has right-half-plane eigenvalues at {where or 'no sample'}, the largest "
-                     f"{r.max_real[peak]:+.0f} 1/s at t = {r.t_poles[peak]:.2f} s, where the planned end-effector "
-                     f"speed is {np.linalg.norm(plan.reference('xy')(r.t_poles[peak])[1]):.2f} m/s (its largest: "
-                     f"{np.linalg.norm(plan.ee_velocity, axis=1).max():.2f} m/s); {clamped} of its "
-                     f"{int(positive.sum())} positive samples have a tension clamped")
+        speed = np.linalg.norm(plan.reference("xy")(r.t_poles[peak])[1])
+        head = f"with omega {r.omega:g}, stable at rest ({r.at_rest:+.1f} 1/s, equal to <code>xjoint.linearize</code>), "
+        if not w:
+            parts.append(head + f"the frozen loop stays in the left half plane along the whole run (its largest real "
+                         f"part {r.max_real[peak]:+.1f} 1/s at t = {r.t_poles[peak]:.2f} s, planned speed {speed:.2f} "
+                         "m/s there)")
+            continue
+        parts.append(head + f"the frozen loop has right-half-plane eigenvalues at {where}, the largest "
+                     f"{r.max_real[peak]:+.1f} 1/s at t = {r.t_poles[peak]:.2f} s, where the planned end-effector "
+                     f"speed is {speed:.2f} m/s (its largest: {np.linalg.norm(plan.ee_velocity, axis=1).max():.2f} "
+                     f"m/s); {clamped} of its {int(positive.sum())} positive samples have a tension clamped")
     return "; ".join(parts) + "."
 
 
