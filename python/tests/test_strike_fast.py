@@ -79,7 +79,8 @@ def test_refinement_converges_and_its_plan_passes_the_rk4_check(refined: strike.
     planned tensions, falls with the mesh; the refined plan lands within the stated bound."""
     mesh = refined.mesh
     assert len(mesh) >= 2 and mesh[0].nodes == (10, 10) and mesh[1].nodes == (20, 20)
-    assert refined.mesh_converged and mesh[-1].change <= 0.02 and mesh[-1].plan is refined
+    assert refined.mesh_converged and mesh[-1].change <= 0.02
+    np.testing.assert_array_equal(mesh[-1].plan.alpha, refined.alpha)  # the last mesh's plan is the result
     assert mesh[-1].value == pytest.approx(float(refined.ee_velocity[refined.hit] @ _direction()), rel=1e-12)
     assert mesh[-1].rk4_error[1] < 0.5 * mesh[0].rk4_error[1]
     err = strike.rk4_check(refined)

@@ -540,7 +540,7 @@ class MeshStep:
     iterations: int
     solve_time: float
     plan: Plan = field(repr=False, compare=False)
-    """This mesh's plan."""
+    """This mesh's plan (the last mesh's: the refined plan's motion, without its ``mesh``)."""
 
 
 def strike(robot: Robot, start_target: Any, strike_target: Any, *, t_min: float | ArrayLike | None = None,

@@ -153,7 +153,7 @@ def strike_study(quick: bool = False) -> StrikeStudy:
                 continue
             trade_off.append((share, omega, other, _pctc_run(robot, other, omega, None)))
     main = next(r for r in runs if r.omega == MARGIN_OMEGA)
-    mesh_miss = [main.miss if m.plan is plan else _pctc_run(robot, m.plan, MARGIN_OMEGA, None).miss for m in plan.mesh]
+    mesh_miss = [_pctc_run(robot, m.plan, MARGIN_OMEGA, None).miss for m in plan.mesh[:-1]] + ([main.miss] if plan.mesh else [])
     return StrikeStudy(plan=plan, rk4_error=planner.rk4_check(plan), runs=runs, unlimited=unlimited,
                        unlimited_runs=unlimited_runs, trade_off=trade_off, mesh_miss=mesh_miss)
 
