@@ -183,3 +183,18 @@ def test_a_four_cable_robot_keeps_the_start_orientation_at_the_target() -> None:
     np.testing.assert_allclose(ee[:2], point, atol=1e-7)
     assert ee[2] == pytest.approx(ee0[2], abs=1e-7)
     assert target.tensions.min() == pytest.approx(2.0, abs=1e-6)
+
+
+def test_the_cli_refines_the_mesh(tmp_path: Path, robot: xjoint.Robot, margins: strike.Margins) -> None:
+    from xjoint.cli import main
+
+    out = tmp_path / "refined"
+    assert main(["plan", "strike", "4j3c-force", "--start=-0.19,0.34", "--target=-0.26,0.28", "--nodes", "4",
+                 f"--t-min={margins.t_min[0]}", f"--t-max={margins.t_max[0]}",
+                 f"--tension-rate={margins.tension_rate[0]}", "--refine", "1e-9", "--max-nodes", "16",
+                 "-o", str(out)]) == 0
+    summary = json.loads((out / "summary.json").read_text())
+    assert [m["nodes"] for m in summary["mesh"]] == [[4, 4], [8, 8]]
+    assert summary["mesh_converged"] is False  # a tolerance no mesh within 16 intervals meets
+    table = np.loadtxt(out / "plan.csv", delimiter=",", skiprows=1)
+    assert table.shape[0] == 2 * 16 + 1  # the refined plan's collocation points
