@@ -557,7 +557,9 @@ def strike(robot: Robot, start_target: Any, strike_target: Any, *, t_min: float 
 
     ``start_target``: an end-effector point [x, y] (its minimum-tension equilibrium) or an
     :class:`Equilibrium`; ``strike_target``: the point [x, y] [m]; ``direction``: default from
-    the start point to the target. The objective is the speed along ``direction`` at the hit,
+    the start point to the target. A robot whose equilibria need three targets (four cables:
+    the 10j4c neck) holds the orientation too: gamma 0 at a start point (pass an Equilibrium
+    for another), and the start's gamma at the target. The objective is the speed along ``direction`` at the hit,
     nothing else (the durations are free within ``duration_bounds``).
 
     ``speed`` [m/s]: the shortest-time strike instead: the earliest hit, with a speed along

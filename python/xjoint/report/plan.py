@@ -39,6 +39,8 @@ NODES, REFINE, MAX_NODES = (10, 10), 0.005, 160
 QUICK_NODES = (20, 20)
 #: the plan without margins (the full report only): the motors' whole range, no rate limit
 UNLIMITED_NODES = (20, 20)
+#: the shortest-time strike's least speed at the target [m/s] (within the same margins)
+SHORTEST_SPEED = 2.0
 #: PCTC's triple pole [rad/s]: seed 000's 12, and the pole the margins are planned for
 OMEGAS = (12.0, 30.0)
 
@@ -75,6 +77,8 @@ class StrikeStudy:
     """(share, omega, the refined plan or the error that refused it, PCTC at that omega) for OTHER_MARGINS."""
     mesh_miss: list[float]
     """PCTC's miss [m] at MARGIN_OMEGA on each mesh's plan of the refinement (empty in the quick report)."""
+    shortest: planner.Plan
+    """The shortest-time strike with at least SHORTEST_SPEED at the target, on ``plan``'s mesh and margins."""
 
     def summary(self) -> str:
         p = self.plan
@@ -86,6 +90,9 @@ class StrikeStudy:
                   f"RK4 {m.rk4_error[0]:.2e} rad, {m.rk4_error[1]:.2e} rad/s, {m.status}; PCTC omega {MARGIN_OMEGA:g} "
                   f"misses by {miss * 1e3:.2f} mm" for m, miss in zip(p.mesh, self.mesh_miss)]
         lines += [_run_line(r) for r in self.runs]
+        q, err = self.shortest, planner.rk4_check(self.shortest).max(axis=0)
+        lines.append(f"shortest time with >= {SHORTEST_SPEED:g} m/s: the hit at {q.phase_ends[0]:.4f} s, "
+                     f"{q.hit_speed:.3f} m/s, {q.status}; RK4 check {err[0]:.2e} rad, {err[1]:.2e} rad/s")
         if self.unlimited is not None:
             lines.append(f"without margins: hit speed {self.unlimited.hit_speed:.3f} m/s ({self.unlimited.status})")
             lines += ["  " + _run_line(r) for r in self.unlimited_runs]
@@ -152,10 +159,15 @@ def strike_study(quick: bool = False) -> StrikeStudy:
                 trade_off.append((share, omega, str(e), None))
                 continue
             trade_off.append((share, omega, other, _pctc_run(robot, other, omega, None)))
+    margins = planner.tracking_margins(robot, MARGIN_OMEGA, MARGIN_SHARE)
+    assert plan.hit is not None  # a strike
+    K = (plan.hit // 2, (len(plan.t) - 1) // 2 - plan.hit // 2)  # the plan's (refined) mesh
+    shortest = planner.strike(robot, START, TARGET, nodes=K, duration_bounds=PHASE_BOUNDS, speed=SHORTEST_SPEED,
+                              warm_start=plan, **margins.as_kwargs())
     main = next(r for r in runs if r.omega == MARGIN_OMEGA)
     mesh_miss = [_pctc_run(robot, m.plan, MARGIN_OMEGA, None).miss for m in plan.mesh[:-1]] + ([main.miss] if plan.mesh else [])
     return StrikeStudy(plan=plan, rk4_error=planner.rk4_check(plan), runs=runs, unlimited=unlimited,
-                       unlimited_runs=unlimited_runs, trade_off=trade_off, mesh_miss=mesh_miss)
+                       unlimited_runs=unlimited_runs, trade_off=trade_off, mesh_miss=mesh_miss, shortest=shortest)
 
 
 def _at_bounds(plan: planner.Plan) -> float:
@@ -292,7 +304,7 @@ def plan_section(folder: str, quick: bool = False) -> str:
         f"check within {study.rk4_error[:, 0].max() * 1e3:.3f} mrad and {study.rk4_error[:, 1].max():.3f} rad/s."
         + (f" The run-up took its whole bound ({PHASE_BOUNDS[0][1]:g} s): a longer one may be faster."
            if p.phase_ends[0] > PHASE_BOUNDS[0][1] - 1e-3 else "") + "</li>"
-        + _unlimited_text(study) + "</ul>"
+        + _shortest_text(study) + _unlimited_text(study) + "</ul>"
         "<p>Run in closed loop: PCTC on (x, y), limits [10, 92.3] N, following the plan's end-effector motion (position, "
         "velocity, acceleration), the rigid plant of <code>xjoint.simulate</code> (RK4 at 0.1 ms, control at 1 ms, "
         "exact sensors).</p>"
@@ -329,6 +341,17 @@ def _runs_table(runs: list[StrikeRun], poles: bool) -> str:
         + (f"<td>{r.at_rest:+.1f}</td><td>{r.max_real.max():+.1f} ({np.mean(r.max_real > 1e-6):.0%})</td>" if poles
            else "") + "</tr>" for r in runs)
     return head + rows + "</table>"
+
+
+def _shortest_text(study: StrikeStudy) -> str:
+    q, p = study.shortest, study.plan
+    err = planner.rk4_check(q).max(axis=0)
+    return (f"<li>The shortest-time strike (<code>strike(..., speed={SHORTEST_SPEED:g})</code>: the earliest hit "
+            f"with at least {SHORTEST_SPEED:g} m/s along the strike, the same margins and mesh, warm-started from the "
+            f"fastest plan): the target at t = {q.phase_ends[0]:.3f} s with {q.hit_speed:.2f} m/s, where the fastest "
+            f"strike takes {p.phase_ends[0]:.3f} s for {p.hit_speed:.2f} m/s; "
+            + ("a local optimum" if q.converged else f"not proven optimal (IPOPT: {html.escape(q.status)})")
+            + f"; RK4 check within {err[0] * 1e3:.3f} mrad and {err[1]:.3f} rad/s.</li>")
 
 
 def _unlimited_text(study: StrikeStudy) -> str:
