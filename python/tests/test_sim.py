@@ -208,3 +208,19 @@ def test_eq58_with_the_stiffness_at_the_tension_follows_the_elastic_plant():
         assert run.stopped is None
         errors[at_tension] = np.degrees(np.abs(run.alpha_measured - run.alpha)).mean()
     assert errors[True] < 0.3 * errors[False], errors
+
+
+def test_a_controller_run_twice_gives_the_same_run():
+    """simulate starts the controller from its reset state: a PCTC whose integrators a first run
+    left nonzero gives the same second run (before, the second run started from the first's
+    integrals and differed by 6e-5 rad in gamma on this motion)."""
+    robot = xjoint.Robot.preset("4j3c-force")
+    eq = robot.equilibrium({"x": -0.19, "y": 0.34}, f_min=10.0)
+    p0 = robot.end_effector(eq.alpha)[:2]
+    tr = trajectory.cycloidal(p0, p0 + [-0.03, -0.03], 0.2)
+    ctrl = xjoint.Pctc(robot, outputs="xy", omega=12.0, f_max=92.3)
+    first = xjoint.simulate(robot, ctrl, tr, duration=0.25, alpha0=eq.alpha)
+    assert np.abs(ctrl.state).max() > 0.0  # the run left its integrals
+    second = xjoint.simulate(robot, ctrl, tr, duration=0.25, alpha0=eq.alpha)
+    np.testing.assert_array_equal(first.alpha, second.alpha)
+    np.testing.assert_array_equal(first.tensions, second.tensions)

@@ -154,3 +154,44 @@ def test_the_cli_plans_a_minimum_time_motion_as_the_api_does(tmp_path, robot: xj
     assert table.shape[0] == len(p2p.t)
     assert main(["plan", "strike", "4j3c-force", "--start=-0.19", "--target=-0.22,0.31",
                  "-o", str(tmp_path / "bad")]) == 2
+
+
+def test_a_sampled_trajectory_follows_its_samples(robot: xjoint.Robot) -> None:
+    """trajectory.sampled through samples of a cycloid every 5 ms reproduces the cycloid between
+    them (quintic Hermite interpolation), and xjoint.simulate on it runs the cycloid's run."""
+    eq = robot.equilibrium({"x": START[0], "y": START[1]}, f_min=10.0)
+    p0 = robot.end_effector(eq.alpha)[:2]
+    tr = trajectory.cycloidal(p0, p0 + [-0.03, -0.03], 0.2)
+    times = np.linspace(0.0, 0.2, 41)
+    sampled = trajectory.sampled(times, *tr(times))
+    assert sampled.duration == pytest.approx(0.2, abs=1e-15)
+    fine = np.linspace(0.0, 0.3, 3001)
+    for mine, exact, scale in zip(sampled(fine), tr(fine), (1.0, 1.0, 1.0), strict=True):
+        assert np.abs(mine - exact).max() < 1e-6 * scale * max(1.0, np.abs(exact).max())
+    ctrl = xjoint.Pctc(robot, outputs="xy", omega=12.0, f_max=92.3)
+    a = xjoint.simulate(robot, ctrl, tr, duration=0.25, alpha0=eq.alpha)
+    b = xjoint.simulate(robot, ctrl, sampled, duration=0.25, alpha0=eq.alpha)
+    assert np.abs(a.ee - b.ee).max() < 1e-8 and np.abs(a.tensions - b.tensions).max() < 1e-4  # measured 8.6e-10 m, 3.6e-6 N
+    with pytest.raises(xjoint.XjointError, match="samples.q"):
+        trajectory.sampled(times, np.zeros((41, 3)), np.zeros((41, 2)), np.zeros((41, 2)))
+    with pytest.raises(xjoint.XjointError, match="increase strictly"):
+        trajectory.sampled(np.r_[0.0, times[2:], 0.1], *tr(times))
+
+
+def test_a_plan_runs_in_simulate_as_in_track(robot: xjoint.Robot, p2p: strike.Plan) -> None:
+    """Plan.trajectory in xjoint.simulate (which takes every plant option) and strike.track's own
+    loop: the same run on the rigid plant; and with elastic cables (seed 003 Table 2's order) the run
+    still ends near the target (the plant options reach the plan's run)."""
+    ctrl = xjoint.Pctc(robot, outputs="xy", omega=12.0, f_max=92.3)
+    mine = strike.track(robot, ctrl, p2p)
+    run = xjoint.simulate(robot, ctrl, p2p.trajectory("xy"), duration=p2p.duration + 0.2, alpha0=p2p.alpha[0])
+    rows = min(len(run.t), len(mine.t))
+    assert rows >= len(mine.t) - 1 and run.stopped is None  # the two loops round the last period apart
+    assert np.abs(run.ee[:rows, :2] - mine.ee[:rows, :2]).max() < 1e-6
+    assert np.abs(run.tensions[:rows] - mine.tensions[:rows]).max() < 1e-2
+    elastic = xjoint.simulate(robot, ctrl, p2p.trajectory("xy"), duration=p2p.duration + 0.2, alpha0=p2p.alpha[0],
+                              substeps=50, plant=xjoint.PlantOptions(cables="elastic", k=[5000.0] * 3, lambda_=[100.0] * 3, c_a=[3000.0] * 3))
+    assert elastic.stopped is None and not np.allclose(elastic.ee, run.ee, atol=1e-9)
+    assert np.linalg.norm(elastic.ee[-1, :2] - np.asarray(TARGET)) < 5e-3
+    with pytest.raises(xjoint.XjointError, match="sample_period"):
+        p2p.trajectory("xy", sample_period=0.0)

@@ -173,7 +173,8 @@ def simulate(robot: Robot, controller: Any, reference: Trajectory, *, duration: 
              contact: ContactParams | None = None, force_sensor: Sequence[int] | None = None,
              obstacle_sensor: int | None = None) -> SimResult:
     """Runs ``controller`` on ``robot`` following ``reference`` (controlled coordinates,
-    or joint angles for :class:`xjoint.JointCtc`) from ``alpha0`` at rest (default straight).
+    or joint angles for :class:`xjoint.JointCtc`) from ``alpha0`` at rest (default straight),
+    the controller from its reset state (integrators at zero: the same call gives the same run).
     The plant takes ``substeps`` steps per control period with ``integrator`` "rk4" (four model
     evaluations a step) or "semi-implicit-euler" (one: velocities, then positions from the new
     velocities). ``force_reference``: desired forces of a PHFMC / supervisor.

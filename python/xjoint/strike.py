@@ -36,6 +36,7 @@ from ._native import XjointError
 from .errors import PythonLayerError, count
 from .robot import Robot
 from .statics import Equilibrium
+from .trajectory import Trajectory, sampled
 
 Array = NDArray[np.float64]
 
@@ -206,6 +207,21 @@ class Plan:
             return robot.end_effector(a)[rows], J @ v, J @ acc + robot.jacobian_dot_times(a, v, outputs)
 
         return ref
+
+    def trajectory(self, outputs: str = "xy", sample_period: float = 1e-3) -> Trajectory:
+        """The plan as a :class:`xjoint.trajectory.Trajectory` of the coordinates ``outputs`` (as
+        :meth:`reference`; ``""``: the joint angles), sampled at the collocation points and every
+        ``sample_period`` [s] and followed between samples by quintic Hermite interpolation, then
+        held at rest: the reference :func:`xjoint.simulate` takes, so that a plan runs on every
+        plant option (elastic cables, motor friction, capstan, sensors, contacts)."""
+        period = float(sample_period)
+        if not (np.isfinite(period) and 0.0 < period <= self.duration):
+            raise PythonLayerError(f"sample_period: expected a period in (0, {self.duration:g}] s, got {sample_period!r}")
+        times = np.union1d(self.t, np.arange(0.0, self.duration, period))
+        times = times[np.concatenate([[True], np.diff(times) > 1e-12])]
+        ref = self.reference(outputs)
+        q, qd, qdd = (np.array(v) for v in zip(*(ref(t) for t in times), strict=True))
+        return sampled(times - times[0], q, qd, qdd)
 
 
 def _targets(robot: Robot, xy: Array, gamma: float) -> dict[str, float]:
@@ -774,9 +790,11 @@ def track(robot: Robot, controller: Any, plan: Plan, *, duration: float | None =
     :class:`~xjoint.JointCtc`) on ``robot`` along ``plan`` from the plan's start at rest: the
     rigid-cable plant of :func:`xjoint.simulate` with its default options (the commands clamped
     at >= 0, no motor friction, exact sensors), RK4 with ``substeps`` steps per control period,
-    the commands held over the period. :func:`xjoint.simulate` takes only the core's
-    trajectories (cycloidal and quintic segments), not a sampled motion, hence this loop; the
-    tests check that it reproduces :func:`xjoint.simulate` on a cycloidal reference. The
+    the commands held over the period. This loop logs the controller's internal state, which
+    :func:`frozen_time_poles` needs; for the plant options (elastic cables, motor friction,
+    capstan, sensors, contacts) run :func:`xjoint.simulate` on :meth:`Plan.trajectory`: on the
+    rigid plant the two agree (the tests check both, and this loop against
+    :func:`xjoint.simulate` on a cycloidal reference). The
     reference is :meth:`Plan.reference` in the controller's coordinates. A run whose state leaves
     the model (a joint angle beyond +-pi, a refused step: a diverging loop) stops there, with
     ``stopped`` set, as :func:`xjoint.simulate` does."""

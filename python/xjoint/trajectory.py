@@ -1,4 +1,5 @@
-"""Point-to-point trajectories: cycloidal and quintic motions chained with pauses.
+"""Trajectories: cycloidal and quintic motions chained with pauses, and sampled motions (a
+planner's output) followed through their samples.
 
 >>> from xjoint import trajectory
 >>> tr = trajectory.cycloidal([0.0, 0.0], [0.5, -0.5], 2.0).pause(0.5).then([0.0, 0.0], 1.0, "quintic")
@@ -39,6 +40,20 @@ class Trajectory:
         out._native.pause(float(duration))
         return out
 
+    def then_samples(self, t: ArrayLike, q: ArrayLike, q_dot: ArrayLike, q_ddot: ArrayLike) -> Trajectory:
+        """A copy with a sampled motion appended: at the times ``t`` [s] from the end so far
+        (``t[0] = 0``, strictly increasing), positions ``q``, velocities ``q_dot`` and
+        accelerations ``q_ddot`` (each of shape (len(t), dim)), followed between the samples by
+        quintic Hermite interpolation (position, velocity and acceleration continuous; exact for
+        a motion that is a quintic between samples). The first row of ``q`` must be where the
+        trajectory is; after the last time it holds the last position at rest. This is how a
+        planned motion (:meth:`xjoint.strike.Plan.trajectory`) runs in :func:`xjoint.simulate`
+        with every plant option."""
+        out = copy.deepcopy(self)
+        out._native.follow_samples(np.atleast_1d(np.asarray(t, dtype=float)), np.asarray(q, dtype=float),
+                                   np.asarray(q_dot, dtype=float), np.asarray(q_ddot, dtype=float))
+        return out
+
     @property
     def duration(self) -> float:
         return self._native.duration
@@ -65,4 +80,12 @@ def quintic(start: ArrayLike, end: ArrayLike, duration: float) -> Trajectory:
     return Trajectory(start).then(end, duration, "quintic")
 
 
-__all__ = ["Trajectory", "cycloidal", "quintic"]
+def sampled(t: ArrayLike, q: ArrayLike, q_dot: ArrayLike, q_ddot: ArrayLike) -> Trajectory:
+    """A sampled motion from its first sample (see :meth:`Trajectory.then_samples`)."""
+    q_ = np.asarray(q, dtype=float)
+    if q_.ndim != 2 or len(q_) == 0:
+        return Trajectory(np.zeros(1)).then_samples(t, q, q_dot, q_ddot)  # the core names the bad shape
+    return Trajectory(q_[0]).then_samples(t, q_, q_dot, q_ddot)
+
+
+__all__ = ["Trajectory", "cycloidal", "quintic", "sampled"]

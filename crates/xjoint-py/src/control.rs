@@ -6,7 +6,7 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 use crate::analysis;
-use crate::convert::{array1, optional_vector, slice, toml_table, vector, vector_out, Vector};
+use crate::convert::{array1, optional_vector, rows, slice, toml_table, vector, vector_out, Vector};
 use crate::errors::{guard, input, to_py};
 use crate::model::PyRobot;
 
@@ -373,6 +373,30 @@ impl PyTrajectory {
 
     fn pause(&mut self, duration: f64) -> PyResult<()> {
         guard(|| self.inner.pause(duration).map(|_| ()).map_err(to_py))
+    }
+
+    /// Adds a sampled motion: times from the end so far, and q, q_dot, q_ddot of shape (len(t), dim).
+    fn follow_samples(
+        &mut self,
+        t: &Bound<'_, PyAny>,
+        q: &Bound<'_, PyAny>,
+        q_dot: &Bound<'_, PyAny>,
+        q_ddot: &Bound<'_, PyAny>,
+    ) -> PyResult<()> {
+        guard(|| {
+            let t = vector(t, "samples.t")?;
+            let dim = self.inner.dim();
+            let flat = |ob: &Bound<'_, PyAny>, name: &str| -> PyResult<Vec<f64>> {
+                let r = rows(ob, name)?;
+                if r.len() != t.as_slice().len() || r.iter().any(|row| row.len() != dim) {
+                    let width = r.first().map_or(0, Vec::len);
+                    return Err(to_py(input(name, format!("expected shape ({}, {dim}), got ({}, {width})", t.as_slice().len(), r.len()))));
+                }
+                Ok(r.concat())
+            };
+            let (q, v, a) = (flat(q, "samples.q")?, flat(q_dot, "samples.q_dot")?, flat(q_ddot, "samples.q_ddot")?);
+            self.inner.follow_samples(t.as_slice(), &q, &v, &a).map(|_| ()).map_err(to_py)
+        })
     }
 
     #[getter]

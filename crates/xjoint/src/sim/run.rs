@@ -412,7 +412,8 @@ pub const MAX_LOG_ROWS: usize = 20_000_000;
 pub const MAX_SUBSTEPS: usize = 100_000;
 
 /// Runs the closed loop from (alpha0, alpha_dot = 0) following `trajectory`
-/// (of the controlled coordinates, or of the joints for a joint-space law).
+/// (of the controlled coordinates, or of the joints for a joint-space law), the
+/// controller starting from its reset state ([`Controller::reset`]).
 pub fn simulate(
     robot: &Robot,
     ctrl: &mut dyn Controller,
@@ -431,6 +432,9 @@ pub fn simulate(
             format!("has {} coordinates, the controller follows {}", trajectory.dim(), ctrl.reference_dim()),
         ));
     }
+    // every run starts from the controller's reset state (integrators at zero): a controller
+    // used for a run before gives the same run again, not one from the last run's integrals
+    ctrl.reset();
     let period = options.control_period;
     let mut plant = Plant::new(robot, options.plant.clone())?;
     plant.set_contacts(options.contacts.clone())?;
