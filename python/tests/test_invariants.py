@@ -3,7 +3,9 @@ references: every tension distribution returns tensions within their bounds that
 A f = gamma, and finds them whenever SciPy's linear programme says they exist; every
 controller's tensions stay within [f_min, f_max] at random states of every preset. (The
 energy and power invariants of the model and the plant are in the core's tests:
-``crates/xjoint/tests/integration/invariants.rs`` and the capstan's power balance.)"""
+``crates/xjoint/tests/integration/invariants.rs`` and the capstan's power balance.) At body
+contacts, the generalised force sum J_c^T F_c agrees with Jacobians by finite differences of the
+bar tips, and every force is within the law and its friction cone."""
 
 from __future__ import annotations
 
@@ -94,3 +96,118 @@ def test_controller_tensions_stay_within_bounds_at_random_states(name: str, kind
         assert np.all(f >= 10.0 - 1e-9) and np.all(f <= f_max + 1e-9), (alpha, f)
         stepped += 1
     assert stepped >= 20, f"only {stepped} of 200 random states near the rest pose had tensions"
+
+
+# ---- force balance at body contacts ---------------------------------------------------------
+
+def _rotate(v: np.ndarray, angle: float) -> np.ndarray:
+    c, s = np.cos(angle), np.sin(angle)
+    return np.array([c * v[0] - s * v[1], s * v[0] + c * v[1]])
+
+
+def _angle(v: np.ndarray) -> float:
+    return float(np.arctan2(v[1], v[0]))
+
+
+def _contact_point_fd_jacobian(robot: xjoint.Robot, alpha: np.ndarray, c: xjoint.contact.Contact, radius: float,
+                               h: float = 1e-6) -> np.ndarray:
+    """The Jacobian (2 x n) of the material point of the body at the contact, by central
+    differences of the bar tips (``Robot.joint_points``), independent of the contact code: a bar
+    A-D, B-C or C-D is rigid (the point at its parameter s on the core plus the radius along -n,
+    turning with the bar); a pulley or the end effector's circle is fixed in its joint's top bar C-D."""
+    label = c.label
+    joint = robot.n_joints - 1 if label == "end effector" else int(label.split()[1]) - 1
+    tips = {"A": 0, "B": 1, "C": 2, "D": 3}
+    core = c.point + radius * c.normal  # the normal points from the obstacle into the body
+
+    def segment(points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        if "diagonal" in label:
+            p, q = label.split()[-1].split("-")
+        else:  # a top bar, a pulley or the end effector: carried by the top bar C-D
+            p, q = "C", "D"
+        return points[joint, tips[p]], points[joint, tips[q]]
+
+    p0, q0 = segment(robot.joint_points(alpha))
+    theta0 = _angle(q0 - p0)
+    rigid = label.endswith("top bar") or "diagonal" in label
+    s = float(np.dot(core - p0, q0 - p0) / np.dot(q0 - p0, q0 - p0)) if rigid else 0.0
+    local = c.point - p0  # a circle's surface point, fixed in the top bar's frame
+
+    def position(a: np.ndarray) -> np.ndarray:
+        p, q = segment(robot.joint_points(a))
+        turn = _angle(q - p) - theta0
+        if rigid:
+            return p + s * (q - p) - radius * _rotate(c.normal, turn)
+        return p + _rotate(local, turn)
+
+    n = robot.n_joints
+    jac = np.zeros((2, n))
+    for k in range(n):
+        e = np.zeros(n)
+        e[k] = h
+        jac[:, k] = (position(alpha + e) - position(alpha - e)) / (2 * h)
+    return jac
+
+
+CONTACT_PRESETS = list(xjoint.presets())
+
+
+@pytest.mark.parametrize("name", CONTACT_PRESETS)
+def test_contact_forces_balance_with_independent_jacobians_at_random_states(name: str) -> None:
+    """At random states of every preset with obstacles pressed into its bodies: the generalised
+    contact force the plant adds, sum J_c^T F_c over the contacts (their Jacobians as the model
+    gives them), equals the same sum with the Jacobians by finite differences of the bar tips;
+    each force is f_n n + f_t t with f_n >= 0 and |f_t| <= mu f_n, f_n is the compliant law's
+    max(0, k (-g) - c v_n); the contact velocities are J alpha_dot (finite differences too)."""
+    from xjoint import contact
+
+    robot = xjoint.Robot.preset(name)
+    params = contact.ContactParams(friction=0.4, slip_velocity=1e-3)
+    radius = {b_i: b["radius"] for b_i, b in enumerate(contact.bodies(robot, params))}
+    rng = np.random.default_rng(11)
+    n = robot.n_joints
+    states = contacts_seen = 0
+    worst_torque = worst_jacobian = 0.0
+    for _ in range(60):
+        alpha = rng.uniform(-0.5, 0.5, size=n)
+        alpha_dot = rng.normal(scale=0.3, size=n)
+        points = robot.joint_points(alpha)
+        # two discs of 1-3 cm pressed 0.5-3 mm into random bar tips, and a half-plane cutting the top
+        obstacles = []
+        for _disc in range(2):
+            j, tip = int(rng.integers(n)), int(rng.integers(4))
+            direction = _rotate(np.array([1.0, 0.0]), rng.uniform(0, 2 * np.pi))
+            r_obs = rng.uniform(0.01, 0.03)
+            centre = points[j, tip] + direction * (r_obs + 0.004 - rng.uniform(5e-4, 3e-3))
+            obstacles.append({"shape": "circle", "center": centre.tolist(), "radius": r_obs})
+        top = points[-1, 2:].mean(axis=0)
+        normal = _rotate(np.array([0.0, -1.0]), rng.uniform(-0.5, 0.5))
+        obstacles.append({"shape": "half-plane", "point": (top - 2e-3 * normal).tolist(), "normal": normal.tolist()})
+        found = contact.contacts(robot, alpha, alpha_dot, obstacles=obstacles, params=params)
+        if not found:
+            continue
+        states += 1
+        tau_model = np.zeros(n)
+        tau_fd = np.zeros(n)
+        for c in found:
+            contacts_seen += 1
+            t = np.array([-c.normal[1], c.normal[0]])
+            assert c.normal_force >= 0.0, (name, c)
+            assert abs(c.tangential_force) <= params.friction * c.normal_force * (1 + 1e-12) + 1e-12, (name, c)
+            law = max(0.0, params.stiffness * (-c.gap) - params.damping * c.normal_velocity) if c.gap < 0 else 0.0
+            assert c.normal_force == pytest.approx(law, rel=1e-9, abs=1e-9), (name, c)
+            np.testing.assert_allclose(c.force, c.normal_force * c.normal + c.tangential_force * t, rtol=0, atol=1e-9)
+            jac_fd = _contact_point_fd_jacobian(robot, alpha, c, radius[c.body])
+            worst_jacobian = max(worst_jacobian, float(np.abs(jac_fd - c.jacobian).max()))
+            v = jac_fd @ alpha_dot
+            assert c.normal_velocity == pytest.approx(float(c.normal @ v), abs=1e-6), (name, c.label)
+            assert c.tangential_velocity == pytest.approx(float(t @ v), abs=1e-6), (name, c.label)
+            tau_model += c.jacobian.T @ c.force
+            tau_fd += jac_fd.T @ c.force
+        scale = 1.0 + sum(abs(c.normal_force) for c in found) * 0.5
+        worst_torque = max(worst_torque, float(np.abs(tau_model - tau_fd).max()) / scale)
+    print(f"{name}: {states} states with contacts ({contacts_seen} contacts), worst |J - J_fd| {worst_jacobian:.2e} m, "
+          f"worst |sum J^T F - sum J_fd^T F| {worst_torque:.2e} N m per N of force")
+    assert states >= 20 and contacts_seen >= 40, (states, contacts_seen)
+    assert worst_jacobian < 1e-6, worst_jacobian
+    assert worst_torque < 1e-6, worst_torque
