@@ -159,14 +159,20 @@ C_FLAGS := -std=c11 -D_DEFAULT_SOURCE -Wall -Wextra -Werror -O1 -g -fsanitize=ad
 C_LIBS := target/release/libxjoint_c.a -lm -lpthread -ldl
 C_TESTS := abi_errors fig11_loop spatial_pick_place
 CXX_TESTS := ros2_control_skeleton twincat_cyclic
+# The random harness over the C ABI (crates/xjoint-c/tests/fuzz_abi.c): calls and seed; it prints
+# a tally per entry point. 400,000 calls take about 10 s under the sanitizers here.
+FUZZ_ABI_CALLS ?= 400000
+FUZZ_ABI_SEED ?= 1
 
-test-c: build $(RUST_STAMP)  ## the C ABI: C examples under ASan + UBSan, the C loop against simulate bit for bit (its cargo tests: test-rust)
+test-c: build $(RUST_STAMP)  ## the C ABI: C examples and a random harness under ASan + UBSan, the C loop against simulate bit for bit (its cargo tests: test-rust)
 	$(SYSTEM_PACKAGES) test
 	cargo build --release --locked -p xjoint-c
 	mkdir -p target/c
 	for t in $(C_TESTS); do gcc $(C_FLAGS) examples/c/$$t.c $(C_LIBS) -o target/c/$$t || exit 1; done
 	for t in $(CXX_TESTS); do g++ $(subst -std=c11,-std=c++17,$(C_FLAGS)) examples/c/$$t.cpp $(C_LIBS) -o target/c/$$t || exit 1; done
 	./target/c/abi_errors
+	gcc $(C_FLAGS) crates/xjoint-c/tests/fuzz_abi.c $(C_LIBS) -o target/c/fuzz_abi
+	./target/c/fuzz_abi $(FUZZ_ABI_CALLS) $(FUZZ_ABI_SEED)
 	./target/c/fig11_loop examples/seed000-fig11-phfmc-wall.toml target/c/fig11.csv
 	$(PY) examples/c/compare_fig11.py target/c/fig11.csv
 	$(PY) examples/c/compare_python_step.py target/release/libxjoint_c.so

@@ -827,7 +827,7 @@ int xj_sim_options_default(struct XjSimOptions *options);
 
 // Runs `ctrl` on the plant of `robot` following `trajectory` (of the controlled coordinates,
 // or of the joints for joint-ctc) from `alpha0` (n_joints) [rad] at rest, with the desired
-// forces `force_reference` ((NULL, 0): the controller table's `f_desired`), as
+// forces `force_reference` (n_force values; (NULL, 0): the controller table's `f_desired`), as
 // `xjoint.simulate` (the sensors estimate with the controller's own model). The log into
 // `*out` (free it with `xj_run_free`); a run that diverged is returned too, with the time
 // and reason in `xj_run_stopped`. The controller's state is advanced by the run.

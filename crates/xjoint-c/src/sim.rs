@@ -81,7 +81,7 @@ pub unsafe extern "C" fn xj_sim_options_default(options: *mut XjSimOptions) -> c
 
 /// Runs `ctrl` on the plant of `robot` following `trajectory` (of the controlled coordinates,
 /// or of the joints for joint-ctc) from `alpha0` (n_joints) [rad] at rest, with the desired
-/// forces `force_reference` ((NULL, 0): the controller table's `f_desired`), as
+/// forces `force_reference` (n_force values; (NULL, 0): the controller table's `f_desired`), as
 /// `xjoint.simulate` (the sensors estimate with the controller's own model). The log into
 /// `*out` (free it with `xj_run_free`); a run that diverged is returned too, with the time
 /// and reason in `xj_run_stopped`. The controller's state is advanced by the run.
@@ -118,7 +118,8 @@ pub unsafe extern "C" fn xj_simulate(
         // SAFETY: non-NULL, the caller's contract
         let o = unsafe { &*options };
         let alpha0 = unsafe { input(alpha0, n_alpha0, robot.n_joints(), "alpha0")? };
-        let fr = unsafe { optional_input(force_reference, n_force_reference, &[n_force_reference], "force_reference")? };
+        // one desired force per force-controlled coordinate of the controller (none for a motion law)
+        let fr = unsafe { optional_input(force_reference, n_force_reference, &[c.force_dim], "force_reference")? };
         finite(&[o.duration, o.control_period, o.max_saturated_time, o.user_force[0], o.user_force[1]], "options")?;
         if o.max_saturated_time < 0.0 {
             return Err(Fault::Invalid("options.max_saturated_time", "must be >= 0 (0: never stop)"));

@@ -177,8 +177,9 @@ pub unsafe extern "C" fn xj_spatial_robot_rk4_step(
         check_output(q_dot, n_q_dot, nd, "q_dot")?;
         let f = unsafe { input(tensions, n_tensions, nc, "tensions")? };
         finite_scalar(base_torque, "base_torque")?;
-        if !(h.is_finite() && h > 0.0) {
-            return Err(Fault::Invalid("h", "must be a finite step > 0"));
+        finite_scalar(h, "h")?;
+        if h <= 0.0 {
+            return Err(Fault::Invalid("h", "must be a step > 0"));
         }
         // SAFETY: checked for NULL and length above; the caller's buffers, not aliased by `f`
         let (qs, vs) = unsafe { (std::slice::from_raw_parts_mut(q, nd), std::slice::from_raw_parts_mut(q_dot, nd)) };
@@ -289,6 +290,7 @@ pub unsafe extern "C" fn xj_spatial_controller_step(
         if base_torque.is_null() {
             return Err(Fault::Null("base_torque"));
         }
+        finite_scalar(dt, "dt")?;
         c.controller.step(q, v, &Reference { q: rq, q_dot: rv, q_ddot: ra, force: None }, dt)?;
         c.tensions.copy_from_slice(c.controller.tensions());
         unsafe {
