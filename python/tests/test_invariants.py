@@ -211,3 +211,73 @@ def test_contact_forces_balance_with_independent_jacobians_at_random_states(name
     assert states >= 20 and contacts_seen >= 40, (states, contacts_seen)
     assert worst_jacobian < 1e-6, worst_jacobian
     assert worst_torque < 1e-6, worst_torque
+
+
+# ---- the taut pulley model's choice of path ---------------------------------------------------
+
+def _max_link_turn(robot: xjoint.Robot, alpha: np.ndarray) -> float:
+    """The largest turn of a top bar (C to D) from the base's orientation [rad], in [0, pi]."""
+    top = robot.joint_points(alpha)
+    d = top[:, 3] - top[:, 2]
+    return float(np.abs(np.arctan2(d[:, 1], d[:, 0])).max())
+
+
+@pytest.mark.parametrize("name", list(xjoint.presets()))
+def test_taut_path_is_deterministic_and_continuous_while_no_link_turns_past_a_quarter_turn(name: str) -> None:
+    """The taut model's path (README, "Pulley contact"): the scan from the guide's ray below the
+    base. Along random straight sweeps of the joint angles, wherever every link stays within a
+    quarter turn of the base, each cable length changes by -Z^T d_alpha to second order (no
+    switch of path jumps, the contact changes are tangent); the same pose gives the same
+    lengths and Z to the bit, whatever was evaluated before. Past a quarter turn (the chain
+    curling back below its base) the model may switch to another taut path and the length
+    jumps: the documented limit, counted here."""
+    robot = xjoint.Robot.preset(name).replace(pulley_contact="taut")
+    n = robot.n_joints
+    rng = np.random.default_rng(5)
+    checked = jumps_beyond = 0
+    worst = 0.0
+    first = rng.uniform(-0.8, 0.8, n)
+    lengths_first, z_first = robot.cable_lengths(first), robot.cable_matrix(first)
+    for _ in range(8):
+        a0, a1 = rng.uniform(-1.3, 1.3, n), rng.uniform(-1.3, 1.3, n)
+        prev: tuple[np.ndarray, np.ndarray, float] | None = None
+        for s in np.linspace(0.0, 1.0, 300):
+            alpha = a0 + s * (a1 - a0)
+            try:
+                lengths = robot.cable_lengths(alpha)
+            except xjoint.XjointError as e:  # the README's refused curled poses, by name
+                assert "curls back" in str(e), e
+                prev = None
+                continue
+            turn = _max_link_turn(robot, alpha)
+            if prev is not None:
+                step = alpha - prev[0]
+                error = float(np.abs(lengths - (prev[1] - robot.cable_matrix(alpha).T @ step)).max())
+                if max(turn, prev[2]) < np.pi / 2:
+                    checked += 1
+                    worst = max(worst, error / float(step @ step))
+                elif error > 1e-4:
+                    jumps_beyond += 1
+            prev = (alpha, lengths, turn)
+    assert np.array_equal(robot.cable_lengths(first), lengths_first)
+    assert np.array_equal(robot.cable_matrix(first), z_first)
+    print(f"{name}: {checked} steps within a quarter turn, worst second-order term {worst:.3g} m/rad^2; "
+          f"{jumps_beyond} path switches past it")
+    assert checked >= 300, checked
+    assert worst < 1.0, worst  # |l - l_prev + Z^T d_alpha| <= C |d_alpha|^2: no jump within the range
+
+
+def test_taut_path_switch_past_a_quarter_turn_is_the_documented_one() -> None:
+    """The README's example of the limit: the 6J4C bent by the same angle at every joint curls
+    below its base; near 0.698 rad its cable 'blue' switches from the path over the top-level
+    pulley to the one over the level below, and its taut length jumps by about 0.135 m."""
+    robot = xjoint.Robot.preset("6j4c").replace(pulley_contact="taut")
+    bends = np.linspace(0.6975, 0.6990, 16)
+    lengths = np.array([robot.cable_lengths(np.full(6, b))[0] for b in bends])
+    steps = np.diff(lengths)
+    k = int(np.argmax(np.abs(steps)))
+    assert steps[k] == pytest.approx(0.135, abs=0.005), steps
+    assert np.abs(np.delete(steps, k)).max() < 1e-3  # one switch, the rest smooth
+    assert _max_link_turn(robot, np.full(6, bends[k])) > np.pi / 2
+    touched = [robot.pulley_contact(np.full(6, b))[0].touched for b in (bends[k], bends[k + 1])]
+    assert touched[0].tolist() != touched[1].tolist()
