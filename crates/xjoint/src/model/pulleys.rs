@@ -33,12 +33,12 @@
 //! then the wraps are computed again), and every dropped pulley is checked to
 //! lie clear of the path. The length is continuous with its first derivative
 //! across a switch (the cable is tangent to the pulley there); the second
-//! derivative jumps. The path chosen is the scan's from the guide's ray, every
-//! wrap within half a turn, a function of the pose alone: unique while every
-//! link is within a quarter turn of the base. When the chain curls below its
-//! base another taut path exists (the cable passing a curled link on its other
-//! side); where a wrap would reach half a turn the scan takes it, and the length
-//! jumps (README, "Pulley contact": outside the model's validity).
+//! derivative jumps. The path chosen is the scan's (`taut_contacts`), a
+//! function of the pose alone and the only taut path while every link is within
+//! a quarter turn of the base. When the chain curls below its base several paths
+//! pass the scan's test (the cable passing a curled link on either side) and the
+//! scan's order picks one; where its choice flips the length jumps (README,
+//! "Pulley contact": outside the model's validity).
 //!
 //! Everything is generic over the scalar, so that dual numbers give Z and its
 //! derivative exactly on each side of a switch; the active set is chosen on
