@@ -34,8 +34,8 @@
 //! lie clear of the path. The length is continuous with its first derivative
 //! across a switch (the cable is tangent to the pulley there); the second
 //! derivative jumps. The path chosen is the scan's (`taut_contacts`), a
-//! function of the pose alone and the only taut path while every link is within
-//! a quarter turn of the base. When the chain curls below its base several paths
+//! function of the pose alone, continuous over random sweeps while every link is
+//! within a quarter turn of the base. When the chain curls below its base several paths
 //! pass the scan's test (the cable passing a curled link on either side) and the
 //! scan's order picks one; where its choice flips the length jumps (README,
 //! "Pulley contact": outside the model's validity).
