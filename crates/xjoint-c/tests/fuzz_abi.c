@@ -1,7 +1,8 @@
 /* A random harness over the C ABI: a seeded PRNG makes, uses and frees handles of every kind
  * (robot, plant, controller, sensors, trajectory, run, spatial robot, spatial controller),
  * and passes them freed (use after free, double free), of another kind (type confusion),
- * NULL or foreign (a stack or heap address that no constructor returned), with arrays of the
+ * NULL or foreign (a stack or heap address, or one inside a live handle, that no constructor
+ * returned), with arrays of the
  * right length, of a wrong length, NULL, or holding NaN / infinities, and finite values far
  * out of range. Every call must return XJ_OK or a documented XjStatus code, and:
  * - a call with an injected fault returns the code of one of its faults (a NULL: XJ_ERR_NULL,
@@ -226,10 +227,14 @@ static H handle_arg(int kind, int nullable) {
         }
         break;
     }
-    case 2:
-        h.p = chance(0.5) ? (void *)foreign_stack : foreign_heap;
+    case 2: {
+        /* an address no constructor returned: the caller's stack or heap, or inside a live handle */
+        Slot *any = random_slot(-1, 1);
+        double r = unit();
+        h.p = r < 0.35 ? (void *)foreign_stack : r < 0.7 || !any ? foreign_heap : (void *)((char *)any->p + 8);
         call.faults |= B(XJ_ERR_HANDLE);
         return h;
+    }
     default:
         break;
     }
@@ -888,12 +893,16 @@ static void time_optimal(void) {
     H r = handle_arg(K_ROBOT, 0);
     size_t nj = joints_of(r), nc = cables_of(r), k = 2 + below(2), grid = 2 + below(12), nw, nk, nlo, nhi, nv, nm;
     double *w = in_arr(k * nj, 0, -0.3, 0.3, 0, &nw), *knots = NULL;
-    if (call.faults & B(XJ_ERR_SIZE)) call.faults |= B(XJ_ERR_INVALID); /* not k poses: "expected at least two poses" */
+    if (call.faults & B(XJ_ERR_SIZE)) {
+        if (w && nw % nj == 0 && nw / nj >= 2) call.faults &= ~B(XJ_ERR_SIZE); /* another number of poses: valid */
+        else call.faults |= B(XJ_ERR_INVALID); /* not whole poses: "expected at least two poses" */
+    }
+    size_t poses = w && nw % nj == 0 ? nw / nj : k;
     nk = 0;
-    if (chance(0.3)) {
-        knots = keep(malloc(k * sizeof(double)));
-        nk = k;
-        for (size_t i = 0; i < k; i++) knots[i] = (double)i;
+    if (chance(0.3) && poses > 0) { /* one increasing knot per pose */
+        knots = keep(malloc(poses * sizeof(double)));
+        nk = poses;
+        for (size_t i = 0; i < poses; i++) knots[i] = (double)i;
     }
     double *lo = in_arr(nc, 0, 1, 5, 0, &nlo), *hi = in_arr(nc, 0, 50, 100, 0, &nhi);
     double *vl = in_arr(nj, 0, 1, 5, 1, &nv), *ml = in_arr(nc, 0, 10, 50, 1, &nm);
