@@ -281,3 +281,62 @@ def test_taut_path_switch_past_a_quarter_turn_is_the_documented_one() -> None:
     assert _max_link_turn(robot, np.full(6, bends[k])) > np.pi / 2
     touched = [robot.pulley_contact(np.full(6, b))[0].touched for b in (bends[k], bends[k + 1])]
     assert touched[0].tolist() != touched[1].tolist()
+
+
+def test_every_generated_routing_changes_sides_only_along_diagonals() -> None:
+    """The README's rule for routes: the generated routings (``Robot.chain``, ``with_routing``
+    with each strategy) are continuous paths over the pivots, which the taut model accepts; a
+    hand-written side change between joints is accepted by the wrapped model only, and named."""
+    generated = [xjoint.Robot.chain(n, m) for n in range(2, 11) for m in range(2, min(n + 1, 6) + 1)]
+    base = xjoint.Robot.preset("6j4c")
+    for strategy in xjoint.routing_strategies():
+        for split in ([2, 2, 2], [1, 2, 3], [3, 2, 1], [1, 1, 1, 1, 1, 1], [4, 2], [6]):
+            generated.append(base.with_routing(strategy, split))
+    for robot in generated:
+        taut = robot.replace(pulley_contact="taut")  # raises, naming the route, for a side change
+        assert taut.cable_lengths(np.zeros(robot.n_joints)).shape == (robot.n_cables,)
+    jumping = xjoint.Robot.preset("2j2c").with_cables([{"name": "a", "route": ["left", "right"]},
+                                                       {"name": "b", "route": ["right", "none"]}])
+    assert np.all(np.isfinite(jumping.cable_matrix([0.1, 0.2])))
+    with pytest.raises(xjoint.XjointError, match=r"route\[0\].*joint 1.*only along a diagonal bar"):
+        jumping.pulley_contact([0.1, 0.2])
+    print(f"{len(generated)} generated routings, every one a continuous path")
+
+
+@pytest.mark.parametrize("name", list(xjoint.presets()))
+def test_every_equilibrium_holds_its_pose_with_every_tension_at_least_f_min(name: str) -> None:
+    """No cable pushes: at random reachable targets of every preset (end-effector coordinates
+    of random poses, or joint angles), with f_min in {0, 1, 10} N, with and without a force on the
+    end effector and with warm starts, every equilibrium returned has all tensions >= f_min and
+    a static residual d - Z f - J^T f_q below 1e-8 N m (checked with ``static_residual``); the
+    others are refused by an error that names, for each cable tried at f_min, why."""
+    robot = xjoint.Robot.preset(name)
+    n, nc = robot.n_joints, robot.n_cables
+    rng = np.random.default_rng(17)
+    found = refused = 0
+    previous = None
+    worst = 0.0
+    for _ in range(60):
+        alpha = rng.uniform(-0.6, 0.6, n)
+        ee = robot.end_effector(alpha)
+        if nc - 1 <= 3:
+            target = {key: float(ee[i]) for i, key in enumerate(["x", "y", "g"][: nc - 1])}
+        else:
+            target = {f"alpha{i}": float(alpha[i]) for i in range(nc - 1)}
+        f_min = float(rng.choice([0.0, 1.0, 10.0]))
+        f_ext = None if rng.random() < 0.5 else rng.normal(size=2) * 3.0
+        start = previous if previous is not None and rng.random() < 0.5 else None
+        try:
+            eq = robot.equilibrium(target, f_min=f_min, f_ext=f_ext, start=start)
+        except xjoint.XjointError as e:
+            assert "f_min" in str(e) or "equilibrium" in str(e), e
+            refused += 1
+            continue
+        previous = eq
+        found += 1
+        assert eq.tensions.min() >= f_min - 1e-9, (target, f_min, eq.tensions)
+        residual = float(np.abs(robot.static_residual(eq.alpha, eq.tensions, f_ext)).max())
+        worst = max(worst, residual)
+    print(f"{name}: {found} equilibria (worst residual {worst:.2e} N m), {refused} refused")
+    assert found >= 20, (found, refused)
+    assert worst < 1e-8, worst

@@ -219,6 +219,13 @@ impl Robot {
     /// model's squares and products (an end effector at [nan, inf]); refused here, once, by
     /// the quantity that overflows, rather than later by whatever meets the NaN.
     fn check_finite_model(&self) -> Result<()> {
+        if self.pulley_contact == PulleyContact::Taut {
+            // magnitudes, not poses: checked on the wrapped model, whose lengths exist at every
+            // pose (the taut one refuses curled poses, as 60 degrees at every joint of a long chain)
+            let mut wrapped = self.clone();
+            wrapped.pulley_contact = PulleyContact::Wrapped;
+            return wrapped.check_finite_model();
+        }
         let mut data = self.create_data();
         let overflow = "a parameter's magnitude overflows the model (lengths in m, masses in kg, stiffnesses in N m/rad: \
                         check the description's values)";
