@@ -340,3 +340,22 @@ def test_every_equilibrium_holds_its_pose_with_every_tension_at_least_f_min(name
     print(f"{name}: {found} equilibria (worst residual {worst:.2e} N m), {refused} refused")
     assert found >= 20, (found, refused)
     assert worst < 1e-8, worst
+
+
+def test_the_statics_refuse_a_cable_that_would_push() -> None:
+    """A pose held by a negative tension is no pose (the cable would buckle, slack): the pose
+    under tensions, the static residual and the stiffness refuse it, naming the cable's index,
+    as the forward dynamics do; zero tension (a slack cable, the rest pose) is accepted."""
+    robot = xjoint.Robot.preset("3j3c-prototype")
+    pushing = [10.0, -5.0, 10.0]
+    calls = {
+        "pose_under_tensions": lambda f: robot.pose_under_tensions(f),
+        "static_residual": lambda f: robot.static_residual(np.zeros(3), f),
+        "stiffness": lambda f: robot.stiffness(np.zeros(3), f),
+        "static_residual_with_friction": lambda f: robot.static_residual_with_friction(np.zeros(3), f, "reeling-in"),
+        "forward_dynamics": lambda f: robot.forward_dynamics(np.zeros(3), np.zeros(3), f),
+    }
+    for name, call in calls.items():
+        with pytest.raises(xjoint.XjointError, match=r"tensions\[1\].*can only pull.*-5"):
+            call(pushing)
+        assert np.all(np.isfinite(call([10.0, 0.0, 10.0]))), name

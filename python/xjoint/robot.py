@@ -460,11 +460,12 @@ class Robot:
         return Projection(raw["p"], raw["pz"], raw["n_pz"], raw["singular_values"])
 
     def stiffness(self, alpha: ArrayLike, tensions: ArrayLike, f_ext: ArrayLike | None = None) -> Array:
-        """Exact K = d/dalpha (d(alpha, 0) - Z f - J^T f_q) at constant f and f_q (seed 001 Eq. 12)."""
+        """Exact K = d/dalpha (d(alpha, 0) - Z f - J^T f_q) at constant f and f_q (seed 001 Eq. 12);
+        tensions >= 0 (a cable can only pull)."""
         return self._native.stiffness(alpha, tensions, f_ext)
 
     def static_residual(self, alpha: ArrayLike, tensions: ArrayLike, f_ext: ArrayLike | None = None) -> Array:
-        """d(alpha, 0) - Z f - J^T f_q [N m]."""
+        """d(alpha, 0) - Z f - J^T f_q [N m]; tensions >= 0 (a cable can only pull)."""
         return self._native.static_residual(alpha, tensions, f_ext)
 
     @property
@@ -507,7 +508,8 @@ class Robot:
         """The joint angles [rad] where the motor tensions ``tensions`` [N] hold the robot
         (with ``f_ext`` on the end effector). With capstan friction the pose depends on the
         direction the cables last slid: ``"reeling-in"`` and ``"paying-out"`` give the two
-        ends of the static hysteresis. Newton's method from ``start`` (default straight)."""
+        ends of the static hysteresis. Newton's method from ``start`` (default straight).
+        Every tension is >= 0: a cable that would push is refused by its index (it would buckle)."""
         alpha, _, _ = self._native.pose_under_tensions(tensions, sliding, f_ext, start, tolerance,
                                                        count("max_iterations", max_iterations, 1))
         return alpha

@@ -191,6 +191,7 @@ impl Robot {
         f_ext: Option<&[f64]>,
         sliding: Sliding,
     ) -> Result<Vec<f64>> {
+        crate::error::check_tensions("tensions", tensions, self.n_cables())?;
         let mut data = self.create_data();
         let mut z = vec![0.0; self.n_joints * self.n_cables()];
         let mut out = vec![0.0; self.n_joints];
@@ -234,6 +235,8 @@ impl Robot {
         tolerance: f64,
         max_iterations: usize,
     ) -> Result<FrictionEquilibrium> {
+        // a pose held by a cable that pushes is no pose: a cable buckles (slack) instead
+        crate::error::check_tensions("tensions", tensions, self.n_cables())?;
         let n = self.n_joints;
         if !(tolerance > 0.0 && tolerance.is_finite()) {
             return Err(Error::invalid("tolerance", format!("must be a positive number of N m, got {tolerance}")));

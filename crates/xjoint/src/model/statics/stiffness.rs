@@ -114,6 +114,7 @@ impl Robot {
     /// Exact stiffness K = d/dalpha (d(alpha, 0) - Z f - J^T f_q) at constant
     /// tensions and external force (seed 001 Eq. 12; seed 000 Eq. 13).
     pub fn stiffness(&self, alpha: &[f64], tensions: &[f64], f_ext: Option<&[f64]>) -> Result<DMatrix<f64>> {
+        crate::error::check_tensions("tensions", tensions, self.n_cables())?;
         let n = self.n_joints;
         let mut k = DMatrix::zeros(n, n);
         self.stiffness_into(&mut k, alpha, tensions, &wrench(f_ext)?, None)?;
@@ -164,6 +165,7 @@ impl Robot {
 
     /// Static residual d(alpha, 0) - Z f - J^T f_q (the gradient of Phi).
     pub fn static_residual(&self, alpha: &[f64], tensions: &[f64], f_ext: Option<&[f64]>) -> Result<Vec<f64>> {
+        crate::error::check_tensions("tensions", tensions, self.n_cables())?;
         let mut data = self.create_data();
         self.static_residual_with(&mut data, alpha, tensions, &wrench(f_ext)?)
     }
