@@ -829,6 +829,25 @@ static void controller_diagnostics(void) {
     finish(&tally[E_CTRL_DIAGNOSTICS], status);
 }
 
+/* Replaces (alpha, tensions) by the robot's minimum-tension equilibrium at the end effector of
+ * alpha (targets x, y, gamma, or joint angles beyond three), when one exists; outside the tally. */
+static void model_equilibrium(void *robot, size_t nj, size_t nc, double *alpha, double *tensions) {
+    if (nc < 2 || nc - 1 > 8) return;
+    double ee[3];
+    if (xj_robot_end_effector_at(robot, alpha, nj, ee, 3) != XJ_OK) return;
+    XjTarget targets[8];
+    for (size_t i = 0; i < nc - 1; i++)
+        targets[i] = nc - 1 <= 3 ? (XjTarget){(int32_t)i, 0, ee[i]} : (XjTarget){XJ_TARGET_JOINT, (uint32_t)i, alpha[i]};
+    double *a = malloc(nj * sizeof(double)), *f = malloc(nc * sizeof(double)), residual;
+    uint32_t min_cable;
+    if (xj_robot_equilibrium(robot, targets, nc - 1, 10.0, NULL, 0, NULL, 0, a, nj, f, nc, &min_cable, &residual) == XJ_OK) {
+        memcpy(alpha, a, nj * sizeof(double));
+        memcpy(tensions, f, nc * sizeof(double));
+    }
+    free(a);
+    free(f);
+}
+
 /* A robot of other sizes than the controller's model: XJ_ERR_INVALID or XJ_ERR_SIZE, maybe before
  * the arguments are checked. */
 static void other_sizes(H c, H r) {
@@ -846,6 +865,8 @@ static void controller_linearize_cf(void) {
     size_t nj = joints_of(r), nc = cables_of(r), nx = 2 * z.n_joints + z.n_state, na, nt, nA;
     double *a = in_arr(nj, 0, -0.3, 0.3, 0, &na), *t = in_arr(nc, 0, 5, 40, 0, &nt);
     double *A = out_arr(nx * nx, 0, 0, 1, &nA);
+    if (r.s && a && t && na == nj && nt == nc && !(call.faults & B(XJ_ERR_NON_FINITE)) && chance(0.7))
+        model_equilibrium(r.p, nj, nc, a, t); /* mostly at a model equilibrium, as the function wants */
     finish(&tally[E_CTRL_LINEARIZE_CF], xj_controller_linearize_closed_form(c.p, r.p, a, na, t, nt, A, nA));
 }
 
