@@ -106,13 +106,14 @@ dev: $(STAMP) $(PLAYER_JS)  ## developers: an editable build into .venv (maturin
 	rm -f $(INSTALLED)
 	$(MATURIN) develop --release --quiet
 
-demo: install $(RUST_STAMP)  ## write report/ for every built-in preset (and the C ABI's latency, measured first)
+demo: install $(RUST_STAMP)  ## write report/ for every built-in preset (and the C ABI's latency, measured first); fails over 25 MB
 	$(SYSTEM_PACKAGES) demo
 	cargo build --release --locked -p xjoint-c
 	mkdir -p target/c report
 	gcc -std=c11 -O2 -Wall -Wextra -Werror -Icrates/xjoint-c/include examples/c/rt_latency.c $(C_LIBS) -o target/c/xjoint-rt-latency
 	./target/c/xjoint-rt-latency --steps 100000 --csv report/c-latency.csv --histogram report/c-latency-hist.csv > /dev/null
 	$(VENV)/bin/xjoint report -o report
+	@$(PY) -c "from xjoint.report._output import check_budget; print(check_budget('report'))"
 	@echo "report written: report/index.html"
 
 # The lib's and the integration tests' binaries, then the doc tests; the examples are not linked

@@ -293,6 +293,21 @@ def test_the_report_in_a_browser(report):
         assert middle != first, "the slider did not move the robot"
         assert driver.find_element("id", "time").text.endswith(" s")
         driver.save_screenshot(str(report / "screenshot-player.png"))
+        # the springs the page draws are xjoint's zigzags between the bar tips it carries
+        import json
+
+        import numpy as np
+
+        from xjoint.plots.robot import _zigzag
+
+        page = (report / "anim-seed000-fig11-phfmc-wall-0.html").read_text()
+        data = json.loads(re.search(r"id='xjoint-data'>(.*?)</script>", page, re.S).group(1).replace("<\\/", "</"))
+        k = frames // 3
+        drawn = driver.execute_script("return window.xjointPlayer.springs(arguments[0]);", k)
+        bars = [np.asarray(j) for j in data["frames"][k]["bars"]]
+        expected = [_zigzag(j[a], j[b]) for j in bars for a, b in ((0, 2), (1, 3))]
+        assert len(drawn) == len(expected) == 2 * len(bars)
+        assert all(np.allclose(d, e, atol=1e-12) for d, e in zip(drawn, expected))
         driver.find_element("id", "play").click()
         import time
 
@@ -436,7 +451,16 @@ def test_a_player_opens_at_the_moment_that_matters(tmp_path):
     path = view.write_player(str(tmp_path / "p.html"), run.robot, run.result, title="fig 8", outputs="x")
     data = json.loads(re.search(r"id='xjoint-data'>(.*?)</script>", open(path).read(), re.S).group(1)
                       .replace("<\\/", "</"))
-    assert data["start"] > 0 and abs(data["t"][data["start"]] - run.result.t[k]) <= 2 * (data["t"][1] - data["t"][0])
+    assert data["start"] > 0 and data["t"][data["start"]] == run.result.t[k]  # that moment is a frame
+    # the frames are downsampled at a stated rate; the springs are not carried, the page draws them from the bars
+    page = open(path).read()
+    stated = re.search(r"(\d+) frames of the robot, one every ([\d.]+) s of the run \(([\d.]+) frames per second", page)
+    assert stated and int(stated.group(1)) == len(data["frames"]) <= view.MAX_FRAMES + 1
+    assert abs(float(stated.group(2)) - (run.result.t[-1] - run.result.t[0]) / (len(data["frames"]) - 1)) < 0.01
+    assert "springs" not in data["frames"][0] and len(data["plot_t"]) == len(data["series"][0]["lines"][0]["y"])
+    from xjoint.plots.robot import _zigzag
+
+    assert np.allclose(data["spring"], _zigzag(np.zeros(2), np.array([1.0, 0.0])))
     still, t, what_still = view.write_still(str(tmp_path / "p.png"), run.robot, run.result, title="fig 8")
     assert os.path.getsize(still) > 5_000 and t == pytest.approx(run.result.t[k]) and what_still == what
     track = view.Track.of(run.result)
@@ -444,3 +468,85 @@ def test_a_player_opens_at_the_moment_that_matters(tmp_path):
     touching[30:, 0] = 2.0
     k2, what2 = view.key_moment(view.Track(track.t, track.alpha, track.ee, track.q_d, "", track.tensions, touching))
     assert (k2, what2) == (30, "the first contact")
+
+
+def test_figures_are_palette_pngs_that_look_like_their_render(tmp_path):
+    """save_figure: a PNG of at most 256 colours, smaller than matplotlib's full-colour render, and
+    within MIN_PSNR_DB of it (the error measured here from both decoded images); an SVG beside it
+    only where asked."""
+    import io
+
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    import numpy as np
+    from PIL import Image
+
+    from xjoint.report import _output
+
+    def figure():
+        fig, (a, b) = plt.subplots(1, 2, figsize=(8, 3))
+        t = np.linspace(0, 10, 500)
+        for k in range(5):
+            a.plot(t, np.sin(t + k), label=f"curve {k}")
+        a.legend()
+        b.pcolormesh(np.add.outer(np.linspace(-1, 1, 60), np.linspace(-1, 1, 80)), cmap="viridis")
+        return fig
+
+    render = io.BytesIO()
+    fig = figure()
+    fig.savefig(render, format="png", dpi=110)
+    plt.close(fig)
+    path = _output.save_figure(figure(), str(tmp_path / "f.png"), dpi=110)
+    written = Image.open(path)
+    assert written.mode == "P" and len(written.getcolors(maxcolors=256) or []) <= 256
+    assert os.path.getsize(path) < 0.6 * render.tell()
+    before = np.asarray(Image.open(render).convert("RGB"), dtype=float)
+    after = np.asarray(written.convert("RGB"), dtype=float)
+    assert before.shape == after.shape
+    psnr = 10 * np.log10(255.0**2 / np.mean((before - after) ** 2))
+    assert psnr >= _output.MIN_PSNR_DB, psnr
+    assert not os.path.exists(tmp_path / "f.svg")
+    _output.save_figure(figure(), str(tmp_path / "g.png"), dpi=110, svg=True)
+    assert os.path.getsize(tmp_path / "g.svg") > 1000
+
+
+def test_maps_are_saved_in_float32_with_the_same_arrays(tmp_path):
+    """save_map: the arrays and names of StabilityMap.save, the float ones in float32 (equal to 7
+    digits), the stable / unstable split and the status unchanged."""
+    import numpy as np
+
+    from xjoint.report._output import save_map
+
+    robot = xjoint.Robot.preset("3j3c-degenerate")
+    axis = np.radians(np.linspace(-60.0, 60.0, 7))
+    smap = xjoint.stability_map(robot, xjoint.Pctc(robot, outputs="xy", omega=10.0), axes=[axis, axis])
+    smap.save(str(tmp_path / "full.npz"))
+    save_map(smap, str(tmp_path / "small.npz"))
+    with np.load(tmp_path / "full.npz") as full, np.load(tmp_path / "small.npz") as small:
+        assert sorted(full.files) == sorted(small.files) and "alpha" in small.files and "status" in small.files
+        for key in full.files:
+            a, b = full[key], small[key]
+            assert a.shape == b.shape, key
+            if a.dtype == np.float64:
+                assert b.dtype == np.float32, key
+                assert np.array_equal(np.isnan(a), np.isnan(b)), key
+                assert np.allclose(b[~np.isnan(a)], a[~np.isnan(a)], rtol=1e-6, atol=1e-30), key
+            else:
+                assert b.dtype == a.dtype and np.array_equal(a, b), key
+        assert np.array_equal(full["max_real"] < -1e-9, small["max_real"] < -1e-9)
+    assert os.path.getsize(tmp_path / "small.npz") < os.path.getsize(tmp_path / "full.npz")
+
+
+def test_the_report_budget_is_checked(tmp_path):
+    """check_budget: the weight by extension; over the budget a SystemExit that says so."""
+    from xjoint.report._output import check_budget, report_bytes
+
+    (tmp_path / "a.png").write_bytes(b"x" * 600_000)
+    (tmp_path / "sub").mkdir()
+    (tmp_path / "sub" / "b.parquet").write_bytes(b"x" * 500_000)
+    assert report_bytes(str(tmp_path)) == {"png": 600_000, "parquet": 500_000}
+    assert "1.1 MB (budget 2 MB" in check_budget(str(tmp_path), 2)
+    with pytest.raises(SystemExit, match=r"1\.1 MB \(budget 1 MB.*png 0\.6.*over its budget"):
+        check_budget(str(tmp_path), 1)

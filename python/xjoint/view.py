@@ -95,33 +95,49 @@ class Track:
         return cls(t, alpha, ee, q_d if outputs else np.zeros((len(t), 0)), outputs, cols("f", robot.n_cables), f_ext)
 
 
-def _frames(robot: Robot, track: Track, max_frames: int,
-            stops: list[tuple[int, float, float]] | None = None) -> tuple[np.ndarray, list[dict[str, Any]]]:
-    idx = np.unique(np.linspace(0, len(track.t) - 1, min(max_frames, len(track.t))).round().astype(int))
+#: the significant digits of the time plots' values (5: a part in 10^4 of the plot's range at least
+#: where the curve spans a tenth of its scale; the plots are 200 px high)
+PLOT_DIGITS = 5
+
+
+def frame_rows(track: Track, max_frames: int, key: int) -> np.ndarray:
+    """The log rows a player shows: ``max_frames`` (or every row of a shorter run) evenly spread
+    over the run, and the moment that matters (``key``, a row of :func:`key_moment`) among them."""
+    even = np.linspace(0, len(track.t) - 1, min(max_frames, len(track.t))).round().astype(int)
+    return np.unique(np.append(even, key))
+
+
+def _spring_shape() -> list[list[float]]:
+    """A spring's zigzag (:func:`xjoint.plots.robot._zigzag`) from (0, 0) to (1, 0): each point
+    as (share of the spring's length, offset across it [m]), which the page maps onto the springs
+    of every frame (from a bar tip A, B to the tip C, D above it) instead of carrying their points."""
+    return [[float(u), float(v)] for u, v in _zigzag(np.zeros(2), np.array([1.0, 0.0]))]
+
+
+def _frames(robot: Robot, track: Track, rows: np.ndarray,
+            stops: list[tuple[int, float, float]] | None = None) -> list[dict[str, Any]]:
     frames = []
-    for i in idx:
+    for i in rows:
         a = track.alpha[i]
         pts = robot.joint_points(a)
         bars = [[[round(float(v), 4) for v in p] for p in joint] for joint in pts]
-        springs = [[[round(float(v), 4) for v in q] for q in _zigzag(np.asarray(p), np.asarray(r))]
-                   for joint in pts for p, r in ((joint[0], joint[2]), (joint[1], joint[3]))]
         cables = [[[round(float(v), 4) for v in q] for q in path] for path in cable_paths(robot, a)]
         top = (np.asarray(pts[-1][2]) + np.asarray(pts[-1][3])) / 2
         ee = robot.end_effector(a)[:2]
         held = [j for j, lo, hi in (stops or []) if a[j] >= hi - 1e-3 or a[j] <= lo + 1e-3]
-        frames.append({"bars": bars, "springs": springs, "cables": cables, "top": [float(top[0]), float(top[1])],
+        frames.append({"bars": bars, "cables": cables, "top": [float(top[0]), float(top[1])],
                        "ee": [float(ee[0]), float(ee[1])], "f": [float(track.f_ext[i, 0]), float(track.f_ext[i, 1])],
                        "held": [[float(v) for v in (np.asarray(pts[j][2]) + np.asarray(pts[j][3])) / 2] for j in held]})
-    return idx, frames
+    return frames
 
 
 def _series(track: Track, robot: Robot, hand: np.ndarray | None = None) -> list[dict[str, Any]]:
     """The time plots: end-effector coordinates with their references (or the hand's anchor),
-    tensions, force."""
-    idx = np.unique(np.linspace(0, len(track.t) - 1, min(PLOT_SAMPLES, len(track.t))).round().astype(int))
+    tensions, force, at the rows of :func:`_plot_rows`."""
+    idx = _plot_rows(track)
 
     def line(v: np.ndarray, label: str, colour: str, dash: bool = False) -> dict[str, Any]:
-        return {"label": label, "colour": colour, "dash": dash, "y": [round(float(x), 6) for x in v[idx]]}
+        return {"label": label, "colour": colour, "dash": dash, "y": [float(f"{x:.{PLOT_DIGITS}g}") for x in v[idx]]}
 
     coords = []
     for k, c in enumerate("xy"):
@@ -133,10 +149,15 @@ def _series(track: Track, robot: Robot, hand: np.ndarray | None = None) -> list[
         coords.append(lines)
     tens = [line(track.tensions[:, j], c.name, c.color) for j, c in enumerate(robot.cables)]
     force = [line(track.f_ext[:, 0], "f_x", "#1f77b4"), line(track.f_ext[:, 1], "f_y", "#ff7f0e")]
-    t = [round(float(x), 5) for x in track.t[idx]]
-    return [{"title": "x of the end effector [m]", "t": t, "lines": coords[0]},
-            {"title": "y of the end effector [m]", "t": t, "lines": coords[1]},
-            {"title": "tensions [N]", "t": t, "lines": tens}, {"title": "force on the end effector [N]", "t": t, "lines": force}]
+    return [{"title": "x of the end effector [m]", "lines": coords[0]},
+            {"title": "y of the end effector [m]", "lines": coords[1]},
+            {"title": "tensions [N]", "lines": tens}, {"title": "force on the end effector [N]", "lines": force}]
+
+
+def _plot_rows(track: Track) -> np.ndarray:
+    """The log rows of the time plots: :data:`PLOT_SAMPLES` evenly spread (their times, one list for
+    the four plots, are the page's ``plot_t``)."""
+    return np.unique(np.linspace(0, len(track.t) - 1, min(PLOT_SAMPLES, len(track.t))).round().astype(int))
 
 
 _SCRIPT = r"""
@@ -154,13 +175,23 @@ _SCRIPT = r"""
     pts.forEach((p, i) => i ? ctx.lineTo(X(p[0]), Y(p[1])) : ctx.moveTo(X(p[0]), Y(p[1]))); ctx.stroke();
     ctx.setLineDash([]);
   }
+  function springs(k) {
+    // each spring from a bar tip (A, B) to the tip above it (C, D): D.spring, the zigzag of xjoint's
+    // drawings from (0, 0) to (1, 0), mapped onto it: a point p + u d + v n (d = q - p, n its unit normal)
+    const out = [];
+    D.frames[k].bars.forEach((j) => [[j[0], j[2]], [j[1], j[3]]].forEach(([p, q]) => {
+      const dx = q[0] - p[0], dy = q[1] - p[1], l = Math.hypot(dx, dy), nx = -dy / l, ny = dx / l;
+      out.push(D.spring.map(([u, v]) => [p[0] + u * dx + v * nx, p[1] + u * dy + v * ny]));
+    }));
+    return out;
+  }
   function drawRobot(k) {
     const f = D.frames[k], c = robot.getContext('2d');
     c.clearRect(0, 0, W, H); c.fillStyle = '#ffffff'; c.fillRect(0, 0, W, H);
     if (D.wall !== null) { poly(c, [[D.wall, b[1]], [D.wall, b[3]]], '#888888', 6); }
     if (D.hand) { const h = D.hand[k]; c.fillStyle = '#2ca02c'; c.beginPath(); c.arc(X(h[0]), Y(h[1]), 5, 0, 7); c.fill();
       poly(c, [h, f.ee], '#2ca02c', 1, [4, 3]); }
-    f.springs.forEach((p) => poly(c, p, '#b8860b', 1));
+    springs(k).forEach((p) => poly(c, p, '#b8860b', 1));
     f.bars.forEach((j) => { poly(c, [j[0], j[3]], '#777777', 3); poly(c, [j[1], j[2]], '#777777', 3);
       poly(c, [j[0], j[1]], '#222222', 5); poly(c, [j[2], j[3]], '#222222', 5); });
     f.cables.forEach((p, i) => poly(c, p, D.colours[i], 2));
@@ -194,7 +225,7 @@ _SCRIPT = r"""
       let lo = Infinity, hi = -Infinity;
       p.lines.forEach((l) => l.y.forEach((v) => { lo = Math.min(lo, v); hi = Math.max(hi, v); }));
       if (hi - lo < 1e-9) { hi += 0.5; lo -= 0.5; }
-      const t0 = p.t[0], t1 = p.t[p.t.length - 1] || 1;
+      const T = D.plot_t, t0 = T[0], t1 = T[T.length - 1] || 1;
       const PX = (t) => left + (right - left) * (t - t0) / (t1 - t0 || 1);
       const PY = (v) => bottom - (bottom - top) * (v - lo) / (hi - lo);
       c.strokeStyle = '#999'; c.lineWidth = 1; c.strokeRect(left, top, right - left, bottom - top);
@@ -203,7 +234,7 @@ _SCRIPT = r"""
       c.fillText(t0.toFixed(1) + ' s', left, bottom + 14); c.fillText(t1.toFixed(1) + ' s', right - 40, bottom + 14);
       p.lines.forEach((l, i) => {
         c.beginPath(); c.strokeStyle = l.colour; c.lineWidth = 1.5; c.setLineDash(l.dash ? [5, 4] : []);
-        l.y.forEach((v, j) => j ? c.lineTo(PX(p.t[j]), PY(v)) : c.moveTo(PX(p.t[j]), PY(v))); c.stroke();
+        l.y.forEach((v, j) => j ? c.lineTo(PX(T[j]), PY(v)) : c.moveTo(PX(T[j]), PY(v))); c.stroke();
         c.setLineDash([]); c.fillStyle = l.colour; c.fillText(l.label, right - 70 - 0 * i, top + 14 + 13 * i);
       });
       c.strokeStyle = '#000'; c.lineWidth = 1; c.beginPath(); c.moveTo(PX(D.t[k]), top); c.lineTo(PX(D.t[k]), bottom); c.stroke();
@@ -219,7 +250,7 @@ _SCRIPT = r"""
   slider.max = D.frames.length - 1;
   slider.addEventListener('input', () => show(+slider.value));
   button.addEventListener('click', play);
-  window.xjointPlayer = { show: show, frames: D.frames.length, start: D.start };
+  window.xjointPlayer = { show: show, frames: D.frames.length, start: D.start, springs: springs };
   show(D.start);
 })();
 """
@@ -231,8 +262,9 @@ def player_html(robot: Robot, track: Track, *, title: str, wall: float | None = 
     small inline script on two canvases; ``wall``: the wall's x [m]; ``hand``: the hand's anchor
     (N x 2) [m]; ``stops``: (joint, lower, upper [rad]) of the joint stops (an obstacle), a joint
     held by one is marked."""
-    idx, frames = _frames(robot, track, max_frames, stops)
     key, what = key_moment(track)
+    idx = frame_rows(track, max_frames, key)
+    frames = _frames(robot, track, idx, stops)
     pts = np.array([p for f in frames for j in f["bars"] for p in j] + [f["ee"] for f in frames])
     lo, hi = pts.min(axis=0), pts.max(axis=0)
     if wall is not None:
@@ -240,14 +272,15 @@ def player_html(robot: Robot, track: Track, *, title: str, wall: float | None = 
     span = float(max(hi - lo))
     pad = 0.12 * span
     fmax = float(np.abs(track.f_ext).max()) if track.f_ext.size else 0.0
+    dt = float((track.t[idx[-1]] - track.t[idx[0]]) / max(len(idx) - 1, 1))
+    plot_t = [round(float(x), 5) for x in track.t[_plot_rows(track)]]
     data = {
         "t": [float(track.t[i]) for i in idx], "frames": frames, "colours": [c.color for c in robot.cables],
         "bounds": [float(lo[0] - pad), float(lo[1] - pad), float(hi[0] + pad), float(hi[1] + pad)],
         "wall": wall, "fscale": 0.2 * span / fmax if fmax > 0 else 0.0,
         "hand": None if hand is None else [[float(v) for v in hand[i]] for i in idx],
-        "dt": float((track.t[idx[-1]] - track.t[idx[0]]) / max(len(idx) - 1, 1)),
-        "series": _series(track, robot, hand),
-        "start": int(np.argmin(np.abs(idx - key))),
+        "dt": dt, "series": _series(track, robot, hand), "plot_t": plot_t,
+        "start": int(np.searchsorted(idx, key)), "spring": _spring_shape(),
     }
     try:  # JSON has no NaN: a value the run does not have is refused here, never written
         payload = json.dumps(data, separators=(",", ":"), allow_nan=False).replace("</", "<\\/")
@@ -263,7 +296,10 @@ def player_html(robot: Robot, track: Track, *, title: str, wall: float | None = 
         "<input id='slider' type='range' min='0' value='0' step='1'> <span id='time'></span></div>"
         "<div id='wrap'><canvas id='robot' width='520' height='560'></canvas>"
         "<canvas id='plots' width='560' height='640'></canvas></div>"
-        f"<p>The player opens at the moment that matters: {html.escape(what)} (t = {track.t[key]:.2f} s).</p>"
+        f"<p>The player opens at the moment that matters: {html.escape(what)} (t = {track.t[key]:.2f} s). "
+        + (f"{len(frames)} frames of the robot, one every {dt:.3g} s of the run ({1.0 / dt:.3g} frames per second, "
+           "played in real time), that moment among them; " if dt > 0 else "One frame; ")
+        + f"the time plots have {len(plot_t)} samples.</p>"
         "<p>Bars (black), diagonal bars (grey), springs (gold), cables in their colours, the end effector (red dot), "
         "the force on it (red arrow), the wall (grey), the user's hand (green) and a joint held by an obstacle "
         "(orange) where there are. Written by "

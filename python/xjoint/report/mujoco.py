@@ -131,8 +131,7 @@ def _renders(folder: str, xmj: Any, run: Any, wall: Any) -> str:
             ax.imshow(image)
             ax.set_title(title, fontsize=10)
         fig.tight_layout()
-        fig.savefig(os.path.join(folder, f"{stem}.png"), dpi=100)
-        plt.close(fig)
+        save_figure(fig, os.path.join(folder, f"{stem}.png"), dpi=100, svg=False)
         out.append(f"{stem}.png")
     return (f"<img src='{out[0]}' alt='The presets exported to MJCF, rendered by MuJoCo (offscreen EGL), bent as in the "
             "appendix: bars, springs and cables as MuJoCo draws them'>"

@@ -18,7 +18,7 @@ from ..papers.seed001 import PAPER_2J2C_DEG, unstable_interval
 from ..plots import MapStar, configurations_figure, map_figure, map_sections_figure
 from ..robot import Robot
 from ..stability import StabilityMap
-from ._output import save_figure
+from ._output import save_figure, save_map, write_arrays
 from .document import Findings, fact, grid, own, printed
 from .figures import friction_map_figure, sweep_2j2c_figure, wall_paths_figure
 
@@ -61,7 +61,7 @@ def stability_section(folder: str, map_points: int = 181, quick: bool = False, f
     save_figure(friction_map_figure(fv, PAPER_2J2C_DEG["PCTC"]), os.path.join(folder, "stability-2j2c-friction.png"),
                 dpi=120, svg=True)
     arrays: dict[str, Any] = dict(fv)
-    np.savez_compressed(os.path.join(folder, "stability-2j2c-friction.npz"), **arrays)
+    write_arrays(os.path.join(folder, "stability-2j2c-friction.npz"), arrays)
     share = unstable.mean(axis=1)
     threshold = next((f for f, u in zip(fv["f_v"], share) if u <= share[-1] + 1e-12), float("nan"))
     findings.add("seed 001", "Fig. 12", "2J2C PCTC over (alpha, f_v): a minimal viscous friction is needed",
@@ -170,7 +170,7 @@ def maps_section(folder: str, points: int = 181, points_6j4c: int = 121, quick: 
         save_figure(map_figure(robot, maps, singular=_at_equilibria(robot, maps), stars=stars), os.path.join(folder, fig),
                     dpi=110, svg=True)
         for law, m in maps.items():
-            m.save(os.path.join(folder, f"stability-{name}-{law.lower()}.npz"))
+            save_map(m, os.path.join(folder, f"stability-{name}-{law.lower()}.npz"))
         counts = maps["PCTC"].status_counts()
         total = sum(counts.values())
         why = ", ".join(f"{c} points ({100 * c / total:.1f} %) {name}" for name, c in counts.items() if name != "ok" and c)
@@ -252,7 +252,7 @@ def maps_section(folder: str, points: int = 181, points_6j4c: int = 121, quick: 
             f"Not a stability result under PCTC (white): {why or 'none'}. "
             f"Unstable: CTC {100 * shares[name]['CTC']:.1f} %, PCTC {100 * shares[name]['PCTC']:.1f} % of the "
             f"feasible points. Data: <a href='stability-{name}-ctc.npz'>CTC</a>, "
-            f"<a href='stability-{name}-pctc.npz'>PCTC</a> (NPZ).{stated}</p><img src='{fig}' alt='3J3C {label}: where "
+            f"<a href='stability-{name}-pctc.npz'>PCTC</a> (NPZ, float32).{stated}</p><img src='{fig}' alt='3J3C {label}: where "
             f"CTC and PCTC are stable over the reduced angles and in the task space (seed 001 {figs}); red: det(J_c) = 0 "
             "at the equilibria"
             + ("; stars: the configurations 1-4 of Fig. 17 (ours, red), our rest pose (black), the paper&#x27;s rest "
@@ -280,7 +280,7 @@ def maps_section(folder: str, points: int = 181, points_6j4c: int = 121, quick: 
     save_figure(map_sections_figure(maps6, singular=_at_equilibria(Robot.preset("6j4c-degenerate"), maps6, "xyg")),
                 os.path.join(folder, "stability-6j4c-sections.png"), dpi=100, svg=True)
     for law, m in maps6.items():
-        m.save(os.path.join(folder, f"stability-6j4c-sections-{law.lower()}.npz"))
+        save_map(m, os.path.join(folder, f"stability-6j4c-sections-{law.lower()}.npz"))
     for law in ("CTC", "PCTC"):
         findings.add("seed 001", "Figs. 10 and 15", f"6J4C degenerate: unstable share of the joint space under {law} [%]",
                      seed001.PAPER_SHARES["6J4C"][law], 100 * cube_maps[law].unstable_share,
@@ -433,7 +433,7 @@ def seed000_section(folder: str, quick: bool = False, findings: Findings | None 
     near_cells = max(1, int(round(5.0 / cobot_step)))  # about 5 deg of the reduced angles
     near = unstable_near_singularity(cobot_maps[40.0], cobot_det, near_cells)
     near_deg = near_cells * cobot_step
-    cobot_maps[40.0].save(os.path.join(folder, "stability-4j3c-cobot.npz"))
+    save_map(cobot_maps[40.0], os.path.join(folder, "stability-4j3c-cobot.npz"))
 
     expected = {"Eq. 30": (g30, np.eye(2)), "Eq. 43": (g43, np.array([[1.0, 0.0], [0.0, -100.0]])),
                 "after Eq. 53": (g_cobot, np.eye(2) / 40.0)}
