@@ -18,7 +18,11 @@ rewrites them):
   :data:`xjoint.study.DEFAULT_SETTINGS` (with the comments of its source).
 
 Every check fails loudly (SystemExit with the reason): a page that no longer matches the code
-is an error of the build, not a stale page.
+is an error of the build, not a stale page. After Sphinx, ``generate.py --check HTML`` checks the
+site: every public function and class in it, and the API pages without private modules or names
+and without types spelled out (:func:`check_pages`); a module's type aliases and its dicts of
+functions are written from the source (:func:`type_aliases`, :func:`opaque_tables`), not as
+autodoc expands them.
 """
 
 from __future__ import annotations
@@ -91,6 +95,54 @@ def public_names(module: Any) -> list[str]:
             and getattr(v, "__module__", None) == module.__name__]
 
 
+def type_aliases(module: Any) -> dict[str, tuple[str, str]]:
+    """The type aliases a module makes public (``PerCoordinate = float | ArrayLike``), each as
+    (its definition as the source writes it, its docstring): autodoc would write the alias
+    expanded ("alias of float | _Buffer | _SupportsArray[dtype[Any]] | ..."), so the page gives
+    the source's text instead."""
+    import typing
+
+    names = [n for n in public_names(module) if not inspect.isclass(getattr(module, n, None))
+             and typing.get_origin(getattr(module, n, None)) is not None]
+    found: dict[str, tuple[str, str]] = {}
+    # where each is assigned: this module, or the one of the package it re-exports it from
+    homes = [module] + [importlib.import_module(m) for m in MODULES if m != module.__name__]
+    for name in names:
+        for home in homes:
+            if getattr(home, name, None) is not getattr(module, name):
+                continue
+            source = inspect.getsource(home)
+            body = ast.parse(source).body
+            for k, node in enumerate(body):
+                target = node.targets[0] if isinstance(node, ast.Assign) and len(node.targets) == 1 else \
+                    node.target if isinstance(node, ast.AnnAssign) else None
+                if isinstance(target, ast.Name) and target.id == name and node.value is not None:
+                    after = body[k + 1] if k + 1 < len(body) else None
+                    doc = after.value.value if isinstance(after, ast.Expr) and isinstance(after.value, ast.Constant) \
+                        and isinstance(after.value.value, str) else ""
+                    found[name] = (ast.get_source_segment(source, node.value) or "", inspect.cleandoc(doc))
+            if name in found:
+                break
+    missing = sorted(set(names) - set(found))
+    if missing:
+        fail(f"{module.__name__}: no assignment found for the type alias(es) {missing}")
+    return found
+
+
+def opaque_tables(module: Any) -> list[str]:
+    """The public dicts of a module whose values are functions or classes (``CONTROLLERS``,
+    ``METRICS``, ``COMMANDS``): autodoc writes their value as a repr ("<function _draw_command>"),
+    so their pages give their keys instead."""
+    names = []
+    # autodoc's default options document a module's public data even where the page lists its members
+    candidates = public_names(module) if hasattr(module, "__all__") else [n for n in vars(module) if not n.startswith("_")]
+    for n in candidates:
+        value = getattr(module, n, None)
+        if isinstance(value, dict) and value and all(callable(v) for v in value.values()):
+            names.append(n)
+    return names
+
+
 def write_api(out: str) -> None:
     api = os.path.join(out, "api")
     os.makedirs(api, exist_ok=True)
@@ -105,8 +157,21 @@ def write_api(out: str) -> None:
         if name != "xjoint" and getattr(module, "__all__", None) is None:
             options.append("   :members: " + ", ".join(public_names(module)))
             options.remove("   :members:")
+        aliases = type_aliases(module) if name != "xjoint" else {}
+        tables = opaque_tables(module) if name != "xjoint" else []
+        if aliases or tables:
+            options.append("   :exclude-members: " + ", ".join([*aliases, *tables]))
         with open(os.path.join(api, f"{i:02d}-{name}.rst"), "w", encoding="utf-8") as fh:
             fh.write(f"{title}\n{'=' * len(title)}\n\n.. automodule:: {name}\n" + "\n".join(options) + "\n")
+            for table_name in tables:
+                table_value = getattr(module, table_name)
+                keys = ", ".join(f"``{k}``" for k in table_value)
+                kind = "type" if all(inspect.isclass(v) for v in table_value.values()) else "Callable"
+                fh.write(f"\n.. autodata:: {name}.{table_name}\n   :annotation: : dict[str, {kind}]\n\n"
+                         f"   Its keys: {keys}.\n")
+            for alias, (definition, doc) in aliases.items():
+                text = "\n".join("   " + line if line else "" for line in doc.splitlines())
+                fh.write(f"\n.. py:data:: {alias}\n   :module: {name}\n\n{text}\n\n   alias of ``{definition}``\n")
             if name == "xjoint":
                 fh.write("\n.. include:: exports.rst.inc\n")
     # the package's exports, each linked to the page that documents it
@@ -497,9 +562,59 @@ def write_study(out: str) -> None:
         fh.write(text)
 
 
+#: what an API page must not show: a type autodoc expanded or could not name, a private name
+UNREADABLE = {
+    "NumPy's ArrayLike expanded": r"_SupportsArray|_NestedSequence|_Buffer\b",
+    "NDArray expanded": r"ndarray\[tuple|dtype\[",
+    "an alias's forward reference": r"TypeAliasForwardRef",
+    "typing's long forms": r"\b(?:typing\.|Union\[|Optional\[)",
+    "a default written as its repr": r"<class '",
+    "an attribute's prose read as its type": r"<dt class=\"field-[a-z]+\">Type<span",
+}
+#: a private module or name in a documented object's name or signature
+PRIVATE = r"(?:^|[.\s(\[,])_(?!_)\w+|\b_native\b"
+
+
+def check_pages(html: str) -> list[str]:
+    """After Sphinx: the API pages (``_generated/api/*.html``) show public modules only, and
+    readable types; returns a line per problem (page, what, an excerpt of the text)."""
+    import html as html_lib
+
+    problems = []
+    for path in sorted(glob.glob(os.path.join(html, "_generated", "api", "*.html"))):
+        page = os.path.basename(path)
+        if any(part.startswith("_") for part in page.split("-", 1)[-1].removesuffix(".html").split(".")):
+            problems.append(f"{page}: a page of a private module")
+        with open(path, encoding="utf-8") as fh:
+            text = fh.read()
+        start = text.find("<article")
+        body = text[start:text.find("</article>", start)] if start >= 0 else text
+        plain = " ".join(html_lib.unescape(re.sub(r"<[^>]+>", "", body)).split())
+        for what, pattern in UNREADABLE.items():
+            markup = what.startswith("an attribute")  # a field's name: in the markup, not in the text
+            found = re.search(pattern, body if markup else plain)
+            if found:
+                excerpt = html_lib.unescape(re.sub(r"<[^>]+>", "", body[found.start():found.end() + 300])) if markup \
+                    else plain[max(0, found.start() - 100):found.end() + 100]
+                problems.append(f"{page}: {what}: ...{' '.join(excerpt.split())[:220]}...")
+        # the documented objects: their anchors and signatures
+        for anchor in re.findall(r'<dt class="sig sig-object py" id="([^"]+)"', body):
+            if re.search(PRIVATE, anchor):
+                problems.append(f"{page}: a private name documented: {anchor}")
+        for bases in re.findall(r"<p>Bases: (.*?)</p>", body, re.S):
+            shown = html_lib.unescape(re.sub(r"<[^>]+>", "", bases))
+            if re.search(PRIVATE, " " + shown):
+                problems.append(f"{page}: a private base class shown: Bases: {shown}")
+        for signature in re.findall(r'<dt class="sig sig-object py"[^>]*>(.*?)</dt>', body, re.S):
+            shown = " ".join(html_lib.unescape(re.sub(r"<[^>]+>", "", signature)).split()).replace("¶", "")
+            if re.search(PRIVATE, shown.split("(", 1)[-1] if "(" in shown else shown):
+                problems.append(f"{page}: a private name in a signature: {shown[:200]}")
+    return problems
+
+
 def check_site(html: str) -> int:
     """After Sphinx: every public function and class of every module page is in the site's
-    inventory (objects.inv), with a docstring."""
+    inventory (objects.inv), with a docstring; the API pages pass :func:`check_pages`."""
     from sphinx.util.inventory import InventoryFile
 
     with open(os.path.join(html, "objects.inv"), "rb") as fh:
@@ -519,7 +634,11 @@ def check_site(html: str) -> int:
                 undocumented.append(f"{name}.{export}")
     if missing or undocumented:
         fail(f"not in the site: {missing}; without a docstring: {undocumented}")
-    print(f"the site documents all {count} public functions and classes of {len(MODULES) - 1} modules")
+    problems = check_pages(html)
+    if problems:
+        fail("the API pages show private names or unreadable types:\n" + "\n".join(problems))
+    print(f"the site documents all {count} public functions and classes of {len(MODULES) - 1} modules, with readable "
+          "types and no private names")
     return 0
 
 
