@@ -85,6 +85,7 @@ def test_report_has_every_preset_and_a_summary(report):
     verdicts = [_check_verdict(row) for row in rows]
     totals = re.findall(r"<td>(\d+)</td>", re.search(r"<tr><td>all</td>((?:<td>\d+</td>)+)</tr>", top).group(1))
     assert [int(n) for n in totals] == [sum(v == verdict for v in verdicts) for verdict in VERDICTS] + [len(rows)]
+    _check_tally(top, summary)
     # the items of the issue: the seeds' shares, 'not printed' for the prototype's, the experiments' errors
     assert re.search(r"<td>Figs\. 9 and 14</td><td>[^<]*CTC[^<]*</td><td>41\.8 %</td>", summary)
     assert re.search(r"<td>Figs\. 10 and 15</td><td>[^<]*PCTC[^<]*</td><td>6\.7 %</td>", summary)
@@ -123,6 +124,33 @@ def test_report_has_every_preset_and_a_summary(report):
     discussion = index[index.index("id='discussion'"):index.index("</section>", index.index("id='discussion'"))]
     spike = re.search(r"Our scenarios give the opposite: ([\d.]+) N for the admittance against ([\d.]+) N", discussion)
     assert spike and f"spike {spike.group(1)} N (admittance) vs {spike.group(2)} N (PHFMC)" in summary
+
+
+def _check_tally(top: str, findings: str) -> None:
+    """The summary's counts are its rows': per paper, each verdict's count (an empty cell: none) is
+    the number of that paper's rows with that verdict; the count of compared rows per tolerance
+    source is that of the rows whose kinds name it."""
+    import html
+    import json
+
+    keys = re.findall(r"<h3 id='findings-([a-z0-9-]+)'>", findings)
+    assert keys and keys == re.findall(r"<tr><td><a href='#findings-([a-z0-9-]+)'>", top)
+    for key in keys:
+        start = findings.index(f"id='findings-{key}'")
+        end = findings.find("<h3", start + 1)
+        part = findings[start:end if end > 0 else len(findings)]
+        mine = [_check_verdict(r) for r in re.findall(r"<tr class='finding'[^>]*>.*?</tr>", part, re.S)]
+        cells = re.search(rf"<tr><td><a href='#findings-{key}'>.*?</td>((?:<td>\d*</td>)+)</tr>", top).group(1)
+        counts = [int(n or 0) for n in re.findall(r"<td>(\d*)</td>", cells)]
+        assert counts == [sum(v == verdict for v in mine) for verdict in VERDICTS] + [len(mine)], key
+    rows = re.findall(r"<tr class='finding'[^>]*>", findings)
+    kinds = [json.loads(html.unescape(re.search(r"data-kinds='([^']*)'", r).group(1))) for r in rows
+             if "data-verdict='not printed'" not in r]
+    sources = re.search(r"The tolerances of the (\d+) compared rows.*?by source \(a row may add several\): (.*?)\.</p>",
+                        top, re.S)
+    assert sources and int(sources.group(1)) == len(kinds)
+    shown = dict((k, int(n)) for k, n in re.findall(r"<i>([a-z ]+)</i> (\d+)", sources.group(2)))
+    assert shown == {kind: sum(kind in k for k in kinds) for kind in TOLERANCE_KINDS}
 
 
 def _check_verdict(row: str) -> str:
@@ -186,7 +214,9 @@ def test_verdicts_follow_their_rules():
     assert [f.verdict for f in findings.rows] == ["differs", "not printed"]
     top = summary_table(findings)
     assert "href='#findings-seed-001'" in top and "<tr><td>all</td><td>0</td><td>1</td><td>0</td><td>0</td><td>1</td>" in top
+    assert "The tolerances of the 1 compared rows" in top and "<i>printed precision</i> 1, <i>grid resolution</i> 0" in top
     table = findings_tables(findings)
+    _check_tally(top, table)
     assert "differs (explained: grid)" in table and "+-0.05 (printed precision" in table
     assert [_check_verdict(r) for r in re.findall(r"<tr class='finding'[^>]*>.*?</tr>", table, re.S)] == \
         ["differs", "not printed"]

@@ -260,7 +260,7 @@ STYLE = (
     "table.findings{font-size:0.88em}table.tally td{text-align:center}table.tally td:first-child{text-align:left}"
     ".reproduced{color:#106010}.differs{color:#a05000}.not-reproduced{color:#a00000}"
     ".consistency-check{color:#204080}.not-printed{color:#555}nav ul ul{font-size:0.92em}"
-    "#summary ul.rules{margin:4px 0;font-size:0.92em}"
+    "#summary ul.rules{margin:4px 0;font-size:0.92em}#summary p.sources{margin:4px 0;font-size:0.92em}"
     "div.stills{display:flex;flex-wrap:wrap;gap:8px}div.stills figure{margin:4px 0;width:340px}"
 )
 
@@ -351,7 +351,8 @@ def _css(verdict: str) -> str:
 
 def summary_table(findings: Findings) -> str:
     """The summary (one screen): per paper, the count of each verdict, linking to its table of
-    findings; the verdict rules in one line each."""
+    findings; how many compared rows take their tolerance from each source; the verdict rules in
+    one line each. Every count is counted from the rows."""
     head = "".join(f"<th class='{_css(v)}'>{v}</th>" for v in VERDICTS)
     rows = []
     for key in PAPERS:
@@ -362,6 +363,8 @@ def summary_table(findings: Findings) -> str:
         rows.append(f"<tr><td><a href='#findings-{_css(key)}'>{key}</a>: {SHORT.get(key, '')}</td>{cells}"
                     f"<td>{len(mine)}</td></tr>")
     totals = "".join(f"<td>{sum(f.verdict == v for f in findings.rows)}</td>" for v in VERDICTS)
+    compared = [f for f in findings.rows if f.verdict != "not printed"]
+    sources = ", ".join(f"<i>{kind}</i> {sum(kind in f.tolerance.kinds for f in compared)}" for kind in TOLERANCE_KINDS)
     rules = "".join(f"<li><b class='{_css(v)}'>{v}</b>: {html.escape(rule)}</li>" for v, rule in VERDICTS.items())
     return (
         "<section id='summary'><h2>Summary: the papers against xjoint</h2>"
@@ -370,6 +373,8 @@ def summary_table(findings: Findings) -> str:
         "source the row gives. <a href='#findings'>Every item</a>, by paper:</p>"
         f"<table class='tally'><tr><th>paper</th>{head}<th>items</th></tr>{''.join(rows)}"
         f"<tr><td>all</td>{totals}<td>{len(findings.rows)}</td></tr></table>"
+        f"<p class='sources'>The tolerances of the {len(compared)} compared rows (the tolerance column of the tables), "
+        f"by source (a row may add several): {sources}.</p>"
         f"<ul class='rules'>{rules}</ul></section>"
     )
 
