@@ -60,6 +60,15 @@ def test_report_has_every_preset_and_a_summary(report):
     t = fig11.column("t").to_numpy()
     assert fig11.num_rows > 100 and abs((t[1] - t[0]) - 0.005) < 1e-9
     assert {"alpha0", "x", "y", "f0", "saturated"} <= set(fig11.column_names)
+    # the report travels: the quick one within 60 % of make demo's budget (11.5 MB measured; the full report's
+    # finer maps add about 3 MB of NPZ and SVG), no 2D player over 200 kB, no figure over 250 kB
+    from xjoint.report._output import REPORT_BUDGET_MB, report_bytes
+
+    made = [p for p in report.rglob("*") if p.is_file() and not p.name.startswith("screenshot-")]
+    weight = sum(p.stat().st_size for p in made)
+    assert weight <= 0.6 * REPORT_BUDGET_MB * 1e6, report_bytes(str(report))
+    assert [p.name for p in report.glob("anim-*.html") if "spatial" not in p.name and p.stat().st_size > 200_000] == []
+    assert [p.name for p in made if p.suffix == ".png" and p.stat().st_size > 250_000] == []
     # SVG only where the section asks (the maps), not beside every PNG
     assert os.path.exists(report / "stability-2j2c.svg") and not os.path.exists(report / "sim-seed000-fig13.svg")
     assert not os.path.exists(report / "2j2c-bent.svg")
