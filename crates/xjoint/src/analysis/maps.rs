@@ -492,12 +492,15 @@ fn point_class(status: PointStatus, max_real: f64) -> u8 {
     2 * status as u8 + u8::from(status == PointStatus::Ok && max_real > -1e-9)
 }
 
-/// A point's results: status, largest real part, det J_c, equilibrium angles.
-type PointResults = (PointStatus, f64, f64, Vec<f64>);
+/// A point's results: status, largest real part, det J_c, equilibrium angles, and the cable
+/// at f_min of its equilibrium (None without one).
+type PointResults = (PointStatus, f64, f64, Vec<f64>, Option<usize>);
 
-/// The adaptive map ([`MapOptions::refine`]): the points of the refinement solved from
-/// alpha = T alpha_R (no warm start: a point's result does not depend on the order), in
-/// parallel over each round's points, the others filled from their cell.
+/// The adaptive map ([`MapOptions::refine`]): the points of each round of the refinement
+/// solved in parallel, each warm-started from the nearest point with an equilibrium of an
+/// earlier round (complete before this round starts, so that a point's start does not depend
+/// on the threads' scheduling) as the full grid's rows are, and from alpha = T alpha_R when
+/// there is none or the warm start fails; the points not evaluated filled from their cell.
 fn refined_map(
     robot: &Robot,
     ctrl: &dyn Controller,
@@ -528,12 +531,18 @@ fn refined_map(
     if let Some(i) = &options.interrupt {
         i.begin(total as u64);
     }
+    // the cable at f_min of each point's equilibrium, once its round is done (the warm starts' sources)
+    let mut min_cable: Vec<Option<usize>> = vec![None; total];
     let refinement = crate::analysis::refine::refine(&shape, step, |batch| {
-        let results = solve_points(&mut solvers, axes, &shape, batch, options)?;
+        // a warm start within the coarse step: the coarse grid's points start cold
+        let starts: Vec<Option<usize>> =
+            batch.iter().map(|&p| crate::analysis::refine::nearest(&shape, p, step, |q| min_cable[q].is_some())).collect();
+        let results = solve_points(&mut solvers, axes, &shape, batch, &starts, (&map.alpha, &min_cable), options)?;
         let mut classes = Vec::with_capacity(batch.len());
-        for (&p, (status, v, det, alpha)) in batch.iter().zip(results) {
+        for (&p, (status, v, det, alpha, cable)) in batch.iter().zip(results) {
             (map.status[p], map.max_real[p], map.det_jc[p]) = (status, v, det);
             map.alpha[p * n..(p + 1) * n].copy_from_slice(&alpha);
+            min_cable[p] = cable;
             classes.push(point_class(status, v));
         }
         Ok(classes)
@@ -556,12 +565,16 @@ fn refined_map(
     Ok(map)
 }
 
-/// Solves the points `batch` (flat indices), one solver per thread; results in the batch's order.
+/// Solves the points `batch` (flat indices), one solver per thread, each warm-started from the
+/// equilibrium (`known`: angles n per point, cable at f_min) of its point in `starts` when it
+/// has one; results in the batch's order.
 fn solve_points(
     solvers: &mut [PointSolver],
     axes: &[Vec<f64>],
     shape: &[usize],
     batch: &[usize],
+    starts: &[Option<usize>],
+    known: (&[f64], &[Option<usize>]),
     options: &MapOptions,
 ) -> Result<Vec<PointResults>> {
     const CHUNK: usize = 4;
@@ -582,11 +595,19 @@ fn solve_points(
                             return mine;
                         }
                         for (k, &p) in batch.iter().enumerate().take((start + CHUNK).min(batch.len())).skip(start) {
-                            grid_point(axes, shape, p, &mut reduced);
                             solver.warm = false;
+                            if let Some(source) = starts[k] {
+                                if let Some(cable) = known.1[source] {
+                                    grid_point(axes, shape, source, &mut solver.warm_reduced);
+                                    solver.eq.alpha.copy_from_slice(&known.0[source * n..(source + 1) * n]);
+                                    (solver.warm, solver.warm_cable) = (true, cable);
+                                }
+                            }
+                            grid_point(axes, shape, p, &mut reduced);
                             let mut alpha = vec![0.0; n];
                             let (status, v, det) = solver.solve(&reduced, &mut alpha);
-                            mine.push((k, (status, v, det, alpha)));
+                            let cable = solver.warm.then_some(solver.warm_cable);
+                            mine.push((k, (status, v, det, alpha, cable)));
                             if let Some(i) = &options.interrupt {
                                 i.advance(1);
                             }

@@ -257,6 +257,53 @@ pub(crate) fn refine<C: Copy + Eq>(
     Ok(Refinement { evaluated, source, cells: leaves, strides })
 }
 
+/// The grid point nearest to `flat` (Euclidean distance in grid steps; among equals the lowest
+/// flat index) that `accept` takes, within `radius` grid steps along every axis; None if there
+/// is none. A deterministic choice: it depends on `accept` alone, not on an evaluation order
+/// (the adaptive map's warm starts take a point of an earlier round, complete before this one).
+pub(crate) fn nearest(shape: &[usize], flat: usize, radius: usize, accept: impl Fn(usize) -> bool) -> Option<usize> {
+    let d = shape.len();
+    let mut centre = vec![0usize; d];
+    let mut rest = flat;
+    for k in (0..d).rev() {
+        centre[k] = rest % shape[k];
+        rest /= shape[k];
+    }
+    let mut best: Option<(usize, usize)> = None; // (squared distance, flat index)
+    let mut offset = vec![0isize; d];
+    // shells of growing Chebyshev radius r: a point of shell r is at least r away, so the
+    // search stops once r^2 exceeds the best squared distance found
+    for r in 1..=radius as isize {
+        if best.is_some_and(|(d2, _)| (r * r) as usize > d2) {
+            break;
+        }
+        let side = (2 * r + 1) as usize;
+        'box_points: for c in 0..side.pow(d as u32) {
+            let mut c = c;
+            for o in offset.iter_mut().rev() {
+                *o = (c % side) as isize - r;
+                c /= side;
+            }
+            if offset.iter().all(|o| o.abs() < r) {
+                continue; // inside: an earlier shell
+            }
+            let mut q = 0usize;
+            for k in 0..d {
+                let i = centre[k] as isize + offset[k];
+                if i < 0 || i >= shape[k] as isize {
+                    continue 'box_points;
+                }
+                q = q * shape[k] + i as usize;
+            }
+            let d2 = offset.iter().map(|o| (o * o) as usize).sum::<usize>();
+            if best.is_none_or(|b| (d2, q) < b) && accept(q) {
+                best = Some((d2, q));
+            }
+        }
+    }
+    best.map(|(_, q)| q)
+}
+
 /// All evaluated points of the closed cell in one class.
 fn uniform<C: Copy + Eq>(cell: &Cell, strides: &[usize], class: &[Option<C>]) -> bool {
     let mut first = None;
@@ -307,6 +354,26 @@ mod tests {
         assert!(!coarse.evaluated[4 * 33 + 4] && !spot(coarse.class_source(4 * 33 + 4)));
         let fine = refine(&shape, 4, |b| Ok(b.iter().map(|&p| spot(p)).collect())).unwrap();
         assert!(fine.evaluated[4 * 33 + 4]);
+    }
+
+    /// The nearest accepted point equals a brute-force search over the whole grid.
+    #[test]
+    fn nearest_equals_a_brute_force_search() {
+        let shape = [7usize, 6, 5];
+        let total = 7 * 6 * 5;
+        let coords = |p: usize| [(p / 30) as isize, (p / 5 % 6) as isize, (p % 5) as isize];
+        // an irregular set of accepted points
+        let accepted = |q: usize| (q * 7919) % 13 < 3;
+        for radius in [1usize, 2, 3, 7] {
+            for p in 0..total {
+                let found = nearest(&shape, p, radius, |q| accepted(q) && q != p);
+                let brute = (0..total)
+                    .filter(|&q| q != p && accepted(q))
+                    .filter(|&q| coords(q).iter().zip(coords(p)).all(|(a, b)| (a - b).unsigned_abs() <= radius))
+                    .min_by_key(|&q| (coords(q).iter().zip(coords(p)).map(|(a, b)| ((a - b) * (a - b)) as usize).sum::<usize>(), q));
+                assert_eq!(found, brute, "point {p}, radius {radius}");
+            }
+        }
     }
 
     /// Interpolation weights are multilinear in the axes' coordinates and sum to one.
