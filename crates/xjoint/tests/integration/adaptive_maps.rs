@@ -76,6 +76,94 @@ fn an_adaptive_stability_map_classifies_as_the_full_grid() {
     }
 }
 
+/// Three reduced angles (the 10-joint neck of the benchmarks, PCTC on x, y, gamma): each refined
+/// point warm-started from a neighbour's equilibrium. Where the adaptive map and the full grid
+/// find the same equilibrium, they classify it alike. They may differ, and each equilibrium
+/// either finds is then checked on the model (torque residual, tensions >= f_min): (a) only one
+/// finds an equilibrium, the other's solver missing it (the full grid cold-starts every point
+/// after a failure in its row, the adaptive map starts from its nearest earlier equilibrium), or
+/// (b) both find one, on two branches (the 10 joints' statics at 3 reduced angles have several
+/// solutions, and a warm start stays on its neighbour's).
+#[test]
+fn an_adaptive_map_of_three_reduced_angles_warm_starts_to_the_full_grids_equilibria() {
+    let robot = presets::chain(10, 4).unwrap();
+    let outputs = Outputs::parse("xyg").unwrap();
+    let points = 11;
+    let axis = linspace(-60f64.to_radians(), 60f64.to_radians(), points);
+    let axes = [axis.clone(), axis.clone(), axis];
+    let map = |refine| {
+        let options = MapOptions { threads: 2, refine, ..Default::default() };
+        reduced_angle_map(&robot, &pctc(&robot, outputs), outputs, &axes, &options).unwrap()
+    };
+    let (full, fast) = (map(None), map(Some(4)));
+    let n = robot.n_joints();
+    let groups = robot.metamodules().groups;
+    // an equilibrium of a map at point p, checked on the model without the solver: its three
+    // reduced angles, and tensions (linear in the torques, d(alpha, 0) = Z f: least squares
+    // over the n torque equations) that balance it exactly, the lowest at f_min
+    let nc = robot.n_cables();
+    let check_equilibrium = |m: &StabilityMap, p: usize| {
+        let alpha = &m.alpha[p * n..(p + 1) * n];
+        for (k, g) in groups.iter().enumerate() {
+            assert!((alpha[g[0]] - axes[k][p / points.pow(2 - k as u32) % points]).abs() < 1e-12, "point {p}: reduced angle {k}");
+        }
+        let at_rest = robot.static_residual(alpha, &vec![0.0; nc], None).unwrap();
+        let z = nalgebra::DMatrix::from_fn(n, nc, |i, j| {
+            let mut unit = vec![0.0; nc];
+            unit[j] = 1.0;
+            at_rest[i] - robot.static_residual(alpha, &unit, None).unwrap()[i]
+        });
+        let d = nalgebra::DVector::from_column_slice(&at_rest);
+        let f = z.clone().svd(true, true).solve(&d, 1e-12).unwrap();
+        let residual = (&z * &f - &d).amax();
+        // the solver accepts 1e-7 N m at its iteration cap (1e3 x its tolerance); not an equilibrium: ~0.1 N m
+        assert!(residual < 1e-6, "point {p}: torque residual {residual:e} N m");
+        let lowest = f.min();
+        assert!((lowest - 10.0).abs() < 1e-6, "point {p}: lowest tension {lowest} N, f_min 10 N");
+    };
+    let (mut evaluated, mut same, mut branches, mut only_fast, mut only_full) = (0, 0, 0, 0, 0);
+    for p in 0..full.status.len() {
+        if !fast.evaluated[p] {
+            continue;
+        }
+        evaluated += 1;
+        let has = |m: &StabilityMap| m.alpha[p * n].is_finite();
+        let (a_fast, a_full) = (&fast.alpha[p * n..(p + 1) * n], &full.alpha[p * n..(p + 1) * n]);
+        match (has(&fast), has(&full)) {
+            (true, true) if a_fast.iter().zip(a_full).all(|(a, b)| close(*a, *b, 1e-7)) => {
+                same += 1;
+                assert_eq!(fast.status[p], full.status[p], "point {p}");
+                assert_eq!(unstable(&fast, p), unstable(&full, p), "point {p}: {} vs {}", fast.max_real[p], full.max_real[p]);
+            }
+            (true, true) => {
+                branches += 1;
+                check_equilibrium(&fast, p);
+                check_equilibrium(&full, p);
+            }
+            (false, false) => assert_eq!(fast.status[p], full.status[p], "point {p}"),
+            (true, false) => {
+                only_fast += 1;
+                check_equilibrium(&fast, p);
+            }
+            (false, true) => {
+                only_full += 1;
+                check_equilibrium(&full, p);
+            }
+        }
+    }
+    println!(
+        "chain(10, 4), {points}^3, coarse step 4: {evaluated} of {} points evaluated; the same equilibrium at {same}, \
+         two branches at {branches}, an equilibrium only in the adaptive map at {only_fast}, only on the full grid at \
+         {only_full}; unstable share {:.4} vs {:.4}",
+        full.status.len(),
+        fast.unstable_share(),
+        full.unstable_share()
+    );
+    // 1,206 evaluated, 1,069 the same, 2 on two branches, 94 only adaptive, 9 only full when written
+    assert!(evaluated < full.status.len() && same > evaluated * 8 / 10, "{same} of {evaluated}");
+    assert!(branches <= evaluated / 100, "{branches} points on two branches");
+}
+
 #[test]
 fn an_adaptive_map_does_not_depend_on_the_number_of_threads() {
     let robot = presets::load("3j3c-prototype").unwrap();
