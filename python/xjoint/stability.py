@@ -474,10 +474,16 @@ def stability_map(robot: Robot, controller: Any, *deprecated_axes_deg: list[Arra
     ``refine=step`` (an integer >= 2) computes the map adaptively: a coarse grid of every
     ``step``-th point of each axis (and the last) first, then, round by round, only the cells whose
     computed points disagree (status, stable or not) are bisected, as marching squares / cubes
-    locate a boundary, each point solved from alpha = T alpha_R; the other points take the class of
-    their cell (``evaluated`` says which). Every point it computes is classified as on the full
-    grid; what can differ is a region that crosses no computed point of a cell (smaller than
-    ``step`` grid steps, between a coarse cell's corners): it is not seen. ``None``: every point."""
+    locate a boundary, each point's equilibrium warm-started from the nearest point of an earlier
+    round that has one (as the full grid warm-starts along its rows; from alpha = T alpha_R on the
+    coarse grid or when that fails); the other points take the class of their cell (``evaluated``
+    says which). Where it and the full grid find the same equilibrium, a computed point is
+    classified as on the full grid. They can differ (a) where a region crosses no computed point of
+    a cell (smaller than ``step`` grid steps, between a coarse cell's corners): it is not seen; (b)
+    where only one solver's start reaches an equilibrium that exists (the full grid cold-starts the
+    points after a failure in its row), or where the statics have several equilibria and the
+    two starts reach different ones (the 10-joint chain's 11^3 map: 94 and 9 of 1,206 computed
+    points, and 2). ``None``: every point."""
     grid = grid_in_radians("stability_map", deprecated_axes_deg, axes, axes_deg)
     if refine is not None:
         refine = count("refine", refine, 2)

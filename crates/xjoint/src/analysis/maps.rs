@@ -6,7 +6,8 @@
 //! [`crate::analysis::linearize`] on the controller itself) and its largest
 //! real pole, with a [`PointStatus`] saying why a point is not a result.
 //! Parallel over rows of the grid, warm-started along each row, with an
-//! optional progress bar on stderr.
+//! optional progress bar on stderr; an adaptive map ([`MapOptions::refine`])
+//! warm-starts each point from the nearest equilibrium of an earlier round.
 
 use std::io::Write;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};

@@ -10,8 +10,10 @@
 //!
 //! What can differ from the full grid: a region that crosses no evaluated
 //! point of a cell (smaller than a coarse cell, `step` grid steps on a side,
-//! and lying between its corners) is not seen; every point that is evaluated
-//! is evaluated as on the full grid.
+//! and lying between its corners) is not seen. The caller evaluates each point
+//! as on the full grid, but may start its solve elsewhere (`nearest`: the
+//! stability map's warm starts), which can reach another solution where there
+//! are several.
 
 use crate::error::{Error, Result};
 
