@@ -162,6 +162,11 @@ fn an_adaptive_map_of_three_reduced_angles_warm_starts_to_the_full_grids_equilib
     // 1,206 evaluated, 1,069 the same, 2 on two branches, 94 only adaptive, 9 only full when written
     assert!(evaluated < full.status.len() && same > evaluated * 8 / 10, "{same} of {evaluated}");
     assert!(branches <= evaluated / 100, "{branches} points on two branches");
+    // the unstable shares differ by the points classified otherwise (evaluated or filled) at most
+    let differ = (0..full.status.len()).filter(|&p| full.status[p] != fast.status[p] || unstable(&full, p) != unstable(&fast, p)).count();
+    let feasible = full.feasible.iter().filter(|f| **f).count().min(fast.feasible.iter().filter(|f| **f).count()) as f64;
+    let shares = (fast.unstable_share(), full.unstable_share());
+    assert!((shares.0 - shares.1).abs() <= differ as f64 / feasible, "unstable share {shares:?}, {differ} points differ");
 }
 
 #[test]
