@@ -100,6 +100,21 @@ pub struct JointStop {
     pub damping: f64,
 }
 
+impl JointStop {
+    /// The stop's torque on its joint at angle q and rate q_dot: a spring-damper beyond the
+    /// free range that only pushes back (zero inside it).
+    #[inline]
+    pub fn torque(&self, q: f64, q_dot: f64) -> f64 {
+        if q > self.upper {
+            (-self.stiffness * (q - self.upper) - self.damping * q_dot).min(0.0)
+        } else if q < self.lower {
+            (self.stiffness * (self.lower - q) - self.damping * q_dot).max(0.0)
+        } else {
+            0.0
+        }
+    }
+}
+
 /// How the plant state is advanced over one plant step.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub enum Integrator {
@@ -167,6 +182,46 @@ pub struct PlantOptions {
     pub joint_stops: Vec<JointStop>,
 }
 
+impl PlantOptions {
+    /// Checks the options against `robot` (its joints, cables and motor inertia) and returns the
+    /// elastic-cable parameters (None for rigid cables) and the actuator limit (infinite when
+    /// none): errors on invalid elastic-cable parameters, elastic cables without motor inertia,
+    /// an invalid joint stop or f_max <= 0. The planar and the spatial plants take them so.
+    pub(crate) fn validate(&self, robot: &Robot) -> Result<(Option<ElasticCables>, f64)> {
+        let (n, nc) = (robot.n_joints(), robot.n_cables());
+        let elastic = match &self.cables {
+            CableModel::Rigid => None,
+            CableModel::Elastic(e) => {
+                e.check(nc)?;
+                if robot.motor_inertia() <= 0.0 {
+                    return Err(Error::input(
+                        "plant.cables",
+                        "elastic cables need motor dynamics: the robot's actuation.motor_inertia must be > 0",
+                    ));
+                }
+                Some(e.clone())
+            }
+        };
+        for (s, stop) in self.joint_stops.iter().enumerate() {
+            let field = format!("plant.joint_stops[{s}]");
+            if stop.joint >= n {
+                return Err(Error::input(&field, format!("joint {} does not exist ({n} joints, counted from 0)", stop.joint)));
+            }
+            if stop.lower.is_nan() || stop.upper.is_nan() || stop.lower >= stop.upper {
+                return Err(Error::input(&field, format!("needs lower < upper, got {} and {}", stop.lower, stop.upper)));
+            }
+            if !(stop.stiffness > 0.0 && stop.stiffness.is_finite() && stop.damping >= 0.0 && stop.damping.is_finite()) {
+                return Err(Error::input(&field, "stiffness must be > 0 and damping >= 0 (finite)"));
+            }
+        }
+        let f_max = self.f_max.unwrap_or(f64::INFINITY);
+        if f_max.is_nan() || f_max <= 0.0 {
+            return Err(Error::input("plant.f_max", format!("must be > 0, got {f_max}")));
+        }
+        Ok((elastic, f_max))
+    }
+}
+
 /// What the state derivative needs (immutable during a run).
 #[derive(Clone, Debug)]
 struct PlantModel {
@@ -232,24 +287,26 @@ impl Eval {
     }
 }
 
-impl PlantModel {
-    /// The friction force of motor j at rate `rate` (the robot's law, `model::friction`);
-    /// with LuGre its bristle state is x[bristles + j], whose rate goes into `out`.
-    #[inline]
-    fn motor_friction(&self, j: usize, rate: f64, x: &[f64], out: &mut [f64], bristles: usize) -> f64 {
-        let friction = self.robot.motor_friction();
-        let (f_s, c_s) = (self.robot.f_s()[j], self.robot.c_s());
-        if friction.model == MotorFrictionModel::Atan {
-            return dry_friction(f_s, c_s, rate);
-        }
-        let z = if friction.states(self.nc) > 0 { x[bristles + j] } else { 0.0 };
-        let (force, z_dot) = friction.force(j, f_s, c_s, rate, z);
-        if friction.states(self.nc) > 0 {
-            out[bristles + j] = z_dot;
-        }
-        force
+/// The friction force of motor j of `robot` at rate `rate` [rad/s at the motor] (the robot's
+/// law, `model::friction`); with LuGre its bristle state is x[bristles + j], whose rate goes
+/// into out[bristles + j]. The planar and the spatial plants call it.
+#[inline]
+pub(crate) fn motor_friction_force(robot: &Robot, j: usize, rate: f64, x: &[f64], out: &mut [f64], bristles: usize) -> f64 {
+    let friction = robot.motor_friction();
+    let (f_s, c_s) = (robot.f_s()[j], robot.c_s());
+    if friction.model == MotorFrictionModel::Atan {
+        return dry_friction(f_s, c_s, rate);
     }
+    let lugre = friction.states(robot.n_cables()) > 0;
+    let z = if lugre { x[bristles + j] } else { 0.0 };
+    let (force, z_dot) = friction.force(j, f_s, c_s, rate, z);
+    if lugre {
+        out[bristles + j] = z_dot;
+    }
+    force
+}
 
+impl PlantModel {
     /// Time derivative of the state `x` with the motor commands held.
     fn derivative(&self, e: &mut Eval, commands: &[f64], x: &[f64], external: &mut External, out: &mut [f64]) -> Result<[f64; 3]> {
         with_joint_count!(self.n, N => self.derivative_sized::<N>(e, commands, x, external, out))
@@ -285,7 +342,7 @@ impl PlantModel {
                         for i in 0..n {
                             zv += data.z[(i, j)] * v[i];
                         }
-                        f -= self.motor_friction(j, zv / self.ratio, x, out, bristles);
+                        f -= motor_friction_force(&self.robot, j, zv / self.ratio, x, out, bristles);
                     }
                     // a cable pulls only: friction larger than the command leaves it slack
                     e.tensions[j] = f.max(0.0);
@@ -312,7 +369,7 @@ impl PlantModel {
                     e.elongation[j] = xc;
                     let mut f = commands[j];
                     if self.options.motor_friction {
-                        f -= self.motor_friction(j, theta_dot[j], x, out, bristles);
+                        f -= motor_friction_force(&self.robot, j, theta_dot[j], x, out, bristles);
                     }
                     // motor: I_a theta_ddot = (r_d/R) (f - t_c - f_friction) (Eq. 29)
                     out[2 * n + j] = theta_dot[j];
@@ -341,15 +398,7 @@ impl PlantModel {
             }
         }
         for stop in &self.options.joint_stops {
-            let (q, qd) = (a[stop.joint], v[stop.joint]);
-            let tau = if q > stop.upper {
-                (-stop.stiffness * (q - stop.upper) - stop.damping * qd).min(0.0)
-            } else if q < stop.lower {
-                (stop.stiffness * (stop.lower - q) - stop.damping * qd).max(0.0)
-            } else {
-                0.0
-            };
-            e.rhs[stop.joint] += tau;
+            e.rhs[stop.joint] += stop.torque(a[stop.joint], v[stop.joint]);
         }
         if let Some(contacts) = &self.contacts {
             // contact forces on any body: J_c^T (f_n n + f_t t) (model::contact)
@@ -394,35 +443,7 @@ impl Plant {
     /// invalid joint stop or f_max <= 0.
     pub fn new(robot: &Robot, options: PlantOptions) -> Result<Self> {
         let (n, nc) = (robot.n_joints(), robot.n_cables());
-        let elastic = match &options.cables {
-            CableModel::Rigid => None,
-            CableModel::Elastic(e) => {
-                e.check(nc)?;
-                if robot.motor_inertia() <= 0.0 {
-                    return Err(Error::input(
-                        "plant.cables",
-                        "elastic cables need motor dynamics: the robot's actuation.motor_inertia must be > 0",
-                    ));
-                }
-                Some(e.clone())
-            }
-        };
-        for (s, stop) in options.joint_stops.iter().enumerate() {
-            let field = format!("plant.joint_stops[{s}]");
-            if stop.joint >= n {
-                return Err(Error::input(&field, format!("joint {} does not exist ({n} joints, counted from 0)", stop.joint)));
-            }
-            if stop.lower.is_nan() || stop.upper.is_nan() || stop.lower >= stop.upper {
-                return Err(Error::input(&field, format!("needs lower < upper, got {} and {}", stop.lower, stop.upper)));
-            }
-            if !(stop.stiffness > 0.0 && stop.stiffness.is_finite() && stop.damping >= 0.0 && stop.damping.is_finite()) {
-                return Err(Error::input(&field, "stiffness must be > 0 and damping >= 0 (finite)"));
-            }
-        }
-        let f_max = options.f_max.unwrap_or(f64::INFINITY);
-        if f_max.is_nan() || f_max <= 0.0 {
-            return Err(Error::input("plant.f_max", format!("must be > 0, got {f_max}")));
-        }
+        let (elastic, f_max) = options.validate(robot)?;
         let model_robot = if elastic.is_some() {
             let mut spec = robot.spec().clone();
             spec.actuation.motor_inertia = 0.0;

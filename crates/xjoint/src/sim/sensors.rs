@@ -155,7 +155,8 @@ pub struct SensorOptions {
     pub seed: u64,
 }
 
-fn quantise(v: f64, step: f64) -> f64 {
+/// v rounded to the nearest multiple of `step` (an encoder's resolution; 0: exact).
+pub(crate) fn quantise(v: f64, step: f64) -> f64 {
     if step > 0.0 {
         (v / step).round() * step
     } else {
@@ -181,6 +182,8 @@ pub struct Sensors {
     previous: Vec<f64>,
     /// Measured force [f_x, f_y].
     pub force: [f64; 2],
+    /// The force filter has had its first sample.
+    force_started: bool,
     /// Motor encoder readings [rad] (the estimator's elongations, Eq. 58, are its own).
     pub theta: Vec<f64>,
     theta_prev: Vec<f64>,
@@ -194,6 +197,12 @@ impl Sensors {
     /// non-finite resolution or noise, a filter cutoff outside (0, half the sampling rate), or motor
     /// encoders on a robot with fewer cables than joints or with cable parameters Eq. 58 rejects.
     pub fn new(robot: &Robot, options: SensorOptions, period: f64) -> Result<Self> {
+        Self::with_force_channels(robot, options, period, 2)
+    }
+
+    /// [`Sensors::new`] with a force sensor of `channels` components (2 in the plane, [f_x, f_y];
+    /// 3 for the spatial robots' 3D sensor), which [`Sensors::measure_force`] reads.
+    pub fn with_force_channels(robot: &Robot, options: SensorOptions, period: f64, channels: usize) -> Result<Self> {
         let (n, nc) = (robot.n_joints(), robot.n_cables());
         for (name, v) in [
             ("sensors.joint_resolution", options.joint_resolution),
@@ -223,7 +232,7 @@ impl Sensors {
         };
         Ok(Sensors {
             velocity_filter: make(options.velocity_filter_hz, n, "sensors.velocity_filter_hz")?,
-            force_filter: make(options.force_filter_hz, 2, "sensors.force_filter_hz")?,
+            force_filter: make(options.force_filter_hz, channels, "sensors.force_filter_hz")?,
             noise: Noise::new(options.seed),
             options,
             n,
@@ -234,6 +243,7 @@ impl Sensors {
             alpha_dot: vec![0.0; n],
             previous: vec![0.0; n],
             force: [0.0; 2],
+            force_started: false,
             theta: vec![0.0; nc],
             theta_prev: vec![0.0; nc],
             d_theta: vec![0.0; nc],
@@ -258,6 +268,23 @@ impl Sensors {
         alpha_dot_true: &[f64],
         theta_true: &[f64],
         force: [f64; 2],
+        commands: &[f64],
+    ) -> Result<()> {
+        self.measure_joints(robot, plant_data, alpha_dot_true, theta_true, commands)?;
+        let mut f = force;
+        self.measure_force(&mut f);
+        self.force = f;
+        Ok(())
+    }
+
+    /// The joints' part of [`Sensors::measure`]: the angles and velocities into
+    /// [`Sensors::alpha`], [`Sensors::alpha_dot`], the motor encoders into [`Sensors::theta`].
+    pub fn measure_joints(
+        &mut self,
+        robot: &Robot,
+        plant_data: &Data,
+        alpha_dot_true: &[f64],
+        theta_true: &[f64],
         commands: &[f64],
     ) -> Result<()> {
         let (n, nc, dt) = (self.n, self.nc, self.period);
@@ -311,19 +338,27 @@ impl Sensors {
                 self.alpha_dot[i] = filter.filter(i, self.alpha_dot[i]);
             }
         }
-        // force sensor
-        let mut f = force;
+        Ok(())
+    }
+
+    /// The force sensor's part of [`Sensors::measure`]: the true force `f` (the channels of
+    /// [`Sensors::with_force_channels`]) becomes the measured one in place: seeded Gaussian
+    /// noise on each component, then the low-pass (started at the first sample's value).
+    pub fn measure_force(&mut self, f: &mut [f64]) {
+        let first = !self.force_started;
+        self.force_started = true;
         if self.options.force_noise > 0.0 {
-            f[0] += self.options.force_noise * self.noise.gaussian();
-            f[1] += self.options.force_noise * self.noise.gaussian();
+            for v in f.iter_mut() {
+                *v += self.options.force_noise * self.noise.gaussian();
+            }
         }
         if let Some(filter) = &mut self.force_filter {
             if first {
-                filter.reset_to(&f);
+                filter.reset_to(f);
             }
-            f = [filter.filter(0, f[0]), filter.filter(1, f[1])];
+            for (c, v) in f.iter_mut().enumerate() {
+                *v = filter.filter(c, *v);
+            }
         }
-        self.force = f;
-        Ok(())
     }
 }
