@@ -10,9 +10,15 @@ pub mod plant;
 mod run;
 pub mod sensors;
 pub mod spatial;
+pub mod spatial_plant;
+pub mod spatial_sensors;
 
 pub use estimator::{estimate_joint_angles, predict_elongations, ElongationPredictor, JointAngleEstimator, MotorEncoderEstimate};
 pub use plant::{CableModel, ElasticCables, Integrator, JointStop, Plant, PlantOptions};
 pub use run::{environment_force, simulate, ForceSensor, Hand, SimLog, SimOptions, Wall, MAX_LOG_ROWS, MAX_SUBSTEPS};
 pub use sensors::{JointSource, SensorOptions, Sensors};
-pub use spatial::{simulate_spatial, simulate_spatial_with, SpatialLog, SpatialSimOptions, SpatialWall};
+pub use spatial::{
+    simulate_spatial, simulate_spatial_on, simulate_spatial_with, SpatialLog, SpatialPlantOptions, SpatialSimOptions, SpatialWall,
+};
+pub use spatial_plant::SpatialPlant;
+pub use spatial_sensors::SpatialSensors;

@@ -1,10 +1,12 @@
-//! The closed loop of a spatial robot ([`simulate_spatial`], [`simulate_spatial_with`]): the
-//! rigid-cable plant (q_ddot from the spatial model's forward dynamics, the motors' inertia
-//! reflected in M, the pivots' and the base's viscous friction in d), a controller
-//! ([`SpatialLaw`]: task CTC, PCTC, joint CTC, PHFMC, admittance) sampled every control period
-//! with its inputs held (zero-order hold), classical RK4 steps in between; ideal sensors (the
-//! controller measures q, q_dot and, with a wall, the force on the end effector: a 3D force
-//! sensor).
+//! The closed loop of a spatial robot ([`simulate_spatial`], [`simulate_spatial_with`],
+//! [`simulate_spatial_on`]): the plant ([`SpatialPlant`], `sim/spatial_plant.rs`: q_ddot from
+//! the spatial model's forward dynamics, the pivots' and the base's viscous friction in d; with
+//! the planar plant's options: rigid or elastic cables with the motors as states, the motors'
+//! friction laws, capstan friction on the pulleys, the actuator limit, joint stops), a
+//! controller ([`SpatialLaw`]: task CTC, PCTC, joint CTC, PHFMC, admittance) sampled every
+//! control period with its inputs held (zero-order hold), classical RK4 steps in between; the
+//! sensors ([`SpatialSensors`], `sim/spatial_sensors.rs`: the planar sensors' encoders,
+//! filtered rates and force noise, a base encoder, a 3D force sensor; ideal by default).
 //!
 //! The wall ([`SpatialWall`]): a compliant plane of any orientation, a spring-damper along its
 //! normal n acting on the end effector where it is behind the plane, penetration
@@ -14,16 +16,21 @@
 //! -k e (p_dot . n) < 0 where the force is clamped at zero (leaving faster than the spring
 //! relaxes), so the wall never gives the robot more energy than it stored.
 //!
-//! What the planar plant has and this one does not yet: elastic cables, motor dry friction
-//! and its other laws, capstan friction, joint stops, quantised and filtered sensors, wall
-//! friction, the hand and obstacles (issue 29 lists them; `sim/plant.rs` is the planar plant).
+//! What the planar plant has and this one does not yet: wall friction, the hand (a user's
+//! spring-damper at the end effector), obstacles (body contacts), the semi-implicit Euler
+//! integrator, a sensor model other than the simulated robot (seed 003 Table 3) and a stop on
+//! saturation (issue 29 lists them; `sim/plant.rs` and `sim/run.rs` are the planar ones).
 
-use nalgebra::{DVector, Vector3};
+use nalgebra::Vector3;
 
 use crate::control::trajectory::Trajectory;
 use crate::control::{Reference, SpatialLaw, SpatialMeasurement, WallFrame};
 use crate::error::{check_vector, Error, Result};
 use crate::model::spatial::{SpatialData, SpatialRobot};
+use crate::sim::plant::PlantOptions;
+use crate::sim::sensors::SensorOptions;
+use crate::sim::spatial_plant::{generalised_forces_into, SpatialPlant};
+use crate::sim::spatial_sensors::SpatialSensors;
 
 /// The timing of a spatial run.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -107,6 +114,19 @@ pub struct SpatialLog {
     pub force: Vec<[f64; 3]>,
     /// Some input was clamped at its limit (a tension at f_max or the base torque).
     pub saturated: Vec<bool>,
+    /// The tensions in the plant's cables [N] (elastic: seed 003 Eq. 54; rigid: the commands less
+    /// the motors' friction, clamped at zero).
+    pub cable_tensions: Vec<Vec<f64>>,
+    /// The cables' elongations x_c [m] (zero for rigid cables).
+    pub elongation: Vec<Vec<f64>>,
+    /// Some command was clamped by the plant's actuator limit.
+    pub clamped: Vec<bool>,
+    /// q and q_dot as the controller measured them (the sensors).
+    pub q_measured: Vec<Vec<f64>>,
+    /// q_dot as the controller measured it.
+    pub q_dot_measured: Vec<Vec<f64>>,
+    /// The force as the force sensor measured it (noise, filter) [N].
+    pub force_measured: Vec<[f64; 3]>,
 }
 
 /// Runs the closed loop from (q0, q_dot0) following `trajectory` (one coordinate per reference
@@ -132,6 +152,37 @@ pub fn simulate_spatial_with(
     q0: &[f64],
     q_dot0: &[f64],
     options: &SpatialSimOptions,
+    wall: Option<&SpatialWall>,
+    desired_force: &[f64],
+) -> Result<SpatialLog> {
+    let plant = SpatialPlantOptions::default();
+    simulate_spatial_on(robot, controller, trajectory, q0, q_dot0, options, &plant, wall, desired_force)
+}
+
+/// What the spatial closed loop's plant and sensors take beyond its timing: the planar plant's
+/// options (cables, motor friction, actuator limit, joint stops: `sim/spatial_plant.rs`) and the
+/// planar sensors' options (`sim/spatial_sensors.rs`).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct SpatialPlantOptions {
+    /// The plant: rigid or elastic cables, the motors' friction, f_max, joint stops (RK4 only).
+    pub plant: PlantOptions,
+    /// The sensors: encoders, filtered rates, the force sensor's noise and filter
+    /// (`sim/spatial_sensors.rs`); the default is ideal.
+    pub sensors: SensorOptions,
+}
+
+/// [`simulate_spatial_with`] on the plant and sensors of `plant_options` ([`SpatialPlant`]:
+/// elastic cables, the motors' friction laws, capstan friction, f_max, joint stops;
+/// [`SpatialSensors`]: encoders, filtered rates, the force sensor's noise and filter).
+#[allow(clippy::too_many_arguments)]
+pub fn simulate_spatial_on(
+    robot: &SpatialRobot,
+    controller: &mut dyn SpatialLaw,
+    trajectory: &Trajectory,
+    q0: &[f64],
+    q_dot0: &[f64],
+    options: &SpatialSimOptions,
+    plant_options: &SpatialPlantOptions,
     wall: Option<&SpatialWall>,
     desired_force: &[f64],
 ) -> Result<SpatialLog> {
@@ -170,11 +221,17 @@ pub fn simulate_spatial_with(
         return Err(Error::input("duration", format!("{ticks} control periods exceed the log's {} rows", crate::sim::MAX_LOG_ROWS)));
     }
     let h = control_period / substeps as f64;
+    let mut plant = SpatialPlant::new(robot, plant_options.plant.clone())?;
+    plant.set_state(q0, q_dot0)?;
     let mut data = robot.create_data();
     if let Some(w) = wall {
-        check_wall_step(robot, &mut data, w, q0, h)?;
+        check_wall_step(plant.model_robot(), &mut data, w, q0, h)?;
     }
-    let (mut q, mut v) = (q0.to_vec(), q_dot0.to_vec());
+    check_plant_step(&mut plant, h)?;
+    let mut derivative = vec![0.0; plant.state().len()];
+    let mut sensors = SpatialSensors::new(robot, plant_options.sensors.clone(), control_period)?;
+    let (nc, l0, ratio) = (robot.n_cables(), robot.drive.lengths_at_zero.clone(), robot.drive.drum_radius() / robot.drive.gear_ratio());
+    let mut theta_true = vec![0.0; nc];
     let (mut r_q, mut r_qd, mut r_qdd) = (vec![0.0; m], vec![0.0; m], vec![0.0; m]);
     let mut log = SpatialLog::default();
     let force_reference = if controller.force_dim() > 0 { Some(desired_force) } else { None };
@@ -185,33 +242,70 @@ pub fn simulate_spatial_with(
             r_q[k] += spin * t;
             r_qd[k] += spin;
         }
-        // the sensors: the state and the force on the end effector
+        // the sensors: the state, the motor encoders and the force on the end effector
+        let (q, v) = (plant.q().to_vec(), plant.q_dot().to_vec());
         robot.evaluate(&mut data, &q, &v)?;
         let (p, p_dot) = end_effector_motion(&data, &v);
         let force = wall.map(|w| w.force(&p, &p_dot));
+        match plant.motors() {
+            Some((theta, _)) => theta_true.copy_from_slice(theta),
+            // rigid cables: seed 003 Eq. 20
+            None => (0..nc).for_each(|j| theta_true[j] = -(data.lengths[j] - l0[j]) / ratio),
+        }
+        let true_force = force.map_or([0.0; 3], |f| [f.x, f.y, f.z]);
+        sensors.measure(robot, &data, &theta_true, true_force, plant.commands())?;
         let r = Reference { q: &r_q, q_dot: &r_qd, q_ddot: &r_qdd, force: force_reference };
-        let measurement = SpatialMeasurement { q: &q, q_dot: &v, force: force.map(|f| [f.x, f.y, f.z]) };
+        let measurement = SpatialMeasurement { q: &sensors.q, q_dot: &sensors.q_dot, force: force.map(|_| sensors.force) };
         controller.law_step(&measurement, &r, control_period)?;
-        let (tensions, base_torque) = (controller.tensions().to_vec(), controller.base_torque());
+        let base_torque = controller.base_torque();
+        plant.set_commands(controller.tensions(), base_torque)?;
+        // the cables' tensions at this instant under the new commands
+        plant.derivative(wall, &mut derivative)?;
         log.t.push(t);
-        log.q.push(q.clone());
-        log.q_dot.push(v.clone());
         log.outputs.push(controller.reference_values(&q, &v)?);
+        log.q.push(q);
+        log.q_dot.push(v);
+        log.q_measured.push(sensors.q.clone());
+        log.q_dot_measured.push(sensors.q_dot.clone());
+        log.force_measured.push(sensors.force);
         log.reference.push(r_q.clone());
-        log.tensions.push(tensions.clone());
+        log.tensions.push(controller.tensions().to_vec());
         log.base_torque.push(base_torque);
         log.saturated.push(controller.any_saturated());
         log.ee.push([p.x, p.y, p.z]);
         log.ee_velocity.push([p_dot.x, p_dot.y, p_dot.z]);
         log.force.push(force.map_or([0.0; 3], |f| [f.x, f.y, f.z]));
+        log.cable_tensions.push(plant.tensions().to_vec());
+        log.elongation.push(plant.elongation().to_vec());
+        log.clamped.push(plant.clamped);
         if tick == ticks {
             break;
         }
         for _ in 0..substeps {
-            rk4_step_with_wall(robot, &mut data, &mut q, &mut v, &tensions, base_torque, h, wall)?;
+            plant.step(h, wall)?;
         }
     }
     Ok(log)
+}
+
+/// The plant's RK4 step must resolve its fastest modes at the start state (the elastic cables,
+/// the motors' friction slope: [`SpatialPlant::fast_rates`]).
+fn check_plant_step(plant: &mut SpatialPlant, h: f64) -> Result<()> {
+    let (rate, omega) = plant.fast_rates()?;
+    if rate == 0.0 && omega == 0.0 {
+        return Ok(());
+    }
+    let limit = crate::sim::Integrator::Rk4.stable_step(rate, omega);
+    if h > limit {
+        return Err(Error::input(
+            "plant_step",
+            format!(
+                "the plant step {h:.2e} s is above the RK4 stability limit {limit:.2e} s of the elastic cables or the motors' \
+                 friction (damping rate {rate:.0} 1/s, frequency {omega:.0} rad/s at the start state)"
+            ),
+        ));
+    }
+    Ok(())
 }
 
 /// The end effector's position and velocity J_v q_dot from an evaluation.
@@ -245,20 +339,8 @@ fn check_wall_step(robot: &SpatialRobot, data: &mut SpatialData, wall: &SpatialW
     Ok(())
 }
 
-/// One classical RK4 step of the rigid-cable plant under constant inputs.
-pub fn rk4_step(
-    robot: &SpatialRobot,
-    data: &mut SpatialData,
-    q: &mut [f64],
-    v: &mut [f64],
-    tensions: &[f64],
-    base_torque: f64,
-    h: f64,
-) -> Result<()> {
-    rk4_step_with_wall(robot, data, q, v, tensions, base_torque, h, None)
-}
-
-/// q_ddot with the wall's force on the end effector: M q_dd = [tau; Z f] - d + J_v^T F.
+/// q_ddot of the ideal rigid-cable plant with the wall's force on the end effector:
+/// M q_dd = [tau; Z f] - d + J_v^T F.
 pub(crate) fn acceleration(
     robot: &SpatialRobot,
     data: &mut SpatialData,
@@ -268,29 +350,21 @@ pub(crate) fn acceleration(
     base_torque: f64,
     wall: Option<&SpatialWall>,
 ) -> Result<Vec<f64>> {
-    let mut a = robot.forward_dynamics(data, q, v, tensions, base_torque)?;
-    if let Some(w) = wall {
-        let (p, p_dot) = end_effector_motion(data, v);
-        let f = w.force(&p, &p_dot);
-        if f != Vector3::zeros() {
-            let generalised: DVector<f64> = data.jacobian.fixed_rows::<3>(0).transpose() * f;
-            let chol = data
-                .mass
-                .clone()
-                .cholesky()
-                .ok_or_else(|| Error::numerical("mass matrix", format!("not positive definite at q = {q:?}")))?;
-            let extra = chol.solve(&generalised);
-            for (ai, e) in a.iter_mut().zip(extra.iter()) {
-                *ai += e;
-            }
-        }
+    crate::error::check_tensions("tensions", tensions, robot.n_cables())?;
+    if !base_torque.is_finite() {
+        return Err(Error::input("base_torque", format!("must be finite, got {base_torque}")));
     }
+    robot.evaluate(data, q, v)?;
+    let mut a = vec![0.0; robot.n_dof()];
+    generalised_forces_into(robot, data, v, tensions, None, base_torque, wall, &mut a);
+    data.solve_mass(&mut a)?;
     Ok(a)
 }
 
-/// One classical RK4 step under constant inputs, with a wall at the end effector.
-#[allow(clippy::too_many_arguments)]
-pub fn rk4_step_with_wall(
+/// One classical RK4 step of the ideal rigid-cable plant (the commands are the tensions, no
+/// wall) under constant inputs: the stateless step of the C ABI. [`SpatialPlant`] with the
+/// default options takes the same step (a test compares their bits).
+pub fn rk4_step(
     robot: &SpatialRobot,
     data: &mut SpatialData,
     q: &mut [f64],
@@ -298,8 +372,8 @@ pub fn rk4_step_with_wall(
     tensions: &[f64],
     base_torque: f64,
     h: f64,
-    wall: Option<&SpatialWall>,
 ) -> Result<()> {
+    let wall = None;
     let axpy = |x: &[f64], a: f64, y: &[f64]| -> Vec<f64> { x.iter().zip(y).map(|(x, y)| x + a * y).collect() };
     let a1 = acceleration(robot, data, q, v, tensions, base_torque, wall)?;
     let (q2, v2) = (axpy(q, h / 2.0, v), axpy(v, h / 2.0, &a1));

@@ -114,6 +114,17 @@ impl SpatialData {
         }
     }
 
+    /// Solves M(q) x = b in place (`b` of length n_dof) with the mass matrix of the last
+    /// evaluation (L D L^T); errors when M is not positive definite.
+    pub(crate) fn solve_mass(&mut self, b: &mut [f64]) -> Result<()> {
+        self.factor.copy_from(&self.mass);
+        if !ldlt_in_place(&mut self.factor) {
+            return Err(Error::numerical("mass matrix", format!("not positive definite at q = {:?}", self.q)));
+        }
+        ldlt_solve(&self.factor, b);
+        Ok(())
+    }
+
     /// Origin and rotation of link k (0: the base bar of joint 1; k: the top bar of joint k).
     pub fn link_frame(&self, k: usize) -> Matrix4<f64> {
         let l = &self.links[k];
@@ -300,12 +311,8 @@ impl SpatialRobot {
         if self.base.is_some() {
             data.rhs[0] += base_torque;
         }
-        data.factor.copy_from(&data.mass);
-        if !ldlt_in_place(&mut data.factor) {
-            return Err(Error::numerical("mass matrix", format!("not positive definite at q = {q:?}")));
-        }
         let mut out = data.rhs.as_slice().to_vec();
-        ldlt_solve(&data.factor, &mut out);
+        data.solve_mass(&mut out)?;
         Ok(out)
     }
 
