@@ -291,6 +291,8 @@ def simulate_spatial(
     spin: float = 0.0,
     wall: SpatialWall | None = None,
     desired_force: list[float] | None = None,
+    plant: PlantOptions | None = None,
+    sensors: SensorOptions | None = None,
 ) -> dict[str, Any]: ...
 def linearize_spatial(
     robot: SpatialRobot,

@@ -421,7 +421,7 @@ class Scenario:
         e.done()
         return out
 
-    def _plant(self, p: _Table, robot: Robot) -> PlantOptions:
+    def _plant(self, p: _Table, robot: Robot | SpatialRobot) -> PlantOptions:
         stops = []
         raw = p.get("joint_stops", [])
         if not isinstance(raw, list):
@@ -445,7 +445,8 @@ class Scenario:
         p.string("engine", "xjoint", choices=ENGINES)  # read by Scenario.engine; checked with the others in build
         f_max = p.get("f_max", "robot")
         if f_max == "robot":  # the actuators' limit of the robot description, if it has one
-            f_max = robot.parameters().f_max
+            params = robot.parameters()
+            f_max = (params.planar if isinstance(robot, SpatialRobot) else params).f_max
         elif f_max is not None:
             f_max = p.number("f_max", positive=True)
         opts = PlantOptions(cables=p.string("cables", "rigid", choices={"rigid", "elastic", "elastic-constant"}),
@@ -507,12 +508,16 @@ class Scenario:
         rt.done()
         ctrl = self._spatial_controller(ct, robot)
         reference = self._spatial_trajectory(top.table("trajectory"), robot, ctrl, q0)
-        for section, why in (("environment", "the spatial plant has no wall, user force or hand"),
-                             ("plant", "the spatial plant has rigid cables (RK4 at simulation.plant_step)"),
-                             ("sensors", "the spatial plant has ideal sensors")):
-            table = top.table(section)
-            for key in table.data:
-                raise table.fail(key, f"not available for spatial robots ({why})")
+        environment = top.table("environment")
+        for key in environment.data:
+            raise environment.fail(key, "not available for spatial robots (their scenario files have no wall, user "
+                                        "force or hand yet; xjoint.simulate_spatial takes a SpatialWall)")
+        pt = top.table("plant")
+        if pt.get("engine", "xjoint") != "xjoint":
+            raise pt.fail("engine", "a spatial robot runs on the core's plant (\"xjoint\"); MuJoCo is its reference "
+                                    "through xjoint.mujoco, not a scenario plant")
+        plant = self._plant(pt, robot)  # joint stops number the X-joints 1..n (the base is not one)
+        sensors = self._sensors(top.table("sensors"))
         st = top.table("simulation")
         for key in ("substeps", "integrator", "max_saturated_time"):
             if st.has(key):
@@ -523,6 +528,8 @@ class Scenario:
             "control_period": st.number("control_period", 1e-3, positive=True),
             "plant_step": st.number("plant_step", 2e-4, positive=True),
             "spin": st.number("spin", 0.0),
+            "plant": plant,
+            "sensors": sensors,
         }
         if kw["plant_step"] > kw["control_period"]:
             raise st.fail("plant_step", f"must be <= control_period ({kw['control_period']} s), got {kw['plant_step']}")

@@ -36,6 +36,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from . import _native
+from ._native import PlantOptions, SensorOptions
 from .errors import PythonLayerError, count
 from .robot import Cable, Robot, RobotParameters, read_description
 from .trajectory import Trajectory
@@ -579,6 +580,18 @@ class SpatialRun:
     """End-effector velocity [m/s]."""
     force: Array = field(default_factory=lambda: np.zeros((0, 3)))
     """The wall's force on the end effector (the 3D force sensor), base frame [N]; zero without a wall."""
+    cable_tensions: Array = field(default_factory=lambda: np.zeros((0, 0)))
+    """The tensions in the plant's cables [N] (elastic: seed 003 Eq. 54; rigid: the commands less the motors' friction)."""
+    elongation: Array = field(default_factory=lambda: np.zeros((0, 0)))
+    """The cables' elongations [m] (zero for rigid cables)."""
+    clamped: NDArray[np.bool_] = field(default_factory=lambda: np.zeros(0, dtype=bool))
+    """Some command clamped by the plant's actuator limit (``PlantOptions.f_max``)."""
+    q_measured: Array = field(default_factory=lambda: np.zeros((0, 0)))
+    """q as the controller measured it (the sensors)."""
+    q_dot_measured: Array = field(default_factory=lambda: np.zeros((0, 0)))
+    """q_dot as the controller measured it."""
+    force_measured: Array = field(default_factory=lambda: np.zeros((0, 3)))
+    """The force as the force sensor measured it (noise, low-pass) [N]."""
 
     @property
     def tracking_error(self) -> Array:
@@ -589,14 +602,20 @@ class SpatialRun:
 def simulate_spatial(robot: SpatialRobot, controller: AnySpatialController, trajectory: Trajectory, *,
                      q0: ArrayLike | None = None, q_dot0: ArrayLike | None = None, duration: float | None = None,
                      control_period: float = 1e-3, plant_step: float = 2e-4, spin: float = 0.0,
-                     wall: SpatialWall | None = None, desired_force: float | None = None) -> SpatialRun:
+                     wall: SpatialWall | None = None, desired_force: float | None = None,
+                     plant: PlantOptions | None = None, sensors: SensorOptions | None = None) -> SpatialRun:
     """The closed loop from (q0, q_dot0) (default: at rest in the rest pose, psi = 0) following
     ``trajectory`` (one coordinate per controlled coordinate: the outputs, q for the joint
     controller, the wall's frame then the extras for the force laws) for ``duration`` (default:
-    the trajectory's): the rigid-cable plant by RK4 at ``plant_step``, the controller every
-    ``control_period`` (ideal sensors), ``spin`` [rad/s] a steady rotation added to psi's
-    reference. ``wall``: a plane at the end effector, whose force the 3D force sensor reads;
-    ``desired_force``: the :class:`SpatialPhfmc`'s normal force [N].
+    the trajectory's): the plant by RK4 at ``plant_step``, the controller every
+    ``control_period``, ``spin`` [rad/s] a steady rotation added to psi's reference. ``wall``: a
+    plane at the end effector, whose force the 3D force sensor reads; ``desired_force``: the
+    :class:`SpatialPhfmc`'s normal force [N]. ``plant``: the planar plant's
+    :class:`xjoint.PlantOptions` (rigid or elastic cables with the motors as states, the motors'
+    friction in the robot's law, ``f_max``, joint stops; capstan friction when the description
+    has it), default rigid cables without motor friction; ``sensors``: the planar
+    :class:`xjoint.SensorOptions` (encoders, filtered rates, force noise and filter; the base
+    angle has an encoder of ``joint_resolution`` when the joints have encoders), default ideal.
 
     >>> import xjoint
     >>> robot = xjoint.SpatialRobot.preset("4j3c-spatial")
@@ -614,7 +633,8 @@ def simulate_spatial(robot: SpatialRobot, controller: AnySpatialController, traj
                                    duration=trajectory.duration if duration is None else float(duration),
                                    control_period=float(control_period), plant_step=float(plant_step), spin=float(spin),
                                    wall=None if wall is None else wall._native,
-                                   desired_force=None if desired_force is None else [float(desired_force)])
+                                   desired_force=None if desired_force is None else [float(desired_force)],
+                                   plant=plant, sensors=sensors)
     return SpatialRun(**raw)
 
 

@@ -311,6 +311,53 @@ impl PySensorOptions {
     }
 }
 
+/// The core's plant options from the Python `PlantOptions` for `robot` (the elastic cables'
+/// parameters from its `[elasticity]` unless given); the planar and the spatial runs take them.
+pub(crate) fn plant_options(robot: &xjoint::Robot, p: &PyPlantOptions, integrator: &str) -> PyResult<PlantOptions> {
+    let cables = match p.cables.as_str() {
+        "elastic" => CableModel::Elastic(elastic(robot, "plant.cables", false, &p.k, &p.lambda_, &p.c_a).map_err(to_py)?),
+        "elastic-constant" => CableModel::Elastic(elastic(robot, "plant.cables", true, &p.k, &p.lambda_, &p.c_a).map_err(to_py)?),
+        _ => CableModel::Rigid, // the constructor admits only these three words
+    };
+    Ok(PlantOptions {
+        integrator: Integrator::parse(integrator).map_err(to_py)?,
+        cables,
+        motor_friction: p.motor_friction,
+        f_max: p.f_max,
+        joint_stops: p
+            .joint_stops
+            .iter()
+            .map(|js| JointStop { joint: js.joint, lower: js.lower, upper: js.upper, stiffness: js.stiffness, damping: js.damping })
+            .collect(),
+    })
+}
+
+/// The core's sensor options from the Python `SensorOptions`; the motor-encoder estimator's
+/// Eq. 58 takes the elastic parameters of `estimator_robot`.
+pub(crate) fn sensor_options(estimator_robot: &xjoint::Robot, s: &PySensorOptions) -> PyResult<SensorOptions> {
+    let joints = match s.joints.as_str() {
+        "encoders" => JointSource::JointEncoders,
+        "motor-encoders" => JointSource::MotorEncoders {
+            elastic: if s.estimator_elastic {
+                Some(elastic(estimator_robot, "sensors.estimator_elastic", false, &None, &None, &None).map_err(to_py)?)
+            } else {
+                None
+            },
+            stiffness_at_tension: s.estimator_stiffness_at_tension,
+        },
+        _ => JointSource::Exact, // the constructor admits only these three words
+    };
+    Ok(SensorOptions {
+        joints,
+        joint_resolution: s.joint_resolution,
+        motor_resolution: s.motor_resolution,
+        velocity_filter_hz: s.velocity_filter_hz,
+        force_noise: s.force_noise,
+        force_filter_hz: s.force_filter_hz,
+        seed: s.seed,
+    })
+}
+
 /// Closed-loop simulation; returns the log as a dict (flat NumPy arrays, row after row). Ctrl-C
 /// stops it; `progress(done, total)` counts the control periods.
 #[pyfunction]
@@ -354,23 +401,6 @@ pub(crate) fn simulate<'py>(
         let s = sensors.as_deref().cloned().unwrap_or_default();
         // the sensors' estimator (Eq. 58 with its elastic parameters) works with the sensor model
         let estimator_robot = sensor_model.as_ref().map(|m| &m.inner).unwrap_or(r);
-        let cable_model = match p.cables.as_str() {
-            "elastic" => CableModel::Elastic(elastic(r, "plant.cables", false, &p.k, &p.lambda_, &p.c_a).map_err(to_py)?),
-            "elastic-constant" => CableModel::Elastic(elastic(r, "plant.cables", true, &p.k, &p.lambda_, &p.c_a).map_err(to_py)?),
-            _ => CableModel::Rigid, // the constructor admits only these three words
-        };
-        let source = match s.joints.as_str() {
-            "encoders" => JointSource::JointEncoders,
-            "motor-encoders" => JointSource::MotorEncoders {
-                elastic: if s.estimator_elastic {
-                    Some(elastic(estimator_robot, "sensors.estimator_elastic", false, &None, &None, &None).map_err(to_py)?)
-                } else {
-                    None
-                },
-                stiffness_at_tension: s.estimator_stiffness_at_tension,
-            },
-            _ => JointSource::Exact, // the constructor admits only these three words
-        };
         let interrupt = xjoint::Interrupt::new();
         let options = xjoint::sim::SimOptions {
             control_period,
@@ -385,26 +415,8 @@ pub(crate) fn simulate<'py>(
             }),
             user_force: user_force.map(|(a, b)| [a, b]),
             hand: hand_path.map(|path| xjoint::sim::Hand { path: path.inner.clone(), stiffness: hand_stiffness, damping: hand_damping }),
-            plant: PlantOptions {
-                integrator: Integrator::parse(integrator).map_err(to_py)?,
-                cables: cable_model,
-                motor_friction: p.motor_friction,
-                f_max: p.f_max,
-                joint_stops: p
-                    .joint_stops
-                    .iter()
-                    .map(|js| JointStop { joint: js.joint, lower: js.lower, upper: js.upper, stiffness: js.stiffness, damping: js.damping })
-                    .collect(),
-            },
-            sensors: SensorOptions {
-                joints: source,
-                joint_resolution: s.joint_resolution,
-                motor_resolution: s.motor_resolution,
-                velocity_filter_hz: s.velocity_filter_hz,
-                force_noise: s.force_noise,
-                force_filter_hz: s.force_filter_hz,
-                seed: s.seed,
-            },
+            plant: plant_options(r, &p, integrator)?,
+            sensors: sensor_options(estimator_robot, &s)?,
             sensor_model: sensor_model.map(|m| m.inner.clone()),
             max_saturated_time,
             interrupt: Some(interrupt.clone()),

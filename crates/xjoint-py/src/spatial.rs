@@ -422,10 +422,12 @@ impl LawRef<'_> {
     }
 }
 
-/// The closed loop of a spatial robot (`xjoint::sim::simulate_spatial_with`), with a wall at the
-/// end effector and the desired forces of a force law: a dict of arrays.
+/// The closed loop of a spatial robot (`xjoint::sim::simulate_spatial_on`), with a wall at the
+/// end effector, the desired forces of a force law, the planar plant's and sensors' options: a
+/// dict of arrays.
 #[pyfunction]
-#[pyo3(signature = (robot, controller, trajectory, q0, q_dot0, *, duration, control_period, plant_step, spin = 0.0, wall = None, desired_force = None))]
+#[pyo3(signature = (robot, controller, trajectory, q0, q_dot0, *, duration, control_period, plant_step, spin = 0.0, wall = None, desired_force = None,
+                    plant = None, sensors = None))]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn simulate_spatial<'py>(
     py: Python<'py>,
@@ -440,17 +442,27 @@ pub(crate) fn simulate_spatial<'py>(
     spin: f64,
     wall: Option<PyRef<'py, PySpatialWall>>,
     desired_force: Option<Vec<f64>>,
+    plant: Option<PyRef<'py, crate::sim::PyPlantOptions>>,
+    sensors: Option<PyRef<'py, crate::sim::PySensorOptions>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     guard(|| {
         let (q0, v0) = (vector(q0, "q0")?.to_vec(), vector(q_dot0, "q_dot0")?.to_vec());
         let options = xjoint::sim::SpatialSimOptions { duration, control_period, plant_step, spin };
+        // the planar plant's and sensors' options, read on the in-plane part (its cables, [elasticity])
+        let in_plane = robot.inner.planar();
+        let setup = xjoint::sim::SpatialPlantOptions {
+            plant: crate::sim::plant_options(in_plane, &plant.as_deref().cloned().unwrap_or_default(), "rk4")?,
+            sensors: crate::sim::sensor_options(in_plane, &sensors.as_deref().cloned().unwrap_or_default())?,
+        };
         let (robot_inner, traj) = (robot.inner.clone(), trajectory.inner.clone());
         let wall = wall.map(|w| w.inner.clone());
         let desired_force = desired_force.unwrap_or_default();
         let mut law = LawRef::of(controller)?;
         let ctrl = law.law();
         let log = py
-            .detach(|| xjoint::sim::simulate_spatial_with(&robot_inner, ctrl, &traj, &q0, &v0, &options, wall.as_ref(), &desired_force))
+            .detach(|| {
+                xjoint::sim::simulate_spatial_on(&robot_inner, ctrl, &traj, &q0, &v0, &options, &setup, wall.as_ref(), &desired_force)
+            })
             .map_err(to_py)?;
         let d = PyDict::new(py);
         d.set_item("t", array1(py, &log.t))?;
@@ -465,6 +477,12 @@ pub(crate) fn simulate_spatial<'py>(
         d.set_item("ee_velocity", rows_array(py, &rows3(&log.ee_velocity))?)?;
         d.set_item("force", rows_array(py, &rows3(&log.force))?)?;
         d.set_item("saturated", array1(py, &log.saturated))?;
+        d.set_item("cable_tensions", rows_array(py, &log.cable_tensions)?)?;
+        d.set_item("elongation", rows_array(py, &log.elongation)?)?;
+        d.set_item("clamped", array1(py, &log.clamped))?;
+        d.set_item("q_measured", rows_array(py, &log.q_measured)?)?;
+        d.set_item("q_dot_measured", rows_array(py, &log.q_dot_measured)?)?;
+        d.set_item("force_measured", rows_array(py, &rows3(&log.force_measured))?)?;
         Ok(d)
     })
 }

@@ -13,8 +13,8 @@ use xjoint::{Gains, JointCtcOptions, SpatialRobot, TensionLimits};
 
 /// The 3-X fully actuated robot of seed 003 (3 joints, 4 cables) on the base of `4j3c-spatial`
 /// (a vertical axis, 5e-3 kg m^2, 5 N m): its bending fully actuated by the cables, psi by the
-/// base motor. The spatial plant has no motor dry friction nor elastic cables: the law runs
-/// without friction compensation.
+/// base motor. The default spatial plant has no motor friction: the law runs without friction
+/// compensation.
 fn fully_actuated_on_a_base() -> SpatialRobot {
     let text = xjoint::presets::text("3x-fully-actuated").unwrap().to_string()
         + "\n[spatial]\njoint_planes_deg = 0.0\n\n[spatial.base]\naxis = [0.0, 1.0, 0.0]\ninertia = 5e-3\nviscous = 0.01\ntorque_max = 5.0\n";
