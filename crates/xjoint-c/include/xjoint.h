@@ -158,8 +158,14 @@ typedef struct XjSensors XjSensors;
 // A task controller of a spatial robot (opaque).
 typedef struct XjSpatialController XjSpatialController;
 
+// A spatial controller of any law (opaque), for `xj_simulate_spatial`.
+typedef struct XjSpatialLaw XjSpatialLaw;
+
 // A spatial robot and the buffers of one evaluation (opaque).
 typedef struct XjSpatialRobot XjSpatialRobot;
+
+// A finished spatial run (opaque): its log, read by series name.
+typedef struct XjSpatialRun XjSpatialRun;
 
 // A reference trajectory (opaque).
 typedef struct XjTrajectory XjTrajectory;
@@ -290,6 +296,38 @@ typedef struct XjSimOptions {
   // Stop when some cable stays at f_max longer than this [s]; 0: never.
   double max_saturated_time;
 } XjSimOptions;
+
+// A compliant plane wall at the end effector: through `point` with the normal `normal` (out of
+// the wall, towards the robot; its length does not matter) and the tangent `tangent` (made
+// normal to it), a spring-damper of `stiffness` [N/m] and `damping` [N s/m] along the normal
+// that only pushes (frictionless).
+typedef struct XjSpatialWall {
+  double point[3];
+  double normal[3];
+  double tangent[3];
+  double stiffness;
+  double damping;
+} XjSpatialWall;
+
+// Settings of a spatial run (`xj_spatial_sim_options_default`: those of
+// `xjoint.simulate_spatial`: 1 ms control period, 0.2 ms plant step, no spin, rigid cables,
+// ideal sensors, no wall).
+typedef struct XjSpatialSimOptions {
+  // Simulated time [s].
+  double duration;
+  // Controller period [s].
+  double control_period;
+  // The plant's RK4 step [s] (the control period is a whole number of them).
+  double plant_step;
+  // A steady base rotation added to the reference of a `psi` output [rad/s].
+  double spin;
+  // The plant (cables, motor friction, actuator limit, joint stops; the integrator must be RK4).
+  struct XjPlantOptions plant;
+  // The sensors.
+  struct XjSensorOptions sensors;
+  // A wall at the end effector, or NULL.
+  const struct XjSpatialWall *wall;
+} XjSpatialSimOptions;
 
 #ifdef __cplusplus
 extern "C" {
@@ -931,7 +969,8 @@ int xj_spatial_robot_forward_dynamics(struct XjSpatialRobot *robot,
 int xj_spatial_robot_rest_pose(struct XjSpatialRobot *robot, double *alpha, size_t n_alpha);
 
 // One RK4 step of `h` [s] of the rigid-cable plant under constant tensions and base torque:
-// (q, q_dot) (n_dof each) are advanced in place (the step of `simulate_spatial`).
+// (q, q_dot) (n_dof each) are advanced in place (the step of `simulate_spatial` on its default
+// plant: rigid cables, no motor friction).
 // Allocates: yes. Real-time: no.
 int xj_spatial_robot_rk4_step(struct XjSpatialRobot *robot,
                               double *q,
@@ -991,6 +1030,81 @@ int xj_spatial_controller_task_values(struct XjSpatialController *controller,
                                       size_t n_q_dot,
                                       double *values,
                                       size_t n_values);
+
+// A spatial controller of `robot` from a TOML table into `*out`: `kind` ("pctc", "task-ctc":
+// `outputs` among x, y, z, psi, xl, yl, zl; "joint-ctc": joint CTC on q = (psi, alpha) with
+// the base motor, `friction_compensation`, `coriolis`, `t_min`; "phfmc", "admittance": against
+// the plane `wall = { point, normal, tangent }`, `extra` outputs, PHFMC's `kp_force`,
+// `ki_force`, `tangential_force`, the admittance's `m_d`, `d_d`, `k_d`); PID gains from
+// `omega` (default 10 rad/s: K_p = 3 omega^2, K_d = 3 omega, K_i = omega^3, the Python
+// classes' default); tensions in [`f_min`, `f_max`] (no `f_max`: no upper limit). Errors name
+// the key.
+// Allocates: yes. Real-time: no.
+int xj_spatial_law_from_toml(const struct XjSpatialRobot *robot,
+                             const char *toml_text,
+                             struct XjSpatialLaw **out);
+
+// Frees a spatial controller made by `xj_spatial_law_from_toml` (NULL: nothing to do).
+// Allocates: no (frees). Real-time: no.
+int xj_spatial_law_free(struct XjSpatialLaw *law);
+
+// The last error message of this handle (NUL-terminated, truncated to `cap` bytes).
+// Allocates: no. Real-time: yes.
+int xj_spatial_law_last_error(struct XjSpatialLaw *law, char *buf, size_t cap);
+
+// The number of coordinates the law's trajectory gives (its outputs; q for joint-ctc; the
+// wall's frame then the extras for the force laws) into `*m`, and the desired forces it takes
+// (1 for PHFMC: the normal force; 0 otherwise) into `*n_force` (may be NULL).
+// Allocates: no. Real-time: yes.
+int xj_spatial_law_sizes(struct XjSpatialLaw *law, size_t *m, size_t *n_force);
+
+// The defaults of `xjoint.simulate_spatial` (duration 1 s).
+// Allocates: no. Real-time: yes.
+int xj_spatial_sim_options_default(struct XjSpatialSimOptions *options);
+
+// Runs `law` on the plant of `robot` following `trajectory` (`xj_spatial_law_sizes`'
+// coordinates; held at its end) from (q0, q_dot0) (n_dof each: psi first with a base) with
+// the desired forces `desired_force` ((NULL, 0) for the laws without), as
+// `xjoint.simulate_spatial` does, bit for bit. The log into `*out` (free it with
+// `xj_spatial_run_free`). The law's state is advanced by the run.
+// Allocates: yes. Real-time: no.
+int xj_simulate_spatial(const struct XjSpatialRobot *robot,
+                        struct XjSpatialLaw *law,
+                        const struct XjTrajectory *trajectory,
+                        const double *q0,
+                        size_t n_q0,
+                        const double *q_dot0,
+                        size_t n_q_dot0,
+                        const double *desired_force,
+                        size_t n_desired_force,
+                        const struct XjSpatialSimOptions *options,
+                        struct XjSpatialRun **out);
+
+// Frees a spatial run (NULL: nothing to do).
+// Allocates: no (frees). Real-time: no.
+int xj_spatial_run_free(struct XjSpatialRun *run);
+
+// The last error message of this run (NUL-terminated, truncated to `cap` bytes).
+// Allocates: no. Real-time: yes.
+int xj_spatial_run_last_error(struct XjSpatialRun *run, char *buf, size_t cap);
+
+// The number of control periods logged into `*rows`.
+// Allocates: no. Real-time: yes.
+int xj_spatial_run_rows(struct XjSpatialRun *run, size_t *rows);
+
+// The width of series `name` (values per control period) into `*width`.
+// Allocates: no. Real-time: yes.
+int xj_spatial_run_width(struct XjSpatialRun *run, const char *name, size_t *width_out);
+
+// Series `name` of the log into `out` (`len` = rows x width values, row-major): the times `t`
+// [s]; the true state `q`, `q_dot` and what the controller measured, `q_measured`,
+// `q_dot_measured` (n_dof); the controlled coordinates `outputs` and their `reference`; the
+// motor commands `tensions`, the plant's `cable_tensions` and `elongation` (n_cables); the
+// `base_torque` [N m]; the end effector's position `ee` and velocity `ee_velocity`, the wall's
+// true `force` on it and the sensor's `force_measured` (3, base frame); as 0 / 1 `saturated`
+// (the controller clamped an input) and `clamped` (the plant's actuator limit).
+// Allocates: yes. Real-time: no.
+int xj_spatial_run_series(struct XjSpatialRun *run, const char *name, double *out, size_t len);
 
 // A trajectory that starts (and stays, until a motion is added) at `start` (`dim` values) into `*out`.
 // Allocates: yes. Real-time: no.

@@ -48,6 +48,7 @@ mod robot;
 mod sensors;
 mod sim;
 mod spatial;
+mod spatial_run;
 mod trajectory;
 
 pub use analysis::*;
@@ -58,6 +59,7 @@ pub use robot::*;
 pub use sensors::*;
 pub use sim::*;
 pub use spatial::*;
+pub use spatial_run::*;
 pub use trajectory::*;
 
 /// The status every function returns: `XJ_OK` or one of the negative codes.

@@ -1,8 +1,9 @@
 //! Spatial robots (docs/spatial.rst): the model from a preset or a TOML description, its state
 //! length n_dof (psi first with a base), evaluation, forward dynamics, the rest pose; the task
 //! controller (PCTC or task CTC on x, y, z, psi, xl, yl, zl, the base motor as one more input)
-//! and the rigid-cable plant's RK4 step, the calls `simulate_spatial` makes, so that a C loop
-//! gives its numbers bit for bit.
+//! and the ideal rigid-cable plant's RK4 step, so that a C loop gives the numbers of
+//! `simulate_spatial`'s default plant bit for bit. The whole closed loop with any spatial law,
+//! the plant's and sensors' options and a wall is `spatial_run.rs` (`xj_simulate_spatial`).
 
 use std::ffi::{c_char, c_int};
 
@@ -31,6 +32,11 @@ impl Handle for XjSpatialRobot {
 impl XjSpatialRobot {
     fn new(robot: SpatialRobot) -> Self {
         XjSpatialRobot { data: robot.create_data(), robot, evaluated: false, slot: ErrorSlot::new() }
+    }
+
+    /// The robot.
+    pub(crate) fn robot(&self) -> &SpatialRobot {
+        &self.robot
     }
 }
 
@@ -157,7 +163,8 @@ pub unsafe extern "C" fn xj_spatial_robot_rest_pose(robot: *mut XjSpatialRobot, 
 }
 
 /// One RK4 step of `h` [s] of the rigid-cable plant under constant tensions and base torque:
-/// (q, q_dot) (n_dof each) are advanced in place (the step of `simulate_spatial`).
+/// (q, q_dot) (n_dof each) are advanced in place (the step of `simulate_spatial` on its default
+/// plant: rigid cables, no motor friction).
 /// Allocates: yes. Real-time: no.
 #[no_mangle]
 pub unsafe extern "C" fn xj_spatial_robot_rk4_step(

@@ -7,4 +7,5 @@ mod header;
 mod plant;
 mod raw_sensors;
 mod simulate_equality;
+mod spatial_run;
 mod time_optimal;
