@@ -445,8 +445,7 @@ class Scenario:
         p.string("engine", "xjoint", choices=ENGINES)  # read by Scenario.engine; checked with the others in build
         f_max = p.get("f_max", "robot")
         if f_max == "robot":  # the actuators' limit of the robot description, if it has one
-            params = robot.parameters()
-            f_max = (params.planar if isinstance(robot, SpatialRobot) else params).f_max
+            f_max = robot.parameters().planar.f_max if isinstance(robot, SpatialRobot) else robot.parameters().f_max
         elif f_max is not None:
             f_max = p.number("f_max", positive=True)
         opts = PlantOptions(cables=p.string("cables", "rigid", choices={"rigid", "elastic", "elastic-constant"}),

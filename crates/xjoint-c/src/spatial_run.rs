@@ -20,28 +20,9 @@ use crate::{
     write_scalar, ErrorSlot, Fault, Handle, Res,
 };
 
-/// One of the spatial laws.
-enum Law {
-    Task(SpatialTaskController),
-    Joint(SpatialJointCtc),
-    Phfmc(SpatialPhfmc),
-    Admittance(SpatialAdmittance),
-}
-
-impl Law {
-    fn law(&mut self) -> &mut dyn SpatialLaw {
-        match self {
-            Law::Task(c) => c,
-            Law::Joint(c) => c,
-            Law::Phfmc(c) => c,
-            Law::Admittance(c) => c,
-        }
-    }
-}
-
 /// A spatial controller of any law (opaque), for `xj_simulate_spatial`.
 pub struct XjSpatialLaw {
-    law: Law,
+    law: Box<dyn SpatialLaw>,
     slot: ErrorSlot,
 }
 
@@ -119,7 +100,7 @@ fn vector3(t: &toml::Table, key: &str, field: &str) -> xjoint::Result<[f64; 3]> 
 }
 
 /// The law a TOML table describes on `robot` (see `xj_spatial_law_from_toml`).
-fn law_from_table(robot: &SpatialRobot, text: &str) -> xjoint::Result<Law> {
+fn law_from_table(robot: &SpatialRobot, text: &str) -> xjoint::Result<Box<dyn SpatialLaw>> {
     let t: toml::Table = text.parse().map_err(|e: toml::de::Error| bad("table", e.message().to_string()))?;
     if let Some(k) = t.keys().find(|k| !LAW_KEYS.contains(&k.as_str())) {
         return Err(bad(k, format!("not a setting of the spatial controllers ({})", LAW_KEYS.join(", "))));
@@ -142,7 +123,7 @@ fn law_from_table(robot: &SpatialRobot, text: &str) -> xjoint::Result<Law> {
         "pctc" | "task-ctc" => {
             let outs = outputs(&t, "outputs")?;
             let law = if kind == "pctc" { TaskLaw::Pctc } else { TaskLaw::Ctc };
-            Law::Task(SpatialTaskController::new(robot, law, &outs, Gains::from_omega(omega, outs.len()), limits)?)
+            Box::new(SpatialTaskController::new(robot, law, &outs, Gains::from_omega(omega, outs.len()), limits)?)
         }
         "joint-ctc" => {
             let options = JointCtcOptions {
@@ -150,9 +131,9 @@ fn law_from_table(robot: &SpatialRobot, text: &str) -> xjoint::Result<Law> {
                 coriolis: flag(&t, "coriolis")?,
                 t_min: number(&t, "t_min", Some(0.0))?,
             };
-            Law::Joint(SpatialJointCtc::new(robot, Gains::from_omega(omega, robot.n_dof()), limits, options)?)
+            Box::new(SpatialJointCtc::new(robot, Gains::from_omega(omega, robot.n_dof()), limits, options)?)
         }
-        "phfmc" => Law::Phfmc(SpatialPhfmc::new(
+        "phfmc" => Box::new(SpatialPhfmc::new(
             robot,
             frame()?,
             &extra,
@@ -167,7 +148,7 @@ fn law_from_table(robot: &SpatialRobot, text: &str) -> xjoint::Result<Law> {
             let need = |key: &str| -> xjoint::Result<Vec<f64>> {
                 numbers(&t, key)?.ok_or_else(|| bad(key, format!("the admittance needs {m} values (s_1, s_2, s_3, extras)")))
             };
-            Law::Admittance(SpatialAdmittance::new(
+            Box::new(SpatialAdmittance::new(
                 robot,
                 frame()?,
                 &extra,
@@ -232,7 +213,7 @@ pub unsafe extern "C" fn xj_spatial_law_last_error(law: *mut XjSpatialLaw, buf: 
 #[no_mangle]
 pub unsafe extern "C" fn xj_spatial_law_sizes(law: *mut XjSpatialLaw, m: *mut usize, n_force: *mut usize) -> c_int {
     with_handle(law, "law", |c| {
-        let l = c.law.law();
+        let l = &c.law;
         unsafe {
             write_scalar(m, l.reference_dim(), "m")?;
             if !n_force.is_null() {
@@ -375,7 +356,7 @@ pub unsafe extern "C" fn xj_simulate_spatial(
         let in_plane = robot.planar();
         let setup = SpatialPlantOptions { plant: plant_options(in_plane, &o.plant)?, sensors: sensor_options(in_plane, &o.sensors)? };
         let timing = SpatialSimOptions { duration: o.duration, control_period: o.control_period, plant_step: o.plant_step, spin: o.spin };
-        let log = xjoint::sim::simulate_spatial_on(robot, c.law.law(), traj, q0, v0, &timing, &setup, wall.as_ref(), force)?;
+        let log = xjoint::sim::simulate_spatial_on(robot, c.law.as_mut(), traj, q0, v0, &timing, &setup, wall.as_ref(), force)?;
         done = Some(XjSpatialRun { log, n_dof: nd, n_cables: robot.n_cables(), slot: ErrorSlot::new() });
         Ok(())
     });

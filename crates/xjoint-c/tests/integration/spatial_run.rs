@@ -108,9 +108,7 @@ fn compare(
             assert!(same, "{name}: the ABI's series differs from the core's");
         }
         check_the_log_moved(&log);
-        for h in [run] {
-            assert_eq!(xj_spatial_run_free(h), OK);
-        }
+        assert_eq!(xj_spatial_run_free(run), OK);
         assert_eq!(xj_spatial_law_free(law), OK);
         assert_eq!(xj_trajectory_free(tr), OK);
         assert_eq!(xj_spatial_robot_free(r), OK);
