@@ -526,6 +526,8 @@ mod tests {
                 let (a, b) = (theirs.state(), ours.state());
                 assert_eq!(a.len(), b.len());
                 let scale = a.iter().fold(1.0f64, |m, x| m.max(x.abs()));
+                let gap = a.iter().zip(b).fold(0.0f64, |m, (x, y)| m.max((x - y).abs()));
+                eprintln!("{law}, elastic {elastic}: largest state difference {gap:.2e} (scale {scale:.2e})");
                 for (i, (x, y)) in a.iter().zip(b).enumerate() {
                     assert!((x - y).abs() < 1e-9 * scale, "{law}, elastic {elastic}: state {i}: planar {x}, spatial {y}");
                 }
