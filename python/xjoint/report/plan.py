@@ -43,6 +43,51 @@ UNLIMITED_NODES = (20, 20)
 SHORTEST_SPEED = 2.0
 #: PCTC's triple pole [rad/s]: seed 000's 12, and the pole the margins are planned for
 OMEGAS = (12.0, 30.0)
+#: the plant step of the runs with elastic cables [s] (seed 001's report runs use the same)
+ELASTIC_STEP = 2e-5
+
+
+def plant_variants() -> list[tuple[str, str, dict]]:
+    """The plants the margin plan is run on (PCTC at MARGIN_OMEGA, xjoint.simulate on
+    :meth:`xjoint.strike.Plan.trajectory`): (label, where the parameters come from, keywords of
+    ``simulate`` plus ``robot_changes``). 4j3c-force's paper (seed 000) gives neither its cables'
+    stiffness nor its motors' friction: those are seed 003's, identified on the 3-X robot of the
+    same laboratory, and stated here as assumptions."""
+    from ..papers.seed003 import PAPER_TABLE1
+    from ..sim import PlantOptions, SensorOptions
+
+    elastic = PlantOptions(cables="elastic-constant", k=list(PAPER_TABLE1["k"][:3]), c_a=[3000.0] * 3)
+    fine = {"substeps": int(round(1e-3 / ELASTIC_STEP))}
+    friction = {"f_s": list(PAPER_TABLE1["f_s"][0][:3]), "c_s": 0.5}
+    encoders = SensorOptions(joints="encoders", joint_resolution=2 * np.pi / 2 ** 19, velocity_filter_hz=30.0)
+    return [
+        ("rigid cables, exact sensors (the plan's model)", "xjoint.simulate on the plan's sampled reference", {}),
+        ("joint encoders, filtered rates", "19 bits a turn, a third-order Butterworth at 30 Hz on the differenced "
+         "angles (seed 000 §V-A; the resolution assumed)", {"sensors": encoders}),
+        ("elastic cables", "constant stiffness of seed 003 Table 1's first three cables ("
+         + ", ".join(f"{k:g}" for k in PAPER_TABLE1["k"][:3]) + " N/m), damping 3000 N s/m (seed 003 §5.3): "
+         "assumed", {"plant": elastic, **fine}),
+        ("motor dry friction", "seed 003 Eq. 37 with Table 1's f_s (" + ", ".join(f"{f:g}" for f in friction["f_s"])
+         + " N) and c_s = 0.5: assumed, not compensated", {"plant": PlantOptions(motor_friction=True),
+                                                            "robot_changes": friction}),
+        ("all together", "encoders, elastic cables and dry friction at once",
+         {"sensors": encoders, "plant": PlantOptions(cables="elastic-constant", k=list(PAPER_TABLE1["k"][:3]),
+                                                      c_a=[3000.0] * 3, motor_friction=True),
+          "robot_changes": friction, **fine}),
+    ]
+
+
+@dataclass(frozen=True)
+class PlantRun:
+    label: str
+    source: str
+    hit_speed: float
+    miss: float
+    mean_error: float
+    max_error: float
+    tension_range: tuple[float, float]
+    saturated_share: float
+    stopped: tuple[float, str] | None
 
 
 @dataclass(frozen=True)
@@ -79,6 +124,8 @@ class StrikeStudy:
     """PCTC's miss [m] at MARGIN_OMEGA on each mesh's plan of the refinement (empty in the quick report)."""
     shortest: planner.Plan
     """The shortest-time strike with at least SHORTEST_SPEED at the target, on ``plan``'s mesh and margins."""
+    plants: list[PlantRun]
+    """PCTC at MARGIN_OMEGA on ``plan`` on each of :func:`plant_variants`."""
 
     def summary(self) -> str:
         p = self.plan
@@ -96,6 +143,10 @@ class StrikeStudy:
         if self.unlimited is not None:
             lines.append(f"without margins: hit speed {self.unlimited.hit_speed:.3f} m/s ({self.unlimited.status})")
             lines += ["  " + _run_line(r) for r in self.unlimited_runs]
+        lines += [f"{r.label}: speed at the hit {r.hit_speed:.3f} m/s, miss {r.miss * 1e3:.2f} mm, error mean/max "
+                  f"{r.mean_error * 1e3:.2f}/{r.max_error * 1e3:.2f} mm, tensions {r.tension_range[0]:.1f}.."
+                  f"{r.tension_range[1]:.1f} N, saturated {r.saturated_share:.0%}"
+                  + ("" if r.stopped is None else f"; stopped at {r.stopped[0]:.3f} s") for r in self.plants]
         for share, omega, plan, run in self.trade_off:
             lines.append(f"share {share:g}, omega {omega:g}: " + (plan if isinstance(plan, str) else
                                                                   f"hit speed {plan.hit_speed:.3f} m/s; " + _run_line(run)))
@@ -132,6 +183,25 @@ def _pctc_run(robot: Robot, plan: planner.Plan, omega: float, poles_every: int |
                      saturated_share=float(run.saturated.mean()), t_poles=t, max_real=re, at_rest=rest)
 
 
+def _plant_run(robot: Robot, plan: planner.Plan, label: str, source: str, options: dict) -> PlantRun:
+    """PCTC at MARGIN_OMEGA on ``plan`` through xjoint.simulate on one plant of :func:`plant_variants`."""
+    from ..sim import simulate
+
+    options = dict(options)
+    plant_robot = robot.replace(**options.pop("robot_changes", {}))
+    params = robot.parameters()
+    ctrl = Pctc(robot, outputs="xy", omega=MARGIN_OMEGA, f_min=params.f_min, f_max=params.f_max)
+    run = simulate(plant_robot, ctrl, plan.trajectory("xy"), duration=plan.duration + 0.2, alpha0=plan.alpha[0],
+                   sensor_model=robot, **options)
+    at = min(int(round(plan.phase_ends[0] / 1e-3)), len(run.t) - 1)
+    velocity = np.linalg.norm(np.gradient(run.ee[:, :2], run.t, axis=0), axis=1)
+    error = np.linalg.norm(run.ee[:, :2] - run.q_d, axis=1)
+    return PlantRun(label=label, source=source, hit_speed=float(velocity[at]),
+                    miss=float(np.linalg.norm(run.ee[at, :2] - np.asarray(TARGET))), mean_error=float(error.mean()),
+                    max_error=float(error.max()), tension_range=(float(run.tensions.min()), float(run.tensions.max())),
+                    saturated_share=float(np.mean(run.saturated)), stopped=run.stopped)
+
+
 def _margin_plan(robot: Robot, share: float, omega: float, quick: bool) -> planner.Plan:
     margins = planner.tracking_margins(robot, omega, share)
     return planner.strike(robot, START, TARGET, nodes=QUICK_NODES if quick else NODES, duration_bounds=PHASE_BOUNDS,
@@ -166,8 +236,10 @@ def strike_study(quick: bool = False) -> StrikeStudy:
                               warm_start=plan, **margins.as_kwargs())
     main = next(r for r in runs if r.omega == MARGIN_OMEGA)
     mesh_miss = [_pctc_run(robot, m.plan, MARGIN_OMEGA, None).miss for m in plan.mesh[:-1]] + ([main.miss] if plan.mesh else [])
+    plants = [_plant_run(robot, plan, label, source, options) for label, source, options in plant_variants()]
     return StrikeStudy(plan=plan, rk4_error=planner.rk4_check(plan), runs=runs, unlimited=unlimited,
-                       unlimited_runs=unlimited_runs, trade_off=trade_off, mesh_miss=mesh_miss, shortest=shortest)
+                       unlimited_runs=unlimited_runs, trade_off=trade_off, mesh_miss=mesh_miss, shortest=shortest,
+                       plants=plants)
 
 
 def _at_bounds(plan: planner.Plan) -> float:
@@ -309,6 +381,7 @@ def plan_section(folder: str, quick: bool = False) -> str:
         "velocity, acceleration), the rigid plant of <code>xjoint.simulate</code> (RK4 at 0.1 ms, control at 1 ms, "
         "exact sensors).</p>"
         + _runs_table(study.runs, poles=True)
+        + _plants_table(study)
         + _trade_off_table(study)
         + f"<figure><img src='{picture}' alt='the strike: path and speed, planned and tracked'><figcaption>The strike: "
         "end-effector path (the target crossed) and speed, planned and in closed loop.</figcaption></figure>"
@@ -325,6 +398,21 @@ def plan_section(folder: str, quick: bool = False) -> str:
            if p.phase_ends[1] - p.phase_ends[0] > PHASE_BOUNDS[1][1] - 1e-3 else "")
         + "</p></section>")
     return "".join(parts)
+
+
+def _plants_table(study: StrikeStudy) -> str:
+    rows = "".join(
+        f"<tr><td>{html.escape(r.label)}</td><td>{r.hit_speed:.2f}</td><td>{r.miss * 1e3:.2f}</td>"
+        f"<td>{r.mean_error * 1e3:.2f} / {r.max_error * 1e3:.2f}</td><td>{r.tension_range[0]:.1f} to "
+        f"{r.tension_range[1]:.1f}</td><td>{r.saturated_share:.0%}"
+        + ("" if r.stopped is None else f"; stopped at {r.stopped[0]:.3f} s: {html.escape(r.stopped[1])}")
+        + f"</td><td>{html.escape(r.source)}</td></tr>" for r in study.plants)
+    return (f"<p>The same plan with PCTC (omega {MARGIN_OMEGA:g}) on what a real robot adds, one effect at a time "
+            "(<code>xjoint.simulate</code> on <code>Plan.trajectory</code>, the plan's end-effector motion sampled "
+            "every millisecond and at its collocation points, followed by quintic Hermite interpolation; the "
+            "controller's model stays the rigid, frictionless robot; speed at the hit from the logged positions):</p>"
+            "<table><tr><th>plant</th><th>speed at the hit [m/s]</th><th>miss [mm]</th><th>tracking error mean / max "
+            "[mm]</th><th>tensions [N]</th><th>time saturated</th><th>parameters</th></tr>" + rows + "</table>")
 
 
 def _runs_table(runs: list[StrikeRun], poles: bool) -> str:
