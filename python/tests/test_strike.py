@@ -190,7 +190,9 @@ def test_a_plan_runs_in_simulate_as_in_track(robot: xjoint.Robot, p2p: strike.Pl
     assert np.abs(run.ee[:rows, :2] - mine.ee[:rows, :2]).max() < 1e-6
     assert np.abs(run.tensions[:rows] - mine.tensions[:rows]).max() < 1e-2
     elastic = xjoint.simulate(robot, ctrl, p2p.trajectory("xy"), duration=p2p.duration + 0.2, alpha0=p2p.alpha[0],
-                              substeps=50, plant=xjoint.PlantOptions(cables="elastic", k=[5000.0] * 3, lambda_=[100.0] * 3, c_a=[3000.0] * 3))
+                              substeps=50,
+                              plant=xjoint.PlantOptions(cables="elastic", k=[5000.0] * 3, lambda_=[100.0] * 3,
+                                                        c_a=[3000.0] * 3))
     assert elastic.stopped is None and not np.allclose(elastic.ee, run.ee, atol=1e-9)
     assert np.linalg.norm(elastic.ee[-1, :2] - np.asarray(TARGET)) < 5e-3
     with pytest.raises(xjoint.XjointError, match="sample_period"):
