@@ -65,8 +65,8 @@ pub enum ForceSensor {
     Bodies(Vec<usize>),
     /// The total force [f_x, f_y] of one obstacle (an index into [`ContactModel::obstacles`])
     /// on the robot, every body's contacts with it: a load cell holding the pushed object.
-    /// A link's tip is the end of several bars (its top bar and the diagonals pivoted there),
-    /// each a body with its own contact: this counts the obstacle's push once.
+    /// A link's tip, the end of several bars (its top bar and the diagonals pivoted there), is
+    /// one contact (`model::contact`), under the body that takes it: counted once.
     Obstacle(usize),
 }
 

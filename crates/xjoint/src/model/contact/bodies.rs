@@ -109,6 +109,23 @@ impl Body {
         self.p0 == self.p1
     }
 
+    /// The pivot at the core parameter `s` (a circle's centre, a bar's end at s = 0 or 1),
+    /// None inside a bar. Bars meeting at a pivot share its material point (C_k is A_(k+1)).
+    pub fn pivot_at(&self, s: f64) -> Option<MaterialPoint> {
+        if self.is_circle() || s == 0.0 {
+            Some(self.p0)
+        } else if s == 1.0 {
+            Some(self.p1)
+        } else {
+            None
+        }
+    }
+
+    /// True when both ends are fixed in frame `frame` (the top bar of joint frame - 1, its pulleys).
+    pub fn is_fixed_in(&self, frame: usize) -> bool {
+        self.p0.frame == frame && self.p1.frame == frame
+    }
+
     /// The core's ends in the world from an evaluated `Data`.
     pub fn ends(&self, data: &Data) -> (V2, V2) {
         (self.p0.position(data), self.p1.position(data))

@@ -17,6 +17,12 @@
 //!
 //! and the joint torques J_c^T (f_n n + f_t t) with J_c the Jacobian of the
 //! contact point on the body's surface (the core point less the radius along n).
+//!
+//! A pivot (the tip C_k or D_k of a top bar, which is also the end of joint k's diagonal and
+//! of joint k + 1's, and the centre of a pulley) is one physical point: when several bodies'
+//! closest points to an obstacle are that pivot, it is one contact, the deepest body's (the
+//! pulley when it is wider than the bars; at the same depth the link's own top bar), so a
+//! pressed tip is as stiff as one contact (k), not three.
 
 pub mod bodies;
 pub mod geometry;
@@ -151,6 +157,8 @@ pub struct ContactSet {
     pub jacobians: Vec<f64>,
     /// Per contact, the normal Jacobian n^T J_c (1 x n): the gap's gradient.
     pub normal_jacobians: Vec<f64>,
+    /// Per contact, the pivot it is at (a bar's end or a pulley's centre), else None.
+    pivots: Vec<Option<MaterialPoint>>,
     n: usize,
 }
 
@@ -161,7 +169,25 @@ impl ContactSet {
         self.points.clone_from(&other.points);
         self.jacobians.clone_from(&other.jacobians);
         self.normal_jacobians.clone_from(&other.normal_jacobians);
+        self.pivots.clone_from(&other.pivots);
         self.n = other.n;
+    }
+
+    /// Sets this set to the contacts `indices` of `other`, in that order (allocating nothing
+    /// when this one was made by the same model's [`ContactModel::create_set`]).
+    pub fn select_from(&mut self, other: &ContactSet, indices: &[usize]) {
+        let n = other.n;
+        self.n = n;
+        self.points.clear();
+        self.jacobians.clear();
+        self.normal_jacobians.clear();
+        self.pivots.clear();
+        for &i in indices {
+            self.points.push(other.points[i]);
+            self.jacobians.extend_from_slice(&other.jacobians[2 * i * n..2 * (i + 1) * n]);
+            self.normal_jacobians.extend_from_slice(other.normal_jacobian(i));
+            self.pivots.push(other.pivots[i]);
+        }
     }
 
     /// Number of contacts in the set.
@@ -253,6 +279,7 @@ impl ContactModel {
             points: Vec::with_capacity(most),
             jacobians: Vec::with_capacity(most * 2 * self.n),
             normal_jacobians: Vec::with_capacity(most * self.n),
+            pivots: Vec::with_capacity(most),
             n: self.n,
         }
     }
@@ -299,6 +326,7 @@ impl ContactModel {
         set.points.clear();
         set.jacobians.clear();
         set.normal_jacobians.clear();
+        set.pivots.clear();
         set.n = n;
         for (bi, body) in self.bodies.iter().enumerate() {
             let ends = body.ends(data);
@@ -347,6 +375,28 @@ impl ContactModel {
         if gap >= margin {
             return;
         }
+        // a pivot is the end of up to three bars and the centre of a pulley: one physical
+        // point, so one contact per pivot and obstacle, the deepest body's (module doc)
+        let pivot = body.pivot_at(prox.s);
+        let held = pivot.and_then(|p| set.points.iter().zip(&set.pivots).position(|(c, q)| c.obstacle == oi && *q == Some(p)));
+        let slot = match (held, pivot) {
+            (Some(i), Some(p)) => {
+                // the deeper body takes the contact; at the same depth the link's own (its top bar)
+                let other = set.points[i];
+                let link_own = body.is_fixed_in(p.frame) && !self.bodies[other.body].is_fixed_in(p.frame);
+                if !(gap < other.gap || (gap == other.gap && link_own)) {
+                    return;
+                }
+                i
+            }
+            _ => {
+                set.points.push(ContactPoint::default());
+                set.pivots.push(pivot);
+                set.jacobians.resize(set.jacobians.len() + 2 * self.n, 0.0);
+                set.normal_jacobians.resize(set.normal_jacobians.len() + self.n, 0.0);
+                set.points.len() - 1
+            }
+        };
         let n = prox.normal;
         let t = perp(n);
         let core = geometry::add(ends.0, scale(prox.s, sub(ends.1, ends.0)));
@@ -354,19 +404,19 @@ impl ContactModel {
         // surface point c = core - r n: J_c = J_core - r (S n) J_theta (rigid body, omega x (c - core))
         let arm = scale(-body.radius, t);
         let (mut v_n, mut v_t) = (0.0, 0.0);
-        let start = set.jacobians.len();
-        set.jacobians.resize(start + 2 * self.n, 0.0);
+        let (jacobian, normal_jacobian) =
+            (&mut set.jacobians[2 * slot * self.n..2 * (slot + 1) * self.n], &mut set.normal_jacobians[slot * self.n..(slot + 1) * self.n]);
         for j in 0..self.n {
             let (col, omega) = body.columns(data, ends, prox.s, j);
             let c = [col[0] + omega * arm[0], col[1] + omega * arm[1]];
-            set.jacobians[start + j] = c[0];
-            set.jacobians[start + self.n + j] = c[1];
-            set.normal_jacobians.push(dot(n, c));
+            jacobian[j] = c[0];
+            jacobian[self.n + j] = c[1];
+            normal_jacobian[j] = dot(n, c);
             v_n += dot(n, c) * alpha_dot[j];
             v_t += dot(t, c) * alpha_dot[j];
         }
         let (f_n, f_t) = self.law(gap, v_n, v_t);
-        set.points.push(ContactPoint {
+        set.points[slot] = ContactPoint {
             body: bi,
             obstacle: oi,
             feature,
@@ -377,7 +427,7 @@ impl ContactModel {
             tangential_velocity: v_t,
             normal_force: f_n,
             tangential_force: f_t,
-        });
+        };
     }
 
     /// The contact law (module doc): normal and tangential force at gap `gap`

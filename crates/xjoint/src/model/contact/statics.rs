@@ -505,7 +505,7 @@ pub fn supported_tensions(
             residual[i] -= forces[k] * all.normal_jacobian(c)[i];
         }
     }
-    let mut sub_set = ContactSet { points: Vec::new(), jacobians: Vec::new(), normal_jacobians: Vec::new(), n };
+    let mut sub_set = ContactSet { n, ..Default::default() };
     for &c in &touching {
         sub_set.points.push(all.points[c]);
     }

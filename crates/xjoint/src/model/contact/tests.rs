@@ -5,7 +5,7 @@
 //! compliant plant at rest).
 
 use super::*;
-use crate::model::contact::geometry::norm;
+use crate::model::contact::geometry::{dot, norm, scale, sub};
 use crate::model::contact::statics::{supported_pose, supported_tensions, Push};
 use crate::model::robot::Robot;
 use crate::model::spec::RobotSpec;
@@ -107,6 +107,61 @@ fn contact_gap_gradients_match_finite_differences() {
     assert!(checked > 400, "only {checked} contacts checked");
     assert!(worst < 1e-7, "worst gap-gradient error {worst:.3e}");
     eprintln!("gap gradients: {checked} contacts, worst gap to central differences {worst:.2e} m/rad");
+}
+
+/// A pivot (a top bar's tip, also the end of two diagonal bars, and a pulley's centre) pressed
+/// into an obstacle is one contact: its force at a penetration d is k d, and its joint torques are
+/// those of k d on the pivot's material point (its Jacobian from the kinematics' twists).
+#[test]
+fn a_pressed_pivot_is_one_contact_of_force_k_times_depth() {
+    let robot = robot("3j3c-prototype");
+    let n = robot.n_joints();
+    let alpha = [0.25, -0.15, 0.3];
+    let data = evaluated(&robot, &alpha);
+    let (depth, k) = (1e-3, 2e4);
+    let half = 0.5 * robot.short_length();
+    for pulleys in [false, true] {
+        let params = ContactParams { stiffness: k, damping: 0.0, friction: 0.0, pulleys, ..Default::default() };
+        let radius = if pulleys && robot.pulley_radius() > params.bar_radius { robot.pulley_radius() } else { params.bar_radius };
+        // every tip of every top bar: C_k (left) and D_k (right), pressed outwards along its bar
+        for frame in 1..=n {
+            for side in [-1.0, 1.0] {
+                let tip = MaterialPoint { frame, local: [side * half, 0.0] };
+                let p = tip.position(&data);
+                let (c, s) = (data.frame_angle(frame).cos(), data.frame_angle(frame).sin());
+                let out = [side * c, side * s];
+                let disc = 0.005;
+                let centre = [p[0] + (disc + radius - depth) * out[0], p[1] + (disc + radius - depth) * out[1]];
+                let shapes = [
+                    ObstacleSpec::Circle { center: centre, radius: disc },
+                    // a face across the bar's line, its free side towards the robot
+                    ObstacleSpec::HalfPlane { point: [p[0] + (radius - depth) * out[0], p[1] + (radius - depth) * out[1]], normal: [-out[0], -out[1]] },
+                ];
+                for shape in shapes {
+                    let model = ContactModel::new(&robot, obstacles(std::slice::from_ref(&shape)), params.clone()).unwrap();
+                    let mut set = model.create_set();
+                    model.contacts_into(&data, &[0.0; 3], 0.0, &mut set).unwrap();
+                    let touching: Vec<&ContactPoint> = set.points.iter().filter(|c| c.gap < -1e-6).collect();
+                    // a half-plane across the bar may reach other tips too: only this pivot is asked about
+                    let here: Vec<&ContactPoint> = touching.iter().copied().filter(|c| norm(sub(sub(c.point, p), scale(-radius, c.normal))) < 1e-9).collect();
+                    assert_eq!(here.len(), 1, "pulleys {pulleys}, frame {frame}, side {side}, {shape:?}: {} contacts at the pivot", here.len());
+                    let c = here[0];
+                    assert!((c.normal_force - k * depth).abs() < 1e-9 * k * depth, "force {} vs k d = {}", c.normal_force, k * depth);
+                    if matches!(shape, ObstacleSpec::Circle { .. }) {
+                        assert_eq!(touching.len(), 1, "pulleys {pulleys}, frame {frame}, side {side}: the disc touches {} bodies", touching.len());
+                        // the torques of one force k d n on the pivot point
+                        let mut torque = vec![0.0; n];
+                        ContactModel::add_torques(&set, &mut torque);
+                        for (j, t) in torque.iter().enumerate() {
+                            let col = tip.column(&data, p, j);
+                            let expected = k * depth * dot(col, c.normal);
+                            assert!((t - expected).abs() < 1e-12, "torque {j}: {t} vs {expected}");
+                        }
+                    }
+                }
+            }
+        }
+    }
 }
 
 /// `[[obstacles]]` in a robot file: read, written back, validated with field-naming errors.
