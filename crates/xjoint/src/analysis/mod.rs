@@ -13,6 +13,8 @@
 //!   poles of a PID as QR shifts;
 //! - `maps`: stability maps over a grid of reduced angles (parallel);
 //! - `spatial_maps`: the same for spatial robots, over two outputs' targets or two joint angles (parallel);
+//! - `supported`: the closed loop at a supported equilibrium (bodies resting on obstacles),
+//!   the active contacts compliant or as holonomic constraints;
 //! - `feasible_workspace`: the wrench-feasible (fully actuated) and tension-feasible
 //!   (underactuated) workspaces over a grid, with margins, peak tensions and stiffness.
 
@@ -24,6 +26,7 @@ pub(crate) mod refine;
 pub mod sampled;
 pub mod spatial;
 pub mod spatial_maps;
+pub mod supported;
 pub mod task_law;
 
 pub use feasible_workspace::{
@@ -36,4 +39,5 @@ pub use poles::{max_modulus, max_real_excluding, max_real_part};
 pub use sampled::{linearize_discrete, linearize_discrete_state_space};
 pub use spatial::{linearize_spatial, linearize_spatial_contact, omega_map, target_map, SpatialLinearization};
 pub use spatial_maps::{spatial_stability_map, SpatialGrid, SpatialMapOptions, SpatialPointStatus, SpatialStabilityMap};
+pub use supported::{linearize_supported, SupportModel, SupportedLinearization, SupportedOptions};
 pub use task_law::{linearize_task_controller, linearize_task_law};

@@ -6,12 +6,14 @@
 
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
+use xjoint::analysis::{linearize_supported, SupportModel, SupportedLinearization, SupportedOptions};
 use xjoint::control::trajectory::{Profile, Trajectory};
 use xjoint::control::{LinkAdmittance, LinkPoint};
+use xjoint::control::{TaskController, TaskLaw};
 use xjoint::model::contact::statics::supported_pose;
 use xjoint::model::contact::{compile_obstacles, BodyKind, ContactModel, ContactParams, ContactSet, Core, ObstacleSpec, SupportOptions};
 use xjoint::sim::{simulate, ForceSensor, Plant, PlantOptions, SimLog, SimOptions};
-use xjoint::{presets, Controller, Gains, JointCtc, JointCtcOptions, Measurement, Reference, Robot, TensionLimits};
+use xjoint::{presets, Controller, Gains, JointCtc, JointCtcOptions, Measurement, Outputs, Reference, Robot, TensionLimits};
 
 use crate::support;
 
@@ -140,9 +142,8 @@ fn a_joint_ctc_pressing_a_link_on_a_box_rests_as_the_supported_statics() {
 
 /// The must-show of body contact: the 3-X robot's middle link (joint 2's top bar) pushes the
 /// box and holds a set force under the link admittance (Eq. 33 along the contact normal on
-/// top of the joint CTC), the force sensor holding the box (`ForceSensor::Obstacle`: the bar's
-/// tip D is also the end of joint 2's diagonal A-D and joint 3's B-C, three bodies touching
-/// the box there). Over the last second the box's push along the normal stays within 2 % of
+/// top of the joint CTC), the force sensor holding the box (`ForceSensor::Obstacle`; the bar's
+/// tip D, also the end of joint 2's diagonal A-D and joint 3's B-C, is one contact, the top bar's). Over the last second the box's push along the normal stays within 2 % of
 /// the set force (5 N, and 8 N in a second run); the measured force is the box's; the
 /// tensions stay within [f_min, f_max]; the contacts never create energy.
 #[test]
@@ -399,5 +400,251 @@ fn a_closed_loop_strike_on_a_box_loses_exactly_the_energy_its_contacts_dissipate
     eprintln!(
         "closed-loop strike: kinetic energy up to {scale:.3e} J, energy lost {lost:.4e} J, contacts dissipated {dissipated:.4e} J \
          (trapezoids), largest rise over a period {rise:.1e} J, {touching} periods touching"
+    );
+}
+
+/// The link admittance pushing the box with 5 N (the scene above), measured by the box's
+/// sensor, at its supported equilibrium: the linearisation of `analysis::supported`.
+fn pushing(stiffness: f64, model: SupportModel) -> (SupportedLinearization, Robot, ContactModel, LinkAdmittance, Vec<f64>) {
+    let params = ContactParams { stiffness, damping: 20.0, pulleys: false, ..Default::default() };
+    let (robot, alpha, contacts, body) = scene(params);
+    let n = robot.n_joints();
+    let point = LinkPoint { body: contacts.bodies()[body], s: 1.0 };
+    let options = JointCtcOptions { friction_compensation: false, coriolis: true, t_min: 0.0 };
+    let limits = TensionLimits { f_min: 2.0, f_max: Some(200.0) };
+    let mut ctrl = LinkAdmittance::new(&robot, point, [-1.0, 0.0], 5.0, 400.0, 0.0, Gains::from_omega(30.0, n), limits, options).unwrap();
+    let zeros = vec![0.0; n];
+    let force = [5.0];
+    let r = Reference { q: &alpha, q_dot: &zeros, q_ddot: &zeros, force: Some(&force) };
+    let state0 = vec![0.0; ctrl.n_state()];
+    let opts = SupportedOptions { model, force_sensor: ForceSensor::Obstacle(0), ..Default::default() };
+    let lin = linearize_supported(&robot, &mut ctrl, &contacts, &alpha, &state0, &r, &opts).unwrap();
+    (lin, robot, contacts, ctrl, alpha)
+}
+
+fn eigenvalues(a: &nalgebra::DMatrix<f64>) -> Vec<nalgebra::Complex<f64>> {
+    a.complex_eigenvalues().iter().copied().collect()
+}
+
+/// The largest distance from a pole of `of` to the nearest of `among`, relative to the pole.
+fn pole_gap(of: &[nalgebra::Complex<f64>], among: &[nalgebra::Complex<f64>]) -> f64 {
+    of.iter().map(|p| among.iter().map(|q| (p - q).norm()).fold(f64::INFINITY, f64::min) / (1.0 + p.norm())).fold(0.0, f64::max)
+}
+
+/// The supported equilibrium of the link admittance pushing the box: the constrained model
+/// (the box contact as a holonomic constraint, reduced coordinates, the force a multiplier)
+/// holds the set 5 N exactly and is the compliant model's limit: as k grows from 1e4 to 1e7 N/m
+/// every constrained pole has a compliant pole nearer and nearer (about as 1 / k), the compliant
+/// model's two more poles (the contact's spring) growing as sqrt(k).
+#[test]
+fn the_supported_linearisation_with_constraints_is_the_stiff_limit_of_the_compliant_one() {
+    let (rigid, robot, ..) = pushing(2e4, SupportModel::Constrained);
+    let n = robot.n_joints();
+    assert_eq!(rigid.contacts.len(), 1, "one contact at the tip (the pivot counted once)");
+    assert!(
+        (rigid.contacts[0].normal_force - 5.0).abs() < 1e-8,
+        "the admittance rests at the set force: {}",
+        rigid.contacts[0].normal_force
+    );
+    assert!(rigid.residual < 1e-9);
+    assert_eq!(rigid.a.nrows(), 2 * (n - 1) + 2 + n);
+    let constrained = eigenvalues(&rigid.a);
+    let mut gaps = Vec::new();
+    let mut fastest = Vec::new();
+    for k in [1e4, 1e5, 1e6, 1e7] {
+        let (soft, ..) = pushing(k, SupportModel::Compliant);
+        assert_eq!(soft.a.nrows(), 2 * n + 2 + n);
+        assert!((soft.contacts.iter().map(|c| c.normal_force).sum::<f64>() - 5.0).abs() < 1e-6);
+        let compliant = eigenvalues(&soft.a);
+        gaps.push(pole_gap(&constrained, &compliant));
+        fastest.push(compliant.iter().map(|p| p.norm()).fold(0.0, f64::max));
+    }
+    eprintln!("supported linearisation: constrained poles {constrained:.4?}");
+    eprintln!("  relative gap to the compliant poles at k = 1e4..1e7 N/m: {gaps:.3?}; fastest compliant pole {fastest:.3?} rad/s");
+    for w in gaps.windows(2) {
+        assert!(w[1] < 0.5 * w[0], "the gap does not shrink with k: {gaps:?}");
+    }
+    assert!(gaps[3] < 1e-3, "at k = 1e7 N/m the constrained poles are {:.3e} from the compliant ones", gaps[3]);
+    assert!(fastest[3] > 20.0 * fastest[0].min(fastest[1]), "the contact's spring poles do not grow: {fastest:?}");
+}
+
+/// The compliant model's poles against the simulated plant: the closed loop stepped by the
+/// plant (`sim::Plant`, RK4 with its contact step control) with the controller's own output held
+/// over each step dt and its state integrated by Euler, over 0.2 ms, differenced about the
+/// equilibrium; log(mu) / 0.2 ms of its eigenvalues converge to the poles of A (k = 2e4 N/m) as
+/// dt shrinks, at first order (the hold and Euler's step).
+#[test]
+fn the_supported_poles_match_a_differenced_simulation_of_the_plant() {
+    let (lin, robot, contacts, mut ctrl, alpha_d) = pushing(2e4, SupportModel::Compliant);
+    let n = robot.n_joints();
+    let ns = ctrl.n_state();
+    let zeros = vec![0.0; n];
+    let force = [5.0];
+    let r = Reference { q: &alpha_d, q_dot: &zeros, q_ddot: &zeros, force: Some(&force) };
+    let poles = eigenvalues(&lin.a);
+    let x0: Vec<f64> = lin.alpha.iter().copied().chain(zeros.iter().copied()).chain(lin.state.iter().copied()).collect();
+    let mut set = contacts.create_set();
+    let mut gaps = Vec::new();
+    for steps in [20, 80] {
+        let horizon = 2e-4;
+        let dt = horizon / steps as f64;
+        let mut flow = |x: &[f64]| -> Vec<f64> {
+            let mut plant = Plant::new(&robot, PlantOptions::default()).unwrap();
+            plant.set_contacts(Some(contacts.clone())).unwrap();
+            plant.set_joint_state(&x[..n], &x[n..2 * n]).unwrap();
+            let mut z = x[2 * n..].to_vec();
+            let mut dz = vec![0.0; ns];
+            for _ in 0..steps {
+                plant.evaluate().unwrap();
+                contacts.contacts_into(plant.data(), plant.alpha_dot(), 0.0, &mut set).unwrap();
+                let sensed = set.force_of_obstacle(0);
+                ctrl.set_state(&z).unwrap();
+                let m = Measurement { alpha: plant.alpha(), alpha_dot: plant.alpha_dot(), f_ext: Some(&sensed) };
+                let t = ctrl.output(&m, &r).unwrap().to_vec();
+                ctrl.state_derivative(&m, &r, &mut dz).unwrap();
+                plant.set_commands(&t).unwrap();
+                plant.step(dt, &mut support::no_force).unwrap();
+                for (zi, d) in z.iter_mut().zip(&dz) {
+                    *zi += dt * d;
+                }
+            }
+            [plant.alpha(), plant.alpha_dot(), &z].concat()
+        };
+        let moved = flow(&x0).iter().zip(&x0).fold(0.0_f64, |m, (a, b)| m.max((a - b).abs()));
+        assert!(moved < 1e-9, "the equilibrium moves in the simulation by {moved:.3e}");
+        let h = 1e-7;
+        let phi = nalgebra::DMatrix::from_fn(x0.len(), x0.len(), |i, j| {
+            let (mut up, mut down) = (x0.clone(), x0.clone());
+            up[j] += h;
+            down[j] -= h;
+            (flow(&up)[i] - flow(&down)[i]) / (2.0 * h)
+        });
+        let simulated: Vec<nalgebra::Complex<f64>> = eigenvalues(&phi).iter().map(|mu| mu.ln() / horizon).collect();
+        gaps.push(pole_gap(&poles, &simulated).max(pole_gap(&simulated, &poles)));
+        if steps == 80 {
+            eprintln!("supported poles {poles:.4?}\n  from the differenced simulation (dt {dt:.1e} s): {simulated:.4?}");
+        }
+    }
+    eprintln!("  largest relative gap at dt = 1e-5 and 2.5e-6 s: {gaps:?}");
+    assert!(gaps[1] < 0.4 * gaps[0], "no first-order convergence: {gaps:?}");
+    assert!(gaps[1] < 2e-3, "gap {:.3e} at dt = 2.5e-6 s", gaps[1]);
+}
+
+/// The 3J3C prototype under PCTC on (x, y) (underactuated: one joint motion is not controlled)
+/// with a tip of its middle link leaning on a disc beside it, on the side where the uncontrolled
+/// motion takes the tip: the disc holds what PCTC leaves free.
+fn leaning_at(
+    model: SupportModel,
+    stiffness: f64,
+    alpha: &[f64],
+    omega: f64,
+) -> (SupportedLinearization, Robot, ContactModel, TaskController, Vec<f64>) {
+    let robot = presets::load("3j3c-prototype").unwrap();
+    let n = robot.n_joints();
+    let alpha = alpha.to_vec();
+    let mut data = robot.create_data();
+    robot.evaluate(&mut data, &alpha, &[0.0; 3]).unwrap();
+    let target = vec![data.ee[0], data.ee[1]];
+    let mut ctrl = TaskController::new(
+        &robot,
+        TaskLaw::Pctc,
+        Outputs::parse("xy").unwrap(),
+        Gains::from_omega(omega, 2),
+        TensionLimits { f_min: 5.0, f_max: None },
+    )
+    .unwrap();
+    // the free acceleration at rest on the target: along the motion PCTC does not control
+    let zeros2 = [0.0; 2];
+    let r = Reference { q: &target, q_dot: &zeros2, q_ddot: &zeros2, force: None };
+    let m = Measurement { alpha: &alpha, alpha_dot: &[0.0; 3], f_ext: None };
+    let t = ctrl.output(&m, &r).unwrap().to_vec();
+    let acc = robot.forward_dynamics(&alpha, &[0.0; 3], &t, None).unwrap();
+    let params = ContactParams { stiffness, damping: 5.0, pulleys: false, ..Default::default() };
+    let bare = ContactModel::new(&robot, vec![], params.clone()).unwrap();
+    let bar = bare.bodies()[bare.bodies().iter().position(|b| b.kind == BodyKind::TopBar(1)).unwrap()];
+    let (c_tip, d_tip) = bar.ends(&data);
+    let axis = [(d_tip[0] - c_tip[0]) / robot.short_length(), (d_tip[1] - c_tip[1]) / robot.short_length()];
+    // the tips' acceleration along the bar (a rigid bar's tips share it)
+    let along: f64 = (0..n)
+        .map(|j| {
+            let (c, _) = bar.columns(&data, (c_tip, d_tip), 1.0, j);
+            (c[0] * axis[0] + c[1] * axis[1]) * acc[j]
+        })
+        .sum();
+    let (tip, out) = if along > 0.0 { (d_tip, axis) } else { (c_tip, [-axis[0], -axis[1]]) };
+    let radius = 0.005;
+    let centre = [tip[0] + (radius + params.bar_radius) * out[0], tip[1] + (radius + params.bar_radius) * out[1]];
+    let contacts =
+        ContactModel::new(&robot, compile_obstacles(&[ObstacleSpec::Circle { center: centre, radius }]).unwrap(), params).unwrap();
+    let opts = SupportedOptions { model, ..Default::default() };
+    let lin = linearize_supported(&robot, &mut ctrl, &contacts, &alpha, &[0.0; 2], &r, &opts).unwrap();
+    (lin, robot, contacts, ctrl, target)
+}
+
+/// Stability of supported poses of two presets. The 3-X robot pushing the box with its middle
+/// link (the link admittance over the joint CTC, 5 N) is stable in both contact models, whose
+/// poles agree (k = 1e6 N/m). The 3J3C prototype leaning a tip of its middle link on a disc
+/// under PCTC (poles of the PID at -20 rad/s) is not: the disc carries a force > 0 and the pose
+/// keeps the PCTC target, but one real pole is > 0 in both models; the closed loop on the plant
+/// (k = 2e4 N/m), started 1e-6 rad from that equilibrium, leaves it at that pole's rate.
+#[test]
+fn supported_poses_of_two_presets_under_pctc_and_the_joint_ctc() {
+    let largest_real = |a: &nalgebra::DMatrix<f64>| eigenvalues(a).iter().map(|p| p.re).fold(f64::NEG_INFINITY, f64::max);
+    let (push_rigid, ..) = pushing(1e6, SupportModel::Constrained);
+    let (push_soft, ..) = pushing(1e6, SupportModel::Compliant);
+    let alpha = [0.15, 0.1, -0.05];
+    let (lean_rigid, robot, ..) = leaning_at(SupportModel::Constrained, 1e6, &alpha, 20.0);
+    let (lean_soft, _, contacts, mut ctrl, target) = leaning_at(SupportModel::Compliant, 2e4, &alpha, 20.0);
+    let mut data = robot.create_data();
+    robot.evaluate(&mut data, &lean_rigid.alpha, &[0.0; 3]).unwrap();
+    assert!((data.ee[0] - target[0]).abs() < 1e-9 && (data.ee[1] - target[1]).abs() < 1e-9, "the PCTC target is not kept");
+    assert_eq!(lean_rigid.contacts.len(), 1);
+    let lean_force = lean_rigid.contacts[0].normal_force;
+    assert!(lean_force > 1e-3, "the disc carries {lean_force} N");
+    let (lean_stiff, ..) = leaning_at(SupportModel::Compliant, 1e6, &alpha, 20.0);
+    let stiff_force: f64 = lean_stiff.contacts.iter().map(|c| c.normal_force).sum();
+    assert!((stiff_force - lean_force).abs() < 1e-2 * lean_force, "compliant {stiff_force} N, constrained {lean_force} N");
+    let lean_gap = pole_gap(&eigenvalues(&lean_rigid.a), &eigenvalues(&lean_stiff.a));
+    assert!(lean_gap < 1e-2, "leaning: constrained poles {lean_gap:.3e} from the compliant ones");
+    let (r_push_rigid, r_push_soft) = (largest_real(&push_rigid.a), largest_real(&push_soft.a));
+    assert!(r_push_rigid < 0.0 && r_push_soft < 0.0, "pushing: largest real parts {r_push_rigid}, {r_push_soft}");
+    let push_gap = pole_gap(&eigenvalues(&push_rigid.a), &eigenvalues(&push_soft.a));
+    assert!(push_gap < 1e-2, "pushing: constrained poles {push_gap:.3e} from the compliant ones");
+    let (r_lean_rigid, r_lean_soft) = (largest_real(&lean_rigid.a), largest_real(&lean_soft.a));
+    assert!(r_lean_rigid > 0.1 && r_lean_soft > 0.1, "leaning: {r_lean_rigid}, {r_lean_soft}");
+    // the closed loop on the plant from the compliant equilibrium, perturbed
+    let zeros2 = [0.0; 2];
+    let r = Reference { q: &target, q_dot: &zeros2, q_ddot: &zeros2, force: None };
+    let mut plant = Plant::new(&robot, PlantOptions::default()).unwrap();
+    plant.set_contacts(Some(contacts.clone())).unwrap();
+    let start: Vec<f64> = lean_soft.alpha.iter().map(|a| a + 1e-6).collect();
+    plant.set_joint_state(&start, &[0.0; 3]).unwrap();
+    let mut z = lean_soft.state.clone();
+    let mut dz = vec![0.0; 2];
+    let dt = 1e-4;
+    let mut deviation = Vec::new();
+    for step in 0..30_000 {
+        plant.evaluate().unwrap();
+        ctrl.set_state(&z).unwrap();
+        let m = Measurement { alpha: plant.alpha(), alpha_dot: plant.alpha_dot(), f_ext: None };
+        let t = ctrl.output(&m, &r).unwrap().to_vec();
+        ctrl.state_derivative(&m, &r, &mut dz).unwrap();
+        plant.set_commands(&t).unwrap();
+        plant.step(dt, &mut support::no_force).unwrap();
+        for (zi, d) in z.iter_mut().zip(&dz) {
+            *zi += dt * d;
+        }
+        if (step + 1) % 10_000 == 0 {
+            deviation.push(plant.alpha().iter().zip(&lean_soft.alpha).fold(0.0_f64, |m, (a, b)| m.max((a - b).abs())));
+        }
+    }
+    let rate = (deviation[2] / deviation[1]).ln(); // over the third second
+    assert!(deviation[2] < 1e-2, "left the linear range: {deviation:?}");
+    assert!((rate - r_lean_soft).abs() < 0.05 * r_lean_soft, "the simulation leaves at {rate:.4} /s, the pole is {r_lean_soft:.4} /s");
+    eprintln!(
+        "3-X pushing (link admittance): largest real part {r_push_rigid:.4} (constrained), {r_push_soft:.4} (compliant, k = 1e6), poles {push_gap:.1e} apart\n\
+         3J3C leaning (PCTC, -20 rad/s): disc {lean_force:.4} N (compliant k = 1e6: {stiff_force:.4} N, poles {lean_gap:.1e} apart), largest real part {r_lean_rigid:.4} (constrained), {r_lean_soft:.4} (compliant, k = 2e4); \
+         the plant leaves the equilibrium at {rate:.4} /s (deviation {} rad at 1, 2, 3 s)",
+        deviation.iter().map(|d| format!("{d:.2e}")).collect::<Vec<_>>().join(", ")
     );
 }

@@ -135,7 +135,10 @@ fn a_pressed_pivot_is_one_contact_of_force_k_times_depth() {
                 let shapes = [
                     ObstacleSpec::Circle { center: centre, radius: disc },
                     // a face across the bar's line, its free side towards the robot
-                    ObstacleSpec::HalfPlane { point: [p[0] + (radius - depth) * out[0], p[1] + (radius - depth) * out[1]], normal: [-out[0], -out[1]] },
+                    ObstacleSpec::HalfPlane {
+                        point: [p[0] + (radius - depth) * out[0], p[1] + (radius - depth) * out[1]],
+                        normal: [-out[0], -out[1]],
+                    },
                 ];
                 for shape in shapes {
                     let model = ContactModel::new(&robot, obstacles(std::slice::from_ref(&shape)), params.clone()).unwrap();
@@ -143,12 +146,23 @@ fn a_pressed_pivot_is_one_contact_of_force_k_times_depth() {
                     model.contacts_into(&data, &[0.0; 3], 0.0, &mut set).unwrap();
                     let touching: Vec<&ContactPoint> = set.points.iter().filter(|c| c.gap < -1e-6).collect();
                     // a half-plane across the bar may reach other tips too: only this pivot is asked about
-                    let here: Vec<&ContactPoint> = touching.iter().copied().filter(|c| norm(sub(sub(c.point, p), scale(-radius, c.normal))) < 1e-9).collect();
-                    assert_eq!(here.len(), 1, "pulleys {pulleys}, frame {frame}, side {side}, {shape:?}: {} contacts at the pivot", here.len());
+                    let here: Vec<&ContactPoint> =
+                        touching.iter().copied().filter(|c| norm(sub(sub(c.point, p), scale(-radius, c.normal))) < 1e-9).collect();
+                    assert_eq!(
+                        here.len(),
+                        1,
+                        "pulleys {pulleys}, frame {frame}, side {side}, {shape:?}: {} contacts at the pivot",
+                        here.len()
+                    );
                     let c = here[0];
                     assert!((c.normal_force - k * depth).abs() < 1e-9 * k * depth, "force {} vs k d = {}", c.normal_force, k * depth);
                     if matches!(shape, ObstacleSpec::Circle { .. }) {
-                        assert_eq!(touching.len(), 1, "pulleys {pulleys}, frame {frame}, side {side}: the disc touches {} bodies", touching.len());
+                        assert_eq!(
+                            touching.len(),
+                            1,
+                            "pulleys {pulleys}, frame {frame}, side {side}: the disc touches {} bodies",
+                            touching.len()
+                        );
                         // the torques of one force k d n on the pivot point
                         let mut torque = vec![0.0; n];
                         ContactModel::add_torques(&set, &mut torque);
