@@ -156,8 +156,8 @@ def test_a_middle_link_holds_a_set_push_in_a_closed_loop_run():
     """The link admittance on joint 2's top bar of the 3-X robot pushes a box with 5 N through
     ``xjoint.simulate`` with body contacts, the force sensor on that bar: the logged contacts,
     the obstacle's force and the measured force agree, and the push is held within 5 %.
-    The bar's tip D is also the end of joint 2's diagonal A-D and of joint 3's B-C: three
-    bodies touch the box there, and the box's sensor counts their push once."""
+    The bar's tip D is also the end of joint 2's diagonal A-D and of joint 3's B-C: the pivot is
+    one contact, the top bar's."""
     robot = xjoint.Robot.preset("3x-fully-actuated")
     alpha = np.array([0.2, -0.1, 0.15])
     params = contact.ContactParams(pulleys=False)

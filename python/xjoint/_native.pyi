@@ -668,6 +668,24 @@ def simulate_contact(
     obstacles: list[dict[str, Any]] | None = None,
     contact: dict[str, Any] | None = None,
 ) -> dict[str, Any]: ...
+def linearize_supported(
+    robot: Robot,
+    controller: Controller,
+    alpha0: ArrayLike,
+    state0: ArrayLike,
+    q: ArrayLike,
+    q_dot: ArrayLike,
+    q_ddot: ArrayLike,
+    *,
+    force: ArrayLike | None = None,
+    model: str = "compliant",
+    obstacles: list[dict[str, Any]] | None = None,
+    contact: dict[str, Any] | None = None,
+    force_sensor: list[int] | None = None,
+    obstacle_sensor: int | None = None,
+    touch: float = 0.0001,
+    eps: float = 1e-06,
+) -> dict[str, Any]: ...
 def link_admittance(
     robot: Robot,
     body: int,

@@ -1,7 +1,8 @@
 """Contact along the body: obstacles, the robot's bodies as capsules, the contacts of a pose
 (gaps, points, normals, Jacobians, the compliant law's forces), the rest pose with bodies
-resting on obstacles, the minimum tensions with supports, and a passive plant run that logs
-the contact forces. The model and its limits are on the docs' page ``contact``.
+resting on obstacles, the minimum tensions with supports, a passive plant run that logs
+the contact forces, and the closed loop linearised at a supported equilibrium. The model
+and its limits are on the docs' page ``contact``.
 
 Obstacles are the ``[[obstacles]]`` tables of a robot file, or the same tables as dicts:
 ``{"shape": "circle", "center": [x, y], "radius": r}``, ``"half-plane"`` (``point``,
@@ -231,6 +232,88 @@ def simulate_contact(
     return ContactRun(**raw)
 
 
+@dataclass(frozen=True)
+class SupportedLinearization:
+    """The closed loop linearised at a supported equilibrium (:func:`linearize_supported`):
+    dx/dt = A x for small deviations of x = [q, q_dot, controller state], q the joint angles
+    (``model="compliant"``) or the reduced coordinates xi on the active contacts' manifold
+    (``"constrained"``, alpha = alpha* + tangent xi to first order); the equilibrium (joint
+    angles, controller state), its active contacts with their normal forces, the largest state
+    rate left there and the Newton steps taken."""
+
+    A: Array
+    states: list[str]
+    alpha: Array
+    state: Array
+    supports: list[Support]
+    tangent: Array
+    residual: float
+    iterations: int
+    model: str
+
+    @property
+    def poles(self) -> NDArray[np.complex128]:
+        """The eigenvalues of A [1/s]."""
+        return np.linalg.eigvals(self.A).astype(np.complex128)
+
+    @property
+    def max_real(self) -> float:
+        """The largest real part of the poles (< 0: the supported pose is stable)."""
+        return float(np.max(self.poles.real))
+
+
+def linearize_supported(
+    robot: Robot,
+    controller: _Controller,
+    alpha: ArrayLike,
+    *,
+    reference: Any = None,
+    state: ArrayLike | None = None,
+    model: str = "compliant",
+    obstacles: Obstacles = None,
+    params: ContactParams | None = None,
+    force_sensor: Sequence[int] | None = None,
+    obstacle_sensor: int | None = None,
+    force_reference: ArrayLike | None = None,
+    touch: float = 1e-4,
+    eps: float = 1e-6,
+) -> SupportedLinearization:
+    """The closed loop of ``controller`` on ``robot`` with its bodies resting on obstacles,
+    linearised at its supported equilibrium (the analogue of :func:`xjoint.linearize` with body
+    contacts). The equilibrium is found by Newton's method from ``alpha`` and the controller
+    ``state`` (default zeros) under ``reference`` (held; default: the joint angles ``alpha`` for a
+    joint-space law, else the end-effector coordinates there) and ``force_reference`` (default the
+    controller's ``f_desired``).
+
+    ``model="compliant"``: the active contacts as the plant's contact law (``params``);
+    ``"constrained"``: as holonomic constraints, the contacts with a gap below ``touch`` [m] at
+    ``alpha`` held closed (reduced coordinates), their forces Lagrange multipliers (an error when
+    one would pull). The controller's force sensor measures ``obstacle_sensor``'s force or the
+    contacts of the bodies ``force_sensor``, else nothing (no end-effector contact here).
+    ``obstacles``: the robot's ``[[obstacles]]`` when None."""
+    alpha0 = np.asarray(alpha, dtype=float)
+    nat = controller._native
+    controller._freeze_last()  # the linearisation runs the controller's own code
+    if reference is None:
+        if nat.dim == robot.n_joints and controller.outputs == "":
+            reference = alpha0
+        else:
+            rows = ["xyg".index(c) for c in controller.outputs]
+            reference = robot.end_effector(alpha0)[rows]
+    q, qd, qdd, force = controller._reference(reference)
+    if force_reference is not None:
+        force = np.atleast_1d(np.asarray(force_reference, dtype=float))
+    state0 = np.zeros(nat.n_state) if state is None else np.asarray(state, dtype=float)
+    raw = _native.linearize_supported(
+        robot._native, nat, alpha0, state0, q, qd, qdd, force=force, model=model, obstacles=_obstacles(obstacles),
+        contact=_params(params), force_sensor=None if force_sensor is None else [int(b) for b in force_sensor],
+        obstacle_sensor=obstacle_sensor, touch=touch, eps=eps)
+    return SupportedLinearization(
+        A=np.asarray(raw["a"]), states=list(raw["states"]), alpha=raw["alpha"], state=raw["state"],
+        supports=[Support(**s) for s in raw["supports"]], tangent=np.asarray(raw["tangent"]),
+        residual=float(raw["residual"]), iterations=int(raw["iterations"]), model=model)
+
+
 class LinkAdmittance(_Controller):
     """Admittance control of a link's contact force (seed 000 Eq. 33 along the contact normal)
     on top of the joint-space CTC of a fully actuated robot (seed 003 Eqs. 59-66): the link
@@ -281,9 +364,11 @@ __all__: Sequence[str] = [
     "SupportedPose",
     "SupportedTensions",
     "ContactRun",
+    "SupportedLinearization",
     "bodies",
     "contacts",
     "supported_pose",
     "supported_tensions",
     "simulate_contact",
+    "linearize_supported",
 ]

@@ -21,6 +21,7 @@ pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(supported_tensions, m)?)?;
     m.add_function(wrap_pyfunction!(simulate_contact, m)?)?;
     m.add_function(wrap_pyfunction!(link_admittance, m)?)?;
+    m.add_function(wrap_pyfunction!(linearize_supported, m)?)?;
     Ok(())
 }
 
@@ -358,5 +359,85 @@ pub(crate) fn link_admittance<'py>(
         )
         .map_err(to_py)?;
         Ok(crate::control::PyController::from_core(Box::new(law), r.n_joints()))
+    })
+}
+
+/// The closed loop of `controller` at a supported equilibrium (`xjoint::analysis::supported`):
+/// the equilibrium from (alpha0, state0) under the reference, then A there.
+#[pyfunction]
+#[pyo3(signature = (robot, controller, alpha0, state0, q, q_dot, q_ddot, *, force = None, model = "compliant", obstacles = None,
+                    contact = None, force_sensor = None, obstacle_sensor = None, touch = 1e-4, eps = 1e-6))]
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn linearize_supported<'py>(
+    py: Python<'py>,
+    robot: &PyRobot,
+    controller: &crate::control::PyController,
+    alpha0: &Bound<'py, PyAny>,
+    state0: &Bound<'py, PyAny>,
+    q: &Bound<'py, PyAny>,
+    q_dot: &Bound<'py, PyAny>,
+    q_ddot: &Bound<'py, PyAny>,
+    force: Option<&Bound<'py, PyAny>>,
+    model: &str,
+    obstacles: Option<&Bound<'py, PyList>>,
+    contact: Option<&Bound<'py, PyDict>>,
+    force_sensor: Option<Vec<usize>>,
+    obstacle_sensor: Option<usize>,
+    touch: f64,
+    eps: f64,
+) -> PyResult<Bound<'py, PyDict>> {
+    use xjoint::analysis::{linearize_supported as core_linearize_supported, SupportModel, SupportedOptions};
+    use xjoint::sim::ForceSensor;
+    guard(|| {
+        let r = &robot.inner;
+        let contacts = contact_model(r, obstacles, contact)?;
+        let (a, s) = (vector(alpha0, "alpha0")?, vector(state0, "state0")?);
+        let reference = crate::control::ReferenceInputs::new(q, q_dot, q_ddot, force)?;
+        let model = match model {
+            "compliant" => SupportModel::Compliant,
+            "constrained" => SupportModel::Constrained,
+            other => return Err(bad("model", format!("unknown contact model '{other}'; use 'compliant' or 'constrained'"))),
+        };
+        let force_sensor = match (force_sensor, obstacle_sensor) {
+            (None, None) => ForceSensor::EndEffector,
+            (Some(bodies), None) => ForceSensor::Bodies(bodies),
+            (None, Some(k)) => ForceSensor::Obstacle(k),
+            (Some(_), Some(_)) => return Err(bad("force_sensor", "give force_sensor (bodies) or obstacle_sensor, not both".into())),
+        };
+        let options = SupportedOptions { model, force_sensor, touch, eps, ..Default::default() };
+        let lin = core_linearize_supported(
+            r,
+            controller.write()?.as_mut(),
+            &contacts,
+            a.as_slice(),
+            s.as_slice(),
+            &reference.reference(),
+            &options,
+        )
+        .map_err(to_py)?;
+        let out = PyDict::new(py);
+        out.set_item("a", crate::convert::array2(py, &lin.a))?;
+        out.set_item("states", lin.states.clone())?;
+        out.set_item("alpha", array1(py, &lin.alpha))?;
+        out.set_item("state", array1(py, &lin.state))?;
+        out.set_item("tangent", crate::convert::array2(py, &lin.tangent))?;
+        out.set_item("residual", lin.residual)?;
+        out.set_item("iterations", lin.iterations)?;
+        let supports: Vec<SupportForce> = lin
+            .contacts
+            .iter()
+            .map(|c| SupportForce {
+                body: c.body,
+                label: contacts.bodies()[c.body].kind.label(),
+                obstacle: c.obstacle,
+                feature: c.feature,
+                gap: c.gap,
+                point: c.point,
+                normal: c.normal,
+                force: c.normal_force,
+            })
+            .collect();
+        out.set_item("supports", supports_list(py, &supports)?)?;
+        Ok(out)
     })
 }
