@@ -240,3 +240,41 @@ def test_the_report_figures_return_figures():
     steps = {5.0: (np.linspace(0, 1, 5), np.zeros(5), np.zeros(5)), 40.0: (np.linspace(0, 1, 5), np.ones(5), np.zeros(5))}
     fig = figures.cobot_steps_figure(steps)
     assert isinstance(fig, Figure) and len(fig.axes[0].lines) == 3
+
+
+def test_star_labels_overlap_neither_each_other_nor_other_stars() -> None:
+    """Two stars a few degrees apart (the prototype's rest pose and the paper's, the CTC onset) get
+    labels that overlap no other label and no other star, in the joint and the task panel; the
+    colour key of a narrow figure wraps instead of running off its sides."""
+    robot = xjoint.Robot.preset("3j3c-prototype")
+    axis = np.radians(np.linspace(-60.0, 60.0, 13))
+    m = xjoint.stability_map(robot, xjoint.Pctc(robot, outputs="xy"), axes=[axis, axis])
+    stars = [("rest", 0.0, 0.0, "black"), ("rest, seed 001", 4.0, 3.0, "white"), ("CTC onset", 8.0, 8.0, "green"),
+             ("1", 12.0, 0.0, "red")]
+    fig = plots.map_figure(robot, {"PCTC": m}, stars=stars)
+    fig.canvas.draw()
+    renderer = fig.canvas.get_renderer()  # type: ignore[attr-defined]
+    for ax in fig.axes:
+        labels = [t for t in ax.texts if t.get_text() in {s[0] for s in stars}]
+        assert len(labels) == len(stars)
+        boxes = [t.get_window_extent(renderer) for t in labels]
+        for i in range(len(boxes)):
+            for j in range(i + 1, len(boxes)):
+                assert not boxes[i].overlaps(boxes[j]), (labels[i].get_text(), labels[j].get_text())
+        half = 13 * fig.dpi / 72 / 2
+        for t, box in zip(labels, boxes, strict=True):
+            for other in labels:
+                if other is t:
+                    continue
+                x, y = ax.transData.transform(other.xy)
+                assert not (box.x0 < x + half and x - half < box.x1 and box.y0 < y + half and y - half < box.y1), \
+                    (t.get_text(), "covers the star of", other.get_text())
+    plt.close(fig)
+    six = xjoint.Robot.preset("6j4c-degenerate")
+    cube = np.linspace(-30.0, 30.0, 3)
+    narrow = plots.map_sections_figure({"PCTC": xjoint.stability_map(six, xjoint.Pctc(six, outputs="xyg"), axes=[
+        np.radians(a) for a in (np.array([0.0]), cube, cube)])})
+    narrow.canvas.draw()
+    key = narrow.legends[0].get_window_extent(narrow.canvas.get_renderer())  # type: ignore[attr-defined]
+    assert key.x0 >= 0.0 and key.x1 <= narrow.bbox.width
+    plt.close(narrow)

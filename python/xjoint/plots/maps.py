@@ -43,10 +43,59 @@ def _key_handles(singular: bool) -> list[Any]:
     return handles
 
 
+#: the width one entry of the colour key takes at 9 pt [in] (the widest: the singularity curve's)
+KEY_ENTRY_WIDTH = 2.4
+
+
+def _key_rows(fig: Figure, singular: bool) -> int:
+    """Rows of the colour key: as many entries a row as the figure's width holds."""
+    n = len(_key_handles(singular))
+    per_row = max(1, min(n, int(fig.get_figwidth() // KEY_ENTRY_WIDTH)))
+    return -(-n // per_row)
+
+
 def _map_key(fig: Figure, singular: bool = True) -> None:
-    """The maps' colour key, under the panels."""
+    """The maps' colour key, under the panels, in as many rows as the figure's width needs (the
+    caller leaves 0.3 in + 0.25 in a row at the bottom: :func:`_key_height`)."""
     handles = _key_handles(singular)
-    fig.legend(handles=handles, fontsize=9, loc="lower center", ncol=len(handles), frameon=False)
+    rows = _key_rows(fig, singular)
+    fig.legend(handles=handles, fontsize=9, loc="lower center", ncol=-(-len(handles) // rows), frameon=False)
+
+
+def _key_height(fig: Figure, singular: bool) -> float:
+    """The share of the figure's height the colour key takes at its bottom."""
+    return (0.25 + 0.25 * _key_rows(fig, singular)) / fig.get_figheight()
+
+
+def _separate_labels(fig: Figure, labels: Sequence[Any]) -> None:
+    """Places the star labels of one panel (annotations of a star, offsets in points) where none
+    overlaps a label placed before it or another star (two stars close on a map: two rest poses):
+    the first of a few places around its star that is free, else the default one."""
+    if not labels:
+        return
+    from matplotlib.transforms import Bbox
+
+    fig.canvas.draw()
+    renderer = fig.canvas.get_renderer()  # type: ignore[attr-defined]
+    half = 13 * fig.dpi / 72 / 2  # a star's half size (ms = 13 points) in pixels
+    stars = [label.axes.transData.transform(label.xy) for label in labels]
+    marks = [Bbox.from_extents(x - half, y - half, x + half, y + half) for x, y in stars]
+    # right-up (the default), right-down, left-up, left-down, above, below
+    places = [((6, 4), "left"), ((6, -14), "left"), ((-6, 4), "right"), ((-6, -14), "right"), ((0, 9), "center"),
+              ((0, -20), "center")]
+    placed: list[Any] = []
+    for k, label in enumerate(labels):
+        others = placed + [m for i, m in enumerate(marks) if i != k]
+        for offset, align in places:
+            label.set_horizontalalignment(align)
+            label.xyann = offset
+            box = label.get_window_extent(renderer)
+            if not any(box.overlaps(b) for b in others):
+                break
+        else:
+            label.xyann = places[0][0]
+            label.set_horizontalalignment(places[0][1])
+        placed.append(label.get_window_extent(renderer))
 
 
 def _stable_mesh(ax: Axes, a1: np.ndarray, a2: np.ndarray, stable: np.ndarray) -> None:
@@ -81,6 +130,7 @@ def _stability_map_figure(robot: Robot, maps: Mapping[str, StabilityMap], *,
         fig, axes, new = panels_or_new(ax, 2 * len(maps), (10.0, 4.9),
                                        "two per map: its joint-space and its task-space panel")
     any_curve = False
+    star_labels: dict[int, list[Any]] = {id(a): [] for a in axes}
     for col, (law, m) in enumerate(maps.items()):
         a1, a2 = (np.degrees(a) for a in m.axes)
         stable = m.stable
@@ -106,12 +156,13 @@ def _stability_map_figure(robot: Robot, maps: Mapping[str, StabilityMap], *,
             ax2.plot(pts[:, 0], pts[:, 1], color="red", lw=1.0)
         for label, s1, s2, colour in stars or []:
             ax1.plot(s1, s2, "*", color=colour, ms=13, mec="black", mew=0.6)
-            ax1.annotate(label, (s1, s2), textcoords="offset points", xytext=(6, 4), fontsize=9, color="black",
-                         fontweight="bold")
+            star_labels[id(ax1)].append(ax1.annotate(label, (s1, s2), textcoords="offset points", xytext=(6, 4),
+                                                     fontsize=9, color="black", fontweight="bold"))
             p = np.array([f([[s1, s2]])[0] for f in interp])
             if np.all(np.isfinite(p)):
                 ax2.plot(*p, "*", color=colour, ms=13, mec="black", mew=0.6)
-                ax2.annotate(label, tuple(p), textcoords="offset points", xytext=(6, 4), fontsize=9, fontweight="bold")
+                star_labels[id(ax2)].append(ax2.annotate(label, tuple(p), textcoords="offset points", xytext=(6, 4),
+                                                         fontsize=9, fontweight="bold"))
         ax2.set_aspect("equal")
         ax2.set_xlabel("x [m]")
         ax2.set_ylabel("y [m]")
@@ -119,10 +170,12 @@ def _stability_map_figure(robot: Robot, maps: Mapping[str, StabilityMap], *,
         ax2.grid(alpha=0.3)
         any_curve = any_curve or bool(segs)
     if new:
-        fig.tight_layout(rect=(0, 0.5 / fig.get_figheight(), 1, 1))
+        fig.tight_layout(rect=(0, _key_height(fig, any_curve), 1, 1))
         _map_key(fig, singular=any_curve)
     elif axes:
         axes[0].legend(handles=_key_handles(any_curve), fontsize=9, loc="best")
+    for texts in star_labels.values():
+        _separate_labels(fig, texts)
     return fig
 
 
@@ -205,7 +258,7 @@ def map_sections_figure(maps: Mapping[str, StabilityMap], *, singular: Mapping[s
             ax.set_title(f"{law}, {labels[0]} = {sec:g} deg: {100 * share:.0f} % unstable", fontsize=9)
             ax.set_xlabel(f"{labels[1]} [deg]")
             ax.set_ylabel(f"{labels[2]} [deg]")
-    fig.tight_layout(rect=(0, 0.5 / fig.get_figheight(), 1, 1))
+    fig.tight_layout(rect=(0, _key_height(fig, any_curve), 1, 1))
     _map_key(fig, singular=any_curve)
     return fig
 

@@ -10,6 +10,7 @@ from __future__ import annotations
 import html
 import os
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -47,7 +48,7 @@ OMEGAS = (12.0, 30.0)
 ELASTIC_STEP = 2e-5
 
 
-def plant_variants() -> list[tuple[str, str, dict]]:
+def plant_variants() -> list[tuple[str, str, dict[str, Any]]]:
     """The plants the margin plan is run on (PCTC at MARGIN_OMEGA, xjoint.simulate on
     :meth:`xjoint.strike.Plan.trajectory`): (label, where the parameters come from, keywords of
     ``simulate`` plus ``robot_changes``). 4j3c-force's paper (seed 000) gives neither its cables'
@@ -58,7 +59,7 @@ def plant_variants() -> list[tuple[str, str, dict]]:
 
     elastic = PlantOptions(cables="elastic-constant", k=list(PAPER_TABLE1["k"][:3]), c_a=[3000.0] * 3)
     fine = {"substeps": int(round(1e-3 / ELASTIC_STEP))}
-    friction = {"f_s": list(PAPER_TABLE1["f_s"][0][:3]), "c_s": 0.5}
+    friction: dict[str, Any] = {"f_s": list(PAPER_TABLE1["f_s"][0][:3]), "c_s": 0.5}
     encoders = SensorOptions(joints="encoders", joint_resolution=2 * np.pi / 2 ** 19, velocity_filter_hz=30.0)
     return [
         ("rigid cables, exact sensors (the plan's model)", "xjoint.simulate on the plan's sampled reference", {}),
@@ -183,7 +184,7 @@ def _pctc_run(robot: Robot, plan: planner.Plan, omega: float, poles_every: int |
                      saturated_share=float(run.saturated.mean()), t_poles=t, max_real=re, at_rest=rest)
 
 
-def _plant_run(robot: Robot, plan: planner.Plan, label: str, source: str, options: dict) -> PlantRun:
+def _plant_run(robot: Robot, plan: planner.Plan, label: str, source: str, options: dict[str, Any]) -> PlantRun:
     """PCTC at MARGIN_OMEGA on ``plan`` through xjoint.simulate on one plant of :func:`plant_variants`."""
     from ..sim import simulate
 
