@@ -79,22 +79,9 @@ def plant_variants() -> list[tuple[str, str, dict[str, Any]]]:
 
 
 @dataclass(frozen=True)
-class PlantRun:
-    label: str
-    source: str
-    hit_speed: float
-    miss: float
-    mean_error: float
-    max_error: float
-    tension_range: tuple[float, float]
-    saturated_share: float
-    stopped: tuple[float, str] | None
+class Hit:
+    """How a closed-loop run of the strike went."""
 
-
-@dataclass(frozen=True)
-class StrikeRun:
-    omega: float
-    run: planner.Tracking
     hit_speed: float
     """End-effector speed in the run at the plan's hit time [m/s]."""
     miss: float
@@ -103,6 +90,19 @@ class StrikeRun:
     max_error: float
     tension_range: tuple[float, float]
     saturated_share: float
+
+
+@dataclass(frozen=True)
+class PlantRun(Hit):
+    label: str
+    source: str
+    stopped: tuple[float, str] | None
+
+
+@dataclass(frozen=True)
+class StrikeRun(Hit):
+    omega: float
+    run: planner.Tracking
     t_poles: np.ndarray
     max_real: np.ndarray
     at_rest: float
