@@ -255,10 +255,14 @@ fn default_joint_limit() -> f64 {
 /// Exactly [g_x, g_y]: serde's fixed-size arrays would take the first two of a longer list.
 fn gravity_vector<'de, D: serde::Deserializer<'de>>(d: D) -> std::result::Result<[f64; 2], D::Error> {
     let v: Vec<Number> = Vec::deserialize(d)?;
-    match v[..] {
-        [Number(x), Number(y)] => Ok([x, y]),
-        _ => Err(serde::de::Error::custom(format!("expected [g_x, g_y] (m/s^2), got {} values", v.len()))),
+    // a length check and indices, not a slice pattern (`match v[..] { [Number(x), Number(y)] ..`):
+    // with rustc 1.95's thin LTO the pattern's read went out of bounds in the doctests' binaries
+    // (SIGSEGV here, in every doctest loading a preset), an LLVM miscompile of the kind of
+    // rust-lang/rust#159035 (out-of-bounds reads since 1.87, fixed upstream)
+    if v.len() != 2 {
+        return Err(serde::de::Error::custom(format!("expected [g_x, g_y] (m/s^2), got {} values", v.len())));
     }
+    Ok([v[0].0, v[1].0])
 }
 
 fn default_gravity() -> [f64; 2] {
