@@ -386,9 +386,9 @@ pub(crate) fn linearize_supported<'py>(
     touch: f64,
     eps: f64,
 ) -> PyResult<Bound<'py, PyDict>> {
-    use xjoint::analysis::{linearize_supported as core_linearize_supported, SupportModel, SupportedOptions};
-    use xjoint::sim::ForceSensor;
     guard(|| {
+        use xjoint::analysis::{linearize_supported as core_linearize_supported, SupportModel, SupportedOptions};
+        use xjoint::sim::ForceSensor;
         let r = &robot.inner;
         let contacts = contact_model(r, obstacles, contact)?;
         let (a, s) = (vector(alpha0, "alpha0")?, vector(state0, "state0")?);
