@@ -29,6 +29,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from . import _native
 from .control import _Controller
+from .stability import _reference_at
 
 if TYPE_CHECKING:
     from .robot import Robot
@@ -295,11 +296,7 @@ def linearize_supported(
     nat = controller._native
     controller._freeze_last()  # the linearisation runs the controller's own code
     if reference is None:
-        if nat.dim == robot.n_joints and controller.outputs == "":
-            reference = alpha0
-        else:
-            rows = ["xyg".index(c) for c in controller.outputs]
-            reference = robot.end_effector(alpha0)[rows]
+        reference = _reference_at(robot, controller, alpha0)
     q, qd, qdd, force = controller._reference(reference)
     if force_reference is not None:
         force = np.atleast_1d(np.asarray(force_reference, dtype=float))

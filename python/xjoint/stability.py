@@ -259,6 +259,15 @@ def _contact_axis(contact: Any) -> int | None:
     raise PythonLayerError(f"contact: expected None, 'cobot', 'x', 'y' or a Wall, got {contact!r}")
 
 
+
+def _reference_at(robot: Robot, controller: Any, alpha: Array) -> Array:
+    """The reference that holds ``controller`` at the pose ``alpha``: the joint angles for a
+    joint-space law, else the end-effector coordinates of its outputs there."""
+    if controller._native.dim == robot.n_joints and controller.outputs == "":
+        return alpha
+    return robot.end_effector(alpha)[["xyg".index(c) for c in controller.outputs]]
+
+
 def linearize(robot: Robot, controller: Any, equilibrium: Equilibrium | ArrayLike, contact: Any = None,
               dt: float | None = None, *, reference: Any = None, f_ext: ArrayLike | None = None,
               eps: float | None = None, substeps: int = 4, closed_form: bool = False,
@@ -296,11 +305,9 @@ def linearize(robot: Robot, controller: Any, equilibrium: Equilibrium | ArrayLik
     controller._freeze_last()  # the linearisation runs the controller's own code
     k_d = getattr(controller, "k_d", None)
     if reference is None:
-        if nat.dim == robot.n_joints and controller.outputs == "":
-            reference = alpha0
-        else:
+        reference = _reference_at(robot, controller, alpha0)
+        if nat.dim != robot.n_joints or controller.outputs != "":
             rows = ["xyg".index(c) for c in controller.outputs]
-            reference = robot.end_effector(alpha0)[rows]
             if k_d is not None and f_ext is not None:
                 # the admittance at rest: K_d (q_r - q_d) = f_q with q_r = q (seed 000 Eq. 32)
                 fq = np.zeros(3)

@@ -493,16 +493,20 @@ def _end_rest(pr: _Problem, k: int) -> None:
     pr.add("rest at the end (zero acceleration)", pr.dyn(pr.ca.vertcat(pr.X(p), pr.U(p))))
 
 
-def _warm(pr: _Problem, alphas: Array, tens: Array, t: Array, durations: list[float]) -> Array:
-    """The initial guess: joint angles and tensions at the collocation points, rates by differences."""
+def _pack(pr: _Problem, alphas: Array, rates: Array, tens: Array, durations: list[float]) -> Array:
+    """The decision vector from joint angles, rates and tensions at the collocation points and the phases' durations."""
     w0 = np.zeros(pr.nv)
-    rates = np.gradient(alphas, t, axis=0)
     for p in range(pr.P):
         w0[pr._x(p)] = np.concatenate([alphas[p], rates[p]])
         w0[pr._u(p)] = tens[p]
     for i, d in enumerate(durations):
         w0[pr._T(i)] = d
     return w0
+
+
+def _warm(pr: _Problem, alphas: Array, tens: Array, t: Array, durations: list[float]) -> Array:
+    """The initial guess: joint angles and tensions at the collocation points, rates by differences."""
+    return _pack(pr, alphas, np.gradient(alphas, t, axis=0), tens, durations)
 
 
 def min_time(robot: Robot, start: Any, goal: Any, *, t_min: float | ArrayLike | None = None,
@@ -687,14 +691,7 @@ def _warm_from_plan(pr: _Problem, plan: Plan) -> Array:
         start += dur
     t_arr = np.minimum(np.array(t), plan.t[-1])
     alpha, alpha_dot, _ = plan.state(t_arr)
-    tens = plan.tension(t_arr)
-    w0 = np.zeros(pr.nv)
-    for p in range(pr.P):
-        w0[pr._x(p)] = np.concatenate([alpha[p], alpha_dot[p]])
-        w0[pr._u(p)] = tens[p]
-    for i, dur in enumerate(durations):
-        w0[pr._T(i)] = dur
-    return w0
+    return _pack(pr, alpha, alpha_dot, plan.tension(t_arr), list(durations))
 
 
 @dataclass(frozen=True)
